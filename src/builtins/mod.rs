@@ -1,0 +1,1 @@
+//! (module builtins: not yet built)

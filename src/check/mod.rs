@@ -1,0 +1,1 @@
+//! (module check: not yet built)

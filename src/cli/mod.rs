@@ -1,0 +1,21 @@
+//! Subcommands of the `texl` binary. Each lives in its own file and returns
+//! an exit code: 0 success, 1 a problem in the user's input (diagnostics
+//! printed), 2 a usage or I/O error.
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// texl: a procedural texture language and rendering engine.
+#[derive(Parser, Debug)]
+#[command(name = "texl", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {}
+
+pub fn run(cli: Cli) -> ExitCode {
+    match cli.command {}
+}

@@ -1,0 +1,1 @@
+//! (module eval: not yet built)

@@ -1,0 +1,1 @@
+//! (module noise: not yet built)

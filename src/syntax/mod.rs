@@ -1,0 +1,1 @@
+//! (module syntax: not yet built)

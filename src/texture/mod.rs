@@ -1,0 +1,1 @@
+//! (module texture: not yet built)

@@ -1,0 +1,1 @@
+//! (module vm: not yet built)
