@@ -3,6 +3,8 @@
 
 pub mod ast;
 pub mod diagnostic;
+pub mod lexer;
+pub mod parser;
 pub mod source;
 
 pub use ast::Span;

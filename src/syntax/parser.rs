@@ -1,0 +1,846 @@
+//! The parser (chumsky): tokens → [`Module`], with error recovery so bad
+//! input yields an error node and parsing goes on.
+//!
+//! Operator precedence, loosest first (SPEC.md §2 has the same table):
+//!
+//! | level | operators              | associativity |
+//! |-------|------------------------|---------------|
+//! | 1     | `\|\|`                 | left          |
+//! | 2     | `&&`                   | left          |
+//! | 3     | `==` `!=`              | left          |
+//! | 4     | `<` `<=` `>` `>=`      | left          |
+//! | 5     | `+` `-`                | left          |
+//! | 6     | `*` `/` `%`            | left          |
+//! | 7     | unary `-` `!`          | prefix        |
+//! | 8     | `.field`, calls        | postfix       |
+
+use crate::syntax::ast::*;
+use crate::syntax::lexer::{LexError, Token, lex};
+use chumsky::input::{Stream, ValueInput};
+use chumsky::prelude::*;
+
+/// The deepest bracket nesting (`(`, `[`, `{` together) accepted. Deeper
+/// input is an error, found before parsing, so no recursion can overflow.
+pub const MAX_NESTING_DEPTH: usize = 256;
+
+/// The deepest expression tree accepted (e.g. a chain of 5000 `+`);
+/// the checker and the VM recurse over the tree.
+pub const MAX_EXPRESSION_DEPTH: usize = 2000;
+
+/// A syntax error: where, what, and an optional hint.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SyntaxError {
+    pub span: Span,
+    pub message: String,
+    pub label: String,
+    pub hint: Option<String>,
+}
+
+/// Lex and parse one file. The module always comes back (with error nodes
+/// where the input was bad) together with every lexical and syntax error.
+pub fn parse(source: &str) -> (Module, Vec<SyntaxError>) {
+    let tokens = lex(source);
+    let mut errors = Vec::new();
+    let mut good_tokens = Vec::with_capacity(tokens.len());
+    for (token, span) in tokens {
+        match token {
+            Token::Error(error) => errors.push(lex_error(error, span)),
+            other => good_tokens.push((other, span)),
+        }
+    }
+    if let Some(error) = check_nesting(&good_tokens) {
+        errors.push(error);
+        return (Module::default(), errors);
+    }
+    let end = source.len();
+    let stream = Stream::from_iter(
+        good_tokens
+            .into_iter()
+            .map(|(token, span)| (token, SimpleSpan::from(span.start..span.end))),
+    )
+    .map(SimpleSpan::from(end..end), |(token, span): (_, _)| {
+        (token, span)
+    });
+    let (module, parse_errors) = module_parser().parse(stream).into_output_errors();
+    errors.extend(parse_errors.into_iter().map(convert_error));
+    let mut module = module.unwrap_or_default();
+    limit_expression_depth(&mut module, &mut errors);
+    (module, errors)
+}
+
+fn lex_error(error: LexError, span: Span) -> SyntaxError {
+    let hint = match error {
+        LexError::UnterminatedComment => Some("block comments nest: every `/*` needs its own `*/`"),
+        LexError::MissingExponentDigits => Some("write the exponent's digits, e.g. `1e-3`"),
+        LexError::UnsupportedRadix => Some("write the value in decimal"),
+        LexError::UnterminatedString => Some("strings end with `\"` on the same line"),
+        _ => None,
+    };
+    SyntaxError {
+        span,
+        message: error.message().to_string(),
+        label: error.message().to_string(),
+        hint: hint.map(str::to_string),
+    }
+}
+
+/// Reject bracket nesting deeper than [`MAX_NESTING_DEPTH`] before the
+/// recursive-descent parser sees it.
+fn check_nesting(tokens: &[(Token<'_>, Span)]) -> Option<SyntaxError> {
+    let mut depth = 0usize;
+    for (token, span) in tokens {
+        match token {
+            Token::LParen | Token::LBracket | Token::LBrace => {
+                depth += 1;
+                if depth > MAX_NESTING_DEPTH {
+                    return Some(SyntaxError {
+                        span: *span,
+                        message: format!(
+                            "brackets nested too deeply (more than {MAX_NESTING_DEPTH} levels)"
+                        ),
+                        label: "this bracket is too deep".to_string(),
+                        hint: Some("split the expression with `let` bindings".to_string()),
+                    });
+                }
+            }
+            Token::RParen | Token::RBracket | Token::RBrace => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+    }
+    None
+}
+
+/// Replace any expression deeper than [`MAX_EXPRESSION_DEPTH`] by an error
+/// node, walking with an explicit stack (never recursion), and take the deep
+/// tree apart iteratively so dropping it cannot overflow the stack either.
+fn limit_expression_depth(module: &mut Module, errors: &mut Vec<SyntaxError>) {
+    let mut roots: Vec<&mut Expr> = Vec::new();
+    for item in &mut module.items {
+        if let ItemKind::Function(function) = &mut item.kind {
+            for param in &mut function.params {
+                if let Some(default) = &mut param.default {
+                    roots.push(default);
+                }
+            }
+            collect_block_roots(&mut function.body, &mut roots);
+        }
+    }
+    // The blocks inside expressions are visited as part of their expression.
+    for root in roots {
+        if let Some(span) = find_too_deep(root) {
+            errors.push(SyntaxError {
+                span,
+                message: format!(
+                    "expression nested too deeply (more than {MAX_EXPRESSION_DEPTH} levels)"
+                ),
+                label: "this expression is too deep".to_string(),
+                hint: Some("split it into several `let` bindings".to_string()),
+            });
+            let deep = std::mem::replace(
+                root,
+                Expr {
+                    kind: ExprKind::Error,
+                    span,
+                },
+            );
+            dismantle(deep);
+        }
+    }
+}
+
+fn collect_block_roots<'a>(block: &'a mut Block, roots: &mut Vec<&'a mut Expr>) {
+    for stmt in &mut block.stmts {
+        match &mut stmt.kind {
+            StmtKind::Let { value, .. } | StmtKind::Assign { value, .. } => roots.push(value),
+            StmtKind::For {
+                start, end, body, ..
+            } => {
+                roots.push(start);
+                roots.push(end);
+                collect_block_roots(body, roots);
+            }
+            StmtKind::Return(Some(value)) | StmtKind::Expr(value) => roots.push(value),
+            StmtKind::Return(None) | StmtKind::Error => {}
+        }
+    }
+    if let Some(tail) = &mut block.tail {
+        roots.push(tail);
+    }
+}
+
+/// The immediate sub-expressions of an expression (statements inside blocks
+/// included), for the iterative walks.
+fn children(expr: &Expr) -> Vec<&Expr> {
+    let mut out: Vec<&Expr> = Vec::new();
+    fn block_children<'a>(block: &'a Block, out: &mut Vec<&'a Expr>) {
+        for stmt in &block.stmts {
+            match &stmt.kind {
+                StmtKind::Let { value, .. } | StmtKind::Assign { value, .. } => out.push(value),
+                StmtKind::For {
+                    start, end, body, ..
+                } => {
+                    out.push(start);
+                    out.push(end);
+                    block_children(body, out);
+                }
+                StmtKind::Return(Some(value)) | StmtKind::Expr(value) => out.push(value),
+                StmtKind::Return(None) | StmtKind::Error => {}
+            }
+        }
+        if let Some(tail) = &block.tail {
+            out.push(tail);
+        }
+    }
+    match &expr.kind {
+        ExprKind::Unary(_, a) | ExprKind::Paren(a) | ExprKind::Field { base: a, .. } => {
+            out.push(a.as_ref())
+        }
+        ExprKind::Binary(_, a, b) => {
+            out.push(a.as_ref());
+            out.push(b.as_ref());
+        }
+        ExprKind::Call { args, .. } | ExprKind::Array(args) => out.extend(args.iter()),
+        ExprKind::Record(fields) => out.extend(fields.iter().map(|(_, e)| e)),
+        ExprKind::If {
+            cond,
+            then_branch,
+            else_branch,
+        } => {
+            out.push(cond.as_ref());
+            block_children(then_branch, &mut out);
+            if let Some(e) = else_branch {
+                out.push(e.as_ref());
+            }
+        }
+        ExprKind::Block(block) => block_children(block, &mut out),
+        _ => {}
+    }
+    out
+}
+
+/// The span of the first node found below depth [`MAX_EXPRESSION_DEPTH`].
+fn find_too_deep(root: &Expr) -> Option<Span> {
+    let mut stack: Vec<(&Expr, usize)> = vec![(root, 1)];
+    while let Some((expr, depth)) = stack.pop() {
+        if depth > MAX_EXPRESSION_DEPTH {
+            return Some(root.span);
+        }
+        for child in children(expr) {
+            stack.push((child, depth + 1));
+        }
+    }
+    None
+}
+
+/// Drop a deep tree without recursion: move every child out into a work list.
+fn dismantle(root: Expr) {
+    let mut work = vec![root];
+    while let Some(mut expr) = work.pop() {
+        let kind = std::mem::replace(&mut expr.kind, ExprKind::Error);
+        match kind {
+            ExprKind::Unary(_, a) | ExprKind::Paren(a) | ExprKind::Field { base: a, .. } => {
+                work.push(*a)
+            }
+            ExprKind::Binary(_, a, b) => {
+                work.push(*a);
+                work.push(*b);
+            }
+            ExprKind::Call { args, .. } | ExprKind::Array(args) => work.extend(args),
+            ExprKind::Record(fields) => work.extend(fields.into_iter().map(|(_, e)| e)),
+            ExprKind::If {
+                cond,
+                then_branch,
+                else_branch,
+            } => {
+                work.push(*cond);
+                work.push(Expr {
+                    kind: ExprKind::Block(then_branch),
+                    span: expr.span,
+                });
+                if let Some(e) = else_branch {
+                    work.push(*e);
+                }
+            }
+            ExprKind::Block(block) => {
+                for stmt in block.stmts {
+                    match stmt.kind {
+                        StmtKind::Let { value, .. } | StmtKind::Assign { value, .. } => {
+                            work.push(value)
+                        }
+                        StmtKind::For {
+                            start, end, body, ..
+                        } => {
+                            work.push(start);
+                            work.push(end);
+                            work.push(Expr {
+                                kind: ExprKind::Block(body),
+                                span: expr.span,
+                            });
+                        }
+                        StmtKind::Return(Some(value)) | StmtKind::Expr(value) => work.push(value),
+                        StmtKind::Return(None) | StmtKind::Error => {}
+                    }
+                }
+                if let Some(tail) = block.tail {
+                    work.push(*tail);
+                }
+            }
+            _ => {}
+        }
+    }
+}
+
+fn describe_pattern(pattern: &chumsky::error::RichPattern<'_, Token<'_>>) -> String {
+    use chumsky::error::RichPattern;
+    match pattern {
+        RichPattern::Token(token) => token.to_string(),
+        RichPattern::Label(label) => label.to_string(),
+        RichPattern::Identifier(identifier) => format!("`{identifier}`"),
+        RichPattern::Any => "any token".to_string(),
+        RichPattern::SomethingElse => "something else".to_string(),
+        RichPattern::EndOfInput => "end of file".to_string(),
+    }
+}
+
+fn convert_error(error: Rich<'_, Token<'_>, SimpleSpan>) -> SyntaxError {
+    let span = Span::new(error.span().start, error.span().end);
+    match error.reason() {
+        chumsky::error::RichReason::Custom(message) => SyntaxError {
+            span,
+            message: message.clone(),
+            label: message.clone(),
+            hint: None,
+        },
+        chumsky::error::RichReason::ExpectedFound { expected, found } => {
+            let found_text = match found {
+                Some(token) => token.to_string(),
+                None => "end of file".to_string(),
+            };
+            let mut expected_texts: Vec<String> = expected
+                .iter()
+                .filter(|p| !matches!(p, chumsky::error::RichPattern::SomethingElse))
+                .map(describe_pattern)
+                .collect();
+            expected_texts.sort();
+            expected_texts.dedup();
+            let expected_text = match expected_texts.len() {
+                0 => "something else".to_string(),
+                1 => expected_texts[0].clone(),
+                _ => {
+                    let last = expected_texts.pop().unwrap_or_default();
+                    format!("{} or {}", expected_texts.join(", "), last)
+                }
+            };
+            let hint = if found.is_none() {
+                Some("is a closing bracket missing?".to_string())
+            } else {
+                None
+            };
+            SyntaxError {
+                span,
+                message: format!("unexpected {found_text}, expected {expected_text}"),
+                label: format!("unexpected {found_text}"),
+                hint,
+            }
+        }
+    }
+}
+
+fn sp(span: SimpleSpan) -> Span {
+    Span::new(span.start, span.end)
+}
+
+type Extra<'src> = extra::Err<Rich<'src, Token<'src>, SimpleSpan>>;
+
+/// A statement while parsing a block, before the tail is split off:
+/// whether a `;` followed it decides if it may be the block's value.
+#[derive(Clone)]
+struct RawStmt {
+    stmt: Stmt,
+    has_semicolon: bool,
+}
+
+fn is_block_like(expr: &Expr) -> bool {
+    matches!(expr.kind, ExprKind::If { .. } | ExprKind::Block(_))
+}
+
+fn ident_parser<'src, I>() -> impl Parser<'src, I, Ident, Extra<'src>> + Clone
+where
+    I: ValueInput<'src, Token = Token<'src>, Span = SimpleSpan>,
+{
+    select! { Token::Ident(name) => name }
+        .map_with(|name: &str, e| Ident {
+            name: name.to_string(),
+            span: sp(e.span()),
+        })
+        .labelled("name")
+}
+
+fn type_parser<'src, I>() -> impl Parser<'src, I, TypeExpr, Extra<'src>> + Clone
+where
+    I: ValueInput<'src, Token = Token<'src>, Span = SimpleSpan>,
+{
+    select! { Token::Ident(name) => name }
+        .map_with(|name: &str, e| TypeExpr {
+            name: name.to_string(),
+            span: sp(e.span()),
+        })
+        .labelled("type")
+}
+
+fn error_expr(span: SimpleSpan) -> Expr {
+    Expr {
+        kind: ExprKind::Error,
+        span: sp(span),
+    }
+}
+
+/// The block and expression parsers, mutually recursive.
+fn block_and_expr_parsers<'src, I>() -> (
+    impl Parser<'src, I, Block, Extra<'src>> + Clone,
+    impl Parser<'src, I, Expr, Extra<'src>> + Clone,
+)
+where
+    I: ValueInput<'src, Token = Token<'src>, Span = SimpleSpan>,
+{
+    let mut expr = Recursive::declare();
+    let mut block = Recursive::declare();
+    let ident = ident_parser();
+
+    let literal = select! {
+        Token::Float(x) => ExprKind::Float(x),
+        Token::Int(i) => ExprKind::Int(i),
+        Token::True => ExprKind::Bool(true),
+        Token::False => ExprKind::Bool(false),
+        Token::Color(c) => ExprKind::Color(c),
+    }
+    .map_with(|kind, e| Expr {
+        kind,
+        span: sp(e.span()),
+    });
+
+    let comma_list = expr
+        .clone()
+        .separated_by(just(Token::Comma))
+        .allow_trailing()
+        .collect::<Vec<Expr>>();
+
+    let name_or_call = ident
+        .clone()
+        .then(
+            comma_list
+                .clone()
+                .delimited_by(just(Token::LParen), just(Token::RParen))
+                .or_not(),
+        )
+        .map_with(|(callee, args), e| Expr {
+            kind: match args {
+                Some(args) => ExprKind::Call { callee, args },
+                None => ExprKind::Name(callee.name),
+            },
+            span: sp(e.span()),
+        });
+
+    let paren = expr
+        .clone()
+        .delimited_by(just(Token::LParen), just(Token::RParen))
+        .map_with(|inner, e| Expr {
+            kind: ExprKind::Paren(Box::new(inner)),
+            span: sp(e.span()),
+        });
+
+    let array = comma_list
+        .delimited_by(just(Token::LBracket), just(Token::RBracket))
+        .map_with(|items, e| Expr {
+            kind: ExprKind::Array(items),
+            span: sp(e.span()),
+        });
+
+    let record = ident
+        .clone()
+        .then_ignore(just(Token::Colon))
+        .then(expr.clone())
+        .separated_by(just(Token::Comma))
+        .at_least(1)
+        .allow_trailing()
+        .collect::<Vec<(Ident, Expr)>>()
+        .delimited_by(just(Token::LBrace), just(Token::RBrace))
+        .map_with(|fields, e| Expr {
+            kind: ExprKind::Record(fields),
+            span: sp(e.span()),
+        });
+
+    let block_expr = block.clone().map_with(|b, e| Expr {
+        kind: ExprKind::Block(b),
+        span: sp(e.span()),
+    });
+
+    let if_expr = recursive(|if_expr| {
+        just(Token::If)
+            .ignore_then(expr.clone())
+            .then(block.clone())
+            .then(
+                just(Token::Else)
+                    .ignore_then(block_expr.clone().or(if_expr))
+                    .or_not(),
+            )
+            .map_with(|((cond, then_branch), else_branch), e| Expr {
+                kind: ExprKind::If {
+                    cond: Box::new(cond),
+                    then_branch,
+                    else_branch: else_branch.map(Box::new),
+                },
+                span: sp(e.span()),
+            })
+    });
+
+    let atom = choice((
+        literal,
+        name_or_call,
+        paren,
+        array,
+        record,
+        block_expr,
+        if_expr,
+    ))
+    .recover_with(via_parser(nested_delimiters(
+        Token::LParen,
+        Token::RParen,
+        [
+            (Token::LBracket, Token::RBracket),
+            (Token::LBrace, Token::RBrace),
+        ],
+        error_expr,
+    )))
+    .recover_with(via_parser(nested_delimiters(
+        Token::LBracket,
+        Token::RBracket,
+        [
+            (Token::LParen, Token::RParen),
+            (Token::LBrace, Token::RBrace),
+        ],
+        error_expr,
+    )))
+    .labelled("expression")
+    .boxed();
+
+    let postfix = atom.foldl_with(
+        just(Token::Dot).ignore_then(ident.clone()).repeated(),
+        |base, field, e| Expr {
+            kind: ExprKind::Field {
+                base: Box::new(base),
+                field,
+            },
+            span: sp(e.span()),
+        },
+    );
+
+    let unary_op = select! {
+        Token::Minus => UnaryOp::Neg,
+        Token::Bang => UnaryOp::Not,
+    }
+    .map_with(|op, e| (op, sp(e.span())));
+    let unary = unary_op
+        .repeated()
+        .foldr_with(postfix, |(op, op_span), operand: Expr, _| {
+            let span = op_span.to(operand.span);
+            Expr {
+                kind: ExprKind::Unary(op, Box::new(operand)),
+                span,
+            }
+        })
+        .boxed();
+
+    fn binary_level<'src, I, P, O>(
+        operand: P,
+        op: O,
+    ) -> impl Parser<'src, I, Expr, Extra<'src>> + Clone
+    where
+        I: ValueInput<'src, Token = Token<'src>, Span = SimpleSpan>,
+        P: Parser<'src, I, Expr, Extra<'src>> + Clone,
+        O: Parser<'src, I, BinaryOp, Extra<'src>> + Clone,
+    {
+        operand.clone().foldl_with(
+            op.then(operand).repeated(),
+            |a: Expr, (op, b): (BinaryOp, Expr), _| {
+                let span = a.span.to(b.span);
+                Expr {
+                    kind: ExprKind::Binary(op, Box::new(a), Box::new(b)),
+                    span,
+                }
+            },
+        )
+    }
+
+    let product = binary_level(
+        unary,
+        select! { Token::Star => BinaryOp::Mul, Token::Slash => BinaryOp::Div, Token::Percent => BinaryOp::Rem },
+    )
+    .boxed();
+    let sum = binary_level(
+        product,
+        select! { Token::Plus => BinaryOp::Add, Token::Minus => BinaryOp::Sub },
+    )
+    .boxed();
+    let comparison = binary_level(
+        sum,
+        select! { Token::Lt => BinaryOp::Lt, Token::Le => BinaryOp::Le, Token::Gt => BinaryOp::Gt, Token::Ge => BinaryOp::Ge },
+    )
+    .boxed();
+    let equality = binary_level(
+        comparison,
+        select! { Token::EqEq => BinaryOp::Eq, Token::NotEq => BinaryOp::Ne },
+    )
+    .boxed();
+    let and = binary_level(equality, just(Token::AndAnd).to(BinaryOp::And)).boxed();
+    let or = binary_level(and, just(Token::OrOr).to(BinaryOp::Or)).boxed();
+    expr.define(or.labelled("expression"));
+
+    // Statements.
+    let semicolon = just(Token::Semi).or_not().map(|s| s.is_some());
+    let let_stmt = just(Token::Let)
+        .ignore_then(just(Token::Mut).or_not().map(|m| m.is_some()))
+        .then(ident.clone())
+        .then(just(Token::Colon).ignore_then(type_parser()).or_not())
+        .then_ignore(just(Token::Assign))
+        .then(expr.clone())
+        .then_ignore(just(Token::Semi))
+        .map_with(|(((mutable, name), ty), value), e| RawStmt {
+            stmt: Stmt {
+                kind: StmtKind::Let {
+                    mutable,
+                    name,
+                    ty,
+                    value,
+                },
+                span: sp(e.span()),
+            },
+            has_semicolon: true,
+        });
+    let assign_op = select! {
+        Token::Assign => AssignOp::Set,
+        Token::PlusAssign => AssignOp::Add,
+        Token::MinusAssign => AssignOp::Sub,
+        Token::StarAssign => AssignOp::Mul,
+        Token::SlashAssign => AssignOp::Div,
+    };
+    let assign_stmt = ident
+        .clone()
+        .then(assign_op)
+        .then(expr.clone())
+        .then(semicolon.clone())
+        .map_with(|(((target, op), value), has_semicolon), e| RawStmt {
+            stmt: Stmt {
+                kind: StmtKind::Assign { target, op, value },
+                span: sp(e.span()),
+            },
+            has_semicolon,
+        });
+    let for_stmt = just(Token::For)
+        .ignore_then(ident.clone())
+        .then_ignore(just(Token::In))
+        .then(expr.clone())
+        .then_ignore(just(Token::DotDot))
+        .then(expr.clone())
+        .then(block.clone())
+        .then(semicolon.clone())
+        .map_with(|((((var, start), end), body), _), e| RawStmt {
+            stmt: Stmt {
+                kind: StmtKind::For {
+                    var,
+                    start,
+                    end,
+                    body,
+                },
+                span: sp(e.span()),
+            },
+            // A loop is block-like: it may stand without `;` anywhere.
+            has_semicolon: true,
+        });
+    let return_stmt = just(Token::Return)
+        .ignore_then(expr.clone().or_not())
+        .then(semicolon.clone())
+        .map_with(|(value, _), e| RawStmt {
+            stmt: Stmt {
+                kind: StmtKind::Return(value),
+                span: sp(e.span()),
+            },
+            // `return x` ends its block with or without `;`.
+            has_semicolon: true,
+        });
+    let expr_stmt = expr
+        .clone()
+        .then(semicolon)
+        .map_with(|(value, has_semicolon), e| RawStmt {
+            stmt: Stmt {
+                kind: StmtKind::Expr(value),
+                span: sp(e.span()),
+            },
+            has_semicolon,
+        });
+    // Skip a bad statement up to its `;` (consumed) or the block's `}` (not
+    // consumed), so the statements after it are still parsed.
+    let stmt_recovery = any()
+        .and_is(just(Token::Semi).or(just(Token::RBrace)).not())
+        .repeated()
+        .at_least(1)
+        .then(just(Token::Semi).or_not())
+        .map_with(|_, e| RawStmt {
+            stmt: Stmt {
+                kind: StmtKind::Error,
+                span: sp(e.span()),
+            },
+            has_semicolon: true,
+        });
+    let stmt = choice((let_stmt, for_stmt, return_stmt, assign_stmt, expr_stmt))
+        .labelled("statement")
+        .recover_with(via_parser(stmt_recovery))
+        .boxed();
+
+    block.define(
+        stmt.repeated()
+            .collect::<Vec<RawStmt>>()
+            .delimited_by(just(Token::LBrace), just(Token::RBrace))
+            .validate(|raw: Vec<RawStmt>, e, emitter| {
+                let count = raw.len();
+                let mut stmts = Vec::with_capacity(count);
+                let mut tail = None;
+                for (index, raw_stmt) in raw.into_iter().enumerate() {
+                    let is_last = index + 1 == count;
+                    match raw_stmt.stmt.kind {
+                        StmtKind::Expr(value) if !raw_stmt.has_semicolon && is_last => {
+                            tail = Some(Box::new(value));
+                        }
+                        StmtKind::Expr(ref value)
+                            if !raw_stmt.has_semicolon && !is_block_like(value) =>
+                        {
+                            emitter.emit(Rich::custom(
+                                SimpleSpan::from(value.span.end..value.span.end),
+                                "expected `;` after this expression",
+                            ));
+                            stmts.push(raw_stmt.stmt);
+                        }
+                        StmtKind::Assign { .. } if !raw_stmt.has_semicolon => {
+                            emitter.emit(Rich::custom(
+                                SimpleSpan::from(raw_stmt.stmt.span.end..raw_stmt.stmt.span.end),
+                                "expected `;` after the assignment",
+                            ));
+                            stmts.push(raw_stmt.stmt);
+                        }
+                        _ => stmts.push(raw_stmt.stmt),
+                    }
+                }
+                Block {
+                    stmts,
+                    tail,
+                    span: sp(e.span()),
+                }
+            })
+            .recover_with(via_parser(nested_delimiters(
+                Token::LBrace,
+                Token::RBrace,
+                [
+                    (Token::LParen, Token::RParen),
+                    (Token::LBracket, Token::RBracket),
+                ],
+                |span| Block {
+                    stmts: vec![Stmt {
+                        kind: StmtKind::Error,
+                        span: sp(span),
+                    }],
+                    tail: None,
+                    span: sp(span),
+                },
+            )))
+            .labelled("block"),
+    );
+
+    (block, expr)
+}
+
+fn module_parser<'src, I>() -> impl Parser<'src, I, Module, Extra<'src>>
+where
+    I: ValueInput<'src, Token = Token<'src>, Span = SimpleSpan>,
+{
+    let (block, expr) = block_and_expr_parsers();
+    let ident = ident_parser();
+
+    let param = ident
+        .clone()
+        .then_ignore(just(Token::Colon))
+        .then(type_parser())
+        .then(just(Token::Assign).ignore_then(expr).or_not())
+        .map_with(|((name, ty), default), e| Param {
+            name,
+            ty,
+            default,
+            span: sp(e.span()),
+        })
+        .labelled("parameter");
+    let params = param
+        .separated_by(just(Token::Comma))
+        .allow_trailing()
+        .collect::<Vec<Param>>()
+        .delimited_by(just(Token::LParen), just(Token::RParen));
+
+    let record_result = ident
+        .clone()
+        .then_ignore(just(Token::Colon))
+        .then(type_parser())
+        .separated_by(just(Token::Comma))
+        .allow_trailing()
+        .collect::<Vec<(Ident, TypeExpr)>>()
+        .delimited_by(just(Token::LBrace), just(Token::RBrace))
+        .map_with(|fields, e| ResultType::Record(fields, sp(e.span())));
+    let result = just(Token::Arrow)
+        .ignore_then(type_parser().map(ResultType::Single).or(record_result))
+        .labelled("`->` and the result type");
+
+    let kind = select! {
+        Token::Texture => FunctionKind::Texture,
+        Token::Fn => FunctionKind::Helper,
+    };
+    let function = kind
+        .then(ident)
+        .then(params)
+        .then(result)
+        .then(block)
+        .map_with(|((((kind, name), params), result), body), e| Item {
+            kind: ItemKind::Function(FunctionDecl {
+                kind,
+                name,
+                params,
+                result,
+                body,
+            }),
+            span: sp(e.span()),
+        });
+
+    let import = just(Token::Import)
+        .ignore_then(
+            select! { Token::Str(path) => path }
+                .map_with(|path: &str, e| (path.to_string(), sp(e.span()))),
+        )
+        .then_ignore(just(Token::Semi))
+        .map_with(|(path, path_span), e| Item {
+            kind: ItemKind::Import { path, path_span },
+            span: sp(e.span()),
+        });
+
+    // Skip to the next `texture`, `fn` or `import` after a bad item.
+    let item_start = choice((just(Token::Texture), just(Token::Fn), just(Token::Import)));
+    let item_recovery = any()
+        .then(any().and_is(item_start.not()).repeated())
+        .map_with(|_, e| Item {
+            kind: ItemKind::Error,
+            span: sp(e.span()),
+        });
+    let item = function
+        .or(import)
+        .labelled("`texture`, `fn` or `import`")
+        .recover_with(via_parser(item_recovery));
+
+    item.repeated()
+        .collect::<Vec<Item>>()
+        .map(|items| Module { items })
+}
