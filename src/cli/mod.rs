@@ -2,6 +2,8 @@
 //! an exit code: 0 success, 1 a problem in the user's input (diagnostics
 //! printed), 2 a usage or I/O error.
 
+mod check;
+
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
@@ -14,8 +16,13 @@ pub struct Cli {
 }
 
 #[derive(Subcommand, Debug)]
-pub enum Command {}
+pub enum Command {
+    /// Check a texture script: diagnostics only, exit 1 on error.
+    Check(check::CheckArgs),
+}
 
 pub fn run(cli: Cli) -> ExitCode {
-    match cli.command {}
+    match cli.command {
+        Command::Check(args) => check::run(args),
+    }
 }

@@ -83,7 +83,6 @@ impl Diagnostics {
     fn render_one(&self, diagnostic: &Diagnostic, colour: bool) -> String {
         use ariadne::{Color, Config, Label, Report, ReportKind};
         let file = &self.files[diagnostic.file.0 as usize];
-        let (line, column) = line_col(&file.text, diagnostic.span.start);
         let config = Config::default()
             .with_color(colour)
             .with_index_type(ariadne::IndexType::Byte);
@@ -100,10 +99,7 @@ impl Diagnostics {
             (file.name.clone(), clamp(diagnostic.span, &file.text)),
         )
         .with_config(config)
-        .with_message(format!(
-            "{}\n   at {}:{}:{}",
-            diagnostic.message, file.name, line, column
-        ))
+        .with_message(&diagnostic.message)
         .with_label(primary);
         for (note_file, note_span, note) in &diagnostic.notes {
             let note_text = &self.files[note_file.0 as usize].text;

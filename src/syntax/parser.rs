@@ -23,9 +23,9 @@ use chumsky::prelude::*;
 /// input is an error, found before parsing, so no recursion can overflow.
 pub const MAX_NESTING_DEPTH: usize = 256;
 
-/// The deepest expression tree accepted (e.g. a chain of 5000 `+`);
+/// The deepest expression tree accepted (e.g. a chain of 600 `+`);
 /// the checker and the VM recurse over the tree.
-pub const MAX_EXPRESSION_DEPTH: usize = 2000;
+pub const MAX_EXPRESSION_DEPTH: usize = 512;
 
 /// A syntax error: where, what, and an optional hint.
 #[derive(Clone, Debug, PartialEq)]
@@ -42,11 +42,35 @@ pub fn parse(source: &str) -> (Module, Vec<SyntaxError>) {
     let tokens = lex(source);
     let mut errors = Vec::new();
     let mut good_tokens = Vec::with_capacity(tokens.len());
+    // Parse errors right after a bad token, or after an unterminated comment
+    // or string (which runs to the end of the file), are consequences of
+    // the lexical error: they are not reported again.
+    let mut suppressed_starts: Vec<usize> = Vec::new();
+    let mut suppress_from = usize::MAX;
+    let mut after_error = false;
     for (token, span) in tokens {
         match token {
-            Token::Error(error) => errors.push(lex_error(error, span)),
-            other => good_tokens.push((other, span)),
+            Token::Error(error) => {
+                if matches!(
+                    error,
+                    LexError::UnterminatedComment | LexError::UnterminatedString
+                ) {
+                    suppress_from = suppress_from.min(span.start);
+                }
+                errors.push(lex_error(error, span));
+                after_error = true;
+            }
+            other => {
+                if after_error {
+                    suppressed_starts.push(span.start);
+                    after_error = false;
+                }
+                good_tokens.push((other, span));
+            }
         }
+    }
+    if after_error {
+        suppressed_starts.push(source.len());
     }
     if let Some(error) = check_nesting(&good_tokens) {
         errors.push(error);
@@ -62,7 +86,12 @@ pub fn parse(source: &str) -> (Module, Vec<SyntaxError>) {
         (token, span)
     });
     let (module, parse_errors) = module_parser().parse(stream).into_output_errors();
-    errors.extend(parse_errors.into_iter().map(convert_error));
+    errors.extend(
+        parse_errors
+            .into_iter()
+            .map(convert_error)
+            .filter(|e| e.span.start < suppress_from && !suppressed_starts.contains(&e.span.start)),
+    );
     let mut module = module.unwrap_or_default();
     limit_expression_depth(&mut module, &mut errors);
     (module, errors)

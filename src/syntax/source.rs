@@ -22,7 +22,7 @@ pub const PRELUDE_SOURCE: &str = include_str!("../../lang/prelude.texl");
 
 /// Finds the text of imported files. The CLI reads the file system; tests
 /// use [`MemoryLoader`].
-pub trait SourceLoader {
+pub trait SourceLoader: Sync {
     /// Load `name` (already resolved relative to the importer by
     /// [`resolve_import`]). `Err` carries a message such as "file not found".
     fn load(&self, name: &str) -> Result<String, String>;

@@ -1,0 +1,52 @@
+//! `texl check FILE.texl`: diagnostics only.
+//!
+//! Exit 0 and nothing on stdout for a good script; exit 1 with diagnostics on
+//! stderr for a bad one; exit 2 for a usage or I/O error (missing file, not
+//! UTF-8, a directory).
+
+use std::io::{IsTerminal, Write};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use texl::check::{FileSystemLoader, check_source};
+
+#[derive(clap::Args, Debug)]
+pub struct CheckArgs {
+    /// The texture script to check.
+    pub file: PathBuf,
+}
+
+pub fn run(args: CheckArgs) -> ExitCode {
+    let name = args.file.to_string_lossy().into_owned();
+    let bytes = match std::fs::read(&args.file) {
+        Ok(bytes) => bytes,
+        Err(error) => {
+            eprintln!("error: cannot read {name}: {error}");
+            return ExitCode::from(2);
+        }
+    };
+    let source = match String::from_utf8(bytes) {
+        Ok(source) => source,
+        Err(error) => {
+            eprintln!(
+                "error: {name} is not valid UTF-8 (first bad byte at offset {})",
+                error.utf8_error().valid_up_to()
+            );
+            return ExitCode::from(2);
+        }
+    };
+    match check_source(&name, &source, &FileSystemLoader) {
+        Ok(_) => ExitCode::SUCCESS,
+        Err(diagnostics) => {
+            let colour = std::io::stderr().is_terminal();
+            let mut stderr = std::io::stderr().lock();
+            let _ = stderr.write_all(diagnostics.render(colour).as_bytes());
+            let count = diagnostics.len();
+            let _ = writeln!(
+                stderr,
+                "error: {name}: {count} error{}",
+                if count == 1 { "" } else { "s" }
+            );
+            ExitCode::from(1)
+        }
+    }
+}
