@@ -16,6 +16,9 @@ struct Signature {
     name_span: Span,
     params: Vec<Param>,
     output: Output,
+    /// The signature itself had errors: its body is not checked, so a
+    /// wrong parameter type gives one diagnostic, not one per use.
+    poisoned: bool,
 }
 
 /// One loaded, parsed file.
@@ -91,20 +94,33 @@ fn conversion_cost(from: Type, to: Type, allow_broadcast: bool) -> Option<u32> {
     }
 }
 
-/// Classic dynamic-programming edit distance, for "did you mean" hints.
+/// Optimal-string-alignment edit distance (insertions, deletions,
+/// substitutions and adjacent transpositions each cost 1), for "did you
+/// mean" hints: `flaot` is one step from `float`.
 fn edit_distance(a: &str, b: &str) -> usize {
     let a: Vec<char> = a.chars().collect();
     let b: Vec<char> = b.chars().collect();
-    let mut previous: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.iter().enumerate() {
-        let mut current = vec![i + 1; b.len() + 1];
-        for (j, cb) in b.iter().enumerate() {
-            let substitution = previous[j] + usize::from(ca != cb);
-            current[j + 1] = substitution.min(previous[j + 1] + 1).min(current[j] + 1);
-        }
-        previous = current;
+    let width = b.len() + 1;
+    let mut d = vec![0usize; (a.len() + 1) * width];
+    for i in 0..=a.len() {
+        d[i * width] = i;
     }
-    previous[b.len()]
+    for (j, cell) in d.iter_mut().enumerate().take(width) {
+        *cell = j;
+    }
+    for i in 1..=a.len() {
+        for j in 1..=b.len() {
+            let cost = usize::from(a[i - 1] != b[j - 1]);
+            let mut best = (d[(i - 1) * width + j] + 1)
+                .min(d[i * width + j - 1] + 1)
+                .min(d[(i - 1) * width + j - 1] + cost);
+            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
+                best = best.min(d[(i - 2) * width + j - 2] + 1);
+            }
+            d[i * width + j] = best;
+        }
+    }
+    d[a.len() * width + b.len()]
 }
 
 /// The closest candidate within a distance that scales with the name length.
@@ -408,7 +424,9 @@ impl<'a> Checker<'a> {
                 ));
                 continue;
             }
-            let signature = self.check_signature(file, decl);
+            let errors_before = self.diagnostics.len();
+            let mut signature = self.check_signature(file, decl);
+            signature.poisoned = self.diagnostics.len() > errors_before;
             let id = FunctionId(self.signatures.len() as u32);
             self.function_names.insert(name, id);
             self.signatures.push(signature);
@@ -500,6 +518,7 @@ impl<'a> Checker<'a> {
             name_span: decl.name.span,
             params,
             output,
+            poisoned: false,
         }
     }
 
@@ -531,6 +550,9 @@ impl<'a> Checker<'a> {
     fn check_function(&mut self, id: FunctionId) -> Option<Function> {
         let decl = self.declarations[id.0 as usize];
         let signature = &self.signatures[id.0 as usize];
+        if signature.poisoned {
+            return None;
+        }
         let file = signature.file;
         let output = signature.output.clone();
         let params = signature.params.clone();

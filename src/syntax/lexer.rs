@@ -25,6 +25,8 @@ pub enum LexError {
     UnsupportedRadix,
     /// An integer literal above the `int` range.
     IntegerTooLarge,
+    /// A float literal beyond the finite `f64` range (`1e999`).
+    FloatTooLarge,
     /// `#` not followed by exactly six hex digits.
     InvalidColor,
 }
@@ -41,6 +43,7 @@ impl LexError {
                 "invalid number: only decimal literals are supported (no 0x, 0b, 0o)"
             }
             LexError::IntegerTooLarge => "invalid number: integer literal too large for `int`",
+            LexError::FloatTooLarge => "invalid number: float literal too large",
             LexError::InvalidColor => {
                 "invalid colour literal: expected `#` and six hex digits, e.g. `#ff8800`"
             }
@@ -248,7 +251,8 @@ fn number<'src>(lex: &mut logos::Lexer<'src, Token<'src>>) -> FilterResult<Token
     let text = lex.slice();
     if is_float {
         match text.parse::<f64>() {
-            Ok(value) => FilterResult::Emit(Token::Float(value)),
+            Ok(value) if value.is_finite() => FilterResult::Emit(Token::Float(value)),
+            Ok(_) => FilterResult::Error(LexError::FloatTooLarge),
             Err(_) => FilterResult::Error(LexError::UnexpectedCharacter),
         }
     } else {
