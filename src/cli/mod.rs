@@ -5,6 +5,8 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+mod noise;
+
 /// texl: a procedural texture language and rendering engine.
 #[derive(Parser, Debug)]
 #[command(name = "texl", version, about, long_about = None)]
@@ -14,8 +16,13 @@ pub struct Cli {
 }
 
 #[derive(Subcommand, Debug)]
-pub enum Command {}
+pub enum Command {
+    /// Evaluate a noise function at one point and print the value.
+    Noise(noise::NoiseArgs),
+}
 
 pub fn run(cli: Cli) -> ExitCode {
-    match cli.command {}
+    match cli.command {
+        Command::Noise(args) => noise::run(args),
+    }
 }

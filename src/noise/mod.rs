@@ -1,1 +1,55 @@
-//! (module noise: not yet built)
+//! The numeric heart of texl: lattice noise, turbulence / fBm and splines.
+//!
+//! **Invariant:** this module knows nothing of the language; it depends on
+//! nothing else in the crate.
+//!
+//! Everything is generic over [`Real`] (`f32`, `f64`) and offered in a
+//! scalar form and a batch form over structure-of-arrays slices (`*_batch`),
+//! which the VM calls per instruction. Batch results equal the scalar ones
+//! bit for bit on every dispatch path (AVX2, SSE4.1, portable).
+//!
+//! - Lattice: Perlin's permutation ([`PERLIN_PERMUTATION`]), index
+//!   `floor(x) mod 256` with a true floor for every finite input.
+//! - Gradient noise: [`improved_noise3`] (Perlin 2002, exact), [`improved_noise4`]
+//!   (32 hypercube-edge gradients), cubic-fade variants.
+//! - Value noise: [`value_noise3_linear`], [`value_noise3_cubic`] (Watt §8.7.1),
+//!   [`value_noise4_linear`].
+//! - Fractals: [`turbulence3`], [`fbm3`], 4D forms, band-limited forms
+//!   (Watt §8.7.2, pbrt's octave clamp); see [`fractal`] for the formulas.
+//! - Splines: [`spline_catmull_rom`], [`spline_linear`] and colour forms.
+//!
+//! Non-finite inputs: a NaN or ±∞ coordinate gives NaN from every noise and
+//! fractal function (IEEE propagation; `x − floor(x)` is NaN); a finite
+//! input never gives NaN. Footprint rules are in [`fractal`].
+
+mod basis;
+mod batch;
+pub mod fractal;
+mod gradient;
+mod lattice;
+mod real;
+mod spline;
+mod value;
+
+pub use basis::{NoiseBasis, basis_noise3, basis_noise4};
+pub use batch::{
+    CHUNK_LANES, basis_noise3_batch, basis_noise4_batch, batch_dispatch_path,
+    fbm3_bandlimited_batch, fbm3_batch, fbm4_bandlimited_batch, fbm4_batch, improved_noise3_batch,
+    improved_noise4_batch, turbulence3_bandlimited_batch, turbulence3_batch,
+    turbulence4_bandlimited_batch, turbulence4_batch,
+};
+pub use fractal::{
+    FractalParams, bandlimited_octave_count, fbm3, fbm3_bandlimited, fbm4, fbm4_bandlimited,
+    turbulence3, turbulence3_bandlimited, turbulence4, turbulence4_bandlimited,
+};
+pub use gradient::{
+    gradient_noise3_cubic_fade, gradient_noise4_cubic_fade, improved_noise2, improved_noise3,
+    improved_noise4,
+};
+pub use lattice::PERLIN_PERMUTATION;
+pub use real::Real;
+pub use spline::{
+    spline_catmull_rom, spline_catmull_rom_batch, spline_catmull_rom_rgb,
+    spline_catmull_rom_rgb_batch, spline_linear, spline_linear_rgb,
+};
+pub use value::{value_noise3_cubic, value_noise3_linear, value_noise4_linear};

@@ -1,0 +1,122 @@
+//! `texl noise`: evaluate one noise or fractal function at one point and
+//! print the value with round-trip precision (the shortest decimal that
+//! parses back to the same float).
+
+use clap::{Args, ValueEnum};
+use std::process::ExitCode;
+use texl::noise::{self, FractalParams, Real};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum NoiseKind {
+    /// Perlin's 2002 improved (gradient) noise.
+    Gradient,
+    /// Value noise, trilinear.
+    ValueLinear,
+    /// Value noise, tricubic Catmull-Rom.
+    ValueCubic,
+    /// Σ |noise(2^i p)| / 2^i over the octaves.
+    Turbulence,
+    /// Σ noise(2^i p) / 2^i over the octaves.
+    Fbm,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Precision {
+    F32,
+    F64,
+}
+
+/// Evaluate a noise function at one point.
+#[derive(Args, Debug)]
+pub struct NoiseArgs {
+    /// The point, as x,y,z.
+    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true)]
+    pub at: String,
+    /// Time: evaluates the 4D form noise(x, y, z, t).
+    #[arg(long, allow_hyphen_values = true)]
+    pub time: Option<f64>,
+    /// Which function.
+    #[arg(long, value_enum, default_value = "gradient")]
+    pub kind: NoiseKind,
+    /// Octaves of turbulence / fbm.
+    #[arg(long, default_value_t = 8)]
+    pub octaves: u32,
+    /// Sample footprint for band-limited turbulence / fbm (0 = all octaves).
+    #[arg(long, allow_hyphen_values = true)]
+    pub footprint: Option<f64>,
+    /// Arithmetic precision.
+    #[arg(long, value_enum, default_value = "f64")]
+    pub precision: Precision,
+}
+
+fn parse_point(text: &str) -> Result<[f64; 3], String> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    if parts.len() != 3 {
+        return Err(format!("--at wants x,y,z (three numbers), got {text:?}"));
+    }
+    let mut point = [0.0; 3];
+    for (slot, part) in point.iter_mut().zip(&parts) {
+        *slot = part
+            .parse::<f64>()
+            .map_err(|_| format!("--at: {part:?} is not a number"))?;
+    }
+    Ok(point)
+}
+
+fn evaluate<R: Real>(args: &NoiseArgs, point: [f64; 3]) -> R {
+    let p = point.map(R::from_f64);
+    let time = args.time.map(R::from_f64);
+    let footprint = args.footprint.map(R::from_f64);
+    let params = FractalParams {
+        max_octaves: args.octaves,
+        ..FractalParams::default()
+    };
+    match (args.kind, time) {
+        (NoiseKind::Gradient, None) => noise::improved_noise3(p[0], p[1], p[2]),
+        (NoiseKind::Gradient, Some(t)) => noise::improved_noise4(p[0], p[1], p[2], t),
+        (NoiseKind::ValueLinear, None) => noise::value_noise3_linear(p[0], p[1], p[2]),
+        (NoiseKind::ValueLinear, Some(t)) => noise::value_noise4_linear(p[0], p[1], p[2], t),
+        (NoiseKind::ValueCubic, None) => noise::value_noise3_cubic(p[0], p[1], p[2]),
+        (NoiseKind::ValueCubic, Some(_)) => unreachable!("rejected in run"),
+        (NoiseKind::Turbulence, None) => match footprint {
+            None => noise::turbulence3(p, &params),
+            Some(w) => noise::turbulence3_bandlimited(p, w, &params),
+        },
+        (NoiseKind::Turbulence, Some(t)) => match footprint {
+            None => noise::turbulence4(p, t, &params),
+            Some(w) => noise::turbulence4_bandlimited(p, t, w, &params),
+        },
+        (NoiseKind::Fbm, None) => match footprint {
+            None => noise::fbm3(p, &params),
+            Some(w) => noise::fbm3_bandlimited(p, w, &params),
+        },
+        (NoiseKind::Fbm, Some(t)) => match footprint {
+            None => noise::fbm4(p, t, &params),
+            Some(w) => noise::fbm4_bandlimited(p, t, w, &params),
+        },
+    }
+}
+
+pub fn run(args: NoiseArgs) -> ExitCode {
+    let point = match parse_point(&args.at) {
+        Ok(point) => point,
+        Err(message) => {
+            eprintln!("error: {message}");
+            return ExitCode::from(2);
+        }
+    };
+    if args.kind == NoiseKind::ValueCubic && args.time.is_some() {
+        eprintln!("error: --kind value-cubic has no 4D form; drop --time or use value-linear");
+        return ExitCode::from(2);
+    }
+    if args.footprint.is_some() && !matches!(args.kind, NoiseKind::Turbulence | NoiseKind::Fbm) {
+        eprintln!("error: --footprint applies only to --kind turbulence or fbm");
+        return ExitCode::from(2);
+    }
+    // Rust's `Display` for floats prints the shortest round-trip decimal.
+    match args.precision {
+        Precision::F64 => println!("{}", evaluate::<f64>(&args, point)),
+        Precision::F32 => println!("{}", evaluate::<f32>(&args, point)),
+    }
+    ExitCode::SUCCESS
+}

@@ -1,0 +1,218 @@
+//! Gradient noise: Perlin's 2002 improved noise in 3D (bit-for-bit the Java
+//! reference), its 4D extension, and the cheaper cubic-fade variant.
+
+use super::lattice::{lattice_cell, perm};
+use super::real::Real;
+
+/// Perlin's quintic fade `6t^5 - 15t^4 + 10t^3`, in the reference's exact
+/// operation order `t*t*t*(t*(t*6 - 15) + 10)` (bit-exactness depends on it).
+#[inline(always)]
+pub(crate) fn fade_quintic<R: Real>(t: R) -> R {
+    t * t * t * (t * (t * R::from_f64(6.0) - R::from_f64(15.0)) + R::from_f64(10.0))
+}
+
+/// The classic cubic fade `3t^2 - 2t^3` (Perlin 1985), written `t*t*(3 - 2t)`.
+/// Cheaper, but its second derivative jumps at cell borders.
+#[inline(always)]
+pub(crate) fn fade_cubic<R: Real>(t: R) -> R {
+    t * t * (R::from_f64(3.0) - R::from_f64(2.0) * t)
+}
+
+/// The reference's `lerp(t, a, b) = a + t (b - a)`.
+#[inline(always)]
+pub(crate) fn lerp<R: Real>(t: R, a: R, b: R) -> R {
+    a + t * (b - a)
+}
+
+/// The reference's `grad(hash, x, y, z)`: the dot product of the offset with
+/// one of 12 cube-edge gradients (16 entries, 4 repeated), selected by the
+/// low 4 bits of the hash. Written as selects, not branches or a table, so
+/// it is exactly the reference's `(±u) + (±v)` and vectorises to blends.
+#[inline(always)]
+pub(crate) fn grad3<R: Real>(hash: u32, x: R, y: R, z: R) -> R {
+    let h = hash & 15;
+    let u = if h < 8 { x } else { y };
+    let v = if h < 4 {
+        y
+    } else if h == 12 || h == 14 {
+        x
+    } else {
+        z
+    };
+    let signed_u = if h & 1 == 0 { u } else { -u };
+    let signed_v = if h & 2 == 0 { v } else { -v };
+    signed_u + signed_v
+}
+
+/// The 4D gradient set: the 32 edge midpoints of the 4D hypercube, i.e. all
+/// vectors with one zero component and ±1 in the other three (the set of
+/// Perlin's 2001/2002 extension as used by Gustavson's 4D noise). Bits 3-4
+/// of the hash pick the zero axis (w, z, y, x for 0..3), bits 0-2 the signs
+/// of the other three. The dot product is summed in axis order.
+#[inline(always)]
+pub(crate) fn grad4<R: Real>(hash: u32, x: R, y: R, z: R, w: R) -> R {
+    let h = hash & 31;
+    let zero_axis = h >> 3;
+    // The three non-zero axes, in increasing axis order.
+    let (a, b, c) = if zero_axis == 0 {
+        (x, y, z)
+    } else if zero_axis == 1 {
+        (x, y, w)
+    } else if zero_axis == 2 {
+        (x, z, w)
+    } else {
+        (y, z, w)
+    };
+    let signed_a = if h & 1 == 0 { a } else { -a };
+    let signed_b = if h & 2 == 0 { b } else { -b };
+    let signed_c = if h & 4 == 0 { c } else { -c };
+    signed_a + signed_b + signed_c
+}
+
+/// Improved noise in 3D with a given fade curve; the body is the reference's.
+#[inline(always)]
+fn gradient_noise3_with_fade<R: Real>(x: R, y: R, z: R, fade: impl Fn(R) -> R) -> R {
+    let (cell_x, x) = lattice_cell(x);
+    let (cell_y, y) = lattice_cell(y);
+    let (cell_z, z) = lattice_cell(z);
+    let u = fade(x);
+    let v = fade(y);
+    let w = fade(z);
+    let one = R::ONE;
+    // Hash the 8 cube corners exactly as the reference: A = P[X] + Y, ...
+    let a = perm(cell_x) + cell_y;
+    let aa = perm(a) + cell_z;
+    let ab = perm(a + 1) + cell_z;
+    let b = perm(cell_x + 1) + cell_y;
+    let ba = perm(b) + cell_z;
+    let bb = perm(b + 1) + cell_z;
+    lerp(
+        w,
+        lerp(
+            v,
+            lerp(u, grad3(perm(aa), x, y, z), grad3(perm(ba), x - one, y, z)),
+            lerp(
+                u,
+                grad3(perm(ab), x, y - one, z),
+                grad3(perm(bb), x - one, y - one, z),
+            ),
+        ),
+        lerp(
+            v,
+            lerp(
+                u,
+                grad3(perm(aa + 1), x, y, z - one),
+                grad3(perm(ba + 1), x - one, y, z - one),
+            ),
+            lerp(
+                u,
+                grad3(perm(ab + 1), x, y - one, z - one),
+                grad3(perm(bb + 1), x - one, y - one, z - one),
+            ),
+        ),
+    )
+}
+
+/// Perlin's improved noise (2002), bit-for-bit the Java reference for every
+/// input where the reference's `(int)` cast does not saturate, and with a
+/// true `floor mod 256` lattice wrap beyond that. `noise(3.14, 42, 7) =
+/// 0.13691995878400012` in f64. Range: |n| ≤ 1 (measured, see tests).
+/// NaN or ±∞ in any coordinate gives NaN.
+#[inline(always)]
+pub fn improved_noise3<R: Real>(x: R, y: R, z: R) -> R {
+    gradient_noise3_with_fade(x, y, z, fade_quintic)
+}
+
+/// 2D improved noise: simply `improved_noise3(x, y, 0)` (the z = 0 slice, the
+/// same convention as pbrt and the reference). Note the slice passes through
+/// lattice planes, so it is 0 on the integer grid.
+#[inline(always)]
+pub fn improved_noise2<R: Real>(x: R, y: R) -> R {
+    improved_noise3(x, y, R::ZERO)
+}
+
+/// Gradient noise with the cubic fade `3t^2 - 2t^3` instead of the quintic:
+/// the same lattice and gradients, cheaper, C1 rather than C2 across cells.
+#[inline(always)]
+pub fn gradient_noise3_cubic_fade<R: Real>(x: R, y: R, z: R) -> R {
+    gradient_noise3_with_fade(x, y, z, fade_cubic)
+}
+
+/// Improved noise in 4D with a given fade curve.
+#[inline(always)]
+fn gradient_noise4_with_fade<R: Real>(x: R, y: R, z: R, t: R, fade: impl Fn(R) -> R) -> R {
+    let (cell_x, x) = lattice_cell(x);
+    let (cell_y, y) = lattice_cell(y);
+    let (cell_z, z) = lattice_cell(z);
+    let (cell_t, t) = lattice_cell(t);
+    let fade_x = fade(x);
+    let fade_y = fade(y);
+    let fade_z = fade(z);
+    let fade_t = fade(t);
+    let one = R::ONE;
+    let (x1, y1, z1, t1) = (x - one, y - one, z - one, t - one);
+    // Hash the 16 corners by the reference's chained scheme, one level
+    // deeper: corner (i,j,k,l) = P[P[P[P[X+i] + Y+j] + Z+k] + T+l].
+    let a = perm(cell_x) + cell_y;
+    let b = perm(cell_x + 1) + cell_y;
+    let aa = perm(a) + cell_z;
+    let ab = perm(a + 1) + cell_z;
+    let ba = perm(b) + cell_z;
+    let bb = perm(b + 1) + cell_z;
+    let aaa = perm(aa) + cell_t;
+    let aab = perm(aa + 1) + cell_t;
+    let aba = perm(ab) + cell_t;
+    let abb = perm(ab + 1) + cell_t;
+    let baa = perm(ba) + cell_t;
+    let bab = perm(ba + 1) + cell_t;
+    let bba = perm(bb) + cell_t;
+    let bbb = perm(bb + 1) + cell_t;
+    // Interpolate along x, then y, then z, then t (the reference's order).
+    let slice = |t_off: R, dt: u32| {
+        lerp(
+            fade_z,
+            lerp(
+                fade_y,
+                lerp(
+                    fade_x,
+                    grad4(perm(aaa + dt), x, y, z, t_off),
+                    grad4(perm(baa + dt), x1, y, z, t_off),
+                ),
+                lerp(
+                    fade_x,
+                    grad4(perm(aba + dt), x, y1, z, t_off),
+                    grad4(perm(bba + dt), x1, y1, z, t_off),
+                ),
+            ),
+            lerp(
+                fade_y,
+                lerp(
+                    fade_x,
+                    grad4(perm(aab + dt), x, y, z1, t_off),
+                    grad4(perm(bab + dt), x1, y, z1, t_off),
+                ),
+                lerp(
+                    fade_x,
+                    grad4(perm(abb + dt), x, y1, z1, t_off),
+                    grad4(perm(bbb + dt), x1, y1, z1, t_off),
+                ),
+            ),
+        )
+    };
+    lerp(fade_t, slice(t, 0), slice(t1, 1))
+}
+
+/// 4D improved noise for animation: the reference's quintic fade, lattice and
+/// chained permutation hash extended by one axis, with the 32 hypercube-edge
+/// gradients (see [`grad4`]). At `t` an integer it is *not* the 3D noise (a
+/// different hash); it is continuous in `t` and has the same statistics.
+#[inline(always)]
+pub fn improved_noise4<R: Real>(x: R, y: R, z: R, t: R) -> R {
+    gradient_noise4_with_fade(x, y, z, t, fade_quintic)
+}
+
+/// 4D gradient noise with the cubic fade.
+#[inline(always)]
+pub fn gradient_noise4_cubic_fade<R: Real>(x: R, y: R, z: R, t: R) -> R {
+    gradient_noise4_with_fade(x, y, z, t, fade_cubic)
+}

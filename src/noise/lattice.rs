@@ -1,0 +1,66 @@
+//! Lattice hashing per Perlin: the published 256-entry permutation, doubled
+//! to 512 entries so `P[P[x] + y]` never needs a second wrap, and the true
+//! `floor(x) mod 256` lattice index for every finite input.
+
+use super::real::Real;
+
+/// Ken Perlin's published permutation (ImprovedNoise.java, 2002; the same
+/// table as his 1985 noise and pbrt's `NoisePerm`).
+pub const PERLIN_PERMUTATION: [u8; 256] = [
+    151, 160, 137, 91, 90, 15, 131, 13, 201, 95, 96, 53, 194, 233, 7, 225, 140, 36, 103, 30, 69,
+    142, 8, 99, 37, 240, 21, 10, 23, 190, 6, 148, 247, 120, 234, 75, 0, 26, 197, 62, 94, 252, 219,
+    203, 117, 35, 11, 32, 57, 177, 33, 88, 237, 149, 56, 87, 174, 20, 125, 136, 171, 168, 68, 175,
+    74, 165, 71, 134, 139, 48, 27, 166, 77, 146, 158, 231, 83, 111, 229, 122, 60, 211, 133, 230,
+    220, 105, 92, 41, 55, 46, 245, 40, 244, 102, 143, 54, 65, 25, 63, 161, 1, 216, 80, 73, 209, 76,
+    132, 187, 208, 89, 18, 169, 200, 196, 135, 130, 116, 188, 159, 86, 164, 100, 109, 198, 173,
+    186, 3, 64, 52, 217, 226, 250, 124, 123, 5, 202, 38, 147, 118, 126, 255, 82, 85, 212, 207, 206,
+    59, 227, 47, 16, 58, 17, 182, 189, 28, 42, 223, 183, 170, 213, 119, 248, 152, 2, 44, 154, 163,
+    70, 221, 153, 101, 155, 167, 43, 172, 9, 129, 22, 39, 253, 19, 98, 108, 110, 79, 113, 224, 232,
+    178, 185, 112, 104, 218, 246, 97, 228, 251, 34, 242, 193, 238, 210, 144, 12, 191, 179, 162,
+    241, 81, 51, 145, 235, 249, 14, 239, 107, 49, 192, 214, 31, 181, 199, 106, 157, 184, 84, 204,
+    176, 115, 121, 50, 45, 127, 4, 150, 254, 138, 236, 205, 93, 222, 114, 67, 29, 24, 72, 243, 141,
+    128, 195, 78, 66, 215, 61, 156, 180,
+];
+
+/// The permutation doubled (`P[256 + i] = P[i]`), as 32-bit integers so a
+/// vectorised loop can gather from it directly.
+pub(crate) static PERM: [u32; 512] = {
+    let mut table = [0u32; 512];
+    let mut i = 0;
+    while i < 512 {
+        table[i] = PERLIN_PERMUTATION[i & 255] as u32;
+        i += 1;
+    }
+    table
+};
+
+/// `P[i]` for any `i`; the mask keeps the index in range without a bounds
+/// check (every index the noise functions form is already < 512, so the
+/// mask never changes a value; it only lets the compiler drop the check and
+/// vectorise the gather).
+#[inline(always)]
+pub(crate) fn perm(index: u32) -> u32 {
+    PERM[(index & 511) as usize]
+}
+
+/// Splits a coordinate into its lattice index `floor(x) mod 256` and the
+/// offset `x - floor(x)` inside the cell, as the reference does.
+///
+/// The modulo is computed in floating point, `f - 256 floor(f / 256)` with
+/// `f = floor(x)`: dividing by 256 is exact, the product is exact, and the
+/// difference of two integers whose result lies in [0, 256) is exact
+/// (Sterbenz for large `f`, exact integer arithmetic for small), so the index
+/// is the true mathematical `floor(x) mod 256` for every finite `x`, with no
+/// `as i32` that saturates past 2^31 (the reference's `(int)` cast does; see
+/// tests/golden/README.md). NaN or infinite `x` gives index 0 and a NaN
+/// offset, so the noise value is NaN (documented in `noise::mod`).
+#[inline(always)]
+pub(crate) fn lattice_cell<R: Real>(x: R) -> (u32, R) {
+    let floor_x = x.floor();
+    let inv_256 = R::from_f64(1.0 / 256.0);
+    let n_wraps = (floor_x * inv_256).floor();
+    let wrapped = floor_x - n_wraps * R::from_f64(256.0);
+    // `wrapped` is in [0, 255] or NaN; the saturating cast maps NaN to 0.
+    let index = (wrapped.to_i32_saturating() as u32) & 255;
+    (index, x - floor_x)
+}

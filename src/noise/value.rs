@@ -1,0 +1,126 @@
+//! Value lattice noise (Watt §8.7.1): a pseudo-random value at each lattice
+//! point, interpolated linearly (cheap, with visible axis-aligned creases)
+//! or by tricubic Catmull-Rom over the 4×4×4 neighbourhood (smooth, about
+//! eight times the lattice look-ups: "far more expensive", as Watt says).
+
+use super::lattice::{lattice_cell, perm};
+use super::real::Real;
+
+/// The lattice value at hashed corner `hash` (0..=255): 256 evenly spaced
+/// values in [-1, 1], `hash * 2/255 - 1`. Because the permutation is a
+/// bijection, the values over one period have mean exactly 0.
+#[inline(always)]
+fn lattice_value<R: Real>(hash: u32) -> R {
+    R::from_u32(hash) * R::from_f64(2.0 / 255.0) - R::ONE
+}
+
+/// The value at lattice point (i, j, k) (each already reduced mod 256):
+/// `P[P[P[i] + j] + k]`, the same chained hash the gradient noise uses.
+#[inline(always)]
+fn corner_value3<R: Real>(i: u32, j: u32, k: u32) -> R {
+    lattice_value(perm(perm(perm(i) + j) + k))
+}
+
+#[inline(always)]
+fn corner_value4<R: Real>(i: u32, j: u32, k: u32, l: u32) -> R {
+    lattice_value(perm(perm(perm(perm(i) + j) + k) + l))
+}
+
+#[inline(always)]
+fn lerp<R: Real>(t: R, a: R, b: R) -> R {
+    a + t * (b - a)
+}
+
+/// Value noise with trilinear interpolation of the 8 corner values. Range
+/// [-1, 1]; exactly the lattice value at lattice points.
+#[inline(always)]
+pub fn value_noise3_linear<R: Real>(x: R, y: R, z: R) -> R {
+    let (i, fx) = lattice_cell(x);
+    let (j, fy) = lattice_cell(y);
+    let (k, fz) = lattice_cell(z);
+    let (i1, j1, k1) = ((i + 1) & 255, (j + 1) & 255, (k + 1) & 255);
+    let c000 = corner_value3(i, j, k);
+    let c100 = corner_value3(i1, j, k);
+    let c010 = corner_value3(i, j1, k);
+    let c110 = corner_value3(i1, j1, k);
+    let c001 = corner_value3(i, j, k1);
+    let c101 = corner_value3(i1, j, k1);
+    let c011 = corner_value3(i, j1, k1);
+    let c111 = corner_value3(i1, j1, k1);
+    lerp(
+        fz,
+        lerp(fy, lerp(fx, c000, c100), lerp(fx, c010, c110)),
+        lerp(fy, lerp(fx, c001, c101), lerp(fx, c011, c111)),
+    )
+}
+
+/// Value noise with quadrilinear interpolation of the 16 corners.
+#[inline(always)]
+pub fn value_noise4_linear<R: Real>(x: R, y: R, z: R, t: R) -> R {
+    let (i, fx) = lattice_cell(x);
+    let (j, fy) = lattice_cell(y);
+    let (k, fz) = lattice_cell(z);
+    let (l, ft) = lattice_cell(t);
+    let (i1, j1, k1, l1) = ((i + 1) & 255, (j + 1) & 255, (k + 1) & 255, (l + 1) & 255);
+    let slice = |l: u32| {
+        lerp(
+            fz,
+            lerp(
+                fy,
+                lerp(fx, corner_value4(i, j, k, l), corner_value4(i1, j, k, l)),
+                lerp(fx, corner_value4(i, j1, k, l), corner_value4(i1, j1, k, l)),
+            ),
+            lerp(
+                fy,
+                lerp(fx, corner_value4(i, j, k1, l), corner_value4(i1, j, k1, l)),
+                lerp(
+                    fx,
+                    corner_value4(i, j1, k1, l),
+                    corner_value4(i1, j1, k1, l),
+                ),
+            ),
+        )
+    };
+    lerp(ft, slice(l), slice(l1))
+}
+
+/// Catmull-Rom interpolation between `p1` (t = 0) and `p2` (t = 1), with
+/// `p0`, `p3` the outer neighbours (tangent (p2 - p0)/2 at p1):
+/// `p1 + t/2 (p2 - p0 + t (2p0 - 5p1 + 4p2 - p3 + t (3(p1 - p2) + p3 - p0)))`.
+#[inline(always)]
+pub(crate) fn catmull_rom<R: Real>(t: R, p0: R, p1: R, p2: R, p3: R) -> R {
+    let half = R::from_f64(0.5);
+    let two = R::from_f64(2.0);
+    let three = R::from_f64(3.0);
+    let four = R::from_f64(4.0);
+    let five = R::from_f64(5.0);
+    p1 + half
+        * t
+        * (p2 - p0
+            + t * (two * p0 - five * p1 + four * p2 - p3 + t * (three * (p1 - p2) + p3 - p0)))
+}
+
+/// Value noise with tricubic Catmull-Rom interpolation over the 4×4×4
+/// lattice neighbourhood. C1 and interpolating (equal to the lattice value
+/// at lattice points). Catmull-Rom overshoots: the 1D weights sum to 1 but
+/// their absolute values sum to at most 1.25, so |n| ≤ 1.25³ ≈ 1.953
+/// (proved); the measured maximum is much smaller (see tests).
+#[inline(always)]
+pub fn value_noise3_cubic<R: Real>(x: R, y: R, z: R) -> R {
+    let (i, fx) = lattice_cell(x);
+    let (j, fy) = lattice_cell(y);
+    let (k, fz) = lattice_cell(z);
+    // Neighbour indices -1, 0, +1, +2, wrapped mod 256.
+    let offsets = |c: u32| [(c + 255) & 255, c, (c + 1) & 255, (c + 2) & 255];
+    let (ii, jj, kk) = (offsets(i), offsets(j), offsets(k));
+    let mut along_z = [R::ZERO; 4];
+    for (dz, slot) in along_z.iter_mut().enumerate() {
+        let mut along_y = [R::ZERO; 4];
+        for (dy, row) in along_y.iter_mut().enumerate() {
+            let v = |dx: usize| corner_value3::<R>(ii[dx], jj[dy], kk[dz]);
+            *row = catmull_rom(fx, v(0), v(1), v(2), v(3));
+        }
+        *slot = catmull_rom(fy, along_y[0], along_y[1], along_y[2], along_y[3]);
+    }
+    catmull_rom(fz, along_z[0], along_z[1], along_z[2], along_z[3])
+}
