@@ -17,6 +17,14 @@ pub enum NoiseBasis {
     /// Gradient noise with the 1985 cubic fade 3t² − 2t³.
     GradientCubicFade,
     /// Perlin's 2002 improved noise (quintic fade): the reference.
+    ///
+    /// Ranges (maximum |noise| found by random search plus local
+    /// refinement, `measure_max_abs` in tests/noise_statistics.rs):
+    /// GradientQuintic 1.035804 in 3D (so improved noise is *not* bounded by
+    /// 1; near (96.5097, 207.3521, 93.5084)) and 1.196667 in 4D;
+    /// GradientCubicFade 1.044194 / 1.232970; ValueLinear exactly 1 (proved:
+    /// convex combination of values in [-1, 1]); ValueCubic 1.364694 (proved
+    /// bound 1.25³ ≈ 1.953).
     #[default]
     GradientQuintic,
 }
@@ -34,11 +42,11 @@ impl NoiseBasis {
     /// place of each dropped octave.
     ///
     /// Measured by `cargo test --release --test noise_statistics --
-    /// --ignored --nocapture measure_mean_abs` (10⁷ uniform points in
-    /// [0, 256)³, i.e. whole permutation periods; 4D over [0, 256)⁴ gives the
-    /// same values to the digits kept). Standard error is below 1e-4; the
-    /// normal test suite re-measures each with 2·10⁵ points and checks the
-    /// constant within 3e-3. (pbrt uses 0.2 for its improved noise.)
+    /// --ignored --nocapture measure_mean_abs`: the average of |noise| over
+    /// 10⁷ uniform points in [0, 256)³ (whole permutation periods; 4D over
+    /// [0, 256)⁴). Standard error is below 1e-4; the normal test suite
+    /// re-measures each with 2·10⁵ points and checks the constant within
+    /// 3e-3. (pbrt uses 0.2 for its improved noise; ours measures 0.2205.)
     pub fn mean_abs(self) -> f64 {
         match self {
             NoiseBasis::ValueLinear => MEAN_ABS_VALUE_LINEAR,
@@ -58,14 +66,15 @@ impl NoiseBasis {
     }
 }
 
-// Measured constants; see `NoiseBasis::mean_abs` for how.
-pub const MEAN_ABS_VALUE_LINEAR: f64 = 0.0;
-pub const MEAN_ABS_VALUE_CUBIC: f64 = 0.0;
-pub const MEAN_ABS_GRADIENT_CUBIC_FADE: f64 = 0.0;
-pub const MEAN_ABS_GRADIENT_QUINTIC: f64 = 0.0;
-pub const MEAN_ABS4_VALUE_LINEAR: f64 = 0.0;
-pub const MEAN_ABS4_GRADIENT_CUBIC_FADE: f64 = 0.0;
-pub const MEAN_ABS4_GRADIENT_QUINTIC: f64 = 0.0;
+// Measured constants (10^7 points each, standard error < 1e-4); see
+// `NoiseBasis::mean_abs` for how.
+pub const MEAN_ABS_VALUE_LINEAR: f64 = 0.2565;
+pub const MEAN_ABS_VALUE_CUBIC: f64 = 0.3507;
+pub const MEAN_ABS_GRADIENT_CUBIC_FADE: f64 = 0.2091;
+pub const MEAN_ABS_GRADIENT_QUINTIC: f64 = 0.2205;
+pub const MEAN_ABS4_VALUE_LINEAR: f64 = 0.2063;
+pub const MEAN_ABS4_GRADIENT_CUBIC_FADE: f64 = 0.2180;
+pub const MEAN_ABS4_GRADIENT_QUINTIC: f64 = 0.2358;
 
 /// 3D noise of the given basis.
 #[inline(always)]

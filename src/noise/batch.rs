@@ -115,10 +115,66 @@ fn map4<R: Real>(
     }
 }
 
+/// Runs the hand-vectorised AVX2 kernel (f32 × 8 or f64 × 4) over the
+/// longest prefix it handles and returns that prefix's length (0 when the
+/// CPU lacks AVX2). Bit-identical to the scalar function.
+#[inline(always)]
+fn improved_noise3_simd_prefix<R: Real>(xs: &[R], ys: &[R], zs: &[R], out: &mut [R]) -> usize {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use core::any::TypeId;
+        if std::arch::is_x86_feature_detected!("avx2") {
+            if TypeId::of::<R>() == TypeId::of::<f32>() {
+                // SAFETY: R is f32 (equal TypeIds), so reinterpreting the
+                // slices is the identity; AVX2 is present (checked above).
+                unsafe {
+                    let cast = |s: &[R]| &*(s as *const [R] as *const [f32]);
+                    let out = &mut *(out as *mut [R] as *mut [f32]);
+                    return super::simd_x86::improved_noise3_f32_avx2(
+                        cast(xs),
+                        cast(ys),
+                        cast(zs),
+                        out,
+                    );
+                }
+            }
+            if TypeId::of::<R>() == TypeId::of::<f64>() {
+                // SAFETY: as above, with R = f64.
+                unsafe {
+                    let cast = |s: &[R]| &*(s as *const [R] as *const [f64]);
+                    let out = &mut *(out as *mut [R] as *mut [f64]);
+                    return super::simd_x86::improved_noise3_f64_avx2(
+                        cast(xs),
+                        cast(ys),
+                        cast(zs),
+                        out,
+                    );
+                }
+            }
+        }
+    }
+    let _ = (xs, ys, zs, out);
+    0
+}
+
+/// Improved noise over equal-length lanes: SIMD prefix, scalar remainder.
+#[inline(always)]
+fn improved_noise3_lanes<R: Real>(xs: &[R], ys: &[R], zs: &[R], out: &mut [R]) {
+    check_lengths(&[xs.len(), ys.len(), zs.len()], out.len());
+    let done = improved_noise3_simd_prefix(xs, ys, zs, out);
+    map3(
+        improved_noise3,
+        &xs[done..],
+        &ys[done..],
+        &zs[done..],
+        &mut out[done..],
+    );
+}
+
 dispatched! {
     /// Batch [`improved_noise3`].
     pub fn improved_noise3_batch<R: Real>(xs: &[R], ys: &[R], zs: &[R], out: &mut [R]) {
-        map3(improved_noise3, xs, ys, zs, out)
+        improved_noise3_lanes(xs, ys, zs, out)
     }
 }
 
@@ -138,7 +194,7 @@ dispatched! {
             NoiseBasis::ValueLinear => map3(value_noise3_linear, xs, ys, zs, out),
             NoiseBasis::ValueCubic => map3(value_noise3_cubic, xs, ys, zs, out),
             NoiseBasis::GradientCubicFade => map3(gradient_noise3_cubic_fade, xs, ys, zs, out),
-            NoiseBasis::GradientQuintic => map3(improved_noise3, xs, ys, zs, out),
+            NoiseBasis::GradientQuintic => improved_noise3_lanes(xs, ys, zs, out),
         }
     }
 }
@@ -168,12 +224,14 @@ struct FractalLanes<'a, R> {
     footprints: Option<&'a [R]>,
 }
 
-/// One chunk (≤ CHUNK_LANES lanes) of a fractal sum, octave by octave. Per
-/// lane, the terms and their order are exactly the scalar `fractal3/4`'s.
+/// One chunk (≤ CHUNK_LANES lanes) of a fractal sum, octave by octave:
+/// scale the lanes' coordinates by the octave's frequency, evaluate the
+/// noise over the chunk with `noise_lanes` (xs, ys, zs, ts, out), add each
+/// lane's term. Per lane, the terms and their order are exactly the scalar
+/// `fractal3/4`'s (same products `x * freq`, same `octave_term`).
 #[inline(always)]
 fn fractal_chunk<R: Real, const DIM4: bool>(
-    noise3: impl Fn(R, R, R) -> R,
-    noise4: impl Fn(R, R, R, R) -> R,
+    noise_lanes: impl Fn(&[R], &[R], &[R], &[R], &mut [R]),
     lanes: &FractalLanes<'_, R>,
     params: &FractalParams,
     absolute: bool,
@@ -204,31 +262,33 @@ fn fractal_chunk<R: Real, const DIM4: bool>(
         params.basis.mean_abs()
     });
     let mut sums = [R::ZERO; CHUNK_LANES];
+    let mut values = [R::ZERO; CHUNK_LANES];
+    let mut scaled = [[R::ZERO; CHUNK_LANES]; 4];
     let sums = &mut sums[..len];
+    let values = &mut values[..len];
     let n_full = &n_full[..len];
     let fade_weight = &fade_weight[..len];
     let mut freq = R::ONE;
     let mut amp = R::ONE;
     for octave in 0..params.max_octaves {
-        let evaluate = octave < octaves_needed;
+        if octave < octaves_needed {
+            let [sx, sy, sz, st] = &mut scaled;
+            for lane in 0..len {
+                sx[lane] = xs[lane] * freq;
+                sy[lane] = ys[lane] * freq;
+                sz[lane] = zs[lane] * freq;
+                st[lane] = ts[lane] * freq;
+            }
+            noise_lanes(&sx[..len], &sy[..len], &sz[..len], &st[..len], values);
+        } else {
+            values.fill(R::ZERO);
+        }
         for lane in 0..len {
             let plan = OctavePlan {
                 n_full: n_full[lane],
                 fade_weight: fade_weight[lane],
             };
-            let value = if !evaluate {
-                R::ZERO
-            } else if DIM4 {
-                noise4(
-                    xs[lane] * freq,
-                    ys[lane] * freq,
-                    zs[lane] * freq,
-                    ts[lane] * freq,
-                )
-            } else {
-                noise3(xs[lane] * freq, ys[lane] * freq, zs[lane] * freq)
-            };
-            sums[lane] += octave_term(octave, &plan, amp, value, absolute, mean_abs);
+            sums[lane] += octave_term(octave, &plan, amp, values[lane], absolute, mean_abs);
         }
         freq *= lacunarity;
         amp *= gain;
@@ -258,70 +318,60 @@ fn fractal_batch<R: Real, const DIM4: bool>(
     );
     for (chunk_idx, out_chunk) in out.chunks_mut(CHUNK_LANES).enumerate() {
         let start = chunk_idx * CHUNK_LANES;
+        let end = start + out_chunk.len();
         let chunk = FractalLanes {
-            xs: &lanes.xs[start..],
-            ys: &lanes.ys[start..],
-            zs: &lanes.zs[start..],
-            ts: lanes.ts.map(|ts| &ts[start..]),
-            footprints: lanes
-                .footprints
-                .map(|fps| &fps[start..start + out_chunk.len()]),
+            xs: &lanes.xs[start..end],
+            ys: &lanes.ys[start..end],
+            zs: &lanes.zs[start..end],
+            ts: lanes.ts.map(|ts| &ts[start..end]),
+            footprints: lanes.footprints.map(|fps| &fps[start..end]),
         };
-        // One monomorphised kernel per basis, so the inner loop has no match.
-        let unused4 = |_: R, _: R, _: R, _: R| R::ZERO;
-        let unused3 = |_: R, _: R, _: R| R::ZERO;
+        // One kernel per basis, so the inner loops have no match.
         match (DIM4, params.basis) {
             (false, NoiseBasis::GradientQuintic) => fractal_chunk::<R, DIM4>(
-                improved_noise3,
-                unused4,
+                |x, y, z, _, o| improved_noise3_lanes(x, y, z, o),
                 &chunk,
                 params,
                 absolute,
                 out_chunk,
             ),
             (false, NoiseBasis::GradientCubicFade) => fractal_chunk::<R, DIM4>(
-                gradient_noise3_cubic_fade,
-                unused4,
+                |x, y, z, _, o| map3(gradient_noise3_cubic_fade, x, y, z, o),
                 &chunk,
                 params,
                 absolute,
                 out_chunk,
             ),
             (false, NoiseBasis::ValueLinear) => fractal_chunk::<R, DIM4>(
-                value_noise3_linear,
-                unused4,
+                |x, y, z, _, o| map3(value_noise3_linear, x, y, z, o),
                 &chunk,
                 params,
                 absolute,
                 out_chunk,
             ),
             (false, NoiseBasis::ValueCubic) => fractal_chunk::<R, DIM4>(
-                value_noise3_cubic,
-                unused4,
+                |x, y, z, _, o| map3(value_noise3_cubic, x, y, z, o),
                 &chunk,
                 params,
                 absolute,
                 out_chunk,
             ),
             (true, NoiseBasis::GradientQuintic) => fractal_chunk::<R, DIM4>(
-                unused3,
-                improved_noise4,
+                |x, y, z, t, o| map4(improved_noise4, x, y, z, t, o),
                 &chunk,
                 params,
                 absolute,
                 out_chunk,
             ),
             (true, NoiseBasis::GradientCubicFade) => fractal_chunk::<R, DIM4>(
-                unused3,
-                gradient_noise4_cubic_fade,
+                |x, y, z, t, o| map4(gradient_noise4_cubic_fade, x, y, z, t, o),
                 &chunk,
                 params,
                 absolute,
                 out_chunk,
             ),
             (true, NoiseBasis::ValueLinear | NoiseBasis::ValueCubic) => fractal_chunk::<R, DIM4>(
-                unused3,
-                value_noise4_linear,
+                |x, y, z, t, o| map4(value_noise4_linear, x, y, z, t, o),
                 &chunk,
                 params,
                 absolute,

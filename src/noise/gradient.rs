@@ -116,7 +116,8 @@ fn gradient_noise3_with_fade<R: Real>(x: R, y: R, z: R, fade: impl Fn(R) -> R) -
 /// Perlin's improved noise (2002), bit-for-bit the Java reference for every
 /// input where the reference's `(int)` cast does not saturate, and with a
 /// true `floor mod 256` lattice wrap beyond that. `noise(3.14, 42, 7) =
-/// 0.13691995878400012` in f64. Range: |n| ≤ 1 (measured, see tests).
+/// 0.13691995878400012` in f64. Range: |n| ≤ 1.0359 (the maximum found is
+/// 1.035804; see [`NoiseBasis`](super::NoiseBasis)): it slightly exceeds 1.
 /// NaN or ±∞ in any coordinate gives NaN.
 #[inline(always)]
 pub fn improved_noise3<R: Real>(x: R, y: R, z: R) -> R {

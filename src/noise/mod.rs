@@ -28,6 +28,8 @@ pub mod fractal;
 mod gradient;
 mod lattice;
 mod real;
+#[cfg(target_arch = "x86_64")]
+mod simd_x86;
 mod spline;
 mod value;
 

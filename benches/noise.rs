@@ -1,0 +1,312 @@
+//! Noise speed, side by side with noise-rs, FastNoise Lite and simdnoise.
+//!
+//! Every benchmark evaluates the same 512×512 points on a plane (spacing
+//! 1/32, z = 0.37, t = 0.61) and reports throughput in elements, so
+//! criterion's "time per iteration / 262144" is ns per sample. The
+//! "vm16"/"vm64" groups call the batch API on 16- and 64-lane slices, the
+//! shape the VM uses. See benches/README.md for the command and ratios.
+//!
+//! The comparison crates are dev-dependencies of the benches only.
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use fastnoise_lite::{FastNoiseLite, FractalType, NoiseType};
+use noise::{Fbm, MultiFractal, NoiseFn, Perlin};
+use std::hint::black_box;
+use texl::noise::{self as tn, FractalParams, Real};
+
+const SIDE: usize = 512;
+const SPACING: f64 = 1.0 / 32.0;
+const Z: f64 = 0.37;
+const T: f64 = 0.61;
+
+struct Plane<R> {
+    xs: Vec<R>,
+    ys: Vec<R>,
+    zs: Vec<R>,
+    ts: Vec<R>,
+}
+
+fn plane<R: Real>() -> Plane<R> {
+    let mut xs = Vec::with_capacity(SIDE * SIDE);
+    let mut ys = Vec::with_capacity(SIDE * SIDE);
+    for j in 0..SIDE {
+        for i in 0..SIDE {
+            xs.push(R::from_f64(i as f64 * SPACING));
+            ys.push(R::from_f64(j as f64 * SPACING));
+        }
+    }
+    let n = xs.len();
+    Plane {
+        xs,
+        ys,
+        zs: vec![R::from_f64(Z); n],
+        ts: vec![R::from_f64(T); n],
+    }
+}
+
+fn ours_batch<R: Real>(
+    c: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    name: &str,
+    lanes: usize,
+    kernel: impl Fn(&Plane<R>, std::ops::Range<usize>, &mut [R]),
+) {
+    let plane = plane::<R>();
+    let mut out = vec![R::ZERO; SIDE * SIDE];
+    c.bench_function(
+        format!("texl {} batch{} {name}", R::NAME, lanes_label(lanes)),
+        |b| {
+            b.iter(|| {
+                for (chunk_idx, out_chunk) in out.chunks_mut(lanes).enumerate() {
+                    let start = chunk_idx * lanes;
+                    kernel(&plane, start..start + out_chunk.len(), out_chunk);
+                }
+                black_box(&out);
+            })
+        },
+    );
+}
+
+fn lanes_label(lanes: usize) -> String {
+    if lanes >= SIDE * SIDE {
+        String::new()
+    } else {
+        format!("/{lanes}")
+    }
+}
+
+fn ours_scalar<R: Real>(
+    c: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    name: &str,
+    f: impl Fn(R, R, R, R) -> R,
+) {
+    let plane = plane::<R>();
+    let mut out = vec![R::ZERO; SIDE * SIDE];
+    c.bench_function(format!("texl {} scalar {name}", R::NAME), |b| {
+        b.iter(|| {
+            for (i, o) in out.iter_mut().enumerate() {
+                *o = f(plane.xs[i], plane.ys[i], plane.zs[i], plane.ts[i]);
+            }
+            black_box(&out);
+        })
+    });
+}
+
+fn fastnoise(octaves: Option<i32>) -> FastNoiseLite {
+    let mut fnl = FastNoiseLite::new();
+    fnl.set_noise_type(Some(NoiseType::Perlin));
+    fnl.set_frequency(Some(1.0));
+    if let Some(octaves) = octaves {
+        fnl.set_fractal_type(Some(FractalType::FBm));
+        fnl.set_fractal_octaves(Some(octaves));
+    }
+    fnl
+}
+
+fn bench_noise3(c: &mut Criterion) {
+    let mut g = c.benchmark_group("noise3");
+    g.throughput(Throughput::Elements((SIDE * SIDE) as u64));
+    let full = SIDE * SIDE;
+    for lanes in [full, 64, 16] {
+        ours_batch::<f32>(&mut g, "noise3", lanes, |p, r, out| {
+            tn::improved_noise3_batch(&p.xs[r.clone()], &p.ys[r.clone()], &p.zs[r], out)
+        });
+    }
+    ours_batch::<f64>(&mut g, "noise3", full, |p, r, out| {
+        tn::improved_noise3_batch(&p.xs[r.clone()], &p.ys[r.clone()], &p.zs[r], out)
+    });
+    ours_scalar::<f32>(&mut g, "noise3", |x, y, z, _| tn::improved_noise3(x, y, z));
+    ours_scalar::<f64>(&mut g, "noise3", |x, y, z, _| tn::improved_noise3(x, y, z));
+    g.bench_function("simdnoise f32 gradient_3d", |b| {
+        b.iter(|| {
+            let (v, _, _) =
+                simdnoise::NoiseBuilder::gradient_3d_offset(0.0, SIDE, 0.0, SIDE, Z as f32, 1)
+                    .with_freq(SPACING as f32)
+                    .generate();
+            black_box(v)
+        })
+    });
+    let fnl = fastnoise(None);
+    let plane32 = plane::<f32>();
+    let mut out32 = vec![0.0f32; full];
+    g.bench_function("fastnoise-lite f32 perlin", |b| {
+        b.iter(|| {
+            for (i, o) in out32.iter_mut().enumerate() {
+                *o = fnl.get_noise_3d(plane32.xs[i], plane32.ys[i], plane32.zs[i]);
+            }
+            black_box(&out32);
+        })
+    });
+    let perlin = Perlin::new(0);
+    let plane64 = plane::<f64>();
+    let mut out64 = vec![0.0f64; full];
+    g.bench_function("noise-rs f64 perlin", |b| {
+        b.iter(|| {
+            for (i, o) in out64.iter_mut().enumerate() {
+                *o = perlin.get([plane64.xs[i], plane64.ys[i], plane64.zs[i]]);
+            }
+            black_box(&out64);
+        })
+    });
+    g.finish();
+}
+
+fn bench_noise4(c: &mut Criterion) {
+    let mut g = c.benchmark_group("noise4");
+    g.throughput(Throughput::Elements((SIDE * SIDE) as u64));
+    let full = SIDE * SIDE;
+    ours_batch::<f32>(&mut g, "noise4", full, |p, r, out| {
+        tn::improved_noise4_batch(
+            &p.xs[r.clone()],
+            &p.ys[r.clone()],
+            &p.zs[r.clone()],
+            &p.ts[r],
+            out,
+        )
+    });
+    ours_batch::<f64>(&mut g, "noise4", full, |p, r, out| {
+        tn::improved_noise4_batch(
+            &p.xs[r.clone()],
+            &p.ys[r.clone()],
+            &p.zs[r.clone()],
+            &p.ts[r],
+            out,
+        )
+    });
+    ours_scalar::<f32>(&mut g, "noise4", tn::improved_noise4);
+    ours_scalar::<f64>(&mut g, "noise4", tn::improved_noise4);
+    g.bench_function("simdnoise f32 gradient_4d", |b| {
+        b.iter(|| {
+            let (v, _, _) = simdnoise::NoiseBuilder::gradient_4d_offset(
+                0.0, SIDE, 0.0, SIDE, Z as f32, 1, T as f32, 1,
+            )
+            .with_freq(SPACING as f32)
+            .generate();
+            black_box(v)
+        })
+    });
+    let perlin = Perlin::new(0);
+    let p64 = plane::<f64>();
+    let mut out64 = vec![0.0f64; full];
+    g.bench_function("noise-rs f64 perlin 4d", |b| {
+        b.iter(|| {
+            for (i, o) in out64.iter_mut().enumerate() {
+                *o = perlin.get([p64.xs[i], p64.ys[i], p64.zs[i], p64.ts[i]]);
+            }
+            black_box(&out64);
+        })
+    });
+    g.finish();
+}
+
+fn bench_fractals(c: &mut Criterion) {
+    let params = FractalParams::default();
+    let full = SIDE * SIDE;
+    for (group_name, absolute) in [("turbulence8", true), ("fbm8", false)] {
+        let mut g = c.benchmark_group(group_name);
+        g.throughput(Throughput::Elements(full as u64));
+        for lanes in [full, 64, 16] {
+            ours_batch::<f32>(&mut g, group_name, lanes, |p, r, out| {
+                let (xs, ys, zs) = (&p.xs[r.clone()], &p.ys[r.clone()], &p.zs[r]);
+                if absolute {
+                    tn::turbulence3_batch(xs, ys, zs, &params, out)
+                } else {
+                    tn::fbm3_batch(xs, ys, zs, &params, out)
+                }
+            });
+        }
+        ours_batch::<f64>(&mut g, group_name, full, |p, r, out| {
+            let (xs, ys, zs) = (&p.xs[r.clone()], &p.ys[r.clone()], &p.zs[r]);
+            if absolute {
+                tn::turbulence3_batch(xs, ys, zs, &params, out)
+            } else {
+                tn::fbm3_batch(xs, ys, zs, &params, out)
+            }
+        });
+        ours_scalar::<f32>(&mut g, group_name, |x, y, z, _| {
+            if absolute {
+                tn::turbulence3([x, y, z], &params)
+            } else {
+                tn::fbm3([x, y, z], &params)
+            }
+        });
+        ours_scalar::<f64>(&mut g, group_name, |x, y, z, _| {
+            if absolute {
+                tn::turbulence3([x, y, z], &params)
+            } else {
+                tn::fbm3([x, y, z], &params)
+            }
+        });
+        if absolute {
+            ours_batch::<f32>(
+                &mut g,
+                "turbulence8 bandlimited w=1e-3",
+                full,
+                |p, r, out| {
+                    let fps = vec![1e-3f32; r.len()];
+                    tn::turbulence3_bandlimited_batch(
+                        &p.xs[r.clone()],
+                        &p.ys[r.clone()],
+                        &p.zs[r],
+                        &fps,
+                        &params,
+                        out,
+                    )
+                },
+            );
+            ours_batch::<f32>(&mut g, "turbulence4d8", full, |p, r, out| {
+                tn::turbulence4_batch(
+                    &p.xs[r.clone()],
+                    &p.ys[r.clone()],
+                    &p.zs[r.clone()],
+                    &p.ts[r],
+                    &params,
+                    out,
+                )
+            });
+        }
+        g.bench_function(format!("simdnoise f32 {group_name}"), |b| {
+            b.iter(|| {
+                let (v, _, _) = if absolute {
+                    simdnoise::NoiseBuilder::turbulence_3d_offset(0.0, SIDE, 0.0, SIDE, Z as f32, 1)
+                        .with_freq(SPACING as f32)
+                        .with_octaves(8)
+                        .generate()
+                } else {
+                    simdnoise::NoiseBuilder::fbm_3d_offset(0.0, SIDE, 0.0, SIDE, Z as f32, 1)
+                        .with_freq(SPACING as f32)
+                        .with_octaves(8)
+                        .generate()
+                };
+                black_box(v)
+            })
+        });
+        // FastNoise Lite and noise-rs have no Σ|n| turbulence; their 8-octave
+        // FBm has the same cost structure (8 noise evaluations a sample).
+        let fnl = fastnoise(Some(8));
+        let p32 = plane::<f32>();
+        let mut out32 = vec![0.0f32; full];
+        g.bench_function("fastnoise-lite f32 fbm8", |b| {
+            b.iter(|| {
+                for (i, o) in out32.iter_mut().enumerate() {
+                    *o = fnl.get_noise_3d(p32.xs[i], p32.ys[i], p32.zs[i]);
+                }
+                black_box(&out32);
+            })
+        });
+        let fbm = Fbm::<Perlin>::new(0).set_octaves(8);
+        let p64 = plane::<f64>();
+        let mut out64 = vec![0.0f64; full];
+        g.bench_function("noise-rs f64 fbm8", |b| {
+            b.iter(|| {
+                for (i, o) in out64.iter_mut().enumerate() {
+                    *o = fbm.get([p64.xs[i], p64.ys[i], p64.zs[i]]);
+                }
+                black_box(&out64);
+            })
+        });
+        g.finish();
+    }
+}
+
+criterion_group!(benches, bench_noise3, bench_noise4, bench_fractals);
+criterion_main!(benches);
