@@ -7,6 +7,8 @@ mod check;
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+mod noise;
+
 /// texl: a procedural texture language and rendering engine.
 #[derive(Parser, Debug)]
 #[command(name = "texl", version, about, long_about = None)]
@@ -19,10 +21,13 @@ pub struct Cli {
 pub enum Command {
     /// Check a texture script: diagnostics only, exit 1 on error.
     Check(check::CheckArgs),
+    /// Evaluate a noise function at one point and print the value.
+    Noise(noise::NoiseArgs),
 }
 
 pub fn run(cli: Cli) -> ExitCode {
     match cli.command {
         Command::Check(args) => check::run(args),
+        Command::Noise(args) => noise::run(args),
     }
 }
