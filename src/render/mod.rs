@@ -1,1 +1,1 @@
-//! (module render: not yet built)
+pub mod mesh;
