@@ -35,14 +35,16 @@ fn teapot_rays(mesh: &TriangleMesh) -> Vec<(Vec3, Vec3)> {
     (0..RAY_COUNT)
         .map(|_| {
             let direction_to_origin = loop {
-                let d = Vec3::new(random.next_f32(), random.next_f32(), random.next_f32()) * 2.0 - 1.0;
+                let d =
+                    Vec3::new(random.next_f32(), random.next_f32(), random.next_f32()) * 2.0 - 1.0;
                 if d.length_squared() > 1e-4 && d.length_squared() <= 1.0 {
                     break d.normalize();
                 }
             };
             let origin = centre + direction_to_origin * radius;
             let target = bounds.min
-                + Vec3::new(random.next_f32(), random.next_f32(), random.next_f32()) * bounds.extent();
+                + Vec3::new(random.next_f32(), random.next_f32(), random.next_f32())
+                    * bounds.extent();
             (origin, (target - origin).normalize())
         })
         .collect()
@@ -52,7 +54,10 @@ fn bench_bvh(c: &mut Criterion) {
     let teapot = TriangleMesh::teapot(16);
     let rays = teapot_rays(&teapot);
     let mut group = c.benchmark_group("teapot16");
-    for (name, strategy) in [("sah", BvhBuildStrategy::BinnedSah), ("median", BvhBuildStrategy::MedianSplit)] {
+    for (name, strategy) in [
+        ("sah", BvhBuildStrategy::BinnedSah),
+        ("median", BvhBuildStrategy::MedianSplit),
+    ] {
         group.throughput(Throughput::Elements(teapot.triangle_count() as u64));
         group.bench_function(format!("build_{name}"), |b| {
             b.iter(|| Bvh::build_with(black_box(&teapot), strategy))
@@ -63,7 +68,9 @@ fn bench_bvh(c: &mut Criterion) {
             b.iter(|| {
                 let mut hits = 0usize;
                 for &(origin, dir) in &rays {
-                    hits += bvh.intersect(&teapot, origin, dir, 0.0, f32::INFINITY).is_some() as usize;
+                    hits += bvh
+                        .intersect(&teapot, origin, dir, 0.0, f32::INFINITY)
+                        .is_some() as usize;
                 }
                 hits
             })

@@ -35,7 +35,10 @@ pub struct Aabb {
 }
 
 impl Aabb {
-    pub const EMPTY: Aabb = Aabb { min: Vec3::INFINITY, max: Vec3::NEG_INFINITY };
+    pub const EMPTY: Aabb = Aabb {
+        min: Vec3::INFINITY,
+        max: Vec3::NEG_INFINITY,
+    };
 
     pub fn new(min: Vec3, max: Vec3) -> Self {
         Aabb { min, max }
@@ -46,15 +49,25 @@ impl Aabb {
     }
 
     pub fn union(&self, other: &Aabb) -> Aabb {
-        Aabb { min: self.min.min(other.min), max: self.max.max(other.max) }
+        Aabb {
+            min: self.min.min(other.min),
+            max: self.max.max(other.max),
+        }
     }
 
     pub fn union_point(&self, p: Vec3) -> Aabb {
-        Aabb { min: self.min.min(p), max: self.max.max(p) }
+        Aabb {
+            min: self.min.min(p),
+            max: self.max.max(p),
+        }
     }
 
     pub fn extent(&self) -> Vec3 {
-        if self.is_empty() { Vec3::ZERO } else { self.max - self.min }
+        if self.is_empty() {
+            Vec3::ZERO
+        } else {
+            self.max - self.min
+        }
     }
 
     pub fn centre(&self) -> Vec3 {
@@ -155,7 +168,8 @@ const TRAVERSAL_STACK_SIZE: usize = 80;
 /// Widening of a box's exit distance by 1 + 2γ₃ (γₙ = nε/(1-nε), ε = 2⁻²⁴),
 /// pbrt-v3 §3.9.2, so rounding in the slab test never culls a box the ray
 /// actually touches (which would make the BVH miss hits brute force finds).
-const SLAB_EXIT_PADDING: f32 = 1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);
+const SLAB_EXIT_PADDING: f32 =
+    1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);
 
 struct BuildPrimitive {
     bounds: Aabb,
@@ -206,7 +220,9 @@ impl Bvh {
         strategy: BvhBuildStrategy,
         depth: usize,
     ) -> usize {
-        let bounds = primitives.iter().fold(Aabb::EMPTY, |b, p| b.union(&p.bounds));
+        let bounds = primitives
+            .iter()
+            .fold(Aabb::EMPTY, |b, p| b.union(&p.bounds));
         let node_index = self.nodes.len();
         self.nodes.push(BvhNode {
             min: bounds.min.to_array(),
@@ -282,8 +298,11 @@ impl Bvh {
         let root_area = self.bounds().surface_area().max(f32::MIN_POSITIVE);
         let mut stack = vec![(0usize, 1usize)];
         while let Some((index, depth)) = stack.pop() {
-            let Some(node) = self.nodes.get(index) else { break };
-            let area = Aabb::new(Vec3::from_array(node.min), Vec3::from_array(node.max)).surface_area();
+            let Some(node) = self.nodes.get(index) else {
+                break;
+            };
+            let area =
+                Aabb::new(Vec3::from_array(node.min), Vec3::from_array(node.max)).surface_area();
             stats.max_depth = stats.max_depth.max(depth);
             if node.count > 0 {
                 stats.leaf_count += 1;
@@ -309,18 +328,39 @@ impl Bvh {
         t_min: f32,
         t_max: f32,
     ) -> Option<MeshHit> {
-        debug_assert_eq!(mesh.indices.len(), self.mesh_triangle_count, "BVH used with another mesh");
+        debug_assert_eq!(
+            mesh.indices.len(),
+            self.mesh_triangle_count,
+            "BVH used with another mesh"
+        );
         self.traverse::<false>(origin, dir, t_min, t_max)
     }
 
     /// Whether anything blocks the ray with `t_min < t < t_max` (a shadow
     /// ray): stops at the first hit found, in any order.
-    pub fn occluded(&self, mesh: &TriangleMesh, origin: Vec3, dir: Vec3, t_min: f32, t_max: f32) -> bool {
-        debug_assert_eq!(mesh.indices.len(), self.mesh_triangle_count, "BVH used with another mesh");
+    pub fn occluded(
+        &self,
+        mesh: &TriangleMesh,
+        origin: Vec3,
+        dir: Vec3,
+        t_min: f32,
+        t_max: f32,
+    ) -> bool {
+        debug_assert_eq!(
+            mesh.indices.len(),
+            self.mesh_triangle_count,
+            "BVH used with another mesh"
+        );
         self.traverse::<true>(origin, dir, t_min, t_max).is_some()
     }
 
-    fn traverse<const ANY_HIT: bool>(&self, origin: Vec3, dir: Vec3, t_min: f32, t_max: f32) -> Option<MeshHit> {
+    fn traverse<const ANY_HIT: bool>(
+        &self,
+        origin: Vec3,
+        dir: Vec3,
+        t_min: f32,
+        t_max: f32,
+    ) -> Option<MeshHit> {
         let ray = WatertightRay::new(origin, dir)?;
         if self.nodes.is_empty() || !(t_min <= t_max) {
             return None;
@@ -344,7 +384,12 @@ impl Bvh {
                             intersect_triangle_watertight(&ray, packed.corners, t_min, closest_t)
                         {
                             closest_t = t;
-                            closest = Some(MeshHit { t, triangle: packed.triangle, b1, b2 });
+                            closest = Some(MeshHit {
+                                t,
+                                triangle: packed.triangle,
+                                b1,
+                                b2,
+                            });
                             if ANY_HIT {
                                 return closest;
                             }
@@ -389,7 +434,9 @@ fn slab_test(node: &BvhNode, origin: Vec3A, inverse_dir: Vec3A, t_min: f32, t_ma
 /// when a leaf is cheaper (and allowed).
 fn split_binned_sah(primitives: &mut [BuildPrimitive], bounds: &Aabb) -> Option<(usize, usize)> {
     let count = primitives.len();
-    let centroid_bounds = primitives.iter().fold(Aabb::EMPTY, |b, p| b.union_point(p.centroid));
+    let centroid_bounds = primitives
+        .iter()
+        .fold(Aabb::EMPTY, |b, p| b.union_point(p.centroid));
     let centroid_extent = centroid_bounds.extent();
     if centroid_extent.max_element() <= 0.0 {
         // Every centroid coincides: no plane separates them.
@@ -463,7 +510,9 @@ fn split_binned_sah(primitives: &mut [BuildPrimitive], bounds: &Aabb) -> Option<
 
 /// Object median on the longest centroid axis.
 fn split_median(primitives: &mut [BuildPrimitive]) -> (usize, usize) {
-    let centroid_bounds = primitives.iter().fold(Aabb::EMPTY, |b, p| b.union_point(p.centroid));
+    let centroid_bounds = primitives
+        .iter()
+        .fold(Aabb::EMPTY, |b, p| b.union_point(p.centroid));
     let axis = centroid_bounds.extent().max_position();
     let middle = primitives.len() / 2;
     primitives.select_nth_unstable_by(middle, |a, b| a.centroid[axis].total_cmp(&b.centroid[axis]));
@@ -501,8 +550,16 @@ impl WatertightRay {
             std::mem::swap(&mut kx, &mut ky);
         }
         let permuted = Vec3::new(dir[kx], dir[ky], dir[kz]);
-        let shear = Vec3::new(-permuted.x / permuted.z, -permuted.y / permuted.z, 1.0 / permuted.z);
-        Some(WatertightRay { origin, permutation: [kx, ky, kz], shear })
+        let shear = Vec3::new(
+            -permuted.x / permuted.z,
+            -permuted.y / permuted.z,
+            1.0 / permuted.z,
+        );
+        Some(WatertightRay {
+            origin,
+            permutation: [kx, ky, kz],
+            shear,
+        })
     }
 }
 

@@ -48,9 +48,17 @@ pub enum MeshError {
     /// The file parsed but holds no triangles (only points, lines or nothing).
     NoTriangles { path: PathBuf },
     /// A triangle names a vertex that does not exist.
-    IndexOutOfRange { triangle: usize, index: u32, vertex_count: usize },
+    IndexOutOfRange {
+        triangle: usize,
+        index: u32,
+        vertex_count: usize,
+    },
     /// An attribute array does not have one entry per position.
-    AttributeLength { attribute: &'static str, expected: usize, found: usize },
+    AttributeLength {
+        attribute: &'static str,
+        expected: usize,
+        found: usize,
+    },
     /// A position is NaN or infinite.
     NonFinitePosition { vertex: usize },
     /// A vase profile is unusable (fewer than two points, negative radius, ...).
@@ -64,13 +72,25 @@ impl fmt::Display for MeshError {
                 write!(f, "{}: cannot load OBJ: {message}", path.display())
             }
             MeshError::NoTriangles { path } => {
-                write!(f, "{}: OBJ file contains no triangles or polygons", path.display())
+                write!(
+                    f,
+                    "{}: OBJ file contains no triangles or polygons",
+                    path.display()
+                )
             }
-            MeshError::IndexOutOfRange { triangle, index, vertex_count } => write!(
+            MeshError::IndexOutOfRange {
+                triangle,
+                index,
+                vertex_count,
+            } => write!(
                 f,
                 "triangle {triangle} uses vertex {index}, but the mesh has only {vertex_count} vertices"
             ),
-            MeshError::AttributeLength { attribute, expected, found } => write!(
+            MeshError::AttributeLength {
+                attribute,
+                expected,
+                found,
+            } => write!(
                 f,
                 "mesh has {expected} positions but {found} {attribute}; they must match one to one"
             ),
@@ -139,7 +159,12 @@ impl TriangleMesh {
         uvs: Option<Vec<Vec2>>,
         indices: Vec<[u32; 3]>,
     ) -> Result<Self, MeshError> {
-        let mesh = TriangleMesh { positions, normals, uvs, indices };
+        let mesh = TriangleMesh {
+            positions,
+            normals,
+            uvs,
+            indices,
+        };
         mesh.validate()?;
         Ok(mesh)
     }
@@ -169,7 +194,11 @@ impl TriangleMesh {
         for (triangle, corners) in self.indices.iter().enumerate() {
             for &index in corners {
                 if index as usize >= vertex_count {
-                    return Err(MeshError::IndexOutOfRange { triangle, index, vertex_count });
+                    return Err(MeshError::IndexOutOfRange {
+                        triangle,
+                        index,
+                        vertex_count,
+                    });
                 }
             }
         }
@@ -211,12 +240,24 @@ impl TriangleMesh {
         for model in &models {
             let mesh = &model.mesh;
             let base = positions.len() as u32;
-            positions.extend(mesh.positions.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])));
+            positions.extend(
+                mesh.positions
+                    .chunks_exact(3)
+                    .map(|c| Vec3::new(c[0], c[1], c[2])),
+            );
             if all_have_normals {
-                normals.extend(mesh.normals.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])));
+                normals.extend(
+                    mesh.normals
+                        .chunks_exact(3)
+                        .map(|c| Vec3::new(c[0], c[1], c[2])),
+                );
             }
             if all_have_uvs {
-                uvs.extend(mesh.texcoords.chunks_exact(2).map(|c| Vec2::new(c[0], c[1])));
+                uvs.extend(
+                    mesh.texcoords
+                        .chunks_exact(2)
+                        .map(|c| Vec2::new(c[0], c[1])),
+                );
             }
             indices.extend(
                 mesh.indices
@@ -225,7 +266,9 @@ impl TriangleMesh {
             );
         }
         if indices.is_empty() {
-            return Err(MeshError::NoTriangles { path: path.to_path_buf() });
+            return Err(MeshError::NoTriangles {
+                path: path.to_path_buf(),
+            });
         }
         let mut mesh = TriangleMesh {
             positions,
@@ -262,7 +305,11 @@ impl TriangleMesh {
     #[inline]
     pub fn triangle_positions(&self, triangle: usize) -> [Vec3; 3] {
         let [i0, i1, i2] = self.indices[triangle];
-        [self.positions[i0 as usize], self.positions[i1 as usize], self.positions[i2 as usize]]
+        [
+            self.positions[i0 as usize],
+            self.positions[i1 as usize],
+            self.positions[i2 as usize],
+        ]
     }
 
     /// Twice the triangle's area times its unit normal: `(p1-p0) × (p2-p0)`.
@@ -390,7 +437,8 @@ impl TriangleMesh {
             _ => None,
         };
         self.positions.extend_from_slice(&other.positions);
-        self.indices.extend(other.indices.iter().map(|c| c.map(|i| i + base)));
+        self.indices
+            .extend(other.indices.iter().map(|c| c.map(|i| i + base)));
     }
 
     /// The surface frame at a hit returned by [`Bvh::intersect`] on this mesh.
@@ -403,7 +451,10 @@ impl TriangleMesh {
         let b0 = 1.0 - b1 - b2;
         let p = b0 * p0 + b1 * p1 + b2 * p2;
 
-        let mut ng = (p1 - p0).cross(p2 - p0).try_normalize().unwrap_or(FALLBACK_NORMAL);
+        let mut ng = (p1 - p0)
+            .cross(p2 - p0)
+            .try_normalize()
+            .unwrap_or(FALLBACK_NORMAL);
         let ns = match &self.normals {
             Some(normals) => {
                 let interpolated = b0 * normals[i0] + b1 * normals[i1] + b2 * normals[i2];
@@ -420,7 +471,11 @@ impl TriangleMesh {
         // parameterisation (0,0), (1,0), (1,1).
         let (uv0, uv1, uv2) = match &self.uvs {
             Some(uvs) => (uvs[i0], uvs[i1], uvs[i2]),
-            None => (Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0), Vec2::new(1.0, 1.0)),
+            None => (
+                Vec2::new(0.0, 0.0),
+                Vec2::new(1.0, 0.0),
+                Vec2::new(1.0, 1.0),
+            ),
         };
         let uv = b0 * uv0 + b1 * uv1 + b2 * uv2;
 
@@ -445,7 +500,14 @@ impl TriangleMesh {
                 fallback()
             }
         };
-        MeshSurface { p, ng, ns, uv, dpdu, dpdv }
+        MeshSurface {
+            p,
+            ng,
+            ns,
+            uv,
+            dpdu,
+            dpdv,
+        }
     }
 
     /// Welds positions within `tolerance` of each other and returns, for each

@@ -83,13 +83,22 @@ impl TriangleMesh {
                     theta.sin_cos()
                 };
                 let (sin_phi, cos_phi) = phi.sin_cos();
-                positions.push(Vec3::new(sin_theta * cos_phi, sin_theta * sin_phi, cos_theta));
+                positions.push(Vec3::new(
+                    sin_theta * cos_phi,
+                    sin_theta * sin_phi,
+                    cos_theta,
+                ));
                 uvs.push(Vec2::new(u, v));
             }
         }
         let indices = grid_indices(n_phi, n_theta, |row| row == 0 || row == n_theta);
         let normals = positions.clone();
-        TriangleMesh { positions, normals: Some(normals), uvs: Some(uvs), indices }
+        TriangleMesh {
+            positions,
+            normals: Some(normals),
+            uvs: Some(uvs),
+            indices,
+        }
     }
 
     /// An open cylinder of `radius` about the z axis from `z_min` to `z_max`,
@@ -121,7 +130,9 @@ impl TriangleMesh {
         };
         // With z_max < z_min the grid winds inwards; keep it facing outwards.
         if z_max < z_min {
-            mesh.indices.iter_mut().for_each(|corners| corners.swap(1, 2));
+            mesh.indices
+                .iter_mut()
+                .for_each(|corners| corners.swap(1, 2));
         }
         mesh
     }
@@ -142,7 +153,11 @@ impl TriangleMesh {
             for column in 0..=n_phi {
                 let u = column as f32 / n_phi as f32;
                 let (sin_phi, cos_phi) = (u * TAU).sin_cos();
-                let p = if row == n_rings { Vec3::ZERO } else { Vec3::new(rho * cos_phi, rho * sin_phi, 0.0) };
+                let p = if row == n_rings {
+                    Vec3::ZERO
+                } else {
+                    Vec3::new(rho * cos_phi, rho * sin_phi, 0.0)
+                };
                 positions.push(p);
                 uvs.push(Vec2::new(u, v));
             }
@@ -253,16 +268,25 @@ impl TriangleMesh {
                 let (sin_phi, cos_phi) = (u * TAU).sin_cos();
                 positions.push(Vec3::new(point.x * cos_phi, point.x * sin_phi, point.y));
                 normals.push(
-                    Vec3::new(profile_normal.x * cos_phi, profile_normal.x * sin_phi, profile_normal.y)
-                        .try_normalize()
-                        .unwrap_or(Vec3::Z),
+                    Vec3::new(
+                        profile_normal.x * cos_phi,
+                        profile_normal.x * sin_phi,
+                        profile_normal.y,
+                    )
+                    .try_normalize()
+                    .unwrap_or(Vec3::Z),
                 );
                 uvs.push(Vec2::new(u, arc_fractions[row]));
             }
         }
         let rows = points.len() as u32 - 1;
         let indices = grid_indices(segments, rows, |row| points[row as usize].x == 0.0);
-        TriangleMesh { positions, normals: Some(normals), uvs: Some(uvs), indices }
+        TriangleMesh {
+            positions,
+            normals: Some(normals),
+            uvs: Some(uvs),
+            indices,
+        }
     }
 }
 
@@ -278,7 +302,11 @@ impl VaseProfile {
     /// two points, all finite with ρ ≥ 0, and a non-zero total length;
     /// consecutive duplicates are dropped.
     pub fn from_points(points: Vec<Vec2>) -> Result<Self, MeshError> {
-        let bad = |reason: &str| Err(MeshError::BadProfile { reason: reason.to_owned() });
+        let bad = |reason: &str| {
+            Err(MeshError::BadProfile {
+                reason: reason.to_owned(),
+            })
+        };
         if let Some(point) = points.iter().find(|p| !p.is_finite() || p.x < 0.0) {
             return bad(&format!("point {point} must be finite with radius >= 0"));
         }
@@ -291,7 +319,9 @@ impl VaseProfile {
         if deduplicated.len() < 2 {
             return bad("needs at least two distinct points");
         }
-        Ok(VaseProfile { points: deduplicated })
+        Ok(VaseProfile {
+            points: deduplicated,
+        })
     }
 
     /// A smooth profile through `control_points`: a centripetal-free, uniform
@@ -348,7 +378,10 @@ impl VaseProfile {
             (0.3, 1.52),  // flare
             (0.4, 1.6),   // lip
         ];
-        let control_points: Vec<Vec2> = CONTROL_POINTS.iter().map(|&(r, z)| Vec2::new(r, z)).collect();
+        let control_points: Vec<Vec2> = CONTROL_POINTS
+            .iter()
+            .map(|&(r, z)| Vec2::new(r, z))
+            .collect();
         Self::catmull_rom(&control_points, 8).expect("the built-in profile is valid")
     }
 
@@ -383,9 +416,16 @@ impl VaseProfile {
     pub fn point_at_fraction(&self, s: f32) -> Vec2 {
         let fractions = self.arc_length_fractions();
         let s = s.clamp(0.0, 1.0);
-        let segment = fractions.partition_point(|&f| f <= s).clamp(1, self.points.len() - 1) - 1;
+        let segment = fractions
+            .partition_point(|&f| f <= s)
+            .clamp(1, self.points.len() - 1)
+            - 1;
         let span = fractions[segment + 1] - fractions[segment];
-        let local = if span > 0.0 { (s - fractions[segment]) / span } else { 0.0 };
+        let local = if span > 0.0 {
+            (s - fractions[segment]) / span
+        } else {
+            0.0
+        };
         self.points[segment].lerp(self.points[segment + 1], local)
     }
 

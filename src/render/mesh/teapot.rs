@@ -27,7 +27,12 @@ pub struct BezierPatch {
 fn bernstein(t: f32) -> ([f32; 4], [f32; 4]) {
     let s = 1.0 - t;
     let values = [s * s * s, 3.0 * t * s * s, 3.0 * t * t * s, t * t * t];
-    let derivatives = [-3.0 * s * s, 3.0 * s * s - 6.0 * t * s, 6.0 * t * s - 3.0 * t * t, 3.0 * t * t];
+    let derivatives = [
+        -3.0 * s * s,
+        3.0 * s * s - 6.0 * t * s,
+        6.0 * t * s - 3.0 * t * t,
+        3.0 * t * t,
+    ];
     (values, derivatives)
 }
 
@@ -59,7 +64,8 @@ pub fn teapot_patches() -> Vec<BezierPatch> {
         .map(|indices| {
             let mut points = [[Vec3::ZERO; 4]; 4];
             for (slot, &index) in indices.iter().enumerate() {
-                points[slot / 4][slot % 4] = Vec3::from_array(TEAPOT_CONTROL_POINTS[index as usize]);
+                points[slot / 4][slot % 4] =
+                    Vec3::from_array(TEAPOT_CONTROL_POINTS[index as usize]);
             }
             BezierPatch { points }
         })
@@ -103,7 +109,11 @@ impl TriangleMesh {
                     // zero marks "no analytic normal here", filled in below.
                     let normal = d_du.cross(d_dv);
                     let usable = normal.length() > POLE_NORMAL_THRESHOLD;
-                    normals.push(if usable { normal.normalize() } else { Vec3::ZERO });
+                    normals.push(if usable {
+                        normal.normalize()
+                    } else {
+                        Vec3::ZERO
+                    });
                     uvs.push(Vec2::new(u, v));
                 }
             }
@@ -147,6 +157,11 @@ impl TriangleMesh {
             }
         }
 
-        TriangleMesh { positions, normals: Some(normals), uvs: Some(uvs), indices }
+        TriangleMesh {
+            positions,
+            normals: Some(normals),
+            uvs: Some(uvs),
+            indices,
+        }
     }
 }
