@@ -362,7 +362,9 @@ impl Bvh {
         t_max: f32,
     ) -> Option<MeshHit> {
         let ray = WatertightRay::new(origin, dir)?;
-        if self.nodes.is_empty() || !(t_min <= t_max) {
+        // NaN bounds compare false, so a NaN t_min or t_max is a miss.
+        let interval_is_valid = t_min <= t_max;
+        if self.nodes.is_empty() || !interval_is_valid {
             return None;
         }
         let origin_a = Vec3A::from(origin);
