@@ -5,7 +5,7 @@ use glam::{Vec2, Vec3};
 use proptest::prelude::*;
 use texl::render::mesh::bvh::WatertightRay;
 use texl::render::mesh::{
-    Bvh, BvhBuildStrategy, MeshHit, TriangleMesh, intersect_triangle_watertight,
+    Bvh, BvhBuildStrategy, MeshHit, TraversalCounts, TriangleMesh, intersect_triangle_watertight,
 };
 
 /// The oracle for traversal: every triangle tested in order with the same
@@ -422,4 +422,36 @@ fn hit_distance_scales_with_direction_length() {
     let surface = quad.surface_at(&unit);
     assert!((surface.p - Vec3::new(0.3, 0.6, 0.0)).length() < 1e-6);
     assert!((surface.uv - Vec2::new(0.3, 0.6)).length() < 1e-6);
+}
+
+#[test]
+fn sah_tree_does_less_traversal_work_than_median_tree() {
+    // Machine-independent: node visits and triangle tests per ray on the
+    // same rays (printed with --nocapture for the measurements table).
+    let teapot = TriangleMesh::teapot(16);
+    let bounds = teapot.bounds();
+    let mut work = Vec::new();
+    for strategy in [BvhBuildStrategy::BinnedSah, BvhBuildStrategy::MedianSplit] {
+        let bvh = Bvh::build_with(&teapot, strategy);
+        let mut counts = TraversalCounts::default();
+        let mut random = XorShift(777);
+        for _ in 0..2000 {
+            let origin =
+                random.in_box(bounds.min - Vec3::splat(2.0), bounds.max + Vec3::splat(2.0));
+            let dir = random.in_box(bounds.min, bounds.max) - origin;
+            bvh.intersect_counting(&teapot, origin, dir, 0.0, f32::INFINITY, &mut counts);
+        }
+        let per_ray = |n: u64| n as f64 / counts.ray_count as f64;
+        println!(
+            "{strategy:?}: {:.1} nodes and {:.1} triangles per ray",
+            per_ray(counts.node_visit_count),
+            per_ray(counts.triangle_test_count)
+        );
+        work.push(counts);
+    }
+    assert_eq!(work[0].ray_count, 2000);
+    assert!(
+        work[0].triangle_test_count < work[1].triangle_test_count,
+        "{work:?}"
+    );
 }

@@ -120,6 +120,14 @@ pub struct BvhStats {
     pub sah_cost: f32,
 }
 
+/// Work done by traversals (see [`Bvh::intersect_counting`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct TraversalCounts {
+    pub ray_count: u64,
+    pub node_visit_count: u64,
+    pub triangle_test_count: u64,
+}
+
 /// One flattened node, 32 bytes.
 #[derive(Clone, Copy, Debug)]
 #[repr(C)]
@@ -333,7 +341,27 @@ impl Bvh {
             self.mesh_triangle_count,
             "BVH used with another mesh"
         );
-        self.traverse::<false>(origin, dir, t_min, t_max)
+        self.traverse::<false>(origin, dir, t_min, t_max, &mut TraversalCounts::default())
+    }
+
+    /// [`Bvh::intersect`], also adding to `counts` the nodes visited and
+    /// triangles tested: a machine-independent measure of tree quality.
+    pub fn intersect_counting(
+        &self,
+        mesh: &TriangleMesh,
+        origin: Vec3,
+        dir: Vec3,
+        t_min: f32,
+        t_max: f32,
+        counts: &mut TraversalCounts,
+    ) -> Option<MeshHit> {
+        debug_assert_eq!(
+            mesh.indices.len(),
+            self.mesh_triangle_count,
+            "BVH used with another mesh"
+        );
+        counts.ray_count += 1;
+        self.traverse::<false>(origin, dir, t_min, t_max, counts)
     }
 
     /// Whether anything blocks the ray with `t_min < t < t_max` (a shadow
@@ -351,15 +379,19 @@ impl Bvh {
             self.mesh_triangle_count,
             "BVH used with another mesh"
         );
-        self.traverse::<true>(origin, dir, t_min, t_max).is_some()
+        self.traverse::<true>(origin, dir, t_min, t_max, &mut TraversalCounts::default())
+            .is_some()
     }
 
+    /// The counters are only written through `counts`; for the plain
+    /// queries they are a local the optimiser removes.
     fn traverse<const ANY_HIT: bool>(
         &self,
         origin: Vec3,
         dir: Vec3,
         t_min: f32,
         t_max: f32,
+        counts: &mut TraversalCounts,
     ) -> Option<MeshHit> {
         let ray = WatertightRay::new(origin, dir)?;
         // NaN bounds compare false, so a NaN t_min or t_max is a miss.
@@ -378,10 +410,12 @@ impl Bvh {
         let mut node_index = 0usize;
         loop {
             let node = &self.nodes[node_index];
+            counts.node_visit_count += 1;
             if slab_test(node, origin_a, inverse_dir, t_min, closest_t) {
                 if node.count > 0 {
                     let first = node.offset as usize;
                     for packed in &self.triangles[first..first + node.count as usize] {
+                        counts.triangle_test_count += 1;
                         if let Some((t, b1, b2)) =
                             intersect_triangle_watertight(&ray, packed.corners, t_min, closest_t)
                         {

@@ -25,7 +25,10 @@ use std::path::{Path, PathBuf};
 
 use glam::{Mat4, Vec2, Vec3};
 
-pub use bvh::{Aabb, Bvh, BvhBuildStrategy, MeshHit, intersect_triangle_watertight};
+pub use bvh::{
+    Aabb, Bvh, BvhBuildStrategy, BvhStats, MeshHit, TraversalCounts, WatertightRay,
+    intersect_triangle_watertight,
+};
 pub use shapes::VaseProfile;
 
 /// An indexed triangle mesh with optional per-vertex normals and uvs.
