@@ -19,6 +19,12 @@
 //! ray's plane has zero signed area (determinant 0), which also covers rays
 //! parallel to (in the plane of) a triangle.
 //!
+//! Precision: everything is f32. Hit distances and points carry a relative
+//! error of a few ulps of the coordinates involved (|origin| and the
+//! triangle's distance from the origin), about 1e-7 × that magnitude, so a
+//! mesh kept within ~1e4 units of its own origin resolves detail to ~1e-3;
+//! callers offset secondary rays with `t_min` (there is no built-in epsilon).
+//!
 //! Rays with a NaN or infinite origin or direction, or a zero direction, hit
 //! nothing; NaN `t_min`/`t_max` hit nothing. Nothing here panics on such input.
 

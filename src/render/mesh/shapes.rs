@@ -324,9 +324,9 @@ impl VaseProfile {
         })
     }
 
-    /// A smooth profile through `control_points`: a centripetal-free, uniform
-    /// Catmull-Rom spline (Watt §3.6-style cubic interpolation of the points),
-    /// sampled `samples_per_span` times per span. The end points are
+    /// A smooth profile through `control_points`: a uniform Catmull-Rom
+    /// spline (a cubic that interpolates every control point, with tangents
+    /// from the neighbours), sampled `samples_per_span` times per span. The end points are
     /// duplicated as phantom neighbours, so the curve starts and ends at the
     /// first and last control points.
     pub fn catmull_rom(control_points: &[Vec2], samples_per_span: u32) -> Result<Self, MeshError> {
