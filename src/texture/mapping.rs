@@ -383,8 +383,13 @@ impl IntermediateSurface {
                 } else {
                     1.0
                 };
-                // At the poles x = y = 0 and atan2 gives θ = 0 (u = 0).
-                let longitude = wrap_angle_positive(local.y.atan2(local.x));
+                // At the poles x = y = 0: θ = 0 (u = 0) by convention, set
+                // explicitly because atan2(±0, −0) would give ±π.
+                let longitude = if local.x == 0.0 && local.y == 0.0 {
+                    0.0
+                } else {
+                    wrap_angle_positive(local.y.atan2(local.x))
+                };
                 Vec2::new(longitude / TAU, cos_polar.acos() / PI)
             }
         }
