@@ -130,7 +130,7 @@ fn s_mapping_round_trips_uv_to_point_to_uv() {
                 if let IntermediateSurface::Cube(_) = surface {
                     let fx = (uv.x * 3.0).fract();
                     let fy = (uv.y * 2.0).fract();
-                    if fx < 0.02 || fx > 0.98 || fy < 0.02 || fy > 0.98 {
+                    if !(0.02..=0.98).contains(&fx) || !(0.02..=0.98).contains(&fy) {
                         continue;
                     }
                 }

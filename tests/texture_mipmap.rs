@@ -152,7 +152,7 @@ fn williams_level_matches_d_for_known_magnifications() {
 fn trilinear_at_integer_d_is_bilinear_of_that_level_and_blends_between() {
     let mipmap = random_mipmap(256, 256, 12);
     let trilinear = settings(FilterMode::Trilinear, WrapMode::Repeat);
-    let uv = Vec2::new(0.3137, 0.7071);
+    let uv = Vec2::new(0.3137, 0.6512);
     let at_level_2 = mipmap.sample(uv, Vec2::new(4.0 / 256.0, 0.0), Vec2::ZERO, &trilinear);
     let bilinear_2 = mipmap.sample_bilinear(2, uv, WrapMode::Repeat, WrapMode::Repeat);
     assert!((at_level_2 - bilinear_2).abs().max_element() < 1e-6);

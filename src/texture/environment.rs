@@ -129,7 +129,10 @@ pub enum LatLongProjection {
 /// 2π sin θ, so the u footprint of a cone is divided by sin θ and the lookup
 /// moves to coarser (horizontally averaged) mip levels towards the poles.
 /// At the pole itself (R_x = R_y = 0) u is taken as ½ (atan2(0, 0) = 0) and
-/// the footprint spans the whole row.
+/// the footprint spans the whole row, so the lookup is the row's average.
+/// The mip level follows the footprint's short side (v), with up to 16 taps
+/// along u for the long side; beyond an aspect ratio of 16 the level is
+/// raised, blurring v too.
 #[derive(Clone, Debug)]
 pub struct LatLongEnvironmentMap {
     map: Arc<MipMap>,
@@ -197,7 +200,32 @@ impl LatLongEnvironmentMap {
             wrap_v: WrapMode::Clamp,
             filter: FilterMode::Trilinear,
         };
-        sample_footprint(&self.map, uv, du, dv, &settings)
+        // The footprint is long in u near the poles. An isotropic mip lookup
+        // of the long side would blur v over the whole map, so the level is
+        // chosen for the short side and up to MAX_ANISOTROPY taps spread
+        // along u cover the long one (as pbrt's EWA bounds eccentricity).
+        const MAX_ANISOTROPY: f32 = 16.0;
+        let n_taps = if du <= dv {
+            1.0
+        } else if dv > 0.0 {
+            (du / dv).ceil().min(MAX_ANISOTROPY)
+        } else {
+            MAX_ANISOTROPY
+        };
+        let du_per_tap = du / n_taps;
+        let n_taps = n_taps as u32;
+        let mut sum = Vec4::ZERO;
+        for tap in 0..n_taps {
+            let offset = du * ((tap as f32 + 0.5) / n_taps as f32 - 0.5);
+            sum += sample_footprint(
+                &self.map,
+                uv + Vec2::new(offset, 0.0),
+                du_per_tap,
+                dv,
+                &settings,
+            );
+        }
+        sum / n_taps as f32
     }
 
     /// The solid angle of texel row `row` of level `level` (all texels in a

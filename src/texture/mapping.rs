@@ -331,7 +331,7 @@ fn choose_parameter(candidates: &[f32], ray_only: bool) -> Option<f32> {
 /// (Numerical Recipes §5.6), or `None` when there is no real root.
 fn solve_quadratic(a: f32, b: f32, c: f32) -> Option<[f32; 2]> {
     let discriminant = b * b - 4.0 * a * c;
-    if !(discriminant >= 0.0) || a == 0.0 {
+    if discriminant.is_nan() || discriminant < 0.0 || a == 0.0 {
         return None;
     }
     let q = -0.5 * (b + b.signum() * discriminant.sqrt());
@@ -439,7 +439,10 @@ impl IntermediateSurface {
         let o = frame.point_to_local(origin);
         let d = frame.direction_to_local(direction);
         let direction_length_squared = d.length_squared();
-        if !(direction_length_squared > 0.0) || !direction_length_squared.is_finite() {
+        if direction_length_squared.is_nan()
+            || direction_length_squared <= 0.0
+            || !direction_length_squared.is_finite()
+        {
             return None;
         }
         let t = match self {
@@ -483,7 +486,7 @@ impl IntermediateSurface {
                     t_near = t_near.max(t1.min(t2));
                     t_far = t_far.min(t1.max(t2));
                 }
-                if !(t_near <= t_far) {
+                if t_near.is_nan() || t_far.is_nan() || t_near > t_far {
                     return None;
                 }
                 choose_parameter(&[t_near, t_far], ray_only)?
