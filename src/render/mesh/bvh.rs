@@ -3,7 +3,7 @@
 //!
 //! Build: binned surface area heuristic (pbrt-v3 §4.3.2, with 16 bins on each
 //! of the three axes) or, for comparison, a median split on the longest
-//! centroid axis. Nodes are flattened depth first into 32-byte records: an
+//! centroid axis. Nodes are flattened depth first into 48-byte records: an
 //! interior node's first child follows it, its second child is stored.
 //!
 //! Ray-triangle test: the *watertight* algorithm of Woop, Benthin and Wald
@@ -134,14 +134,14 @@ pub struct TraversalCounts {
     pub triangle_test_count: u64,
 }
 
-/// One flattened node, 32 bytes.
+/// One flattened node, 48 bytes: the bounds are 16-byte aligned `Vec3A`s so
+/// the slab test loads each with one SIMD instruction.
 #[derive(Clone, Copy, Debug)]
-#[repr(C)]
 struct BvhNode {
-    min: [f32; 3],
+    min: Vec3A,
+    max: Vec3A,
     /// Leaf: first entry in `Bvh::triangles`. Interior: second child's index.
     offset: u32,
-    max: [f32; 3],
     /// Number of triangles for a leaf; 0 for an interior node.
     count: u16,
     /// The split axis of an interior node (0, 1, 2), for front-to-back order.
@@ -239,9 +239,9 @@ impl Bvh {
             .fold(Aabb::EMPTY, |b, p| b.union(&p.bounds));
         let node_index = self.nodes.len();
         self.nodes.push(BvhNode {
-            min: bounds.min.to_array(),
+            min: bounds.min.into(),
+            max: bounds.max.into(),
             offset: 0,
-            max: bounds.max.to_array(),
             count: 0,
             axis: 0,
         });
@@ -295,7 +295,7 @@ impl Bvh {
     /// The box around every (non-degenerate) triangle.
     pub fn bounds(&self) -> Aabb {
         match self.nodes.first() {
-            Some(root) => Aabb::new(Vec3::from_array(root.min), Vec3::from_array(root.max)),
+            Some(root) => Aabb::new(root.min.into(), root.max.into()),
             None => Aabb::EMPTY,
         }
     }
@@ -315,8 +315,7 @@ impl Bvh {
             let Some(node) = self.nodes.get(index) else {
                 break;
             };
-            let area =
-                Aabb::new(Vec3::from_array(node.min), Vec3::from_array(node.max)).surface_area();
+            let area = Aabb::new(node.min.into(), node.max.into()).surface_area();
             stats.max_depth = stats.max_depth.max(depth);
             if node.count > 0 {
                 stats.leaf_count += 1;
@@ -464,8 +463,8 @@ impl Bvh {
 /// test, pbrt-v3 §3.1.2, with the exit padded by 1 + 2γ₃).
 #[inline(always)]
 fn slab_test(node: &BvhNode, origin: Vec3A, inverse_dir: Vec3A, t_min: f32, t_max: f32) -> bool {
-    let t0 = (Vec3A::from_array(node.min) - origin) * inverse_dir;
-    let t1 = (Vec3A::from_array(node.max) - origin) * inverse_dir;
+    let t0 = (node.min - origin) * inverse_dir;
+    let t1 = (node.max - origin) * inverse_dir;
     let entry = t0.min(t1).max_element().max(t_min);
     let exit = t0.max(t1).min_element().min(t_max) * SLAB_EXIT_PADDING;
     entry <= exit
