@@ -86,3 +86,75 @@ pub fn write_side_by_side(
             source,
         })
 }
+
+/// A pinhole camera looking down at the ground plane y = 0 as it recedes to
+/// the horizon (Watt Figure 8.3), giving for each pixel the texture
+/// coordinate of the plane point seen through it and the uv change to the
+/// next pixel in x and y (Williams' pre-image, §8.8). For the point- vs
+/// mip-mapped comparison and its measurements.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RecedingPlaneView {
+    pub width: u32,
+    pub height: u32,
+    /// Vertical field of view, radians.
+    pub field_of_view: f32,
+    /// How far the camera looks down from the horizontal, radians.
+    pub pitch: f32,
+    pub camera_height: f32,
+    /// World units of the plane covered by the texture's unit square.
+    pub world_per_texture: f32,
+}
+
+impl Default for RecedingPlaneView {
+    fn default() -> Self {
+        RecedingPlaneView {
+            width: 256,
+            height: 160,
+            field_of_view: 50f32.to_radians(),
+            pitch: 12f32.to_radians(),
+            camera_height: 1.0,
+            world_per_texture: 2.0,
+        }
+    }
+}
+
+impl RecedingPlaneView {
+    /// The uv where the ray through image point (x, y) (pixel units, y
+    /// down, pixel centres at +0.5) meets the plane, or `None` above the
+    /// horizon.
+    pub fn uv_at(&self, x: f32, y: f32) -> Option<glam::Vec2> {
+        let tan_half = (0.5 * self.field_of_view).tan();
+        let aspect = self.width as f32 / self.height.max(1) as f32;
+        let screen_x = (2.0 * x / self.width as f32 - 1.0) * tan_half * aspect;
+        let screen_y = (1.0 - 2.0 * y / self.height as f32) * tan_half;
+        let (sin_pitch, cos_pitch) = self.pitch.sin_cos();
+        // Camera basis: right = +x, forward tilted down by the pitch.
+        let forward = glam::Vec3::new(0.0, -sin_pitch, cos_pitch);
+        let up = glam::Vec3::new(0.0, cos_pitch, sin_pitch);
+        let direction = glam::Vec3::X * screen_x + up * screen_y + forward;
+        if direction.y >= -1e-6 {
+            return None;
+        }
+        let t = self.camera_height / -direction.y;
+        let hit = glam::Vec3::new(0.0, self.camera_height, 0.0) + t * direction;
+        let uv = glam::Vec2::new(hit.x, hit.z) / self.world_per_texture;
+        uv.is_finite().then_some(uv)
+    }
+
+    /// The uv at a pixel's centre and its one-pixel differences in x and y
+    /// (zero where the neighbour is above the horizon).
+    pub fn uv_and_derivatives(
+        &self,
+        pixel_x: u32,
+        pixel_y: u32,
+    ) -> Option<(glam::Vec2, glam::Vec2, glam::Vec2)> {
+        let (x, y) = (pixel_x as f32 + 0.5, pixel_y as f32 + 0.5);
+        let uv = self.uv_at(x, y)?;
+        let difference = |other: Option<glam::Vec2>| other.map_or(glam::Vec2::ZERO, |o| o - uv);
+        Some((
+            uv,
+            difference(self.uv_at(x + 1.0, y)),
+            difference(self.uv_at(x, y + 1.0)),
+        ))
+    }
+}
