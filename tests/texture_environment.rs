@@ -7,7 +7,7 @@ use std::f32::consts::{FRAC_1_SQRT_2, PI};
 use std::sync::Arc;
 use texl::texture::{
     CubeEnvironmentMap, CubeFace, LatLongEnvironmentMap, LatLongProjection, MipMap,
-    PrefilterSettings, SphereEnvironmentMap, prefilter_miller_hoffman,
+    PrefilterSettings, SphereEnvironmentMap, prefilter_miller_hoffman, reflected_view_direction,
 };
 
 fn constant_mipmap(width: u32, height: u32, colour: Vec4) -> Arc<MipMap> {
@@ -286,4 +286,13 @@ fn diffuse_prefilter_of_a_bright_sky_is_the_cosine_weighted_fraction() {
             .x
             < 0.02
     );
+}
+
+#[test]
+fn reflected_view_direction_is_watts_equation_8_2() {
+    // N = +z, V = (1, 0, 1)/√2 ⇒ R = (−1, 0, 1)/√2; unnormalised input too.
+    let r = reflected_view_direction(2.0 * Vec3::Z, Vec3::new(3.0, 0.0, 3.0));
+    assert!((r - Vec3::new(-FRAC_1_SQRT_2, 0.0, FRAC_1_SQRT_2)).length() < 1e-6);
+    assert_eq!(reflected_view_direction(Vec3::ZERO, Vec3::X), -Vec3::X);
+    assert_eq!(reflected_view_direction(Vec3::NAN, Vec3::X), Vec3::ZERO);
 }

@@ -22,6 +22,25 @@ use std::sync::Arc;
 use super::mapping::{CubeFace, cube_face_and_st};
 use super::mipmap::{FilterMode, MipMap, SamplerSettings, TextureError, WrapMode};
 
+/// Watt eq. 8.2: the reflected view vector `R = 2(N·V)N − V` for the
+/// normal N and V pointing from the surface towards the eye (V = −I for the
+/// incident ray direction I); both are normalised first. A zero normal
+/// gives −V (the ray passes straight on); a non-finite input gives the zero
+/// vector, which every lookup below answers with the map mean.
+pub fn reflected_view_direction(normal: Vec3, view_direction: Vec3) -> Vec3 {
+    if !(normal.is_finite() && view_direction.is_finite()) {
+        return Vec3::ZERO;
+    }
+    let n = normal.normalize_or_zero();
+    let v = view_direction.normalize_or_zero();
+    let reflected = 2.0 * n.dot(v) * n - v;
+    if reflected.is_finite() {
+        reflected
+    } else {
+        Vec3::ZERO
+    }
+}
+
 fn sanitise_cone(cone_width: f32) -> f32 {
     if cone_width.is_nan() {
         0.0

@@ -10,9 +10,14 @@
 //!    mapping, §8.6);
 //! 2. [`OMapping::SurfaceNormal`]: the object's surface normal;
 //! 3. [`OMapping::Centroid`]: the line from the object centroid through the
-//!    point ("shrink-wrap" with a cylinder);
+//!    point ("shrink-wrap" with a cylinder or sphere);
 //! 4. [`OMapping::IntermediateNormal`]: the line through the point along the
 //!    intermediate surface's own normal (for a plane, the slide projector).
+//!
+//! Watt's worked shrink-wrap formula, `(θ, h) = (tan⁻¹(y_w/x_w), z_w)`,
+//! joins the point to the cylinder's axis *at the point's own height*; that
+//! is exactly mapping 4 on a cylinder. Mapping 3 instead joins it to one
+//! fixed centroid, so h changes along the line too.
 //!
 //! [`two_part_map`] runs any of the 16 combinations; [`two_part_map_with_derivatives`]
 //! adds the screen-space uv derivatives that mip-mapping needs.

@@ -27,6 +27,7 @@ pub use bump::{blinn_bump_normal, bump_finite_difference_step, gradient_bump_nor
 pub use environment::{
     CubeEnvironmentMap, LatLongEnvironmentMap, LatLongProjection, PrefilterSettings,
     PrefilteredEnvironment, SphereEnvironmentMap, prefilter_miller_hoffman,
+    reflected_view_direction,
 };
 pub use frame::Frame;
 pub use mapping::{
