@@ -114,3 +114,42 @@ fn receding_plane_derivatives_grow_towards_the_horizon() {
     // Above the horizon there is no plane.
     assert!(view.uv_and_derivatives(128, 0).is_none());
 }
+
+#[test]
+fn figure_8_3_panels_render_and_differ_only_in_the_distance() {
+    use texl::texture::procedural::render_receding_plane;
+    let mipmap = checkerboard_mipmap(256, 8, [230, 230, 230], [20, 20, 20]).unwrap();
+    let view = RecedingPlaneView {
+        width: 128,
+        height: 80,
+        ..RecedingPlaneView::default()
+    };
+    let panel = |filter| {
+        let settings = SamplerSettings {
+            wrap_u: WrapMode::Repeat,
+            wrap_v: WrapMode::Repeat,
+            filter,
+        };
+        render_receding_plane(&mipmap, &view, &settings, [120, 160, 220])
+    };
+    let point = panel(FilterMode::Point);
+    let trilinear = panel(FilterMode::Trilinear);
+    // Sky is the same; the nearest row is nearly the same (magnified, D ≤ 0
+    // there, so only bilinear vs nearest differs at check edges); the rows
+    // just below the horizon differ a lot (aliasing vs grey).
+    assert_eq!(point.get_pixel(64, 0), trilinear.get_pixel(64, 0));
+    let row_difference = |y: u32| -> f32 {
+        (0..view.width)
+            .map(|x| {
+                (point.get_pixel(x, y).0[0] as f32 - trilinear.get_pixel(x, y).0[0] as f32).abs()
+            })
+            .sum::<f32>()
+            / view.width as f32
+    };
+    assert!(row_difference(79) < 20.0, "{}", row_difference(79));
+    assert!(row_difference(24) > 40.0, "{}", row_difference(24));
+    if let Ok(directory) = std::env::var("TEXL_TEXTURE_WRITE_IMAGES") {
+        let path = std::path::Path::new(&directory).join("figure_8_3.png");
+        write_side_by_side(&path, &[point, trilinear], 4, [255, 255, 255]).unwrap();
+    }
+}

@@ -158,3 +158,23 @@ impl RecedingPlaneView {
         ))
     }
 }
+
+/// Render `view` of a textured ground plane with one lookup per pixel by
+/// `settings` (sky pixels get `sky`), encoded to 8-bit sRGB: one panel of
+/// Watt Figure 8.3. `side_by_side` of a `FilterMode::Point` and a
+/// `FilterMode::Trilinear` panel is the whole figure.
+pub fn render_receding_plane(
+    mipmap: &MipMap,
+    view: &RecedingPlaneView,
+    settings: &super::mipmap::SamplerSettings,
+    sky: [u8; 3],
+) -> RgbImage {
+    RgbImage::from_fn(view.width, view.height, |x, y| {
+        match view.uv_and_derivatives(x, y) {
+            Some((uv, duv_dx, duv_dy)) => {
+                linear_to_srgb8(mipmap.sample(uv, duv_dx, duv_dy, settings))
+            }
+            None => Rgb(sky),
+        }
+    })
+}
