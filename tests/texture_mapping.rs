@@ -684,3 +684,90 @@ fn reflected_ray_derivative_uses_the_normal_differential() {
         "{derivatives:?}"
     );
 }
+
+/// Every combination textures an orthographically viewed unit sphere with a
+/// checkerboard: each pixel finite, and the checks visible (both colours
+/// present). With TEXL_TEXTURE_WRITE_IMAGES=dir set, a 4 × 4 contact sheet
+/// (rows plane, cylinder, cube, sphere; columns O mappings 1–4) is written
+/// there for a look.
+#[test]
+fn sixteen_combinations_texture_a_sphere() {
+    use texl::texture::procedural::{checkerboard_mipmap, linear_to_srgb8, side_by_side};
+    use texl::texture::{FilterMode, SamplerSettings, WrapMode};
+    let checks = checkerboard_mipmap(256, 8, [240, 200, 40], [30, 60, 160]).unwrap();
+    let settings = SamplerSettings {
+        wrap_u: WrapMode::Repeat,
+        wrap_v: WrapMode::Repeat,
+        filter: FilterMode::Bilinear,
+    };
+    // Vertical (y) axis for the cylinder, as for a vase.
+    let upright = Frame::new(Vec3::ZERO, Vec3::Y, Vec3::X);
+    let surfaces = [
+        IntermediateSurface::Plane(PlaneSurface {
+            frame: Frame::new(Vec3::new(-1.2, -1.2, 2.0), Vec3::Z, Vec3::X),
+            scale_u: 2.4,
+            scale_v: 2.4,
+        }),
+        IntermediateSurface::Cylinder(CylinderSurface {
+            frame: upright,
+            // One texture width around (c = 2πr), one height over 2.4 units.
+            radius: 1.5,
+            c: std::f32::consts::TAU * 1.5,
+            d: -2.4,
+            theta0: 0.0,
+            h0: 0.0,
+        }),
+        IntermediateSurface::Cube(CubeSurface {
+            frame: Frame::default(),
+            half_size: 1.5,
+        }),
+        IntermediateSurface::Sphere(SphereSurface {
+            frame: upright,
+            radius: 1.5,
+        }),
+    ];
+    let size = 64u32;
+    let mut rows = Vec::new();
+    for surface in &surfaces {
+        let mut panels = Vec::new();
+        for mapping in ALL_MAPPINGS {
+            let mut colours_seen = [false; 2];
+            let panel = image::RgbImage::from_fn(size, size, |x, y| {
+                let sx = 2.4 * ((x as f32 + 0.5) / size as f32 - 0.5);
+                let sy = -2.4 * ((y as f32 + 0.5) / size as f32 - 0.5);
+                let r2 = sx * sx + sy * sy;
+                if r2 >= 1.0 {
+                    return image::Rgb([255, 255, 255]);
+                }
+                let position = Vec3::new(sx, sy, (1.0 - r2).sqrt());
+                let at = input(position, position, Vec3::Z, Vec3::new(0.0, 0.3, 0.0));
+                let mapped = two_part_map(surface, mapping, &at);
+                assert!(mapped.uv.is_finite());
+                let colour = checks.sample(mapped.uv, Vec2::ZERO, Vec2::ZERO, &settings);
+                assert!(colour.is_finite());
+                colours_seen[(colour.x < 0.3) as usize] = true;
+                linear_to_srgb8(colour)
+            });
+            assert!(
+                colours_seen[0] && colours_seen[1],
+                "{mapping:?} onto {surface:?}"
+            );
+            panels.push(panel);
+        }
+        rows.push(side_by_side(&panels, 2, [255, 255, 255]));
+    }
+    if let Ok(directory) = std::env::var("TEXL_TEXTURE_WRITE_IMAGES") {
+        let width = rows[0].width();
+        let mut sheet = image::RgbImage::from_pixel(
+            width,
+            rows.len() as u32 * (size + 2),
+            image::Rgb([255, 255, 255]),
+        );
+        for (k, row) in rows.iter().enumerate() {
+            image::imageops::replace(&mut sheet, row, 0, k as i64 * (size as i64 + 2));
+        }
+        sheet
+            .save(std::path::Path::new(&directory).join("two_part_sixteen.png"))
+            .unwrap();
+    }
+}
