@@ -10,8 +10,43 @@
 //! low byte is 0, and the scalar saturating cast gives 0). So every lane is
 //! bit-for-bit the scalar result (tests/noise_batch.rs checks it).
 
-use super::lattice::PERM;
+use super::lattice::{PERM, perm};
 use core::arch::x86_64::*;
+
+/// The 8 corner hashes of the reference (`P[AA]`, `P[BA]`, `P[AB]`, `P[BB]`,
+/// then the same `+ 1`), per lane, by scalar table look-ups (14 a lane). Used
+/// by the f64 kernel, where it measured faster than 4-lane `vpgatherdd`;
+/// the f32 kernel gathers 8 lanes at a time, which measured faster there.
+#[inline(always)]
+fn corner_hashes<const N: usize>(
+    cell_x: &[i32; N],
+    cell_y: &[i32; N],
+    cell_z: &[i32; N],
+) -> [[i32; N]; 8] {
+    let mut hashes = [[0i32; N]; 8];
+    for lane in 0..N {
+        let (x, y, z) = (
+            cell_x[lane] as u32,
+            cell_y[lane] as u32,
+            cell_z[lane] as u32,
+        );
+        let a = perm(x) + y;
+        let aa = perm(a) + z;
+        let ab = perm(a + 1) + z;
+        let b = perm(x + 1) + y;
+        let ba = perm(b) + z;
+        let bb = perm(b + 1) + z;
+        hashes[0][lane] = perm(aa) as i32;
+        hashes[1][lane] = perm(ba) as i32;
+        hashes[2][lane] = perm(ab) as i32;
+        hashes[3][lane] = perm(bb) as i32;
+        hashes[4][lane] = perm(aa + 1) as i32;
+        hashes[5][lane] = perm(ba + 1) as i32;
+        hashes[6][lane] = perm(ab + 1) as i32;
+        hashes[7][lane] = perm(bb + 1) as i32;
+    }
+    hashes
+}
 
 /// Lattice index (`floor(x) mod 256`, as i32 lanes) and cell offset.
 #[inline(always)]
@@ -147,14 +182,6 @@ unsafe fn lattice_cell_f64(x: __m256d) -> (__m128i, __m256d) {
 }
 
 #[inline(always)]
-unsafe fn perm4(index: __m128i) -> __m128i {
-    unsafe {
-        let masked = _mm_and_si128(index, _mm_set1_epi32(511));
-        _mm_i32gather_epi32::<4>(PERM.as_ptr() as *const i32, masked)
-    }
-}
-
-#[inline(always)]
 unsafe fn fade_f64(t: __m256d) -> __m256d {
     unsafe {
         let t3 = _mm256_mul_pd(_mm256_mul_pd(t, t), t);
@@ -204,26 +231,25 @@ unsafe fn improved_noise3_f64x4(x: __m256d, y: __m256d, z: __m256d) -> __m256d {
         let (cell_z, z) = lattice_cell_f64(z);
         let (u, v, w) = (fade_f64(x), fade_f64(y), fade_f64(z));
         let one = _mm256_set1_pd(1.0);
-        let one_i = _mm_set1_epi32(1);
         let (x1, y1, z1) = (
             _mm256_sub_pd(x, one),
             _mm256_sub_pd(y, one),
             _mm256_sub_pd(z, one),
         );
-        let a = _mm_add_epi32(perm4(cell_x), cell_y);
-        let aa = _mm_add_epi32(perm4(a), cell_z);
-        let ab = _mm_add_epi32(perm4(_mm_add_epi32(a, one_i)), cell_z);
-        let b = _mm_add_epi32(perm4(_mm_add_epi32(cell_x, one_i)), cell_y);
-        let ba = _mm_add_epi32(perm4(b), cell_z);
-        let bb = _mm_add_epi32(perm4(_mm_add_epi32(b, one_i)), cell_z);
-        let g000 = grad_f64(perm4(aa), x, y, z);
-        let g100 = grad_f64(perm4(ba), x1, y, z);
-        let g010 = grad_f64(perm4(ab), x, y1, z);
-        let g110 = grad_f64(perm4(bb), x1, y1, z);
-        let g001 = grad_f64(perm4(_mm_add_epi32(aa, one_i)), x, y, z1);
-        let g101 = grad_f64(perm4(_mm_add_epi32(ba, one_i)), x1, y, z1);
-        let g011 = grad_f64(perm4(_mm_add_epi32(ab, one_i)), x, y1, z1);
-        let g111 = grad_f64(perm4(_mm_add_epi32(bb, one_i)), x1, y1, z1);
+        let mut cells = [[0i32; 4]; 3];
+        _mm_storeu_si128(cells[0].as_mut_ptr() as *mut __m128i, cell_x);
+        _mm_storeu_si128(cells[1].as_mut_ptr() as *mut __m128i, cell_y);
+        _mm_storeu_si128(cells[2].as_mut_ptr() as *mut __m128i, cell_z);
+        let hashes = corner_hashes(&cells[0], &cells[1], &cells[2]);
+        let hash = |c: usize| _mm_loadu_si128(hashes[c].as_ptr() as *const __m128i);
+        let g000 = grad_f64(hash(0), x, y, z);
+        let g100 = grad_f64(hash(1), x1, y, z);
+        let g010 = grad_f64(hash(2), x, y1, z);
+        let g110 = grad_f64(hash(3), x1, y1, z);
+        let g001 = grad_f64(hash(4), x, y, z1);
+        let g101 = grad_f64(hash(5), x1, y, z1);
+        let g011 = grad_f64(hash(6), x, y1, z1);
+        let g111 = grad_f64(hash(7), x1, y1, z1);
         lerp_f64(
             w,
             lerp_f64(v, lerp_f64(u, g000, g100), lerp_f64(u, g010, g110)),
