@@ -16,7 +16,9 @@
 //! octave, so a chunk's sums stay in registers or L1.
 
 use super::basis::NoiseBasis;
-use super::fractal::{FractalParams, OctavePlan, octave_plan, octave_term};
+use super::fractal::{
+    FractalParams, OctavePlan, octave_plan, octave_term, reduce_integer_coordinate,
+};
 use super::gradient::{
     gradient_noise3_cubic_fade, gradient_noise4_cubic_fade, improved_noise3, improved_noise4,
 };
@@ -274,10 +276,10 @@ fn fractal_chunk<R: Real, const DIM4: bool>(
         if octave < octaves_needed {
             let [sx, sy, sz, st] = &mut scaled;
             for lane in 0..len {
-                sx[lane] = xs[lane] * freq;
-                sy[lane] = ys[lane] * freq;
-                sz[lane] = zs[lane] * freq;
-                st[lane] = ts[lane] * freq;
+                sx[lane] = reduce_integer_coordinate(xs[lane]) * freq;
+                sy[lane] = reduce_integer_coordinate(ys[lane]) * freq;
+                sz[lane] = reduce_integer_coordinate(zs[lane]) * freq;
+                st[lane] = reduce_integer_coordinate(ts[lane]) * freq;
             }
             noise_lanes(&sx[..len], &sy[..len], &sz[..len], &st[..len], values);
         } else {

@@ -22,6 +22,10 @@
 //! ([`NoiseBasis::mean_abs`]), 0 for fBm. Unlike pbrt, the faded octave does
 //! not also receive a full mean term: it is `g^k (mean + s (|N| − mean))`.
 //!
+//! Coordinates so large that they are integers are first reduced mod 256
+//! (exactly; no octave changes for L = 2), so `L^i p` never overflows and a
+//! finite point never gives NaN (needs `L^(max_octaves−1) · 2^53` finite).
+//!
 //! Footprint rules: `w = 0` → all `max_octaves` octaves (bit-identical to the
 //! plain sum); negative `w` is used as `|w|`; `w = ∞` or NaN → every octave
 //! dropped (turbulence = `mean · Σ g^i`, fBm = 0). Lacunarity must exceed 1
@@ -31,6 +35,21 @@
 
 use super::basis::{NoiseBasis, basis_noise3, basis_noise4};
 use super::real::Real;
+
+/// Reduces a coordinate that is so large it is an integer (|c| ≥ 2^53 in
+/// f64, 2^24 in f32) to `c mod 256`, exactly (see `lattice_cell`), so that
+/// `L^i c` cannot overflow to ∞ (which would make a finite input give NaN).
+/// With L = 2 this changes no octave's value: `2^i c ≡ 2^i (c mod 256)
+/// (mod 256)` for integer c. Smaller coordinates pass through untouched, so
+/// the sums stay exactly Watt's. Non-finite coordinates stay non-finite.
+#[inline(always)]
+pub(crate) fn reduce_integer_coordinate<R: Real>(c: R) -> R {
+    if c.abs() >= R::INTEGER_THRESHOLD {
+        c - (c * R::from_f64(1.0 / 256.0)).floor() * R::from_f64(256.0)
+    } else {
+        c
+    }
+}
 
 /// Parameters of a fractal sum.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -169,6 +188,7 @@ fn fractal3<R: Real>(p: [R; 3], plan: OctavePlan<R>, params: &FractalParams, abs
     let lacunarity = R::from_f64(params.lacunarity);
     let gain = R::from_f64(params.gain);
     let mean_abs = R::from_f64(params.basis.mean_abs());
+    let p = p.map(reduce_integer_coordinate);
     let mut sum = R::ZERO;
     let mut freq = R::ONE;
     let mut amp = R::ONE;
@@ -196,6 +216,8 @@ fn fractal4<R: Real>(
     let lacunarity = R::from_f64(params.lacunarity);
     let gain = R::from_f64(params.gain);
     let mean_abs = R::from_f64(params.basis.mean_abs4());
+    let p = p.map(reduce_integer_coordinate);
+    let t = reduce_integer_coordinate(t);
     let mut sum = R::ZERO;
     let mut freq = R::ONE;
     let mut amp = R::ONE;

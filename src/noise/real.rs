@@ -44,12 +44,16 @@ pub trait Real:
     fn is_finite(self) -> bool;
     /// `self as i32` with Rust's saturating semantics (NaN gives 0).
     fn to_i32_saturating(self) -> i32;
+    /// The magnitude from which every value is an integer (2^24 for f32,
+    /// 2^53 for f64).
+    const INTEGER_THRESHOLD: Self;
 }
 
 impl Real for f32 {
     const ZERO: Self = 0.0;
     const ONE: Self = 1.0;
     const NAME: &'static str = "f32";
+    const INTEGER_THRESHOLD: Self = 16_777_216.0;
 
     #[inline(always)]
     fn from_f64(value: f64) -> Self {
@@ -93,6 +97,7 @@ impl Real for f64 {
     const ZERO: Self = 0.0;
     const ONE: Self = 1.0;
     const NAME: &'static str = "f64";
+    const INTEGER_THRESHOLD: Self = 9_007_199_254_740_992.0;
 
     #[inline(always)]
     fn from_f64(value: f64) -> Self {
