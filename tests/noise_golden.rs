@@ -2,6 +2,7 @@
 //! reference (tests/golden/ImprovedNoise.java, see tests/golden/README.md):
 //! f64 within 1e-12 (in fact exactly equal), f32 at the f32-rounded point
 //! within 1e-5, scalar and batch.
+#![allow(clippy::approx_constant)] // 3.14 is the reference's anchor point, not π.
 
 use texl::noise::{improved_noise3, improved_noise3_batch};
 
