@@ -153,6 +153,7 @@ fn bench_noise3(c: &mut Criterion) {
 fn bench_noise4(c: &mut Criterion) {
     let mut g = c.benchmark_group("noise4");
     g.throughput(Throughput::Elements((SIDE * SIDE) as u64));
+    g.sample_size(20);
     let full = SIDE * SIDE;
     ours_batch::<f32>(&mut g, "noise4", full, |p, r, out| {
         tn::improved_noise4_batch(
@@ -204,6 +205,9 @@ fn bench_fractals(c: &mut Criterion) {
     for (group_name, absolute) in [("turbulence8", true), ("fbm8", false)] {
         let mut g = c.benchmark_group(group_name);
         g.throughput(Throughput::Elements(full as u64));
+        // An iteration is 262144 samples × 8 octaves (up to ~1 s for the
+        // scalar and noise-rs rows): 10 samples keep the run short.
+        g.sample_size(10);
         for lanes in [full, 64, 16] {
             ours_batch::<f32>(&mut g, group_name, lanes, |p, r, out| {
                 let (xs, ys, zs) = (&p.xs[r.clone()], &p.ys[r.clone()], &p.zs[r]);

@@ -45,8 +45,10 @@ pub(crate) fn grad3<R: Real>(hash: u32, x: R, y: R, z: R) -> R {
 }
 
 /// The 4D gradient set: the 32 edge midpoints of the 4D hypercube, i.e. all
-/// vectors with one zero component and ±1 in the other three (the set of
-/// Perlin's 2001/2002 extension as used by Gustavson's 4D noise). Bits 3-4
+/// vectors with one zero component and ±1 in the other three (the same set
+/// as the `grad4` table of Gustavson's 4D simplex noise). The 3D reference's
+/// gradients are the analogous 3D cube-edge set, so this is its natural
+/// extension; there is no published 4D reference to be exact to. Bits 3-4
 /// of the hash pick the zero axis (w, z, y, x for 0..3), bits 0-2 the signs
 /// of the other three. The dot product is summed in axis order.
 #[inline(always)]

@@ -13,9 +13,9 @@
 //! so a finite knot array always gives a finite result.
 //!
 //! `spline_linear(t, knots)`: piecewise linear through *all* knots at evenly
-//! spaced parameters (RenderMan's `"linear"` basis keeps the tangent-knot
-//! convention; we do not, since the linear interpolant needs no tangents:
-//! a documented difference).
+//! spaced parameters (a linear interpolant needs no tangent knots). Parity
+//! with OSL's `"linear"` basis, whose end-knot handling may differ, has not
+//! been checked; the language layer should document whichever it exposes.
 
 use super::real::Real;
 use super::value::catmull_rom;
