@@ -50,25 +50,14 @@ pub(crate) fn grad3<R: Real>(hash: u32, x: R, y: R, z: R) -> R {
 /// gradients are the analogous 3D cube-edge set, so this is its natural
 /// extension; there is no published 4D reference to be exact to. Bits 3-4
 /// of the hash pick the zero axis (w, z, y, x for 0..3), bits 0-2 the signs
-/// of the other three. The dot product is summed in axis order.
+/// of the other three (table `Real::GRAD4`). The dot product is summed in
+/// axis order.
 #[inline(always)]
 pub(crate) fn grad4<R: Real>(hash: u32, x: R, y: R, z: R, w: R) -> R {
-    let h = hash & 31;
-    let zero_axis = h >> 3;
-    // The three non-zero axes, in increasing axis order.
-    let (a, b, c) = if zero_axis == 0 {
-        (x, y, z)
-    } else if zero_axis == 1 {
-        (x, y, w)
-    } else if zero_axis == 2 {
-        (x, z, w)
-    } else {
-        (y, z, w)
-    };
-    let signed_a = if h & 1 == 0 { a } else { -a };
-    let signed_b = if h & 2 == 0 { b } else { -b };
-    let signed_c = if h & 4 == 0 { c } else { -c };
-    signed_a + signed_b + signed_c
+    // A table look-up, not a select chain: the hash is random, so branches
+    // on it mispredict half the time. Multiplying by ±1 and 0 is exact.
+    let g = &R::GRAD4[(hash & 31) as usize];
+    g[0] * x + g[1] * y + g[2] * z + g[3] * w
 }
 
 /// Improved noise in 3D with a given fade curve; the body is the reference's.

@@ -47,13 +47,55 @@ pub trait Real:
     /// The magnitude from which every value is an integer (2^24 for f32,
     /// 2^53 for f64).
     const INTEGER_THRESHOLD: Self;
+    /// The 32 4D gradients (see `gradient::grad4`) in this precision, so the
+    /// dot product is branch-free table arithmetic.
+    const GRAD4: [[Self; 4]; 32];
 }
+
+/// The 4D gradient set: all vectors with one zero component and ±1 in the
+/// other three. Index bits 3-4 pick the zero axis (w, z, y, x for 0..3),
+/// bits 0-2 the signs of the other three in axis order.
+const fn grad4_table_f64() -> [[f64; 4]; 32] {
+    let mut table = [[0.0; 4]; 32];
+    let mut h = 0;
+    while h < 32 {
+        let zero_axis = 3 - (h >> 3); // 0 → w (index 3), …, 3 → x (index 0)
+        let mut sign_bit = 0;
+        let mut axis = 0;
+        while axis < 4 {
+            if axis != zero_axis {
+                table[h][axis] = if (h >> sign_bit) & 1 == 0 { 1.0 } else { -1.0 };
+                sign_bit += 1;
+            }
+            axis += 1;
+        }
+        h += 1;
+    }
+    table
+}
+
+const GRAD4_F64: [[f64; 4]; 32] = grad4_table_f64();
+
+const GRAD4_F32: [[f32; 4]; 32] = {
+    let mut table = [[0.0f32; 4]; 32];
+    let mut h = 0;
+    while h < 32 {
+        let mut axis = 0;
+        while axis < 4 {
+            table[h][axis] = GRAD4_F64[h][axis] as f32;
+            axis += 1;
+        }
+        h += 1;
+    }
+    table
+};
 
 impl Real for f32 {
     const ZERO: Self = 0.0;
     const ONE: Self = 1.0;
     const NAME: &'static str = "f32";
     const INTEGER_THRESHOLD: Self = 16_777_216.0;
+    const GRAD4: [[Self; 4]; 32] = GRAD4_F32;
 
     #[inline(always)]
     fn from_f64(value: f64) -> Self {
@@ -98,6 +140,7 @@ impl Real for f64 {
     const ONE: Self = 1.0;
     const NAME: &'static str = "f64";
     const INTEGER_THRESHOLD: Self = 9_007_199_254_740_992.0;
+    const GRAD4: [[Self; 4]; 32] = GRAD4_F64;
 
     #[inline(always)]
     fn from_f64(value: f64) -> Self {
