@@ -48,6 +48,9 @@ struct BodyContext {
     scopes: Vec<HashMap<String, LocalId>>,
     /// Params are read-only: remembered to give a precise error.
     n_params: usize,
+    /// Locals whose `let` failed to check: uses of them are not reported
+    /// again (the first error explains them).
+    poisoned: std::collections::HashSet<LocalId>,
 }
 
 impl BodyContext {
@@ -128,7 +131,12 @@ pub(crate) fn closest_name<'n>(
     name: &str,
     candidates: impl IntoIterator<Item = &'n str>,
 ) -> Option<&'n str> {
-    let limit = (name.chars().count() / 3).clamp(1, 3);
+    let length = name.chars().count();
+    if length < 3 {
+        // Any one- or two-letter name is "close" to every other: no hint.
+        return None;
+    }
+    let limit = (length / 3).clamp(1, 3);
     candidates
         .into_iter()
         .filter(|c| *c != name)
@@ -531,6 +539,7 @@ impl<'a> Checker<'a> {
             locals: Vec::new(),
             scopes: vec![HashMap::new()],
             n_params: 0,
+            poisoned: Default::default(),
         };
         let typed = self.check_expr(&mut context, default, Some(ty)).ok()?;
         let typed = self.coerce(file, typed, ty, false).ok()?;
@@ -565,6 +574,7 @@ impl<'a> Checker<'a> {
             locals: Vec::new(),
             scopes: vec![HashMap::new()],
             n_params: params.len(),
+            poisoned: Default::default(),
         };
         for param in &params {
             context.declare(&param.name, param.ty, false, param.span);
@@ -716,13 +726,34 @@ impl<'a> Checker<'a> {
                 value,
             } => {
                 let annotated = match ty {
-                    Some(ty) => Some(self.resolve_type(file, ty).ok_or(Reported)?),
+                    Some(ty) => match self.resolve_type(file, ty) {
+                        Some(t) => Some(t),
+                        None => {
+                            let id = context.declare(&name.name, Type::Unit, *mutable, name.span);
+                            context.poisoned.insert(id);
+                            return Err(Reported);
+                        }
+                    },
                     None => None,
                 };
-                let value = self.check_expr(context, value, annotated)?;
-                let value = match annotated {
-                    Some(target) => self.coerce(file, value, target, false)?,
-                    None => value,
+                let checked = self
+                    .check_expr(context, value, annotated)
+                    .and_then(|value| match annotated {
+                        Some(target) => self.coerce(file, value, target, false),
+                        None => Ok(value),
+                    });
+                let value = match checked {
+                    Ok(value) => value,
+                    Err(Reported) => {
+                        let id = context.declare(
+                            &name.name,
+                            annotated.unwrap_or(Type::Unit),
+                            *mutable,
+                            name.span,
+                        );
+                        context.poisoned.insert(id);
+                        return Err(Reported);
+                    }
                 };
                 if matches!(value.ty, Type::Unit | Type::Record | Type::Array(..)) {
                     let message = match value.ty {
@@ -752,6 +783,9 @@ impl<'a> Checker<'a> {
                     }
                     return Err(Reported);
                 };
+                if context.poisoned.contains(&local) {
+                    return Err(Reported);
+                }
                 let info = context.locals[local.0 as usize].clone();
                 if !info.mutable {
                     let is_param = (local.0 as usize) < context.n_params;
@@ -880,6 +914,9 @@ impl<'a> Checker<'a> {
             ast::ExprKind::Color(c) => (ExprKind::Const(ConstValue::Color(*c)), Type::Color),
             ast::ExprKind::Name(name) => {
                 if let Some(local) = context.lookup(name) {
+                    if context.poisoned.contains(&local) {
+                        return Err(Reported);
+                    }
                     (ExprKind::Local(local), context.locals[local.0 as usize].ty)
                 } else if let Some(global) = Global::from_name(name) {
                     (ExprKind::Global(global), global.ty())

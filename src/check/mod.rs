@@ -156,6 +156,9 @@ fn check_on_this_thread(
         index += 1;
     }
     if !diagnostics.is_empty() {
+        // Lexical and syntax errors were collected in two passes per file:
+        // report them in source order.
+        diagnostics.sort_by_key(|d| (d.file, d.span.start));
         return Err(Box::new(Diagnostics {
             files: sources,
             items: diagnostics,

@@ -27,6 +27,9 @@ pub const MAX_NESTING_DEPTH: usize = 256;
 /// the checker and the VM recurse over the tree.
 pub const MAX_EXPRESSION_DEPTH: usize = 512;
 
+/// At most this many syntax errors are reported per file.
+pub const MAX_ERRORS: usize = 100;
+
 /// A syntax error: where, what, and an optional hint.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SyntaxError {
@@ -94,6 +97,16 @@ pub fn parse(source: &str) -> (Module, Vec<SyntaxError>) {
     );
     let mut module = module.unwrap_or_default();
     limit_expression_depth(&mut module, &mut errors);
+    if errors.len() > MAX_ERRORS {
+        let last = errors[MAX_ERRORS].span;
+        errors.truncate(MAX_ERRORS);
+        errors.push(SyntaxError {
+            span: last,
+            message: format!("too many errors; stopping after {MAX_ERRORS}"),
+            label: "the first error not reported is here".to_string(),
+            hint: None,
+        });
+    }
     (module, errors)
 }
 
@@ -734,27 +747,29 @@ where
                 let count = raw.len();
                 let mut stmts = Vec::with_capacity(count);
                 let mut tail = None;
+                // Only the first missing `;` of a block is reported: after it
+                // the reader knows what is wrong, and a line of 100 000 bare
+                // names must not give 100 000 errors.
+                let mut reported_missing_semicolon = false;
                 for (index, raw_stmt) in raw.into_iter().enumerate() {
                     let is_last = index + 1 == count;
+                    let missing_semicolon = !raw_stmt.has_semicolon
+                        && match &raw_stmt.stmt.kind {
+                            StmtKind::Expr(value) => !is_last && !is_block_like(value),
+                            StmtKind::Assign { .. } => true,
+                            _ => false,
+                        };
+                    if missing_semicolon && !reported_missing_semicolon {
+                        reported_missing_semicolon = true;
+                        let end = raw_stmt.stmt.span.end;
+                        emitter.emit(Rich::custom(
+                            SimpleSpan::from(end..end),
+                            "expected `;` after this statement",
+                        ));
+                    }
                     match raw_stmt.stmt.kind {
                         StmtKind::Expr(value) if !raw_stmt.has_semicolon && is_last => {
                             tail = Some(Box::new(value));
-                        }
-                        StmtKind::Expr(ref value)
-                            if !raw_stmt.has_semicolon && !is_block_like(value) =>
-                        {
-                            emitter.emit(Rich::custom(
-                                SimpleSpan::from(value.span.end..value.span.end),
-                                "expected `;` after this expression",
-                            ));
-                            stmts.push(raw_stmt.stmt);
-                        }
-                        StmtKind::Assign { .. } if !raw_stmt.has_semicolon => {
-                            emitter.emit(Rich::custom(
-                                SimpleSpan::from(raw_stmt.stmt.span.end..raw_stmt.stmt.span.end),
-                                "expected `;` after the assignment",
-                            ));
-                            stmts.push(raw_stmt.stmt);
                         }
                         _ => stmts.push(raw_stmt.stmt),
                     }

@@ -1,0 +1,50 @@
+//! `lang/SPEC.md` §7 is the builtin table, generated: this test fails when
+//! they differ. `UPDATE_SNAPSHOTS=1` rewrites the section.
+
+const BEGIN: &str = "<!-- builtins:begin -->\n";
+const END: &str = "<!-- builtins:end -->";
+
+#[test]
+fn the_spec_lists_every_builtin_exactly_as_the_table() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("lang/SPEC.md");
+    let spec = std::fs::read_to_string(&path).expect("lang/SPEC.md");
+    let start = spec.find(BEGIN).expect("begin marker") + BEGIN.len();
+    let end = spec.find(END).expect("end marker");
+    let generated = texl::builtins::markdown_table();
+    if std::env::var_os("UPDATE_SNAPSHOTS").is_some() {
+        let updated = format!("{}{}{}", &spec[..start], generated, &spec[end..]);
+        std::fs::write(&path, updated).expect("write SPEC.md");
+        return;
+    }
+    assert_eq!(
+        &spec[start..end],
+        generated,
+        "lang/SPEC.md §7 is out of date: rerun with UPDATE_SNAPSHOTS=1"
+    );
+    for info in texl::builtins::BUILTINS {
+        assert!(
+            spec.contains(&info.signature()),
+            "{} missing",
+            info.signature()
+        );
+    }
+}
+
+#[test]
+fn the_spec_documents_every_global_and_keyword() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("lang/SPEC.md");
+    let spec = std::fs::read_to_string(&path).expect("lang/SPEC.md");
+    for global in texl::check::typed::Global::ALL {
+        assert!(
+            spec.contains(&format!("| `{}` | `{}` |", global.name(), global.ty())),
+            "global {} undocumented",
+            global.name()
+        );
+    }
+    for keyword in [
+        "texture", "fn", "import", "let", "mut", "if", "else", "for", "in", "return", "true",
+        "false",
+    ] {
+        assert!(spec.contains(keyword), "keyword {keyword} undocumented");
+    }
+}
