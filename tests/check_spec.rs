@@ -48,3 +48,18 @@ fn the_spec_documents_every_global_and_keyword() {
         assert!(spec.contains(keyword), "keyword {keyword} undocumented");
     }
 }
+
+#[test]
+fn the_editor_grammar_knows_every_keyword_type_and_global() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("lang/texl.tmLanguage.json");
+    let grammar = std::fs::read_to_string(&path).expect("lang/texl.tmLanguage.json");
+    for word in [
+        "texture", "fn", "import", "let", "mut", "if", "else", "for", "in", "return", "true",
+        "false", "float", "int", "bool", "vec2", "vec3", "color",
+    ] {
+        assert!(grammar.contains(word), "{word} missing from the grammar");
+    }
+    for global in texl::check::typed::Global::ALL {
+        assert!(grammar.contains(global.name()), "{} missing", global.name());
+    }
+}
