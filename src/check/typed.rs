@@ -277,8 +277,8 @@ pub enum ExprKind {
     /// The operand converted to this node's `ty`.
     Convert(Conversion, Box<Expr>),
     /// Components of a vec2/vec3/color by index (x=r=0, y=g=1, z=b=2); one
-    /// index gives float, two vec2, three vec3 (or color when the base is a
-    /// color and the swizzle uses `r g b` letters — see SPEC.md).
+    /// index gives float, two vec2, three vec3 — or color when the base is a
+    /// color (SPEC.md §3). Indices are below the base's component count.
     Swizzle {
         base: Box<Expr>,
         components: Vec<u8>,
@@ -299,7 +299,9 @@ pub enum ExprKind {
     /// fields (not source order), each converted to its field type.
     Record(Vec<Expr>),
     /// `if` as an expression. Without `else` the type is `Unit`. With `else`
-    /// both branches have this node's type (or one ends in `return`).
+    /// both branches have this node's type, except that a branch which ends
+    /// in `return` on every path (it never yields a value) may have any type,
+    /// typically `Unit`.
     If {
         cond: Box<Expr>,
         then_branch: Box<Block>,
