@@ -234,3 +234,26 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn regression_a_two_byte_control_character_before_an_error_renders() {
+    // Found by the fuzzer: a C1 control character (two bytes in UTF-8)
+    // before a diagnostic made the renderer slice inside a character.
+    let source = "fn f(a: float) -> float { a }\ntexture t() -> float {\n    le\u{96}\u{7df}n;\n    1.0\n}\n";
+    let diagnostics = diagnostics_of(source);
+    assert!(diagnostics.render(false).contains("input.texl:3:"));
+    let source = "texture t() -> float { \u{85} nosuch \u{9f} }";
+    diagnostics_of(source);
+}
+
+#[test]
+fn fuzz_regressions_check_without_panicking() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/regressions");
+    for entry in std::fs::read_dir(&dir).expect("fuzz/regressions") {
+        let bytes = std::fs::read(entry.expect("entry").path()).expect("read");
+        let source = String::from_utf8_lossy(&bytes);
+        if let Err(d) = check_source("input.texl", &source, &MemoryLoader::new()) {
+            assert_no_internal_error(&d);
+        }
+    }
+}

@@ -128,13 +128,15 @@ impl Diagnostics {
     }
 }
 
-/// ariadne prints a NUL or other control byte verbatim; show it as a
-/// replacement character so the terminal and the snapshots stay readable.
-/// Byte offsets are kept, since each replaced char is one byte wide.
+/// ariadne prints a NUL or other ASCII control byte verbatim; show it as
+/// `?` so the terminal and the snapshots stay readable. Only one-byte
+/// characters are replaced (by a one-byte `?`), so every byte offset of a
+/// span stays valid (found by the fuzzer: replacing a two-byte C1 control
+/// shifted later spans into the middle of a character).
 fn display_text(text: &str) -> String {
     text.chars()
         .map(|c| {
-            if c.is_control() && c != '\n' && c != '\t' && c != '\r' {
+            if c.is_ascii_control() && c != '\n' && c != '\t' && c != '\r' {
                 '?'
             } else {
                 c
