@@ -5,6 +5,8 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+mod render;
+
 /// texl: a procedural texture language and rendering engine.
 #[derive(Parser, Debug)]
 #[command(name = "texl", version, about, long_about = None)]
@@ -14,8 +16,13 @@ pub struct Cli {
 }
 
 #[derive(Subcommand, Debug)]
-pub enum Command {}
+pub enum Command {
+    /// Render a scene file, or a .texl texture on the built-in scene.
+    Render(render::RenderArgs),
+}
 
 pub fn run(cli: Cli) -> ExitCode {
-    match cli.command {}
+    match cli.command {
+        Command::Render(args) => render::run(args),
+    }
 }

@@ -1,1 +1,25 @@
-//! (module render: not yet built)
+//! The renderer: scene files, camera, analytic geometry, lights, local
+//! reflection models, the Whitted ray tracer and the film.
+//!
+//! Textures are reached only through [`shading::SurfaceTexture`]; `.texl`
+//! scripts come in through the [`scene_file::TextureCompiler`] hook.
+
+pub mod camera;
+pub mod default_scene;
+pub mod film;
+pub mod light;
+pub mod reflection;
+pub mod scene;
+pub mod scene_file;
+pub mod shading;
+pub mod shape;
+pub mod trace;
+
+pub use film::{Filter, Image, write_image};
+pub use scene::{Material, MaterialBindings, RenderSettings, Scene};
+pub use scene_file::{
+    NoTextureCompiler, ParameterValue, SceneError, TextureCompiler, TextureRequest, load_scene,
+    parse_scene,
+};
+pub use shading::{OutputDesc, OutputKind, ShadingBatch, SurfaceTexture, TextureOutputs};
+pub use trace::{RenderError, RenderMode, RenderOptions, RenderOutput, RenderStats, render_scene};

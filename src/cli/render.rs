@@ -1,0 +1,213 @@
+//! `texl render`: a scene file, or a `.texl` texture on the default scene.
+
+use clap::{Args, ValueEnum};
+use std::collections::BTreeMap;
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::Arc;
+use texl::render::default_scene::{DefaultObject, default_scene};
+use texl::render::film::OutputFormat;
+use texl::render::{
+    NoTextureCompiler, ParameterValue, RenderMode, RenderOptions, TextureCompiler, TextureRequest,
+    load_scene, render_scene, write_image,
+};
+
+#[derive(Args, Debug)]
+pub struct RenderArgs {
+    /// A .texl script whose texture is shown on the built-in scene.
+    #[arg(conflicts_with = "scene")]
+    pub texture_file: Option<PathBuf>,
+    /// A scene file (TOML) instead of the built-in scene.
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
+    /// Output image: .png (8-bit sRGB) or .exr / .hdr (linear float).
+    #[arg(short = 'o', long, default_value = "out.png")]
+    pub output: PathBuf,
+    /// The object of the built-in scene.
+    #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(DefaultObject::NAMES), conflicts_with = "scene")]
+    pub object: Option<String>,
+    /// Image size as WIDTHxHEIGHT, overriding the scene's.
+    #[arg(long, value_parser = parse_size)]
+    pub size: Option<(u32, u32)>,
+    /// Samples per pixel, overriding the scene's.
+    #[arg(long)]
+    pub spp: Option<u32>,
+    #[arg(long, value_enum, default_value_t = ModeArg::Trace)]
+    pub mode: ModeArg,
+    /// Worker threads (default: one per core).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// A texture parameter, name=value (a number, true/false, or x,y,z).
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    pub set: Vec<String>,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum ModeArg {
+    Trace,
+    Raster,
+}
+
+fn parse_size(text: &str) -> Result<(u32, u32), String> {
+    let (width, height) = text
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("`{text}` is not WIDTHxHEIGHT"))?;
+    let parse = |side: &str| {
+        side.trim()
+            .parse::<u32>()
+            .map_err(|error| format!("`{side}` in `{text}`: {error}"))
+    };
+    Ok((parse(width)?, parse(height)?))
+}
+
+fn parse_parameter(text: &str) -> Result<(String, ParameterValue), String> {
+    let (name, value) = text
+        .split_once('=')
+        .ok_or_else(|| format!("--set `{text}`: expected name=value"))?;
+    let value = value.trim();
+    let parsed = if let Ok(float) = value.parse::<f32>() {
+        ParameterValue::Float(float)
+    } else if let Ok(flag) = value.parse::<bool>() {
+        ParameterValue::Bool(flag)
+    } else if let Ok(vector) = value
+        .split(',')
+        .map(|part| part.trim().parse::<f32>())
+        .collect::<Result<Vec<f32>, _>>()
+    {
+        ParameterValue::Vector(vector)
+    } else {
+        ParameterValue::Text(value.to_string())
+    };
+    Ok((name.trim().to_string(), parsed))
+}
+
+/// The `.texl` compiler scenes and scripts go through. The VM plugs in here.
+pub fn texture_compiler() -> Box<dyn TextureCompiler> {
+    Box::new(NoTextureCompiler)
+}
+
+pub fn run(args: RenderArgs) -> ExitCode {
+    if OutputFormat::from_path(&args.output).is_none() {
+        eprintln!(
+            "error: {}: unknown image extension (use .png, .exr or .hdr)",
+            args.output.display()
+        );
+        return ExitCode::from(2);
+    }
+    let compiler = texture_compiler();
+    let scene = match (&args.scene, &args.texture_file) {
+        (Some(scene_path), _) => match load_scene(scene_path, compiler.as_ref()) {
+            Ok(scene) => scene,
+            Err(error) => {
+                eprintln!("error: {error}");
+                return ExitCode::from(1);
+            }
+        },
+        (None, Some(texture_path)) => {
+            let mut parameters = BTreeMap::new();
+            for text in &args.set {
+                match parse_parameter(text) {
+                    Ok((name, value)) => {
+                        parameters.insert(name, value);
+                    }
+                    Err(message) => {
+                        eprintln!("error: {message}");
+                        return ExitCode::from(2);
+                    }
+                }
+            }
+            if !texture_path.is_file() {
+                eprintln!("error: {}: no such file", texture_path.display());
+                return ExitCode::from(1);
+            }
+            let texture = match compiler.compile(&TextureRequest {
+                source_path: texture_path,
+                texture_name: None,
+                parameters: &parameters,
+            }) {
+                Ok(texture) => texture,
+                Err(diagnostic) => {
+                    eprintln!("error: {diagnostic}");
+                    return ExitCode::from(1);
+                }
+            };
+            let object = args
+                .object
+                .as_deref()
+                .and_then(DefaultObject::from_name)
+                .unwrap_or_default();
+            default_scene(texture, object)
+        }
+        (None, None) => {
+            eprintln!("error: give a FILE.texl or --scene SCENE.toml");
+            return ExitCode::from(2);
+        }
+    };
+
+    let mut options = RenderOptions {
+        width: args.size.map(|(width, _)| width),
+        height: args.size.map(|(_, height)| height),
+        samples_per_pixel: args.spp,
+        mode: match args.mode {
+            ModeArg::Trace => RenderMode::Trace,
+            ModeArg::Raster => RenderMode::Raster,
+        },
+        threads: args.threads,
+        ..RenderOptions::default()
+    };
+    let (width, height, spp) = match texl::render::trace::resolve_settings(&scene, &options) {
+        Ok(settings) => settings,
+        Err(error) => {
+            eprintln!("error: {error}");
+            return ExitCode::from(1);
+        }
+    };
+    let progress_bar = if std::io::stderr().is_terminal() {
+        let bar = indicatif::ProgressBar::new(height as u64);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{bar:40} {pos}/{len} rows, {elapsed} (eta {eta})",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        let for_callback = bar.clone();
+        options.progress = Some(Arc::new(move |rows| for_callback.inc(rows as u64)));
+        Some(bar)
+    } else {
+        None
+    };
+    let output = match render_scene(&scene, &options) {
+        Ok(output) => output,
+        Err(error) => {
+            if let Some(bar) = progress_bar {
+                bar.finish_and_clear();
+            }
+            eprintln!("error: {error}");
+            return ExitCode::from(1);
+        }
+    };
+    if let Some(bar) = progress_bar {
+        bar.finish_and_clear();
+    }
+    if let Err(error) = write_image(&output.image, &args.output) {
+        eprintln!("error: {error}");
+        return ExitCode::from(2);
+    }
+    let stats = &output.stats;
+    if stats.nan_samples + stats.infinite_samples > 0 {
+        eprintln!(
+            "warning: {} NaN and {} infinite samples were replaced by black",
+            stats.nan_samples, stats.infinite_samples
+        );
+    }
+    eprintln!(
+        "{}: {width}x{height}, {spp} spp, {:.2} s, {:.2} M samples/s ({} rays, {} shadow rays)",
+        args.output.display(),
+        stats.elapsed.as_secs_f64(),
+        stats.samples_per_second() / 1e6,
+        stats.rays,
+        stats.shadow_rays,
+    );
+    ExitCode::SUCCESS
+}

@@ -1,0 +1,327 @@
+//! The film: sample positions, the reconstruction filter, the per-pixel
+//! random sequence, and writing the finished image.
+//!
+//! Determinism: every random number a camera sample uses is a hash of
+//! (seed, pixel, sample index, purpose), never a shared generator, so an
+//! image does not depend on which thread rendered which tile.
+
+use glam::Vec3;
+use std::path::{Path, PathBuf};
+
+/// The reconstruction filter.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Filter {
+    /// Each pixel averages its own samples.
+    Box,
+    /// Weight (1 − |dx|)(1 − |dy|) over a radius of one pixel around the
+    /// pixel centre, so samples also reach the eight neighbours.
+    Tent,
+}
+
+impl Filter {
+    /// Filter weight of a sample at offset (dx, dy) pixels from a pixel centre.
+    pub fn weight(self, dx: f32, dy: f32) -> f32 {
+        match self {
+            Filter::Box => {
+                if dx.abs() <= 0.5 && dy.abs() <= 0.5 {
+                    1.0
+                } else {
+                    0.0
+                }
+            }
+            Filter::Tent => (1.0 - dx.abs()).max(0.0) * (1.0 - dy.abs()).max(0.0),
+        }
+    }
+
+    /// How many pixels around its own a sample can reach.
+    pub fn pixel_radius(self) -> i32 {
+        match self {
+            Filter::Box => 0,
+            Filter::Tent => 1,
+        }
+    }
+}
+
+/// A 64-bit mix (the finaliser of SplitMix64, Steele et al. 2014): a good
+/// enough hash for sample decorrelation, and free of state.
+pub fn mix64(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+/// A small counter-based generator: the stream is fixed by its key.
+#[derive(Clone, Copy, Debug)]
+pub struct SampleRng {
+    key: u64,
+    counter: u64,
+}
+
+impl SampleRng {
+    pub fn new(seed: u64, pixel_x: u32, pixel_y: u32, sample_index: u32, purpose: u32) -> Self {
+        let pixel_key = (pixel_x as u64) | ((pixel_y as u64) << 32);
+        let sample_key = (sample_index as u64) | ((purpose as u64) << 32);
+        let key = mix64(seed ^ mix64(pixel_key ^ mix64(sample_key)));
+        Self { key, counter: 0 }
+    }
+
+    /// Uniform in [0, 1), 24 random bits so the value is exact in f32.
+    pub fn next_f32(&mut self) -> f32 {
+        self.counter += 1;
+        (mix64(self.key ^ self.counter.wrapping_mul(0xd1b5_4a32_d192_ed03)) >> 40) as f32
+            * (1.0 / (1u64 << 24) as f32)
+    }
+}
+
+/// Sample `index` of `spp` inside a pixel, as an offset in [0, 1)².
+/// A square count uses an n×n jittered grid (stratified, Watt §10.6);
+/// any other count uses n-rooks jitter (one sample per row and per
+/// column, the columns shuffled by the pixel's own permutation).
+pub fn stratified_offset(rng_seed: (u64, u32, u32), index: u32, spp: u32) -> (f32, f32) {
+    let (seed, pixel_x, pixel_y) = rng_seed;
+    let mut rng = SampleRng::new(seed, pixel_x, pixel_y, index, 0);
+    let jitter_x = rng.next_f32();
+    let jitter_y = rng.next_f32();
+    let side = (spp as f64).sqrt().round() as u32;
+    if side * side == spp {
+        let cell_x = index % side;
+        let cell_y = index / side;
+        (
+            (cell_x as f32 + jitter_x) / side as f32,
+            (cell_y as f32 + jitter_y) / side as f32,
+        )
+    } else {
+        // A keyed permutation of 0..spp: invert nothing, just rank by hash.
+        let row = index;
+        let column = permuted_index(
+            index,
+            spp,
+            mix64(seed ^ ((pixel_x as u64) << 20) ^ pixel_y as u64),
+        );
+        (
+            (column as f32 + jitter_x) / spp as f32,
+            (row as f32 + jitter_y) / spp as f32,
+        )
+    }
+}
+
+/// A bijection of 0..n keyed by `key` (cycle-walking over a power-of-two
+/// xorshift-multiply permutation, Kensler 2013 style).
+fn permuted_index(index: u32, n: u32, key: u64) -> u32 {
+    let mask = n.next_power_of_two() - 1;
+    let key = key as u32;
+    let mut i = index;
+    loop {
+        i ^= key & mask;
+        i = i.wrapping_mul(0x9e37_79b1 | 1) & mask;
+        i ^= (i >> 3) & mask;
+        i = i.wrapping_add(key >> 16) & mask;
+        if i < n {
+            return i;
+        }
+    }
+}
+
+/// A finished image in linear RGB, row-major from the top-left.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Image {
+    pub width: u32,
+    pub height: u32,
+    pub pixels: Vec<Vec3>,
+}
+
+impl Image {
+    pub fn pixel(&self, x: u32, y: u32) -> Vec3 {
+        self.pixels[(y * self.width + x) as usize]
+    }
+
+    pub fn mean(&self) -> Vec3 {
+        self.pixels.iter().copied().sum::<Vec3>() / self.pixels.len().max(1) as f32
+    }
+
+    /// 8-bit sRGB bytes (IEC 61966-2-1 transfer function), RGB interleaved.
+    pub fn to_srgb8(&self) -> Vec<u8> {
+        self.pixels
+            .iter()
+            .flat_map(|p| [p.x, p.y, p.z])
+            .map(|linear| (linear_to_srgb(linear) * 255.0 + 0.5).clamp(0.0, 255.0) as u8)
+            .collect()
+    }
+}
+
+pub fn linear_to_srgb(linear: f32) -> f32 {
+    let linear = linear.clamp(0.0, 1.0);
+    if linear <= 0.003_130_8 {
+        12.92 * linear
+    } else {
+        1.055 * linear.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+pub fn srgb_to_linear(encoded: f32) -> f32 {
+    if encoded <= 0.040_45 {
+        encoded / 12.92
+    } else {
+        ((encoded + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// Why an image could not be written.
+#[derive(Debug)]
+pub enum ImageWriteError {
+    UnknownExtension(PathBuf),
+    Io(PathBuf, std::io::Error),
+    Encode(PathBuf, image::ImageError),
+}
+
+impl std::fmt::Display for ImageWriteError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ImageWriteError::UnknownExtension(path) => write!(
+                f,
+                "{}: unknown image extension (use .png for 8-bit sRGB, .exr or .hdr for linear float)",
+                path.display()
+            ),
+            ImageWriteError::Io(path, error) => write!(f, "{}: {error}", path.display()),
+            ImageWriteError::Encode(path, error) => write!(f, "{}: {error}", path.display()),
+        }
+    }
+}
+
+impl std::error::Error for ImageWriteError {}
+
+/// The output format an extension selects.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OutputFormat {
+    Png,
+    Exr,
+    Hdr,
+}
+
+impl OutputFormat {
+    pub fn from_path(path: &Path) -> Option<Self> {
+        let extension = path.extension()?.to_str()?.to_ascii_lowercase();
+        match extension.as_str() {
+            "png" => Some(OutputFormat::Png),
+            "exr" => Some(OutputFormat::Exr),
+            "hdr" => Some(OutputFormat::Hdr),
+            _ => None,
+        }
+    }
+}
+
+/// Writes `image` to `path`: PNG as 8-bit sRGB, EXR / HDR as linear f32.
+/// The bytes go to a temporary file in the same directory, renamed over
+/// `path` only once complete, so a failed write never clobbers a good image.
+pub fn write_image(image: &Image, path: &Path) -> Result<(), ImageWriteError> {
+    let format = OutputFormat::from_path(path)
+        .ok_or_else(|| ImageWriteError::UnknownExtension(path.into()))?;
+    let file_name = path
+        .file_name()
+        .map(|name| name.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let temporary_path = path.with_file_name(format!(".{file_name}.{}.tmp", std::process::id()));
+    let result = write_image_to(image, &temporary_path, format).and_then(|()| {
+        std::fs::rename(&temporary_path, path)
+            .map_err(|error| ImageWriteError::Io(path.into(), error))
+    });
+    if result.is_err() {
+        let _ = std::fs::remove_file(&temporary_path);
+    }
+    result
+}
+
+fn write_image_to(image: &Image, path: &Path, format: OutputFormat) -> Result<(), ImageWriteError> {
+    let file =
+        std::fs::File::create(path).map_err(|error| ImageWriteError::Io(path.into(), error))?;
+    let mut writer = std::io::BufWriter::new(file);
+    let encode_error = |error| ImageWriteError::Encode(path.into(), error);
+    match format {
+        OutputFormat::Png => {
+            let buffer = image::RgbImage::from_raw(image.width, image.height, image.to_srgb8())
+                .expect("buffer size matches the image");
+            buffer
+                .write_to(&mut writer, image::ImageFormat::Png)
+                .map_err(encode_error)?;
+        }
+        OutputFormat::Exr | OutputFormat::Hdr => {
+            let floats: Vec<f32> = image.pixels.iter().flat_map(|p| [p.x, p.y, p.z]).collect();
+            let buffer = image::Rgb32FImage::from_raw(image.width, image.height, floats)
+                .expect("buffer size matches the image");
+            let image_format = if format == OutputFormat::Exr {
+                image::ImageFormat::OpenExr
+            } else {
+                image::ImageFormat::Hdr
+            };
+            buffer
+                .write_to(&mut writer, image_format)
+                .map_err(encode_error)?;
+        }
+    }
+    use std::io::Write;
+    writer
+        .flush()
+        .map_err(|error| ImageWriteError::Io(path.into(), error))?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn srgb_round_trips() {
+        for i in 0..=100 {
+            let linear = i as f32 / 100.0;
+            assert!((srgb_to_linear(linear_to_srgb(linear)) - linear).abs() < 1e-5);
+        }
+    }
+
+    #[test]
+    fn permutation_is_a_bijection() {
+        for n in [2u32, 3, 5, 12, 17] {
+            for key in [0u64, 1, 0xdead_beef, u64::MAX] {
+                let mut seen = vec![false; n as usize];
+                for i in 0..n {
+                    let j = permuted_index(i, n, key) as usize;
+                    assert!(!seen[j], "n {n} key {key}: {j} twice");
+                    seen[j] = true;
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn stratified_offsets_fill_their_strata() {
+        for spp in [4u32, 5, 16] {
+            let offsets: Vec<_> = (0..spp)
+                .map(|i| stratified_offset((7, 3, 9), i, spp))
+                .collect();
+            for &(x, y) in &offsets {
+                assert!((0.0..1.0).contains(&x) && (0.0..1.0).contains(&y));
+            }
+            // Every column stratum of width 1/spp (n-rooks) or 1/side (grid) is used.
+            let side = if spp == 5 {
+                5
+            } else {
+                (spp as f32).sqrt() as u32
+            };
+            let mut columns = vec![0; side as usize];
+            for &(x, _) in &offsets {
+                columns[(x * side as f32) as usize] += 1;
+            }
+            assert!(
+                columns.iter().all(|&count| count == spp / side),
+                "{spp}: {columns:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn rng_is_uniform_enough() {
+        let mut rng = SampleRng::new(1, 2, 3, 4, 5);
+        let mean: f32 = (0..10_000).map(|_| rng.next_f32()).sum::<f32>() / 10_000.0;
+        assert!((mean - 0.5).abs() < 0.01);
+    }
+}

@@ -1,0 +1,145 @@
+//! The scene as the integrators use it: camera, lights, materials (with
+//! their bound textures) and objects. Built by the TOML loader
+//! (`scene_file`) or in code (`default_scene`).
+
+use super::camera::CameraDesc;
+use super::film::Filter;
+use super::light::Light;
+use super::reflection::{ReflectionModel, SurfaceCoefficients};
+use super::shading::{OutputKind, SurfaceTexture};
+use super::shape::SceneObject;
+use glam::Vec3;
+use std::sync::Arc;
+
+/// Which texture output drives which material input. Each is an index into
+/// the texture's `outputs()`; the output *multiplies* the material's own
+/// value, so an unbound input keeps the scene's constant.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct MaterialBindings {
+    pub diffuse: Option<usize>,
+    pub specular: Option<usize>,
+    pub roughness: Option<usize>,
+    pub opacity: Option<usize>,
+    /// Bump height B (a float output). Validated and carried, applied by
+    /// the bump stage of issue 6, not yet by the integrators.
+    pub bump: Option<usize>,
+}
+
+#[derive(Clone)]
+pub struct Material {
+    pub name: String,
+    pub model: ReflectionModel,
+    pub coefficients: SurfaceCoefficients,
+    /// Whitted's kr: the weight of the mirror-reflected ray.
+    pub mirror: Vec3,
+    /// Whitted's kt: the weight of the refracted ray (Fresnel splits the
+    /// energy between reflection and refraction when this is non-zero).
+    pub transmission: Vec3,
+    /// Index of refraction of the inside of a transmissive solid.
+    pub ior: f32,
+    pub opacity: f32,
+    pub texture: Option<Arc<dyn SurfaceTexture>>,
+    pub bindings: MaterialBindings,
+}
+
+impl std::fmt::Debug for Material {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Material")
+            .field("name", &self.name)
+            .field("model", &self.model)
+            .field("coefficients", &self.coefficients)
+            .field("has_texture", &self.texture.is_some())
+            .field("bindings", &self.bindings)
+            .finish()
+    }
+}
+
+impl Material {
+    /// A matte material of one colour (Phong with no specular part).
+    pub fn matte(name: &str, diffuse: Vec3) -> Self {
+        Self {
+            name: name.into(),
+            model: ReflectionModel::Phong,
+            coefficients: SurfaceCoefficients {
+                diffuse,
+                specular: Vec3::ZERO,
+                shininess: 1.0,
+                roughness: 0.3,
+            },
+            mirror: Vec3::ZERO,
+            transmission: Vec3::ZERO,
+            ior: 1.5,
+            opacity: 1.0,
+            texture: None,
+            bindings: MaterialBindings::default(),
+        }
+    }
+
+    /// Attaches a texture, binding by output name: `color` (the first colour
+    /// output) to diffuse, and outputs named `specular`, `roughness`,
+    /// `opacity` / `alpha`, `height` / `bump` to those inputs.
+    pub fn with_texture_by_convention(mut self, texture: Arc<dyn SurfaceTexture>) -> Self {
+        let outputs = texture.outputs();
+        let find = |names: &[&str]| {
+            outputs
+                .iter()
+                .position(|o| names.contains(&o.name.as_str()))
+        };
+        self.bindings = MaterialBindings {
+            diffuse: find(&["color", "colour", "diffuse"]).or_else(|| {
+                if outputs.len() == 1 {
+                    Some(0)
+                } else {
+                    outputs.iter().position(|o| o.kind == OutputKind::Color)
+                }
+            }),
+            specular: find(&["specular"]),
+            roughness: find(&["roughness"]),
+            opacity: find(&["opacity", "alpha"]),
+            bump: find(&["height", "bump"]).filter(|&i| outputs[i].kind == OutputKind::Float),
+        };
+        self.texture = Some(texture);
+        self
+    }
+}
+
+/// Scene-level render settings; the CLI may override any of them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RenderSettings {
+    pub width: u32,
+    pub height: u32,
+    pub samples_per_pixel: u32,
+    /// Whitted recursion limit: rays beyond this many bounces are not traced.
+    pub max_depth: u32,
+    pub filter: Filter,
+    pub background: Vec3,
+    /// Ambient light intensity (Watt's I_a); multiplied by the diffuse colour.
+    pub ambient: Vec3,
+    pub time: f32,
+    pub seed: u64,
+}
+
+impl Default for RenderSettings {
+    fn default() -> Self {
+        Self {
+            width: 512,
+            height: 512,
+            samples_per_pixel: 4,
+            max_depth: 5,
+            filter: Filter::Tent,
+            background: Vec3::new(0.05, 0.06, 0.08),
+            ambient: Vec3::splat(0.05),
+            time: 0.0,
+            seed: 0,
+        }
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct Scene {
+    pub camera: CameraDesc,
+    pub lights: Vec<Light>,
+    pub materials: Vec<Material>,
+    pub objects: Vec<SceneObject>,
+    pub settings: RenderSettings,
+}

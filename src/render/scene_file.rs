@@ -1,0 +1,873 @@
+//! The scene file: TOML read with serde, every table `deny_unknown_fields`
+//! (an unused key is an error, as in pbrt), errors carrying file, line,
+//! column and the offending key, and paths resolved against the scene
+//! file's directory.
+//!
+//! ```toml
+//! [render]
+//! size = [640, 480]
+//! spp = 16
+//!
+//! [camera]
+//! look_from = [0, 1.5, 5]
+//! look_at = [0, 0.8, 0]
+//! fov = 40
+//!
+//! [[lights]]
+//! type = "sphere"
+//! position = [4, 6, 3]
+//! radius = 0.5
+//! intensity = [60, 60, 60]
+//!
+//! [materials.marble]
+//! model = "phong"
+//! texture = { file = "marble.texl", name = "marble", parameters = { scale = 3.0 } }
+//! bind = { diffuse = "color" }
+//!
+//! [[objects]]
+//! shape = { type = "sphere", radius = 1 }
+//! material = "marble"
+//! translate = [0, 1, 0]
+//! ```
+
+use super::camera::CameraDesc;
+use super::film::Filter;
+use super::light::Light;
+use super::reflection::{Distribution, FresnelMode, ReflectionModel, SurfaceCoefficients};
+use super::scene::{Material, MaterialBindings, RenderSettings, Scene};
+use super::shading::{CheckerSpace, CheckerTexture, ConstantTexture, OutputKind, SurfaceTexture};
+use super::shape::{SceneObject, Shape};
+use glam::{Affine3A, EulerRot, Quat, Vec3};
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use toml::Spanned;
+
+/// A scene-file error, positioned in the file.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SceneError {
+    pub path: PathBuf,
+    /// 1-based; 0 when the error is about the file as a whole.
+    pub line: usize,
+    pub column: usize,
+    pub message: String,
+}
+
+impl std::fmt::Display for SceneError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.line == 0 {
+            write!(f, "{}: {}", self.path.display(), self.message)
+        } else {
+            write!(
+                f,
+                "{}:{}:{}: {}",
+                self.path.display(),
+                self.line,
+                self.column,
+                self.message
+            )
+        }
+    }
+}
+
+impl std::error::Error for SceneError {}
+
+/// A parameter value given to a texture from a scene.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ParameterValue {
+    Float(f32),
+    Bool(bool),
+    /// A 2-, 3- or 4-vector (colours are 3-vectors).
+    Vector(Vec<f32>),
+    Text(String),
+}
+
+/// What a scene asks a texture compiler for.
+#[derive(Clone, Debug)]
+pub struct TextureRequest<'a> {
+    /// The `.texl` file, already resolved against the scene's directory.
+    pub source_path: &'a Path,
+    /// Which texture of the file; `None` means the file's only texture.
+    pub texture_name: Option<&'a str>,
+    pub parameters: &'a BTreeMap<String, ParameterValue>,
+}
+
+/// The hook through which scenes load `.texl` textures: the VM plugs in
+/// here. An `Err` is a human-readable diagnostic (possibly many lines).
+pub trait TextureCompiler: Send + Sync {
+    fn compile(&self, request: &TextureRequest) -> Result<Arc<dyn SurfaceTexture>, String>;
+}
+
+/// The compiler used until the VM is wired in: it refuses `.texl` files
+/// (after checking they exist), so only native textures work.
+pub struct NoTextureCompiler;
+
+impl TextureCompiler for NoTextureCompiler {
+    fn compile(&self, request: &TextureRequest) -> Result<Arc<dyn SurfaceTexture>, String> {
+        Err(format!(
+            "cannot compile {}: this build has no .texl compiler attached (use a native texture)",
+            request.source_path.display()
+        ))
+    }
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SceneSection {
+    #[serde(default)]
+    render: RenderSection,
+    camera: CameraSection,
+    #[serde(default)]
+    lights: Vec<LightSection>,
+    #[serde(default)]
+    materials: BTreeMap<String, Spanned<MaterialSection>>,
+    #[serde(default)]
+    objects: Vec<ObjectSection>,
+}
+
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct RenderSection {
+    size: Option<Spanned<[u32; 2]>>,
+    spp: Option<Spanned<u32>>,
+    max_depth: Option<u32>,
+    filter: Option<FilterName>,
+    background: Option<[f32; 3]>,
+    ambient: Option<[f32; 3]>,
+    time: Option<f32>,
+    seed: Option<u64>,
+}
+
+#[derive(Deserialize, Clone, Copy)]
+#[serde(rename_all = "snake_case")]
+enum FilterName {
+    Box,
+    Tent,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CameraSection {
+    look_from: [f32; 3],
+    look_at: [f32; 3],
+    #[serde(default = "default_up")]
+    up: [f32; 3],
+    /// Vertical field of view in degrees.
+    fov: Spanned<f32>,
+    aperture: Option<Spanned<f32>>,
+}
+
+fn default_up() -> [f32; 3] {
+    [0.0, 1.0, 0.0]
+}
+
+#[derive(Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+enum LightSection {
+    Point {
+        position: [f32; 3],
+        intensity: [f32; 3],
+    },
+    Directional {
+        direction: [f32; 3],
+        radiance: [f32; 3],
+    },
+    Sphere {
+        position: [f32; 3],
+        radius: f32,
+        intensity: [f32; 3],
+        #[serde(default = "default_light_samples")]
+        samples: u32,
+    },
+}
+
+fn default_light_samples() -> u32 {
+    16
+}
+
+#[derive(Deserialize, Clone, Copy)]
+#[serde(rename_all = "snake_case")]
+enum ModelName {
+    Phong,
+    BlinnPhong,
+    CookTorrance,
+}
+
+#[derive(Deserialize, Clone, Copy)]
+#[serde(rename_all = "snake_case")]
+enum DistributionName {
+    Beckmann,
+    Gaussian,
+}
+
+#[derive(Deserialize, Clone, Copy)]
+#[serde(rename_all = "snake_case")]
+enum FresnelName {
+    Schlick,
+    Full,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MaterialSection {
+    #[serde(default = "default_model")]
+    model: ModelName,
+    #[serde(default = "default_diffuse")]
+    diffuse: [f32; 3],
+    #[serde(default)]
+    specular: Option<[f32; 3]>,
+    #[serde(default = "default_shininess")]
+    shininess: f32,
+    #[serde(default = "default_roughness")]
+    roughness: f32,
+    #[serde(default = "default_distribution")]
+    distribution: DistributionName,
+    #[serde(default = "default_fresnel")]
+    fresnel: FresnelName,
+    #[serde(default)]
+    mirror: [f32; 3],
+    #[serde(default)]
+    transmission: [f32; 3],
+    #[serde(default = "default_ior")]
+    ior: f32,
+    #[serde(default = "default_opacity")]
+    opacity: f32,
+    texture: Option<Spanned<TextureSection>>,
+    bind: Option<BindSection>,
+}
+
+fn default_model() -> ModelName {
+    ModelName::Phong
+}
+fn default_diffuse() -> [f32; 3] {
+    [0.8, 0.8, 0.8]
+}
+fn default_shininess() -> f32 {
+    32.0
+}
+fn default_roughness() -> f32 {
+    0.3
+}
+fn default_distribution() -> DistributionName {
+    DistributionName::Beckmann
+}
+fn default_fresnel() -> FresnelName {
+    FresnelName::Full
+}
+fn default_ior() -> f32 {
+    1.5
+}
+fn default_opacity() -> f32 {
+    1.0
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TextureSection {
+    /// A `.texl` file, relative to the scene file.
+    file: Option<Spanned<String>>,
+    /// The texture inside `file`.
+    name: Option<String>,
+    /// A built-in texture: "constant" or "checker".
+    native: Option<Spanned<String>>,
+    #[serde(default)]
+    parameters: BTreeMap<String, Spanned<ParameterSection>>,
+}
+
+#[derive(Deserialize, Clone)]
+#[serde(untagged)]
+enum ParameterSection {
+    Bool(bool),
+    Integer(i64),
+    Float(f64),
+    Vector(Vec<f64>),
+    Text(String),
+}
+
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct BindSection {
+    diffuse: Option<Spanned<String>>,
+    specular: Option<Spanned<String>>,
+    roughness: Option<Spanned<String>>,
+    opacity: Option<Spanned<String>>,
+    bump: Option<Spanned<String>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ObjectSection {
+    shape: ShapeSection,
+    material: Spanned<String>,
+    #[serde(default)]
+    translate: [f32; 3],
+    /// Rotation in degrees about x, then y, then z.
+    #[serde(default)]
+    rotate: [f32; 3],
+    #[serde(default)]
+    scale: Option<ScaleSection>,
+}
+
+#[derive(Deserialize, Clone, Copy)]
+#[serde(untagged)]
+enum ScaleSection {
+    Uniform(f32),
+    PerAxis([f32; 3]),
+}
+
+#[derive(Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+enum ShapeSection {
+    Sphere {
+        radius: f32,
+    },
+    Plane {},
+    Disc {
+        radius: f32,
+    },
+    Box {
+        size: [f32; 3],
+    },
+    Cylinder {
+        radius: f32,
+        height: f32,
+        #[serde(default = "default_capped")]
+        capped: bool,
+    },
+}
+
+fn default_capped() -> bool {
+    true
+}
+
+/// Reads and builds a scene file. Texture files are resolved relative to
+/// the scene file and handed to `compiler`.
+pub fn load_scene(path: &Path, compiler: &dyn TextureCompiler) -> Result<Scene, SceneError> {
+    let text = std::fs::read_to_string(path).map_err(|error| SceneError {
+        path: path.into(),
+        line: 0,
+        column: 0,
+        message: format!("cannot read scene file: {error}"),
+    })?;
+    parse_scene(&text, path, compiler)
+}
+
+/// Builds a scene from TOML text; `path` names it in errors and anchors
+/// relative paths.
+pub fn parse_scene(
+    text: &str,
+    path: &Path,
+    compiler: &dyn TextureCompiler,
+) -> Result<Scene, SceneError> {
+    let base_directory = path.parent().unwrap_or(Path::new("")).to_path_buf();
+    let error_at = |span: Option<Range<usize>>, message: String| {
+        let (line, column) = span.map_or((0, 0), |span| line_and_column(text, span.start));
+        SceneError {
+            path: path.into(),
+            line,
+            column,
+            message,
+        }
+    };
+    let section: SceneSection = toml::from_str(text)
+        .map_err(|error| error_at(error.span(), error.message().trim().to_string()))?;
+
+    let mut settings = RenderSettings::default();
+    let render = &section.render;
+    if let Some(size) = &render.size {
+        let [width, height] = *size.get_ref();
+        if let Err(error) = super::trace::validate_image_settings(width, height, 1) {
+            return Err(error_at(Some(size.span()), format!("render.size: {error}")));
+        }
+        settings.width = width;
+        settings.height = height;
+    }
+    if let Some(spp) = &render.spp {
+        if let Err(error) = super::trace::validate_image_settings(1, 1, *spp.get_ref()) {
+            return Err(error_at(Some(spp.span()), format!("render.spp: {error}")));
+        }
+        settings.samples_per_pixel = *spp.get_ref();
+    }
+    if let Some(max_depth) = render.max_depth {
+        settings.max_depth = max_depth;
+    }
+    if let Some(filter) = render.filter {
+        settings.filter = match filter {
+            FilterName::Box => Filter::Box,
+            FilterName::Tent => Filter::Tent,
+        };
+    }
+    if let Some(background) = render.background {
+        settings.background = background.into();
+    }
+    if let Some(ambient) = render.ambient {
+        settings.ambient = ambient.into();
+    }
+    if let Some(time) = render.time {
+        settings.time = time;
+    }
+    if let Some(seed) = render.seed {
+        settings.seed = seed;
+    }
+
+    let camera_section = &section.camera;
+    if let Some(aperture) = camera_section
+        .aperture
+        .as_ref()
+        .filter(|a| *a.get_ref() != 0.0)
+    {
+        return Err(error_at(
+            Some(aperture.span()),
+            "camera.aperture: only a pinhole camera (aperture = 0) is supported".into(),
+        ));
+    }
+    let fov = *camera_section.fov.get_ref();
+    if !(fov > 0.0 && fov < 180.0) {
+        return Err(error_at(
+            Some(camera_section.fov.span()),
+            format!("camera.fov: {fov} degrees is not in (0, 180)"),
+        ));
+    }
+    let camera = CameraDesc {
+        look_from: camera_section.look_from.into(),
+        look_at: camera_section.look_at.into(),
+        up: camera_section.up.into(),
+        vertical_fov_degrees: fov,
+    };
+
+    let lights = section
+        .lights
+        .iter()
+        .map(|light| match *light {
+            LightSection::Point {
+                position,
+                intensity,
+            } => Light::Point {
+                position: Vec3::from(position).into(),
+                intensity: intensity.into(),
+            },
+            LightSection::Directional {
+                direction,
+                radiance,
+            } => Light::Directional {
+                direction: Vec3::from(direction).normalize_or(Vec3::NEG_Y).into(),
+                radiance: radiance.into(),
+            },
+            LightSection::Sphere {
+                position,
+                radius,
+                intensity,
+                samples,
+            } => Light::Sphere {
+                centre: Vec3::from(position).into(),
+                radius,
+                intensity: intensity.into(),
+                samples: samples.max(1),
+            },
+        })
+        .collect();
+
+    let mut materials = Vec::new();
+    let mut material_indices = BTreeMap::new();
+    for (name, material_section) in &section.materials {
+        let material =
+            build_material(name, material_section, &base_directory, compiler, &error_at)?;
+        material_indices.insert(name.clone(), materials.len());
+        materials.push(material);
+    }
+
+    let mut objects = Vec::new();
+    for object_section in &section.objects {
+        let material_name = object_section.material.get_ref();
+        let Some(&material_index) = material_indices.get(material_name) else {
+            let known: Vec<&str> = material_indices.keys().map(String::as_str).collect();
+            return Err(error_at(
+                Some(object_section.material.span()),
+                format!(
+                    "unknown material `{material_name}` (the scene defines: {})",
+                    if known.is_empty() {
+                        "none".into()
+                    } else {
+                        known.join(", ")
+                    }
+                ),
+            ));
+        };
+        let shape = match object_section.shape {
+            ShapeSection::Sphere { radius } => Shape::Sphere { radius },
+            ShapeSection::Plane {} => Shape::Plane,
+            ShapeSection::Disc { radius } => Shape::Disc { radius },
+            ShapeSection::Box { size } => Shape::Cuboid {
+                half_size: Vec3::from(size) * 0.5,
+            },
+            ShapeSection::Cylinder {
+                radius,
+                height,
+                capped,
+            } => Shape::Cylinder {
+                radius,
+                height,
+                capped,
+            },
+        };
+        let scale = match object_section.scale {
+            None => Vec3::ONE,
+            Some(ScaleSection::Uniform(factor)) => Vec3::splat(factor),
+            Some(ScaleSection::PerAxis(factors)) => factors.into(),
+        };
+        if scale.cmpeq(Vec3::ZERO).any() || !scale.is_finite() {
+            return Err(error_at(
+                Some(object_section.material.span()),
+                format!(
+                    "object with material `{material_name}`: scale {scale} must be finite and non-zero"
+                ),
+            ));
+        }
+        let [rx, ry, rz] = object_section.rotate.map(f32::to_radians);
+        let world_from_object = Affine3A::from_scale_rotation_translation(
+            scale,
+            Quat::from_euler(EulerRot::ZYX, rz, ry, rx),
+            object_section.translate.into(),
+        );
+        objects.push(SceneObject::new(shape, material_index, world_from_object));
+    }
+
+    Ok(Scene {
+        camera,
+        lights,
+        materials,
+        objects,
+        settings,
+    })
+}
+
+fn build_material(
+    name: &str,
+    spanned_section: &Spanned<MaterialSection>,
+    base_directory: &Path,
+    compiler: &dyn TextureCompiler,
+    error_at: &dyn Fn(Option<Range<usize>>, String) -> SceneError,
+) -> Result<Material, SceneError> {
+    let section = spanned_section.get_ref();
+    let model = match section.model {
+        ModelName::Phong => ReflectionModel::Phong,
+        ModelName::BlinnPhong => ReflectionModel::BlinnPhong,
+        ModelName::CookTorrance => ReflectionModel::CookTorrance {
+            distribution: match section.distribution {
+                DistributionName::Beckmann => Distribution::Beckmann,
+                DistributionName::Gaussian => Distribution::Gaussian,
+            },
+            fresnel: match section.fresnel {
+                FresnelName::Schlick => FresnelMode::Schlick,
+                FresnelName::Full => FresnelMode::Full,
+            },
+        },
+    };
+    // Phong's ks defaults to a modest white highlight; Cook–Torrance's F0
+    // to 0.04, a plastic (μ = 1.5, Watt §7.6.4).
+    let default_specular = match model {
+        ReflectionModel::CookTorrance { .. } => [0.04; 3],
+        _ => [0.3; 3],
+    };
+    let texture = match &section.texture {
+        None => None,
+        Some(texture_section) => Some(build_texture(
+            name,
+            texture_section,
+            base_directory,
+            compiler,
+            error_at,
+        )?),
+    };
+    let mut bindings = MaterialBindings::default();
+    if let Some(bind) = &section.bind {
+        let Some(texture) = &texture else {
+            return Err(error_at(
+                Some(spanned_section.span()),
+                format!("material `{name}` binds texture outputs but has no texture"),
+            ));
+        };
+        let outputs = texture.outputs();
+        let resolve = |binding: &Option<Spanned<String>>,
+                       input: &str,
+                       float_only: bool|
+         -> Result<Option<usize>, SceneError> {
+            let Some(binding) = binding else {
+                return Ok(None);
+            };
+            let wanted = binding.get_ref();
+            let Some(index) = outputs.iter().position(|output| &output.name == wanted) else {
+                let names: Vec<&str> = outputs.iter().map(|o| o.name.as_str()).collect();
+                return Err(error_at(
+                    Some(binding.span()),
+                    format!(
+                        "bind.{input}: the texture has no output `{wanted}` (it has: {})",
+                        names.join(", ")
+                    ),
+                ));
+            };
+            if float_only && outputs[index].kind != OutputKind::Float {
+                return Err(error_at(
+                    Some(binding.span()),
+                    format!("bind.{input}: output `{wanted}` is a colour; {input} needs a float"),
+                ));
+            }
+            Ok(Some(index))
+        };
+        bindings = MaterialBindings {
+            diffuse: resolve(&bind.diffuse, "diffuse", false)?,
+            specular: resolve(&bind.specular, "specular", false)?,
+            roughness: resolve(&bind.roughness, "roughness", false)?,
+            opacity: resolve(&bind.opacity, "opacity", false)?,
+            bump: resolve(&bind.bump, "bump", true)?,
+        };
+    }
+    let mut material = Material {
+        name: name.into(),
+        model,
+        coefficients: SurfaceCoefficients {
+            diffuse: section.diffuse.into(),
+            specular: section.specular.unwrap_or(default_specular).into(),
+            shininess: section.shininess,
+            roughness: section.roughness,
+        },
+        mirror: section.mirror.into(),
+        transmission: section.transmission.into(),
+        ior: section.ior,
+        opacity: section.opacity,
+        texture: None,
+        bindings,
+    };
+    if let Some(texture) = texture {
+        if section.bind.is_none() {
+            material = material.with_texture_by_convention(texture);
+        } else {
+            material.texture = Some(texture);
+        }
+    }
+    Ok(material)
+}
+
+fn build_texture(
+    material_name: &str,
+    spanned_section: &Spanned<TextureSection>,
+    base_directory: &Path,
+    compiler: &dyn TextureCompiler,
+    error_at: &dyn Fn(Option<Range<usize>>, String) -> SceneError,
+) -> Result<Arc<dyn SurfaceTexture>, SceneError> {
+    let section = spanned_section.get_ref();
+    let mut parameters = BTreeMap::new();
+    for (key, value) in &section.parameters {
+        let converted = match value.get_ref().clone() {
+            ParameterSection::Bool(flag) => ParameterValue::Bool(flag),
+            ParameterSection::Integer(integer) => ParameterValue::Float(integer as f32),
+            ParameterSection::Float(float) => ParameterValue::Float(float as f32),
+            ParameterSection::Vector(vector) => {
+                if !(2..=4).contains(&vector.len()) {
+                    return Err(error_at(
+                        Some(value.span()),
+                        format!("parameter `{key}`: a vector needs 2, 3 or 4 numbers"),
+                    ));
+                }
+                ParameterValue::Vector(vector.into_iter().map(|x| x as f32).collect())
+            }
+            ParameterSection::Text(text) => ParameterValue::Text(text),
+        };
+        parameters.insert(key.clone(), converted);
+    }
+    match (&section.file, &section.native) {
+        (Some(file), None) => {
+            let source_path = base_directory.join(file.get_ref());
+            if !source_path.is_file() {
+                return Err(error_at(
+                    Some(file.span()),
+                    format!(
+                        "material `{material_name}`: texture file {} not found",
+                        source_path.display()
+                    ),
+                ));
+            }
+            compiler
+                .compile(&TextureRequest {
+                    source_path: &source_path,
+                    texture_name: section.name.as_deref(),
+                    parameters: &parameters,
+                })
+                .map_err(|diagnostic| {
+                    error_at(
+                        Some(file.span()),
+                        format!(
+                            "material `{material_name}`: texture failed to compile:\n{diagnostic}"
+                        ),
+                    )
+                })
+        }
+        (None, Some(native)) => {
+            if section.name.is_some() {
+                return Err(error_at(
+                    Some(spanned_section.span()),
+                    "texture.name applies to .texl files, not native textures".into(),
+                ));
+            }
+            native_texture(native.get_ref(), &parameters)
+                .map_err(|message| error_at(Some(native.span()), message))
+        }
+        _ => Err(error_at(
+            Some(spanned_section.span()),
+            format!(
+                "material `{material_name}`: a texture needs exactly one of `file` or `native`"
+            ),
+        )),
+    }
+}
+
+fn colour_parameter(
+    parameters: &BTreeMap<String, ParameterValue>,
+    key: &str,
+    default: Vec3,
+) -> Result<Vec3, String> {
+    match parameters.get(key) {
+        None => Ok(default),
+        Some(ParameterValue::Float(grey)) => Ok(Vec3::splat(*grey)),
+        Some(ParameterValue::Vector(vector)) if vector.len() == 3 => {
+            Ok(Vec3::new(vector[0], vector[1], vector[2]))
+        }
+        Some(other) => Err(format!(
+            "parameter `{key}` must be a colour [r, g, b], not {other:?}"
+        )),
+    }
+}
+
+/// The built-in textures: `constant` (parameter `color`) and `checker`
+/// (`color_a`, `color_b`, `frequency`, `space` = "uv" | "object").
+pub fn native_texture(
+    name: &str,
+    parameters: &BTreeMap<String, ParameterValue>,
+) -> Result<Arc<dyn SurfaceTexture>, String> {
+    let check_keys = |allowed: &[&str]| -> Result<(), String> {
+        match parameters
+            .keys()
+            .find(|key| !allowed.contains(&key.as_str()))
+        {
+            Some(key) => Err(format!(
+                "native texture `{name}` has no parameter `{key}` (it takes: {})",
+                allowed.join(", ")
+            )),
+            None => Ok(()),
+        }
+    };
+    match name {
+        "constant" => {
+            check_keys(&["color"])?;
+            Ok(Arc::new(ConstantTexture::new(colour_parameter(
+                parameters,
+                "color",
+                Vec3::splat(0.8),
+            )?)))
+        }
+        "checker" => {
+            check_keys(&["color_a", "color_b", "frequency", "space"])?;
+            let frequency = match parameters.get("frequency") {
+                None => 4.0,
+                Some(ParameterValue::Float(frequency)) => *frequency,
+                Some(other) => {
+                    return Err(format!(
+                        "parameter `frequency` must be a number, not {other:?}"
+                    ));
+                }
+            };
+            let space = match parameters.get("space") {
+                None => CheckerSpace::Uv,
+                Some(ParameterValue::Text(space)) if space == "uv" => CheckerSpace::Uv,
+                Some(ParameterValue::Text(space)) if space == "object" => CheckerSpace::Object,
+                Some(other) => {
+                    return Err(format!(
+                        "parameter `space` must be \"uv\" or \"object\", not {other:?}"
+                    ));
+                }
+            };
+            Ok(Arc::new(CheckerTexture::new(
+                colour_parameter(parameters, "color_a", Vec3::splat(0.9))?,
+                colour_parameter(parameters, "color_b", Vec3::splat(0.1))?,
+                frequency,
+                space,
+            )))
+        }
+        other => Err(format!(
+            "unknown native texture `{other}` (known: constant, checker)"
+        )),
+    }
+}
+
+/// 1-based line and column (in characters) of a byte offset.
+fn line_and_column(text: &str, offset: usize) -> (usize, usize) {
+    let offset = offset.min(text.len());
+    let before = &text[..offset];
+    let line = before.matches('\n').count() + 1;
+    let line_start = before.rfind('\n').map_or(0, |index| index + 1);
+    (line, before[line_start..].chars().count() + 1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MINIMAL: &str = r#"
+[camera]
+look_from = [0, 1, 5]
+look_at = [0, 1, 0]
+fov = 40
+
+[materials.grey]
+diffuse = [0.5, 0.5, 0.5]
+
+[[objects]]
+shape = { type = "sphere", radius = 1 }
+material = "grey"
+"#;
+
+    fn parse(text: &str) -> Result<Scene, SceneError> {
+        parse_scene(text, Path::new("dir/test.toml"), &NoTextureCompiler)
+    }
+
+    #[test]
+    fn minimal_scene_parses() {
+        let scene = parse(MINIMAL).unwrap();
+        assert_eq!(scene.objects.len(), 1);
+        assert_eq!(scene.materials[0].coefficients.diffuse, Vec3::splat(0.5));
+    }
+
+    #[test]
+    fn unknown_key_in_shape_is_named_with_position() {
+        let text = MINIMAL.replace("radius = 1 }", "radius = 1, radus = 2 }");
+        let error = parse(&text).unwrap_err();
+        assert!(error.message.contains("radus"), "{error}");
+        assert_eq!(error.line, 11, "{error}");
+    }
+
+    #[test]
+    fn unknown_top_level_key_is_an_error() {
+        let error = parse(&format!("{MINIMAL}\n[extra]\nx = 1\n")).unwrap_err();
+        assert!(error.message.contains("extra"), "{error}");
+        assert!(error.line > 0);
+    }
+
+    #[test]
+    fn unknown_material_names_the_known_ones() {
+        let text = MINIMAL.replace("material = \"grey\"", "material = \"gray\"");
+        let error = parse(&text).unwrap_err();
+        assert!(
+            error.message.contains("gray") && error.message.contains("grey"),
+            "{error}"
+        );
+        assert_eq!((error.line, error.column), (12, 12), "{error}");
+    }
+
+    #[test]
+    fn line_and_column_count_characters() {
+        assert_eq!(line_and_column("ab\ncé\nx", 6), (2, 3));
+        assert_eq!(line_and_column("abc", 0), (1, 1));
+    }
+}

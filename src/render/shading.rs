@@ -1,0 +1,408 @@
+//! The interface between the renderer and textures: a structure-of-arrays
+//! batch of shading samples in, named outputs out.
+//!
+//! The renderer never knows what a texture is made of. A `.texl` script
+//! compiled for the VM and the native test textures below both implement
+//! [`SurfaceTexture`]; the renderer fills a [`ShadingBatch`] of up to
+//! [`SHADING_BATCH_SIZE`] samples and asks for all of them at once, so a
+//! batched VM can run each instruction across the whole batch.
+
+use glam::{Vec2, Vec3};
+
+/// How many shading samples the renderer gathers before calling a texture.
+/// 64 keeps a batch's registers inside L1 for a VM with a few dozen
+/// registers, and is large enough to amortise per-call dispatch.
+pub const SHADING_BATCH_SIZE: usize = 64;
+
+/// The type of one texture output.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OutputKind {
+    Float,
+    Color,
+}
+
+/// A named output of a texture (`color`, `height`, ...) and its type.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct OutputDesc {
+    pub name: String,
+    pub kind: OutputKind,
+}
+
+impl OutputDesc {
+    pub fn new(name: impl Into<String>, kind: OutputKind) -> Self {
+        Self {
+            name: name.into(),
+            kind,
+        }
+    }
+}
+
+/// A batch of shading samples, one entry per lane in every array.
+///
+/// Spaces: `p_object`, `n_object`, `dpdx_object`, `dpdy_object`,
+/// `centroid_object` and `footprint` are in the object space of the surface
+/// that was hit (solid textures are carved from the object, Watt §8.7);
+/// every other vector is in world space. `incident` points from the eye
+/// (or the previous bounce) towards the surface. The differentials are
+/// per *sample spacing*: the camera's pixel differentials scaled by
+/// 1/sqrt(spp) as in pbrt's `ScaleDifferentials`.
+#[derive(Clone, Debug, Default)]
+pub struct ShadingBatch {
+    pub p_object: Vec<Vec3>,
+    pub p_world: Vec<Vec3>,
+    /// Shading normal, world space, unit length, facing the incident ray.
+    pub n_world: Vec<Vec3>,
+    /// Shading normal in object space, unit length (same side as `n_world`).
+    pub n_object: Vec<Vec3>,
+    /// Geometric normal, world space, unit length, facing the incident ray.
+    pub ng_world: Vec<Vec3>,
+    pub incident: Vec<Vec3>,
+    pub uv: Vec<Vec2>,
+    /// World-space partial derivatives of P with respect to u and v, with
+    /// `dpdu × dpdv` on the outward side of the surface.
+    pub dpdu: Vec<Vec3>,
+    pub dpdv: Vec<Vec3>,
+    /// Object-space change of P to the neighbouring sample in x and y.
+    pub dpdx_object: Vec<Vec3>,
+    pub dpdy_object: Vec<Vec3>,
+    /// Change of uv to the neighbouring sample in x and y (for mip-mapping).
+    pub duvdx: Vec<Vec2>,
+    pub duvdy: Vec<Vec2>,
+    pub time: Vec<f32>,
+    /// Filter width in object space: max(|dP/dx|, |dP/dy|), as pbrt's FBm
+    /// uses for band-limiting (Watt §8.7.2). Zero when unknown.
+    pub footprint: Vec<f32>,
+    pub centroid_object: Vec<Vec3>,
+    /// Index of the scene object that was hit, for textures that care.
+    pub object_index: Vec<u32>,
+}
+
+impl ShadingBatch {
+    pub fn with_capacity(capacity: usize) -> Self {
+        let mut batch = Self::default();
+        batch.reserve(capacity);
+        batch
+    }
+
+    fn reserve(&mut self, capacity: usize) {
+        self.p_object.reserve(capacity);
+        self.p_world.reserve(capacity);
+        self.n_world.reserve(capacity);
+        self.n_object.reserve(capacity);
+        self.ng_world.reserve(capacity);
+        self.incident.reserve(capacity);
+        self.uv.reserve(capacity);
+        self.dpdu.reserve(capacity);
+        self.dpdv.reserve(capacity);
+        self.dpdx_object.reserve(capacity);
+        self.dpdy_object.reserve(capacity);
+        self.duvdx.reserve(capacity);
+        self.duvdy.reserve(capacity);
+        self.time.reserve(capacity);
+        self.footprint.reserve(capacity);
+        self.centroid_object.reserve(capacity);
+        self.object_index.reserve(capacity);
+    }
+
+    pub fn len(&self) -> usize {
+        self.p_object.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.p_object.is_empty()
+    }
+
+    pub fn clear(&mut self) {
+        self.p_object.clear();
+        self.p_world.clear();
+        self.n_world.clear();
+        self.n_object.clear();
+        self.ng_world.clear();
+        self.incident.clear();
+        self.uv.clear();
+        self.dpdu.clear();
+        self.dpdv.clear();
+        self.dpdx_object.clear();
+        self.dpdy_object.clear();
+        self.duvdx.clear();
+        self.duvdy.clear();
+        self.time.clear();
+        self.footprint.clear();
+        self.centroid_object.clear();
+        self.object_index.clear();
+    }
+
+    /// Appends one sample; every array grows by one.
+    pub fn push(&mut self, sample: &ShadingSample) {
+        self.p_object.push(sample.p_object);
+        self.p_world.push(sample.p_world);
+        self.n_world.push(sample.n_world);
+        self.n_object.push(sample.n_object);
+        self.ng_world.push(sample.ng_world);
+        self.incident.push(sample.incident);
+        self.uv.push(sample.uv);
+        self.dpdu.push(sample.dpdu);
+        self.dpdv.push(sample.dpdv);
+        self.dpdx_object.push(sample.dpdx_object);
+        self.dpdy_object.push(sample.dpdy_object);
+        self.duvdx.push(sample.duvdx);
+        self.duvdy.push(sample.duvdy);
+        self.time.push(sample.time);
+        self.footprint.push(sample.footprint);
+        self.centroid_object.push(sample.centroid_object);
+        self.object_index.push(sample.object_index);
+    }
+}
+
+/// One lane of a [`ShadingBatch`], as the integrators build it.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ShadingSample {
+    pub p_object: Vec3,
+    pub p_world: Vec3,
+    pub n_world: Vec3,
+    pub n_object: Vec3,
+    pub ng_world: Vec3,
+    pub incident: Vec3,
+    pub uv: Vec2,
+    pub dpdu: Vec3,
+    pub dpdv: Vec3,
+    pub dpdx_object: Vec3,
+    pub dpdy_object: Vec3,
+    pub duvdx: Vec2,
+    pub duvdy: Vec2,
+    pub time: f32,
+    pub footprint: f32,
+    pub centroid_object: Vec3,
+    pub object_index: u32,
+}
+
+/// One output channel of a texture for a whole batch.
+#[derive(Clone, Debug, PartialEq)]
+pub enum OutputChannel {
+    Float(Vec<f32>),
+    Color(Vec<Vec3>),
+}
+
+/// The outputs of one texture evaluation, channel `i` matching
+/// `outputs()[i]` of the texture, each `len` lanes long.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TextureOutputs {
+    channels: Vec<OutputChannel>,
+    len: usize,
+}
+
+impl TextureOutputs {
+    /// Zero-filled outputs of the given shape.
+    pub fn new(descs: &[OutputDesc], len: usize) -> Self {
+        let channels = descs
+            .iter()
+            .map(|desc| match desc.kind {
+                OutputKind::Float => OutputChannel::Float(vec![0.0; len]),
+                OutputKind::Color => OutputChannel::Color(vec![Vec3::ZERO; len]),
+            })
+            .collect();
+        Self { channels, len }
+    }
+
+    /// Re-sizes every channel to `len` lanes (contents unspecified but finite).
+    pub fn resize(&mut self, len: usize) {
+        for channel in &mut self.channels {
+            match channel {
+                OutputChannel::Float(values) => values.resize(len, 0.0),
+                OutputChannel::Color(values) => values.resize(len, Vec3::ZERO),
+            }
+        }
+        self.len = len;
+    }
+
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    pub fn channel(&self, index: usize) -> &OutputChannel {
+        &self.channels[index]
+    }
+
+    pub fn channel_count(&self) -> usize {
+        self.channels.len()
+    }
+
+    /// The float channel `index`. Panics if it is a colour: the texture's
+    /// `outputs()` said what it is, so a mismatch is a bug in the texture.
+    pub fn float_mut(&mut self, index: usize) -> &mut [f32] {
+        match &mut self.channels[index] {
+            OutputChannel::Float(values) => values,
+            OutputChannel::Color(_) => panic!("texture output {index} is a colour, not a float"),
+        }
+    }
+
+    pub fn color_mut(&mut self, index: usize) -> &mut [Vec3] {
+        match &mut self.channels[index] {
+            OutputChannel::Color(values) => values,
+            OutputChannel::Float(_) => panic!("texture output {index} is a float, not a colour"),
+        }
+    }
+
+    /// Lane `lane` of channel `index` as a colour (a float is broadcast to grey).
+    pub fn color_at(&self, index: usize, lane: usize) -> Vec3 {
+        match &self.channels[index] {
+            OutputChannel::Float(values) => Vec3::splat(values[lane]),
+            OutputChannel::Color(values) => values[lane],
+        }
+    }
+
+    /// Lane `lane` of channel `index` as a float (a colour gives its luminance,
+    /// Rec. 709 weights, so a colour bound to roughness still means something).
+    pub fn float_at(&self, index: usize, lane: usize) -> f32 {
+        match &self.channels[index] {
+            OutputChannel::Float(values) => values[lane],
+            OutputChannel::Color(values) => values[lane].dot(Vec3::new(0.2126, 0.7152, 0.0722)),
+        }
+    }
+}
+
+/// A texture as the renderer sees it: named outputs, evaluated batch-wide.
+pub trait SurfaceTexture: Send + Sync {
+    /// The outputs, in the order `evaluate` fills them. Must not change.
+    fn outputs(&self) -> &[OutputDesc];
+
+    /// Fills `out` (already shaped by `outputs()` and `batch.len()` lanes
+    /// long) for every lane of `batch`.
+    fn evaluate(&self, batch: &ShadingBatch, out: &mut TextureOutputs);
+}
+
+/// A texture with one colour output, `color`, the same everywhere.
+#[derive(Clone, Debug)]
+pub struct ConstantTexture {
+    color: Vec3,
+    outputs: Vec<OutputDesc>,
+}
+
+impl ConstantTexture {
+    pub fn new(color: Vec3) -> Self {
+        Self {
+            color,
+            outputs: vec![OutputDesc::new("color", OutputKind::Color)],
+        }
+    }
+}
+
+impl SurfaceTexture for ConstantTexture {
+    fn outputs(&self) -> &[OutputDesc] {
+        &self.outputs
+    }
+
+    fn evaluate(&self, batch: &ShadingBatch, out: &mut TextureOutputs) {
+        out.color_mut(0)[..batch.len()].fill(self.color);
+    }
+}
+
+/// Where a [`CheckerTexture`] reads its coordinates.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CheckerSpace {
+    /// Squares in (u, v): `floor(s u) + floor(s v)` parity.
+    Uv,
+    /// Cubes in object space: `floor(s x) + floor(s y) + floor(s z)` parity.
+    Object,
+}
+
+/// A two-colour checkerboard with outputs `color` and `mask` (0 or 1, the
+/// parity, so a scene can bind it to e.g. roughness).
+#[derive(Clone, Debug)]
+pub struct CheckerTexture {
+    pub color_even: Vec3,
+    pub color_odd: Vec3,
+    pub frequency: f32,
+    pub space: CheckerSpace,
+    outputs: Vec<OutputDesc>,
+}
+
+impl CheckerTexture {
+    pub fn new(color_even: Vec3, color_odd: Vec3, frequency: f32, space: CheckerSpace) -> Self {
+        Self {
+            color_even,
+            color_odd,
+            frequency,
+            space,
+            outputs: vec![
+                OutputDesc::new("color", OutputKind::Color),
+                OutputDesc::new("mask", OutputKind::Float),
+            ],
+        }
+    }
+
+    /// 1.0 on odd cells, 0.0 on even ones. `floor` (not truncation) so the
+    /// pattern continues across zero instead of doubling a row there.
+    pub fn parity(&self, p_object: Vec3, uv: Vec2) -> f32 {
+        let cell_sum = match self.space {
+            CheckerSpace::Uv => {
+                (uv.x * self.frequency).floor() as i64 + (uv.y * self.frequency).floor() as i64
+            }
+            CheckerSpace::Object => {
+                let q = p_object * self.frequency;
+                q.x.floor() as i64 + q.y.floor() as i64 + q.z.floor() as i64
+            }
+        };
+        cell_sum.rem_euclid(2) as f32
+    }
+}
+
+impl SurfaceTexture for CheckerTexture {
+    fn outputs(&self) -> &[OutputDesc] {
+        &self.outputs
+    }
+
+    fn evaluate(&self, batch: &ShadingBatch, out: &mut TextureOutputs) {
+        for lane in 0..batch.len() {
+            let parity = self.parity(batch.p_object[lane], batch.uv[lane]);
+            out.float_mut(1)[lane] = parity;
+            out.color_mut(0)[lane] = if parity > 0.5 {
+                self.color_odd
+            } else {
+                self.color_even
+            };
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn checker_parity_continues_across_zero() {
+        let checker = CheckerTexture::new(Vec3::ZERO, Vec3::ONE, 1.0, CheckerSpace::Uv);
+        assert_eq!(checker.parity(Vec3::ZERO, Vec2::new(0.5, 0.5)), 0.0);
+        assert_eq!(checker.parity(Vec3::ZERO, Vec2::new(-0.5, 0.5)), 1.0);
+        assert_eq!(checker.parity(Vec3::ZERO, Vec2::new(-0.5, -0.5)), 0.0);
+        assert_eq!(checker.parity(Vec3::ZERO, Vec2::new(1.5, 0.5)), 1.0);
+    }
+
+    #[test]
+    fn checker_fills_both_outputs() {
+        let checker = CheckerTexture::new(
+            Vec3::splat(0.2),
+            Vec3::splat(0.8),
+            2.0,
+            CheckerSpace::Object,
+        );
+        let mut batch = ShadingBatch::with_capacity(2);
+        batch.push(&ShadingSample {
+            p_object: Vec3::new(0.1, 0.1, 0.1),
+            ..Default::default()
+        });
+        batch.push(&ShadingSample {
+            p_object: Vec3::new(0.6, 0.1, 0.1),
+            ..Default::default()
+        });
+        let mut out = TextureOutputs::new(checker.outputs(), batch.len());
+        checker.evaluate(&batch, &mut out);
+        assert_eq!(out.color_at(0, 0), Vec3::splat(0.2));
+        assert_eq!(out.color_at(0, 1), Vec3::splat(0.8));
+        assert_eq!(out.float_at(1, 1), 1.0);
+    }
+}

@@ -1,0 +1,519 @@
+//! Analytic shapes in their own object space, and scene objects that place
+//! them in the world with an affine transform.
+//!
+//! Every shape is centred on its object-space origin (so the object
+//! centroid of the two-part mapping is the origin), y is up, and each
+//! surface is parameterised so that `dpdu × dpdv` points outwards, the
+//! orientation Blinn's bump formula (Watt §8.4) assumes.
+//!
+//! Precision: geometry is f32. Intersections are solved in object space,
+//! where the shapes have their authored size, and secondary rays are offset
+//! by `ray_epsilon(p)` ≈ 1e-4 relative to |p|; scenes stay artefact-free
+//! out to a few thousand units from the origin (f32 has 24 bits, so at
+//! 10^4 units a hit is only known to about 1e-3).
+
+use glam::{Affine3A, Mat3A, Vec2, Vec3, Vec3A};
+use std::f32::consts::{PI, TAU};
+
+/// A ray `origin + t * direction`. The direction need not be unit length
+/// once transformed into object space; `t` is shared between spaces.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ray {
+    pub origin: Vec3A,
+    pub direction: Vec3A,
+}
+
+impl Ray {
+    pub fn new(origin: Vec3A, direction: Vec3A) -> Self {
+        Self { origin, direction }
+    }
+
+    pub fn at(&self, t: f32) -> Vec3A {
+        self.origin + self.direction * t
+    }
+
+    pub fn transformed(&self, transform: &Affine3A) -> Ray {
+        Ray {
+            origin: transform.transform_point3a(self.origin),
+            direction: transform.transform_vector3a(self.direction),
+        }
+    }
+}
+
+/// The offset that lifts a secondary ray's origin off the surface it
+/// leaves, relative to the magnitude of the point (f32 relative precision
+/// is about 6e-8; 1e-4 leaves room for the transform round trips).
+pub fn ray_epsilon(p: Vec3A) -> f32 {
+    1e-4 * p.abs().max_element().max(1.0)
+}
+
+/// An analytic shape in object space.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Shape {
+    /// Centred sphere.
+    Sphere { radius: f32 },
+    /// The infinite plane y = 0, facing +y.
+    Plane,
+    /// The disc x² + z² ≤ r² in y = 0, facing +y.
+    Disc { radius: f32 },
+    /// Axis-aligned box from -half_size to +half_size.
+    Cuboid { half_size: Vec3 },
+    /// Cylinder around y from -height/2 to +height/2, optionally closed by
+    /// two caps (a closed cylinder is a solid that can refract).
+    Cylinder {
+        radius: f32,
+        height: f32,
+        capped: bool,
+    },
+}
+
+/// Which part of a shape a ray hit: the face of a cuboid, the side or a cap
+/// of a cylinder; zero for one-part shapes.
+pub type ShapePart = u8;
+
+/// The local differential geometry of a hit, in object space.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LocalSurface {
+    pub p: Vec3A,
+    /// Outward geometric normal, unit length.
+    pub ng: Vec3A,
+    pub uv: Vec2,
+    pub dpdu: Vec3A,
+    pub dpdv: Vec3A,
+}
+
+const CYLINDER_SIDE: ShapePart = 0;
+const CYLINDER_TOP: ShapePart = 1;
+const CYLINDER_BOTTOM: ShapePart = 2;
+
+impl Shape {
+    /// The nearest hit with `t_min < t < t_max`, as `(t, part)`.
+    pub fn intersect(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<(f32, ShapePart)> {
+        match *self {
+            Shape::Sphere { radius } => intersect_sphere(ray, radius, t_min, t_max).map(|t| (t, 0)),
+            Shape::Plane => intersect_plane_y(ray, t_min, t_max).map(|t| (t, 0)),
+            Shape::Disc { radius } => intersect_plane_y(ray, t_min, t_max)
+                .filter(|&t| {
+                    let p = ray.at(t);
+                    p.x * p.x + p.z * p.z <= radius * radius
+                })
+                .map(|t| (t, 0)),
+            Shape::Cuboid { half_size } => intersect_cuboid(ray, half_size.into(), t_min, t_max),
+            Shape::Cylinder {
+                radius,
+                height,
+                capped,
+            } => intersect_cylinder(ray, radius, height, capped, t_min, t_max),
+        }
+    }
+
+    /// The surface at object-space point `p` (a hit found by `intersect`).
+    pub fn surface_at(&self, p: Vec3A, part: ShapePart) -> LocalSurface {
+        match *self {
+            Shape::Sphere { radius } => sphere_surface(p, radius),
+            Shape::Plane => LocalSurface {
+                // uv = (x, -z) so that dpdu × dpdv = x × (-z) = +y.
+                p: Vec3A::new(p.x, 0.0, p.z),
+                ng: Vec3A::Y,
+                uv: Vec2::new(p.x, -p.z),
+                dpdu: Vec3A::X,
+                dpdv: Vec3A::NEG_Z,
+            },
+            Shape::Disc { radius } => LocalSurface {
+                p: Vec3A::new(p.x, 0.0, p.z),
+                ng: Vec3A::Y,
+                uv: Vec2::new(0.5 + p.x / (2.0 * radius), 0.5 - p.z / (2.0 * radius)),
+                dpdu: Vec3A::X * (2.0 * radius),
+                dpdv: Vec3A::NEG_Z * (2.0 * radius),
+            },
+            Shape::Cuboid { half_size } => cuboid_surface(p, half_size.into(), part),
+            Shape::Cylinder { radius, height, .. } => cylinder_surface(p, radius, height, part),
+        }
+    }
+
+    /// The change of the unit normal for a small step `dp` along the surface
+    /// at `p` (object space): dp/r on a sphere, its radial part over r on a
+    /// cylinder's side, zero on flat parts. Used for reflected and refracted
+    /// ray differentials (pbrt-v3 §10.1.3).
+    pub fn normal_differential(&self, p: Vec3A, part: ShapePart, dp: Vec3A) -> Vec3A {
+        match *self {
+            Shape::Sphere { radius } => {
+                let n = p.normalize_or_zero();
+                (dp - n * n.dot(dp)) / radius
+            }
+            Shape::Cylinder { radius, .. } if part == CYLINDER_SIDE => {
+                let radial = Vec3A::new(p.x, 0.0, p.z).normalize_or_zero();
+                (Vec3A::new(dp.x, 0.0, dp.z) - radial * radial.dot(dp)) / radius
+            }
+            _ => Vec3A::ZERO,
+        }
+    }
+
+    /// Object-space axis-aligned bounds; `None` for the infinite plane.
+    pub fn bounds(&self) -> Option<(Vec3A, Vec3A)> {
+        match *self {
+            Shape::Sphere { radius } => Some((Vec3A::splat(-radius), Vec3A::splat(radius))),
+            Shape::Plane => None,
+            Shape::Disc { radius } => Some((
+                Vec3A::new(-radius, 0.0, -radius),
+                Vec3A::new(radius, 0.0, radius),
+            )),
+            Shape::Cuboid { half_size } => Some((-Vec3A::from(half_size), half_size.into())),
+            Shape::Cylinder { radius, height, .. } => {
+                let half = Vec3A::new(radius, height * 0.5, radius);
+                Some((-half, half))
+            }
+        }
+    }
+}
+
+/// Ray–sphere: |o + t d|² = r², solved with the cancellation-free pair of
+/// roots q/a and c/q (Numerical Recipes §5.6).
+fn intersect_sphere(ray: &Ray, radius: f32, t_min: f32, t_max: f32) -> Option<f32> {
+    let a = ray.direction.length_squared();
+    let half_b = ray.origin.dot(ray.direction);
+    let c = ray.origin.length_squared() - radius * radius;
+    let discriminant = half_b * half_b - a * c;
+    if discriminant < 0.0 || a == 0.0 {
+        return None;
+    }
+    let q = -(half_b + discriminant.sqrt().copysign(half_b));
+    let (mut t0, mut t1) = (q / a, if q != 0.0 { c / q } else { q / a });
+    if t0 > t1 {
+        std::mem::swap(&mut t0, &mut t1);
+    }
+    [t0, t1].into_iter().find(|&t| t > t_min && t < t_max)
+}
+
+fn intersect_plane_y(ray: &Ray, t_min: f32, t_max: f32) -> Option<f32> {
+    if ray.direction.y == 0.0 {
+        return None;
+    }
+    let t = -ray.origin.y / ray.direction.y;
+    (t > t_min && t < t_max).then_some(t)
+}
+
+/// Slab test (Kay & Kajiya). Part = face: 0/1/2 for +x/+y/+z, 3/4/5 for -x/-y/-z.
+fn intersect_cuboid(
+    ray: &Ray,
+    half_size: Vec3A,
+    t_min: f32,
+    t_max: f32,
+) -> Option<(f32, ShapePart)> {
+    let inverse_direction = ray.direction.recip();
+    let t_lower = (-half_size - ray.origin) * inverse_direction;
+    let t_upper = (half_size - ray.origin) * inverse_direction;
+    let t_near = t_lower.min(t_upper);
+    let t_far = t_lower.max(t_upper);
+    let (mut entry, mut entry_axis) = (f32::NEG_INFINITY, 0usize);
+    let (mut exit, mut exit_axis) = (f32::INFINITY, 0usize);
+    for axis in 0..3 {
+        // A NaN slab (ray parallel to, and in the plane of, a face) is skipped.
+        if t_near[axis] > entry {
+            entry = t_near[axis];
+            entry_axis = axis;
+        }
+        if t_far[axis] < exit {
+            exit = t_far[axis];
+            exit_axis = axis;
+        }
+    }
+    if entry > exit {
+        return None;
+    }
+    let face = |axis: usize, t: f32| -> ShapePart {
+        let positive = ray.at(t)[axis] > 0.0;
+        (axis + if positive { 0 } else { 3 }) as ShapePart
+    };
+    if entry > t_min && entry < t_max {
+        Some((entry, face(entry_axis, entry)))
+    } else if exit > t_min && exit < t_max {
+        Some((exit, face(exit_axis, exit)))
+    } else {
+        None
+    }
+}
+
+fn intersect_cylinder(
+    ray: &Ray,
+    radius: f32,
+    height: f32,
+    capped: bool,
+    t_min: f32,
+    t_max: f32,
+) -> Option<(f32, ShapePart)> {
+    let half_height = height * 0.5;
+    let mut best: Option<(f32, ShapePart)> = None;
+    let mut consider = |t: f32, part: ShapePart| {
+        if t > t_min && t < t_max && best.is_none_or(|(best_t, _)| t < best_t) {
+            best = Some((t, part));
+        }
+    };
+    // Side: (ox + t dx)² + (oz + t dz)² = r², the sphere solver in 2D.
+    let a = ray.direction.x * ray.direction.x + ray.direction.z * ray.direction.z;
+    let half_b = ray.origin.x * ray.direction.x + ray.origin.z * ray.direction.z;
+    let c = ray.origin.x * ray.origin.x + ray.origin.z * ray.origin.z - radius * radius;
+    let discriminant = half_b * half_b - a * c;
+    if a > 0.0 && discriminant >= 0.0 {
+        let q = -(half_b + discriminant.sqrt().copysign(half_b));
+        for t in [q / a, if q != 0.0 { c / q } else { q / a }] {
+            if ray.at(t).y.abs() <= half_height {
+                consider(t, CYLINDER_SIDE);
+            }
+        }
+    }
+    if capped && ray.direction.y != 0.0 {
+        for (cap_y, part) in [(half_height, CYLINDER_TOP), (-half_height, CYLINDER_BOTTOM)] {
+            let t = (cap_y - ray.origin.y) / ray.direction.y;
+            let p = ray.at(t);
+            if p.x * p.x + p.z * p.z <= radius * radius {
+                consider(t, part);
+            }
+        }
+    }
+    best
+}
+
+/// Sphere parameterisation: φ = atan2(-z, x) ∈ [0, 2π), u = φ / 2π;
+/// θ = π v from the south pole (v = 0) to the north pole (v = 1), so
+/// p = r (sin θ cos φ, -cos θ, -sin θ sin φ) and dpdu × dpdv points out.
+fn sphere_surface(p: Vec3A, radius: f32) -> LocalSurface {
+    let ng = p.normalize_or(Vec3A::Y);
+    let p = ng * radius;
+    let mut phi = (-p.z).atan2(p.x);
+    if phi < 0.0 {
+        phi += TAU;
+    }
+    let cos_theta = (-ng.y).clamp(-1.0, 1.0);
+    let theta = cos_theta.acos();
+    let sin_theta = theta.sin();
+    let dpdu = Vec3A::new(p.z, 0.0, -p.x) * TAU;
+    let dpdv = Vec3A::new(
+        radius * cos_theta * phi.cos(),
+        radius * sin_theta,
+        -radius * cos_theta * phi.sin(),
+    ) * PI;
+    LocalSurface {
+        p,
+        ng,
+        uv: Vec2::new(phi / TAU, theta / PI),
+        dpdu,
+        dpdv,
+    }
+}
+
+/// Per-face tangent axes (u, v) with u × v = the face normal.
+fn cuboid_face_axes(face: ShapePart) -> (Vec3A, Vec3A, Vec3A) {
+    match face {
+        0 => (Vec3A::X, Vec3A::NEG_Z, Vec3A::Y),
+        1 => (Vec3A::Y, Vec3A::X, Vec3A::NEG_Z),
+        2 => (Vec3A::Z, Vec3A::X, Vec3A::Y),
+        3 => (Vec3A::NEG_X, Vec3A::Z, Vec3A::Y),
+        4 => (Vec3A::NEG_Y, Vec3A::X, Vec3A::Z),
+        _ => (Vec3A::NEG_Z, Vec3A::NEG_X, Vec3A::Y),
+    }
+}
+
+fn cuboid_surface(p: Vec3A, half_size: Vec3A, face: ShapePart) -> LocalSurface {
+    let (ng, axis_u, axis_v) = cuboid_face_axes(face);
+    let extent_u = axis_u.abs().dot(half_size);
+    let extent_v = axis_v.abs().dot(half_size);
+    LocalSurface {
+        p,
+        ng,
+        uv: Vec2::new(
+            0.5 + p.dot(axis_u) / (2.0 * extent_u),
+            0.5 + p.dot(axis_v) / (2.0 * extent_v),
+        ),
+        dpdu: axis_u * (2.0 * extent_u),
+        dpdv: axis_v * (2.0 * extent_v),
+    }
+}
+
+/// Cylinder side: φ as on the sphere, v = (y + h/2) / h; caps as discs.
+fn cylinder_surface(p: Vec3A, radius: f32, height: f32, part: ShapePart) -> LocalSurface {
+    match part {
+        CYLINDER_SIDE => {
+            let radial = Vec3A::new(p.x, 0.0, p.z).normalize_or(Vec3A::X);
+            let p = Vec3A::new(radial.x * radius, p.y, radial.z * radius);
+            let mut phi = (-p.z).atan2(p.x);
+            if phi < 0.0 {
+                phi += TAU;
+            }
+            LocalSurface {
+                p,
+                ng: radial,
+                uv: Vec2::new(phi / TAU, p.y / height + 0.5),
+                dpdu: Vec3A::new(p.z, 0.0, -p.x) * TAU,
+                dpdv: Vec3A::Y * height,
+            }
+        }
+        CYLINDER_TOP => LocalSurface {
+            p,
+            ng: Vec3A::Y,
+            uv: Vec2::new(0.5 + p.x / (2.0 * radius), 0.5 - p.z / (2.0 * radius)),
+            dpdu: Vec3A::X * (2.0 * radius),
+            dpdv: Vec3A::NEG_Z * (2.0 * radius),
+        },
+        _ => LocalSurface {
+            p,
+            ng: Vec3A::NEG_Y,
+            uv: Vec2::new(0.5 + p.x / (2.0 * radius), 0.5 + p.z / (2.0 * radius)),
+            dpdu: Vec3A::X * (2.0 * radius),
+            dpdv: Vec3A::Z * (2.0 * radius),
+        },
+    }
+}
+
+/// A shape placed in the world: `world_from_object` maps object space to
+/// world space; normals go through the inverse transpose.
+#[derive(Clone, Debug)]
+pub struct SceneObject {
+    pub shape: Shape,
+    pub material_index: usize,
+    pub world_from_object: Affine3A,
+    pub object_from_world: Affine3A,
+    /// Inverse transpose of the linear part, for normals.
+    pub normal_from_object: Mat3A,
+    /// The object's centroid in object space (the origin for analytic shapes).
+    pub centroid_object: Vec3A,
+}
+
+impl SceneObject {
+    pub fn new(shape: Shape, material_index: usize, world_from_object: Affine3A) -> Self {
+        let object_from_world = world_from_object.inverse();
+        Self {
+            shape,
+            material_index,
+            world_from_object,
+            object_from_world,
+            normal_from_object: object_from_world.matrix3.transpose(),
+            centroid_object: Vec3A::ZERO,
+        }
+    }
+}
+
+/// The nearest hit of a world ray on one object.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ObjectHit {
+    pub t: f32,
+    pub part: ShapePart,
+    /// The hit point in object space, as found on the object-space ray.
+    pub p_object: Vec3A,
+}
+
+impl SceneObject {
+    pub fn intersect(&self, world_ray: &Ray, t_min: f32, t_max: f32) -> Option<ObjectHit> {
+        let object_ray = world_ray.transformed(&self.object_from_world);
+        self.shape
+            .intersect(&object_ray, t_min, t_max)
+            .map(|(t, part)| ObjectHit {
+                t,
+                part,
+                p_object: object_ray.at(t),
+            })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn all_shapes() -> Vec<Shape> {
+        vec![
+            Shape::Sphere { radius: 1.5 },
+            Shape::Plane,
+            Shape::Disc { radius: 2.0 },
+            Shape::Cuboid {
+                half_size: Vec3::new(0.5, 1.0, 2.0),
+            },
+            Shape::Cylinder {
+                radius: 0.7,
+                height: 2.0,
+                capped: true,
+            },
+        ]
+    }
+
+    /// Rays from a ring of origins towards the origin; every hit must lie on
+    /// the surface, and dpdu × dpdv must point along the outward normal.
+    #[test]
+    fn hits_have_outward_consistent_frames() {
+        let mut checked = 0;
+        for shape in all_shapes() {
+            for i in 0..200 {
+                let a = i as f32 * 0.618_034 * TAU;
+                let b = (i as f32 / 200.0) * PI;
+                let origin = Vec3A::new(a.cos() * b.sin(), b.cos(), a.sin() * b.sin()) * 6.0;
+                let target = Vec3A::new((i % 7) as f32 * 0.05, 0.1, (i % 5) as f32 * -0.04);
+                let ray = Ray::new(origin, (target - origin).normalize());
+                let Some((t, part)) = shape.intersect(&ray, 1e-4, f32::INFINITY) else {
+                    continue;
+                };
+                let surface = shape.surface_at(ray.at(t), part);
+                assert!((surface.p - ray.at(t)).length() < 1e-3, "{shape:?}");
+                let cross = surface.dpdu.cross(surface.dpdv);
+                if cross.length() > 1e-3 {
+                    assert!(
+                        cross.normalize().dot(surface.ng) > 0.99,
+                        "{shape:?} part {part}: {cross:?} vs {:?}",
+                        surface.ng
+                    );
+                }
+                // A closed shape is hit from outside, so the ray meets the
+                // outward normal head-on; a plane or disc also from below.
+                let one_sided = matches!(shape, Shape::Plane | Shape::Disc { .. });
+                if !one_sided || origin.y > 0.0 {
+                    assert!(ray.direction.dot(surface.ng) < 0.0, "{shape:?}");
+                }
+                checked += 1;
+            }
+        }
+        assert!(checked > 500, "only {checked} hits checked");
+    }
+
+    /// The derivatives must be the derivatives: a small step in u moves P
+    /// by dpdu·du (checked on the sphere by finite differences of uv).
+    #[test]
+    fn sphere_dpdu_matches_finite_difference() {
+        let radius = 2.0;
+        let p0 = Vec3A::new(1.0, 0.5, -1.2).normalize() * radius;
+        let s0 = sphere_surface(p0, radius);
+        let step = 1e-3;
+        let p1 = p0 + s0.dpdu * step;
+        let s1 = sphere_surface(p1, radius);
+        assert!((s1.uv.x - s0.uv.x - step).abs() < 1e-4);
+        assert!((s1.uv.y - s0.uv.y).abs() < 1e-4);
+        let p2 = p0 + s0.dpdv * step;
+        let s2 = sphere_surface(p2, radius);
+        assert!((s2.uv.y - s0.uv.y - step).abs() < 1e-4);
+    }
+
+    #[test]
+    fn ray_from_inside_cuboid_hits_exit_face() {
+        let shape = Shape::Cuboid {
+            half_size: Vec3::ONE,
+        };
+        let ray = Ray::new(Vec3A::ZERO, Vec3A::X);
+        let (t, part) = shape.intersect(&ray, 1e-4, f32::INFINITY).unwrap();
+        assert!((t - 1.0).abs() < 1e-6);
+        assert_eq!(part, 0);
+    }
+
+    #[test]
+    fn transformed_object_hit_uses_world_t() {
+        let object = SceneObject::new(
+            Shape::Sphere { radius: 1.0 },
+            0,
+            Affine3A::from_scale_rotation_translation(
+                Vec3::splat(2.0),
+                glam::Quat::IDENTITY,
+                Vec3::new(0.0, 0.0, -10.0),
+            ),
+        );
+        let hit = object
+            .intersect(&Ray::new(Vec3A::ZERO, Vec3A::NEG_Z), 1e-4, f32::INFINITY)
+            .unwrap();
+        assert!((hit.t - 8.0).abs() < 1e-5);
+    }
+}

@@ -1,0 +1,881 @@
+//! The Whitted ray tracer (Watt §10.3.1) and the `render_scene` entry point.
+//!
+//! The image is cut into bands of rows, rendered in parallel (rayon). Inside
+//! a band the tracer works a *wavefront* at a time: all camera samples of
+//! the band are intersected, the hits grouped by material and shaded in
+//! batches of `SHADING_BATCH_SIZE` (one texture call per batch, so a
+//! batched VM runs each instruction across the whole batch), and the
+//! reflected, refracted and see-through rays they spawn form the next
+//! wavefront, until none are left or the depth limit is reached.
+//!
+//! Samples are splatted through the reconstruction filter into per-band
+//! accumulators that reach one row beyond the band; the bands are summed
+//! in band order afterwards, so the bytes never depend on the thread count.
+
+use super::camera::{Camera, RayDifferential};
+use super::film::{Filter, Image, SampleRng, mix64, stratified_offset};
+use super::light::Light;
+use super::reflection::fresnel_dielectric;
+use super::scene::{Material, Scene};
+use super::shading::{SHADING_BATCH_SIZE, ShadingBatch, ShadingSample, TextureOutputs};
+use super::shape::{ObjectHit, Ray, ray_epsilon};
+use glam::{Vec2, Vec3, Vec3A};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+/// Largest accepted image side, and pixel count (8192² ≈ 67 M pixels,
+/// about 800 MB of f32 film): beyond this a typo, not a render.
+pub const MAX_IMAGE_SIDE: u32 = 32_768;
+pub const MAX_IMAGE_PIXELS: u64 = 8192 * 8192;
+pub const MAX_SAMPLES_PER_PIXEL: u32 = 65_536;
+
+/// Rows per parallel work item. Four rows of 512 pixels at 16 spp is a
+/// 32 k-ray wavefront: big enough for full texture batches per material,
+/// small enough that 2 threads get 128 items to balance.
+const BAND_ROWS: u32 = 4;
+
+/// Paths whose remaining weight is below this are not continued (the
+/// adaptive depth control of Hall & Greenberg 1983).
+const MIN_PATH_WEIGHT: f32 = 1e-3;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum RenderMode {
+    #[default]
+    Trace,
+    Raster,
+}
+
+/// Overrides of the scene's own settings, and how to run.
+#[derive(Clone, Default)]
+pub struct RenderOptions {
+    pub width: Option<u32>,
+    pub height: Option<u32>,
+    pub samples_per_pixel: Option<u32>,
+    pub max_depth: Option<u32>,
+    pub mode: RenderMode,
+    /// Worker threads; `None` uses rayon's default (one per core).
+    pub threads: Option<usize>,
+    pub time: Option<f32>,
+    /// Called with the number of image rows just finished, from any thread.
+    pub progress: Option<Arc<dyn Fn(u32) + Send + Sync>>,
+}
+
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RenderStats {
+    pub width: u32,
+    pub height: u32,
+    pub samples_per_pixel: u32,
+    pub camera_samples: u64,
+    /// Camera, reflected, refracted and see-through rays.
+    pub rays: u64,
+    pub shadow_rays: u64,
+    pub texture_batches: u64,
+    /// Samples whose radiance came out NaN or infinite; they were replaced
+    /// by black and must be reported to the user.
+    pub nan_samples: u64,
+    pub infinite_samples: u64,
+    pub elapsed: Duration,
+}
+
+impl RenderStats {
+    pub fn samples_per_second(&self) -> f64 {
+        self.camera_samples as f64 / self.elapsed.as_secs_f64().max(1e-9)
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct RenderOutput {
+    pub image: Image,
+    pub stats: RenderStats,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum RenderError {
+    ZeroSize {
+        width: u32,
+        height: u32,
+    },
+    TooLarge {
+        width: u32,
+        height: u32,
+    },
+    ZeroSamples,
+    TooManySamples(u32),
+    ThreadPool(String),
+    /// The mode exists in the interface but its integrator is not built yet.
+    ModeNotBuilt(&'static str),
+}
+
+impl std::fmt::Display for RenderError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            RenderError::ZeroSize { width, height } => {
+                write!(
+                    f,
+                    "image size {width}x{height} has no pixels; both sides must be at least 1"
+                )
+            }
+            RenderError::TooLarge { width, height } => write!(
+                f,
+                "image size {width}x{height} is too large (at most {MAX_IMAGE_SIDE} per side and {MAX_IMAGE_PIXELS} pixels)"
+            ),
+            RenderError::ZeroSamples => write!(f, "samples per pixel must be at least 1"),
+            RenderError::TooManySamples(spp) => {
+                write!(
+                    f,
+                    "{spp} samples per pixel is too many (at most {MAX_SAMPLES_PER_PIXEL})"
+                )
+            }
+            RenderError::ThreadPool(message) => write!(f, "cannot start worker threads: {message}"),
+            RenderError::ModeNotBuilt(mode) => {
+                write!(f, "--mode {mode} is not built yet; use --mode trace")
+            }
+        }
+    }
+}
+
+impl std::error::Error for RenderError {}
+
+/// The size and sample count a render will use, validated.
+pub fn resolve_settings(
+    scene: &Scene,
+    options: &RenderOptions,
+) -> Result<(u32, u32, u32), RenderError> {
+    let width = options.width.unwrap_or(scene.settings.width);
+    let height = options.height.unwrap_or(scene.settings.height);
+    let spp = options
+        .samples_per_pixel
+        .unwrap_or(scene.settings.samples_per_pixel);
+    validate_image_settings(width, height, spp)?;
+    Ok((width, height, spp))
+}
+
+pub fn validate_image_settings(width: u32, height: u32, spp: u32) -> Result<(), RenderError> {
+    if width == 0 || height == 0 {
+        return Err(RenderError::ZeroSize { width, height });
+    }
+    if width > MAX_IMAGE_SIDE
+        || height > MAX_IMAGE_SIDE
+        || width as u64 * height as u64 > MAX_IMAGE_PIXELS
+    {
+        return Err(RenderError::TooLarge { width, height });
+    }
+    if spp == 0 {
+        return Err(RenderError::ZeroSamples);
+    }
+    if spp > MAX_SAMPLES_PER_PIXEL {
+        return Err(RenderError::TooManySamples(spp));
+    }
+    Ok(())
+}
+
+/// Renders `scene` with `options`: the library entry point behind `texl render`.
+pub fn render_scene(scene: &Scene, options: &RenderOptions) -> Result<RenderOutput, RenderError> {
+    let (width, height, spp) = resolve_settings(scene, options)?;
+    let start = Instant::now();
+    let pool = {
+        let mut builder = rayon::ThreadPoolBuilder::new();
+        if let Some(threads) = options.threads {
+            builder = builder.num_threads(threads.max(1));
+        }
+        builder
+            .build()
+            .map_err(|error| RenderError::ThreadPool(error.to_string()))?
+    };
+    let context = TraceContext {
+        scene,
+        camera: Camera::new(&scene.camera, width, height),
+        width,
+        height,
+        samples_per_pixel: spp,
+        differential_scale: 1.0 / (spp as f32).sqrt(),
+        filter: scene.settings.filter,
+        seed: scene.settings.seed,
+        max_depth: options.max_depth.unwrap_or(scene.settings.max_depth),
+        time: options.time.unwrap_or(scene.settings.time),
+    };
+    let (image, mut stats) = match options.mode {
+        RenderMode::Trace => {
+            let band_starts: Vec<u32> = (0..height).step_by(BAND_ROWS as usize).collect();
+            let bands: Vec<BandResult> = pool.install(|| {
+                use rayon::prelude::*;
+                band_starts
+                    .par_iter()
+                    .map(|&first_row| {
+                        let last_row = (first_row + BAND_ROWS).min(height);
+                        let band = render_band(&context, first_row, last_row);
+                        if let Some(progress) = &options.progress {
+                            progress(last_row - first_row);
+                        }
+                        band
+                    })
+                    .collect()
+            });
+            resolve_film(&context, bands)
+        }
+        RenderMode::Raster => return Err(RenderError::ModeNotBuilt("raster")),
+    };
+    stats.width = width;
+    stats.height = height;
+    stats.samples_per_pixel = spp;
+    stats.elapsed = start.elapsed();
+    Ok(RenderOutput { image, stats })
+}
+
+/// Everything fixed for one render.
+pub(crate) struct TraceContext<'a> {
+    pub scene: &'a Scene,
+    pub camera: Camera,
+    pub width: u32,
+    pub height: u32,
+    pub samples_per_pixel: u32,
+    pub differential_scale: f32,
+    pub filter: Filter,
+    pub seed: u64,
+    pub max_depth: u32,
+    pub time: f32,
+}
+
+/// One ray of a wavefront, and whose sample it adds to.
+#[derive(Clone, Copy, Debug)]
+struct PathRay {
+    ray: Ray,
+    differential: RayDifferential,
+    /// The product of the kr / kt / (1 − opacity) factors along the path.
+    weight: Vec3,
+    /// Index of the camera sample within the band.
+    sample_index: u32,
+    depth: u32,
+    /// Distinguishes the paths of one camera sample, for their random streams.
+    path_key: u64,
+}
+
+/// A camera sample: where it lies on the film and what it has gathered.
+#[derive(Clone, Copy, Debug)]
+struct CameraSample {
+    film_x: f32,
+    film_y: f32,
+    radiance: Vec3,
+}
+
+struct BandResult {
+    /// First image row the accumulators cover (may be -radius).
+    first_row: i64,
+    rows: u32,
+    weighted_sums: Vec<Vec3>,
+    weights: Vec<f32>,
+    stats: RenderStats,
+}
+
+/// The differential geometry at a hit, in the forms shading needs.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Interaction {
+    pub sample: ShadingSample,
+    /// The change of the world normal along dP/dx and dP/dy (facing side).
+    pub dndx: Vec3A,
+    pub dndy: Vec3A,
+    pub dpdx: Vec3A,
+    pub dpdy: Vec3A,
+    /// True when the ray arrived on the outside of the surface.
+    pub front_face: bool,
+}
+
+impl TraceContext<'_> {
+    fn closest_hit(&self, ray: &Ray) -> Option<(usize, ObjectHit)> {
+        let mut t_max = f32::INFINITY;
+        let mut best = None;
+        for (object_index, object) in self.scene.objects.iter().enumerate() {
+            if let Some(hit) = object.intersect(ray, 0.0, t_max) {
+                t_max = hit.t;
+                best = Some((object_index, hit));
+            }
+        }
+        best
+    }
+
+    fn occluded(&self, ray: &Ray, t_max: f32) -> bool {
+        self.scene
+            .objects
+            .iter()
+            .any(|object| object.intersect(ray, 0.0, t_max).is_some())
+    }
+}
+
+/// Builds the shading sample for a hit: P in both spaces, facing normals,
+/// dP/du, dP/dv, and the footprint from the ray differentials (the
+/// differential rays meet the tangent plane at P; pbrt-v3 §10.1.1).
+pub(crate) fn interaction_at(
+    context: &TraceContext,
+    ray: &Ray,
+    differential: Option<&RayDifferential>,
+    object_index: usize,
+    hit: &ObjectHit,
+) -> Interaction {
+    let object = &context.scene.objects[object_index];
+    let local = object.shape.surface_at(hit.p_object, hit.part);
+    let p_world = object.world_from_object.transform_point3a(local.p);
+    let outward_normal = (object.normal_from_object * local.ng).normalize_or(Vec3A::Y);
+    let front_face = outward_normal.dot(ray.direction) < 0.0;
+    let facing_sign = if front_face { 1.0 } else { -1.0 };
+    let n_world = outward_normal * facing_sign;
+    let n_object = local.ng.normalize_or(Vec3A::Y) * facing_sign;
+    let dpdu = object.world_from_object.matrix3 * local.dpdu;
+    let dpdv = object.world_from_object.matrix3 * local.dpdv;
+
+    let (dpdx, dpdy) = match differential {
+        Some(differential) => {
+            let offset_on_plane = |origin: Vec3A, direction: Vec3A| -> Vec3A {
+                let denominator = n_world.dot(direction);
+                if denominator.abs() < 1e-8 {
+                    return Vec3A::ZERO;
+                }
+                let t = n_world.dot(p_world - origin) / denominator;
+                let offset = origin + direction * t - p_world;
+                if offset.is_finite() {
+                    offset
+                } else {
+                    Vec3A::ZERO
+                }
+            };
+            (
+                offset_on_plane(differential.x_origin, differential.x_direction),
+                offset_on_plane(differential.y_origin, differential.y_direction),
+            )
+        }
+        None => (Vec3A::ZERO, Vec3A::ZERO),
+    };
+    let dpdx_object = object.object_from_world.matrix3 * dpdx;
+    let dpdy_object = object.object_from_world.matrix3 * dpdy;
+    let (duvdx, duvdy) = (
+        uv_differential(dpdu, dpdv, n_world, dpdx),
+        uv_differential(dpdu, dpdv, n_world, dpdy),
+    );
+    let to_world_normal = |dn_object: Vec3A| (object.normal_from_object * dn_object) * facing_sign;
+    let dndx = to_world_normal(
+        object
+            .shape
+            .normal_differential(local.p, hit.part, dpdx_object),
+    );
+    let dndy = to_world_normal(
+        object
+            .shape
+            .normal_differential(local.p, hit.part, dpdy_object),
+    );
+
+    Interaction {
+        sample: ShadingSample {
+            p_object: local.p.into(),
+            p_world: p_world.into(),
+            n_world: n_world.into(),
+            n_object: n_object.into(),
+            ng_world: n_world.into(),
+            incident: ray.direction.normalize_or_zero().into(),
+            uv: local.uv,
+            dpdu: dpdu.into(),
+            dpdv: dpdv.into(),
+            dpdx_object: dpdx_object.into(),
+            dpdy_object: dpdy_object.into(),
+            duvdx,
+            duvdy,
+            time: context.time,
+            footprint: dpdx_object.length().max(dpdy_object.length()),
+            centroid_object: object.centroid_object.into(),
+            object_index: object_index as u32,
+        },
+        dndx,
+        dndy,
+        dpdx,
+        dpdy,
+        front_face,
+    }
+}
+
+/// Solves dP = dpdu du + dpdv dv for (du, dv) in the two coordinates where
+/// the normal is smallest (pbrt-v3 §10.1.1, least squares made well-posed).
+fn uv_differential(dpdu: Vec3A, dpdv: Vec3A, n: Vec3A, dp: Vec3A) -> Vec2 {
+    let abs_n = n.abs();
+    let (axis_0, axis_1) = if abs_n.x > abs_n.y && abs_n.x > abs_n.z {
+        (1, 2)
+    } else if abs_n.y > abs_n.z {
+        (0, 2)
+    } else {
+        (0, 1)
+    };
+    let (a00, a01, a10, a11) = (dpdu[axis_0], dpdv[axis_0], dpdu[axis_1], dpdv[axis_1]);
+    let determinant = a00 * a11 - a01 * a10;
+    if determinant.abs() < 1e-12 {
+        return Vec2::ZERO;
+    }
+    let (b0, b1) = (dp[axis_0], dp[axis_1]);
+    let du = (a11 * b0 - a01 * b1) / determinant;
+    let dv = (a00 * b1 - a10 * b0) / determinant;
+    let result = Vec2::new(du, dv);
+    if result.is_finite() {
+        result
+    } else {
+        Vec2::ZERO
+    }
+}
+
+/// The material inputs of one lane after texture modulation.
+pub(crate) struct ShadedInputs {
+    pub coefficients: super::reflection::SurfaceCoefficients,
+    pub opacity: f32,
+}
+
+pub(crate) fn modulated_inputs(
+    material: &Material,
+    outputs: Option<&TextureOutputs>,
+    lane: usize,
+) -> ShadedInputs {
+    let mut coefficients = material.coefficients;
+    let mut opacity = material.opacity;
+    if let Some(outputs) = outputs {
+        let bindings = &material.bindings;
+        if let Some(channel) = bindings.diffuse {
+            coefficients.diffuse *= outputs.color_at(channel, lane);
+        }
+        if let Some(channel) = bindings.specular {
+            coefficients.specular *= outputs.color_at(channel, lane);
+        }
+        if let Some(channel) = bindings.roughness {
+            coefficients.roughness *= outputs.float_at(channel, lane);
+        }
+        if let Some(channel) = bindings.opacity {
+            opacity *= outputs.float_at(channel, lane);
+        }
+    }
+    ShadedInputs {
+        coefficients,
+        opacity: opacity.clamp(0.0, 1.0),
+    }
+}
+
+/// Direct light at a shading point: ambient plus every light sample that a
+/// shadow ray finds unoccluded, through the material's reflection model.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn direct_lighting(
+    context: &TraceContext,
+    material: &Material,
+    inputs: &ShadedInputs,
+    p: Vec3A,
+    n: Vec3A,
+    to_viewer: Vec3A,
+    rng: &mut SampleRng,
+    shadow_rays: &mut u64,
+) -> Vec3 {
+    let mut radiance = context.scene.settings.ambient * inputs.coefficients.diffuse;
+    let origin = p + n * ray_epsilon(p);
+    for light in &context.scene.lights {
+        for sample_index in 0..light.sample_count() {
+            let (u1, u2) = match light {
+                Light::Sphere { .. } => (rng.next_f32(), rng.next_f32()),
+                _ => (0.0, 0.0),
+            };
+            let light_sample = light.sample(p, sample_index, u1, u2);
+            if n.dot(light_sample.direction) <= 0.0 {
+                continue;
+            }
+            let reflected =
+                material
+                    .model
+                    .evaluate(&inputs.coefficients, n, to_viewer, light_sample.direction);
+            if reflected == Vec3::ZERO {
+                continue;
+            }
+            *shadow_rays += 1;
+            let shadow_ray = Ray::new(origin, light_sample.direction);
+            let shadow_distance = if light_sample.distance.is_finite() {
+                light_sample.distance * (1.0 - 1e-4) - ray_epsilon(p)
+            } else {
+                f32::INFINITY
+            };
+            if !context.occluded(&shadow_ray, shadow_distance) {
+                radiance += reflected * light_sample.radiance;
+            }
+        }
+    }
+    radiance
+}
+
+fn reflect(direction: Vec3A, n: Vec3A) -> Vec3A {
+    direction - n * (2.0 * direction.dot(n))
+}
+
+/// The mirror ray and its differentials (pbrt-v3 §10.1.3).
+fn reflected_path(
+    interaction: &Interaction,
+    ray: &Ray,
+    differential: &RayDifferential,
+) -> (Ray, RayDifferential) {
+    let n: Vec3A = interaction.sample.n_world.into();
+    let p: Vec3A = interaction.sample.p_world.into();
+    let direction = reflect(ray.direction, n);
+    let wo = -ray.direction;
+    let offset_differential = |aux_direction: Vec3A, dndx: Vec3A| -> Vec3A {
+        let dwo = -(aux_direction - ray.direction);
+        let d_dn = dwo.dot(n) + wo.dot(dndx);
+        (direction - dwo + (dndx * wo.dot(n) + n * d_dn) * 2.0).normalize_or(direction)
+    };
+    (
+        Ray::new(p + n * ray_epsilon(p), direction),
+        RayDifferential {
+            x_origin: p + interaction.dpdx,
+            x_direction: offset_differential(differential.x_direction, interaction.dndx),
+            y_origin: p + interaction.dpdy,
+            y_direction: offset_differential(differential.y_direction, interaction.dndy),
+        },
+    )
+}
+
+/// The refracted ray for relative index `eta` = n_incident / n_transmitted,
+/// or `None` under total internal reflection (Snell; pbrt-v3 §10.1.3 for
+/// the differentials).
+fn refracted_path(
+    interaction: &Interaction,
+    ray: &Ray,
+    differential: &RayDifferential,
+    eta: f32,
+) -> Option<(Ray, RayDifferential)> {
+    let n: Vec3A = interaction.sample.n_world.into();
+    let p: Vec3A = interaction.sample.p_world.into();
+    let wo = -ray.direction;
+    let cos_incident = wo.dot(n);
+    let sin_transmitted_squared = eta * eta * (1.0 - cos_incident * cos_incident).max(0.0);
+    if sin_transmitted_squared >= 1.0 {
+        return None;
+    }
+    let cos_transmitted = (1.0 - sin_transmitted_squared).sqrt();
+    let direction = (ray.direction * eta + n * (eta * cos_incident - cos_transmitted)).normalize();
+    let mu = eta * cos_incident - cos_transmitted;
+    let offset_differential = |aux_direction: Vec3A, dndx: Vec3A| -> Vec3A {
+        let dwo = -(aux_direction - ray.direction);
+        let d_dn = dwo.dot(n) + wo.dot(dndx);
+        let dmu = (eta - (eta * eta * cos_incident) / cos_transmitted) * d_dn;
+        (direction - dwo * eta + dndx * mu + n * dmu).normalize_or(direction)
+    };
+    Some((
+        Ray::new(p - n * ray_epsilon(p), direction),
+        RayDifferential {
+            x_origin: p + interaction.dpdx,
+            x_direction: offset_differential(differential.x_direction, interaction.dndx),
+            y_origin: p + interaction.dpdy,
+            y_direction: offset_differential(differential.y_direction, interaction.dndy),
+        },
+    ))
+}
+
+fn render_band(context: &TraceContext, first_row: u32, last_row: u32) -> BandResult {
+    let width = context.width;
+    let spp = context.samples_per_pixel;
+    let mut stats = RenderStats::default();
+
+    // Camera samples, pixel-major then sample-minor.
+    let sample_count = ((last_row - first_row) * width * spp) as usize;
+    let mut samples = Vec::with_capacity(sample_count);
+    let mut wavefront = Vec::with_capacity(sample_count);
+    for pixel_y in first_row..last_row {
+        for pixel_x in 0..width {
+            for sample_in_pixel in 0..spp {
+                let (offset_x, offset_y) =
+                    stratified_offset((context.seed, pixel_x, pixel_y), sample_in_pixel, spp);
+                let film_x = pixel_x as f32 + offset_x;
+                let film_y = pixel_y as f32 + offset_y;
+                let (ray, differential) =
+                    context
+                        .camera
+                        .generate_ray(film_x, film_y, context.differential_scale);
+                wavefront.push(PathRay {
+                    ray,
+                    differential,
+                    weight: Vec3::ONE,
+                    sample_index: samples.len() as u32,
+                    depth: 0,
+                    path_key: 1,
+                });
+                samples.push(CameraSample {
+                    film_x,
+                    film_y,
+                    radiance: Vec3::ZERO,
+                });
+            }
+        }
+    }
+    stats.camera_samples = samples.len() as u64;
+
+    let scene = context.scene;
+    let mut batch = ShadingBatch::with_capacity(SHADING_BATCH_SIZE);
+    let mut outputs_per_material: Vec<Option<TextureOutputs>> = scene
+        .materials
+        .iter()
+        .map(|material| {
+            material
+                .texture
+                .as_ref()
+                .map(|texture| TextureOutputs::new(texture.outputs(), SHADING_BATCH_SIZE))
+        })
+        .collect();
+    let mut hits: Vec<(usize, u32, usize, ObjectHit)> = Vec::new(); // (material, ray, object, hit)
+    let mut interactions: Vec<Interaction> = Vec::with_capacity(SHADING_BATCH_SIZE);
+    let mut next_wavefront = Vec::new();
+
+    while !wavefront.is_empty() {
+        stats.rays += wavefront.len() as u64;
+        hits.clear();
+        for (ray_index, path) in wavefront.iter().enumerate() {
+            match context.closest_hit(&path.ray) {
+                Some((object_index, hit)) => hits.push((
+                    scene.objects[object_index].material_index,
+                    ray_index as u32,
+                    object_index,
+                    hit,
+                )),
+                None => {
+                    samples[path.sample_index as usize].radiance +=
+                        path.weight * scene.settings.background;
+                }
+            }
+        }
+        // Group by material (stable, so the order is the ray order within a
+        // material and the result is deterministic).
+        hits.sort_by_key(|&(material_index, ..)| material_index);
+
+        for group in hits.chunk_by(|a, b| a.0 == b.0) {
+            let material_index = group[0].0;
+            let material = &scene.materials[material_index];
+            for chunk in group.chunks(SHADING_BATCH_SIZE) {
+                batch.clear();
+                interactions.clear();
+                for &(_, ray_index, object_index, hit) in chunk {
+                    let path = &wavefront[ray_index as usize];
+                    let interaction = interaction_at(
+                        context,
+                        &path.ray,
+                        Some(&path.differential),
+                        object_index,
+                        &hit,
+                    );
+                    batch.push(&interaction.sample);
+                    interactions.push(interaction);
+                }
+                let outputs = match (&material.texture, &mut outputs_per_material[material_index]) {
+                    (Some(texture), Some(outputs)) => {
+                        outputs.resize(batch.len());
+                        texture.evaluate(&batch, outputs);
+                        stats.texture_batches += 1;
+                        Some(&*outputs)
+                    }
+                    _ => None,
+                };
+                for (lane, &(_, ray_index, _, _)) in chunk.iter().enumerate() {
+                    let path = wavefront[ray_index as usize];
+                    let interaction = &interactions[lane];
+                    shade_lane(
+                        context,
+                        material,
+                        outputs,
+                        lane,
+                        &path,
+                        interaction,
+                        &mut samples,
+                        &mut next_wavefront,
+                        &mut stats,
+                    );
+                }
+            }
+        }
+        std::mem::swap(&mut wavefront, &mut next_wavefront);
+        next_wavefront.clear();
+    }
+
+    splat_band(context, first_row, last_row, &mut samples, stats)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn shade_lane(
+    context: &TraceContext,
+    material: &Material,
+    outputs: Option<&TextureOutputs>,
+    lane: usize,
+    path: &PathRay,
+    interaction: &Interaction,
+    samples: &mut [CameraSample],
+    next_wavefront: &mut Vec<PathRay>,
+    stats: &mut RenderStats,
+) {
+    let inputs = modulated_inputs(material, outputs, lane);
+    let p: Vec3A = interaction.sample.p_world.into();
+    let n: Vec3A = interaction.sample.n_world.into();
+    let samples_per_pixel = context.samples_per_pixel;
+    let sample_index = path.sample_index;
+    let pixel_index = sample_index / samples_per_pixel;
+    let mut rng = SampleRng::new(
+        context.seed ^ path.path_key,
+        pixel_index,
+        path.depth,
+        sample_index % samples_per_pixel,
+        1,
+    );
+    let local = direct_lighting(
+        context,
+        material,
+        &inputs,
+        p,
+        n,
+        -path.ray.direction,
+        &mut rng,
+        &mut stats.shadow_rays,
+    );
+    samples[sample_index as usize].radiance += path.weight * inputs.opacity * local;
+
+    if path.depth >= context.max_depth {
+        return;
+    }
+    let mut spawn = |ray: Ray, differential: RayDifferential, weight: Vec3, kind: u64| {
+        if weight.max_element() >= MIN_PATH_WEIGHT {
+            next_wavefront.push(PathRay {
+                ray,
+                differential,
+                weight,
+                sample_index,
+                depth: path.depth + 1,
+                path_key: mix64(path.path_key.wrapping_mul(4) + kind),
+            });
+        }
+    };
+    // See-through part of a partly opaque surface: continue unchanged.
+    if inputs.opacity < 1.0 {
+        let through = Ray::new(p - n * ray_epsilon(p), path.ray.direction);
+        spawn(
+            through,
+            path.differential,
+            path.weight * (1.0 - inputs.opacity),
+            1,
+        );
+    }
+    let opaque_weight = path.weight * inputs.opacity;
+    // Whitted: I = local + kr R + kt T, with Fresnel dividing a
+    // transmissive surface's kt between its reflection and refraction.
+    let mut reflection_weight = material.mirror;
+    if material.transmission != Vec3::ZERO {
+        let (eta, relative_ior) = if interaction.front_face {
+            (1.0 / material.ior, material.ior)
+        } else {
+            (material.ior, 1.0 / material.ior)
+        };
+        let cos_incident = (-path.ray.direction).dot(n);
+        let reflectance = fresnel_dielectric(cos_incident, relative_ior);
+        reflection_weight += material.transmission * reflectance;
+        if let Some((ray, differential)) =
+            refracted_path(interaction, &path.ray, &path.differential, eta)
+        {
+            spawn(
+                ray,
+                differential,
+                opaque_weight * material.transmission * (1.0 - reflectance),
+                2,
+            );
+        }
+    }
+    if reflection_weight != Vec3::ZERO {
+        let (ray, differential) = reflected_path(interaction, &path.ray, &path.differential);
+        spawn(ray, differential, opaque_weight * reflection_weight, 3);
+    }
+}
+
+fn splat_band(
+    context: &TraceContext,
+    first_row: u32,
+    last_row: u32,
+    samples: &mut [CameraSample],
+    mut stats: RenderStats,
+) -> BandResult {
+    let width = context.width as i64;
+    let radius = context.filter.pixel_radius() as i64;
+    let accumulator_first_row = first_row as i64 - radius;
+    let accumulator_rows = (last_row - first_row) + 2 * radius as u32;
+    let mut weighted_sums = vec![Vec3::ZERO; (accumulator_rows as i64 * width) as usize];
+    let mut weights = vec![0.0f32; weighted_sums.len()];
+    for sample in samples.iter_mut() {
+        // Never let a NaN or ∞ reach the film silently: count, then drop to black.
+        if sample.radiance.is_nan() {
+            stats.nan_samples += 1;
+            sample.radiance = Vec3::ZERO;
+        } else if !sample.radiance.is_finite() {
+            stats.infinite_samples += 1;
+            sample.radiance = Vec3::ZERO;
+        }
+        let pixel_x = sample.film_x.floor() as i64;
+        let pixel_y = sample.film_y.floor() as i64;
+        for target_y in pixel_y - radius..=pixel_y + radius {
+            for target_x in (pixel_x - radius).max(0)..=(pixel_x + radius).min(width - 1) {
+                let weight = context.filter.weight(
+                    sample.film_x - (target_x as f32 + 0.5),
+                    sample.film_y - (target_y as f32 + 0.5),
+                );
+                if weight <= 0.0 {
+                    continue;
+                }
+                let index = ((target_y - accumulator_first_row) * width + target_x) as usize;
+                weighted_sums[index] += sample.radiance * weight;
+                weights[index] += weight;
+            }
+        }
+    }
+    BandResult {
+        first_row: accumulator_first_row,
+        rows: accumulator_rows,
+        weighted_sums,
+        weights,
+        stats,
+    }
+}
+
+/// Sums the bands in band order (fixed, whatever the thread count) and
+/// normalises by the filter weights.
+fn resolve_film(context: &TraceContext, bands: Vec<BandResult>) -> (Image, RenderStats) {
+    let width = context.width as usize;
+    let height = context.height as i64;
+    let mut weighted_sums = vec![Vec3::ZERO; width * context.height as usize];
+    let mut weights = vec![0.0f32; weighted_sums.len()];
+    let mut stats = RenderStats::default();
+    for band in bands {
+        for row in 0..band.rows as i64 {
+            let image_row = band.first_row + row;
+            if image_row < 0 || image_row >= height {
+                continue;
+            }
+            let source = row as usize * width;
+            let target = image_row as usize * width;
+            for x in 0..width {
+                weighted_sums[target + x] += band.weighted_sums[source + x];
+                weights[target + x] += band.weights[source + x];
+            }
+        }
+        stats.camera_samples += band.stats.camera_samples;
+        stats.rays += band.stats.rays;
+        stats.shadow_rays += band.stats.shadow_rays;
+        stats.texture_batches += band.stats.texture_batches;
+        stats.nan_samples += band.stats.nan_samples;
+        stats.infinite_samples += band.stats.infinite_samples;
+    }
+    let pixels = weighted_sums
+        .iter()
+        .zip(&weights)
+        .map(|(&sum, &weight)| {
+            if weight > 0.0 {
+                sum / weight
+            } else {
+                Vec3::ZERO
+            }
+        })
+        .collect();
+    (
+        Image {
+            width: context.width,
+            height: context.height,
+            pixels,
+        },
+        stats,
+    )
+}
