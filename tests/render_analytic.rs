@@ -1,0 +1,229 @@
+//! Analytic scenes whose answers are known in closed form (pbrt's style of
+//! renderer test): coverage fractions, a Lambertian mean, the footprint.
+
+use glam::Vec3;
+use std::path::Path;
+use std::sync::{Arc, Mutex};
+use texl::render::shading::{OutputKind, ShadingBatch, SurfaceTexture, TextureOutputs};
+use texl::render::{
+    NoTextureCompiler, OutputDesc, RenderOptions, Scene, parse_scene, render_scene,
+};
+
+fn scene_from(text: &str) -> Scene {
+    parse_scene(text, Path::new("analytic.toml"), &NoTextureCompiler).expect("test scene parses")
+}
+
+/// A disc of radius R facing the camera on its axis at distance D projects
+/// to a circle of radius R / (D tan(fov/2)) half-heights, so with ambient 1,
+/// diffuse 1, no lights and a black background the mean pixel is the
+/// covered fraction π ρ² (H/2)² / (W H).
+#[test]
+fn disc_facing_camera_covers_its_projected_area() {
+    let (distance, radius, fov_degrees) = (4.0f64, 1.0f64, 40.0f64);
+    let scene = scene_from(&format!(
+        r#"
+[render]
+size = [160, 120]
+spp = 16
+filter = "box"
+background = [0, 0, 0]
+ambient = [1, 1, 1]
+[camera]
+look_from = [0, 0, {distance}]
+look_at = [0, 0, 0]
+fov = {fov_degrees}
+[materials.white]
+diffuse = [1, 1, 1]
+specular = [0, 0, 0]
+[[objects]]
+shape = {{ type = "disc", radius = {radius} }}
+material = "white"
+rotate = [90, 0, 0]
+"#
+    ));
+    let output = render_scene(&scene, &RenderOptions::default()).unwrap();
+    let rho = radius / (distance * (fov_degrees.to_radians() / 2.0).tan());
+    let (width, height) = (160.0f64, 120.0f64);
+    let expected = std::f64::consts::PI * (rho * height / 2.0).powi(2) / (width * height);
+    let mean = output.image.mean().x as f64;
+    assert!(
+        (mean - expected).abs() < 0.003,
+        "mean {mean}, expected coverage {expected}"
+    );
+}
+
+/// A ground plane seen by a camera at height h pitched down by θ: the
+/// horizon sits tan θ / tan(fov/2) half-heights above the centre, so the
+/// plane covers (1 + tan θ / tan(fov/2)) / 2 of the frame.
+#[test]
+fn ground_plane_covers_the_frame_below_the_horizon() {
+    let pitch = 10.0f64.to_radians();
+    let fov = 50.0f64.to_radians();
+    let scene = scene_from(&format!(
+        r#"
+[render]
+size = [64, 200]
+spp = 4
+filter = "box"
+background = [0, 0, 0]
+ambient = [1, 1, 1]
+[camera]
+look_from = [0, 1, 0]
+look_at = [0, {}, -1]
+fov = {}
+[materials.white]
+diffuse = [1, 1, 1]
+specular = [0, 0, 0]
+[[objects]]
+shape = {{ type = "plane" }}
+material = "white"
+"#,
+        1.0 - pitch.tan(),
+        fov.to_degrees()
+    ));
+    let output = render_scene(&scene, &RenderOptions::default()).unwrap();
+    let expected = (1.0 + pitch.tan() / (fov / 2.0).tan()) / 2.0;
+    let mean = output.image.mean().x as f64;
+    // Near the horizon the plane is hit at huge distances; one pixel row of
+    // 200 is the tolerance.
+    assert!(
+        (mean - expected).abs() < 1.0 / 200.0,
+        "mean {mean}, expected {expected}"
+    );
+}
+
+/// A Lambertian sphere lit by a directional light along the view direction.
+/// Orthographically N·L over the projected disc averages 2/3; in
+/// perspective the silhouette normals tilt by up to asin(r/D), an O(r/D)
+/// change, so the expected mean is the exact f64 quadrature over the
+/// image plane of kd E (N·L) on the ray through each film radius s:
+/// mean = ∫ kd E n_z(s) 2π s ds / (film area).
+#[test]
+fn lambertian_sphere_lit_from_the_camera_has_known_mean() {
+    let (distance, radius, kd, irradiance) = (100.0f64, 1.0f64, 0.7f64, 1.2f64);
+    let tan_half_fov = radius / distance / 0.8;
+    let fov_degrees = 2.0 * tan_half_fov.atan().to_degrees();
+    let scene = scene_from(&format!(
+        r#"
+[render]
+size = [100, 100]
+spp = 16
+filter = "box"
+background = [0, 0, 0]
+ambient = [0, 0, 0]
+[camera]
+look_from = [0, 0, {distance}]
+look_at = [0, 0, 0]
+fov = {fov_degrees}
+[[lights]]
+type = "directional"
+direction = [0, 0, -1]
+radiance = [{irradiance}, {irradiance}, {irradiance}]
+[materials.matte]
+diffuse = [{kd}, {kd}, {kd}]
+specular = [0, 0, 0]
+[[objects]]
+shape = {{ type = "sphere", radius = {radius} }}
+material = "matte"
+"#
+    ));
+    let output = render_scene(&scene, &RenderOptions::default()).unwrap();
+    // Film radius s is tan(angle off axis); the silhouette is at
+    // s_max = tan(asin(r/D)). Midpoint rule with 100 000 steps.
+    let silhouette = (radius / distance).asin().tan();
+    let steps = 100_000;
+    let mut integral = 0.0;
+    for step in 0..steps {
+        let s = (step as f64 + 0.5) / steps as f64 * silhouette;
+        // Ray from (0, 0, D) along (s, 0, -1)/|…| meets the sphere at t.
+        let norm = (1.0 + s * s).sqrt();
+        let dz = -1.0 / norm;
+        let half_b = distance * dz;
+        let c = distance * distance - radius * radius;
+        let t = -half_b - (half_b * half_b - c).max(0.0).sqrt();
+        let normal_z = (distance + t * dz) / radius;
+        integral += normal_z * 2.0 * std::f64::consts::PI * s * (silhouette / steps as f64);
+    }
+    let film_area = (2.0 * tan_half_fov) * (2.0 * tan_half_fov);
+    let expected = kd * irradiance * integral / film_area;
+    let orthographic = kd
+        * irradiance
+        * (2.0 / 3.0)
+        * std::f64::consts::PI
+        * (silhouette / tan_half_fov * 50.0).powi(2)
+        / (100.0 * 100.0);
+    assert!((expected - orthographic).abs() / orthographic < 0.02);
+    let mean = output.image.mean().x as f64;
+    assert!(
+        (mean - expected).abs() / expected < 0.003,
+        "mean {mean}, expected {expected} (orthographic estimate {orthographic})"
+    );
+    assert_eq!(output.stats.nan_samples + output.stats.infinite_samples, 0);
+}
+
+/// Records the footprint of every sample it shades.
+struct FootprintRecorder {
+    outputs: Vec<OutputDesc>,
+    footprints: Mutex<Vec<(f32, Vec3, usize)>>,
+}
+
+impl SurfaceTexture for FootprintRecorder {
+    fn outputs(&self) -> &[OutputDesc] {
+        &self.outputs
+    }
+    fn evaluate(&self, batch: &ShadingBatch, out: &mut TextureOutputs) {
+        let mut footprints = self.footprints.lock().unwrap();
+        for lane in 0..batch.len() {
+            footprints.push((batch.footprint[lane], batch.p_world[lane], batch.len()));
+            out.color_mut(0)[lane] = Vec3::ONE;
+        }
+    }
+}
+
+/// On a plane facing the camera at distance D, neighbouring samples are
+/// 2 D tan(fov/2) / H / sqrt(spp) apart at the centre of the image: the
+/// footprint the ray differentials must report.
+#[test]
+fn footprint_matches_sample_spacing_on_a_facing_plane() {
+    let (distance, fov_degrees, height, spp) = (5.0f32, 30.0f32, 90u32, 4u32);
+    let mut scene = scene_from(&format!(
+        r#"
+[render]
+size = [90, {height}]
+spp = {spp}
+[camera]
+look_from = [0, 0, {distance}]
+look_at = [0, 0, 0]
+fov = {fov_degrees}
+[materials.recorded]
+diffuse = [1, 1, 1]
+[[objects]]
+shape = {{ type = "plane" }}
+material = "recorded"
+rotate = [90, 0, 0]
+"#
+    ));
+    let recorder = Arc::new(FootprintRecorder {
+        outputs: vec![OutputDesc::new("color", OutputKind::Color)],
+        footprints: Mutex::new(Vec::new()),
+    });
+    scene.materials[0] = scene.materials[0]
+        .clone()
+        .with_texture_by_convention(recorder.clone());
+    render_scene(&scene, &RenderOptions::default()).unwrap();
+    let footprints = recorder.footprints.lock().unwrap();
+    assert_eq!(footprints.len(), (90 * height * spp) as usize);
+    assert!(footprints.iter().all(|&(_, _, batch_len)| batch_len <= 64));
+    let expected = 2.0 * distance * (fov_degrees.to_radians() / 2.0).tan()
+        / height as f32
+        / (spp as f32).sqrt();
+    let (centre_footprint, _, _) = footprints
+        .iter()
+        .copied()
+        .min_by(|a, b| a.1.length().total_cmp(&b.1.length()))
+        .unwrap();
+    assert!(
+        (centre_footprint - expected).abs() / expected < 0.01,
+        "footprint {centre_footprint}, expected {expected}"
+    );
+}
