@@ -32,7 +32,8 @@ pub struct LightSample {
     /// Distance to the sampled point on the light (∞ for directional).
     pub distance: f32,
     /// The light's contribution before the reflection model and shadowing,
-    /// already divided by the number of samples.
+    /// as if the whole light shone from the sampled point (the caller
+    /// averages over the samples it takes).
     pub radiance: Vec3,
 }
 
@@ -44,9 +45,10 @@ impl Light {
         }
     }
 
-    /// Sample `index` of `sample_count()` towards `p`; `(u1, u2)` are uniform
-    /// in [0, 1) (only the sphere light uses them).
-    pub fn sample(&self, p: Vec3A, index: u32, u1: f32, u2: f32) -> LightSample {
+    /// A sample towards `p` in stratum `stratum` of `strata` (the sphere
+    /// light stratifies cos θ); `(u1, u2)` are uniform in [0, 1) (only the
+    /// sphere light uses them).
+    pub fn sample(&self, p: Vec3A, stratum: u32, strata: u32, u1: f32, u2: f32) -> LightSample {
         match *self {
             Light::Point {
                 position,
@@ -72,13 +74,13 @@ impl Light {
                 centre,
                 radius,
                 intensity,
-                samples,
+                ..
             } => {
-                let samples = samples.max(1);
+                let strata = strata.max(1);
                 let to_centre = centre - p;
                 let centre_distance = to_centre.length();
                 let axis = to_centre / centre_distance;
-                let weight = intensity / samples as f32;
+                let weight = intensity;
                 if centre_distance <= radius {
                     // Inside the light: treat it as a point at its centre.
                     return LightSample {
@@ -91,8 +93,8 @@ impl Light {
                 // (pbrt-v3 §14.2.2), stratified in cos θ by sample index.
                 let sin_max_squared = (radius / centre_distance).powi(2);
                 let cos_max = (1.0 - sin_max_squared).max(0.0).sqrt();
-                let stratum = (index as f32 + u1) / samples as f32;
-                let cos_theta = 1.0 - stratum * (1.0 - cos_max);
+                let stratified = (stratum as f32 + u1) / strata as f32;
+                let cos_theta = 1.0 - stratified * (1.0 - cos_max);
                 let sin_theta = (1.0 - cos_theta * cos_theta).max(0.0).sqrt();
                 let phi = TAU * u2;
                 let (tangent, bitangent) = orthonormal_basis(axis);
@@ -138,7 +140,7 @@ mod tests {
             position: Vec3A::new(0.0, 4.0, 0.0),
             intensity: Vec3::splat(16.0),
         };
-        let sample = light.sample(Vec3A::ZERO, 0, 0.0, 0.0);
+        let sample = light.sample(Vec3A::ZERO, 0, 1, 0.0, 0.0);
         assert_eq!(sample.direction, Vec3A::Y);
         assert!((sample.radiance.x - 1.0).abs() < 1e-6);
     }
@@ -154,7 +156,7 @@ mod tests {
         };
         let p = Vec3A::new(0.2, 0.0, 0.3);
         for index in 0..8 {
-            let sample = light.sample(p, index, 0.37, index as f32 / 8.0);
+            let sample = light.sample(p, index, 8, 0.37, index as f32 / 8.0);
             let on_light = p + sample.direction * sample.distance;
             assert!(((on_light - centre).length() - 0.5).abs() < 1e-3);
         }

@@ -453,6 +453,10 @@ pub(crate) fn modulated_inputs(
 
 /// Direct light at a shading point: ambient plus every light sample that a
 /// shadow ray finds unoccluded, through the material's reflection model.
+///
+/// An area light's `samples` are per *pixel*: each of the pixel's camera
+/// samples takes ceil(samples / spp) of them, from its own strata, so 16
+/// spp with a 16-sample light costs one shadow ray per hit, not sixteen.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn direct_lighting(
     context: &TraceContext,
@@ -461,18 +465,23 @@ pub(crate) fn direct_lighting(
     p: Vec3A,
     n: Vec3A,
     to_viewer: Vec3A,
+    sample_in_pixel: u32,
     rng: &mut SampleRng,
     shadow_rays: &mut u64,
 ) -> Vec3 {
     let mut radiance = context.scene.settings.ambient * inputs.coefficients.diffuse;
     let origin = p + n * ray_epsilon(p);
     for light in &context.scene.lights {
-        for sample_index in 0..light.sample_count() {
+        let strata = light.sample_count();
+        let samples_here = strata.div_ceil(context.samples_per_pixel).max(1);
+        let sample_weight = 1.0 / samples_here as f32;
+        for sample_index in 0..samples_here {
             let (u1, u2) = match light {
                 Light::Sphere { .. } => (rng.next_f32(), rng.next_f32()),
                 _ => (0.0, 0.0),
             };
-            let light_sample = light.sample(p, sample_index, u1, u2);
+            let stratum = (sample_in_pixel * samples_here + sample_index) % strata;
+            let light_sample = light.sample(p, stratum, strata, u1, u2);
             if n.dot(light_sample.direction) <= 0.0 {
                 continue;
             }
@@ -491,7 +500,7 @@ pub(crate) fn direct_lighting(
                 f32::INFINITY
             };
             if !context.occluded(&shadow_ray, shadow_distance) {
-                radiance += reflected * light_sample.radiance;
+                radiance += reflected * light_sample.radiance * sample_weight;
             }
         }
     }
@@ -723,6 +732,7 @@ fn shade_lane(
         p,
         n,
         -path.ray.direction,
+        sample_index % samples_per_pixel,
         &mut rng,
         &mut stats.shadow_rays,
     );
