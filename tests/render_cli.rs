@@ -170,7 +170,7 @@ fn wrong_type_is_reported_with_position() {
     let (code, stderr) = run_expecting_failure(&workspace, &["--scene", &scene_arg(&scene)]);
     assert_eq!(code, 1, "{stderr}");
     assert!(
-        stderr.contains("scene.toml:16:") && stderr.contains("invalid type"),
+        stderr.contains("scene.toml:16:37") && stderr.contains("invalid type"),
         "{stderr}"
     );
 }

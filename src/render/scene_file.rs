@@ -163,24 +163,28 @@ fn default_up() -> [f32; 3] {
     [0.0, 1.0, 0.0]
 }
 
+/// A light. Flat rather than an internally tagged enum so that serde does
+/// not buffer it and every bad value keeps its exact position; which keys
+/// each `type` takes is checked by `build_light`.
 #[derive(Deserialize)]
-#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
-enum LightSection {
-    Point {
-        position: [f32; 3],
-        intensity: [f32; 3],
-    },
-    Directional {
-        direction: [f32; 3],
-        radiance: [f32; 3],
-    },
-    Sphere {
-        position: [f32; 3],
-        radius: f32,
-        intensity: [f32; 3],
-        #[serde(default = "default_light_samples")]
-        samples: u32,
-    },
+#[serde(deny_unknown_fields)]
+struct LightSection {
+    #[serde(rename = "type")]
+    kind: Spanned<LightKind>,
+    position: Option<Spanned<[f32; 3]>>,
+    direction: Option<Spanned<[f32; 3]>>,
+    intensity: Option<Spanned<[f32; 3]>>,
+    radiance: Option<Spanned<[f32; 3]>>,
+    radius: Option<Spanned<f32>>,
+    samples: Option<Spanned<u32>>,
+}
+
+#[derive(Deserialize, Clone, Copy, Debug)]
+#[serde(rename_all = "snake_case")]
+enum LightKind {
+    Point,
+    Directional,
+    Sphere,
 }
 
 fn default_light_samples() -> u32 {
@@ -317,29 +321,26 @@ enum ScaleSection {
     PerAxis([f32; 3]),
 }
 
+/// A shape, flat for exact error positions like [`LightSection`].
 #[derive(Deserialize)]
-#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
-enum ShapeSection {
-    Sphere {
-        radius: f32,
-    },
-    Plane {},
-    Disc {
-        radius: f32,
-    },
-    Box {
-        size: [f32; 3],
-    },
-    Cylinder {
-        radius: f32,
-        height: f32,
-        #[serde(default = "default_capped")]
-        capped: bool,
-    },
+#[serde(deny_unknown_fields)]
+struct ShapeSection {
+    #[serde(rename = "type")]
+    kind: Spanned<ShapeKind>,
+    radius: Option<Spanned<f32>>,
+    height: Option<Spanned<f32>>,
+    size: Option<Spanned<[f32; 3]>>,
+    capped: Option<Spanned<bool>>,
 }
 
-fn default_capped() -> bool {
-    true
+#[derive(Deserialize, Clone, Copy, Debug)]
+#[serde(rename_all = "snake_case")]
+enum ShapeKind {
+    Sphere,
+    Plane,
+    Disc,
+    Box,
+    Cylinder,
 }
 
 /// Reads and builds a scene file. Texture files are resolved relative to
@@ -440,34 +441,8 @@ pub fn parse_scene(
     let lights = section
         .lights
         .iter()
-        .map(|light| match *light {
-            LightSection::Point {
-                position,
-                intensity,
-            } => Light::Point {
-                position: Vec3::from(position).into(),
-                intensity: intensity.into(),
-            },
-            LightSection::Directional {
-                direction,
-                radiance,
-            } => Light::Directional {
-                direction: Vec3::from(direction).normalize_or(Vec3::NEG_Y).into(),
-                radiance: radiance.into(),
-            },
-            LightSection::Sphere {
-                position,
-                radius,
-                intensity,
-                samples,
-            } => Light::Sphere {
-                centre: Vec3::from(position).into(),
-                radius,
-                intensity: intensity.into(),
-                samples: samples.max(1),
-            },
-        })
-        .collect();
+        .map(|light| build_light(light, &error_at))
+        .collect::<Result<Vec<_>, _>>()?;
 
     let mut materials = Vec::new();
     let mut material_indices = BTreeMap::new();
@@ -495,23 +470,7 @@ pub fn parse_scene(
                 ),
             ));
         };
-        let shape = match object_section.shape {
-            ShapeSection::Sphere { radius } => Shape::Sphere { radius },
-            ShapeSection::Plane {} => Shape::Plane,
-            ShapeSection::Disc { radius } => Shape::Disc { radius },
-            ShapeSection::Box { size } => Shape::Cuboid {
-                half_size: Vec3::from(size) * 0.5,
-            },
-            ShapeSection::Cylinder {
-                radius,
-                height,
-                capped,
-            } => Shape::Cylinder {
-                radius,
-                height,
-                capped,
-            },
-        };
+        let shape = build_shape(&object_section.shape, &error_at)?;
         let scale = match object_section.scale {
             None => Vec3::ONE,
             Some(ScaleSection::Uniform(factor)) => Vec3::splat(factor),
@@ -540,6 +499,203 @@ pub fn parse_scene(
         materials,
         objects,
         settings,
+    })
+}
+
+/// Present optional keys, by name, with their spans.
+type KeySpans = Vec<(&'static str, Range<usize>)>;
+
+/// Rejects keys that do not apply to `kind` (naming the ones that do) and
+/// requires the keys that must be there.
+fn check_keys(
+    what: &str,
+    kind_span: Range<usize>,
+    present: &KeySpans,
+    allowed: &[&str],
+    required: &[&str],
+    error_at: &dyn Fn(Option<Range<usize>>, String) -> SceneError,
+) -> Result<(), SceneError> {
+    for (key, span) in present {
+        if !allowed.contains(key) {
+            return Err(error_at(
+                Some(span.clone()),
+                format!(
+                    "`{key}` does not apply to a {what} (it takes: {})",
+                    if allowed.is_empty() {
+                        "nothing more".into()
+                    } else {
+                        allowed.join(", ")
+                    }
+                ),
+            ));
+        }
+    }
+    for key in required {
+        if !present.iter().any(|(present_key, _)| present_key == key) {
+            return Err(error_at(
+                Some(kind_span.clone()),
+                format!("a {what} needs `{key}`"),
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn positive(
+    value: &Option<Spanned<f32>>,
+    key: &str,
+    error_at: &dyn Fn(Option<Range<usize>>, String) -> SceneError,
+) -> Result<f32, SceneError> {
+    let value = value.as_ref().expect("checked by check_keys");
+    let number = *value.get_ref();
+    if number > 0.0 && number.is_finite() {
+        Ok(number)
+    } else {
+        Err(error_at(
+            Some(value.span()),
+            format!("`{key}` must be positive, not {number}"),
+        ))
+    }
+}
+
+fn build_light(
+    section: &LightSection,
+    error_at: &dyn Fn(Option<Range<usize>>, String) -> SceneError,
+) -> Result<Light, SceneError> {
+    let mut present: KeySpans = Vec::new();
+    let mut note = |key: &'static str, span: Option<Range<usize>>| {
+        if let Some(span) = span {
+            present.push((key, span));
+        }
+    };
+    note("position", section.position.as_ref().map(Spanned::span));
+    note("direction", section.direction.as_ref().map(Spanned::span));
+    note("intensity", section.intensity.as_ref().map(Spanned::span));
+    note("radiance", section.radiance.as_ref().map(Spanned::span));
+    note("radius", section.radius.as_ref().map(Spanned::span));
+    note("samples", section.samples.as_ref().map(Spanned::span));
+    let kind = *section.kind.get_ref();
+    let (what, allowed, required): (&str, &[&str], &[&str]) = match kind {
+        LightKind::Point => (
+            "point light",
+            &["position", "intensity"],
+            &["position", "intensity"],
+        ),
+        LightKind::Directional => (
+            "directional light",
+            &["direction", "radiance"],
+            &["direction", "radiance"],
+        ),
+        LightKind::Sphere => (
+            "sphere light",
+            &["position", "radius", "intensity", "samples"],
+            &["position", "radius", "intensity"],
+        ),
+    };
+    check_keys(
+        what,
+        section.kind.span(),
+        &present,
+        allowed,
+        required,
+        error_at,
+    )?;
+    let vector =
+        |value: &Option<Spanned<[f32; 3]>>| Vec3::from(*value.as_ref().expect("checked").get_ref());
+    Ok(match kind {
+        LightKind::Point => Light::Point {
+            position: vector(&section.position).into(),
+            intensity: vector(&section.intensity),
+        },
+        LightKind::Directional => {
+            let direction = vector(&section.direction);
+            if direction.length_squared() == 0.0 || !direction.is_finite() {
+                return Err(error_at(
+                    section.direction.as_ref().map(Spanned::span),
+                    "`direction` must be a non-zero vector".into(),
+                ));
+            }
+            Light::Directional {
+                direction: direction.normalize().into(),
+                radiance: vector(&section.radiance),
+            }
+        }
+        LightKind::Sphere => Light::Sphere {
+            centre: vector(&section.position).into(),
+            radius: positive(&section.radius, "radius", error_at)?,
+            intensity: vector(&section.intensity),
+            samples: section
+                .samples
+                .as_ref()
+                .map_or(default_light_samples(), |samples| *samples.get_ref())
+                .max(1),
+        },
+    })
+}
+
+fn build_shape(
+    section: &ShapeSection,
+    error_at: &dyn Fn(Option<Range<usize>>, String) -> SceneError,
+) -> Result<Shape, SceneError> {
+    let mut present: KeySpans = Vec::new();
+    let mut note = |key: &'static str, span: Option<Range<usize>>| {
+        if let Some(span) = span {
+            present.push((key, span));
+        }
+    };
+    note("radius", section.radius.as_ref().map(Spanned::span));
+    note("height", section.height.as_ref().map(Spanned::span));
+    note("size", section.size.as_ref().map(Spanned::span));
+    note("capped", section.capped.as_ref().map(Spanned::span));
+    let kind = *section.kind.get_ref();
+    let (what, allowed, required): (&str, &[&str], &[&str]) = match kind {
+        ShapeKind::Sphere => ("sphere", &["radius"], &["radius"]),
+        ShapeKind::Plane => ("plane", &[], &[]),
+        ShapeKind::Disc => ("disc", &["radius"], &["radius"]),
+        ShapeKind::Box => ("box", &["size"], &["size"]),
+        ShapeKind::Cylinder => (
+            "cylinder",
+            &["radius", "height", "capped"],
+            &["radius", "height"],
+        ),
+    };
+    check_keys(
+        what,
+        section.kind.span(),
+        &present,
+        allowed,
+        required,
+        error_at,
+    )?;
+    Ok(match kind {
+        ShapeKind::Sphere => Shape::Sphere {
+            radius: positive(&section.radius, "radius", error_at)?,
+        },
+        ShapeKind::Plane => Shape::Plane,
+        ShapeKind::Disc => Shape::Disc {
+            radius: positive(&section.radius, "radius", error_at)?,
+        },
+        ShapeKind::Box => {
+            let size = section.size.as_ref().expect("checked");
+            let extent = Vec3::from(*size.get_ref());
+            if !(extent.min_element() > 0.0 && extent.is_finite()) {
+                return Err(error_at(
+                    Some(size.span()),
+                    format!("`size` must be positive in every axis, not {extent}"),
+                ));
+            }
+            Shape::Cuboid {
+                half_size: extent * 0.5,
+            }
+        }
+        ShapeKind::Cylinder => Shape::Cylinder {
+            radius: positive(&section.radius, "radius", error_at)?,
+            height: positive(&section.height, "height", error_at)?,
+            capped: section
+                .capped
+                .as_ref()
+                .is_none_or(|capped| *capped.get_ref()),
+        },
     })
 }
 
@@ -844,7 +1000,29 @@ material = "grey"
         let text = MINIMAL.replace("radius = 1 }", "radius = 1, radus = 2 }");
         let error = parse(&text).unwrap_err();
         assert!(error.message.contains("radus"), "{error}");
-        assert_eq!(error.line, 11, "{error}");
+        assert_eq!((error.line, error.column), (11, 40), "{error}");
+    }
+
+    #[test]
+    fn key_of_another_shape_is_named() {
+        let text = MINIMAL.replace("radius = 1 }", "radius = 1, height = 2 }");
+        let error = parse(&text).unwrap_err();
+        assert!(
+            error
+                .message
+                .contains("`height` does not apply to a sphere"),
+            "{error}"
+        );
+        assert_eq!((error.line, error.column), (11, 49), "{error}");
+        let text = MINIMAL.replace("radius = 1 }", "radius = -1 }");
+        let error = parse(&text).unwrap_err();
+        assert!(error.message.contains("positive"), "{error}");
+        let text = MINIMAL.replace(
+            "type = \"sphere\", radius = 1",
+            "type = \"cylinder\", radius = 1",
+        );
+        let error = parse(&text).unwrap_err();
+        assert!(error.message.contains("needs `height`"), "{error}");
     }
 
     #[test]
