@@ -2,9 +2,12 @@
 //! an exit code: 0 success, 1 a problem in the user's input (diagnostics
 //! printed), 2 a usage or I/O error.
 
+mod check;
+
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+mod noise;
 mod render;
 
 /// texl: a procedural texture language and rendering engine.
@@ -17,12 +20,18 @@ pub struct Cli {
 
 #[derive(Subcommand, Debug)]
 pub enum Command {
+    /// Check a texture script: diagnostics only, exit 1 on error.
+    Check(check::CheckArgs),
+    /// Evaluate a noise function at one point and print the value.
+    Noise(noise::NoiseArgs),
     /// Render a scene file, or a .texl texture on the built-in scene.
     Render(render::RenderArgs),
 }
 
 pub fn run(cli: Cli) -> ExitCode {
     match cli.command {
+        Command::Check(args) => check::run(args),
+        Command::Noise(args) => noise::run(args),
         Command::Render(args) => render::run(args),
     }
 }

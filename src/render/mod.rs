@@ -8,6 +8,7 @@ pub mod camera;
 pub mod default_scene;
 pub mod film;
 pub mod light;
+pub mod mesh;
 pub mod reflection;
 pub mod scene;
 pub mod scene_file;
