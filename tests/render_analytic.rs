@@ -227,3 +227,46 @@ rotate = [90, 0, 0]
         "footprint {centre_footprint}, expected {expected}"
     );
 }
+
+/// Every built-in object renders on the default scene without NaNs, and
+/// covers a plausible part of the frame (not empty, not everything).
+#[test]
+fn default_scene_renders_every_object() {
+    use texl::render::default_scene::{DefaultObject, default_scene};
+    use texl::render::shading::ConstantTexture;
+    for name in DefaultObject::NAMES {
+        let object = DefaultObject::from_name(name).unwrap();
+        let scene = default_scene(
+            Arc::new(ConstantTexture::new(Vec3::new(1.0, 0.0, 0.0))),
+            object,
+        );
+        let output = render_scene(
+            &scene,
+            &RenderOptions {
+                width: Some(64),
+                height: Some(48),
+                samples_per_pixel: Some(1),
+                ..RenderOptions::default()
+            },
+        )
+        .unwrap();
+        assert_eq!(
+            output.stats.nan_samples + output.stats.infinite_samples,
+            0,
+            "{name}"
+        );
+        // Red-dominant pixels are the textured object (the ground is grey,
+        // the sky blue-grey).
+        let red_fraction = output
+            .image
+            .pixels
+            .iter()
+            .filter(|p| p.x > 2.0 * p.y.max(p.z) && p.x > 0.02)
+            .count() as f32
+            / output.image.pixels.len() as f32;
+        assert!(
+            red_fraction > 0.03 && red_fraction < 0.95,
+            "{name}: {red_fraction}"
+        );
+    }
+}

@@ -3,10 +3,11 @@
 
 use super::camera::CameraDesc;
 use super::light::Light;
+use super::mesh::{TriangleMesh, VaseProfile};
 use super::reflection::SurfaceCoefficients;
 use super::scene::{Material, RenderSettings, Scene};
 use super::shading::SurfaceTexture;
-use super::shape::{SceneObject, Shape};
+use super::shape::{MeshShape, SceneObject, Shape};
 use glam::{Affine3A, Quat, Vec3, Vec3A};
 use std::sync::Arc;
 
@@ -19,10 +20,14 @@ pub enum DefaultObject {
     Plane,
     Cube,
     Cylinder,
+    /// The mesh module's vase (surface of revolution), 1.6 units tall.
+    Vase,
+    /// Newell's teapot, tessellated, scaled to about 1.4 units tall.
+    Teapot,
 }
 
 impl DefaultObject {
-    pub const NAMES: [&'static str; 4] = ["sphere", "plane", "cube", "cylinder"];
+    pub const NAMES: [&'static str; 6] = ["sphere", "plane", "cube", "cylinder", "vase", "teapot"];
 
     pub fn from_name(name: &str) -> Option<Self> {
         match name {
@@ -30,6 +35,8 @@ impl DefaultObject {
             "plane" => Some(Self::Plane),
             "cube" => Some(Self::Cube),
             "cylinder" => Some(Self::Cylinder),
+            "vase" => Some(Self::Vase),
+            "teapot" => Some(Self::Teapot),
             _ => None,
         }
     }
@@ -87,6 +94,24 @@ pub fn default_scene(texture: Arc<dyn SurfaceTexture>, object: DefaultObject) ->
                 0,
                 place(Vec3::new(0.0, 0.9, 0.0), 0.0),
             ));
+        }
+        DefaultObject::Vase | DefaultObject::Teapot => {
+            // The generated meshes are z-up; the scene is y-up.
+            let (mesh, scale) = if object == DefaultObject::Vase {
+                (TriangleMesh::vase(&VaseProfile::watt_vase(), 96), 1.2)
+            } else {
+                (TriangleMesh::teapot(12), 0.45)
+            };
+            let centroid = mesh.centroid();
+            let mut shape_object = SceneObject::new(
+                Shape::Mesh(Arc::new(MeshShape::new(mesh))),
+                0,
+                place(Vec3::ZERO, 20.0)
+                    * Affine3A::from_scale(Vec3::splat(scale))
+                    * Affine3A::from_rotation_x(-std::f32::consts::FRAC_PI_2),
+            );
+            shape_object.centroid_object = centroid.into();
+            objects.push(shape_object);
         }
     }
     let materials = if object == DefaultObject::Plane {

@@ -33,10 +33,11 @@
 use super::camera::CameraDesc;
 use super::film::Filter;
 use super::light::Light;
+use super::mesh::{TriangleMesh, VaseProfile};
 use super::reflection::{Distribution, FresnelMode, ReflectionModel, SurfaceCoefficients};
 use super::scene::{Material, MaterialBindings, RenderSettings, Scene};
 use super::shading::{CheckerSpace, CheckerTexture, ConstantTexture, OutputKind, SurfaceTexture};
-use super::shape::{SceneObject, Shape};
+use super::shape::{MeshShape, SceneObject, Shape};
 use glam::{Affine3A, EulerRot, Quat, Vec3};
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -331,6 +332,12 @@ struct ShapeSection {
     height: Option<Spanned<f32>>,
     size: Option<Spanned<[f32; 3]>>,
     capped: Option<Spanned<bool>>,
+    /// An OBJ file for `type = "mesh"`, relative to the scene file.
+    file: Option<Spanned<String>>,
+    /// Steps around the axis for `type = "vase"`.
+    segments: Option<Spanned<u32>>,
+    /// Subdivisions per Bézier patch side for `type = "teapot"`.
+    subdivisions: Option<Spanned<u32>>,
 }
 
 #[derive(Deserialize, Clone, Copy, Debug)]
@@ -341,6 +348,9 @@ enum ShapeKind {
     Disc,
     Box,
     Cylinder,
+    Mesh,
+    Vase,
+    Teapot,
 }
 
 /// Reads and builds a scene file. Texture files are resolved relative to
@@ -470,7 +480,8 @@ pub fn parse_scene(
                 ),
             ));
         };
-        let shape = build_shape(&object_section.shape, &error_at)?;
+        let (shape, object_from_shape) =
+            build_shape(&object_section.shape, &base_directory, &error_at)?;
         let scale = match object_section.scale {
             None => Vec3::ONE,
             Some(ScaleSection::Uniform(factor)) => Vec3::splat(factor),
@@ -490,7 +501,12 @@ pub fn parse_scene(
             Quat::from_euler(EulerRot::ZYX, rz, ry, rx),
             object_section.translate.into(),
         );
-        objects.push(SceneObject::new(shape, material_index, world_from_object));
+        let mut object =
+            SceneObject::new(shape, material_index, world_from_object * object_from_shape);
+        if let Shape::Mesh(mesh_shape) = &object.shape {
+            object.centroid_object = mesh_shape.mesh.centroid().into();
+        }
+        objects.push(object);
     }
 
     Ok(Scene {
@@ -633,10 +649,14 @@ fn build_light(
     })
 }
 
+/// The shape, and the fixed transform from its own space to the object's:
+/// the mesh module's generated vase and teapot are z-up, the scene is
+/// y-up, so they are turned by −90° about x; OBJ files are taken as y-up.
 fn build_shape(
     section: &ShapeSection,
+    base_directory: &Path,
     error_at: &dyn Fn(Option<Range<usize>>, String) -> SceneError,
-) -> Result<Shape, SceneError> {
+) -> Result<(Shape, Affine3A), SceneError> {
     let mut present: KeySpans = Vec::new();
     let mut note = |key: &'static str, span: Option<Range<usize>>| {
         if let Some(span) = span {
@@ -647,6 +667,12 @@ fn build_shape(
     note("height", section.height.as_ref().map(Spanned::span));
     note("size", section.size.as_ref().map(Spanned::span));
     note("capped", section.capped.as_ref().map(Spanned::span));
+    note("file", section.file.as_ref().map(Spanned::span));
+    note("segments", section.segments.as_ref().map(Spanned::span));
+    note(
+        "subdivisions",
+        section.subdivisions.as_ref().map(Spanned::span),
+    );
     let kind = *section.kind.get_ref();
     let (what, allowed, required): (&str, &[&str], &[&str]) = match kind {
         ShapeKind::Sphere => ("sphere", &["radius"], &["radius"]),
@@ -658,6 +684,9 @@ fn build_shape(
             &["radius", "height", "capped"],
             &["radius", "height"],
         ),
+        ShapeKind::Mesh => ("mesh", &["file"], &["file"]),
+        ShapeKind::Vase => ("vase", &["segments"], &[]),
+        ShapeKind::Teapot => ("teapot", &["subdivisions"], &[]),
     };
     check_keys(
         what,
@@ -667,7 +696,39 @@ fn build_shape(
         required,
         error_at,
     )?;
-    Ok(match kind {
+    let y_up_from_z_up = Affine3A::from_rotation_x(-std::f32::consts::FRAC_PI_2);
+    match kind {
+        ShapeKind::Mesh => {
+            let file = section.file.as_ref().expect("checked by check_keys");
+            let path = base_directory.join(file.get_ref());
+            let mesh = TriangleMesh::from_obj(&path)
+                .map_err(|error| error_at(Some(file.span()), error.to_string()))?;
+            return Ok((
+                Shape::Mesh(Arc::new(MeshShape::new(mesh))),
+                Affine3A::IDENTITY,
+            ));
+        }
+        ShapeKind::Vase => {
+            let segments = section
+                .segments
+                .as_ref()
+                .map_or(96, |s| *s.get_ref())
+                .clamp(3, 4096);
+            let mesh = TriangleMesh::vase(&VaseProfile::watt_vase(), segments);
+            return Ok((Shape::Mesh(Arc::new(MeshShape::new(mesh))), y_up_from_z_up));
+        }
+        ShapeKind::Teapot => {
+            let subdivisions = section
+                .subdivisions
+                .as_ref()
+                .map_or(12, |s| *s.get_ref())
+                .clamp(1, 256);
+            let mesh = TriangleMesh::teapot(subdivisions);
+            return Ok((Shape::Mesh(Arc::new(MeshShape::new(mesh))), y_up_from_z_up));
+        }
+        _ => {}
+    }
+    let shape = match kind {
         ShapeKind::Sphere => Shape::Sphere {
             radius: positive(&section.radius, "radius", error_at)?,
         },
@@ -696,7 +757,9 @@ fn build_shape(
                 .as_ref()
                 .is_none_or(|capped| *capped.get_ref()),
         },
-    })
+        ShapeKind::Mesh | ShapeKind::Vase | ShapeKind::Teapot => unreachable!("handled above"),
+    };
+    Ok((shape, Affine3A::IDENTITY))
 }
 
 fn build_material(

@@ -12,8 +12,36 @@
 //! out to a few thousand units from the origin (f32 has 24 bits, so at
 //! 10^4 units a hit is only known to about 1e-3).
 
+use super::mesh::{Bvh, MeshHit, TriangleMesh};
 use glam::{Affine3A, Mat3A, Vec2, Vec3, Vec3A};
 use std::f32::consts::{PI, TAU};
+use std::sync::Arc;
+
+/// A triangle mesh with its BVH, shared by every object that uses it.
+pub struct MeshShape {
+    pub mesh: TriangleMesh,
+    pub bvh: Bvh,
+}
+
+impl MeshShape {
+    pub fn new(mesh: TriangleMesh) -> Self {
+        let bvh = Bvh::build(&mesh);
+        Self { mesh, bvh }
+    }
+}
+
+impl std::fmt::Debug for MeshShape {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "MeshShape({} triangles)", self.mesh.triangle_count())
+    }
+}
+
+impl PartialEq for MeshShape {
+    /// Meshes compare by identity: two loads of one file are different shapes.
+    fn eq(&self, other: &Self) -> bool {
+        std::ptr::eq(self, other)
+    }
+}
 
 /// A ray `origin + t * direction`. The direction need not be unit length
 /// once transformed into object space; `t` is shared between spaces.
@@ -65,6 +93,8 @@ pub enum Shape {
         height: f32,
         capped: bool,
     },
+    /// A triangle mesh (OBJ, vase, teapot, tessellations) in its own space.
+    Mesh(Arc<MeshShape>),
 }
 
 /// Which part of a shape a ray hit: the face of a cuboid, the side or a cap
@@ -77,6 +107,9 @@ pub struct LocalSurface {
     pub p: Vec3A,
     /// Outward geometric normal, unit length.
     pub ng: Vec3A,
+    /// Shading normal, unit length, on the side of `ng` (interpolated vertex
+    /// normals on a mesh; `ng` on analytic shapes).
+    pub ns: Vec3A,
     pub uv: Vec2,
     pub dpdu: Vec3A,
     pub dpdv: Vec3A,
@@ -104,6 +137,18 @@ impl Shape {
                 height,
                 capped,
             } => intersect_cylinder(ray, radius, height, capped, t_min, t_max),
+            // Meshes are intersected through `intersect_mesh`, which keeps
+            // the barycentrics; this entry point only reports t.
+            Shape::Mesh(ref mesh_shape) => mesh_shape
+                .bvh
+                .intersect(
+                    &mesh_shape.mesh,
+                    ray.origin.into(),
+                    ray.direction.into(),
+                    t_min,
+                    t_max,
+                )
+                .map(|hit| (hit.t, 0)),
         }
     }
 
@@ -115,6 +160,7 @@ impl Shape {
                 // uv = (x, -z) so that dpdu × dpdv = x × (-z) = +y.
                 p: Vec3A::new(p.x, 0.0, p.z),
                 ng: Vec3A::Y,
+                ns: Vec3A::Y,
                 uv: Vec2::new(p.x, -p.z),
                 dpdu: Vec3A::X,
                 dpdv: Vec3A::NEG_Z,
@@ -122,12 +168,16 @@ impl Shape {
             Shape::Disc { radius } => LocalSurface {
                 p: Vec3A::new(p.x, 0.0, p.z),
                 ng: Vec3A::Y,
+                ns: Vec3A::Y,
                 uv: Vec2::new(0.5 + p.x / (2.0 * radius), 0.5 - p.z / (2.0 * radius)),
                 dpdu: Vec3A::X * (2.0 * radius),
                 dpdv: Vec3A::NEG_Z * (2.0 * radius),
             },
             Shape::Cuboid { half_size } => cuboid_surface(p, half_size.into(), part),
             Shape::Cylinder { radius, height, .. } => cylinder_surface(p, radius, height, part),
+            Shape::Mesh(_) => {
+                panic!("mesh surfaces need the hit's barycentrics: use mesh_surface_at")
+            }
         }
     }
 
@@ -162,6 +212,10 @@ impl Shape {
             Shape::Cylinder { radius, height, .. } => {
                 let half = Vec3A::new(radius, height * 0.5, radius);
                 Some((-half, half))
+            }
+            Shape::Mesh(ref mesh_shape) => {
+                let bounds = mesh_shape.mesh.bounds();
+                Some((bounds.min.into(), bounds.max.into()))
             }
         }
     }
@@ -296,6 +350,7 @@ fn sphere_surface(p: Vec3A, radius: f32) -> LocalSurface {
     LocalSurface {
         p,
         ng,
+        ns: ng,
         uv: Vec2::new(phi / TAU, theta / PI),
         dpdu,
         dpdv,
@@ -321,6 +376,7 @@ fn cuboid_surface(p: Vec3A, half_size: Vec3A, face: ShapePart) -> LocalSurface {
     LocalSurface {
         p,
         ng,
+        ns: ng,
         uv: Vec2::new(
             0.5 + p.dot(axis_u) / (2.0 * extent_u),
             0.5 + p.dot(axis_v) / (2.0 * extent_v),
@@ -343,6 +399,7 @@ fn cylinder_surface(p: Vec3A, radius: f32, height: f32, part: ShapePart) -> Loca
             LocalSurface {
                 p,
                 ng: radial,
+                ns: radial,
                 uv: Vec2::new(phi / TAU, p.y / height + 0.5),
                 dpdu: Vec3A::new(p.z, 0.0, -p.x) * TAU,
                 dpdv: Vec3A::Y * height,
@@ -351,6 +408,7 @@ fn cylinder_surface(p: Vec3A, radius: f32, height: f32, part: ShapePart) -> Loca
         CYLINDER_TOP => LocalSurface {
             p,
             ng: Vec3A::Y,
+            ns: Vec3A::Y,
             uv: Vec2::new(0.5 + p.x / (2.0 * radius), 0.5 - p.z / (2.0 * radius)),
             dpdu: Vec3A::X * (2.0 * radius),
             dpdv: Vec3A::NEG_Z * (2.0 * radius),
@@ -358,6 +416,7 @@ fn cylinder_surface(p: Vec3A, radius: f32, height: f32, part: ShapePart) -> Loca
         _ => LocalSurface {
             p,
             ng: Vec3A::NEG_Y,
+            ns: Vec3A::NEG_Y,
             uv: Vec2::new(0.5 + p.x / (2.0 * radius), 0.5 + p.z / (2.0 * radius)),
             dpdu: Vec3A::X * (2.0 * radius),
             dpdv: Vec3A::Z * (2.0 * radius),
@@ -400,18 +459,71 @@ pub struct ObjectHit {
     pub part: ShapePart,
     /// The hit point in object space, as found on the object-space ray.
     pub p_object: Vec3A,
+    /// The triangle and barycentrics, for mesh objects.
+    pub mesh_hit: Option<MeshHit>,
 }
 
 impl SceneObject {
     pub fn intersect(&self, world_ray: &Ray, t_min: f32, t_max: f32) -> Option<ObjectHit> {
         let object_ray = world_ray.transformed(&self.object_from_world);
+        if let Shape::Mesh(mesh_shape) = &self.shape {
+            return mesh_shape
+                .bvh
+                .intersect(
+                    &mesh_shape.mesh,
+                    object_ray.origin.into(),
+                    object_ray.direction.into(),
+                    t_min,
+                    t_max,
+                )
+                .map(|hit| ObjectHit {
+                    t: hit.t,
+                    part: 0,
+                    p_object: object_ray.at(hit.t),
+                    mesh_hit: Some(hit),
+                });
+        }
         self.shape
             .intersect(&object_ray, t_min, t_max)
             .map(|(t, part)| ObjectHit {
                 t,
                 part,
                 p_object: object_ray.at(t),
+                mesh_hit: None,
             })
+    }
+
+    /// Whether the object blocks the ray before `t_max` (shadow rays).
+    pub fn occludes(&self, world_ray: &Ray, t_min: f32, t_max: f32) -> bool {
+        if let Shape::Mesh(mesh_shape) = &self.shape {
+            let object_ray = world_ray.transformed(&self.object_from_world);
+            return mesh_shape.bvh.occluded(
+                &mesh_shape.mesh,
+                object_ray.origin.into(),
+                object_ray.direction.into(),
+                t_min,
+                t_max,
+            );
+        }
+        self.intersect(world_ray, t_min, t_max).is_some()
+    }
+
+    /// The local surface at a hit found by `intersect`.
+    pub fn surface_at(&self, hit: &ObjectHit) -> LocalSurface {
+        match (&self.shape, &hit.mesh_hit) {
+            (Shape::Mesh(mesh_shape), Some(mesh_hit)) => {
+                let surface = mesh_shape.mesh.surface_at(mesh_hit);
+                LocalSurface {
+                    p: surface.p.into(),
+                    ng: surface.ng.into(),
+                    ns: surface.ns.into(),
+                    uv: surface.uv,
+                    dpdu: surface.dpdu.into(),
+                    dpdv: surface.dpdv.into(),
+                }
+            }
+            _ => self.shape.surface_at(hit.p_object, hit.part),
+        }
     }
 }
 

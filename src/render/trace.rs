@@ -297,7 +297,7 @@ impl TraceContext<'_> {
         self.scene
             .objects
             .iter()
-            .any(|object| object.intersect(ray, 0.0, t_max).is_some())
+            .any(|object| object.occludes(ray, 0.0, t_max))
     }
 }
 
@@ -312,24 +312,25 @@ pub(crate) fn interaction_at(
     hit: &ObjectHit,
 ) -> Interaction {
     let object = &context.scene.objects[object_index];
-    let local = object.shape.surface_at(hit.p_object, hit.part);
+    let local = object.surface_at(hit);
     let p_world = object.world_from_object.transform_point3a(local.p);
     let outward_normal = (object.normal_from_object * local.ng).normalize_or(Vec3A::Y);
     let front_face = outward_normal.dot(ray.direction) < 0.0;
     let facing_sign = if front_face { 1.0 } else { -1.0 };
-    let n_world = outward_normal * facing_sign;
-    let n_object = local.ng.normalize_or(Vec3A::Y) * facing_sign;
+    let ng_world = outward_normal * facing_sign;
+    let n_world = (object.normal_from_object * local.ns).normalize_or(outward_normal) * facing_sign;
+    let n_object = local.ns.normalize_or(Vec3A::Y) * facing_sign;
     let dpdu = object.world_from_object.matrix3 * local.dpdu;
     let dpdv = object.world_from_object.matrix3 * local.dpdv;
 
     let (dpdx, dpdy) = match differential {
         Some(differential) => {
             let offset_on_plane = |origin: Vec3A, direction: Vec3A| -> Vec3A {
-                let denominator = n_world.dot(direction);
+                let denominator = ng_world.dot(direction);
                 if denominator.abs() < 1e-8 {
                     return Vec3A::ZERO;
                 }
-                let t = n_world.dot(p_world - origin) / denominator;
+                let t = ng_world.dot(p_world - origin) / denominator;
                 let offset = origin + direction * t - p_world;
                 if offset.is_finite() {
                     offset
@@ -347,8 +348,8 @@ pub(crate) fn interaction_at(
     let dpdx_object = object.object_from_world.matrix3 * dpdx;
     let dpdy_object = object.object_from_world.matrix3 * dpdy;
     let (duvdx, duvdy) = (
-        uv_differential(dpdu, dpdv, n_world, dpdx),
-        uv_differential(dpdu, dpdv, n_world, dpdy),
+        uv_differential(dpdu, dpdv, ng_world, dpdx),
+        uv_differential(dpdu, dpdv, ng_world, dpdy),
     );
     let to_world_normal = |dn_object: Vec3A| (object.normal_from_object * dn_object) * facing_sign;
     let dndx = to_world_normal(
@@ -368,7 +369,7 @@ pub(crate) fn interaction_at(
             p_world: p_world.into(),
             n_world: n_world.into(),
             n_object: n_object.into(),
-            ng_world: n_world.into(),
+            ng_world: ng_world.into(),
             incident: ray.direction.normalize_or_zero().into(),
             uv: local.uv,
             dpdu: dpdu.into(),
