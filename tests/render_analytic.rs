@@ -264,8 +264,10 @@ fn default_scene_renders_every_object() {
             .filter(|p| p.x > 2.0 * p.y.max(p.z) && p.x > 0.02)
             .count() as f32
             / output.image.pixels.len() as f32;
+        // The plane is the textured object itself and may fill the frame.
+        let upper = if name == "plane" { 1.0 } else { 0.95 };
         assert!(
-            red_fraction > 0.03 && red_fraction < 0.95,
+            red_fraction > 0.03 && red_fraction <= upper,
             "{name}: {red_fraction}"
         );
     }
