@@ -8,6 +8,7 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 mod noise;
+mod render;
 
 /// texl: a procedural texture language and rendering engine.
 #[derive(Parser, Debug)]
@@ -23,11 +24,14 @@ pub enum Command {
     Check(check::CheckArgs),
     /// Evaluate a noise function at one point and print the value.
     Noise(noise::NoiseArgs),
+    /// Render a scene file, or a .texl texture on the built-in scene.
+    Render(render::RenderArgs),
 }
 
 pub fn run(cli: Cli) -> ExitCode {
     match cli.command {
         Command::Check(args) => check::run(args),
         Command::Noise(args) => noise::run(args),
+        Command::Render(args) => render::run(args),
     }
 }
