@@ -1,1 +1,2 @@
-//! (module vm: not yet built)
+//! The bytecode and the batched virtual machine.
+pub mod noise_bridge;

@@ -1,0 +1,334 @@
+//! Lane-level builtin functions of the IR, and their exact scalar meaning.
+//!
+//! The front end's builtin table names source-level overloads (`dot(vec3,
+//! vec3)`, `noise(vec3)`, ...); the lowering turns each into IR arithmetic
+//! plus these lane-level intrinsics. [`eval_intrinsic`] is the one
+//! definition of what each intrinsic computes: constant folding calls it in
+//! f64, the VM calls it lane by lane (or the batch forms of [`Real`] for
+//! noise), and the reference evaluator calls it too, so all three agree bit
+//! for bit at the same precision.
+//!
+//! # Out-of-domain arguments (deterministic, never a panic or a trap)
+//!
+//! The rule is OSL's "safe" maths: an argument outside a function's domain
+//! gives 0, not NaN, so one bad sample does not poison a filtered image.
+//!
+//! | call | result |
+//! |---|---|
+//! | `sqrt(x)`, x < 0 | 0 |
+//! | `log(x)`, x ≤ 0 | 0 |
+//! | `pow(x, y)`, x < 0 and y not an integer | 0 |
+//! | `pow(0, y)`, y < 0 | 0 |
+//! | `asin(x)`, `acos(x)` | x clamped to [-1, 1] first |
+//! | `mod(x, 0)` | 0 |
+//! | `a / 0` (IR `DivF`) | 0 |
+//!
+//! NaN arguments propagate as NaN (IEEE), except where a comparison decides
+//! (`min`, `max`, `clamp` and `step` follow the listed formulas literally).
+
+use crate::ir::semantics_real::Real;
+
+/// A lane-level builtin. Arguments and result are floats.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Intrinsic {
+    Sin,
+    Cos,
+    Tan,
+    /// `asin(clamp(x, -1, 1))`.
+    Asin,
+    /// `acos(clamp(x, -1, 1))`.
+    Acos,
+    Atan,
+    /// `atan2(y, x)`, arguments in that order.
+    Atan2,
+    /// `sqrt(x)`, 0 for x < 0.
+    Sqrt,
+    Exp,
+    /// Natural log, 0 for x ≤ 0.
+    Log,
+    /// `pow(x, y)`; see the module table for the domain rule.
+    Pow,
+    Abs,
+    Floor,
+    Ceil,
+    /// `x - floor(x)`.
+    Fract,
+    /// GLSL `mod(x, y) = x - y * floor(x / y)`, 0 when y = 0.
+    Mod,
+    /// `-1`, `0` or `1`; `sign(NaN) = NaN`, `sign(±0) = 0`.
+    Sign,
+    /// `if b < a { b } else { a }`.
+    Min,
+    /// `if b > a { b } else { a }`.
+    Max,
+    /// `min(max(x, lo), hi)` with the formulas above.
+    Clamp,
+    /// `a + (b - a) * t` (GLSL `mix`).
+    Mix,
+    /// `step(edge, x) = if x < edge { 0 } else { 1 }`.
+    Step,
+    /// `smoothstep(e0, e1, x)`: `t = clamp((x - e0) / (e1 - e0), 0, 1)`,
+    /// `t * t * (3 - 2 t)`; the division follows `DivF` (0 when e0 = e1).
+    Smoothstep,
+    /// Perlin's 2002 improved noise at (x, y, z).
+    Noise3,
+    /// Its 4D extension at (x, y, z, t).
+    Noise4,
+    /// Value lattice noise, trilinear interpolation.
+    ValueNoise3Linear,
+    /// Value lattice noise, cubic (smoothstep-weighted) interpolation.
+    ValueNoise3Cubic,
+    /// `sum_{i < octaves} |noise(2^i p)| / 2^i` (Watt §8.7.2), unfiltered.
+    Turbulence3 { octaves: u32 },
+    /// Signed sibling of `Turbulence3`.
+    Fbm3 { octaves: u32 },
+    /// 4D turbulence over (x, y, z, t).
+    Turbulence4 { octaves: u32 },
+    /// 4D fBm over (x, y, z, t).
+    Fbm4 { octaves: u32 },
+    /// Band-limited turbulence: arguments (x, y, z, footprint); octaves
+    /// finer than the footprint are dropped and faded in smoothly.
+    Turbulence3Band { max_octaves: u32 },
+    /// Band-limited fBm, arguments (x, y, z, footprint).
+    Fbm3Band { max_octaves: u32 },
+    /// Band-limited 4D turbulence, arguments (x, y, z, t, footprint).
+    Turbulence4Band { max_octaves: u32 },
+    /// Band-limited 4D fBm, arguments (x, y, z, t, footprint).
+    Fbm4Band { max_octaves: u32 },
+    /// Catmull-Rom spline through `knots` values: arguments (t, k_0 .. k_{n-1}).
+    Spline { knots: u32 },
+    /// Piecewise-linear spline through `knots` values: (t, k_0 .. k_{n-1}).
+    SplineLinear { knots: u32 },
+}
+
+impl Intrinsic {
+    /// The number of float arguments.
+    pub fn arity(self) -> usize {
+        use Intrinsic::*;
+        match self {
+            Sin | Cos | Tan | Asin | Acos | Atan | Sqrt | Exp | Log | Abs | Floor | Ceil
+            | Fract | Sign => 1,
+            Atan2 | Pow | Mod | Min | Max | Step => 2,
+            Clamp | Mix | Smoothstep => 3,
+            Noise3 | ValueNoise3Linear | ValueNoise3Cubic => 3,
+            Turbulence3 { .. } | Fbm3 { .. } => 3,
+            Noise4 | Turbulence4 { .. } | Fbm4 { .. } => 4,
+            Turbulence3Band { .. } | Fbm3Band { .. } => 4,
+            Turbulence4Band { .. } | Fbm4Band { .. } => 5,
+            Spline { knots } | SplineLinear { knots } => 1 + knots as usize,
+        }
+    }
+
+    /// Noise-family intrinsics: expensive, and evaluated batch-wide by the
+    /// VM through the noise library's batch forms.
+    pub fn is_noise(self) -> bool {
+        use Intrinsic::*;
+        matches!(
+            self,
+            Noise3
+                | Noise4
+                | ValueNoise3Linear
+                | ValueNoise3Cubic
+                | Turbulence3 { .. }
+                | Fbm3 { .. }
+                | Turbulence4 { .. }
+                | Fbm4 { .. }
+                | Turbulence3Band { .. }
+                | Fbm3Band { .. }
+                | Turbulence4Band { .. }
+                | Fbm4Band { .. }
+        )
+    }
+
+    /// Intrinsics over four dimensions (x, y, z, t): what a texture that
+    /// never reads `time` must not pay for after specialisation.
+    pub fn is_4d(self) -> bool {
+        use Intrinsic::*;
+        matches!(
+            self,
+            Noise4 | Turbulence4 { .. } | Fbm4 { .. } | Turbulence4Band { .. } | Fbm4Band { .. }
+        )
+    }
+
+    /// The variant name in lower case, for disassembly (`turbulence3band`).
+    pub fn lowercase_name(self) -> String {
+        format!("{self:?}")
+            .split([' ', '{'])
+            .next()
+            .unwrap_or_default()
+            .to_lowercase()
+    }
+}
+
+/// Evaluate `intrinsic` on scalar `args` (length [`Intrinsic::arity`]).
+pub fn eval_intrinsic<R: Real>(intrinsic: Intrinsic, args: &[R]) -> R {
+    use Intrinsic::*;
+    debug_assert_eq!(args.len(), intrinsic.arity());
+    let zero = R::ZERO;
+    let one = R::ONE;
+    match intrinsic {
+        Sin => args[0].sin(),
+        Cos => args[0].cos(),
+        Tan => args[0].tan(),
+        Asin => clamp(args[0], -one, one).asin(),
+        Acos => clamp(args[0], -one, one).acos(),
+        Atan => args[0].atan(),
+        Atan2 => args[0].atan2(args[1]),
+        Sqrt => {
+            let x = args[0];
+            if x < zero { zero } else { x.sqrt() }
+        }
+        Exp => args[0].exp(),
+        Log => {
+            let x = args[0];
+            if x <= zero { zero } else { x.ln() }
+        }
+        Pow => pow(args[0], args[1]),
+        Abs => args[0].abs(),
+        Floor => args[0].floor(),
+        Ceil => args[0].ceil(),
+        Fract => args[0] - args[0].floor(),
+        Mod => {
+            let (x, y) = (args[0], args[1]);
+            if y == zero {
+                zero
+            } else {
+                x - y * (x / y).floor()
+            }
+        }
+        Sign => {
+            let x = args[0];
+            if x > zero {
+                one
+            } else if x < zero {
+                -one
+            } else if x == zero {
+                zero
+            } else {
+                x
+            }
+        }
+        Min => min(args[0], args[1]),
+        Max => max(args[0], args[1]),
+        Clamp => clamp(args[0], args[1], args[2]),
+        Mix => args[0] + (args[1] - args[0]) * args[2],
+        Step => {
+            if args[1] < args[0] {
+                zero
+            } else {
+                one
+            }
+        }
+        Smoothstep => {
+            let t = clamp(safe_div(args[2] - args[0], args[1] - args[0]), zero, one);
+            t * t * (R::from_f64(3.0) - R::from_f64(2.0) * t)
+        }
+        Noise3 => R::noise3(args[0], args[1], args[2]),
+        Noise4 => R::noise4(args[0], args[1], args[2], args[3]),
+        ValueNoise3Linear => R::value_noise3_linear(args[0], args[1], args[2]),
+        ValueNoise3Cubic => R::value_noise3_cubic(args[0], args[1], args[2]),
+        Turbulence3 { octaves } => R::turbulence3(args[0], args[1], args[2], octaves),
+        Fbm3 { octaves } => R::fbm3(args[0], args[1], args[2], octaves),
+        Turbulence4 { octaves } => R::turbulence4(args[0], args[1], args[2], args[3], octaves),
+        Fbm4 { octaves } => R::fbm4(args[0], args[1], args[2], args[3], octaves),
+        Turbulence3Band { max_octaves } => {
+            R::turbulence3_band(args[0], args[1], args[2], args[3], max_octaves)
+        }
+        Fbm3Band { max_octaves } => R::fbm3_band(args[0], args[1], args[2], args[3], max_octaves),
+        Turbulence4Band { max_octaves } => {
+            R::turbulence4_band(args[0], args[1], args[2], args[3], args[4], max_octaves)
+        }
+        Fbm4Band { max_octaves } => {
+            R::fbm4_band(args[0], args[1], args[2], args[3], args[4], max_octaves)
+        }
+        Spline { .. } => R::spline_catmull_rom(args[0], &args[1..]),
+        SplineLinear { .. } => R::spline_linear(args[0], &args[1..]),
+    }
+}
+
+/// `a / b`, and 0 when `b == 0`: the IR's `DivF` rule.
+pub fn safe_div<R: Real>(a: R, b: R) -> R {
+    if b == R::ZERO { R::ZERO } else { a / b }
+}
+
+fn min<R: Real>(a: R, b: R) -> R {
+    if b < a { b } else { a }
+}
+
+fn max<R: Real>(a: R, b: R) -> R {
+    if b > a { b } else { a }
+}
+
+fn clamp<R: Real>(x: R, lo: R, hi: R) -> R {
+    min(max(x, lo), hi)
+}
+
+/// `pow` with the domain rule of the module table: negative bases only with
+/// integral exponents, and `0^y` for negative `y` is 0 rather than +inf.
+fn pow<R: Real>(x: R, y: R) -> R {
+    if x < R::ZERO && y.floor() != y {
+        return R::ZERO;
+    }
+    if x == R::ZERO && y < R::ZERO {
+        return R::ZERO;
+    }
+    x.powf(y)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn eval1(intrinsic: Intrinsic, x: f64) -> f64 {
+        eval_intrinsic::<f64>(intrinsic, &[x])
+    }
+
+    #[test]
+    fn out_of_domain_arguments_give_zero() {
+        assert_eq!(eval1(Intrinsic::Sqrt, -4.0), 0.0);
+        assert_eq!(eval1(Intrinsic::Log, 0.0), 0.0);
+        assert_eq!(eval1(Intrinsic::Log, -1.0), 0.0);
+        assert_eq!(eval_intrinsic::<f64>(Intrinsic::Pow, &[-2.0, 0.5]), 0.0);
+        assert_eq!(eval_intrinsic::<f64>(Intrinsic::Pow, &[0.0, -1.0]), 0.0);
+        assert_eq!(eval_intrinsic::<f64>(Intrinsic::Mod, &[5.0, 0.0]), 0.0);
+        assert_eq!(eval1(Intrinsic::Asin, 2.0), std::f64::consts::FRAC_PI_2);
+        assert_eq!(eval1(Intrinsic::Acos, -7.0), std::f64::consts::PI);
+    }
+
+    #[test]
+    fn in_domain_arguments_follow_the_textbook_formulas() {
+        assert_eq!(eval1(Intrinsic::Sqrt, 9.0), 3.0);
+        assert_eq!(eval_intrinsic::<f64>(Intrinsic::Pow, &[-2.0, 3.0]), -8.0);
+        // GLSL mod takes the sign of the divisor: -1 mod 3 = 2.
+        assert_eq!(eval_intrinsic::<f64>(Intrinsic::Mod, &[-1.0, 3.0]), 2.0);
+        assert_eq!(eval1(Intrinsic::Fract, -0.25), 0.75);
+        assert_eq!(eval_intrinsic::<f64>(Intrinsic::Step, &[0.5, 0.4]), 0.0);
+        assert_eq!(eval_intrinsic::<f64>(Intrinsic::Step, &[0.5, 0.5]), 1.0);
+        assert_eq!(
+            eval_intrinsic::<f64>(Intrinsic::Smoothstep, &[0.0, 2.0, 1.0]),
+            0.5
+        );
+        // Degenerate edges: the division rule makes t = 0.
+        assert_eq!(
+            eval_intrinsic::<f64>(Intrinsic::Smoothstep, &[1.0, 1.0, 5.0]),
+            0.0
+        );
+        assert_eq!(
+            eval_intrinsic::<f64>(Intrinsic::Mix, &[2.0, 4.0, 0.25]),
+            2.5
+        );
+    }
+
+    #[test]
+    fn sign_distinguishes_nan_and_zero() {
+        assert_eq!(eval1(Intrinsic::Sign, -3.0), -1.0);
+        assert_eq!(eval1(Intrinsic::Sign, 0.0), 0.0);
+        assert!(eval1(Intrinsic::Sign, f64::NAN).is_nan());
+    }
+
+    #[test]
+    fn arity_matches_spline_knot_count() {
+        assert_eq!(Intrinsic::Spline { knots: 4 }.arity(), 5);
+        assert_eq!(Intrinsic::Turbulence4Band { max_octaves: 8 }.arity(), 5);
+    }
+}
