@@ -53,7 +53,10 @@ pub fn eliminate_common_subexpressions(function: &mut Function) {
 }
 
 fn lookup(scopes: &[HashMap<Key, ValueId>], key: &Key) -> Option<ValueId> {
-    scopes.iter().rev().find_map(|scope| scope.get(key).copied())
+    scopes
+        .iter()
+        .rev()
+        .find_map(|scope| scope.get(key).copied())
 }
 
 fn cse_region(

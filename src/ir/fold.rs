@@ -28,11 +28,7 @@ pub fn fold_constants(function: &mut Function) {
     function.body = body;
 }
 
-fn fold_region(
-    function: &Function,
-    body: &mut [Stmt],
-    constants: &mut HashMap<ValueId, Constant>,
-) {
+fn fold_region(function: &Function, body: &mut [Stmt], constants: &mut HashMap<ValueId, Constant>) {
     for stmt in body.iter_mut() {
         match &mut stmt.kind {
             StmtKind::Def { dst, op } => {
@@ -214,7 +210,10 @@ mod tests {
             Op::Const(Constant::Float(6f64.sqrt()))
         );
         let expected = eval_intrinsic::<f64>(Intrinsic::Noise3, &[6f64.sqrt(), 2.0, 3.0]);
-        assert_eq!(def_op(&function, noise), Op::Const(Constant::Float(expected)));
+        assert_eq!(
+            def_op(&function, noise),
+            Op::Const(Constant::Float(expected))
+        );
     }
 
     #[test]
@@ -229,13 +228,22 @@ mod tests {
         let plus_zero = b.binary(BinaryOp::AddF, x, zero);
         let minus_zero = b.binary(BinaryOp::SubF, x, zero);
         b.finish();
-        output(&mut function, vec![times_one, times_zero, plus_zero, minus_zero]);
+        output(
+            &mut function,
+            vec![times_one, times_zero, plus_zero, minus_zero],
+        );
         fold_constants(&mut function);
         assert_eq!(def_op(&function, times_one), Op::Copy(x));
         assert_eq!(def_op(&function, minus_zero), Op::Copy(x));
         // x * 0 is NaN for infinite x, and -0 + 0 is +0: not identities.
-        assert_eq!(def_op(&function, times_zero), Op::Binary(BinaryOp::MulF, x, zero));
-        assert_eq!(def_op(&function, plus_zero), Op::Binary(BinaryOp::AddF, x, zero));
+        assert_eq!(
+            def_op(&function, times_zero),
+            Op::Binary(BinaryOp::MulF, x, zero)
+        );
+        assert_eq!(
+            def_op(&function, plus_zero),
+            Op::Binary(BinaryOp::AddF, x, zero)
+        );
     }
 
     #[test]
@@ -249,17 +257,29 @@ mod tests {
         b.finish();
         output(&mut function, vec![sum]);
         fold_constants(&mut function);
-        assert_eq!(def_op(&function, sum), Op::Binary(BinaryOp::AddF, variable, two));
+        assert_eq!(
+            def_op(&function, sum),
+            Op::Binary(BinaryOp::AddF, variable, two)
+        );
     }
 
     #[test]
     fn integer_arithmetic_wraps_and_division_by_zero_is_zero() {
         use Constant::Int;
-        assert_eq!(eval_binary(BinaryOp::AddI, Int(i32::MAX), Int(1)), Int(i32::MIN));
-        assert_eq!(eval_binary(BinaryOp::MulI, Int(1 << 16), Int(1 << 16)), Int(0));
+        assert_eq!(
+            eval_binary(BinaryOp::AddI, Int(i32::MAX), Int(1)),
+            Int(i32::MIN)
+        );
+        assert_eq!(
+            eval_binary(BinaryOp::MulI, Int(1 << 16), Int(1 << 16)),
+            Int(0)
+        );
         assert_eq!(eval_binary(BinaryOp::DivI, Int(7), Int(0)), Int(0));
         assert_eq!(eval_binary(BinaryOp::RemI, Int(7), Int(0)), Int(0));
-        assert_eq!(eval_binary(BinaryOp::DivI, Int(i32::MIN), Int(-1)), Int(i32::MIN));
+        assert_eq!(
+            eval_binary(BinaryOp::DivI, Int(i32::MIN), Int(-1)),
+            Int(i32::MIN)
+        );
         assert_eq!(eval_binary(BinaryOp::RemI, Int(i32::MIN), Int(-1)), Int(0));
         assert_eq!(eval_unary(UnaryOp::NegI, Int(i32::MIN)), Int(i32::MIN));
         assert_eq!(

@@ -67,7 +67,10 @@ pub fn propagate(function: &mut Function) {
     slice_sorted.sort();
     for v in slice_sorted {
         let fp = if function.is_mutable(v) {
-            let name = function.values[v.index()].name.as_ref().map(|n| format!("fp({n})"));
+            let name = function.values[v.index()]
+                .name
+                .as_ref()
+                .map(|n| format!("fp({n})"));
             function.new_variable(ScalarType::Float, name)
         } else {
             function.new_value(ScalarType::Float)
@@ -313,10 +316,7 @@ fn footprint_rule(e: &mut Emitter, op: &Op, fp: &HashMap<ValueId, ValueId>) -> V
 
 /// The footprint of a point: the largest lane footprint (see the module
 /// documentation). Emitted by the lowering before a band-limited call.
-pub fn point_footprint(
-    builder: &mut super::Builder,
-    lanes: &[ValueId],
-) -> ValueId {
+pub fn point_footprint(builder: &mut super::Builder, lanes: &[ValueId]) -> ValueId {
     let mut widest = builder.def(ScalarType::Float, Op::FootprintOf(lanes[0]));
     for &lane in &lanes[1..] {
         let fp = builder.def(ScalarType::Float, Op::FootprintOf(lane));
@@ -360,7 +360,11 @@ mod tests {
         assert_eq!(function.count_calls(|i| i == Intrinsic::Cos), 0);
         // Evaluate with the VM-independent constant folder: bind the globals.
         let mut folded = function.clone();
-        let globals = [(GlobalLane::Px, 0.3), (GlobalLane::Py, -2.0), (GlobalLane::Pz, 5.0)];
+        let globals = [
+            (GlobalLane::Px, 0.3),
+            (GlobalLane::Py, -2.0),
+            (GlobalLane::Pz, 5.0),
+        ];
         bind_globals(&mut folded.body, &globals, 0.01);
         crate::ir::fold::fold_constants(&mut folded);
         crate::ir::cse::eliminate_common_subexpressions(&mut folded);

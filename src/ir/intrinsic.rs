@@ -79,26 +79,46 @@ pub enum Intrinsic {
     /// Value lattice noise, cubic (smoothstep-weighted) interpolation.
     ValueNoise3Cubic,
     /// `sum_{i < octaves} |noise(2^i p)| / 2^i` (Watt §8.7.2), unfiltered.
-    Turbulence3 { octaves: u32 },
+    Turbulence3 {
+        octaves: u32,
+    },
     /// Signed sibling of `Turbulence3`.
-    Fbm3 { octaves: u32 },
+    Fbm3 {
+        octaves: u32,
+    },
     /// 4D turbulence over (x, y, z, t).
-    Turbulence4 { octaves: u32 },
+    Turbulence4 {
+        octaves: u32,
+    },
     /// 4D fBm over (x, y, z, t).
-    Fbm4 { octaves: u32 },
+    Fbm4 {
+        octaves: u32,
+    },
     /// Band-limited turbulence: arguments (x, y, z, footprint); octaves
     /// finer than the footprint are dropped and faded in smoothly.
-    Turbulence3Band { max_octaves: u32 },
+    Turbulence3Band {
+        max_octaves: u32,
+    },
     /// Band-limited fBm, arguments (x, y, z, footprint).
-    Fbm3Band { max_octaves: u32 },
+    Fbm3Band {
+        max_octaves: u32,
+    },
     /// Band-limited 4D turbulence, arguments (x, y, z, t, footprint).
-    Turbulence4Band { max_octaves: u32 },
+    Turbulence4Band {
+        max_octaves: u32,
+    },
     /// Band-limited 4D fBm, arguments (x, y, z, t, footprint).
-    Fbm4Band { max_octaves: u32 },
+    Fbm4Band {
+        max_octaves: u32,
+    },
     /// Catmull-Rom spline through `knots` values: arguments (t, k_0 .. k_{n-1}).
-    Spline { knots: u32 },
+    Spline {
+        knots: u32,
+    },
     /// Piecewise-linear spline through `knots` values: (t, k_0 .. k_{n-1}).
-    SplineLinear { knots: u32 },
+    SplineLinear {
+        knots: u32,
+    },
 }
 
 impl Intrinsic {

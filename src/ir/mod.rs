@@ -45,10 +45,11 @@ pub mod cse;
 pub mod dce;
 pub mod fold;
 pub mod footprint;
+pub mod interp;
 pub mod intrinsic;
 pub mod print;
-pub mod semantics_real;
 pub mod promote;
+pub mod semantics_real;
 pub mod specialise;
 pub mod unroll;
 pub mod validate;
@@ -285,7 +286,10 @@ pub enum Op {
     Const(Constant),
     Global(GlobalLane),
     /// Lane `lane` of parameter `param` (an index into [`Function::params`]).
-    Param { param: u32, lane: u32 },
+    Param {
+        param: u32,
+        lane: u32,
+    },
     Copy(ValueId),
     Unary(UnaryOp, ValueId),
     Binary(BinaryOp, ValueId, ValueId),

@@ -51,7 +51,12 @@ fn print_body(function: &Function, body: &[Stmt], depth: usize, out: &mut String
     for stmt in body {
         match &stmt.kind {
             StmtKind::Def { dst, op } => {
-                let _ = writeln!(out, "{indent}{} = {}", name(function, *dst), print_op(function, op));
+                let _ = writeln!(
+                    out,
+                    "{indent}{} = {}",
+                    name(function, *dst),
+                    print_op(function, op)
+                );
             }
             StmtKind::If {
                 cond,

@@ -25,10 +25,23 @@ pub struct Specialisation {
 
 #[derive(Clone, Debug, PartialEq)]
 pub enum SpecialiseError {
-    UnknownParameter { name: String, known: Vec<String> },
-    WrongLaneCount { name: String, expected: usize, found: usize },
-    WrongType { name: String, expected: String },
-    UnknownOutput { name: String, known: Vec<String> },
+    UnknownParameter {
+        name: String,
+        known: Vec<String>,
+    },
+    WrongLaneCount {
+        name: String,
+        expected: usize,
+        found: usize,
+    },
+    WrongType {
+        name: String,
+        expected: String,
+    },
+    UnknownOutput {
+        name: String,
+        known: Vec<String>,
+    },
 }
 
 impl fmt::Display for SpecialiseError {
@@ -37,7 +50,11 @@ impl fmt::Display for SpecialiseError {
             SpecialiseError::UnknownParameter { name, known } => write!(
                 f,
                 "unknown parameter `{name}`; the texture's parameters are: {}",
-                if known.is_empty() { "(none)".to_string() } else { known.join(", ") }
+                if known.is_empty() {
+                    "(none)".to_string()
+                } else {
+                    known.join(", ")
+                }
             ),
             SpecialiseError::WrongLaneCount {
                 name,

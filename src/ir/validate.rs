@@ -14,7 +14,10 @@ pub fn validate(function: &Function) -> Result<(), String> {
     for output in &function.outputs {
         for &lane in &output.lanes {
             if !function.is_mutable(lane) && !scope.contains(&lane) {
-                return Err(format!("output {} reads {lane:?}, not in scope", output.name));
+                return Err(format!(
+                    "output {} reads {lane:?}, not in scope",
+                    output.name
+                ));
             }
         }
     }
@@ -36,7 +39,10 @@ fn expect(function: &Function, v: ValueId, ty: ScalarType) -> Result<(), String>
     if function.ty(v) == ty {
         Ok(())
     } else {
-        Err(format!("{v:?} has type {:?}, expected {ty:?}", function.ty(v)))
+        Err(format!(
+            "{v:?} has type {:?}, expected {ty:?}",
+            function.ty(v)
+        ))
     }
 }
 

@@ -1,2 +1,17 @@
 //! The bytecode and the batched virtual machine.
+//!
+//! [`bytecode`] is the one instruction enum, [`emit`] turns optimised IR
+//! into [`emit::Code`] (with a span table beside the instructions),
+//! [`exec`] runs it over batches of lanes under static lane masks,
+//! [`disasm`] prints it, and [`program`] is the library API the renderer
+//! and the CLI call.
+
+pub mod bytecode;
+pub mod disasm;
+pub mod emit;
+pub mod exec;
 pub mod noise_bridge;
+pub mod program;
+
+pub use exec::{DEFAULT_LANES, RuntimeError, Scratch};
+pub use program::{CompiledTexture, GlobalSlices, Program};

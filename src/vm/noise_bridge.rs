@@ -38,7 +38,11 @@ fn perm(index: usize) -> usize {
 fn cell<R: Real>(x: R) -> (usize, R) {
     let floor = x.floor();
     let wrapped = floor.to_f64().rem_euclid(256.0);
-    let cell = if wrapped.is_finite() { wrapped as usize } else { 0 };
+    let cell = if wrapped.is_finite() {
+        wrapped as usize
+    } else {
+        0
+    };
     (cell & 255, x - floor)
 }
 
@@ -150,7 +154,7 @@ fn fractal<R: Real>(octaves: f64, mut sample: impl FnMut(R) -> R) -> R {
 /// footprint`, as a fractional count so the last octave fades in.
 fn band_octaves<R: Real>(footprint: R, max_octaves: u32) -> f64 {
     let footprint = footprint.to_f64();
-    if !(footprint > 0.0) {
+    if footprint.is_nan() || footprint <= 0.0 {
         return max_octaves as f64;
     }
     let octaves = (-footprint.log2()).clamp(0.0, max_octaves as f64);
@@ -180,7 +184,9 @@ pub fn turbulence3_band<R: Real>(x: R, y: R, z: R, fp: R, max_octaves: u32) -> R
 }
 
 pub fn fbm3_band<R: Real>(x: R, y: R, z: R, fp: R, max_octaves: u32) -> R {
-    fractal(band_octaves(fp, max_octaves), |f| noise3(x * f, y * f, z * f))
+    fractal(band_octaves(fp, max_octaves), |f| {
+        noise3(x * f, y * f, z * f)
+    })
 }
 
 pub fn turbulence4_band<R: Real>(x: R, y: R, z: R, t: R, fp: R, max_octaves: u32) -> R {
@@ -212,7 +218,12 @@ pub fn spline_catmull_rom<R: Real>(t: R, knots: &[R]) -> R {
         0
     };
     let x = x - R::from_f64(span as f64);
-    let (k0, k1, k2, k3) = (knots[span], knots[span + 1], knots[span + 2], knots[span + 3]);
+    let (k0, k1, k2, k3) = (
+        knots[span],
+        knots[span + 1],
+        knots[span + 2],
+        knots[span + 3],
+    );
     let half = R::from_f64(0.5);
     let c0 = -half * k0 + R::from_f64(1.5) * k1 - R::from_f64(1.5) * k2 + half * k3;
     let c1 = k0 - R::from_f64(2.5) * k1 + R::from_f64(2.0) * k2 - half * k3;

@@ -1,0 +1,347 @@
+//! The batched interpreter: runs [`Code`] over `LANES` samples at once.
+//!
+//! Registers are structure-of-arrays (`[R; LANES]` per register), so every
+//! instruction is a tight loop over lanes that the compiler vectorises, and
+//! the dispatch cost (one `match` per instruction) is paid once per batch,
+//! not once per sample. Noise instructions call the noise library's batch
+//! forms once per batch. [`Scratch`] is allocated once per thread; running
+//! a batch allocates nothing.
+
+// Lane loops index several same-length arrays by the lane number; that
+// form is the one the compiler vectorises and the clearest to read.
+#![allow(clippy::needless_range_loop)]
+
+use super::bytecode::Inst;
+use super::emit::{Code, Reg};
+use crate::ir::intrinsic::eval_intrinsic;
+use crate::ir::semantics_real::Real;
+use crate::ir::{Constant, MAX_LOOP_TRIPS, SourceSpan};
+
+/// The default batch width. 32 lanes measured fastest on marble (see
+/// `benches/vm.rs`): wide enough to amortise dispatch, narrow enough that
+/// a few hundred registers stay in L1/L2.
+pub const DEFAULT_LANES: usize = 32;
+
+/// A runtime error, pointing at the script.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RuntimeError {
+    pub message: String,
+    pub span: SourceSpan,
+}
+
+impl std::fmt::Display for RuntimeError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} (at bytes {}..{})",
+            self.message, self.span.start, self.span.end
+        )
+    }
+}
+
+impl std::error::Error for RuntimeError {}
+
+/// Per-thread register files for one program.
+pub struct Scratch<R: Real, const LANES: usize> {
+    pub(crate) f: Vec<[R; LANES]>,
+    pub(crate) i: Vec<[i32; LANES]>,
+    pub(crate) b: Vec<[bool; LANES]>,
+    /// Lane-by-lane argument staging for `CallN`.
+    arguments: Vec<R>,
+    /// Print every instruction and its lane-0 result to stderr.
+    pub trace: bool,
+}
+
+impl<R: Real, const LANES: usize> Scratch<R, LANES> {
+    /// Registers for `code`, with its constants filled in.
+    pub fn new(code: &Code) -> Self {
+        let mut scratch = Scratch {
+            f: vec![[R::ZERO; LANES]; code.float_registers as usize],
+            i: vec![[0; LANES]; code.int_registers as usize],
+            b: vec![[false; LANES]; code.bool_registers as usize],
+            arguments: vec![R::ZERO; code.arguments.len().max(1)],
+            trace: false,
+        };
+        for &(reg, constant) in &code.constants {
+            match (reg, constant) {
+                (Reg::F(r), Constant::Float(x)) => scratch.f[r as usize] = [R::from_f64(x); LANES],
+                (Reg::I(r), Constant::Int(x)) => scratch.i[r as usize] = [x; LANES],
+                (Reg::B(r), Constant::Bool(x)) => scratch.b[r as usize] = [x; LANES],
+                _ => panic!("constant {constant:?} in register {reg:?}"),
+            }
+        }
+        scratch
+    }
+
+    /// Lane values of a register as floats (ints converted, bools 0/1).
+    pub fn read(&self, reg: Reg, lane: usize) -> R {
+        match reg {
+            Reg::F(r) => self.f[r as usize][lane],
+            Reg::I(r) => R::from_i32(self.i[r as usize][lane]),
+            Reg::B(r) => {
+                if self.b[r as usize][lane] {
+                    R::ONE
+                } else {
+                    R::ZERO
+                }
+            }
+        }
+    }
+}
+
+macro_rules! lanes2 {
+    ($regs:expr, $dst:expr, $a:expr, $b:expr, |$x:ident, $y:ident| $e:expr) => {{
+        let a = $regs[$a as usize];
+        let b = $regs[$b as usize];
+        let d = &mut $regs[$dst as usize];
+        for l in 0..LANES {
+            let ($x, $y) = (a[l], b[l]);
+            d[l] = $e;
+        }
+    }};
+}
+
+macro_rules! compare {
+    ($s:expr, $file:ident, $dst:expr, $a:expr, $b:expr, |$x:ident, $y:ident| $e:expr) => {{
+        let a = $s.$file[$a as usize];
+        let b = $s.$file[$b as usize];
+        let d = &mut $s.b[$dst as usize];
+        for l in 0..LANES {
+            let ($x, $y) = (a[l], b[l]);
+            d[l] = $e;
+        }
+    }};
+}
+
+/// Run `code` over one batch whose inputs are already in `scratch` (globals
+/// filled and the valid mask set).
+pub fn run<R: Real, const LANES: usize>(
+    code: &Code,
+    s: &mut Scratch<R, LANES>,
+) -> Result<(), RuntimeError> {
+    let mut pc = 0usize;
+    let instructions = &code.instructions;
+    while pc < instructions.len() {
+        let inst = instructions[pc];
+        pc += 1;
+        match inst {
+            Inst::AddF { dst, a, b } => lanes2!(s.f, dst, a, b, |x, y| x + y),
+            Inst::SubF { dst, a, b } => lanes2!(s.f, dst, a, b, |x, y| x - y),
+            Inst::MulF { dst, a, b } => lanes2!(s.f, dst, a, b, |x, y| x * y),
+            Inst::DivF { dst, a, b } => {
+                lanes2!(s.f, dst, a, b, |x, y| if y == R::ZERO {
+                    R::ZERO
+                } else {
+                    x / y
+                })
+            }
+            Inst::NegF { dst, a } => {
+                let a = s.f[a as usize];
+                let d = &mut s.f[dst as usize];
+                for l in 0..LANES {
+                    d[l] = -a[l];
+                }
+            }
+            Inst::AddI { dst, a, b } => lanes2!(s.i, dst, a, b, |x, y| x.wrapping_add(y)),
+            Inst::SubI { dst, a, b } => lanes2!(s.i, dst, a, b, |x, y| x.wrapping_sub(y)),
+            Inst::MulI { dst, a, b } => lanes2!(s.i, dst, a, b, |x, y| x.wrapping_mul(y)),
+            Inst::DivI { dst, a, b } => {
+                lanes2!(s.i, dst, a, b, |x, y| crate::ir::fold::div_int(x, y))
+            }
+            Inst::RemI { dst, a, b } => {
+                lanes2!(s.i, dst, a, b, |x, y| crate::ir::fold::rem_int(x, y))
+            }
+            Inst::NegI { dst, a } => {
+                let a = s.i[a as usize];
+                let d = &mut s.i[dst as usize];
+                for l in 0..LANES {
+                    d[l] = a[l].wrapping_neg();
+                }
+            }
+            Inst::LtF { dst, a, b } => compare!(s, f, dst, a, b, |x, y| x < y),
+            Inst::LeF { dst, a, b } => compare!(s, f, dst, a, b, |x, y| x <= y),
+            Inst::EqF { dst, a, b } => compare!(s, f, dst, a, b, |x, y| x == y),
+            Inst::NeF { dst, a, b } => compare!(s, f, dst, a, b, |x, y| x != y),
+            Inst::LtI { dst, a, b } => compare!(s, i, dst, a, b, |x, y| x < y),
+            Inst::LeI { dst, a, b } => compare!(s, i, dst, a, b, |x, y| x <= y),
+            Inst::EqI { dst, a, b } => compare!(s, i, dst, a, b, |x, y| x == y),
+            Inst::NeI { dst, a, b } => compare!(s, i, dst, a, b, |x, y| x != y),
+            Inst::AndB { dst, a, b } => lanes2!(s.b, dst, a, b, |x, y| x & y),
+            Inst::AndNotB { dst, a, b } => lanes2!(s.b, dst, a, b, |x, y| x & !y),
+            Inst::OrB { dst, a, b } => lanes2!(s.b, dst, a, b, |x, y| x | y),
+            Inst::EqB { dst, a, b } => lanes2!(s.b, dst, a, b, |x, y| x == y),
+            Inst::NeB { dst, a, b } => lanes2!(s.b, dst, a, b, |x, y| x != y),
+            Inst::NotB { dst, a } => {
+                let a = s.b[a as usize];
+                let d = &mut s.b[dst as usize];
+                for l in 0..LANES {
+                    d[l] = !a[l];
+                }
+            }
+            Inst::IntToFloat { dst, a } => {
+                let a = s.i[a as usize];
+                let d = &mut s.f[dst as usize];
+                for l in 0..LANES {
+                    d[l] = R::from_i32(a[l]);
+                }
+            }
+            Inst::FloatToInt { dst, a } => {
+                let a = s.f[a as usize];
+                let d = &mut s.i[dst as usize];
+                for l in 0..LANES {
+                    d[l] = a[l].to_i32();
+                }
+            }
+            Inst::SelectF { dst, cond, a, b } => {
+                let c = s.b[cond as usize];
+                let (a, b) = (s.f[a as usize], s.f[b as usize]);
+                let d = &mut s.f[dst as usize];
+                for l in 0..LANES {
+                    d[l] = if c[l] { a[l] } else { b[l] };
+                }
+            }
+            Inst::SelectI { dst, cond, a, b } => {
+                let c = s.b[cond as usize];
+                let (a, b) = (s.i[a as usize], s.i[b as usize]);
+                let d = &mut s.i[dst as usize];
+                for l in 0..LANES {
+                    d[l] = if c[l] { a[l] } else { b[l] };
+                }
+            }
+            Inst::SelectB { dst, cond, a, b } => {
+                let c = s.b[cond as usize];
+                let (a, b) = (s.b[a as usize], s.b[b as usize]);
+                let d = &mut s.b[dst as usize];
+                for l in 0..LANES {
+                    d[l] = if c[l] { a[l] } else { b[l] };
+                }
+            }
+            Inst::MovF { dst, src } => s.f[dst as usize] = s.f[src as usize],
+            Inst::MovI { dst, src } => s.i[dst as usize] = s.i[src as usize],
+            Inst::MovB { dst, src } => s.b[dst as usize] = s.b[src as usize],
+            Inst::MovFMasked { dst, src, mask } => {
+                let (m, src) = (s.b[mask as usize], s.f[src as usize]);
+                let d = &mut s.f[dst as usize];
+                for l in 0..LANES {
+                    if m[l] {
+                        d[l] = src[l];
+                    }
+                }
+            }
+            Inst::MovIMasked { dst, src, mask } => {
+                let (m, src) = (s.b[mask as usize], s.i[src as usize]);
+                let d = &mut s.i[dst as usize];
+                for l in 0..LANES {
+                    if m[l] {
+                        d[l] = src[l];
+                    }
+                }
+            }
+            Inst::MovBMasked { dst, src, mask } => {
+                let (m, src) = (s.b[mask as usize], s.b[src as usize]);
+                let d = &mut s.b[dst as usize];
+                for l in 0..LANES {
+                    if m[l] {
+                        d[l] = src[l];
+                    }
+                }
+            }
+            Inst::Math1 { f, dst, a } => {
+                let a = s.f[a as usize];
+                let d = &mut s.f[dst as usize];
+                for l in 0..LANES {
+                    d[l] = eval_intrinsic(f, &[a[l]]);
+                }
+            }
+            Inst::Math2 { f, dst, a, b } => {
+                let (a, b) = (s.f[a as usize], s.f[b as usize]);
+                let d = &mut s.f[dst as usize];
+                for l in 0..LANES {
+                    d[l] = eval_intrinsic(f, &[a[l], b[l]]);
+                }
+            }
+            Inst::Math3 { f, dst, a, b, c } => {
+                let (a, b, c) = (s.f[a as usize], s.f[b as usize], s.f[c as usize]);
+                let d = &mut s.f[dst as usize];
+                for l in 0..LANES {
+                    d[l] = eval_intrinsic(f, &[a[l], b[l], c[l]]);
+                }
+            }
+            Inst::Noise3 { dst, x, y, z } => {
+                let (x, y, z) = (s.f[x as usize], s.f[y as usize], s.f[z as usize]);
+                R::noise3_batch(&x, &y, &z, &mut s.f[dst as usize]);
+            }
+            Inst::Turbulence3 {
+                dst,
+                x,
+                y,
+                z,
+                octaves,
+            } => {
+                let (x, y, z) = (s.f[x as usize], s.f[y as usize], s.f[z as usize]);
+                R::turbulence3_batch(&x, &y, &z, octaves, &mut s.f[dst as usize]);
+            }
+            Inst::Turbulence3Band {
+                dst,
+                x,
+                y,
+                z,
+                footprint,
+                max_octaves,
+            } => {
+                let (x, y, z) = (s.f[x as usize], s.f[y as usize], s.f[z as usize]);
+                let fp = s.f[footprint as usize];
+                R::turbulence3_band_batch(&x, &y, &z, &fp, max_octaves, &mut s.f[dst as usize]);
+            }
+            Inst::CallN {
+                f,
+                dst,
+                first,
+                count,
+            } => {
+                let registers = &code.arguments[first as usize..(first + count) as usize];
+                for l in 0..LANES {
+                    for (slot, &reg) in registers.iter().enumerate() {
+                        s.arguments[slot] = s.f[reg as usize][l];
+                    }
+                    s.f[dst as usize][l] = eval_intrinsic(f, &s.arguments[..count as usize]);
+                }
+            }
+            Inst::Jump { target } => pc = target as usize,
+            Inst::BranchIfNone { mask, target } => {
+                if !s.b[mask as usize].iter().any(|&m| m) {
+                    pc = target as usize;
+                }
+            }
+            Inst::LoopGuard { start, end, mask } => {
+                let (start, end, m) = (s.i[start as usize], s.i[end as usize], s.b[mask as usize]);
+                for l in 0..LANES {
+                    if m[l] && end[l] as i64 - start[l] as i64 > MAX_LOOP_TRIPS {
+                        return Err(RuntimeError {
+                            message: format!(
+                                "loop would run {} times, more than the maximum of {MAX_LOOP_TRIPS}",
+                                end[l] as i64 - start[l] as i64
+                            ),
+                            span: code.spans[pc - 1],
+                        });
+                    }
+                }
+            }
+        }
+        if s.trace {
+            trace_line(code, pc - 1, s);
+        }
+    }
+    Ok(())
+}
+
+fn trace_line<R: Real, const LANES: usize>(code: &Code, pc: usize, s: &Scratch<R, LANES>) {
+    let text = super::disasm::instruction_text(code, pc);
+    match code.instructions[pc].float_dst() {
+        Some(dst) => eprintln!(
+            "trace {pc:5}: {text:<48} ; lane0 = {:?}",
+            s.f[dst as usize][0]
+        ),
+        None => eprintln!("trace {pc:5}: {text}"),
+    }
+}

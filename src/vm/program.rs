@@ -1,0 +1,301 @@
+//! The library API: a compiled texture, specialised into a [`Program`], run
+//! over batches of shading samples.
+//!
+//! ```
+//! use texl::ir::{Builder, Function, GlobalLane, Intrinsic, OutputInfo, BinaryOp};
+//! use texl::ir::specialise::Specialisation;
+//! use texl::vm::{CompiledTexture, GlobalSlices, DEFAULT_LANES};
+//!
+//! // A texture `noise(P * 2)`, built as IR (the front end normally does this).
+//! let mut function = Function::new("doubled_noise");
+//! let mut b = Builder::new(&mut function);
+//! let two = b.const_f(2.0);
+//! let lanes: Vec<_> = [GlobalLane::Px, GlobalLane::Py, GlobalLane::Pz]
+//!     .into_iter()
+//!     .map(|g| { let p = b.global(g); b.binary(BinaryOp::MulF, p, two) })
+//!     .collect();
+//! let value = b.call(Intrinsic::Noise3, lanes);
+//! b.finish();
+//! function.outputs.push(OutputInfo { name: String::new(), type_name: "float".into(), lanes: vec![value] });
+//!
+//! // Compile once, specialise per material; share the Program across threads.
+//! let texture = CompiledTexture::from_ir(function);
+//! let program = texture.specialise(&Specialisation::default()).unwrap();
+//!
+//! // Each thread owns its scratch registers; evaluation allocates nothing.
+//! let mut scratch = program.new_scratch::<f32, DEFAULT_LANES>();
+//! let xs = [0.1f32, 0.7, 1.3];
+//! let ys = [0.2f32, 0.2, 0.2];
+//! let zs = [0.5f32, 0.5, 0.5];
+//! let globals = GlobalSlices { p: [&xs, &ys, &zs], ..GlobalSlices::empty(3) };
+//! let mut value_out = [0.0f32; 3];
+//! program.evaluate(&mut scratch, &globals, &mut [&mut value_out]).unwrap();
+//! assert_eq!(value_out[1], texl::ir::intrinsic::eval_intrinsic(Intrinsic::Noise3, &[1.4f32, 0.4, 1.0]));
+//! ```
+
+// Lane loops index several same-length arrays by the lane number; that
+// form is the one the compiler vectorises and the clearest to read.
+#![allow(clippy::needless_range_loop)]
+
+use super::emit::{Code, OutputLayout, emit};
+use super::exec::{RuntimeError, Scratch, run};
+use crate::ir::semantics_real::Real;
+use crate::ir::specialise::{Specialisation, SpecialiseError, specialise};
+use crate::ir::{Constant, Function, GlobalLane, Intrinsic, OutputInfo, ParamInfo, footprint};
+
+/// A texture lowered and optimised, before any material fixes its
+/// parameters. Cheap to clone; specialise it into [`Program`]s.
+#[derive(Clone, Debug)]
+pub struct CompiledTexture {
+    function: Function,
+    defs_after_lowering: usize,
+}
+
+/// Instruction counts before and after the passes, for `texl disasm`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Counts {
+    /// IR definitions straight out of lowering.
+    pub ir_lowered: usize,
+    /// IR definitions after optimisation, parameters still unbound.
+    pub ir_optimised: usize,
+    /// IR definitions after specialisation.
+    pub ir_specialised: usize,
+    /// Bytecode instructions of the program.
+    pub instructions: usize,
+}
+
+impl CompiledTexture {
+    /// Take a lowered texture: compute its footprint lanes and optimise it.
+    pub fn from_ir(mut function: Function) -> Self {
+        let defs_after_lowering = function.count_defs();
+        footprint::propagate(&mut function);
+        crate::ir::optimise(&mut function);
+        CompiledTexture {
+            function,
+            defs_after_lowering,
+        }
+    }
+
+    pub fn name(&self) -> &str {
+        &self.function.name
+    }
+
+    pub fn params(&self) -> &[ParamInfo] {
+        &self.function.params
+    }
+
+    pub fn outputs(&self) -> &[OutputInfo] {
+        &self.function.outputs
+    }
+
+    /// The optimised, unspecialised IR.
+    pub fn ir(&self) -> &Function {
+        &self.function
+    }
+
+    /// Bind every parameter (the given values, the defaults for the rest)
+    /// and keep only the used outputs; fold, prune and emit.
+    pub fn specialise(&self, spec: &Specialisation) -> Result<Program, SpecialiseError> {
+        let mut function = self.function.clone();
+        let mut full = spec.clone();
+        for param in &function.params {
+            if !full.bindings.iter().any(|(name, _)| name == &param.name) {
+                full.bindings
+                    .push((param.name.clone(), param.default.clone()));
+            }
+        }
+        specialise(&mut function, &full)?;
+        let code = emit(&function, &[]);
+        Ok(Program::new(
+            code,
+            &function,
+            Counts {
+                ir_lowered: self.defs_after_lowering,
+                ir_optimised: self.function.count_defs(),
+                ir_specialised: function.count_defs(),
+                instructions: 0,
+            },
+        ))
+    }
+
+    /// A program that keeps parameters as run-time registers holding their
+    /// defaults (no specialisation): the baseline specialisation is measured
+    /// against.
+    pub fn unspecialised(&self) -> Program {
+        let defaults: Vec<Vec<Constant>> = self
+            .function
+            .params
+            .iter()
+            .map(|p| p.default.clone())
+            .collect();
+        let code = emit(&self.function, &defaults);
+        let n = self.function.count_defs();
+        Program::new(
+            code,
+            &self.function,
+            Counts {
+                ir_lowered: self.defs_after_lowering,
+                ir_optimised: n,
+                ir_specialised: n,
+                instructions: 0,
+            },
+        )
+    }
+}
+
+/// Emitted bytecode for one material: `Send + Sync`, shared by all threads.
+#[derive(Clone, Debug)]
+pub struct Program {
+    code: Code,
+    counts: Counts,
+    uses_time: bool,
+    uses_4d_noise: bool,
+}
+
+/// The shading globals of a batch of samples, one slice per scalar lane
+/// (structure of arrays). An empty slice reads as zeros.
+#[derive(Clone, Copy, Debug)]
+pub struct GlobalSlices<'a, R> {
+    pub count: usize,
+    pub p: [&'a [R]; 3],
+    pub n: [&'a [R]; 3],
+    pub i: [&'a [R]; 3],
+    pub uv: [&'a [R]; 2],
+    pub time: &'a [R],
+    pub footprint: &'a [R],
+}
+
+impl<'a, R> GlobalSlices<'a, R> {
+    /// `count` samples with every global zero; fill in the fields you have.
+    pub fn empty(count: usize) -> Self {
+        GlobalSlices {
+            count,
+            p: [&[], &[], &[]],
+            n: [&[], &[], &[]],
+            i: [&[], &[], &[]],
+            uv: [&[], &[]],
+            time: &[],
+            footprint: &[],
+        }
+    }
+
+    fn lane(&self, lane: GlobalLane) -> &'a [R] {
+        match lane {
+            GlobalLane::Px => self.p[0],
+            GlobalLane::Py => self.p[1],
+            GlobalLane::Pz => self.p[2],
+            GlobalLane::Nx => self.n[0],
+            GlobalLane::Ny => self.n[1],
+            GlobalLane::Nz => self.n[2],
+            GlobalLane::Ix => self.i[0],
+            GlobalLane::Iy => self.i[1],
+            GlobalLane::Iz => self.i[2],
+            GlobalLane::U => self.uv[0],
+            GlobalLane::V => self.uv[1],
+            GlobalLane::Time => self.time,
+            GlobalLane::Footprint => self.footprint,
+        }
+    }
+}
+
+impl Program {
+    fn new(code: Code, function: &Function, mut counts: Counts) -> Self {
+        counts.instructions = code.instructions.len();
+        let uses_time = code.globals[GlobalLane::Time.index()].is_some();
+        Program {
+            uses_4d_noise: function.count_calls(Intrinsic::is_4d) > 0,
+            code,
+            counts,
+            uses_time,
+        }
+    }
+
+    pub fn code(&self) -> &Code {
+        &self.code
+    }
+
+    pub fn counts(&self) -> Counts {
+        self.counts
+    }
+
+    /// Whether the program reads `time` (a renderer can render one frame of
+    /// a texture that does not and reuse it).
+    pub fn uses_time(&self) -> bool {
+        self.uses_time
+    }
+
+    pub fn uses_4d_noise(&self) -> bool {
+        self.uses_4d_noise
+    }
+
+    /// The outputs in order; each has one lane per component, and
+    /// [`Program::evaluate`] takes one output slice per lane in this order.
+    pub fn outputs(&self) -> &[OutputLayout] {
+        &self.code.outputs
+    }
+
+    /// The total number of output lanes (slices `evaluate` writes).
+    pub fn output_lane_count(&self) -> usize {
+        self.code.outputs.iter().map(|o| o.lanes.len()).sum()
+    }
+
+    /// Registers for one thread, allocated once.
+    pub fn new_scratch<R: Real, const LANES: usize>(&self) -> Scratch<R, LANES> {
+        Scratch::new(&self.code)
+    }
+
+    /// The disassembly, with counts.
+    pub fn disassemble(&self) -> String {
+        super::disasm::disassemble(&self.code)
+    }
+
+    /// Evaluate `globals.count` samples, `LANES` at a time, writing output
+    /// lane `k` of sample `s` to `outputs[k][s]`. Allocates nothing.
+    pub fn evaluate<R: Real, const LANES: usize>(
+        &self,
+        scratch: &mut Scratch<R, LANES>,
+        globals: &GlobalSlices<R>,
+        outputs: &mut [&mut [R]],
+    ) -> Result<(), RuntimeError> {
+        assert_eq!(
+            outputs.len(),
+            self.output_lane_count(),
+            "one output slice per output lane"
+        );
+        let count = globals.count;
+        let mut start = 0;
+        while start < count {
+            let n = (count - start).min(LANES);
+            for lane in GlobalLane::ALL {
+                if let Some(reg) = self.code.globals[lane.index()] {
+                    let source = globals.lane(lane);
+                    let register = &mut scratch.f[reg as usize];
+                    for l in 0..LANES {
+                        register[l] = if l < n {
+                            source.get(start + l).copied().unwrap_or(R::ZERO)
+                        } else {
+                            R::ZERO
+                        };
+                    }
+                }
+            }
+            let valid = &mut scratch.b[self.code.valid_mask as usize];
+            for (l, v) in valid.iter_mut().enumerate() {
+                *v = l < n;
+            }
+            run(&self.code, scratch)?;
+            let mut slot = 0;
+            for output in &self.code.outputs {
+                for &reg in &output.lanes {
+                    let out = &mut outputs[slot][start..start + n];
+                    for (l, o) in out.iter_mut().enumerate() {
+                        *o = scratch.read(reg, l);
+                    }
+                    slot += 1;
+                }
+            }
+            start += n;
+        }
+        Ok(())
+    }
+}
