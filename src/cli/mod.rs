@@ -2,8 +2,12 @@
 //! an exit code: 0 success, 1 a problem in the user's input (diagnostics
 //! printed), 2 a usage or I/O error.
 
+mod check;
+
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
+
+mod noise;
 
 /// texl: a procedural texture language and rendering engine.
 #[derive(Parser, Debug)]
@@ -14,8 +18,16 @@ pub struct Cli {
 }
 
 #[derive(Subcommand, Debug)]
-pub enum Command {}
+pub enum Command {
+    /// Check a texture script: diagnostics only, exit 1 on error.
+    Check(check::CheckArgs),
+    /// Evaluate a noise function at one point and print the value.
+    Noise(noise::NoiseArgs),
+}
 
 pub fn run(cli: Cli) -> ExitCode {
-    match cli.command {}
+    match cli.command {
+        Command::Check(args) => check::run(args),
+        Command::Noise(args) => noise::run(args),
+    }
 }
