@@ -17,7 +17,7 @@ use texl::ir::{
     BinaryOp, Builder, Constant, Function, GlobalLane, Intrinsic, Op, OutputInfo, ParamInfo,
     ScalarType,
 };
-use texl::vm::noise_bridge::{spline_catmull_rom, turbulence3, turbulence3_batch};
+use texl::vm::noise_bridge::{spline_catmull_rom, turbulence3};
 use texl::vm::{CompiledTexture, GlobalSlices, Program};
 
 const SAMPLES: usize = 4096;
@@ -150,11 +150,11 @@ fn native_marble<R: texl::ir::semantics_real::Real>(p: &[Vec<R>; 3], out: &mut [
             ys[l] = p[1][start + l] * scale;
             zs[l] = p[2][start + l] * scale;
         }
-        turbulence3_batch(&xs[..n], &ys[..n], &zs[..n], 8, &mut turb[..n]);
+        R::turbulence3_batch(&xs[..n], &ys[..n], &zs[..n], 8, &mut turb[..n]);
         for l in 0..n {
             let t = half + half * (xs[l] + veins * turb[l]).sin();
             for c in 0..3 {
-                out[c][start + l] = spline_catmull_rom(t, &knots[c]);
+                out[c][start + l] = R::spline_catmull_rom(t, &knots[c]);
             }
         }
     }

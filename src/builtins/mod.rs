@@ -9,6 +9,8 @@
 //! indexed by `BuiltinId as usize`; `lang/SPEC.md` is tested against it so
 //! the reference cannot drift.
 
+pub mod scalar;
+
 use crate::check::types::Type;
 
 /// The type a builtin parameter accepts.

@@ -9,6 +9,9 @@ use std::process::ExitCode;
 
 mod noise;
 
+mod disasm;
+mod eval;
+
 /// texl: a procedural texture language and rendering engine.
 #[derive(Parser, Debug)]
 #[command(name = "texl", version, about, long_about = None)]
@@ -23,11 +26,17 @@ pub enum Command {
     Check(check::CheckArgs),
     /// Evaluate a noise function at one point and print the value.
     Noise(noise::NoiseArgs),
+    /// Evaluate a texture at points through the VM; print or write CSV.
+    Eval(eval::EvalArgs),
+    /// Print a texture's bytecode with instruction counts.
+    Disasm(disasm::DisasmArgs),
 }
 
 pub fn run(cli: Cli) -> ExitCode {
     match cli.command {
         Command::Check(args) => check::run(args),
         Command::Noise(args) => noise::run(args),
+        Command::Eval(args) => eval::run(args),
+        Command::Disasm(args) => disasm::run(args),
     }
 }

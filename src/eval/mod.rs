@@ -1,1 +1,320 @@
-//! (module eval: not yet built)
+//! The reference evaluator: a plain tree-walking interpreter of the typed
+//! AST, one sample at a time, sharing the builtin semantics
+//! ([`crate::builtins::scalar`]) with the VM. It is the oracle the VM is
+//! tested against: the VM must agree with it bit for bit in f64.
+//!
+//! Values are lists of scalar lanes, exactly as the IR lowers them, so the
+//! arithmetic happens in the same order as in the VM.
+//!
+//! Band-limited builtins (`turbulence(p)`, `fbm(p)` without an octave
+//! count) use the footprint of their point. The evaluator does not track
+//! footprints through arithmetic (the VM does, see `ir::footprint`); it
+//! uses the sample's `footprint` global unchanged. The two agree exactly at
+//! footprint 0 (every octave) — what `texl eval` uses unless asked — and
+//! differ only in the octave count otherwise.
+
+use std::collections::HashMap;
+
+use crate::builtins::BuiltinId;
+use crate::builtins::scalar::eval_builtin;
+use crate::check::typed::{
+    BinaryOp, Block, Conversion, Expr, ExprKind, Function, Global, LocalId, Output, Program,
+    StmtKind, UnaryOp,
+};
+use crate::ir::fold::{div_int, rem_int};
+use crate::ir::interp::Scalar;
+use crate::ir::intrinsic::{eval_intrinsic, safe_div};
+use crate::ir::lower::const_lanes;
+use crate::ir::semantics_real::Real;
+use crate::ir::{Constant, Intrinsic, MAX_LOOP_TRIPS, SourceSpan};
+
+/// The per-sample inputs.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Sample<R> {
+    pub p: [R; 3],
+    pub n: [R; 3],
+    pub i: [R; 3],
+    pub uv: [R; 2],
+    pub time: R,
+    pub footprint: R,
+}
+
+/// A runtime error (a loop over the trip limit) with its span.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EvalError {
+    pub message: String,
+    pub span: SourceSpan,
+}
+
+enum Flow<R> {
+    Return(Vec<Scalar<R>>),
+    Error(EvalError),
+}
+
+type Lanes<R> = Vec<Scalar<R>>;
+
+struct Evaluator<'p, R> {
+    program: &'p Program,
+    sample: Sample<R>,
+}
+
+/// Evaluate `texture` at one sample with the given parameter values (one
+/// list of lanes per parameter; `None` uses the defaults). Returns the
+/// output lanes in order (record fields concatenated).
+pub fn evaluate<R: Real>(
+    program: &Program,
+    texture: &Function,
+    params: &[Option<Vec<Constant>>],
+    sample: Sample<R>,
+) -> Result<Vec<R>, EvalError> {
+    let evaluator = Evaluator { program, sample };
+    let mut locals: HashMap<LocalId, Lanes<R>> = HashMap::new();
+    for (index, param) in texture.params.iter().enumerate() {
+        let lanes = match params.get(index).cloned().flatten() {
+            Some(lanes) => lanes,
+            None => param.default.as_ref().map(const_lanes).unwrap_or_default(),
+        };
+        locals.insert(param.local, lanes.into_iter().map(constant).collect());
+    }
+    let lanes = evaluator.call(texture, locals)?;
+    let _ = &texture.output as &Output;
+    Ok(lanes.into_iter().map(Scalar::as_real).collect())
+}
+
+fn constant<R: Real>(c: Constant) -> Scalar<R> {
+    match c {
+        Constant::Float(x) => Scalar::F(R::from_f64(x)),
+        Constant::Int(i) => Scalar::I(i),
+        Constant::Bool(b) => Scalar::B(b),
+    }
+}
+
+fn span_of(span: crate::check::typed::Span) -> SourceSpan {
+    SourceSpan::new(span.start, span.end)
+}
+
+impl<R: Real> Evaluator<'_, R> {
+    fn call(
+        &self,
+        function: &Function,
+        mut locals: HashMap<LocalId, Lanes<R>>,
+    ) -> Result<Lanes<R>, EvalError> {
+        match self.block(&function.body, &mut locals) {
+            Ok(lanes) => Ok(lanes),
+            Err(Flow::Return(lanes)) => Ok(lanes),
+            Err(Flow::Error(e)) => Err(e),
+        }
+    }
+
+    fn block(
+        &self,
+        block: &Block,
+        locals: &mut HashMap<LocalId, Lanes<R>>,
+    ) -> Result<Lanes<R>, Flow<R>> {
+        for stmt in &block.stmts {
+            match &stmt.kind {
+                StmtKind::Let { local, value } | StmtKind::Assign { local, value } => {
+                    let v = self.expr(value, locals)?;
+                    locals.insert(*local, v);
+                }
+                StmtKind::For {
+                    var,
+                    start,
+                    end,
+                    body,
+                } => {
+                    let start = int(self.expr(start, locals)?[0]);
+                    let end = int(self.expr(end, locals)?[0]);
+                    if end as i64 - start as i64 > MAX_LOOP_TRIPS {
+                        return Err(Flow::Error(EvalError {
+                            message: format!(
+                                "loop would run {} times, more than the maximum of {MAX_LOOP_TRIPS}",
+                                end as i64 - start as i64
+                            ),
+                            span: span_of(stmt.span),
+                        }));
+                    }
+                    let mut i = start;
+                    while i < end {
+                        locals.insert(*var, vec![Scalar::I(i)]);
+                        self.block(body, locals)?;
+                        i += 1;
+                    }
+                }
+                StmtKind::Return(value) => {
+                    let v = self.expr(value, locals)?;
+                    return Err(Flow::Return(v));
+                }
+                StmtKind::Expr(value) => {
+                    self.expr(value, locals)?;
+                }
+            }
+        }
+        match &block.tail {
+            Some(tail) => self.expr(tail, locals),
+            None => Ok(Vec::new()),
+        }
+    }
+
+    fn expr(
+        &self,
+        expr: &Expr,
+        locals: &mut HashMap<LocalId, Lanes<R>>,
+    ) -> Result<Lanes<R>, Flow<R>> {
+        Ok(match &expr.kind {
+            ExprKind::Const(value) => const_lanes(value).into_iter().map(constant).collect(),
+            ExprKind::Local(local) => locals.get(local).cloned().unwrap_or_default(),
+            ExprKind::Global(global) => {
+                let s = &self.sample;
+                let lanes: Vec<R> = match global {
+                    Global::P => s.p.to_vec(),
+                    Global::N => s.n.to_vec(),
+                    Global::I => s.i.to_vec(),
+                    Global::Uv => s.uv.to_vec(),
+                    Global::Time => vec![s.time],
+                    Global::Footprint => vec![s.footprint],
+                };
+                lanes.into_iter().map(Scalar::F).collect()
+            }
+            ExprKind::Unary(op, a) => {
+                let a = self.expr(a, locals)?;
+                a.into_iter()
+                    .map(|v| match (op, v) {
+                        (UnaryOp::Not, Scalar::B(b)) => Scalar::B(!b),
+                        (UnaryOp::Neg, Scalar::I(i)) => Scalar::I(i.wrapping_neg()),
+                        (UnaryOp::Neg, Scalar::F(x)) => Scalar::F(-x),
+                        (_, other) => panic!("ill-typed unary operand {other:?}"),
+                    })
+                    .collect()
+            }
+            ExprKind::Binary(op, a, b) => {
+                let a = self.expr(a, locals)?;
+                let b = self.expr(b, locals)?;
+                a.into_iter()
+                    .zip(b)
+                    .map(|(x, y)| binary(*op, x, y))
+                    .collect()
+            }
+            ExprKind::Convert(Conversion::IntToFloat, a) => self
+                .expr(a, locals)?
+                .into_iter()
+                .map(|v| Scalar::F(R::from_i32(int(v))))
+                .collect(),
+            ExprKind::Convert(Conversion::Broadcast, a) => {
+                let a = self.expr(a, locals)?;
+                let n = crate::ir::lower::lane_types(expr.ty).len();
+                vec![a[0]; n]
+            }
+            ExprKind::Swizzle { base, components } => {
+                let base = self.expr(base, locals)?;
+                components.iter().map(|&c| base[c as usize]).collect()
+            }
+            ExprKind::Call { function, args } => {
+                let callee = self.program.function(*function);
+                let mut callee_locals = HashMap::new();
+                for (param, arg) in callee.params.iter().zip(args) {
+                    let v = self.expr(arg, locals)?;
+                    callee_locals.insert(param.local, v);
+                }
+                self.call(callee, callee_locals).map_err(Flow::Error)?
+            }
+            ExprKind::Builtin { builtin, args } => {
+                let mut values = Vec::with_capacity(args.len());
+                for arg in args {
+                    values.push(self.expr(arg, locals)?);
+                }
+                self.builtin(*builtin, &values)
+            }
+            ExprKind::Array(values) => values.iter().flat_map(const_lanes).map(constant).collect(),
+            ExprKind::Record(fields) => {
+                let mut lanes = Vec::new();
+                for field in fields {
+                    lanes.extend(self.expr(field, locals)?);
+                }
+                lanes
+            }
+            ExprKind::If {
+                cond,
+                then_branch,
+                else_branch,
+            } => {
+                let c = self.expr(cond, locals)?;
+                if matches!(c[0], Scalar::B(true)) {
+                    self.block(then_branch, locals)?
+                } else if let Some(else_branch) = else_branch {
+                    self.block(else_branch, locals)?
+                } else {
+                    Vec::new()
+                }
+            }
+            ExprKind::Block(block) => self.block(block, locals)?,
+        })
+    }
+
+    fn builtin(&self, id: BuiltinId, args: &[Lanes<R>]) -> Lanes<R> {
+        let f = |s: Scalar<R>| s.as_real();
+        let footprint = self.sample.footprint;
+        match id {
+            BuiltinId::Turbulence3 | BuiltinId::Fbm3 => {
+                let intrinsic = if id == BuiltinId::Turbulence3 {
+                    Intrinsic::Turbulence3Band { max_octaves: 8 }
+                } else {
+                    Intrinsic::Fbm3Band { max_octaves: 8 }
+                };
+                let lanes = [f(args[0][0]), f(args[0][1]), f(args[0][2]), footprint];
+                vec![Scalar::F(eval_intrinsic(intrinsic, &lanes))]
+            }
+            BuiltinId::Turbulence4 | BuiltinId::Fbm4 => {
+                let intrinsic = if id == BuiltinId::Turbulence4 {
+                    Intrinsic::Turbulence4Band { max_octaves: 8 }
+                } else {
+                    Intrinsic::Fbm4Band { max_octaves: 8 }
+                };
+                let lanes = [
+                    f(args[0][0]),
+                    f(args[0][1]),
+                    f(args[0][2]),
+                    f(args[1][0]),
+                    footprint,
+                ];
+                vec![Scalar::F(eval_intrinsic(intrinsic, &lanes))]
+            }
+            _ => eval_builtin(id, args),
+        }
+    }
+}
+
+fn int<R: Real>(s: Scalar<R>) -> i32 {
+    match s {
+        Scalar::I(i) => i,
+        other => panic!("expected an int, found {other:?}"),
+    }
+}
+
+fn binary<R: Real>(op: BinaryOp, x: Scalar<R>, y: Scalar<R>) -> Scalar<R> {
+    use Scalar::{B, F, I};
+    match (op, x, y) {
+        (BinaryOp::Add, I(a), I(b)) => I(a.wrapping_add(b)),
+        (BinaryOp::Sub, I(a), I(b)) => I(a.wrapping_sub(b)),
+        (BinaryOp::Mul, I(a), I(b)) => I(a.wrapping_mul(b)),
+        (BinaryOp::Div, I(a), I(b)) => I(div_int(a, b)),
+        (BinaryOp::Rem, I(a), I(b)) => I(rem_int(a, b)),
+        (BinaryOp::Add, F(a), F(b)) => F(a + b),
+        (BinaryOp::Sub, F(a), F(b)) => F(a - b),
+        (BinaryOp::Mul, F(a), F(b)) => F(a * b),
+        (BinaryOp::Div, F(a), F(b)) => F(safe_div(a, b)),
+        (BinaryOp::Eq, a, b) => B(a == b),
+        (BinaryOp::Ne, a, b) => B(a != b),
+        (BinaryOp::Lt, I(a), I(b)) => B(a < b),
+        (BinaryOp::Le, I(a), I(b)) => B(a <= b),
+        (BinaryOp::Gt, I(a), I(b)) => B(a > b),
+        (BinaryOp::Ge, I(a), I(b)) => B(a >= b),
+        (BinaryOp::Lt, F(a), F(b)) => B(a < b),
+        (BinaryOp::Le, F(a), F(b)) => B(a <= b),
+        (BinaryOp::Gt, F(a), F(b)) => B(a > b),
+        (BinaryOp::Ge, F(a), F(b)) => B(a >= b),
+        (BinaryOp::And, B(a), B(b)) => B(a && b),
+        (BinaryOp::Or, B(a), B(b)) => B(a || b),
+        (op, a, b) => panic!("ill-typed binary {op:?} on {a:?}, {b:?}"),
+    }
+}

@@ -10,21 +10,13 @@
 //!
 //! # Out-of-domain arguments (deterministic, never a panic or a trap)
 //!
-//! The rule is OSL's "safe" maths: an argument outside a function's domain
-//! gives 0, not NaN, so one bad sample does not poison a filtered image.
-//!
-//! | call | result |
-//! |---|---|
-//! | `sqrt(x)`, x < 0 | 0 |
-//! | `log(x)`, x ≤ 0 | 0 |
-//! | `pow(x, y)`, x < 0 and y not an integer | 0 |
-//! | `pow(0, y)`, y < 0 | 0 |
-//! | `asin(x)`, `acos(x)` | x clamped to [-1, 1] first |
-//! | `mod(x, 0)` | 0 |
-//! | `a / 0` (IR `DivF`) | 0 |
-//!
-//! NaN arguments propagate as NaN (IEEE), except where a comparison decides
-//! (`min`, `max`, `clamp` and `step` follow the listed formulas literally).
+//! The rules are the builtin table's (`src/builtins`, the `domain` column):
+//! IEEE 754 results, so `sqrt(-1)`, `log(-1)`, `asin(2)`, `pow(-2, 0.5)` and
+//! `mod(x, 0)` are NaN and `log(0)` is -inf; `min`/`max` return the other
+//! argument when one is NaN (IEEE minNum/maxNum, Rust's `f64::min`);
+//! `sign(NaN) = 0`; `smoothstep(e, e, x) = step(e, x)`. The one non-IEEE
+//! rule is the IR's float division (`DivF`): `a / 0 = 0`, so `normalize` of
+//! the zero vector is the zero vector.
 
 use crate::ir::semantics_real::Real;
 
@@ -34,41 +26,41 @@ pub enum Intrinsic {
     Sin,
     Cos,
     Tan,
-    /// `asin(clamp(x, -1, 1))`.
+    /// IEEE `asin` (NaN outside [-1, 1]).
     Asin,
-    /// `acos(clamp(x, -1, 1))`.
+    /// IEEE `acos` (NaN outside [-1, 1]).
     Acos,
     Atan,
     /// `atan2(y, x)`, arguments in that order.
     Atan2,
-    /// `sqrt(x)`, 0 for x < 0.
+    /// IEEE `sqrt` (NaN for x < 0).
     Sqrt,
     Exp,
-    /// Natural log, 0 for x ≤ 0.
+    /// Natural log (IEEE: -inf at 0, NaN below).
     Log,
-    /// `pow(x, y)`; see the module table for the domain rule.
+    /// IEEE `pow(x, y)`.
     Pow,
     Abs,
     Floor,
     Ceil,
     /// `x - floor(x)`.
     Fract,
-    /// GLSL `mod(x, y) = x - y * floor(x / y)`, 0 when y = 0.
+    /// GLSL `mod(x, y) = x - y * floor(x / y)` (NaN when y = 0).
     Mod,
-    /// `-1`, `0` or `1`; `sign(NaN) = NaN`, `sign(±0) = 0`.
+    /// `-1`, `0` or `1`; `sign(±0) = sign(NaN) = 0`.
     Sign,
-    /// `if b < a { b } else { a }`.
+    /// IEEE minNum (the other argument when one is NaN).
     Min,
-    /// `if b > a { b } else { a }`.
+    /// IEEE maxNum (the other argument when one is NaN).
     Max,
     /// `min(max(x, lo), hi)` with the formulas above.
     Clamp,
-    /// `a + (b - a) * t` (GLSL `mix`).
+    /// `a * (1 - t) + b * t`.
     Mix,
     /// `step(edge, x) = if x < edge { 0 } else { 1 }`.
     Step,
     /// `smoothstep(e0, e1, x)`: `t = clamp((x - e0) / (e1 - e0), 0, 1)`,
-    /// `t * t * (3 - 2 t)`; the division follows `DivF` (0 when e0 = e1).
+    /// `t * t * (3 - 2 t)`; `step(e0, x)` when e0 = e1.
     Smoothstep,
     /// Perlin's 2002 improved noise at (x, y, z).
     Noise3,
@@ -78,6 +70,8 @@ pub enum Intrinsic {
     ValueNoise3Linear,
     /// Value lattice noise, cubic (smoothstep-weighted) interpolation.
     ValueNoise3Cubic,
+    /// 4D value lattice noise over (x, y, z, t), linear interpolation.
+    ValueNoise4Linear,
     /// `sum_{i < octaves} |noise(2^i p)| / 2^i` (Watt §8.7.2), unfiltered.
     Turbulence3 {
         octaves: u32,
@@ -132,7 +126,7 @@ impl Intrinsic {
             Clamp | Mix | Smoothstep => 3,
             Noise3 | ValueNoise3Linear | ValueNoise3Cubic => 3,
             Turbulence3 { .. } | Fbm3 { .. } => 3,
-            Noise4 | Turbulence4 { .. } | Fbm4 { .. } => 4,
+            Noise4 | ValueNoise4Linear | Turbulence4 { .. } | Fbm4 { .. } => 4,
             Turbulence3Band { .. } | Fbm3Band { .. } => 4,
             Turbulence4Band { .. } | Fbm4Band { .. } => 5,
             Spline { knots } | SplineLinear { knots } => 1 + knots as usize,
@@ -149,6 +143,7 @@ impl Intrinsic {
                 | Noise4
                 | ValueNoise3Linear
                 | ValueNoise3Cubic
+                | ValueNoise4Linear
                 | Turbulence3 { .. }
                 | Fbm3 { .. }
                 | Turbulence4 { .. }
@@ -166,7 +161,12 @@ impl Intrinsic {
         use Intrinsic::*;
         matches!(
             self,
-            Noise4 | Turbulence4 { .. } | Fbm4 { .. } | Turbulence4Band { .. } | Fbm4Band { .. }
+            Noise4
+                | ValueNoise4Linear
+                | Turbulence4 { .. }
+                | Fbm4 { .. }
+                | Turbulence4Band { .. }
+                | Fbm4Band { .. }
         )
     }
 
@@ -190,31 +190,21 @@ pub fn eval_intrinsic<R: Real>(intrinsic: Intrinsic, args: &[R]) -> R {
         Sin => args[0].sin(),
         Cos => args[0].cos(),
         Tan => args[0].tan(),
-        Asin => clamp(args[0], -one, one).asin(),
-        Acos => clamp(args[0], -one, one).acos(),
+        Asin => args[0].asin(),
+        Acos => args[0].acos(),
         Atan => args[0].atan(),
         Atan2 => args[0].atan2(args[1]),
-        Sqrt => {
-            let x = args[0];
-            if x < zero { zero } else { x.sqrt() }
-        }
+        Sqrt => args[0].sqrt(),
         Exp => args[0].exp(),
-        Log => {
-            let x = args[0];
-            if x <= zero { zero } else { x.ln() }
-        }
-        Pow => pow(args[0], args[1]),
+        Log => args[0].ln(),
+        Pow => args[0].powf(args[1]),
         Abs => args[0].abs(),
         Floor => args[0].floor(),
         Ceil => args[0].ceil(),
         Fract => args[0] - args[0].floor(),
         Mod => {
             let (x, y) = (args[0], args[1]);
-            if y == zero {
-                zero
-            } else {
-                x - y * (x / y).floor()
-            }
+            x - y * (x / y).floor()
         }
         Sign => {
             let x = args[0];
@@ -222,16 +212,15 @@ pub fn eval_intrinsic<R: Real>(intrinsic: Intrinsic, args: &[R]) -> R {
                 one
             } else if x < zero {
                 -one
-            } else if x == zero {
-                zero
             } else {
-                x
+                // ±0 and NaN.
+                zero
             }
         }
         Min => min(args[0], args[1]),
         Max => max(args[0], args[1]),
         Clamp => clamp(args[0], args[1], args[2]),
-        Mix => args[0] + (args[1] - args[0]) * args[2],
+        Mix => args[0] * (one - args[2]) + args[1] * args[2],
         Step => {
             if args[1] < args[0] {
                 zero
@@ -240,13 +229,18 @@ pub fn eval_intrinsic<R: Real>(intrinsic: Intrinsic, args: &[R]) -> R {
             }
         }
         Smoothstep => {
-            let t = clamp(safe_div(args[2] - args[0], args[1] - args[0]), zero, one);
+            let (e0, e1, x) = (args[0], args[1], args[2]);
+            if e0 == e1 {
+                return if x < e0 { zero } else { one };
+            }
+            let t = clamp((x - e0) / (e1 - e0), zero, one);
             t * t * (R::from_f64(3.0) - R::from_f64(2.0) * t)
         }
         Noise3 => R::noise3(args[0], args[1], args[2]),
         Noise4 => R::noise4(args[0], args[1], args[2], args[3]),
         ValueNoise3Linear => R::value_noise3_linear(args[0], args[1], args[2]),
         ValueNoise3Cubic => R::value_noise3_cubic(args[0], args[1], args[2]),
+        ValueNoise4Linear => R::value_noise4_linear(args[0], args[1], args[2], args[3]),
         Turbulence3 { octaves } => R::turbulence3(args[0], args[1], args[2], octaves),
         Fbm3 { octaves } => R::fbm3(args[0], args[1], args[2], octaves),
         Turbulence4 { octaves } => R::turbulence4(args[0], args[1], args[2], args[3], octaves),
@@ -271,28 +265,18 @@ pub fn safe_div<R: Real>(a: R, b: R) -> R {
     if b == R::ZERO { R::ZERO } else { a / b }
 }
 
+/// IEEE minNum: the smaller, or the other argument when one is NaN.
 fn min<R: Real>(a: R, b: R) -> R {
-    if b < a { b } else { a }
+    if a.is_nan() || b < a { b } else { a }
 }
 
+/// IEEE maxNum: the larger, or the other argument when one is NaN.
 fn max<R: Real>(a: R, b: R) -> R {
-    if b > a { b } else { a }
+    if a.is_nan() || b > a { b } else { a }
 }
 
 fn clamp<R: Real>(x: R, lo: R, hi: R) -> R {
     min(max(x, lo), hi)
-}
-
-/// `pow` with the domain rule of the module table: negative bases only with
-/// integral exponents, and `0^y` for negative `y` is 0 rather than +inf.
-fn pow<R: Real>(x: R, y: R) -> R {
-    if x < R::ZERO && y.floor() != y {
-        return R::ZERO;
-    }
-    if x == R::ZERO && y < R::ZERO {
-        return R::ZERO;
-    }
-    x.powf(y)
 }
 
 #[cfg(test)]
@@ -304,15 +288,15 @@ mod tests {
     }
 
     #[test]
-    fn out_of_domain_arguments_give_zero() {
-        assert_eq!(eval1(Intrinsic::Sqrt, -4.0), 0.0);
-        assert_eq!(eval1(Intrinsic::Log, 0.0), 0.0);
-        assert_eq!(eval1(Intrinsic::Log, -1.0), 0.0);
-        assert_eq!(eval_intrinsic::<f64>(Intrinsic::Pow, &[-2.0, 0.5]), 0.0);
-        assert_eq!(eval_intrinsic::<f64>(Intrinsic::Pow, &[0.0, -1.0]), 0.0);
-        assert_eq!(eval_intrinsic::<f64>(Intrinsic::Mod, &[5.0, 0.0]), 0.0);
-        assert_eq!(eval1(Intrinsic::Asin, 2.0), std::f64::consts::FRAC_PI_2);
-        assert_eq!(eval1(Intrinsic::Acos, -7.0), std::f64::consts::PI);
+    fn out_of_domain_arguments_follow_ieee() {
+        assert!(eval1(Intrinsic::Sqrt, -4.0).is_nan());
+        assert_eq!(eval1(Intrinsic::Log, 0.0), f64::NEG_INFINITY);
+        assert!(eval1(Intrinsic::Log, -1.0).is_nan());
+        assert!(eval_intrinsic::<f64>(Intrinsic::Pow, &[-2.0, 0.5]).is_nan());
+        assert!(eval_intrinsic::<f64>(Intrinsic::Mod, &[5.0, 0.0]).is_nan());
+        assert!(eval1(Intrinsic::Asin, 2.0).is_nan());
+        assert_eq!(eval_intrinsic::<f64>(Intrinsic::Min, &[f64::NAN, 2.0]), 2.0);
+        assert_eq!(eval_intrinsic::<f64>(Intrinsic::Max, &[3.0, f64::NAN]), 3.0);
     }
 
     #[test]
@@ -328,9 +312,13 @@ mod tests {
             eval_intrinsic::<f64>(Intrinsic::Smoothstep, &[0.0, 2.0, 1.0]),
             0.5
         );
-        // Degenerate edges: the division rule makes t = 0.
+        // Degenerate edges: a step at the edge.
         assert_eq!(
             eval_intrinsic::<f64>(Intrinsic::Smoothstep, &[1.0, 1.0, 5.0]),
+            1.0
+        );
+        assert_eq!(
+            eval_intrinsic::<f64>(Intrinsic::Smoothstep, &[1.0, 1.0, 0.5]),
             0.0
         );
         assert_eq!(
@@ -343,7 +331,7 @@ mod tests {
     fn sign_distinguishes_nan_and_zero() {
         assert_eq!(eval1(Intrinsic::Sign, -3.0), -1.0);
         assert_eq!(eval1(Intrinsic::Sign, 0.0), 0.0);
-        assert!(eval1(Intrinsic::Sign, f64::NAN).is_nan());
+        assert_eq!(eval1(Intrinsic::Sign, f64::NAN), 0.0);
     }
 
     #[test]

@@ -47,6 +47,7 @@ pub mod fold;
 pub mod footprint;
 pub mod interp;
 pub mod intrinsic;
+pub mod lower;
 pub mod print;
 pub mod promote;
 pub mod semantics_real;

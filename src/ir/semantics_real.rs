@@ -58,6 +58,7 @@ pub trait Real:
     fn noise4(x: Self, y: Self, z: Self, t: Self) -> Self;
     fn value_noise3_linear(x: Self, y: Self, z: Self) -> Self;
     fn value_noise3_cubic(x: Self, y: Self, z: Self) -> Self;
+    fn value_noise4_linear(x: Self, y: Self, z: Self, t: Self) -> Self;
     fn turbulence3(x: Self, y: Self, z: Self, octaves: u32) -> Self;
     fn fbm3(x: Self, y: Self, z: Self, octaves: u32) -> Self;
     fn turbulence4(x: Self, y: Self, z: Self, t: Self, octaves: u32) -> Self;
@@ -180,6 +181,9 @@ macro_rules! impl_real {
             }
             fn value_noise3_cubic(x: Self, y: Self, z: Self) -> Self {
                 noise_bridge::value_noise3_cubic(x, y, z)
+            }
+            fn value_noise4_linear(x: Self, y: Self, z: Self, t: Self) -> Self {
+                noise_bridge::value_noise4_linear(x, y, z, t)
             }
             fn turbulence3(x: Self, y: Self, z: Self, octaves: u32) -> Self {
                 noise_bridge::turbulence3(x, y, z, octaves)

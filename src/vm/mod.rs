@@ -14,4 +14,4 @@ pub mod noise_bridge;
 pub mod program;
 
 pub use exec::{DEFAULT_LANES, RuntimeError, Scratch};
-pub use program::{CompiledTexture, GlobalSlices, Program};
+pub use program::{CompileError, Compiled, CompiledTexture, GlobalSlices, Program, compile_source};

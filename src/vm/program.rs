@@ -299,3 +299,84 @@ impl Program {
         Ok(())
     }
 }
+
+/// Why a texture could not be compiled.
+#[derive(Debug)]
+pub enum CompileError {
+    /// Checker diagnostics (render them with `Diagnostics::render`).
+    Diagnostics(Box<crate::syntax::Diagnostics>),
+    /// No texture of that name (or the file declares several and none was named).
+    NoSuchTexture {
+        wanted: Option<String>,
+        available: Vec<String>,
+    },
+    Lower(crate::ir::lower::LowerError),
+}
+
+impl std::fmt::Display for CompileError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            CompileError::Diagnostics(d) => write!(f, "{}", d.render(false)),
+            CompileError::NoSuchTexture { wanted, available } => match wanted {
+                Some(name) => write!(
+                    f,
+                    "no texture `{name}`; the file declares: {}",
+                    available.join(", ")
+                ),
+                None => write!(
+                    f,
+                    "the file declares {} textures ({}); pick one with --texture",
+                    available.len(),
+                    available.join(", ")
+                ),
+            },
+            CompileError::Lower(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+impl std::error::Error for CompileError {}
+
+/// A checked program and one of its textures, compiled.
+pub struct Compiled {
+    pub program: crate::check::typed::Program,
+    pub texture: CompiledTexture,
+    /// The texture's id in `program`, for the reference evaluator.
+    pub texture_id: crate::check::typed::FunctionId,
+}
+
+/// Check `source`, pick a texture (`name`, or the last one declared when
+/// `name` is `None`), lower and optimise it.
+pub fn compile_source(
+    file_name: &str,
+    source: &str,
+    loader: &dyn crate::check::SourceLoader,
+    name: Option<&str>,
+) -> Result<Compiled, CompileError> {
+    let program =
+        crate::check::check_source(file_name, source, loader).map_err(CompileError::Diagnostics)?;
+    let available: Vec<String> = program
+        .textures
+        .iter()
+        .map(|&id| program.function(id).name.clone())
+        .collect();
+    let texture_id = match name {
+        Some(wanted) => program
+            .textures
+            .iter()
+            .copied()
+            .find(|&id| program.function(id).name == wanted),
+        None => program.textures.last().copied(),
+    }
+    .ok_or_else(|| CompileError::NoSuchTexture {
+        wanted: name.map(str::to_string),
+        available: available.clone(),
+    })?;
+    let function = crate::ir::lower::lower_texture(&program, program.function(texture_id))
+        .map_err(CompileError::Lower)?;
+    Ok(Compiled {
+        texture: CompiledTexture::from_ir(function),
+        program,
+        texture_id,
+    })
+}

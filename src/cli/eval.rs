@@ -1,0 +1,341 @@
+//! `texl eval FILE.texl --at x,y,z [--time t] [--set name=value]...` and
+//! `texl eval FILE.texl --points points.csv [--precision f32|f64]`: run a
+//! texture through the batched VM and print its outputs.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use texl::check::FileSystemLoader;
+use texl::ir::Constant;
+use texl::ir::semantics_real::Real;
+use texl::ir::specialise::Specialisation;
+use texl::vm::{CompileError, GlobalSlices, Program, compile_source};
+
+#[derive(clap::Args, Debug)]
+pub struct EvalArgs {
+    /// The texture script.
+    pub file: PathBuf,
+    /// One point `x,y,z`.
+    #[arg(long, allow_hyphen_values = true)]
+    pub at: Option<String>,
+    /// A CSV file with a header containing x,y,z (optionally t, footprint, nx,ny,nz, u,v).
+    #[arg(long)]
+    pub points: Option<PathBuf>,
+    /// The time for `--at`.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub time: f64,
+    /// The footprint for `--at` (0: no band-limiting).
+    #[arg(long, default_value_t = 0.0)]
+    pub footprint: f64,
+    /// Bind a parameter: `name=value` (a vector as `x,y,z`). Repeatable.
+    #[arg(long = "set", value_name = "NAME=VALUE", allow_hyphen_values = true)]
+    pub set: Vec<String>,
+    /// The texture to evaluate when the file declares several.
+    #[arg(long)]
+    pub texture: Option<String>,
+    /// Evaluation precision.
+    #[arg(long, default_value = "f64", value_parser = ["f32", "f64"])]
+    pub precision: String,
+}
+
+/// Read and compile a script, returning the exit code on failure.
+pub fn load(file: &PathBuf, texture: Option<&str>) -> Result<texl::vm::Compiled, ExitCode> {
+    let name = file.to_string_lossy().into_owned();
+    let source = match std::fs::read_to_string(file) {
+        Ok(source) => source,
+        Err(error) => {
+            eprintln!("error: cannot read {name}: {error}");
+            return Err(ExitCode::from(2));
+        }
+    };
+    match compile_source(&name, &source, &FileSystemLoader, texture) {
+        Ok(compiled) => Ok(compiled),
+        Err(CompileError::Diagnostics(d)) => {
+            eprint!("{}", d.render(false));
+            Err(ExitCode::from(1))
+        }
+        Err(error) => {
+            eprintln!("error: {error}");
+            Err(ExitCode::from(1))
+        }
+    }
+}
+
+/// Parse `--set name=value` against the texture's parameters.
+pub fn parse_sets(
+    sets: &[String],
+    params: &[texl::ir::ParamInfo],
+) -> Result<Vec<(String, Vec<Constant>)>, String> {
+    let mut bindings = Vec::new();
+    for set in sets {
+        let Some((name, value)) = set.split_once('=') else {
+            return Err(format!("--set expects name=value, got `{set}`"));
+        };
+        let name = name.trim();
+        let Some(param) = params.iter().find(|p| p.name == name) else {
+            let known: Vec<&str> = params.iter().map(|p| p.name.as_str()).collect();
+            return Err(format!(
+                "unknown parameter `{name}`; the texture's parameters are: {}",
+                if known.is_empty() {
+                    "(none)".to_string()
+                } else {
+                    known.join(", ")
+                }
+            ));
+        };
+        let parts: Vec<&str> = value.split(',').map(str::trim).collect();
+        if parts.len() != param.lane_types.len() {
+            return Err(format!(
+                "parameter `{name}` is a {} ({} component(s)); `{value}` has {}",
+                param.type_name,
+                param.lane_types.len(),
+                parts.len()
+            ));
+        }
+        let mut lanes = Vec::new();
+        for (part, ty) in parts.iter().zip(&param.lane_types) {
+            let lane = match ty {
+                texl::ir::ScalarType::Float => part.parse::<f64>().ok().map(Constant::Float),
+                texl::ir::ScalarType::Int => part.parse::<i32>().ok().map(Constant::Int),
+                texl::ir::ScalarType::Bool => part.parse::<bool>().ok().map(Constant::Bool),
+            };
+            match lane {
+                Some(lane) => lanes.push(lane),
+                None => {
+                    return Err(format!(
+                        "parameter `{name}` expects a {}; cannot read `{part}`",
+                        param.type_name
+                    ));
+                }
+            }
+        }
+        bindings.push((name.to_string(), lanes));
+    }
+    Ok(bindings)
+}
+
+/// The CSV column names of the program's outputs.
+pub fn output_columns(program: &Program) -> Vec<String> {
+    let mut columns = Vec::new();
+    for output in program.outputs() {
+        let suffixes: &[&str] = match output.type_name.as_str() {
+            "color" => &["r", "g", "b"],
+            "vec3" => &["x", "y", "z"],
+            "vec2" => &["x", "y"],
+            _ => &[""],
+        };
+        for suffix in suffixes.iter().take(output.lanes.len()) {
+            let column = match (output.name.is_empty(), suffix.is_empty()) {
+                (true, true) => "value".to_string(),
+                (true, false) => suffix.to_string(),
+                (false, true) => output.name.clone(),
+                (false, false) => format!("{}.{suffix}", output.name),
+            };
+            columns.push(column);
+        }
+    }
+    columns
+}
+
+struct Points {
+    header: Vec<String>,
+    rows: Vec<Vec<String>>,
+    columns: [Vec<f64>; 11],
+}
+
+/// Column order in `Points::columns`.
+const INPUTS: [&str; 11] = [
+    "x",
+    "y",
+    "z",
+    "t",
+    "footprint",
+    "nx",
+    "ny",
+    "nz",
+    "u",
+    "v",
+    "time",
+];
+
+fn read_points(path: &PathBuf) -> Result<Points, String> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let mut lines = text.lines().filter(|l| !l.trim().is_empty());
+    let header: Vec<String> = lines
+        .next()
+        .ok_or("the CSV is empty")?
+        .split(',')
+        .map(|s| s.trim().to_string())
+        .collect();
+    for required in ["x", "y", "z"] {
+        if !header.iter().any(|h| h == required) {
+            return Err(format!(
+                "the CSV header needs x,y,z; it has {}",
+                header.join(",")
+            ));
+        }
+    }
+    let mut rows = Vec::new();
+    let mut columns: [Vec<f64>; 11] = Default::default();
+    for (row_index, line) in lines.enumerate() {
+        let cells: Vec<String> = line.split(',').map(|s| s.trim().to_string()).collect();
+        if cells.len() != header.len() {
+            return Err(format!(
+                "row {} has {} cells, the header {}",
+                row_index + 2,
+                cells.len(),
+                header.len()
+            ));
+        }
+        for (slot, name) in INPUTS.iter().enumerate() {
+            let value = match header.iter().position(|h| h == name) {
+                Some(c) => cells[c].parse::<f64>().map_err(|_| {
+                    format!("row {}: `{}` is not a number", row_index + 2, cells[c])
+                })?,
+                None => 0.0,
+            };
+            columns[slot].push(value);
+        }
+        rows.push(cells);
+    }
+    Ok(Points {
+        header,
+        rows,
+        columns,
+    })
+}
+
+fn evaluate_points<R: Real>(program: &Program, points: &Points) -> Result<Vec<Vec<R>>, String> {
+    let lanes: Vec<Vec<R>> = points
+        .columns
+        .iter()
+        .map(|c| c.iter().map(|&x| R::from_f64(x)).collect())
+        .collect();
+    // `t` and `time` are both accepted for the time column.
+    let time = if points.header.iter().any(|h| h == "t") {
+        &lanes[3]
+    } else {
+        &lanes[10]
+    };
+    let count = points.rows.len();
+    let globals = GlobalSlices {
+        count,
+        p: [&lanes[0], &lanes[1], &lanes[2]],
+        n: [&lanes[5], &lanes[6], &lanes[7]],
+        i: [&[], &[], &[]],
+        uv: [&lanes[8], &lanes[9]],
+        time,
+        footprint: &lanes[4],
+    };
+    let mut out = vec![vec![R::ZERO; count]; program.output_lane_count()];
+    let mut slices: Vec<&mut [R]> = out.iter_mut().map(|v| v.as_mut_slice()).collect();
+    let mut scratch = program.new_scratch::<R, { texl::vm::DEFAULT_LANES }>();
+    program
+        .evaluate(&mut scratch, &globals, &mut slices)
+        .map_err(|e| e.to_string())?;
+    Ok(out)
+}
+
+fn format_value(x: f64) -> String {
+    // Rust's shortest representation that round-trips exactly.
+    format!("{x}")
+}
+
+pub fn run(args: EvalArgs) -> ExitCode {
+    let compiled = match load(&args.file, args.texture.as_deref()) {
+        Ok(compiled) => compiled,
+        Err(code) => return code,
+    };
+    let bindings = match parse_sets(&args.set, compiled.texture.params()) {
+        Ok(bindings) => bindings,
+        Err(message) => {
+            eprintln!("error: {message}");
+            return ExitCode::from(1);
+        }
+    };
+    let program = match compiled.texture.specialise(&Specialisation {
+        bindings,
+        used_outputs: None,
+    }) {
+        Ok(program) => program,
+        Err(error) => {
+            eprintln!("error: {error}");
+            return ExitCode::from(1);
+        }
+    };
+    let points = match (&args.at, &args.points) {
+        (Some(at), None) => {
+            let parts: Vec<&str> = at.split(',').map(str::trim).collect();
+            let Ok(xyz) = parts
+                .iter()
+                .map(|p| p.parse::<f64>())
+                .collect::<Result<Vec<_>, _>>()
+            else {
+                eprintln!("error: --at expects x,y,z, got `{at}`");
+                return ExitCode::from(2);
+            };
+            if xyz.len() != 3 {
+                eprintln!("error: --at expects x,y,z, got `{at}`");
+                return ExitCode::from(2);
+            }
+            let mut columns: [Vec<f64>; 11] = Default::default();
+            columns[0].push(xyz[0]);
+            columns[1].push(xyz[1]);
+            columns[2].push(xyz[2]);
+            columns[3].push(args.time);
+            columns[4].push(args.footprint);
+            for c in columns.iter_mut().skip(5) {
+                c.push(0.0);
+            }
+            Points {
+                header: vec!["x".into(), "y".into(), "z".into(), "t".into()],
+                rows: vec![vec![]],
+                columns,
+            }
+        }
+        (None, Some(path)) => match read_points(path) {
+            Ok(points) => points,
+            Err(message) => {
+                eprintln!("error: {message}");
+                return ExitCode::from(2);
+            }
+        },
+        _ => {
+            eprintln!("error: give exactly one of --at x,y,z or --points FILE.csv");
+            return ExitCode::from(2);
+        }
+    };
+    let values: Result<Vec<Vec<f64>>, String> = if args.precision == "f32" {
+        evaluate_points::<f32>(&program, &points).map(|v| {
+            v.into_iter()
+                .map(|c| c.into_iter().map(|x| x as f64).collect())
+                .collect()
+        })
+    } else {
+        evaluate_points::<f64>(&program, &points)
+    };
+    let values = match values {
+        Ok(values) => values,
+        Err(message) => {
+            eprintln!("error: {message}");
+            return ExitCode::from(1);
+        }
+    };
+    let columns = output_columns(&program);
+    if args.at.is_some() {
+        for (name, column) in columns.iter().zip(&values) {
+            println!("{name} = {}", format_value(column[0]));
+        }
+    } else {
+        let mut header = points.header.clone();
+        header.extend(columns);
+        println!("{}", header.join(","));
+        for (row, cells) in points.rows.iter().enumerate() {
+            let mut line = cells.clone();
+            line.extend(values.iter().map(|c| format_value(c[row])));
+            println!("{}", line.join(","));
+        }
+    }
+    ExitCode::SUCCESS
+}

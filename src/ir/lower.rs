@@ -1,0 +1,840 @@
+//! Lowering: typed AST → IR [`Function`], one texture at a time.
+//!
+//! - Every value becomes its scalar lanes (`vec3` and `color` three floats,
+//!   `vec2` two, records the concatenation of their fields in declaration
+//!   order, constant knot arrays their knots' lanes).
+//! - User functions are inlined at each call (the call graph is acyclic).
+//! - `let` binds the lanes; `let mut` locals become mutable variables; a read
+//!   of a mutable local is snapshotted (`copy`) so later assignments do not
+//!   change values already read.
+//! - `if` with a value assigns mutable result variables in each branch.
+//! - `return`: a function containing one gets mutable result variables and a
+//!   `done` flag; every statement after one that may return runs under
+//!   `if !done`, and a loop body that may return runs under `if !done`.
+//! - Band-limited builtins get the footprint of their point argument through
+//!   [`super::footprint::point_footprint`].
+//! - Ints are 32-bit in the IR (wrapping); integer literals wrap to 32 bits.
+//! - Explicit octave counts must be compile-time constants after lowering
+//!   (a literal or constant arithmetic); they are clamped to [0, 32].
+
+use std::collections::HashMap;
+
+use super::footprint::point_footprint;
+use super::{
+    BinaryOp as IrBinary, Builder, Constant, Function, GlobalLane, Intrinsic, Op, OutputInfo,
+    ParamInfo, ScalarType, SourceSpan, UnaryOp as IrUnary, ValueId,
+};
+use crate::builtins::BuiltinId;
+use crate::check::typed::{
+    self, BinaryOp, Block, ConstValue, Conversion, Expr, ExprKind, Global, LocalId, Output,
+    StmtKind, Type, UnaryOp,
+};
+
+/// A lowering failure (a construct the IR cannot express), with its span.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LowerError {
+    pub message: String,
+    pub span: SourceSpan,
+}
+
+impl std::fmt::Display for LowerError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}", self.message)
+    }
+}
+
+impl std::error::Error for LowerError {}
+
+/// The scalar type of each lane of a value type.
+pub fn lane_types(ty: Type) -> Vec<ScalarType> {
+    match ty {
+        Type::Bool => vec![ScalarType::Bool],
+        Type::Int => vec![ScalarType::Int],
+        Type::Float => vec![ScalarType::Float],
+        Type::Vec2 => vec![ScalarType::Float; 2],
+        Type::Vec3 | Type::Color => vec![ScalarType::Float; 3],
+        Type::Array(typed::ArrayElement::Float, n) => vec![ScalarType::Float; n as usize],
+        Type::Array(typed::ArrayElement::Color, n) => vec![ScalarType::Float; 3 * n as usize],
+        Type::Record | Type::Unit => Vec::new(),
+    }
+}
+
+/// The lanes of a constant.
+pub fn const_lanes(value: &ConstValue) -> Vec<Constant> {
+    match *value {
+        ConstValue::Bool(b) => vec![Constant::Bool(b)],
+        ConstValue::Int(i) => vec![Constant::Int(i as i32)],
+        ConstValue::Float(x) => vec![Constant::Float(x)],
+        ConstValue::Vec2(v) => v.iter().map(|&x| Constant::Float(x)).collect(),
+        ConstValue::Vec3(v) | ConstValue::Color(v) => {
+            v.iter().map(|&x| Constant::Float(x)).collect()
+        }
+    }
+}
+
+fn span_of(span: typed::Span) -> SourceSpan {
+    SourceSpan::new(span.start, span.end)
+}
+
+struct Frame {
+    locals: HashMap<LocalId, Vec<ValueId>>,
+    /// `mutable[local]`: declared `let mut`.
+    mutable: Vec<bool>,
+    /// Result variables and the `done` flag, when the function returns early.
+    early_return: Option<(Vec<ValueId>, ValueId)>,
+}
+
+struct Lowerer<'p, 'f> {
+    program: &'p typed::Program,
+    b: Builder<'f>,
+    constants: HashMap<ValueId, Constant>,
+    frames: Vec<Frame>,
+}
+
+/// Lower the texture `texture` of `program`.
+pub fn lower_texture(
+    program: &typed::Program,
+    texture: &typed::Function,
+) -> Result<Function, LowerError> {
+    let mut function = Function::new(texture.name.clone());
+    for param in &texture.params {
+        let default = param
+            .default
+            .as_ref()
+            .map(const_lanes)
+            .unwrap_or_else(|| zero_lanes(param.ty));
+        function.params.push(ParamInfo {
+            name: param.name.clone(),
+            type_name: param.ty.name(),
+            lane_types: lane_types(param.ty),
+            default,
+        });
+    }
+    let outputs: Vec<(String, Type)> = match &texture.output {
+        Output::Single(ty) => vec![(String::new(), *ty)],
+        Output::Record(fields) => fields.iter().map(|f| (f.name.clone(), f.ty)).collect(),
+    };
+    let lanes = {
+        let mut lowerer = Lowerer {
+            program,
+            b: Builder::new(&mut function),
+            constants: HashMap::new(),
+            frames: Vec::new(),
+        };
+        lowerer.b.span = span_of(texture.span);
+        let mut locals = HashMap::new();
+        for (index, param) in texture.params.iter().enumerate() {
+            let lanes = lane_types(param.ty)
+                .into_iter()
+                .enumerate()
+                .map(|(lane, ty)| {
+                    lowerer.b.def(
+                        ty,
+                        Op::Param {
+                            param: index as u32,
+                            lane: lane as u32,
+                        },
+                    )
+                })
+                .collect();
+            locals.insert(param.local, lanes);
+        }
+        let lanes = lowerer.function_body(texture, locals)?;
+        lowerer.b.finish();
+        lanes
+    };
+    let mut offset = 0;
+    for (name, ty) in outputs {
+        let n = lane_types(ty).len();
+        function.outputs.push(OutputInfo {
+            name,
+            type_name: ty.name(),
+            lanes: lanes[offset..offset + n].to_vec(),
+        });
+        offset += n;
+    }
+    Ok(function)
+}
+
+fn zero_lanes(ty: Type) -> Vec<Constant> {
+    lane_types(ty)
+        .into_iter()
+        .map(|t| match t {
+            ScalarType::Float => Constant::Float(0.0),
+            ScalarType::Int => Constant::Int(0),
+            ScalarType::Bool => Constant::Bool(false),
+        })
+        .collect()
+}
+
+fn block_may_return(block: &Block) -> bool {
+    block.stmts.iter().any(stmt_may_return) || block.tail.as_deref().is_some_and(expr_may_return)
+}
+
+fn stmt_may_return(stmt: &typed::Stmt) -> bool {
+    match &stmt.kind {
+        StmtKind::Return(_) => true,
+        StmtKind::Let { value, .. } | StmtKind::Assign { value, .. } | StmtKind::Expr(value) => {
+            expr_may_return(value)
+        }
+        StmtKind::For {
+            start, end, body, ..
+        } => expr_may_return(start) || expr_may_return(end) || block_may_return(body),
+    }
+}
+
+fn expr_may_return(expr: &Expr) -> bool {
+    match &expr.kind {
+        ExprKind::Const(_) | ExprKind::Local(_) | ExprKind::Global(_) | ExprKind::Array(_) => false,
+        ExprKind::Unary(_, a) | ExprKind::Convert(_, a) => expr_may_return(a),
+        ExprKind::Swizzle { base, .. } => expr_may_return(base),
+        ExprKind::Binary(_, a, b) => expr_may_return(a) || expr_may_return(b),
+        // A call's own returns stay inside the inlined callee.
+        ExprKind::Call { args, .. } | ExprKind::Builtin { args, .. } | ExprKind::Record(args) => {
+            args.iter().any(expr_may_return)
+        }
+        ExprKind::If {
+            cond,
+            then_branch,
+            else_branch,
+        } => {
+            expr_may_return(cond)
+                || block_may_return(then_branch)
+                || else_branch.as_deref().is_some_and(block_may_return)
+        }
+        ExprKind::Block(block) => block_may_return(block),
+    }
+}
+
+impl Lowerer<'_, '_> {
+    fn frame(&mut self) -> &mut Frame {
+        self.frames.last_mut().expect("inside a function")
+    }
+
+    fn constant(&mut self, c: Constant) -> ValueId {
+        let v = self.b.def(c.ty(), Op::Const(c));
+        self.constants.insert(v, c);
+        v
+    }
+
+    fn function_body(
+        &mut self,
+        function: &typed::Function,
+        locals: HashMap<LocalId, Vec<ValueId>>,
+    ) -> Result<Vec<ValueId>, LowerError> {
+        let early_return = if block_may_return(&function.body) {
+            let result = output_lane_types(&function.output)
+                .into_iter()
+                .map(|ty| self.b.function.new_variable(ty, Some("result".into())))
+                .collect();
+            let done = self
+                .b
+                .function
+                .new_variable(ScalarType::Bool, Some("done".into()));
+            self.b.assign(done, Op::Const(Constant::Bool(false)));
+            Some((result, done))
+        } else {
+            None
+        };
+        self.frames.push(Frame {
+            locals,
+            mutable: function.locals.iter().map(|l| l.mutable).collect(),
+            early_return: early_return.clone(),
+        });
+        let lanes = self.block(&function.body)?;
+        let out = match early_return {
+            None => lanes,
+            Some((result, done)) => {
+                // The body's own value, in the lanes no `return` finished.
+                if !lanes.is_empty() {
+                    let not_done = self.b.unary(IrUnary::Not, done);
+                    self.b.begin_region();
+                    for (&r, &v) in result.iter().zip(&lanes) {
+                        self.b.assign(r, Op::Copy(v));
+                    }
+                    self.b.begin_region();
+                    self.b.end_if(not_done);
+                }
+                self.snapshot(&result)
+            }
+        };
+        self.frames.pop();
+        Ok(out)
+    }
+
+    /// SSA copies of the current values of `lanes` (mutable or not).
+    fn snapshot(&mut self, lanes: &[ValueId]) -> Vec<ValueId> {
+        lanes
+            .iter()
+            .map(|&v| {
+                if self.b.function.is_mutable(v) {
+                    let ty = self.b.function.ty(v);
+                    self.b.def(ty, Op::Copy(v))
+                } else {
+                    v
+                }
+            })
+            .collect()
+    }
+
+    fn block(&mut self, block: &Block) -> Result<Vec<ValueId>, LowerError> {
+        self.block_from(block, 0)
+    }
+
+    /// Lower `block.stmts[first..]` and the tail.
+    fn block_from(&mut self, block: &Block, first: usize) -> Result<Vec<ValueId>, LowerError> {
+        for (index, stmt) in block.stmts.iter().enumerate().skip(first) {
+            self.b.span = span_of(stmt.span);
+            self.stmt(stmt)?;
+            let rest_exists = index + 1 < block.stmts.len() || block.tail.is_some();
+            if rest_exists
+                && stmt_may_return(stmt)
+                && let Some((_, done)) = self.frame().early_return.clone()
+            {
+                // The rest of the block runs only where no `return` ran.
+                let not_done = self.b.unary(IrUnary::Not, done);
+                self.b.begin_region();
+                let lanes = self.block_from(block, index + 1)?;
+                let carried: Vec<ValueId> = lanes
+                    .iter()
+                    .map(|&v| {
+                        let ty = self.b.function.ty(v);
+                        self.b.function.new_variable(ty, None)
+                    })
+                    .collect();
+                for (&c, &v) in carried.iter().zip(&lanes) {
+                    self.b.assign(c, Op::Copy(v));
+                }
+                self.b.begin_region();
+                self.b.end_if(not_done);
+                return Ok(self.snapshot(&carried));
+            }
+        }
+        match &block.tail {
+            Some(tail) => self.expr(tail),
+            None => Ok(Vec::new()),
+        }
+    }
+
+    fn stmt(&mut self, stmt: &typed::Stmt) -> Result<(), LowerError> {
+        match &stmt.kind {
+            StmtKind::Let { local, value } => {
+                let lanes = self.expr(value)?;
+                let info = self.current_function_local_mutable(*local);
+                let lanes = if info {
+                    let vars: Vec<ValueId> = lanes
+                        .iter()
+                        .map(|&v| {
+                            let ty = self.b.function.ty(v);
+                            let var = self.b.function.new_variable(ty, None);
+                            self.b.assign(var, Op::Copy(v));
+                            var
+                        })
+                        .collect();
+                    vars
+                } else {
+                    lanes
+                };
+                self.frame().locals.insert(*local, lanes);
+            }
+            StmtKind::Assign { local, value } => {
+                let lanes = self.expr(value)?;
+                let vars = self
+                    .frame()
+                    .locals
+                    .get(local)
+                    .cloned()
+                    .ok_or_else(|| LowerError {
+                        message: "assignment to an unbound local".into(),
+                        span: span_of(stmt.span),
+                    })?;
+                for (&var, &v) in vars.iter().zip(&lanes) {
+                    if self.b.function.is_mutable(var) {
+                        self.b.assign(var, Op::Copy(v));
+                    }
+                }
+            }
+            StmtKind::For {
+                var,
+                start,
+                end,
+                body,
+            } => {
+                let start = self.expr(start)?[0];
+                let end = self.expr(end)?[0];
+                let counter = self
+                    .b
+                    .function
+                    .new_variable(ScalarType::Int, Some("i".into()));
+                self.frame().locals.insert(*var, vec![counter]);
+                self.b.span = span_of(stmt.span);
+                self.b.begin_region();
+                let guarded = block_may_return(body);
+                match self.frame().early_return.clone() {
+                    Some((_, done)) if guarded => {
+                        let not_done = self.b.unary(IrUnary::Not, done);
+                        self.b.begin_region();
+                        self.block(body)?;
+                        self.b.begin_region();
+                        self.b.end_if(not_done);
+                    }
+                    _ => {
+                        self.block(body)?;
+                    }
+                }
+                self.b.span = span_of(stmt.span);
+                self.b.end_for(counter, start, end);
+            }
+            StmtKind::Return(value) => {
+                let lanes = self.expr(value)?;
+                let (result, done) =
+                    self.frame()
+                        .early_return
+                        .clone()
+                        .ok_or_else(|| LowerError {
+                            message: "return outside a function".into(),
+                            span: span_of(stmt.span),
+                        })?;
+                for (&r, &v) in result.iter().zip(&lanes) {
+                    self.b.assign(r, Op::Copy(v));
+                }
+                self.b.assign(done, Op::Const(Constant::Bool(true)));
+            }
+            StmtKind::Expr(value) => {
+                self.expr(value)?;
+            }
+        }
+        Ok(())
+    }
+
+    fn current_function_local_mutable(&self, local: LocalId) -> bool {
+        self.frames
+            .last()
+            .is_some_and(|f| f.mutable.get(local.0 as usize).copied().unwrap_or(false))
+    }
+}
+
+/// The lane types of a function's result (a record's fields concatenated).
+pub fn output_lane_types(output: &Output) -> Vec<ScalarType> {
+    match output {
+        Output::Single(ty) => lane_types(*ty),
+        Output::Record(fields) => fields.iter().flat_map(|f| lane_types(f.ty)).collect(),
+    }
+}
+
+impl Lowerer<'_, '_> {
+    fn expr(&mut self, expr: &Expr) -> Result<Vec<ValueId>, LowerError> {
+        self.b.span = span_of(expr.span);
+        let lanes = match &expr.kind {
+            ExprKind::Const(value) => const_lanes(value)
+                .into_iter()
+                .map(|c| self.constant(c))
+                .collect(),
+            ExprKind::Local(local) => {
+                let lanes = self
+                    .frame()
+                    .locals
+                    .get(local)
+                    .cloned()
+                    .ok_or_else(|| LowerError {
+                        message: "read of an unbound local".into(),
+                        span: span_of(expr.span),
+                    })?;
+                self.snapshot(&lanes)
+            }
+            ExprKind::Global(global) => {
+                let lanes: &[GlobalLane] = match global {
+                    Global::P => &[GlobalLane::Px, GlobalLane::Py, GlobalLane::Pz],
+                    Global::N => &[GlobalLane::Nx, GlobalLane::Ny, GlobalLane::Nz],
+                    Global::I => &[GlobalLane::Ix, GlobalLane::Iy, GlobalLane::Iz],
+                    Global::Uv => &[GlobalLane::U, GlobalLane::V],
+                    Global::Time => &[GlobalLane::Time],
+                    Global::Footprint => &[GlobalLane::Footprint],
+                };
+                lanes.iter().map(|&g| self.b.global(g)).collect()
+            }
+            ExprKind::Unary(op, a) => {
+                let a = self.expr(a)?;
+                a.into_iter()
+                    .map(|v| {
+                        let op = match (op, self.b.function.ty(v)) {
+                            (UnaryOp::Not, _) => IrUnary::Not,
+                            (UnaryOp::Neg, ScalarType::Int) => IrUnary::NegI,
+                            (UnaryOp::Neg, _) => IrUnary::NegF,
+                        };
+                        self.b.unary(op, v)
+                    })
+                    .collect()
+            }
+            ExprKind::Binary(op, a, b) => {
+                let operand_type = a.ty;
+                let a = self.expr(a)?;
+                let b = self.expr(b)?;
+                let int = operand_type == Type::Int;
+                let boolean = operand_type == Type::Bool;
+                let ir = match op {
+                    BinaryOp::Add if int => IrBinary::AddI,
+                    BinaryOp::Sub if int => IrBinary::SubI,
+                    BinaryOp::Mul if int => IrBinary::MulI,
+                    BinaryOp::Div if int => IrBinary::DivI,
+                    BinaryOp::Rem => IrBinary::RemI,
+                    BinaryOp::Add => IrBinary::AddF,
+                    BinaryOp::Sub => IrBinary::SubF,
+                    BinaryOp::Mul => IrBinary::MulF,
+                    BinaryOp::Div => IrBinary::DivF,
+                    BinaryOp::Eq if boolean => IrBinary::EqB,
+                    BinaryOp::Ne if boolean => IrBinary::NeB,
+                    BinaryOp::Eq if int => IrBinary::EqI,
+                    BinaryOp::Ne if int => IrBinary::NeI,
+                    BinaryOp::Lt if int => IrBinary::LtI,
+                    BinaryOp::Le if int => IrBinary::LeI,
+                    BinaryOp::Gt if int => IrBinary::GtI,
+                    BinaryOp::Ge if int => IrBinary::GeI,
+                    BinaryOp::Eq => IrBinary::EqF,
+                    BinaryOp::Ne => IrBinary::NeF,
+                    BinaryOp::Lt => IrBinary::LtF,
+                    BinaryOp::Le => IrBinary::LeF,
+                    BinaryOp::Gt => IrBinary::GtF,
+                    BinaryOp::Ge => IrBinary::GeF,
+                    // No side effects, so both operands may be evaluated.
+                    BinaryOp::And => IrBinary::And,
+                    BinaryOp::Or => IrBinary::Or,
+                };
+                a.iter()
+                    .zip(&b)
+                    .map(|(&x, &y)| self.b.binary(ir, x, y))
+                    .collect()
+            }
+            ExprKind::Convert(Conversion::IntToFloat, a) => {
+                let a = self.expr(a)?;
+                a.into_iter()
+                    .map(|v| self.b.unary(IrUnary::IntToFloat, v))
+                    .collect()
+            }
+            ExprKind::Convert(Conversion::Broadcast, a) => {
+                let a = self.expr(a)?;
+                vec![a[0]; lane_types(expr.ty).len()]
+            }
+            ExprKind::Swizzle { base, components } => {
+                let base = self.expr(base)?;
+                components.iter().map(|&c| base[c as usize]).collect()
+            }
+            ExprKind::Call { function, args } => {
+                let mut arg_lanes = Vec::new();
+                for arg in args {
+                    arg_lanes.push(self.expr(arg)?);
+                }
+                let callee = self.program.function(*function);
+                let mut locals = HashMap::new();
+                for (param, lanes) in callee.params.iter().zip(arg_lanes) {
+                    let lanes = if callee.local(param.local).mutable {
+                        lanes
+                            .iter()
+                            .map(|&v| {
+                                let ty = self.b.function.ty(v);
+                                let var = self.b.function.new_variable(ty, None);
+                                self.b.assign(var, Op::Copy(v));
+                                var
+                            })
+                            .collect()
+                    } else {
+                        lanes
+                    };
+                    locals.insert(param.local, lanes);
+                }
+                self.function_body(callee, locals)?
+            }
+            ExprKind::Builtin { builtin, args } => {
+                let mut arg_lanes = Vec::new();
+                for arg in args {
+                    arg_lanes.push(self.expr(arg)?);
+                }
+                self.b.span = span_of(expr.span);
+                self.builtin(*builtin, &arg_lanes, args, expr)?
+            }
+            ExprKind::Array(values) => values
+                .iter()
+                .flat_map(const_lanes)
+                .collect::<Vec<_>>()
+                .into_iter()
+                .map(|c| self.constant(c))
+                .collect(),
+            ExprKind::Record(fields) => {
+                let mut lanes = Vec::new();
+                for field in fields {
+                    lanes.extend(self.expr(field)?);
+                }
+                lanes
+            }
+            ExprKind::If {
+                cond,
+                then_branch,
+                else_branch,
+            } => {
+                let cond = self.expr(cond)?[0];
+                let result: Vec<ValueId> = lane_types(expr.ty)
+                    .into_iter()
+                    .map(|ty| self.b.function.new_variable(ty, None))
+                    .collect();
+                self.b.begin_region();
+                let then_lanes = self.block(then_branch)?;
+                for (&r, &v) in result.iter().zip(&then_lanes) {
+                    self.b.assign(r, Op::Copy(v));
+                }
+                self.b.begin_region();
+                if let Some(else_branch) = else_branch {
+                    let else_lanes = self.block(else_branch)?;
+                    for (&r, &v) in result.iter().zip(&else_lanes) {
+                        self.b.assign(r, Op::Copy(v));
+                    }
+                }
+                self.b.span = span_of(expr.span);
+                self.b.end_if(cond);
+                self.snapshot(&result)
+            }
+            ExprKind::Block(block) => self.block(block)?,
+        };
+        Ok(lanes)
+    }
+
+    fn call(&mut self, f: Intrinsic, args: Vec<ValueId>) -> ValueId {
+        self.b.call(f, args)
+    }
+
+    fn bin(&mut self, op: IrBinary, a: ValueId, b: ValueId) -> ValueId {
+        self.b.binary(op, a, b)
+    }
+
+    fn dot(&mut self, a: &[ValueId], b: &[ValueId]) -> ValueId {
+        let mut sum = self.bin(IrBinary::MulF, a[0], b[0]);
+        for k in 1..a.len() {
+            let term = self.bin(IrBinary::MulF, a[k], b[k]);
+            sum = self.bin(IrBinary::AddF, sum, term);
+        }
+        sum
+    }
+
+    fn length(&mut self, v: &[ValueId]) -> ValueId {
+        let squared = self.dot(v, v);
+        self.call(Intrinsic::Sqrt, vec![squared])
+    }
+
+    fn octaves(&self, value: ValueId, span: SourceSpan) -> Result<u32, LowerError> {
+        match self.constants.get(&value) {
+            Some(Constant::Int(n)) => Ok((*n).clamp(0, 32) as u32),
+            _ => Err(LowerError {
+                message: "the octave count must be a constant (a literal)".into(),
+                span,
+            }),
+        }
+    }
+
+    fn builtin(
+        &mut self,
+        id: BuiltinId,
+        a: &[Vec<ValueId>],
+        args: &[Expr],
+        expr: &Expr,
+    ) -> Result<Vec<ValueId>, LowerError> {
+        use BuiltinId::*;
+        let span = span_of(expr.span);
+        let per_lane = |this: &mut Self, f: Intrinsic| -> Vec<ValueId> {
+            let n = a[0].len();
+            (0..n)
+                .map(|k| {
+                    let lane_args = a
+                        .iter()
+                        .map(|arg| if arg.len() == 1 { arg[0] } else { arg[k] })
+                        .collect();
+                    this.call(f, lane_args)
+                })
+                .collect()
+        };
+        let out = match id {
+            Sin => per_lane(self, Intrinsic::Sin),
+            Cos => per_lane(self, Intrinsic::Cos),
+            Tan => per_lane(self, Intrinsic::Tan),
+            Asin => per_lane(self, Intrinsic::Asin),
+            Acos => per_lane(self, Intrinsic::Acos),
+            Atan => per_lane(self, Intrinsic::Atan),
+            Atan2 => per_lane(self, Intrinsic::Atan2),
+            Sqrt => per_lane(self, Intrinsic::Sqrt),
+            Exp => per_lane(self, Intrinsic::Exp),
+            Log => per_lane(self, Intrinsic::Log),
+            Pow => per_lane(self, Intrinsic::Pow),
+            AbsF | AbsV2 | AbsV3 | AbsC => per_lane(self, Intrinsic::Abs),
+            FloorF | FloorV2 | FloorV3 | FloorC => per_lane(self, Intrinsic::Floor),
+            CeilF | CeilV2 | CeilV3 | CeilC => per_lane(self, Intrinsic::Ceil),
+            FractF | FractV2 | FractV3 | FractC => per_lane(self, Intrinsic::Fract),
+            SignF | SignV2 | SignV3 | SignC => per_lane(self, Intrinsic::Sign),
+            ModF | ModV2 | ModV3 | ModC => per_lane(self, Intrinsic::Mod),
+            MinF | MinV2 | MinV3 | MinC => per_lane(self, Intrinsic::Min),
+            MaxF | MaxV2 | MaxV3 | MaxC => per_lane(self, Intrinsic::Max),
+            ClampF | ClampV2 | ClampV3 | ClampC => per_lane(self, Intrinsic::Clamp),
+            MixF | MixV2 | MixV3 | MixC => per_lane(self, Intrinsic::Mix),
+            Step => per_lane(self, Intrinsic::Step),
+            Smoothstep => per_lane(self, Intrinsic::Smoothstep),
+            AbsI => {
+                let x = a[0][0];
+                let zero = self.constant(Constant::Int(0));
+                let negative = self.bin(IrBinary::LtI, x, zero);
+                let negated = self.b.unary(IrUnary::NegI, x);
+                vec![self.b.select(negative, negated, x)]
+            }
+            MinI | MaxI => {
+                let (x, y) = (a[0][0], a[1][0]);
+                let y_first = if id == MinI {
+                    self.bin(IrBinary::LtI, y, x)
+                } else {
+                    self.bin(IrBinary::GtI, y, x)
+                };
+                vec![self.b.select(y_first, y, x)]
+            }
+            IntFromFloat => vec![self.b.unary(IrUnary::FloatToInt, a[0][0])],
+            DotV2 | DotV3 => vec![self.dot(&a[0], &a[1])],
+            Cross => {
+                let (u, v) = (&a[0], &a[1]);
+                // (u.y v.z - u.z v.y, u.z v.x - u.x v.z, u.x v.y - u.y v.x)
+                let mut out = Vec::new();
+                for (i, j) in [(1, 2), (2, 0), (0, 1)] {
+                    let l = self.bin(IrBinary::MulF, u[i], v[j]);
+                    let r = self.bin(IrBinary::MulF, u[j], v[i]);
+                    out.push(self.bin(IrBinary::SubF, l, r));
+                }
+                out
+            }
+            LengthV2 | LengthV3 => vec![self.length(&a[0])],
+            NormalizeV2 | NormalizeV3 => {
+                // DivF gives 0 for a zero length: normalize(0) = 0.
+                let length = self.length(&a[0]);
+                a[0].iter()
+                    .map(|&c| self.bin(IrBinary::DivF, c, length))
+                    .collect()
+            }
+            DistanceV2 | DistanceV3 => {
+                let difference: Vec<ValueId> = a[0]
+                    .iter()
+                    .zip(&a[1])
+                    .map(|(&x, &y)| self.bin(IrBinary::SubF, x, y))
+                    .collect();
+                vec![self.length(&difference)]
+            }
+            Reflect => {
+                // Watt §7.1: i - 2 dot(n, i) n.
+                let (i, n) = (&a[0], &a[1]);
+                let d = self.dot(n, i);
+                let two = self.constant(Constant::Float(2.0));
+                let twice = self.bin(IrBinary::MulF, two, d);
+                i.iter()
+                    .zip(n)
+                    .map(|(&ik, &nk)| {
+                        let t = self.bin(IrBinary::MulF, twice, nk);
+                        self.bin(IrBinary::SubF, ik, t)
+                    })
+                    .collect()
+            }
+            Vec2 | Vec3 | Rgb => a.iter().map(|arg| arg[0]).collect(),
+            Vec3FromColor | ColorFromVec3 => a[0].clone(),
+            Luminance => {
+                let weights = [0.2126, 0.7152, 0.0722];
+                let w: Vec<ValueId> = weights
+                    .iter()
+                    .map(|&x| self.constant(Constant::Float(x)))
+                    .collect();
+                vec![self.dot(&w, &a[0])]
+            }
+            Noise2 | ValueNoise2 => {
+                let zero = self.constant(Constant::Float(0.0));
+                let f = if id == Noise2 {
+                    Intrinsic::Noise3
+                } else {
+                    Intrinsic::ValueNoise3Cubic
+                };
+                vec![self.call(f, vec![a[0][0], a[0][1], zero])]
+            }
+            Noise3 => vec![self.call(Intrinsic::Noise3, a[0].clone())],
+            ValueNoise3 => vec![self.call(Intrinsic::ValueNoise3Cubic, a[0].clone())],
+            Noise4 | ValueNoise4 => {
+                let mut lanes = a[0].clone();
+                lanes.push(a[1][0]);
+                let f = if id == Noise4 {
+                    Intrinsic::Noise4
+                } else {
+                    Intrinsic::ValueNoise4Linear
+                };
+                vec![self.call(f, lanes)]
+            }
+            Turbulence3 | Fbm3 => {
+                let fp = point_footprint(&mut self.b, &a[0]);
+                let mut lanes = a[0].clone();
+                lanes.push(fp);
+                let f = if id == Turbulence3 {
+                    Intrinsic::Turbulence3Band { max_octaves: 8 }
+                } else {
+                    Intrinsic::Fbm3Band { max_octaves: 8 }
+                };
+                vec![self.call(f, lanes)]
+            }
+            Turbulence4 | Fbm4 => {
+                let fp = point_footprint(&mut self.b, &a[0]);
+                let mut lanes = a[0].clone();
+                lanes.push(a[1][0]);
+                lanes.push(fp);
+                let f = if id == Turbulence4 {
+                    Intrinsic::Turbulence4Band { max_octaves: 8 }
+                } else {
+                    Intrinsic::Fbm4Band { max_octaves: 8 }
+                };
+                vec![self.call(f, lanes)]
+            }
+            Turbulence3Octaves | Fbm3Octaves => {
+                let octaves = self.octaves(a[1][0], span_of(args[1].span))?;
+                let f = if id == Turbulence3Octaves {
+                    Intrinsic::Turbulence3 { octaves }
+                } else {
+                    Intrinsic::Fbm3 { octaves }
+                };
+                vec![self.call(f, a[0].clone())]
+            }
+            Turbulence4Octaves | Fbm4Octaves => {
+                let octaves = self.octaves(a[2][0], span_of(args[2].span))?;
+                let f = if id == Turbulence4Octaves {
+                    Intrinsic::Turbulence4 { octaves }
+                } else {
+                    Intrinsic::Fbm4 { octaves }
+                };
+                let mut lanes = a[0].clone();
+                lanes.push(a[1][0]);
+                vec![self.call(f, lanes)]
+            }
+            SplineFloat | LinearSplineFloat => {
+                let knots = a[1].len() as u32;
+                let f = if id == SplineFloat {
+                    Intrinsic::Spline { knots }
+                } else {
+                    Intrinsic::SplineLinear { knots }
+                };
+                let mut lanes = vec![a[0][0]];
+                lanes.extend(&a[1]);
+                vec![self.call(f, lanes)]
+            }
+            SplineColor | LinearSplineColor => {
+                let knots = (a[1].len() / 3) as u32;
+                let f = if id == SplineColor {
+                    Intrinsic::Spline { knots }
+                } else {
+                    Intrinsic::SplineLinear { knots }
+                };
+                (0..3)
+                    .map(|channel| {
+                        let mut lanes = vec![a[0][0]];
+                        lanes.extend((0..knots as usize).map(|k| a[1][3 * k + channel]));
+                        self.call(f, lanes)
+                    })
+                    .collect()
+            }
+        };
+        let _ = span;
+        Ok(out)
+    }
+}

@@ -1,0 +1,115 @@
+//! The VM agrees with the reference evaluator on every example script and
+//! on annotated programs: bit for bit in f64 (footprint 0, where the two
+//! band-limit identically), over random points including huge ones.
+
+use proptest::prelude::*;
+use texl::check::MemoryLoader;
+use texl::eval::{Sample, evaluate};
+use texl::ir::specialise::Specialisation;
+use texl::vm::{GlobalSlices, compile_source};
+
+fn same(a: f64, b: f64) -> bool {
+    (a.is_nan() && b.is_nan()) || a.to_bits() == b.to_bits()
+}
+
+/// Evaluate `source` at the points through both, returning the mismatches.
+fn compare(name: &str, source: &str, points: &[[f64; 4]]) -> Vec<String> {
+    let loader = MemoryLoader::default();
+    let compiled = compile_source(name, source, &loader, None)
+        .unwrap_or_else(|e| panic!("{name} does not compile: {e}"));
+    let program = compiled
+        .texture
+        .specialise(&Specialisation::default())
+        .unwrap();
+    let texture = compiled.program.function(compiled.texture_id);
+    let n = points.len();
+    let lane = |k: usize| points.iter().map(|p| p[k]).collect::<Vec<f64>>();
+    let (xs, ys, zs, ts) = (lane(0), lane(1), lane(2), lane(3));
+    let globals = GlobalSlices {
+        p: [&xs, &ys, &zs],
+        time: &ts,
+        ..GlobalSlices::empty(n)
+    };
+    let mut out = vec![vec![0.0f64; n]; program.output_lane_count()];
+    let mut slices: Vec<&mut [f64]> = out.iter_mut().map(|v| v.as_mut_slice()).collect();
+    let mut scratch = program.new_scratch::<f64, 16>();
+    program
+        .evaluate(&mut scratch, &globals, &mut slices)
+        .unwrap();
+    let mut mismatches = Vec::new();
+    for (s, p) in points.iter().enumerate() {
+        let sample = Sample {
+            p: [p[0], p[1], p[2]],
+            time: p[3],
+            ..Sample::default()
+        };
+        let expected = evaluate::<f64>(&compiled.program, texture, &[], sample).unwrap();
+        for (k, want) in expected.iter().enumerate() {
+            if !same(out[k][s], *want) {
+                mismatches.push(format!(
+                    "{name} at {p:?} lane {k}: vm {} evaluator {want}",
+                    out[k][s]
+                ));
+            }
+        }
+    }
+    mismatches
+}
+
+#[test]
+fn every_example_agrees() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
+    let mut checked = 0;
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().and_then(|e| e.to_str()) != Some("texl") {
+            continue;
+        }
+        let source = std::fs::read_to_string(&path).unwrap();
+        let points: Vec<[f64; 4]> = (0..100)
+            .map(|i| {
+                let f = i as f64;
+                [
+                    f * 0.173 - 8.0,
+                    (f * 0.731).sin() * 5.0,
+                    f * -0.05 + 1e6 * (i % 7 == 0) as i32 as f64,
+                    f * 0.01,
+                ]
+            })
+            .collect();
+        let mismatches = compare(&path.display().to_string(), &source, &points);
+        assert!(
+            mismatches.is_empty(),
+            "{}",
+            mismatches[..mismatches.len().min(5)].join("\n")
+        );
+        checked += 1;
+    }
+    assert!(checked >= 3, "only {checked} examples found");
+}
+
+const PROGRAMS: &[&str] = &[
+    // Early return inside a loop, divergent per lane.
+    "fn f(x: float) -> float { for i in 0..8 { if i > x { return i * 0.5; } } -1.0 }
+     texture t() -> float { f(P.x) + f(P.y) }",
+    // Mutable accumulation with a data-dependent trip count.
+    "texture t() -> float { let mut s = 0.0; let n = int(abs(P.x)) % 20; for i in 0..n { s = s + noise(P * i); } s }",
+    // Integer wrapping, division by zero, normalize of zero.
+    "texture t() -> color { let big = 2147483647 + int(P.x); let q = 7 / (int(P.y) - int(P.y));
+       let v = normalize(P - P); rgb(big, q, v.x + 1.0 / (P.z - P.z)) }",
+    // Nested ifs with vector results.
+    "texture t() -> vec3 { if P.x > 0.0 { if P.y > 0.0 { P * 2.0 } else { -P } } else { cross(P, vec3(1.0, 2.0, 3.0)) } }",
+];
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(40))]
+    #[test]
+    fn annotated_programs_agree(points in proptest::collection::vec(
+        (prop_oneof![4 => -30.0f64..30.0, 1 => Just(1e12), 1 => Just(-0.0)], -30.0f64..30.0, -30.0f64..30.0, 0.0f64..10.0), 1..50)) {
+        let points: Vec<[f64; 4]> = points.into_iter().map(|(x, y, z, t)| [x, y, z, t]).collect();
+        for (index, source) in PROGRAMS.iter().enumerate() {
+            let mismatches = compare(&format!("program{index}.texl"), source, &points);
+            prop_assert!(mismatches.is_empty(), "{}", mismatches[..mismatches.len().min(5)].join("\n"));
+        }
+    }
+}
