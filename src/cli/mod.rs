@@ -10,6 +10,9 @@ use std::process::ExitCode;
 mod noise;
 mod render;
 
+mod disasm;
+mod eval;
+
 /// texl: a procedural texture language and rendering engine.
 #[derive(Parser, Debug)]
 #[command(name = "texl", version, about, long_about = None)]
@@ -26,6 +29,10 @@ pub enum Command {
     Noise(noise::NoiseArgs),
     /// Render a scene file, or a .texl texture on the built-in scene.
     Render(render::RenderArgs),
+    /// Evaluate a texture at points through the VM; print or write CSV.
+    Eval(eval::EvalArgs),
+    /// Print a texture's bytecode with instruction counts.
+    Disasm(disasm::DisasmArgs),
 }
 
 pub fn run(cli: Cli) -> ExitCode {
@@ -33,5 +40,7 @@ pub fn run(cli: Cli) -> ExitCode {
         Command::Check(args) => check::run(args),
         Command::Noise(args) => noise::run(args),
         Command::Render(args) => render::run(args),
+        Command::Eval(args) => eval::run(args),
+        Command::Disasm(args) => disasm::run(args),
     }
 }
