@@ -75,7 +75,8 @@ fn unknown_set_names_list_the_real_parameters() {
         .unwrap();
     assert_eq!(output.status.code(), Some(1));
     assert!(
-        String::from_utf8_lossy(&output.stderr)
-            .contains("unknown parameter `scal`; the texture's parameters are: scale, veins")
+        String::from_utf8_lossy(&output.stderr).contains(
+            "unknown parameter `scal`; the texture's parameters are: scale, stripes, veins"
+        )
     );
 }

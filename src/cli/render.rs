@@ -9,8 +9,8 @@ use std::sync::Arc;
 use texl::render::default_scene::{DefaultObject, default_scene};
 use texl::render::film::OutputFormat;
 use texl::render::{
-    NoTextureCompiler, ParameterValue, RenderMode, RenderOptions, TextureCompiler, TextureRequest,
-    load_scene, render_scene, write_image,
+    ParameterValue, RenderMode, RenderOptions, TextureCompiler, TextureRequest, load_scene,
+    render_scene, write_image,
 };
 
 #[derive(Args, Debug)]
@@ -84,7 +84,7 @@ fn parse_parameter(text: &str) -> Result<(String, ParameterValue), String> {
 
 /// The `.texl` compiler scenes and scripts go through. The VM plugs in here.
 pub fn texture_compiler() -> Box<dyn TextureCompiler> {
-    Box::new(NoTextureCompiler)
+    Box::new(texl::render::texl_texture::VmTextureCompiler)
 }
 
 pub fn run(args: RenderArgs) -> ExitCode {

@@ -14,6 +14,7 @@ pub mod scene;
 pub mod scene_file;
 pub mod shading;
 pub mod shape;
+pub mod texl_texture;
 pub mod trace;
 
 pub use film::{Filter, Image, write_image};

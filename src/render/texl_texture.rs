@@ -1,0 +1,298 @@
+//! The bind stage: a `.texl` texture, compiled to VM bytecode and specialised
+//! on a material's constant parameters, behind the renderer's
+//! [`SurfaceTexture`] interface.
+//!
+//! The renderer hands over batches of up to [`SHADING_BATCH_SIZE`] samples in
+//! array-of-structs form; [`VmTexture::evaluate`] transposes them into one
+//! slice per scalar lane (the VM's structure-of-arrays globals) in a
+//! per-thread workspace taken from a small pool, so the lane buffers and VM
+//! registers are allocated once per thread, not per batch.
+//!
+//! Texture space: `P` and `N` are object space (Watt §8.7: a solid texture is
+//! carved from the block and moves with it), `I` is the incident direction in
+//! world space, `uv` the surface parameterisation, `footprint` the sample's
+//! width in object space.
+
+use std::path::Path;
+use std::sync::{Arc, Mutex, OnceLock};
+
+use crate::ir::specialise::Specialisation;
+use crate::ir::{Constant, ParamInfo, ScalarType};
+use crate::render::scene_file::{ParameterValue, TextureCompiler, TextureRequest};
+use crate::render::shading::{
+    OutputDesc, OutputKind, SHADING_BATCH_SIZE, ShadingBatch, SurfaceTexture, TextureOutputs,
+};
+use crate::syntax::source::FileSystemLoader;
+use crate::vm::{CompileError, Program, Scratch};
+
+/// VM lanes per run: the shading batch is evaluated in runs of this many.
+const VM_LANES: usize = 32;
+
+/// Compiles `.texl` files from scenes (and `texl render FILE.texl`) to VM
+/// programs.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct VmTextureCompiler;
+
+impl TextureCompiler for VmTextureCompiler {
+    fn compile(&self, request: &TextureRequest) -> Result<Arc<dyn SurfaceTexture>, String> {
+        let texture = VmTexture::compile_file(
+            request.source_path,
+            request.texture_name,
+            request.parameters.iter().map(|(k, v)| (k.as_str(), v)),
+        )?;
+        Ok(Arc::new(texture))
+    }
+}
+
+/// Scalar lanes of the VM's globals, transposed from a [`ShadingBatch`].
+struct Workspace {
+    scratch: Box<Scratch<f32, VM_LANES>>,
+    /// Lanes 0–2 P, 3–5 N, 6–8 I, 9–10 uv, 11 time, 12 footprint.
+    globals: [Vec<f32>; 13],
+    /// One slice per output lane, in `Program::outputs` order.
+    outputs: Vec<Vec<f32>>,
+}
+
+/// A compiled, specialised texture ready for the renderer.
+pub struct VmTexture {
+    program: Program,
+    outputs: Vec<OutputDesc>,
+    /// Lanes per output (1 for float, 3 for colour), in `outputs` order.
+    output_lanes: Vec<usize>,
+    workspaces: Mutex<Vec<Workspace>>,
+    /// The first runtime error (e.g. a loop over its trip limit); the lanes
+    /// of a failed run are NaN, so the film counts and reports them.
+    first_runtime_error: OnceLock<String>,
+}
+
+impl VmTexture {
+    /// Read, check, compile and specialise `path`'s texture `texture_name`
+    /// (the last texture when `None`) with the given parameter values.
+    /// Errors are rendered diagnostics, ready to print.
+    pub fn compile_file<'a>(
+        path: &Path,
+        texture_name: Option<&str>,
+        parameters: impl IntoIterator<Item = (&'a str, &'a ParameterValue)>,
+    ) -> Result<Self, String> {
+        let name = path.to_string_lossy().into_owned();
+        let source = std::fs::read_to_string(path)
+            .map_err(|error| format!("cannot read {name}: {error}"))?;
+        let compiled = crate::vm::compile_source(&name, &source, &FileSystemLoader, texture_name)
+            .map_err(|error| match error {
+            CompileError::Diagnostics(diagnostics) => diagnostics.render(false),
+            other => other.to_string(),
+        })?;
+        let params = compiled.texture.params();
+        let mut bindings = Vec::new();
+        for (param_name, value) in parameters {
+            let Some(param) = params.iter().find(|p| p.name == param_name) else {
+                let known: Vec<&str> = params.iter().map(|p| p.name.as_str()).collect();
+                return Err(format!(
+                    "texture `{}` has no parameter `{param_name}`; its parameters are: {}",
+                    compiled.texture.name(),
+                    if known.is_empty() {
+                        "(none)".to_string()
+                    } else {
+                        known.join(", ")
+                    }
+                ));
+            };
+            bindings.push((param_name.to_string(), parameter_constants(param, value)?));
+        }
+        let program = compiled
+            .texture
+            .specialise(&Specialisation {
+                bindings,
+                used_outputs: None,
+            })
+            .map_err(|error| format!("{error:?}"))?;
+        Self::from_program(program)
+    }
+
+    /// Wrap an already specialised program. Outputs must be `float` or
+    /// 3-lane (`color`, `vec3`) values: those are what materials bind.
+    pub fn from_program(program: Program) -> Result<Self, String> {
+        let mut outputs = Vec::new();
+        let mut output_lanes = Vec::new();
+        for output in program.outputs() {
+            let name = if output.name.is_empty() {
+                "color".to_string()
+            } else {
+                output.name.clone()
+            };
+            let kind = match output.lanes.len() {
+                1 if output.type_name == "float" => OutputKind::Float,
+                3 => OutputKind::Color,
+                _ => {
+                    return Err(format!(
+                        "output `{name}` has type {}; a material binds float or color outputs",
+                        output.type_name
+                    ));
+                }
+            };
+            // A single float output is the texture's value; name it so.
+            let name = if output.name.is_empty() && kind == OutputKind::Float {
+                "value".to_string()
+            } else {
+                name
+            };
+            outputs.push(OutputDesc::new(name, kind));
+            output_lanes.push(output.lanes.len());
+        }
+        Ok(Self {
+            program,
+            outputs,
+            output_lanes,
+            workspaces: Mutex::new(Vec::new()),
+            first_runtime_error: OnceLock::new(),
+        })
+    }
+
+    /// The specialised program (for instruction counts and disassembly).
+    pub fn program(&self) -> &Program {
+        &self.program
+    }
+
+    /// The first runtime error any batch hit, if one did.
+    pub fn runtime_error(&self) -> Option<&str> {
+        self.first_runtime_error.get().map(String::as_str)
+    }
+
+    fn take_workspace(&self) -> Workspace {
+        let pooled = self.workspaces.lock().ok().and_then(|mut pool| pool.pop());
+        pooled.unwrap_or_else(|| Workspace {
+            scratch: Box::new(self.program.new_scratch::<f32, VM_LANES>()),
+            globals: std::array::from_fn(|_| Vec::with_capacity(SHADING_BATCH_SIZE)),
+            outputs: vec![Vec::with_capacity(SHADING_BATCH_SIZE); self.program.output_lane_count()],
+        })
+    }
+}
+
+/// A scene or `--set` value as the VM's per-lane constants of `param`.
+fn parameter_constants(param: &ParamInfo, value: &ParameterValue) -> Result<Vec<Constant>, String> {
+    let components: Vec<ParameterValue> = match value {
+        ParameterValue::Vector(values) => {
+            values.iter().map(|&v| ParameterValue::Float(v)).collect()
+        }
+        other => vec![other.clone()],
+    };
+    let lane_count = param.lane_types.len();
+    // A single number for a vector parameter is broadcast, as in the language.
+    let components = if components.len() == 1 && lane_count > 1 {
+        vec![components[0].clone(); lane_count]
+    } else {
+        components
+    };
+    if components.len() != lane_count {
+        return Err(format!(
+            "parameter `{}` is a {} ({lane_count} component(s)); the value given has {}",
+            param.name,
+            param.type_name,
+            components.len()
+        ));
+    }
+    components
+        .iter()
+        .zip(&param.lane_types)
+        .map(|(component, ty)| match (component, ty) {
+            (ParameterValue::Float(v), ScalarType::Float) => Ok(Constant::Float(f64::from(*v))),
+            (ParameterValue::Float(v), ScalarType::Int) if v.fract() == 0.0 && v.abs() < 2.0e9 => {
+                Ok(Constant::Int(*v as i32))
+            }
+            (ParameterValue::Bool(b), ScalarType::Bool) => Ok(Constant::Bool(*b)),
+            _ => Err(format!(
+                "parameter `{}` expects a {}; got {component:?}",
+                param.name, param.type_name
+            )),
+        })
+        .collect()
+}
+
+impl SurfaceTexture for VmTexture {
+    fn outputs(&self) -> &[OutputDesc] {
+        &self.outputs
+    }
+
+    fn evaluate(&self, batch: &ShadingBatch, out: &mut TextureOutputs) {
+        let count = batch.len();
+        let mut workspace = self.take_workspace();
+        let Workspace {
+            scratch,
+            globals,
+            outputs,
+        } = &mut workspace;
+
+        // Transpose the batch into one slice per scalar lane.
+        for lane in globals.iter_mut() {
+            lane.clear();
+        }
+        for s in 0..count {
+            let (p, n, i, uv) = (
+                batch.p_object[s],
+                batch.n_object[s],
+                batch.incident[s],
+                batch.uv[s],
+            );
+            let values = [
+                p.x,
+                p.y,
+                p.z,
+                n.x,
+                n.y,
+                n.z,
+                i.x,
+                i.y,
+                i.z,
+                uv.x,
+                uv.y,
+                batch.time[s],
+                batch.footprint[s],
+            ];
+            for (lane, value) in globals.iter_mut().zip(values) {
+                lane.push(value);
+            }
+        }
+        for lane in outputs.iter_mut() {
+            lane.clear();
+            lane.resize(count, 0.0);
+        }
+        let slices = crate::vm::GlobalSlices {
+            count,
+            p: [&globals[0], &globals[1], &globals[2]],
+            n: [&globals[3], &globals[4], &globals[5]],
+            i: [&globals[6], &globals[7], &globals[8]],
+            uv: [&globals[9], &globals[10]],
+            time: &globals[11],
+            footprint: &globals[12],
+        };
+        let mut output_slices: Vec<&mut [f32]> =
+            outputs.iter_mut().map(|lane| lane.as_mut_slice()).collect();
+        if let Err(error) = self.program.evaluate(scratch, &slices, &mut output_slices) {
+            let _ = self.first_runtime_error.set(error.to_string());
+            for lane in output_slices.iter_mut() {
+                lane.fill(f32::NAN);
+            }
+        }
+
+        // Scatter the output lanes into the renderer's channels.
+        let mut lane_index = 0;
+        for (channel, &lanes) in self.output_lanes.iter().enumerate() {
+            if lanes == 1 {
+                out.float_mut(channel)[..count].copy_from_slice(&outputs[lane_index][..count]);
+            } else {
+                let colours = out.color_mut(channel);
+                for (s, colour) in colours[..count].iter_mut().enumerate() {
+                    *colour = glam::Vec3::new(
+                        outputs[lane_index][s],
+                        outputs[lane_index + 1][s],
+                        outputs[lane_index + 2][s],
+                    );
+                }
+            }
+            lane_index += lanes;
+        }
+        if let Ok(mut pool) = self.workspaces.lock() {
+            pool.push(workspace);
+        }
+    }
+}
