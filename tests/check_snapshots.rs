@@ -1,6 +1,6 @@
 //! Diagnostics snapshot-tested as rendered text (colour off): each
 //! `tests/snapshots/diagnostics/NAME.texl` has its rendering in `NAME.txt`.
-//! Run with `UPDATE_SNAPSHOTS=1` to rewrite the `.txt` files, then review
+//! Run with `TEXL_UPDATE_SNAPSHOTS=1` to rewrite the `.txt` files, then review
 //! the change as a git diff.
 
 use std::path::Path;
@@ -9,7 +9,7 @@ use texl::check::{MemoryLoader, check_source};
 #[test]
 fn diagnostics_render_as_in_the_snapshots() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/snapshots/diagnostics");
-    let update = std::env::var_os("UPDATE_SNAPSHOTS").is_some();
+    let update = std::env::var_os("TEXL_UPDATE_SNAPSHOTS").is_some();
     let mut inputs: Vec<_> = std::fs::read_dir(&dir)
         .expect("snapshot directory")
         .map(|e| e.expect("entry").path())
@@ -49,7 +49,7 @@ fn diagnostics_render_as_in_the_snapshots() {
     }
     assert!(
         mismatches.is_empty(),
-        "snapshots differ (rerun with UPDATE_SNAPSHOTS=1 and review the diff):\n{}",
+        "snapshots differ (rerun with TEXL_UPDATE_SNAPSHOTS=1 and review the diff):\n{}",
         mismatches.join("\n")
     );
 }

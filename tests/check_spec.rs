@@ -1,5 +1,5 @@
 //! `lang/SPEC.md` §7 is the builtin table, generated: this test fails when
-//! they differ. `UPDATE_SNAPSHOTS=1` rewrites the section.
+//! they differ. `TEXL_UPDATE_SNAPSHOTS=1` rewrites the section.
 
 const BEGIN: &str = "<!-- builtins:begin -->\n";
 const END: &str = "<!-- builtins:end -->";
@@ -11,7 +11,7 @@ fn the_spec_lists_every_builtin_exactly_as_the_table() {
     let start = spec.find(BEGIN).expect("begin marker") + BEGIN.len();
     let end = spec.find(END).expect("end marker");
     let generated = texl::builtins::markdown_table();
-    if std::env::var_os("UPDATE_SNAPSHOTS").is_some() {
+    if std::env::var_os("TEXL_UPDATE_SNAPSHOTS").is_some() {
         let updated = format!("{}{}{}", &spec[..start], generated, &spec[end..]);
         std::fs::write(&path, updated).expect("write SPEC.md");
         return;
@@ -19,7 +19,7 @@ fn the_spec_lists_every_builtin_exactly_as_the_table() {
     assert_eq!(
         &spec[start..end],
         generated,
-        "lang/SPEC.md §7 is out of date: rerun with UPDATE_SNAPSHOTS=1"
+        "lang/SPEC.md §7 is out of date: rerun with TEXL_UPDATE_SNAPSHOTS=1"
     );
     for info in texl::builtins::BUILTINS {
         assert!(
