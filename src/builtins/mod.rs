@@ -276,7 +276,7 @@ const fn band_limited(
         componentwise: false,
         footprint: Footprint::BandLimitedByPoint,
         doc,
-        domain: "every finite point and time; non-finite inputs give 0",
+        domain: "every finite point and time; a NaN or infinite input gives NaN",
         range,
     }
 }
@@ -951,7 +951,7 @@ pub static BUILTINS: &[BuiltinInfo] = &[
         params!["p": V2],
         F,
         "Perlin's 2002 improved gradient noise at (p.x, p.y, 0).",
-        "every finite point; the lattice wraps modulo 256; non-finite gives 0",
+        "every finite point; the lattice wraps modulo 256; a NaN or infinite input gives NaN",
         "[-1, 1], 0 at lattice points",
     ),
     plain(
@@ -960,7 +960,7 @@ pub static BUILTINS: &[BuiltinInfo] = &[
         params!["p": V3],
         F,
         "Perlin's 2002 improved gradient noise (Watt §8.7.1), bit-for-bit the reference in f64.",
-        "every finite point; the lattice wraps modulo 256; non-finite gives 0",
+        "every finite point; the lattice wraps modulo 256; a NaN or infinite input gives NaN",
         "[-1, 1], 0 at lattice points",
     ),
     plain(
@@ -969,7 +969,7 @@ pub static BUILTINS: &[BuiltinInfo] = &[
         params!["p": V3, "t": F],
         F,
         "4D extension of improved noise over (p, t), for animation.",
-        "every finite point and time; non-finite gives 0",
+        "every finite point and time; a NaN or infinite input gives NaN",
         "[-1, 1], 0 at lattice points",
     ),
     plain(
@@ -978,7 +978,7 @@ pub static BUILTINS: &[BuiltinInfo] = &[
         params!["p": V2],
         F,
         "Value lattice noise with cubic interpolation at (p.x, p.y, 0) (Watt §8.7.1).",
-        "every finite point; non-finite gives 0",
+        "every finite point; a NaN or infinite input gives NaN",
         "[-1, 1]",
     ),
     plain(
@@ -987,7 +987,7 @@ pub static BUILTINS: &[BuiltinInfo] = &[
         params!["p": V3],
         F,
         "Value lattice noise with cubic interpolation (Watt §8.7.1).",
-        "every finite point; non-finite gives 0",
+        "every finite point; a NaN or infinite input gives NaN",
         "[-1, 1]",
     ),
     plain(
@@ -996,7 +996,7 @@ pub static BUILTINS: &[BuiltinInfo] = &[
         params!["p": V3, "t": F],
         F,
         "Value lattice noise over (p, t) with cubic interpolation.",
-        "every finite point and time; non-finite gives 0",
+        "every finite point and time; a NaN or infinite input gives NaN",
         "[-1, 1]",
     ),
     band_limited(
@@ -1028,7 +1028,7 @@ pub static BUILTINS: &[BuiltinInfo] = &[
         params!["p": V3, "t": F, "n_octaves": I],
         F,
         "Exact unfiltered 4D turbulence sum over i in 0..n_octaves.",
-        "n_octaves clamped to [0, 32]; non-finite inputs give 0",
+        "n_octaves clamped to [0, 32]; a NaN or infinite input gives NaN",
         "[0, 2)",
     ),
     band_limited(
@@ -1060,7 +1060,7 @@ pub static BUILTINS: &[BuiltinInfo] = &[
         params!["p": V3, "t": F, "n_octaves": I],
         F,
         "Exact unfiltered 4D fBm over i in 0..n_octaves.",
-        "n_octaves clamped to [0, 32]; non-finite inputs give 0",
+        "n_octaves clamped to [0, 32]; a NaN or infinite input gives NaN",
         "(-2, 2)",
     ),
     plain(
