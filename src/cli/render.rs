@@ -33,6 +33,9 @@ pub struct RenderArgs {
     /// Samples per pixel, overriding the scene's.
     #[arg(long)]
     pub spp: Option<u32>,
+    /// Integrator: `trace` (Whitted ray tracer: shadow rays, mirror
+    /// reflection, refraction) or `raster` (z-buffer rasterizer with shadow
+    /// Z-buffers; no reflection, refraction or see-through opacity).
     #[arg(long, value_enum, default_value_t = ModeArg::Trace)]
     pub mode: ModeArg,
     /// Worker threads (default: one per core).
@@ -45,7 +48,9 @@ pub struct RenderArgs {
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub enum ModeArg {
+    /// Whitted ray tracer with ray differentials (the default).
     Trace,
+    /// Z-buffer rasterizer: direct light only, shadows from shadow Z-buffers.
     Raster,
 }
 

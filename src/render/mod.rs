@@ -1,5 +1,6 @@
 //! The renderer: scene files, camera, analytic geometry, lights, local
-//! reflection models, the Whitted ray tracer and the film.
+//! reflection models, the Whitted ray tracer, the z-buffer rasterizer and
+//! the film.
 //!
 //! Textures are reached only through [`shading::SurfaceTexture`]; `.texl`
 //! scripts come in through the [`scene_file::TextureCompiler`] hook.
@@ -9,6 +10,7 @@ pub mod default_scene;
 pub mod film;
 pub mod light;
 pub mod mesh;
+pub mod raster;
 pub mod reflection;
 pub mod scene;
 pub mod scene_file;

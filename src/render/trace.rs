@@ -14,11 +14,11 @@
 
 use super::camera::{Camera, RayDifferential};
 use super::film::{Filter, Image, SampleRng, mix64, stratified_offset};
-use super::light::Light;
+use super::light::{Light, LightSample};
 use super::reflection::fresnel_dielectric;
 use super::scene::{Material, Scene};
 use super::shading::{SHADING_BATCH_SIZE, ShadingBatch, ShadingSample, TextureOutputs};
-use super::shape::{ObjectHit, Ray, ray_epsilon};
+use super::shape::{LocalSurface, ObjectHit, Ray, ShapePart, ray_epsilon};
 use glam::{Vec2, Vec3, Vec3A};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -32,7 +32,7 @@ pub const MAX_SAMPLES_PER_PIXEL: u32 = 65_536;
 /// Rows per parallel work item. Four rows of 512 pixels at 16 spp is a
 /// 32 k-ray wavefront: big enough for full texture batches per material,
 /// small enough that 2 threads get 128 items to balance.
-const BAND_ROWS: u32 = 4;
+pub(crate) const BAND_ROWS: u32 = 4;
 
 /// Paths whose remaining weight is below this are not continued (the
 /// adaptive depth control of Hall & Greenberg 1983).
@@ -213,7 +213,9 @@ pub fn render_scene(scene: &Scene, options: &RenderOptions) -> Result<RenderOutp
             });
             resolve_film(&context, bands)
         }
-        RenderMode::Raster => return Err(RenderError::ModeNotBuilt("raster")),
+        RenderMode::Raster => {
+            pool.install(|| super::raster::render_raster(&context, options.progress.as_deref()))
+        }
     };
     stats.width = width;
     stats.height = height;
@@ -252,13 +254,13 @@ struct PathRay {
 
 /// A camera sample: where it lies on the film and what it has gathered.
 #[derive(Clone, Copy, Debug)]
-struct CameraSample {
-    film_x: f32,
-    film_y: f32,
-    radiance: Vec3,
+pub(crate) struct CameraSample {
+    pub film_x: f32,
+    pub film_y: f32,
+    pub radiance: Vec3,
 }
 
-struct BandResult {
+pub(crate) struct BandResult {
     /// First image row the accumulators cover (may be -radius).
     first_row: i64,
     rows: u32,
@@ -301,6 +303,24 @@ impl TraceContext<'_> {
     }
 }
 
+/// Where a shading sample's footprint comes from.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum FootprintSource<'a> {
+    /// The tracer: differential rays meet the tangent plane at P
+    /// (pbrt-v3 §10.1.1).
+    RayDifferential(&'a RayDifferential),
+    /// The rasterizer: differences across a 2×2 pixel quad, already scaled
+    /// to one sample spacing. P in object space, uv as the surface maps it.
+    ScreenDerivatives {
+        dpdx_object: Vec3A,
+        dpdy_object: Vec3A,
+        duvdx: Vec2,
+        duvdy: Vec2,
+    },
+    /// No footprint (zero filter width).
+    Unknown,
+}
+
 /// Builds the shading sample for a hit: P in both spaces, facing normals,
 /// dP/du, dP/dv, and the footprint from the ray differentials (the
 /// differential rays meet the tangent plane at P; pbrt-v3 §10.1.1).
@@ -311,11 +331,36 @@ pub(crate) fn interaction_at(
     object_index: usize,
     hit: &ObjectHit,
 ) -> Interaction {
+    let local = context.scene.objects[object_index].surface_at(hit);
+    let footprint = match differential {
+        Some(differential) => FootprintSource::RayDifferential(differential),
+        None => FootprintSource::Unknown,
+    };
+    interaction_from_surface(
+        context,
+        object_index,
+        hit.part,
+        &local,
+        ray.direction,
+        footprint,
+    )
+}
+
+/// The shading sample of a known surface point, shared by both integrators
+/// so that a texture sees the same P, N, I, uv and footprint whichever one
+/// found the point. `incident` need not be unit length.
+pub(crate) fn interaction_from_surface(
+    context: &TraceContext,
+    object_index: usize,
+    part: ShapePart,
+    local: &LocalSurface,
+    incident: Vec3A,
+    footprint: FootprintSource,
+) -> Interaction {
     let object = &context.scene.objects[object_index];
-    let local = object.surface_at(hit);
     let p_world = object.world_from_object.transform_point3a(local.p);
     let outward_normal = (object.normal_from_object * local.ng).normalize_or(Vec3A::Y);
-    let front_face = outward_normal.dot(ray.direction) < 0.0;
+    let front_face = outward_normal.dot(incident) < 0.0;
     let facing_sign = if front_face { 1.0 } else { -1.0 };
     let ng_world = outward_normal * facing_sign;
     let n_world = (object.normal_from_object * local.ns).normalize_or(outward_normal) * facing_sign;
@@ -323,8 +368,8 @@ pub(crate) fn interaction_at(
     let dpdu = object.world_from_object.matrix3 * local.dpdu;
     let dpdv = object.world_from_object.matrix3 * local.dpdv;
 
-    let (dpdx, dpdy) = match differential {
-        Some(differential) => {
+    let (dpdx, dpdy, dpdx_object, dpdy_object, duvdx, duvdy) = match footprint {
+        FootprintSource::RayDifferential(differential) => {
             let offset_on_plane = |origin: Vec3A, direction: Vec3A| -> Vec3A {
                 let denominator = ng_world.dot(direction);
                 if denominator.abs() < 1e-8 {
@@ -338,30 +383,42 @@ pub(crate) fn interaction_at(
                     Vec3A::ZERO
                 }
             };
+            let dpdx = offset_on_plane(differential.x_origin, differential.x_direction);
+            let dpdy = offset_on_plane(differential.y_origin, differential.y_direction);
             (
-                offset_on_plane(differential.x_origin, differential.x_direction),
-                offset_on_plane(differential.y_origin, differential.y_direction),
+                dpdx,
+                dpdy,
+                object.object_from_world.matrix3 * dpdx,
+                object.object_from_world.matrix3 * dpdy,
+                uv_differential(dpdu, dpdv, ng_world, dpdx),
+                uv_differential(dpdu, dpdv, ng_world, dpdy),
             )
         }
-        None => (Vec3A::ZERO, Vec3A::ZERO),
+        FootprintSource::ScreenDerivatives {
+            dpdx_object,
+            dpdy_object,
+            duvdx,
+            duvdy,
+        } => (
+            object.world_from_object.matrix3 * dpdx_object,
+            object.world_from_object.matrix3 * dpdy_object,
+            dpdx_object,
+            dpdy_object,
+            duvdx,
+            duvdy,
+        ),
+        FootprintSource::Unknown => (
+            Vec3A::ZERO,
+            Vec3A::ZERO,
+            Vec3A::ZERO,
+            Vec3A::ZERO,
+            Vec2::ZERO,
+            Vec2::ZERO,
+        ),
     };
-    let dpdx_object = object.object_from_world.matrix3 * dpdx;
-    let dpdy_object = object.object_from_world.matrix3 * dpdy;
-    let (duvdx, duvdy) = (
-        uv_differential(dpdu, dpdv, ng_world, dpdx),
-        uv_differential(dpdu, dpdv, ng_world, dpdy),
-    );
     let to_world_normal = |dn_object: Vec3A| (object.normal_from_object * dn_object) * facing_sign;
-    let dndx = to_world_normal(
-        object
-            .shape
-            .normal_differential(local.p, hit.part, dpdx_object),
-    );
-    let dndy = to_world_normal(
-        object
-            .shape
-            .normal_differential(local.p, hit.part, dpdy_object),
-    );
+    let dndx = to_world_normal(object.shape.normal_differential(local.p, part, dpdx_object));
+    let dndy = to_world_normal(object.shape.normal_differential(local.p, part, dpdy_object));
 
     Interaction {
         sample: ShadingSample {
@@ -370,7 +427,7 @@ pub(crate) fn interaction_at(
             n_world: n_world.into(),
             n_object: n_object.into(),
             ng_world: ng_world.into(),
-            incident: ray.direction.normalize_or_zero().into(),
+            incident: incident.normalize_or_zero().into(),
             uv: local.uv,
             dpdu: dpdu.into(),
             dpdv: dpdv.into(),
@@ -452,8 +509,11 @@ pub(crate) fn modulated_inputs(
     }
 }
 
-/// Direct light at a shading point: ambient plus every light sample that a
-/// shadow ray finds unoccluded, through the material's reflection model.
+/// Direct light at a shading point: ambient plus every light sample,
+/// through the material's reflection model, times its visibility.
+/// `light_visibility(light_index, sample)` says how much of the sample
+/// reaches P, in [0, 1]: a shadow ray in the tracer, a filtered shadow
+/// Z-buffer lookup in the rasterizer.
 ///
 /// An area light's `samples` are per *pixel*: each of the pixel's camera
 /// samples takes ceil(samples / spp) of them, from its own strata, so 16
@@ -468,11 +528,10 @@ pub(crate) fn direct_lighting(
     to_viewer: Vec3A,
     sample_in_pixel: u32,
     rng: &mut SampleRng,
-    shadow_rays: &mut u64,
+    light_visibility: &mut dyn FnMut(usize, &LightSample) -> f32,
 ) -> Vec3 {
     let mut radiance = context.scene.settings.ambient * inputs.coefficients.diffuse;
-    let origin = p + n * ray_epsilon(p);
-    for light in &context.scene.lights {
+    for (light_index, light) in context.scene.lights.iter().enumerate() {
         let strata = light.sample_count();
         let samples_here = strata.div_ceil(context.samples_per_pixel).max(1);
         let sample_weight = 1.0 / samples_here as f32;
@@ -493,19 +552,37 @@ pub(crate) fn direct_lighting(
             if reflected == Vec3::ZERO {
                 continue;
             }
-            *shadow_rays += 1;
-            let shadow_ray = Ray::new(origin, light_sample.direction);
-            let shadow_distance = if light_sample.distance.is_finite() {
-                light_sample.distance * (1.0 - 1e-4) - ray_epsilon(p)
-            } else {
-                f32::INFINITY
-            };
-            if !context.occluded(&shadow_ray, shadow_distance) {
-                radiance += reflected * light_sample.radiance * sample_weight;
+            let visibility = light_visibility(light_index, &light_sample);
+            if visibility > 0.0 {
+                radiance += reflected * light_sample.radiance * (sample_weight * visibility);
             }
         }
     }
     radiance
+}
+
+/// The tracer's visibility: one shadow ray from just above P.
+fn shadow_ray_visibility<'a>(
+    context: &'a TraceContext,
+    p: Vec3A,
+    n: Vec3A,
+    shadow_rays: &'a mut u64,
+) -> impl FnMut(usize, &LightSample) -> f32 + 'a {
+    let origin = p + n * ray_epsilon(p);
+    move |_light_index, light_sample| {
+        *shadow_rays += 1;
+        let shadow_ray = Ray::new(origin, light_sample.direction);
+        let shadow_distance = if light_sample.distance.is_finite() {
+            light_sample.distance * (1.0 - 1e-4) - ray_epsilon(p)
+        } else {
+            f32::INFINITY
+        };
+        if context.occluded(&shadow_ray, shadow_distance) {
+            0.0
+        } else {
+            1.0
+        }
+    }
 }
 
 fn reflect(direction: Vec3A, n: Vec3A) -> Vec3A {
@@ -735,7 +812,7 @@ fn shade_lane(
         -path.ray.direction,
         sample_index % samples_per_pixel,
         &mut rng,
-        &mut stats.shadow_rays,
+        &mut shadow_ray_visibility(context, p, n, &mut stats.shadow_rays),
     );
     samples[sample_index as usize].radiance += path.weight * inputs.opacity * local;
 
@@ -794,7 +871,7 @@ fn shade_lane(
     }
 }
 
-fn splat_band(
+pub(crate) fn splat_band(
     context: &TraceContext,
     first_row: u32,
     last_row: u32,
@@ -844,7 +921,7 @@ fn splat_band(
 
 /// Sums the bands in band order (fixed, whatever the thread count) and
 /// normalises by the filter weights.
-fn resolve_film(context: &TraceContext, bands: Vec<BandResult>) -> (Image, RenderStats) {
+pub(crate) fn resolve_film(context: &TraceContext, bands: Vec<BandResult>) -> (Image, RenderStats) {
     let width = context.width as usize;
     let height = context.height as i64;
     let mut weighted_sums = vec![Vec3::ZERO; width * context.height as usize];
