@@ -4,6 +4,7 @@
 //! Textures are reached only through [`shading::SurfaceTexture`]; `.texl`
 //! scripts come in through the [`scene_file::TextureCompiler`] hook.
 
+pub mod animate;
 pub mod camera;
 pub mod default_scene;
 pub mod film;
@@ -14,6 +15,7 @@ pub mod scene;
 pub mod scene_file;
 pub mod shading;
 pub mod shape;
+pub mod slice;
 pub mod trace;
 
 pub use film::{Filter, Image, write_image};

@@ -1,0 +1,155 @@
+//! `texl slice FILE.texl [--texture NAME] [--size 512x512] [--z 0] [--scale 1]
+//! [--time t] [--threads N] [--set k=v]... -o slice.png`: the texture on the
+//! plane z = Z over [0, scale]², unlit (Watt Figure 8.20a). The work is
+//! `texl::render::slice::render_slice`; this file parses and reports.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use texl::ir::specialise::Specialisation;
+use texl::render::slice::{SliceOutput, SliceSettings, render_slice};
+use texl::render::write_image;
+
+#[derive(clap::Args, Debug)]
+pub struct SliceArgs {
+    /// The texture script.
+    pub file: PathBuf,
+    /// The texture to show when the file declares several.
+    #[arg(long)]
+    pub texture: Option<String>,
+    /// The output to show (default: the first colour output, else the first float, as grey).
+    #[arg(long)]
+    pub output_name: Option<String>,
+    /// Image size as WIDTHxHEIGHT.
+    #[arg(long, default_value = "512x512", value_parser = parse_size)]
+    pub size: (u32, u32),
+    /// The slice is the plane z = Z.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub z: f64,
+    /// The slice covers [0, scale]² in x and y.
+    #[arg(long, default_value_t = 1.0)]
+    pub scale: f64,
+    /// The value of the `time` global.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub time: f64,
+    /// Worker threads (default: one per core).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Bind a parameter: `name=value` (a vector as `x,y,z`). Repeatable.
+    #[arg(long = "set", value_name = "NAME=VALUE", allow_hyphen_values = true)]
+    pub set: Vec<String>,
+    /// Output image (.png: 8-bit sRGB; .exr / .hdr: linear float).
+    #[arg(short = 'o', long, default_value = "slice.png")]
+    pub output: PathBuf,
+}
+
+pub fn parse_size(text: &str) -> Result<(u32, u32), String> {
+    let (width, height) = text
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("`{text}` is not WIDTHxHEIGHT"))?;
+    let parse = |side: &str| {
+        side.trim()
+            .parse::<u32>()
+            .map_err(|error| format!("`{side}` in `{text}`: {error}"))
+    };
+    Ok((parse(width)?, parse(height)?))
+}
+
+pub fn run(args: SliceArgs) -> ExitCode {
+    if texl::render::film::OutputFormat::from_path(&args.output).is_none() {
+        eprintln!(
+            "error: {}: unknown image extension (use .png, .exr or .hdr)",
+            args.output.display()
+        );
+        return ExitCode::from(2);
+    }
+    if !(args.scale.is_finite() && args.scale > 0.0) {
+        eprintln!("error: --scale must be a positive number, got {}", args.scale);
+        return ExitCode::from(2);
+    }
+    let compiled = match super::eval::load(&args.file, args.texture.as_deref()) {
+        Ok(compiled) => compiled,
+        Err(code) => return code,
+    };
+    let bindings = match super::eval::parse_sets(&args.set, compiled.texture.params()) {
+        Ok(bindings) => bindings,
+        Err(message) => {
+            eprintln!("error: {message}");
+            return ExitCode::from(1);
+        }
+    };
+    let program = match compiled.texture.specialise(&Specialisation {
+        bindings: bindings.clone(),
+        used_outputs: None,
+    }) {
+        Ok(program) => program,
+        Err(error) => {
+            eprintln!("error: {error}");
+            return ExitCode::from(1);
+        }
+    };
+    let (shown_name, _) = match SliceOutput::choose(&program, args.output_name.as_deref()) {
+        Ok(choice) => choice,
+        Err(message) => {
+            eprintln!("error: {message}");
+            return ExitCode::from(1);
+        }
+    };
+    // Specialise again keeping only the shown output, so the others cost
+    // nothing (an unused `opacity` is not computed).
+    let program = match compiled.texture.specialise(&Specialisation {
+        bindings,
+        used_outputs: Some(vec![shown_name.clone()]),
+    }) {
+        Ok(program) => program,
+        Err(error) => {
+            eprintln!("error: {error}");
+            return ExitCode::from(1);
+        }
+    };
+    let output = match SliceOutput::choose(&program, None) {
+        Ok((_, output)) => output,
+        Err(message) => {
+            eprintln!("error: {message}");
+            return ExitCode::from(1);
+        }
+    };
+    let settings = SliceSettings {
+        width: args.size.0,
+        height: args.size.1,
+        z: args.z,
+        scale: args.scale,
+        time: args.time,
+    };
+    let start = std::time::Instant::now();
+    let image = match render_slice(&program, output, &settings, args.threads) {
+        Ok(image) => image,
+        Err(error) => {
+            eprintln!("error: {error}");
+            return ExitCode::from(1);
+        }
+    };
+    let elapsed = start.elapsed();
+    if let Err(error) = write_image(&image, &args.output) {
+        eprintln!("error: {error}");
+        return ExitCode::from(2);
+    }
+    let samples = settings.width as f64 * settings.height as f64;
+    eprintln!(
+        "{}: {}x{} slice z = {} over [0, {}]², time {}, output `{}`, {:.3} s, {:.2} M samples/s",
+        args.output.display(),
+        settings.width,
+        settings.height,
+        settings.z,
+        settings.scale,
+        settings.time,
+        if shown_name.is_empty() {
+            "value"
+        } else {
+            shown_name.as_str()
+        },
+        elapsed.as_secs_f64(),
+        samples / elapsed.as_secs_f64().max(1e-9) / 1e6
+    );
+    ExitCode::SUCCESS
+}

@@ -1,0 +1,404 @@
+//! Frame sequences of time-varying textures (Watt §8.7.3: "render
+//! successive slices of noise which are perpendicular to the time axis and
+//! equispaced by an amount corresponding to the frame interval"), written
+//! as an animated GIF or a numbered PNG sequence. Behind `texl animate`.
+//!
+//! Frame `i` is rendered at time `start + i / fps` through
+//! [`render_scene`]; frames are rendered one after another, each one
+//! threaded by the renderer, so a frame's bytes depend only on its time.
+
+use super::camera::CameraDesc;
+use super::film::{Image, ImageWriteError, write_image};
+use super::mesh::TriangleMesh;
+use super::scene::{Material, RenderSettings, Scene};
+use super::shading::SurfaceTexture;
+use super::shape::{MeshShape, SceneObject, Shape};
+use super::trace::{RenderError, RenderOptions, RenderStats, render_scene};
+use glam::{Affine3A, Mat4, Vec3};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+/// Which frames to render.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AnimationSettings {
+    pub frames: u32,
+    /// Frames per second: the time step between frames is 1 / fps.
+    pub fps: f32,
+    /// The time of frame 0.
+    pub start: f32,
+}
+
+impl Default for AnimationSettings {
+    fn default() -> Self {
+        AnimationSettings {
+            frames: 24,
+            fps: 12.0,
+            start: 0.0,
+        }
+    }
+}
+
+impl AnimationSettings {
+    /// The time of frame `index`: start + index / fps.
+    pub fn frame_time(&self, index: u32) -> f32 {
+        (self.start as f64 + index as f64 / self.fps as f64) as f32
+    }
+
+    pub fn validate(&self) -> Result<(), AnimateError> {
+        if self.frames == 0 {
+            return Err(AnimateError::Settings(
+                "--frames must be at least 1".to_string(),
+            ));
+        }
+        if self.frames > MAX_FRAMES {
+            return Err(AnimateError::Settings(format!(
+                "{} frames is too many (at most {MAX_FRAMES})",
+                self.frames
+            )));
+        }
+        if !(self.fps.is_finite() && self.fps > 0.0) {
+            return Err(AnimateError::Settings(format!(
+                "--fps must be a positive number, got {}",
+                self.fps
+            )));
+        }
+        if !self.start.is_finite() {
+            return Err(AnimateError::Settings(format!(
+                "--start must be finite, got {}",
+                self.start
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// A sanity limit: an hour at 24 fps.
+pub const MAX_FRAMES: u32 = 86_400;
+
+/// Where the frames go.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum AnimationTarget {
+    /// One animated GIF.
+    Gif(PathBuf),
+    /// One PNG per frame; the pattern contains `%04d`, replaced by the
+    /// zero-padded frame number.
+    PngSequence(String),
+}
+
+/// The placeholder a PNG-sequence path must contain.
+pub const FRAME_NUMBER_PLACEHOLDER: &str = "%04d";
+
+impl AnimationTarget {
+    /// A path containing `%04d` is a PNG sequence; otherwise it must end in
+    /// `.gif`.
+    pub fn from_path(path: &str) -> Result<AnimationTarget, AnimateError> {
+        if path.contains(FRAME_NUMBER_PLACEHOLDER) {
+            let extension_ok = Path::new(path)
+                .extension()
+                .and_then(|e| e.to_str())
+                .is_some_and(|e| e.eq_ignore_ascii_case("png"));
+            if !extension_ok {
+                return Err(AnimateError::Settings(format!(
+                    "{path}: a frame sequence must be PNG (e.g. frames/flame_%04d.png)"
+                )));
+            }
+            return Ok(AnimationTarget::PngSequence(path.to_string()));
+        }
+        let is_gif = Path::new(path)
+            .extension()
+            .and_then(|e| e.to_str())
+            .is_some_and(|e| e.eq_ignore_ascii_case("gif"));
+        if is_gif {
+            Ok(AnimationTarget::Gif(PathBuf::from(path)))
+        } else {
+            Err(AnimateError::Settings(format!(
+                "{path}: write an animated .gif, or a PNG sequence whose name contains {FRAME_NUMBER_PLACEHOLDER}"
+            )))
+        }
+    }
+}
+
+/// The path of frame `index` of a PNG-sequence pattern.
+pub fn frame_path(pattern: &str, index: u32) -> PathBuf {
+    PathBuf::from(pattern.replacen(FRAME_NUMBER_PLACEHOLDER, &format!("{index:04}"), 1))
+}
+
+#[derive(Debug)]
+pub enum AnimateError {
+    Settings(String),
+    Render(RenderError),
+    Write(ImageWriteError),
+    Io(PathBuf, std::io::Error),
+    Encode(PathBuf, image::ImageError),
+}
+
+impl std::fmt::Display for AnimateError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            AnimateError::Settings(message) => write!(f, "{message}"),
+            AnimateError::Render(error) => write!(f, "{error}"),
+            AnimateError::Write(error) => write!(f, "{error}"),
+            AnimateError::Io(path, error) => write!(f, "{}: {error}", path.display()),
+            AnimateError::Encode(path, error) => write!(f, "{}: {error}", path.display()),
+        }
+    }
+}
+
+impl std::error::Error for AnimateError {}
+
+/// Totals over all frames.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct AnimationStats {
+    pub frames: u32,
+    pub width: u32,
+    pub height: u32,
+    pub samples_per_pixel: u32,
+    pub camera_samples: u64,
+    pub nan_samples: u64,
+    pub infinite_samples: u64,
+    /// Rendering time alone, without encoding.
+    pub render_time: Duration,
+    /// Wall time including encoding and writing.
+    pub elapsed: Duration,
+}
+
+/// Renders frame `index` of `scene`: `options` with its time set to the
+/// frame's.
+pub fn render_frame(
+    scene: &Scene,
+    options: &RenderOptions,
+    settings: &AnimationSettings,
+    index: u32,
+) -> Result<(Image, RenderStats), RenderError> {
+    let options = RenderOptions {
+        time: Some(settings.frame_time(index)),
+        ..options.clone()
+    };
+    let output = render_scene(scene, &options)?;
+    Ok((output.image, output.stats))
+}
+
+/// Renders every frame and writes them to `target`. `on_frame(index)` is
+/// called after each frame is written (for progress reports).
+pub fn render_animation(
+    scene: &Scene,
+    options: &RenderOptions,
+    settings: &AnimationSettings,
+    target: &AnimationTarget,
+    mut on_frame: impl FnMut(u32),
+) -> Result<AnimationStats, AnimateError> {
+    settings.validate()?;
+    let start = Instant::now();
+    let mut stats = AnimationStats::default();
+    let mut gif = match target {
+        AnimationTarget::Gif(path) => Some(GifWriter::create(path, settings.fps)?),
+        AnimationTarget::PngSequence(_) => None,
+    };
+    for index in 0..settings.frames {
+        let (image, frame_stats) =
+            render_frame(scene, options, settings, index).map_err(AnimateError::Render)?;
+        stats.frames += 1;
+        stats.width = frame_stats.width;
+        stats.height = frame_stats.height;
+        stats.samples_per_pixel = frame_stats.samples_per_pixel;
+        stats.camera_samples += frame_stats.camera_samples;
+        stats.nan_samples += frame_stats.nan_samples;
+        stats.infinite_samples += frame_stats.infinite_samples;
+        stats.render_time += frame_stats.elapsed;
+        match (&mut gif, target) {
+            (Some(gif), _) => gif.add_frame(&image)?,
+            (None, AnimationTarget::PngSequence(pattern)) => {
+                write_image(&image, &frame_path(pattern, index)).map_err(AnimateError::Write)?
+            }
+            (None, AnimationTarget::Gif(_)) => unreachable!("the GIF writer was created above"),
+        }
+        on_frame(index);
+    }
+    if let Some(gif) = gif {
+        gif.finish()?;
+    }
+    stats.elapsed = start.elapsed();
+    Ok(stats)
+}
+
+/// An animated GIF written frame by frame to a temporary file beside the
+/// target and renamed over it by [`GifWriter::finish`], so a failed or
+/// interrupted render never leaves a truncated GIF under the real name.
+///
+/// Each frame gets its own 256-colour palette, chosen by NeuQuant (the
+/// `gif` crate's quantiser): a flame is mostly reds, oranges and yellows,
+/// and a per-frame palette spends its entries on exactly the colours of
+/// that frame, where one global palette would band the gradients.
+pub struct GifWriter {
+    encoder: image::codecs::gif::GifEncoder<std::io::BufWriter<std::fs::File>>,
+    temporary_path: PathBuf,
+    path: PathBuf,
+    delay: image::Delay,
+}
+
+/// NeuQuant sampling speed, 1 (best) to 30 (fastest). 5 keeps gradients
+/// smooth at about a tenth of a second per 512² frame.
+const GIF_QUANTISER_SPEED: i32 = 5;
+
+impl GifWriter {
+    pub fn create(path: &Path, fps: f32) -> Result<GifWriter, AnimateError> {
+        let file_name = path
+            .file_name()
+            .map(|name| name.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let temporary_path =
+            path.with_file_name(format!(".{file_name}.{}.tmp", std::process::id()));
+        let file = std::fs::File::create(&temporary_path)
+            .map_err(|error| AnimateError::Io(path.into(), error))?;
+        let mut encoder = image::codecs::gif::GifEncoder::new_with_speed(
+            std::io::BufWriter::new(file),
+            GIF_QUANTISER_SPEED,
+        );
+        encoder
+            .set_repeat(image::codecs::gif::Repeat::Infinite)
+            .map_err(|error| AnimateError::Encode(path.into(), error))?;
+        // GIF delays are whole centiseconds; the encoder rounds 1000/fps ms.
+        let delay = image::Delay::from_numer_denom_ms(1000, fps.round().max(1.0) as u32);
+        Ok(GifWriter {
+            encoder,
+            temporary_path,
+            path: path.into(),
+            delay,
+        })
+    }
+
+    /// Appends one frame (linear RGB, encoded to sRGB like the PNGs).
+    pub fn add_frame(&mut self, image: &Image) -> Result<(), AnimateError> {
+        let rgba: Vec<u8> = image
+            .to_srgb8()
+            .chunks_exact(3)
+            .flat_map(|rgb| [rgb[0], rgb[1], rgb[2], 255])
+            .collect();
+        let buffer = image::RgbaImage::from_raw(image.width, image.height, rgba)
+            .expect("buffer size matches the image");
+        let result = self
+            .encoder
+            .encode_frame(image::Frame::from_parts(buffer, 0, 0, self.delay));
+        if let Err(error) = result {
+            let _ = std::fs::remove_file(&self.temporary_path);
+            return Err(AnimateError::Encode(self.path.clone(), error));
+        }
+        Ok(())
+    }
+
+    /// Flushes the file and renames it to the target path.
+    pub fn finish(self) -> Result<(), AnimateError> {
+        let GifWriter {
+            encoder,
+            temporary_path,
+            path,
+            ..
+        } = self;
+        let result = encoder
+            .into_inner()
+            .map_err(|error| AnimateError::Encode(path.clone(), error))
+            .and_then(|writer| {
+                writer
+                    .into_inner()
+                    .map_err(|error| AnimateError::Io(path.clone(), error.into_error()))
+            })
+            .and_then(|file| {
+                file.sync_all()
+                    .map_err(|error| AnimateError::Io(path.clone(), error))
+            })
+            .and_then(|()| {
+                std::fs::rename(&temporary_path, &path)
+                    .map_err(|error| AnimateError::Io(path.clone(), error))
+            });
+        if result.is_err() {
+            let _ = std::fs::remove_file(&temporary_path);
+        }
+        result
+    }
+}
+
+/// The rectangle a billboard texture (a flame) is drawn on, in the
+/// texture's own coordinates: x in [−half_width, half_width], y in
+/// [0, height], z = 0 (Watt §8.7.3: the flame region (−b, 0)–(b, h)).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BillboardRectangle {
+    pub half_width: f32,
+    pub height: f32,
+}
+
+impl Default for BillboardRectangle {
+    fn default() -> Self {
+        BillboardRectangle {
+            half_width: 1.0,
+            height: 2.0,
+        }
+    }
+}
+
+/// The scene `texl animate FILE.texl` uses for a texture with an `opacity`
+/// output (a flame, a cloud layer): the rectangle facing the camera, its
+/// colour self-luminous and its opacity textured, over `background`.
+///
+/// Self-luminous without an emission term: there are no lights and the
+/// ambient intensity is 1, so the local radiance is the ambient term
+/// `I_a k_d` = the texture's colour (Watt's ambient term, §6.2), and the
+/// tracer's see-through ray composites it over the background with the
+/// textured opacity: `α C + (1 − α) background`.
+///
+/// The rectangle is a two-triangle mesh whose object-space coordinates are
+/// the texture's (x, y, 0), so `P` on it is the flame's own x.
+pub fn billboard_scene(
+    texture: Arc<dyn SurfaceTexture>,
+    rectangle: BillboardRectangle,
+    background: Vec3,
+) -> Scene {
+    let material =
+        Material::matte("billboard", Vec3::ONE).with_texture_by_convention(texture.clone());
+    let BillboardRectangle { half_width, height } = rectangle;
+    let mut mesh = TriangleMesh::quad(1, 1);
+    // [0, 1]² → [−b, b] × [0, h].
+    mesh.transform(
+        &(Mat4::from_translation(Vec3::new(-half_width, 0.0, 0.0))
+            * Mat4::from_scale(Vec3::new(2.0 * half_width, height, 1.0))),
+    );
+    let object = SceneObject::new(
+        Shape::Mesh(Arc::new(MeshShape::new(mesh))),
+        0,
+        Affine3A::IDENTITY,
+    );
+    // Frame the rectangle with 10% margin top and bottom: the camera on +z
+    // at distance d sees a vertical extent 2 d tan(fov / 2) = 1.2 h.
+    let vertical_fov_degrees: f32 = 35.0;
+    let frame_height = 1.2 * height.max(2.0 * half_width / BILLBOARD_ASPECT);
+    let distance = 0.5 * frame_height / (0.5 * vertical_fov_degrees.to_radians()).tan();
+    let centre = Vec3::new(0.0, 0.5 * height, 0.0);
+    let width_pixels = 256;
+    let height_pixels = (width_pixels as f32 / BILLBOARD_ASPECT).round() as u32;
+    Scene {
+        camera: CameraDesc {
+            look_from: centre + Vec3::new(0.0, 0.0, distance),
+            look_at: centre,
+            up: Vec3::Y,
+            vertical_fov_degrees,
+        },
+        lights: Vec::new(),
+        materials: vec![material],
+        objects: vec![object],
+        settings: RenderSettings {
+            width: width_pixels,
+            height: height_pixels,
+            samples_per_pixel: 4,
+            background,
+            ambient: Vec3::ONE,
+            ..RenderSettings::default()
+        },
+    }
+}
+
+/// Width / height of the billboard scene's default image (2:3, portrait,
+/// for an upright flame).
+pub const BILLBOARD_ASPECT: f32 = 2.0 / 3.0;
+
+/// A near-black, slightly blue night background for billboards.
+pub const BILLBOARD_BACKGROUND: Vec3 = Vec3::new(0.01, 0.012, 0.02);
