@@ -13,6 +13,9 @@ mod render;
 mod disasm;
 mod eval;
 
+mod animate;
+mod slice;
+
 /// texl: a procedural texture language and rendering engine.
 #[derive(Parser, Debug)]
 #[command(name = "texl", version, about, long_about = None)]
@@ -33,6 +36,10 @@ pub enum Command {
     Eval(eval::EvalArgs),
     /// Print a texture's bytecode with instruction counts.
     Disasm(disasm::DisasmArgs),
+    /// Show a texture on the plane z = Z, unlit (a 2D slice of a solid texture).
+    Slice(slice::SliceArgs),
+    /// Render frames at successive times: an animated GIF or a PNG sequence.
+    Animate(animate::AnimateArgs),
 }
 
 pub fn run(cli: Cli) -> ExitCode {
@@ -42,5 +49,7 @@ pub fn run(cli: Cli) -> ExitCode {
         Command::Render(args) => render::run(args),
         Command::Eval(args) => eval::run(args),
         Command::Disasm(args) => disasm::run(args),
+        Command::Slice(args) => slice::run(args),
+        Command::Animate(args) => animate::run(args),
     }
 }

@@ -222,47 +222,60 @@ pub fn render_animation(
     Ok(stats)
 }
 
-/// An animated GIF written frame by frame to a temporary file beside the
-/// target and renamed over it by [`GifWriter::finish`], so a failed or
-/// interrupted render never leaves a truncated GIF under the real name.
+/// An animated GIF built frame by frame in memory and written by
+/// [`GifWriter::finish`] to a temporary file beside the target, renamed
+/// over it once complete, so a failed render never leaves a truncated GIF
+/// under the real name.
 ///
 /// Each frame gets its own 256-colour palette, chosen by NeuQuant (the
 /// `gif` crate's quantiser): a flame is mostly reds, oranges and yellows,
 /// and a per-frame palette spends its entries on exactly the colours of
 /// that frame, where one global palette would band the gradients.
 pub struct GifWriter {
-    encoder: image::codecs::gif::GifEncoder<std::io::BufWriter<std::fs::File>>,
-    temporary_path: PathBuf,
+    encoder: image::codecs::gif::GifEncoder<SharedBytes>,
+    bytes: SharedBytes,
     path: PathBuf,
     delay: image::Delay,
 }
 
+/// The GIF's bytes, shared with the encoder (which keeps its writer until
+/// dropped, and writes the GIF trailer then).
+#[derive(Clone, Default)]
+pub struct SharedBytes(Arc<std::sync::Mutex<Vec<u8>>>);
+
+impl std::io::Write for SharedBytes {
+    fn write(&mut self, data: &[u8]) -> std::io::Result<usize> {
+        self.0
+            .lock()
+            .map_err(|_| std::io::Error::other("GIF buffer lock poisoned"))?
+            .extend_from_slice(data);
+        Ok(data.len())
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
 /// NeuQuant sampling speed, 1 (best) to 30 (fastest). 5 keeps gradients
-/// smooth at about a tenth of a second per 512² frame.
+/// smooth at a small fraction of a frame's render time.
 const GIF_QUANTISER_SPEED: i32 = 5;
 
 impl GifWriter {
     pub fn create(path: &Path, fps: f32) -> Result<GifWriter, AnimateError> {
-        let file_name = path
-            .file_name()
-            .map(|name| name.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        let temporary_path =
-            path.with_file_name(format!(".{file_name}.{}.tmp", std::process::id()));
-        let file = std::fs::File::create(&temporary_path)
-            .map_err(|error| AnimateError::Io(path.into(), error))?;
-        let mut encoder = image::codecs::gif::GifEncoder::new_with_speed(
-            std::io::BufWriter::new(file),
-            GIF_QUANTISER_SPEED,
-        );
+        let bytes = SharedBytes::default();
+        let mut encoder =
+            image::codecs::gif::GifEncoder::new_with_speed(bytes.clone(), GIF_QUANTISER_SPEED);
         encoder
             .set_repeat(image::codecs::gif::Repeat::Infinite)
             .map_err(|error| AnimateError::Encode(path.into(), error))?;
-        // GIF delays are whole centiseconds; the encoder rounds 1000/fps ms.
-        let delay = image::Delay::from_numer_denom_ms(1000, fps.round().max(1.0) as u32);
+        // GIF delays are whole centiseconds; the encoder rounds 1/fps to them.
+        let delay = image::Delay::from_saturating_duration(Duration::from_secs_f64(
+            1.0 / f64::from(fps.max(1e-3)),
+        ));
         Ok(GifWriter {
             encoder,
-            temporary_path,
+            bytes,
             path: path.into(),
             delay,
         })
@@ -277,40 +290,36 @@ impl GifWriter {
             .collect();
         let buffer = image::RgbaImage::from_raw(image.width, image.height, rgba)
             .expect("buffer size matches the image");
-        let result = self
-            .encoder
-            .encode_frame(image::Frame::from_parts(buffer, 0, 0, self.delay));
-        if let Err(error) = result {
-            let _ = std::fs::remove_file(&self.temporary_path);
-            return Err(AnimateError::Encode(self.path.clone(), error));
-        }
-        Ok(())
+        self.encoder
+            .encode_frame(image::Frame::from_parts(buffer, 0, 0, self.delay))
+            .map_err(|error| AnimateError::Encode(self.path.clone(), error))
     }
 
-    /// Flushes the file and renames it to the target path.
+    /// Finishes the GIF and writes it: temporary file, then rename.
     pub fn finish(self) -> Result<(), AnimateError> {
         let GifWriter {
             encoder,
-            temporary_path,
+            bytes,
             path,
             ..
         } = self;
-        let result = encoder
-            .into_inner()
-            .map_err(|error| AnimateError::Encode(path.clone(), error))
-            .and_then(|writer| {
-                writer
-                    .into_inner()
-                    .map_err(|error| AnimateError::Io(path.clone(), error.into_error()))
-            })
-            .and_then(|file| {
-                file.sync_all()
-                    .map_err(|error| AnimateError::Io(path.clone(), error))
-            })
-            .and_then(|()| {
-                std::fs::rename(&temporary_path, &path)
-                    .map_err(|error| AnimateError::Io(path.clone(), error))
-            });
+        // Dropping the encoder writes the GIF trailer into `bytes`.
+        drop(encoder);
+        let bytes = std::mem::take(
+            &mut *bytes
+                .0
+                .lock()
+                .map_err(|_| AnimateError::Settings("GIF buffer lock poisoned".into()))?,
+        );
+        let file_name = path
+            .file_name()
+            .map(|name| name.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let temporary_path =
+            path.with_file_name(format!(".{file_name}.{}.tmp", std::process::id()));
+        let result = std::fs::write(&temporary_path, &bytes)
+            .and_then(|()| std::fs::rename(&temporary_path, &path))
+            .map_err(|error| AnimateError::Io(path.clone(), error));
         if result.is_err() {
             let _ = std::fs::remove_file(&temporary_path);
         }
@@ -401,4 +410,4 @@ pub fn billboard_scene(
 pub const BILLBOARD_ASPECT: f32 = 2.0 / 3.0;
 
 /// A near-black, slightly blue night background for billboards.
-pub const BILLBOARD_BACKGROUND: Vec3 = Vec3::new(0.01, 0.012, 0.02);
+pub const BILLBOARD_BACKGROUND: Vec3 = Vec3::new(0.002, 0.002, 0.004);

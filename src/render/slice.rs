@@ -67,7 +67,7 @@ impl SliceOutput {
             if let Some(candidate) = candidate {
                 let candidate = (output.name.clone(), candidate);
                 if wanted == Some(output.name.as_str()) {
-                    named = Some(candidate);
+                    named = Some(candidate.clone());
                 }
                 match candidate.1 {
                     SliceOutput::Colour { .. } if colour.is_none() => colour = Some(candidate),

@@ -1,0 +1,285 @@
+//! `texl animate FILE.texl|--scene S.toml --frames N [--fps F] [--start T]
+//! [--size WxH] [--spp N] [--set k=v]... -o flame.gif`: frames at
+//! time = start + i / fps, written as an animated GIF or, when `-o`
+//! contains `%04d`, a numbered PNG sequence. The frame loop and the writers
+//! are `texl::render::animate`; this file parses, picks the scene and
+//! reports.
+//!
+//! The scene for a `.texl` file: a texture with an `opacity` output (a
+//! flame, a cloud layer) is drawn self-luminous on a rectangle facing the
+//! camera, sized from its `half_width` and `height` parameters when it has
+//! them ([`billboard_scene`]); any other texture goes on the default scene
+//! of `texl render` (a sphere on a ground plane, lit).
+
+use clap::Args;
+use std::collections::BTreeMap;
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::Arc;
+use texl::render::animate::{
+    AnimationSettings, AnimationTarget, BILLBOARD_BACKGROUND, BillboardRectangle, billboard_scene,
+    render_animation,
+};
+use texl::render::default_scene::{DefaultObject, default_scene};
+use texl::render::texl_texture::{VmTexture, VmTextureCompiler};
+use texl::render::{ParameterValue, RenderOptions, SurfaceTexture, load_scene};
+
+#[derive(Args, Debug)]
+pub struct AnimateArgs {
+    /// A .texl script, shown on a scene suited to it.
+    #[arg(conflicts_with = "scene")]
+    pub texture_file: Option<PathBuf>,
+    /// A scene file (TOML) instead; its textures see the frame's time.
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
+    /// The texture to show when the file declares several.
+    #[arg(long, conflicts_with = "scene")]
+    pub texture: Option<String>,
+    /// Number of frames.
+    #[arg(long)]
+    pub frames: u32,
+    /// Frames per second: frame i is at time start + i / fps.
+    #[arg(long, default_value_t = 12.0)]
+    pub fps: f32,
+    /// The time of the first frame.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub start: f32,
+    /// Image size as WIDTHxHEIGHT, overriding the scene's.
+    #[arg(long, value_parser = super::slice::parse_size)]
+    pub size: Option<(u32, u32)>,
+    /// Samples per pixel, overriding the scene's.
+    #[arg(long)]
+    pub spp: Option<u32>,
+    /// Worker threads (default: one per core).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// A texture parameter, name=value (a number, true/false, or x,y,z).
+    #[arg(long = "set", value_name = "NAME=VALUE", allow_hyphen_values = true, conflicts_with = "scene")]
+    pub set: Vec<String>,
+    /// The background behind a billboard texture, as r,g,b (linear).
+    #[arg(long, conflicts_with = "scene")]
+    pub background: Option<String>,
+    /// flame.gif, or a PNG sequence such as frames/flame_%04d.png.
+    #[arg(short = 'o', long, default_value = "animation.gif")]
+    pub output: String,
+}
+
+fn parse_parameter(text: &str) -> Result<(String, ParameterValue), String> {
+    let (name, value) = text
+        .split_once('=')
+        .ok_or_else(|| format!("--set `{text}`: expected name=value"))?;
+    let value = value.trim();
+    let parsed = if let Ok(float) = value.parse::<f32>() {
+        ParameterValue::Float(float)
+    } else if let Ok(flag) = value.parse::<bool>() {
+        ParameterValue::Bool(flag)
+    } else if let Ok(vector) = value
+        .split(',')
+        .map(|part| part.trim().parse::<f32>())
+        .collect::<Result<Vec<f32>, _>>()
+    {
+        ParameterValue::Vector(vector)
+    } else {
+        return Err(format!("--set `{text}`: `{value}` is not a number, bool or x,y,z"));
+    };
+    Ok((name.trim().to_string(), parsed))
+}
+
+fn parse_colour(text: &str) -> Result<glam::Vec3, String> {
+    let parts: Vec<f32> = text
+        .split(',')
+        .map(|p| p.trim().parse::<f32>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| format!("--background expects r,g,b, got `{text}`"))?;
+    match parts.as_slice() {
+        [r, g, b] => Ok(glam::Vec3::new(*r, *g, *b)),
+        _ => Err(format!("--background expects r,g,b, got `{text}`")),
+    }
+}
+
+/// The billboard rectangle from the texture's `half_width` and `height`
+/// parameters (their defaults, or the `--set` values).
+fn billboard_rectangle(
+    file: &std::path::Path,
+    texture: Option<&str>,
+    parameters: &BTreeMap<String, ParameterValue>,
+) -> BillboardRectangle {
+    let mut rectangle = BillboardRectangle::default();
+    let Ok(source) = std::fs::read_to_string(file) else {
+        return rectangle;
+    };
+    let name = file.to_string_lossy();
+    let Ok(compiled) =
+        texl::vm::compile_source(&name, &source, &texl::check::FileSystemLoader, texture)
+    else {
+        return rectangle;
+    };
+    let value_of = |parameter: &str| -> Option<f32> {
+        if let Some(ParameterValue::Float(value)) = parameters.get(parameter) {
+            return Some(*value);
+        }
+        let info = compiled.texture.params().iter().find(|p| p.name == parameter)?;
+        match info.default.as_slice() {
+            [texl::ir::Constant::Float(value)] => Some(*value as f32),
+            _ => None,
+        }
+    };
+    if let Some(half_width) = value_of("half_width").filter(|v| v.is_finite() && *v > 0.0) {
+        rectangle.half_width = half_width;
+    }
+    if let Some(height) = value_of("height").filter(|v| v.is_finite() && *v > 0.0) {
+        rectangle.height = height;
+    }
+    rectangle
+}
+
+pub fn run(args: AnimateArgs) -> ExitCode {
+    let settings = AnimationSettings {
+        frames: args.frames,
+        fps: args.fps,
+        start: args.start,
+    };
+    let target = match settings
+        .validate()
+        .and_then(|()| AnimationTarget::from_path(&args.output))
+    {
+        Ok(target) => target,
+        Err(error) => {
+            eprintln!("error: {error}");
+            return ExitCode::from(2);
+        }
+    };
+    let (scene, scene_description) = match (&args.scene, &args.texture_file) {
+        (Some(scene_path), _) => match load_scene(scene_path, &VmTextureCompiler) {
+            Ok(scene) => (scene, scene_path.display().to_string()),
+            Err(error) => {
+                eprintln!("error: {error}");
+                return ExitCode::from(1);
+            }
+        },
+        (None, Some(texture_path)) => {
+            let mut parameters = BTreeMap::new();
+            for text in &args.set {
+                match parse_parameter(text) {
+                    Ok((name, value)) => {
+                        parameters.insert(name, value);
+                    }
+                    Err(message) => {
+                        eprintln!("error: {message}");
+                        return ExitCode::from(2);
+                    }
+                }
+            }
+            let background = match args.background.as_deref().map(parse_colour) {
+                None => BILLBOARD_BACKGROUND,
+                Some(Ok(colour)) => colour,
+                Some(Err(message)) => {
+                    eprintln!("error: {message}");
+                    return ExitCode::from(2);
+                }
+            };
+            let texture = match VmTexture::compile_file(
+                texture_path,
+                args.texture.as_deref(),
+                parameters.iter().map(|(k, v)| (k.as_str(), v)),
+            ) {
+                Ok(texture) => Arc::new(texture),
+                Err(message) => {
+                    eprint!("error: {message}");
+                    if !message.ends_with('\n') {
+                        eprintln!();
+                    }
+                    return ExitCode::from(1);
+                }
+            };
+            let has_opacity = texture.outputs().iter().any(|o| o.name == "opacity");
+            if has_opacity {
+                let rectangle =
+                    billboard_rectangle(texture_path, args.texture.as_deref(), &parameters);
+                (
+                    billboard_scene(texture, rectangle, background),
+                    format!(
+                        "self-luminous rectangle x in [-{b}, {b}], y in [0, {h}] with textured opacity",
+                        b = rectangle.half_width,
+                        h = rectangle.height
+                    ),
+                )
+            } else {
+                (
+                    default_scene(texture, DefaultObject::Sphere),
+                    "the default scene (sphere on a ground plane)".to_string(),
+                )
+            }
+        }
+        (None, None) => {
+            eprintln!("error: give a FILE.texl or --scene SCENE.toml");
+            return ExitCode::from(2);
+        }
+    };
+    let mut options = RenderOptions {
+        width: args.size.map(|(width, _)| width),
+        height: args.size.map(|(_, height)| height),
+        samples_per_pixel: args.spp,
+        threads: args.threads,
+        ..RenderOptions::default()
+    };
+    let (_, height, _) = match texl::render::trace::resolve_settings(&scene, &options) {
+        Ok(resolved) => resolved,
+        Err(error) => {
+            eprintln!("error: {error}");
+            return ExitCode::from(1);
+        }
+    };
+    let progress_bar = if std::io::stderr().is_terminal() {
+        let bar = indicatif::ProgressBar::new(u64::from(height) * u64::from(settings.frames));
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{bar:40} frame {msg}, {elapsed} (eta {eta})",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        bar.set_message(format!("1/{}", settings.frames));
+        let for_callback = bar.clone();
+        options.progress = Some(Arc::new(move |rows| for_callback.inc(u64::from(rows))));
+        Some(bar)
+    } else {
+        None
+    };
+    let frames = settings.frames;
+    let result = render_animation(&scene, &options, &settings, &target, |index| {
+        if let Some(bar) = &progress_bar {
+            bar.set_message(format!("{}/{frames}", (index + 2).min(frames)));
+        }
+    });
+    if let Some(bar) = progress_bar {
+        bar.finish_and_clear();
+    }
+    let stats = match result {
+        Ok(stats) => stats,
+        Err(error) => {
+            eprintln!("error: {error}");
+            return ExitCode::from(1);
+        }
+    };
+    if stats.nan_samples + stats.infinite_samples > 0 {
+        eprintln!(
+            "warning: {} NaN and {} infinite samples were replaced by black",
+            stats.nan_samples, stats.infinite_samples
+        );
+    }
+    eprintln!(
+        "{}: {} frames {}x{}, {} spp, time {}..{} at {} fps, on {scene_description}; {:.2} s ({:.2} s rendering)",
+        args.output,
+        stats.frames,
+        stats.width,
+        stats.height,
+        stats.samples_per_pixel,
+        settings.frame_time(0),
+        settings.frame_time(settings.frames - 1),
+        settings.fps,
+        stats.elapsed.as_secs_f64(),
+        stats.render_time.as_secs_f64(),
+    );
+    ExitCode::SUCCESS
+}
