@@ -5,6 +5,7 @@
 //! Textures are reached only through [`shading::SurfaceTexture`]; `.texl`
 //! scripts come in through the [`scene_file::TextureCompiler`] hook.
 
+pub mod animate;
 pub mod camera;
 pub mod default_scene;
 pub mod film;
@@ -16,6 +17,7 @@ pub mod scene;
 pub mod scene_file;
 pub mod shading;
 pub mod shape;
+pub mod slice;
 pub mod texl_texture;
 pub mod trace;
 
