@@ -1,12 +1,27 @@
 //! Batch == scalar, bit for bit, for every batch function, both precisions,
 //! lengths around every SIMD width and chunk size, and inputs that include
 //! extremes. (The batch functions take the fastest path this CPU has; the
-//! result must not depend on it.)
+//! result must not depend on it.) `every_dispatch_path_*` force each path
+//! (portable, SSE4.1, AVX2, AVX2 + AVX-512VL) through the hidden hook
+//! `force_batch_dispatch_path` and check that they agree bit for bit.
 
 mod noise_common;
 
 use noise_common::SplitMix64;
+use std::sync::Mutex;
 use texl::noise::*;
+
+/// Serialises the tests that force a dispatch path (the hook is
+/// process-wide; the other tests here pass on any path, so they may run
+/// meanwhile).
+static FORCED_PATH_LOCK: Mutex<()> = Mutex::new(());
+
+const ALL_PATHS: [BatchDispatchPath; 4] = [
+    BatchDispatchPath::Portable,
+    BatchDispatchPath::Sse41,
+    BatchDispatchPath::Avx2,
+    BatchDispatchPath::Avx512Vl,
+];
 
 const LENGTHS: [usize; 12] = [0, 1, 3, 4, 7, 8, 9, 16, 17, 63, 64, 200];
 
@@ -169,7 +184,7 @@ fn every_batch_function_equals_its_scalar_form_bit_for_bit_f64() {
 #[test]
 fn dispatch_path_is_reported() {
     let path = batch_dispatch_path();
-    assert!(["avx2", "sse4.1", "portable"].contains(&path), "{path}");
+    assert!(ALL_PATHS.iter().any(|known| known.name() == path), "{path}");
 }
 
 #[test]
@@ -177,4 +192,121 @@ fn dispatch_path_is_reported() {
 fn mismatched_lengths_panic_with_a_message() {
     let mut out = [0.0f32; 4];
     improved_noise3_batch(&[0.0; 4], &[0.0; 3], &[0.0; 4], &mut out);
+}
+
+/// Runs `body` once with each dispatch path forced (skipping, with a note,
+/// any path this CPU lacks), then restores automatic dispatch.
+fn on_every_path(mut body: impl FnMut(BatchDispatchPath)) {
+    let _guard = FORCED_PATH_LOCK
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner());
+    for path in ALL_PATHS {
+        if !force_batch_dispatch_path(Some(path)) {
+            eprintln!(
+                "dispatch path {} not supported by this CPU: skipped",
+                path.name()
+            );
+            continue;
+        }
+        assert_eq!(batch_dispatch_path(), path.name());
+        body(path);
+    }
+    assert!(force_batch_dispatch_path(None));
+}
+
+#[test]
+fn every_dispatch_path_equals_the_scalar_form_bit_for_bit() {
+    let mut paths_run = 0;
+    on_every_path(|_| {
+        check_all::<f32>(11);
+        check_all::<f64>(12);
+        paths_run += 1;
+    });
+    // Portable always runs, so at least one path was checked.
+    assert!(paths_run >= 1);
+}
+
+/// Inputs for the cross-path comparison: random, cell borders, huge, tiny,
+/// signed zeros, NaN and ±∞ (whose NaN results must agree as NaN).
+fn hard_points<R: Real>(rng: &mut SplitMix64, n: usize) -> Vec<R> {
+    const SPECIAL: [f64; 14] = [
+        0.0,
+        -0.0,
+        1e12,
+        -1e12,
+        5e-324,
+        -1e-9,
+        1e-9,
+        255.999_999,
+        -256.0,
+        16_777_217.0,
+        f64::NAN,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        2.5e9,
+    ];
+    (0..n)
+        .map(|i| {
+            let v = if i % 13 == 7 {
+                SPECIAL[(rng.next_u64() % SPECIAL.len() as u64) as usize]
+            } else {
+                rng.range(-1000.0, 1000.0)
+            };
+            R::from_f64(v)
+        })
+        .collect()
+}
+
+/// The 3D and 4D noise batches (all bases) on each forced path, compared
+/// bit for bit with the portable path's output.
+fn paths_agree<R: Real>(seed: u64) {
+    const N: usize = 999; // not a multiple of 8: every kernel has a tail
+    let mut rng = SplitMix64(seed);
+    let (xs, ys, zs, ts) = (
+        hard_points::<R>(&mut rng, N),
+        hard_points::<R>(&mut rng, N),
+        hard_points::<R>(&mut rng, N),
+        hard_points::<R>(&mut rng, N),
+    );
+    let params = FractalParams::default();
+    let run_all = || {
+        let mut outputs: Vec<(String, Vec<R>)> = Vec::new();
+        let mut out = vec![R::ZERO; N];
+        improved_noise3_batch(&xs, &ys, &zs, &mut out);
+        outputs.push(("noise3".into(), out.clone()));
+        improved_noise4_batch(&xs, &ys, &zs, &ts, &mut out);
+        outputs.push(("noise4".into(), out.clone()));
+        for basis in NoiseBasis::ALL {
+            basis_noise3_batch(basis, &xs, &ys, &zs, &mut out);
+            outputs.push((format!("basis3 {basis:?}"), out.clone()));
+            basis_noise4_batch(basis, &xs, &ys, &zs, &ts, &mut out);
+            outputs.push((format!("basis4 {basis:?}"), out.clone()));
+        }
+        turbulence4_batch(&xs, &ys, &zs, &ts, &params, &mut out);
+        outputs.push(("turbulence4".into(), out.clone()));
+        outputs
+    };
+    let mut reference: Option<Vec<(String, Vec<R>)>> = None;
+    on_every_path(|path| {
+        let outputs = run_all();
+        match &reference {
+            None => reference = Some(outputs),
+            Some(expected) => {
+                for ((what, got), (_, want)) in outputs.iter().zip(expected) {
+                    assert_bits_equal(got, |i| want[i], &format!("{what} on {}", path.name()));
+                }
+            }
+        }
+    });
+    assert!(reference.is_some());
+}
+
+#[test]
+fn every_dispatch_path_agrees_bit_for_bit_on_hard_inputs_f32() {
+    paths_agree::<f32>(21);
+}
+
+#[test]
+fn every_dispatch_path_agrees_bit_for_bit_on_hard_inputs_f64() {
+    paths_agree::<f64>(22);
 }

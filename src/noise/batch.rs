@@ -7,9 +7,13 @@
 //! gradient selects become blends, `floor` becomes `roundps`. Each is
 //! compiled three times — AVX2, SSE4.1 and portable — and picked at run time
 //! with `is_x86_feature_detected!` (CI builds for generic x86-64, where
-//! `floor` is a library call). No path uses fused multiply-add, and IEEE
-//! add/mul/floor are exact-rounded everywhere, so **every path gives the
-//! scalar result bit for bit** (tested in tests/noise_batch.rs).
+//! `floor` is a library call). On the AVX2 path, 3D and 4D improved noise
+//! (f32 and f64) run the hand-written kernels of `simd_x86.rs` over the
+//! longest multiple of the vector width, the lane loop over the rest. No
+//! path uses fused multiply-add, and IEEE add/mul/floor are exact-rounded
+//! everywhere, so **every path gives the scalar result bit for bit**
+//! (tested in tests/noise_batch.rs, which forces each path through the
+//! hidden hook [`force_batch_dispatch_path`]).
 //!
 //! All slices of one call must have the same length (panics otherwise).
 //! Fractal batches work in chunks of [`CHUNK_LANES`] lanes, octave by
@@ -24,23 +28,106 @@ use super::gradient::{
 };
 use super::real::Real;
 use super::value::{value_noise3_cubic, value_noise3_linear, value_noise4_linear};
+use core::sync::atomic::{AtomicU8, Ordering};
 
 /// Lanes per chunk in the fractal batch loops (a multiple of every SIMD
 /// width: 16 f32 lanes = two AVX2 vectors, 64 = the VM's largest batch).
 pub const CHUNK_LANES: usize = 64;
 
-/// Which code path the batch functions take on this machine.
-pub fn batch_dispatch_path() -> &'static str {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx2") {
-            return "avx2";
-        }
-        if std::arch::is_x86_feature_detected!("sse4.1") {
-            return "sse4.1";
+/// A code path of the batch functions (see the module comment).
+#[doc(hidden)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BatchDispatchPath {
+    /// The baseline target's code (SSE2 on x86-64), no run-time features.
+    Portable,
+    /// The lane loops compiled with SSE4.1 (`roundps` floor).
+    Sse41,
+    /// The lane loops compiled with AVX2, plus the hand-written kernels of
+    /// `simd_x86.rs`.
+    Avx2,
+    /// [`Self::Avx2`], with the 3D f32 kernel compiled for AVX-512VL too
+    /// (32 registers: 16 lanes per iteration without spills).
+    Avx512Vl,
+}
+
+impl BatchDispatchPath {
+    /// The name [`batch_dispatch_path`] reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            BatchDispatchPath::Portable => "portable",
+            BatchDispatchPath::Sse41 => "sse4.1",
+            BatchDispatchPath::Avx2 => "avx2",
+            BatchDispatchPath::Avx512Vl => "avx2+avx512vl",
         }
     }
-    "portable"
+
+    /// Whether this CPU can run the path.
+    pub fn is_supported(self) -> bool {
+        match self {
+            BatchDispatchPath::Portable => true,
+            #[cfg(target_arch = "x86_64")]
+            BatchDispatchPath::Sse41 => std::arch::is_x86_feature_detected!("sse4.1"),
+            #[cfg(target_arch = "x86_64")]
+            BatchDispatchPath::Avx2 => std::arch::is_x86_feature_detected!("avx2"),
+            #[cfg(target_arch = "x86_64")]
+            BatchDispatchPath::Avx512Vl => {
+                std::arch::is_x86_feature_detected!("avx2")
+                    && std::arch::is_x86_feature_detected!("avx512f")
+                    && std::arch::is_x86_feature_detected!("avx512vl")
+            }
+            #[cfg(not(target_arch = "x86_64"))]
+            _ => false,
+        }
+    }
+}
+
+/// The path forced by [`force_batch_dispatch_path`]: 0 = none (detect),
+/// 1 + the `BatchDispatchPath` discriminant otherwise.
+static FORCED_DISPATCH_PATH: AtomicU8 = AtomicU8::new(0);
+
+/// Test hook: makes every batch function take `path` (None: the fastest
+/// path the CPU has, the default), process-wide, so a test can check that
+/// all paths agree bit for bit. Returns false and changes nothing when the
+/// CPU cannot run `path`. Not for production use: the paths give identical
+/// results, only their speed differs.
+#[doc(hidden)]
+pub fn force_batch_dispatch_path(path: Option<BatchDispatchPath>) -> bool {
+    match path {
+        None => FORCED_DISPATCH_PATH.store(0, Ordering::Relaxed),
+        Some(path) if path.is_supported() => {
+            FORCED_DISPATCH_PATH.store(1 + path as u8, Ordering::Relaxed)
+        }
+        Some(_) => return false,
+    }
+    true
+}
+
+/// The path the batch functions take now: the forced one, else the
+/// fastest this CPU supports. (Two relaxed atomic loads; called once per
+/// batch call, not per lane.)
+#[inline(always)]
+fn current_dispatch_path() -> BatchDispatchPath {
+    match FORCED_DISPATCH_PATH.load(Ordering::Relaxed) {
+        1 => return BatchDispatchPath::Portable,
+        2 => return BatchDispatchPath::Sse41,
+        3 => return BatchDispatchPath::Avx2,
+        4 => return BatchDispatchPath::Avx512Vl,
+        _ => {}
+    }
+    if BatchDispatchPath::Avx512Vl.is_supported() {
+        BatchDispatchPath::Avx512Vl
+    } else if BatchDispatchPath::Avx2.is_supported() {
+        BatchDispatchPath::Avx2
+    } else if BatchDispatchPath::Sse41.is_supported() {
+        BatchDispatchPath::Sse41
+    } else {
+        BatchDispatchPath::Portable
+    }
+}
+
+/// Which code path the batch functions take on this machine.
+pub fn batch_dispatch_path() -> &'static str {
+    current_dispatch_path().name()
 }
 
 /// Defines `pub fn $name<R: Real>(args)` whose body `$body` is compiled for
@@ -67,18 +154,18 @@ macro_rules! dispatched {
                 portable($($arg),*)
             }
 
-            #[cfg(target_arch = "x86_64")]
-            {
-                if std::arch::is_x86_feature_detected!("avx2") {
-                    // SAFETY: the CPU supports AVX2 (checked just above).
-                    return unsafe { with_avx2($($arg),*) };
-                }
-                if std::arch::is_x86_feature_detected!("sse4.1") {
-                    // SAFETY: the CPU supports SSE4.1 (checked just above).
-                    return unsafe { with_sse41($($arg),*) };
-                }
+            match current_dispatch_path() {
+                #[cfg(target_arch = "x86_64")]
+                // SAFETY: the path is only chosen (detected or forced) when
+                // the CPU supports AVX2 (Avx512Vl implies AVX2).
+                BatchDispatchPath::Avx2 | BatchDispatchPath::Avx512Vl => unsafe {
+                    with_avx2($($arg),*)
+                },
+                #[cfg(target_arch = "x86_64")]
+                // SAFETY: as above, for SSE4.1.
+                BatchDispatchPath::Sse41 => unsafe { with_sse41($($arg),*) },
+                _ => portable($($arg),*),
             }
-            portable($($arg),*)
         }
     };
 }
@@ -125,13 +212,23 @@ fn improved_noise3_simd_prefix<R: Real>(xs: &[R], ys: &[R], zs: &[R], out: &mut 
     #[cfg(target_arch = "x86_64")]
     {
         use core::any::TypeId;
-        if std::arch::is_x86_feature_detected!("avx2") {
+        let path = current_dispatch_path();
+        if matches!(path, BatchDispatchPath::Avx2 | BatchDispatchPath::Avx512Vl) {
             if TypeId::of::<R>() == TypeId::of::<f32>() {
                 // SAFETY: R is f32 (equal TypeIds), so reinterpreting the
                 // slices is the identity; AVX2 is present (checked above).
                 unsafe {
                     let cast = |s: &[R]| &*(s as *const [R] as *const [f32]);
                     let out = &mut *(out as *mut [R] as *mut [f32]);
+                    if path == BatchDispatchPath::Avx512Vl {
+                        // SAFETY: AVX-512F/VL present (the path says so).
+                        return super::simd_x86::improved_noise3_f32_avx512vl(
+                            cast(xs),
+                            cast(ys),
+                            cast(zs),
+                            out,
+                        );
+                    }
                     return super::simd_x86::improved_noise3_f32_avx2(
                         cast(xs),
                         cast(ys),
@@ -173,6 +270,70 @@ fn improved_noise3_lanes<R: Real>(xs: &[R], ys: &[R], zs: &[R], out: &mut [R]) {
     );
 }
 
+/// [`improved_noise3_simd_prefix`] for 4D improved noise.
+#[inline(always)]
+fn improved_noise4_simd_prefix<R: Real>(
+    xs: &[R],
+    ys: &[R],
+    zs: &[R],
+    ts: &[R],
+    out: &mut [R],
+) -> usize {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use core::any::TypeId;
+        let path = current_dispatch_path();
+        if matches!(path, BatchDispatchPath::Avx2 | BatchDispatchPath::Avx512Vl) {
+            if TypeId::of::<R>() == TypeId::of::<f32>() {
+                // SAFETY: R is f32 (equal TypeIds), so reinterpreting the
+                // slices is the identity; AVX2 is present (the path says so).
+                unsafe {
+                    let cast = |s: &[R]| &*(s as *const [R] as *const [f32]);
+                    let out = &mut *(out as *mut [R] as *mut [f32]);
+                    return super::simd_x86::improved_noise4_f32_avx2(
+                        cast(xs),
+                        cast(ys),
+                        cast(zs),
+                        cast(ts),
+                        out,
+                    );
+                }
+            }
+            if TypeId::of::<R>() == TypeId::of::<f64>() {
+                // SAFETY: as above, with R = f64.
+                unsafe {
+                    let cast = |s: &[R]| &*(s as *const [R] as *const [f64]);
+                    let out = &mut *(out as *mut [R] as *mut [f64]);
+                    return super::simd_x86::improved_noise4_f64_avx2(
+                        cast(xs),
+                        cast(ys),
+                        cast(zs),
+                        cast(ts),
+                        out,
+                    );
+                }
+            }
+        }
+    }
+    let _ = (xs, ys, zs, ts, out);
+    0
+}
+
+/// 4D improved noise over equal-length lanes: SIMD prefix, scalar remainder.
+#[inline(always)]
+fn improved_noise4_lanes<R: Real>(xs: &[R], ys: &[R], zs: &[R], ts: &[R], out: &mut [R]) {
+    check_lengths(&[xs.len(), ys.len(), zs.len(), ts.len()], out.len());
+    let done = improved_noise4_simd_prefix(xs, ys, zs, ts, out);
+    map4(
+        improved_noise4,
+        &xs[done..],
+        &ys[done..],
+        &zs[done..],
+        &ts[done..],
+        &mut out[done..],
+    );
+}
+
 dispatched! {
     /// Batch [`improved_noise3`].
     pub fn improved_noise3_batch<R: Real>(xs: &[R], ys: &[R], zs: &[R], out: &mut [R]) {
@@ -183,7 +344,7 @@ dispatched! {
 dispatched! {
     /// Batch [`improved_noise4`].
     pub fn improved_noise4_batch<R: Real>(xs: &[R], ys: &[R], zs: &[R], ts: &[R], out: &mut [R]) {
-        map4(improved_noise4, xs, ys, zs, ts, out)
+        improved_noise4_lanes(xs, ys, zs, ts, out)
     }
 }
 
@@ -211,7 +372,7 @@ dispatched! {
                 map4(value_noise4_linear, xs, ys, zs, ts, out)
             }
             NoiseBasis::GradientCubicFade => map4(gradient_noise4_cubic_fade, xs, ys, zs, ts, out),
-            NoiseBasis::GradientQuintic => map4(improved_noise4, xs, ys, zs, ts, out),
+            NoiseBasis::GradientQuintic => improved_noise4_lanes(xs, ys, zs, ts, out),
         }
     }
 }
@@ -359,7 +520,7 @@ fn fractal_batch<R: Real, const DIM4: bool>(
                 out_chunk,
             ),
             (true, NoiseBasis::GradientQuintic) => fractal_chunk::<R, DIM4>(
-                |x, y, z, t, o| map4(improved_noise4, x, y, z, t, o),
+                |x, y, z, t, o| improved_noise4_lanes(x, y, z, t, o),
                 &chunk,
                 params,
                 absolute,

@@ -34,6 +34,9 @@ mod spline;
 mod value;
 
 pub use basis::{NoiseBasis, basis_noise3, basis_noise4};
+/// Test hook: force a batch dispatch path (tests/noise_batch.rs).
+#[doc(hidden)]
+pub use batch::{BatchDispatchPath, force_batch_dispatch_path};
 pub use batch::{
     CHUNK_LANES, basis_noise3_batch, basis_noise4_batch, batch_dispatch_path,
     fbm3_bandlimited_batch, fbm3_batch, fbm4_bandlimited_batch, fbm4_batch, improved_noise3_batch,
