@@ -152,5 +152,6 @@ pub fn default_scene(texture: Arc<dyn SurfaceTexture>, object: DefaultObject) ->
             ambient: Vec3::splat(0.08),
             ..RenderSettings::default()
         },
+        environment: None,
     }
 }

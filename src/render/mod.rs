@@ -4,9 +4,12 @@
 //! Textures are reached only through [`shading::SurfaceTexture`]; `.texl`
 //! scripts come in through the [`scene_file::TextureCompiler`] hook.
 
+pub mod bump;
 pub mod camera;
 pub mod default_scene;
+pub mod environment;
 pub mod film;
+pub mod image_texture;
 pub mod light;
 pub mod mesh;
 pub mod reflection;

@@ -20,8 +20,8 @@ pub struct MaterialBindings {
     pub specular: Option<usize>,
     pub roughness: Option<usize>,
     pub opacity: Option<usize>,
-    /// Bump height B (a float output). Validated and carried, applied by
-    /// the bump stage of issue 6, not yet by the integrators.
+    /// Bump height B (a float output), applied by `render::bump` before
+    /// lighting.
     pub bump: Option<usize>,
 }
 
@@ -40,6 +40,8 @@ pub struct Material {
     pub opacity: f32,
     pub texture: Option<Arc<dyn SurfaceTexture>>,
     pub bindings: MaterialBindings,
+    /// Scale and derivative method of the bump bound in `bindings.bump`.
+    pub bump: super::bump::BumpSettings,
 }
 
 impl std::fmt::Debug for Material {
@@ -72,6 +74,7 @@ impl Material {
             opacity: 1.0,
             texture: None,
             bindings: MaterialBindings::default(),
+            bump: super::bump::BumpSettings::default(),
         }
     }
 
@@ -142,4 +145,6 @@ pub struct Scene {
     pub materials: Vec<Material>,
     pub objects: Vec<SceneObject>,
     pub settings: RenderSettings,
+    /// What escaped rays see instead of `settings.background` (Watt §8.6).
+    pub environment: Option<Arc<super::environment::SceneEnvironment>>,
 }

@@ -126,6 +126,8 @@ struct SceneSection {
     materials: BTreeMap<String, Spanned<MaterialSection>>,
     #[serde(default)]
     objects: Vec<ObjectSection>,
+    /// Environment map for escaped rays (Watt §8.6); see `render::environment`.
+    environment: Option<Spanned<super::environment::EnvironmentSection>>,
 }
 
 #[derive(Deserialize, Default)]
@@ -241,6 +243,10 @@ struct MaterialSection {
     opacity: f32,
     texture: Option<Spanned<TextureSection>>,
     bind: Option<BindSection>,
+    /// Multiplies the bump height (Watt §8.4); see `render::bump`.
+    bump_scale: Option<Spanned<f32>>,
+    /// "fd" (finite differences, default) or "ad" (the texture's gradient).
+    bump_method: Option<Spanned<String>>,
 }
 
 fn default_model() -> ModelName {
@@ -279,6 +285,14 @@ struct TextureSection {
     native: Option<Spanned<String>>,
     #[serde(default)]
     parameters: BTreeMap<String, Spanned<ParameterSection>>,
+    /// An image file (PNG / JPEG / EXR), relative to the scene file; see
+    /// `render::image_texture` for the keys below.
+    image: Option<Spanned<String>>,
+    filter: Option<Spanned<String>>,
+    wrap: Option<Spanned<super::image_texture::WrapSection>>,
+    mapping: Option<Spanned<super::image_texture::MappingSection>>,
+    colour_space: Option<Spanned<String>>,
+    uv_scale: Option<Spanned<[f32; 2]>>,
 }
 
 #[derive(Deserialize, Clone)]
@@ -509,12 +523,21 @@ pub fn parse_scene(
         objects.push(object);
     }
 
+    let environment = match &section.environment {
+        None => None,
+        Some(environment) => Some(Arc::new(
+            super::environment::build_environment(environment, &base_directory)
+                .map_err(|(span, message)| error_at(span, message))?,
+        )),
+    };
+
     Ok(Scene {
         camera,
         lights,
         materials,
         objects,
         settings,
+        environment,
     })
 }
 
@@ -858,6 +881,7 @@ fn build_material(
         opacity: section.opacity,
         texture: None,
         bindings,
+        bump: build_bump_settings(section, error_at)?,
     };
     if let Some(texture) = texture {
         if section.bind.is_none() {
@@ -867,6 +891,36 @@ fn build_material(
         }
     }
     Ok(material)
+}
+
+fn build_bump_settings(
+    section: &MaterialSection,
+    error_at: &dyn Fn(Option<Range<usize>>, String) -> SceneError,
+) -> Result<super::bump::BumpSettings, SceneError> {
+    use super::bump::{BumpMethod, BumpSettings};
+    let mut settings = BumpSettings::default();
+    if let Some(scale) = &section.bump_scale {
+        if !scale.get_ref().is_finite() {
+            return Err(error_at(
+                Some(scale.span()),
+                "bump_scale must be finite".into(),
+            ));
+        }
+        settings.scale = *scale.get_ref();
+    }
+    if let Some(method) = &section.bump_method {
+        settings.method = match method.get_ref().as_str() {
+            "fd" => BumpMethod::FiniteDifference,
+            "ad" => BumpMethod::AutomaticDifferentiation,
+            other => {
+                return Err(error_at(
+                    Some(method.span()),
+                    format!("bump_method `{other}` is not \"fd\" or \"ad\""),
+                ));
+            }
+        };
+    }
+    Ok(settings)
 }
 
 fn build_texture(
@@ -895,6 +949,45 @@ fn build_texture(
             ParameterSection::Text(text) => ParameterValue::Text(text),
         };
         parameters.insert(key.clone(), converted);
+    }
+    let image_keys_without_image = section.image.is_none()
+        && (section.filter.is_some()
+            || section.wrap.is_some()
+            || section.mapping.is_some()
+            || section.colour_space.is_some()
+            || section.uv_scale.is_some());
+    if image_keys_without_image {
+        return Err(error_at(
+            Some(spanned_section.span()),
+            format!(
+                "material `{material_name}`: filter, wrap, mapping, colour_space and uv_scale apply to `image` textures"
+            ),
+        ));
+    }
+    if let Some(image) = &section.image {
+        if section.file.is_some() || section.native.is_some() || !section.parameters.is_empty() {
+            return Err(error_at(
+                Some(spanned_section.span()),
+                format!(
+                    "material `{material_name}`: an `image` texture takes no `file`, `native` or `parameters`"
+                ),
+            ));
+        }
+        let texture = super::image_texture::build_image_texture(
+            &super::image_texture::ImageTextureSection {
+                image,
+                filter: section.filter.as_ref(),
+                wrap: section.wrap.as_ref(),
+                mapping: section.mapping.as_ref(),
+                colour_space: section.colour_space.as_ref(),
+                uv_scale: section.uv_scale.as_ref(),
+            },
+            base_directory,
+        )
+        .map_err(|(span, message)| {
+            error_at(span, format!("material `{material_name}`: {message}"))
+        })?;
+        return Ok(Arc::new(texture));
     }
     match (&section.file, &section.native) {
         (Some(file), None) => {
@@ -936,7 +1029,7 @@ fn build_texture(
         _ => Err(error_at(
             Some(spanned_section.span()),
             format!(
-                "material `{material_name}`: a texture needs exactly one of `file` or `native`"
+                "material `{material_name}`: a texture needs exactly one of `file`, `native` or `image`"
             ),
         )),
     }
@@ -1014,8 +1107,48 @@ pub fn native_texture(
                 space,
             )))
         }
+        "ramp_height" | "fbm_height" => {
+            use super::bump::{HeightField, HeightSpace, HeightTexture};
+            let number = |key: &str, default: f32| -> Result<f32, String> {
+                match parameters.get(key) {
+                    None => Ok(default),
+                    Some(ParameterValue::Float(value)) if value.is_finite() => Ok(*value),
+                    Some(other) => Err(format!(
+                        "parameter `{key}` must be a finite number, not {other:?}"
+                    )),
+                }
+            };
+            let space = match parameters.get("space") {
+                None => HeightSpace::Object,
+                Some(ParameterValue::Text(space)) if space == "object" => HeightSpace::Object,
+                Some(ParameterValue::Text(space)) if space == "uv" => HeightSpace::Uv,
+                Some(other) => {
+                    return Err(format!(
+                        "parameter `space` must be \"uv\" or \"object\", not {other:?}"
+                    ));
+                }
+            };
+            let field = if name == "ramp_height" {
+                check_keys(&["slope", "space", "color"])?;
+                HeightField::Ramp {
+                    slope: number("slope", 1.0)?,
+                }
+            } else {
+                check_keys(&["frequency", "amplitude", "octaves", "space", "color"])?;
+                HeightField::Fbm {
+                    frequency: number("frequency", 4.0)?,
+                    amplitude: number("amplitude", 0.05)?,
+                    octaves: number("octaves", 4.0)?.clamp(1.0, 16.0) as u32,
+                }
+            };
+            Ok(Arc::new(HeightTexture::new(
+                field,
+                space,
+                colour_parameter(parameters, "color", Vec3::ONE)?,
+            )))
+        }
         other => Err(format!(
-            "unknown native texture `{other}` (known: constant, checker)"
+            "unknown native texture `{other}` (known: constant, checker, ramp_height, fbm_height)"
         )),
     }
 }

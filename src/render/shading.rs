@@ -273,6 +273,20 @@ pub trait SurfaceTexture: Send + Sync {
     /// Fills `out` (already shaped by `outputs()` and `batch.len()` lanes
     /// long) for every lane of `batch`.
     fn evaluate(&self, batch: &ShadingBatch, out: &mut TextureOutputs);
+
+    /// The gradient of float output `output` with respect to `p_object`
+    /// for every lane (automatic differentiation, for `bump_method =
+    /// "ad"`), written into `gradients[..batch.len()]`. Returns `false`
+    /// when the texture cannot differentiate; the renderer then falls back
+    /// to finite differences and counts the fallback.
+    fn height_gradient(
+        &self,
+        _output: usize,
+        _batch: &ShadingBatch,
+        _gradients: &mut [Vec3],
+    ) -> bool {
+        false
+    }
 }
 
 /// A texture with one colour output, `color`, the same everywhere.

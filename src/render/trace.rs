@@ -74,6 +74,9 @@ pub struct RenderStats {
     /// by black and must be reported to the user.
     pub nan_samples: u64,
     pub infinite_samples: u64,
+    /// The bump stage (Watt §8.4): batches bumped, extra FD evaluations,
+    /// and AD requests that fell back to finite differences.
+    pub bump: super::bump::BumpStats,
     pub elapsed: Duration,
 }
 
@@ -628,6 +631,8 @@ fn render_band(context: &TraceContext, first_row: u32, last_row: u32) -> BandRes
     let mut hits: Vec<(usize, u32, usize, ObjectHit)> = Vec::new(); // (material, ray, object, hit)
     let mut interactions: Vec<Interaction> = Vec::with_capacity(SHADING_BATCH_SIZE);
     let mut next_wavefront = Vec::new();
+    let mut bump_scratch = super::bump::BumpScratch::default();
+    let mut bumped_normals = Vec::with_capacity(SHADING_BATCH_SIZE);
 
     while !wavefront.is_empty() {
         stats.rays += wavefront.len() as u64;
@@ -641,8 +646,12 @@ fn render_band(context: &TraceContext, first_row: u32, last_row: u32) -> BandRes
                     hit,
                 )),
                 None => {
-                    samples[path.sample_index as usize].radiance +=
-                        path.weight * scene.settings.background;
+                    samples[path.sample_index as usize].radiance += path.weight
+                        * super::environment::escaped_radiance(
+                            scene,
+                            &path.ray,
+                            &path.differential,
+                        );
                 }
             }
         }
@@ -677,6 +686,20 @@ fn render_band(context: &TraceContext, first_row: u32, last_row: u32) -> BandRes
                     }
                     _ => None,
                 };
+                // Bump (Watt §8.4): perturb the shading normals before lighting.
+                if super::bump::bump_material_batch(
+                    &scene.objects,
+                    material,
+                    &batch,
+                    outputs,
+                    &mut bump_scratch,
+                    &mut bumped_normals,
+                    &mut stats.bump,
+                ) {
+                    for (interaction, &normal) in interactions.iter_mut().zip(&bumped_normals) {
+                        interaction.sample.n_world = normal;
+                    }
+                }
                 for (lane, &(_, ray_index, _, _)) in chunk.iter().enumerate() {
                     let path = wavefront[ray_index as usize];
                     let interaction = &interactions[lane];
@@ -737,7 +760,20 @@ fn shade_lane(
         &mut rng,
         &mut stats.shadow_rays,
     );
-    samples[sample_index as usize].radiance += path.weight * inputs.opacity * local;
+    let environment_light = context
+        .scene
+        .environment
+        .as_ref()
+        .map_or(Vec3::ZERO, |env| {
+            env.prefiltered_lighting(
+                inputs.coefficients.diffuse,
+                inputs.coefficients.specular,
+                n.into(),
+                (-path.ray.direction).into(),
+            )
+        });
+    samples[sample_index as usize].radiance +=
+        path.weight * inputs.opacity * (local + environment_light);
 
     if path.depth >= context.max_depth {
         return;
@@ -869,6 +905,9 @@ fn resolve_film(context: &TraceContext, bands: Vec<BandResult>) -> (Image, Rende
         stats.texture_batches += band.stats.texture_batches;
         stats.nan_samples += band.stats.nan_samples;
         stats.infinite_samples += band.stats.infinite_samples;
+        stats.bump.batches += band.stats.bump.batches;
+        stats.bump.extra_evaluations += band.stats.bump.extra_evaluations;
+        stats.bump.ad_fallback_batches += band.stats.bump.ad_fallback_batches;
     }
     let pixels = weighted_sums
         .iter()

@@ -1,0 +1,241 @@
+//! Environment maps in the renderer (Watt §8.6): what a ray that leaves the
+//! scene sees, looked up by its direction — for a mirror, that is the
+//! reflected view ray, O mapping (1) of §8.1.2 — and, as an option, Miller
+//! and Hoffman's prefiltered diffuse and specular maps (§8.6.4) as extra
+//! lighting on every surface.
+//!
+//! Scene syntax (paths relative to the scene file):
+//!
+//! ```toml
+//! environment = { latlong = "images/sky.png", prefiltered = true, intensity = 1.0 }
+//! environment = { cube = ["px.png", "nx.png", "py.png", "ny.png", "pz.png", "nz.png"] }
+//! environment = { sphere = "images/ball.png" }
+//! ```
+//!
+//! **World frame.** Scenes are y-up. A lat-long map's pole axis is its own
+//! +z, so world +y is turned onto the map's +z (`map = (x, −z, y)`): the top
+//! image row is the zenith. Cube and sphere maps use the world frame as it
+//! is (cube faces +X, −X, +Y, −Y, +Z, −Z in OpenGL order, which is y-up;
+//! the sphere map's viewer looks along −z).
+//!
+//! **Filtering.** An escaped ray's cone is the angle between it and its
+//! ray differentials, so a curved mirror's reflection is read from coarser
+//! mip levels where neighbouring pixels' reflected rays diverge (pbrt-v3
+//! §10.1; Watt's "cone" of §8.6.3).
+
+use super::camera::RayDifferential;
+use super::scene::Scene;
+use super::shape::Ray;
+use crate::texture::{
+    ColourSpace, CubeEnvironmentMap, LatLongEnvironmentMap, LatLongProjection, MipMap,
+    PrefilterSettings, PrefilteredEnvironment, SphereEnvironmentMap, prefilter_miller_hoffman,
+};
+use glam::{Mat3, Vec3, Vec3A};
+use serde::Deserialize;
+use std::ops::Range;
+use std::path::Path;
+use std::sync::Arc;
+use toml::Spanned;
+
+/// One of the three environment-map forms of Watt §8.6.
+#[derive(Clone, Debug)]
+pub enum EnvironmentMap {
+    LatLong(LatLongEnvironmentMap),
+    Cube(CubeEnvironmentMap),
+    Sphere(SphereEnvironmentMap),
+}
+
+/// A scene's environment: the map, a radiance multiplier, and optionally
+/// the prefiltered maps.
+#[derive(Clone, Debug)]
+pub struct SceneEnvironment {
+    pub map: EnvironmentMap,
+    pub intensity: Vec3,
+    pub prefiltered: Option<PrefilteredEnvironment>,
+}
+
+/// The lat-long maps' frame: world +y (up) onto the map's +z pole.
+pub fn latlong_map_from_world() -> Mat3 {
+    Mat3::from_rotation_x(std::f32::consts::FRAC_PI_2)
+}
+
+impl SceneEnvironment {
+    /// A lat-long environment in the y-up world frame.
+    pub fn latlong(mipmap: Arc<MipMap>, intensity: Vec3, prefiltered: bool) -> Self {
+        let mut map = LatLongEnvironmentMap::new(mipmap, LatLongProjection::Equirectangular);
+        map.map_from_world = latlong_map_from_world();
+        let prefiltered = if prefiltered {
+            // A 64 × 32 output over a ≤ 128-wide source: about 2·10⁷ kernel
+            // terms, tens of milliseconds, once per scene load.
+            prefilter_miller_hoffman(&map, &PrefilterSettings::default()).ok()
+        } else {
+            None
+        };
+        Self {
+            map: EnvironmentMap::LatLong(map),
+            intensity,
+            prefiltered,
+        }
+    }
+
+    /// Filtered radiance arriving from world `direction` within a cone of
+    /// `cone_width` radians. Finite for every input (the maps answer a
+    /// degenerate direction with their mean).
+    pub fn radiance(&self, direction: Vec3, cone_width: f32) -> Vec3 {
+        let value = match &self.map {
+            EnvironmentMap::LatLong(map) => map.lookup(direction, cone_width),
+            EnvironmentMap::Cube(map) => map.lookup(direction, cone_width),
+            EnvironmentMap::Sphere(map) => map.lookup(direction, cone_width),
+        };
+        let radiance = value.truncate() * self.intensity;
+        if radiance.is_finite() {
+            radiance
+        } else {
+            Vec3::ZERO
+        }
+    }
+
+    /// Miller–Hoffman lighting (Watt §8.6.4): `k_d D(N) + k_s S(R)` with D
+    /// indexed by the normal and S by the reflected view vector
+    /// `R = 2(N·V)N − V`. Zero without prefiltered maps.
+    pub fn prefiltered_lighting(
+        &self,
+        diffuse: Vec3,
+        specular: Vec3,
+        normal: Vec3,
+        to_viewer: Vec3,
+    ) -> Vec3 {
+        let Some(prefiltered) = &self.prefiltered else {
+            return Vec3::ZERO;
+        };
+        let reflected = crate::texture::reflected_view_direction(normal, to_viewer);
+        let d = prefiltered.diffuse.lookup(normal, 0.0).truncate();
+        let s = prefiltered.specular.lookup(reflected, 0.0).truncate();
+        let light = (diffuse * d + specular * s) * self.intensity;
+        if light.is_finite() { light } else { Vec3::ZERO }
+    }
+}
+
+/// The cone of a ray and its differentials: the larger angle to the x and
+/// y offset directions (0 without differentials).
+pub fn differential_cone(ray: &Ray, differential: &RayDifferential) -> f32 {
+    let direction = ray.direction.normalize_or_zero();
+    let spread = |other: Vec3A| -> f32 {
+        let other = other.normalize_or_zero();
+        let angle = direction.dot(other).clamp(-1.0, 1.0).acos();
+        if angle.is_finite() { angle } else { 0.0 }
+    };
+    spread(differential.x_direction).max(spread(differential.y_direction))
+}
+
+/// What an escaped ray sees: the environment, or the scene's background.
+pub fn escaped_radiance(scene: &Scene, ray: &Ray, differential: &RayDifferential) -> Vec3 {
+    match &scene.environment {
+        Some(environment) => {
+            environment.radiance(ray.direction.into(), differential_cone(ray, differential))
+        }
+        None => scene.settings.background,
+    }
+}
+
+/// The `environment` table of a scene file.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct EnvironmentSection {
+    latlong: Option<Spanned<String>>,
+    cube: Option<Spanned<Vec<String>>>,
+    sphere: Option<Spanned<String>>,
+    #[serde(default)]
+    prefiltered: Option<Spanned<bool>>,
+    /// Radiance multiplier: one number or [r, g, b].
+    intensity: Option<Spanned<IntensitySection>>,
+}
+
+#[derive(Deserialize, Clone, Copy)]
+#[serde(untagged)]
+enum IntensitySection {
+    Grey(f32),
+    Colour([f32; 3]),
+}
+
+/// An error in the environment table: where (a byte span) and what.
+pub(crate) type EnvironmentError = (Option<Range<usize>>, String);
+
+fn load_map(
+    base_directory: &Path,
+    file: &Spanned<String>,
+) -> Result<Arc<MipMap>, EnvironmentError> {
+    let path = base_directory.join(file.get_ref());
+    super::image_texture::shared_mipmap_cache()
+        .get_or_load(&path, ColourSpace::Auto)
+        .map_err(|error| (Some(file.span()), format!("environment: {error}")))
+}
+
+/// Builds the scene environment from its table (images through the shared
+/// mip-map cache, so a map used twice loads once).
+pub(crate) fn build_environment(
+    section: &Spanned<EnvironmentSection>,
+    base_directory: &Path,
+) -> Result<SceneEnvironment, EnvironmentError> {
+    let table = section.get_ref();
+    let intensity = match table.intensity.as_ref().map(|i| *i.get_ref()) {
+        None => Vec3::ONE,
+        Some(IntensitySection::Grey(grey)) => Vec3::splat(grey),
+        Some(IntensitySection::Colour(colour)) => colour.into(),
+    };
+    if !(intensity.is_finite() && intensity.min_element() >= 0.0) {
+        return Err((
+            table.intensity.as_ref().map(|i| i.span()),
+            "environment.intensity must be finite and not negative".into(),
+        ));
+    }
+    let prefiltered = table.prefiltered.as_ref().is_some_and(|p| *p.get_ref());
+    match (&table.latlong, &table.cube, &table.sphere) {
+        (Some(file), None, None) => Ok(SceneEnvironment::latlong(
+            load_map(base_directory, file)?,
+            intensity,
+            prefiltered,
+        )),
+        (None, Some(_), None) | (None, None, Some(_)) if prefiltered => Err((
+                table.prefiltered.as_ref().map(|p| p.span()),
+                "environment.prefiltered needs a `latlong` map (the Miller–Hoffman prefilter is built on lat-long maps)".into(),
+            )),
+        (None, Some(files), None) => {
+            let names = files.get_ref();
+            if names.len() != 6 {
+                return Err((
+                    Some(files.span()),
+                    format!(
+                        "environment.cube needs 6 images (+X, −X, +Y, −Y, +Z, −Z), not {}",
+                        names.len()
+                    ),
+                ));
+            }
+            let mut faces = Vec::with_capacity(6);
+            for name in names {
+                let spanned = Spanned::new(files.span(), name.clone());
+                faces.push(load_map(base_directory, &spanned)?);
+            }
+            let faces: [Arc<MipMap>; 6] = faces.try_into().expect("six faces checked above");
+            let map = CubeEnvironmentMap::new(faces)
+                .map_err(|error| (Some(files.span()), format!("environment.cube: {error}")))?;
+            Ok(SceneEnvironment {
+                map: EnvironmentMap::Cube(map),
+                intensity,
+                prefiltered: None,
+            })
+        }
+        (None, None, Some(file)) => Ok(SceneEnvironment {
+            map: EnvironmentMap::Sphere(SphereEnvironmentMap::new(load_map(
+                base_directory,
+                file,
+            )?)),
+            intensity,
+            prefiltered: None,
+        }),
+        _ => Err((
+            Some(section.span()),
+            "environment needs exactly one of `latlong`, `cube` or `sphere`".into(),
+        )),
+    }
+}
