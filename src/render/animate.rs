@@ -394,6 +394,7 @@ pub fn billboard_scene(
         lights: Vec::new(),
         materials: vec![material],
         objects: vec![object],
+        environment: None,
         settings: RenderSettings {
             width: width_pixels,
             height: height_pixels,

@@ -6,9 +6,12 @@
 //! scripts come in through the [`scene_file::TextureCompiler`] hook.
 
 pub mod animate;
+pub mod bump;
 pub mod camera;
 pub mod default_scene;
+pub mod environment;
 pub mod film;
+pub mod image_texture;
 pub mod light;
 pub mod mesh;
 pub mod raster;

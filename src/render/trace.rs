@@ -74,6 +74,9 @@ pub struct RenderStats {
     /// by black and must be reported to the user.
     pub nan_samples: u64,
     pub infinite_samples: u64,
+    /// The bump stage (Watt §8.4): batches bumped, extra FD evaluations,
+    /// and AD requests that fell back to finite differences.
+    pub bump: super::bump::BumpStats,
     pub elapsed: Duration,
 }
 
@@ -705,6 +708,8 @@ fn render_band(context: &TraceContext, first_row: u32, last_row: u32) -> BandRes
     let mut hits: Vec<(usize, u32, usize, ObjectHit)> = Vec::new(); // (material, ray, object, hit)
     let mut interactions: Vec<Interaction> = Vec::with_capacity(SHADING_BATCH_SIZE);
     let mut next_wavefront = Vec::new();
+    let mut bump_scratch = super::bump::BumpScratch::default();
+    let mut bumped_normals = Vec::with_capacity(SHADING_BATCH_SIZE);
 
     while !wavefront.is_empty() {
         stats.rays += wavefront.len() as u64;
@@ -718,8 +723,12 @@ fn render_band(context: &TraceContext, first_row: u32, last_row: u32) -> BandRes
                     hit,
                 )),
                 None => {
-                    samples[path.sample_index as usize].radiance +=
-                        path.weight * scene.settings.background;
+                    samples[path.sample_index as usize].radiance += path.weight
+                        * super::environment::escaped_radiance(
+                            scene,
+                            &path.ray,
+                            &path.differential,
+                        );
                 }
             }
         }
@@ -754,6 +763,20 @@ fn render_band(context: &TraceContext, first_row: u32, last_row: u32) -> BandRes
                     }
                     _ => None,
                 };
+                // Bump (Watt §8.4): perturb the shading normals before lighting.
+                if super::bump::bump_material_batch(
+                    &scene.objects,
+                    material,
+                    &batch,
+                    outputs,
+                    &mut bump_scratch,
+                    &mut bumped_normals,
+                    &mut stats.bump,
+                ) {
+                    for (interaction, &normal) in interactions.iter_mut().zip(&bumped_normals) {
+                        interaction.sample.n_world = normal;
+                    }
+                }
                 for (lane, &(_, ray_index, _, _)) in chunk.iter().enumerate() {
                     let path = wavefront[ray_index as usize];
                     let interaction = &interactions[lane];
@@ -814,7 +837,20 @@ fn shade_lane(
         &mut rng,
         &mut shadow_ray_visibility(context, p, n, &mut stats.shadow_rays),
     );
-    samples[sample_index as usize].radiance += path.weight * inputs.opacity * local;
+    let environment_light = context
+        .scene
+        .environment
+        .as_ref()
+        .map_or(Vec3::ZERO, |env| {
+            env.prefiltered_lighting(
+                inputs.coefficients.diffuse,
+                inputs.coefficients.specular,
+                n.into(),
+                (-path.ray.direction).into(),
+            )
+        });
+    samples[sample_index as usize].radiance +=
+        path.weight * inputs.opacity * (local + environment_light);
 
     if path.depth >= context.max_depth {
         return;
@@ -946,6 +982,9 @@ pub(crate) fn resolve_film(context: &TraceContext, bands: Vec<BandResult>) -> (I
         stats.texture_batches += band.stats.texture_batches;
         stats.nan_samples += band.stats.nan_samples;
         stats.infinite_samples += band.stats.infinite_samples;
+        stats.bump.batches += band.stats.bump.batches;
+        stats.bump.extra_evaluations += band.stats.bump.extra_evaluations;
+        stats.bump.ad_fallback_batches += band.stats.bump.ad_fallback_batches;
     }
     let pixels = weighted_sums
         .iter()
