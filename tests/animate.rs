@@ -12,14 +12,16 @@ use texl::noise::fractal::{FractalParams, turbulence4};
 use texl::noise::spline_catmull_rom;
 use texl::render::RenderOptions;
 use texl::render::animate::{
-    AnimationSettings, AnimationTarget, BILLBOARD_BACKGROUND, BillboardRectangle,
-    billboard_scene, frame_path, render_animation, render_frame,
+    AnimationSettings, AnimationTarget, BILLBOARD_BACKGROUND, BillboardRectangle, billboard_scene,
+    frame_path, render_animation, render_frame,
 };
 use texl::render::texl_texture::VmTexture;
 use texl::vm::{DEFAULT_LANES, GlobalSlices, compile_source};
 
 fn example(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("examples").join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("examples")
+        .join(name)
 }
 
 /// The prelude's `flame_colour` (lang/prelude.texl), restated in Rust over
@@ -65,7 +67,9 @@ fn flame_through_vm(points: &[[f64; 3]], times: &[f64]) -> Vec<([f64; 3], f64)> 
     let mut lanes = vec![vec![0.0f64; points.len()]; 4];
     let mut slices: Vec<&mut [f64]> = lanes.iter_mut().map(Vec::as_mut_slice).collect();
     let mut scratch = program.new_scratch::<f64, DEFAULT_LANES>();
-    program.evaluate(&mut scratch, &globals, &mut slices).unwrap();
+    program
+        .evaluate(&mut scratch, &globals, &mut slices)
+        .unwrap();
     (0..points.len())
         .map(|i| ([lanes[0][i], lanes[1][i], lanes[2][i]], lanes[3][i]))
         .collect()
@@ -222,7 +226,10 @@ fn gif_decodes_with_one_image_per_frame() {
 #[test]
 fn png_sequence_writes_numbered_frames() {
     let directory = scratch_directory("animate_png");
-    let pattern = directory.join("frame_%04d.png").to_string_lossy().into_owned();
+    let pattern = directory
+        .join("frame_%04d.png")
+        .to_string_lossy()
+        .into_owned();
     let target = AnimationTarget::from_path(&pattern).unwrap();
     assert_eq!(target, AnimationTarget::PngSequence(pattern.clone()));
     let settings = AnimationSettings {

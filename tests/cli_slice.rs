@@ -16,7 +16,9 @@ fn scratch_directory(name: &str) -> PathBuf {
 }
 
 fn example(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("examples").join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("examples")
+        .join(name)
 }
 
 /// sRGB encoding of a linear value to 8 bits, as the film writes PNGs
@@ -40,7 +42,16 @@ fn same_bytes_for_any_thread_count() {
         let status = texl()
             .arg("slice")
             .arg(example("marble.texl"))
-            .args(["--size", "67x41", "--z", "0.3", "--scale", "2", "--threads", threads])
+            .args([
+                "--size",
+                "67x41",
+                "--z",
+                "0.3",
+                "--scale",
+                "2",
+                "--threads",
+                threads,
+            ])
             .arg("-o")
             .arg(&path)
             .status()
@@ -68,7 +79,9 @@ fn float_output_is_grey_and_pixels_sample_the_plane() {
     let status = texl()
         .arg("slice")
         .arg(&script)
-        .args(["--size", "8x4", "--scale", "1", "--z", "0.1", "--time", "0.05"])
+        .args([
+            "--size", "8x4", "--scale", "1", "--z", "0.1", "--time", "0.05",
+        ])
         .args(["--set", "k=0.5", "-o"])
         .arg(&output)
         .status()
@@ -104,7 +117,11 @@ fn flame_slice_shows_the_colour_output() {
         .arg(&output)
         .output()
         .unwrap();
-    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
     assert!(String::from_utf8_lossy(&run.stderr).contains("output `color`"));
     let image = image::open(&output).unwrap().to_rgb8();
     // Bottom left is the flame's base centre (hot, red saturated); top

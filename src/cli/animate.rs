@@ -55,7 +55,12 @@ pub struct AnimateArgs {
     #[arg(long)]
     pub threads: Option<usize>,
     /// A texture parameter, name=value (a number, true/false, or x,y,z).
-    #[arg(long = "set", value_name = "NAME=VALUE", allow_hyphen_values = true, conflicts_with = "scene")]
+    #[arg(
+        long = "set",
+        value_name = "NAME=VALUE",
+        allow_hyphen_values = true,
+        conflicts_with = "scene"
+    )]
     pub set: Vec<String>,
     /// The background behind a billboard texture, as r,g,b (linear).
     #[arg(long, conflicts_with = "scene")]
@@ -81,7 +86,9 @@ fn parse_parameter(text: &str) -> Result<(String, ParameterValue), String> {
     {
         ParameterValue::Vector(vector)
     } else {
-        return Err(format!("--set `{text}`: `{value}` is not a number, bool or x,y,z"));
+        return Err(format!(
+            "--set `{text}`: `{value}` is not a number, bool or x,y,z"
+        ));
     };
     Ok((name.trim().to_string(), parsed))
 }
@@ -119,7 +126,11 @@ fn billboard_rectangle(
         if let Some(ParameterValue::Float(value)) = parameters.get(parameter) {
             return Some(*value);
         }
-        let info = compiled.texture.params().iter().find(|p| p.name == parameter)?;
+        let info = compiled
+            .texture
+            .params()
+            .iter()
+            .find(|p| p.name == parameter)?;
         match info.default.as_slice() {
             [texl::ir::Constant::Float(value)] => Some(*value as f32),
             _ => None,
@@ -234,10 +245,8 @@ pub fn run(args: AnimateArgs) -> ExitCode {
     let progress_bar = if std::io::stderr().is_terminal() {
         let bar = indicatif::ProgressBar::new(u64::from(height) * u64::from(settings.frames));
         bar.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{bar:40} frame {msg}, {elapsed} (eta {eta})",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            indicatif::ProgressStyle::with_template("{bar:40} frame {msg}, {elapsed} (eta {eta})")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
         );
         bar.set_message(format!("1/{}", settings.frames));
         let for_callback = bar.clone();

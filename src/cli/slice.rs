@@ -64,7 +64,10 @@ pub fn run(args: SliceArgs) -> ExitCode {
         return ExitCode::from(2);
     }
     if !(args.scale.is_finite() && args.scale > 0.0) {
-        eprintln!("error: --scale must be a positive number, got {}", args.scale);
+        eprintln!(
+            "error: --scale must be a positive number, got {}",
+            args.scale
+        );
         return ExitCode::from(2);
     }
     let compiled = match super::eval::load(&args.file, args.texture.as_deref()) {
