@@ -181,6 +181,10 @@ impl Intrinsic {
 }
 
 /// Evaluate `intrinsic` on scalar `args` (length [`Intrinsic::arity`]).
+///
+/// Always inlined: the VM calls it with a literal intrinsic inside lane
+/// loops, where inlining folds the `match` down to one formula.
+#[inline(always)]
 pub fn eval_intrinsic<R: Real>(intrinsic: Intrinsic, args: &[R]) -> R {
     use Intrinsic::*;
     debug_assert_eq!(args.len(), intrinsic.arity());

@@ -216,9 +216,11 @@ macro_rules! impl_real {
             fn fbm4_band(x: Self, y: Self, z: Self, t: Self, fp: Self, max_octaves: u32) -> Self {
                 noise_bridge::fbm4_band(x, y, z, t, fp, max_octaves)
             }
+            #[inline]
             fn spline_catmull_rom(t: Self, knots: &[Self]) -> Self {
                 noise_bridge::spline_catmull_rom(t, knots)
             }
+            #[inline]
             fn spline_linear(t: Self, knots: &[Self]) -> Self {
                 noise_bridge::spline_linear(t, knots)
             }

@@ -155,6 +155,18 @@ pub enum Inst {
         first: u32,
         count: u32,
     },
+    /// `dst = f(t, knots[first..first + count])`, `f` a spline
+    /// (`Spline` or `SplineLinear`) whose knots are all constants: they are
+    /// stored once in `Code::knots` (converted to the lane type once per
+    /// scratch), so a batch runs one tight loop over lanes with no per-lane
+    /// argument staging. Same arithmetic as `CallN` on the same knots.
+    SplineConst {
+        f: Intrinsic,
+        dst: FReg,
+        t: FReg,
+        first: u32,
+        count: u32,
+    },
     /// `pc = target`
     Jump { target: u32 },
     /// `if !any(mask) { pc = target }`: skip a body no lane takes.
@@ -184,7 +196,8 @@ impl Inst {
             | Noise3 { dst, .. }
             | Turbulence3 { dst, .. }
             | Turbulence3Band { dst, .. }
-            | CallN { dst, .. } => Some(dst),
+            | CallN { dst, .. }
+            | SplineConst { dst, .. } => Some(dst),
             _ => None,
         }
     }

@@ -140,6 +140,25 @@ pub fn instruction_text(code: &Code, pc: usize) -> String {
                 args.join(", ")
             )
         }
+        SplineConst {
+            f: func,
+            dst,
+            t,
+            first,
+            count,
+        } => {
+            let knots: Vec<String> = code.knots[first as usize..(first + count) as usize]
+                .iter()
+                .map(|k| format!("{k:?}"))
+                .collect();
+            format!(
+                "splinek {}, {}({}; [{}])",
+                f(dst),
+                func.lowercase_name(),
+                f(t),
+                knots.join(", ")
+            )
+        }
         Jump { target } => format!("jump   @{target}"),
         BranchIfNone { mask, target } => format!("skipif none {} -> @{target}", b(mask)),
         LoopGuard { start, end, mask } => {

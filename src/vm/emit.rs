@@ -45,6 +45,9 @@ pub struct Code {
     pub spans: Vec<SourceSpan>,
     /// Argument registers of `CallN` instructions.
     pub arguments: Vec<FReg>,
+    /// Constant knot values of `SplineConst` instructions (f64, converted
+    /// to the lane type once per scratch like every other constant).
+    pub knots: Vec<f64>,
     pub float_registers: u32,
     pub int_registers: u32,
     pub bool_registers: u32,
@@ -65,6 +68,9 @@ struct Emitter<'a> {
     registers: HashMap<ValueId, Reg>,
     /// `(parameter, lane)` → register, for parameters not bound as constants.
     param_values: Vec<Vec<Constant>>,
+    /// Float registers holding a literal constant (`Op::Const`) and never
+    /// written: what `SplineConst` may fold into its knot table.
+    float_constants: HashMap<FReg, f64>,
     span: SourceSpan,
 }
 
@@ -78,6 +84,7 @@ pub fn emit(function: &Function, param_values: &[Vec<Constant>]) -> Code {
             instructions: Vec::new(),
             spans: Vec::new(),
             arguments: Vec::new(),
+            knots: Vec::new(),
             float_registers: 0,
             int_registers: 0,
             bool_registers: 0,
@@ -88,6 +95,7 @@ pub fn emit(function: &Function, param_values: &[Vec<Constant>]) -> Code {
         },
         registers: HashMap::new(),
         param_values: param_values.to_vec(),
+        float_constants: HashMap::new(),
         span: SourceSpan::default(),
     };
     emitter.code.valid_mask = emitter.new_b();
@@ -201,7 +209,13 @@ impl Emitter<'_> {
     /// (constants, globals, parameters, copies), if there is one.
     fn existing_register(&mut self, op: &Op) -> Option<Reg> {
         match op {
-            Op::Const(constant) => Some(self.constant_register(*constant)),
+            Op::Const(constant) => {
+                let reg = self.constant_register(*constant);
+                if let (Reg::F(r), Constant::Float(x)) = (reg, *constant) {
+                    self.float_constants.insert(r, x);
+                }
+                Some(reg)
+            }
             Op::Global(lane) => {
                 let slot = lane.index();
                 let reg = match self.code.globals[slot] {
@@ -505,6 +519,20 @@ impl Emitter<'_> {
                     z,
                     footprint,
                     max_octaves,
+                }
+            }
+            (Intrinsic::Spline { .. } | Intrinsic::SplineLinear { .. }, &[t, ref knots @ ..])
+                if knots.iter().all(|k| self.float_constants.contains_key(k)) =>
+            {
+                let first = self.code.knots.len() as u32;
+                let values: Vec<f64> = knots.iter().map(|k| self.float_constants[k]).collect();
+                self.code.knots.extend_from_slice(&values);
+                Inst::SplineConst {
+                    f: intrinsic,
+                    dst,
+                    t,
+                    first,
+                    count: knots.len() as u32,
                 }
             }
             (f, &[a]) if !f.is_noise() => Inst::Math1 { f, dst, a },

@@ -13,6 +13,7 @@
 
 use super::bytecode::Inst;
 use super::emit::{Code, Reg};
+use crate::ir::Intrinsic;
 use crate::ir::intrinsic::eval_intrinsic;
 use crate::ir::semantics_real::Real;
 use crate::ir::{Constant, MAX_LOOP_TRIPS, SourceSpan};
@@ -48,6 +49,8 @@ pub struct Scratch<R: Real, const LANES: usize> {
     pub(crate) b: Vec<[bool; LANES]>,
     /// Lane-by-lane argument staging for `CallN`.
     arguments: Vec<R>,
+    /// `Code::knots` in the lane type, for `SplineConst`.
+    knots: Vec<R>,
     /// Print every instruction and its lane-0 result to stderr.
     pub trace: bool,
 }
@@ -60,6 +63,7 @@ impl<R: Real, const LANES: usize> Scratch<R, LANES> {
             i: vec![[0; LANES]; code.int_registers as usize],
             b: vec![[false; LANES]; code.bool_registers as usize],
             arguments: vec![R::ZERO; code.arguments.len().max(1)],
+            knots: code.knots.iter().map(|&k| R::from_f64(k)).collect(),
             trace: false,
         };
         for &(reg, constant) in &code.constants {
@@ -111,6 +115,24 @@ macro_rules! compare {
             d[l] = $e;
         }
     }};
+}
+
+/// `match $f { Name => body with $g = Intrinsic::Name, ..., other => body
+/// with $g = other }`: the body is instantiated once per listed intrinsic
+/// with a literal, so `eval_intrinsic` folds its dispatch away.
+macro_rules! dispatch_intrinsic {
+    ($f:expr, [$($name:ident),* $(,)?], |$g:ident| $body:expr) => {
+        match $f {
+            $(Intrinsic::$name => {
+                let $g = Intrinsic::$name;
+                $body
+            })*
+            other => {
+                let $g = other;
+                $body
+            }
+        }
+    };
 }
 
 /// Run `code` over one batch whose inputs are already in `scratch` (globals
@@ -246,26 +268,42 @@ pub fn run<R: Real, const LANES: usize>(
                     }
                 }
             }
+            // The intrinsic is matched once per batch, not once per lane:
+            // each arm below is a lane loop over `eval_intrinsic` with a
+            // literal intrinsic, which inlines to that one formula (the
+            // same definition, so the same bits) and vectorises where the
+            // formula does.
             Inst::Math1 { f, dst, a } => {
                 let a = s.f[a as usize];
                 let d = &mut s.f[dst as usize];
-                for l in 0..LANES {
-                    d[l] = eval_intrinsic(f, &[a[l]]);
-                }
+                dispatch_intrinsic!(
+                    f,
+                    [
+                        Sin, Cos, Tan, Asin, Acos, Atan, Sqrt, Exp, Log, Abs, Floor, Ceil, Fract,
+                        Sign
+                    ],
+                    |g| for l in 0..LANES {
+                        d[l] = eval_intrinsic(g, &[a[l]]);
+                    }
+                );
             }
             Inst::Math2 { f, dst, a, b } => {
                 let (a, b) = (s.f[a as usize], s.f[b as usize]);
                 let d = &mut s.f[dst as usize];
-                for l in 0..LANES {
-                    d[l] = eval_intrinsic(f, &[a[l], b[l]]);
-                }
+                dispatch_intrinsic!(
+                    f,
+                    [Atan2, Pow, Mod, Min, Max, Step],
+                    |g| for l in 0..LANES {
+                        d[l] = eval_intrinsic(g, &[a[l], b[l]]);
+                    }
+                );
             }
             Inst::Math3 { f, dst, a, b, c } => {
                 let (a, b, c) = (s.f[a as usize], s.f[b as usize], s.f[c as usize]);
                 let d = &mut s.f[dst as usize];
-                for l in 0..LANES {
-                    d[l] = eval_intrinsic(f, &[a[l], b[l], c[l]]);
-                }
+                dispatch_intrinsic!(f, [Clamp, Mix, Smoothstep], |g| for l in 0..LANES {
+                    d[l] = eval_intrinsic(g, &[a[l], b[l], c[l]]);
+                });
             }
             Inst::Noise3 { dst, x, y, z } => {
                 let (x, y, z) = (s.f[x as usize], s.f[y as usize], s.f[z as usize]);
@@ -305,6 +343,29 @@ pub fn run<R: Real, const LANES: usize>(
                         s.arguments[slot] = s.f[reg as usize][l];
                     }
                     s.f[dst as usize][l] = eval_intrinsic(f, &s.arguments[..count as usize]);
+                }
+            }
+            Inst::SplineConst {
+                f,
+                dst,
+                t,
+                first,
+                count,
+            } => {
+                let knots = &s.knots[first as usize..(first + count) as usize];
+                let t = s.f[t as usize];
+                let d = &mut s.f[dst as usize];
+                match f {
+                    Intrinsic::SplineLinear { .. } => {
+                        for l in 0..LANES {
+                            d[l] = R::spline_linear(t[l], knots);
+                        }
+                    }
+                    _ => {
+                        for l in 0..LANES {
+                            d[l] = R::spline_catmull_rom(t[l], knots);
+                        }
+                    }
                 }
             }
             Inst::Jump { target } => pc = target as usize,

@@ -68,10 +68,12 @@ pub fn fbm4_band<R: Real>(x: R, y: R, z: R, t: R, fp: R, max_octaves: u32) -> R 
     noise::fbm4_bandlimited([x, y, z], t, fp, &fractal_params(max_octaves))
 }
 
+#[inline]
 pub fn spline_catmull_rom<R: Real>(t: R, knots: &[R]) -> R {
     noise::spline_catmull_rom(t, knots)
 }
 
+#[inline]
 pub fn spline_linear<R: Real>(t: R, knots: &[R]) -> R {
     noise::spline_linear(t, knots)
 }
