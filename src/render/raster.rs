@@ -187,7 +187,12 @@ impl RasterScene<'_, '_> {
             let row_start = (min_y as u32).max(first_row);
             let row_end = (max_y as u32).min(last_row - 1);
             for pixel_y in row_start..=row_end {
-                for pixel_x in min_x as u32..=max_x as u32 {
+                let Some((span_start, span_end)) =
+                    triangle.row_span(pixel_y as f32, pixel_y as f32 + 1.0, min_x, max_x)
+                else {
+                    continue;
+                };
+                for pixel_x in span_start..=span_end {
                     let base = (((pixel_y - first_row) * width + pixel_x) * spp) as usize;
                     for index in base..base + spp as usize {
                         let sample = &samples[index];
@@ -278,17 +283,27 @@ impl RasterScene<'_, '_> {
                         sample_in_pixel,
                         2,
                     );
-                    let mut cached = vec![None; scene.lights.len()];
+                    // One filtered lookup per light per sample, however many
+                    // light samples direct_lighting takes.
+                    let mut cached = [f32::NAN; 8];
                     let mut visibility = |light_index: usize, _sample: &LightSample| -> f32 {
-                        *cached[light_index].get_or_insert_with(|| {
+                        let lookup = |rng: &mut SampleRng| {
                             self.shadow_maps[light_index].visibility(
                                 &scene.lights[light_index],
                                 p,
                                 ng,
                                 spp,
-                                &mut filter_rng,
+                                rng,
                             )
-                        })
+                        };
+                        match cached.get_mut(light_index) {
+                            Some(slot) if !slot.is_nan() => *slot,
+                            Some(slot) => {
+                                *slot = lookup(&mut filter_rng);
+                                *slot
+                            }
+                            None => lookup(&mut filter_rng),
+                        }
                     };
                     let local = direct_lighting(
                         context,
@@ -316,34 +331,35 @@ impl RasterScene<'_, '_> {
         let mesh = &self.meshes[object_index];
         let triangle_index = triangle.triangle as usize;
         let part = mesh.parts[triangle_index];
-        let surface_at = |x: f32, y: f32| -> Option<LocalSurface> {
-            let barycentric = triangle.barycentric_at(x, y)?;
-            Some(mesh.surface(object, triangle_index, barycentric))
-        };
-        let local = surface_at(film_x, film_y).unwrap_or_else(|| {
-            // Only reachable for a sample on a degenerate edge: use the centroid.
-            mesh.surface(object, triangle_index, Vec3::splat(1.0 / 3.0))
-        });
+        let local = triangle
+            .barycentric_at(film_x, film_y)
+            .map(|barycentric| mesh.surface(object, triangle_index, barycentric))
+            .unwrap_or_else(|| {
+                // Only reachable for a sample on a degenerate edge: use the centroid.
+                mesh.surface(object, triangle_index, Vec3::splat(1.0 / 3.0))
+            });
 
         // The 2×2 quad this pixel belongs to, evaluated at this sample's own
         // sub-pixel offset: column pair (x0, x0 + 1), row pair (y0, y0 + 1).
+        // The neighbours interpolate the triangle's corner positions and uvs
+        // (what a GPU quad differences), not the exact surface.
         let pixel_x = film_x.floor();
         let pixel_y = film_y.floor();
         let quad_x = pixel_x - (pixel_x as i64 & 1) as f32;
         let quad_y = pixel_y - (pixel_y as i64 & 1) as f32;
         let (offset_x, offset_y) = (film_x - pixel_x, film_y - pixel_y);
         let scale = self.context.differential_scale;
-        let periodic_u = mesh.periodic_u(part);
-        let difference = |a: Option<LocalSurface>, b: Option<LocalSurface>| match (a, b) {
-            (Some(a), Some(b)) => {
-                let mut duv = b.uv - a.uv;
-                // u wraps at the seam of a surface of revolution: take the short way.
-                if periodic_u {
-                    duv.x -= duv.x.round();
-                }
-                let dp = (b.p - a.p) * scale;
+        let attributes_at = |x: f32, y: f32| {
+            triangle
+                .barycentric_at(x, y)
+                .map(|barycentric| mesh.point_and_uv(triangle_index, barycentric))
+        };
+        let difference = |a: Option<(Vec3A, Vec2)>, b: Option<(Vec3A, Vec2)>| match (a, b) {
+            (Some((p_a, uv_a)), Some((p_b, uv_b))) => {
+                let dp = (p_b - p_a) * scale;
+                let duv = (uv_b - uv_a) * scale;
                 if dp.is_finite() && duv.is_finite() {
-                    (dp, duv * scale)
+                    (dp, duv)
                 } else {
                     (Vec3A::ZERO, Vec2::ZERO)
                 }
@@ -351,12 +367,12 @@ impl RasterScene<'_, '_> {
             _ => (Vec3A::ZERO, Vec2::ZERO),
         };
         let (dpdx_object, duvdx) = difference(
-            surface_at(quad_x + offset_x, film_y),
-            surface_at(quad_x + 1.0 + offset_x, film_y),
+            attributes_at(quad_x + offset_x, film_y),
+            attributes_at(quad_x + 1.0 + offset_x, film_y),
         );
         let (dpdy_object, duvdy) = difference(
-            surface_at(film_x, quad_y + offset_y),
-            surface_at(film_x, quad_y + 1.0 + offset_y),
+            attributes_at(film_x, quad_y + offset_y),
+            attributes_at(film_x, quad_y + 1.0 + offset_y),
         );
         let p_world = object.world_from_object.transform_point3a(local.p);
         interaction_from_surface(
@@ -387,6 +403,9 @@ struct RasterMesh {
     /// The analytic shape part each triangle lies on (cuboid face,
     /// cylinder side or cap), for the shape's surface function.
     parts: Vec<ShapePart>,
+    /// Each triangle's corner uvs in the shape's own parameterisation, u
+    /// unwrapped across a seam, for the quad derivatives.
+    corner_uvs: Vec<[Vec2; 3]>,
     periodic_side: bool,
 }
 
@@ -410,12 +429,14 @@ impl RasterMesh {
             positions_world: Vec::new(),
             triangles: Vec::new(),
             parts: Vec::new(),
+            corner_uvs: Vec::new(),
             periodic_side: false,
         };
         match &object.shape {
             Shape::Sphere { radius } => {
                 let sphere = TriangleMesh::sphere(segments / 2, segments);
-                mesh.append(&sphere, |p| y_up_from_z_up(p) * *radius, 0);
+                let radius = radius * area_preserving_scale(segments);
+                mesh.append(&sphere, |p| y_up_from_z_up(p) * radius, 0);
                 mesh.periodic_side = true;
             }
             Shape::Plane => {
@@ -425,7 +446,8 @@ impl RasterMesh {
                 mesh.append_plane_rings(Vec2::new(camera_object.x, camera_object.z));
             }
             Shape::Disc { radius } => {
-                let disc = TriangleMesh::disc(*radius, segments, 1);
+                let disc =
+                    TriangleMesh::disc(radius * area_preserving_scale(segments), segments, 1);
                 mesh.append(&disc, y_up_from_z_up, 0);
             }
             Shape::Cuboid { half_size } => {
@@ -446,11 +468,12 @@ impl RasterMesh {
                 capped,
             } => {
                 let half_height = height * 0.5;
-                let side = TriangleMesh::cylinder(*radius, -half_height, half_height, segments, 1);
+                let radius = radius * area_preserving_scale(segments);
+                let side = TriangleMesh::cylinder(radius, -half_height, half_height, segments, 1);
                 mesh.append(&side, y_up_from_z_up, 0);
                 if *capped {
                     // Parts 1 and 2 are the top and bottom caps (shape.rs).
-                    let cap = TriangleMesh::disc(*radius, segments, 1);
+                    let cap = TriangleMesh::disc(radius, segments, 1);
                     mesh.append(
                         &cap,
                         |p| y_up_from_z_up(p) + Vec3A::new(0.0, half_height, 0.0),
@@ -468,6 +491,9 @@ impl RasterMesh {
                 mesh.append(&mesh_shape.mesh, Vec3A::from, 0);
             }
         }
+        mesh.corner_uvs = (0..mesh.triangles.len())
+            .map(|triangle| mesh.corner_uvs_of(object, triangle))
+            .collect();
         mesh.positions_world = mesh
             .positions_object
             .iter()
@@ -540,9 +566,44 @@ impl RasterMesh {
         }
     }
 
-    /// Whether u wraps around (the side of a sphere or cylinder).
-    fn periodic_u(&self, part: ShapePart) -> bool {
-        self.periodic_side && part == 0
+    /// The corner uvs of a triangle as the shape parameterises it. On the
+    /// side of a sphere or cylinder u is periodic: each corner's u is taken
+    /// nearest the triangle centroid's (a corner at a pole, where u is
+    /// undefined, takes the centroid's).
+    fn corner_uvs_of(&self, object: &SceneObject, triangle: usize) -> [Vec2; 3] {
+        let corners = self.triangles[triangle];
+        if let Shape::Mesh(mesh_shape) = &object.shape {
+            return match &mesh_shape.mesh.uvs {
+                Some(uvs) => corners.map(|i| uvs[i as usize]),
+                None => [Vec2::ZERO, Vec2::X, Vec2::ONE],
+            };
+        }
+        let part = self.parts[triangle];
+        let positions = corners.map(|i| self.positions_object[i as usize]);
+        let mut uvs = positions.map(|p| object.shape.surface_at(p, part).uv);
+        if self.periodic_side && part == 0 {
+            let centroid = (positions[0] + positions[1] + positions[2]) / 3.0;
+            let centroid_u = object.shape.surface_at(centroid, part).uv.x;
+            for (uv, p) in uvs.iter_mut().zip(positions) {
+                if p.x.hypot(p.z) < 1e-6 * p.length().max(1.0) {
+                    uv.x = centroid_u;
+                } else {
+                    uv.x += (centroid_u - uv.x).round();
+                }
+            }
+        }
+        uvs
+    }
+
+    /// The interpolated (tessellated, not projected) object-space point and
+    /// corner uv at barycentrics of a triangle.
+    fn point_and_uv(&self, triangle: usize, barycentric: Vec3) -> (Vec3A, Vec2) {
+        let [a, b, c] = self.triangles[triangle].map(|i| self.positions_object[i as usize]);
+        let [uv_a, uv_b, uv_c] = self.corner_uvs[triangle];
+        (
+            a * barycentric.x + b * barycentric.y + c * barycentric.z,
+            uv_a * barycentric.x + uv_b * barycentric.y + uv_c * barycentric.z,
+        )
     }
 
     /// The local surface at barycentrics (b0, b1, b2) of a triangle.
@@ -569,6 +630,16 @@ impl RasterMesh {
         // surface (a sphere's radius, a cylinder's side) and parameterises it.
         object.shape.surface_at(p, self.parts[triangle])
     }
+}
+
+/// The radial scale that gives a regular n-gon the area of its circle:
+/// the inscribed n-gon has (n / 2π) sin(2π / n) of it, so scaling by the
+/// inverse square root makes silhouettes straddle the true outline and the
+/// covered area unbiased. Shading is unaffected: the shape's surface
+/// function projects every point back onto the true surface.
+fn area_preserving_scale(segments: u32) -> f32 {
+    let angle = std::f32::consts::TAU / segments as f32;
+    (angle / angle.sin()).sqrt()
 }
 
 /// Angular segments for a shape of revolution so that its silhouette's
@@ -756,7 +827,7 @@ struct ScreenTriangle {
 impl ScreenTriangle {
     /// Sets up the screen triangle of three projected corners; `None` when
     /// it has no area.
-    fn new(corners: [(f32, f32); 3]) -> Option<(f32, f32, Vec2, Vec2)> {
+    fn edge_setup(corners: [(f32, f32); 3]) -> Option<(f32, f32, Vec2, Vec2)> {
         let (x0, y0) = corners[0];
         let (x1, y1) = corners[1];
         let (x2, y2) = corners[2];
@@ -800,6 +871,37 @@ impl ScreenTriangle {
         Some(over_w / inverse_w)
     }
 
+    /// The pixel columns (inclusive, within min_x..=max_x) whose part of the
+    /// strip y_top ≤ y ≤ y_bottom can meet the triangle: each of the three
+    /// half-planes λ_i ≥ 0 bounds x once y is free in the strip (a
+    /// conservative scan-line span, so no sample inside is ever skipped).
+    fn row_span(&self, y_top: f32, y_bottom: f32, min_x: i32, max_x: i32) -> Option<(u32, u32)> {
+        let mut low = min_x as f32;
+        let mut high = max_x as f32 + 1.0;
+        let half_planes = [
+            (self.dl1, 0.0),
+            (self.dl2, 0.0),
+            (-(self.dl1 + self.dl2), 1.0),
+        ];
+        for (gradient, at_first_corner) in half_planes {
+            let best_y_term =
+                (gradient.y * (y_top - self.y0)).max(gradient.y * (y_bottom - self.y0));
+            // gradient.x (x − x0) ≥ −at_first_corner − best_y_term
+            let needed = -at_first_corner - best_y_term;
+            if gradient.x > 0.0 {
+                low = low.max(self.x0 + needed / gradient.x);
+            } else if gradient.x < 0.0 {
+                high = high.min(self.x0 + needed / gradient.x);
+            } else if needed > 0.0 {
+                return None;
+            }
+        }
+        // A hundredth of a pixel of slack for the rounding of the bounds.
+        let first = ((low - 0.01).floor() as i32).max(min_x);
+        let last = ((high + 0.01).floor() as i32).min(max_x);
+        (first <= last).then_some((first as u32, last as u32))
+    }
+
     /// Inclusive pixel bounds (min_x, max_x, min_y, max_y) clamped to the
     /// image; empty when min > max.
     fn pixel_bounds(&self, width: u32, height: u32) -> (i32, i32, i32, i32) {
@@ -832,7 +934,7 @@ fn camera_triangles(view: &View, meshes: &[RasterMesh]) -> Vec<ScreenTriangle> {
             for fan in 1..polygon.len().saturating_sub(1) {
                 let fan_corners = [polygon[0], polygon[fan], polygon[fan + 1]];
                 let film = fan_corners.map(|v| view.film(v.x, v.y, v.w));
-                let Some((x0, y0, dl1, dl2)) = ScreenTriangle::new(film) else {
+                let Some((x0, y0, dl1, dl2)) = ScreenTriangle::edge_setup(film) else {
                     continue;
                 };
                 let xs = film.map(|f| f.0);
@@ -880,7 +982,7 @@ impl DepthMap {
                 for fan in 1..polygon.len().saturating_sub(1) {
                     let fan_corners = [polygon[0], polygon[fan], polygon[fan + 1]];
                     let film = fan_corners.map(|v| view.film(v.x, v.y, v.w));
-                    let Some((x0, y0, dl1, dl2)) = ScreenTriangle::new(film) else {
+                    let Some((x0, y0, dl1, dl2)) = ScreenTriangle::edge_setup(film) else {
                         continue;
                     };
                     // Linear in screen space: 1/w for a perspective view,
@@ -904,7 +1006,13 @@ impl DepthMap {
                     };
                     let (min_x, max_x, min_y, max_y) = setup.pixel_bounds(view.width, view.height);
                     for texel_y in min_y..=max_y {
-                        for texel_x in min_x..=max_x {
+                        let centre_y = texel_y as f32 + 0.5;
+                        let Some((span_start, span_end)) =
+                            setup.row_span(centre_y, centre_y, min_x, max_x)
+                        else {
+                            continue;
+                        };
+                        for texel_x in span_start as i32..=span_end as i32 {
                             let Some(weights) =
                                 setup.screen_weights(texel_x as f32 + 0.5, texel_y as f32 + 0.5)
                             else {
@@ -1117,7 +1225,10 @@ impl ShadowMap {
             let receiver = depth + gradient.dot(offset) - bias;
             map.depth_at(x + offset.x, y + offset.y) >= receiver
         };
-        let taps = (16 / samples_per_pixel.max(1)).clamp(4, 16);
+        // Reeves' stochastic PCF: about 64 jittered taps per pixel in all,
+        // at least 4 per camera sample (fewer leave visible speckle in the
+        // penumbra, since one blocker search that finds nothing means lit).
+        let taps = (64 / samples_per_pixel.max(1)).clamp(4, 16);
         let mut jittered_offset = |radius: f32| {
             Vec2::new(rng.next_f32() * 2.0 - 1.0, rng.next_f32() * 2.0 - 1.0) * radius
         };
