@@ -346,7 +346,7 @@ fn raster_renders_every_object_and_example_without_nan() {
         if path.extension().is_none_or(|extension| extension != "toml") {
             continue;
         }
-        let scene = load_scene(&path, &NoTextureCompiler).unwrap();
+        let scene = load_scene(&path, &texl::render::texl_texture::VmTextureCompiler).unwrap();
         let output = render_scene(
             &scene,
             &RenderOptions {
