@@ -47,4 +47,45 @@ fn sphere_on_plane(criterion: &mut Criterion) {
 }
 
 criterion_group!(benches, sphere_on_plane);
-criterion_main!(benches);
+
+/// The same frame in `--mode raster` (shadow Z-buffers instead of shadow
+/// rays), 2 threads, to compare samples/s with the trace group above.
+fn raster_sphere_on_plane(criterion: &mut Criterion) {
+    let texture = Arc::new(CheckerTexture::new(
+        glam::Vec3::new(0.9, 0.9, 0.85),
+        glam::Vec3::new(0.2, 0.25, 0.3),
+        8.0,
+        CheckerSpace::Uv,
+    ));
+    let mut group = criterion.benchmark_group("raster_512x512x16");
+    group.sample_size(10);
+    group.throughput(Throughput::Elements((SIZE * SIZE * SPP) as u64));
+    for object in [DefaultObject::Sphere, DefaultObject::Teapot] {
+        let scene = default_scene(texture.clone(), object);
+        for mode in [
+            texl::render::RenderMode::Trace,
+            texl::render::RenderMode::Raster,
+        ] {
+            group.bench_function(format!("{object:?}_{mode:?}_2_threads"), |bencher| {
+                bencher.iter(|| {
+                    render_scene(
+                        &scene,
+                        &RenderOptions {
+                            width: Some(SIZE),
+                            height: Some(SIZE),
+                            samples_per_pixel: Some(SPP),
+                            threads: Some(2),
+                            mode,
+                            ..RenderOptions::default()
+                        },
+                    )
+                    .unwrap()
+                })
+            });
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(raster_benches, raster_sphere_on_plane);
+criterion_main!(benches, raster_benches);
