@@ -46,7 +46,7 @@ pub struct AnimateArgs {
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     pub start: f32,
     /// Image size as WIDTHxHEIGHT, overriding the scene's.
-    #[arg(long, value_parser = super::slice::parse_size)]
+    #[arg(long, value_parser = super::parse_size)]
     pub size: Option<(u32, u32)>,
     /// Samples per pixel, overriding the scene's.
     #[arg(long)]
@@ -68,29 +68,6 @@ pub struct AnimateArgs {
     /// flame.gif, or a PNG sequence such as frames/flame_%04d.png.
     #[arg(short = 'o', long, default_value = "animation.gif")]
     pub output: String,
-}
-
-fn parse_parameter(text: &str) -> Result<(String, ParameterValue), String> {
-    let (name, value) = text
-        .split_once('=')
-        .ok_or_else(|| format!("--set `{text}`: expected name=value"))?;
-    let value = value.trim();
-    let parsed = if let Ok(float) = value.parse::<f32>() {
-        ParameterValue::Float(float)
-    } else if let Ok(flag) = value.parse::<bool>() {
-        ParameterValue::Bool(flag)
-    } else if let Ok(vector) = value
-        .split(',')
-        .map(|part| part.trim().parse::<f32>())
-        .collect::<Result<Vec<f32>, _>>()
-    {
-        ParameterValue::Vector(vector)
-    } else {
-        return Err(format!(
-            "--set `{text}`: `{value}` is not a number, bool or x,y,z"
-        ));
-    };
-    Ok((name.trim().to_string(), parsed))
 }
 
 fn parse_colour(text: &str) -> Result<glam::Vec3, String> {
@@ -172,7 +149,7 @@ pub fn run(args: AnimateArgs) -> ExitCode {
         (None, Some(texture_path)) => {
             let mut parameters = BTreeMap::new();
             for text in &args.set {
-                match parse_parameter(text) {
+                match super::parse_parameter(text) {
                     Ok((name, value)) => {
                         parameters.insert(name, value);
                     }

@@ -9,8 +9,8 @@ use std::sync::Arc;
 use texl::render::default_scene::{DefaultObject, default_scene};
 use texl::render::film::OutputFormat;
 use texl::render::{
-    ParameterValue, RenderMode, RenderOptions, TextureCompiler, TextureRequest, load_scene,
-    render_scene, write_image,
+    RenderMode, RenderOptions, TextureCompiler, TextureRequest, load_scene, render_scene,
+    write_image,
 };
 
 #[derive(Args, Debug)]
@@ -28,7 +28,7 @@ pub struct RenderArgs {
     #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(DefaultObject::NAMES), conflicts_with = "scene")]
     pub object: Option<String>,
     /// Image size as WIDTHxHEIGHT, overriding the scene's.
-    #[arg(long, value_parser = parse_size)]
+    #[arg(long, value_parser = super::parse_size)]
     pub size: Option<(u32, u32)>,
     /// Samples per pixel, overriding the scene's.
     #[arg(long)]
@@ -52,39 +52,6 @@ pub enum ModeArg {
     Trace,
     /// Z-buffer rasterizer: direct light only, shadows from shadow Z-buffers.
     Raster,
-}
-
-fn parse_size(text: &str) -> Result<(u32, u32), String> {
-    let (width, height) = text
-        .split_once(['x', 'X'])
-        .ok_or_else(|| format!("`{text}` is not WIDTHxHEIGHT"))?;
-    let parse = |side: &str| {
-        side.trim()
-            .parse::<u32>()
-            .map_err(|error| format!("`{side}` in `{text}`: {error}"))
-    };
-    Ok((parse(width)?, parse(height)?))
-}
-
-fn parse_parameter(text: &str) -> Result<(String, ParameterValue), String> {
-    let (name, value) = text
-        .split_once('=')
-        .ok_or_else(|| format!("--set `{text}`: expected name=value"))?;
-    let value = value.trim();
-    let parsed = if let Ok(float) = value.parse::<f32>() {
-        ParameterValue::Float(float)
-    } else if let Ok(flag) = value.parse::<bool>() {
-        ParameterValue::Bool(flag)
-    } else if let Ok(vector) = value
-        .split(',')
-        .map(|part| part.trim().parse::<f32>())
-        .collect::<Result<Vec<f32>, _>>()
-    {
-        ParameterValue::Vector(vector)
-    } else {
-        ParameterValue::Text(value.to_string())
-    };
-    Ok((name.trim().to_string(), parsed))
 }
 
 /// The `.texl` compiler scenes and scripts go through. The VM plugs in here.
@@ -112,7 +79,7 @@ pub fn run(args: RenderArgs) -> ExitCode {
         (None, Some(texture_path)) => {
             let mut parameters = BTreeMap::new();
             for text in &args.set {
-                match parse_parameter(text) {
+                match super::parse_parameter(text) {
                     Ok((name, value)) => {
                         parameters.insert(name, value);
                     }

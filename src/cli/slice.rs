@@ -21,7 +21,7 @@ pub struct SliceArgs {
     #[arg(long)]
     pub output_name: Option<String>,
     /// Image size as WIDTHxHEIGHT.
-    #[arg(long, default_value = "512x512", value_parser = parse_size)]
+    #[arg(long, default_value = "512x512", value_parser = super::parse_size)]
     pub size: (u32, u32),
     /// The slice is the plane z = Z.
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
@@ -41,18 +41,6 @@ pub struct SliceArgs {
     /// Output image (.png: 8-bit sRGB; .exr / .hdr: linear float).
     #[arg(short = 'o', long, default_value = "slice.png")]
     pub output: PathBuf,
-}
-
-pub fn parse_size(text: &str) -> Result<(u32, u32), String> {
-    let (width, height) = text
-        .split_once(['x', 'X'])
-        .ok_or_else(|| format!("`{text}` is not WIDTHxHEIGHT"))?;
-    let parse = |side: &str| {
-        side.trim()
-            .parse::<u32>()
-            .map_err(|error| format!("`{side}` in `{text}`: {error}"))
-    };
-    Ok((parse(width)?, parse(height)?))
 }
 
 pub fn run(args: SliceArgs) -> ExitCode {
