@@ -22,6 +22,7 @@ pub mod shading;
 pub mod shape;
 pub mod slice;
 pub mod texl_texture;
+pub mod texture_space;
 pub mod trace;
 
 pub use film::{Filter, Image, write_image};

@@ -42,6 +42,11 @@ pub struct Material {
     pub bindings: MaterialBindings,
     /// Scale and derivative method of the bump bound in `bindings.bump`.
     pub bump: super::bump::BumpSettings,
+    /// Where the texture sees the surface (object or world space, and the
+    /// texture transform). Applied by wrapping `texture` in a
+    /// `texture_space::TextureSpace` (`texture_space::bind_texture_spaces`,
+    /// which the scene loader calls once the objects are placed).
+    pub texture_space: super::texture_space::TextureSpaceSettings,
 }
 
 impl std::fmt::Debug for Material {
@@ -52,6 +57,7 @@ impl std::fmt::Debug for Material {
             .field("coefficients", &self.coefficients)
             .field("has_texture", &self.texture.is_some())
             .field("bindings", &self.bindings)
+            .field("texture_space", &self.texture_space)
             .finish()
     }
 }
@@ -75,6 +81,7 @@ impl Material {
             texture: None,
             bindings: MaterialBindings::default(),
             bump: super::bump::BumpSettings::default(),
+            texture_space: super::texture_space::TextureSpaceSettings::default(),
         }
     }
 

@@ -247,6 +247,52 @@ struct MaterialSection {
     bump_scale: Option<Spanned<f32>>,
     /// "fd" (finite differences, default) or "ad" (the texture's gradient).
     bump_method: Option<Spanned<String>>,
+    /// "object" (default) or "world": the space the texture sees P, N and
+    /// the footprint in (`render::texture_space`).
+    space: Option<Spanned<String>>,
+    /// Scale, rotate and translate from that space into texture space, as
+    /// an object's transform takes them.
+    texture_transform: Option<Spanned<TransformSection>>,
+}
+
+/// A transform as an object takes it: scale, then rotate (degrees about x,
+/// then y, then z), then translate. Objects carry these keys inline; a
+/// material's `texture_transform` is this table.
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct TransformSection {
+    #[serde(default)]
+    translate: [f32; 3],
+    #[serde(default)]
+    rotate: [f32; 3],
+    #[serde(default)]
+    scale: Option<ScaleSection>,
+}
+
+impl TransformSection {
+    /// `translate · rotate · scale`, or the scale when it is zero or not
+    /// finite (the caller words the error).
+    fn to_affine(&self) -> Result<Affine3A, Vec3> {
+        let scale = match self.scale {
+            None => Vec3::ONE,
+            Some(ScaleSection::Uniform(factor)) => Vec3::splat(factor),
+            Some(ScaleSection::PerAxis(factors)) => factors.into(),
+        };
+        if scale.cmpeq(Vec3::ZERO).any() || !scale.is_finite() {
+            return Err(scale);
+        }
+        let [rx, ry, rz] = self.rotate.map(f32::to_radians);
+        let affine = Affine3A::from_scale_rotation_translation(
+            scale,
+            Quat::from_euler(EulerRot::ZYX, rz, ry, rx),
+            self.translate.into(),
+        );
+        if affine.is_finite() {
+            Ok(affine)
+        } else {
+            Err(scale)
+        }
+    }
 }
 
 fn default_model() -> ModelName {
@@ -496,25 +542,20 @@ pub fn parse_scene(
         };
         let (shape, object_from_shape) =
             build_shape(&object_section.shape, &base_directory, &error_at)?;
-        let scale = match object_section.scale {
-            None => Vec3::ONE,
-            Some(ScaleSection::Uniform(factor)) => Vec3::splat(factor),
-            Some(ScaleSection::PerAxis(factors)) => factors.into(),
-        };
-        if scale.cmpeq(Vec3::ZERO).any() || !scale.is_finite() {
-            return Err(error_at(
+        let world_from_object = TransformSection {
+            translate: object_section.translate,
+            rotate: object_section.rotate,
+            scale: object_section.scale,
+        }
+        .to_affine()
+        .map_err(|scale| {
+            error_at(
                 Some(object_section.material.span()),
                 format!(
                     "object with material `{material_name}`: scale {scale} must be finite and non-zero"
                 ),
-            ));
-        }
-        let [rx, ry, rz] = object_section.rotate.map(f32::to_radians);
-        let world_from_object = Affine3A::from_scale_rotation_translation(
-            scale,
-            Quat::from_euler(EulerRot::ZYX, rz, ry, rx),
-            object_section.translate.into(),
-        );
+            )
+        })?;
         let mut object =
             SceneObject::new(shape, material_index, world_from_object * object_from_shape);
         if let Shape::Mesh(mesh_shape) = &object.shape {
@@ -522,6 +563,9 @@ pub fn parse_scene(
         }
         objects.push(object);
     }
+
+    // Texture spaces need the objects' final transforms (world space).
+    super::texture_space::bind_texture_spaces(&mut materials, &objects);
 
     let environment = match &section.environment {
         None => None,
@@ -882,6 +926,7 @@ fn build_material(
         texture: None,
         bindings,
         bump: build_bump_settings(section, error_at)?,
+        texture_space: build_texture_space_settings(spanned_section, texture.is_some(), error_at)?,
     };
     if let Some(texture) = texture {
         if section.bind.is_none() {
@@ -891,6 +936,49 @@ fn build_material(
         }
     }
     Ok(material)
+}
+
+/// A material's `space` and `texture_transform` (`render::texture_space`).
+fn build_texture_space_settings(
+    spanned_section: &Spanned<MaterialSection>,
+    has_texture: bool,
+    error_at: &dyn Fn(Option<Range<usize>>, String) -> SceneError,
+) -> Result<super::texture_space::TextureSpaceSettings, SceneError> {
+    use super::texture_space::{SurfaceSpace, TextureSpaceSettings};
+    let section = spanned_section.get_ref();
+    let mut settings = TextureSpaceSettings::default();
+    if let Some(space) = &section.space {
+        settings.space = match space.get_ref().as_str() {
+            "object" => SurfaceSpace::Object,
+            "world" => SurfaceSpace::World,
+            other => {
+                return Err(error_at(
+                    Some(space.span()),
+                    format!("space `{other}` is not \"object\" or \"world\""),
+                ));
+            }
+        };
+    }
+    if let Some(transform) = &section.texture_transform {
+        settings.texture_from_space = transform.get_ref().to_affine().map_err(|scale| {
+            error_at(
+                Some(transform.span()),
+                format!("texture_transform: scale {scale} must be finite and non-zero"),
+            )
+        })?;
+    }
+    let first_key = section
+        .space
+        .as_ref()
+        .map(Spanned::span)
+        .or_else(|| section.texture_transform.as_ref().map(Spanned::span));
+    if let (Some(span), false) = (first_key, has_texture) {
+        return Err(error_at(
+            Some(span),
+            "`space` and `texture_transform` apply to a material with a texture".into(),
+        ));
+    }
+    Ok(settings)
 }
 
 fn build_bump_settings(
