@@ -173,4 +173,14 @@ fn mip_mapping_lowers_the_error_at_one_spp() {
     // Measured (96x64): whole 0.0633 vs 0.1379, distant 0.0414 vs 0.2353.
     assert!(mip.whole < 0.7 * point.whole, "{mip:?} vs {point:?}");
     assert!(mip.distant < point.distant, "{mip:?} vs {point:?}");
+    // What supersampling the point-sampled board buys instead (its time is
+    // `benches/mip.rs`): the error falls as 1/sqrt(spp) only.
+    let reference = render("checkerboard_point.toml", REFERENCE_SPP, &unchanged).to_srgb8();
+    for spp in [4, 16] {
+        let image = render("checkerboard_point.toml", spp, &unchanged).to_srgb8();
+        println!(
+            "  checkerboard_point.toml at {spp:2} spp whole {:.4}",
+            rms_error(&image, &reference, 0..HEIGHT)
+        );
+    }
 }
