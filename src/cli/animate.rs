@@ -22,8 +22,9 @@ use texl::render::animate::{
     render_animation,
 };
 use texl::render::default_scene::{DefaultObject, default_scene};
-use texl::render::texl_texture::{VmTexture, VmTextureCompiler};
-use texl::render::{ParameterValue, RenderOptions, SurfaceTexture, load_scene};
+use texl::render::quality::load_scene_with_quality;
+use texl::render::texl_texture::VmTexture;
+use texl::render::{ParameterValue, RenderOptions, SurfaceTexture};
 
 #[derive(Args, Debug)]
 pub struct AnimateArgs {
@@ -68,6 +69,8 @@ pub struct AnimateArgs {
     /// flame.gif, or a PNG sequence such as frames/flame_%04d.png.
     #[arg(short = 'o', long, default_value = "animation.gif")]
     pub output: String,
+    #[command(flatten)]
+    pub quality: super::quality_args::QualityArgs,
 }
 
 fn parse_colour(text: &str) -> Result<glam::Vec3, String> {
@@ -138,14 +141,17 @@ pub fn run(args: AnimateArgs) -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    let (scene, scene_description) = match (&args.scene, &args.texture_file) {
-        (Some(scene_path), _) => match load_scene(scene_path, &VmTextureCompiler) {
-            Ok(scene) => (scene, scene_path.display().to_string()),
-            Err(error) => {
-                eprintln!("error: {error}");
-                return ExitCode::from(1);
+    let (quality, preset_spp) = args.quality.resolve();
+    let (mut scene, scene_description) = match (&args.scene, &args.texture_file) {
+        (Some(scene_path), _) => {
+            match load_scene_with_quality(scene_path, &quality.texture_compiler(), &quality) {
+                Ok(scene) => (scene, scene_path.display().to_string()),
+                Err(error) => {
+                    eprintln!("error: {error}");
+                    return ExitCode::from(1);
+                }
             }
-        },
+        }
         (None, Some(texture_path)) => {
             let mut parameters = BTreeMap::new();
             for text in &args.set {
@@ -167,10 +173,11 @@ pub fn run(args: AnimateArgs) -> ExitCode {
                     return ExitCode::from(2);
                 }
             };
-            let texture = match VmTexture::compile_file(
+            let texture = match VmTexture::compile_file_with_quality(
                 texture_path,
                 args.texture.as_deref(),
                 parameters.iter().map(|(k, v)| (k.as_str(), v)),
+                &quality.texture,
             ) {
                 Ok(texture) => Arc::new(texture),
                 Err(message) => {
@@ -205,10 +212,12 @@ pub fn run(args: AnimateArgs) -> ExitCode {
             return ExitCode::from(2);
         }
     };
+    // The bump override reaches the billboard and default scenes too.
+    quality.apply_to_scene(&mut scene);
     let mut options = RenderOptions {
         width: args.size.map(|(width, _)| width),
         height: args.size.map(|(_, height)| height),
-        samples_per_pixel: args.spp,
+        samples_per_pixel: args.spp.or(preset_spp),
         threads: args.threads,
         ..RenderOptions::default()
     };

@@ -22,13 +22,17 @@ pub struct DisasmArgs {
     /// Also print the optimised IR.
     #[arg(long)]
     pub ir: bool,
+    #[command(flatten)]
+    pub noise_quality: super::quality_args::NoiseQualityArgs,
 }
 
 pub fn run(args: DisasmArgs) -> ExitCode {
-    let compiled = match super::eval::load(&args.file, args.texture.as_deref()) {
-        Ok(compiled) => compiled,
-        Err(code) => return code,
-    };
+    let quality = args.noise_quality.noise_quality();
+    let compiled =
+        match super::eval::load_with_quality(&args.file, args.texture.as_deref(), &quality) {
+            Ok(compiled) => compiled,
+            Err(code) => return code,
+        };
     let bindings = match super::eval::parse_sets(&args.set, compiled.texture.params()) {
         Ok(bindings) => bindings,
         Err(message) => {

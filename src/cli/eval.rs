@@ -7,9 +7,10 @@ use std::process::ExitCode;
 
 use texl::check::FileSystemLoader;
 use texl::ir::Constant;
+use texl::ir::quality::NoiseQuality;
 use texl::ir::semantics_real::Real;
 use texl::ir::specialise::Specialisation;
-use texl::vm::{CompileError, GlobalSlices, Program, compile_source};
+use texl::vm::{CompileError, GlobalSlices, Program, compile_source_with_quality};
 
 #[derive(clap::Args, Debug)]
 pub struct EvalArgs {
@@ -36,10 +37,22 @@ pub struct EvalArgs {
     /// Evaluation precision.
     #[arg(long, default_value = "f64", value_parser = ["f32", "f64"])]
     pub precision: String,
+    #[command(flatten)]
+    pub noise_quality: super::quality_args::NoiseQualityArgs,
 }
 
 /// Read and compile a script, returning the exit code on failure.
 pub fn load(file: &PathBuf, texture: Option<&str>) -> Result<texl::vm::Compiled, ExitCode> {
+    load_with_quality(file, texture, &NoiseQuality::DEFAULT)
+}
+
+/// [`load`] under the noise quality knobs (`--noise-basis`,
+/// `--no-band-limit`, `--max-octaves`).
+pub fn load_with_quality(
+    file: &PathBuf,
+    texture: Option<&str>,
+    quality: &NoiseQuality,
+) -> Result<texl::vm::Compiled, ExitCode> {
     let name = file.to_string_lossy().into_owned();
     let source = match std::fs::read_to_string(file) {
         Ok(source) => source,
@@ -48,7 +61,7 @@ pub fn load(file: &PathBuf, texture: Option<&str>) -> Result<texl::vm::Compiled,
             return Err(ExitCode::from(2));
         }
     };
-    match compile_source(&name, &source, &FileSystemLoader, texture) {
+    match compile_source_with_quality(&name, &source, &FileSystemLoader, texture, quality) {
         Ok(compiled) => Ok(compiled),
         Err(CompileError::Diagnostics(d)) => {
             eprint!("{}", d.render(false));
@@ -243,7 +256,8 @@ fn format_value(x: f64) -> String {
 }
 
 pub fn run(args: EvalArgs) -> ExitCode {
-    let compiled = match load(&args.file, args.texture.as_deref()) {
+    let quality = args.noise_quality.noise_quality();
+    let compiled = match load_with_quality(&args.file, args.texture.as_deref(), &quality) {
         Ok(compiled) => compiled,
         Err(code) => return code,
     };

@@ -15,6 +15,7 @@ mod disasm;
 mod eval;
 
 mod animate;
+mod quality_args;
 mod slice;
 
 /// texl: a procedural texture language and rendering engine.

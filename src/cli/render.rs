@@ -8,9 +8,9 @@ use std::process::ExitCode;
 use std::sync::Arc;
 use texl::render::default_scene::{DefaultObject, default_scene};
 use texl::render::film::OutputFormat;
+use texl::render::quality::{RenderQuality, load_scene_with_quality};
 use texl::render::{
-    RenderMode, RenderOptions, TextureCompiler, TextureRequest, load_scene, render_scene,
-    write_image,
+    RenderMode, RenderOptions, TextureCompiler, TextureRequest, render_scene, write_image,
 };
 
 #[derive(Args, Debug)]
@@ -44,6 +44,8 @@ pub struct RenderArgs {
     /// A texture parameter, name=value (a number, true/false, or x,y,z).
     #[arg(long = "set", value_name = "NAME=VALUE")]
     pub set: Vec<String>,
+    #[command(flatten)]
+    pub quality: super::quality_args::QualityArgs,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -54,9 +56,10 @@ pub enum ModeArg {
     Raster,
 }
 
-/// The `.texl` compiler scenes and scripts go through. The VM plugs in here.
-pub fn texture_compiler() -> Box<dyn TextureCompiler> {
-    Box::new(texl::render::texl_texture::VmTextureCompiler)
+/// The `.texl` compiler scenes and scripts go through, at `quality`. The VM
+/// plugs in here.
+pub fn texture_compiler(quality: &RenderQuality) -> Box<dyn TextureCompiler> {
+    Box::new(quality.texture_compiler())
 }
 
 pub fn run(args: RenderArgs) -> ExitCode {
@@ -67,15 +70,18 @@ pub fn run(args: RenderArgs) -> ExitCode {
         );
         return ExitCode::from(2);
     }
-    let compiler = texture_compiler();
+    let (quality, preset_spp) = args.quality.resolve();
+    let compiler = texture_compiler(&quality);
     let scene = match (&args.scene, &args.texture_file) {
-        (Some(scene_path), _) => match load_scene(scene_path, compiler.as_ref()) {
-            Ok(scene) => scene,
-            Err(error) => {
-                eprintln!("error: {error}");
-                return ExitCode::from(1);
+        (Some(scene_path), _) => {
+            match load_scene_with_quality(scene_path, compiler.as_ref(), &quality) {
+                Ok(scene) => scene,
+                Err(error) => {
+                    eprintln!("error: {error}");
+                    return ExitCode::from(1);
+                }
             }
-        },
+        }
         (None, Some(texture_path)) => {
             let mut parameters = BTreeMap::new();
             for text in &args.set {
@@ -109,7 +115,9 @@ pub fn run(args: RenderArgs) -> ExitCode {
                 .as_deref()
                 .and_then(DefaultObject::from_name)
                 .unwrap_or_default();
-            default_scene(texture, object)
+            let mut scene = default_scene(texture, object);
+            quality.apply_to_scene(&mut scene);
+            scene
         }
         (None, None) => {
             eprintln!("error: give a FILE.texl or --scene SCENE.toml");
@@ -120,7 +128,7 @@ pub fn run(args: RenderArgs) -> ExitCode {
     let mut options = RenderOptions {
         width: args.size.map(|(width, _)| width),
         height: args.size.map(|(_, height)| height),
-        samples_per_pixel: args.spp,
+        samples_per_pixel: args.spp.or(preset_spp),
         mode: match args.mode {
             ModeArg::Trace => RenderMode::Trace,
             ModeArg::Raster => RenderMode::Raster,

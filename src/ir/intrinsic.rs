@@ -19,6 +19,7 @@
 //! the zero vector is the zero vector.
 
 use crate::ir::semantics_real::Real;
+use crate::noise::NoiseBasis;
 
 /// A lane-level builtin. Arguments and result are floats.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -113,6 +114,28 @@ pub enum Intrinsic {
     SplineLinear {
         knots: u32,
     },
+    /// `noise(x, y, z)` under a non-default lattice basis: what the quality
+    /// pass (`ir::quality`) turns `Noise3` into. Never written by lowering,
+    /// so a script's `value_noise(...)` keeps its own intrinsic.
+    BasisNoise3 {
+        basis: NoiseBasis,
+    },
+    /// `noise(x, y, z, t)` under a non-default basis (see `BasisNoise3`).
+    BasisNoise4 {
+        basis: NoiseBasis,
+    },
+    /// A fractal sum (Watt §8.7.2) under a non-default basis, inserted by
+    /// the quality pass. Arguments: (x, y, z), then t when `four_d`, then
+    /// the footprint when `band_limited`; `turbulence` sums |noise|, else
+    /// signed noise (fBm). `octaves` is the count, or the cap when
+    /// band-limited.
+    BasisFractal {
+        basis: NoiseBasis,
+        turbulence: bool,
+        four_d: bool,
+        band_limited: bool,
+        octaves: u32,
+    },
 }
 
 impl Intrinsic {
@@ -130,6 +153,13 @@ impl Intrinsic {
             Turbulence3Band { .. } | Fbm3Band { .. } => 4,
             Turbulence4Band { .. } | Fbm4Band { .. } => 5,
             Spline { knots } | SplineLinear { knots } => 1 + knots as usize,
+            BasisNoise3 { .. } => 3,
+            BasisNoise4 { .. } => 4,
+            BasisFractal {
+                four_d,
+                band_limited,
+                ..
+            } => 3 + usize::from(four_d) + usize::from(band_limited),
         }
     }
 
@@ -152,6 +182,21 @@ impl Intrinsic {
                 | Fbm3Band { .. }
                 | Turbulence4Band { .. }
                 | Fbm4Band { .. }
+                | BasisNoise3 { .. }
+                | BasisNoise4 { .. }
+                | BasisFractal { .. }
+        )
+    }
+
+    /// Noise intrinsics under a non-default basis (inserted by
+    /// `ir::quality`): the VM runs them through the noise library's
+    /// portable batch forms (`Inst::NoiseBatch`).
+    pub fn is_basis_noise(self) -> bool {
+        matches!(
+            self,
+            Intrinsic::BasisNoise3 { .. }
+                | Intrinsic::BasisNoise4 { .. }
+                | Intrinsic::BasisFractal { .. }
         )
     }
 
@@ -167,11 +212,37 @@ impl Intrinsic {
                 | Fbm4 { .. }
                 | Turbulence4Band { .. }
                 | Fbm4Band { .. }
+                | BasisNoise4 { .. }
+                | BasisFractal { four_d: true, .. }
         )
     }
 
     /// The variant name in lower case, for disassembly (`turbulence3band`).
+    /// Basis variants are named after the intrinsic they replace, with the
+    /// basis in brackets (`turbulence3band[value-cubic]`).
     pub fn lowercase_name(self) -> String {
+        use Intrinsic::*;
+        let basis_suffix = |basis: NoiseBasis| crate::ir::quality::basis_name(basis);
+        match self {
+            BasisNoise3 { basis } => return format!("noise3[{}]", basis_suffix(basis)),
+            BasisNoise4 { basis } => return format!("noise4[{}]", basis_suffix(basis)),
+            BasisFractal {
+                basis,
+                turbulence,
+                four_d,
+                band_limited,
+                ..
+            } => {
+                return format!(
+                    "{}{}{}[{}]",
+                    if turbulence { "turbulence" } else { "fbm" },
+                    if four_d { "4" } else { "3" },
+                    if band_limited { "band" } else { "" },
+                    basis_suffix(basis)
+                );
+            }
+            _ => {}
+        }
         format!("{self:?}")
             .split([' ', '{'])
             .next()
@@ -261,6 +332,9 @@ pub fn eval_intrinsic<R: Real>(intrinsic: Intrinsic, args: &[R]) -> R {
         }
         Spline { .. } => R::spline_catmull_rom(args[0], &args[1..]),
         SplineLinear { .. } => R::spline_linear(args[0], &args[1..]),
+        BasisNoise3 { .. } | BasisNoise4 { .. } | BasisFractal { .. } => {
+            R::basis_intrinsic(intrinsic, args)
+        }
     }
 }
 

@@ -50,6 +50,7 @@ pub mod intrinsic;
 pub mod lower;
 pub mod print;
 pub mod promote;
+pub mod quality;
 pub mod semantics_real;
 pub mod specialise;
 pub mod unroll;

@@ -84,6 +84,13 @@ pub trait Real:
         max_octaves: u32,
         out: &mut [Self],
     );
+
+    /// A basis-noise intrinsic (`Intrinsic::is_basis_noise`: the noise
+    /// quality knob, `ir::quality`) on scalar arguments.
+    fn basis_intrinsic(intrinsic: crate::ir::Intrinsic, args: &[Self]) -> Self;
+    /// Its batch form, one slice per argument; bit-exact with the scalar
+    /// form lane by lane.
+    fn basis_intrinsic_batch(intrinsic: crate::ir::Intrinsic, args: &[&[Self]], out: &mut [Self]);
 }
 
 macro_rules! impl_real {
@@ -245,6 +252,16 @@ macro_rules! impl_real {
                 out: &mut [Self],
             ) {
                 noise_bridge::turbulence3_band_batch(xs, ys, zs, footprints, max_octaves, out)
+            }
+            fn basis_intrinsic(intrinsic: crate::ir::Intrinsic, args: &[Self]) -> Self {
+                noise_bridge::basis_intrinsic(intrinsic, args)
+            }
+            fn basis_intrinsic_batch(
+                intrinsic: crate::ir::Intrinsic,
+                args: &[&[Self]],
+                out: &mut [Self],
+            ) {
+                noise_bridge::basis_intrinsic_batch(intrinsic, args, out)
             }
         }
     };

@@ -259,6 +259,9 @@ pub(crate) struct ImageTextureSection<'a> {
     pub mapping: Option<&'a Spanned<MappingSection>>,
     pub colour_space: Option<&'a Spanned<String>>,
     pub uv_scale: Option<&'a Spanned<[f32; 2]>>,
+    /// The mip-mapping quality knob: false turns `trilinear` (mip-mapped)
+    /// into `bilinear` at level 0, whatever the scene asked for.
+    pub mip_mapping: bool,
 }
 
 /// An error in the texture table: where (a byte span) and what.
@@ -407,6 +410,13 @@ pub(crate) fn build_image_texture(
                 format!("texture.filter `{other}` is not one of point, bilinear, trilinear"),
             ));
         }
+    };
+    // Mip-mapping off: the same reconstruction at full resolution, so the
+    // knob isolates the pyramid (point sampling stays point sampling).
+    let filter = if !section.mip_mapping && filter == FilterMode::Trilinear {
+        FilterMode::Bilinear
+    } else {
+        filter
     };
     let (wrap_u, wrap_v) = match section.wrap {
         None => (WrapMode::Repeat, WrapMode::Repeat),

@@ -14,6 +14,7 @@ pub mod film;
 pub mod image_texture;
 pub mod light;
 pub mod mesh;
+pub mod quality;
 pub mod raster;
 pub mod reflection;
 pub mod scene;

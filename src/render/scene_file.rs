@@ -99,6 +99,12 @@ pub struct TextureRequest<'a> {
 /// here. An `Err` is a human-readable diagnostic (possibly many lines).
 pub trait TextureCompiler: Send + Sync {
     fn compile(&self, request: &TextureRequest) -> Result<Arc<dyn SurfaceTexture>, String>;
+
+    /// The mip-mapping quality knob (`render::quality`): false makes image
+    /// textures whose filter is trilinear sample level 0 bilinearly.
+    fn image_mip_mapping(&self) -> bool {
+        true
+    }
 }
 
 /// The compiler used until the VM is wired in: it refuses `.texl` files
@@ -981,6 +987,7 @@ fn build_texture(
                 mapping: section.mapping.as_ref(),
                 colour_space: section.colour_space.as_ref(),
                 uv_scale: section.uv_scale.as_ref(),
+                mip_mapping: compiler.image_mip_mapping(),
             },
             base_directory,
         )

@@ -16,8 +16,10 @@
 use std::path::Path;
 use std::sync::{Arc, Mutex, OnceLock};
 
+use crate::ir::semantics_real::Real;
 use crate::ir::specialise::Specialisation;
 use crate::ir::{Constant, ParamInfo, ScalarType};
+use crate::render::quality::{Precision, TextureQuality};
 use crate::render::scene_file::{ParameterValue, TextureCompiler, TextureRequest};
 use crate::render::shading::{
     OutputDesc, OutputKind, SHADING_BATCH_SIZE, ShadingBatch, SurfaceTexture, TextureOutputs,
@@ -29,29 +31,58 @@ use crate::vm::{CompileError, Program, Scratch};
 const VM_LANES: usize = 32;
 
 /// Compiles `.texl` files from scenes (and `texl render FILE.texl`) to VM
-/// programs.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct VmTextureCompiler;
+/// programs, under a [`TextureQuality`] (noise basis, band-limiting,
+/// octave cap, f32 or f64 evaluation) fixed at compile time.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct VmTextureCompiler {
+    quality: TextureQuality,
+}
+
+/// The default-quality compiler, spelt like a unit struct: scenes, tests and
+/// benches write `load_scene(path, &VmTextureCompiler)`, which predates the
+/// quality knobs and keeps meaning "the language's defaults".
+#[allow(non_upper_case_globals)]
+pub const VmTextureCompiler: VmTextureCompiler = VmTextureCompiler {
+    quality: TextureQuality::DEFAULT,
+};
+
+impl VmTextureCompiler {
+    /// A compiler whose textures are compiled and evaluated under `quality`.
+    pub fn with_quality(quality: TextureQuality) -> Self {
+        Self { quality }
+    }
+
+    pub fn quality(&self) -> TextureQuality {
+        self.quality
+    }
+}
 
 impl TextureCompiler for VmTextureCompiler {
     fn compile(&self, request: &TextureRequest) -> Result<Arc<dyn SurfaceTexture>, String> {
-        let texture = VmTexture::compile_file(
+        let texture = VmTexture::compile_file_with_quality(
             request.source_path,
             request.texture_name,
             request.parameters.iter().map(|(k, v)| (k.as_str(), v)),
+            &self.quality,
         )?;
         Ok(Arc::new(texture))
     }
 }
 
-/// Scalar lanes of the VM's globals, transposed from a [`ShadingBatch`].
-struct Workspace {
-    scratch: Box<Scratch<f32, VM_LANES>>,
+/// Scalar lanes of the VM's globals, transposed from a [`ShadingBatch`],
+/// in the evaluation precision `R` (f32, or f64 for
+/// [`Precision::F64`]: the batch's f32 values widened exactly, the outputs
+/// rounded back to f32 for the renderer).
+struct Workspace<R: Real> {
+    scratch: Box<Scratch<R, VM_LANES>>,
     /// Lanes 0–2 P, 3–5 N, 6–8 I, 9–10 uv, 11 time, 12 footprint.
-    globals: [Vec<f32>; 13],
+    globals: [Vec<R>; 13],
     /// One slice per output lane, in `Program::outputs` order.
-    outputs: Vec<Vec<f32>>,
+    outputs: Vec<Vec<R>>,
 }
+
+/// Per-thread workspaces of one precision, reused across batches.
+type WorkspacePool<R> = Mutex<Vec<Workspace<R>>>;
 
 /// A compiled, specialised texture ready for the renderer.
 pub struct VmTexture {
@@ -59,7 +90,10 @@ pub struct VmTexture {
     outputs: Vec<OutputDesc>,
     /// Lanes per output (1 for float, 3 for colour), in `outputs` order.
     output_lanes: Vec<usize>,
-    workspaces: Mutex<Vec<Workspace>>,
+    /// The VM's lane type, chosen at compile time.
+    precision: Precision,
+    workspaces: WorkspacePool<f32>,
+    workspaces_f64: WorkspacePool<f64>,
     /// The first runtime error (e.g. a loop over its trip limit); the lanes
     /// of a failed run are NaN, so the film counts and reports them.
     first_runtime_error: OnceLock<String>,
@@ -74,11 +108,29 @@ impl VmTexture {
         texture_name: Option<&str>,
         parameters: impl IntoIterator<Item = (&'a str, &'a ParameterValue)>,
     ) -> Result<Self, String> {
+        Self::compile_file_with_quality(path, texture_name, parameters, &TextureQuality::DEFAULT)
+    }
+
+    /// [`Self::compile_file`] under the texture quality knobs: the noise
+    /// ones go into the compile (`ir::quality`), the precision picks the
+    /// VM's lane type.
+    pub fn compile_file_with_quality<'a>(
+        path: &Path,
+        texture_name: Option<&str>,
+        parameters: impl IntoIterator<Item = (&'a str, &'a ParameterValue)>,
+        quality: &TextureQuality,
+    ) -> Result<Self, String> {
         let name = path.to_string_lossy().into_owned();
         let source = std::fs::read_to_string(path)
             .map_err(|error| format!("cannot read {name}: {error}"))?;
-        let compiled = crate::vm::compile_source(&name, &source, &FileSystemLoader, texture_name)
-            .map_err(|error| match error {
+        let compiled = crate::vm::compile_source_with_quality(
+            &name,
+            &source,
+            &FileSystemLoader,
+            texture_name,
+            &quality.noise_quality(),
+        )
+        .map_err(|error| match error {
             CompileError::Diagnostics(diagnostics) => diagnostics.render(false),
             other => other.to_string(),
         })?;
@@ -106,7 +158,9 @@ impl VmTexture {
                 used_outputs: None,
             })
             .map_err(|error| format!("{error:?}"))?;
-        Self::from_program(program)
+        let mut texture = Self::from_program(program)?;
+        texture.precision = quality.precision;
+        Ok(texture)
     }
 
     /// Wrap an already specialised program. Outputs must be `float` or
@@ -143,9 +197,23 @@ impl VmTexture {
             program,
             outputs,
             output_lanes,
+            precision: Precision::F32,
             workspaces: Mutex::new(Vec::new()),
+            workspaces_f64: Mutex::new(Vec::new()),
             first_runtime_error: OnceLock::new(),
         })
+    }
+
+    /// Evaluate in `precision` from now on (f32 is the default of
+    /// [`Self::from_program`]).
+    pub fn with_precision(mut self, precision: Precision) -> Self {
+        self.precision = precision;
+        self
+    }
+
+    /// The VM lane type this texture evaluates in.
+    pub fn precision(&self) -> Precision {
+        self.precision
     }
 
     /// The specialised program (for instruction counts and disassembly).
@@ -158,10 +226,10 @@ impl VmTexture {
         self.first_runtime_error.get().map(String::as_str)
     }
 
-    fn take_workspace(&self) -> Workspace {
-        let pooled = self.workspaces.lock().ok().and_then(|mut pool| pool.pop());
+    fn take_workspace<R: Real>(&self, pool: &WorkspacePool<R>) -> Workspace<R> {
+        let pooled = pool.lock().ok().and_then(|mut pool| pool.pop());
         pooled.unwrap_or_else(|| Workspace {
-            scratch: Box::new(self.program.new_scratch::<f32, VM_LANES>()),
+            scratch: Box::new(self.program.new_scratch::<R, VM_LANES>()),
             globals: std::array::from_fn(|_| Vec::with_capacity(SHADING_BATCH_SIZE)),
             outputs: vec![Vec::with_capacity(SHADING_BATCH_SIZE); self.program.output_lane_count()],
         })
@@ -214,8 +282,23 @@ impl SurfaceTexture for VmTexture {
     }
 
     fn evaluate(&self, batch: &ShadingBatch, out: &mut TextureOutputs) {
+        match self.precision {
+            Precision::F32 => self.evaluate_in(&self.workspaces, batch, out),
+            Precision::F64 => self.evaluate_in(&self.workspaces_f64, batch, out),
+        }
+    }
+}
+
+impl VmTexture {
+    /// One shading batch through the VM in lane type `R`.
+    fn evaluate_in<R: Real>(
+        &self,
+        pool: &WorkspacePool<R>,
+        batch: &ShadingBatch,
+        out: &mut TextureOutputs,
+    ) {
         let count = batch.len();
-        let mut workspace = self.take_workspace();
+        let mut workspace = self.take_workspace(pool);
         let Workspace {
             scratch,
             globals,
@@ -249,12 +332,13 @@ impl SurfaceTexture for VmTexture {
                 batch.footprint[s],
             ];
             for (lane, value) in globals.iter_mut().zip(values) {
-                lane.push(value);
+                // f32 → R is exact for both lane types.
+                lane.push(R::from_f64(f64::from(value)));
             }
         }
         for lane in outputs.iter_mut() {
             lane.clear();
-            lane.resize(count, 0.0);
+            lane.resize(count, R::ZERO);
         }
         let slices = crate::vm::GlobalSlices {
             count,
@@ -265,33 +349,37 @@ impl SurfaceTexture for VmTexture {
             time: &globals[11],
             footprint: &globals[12],
         };
-        let mut output_slices: Vec<&mut [f32]> =
+        let mut output_slices: Vec<&mut [R]> =
             outputs.iter_mut().map(|lane| lane.as_mut_slice()).collect();
         if let Err(error) = self.program.evaluate(scratch, &slices, &mut output_slices) {
             let _ = self.first_runtime_error.set(error.to_string());
             for lane in output_slices.iter_mut() {
-                lane.fill(f32::NAN);
+                lane.fill(R::from_f64(f64::NAN));
             }
         }
 
-        // Scatter the output lanes into the renderer's channels.
+        // Scatter the output lanes into the renderer's channels (f64
+        // results rounded to the renderer's f32).
+        let lane_value = |lane: usize, s: usize| outputs[lane][s].to_f64() as f32;
         let mut lane_index = 0;
         for (channel, &lanes) in self.output_lanes.iter().enumerate() {
             if lanes == 1 {
-                out.float_mut(channel)[..count].copy_from_slice(&outputs[lane_index][..count]);
+                for (s, value) in out.float_mut(channel)[..count].iter_mut().enumerate() {
+                    *value = lane_value(lane_index, s);
+                }
             } else {
                 let colours = out.color_mut(channel);
                 for (s, colour) in colours[..count].iter_mut().enumerate() {
                     *colour = glam::Vec3::new(
-                        outputs[lane_index][s],
-                        outputs[lane_index + 1][s],
-                        outputs[lane_index + 2][s],
+                        lane_value(lane_index, s),
+                        lane_value(lane_index + 1, s),
+                        lane_value(lane_index + 2, s),
                     );
                 }
             }
             lane_index += lanes;
         }
-        if let Ok(mut pool) = self.workspaces.lock() {
+        if let Ok(mut pool) = pool.lock() {
             pool.push(workspace);
         }
     }

@@ -167,6 +167,16 @@ pub enum Inst {
         first: u32,
         count: u32,
     },
+    /// `dst = f(args[first..first + count])` over the whole batch at once,
+    /// `f` a basis-noise intrinsic (`Intrinsic::is_basis_noise`, from the
+    /// noise quality pass): one call of the noise library's batch form,
+    /// arguments listed in `Code::arguments`.
+    NoiseBatch {
+        f: Intrinsic,
+        dst: FReg,
+        first: u32,
+        count: u32,
+    },
     /// `pc = target`
     Jump { target: u32 },
     /// `if !any(mask) { pc = target }`: skip a body no lane takes.
@@ -197,7 +207,8 @@ impl Inst {
             | Turbulence3 { dst, .. }
             | Turbulence3Band { dst, .. }
             | CallN { dst, .. }
-            | SplineConst { dst, .. } => Some(dst),
+            | SplineConst { dst, .. }
+            | NoiseBatch { dst, .. } => Some(dst),
             _ => None,
         }
     }

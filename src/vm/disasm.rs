@@ -159,6 +159,29 @@ pub fn instruction_text(code: &Code, pc: usize) -> String {
                 knots.join(", ")
             )
         }
+        NoiseBatch {
+            f: func,
+            dst,
+            first,
+            count,
+        } => {
+            let args: Vec<String> = code.arguments[first as usize..(first + count) as usize]
+                .iter()
+                .map(|&r| f(r))
+                .collect();
+            let octaves = match func {
+                crate::ir::Intrinsic::BasisFractal { octaves, .. } => {
+                    format!(", octaves={octaves}")
+                }
+                _ => String::new(),
+            };
+            format!(
+                "noiseb {}, {}({}){octaves}",
+                f(dst),
+                func.lowercase_name(),
+                args.join(", ")
+            )
+        }
         Jump { target } => format!("jump   @{target}"),
         BranchIfNone { mask, target } => format!("skipif none {} -> @{target}", b(mask)),
         LoopGuard { start, end, mask } => {

@@ -535,6 +535,16 @@ impl Emitter<'_> {
                     count: knots.len() as u32,
                 }
             }
+            (f, regs) if f.is_basis_noise() => {
+                let first = self.code.arguments.len() as u32;
+                self.code.arguments.extend_from_slice(regs);
+                Inst::NoiseBatch {
+                    f,
+                    dst,
+                    first,
+                    count: regs.len() as u32,
+                }
+            }
             (f, &[a]) if !f.is_noise() => Inst::Math1 { f, dst, a },
             (f, &[a, b]) if !f.is_noise() => Inst::Math2 { f, dst, a, b },
             (f, &[a, b, c]) if !f.is_noise() => Inst::Math3 { f, dst, a, b, c },

@@ -23,6 +23,10 @@ use crate::ir::{Constant, MAX_LOOP_TRIPS, SourceSpan};
 /// a few hundred registers stay in L1/L2.
 pub const DEFAULT_LANES: usize = 32;
 
+/// The most arguments a basis-noise intrinsic takes: (x, y, z, t,
+/// footprint) of a band-limited 4D fractal.
+const MAX_NOISE_BATCH_ARGUMENTS: usize = 5;
+
 /// A runtime error, pointing at the script.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RuntimeError {
@@ -367,6 +371,24 @@ pub fn run<R: Real, const LANES: usize>(
                         }
                     }
                 }
+            }
+            Inst::NoiseBatch {
+                f,
+                dst,
+                first,
+                count,
+            } => {
+                // Copy the argument registers out (at most five: x, y, z,
+                // t, footprint), so the destination can be borrowed mutably
+                // even when it is also an argument.
+                let registers = &code.arguments[first as usize..(first + count) as usize];
+                let mut staged = [[R::ZERO; LANES]; MAX_NOISE_BATCH_ARGUMENTS];
+                for (slot, &reg) in registers.iter().enumerate() {
+                    staged[slot] = s.f[reg as usize];
+                }
+                let slices: [&[R]; MAX_NOISE_BATCH_ARGUMENTS] =
+                    std::array::from_fn(|slot| &staged[slot][..]);
+                R::basis_intrinsic_batch(f, &slices[..registers.len()], &mut s.f[dst as usize]);
             }
             Inst::Jump { target } => pc = target as usize,
             Inst::BranchIfNone { mask, target } => {

@@ -3,6 +3,7 @@
 //! its scalar or batch form, with the fractal parameters the language fixes
 //! (lacunarity 2, gain ½, Perlin's improved gradient noise as the basis).
 
+use crate::ir::Intrinsic;
 use crate::noise::{self, FractalParams, NoiseBasis, Real};
 
 /// The fractal parameters of the language's `turbulence` / `fbm`: Watt's
@@ -97,6 +98,92 @@ pub fn turbulence3_band_batch<R: Real>(
     noise::turbulence3_bandlimited_batch(xs, ys, zs, footprints, &fractal_params(max_octaves), out)
 }
 
+/// [`fractal_params`] over another lattice basis: the same lacunarity and
+/// gain, so only the interpolation changes (the noise quality knob).
+pub fn fractal_params_with_basis(octaves: u32, basis: NoiseBasis) -> FractalParams {
+    FractalParams {
+        basis,
+        ..fractal_params(octaves)
+    }
+}
+
+/// A basis-noise intrinsic (`Intrinsic::is_basis_noise`) on scalar
+/// arguments: the noise library's `basis_noise3/4` and its fractal sums
+/// with `FractalParams::basis` set. Other intrinsics are not noise of a
+/// chosen basis; they give NaN here (the IR never routes them here).
+pub fn basis_intrinsic<R: Real>(intrinsic: Intrinsic, args: &[R]) -> R {
+    match intrinsic {
+        Intrinsic::BasisNoise3 { basis } => noise::basis_noise3(basis, args[0], args[1], args[2]),
+        Intrinsic::BasisNoise4 { basis } => {
+            noise::basis_noise4(basis, args[0], args[1], args[2], args[3])
+        }
+        Intrinsic::BasisFractal {
+            basis,
+            turbulence,
+            four_d,
+            band_limited,
+            octaves,
+        } => {
+            let params = fractal_params_with_basis(octaves, basis);
+            let p = [args[0], args[1], args[2]];
+            match (four_d, band_limited, turbulence) {
+                (false, false, true) => noise::turbulence3(p, &params),
+                (false, false, false) => noise::fbm3(p, &params),
+                (false, true, true) => noise::turbulence3_bandlimited(p, args[3], &params),
+                (false, true, false) => noise::fbm3_bandlimited(p, args[3], &params),
+                (true, false, true) => noise::turbulence4(p, args[3], &params),
+                (true, false, false) => noise::fbm4(p, args[3], &params),
+                (true, true, true) => noise::turbulence4_bandlimited(p, args[3], args[4], &params),
+                (true, true, false) => noise::fbm4_bandlimited(p, args[3], args[4], &params),
+            }
+        }
+        _ => R::from_f64(f64::NAN),
+    }
+}
+
+/// Batch [`basis_intrinsic`]: `args` holds one slice per argument (in the
+/// scalar order), each as long as `out`. Bit-exact with the scalar form
+/// (the noise library's batch invariant).
+pub fn basis_intrinsic_batch<R: Real>(intrinsic: Intrinsic, args: &[&[R]], out: &mut [R]) {
+    match intrinsic {
+        Intrinsic::BasisNoise3 { basis } => {
+            noise::basis_noise3_batch(basis, args[0], args[1], args[2], out)
+        }
+        Intrinsic::BasisNoise4 { basis } => {
+            noise::basis_noise4_batch(basis, args[0], args[1], args[2], args[3], out)
+        }
+        Intrinsic::BasisFractal {
+            basis,
+            turbulence,
+            four_d,
+            band_limited,
+            octaves,
+        } => {
+            let params = fractal_params_with_basis(octaves, basis);
+            let (xs, ys, zs) = (args[0], args[1], args[2]);
+            match (four_d, band_limited, turbulence) {
+                (false, false, true) => noise::turbulence3_batch(xs, ys, zs, &params, out),
+                (false, false, false) => noise::fbm3_batch(xs, ys, zs, &params, out),
+                (false, true, true) => {
+                    noise::turbulence3_bandlimited_batch(xs, ys, zs, args[3], &params, out)
+                }
+                (false, true, false) => {
+                    noise::fbm3_bandlimited_batch(xs, ys, zs, args[3], &params, out)
+                }
+                (true, false, true) => noise::turbulence4_batch(xs, ys, zs, args[3], &params, out),
+                (true, false, false) => noise::fbm4_batch(xs, ys, zs, args[3], &params, out),
+                (true, true, true) => {
+                    noise::turbulence4_bandlimited_batch(xs, ys, zs, args[3], args[4], &params, out)
+                }
+                (true, true, false) => {
+                    noise::fbm4_bandlimited_batch(xs, ys, zs, args[3], args[4], &params, out)
+                }
+            }
+        }
+        _ => out.fill(R::from_f64(f64::NAN)),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -119,5 +206,53 @@ mod tests {
         for i in 0..xs.len() {
             assert_eq!(out[i].to_bits(), noise3(xs[i], ys[i], zs[i]).to_bits());
         }
+    }
+
+    /// Every basis intrinsic shape: batch == scalar bit for bit (f32 and
+    /// f64), over a length that is not a multiple of any SIMD width.
+    #[test]
+    fn basis_batch_forms_equal_scalar_forms() {
+        fn check<R: Real>(to_bits: impl Fn(R) -> u64) {
+            let n = 45;
+            let lane = |scale: f64, offset: f64| -> Vec<R> {
+                (0..n)
+                    .map(|i| R::from_f64(i as f64 * scale + offset))
+                    .collect()
+            };
+            let columns = [
+                lane(0.37, -3.0),
+                lane(-0.29, 1.7),
+                lane(0.11, 0.3),
+                lane(0.05, 2.0),
+                lane(0.002, 0.0),
+            ];
+            let mut intrinsics = Vec::new();
+            for basis in NoiseBasis::ALL {
+                intrinsics.push(Intrinsic::BasisNoise3 { basis });
+                intrinsics.push(Intrinsic::BasisNoise4 { basis });
+                for shape in 0..8u32 {
+                    intrinsics.push(Intrinsic::BasisFractal {
+                        basis,
+                        turbulence: shape & 1 != 0,
+                        four_d: shape & 2 != 0,
+                        band_limited: shape & 4 != 0,
+                        octaves: 5,
+                    });
+                }
+            }
+            for intrinsic in intrinsics {
+                let arity = intrinsic.arity();
+                let slices: Vec<&[R]> = columns[..arity].iter().map(Vec::as_slice).collect();
+                let mut out = vec![R::ZERO; n];
+                basis_intrinsic_batch(intrinsic, &slices, &mut out);
+                for i in 0..n {
+                    let args: Vec<R> = columns[..arity].iter().map(|c| c[i]).collect();
+                    let scalar = basis_intrinsic(intrinsic, &args);
+                    assert_eq!(to_bits(out[i]), to_bits(scalar), "{intrinsic:?} lane {i}");
+                }
+            }
+        }
+        check::<f32>(|x| u64::from(x.to_bits()));
+        check::<f64>(f64::to_bits);
     }
 }

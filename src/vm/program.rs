@@ -39,6 +39,7 @@
 
 use super::emit::{Code, OutputLayout, emit};
 use super::exec::{RuntimeError, Scratch, run};
+use crate::ir::quality::{NoiseQuality, apply_noise_quality};
 use crate::ir::semantics_real::Real;
 use crate::ir::specialise::{Specialisation, SpecialiseError, specialise};
 use crate::ir::{Constant, Function, GlobalLane, Intrinsic, OutputInfo, ParamInfo, footprint};
@@ -66,8 +67,17 @@ pub struct Counts {
 
 impl CompiledTexture {
     /// Take a lowered texture: compute its footprint lanes and optimise it.
-    pub fn from_ir(mut function: Function) -> Self {
+    pub fn from_ir(function: Function) -> Self {
+        Self::from_ir_with_quality(function, &NoiseQuality::DEFAULT)
+    }
+
+    /// [`Self::from_ir`] under the noise quality knobs: the quality pass
+    /// (`ir::quality`) rewrites the noise calls first, so folding, the
+    /// footprint slice and dead-code elimination all see the chosen basis
+    /// and octave counts.
+    pub fn from_ir_with_quality(mut function: Function, quality: &NoiseQuality) -> Self {
         let defs_after_lowering = function.count_defs();
+        apply_noise_quality(&mut function, quality);
         footprint::propagate(&mut function);
         crate::ir::optimise(&mut function);
         CompiledTexture {
@@ -353,6 +363,18 @@ pub fn compile_source(
     loader: &dyn crate::check::SourceLoader,
     name: Option<&str>,
 ) -> Result<Compiled, CompileError> {
+    compile_source_with_quality(file_name, source, loader, name, &NoiseQuality::DEFAULT)
+}
+
+/// [`compile_source`] under the noise quality knobs (basis, band-limiting,
+/// octave cap; see `ir::quality`).
+pub fn compile_source_with_quality(
+    file_name: &str,
+    source: &str,
+    loader: &dyn crate::check::SourceLoader,
+    name: Option<&str>,
+    quality: &NoiseQuality,
+) -> Result<Compiled, CompileError> {
     let program =
         crate::check::check_source(file_name, source, loader).map_err(CompileError::Diagnostics)?;
     let available: Vec<String> = program
@@ -375,7 +397,7 @@ pub fn compile_source(
     let function = crate::ir::lower::lower_texture(&program, program.function(texture_id))
         .map_err(CompileError::Lower)?;
     Ok(Compiled {
-        texture: CompiledTexture::from_ir(function),
+        texture: CompiledTexture::from_ir_with_quality(function, quality),
         program,
         texture_id,
     })

@@ -1,0 +1,315 @@
+//! The noise quality pass: the speed/accuracy knobs of the noise family,
+//! applied to a lowered texture before anything is folded or emitted.
+//!
+//! Three knobs (issue #7), each a rewrite of `Op::Call` intrinsics:
+//!
+//! - **Basis** (Watt §8.7.1): `Noise3`, `Noise4` and every fractal sum are
+//!   evaluated over [`NoiseQuality::basis`] instead of Perlin's 2002
+//!   improved noise: value noise with linear or cubic interpolation, or
+//!   gradient noise with the 1985 cubic fade `3t² − 2t³`. They become the
+//!   `Basis*` intrinsics (the default basis leaves the IR untouched, so the
+//!   default path keeps its AVX kernels). A script's explicit
+//!   `value_noise(...)` lowers to its own `ValueNoise*` intrinsic, which
+//!   this pass never touches: the knob changes what `noise` means, not
+//!   what a script asked for by name.
+//! - **Band-limiting off**: a band-limited fractal `(p, footprint)` becomes
+//!   the plain fixed-octave sum of `p` with its cap as the octave count
+//!   (Watt's unfiltered `Σ |noise(2^i p)| / 2^i`). The footprint argument
+//!   loses its last use, so dead-code elimination removes the footprint
+//!   slice (`ir::footprint`): it costs nothing.
+//! - **Octave cap**: every fractal call sums at most N octaves (the count
+//!   of a fixed sum, the cap of a band-limited one).
+//!
+//! Run it on lowered IR, before [`crate::ir::optimise`] (constant folding
+//! evaluates noise of constants, and must see the chosen basis):
+//! `CompiledTexture::from_ir_with_quality` does exactly that.
+
+use super::{Function, Intrinsic, Op, Stmt, StmtKind};
+use crate::noise::NoiseBasis;
+
+/// The noise knobs a texture is compiled under.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct NoiseQuality {
+    /// The lattice noise behind `noise`, `turbulence` and `fbm`.
+    pub basis: NoiseBasis,
+    /// Whether `turbulence(p)` / `fbm(p)` drop octaves finer than the
+    /// sample's footprint (Watt §8.7.2); off sums all of them.
+    pub band_limit: bool,
+    /// At most this many octaves in any fractal sum (`None`: as written).
+    pub octave_cap: Option<u32>,
+}
+
+impl NoiseQuality {
+    /// The language's own meaning: improved noise, band-limited, uncapped.
+    pub const DEFAULT: NoiseQuality = NoiseQuality {
+        basis: NoiseBasis::GradientQuintic,
+        band_limit: true,
+        octave_cap: None,
+    };
+
+    /// Whether the pass changes nothing.
+    pub fn is_default(&self) -> bool {
+        *self == Self::DEFAULT
+    }
+}
+
+impl Default for NoiseQuality {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+/// The CLI / report name of a basis (`value-linear`, `value-cubic`,
+/// `gradient-cubic`, `gradient-quintic`).
+pub fn basis_name(basis: NoiseBasis) -> &'static str {
+    match basis {
+        NoiseBasis::ValueLinear => "value-linear",
+        NoiseBasis::ValueCubic => "value-cubic",
+        NoiseBasis::GradientCubicFade => "gradient-cubic",
+        NoiseBasis::GradientQuintic => "gradient-quintic",
+    }
+}
+
+/// The basis a [`basis_name`] names.
+pub fn basis_from_name(name: &str) -> Option<NoiseBasis> {
+    NoiseBasis::ALL
+        .into_iter()
+        .find(|&basis| basis_name(basis) == name)
+}
+
+/// Rewrite every noise-family call of `function` under `quality`.
+pub fn apply_noise_quality(function: &mut Function, quality: &NoiseQuality) {
+    if quality.is_default() {
+        return;
+    }
+    rewrite_body(&mut function.body, quality);
+}
+
+fn rewrite_body(body: &mut [Stmt], quality: &NoiseQuality) {
+    for stmt in body {
+        match &mut stmt.kind {
+            StmtKind::Def { op, .. } => {
+                if let Op::Call(intrinsic, args) = op {
+                    if let Some((rewritten, arity)) = rewrite_intrinsic(*intrinsic, quality) {
+                        // Dropping the footprint drops the last argument.
+                        args.truncate(arity);
+                        *intrinsic = rewritten;
+                    }
+                }
+            }
+            StmtKind::If {
+                then_body,
+                else_body,
+                ..
+            } => {
+                rewrite_body(then_body, quality);
+                rewrite_body(else_body, quality);
+            }
+            StmtKind::For { body, .. } => rewrite_body(body, quality),
+        }
+    }
+}
+
+/// The shape of a fractal intrinsic, basis aside.
+#[derive(Clone, Copy, Debug)]
+struct FractalShape {
+    turbulence: bool,
+    four_d: bool,
+    band_limited: bool,
+    octaves: u32,
+}
+
+fn fractal_shape(intrinsic: Intrinsic) -> Option<(FractalShape, NoiseBasis)> {
+    use Intrinsic::*;
+    let default = NoiseBasis::GradientQuintic;
+    let shape = |turbulence, four_d, band_limited, octaves| FractalShape {
+        turbulence,
+        four_d,
+        band_limited,
+        octaves,
+    };
+    Some(match intrinsic {
+        Turbulence3 { octaves } => (shape(true, false, false, octaves), default),
+        Fbm3 { octaves } => (shape(false, false, false, octaves), default),
+        Turbulence4 { octaves } => (shape(true, true, false, octaves), default),
+        Fbm4 { octaves } => (shape(false, true, false, octaves), default),
+        Turbulence3Band { max_octaves } => (shape(true, false, true, max_octaves), default),
+        Fbm3Band { max_octaves } => (shape(false, false, true, max_octaves), default),
+        Turbulence4Band { max_octaves } => (shape(true, true, true, max_octaves), default),
+        Fbm4Band { max_octaves } => (shape(false, true, true, max_octaves), default),
+        BasisFractal {
+            basis,
+            turbulence,
+            four_d,
+            band_limited,
+            octaves,
+        } => (shape(turbulence, four_d, band_limited, octaves), basis),
+        _ => return None,
+    })
+}
+
+/// The intrinsic of a fractal shape and basis: the original variants for
+/// the default basis (their batch kernels), `BasisFractal` otherwise.
+fn fractal_intrinsic(shape: FractalShape, basis: NoiseBasis) -> Intrinsic {
+    use Intrinsic::*;
+    let octaves = shape.octaves;
+    let max_octaves = octaves;
+    if basis != NoiseBasis::GradientQuintic {
+        return BasisFractal {
+            basis,
+            turbulence: shape.turbulence,
+            four_d: shape.four_d,
+            band_limited: shape.band_limited,
+            octaves,
+        };
+    }
+    match (shape.turbulence, shape.four_d, shape.band_limited) {
+        (true, false, false) => Turbulence3 { octaves },
+        (false, false, false) => Fbm3 { octaves },
+        (true, true, false) => Turbulence4 { octaves },
+        (false, true, false) => Fbm4 { octaves },
+        (true, false, true) => Turbulence3Band { max_octaves },
+        (false, false, true) => Fbm3Band { max_octaves },
+        (true, true, true) => Turbulence4Band { max_octaves },
+        (false, true, true) => Fbm4Band { max_octaves },
+    }
+}
+
+/// The replacement of one intrinsic and its new arity, or `None` when the
+/// knobs do not touch it.
+fn rewrite_intrinsic(intrinsic: Intrinsic, quality: &NoiseQuality) -> Option<(Intrinsic, usize)> {
+    let rewritten = match intrinsic {
+        Intrinsic::Noise3 if quality.basis != NoiseBasis::GradientQuintic => {
+            Intrinsic::BasisNoise3 {
+                basis: quality.basis,
+            }
+        }
+        Intrinsic::Noise4 if quality.basis != NoiseBasis::GradientQuintic => {
+            Intrinsic::BasisNoise4 {
+                basis: quality.basis,
+            }
+        }
+        _ => {
+            let (mut shape, _written_basis) = fractal_shape(intrinsic)?;
+            if !quality.band_limit {
+                shape.band_limited = false;
+            }
+            if let Some(cap) = quality.octave_cap {
+                shape.octaves = shape.octaves.min(cap);
+            }
+            // The knob's basis replaces the improved noise the language's
+            // fractals are defined over.
+            fractal_intrinsic(shape, quality.basis)
+        }
+    };
+    (rewritten != intrinsic).then(|| (rewritten, rewritten.arity()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ir::{Builder, GlobalLane, OutputInfo};
+
+    /// `turbulence_band(P, footprint) + noise(P) + value_noise(P)`.
+    fn texture_with_every_kind() -> Function {
+        let mut function = Function::new("knobs");
+        let mut b = Builder::new(&mut function);
+        let x = b.global(GlobalLane::Px);
+        let y = b.global(GlobalLane::Py);
+        let z = b.global(GlobalLane::Pz);
+        let fp = b.global(GlobalLane::Footprint);
+        let turbulence = b.call(
+            Intrinsic::Turbulence3Band { max_octaves: 8 },
+            vec![x, y, z, fp],
+        );
+        let noise = b.call(Intrinsic::Noise3, vec![x, y, z]);
+        let value = b.call(Intrinsic::ValueNoise3Cubic, vec![x, y, z]);
+        let sum = b.binary(crate::ir::BinaryOp::AddF, turbulence, noise);
+        let sum = b.binary(crate::ir::BinaryOp::AddF, sum, value);
+        b.finish();
+        function.outputs.push(OutputInfo {
+            name: String::new(),
+            type_name: "float".into(),
+            lanes: vec![sum],
+        });
+        function
+    }
+
+    fn calls(function: &Function, wanted: impl Fn(Intrinsic) -> bool) -> usize {
+        function.count_calls(wanted)
+    }
+
+    #[test]
+    fn the_default_quality_changes_nothing() {
+        let mut function = texture_with_every_kind();
+        let before = function.clone();
+        apply_noise_quality(&mut function, &NoiseQuality::default());
+        assert_eq!(function, before);
+    }
+
+    #[test]
+    fn a_basis_rewrites_noise_and_fractals_but_not_explicit_value_noise() {
+        let mut function = texture_with_every_kind();
+        let quality = NoiseQuality {
+            basis: NoiseBasis::ValueLinear,
+            ..NoiseQuality::DEFAULT
+        };
+        apply_noise_quality(&mut function, &quality);
+        let basis = NoiseBasis::ValueLinear;
+        assert_eq!(calls(&function, |i| i == Intrinsic::Noise3), 0);
+        assert_eq!(
+            calls(&function, |i| i == Intrinsic::BasisNoise3 { basis }),
+            1
+        );
+        assert_eq!(
+            calls(&function, |i| i
+                == Intrinsic::BasisFractal {
+                    basis,
+                    turbulence: true,
+                    four_d: false,
+                    band_limited: true,
+                    octaves: 8
+                }),
+            1
+        );
+        assert_eq!(calls(&function, |i| i == Intrinsic::ValueNoise3Cubic), 1);
+    }
+
+    #[test]
+    fn band_limit_off_drops_the_footprint_and_the_cap_bounds_octaves() {
+        let mut function = texture_with_every_kind();
+        let quality = NoiseQuality {
+            band_limit: false,
+            octave_cap: Some(3),
+            ..NoiseQuality::DEFAULT
+        };
+        apply_noise_quality(&mut function, &quality);
+        let mut found = Vec::new();
+        for stmt in &function.body {
+            if let StmtKind::Def {
+                op: Op::Call(intrinsic, args),
+                ..
+            } = &stmt.kind
+            {
+                if intrinsic.is_noise() {
+                    found.push((*intrinsic, args.len()));
+                }
+            }
+        }
+        assert!(found.contains(&(Intrinsic::Turbulence3 { octaves: 3 }, 3)));
+        assert!(found.contains(&(Intrinsic::Noise3, 3)));
+        assert!(
+            !found
+                .iter()
+                .any(|(i, _)| matches!(i, Intrinsic::Turbulence3Band { .. }))
+        );
+    }
+
+    #[test]
+    fn basis_names_round_trip() {
+        for basis in NoiseBasis::ALL {
+            assert_eq!(basis_from_name(basis_name(basis)), Some(basis));
+        }
+        assert_eq!(basis_from_name("perlin"), None);
+    }
+}
