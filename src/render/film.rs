@@ -19,17 +19,24 @@ pub enum Filter {
 }
 
 impl Filter {
-    /// Filter weight of a sample at offset (dx, dy) pixels from a pixel centre.
+    /// Filter weight of a sample at offset (dx, dy) pixels from a pixel
+    /// centre: separable, `axis_weight(dx) * axis_weight(dy)`.
     pub fn weight(self, dx: f32, dy: f32) -> f32 {
+        self.axis_weight(dx) * self.axis_weight(dy)
+    }
+
+    /// The one-dimensional factor of [`Filter::weight`] at offset `d` pixels.
+    #[inline]
+    pub fn axis_weight(self, d: f32) -> f32 {
         match self {
             Filter::Box => {
-                if dx.abs() <= 0.5 && dy.abs() <= 0.5 {
+                if d.abs() <= 0.5 {
                     1.0
                 } else {
                     0.0
                 }
             }
-            Filter::Tent => (1.0 - dx.abs()).max(0.0) * (1.0 - dy.abs()).max(0.0),
+            Filter::Tent => (1.0 - d.abs()).max(0.0),
         }
     }
 

@@ -204,14 +204,17 @@ pub fn render_scene(scene: &Scene, options: &RenderOptions) -> Result<RenderOutp
                 use rayon::prelude::*;
                 band_starts
                     .par_iter()
-                    .map(|&first_row| {
-                        let last_row = (first_row + BAND_ROWS).min(height);
-                        let band = render_band(&context, first_row, last_row);
-                        if let Some(progress) = &options.progress {
-                            progress(last_row - first_row);
-                        }
-                        band
-                    })
+                    .map_init(
+                        || BandWorkspace::new(scene),
+                        |workspace, &first_row| {
+                            let last_row = (first_row + BAND_ROWS).min(height);
+                            let band = render_band(&context, workspace, first_row, last_row);
+                            if let Some(progress) = &options.progress {
+                                progress(last_row - first_row);
+                            }
+                            band
+                        },
+                    )
                     .collect()
             });
             resolve_film(&context, bands)
@@ -655,73 +658,132 @@ fn refracted_path(
     ))
 }
 
-fn render_band(context: &TraceContext, first_row: u32, last_row: u32) -> BandResult {
+/// The buffers one band needs, kept by a worker thread from band to band
+/// (rayon's `map_init`), so rendering a band allocates nothing once the
+/// first band has sized them: the wavefronts of a 4-row band at 16 spp
+/// are megabytes, and allocating them per band cost page faults and
+/// allocator traffic on every band.
+pub(crate) struct BandWorkspace {
+    samples: Vec<CameraSample>,
+    wavefront: Vec<PathRay>,
+    next_wavefront: Vec<PathRay>,
+    /// The wavefront's hits in ray order: (ray index, object index, hit).
+    hits: Vec<(u32, u32, ObjectHit)>,
+    /// Indices into `hits`, one list per material, in ray order: a stable
+    /// grouping by material (a counting sort), without moving the hits.
+    hits_by_material: Vec<Vec<u32>>,
+    batch: ShadingBatch,
+    interactions: Vec<Interaction>,
+    outputs_per_material: Vec<Option<TextureOutputs>>,
+    bump_scratch: super::bump::BumpScratch,
+    bumped_normals: Vec<Vec3>,
+}
+
+impl BandWorkspace {
+    pub(crate) fn new(scene: &Scene) -> Self {
+        Self {
+            samples: Vec::new(),
+            wavefront: Vec::new(),
+            next_wavefront: Vec::new(),
+            hits: Vec::new(),
+            hits_by_material: vec![Vec::new(); scene.materials.len()],
+            batch: ShadingBatch::with_capacity(SHADING_BATCH_SIZE),
+            interactions: Vec::with_capacity(SHADING_BATCH_SIZE),
+            outputs_per_material: scene
+                .materials
+                .iter()
+                .map(|material| {
+                    material
+                        .texture
+                        .as_ref()
+                        .map(|texture| TextureOutputs::new(texture.outputs(), SHADING_BATCH_SIZE))
+                })
+                .collect(),
+            bump_scratch: super::bump::BumpScratch::default(),
+            bumped_normals: Vec::with_capacity(SHADING_BATCH_SIZE),
+        }
+    }
+}
+
+/// Fills `samples` with the band's camera samples, pixel-major then
+/// sample-minor (the order both integrators and the splat rely on).
+pub(crate) fn band_camera_samples(
+    context: &TraceContext,
+    first_row: u32,
+    last_row: u32,
+    samples: &mut Vec<CameraSample>,
+) {
     let width = context.width;
     let spp = context.samples_per_pixel;
-    let mut stats = RenderStats::default();
-
-    // Camera samples, pixel-major then sample-minor.
-    let sample_count = ((last_row - first_row) * width * spp) as usize;
-    let mut samples = Vec::with_capacity(sample_count);
-    let mut wavefront = Vec::with_capacity(sample_count);
+    samples.clear();
+    samples.reserve(((last_row - first_row) * width * spp) as usize);
     for pixel_y in first_row..last_row {
         for pixel_x in 0..width {
             for sample_in_pixel in 0..spp {
                 let (offset_x, offset_y) =
                     stratified_offset((context.seed, pixel_x, pixel_y), sample_in_pixel, spp);
-                let film_x = pixel_x as f32 + offset_x;
-                let film_y = pixel_y as f32 + offset_y;
-                let (ray, differential) =
-                    context
-                        .camera
-                        .generate_ray(film_x, film_y, context.differential_scale);
-                wavefront.push(PathRay {
-                    ray,
-                    differential,
-                    weight: Vec3::ONE,
-                    sample_index: samples.len() as u32,
-                    depth: 0,
-                    path_key: 1,
-                });
                 samples.push(CameraSample {
-                    film_x,
-                    film_y,
+                    film_x: pixel_x as f32 + offset_x,
+                    film_y: pixel_y as f32 + offset_y,
                     radiance: Vec3::ZERO,
                 });
             }
         }
     }
+}
+
+fn render_band(
+    context: &TraceContext,
+    workspace: &mut BandWorkspace,
+    first_row: u32,
+    last_row: u32,
+) -> BandResult {
+    let mut stats = RenderStats::default();
+    let BandWorkspace {
+        samples,
+        wavefront,
+        next_wavefront,
+        hits,
+        hits_by_material,
+        batch,
+        interactions,
+        outputs_per_material,
+        bump_scratch,
+        bumped_normals,
+    } = workspace;
+
+    band_camera_samples(context, first_row, last_row, samples);
+    wavefront.clear();
+    wavefront.extend(samples.iter().enumerate().map(|(sample_index, sample)| {
+        let (ray, differential) =
+            context
+                .camera
+                .generate_ray(sample.film_x, sample.film_y, context.differential_scale);
+        PathRay {
+            ray,
+            differential,
+            weight: Vec3::ONE,
+            sample_index: sample_index as u32,
+            depth: 0,
+            path_key: 1,
+        }
+    }));
     stats.camera_samples = samples.len() as u64;
 
     let scene = context.scene;
-    let mut batch = ShadingBatch::with_capacity(SHADING_BATCH_SIZE);
-    let mut outputs_per_material: Vec<Option<TextureOutputs>> = scene
-        .materials
-        .iter()
-        .map(|material| {
-            material
-                .texture
-                .as_ref()
-                .map(|texture| TextureOutputs::new(texture.outputs(), SHADING_BATCH_SIZE))
-        })
-        .collect();
-    let mut hits: Vec<(usize, u32, usize, ObjectHit)> = Vec::new(); // (material, ray, object, hit)
-    let mut interactions: Vec<Interaction> = Vec::with_capacity(SHADING_BATCH_SIZE);
-    let mut next_wavefront = Vec::new();
-    let mut bump_scratch = super::bump::BumpScratch::default();
-    let mut bumped_normals = Vec::with_capacity(SHADING_BATCH_SIZE);
-
     while !wavefront.is_empty() {
         stats.rays += wavefront.len() as u64;
         hits.clear();
+        for list in hits_by_material.iter_mut() {
+            list.clear();
+        }
         for (ray_index, path) in wavefront.iter().enumerate() {
             match context.closest_hit(&path.ray) {
-                Some((object_index, hit)) => hits.push((
-                    scene.objects[object_index].material_index,
-                    ray_index as u32,
-                    object_index,
-                    hit,
-                )),
+                Some((object_index, hit)) => {
+                    hits_by_material[scene.objects[object_index].material_index]
+                        .push(hits.len() as u32);
+                    hits.push((ray_index as u32, object_index as u32, hit));
+                }
                 None => {
                     samples[path.sample_index as usize].radiance += path.weight
                         * super::environment::escaped_radiance(
@@ -732,24 +794,24 @@ fn render_band(context: &TraceContext, first_row: u32, last_row: u32) -> BandRes
                 }
             }
         }
-        // Group by material (stable, so the order is the ray order within a
-        // material and the result is deterministic).
-        hits.sort_by_key(|&(material_index, ..)| material_index);
 
-        for group in hits.chunk_by(|a, b| a.0 == b.0) {
-            let material_index = group[0].0;
+        // Materials in index order, each material's hits in ray order:
+        // the order a stable sort by material gives, so the result is
+        // deterministic.
+        for (material_index, group) in hits_by_material.iter().enumerate() {
             let material = &scene.materials[material_index];
             for chunk in group.chunks(SHADING_BATCH_SIZE) {
                 batch.clear();
                 interactions.clear();
-                for &(_, ray_index, object_index, hit) in chunk {
-                    let path = &wavefront[ray_index as usize];
+                for &hit_index in chunk {
+                    let (ray_index, object_index, hit) = &hits[hit_index as usize];
+                    let path = &wavefront[*ray_index as usize];
                     let interaction = interaction_at(
                         context,
                         &path.ray,
                         Some(&path.differential),
-                        object_index,
-                        &hit,
+                        *object_index as usize,
+                        hit,
                     );
                     batch.push(&interaction.sample);
                     interactions.push(interaction);
@@ -757,7 +819,7 @@ fn render_band(context: &TraceContext, first_row: u32, last_row: u32) -> BandRes
                 let outputs = match (&material.texture, &mut outputs_per_material[material_index]) {
                     (Some(texture), Some(outputs)) => {
                         outputs.resize(batch.len());
-                        texture.evaluate(&batch, outputs);
+                        texture.evaluate(batch, outputs);
                         stats.texture_batches += 1;
                         Some(&*outputs)
                     }
@@ -767,38 +829,38 @@ fn render_band(context: &TraceContext, first_row: u32, last_row: u32) -> BandRes
                 if super::bump::bump_material_batch(
                     &scene.objects,
                     material,
-                    &batch,
+                    batch,
                     outputs,
-                    &mut bump_scratch,
-                    &mut bumped_normals,
+                    bump_scratch,
+                    bumped_normals,
                     &mut stats.bump,
                 ) {
-                    for (interaction, &normal) in interactions.iter_mut().zip(&bumped_normals) {
+                    for (interaction, &normal) in interactions.iter_mut().zip(bumped_normals.iter())
+                    {
                         interaction.sample.n_world = normal;
                     }
                 }
-                for (lane, &(_, ray_index, _, _)) in chunk.iter().enumerate() {
-                    let path = wavefront[ray_index as usize];
-                    let interaction = &interactions[lane];
+                for (lane, &hit_index) in chunk.iter().enumerate() {
+                    let path = &wavefront[hits[hit_index as usize].0 as usize];
                     shade_lane(
                         context,
                         material,
                         outputs,
                         lane,
-                        &path,
-                        interaction,
-                        &mut samples,
-                        &mut next_wavefront,
+                        path,
+                        &interactions[lane],
+                        samples,
+                        next_wavefront,
                         &mut stats,
                     );
                 }
             }
         }
-        std::mem::swap(&mut wavefront, &mut next_wavefront);
+        std::mem::swap(wavefront, next_wavefront);
         next_wavefront.clear();
     }
 
-    splat_band(context, first_row, last_row, &mut samples, stats)
+    splat_band(context, first_row, last_row, samples, stats)
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -907,6 +969,17 @@ fn shade_lane(
     }
 }
 
+/// `x.floor() as i64` without the libm call for the film's non-negative
+/// coordinates: truncation is the floor there (baseline x86-64 has no
+/// SSE4.1 `roundss`, so `floor` is a function call per sample).
+#[inline]
+fn floor_to_i64(x: f32) -> i64 {
+    if x >= 0.0 { x as i64 } else { x.floor() as i64 }
+}
+
+/// Widest filter footprint, in pixels per axis, `splat_band` handles.
+const MAX_SPLAT_DIAMETER: usize = 7;
+
 pub(crate) fn splat_band(
     context: &TraceContext,
     first_row: u32,
@@ -920,6 +993,9 @@ pub(crate) fn splat_band(
     let accumulator_rows = (last_row - first_row) + 2 * radius as u32;
     let mut weighted_sums = vec![Vec3::ZERO; (accumulator_rows as i64 * width) as usize];
     let mut weights = vec![0.0f32; weighted_sums.len()];
+    let diameter = (2 * radius + 1) as usize;
+    assert!(diameter <= MAX_SPLAT_DIAMETER, "filter radius {radius}");
+    let filter = context.filter;
     for sample in samples.iter_mut() {
         // Never let a NaN or ∞ reach the film silently: count, then drop to black.
         if sample.radiance.is_nan() {
@@ -929,20 +1005,46 @@ pub(crate) fn splat_band(
             stats.infinite_samples += 1;
             sample.radiance = Vec3::ZERO;
         }
-        let pixel_x = sample.film_x.floor() as i64;
-        let pixel_y = sample.film_y.floor() as i64;
-        for target_y in pixel_y - radius..=pixel_y + radius {
-            for target_x in (pixel_x - radius).max(0)..=(pixel_x + radius).min(width - 1) {
-                let weight = context.filter.weight(
-                    sample.film_x - (target_x as f32 + 0.5),
-                    sample.film_y - (target_y as f32 + 0.5),
-                );
+        let pixel_x = floor_to_i64(sample.film_x);
+        let pixel_y = floor_to_i64(sample.film_y);
+        // Both filters are separable, w(dx, dy) = w_x(dx) w_y(dy): the
+        // 2r + 1 factors of each axis are computed once per sample and
+        // their products are exactly `Filter::weight`'s, so the film is
+        // the same as with the 2D weight per target pixel. A zero factor
+        // makes the product zero, which the 2D loop skipped too.
+        let mut weights_x = [0.0f32; MAX_SPLAT_DIAMETER];
+        let mut weights_y = [0.0f32; MAX_SPLAT_DIAMETER];
+        for offset in 0..diameter {
+            let delta = offset as i64 - radius;
+            weights_x[offset] =
+                filter.axis_weight(sample.film_x - ((pixel_x + delta) as f32 + 0.5));
+            weights_y[offset] =
+                filter.axis_weight(sample.film_y - ((pixel_y + delta) as f32 + 0.5));
+        }
+        // Columns clipped to the image (rows always fit the accumulator).
+        let first_x = (pixel_x - radius).max(0);
+        let last_x = (pixel_x + radius).min(width - 1);
+        if first_x > last_x {
+            continue;
+        }
+        let columns = (last_x - first_x + 1) as usize;
+        let first_column_offset = (first_x - (pixel_x - radius)) as usize;
+        let weights_x = &weights_x[first_column_offset..first_column_offset + columns];
+        for (row_offset, &weight_y) in weights_y[..diameter].iter().enumerate() {
+            if weight_y <= 0.0 {
+                continue;
+            }
+            let target_y = pixel_y - radius + row_offset as i64;
+            let row_start = ((target_y - accumulator_first_row) * width + first_x) as usize;
+            let sum_row = &mut weighted_sums[row_start..row_start + columns];
+            let weight_row = &mut weights[row_start..row_start + columns];
+            for ((sum, total), &weight_x) in sum_row.iter_mut().zip(weight_row).zip(weights_x) {
+                let weight = weight_x * weight_y;
                 if weight <= 0.0 {
                     continue;
                 }
-                let index = ((target_y - accumulator_first_row) * width + target_x) as usize;
-                weighted_sums[index] += sample.radiance * weight;
-                weights[index] += weight;
+                *sum += sample.radiance * weight;
+                *total += weight;
             }
         }
     }
