@@ -19,7 +19,7 @@ use super::reflection::fresnel_dielectric;
 use super::scene::{Material, Scene};
 use super::shading::{SHADING_BATCH_SIZE, ShadingBatch, ShadingSample, TextureOutputs};
 use super::shape::{LocalSurface, ObjectHit, Ray, ShapePart, ray_epsilon};
-use glam::{Vec2, Vec3, Vec3A};
+use glam::{Vec2, Vec3, Vec3A, Vec4};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -270,8 +270,10 @@ pub(crate) struct BandResult {
     /// First image row the accumulators cover (may be -radius).
     first_row: i64,
     rows: u32,
-    weighted_sums: Vec<Vec3>,
-    weights: Vec<f32>,
+    /// Per pixel (Σ w·r, Σ w·g, Σ w·b, Σ w): one SIMD multiply-add per
+    /// target pixel; lane for lane the same f32 operations as separate
+    /// colour and weight sums.
+    weighted_sums: Vec<Vec4>,
     stats: RenderStats,
 }
 
@@ -991,8 +993,7 @@ pub(crate) fn splat_band(
     let radius = context.filter.pixel_radius() as i64;
     let accumulator_first_row = first_row as i64 - radius;
     let accumulator_rows = (last_row - first_row) + 2 * radius as u32;
-    let mut weighted_sums = vec![Vec3::ZERO; (accumulator_rows as i64 * width) as usize];
-    let mut weights = vec![0.0f32; weighted_sums.len()];
+    let mut weighted_sums = vec![Vec4::ZERO; (accumulator_rows as i64 * width) as usize];
     let diameter = (2 * radius + 1) as usize;
     assert!(diameter <= MAX_SPLAT_DIAMETER, "filter radius {radius}");
     let filter = context.filter;
@@ -1005,6 +1006,7 @@ pub(crate) fn splat_band(
             stats.infinite_samples += 1;
             sample.radiance = Vec3::ZERO;
         }
+        let radiance_and_one = sample.radiance.extend(1.0);
         let pixel_x = floor_to_i64(sample.film_x);
         let pixel_y = floor_to_i64(sample.film_y);
         // Both filters are separable, w(dx, dy) = w_x(dx) w_y(dy): the
@@ -1037,14 +1039,12 @@ pub(crate) fn splat_band(
             let target_y = pixel_y - radius + row_offset as i64;
             let row_start = ((target_y - accumulator_first_row) * width + first_x) as usize;
             let sum_row = &mut weighted_sums[row_start..row_start + columns];
-            let weight_row = &mut weights[row_start..row_start + columns];
-            for ((sum, total), &weight_x) in sum_row.iter_mut().zip(weight_row).zip(weights_x) {
+            for (sum, &weight_x) in sum_row.iter_mut().zip(weights_x) {
                 let weight = weight_x * weight_y;
                 if weight <= 0.0 {
                     continue;
                 }
-                *sum += sample.radiance * weight;
-                *total += weight;
+                *sum += radiance_and_one * weight;
             }
         }
     }
@@ -1052,7 +1052,6 @@ pub(crate) fn splat_band(
         first_row: accumulator_first_row,
         rows: accumulator_rows,
         weighted_sums,
-        weights,
         stats,
     }
 }
@@ -1062,8 +1061,7 @@ pub(crate) fn splat_band(
 pub(crate) fn resolve_film(context: &TraceContext, bands: Vec<BandResult>) -> (Image, RenderStats) {
     let width = context.width as usize;
     let height = context.height as i64;
-    let mut weighted_sums = vec![Vec3::ZERO; width * context.height as usize];
-    let mut weights = vec![0.0f32; weighted_sums.len()];
+    let mut weighted_sums = vec![Vec4::ZERO; width * context.height as usize];
     let mut stats = RenderStats::default();
     for band in bands {
         for row in 0..band.rows as i64 {
@@ -1075,7 +1073,6 @@ pub(crate) fn resolve_film(context: &TraceContext, bands: Vec<BandResult>) -> (I
             let target = image_row as usize * width;
             for x in 0..width {
                 weighted_sums[target + x] += band.weighted_sums[source + x];
-                weights[target + x] += band.weights[source + x];
             }
         }
         stats.camera_samples += band.stats.camera_samples;
@@ -1090,10 +1087,10 @@ pub(crate) fn resolve_film(context: &TraceContext, bands: Vec<BandResult>) -> (I
     }
     let pixels = weighted_sums
         .iter()
-        .zip(&weights)
-        .map(|(&sum, &weight)| {
+        .map(|&sum| {
+            let weight = sum.w;
             if weight > 0.0 {
-                sum / weight
+                sum.truncate() / weight
             } else {
                 Vec3::ZERO
             }
