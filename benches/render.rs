@@ -1,91 +1,87 @@
-//! Camera samples per second of the trace mode on a sphere-on-plane scene,
-//! 512×512 at 16 spp, 1 and 2 threads, with a cheap native texture (a
-//! checker on the ground) until the VM is wired in.
+//! Camera samples per second of the two integrators.
 //!
-//! `cargo bench --bench render -- --warm-up-time 1 --measurement-time 3`
-//! (each iteration is a whole frame; criterion reports time per frame, and
-//! the throughput line gives samples/s).
+//! `default_marble_512x512x16/{trace,raster}/{threads1,threads2}` is the
+//! exact configuration of the renderer issue's speed goal: the default
+//! scene of `texl render examples/marble.texl` (the marble `.texl` texture
+//! compiled through the VM, on the sphere over a ground plane, the
+//! spherical key light and the directional fill), 512×512 at 16 spp.
+//! `checker_512x512x16` renders the same scene with a cheap native checker
+//! texture (renderer cost without the VM), and the teapot in both modes.
+//!
+//! ```sh
+//! cargo bench --bench render -- --warm-up-time 1 --measurement-time 5 default_marble
+//! ```
+//!
+//! Each iteration is a whole frame; criterion reports time per frame, and
+//! the throughput line gives camera samples/s.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use std::path::Path;
 use std::sync::Arc;
 use texl::render::default_scene::{DefaultObject, default_scene};
 use texl::render::shading::{CheckerSpace, CheckerTexture};
-use texl::render::{RenderOptions, render_scene};
+use texl::render::texl_texture::VmTexture;
+use texl::render::{RenderMode, RenderOptions, Scene, render_scene};
 
 const SIZE: u32 = 512;
 const SPP: u32 = 16;
 
-fn sphere_on_plane(criterion: &mut Criterion) {
-    let texture = Arc::new(CheckerTexture::new(
-        glam::Vec3::new(0.9, 0.9, 0.85),
-        glam::Vec3::new(0.2, 0.25, 0.3),
-        8.0,
-        CheckerSpace::Uv,
-    ));
-    let scene = default_scene(texture, DefaultObject::Sphere);
-    let mut group = criterion.benchmark_group("trace_sphere_on_plane_512x512x16");
-    group.sample_size(10);
-    group.throughput(Throughput::Elements((SIZE * SIZE * SPP) as u64));
-    for threads in [1usize, 2] {
-        group.bench_function(format!("{threads}_threads"), |bencher| {
-            bencher.iter(|| {
-                render_scene(
-                    &scene,
-                    &RenderOptions {
-                        width: Some(SIZE),
-                        height: Some(SIZE),
-                        samples_per_pixel: Some(SPP),
-                        threads: Some(threads),
-                        ..RenderOptions::default()
-                    },
-                )
-                .unwrap()
-            })
-        });
+fn options(mode: RenderMode, threads: usize) -> RenderOptions {
+    RenderOptions {
+        width: Some(SIZE),
+        height: Some(SIZE),
+        samples_per_pixel: Some(SPP),
+        threads: Some(threads),
+        mode,
+        ..RenderOptions::default()
     }
-    group.finish();
 }
 
-criterion_group!(benches, sphere_on_plane);
-
-/// The same frame in `--mode raster` (shadow Z-buffers instead of shadow
-/// rays), 2 threads, to compare samples/s with the trace group above.
-fn raster_sphere_on_plane(criterion: &mut Criterion) {
-    let texture = Arc::new(CheckerTexture::new(
-        glam::Vec3::new(0.9, 0.9, 0.85),
-        glam::Vec3::new(0.2, 0.25, 0.3),
-        8.0,
-        CheckerSpace::Uv,
-    ));
-    let mut group = criterion.benchmark_group("raster_512x512x16");
+fn bench_modes(criterion: &mut Criterion, group_name: &str, scene: &Scene, threads: &[usize]) {
+    let mut group = criterion.benchmark_group(group_name);
     group.sample_size(10);
     group.throughput(Throughput::Elements((SIZE * SIZE * SPP) as u64));
-    for object in [DefaultObject::Sphere, DefaultObject::Teapot] {
-        let scene = default_scene(texture.clone(), object);
-        for mode in [
-            texl::render::RenderMode::Trace,
-            texl::render::RenderMode::Raster,
-        ] {
-            group.bench_function(format!("{object:?}_{mode:?}_2_threads"), |bencher| {
-                bencher.iter(|| {
-                    render_scene(
-                        &scene,
-                        &RenderOptions {
-                            width: Some(SIZE),
-                            height: Some(SIZE),
-                            samples_per_pixel: Some(SPP),
-                            threads: Some(2),
-                            mode,
-                            ..RenderOptions::default()
-                        },
-                    )
-                    .unwrap()
-                })
+    for mode in [RenderMode::Trace, RenderMode::Raster] {
+        let mode_name = match mode {
+            RenderMode::Trace => "trace",
+            RenderMode::Raster => "raster",
+        };
+        for &thread_count in threads {
+            group.bench_function(format!("{mode_name}/threads{thread_count}"), |bencher| {
+                bencher.iter(|| render_scene(scene, &options(mode, thread_count)).unwrap())
             });
         }
     }
     group.finish();
 }
 
-criterion_group!(raster_benches, raster_sphere_on_plane);
-criterion_main!(benches, raster_benches);
+/// The issue's configuration: `texl render examples/marble.texl --spp 16`.
+fn default_marble(criterion: &mut Criterion) {
+    let marble = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/marble.texl");
+    let texture = VmTexture::compile_file(&marble, None, std::iter::empty())
+        .expect("examples/marble.texl compiles");
+    let scene = default_scene(Arc::new(texture), DefaultObject::Sphere);
+    bench_modes(criterion, "default_marble_512x512x16", &scene, &[1, 2]);
+}
+
+/// The same frame with a native checker texture, sphere and teapot, 2 threads.
+fn checker(criterion: &mut Criterion) {
+    let texture = Arc::new(CheckerTexture::new(
+        glam::Vec3::new(0.9, 0.9, 0.85),
+        glam::Vec3::new(0.2, 0.25, 0.3),
+        8.0,
+        CheckerSpace::Uv,
+    ));
+    for object in [DefaultObject::Sphere, DefaultObject::Teapot] {
+        let scene = default_scene(texture.clone(), object);
+        bench_modes(
+            criterion,
+            &format!("checker_512x512x16/{object:?}"),
+            &scene,
+            &[2],
+        );
+    }
+}
+
+criterion_group!(benches, default_marble, checker);
+criterion_main!(benches);

@@ -276,33 +276,35 @@ impl RasterScene<'_, '_> {
                     // key 1, depth 0), so area-light samples agree too.
                     let mut rng =
                         SampleRng::new(context.seed ^ 1, sample_index / spp, 0, sample_in_pixel, 1);
-                    let mut filter_rng = SampleRng::new(
-                        context.seed,
-                        sample_index / spp,
-                        first_row,
-                        sample_in_pixel,
-                        2,
-                    );
                     // One filtered lookup per light per sample, however many
-                    // light samples direct_lighting takes.
+                    // light samples direct_lighting takes; each light's taps
+                    // from its own stream, so one light's early-out leaves
+                    // another's taps unchanged.
                     let mut cached = [f32::NAN; 8];
                     let mut visibility = |light_index: usize, _sample: &LightSample| -> f32 {
-                        let lookup = |rng: &mut SampleRng| {
+                        let lookup = || {
+                            let mut filter_rng = SampleRng::new(
+                                context.seed,
+                                sample_index / spp,
+                                first_row,
+                                sample_in_pixel,
+                                2 + light_index as u32,
+                            );
                             self.shadow_maps[light_index].visibility(
                                 &scene.lights[light_index],
                                 p,
                                 ng,
                                 spp,
-                                rng,
+                                &mut filter_rng,
                             )
                         };
                         match cached.get_mut(light_index) {
                             Some(slot) if !slot.is_nan() => *slot,
                             Some(slot) => {
-                                *slot = lookup(&mut filter_rng);
+                                *slot = lookup();
                                 *slot
                             }
-                            None => lookup(&mut filter_rng),
+                            None => lookup(),
                         }
                     };
                     let local = direct_lighting(
@@ -966,7 +968,26 @@ fn camera_triangles(view: &View, meshes: &[RasterMesh]) -> Vec<ScreenTriangle> {
 struct DepthMap {
     view: View,
     depth: Vec<f32>,
+    /// `min_levels[k]` holds the least depth over tiles of 2^(k+1) × 2^(k+1)
+    /// texels (a min-depth pyramid, as hierarchical-Z keeps), so the
+    /// blocker search can prove a whole region blocker-free with at most
+    /// four reads instead of its taps.
+    min_levels: Vec<MinLevel>,
 }
+
+/// One level of [`DepthMap::min_levels`].
+struct MinLevel {
+    side: usize,
+    min_depth: Vec<f32>,
+}
+
+/// Coarsest min-pyramid tile, in texels: the widest blocker search
+/// (2 · MAX_FILTER_RADIUS_TEXELS + 1 = 49 texels) fits in 2 × 2 such tiles.
+const MAX_MIN_TILE_TEXELS: usize = 64;
+
+/// The golden angle 2π (1 − 1/φ): successive taps of a Vogel spiral turn by
+/// it, so any N of them spread evenly over the disc (Vogel 1979).
+const GOLDEN_ANGLE: f32 = 2.399_963;
 
 impl DepthMap {
     /// Renders every object into a map seen through `view`, sampling at
@@ -1033,7 +1054,36 @@ impl DepthMap {
                 }
             }
         }
-        DepthMap { view, depth }
+        let min_levels = min_pyramid(&depth, resolution as usize, view.height as usize);
+        DepthMap {
+            view,
+            depth,
+            min_levels,
+        }
+    }
+
+    /// The least stored depth over the texels `[x0, x1] × [y0, y1]`
+    /// (inclusive, clamped to the map), or a lower bound of it read from
+    /// the coarsest pyramid level whose tiles cover the box in 2 × 2.
+    fn min_depth_over(&self, x0: i64, x1: i64, y0: i64, y1: i64) -> f32 {
+        let clamp_x = |x: i64| x.clamp(0, self.view.width as i64 - 1) as usize;
+        let clamp_y = |y: i64| y.clamp(0, self.view.height as i64 - 1) as usize;
+        let (x0, x1, y0, y1) = (clamp_x(x0), clamp_x(x1), clamp_y(y0), clamp_y(y1));
+        let extent = (x1 - x0).max(y1 - y0) + 1;
+        // Smallest tile side 2^(k+1) ≥ extent: the box then meets at most
+        // two tiles per axis.
+        let level = (extent.next_power_of_two().trailing_zeros() as usize)
+            .saturating_sub(1)
+            .min(self.min_levels.len() - 1);
+        let min_level = &self.min_levels[level];
+        let shift = level + 1;
+        let mut least = f32::INFINITY;
+        for tile_y in (y0 >> shift)..=(y1 >> shift) {
+            for tile_x in (x0 >> shift)..=(x1 >> shift) {
+                least = least.min(min_level.min_depth[tile_y * min_level.side + tile_x]);
+            }
+        }
+        least
     }
 
     /// The map coordinates (texels, continuous) and depth of a world point;
@@ -1047,9 +1097,13 @@ impl DepthMap {
         Some((x, y, vertex.depth))
     }
 
+    /// The stored depth of the texel containing map point (x, y), clamped
+    /// to the map. `x.max(0.0) as usize` is `floor` clamped at zero (NaN
+    /// goes to 0 too) without the libm call `floor` is on baseline x86-64.
+    #[inline]
     fn depth_at(&self, x: f32, y: f32) -> f32 {
-        let texel_x = (x.floor() as i64).clamp(0, self.view.width as i64 - 1) as usize;
-        let texel_y = (y.floor() as i64).clamp(0, self.view.height as i64 - 1) as usize;
+        let texel_x = (x.max(0.0) as usize).min(self.view.width as usize - 1);
+        let texel_y = (y.max(0.0) as usize).min(self.view.height as usize - 1);
         self.depth[texel_y * self.view.width as usize + texel_x]
     }
 
@@ -1063,6 +1117,32 @@ impl DepthMap {
             per_unit_depth
         }
     }
+}
+
+/// The min-depth pyramid of a `width` × `height` depth map: level k holds
+/// the minimum over tiles of 2^(k+1) texels a side, up to
+/// MAX_MIN_TILE_TEXELS. Partial tiles at the edges take the minimum of the
+/// texels they have.
+fn min_pyramid(depth: &[f32], width: usize, height: usize) -> Vec<MinLevel> {
+    let mut levels: Vec<MinLevel> = Vec::new();
+    let (mut source, mut source_width, mut source_height) = (depth.to_vec(), width, height);
+    let mut tile = 2;
+    while tile <= MAX_MIN_TILE_TEXELS {
+        let side = source_width.div_ceil(2);
+        let rows = source_height.div_ceil(2);
+        let mut min_depth = vec![f32::INFINITY; side * rows];
+        for y in 0..source_height {
+            for x in 0..source_width {
+                let target = &mut min_depth[(y / 2) * side + x / 2];
+                *target = target.min(source[y * source_width + x]);
+            }
+        }
+        source = min_depth.clone();
+        (source_width, source_height) = (side, rows);
+        levels.push(MinLevel { side, min_depth });
+        tile *= 2;
+    }
+    levels
 }
 
 /// A light's shadow Z-buffer.
@@ -1221,54 +1301,93 @@ impl ShadowMap {
             _ => Vec2::ZERO,
         };
         let bias = DEPTH_BIAS_TEXELS * texel;
-        let lit_at = |offset: Vec2| -> bool {
-            let receiver = depth + gradient.dot(offset) - bias;
-            map.depth_at(x + offset.x, y + offset.y) >= receiver
-        };
-        // Reeves' stochastic PCF: about 64 jittered taps per pixel in all,
-        // at least 4 per camera sample (fewer leave visible speckle in the
-        // penumbra, since one blocker search that finds nothing means lit).
-        let taps = (64 / samples_per_pixel.max(1)).clamp(4, 16);
-        let mut jittered_offset = |radius: f32| {
-            Vec2::new(rng.next_f32() * 2.0 - 1.0, rng.next_f32() * 2.0 - 1.0) * radius
-        };
+        let receiver_at = |offset: Vec2| depth + gradient.dot(offset) - bias;
 
-        let radius = match *light {
-            Light::Sphere {
-                radius: light_radius,
-                ..
-            } => {
-                // Blocker search: a blocker at depth d occludes part of the
-                // light for taps up to R (d_r − d) / d away (world size at the
-                // receiver); searching R covers blockers from halfway to the
-                // light down to the receiver.
-                let search_texels = (light_radius / texel).clamp(1.0, MAX_FILTER_RADIUS_TEXELS);
-                let mut blocker_sum = 0.0;
-                let mut blocker_count = 0;
-                for _ in 0..taps {
-                    let offset = jittered_offset(search_texels);
-                    let stored = map.depth_at(x + offset.x, y + offset.y);
-                    if stored < depth + gradient.dot(offset) - bias {
-                        blocker_sum += stored;
-                        blocker_count += 1;
+        let Light::Sphere {
+            radius: light_radius,
+            ..
+        } = *light
+        else {
+            // A point or directional light has a hard shadow: filter the
+            // comparisons of the four texels around (x, y) with bilinear
+            // weights (the 2 × 2 PCF of graphics hardware), each texel's
+            // receiver depth taken at its own centre. Deterministic, so
+            // hard shadow edges carry no tap noise.
+            let (base_x, base_y) = ((x - 0.5).floor(), (y - 0.5).floor());
+            let (fraction_x, fraction_y) = (x - 0.5 - base_x, y - 0.5 - base_y);
+            let mut lit = 0.0;
+            for (corner_y, weight_y) in [(0.0, 1.0 - fraction_y), (1.0, fraction_y)] {
+                for (corner_x, weight_x) in [(0.0, 1.0 - fraction_x), (1.0, fraction_x)] {
+                    let centre = Vec2::new(base_x + corner_x + 0.5, base_y + corner_y + 0.5);
+                    let offset = centre - Vec2::new(x, y);
+                    if map.depth_at(centre.x, centre.y) >= receiver_at(offset) {
+                        lit += weight_x * weight_y;
                     }
                 }
-                if blocker_count == 0 {
-                    return 1.0;
-                }
-                let blocker_depth = blocker_sum / blocker_count as f32;
-                let penumbra_world =
-                    light_radius * (depth - blocker_depth) / blocker_depth.max(1e-6);
-                (penumbra_world / texel).clamp(1.0, MAX_FILTER_RADIUS_TEXELS)
             }
-            _ => 1.0,
+            return lit;
         };
-        let mut lit = 0;
-        for _ in 0..taps {
-            if lit_at(jittered_offset(radius)) {
-                lit += 1;
+
+        // A spherical light: PCSS (Fernando 2005) with Reeves' comparisons
+        // at the taps of a Vogel spiral (stratified in area over the disc),
+        // rotated and radially jittered per camera sample so a pixel's
+        // samples together cover the disc densely. About 64 taps per pixel
+        // in all, at least 4 per camera sample.
+        let taps = (64 / samples_per_pixel.max(1)).clamp(4, 16);
+        let rotation_angle = std::f32::consts::TAU * rng.next_f32();
+        let radial_jitter = rng.next_f32();
+        let (sin_start, cos_start) = rotation_angle.sin_cos();
+        let (sin_step, cos_step) = GOLDEN_ANGLE.sin_cos();
+        let spiral = |radius: f32| {
+            let mut direction = Vec2::new(cos_start, sin_start);
+            (0..taps).map(move |tap| {
+                let offset =
+                    direction * (radius * ((tap as f32 + radial_jitter) / taps as f32).sqrt());
+                direction = Vec2::new(
+                    direction.x * cos_step - direction.y * sin_step,
+                    direction.x * sin_step + direction.y * cos_step,
+                );
+                offset
+            })
+        };
+
+        // Blocker search: a blocker at depth d occludes part of the light
+        // for taps up to R (d_r − d) / d away (world size at the receiver);
+        // searching R covers blockers from halfway to the light down to the
+        // receiver.
+        let search_texels = (light_radius / texel).clamp(1.0, MAX_FILTER_RADIUS_TEXELS);
+        // Early out: no stored depth in the search square is nearer than
+        // the receiver plane's nearest point over it, so no tap can find a
+        // blocker (the answer the taps would give, with ≤ 4 pyramid reads).
+        // The 1e-5 relative slack covers the rounding of the per-tap sums.
+        let deepest_receiver = depth + (gradient.x.abs() + gradient.y.abs()) * search_texels - bias;
+        let least_stored = map.min_depth_over(
+            (x - search_texels).floor() as i64,
+            (x + search_texels).floor() as i64,
+            (y - search_texels).floor() as i64,
+            (y + search_texels).floor() as i64,
+        );
+        if least_stored >= deepest_receiver + deepest_receiver.abs() * 1e-5 {
+            return 1.0;
+        }
+        let mut blocker_sum = 0.0;
+        let mut blocker_count = 0;
+        for offset in spiral(search_texels) {
+            let stored = map.depth_at(x + offset.x, y + offset.y);
+            if stored < receiver_at(offset) {
+                blocker_sum += stored;
+                blocker_count += 1;
             }
         }
+        if blocker_count == 0 {
+            return 1.0;
+        }
+        let blocker_depth = blocker_sum / blocker_count as f32;
+        let penumbra_world = light_radius * (depth - blocker_depth) / blocker_depth.max(1e-6);
+        let radius = (penumbra_world / texel).clamp(1.0, MAX_FILTER_RADIUS_TEXELS);
+        let lit = spiral(radius)
+            .filter(|&offset| map.depth_at(x + offset.x, y + offset.y) >= receiver_at(offset))
+            .count();
         lit as f32 / taps as f32
     }
 }

@@ -94,19 +94,11 @@ pub struct RenderOutput {
 
 #[derive(Clone, Debug, PartialEq)]
 pub enum RenderError {
-    ZeroSize {
-        width: u32,
-        height: u32,
-    },
-    TooLarge {
-        width: u32,
-        height: u32,
-    },
+    ZeroSize { width: u32, height: u32 },
+    TooLarge { width: u32, height: u32 },
     ZeroSamples,
     TooManySamples(u32),
     ThreadPool(String),
-    /// The mode exists in the interface but its integrator is not built yet.
-    ModeNotBuilt(&'static str),
 }
 
 impl std::fmt::Display for RenderError {
@@ -130,9 +122,6 @@ impl std::fmt::Display for RenderError {
                 )
             }
             RenderError::ThreadPool(message) => write!(f, "cannot start worker threads: {message}"),
-            RenderError::ModeNotBuilt(mode) => {
-                write!(f, "--mode {mode} is not built yet; use --mode trace")
-            }
         }
     }
 }
