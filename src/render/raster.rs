@@ -1130,11 +1130,14 @@ fn min_pyramid(depth: &[f32], width: usize, height: usize) -> Vec<MinLevel> {
     while tile <= MAX_MIN_TILE_TEXELS {
         let side = source_width.div_ceil(2);
         let rows = source_height.div_ceil(2);
-        let mut min_depth = vec![f32::INFINITY; side * rows];
-        for y in 0..source_height {
-            for x in 0..source_width {
-                let target = &mut min_depth[(y / 2) * side + x / 2];
-                *target = target.min(source[y * source_width + x]);
+        let mut min_depth = Vec::with_capacity(side * rows);
+        for tile_y in 0..rows {
+            let row_a = &source[2 * tile_y * source_width..][..source_width];
+            let row_b = &source[(2 * tile_y + 1).min(source_height - 1) * source_width..]
+                [..source_width];
+            for tile_x in 0..side {
+                let (x_a, x_b) = (2 * tile_x, (2 * tile_x + 1).min(source_width - 1));
+                min_depth.push(row_a[x_a].min(row_a[x_b]).min(row_b[x_a].min(row_b[x_b])));
             }
         }
         source = min_depth.clone();
@@ -1211,8 +1214,11 @@ impl ShadowMap {
             (Vec3A::Z, Vec3A::X, Vec3A::Y),
             (Vec3A::NEG_Z, Vec3A::NEG_X, Vec3A::Y),
         ];
+        // The six faces are independent: render them in parallel (the
+        // shadow pass is otherwise serial per light).
+        use rayon::prelude::*;
         let maps = faces
-            .iter()
+            .par_iter()
             .map(|&(forward, right, up)| {
                 let view = View {
                     origin: centre,
