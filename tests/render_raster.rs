@@ -252,17 +252,133 @@ fn small_options(mode: RenderMode, threads: usize) -> RenderOptions {
     }
 }
 
+/// PSNR (8-bit sRGB) over the pixels whose `excluded` flag is false.
+fn masked_psnr_8bit(a: &Image, b: &Image, excluded: &[bool]) -> f64 {
+    let (a, b) = (a.to_srgb8(), b.to_srgb8());
+    let mut squared_error = 0.0f64;
+    let mut count = 0usize;
+    for (pixel, _) in excluded
+        .iter()
+        .enumerate()
+        .filter(|(_, excluded)| !**excluded)
+    {
+        for channel in 0..3 {
+            let index = pixel * 3 + channel;
+            squared_error += (a[index] as f64 - b[index] as f64).powi(2);
+            count += 1;
+        }
+    }
+    let mean = squared_error / count.max(1) as f64;
+    if mean == 0.0 {
+        f64::INFINITY
+    } else {
+        10.0 * (255.0f64 * 255.0 / mean).log10()
+    }
+}
+
+/// Pixels where the two images differ by more than `threshold` (8-bit, any
+/// channel), grown by one pixel in every direction (the tent filter's reach).
+fn difference_mask(a: &Image, b: &Image, threshold: u8) -> Vec<bool> {
+    let (width, height) = (a.width as i64, a.height as i64);
+    let (a, b) = (a.to_srgb8(), b.to_srgb8());
+    let differs: Vec<bool> = (0..(width * height) as usize)
+        .map(|pixel| (0..3).any(|c| a[pixel * 3 + c].abs_diff(b[pixel * 3 + c]) > threshold))
+        .collect();
+    let mut grown = vec![false; differs.len()];
+    for y in 0..height {
+        for x in 0..width {
+            if !differs[(y * width + x) as usize] {
+                continue;
+            }
+            for ny in (y - 1).max(0)..=(y + 1).min(height - 1) {
+                for nx in (x - 1).max(0)..=(x + 1).min(width - 1) {
+                    grown[(ny * width + nx) as usize] = true;
+                }
+            }
+        }
+    }
+    grown
+}
+
+/// The scene with every object a flat, self-lit colour of its own (ambient
+/// 1, no lights, black background): trace and raster renders of it differ
+/// only where the tessellated silhouettes differ from the analytic ones.
+fn object_id_scene(scene: &Scene) -> Scene {
+    let mut id_scene = scene.clone();
+    id_scene.lights.clear();
+    id_scene.environment = None;
+    id_scene.settings.ambient = Vec3::ONE;
+    id_scene.settings.background = Vec3::ZERO;
+    id_scene.materials = (0..scene.objects.len())
+        .map(|index| {
+            // Well-separated colours, none dark: index through three coprime strides.
+            let component = |stride: usize, modulus: usize| {
+                0.25 + 0.75 * ((index * stride + 1) % modulus) as f32 / modulus as f32
+            };
+            texl::render::Material::matte(
+                &format!("id{index}"),
+                Vec3::new(component(5, 7), component(3, 11), component(7, 13)),
+            )
+        })
+        .collect();
+    for (index, object) in id_scene.objects.iter_mut().enumerate() {
+        object.material_index = index;
+    }
+    id_scene
+}
+
+/// The scene with each spherical light shrunk to a point light at its
+/// centre: where its trace render differs from the area-lit one is the
+/// penumbra (and the area light's sampling noise).
+fn point_light_scene(scene: &Scene) -> Scene {
+    use texl::render::light::Light;
+    let mut point_scene = scene.clone();
+    for light in &mut point_scene.lights {
+        if let Light::Sphere {
+            centre, intensity, ..
+        } = *light
+        {
+            *light = Light::Point {
+                position: centre,
+                intensity,
+            };
+        }
+    }
+    point_scene
+}
+
 /// Trace vs raster on the example scenes that have no mirror or glass
-/// (raster mode has neither). What legitimately differs: the polygonal
-/// silhouettes (a tenth of a pixel of chord error), the shadow-map
-/// penumbrae (PCSS from the light's centre against the tracer's sampled
-/// sphere, and Reeves' stochastic taps add their own noise) and the
-/// unfiltered checker near the horizon, where a last-bit change of P flips
-/// a cell. Measured at 240×180×16 (8-bit sRGB): checker_sphere 29.9 dB,
-/// meshes 25.9 dB; the bounds leave ~2 dB of margin.
+/// (raster mode has neither), PSNR (8-bit sRGB, 240×180×16) over three
+/// pixel sets:
+///
+/// - **all** pixels;
+/// - **masked**: without the pixels where the two integrators legitimately
+///   differ, each mask found from renders that do not involve the
+///   comparison itself: (1) silhouettes, where a flat-colour object-ID
+///   render differs between trace and raster (tessellated outlines of the
+///   analytic shapes); (2) penumbrae, where the tracer's render with the
+///   spherical lights shrunk to points differs from the area-lit one by
+///   more than 16 levels (PCSS from the light's centre cannot match
+///   sampled shadow rays there); (3) unconverged pixels, where two tracer
+///   renders with different seeds differ by more than 4 levels (the
+///   reference's own noise: penumbra sampling, and the unfiltered checker
+///   aliasing towards the horizon);
+/// - **hard shadows**: both integrators with point lights, silhouettes and
+///   unconverged pixels masked: shadow map against shadow ray where both
+///   have a single answer.
+///
+/// Measured on this branch (2 threads): checker_sphere 42.8 dB all, 58.1 dB
+/// masked (29 % excluded), 70.8 dB hard shadows; meshes 41.4 / 55.2 (15 %
+/// excluded) / 66.7 dB. (Before the fix of the orthographic shadow map,
+/// whose clamped edge texels shadowed the far ground from the directional
+/// light, these were 30.1 and 26.0 dB over all pixels.) Bounds leave
+/// ~1.5–2 dB of margin.
 #[test]
 fn raster_agrees_with_trace_on_mirror_free_examples() {
-    for (name, min_psnr) in [("checker_sphere.toml", 28.0), ("meshes.toml", 24.0)] {
+    for (name, min_all, min_masked, min_hard) in [
+        ("checker_sphere.toml", 41.0, 56.0, 68.0),
+        ("meshes.toml", 39.5, 53.0, 64.5),
+    ] {
         let scene = load_scene(&examples_dir().join(name), &NoTextureCompiler).unwrap();
         assert!(
             scene
@@ -271,11 +387,67 @@ fn raster_agrees_with_trace_on_mirror_free_examples() {
                 .all(|m| m.mirror == Vec3::ZERO && m.transmission == Vec3::ZERO),
             "{name} has a mirror or glass"
         );
-        let traced = render_scene(&scene, &small_options(RenderMode::Trace, 2)).unwrap();
-        let rasterized = render_scene(&scene, &small_options(RenderMode::Raster, 2)).unwrap();
-        let psnr = psnr_8bit(&traced.image, &rasterized.image);
-        eprintln!("{name}: trace vs raster PSNR {psnr:.2} dB");
-        assert!(psnr >= min_psnr, "{name}: PSNR {psnr:.2} dB < {min_psnr}");
+        let render = |scene: &Scene, mode| render_scene(scene, &small_options(mode, 2)).unwrap();
+        let traced = render(&scene, RenderMode::Trace).image;
+        let rasterized = render(&scene, RenderMode::Raster).image;
+
+        let id_scene = object_id_scene(&scene);
+        let silhouettes = difference_mask(
+            &render(&id_scene, RenderMode::Trace).image,
+            &render(&id_scene, RenderMode::Raster).image,
+            2,
+        );
+        let point_scene = point_light_scene(&scene);
+        let point_traced = render(&point_scene, RenderMode::Trace).image;
+        let penumbrae = difference_mask(&traced, &point_traced, 16);
+        let mut reseeded = scene.clone();
+        reseeded.settings.seed ^= 0x5eed;
+        let unconverged = difference_mask(&traced, &render(&reseeded, RenderMode::Trace).image, 4);
+        let fraction =
+            |mask: &[bool]| mask.iter().filter(|&&e| e).count() as f64 / mask.len() as f64;
+        let excluded: Vec<bool> = (0..silhouettes.len())
+            .map(|pixel| silhouettes[pixel] || penumbrae[pixel] || unconverged[pixel])
+            .collect();
+        let excluded_fraction = fraction(&excluded);
+        eprintln!(
+            "{name}: masks: silhouettes {:.1} %, penumbrae {:.1} %, unconverged {:.1} %",
+            100.0 * fraction(&silhouettes),
+            100.0 * fraction(&penumbrae),
+            100.0 * fraction(&unconverged)
+        );
+
+        let psnr_all = psnr_8bit(&traced, &rasterized);
+        let psnr_masked = masked_psnr_8bit(&traced, &rasterized, &excluded);
+        let silhouettes_or_unconverged: Vec<bool> = (0..silhouettes.len())
+            .map(|pixel| silhouettes[pixel] || unconverged[pixel])
+            .collect();
+        let psnr_hard = masked_psnr_8bit(
+            &point_traced,
+            &render(&point_scene, RenderMode::Raster).image,
+            &silhouettes_or_unconverged,
+        );
+        eprintln!(
+            "{name}: trace vs raster PSNR {psnr_all:.2} dB all pixels, {psnr_masked:.2} dB \
+             without silhouettes, penumbrae and unconverged pixels ({:.1} % excluded), {psnr_hard:.2} dB \
+             with point lights (hard shadows; silhouettes and unconverged pixels excluded)",
+            100.0 * excluded_fraction
+        );
+        assert!(
+            excluded_fraction < 0.35,
+            "{name}: mask covers {excluded_fraction}"
+        );
+        assert!(
+            psnr_all >= min_all,
+            "{name}: PSNR {psnr_all:.2} dB < {min_all}"
+        );
+        assert!(
+            psnr_masked >= min_masked,
+            "{name}: masked PSNR {psnr_masked:.2} dB < {min_masked}"
+        );
+        assert!(
+            psnr_hard >= min_hard,
+            "{name}: hard-shadow PSNR {psnr_hard:.2} dB < {min_hard}"
+        );
     }
 }
 

@@ -1133,8 +1133,8 @@ fn min_pyramid(depth: &[f32], width: usize, height: usize) -> Vec<MinLevel> {
         let mut min_depth = Vec::with_capacity(side * rows);
         for tile_y in 0..rows {
             let row_a = &source[2 * tile_y * source_width..][..source_width];
-            let row_b = &source[(2 * tile_y + 1).min(source_height - 1) * source_width..]
-                [..source_width];
+            let row_b =
+                &source[(2 * tile_y + 1).min(source_height - 1) * source_width..][..source_width];
             for tile_x in 0..side {
                 let (x_a, x_b) = (2 * tile_x, (2 * tile_x + 1).min(source_width - 1));
                 min_depth.push(row_a[x_a].min(row_a[x_b]).min(row_b[x_a].min(row_b[x_b])));
@@ -1281,6 +1281,17 @@ impl ShadowMap {
         let Some((x, y, depth)) = map.project(p) else {
             return 1.0;
         };
+        // The orthographic map covers the finite objects' footprint along
+        // the light; a point outside it has no finite occluder between it
+        // and the light. Without this test its taps read the clamped edge
+        // texels, where the ground plane's own depth shadowed the whole far
+        // ground from the directional light (29 levels darker than the
+        // tracer across meshes.toml's horizon band).
+        if !map.view.perspective
+            && !(x >= 0.0 && y >= 0.0 && x < map.view.width as f32 && y < map.view.height as f32)
+        {
+            return 1.0;
+        }
         let texel = map.texel_world_size(depth);
         // The receiver plane's depth gradient in texels, from two tangent steps.
         let (tangent, bitangent) = orthonormal_basis(ng);
