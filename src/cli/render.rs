@@ -6,8 +6,10 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
+use texl::render::bump::BumpMethod;
 use texl::render::default_scene::{DefaultObject, default_scene};
 use texl::render::film::OutputFormat;
+use texl::render::stats::{SceneStats, TextureStats};
 use texl::render::{
     RenderMode, RenderOptions, TextureCompiler, TextureRequest, load_scene, render_scene,
     write_image,
@@ -44,6 +46,11 @@ pub struct RenderArgs {
     /// A texture parameter, name=value (a number, true/false, or x,y,z).
     #[arg(long = "set", value_name = "NAME=VALUE")]
     pub set: Vec<String>,
+    /// After the summary, print what each material's program costs (before
+    /// and after specialisation, the globals it reads) and what the render
+    /// built or skipped (image pyramids, BVHs, shadow maps, bump work).
+    #[arg(long)]
+    pub stats: bool,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -181,5 +188,127 @@ pub fn run(args: RenderArgs) -> ExitCode {
         stats.rays,
         stats.shadow_rays,
     );
+    if args.stats {
+        let mode = match args.mode {
+            ModeArg::Trace => RenderMode::Trace,
+            ModeArg::Raster => RenderMode::Raster,
+        };
+        eprint!(
+            "{}",
+            format_stats(&SceneStats::collect(&scene, stats), mode)
+        );
+    }
     ExitCode::SUCCESS
+}
+
+/// The `--stats` report, one `stats:` line per fact (shared with `animate`).
+pub fn format_stats(stats: &SceneStats, mode: RenderMode) -> String {
+    use std::fmt::Write;
+    let mut text = String::new();
+    let yes_no = |flag: bool| if flag { "yes" } else { "no" };
+    for material in &stats.materials {
+        let objects = match material.objects {
+            1 => "1 object".to_string(),
+            count => format!("{count} objects"),
+        };
+        let bump = match material.bump_method {
+            None => String::new(),
+            Some(BumpMethod::FiniteDifference) => ", bump by finite differences".into(),
+            Some(BumpMethod::AutomaticDifferentiation) => ", bump by AD".into(),
+        };
+        let texture = match &material.texture {
+            None => "no texture".to_string(),
+            Some(TextureStats::Native { outputs }) => {
+                format!("native texture ({outputs} outputs)")
+            }
+            Some(TextureStats::Image { path, pyramid }) => match pyramid {
+                Some(pyramid) => format!(
+                    "image {} ({}x{}, {} pyramid levels built)",
+                    path.display(),
+                    pyramid.width,
+                    pyramid.height,
+                    pyramid.levels
+                ),
+                None => format!("image {} (never looked up: not loaded)", path.display()),
+            },
+            Some(TextureStats::Program(program)) => {
+                format!(
+                    "texture `{}` from {}",
+                    program.texture_name,
+                    program.source.display()
+                )
+            }
+        };
+        let _ = writeln!(
+            text,
+            "stats: material `{}` ({objects}{bump}): {texture}",
+            material.name
+        );
+        if let Some(TextureStats::Program(program)) = &material.texture {
+            let dropped = if program.outputs_dropped.is_empty() {
+                String::new()
+            } else {
+                format!(" (dropped unbound: {})", program.outputs_dropped.join(", "))
+            };
+            let _ = writeln!(
+                text,
+                "stats:   instructions {} unspecialised -> {} parameters folded -> {} unbound outputs removed{dropped}",
+                program.instructions_unspecialised,
+                program.instructions_parameters_folded,
+                program.instructions,
+            );
+            let globals = if program.globals_read.is_empty() {
+                "nothing".to_string()
+            } else {
+                program.globals_read.join(", ")
+            };
+            let gradient = match program.gradient_instructions {
+                Some(count) => format!("{count} instructions"),
+                None => "none".into(),
+            };
+            let _ = writeln!(
+                text,
+                "stats:   computes {}; reads {globals}; footprint slice: {}; 4D noise: {}; gradient program: {gradient}",
+                program.outputs_kept.join(", "),
+                yes_no(program.footprint_slice),
+                yes_no(program.uses_4d_noise),
+            );
+        }
+    }
+    let images = &stats.images;
+    let _ = writeln!(
+        text,
+        "stats: images: {} image textures, {} loaded, {} pyramid levels built",
+        images.textures, images.loaded, images.pyramid_levels
+    );
+    let meshes = &stats.meshes;
+    let _ = writeln!(
+        text,
+        "stats: meshes: {} BVHs built over {} triangles; {} analytic objects need none",
+        meshes.bvhs_built, meshes.triangles, meshes.analytic_objects
+    );
+    let shadow_maps = &stats.shadow_maps;
+    let _ = match mode {
+        RenderMode::Raster => writeln!(
+            text,
+            "stats: shadow maps: {} built ({} depth maps), {} skipped (nothing to shadow)",
+            shadow_maps.built, shadow_maps.depth_maps, shadow_maps.skipped
+        ),
+        _ => writeln!(
+            text,
+            "stats: shadow maps: none (trace mode casts shadow rays)"
+        ),
+    };
+    let bump = &stats.bump;
+    let _ = writeln!(
+        text,
+        "stats: bump: {} batches bumped, {} extra FD evaluations, {} AD fallbacks",
+        bump.batches, bump.extra_evaluations, bump.ad_fallback_batches
+    );
+    let _ = writeln!(
+        text,
+        "stats: non-finite samples: {} NaN, {} infinite (replaced by black)",
+        stats.nan_samples, stats.infinite_samples
+    );
+    text
 }

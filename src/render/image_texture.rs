@@ -184,6 +184,18 @@ impl SurfaceTexture for ImageSurfaceTexture {
         &self.outputs
     }
 
+    /// The pyramid is reported only once something was shaded with it.
+    fn stats(&self) -> super::stats::TextureStats {
+        super::stats::TextureStats::Image {
+            path: self.path.clone(),
+            pyramid: self.mipmap.get().map(|mipmap| super::stats::PyramidStats {
+                width: mipmap.width(),
+                height: mipmap.height(),
+                levels: mipmap.n_levels(),
+            }),
+        }
+    }
+
     fn evaluate(&self, batch: &ShadingBatch, out: &mut TextureOutputs) {
         let mipmap = self.mipmap();
         for lane in 0..batch.len() {

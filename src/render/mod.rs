@@ -21,6 +21,7 @@ pub mod scene_file;
 pub mod shading;
 pub mod shape;
 pub mod slice;
+pub mod stats;
 pub mod texl_texture;
 pub mod trace;
 

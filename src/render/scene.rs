@@ -102,7 +102,64 @@ impl Material {
             bump: find(&["height", "bump"]).filter(|&i| outputs[i].kind == OutputKind::Float),
         };
         self.texture = Some(texture);
+        // A texture that cannot be narrowed keeps every output; the only
+        // error possible here is a bug, and the full texture still works.
+        let _ = self.specialise_texture_to_bindings();
         self
+    }
+
+    /// The bind stage's last step: re-specialise the texture on the outputs
+    /// this material binds (diffuse, specular, roughness, opacity, bump), so
+    /// that whatever only the unbound outputs needed is dead code
+    /// (`ir::specialise`), and point the bindings at the narrowed texture's
+    /// outputs, by name. Each material owns its texture (a script bound by
+    /// two materials is compiled for each, with that material's parameters
+    /// and outputs), so no union is needed. A texture that cannot drop
+    /// outputs (native, image) is kept as it is.
+    pub fn specialise_texture_to_bindings(&mut self) -> Result<(), String> {
+        let Some(texture) = &self.texture else {
+            return Ok(());
+        };
+        let outputs = texture.outputs();
+        let bindings = self.bindings;
+        let slots = [
+            bindings.diffuse,
+            bindings.specular,
+            bindings.roughness,
+            bindings.opacity,
+            bindings.bump,
+        ];
+        let used: Vec<&str> = outputs
+            .iter()
+            .enumerate()
+            .filter(|(index, _)| slots.contains(&Some(*index)))
+            .map(|(_, output)| output.name.as_str())
+            .collect();
+        let Some(narrowed) = texture.with_only_outputs(&used) else {
+            return Ok(());
+        };
+        let narrowed = narrowed?;
+        let remap = |slot: Option<usize>| -> Result<Option<usize>, String> {
+            let Some(index) = slot else {
+                return Ok(None);
+            };
+            let name = &outputs[index].name;
+            narrowed
+                .outputs()
+                .iter()
+                .position(|output| &output.name == name)
+                .map(Some)
+                .ok_or_else(|| format!("the specialised texture lost output `{name}`"))
+        };
+        self.bindings = MaterialBindings {
+            diffuse: remap(bindings.diffuse)?,
+            specular: remap(bindings.specular)?,
+            roughness: remap(bindings.roughness)?,
+            opacity: remap(bindings.opacity)?,
+            bump: remap(bindings.bump)?,
+        };
+        self.texture = Some(narrowed);
+        Ok(())
     }
 }
 

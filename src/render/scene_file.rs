@@ -887,7 +887,18 @@ fn build_material(
         if section.bind.is_none() {
             material = material.with_texture_by_convention(texture);
         } else {
+            // The bindings are resolved against every output the script
+            // declares (so errors name them all); then the texture is
+            // re-specialised on the bound ones, the rest being dead code.
             material.texture = Some(texture);
+            material
+                .specialise_texture_to_bindings()
+                .map_err(|message| {
+                    error_at(
+                        section.texture.as_ref().map(Spanned::span),
+                        format!("material `{name}`: {message}"),
+                    )
+                })?;
         }
     }
     Ok(material)

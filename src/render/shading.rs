@@ -287,6 +287,26 @@ pub trait SurfaceTexture: Send + Sync {
     ) -> bool {
         false
     }
+
+    /// This texture computing only the outputs named in `used` (the ones a
+    /// material binds), so that whatever only the other outputs needed is
+    /// dead code. `None` when the texture cannot drop outputs (a native
+    /// texture computes them all anyway) or already computes exactly
+    /// `used`; the bind stage then keeps it as it is. Errors are
+    /// human-readable diagnostics.
+    fn with_only_outputs(
+        &self,
+        _used: &[&str],
+    ) -> Option<Result<std::sync::Arc<dyn SurfaceTexture>, String>> {
+        None
+    }
+
+    /// What the texture is and costs, for `texl render --stats`.
+    fn stats(&self) -> super::stats::TextureStats {
+        super::stats::TextureStats::Native {
+            outputs: self.outputs().len(),
+        }
+    }
 }
 
 /// A texture with one colour output, `color`, the same everywhere.

@@ -13,17 +13,18 @@
 //! world space, `uv` the surface parameterisation, `footprint` the sample's
 //! width in object space.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, OnceLock};
 
 use crate::ir::specialise::Specialisation;
-use crate::ir::{Constant, ParamInfo, ScalarType};
+use crate::ir::{Constant, GlobalLane, ParamInfo, ScalarType};
 use crate::render::scene_file::{ParameterValue, TextureCompiler, TextureRequest};
 use crate::render::shading::{
     OutputDesc, OutputKind, SHADING_BATCH_SIZE, ShadingBatch, SurfaceTexture, TextureOutputs,
 };
+use crate::render::stats::{ProgramStats, TextureStats, globals_read};
 use crate::syntax::source::FileSystemLoader;
-use crate::vm::{CompileError, Program, Scratch};
+use crate::vm::{CompileError, CompiledTexture, Program, Scratch};
 
 /// VM lanes per run: the shading batch is evaluated in runs of this many.
 const VM_LANES: usize = 32;
@@ -53,9 +54,23 @@ struct Workspace {
     outputs: Vec<Vec<f32>>,
 }
 
+/// The texture before specialisation and the material's parameter values:
+/// kept so that the bind stage can re-specialise on the outputs a material
+/// binds (`SurfaceTexture::with_only_outputs`) and `--stats` can count what
+/// specialisation removed.
+struct Unspecialised {
+    compiled: CompiledTexture,
+    source: PathBuf,
+    bindings: Vec<(String, Vec<Constant>)>,
+    /// Instruction count with the parameters folded and every output kept.
+    instructions_parameters_folded: usize,
+}
+
 /// A compiled, specialised texture ready for the renderer.
 pub struct VmTexture {
     program: Program,
+    /// `None` for a texture built from a bare [`Program`].
+    unspecialised: Option<Arc<Unspecialised>>,
     outputs: Vec<OutputDesc>,
     /// Lanes per output (1 for float, 3 for colour), in `outputs` order.
     output_lanes: Vec<usize>,
@@ -102,11 +117,60 @@ impl VmTexture {
         let program = compiled
             .texture
             .specialise(&Specialisation {
-                bindings,
+                bindings: bindings.clone(),
                 used_outputs: None,
             })
             .map_err(|error| format!("{error:?}"))?;
-        Self::from_program(program)
+        let unspecialised = Arc::new(Unspecialised {
+            instructions_parameters_folded: program.counts().instructions,
+            compiled: compiled.texture,
+            source: path.to_path_buf(),
+            bindings,
+        });
+        let mut texture = Self::from_program(program)?;
+        texture.unspecialised = Some(unspecialised);
+        Ok(texture)
+    }
+
+    /// This texture re-specialised to compute only `used` (display names,
+    /// as [`SurfaceTexture::outputs`] gives them), in the order the texture
+    /// declares them. `Ok(None)` when it cannot be (built from a bare
+    /// program) or would not change.
+    pub fn specialised_to_outputs(&self, used: &[&str]) -> Result<Option<VmTexture>, String> {
+        let Some(unspecialised) = &self.unspecialised else {
+            return Ok(None);
+        };
+        for name in used {
+            if !self.outputs.iter().any(|output| output.name == *name) {
+                let known: Vec<&str> = self.outputs.iter().map(|o| o.name.as_str()).collect();
+                return Err(format!(
+                    "the texture has no output `{name}` (it has: {})",
+                    known.join(", ")
+                ));
+            }
+        }
+        // Display names back to the script's names (a single unnamed output
+        // is shown as `color` or `value`), in declaration order.
+        let kept: Vec<String> = self
+            .outputs
+            .iter()
+            .zip(self.program.outputs())
+            .filter(|(desc, _)| used.contains(&desc.name.as_str()))
+            .map(|(_, layout)| layout.name.clone())
+            .collect();
+        if kept.len() == self.outputs.len() {
+            return Ok(None);
+        }
+        let program = unspecialised
+            .compiled
+            .specialise(&Specialisation {
+                bindings: unspecialised.bindings.clone(),
+                used_outputs: Some(kept),
+            })
+            .map_err(|error| error.to_string())?;
+        let mut texture = Self::from_program(program)?;
+        texture.unspecialised = Some(Arc::clone(unspecialised));
+        Ok(Some(texture))
     }
 
     /// Wrap an already specialised program. Outputs must be `float` or
@@ -115,11 +179,7 @@ impl VmTexture {
         let mut outputs = Vec::new();
         let mut output_lanes = Vec::new();
         for output in program.outputs() {
-            let name = if output.name.is_empty() {
-                "color".to_string()
-            } else {
-                output.name.clone()
-            };
+            let name = display_name(&output.name, &output.type_name);
             let kind = match output.lanes.len() {
                 1 if output.type_name == "float" => OutputKind::Float,
                 3 => OutputKind::Color,
@@ -130,17 +190,12 @@ impl VmTexture {
                     ));
                 }
             };
-            // A single float output is the texture's value; name it so.
-            let name = if output.name.is_empty() && kind == OutputKind::Float {
-                "value".to_string()
-            } else {
-                name
-            };
             outputs.push(OutputDesc::new(name, kind));
             output_lanes.push(output.lanes.len());
         }
         Ok(Self {
             program,
+            unspecialised: None,
             outputs,
             output_lanes,
             workspaces: Mutex::new(Vec::new()),
@@ -165,6 +220,16 @@ impl VmTexture {
             globals: std::array::from_fn(|_| Vec::with_capacity(SHADING_BATCH_SIZE)),
             outputs: vec![Vec::with_capacity(SHADING_BATCH_SIZE); self.program.output_lane_count()],
         })
+    }
+}
+
+/// The name a material binds an output by: the script's field name, or for
+/// a texture returning a single value, `value` (a float) or `color`.
+fn display_name(script_name: &str, type_name: &str) -> String {
+    match (script_name, type_name) {
+        ("", "float") => "value".to_string(),
+        ("", _) => "color".to_string(),
+        (name, _) => name.to_string(),
     }
 }
 
@@ -211,6 +276,63 @@ fn parameter_constants(param: &ParamInfo, value: &ParameterValue) -> Result<Vec<
 impl SurfaceTexture for VmTexture {
     fn outputs(&self) -> &[OutputDesc] {
         &self.outputs
+    }
+
+    fn with_only_outputs(&self, used: &[&str]) -> Option<Result<Arc<dyn SurfaceTexture>, String>> {
+        match self.specialised_to_outputs(used) {
+            Ok(None) => None,
+            Ok(Some(texture)) => Some(Ok(Arc::new(texture))),
+            Err(error) => Some(Err(error)),
+        }
+    }
+
+    fn stats(&self) -> TextureStats {
+        let code = self.program.code();
+        let mut lanes_read = [false; 13];
+        for lane in GlobalLane::ALL {
+            lanes_read[lane.index()] = code.globals[lane.index()].is_some();
+        }
+        let instructions = self.program.counts().instructions;
+        let outputs_kept: Vec<String> = self.outputs.iter().map(|o| o.name.clone()).collect();
+        let (texture_name, source, instructions_unspecialised, folded, dropped) =
+            match &self.unspecialised {
+                Some(origin) => {
+                    let dropped = origin
+                        .compiled
+                        .outputs()
+                        .iter()
+                        .map(|o| display_name(&o.name, &o.type_name))
+                        .filter(|name| !outputs_kept.contains(name))
+                        .collect();
+                    (
+                        origin.compiled.name().to_string(),
+                        origin.source.clone(),
+                        origin.compiled.unspecialised().counts().instructions,
+                        origin.instructions_parameters_folded,
+                        dropped,
+                    )
+                }
+                None => (
+                    String::new(),
+                    PathBuf::new(),
+                    instructions,
+                    instructions,
+                    Vec::new(),
+                ),
+            };
+        TextureStats::Program(ProgramStats {
+            texture_name,
+            source,
+            instructions_unspecialised,
+            instructions_parameters_folded: folded,
+            instructions,
+            outputs_kept,
+            outputs_dropped: dropped,
+            globals_read: globals_read(&lanes_read),
+            footprint_slice: lanes_read[GlobalLane::Footprint.index()],
+            uses_4d_noise: self.program.uses_4d_noise(),
+            gradient_instructions: None,
+        })
     }
 
     fn evaluate(&self, batch: &ShadingBatch, out: &mut TextureOutputs) {

@@ -58,6 +58,10 @@ pub struct RenderOptions {
     pub time: Option<f32>,
     /// Called with the number of image rows just finished, from any thread.
     pub progress: Option<Arc<dyn Fn(u32) + Send + Sync>>,
+    /// Raster mode: render every light's shadow Z-buffer, even those
+    /// `raster::shadow_map_needed` proves unnecessary (for testing that
+    /// skipping them changes nothing).
+    pub build_every_shadow_map: bool,
 }
 
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -77,6 +81,8 @@ pub struct RenderStats {
     /// The bump stage (Watt §8.4): batches bumped, extra FD evaluations,
     /// and AD requests that fell back to finite differences.
     pub bump: super::bump::BumpStats,
+    /// Raster mode's shadow Z-buffers, built and skipped (zero when tracing).
+    pub shadow_maps: super::stats::ShadowMapStats,
     pub elapsed: Duration,
 }
 
@@ -196,6 +202,7 @@ pub fn render_scene(scene: &Scene, options: &RenderOptions) -> Result<RenderOutp
         seed: scene.settings.seed,
         max_depth: options.max_depth.unwrap_or(scene.settings.max_depth),
         time: options.time.unwrap_or(scene.settings.time),
+        build_every_shadow_map: options.build_every_shadow_map,
     };
     let (image, mut stats) = match options.mode {
         RenderMode::Trace => {
@@ -239,6 +246,8 @@ pub(crate) struct TraceContext<'a> {
     pub seed: u64,
     pub max_depth: u32,
     pub time: f32,
+    /// See [`RenderOptions::build_every_shadow_map`].
+    pub build_every_shadow_map: bool,
 }
 
 /// One ray of a wavefront, and whose sample it adds to.

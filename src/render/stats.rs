@@ -1,0 +1,212 @@
+//! What a render computed and what it skipped: the data behind
+//! `texl render --stats` (issue #7, "compute only what the scene requires").
+//!
+//! The library gathers it ([`SceneStats::collect`]); the CLI only formats
+//! it. Per material: the texture's instruction counts before and after
+//! specialisation (parameters folded, outputs no input binds removed), the
+//! shading globals the specialised program reads, and whether it carries a
+//! footprint slice (band-limited noise) or a gradient program (AD bump).
+//! Per scene: image pyramids actually built, BVHs and their triangles,
+//! shadow maps built and skipped, the bump stage's extra work, and the
+//! NaN / ∞ samples the film replaced.
+
+use std::path::PathBuf;
+
+use super::bump::{BumpMethod, BumpStats};
+use super::scene::Scene;
+use super::shape::Shape;
+use super::trace::RenderStats;
+
+/// What a `.texl` program costs after the bind stage, and what it was before.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ProgramStats {
+    /// The texture's name in its script.
+    pub texture_name: String,
+    /// The script the texture came from.
+    pub source: PathBuf,
+    /// Bytecode instructions with parameters left as run-time registers and
+    /// every output kept (`texl disasm`'s "before specialisation").
+    pub instructions_unspecialised: usize,
+    /// Instructions with the material's parameters (and defaults) folded in,
+    /// every output still kept.
+    pub instructions_parameters_folded: usize,
+    /// Instructions of the program that runs: parameters folded and the
+    /// outputs no material input binds removed as dead code.
+    pub instructions: usize,
+    /// The outputs the program computes (display names, as materials bind them).
+    pub outputs_kept: Vec<String>,
+    /// The script's outputs that no input binds, removed by specialisation.
+    pub outputs_dropped: Vec<String>,
+    /// The shading globals the specialised program reads, by their language
+    /// names: a subset of `P`, `N`, `I`, `uv`, `time`, `footprint`, in that order.
+    pub globals_read: Vec<&'static str>,
+    /// Whether the program reads the sample footprint: the footprint slice
+    /// `ir::footprint` builds for band-limited noise (or a direct read of
+    /// the `footprint` global). Absent means no derivative lanes at all.
+    pub footprint_slice: bool,
+    /// Whether any 4D (`noise(p, t)`-style) noise survived specialisation.
+    pub uses_4d_noise: bool,
+    /// Instructions of the gradient program for an AD bump, when the texture
+    /// has one (`None`: no gradient program; AD requests fall back to FD).
+    pub gradient_instructions: Option<usize>,
+}
+
+/// A loaded image pyramid.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PyramidStats {
+    pub width: u32,
+    pub height: u32,
+    pub levels: usize,
+}
+
+/// What a texture is, for the statistics.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum TextureStats {
+    /// A built-in Rust texture (constant, checker, height fields, tests).
+    Native { outputs: usize },
+    /// An image texture; `pyramid` is `None` while nothing has been shaded
+    /// with it (images load on first lookup).
+    Image {
+        path: PathBuf,
+        pyramid: Option<PyramidStats>,
+    },
+    /// A `.texl` texture compiled to bytecode.
+    Program(ProgramStats),
+}
+
+/// One material of the scene.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MaterialStats {
+    pub name: String,
+    /// Objects that use the material.
+    pub objects: usize,
+    /// The bump method when the material binds a bump output.
+    pub bump_method: Option<BumpMethod>,
+    pub texture: Option<TextureStats>,
+}
+
+/// Image textures of the scene (environment maps not included).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ImageStats {
+    /// Image textures bound by some material.
+    pub textures: usize,
+    /// Of those, the ones whose pyramid was built (something was shaded with them).
+    pub loaded: usize,
+    /// Pyramid levels over the loaded images.
+    pub pyramid_levels: usize,
+}
+
+/// Triangle meshes and their BVHs; analytic shapes need none.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct MeshStats {
+    /// Distinct meshes (objects sharing a mesh count once).
+    pub meshes: usize,
+    /// BVHs built over them.
+    pub bvhs_built: usize,
+    pub triangles: usize,
+    /// Objects with an analytic shape (no BVH, no tessellation in trace mode).
+    pub analytic_objects: usize,
+}
+
+/// Shadow Z-buffers of a raster render (a trace render uses shadow rays and
+/// builds none).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ShadowMapStats {
+    /// Lights whose shadow map was rendered.
+    pub built: u32,
+    /// Lights whose shadow map was skipped because nothing in the scene can
+    /// shadow what the light shines on (`raster::shadow_map_needed`).
+    pub skipped: u32,
+    /// Depth maps rendered over the built lights (6 per cube map, 1 per
+    /// orthographic map).
+    pub depth_maps: u32,
+}
+
+/// Everything `--stats` prints, gathered after a render.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SceneStats {
+    pub materials: Vec<MaterialStats>,
+    pub images: ImageStats,
+    pub meshes: MeshStats,
+    pub shadow_maps: ShadowMapStats,
+    pub bump: BumpStats,
+    pub nan_samples: u64,
+    pub infinite_samples: u64,
+}
+
+impl SceneStats {
+    /// Gathers the statistics of `scene` after `render` (image pyramids are
+    /// counted as loaded only once the render has shaded with them).
+    pub fn collect(scene: &Scene, render: &RenderStats) -> SceneStats {
+        let mut images = ImageStats::default();
+        let materials = scene
+            .materials
+            .iter()
+            .enumerate()
+            .map(|(index, material)| {
+                let texture = material.texture.as_ref().map(|texture| texture.stats());
+                if let Some(TextureStats::Image { pyramid, .. }) = &texture {
+                    images.textures += 1;
+                    if let Some(pyramid) = pyramid {
+                        images.loaded += 1;
+                        images.pyramid_levels += pyramid.levels;
+                    }
+                }
+                MaterialStats {
+                    name: material.name.clone(),
+                    objects: scene
+                        .objects
+                        .iter()
+                        .filter(|object| object.material_index == index)
+                        .count(),
+                    bump_method: material.bindings.bump.map(|_| material.bump.method),
+                    texture,
+                }
+            })
+            .collect();
+        let mut meshes = MeshStats::default();
+        let mut seen: Vec<*const super::shape::MeshShape> = Vec::new();
+        for object in &scene.objects {
+            match &object.shape {
+                Shape::Mesh(mesh_shape) => {
+                    let pointer = std::sync::Arc::as_ptr(mesh_shape);
+                    if !seen.contains(&pointer) {
+                        seen.push(pointer);
+                        meshes.meshes += 1;
+                        meshes.bvhs_built += 1;
+                        meshes.triangles += mesh_shape.mesh.triangle_count();
+                    }
+                }
+                _ => meshes.analytic_objects += 1,
+            }
+        }
+        SceneStats {
+            materials,
+            images,
+            meshes,
+            shadow_maps: render.shadow_maps,
+            bump: render.bump,
+            nan_samples: render.nan_samples,
+            infinite_samples: render.infinite_samples,
+        }
+    }
+}
+
+/// The language names of the globals a program reads, from its per-lane
+/// global registers (`vm::Code::globals`, indexed by `ir::GlobalLane`).
+pub fn globals_read(lanes_read: &[bool; 13]) -> Vec<&'static str> {
+    use crate::ir::GlobalLane as G;
+    let groups: [(&'static str, &[G]); 6] = [
+        ("P", &[G::Px, G::Py, G::Pz]),
+        ("N", &[G::Nx, G::Ny, G::Nz]),
+        ("I", &[G::Ix, G::Iy, G::Iz]),
+        ("uv", &[G::U, G::V]),
+        ("time", &[G::Time]),
+        ("footprint", &[G::Footprint]),
+    ];
+    groups
+        .iter()
+        .filter(|(_, lanes)| lanes.iter().any(|lane| lanes_read[lane.index()]))
+        .map(|(name, _)| *name)
+        .collect()
+}
