@@ -470,6 +470,12 @@ fn scene_stats_count_meshes_and_images() {
     assert!(stats.meshes.bvhs_built >= 1 && triangles > 0);
     assert!(stats.meshes.triangles <= triangles);
     assert_eq!(stats.shadow_maps.built + stats.shadow_maps.skipped, 0);
+    // Raster mode never queries a BVH, so a fresh load builds none.
+    let meshes = texl::render::load_scene(&examples().join("meshes.toml"), &VmTextureCompiler)
+        .unwrap_or_else(|error| panic!("{error}"));
+    let (_, stats) = raster(&meshes, false);
+    assert_eq!(stats.meshes.bvhs_built, 0);
+    assert!(stats.meshes.meshes >= 1 && stats.shadow_maps.built >= 1);
 
     let mip = texl::render::load_scene(
         &examples().join("checkerboard_mip.toml"),
@@ -519,9 +525,23 @@ fn render_stats_flag_prints_the_per_material_report() {
         has("material `texture` (1 object, bump by finite differences): texture `stone`"),
         "{stderr}"
     );
+    // The counts themselves belong to the optimiser; their order does not.
+    let counts_line = report
+        .iter()
+        .find(|line| line.contains("instructions: "))
+        .unwrap_or_else(|| panic!("no instruction counts in:\n{stderr}"));
     assert!(
-        has("unbound outputs removed (dropped unbound: moss)"),
-        "{stderr}"
+        counts_line.ends_with("run (unbound outputs removed: moss)"),
+        "{counts_line}"
+    );
+    let counts: Vec<usize> = counts_line
+        .split(|c: char| !c.is_ascii_digit())
+        .filter(|word| !word.is_empty())
+        .map(|word| word.parse().unwrap())
+        .collect();
+    assert!(
+        counts.len() == 3 && counts[0] >= counts[1] && counts[1] > counts[2],
+        "{counts_line}"
     );
     assert!(
         has("computes color, height; reads P, footprint; footprint slice: yes; 4D noise: no"),

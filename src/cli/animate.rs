@@ -68,6 +68,10 @@ pub struct AnimateArgs {
     /// flame.gif, or a PNG sequence such as frames/flame_%04d.png.
     #[arg(short = 'o', long, default_value = "animation.gif")]
     pub output: String,
+    /// After the summary, print what each material's program costs and
+    /// what the scene built (as `texl render --stats`).
+    #[arg(long)]
+    pub stats: bool,
 }
 
 fn parse_colour(text: &str) -> Result<glam::Vec3, String> {
@@ -267,5 +271,18 @@ pub fn run(args: AnimateArgs) -> ExitCode {
         stats.elapsed.as_secs_f64(),
         stats.render_time.as_secs_f64(),
     );
+    if args.stats {
+        let render_stats = texl::render::RenderStats {
+            nan_samples: stats.nan_samples,
+            infinite_samples: stats.infinite_samples,
+            ..Default::default()
+        };
+        let scene_stats = texl::render::stats::SceneStats::collect(&scene, &render_stats);
+        eprint!("{}", super::render::format_scene_stats(&scene_stats));
+        eprintln!(
+            "stats: non-finite samples: {} NaN, {} infinite (replaced by black)",
+            stats.nan_samples, stats.infinite_samples
+        );
+    }
     ExitCode::SUCCESS
 }

@@ -201,8 +201,39 @@ pub fn run(args: RenderArgs) -> ExitCode {
     ExitCode::SUCCESS
 }
 
-/// The `--stats` report, one `stats:` line per fact (shared with `animate`).
+/// The `--stats` report, one `stats:` line per fact.
 pub fn format_stats(stats: &SceneStats, mode: RenderMode) -> String {
+    use std::fmt::Write;
+    let mut text = format_scene_stats(stats);
+    let shadow_maps = &stats.shadow_maps;
+    let _ = match mode {
+        RenderMode::Raster => writeln!(
+            text,
+            "stats: shadow maps: {} built ({} depth maps), {} skipped (nothing to shadow)",
+            shadow_maps.built, shadow_maps.depth_maps, shadow_maps.skipped
+        ),
+        _ => writeln!(
+            text,
+            "stats: shadow maps: none (trace mode casts shadow rays)"
+        ),
+    };
+    let bump = &stats.bump;
+    let _ = writeln!(
+        text,
+        "stats: bump: {} batches bumped, {} extra FD evaluations, {} AD fallbacks",
+        bump.batches, bump.extra_evaluations, bump.ad_fallback_batches
+    );
+    let _ = writeln!(
+        text,
+        "stats: non-finite samples: {} NaN, {} infinite (replaced by black)",
+        stats.nan_samples, stats.infinite_samples
+    );
+    text
+}
+
+/// The scene's part of the report (materials, images, meshes), which
+/// `animate --stats` prints too.
+pub fn format_scene_stats(stats: &SceneStats) -> String {
     use std::fmt::Write;
     let mut text = String::new();
     let yes_no = |flag: bool| if flag { "yes" } else { "no" };
@@ -245,17 +276,20 @@ pub fn format_stats(stats: &SceneStats, mode: RenderMode) -> String {
             material.name
         );
         if let Some(TextureStats::Program(program)) = &material.texture {
-            let dropped = if program.outputs_dropped.is_empty() {
-                String::new()
-            } else {
-                format!(" (dropped unbound: {})", program.outputs_dropped.join(", "))
-            };
             let _ = writeln!(
                 text,
-                "stats:   instructions {} unspecialised -> {} parameters folded -> {} unbound outputs removed{dropped}",
+                "stats:   instructions: {} with parameters unbound, {} with parameters folded, {} run{}",
                 program.instructions_unspecialised,
                 program.instructions_parameters_folded,
                 program.instructions,
+                if program.outputs_dropped.is_empty() {
+                    String::new()
+                } else {
+                    format!(
+                        " (unbound outputs removed: {})",
+                        program.outputs_dropped.join(", ")
+                    )
+                },
             );
             let globals = if program.globals_read.is_empty() {
                 "nothing".to_string()
@@ -284,31 +318,8 @@ pub fn format_stats(stats: &SceneStats, mode: RenderMode) -> String {
     let meshes = &stats.meshes;
     let _ = writeln!(
         text,
-        "stats: meshes: {} BVHs built over {} triangles; {} analytic objects need none",
-        meshes.bvhs_built, meshes.triangles, meshes.analytic_objects
-    );
-    let shadow_maps = &stats.shadow_maps;
-    let _ = match mode {
-        RenderMode::Raster => writeln!(
-            text,
-            "stats: shadow maps: {} built ({} depth maps), {} skipped (nothing to shadow)",
-            shadow_maps.built, shadow_maps.depth_maps, shadow_maps.skipped
-        ),
-        _ => writeln!(
-            text,
-            "stats: shadow maps: none (trace mode casts shadow rays)"
-        ),
-    };
-    let bump = &stats.bump;
-    let _ = writeln!(
-        text,
-        "stats: bump: {} batches bumped, {} extra FD evaluations, {} AD fallbacks",
-        bump.batches, bump.extra_evaluations, bump.ad_fallback_batches
-    );
-    let _ = writeln!(
-        text,
-        "stats: non-finite samples: {} NaN, {} infinite (replaced by black)",
-        stats.nan_samples, stats.infinite_samples
+        "stats: meshes: {} over {} triangles, {} BVHs built; analytic objects (no BVH): {}",
+        meshes.meshes, meshes.triangles, meshes.bvhs_built, meshes.analytic_objects
     );
     text
 }

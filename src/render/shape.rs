@@ -20,13 +20,27 @@ use std::sync::Arc;
 /// A triangle mesh with its BVH, shared by every object that uses it.
 pub struct MeshShape {
     pub mesh: TriangleMesh,
-    pub bvh: Bvh,
+    /// Built on the first ray query: raster mode never builds it.
+    bvh: std::sync::OnceLock<Bvh>,
 }
 
 impl MeshShape {
     pub fn new(mesh: TriangleMesh) -> Self {
-        let bvh = Bvh::build(&mesh);
-        Self { mesh, bvh }
+        Self {
+            mesh,
+            bvh: std::sync::OnceLock::new(),
+        }
+    }
+
+    /// The mesh's BVH, built on first use (the build is sequential, so a
+    /// thread waiting here while another builds cannot deadlock a pool).
+    pub fn bvh(&self) -> &Bvh {
+        self.bvh.get_or_init(|| Bvh::build(&self.mesh))
+    }
+
+    /// Whether a ray query has built the BVH yet (for `--stats`).
+    pub fn bvh_built(&self) -> bool {
+        self.bvh.get().is_some()
     }
 }
 
@@ -140,7 +154,7 @@ impl Shape {
             // Meshes are intersected through `intersect_mesh`, which keeps
             // the barycentrics; this entry point only reports t.
             Shape::Mesh(ref mesh_shape) => mesh_shape
-                .bvh
+                .bvh()
                 .intersect(
                     &mesh_shape.mesh,
                     ray.origin.into(),
@@ -468,7 +482,7 @@ impl SceneObject {
         let object_ray = world_ray.transformed(&self.object_from_world);
         if let Shape::Mesh(mesh_shape) = &self.shape {
             return mesh_shape
-                .bvh
+                .bvh()
                 .intersect(
                     &mesh_shape.mesh,
                     object_ray.origin.into(),
@@ -497,7 +511,7 @@ impl SceneObject {
     pub fn occludes(&self, world_ray: &Ray, t_min: f32, t_max: f32) -> bool {
         if let Shape::Mesh(mesh_shape) = &self.shape {
             let object_ray = world_ray.transformed(&self.object_from_world);
-            return mesh_shape.bvh.occluded(
+            return mesh_shape.bvh().occluded(
                 &mesh_shape.mesh,
                 object_ray.origin.into(),
                 object_ray.direction.into(),

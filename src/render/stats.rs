@@ -101,8 +101,9 @@ pub struct ImageStats {
 pub struct MeshStats {
     /// Distinct meshes (objects sharing a mesh count once).
     pub meshes: usize,
-    /// BVHs built over them.
+    /// BVHs built over them (on the first ray query; raster mode builds none).
     pub bvhs_built: usize,
+    /// Triangles over all the distinct meshes.
     pub triangles: usize,
     /// Objects with an analytic shape (no BVH, no tessellation in trace mode).
     pub analytic_objects: usize,
@@ -173,7 +174,7 @@ impl SceneStats {
                     if !seen.contains(&pointer) {
                         seen.push(pointer);
                         meshes.meshes += 1;
-                        meshes.bvhs_built += 1;
+                        meshes.bvhs_built += usize::from(mesh_shape.bvh_built());
                         meshes.triangles += mesh_shape.mesh.triangle_count();
                     }
                 }
