@@ -14,6 +14,7 @@ pub mod film;
 pub mod image_texture;
 pub mod light;
 pub mod mesh;
+pub mod quality;
 pub mod raster;
 pub mod reflection;
 pub mod scene;
@@ -23,6 +24,7 @@ pub mod shape;
 pub mod slice;
 pub mod stats;
 pub mod texl_texture;
+pub mod texture_space;
 pub mod trace;
 
 pub use film::{Filter, Image, write_image};
