@@ -7,7 +7,7 @@
 //!   (`unspecialised`), parameters folded with every output (`folded`), and
 //!   parameters folded with only the outputs a material binds
 //!   (`folded+outputs`), for `examples/stone.texl` (colour only, and colour
-//!   + height as the default scene binds them) and
+//!   and height as the default scene binds them) and
 //!   `examples/veined_marble.texl` (colour only);
 //! - `render/*`: the default scene with `examples/stone.texl`, 96×72 at 4
 //!   spp, with the texture narrowed to its bound outputs (what `texl render`
