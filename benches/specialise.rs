@@ -11,7 +11,9 @@
 //!   `examples/veined_marble.texl` (colour only);
 //! - `render/*`: the default scene with `examples/stone.texl`, 96×72 at 4
 //!   spp, with the texture narrowed to its bound outputs (what `texl render`
-//!   does) and with every output kept.
+//!   does) and with every output kept;
+//! - `raster/*`: a raster render whose only light's shadow map is skipped
+//!   (nothing can cast a shadow) against one that builds it.
 //!
 //! Run: `cargo bench --bench specialise -- --warm-up-time 1 --measurement-time 3`.
 
@@ -152,5 +154,33 @@ fn render(criterion: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, evaluate, render);
+/// Raster mode on `examples/checkerboard_mip.toml` (a textured plane under
+/// one sphere light: nothing can cast a shadow), with the light's shadow
+/// Z-buffer (a cube of six 1024² depth maps) skipped and built.
+fn shadow_maps(criterion: &mut Criterion) {
+    let scene = texl::render::load_scene(
+        &example("checkerboard_mip.toml"),
+        &texl::render::texl_texture::VmTextureCompiler,
+    )
+    .unwrap_or_else(|error| panic!("{error}"));
+    let mut group = criterion.benchmark_group("raster/checkerboard_plane_160x120x4");
+    group.sample_size(10);
+    for (name, build_every_shadow_map) in [("skipped", false), ("built", true)] {
+        let options = RenderOptions {
+            width: Some(160),
+            height: Some(120),
+            samples_per_pixel: Some(4),
+            threads: Some(1),
+            mode: texl::render::RenderMode::Raster,
+            build_every_shadow_map,
+            ..RenderOptions::default()
+        };
+        group.bench_function(name, |bencher| {
+            bencher.iter(|| black_box(render_scene(&scene, &options).unwrap()));
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, evaluate, render, shadow_maps);
 criterion_main!(benches);

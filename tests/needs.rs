@@ -250,6 +250,8 @@ fn raster(scene: &Scene, build_every_shadow_map: bool) -> (Image, SceneStats) {
 /// How a render that skips unneeded shadow maps compares with one that
 /// builds them all.
 struct SkipComparison {
+    /// Maps the render that builds every one of them built.
+    built_when_asked: u32,
     built: u32,
     skipped: u32,
     /// Pixels whose bytes differ.
@@ -270,6 +272,7 @@ fn compare_skipping(text: &str) -> SkipComparison {
         scene.lights.len() as u32
     );
     let mut comparison = SkipComparison {
+        built_when_asked: all_stats.shadow_maps.built,
         built: stats.shadow_maps.built,
         skipped: stats.shadow_maps.skipped,
         differing_pixels: 0,
@@ -305,6 +308,11 @@ fn skipping_changes_no_byte(text: &str) -> (u32, u32) {
 /// the tracer's, whose shadow rays are exact.
 fn skipping_only_removes_self_shadowing(text: &str) -> (u32, u32) {
     let comparison = compare_skipping(text);
+    assert_eq!(
+        comparison.built_when_asked,
+        comparison.built + comparison.skipped,
+        "every skipped light has a map to compare with"
+    );
     assert!(!comparison.any_darker, "skipping darkened a pixel");
     let scene = scene(text);
     let (skipping, _) = raster(&scene, false);
