@@ -22,8 +22,9 @@ use texl::render::animate::{
     render_animation,
 };
 use texl::render::default_scene::{DefaultObject, default_scene};
-use texl::render::texl_texture::{VmTexture, VmTextureCompiler};
-use texl::render::{ParameterValue, RenderOptions, SurfaceTexture, load_scene};
+use texl::render::quality::load_scene_with_quality;
+use texl::render::texl_texture::VmTexture;
+use texl::render::{ParameterValue, RenderOptions, SurfaceTexture};
 
 #[derive(Args, Debug)]
 pub struct AnimateArgs {
@@ -68,6 +69,12 @@ pub struct AnimateArgs {
     /// flame.gif, or a PNG sequence such as frames/flame_%04d.png.
     #[arg(short = 'o', long, default_value = "animation.gif")]
     pub output: String,
+    /// After the summary, print what each material's program costs and
+    /// what the scene built (as `texl render --stats`).
+    #[arg(long)]
+    pub stats: bool,
+    #[command(flatten)]
+    pub quality: super::quality_args::QualityArgs,
 }
 
 fn parse_colour(text: &str) -> Result<glam::Vec3, String> {
@@ -138,14 +145,17 @@ pub fn run(args: AnimateArgs) -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    let (scene, scene_description) = match (&args.scene, &args.texture_file) {
-        (Some(scene_path), _) => match load_scene(scene_path, &VmTextureCompiler) {
-            Ok(scene) => (scene, scene_path.display().to_string()),
-            Err(error) => {
-                eprintln!("error: {error}");
-                return ExitCode::from(1);
+    let (quality, preset_spp) = args.quality.resolve();
+    let (mut scene, scene_description) = match (&args.scene, &args.texture_file) {
+        (Some(scene_path), _) => {
+            match load_scene_with_quality(scene_path, &quality.texture_compiler(), &quality) {
+                Ok(scene) => (scene, scene_path.display().to_string()),
+                Err(error) => {
+                    eprintln!("error: {error}");
+                    return ExitCode::from(1);
+                }
             }
-        },
+        }
         (None, Some(texture_path)) => {
             let mut parameters = BTreeMap::new();
             for text in &args.set {
@@ -167,10 +177,11 @@ pub fn run(args: AnimateArgs) -> ExitCode {
                     return ExitCode::from(2);
                 }
             };
-            let texture = match VmTexture::compile_file(
+            let texture = match VmTexture::compile_file_with_quality(
                 texture_path,
                 args.texture.as_deref(),
                 parameters.iter().map(|(k, v)| (k.as_str(), v)),
+                &quality.texture,
             ) {
                 Ok(texture) => Arc::new(texture),
                 Err(message) => {
@@ -205,10 +216,12 @@ pub fn run(args: AnimateArgs) -> ExitCode {
             return ExitCode::from(2);
         }
     };
+    // The bump override reaches the billboard and default scenes too.
+    quality.apply_to_scene(&mut scene);
     let mut options = RenderOptions {
         width: args.size.map(|(width, _)| width),
         height: args.size.map(|(_, height)| height),
-        samples_per_pixel: args.spp,
+        samples_per_pixel: args.spp.or(preset_spp),
         threads: args.threads,
         ..RenderOptions::default()
     };
@@ -267,5 +280,18 @@ pub fn run(args: AnimateArgs) -> ExitCode {
         stats.elapsed.as_secs_f64(),
         stats.render_time.as_secs_f64(),
     );
+    if args.stats {
+        let render_stats = texl::render::RenderStats {
+            nan_samples: stats.nan_samples,
+            infinite_samples: stats.infinite_samples,
+            ..Default::default()
+        };
+        let scene_stats = texl::render::stats::SceneStats::collect(&scene, &render_stats);
+        eprint!("{}", super::render::format_scene_stats(&scene_stats));
+        eprintln!(
+            "stats: non-finite samples: {} NaN, {} infinite (replaced by black)",
+            stats.nan_samples, stats.infinite_samples
+        );
+    }
     ExitCode::SUCCESS
 }

@@ -6,11 +6,13 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
+use texl::render::bump::BumpMethod;
 use texl::render::default_scene::{DefaultObject, default_scene};
 use texl::render::film::OutputFormat;
+use texl::render::quality::{RenderQuality, load_scene_with_quality};
+use texl::render::stats::{SceneStats, TextureStats};
 use texl::render::{
-    RenderMode, RenderOptions, TextureCompiler, TextureRequest, load_scene, render_scene,
-    write_image,
+    RenderMode, RenderOptions, TextureCompiler, TextureRequest, render_scene, write_image,
 };
 
 #[derive(Args, Debug)]
@@ -44,6 +46,13 @@ pub struct RenderArgs {
     /// A texture parameter, name=value (a number, true/false, or x,y,z).
     #[arg(long = "set", value_name = "NAME=VALUE")]
     pub set: Vec<String>,
+    /// After the summary, print what each material's program costs (before
+    /// and after specialisation, the globals it reads) and what the render
+    /// built or skipped (image pyramids, BVHs, shadow maps, bump work).
+    #[arg(long)]
+    pub stats: bool,
+    #[command(flatten)]
+    pub quality: super::quality_args::QualityArgs,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -54,9 +63,10 @@ pub enum ModeArg {
     Raster,
 }
 
-/// The `.texl` compiler scenes and scripts go through. The VM plugs in here.
-pub fn texture_compiler() -> Box<dyn TextureCompiler> {
-    Box::new(texl::render::texl_texture::VmTextureCompiler)
+/// The `.texl` compiler scenes and scripts go through, at `quality`. The VM
+/// plugs in here.
+pub fn texture_compiler(quality: &RenderQuality) -> Box<dyn TextureCompiler> {
+    Box::new(quality.texture_compiler())
 }
 
 pub fn run(args: RenderArgs) -> ExitCode {
@@ -67,15 +77,18 @@ pub fn run(args: RenderArgs) -> ExitCode {
         );
         return ExitCode::from(2);
     }
-    let compiler = texture_compiler();
+    let (quality, preset_spp) = args.quality.resolve();
+    let compiler = texture_compiler(&quality);
     let scene = match (&args.scene, &args.texture_file) {
-        (Some(scene_path), _) => match load_scene(scene_path, compiler.as_ref()) {
-            Ok(scene) => scene,
-            Err(error) => {
-                eprintln!("error: {error}");
-                return ExitCode::from(1);
+        (Some(scene_path), _) => {
+            match load_scene_with_quality(scene_path, compiler.as_ref(), &quality) {
+                Ok(scene) => scene,
+                Err(error) => {
+                    eprintln!("error: {error}");
+                    return ExitCode::from(1);
+                }
             }
-        },
+        }
         (None, Some(texture_path)) => {
             let mut parameters = BTreeMap::new();
             for text in &args.set {
@@ -109,7 +122,9 @@ pub fn run(args: RenderArgs) -> ExitCode {
                 .as_deref()
                 .and_then(DefaultObject::from_name)
                 .unwrap_or_default();
-            default_scene(texture, object)
+            let mut scene = default_scene(texture, object);
+            quality.apply_to_scene(&mut scene);
+            scene
         }
         (None, None) => {
             eprintln!("error: give a FILE.texl or --scene SCENE.toml");
@@ -120,7 +135,7 @@ pub fn run(args: RenderArgs) -> ExitCode {
     let mut options = RenderOptions {
         width: args.size.map(|(width, _)| width),
         height: args.size.map(|(_, height)| height),
-        samples_per_pixel: args.spp,
+        samples_per_pixel: args.spp.or(preset_spp),
         mode: match args.mode {
             ModeArg::Trace => RenderMode::Trace,
             ModeArg::Raster => RenderMode::Raster,
@@ -181,5 +196,138 @@ pub fn run(args: RenderArgs) -> ExitCode {
         stats.rays,
         stats.shadow_rays,
     );
+    if args.stats {
+        let mode = match args.mode {
+            ModeArg::Trace => RenderMode::Trace,
+            ModeArg::Raster => RenderMode::Raster,
+        };
+        eprint!(
+            "{}",
+            format_stats(&SceneStats::collect(&scene, stats), mode)
+        );
+    }
     ExitCode::SUCCESS
+}
+
+/// The `--stats` report, one `stats:` line per fact.
+pub fn format_stats(stats: &SceneStats, mode: RenderMode) -> String {
+    use std::fmt::Write;
+    let mut text = format_scene_stats(stats);
+    let shadow_maps = &stats.shadow_maps;
+    let _ = match mode {
+        RenderMode::Raster => writeln!(
+            text,
+            "stats: shadow maps: {} built ({} depth maps), {} skipped (nothing to shadow)",
+            shadow_maps.built, shadow_maps.depth_maps, shadow_maps.skipped
+        ),
+        _ => writeln!(
+            text,
+            "stats: shadow maps: none (trace mode casts shadow rays)"
+        ),
+    };
+    let bump = &stats.bump;
+    let _ = writeln!(
+        text,
+        "stats: bump: {} batches bumped, {} extra FD evaluations, {} AD fallbacks",
+        bump.batches, bump.extra_evaluations, bump.ad_fallback_batches
+    );
+    let _ = writeln!(
+        text,
+        "stats: non-finite samples: {} NaN, {} infinite (replaced by black)",
+        stats.nan_samples, stats.infinite_samples
+    );
+    text
+}
+
+/// The scene's part of the report (materials, images, meshes), which
+/// `animate --stats` prints too.
+pub fn format_scene_stats(stats: &SceneStats) -> String {
+    use std::fmt::Write;
+    let mut text = String::new();
+    let yes_no = |flag: bool| if flag { "yes" } else { "no" };
+    for material in &stats.materials {
+        let objects = match material.objects {
+            1 => "1 object".to_string(),
+            count => format!("{count} objects"),
+        };
+        let bump = match material.bump_method {
+            None => String::new(),
+            Some(BumpMethod::FiniteDifference) => ", bump by finite differences".into(),
+            Some(BumpMethod::AutomaticDifferentiation) => ", bump by AD".into(),
+        };
+        let texture = match &material.texture {
+            None => "no texture".to_string(),
+            Some(TextureStats::Native { outputs }) => {
+                format!("native texture ({outputs} outputs)")
+            }
+            Some(TextureStats::Image { path, pyramid }) => match pyramid {
+                Some(pyramid) => format!(
+                    "image {} ({}x{}, {} pyramid levels built)",
+                    path.display(),
+                    pyramid.width,
+                    pyramid.height,
+                    pyramid.levels
+                ),
+                None => format!("image {} (never looked up: not loaded)", path.display()),
+            },
+            Some(TextureStats::Program(program)) => {
+                format!(
+                    "texture `{}` from {}",
+                    program.texture_name,
+                    program.source.display()
+                )
+            }
+        };
+        let _ = writeln!(
+            text,
+            "stats: material `{}` ({objects}{bump}): {texture}",
+            material.name
+        );
+        if let Some(TextureStats::Program(program)) = &material.texture {
+            let _ = writeln!(
+                text,
+                "stats:   instructions: {} with parameters unbound, {} with parameters folded, {} run{}",
+                program.instructions_unspecialised,
+                program.instructions_parameters_folded,
+                program.instructions,
+                if program.outputs_dropped.is_empty() {
+                    String::new()
+                } else {
+                    format!(
+                        " (unbound outputs removed: {})",
+                        program.outputs_dropped.join(", ")
+                    )
+                },
+            );
+            let globals = if program.globals_read.is_empty() {
+                "nothing".to_string()
+            } else {
+                program.globals_read.join(", ")
+            };
+            let gradient = match program.gradient_instructions {
+                Some(count) => format!("{count} instructions"),
+                None => "none".into(),
+            };
+            let _ = writeln!(
+                text,
+                "stats:   computes {}; reads {globals}; footprint slice: {}; 4D noise: {}; gradient program: {gradient}",
+                program.outputs_kept.join(", "),
+                yes_no(program.footprint_slice),
+                yes_no(program.uses_4d_noise),
+            );
+        }
+    }
+    let images = &stats.images;
+    let _ = writeln!(
+        text,
+        "stats: images: {} image textures, {} loaded, {} pyramid levels built",
+        images.textures, images.loaded, images.pyramid_levels
+    );
+    let meshes = &stats.meshes;
+    let _ = writeln!(
+        text,
+        "stats: meshes: {} over {} triangles, {} BVHs built; analytic objects (no BVH): {}",
+        meshes.meshes, meshes.triangles, meshes.bvhs_built, meshes.analytic_objects
+    );
+    text
 }
