@@ -222,12 +222,17 @@ impl Shape {
 }
 
 /// Ray–sphere: |o + t d|² = r², solved with the cancellation-free pair of
-/// roots q/a and c/q (Numerical Recipes §5.6).
+/// roots q/a and c/q (Numerical Recipes §5.6). The discriminant is taken
+/// as a (r² − |f|²), f = o − (o·d / d·d) d the ray's closest approach to
+/// the centre (Haines et al., *Ray Tracing Gems* ch. 7): the textbook
+/// b² − 4ac cancels catastrophically when |o| ≫ r (a shadow ray from a
+/// ground point 10⁴ radii away misses the sphere it passes through).
 fn intersect_sphere(ray: &Ray, radius: f32, t_min: f32, t_max: f32) -> Option<f32> {
     let a = ray.direction.length_squared();
     let half_b = ray.origin.dot(ray.direction);
     let c = ray.origin.length_squared() - radius * radius;
-    let discriminant = half_b * half_b - a * c;
+    let closest_approach = ray.origin - ray.direction * (half_b / a);
+    let discriminant = a * (radius * radius - closest_approach.length_squared());
     if discriminant < 0.0 || a == 0.0 {
         return None;
     }
@@ -303,11 +308,20 @@ fn intersect_cylinder(
             best = Some((t, part));
         }
     };
-    // Side: (ox + t dx)² + (oz + t dz)² = r², the sphere solver in 2D.
+    // Side: (ox + t dx)² + (oz + t dz)² = r², the sphere solver in 2D
+    // (with its closest-approach discriminant).
     let a = ray.direction.x * ray.direction.x + ray.direction.z * ray.direction.z;
     let half_b = ray.origin.x * ray.direction.x + ray.origin.z * ray.direction.z;
     let c = ray.origin.x * ray.origin.x + ray.origin.z * ray.origin.z - radius * radius;
-    let discriminant = half_b * half_b - a * c;
+    let (closest_x, closest_z) = if a > 0.0 {
+        (
+            ray.origin.x - ray.direction.x * (half_b / a),
+            ray.origin.z - ray.direction.z * (half_b / a),
+        )
+    } else {
+        (ray.origin.x, ray.origin.z)
+    };
+    let discriminant = a * (radius * radius - (closest_x * closest_x + closest_z * closest_z));
     if a > 0.0 && discriminant >= 0.0 {
         let q = -(half_b + discriminant.sqrt().copysign(half_b));
         for t in [q / a, if q != 0.0 { c / q } else { q / a }] {
