@@ -575,8 +575,11 @@ fn shadow_ray_visibility<'a>(
     move |_light_index, light_sample| {
         *shadow_rays += 1;
         let shadow_ray = Ray::new(origin, light_sample.direction);
+        // Stop just short of the light: a few ulps of the distance, not a
+        // fixed fraction (1e-4 of a 5000-unit shadow ray is half a unit,
+        // enough to end it before an occluder wrapped around the light).
         let shadow_distance = if light_sample.distance.is_finite() {
-            light_sample.distance * (1.0 - 1e-4) - ray_epsilon(p)
+            light_sample.distance * (1.0 - 8.0 * f32::EPSILON) - ray_epsilon(p)
         } else {
             f32::INFINITY
         };
