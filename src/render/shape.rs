@@ -7,10 +7,12 @@
 //! orientation Blinn's bump formula (Watt §8.4) assumes.
 //!
 //! Precision: geometry is f32. Intersections are solved in object space,
-//! where the shapes have their authored size, and secondary rays are offset
-//! by `ray_epsilon(p)` ≈ 1e-4 relative to |p|; scenes stay artefact-free
-//! out to a few thousand units from the origin (f32 has 24 bits, so at
-//! 10^4 units a hit is only known to about 1e-3).
+//! where the shapes have their authored size, hit points are projected back
+//! onto the surface, and secondary rays leave along the geometric normal by
+//! [`SceneObject::ray_offset`], the f32 rounding-error bound of the point
+//! (pbrt-v3 §3.9): a few ulps of the coordinates, so shadows stay attached
+//! to their casters far from the origin (tests/extremes.rs measures it to
+//! 1e9; docs/EXTREMES.md has the figures and the limits).
 
 use super::mesh::{Bvh, MeshHit, TriangleMesh};
 use glam::{Affine3A, Mat3A, Vec2, Vec3, Vec3A};
@@ -68,11 +70,19 @@ impl Ray {
     }
 }
 
-/// The offset that lifts a secondary ray's origin off the surface it
-/// leaves, relative to the magnitude of the point (f32 relative precision
-/// is about 6e-8; 1e-4 leaves room for the transform round trips).
+/// A fixed-fraction offset, 1e-4 of |p| (at least 1e-4): the tracer's
+/// offset before [`SceneObject::ray_offset`]. Far from the origin it is far
+/// too large (100 units at 1e6, so shadow rays started above their
+/// casters); kept for callers outside the tracer that want a crude bound.
 pub fn ray_epsilon(p: Vec3A) -> f32 {
     1e-4 * p.abs().max_element().max(1.0)
+}
+
+/// pbrt-v3's γ_n = n u / (1 − n u), u = 2⁻²⁴: the relative error bound of
+/// n successive f32 roundings (pbrt-v3 §3.9.1, eq. 3.9).
+fn gamma(n: f32) -> f32 {
+    let unit_roundoff = f32::EPSILON * 0.5;
+    n * unit_roundoff / (1.0 - n * unit_roundoff)
 }
 
 /// An analytic shape in object space.
@@ -385,6 +395,11 @@ fn cuboid_face_axes(face: ShapePart) -> (Vec3A, Vec3A, Vec3A) {
 
 fn cuboid_surface(p: Vec3A, half_size: Vec3A, face: ShapePart) -> LocalSurface {
     let (ng, axis_u, axis_v) = cuboid_face_axes(face);
+    // Project the hit onto its face (o + t d is off by the rounding of t,
+    // which grows with the ray origin's distance), as the plane does.
+    let axis = (face % 3) as usize;
+    let mut p = p;
+    p[axis] = half_size[axis].copysign(ng[axis]);
     let extent_u = axis_u.abs().dot(half_size);
     let extent_v = axis_v.abs().dot(half_size);
     LocalSurface {
@@ -420,7 +435,8 @@ fn cylinder_surface(p: Vec3A, radius: f32, height: f32, part: ShapePart) -> Loca
             }
         }
         CYLINDER_TOP => LocalSurface {
-            p,
+            // Projected onto the cap plane, like the side onto its radius.
+            p: Vec3A::new(p.x, height * 0.5, p.z),
             ng: Vec3A::Y,
             ns: Vec3A::Y,
             uv: Vec2::new(0.5 + p.x / (2.0 * radius), 0.5 - p.z / (2.0 * radius)),
@@ -428,7 +444,7 @@ fn cylinder_surface(p: Vec3A, radius: f32, height: f32, part: ShapePart) -> Loca
             dpdv: Vec3A::NEG_Z * (2.0 * radius),
         },
         _ => LocalSurface {
-            p,
+            p: Vec3A::new(p.x, -height * 0.5, p.z),
             ng: Vec3A::NEG_Y,
             ns: Vec3A::NEG_Y,
             uv: Vec2::new(0.5 + p.x / (2.0 * radius), 0.5 + p.z / (2.0 * radius)),
@@ -450,11 +466,28 @@ pub struct SceneObject {
     pub normal_from_object: Mat3A,
     /// The object's centroid in object space (the origin for analytic shapes).
     pub centroid_object: Vec3A,
+    /// The largest object-space coordinate magnitude of a mesh's vertices
+    /// (0 for analytic shapes): a mesh hit point is interpolated from its
+    /// triangle's corners, so its rounding error scales with them, not
+    /// with the point (pbrt-v3 §3.9.4).
+    pub vertex_magnitude: f32,
 }
 
 impl SceneObject {
     pub fn new(shape: Shape, material_index: usize, world_from_object: Affine3A) -> Self {
         let object_from_world = world_from_object.inverse();
+        let vertex_magnitude = match &shape {
+            Shape::Mesh(mesh_shape) => {
+                let bounds = mesh_shape.mesh.bounds();
+                bounds.min.abs().max(bounds.max.abs()).max_element()
+            }
+            _ => 0.0,
+        };
+        let vertex_magnitude = if vertex_magnitude.is_finite() {
+            vertex_magnitude
+        } else {
+            0.0
+        };
         Self {
             shape,
             material_index,
@@ -462,7 +495,40 @@ impl SceneObject {
             object_from_world,
             normal_from_object: object_from_world.matrix3.transpose(),
             centroid_object: Vec3A::ZERO,
+            vertex_magnitude,
         }
+    }
+
+    /// How far a secondary ray leaving the surface point `p_object` must
+    /// start off the surface, measured along the unit world geometric
+    /// normal `ng_world`, so that rounding cannot put its origin on the
+    /// wrong side (pbrt-v3 §3.9.5, `OffsetRayOrigin`).
+    ///
+    /// The bound adds up, per world axis: the object-space error of the
+    /// hit point (γ₇ of its coordinates, or of the mesh's vertices: the
+    /// analytic shapes project their hits onto the surface, meshes
+    /// interpolate corners), the transform to world space
+    /// (γ₃ (|M| |p| + |t|), pbrt-v3 eq. 3.11), and once more γ₃ of the
+    /// world point for the way back into object space when the next ray is
+    /// intersected; then takes its component along the normal
+    /// (|n| · error). It is a few ulps of the point's coordinates (γ₃ is
+    /// 1.5 ulp per trip): 1e-6 at a unit sphere at the origin, ~0.5 at 1e6,
+    /// and 0 across an axis-aligned plane whose height is exact.
+    pub fn ray_offset(&self, p_object: Vec3A, ng_world: Vec3A) -> f32 {
+        let object_error = p_object.abs().max(Vec3A::splat(self.vertex_magnitude)) * gamma(7.0);
+        let linear = self.world_from_object.matrix3;
+        let absolute_linear = Mat3A::from_cols(
+            linear.x_axis.abs(),
+            linear.y_axis.abs(),
+            linear.z_axis.abs(),
+        );
+        let translation = self.world_from_object.translation.abs();
+        let p_world_magnitude = absolute_linear * p_object.abs() + translation;
+        // Once γ₃ for world_from_object, once for object_from_world.
+        let world_error = p_world_magnitude * (2.0 * gamma(3.0))
+            + absolute_linear * object_error * (1.0 + gamma(3.0));
+        let offset = ng_world.abs().dot(world_error);
+        if offset.is_finite() { offset } else { 0.0 }
     }
 }
 

@@ -18,7 +18,7 @@ use super::light::{Light, LightSample};
 use super::reflection::fresnel_dielectric;
 use super::scene::{Material, Scene};
 use super::shading::{SHADING_BATCH_SIZE, ShadingBatch, ShadingSample, TextureOutputs};
-use super::shape::{LocalSurface, ObjectHit, Ray, ShapePart, ray_epsilon};
+use super::shape::{LocalSurface, ObjectHit, Ray, ShapePart};
 use glam::{Vec2, Vec3, Vec3A};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -283,6 +283,26 @@ pub(crate) struct Interaction {
     pub dpdy: Vec3A,
     /// True when the ray arrived on the outside of the surface.
     pub front_face: bool,
+    /// How far secondary rays start off the surface along `ng_world`: the
+    /// f32 error bound of P ([`super::shape::SceneObject::ray_offset`]).
+    pub ray_offset: f32,
+}
+
+impl Interaction {
+    /// The origin of a secondary ray leaving P along `direction`: P moved
+    /// by `ray_offset` along the geometric normal, to the side the ray goes
+    /// (pbrt-v3 §3.9.5), so neither a bumped shading normal nor rounding
+    /// lets it start on the wrong side and hit its own surface.
+    pub fn spawn_origin(&self, direction: Vec3A) -> Vec3A {
+        let ng: Vec3A = self.sample.ng_world.into();
+        let p: Vec3A = self.sample.p_world.into();
+        let offset = ng * self.ray_offset;
+        if ng.dot(direction) < 0.0 {
+            p - offset
+        } else {
+            p + offset
+        }
+    }
 }
 
 impl TraceContext<'_> {
@@ -448,6 +468,7 @@ pub(crate) fn interaction_from_surface(
         dpdx,
         dpdy,
         front_face,
+        ray_offset: object.ray_offset(local.p, ng_world),
     }
 }
 
@@ -564,22 +585,24 @@ pub(crate) fn direct_lighting(
     radiance
 }
 
-/// The tracer's visibility: one shadow ray from just above P.
+/// The tracer's visibility: one shadow ray from just off P, on the side
+/// of the surface the light is (see [`Interaction::spawn_origin`]).
 fn shadow_ray_visibility<'a>(
     context: &'a TraceContext,
-    p: Vec3A,
-    n: Vec3A,
+    interaction: &'a Interaction,
     shadow_rays: &'a mut u64,
 ) -> impl FnMut(usize, &LightSample) -> f32 + 'a {
-    let origin = p + n * ray_epsilon(p);
     move |_light_index, light_sample| {
         *shadow_rays += 1;
-        let shadow_ray = Ray::new(origin, light_sample.direction);
+        let shadow_ray = Ray::new(
+            interaction.spawn_origin(light_sample.direction),
+            light_sample.direction,
+        );
         // Stop just short of the light: a few ulps of the distance, not a
         // fixed fraction (1e-4 of a 5000-unit shadow ray is half a unit,
         // enough to end it before an occluder wrapped around the light).
         let shadow_distance = if light_sample.distance.is_finite() {
-            light_sample.distance * (1.0 - 8.0 * f32::EPSILON) - ray_epsilon(p)
+            light_sample.distance * (1.0 - 8.0 * f32::EPSILON) - interaction.ray_offset
         } else {
             f32::INFINITY
         };
@@ -611,7 +634,7 @@ fn reflected_path(
         (direction - dwo + (dndx * wo.dot(n) + n * d_dn) * 2.0).normalize_or(direction)
     };
     (
-        Ray::new(p + n * ray_epsilon(p), direction),
+        Ray::new(interaction.spawn_origin(direction), direction),
         RayDifferential {
             x_origin: p + interaction.dpdx,
             x_direction: offset_differential(differential.x_direction, interaction.dndx),
@@ -648,7 +671,7 @@ fn refracted_path(
         (direction - dwo * eta + dndx * mu + n * dmu).normalize_or(direction)
     };
     Some((
-        Ray::new(p - n * ray_epsilon(p), direction),
+        Ray::new(interaction.spawn_origin(direction), direction),
         RayDifferential {
             x_origin: p + interaction.dpdx,
             x_direction: offset_differential(differential.x_direction, interaction.dndx),
@@ -838,7 +861,7 @@ fn shade_lane(
         -path.ray.direction,
         sample_index % samples_per_pixel,
         &mut rng,
-        &mut shadow_ray_visibility(context, p, n, &mut stats.shadow_rays),
+        &mut shadow_ray_visibility(context, interaction, &mut stats.shadow_rays),
     );
     let environment_light = context
         .scene
@@ -872,7 +895,10 @@ fn shade_lane(
     };
     // See-through part of a partly opaque surface: continue unchanged.
     if inputs.opacity < 1.0 {
-        let through = Ray::new(p - n * ray_epsilon(p), path.ray.direction);
+        let through = Ray::new(
+            interaction.spawn_origin(path.ray.direction),
+            path.ray.direction,
+        );
         spawn(
             through,
             path.differential,
