@@ -1,0 +1,1295 @@
+//! Numerical stability at the extremes (issue #7, item 4): one suite, one
+//! documented case per function. Every case asserts that nothing panics and
+//! that no NaN or ∞ reaches the output, and states (and asserts) a bound on
+//! the error wherever one can be stated. The figures and the table of cases
+//! are in `docs/EXTREMES.md`; print the measured figures with
+//!
+//! ```text
+//! cargo test --profile ci --test extremes -- --nocapture
+//! ```
+//!
+//! Images are small (at most 64×48, 1–4 spp) so the suite stays fast.
+
+use glam::{Vec2, Vec3, Vec4};
+use std::path::{Path, PathBuf};
+use texl::check::MemoryLoader;
+use texl::ir::semantics_real::Real;
+use texl::ir::specialise::Specialisation;
+use texl::render::light::Light;
+use texl::render::texl_texture::VmTextureCompiler;
+use texl::render::{
+    Image, RenderMode, RenderOptions, RenderOutput, Scene, parse_scene, render_scene,
+};
+use texl::texture::bump::{FALLBACK_BUMP_STEP, MIN_COSINE_TO_GEOMETRIC_NORMAL};
+use texl::texture::mipmap::{MipMap, SamplerSettings};
+use texl::texture::{blinn_bump_normal, bump_finite_difference_step, gradient_bump_normal};
+use texl::vm::{GlobalSlices, Program, compile_source};
+
+// ---------------------------------------------------------------------------
+// Helpers
+// ---------------------------------------------------------------------------
+
+/// A fresh scratch directory for one case's scene and texture files.
+fn scratch_directory(case: &str) -> PathBuf {
+    let directory =
+        std::env::temp_dir().join(format!("texl-extremes-{}-{case}", std::process::id()));
+    std::fs::create_dir_all(&directory).unwrap();
+    directory
+}
+
+/// Writes `files` (name, contents) into `directory` and parses `scene_text`
+/// as if it were `directory/scene.toml`, so relative texture paths resolve.
+fn scene_in(directory: &Path, scene_text: &str, files: &[(&str, &str)]) -> Scene {
+    for (name, contents) in files {
+        std::fs::write(directory.join(name), contents).unwrap();
+    }
+    parse_scene(
+        scene_text,
+        &directory.join("scene.toml"),
+        &VmTextureCompiler,
+    )
+    .unwrap_or_else(|error| panic!("{error}\n{scene_text}"))
+}
+
+/// A scene whose only file references are to `examples/` (images).
+fn example_relative_scene(scene_text: &str) -> Scene {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/extremes_case.toml");
+    parse_scene(scene_text, &path, &VmTextureCompiler)
+        .unwrap_or_else(|error| panic!("{error}\n{scene_text}"))
+}
+
+fn render_with(scene: &Scene, width: u32, height: u32, spp: u32, mode: RenderMode) -> RenderOutput {
+    render_scene(
+        scene,
+        &RenderOptions {
+            width: Some(width),
+            height: Some(height),
+            samples_per_pixel: Some(spp),
+            threads: Some(2),
+            mode,
+            ..RenderOptions::default()
+        },
+    )
+    .expect("render settings are valid")
+}
+
+fn render_small(scene: &Scene, width: u32, height: u32, spp: u32) -> RenderOutput {
+    render_with(scene, width, height, spp, RenderMode::Trace)
+}
+
+/// The film holds only finite, non-negative radiance, and the PNG the user
+/// gets decodes to the film's size.
+fn assert_image_finite(image: &Image, what: &str) {
+    assert_eq!(
+        image.pixels.len(),
+        (image.width * image.height) as usize,
+        "{what}"
+    );
+    for (index, pixel) in image.pixels.iter().enumerate() {
+        assert!(
+            pixel.is_finite() && pixel.min_element() >= 0.0,
+            "{what}: pixel {index} is {pixel:?}"
+        );
+    }
+    assert_eq!(
+        image.to_srgb8().len(),
+        3 * image.pixels.len(),
+        "{what}: 8-bit encoding"
+    );
+}
+
+/// Finite film and not a single NaN or ∞ sample replaced along the way.
+fn assert_clean(output: &RenderOutput, what: &str) {
+    assert_image_finite(&output.image, what);
+    assert_eq!(
+        (output.stats.nan_samples, output.stats.infinite_samples),
+        (0, 0),
+        "{what}: NaN / infinite samples were replaced"
+    );
+}
+
+/// PSNR (dB) of two images as the user sees them: 8-bit sRGB, peak 255.
+fn psnr_srgb8(a: &Image, b: &Image) -> f64 {
+    let (a, b) = (a.to_srgb8(), b.to_srgb8());
+    assert_eq!(a.len(), b.len());
+    let mean_squared_error = a
+        .iter()
+        .zip(&b)
+        .map(|(&x, &y)| (x as f64 - y as f64).powi(2))
+        .sum::<f64>()
+        / a.len() as f64;
+    if mean_squared_error == 0.0 {
+        f64::INFINITY
+    } else {
+        10.0 * (255.0f64 * 255.0 / mean_squared_error).log10()
+    }
+}
+
+fn bits(image: &Image) -> Vec<u32> {
+    image
+        .pixels
+        .iter()
+        .flat_map(|p| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()])
+        .collect()
+}
+
+/// A `.texl` texture compiled and specialised with its defaults.
+fn compile_texture(source: &str) -> Program {
+    compile_source("extremes.texl", source, &MemoryLoader::default(), None)
+        .unwrap_or_else(|error| panic!("{error}"))
+        .texture
+        .specialise(&Specialisation::default())
+        .unwrap()
+}
+
+/// One float output of `program` at `points`, with the given footprints,
+/// in precision `R` (the batched VM in f32 or f64).
+fn evaluate_points<R: Real>(program: &Program, points: &[[R; 3]], footprints: &[R]) -> Vec<R> {
+    let lanes: [Vec<R>; 3] = std::array::from_fn(|axis| points.iter().map(|p| p[axis]).collect());
+    let globals = GlobalSlices {
+        p: [&lanes[0], &lanes[1], &lanes[2]],
+        footprint: footprints,
+        ..GlobalSlices::empty(points.len())
+    };
+    let mut values = vec![R::ZERO; points.len()];
+    program
+        .evaluate(
+            &mut program.new_scratch::<R, 32>(),
+            &globals,
+            &mut [values.as_mut_slice()],
+        )
+        .unwrap();
+    values
+}
+
+/// Deterministic points in the unit cube (a Weyl sequence: no RNG crate).
+fn unit_cube_points(count: usize) -> Vec<[f64; 3]> {
+    let generators = [
+        0.819_172_513_396_164_4,
+        0.671_043_606_703_789_2,
+        0.549_700_477_901_970_4,
+    ];
+    (1..=count)
+        .map(|i| std::array::from_fn(|axis| (0.5 + i as f64 * generators[axis]).fract()))
+        .collect()
+}
+
+/// The spacing of f32 values at magnitude `x` (one unit in the last place).
+fn f32_ulp(x: f64) -> f64 {
+    let x = (x.abs() as f32).max(f32::MIN_POSITIVE);
+    (f32::from_bits(x.to_bits() + 1) - x) as f64
+}
+
+fn f64_ulp(x: f64) -> f64 {
+    let x = x.abs().max(f64::MIN_POSITIVE);
+    f64::from_bits(x.to_bits() + 1) - x
+}
+
+// ---------------------------------------------------------------------------
+// 1. Coordinates far from (and very near) the origin: texture evaluation
+// ---------------------------------------------------------------------------
+
+/// The texture frequency of the precision study: `P * 4` (features about
+/// 0.25 units across, marble's default scale).
+const TEXTURE_SCALE: f64 = 4.0;
+/// Improved noise repeats every 256 lattice cells, so at `TEXTURE_SCALE` = 4
+/// a texture of `noise(P * 4)` (and every fBm octave of it) repeats every
+/// 64 units. That is the oracle: at a distance d that is a multiple of 64,
+/// the exact value at `d + o` is the value at `o`, evaluated near the
+/// origin in f64 (where the VM matches Perlin's reference to 1e-12).
+const PERIOD: f64 = 256.0 / TEXTURE_SCALE;
+/// The distances of the study (each rounded to a multiple of `PERIOD`
+/// except the tiny one, which is a scale, not an offset).
+const DISTANCES: [f64; 10] = [1e-6, 64.0, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9];
+
+struct PrecisionRow {
+    distance: f64,
+    f32_ulp: f64,
+    f32_max_error: f64,
+    f32_rms_error: f64,
+    f64_max_error: f64,
+}
+
+/// Measures f32 and f64 VM error against the periodic oracle for `source`
+/// (a texture of `P` alone) at every distance of [`DISTANCES`].
+fn precision_study(source: &str) -> Vec<PrecisionRow> {
+    let program = compile_texture(source);
+    let offsets = unit_cube_points(512);
+    DISTANCES
+        .iter()
+        .map(|&target| {
+            // Tiny coordinates: the points themselves are of size 1e-6 and
+            // the truth is the f64 value at the same point. Otherwise the
+            // points are d + o with d a multiple of the period.
+            let tiny = target < 1.0;
+            let distance = if tiny {
+                target
+            } else {
+                (target / PERIOD).round().max(1.0) * PERIOD
+            };
+            let far: Vec<[f64; 3]> = offsets
+                .iter()
+                .map(|o| {
+                    if tiny {
+                        o.map(|c| c * distance)
+                    } else {
+                        o.map(|c| c + distance)
+                    }
+                })
+                .collect();
+            let truth_points: Vec<[f64; 3]> = if tiny { far.clone() } else { offsets.clone() };
+            let zero64 = vec![0.0f64; far.len()];
+            let zero32 = vec![0.0f32; far.len()];
+            let truth = evaluate_points::<f64>(&program, &truth_points, &zero64);
+            let far64 = evaluate_points::<f64>(&program, &far, &zero64);
+            let far32_points: Vec<[f32; 3]> = far.iter().map(|p| p.map(|c| c as f32)).collect();
+            let far32 = evaluate_points::<f32>(&program, &far32_points, &zero32);
+            let mut f32_max_error = 0.0f64;
+            let mut f32_squared = 0.0f64;
+            let mut f64_max_error = 0.0f64;
+            for ((&exact, &double), &single) in truth.iter().zip(&far64).zip(&far32) {
+                assert!(
+                    double.is_finite() && single.is_finite(),
+                    "{source} at {distance}"
+                );
+                let single_error = (single as f64 - exact).abs();
+                f32_max_error = f32_max_error.max(single_error);
+                f32_squared += single_error * single_error;
+                f64_max_error = f64_max_error.max((double - exact).abs());
+            }
+            PrecisionRow {
+                distance,
+                f32_ulp: f32_ulp(distance),
+                f32_max_error,
+                f32_rms_error: (f32_squared / truth.len() as f64).sqrt(),
+                f64_max_error,
+            }
+        })
+        .collect()
+}
+
+/// A bound on |∇ noise| for Perlin's improved noise, in value per lattice
+/// cell. Each of the 8 corner terms is a gradient of length ≤ √2 dotted
+/// with an offset, times a quintic fade whose slope is at most 15/8;
+/// summing the worst cases gives about 8; the measured maximum is near 2.
+/// fBm's octaves add ∑ 2^i / 2^i = one such term per octave.
+const NOISE_GRADIENT_BOUND: f64 = 8.0;
+
+/// The error bound of a texture `noise(P * s)` (or `octaves` of fBm) at
+/// distance d in a precision whose spacing at x is `ulp(x)`, while the
+/// position error is a small fraction of a lattice cell: the input rounds
+/// by half an ulp of d per axis, and `P * s` rounds again by half an ulp
+/// of s·d, so the lattice-space error is at most √3 (s ulp(d) + ulp(s d)) / 2;
+/// times the gradient bound per octave (weights 1/2^i), plus the
+/// precision's own evaluation error per octave (`accuracy`: 1e-5 in f32,
+/// 1e-12 in f64, the DESIGN accuracy bars).
+fn noise_error_bound(distance: f64, octaves: u32, ulp: fn(f64) -> f64, accuracy: f64) -> f64 {
+    let mut bound = 0.0;
+    for octave in 0..octaves {
+        let frequency = TEXTURE_SCALE * 2f64.powi(octave as i32);
+        let lattice_error =
+            3f64.sqrt() * 0.5 * (frequency * ulp(distance) + ulp(frequency * distance));
+        bound += NOISE_GRADIENT_BOUND * lattice_error / 2f64.powi(octave as i32);
+    }
+    bound + accuracy * octaves as f64
+}
+
+fn print_precision_table(title: &str, rows: &[PrecisionRow]) {
+    println!("\n{title}");
+    println!(
+        "| distance | f32 ulp | ulp / feature (0.25) | f32 max error | f32 RMS error | f64 max error |"
+    );
+    println!("|---:|---:|---:|---:|---:|---:|");
+    for row in rows {
+        println!(
+            "| {:.0e} | {:.3e} | {:.2e} | {:.2e} | {:.2e} | {:.2e} |",
+            row.distance,
+            row.f32_ulp,
+            row.f32_ulp / (1.0 / TEXTURE_SCALE),
+            row.f32_max_error,
+            row.f32_rms_error,
+            row.f64_max_error
+        );
+    }
+}
+
+/// Asserts the precision bounds on one study: f32 within
+/// [`noise_error_bound`] while the finest octave's position error is at
+/// most a quarter of a lattice cell, otherwise only finite and within the
+/// texture's range (`range_error`); f64 within its bound everywhere.
+fn assert_precision_bounds(rows: &[PrecisionRow], octaves: u32, range_error: f64) {
+    let finest = TEXTURE_SCALE * 2f64.powi(octaves as i32 - 1);
+    for row in rows {
+        if finest * row.f32_ulp <= 0.25 {
+            let bound = noise_error_bound(row.distance, octaves, f32_ulp, 1e-5);
+            assert!(
+                row.f32_max_error <= bound,
+                "f32 at {:e}: max error {:e} over the bound {bound:e}",
+                row.distance,
+                row.f32_max_error
+            );
+        } else {
+            assert!(
+                row.f32_max_error <= range_error,
+                "f32 at {:e}",
+                row.distance
+            );
+        }
+        let bound = noise_error_bound(row.distance, octaves, f64_ulp, 1e-12);
+        assert!(
+            row.f64_max_error <= bound,
+            "f64 at {:e}: {:e} > {bound:e}",
+            row.distance,
+            row.f64_max_error
+        );
+    }
+}
+
+/// **World-space noise, f32 vs f64, 1e-6 to 1e9 from the origin.**
+/// `noise(P * 4)` (features 0.25 across) at 512 points per distance,
+/// against the periodic oracle above. Bounds:
+/// * f32, while the position error is below a quarter of a lattice cell
+///   (to 1e5): at most [`noise_error_bound`]. At 1e6 the f32 position
+///   ulp is 0.0625, a quarter of a feature (max error 0.27, RMS 0.09); at
+///   1e7 it is 1.0, four features: the texture is then noise of the
+///   rounding, uncorrelated with the truth (RMS error 0.25, the size of
+///   the signal). There only finiteness and the range (|error| ≤ 2.2,
+///   improved noise stays within about ±1.04) are asserted.
+/// * f64 within the same bound with f64's ulp at every distance: 6e-7 at
+///   1e9 (its ulp there is 1.2e-7).
+/// * The cliff, stated: f32 is good (< 1e-3) to 1e3, and useless (RMS
+///   error ≥ 0.1) from 1e7 on.
+#[test]
+fn world_space_noise_precision_f32_versus_f64() {
+    let rows = precision_study("texture t() -> float { noise(P * 4.0) }");
+    print_precision_table(
+        "noise(P * 4), 512 points per distance (f32 and f64 VM vs the periodic oracle)",
+        &rows,
+    );
+    assert_precision_bounds(&rows, 1, 2.2);
+    for row in &rows {
+        if row.distance <= 1.1e3 {
+            assert!(row.f32_max_error < 1e-3, "f32 at {:e}", row.distance);
+        }
+        if row.distance >= 1e7 {
+            assert!(row.f32_rms_error > 0.1, "f32 at {:e}", row.distance);
+        }
+    }
+}
+
+/// **World-space fBm (5 octaves), f32 vs f64.** The finest octave has 16×
+/// the frequency, so f32 loses it 16× nearer: the bound is the sum of the
+/// per-octave bounds (weights 1/2^i), asserted while the finest octave's
+/// position error is below a quarter cell (to 1e4); beyond, finite and
+/// |error| ≤ 4 (fBm's range is (−2, 2)). f64: its bound everywhere
+/// (1.2e-6 at 1e9).
+#[test]
+fn world_space_fbm_precision_f32_versus_f64() {
+    let rows = precision_study("texture t() -> float { fbm(P * 4.0, 5) }");
+    print_precision_table("fbm(P * 4, 5 octaves), 512 points per distance", &rows);
+    assert_precision_bounds(&rows, 5, 4.0);
+}
+
+// ---------------------------------------------------------------------------
+// 2. Coordinates far from the origin: the renderer
+// ---------------------------------------------------------------------------
+
+/// A grey sphere (radius 1) resting on a checked plane at (d, 0, d), a point
+/// light and the camera moved along; every offset is a small integer, so
+/// the camera and light are exactly translated wherever f32 has integer
+/// resolution (to 1.6e7). Textures are in object space, so only the
+/// geometry (hits, shadow rays) feels the distance.
+fn far_scene_text(distance: f64) -> String {
+    let d = distance;
+    format!(
+        r#"
+[render]
+background = [0.1, 0.1, 0.12]
+ambient = [0.1, 0.1, 0.1]
+filter = "box"
+[camera]
+look_from = [{x0}, 3, {z6}]
+look_at = [{x0}, 1, {z0}]
+fov = 40
+[[lights]]
+type = "point"
+position = [{x4}, 6, {z3}]
+intensity = [40, 40, 40]
+[materials.ground]
+diffuse = [0.8, 0.8, 0.8]
+specular = [0, 0, 0]
+texture = {{ native = "checker", parameters = {{ space = "object", frequency = 1.0, color_a = [1, 1, 1], color_b = [0.3, 0.3, 0.3] }} }}
+[materials.ball]
+model = "blinn_phong"
+diffuse = [0.7, 0.3, 0.2]
+specular = [0.3, 0.3, 0.3]
+shininess = 40
+[[objects]]
+shape = {{ type = "plane" }}
+material = "ground"
+translate = [{x0}, 0, {z0}]
+[[objects]]
+shape = {{ type = "sphere", radius = 1 }}
+material = "ball"
+translate = [{x0}, 1, {z0}]
+"#,
+        x0 = d,
+        z0 = d,
+        z6 = d + 6.0,
+        x4 = d + 4.0,
+        z3 = d + 3.0,
+    )
+}
+
+/// **Sphere on a plane translated 1e3 … 1e9 from the origin**, against the
+/// same scene at the origin (64×48, 4 spp, PSNR of the 8-bit images).
+/// f32 world coordinates have an ulp of |P| · 1.2e-7, so the world hit
+/// point (and every shadow-ray origin) is rounded to 6e-5 at 1e3, 0.0625
+/// at 1e6 and 1.0 at 1e7; ray offsets must grow with that error (pbrt-v3
+/// §3.9) but no faster, or shadows detach from their casters.
+/// Bounds: ≥ 40 dB to 1e5 (last-bit differences of shading), ≥ 28 dB at
+/// 1e6 (shadow edges quantised to 1/16 unit), ≥ 15 dB at 1e7 (edges
+/// quantised to a whole unit: a visible staircase, but the scene is still
+/// there). At 1e8 and 1e9 f32 cannot place a point on a radius-1 sphere
+/// (ulp 8 and 64): the known limit, where only "no panic, no NaN" is
+/// asserted (Blender #119797, #121969 report the same in Cycles).
+#[test]
+fn objects_far_from_origin_render_like_at_the_origin() {
+    let (width, height, spp) = (64, 48, 4);
+    let reference = render_small(
+        &example_free_scene(&far_scene_text(0.0)),
+        width,
+        height,
+        spp,
+    );
+    assert_clean(&reference, "origin");
+    println!("\nfar from the origin: sphere on a plane, 64x48, 4 spp, PSNR vs the origin render");
+    println!("| distance | f32 ulp | PSNR (dB) | bound (dB) |");
+    println!("|---:|---:|---:|---:|");
+    for (distance, bound_db) in [
+        (1e3, Some(40.0)),
+        (1e4, Some(40.0)),
+        (1e5, Some(40.0)),
+        (1e6, Some(28.0)),
+        (1e7, Some(15.0)),
+        (1e8, None),
+        (1e9, None),
+    ] {
+        let output = render_small(
+            &example_free_scene(&far_scene_text(distance)),
+            width,
+            height,
+            spp,
+        );
+        assert_clean(&output, &format!("distance {distance:e}"));
+        let psnr = psnr_srgb8(&reference.image, &output.image);
+        println!(
+            "| {distance:.0e} | {:.3e} | {psnr:.1} | {} |",
+            f32_ulp(distance),
+            bound_db.map_or("none (known limit)".to_string(), |b: f64| format!("{b}"))
+        );
+        if let Some(bound_db) = bound_db {
+            assert!(
+                psnr >= bound_db,
+                "at {distance:e}: {psnr:.1} dB < {bound_db} dB"
+            );
+        }
+    }
+}
+
+/// A scene with no file references (native textures only).
+fn example_free_scene(text: &str) -> Scene {
+    parse_scene(text, Path::new("extremes.toml"), &VmTextureCompiler)
+        .unwrap_or_else(|error| panic!("{error}\n{text}"))
+}
+
+/// **Shadow acne at the origin and far away**: the lit top of the ground
+/// plane, seen where no shadow can fall, must be exactly as bright as the
+/// analytic value (ambient + kd I cos θ / r², uniform kd = 0.8 here) in
+/// every pixel: a self-intersecting shadow ray would darken some of them
+/// (acne). Bound: every such pixel within 1% of the analytic value, at the
+/// origin and at 1e6, where the world hit point is rounded to 1/16 unit.
+#[test]
+fn no_shadow_acne_on_a_lit_plane_near_and_far() {
+    for distance in [0.0f64, 1e6] {
+        let d = distance;
+        let text = format!(
+            r#"
+[render]
+background = [0, 0, 0]
+ambient = [0, 0, 0]
+filter = "box"
+[camera]
+look_from = [{d}, 4, {d}]
+look_at = [{d}, 0, {dm1}]
+fov = 30
+[[lights]]
+type = "directional"
+direction = [0, -1, 0]
+radiance = [1, 1, 1]
+[materials.ground]
+diffuse = [0.8, 0.8, 0.8]
+specular = [0, 0, 0]
+[[objects]]
+shape = {{ type = "plane" }}
+material = "ground"
+translate = [{d}, 0, {d}]
+"#,
+            dm1 = d - 1.0
+        );
+        let output = render_small(&example_free_scene(&text), 48, 32, 1);
+        assert_clean(&output, "lit plane");
+        for pixel in &output.image.pixels {
+            // Light straight down: cos θ = 1, irradiance 1, kd 0.8.
+            assert!(
+                (pixel.x - 0.8).abs() <= 0.008,
+                "acne at distance {distance:e}: {pixel:?}"
+            );
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------
+// 3. Cameras inside objects and grazing rays
+// ---------------------------------------------------------------------------
+
+/// **Camera inside a sphere, light at its centre.** Every camera ray hits
+/// the inside of the sphere head-on at distance r, with the facing normal
+/// pointing back at the centre, so every pixel is exactly
+/// kd (ambient + I / r²) (Phong diffuse, N·L = 1, no specular). Bound:
+/// every pixel within 1e-4 relative of that (rounding only); a missed
+/// inside hit would show the background, a self-shadowed one only ambient.
+#[test]
+fn camera_inside_a_sphere_sees_a_uniformly_lit_inside() {
+    let (radius, intensity, kd, ambient) = (5.0f32, 50.0f32, 0.6f32, 0.1f32);
+    let text = format!(
+        r#"
+[render]
+background = [1, 0, 1]
+ambient = [{ambient}, {ambient}, {ambient}]
+filter = "box"
+[camera]
+look_from = [0, 0, 0]
+look_at = [0.3, 0.2, -1]
+fov = 90
+[[lights]]
+type = "point"
+position = [0, 0, 0]
+intensity = [{intensity}, {intensity}, {intensity}]
+[materials.inside]
+diffuse = [{kd}, {kd}, {kd}]
+specular = [0, 0, 0]
+[[objects]]
+shape = {{ type = "sphere", radius = {radius} }}
+material = "inside"
+"#
+    );
+    let output = render_small(&example_free_scene(&text), 48, 32, 2);
+    assert_clean(&output, "camera inside a sphere");
+    let expected = kd * (ambient + intensity / (radius * radius));
+    for pixel in &output.image.pixels {
+        assert!(
+            (pixel.x - expected).abs() <= 1e-4 * expected && pixel.z == pixel.x,
+            "pixel {pixel:?}, expected {expected}"
+        );
+    }
+}
+
+/// **Rays tangent to a sphere.** A unit-white sphere under ambient 1 on
+/// black covers the disc of its silhouette cone (half-angle asin(r/D)),
+/// radius ρ = tan(asin(r/D)) / tan(fov/2) half-heights; the silhouette
+/// pixels are the grazing rays. Bound: the covered fraction within one
+/// pixel ring (2πρ(H/2) / (W H)) of π(ρH/2)² / (W H), and no NaN.
+#[test]
+fn rays_tangent_to_a_sphere_cover_its_silhouette() {
+    let (distance, radius, fov_degrees) = (6.0f64, 1.0f64, 30.0f64);
+    let text = format!(
+        r#"
+[render]
+background = [0, 0, 0]
+ambient = [1, 1, 1]
+filter = "box"
+[camera]
+look_from = [0, 0, {distance}]
+look_at = [0, 0, 0]
+fov = {fov_degrees}
+[materials.white]
+diffuse = [1, 1, 1]
+specular = [0, 0, 0]
+[[objects]]
+shape = {{ type = "sphere", radius = {radius} }}
+material = "white"
+"#
+    );
+    let (width, height) = (64.0f64, 48.0f64);
+    let output = render_small(&example_free_scene(&text), 64, 48, 4);
+    assert_clean(&output, "tangent rays");
+    let rho = (radius / distance).asin().tan() / (fov_degrees.to_radians() / 2.0).tan();
+    let covered_radius_pixels = rho * height / 2.0;
+    let expected = std::f64::consts::PI * covered_radius_pixels.powi(2) / (width * height);
+    let ring = 2.0 * std::f64::consts::PI * covered_radius_pixels / (width * height);
+    let mean = output.image.mean().x as f64;
+    assert!(
+        (mean - expected).abs() <= ring,
+        "covered {mean}, expected {expected} ± {ring}"
+    );
+}
+
+/// **Camera in the plane of a plane, and a hair above it.** Exactly in
+/// the plane (y = 0) every camera ray starts *on* the surface, t = 0, and
+/// hits nothing (t must be > 0): the plane is seen edge-on, a set of
+/// measure zero, so the frame is all sky. At y = 1e-6 the rays below the
+/// horizon graze the plane at slopes down to 1e-7 and hit it at t up to
+/// ~1e7: the lower half is ground. A light in the plane lights nothing
+/// (N·L = 0), so ground is exactly ambient · kd. Bound: no NaN; every
+/// pixel sky (0, 0, 1), ground (0.5, 0, 0) or a filter blend of the two.
+#[test]
+fn camera_and_light_in_the_plane_of_a_plane() {
+    for (camera_height, sees_ground) in [(0.0f32, false), (1e-6, true)] {
+        let text = format!(
+            r#"
+[render]
+background = [0, 0, 1]
+ambient = [0.5, 0.5, 0.5]
+filter = "box"
+[camera]
+look_from = [0, {camera_height}, 0]
+look_at = [0, {camera_height}, -1]
+fov = 40
+[[lights]]
+type = "point"
+position = [0, 0, -3]
+intensity = [10, 10, 10]
+[materials.ground]
+diffuse = [1, 0, 0]
+specular = [0, 0, 0]
+[[objects]]
+shape = {{ type = "plane" }}
+material = "ground"
+"#
+        );
+        for height in [48u32, 47] {
+            let output = render_small(&example_free_scene(&text), 64, height, 1);
+            let what = format!("camera at y = {camera_height}, {height} rows");
+            assert_clean(&output, &what);
+            for pixel in &output.image.pixels {
+                // A blend s (0.5, 0, 0) + (1 − s) (0, 0, 1).
+                let ground_share = 1.0 - pixel.z;
+                assert!(
+                    pixel.y == 0.0 && (pixel.x - 0.5 * ground_share).abs() < 1e-5,
+                    "{what}: {pixel:?}"
+                );
+            }
+            let mean = output.image.mean();
+            if sees_ground {
+                assert!(
+                    (mean.x - 0.25).abs() < 0.5 / height as f32,
+                    "{what}: {mean:?}"
+                );
+            } else {
+                assert_eq!(mean, Vec3::new(0.0, 0.0, 1.0), "{what}");
+            }
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------
+// 4. Degenerate meshes
+// ---------------------------------------------------------------------------
+
+/// **Degenerate triangles in an OBJ** (zero area: three equal vertices;
+/// collinear vertices; a triangle using one vertex twice) beside one good
+/// triangle: the BVH builds, intersection never returns a degenerate
+/// triangle (which would have no normal), the good triangle is rendered.
+/// Bound: the good triangle (legs 2, area 2) at distance 4 covers its
+/// projected area within a pixel ring; no NaN from the degenerate ones.
+#[test]
+fn degenerate_triangles_are_skipped_by_bvh_and_renderer() {
+    let directory = scratch_directory("degenerate");
+    let obj = "\
+v -1 -1 0
+v 1 -1 0
+v -1 1 0
+v 0.5 0.5 0
+v 0.2 0.2 0
+v 0.4 0.4 0
+v 0.6 0.6 0
+v 0.3 -0.2 0
+f 1 2 3
+f 4 4 4
+f 5 6 7
+f 8 8 2
+f 5 5 6
+";
+    let text = r#"
+[render]
+background = [0, 0, 0]
+ambient = [1, 1, 1]
+filter = "box"
+[camera]
+look_from = [0, 0, 4]
+look_at = [0, 0, 0]
+fov = 40
+[materials.white]
+diffuse = [1, 1, 1]
+specular = [0, 0, 0]
+[[objects]]
+shape = { type = "mesh", file = "degenerate.obj" }
+material = "white"
+"#;
+    let scene = scene_in(&directory, text, &[("degenerate.obj", obj)]);
+    let output = render_small(&scene, 64, 48, 4);
+    assert_clean(&output, "degenerate OBJ");
+    // Projected right triangle with legs 2 at distance 4: in half-heights
+    // each leg is 2 / (4 tan 20°).
+    let leg_pixels = 2.0 / (4.0 * 20f64.to_radians().tan()) * 24.0;
+    let expected = 0.5 * leg_pixels * leg_pixels / (64.0 * 48.0);
+    let ring = (2.0 + 2f64.sqrt()) * leg_pixels / (64.0 * 48.0);
+    let mean = output.image.mean().x as f64;
+    assert!(
+        (mean - expected).abs() <= ring,
+        "covered {mean}, expected {expected} ± {ring}"
+    );
+}
+
+/// **NaN and ∞ vertices in an OBJ** are rejected when the scene loads, with
+/// a message naming the file (not a panic, not a silently broken BVH).
+#[test]
+fn non_finite_obj_vertices_are_a_load_error() {
+    let directory = scratch_directory("nan_obj");
+    for (name, bad_vertex) in [("nan.obj", "v nan 0 0"), ("inf.obj", "v 0 inf 0")] {
+        let obj = format!("v 0 0 0\nv 1 0 0\n{bad_vertex}\nf 1 2 3\n");
+        std::fs::write(directory.join(name), obj).unwrap();
+        let text = format!(
+            r#"
+[camera]
+look_from = [0, 0, 4]
+look_at = [0, 0, 0]
+fov = 40
+[materials.white]
+diffuse = [1, 1, 1]
+[[objects]]
+shape = {{ type = "mesh", file = "{name}" }}
+material = "white"
+"#
+        );
+        let error = parse_scene(&text, &directory.join("scene.toml"), &VmTextureCompiler)
+            .err()
+            .unwrap_or_else(|| panic!("{name} loaded"));
+        let message = error.to_string();
+        assert!(
+            message.contains(name) && message.contains("finite"),
+            "{name}: {message}"
+        );
+    }
+}
+
+// ---------------------------------------------------------------------------
+// 5. Degenerate lights
+// ---------------------------------------------------------------------------
+
+fn lit_sphere_on_plane(lights: &str) -> String {
+    format!(
+        r#"
+[render]
+background = [0.1, 0.1, 0.1]
+ambient = [0.05, 0.05, 0.05]
+filter = "box"
+[camera]
+look_from = [0, 2, 6]
+look_at = [0, 0.8, 0]
+fov = 40
+{lights}
+[materials.ground]
+diffuse = [0.8, 0.8, 0.8]
+specular = [0, 0, 0]
+[materials.ball]
+model = "blinn_phong"
+diffuse = [0.3, 0.5, 0.8]
+specular = [0.4, 0.4, 0.4]
+shininess = 30
+[[objects]]
+shape = {{ type = "plane" }}
+material = "ground"
+[[objects]]
+shape = {{ type = "sphere", radius = 1 }}
+material = "ball"
+translate = [0, 1, 0]
+"#
+    )
+}
+
+const POINT_LIGHT: &str = r#"
+[[lights]]
+type = "point"
+position = [3, 5, 2]
+intensity = [30, 30, 30]
+"#;
+
+/// **A sphere light of radius 0** cannot be written in a scene (radius
+/// must be positive: a clear error), and built directly it is a point
+/// light: the cone of directions collapses to the axis. Bound: ≥ 50 dB
+/// against the point light of the same intensity (identical up to the
+/// rounding of the distance computation).
+#[test]
+fn zero_radius_sphere_light_is_a_point_light() {
+    let written = lit_sphere_on_plane(
+        "[[lights]]\ntype = \"sphere\"\nposition = [3, 5, 2]\nradius = 0\nintensity = [30, 30, 30]\n",
+    );
+    let error = parse_scene(&written, Path::new("zero.toml"), &VmTextureCompiler)
+        .expect_err("radius 0 is rejected");
+    assert!(error.to_string().contains("positive"), "{error}");
+
+    let point = example_free_scene(&lit_sphere_on_plane(POINT_LIGHT));
+    let mut zero_sphere = point.clone();
+    zero_sphere.lights = vec![Light::Sphere {
+        centre: glam::Vec3A::new(3.0, 5.0, 2.0),
+        radius: 0.0,
+        intensity: Vec3::splat(30.0),
+        samples: 4,
+    }];
+    let reference = render_small(&point, 64, 48, 2);
+    let output = render_small(&zero_sphere, 64, 48, 2);
+    assert_clean(&output, "zero-radius sphere light");
+    let psnr = psnr_srgb8(&reference.image, &output.image);
+    assert!(psnr >= 50.0, "{psnr:.1} dB");
+}
+
+/// **A light inside an opaque object, and a light of zero intensity**,
+/// change nothing: every shadow ray from outside is blocked (or the light
+/// is behind the surface), and a zero intensity adds exactly zero. Bound:
+/// the same bytes as the scene without that light.
+#[test]
+fn lights_inside_objects_and_zero_intensity_lights_add_nothing() {
+    let reference = render_small(
+        &example_free_scene(&lit_sphere_on_plane(POINT_LIGHT)),
+        64,
+        48,
+        2,
+    );
+    for extra in [
+        // Inside the ball (centre (0, 1, 0), radius 1).
+        "[[lights]]\ntype = \"point\"\nposition = [0, 1.2, 0.1]\nintensity = [500, 500, 500]\n",
+        "[[lights]]\ntype = \"sphere\"\nposition = [0, 1, 0]\nradius = 0.5\nintensity = [500, 500, 500]\nsamples = 4\n",
+        // Zero intensity.
+        "[[lights]]\ntype = \"point\"\nposition = [-3, 4, 3]\nintensity = [0, 0, 0]\n",
+        "[[lights]]\ntype = \"directional\"\ndirection = [0, -1, 0]\nradiance = [0, 0, 0]\n",
+    ] {
+        let lights = format!("{POINT_LIGHT}{extra}");
+        let output = render_small(
+            &example_free_scene(&lit_sphere_on_plane(&lights)),
+            64,
+            48,
+            2,
+        );
+        assert_clean(&output, extra);
+        assert!(
+            bits(&output.image) == bits(&reference.image),
+            "{extra}: {:.1} dB",
+            psnr_srgb8(&reference.image, &output.image)
+        );
+    }
+}
+
+/// **A shading point at the centre of a sphere light** (the light inside
+/// the very object that is shaded, here a sphere light centred on a plane
+/// point): the sample is treated as a point light at the centre with the
+/// distance clamped, so radiance is finite (no 1/0).
+#[test]
+fn light_sample_at_its_own_centre_is_finite() {
+    for light in [
+        Light::Sphere {
+            centre: glam::Vec3A::ZERO,
+            radius: 0.5,
+            intensity: Vec3::ONE,
+            samples: 4,
+        },
+        Light::Sphere {
+            centre: glam::Vec3A::ZERO,
+            radius: 0.0,
+            intensity: Vec3::ONE,
+            samples: 4,
+        },
+    ] {
+        for p in [glam::Vec3A::ZERO, glam::Vec3A::new(0.0, 1e-30, 0.0)] {
+            let sample = light.sample(p, 0, 4, 0.5, 0.5);
+            assert!(
+                sample.radiance.is_finite() && sample.distance.is_finite(),
+                "{light:?} at {p:?}: {sample:?}"
+            );
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------
+// 6. Footprints: 0, enormous, ∞, NaN
+// ---------------------------------------------------------------------------
+
+const EXTREME_FOOTPRINTS: [f64; 7] = [0.0, 1e-30, 1e30, f64::INFINITY, f64::NAN, -1e30, -0.01];
+
+/// **Band-limited turbulence with extreme footprints** (through the VM, f32
+/// and f64). Bounds: footprint 0 (and 1e-30, below every octave) is the
+/// full 8-octave sum: equal to `turbulence(p, 8)` to 1e-12 in f64;
+/// 1e30, ∞ and NaN drop every octave, leaving one constant (the mean of
+/// the dropped octaves) at every point; a negative footprint w is |w|
+/// (bit for bit the same values).
+/// Every value is finite and in turbulence's range [0, 2).
+#[test]
+fn band_limited_turbulence_with_extreme_footprints() {
+    let filtered = compile_texture("texture t() -> float { turbulence(P * 4.0) }");
+    let explicit = compile_texture("texture t() -> float { turbulence(P * 4.0, 8) }");
+    let points: Vec<[f64; 3]> = unit_cube_points(64);
+    let points32: Vec<[f32; 3]> = points.iter().map(|p| p.map(|c| c as f32)).collect();
+    let full = evaluate_points::<f64>(&explicit, &points, &vec![0.0; points.len()]);
+    for footprint in EXTREME_FOOTPRINTS {
+        let values = evaluate_points::<f64>(&filtered, &points, &vec![footprint; points.len()]);
+        let values32 =
+            evaluate_points::<f32>(&filtered, &points32, &vec![footprint as f32; points.len()]);
+        for (&value, &value32) in values.iter().zip(&values32) {
+            assert!(
+                value.is_finite() && (0.0..2.0).contains(&value),
+                "footprint {footprint}: {value}"
+            );
+            assert!(value32.is_finite() && (0.0..2.0).contains(&value32));
+        }
+        if footprint < 0.0 {
+            let positive =
+                evaluate_points::<f64>(&filtered, &points, &vec![-footprint; points.len()]);
+            assert!(
+                values
+                    .iter()
+                    .zip(&positive)
+                    .all(|(a, b)| a.to_bits() == b.to_bits()),
+                "footprint {footprint} is not |footprint|"
+            );
+        } else if footprint.is_nan() || footprint > 1.0 {
+            assert!(
+                values.iter().all(|&v| v == values[0]),
+                "footprint {footprint}: not constant"
+            );
+        } else {
+            for (&value, &exact) in values.iter().zip(&full) {
+                assert!(
+                    (value - exact).abs() <= 1e-12,
+                    "footprint {footprint}: {value} vs {exact}"
+                );
+            }
+        }
+    }
+}
+
+/// **Mip level selection and lookup with extreme uv derivatives.** Bounds:
+/// Williams' D is in [0, levels − 1] for every input (NaN counts as 0,
+/// ∞ and 1e30 select the coarsest, 1×1 level, whose value is the image
+/// mean); the trilinear lookup is finite and inside the texel range.
+#[test]
+fn mip_level_selection_with_extreme_footprints() {
+    let (width, height) = (16u32, 8u32);
+    let texels: Vec<Vec4> = (0..width * height)
+        .map(|i| Vec4::new((i % 7) as f32 / 6.0, (i % 3) as f32 / 2.0, 0.25, 1.0))
+        .collect();
+    let mipmap = MipMap::from_linear_rgba(width, height, texels).unwrap();
+    let coarsest = (mipmap.n_levels() - 1) as f32;
+    let settings = SamplerSettings::default();
+    for derivative in [0.0f32, 1e-30, 1e30, f32::INFINITY, f32::NAN, -1e30] {
+        for duv in [
+            (Vec2::splat(derivative), Vec2::splat(derivative)),
+            (Vec2::new(derivative, 0.0), Vec2::ZERO),
+        ] {
+            let level = mipmap.williams_level(duv.0, duv.1);
+            assert!(
+                (0.0..=coarsest).contains(&level),
+                "{derivative}: level {level}"
+            );
+            if derivative.is_infinite() || derivative.abs() >= 1e30 {
+                assert_eq!(level, coarsest);
+            }
+            for uv in [Vec2::new(0.3, 0.7), Vec2::new(1e30, -1e30), Vec2::NAN] {
+                let value = mipmap.sample(uv, duv.0, duv.1, &settings);
+                assert!(
+                    value.is_finite() && value.min_element() >= 0.0 && value.max_element() <= 1.0,
+                    "{derivative} at {uv}: {value}"
+                );
+            }
+        }
+    }
+}
+
+/// **Bump finite-difference steps and normals with extreme inputs.**
+/// Bounds: the step is positive and finite for every footprint (0, NaN, ∞
+/// fall back to pbrt's 0.0005); the normal is unit and at least
+/// `MIN_COSINE_TO_GEOMETRIC_NORMAL` above the geometric normal for height
+/// derivatives of 0, 1e30, ∞ and NaN.
+#[test]
+fn bump_steps_and_normals_with_extreme_inputs() {
+    for (dx, dy) in [
+        (0.0f32, 0.0f32),
+        (f32::NAN, 1.0),
+        (f32::INFINITY, 0.0),
+        (1e30, 1e30),
+        (-0.0, -0.0),
+    ] {
+        let step = bump_finite_difference_step(dx, dy);
+        assert!(step > 0.0 && step.is_finite(), "({dx}, {dy}): {step}");
+        if !(dx.is_finite() && dy.is_finite()) || (dx == 0.0 && dy == 0.0) {
+            assert_eq!(step, FALLBACK_BUMP_STEP);
+        }
+    }
+    let n = Vec3::Y;
+    let (dpdu, dpdv) = (Vec3::X, Vec3::NEG_Z);
+    for derivative in [0.0f32, 1e30, f32::INFINITY, f32::NEG_INFINITY, f32::NAN] {
+        for bump_scale in [1.0f32, 1e30, f32::INFINITY] {
+            let normals = [
+                blinn_bump_normal(n, n, dpdu, dpdv, derivative, derivative, bump_scale),
+                blinn_bump_normal(n, n, Vec3::ZERO, Vec3::ZERO, derivative, 1.0, bump_scale),
+                gradient_bump_normal(n, n, Vec3::splat(derivative), bump_scale),
+            ];
+            for bumped in normals {
+                assert!(
+                    bumped.is_finite()
+                        && (bumped.length() - 1.0).abs() < 1e-5
+                        && bumped.dot(n) >= MIN_COSINE_TO_GEOMETRIC_NORMAL - 1e-6,
+                    "B' = {derivative}, scale {bump_scale}: {bumped}"
+                );
+            }
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------
+// 7. Two-part mappings at their poles and axes; bump at grazing angles
+// ---------------------------------------------------------------------------
+
+/// **Every two-part mapping (4 S surfaces × 4 O mappings) at its
+/// singularities**, from a scene: a sphere seen from straight above, so
+/// the centre pixel is its north pole, the axis of the cylinder and the
+/// sphere and cube centres lie inside it, and the plane mapping's normal
+/// (+y) is perpendicular to the view ray at the silhouette (ray parallel
+/// to the plane). Bound: no NaN, and every pixel at most the brightest
+/// the texture can make it (texel ≤ 1: ambient + light, kd = 1).
+#[test]
+fn two_part_mappings_at_poles_and_axes() {
+    let surfaces = [
+        "surface = \"plane\", axis = [0, 1, 0], scale = 2",
+        "surface = \"cylinder\", axis = [0, 1, 0], radius = 1",
+        "surface = \"sphere\", axis = [0, 1, 0], radius = 1",
+        "surface = \"cube\", half_size = 1",
+    ];
+    let mappings = ["reflected", "normal", "centroid", "intermediate"];
+    for surface in surfaces {
+        for by in mappings {
+            // The reflected ray is known in world space only.
+            let space = if by == "reflected" {
+                ", space = \"world\""
+            } else {
+                ""
+            };
+            let text = format!(
+                r#"
+[render]
+background = [0, 0, 0]
+ambient = [0.2, 0.2, 0.2]
+filter = "box"
+[camera]
+look_from = [0, 4, 0.0001]
+look_at = [0, 0, 0]
+fov = 35
+[[lights]]
+type = "directional"
+direction = [0, -1, 0]
+radiance = [0.8, 0.8, 0.8]
+[materials.mapped]
+diffuse = [1, 1, 1]
+specular = [0, 0, 0]
+texture = {{ image = "images/checker.png", mapping = {{ {surface}, by = "{by}"{space} }} }}
+[[objects]]
+shape = {{ type = "sphere", radius = 1 }}
+material = "mapped"
+"#
+            );
+            let output = render_small(&example_relative_scene(&text), 32, 24, 1);
+            let what = format!("{surface} by {by}");
+            assert_clean(&output, &what);
+            for pixel in &output.image.pixels {
+                assert!(pixel.max_element() <= 1.0 + 1e-5, "{what}: {pixel:?}");
+            }
+            assert!(output.image.mean().x > 0.0, "{what}: nothing rendered");
+        }
+    }
+}
+
+/// **Bump at grazing angles and with huge B.** A bumped sphere is seen
+/// edge-on at its silhouette (grazing view rays) and lit by a light in the
+/// plane of its terminator (grazing light), with bump scales 1, 1e6 and
+/// 1e30 (derivatives far beyond any physical bump, up to overflow).
+/// Bound: no NaN; every pixel within [0, the unbumped maximum radiance
+/// ambient + kd E + ks E] since the clamped normals stay unit.
+#[test]
+fn bump_at_grazing_angles_and_with_huge_heights() {
+    for bump_scale in ["1.0", "1e6", "1e30"] {
+        for method in ["fd", "ad"] {
+            let text = format!(
+                r#"
+[render]
+background = [0, 0, 0]
+ambient = [0.1, 0.1, 0.1]
+filter = "box"
+[camera]
+look_from = [0, 0, 5]
+look_at = [0, 0, 0]
+fov = 25
+[[lights]]
+type = "directional"
+direction = [-1, 0, 0]
+radiance = [1, 1, 1]
+[materials.bumpy]
+model = "blinn_phong"
+diffuse = [0.5, 0.5, 0.5]
+specular = [0.5, 0.5, 0.5]
+shininess = 20
+texture = {{ native = "fbm_height", parameters = {{ frequency = 6.0, amplitude = 0.05, octaves = 4 }} }}
+bind = {{ bump = "height", diffuse = "color" }}
+bump_scale = {bump_scale}
+bump_method = "{method}"
+[[objects]]
+shape = {{ type = "sphere", radius = 1 }}
+material = "bumpy"
+"#
+            );
+            let output = render_small(&example_free_scene(&text), 48, 48, 2);
+            let what = format!("bump_scale {bump_scale}, {method}");
+            assert_clean(&output, &what);
+            for pixel in &output.image.pixels {
+                assert!(
+                    pixel.max_element() <= 0.1 + 0.5 + 0.5 + 1e-4,
+                    "{what}: {pixel:?}"
+                );
+            }
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------
+// 8. Textures returning NaN or ∞
+// ---------------------------------------------------------------------------
+
+fn textured_sphere_scene(directory: &Path, texture_source: &str) -> Scene {
+    let text = r#"
+[render]
+background = [0, 0, 0.5]
+ambient = [0.2, 0.2, 0.2]
+filter = "box"
+[camera]
+look_from = [0, 0, 4]
+look_at = [0, 0, 0]
+fov = 40
+[[lights]]
+type = "point"
+position = [2, 3, 4]
+intensity = [20, 20, 20]
+[materials.textured]
+specular = [0, 0, 0]
+texture = { file = "bad.texl" }
+bind = { diffuse = "color" }
+[[objects]]
+shape = { type = "sphere", radius = 1 }
+material = "textured"
+"#;
+    scene_in(directory, text, &[("bad.texl", texture_source)])
+}
+
+/// **Textures returning NaN or ∞** (`log(-1)`, `sqrt(-1)`, `exp(1000)` in
+/// f32 = ∞, and `0/0`-style `∞ − ∞`): every affected camera sample is
+/// counted in `RenderStats::nan_samples` / `infinite_samples` and replaced
+/// by black (radiance 0) before the reconstruction filter, so a pixel all
+/// of whose samples are bad is exactly black and a background pixel is
+/// untouched. `1 / 0` is 0 by the language SPEC, so it is *not* counted.
+/// Both integrators (trace, raster) share the replacement.
+#[test]
+fn nan_and_infinite_textures_are_counted_and_replaced_by_black() {
+    let directory = scratch_directory("nan_texture");
+    let cases = [
+        (
+            "log",
+            "texture t() -> color { rgb(log(P.x - 10.0), 0.5, 0.5) }",
+            true,
+        ),
+        (
+            "sqrt",
+            "texture t() -> color { rgb(0.5, sqrt(P.y - 10.0), 0.5) }",
+            true,
+        ),
+        (
+            "exp",
+            "texture t() -> color { rgb(exp(1000.0 + P.x), 0.5, 0.5) }",
+            true,
+        ),
+        (
+            "inf_minus_inf",
+            "texture t() -> color { let big = exp(1000.0 + P.z); rgb(big - big, 0.5, 0.5) }",
+            true,
+        ),
+        (
+            "divide_by_zero",
+            "texture t() -> color { rgb(1.0 / (P.x - P.x), 0.5, 0.5) }",
+            false,
+        ),
+    ];
+    for (name, source, bad) in cases {
+        let scene = textured_sphere_scene(&directory, source);
+        for mode in [RenderMode::Trace, RenderMode::Raster] {
+            let output = render_with(&scene, 32, 24, 2, mode);
+            let what = format!("{name} ({mode:?})");
+            assert_image_finite(&output.image, &what);
+            let replaced = output.stats.nan_samples + output.stats.infinite_samples;
+            if bad {
+                // The sphere covers the centre of the frame: its pixel is
+                // all bad samples, so exactly black; a corner is background.
+                assert!(replaced > 0, "{what}: nothing counted");
+                assert_eq!(output.image.pixel(16, 12), Vec3::ZERO, "{what}");
+                assert_eq!(output.image.pixel(0, 0), Vec3::new(0.0, 0.0, 0.5), "{what}");
+            } else {
+                assert_eq!(replaced, 0, "{what}");
+                assert!(output.image.pixel(16, 12).x >= 0.0);
+            }
+        }
+    }
+}
+
+/// **The CLI reports replaced samples.** `texl render` of a NaN texture
+/// succeeds (exit 0), writes a decodable PNG of the requested size, and
+/// says on stderr how many NaN and infinite samples were replaced by black.
+#[test]
+fn cli_reports_nan_samples_on_stderr() {
+    let directory = scratch_directory("cli_nan");
+    let texture = directory.join("nan.texl");
+    std::fs::write(
+        &texture,
+        "texture t() -> color { rgb(sqrt(-1.0 - P.y * P.y), 0.5, 0.5) }\n",
+    )
+    .unwrap();
+    let output_path = directory.join("nan.png");
+    let output = std::process::Command::new(env!("CARGO_BIN_EXE_texl"))
+        .args(["render"])
+        .arg(&texture)
+        .arg("-o")
+        .arg(&output_path)
+        .args(["--size", "32x24", "--spp", "1"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("NaN and") && stderr.contains("replaced by black"),
+        "{stderr}"
+    );
+    let count: u64 = stderr
+        .split("warning: ")
+        .nth(1)
+        .and_then(|rest| rest.split_whitespace().next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no count in {stderr}"));
+    assert!(count > 0, "{stderr}");
+    let decoded = image::open(&output_path).unwrap().to_rgb8();
+    assert_eq!((decoded.width(), decoded.height()), (32, 24));
+}
