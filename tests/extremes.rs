@@ -482,6 +482,16 @@ fn objects_far_from_origin_render_like_at_the_origin() {
             spp,
         );
         assert_clean(&output, &format!("distance {distance:e}"));
+        // The rasterizer at the same distance: no NaN, no panic (its
+        // shadow-map bias is its own; no bound asserted).
+        let raster = render_with(
+            &example_free_scene(&far_scene_text(distance)),
+            width,
+            height,
+            1,
+            RenderMode::Raster,
+        );
+        assert_clean(&raster, &format!("raster at distance {distance:e}"));
         let psnr = psnr_srgb8(&reference.image, &output.image);
         println!(
             "| {distance:.0e} | {:.3e} | {psnr:.1} | {} |",
@@ -545,6 +555,60 @@ translate = [{d}, 0, {d}]
                 (pixel.x - 0.8).abs() <= 0.008,
                 "acne at distance {distance:e}: {pixel:?}"
             );
+        }
+    }
+}
+
+/// **No acne on the lit top of a box, a capped cylinder and a mesh, near
+/// and far.** Each fills the whole frame of a camera looking down at it,
+/// lit straight from above (directional, irradiance 1, kd 0.8, ambient 0),
+/// so every pixel is exactly 0.8: a shadow ray that re-hit its own face
+/// would leave a black pixel. This is the case for the hit projection of
+/// box faces and cylinder caps (their o + t d is off by t's rounding) and
+/// the mesh's vertex-scaled error. Bound: every pixel within 1 % of 0.8,
+/// at the origin and at 1e6 (world points rounded to 1/16 unit).
+#[test]
+fn no_shadow_acne_on_box_cylinder_and_mesh_faces_near_and_far() {
+    let directory = scratch_directory("faces");
+    let quad = "v -5 0 5\nv 5 0 5\nv 5 0 -5\nv -5 0 -5\nf 1 2 3\nf 1 3 4\n";
+    for shape in [
+        "{ type = \"box\", size = [10, 1, 10] }",
+        "{ type = \"cylinder\", radius = 5, height = 1, capped = true }",
+        "{ type = \"mesh\", file = \"quad.obj\" }",
+    ] {
+        for distance in [0.0f64, 1e6] {
+            let d = distance;
+            let text = format!(
+                r#"
+[render]
+background = [0, 0, 0]
+ambient = [0, 0, 0]
+filter = "box"
+[camera]
+look_from = [{d}, 6, {dp1}]
+look_at = [{d}, 0, {d}]
+fov = 30
+[[lights]]
+type = "directional"
+direction = [0, -1, 0]
+radiance = [1, 1, 1]
+[materials.grey]
+diffuse = [0.8, 0.8, 0.8]
+specular = [0, 0, 0]
+[[objects]]
+shape = {shape}
+material = "grey"
+translate = [{d}, 0, {d}]
+"#,
+                dp1 = d + 1.0
+            );
+            let scene = scene_in(&directory, &text, &[("quad.obj", quad)]);
+            let output = render_small(&scene, 48, 32, 1);
+            let what = format!("{shape} at {distance:e}");
+            assert_clean(&output, &what);
+            for pixel in &output.image.pixels {
+                assert!((pixel.x - 0.8).abs() <= 0.008, "acne on {what}: {pixel:?}");
+            }
         }
     }
 }
