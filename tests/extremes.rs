@@ -208,6 +208,9 @@ struct PrecisionRow {
     f32_max_error: f64,
     f32_rms_error: f64,
     f64_max_error: f64,
+    /// The f64 VM fed the f32-rounded point: what the renderer's f64 knob
+    /// computes, since shading points reach textures as f32.
+    f64_of_f32_point_max_error: f64,
 }
 
 /// Measures f32 and f64 VM error against the periodic oracle for `source`
@@ -244,6 +247,13 @@ fn precision_study(source: &str) -> Vec<PrecisionRow> {
             let far64 = evaluate_points::<f64>(&program, &far, &zero64);
             let far32_points: Vec<[f32; 3]> = far.iter().map(|p| p.map(|c| c as f32)).collect();
             let far32 = evaluate_points::<f32>(&program, &far32_points, &zero32);
+            let widened: Vec<[f64; 3]> = far32_points.iter().map(|p| p.map(f64::from)).collect();
+            let far64_of_rounded = evaluate_points::<f64>(&program, &widened, &zero64);
+            let f64_of_f32_point_max_error = truth
+                .iter()
+                .zip(&far64_of_rounded)
+                .map(|(&exact, &value)| (value - exact).abs())
+                .fold(0.0f64, f64::max);
             let mut f32_max_error = 0.0f64;
             let mut f32_squared = 0.0f64;
             let mut f64_max_error = 0.0f64;
@@ -263,6 +273,7 @@ fn precision_study(source: &str) -> Vec<PrecisionRow> {
                 f32_max_error,
                 f32_rms_error: (f32_squared / truth.len() as f64).sqrt(),
                 f64_max_error,
+                f64_of_f32_point_max_error,
             }
         })
         .collect()
@@ -297,18 +308,19 @@ fn noise_error_bound(distance: f64, octaves: u32, ulp: fn(f64) -> f64, accuracy:
 fn print_precision_table(title: &str, rows: &[PrecisionRow]) {
     println!("\n{title}");
     println!(
-        "| distance | f32 ulp | ulp / feature (0.25) | f32 max error | f32 RMS error | f64 max error |"
+        "| distance | f32 ulp | ulp / feature (0.25) | f32 max error | f32 RMS error | f64 max error | f64 of the f32 point, max error |"
     );
-    println!("|---:|---:|---:|---:|---:|---:|");
+    println!("|---:|---:|---:|---:|---:|---:|---:|");
     for row in rows {
         println!(
-            "| {:.0e} | {:.3e} | {:.2e} | {:.2e} | {:.2e} | {:.2e} |",
+            "| {:.0e} | {:.3e} | {:.2e} | {:.2e} | {:.2e} | {:.2e} | {:.2e} |",
             row.distance,
             row.f32_ulp,
             row.f32_ulp / (1.0 / TEXTURE_SCALE),
             row.f32_max_error,
             row.f32_rms_error,
-            row.f64_max_error
+            row.f64_max_error,
+            row.f64_of_f32_point_max_error
         );
     }
 }
@@ -316,7 +328,9 @@ fn print_precision_table(title: &str, rows: &[PrecisionRow]) {
 /// Asserts the precision bounds on one study: f32 within
 /// [`noise_error_bound`] while the finest octave's position error is at
 /// most a quarter of a lattice cell, otherwise only finite and within the
-/// texture's range (`range_error`); f64 within its bound everywhere.
+/// texture's range (`range_error`); f64 within its bound everywhere; and
+/// f64 arithmetic on the f32-rounded point (the renderer's f64 knob)
+/// within the bound of the input rounding alone.
 fn assert_precision_bounds(rows: &[PrecisionRow], octaves: u32, range_error: f64) {
     let finest = TEXTURE_SCALE * 2f64.powi(octaves as i32 - 1);
     for row in rows {
@@ -333,6 +347,23 @@ fn assert_precision_bounds(rows: &[PrecisionRow], octaves: u32, range_error: f64
                 row.f32_max_error <= range_error,
                 "f32 at {:e}",
                 row.distance
+            );
+        }
+        // f64 arithmetic on an f32-rounded point: only the input's half
+        // ulp per axis remains, √3 ulp_f32(d) / 2 per unit of frequency,
+        // and it can never beat f64 nor (much) lose to f32.
+        if finest * row.f32_ulp <= 0.25 {
+            let mut input_only = 1e-12 * octaves as f64;
+            for octave in 0..octaves {
+                let frequency = TEXTURE_SCALE * 2f64.powi(octave as i32);
+                input_only += NOISE_GRADIENT_BOUND * 3f64.sqrt() * 0.5 * frequency * row.f32_ulp
+                    / 2f64.powi(octave as i32);
+            }
+            assert!(
+                row.f64_of_f32_point_max_error <= input_only,
+                "f64 of the f32 point at {:e}: {:e} > {input_only:e}",
+                row.distance,
+                row.f64_of_f32_point_max_error
             );
         }
         let bound = noise_error_bound(row.distance, octaves, f64_ulp, 1e-12);
@@ -505,6 +536,35 @@ fn objects_far_from_origin_render_like_at_the_origin() {
             );
         }
     }
+}
+
+/// **The f32-vs-f64 knob on a world-space texture far from the origin**
+/// (`examples/far_from_origin.toml`: world-space marble at 1e6). Shading
+/// points reach textures as f32, and the f64 VM widens them exactly, so
+/// f64 evaluation removes only the arithmetic rounding inside the texture,
+/// not the 1/16-unit rounding of P that dominates there (the precision
+/// tables: "f64 of the f32 point" equals the f32 error). Bound: both
+/// render without NaN, and they agree to ≥ 30 dB: f64 is not a cure here,
+/// which is why docs/EXTREMES.md recommends object space far out.
+#[test]
+fn f64_evaluation_does_not_cure_world_space_far_from_origin() {
+    use texl::render::quality::{Precision, TextureQuality};
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/far_from_origin.toml");
+    let render_in = |precision: Precision| {
+        let compiler = VmTextureCompiler::with_quality(TextureQuality {
+            precision,
+            ..TextureQuality::DEFAULT
+        });
+        let scene = texl::render::load_scene(&path, &compiler).unwrap();
+        render_small(&scene, 64, 48, 2)
+    };
+    let single = render_in(Precision::F32);
+    let double = render_in(Precision::F64);
+    assert_clean(&single, "far_from_origin f32");
+    assert_clean(&double, "far_from_origin f64");
+    let psnr = psnr_srgb8(&single.image, &double.image);
+    println!("\nfar_from_origin.toml (world-space marble at 1e6): f32 vs f64 render, {psnr:.1} dB");
+    assert!(psnr >= 30.0, "{psnr:.1} dB");
 }
 
 /// A scene with no file references (native textures only).
