@@ -46,8 +46,10 @@ use super::camera::CameraDesc;
 use super::film::{Image, SampleRng, stratified_offset};
 use super::light::{Light, LightSample, orthonormal_basis};
 use super::mesh::{MeshHit, TriangleMesh};
+use super::scene::Scene;
 use super::shading::{SHADING_BATCH_SIZE, ShadingBatch, TextureOutputs};
 use super::shape::{LocalSurface, SceneObject, Shape, ShapePart};
+use super::stats::ShadowMapStats;
 use super::trace::{
     BAND_ROWS, BandResult, CameraSample, FootprintSource, Interaction, RenderStats, TraceContext,
     direct_lighting, interaction_from_surface, modulated_inputs, resolve_film, splat_band,
@@ -101,11 +103,40 @@ pub(crate) fn render_raster(
         .iter()
         .map(|object| RasterMesh::tessellate(object, &scene.camera, context.height))
         .collect();
+    let aspect = context.width as f32 / context.height.max(1) as f32;
+    let needed: Vec<bool> = scene
+        .lights
+        .iter()
+        .map(|light| context.build_every_shadow_map || shadow_map_needed(light, scene, aspect))
+        .collect();
     let shadow_maps: Vec<ShadowMap> = scene
         .lights
         .par_iter()
-        .map(|light| ShadowMap::render(light, &scene.objects, &meshes))
+        .zip(&needed)
+        .map(|(light, &needed)| {
+            if needed {
+                ShadowMap::render(light, &scene.objects, &meshes)
+            } else {
+                ShadowMap::Unshadowed
+            }
+        })
         .collect();
+    // A light counts as skipped whether the selection skipped it or its map
+    // came out empty (a directional light over no finite object).
+    let mut shadow_map_stats = ShadowMapStats::default();
+    for map in &shadow_maps {
+        match map {
+            ShadowMap::Cube(faces) => {
+                shadow_map_stats.built += 1;
+                shadow_map_stats.depth_maps += faces.len() as u32;
+            }
+            ShadowMap::Orthographic(_) => {
+                shadow_map_stats.built += 1;
+                shadow_map_stats.depth_maps += 1;
+            }
+            ShadowMap::Unshadowed => shadow_map_stats.skipped += 1,
+        }
+    }
 
     // Screen triangles of the camera pass, binned by band.
     let screen_triangles = camera_triangles(&camera_view, &meshes);
@@ -140,7 +171,9 @@ pub(crate) fn render_raster(
             band
         })
         .collect();
-    resolve_film(context, bands)
+    let (image, mut stats) = resolve_film(context, bands);
+    stats.shadow_maps = shadow_map_stats;
+    (image, stats)
 }
 
 struct RasterScene<'a, 'b> {
@@ -276,33 +309,36 @@ impl RasterScene<'_, '_> {
                     // key 1, depth 0), so area-light samples agree too.
                     let mut rng =
                         SampleRng::new(context.seed ^ 1, sample_index / spp, 0, sample_in_pixel, 1);
-                    let mut filter_rng = SampleRng::new(
-                        context.seed,
-                        sample_index / spp,
-                        first_row,
-                        sample_in_pixel,
-                        2,
-                    );
                     // One filtered lookup per light per sample, however many
-                    // light samples direct_lighting takes.
+                    // light samples direct_lighting takes; each light's taps
+                    // from its own stream, so one light's early-out, or a
+                    // light whose map is skipped (`shadow_map_needed`),
+                    // leaves another's taps unchanged.
                     let mut cached = [f32::NAN; 8];
                     let mut visibility = |light_index: usize, _sample: &LightSample| -> f32 {
-                        let lookup = |rng: &mut SampleRng| {
+                        let lookup = || {
+                            let mut filter_rng = SampleRng::new(
+                                context.seed,
+                                sample_index / spp,
+                                first_row,
+                                sample_in_pixel,
+                                2 + light_index as u32,
+                            );
                             self.shadow_maps[light_index].visibility(
                                 &scene.lights[light_index],
                                 p,
                                 ng,
                                 spp,
-                                rng,
+                                &mut filter_rng,
                             )
                         };
                         match cached.get_mut(light_index) {
                             Some(slot) if !slot.is_nan() => *slot,
                             Some(slot) => {
-                                *slot = lookup(&mut filter_rng);
+                                *slot = lookup();
                                 *slot
                             }
-                            None => lookup(&mut filter_rng),
+                            None => lookup(),
                         }
                     };
                     let local = direct_lighting(
@@ -966,7 +1002,26 @@ fn camera_triangles(view: &View, meshes: &[RasterMesh]) -> Vec<ScreenTriangle> {
 struct DepthMap {
     view: View,
     depth: Vec<f32>,
+    /// `min_levels[k]` holds the least depth over tiles of 2^(k+1) × 2^(k+1)
+    /// texels (a min-depth pyramid, as hierarchical-Z keeps), so the
+    /// blocker search can prove a whole region blocker-free with at most
+    /// four reads instead of its taps.
+    min_levels: Vec<MinLevel>,
 }
+
+/// One level of [`DepthMap::min_levels`].
+struct MinLevel {
+    side: usize,
+    min_depth: Vec<f32>,
+}
+
+/// Coarsest min-pyramid tile, in texels: the widest blocker search
+/// (2 · MAX_FILTER_RADIUS_TEXELS + 1 = 49 texels) fits in 2 × 2 such tiles.
+const MAX_MIN_TILE_TEXELS: usize = 64;
+
+/// The golden angle 2π (1 − 1/φ): successive taps of a Vogel spiral turn by
+/// it, so any N of them spread evenly over the disc (Vogel 1979).
+const GOLDEN_ANGLE: f32 = 2.399_963;
 
 impl DepthMap {
     /// Renders every object into a map seen through `view`, sampling at
@@ -1033,7 +1088,36 @@ impl DepthMap {
                 }
             }
         }
-        DepthMap { view, depth }
+        let min_levels = min_pyramid(&depth, resolution as usize, view.height as usize);
+        DepthMap {
+            view,
+            depth,
+            min_levels,
+        }
+    }
+
+    /// The least stored depth over the texels `[x0, x1] × [y0, y1]`
+    /// (inclusive, clamped to the map), or a lower bound of it read from
+    /// the coarsest pyramid level whose tiles cover the box in 2 × 2.
+    fn min_depth_over(&self, x0: i64, x1: i64, y0: i64, y1: i64) -> f32 {
+        let clamp_x = |x: i64| x.clamp(0, self.view.width as i64 - 1) as usize;
+        let clamp_y = |y: i64| y.clamp(0, self.view.height as i64 - 1) as usize;
+        let (x0, x1, y0, y1) = (clamp_x(x0), clamp_x(x1), clamp_y(y0), clamp_y(y1));
+        let extent = (x1 - x0).max(y1 - y0) + 1;
+        // Smallest tile side 2^(k+1) ≥ extent: the box then meets at most
+        // two tiles per axis.
+        let level = (extent.next_power_of_two().trailing_zeros() as usize)
+            .saturating_sub(1)
+            .min(self.min_levels.len() - 1);
+        let min_level = &self.min_levels[level];
+        let shift = level + 1;
+        let mut least = f32::INFINITY;
+        for tile_y in (y0 >> shift)..=(y1 >> shift) {
+            for tile_x in (x0 >> shift)..=(x1 >> shift) {
+                least = least.min(min_level.min_depth[tile_y * min_level.side + tile_x]);
+            }
+        }
+        least
     }
 
     /// The map coordinates (texels, continuous) and depth of a world point;
@@ -1047,9 +1131,13 @@ impl DepthMap {
         Some((x, y, vertex.depth))
     }
 
+    /// The stored depth of the texel containing map point (x, y), clamped
+    /// to the map. `x.max(0.0) as usize` is `floor` clamped at zero (NaN
+    /// goes to 0 too) without the libm call `floor` is on baseline x86-64.
+    #[inline]
     fn depth_at(&self, x: f32, y: f32) -> f32 {
-        let texel_x = (x.floor() as i64).clamp(0, self.view.width as i64 - 1) as usize;
-        let texel_y = (y.floor() as i64).clamp(0, self.view.height as i64 - 1) as usize;
+        let texel_x = (x.max(0.0) as usize).min(self.view.width as usize - 1);
+        let texel_y = (y.max(0.0) as usize).min(self.view.height as usize - 1);
         self.depth[texel_y * self.view.width as usize + texel_x]
     }
 
@@ -1063,6 +1151,35 @@ impl DepthMap {
             per_unit_depth
         }
     }
+}
+
+/// The min-depth pyramid of a `width` × `height` depth map: level k holds
+/// the minimum over tiles of 2^(k+1) texels a side, up to
+/// MAX_MIN_TILE_TEXELS. Partial tiles at the edges take the minimum of the
+/// texels they have.
+fn min_pyramid(depth: &[f32], width: usize, height: usize) -> Vec<MinLevel> {
+    let mut levels: Vec<MinLevel> = Vec::new();
+    let (mut source, mut source_width, mut source_height) = (depth.to_vec(), width, height);
+    let mut tile = 2;
+    while tile <= MAX_MIN_TILE_TEXELS {
+        let side = source_width.div_ceil(2);
+        let rows = source_height.div_ceil(2);
+        let mut min_depth = Vec::with_capacity(side * rows);
+        for tile_y in 0..rows {
+            let row_a = &source[2 * tile_y * source_width..][..source_width];
+            let row_b =
+                &source[(2 * tile_y + 1).min(source_height - 1) * source_width..][..source_width];
+            for tile_x in 0..side {
+                let (x_a, x_b) = (2 * tile_x, (2 * tile_x + 1).min(source_width - 1));
+                min_depth.push(row_a[x_a].min(row_a[x_b]).min(row_b[x_a].min(row_b[x_b])));
+            }
+        }
+        source = min_depth.clone();
+        (source_width, source_height) = (side, rows);
+        levels.push(MinLevel { side, min_depth });
+        tile *= 2;
+    }
+    levels
 }
 
 /// A light's shadow Z-buffer.
@@ -1131,8 +1248,11 @@ impl ShadowMap {
             (Vec3A::Z, Vec3A::X, Vec3A::Y),
             (Vec3A::NEG_Z, Vec3A::NEG_X, Vec3A::Y),
         ];
+        // The six faces are independent: render them in parallel (the
+        // shadow pass is otherwise serial per light).
+        use rayon::prelude::*;
         let maps = faces
-            .iter()
+            .par_iter()
             .map(|&(forward, right, up)| {
                 let view = View {
                     origin: centre,
@@ -1195,6 +1315,17 @@ impl ShadowMap {
         let Some((x, y, depth)) = map.project(p) else {
             return 1.0;
         };
+        // The orthographic map covers the finite objects' footprint along
+        // the light; a point outside it has no finite occluder between it
+        // and the light. Without this test its taps read the clamped edge
+        // texels, where the ground plane's own depth shadowed the whole far
+        // ground from the directional light (29 levels darker than the
+        // tracer across meshes.toml's horizon band).
+        let inside_map =
+            x >= 0.0 && y >= 0.0 && x < map.view.width as f32 && y < map.view.height as f32;
+        if !map.view.perspective && !inside_map {
+            return 1.0;
+        }
         let texel = map.texel_world_size(depth);
         // The receiver plane's depth gradient in texels, from two tangent steps.
         let (tangent, bitangent) = orthonormal_basis(ng);
@@ -1221,54 +1352,333 @@ impl ShadowMap {
             _ => Vec2::ZERO,
         };
         let bias = DEPTH_BIAS_TEXELS * texel;
-        let lit_at = |offset: Vec2| -> bool {
-            let receiver = depth + gradient.dot(offset) - bias;
-            map.depth_at(x + offset.x, y + offset.y) >= receiver
-        };
-        // Reeves' stochastic PCF: about 64 jittered taps per pixel in all,
-        // at least 4 per camera sample (fewer leave visible speckle in the
-        // penumbra, since one blocker search that finds nothing means lit).
-        let taps = (64 / samples_per_pixel.max(1)).clamp(4, 16);
-        let mut jittered_offset = |radius: f32| {
-            Vec2::new(rng.next_f32() * 2.0 - 1.0, rng.next_f32() * 2.0 - 1.0) * radius
-        };
+        let receiver_at = |offset: Vec2| depth + gradient.dot(offset) - bias;
 
-        let radius = match *light {
-            Light::Sphere {
-                radius: light_radius,
-                ..
-            } => {
-                // Blocker search: a blocker at depth d occludes part of the
-                // light for taps up to R (d_r − d) / d away (world size at the
-                // receiver); searching R covers blockers from halfway to the
-                // light down to the receiver.
-                let search_texels = (light_radius / texel).clamp(1.0, MAX_FILTER_RADIUS_TEXELS);
-                let mut blocker_sum = 0.0;
-                let mut blocker_count = 0;
-                for _ in 0..taps {
-                    let offset = jittered_offset(search_texels);
-                    let stored = map.depth_at(x + offset.x, y + offset.y);
-                    if stored < depth + gradient.dot(offset) - bias {
-                        blocker_sum += stored;
-                        blocker_count += 1;
+        let Light::Sphere {
+            radius: light_radius,
+            ..
+        } = *light
+        else {
+            // A point or directional light has a hard shadow: filter the
+            // comparisons of the four texels around (x, y) with bilinear
+            // weights (the 2 × 2 PCF of graphics hardware), each texel's
+            // receiver depth taken at its own centre. Deterministic, so
+            // hard shadow edges carry no tap noise.
+            let (base_x, base_y) = ((x - 0.5).floor(), (y - 0.5).floor());
+            let (fraction_x, fraction_y) = (x - 0.5 - base_x, y - 0.5 - base_y);
+            let mut lit = 0.0;
+            for (corner_y, weight_y) in [(0.0, 1.0 - fraction_y), (1.0, fraction_y)] {
+                for (corner_x, weight_x) in [(0.0, 1.0 - fraction_x), (1.0, fraction_x)] {
+                    let centre = Vec2::new(base_x + corner_x + 0.5, base_y + corner_y + 0.5);
+                    let offset = centre - Vec2::new(x, y);
+                    if map.depth_at(centre.x, centre.y) >= receiver_at(offset) {
+                        lit += weight_x * weight_y;
                     }
                 }
-                if blocker_count == 0 {
-                    return 1.0;
-                }
-                let blocker_depth = blocker_sum / blocker_count as f32;
-                let penumbra_world =
-                    light_radius * (depth - blocker_depth) / blocker_depth.max(1e-6);
-                (penumbra_world / texel).clamp(1.0, MAX_FILTER_RADIUS_TEXELS)
             }
-            _ => 1.0,
+            return lit;
         };
-        let mut lit = 0;
-        for _ in 0..taps {
-            if lit_at(jittered_offset(radius)) {
-                lit += 1;
+
+        // A spherical light: PCSS (Fernando 2005) with Reeves' comparisons
+        // at the taps of a Vogel spiral (stratified in area over the disc),
+        // rotated and radially jittered per camera sample so a pixel's
+        // samples together cover the disc densely. About 64 taps per pixel
+        // in all, at least 4 per camera sample.
+        let taps = (64 / samples_per_pixel.max(1)).clamp(4, 16);
+        let rotation_angle = std::f32::consts::TAU * rng.next_f32();
+        let radial_jitter = rng.next_f32();
+        let (sin_start, cos_start) = rotation_angle.sin_cos();
+        let (sin_step, cos_step) = GOLDEN_ANGLE.sin_cos();
+        let spiral = |radius: f32| {
+            let mut direction = Vec2::new(cos_start, sin_start);
+            (0..taps).map(move |tap| {
+                let offset =
+                    direction * (radius * ((tap as f32 + radial_jitter) / taps as f32).sqrt());
+                direction = Vec2::new(
+                    direction.x * cos_step - direction.y * sin_step,
+                    direction.x * sin_step + direction.y * cos_step,
+                );
+                offset
+            })
+        };
+
+        // Blocker search: a blocker at depth d occludes part of the light
+        // for taps up to R (d_r − d) / d away (world size at the receiver);
+        // searching R covers blockers from halfway to the light down to the
+        // receiver.
+        let search_texels = (light_radius / texel).clamp(1.0, MAX_FILTER_RADIUS_TEXELS);
+        // Early out: no stored depth in the search square is nearer than
+        // the receiver plane's nearest point over it, so no tap can find a
+        // blocker (the answer the taps would give, with ≤ 4 pyramid reads).
+        // The 1e-5 relative slack covers the rounding of the per-tap sums.
+        let deepest_receiver = depth + (gradient.x.abs() + gradient.y.abs()) * search_texels - bias;
+        let least_stored = map.min_depth_over(
+            (x - search_texels).floor() as i64,
+            (x + search_texels).floor() as i64,
+            (y - search_texels).floor() as i64,
+            (y + search_texels).floor() as i64,
+        );
+        if least_stored >= deepest_receiver + deepest_receiver.abs() * 1e-5 {
+            return 1.0;
+        }
+        let mut blocker_sum = 0.0;
+        let mut blocker_count = 0;
+        for offset in spiral(search_texels) {
+            let stored = map.depth_at(x + offset.x, y + offset.y);
+            if stored < receiver_at(offset) {
+                blocker_sum += stored;
+                blocker_count += 1;
             }
         }
+        if blocker_count == 0 {
+            return 1.0;
+        }
+        let blocker_depth = blocker_sum / blocker_count as f32;
+        let penumbra_world = light_radius * (depth - blocker_depth) / blocker_depth.max(1e-6);
+        let radius = (penumbra_world / texel).clamp(1.0, MAX_FILTER_RADIUS_TEXELS);
+        let lit = spiral(radius)
+            .filter(|&offset| map.depth_at(x + offset.x, y + offset.y) >= receiver_at(offset))
+            .count();
         lit as f32 / taps as f32
     }
+}
+
+// ---------------------------------------------------------------------------
+// Which lights need a shadow Z-buffer
+// ---------------------------------------------------------------------------
+
+/// Where an object lies in the world, as far as shadows go: a bounding
+/// sphere, and for flat shapes (plane, disc) their plane. The infinite
+/// plane has no sphere.
+struct ShadowExtent {
+    sphere: Option<(Vec3A, f32)>,
+    /// A point of the plane and its unit normal.
+    flat: Option<(Vec3A, Vec3A)>,
+}
+
+impl ShadowExtent {
+    fn of(object: &SceneObject) -> ShadowExtent {
+        let flat_plane = || {
+            let point = object.world_from_object.transform_point3a(Vec3A::ZERO);
+            let normal = (object.normal_from_object * Vec3A::Y).normalize_or_zero();
+            (point, normal)
+        };
+        let flat = match object.shape {
+            Shape::Plane | Shape::Disc { .. } => Some(flat_plane()),
+            _ => None,
+        };
+        let sphere = object.shape.bounds().map(|(low, high)| {
+            // The box's eight corners in the world: their centre is the
+            // box centre's image, and the farthest corner bounds the shape.
+            let centre = object
+                .world_from_object
+                .transform_point3a((low + high) * 0.5);
+            let radius = (0..8)
+                .map(|corner| {
+                    let pick = |bit: usize, axis: usize| {
+                        if corner & bit == 0 {
+                            low[axis]
+                        } else {
+                            high[axis]
+                        }
+                    };
+                    let corner = Vec3A::new(pick(1, 0), pick(2, 1), pick(4, 2));
+                    object
+                        .world_from_object
+                        .transform_point3a(corner)
+                        .distance(centre)
+                })
+                .fold(0.0f32, f32::max);
+            // Float slack, so a touching caster counts as touching.
+            (centre, radius * (1.0 + 1e-4) + 1e-5)
+        });
+        ShadowExtent { sphere, flat }
+    }
+}
+
+/// Signed heights above the plane (`point`, `normal`) that `light` occupies
+/// (a sphere light spans its radius), or `None` for a directional light.
+fn light_heights(light: &Light, point: Vec3A, normal: Vec3A) -> Option<(f32, f32)> {
+    let (centre, radius) = match *light {
+        Light::Point { position, .. } => (position, 0.0),
+        Light::Sphere { centre, radius, .. } => (centre, radius),
+        Light::Directional { .. } => return None,
+    };
+    let height = (centre - point).dot(normal);
+    Some((height - radius, height + radius))
+}
+
+/// Whether `caster` (a different object) may block `light` from some point
+/// of `receiver`. Conservative: `true` unless the geometry proves otherwise.
+fn may_shadow(light: &Light, caster: &ShadowExtent, receiver: &ShadowExtent) -> bool {
+    match (caster.sphere, receiver.sphere, receiver.flat) {
+        // A bounded caster and a bounded receiver: the blocking segments run
+        // from the receiver's sphere to the light (a ball of the light's
+        // radius, or a direction at infinity); their union lies in a capsule
+        // around the centres' segment (or a half-infinite cylinder along the
+        // light), which the caster's sphere must reach.
+        (Some((caster_centre, caster_radius)), Some((receiver_centre, receiver_radius)), _) => {
+            match *light {
+                Light::Directional { direction, .. } => {
+                    let towards_light = -direction.normalize_or_zero();
+                    let along = (caster_centre - receiver_centre)
+                        .dot(towards_light)
+                        .max(0.0);
+                    let nearest = receiver_centre + towards_light * along;
+                    nearest.distance(caster_centre) <= caster_radius + receiver_radius
+                }
+                Light::Point { position, .. } => {
+                    distance_to_segment(caster_centre, receiver_centre, position)
+                        <= caster_radius + receiver_radius
+                }
+                Light::Sphere { centre, radius, .. } => {
+                    distance_to_segment(caster_centre, receiver_centre, centre)
+                        <= caster_radius + receiver_radius.max(radius)
+                }
+            }
+        }
+        // A bounded caster over an infinite plane: the blocking segments
+        // run from the plane (height 0) up to the light's heights, so the
+        // caster's height interval must meet that range.
+        (Some((caster_centre, caster_radius)), None, Some((point, normal))) => {
+            let height = (caster_centre - point).dot(normal);
+            let (low, high) = (height - caster_radius, height + caster_radius);
+            match light_heights(light, point, normal) {
+                Some((light_low, light_high)) => {
+                    low <= light_high.max(0.0) && high >= light_low.min(0.0)
+                }
+                None => {
+                    let Light::Directional { direction, .. } = *light else {
+                        return true;
+                    };
+                    let light_side = -direction.dot(normal);
+                    if light_side > 0.0 {
+                        high >= 0.0
+                    } else if light_side < 0.0 {
+                        low <= 0.0
+                    } else {
+                        true
+                    }
+                }
+            }
+        }
+        // An infinite plane as caster: it blocks only points on the other
+        // side of it from the light.
+        (None, Some((receiver_centre, receiver_radius)), _) => {
+            let Some((point, normal)) = caster.flat else {
+                return true;
+            };
+            let height = (receiver_centre - point).dot(normal);
+            let (low, high) = (height - receiver_radius, height + receiver_radius);
+            let light_side = match light_heights(light, point, normal) {
+                Some((light_low, _)) if light_low > 0.0 => 1.0,
+                Some((_, light_high)) if light_high < 0.0 => -1.0,
+                Some(_) => return true,
+                None => match *light {
+                    Light::Directional { direction, .. } => -direction.dot(normal),
+                    _ => return true,
+                },
+            };
+            !(light_side > 0.0 && low > 0.0 || light_side < 0.0 && high < 0.0)
+        }
+        // Two infinite planes, or anything unforeseen.
+        _ => true,
+    }
+}
+
+fn distance_to_segment(point: Vec3A, start: Vec3A, end: Vec3A) -> f32 {
+    let segment = end - start;
+    let length_squared = segment.length_squared();
+    let t = if length_squared > 0.0 {
+        ((point - start).dot(segment) / length_squared).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    point.distance(start + segment * t)
+}
+
+/// Whether a shadow Z-buffer of `light` can change the image: `false` only
+/// when no object in view that the light can reach could be shadowed from
+/// it by any object, itself included (Watt §9.3.4's shadow maps, skipped
+/// when there is nothing to shadow). Conservative by construction:
+///
+/// * a receiver is an object whose bounding sphere meets the camera's view
+///   cone (the infinite plane always does), except a flat, unbumped one
+///   seen from the side away from the light (its samples face the camera,
+///   so the light never reaches them);
+/// * a receiver can shadow itself unless it is flat (plane, disc): even a
+///   convex solid can, where a silhouette sample's normal is flipped to
+///   face the camera;
+/// * another object can shadow it unless [`may_shadow`]'s bounds prove that
+///   it lies outside every segment from the receiver to the light.
+///
+/// A skipped light's lookups return exactly 1 (no tap taken); the taps of
+/// the other lights are unchanged, each light having its own stream.
+pub(crate) fn shadow_map_needed(light: &Light, scene: &Scene, aspect: f32) -> bool {
+    let extents: Vec<ShadowExtent> = scene.objects.iter().map(ShadowExtent::of).collect();
+    let camera = &scene.camera;
+    let eye: Vec3A = camera.look_from.into();
+    let forward = (Vec3A::from(camera.look_at) - eye).normalize_or_zero();
+    // Half the view's diagonal angle: the cone around `forward` that holds
+    // the whole frustum.
+    let half_tan = (camera.vertical_fov_degrees.to_radians() * 0.5).tan();
+    let half_diagonal = (half_tan * (1.0 + aspect * aspect).sqrt()).atan();
+    let in_view = |extent: &ShadowExtent| -> bool {
+        let Some((centre, radius)) = extent.sphere else {
+            return true;
+        };
+        let to_centre = centre - eye;
+        let distance = to_centre.length();
+        if distance <= radius || forward == Vec3A::ZERO {
+            return true;
+        }
+        let angle = (to_centre.dot(forward) / distance).clamp(-1.0, 1.0).acos();
+        angle - (radius / distance).min(1.0).asin() <= half_diagonal
+    };
+    for (receiver_index, (receiver, extent)) in scene.objects.iter().zip(&extents).enumerate() {
+        if !in_view(extent) {
+            continue;
+        }
+        let material = scene.materials.get(receiver.material_index);
+        let bumped = material.is_some_and(|material| {
+            material.texture.is_some()
+                && material.bindings.bump.is_some()
+                && material.bump.scale != 0.0
+        });
+        if let Some((point, normal)) = extent.flat
+            && !bumped
+        {
+            let eye_height = (eye - point).dot(normal);
+            let light_away = match light_heights(light, point, normal) {
+                Some((low, high)) => {
+                    eye_height > 0.0 && high < 0.0 || eye_height < 0.0 && low > 0.0
+                }
+                None => match *light {
+                    Light::Directional { direction, .. } => {
+                        let light_side = -direction.dot(normal);
+                        eye_height * light_side < 0.0
+                    }
+                    _ => false,
+                },
+            };
+            if light_away {
+                continue;
+            }
+        }
+        // Only a flat receiver cannot shadow itself. A convex solid could
+        // not either if its normals always faced out, but a shading normal
+        // faces the incident ray: at a tessellated silhouette the camera
+        // can reach the analytic surface from behind, the flipped normal
+        // faces the light through the body, and the map rightly shadows it.
+        let can_shadow_itself = !matches!(receiver.shape, Shape::Plane | Shape::Disc { .. });
+        if can_shadow_itself {
+            return true;
+        }
+        for (caster_index, caster) in extents.iter().enumerate() {
+            if caster_index != receiver_index && may_shadow(light, caster, extent) {
+                return true;
+            }
+        }
+    }
+    false
 }
