@@ -78,7 +78,7 @@ impl QualityPresetArg {
 #[derive(Args, Debug, Clone, Default)]
 pub struct NoiseQualityArgs {
     /// The lattice noise behind noise(), turbulence() and fbm(); a script's
-    /// explicit value_noise() calls keep their own meaning.
+    /// explicit vnoise() (value noise) calls keep their own meaning.
     #[arg(long, value_enum, value_name = "BASIS")]
     pub noise_basis: Option<NoiseBasisArg>,
     /// Sum every octave of turbulence(p)/fbm(p) unfiltered instead of

@@ -116,7 +116,7 @@ pub enum Intrinsic {
     },
     /// `noise(x, y, z)` under a non-default lattice basis: what the quality
     /// pass (`ir::quality`) turns `Noise3` into. Never written by lowering,
-    /// so a script's `value_noise(...)` keeps its own intrinsic.
+    /// so a script's `vnoise(...)` keeps its own intrinsic.
     BasisNoise3 {
         basis: NoiseBasis,
     },

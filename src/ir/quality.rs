@@ -9,7 +9,7 @@
 //!   gradient noise with the 1985 cubic fade `3t² − 2t³`. They become the
 //!   `Basis*` intrinsics (the default basis leaves the IR untouched, so the
 //!   default path keeps its AVX kernels). A script's explicit
-//!   `value_noise(...)` lowers to its own `ValueNoise*` intrinsic, which
+//!   `vnoise(...)` (value noise) lowers to its own `ValueNoise*` intrinsic, which
 //!   this pass never touches: the knob changes what `noise` means, not
 //!   what a script asked for by name.
 //! - **Band-limiting off**: a band-limited fractal `(p, footprint)` becomes
