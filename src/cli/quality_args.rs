@@ -39,7 +39,8 @@ impl NoiseBasisArg {
 pub enum PrecisionArg {
     /// Single precision (the default): fast.
     F32,
-    /// Double precision: slower, keeps detail far from the origin.
+    /// Double precision: slower, less rounding inside the texture (the
+    /// renderer hands it f32 positions).
     F64,
 }
 

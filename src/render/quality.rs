@@ -32,9 +32,12 @@ pub enum Precision {
     /// Single precision: the fast default.
     #[default]
     F32,
-    /// Double precision: about 2× the VM time, and what keeps noise
-    /// detailed far from the origin (f32 has 24 bits, so at |p| = 2^k only
-    /// 24 − k bits of the lattice cell's fraction remain).
+    /// Double precision inside the texture: about 1.5× the VM time on
+    /// marble (benches/quality.rs). The renderer's shading batch is f32, so
+    /// the inputs are still f32-rounded; what f64 removes is the rounding
+    /// of the texture's own arithmetic (`P * scale`, the octaves' `2^i p`,
+    /// the lattice fractions: in f32 at |p| = 2^k only 24 − k bits of the
+    /// fraction remain).
     F64,
 }
 
