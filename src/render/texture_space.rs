@@ -316,6 +316,10 @@ impl SurfaceTexture for TextureSpace {
         self.inner.outputs()
     }
 
+    fn stats(&self) -> super::stats::TextureStats {
+        self.inner.stats()
+    }
+
     fn evaluate(&self, batch: &ShadingBatch, out: &mut TextureOutputs) {
         let mut texture_batch = self.take_scratch();
         self.transform_batch(batch, &mut texture_batch);
