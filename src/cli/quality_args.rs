@@ -39,7 +39,8 @@ impl NoiseBasisArg {
 pub enum PrecisionArg {
     /// Single precision (the default): fast.
     F32,
-    /// Double precision: slower, keeps detail far from the origin.
+    /// Double precision: slower, less rounding inside the texture (the
+    /// renderer hands it f32 positions).
     F64,
 }
 
@@ -78,7 +79,7 @@ impl QualityPresetArg {
 #[derive(Args, Debug, Clone, Default)]
 pub struct NoiseQualityArgs {
     /// The lattice noise behind noise(), turbulence() and fbm(); a script's
-    /// explicit value_noise() calls keep their own meaning.
+    /// explicit vnoise() (value noise) calls keep their own meaning.
     #[arg(long, value_enum, value_name = "BASIS")]
     pub noise_basis: Option<NoiseBasisArg>,
     /// Sum every octave of turbulence(p)/fbm(p) unfiltered instead of
