@@ -16,6 +16,7 @@ mod eval;
 
 mod animate;
 mod slice;
+mod tradeoff;
 
 /// texl: a procedural texture language and rendering engine.
 #[derive(Parser, Debug)]
@@ -41,6 +42,8 @@ pub enum Command {
     Slice(slice::SliceArgs),
     /// Render frames at successive times: an animated GIF or a PNG sequence.
     Animate(animate::AnimateArgs),
+    /// Render a scene along each quality knob; report time and error vs a reference.
+    Tradeoff(tradeoff::TradeoffArgs),
 }
 
 pub fn run(cli: Cli) -> ExitCode {
@@ -52,6 +55,7 @@ pub fn run(cli: Cli) -> ExitCode {
         Command::Disasm(args) => disasm::run(args),
         Command::Slice(args) => slice::run(args),
         Command::Animate(args) => animate::run(args),
+        Command::Tradeoff(args) => tradeoff::run(args),
     }
 }
 

@@ -14,6 +14,7 @@ pub mod film;
 pub mod image_texture;
 pub mod light;
 pub mod mesh;
+pub mod metrics;
 pub mod raster;
 pub mod reflection;
 pub mod scene;
@@ -23,6 +24,7 @@ pub mod shape;
 pub mod slice;
 pub mod texl_texture;
 pub mod trace;
+pub mod tradeoff;
 
 pub use film::{Filter, Image, write_image};
 pub use scene::{Material, MaterialBindings, RenderSettings, Scene};

@@ -1,0 +1,301 @@
+//! The report directory of a study:
+//!
+//! ```text
+//! report.md            one Markdown table per knob, the command, the machine
+//! tradeoff.svg / .png  time vs RMSE, log axes, one curve per knob
+//! contact_sheet.png    every image, labelled, one row per knob
+//! images/              reference.png, baseline.png, <knob>-<setting>.png
+//! ```
+//!
+//! The whole directory is written beside its final place and renamed into
+//! it when complete, so a failed or interrupted run never leaves a
+//! half-written report (an older report is replaced only at that moment).
+
+use super::figures;
+use super::{KnobOutcome, MeasuredRender, RenderSetup, TradeoffRun};
+use crate::render::film::write_image;
+use crate::render::metrics::format_psnr;
+use crate::render::trace::RenderMode;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Why the report could not be written.
+#[derive(Debug)]
+pub struct WriteReportError {
+    pub path: PathBuf,
+    pub message: String,
+}
+
+impl std::fmt::Display for WriteReportError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}: {}", self.path.display(), self.message)
+    }
+}
+
+impl std::error::Error for WriteReportError {}
+
+/// The file name of a setting's image: `spp-4.png`.
+pub fn image_file_name(render: &MeasuredRender) -> String {
+    format!("{}-{}.png", render.knob, render.label)
+}
+
+/// Writes the report for `run` into `directory`; `command_line` is quoted
+/// at its top so the figures can be regenerated.
+pub fn write_report(
+    run: &TradeoffRun,
+    directory: &Path,
+    command_line: &str,
+) -> Result<(), WriteReportError> {
+    let fail = |path: &Path, message: String| WriteReportError {
+        path: path.to_path_buf(),
+        message,
+    };
+    let name = directory
+        .file_name()
+        .map(|name| name.to_string_lossy().into_owned())
+        .ok_or_else(|| fail(directory, "not a directory name".to_string()))?;
+    let parent = match directory.parent() {
+        Some(parent) if !parent.as_os_str().is_empty() => parent.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    std::fs::create_dir_all(&parent).map_err(|error| fail(&parent, error.to_string()))?;
+    let partial = parent.join(format!(".{name}.partial-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&partial);
+    let result = write_contents(run, &partial, command_line).and_then(|()| {
+        // Swap the finished directory in: move an old report aside first
+        // (a directory cannot be renamed over a non-empty one), then drop it.
+        let old = parent.join(format!(".{name}.old-{}", std::process::id()));
+        let had_old = directory.exists();
+        if had_old {
+            std::fs::rename(directory, &old).map_err(|error| fail(directory, error.to_string()))?;
+        }
+        std::fs::rename(&partial, directory).map_err(|error| fail(directory, error.to_string()))?;
+        if had_old {
+            let _ = std::fs::remove_dir_all(&old);
+        }
+        Ok(())
+    });
+    if result.is_err() {
+        let _ = std::fs::remove_dir_all(&partial);
+    }
+    result
+}
+
+fn write_contents(
+    run: &TradeoffRun,
+    directory: &Path,
+    command_line: &str,
+) -> Result<(), WriteReportError> {
+    let fail = |path: &Path, message: String| WriteReportError {
+        path: path.to_path_buf(),
+        message,
+    };
+    let images = directory.join("images");
+    std::fs::create_dir_all(&images).map_err(|error| fail(&images, error.to_string()))?;
+    let save = |image: &crate::render::Image, file_name: &str| {
+        let path = images.join(file_name);
+        write_image(image, &path).map_err(|error| fail(&path, error.to_string()))
+    };
+    save(&run.reference_image, "reference.png")?;
+    let mut baseline_saved = false;
+    for result in &run.knobs {
+        if let KnobOutcome::Measured(renders) = &result.outcome {
+            for render in renders {
+                if render.is_baseline && !baseline_saved {
+                    save(&render.image, "baseline.png")?;
+                    baseline_saved = true;
+                }
+                save(&render.image, &image_file_name(render))?;
+            }
+        }
+    }
+    for (file_name, write) in [
+        (
+            "tradeoff.svg",
+            figures::write_plot_svg as fn(&TradeoffRun, &Path) -> Result<(), String>,
+        ),
+        ("tradeoff.png", figures::write_plot_png),
+        ("contact_sheet.png", figures::write_contact_sheet),
+    ] {
+        let path = directory.join(file_name);
+        write(run, &path).map_err(|message| fail(&path, message))?;
+    }
+    let path = directory.join("report.md");
+    std::fs::write(&path, markdown(run, command_line))
+        .map_err(|error| fail(&path, error.to_string()))
+}
+
+/// A setup in words, for the report's header.
+pub fn describe_setup(setup: &RenderSetup) -> String {
+    let texture = &setup.quality.texture;
+    format!(
+        "{} spp, {}, {:?} noise, band-limiting {}, octave cap {}, {:?} textures, bump {}, mip-mapping {}",
+        setup.samples_per_pixel,
+        match setup.mode {
+            RenderMode::Trace => "traced",
+            RenderMode::Raster => "rasterized",
+        },
+        texture.noise_basis,
+        if texture.band_limit { "on" } else { "off" },
+        texture
+            .octave_cap
+            .map_or("none".to_string(), |cap| cap.to_string()),
+        texture.precision,
+        match setup.quality.bump_method {
+            None => "as the scene says".to_string(),
+            Some(method) => format!("{method:?}"),
+        },
+        if setup.quality.mip_mapping {
+            "on"
+        } else {
+            "off"
+        },
+    )
+}
+
+/// Today's date (UTC) as YYYY-MM-DD, from the system clock (Howard
+/// Hinnant's days-to-civil algorithm; no calendar crate needed for this).
+fn utc_date_today() -> String {
+    let seconds = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |elapsed| elapsed.as_secs());
+    utc_date_of_unix_seconds(seconds)
+}
+
+fn utc_date_of_unix_seconds(seconds: u64) -> String {
+    let days = (seconds / 86_400) as i64 + 719_468;
+    let era = days.div_euclid(146_097);
+    let day_of_era = days.rem_euclid(146_097);
+    let year_of_era =
+        (day_of_era - day_of_era / 1460 + day_of_era / 36_524 - day_of_era / 146_096) / 365;
+    let day_of_year = day_of_era - (365 * year_of_era + year_of_era / 4 - year_of_era / 100);
+    let month_index = (5 * day_of_year + 2) / 153;
+    let day = day_of_year - (153 * month_index + 2) / 5 + 1;
+    let month = if month_index < 10 {
+        month_index + 3
+    } else {
+        month_index - 9
+    };
+    let year = year_of_era + era * 400 + i64::from(month <= 2);
+    format!("{year:04}-{month:02}-{day:02}")
+}
+
+/// The report's Markdown.
+pub fn markdown(run: &TradeoffRun, command_line: &str) -> String {
+    let mut text = String::new();
+    let baseline_seconds = run.baseline_time.as_secs_f64();
+    let _ = writeln!(text, "# texl tradeoff: {}\n", run.scene_name);
+    let _ = writeln!(text, "Produced by:\n\n```sh\n{command_line}\n```\n");
+    let _ = writeln!(
+        text,
+        "Machine: {} worker thread(s), {} (UTC); each time is the fastest of {} render(s), \
+         texture compilation excluded. Image {}x{}.\n",
+        run.threads,
+        utc_date_today(),
+        run.repeats,
+        run.width,
+        run.height
+    );
+    let _ = writeln!(
+        text,
+        "- **Reference** ({:.2} s): {}.",
+        run.reference_time.as_secs_f64(),
+        describe_setup(&run.reference_setup)
+    );
+    let _ = writeln!(
+        text,
+        "- **Baseline** ({baseline_seconds:.3} s): {}. Each knob below changes one thing from it; \
+         its row marked *(baseline)* is the baseline render itself.",
+        describe_setup(&run.baseline_setup)
+    );
+    let _ = writeln!(
+        text,
+        "- Errors are against the reference: RMSE and PSNR (peak 1.0) in linear colour, SSIM \
+         (Wang et al. 2004, 11×11 Gaussian window) on the displayed luma. Speed-up is baseline \
+         time / time.\n"
+    );
+    let _ = writeln!(
+        text,
+        "![render time vs RMSE, one curve per knob](tradeoff.svg)\n"
+    );
+    let mut skipped = Vec::new();
+    for result in &run.knobs {
+        match &result.outcome {
+            KnobOutcome::Skipped(reason) => skipped.push((result.knob.name, *reason)),
+            KnobOutcome::Measured(renders) => {
+                let _ = writeln!(
+                    text,
+                    "## {} (`{}`)\n\n| setting | time (s) | speed-up | RMSE | PSNR (dB) | SSIM |\n|---|--:|--:|--:|--:|--:|",
+                    result.knob.title, result.knob.name
+                );
+                let mut notes = Vec::new();
+                for render in renders {
+                    let seconds = render.time.as_secs_f64();
+                    let _ = writeln!(
+                        text,
+                        "| {}{} | {:.3} | {:.2}× | {:.5} | {} | {:.4} |",
+                        render.label,
+                        if render.is_baseline {
+                            " *(baseline)*"
+                        } else {
+                            ""
+                        },
+                        seconds,
+                        baseline_seconds / seconds.max(1e-9),
+                        render.error.rmse,
+                        format_psnr(render.error.psnr_db),
+                        render.error.ssim
+                    );
+                    if render.bad_samples > 0 {
+                        notes.push(format!(
+                            "`{}`: {} NaN or infinite samples were replaced by black.",
+                            render.label, render.bad_samples
+                        ));
+                    }
+                    if render.ad_fallback_batches > 0 {
+                        notes.push(format!(
+                            "`{}`: {} shading batches asked for AD bump and fell back to finite \
+                             differences (the texture has no gradient).",
+                            render.label, render.ad_fallback_batches
+                        ));
+                    }
+                }
+                text.push('\n');
+                for note in notes {
+                    let _ = writeln!(text, "- {note}");
+                }
+                if text.ends_with(".\n") {
+                    text.push('\n');
+                }
+            }
+        }
+    }
+    if !skipped.is_empty() {
+        let _ = writeln!(text, "## Knobs not varied\n");
+        for (name, reason) in skipped {
+            let _ = writeln!(text, "- `{name}`: {reason}.");
+        }
+        text.push('\n');
+    }
+    let _ = writeln!(
+        text,
+        "## Images\n\n![every setting, one row per knob](contact_sheet.png)\n\n\
+         Each setting's image is `images/<knob>-<setting>.png`; the reference is \
+         `images/reference.png`, the baseline `images/baseline.png`."
+    );
+    text
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn utc_dates_match_known_days() {
+        // Checked with `date -u -d @SECONDS +%F`.
+        assert_eq!(utc_date_of_unix_seconds(0), "1970-01-01");
+        assert_eq!(utc_date_of_unix_seconds(951_782_400), "2000-02-29");
+        assert_eq!(utc_date_of_unix_seconds(1_700_000_000), "2023-11-14");
+        assert_eq!(utc_date_of_unix_seconds(4_107_542_399), "2100-02-28");
+    }
+}
