@@ -1,0 +1,321 @@
+//! `texl tradeoff`, run as a user runs it: the report directory's rows,
+//! the ordering of the measured errors, the figures, and bad input.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn texl() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_texl"))
+}
+
+fn scratch_directory(name: &str) -> PathBuf {
+    let directory = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&directory);
+    std::fs::create_dir_all(&directory).unwrap();
+    directory
+}
+
+fn example(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("examples")
+        .join(name)
+}
+
+fn run(command: &mut Command) -> Output {
+    let output = command.output().expect("texl runs");
+    eprintln!("{}", String::from_utf8_lossy(&output.stderr));
+    output
+}
+
+/// A small marble sphere on a plane: a `.texl` texture with band-limited
+/// turbulence, a soft shadow, 48×36 pixels.
+fn tiny_marble_scene(directory: &Path) -> PathBuf {
+    let scene = directory.join("tiny_marble.toml");
+    let texture = example("marble.texl");
+    std::fs::write(
+        &scene,
+        format!(
+            r#"[render]
+size = [48, 36]
+spp = 4
+
+[camera]
+look_from = [0, 1.6, 4.0]
+look_at = [0, 0.8, 0]
+fov = 40
+
+[[lights]]
+type = "sphere"
+position = [3, 5, 3]
+radius = 0.5
+intensity = [50, 50, 50]
+samples = 4
+
+[materials.ground]
+diffuse = [0.6, 0.6, 0.6]
+
+[materials.marble]
+model = "blinn_phong"
+texture = {{ file = "{}" }}
+bind = {{ diffuse = "color" }}
+
+[[objects]]
+shape = {{ type = "plane" }}
+material = "ground"
+
+[[objects]]
+shape = {{ type = "sphere", radius = 0.8 }}
+material = "marble"
+translate = [0, 0.8, 0]
+"#,
+            texture.display().to_string().replace('\\', "/")
+        ),
+    )
+    .unwrap();
+    scene
+}
+
+/// One row of a knob's table: setting, seconds, speed-up, RMSE, PSNR, SSIM.
+#[derive(Debug)]
+struct Row {
+    setting: String,
+    seconds: f64,
+    rmse: f64,
+    psnr_db: f64,
+    ssim: f64,
+}
+
+/// The rows of the table headed `## ... (`knob`)`, or `None` if absent.
+fn knob_rows(report: &str, knob: &str) -> Option<Vec<Row>> {
+    let heading = format!("(`{knob}`)");
+    let start = report
+        .lines()
+        .position(|line| line.starts_with("## ") && line.ends_with(&heading))?;
+    let rows = report
+        .lines()
+        .skip(start + 1)
+        .skip_while(|line| !line.starts_with('|'))
+        .take_while(|line| line.starts_with('|'))
+        .skip(2) // header and alignment rows
+        .map(|line| {
+            let cells: Vec<&str> = line.trim_matches('|').split('|').map(str::trim).collect();
+            assert_eq!(cells.len(), 6, "row `{line}`");
+            let number = |cell: &str| -> f64 {
+                let cell = cell.trim_end_matches('×');
+                if cell == "inf" {
+                    f64::INFINITY
+                } else {
+                    cell.parse()
+                        .unwrap_or_else(|_| panic!("`{cell}` in `{line}`"))
+                }
+            };
+            Row {
+                setting: cells[0].to_string(),
+                seconds: number(cells[1]),
+                rmse: number(cells[3]),
+                psnr_db: number(cells[4]),
+                ssim: number(cells[5]),
+            }
+        })
+        .collect();
+    Some(rows)
+}
+
+#[test]
+fn quick_study_writes_the_tables_figures_and_images() {
+    let directory = scratch_directory("tradeoff_quick");
+    let scene = tiny_marble_scene(&directory);
+    let report_directory = directory.join("report");
+    let output = run(texl()
+        .arg("tradeoff")
+        .arg("--scene")
+        .arg(&scene)
+        .arg("--quick")
+        .arg("--size")
+        .arg("48x36")
+        .arg("--knobs")
+        .arg("spp,bump,mode")
+        .arg("-o")
+        .arg(&report_directory));
+    assert!(output.status.success(), "exit {:?}", output.status);
+
+    let report = std::fs::read_to_string(report_directory.join("report.md")).unwrap();
+    assert!(
+        report.contains("texl tradeoff --scene"),
+        "command line:\n{report}"
+    );
+    assert!(
+        report.contains("worker thread(s)"),
+        "machine note:\n{report}"
+    );
+
+    // Samples per pixel: the quick settings, the baseline marked, and the
+    // error falling as samples rise (PSNR up, within 0.5 dB of slack for
+    // the reference's own noise).
+    let spp = knob_rows(&report, "spp").expect("spp table");
+    let settings: Vec<&str> = spp.iter().map(|row| row.setting.as_str()).collect();
+    assert_eq!(settings, ["1", "4 *(baseline)*", "16"], "{report}");
+    for pair in spp.windows(2) {
+        assert!(
+            pair[1].psnr_db > pair[0].psnr_db - 0.5,
+            "PSNR must rise with spp: {spp:?}"
+        );
+        assert!(pair[1].rmse < pair[0].rmse * 1.06, "{spp:?}");
+    }
+    assert!(
+        spp[2].psnr_db > spp[0].psnr_db + 3.0,
+        "16 spp must be clearly better than 1 spp: {spp:?}"
+    );
+    for row in &spp {
+        assert!(
+            row.seconds > 0.0 && row.ssim > 0.0 && row.ssim <= 1.0,
+            "{row:?}"
+        );
+        assert!(row.psnr_db.is_finite(), "{row:?}");
+    }
+
+    // The integrator knob has both settings; the scene has no bump, so the
+    // bump knob is listed as skipped with its reason, not as a table.
+    let mode = knob_rows(&report, "mode").expect("mode table");
+    let modes: Vec<&str> = mode.iter().map(|row| row.setting.as_str()).collect();
+    assert_eq!(modes, ["trace *(baseline)*", "raster"], "{report}");
+    assert!(knob_rows(&report, "bump").is_none(), "{report}");
+    assert!(
+        report.contains("- `bump`: no material has a bump."),
+        "{report}"
+    );
+
+    // The figures decode, and the SVG is a whole document with text.
+    for (name, minimum_width) in [("tradeoff.png", 400), ("contact_sheet.png", 100)] {
+        let image = image::open(report_directory.join(name))
+            .unwrap_or_else(|error| panic!("{name}: {error}"));
+        assert!(
+            image.width() >= minimum_width,
+            "{name} is {}",
+            image.width()
+        );
+    }
+    let svg = std::fs::read_to_string(report_directory.join("tradeoff.svg")).unwrap();
+    assert!(
+        svg.trim_start().starts_with("<svg"),
+        "{}",
+        &svg[..80.min(svg.len())]
+    );
+    assert!(svg.trim_end().ends_with("</svg>"));
+    assert!(
+        svg.contains("<text") && svg.contains("spp"),
+        "legend text in the SVG"
+    );
+
+    // Every setting's image, at the study's size.
+    for name in ["reference", "baseline", "spp-1", "spp-16", "mode-raster"] {
+        let image = image::open(report_directory.join("images").join(format!("{name}.png")))
+            .unwrap_or_else(|error| panic!("{name}: {error}"));
+        assert_eq!((image.width(), image.height()), (48, 36), "{name}");
+    }
+    // Nothing half-written is left beside the report.
+    let leftovers: Vec<String> = std::fs::read_dir(&directory)
+        .unwrap()
+        .map(|entry| entry.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|name| name.starts_with('.'))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+}
+
+#[test]
+fn bump_knob_is_measured_on_a_bumped_scene() {
+    let directory = scratch_directory("tradeoff_bump");
+    let report_directory = directory.join("bumpy");
+    let output = run(texl()
+        .arg("tradeoff")
+        .arg("--scene")
+        .arg(example("bumpy_sphere.toml"))
+        .arg("--quick")
+        .arg("--size")
+        .arg("32x32")
+        .arg("--knobs")
+        .arg("bump")
+        .arg("-o")
+        .arg(&report_directory));
+    assert!(output.status.success());
+    let report = std::fs::read_to_string(report_directory.join("report.md")).unwrap();
+    let bump = knob_rows(&report, "bump").expect("bump table");
+    let settings: Vec<&str> = bump.iter().map(|row| row.setting.as_str()).collect();
+    assert_eq!(settings, ["fd", "ad"], "{report}");
+}
+
+#[test]
+fn a_second_run_replaces_the_report_whole() {
+    let directory = scratch_directory("tradeoff_replace");
+    let scene = tiny_marble_scene(&directory);
+    let report_directory = directory.join("report");
+    std::fs::create_dir_all(&report_directory).unwrap();
+    std::fs::write(report_directory.join("stale.txt"), "from an earlier run").unwrap();
+    let output = run(texl()
+        .arg("tradeoff")
+        .arg("--scene")
+        .arg(&scene)
+        .arg("--quick")
+        .arg("--size")
+        .arg("16x12")
+        .arg("--knobs")
+        .arg("spp")
+        .arg("-o")
+        .arg(&report_directory));
+    assert!(output.status.success());
+    assert!(report_directory.join("report.md").is_file());
+    assert!(!report_directory.join("stale.txt").exists());
+}
+
+#[test]
+fn a_missing_scene_is_an_input_error() {
+    let directory = scratch_directory("tradeoff_missing");
+    let output = run(texl()
+        .arg("tradeoff")
+        .arg("--scene")
+        .arg(directory.join("no_such_scene.toml"))
+        .arg("--quick")
+        .arg("-o")
+        .arg(directory.join("report")));
+    assert_eq!(output.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("no_such_scene.toml") && stderr.contains("no such file"),
+        "{stderr}"
+    );
+    assert!(!directory.join("report").exists());
+}
+
+#[test]
+fn an_unknown_knob_is_a_usage_error_listing_the_knobs() {
+    let directory = scratch_directory("tradeoff_bad_knob");
+    let scene = tiny_marble_scene(&directory);
+    let output = run(texl()
+        .arg("tradeoff")
+        .arg("--scene")
+        .arg(&scene)
+        .arg("--knobs")
+        .arg("spp,sharpness")
+        .arg("-o")
+        .arg(directory.join("report")));
+    assert_eq!(output.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(stderr.contains("`sharpness`"), "{stderr}");
+    assert!(stderr.contains("spp, band-limit, octaves"), "{stderr}");
+    assert!(!directory.join("report").exists());
+}
+
+#[test]
+fn a_texture_with_errors_is_an_input_error() {
+    let directory = scratch_directory("tradeoff_bad_texture");
+    let texture = directory.join("broken.texl");
+    std::fs::write(&texture, "texture broken() -> color { rgb(1.0, 2.0) + }\n").unwrap();
+    let output = run(texl()
+        .arg("tradeoff")
+        .arg(&texture)
+        .arg("--quick")
+        .arg("-o")
+        .arg(directory.join("report")));
+    assert_eq!(output.status.code(), Some(1));
+    assert!(!directory.join("report").exists());
+}
