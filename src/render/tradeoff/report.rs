@@ -12,7 +12,9 @@
 //! half-written report (an older report is replaced only at that moment).
 
 use super::figures;
-use super::{KnobOutcome, MeasuredRender, RenderSetup, TradeoffRun};
+use super::{KnobOutcome, MeasuredRender, Precision, RenderSetup, TradeoffRun};
+use crate::noise::NoiseBasis;
+use crate::render::bump::BumpMethod;
 use crate::render::film::write_image;
 use crate::render::metrics::format_psnr;
 use crate::render::trace::RenderMode;
@@ -128,22 +130,31 @@ fn write_contents(
 /// A setup in words, for the report's header.
 pub fn describe_setup(setup: &RenderSetup) -> String {
     let texture = &setup.quality.texture;
+    let noise_basis = match texture.noise_basis {
+        NoiseBasis::ValueLinear => "value-linear",
+        NoiseBasis::ValueCubic => "value-cubic",
+        NoiseBasis::GradientCubicFade => "gradient-cubic",
+        NoiseBasis::GradientQuintic => "gradient-quintic",
+    };
+    let precision = match texture.precision {
+        Precision::F32 => "f32",
+        Precision::F64 => "f64",
+    };
     format!(
-        "{} spp, {}, {:?} noise, band-limiting {}, octave cap {}, {:?} textures, bump {}, mip-mapping {}",
+        "{} spp, {}, {noise_basis} noise, band-limiting {}, octave cap {}, {precision} textures, bump {}, mip-mapping {}",
         setup.samples_per_pixel,
         match setup.mode {
             RenderMode::Trace => "traced",
             RenderMode::Raster => "rasterized",
         },
-        texture.noise_basis,
         if texture.band_limit { "on" } else { "off" },
         texture
             .octave_cap
             .map_or("none".to_string(), |cap| cap.to_string()),
-        texture.precision,
         match setup.quality.bump_method {
-            None => "as the scene says".to_string(),
-            Some(method) => format!("{method:?}"),
+            None => "as the scene says",
+            Some(BumpMethod::FiniteDifference) => "FD",
+            Some(BumpMethod::AutomaticDifferentiation) => "AD",
         },
         if setup.quality.mip_mapping {
             "on"
