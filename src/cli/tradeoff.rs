@@ -114,19 +114,24 @@ pub fn run(args: TradeoffArgs) -> ExitCode {
     let bar = if std::io::stderr().is_terminal() {
         let bar = indicatif::ProgressBar::new(1);
         bar.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{bar:30} render {pos}/{len} {msg}, {elapsed} (eta {eta})",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            indicatif::ProgressStyle::with_template("{bar:30} {msg}, {elapsed} (eta {eta})")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
         );
         bar
     } else {
         indicatif::ProgressBar::hidden()
     };
     let progress = |event: &ProgressEvent| {
-        bar.set_length(event.render_count as u64);
-        bar.set_position(event.render_index as u64);
-        bar.set_message(event.label.clone());
+        // The bar counts estimated work (samples per pixel), the message
+        // which render of how many.
+        bar.set_length(event.work_total.max(1));
+        bar.set_position(event.work_done);
+        bar.set_message(format!(
+            "render {}/{}: {}",
+            event.render_index + 1,
+            event.render_count,
+            event.label
+        ));
     };
     let run = match run_tradeoff(&options, &progress) {
         Ok(run) => run,

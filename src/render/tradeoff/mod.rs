@@ -470,6 +470,20 @@ pub struct ProgressEvent {
     pub render_count: usize,
     /// `reference`, `baseline`, or `knob=setting`.
     pub label: String,
+    /// Estimated work finished and in all, in units of one sample per
+    /// pixel per render (f64 textures counted twice), so an ETA is not
+    /// thrown off by the expensive reference coming first.
+    pub work_done: u64,
+    pub work_total: u64,
+}
+
+/// A render's estimated cost in [`ProgressEvent`] work units.
+fn estimated_work(setup: &RenderSetup) -> u64 {
+    let precision_factor = match setup.quality.texture.precision {
+        Precision::F32 => 1,
+        Precision::F64 => 2,
+    };
+    u64::from(setup.samples_per_pixel) * precision_factor
 }
 
 /// A texture compiler that records which `.texl` textures a scene loads,
@@ -739,25 +753,34 @@ pub fn run_tradeoff(
         };
         plans.push((knob, plan));
     }
-    let render_count = 2 + plans
+    let knob_setups: Vec<RenderSetup> = plans
         .iter()
         .filter_map(|(_, plan)| plan.as_ref().ok())
         .flatten()
-        .filter(|(_, setup)| *setup != baseline_setup)
-        .count();
+        .map(|(_, setup)| *setup)
+        .filter(|setup| *setup != baseline_setup)
+        .collect();
+    let render_count = 2 + knob_setups.len();
+    let work_total = estimated_work(&reference_setup)
+        + estimated_work(&baseline_setup)
+        + knob_setups.iter().map(estimated_work).sum::<u64>();
     let mut render_index = 0;
-    let mut announce = |label: String| {
+    let mut work_done = 0;
+    let mut announce = |label: String, setup: &RenderSetup| {
         progress(&ProgressEvent {
             render_index,
             render_count,
             label,
+            work_done,
+            work_total,
         });
         render_index += 1;
+        work_done += estimated_work(setup);
     };
 
-    announce("reference".to_string());
+    announce("reference".to_string(), &reference_setup);
     let (reference, _) = render_setup(options, &reference_setup)?;
-    announce("baseline".to_string());
+    announce("baseline".to_string(), &baseline_setup);
     let (baseline, _) = render_setup(options, &baseline_setup)?;
     let baseline_error =
         compare_images(&reference.image, &baseline.image).map_err(TradeoffError::Metrics)?;
@@ -779,7 +802,7 @@ pub fn run_tradeoff(
                         };
                         (shared, baseline_error)
                     } else {
-                        announce(format!("{}={}", knob.name, setting.label));
+                        announce(format!("{}={}", knob.name, setting.label), &setup);
                         let (rendered, _) = render_setup(options, &setup)?;
                         let error = compare_images(&reference.image, &rendered.image)
                             .map_err(TradeoffError::Metrics)?;
