@@ -15,6 +15,7 @@ pub mod image_texture;
 pub mod light;
 pub mod mesh;
 pub mod metrics;
+pub mod quality;
 pub mod raster;
 pub mod reflection;
 pub mod scene;
@@ -23,6 +24,7 @@ pub mod shading;
 pub mod shape;
 pub mod slice;
 pub mod texl_texture;
+pub mod texture_space;
 pub mod trace;
 pub mod tradeoff;
 
