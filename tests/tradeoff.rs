@@ -134,7 +134,7 @@ fn quick_study_writes_the_tables_figures_and_images() {
         .arg("--size")
         .arg("48x36")
         .arg("--knobs")
-        .arg("spp,bump,mode")
+        .arg("spp,noise,bump,mode")
         .arg("-o")
         .arg(&report_directory));
     assert!(output.status.success(), "exit {:?}", output.status);
@@ -173,6 +173,18 @@ fn quick_study_writes_the_tables_figures_and_images() {
         );
         assert!(row.psnr_db.is_finite(), "{row:?}");
     }
+
+    // Value noise is a different texture from Perlin's gradient noise: the
+    // quality plumbing must reach the VM, so its error is far above the
+    // baseline's.
+    let noise = knob_rows(&report, "noise").expect("noise table");
+    let bases: Vec<&str> = noise.iter().map(|row| row.setting.as_str()).collect();
+    assert_eq!(
+        bases,
+        ["value-linear", "gradient-quintic *(baseline)*"],
+        "{report}"
+    );
+    assert!(noise[0].rmse > 1.5 * noise[1].rmse, "{noise:?}");
 
     // The integrator knob has both settings; the scene has no bump, so the
     // bump knob is listed as skipped with its reason, not as a table.
@@ -222,26 +234,39 @@ fn quick_study_writes_the_tables_figures_and_images() {
     assert!(leftovers.is_empty(), "{leftovers:?}");
 }
 
-#[test]
-fn bump_knob_is_measured_on_a_bumped_scene() {
-    let directory = scratch_directory("tradeoff_bump");
-    let report_directory = directory.join("bumpy");
+/// Runs a quick study of `knob` on an example scene; returns its rows.
+fn quick_knob_rows(scene: &str, knob: &str, size: &str) -> Vec<Row> {
+    let directory = scratch_directory(&format!("tradeoff_{knob}"));
+    let report_directory = directory.join("report");
     let output = run(texl()
         .arg("tradeoff")
         .arg("--scene")
-        .arg(example("bumpy_sphere.toml"))
+        .arg(example(scene))
         .arg("--quick")
         .arg("--size")
-        .arg("32x32")
+        .arg(size)
         .arg("--knobs")
-        .arg("bump")
+        .arg(knob)
         .arg("-o")
         .arg(&report_directory));
     assert!(output.status.success());
     let report = std::fs::read_to_string(report_directory.join("report.md")).unwrap();
-    let bump = knob_rows(&report, "bump").expect("bump table");
+    knob_rows(&report, knob).unwrap_or_else(|| panic!("no {knob} table:\n{report}"))
+}
+
+#[test]
+fn bump_knob_is_measured_on_a_bumped_scene() {
+    let bump = quick_knob_rows("bumpy_sphere.toml", "bump", "32x32");
     let settings: Vec<&str> = bump.iter().map(|row| row.setting.as_str()).collect();
-    assert_eq!(settings, ["fd", "ad"], "{report}");
+    assert_eq!(settings, ["fd", "ad"], "{bump:?}");
+}
+
+#[test]
+fn mip_knob_is_measured_on_an_image_texture_scene_and_changes_the_image() {
+    let mip = quick_knob_rows("checkerboard_mip.toml", "mip", "64x48");
+    let settings: Vec<&str> = mip.iter().map(|row| row.setting.as_str()).collect();
+    assert_eq!(settings, ["on *(baseline)*", "off"], "{mip:?}");
+    assert_ne!(mip[0].rmse, mip[1].rmse, "{mip:?}");
 }
 
 #[test]

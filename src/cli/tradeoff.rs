@@ -37,7 +37,7 @@ pub struct TradeoffArgs {
     #[arg(long, value_parser = super::parse_size)]
     pub size: Option<(u32, u32)>,
     /// The knobs to vary, comma-separated, in report order [default: all]:
-    /// spp, band-limit, octaves, noise, bump, mip, precision, mode.
+    /// spp, band-limit, octaves, noise, bump, mip, precision, mode, preset.
     #[arg(long, value_delimiter = ',')]
     pub knobs: Option<Vec<String>>,
     /// A fast study for tests and CI: 64 pixels wide, 64-spp reference,

@@ -19,20 +19,19 @@
 //! image and a labelled contact sheet.
 
 mod figures;
-mod quality_pending;
 pub mod report;
 
-pub use quality_pending::{Precision, RenderQuality, TextureQuality};
+pub use super::quality::{Precision, QualityPreset, RenderQuality, TextureQuality};
 pub use report::{WriteReportError, write_report};
 
 use super::bump::BumpMethod;
-use super::default_scene::{DefaultObject, default_scene};
+use super::default_scene::DefaultObject;
 use super::film::Image;
 use super::metrics::{ImageError, MetricsError, compare_images};
+use super::quality::{default_scene_with_quality, load_scene_with_quality};
 use super::scene::Scene;
-use super::scene_file::{SceneError, TextureCompiler, TextureRequest, load_scene};
+use super::scene_file::{SceneError, TextureCompiler, TextureRequest};
 use super::shading::SurfaceTexture;
-use super::texl_texture::VmTextureCompiler;
 use super::trace::{RenderError, RenderMode, RenderOptions, render_scene};
 use crate::ir::intrinsic::Intrinsic;
 use crate::noise::NoiseBasis;
@@ -40,10 +39,6 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
-
-/// Whether the quality plumbing (`src/render/quality.rs`) is merged: until
-/// it is, the knobs that need it are skipped with that reason.
-const QUALITY_PLUMBING_MERGED: bool = false;
 
 /// What is rendered: a scene file, or a `.texl` texture on the built-in scene.
 #[derive(Clone, Debug, PartialEq)]
@@ -170,18 +165,6 @@ impl SceneNeed {
             ),
         };
         (!has).then_some(reason)
-    }
-
-    /// Whether the knob goes through the quality plumbing (`quality.rs`).
-    fn needs_quality_plumbing(self) -> bool {
-        matches!(
-            self,
-            SceneNeed::VmTexture
-                | SceneNeed::Noise
-                | SceneNeed::BandLimitedNoise
-                | SceneNeed::FractalNoise
-                | SceneNeed::ImageTexture
-        )
     }
 }
 
@@ -323,7 +306,25 @@ pub const KNOBS: &[Knob] = &[
             setting("raster", |s| s.mode = RenderMode::Raster, true),
         ],
     },
+    Knob {
+        name: "preset",
+        title: "Quality presets (`--quality`, several knobs at once)",
+        needs: SceneNeed::Nothing,
+        settings: &[
+            setting("draft", |s| apply_preset(s, QualityPreset::Draft), true),
+            setting("good", |s| apply_preset(s, QualityPreset::Good), true),
+            setting("best", |s| apply_preset(s, QualityPreset::Best), true),
+        ],
+    },
 ];
+
+/// A `--quality` preset replaces the quality and the sample count; the
+/// integrator stays the baseline's.
+fn apply_preset(setup: &mut RenderSetup, preset: QualityPreset) {
+    let settings = preset.settings();
+    setup.quality = settings.quality;
+    setup.samples_per_pixel = settings.samples_per_pixel;
+}
 
 /// The knob called `name`.
 pub fn knob_by_name(name: &str) -> Option<&'static Knob> {
@@ -503,53 +504,46 @@ impl TextureCompiler for RecordingCompiler<'_> {
         }
         self.inner.compile(request)
     }
+
+    fn image_mip_mapping(&self) -> bool {
+        self.inner.image_mip_mapping()
+    }
 }
 
-/// The compiler for a setup's texture quality.
-fn compiler_for(setup: &RenderSetup) -> VmTextureCompiler {
-    // Until the quality plumbing lands, every setup compiles the same way.
-    let _ = setup.quality.texture;
-    VmTextureCompiler
-}
-
-/// Loads the scene for `setup`, and what it contains.
+/// Loads the scene for `setup` (through [`super::quality`]: the `.texl`
+/// compiler for its texture quality, the mip-mapping and bump overrides),
+/// and what it contains.
 pub fn load_scene_for_setup(
     source: &SceneSource,
     setup: &RenderSetup,
 ) -> Result<(Scene, SceneFeatures), TradeoffError> {
-    let compiler = compiler_for(setup);
+    let compiler = setup.quality.texture_compiler();
     let recorder = RecordingCompiler {
         inner: &compiler,
         requests: Mutex::new(Vec::new()),
     };
-    let (mut scene, image_material_names) = match source {
+    let (scene, image_material_names) = match source {
         SceneSource::SceneFile(path) => {
             if !path.is_file() {
                 return Err(TradeoffError::MissingFile(path.clone()));
             }
-            let scene = load_scene(path, &recorder).map_err(TradeoffError::Scene)?;
+            let scene = load_scene_with_quality(path, &recorder, &setup.quality)
+                .map_err(TradeoffError::Scene)?;
             (scene, image_materials_in_scene_file(path))
         }
         SceneSource::Texture { path, object } => {
             if !path.is_file() {
                 return Err(TradeoffError::MissingFile(path.clone()));
             }
-            let parameters = BTreeMap::new();
-            let texture = recorder
-                .compile(&TextureRequest {
-                    source_path: path,
-                    texture_name: None,
-                    parameters: &parameters,
-                })
-                .map_err(TradeoffError::Texture)?;
-            (default_scene(texture, *object), Vec::new())
+            let scene =
+                default_scene_with_quality(path, None, &BTreeMap::new(), *object, &setup.quality)
+                    .map_err(TradeoffError::Texture)?;
+            if let Ok(mut requests) = recorder.requests.lock() {
+                requests.push((path.clone(), None));
+            }
+            (scene, Vec::new())
         }
     };
-    if let Some(method) = setup.quality.bump_method {
-        for material in &mut scene.materials {
-            material.bump.method = method;
-        }
-    }
     let requests = recorder
         .requests
         .into_inner()
@@ -734,11 +728,7 @@ pub fn run_tradeoff(
     // The plan: every distinct setup to render, each knob's settings.
     let mut plans: Vec<(&'static Knob, KnobPlan)> = Vec::new();
     for knob in knobs {
-        let skip = knob.needs.unmet(&features).or_else(|| {
-            (knob.needs.needs_quality_plumbing() && !QUALITY_PLUMBING_MERGED)
-                .then_some("the quality plumbing (src/render/quality.rs) is not merged yet")
-        });
-        let plan = match skip {
+        let plan = match knob.needs.unmet(&features) {
             Some(reason) => Err(reason),
             None => Ok(knob
                 .settings
