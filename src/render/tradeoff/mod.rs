@@ -184,6 +184,8 @@ pub struct Knob {
     pub title: &'static str,
     pub needs: SceneNeed,
     pub settings: &'static [KnobSetting],
+    /// What the numbers mean, printed under the knob's table.
+    pub note: &'static str,
 }
 
 const fn setting(label: &'static str, apply: fn(&mut RenderSetup), in_quick: bool) -> KnobSetting {
@@ -206,6 +208,7 @@ pub const KNOBS: &[Knob] = &[
             setting("16", |s| s.samples_per_pixel = 16, true),
             setting("64", |s| s.samples_per_pixel = 64, false),
         ],
+        note: "Stratified samples per pixel; the noise of the estimate falls as 1/sqrt(spp), so each 4× costs 4× the time for about 6 dB.",
     },
     Knob {
         name: "band-limit",
@@ -215,6 +218,7 @@ pub const KNOBS: &[Knob] = &[
             setting("on", |s| s.quality.texture.band_limit = true, true),
             setting("off", |s| s.quality.texture.band_limit = false, true),
         ],
+        note: "Off sums every octave unfiltered, as the reference does; on drops octaves finer than the sample's footprint (Watt §8.7.2), trading a little blur for less aliasing at low spp.",
     },
     Knob {
         name: "octaves",
@@ -226,6 +230,7 @@ pub const KNOBS: &[Knob] = &[
             setting("6", |s| s.quality.texture.octave_cap = Some(6), false),
             setting("none", |s| s.quality.texture.octave_cap = None, true),
         ],
+        note: "At most N octaves in every turbulence / fBm call; each dropped octave removes half the remaining amplitude.",
     },
     Knob {
         name: "noise",
@@ -253,6 +258,7 @@ pub const KNOBS: &[Knob] = &[
                 true,
             ),
         ],
+        note: "Value noise is a different pattern from gradient noise, not an approximation of it: its error measures a change of look, not of accuracy. Gradient noise with the 1985 cubic fade differs from Perlin's 2002 quintic fade by its second-derivative seams.",
     },
     Knob {
         name: "bump",
@@ -270,6 +276,7 @@ pub const KNOBS: &[Knob] = &[
                 true,
             ),
         ],
+        note: "AD asks the texture for its gradient; a texture without one falls back to finite differences, counted below the table.",
     },
     Knob {
         name: "mip",
@@ -279,6 +286,7 @@ pub const KNOBS: &[Knob] = &[
             setting("on", |s| s.quality.mip_mapping = true, true),
             setting("off", |s| s.quality.mip_mapping = false, true),
         ],
+        note: "Off samples level 0 bilinearly instead of the trilinear pyramid lookup (Williams' D).",
     },
     Knob {
         name: "precision",
@@ -296,6 +304,7 @@ pub const KNOBS: &[Knob] = &[
                 true,
             ),
         ],
+        note: "The VM's lane type for .texl textures; near the origin f32 and f64 agree to the display's precision, far from it f32 loses the lattice fraction.",
     },
     Knob {
         name: "mode",
@@ -305,6 +314,7 @@ pub const KNOBS: &[Knob] = &[
             setting("trace", |s| s.mode = RenderMode::Trace, true),
             setting("raster", |s| s.mode = RenderMode::Raster, true),
         ],
+        note: "The rasterizer has no reflection, refraction or see-through opacity, and shadows from shadow Z-buffers: its error includes what it does not draw.",
     },
     Knob {
         name: "preset",
@@ -315,6 +325,7 @@ pub const KNOBS: &[Knob] = &[
             setting("good", |s| apply_preset(s, QualityPreset::Good), true),
             setting("best", |s| apply_preset(s, QualityPreset::Best), true),
         ],
+        note: "`--quality draft|good|best` as defined in `render::quality::QualityPreset::settings`, each changing several knobs (and spp) at once.",
     },
 ];
 
@@ -355,8 +366,9 @@ pub struct TradeoffOptions {
     /// Fewer settings per knob (those with `in_quick`).
     pub quick: bool,
     pub threads: Option<usize>,
-    /// Renders per setting; the time reported is the fastest (the least
-    /// disturbed by other work on the machine). The images are identical.
+    /// Renders per setting (the reference excepted); the time reported is
+    /// the fastest (the least disturbed by other work on the machine). The
+    /// images are identical.
     pub repeats: u32,
 }
 
@@ -669,9 +681,12 @@ struct Rendered {
     ad_fallback_batches: u64,
 }
 
+/// Renders `setup` `repeats` times (the same image each time: the renderer
+/// is deterministic) and keeps the fastest.
 fn render_setup(
     options: &TradeoffOptions,
     setup: &RenderSetup,
+    repeats: u32,
 ) -> Result<(Rendered, SceneFeatures), TradeoffError> {
     let (scene, features) = load_scene_for_setup(&options.source, setup)?;
     let render_options = RenderOptions {
@@ -683,7 +698,7 @@ fn render_setup(
         ..RenderOptions::default()
     };
     let mut fastest: Option<Rendered> = None;
-    for _ in 0..options.repeats.max(1) {
+    for _ in 0..repeats.max(1) {
         let output = render_scene(&scene, &render_options).map_err(TradeoffError::Render)?;
         let stats = &output.stats;
         let rendered = Rendered {
@@ -769,9 +784,11 @@ pub fn run_tradeoff(
     };
 
     announce("reference".to_string(), &reference_setup);
-    let (reference, _) = render_setup(options, &reference_setup)?;
+    // The reference is rendered once: its time is only context, and it is
+    // the most expensive render of the study.
+    let (reference, _) = render_setup(options, &reference_setup, 1)?;
     announce("baseline".to_string(), &baseline_setup);
-    let (baseline, _) = render_setup(options, &baseline_setup)?;
+    let (baseline, _) = render_setup(options, &baseline_setup, options.repeats)?;
     let baseline_error =
         compare_images(&reference.image, &baseline.image).map_err(TradeoffError::Metrics)?;
 
@@ -793,7 +810,7 @@ pub fn run_tradeoff(
                         (shared, baseline_error)
                     } else {
                         announce(format!("{}={}", knob.name, setting.label), &setup);
-                        let (rendered, _) = render_setup(options, &setup)?;
+                        let (rendered, _) = render_setup(options, &setup, options.repeats)?;
                         let error = compare_images(&reference.image, &rendered.image)
                             .map_err(TradeoffError::Metrics)?;
                         (rendered, error)

@@ -199,8 +199,8 @@ pub fn markdown(run: &TradeoffRun, command_line: &str) -> String {
     let _ = writeln!(text, "Produced by:\n\n```sh\n{command_line}\n```\n");
     let _ = writeln!(
         text,
-        "Machine: {} worker thread(s), {} (UTC); each time is the fastest of {} render(s), \
-         texture compilation excluded. Image {}x{}.\n",
+        "Machine: {} worker thread(s), {} (UTC); each time is the fastest of {} render(s) \
+         (the reference: one), texture compilation excluded. Image {}x{}.\n",
         run.threads,
         utc_date_today(),
         run.repeats,
@@ -271,7 +271,7 @@ pub fn markdown(run: &TradeoffRun, command_line: &str) -> String {
                         ));
                     }
                 }
-                text.push('\n');
+                let _ = writeln!(text, "\n{}\n", result.knob.note);
                 for note in notes {
                     let _ = writeln!(text, "- {note}");
                 }
