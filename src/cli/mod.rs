@@ -17,6 +17,7 @@ mod eval;
 mod animate;
 mod quality_args;
 mod slice;
+mod tradeoff;
 
 /// texl: a procedural texture language and rendering engine.
 #[derive(Parser, Debug)]
@@ -42,6 +43,8 @@ pub enum Command {
     Slice(slice::SliceArgs),
     /// Render frames at successive times: an animated GIF or a PNG sequence.
     Animate(animate::AnimateArgs),
+    /// Render a scene along each quality knob; report time and error vs a reference.
+    Tradeoff(tradeoff::TradeoffArgs),
 }
 
 pub fn run(cli: Cli) -> ExitCode {
@@ -53,6 +56,7 @@ pub fn run(cli: Cli) -> ExitCode {
         Command::Disasm(args) => disasm::run(args),
         Command::Slice(args) => slice::run(args),
         Command::Animate(args) => animate::run(args),
+        Command::Tradeoff(args) => tradeoff::run(args),
     }
 }
 

@@ -14,6 +14,7 @@ pub mod film;
 pub mod image_texture;
 pub mod light;
 pub mod mesh;
+pub mod metrics;
 pub mod quality;
 pub mod raster;
 pub mod reflection;
@@ -26,6 +27,7 @@ pub mod stats;
 pub mod texl_texture;
 pub mod texture_space;
 pub mod trace;
+pub mod tradeoff;
 
 pub use film::{Filter, Image, write_image};
 pub use scene::{Material, MaterialBindings, RenderSettings, Scene};
