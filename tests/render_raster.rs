@@ -377,7 +377,10 @@ fn point_light_scene(scene: &Scene) -> Scene {
 fn raster_agrees_with_trace_on_mirror_free_examples() {
     for (name, min_all, min_masked, min_hard) in [
         ("checker_sphere.toml", 41.0, 56.0, 68.0),
-        ("meshes.toml", 39.5, 53.0, 64.5),
+        // Hard shadows 63.9 dB since the tracer's shadow rays start at the
+        // f32 error bound of P instead of 1e-4 |P| (docs/EXTREMES.md): the
+        // tracer changed, not the rasterizer.
+        ("meshes.toml", 39.5, 53.0, 62.5),
     ] {
         let scene = load_scene(&examples_dir().join(name), &NoTextureCompiler).unwrap();
         assert!(

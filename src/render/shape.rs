@@ -542,6 +542,15 @@ impl SceneObject {
         let world_error = p_world_magnitude * (2.0 * gamma(3.0))
             + absolute_linear * object_error * (1.0 + gamma(3.0));
         let offset = ng_world.abs().dot(world_error);
+        // Smooth-shaded meshes: where the interpolated normal sees a light
+        // that the facet does not (the shadow terminator), a shadow ray must
+        // clear its own facet. 1e-4 of the mesh's own size does, as the
+        // tracer's old 1e-4 |P| offset did near the origin, but it does not
+        // grow with the distance from the origin.
+        let facet_clearance = ng_world
+            .abs()
+            .dot(absolute_linear * Vec3A::splat(1e-4 * self.vertex_magnitude));
+        let offset = offset.max(facet_clearance);
         if offset.is_finite() { offset } else { 0.0 }
     }
 }

@@ -597,10 +597,11 @@ fn shadow_ray_visibility<'a>(
 ) -> impl FnMut(usize, &LightSample) -> f32 + 'a {
     move |_light_index, light_sample| {
         *shadow_rays += 1;
-        let shadow_ray = Ray::new(
-            interaction.spawn_origin(light_sample.direction),
-            light_sample.direction,
-        );
+        // Start on the side the shading normal faces (it decided the light
+        // is visible, n·l > 0), even where the geometric normal disagrees
+        // (a bumped or interpolated normal near the terminator).
+        let n: Vec3A = interaction.sample.n_world.into();
+        let shadow_ray = Ray::new(interaction.spawn_origin(n), light_sample.direction);
         // Stop just short of the light: a few ulps of the distance, not a
         // fixed fraction (1e-4 of a 5000-unit shadow ray is half a unit,
         // enough to end it before an occluder wrapped around the light).
