@@ -272,3 +272,52 @@ fn default_scene_renders_every_object() {
         );
     }
 }
+
+/// The shading-normal derivative of a smooth mesh (the reflected ray
+/// differentials use it) against the analytic answer on the sphere it
+/// tessellates: for a unit sphere the unit normal is P itself, so a step dp
+/// in the tangent plane turns it by dp (radius 1). A flat quad's is zero.
+#[test]
+fn smooth_mesh_normal_derivative_matches_the_sphere_it_tessellates() {
+    use texl::render::mesh::{MeshHit, TriangleMesh};
+    let sphere = TriangleMesh::sphere(64, 128);
+    assert!(
+        sphere.normals.is_some(),
+        "the tessellated sphere has vertex normals"
+    );
+    let mut checked = 0;
+    for triangle in (0..sphere.triangle_count() as u32).step_by(97) {
+        let hit = MeshHit {
+            t: 0.0,
+            triangle,
+            b1: 0.3,
+            b2: 0.3,
+        };
+        let surface = sphere.surface_at(&hit);
+        let (tangent, _) = surface.ns.any_orthonormal_pair();
+        let step = tangent * 1e-3;
+        let derivative = sphere.shading_normal_differential(&hit, step);
+        let expected = step - surface.ns * surface.ns.dot(step);
+        let error = (derivative - expected).length() / step.length();
+        // Near the poles the triangles are slivers; the rest are fine.
+        if surface.ns.z.abs() < 0.9 {
+            assert!(
+                error < 0.05,
+                "triangle {triangle}: {derivative:?} vs {expected:?}"
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked > 100, "only {checked} triangles checked");
+    let quad = TriangleMesh::quad(2, 2);
+    let hit = MeshHit {
+        t: 0.0,
+        triangle: 0,
+        b1: 0.2,
+        b2: 0.3,
+    };
+    assert_eq!(
+        quad.shading_normal_differential(&hit, Vec3::new(1e-3, 2e-3, 0.0)),
+        Vec3::ZERO
+    );
+}

@@ -367,13 +367,11 @@ impl RasterScene<'_, '_> {
         let mesh = &self.meshes[object_index];
         let triangle_index = triangle.triangle as usize;
         let part = mesh.parts[triangle_index];
-        let local = triangle
+        // Only a sample on a degenerate edge has no barycentrics: use the centroid.
+        let barycentric = triangle
             .barycentric_at(film_x, film_y)
-            .map(|barycentric| mesh.surface(object, triangle_index, barycentric))
-            .unwrap_or_else(|| {
-                // Only reachable for a sample on a degenerate edge: use the centroid.
-                mesh.surface(object, triangle_index, Vec3::splat(1.0 / 3.0))
-            });
+            .unwrap_or(Vec3::splat(1.0 / 3.0));
+        let local = mesh.surface(object, triangle_index, barycentric);
 
         // The 2×2 quad this pixel belongs to, evaluated at this sample's own
         // sub-pixel offset: column pair (x0, x0 + 1), row pair (y0, y0 + 1).
@@ -411,10 +409,17 @@ impl RasterScene<'_, '_> {
             attributes_at(film_x, quad_y + 1.0 + offset_y),
         );
         let p_world = object.world_from_object.transform_point3a(local.p);
+        let mesh_hit = matches!(object.shape, Shape::Mesh(_)).then(|| MeshHit {
+            t: 0.0,
+            triangle: triangle_index as u32,
+            b1: barycentric.y,
+            b2: barycentric.z,
+        });
         interaction_from_surface(
             self.context,
             object_index,
             part,
+            mesh_hit.as_ref(),
             &local,
             p_world - self.camera_view.origin,
             FootprintSource::ScreenDerivatives {

@@ -346,6 +346,7 @@ pub(crate) fn interaction_at(
         context,
         object_index,
         hit.part,
+        hit.mesh_hit.as_ref(),
         &local,
         ray.direction,
         footprint,
@@ -359,6 +360,7 @@ pub(crate) fn interaction_from_surface(
     context: &TraceContext,
     object_index: usize,
     part: ShapePart,
+    mesh_hit: Option<&super::mesh::MeshHit>,
     local: &LocalSurface,
     incident: Vec3A,
     footprint: FootprintSource,
@@ -422,9 +424,21 @@ pub(crate) fn interaction_from_surface(
             Vec2::ZERO,
         ),
     };
+    // dN/dx, dN/dy for the reflected and refracted differentials: the
+    // shape's analytic derivative, or on a smooth mesh the derivative of
+    // its interpolated vertex normals over the hit triangle.
+    let normal_differential = |dp_object: Vec3A| -> Vec3A {
+        match (&object.shape, mesh_hit) {
+            (super::shape::Shape::Mesh(mesh_shape), Some(hit)) => mesh_shape
+                .mesh
+                .shading_normal_differential(hit, dp_object.into())
+                .into(),
+            _ => object.shape.normal_differential(local.p, part, dp_object),
+        }
+    };
     let to_world_normal = |dn_object: Vec3A| (object.normal_from_object * dn_object) * facing_sign;
-    let dndx = to_world_normal(object.shape.normal_differential(local.p, part, dpdx_object));
-    let dndy = to_world_normal(object.shape.normal_differential(local.p, part, dpdy_object));
+    let dndx = to_world_normal(normal_differential(dpdx_object));
+    let dndy = to_world_normal(normal_differential(dpdy_object));
 
     Interaction {
         sample: ShadingSample {

@@ -513,6 +513,48 @@ impl TriangleMesh {
         }
     }
 
+    /// The change of the unit shading normal at `hit` for a small
+    /// object-space step `dp` along the triangle (pbrt-v3 §3.6.2 computes
+    /// ∂n/∂u, ∂n/∂v from the vertex normals per triangle; here the step is
+    /// split over the edges directly, so meshes without uvs get it too):
+    /// dp ≈ Δb1 (p1 − p0) + Δb2 (p2 − p0) by least squares, the
+    /// interpolated normal n = Σ bᵢ nᵢ moves by Δn = Δb1 (n1 − n0) + Δb2 (n2 − n0),
+    /// and its unit version by (Δn − n̂ (n̂·Δn)) / |n|. Zero without vertex
+    /// normals (a faceted mesh's normal is constant on each triangle) or
+    /// on a degenerate triangle.
+    pub fn shading_normal_differential(&self, hit: &MeshHit, dp: Vec3) -> Vec3 {
+        let Some(normals) = &self.normals else {
+            return Vec3::ZERO;
+        };
+        let [i0, i1, i2] = self.indices[hit.triangle as usize].map(|i| i as usize);
+        let edge_1 = self.positions[i1] - self.positions[i0];
+        let edge_2 = self.positions[i2] - self.positions[i0];
+        // Normal equations of min |Δb1 e1 + Δb2 e2 − dp|².
+        let (a11, a12, a22) = (edge_1.dot(edge_1), edge_1.dot(edge_2), edge_2.dot(edge_2));
+        let determinant = a11 * a22 - a12 * a12;
+        if !(determinant.abs() > f32::MIN_POSITIVE * (a11 * a22).max(1.0)) {
+            return Vec3::ZERO;
+        }
+        let (r1, r2) = (edge_1.dot(dp), edge_2.dot(dp));
+        let delta_b1 = (a22 * r1 - a12 * r2) / determinant;
+        let delta_b2 = (a11 * r2 - a12 * r1) / determinant;
+        let b0 = 1.0 - hit.b1 - hit.b2;
+        let interpolated = b0 * normals[i0] + hit.b1 * normals[i1] + hit.b2 * normals[i2];
+        let length = interpolated.length();
+        if !(length > 1e-12) {
+            return Vec3::ZERO;
+        }
+        let unit = interpolated / length;
+        let delta_n =
+            delta_b1 * (normals[i1] - normals[i0]) + delta_b2 * (normals[i2] - normals[i0]);
+        let result = (delta_n - unit * unit.dot(delta_n)) / length;
+        if result.is_finite() {
+            result
+        } else {
+            Vec3::ZERO
+        }
+    }
+
     /// Welds positions within `tolerance` of each other and returns, for each
     /// vertex, the index of its representative (the lowest-numbered vertex of
     /// its cluster). Uses a hash grid with cells of size `tolerance`, looking
