@@ -532,7 +532,8 @@ impl TriangleMesh {
         // Normal equations of min |Δb1 e1 + Δb2 e2 − dp|².
         let (a11, a12, a22) = (edge_1.dot(edge_1), edge_1.dot(edge_2), edge_2.dot(edge_2));
         let determinant = a11 * a22 - a12 * a12;
-        if !(determinant.abs() > f32::MIN_POSITIVE * (a11 * a22).max(1.0)) {
+        let well_posed = determinant.abs() > f32::MIN_POSITIVE * (a11 * a22).max(1.0);
+        if !well_posed {
             return Vec3::ZERO;
         }
         let (r1, r2) = (edge_1.dot(dp), edge_2.dot(dp));
@@ -541,7 +542,8 @@ impl TriangleMesh {
         let b0 = 1.0 - hit.b1 - hit.b2;
         let interpolated = b0 * normals[i0] + hit.b1 * normals[i1] + hit.b2 * normals[i2];
         let length = interpolated.length();
-        if !(length > 1e-12) {
+        let usable = length > 1e-12; // false for NaN too
+        if !usable {
             return Vec3::ZERO;
         }
         let unit = interpolated / length;
