@@ -542,3 +542,48 @@ fn raster_renders_every_object_and_example_without_nan() {
         assert!(output.image.pixels.iter().all(|p| p.is_finite()));
     }
 }
+
+/// The rasterizer runs the same bump stage as the tracer (Watt §8.4): on the
+/// bumpy sphere it bumps every textured batch, agrees with the tracer, and
+/// differs from the same scene with the bump switched off.
+#[test]
+fn raster_bumps_like_the_tracer() {
+    let scene = load_scene(
+        &examples_dir().join("bumpy_sphere.toml"),
+        &NoTextureCompiler,
+    )
+    .unwrap();
+    let options = |mode| RenderOptions {
+        width: Some(120),
+        height: Some(120),
+        samples_per_pixel: Some(4),
+        mode,
+        threads: Some(2),
+        ..RenderOptions::default()
+    };
+    let traced = render_scene(&scene, &options(RenderMode::Trace)).unwrap();
+    let rasterized = render_scene(&scene, &options(RenderMode::Raster)).unwrap();
+    assert!(rasterized.stats.bump.batches > 0, "raster bumped nothing");
+    assert_eq!(
+        rasterized.stats.bump.batches, rasterized.stats.texture_batches,
+        "every textured raster batch of the bumpy sphere is bumped"
+    );
+    let mut flat = scene.clone();
+    for material in &mut flat.materials {
+        material.bump.scale = 0.0;
+    }
+    let rasterized_flat = render_scene(&flat, &options(RenderMode::Raster)).unwrap();
+    let bumped_vs_trace = psnr_8bit(&traced.image, &rasterized.image);
+    let flat_vs_trace = psnr_8bit(&traced.image, &rasterized_flat.image);
+    eprintln!(
+        "bumpy_sphere 120x120x4: raster vs trace {bumped_vs_trace:.2} dB; unbumped raster vs trace {flat_vs_trace:.2} dB"
+    );
+    assert!(
+        bumped_vs_trace >= 30.0,
+        "raster vs trace {bumped_vs_trace:.2} dB"
+    );
+    assert!(
+        bumped_vs_trace > flat_vs_trace + 5.0,
+        "bumped raster ({bumped_vs_trace:.2} dB) is not closer to the tracer than unbumped ({flat_vs_trace:.2} dB)"
+    );
+}

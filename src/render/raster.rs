@@ -264,6 +264,8 @@ impl RasterScene<'_, '_> {
         let scene = context.scene;
         let mut batch = ShadingBatch::with_capacity(SHADING_BATCH_SIZE);
         let mut interactions: Vec<Interaction> = Vec::with_capacity(SHADING_BATCH_SIZE);
+        let mut bump_scratch = super::bump::BumpScratch::default();
+        let mut bumped_normals: Vec<Vec3> = Vec::with_capacity(SHADING_BATCH_SIZE);
         let mut outputs_per_material: Vec<Option<TextureOutputs>> = scene
             .materials
             .iter()
@@ -297,6 +299,22 @@ impl RasterScene<'_, '_> {
                     }
                     _ => None,
                 };
+                // Bump (Watt §8.4): the tracer's bump stage, so both
+                // integrators shade the same perturbed normals.
+                if super::bump::bump_material_batch(
+                    &scene.objects,
+                    material,
+                    &batch,
+                    outputs,
+                    &mut bump_scratch,
+                    &mut bumped_normals,
+                    &mut stats.bump,
+                ) {
+                    for (interaction, &normal) in interactions.iter_mut().zip(bumped_normals.iter())
+                    {
+                        interaction.sample.n_world = normal;
+                    }
+                }
                 for (lane, &(_, sample_index)) in chunk.iter().enumerate() {
                     let interaction = &interactions[lane];
                     let inputs = modulated_inputs(material, outputs, lane);
