@@ -57,11 +57,12 @@ pub enum BumpMethodArg {
 /// `--quality`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum QualityPresetArg {
-    /// Fast previews: few samples, capped octaves.
+    /// Fast previews: 4 spp, finite-difference bump (≈ 3.5× faster than
+    /// good; docs/TRADEOFFS.md).
     Draft,
-    /// The language's defaults at a moderate sample count.
+    /// 16 spp with the language's defaults.
     Good,
-    /// Many samples, f64 textures, AD bump.
+    /// 64 spp, f64 textures, AD bump, mip-mapped images (≈ 4× good's time).
     Best,
 }
 

@@ -172,27 +172,27 @@ impl QualityPreset {
         Self::ALL.into_iter().find(|p| p.name() == name)
     }
 
-    /// The preset's knobs and samples per pixel.
+    /// The preset's knobs and samples per pixel: the ONE place they live,
+    /// chosen from `texl tradeoff` on the example scenes (docs/TRADEOFFS.md,
+    /// `docs/tradeoffs.sh`; speed-ups against `good`, PSNR against the
+    /// 256-spp f64 reference):
     ///
-    /// PROVISIONAL: these values are a starting point chosen before the
-    /// measurements; the lead sets the final ones from `texl tradeoff`
-    /// (time against error on the example scenes), and this is the ONE
-    /// place they live.
-    ///
-    /// - draft: 4 spp, 4 octaves at most (the coarse octaves carry the look;
-    ///   each dropped octave halves the remaining amplitude, Watt §8.7.2),
-    ///   f32, finite-difference bump.
-    /// - good: 16 spp, the language's defaults.
-    /// - best: 64 spp, f64 evaluation, AD bump, mip-mapped images.
+    /// - draft: 4 spp, otherwise the defaults, finite-difference bump:
+    ///   ≈ 3.5× faster than good, 6 dB below it. A 4-octave cap was
+    ///   measured here and dropped: it cost 2–4 dB more and saved no
+    ///   measurable time (the VM's band-limited turbulence already skips
+    ///   the octaves the footprint cannot show).
+    /// - good: 16 spp, the language's defaults: ≈ ¼ of best's time,
+    ///   6–9 dB below it, SSIM ≥ 0.989.
+    /// - best: 64 spp, f64 textures, AD bump, mip-mapped images. f64 and AD
+    ///   cost ≤ 5 % of the render on the examples; they remove the
+    ///   texture's own f32 rounding and the FD step error, which matters
+    ///   for high-frequency bumps rather than for these scenes' PSNR.
     pub fn settings(self) -> QualitySettings {
         let defaults = RenderQuality::DEFAULT;
         match self {
             QualityPreset::Draft => QualitySettings {
                 quality: RenderQuality {
-                    texture: TextureQuality {
-                        octave_cap: Some(4),
-                        ..TextureQuality::DEFAULT
-                    },
                     bump_method: Some(BumpMethod::FiniteDifference),
                     ..defaults
                 },
