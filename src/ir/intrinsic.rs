@@ -113,6 +113,105 @@ pub enum Intrinsic {
     SplineLinear {
         knots: u32,
     },
+    /// The partial derivative of intrinsic `of` with respect to its
+    /// argument `axis`, at the same arguments as `of` (added by
+    /// `ir::autodiff`; for splines only `axis = 0`, the parameter `t`).
+    /// The VM fuses a run of these with the value into one lattice pass.
+    Partial {
+        of: GradientKernel,
+        axis: u32,
+    },
+}
+
+/// An intrinsic whose analytic partial derivatives come from a kernel of
+/// `noise::analytic_gradient` (one pass giving the value and all partials)
+/// rather than from IR arithmetic: the noise family and the splines.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum GradientKernel {
+    Noise3,
+    Noise4,
+    ValueNoise3Linear,
+    ValueNoise3Cubic,
+    ValueNoise4Linear,
+    Turbulence3 { octaves: u32 },
+    Fbm3 { octaves: u32 },
+    Turbulence4 { octaves: u32 },
+    Fbm4 { octaves: u32 },
+    Turbulence3Band { max_octaves: u32 },
+    Fbm3Band { max_octaves: u32 },
+    Turbulence4Band { max_octaves: u32 },
+    Fbm4Band { max_octaves: u32 },
+    Spline { knots: u32 },
+    SplineLinear { knots: u32 },
+}
+
+impl GradientKernel {
+    /// The kernel of `intrinsic`, if it has one.
+    pub fn of(intrinsic: Intrinsic) -> Option<GradientKernel> {
+        use Intrinsic as I;
+        Some(match intrinsic {
+            I::Noise3 => GradientKernel::Noise3,
+            I::Noise4 => GradientKernel::Noise4,
+            I::ValueNoise3Linear => GradientKernel::ValueNoise3Linear,
+            I::ValueNoise3Cubic => GradientKernel::ValueNoise3Cubic,
+            I::ValueNoise4Linear => GradientKernel::ValueNoise4Linear,
+            I::Turbulence3 { octaves } => GradientKernel::Turbulence3 { octaves },
+            I::Fbm3 { octaves } => GradientKernel::Fbm3 { octaves },
+            I::Turbulence4 { octaves } => GradientKernel::Turbulence4 { octaves },
+            I::Fbm4 { octaves } => GradientKernel::Fbm4 { octaves },
+            I::Turbulence3Band { max_octaves } => GradientKernel::Turbulence3Band { max_octaves },
+            I::Fbm3Band { max_octaves } => GradientKernel::Fbm3Band { max_octaves },
+            I::Turbulence4Band { max_octaves } => GradientKernel::Turbulence4Band { max_octaves },
+            I::Fbm4Band { max_octaves } => GradientKernel::Fbm4Band { max_octaves },
+            I::Spline { knots } => GradientKernel::Spline { knots },
+            I::SplineLinear { knots } => GradientKernel::SplineLinear { knots },
+            _ => return None,
+        })
+    }
+
+    /// The intrinsic this is the kernel of.
+    pub fn intrinsic(self) -> Intrinsic {
+        use GradientKernel as G;
+        match self {
+            G::Noise3 => Intrinsic::Noise3,
+            G::Noise4 => Intrinsic::Noise4,
+            G::ValueNoise3Linear => Intrinsic::ValueNoise3Linear,
+            G::ValueNoise3Cubic => Intrinsic::ValueNoise3Cubic,
+            G::ValueNoise4Linear => Intrinsic::ValueNoise4Linear,
+            G::Turbulence3 { octaves } => Intrinsic::Turbulence3 { octaves },
+            G::Fbm3 { octaves } => Intrinsic::Fbm3 { octaves },
+            G::Turbulence4 { octaves } => Intrinsic::Turbulence4 { octaves },
+            G::Fbm4 { octaves } => Intrinsic::Fbm4 { octaves },
+            G::Turbulence3Band { max_octaves } => Intrinsic::Turbulence3Band { max_octaves },
+            G::Fbm3Band { max_octaves } => Intrinsic::Fbm3Band { max_octaves },
+            G::Turbulence4Band { max_octaves } => Intrinsic::Turbulence4Band { max_octaves },
+            G::Fbm4Band { max_octaves } => Intrinsic::Fbm4Band { max_octaves },
+            G::Spline { knots } => Intrinsic::Spline { knots },
+            G::SplineLinear { knots } => Intrinsic::SplineLinear { knots },
+        }
+    }
+
+    /// How many leading arguments have a partial (x, y, z[, t]); the rest
+    /// (a band-limited footprint, spline knots) are handled otherwise.
+    pub fn differentiable_arguments(self) -> usize {
+        use GradientKernel as G;
+        match self {
+            G::Noise3
+            | G::ValueNoise3Linear
+            | G::ValueNoise3Cubic
+            | G::Turbulence3 { .. }
+            | G::Fbm3 { .. }
+            | G::Turbulence3Band { .. }
+            | G::Fbm3Band { .. } => 3,
+            G::Noise4
+            | G::ValueNoise4Linear
+            | G::Turbulence4 { .. }
+            | G::Fbm4 { .. }
+            | G::Turbulence4Band { .. }
+            | G::Fbm4Band { .. } => 4,
+            G::Spline { .. } | G::SplineLinear { .. } => 1,
+        }
+    }
 }
 
 impl Intrinsic {
@@ -130,6 +229,7 @@ impl Intrinsic {
             Turbulence3Band { .. } | Fbm3Band { .. } => 4,
             Turbulence4Band { .. } | Fbm4Band { .. } => 5,
             Spline { knots } | SplineLinear { knots } => 1 + knots as usize,
+            Partial { of, .. } => of.intrinsic().arity(),
         }
     }
 
@@ -152,6 +252,7 @@ impl Intrinsic {
                 | Fbm3Band { .. }
                 | Turbulence4Band { .. }
                 | Fbm4Band { .. }
+                | Partial { .. }
         )
     }
 
@@ -167,7 +268,7 @@ impl Intrinsic {
                 | Fbm4 { .. }
                 | Turbulence4Band { .. }
                 | Fbm4Band { .. }
-        )
+        ) || matches!(self, Partial { of, .. } if of.intrinsic().is_4d())
     }
 
     /// The variant name in lower case, for disassembly (`turbulence3band`).
@@ -261,6 +362,7 @@ pub fn eval_intrinsic<R: Real>(intrinsic: Intrinsic, args: &[R]) -> R {
         }
         Spline { .. } => R::spline_catmull_rom(args[0], &args[1..]),
         SplineLinear { .. } => R::spline_linear(args[0], &args[1..]),
+        Partial { of, axis } => R::value_and_partials(of, args).1[axis as usize],
     }
 }
 

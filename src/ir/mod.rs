@@ -41,6 +41,7 @@
 //! [`specialise`] (bind constant parameters and the used outputs, then run
 //! the pipeline) and [`footprint`] (footprint lanes for band-limited noise).
 
+pub mod autodiff;
 pub mod cse;
 pub mod dce;
 pub mod fold;

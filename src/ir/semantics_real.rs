@@ -69,6 +69,13 @@ pub trait Real:
     fn fbm4_band(x: Self, y: Self, z: Self, t: Self, fp: Self, max_octaves: u32) -> Self;
     fn spline_catmull_rom(t: Self, knots: &[Self]) -> Self;
     fn spline_linear(t: Self, knots: &[Self]) -> Self;
+    /// The value of `kernel`'s intrinsic at `args` and its partials with
+    /// respect to the first `kernel.differentiable_arguments()` arguments
+    /// (the rest of the array is 0), from one lattice pass.
+    fn value_and_partials(
+        kernel: crate::ir::intrinsic::GradientKernel,
+        args: &[Self],
+    ) -> (Self, [Self; 4]);
 
     /// Batch 3D noise: `out[i] = noise3(xs[i], ys[i], zs[i])`, bit-exact
     /// with the scalar form.
@@ -223,6 +230,12 @@ macro_rules! impl_real {
             #[inline]
             fn spline_linear(t: Self, knots: &[Self]) -> Self {
                 noise_bridge::spline_linear(t, knots)
+            }
+            fn value_and_partials(
+                kernel: crate::ir::intrinsic::GradientKernel,
+                args: &[Self],
+            ) -> (Self, [Self; 4]) {
+                noise_bridge::value_and_partials(kernel, args)
             }
             fn noise3_batch(xs: &[Self], ys: &[Self], zs: &[Self], out: &mut [Self]) {
                 noise_bridge::noise3_batch(xs, ys, zs, out)

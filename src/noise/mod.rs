@@ -16,12 +16,15 @@
 //!   [`value_noise4_linear`].
 //! - Fractals: [`turbulence3`], [`fbm3`], 4D forms, band-limited forms
 //!   (Watt §8.7.2, pbrt's octave clamp); see [`fractal`] for the formulas.
+//! - Analytic gradients of all of the above ([`analytic_gradient`]): value
+//!   and partials from one lattice pass, for automatic-differentiation bump.
 //! - Splines: [`spline_catmull_rom`], [`spline_linear`] and colour forms.
 //!
 //! Non-finite inputs: a NaN or ±∞ coordinate gives NaN from every noise and
 //! fractal function (IEEE propagation; `x − floor(x)` is NaN); a finite
 //! input never gives NaN. Footprint rules are in [`fractal`].
 
+pub mod analytic_gradient;
 mod basis;
 mod batch;
 pub mod fractal;
@@ -33,6 +36,17 @@ mod simd_x86;
 mod spline;
 mod value;
 
+pub use analytic_gradient::{
+    basis_noise3_with_gradient, basis_noise4_with_gradient, fbm3_bandlimited_with_gradient,
+    fbm3_with_gradient, fbm4_bandlimited_with_gradient, fbm4_with_gradient,
+    fractal3_with_gradient_batch, gradient_noise3_cubic_fade_with_gradient,
+    gradient_noise4_cubic_fade_with_gradient, improved_noise3_with_gradient,
+    improved_noise3_with_gradient_batch, improved_noise4_with_gradient, spline_catmull_rom_dt,
+    spline_linear_dt, turbulence3_bandlimited_with_gradient, turbulence3_with_gradient,
+    turbulence4_bandlimited_with_gradient, turbulence4_with_gradient,
+    value_noise3_cubic_with_gradient, value_noise3_linear_with_gradient,
+    value_noise4_linear_with_gradient,
+};
 pub use basis::{NoiseBasis, basis_noise3, basis_noise4};
 /// Test hook: force a batch dispatch path (tests/noise_batch.rs).
 #[doc(hidden)]

@@ -16,6 +16,8 @@
 use std::path::Path;
 use std::sync::{Arc, Mutex, OnceLock};
 
+use glam::Vec3;
+
 use crate::ir::specialise::Specialisation;
 use crate::ir::{Constant, ParamInfo, ScalarType};
 use crate::render::scene_file::{ParameterValue, TextureCompiler, TextureRequest};
@@ -23,7 +25,7 @@ use crate::render::shading::{
     OutputDesc, OutputKind, SHADING_BATCH_SIZE, ShadingBatch, SurfaceTexture, TextureOutputs,
 };
 use crate::syntax::source::FileSystemLoader;
-use crate::vm::{CompileError, Program, Scratch};
+use crate::vm::{CompileError, CompiledTexture, Program, Scratch};
 
 /// VM lanes per run: the shading batch is evaluated in runs of this many.
 const VM_LANES: usize = 32;
@@ -53,6 +55,13 @@ struct Workspace {
     outputs: Vec<Vec<f32>>,
 }
 
+/// A gradient program (∂B/∂P by automatic differentiation) and its
+/// per-thread workspaces.
+struct GradientEvaluator {
+    program: Program,
+    workspaces: Mutex<Vec<Workspace>>,
+}
+
 /// A compiled, specialised texture ready for the renderer.
 pub struct VmTexture {
     program: Program,
@@ -63,6 +72,11 @@ pub struct VmTexture {
     /// The first runtime error (e.g. a loop over its trip limit); the lanes
     /// of a failed run are NaN, so the film counts and reports them.
     first_runtime_error: OnceLock<String>,
+    /// The unspecialised texture and the material's specialisation, from
+    /// which gradient programs are built (for `bump_method = "ad"`).
+    gradient_source: Option<(CompiledTexture, Specialisation)>,
+    /// Per output channel, its gradient program once asked for.
+    gradient_programs: Vec<OnceLock<Option<GradientEvaluator>>>,
 }
 
 impl VmTexture {
@@ -99,14 +113,17 @@ impl VmTexture {
             };
             bindings.push((param_name.to_string(), parameter_constants(param, value)?));
         }
+        let specialisation = Specialisation {
+            bindings,
+            used_outputs: None,
+        };
         let program = compiled
             .texture
-            .specialise(&Specialisation {
-                bindings,
-                used_outputs: None,
-            })
+            .specialise(&specialisation)
             .map_err(|error| format!("{error:?}"))?;
-        Self::from_program(program)
+        let mut texture = Self::from_program(program)?;
+        texture.gradient_source = Some((compiled.texture, specialisation));
+        Ok(texture)
     }
 
     /// Wrap an already specialised program. Outputs must be `float` or
@@ -139,13 +156,59 @@ impl VmTexture {
             outputs.push(OutputDesc::new(name, kind));
             output_lanes.push(output.lanes.len());
         }
+        let gradient_programs = (0..outputs.len()).map(|_| OnceLock::new()).collect();
         Ok(Self {
             program,
             outputs,
             output_lanes,
             workspaces: Mutex::new(Vec::new()),
             first_runtime_error: OnceLock::new(),
+            gradient_source: None,
+            gradient_programs,
         })
+    }
+
+    /// Wrap a compiled texture specialised by `specialisation`, keeping the
+    /// texture so [`SurfaceTexture::height_gradient`] can build gradient
+    /// programs (automatic differentiation) on demand.
+    pub fn from_compiled(
+        texture: CompiledTexture,
+        specialisation: Specialisation,
+    ) -> Result<Self, String> {
+        let program = texture
+            .specialise(&specialisation)
+            .map_err(|error| error.to_string())?;
+        let mut vm_texture = Self::from_program(program)?;
+        vm_texture.gradient_source = Some((texture, specialisation));
+        Ok(vm_texture)
+    }
+
+    /// The gradient program of output channel `output` (built on first
+    /// use; `None` when the output cannot be differentiated, e.g. it reads
+    /// uv, or the texture was built from a bare program).
+    pub fn gradient_program(&self, output: usize) -> Option<&Program> {
+        self.gradient_evaluator(output).map(|g| &g.program)
+    }
+
+    fn gradient_evaluator(&self, output: usize) -> Option<&GradientEvaluator> {
+        let slot = self.gradient_programs.get(output)?;
+        slot.get_or_init(|| {
+            let (texture, specialisation) = self.gradient_source.as_ref()?;
+            if self.outputs[output].kind != OutputKind::Float {
+                return None;
+            }
+            let name = &self.program.outputs()[output].name;
+            let spec = Specialisation {
+                bindings: specialisation.bindings.clone(),
+                used_outputs: Some(vec![name.clone()]),
+            };
+            let program = texture.specialise_with_gradient(&spec, name).ok()?;
+            Some(GradientEvaluator {
+                program,
+                workspaces: Mutex::new(Vec::new()),
+            })
+        })
+        .as_ref()
     }
 
     /// The specialised program (for instruction counts and disassembly).
@@ -293,6 +356,101 @@ impl SurfaceTexture for VmTexture {
         }
         if let Ok(mut pool) = self.workspaces.lock() {
             pool.push(workspace);
+        }
+    }
+
+    /// ∂B/∂P_object by the VM's forward-mode AD: the gradient program of
+    /// output `output` (built once, on the first call) is run on the batch
+    /// and its last three output lanes are the partials. `false` (the
+    /// renderer falls back to finite differences and counts it) when the
+    /// output cannot be differentiated or a batch hits a runtime error.
+    fn height_gradient(&self, output: usize, batch: &ShadingBatch, gradients: &mut [Vec3]) -> bool {
+        let Some(evaluator) = self.gradient_evaluator(output) else {
+            return false;
+        };
+        let program = &evaluator.program;
+        let count = batch.len();
+        let pooled = evaluator
+            .workspaces
+            .lock()
+            .ok()
+            .and_then(|mut pool| pool.pop());
+        let mut workspace = pooled.unwrap_or_else(|| Workspace {
+            scratch: Box::new(program.new_scratch::<f32, VM_LANES>()),
+            globals: std::array::from_fn(|_| Vec::with_capacity(SHADING_BATCH_SIZE)),
+            outputs: vec![Vec::with_capacity(SHADING_BATCH_SIZE); program.output_lane_count()],
+        });
+        let Workspace {
+            scratch,
+            globals,
+            outputs,
+        } = &mut workspace;
+        transpose_globals(batch, globals);
+        for lane in outputs.iter_mut() {
+            lane.clear();
+            lane.resize(count, 0.0);
+        }
+        let slices = crate::vm::GlobalSlices {
+            count,
+            p: [&globals[0], &globals[1], &globals[2]],
+            n: [&globals[3], &globals[4], &globals[5]],
+            i: [&globals[6], &globals[7], &globals[8]],
+            uv: [&globals[9], &globals[10]],
+            time: &globals[11],
+            footprint: &globals[12],
+        };
+        let mut output_slices: Vec<&mut [f32]> =
+            outputs.iter_mut().map(|lane| lane.as_mut_slice()).collect();
+        let ok = program
+            .evaluate(scratch, &slices, &mut output_slices)
+            .is_ok();
+        if ok {
+            let first = outputs.len() - 3;
+            for (s, gradient) in gradients[..count].iter_mut().enumerate() {
+                *gradient = Vec3::new(
+                    outputs[first][s],
+                    outputs[first + 1][s],
+                    outputs[first + 2][s],
+                );
+            }
+        }
+        if let Ok(mut pool) = evaluator.workspaces.lock() {
+            pool.push(workspace);
+        }
+        ok
+    }
+}
+
+/// The batch's globals as one slice per scalar lane (the layout of
+/// [`Workspace::globals`]).
+fn transpose_globals(batch: &ShadingBatch, globals: &mut [Vec<f32>; 13]) {
+    for lane in globals.iter_mut() {
+        lane.clear();
+    }
+    for s in 0..batch.len() {
+        let (p, n, i, uv) = (
+            batch.p_object[s],
+            batch.n_object[s],
+            batch.incident[s],
+            batch.uv[s],
+        );
+        let values = [
+            p.x,
+            p.y,
+            p.z,
+            n.x,
+            n.y,
+            n.z,
+            i.x,
+            i.y,
+            i.z,
+            uv.x,
+            uv.y,
+            batch.time[s],
+            batch.footprint[s],
+        ];
+        for (lane, value) in globals.iter_mut().zip(values) {
+            lane.push(value);
         }
     }
 }

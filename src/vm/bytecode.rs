@@ -9,6 +9,10 @@
 //! is total (see `ir::intrinsic` and `ir::fold` for the rules).
 
 use crate::ir::Intrinsic;
+use crate::ir::intrinsic::GradientKernel;
+
+/// A register slot of [`Inst::ValueAndPartials`] that is not written.
+pub const NO_REGISTER: FReg = u32::MAX;
 
 /// A float register index.
 pub type FReg = u32;
@@ -167,6 +171,19 @@ pub enum Inst {
         first: u32,
         count: u32,
     },
+    /// `value = f(args)`, `partials[k] = ∂f/∂args[k]` for
+    /// `f = kernel.intrinsic()`, the arguments listed in `Code::arguments`:
+    /// one pass of `noise::analytic_gradient` per lane fills all of them
+    /// (the emitter fuses a value call and the `Partial` calls that
+    /// automatic differentiation placed right after it). Slots equal to
+    /// [`NO_REGISTER`] are not written.
+    ValueAndPartials {
+        kernel: GradientKernel,
+        value: FReg,
+        partials: [FReg; 4],
+        first: u32,
+        count: u32,
+    },
     /// `pc = target`
     Jump { target: u32 },
     /// `if !any(mask) { pc = target }`: skip a body no lane takes.
@@ -198,6 +215,11 @@ impl Inst {
             | Turbulence3Band { dst, .. }
             | CallN { dst, .. }
             | SplineConst { dst, .. } => Some(dst),
+            ValueAndPartials {
+                value, partials, ..
+            } => [value, partials[0], partials[1], partials[2], partials[3]]
+                .into_iter()
+                .find(|&r| r != NO_REGISTER),
             _ => None,
         }
     }

@@ -159,6 +159,33 @@ pub fn instruction_text(code: &Code, pc: usize) -> String {
                 knots.join(", ")
             )
         }
+        ValueAndPartials {
+            kernel,
+            value,
+            partials,
+            first,
+            count,
+        } => {
+            let slot = |r: u32| {
+                if r == super::bytecode::NO_REGISTER {
+                    "_".to_string()
+                } else {
+                    f(r)
+                }
+            };
+            let args: Vec<String> = code.arguments[first as usize..(first + count) as usize]
+                .iter()
+                .map(|&r| f(r))
+                .collect();
+            let partials: Vec<String> = partials.iter().map(|&r| slot(r)).collect();
+            format!(
+                "grad   {}, [{}], {}({})",
+                slot(value),
+                partials.join(", "),
+                kernel.intrinsic().lowercase_name(),
+                args.join(", ")
+            )
+        }
         Jump { target } => format!("jump   @{target}"),
         BranchIfNone { mask, target } => format!("skipif none {} -> @{target}", b(mask)),
         LoopGuard { start, end, mask } => {

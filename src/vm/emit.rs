@@ -16,6 +16,7 @@
 use std::collections::HashMap;
 
 use super::bytecode::{BReg, FReg, IReg, Inst};
+use crate::ir::intrinsic::GradientKernel;
 use crate::ir::{
     BinaryOp, Constant, Function, GlobalLane, Intrinsic, Op, ScalarType, SourceSpan, Stmt,
     StmtKind, UnaryOp, ValueId,
@@ -243,8 +244,15 @@ impl Emitter<'_> {
     }
 
     fn region(&mut self, body: &[Stmt], mask: BReg, top_level: bool) {
-        for stmt in body {
+        let mut index = 0;
+        while index < body.len() {
+            let stmt = &body[index];
+            index += 1;
             self.span = stmt.span;
+            if let Some(consumed) = self.fused_value_and_partials(&body[index - 1..]) {
+                index += consumed - 1;
+                continue;
+            }
             match &stmt.kind {
                 StmtKind::Def { dst, op } => self.def(*dst, op, mask, top_level),
                 StmtKind::If {
@@ -342,6 +350,76 @@ impl Emitter<'_> {
                 }
             }
         }
+    }
+
+    /// Fuse a run of SSA definitions at the start of `stmts` — a value
+    /// call `f(args)` with a gradient kernel and/or `Partial { of: f }`
+    /// calls on the same arguments, as `ir::autodiff` emits them — into one
+    /// [`Inst::ValueAndPartials`] (one lattice pass instead of one per
+    /// partial). Returns how many statements it consumed, or `None` when
+    /// the run holds no partial (a plain call is emitted as usual).
+    fn fused_value_and_partials(&mut self, stmts: &[Stmt]) -> Option<usize> {
+        let call_of = |stmt: &Stmt| match &stmt.kind {
+            StmtKind::Def {
+                dst,
+                op: Op::Call(intrinsic, args),
+            } if !self.function.is_mutable(*dst)
+                && args.iter().all(|&a| !self.function.is_mutable(a)) =>
+            {
+                Some((*dst, *intrinsic, args.clone()))
+            }
+            _ => None,
+        };
+        let (_, first_intrinsic, args) = call_of(stmts.first()?)?;
+        let kernel = match first_intrinsic {
+            Intrinsic::Partial { of, .. } => of,
+            other => GradientKernel::of(other)?,
+        };
+        let mut value = None;
+        let mut partials: [Option<ValueId>; 4] = [None; 4];
+        let mut consumed = 0;
+        for stmt in stmts {
+            let Some((dst, intrinsic, these_args)) = call_of(stmt) else {
+                break;
+            };
+            if these_args != *args {
+                break;
+            }
+            match intrinsic {
+                Intrinsic::Partial { of, axis }
+                    if of == kernel && (axis as usize) < 4 && partials[axis as usize].is_none() =>
+                {
+                    partials[axis as usize] = Some(dst);
+                }
+                f if f == kernel.intrinsic() && value.is_none() => value = Some(dst),
+                _ => break,
+            }
+            consumed += 1;
+        }
+        if partials.iter().all(Option::is_none) {
+            return None;
+        }
+        let regs: Vec<FReg> = args.iter().map(|&a| self.f(a)).collect();
+        let slot = |emitter: &mut Self, v: Option<ValueId>| match v {
+            Some(v) => {
+                let r = emitter.new_f();
+                emitter.registers.insert(v, Reg::F(r));
+                r
+            }
+            None => super::bytecode::NO_REGISTER,
+        };
+        let value = slot(self, value);
+        let partials = partials.map(|p| slot(self, p));
+        let first = self.code.arguments.len() as u32;
+        self.code.arguments.extend_from_slice(&regs);
+        self.push(Inst::ValueAndPartials {
+            kernel,
+            value,
+            partials,
+            first,
+            count: regs.len() as u32,
+        });
+        Some(consumed)
     }
 
     /// Point the branch at `at` to the next instruction.

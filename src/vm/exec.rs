@@ -368,6 +368,30 @@ pub fn run<R: Real, const LANES: usize>(
                     }
                 }
             }
+            Inst::ValueAndPartials {
+                kernel,
+                value,
+                partials,
+                first,
+                count,
+            } => {
+                use super::bytecode::NO_REGISTER;
+                let registers = &code.arguments[first as usize..(first + count) as usize];
+                for l in 0..LANES {
+                    for (slot, &reg) in registers.iter().enumerate() {
+                        s.arguments[slot] = s.f[reg as usize][l];
+                    }
+                    let (v, g) = R::value_and_partials(kernel, &s.arguments[..count as usize]);
+                    if value != NO_REGISTER {
+                        s.f[value as usize][l] = v;
+                    }
+                    for (k, &reg) in partials.iter().enumerate() {
+                        if reg != NO_REGISTER {
+                            s.f[reg as usize][l] = g[k];
+                        }
+                    }
+                }
+            }
             Inst::Jump { target } => pc = target as usize,
             Inst::BranchIfNone { mask, target } => {
                 if !s.b[mask as usize].iter().any(|&m| m) {

@@ -14,4 +14,7 @@ pub mod noise_bridge;
 pub mod program;
 
 pub use exec::{DEFAULT_LANES, RuntimeError, Scratch};
-pub use program::{CompileError, Compiled, CompiledTexture, GlobalSlices, Program, compile_source};
+pub use program::{
+    CompileError, Compiled, CompiledTexture, GlobalSlices, GradientProgramError, Program,
+    compile_source,
+};

@@ -97,6 +97,86 @@ pub fn turbulence3_band_batch<R: Real>(
     noise::turbulence3_bandlimited_batch(xs, ys, zs, footprints, &fractal_params(max_octaves), out)
 }
 
+/// The value and partials of a gradient kernel (see
+/// [`GradientKernel`](crate::ir::intrinsic::GradientKernel)) at `args`,
+/// through `noise::analytic_gradient` with the language's fractal
+/// parameters. Splines give `∂/∂t` only (their knots enter linearly and are
+/// differentiated in the IR).
+pub fn value_and_partials<R: Real>(
+    kernel: crate::ir::intrinsic::GradientKernel,
+    args: &[R],
+) -> (R, [R; 4]) {
+    use crate::ir::intrinsic::GradientKernel as G;
+    let widen3 = |(value, g): (R, [R; 3])| (value, [g[0], g[1], g[2], R::ZERO]);
+    let p = |args: &[R]| [args[0], args[1], args[2]];
+    match kernel {
+        G::Noise3 => widen3(noise::improved_noise3_with_gradient(
+            args[0], args[1], args[2],
+        )),
+        G::Noise4 => noise::improved_noise4_with_gradient(args[0], args[1], args[2], args[3]),
+        G::ValueNoise3Linear => widen3(noise::value_noise3_linear_with_gradient(
+            args[0], args[1], args[2],
+        )),
+        G::ValueNoise3Cubic => widen3(noise::value_noise3_cubic_with_gradient(
+            args[0], args[1], args[2],
+        )),
+        G::ValueNoise4Linear => {
+            noise::value_noise4_linear_with_gradient(args[0], args[1], args[2], args[3])
+        }
+        G::Turbulence3 { octaves } => widen3(noise::turbulence3_with_gradient(
+            p(args),
+            &fractal_params(octaves),
+        )),
+        G::Fbm3 { octaves } => widen3(noise::fbm3_with_gradient(p(args), &fractal_params(octaves))),
+        G::Turbulence4 { octaves } => {
+            noise::turbulence4_with_gradient(p(args), args[3], &fractal_params(octaves))
+        }
+        G::Fbm4 { octaves } => {
+            noise::fbm4_with_gradient(p(args), args[3], &fractal_params(octaves))
+        }
+        G::Turbulence3Band { max_octaves } => widen3(noise::turbulence3_bandlimited_with_gradient(
+            p(args),
+            args[3],
+            &fractal_params(max_octaves),
+        )),
+        G::Fbm3Band { max_octaves } => widen3(noise::fbm3_bandlimited_with_gradient(
+            p(args),
+            args[3],
+            &fractal_params(max_octaves),
+        )),
+        G::Turbulence4Band { max_octaves } => noise::turbulence4_bandlimited_with_gradient(
+            p(args),
+            args[3],
+            args[4],
+            &fractal_params(max_octaves),
+        ),
+        G::Fbm4Band { max_octaves } => noise::fbm4_bandlimited_with_gradient(
+            p(args),
+            args[3],
+            args[4],
+            &fractal_params(max_octaves),
+        ),
+        G::Spline { .. } => (
+            noise::spline_catmull_rom(args[0], &args[1..]),
+            [
+                noise::spline_catmull_rom_dt(args[0], &args[1..]),
+                R::ZERO,
+                R::ZERO,
+                R::ZERO,
+            ],
+        ),
+        G::SplineLinear { .. } => (
+            noise::spline_linear(args[0], &args[1..]),
+            [
+                noise::spline_linear_dt(args[0], &args[1..]),
+                R::ZERO,
+                R::ZERO,
+                R::ZERO,
+            ],
+        ),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

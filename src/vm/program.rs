@@ -118,6 +118,48 @@ impl CompiledTexture {
         ))
     }
 
+    /// [`CompiledTexture::specialise`], then forward-mode automatic
+    /// differentiation of the float output `height_output` with respect to
+    /// `P` ([`crate::ir::autodiff`]): the program's outputs are the usual
+    /// ones (the spec's used outputs, `height_output` always among them),
+    /// then three float outputs ∂B/∂P.x, ∂B/∂P.y, ∂B/∂P.z (named by
+    /// [`crate::ir::autodiff::partial_output_names`]), in the same space as
+    /// the `P` global (object space in the renderer).
+    pub fn specialise_with_gradient(
+        &self,
+        spec: &Specialisation,
+        height_output: &str,
+    ) -> Result<Program, GradientProgramError> {
+        let mut function = self.function.clone();
+        let mut full = spec.clone();
+        for param in &function.params {
+            if !full.bindings.iter().any(|(name, _)| name == &param.name) {
+                full.bindings
+                    .push((param.name.clone(), param.default.clone()));
+            }
+        }
+        if let Some(used) = &mut full.used_outputs
+            && !used.iter().any(|name| name == height_output)
+        {
+            used.push(height_output.to_string());
+        }
+        specialise(&mut function, &full).map_err(GradientProgramError::Specialise)?;
+        crate::ir::autodiff::differentiate(&mut function, height_output)
+            .map_err(GradientProgramError::Autodiff)?;
+        crate::ir::optimise(&mut function);
+        let code = emit(&function, &[]);
+        Ok(Program::new(
+            code,
+            &function,
+            Counts {
+                ir_lowered: self.defs_after_lowering,
+                ir_optimised: self.function.count_defs(),
+                ir_specialised: function.count_defs(),
+                instructions: 0,
+            },
+        ))
+    }
+
     /// A program that keeps parameters as run-time registers holding their
     /// defaults (no specialisation): the baseline specialisation is measured
     /// against.
@@ -142,6 +184,24 @@ impl CompiledTexture {
         )
     }
 }
+
+/// Why [`CompiledTexture::specialise_with_gradient`] failed.
+#[derive(Clone, Debug, PartialEq)]
+pub enum GradientProgramError {
+    Specialise(SpecialiseError),
+    Autodiff(crate::ir::autodiff::AutodiffError),
+}
+
+impl std::fmt::Display for GradientProgramError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            GradientProgramError::Specialise(e) => write!(f, "{e}"),
+            GradientProgramError::Autodiff(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+impl std::error::Error for GradientProgramError {}
 
 /// Emitted bytecode for one material: `Send + Sync`, shared by all threads.
 #[derive(Clone, Debug)]

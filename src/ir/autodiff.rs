@@ -1,0 +1,934 @@
+//! Forward-mode automatic differentiation of one float output with respect
+//! to the object-space point `P`, for `bump_method = "ad"`.
+//!
+//! [`differentiate`] takes a (specialised, optimised) function and the name
+//! of a float output B and appends three float outputs, ∂B/∂P.x, ∂B/∂P.y,
+//! ∂B/∂P.z. It is the signed, three-partial sibling of [`super::footprint`]:
+//! "dual numbers carried only through the instructions the height depends
+//! on". A value gets derivative values only when it is both in B's
+//! backward slice and forward-dependent on `P`; every other value has
+//! derivative 0, which is never materialised (a term multiplied by a zero
+//! derivative is not emitted at all), so a material pays only for the
+//! instructions between `P` and B.
+//!
+//! Control flow is mirrored, not unrolled: each definition of an active
+//! value is followed (SSA) or preceded (mutable variables: the rule reads
+//! the operands *before* the assignment) by its derivative definitions in
+//! the same region, so `if` bodies give the derivative of the taken side
+//! under the same lane mask and a loop carries the derivatives of its
+//! loop-carried variables as three more loop-carried variables each.
+//!
+//! # The rules (`d` is the derivative along one axis)
+//!
+//! | definition | derivative |
+//! |---|---|
+//! | `P.x`, `P.y`, `P.z` | 1 along its own axis, 0 along the others |
+//! | constant, parameter, `int → float`, other globals | 0 (`N`, `I`, `time`, `footprint` are held fixed, as the FD offsets hold them) |
+//! | `copy a`, `-a` | `da`, `-da` |
+//! | `a ± b`, `a * b` | `da ± db`, `a db + b da` |
+//! | `a / b` | `(da − (a/b) db) / b`, 0 where b = 0 (the IR's `a/0 = 0`) |
+//! | `select(c, a, b)`, `if` | the derivative of the taken side |
+//! | `sin`, `cos`, `tan` | `cos a da`, `−sin a da`, `(1 + tan² a) da` |
+//! | `asin`, `acos`, `atan` | `±da / sqrt(1 − a²)` (0 where that is 0), `da / (1 + a²)` |
+//! | `atan2(y, x)` | `(x dy − y dx) / (x² + y²)`, 0 at the origin |
+//! | `sqrt a` | `da / (2 sqrt a)`, **0 at a = 0** (the kink: the one-sided slope is ∞) |
+//! | `exp a`, `log a` | `exp a da`, `da / a` (0 at a = 0) |
+//! | `pow(x, y)` | `y pow(x, y−1) dx + pow(x, y) log(x) dy`, the `dy` term 0 where x ≤ 0 |
+//! | `abs a` | `sign(a) da` (0 at a = 0) |
+//! | `floor`, `ceil`, `sign`, `step` | 0 (piecewise constant; the jumps are not differentiated) |
+//! | `fract a` | `da` (the jump at integers is ignored) |
+//! | `mod(x, y)` | `dx − floor(x/y) dy` |
+//! | `min(a, b)`, `max(a, b)` | the derivative of the argument chosen; at a tie, of `a` (the first) |
+//! | `clamp(x, lo, hi)` | as `min(max(x, lo), hi)`: `dx` inside, `dlo`/`dhi` where clamped (at a tie, `dx`) |
+//! | `mix(a, b, t)` | `(1 − t) da + t db + (b − a) dt` |
+//! | `smoothstep(e0, e1, x)` | `6 s (1 − s) dr`, `s = clamp(r, 0, 1)`, `r = (x − e0)/(e1 − e0)` (0 when e0 = e1) |
+//! | `spline(t, k…)` | `S'(t) dt + spline(t, dk…)` (a spline is linear in its knots); `S'` is 0 where t is clamped |
+//! | noise, value noise, 4D noise | `Σ ∂n/∂argᵢ · d argᵢ`, the partials from `noise::analytic_gradient` |
+//! | `turbulence`, `fbm` (3D, 4D) | the same; turbulence is `Σ gⁱ sign(nᵢ) ∇nᵢ` (0 at a zero crossing) |
+//! | band-limited `turbulence`, `fbm` | the same with the **footprint held locally constant** (its derivative is ignored: the octave count does not move with P) |
+//!
+//! The partials of a noise-family call are [`Intrinsic::Partial`] calls
+//! placed right after the value call, so the VM's emitter fuses value and
+//! partials into one lattice pass (`Inst::ValueAndPartials`) instead of
+//! four.
+//!
+//! # What is refused
+//!
+//! [`differentiate`] fails (and the renderer falls back to finite
+//! differences, counted in `ad_fallback_batches`) when B depends on `uv`
+//! (a parametric texture: ∂B/∂P alone would miss how uv moves over the
+//! surface, which FD captures), or when B's slice holds an intrinsic
+//! without a rule (added to the language after this pass).
+
+use std::collections::{HashMap, HashSet};
+
+use super::intrinsic::GradientKernel;
+use super::{
+    BinaryOp, Constant, Function, GlobalLane, Intrinsic, Op, OutputInfo, ScalarType, SourceSpan,
+    Stmt, StmtKind, UnaryOp, ValueId,
+};
+
+/// The names of the three appended outputs, for height output `height`.
+pub fn partial_output_names(height: &str) -> [String; 3] {
+    ["x", "y", "z"].map(|axis| format!("d({height})/dP.{axis}"))
+}
+
+/// Why a height output cannot be differentiated.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum AutodiffError {
+    /// No output of that name.
+    UnknownOutput { name: String, known: Vec<String> },
+    /// The output is not a single float lane.
+    NotAFloat { name: String, type_name: String },
+    /// B reads `uv`, which AD with respect to P cannot follow.
+    DependsOnUv,
+    /// An intrinsic on the path from P to B has no derivative rule.
+    NotDifferentiable { intrinsic: String },
+}
+
+impl std::fmt::Display for AutodiffError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            AutodiffError::UnknownOutput { name, known } => write!(
+                f,
+                "no output `{name}` to differentiate; the outputs are: {}",
+                known.join(", ")
+            ),
+            AutodiffError::NotAFloat { name, type_name } => {
+                write!(
+                    f,
+                    "output `{name}` is a {type_name}; AD needs a float height"
+                )
+            }
+            AutodiffError::DependsOnUv => write!(
+                f,
+                "the height reads uv; automatic differentiation is with respect to P only"
+            ),
+            AutodiffError::NotDifferentiable { intrinsic } => {
+                write!(f, "`{intrinsic}` has no derivative rule")
+            }
+        }
+    }
+}
+
+impl std::error::Error for AutodiffError {}
+
+/// Derivatives of one value along the three axes; `None` is a known zero.
+type Partials = [Option<ValueId>; 3];
+
+/// Append ∂B/∂P.{x,y,z} outputs (named by [`partial_output_names`]) for the
+/// float output `height` of `function`. The function should be optimised
+/// first (constant loops unrolled, dead code gone); run
+/// [`super::optimise`] afterwards to fold, CSE and prune the new code.
+pub fn differentiate(function: &mut Function, height: &str) -> Result<(), AutodiffError> {
+    let Some(output) = function.outputs.iter().find(|o| o.name == height) else {
+        return Err(AutodiffError::UnknownOutput {
+            name: height.to_string(),
+            known: function.outputs.iter().map(|o| o.name.clone()).collect(),
+        });
+    };
+    if output.lanes.len() != 1 || function.ty(output.lanes[0]) != ScalarType::Float {
+        return Err(AutodiffError::NotAFloat {
+            name: height.to_string(),
+            type_name: output.type_name.clone(),
+        });
+    }
+    let target = output.lanes[0];
+
+    let mut defs: HashMap<ValueId, Vec<Op>> = HashMap::new();
+    collect_defs(&function.body, &mut defs);
+    let slice = backward_slice(function, &defs, target);
+    for v in &slice {
+        for op in defs.get(v).into_iter().flatten() {
+            if matches!(op, Op::Global(GlobalLane::U | GlobalLane::V)) {
+                return Err(AutodiffError::DependsOnUv);
+            }
+        }
+    }
+    let forward = forward_dependent(function, &defs);
+    let active: HashSet<ValueId> = slice.intersection(&forward).copied().collect();
+    for v in &active {
+        for op in defs.get(v).into_iter().flatten() {
+            if let Op::Call(intrinsic, _) = op
+                && !has_rule(*intrinsic)
+            {
+                return Err(AutodiffError::NotDifferentiable {
+                    intrinsic: intrinsic.lowercase_name(),
+                });
+            }
+        }
+    }
+
+    // Mutable active values get three mutable derivative variables up
+    // front (a loop body may read them before their first assignment);
+    // SSA values get theirs when they are defined.
+    let mut partials: HashMap<ValueId, Partials> = HashMap::new();
+    let mut sorted: Vec<ValueId> = active.iter().copied().collect();
+    sorted.sort();
+    for &v in &sorted {
+        if function.is_mutable(v) {
+            let name = function.values[v.index()].name.clone();
+            let vars = [0, 1, 2].map(|axis| {
+                let name = name.as_ref().map(|n| format!("d{n}/dP{axis}"));
+                Some(function.new_variable(ScalarType::Float, name))
+            });
+            partials.insert(v, vars);
+        }
+    }
+    let body = std::mem::take(&mut function.body);
+    let mut pass = Pass {
+        function,
+        active: &active,
+        partials,
+    };
+    let mut body = pass.rewrite(body);
+    let result = pass.partials.get(&target).copied().unwrap_or([None; 3]);
+    let span = body.last().map_or(SourceSpan::default(), |s| s.span);
+    let mut e = Emitter {
+        function: pass.function,
+        out: Vec::new(),
+        span,
+    };
+    let lanes = result.map(|d| d.unwrap_or_else(|| e.constant(0.0)));
+    // Snapshot mutable derivative variables at the end of the body.
+    let lanes = lanes.map(|lane| {
+        if e.function.is_mutable(lane) {
+            e.def(Op::Copy(lane))
+        } else {
+            lane
+        }
+    });
+    body.extend(std::mem::take(&mut e.out));
+    function.body = body;
+    for (name, lane) in partial_output_names(height).into_iter().zip(lanes) {
+        function.outputs.push(OutputInfo {
+            name,
+            type_name: "float".into(),
+            lanes: vec![lane],
+        });
+    }
+    Ok(())
+}
+
+/// Whether the pass has a rule for `intrinsic` (see the module table).
+fn has_rule(intrinsic: Intrinsic) -> bool {
+    use Intrinsic::*;
+    matches!(
+        intrinsic,
+        Sin | Cos
+            | Tan
+            | Asin
+            | Acos
+            | Atan
+            | Atan2
+            | Sqrt
+            | Exp
+            | Log
+            | Pow
+            | Abs
+            | Floor
+            | Ceil
+            | Fract
+            | Mod
+            | Sign
+            | Min
+            | Max
+            | Clamp
+            | Mix
+            | Step
+            | Smoothstep
+    ) || GradientKernel::of(intrinsic).is_some()
+}
+
+/// Ops whose derivative is identically zero whatever their operands.
+fn is_piecewise_constant(op: &Op) -> bool {
+    matches!(
+        op,
+        Op::Const(_)
+            | Op::Param { .. }
+            | Op::FootprintOf(_)
+            | Op::Unary(UnaryOp::IntToFloat, _)
+            | Op::Call(
+                Intrinsic::Floor | Intrinsic::Ceil | Intrinsic::Sign | Intrinsic::Step,
+                _
+            )
+    )
+}
+
+fn collect_defs(body: &[Stmt], out: &mut HashMap<ValueId, Vec<Op>>) {
+    for stmt in body {
+        match &stmt.kind {
+            StmtKind::Def { dst, op } => out.entry(*dst).or_default().push(op.clone()),
+            StmtKind::If {
+                then_body,
+                else_body,
+                ..
+            } => {
+                collect_defs(then_body, out);
+                collect_defs(else_body, out);
+            }
+            StmtKind::For { body, .. } => collect_defs(body, out),
+        }
+    }
+}
+
+/// The float values B's value is computed from (through every definition
+/// of a mutable variable).
+fn backward_slice(
+    function: &Function,
+    defs: &HashMap<ValueId, Vec<Op>>,
+    target: ValueId,
+) -> HashSet<ValueId> {
+    let mut slice = HashSet::new();
+    let mut work = vec![target];
+    while let Some(v) = work.pop() {
+        if function.ty(v) != ScalarType::Float || !slice.insert(v) {
+            continue;
+        }
+        for op in defs.get(&v).into_iter().flatten() {
+            work.extend(op.operands());
+        }
+    }
+    slice
+}
+
+/// The float values whose derivative with respect to P may be non-zero: a
+/// fixpoint over the definitions, since loop-carried variables feed
+/// themselves.
+fn forward_dependent(function: &Function, defs: &HashMap<ValueId, Vec<Op>>) -> HashSet<ValueId> {
+    let mut forward: HashSet<ValueId> = HashSet::new();
+    let mut sorted: Vec<(&ValueId, &Vec<Op>)> = defs.iter().collect();
+    sorted.sort_by_key(|(v, _)| **v);
+    loop {
+        let before = forward.len();
+        for &(&v, ops) in &sorted {
+            if function.ty(v) != ScalarType::Float || forward.contains(&v) {
+                continue;
+            }
+            let depends = ops.iter().any(|op| match op {
+                Op::Global(GlobalLane::Px | GlobalLane::Py | GlobalLane::Pz) => true,
+                op if is_piecewise_constant(op) => false,
+                op => op.operands().iter().any(|a| forward.contains(a)),
+            });
+            if depends {
+                forward.insert(v);
+            }
+        }
+        if forward.len() == before {
+            return forward;
+        }
+    }
+}
+
+struct Pass<'a> {
+    function: &'a mut Function,
+    active: &'a HashSet<ValueId>,
+    partials: HashMap<ValueId, Partials>,
+}
+
+impl Pass<'_> {
+    fn rewrite(&mut self, body: Vec<Stmt>) -> Vec<Stmt> {
+        let mut out = Vec::with_capacity(body.len());
+        for stmt in body {
+            let span = stmt.span;
+            match stmt.kind {
+                StmtKind::Def { dst, op } if self.active.contains(&dst) => {
+                    let mutable = self.function.is_mutable(dst);
+                    let primal = Stmt {
+                        kind: StmtKind::Def {
+                            dst,
+                            op: op.clone(),
+                        },
+                        span,
+                    };
+                    if mutable {
+                        // The rule reads the operands before the assignment
+                        // (the variable may be one of them).
+                        let mut e = Emitter {
+                            function: self.function,
+                            out: Vec::new(),
+                            span,
+                        };
+                        let d = rule(&mut e, &op, &self.partials);
+                        let snapshots = d.map(|d| d.unwrap_or_else(|| e.constant(0.0)));
+                        let mut extra = std::mem::take(&mut e.out);
+                        out.append(&mut extra);
+                        out.push(primal);
+                        let vars = self.partials[&dst];
+                        for (var, value) in vars.into_iter().zip(snapshots) {
+                            out.push(Stmt {
+                                kind: StmtKind::Def {
+                                    dst: var.expect("mutable partials are allocated"),
+                                    op: Op::Copy(value),
+                                },
+                                span,
+                            });
+                        }
+                    } else {
+                        out.push(primal);
+                        let mut e = Emitter {
+                            function: self.function,
+                            out: Vec::new(),
+                            span,
+                        };
+                        let d = rule(&mut e, &op, &self.partials);
+                        // A rule may pass an operand's partial through
+                        // (`copy`, `+ constant`); an SSA value must not
+                        // alias a mutable partial that changes later.
+                        let d = d.map(|d| {
+                            d.map(|d| {
+                                if e.function.is_mutable(d) {
+                                    e.def(Op::Copy(d))
+                                } else {
+                                    d
+                                }
+                            })
+                        });
+                        let mut extra = std::mem::take(&mut e.out);
+                        out.append(&mut extra);
+                        self.partials.insert(dst, d);
+                    }
+                }
+                StmtKind::Def { dst, op } => out.push(Stmt {
+                    kind: StmtKind::Def { dst, op },
+                    span,
+                }),
+                StmtKind::If {
+                    cond,
+                    then_body,
+                    else_body,
+                } => {
+                    let then_body = self.rewrite(then_body);
+                    let else_body = self.rewrite(else_body);
+                    out.push(Stmt {
+                        kind: StmtKind::If {
+                            cond,
+                            then_body,
+                            else_body,
+                        },
+                        span,
+                    });
+                }
+                StmtKind::For {
+                    counter,
+                    start,
+                    end,
+                    body,
+                } => {
+                    let body = self.rewrite(body);
+                    out.push(Stmt {
+                        kind: StmtKind::For {
+                            counter,
+                            start,
+                            end,
+                            body,
+                        },
+                        span,
+                    });
+                }
+            }
+        }
+        out
+    }
+}
+
+/// Appends derivative definitions; every helper treats `None` as a known
+/// zero and emits nothing for terms it kills.
+struct Emitter<'a> {
+    function: &'a mut Function,
+    out: Vec<Stmt>,
+    span: SourceSpan,
+}
+
+impl Emitter<'_> {
+    fn def_typed(&mut self, ty: ScalarType, op: Op) -> ValueId {
+        let dst = self.function.new_value(ty);
+        self.out.push(Stmt {
+            kind: StmtKind::Def { dst, op },
+            span: self.span,
+        });
+        dst
+    }
+    fn def(&mut self, op: Op) -> ValueId {
+        self.def_typed(ScalarType::Float, op)
+    }
+    fn constant(&mut self, x: f64) -> ValueId {
+        self.def(Op::Const(Constant::Float(x)))
+    }
+    fn binary(&mut self, op: BinaryOp, a: ValueId, b: ValueId) -> ValueId {
+        self.def_typed(op.result_type(), Op::Binary(op, a, b))
+    }
+    fn call(&mut self, intrinsic: Intrinsic, args: Vec<ValueId>) -> ValueId {
+        self.def(Op::Call(intrinsic, args))
+    }
+    fn mul(&mut self, a: ValueId, b: ValueId) -> ValueId {
+        self.binary(BinaryOp::MulF, a, b)
+    }
+    fn sub(&mut self, a: ValueId, b: ValueId) -> ValueId {
+        self.binary(BinaryOp::SubF, a, b)
+    }
+    fn add(&mut self, a: ValueId, b: ValueId) -> ValueId {
+        self.binary(BinaryOp::AddF, a, b)
+    }
+    fn div(&mut self, a: ValueId, b: ValueId) -> ValueId {
+        self.binary(BinaryOp::DivF, a, b)
+    }
+    fn neg(&mut self, a: ValueId) -> ValueId {
+        self.def(Op::Unary(UnaryOp::NegF, a))
+    }
+    /// `da + db` with zeros.
+    fn add_d(&mut self, a: Option<ValueId>, b: Option<ValueId>) -> Option<ValueId> {
+        match (a, b) {
+            (Some(a), Some(b)) => Some(self.add(a, b)),
+            (a, None) => a,
+            (None, b) => b,
+        }
+    }
+    /// `da - db` with zeros.
+    fn sub_d(&mut self, a: Option<ValueId>, b: Option<ValueId>) -> Option<ValueId> {
+        match (a, b) {
+            (Some(a), Some(b)) => Some(self.sub(a, b)),
+            (a, None) => a,
+            (None, Some(b)) => Some(self.neg(b)),
+        }
+    }
+    /// `coefficient * d` with zeros.
+    fn scale_d(&mut self, coefficient: ValueId, d: Option<ValueId>) -> Option<ValueId> {
+        d.map(|d| self.mul(coefficient, d))
+    }
+    /// `d / divisor` (0 where the divisor is 0).
+    fn div_d(&mut self, d: Option<ValueId>, divisor: ValueId) -> Option<ValueId> {
+        d.map(|d| self.div(d, divisor))
+    }
+    /// `select(cond, da, db)` with zeros.
+    fn select_d(
+        &mut self,
+        cond: ValueId,
+        a: Option<ValueId>,
+        b: Option<ValueId>,
+    ) -> Option<ValueId> {
+        if a.is_none() && b.is_none() {
+            return None;
+        }
+        let a = a.unwrap_or_else(|| self.constant(0.0));
+        let b = b.unwrap_or_else(|| self.constant(0.0));
+        Some(self.def(Op::Select(cond, a, b)))
+    }
+}
+
+/// Apply one per-axis rule to all three axes.
+fn per_axis(
+    e: &mut Emitter,
+    operands: &[Partials],
+    mut f: impl FnMut(&mut Emitter, &[Option<ValueId>]) -> Option<ValueId>,
+) -> Partials {
+    std::array::from_fn(|axis| {
+        let ds: Vec<Option<ValueId>> = operands.iter().map(|p| p[axis]).collect();
+        f(e, &ds)
+    })
+}
+
+/// The derivatives of a value defined by `op`, per the module table.
+fn rule(e: &mut Emitter, op: &Op, partials: &HashMap<ValueId, Partials>) -> Partials {
+    let of = |v: ValueId| partials.get(&v).copied().unwrap_or([None; 3]);
+    match op {
+        Op::Global(lane @ (GlobalLane::Px | GlobalLane::Py | GlobalLane::Pz)) => {
+            let axis = match lane {
+                GlobalLane::Px => 0,
+                GlobalLane::Py => 1,
+                _ => 2,
+            };
+            let one = e.constant(1.0);
+            std::array::from_fn(|k| (k == axis).then_some(one))
+        }
+        op if is_piecewise_constant(op) => [None; 3],
+        Op::Global(_) => [None; 3],
+        Op::Copy(a) => of(*a),
+        Op::Unary(UnaryOp::NegF, a) => {
+            let da = of(*a);
+            da.map(|d| d.map(|d| e.neg(d)))
+        }
+        Op::Unary(..) => [None; 3],
+        Op::Binary(BinaryOp::AddF, a, b) => {
+            per_axis(e, &[of(*a), of(*b)], |e, d| e.add_d(d[0], d[1]))
+        }
+        Op::Binary(BinaryOp::SubF, a, b) => {
+            per_axis(e, &[of(*a), of(*b)], |e, d| e.sub_d(d[0], d[1]))
+        }
+        Op::Binary(BinaryOp::MulF, a, b) => {
+            let (a, b) = (*a, *b);
+            per_axis(e, &[of(a), of(b)], |e, d| {
+                let left = e.scale_d(b, d[0]);
+                let right = e.scale_d(a, d[1]);
+                e.add_d(left, right)
+            })
+        }
+        Op::Binary(BinaryOp::DivF, a, b) => {
+            // d(a/b) = (da − q db) / b with q = a/b (CSE merges q with the
+            // primal); DivF makes it 0 where b = 0, like the value.
+            let (a, b) = (*a, *b);
+            let (da, db) = (of(a), of(b));
+            let q = db.iter().any(Option::is_some).then(|| e.div(a, b));
+            per_axis(e, &[da, db], |e, d| {
+                let q_db = d[1].map(|db| e.mul(q.expect("q exists when db does"), db));
+                let numerator = e.sub_d(d[0], q_db);
+                e.div_d(numerator, b)
+            })
+        }
+        Op::Binary(..) => [None; 3],
+        Op::Select(c, a, b) => {
+            let c = *c;
+            per_axis(e, &[of(*a), of(*b)], |e, d| e.select_d(c, d[0], d[1]))
+        }
+        Op::Call(intrinsic, args) => call_rule(e, *intrinsic, args, &of),
+        Op::Const(_) | Op::Param { .. } | Op::FootprintOf(_) => [None; 3],
+    }
+}
+
+/// `coefficient(args) * da` for a one-argument function, the coefficient
+/// emitted only when `a` has a derivative.
+fn chain1(
+    e: &mut Emitter,
+    da: Partials,
+    coefficient: impl FnOnce(&mut Emitter) -> ValueId,
+) -> Partials {
+    if da.iter().all(Option::is_none) {
+        return [None; 3];
+    }
+    let c = coefficient(e);
+    da.map(|d| e.scale_d(c, d))
+}
+
+fn call_rule(
+    e: &mut Emitter,
+    intrinsic: Intrinsic,
+    args: &[ValueId],
+    of: &dyn Fn(ValueId) -> Partials,
+) -> Partials {
+    use Intrinsic::*;
+    let a = args[0];
+    let da = of(a);
+    match intrinsic {
+        Sin => chain1(e, da, |e| e.call(Cos, vec![a])),
+        Cos => chain1(e, da, |e| {
+            let s = e.call(Sin, vec![a]);
+            e.neg(s)
+        }),
+        Tan => chain1(e, da, |e| {
+            let t = e.call(Tan, vec![a]);
+            let t2 = e.mul(t, t);
+            let one = e.constant(1.0);
+            e.add(one, t2)
+        }),
+        Asin | Acos => chain1(e, da, |e| {
+            // ±1 / sqrt(1 − a²), 0 where the root is 0 (DivF).
+            let a2 = e.mul(a, a);
+            let one = e.constant(1.0);
+            let inside = e.sub(one, a2);
+            let root = e.call(Sqrt, vec![inside]);
+            let sign = e.constant(if intrinsic == Asin { 1.0 } else { -1.0 });
+            e.div(sign, root)
+        }),
+        Atan => chain1(e, da, |e| {
+            let a2 = e.mul(a, a);
+            let one = e.constant(1.0);
+            let denominator = e.add(one, a2);
+            e.div(one, denominator)
+        }),
+        Atan2 => {
+            // atan2(y, x): (x dy − y dx) / (x² + y²).
+            let (y, x) = (args[0], args[1]);
+            let (dy, dx) = (of(y), of(x));
+            if dy.iter().chain(&dx).all(Option::is_none) {
+                return [None; 3];
+            }
+            let x2 = e.mul(x, x);
+            let y2 = e.mul(y, y);
+            let r2 = e.add(x2, y2);
+            per_axis(e, &[dy, dx], |e, d| {
+                let x_dy = e.scale_d(x, d[0]);
+                let y_dx = e.scale_d(y, d[1]);
+                let numerator = e.sub_d(x_dy, y_dx);
+                e.div_d(numerator, r2)
+            })
+        }
+        Sqrt => chain1(e, da, |e| {
+            // 1 / (2 sqrt a): DivF gives 0 at a = 0 (the documented kink).
+            let root = e.call(Sqrt, vec![a]);
+            let twice = e.add(root, root);
+            let one = e.constant(1.0);
+            e.div(one, twice)
+        }),
+        Exp => chain1(e, da, |e| e.call(Exp, vec![a])),
+        Log => chain1(e, da, |e| {
+            let one = e.constant(1.0);
+            e.div(one, a)
+        }),
+        Pow => {
+            let (x, y) = (args[0], args[1]);
+            let (dx, dy) = (of(x), of(y));
+            let x_coefficient = dx.iter().any(Option::is_some).then(|| {
+                // y x^(y−1)
+                let one = e.constant(1.0);
+                let y_minus_one = e.sub(y, one);
+                let power = e.call(Pow, vec![x, y_minus_one]);
+                e.mul(y, power)
+            });
+            let y_coefficient = dy.iter().any(Option::is_some).then(|| {
+                // x^y ln x where x > 0, else 0 (no real log).
+                let power = e.call(Pow, vec![x, y]);
+                let log = e.call(Log, vec![x]);
+                let product = e.mul(power, log);
+                let zero = e.constant(0.0);
+                let positive = e.binary(BinaryOp::GtF, x, zero);
+                e.def(Op::Select(positive, product, zero))
+            });
+            per_axis(e, &[dx, dy], |e, d| {
+                let left = x_coefficient.and_then(|c| e.scale_d(c, d[0]));
+                let right = y_coefficient.and_then(|c| e.scale_d(c, d[1]));
+                e.add_d(left, right)
+            })
+        }
+        Abs => chain1(e, da, |e| e.call(Sign, vec![a])),
+        Floor | Ceil | Sign | Step => [None; 3],
+        Fract => da,
+        Mod => {
+            // mod(x, y) = x − y floor(x/y): dx − floor(x/y) dy.
+            let (x, y) = (args[0], args[1]);
+            let (dx, dy) = (of(x), of(y));
+            let k = dy.iter().any(Option::is_some).then(|| {
+                let ratio = e.div(x, y);
+                e.call(Floor, vec![ratio])
+            });
+            per_axis(e, &[dx, dy], |e, d| {
+                let k_dy = k.and_then(|k| e.scale_d(k, d[1]));
+                e.sub_d(d[0], k_dy)
+            })
+        }
+        Min | Max => {
+            // min picks b when b < a, max when b > a; otherwise a (ties too).
+            let (a, b) = (args[0], args[1]);
+            let (da, db) = (of(a), of(b));
+            if da.iter().chain(&db).all(Option::is_none) {
+                return [None; 3];
+            }
+            let picks_b = if intrinsic == Min {
+                e.binary(BinaryOp::LtF, b, a)
+            } else {
+                e.binary(BinaryOp::GtF, b, a)
+            };
+            per_axis(e, &[da, db], |e, d| e.select_d(picks_b, d[1], d[0]))
+        }
+        Clamp => {
+            // clamp(x, lo, hi) = min(max(x, lo), hi).
+            let (x, lo, hi) = (args[0], args[1], args[2]);
+            let (dx, dlo, dhi) = (of(x), of(lo), of(hi));
+            if dx.iter().chain(&dlo).chain(&dhi).all(Option::is_none) {
+                return [None; 3];
+            }
+            let raised = e.call(Max, vec![x, lo]);
+            let picks_lo = e.binary(BinaryOp::GtF, lo, x);
+            let picks_hi = e.binary(BinaryOp::LtF, hi, raised);
+            per_axis(e, &[dx, dlo, dhi], |e, d| {
+                let d_raised = e.select_d(picks_lo, d[1], d[0]);
+                e.select_d(picks_hi, d[2], d_raised)
+            })
+        }
+        Mix => {
+            // a (1 − t) + b t: (1 − t) da + t db + (b − a) dt.
+            let (a, b, t) = (args[0], args[1], args[2]);
+            let (da, db, dt) = (of(a), of(b), of(t));
+            let one_minus_t = da.iter().any(Option::is_some).then(|| {
+                let one = e.constant(1.0);
+                e.sub(one, t)
+            });
+            let b_minus_a = dt.iter().any(Option::is_some).then(|| e.sub(b, a));
+            per_axis(e, &[da, db, dt], |e, d| {
+                let from_a = one_minus_t.and_then(|c| e.scale_d(c, d[0]));
+                let from_b = e.scale_d(t, d[1]);
+                let from_t = b_minus_a.and_then(|c| e.scale_d(c, d[2]));
+                let sum = e.add_d(from_a, from_b);
+                e.add_d(sum, from_t)
+            })
+        }
+        Smoothstep => {
+            let (e0, e1, x) = (args[0], args[1], args[2]);
+            let (de0, de1, dx) = (of(e0), of(e1), of(x));
+            if de0.iter().chain(&de1).chain(&dx).all(Option::is_none) {
+                return [None; 3];
+            }
+            // r = (x − e0)/w, s = clamp(r, 0, 1), ds = 6 s (1 − s) dr with
+            // dr = ((dx − de0) − r (de1 − de0)) / w; w = 0 gives 0.
+            let width = e.sub(e1, e0);
+            let offset = e.sub(x, e0);
+            let r = e.div(offset, width);
+            let zero = e.constant(0.0);
+            let one = e.constant(1.0);
+            let s = e.call(Clamp, vec![r, zero, one]);
+            let one_minus_s = e.sub(one, s);
+            let six = e.constant(6.0);
+            let six_s = e.mul(six, s);
+            let slope = e.mul(six_s, one_minus_s);
+            per_axis(e, &[de0, de1, dx], |e, d| {
+                let numerator = e.sub_d(d[2], d[0]);
+                let d_width = e.sub_d(d[1], d[0]);
+                let r_d_width = e.scale_d(r, d_width);
+                let numerator = e.sub_d(numerator, r_d_width);
+                let dr = e.div_d(numerator, width);
+                e.scale_d(slope, dr)
+            })
+        }
+        other => match GradientKernel::of(other) {
+            Some(kernel) => kernel_rule(e, kernel, args, of),
+            None => unreachable!("has_rule checked every active intrinsic"),
+        },
+    }
+}
+
+/// The chain rule through a gradient kernel: `Σᵢ ∂f/∂argᵢ · d argᵢ` over
+/// the differentiable arguments (the `Partial` calls come first, together,
+/// so the VM fuses them with the value call before them), plus, for
+/// splines, `spline(t, dk…)`.
+fn kernel_rule(
+    e: &mut Emitter,
+    kernel: GradientKernel,
+    args: &[ValueId],
+    of: &dyn Fn(ValueId) -> Partials,
+) -> Partials {
+    let n = kernel.differentiable_arguments();
+    let arg_partials: Vec<Partials> = args[..n].iter().map(|&a| of(a)).collect();
+    let coefficients: Vec<Option<ValueId>> = (0..n)
+        .map(|axis| {
+            arg_partials[axis].iter().any(Option::is_some).then(|| {
+                e.call(
+                    Intrinsic::Partial {
+                        of: kernel,
+                        axis: axis as u32,
+                    },
+                    args.to_vec(),
+                )
+            })
+        })
+        .collect();
+    let mut result = per_axis(e, &arg_partials, |e, d| {
+        let mut sum = None;
+        for (coefficient, d) in coefficients.iter().zip(d) {
+            let term = coefficient.and_then(|c| e.scale_d(c, *d));
+            sum = e.add_d(sum, term);
+        }
+        sum
+    });
+    if let GradientKernel::Spline { .. } | GradientKernel::SplineLinear { .. } = kernel {
+        // A spline is linear in its knots: Σ wⱼ(t) dkⱼ = spline(t, dk).
+        let knot_partials: Vec<Partials> = args[1..].iter().map(|&k| of(k)).collect();
+        for axis in 0..3 {
+            if knot_partials.iter().all(|p| p[axis].is_none()) {
+                continue;
+            }
+            let mut spline_args = vec![args[0]];
+            for p in &knot_partials {
+                let dk = p[axis].unwrap_or_else(|| e.constant(0.0));
+                spline_args.push(dk);
+            }
+            let from_knots = e.call(kernel.intrinsic(), spline_args);
+            result[axis] = e.add_d(result[axis], Some(from_knots));
+        }
+    }
+    result
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ir::Builder;
+
+    /// `B = sin(3 x) * y + noise(P)`, plus an unrelated output.
+    fn sample() -> Function {
+        let mut function = Function::new("t");
+        let mut b = Builder::new(&mut function);
+        let x = b.global(GlobalLane::Px);
+        let y = b.global(GlobalLane::Py);
+        let z = b.global(GlobalLane::Pz);
+        let three = b.const_f(3.0);
+        let x3 = b.binary(BinaryOp::MulF, x, three);
+        let s = b.call(Intrinsic::Sin, vec![x3]);
+        let sy = b.binary(BinaryOp::MulF, s, y);
+        let n = b.call(Intrinsic::Noise3, vec![x, y, z]);
+        let height = b.binary(BinaryOp::AddF, sy, n);
+        let unrelated = b.call(Intrinsic::Cos, vec![z]);
+        b.finish();
+        for (name, lane) in [("height", height), ("other", unrelated)] {
+            function.outputs.push(OutputInfo {
+                name: name.into(),
+                type_name: "float".into(),
+                lanes: vec![lane],
+            });
+        }
+        function
+    }
+
+    #[test]
+    fn partials_are_appended_and_only_the_slice_pays() {
+        let mut function = sample();
+        differentiate(&mut function, "height").expect("differentiable");
+        crate::ir::optimise(&mut function);
+        crate::ir::validate::validate(&function).expect("valid");
+        assert_eq!(function.outputs.len(), 5);
+        assert_eq!(function.outputs[2].name, "d(height)/dP.x");
+        // `cos(z)` feeds only `other`: no `sin(z)` derivative was made; the
+        // one cosine added is the derivative of sin(3x).
+        assert_eq!(function.count_calls(|i| i == Intrinsic::Cos), 2);
+        assert_eq!(
+            function.count_calls(|i| matches!(i, Intrinsic::Partial { .. })),
+            3
+        );
+    }
+
+    #[test]
+    fn uv_heights_and_colour_outputs_are_refused() {
+        let mut function = Function::new("t");
+        let mut b = Builder::new(&mut function);
+        let u = b.global(GlobalLane::U);
+        let x = b.global(GlobalLane::Px);
+        let h = b.binary(BinaryOp::MulF, u, x);
+        b.finish();
+        function.outputs.push(OutputInfo {
+            name: "h".into(),
+            type_name: "float".into(),
+            lanes: vec![h],
+        });
+        assert_eq!(
+            differentiate(&mut function.clone(), "h"),
+            Err(AutodiffError::DependsOnUv)
+        );
+        assert!(matches!(
+            differentiate(&mut function, "nope"),
+            Err(AutodiffError::UnknownOutput { .. })
+        ));
+    }
+
+    #[test]
+    fn a_height_independent_of_p_has_zero_partials() {
+        let mut function = Function::new("t");
+        let mut b = Builder::new(&mut function);
+        let t = b.global(GlobalLane::Time);
+        let h = b.call(Intrinsic::Sin, vec![t]);
+        b.finish();
+        function.outputs.push(OutputInfo {
+            name: "h".into(),
+            type_name: "float".into(),
+            lanes: vec![h],
+        });
+        differentiate(&mut function, "h").expect("differentiable");
+        crate::ir::optimise(&mut function);
+        for output in &function.outputs[1..] {
+            let lane = output.lanes[0];
+            let is_zero = function.body.iter().any(|s| {
+                matches!(&s.kind, StmtKind::Def { dst, op: Op::Const(Constant::Float(z)) }
+                    if *dst == lane && *z == 0.0)
+            });
+            assert!(is_zero, "{} is not the constant 0", output.name);
+        }
+        assert_eq!(function.count_calls(|i| i == Intrinsic::Cos), 0);
+    }
+}

@@ -1,0 +1,1044 @@
+//! Analytic gradients of the noise family, for automatic-differentiation
+//! bump mapping (`ir::autodiff`): each function returns the noise value
+//! **and** its partial derivatives from one pass over the lattice.
+//!
+//! (The brief named this file `gradient.rs`; that name already holds the
+//! gradient *noise* itself, so the derivatives live here.)
+//!
+//! # How
+//!
+//! Every function below is the corresponding noise function re-run on
+//! forward-mode dual numbers [`Dual`]: a value plus `N` partials, with
+//! `(a + b)' = a' + b'`, `(a b)' = a' b + a b'`. The value part is computed
+//! with exactly the original operation order, so it is **bit-identical**
+//! to the plain noise (tests check it), and the partials are those of the
+//! exact piecewise polynomial, not an approximation:
+//!
+//! - improved noise: the corner terms `grad(h, x−i, y−j, z−k)` are linear
+//!   (their gradient is the selected ±1 lattice direction), the fade
+//!   `f(t) = 6t⁵ − 15t⁴ + 10t³` has `f'(t) = 30 t² (t − 1)²`, the cubic
+//!   fade `3t² − 2t³` has `6 t (1 − t)`; the lerps chain them (Perlin
+//!   2002, the same derivation as Quílez's "analytic noise derivatives").
+//! - value noise: the corner values are constants; only the interpolation
+//!   weights (linear `t`, or Catmull-Rom) carry derivatives.
+//! - fractals: `d/dp g^i |n(L^i p)| = g^i L^i sign(n) ∇n(L^i p)`
+//!   (`sign(0) = 0`: the kink of `|n|` gets derivative 0); band-limited
+//!   sums treat the footprint as locally constant, so the fade weight of
+//!   the partial octave multiplies its gradient and dropped octaves (a
+//!   constant mean) contribute nothing.
+//!
+//! At lattice points each formula is the one-sided derivative of the cell
+//! the point belongs to (`floor`), which for these C1 noises equals the
+//! two-sided one (the fade's slope is 0 there); value noise linear is only
+//! C0 across cells and gets the derivative of the cell above.
+
+use super::basis::NoiseBasis;
+use super::fractal::{
+    FractalParams, OctavePlan, full_plan, octave_plan, reduce_integer_coordinate,
+};
+use super::lattice::{lattice_cell, perm};
+use super::real::Real;
+
+/// A forward-mode dual number: `value` and its partials with respect to
+/// `N` inputs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Dual<R, const N: usize> {
+    pub value: R,
+    pub partials: [R; N],
+}
+
+impl<R: Real, const N: usize> Dual<R, N> {
+    #[inline(always)]
+    fn constant(value: R) -> Self {
+        Dual {
+            value,
+            partials: [R::ZERO; N],
+        }
+    }
+
+    /// The input number `axis` (its partial along itself is 1).
+    #[inline(always)]
+    fn variable(value: R, axis: usize) -> Self {
+        let mut partials = [R::ZERO; N];
+        partials[axis] = R::ONE;
+        Dual { value, partials }
+    }
+
+    #[inline(always)]
+    fn add(self, other: Self) -> Self {
+        let mut partials = self.partials;
+        for (p, q) in partials.iter_mut().zip(other.partials) {
+            *p += q;
+        }
+        Dual {
+            value: self.value + other.value,
+            partials,
+        }
+    }
+
+    #[inline(always)]
+    fn sub(self, other: Self) -> Self {
+        let mut partials = self.partials;
+        for (p, q) in partials.iter_mut().zip(other.partials) {
+            *p = *p - q;
+        }
+        Dual {
+            value: self.value - other.value,
+            partials,
+        }
+    }
+
+    #[inline(always)]
+    fn mul(self, other: Self) -> Self {
+        let mut partials = [R::ZERO; N];
+        for (k, p) in partials.iter_mut().enumerate() {
+            *p = self.partials[k] * other.value + self.value * other.partials[k];
+        }
+        Dual {
+            value: self.value * other.value,
+            partials,
+        }
+    }
+
+    /// `|self|`, with derivative `sign(value) · partials` (0 at the kink).
+    #[inline(always)]
+    fn abs(self) -> Self {
+        let sign = if self.value > R::ZERO {
+            R::ONE
+        } else if self.value < R::ZERO {
+            -R::ONE
+        } else {
+            R::ZERO
+        };
+        Dual {
+            value: self.value.abs(),
+            partials: self.partials.map(|p| p * sign),
+        }
+    }
+}
+
+/// The reference's `lerp(t, a, b) = a + t (b − a)` on duals.
+#[inline(always)]
+fn lerp<R: Real, const N: usize>(t: Dual<R, N>, a: Dual<R, N>, b: Dual<R, N>) -> Dual<R, N> {
+    a.add(t.mul(b.sub(a)))
+}
+
+/// A fade curve and its derivative, as a dual of the cell offset `t`
+/// along `axis`.
+#[inline(always)]
+fn fade_dual<R: Real, const N: usize>(t: R, axis: usize, quintic: bool) -> Dual<R, N> {
+    let (value, slope) = if quintic {
+        // f = 6t⁵ − 15t⁴ + 10t³ in the reference's order; f' = 30 t² (t − 1)².
+        let value = super::gradient::fade_quintic(t);
+        let t_minus_one = t - R::ONE;
+        (value, R::from_f64(30.0) * t * t * t_minus_one * t_minus_one)
+    } else {
+        // f = 3t² − 2t³; f' = 6 t (1 − t).
+        (
+            super::gradient::fade_cubic(t),
+            R::from_f64(6.0) * t * (R::ONE - t),
+        )
+    };
+    let mut partials = [R::ZERO; N];
+    partials[axis] = slope;
+    Dual { value, partials }
+}
+
+/// `grad3(hash, x, y, z)` on duals: the value is exactly the reference's;
+/// the gradient is the selected cube-edge direction (±1 on two axes).
+#[inline(always)]
+fn grad3_dual<R: Real>(hash: u32, x: R, y: R, z: R) -> Dual<R, 3> {
+    let value = super::gradient::grad3(hash, x, y, z);
+    let h = hash & 15;
+    let u_axis = if h < 8 { 0 } else { 1 };
+    let v_axis = if h < 4 {
+        1
+    } else if h == 12 || h == 14 {
+        0
+    } else {
+        2
+    };
+    let mut partials = [R::ZERO; 3];
+    partials[u_axis] = if h & 1 == 0 { R::ONE } else { -R::ONE };
+    partials[v_axis] = if h & 2 == 0 { R::ONE } else { -R::ONE };
+    Dual { value, partials }
+}
+
+/// `grad4` on duals: the gradient is the table row itself.
+#[inline(always)]
+fn grad4_dual<R: Real>(hash: u32, x: R, y: R, z: R, w: R) -> Dual<R, 4> {
+    let g = R::GRAD4[(hash & 31) as usize];
+    Dual {
+        value: super::gradient::grad4(hash, x, y, z, w),
+        partials: g,
+    }
+}
+
+/// 3D gradient noise on duals (the body is `gradient_noise3_with_fade`'s).
+#[inline(always)]
+fn gradient_noise3_dual<R: Real>(x: R, y: R, z: R, quintic: bool) -> Dual<R, 3> {
+    let (cell_x, x) = lattice_cell(x);
+    let (cell_y, y) = lattice_cell(y);
+    let (cell_z, z) = lattice_cell(z);
+    let u = fade_dual::<R, 3>(x, 0, quintic);
+    let v = fade_dual::<R, 3>(y, 1, quintic);
+    let w = fade_dual::<R, 3>(z, 2, quintic);
+    let one = R::ONE;
+    let a = perm(cell_x) + cell_y;
+    let aa = perm(a) + cell_z;
+    let ab = perm(a + 1) + cell_z;
+    let b = perm(cell_x + 1) + cell_y;
+    let ba = perm(b) + cell_z;
+    let bb = perm(b + 1) + cell_z;
+    lerp(
+        w,
+        lerp(
+            v,
+            lerp(
+                u,
+                grad3_dual(perm(aa), x, y, z),
+                grad3_dual(perm(ba), x - one, y, z),
+            ),
+            lerp(
+                u,
+                grad3_dual(perm(ab), x, y - one, z),
+                grad3_dual(perm(bb), x - one, y - one, z),
+            ),
+        ),
+        lerp(
+            v,
+            lerp(
+                u,
+                grad3_dual(perm(aa + 1), x, y, z - one),
+                grad3_dual(perm(ba + 1), x - one, y, z - one),
+            ),
+            lerp(
+                u,
+                grad3_dual(perm(ab + 1), x, y - one, z - one),
+                grad3_dual(perm(bb + 1), x - one, y - one, z - one),
+            ),
+        ),
+    )
+}
+
+/// 4D gradient noise on duals (the body is `gradient_noise4_with_fade`'s).
+#[inline(always)]
+fn gradient_noise4_dual<R: Real>(x: R, y: R, z: R, t: R, quintic: bool) -> Dual<R, 4> {
+    let (cell_x, x) = lattice_cell(x);
+    let (cell_y, y) = lattice_cell(y);
+    let (cell_z, z) = lattice_cell(z);
+    let (cell_t, t) = lattice_cell(t);
+    let fade_x = fade_dual::<R, 4>(x, 0, quintic);
+    let fade_y = fade_dual::<R, 4>(y, 1, quintic);
+    let fade_z = fade_dual::<R, 4>(z, 2, quintic);
+    let fade_t = fade_dual::<R, 4>(t, 3, quintic);
+    let one = R::ONE;
+    let (x1, y1, z1, t1) = (x - one, y - one, z - one, t - one);
+    let a = perm(cell_x) + cell_y;
+    let b = perm(cell_x + 1) + cell_y;
+    let aa = perm(a) + cell_z;
+    let ab = perm(a + 1) + cell_z;
+    let ba = perm(b) + cell_z;
+    let bb = perm(b + 1) + cell_z;
+    let aaa = perm(aa) + cell_t;
+    let aab = perm(aa + 1) + cell_t;
+    let aba = perm(ab) + cell_t;
+    let abb = perm(ab + 1) + cell_t;
+    let baa = perm(ba) + cell_t;
+    let bab = perm(ba + 1) + cell_t;
+    let bba = perm(bb) + cell_t;
+    let bbb = perm(bb + 1) + cell_t;
+    let slice = |t_off: R, dt: u32| {
+        lerp(
+            fade_z,
+            lerp(
+                fade_y,
+                lerp(
+                    fade_x,
+                    grad4_dual(perm(aaa + dt), x, y, z, t_off),
+                    grad4_dual(perm(baa + dt), x1, y, z, t_off),
+                ),
+                lerp(
+                    fade_x,
+                    grad4_dual(perm(aba + dt), x, y1, z, t_off),
+                    grad4_dual(perm(bba + dt), x1, y1, z, t_off),
+                ),
+            ),
+            lerp(
+                fade_y,
+                lerp(
+                    fade_x,
+                    grad4_dual(perm(aab + dt), x, y, z1, t_off),
+                    grad4_dual(perm(bab + dt), x1, y, z1, t_off),
+                ),
+                lerp(
+                    fade_x,
+                    grad4_dual(perm(abb + dt), x, y1, z1, t_off),
+                    grad4_dual(perm(bbb + dt), x1, y1, z1, t_off),
+                ),
+            ),
+        )
+    };
+    lerp(fade_t, slice(t, 0), slice(t1, 1))
+}
+
+/// Perlin's improved noise and its gradient `(∂/∂x, ∂/∂y, ∂/∂z)`; the value
+/// is bit-identical to [`improved_noise3`](super::improved_noise3).
+#[inline(always)]
+pub fn improved_noise3_with_gradient<R: Real>(x: R, y: R, z: R) -> (R, [R; 3]) {
+    let d = gradient_noise3_dual(x, y, z, true);
+    (d.value, d.partials)
+}
+
+/// 4D improved noise and its gradient `(∂/∂x, ∂/∂y, ∂/∂z, ∂/∂t)`.
+#[inline(always)]
+pub fn improved_noise4_with_gradient<R: Real>(x: R, y: R, z: R, t: R) -> (R, [R; 4]) {
+    let d = gradient_noise4_dual(x, y, z, t, true);
+    (d.value, d.partials)
+}
+
+/// Cubic-fade gradient noise and its gradient.
+#[inline(always)]
+pub fn gradient_noise3_cubic_fade_with_gradient<R: Real>(x: R, y: R, z: R) -> (R, [R; 3]) {
+    let d = gradient_noise3_dual(x, y, z, false);
+    (d.value, d.partials)
+}
+
+/// 4D cubic-fade gradient noise and its gradient.
+#[inline(always)]
+pub fn gradient_noise4_cubic_fade_with_gradient<R: Real>(x: R, y: R, z: R, t: R) -> (R, [R; 4]) {
+    let d = gradient_noise4_dual(x, y, z, t, false);
+    (d.value, d.partials)
+}
+
+/// The lattice value (as in `value.rs`): `hash · 2/255 − 1`.
+#[inline(always)]
+fn lattice_value<R: Real, const N: usize>(hash: u32) -> Dual<R, N> {
+    Dual::constant(R::from_u32(hash) * R::from_f64(2.0 / 255.0) - R::ONE)
+}
+
+/// Trilinear value noise and its gradient (value bit-identical to
+/// [`value_noise3_linear`](super::value_noise3_linear)).
+#[inline(always)]
+pub fn value_noise3_linear_with_gradient<R: Real>(x: R, y: R, z: R) -> (R, [R; 3]) {
+    let (i, fx) = lattice_cell(x);
+    let (j, fy) = lattice_cell(y);
+    let (k, fz) = lattice_cell(z);
+    let (fx, fy, fz) = (
+        Dual::<R, 3>::variable(fx, 0),
+        Dual::variable(fy, 1),
+        Dual::variable(fz, 2),
+    );
+    let (i1, j1, k1) = ((i + 1) & 255, (j + 1) & 255, (k + 1) & 255);
+    let c = |a: u32, b: u32, c: u32| lattice_value::<R, 3>(perm(perm(perm(a) + b) + c));
+    let d = lerp(
+        fz,
+        lerp(
+            fy,
+            lerp(fx, c(i, j, k), c(i1, j, k)),
+            lerp(fx, c(i, j1, k), c(i1, j1, k)),
+        ),
+        lerp(
+            fy,
+            lerp(fx, c(i, j, k1), c(i1, j, k1)),
+            lerp(fx, c(i, j1, k1), c(i1, j1, k1)),
+        ),
+    );
+    (d.value, d.partials)
+}
+
+/// Quadrilinear 4D value noise and its gradient.
+#[inline(always)]
+pub fn value_noise4_linear_with_gradient<R: Real>(x: R, y: R, z: R, t: R) -> (R, [R; 4]) {
+    let (i, fx) = lattice_cell(x);
+    let (j, fy) = lattice_cell(y);
+    let (k, fz) = lattice_cell(z);
+    let (l, ft) = lattice_cell(t);
+    let (fx, fy, fz, ft) = (
+        Dual::<R, 4>::variable(fx, 0),
+        Dual::variable(fy, 1),
+        Dual::variable(fz, 2),
+        Dual::variable(ft, 3),
+    );
+    let (i1, j1, k1, l1) = ((i + 1) & 255, (j + 1) & 255, (k + 1) & 255, (l + 1) & 255);
+    let c = |a: u32, b: u32, c: u32, d: u32| {
+        lattice_value::<R, 4>(perm(perm(perm(perm(a) + b) + c) + d))
+    };
+    let slice = |l: u32| {
+        lerp(
+            fz,
+            lerp(
+                fy,
+                lerp(fx, c(i, j, k, l), c(i1, j, k, l)),
+                lerp(fx, c(i, j1, k, l), c(i1, j1, k, l)),
+            ),
+            lerp(
+                fy,
+                lerp(fx, c(i, j, k1, l), c(i1, j, k1, l)),
+                lerp(fx, c(i, j1, k1, l), c(i1, j1, k1, l)),
+            ),
+        )
+    };
+    let d = lerp(ft, slice(l), slice(l1));
+    (d.value, d.partials)
+}
+
+/// Catmull-Rom (`value.rs`'s `catmull_rom`, same operation order) on duals.
+#[inline(always)]
+fn catmull_rom_dual<R: Real, const N: usize>(
+    t: Dual<R, N>,
+    p0: Dual<R, N>,
+    p1: Dual<R, N>,
+    p2: Dual<R, N>,
+    p3: Dual<R, N>,
+) -> Dual<R, N> {
+    let k = |c: f64| Dual::<R, N>::constant(R::from_f64(c));
+    let inner = k(3.0).mul(p1.sub(p2)).add(p3).sub(p0);
+    let middle = k(2.0)
+        .mul(p0)
+        .sub(k(5.0).mul(p1))
+        .add(k(4.0).mul(p2))
+        .sub(p3)
+        .add(t.mul(inner));
+    p1.add(k(0.5).mul(t).mul(p2.sub(p0).add(t.mul(middle))))
+}
+
+/// Tricubic Catmull-Rom value noise and its gradient.
+#[inline(always)]
+pub fn value_noise3_cubic_with_gradient<R: Real>(x: R, y: R, z: R) -> (R, [R; 3]) {
+    let (i, fx) = lattice_cell(x);
+    let (j, fy) = lattice_cell(y);
+    let (k, fz) = lattice_cell(z);
+    let (fx, fy, fz) = (
+        Dual::<R, 3>::variable(fx, 0),
+        Dual::variable(fy, 1),
+        Dual::variable(fz, 2),
+    );
+    let offsets = |c: u32| [(c + 255) & 255, c, (c + 1) & 255, (c + 2) & 255];
+    let (ii, jj, kk) = (offsets(i), offsets(j), offsets(k));
+    let zero = Dual::constant(R::ZERO);
+    let mut along_z = [zero; 4];
+    for (dz, slot) in along_z.iter_mut().enumerate() {
+        let mut along_y = [zero; 4];
+        for (dy, row) in along_y.iter_mut().enumerate() {
+            let v = |dx: usize| lattice_value::<R, 3>(perm(perm(perm(ii[dx]) + jj[dy]) + kk[dz]));
+            *row = catmull_rom_dual(fx, v(0), v(1), v(2), v(3));
+        }
+        *slot = catmull_rom_dual(fy, along_y[0], along_y[1], along_y[2], along_y[3]);
+    }
+    let d = catmull_rom_dual(fz, along_z[0], along_z[1], along_z[2], along_z[3]);
+    (d.value, d.partials)
+}
+
+/// 3D noise of `basis` and its gradient.
+#[inline(always)]
+pub fn basis_noise3_with_gradient<R: Real>(basis: NoiseBasis, x: R, y: R, z: R) -> (R, [R; 3]) {
+    match basis {
+        NoiseBasis::ValueLinear => value_noise3_linear_with_gradient(x, y, z),
+        NoiseBasis::ValueCubic => value_noise3_cubic_with_gradient(x, y, z),
+        NoiseBasis::GradientCubicFade => gradient_noise3_cubic_fade_with_gradient(x, y, z),
+        NoiseBasis::GradientQuintic => improved_noise3_with_gradient(x, y, z),
+    }
+}
+
+/// 4D noise of `basis` and its gradient (`ValueCubic` is quadrilinear in
+/// 4D, as in [`basis_noise4`](super::basis_noise4)).
+#[inline(always)]
+pub fn basis_noise4_with_gradient<R: Real>(
+    basis: NoiseBasis,
+    x: R,
+    y: R,
+    z: R,
+    t: R,
+) -> (R, [R; 4]) {
+    match basis {
+        NoiseBasis::ValueLinear | NoiseBasis::ValueCubic => {
+            value_noise4_linear_with_gradient(x, y, z, t)
+        }
+        NoiseBasis::GradientCubicFade => gradient_noise4_cubic_fade_with_gradient(x, y, z, t),
+        NoiseBasis::GradientQuintic => improved_noise4_with_gradient(x, y, z, t),
+    }
+}
+
+/// The fractal sum of `fractal.rs` on duals: the value is bit-identical to
+/// `fractal3`'s, the gradient is `Σ term_i'`, with the footprint (in the
+/// plan) held constant.
+#[inline(always)]
+fn fractal3_with_gradient<R: Real>(
+    p: [R; 3],
+    plan: OctavePlan<R>,
+    params: &FractalParams,
+    absolute: bool,
+) -> (R, [R; 3]) {
+    let lacunarity = R::from_f64(params.lacunarity);
+    let gain = R::from_f64(params.gain);
+    let mean_abs = R::from_f64(params.basis.mean_abs());
+    // `reduce_integer_coordinate` subtracts a multiple of 256: slope 1.
+    let p = p.map(reduce_integer_coordinate);
+    let mut sum = Dual::<R, 3>::constant(R::ZERO);
+    let mut freq = R::ONE;
+    let mut amp = R::ONE;
+    for octave in 0..params.max_octaves {
+        let needed = super::fractal::octave_needed(octave, &plan);
+        let value = if needed {
+            let (value, gradient) =
+                basis_noise3_with_gradient(params.basis, p[0] * freq, p[1] * freq, p[2] * freq);
+            // Chain rule through q = freq · p.
+            Dual {
+                value,
+                partials: gradient.map(|g| g * freq),
+            }
+        } else {
+            Dual::constant(R::ZERO)
+        };
+        sum = sum.add(octave_term_dual(
+            octave, &plan, amp, value, absolute, mean_abs,
+        ));
+        freq *= lacunarity;
+        amp *= gain;
+    }
+    (sum.value, sum.partials)
+}
+
+/// 4D fractal sum on duals (time scaled by `L^i` like the other axes).
+#[inline(always)]
+fn fractal4_with_gradient<R: Real>(
+    p: [R; 3],
+    t: R,
+    plan: OctavePlan<R>,
+    params: &FractalParams,
+    absolute: bool,
+) -> (R, [R; 4]) {
+    let lacunarity = R::from_f64(params.lacunarity);
+    let gain = R::from_f64(params.gain);
+    let mean_abs = R::from_f64(params.basis.mean_abs4());
+    let p = p.map(reduce_integer_coordinate);
+    let t = reduce_integer_coordinate(t);
+    let mut sum = Dual::<R, 4>::constant(R::ZERO);
+    let mut freq = R::ONE;
+    let mut amp = R::ONE;
+    for octave in 0..params.max_octaves {
+        let value = if super::fractal::octave_needed(octave, &plan) {
+            let (value, gradient) = basis_noise4_with_gradient(
+                params.basis,
+                p[0] * freq,
+                p[1] * freq,
+                p[2] * freq,
+                t * freq,
+            );
+            Dual {
+                value,
+                partials: gradient.map(|g| g * freq),
+            }
+        } else {
+            Dual::constant(R::ZERO)
+        };
+        sum = sum.add(octave_term_dual(
+            octave, &plan, amp, value, absolute, mean_abs,
+        ));
+        freq *= lacunarity;
+        amp *= gain;
+    }
+    (sum.value, sum.partials)
+}
+
+/// `fractal::octave_term` on duals (same branches, same value bits).
+#[inline(always)]
+fn octave_term_dual<R: Real, const N: usize>(
+    octave: u32,
+    plan: &OctavePlan<R>,
+    amp: R,
+    value: Dual<R, N>,
+    absolute: bool,
+    mean_abs: R,
+) -> Dual<R, N> {
+    let (value, mean) = if absolute {
+        (value.abs(), mean_abs)
+    } else {
+        (value, R::ZERO)
+    };
+    let amp = Dual::constant(amp);
+    if octave < plan.n_full {
+        amp.mul(value)
+    } else if octave == plan.n_full && plan.fade_weight > R::ZERO {
+        let mean = Dual::constant(mean);
+        amp.mul(mean.add(Dual::constant(plan.fade_weight).mul(value.sub(mean))))
+    } else {
+        amp.mul(Dual::constant(mean))
+    }
+}
+
+/// [`turbulence3`](super::turbulence3) and its gradient.
+pub fn turbulence3_with_gradient<R: Real>(p: [R; 3], params: &FractalParams) -> (R, [R; 3]) {
+    fractal3_with_gradient(p, full_plan(params), params, true)
+}
+
+/// [`fbm3`](super::fbm3) and its gradient.
+pub fn fbm3_with_gradient<R: Real>(p: [R; 3], params: &FractalParams) -> (R, [R; 3]) {
+    fractal3_with_gradient(p, full_plan(params), params, false)
+}
+
+/// [`turbulence4`](super::turbulence4) and its gradient (x, y, z, t).
+pub fn turbulence4_with_gradient<R: Real>(p: [R; 3], t: R, params: &FractalParams) -> (R, [R; 4]) {
+    fractal4_with_gradient(p, t, full_plan(params), params, true)
+}
+
+/// [`fbm4`](super::fbm4) and its gradient.
+pub fn fbm4_with_gradient<R: Real>(p: [R; 3], t: R, params: &FractalParams) -> (R, [R; 4]) {
+    fractal4_with_gradient(p, t, full_plan(params), params, false)
+}
+
+/// Band-limited turbulence and its gradient, the footprint held constant.
+pub fn turbulence3_bandlimited_with_gradient<R: Real>(
+    p: [R; 3],
+    footprint: R,
+    params: &FractalParams,
+) -> (R, [R; 3]) {
+    fractal3_with_gradient(p, octave_plan(footprint, params), params, true)
+}
+
+/// Band-limited fBm and its gradient, the footprint held constant.
+pub fn fbm3_bandlimited_with_gradient<R: Real>(
+    p: [R; 3],
+    footprint: R,
+    params: &FractalParams,
+) -> (R, [R; 3]) {
+    fractal3_with_gradient(p, octave_plan(footprint, params), params, false)
+}
+
+/// Band-limited 4D turbulence and its gradient.
+pub fn turbulence4_bandlimited_with_gradient<R: Real>(
+    p: [R; 3],
+    t: R,
+    footprint: R,
+    params: &FractalParams,
+) -> (R, [R; 4]) {
+    fractal4_with_gradient(p, t, octave_plan(footprint, params), params, true)
+}
+
+/// Band-limited 4D fBm and its gradient.
+pub fn fbm4_bandlimited_with_gradient<R: Real>(
+    p: [R; 3],
+    t: R,
+    footprint: R,
+    params: &FractalParams,
+) -> (R, [R; 4]) {
+    fractal4_with_gradient(p, t, octave_plan(footprint, params), params, false)
+}
+
+/// Batch [`improved_noise3_with_gradient`]: one pass over the lattice per
+/// lane fills the value and the three partials (structure of arrays).
+pub fn improved_noise3_with_gradient_batch<R: Real>(
+    xs: &[R],
+    ys: &[R],
+    zs: &[R],
+    values: &mut [R],
+    gradients: [&mut [R]; 3],
+) {
+    let [gx, gy, gz] = gradients;
+    let n = xs.len();
+    assert!(
+        ys.len() == n && zs.len() == n && values.len() == n,
+        "noise gradient batch: slice lengths differ"
+    );
+    assert!(
+        gx.len() == n && gy.len() == n && gz.len() == n,
+        "noise gradient batch: slice lengths differ"
+    );
+    for lane in 0..n {
+        let (value, g) = improved_noise3_with_gradient(xs[lane], ys[lane], zs[lane]);
+        values[lane] = value;
+        gx[lane] = g[0];
+        gy[lane] = g[1];
+        gz[lane] = g[2];
+    }
+}
+
+/// Batch [`fbm3_with_gradient`] / [`turbulence3_with_gradient`] (chosen by
+/// `absolute`), structure of arrays.
+pub fn fractal3_with_gradient_batch<R: Real>(
+    xs: &[R],
+    ys: &[R],
+    zs: &[R],
+    params: &FractalParams,
+    absolute: bool,
+    values: &mut [R],
+    gradients: [&mut [R]; 3],
+) {
+    let [gx, gy, gz] = gradients;
+    let n = xs.len();
+    assert!(
+        ys.len() == n && zs.len() == n && values.len() == n,
+        "fractal gradient batch: slice lengths differ"
+    );
+    assert!(
+        gx.len() == n && gy.len() == n && gz.len() == n,
+        "fractal gradient batch: slice lengths differ"
+    );
+    for lane in 0..n {
+        let p = [xs[lane], ys[lane], zs[lane]];
+        let (value, g) = fractal3_with_gradient(p, full_plan(params), params, absolute);
+        values[lane] = value;
+        gx[lane] = g[0];
+        gy[lane] = g[1];
+        gz[lane] = g[2];
+    }
+}
+
+/// The derivative of [`spline_catmull_rom`](super::spline_catmull_rom)
+/// with respect to `t` (the knots fixed): the local Catmull-Rom segment's
+/// slope times the segment count; 0 where `t` is clamped (outside [0, 1],
+/// NaN) and on fewer than 4 knots the linear spline's slope. At a segment
+/// border the segment that `t` falls in (the upper one) is used; the curve
+/// is C1 there, so both sides agree.
+pub fn spline_catmull_rom_dt<R: Real>(t: R, knots: &[R]) -> R {
+    let n = knots.len();
+    if n < 4 {
+        return spline_linear_dt(t, knots);
+    }
+    if !(t >= R::ZERO && t <= R::ONE) {
+        return R::ZERO;
+    }
+    let n_segments = n - 3;
+    let (i, local) = spline_segment(t, n_segments);
+    let d = catmull_rom_dual(
+        Dual::<R, 1>::variable(local, 0),
+        Dual::constant(knots[i]),
+        Dual::constant(knots[i + 1]),
+        Dual::constant(knots[i + 2]),
+        Dual::constant(knots[i + 3]),
+    );
+    d.partials[0] * R::from_u32(n_segments as u32)
+}
+
+/// The derivative of [`spline_linear`](super::spline_linear) with respect
+/// to `t`: the slope of the segment `t` falls in (the upper one at a knot),
+/// 0 where `t` is clamped.
+pub fn spline_linear_dt<R: Real>(t: R, knots: &[R]) -> R {
+    let n = knots.len();
+    if n < 2 || !(t >= R::ZERO && t <= R::ONE) {
+        return R::ZERO;
+    }
+    let (i, _) = spline_segment(t, n - 1);
+    (knots[i + 1] - knots[i]) * R::from_u32((n - 1) as u32)
+}
+
+/// `spline.rs`'s segment choice (t already in [0, 1]).
+fn spline_segment<R: Real>(t: R, n_segments: usize) -> (usize, R) {
+    let scaled = t * R::from_u32(n_segments as u32);
+    let index = (scaled.floor().to_i32_saturating().max(0) as usize).min(n_segments - 1);
+    (index, scaled - R::from_u32(index as u32))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::noise::{
+        fbm3, fbm3_bandlimited, fbm4, improved_noise3, improved_noise4, spline_catmull_rom,
+        spline_linear, turbulence3, turbulence4_bandlimited, value_noise3_cubic,
+        value_noise3_linear, value_noise4_linear,
+    };
+
+    /// Deterministic pseudo-random points (a 64-bit LCG), in [-range, range).
+    fn points(count: usize, range: f64, seed: u64) -> Vec<[f64; 4]> {
+        let mut state = seed;
+        let mut next = move || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 * range - range
+        };
+        (0..count)
+            .map(|_| [next(), next(), next(), next()])
+            .collect()
+    }
+
+    /// Central differences of `f` at `p` with step `h`, in f64.
+    fn central<const N: usize>(f: &dyn Fn([f64; N]) -> f64, p: [f64; N], h: f64) -> [f64; N] {
+        std::array::from_fn(|axis| {
+            let (mut plus, mut minus) = (p, p);
+            plus[axis] += h;
+            minus[axis] -= h;
+            (f(plus) - f(minus)) / (2.0 * h)
+        })
+    }
+
+    /// Whether any coordinate is within `margin` of an integer (a lattice
+    /// plane, where value noise linear has a kink).
+    fn near_lattice(p: &[f64], margin: f64) -> bool {
+        p.iter().any(|c| (c - c.round()).abs() < margin)
+    }
+
+    /// Checks the analytic gradient against central differences: the error
+    /// of a central difference is O(h² f''') ≈ 1e-10 · |f'''|, so 1e-6
+    /// relative to the gradient scale is a tight but safe bound.
+    fn check<const N: usize>(
+        name: &str,
+        f: &dyn Fn([f64; N]) -> f64,
+        analytic: &dyn Fn([f64; N]) -> (f64, [f64; N]),
+        pts: &[[f64; N]],
+        tolerance: f64,
+        skip_lattice: bool,
+    ) {
+        for p in pts {
+            if skip_lattice && near_lattice(p, 1e-4) {
+                continue;
+            }
+            let (value, gradient) = analytic(*p);
+            assert_eq!(value.to_bits(), f(*p).to_bits(), "{name} value at {p:?}");
+            let numeric = central(f, *p, 1e-5);
+            for axis in 0..N {
+                let error = (gradient[axis] - numeric[axis]).abs();
+                assert!(
+                    error <= tolerance * (1.0 + numeric[axis].abs()),
+                    "{name} ∂{axis} at {p:?}: analytic {} numeric {}",
+                    gradient[axis],
+                    numeric[axis]
+                );
+            }
+        }
+    }
+
+    fn points3(count: usize, range: f64, seed: u64) -> Vec<[f64; 3]> {
+        points(count, range, seed)
+            .into_iter()
+            .map(|p| [p[0], p[1], p[2]])
+            .collect()
+    }
+
+    /// Random points plus exact lattice points and points on lattice planes.
+    fn points3_with_lattice() -> Vec<[f64; 3]> {
+        let mut pts = points3(400, 20.0, 7);
+        for i in -3..4 {
+            pts.push([i as f64, 2.0, -1.0]);
+            pts.push([i as f64 + 0.5, 3.0, 0.25]);
+            pts.push([0.3, i as f64, 7.0 + 0.125 * i as f64]);
+        }
+        pts
+    }
+
+    #[test]
+    fn improved_noise3_gradient_matches_central_differences_including_lattice_points() {
+        check(
+            "noise3",
+            &|p| improved_noise3(p[0], p[1], p[2]),
+            &|p| improved_noise3_with_gradient(p[0], p[1], p[2]),
+            &points3_with_lattice(),
+            1e-6,
+            false,
+        );
+    }
+
+    #[test]
+    fn improved_noise4_gradient_matches_central_differences() {
+        let mut pts = points(300, 20.0, 11);
+        pts.push([1.0, 2.0, 3.0, 4.0]);
+        pts.push([0.5, -2.0, 3.25, -7.0]);
+        check(
+            "noise4",
+            &|p| improved_noise4(p[0], p[1], p[2], p[3]),
+            &|p| improved_noise4_with_gradient(p[0], p[1], p[2], p[3]),
+            &pts,
+            1e-6,
+            false,
+        );
+    }
+
+    /// The cubic fade and Catmull-Rom are only C1: on a lattice plane the
+    /// second derivative jumps, so a central difference there is O(h) = 1e-5
+    /// off, not O(h²); those points get a 1e-4 bound, the others 1e-6.
+    fn split_lattice(pts: Vec<[f64; 3]>) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
+        pts.into_iter().partition(|p| !near_lattice(p, 1e-4))
+    }
+
+    #[test]
+    fn cubic_fade_gradients_match_central_differences() {
+        let (inside, on_planes) = split_lattice(points3_with_lattice());
+        for (pts, tolerance) in [(inside, 1e-6), (on_planes, 1e-4)] {
+            check(
+                "cubic fade 3D",
+                &|p| crate::noise::gradient_noise3_cubic_fade(p[0], p[1], p[2]),
+                &|p| gradient_noise3_cubic_fade_with_gradient(p[0], p[1], p[2]),
+                &pts,
+                tolerance,
+                false,
+            );
+        }
+        check(
+            "cubic fade 4D",
+            &|p| crate::noise::gradient_noise4_cubic_fade(p[0], p[1], p[2], p[3]),
+            &|p| gradient_noise4_cubic_fade_with_gradient(p[0], p[1], p[2], p[3]),
+            &points(200, 20.0, 3),
+            1e-6,
+            false,
+        );
+    }
+
+    #[test]
+    fn value_noise_gradients_match_central_differences_off_the_lattice_planes() {
+        // Linear value noise has a kink on every lattice plane: skip those.
+        check(
+            "value linear",
+            &|p| value_noise3_linear(p[0], p[1], p[2]),
+            &|p| value_noise3_linear_with_gradient(p[0], p[1], p[2]),
+            &points3(300, 20.0, 5),
+            1e-6,
+            true,
+        );
+        check(
+            "value 4D linear",
+            &|p| value_noise4_linear(p[0], p[1], p[2], p[3]),
+            &|p| value_noise4_linear_with_gradient(p[0], p[1], p[2], p[3]),
+            &points(200, 20.0, 9),
+            1e-6,
+            true,
+        );
+        // Catmull-Rom is C1: lattice points included, with the C1 bound.
+        let (inside, on_planes) = split_lattice(points3_with_lattice());
+        for (pts, tolerance) in [(inside, 1e-6), (on_planes, 1e-4)] {
+            check(
+                "value cubic",
+                &|p| value_noise3_cubic(p[0], p[1], p[2]),
+                &|p| value_noise3_cubic_with_gradient(p[0], p[1], p[2]),
+                &pts,
+                tolerance,
+                false,
+            );
+        }
+    }
+
+    #[test]
+    fn fractal_gradients_match_central_differences() {
+        let params = FractalParams {
+            max_octaves: 6,
+            ..FractalParams::default()
+        };
+        // fBm is smooth: every octave is a C2 noise.
+        check(
+            "fbm3",
+            &|p| fbm3(p, &params),
+            &|p| fbm3_with_gradient(p, &params),
+            &points3(200, 10.0, 13),
+            1e-5,
+            false,
+        );
+        // Turbulence has kinks where an octave crosses zero: compare with a
+        // small step and skip points where some octave is near zero.
+        let turbulence_pts: Vec<[f64; 3]> = points3(300, 10.0, 17)
+            .into_iter()
+            .filter(|p| {
+                (0..6).all(|i| {
+                    let f = f64::from(1u32 << i);
+                    improved_noise3(p[0] * f, p[1] * f, p[2] * f).abs() > 1e-3
+                })
+            })
+            .collect();
+        assert!(turbulence_pts.len() > 50);
+        check(
+            "turbulence3",
+            &|p| turbulence3(p, &params),
+            &|p| turbulence3_with_gradient(p, &params),
+            &turbulence_pts,
+            1e-5,
+            false,
+        );
+        check(
+            "fbm4",
+            &|p| fbm4([p[0], p[1], p[2]], p[3], &params),
+            &|p| fbm4_with_gradient([p[0], p[1], p[2]], p[3], &params),
+            &points(100, 10.0, 19),
+            1e-5,
+            false,
+        );
+    }
+
+    #[test]
+    fn band_limited_gradients_hold_the_footprint_constant() {
+        let params = FractalParams::default();
+        for footprint in [0.0, 0.01, 0.037, 0.2] {
+            check(
+                "fbm3 band",
+                &|p| fbm3_bandlimited(p, footprint, &params),
+                &|p| fbm3_bandlimited_with_gradient(p, footprint, &params),
+                &points3(100, 10.0, 23),
+                1e-5,
+                false,
+            );
+        }
+        // 4D turbulence: value bits only (kinks make differences noisy),
+        // and the gradient of an all-dropped sum (huge footprint) is zero.
+        let (value, gradient) =
+            turbulence4_bandlimited_with_gradient([0.3f64, 0.2, 0.1], 0.5, 1e9, &params);
+        assert_eq!(
+            value.to_bits(),
+            turbulence4_bandlimited([0.3f64, 0.2, 0.1], 0.5, 1e9, &params).to_bits()
+        );
+        assert_eq!(gradient, [0.0; 4]);
+    }
+
+    #[test]
+    fn spline_t_derivatives_match_central_differences() {
+        let knots = [0.0, 0.3, -0.2, 1.5, 0.7, 0.9, 2.0];
+        for n in [2usize, 3, 4, 5, 7] {
+            let k = &knots[..n];
+            for step in 1..40 {
+                let t = step as f64 / 40.0 + 0.003;
+                if t >= 1.0 {
+                    continue;
+                }
+                let numeric = central(&|p: [f64; 1]| spline_catmull_rom(p[0], k), [t], 1e-6)[0];
+                let analytic = spline_catmull_rom_dt(t, k);
+                assert!(
+                    (numeric - analytic).abs() < 1e-6 * (1.0 + numeric.abs()),
+                    "catmull-rom n={n} t={t}: {analytic} vs {numeric}"
+                );
+                let numeric = central(&|p: [f64; 1]| spline_linear(p[0], k), [t], 1e-6)[0];
+                let analytic = spline_linear_dt(t, k);
+                assert!(
+                    (numeric - analytic).abs() < 1e-6 * (1.0 + numeric.abs()),
+                    "linear n={n} t={t}: {analytic} vs {numeric}"
+                );
+            }
+        }
+        // Clamped outside [0, 1]: zero slope.
+        assert_eq!(spline_catmull_rom_dt(1.5, &knots), 0.0);
+        assert_eq!(spline_linear_dt(-0.5, &knots), 0.0);
+        assert_eq!(spline_linear_dt(f64::NAN, &knots), 0.0);
+    }
+
+    #[test]
+    fn batch_forms_equal_scalar_forms_and_f32_values_are_the_plain_noise() {
+        let pts = points3(37, 5.0, 29);
+        let xs: Vec<f32> = pts.iter().map(|p| p[0] as f32).collect();
+        let ys: Vec<f32> = pts.iter().map(|p| p[1] as f32).collect();
+        let zs: Vec<f32> = pts.iter().map(|p| p[2] as f32).collect();
+        let n = xs.len();
+        let (mut v, mut gx, mut gy, mut gz) =
+            (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        improved_noise3_with_gradient_batch(&xs, &ys, &zs, &mut v, [&mut gx, &mut gy, &mut gz]);
+        for l in 0..n {
+            assert_eq!(
+                v[l].to_bits(),
+                improved_noise3(xs[l], ys[l], zs[l]).to_bits()
+            );
+            let (_, g) = improved_noise3_with_gradient(xs[l], ys[l], zs[l]);
+            assert_eq!([gx[l], gy[l], gz[l]], g);
+        }
+        let params = FractalParams::default();
+        fractal3_with_gradient_batch(
+            &xs,
+            &ys,
+            &zs,
+            &params,
+            false,
+            &mut v,
+            [&mut gx, &mut gy, &mut gz],
+        );
+        for l in 0..n {
+            assert_eq!(
+                v[l].to_bits(),
+                fbm3([xs[l], ys[l], zs[l]], &params).to_bits()
+            );
+        }
+    }
+}
