@@ -119,6 +119,12 @@ fn bumped(
     (normals, stats)
 }
 
+/// The angle between two unit vectors, accurate near 0 (acos of a dot
+/// product near 1 is not: in f32 it cannot resolve less than ≈ 3e-4 rad).
+fn angle_between(a: Vec3, b: Vec3) -> f32 {
+    a.cross(b).length().atan2(a.dot(b))
+}
+
 fn plane() -> Vec<SceneObject> {
     vec![SceneObject::new(Shape::Plane, 0, Affine3A::IDENTITY)]
 }
@@ -459,7 +465,7 @@ fn ad_normals_agree_with_the_native_fd_bump_of_the_bumpy_sphere() {
     assert_eq!(stats.ad_fallback_batches, 0);
     let mut total = 0.0;
     for (lane, (fd, ad)) in by_fd.iter().zip(&by_ad).enumerate() {
-        let angle = fd.dot(*ad).clamp(-1.0, 1.0).acos();
+        let angle = angle_between(*fd, *ad);
         assert!(
             angle < 0.01,
             "lane {lane}: FD {fd} vs AD {ad} ({angle} rad)"
@@ -837,4 +843,41 @@ fn the_bumpy_sphere_rendered_with_ad_matches_fd() {
     assert_eq!(stats.bump.ad_fallback_batches, 0);
     eprintln!("bumpy sphere AD vs FD: {psnr:.1} dB");
     assert!(psnr >= 24.0, "AD vs FD render: {psnr:.1} dB");
+}
+
+/// `B = a sin(kx) sin(kz)`: the VM's f32 AD gradient equals the analytic
+/// one, `(a k cos(kx) sin(kz), 0, a k sin(kx) cos(kz))`, to f32 rounding
+/// (1e-5 relative to a·k), and the bumped normal is the analytic
+/// `normalize(−B_x, 1, −B_z)` to 1e-5 rad.
+#[test]
+fn ad_of_a_product_of_sines_is_the_analytic_gradient() {
+    let (a, k) = (0.05f32, 12.0f32);
+    let texture = vm_texture(
+        "texture waves(a: float = 0.05, k: float = 12.0) -> { color: color, height: float } {
+            { color: rgb(1.0, 1.0, 1.0), height: a * sin(k * P.x) * sin(k * P.z) }
+        }",
+        Vec::new(),
+    );
+    let batch = plane_batch(0.01, true);
+    let mut gradients = vec![Vec3::ZERO; batch.len()];
+    assert!(texture.height_gradient(1, &batch, &mut gradients));
+    let (normals, _) = bumped(
+        &plane(),
+        &texture,
+        1,
+        &batch,
+        BumpMethod::AutomaticDifferentiation,
+        1.0,
+    );
+    for ((p, g), n) in batch.p_object.iter().zip(&gradients).zip(&normals) {
+        let exact = Vec3::new(
+            a * k * (k * p.x).cos() * (k * p.z).sin(),
+            0.0,
+            a * k * (k * p.x).sin() * (k * p.z).cos(),
+        );
+        assert!((*g - exact).length() < 1e-5 * a * k, "{p}: {g} vs {exact}");
+        let exact_normal = Vec3::new(-exact.x, 1.0, -exact.z).normalize();
+        let angle = angle_between(exact_normal, *n);
+        assert!(angle < 1e-5, "{p}: {n} vs {exact_normal} ({angle} rad)");
+    }
 }
