@@ -19,6 +19,7 @@
 //! the zero vector is the zero vector.
 
 use crate::ir::semantics_real::Real;
+use crate::noise::NoiseBasis;
 
 /// A lane-level builtin. Arguments and result are floats.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -113,6 +114,28 @@ pub enum Intrinsic {
     SplineLinear {
         knots: u32,
     },
+    /// `noise(x, y, z)` under a non-default lattice basis: what the quality
+    /// pass (`ir::quality`) turns `Noise3` into. Never written by lowering,
+    /// so a script's `value_noise(...)` keeps its own intrinsic.
+    BasisNoise3 {
+        basis: NoiseBasis,
+    },
+    /// `noise(x, y, z, t)` under a non-default basis (see `BasisNoise3`).
+    BasisNoise4 {
+        basis: NoiseBasis,
+    },
+    /// A fractal sum (Watt §8.7.2) under a non-default basis, inserted by
+    /// the quality pass. Arguments: (x, y, z), then t when `four_d`, then
+    /// the footprint when `band_limited`; `turbulence` sums |noise|, else
+    /// signed noise (fBm). `octaves` is the count, or the cap when
+    /// band-limited.
+    BasisFractal {
+        basis: NoiseBasis,
+        turbulence: bool,
+        four_d: bool,
+        band_limited: bool,
+        octaves: u32,
+    },
     /// The partial derivative of intrinsic `of` with respect to its
     /// argument `axis`, at the same arguments as `of` (added by
     /// `ir::autodiff`; for splines only `axis = 0`, the parameter `t`).
@@ -133,16 +156,49 @@ pub enum GradientKernel {
     ValueNoise3Linear,
     ValueNoise3Cubic,
     ValueNoise4Linear,
-    Turbulence3 { octaves: u32 },
-    Fbm3 { octaves: u32 },
-    Turbulence4 { octaves: u32 },
-    Fbm4 { octaves: u32 },
-    Turbulence3Band { max_octaves: u32 },
-    Fbm3Band { max_octaves: u32 },
-    Turbulence4Band { max_octaves: u32 },
-    Fbm4Band { max_octaves: u32 },
-    Spline { knots: u32 },
-    SplineLinear { knots: u32 },
+    Turbulence3 {
+        octaves: u32,
+    },
+    Fbm3 {
+        octaves: u32,
+    },
+    Turbulence4 {
+        octaves: u32,
+    },
+    Fbm4 {
+        octaves: u32,
+    },
+    Turbulence3Band {
+        max_octaves: u32,
+    },
+    Fbm3Band {
+        max_octaves: u32,
+    },
+    Turbulence4Band {
+        max_octaves: u32,
+    },
+    Fbm4Band {
+        max_octaves: u32,
+    },
+    Spline {
+        knots: u32,
+    },
+    SplineLinear {
+        knots: u32,
+    },
+    BasisNoise3 {
+        basis: NoiseBasis,
+    },
+    BasisNoise4 {
+        basis: NoiseBasis,
+    },
+    BasisFractal {
+        basis: NoiseBasis,
+        turbulence: bool,
+        four_d: bool,
+        band_limited: bool,
+        octaves: u32,
+    },
 }
 
 impl GradientKernel {
@@ -165,6 +221,21 @@ impl GradientKernel {
             I::Fbm4Band { max_octaves } => GradientKernel::Fbm4Band { max_octaves },
             I::Spline { knots } => GradientKernel::Spline { knots },
             I::SplineLinear { knots } => GradientKernel::SplineLinear { knots },
+            I::BasisNoise3 { basis } => GradientKernel::BasisNoise3 { basis },
+            I::BasisNoise4 { basis } => GradientKernel::BasisNoise4 { basis },
+            I::BasisFractal {
+                basis,
+                turbulence,
+                four_d,
+                band_limited,
+                octaves,
+            } => GradientKernel::BasisFractal {
+                basis,
+                turbulence,
+                four_d,
+                band_limited,
+                octaves,
+            },
             _ => return None,
         })
     }
@@ -188,6 +259,21 @@ impl GradientKernel {
             G::Fbm4Band { max_octaves } => Intrinsic::Fbm4Band { max_octaves },
             G::Spline { knots } => Intrinsic::Spline { knots },
             G::SplineLinear { knots } => Intrinsic::SplineLinear { knots },
+            G::BasisNoise3 { basis } => Intrinsic::BasisNoise3 { basis },
+            G::BasisNoise4 { basis } => Intrinsic::BasisNoise4 { basis },
+            G::BasisFractal {
+                basis,
+                turbulence,
+                four_d,
+                band_limited,
+                octaves,
+            } => Intrinsic::BasisFractal {
+                basis,
+                turbulence,
+                four_d,
+                band_limited,
+                octaves,
+            },
         }
     }
 
@@ -209,6 +295,8 @@ impl GradientKernel {
             | G::Fbm4 { .. }
             | G::Turbulence4Band { .. }
             | G::Fbm4Band { .. } => 4,
+            G::BasisNoise3 { .. } | G::BasisFractal { four_d: false, .. } => 3,
+            G::BasisNoise4 { .. } | G::BasisFractal { four_d: true, .. } => 4,
             G::Spline { .. } | G::SplineLinear { .. } => 1,
         }
     }
@@ -230,6 +318,13 @@ impl Intrinsic {
             Turbulence4Band { .. } | Fbm4Band { .. } => 5,
             Spline { knots } | SplineLinear { knots } => 1 + knots as usize,
             Partial { of, .. } => of.intrinsic().arity(),
+            BasisNoise3 { .. } => 3,
+            BasisNoise4 { .. } => 4,
+            BasisFractal {
+                four_d,
+                band_limited,
+                ..
+            } => 3 + usize::from(four_d) + usize::from(band_limited),
         }
     }
 
@@ -253,6 +348,21 @@ impl Intrinsic {
                 | Turbulence4Band { .. }
                 | Fbm4Band { .. }
                 | Partial { .. }
+                | BasisNoise3 { .. }
+                | BasisNoise4 { .. }
+                | BasisFractal { .. }
+        )
+    }
+
+    /// Noise intrinsics under a non-default basis (inserted by
+    /// `ir::quality`): the VM runs them through the noise library's
+    /// portable batch forms (`Inst::NoiseBatch`).
+    pub fn is_basis_noise(self) -> bool {
+        matches!(
+            self,
+            Intrinsic::BasisNoise3 { .. }
+                | Intrinsic::BasisNoise4 { .. }
+                | Intrinsic::BasisFractal { .. }
         )
     }
 
@@ -268,11 +378,37 @@ impl Intrinsic {
                 | Fbm4 { .. }
                 | Turbulence4Band { .. }
                 | Fbm4Band { .. }
+                | BasisNoise4 { .. }
+                | BasisFractal { four_d: true, .. }
         ) || matches!(self, Partial { of, .. } if of.intrinsic().is_4d())
     }
 
     /// The variant name in lower case, for disassembly (`turbulence3band`).
+    /// Basis variants are named after the intrinsic they replace, with the
+    /// basis in brackets (`turbulence3band[value-cubic]`).
     pub fn lowercase_name(self) -> String {
+        use Intrinsic::*;
+        let basis_suffix = |basis: NoiseBasis| crate::ir::quality::basis_name(basis);
+        match self {
+            BasisNoise3 { basis } => return format!("noise3[{}]", basis_suffix(basis)),
+            BasisNoise4 { basis } => return format!("noise4[{}]", basis_suffix(basis)),
+            BasisFractal {
+                basis,
+                turbulence,
+                four_d,
+                band_limited,
+                ..
+            } => {
+                return format!(
+                    "{}{}{}[{}]",
+                    if turbulence { "turbulence" } else { "fbm" },
+                    if four_d { "4" } else { "3" },
+                    if band_limited { "band" } else { "" },
+                    basis_suffix(basis)
+                );
+            }
+            _ => {}
+        }
         format!("{self:?}")
             .split([' ', '{'])
             .next()
@@ -363,6 +499,9 @@ pub fn eval_intrinsic<R: Real>(intrinsic: Intrinsic, args: &[R]) -> R {
         Spline { .. } => R::spline_catmull_rom(args[0], &args[1..]),
         SplineLinear { .. } => R::spline_linear(args[0], &args[1..]),
         Partial { of, axis } => R::value_and_partials(of, args).1[axis as usize],
+        BasisNoise3 { .. } | BasisNoise4 { .. } | BasisFractal { .. } => {
+            R::basis_intrinsic(intrinsic, args)
+        }
     }
 }
 

@@ -18,8 +18,10 @@ use std::sync::{Arc, Mutex, OnceLock};
 
 use glam::Vec3;
 
+use crate::ir::semantics_real::Real;
 use crate::ir::specialise::Specialisation;
 use crate::ir::{Constant, ParamInfo, ScalarType};
+use crate::render::quality::{Precision, TextureQuality};
 use crate::render::scene_file::{ParameterValue, TextureCompiler, TextureRequest};
 use crate::render::shading::{
     OutputDesc, OutputKind, SHADING_BATCH_SIZE, ShadingBatch, SurfaceTexture, TextureOutputs,
@@ -31,36 +33,58 @@ use crate::vm::{CompileError, CompiledTexture, Program, Scratch};
 const VM_LANES: usize = 32;
 
 /// Compiles `.texl` files from scenes (and `texl render FILE.texl`) to VM
-/// programs.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct VmTextureCompiler;
+/// programs, under a [`TextureQuality`] (noise basis, band-limiting,
+/// octave cap, f32 or f64 evaluation) fixed at compile time.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct VmTextureCompiler {
+    quality: TextureQuality,
+}
+
+/// The default-quality compiler, spelt like a unit struct: scenes, tests and
+/// benches write `load_scene(path, &VmTextureCompiler)`, which predates the
+/// quality knobs and keeps meaning "the language's defaults".
+#[allow(non_upper_case_globals)]
+pub const VmTextureCompiler: VmTextureCompiler = VmTextureCompiler {
+    quality: TextureQuality::DEFAULT,
+};
+
+impl VmTextureCompiler {
+    /// A compiler whose textures are compiled and evaluated under `quality`.
+    pub fn with_quality(quality: TextureQuality) -> Self {
+        Self { quality }
+    }
+
+    pub fn quality(&self) -> TextureQuality {
+        self.quality
+    }
+}
 
 impl TextureCompiler for VmTextureCompiler {
     fn compile(&self, request: &TextureRequest) -> Result<Arc<dyn SurfaceTexture>, String> {
-        let texture = VmTexture::compile_file(
+        let texture = VmTexture::compile_file_with_quality(
             request.source_path,
             request.texture_name,
             request.parameters.iter().map(|(k, v)| (k.as_str(), v)),
+            &self.quality,
         )?;
         Ok(Arc::new(texture))
     }
 }
 
-/// Scalar lanes of the VM's globals, transposed from a [`ShadingBatch`].
-struct Workspace {
-    scratch: Box<Scratch<f32, VM_LANES>>,
+/// Scalar lanes of the VM's globals, transposed from a [`ShadingBatch`],
+/// in the evaluation precision `R` (f32, or f64 for
+/// [`Precision::F64`]: the batch's f32 values widened exactly, the outputs
+/// rounded back to f32 for the renderer).
+struct Workspace<R: Real> {
+    scratch: Box<Scratch<R, VM_LANES>>,
     /// Lanes 0–2 P, 3–5 N, 6–8 I, 9–10 uv, 11 time, 12 footprint.
-    globals: [Vec<f32>; 13],
+    globals: [Vec<R>; 13],
     /// One slice per output lane, in `Program::outputs` order.
-    outputs: Vec<Vec<f32>>,
+    outputs: Vec<Vec<R>>,
 }
 
-/// A gradient program (∂B/∂P by automatic differentiation) and its
-/// per-thread workspaces.
-struct GradientEvaluator {
-    program: Program,
-    workspaces: Mutex<Vec<Workspace>>,
-}
+/// Per-thread workspaces of one precision, reused across batches.
+type WorkspacePool<R> = Mutex<Vec<Workspace<R>>>;
 
 /// A compiled, specialised texture ready for the renderer.
 pub struct VmTexture {
@@ -68,7 +92,10 @@ pub struct VmTexture {
     outputs: Vec<OutputDesc>,
     /// Lanes per output (1 for float, 3 for colour), in `outputs` order.
     output_lanes: Vec<usize>,
-    workspaces: Mutex<Vec<Workspace>>,
+    /// The VM's lane type, chosen at compile time.
+    precision: Precision,
+    workspaces: WorkspacePool<f32>,
+    workspaces_f64: WorkspacePool<f64>,
     /// The first runtime error (e.g. a loop over its trip limit); the lanes
     /// of a failed run are NaN, so the film counts and reports them.
     first_runtime_error: OnceLock<String>,
@@ -77,6 +104,14 @@ pub struct VmTexture {
     gradient_source: Option<(CompiledTexture, Specialisation)>,
     /// Per output channel, its gradient program once asked for.
     gradient_programs: Vec<OnceLock<Option<GradientEvaluator>>>,
+}
+
+/// A gradient program (∂B/∂P by automatic differentiation) and its
+/// per-thread workspaces in both lane types.
+struct GradientEvaluator {
+    program: Program,
+    workspaces: WorkspacePool<f32>,
+    workspaces_f64: WorkspacePool<f64>,
 }
 
 impl VmTexture {
@@ -88,11 +123,29 @@ impl VmTexture {
         texture_name: Option<&str>,
         parameters: impl IntoIterator<Item = (&'a str, &'a ParameterValue)>,
     ) -> Result<Self, String> {
+        Self::compile_file_with_quality(path, texture_name, parameters, &TextureQuality::DEFAULT)
+    }
+
+    /// [`Self::compile_file`] under the texture quality knobs: the noise
+    /// ones go into the compile (`ir::quality`), the precision picks the
+    /// VM's lane type.
+    pub fn compile_file_with_quality<'a>(
+        path: &Path,
+        texture_name: Option<&str>,
+        parameters: impl IntoIterator<Item = (&'a str, &'a ParameterValue)>,
+        quality: &TextureQuality,
+    ) -> Result<Self, String> {
         let name = path.to_string_lossy().into_owned();
         let source = std::fs::read_to_string(path)
             .map_err(|error| format!("cannot read {name}: {error}"))?;
-        let compiled = crate::vm::compile_source(&name, &source, &FileSystemLoader, texture_name)
-            .map_err(|error| match error {
+        let compiled = crate::vm::compile_source_with_quality(
+            &name,
+            &source,
+            &FileSystemLoader,
+            texture_name,
+            &quality.noise_quality(),
+        )
+        .map_err(|error| match error {
             CompileError::Diagnostics(diagnostics) => diagnostics.render(false),
             other => other.to_string(),
         })?;
@@ -122,6 +175,7 @@ impl VmTexture {
             .specialise(&specialisation)
             .map_err(|error| format!("{error:?}"))?;
         let mut texture = Self::from_program(program)?;
+        texture.precision = quality.precision;
         texture.gradient_source = Some((compiled.texture, specialisation));
         Ok(texture)
     }
@@ -156,15 +210,17 @@ impl VmTexture {
             outputs.push(OutputDesc::new(name, kind));
             output_lanes.push(output.lanes.len());
         }
-        let gradient_programs = (0..outputs.len()).map(|_| OnceLock::new()).collect();
+        let output_count = outputs.len();
         Ok(Self {
             program,
             outputs,
             output_lanes,
+            precision: Precision::F32,
             workspaces: Mutex::new(Vec::new()),
+            workspaces_f64: Mutex::new(Vec::new()),
             first_runtime_error: OnceLock::new(),
             gradient_source: None,
-            gradient_programs,
+            gradient_programs: (0..output_count).map(|_| OnceLock::new()).collect(),
         })
     }
 
@@ -206,9 +262,22 @@ impl VmTexture {
             Some(GradientEvaluator {
                 program,
                 workspaces: Mutex::new(Vec::new()),
+                workspaces_f64: Mutex::new(Vec::new()),
             })
         })
         .as_ref()
+    }
+
+    /// Evaluate in `precision` from now on (f32 is the default of
+    /// [`Self::from_program`]).
+    pub fn with_precision(mut self, precision: Precision) -> Self {
+        self.precision = precision;
+        self
+    }
+
+    /// The VM lane type this texture evaluates in.
+    pub fn precision(&self) -> Precision {
+        self.precision
     }
 
     /// The specialised program (for instruction counts and disassembly).
@@ -221,10 +290,10 @@ impl VmTexture {
         self.first_runtime_error.get().map(String::as_str)
     }
 
-    fn take_workspace(&self) -> Workspace {
-        let pooled = self.workspaces.lock().ok().and_then(|mut pool| pool.pop());
+    fn take_workspace<R: Real>(&self, pool: &WorkspacePool<R>) -> Workspace<R> {
+        let pooled = pool.lock().ok().and_then(|mut pool| pool.pop());
         pooled.unwrap_or_else(|| Workspace {
-            scratch: Box::new(self.program.new_scratch::<f32, VM_LANES>()),
+            scratch: Box::new(self.program.new_scratch::<R, VM_LANES>()),
             globals: std::array::from_fn(|_| Vec::with_capacity(SHADING_BATCH_SIZE)),
             outputs: vec![Vec::with_capacity(SHADING_BATCH_SIZE); self.program.output_lane_count()],
         })
@@ -277,8 +346,132 @@ impl SurfaceTexture for VmTexture {
     }
 
     fn evaluate(&self, batch: &ShadingBatch, out: &mut TextureOutputs) {
+        match self.precision {
+            Precision::F32 => self.evaluate_in(&self.workspaces, batch, out),
+            Precision::F64 => self.evaluate_in(&self.workspaces_f64, batch, out),
+        }
+    }
+
+    /// ∂B/∂P_object by the VM's forward-mode AD: the gradient program of
+    /// output `output` (built once, on the first call) is run on the batch
+    /// in the texture's precision and its last three output lanes are the
+    /// partials. `false` (the renderer falls back to finite differences and
+    /// counts it) when the output cannot be differentiated or a batch hits
+    /// a runtime error.
+    fn height_gradient(&self, output: usize, batch: &ShadingBatch, gradients: &mut [Vec3]) -> bool {
+        let Some(evaluator) = self.gradient_evaluator(output) else {
+            return false;
+        };
+        match self.precision {
+            Precision::F32 => {
+                gradient_in(&evaluator.program, &evaluator.workspaces, batch, gradients)
+            }
+            Precision::F64 => gradient_in(
+                &evaluator.program,
+                &evaluator.workspaces_f64,
+                batch,
+                gradients,
+            ),
+        }
+    }
+}
+
+/// Runs a gradient program on `batch` in lane type `R` and writes its last
+/// three output lanes (∂B/∂P) into `gradients`; `false` on a runtime error.
+fn gradient_in<R: Real>(
+    program: &Program,
+    pool: &WorkspacePool<R>,
+    batch: &ShadingBatch,
+    gradients: &mut [Vec3],
+) -> bool {
+    let count = batch.len();
+    let pooled = pool.lock().ok().and_then(|mut pool| pool.pop());
+    let mut workspace = pooled.unwrap_or_else(|| Workspace {
+        scratch: Box::new(program.new_scratch::<R, VM_LANES>()),
+        globals: std::array::from_fn(|_| Vec::with_capacity(SHADING_BATCH_SIZE)),
+        outputs: vec![Vec::with_capacity(SHADING_BATCH_SIZE); program.output_lane_count()],
+    });
+    let Workspace {
+        scratch,
+        globals,
+        outputs,
+    } = &mut workspace;
+    transpose_globals(batch, globals);
+    for lane in outputs.iter_mut() {
+        lane.clear();
+        lane.resize(count, R::ZERO);
+    }
+    let slices = crate::vm::GlobalSlices {
+        count,
+        p: [&globals[0], &globals[1], &globals[2]],
+        n: [&globals[3], &globals[4], &globals[5]],
+        i: [&globals[6], &globals[7], &globals[8]],
+        uv: [&globals[9], &globals[10]],
+        time: &globals[11],
+        footprint: &globals[12],
+    };
+    let mut output_slices: Vec<&mut [R]> =
+        outputs.iter_mut().map(|lane| lane.as_mut_slice()).collect();
+    let ok = program
+        .evaluate(scratch, &slices, &mut output_slices)
+        .is_ok();
+    if ok {
+        let first = outputs.len() - 3;
+        let lane = |k: usize, s: usize| outputs[first + k][s].to_f64() as f32;
+        for (s, gradient) in gradients[..count].iter_mut().enumerate() {
+            *gradient = Vec3::new(lane(0, s), lane(1, s), lane(2, s));
+        }
+    }
+    if let Ok(mut pool) = pool.lock() {
+        pool.push(workspace);
+    }
+    ok
+}
+
+/// The batch's globals as one slice per scalar lane in lane type `R` (the
+/// layout of [`Workspace::globals`]; f32 → R is exact).
+fn transpose_globals<R: Real>(batch: &ShadingBatch, globals: &mut [Vec<R>; 13]) {
+    for lane in globals.iter_mut() {
+        lane.clear();
+    }
+    for s in 0..batch.len() {
+        let (p, n, i, uv) = (
+            batch.p_object[s],
+            batch.n_object[s],
+            batch.incident[s],
+            batch.uv[s],
+        );
+        let values = [
+            p.x,
+            p.y,
+            p.z,
+            n.x,
+            n.y,
+            n.z,
+            i.x,
+            i.y,
+            i.z,
+            uv.x,
+            uv.y,
+            batch.time[s],
+            batch.footprint[s],
+        ];
+        for (lane, value) in globals.iter_mut().zip(values) {
+            lane.push(R::from_f64(f64::from(value)));
+        }
+    }
+}
+
+impl VmTexture {
+    /// One shading batch through the VM in lane type `R`.
+    fn evaluate_in<R: Real>(
+        &self,
+        pool: &WorkspacePool<R>,
+        batch: &ShadingBatch,
+        out: &mut TextureOutputs,
+    ) {
         let count = batch.len();
-        let mut workspace = self.take_workspace();
+        let mut workspace = self.take_workspace(pool);
         let Workspace {
             scratch,
             globals,
@@ -312,12 +505,13 @@ impl SurfaceTexture for VmTexture {
                 batch.footprint[s],
             ];
             for (lane, value) in globals.iter_mut().zip(values) {
-                lane.push(value);
+                // f32 → R is exact for both lane types.
+                lane.push(R::from_f64(f64::from(value)));
             }
         }
         for lane in outputs.iter_mut() {
             lane.clear();
-            lane.resize(count, 0.0);
+            lane.resize(count, R::ZERO);
         }
         let slices = crate::vm::GlobalSlices {
             count,
@@ -328,129 +522,38 @@ impl SurfaceTexture for VmTexture {
             time: &globals[11],
             footprint: &globals[12],
         };
-        let mut output_slices: Vec<&mut [f32]> =
+        let mut output_slices: Vec<&mut [R]> =
             outputs.iter_mut().map(|lane| lane.as_mut_slice()).collect();
         if let Err(error) = self.program.evaluate(scratch, &slices, &mut output_slices) {
             let _ = self.first_runtime_error.set(error.to_string());
             for lane in output_slices.iter_mut() {
-                lane.fill(f32::NAN);
+                lane.fill(R::from_f64(f64::NAN));
             }
         }
 
-        // Scatter the output lanes into the renderer's channels.
+        // Scatter the output lanes into the renderer's channels (f64
+        // results rounded to the renderer's f32).
+        let lane_value = |lane: usize, s: usize| outputs[lane][s].to_f64() as f32;
         let mut lane_index = 0;
         for (channel, &lanes) in self.output_lanes.iter().enumerate() {
             if lanes == 1 {
-                out.float_mut(channel)[..count].copy_from_slice(&outputs[lane_index][..count]);
+                for (s, value) in out.float_mut(channel)[..count].iter_mut().enumerate() {
+                    *value = lane_value(lane_index, s);
+                }
             } else {
                 let colours = out.color_mut(channel);
                 for (s, colour) in colours[..count].iter_mut().enumerate() {
                     *colour = glam::Vec3::new(
-                        outputs[lane_index][s],
-                        outputs[lane_index + 1][s],
-                        outputs[lane_index + 2][s],
+                        lane_value(lane_index, s),
+                        lane_value(lane_index + 1, s),
+                        lane_value(lane_index + 2, s),
                     );
                 }
             }
             lane_index += lanes;
         }
-        if let Ok(mut pool) = self.workspaces.lock() {
+        if let Ok(mut pool) = pool.lock() {
             pool.push(workspace);
-        }
-    }
-
-    /// ∂B/∂P_object by the VM's forward-mode AD: the gradient program of
-    /// output `output` (built once, on the first call) is run on the batch
-    /// and its last three output lanes are the partials. `false` (the
-    /// renderer falls back to finite differences and counts it) when the
-    /// output cannot be differentiated or a batch hits a runtime error.
-    fn height_gradient(&self, output: usize, batch: &ShadingBatch, gradients: &mut [Vec3]) -> bool {
-        let Some(evaluator) = self.gradient_evaluator(output) else {
-            return false;
-        };
-        let program = &evaluator.program;
-        let count = batch.len();
-        let pooled = evaluator
-            .workspaces
-            .lock()
-            .ok()
-            .and_then(|mut pool| pool.pop());
-        let mut workspace = pooled.unwrap_or_else(|| Workspace {
-            scratch: Box::new(program.new_scratch::<f32, VM_LANES>()),
-            globals: std::array::from_fn(|_| Vec::with_capacity(SHADING_BATCH_SIZE)),
-            outputs: vec![Vec::with_capacity(SHADING_BATCH_SIZE); program.output_lane_count()],
-        });
-        let Workspace {
-            scratch,
-            globals,
-            outputs,
-        } = &mut workspace;
-        transpose_globals(batch, globals);
-        for lane in outputs.iter_mut() {
-            lane.clear();
-            lane.resize(count, 0.0);
-        }
-        let slices = crate::vm::GlobalSlices {
-            count,
-            p: [&globals[0], &globals[1], &globals[2]],
-            n: [&globals[3], &globals[4], &globals[5]],
-            i: [&globals[6], &globals[7], &globals[8]],
-            uv: [&globals[9], &globals[10]],
-            time: &globals[11],
-            footprint: &globals[12],
-        };
-        let mut output_slices: Vec<&mut [f32]> =
-            outputs.iter_mut().map(|lane| lane.as_mut_slice()).collect();
-        let ok = program
-            .evaluate(scratch, &slices, &mut output_slices)
-            .is_ok();
-        if ok {
-            let first = outputs.len() - 3;
-            for (s, gradient) in gradients[..count].iter_mut().enumerate() {
-                *gradient = Vec3::new(
-                    outputs[first][s],
-                    outputs[first + 1][s],
-                    outputs[first + 2][s],
-                );
-            }
-        }
-        if let Ok(mut pool) = evaluator.workspaces.lock() {
-            pool.push(workspace);
-        }
-        ok
-    }
-}
-
-/// The batch's globals as one slice per scalar lane (the layout of
-/// [`Workspace::globals`]).
-fn transpose_globals(batch: &ShadingBatch, globals: &mut [Vec<f32>; 13]) {
-    for lane in globals.iter_mut() {
-        lane.clear();
-    }
-    for s in 0..batch.len() {
-        let (p, n, i, uv) = (
-            batch.p_object[s],
-            batch.n_object[s],
-            batch.incident[s],
-            batch.uv[s],
-        );
-        let values = [
-            p.x,
-            p.y,
-            p.z,
-            n.x,
-            n.y,
-            n.z,
-            i.x,
-            i.y,
-            i.z,
-            uv.x,
-            uv.y,
-            batch.time[s],
-            batch.footprint[s],
-        ];
-        for (lane, value) in globals.iter_mut().zip(values) {
-            lane.push(value);
         }
     }
 }

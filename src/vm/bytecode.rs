@@ -171,6 +171,16 @@ pub enum Inst {
         first: u32,
         count: u32,
     },
+    /// `dst = f(args[first..first + count])` over the whole batch at once,
+    /// `f` a basis-noise intrinsic (`Intrinsic::is_basis_noise`, from the
+    /// noise quality pass): one call of the noise library's batch form,
+    /// arguments listed in `Code::arguments`.
+    NoiseBatch {
+        f: Intrinsic,
+        dst: FReg,
+        first: u32,
+        count: u32,
+    },
     /// `value = f(args)`, `partials[k] = ∂f/∂args[k]` for
     /// `f = kernel.intrinsic()`, the arguments listed in `Code::arguments`:
     /// one pass of `noise::analytic_gradient` per lane fills all of them
@@ -214,7 +224,8 @@ impl Inst {
             | Turbulence3 { dst, .. }
             | Turbulence3Band { dst, .. }
             | CallN { dst, .. }
-            | SplineConst { dst, .. } => Some(dst),
+            | SplineConst { dst, .. }
+            | NoiseBatch { dst, .. } => Some(dst),
             ValueAndPartials {
                 value, partials, ..
             } => [value, partials[0], partials[1], partials[2], partials[3]]

@@ -16,5 +16,5 @@ pub mod program;
 pub use exec::{DEFAULT_LANES, RuntimeError, Scratch};
 pub use program::{
     CompileError, Compiled, CompiledTexture, GlobalSlices, GradientProgramError, Program,
-    compile_source,
+    compile_source, compile_source_with_quality,
 };
