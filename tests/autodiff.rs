@@ -801,7 +801,7 @@ fn render_ad_and_fd(scene_text: &str, path: &Path, size: u32) -> (texl::render::
 }
 
 /// The bark cylinder (the example scene, AD) uses no FD fallback and no
-/// extra evaluations, and looks like its FD render. Measured 28.5 dB at
+/// extra evaluations, and looks like its FD render. Measured 27.8 dB at
 /// 128 × 96, 2 spp: FD's step is the pixel footprint, so on the fine
 /// roughness (fBm up to 24·8 cycles per unit) it takes the slope of a
 /// secant across the pixel where AD takes the exact slope — both right,
@@ -879,5 +879,44 @@ fn ad_of_a_product_of_sines_is_the_analytic_gradient() {
         let exact_normal = Vec3::new(-exact.x, 1.0, -exact.z).normalize();
         let angle = angle_between(exact_normal, *n);
         assert!(angle < 1e-5, "{p}: {n} vs {exact_normal} ({angle} rad)");
+    }
+}
+
+/// Under every noise basis of the quality knob (`ir::quality` rewrites
+/// `noise`/`fbm`/`turbulence` into `Basis*` intrinsics), the gradient
+/// program still differentiates analytically and agrees with central
+/// differences; the fused instruction is used.
+#[test]
+fn every_noise_basis_is_differentiated() {
+    let source = "texture t() -> { color: color, height: float } {
+        let p = P * 2.0;
+        { color: rgb(1.0, 1.0, 1.0),
+          height: 0.3 * noise(p) + 0.2 * fbm(p * 1.7, 4) + 0.1 * turbulence(p, 0.4, 3) + 0.1 * fbm(p) }
+    }";
+    let points = random_points(60, 2.0, 77);
+    for basis in texl::noise::NoiseBasis::ALL {
+        let quality = texl::ir::quality::NoiseQuality {
+            basis,
+            ..texl::ir::quality::NoiseQuality::DEFAULT
+        };
+        let texture = texl::vm::compile_source_with_quality(
+            "t.texl",
+            source,
+            &FileSystemLoader,
+            None,
+            &quality,
+        )
+        .unwrap_or_else(|e| panic!("{e}"))
+        .texture;
+        let spec = Specialisation {
+            bindings: Vec::new(),
+            used_outputs: Some(vec!["height".into()]),
+        };
+        let plain = texture.specialise(&spec).unwrap();
+        let gradient = texture.specialise_with_gradient(&spec, "height").unwrap();
+        assert!(gradient.disassemble().contains("grad "), "{basis:?}");
+        let compared =
+            compare_with_central_differences(&plain, 0, &gradient, &points, &format!("{basis:?}"));
+        assert!(compared >= 20, "{basis:?}: only {compared} smooth points");
     }
 }
