@@ -16,6 +16,8 @@
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, OnceLock};
 
+use glam::Vec3;
+
 use crate::ir::semantics_real::Real;
 use crate::ir::specialise::Specialisation;
 use crate::ir::{Constant, GlobalLane, ParamInfo, ScalarType};
@@ -112,6 +114,16 @@ pub struct VmTexture {
     /// The first runtime error (e.g. a loop over its trip limit); the lanes
     /// of a failed run are NaN, so the film counts and reports them.
     first_runtime_error: OnceLock<String>,
+    /// Per output channel, its gradient program once asked for.
+    gradient_programs: Vec<OnceLock<Option<GradientEvaluator>>>,
+}
+
+/// A gradient program (∂B/∂P by automatic differentiation) and its
+/// per-thread workspaces in both lane types.
+struct GradientEvaluator {
+    program: Program,
+    workspaces: WorkspacePool<f32>,
+    workspaces_f64: WorkspacePool<f64>,
 }
 
 impl VmTexture {
@@ -247,6 +259,7 @@ impl VmTexture {
             outputs.push(OutputDesc::new(name, kind));
             output_lanes.push(output.lanes.len());
         }
+        let output_count = outputs.len();
         Ok(Self {
             program,
             unspecialised: None,
@@ -256,7 +269,63 @@ impl VmTexture {
             workspaces: Mutex::new(Vec::new()),
             workspaces_f64: Mutex::new(Vec::new()),
             first_runtime_error: OnceLock::new(),
+            gradient_programs: (0..output_count).map(|_| OnceLock::new()).collect(),
         })
+    }
+
+    /// Wrap a compiled texture specialised by `specialisation` (its
+    /// bindings; every output kept), keeping the texture so
+    /// [`SurfaceTexture::height_gradient`] can build gradient programs
+    /// (automatic differentiation) on demand.
+    pub fn from_compiled(
+        texture: CompiledTexture,
+        specialisation: Specialisation,
+    ) -> Result<Self, String> {
+        let program = texture
+            .specialise(&specialisation)
+            .map_err(|error| error.to_string())?;
+        let mut vm_texture = Self::from_program(program)?;
+        vm_texture.unspecialised = Some(Arc::new(Unspecialised {
+            instructions_parameters_folded: vm_texture.program.counts().instructions,
+            compiled: texture,
+            source: PathBuf::new(),
+            bindings: specialisation.bindings,
+        }));
+        Ok(vm_texture)
+    }
+
+    /// The gradient program of output channel `output` (built on first
+    /// use; `None` when the output cannot be differentiated, e.g. it reads
+    /// uv, or the texture was built from a bare program).
+    pub fn gradient_program(&self, output: usize) -> Option<&Program> {
+        self.gradient_evaluator(output).map(|g| &g.program)
+    }
+
+    fn gradient_evaluator(&self, output: usize) -> Option<&GradientEvaluator> {
+        let slot = self.gradient_programs.get(output)?;
+        slot.get_or_init(|| {
+            // Built from the unspecialised texture (with the material's
+            // bindings), so a re-specialised texture differentiates too.
+            let unspecialised = self.unspecialised.as_ref()?;
+            if self.outputs[output].kind != OutputKind::Float {
+                return None;
+            }
+            let name = &self.program.outputs()[output].name;
+            let spec = Specialisation {
+                bindings: unspecialised.bindings.clone(),
+                used_outputs: Some(vec![name.clone()]),
+            };
+            let program = unspecialised
+                .compiled
+                .specialise_with_gradient(&spec, name)
+                .ok()?;
+            Some(GradientEvaluator {
+                program,
+                workspaces: Mutex::new(Vec::new()),
+                workspaces_f64: Mutex::new(Vec::new()),
+            })
+        })
+        .as_ref()
     }
 
     /// Evaluate in `precision` from now on (f32 is the default of
@@ -407,6 +476,115 @@ impl SurfaceTexture for VmTexture {
         match self.precision {
             Precision::F32 => self.evaluate_in(&self.workspaces, batch, out),
             Precision::F64 => self.evaluate_in(&self.workspaces_f64, batch, out),
+        }
+    }
+
+    /// ∂B/∂P_object by the VM's forward-mode AD: the gradient program of
+    /// output `output` (built once, on the first call) is run on the batch
+    /// in the texture's precision and its last three output lanes are the
+    /// partials. `false` (the renderer falls back to finite differences and
+    /// counts it) when the output cannot be differentiated or a batch hits
+    /// a runtime error.
+    fn height_gradient(&self, output: usize, batch: &ShadingBatch, gradients: &mut [Vec3]) -> bool {
+        let Some(evaluator) = self.gradient_evaluator(output) else {
+            return false;
+        };
+        match self.precision {
+            Precision::F32 => {
+                gradient_in(&evaluator.program, &evaluator.workspaces, batch, gradients)
+            }
+            Precision::F64 => gradient_in(
+                &evaluator.program,
+                &evaluator.workspaces_f64,
+                batch,
+                gradients,
+            ),
+        }
+    }
+}
+
+/// Runs a gradient program on `batch` in lane type `R` and writes its last
+/// three output lanes (∂B/∂P) into `gradients`; `false` on a runtime error.
+fn gradient_in<R: Real>(
+    program: &Program,
+    pool: &WorkspacePool<R>,
+    batch: &ShadingBatch,
+    gradients: &mut [Vec3],
+) -> bool {
+    let count = batch.len();
+    let pooled = pool.lock().ok().and_then(|mut pool| pool.pop());
+    let mut workspace = pooled.unwrap_or_else(|| Workspace {
+        scratch: Box::new(program.new_scratch::<R, VM_LANES>()),
+        globals: std::array::from_fn(|_| Vec::with_capacity(SHADING_BATCH_SIZE)),
+        outputs: vec![Vec::with_capacity(SHADING_BATCH_SIZE); program.output_lane_count()],
+    });
+    let Workspace {
+        scratch,
+        globals,
+        outputs,
+    } = &mut workspace;
+    transpose_globals(batch, globals);
+    for lane in outputs.iter_mut() {
+        lane.clear();
+        lane.resize(count, R::ZERO);
+    }
+    let slices = crate::vm::GlobalSlices {
+        count,
+        p: [&globals[0], &globals[1], &globals[2]],
+        n: [&globals[3], &globals[4], &globals[5]],
+        i: [&globals[6], &globals[7], &globals[8]],
+        uv: [&globals[9], &globals[10]],
+        time: &globals[11],
+        footprint: &globals[12],
+    };
+    let mut output_slices: Vec<&mut [R]> =
+        outputs.iter_mut().map(|lane| lane.as_mut_slice()).collect();
+    let ok = program
+        .evaluate(scratch, &slices, &mut output_slices)
+        .is_ok();
+    if ok {
+        let first = outputs.len() - 3;
+        let lane = |k: usize, s: usize| outputs[first + k][s].to_f64() as f32;
+        for (s, gradient) in gradients[..count].iter_mut().enumerate() {
+            *gradient = Vec3::new(lane(0, s), lane(1, s), lane(2, s));
+        }
+    }
+    if let Ok(mut pool) = pool.lock() {
+        pool.push(workspace);
+    }
+    ok
+}
+
+/// The batch's globals as one slice per scalar lane in lane type `R` (the
+/// layout of [`Workspace::globals`]; f32 → R is exact).
+fn transpose_globals<R: Real>(batch: &ShadingBatch, globals: &mut [Vec<R>; 13]) {
+    for lane in globals.iter_mut() {
+        lane.clear();
+    }
+    for s in 0..batch.len() {
+        let (p, n, i, uv) = (
+            batch.p_object[s],
+            batch.n_object[s],
+            batch.incident[s],
+            batch.uv[s],
+        );
+        let values = [
+            p.x,
+            p.y,
+            p.z,
+            n.x,
+            n.y,
+            n.z,
+            i.x,
+            i.y,
+            i.z,
+            uv.x,
+            uv.y,
+            batch.time[s],
+            batch.footprint[s],
+        ];
+        for (lane, value) in globals.iter_mut().zip(values) {
+            lane.push(R::from_f64(f64::from(value)));
         }
     }
 }

@@ -15,6 +15,6 @@ pub mod program;
 
 pub use exec::{DEFAULT_LANES, RuntimeError, Scratch};
 pub use program::{
-    CompileError, Compiled, CompiledTexture, GlobalSlices, Program, compile_source,
-    compile_source_with_quality,
+    CompileError, Compiled, CompiledTexture, GlobalSlices, GradientProgramError, Program,
+    compile_source, compile_source_with_quality,
 };
