@@ -386,17 +386,16 @@ impl RasterScene<'_, '_> {
         let triangle_index = triangle.triangle as usize;
         let part = mesh.parts[triangle_index];
         // Only a sample on a degenerate edge has no barycentrics: use the centroid.
-        let barycentric = triangle
-            .barycentric_at(film_x, film_y)
-            .unwrap_or(Vec3::splat(1.0 / 3.0));
+        let sample_barycentric = triangle.barycentric_at(film_x, film_y);
+        let barycentric = sample_barycentric.unwrap_or(Vec3::splat(1.0 / 3.0));
         let local = mesh.surface(object, triangle_index, barycentric);
 
         // The 2×2 quad this pixel belongs to, evaluated at this sample's own
         // sub-pixel offset: column pair (x0, x0 + 1), row pair (y0, y0 + 1).
         // The neighbours interpolate the triangle's corner positions and uvs
         // (what a GPU quad differences), not the exact surface.
-        let pixel_x = film_x.floor();
-        let pixel_y = film_y.floor();
+        let pixel_x = floor_exact(film_x);
+        let pixel_y = floor_exact(film_y);
         let quad_x = pixel_x - (pixel_x as i64 & 1) as f32;
         let quad_y = pixel_y - (pixel_y as i64 & 1) as f32;
         let (offset_x, offset_y) = (film_x - pixel_x, film_y - pixel_y);
@@ -406,6 +405,12 @@ impl RasterScene<'_, '_> {
                 .barycentric_at(x, y)
                 .map(|barycentric| mesh.point_and_uv(triangle_index, barycentric))
         };
+        // One member of each pair is the sample itself: `film − pixel` is
+        // exact (Sterbenz: film ∈ [pixel, 2 pixel] for pixel ≥ 1), so
+        // `pixel + offset` is `film` to the bit and its attributes are the
+        // sample's own, computed once here instead of twice more.
+        let sample_attributes =
+            sample_barycentric.map(|barycentric| mesh.point_and_uv(triangle_index, barycentric));
         let difference = |a: Option<(Vec3A, Vec2)>, b: Option<(Vec3A, Vec2)>| match (a, b) {
             (Some((p_a, uv_a)), Some((p_b, uv_b))) => {
                 let dp = (p_b - p_a) * scale;
@@ -418,14 +423,22 @@ impl RasterScene<'_, '_> {
             }
             _ => (Vec3A::ZERO, Vec2::ZERO),
         };
-        let (dpdx_object, duvdx) = difference(
-            attributes_at(quad_x + offset_x, film_y),
-            attributes_at(quad_x + 1.0 + offset_x, film_y),
-        );
-        let (dpdy_object, duvdy) = difference(
-            attributes_at(film_x, quad_y + offset_y),
-            attributes_at(film_x, quad_y + 1.0 + offset_y),
-        );
+        let (dpdx_object, duvdx) = if quad_x == pixel_x {
+            difference(
+                sample_attributes,
+                attributes_at(quad_x + 1.0 + offset_x, film_y),
+            )
+        } else {
+            difference(attributes_at(quad_x + offset_x, film_y), sample_attributes)
+        };
+        let (dpdy_object, duvdy) = if quad_y == pixel_y {
+            difference(
+                sample_attributes,
+                attributes_at(film_x, quad_y + 1.0 + offset_y),
+            )
+        } else {
+            difference(attributes_at(film_x, quad_y + offset_y), sample_attributes)
+        };
         let p_world = object.world_from_object.transform_point3a(local.p);
         let mesh_hit = matches!(object.shape, Shape::Mesh(_)).then(|| MeshHit {
             t: 0.0,
@@ -956,16 +969,16 @@ impl ScreenTriangle {
             }
         }
         // A hundredth of a pixel of slack for the rounding of the bounds.
-        let first = ((low - 0.01).floor() as i32).max(min_x);
-        let last = ((high + 0.01).floor() as i32).min(max_x);
+        let first = (floor_exact(low - 0.01) as i32).max(min_x);
+        let last = (floor_exact(high + 0.01) as i32).min(max_x);
         (first <= last).then_some((first as u32, last as u32))
     }
 
     /// Inclusive pixel bounds (min_x, max_x, min_y, max_y) clamped to the
     /// image; empty when min > max.
     fn pixel_bounds(&self, width: u32, height: u32) -> (i32, i32, i32, i32) {
-        let clamp_x = |v: f32| (v.floor() as i32).clamp(0, width as i32 - 1);
-        let clamp_y = |v: f32| (v.floor() as i32).clamp(0, height as i32 - 1);
+        let clamp_x = |v: f32| (floor_exact(v) as i32).clamp(0, width as i32 - 1);
+        let clamp_y = |v: f32| (floor_exact(v) as i32).clamp(0, height as i32 - 1);
         if self.max.x < 0.0
             || self.max.y < 0.0
             || self.min.x >= width as f32
@@ -1173,6 +1186,24 @@ impl DepthMap {
         } else {
             per_unit_depth
         }
+    }
+}
+
+/// `v.floor()` to the bit, without the libm call `floor` is on baseline
+/// x86-64 (≈ 40 instructions a call, 42 M of a 1.7 G-instruction raster
+/// profile): truncate, then step down when truncation rounded up (v < 0).
+/// Values of magnitude 2^23 and above are already integers (and NaN and
+/// the infinities are their own floor), so they are returned unchanged.
+#[inline]
+fn floor_exact(v: f32) -> f32 {
+    if !(v.abs() < 8_388_608.0) {
+        return v;
+    }
+    let truncated = v as i32 as f32;
+    if truncated > v {
+        truncated - 1.0
+    } else {
+        truncated
     }
 }
 
@@ -1387,7 +1418,7 @@ impl ShadowMap {
             // weights (the 2 × 2 PCF of graphics hardware), each texel's
             // receiver depth taken at its own centre. Deterministic, so
             // hard shadow edges carry no tap noise.
-            let (base_x, base_y) = ((x - 0.5).floor(), (y - 0.5).floor());
+            let (base_x, base_y) = (floor_exact(x - 0.5), floor_exact(y - 0.5));
             let (fraction_x, fraction_y) = (x - 0.5 - base_x, y - 0.5 - base_y);
             let mut lit = 0.0;
             for (corner_y, weight_y) in [(0.0, 1.0 - fraction_y), (1.0, fraction_y)] {
@@ -1436,10 +1467,10 @@ impl ShadowMap {
         // The 1e-5 relative slack covers the rounding of the per-tap sums.
         let deepest_receiver = depth + (gradient.x.abs() + gradient.y.abs()) * search_texels - bias;
         let least_stored = map.min_depth_over(
-            (x - search_texels).floor() as i64,
-            (x + search_texels).floor() as i64,
-            (y - search_texels).floor() as i64,
-            (y + search_texels).floor() as i64,
+            floor_exact(x - search_texels) as i64,
+            floor_exact(x + search_texels) as i64,
+            floor_exact(y - search_texels) as i64,
+            floor_exact(y + search_texels) as i64,
         );
         if least_stored >= deepest_receiver + deepest_receiver.abs() * 1e-5 {
             return 1.0;
