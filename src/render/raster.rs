@@ -335,19 +335,23 @@ impl RasterScene<'_, '_> {
                     let mut cached = [f32::NAN; 8];
                     let mut visibility = |light_index: usize, _sample: &LightSample| -> f32 {
                         let lookup = || {
-                            let mut filter_rng = SampleRng::new(
-                                context.seed,
-                                sample_index / spp,
-                                first_row,
-                                sample_in_pixel,
-                                2 + light_index as u32,
-                            );
+                            // Keyed only when the taps need it (most
+                            // receivers take an early out first).
+                            let filter_rng = || {
+                                SampleRng::new(
+                                    context.seed,
+                                    sample_index / spp,
+                                    first_row,
+                                    sample_in_pixel,
+                                    2 + light_index as u32,
+                                )
+                            };
                             self.shadow_maps[light_index].visibility(
                                 &scene.lights[light_index],
                                 p,
                                 ng,
                                 spp,
-                                &mut filter_rng,
+                                filter_rng,
                             )
                         };
                         match cached.get_mut(light_index) {
@@ -1223,12 +1227,18 @@ fn min_pyramid(depth: &[f32], width: usize, height: usize) -> Vec<MinLevel> {
             let row_a = &source[2 * tile_y * source_width..][..source_width];
             let row_b =
                 &source[(2 * tile_y + 1).min(source_height - 1) * source_width..][..source_width];
-            for tile_x in 0..side {
-                let (x_a, x_b) = (2 * tile_x, (2 * tile_x + 1).min(source_width - 1));
-                min_depth.push(row_a[x_a].min(row_a[x_b]).min(row_b[x_a].min(row_b[x_b])));
+            // Whole 2 × 2 tiles through chunks (no per-texel bounds checks:
+            // this loop was 95 M instructions of a 1.6 G raster profile),
+            // then the odd last column's 1 × 2 tile (x_a = x_b there, and
+            // a.min(a) = a, so the value is the one the general formula gives).
+            for (pair_a, pair_b) in row_a.chunks_exact(2).zip(row_b.chunks_exact(2)) {
+                min_depth.push(pair_a[0].min(pair_a[1]).min(pair_b[0].min(pair_b[1])));
+            }
+            if source_width % 2 == 1 {
+                min_depth.push(row_a[source_width - 1].min(row_b[source_width - 1]));
             }
         }
-        source = min_depth.clone();
+        source.clone_from(&min_depth);
         (source_width, source_height) = (side, rows);
         levels.push(MinLevel { side, min_depth });
         tile *= 2;
@@ -1348,7 +1358,7 @@ impl ShadowMap {
         p: Vec3A,
         ng: Vec3A,
         samples_per_pixel: u32,
-        rng: &mut SampleRng,
+        filter_rng: impl FnOnce() -> SampleRng,
     ) -> f32 {
         let map = match self {
             ShadowMap::Unshadowed => return 1.0,
@@ -1433,29 +1443,6 @@ impl ShadowMap {
             return lit;
         };
 
-        // A spherical light: PCSS (Fernando 2005) with Reeves' comparisons
-        // at the taps of a Vogel spiral (stratified in area over the disc),
-        // rotated and radially jittered per camera sample so a pixel's
-        // samples together cover the disc densely. About 64 taps per pixel
-        // in all, at least 4 per camera sample.
-        let taps = (64 / samples_per_pixel.max(1)).clamp(4, 16);
-        let rotation_angle = std::f32::consts::TAU * rng.next_f32();
-        let radial_jitter = rng.next_f32();
-        let (sin_start, cos_start) = rotation_angle.sin_cos();
-        let (sin_step, cos_step) = GOLDEN_ANGLE.sin_cos();
-        let spiral = |radius: f32| {
-            let mut direction = Vec2::new(cos_start, sin_start);
-            (0..taps).map(move |tap| {
-                let offset =
-                    direction * (radius * ((tap as f32 + radial_jitter) / taps as f32).sqrt());
-                direction = Vec2::new(
-                    direction.x * cos_step - direction.y * sin_step,
-                    direction.x * sin_step + direction.y * cos_step,
-                );
-                offset
-            })
-        };
-
         // Blocker search: a blocker at depth d occludes part of the light
         // for taps up to R (d_r − d) / d away (world size at the receiver);
         // searching R covers blockers from halfway to the light down to the
@@ -1475,6 +1462,33 @@ impl ShadowMap {
         if least_stored >= deepest_receiver + deepest_receiver.abs() * 1e-5 {
             return 1.0;
         }
+        // A spherical light: PCSS (Fernando 2005) with Reeves' comparisons
+        // at the taps of a Vogel spiral (stratified in area over the disc),
+        // rotated and radially jittered per camera sample so a pixel's
+        // samples together cover the disc densely. About 64 taps per pixel
+        // in all, at least 4 per camera sample.
+        // The spiral is drawn only past the early out: its random rotation
+        // and jitter come from this lookup's own stream, so skipping them
+        // for an unshadowed receiver changes no other value.
+        let taps = (64 / samples_per_pixel.max(1)).clamp(4, 16);
+        let mut rng = filter_rng();
+        let rotation_angle = std::f32::consts::TAU * rng.next_f32();
+        let radial_jitter = rng.next_f32();
+        let (sin_start, cos_start) = rotation_angle.sin_cos();
+        let (sin_step, cos_step) = GOLDEN_ANGLE.sin_cos();
+        let spiral = |radius: f32| {
+            let mut direction = Vec2::new(cos_start, sin_start);
+            (0..taps).map(move |tap| {
+                let offset =
+                    direction * (radius * ((tap as f32 + radial_jitter) / taps as f32).sqrt());
+                direction = Vec2::new(
+                    direction.x * cos_step - direction.y * sin_step,
+                    direction.x * sin_step + direction.y * cos_step,
+                );
+                offset
+            })
+        };
+
         let mut blocker_sum = 0.0;
         let mut blocker_count = 0;
         for offset in spiral(search_texels) {
