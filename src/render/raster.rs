@@ -1047,6 +1047,9 @@ struct DepthMap {
     /// blocker search can prove a whole region blocker-free with at most
     /// four reads instead of its taps.
     min_levels: Vec<MinLevel>,
+    /// World size of one texel at unit depth (`texel_world_size`), computed
+    /// once: its square root and two divisions were paid per light lookup.
+    texel_per_unit_depth: f32,
 }
 
 /// One level of [`DepthMap::min_levels`].
@@ -1129,10 +1132,12 @@ impl DepthMap {
             }
         }
         let min_levels = min_pyramid(&depth, resolution as usize, view.height as usize);
+        let texel_per_unit_depth = 2.0 / view.right.length() / view.width as f32;
         DepthMap {
             view,
             depth,
             min_levels,
+            texel_per_unit_depth,
         }
     }
 
@@ -1183,8 +1188,7 @@ impl DepthMap {
 
     /// World size of one texel at `depth`.
     fn texel_world_size(&self, depth: f32) -> f32 {
-        let extent = 2.0 / self.view.right.length();
-        let per_unit_depth = extent / self.view.width as f32;
+        let per_unit_depth = self.texel_per_unit_depth;
         if self.view.perspective {
             per_unit_depth * depth
         } else {
