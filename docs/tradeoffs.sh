@@ -38,10 +38,12 @@ mkdir -p "$work_directory" "$documents.new"
 # What to study: the input (a scene file, or a .texl on the built-in scene)
 # and a modest size with the scene's aspect ratio.
 studies=(
-    "--scene examples/marble_sphere.toml|160x120"
-    "--scene examples/bumpy_sphere.toml|128x128"
-    "--scene examples/checkerboard_mip.toml|160x120"
-    "examples/marble.texl|128x128"
+    "--scene examples/marble_sphere.toml|320x240"
+    "--scene examples/bumpy_sphere.toml|256x256"
+    "--scene examples/bark_cylinder.toml|240x320"
+    "--scene examples/checkerboard_mip.toml|320x240"
+    "--scene examples/far_from_origin.toml|320x240"
+    "examples/marble.texl|256x256"
 )
 
 for study in "${studies[@]}"; do

@@ -563,3 +563,37 @@ fn render_stats_flag_prints_the_per_material_report() {
     assert!(has("bump: "), "{stderr}");
     assert!(has("non-finite samples: 0 NaN, 0 infinite"), "{stderr}");
 }
+
+/// A gradient program exists only for a material that bumps by AD, and
+/// `--stats` reports its size once the render has built it.
+#[test]
+fn a_gradient_program_exists_only_for_an_ad_bump() {
+    for (method, expect_gradient) in [("ad", true), ("fd", false)] {
+        let mut text = CAMERA_AND_LIGHT.to_string();
+        text.push_str(&format!(
+            "[materials.stone]\ntexture = {{ file = \"stone.texl\" }}\n\
+             bind = {{ diffuse = \"color\", bump = \"height\" }}\nbump_method = \"{method}\"\n\
+             [[objects]]\nshape = {{ type = \"sphere\", radius = 0.5 }}\nmaterial = \"stone\"\n"
+        ));
+        let stone = scene(&text);
+        let output = render_scene(&stone, &RenderOptions::default()).unwrap();
+        let stats = SceneStats::collect(&stone, &output.stats);
+        let texture = stone.materials[0].texture.as_ref().unwrap();
+        let program = program_stats(texture.as_ref());
+        assert_eq!(
+            program.gradient_instructions.is_some(),
+            expect_gradient,
+            "{method}: {program:?}"
+        );
+        if let Some(count) = program.gradient_instructions {
+            // Height and its three partials: more than nothing, and no
+            // more than a few times the plain program.
+            assert!(
+                count > 0 && count < 8 * program.instructions,
+                "{count} vs {}",
+                program.instructions
+            );
+            assert_eq!(stats.bump.ad_fallback_batches, 0);
+        }
+    }
+}

@@ -344,3 +344,43 @@ fn a_texture_with_errors_is_an_input_error() {
     assert_eq!(output.status.code(), Some(1));
     assert!(!directory.join("report").exists());
 }
+
+/// Issue #7: `texl tradeoff` runs on every example scene. Each quick study
+/// must exit 0 and write a report whose spp table has a finite-PSNR row for
+/// every spp setting (so a scene the tool cannot render, or renders as
+/// NaN, fails here).
+#[test]
+fn a_quick_study_runs_on_every_example_scene() {
+    let examples = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
+    let mut scenes: Vec<PathBuf> = std::fs::read_dir(&examples)
+        .unwrap()
+        .map(|entry| entry.unwrap().path())
+        .filter(|path| path.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    scenes.sort();
+    assert!(scenes.len() >= 10, "found only {} scenes", scenes.len());
+    let directory = scratch_directory("tradeoff_every_example");
+    for scene in &scenes {
+        let stem = scene.file_stem().unwrap().to_string_lossy().into_owned();
+        let out = directory.join(&stem);
+        let output = run(texl()
+            .arg("tradeoff")
+            .arg("--scene")
+            .arg(scene)
+            .args(["--quick", "--knobs", "spp,mode", "--size", "48x36"])
+            .arg("-o")
+            .arg(&out));
+        assert!(output.status.success(), "{stem}: tradeoff failed");
+        let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+        let rows = knob_rows(&report, "spp").unwrap_or_else(|| panic!("{stem}: no spp table"));
+        assert!(rows.len() >= 2, "{stem}: {} spp rows", rows.len());
+        for row in &rows {
+            assert!(
+                row.psnr_db.is_finite() && row.psnr_db > 5.0 && row.rmse.is_finite(),
+                "{stem}: spp {} PSNR {}",
+                row.setting,
+                row.psnr_db
+            );
+        }
+    }
+}

@@ -468,7 +468,14 @@ impl SurfaceTexture for VmTexture {
             globals_read: globals_read(&lanes_read),
             footprint_slice: lanes_read[GlobalLane::Footprint.index()],
             uses_4d_noise: self.program.uses_4d_noise(),
-            gradient_instructions: None,
+            // The gradient programs this texture has built so far (one per
+            // AD-bumped output, built on the first `height_gradient`).
+            gradient_instructions: self
+                .gradient_programs
+                .iter()
+                .filter_map(|slot| slot.get().and_then(Option::as_ref))
+                .map(|gradient| gradient.program.counts().instructions)
+                .reduce(|a, b| a + b),
         })
     }
 
