@@ -1204,7 +1204,7 @@ impl DepthMap {
 /// the infinities are their own floor), so they are returned unchanged.
 #[inline]
 fn floor_exact(v: f32) -> f32 {
-    if !(v.abs() < 8_388_608.0) {
+    if v.is_nan() || v.abs() >= 8_388_608.0 {
         return v;
     }
     let truncated = v as i32 as f32;
@@ -1753,4 +1753,55 @@ pub(crate) fn shadow_map_needed(light: &Light, scene: &Scene, aspect: f32) -> bo
         }
     }
     false
+}
+
+#[cfg(test)]
+mod tests {
+    use super::floor_exact;
+
+    /// `floor_exact` must agree with libm's `floor` to the bit (the raster
+    /// images are unchanged by it only then): integers, halves, values just
+    /// below and above integers of either sign, the 2^23 boundary, the
+    /// infinities and NaN, and a sweep of film-sized coordinates.
+    #[test]
+    fn floor_exact_matches_std_floor_to_the_bit() {
+        let mut values = vec![
+            0.0f32,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            0.999_999_94,
+            -0.999_999_94,
+            1.000_000_1,
+            -1.000_000_1,
+            8_388_607.5,
+            -8_388_607.5,
+            8_388_608.0,
+            -8_388_608.0,
+            1.0e20,
+            -1.0e20,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::MIN_POSITIVE,
+            -f32::MIN_POSITIVE,
+        ];
+        for step in -40_000..40_000 {
+            values.push(step as f32 * 0.037_5 + 0.001);
+        }
+        for v in values {
+            let expected = v.floor();
+            let got = floor_exact(v);
+            // -0.0 and 0.0 are one value for every use here (a texel index,
+            // a float base subtracted from a coordinate), so compare by value
+            // for zeros and by bits otherwise.
+            if expected == 0.0 {
+                assert_eq!(got, 0.0, "floor_exact({v}) = {got}");
+            } else {
+                assert_eq!(got.to_bits(), expected.to_bits(), "floor_exact({v})");
+            }
+        }
+        assert!(floor_exact(f32::NAN).is_nan());
+    }
 }
