@@ -57,7 +57,7 @@ pub enum BumpMethodArg {
 /// `--quality`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum QualityPresetArg {
-    /// Fast previews: 4 spp, finite-difference bump (≈ 3.5× faster than
+    /// Fast previews: 4 spp, finite-difference bump (3.2–3.9× faster than
     /// good; docs/TRADEOFFS.md).
     Draft,
     /// 16 spp with the language's defaults.

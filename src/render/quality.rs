@@ -178,12 +178,12 @@ impl QualityPreset {
     /// 256-spp f64 reference):
     ///
     /// - draft: 4 spp, otherwise the defaults, finite-difference bump:
-    ///   ≈ 3.5× faster than good, 6 dB below it. A 4-octave cap was
+    ///   3.2–3.9× faster than good, 4–9 dB below it. A 4-octave cap was
     ///   measured here and dropped: it cost 2–4 dB more and saved no
     ///   measurable time (the VM's band-limited turbulence already skips
     ///   the octaves the footprint cannot show).
     /// - good: 16 spp, the language's defaults: ≈ ¼ of best's time,
-    ///   6–9 dB below it, SSIM ≥ 0.989.
+    ///   6.5–9 dB below it, SSIM ≥ 0.989.
     /// - best: 64 spp, f64 textures, AD bump, mip-mapped images. f64 and AD
     ///   cost ≤ 5 % of the render on the examples; they remove the
     ///   texture's own f32 rounding and the FD step error, which matters
