@@ -36,7 +36,7 @@ use super::basis::NoiseBasis;
 use super::fractal::{
     FractalParams, OctavePlan, full_plan, octave_plan, reduce_integer_coordinate,
 };
-use super::lattice::{lattice_cell, perm};
+use super::lattice::{corner_hashes4, lattice_cell, perm};
 use super::real::Real;
 
 /// A forward-mode dual number: `value` and its partials with respect to
@@ -234,20 +234,7 @@ fn gradient_noise4_dual<R: Real>(x: R, y: R, z: R, t: R, quintic: bool) -> Dual<
     let fade_t = fade_dual::<R, 4>(t, 3, quintic);
     let one = R::ONE;
     let (x1, y1, z1, t1) = (x - one, y - one, z - one, t - one);
-    let a = perm(cell_x) + cell_y;
-    let b = perm(cell_x + 1) + cell_y;
-    let aa = perm(a) + cell_z;
-    let ab = perm(a + 1) + cell_z;
-    let ba = perm(b) + cell_z;
-    let bb = perm(b + 1) + cell_z;
-    let aaa = perm(aa) + cell_t;
-    let aab = perm(aa + 1) + cell_t;
-    let aba = perm(ab) + cell_t;
-    let abb = perm(ab + 1) + cell_t;
-    let baa = perm(ba) + cell_t;
-    let bab = perm(ba + 1) + cell_t;
-    let bba = perm(bb) + cell_t;
-    let bbb = perm(bb + 1) + cell_t;
+    let [aaa, aab, aba, abb, baa, bab, bba, bbb] = corner_hashes4(cell_x, cell_y, cell_z, cell_t);
     let slice = |t_off: R, dt: u32| {
         lerp(
             fade_z,

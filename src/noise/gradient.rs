@@ -1,7 +1,7 @@
 //! Gradient noise: Perlin's 2002 improved noise in 3D (bit-for-bit the Java
 //! reference), its 4D extension, and the cheaper cubic-fade variant.
 
-use super::lattice::{lattice_cell, perm};
+use super::lattice::{corner_hashes4, lattice_cell, perm};
 use super::real::Real;
 
 /// Perlin's quintic fade `6t^5 - 15t^4 + 10t^3`, in the reference's exact
@@ -145,20 +145,7 @@ fn gradient_noise4_with_fade<R: Real>(x: R, y: R, z: R, t: R, fade: impl Fn(R) -
     let (x1, y1, z1, t1) = (x - one, y - one, z - one, t - one);
     // Hash the 16 corners by the reference's chained scheme, one level
     // deeper: corner (i,j,k,l) = P[P[P[P[X+i] + Y+j] + Z+k] + T+l].
-    let a = perm(cell_x) + cell_y;
-    let b = perm(cell_x + 1) + cell_y;
-    let aa = perm(a) + cell_z;
-    let ab = perm(a + 1) + cell_z;
-    let ba = perm(b) + cell_z;
-    let bb = perm(b + 1) + cell_z;
-    let aaa = perm(aa) + cell_t;
-    let aab = perm(aa + 1) + cell_t;
-    let aba = perm(ab) + cell_t;
-    let abb = perm(ab + 1) + cell_t;
-    let baa = perm(ba) + cell_t;
-    let bab = perm(ba + 1) + cell_t;
-    let bba = perm(bb) + cell_t;
-    let bbb = perm(bb + 1) + cell_t;
+    let [aaa, aab, aba, abb, baa, bab, bba, bbb] = corner_hashes4(cell_x, cell_y, cell_z, cell_t);
     // Interpolate along x, then y, then z, then t (the reference's order).
     let slice = |t_off: R, dt: u32| {
         lerp(

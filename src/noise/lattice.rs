@@ -43,6 +43,31 @@ pub(crate) fn perm(index: u32) -> u32 {
     PERM[(index & 511) as usize]
 }
 
+/// The hashes of a 4D cell's corners along x, y and z, one level short of
+/// t: `h = P[P[P[X+i] + Y+j] + Z+k] + T` for (i, j, k) in the order aaa,
+/// aab, aba, abb, baa, bab, bba, bbb (a = 0, b = 1 per axis, x first), so
+/// corner (i, j, k, l) hashes to `P[h + l]` — the reference's chained
+/// scheme one level deeper (shared by the value and the gradient kernels).
+#[inline(always)]
+pub(crate) fn corner_hashes4(cell_x: u32, cell_y: u32, cell_z: u32, cell_t: u32) -> [u32; 8] {
+    let a = perm(cell_x) + cell_y;
+    let b = perm(cell_x + 1) + cell_y;
+    let aa = perm(a) + cell_z;
+    let ab = perm(a + 1) + cell_z;
+    let ba = perm(b) + cell_z;
+    let bb = perm(b + 1) + cell_z;
+    [
+        perm(aa) + cell_t,
+        perm(aa + 1) + cell_t,
+        perm(ab) + cell_t,
+        perm(ab + 1) + cell_t,
+        perm(ba) + cell_t,
+        perm(ba + 1) + cell_t,
+        perm(bb) + cell_t,
+        perm(bb + 1) + cell_t,
+    ]
+}
+
 /// Splits a coordinate into its lattice index `floor(x) mod 256` and the
 /// offset `x - floor(x)` inside the cell, as the reference does.
 ///
