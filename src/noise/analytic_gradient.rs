@@ -448,29 +448,26 @@ pub fn basis_noise4_with_gradient<R: Real>(
 }
 
 /// The fractal sum of `fractal.rs` on duals: the value is bit-identical to
-/// `fractal3`'s, the gradient is `Σ term_i'`, with the footprint (in the
-/// plan) held constant.
+/// `fractal3`'s / `fractal4`'s, the gradient is `Σ term_i'`, with the
+/// footprint (in the plan) held constant. `noise_at(freq)` is the basis
+/// noise at the octave's scaled point with its gradient there; the chain
+/// rule through `q = freq · p` multiplies that gradient by `freq`.
 #[inline(always)]
-fn fractal3_with_gradient<R: Real>(
-    p: [R; 3],
+fn fractal_with_gradient<R: Real, const N: usize>(
     plan: OctavePlan<R>,
     params: &FractalParams,
     absolute: bool,
-) -> (R, [R; 3]) {
+    mean_abs: R,
+    noise_at: impl Fn(R) -> (R, [R; N]),
+) -> (R, [R; N]) {
     let lacunarity = R::from_f64(params.lacunarity);
     let gain = R::from_f64(params.gain);
-    let mean_abs = R::from_f64(params.basis.mean_abs());
-    // `reduce_integer_coordinate` subtracts a multiple of 256: slope 1.
-    let p = p.map(reduce_integer_coordinate);
-    let mut sum = Dual::<R, 3>::constant(R::ZERO);
+    let mut sum = Dual::<R, N>::constant(R::ZERO);
     let mut freq = R::ONE;
     let mut amp = R::ONE;
     for octave in 0..params.max_octaves {
-        let needed = super::fractal::octave_needed(octave, &plan);
-        let value = if needed {
-            let (value, gradient) =
-                basis_noise3_with_gradient(params.basis, p[0] * freq, p[1] * freq, p[2] * freq);
-            // Chain rule through q = freq · p.
+        let value = if super::fractal::octave_needed(octave, &plan) {
+            let (value, gradient) = noise_at(freq);
             Dual {
                 value,
                 partials: gradient.map(|g| g * freq),
@@ -487,7 +484,23 @@ fn fractal3_with_gradient<R: Real>(
     (sum.value, sum.partials)
 }
 
-/// 4D fractal sum on duals (time scaled by `L^i` like the other axes).
+/// The 3D fractal sum on duals.
+#[inline(always)]
+fn fractal3_with_gradient<R: Real>(
+    p: [R; 3],
+    plan: OctavePlan<R>,
+    params: &FractalParams,
+    absolute: bool,
+) -> (R, [R; 3]) {
+    // `reduce_integer_coordinate` subtracts a multiple of 256: slope 1.
+    let p = p.map(reduce_integer_coordinate);
+    let mean_abs = R::from_f64(params.basis.mean_abs());
+    fractal_with_gradient(plan, params, absolute, mean_abs, |freq| {
+        basis_noise3_with_gradient(params.basis, p[0] * freq, p[1] * freq, p[2] * freq)
+    })
+}
+
+/// The 4D fractal sum on duals (time scaled by `L^i` like the other axes).
 #[inline(always)]
 fn fractal4_with_gradient<R: Real>(
     p: [R; 3],
@@ -496,37 +509,18 @@ fn fractal4_with_gradient<R: Real>(
     params: &FractalParams,
     absolute: bool,
 ) -> (R, [R; 4]) {
-    let lacunarity = R::from_f64(params.lacunarity);
-    let gain = R::from_f64(params.gain);
-    let mean_abs = R::from_f64(params.basis.mean_abs4());
     let p = p.map(reduce_integer_coordinate);
     let t = reduce_integer_coordinate(t);
-    let mut sum = Dual::<R, 4>::constant(R::ZERO);
-    let mut freq = R::ONE;
-    let mut amp = R::ONE;
-    for octave in 0..params.max_octaves {
-        let value = if super::fractal::octave_needed(octave, &plan) {
-            let (value, gradient) = basis_noise4_with_gradient(
-                params.basis,
-                p[0] * freq,
-                p[1] * freq,
-                p[2] * freq,
-                t * freq,
-            );
-            Dual {
-                value,
-                partials: gradient.map(|g| g * freq),
-            }
-        } else {
-            Dual::constant(R::ZERO)
-        };
-        sum = sum.add(octave_term_dual(
-            octave, &plan, amp, value, absolute, mean_abs,
-        ));
-        freq *= lacunarity;
-        amp *= gain;
-    }
-    (sum.value, sum.partials)
+    let mean_abs = R::from_f64(params.basis.mean_abs4());
+    fractal_with_gradient(plan, params, absolute, mean_abs, |freq| {
+        basis_noise4_with_gradient(
+            params.basis,
+            p[0] * freq,
+            p[1] * freq,
+            p[2] * freq,
+            t * freq,
+        )
+    })
 }
 
 /// `fractal::octave_term` on duals (same branches, same value bits).
