@@ -730,20 +730,26 @@ impl BandWorkspace {
             hits_by_material: vec![Vec::new(); scene.materials.len()],
             batch: ShadingBatch::with_capacity(SHADING_BATCH_SIZE),
             interactions: Vec::with_capacity(SHADING_BATCH_SIZE),
-            outputs_per_material: scene
-                .materials
-                .iter()
-                .map(|material| {
-                    material
-                        .texture
-                        .as_ref()
-                        .map(|texture| TextureOutputs::new(texture.outputs(), SHADING_BATCH_SIZE))
-                })
-                .collect(),
+            outputs_per_material: texture_outputs_per_material(scene),
             bump_scratch: super::bump::BumpScratch::default(),
             bumped_normals: Vec::with_capacity(SHADING_BATCH_SIZE),
         }
     }
+}
+
+/// One batch's output buffers per material (`None` for an untextured
+/// one), for a band workspace of either integrator.
+pub(crate) fn texture_outputs_per_material(scene: &Scene) -> Vec<Option<TextureOutputs>> {
+    scene
+        .materials
+        .iter()
+        .map(|material| {
+            material
+                .texture
+                .as_ref()
+                .map(|texture| TextureOutputs::new(texture.outputs(), SHADING_BATCH_SIZE))
+        })
+        .collect()
 }
 
 /// Fills `samples` with the band's camera samples, pixel-major then

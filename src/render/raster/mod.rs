@@ -42,15 +42,18 @@
 //! opacity (a partly opaque surface is shaded as the tracer shades its
 //! first hit, and nothing behind it is seen).
 
-use super::film::{Image, SampleRng, stratified_offset};
+use super::film::{Image, SampleRng};
+use super::bump::BumpScratch;
 use super::light::LightSample;
 use super::mesh::MeshHit;
 use super::shading::{SHADING_BATCH_SIZE, ShadingBatch, TextureOutputs};
+use super::scene::Scene;
 use super::shape::Shape;
 use super::stats::ShadowMapStats;
 use super::trace::{
     BAND_ROWS, BandResult, CameraSample, FootprintSource, Interaction, RenderStats, TraceContext,
-    direct_lighting, interaction_from_surface, modulated_inputs, resolve_film, splat_band,
+    band_camera_samples, direct_lighting, interaction_from_surface, modulated_inputs,
+    resolve_film, splat_band, texture_outputs_per_material,
 };
 use glam::{Vec2, Vec3, Vec3A};
 
@@ -141,15 +144,18 @@ pub(crate) fn render_raster(
     };
     let bands: Vec<BandResult> = (0..band_count)
         .into_par_iter()
-        .map(|band_index| {
-            let first_row = band_index as u32 * BAND_ROWS;
-            let last_row = (first_row + BAND_ROWS).min(context.height);
-            let band = raster.render_band(first_row, last_row, &bins[band_index]);
-            if let Some(progress) = progress {
-                progress(last_row - first_row);
-            }
-            band
-        })
+        .map_init(
+            || RasterWorkspace::new(scene),
+            |workspace, band_index| {
+                let first_row = band_index as u32 * BAND_ROWS;
+                let last_row = (first_row + BAND_ROWS).min(context.height);
+                let band = raster.render_band(workspace, first_row, last_row, &bins[band_index]);
+                if let Some(progress) = progress {
+                    progress(last_row - first_row);
+                }
+                band
+            },
+        )
         .collect();
     let (image, mut stats) = resolve_film(context, bands);
     stats.shadow_maps = shadow_map_stats;
@@ -167,33 +173,74 @@ struct RasterScene<'a, 'b> {
 /// No triangle covers the sample.
 const EMPTY: u32 = u32::MAX;
 
+/// The buffers one band needs, kept by a worker thread from band to band
+/// (rayon's `map_init`, as the tracer's `BandWorkspace`), so rendering a
+/// band allocates nothing once the first band has sized them.
+struct RasterWorkspace {
+    samples: Vec<CameraSample>,
+    /// The z-buffer: the nearest 1/w per camera sample and its screen
+    /// triangle (`EMPTY` where none covers it).
+    nearness: Vec<f32>,
+    visible_triangle: Vec<u32>,
+    /// Visible sample indices, one list per material, in sample order: a
+    /// stable grouping by material (a counting sort).
+    samples_by_material: Vec<Vec<u32>>,
+    batch: ShadingBatch,
+    interactions: Vec<Interaction>,
+    outputs_per_material: Vec<Option<TextureOutputs>>,
+    bump_scratch: BumpScratch,
+    bumped_normals: Vec<Vec3>,
+}
+
+impl RasterWorkspace {
+    fn new(scene: &Scene) -> Self {
+        Self {
+            samples: Vec::new(),
+            nearness: Vec::new(),
+            visible_triangle: Vec::new(),
+            samples_by_material: vec![Vec::new(); scene.materials.len()],
+            batch: ShadingBatch::with_capacity(SHADING_BATCH_SIZE),
+            interactions: Vec::with_capacity(SHADING_BATCH_SIZE),
+            outputs_per_material: texture_outputs_per_material(scene),
+            bump_scratch: BumpScratch::default(),
+            bumped_normals: Vec::with_capacity(SHADING_BATCH_SIZE),
+        }
+    }
+}
+
 impl RasterScene<'_, '_> {
-    fn render_band(&self, first_row: u32, last_row: u32, bin: &[u32]) -> BandResult {
+    fn render_band(
+        &self,
+        workspace: &mut RasterWorkspace,
+        first_row: u32,
+        last_row: u32,
+        bin: &[u32],
+    ) -> BandResult {
         let context = self.context;
         let width = context.width;
         let spp = context.samples_per_pixel;
+        let RasterWorkspace {
+            samples,
+            nearness,
+            visible_triangle,
+            samples_by_material,
+            batch,
+            interactions,
+            outputs_per_material,
+            bump_scratch,
+            bumped_normals,
+        } = workspace;
 
-        // Camera samples, pixel-major then sample-minor, exactly as the tracer
-        // lays them out (same positions, same order, same splat).
-        let sample_count = ((last_row - first_row) * width * spp) as usize;
-        let mut samples = Vec::with_capacity(sample_count);
-        for pixel_y in first_row..last_row {
-            for pixel_x in 0..width {
-                for sample_in_pixel in 0..spp {
-                    let (offset_x, offset_y) =
-                        stratified_offset((context.seed, pixel_x, pixel_y), sample_in_pixel, spp);
-                    samples.push(CameraSample {
-                        film_x: pixel_x as f32 + offset_x,
-                        film_y: pixel_y as f32 + offset_y,
-                        radiance: glam::Vec3::ZERO,
-                    });
-                }
-            }
-        }
+        // Camera samples, pixel-major then sample-minor, exactly as the
+        // tracer lays them out (same positions, same order, same splat).
+        band_camera_samples(context, first_row, last_row, samples);
+        let sample_count = samples.len();
 
         // The z-buffer: nearest 1/w and its triangle, per camera sample.
-        let mut nearness = vec![0.0f32; sample_count];
-        let mut visible_triangle = vec![EMPTY; sample_count];
+        nearness.clear();
+        nearness.resize(sample_count, 0.0);
+        visible_triangle.clear();
+        visible_triangle.resize(sample_count, EMPTY);
         for &triangle_index in bin {
             let triangle = &self.screen_triangles[triangle_index as usize];
             let (min_x, max_x, min_y, max_y) = triangle.pixel_bounds(width, context.height);
@@ -223,46 +270,31 @@ impl RasterScene<'_, '_> {
             }
         }
 
-        // Visible samples grouped by material (stable: sample order inside a
-        // material, so the result is deterministic).
+        // Visible samples grouped by material, in sample order inside a
+        // material, so the result is deterministic.
         let mut stats = RenderStats {
             camera_samples: sample_count as u64,
             ..RenderStats::default()
         };
-        let mut visible: Vec<(u32, u32)> = Vec::with_capacity(sample_count);
+        for list in samples_by_material.iter_mut() {
+            list.clear();
+        }
+        let scene = context.scene;
         for (index, &triangle_index) in visible_triangle.iter().enumerate() {
             if triangle_index == EMPTY {
-                samples[index].radiance = context.scene.settings.background;
+                samples[index].radiance = scene.settings.background;
             } else {
                 let object = self.screen_triangles[triangle_index as usize].object as usize;
-                let material = context.scene.objects[object].material_index as u32;
-                visible.push((material, index as u32));
+                samples_by_material[scene.objects[object].material_index].push(index as u32);
             }
         }
-        visible.sort_by_key(|&(material, _)| material);
 
-        let scene = context.scene;
-        let mut batch = ShadingBatch::with_capacity(SHADING_BATCH_SIZE);
-        let mut interactions: Vec<Interaction> = Vec::with_capacity(SHADING_BATCH_SIZE);
-        let mut bump_scratch = super::bump::BumpScratch::default();
-        let mut bumped_normals: Vec<Vec3> = Vec::with_capacity(SHADING_BATCH_SIZE);
-        let mut outputs_per_material: Vec<Option<TextureOutputs>> = scene
-            .materials
-            .iter()
-            .map(|material| {
-                material
-                    .texture
-                    .as_ref()
-                    .map(|texture| TextureOutputs::new(texture.outputs(), SHADING_BATCH_SIZE))
-            })
-            .collect();
-        for group in visible.chunk_by(|a, b| a.0 == b.0) {
-            let material_index = group[0].0 as usize;
+        for (material_index, group) in samples_by_material.iter().enumerate() {
             let material = &scene.materials[material_index];
             for chunk in group.chunks(SHADING_BATCH_SIZE) {
                 batch.clear();
                 interactions.clear();
-                for &(_, sample_index) in chunk {
+                for &sample_index in chunk {
                     let sample = &samples[sample_index as usize];
                     let triangle =
                         &self.screen_triangles[visible_triangle[sample_index as usize] as usize];
@@ -273,7 +305,7 @@ impl RasterScene<'_, '_> {
                 let outputs = match (&material.texture, &mut outputs_per_material[material_index]) {
                     (Some(texture), Some(outputs)) => {
                         outputs.resize(batch.len());
-                        texture.evaluate(&batch, outputs);
+                        texture.evaluate(batch, outputs);
                         stats.texture_batches += 1;
                         Some(&*outputs)
                     }
@@ -284,10 +316,10 @@ impl RasterScene<'_, '_> {
                 if super::bump::bump_material_batch(
                     &scene.objects,
                     material,
-                    &batch,
+                    batch,
                     outputs,
-                    &mut bump_scratch,
-                    &mut bumped_normals,
+                    bump_scratch,
+                    bumped_normals,
                     &mut stats.bump,
                 ) {
                     for (interaction, &normal) in interactions.iter_mut().zip(bumped_normals.iter())
@@ -295,7 +327,7 @@ impl RasterScene<'_, '_> {
                         interaction.sample.n_world = normal;
                     }
                 }
-                for (lane, &(_, sample_index)) in chunk.iter().enumerate() {
+                for (lane, &sample_index) in chunk.iter().enumerate() {
                     let interaction = &interactions[lane];
                     let inputs = modulated_inputs(material, outputs, lane);
                     let p: Vec3A = interaction.sample.p_world.into();
@@ -358,7 +390,7 @@ impl RasterScene<'_, '_> {
                 }
             }
         }
-        splat_band(context, first_row, last_row, &mut samples, stats)
+        splat_band(context, first_row, last_row, samples, stats)
     }
 
     /// The shading sample at film point (x, y) on a visible screen triangle,
