@@ -42,18 +42,18 @@
 //! opacity (a partly opaque surface is shaded as the tracer shades its
 //! first hit, and nothing behind it is seen).
 
-use super::film::{Image, SampleRng};
 use super::bump::BumpScratch;
+use super::film::{Image, SampleRng};
 use super::light::LightSample;
 use super::mesh::MeshHit;
-use super::shading::{SHADING_BATCH_SIZE, ShadingBatch, TextureOutputs};
 use super::scene::Scene;
+use super::shading::{SHADING_BATCH_SIZE, ShadingBatch, TextureOutputs};
 use super::shape::Shape;
 use super::stats::ShadowMapStats;
 use super::trace::{
     BAND_ROWS, BandResult, CameraSample, FootprintSource, Interaction, RenderStats, TraceContext,
-    band_camera_samples, direct_lighting, interaction_from_surface, modulated_inputs,
-    resolve_film, splat_band, texture_outputs_per_material,
+    band_camera_samples, direct_lighting, interaction_from_surface, modulated_inputs, resolve_film,
+    splat_band, texture_outputs_per_material,
 };
 use glam::{Vec2, Vec3, Vec3A};
 
@@ -65,7 +65,7 @@ mod view;
 use shadow_map::ShadowMap;
 pub(crate) use shadow_needed::shadow_map_needed;
 use tessellate::RasterMesh;
-use view::{ScreenTriangle, View, camera_triangles, floor_exact};
+use view::{CameraTriangle, View, camera_triangles};
 
 /// Side of every shadow Z-buffer (each cube face, and the orthographic map).
 /// 1024² keeps a 512-pixel image's shadow edges to about a pixel for the
@@ -126,7 +126,7 @@ pub(crate) fn render_raster(
     let band_count = context.height.div_ceil(BAND_ROWS) as usize;
     let mut bins: Vec<Vec<u32>> = vec![Vec::new(); band_count];
     for (triangle_index, triangle) in screen_triangles.iter().enumerate() {
-        let (_, _, min_y, max_y) = triangle.pixel_bounds(context.width, context.height);
+        let (_, _, min_y, max_y) = triangle.screen.pixel_bounds(context.width, context.height);
         if min_y > max_y {
             continue;
         }
@@ -167,7 +167,7 @@ struct RasterScene<'a, 'b> {
     camera_view: View,
     meshes: Vec<RasterMesh>,
     shadow_maps: Vec<ShadowMap>,
-    screen_triangles: Vec<ScreenTriangle>,
+    screen_triangles: Vec<CameraTriangle>,
 }
 
 /// No triangle covers the sample.
@@ -242,7 +242,7 @@ impl RasterScene<'_, '_> {
         visible_triangle.clear();
         visible_triangle.resize(sample_count, EMPTY);
         for &triangle_index in bin {
-            let triangle = &self.screen_triangles[triangle_index as usize];
+            let triangle = &self.screen_triangles[triangle_index as usize].screen;
             let (min_x, max_x, min_y, max_y) = triangle.pixel_bounds(width, context.height);
             let row_start = (min_y as u32).max(first_row);
             let row_end = (max_y as u32).min(last_row - 1);
@@ -284,7 +284,7 @@ impl RasterScene<'_, '_> {
             if triangle_index == EMPTY {
                 samples[index].radiance = scene.settings.background;
             } else {
-                let object = self.screen_triangles[triangle_index as usize].object as usize;
+                let object = self.screen_triangles[triangle_index as usize].screen.object as usize;
                 samples_by_material[scene.objects[object].material_index].push(index as u32);
             }
         }
@@ -395,66 +395,49 @@ impl RasterScene<'_, '_> {
 
     /// The shading sample at film point (x, y) on a visible screen triangle,
     /// with derivatives from its 2×2 pixel quad.
-    fn interaction(&self, triangle: &ScreenTriangle, film_x: f32, film_y: f32) -> Interaction {
-        let object_index = triangle.object as usize;
+    fn interaction(&self, triangle: &CameraTriangle, film_x: f32, film_y: f32) -> Interaction {
+        let object_index = triangle.screen.object as usize;
         let object = &self.context.scene.objects[object_index];
         let mesh = &self.meshes[object_index];
-        let triangle_index = triangle.triangle as usize;
+        let triangle_index = triangle.screen.triangle as usize;
         let part = mesh.parts[triangle_index];
-        // Only a sample on a degenerate edge has no barycentrics: use the centroid.
-        let sample_barycentric = triangle.barycentric_at(film_x, film_y);
-        let barycentric = sample_barycentric.unwrap_or(Vec3::splat(1.0 / 3.0));
+        // Only a sample on a degenerate edge has no barycentrics: use the
+        // centroid, with no footprint.
+        let sample = triangle.screen.barycentric_at(film_x, film_y);
+        let barycentric = sample.map_or(Vec3::splat(1.0 / 3.0), |(barycentric, _)| barycentric);
         let local = mesh.surface(object, triangle_index, barycentric);
 
-        // The 2×2 quad this pixel belongs to, evaluated at this sample's own
-        // sub-pixel offset: column pair (x0, x0 + 1), row pair (y0, y0 + 1).
-        // The neighbours interpolate the triangle's corner positions and uvs
-        // (what a GPU quad differences), not the exact surface.
-        let pixel_x = floor_exact(film_x);
-        let pixel_y = floor_exact(film_y);
-        let quad_x = pixel_x - (pixel_x as i64 & 1) as f32;
-        let quad_y = pixel_y - (pixel_y as i64 & 1) as f32;
-        let (offset_x, offset_y) = (film_x - pixel_x, film_y - pixel_y);
+        // The 2×2 quad this pixel belongs to, at this sample's own sub-pixel
+        // offset: the other pixel of its column pair is one to the right
+        // from an even column, one to the left from an odd one (film
+        // coordinates are non-negative, so truncation is the floor); rows
+        // likewise. The differences interpolate the triangle's corner
+        // positions and uvs (what a GPU quad differences), not the exact
+        // surface.
+        let partner = Vec2::new(
+            if film_x as u32 & 1 == 0 { 1.0 } else { -1.0 },
+            if film_y as u32 & 1 == 0 { 1.0 } else { -1.0 },
+        );
         let scale = self.context.differential_scale;
-        let attributes_at = |x: f32, y: f32| {
-            triangle
-                .barycentric_at(x, y)
-                .map(|barycentric| mesh.point_and_uv(triangle_index, barycentric))
+        let difference = |barycentric_difference: Option<Vec3>| {
+            barycentric_difference
+                .map(|db| {
+                    // Linear in the barycentrics, so this is the difference
+                    // of the interpolated points and uvs.
+                    let (dp, duv) = mesh.point_and_uv(triangle_index, db);
+                    (dp * scale, duv * scale)
+                })
+                .filter(|(dp, duv)| dp.is_finite() && duv.is_finite())
+                .unwrap_or((Vec3A::ZERO, Vec2::ZERO))
         };
-        // One member of each pair is the sample itself: `film − pixel` is
-        // exact (Sterbenz: film ∈ [pixel, 2 pixel] for pixel ≥ 1), so
-        // `pixel + offset` is `film` to the bit and its attributes are the
-        // sample's own, computed once here instead of twice more.
-        let sample_attributes =
-            sample_barycentric.map(|barycentric| mesh.point_and_uv(triangle_index, barycentric));
-        let difference = |a: Option<(Vec3A, Vec2)>, b: Option<(Vec3A, Vec2)>| match (a, b) {
-            (Some((p_a, uv_a)), Some((p_b, uv_b))) => {
-                let dp = (p_b - p_a) * scale;
-                let duv = (uv_b - uv_a) * scale;
-                if dp.is_finite() && duv.is_finite() {
-                    (dp, duv)
-                } else {
-                    (Vec3A::ZERO, Vec2::ZERO)
-                }
+        let [db_dx, db_dy] = match sample {
+            Some((barycentric, inverse_w)) => {
+                triangle.quad_barycentric_differences(barycentric, inverse_w, partner)
             }
-            _ => (Vec3A::ZERO, Vec2::ZERO),
+            None => [None, None],
         };
-        let (dpdx_object, duvdx) = if quad_x == pixel_x {
-            difference(
-                sample_attributes,
-                attributes_at(quad_x + 1.0 + offset_x, film_y),
-            )
-        } else {
-            difference(attributes_at(quad_x + offset_x, film_y), sample_attributes)
-        };
-        let (dpdy_object, duvdy) = if quad_y == pixel_y {
-            difference(
-                sample_attributes,
-                attributes_at(film_x, quad_y + 1.0 + offset_y),
-            )
-        } else {
-            difference(attributes_at(film_x, quad_y + offset_y), sample_attributes)
-        };
+        let (dpdx_object, duvdx) = difference(db_dx);
+        let (dpdy_object, duvdy) = difference(db_dy);
         let p_world = object.world_from_object.transform_point3a(local.p);
         let mesh_hit = matches!(object.shape, Shape::Mesh(_)).then(|| MeshHit {
             t: 0.0,

@@ -187,8 +187,9 @@ impl ScreenTriangle {
     }
 
     /// Perspective-correct barycentrics of the unclipped triangle at any
-    /// film point, inside or (for quad neighbours) outside the triangle.
-    pub(super) fn barycentric_at(&self, x: f32, y: f32) -> Option<Vec3> {
+    /// film point, inside or outside the triangle, and 1/w there; `None`
+    /// where 1/w ≤ 0 (behind the eye).
+    pub(super) fn barycentric_at(&self, x: f32, y: f32) -> Option<(Vec3, f32)> {
         let dx = x - self.x0;
         let dy = y - self.y0;
         let l1 = self.dl1.x * dx + self.dl1.y * dy;
@@ -201,7 +202,7 @@ impl ScreenTriangle {
         let over_w = self.barycentric_over_w[0] * weights.x
             + self.barycentric_over_w[1] * weights.y
             + self.barycentric_over_w[2] * weights.z;
-        Some(over_w / inverse_w)
+        Some((over_w / inverse_w, inverse_w))
     }
 
     /// The pixel columns (inclusive, within min_x..=max_x) whose part of the
@@ -262,8 +263,76 @@ impl ScreenTriangle {
     }
 }
 
+/// A screen triangle of the camera pass, with the screen-space gradients
+/// its samples' 2×2-quad differences need.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct CameraTriangle {
+    pub(super) screen: ScreenTriangle,
+    /// ∂/∂x and ∂/∂y of the unclipped barycentrics over w, and of 1/w: both
+    /// are affine in screen space (Watt §8.1.1), so these are constants.
+    barycentric_over_w_gradient: [Vec3; 2],
+    inverse_w_gradient: Vec2,
+}
+
+impl CameraTriangle {
+    fn new(screen: ScreenTriangle) -> CameraTriangle {
+        // b/w = c0 λ0 + c1 λ1 + c2 λ2 with λ0 = 1 − λ1 − λ2, so its gradient
+        // is (c1 − c0) ∇λ1 + (c2 − c0) ∇λ2; likewise for 1/w.
+        let [c0, c1, c2] = screen.barycentric_over_w;
+        let q = screen.inverse_w;
+        let (dl1, dl2) = (screen.dl1, screen.dl2);
+        CameraTriangle {
+            screen,
+            barycentric_over_w_gradient: [
+                (c1 - c0) * dl1.x + (c2 - c0) * dl2.x,
+                (c1 - c0) * dl1.y + (c2 - c0) * dl2.y,
+            ],
+            inverse_w_gradient: (q.y - q.x) * dl1 + (q.z - q.x) * dl2,
+        }
+    }
+
+    /// The changes of the perspective-correct barycentrics across a
+    /// sample's 2×2 pixel quad, along its column pair and its row pair, at
+    /// the sample's own sub-pixel offset (a GPU's quad derivatives).
+    /// `partner` is the direction of the other pixel of each pair: +1 from
+    /// a quad's left column (top row), −1 from its right column (bottom
+    /// row). `barycentric` and `inverse_w` are the sample's own.
+    ///
+    /// Closed form, exact in real arithmetic: b = N/D with N = b/w and
+    /// D = 1/w affine in screen space, so one pixel along x they are
+    /// N ± N_x and D ± D_x, and
+    /// b(x + 1) − b(x) = (N_x − b D_x) / D(x + 1) and
+    /// b(x) − b(x − 1) = (N_x − b D_x) / D(x − 1):
+    /// one division per axis instead of the partner's own barycentrics.
+    /// `None` for an axis whose partner lies behind the eye (D ≤ 0 there).
+    pub(super) fn quad_barycentric_differences(
+        &self,
+        barycentric: Vec3,
+        inverse_w: f32,
+        partner: Vec2,
+    ) -> [Option<Vec3>; 2] {
+        let along = |over_w_gradient: Vec3, inverse_w_gradient: f32, partner: f32| {
+            let partner_inverse_w = inverse_w + partner * inverse_w_gradient;
+            (partner_inverse_w > 0.0 && partner_inverse_w.is_finite())
+                .then(|| (over_w_gradient - barycentric * inverse_w_gradient) / partner_inverse_w)
+        };
+        [
+            along(
+                self.barycentric_over_w_gradient[0],
+                self.inverse_w_gradient.x,
+                partner.x,
+            ),
+            along(
+                self.barycentric_over_w_gradient[1],
+                self.inverse_w_gradient.y,
+                partner.y,
+            ),
+        ]
+    }
+}
+
 /// Every object's triangles, clipped and projected for the camera.
-pub(super) fn camera_triangles(view: &View, meshes: &[RasterMesh]) -> Vec<ScreenTriangle> {
+pub(super) fn camera_triangles(view: &View, meshes: &[RasterMesh]) -> Vec<CameraTriangle> {
     let mut triangles = Vec::new();
     let mut polygon = Vec::new();
     for (object_index, mesh) in meshes.iter().enumerate() {
@@ -278,7 +347,7 @@ pub(super) fn camera_triangles(view: &View, meshes: &[RasterMesh]) -> Vec<Screen
                 };
                 let xs = film.map(|f| f.0);
                 let ys = film.map(|f| f.1);
-                triangles.push(ScreenTriangle {
+                triangles.push(CameraTriangle::new(ScreenTriangle {
                     x0,
                     y0,
                     dl1,
@@ -289,7 +358,7 @@ pub(super) fn camera_triangles(view: &View, meshes: &[RasterMesh]) -> Vec<Screen
                     barycentric_over_w: fan_corners.map(|v| v.barycentric / v.w),
                     object: object_index as u32,
                     triangle: triangle_index as u32,
-                });
+                }));
             }
         }
     }
@@ -316,7 +385,115 @@ pub(super) fn floor_exact(v: f32) -> f32 {
 
 #[cfg(test)]
 mod tests {
-    use super::floor_exact;
+    use super::{CameraTriangle, ScreenTriangle, floor_exact};
+    use glam::{Vec2, Vec3};
+
+    /// A clipped-looking screen triangle: corners at film points with
+    /// different depths and general (not unit) unclipped barycentrics.
+    fn perspective_triangle(film: [(f32, f32); 3], w: [f32; 3]) -> CameraTriangle {
+        let (x0, y0, dl1, dl2) = ScreenTriangle::edge_setup(film).unwrap();
+        let barycentrics = [
+            Vec3::new(0.7, 0.2, 0.1),
+            Vec3::new(0.1, 0.8, 0.1),
+            Vec3::new(0.05, 0.15, 0.8),
+        ];
+        CameraTriangle::new(ScreenTriangle {
+            x0,
+            y0,
+            dl1,
+            dl2,
+            min: Vec2::ZERO,
+            max: Vec2::splat(64.0),
+            inverse_w: Vec3::from(w.map(|w| 1.0 / w)),
+            barycentric_over_w: [0, 1, 2].map(|i| barycentrics[i] / w[i]),
+            object: 0,
+            triangle: 0,
+        })
+    }
+
+    /// Perspective-correct barycentrics and 1/w at a film point, in f64
+    /// from the triangle's own (f32) set-up: the reference the closed form
+    /// is held to.
+    fn barycentric_f64(triangle: &ScreenTriangle, x: f64, y: f64) -> ([f64; 3], f64) {
+        let dx = x - triangle.x0 as f64;
+        let dy = y - triangle.y0 as f64;
+        let l1 = triangle.dl1.x as f64 * dx + triangle.dl1.y as f64 * dy;
+        let l2 = triangle.dl2.x as f64 * dx + triangle.dl2.y as f64 * dy;
+        let weights = [1.0 - l1 - l2, l1, l2];
+        let q = triangle.inverse_w.to_array();
+        let inverse_w: f64 = (0..3).map(|j| weights[j] * q[j] as f64).sum();
+        let barycentric = [0, 1, 2].map(|i| {
+            (0..3)
+                .map(|j| weights[j] * triangle.barycentric_over_w[j][i] as f64)
+                .sum::<f64>()
+                / inverse_w
+        });
+        (barycentric, inverse_w)
+    }
+
+    /// The closed-form quad differences are the differences of the
+    /// partner pixel's perspective-correct barycentrics (what the
+    /// rasterizer evaluated explicitly before) from either column and row
+    /// of a quad, inside the triangle and for partners outside it, to f32
+    /// rounding where the partner's 1/w is not itself lost to cancellation;
+    /// a partner behind the eye gives none.
+    #[test]
+    fn quad_differences_match_the_partner_pixels_barycentrics() {
+        let triangles = [
+            perspective_triangle([(3.0, 2.0), (60.0, 9.0), (20.0, 55.0)], [1.0, 4.0, 9.0]),
+            perspective_triangle([(10.5, 40.25), (50.0, 3.0), (5.0, 7.5)], [30.0, 2.0, 0.5]),
+            perspective_triangle([(0.0, 0.0), (64.0, 1.0), (1.0, 64.0)], [2.0, 2.0, 2.0]),
+        ];
+        let mut compared = 0;
+        for triangle in &triangles {
+            let largest_inverse_w = triangle.screen.inverse_w.max_element() as f64;
+            for step in 0..400 {
+                let x = 1.0 + (step % 20) as f32 * 3.1 + 0.37;
+                let y = 1.0 + (step / 20) as f32 * 3.1 + 0.61;
+                let Some((barycentric, inverse_w)) = triangle.screen.barycentric_at(x, y) else {
+                    continue;
+                };
+                let partner = Vec2::new(
+                    if x as u32 & 1 == 0 { 1.0 } else { -1.0 },
+                    if y as u32 & 1 == 0 { 1.0 } else { -1.0 },
+                );
+                let differences =
+                    triangle.quad_barycentric_differences(barycentric, inverse_w, partner);
+                let (own, _) = barycentric_f64(&triangle.screen, x as f64, y as f64);
+                let partners = [
+                    (x as f64 + partner.x as f64, y as f64, partner.x as f64),
+                    (x as f64, y as f64 + partner.y as f64, partner.y as f64),
+                ];
+                for (got, (px, py, sign)) in differences.into_iter().zip(partners) {
+                    let (other, other_inverse_w) = barycentric_f64(&triangle.screen, px, py);
+                    if other_inverse_w <= 0.0 {
+                        assert!(got.is_none(), "at ({x}, {y}): {got:?} behind the eye");
+                        continue;
+                    }
+                    if other_inverse_w < 0.05 * largest_inverse_w {
+                        continue; // ill-conditioned in any f32 evaluation
+                    }
+                    let got = got.unwrap_or_else(|| panic!("at ({x}, {y}): no difference"));
+                    let expected = [0, 1, 2].map(|i| (other[i] - own[i]) * sign);
+                    let scale = expected.iter().fold(1e-2f64, |m, e| m.max(e.abs()));
+                    for i in 0..3 {
+                        assert!(
+                            (got[i] as f64 - expected[i]).abs() <= 1e-4 * scale,
+                            "at ({x}, {y}): {got} vs {expected:?}"
+                        );
+                    }
+                    compared += 1;
+                }
+            }
+        }
+        assert!(compared > 1000, "{compared}");
+        // A partner behind the eye: 1/w falls to zero one pixel away.
+        let steep = perspective_triangle([(0.0, 0.0), (1.0, 0.0), (0.0, 8.0)], [1.0, 1e9, 1.0]);
+        let (barycentric, inverse_w) = steep.screen.barycentric_at(0.9, 0.5).unwrap();
+        let [along_x, _] =
+            steep.quad_barycentric_differences(barycentric, inverse_w, Vec2::new(1.0, 1.0));
+        assert!(along_x.is_none(), "{along_x:?}");
+    }
 
     /// `floor_exact` must agree with libm's `floor` to the bit (the raster
     /// images are unchanged by it only then): integers, halves, values just
