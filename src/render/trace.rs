@@ -373,18 +373,28 @@ pub(crate) fn interaction_at(
     )
 }
 
+/// A shading sample and what the tracer's secondary rays also need of its
+/// frame.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct SurfaceSample {
+    pub sample: ShadingSample,
+    /// World-space change of P to the neighbouring sample in x and y.
+    pub dpdx: Vec3A,
+    pub dpdy: Vec3A,
+    /// True when the ray arrived on the outside of the surface.
+    pub front_face: bool,
+}
+
 /// The shading sample of a known surface point, shared by both integrators
 /// so that a texture sees the same P, N, I, uv and footprint whichever one
 /// found the point. `incident` need not be unit length.
-pub(crate) fn interaction_from_surface(
+pub(crate) fn shading_sample_from_surface(
     context: &TraceContext,
     object_index: usize,
-    part: ShapePart,
-    mesh_hit: Option<&super::mesh::MeshHit>,
     local: &LocalSurface,
     incident: Vec3A,
     footprint: FootprintSource,
-) -> Interaction {
+) -> SurfaceSample {
     let object = &context.scene.objects[object_index];
     let p_world = object.world_from_object.transform_point3a(local.p);
     let outward_normal = (object.normal_from_object * local.ng).normalize_or(Vec3A::Y);
@@ -444,23 +454,7 @@ pub(crate) fn interaction_from_surface(
             Vec2::ZERO,
         ),
     };
-    // dN/dx, dN/dy for the reflected and refracted differentials: the
-    // shape's analytic derivative, or on a smooth mesh the derivative of
-    // its interpolated vertex normals over the hit triangle.
-    let normal_differential = |dp_object: Vec3A| -> Vec3A {
-        match (&object.shape, mesh_hit) {
-            (super::shape::Shape::Mesh(mesh_shape), Some(hit)) => mesh_shape
-                .mesh
-                .shading_normal_differential(hit, dp_object.into())
-                .into(),
-            _ => object.shape.normal_differential(local.p, part, dp_object),
-        }
-    };
-    let to_world_normal = |dn_object: Vec3A| (object.normal_from_object * dn_object) * facing_sign;
-    let dndx = to_world_normal(normal_differential(dpdx_object));
-    let dndy = to_world_normal(normal_differential(dpdy_object));
-
-    Interaction {
+    SurfaceSample {
         sample: ShadingSample {
             p_object: local.p.into(),
             p_world: p_world.into(),
@@ -480,12 +474,55 @@ pub(crate) fn interaction_from_surface(
             centroid_object: object.centroid_object.into(),
             object_index: object_index as u32,
         },
+        dpdx,
+        dpdy,
+        front_face,
+    }
+}
+
+/// The tracer's interaction at a known surface point: the shared shading
+/// sample ([`shading_sample_from_surface`]) and what secondary rays need
+/// besides (dN/dx, dN/dy, the spawn offset).
+pub(crate) fn interaction_from_surface(
+    context: &TraceContext,
+    object_index: usize,
+    part: ShapePart,
+    mesh_hit: Option<&super::mesh::MeshHit>,
+    local: &LocalSurface,
+    incident: Vec3A,
+    footprint: FootprintSource,
+) -> Interaction {
+    let object = &context.scene.objects[object_index];
+    let SurfaceSample {
+        sample,
+        dpdx,
+        dpdy,
+        front_face,
+    } = shading_sample_from_surface(context, object_index, local, incident, footprint);
+    let facing_sign = if front_face { 1.0 } else { -1.0 };
+    // dN/dx, dN/dy for the reflected and refracted differentials: the
+    // shape's analytic derivative, or on a smooth mesh the derivative of
+    // its interpolated vertex normals over the hit triangle.
+    let normal_differential = |dp_object: Vec3A| -> Vec3A {
+        match (&object.shape, mesh_hit) {
+            (super::shape::Shape::Mesh(mesh_shape), Some(hit)) => mesh_shape
+                .mesh
+                .shading_normal_differential(hit, dp_object.into())
+                .into(),
+            _ => object.shape.normal_differential(local.p, part, dp_object),
+        }
+    };
+    let to_world_normal = |dn_object: Vec3A| (object.normal_from_object * dn_object) * facing_sign;
+    let dndx = to_world_normal(normal_differential(sample.dpdx_object.into()));
+    let dndy = to_world_normal(normal_differential(sample.dpdy_object.into()));
+    Interaction {
+        sample,
         dndx,
         dndy,
         dpdx,
         dpdy,
         front_face,
-        ray_offset: object.ray_offset(local.p, ng_world),
+        ray_offset: object.ray_offset(local.p, sample.ng_world.into()),
     }
 }
 

@@ -45,15 +45,13 @@
 use super::bump::BumpScratch;
 use super::film::{Image, SampleRng};
 use super::light::LightSample;
-use super::mesh::MeshHit;
 use super::scene::Scene;
-use super::shading::{SHADING_BATCH_SIZE, ShadingBatch, TextureOutputs};
-use super::shape::Shape;
+use super::shading::{SHADING_BATCH_SIZE, ShadingBatch, ShadingSample, TextureOutputs};
 use super::stats::ShadowMapStats;
 use super::trace::{
-    BAND_ROWS, BandResult, CameraSample, FootprintSource, Interaction, RenderStats, TraceContext,
-    band_camera_samples, direct_lighting, interaction_from_surface, modulated_inputs, resolve_film,
-    splat_band, texture_outputs_per_material,
+    BAND_ROWS, BandResult, CameraSample, FootprintSource, RenderStats, TraceContext,
+    band_camera_samples, direct_lighting, modulated_inputs, resolve_film,
+    shading_sample_from_surface, splat_band, texture_outputs_per_material,
 };
 use glam::{Vec2, Vec3, Vec3A};
 
@@ -65,7 +63,7 @@ mod view;
 use shadow_map::ShadowMap;
 pub(crate) use shadow_needed::shadow_map_needed;
 use tessellate::RasterMesh;
-use view::{CameraTriangle, View, camera_triangles};
+use view::{CameraTriangle, PixelCoverage, View, camera_triangles, weights_inside};
 
 /// Side of every shadow Z-buffer (each cube face, and the orthographic map).
 /// 1024² keeps a 512-pixel image's shadow edges to about a pixel for the
@@ -186,7 +184,6 @@ struct RasterWorkspace {
     /// stable grouping by material (a counting sort).
     samples_by_material: Vec<Vec<u32>>,
     batch: ShadingBatch,
-    interactions: Vec<Interaction>,
     outputs_per_material: Vec<Option<TextureOutputs>>,
     bump_scratch: BumpScratch,
     bumped_normals: Vec<Vec3>,
@@ -200,7 +197,6 @@ impl RasterWorkspace {
             visible_triangle: Vec::new(),
             samples_by_material: vec![Vec::new(); scene.materials.len()],
             batch: ShadingBatch::with_capacity(SHADING_BATCH_SIZE),
-            interactions: Vec::with_capacity(SHADING_BATCH_SIZE),
             outputs_per_material: texture_outputs_per_material(scene),
             bump_scratch: BumpScratch::default(),
             bumped_normals: Vec::with_capacity(SHADING_BATCH_SIZE),
@@ -225,7 +221,6 @@ impl RasterScene<'_, '_> {
             visible_triangle,
             samples_by_material,
             batch,
-            interactions,
             outputs_per_material,
             bump_scratch,
             bumped_normals,
@@ -242,7 +237,8 @@ impl RasterScene<'_, '_> {
         visible_triangle.clear();
         visible_triangle.resize(sample_count, EMPTY);
         for &triangle_index in bin {
-            let triangle = &self.screen_triangles[triangle_index as usize].screen;
+            let camera_triangle = &self.screen_triangles[triangle_index as usize];
+            let triangle = &camera_triangle.screen;
             let (min_x, max_x, min_y, max_y) = triangle.pixel_bounds(width, context.height);
             let row_start = (min_y as u32).max(first_row);
             let row_end = (max_y as u32).min(last_row - 1);
@@ -253,17 +249,28 @@ impl RasterScene<'_, '_> {
                     continue;
                 };
                 for pixel_x in span_start..=span_end {
+                    // Most pixels of a span are wholly inside or outside:
+                    // their samples need no inside tests (the same samples
+                    // pass as when each is tested).
+                    let coverage = camera_triangle.pixel_coverage(pixel_x as f32, pixel_y as f32);
+                    if coverage == PixelCoverage::Outside {
+                        continue;
+                    }
                     let base = (((pixel_y - first_row) * width + pixel_x) * spp) as usize;
-                    for index in base..base + spp as usize {
-                        let sample = &samples[index];
-                        let Some(weights) = triangle.screen_weights(sample.film_x, sample.film_y)
-                        else {
+                    let pixel = base..base + spp as usize;
+                    let pixel_samples = samples[pixel.clone()]
+                        .iter()
+                        .zip(&mut nearness[pixel.clone()])
+                        .zip(&mut visible_triangle[pixel]);
+                    for ((sample, nearest), visible) in pixel_samples {
+                        let weights = triangle.weights_at(sample.film_x, sample.film_y);
+                        if coverage == PixelCoverage::Partial && !weights_inside(weights) {
                             continue;
-                        };
+                        }
                         let inverse_w = triangle.inverse_w.dot(weights);
-                        if inverse_w > nearness[index] {
-                            nearness[index] = inverse_w;
-                            visible_triangle[index] = triangle_index;
+                        if inverse_w > *nearest {
+                            *nearest = inverse_w;
+                            *visible = triangle_index;
                         }
                     }
                 }
@@ -293,14 +300,11 @@ impl RasterScene<'_, '_> {
             let material = &scene.materials[material_index];
             for chunk in group.chunks(SHADING_BATCH_SIZE) {
                 batch.clear();
-                interactions.clear();
                 for &sample_index in chunk {
                     let sample = &samples[sample_index as usize];
                     let triangle =
                         &self.screen_triangles[visible_triangle[sample_index as usize] as usize];
-                    let interaction = self.interaction(triangle, sample.film_x, sample.film_y);
-                    batch.push(&interaction.sample);
-                    interactions.push(interaction);
+                    batch.push(&self.shading_sample(triangle, sample.film_x, sample.film_y));
                 }
                 let outputs = match (&material.texture, &mut outputs_per_material[material_index]) {
                     (Some(texture), Some(outputs)) => {
@@ -313,7 +317,7 @@ impl RasterScene<'_, '_> {
                 };
                 // Bump (Watt §8.4): the tracer's bump stage, so both
                 // integrators shade the same perturbed normals.
-                if super::bump::bump_material_batch(
+                let shading_normals = if super::bump::bump_material_batch(
                     &scene.objects,
                     material,
                     batch,
@@ -322,18 +326,16 @@ impl RasterScene<'_, '_> {
                     bumped_normals,
                     &mut stats.bump,
                 ) {
-                    for (interaction, &normal) in interactions.iter_mut().zip(bumped_normals.iter())
-                    {
-                        interaction.sample.n_world = normal;
-                    }
-                }
+                    &bumped_normals[..]
+                } else {
+                    &batch.n_world[..]
+                };
                 for (lane, &sample_index) in chunk.iter().enumerate() {
-                    let interaction = &interactions[lane];
                     let inputs = modulated_inputs(material, outputs, lane);
-                    let p: Vec3A = interaction.sample.p_world.into();
-                    let n: Vec3A = interaction.sample.n_world.into();
-                    let ng: Vec3A = interaction.sample.ng_world.into();
-                    let incident: Vec3A = interaction.sample.incident.into();
+                    let p: Vec3A = batch.p_world[lane].into();
+                    let n: Vec3A = shading_normals[lane].into();
+                    let ng: Vec3A = batch.ng_world[lane].into();
+                    let incident: Vec3A = batch.incident[lane].into();
                     let sample_in_pixel = sample_index % spp;
                     // The tracer's stream for a camera ray's first hit (path
                     // key 1, depth 0), so area-light samples agree too.
@@ -395,12 +397,11 @@ impl RasterScene<'_, '_> {
 
     /// The shading sample at film point (x, y) on a visible screen triangle,
     /// with derivatives from its 2×2 pixel quad.
-    fn interaction(&self, triangle: &CameraTriangle, film_x: f32, film_y: f32) -> Interaction {
+    fn shading_sample(&self, triangle: &CameraTriangle, film_x: f32, film_y: f32) -> ShadingSample {
         let object_index = triangle.screen.object as usize;
         let object = &self.context.scene.objects[object_index];
         let mesh = &self.meshes[object_index];
         let triangle_index = triangle.screen.triangle as usize;
-        let part = mesh.parts[triangle_index];
         // Only a sample on a degenerate edge has no barycentrics: use the
         // centroid, with no footprint.
         let sample = triangle.screen.barycentric_at(film_x, film_y);
@@ -439,17 +440,9 @@ impl RasterScene<'_, '_> {
         let (dpdx_object, duvdx) = difference(db_dx);
         let (dpdy_object, duvdy) = difference(db_dy);
         let p_world = object.world_from_object.transform_point3a(local.p);
-        let mesh_hit = matches!(object.shape, Shape::Mesh(_)).then(|| MeshHit {
-            t: 0.0,
-            triangle: triangle_index as u32,
-            b1: barycentric.y,
-            b2: barycentric.z,
-        });
-        interaction_from_surface(
+        shading_sample_from_surface(
             self.context,
             object_index,
-            part,
-            mesh_hit.as_ref(),
             &local,
             p_world - self.camera_view.origin,
             FootprintSource::ScreenDerivatives {
@@ -459,5 +452,6 @@ impl RasterScene<'_, '_> {
                 duvdy,
             },
         )
+        .sample
     }
 }

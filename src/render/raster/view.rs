@@ -175,15 +175,22 @@ impl ScreenTriangle {
         Some((x0, y0, dl1, dl2))
     }
 
-    /// Screen-space weights (λ0, λ1, λ2) at (x, y) when the point is inside.
+    /// Screen-space weights (λ0, λ1, λ2) at (x, y), inside or not.
     #[inline]
-    pub(super) fn screen_weights(&self, x: f32, y: f32) -> Option<Vec3> {
+    pub(super) fn weights_at(&self, x: f32, y: f32) -> Vec3 {
         let dx = x - self.x0;
         let dy = y - self.y0;
         let l1 = self.dl1.x * dx + self.dl1.y * dy;
         let l2 = self.dl2.x * dx + self.dl2.y * dy;
         let l0 = 1.0 - l1 - l2;
-        (l1 >= 0.0 && l2 >= 0.0 && l0 >= 0.0).then_some(Vec3::new(l0, l1, l2))
+        Vec3::new(l0, l1, l2)
+    }
+
+    /// Screen-space weights (λ0, λ1, λ2) at (x, y) when the point is inside.
+    #[inline]
+    pub(super) fn screen_weights(&self, x: f32, y: f32) -> Option<Vec3> {
+        let weights = self.weights_at(x, y);
+        weights_inside(weights).then_some(weights)
     }
 
     /// Perspective-correct barycentrics of the unclipped triangle at any
@@ -263,6 +270,26 @@ impl ScreenTriangle {
     }
 }
 
+/// The inside test of screen weights (λ0, λ1, λ2): all non-negative, so a
+/// sample on an edge belongs to both triangles that share it (the depth
+/// test picks one), and NaN is outside.
+#[inline]
+pub(super) fn weights_inside(weights: Vec3) -> bool {
+    weights.y >= 0.0 && weights.z >= 0.0 && weights.x >= 0.0
+}
+
+/// How much of a pixel a triangle covers, as far as its camera samples'
+/// inside tests can tell.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum PixelCoverage {
+    /// No sample in the pixel passes `screen_weights`.
+    Outside,
+    /// Every sample in the pixel passes `screen_weights`.
+    Inside,
+    /// Test each sample.
+    Partial,
+}
+
 /// A screen triangle of the camera pass, with the screen-space gradients
 /// its samples' 2×2-quad differences need.
 #[derive(Clone, Copy, Debug)]
@@ -272,6 +299,10 @@ pub(super) struct CameraTriangle {
     /// are affine in screen space (Watt §8.1.1), so these are constants.
     barycentric_over_w_gradient: [Vec3; 2],
     inverse_w_gradient: Vec2,
+    /// Per weight λ_i: how far its value at a pixel's centre, as
+    /// `weights_at` computes it, can be from its value at any sample of
+    /// that pixel as `screen_weights` computes it (see `pixel_coverage`).
+    coverage_margin: Vec3,
 }
 
 impl CameraTriangle {
@@ -288,6 +319,26 @@ impl CameraTriangle {
                 (c1 - c0) * dl1.y + (c2 - c0) * dl2.y,
             ],
             inverse_w_gradient: (q.y - q.x) * dl1 + (q.z - q.x) * dl2,
+            coverage_margin: coverage_margin(&screen),
+        }
+    }
+
+    /// Whether the triangle covers none, all or part of the samples of the
+    /// pixel whose top-left corner is (pixel_x, pixel_y), from its weights
+    /// at the pixel's centre: exactly what testing every sample with
+    /// `screen_weights` would find, for Outside and Inside, rounding
+    /// included (the margins bound it), so the pixel loop may skip the
+    /// tests and the image does not change.
+    #[inline]
+    pub(super) fn pixel_coverage(&self, pixel_x: f32, pixel_y: f32) -> PixelCoverage {
+        let centre = self.screen.weights_at(pixel_x + 0.5, pixel_y + 0.5);
+        if centre.cmplt(-self.coverage_margin).any() {
+            PixelCoverage::Outside
+        } else if centre.cmpge(self.coverage_margin).all() {
+            PixelCoverage::Inside
+        } else {
+            // Near an edge, or NaN anywhere.
+            PixelCoverage::Partial
         }
     }
 
@@ -329,6 +380,37 @@ impl CameraTriangle {
             ),
         ]
     }
+}
+
+/// The margins of [`CameraTriangle::pixel_coverage`]. For a weight λ with
+/// gradient g, the exact λ varies by at most h = (|g.x| + |g.y|) / 2
+/// between a pixel's centre and any point of the pixel, and `weights_at`
+/// evaluates λ1 = g.x (x − x0) + g.y (y − y0) to within
+/// 3u (|g.x| |x − x0| + |g.y| |y − y0|) (u = 2⁻²⁴; one rounding each for
+/// the difference, the product and the sum, no FMA), and
+/// λ0 = (1 − λ1) − λ2 to within the errors of λ1 and λ2 plus 2u (1 + |λ1| + |λ2|).
+/// Every pixel the loops visit lies within a pixel of the triangle's
+/// bounding box, which holds (x0, y0), so |x − x0| ≤ (max.x − min.x) + 1.
+/// A centre value at least h + 2E (E bounding the error at the centre and
+/// at the sample alike) therefore leaves every sample's computed λ ≥ 0, and
+/// one below −(h + 2E) leaves every sample's < 0. The bounds are taken
+/// with room to spare (4u, 8u) for the rounding of the bounds themselves.
+fn coverage_margin(screen: &ScreenTriangle) -> Vec3 {
+    let u = f32::EPSILON * 0.5;
+    let reach = screen.max - screen.min + Vec2::ONE;
+    let (g1, g2) = (screen.dl1.abs(), screen.dl2.abs());
+    let largest_1 = g1.dot(reach);
+    let largest_2 = g2.dot(reach);
+    let error_1 = 4.0 * u * largest_1;
+    let error_2 = 4.0 * u * largest_2;
+    let error_0 = error_1 + error_2 + 8.0 * u * (1.0 + largest_1 + largest_2);
+    let half_extent = |g: Vec2| 0.5 * (g.x + g.y) * (1.0 + 4.0 * u);
+    let g0 = (screen.dl1 + screen.dl2).abs() + 2.0 * u * (g1 + g2);
+    Vec3::new(
+        half_extent(g0) + 2.0 * error_0,
+        half_extent(g1) + 2.0 * error_1,
+        half_extent(g2) + 2.0 * error_2,
+    )
 }
 
 /// Every object's triangles, clipped and projected for the camera.
@@ -385,7 +467,7 @@ pub(super) fn floor_exact(v: f32) -> f32 {
 
 #[cfg(test)]
 mod tests {
-    use super::{CameraTriangle, ScreenTriangle, floor_exact};
+    use super::{CameraTriangle, PixelCoverage, ScreenTriangle, floor_exact};
     use glam::{Vec2, Vec3};
 
     /// A clipped-looking screen triangle: corners at film points with
@@ -409,6 +491,69 @@ mod tests {
             object: 0,
             triangle: 0,
         })
+    }
+
+    /// `pixel_coverage` agrees with testing every sample: in an Inside
+    /// pixel every point passes `screen_weights`, in an Outside one none
+    /// does, for triangles large and small, thin and far from the first
+    /// corner, at points across the pixel including its closed edges.
+    /// Most pixels of a large triangle are classified, not left Partial.
+    #[test]
+    fn pixel_coverage_agrees_with_every_sample_test() {
+        let triangles = [
+            perspective_triangle([(3.0, 2.0), (60.0, 9.0), (20.0, 55.0)], [1.0, 4.0, 9.0]),
+            perspective_triangle([(0.3, 0.1), (63.7, 30.2), (1.1, 63.9)], [1.0, 1.0, 1.0]),
+            // A sliver: nearly parallel long edges.
+            perspective_triangle([(0.5, 0.5), (63.5, 40.0), (63.5, 40.8)], [1.0, 1.0, 1.0]),
+            // Small, inside a few pixels.
+            perspective_triangle([(10.2, 10.7), (12.9, 11.1), (11.4, 13.6)], [2.0, 3.0, 4.0]),
+        ];
+        let offsets = [
+            0.0,
+            f32::EPSILON,
+            0.013,
+            0.25,
+            0.5,
+            0.731,
+            0.999,
+            1.0 - f32::EPSILON,
+            1.0,
+        ];
+        let (mut inside, mut outside, mut partial) = (0, 0, 0);
+        for triangle in &triangles {
+            for pixel_y in 0..64 {
+                for pixel_x in 0..64 {
+                    let (x, y) = (pixel_x as f32, pixel_y as f32);
+                    let coverage = triangle.pixel_coverage(x, y);
+                    match coverage {
+                        PixelCoverage::Inside => inside += 1,
+                        PixelCoverage::Outside => outside += 1,
+                        PixelCoverage::Partial => {
+                            partial += 1;
+                            continue;
+                        }
+                    }
+                    for &offset_y in &offsets {
+                        for &offset_x in &offsets {
+                            let passes = triangle
+                                .screen
+                                .screen_weights(x + offset_x, y + offset_y)
+                                .is_some();
+                            assert_eq!(
+                                passes,
+                                coverage == PixelCoverage::Inside,
+                                "{coverage:?} pixel ({pixel_x}, {pixel_y}) at +({offset_x}, {offset_y})"
+                            );
+                        }
+                    }
+                }
+            }
+        }
+        assert!(
+            inside > 2000 && outside > 6000,
+            "{inside} {outside} {partial}"
+        );
+        assert!(partial < inside + outside, "{inside} {outside} {partial}");
     }
 
     /// Perspective-correct barycentrics and 1/w at a film point, in f64
