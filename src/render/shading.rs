@@ -46,7 +46,7 @@ impl OutputDesc {
 /// (or the previous bounce) towards the surface. The differentials are
 /// per *sample spacing*: the camera's pixel differentials scaled by
 /// 1/sqrt(spp) as in pbrt's `ScaleDifferentials`.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct ShadingBatch {
     pub p_object: Vec<Vec3>,
     pub p_world: Vec<Vec3>,
@@ -151,6 +151,32 @@ impl ShadingBatch {
         self.footprint.push(sample.footprint);
         self.centroid_object.push(sample.centroid_object);
         self.object_index.push(sample.object_index);
+    }
+
+    /// Appends samples one array at a time: the same batch as pushing them
+    /// in order, without `push`'s capacity check per array per sample.
+    pub fn extend_from_samples(&mut self, samples: &[ShadingSample]) {
+        self.p_object.extend(samples.iter().map(|s| s.p_object));
+        self.p_world.extend(samples.iter().map(|s| s.p_world));
+        self.n_world.extend(samples.iter().map(|s| s.n_world));
+        self.n_object.extend(samples.iter().map(|s| s.n_object));
+        self.ng_world.extend(samples.iter().map(|s| s.ng_world));
+        self.incident.extend(samples.iter().map(|s| s.incident));
+        self.uv.extend(samples.iter().map(|s| s.uv));
+        self.dpdu.extend(samples.iter().map(|s| s.dpdu));
+        self.dpdv.extend(samples.iter().map(|s| s.dpdv));
+        self.dpdx_object
+            .extend(samples.iter().map(|s| s.dpdx_object));
+        self.dpdy_object
+            .extend(samples.iter().map(|s| s.dpdy_object));
+        self.duvdx.extend(samples.iter().map(|s| s.duvdx));
+        self.duvdy.extend(samples.iter().map(|s| s.duvdy));
+        self.time.extend(samples.iter().map(|s| s.time));
+        self.footprint.extend(samples.iter().map(|s| s.footprint));
+        self.centroid_object
+            .extend(samples.iter().map(|s| s.centroid_object));
+        self.object_index
+            .extend(samples.iter().map(|s| s.object_index));
     }
 }
 
@@ -406,6 +432,46 @@ impl SurfaceTexture for CheckerTexture {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `extend_from_samples` builds the batch `push` builds, every array in
+    /// step, after lanes already in the batch.
+    #[test]
+    fn extend_from_samples_matches_pushing_in_order() {
+        let sample = |i: u32| {
+            let f = i as f32;
+            let v = |k: f32| Vec3::new(f + k, f * 2.0 + k, f * 3.0 + k);
+            ShadingSample {
+                p_object: v(0.1),
+                p_world: v(0.2),
+                n_world: v(0.3),
+                n_object: v(0.4),
+                ng_world: v(0.5),
+                incident: v(0.6),
+                uv: Vec2::new(f, -f),
+                dpdu: v(0.7),
+                dpdv: v(0.8),
+                dpdx_object: v(0.9),
+                dpdy_object: v(1.0),
+                duvdx: Vec2::new(f + 0.5, f),
+                duvdy: Vec2::new(f, f + 0.5),
+                time: f * 0.25,
+                footprint: f * 0.125,
+                centroid_object: v(1.1),
+                object_index: i,
+            }
+        };
+        let samples: Vec<ShadingSample> = (1..6).map(sample).collect();
+        let mut pushed = ShadingBatch::with_capacity(2);
+        let mut extended = ShadingBatch::with_capacity(2);
+        pushed.push(&sample(0));
+        extended.push(&sample(0));
+        for s in &samples {
+            pushed.push(s);
+        }
+        extended.extend_from_samples(&samples);
+        assert_eq!(extended.len(), 6);
+        assert_eq!(extended, pushed);
+    }
 
     #[test]
     fn checker_parity_continues_across_zero() {

@@ -388,6 +388,7 @@ pub(crate) struct SurfaceSample {
 /// The shading sample of a known surface point, shared by both integrators
 /// so that a texture sees the same P, N, I, uv and footprint whichever one
 /// found the point. `incident` need not be unit length.
+#[inline(always)]
 pub(crate) fn shading_sample_from_surface(
     context: &TraceContext,
     object_index: usize,

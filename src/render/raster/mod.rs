@@ -183,6 +183,8 @@ struct RasterWorkspace {
     /// Visible sample indices, one list per material, in sample order: a
     /// stable grouping by material (a counting sort).
     samples_by_material: Vec<Vec<u32>>,
+    /// One batch's shading samples, before they are spread into `batch`.
+    chunk_samples: Vec<ShadingSample>,
     batch: ShadingBatch,
     outputs_per_material: Vec<Option<TextureOutputs>>,
     bump_scratch: BumpScratch,
@@ -196,6 +198,7 @@ impl RasterWorkspace {
             nearness: Vec::new(),
             visible_triangle: Vec::new(),
             samples_by_material: vec![Vec::new(); scene.materials.len()],
+            chunk_samples: Vec::with_capacity(SHADING_BATCH_SIZE),
             batch: ShadingBatch::with_capacity(SHADING_BATCH_SIZE),
             outputs_per_material: texture_outputs_per_material(scene),
             bump_scratch: BumpScratch::default(),
@@ -220,6 +223,7 @@ impl RasterScene<'_, '_> {
             nearness,
             visible_triangle,
             samples_by_material,
+            chunk_samples,
             batch,
             outputs_per_material,
             bump_scratch,
@@ -299,13 +303,15 @@ impl RasterScene<'_, '_> {
         for (material_index, group) in samples_by_material.iter().enumerate() {
             let material = &scene.materials[material_index];
             for chunk in group.chunks(SHADING_BATCH_SIZE) {
-                batch.clear();
-                for &sample_index in chunk {
+                chunk_samples.clear();
+                chunk_samples.extend(chunk.iter().map(|&sample_index| {
                     let sample = &samples[sample_index as usize];
                     let triangle =
                         &self.screen_triangles[visible_triangle[sample_index as usize] as usize];
-                    batch.push(&self.shading_sample(triangle, sample.film_x, sample.film_y));
-                }
+                    self.shading_sample(triangle, sample.film_x, sample.film_y)
+                }));
+                batch.clear();
+                batch.extend_from_samples(chunk_samples);
                 let outputs = match (&material.texture, &mut outputs_per_material[material_index]) {
                     (Some(texture), Some(outputs)) => {
                         outputs.resize(batch.len());
@@ -416,8 +422,8 @@ impl RasterScene<'_, '_> {
         // positions and uvs (what a GPU quad differences), not the exact
         // surface.
         let partner = Vec2::new(
-            if film_x as u32 & 1 == 0 { 1.0 } else { -1.0 },
-            if film_y as u32 & 1 == 0 { 1.0 } else { -1.0 },
+            if film_x as i32 & 1 == 0 { 1.0 } else { -1.0 },
+            if film_y as i32 & 1 == 0 { 1.0 } else { -1.0 },
         );
         let scale = self.context.differential_scale;
         let difference = |barycentric_difference: Option<Vec3>| {
