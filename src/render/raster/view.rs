@@ -98,9 +98,7 @@ impl View {
     pub(super) fn clip_triangle(&self, corners: [Vec3A; 3], out: &mut Vec<ClipVertex>) {
         out.clear();
         let barycentrics = [Vec3::X, Vec3::Y, Vec3::Z];
-        let mut polygon: Vec<ClipVertex> = (0..3)
-            .map(|i| self.clip_vertex(corners[i], barycentrics[i]))
-            .collect();
+        let vertices = [0, 1, 2].map(|i| self.clip_vertex(corners[i], barycentrics[i]));
         let near = if self.perspective {
             self.near
         } else {
@@ -113,6 +111,23 @@ impl View {
             &|v| GUARD_BAND * v.w - v.y,
             &|v| GUARD_BAND * v.w + v.y,
         ];
+        // The two common cases without clipping: a triangle inside every
+        // plane is kept as it is (as clipping leaves it, to the bit), and
+        // one wholly outside a plane has nothing inside (most triangles, for
+        // a cube face's view; clipping could at most leave a rounding-thin
+        // sliver along the plane).
+        let inside = vertices.map(|v| planes.map(|plane| plane(&v) >= 0.0));
+        if inside
+            .iter()
+            .all(|vertex| vertex.iter().all(|&inside| inside))
+        {
+            out.extend(vertices);
+            return;
+        }
+        if (0..planes.len()).any(|plane| inside.iter().all(|vertex| !vertex[plane])) {
+            return;
+        }
+        let mut polygon = vertices.to_vec();
         let mut next = Vec::with_capacity(8);
         for plane in planes {
             if polygon.is_empty() {
