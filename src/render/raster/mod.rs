@@ -216,7 +216,6 @@ impl RasterScene<'_, '_> {
         bin: &[u32],
     ) -> BandResult {
         let context = self.context;
-        let width = context.width;
         let spp = context.samples_per_pixel;
         let RasterWorkspace {
             samples,
@@ -236,50 +235,14 @@ impl RasterScene<'_, '_> {
         let sample_count = samples.len();
 
         // The z-buffer: nearest 1/w and its triangle, per camera sample.
-        nearness.clear();
-        nearness.resize(sample_count, 0.0);
-        visible_triangle.clear();
-        visible_triangle.resize(sample_count, EMPTY);
-        for &triangle_index in bin {
-            let camera_triangle = &self.screen_triangles[triangle_index as usize];
-            let triangle = &camera_triangle.screen;
-            let (min_x, max_x, min_y, max_y) = triangle.pixel_bounds(width, context.height);
-            let row_start = (min_y as u32).max(first_row);
-            let row_end = (max_y as u32).min(last_row - 1);
-            for pixel_y in row_start..=row_end {
-                let Some((span_start, span_end)) =
-                    triangle.row_span(pixel_y as f32, pixel_y as f32 + 1.0, min_x, max_x)
-                else {
-                    continue;
-                };
-                for pixel_x in span_start..=span_end {
-                    // Most pixels of a span are wholly inside or outside:
-                    // their samples need no inside tests (the same samples
-                    // pass as when each is tested).
-                    let coverage = camera_triangle.pixel_coverage(pixel_x as f32, pixel_y as f32);
-                    if coverage == PixelCoverage::Outside {
-                        continue;
-                    }
-                    let base = (((pixel_y - first_row) * width + pixel_x) * spp) as usize;
-                    let pixel = base..base + spp as usize;
-                    let pixel_samples = samples[pixel.clone()]
-                        .iter()
-                        .zip(&mut nearness[pixel.clone()])
-                        .zip(&mut visible_triangle[pixel]);
-                    for ((sample, nearest), visible) in pixel_samples {
-                        let weights = triangle.weights_at(sample.film_x, sample.film_y);
-                        if coverage == PixelCoverage::Partial && !weights_inside(weights) {
-                            continue;
-                        }
-                        let inverse_w = triangle.inverse_w.dot(weights);
-                        if inverse_w > *nearest {
-                            *nearest = inverse_w;
-                            *visible = triangle_index;
-                        }
-                    }
-                }
-            }
-        }
+        self.depth_test(
+            first_row,
+            last_row,
+            bin,
+            samples,
+            nearness,
+            visible_triangle,
+        );
 
         // Visible samples grouped by material, in sample order inside a
         // material, so the result is deterministic.
@@ -401,6 +364,67 @@ impl RasterScene<'_, '_> {
         splat_band(context, first_row, last_row, samples, stats)
     }
 
+    /// The z-buffer of one band: for each camera sample, the nearest 1/w
+    /// of the band's triangles that cover it and that triangle (`EMPTY`
+    /// where none does).
+    fn depth_test(
+        &self,
+        first_row: u32,
+        last_row: u32,
+        bin: &[u32],
+        samples: &[CameraSample],
+        nearness: &mut Vec<f32>,
+        visible_triangle: &mut Vec<u32>,
+    ) {
+        let width = self.context.width;
+        let spp = self.context.samples_per_pixel;
+        let sample_count = samples.len();
+        nearness.clear();
+        nearness.resize(sample_count, 0.0);
+        visible_triangle.clear();
+        visible_triangle.resize(sample_count, EMPTY);
+        for &triangle_index in bin {
+            let camera_triangle = &self.screen_triangles[triangle_index as usize];
+            let triangle = &camera_triangle.screen;
+            let (min_x, max_x, min_y, max_y) = triangle.pixel_bounds(width, self.context.height);
+            let row_start = (min_y as u32).max(first_row);
+            let row_end = (max_y as u32).min(last_row - 1);
+            for pixel_y in row_start..=row_end {
+                let Some((span_start, span_end)) =
+                    triangle.row_span(pixel_y as f32, pixel_y as f32 + 1.0, min_x, max_x)
+                else {
+                    continue;
+                };
+                for pixel_x in span_start..=span_end {
+                    // Most pixels of a span are wholly inside or outside:
+                    // their samples need no inside tests (the same samples
+                    // pass as when each is tested).
+                    let coverage = camera_triangle.pixel_coverage(pixel_x as f32, pixel_y as f32);
+                    if coverage == PixelCoverage::Outside {
+                        continue;
+                    }
+                    let base = (((pixel_y - first_row) * width + pixel_x) * spp) as usize;
+                    let pixel = base..base + spp as usize;
+                    let pixel_samples = samples[pixel.clone()]
+                        .iter()
+                        .zip(&mut nearness[pixel.clone()])
+                        .zip(&mut visible_triangle[pixel]);
+                    for ((sample, nearest), visible) in pixel_samples {
+                        let weights = triangle.weights_at(sample.film_x, sample.film_y);
+                        if coverage == PixelCoverage::Partial && !weights_inside(weights) {
+                            continue;
+                        }
+                        let inverse_w = triangle.inverse_w.dot(weights);
+                        if inverse_w > *nearest {
+                            *nearest = inverse_w;
+                            *visible = triangle_index;
+                        }
+                    }
+                }
+            }
+        }
+    }
+
     /// The shading sample at film point (x, y) on a visible screen triangle,
     /// with derivatives from its 2×2 pixel quad.
     fn shading_sample(&self, triangle: &CameraTriangle, film_x: f32, film_y: f32) -> ShadingSample {
@@ -408,12 +432,7 @@ impl RasterScene<'_, '_> {
         let object = &self.context.scene.objects[object_index];
         let mesh = &self.meshes[object_index];
         let triangle_index = triangle.screen.triangle as usize;
-        // Only a sample on a degenerate edge has no barycentrics: use the
-        // centroid, with no footprint.
-        let sample = triangle.screen.barycentric_at(film_x, film_y);
-        let barycentric = sample.map_or(Vec3::splat(1.0 / 3.0), |(barycentric, _)| barycentric);
-        let local = mesh.surface(object, triangle_index, barycentric);
-
+        let corners = mesh.corners(triangle_index);
         // The 2×2 quad this pixel belongs to, at this sample's own sub-pixel
         // offset: the other pixel of its column pair is one to the right
         // from an even column, one to the left from an odd one (film
@@ -425,24 +444,23 @@ impl RasterScene<'_, '_> {
             if film_x as i32 & 1 == 0 { 1.0 } else { -1.0 },
             if film_y as i32 & 1 == 0 { 1.0 } else { -1.0 },
         );
+        // Only a sample on a degenerate edge has no barycentrics: use the
+        // centroid, with no footprint.
+        let barycentrics = triangle.sample_barycentrics(film_x, film_y, partner);
+        let barycentric = barycentrics.map_or(Vec3A::splat(1.0 / 3.0), |b| b.barycentric);
+        let (point, _) = corners.point_and_uv(barycentric);
+        let local = mesh.surface(object, triangle_index, barycentric, point);
         let scale = self.context.differential_scale;
-        let difference = |barycentric_difference: Option<Vec3>| {
-            barycentric_difference
-                .map(|db| {
-                    // Linear in the barycentrics, so this is the difference
-                    // of the interpolated points and uvs.
-                    let (dp, duv) = mesh.point_and_uv(triangle_index, db);
-                    (dp * scale, duv * scale)
-                })
-                .filter(|(dp, duv)| dp.is_finite() && duv.is_finite())
-                .unwrap_or((Vec3A::ZERO, Vec2::ZERO))
-        };
-        let [db_dx, db_dy] = match sample {
-            Some((barycentric, inverse_w)) => {
-                triangle.quad_barycentric_differences(barycentric, inverse_w, partner)
+        let difference = |barycentric_difference: Vec3A| {
+            let (dp, duv) = corners.point_and_uv(barycentric_difference);
+            let (dp, duv) = (dp * scale, duv * scale);
+            if dp.is_finite() && duv.is_finite() {
+                (dp, duv)
+            } else {
+                (Vec3A::ZERO, Vec2::ZERO)
             }
-            None => [None, None],
         };
+        let [db_dx, db_dy] = barycentrics.map_or([Vec3A::ZERO; 2], |b| b.quad_differences);
         let (dpdx_object, duvdx) = difference(db_dx);
         let (dpdy_object, duvdy) = difference(db_dy);
         let p_world = object.world_from_object.transform_point3a(local.p);

@@ -219,23 +219,23 @@ impl RasterMesh {
         uvs
     }
 
-    /// The interpolated (tessellated, not projected) object-space point and
-    /// corner uv at barycentrics of a triangle.
-    pub(super) fn point_and_uv(&self, triangle: usize, barycentric: Vec3) -> (Vec3A, Vec2) {
-        let [a, b, c] = self.triangles[triangle].map(|i| self.positions_object[i as usize]);
-        let [uv_a, uv_b, uv_c] = self.corner_uvs[triangle];
-        (
-            a * barycentric.x + b * barycentric.y + c * barycentric.z,
-            uv_a * barycentric.x + uv_b * barycentric.y + uv_c * barycentric.z,
-        )
+    /// A triangle's corner positions (object space) and uvs.
+    #[inline]
+    pub(super) fn corners(&self, triangle: usize) -> TriangleCorners {
+        TriangleCorners {
+            positions: self.triangles[triangle].map(|i| self.positions_object[i as usize]),
+            uvs: self.corner_uvs[triangle],
+        }
     }
 
-    /// The local surface at barycentrics (b0, b1, b2) of a triangle.
+    /// The local surface at barycentrics (b0, b1, b2) of a triangle, whose
+    /// interpolated object-space point is `point`.
     pub(super) fn surface(
         &self,
         object: &SceneObject,
         triangle: usize,
-        barycentric: Vec3,
+        barycentric: Vec3A,
+        point: Vec3A,
     ) -> LocalSurface {
         if let Shape::Mesh(mesh_shape) = &object.shape {
             let surface = mesh_shape.mesh.surface_at(&MeshHit {
@@ -253,11 +253,32 @@ impl RasterMesh {
                 dpdv: surface.dpdv.into(),
             };
         }
-        let [a, b, c] = self.triangles[triangle].map(|i| self.positions_object[i as usize]);
-        let p = a * barycentric.x + b * barycentric.y + c * barycentric.z;
-        // The shape's own surface function projects p back onto the true
-        // surface (a sphere's radius, a cylinder's side) and parameterises it.
-        object.shape.surface_at(p, self.parts[triangle])
+        // The shape's own surface function projects the point back onto the
+        // true surface (a sphere's radius, a cylinder's side) and
+        // parameterises it.
+        object.shape.surface_at(point, self.parts[triangle])
+    }
+}
+
+/// A triangle's corners, for interpolating at barycentrics.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct TriangleCorners {
+    positions: [Vec3A; 3],
+    uvs: [Vec2; 3],
+}
+
+impl TriangleCorners {
+    /// The interpolated (tessellated, not projected) object-space point and
+    /// corner uv at barycentrics. Linear, so a difference of barycentrics
+    /// gives the difference of the points and uvs.
+    #[inline]
+    pub(super) fn point_and_uv(&self, barycentric: Vec3A) -> (Vec3A, Vec2) {
+        let [a, b, c] = self.positions;
+        let [uv_a, uv_b, uv_c] = self.uvs;
+        (
+            a * barycentric.x + b * barycentric.y + c * barycentric.z,
+            uv_a * barycentric.x + uv_b * barycentric.y + uv_c * barycentric.z,
+        )
     }
 }
 

@@ -2,7 +2,7 @@
 
 use super::super::camera::CameraDesc;
 use super::tessellate::RasterMesh;
-use glam::{Vec2, Vec3, Vec3A};
+use glam::{Vec2, Vec3, Vec3A, Vec4};
 
 /// The camera's near clipping distance, in scene units. 1/w depth keeps its
 /// precision however small this is; it only has to exclude w ≤ 0.
@@ -208,25 +208,6 @@ impl ScreenTriangle {
         weights_inside(weights).then_some(weights)
     }
 
-    /// Perspective-correct barycentrics of the unclipped triangle at any
-    /// film point, inside or outside the triangle, and 1/w there; `None`
-    /// where 1/w ≤ 0 (behind the eye).
-    pub(super) fn barycentric_at(&self, x: f32, y: f32) -> Option<(Vec3, f32)> {
-        let dx = x - self.x0;
-        let dy = y - self.y0;
-        let l1 = self.dl1.x * dx + self.dl1.y * dy;
-        let l2 = self.dl2.x * dx + self.dl2.y * dy;
-        let weights = Vec3::new(1.0 - l1 - l2, l1, l2);
-        let inverse_w = self.inverse_w.dot(weights);
-        if inverse_w <= 0.0 || !inverse_w.is_finite() {
-            return None;
-        }
-        let over_w = self.barycentric_over_w[0] * weights.x
-            + self.barycentric_over_w[1] * weights.y
-            + self.barycentric_over_w[2] * weights.z;
-        Some((over_w / inverse_w, inverse_w))
-    }
-
     /// The pixel columns (inclusive, within min_x..=max_x) whose part of the
     /// strip y_top ≤ y ≤ y_bottom can meet the triangle: each of the three
     /// half-planes λ_i ≥ 0 bounds x once y is free in the strip (a
@@ -305,35 +286,48 @@ pub(super) enum PixelCoverage {
     Partial,
 }
 
-/// A screen triangle of the camera pass, with the screen-space gradients
-/// its samples' 2×2-quad differences need.
+/// A screen triangle of the camera pass, with what its samples'
+/// perspective-correct barycentrics and 2×2-quad differences need.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct CameraTriangle {
     pub(super) screen: ScreenTriangle,
-    /// ∂/∂x and ∂/∂y of the unclipped barycentrics over w, and of 1/w: both
-    /// are affine in screen space (Watt §8.1.1), so these are constants.
-    barycentric_over_w_gradient: [Vec3; 2],
-    inverse_w_gradient: Vec2,
+    /// The unclipped barycentrics over w (xyz) and 1/w (w) at the first
+    /// corner's film point (x0, y0), then their ∂/∂x and ∂/∂y: both are
+    /// affine in screen space (Watt §8.1.1), so these give them anywhere.
+    homogeneous: [Vec4; 3],
+    /// (0, ∂(1/w)/∂x, ∂(1/w)/∂y, 0), for the partners' 1/w.
+    inverse_w_steps: Vec4,
     /// Per weight λ_i: how far its value at a pixel's centre, as
     /// `weights_at` computes it, can be from its value at any sample of
     /// that pixel as `screen_weights` computes it (see `pixel_coverage`).
     coverage_margin: Vec3,
 }
 
+/// A camera sample's perspective-correct barycentrics and their changes
+/// across its 2×2 pixel quad.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct SampleBarycentrics {
+    pub(super) barycentric: Vec3A,
+    /// Along the quad's column pair (x) and its row pair (y); zero where
+    /// the other pixel of the pair lies behind the eye.
+    pub(super) quad_differences: [Vec3A; 2],
+}
+
 impl CameraTriangle {
     fn new(screen: ScreenTriangle) -> CameraTriangle {
-        // b/w = c0 λ0 + c1 λ1 + c2 λ2 with λ0 = 1 − λ1 − λ2, so its gradient
-        // is (c1 − c0) ∇λ1 + (c2 − c0) ∇λ2; likewise for 1/w.
-        let [c0, c1, c2] = screen.barycentric_over_w;
-        let q = screen.inverse_w;
+        // (b/w, 1/w) = h0 λ0 + h1 λ1 + h2 λ2 with λ0 = 1 − λ1 − λ2: h0 at
+        // (x0, y0), where λ = (1, 0, 0), and gradient
+        // (h1 − h0) ∇λ1 + (h2 − h0) ∇λ2.
+        let q = screen.inverse_w.to_array();
+        let [h0, h1, h2] =
+            [0, 1, 2].map(|i| Vec3A::from(screen.barycentric_over_w[i]).extend(q[i]));
         let (dl1, dl2) = (screen.dl1, screen.dl2);
+        let along_x = (h1 - h0) * dl1.x + (h2 - h0) * dl2.x;
+        let along_y = (h1 - h0) * dl1.y + (h2 - h0) * dl2.y;
         CameraTriangle {
             screen,
-            barycentric_over_w_gradient: [
-                (c1 - c0) * dl1.x + (c2 - c0) * dl2.x,
-                (c1 - c0) * dl1.y + (c2 - c0) * dl2.y,
-            ],
-            inverse_w_gradient: (q.y - q.x) * dl1 + (q.z - q.x) * dl2,
+            homogeneous: [h0, along_x, along_y],
+            inverse_w_steps: Vec4::new(0.0, along_x.w, along_y.w, 0.0),
             coverage_margin: coverage_margin(&screen),
         }
     }
@@ -357,12 +351,13 @@ impl CameraTriangle {
         }
     }
 
-    /// The changes of the perspective-correct barycentrics across a
-    /// sample's 2×2 pixel quad, along its column pair and its row pair, at
-    /// the sample's own sub-pixel offset (a GPU's quad derivatives).
-    /// `partner` is the direction of the other pixel of each pair: +1 from
-    /// a quad's left column (top row), −1 from its right column (bottom
-    /// row). `barycentric` and `inverse_w` are the sample's own.
+    /// The perspective-correct barycentrics of the unclipped triangle at
+    /// the film point (x, y) of a sample, and their differences across the
+    /// sample's 2×2 pixel quad at its own sub-pixel offset (a GPU's quad
+    /// derivatives). `partner` is the direction of the other pixel of each
+    /// pair: +1 from a quad's left column (top row), −1 from its right
+    /// column (bottom row). `None` where 1/w ≤ 0 at the sample (only on a
+    /// degenerate edge).
     ///
     /// Closed form, exact in real arithmetic: b = N/D with N = b/w and
     /// D = 1/w affine in screen space, so one pixel along x they are
@@ -370,30 +365,41 @@ impl CameraTriangle {
     /// b(x + 1) − b(x) = (N_x − b D_x) / D(x + 1) and
     /// b(x) − b(x − 1) = (N_x − b D_x) / D(x − 1):
     /// one division per axis instead of the partner's own barycentrics.
-    /// `None` for an axis whose partner lies behind the eye (D ≤ 0 there).
-    pub(super) fn quad_barycentric_differences(
+    #[inline]
+    pub(super) fn sample_barycentrics(
         &self,
-        barycentric: Vec3,
-        inverse_w: f32,
+        x: f32,
+        y: f32,
         partner: Vec2,
-    ) -> [Option<Vec3>; 2] {
-        let along = |over_w_gradient: Vec3, inverse_w_gradient: f32, partner: f32| {
-            let partner_inverse_w = inverse_w + partner * inverse_w_gradient;
-            (partner_inverse_w > 0.0 && partner_inverse_w.is_finite())
-                .then(|| (over_w_gradient - barycentric * inverse_w_gradient) / partner_inverse_w)
+    ) -> Option<SampleBarycentrics> {
+        let [at_first_corner, along_x, along_y] = self.homogeneous;
+        let here =
+            at_first_corner + along_x * (x - self.screen.x0) + along_y * (y - self.screen.y0);
+        let inverse_w = here.w;
+        // 1/w at the sample and at its two partners, tested together
+        // (0 < 1/w < ∞; one vector compare, where the scalar form compiles
+        // to a float-class test per value).
+        let inverse_ws = Vec4::splat(inverse_w)
+            + Vec4::new(0.0, partner.x, partner.y, 0.0) * self.inverse_w_steps;
+        let valid = (inverse_ws.cmpgt(Vec4::ZERO) & inverse_ws.cmplt(Vec4::INFINITY)).bitmask();
+        if valid & 1 == 0 {
+            return None;
+        }
+        let barycentric = Vec3A::from_vec4(here) / inverse_w;
+        let difference = |gradient: Vec4, partner_inverse_w: f32, partner_valid: bool| {
+            if partner_valid {
+                (Vec3A::from_vec4(gradient) - barycentric * gradient.w) / partner_inverse_w
+            } else {
+                Vec3A::ZERO
+            }
         };
-        [
-            along(
-                self.barycentric_over_w_gradient[0],
-                self.inverse_w_gradient.x,
-                partner.x,
-            ),
-            along(
-                self.barycentric_over_w_gradient[1],
-                self.inverse_w_gradient.y,
-                partner.y,
-            ),
-        ]
+        Some(SampleBarycentrics {
+            barycentric,
+            quad_differences: [
+                difference(along_x, inverse_ws.y, valid & 2 != 0),
+                difference(along_y, inverse_ws.z, valid & 4 != 0),
+            ],
+        })
     }
 }
 
@@ -483,7 +489,7 @@ pub(super) fn floor_exact(v: f32) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::{CameraTriangle, PixelCoverage, ScreenTriangle, floor_exact};
-    use glam::{Vec2, Vec3};
+    use glam::{Vec2, Vec3, Vec3A};
 
     /// A clipped-looking screen triangle: corners at film points with
     /// different depths and general (not unit) unclipped barycentrics.
@@ -591,55 +597,67 @@ mod tests {
         (barycentric, inverse_w)
     }
 
-    /// The closed-form quad differences are the differences of the
-    /// partner pixel's perspective-correct barycentrics (what the
-    /// rasterizer evaluated explicitly before) from either column and row
-    /// of a quad, inside the triangle and for partners outside it, to f32
-    /// rounding where the partner's 1/w is not itself lost to cancellation;
-    /// a partner behind the eye gives none.
+    /// `sample_barycentrics` gives the sample's perspective-correct
+    /// barycentrics, and as its quad differences the differences of the
+    /// partner pixel's barycentrics (what the rasterizer evaluated
+    /// explicitly before), from either column and row of a quad, inside
+    /// the triangle and for partners outside it, to f32 rounding where the
+    /// partner's 1/w is not itself lost to cancellation; a partner behind
+    /// the eye gives a zero difference, a sample behind it none at all.
     #[test]
-    fn quad_differences_match_the_partner_pixels_barycentrics() {
+    fn sample_barycentrics_and_quad_differences_match_an_f64_evaluation() {
         let triangles = [
             perspective_triangle([(3.0, 2.0), (60.0, 9.0), (20.0, 55.0)], [1.0, 4.0, 9.0]),
             perspective_triangle([(10.5, 40.25), (50.0, 3.0), (5.0, 7.5)], [30.0, 2.0, 0.5]),
             perspective_triangle([(0.0, 0.0), (64.0, 1.0), (1.0, 64.0)], [2.0, 2.0, 2.0]),
         ];
+        let close = |got: f32, expected: f64, scale: f64| {
+            (got as f64 - expected).abs() <= 1e-4 * scale.max(1e-2)
+        };
         let mut compared = 0;
         for triangle in &triangles {
             let largest_inverse_w = triangle.screen.inverse_w.max_element() as f64;
             for step in 0..400 {
                 let x = 1.0 + (step % 20) as f32 * 3.1 + 0.37;
                 let y = 1.0 + (step / 20) as f32 * 3.1 + 0.61;
-                let Some((barycentric, inverse_w)) = triangle.screen.barycentric_at(x, y) else {
-                    continue;
-                };
                 let partner = Vec2::new(
                     if x as u32 & 1 == 0 { 1.0 } else { -1.0 },
                     if y as u32 & 1 == 0 { 1.0 } else { -1.0 },
                 );
-                let differences =
-                    triangle.quad_barycentric_differences(barycentric, inverse_w, partner);
-                let (own, _) = barycentric_f64(&triangle.screen, x as f64, y as f64);
+                let got = triangle.sample_barycentrics(x, y, partner);
+                let (own, own_inverse_w) = barycentric_f64(&triangle.screen, x as f64, y as f64);
+                if own_inverse_w < 0.05 * largest_inverse_w {
+                    // Behind the eye, or ill-conditioned in any f32 evaluation.
+                    assert!(own_inverse_w > 0.0 || got.is_none(), "at ({x}, {y})");
+                    continue;
+                }
+                let got = got.unwrap_or_else(|| panic!("at ({x}, {y}): no barycentrics"));
+                let own_scale = own.iter().fold(0.0f64, |m, e| m.max(e.abs()));
+                for i in 0..3 {
+                    assert!(
+                        close(got.barycentric[i], own[i], own_scale),
+                        "at ({x}, {y})"
+                    );
+                }
                 let partners = [
                     (x as f64 + partner.x as f64, y as f64, partner.x as f64),
                     (x as f64, y as f64 + partner.y as f64, partner.y as f64),
                 ];
-                for (got, (px, py, sign)) in differences.into_iter().zip(partners) {
+                for (difference, (px, py, sign)) in got.quad_differences.into_iter().zip(partners) {
                     let (other, other_inverse_w) = barycentric_f64(&triangle.screen, px, py);
                     if other_inverse_w <= 0.0 {
-                        assert!(got.is_none(), "at ({x}, {y}): {got:?} behind the eye");
+                        assert_eq!(difference, Vec3A::ZERO, "at ({x}, {y}): behind the eye");
                         continue;
                     }
                     if other_inverse_w < 0.05 * largest_inverse_w {
                         continue; // ill-conditioned in any f32 evaluation
                     }
-                    let got = got.unwrap_or_else(|| panic!("at ({x}, {y}): no difference"));
                     let expected = [0, 1, 2].map(|i| (other[i] - own[i]) * sign);
-                    let scale = expected.iter().fold(1e-2f64, |m, e| m.max(e.abs()));
+                    let scale = expected.iter().fold(0.0f64, |m, e| m.max(e.abs()));
                     for i in 0..3 {
                         assert!(
-                            (got[i] as f64 - expected[i]).abs() <= 1e-4 * scale,
-                            "at ({x}, {y}): {got} vs {expected:?}"
+                            close(difference[i], expected[i], scale),
+                            "at ({x}, {y}): {difference} vs {expected:?}"
                         );
                     }
                     compared += 1;
@@ -649,10 +667,11 @@ mod tests {
         assert!(compared > 1000, "{compared}");
         // A partner behind the eye: 1/w falls to zero one pixel away.
         let steep = perspective_triangle([(0.0, 0.0), (1.0, 0.0), (0.0, 8.0)], [1.0, 1e9, 1.0]);
-        let (barycentric, inverse_w) = steep.screen.barycentric_at(0.9, 0.5).unwrap();
-        let [along_x, _] =
-            steep.quad_barycentric_differences(barycentric, inverse_w, Vec2::new(1.0, 1.0));
-        assert!(along_x.is_none(), "{along_x:?}");
+        let sample = steep.sample_barycentrics(0.9, 0.5, Vec2::ONE).unwrap();
+        assert_eq!(sample.quad_differences[0], Vec3A::ZERO);
+        assert_ne!(sample.quad_differences[1], Vec3A::ZERO);
+        // A sample behind the eye has no barycentrics.
+        assert!(steep.sample_barycentrics(1.9, 0.5, Vec2::ONE).is_none());
     }
 
     /// `floor_exact` must agree with libm's `floor` to the bit (the raster
