@@ -153,30 +153,93 @@ impl ShadingBatch {
         self.object_index.push(sample.object_index);
     }
 
-    /// Appends samples one array at a time: the same batch as pushing them
-    /// in order, without `push`'s capacity check per array per sample.
-    pub fn extend_from_samples(&mut self, samples: &[ShadingSample]) {
-        self.p_object.extend(samples.iter().map(|s| s.p_object));
-        self.p_world.extend(samples.iter().map(|s| s.p_world));
-        self.n_world.extend(samples.iter().map(|s| s.n_world));
-        self.n_object.extend(samples.iter().map(|s| s.n_object));
-        self.ng_world.extend(samples.iter().map(|s| s.ng_world));
-        self.incident.extend(samples.iter().map(|s| s.incident));
-        self.uv.extend(samples.iter().map(|s| s.uv));
-        self.dpdu.extend(samples.iter().map(|s| s.dpdu));
-        self.dpdv.extend(samples.iter().map(|s| s.dpdv));
-        self.dpdx_object
-            .extend(samples.iter().map(|s| s.dpdx_object));
-        self.dpdy_object
-            .extend(samples.iter().map(|s| s.dpdy_object));
-        self.duvdx.extend(samples.iter().map(|s| s.duvdx));
-        self.duvdy.extend(samples.iter().map(|s| s.duvdy));
-        self.time.extend(samples.iter().map(|s| s.time));
-        self.footprint.extend(samples.iter().map(|s| s.footprint));
-        self.centroid_object
-            .extend(samples.iter().map(|s| s.centroid_object));
-        self.object_index
-            .extend(samples.iter().map(|s| s.object_index));
+    /// Sets every array to `len` lanes (new lanes zeroed) and returns them
+    /// for writing in place, lane by lane: a batch filled this way is the
+    /// batch pushing the same samples in order builds, without `push`'s
+    /// capacity check per array per sample.
+    pub fn lanes_mut(&mut self, len: usize) -> ShadingBatchLanes<'_> {
+        self.p_object.resize(len, Vec3::ZERO);
+        self.p_world.resize(len, Vec3::ZERO);
+        self.n_world.resize(len, Vec3::ZERO);
+        self.n_object.resize(len, Vec3::ZERO);
+        self.ng_world.resize(len, Vec3::ZERO);
+        self.incident.resize(len, Vec3::ZERO);
+        self.uv.resize(len, Vec2::ZERO);
+        self.dpdu.resize(len, Vec3::ZERO);
+        self.dpdv.resize(len, Vec3::ZERO);
+        self.dpdx_object.resize(len, Vec3::ZERO);
+        self.dpdy_object.resize(len, Vec3::ZERO);
+        self.duvdx.resize(len, Vec2::ZERO);
+        self.duvdy.resize(len, Vec2::ZERO);
+        self.time.resize(len, 0.0);
+        self.footprint.resize(len, 0.0);
+        self.centroid_object.resize(len, Vec3::ZERO);
+        self.object_index.resize(len, 0);
+        ShadingBatchLanes {
+            p_object: &mut self.p_object,
+            p_world: &mut self.p_world,
+            n_world: &mut self.n_world,
+            n_object: &mut self.n_object,
+            ng_world: &mut self.ng_world,
+            incident: &mut self.incident,
+            uv: &mut self.uv,
+            dpdu: &mut self.dpdu,
+            dpdv: &mut self.dpdv,
+            dpdx_object: &mut self.dpdx_object,
+            dpdy_object: &mut self.dpdy_object,
+            duvdx: &mut self.duvdx,
+            duvdy: &mut self.duvdy,
+            time: &mut self.time,
+            footprint: &mut self.footprint,
+            centroid_object: &mut self.centroid_object,
+            object_index: &mut self.object_index,
+        }
+    }
+}
+
+/// A [`ShadingBatch`]'s arrays, all of one length, for writing lanes in
+/// place ([`ShadingBatch::lanes_mut`]).
+pub struct ShadingBatchLanes<'a> {
+    p_object: &'a mut [Vec3],
+    p_world: &'a mut [Vec3],
+    n_world: &'a mut [Vec3],
+    n_object: &'a mut [Vec3],
+    ng_world: &'a mut [Vec3],
+    incident: &'a mut [Vec3],
+    uv: &'a mut [Vec2],
+    dpdu: &'a mut [Vec3],
+    dpdv: &'a mut [Vec3],
+    dpdx_object: &'a mut [Vec3],
+    dpdy_object: &'a mut [Vec3],
+    duvdx: &'a mut [Vec2],
+    duvdy: &'a mut [Vec2],
+    time: &'a mut [f32],
+    footprint: &'a mut [f32],
+    centroid_object: &'a mut [Vec3],
+    object_index: &'a mut [u32],
+}
+
+impl ShadingBatchLanes<'_> {
+    /// Overwrites lane `lane` of every array with `sample`.
+    #[inline]
+    pub fn set(&mut self, lane: usize, sample: &ShadingSample) {
+        self.p_object[lane] = sample.p_object;
+        self.p_world[lane] = sample.p_world;
+        self.n_world[lane] = sample.n_world;
+        self.n_object[lane] = sample.n_object;
+        self.ng_world[lane] = sample.ng_world;
+        self.incident[lane] = sample.incident;
+        self.uv[lane] = sample.uv;
+        self.dpdu[lane] = sample.dpdu;
+        self.dpdv[lane] = sample.dpdv;
+        self.dpdx_object[lane] = sample.dpdx_object;
+        self.dpdy_object[lane] = sample.dpdy_object;
+        self.duvdx[lane] = sample.duvdx;
+        self.duvdy[lane] = sample.duvdy;
+        self.time[lane] = sample.time;
+        self.footprint[lane] = sample.footprint;
+        self.centroid_object[lane] = sample.centroid_object;
+        self.object_index[lane] = sample.object_index;
     }
 }
 
@@ -433,10 +496,10 @@ impl SurfaceTexture for CheckerTexture {
 mod tests {
     use super::*;
 
-    /// `extend_from_samples` builds the batch `push` builds, every array in
-    /// step, after lanes already in the batch.
+    /// Writing lanes in place builds the batch `push` builds, every array
+    /// in step, whatever the batch held before (longer or shorter).
     #[test]
-    fn extend_from_samples_matches_pushing_in_order() {
+    fn lanes_written_in_place_match_pushing_in_order() {
         let sample = |i: u32| {
             let f = i as f32;
             let v = |k: f32| Vec3::new(f + k, f * 2.0 + k, f * 3.0 + k);
@@ -462,15 +525,21 @@ mod tests {
         };
         let samples: Vec<ShadingSample> = (1..6).map(sample).collect();
         let mut pushed = ShadingBatch::with_capacity(2);
-        let mut extended = ShadingBatch::with_capacity(2);
-        pushed.push(&sample(0));
-        extended.push(&sample(0));
         for s in &samples {
             pushed.push(s);
         }
-        extended.extend_from_samples(&samples);
-        assert_eq!(extended.len(), 6);
-        assert_eq!(extended, pushed);
+        for earlier_lanes in [0, 3, 9] {
+            let mut in_place = ShadingBatch::with_capacity(2);
+            for i in 0..earlier_lanes {
+                in_place.push(&sample(100 + i));
+            }
+            let mut lanes = in_place.lanes_mut(samples.len());
+            for (lane, s) in samples.iter().enumerate() {
+                lanes.set(lane, s);
+            }
+            assert_eq!(in_place.len(), samples.len());
+            assert_eq!(in_place, pushed, "after {earlier_lanes} lanes");
+        }
     }
 
     #[test]

@@ -183,8 +183,6 @@ struct RasterWorkspace {
     /// Visible sample indices, one list per material, in sample order: a
     /// stable grouping by material (a counting sort).
     samples_by_material: Vec<Vec<u32>>,
-    /// One batch's shading samples, before they are spread into `batch`.
-    chunk_samples: Vec<ShadingSample>,
     batch: ShadingBatch,
     outputs_per_material: Vec<Option<TextureOutputs>>,
     bump_scratch: BumpScratch,
@@ -198,7 +196,6 @@ impl RasterWorkspace {
             nearness: Vec::new(),
             visible_triangle: Vec::new(),
             samples_by_material: vec![Vec::new(); scene.materials.len()],
-            chunk_samples: Vec::with_capacity(SHADING_BATCH_SIZE),
             batch: ShadingBatch::with_capacity(SHADING_BATCH_SIZE),
             outputs_per_material: texture_outputs_per_material(scene),
             bump_scratch: BumpScratch::default(),
@@ -222,7 +219,6 @@ impl RasterScene<'_, '_> {
             nearness,
             visible_triangle,
             samples_by_material,
-            chunk_samples,
             batch,
             outputs_per_material,
             bump_scratch,
@@ -266,15 +262,16 @@ impl RasterScene<'_, '_> {
         for (material_index, group) in samples_by_material.iter().enumerate() {
             let material = &scene.materials[material_index];
             for chunk in group.chunks(SHADING_BATCH_SIZE) {
-                chunk_samples.clear();
-                chunk_samples.extend(chunk.iter().map(|&sample_index| {
+                let mut lanes = batch.lanes_mut(chunk.len());
+                for (lane, &sample_index) in chunk.iter().enumerate() {
                     let sample = &samples[sample_index as usize];
                     let triangle =
                         &self.screen_triangles[visible_triangle[sample_index as usize] as usize];
-                    self.shading_sample(triangle, sample.film_x, sample.film_y)
-                }));
-                batch.clear();
-                batch.extend_from_samples(chunk_samples);
+                    lanes.set(
+                        lane,
+                        &self.shading_sample(triangle, sample.film_x, sample.film_y),
+                    );
+                }
                 let outputs = match (&material.texture, &mut outputs_per_material[material_index]) {
                     (Some(texture), Some(outputs)) => {
                         outputs.resize(batch.len());
