@@ -187,23 +187,19 @@ fn footprint_extremes() {
 }
 
 #[test]
-fn octave_count_formula_matches_watt() {
-    // L = 2: n = −1 − log2 w; the first dropped octave is the smallest k
-    // with 1/2^(k+1) < w (Watt §8.7.2).
+fn octave_count_formula_matches_the_rule() {
+    // L = 2, K = 1: n = −log2 w. Octave k is summed in full while
+    // 2^k ≤ 1/(2w) (Nyquist of the sample spacing) and gone once
+    // 2^k ≥ 1/w (noise::fractal; chosen by tests/band_limit.rs's study).
     let params = FractalParams::default();
-    for (w, n) in [
-        (0.5, 0.0),
-        (0.25, 1.0),
-        (1.0 / 16.0, 3.0),
-        (1.0 / 512.0, 8.0),
-    ] {
+    for (w, n) in [(1.0, 0.0), (0.5, 1.0), (1.0 / 8.0, 3.0), (1.0 / 256.0, 8.0)] {
         assert_eq!(bandlimited_octave_count(w, &params), n, "w = {w}");
     }
-    // Degenerate lacunarity: keep all when w ≤ ½, drop all otherwise.
+    // Degenerate lacunarity: keep all when w ≤ K = 1, drop all otherwise.
     let flat = FractalParams {
         lacunarity: 1.0,
         ..params
     };
-    assert_eq!(bandlimited_octave_count(0.4, &flat), 8.0);
-    assert_eq!(bandlimited_octave_count(0.6, &flat), 0.0);
+    assert_eq!(bandlimited_octave_count(0.9, &flat), 8.0);
+    assert_eq!(bandlimited_octave_count(1.1, &flat), 0.0);
 }

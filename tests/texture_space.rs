@@ -12,7 +12,7 @@ use glam::{Affine3A, Quat, Vec2, Vec3, Vec3A};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use texl::render::bump::{BumpMethod, BumpScratch, BumpSettings, BumpStats, bump_batch_normals};
-use texl::render::shading::ShadingSample;
+use texl::render::shading::{ShadingSample, footprint_of_differentials};
 use texl::render::shape::{Ray, SceneObject};
 use texl::render::texl_texture::VmTextureCompiler;
 use texl::render::texture_space::{SurfaceSpace, TextureSpace, TextureSpaceSettings};
@@ -76,7 +76,7 @@ fn sample_on(
         dpdv: (object.world_from_object.matrix3 * local.dpdv).into(),
         dpdx_object,
         dpdy_object,
-        footprint: dpdx_object.length().max(dpdy_object.length()),
+        footprint: footprint_of_differentials(dpdx_object.into(), dpdy_object.into()),
         centroid_object: object.centroid_object.into(),
         object_index,
         ..Default::default()
@@ -336,9 +336,10 @@ fn footprint_and_differentials_scale_with_the_transform() {
         Vec3::new(5.0, 6.0, 7.0),
     ));
     assert!((turned.footprint[0] - 0.01).abs() < 1e-7);
-    // Stretching only z lengthens dP/dy (along z) past dP/dx.
+    // Stretching only z lengthens dP/dy (along z) to 0.025; the footprint
+    // is the mean of the two axes.
     let stretched = transformed_with(Affine3A::from_scale(Vec3::new(1.0, 1.0, 5.0)));
-    assert!((stretched.footprint[0] - 0.025).abs() < 1e-7);
+    assert!((stretched.footprint[0] - 0.0175).abs() < 1e-7);
     // Everything in world space passes through untouched.
     assert_eq!(stretched.p_world, vec![sample.p_world]);
     assert_eq!(stretched.incident, vec![sample.incident]);

@@ -10,17 +10,38 @@
 //! defaults every scale factor is an exact power of two and the sums are
 //! exactly Watt's `Σ |noise(2^i p)| / 2^i`.
 //!
-//! **Band-limiting.** For a footprint `w` (the sample's size in the same
-//! space as `p`), octave `i` has frequency `L^i`, and it is representable
-//! while `L^i ≤ 1/(2w)` (Nyquist). The continuous octave count is
-//! `n = log_L(1/(2w)) = (−1 − log2 w) / log2 L`, clamped to
-//! [0, max_octaves] — for L = 2, the first dropped octave is the smallest k
-//! with `1/2^(k+1) < w` (Watt §8.7.2). Octaves `i < ⌊n⌋` are summed in full;
-//! octave `⌊n⌋` is faded in with `s = smoothstep(0.3, 0.7, n − ⌊n⌋)` (pbrt's
-//! octave clamp), so the result is continuous in `w` and never pops; every
-//! later octave is replaced by its mean: `mean|noise|` for turbulence
-//! ([`NoiseBasis::mean_abs`]), 0 for fBm. Unlike pbrt, the faded octave does
-//! not also receive a full mean term: it is `g^k (mean + s (|N| − mean))`.
+//! **Band-limiting.** For a footprint `w` (the spacing of neighbouring
+//! samples in the same space as `p`), octave `i` has lattice frequency
+//! `L^i`. The continuous octave count is
+//! `n = log_L(K / w) = (log2 K − log2 w) / log2 L`, clamped to
+//! [0, max_octaves], with the cutoff `K` of [`BandLimitRule`]. Octaves
+//! `i < ⌊n⌋` are summed in full; octave `⌊n⌋` is faded in with
+//! `s = smoothstep(0, F, n − ⌊n⌋)` (the fade width `F`, in octaves), so the
+//! result is continuous in `w` and never pops; every later octave is
+//! replaced by its mean: `mean|noise|` for turbulence
+//! ([`NoiseBasis::mean_abs`]), 0 for fBm. The faded octave is
+//! `g^k (mean + s (|N| − mean))` (unlike pbrt, it does not also receive a
+//! full mean term).
+//!
+//! The rule ([`BandLimitRule::DEFAULT`]): `K = 1`, `F = 1`. For L = 2 an
+//! octave is summed in full while its lattice frequency is at most the
+//! Nyquist frequency of the sample spacing, `2^i ≤ 1/(2w)`, fades out over
+//! the next octave, and is gone once a lattice cell is a sample wide
+//! (`2^i ≥ 1/w`). Improved noise has its energy below about one cycle per
+//! lattice cell, peaking near half a cycle, so an octave at the Nyquist
+//! limit is still mostly resolved, and the pixel filter (not the sample
+//! spacing) decides how much of it a pixel keeps. The constants were
+//! chosen by measurement, the study in `tests/band_limit.rs`
+//! (`band_limit_rule_study`): against a many-sample reference on a receding
+//! plane and a facing one, for turbulence and fBm, at 1 and 4 spp. Watt's
+//! §8.7.2 rule, dropping octave k once `1/2^(k+1) < w` (`K = ½` with a
+//! narrow fade), drops about one octave early: it removed detail a pixel
+//! only half averages, and raised the middle distance's 1-spp error above
+//! the unfiltered sum's. Renderers pass the mean of the two pixel-axis
+//! differentials as `w` (`render::shading::footprint_of_differentials`);
+//! the study found that one `K` suits isotropic and anisotropic footprints
+//! alike with the mean, but not with the major axis (pbrt's choice) or the
+//! minor one.
 //!
 //! Coordinates so large that they are integers are first reduced mod 256
 //! (exactly; no octave changes for L = 2), so `L^i p` never overflows and a
@@ -30,7 +51,7 @@
 //! plain sum); negative `w` is used as `|w|`; `w = ∞` or NaN → every octave
 //! dropped (turbulence = `mean · Σ g^i`, fBm = 0). Lacunarity must exceed 1
 //! for band-limiting to mean anything; with L ≤ 1 (or NaN) no octave is
-//! finer than octave 0, so all octaves are kept when `w ≤ ½` and dropped
+//! finer than octave 0, so all octaves are kept when `w ≤ K` and dropped
 //! otherwise.
 
 use super::basis::{NoiseBasis, basis_noise3, basis_noise4};
@@ -88,10 +109,42 @@ fn smoothstep<R: Real>(edge0: R, edge1: R, x: R) -> R {
     v * v * (R::from_f64(3.0) - R::from_f64(2.0) * v)
 }
 
+/// The constants of the band-limiting rule (see the module documentation).
+/// Every band-limited sum uses [`BandLimitRule::DEFAULT`]; the `_with_rule`
+/// forms exist so that `tests/band_limit.rs` can measure others.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BandLimitRule {
+    /// `K`: octave `i` is dropped once `L^i · w ≥ K`, its lattice frequency
+    /// times the footprint (lattice cycles per sample).
+    pub cutoff: f64,
+    /// `F` in (0, 1]: the octave below the cutoff fades out over the last
+    /// `F` octaves before it (`L^i · w` from `K / L^F` to `K`).
+    pub fade_octaves: f64,
+}
+
+impl BandLimitRule {
+    /// Full up to the Nyquist frequency of the sample spacing, faded out
+    /// over the next octave (for L = 2).
+    pub const DEFAULT: BandLimitRule = BandLimitRule {
+        cutoff: 1.0,
+        fade_octaves: 1.0,
+    };
+}
+
 /// The continuous band-limited octave count `n ∈ [0, max_octaves]` for a
-/// footprint (see the module documentation for the formula and the rules
-/// for 0, negative, NaN and infinite footprints).
+/// footprint under [`BandLimitRule::DEFAULT`] (see the module documentation
+/// for the formula and the rules for 0, negative, NaN and infinite
+/// footprints).
 pub fn bandlimited_octave_count<R: Real>(footprint: R, params: &FractalParams) -> R {
+    bandlimited_octave_count_with_rule(footprint, params, &BandLimitRule::DEFAULT)
+}
+
+/// [`bandlimited_octave_count`] under another rule.
+pub fn bandlimited_octave_count_with_rule<R: Real>(
+    footprint: R,
+    params: &FractalParams,
+    rule: &BandLimitRule,
+) -> R {
     let max = R::from_u32(params.max_octaves);
     let width = footprint.abs();
     if width.is_nan() {
@@ -99,9 +152,9 @@ pub fn bandlimited_octave_count<R: Real>(footprint: R, params: &FractalParams) -
     }
     let log2_lacunarity = R::from_f64(params.lacunarity.log2());
     let n = if log2_lacunarity > R::ZERO {
-        // n = log_L(1 / (2w)); w = 0 gives +∞, w = ∞ gives −∞.
-        (-R::ONE - width.log2()) / log2_lacunarity
-    } else if width <= R::from_f64(0.5) {
+        // n = log_L(K / w); w = 0 gives +∞, w = ∞ gives −∞.
+        (R::from_f64(rule.cutoff.log2()) - width.log2()) / log2_lacunarity
+    } else if width <= R::from_f64(rule.cutoff) {
         max
     } else {
         R::ZERO
@@ -123,16 +176,27 @@ pub(crate) struct OctavePlan<R> {
     pub fade_weight: R,
 }
 
+/// The plan under [`BandLimitRule::DEFAULT`]: what the scalar, batch and
+/// analytic-gradient sums all use.
 #[inline(always)]
 pub(crate) fn octave_plan<R: Real>(footprint: R, params: &FractalParams) -> OctavePlan<R> {
-    let n = bandlimited_octave_count(footprint, params);
+    octave_plan_with_rule(footprint, params, &BandLimitRule::DEFAULT)
+}
+
+#[inline(always)]
+fn octave_plan_with_rule<R: Real>(
+    footprint: R,
+    params: &FractalParams,
+    rule: &BandLimitRule,
+) -> OctavePlan<R> {
+    let n = bandlimited_octave_count_with_rule(footprint, params, rule);
     let n_floor = n.floor();
     // n ∈ [0, max_octaves], so the cast is exact.
     let n_full = n_floor.to_i32_saturating() as u32;
     let fade_weight = if n_full >= params.max_octaves {
         R::ZERO
     } else {
-        smoothstep(R::from_f64(0.3), R::from_f64(0.7), n - n_floor)
+        smoothstep(R::ZERO, R::from_f64(rule.fade_octaves), n - n_floor)
     };
     OctavePlan {
         n_full,
@@ -269,6 +333,36 @@ pub fn turbulence3_bandlimited<R: Real>(p: [R; 3], footprint: R, params: &Fracta
 /// Band-limited fBm; equals [`fbm3`] when `footprint == 0`.
 pub fn fbm3_bandlimited<R: Real>(p: [R; 3], footprint: R, params: &FractalParams) -> R {
     fractal3(p, octave_plan(footprint, params), params, false)
+}
+
+/// [`turbulence3_bandlimited`] under another rule (for measuring rules).
+pub fn turbulence3_bandlimited_with_rule<R: Real>(
+    p: [R; 3],
+    footprint: R,
+    params: &FractalParams,
+    rule: &BandLimitRule,
+) -> R {
+    fractal3(
+        p,
+        octave_plan_with_rule(footprint, params, rule),
+        params,
+        true,
+    )
+}
+
+/// [`fbm3_bandlimited`] under another rule (for measuring rules).
+pub fn fbm3_bandlimited_with_rule<R: Real>(
+    p: [R; 3],
+    footprint: R,
+    params: &FractalParams,
+    rule: &BandLimitRule,
+) -> R {
+    fractal3(
+        p,
+        octave_plan_with_rule(footprint, params, rule),
+        params,
+        false,
+    )
 }
 
 /// Band-limited 4D turbulence (the footprint applies to time too).

@@ -58,8 +58,10 @@ pub use batch::{
     turbulence4_bandlimited_batch, turbulence4_batch,
 };
 pub use fractal::{
-    FractalParams, bandlimited_octave_count, fbm3, fbm3_bandlimited, fbm4, fbm4_bandlimited,
-    turbulence3, turbulence3_bandlimited, turbulence4, turbulence4_bandlimited,
+    BandLimitRule, FractalParams, bandlimited_octave_count, bandlimited_octave_count_with_rule,
+    fbm3, fbm3_bandlimited, fbm3_bandlimited_with_rule, fbm4, fbm4_bandlimited, turbulence3,
+    turbulence3_bandlimited, turbulence3_bandlimited_with_rule, turbulence4,
+    turbulence4_bandlimited,
 };
 pub use gradient::{
     gradient_noise3_cubic_fade, gradient_noise4_cubic_fade, improved_noise2, improved_noise3,

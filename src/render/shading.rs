@@ -7,7 +7,7 @@
 //! [`SHADING_BATCH_SIZE`] samples and asks for all of them at once, so a
 //! batched VM can run each instruction across the whole batch.
 
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3, Vec3A};
 
 /// How many shading samples the renderer gathers before calling a texture.
 /// 64 keeps a batch's registers inside L1 for a VM with a few dozen
@@ -69,8 +69,9 @@ pub struct ShadingBatch {
     pub duvdx: Vec<Vec2>,
     pub duvdy: Vec<Vec2>,
     pub time: Vec<f32>,
-    /// Filter width in object space: max(|dP/dx|, |dP/dy|), as pbrt's FBm
-    /// uses for band-limiting (Watt §8.7.2). Zero when unknown.
+    /// Filter width in object space, [`footprint_of_differentials`] of
+    /// `dpdx_object` and `dpdy_object`: what band-limited noise is limited
+    /// by (Watt §8.7.2). Zero when unknown.
     pub footprint: Vec<f32>,
     pub centroid_object: Vec<Vec3>,
     /// Index of the scene object that was hit, for textures that care.
@@ -152,6 +153,16 @@ impl ShadingBatch {
         self.centroid_object.push(sample.centroid_object);
         self.object_index.push(sample.object_index);
     }
+}
+
+/// A sample's scalar footprint from its differentials to the neighbouring
+/// samples in x and y: the mean of their lengths. pbrt takes the larger;
+/// on a surface seen at a grazing angle that is the long axis of a thin
+/// footprint, along which alone the pixel averages, and band-limiting by it
+/// drops octaves the short axis still resolves (`tests/band_limit.rs`
+/// measures both; the rule itself is in `noise::fractal`).
+pub fn footprint_of_differentials(dpdx: Vec3A, dpdy: Vec3A) -> f32 {
+    0.5 * (dpdx.length() + dpdy.length())
 }
 
 /// One lane of a [`ShadingBatch`], as the integrators build it.

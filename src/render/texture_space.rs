@@ -12,7 +12,7 @@
 //! P_texture = texture_from_space · P_space          (space = object or world)
 //! N_texture = normalize(texture_from_spaceᵀ⁻¹ · N_space)      (inverse transpose)
 //! dP_texture/dx = linear(texture_from_space) · dP_space/dx    (likewise y)
-//! footprint_texture = max(|dP_texture/dx|, |dP_texture/dy|)
+//! footprint_texture = ½ (|dP_texture/dx| + |dP_texture/dy|)
 //! ```
 //!
 //! This is done in ONE place, [`TextureSpace`]: a [`SurfaceTexture`] that
@@ -49,7 +49,9 @@
 //! transform after the object's `world_from_object`).
 
 use super::scene::Material;
-use super::shading::{OutputDesc, ShadingBatch, SurfaceTexture, TextureOutputs};
+use super::shading::{
+    OutputDesc, ShadingBatch, SurfaceTexture, TextureOutputs, footprint_of_differentials,
+};
 use super::shape::SceneObject;
 use glam::{Affine3A, Mat3A, Vec3, Vec3A};
 use std::sync::{Arc, Mutex};
@@ -248,14 +250,14 @@ impl TextureSpace {
     }
 }
 
-/// The footprint in texture space, pbrt's `max(|dP/dx|, |dP/dy|)` of the
-/// transformed differentials (the same rule `trace::interaction_from_surface`
+/// The footprint in texture space, [`footprint_of_differentials`] of the
+/// transformed differentials (the rule `trace::interaction_from_surface`
 /// applies in object space). A batch with a footprint but no differentials
 /// (built by hand) has its footprint scaled by the longest column of the
 /// linear map: exact for rotations and uniform scales, an upper bound
 /// within √3 otherwise.
 fn texture_footprint(footprint: f32, dpdx: Vec3A, dpdy: Vec3A, linear: Mat3A) -> f32 {
-    let from_differentials = dpdx.length().max(dpdy.length());
+    let from_differentials = footprint_of_differentials(dpdx, dpdy);
     let result = if from_differentials > 0.0 || footprint == 0.0 {
         from_differentials
     } else {
@@ -461,7 +463,7 @@ mod tests {
         );
         assert_eq!(
             texture_footprint(0.5, Vec3A::new(0.0, 2.0, 0.0), Vec3A::X, linear),
-            2.0
+            1.5
         );
     }
 }

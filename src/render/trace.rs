@@ -17,7 +17,9 @@ use super::film::{Filter, Image, SampleRng, mix64, stratified_offset};
 use super::light::{Light, LightSample};
 use super::reflection::fresnel_dielectric;
 use super::scene::{Material, Scene};
-use super::shading::{SHADING_BATCH_SIZE, ShadingBatch, ShadingSample, TextureOutputs};
+use super::shading::{
+    SHADING_BATCH_SIZE, ShadingBatch, ShadingSample, TextureOutputs, footprint_of_differentials,
+};
 use super::shape::{LocalSurface, ObjectHit, Ray, ShapePart};
 use glam::{Vec2, Vec3, Vec3A, Vec4};
 use std::sync::Arc;
@@ -476,7 +478,7 @@ pub(crate) fn interaction_from_surface(
             duvdx,
             duvdy,
             time: context.time,
-            footprint: dpdx_object.length().max(dpdy_object.length()),
+            footprint: footprint_of_differentials(dpdx_object, dpdy_object),
             centroid_object: object.centroid_object.into(),
             object_index: object_index as u32,
         },
