@@ -1,8 +1,13 @@
 //! Spectral check of band-limiting (Watt §8.7.2): a 1D slice of the
-//! band-limited sum, sampled finely, has little energy above the cutoff
-//! frequency 1/(2w) of its footprint w, unlike the full sum.
+//! band-limited sum, sampled finely, has little energy above the rule's
+//! cutoff frequency K/w of its footprint w (one lattice cycle per sample
+//! for K = 1; `noise::fractal`), unlike the full sum. Between the Nyquist
+//! frequency 1/(2w) and K/w the fading last octave keeps some energy on
+//! purpose: a pixel's filter only partly averages it (tests/band_limit.rs).
 
-use texl::noise::{FractalParams, fbm3, fbm3_bandlimited, turbulence3, turbulence3_bandlimited};
+use texl::noise::{
+    BandLimitRule, FractalParams, fbm3, fbm3_bandlimited, turbulence3, turbulence3_bandlimited,
+};
 
 /// In-place iterative radix-2 FFT (Cooley-Tukey); `re.len()` a power of 2.
 fn fft(re: &mut [f64], im: &mut [f64]) {
@@ -81,7 +86,7 @@ fn fft_finds_a_pure_tone() {
 fn bandlimited_sums_have_little_energy_above_the_cutoff() {
     let params = FractalParams::default();
     for w in [1.0 / 16.0, 1.0 / 64.0] {
-        let cutoff = 1.0 / (2.0 * w);
+        let cutoff = BandLimitRule::DEFAULT.cutoff / w;
         let dx = w / 16.0;
         let full_fbm = energy_fraction_above(|p| fbm3(p, &params), dx, cutoff);
         let limited_fbm = energy_fraction_above(|p| fbm3_bandlimited(p, w, &params), dx, cutoff);
@@ -92,17 +97,17 @@ fn bandlimited_sums_have_little_energy_above_the_cutoff() {
             "w = {w}: fbm above cutoff {full_fbm:.2e} full vs {limited_fbm:.2e} limited; \
              turbulence {full_turb:.2e} vs {limited_turb:.2e}"
         );
-        // Measured: 1.9e-6 (w = 1/16) and 1.6e-7 (w = 1/64), 400-900× below
-        // the full sums; the bounds leave a 10× margin.
-        assert!(limited_fbm < 2e-5, "fbm w = {w}: {limited_fbm}");
+        // Measured: 7.2e-7 (w = 1/16) and 3.3e-8 (w = 1/64), 500× and 390×
+        // below the full sums; the bounds leave a 10× margin.
+        assert!(limited_fbm < 7e-6, "fbm w = {w}: {limited_fbm}");
         assert!(
             limited_fbm < full_fbm / 100.0,
             "fbm w = {w}: {limited_fbm} vs {full_fbm}"
         );
         // |noise| has creases (infinite bandwidth), so turbulence keeps a
         // little more; it must still drop well below the full sum's.
-        // Measured 5.3e-4 and 3.2e-5, 8× and 4× below the full sums.
-        assert!(limited_turb < 2e-3, "turbulence w = {w}: {limited_turb}");
+        // Measured 1.6e-4 and 7.9e-6, 7× and 4× below the full sums.
+        assert!(limited_turb < 1.5e-3, "turbulence w = {w}: {limited_turb}");
         assert!(limited_turb < full_turb / 3.0, "turbulence w = {w}");
     }
 }

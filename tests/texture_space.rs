@@ -311,7 +311,8 @@ fn footprint_and_differentials_scale_with_the_transform() {
         p_object: Vec3::new(0.5, 0.25, -1.0),
         dpdx_object: Vec3::new(0.01, 0.0, 0.0),
         dpdy_object: Vec3::new(0.0, 0.0, 0.005),
-        footprint: 0.01,
+        // The mean of the two differentials' lengths.
+        footprint: 0.0075,
         ..Default::default()
     };
     let transformed_with = |texture_from_space: Affine3A| {
@@ -327,7 +328,7 @@ fn footprint_and_differentials_scale_with_the_transform() {
         transformed
     };
     let tripled = transformed_with(Affine3A::from_scale(Vec3::splat(3.0)));
-    assert!((tripled.footprint[0] - 0.03).abs() < 1e-7);
+    assert!((tripled.footprint[0] - 0.0225).abs() < 1e-7);
     assert!((tripled.p_object[0] - 3.0 * sample.p_object).length() < 1e-6);
     assert!((tripled.dpdx_object[0] - 3.0 * sample.dpdx_object).length() < 1e-7);
     // A rotation and a translation do not change the footprint.
@@ -335,9 +336,8 @@ fn footprint_and_differentials_scale_with_the_transform() {
         Quat::from_rotation_y(1.1),
         Vec3::new(5.0, 6.0, 7.0),
     ));
-    assert!((turned.footprint[0] - 0.01).abs() < 1e-7);
-    // Stretching only z lengthens dP/dy (along z) to 0.025; the footprint
-    // is the mean of the two axes.
+    assert!((turned.footprint[0] - 0.0075).abs() < 1e-7);
+    // Stretching only z lengthens dP/dy (along z) to 0.025.
     let stretched = transformed_with(Affine3A::from_scale(Vec3::new(1.0, 1.0, 5.0)));
     assert!((stretched.footprint[0] - 0.0175).abs() < 1e-7);
     // Everything in world space passes through untouched.
