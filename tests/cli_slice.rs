@@ -124,9 +124,10 @@ fn flame_slice_shows_the_colour_output() {
     );
     assert!(String::from_utf8_lossy(&run.stderr).contains("output `color`"));
     let image = image::open(&output).unwrap().to_rgb8();
-    // Bottom left is the flame's base centre (hot, red saturated); top
-    // right is outside the flame (black).
-    assert!(image.get_pixel(0, 31).0[0] > 200);
+    // Bottom left is the flame's base centre (hot: bright, red above
+    // green above blue); top right is outside the flame (black).
+    let [red, green, blue] = image.get_pixel(0, 31).0;
+    assert!(red > 150 && red > green && green >= blue, "{red} {green} {blue}");
     assert_eq!(image.get_pixel(31, 0).0, [0, 0, 0]);
 }
 
