@@ -127,7 +127,10 @@ fn flame_slice_shows_the_colour_output() {
     // Bottom left is the flame's base centre (hot: bright, red above
     // green above blue); top right is outside the flame (black).
     let [red, green, blue] = image.get_pixel(0, 31).0;
-    assert!(red > 150 && red > green && green >= blue, "{red} {green} {blue}");
+    assert!(
+        red > 150 && red > green && green >= blue,
+        "{red} {green} {blue}"
+    );
     assert_eq!(image.get_pixel(31, 0).0, [0, 0, 0]);
 }
 

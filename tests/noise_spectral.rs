@@ -6,7 +6,8 @@
 //! purpose: a pixel's filter only partly averages it (tests/band_limit.rs).
 
 use texl::noise::{
-    BandLimitRule, FractalParams, fbm3, fbm3_bandlimited, turbulence3, turbulence3_bandlimited,
+    BandLimitRule, FractalParams, fbm3, fbm3_bandlimited, improved_noise3, turbulence3,
+    turbulence3_bandlimited,
 };
 
 /// In-place iterative radix-2 FFT (Cooley-Tukey); `re.len()` a power of 2.
@@ -110,4 +111,20 @@ fn bandlimited_sums_have_little_energy_above_the_cutoff() {
         assert!(limited_turb < 1.5e-3, "turbulence w = {w}: {limited_turb}");
         assert!(limited_turb < full_turb / 3.0, "turbulence w = {w}");
     }
+}
+
+#[test]
+fn improved_noise_energy_sits_below_one_cycle_per_lattice_cell() {
+    // What noise::fractal's cutoff K = 1 rests on: along a line, improved
+    // noise has almost all its energy below one cycle per lattice cell but
+    // much of it above half a cycle, so an octave whose lattice frequency
+    // is at the Nyquist limit 1/(2w) is still partly resolved. Measured:
+    // 0.4 % above 1, 23 % above ½ (|noise|, turbulence's octave: 9.9 %
+    // and 46 %).
+    let noise = |p: [f64; 3]| improved_noise3(p[0], p[1], p[2]);
+    let dx = 1.0 / 64.0;
+    let above_one = energy_fraction_above(noise, dx, 1.0);
+    let above_half = energy_fraction_above(noise, dx, 0.5);
+    assert!(above_one < 0.01, "{above_one}");
+    assert!(above_half > 0.15, "{above_half}");
 }

@@ -27,21 +27,23 @@
 //! octave is summed in full while its lattice frequency is at most the
 //! Nyquist frequency of the sample spacing, `2^i ≤ 1/(2w)`, fades out over
 //! the next octave, and is gone once a lattice cell is a sample wide
-//! (`2^i ≥ 1/w`). Improved noise has its energy below about one cycle per
-//! lattice cell, peaking near half a cycle, so an octave at the Nyquist
-//! limit is still mostly resolved, and the pixel filter (not the sample
-//! spacing) decides how much of it a pixel keeps. The constants were
-//! chosen by measurement, the study in `tests/band_limit.rs`
-//! (`band_limit_rule_study`): against a many-sample reference on a receding
+//! (`2^i ≥ 1/w`). Along a line, improved noise has 99.6 % of its energy
+//! below one cycle per lattice cell but 23 % above half a cycle
+//! (`tests/noise_spectral.rs`), so an octave at the Nyquist limit is still
+//! partly resolved, and the pixel filter (not the sample spacing) decides
+//! how much of it a pixel keeps. The constants were chosen by measurement,
+//! the study in `tests/band_limit.rs` (`band_limit_rule_study`; figures in
+//! `benches/README.md`): against a many-sample reference on a receding
 //! plane and a facing one, for turbulence and fBm, at 1 and 4 spp. Watt's
-//! §8.7.2 rule, dropping octave k once `1/2^(k+1) < w` (`K = ½` with a
-//! narrow fade), drops about one octave early: it removed detail a pixel
-//! only half averages, and raised the middle distance's 1-spp error above
-//! the unfiltered sum's. Renderers pass the mean of the two pixel-axis
-//! differentials as `w` (`render::shading::footprint_of_differentials`);
-//! the study found that one `K` suits isotropic and anisotropic footprints
-//! alike with the mean, but not with the major axis (pbrt's choice) or the
-//! minor one.
+//! §8.7.2 rule as first implemented here, dropping octave k once
+//! `1/2^(k+1) < w` with a fade over `smoothstep(0.3, 0.7)` (`K ≈ 0.41`,
+//! `F = 0.4`), dropped about one octave early: it removed detail a pixel
+//! only partly averages, and made the middle distance's 1-spp error a
+//! third higher than the unfiltered sum's. Renderers pass the mean length
+//! of the two pixel-axis differentials as `w`
+//! (`render::shading::footprint_of_differentials`): with the major axis
+//! (pbrt's choice) the best `K` depends on how thin the footprint is, and
+//! the minor axis gives up most of the gain far away.
 //!
 //! Coordinates so large that they are integers are first reduced mod 256
 //! (exactly; no octave changes for L = 2), so `L^i p` never overflows and a
