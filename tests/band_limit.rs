@@ -395,8 +395,7 @@ impl SurfaceTexture for StudyMarble {
 
     fn evaluate(&self, batch: &ShadingBatch, out: &mut TextureOutputs) {
         let params = FractalParams::default();
-        let colours = out.color_mut(0);
-        for lane in 0..batch.len() {
+        for (lane, colour) in out.color_mut(0).iter_mut().enumerate() {
             let p = (batch.p_object[lane] * self.scale).to_array();
             let sum = match (self.fractal, self.filter) {
                 (Fractal::Turbulence, None) => turbulence3(p, &params),
@@ -413,7 +412,7 @@ impl SurfaceTexture for StudyMarble {
                     }
                 }
             };
-            colours[lane] = marble_colour(match self.fractal {
+            *colour = marble_colour(match self.fractal {
                 Fractal::Turbulence => VEINS * sum - 1.0,
                 Fractal::Fbm => VEINS * sum,
             });
@@ -432,7 +431,7 @@ impl TextureCompiler for StudyCompiler {
     fn compile(&self, request: &TextureRequest) -> Result<Arc<dyn SurfaceTexture>, String> {
         let scale = match request.parameters.get("scale") {
             None => 2.0,
-            Some(ParameterValue::Float(scale)) => *scale as f32,
+            Some(ParameterValue::Float(scale)) => *scale,
             Some(other) => return Err(format!("scale = {other:?}")),
         };
         Ok(Arc::new(StudyMarble {
