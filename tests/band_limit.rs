@@ -514,7 +514,7 @@ fn mean_and_error(values: &[f64]) -> (f64, f64) {
 /// cargo test --profile ci --test band_limit band_limit_rule_study -- --ignored --nocapture
 /// ```
 #[test]
-#[ignore = "a study: about two minutes; run with --ignored --nocapture"]
+#[ignore = "a study: about four minutes; run with --ignored --nocapture"]
 fn band_limit_rule_study() {
     let seeds: Vec<u64> = (1..=6).collect();
     let previous = BandLimitRule {
