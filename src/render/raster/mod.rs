@@ -59,7 +59,7 @@ mod shadow_needed;
 mod tessellate;
 mod view;
 
-use shadow_map::ShadowMap;
+use shadow_map::{BlockerCache, ShadowMap};
 pub(crate) use shadow_needed::shadow_map_needed;
 use tessellate::RasterMesh;
 use view::{ScreenTriangle, View, camera_triangles, floor_exact};
@@ -246,6 +246,7 @@ impl RasterScene<'_, '_> {
         let mut interactions: Vec<Interaction> = Vec::with_capacity(SHADING_BATCH_SIZE);
         let mut bump_scratch = super::bump::BumpScratch::default();
         let mut bumped_normals: Vec<Vec3> = Vec::with_capacity(SHADING_BATCH_SIZE);
+        let mut blocker_caches = vec![BlockerCache::default(); scene.lights.len()];
         let mut outputs_per_material: Vec<Option<TextureOutputs>> = scene
             .materials
             .iter()
@@ -313,8 +314,15 @@ impl RasterScene<'_, '_> {
                     // light whose map is skipped (`shadow_map_needed`),
                     // leaves another's taps unchanged.
                     let mut cached = [f32::NAN; 8];
+                    // The pixel (band-local) and the object it sees: the
+                    // samples sharing a key share a spherical light's
+                    // blocker search (`BlockerCache`).
+                    let object = self.screen_triangles
+                        [visible_triangle[sample_index as usize] as usize]
+                        .object;
+                    let pixel_key = u64::from(sample_index / spp) | (u64::from(object) << 32);
                     let mut visibility = |light_index: usize, _sample: &LightSample| -> f32 {
-                        let lookup = || {
+                        let mut lookup = || {
                             // Keyed only when the taps need it (most
                             // receivers take an early out first).
                             let filter_rng = || {
@@ -332,6 +340,8 @@ impl RasterScene<'_, '_> {
                                 ng,
                                 spp,
                                 filter_rng,
+                                &mut blocker_caches[light_index],
+                                pixel_key,
                             )
                         };
                         match cached.get_mut(light_index) {

@@ -35,6 +35,16 @@ pub(super) struct DepthMap {
     /// World size of one texel at unit depth (`texel_world_size`), computed
     /// once: its square root and two divisions were paid per light lookup.
     pub(super) texel_per_unit_depth: f32,
+    /// How the point a map texel sees moves per texel step in x and in y:
+    /// for a perspective view, the derivatives of the direction D(x, y)
+    /// scaled to unit depth (D·forward = 1), for an orthographic one, of
+    /// the ray origin. They give the receiver plane's depth slope in closed
+    /// form ([`DepthMap::receiver_plane_gradient`]).
+    pub(super) texel_steps: [Vec3A; 2],
+    /// Half the map's size in texels (film x = (ndc_x + 1) · half width).
+    pub(super) half_size: Vec2,
+    /// The last texel's column and row (width − 1, height − 1).
+    pub(super) last_texel: (i32, i32),
 }
 
 /// One level of [`DepthMap::min_levels`].
@@ -47,9 +57,94 @@ pub(super) struct MinLevel {
 /// (2 · MAX_FILTER_RADIUS_TEXELS + 1 = 49 texels) fits in 2 × 2 such tiles.
 pub(super) const MAX_MIN_TILE_TEXELS: usize = 64;
 
-/// The golden angle 2π (1 − 1/φ): successive taps of a Vogel spiral turn by
-/// it, so any N of them spread evenly over the disc (Vogel 1979).
-pub(super) const GOLDEN_ANGLE: f32 = 2.399_963;
+/// cos and sin of the golden angle 2π (1 − 1/φ) ≈ 2.399963 rad: successive
+/// taps of a Vogel spiral turn by it, so any N of them spread evenly over
+/// the disc (Vogel 1979).
+const GOLDEN_ANGLE_COS: f32 = -0.737_368_9;
+const GOLDEN_ANGLE_SIN: f32 = 0.675_490_3;
+
+/// Most PCSS taps per lookup.
+const MAX_TAPS: usize = 16;
+
+/// Unit vectors at 1024 evenly spaced angles, so a random rotation of the
+/// tap spiral is one table read instead of a `sin_cos` call.
+static UNIT_CIRCLE: std::sync::LazyLock<[Vec2; 1024]> = std::sync::LazyLock::new(|| {
+    std::array::from_fn(|k| {
+        let (sin, cos) = (std::f32::consts::TAU * (k as f32 + 0.5) / 1024.0).sin_cos();
+        Vec2::new(cos, sin)
+    })
+});
+
+/// The unit vector at `turns` of a full turn, `turns` ∈ [0, 1), rounded
+/// to 1/1024 of a turn.
+fn unit_vector_at(turns: f32) -> Vec2 {
+    UNIT_CIRCLE[((turns * 1024.0) as usize).min(1023)]
+}
+
+/// Taps of the once-per-pixel blocker search (32 measured no closer to
+/// the tracer than 16 on checker_sphere and meshes).
+const BLOCKER_SEARCH_TAPS: usize = 16;
+
+/// `taps` (≤ N) points of a Vogel spiral on the unit disc, rotated and
+/// radially jittered by two draws of `rng`: tap k at angle θ + k·golden
+/// angle and radius sqrt((k + jitter) / taps).
+fn vogel_spiral<const N: usize>(taps: usize, rng: &mut SampleRng) -> [Vec2; N] {
+    let mut direction = unit_vector_at(rng.next_f32());
+    let radial_jitter = rng.next_f32();
+    let inverse_taps = 1.0 / taps as f32;
+    let mut spiral = [Vec2::ZERO; N];
+    for (tap, offset) in spiral[..taps.min(N)].iter_mut().enumerate() {
+        *offset = direction * ((tap as f32 + radial_jitter) * inverse_taps).sqrt();
+        direction = Vec2::new(
+            direction.x * GOLDEN_ANGLE_COS - direction.y * GOLDEN_ANGLE_SIN,
+            direction.x * GOLDEN_ANGLE_SIN + direction.y * GOLDEN_ANGLE_COS,
+        );
+    }
+    spiral
+}
+
+/// The receiver plane's depth around a lookup, less the depth bias: at
+/// texel offset o from the lookup, `biased_depth + gradient · o`.
+pub(super) struct ReceiverPlane {
+    biased_depth: f32,
+    gradient: Vec2,
+}
+
+impl ReceiverPlane {
+    #[inline]
+    fn at(&self, offset: Vec2) -> f32 {
+        self.biased_depth + self.gradient.dot(offset)
+    }
+
+    /// The plane's greatest depth over the square of half-side `half_side`
+    /// texels around the lookup.
+    fn farthest_within(&self, half_side: f32) -> f32 {
+        self.biased_depth + (self.gradient.x.abs() + self.gradient.y.abs()) * half_side
+    }
+}
+
+/// The last blocker search of one spherical light, shared by the camera
+/// samples of one pixel on one surface: its key (the caller's pixel and
+/// object) and what it found. The samples of a pixel lie within about a
+/// texel of each other in the map while the search spans the light's whole
+/// penumbra reach (up to MAX_FILTER_RADIUS_TEXELS), so one search with a
+/// pixel's worth of taps estimates the blockers as well as sixteen small
+/// ones, and a pixel with no blocker near it costs one search, not one per
+/// sample. Each sample still filters with its own taps at its own point.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct BlockerCache {
+    key: u64,
+    mean_blocker_depth: Option<f32>,
+}
+
+impl Default for BlockerCache {
+    fn default() -> Self {
+        BlockerCache {
+            key: u64::MAX,
+            mean_blocker_depth: None,
+        }
+    }
+}
 
 impl DepthMap {
     /// Renders every object into a map seen through `view`, sampling at
@@ -118,57 +213,177 @@ impl DepthMap {
         }
         let min_levels = min_pyramid(&depth, resolution as usize, view.height as usize);
         let texel_per_unit_depth = 2.0 / view.right.length() / view.width as f32;
+        // x_clip = r·right spans [−1, 1] over the width (per unit depth for a
+        // perspective view), so one texel moves the seen point by
+        // (2 / width) right / |right|²; film y runs down, against `up`.
+        let texel_steps = [
+            view.right * (2.0 / view.width as f32 / view.right.length_squared()),
+            view.up * (-2.0 / view.height as f32 / view.up.length_squared()),
+        ];
         DepthMap {
             view,
             depth,
             min_levels,
             texel_per_unit_depth,
+            texel_steps,
+            half_size: Vec2::new(view.width as f32, view.height as f32) * 0.5,
+            last_texel: (view.width as i32 - 1, view.height as i32 - 1),
         }
     }
 
-    /// The least stored depth over the texels `[x0, x1] × [y0, y1]`
-    /// (inclusive, clamped to the map), or a lower bound of it read from
-    /// the coarsest pyramid level whose tiles cover the box in 2 × 2.
-    pub(super) fn min_depth_over(&self, x0: i64, x1: i64, y0: i64, y1: i64) -> f32 {
-        let clamp_x = |x: i64| x.clamp(0, self.view.width as i64 - 1) as usize;
-        let clamp_y = |y: i64| y.clamp(0, self.view.height as i64 - 1) as usize;
+    /// A lower bound of the stored depths over the map region
+    /// `[x0, x1] × [y0, y1]` (continuous texel coordinates, clamped to the
+    /// map): the least of the ≤ 2 × 2 tiles of the finest pyramid level
+    /// whose tiles are at least as wide as the region. Truncation stands
+    /// for `floor` as in [`DepthMap::depth_at`].
+    pub(super) fn min_depth_over(&self, x0: f32, x1: f32, y0: f32, y1: f32) -> f32 {
+        let clamp_x = |x: f32| (x as i32).max(0).min(self.last_texel.0) as usize;
+        let clamp_y = |y: f32| (y as i32).max(0).min(self.last_texel.1) as usize;
         let (x0, x1, y0, y1) = (clamp_x(x0), clamp_x(x1), clamp_y(y0), clamp_y(y1));
         let extent = (x1 - x0).max(y1 - y0) + 1;
-        // Smallest tile side 2^(k+1) ≥ extent: the box then meets at most
-        // two tiles per axis.
+        // Smallest tile side 2^(k+1) ≥ extent: the region then meets at
+        // most two tiles per axis.
         let level = (extent.next_power_of_two().trailing_zeros() as usize)
             .saturating_sub(1)
             .min(self.min_levels.len() - 1);
         let min_level = &self.min_levels[level];
         let shift = level + 1;
+        let (tile_x0, tile_x1) = (x0 >> shift, x1 >> shift);
+        let (tile_y0, tile_y1) = (y0 >> shift, y1 >> shift);
+        let tiles = &min_level.min_depth;
+        if tile_x1 - tile_x0 <= 1 && tile_y1 - tile_y0 <= 1 {
+            // The common case, unrolled: four reads (a repeated tile is
+            // read twice, which changes no minimum).
+            let (row0, row1) = (tile_y0 * min_level.side, tile_y1 * min_level.side);
+            return tiles[row0 + tile_x0]
+                .min(tiles[row0 + tile_x1])
+                .min(tiles[row1 + tile_x0].min(tiles[row1 + tile_x1]));
+        }
+        // Wider than the coarsest level's pairs of tiles.
         let mut least = f32::INFINITY;
-        for tile_y in (y0 >> shift)..=(y1 >> shift) {
-            for tile_x in (x0 >> shift)..=(x1 >> shift) {
-                least = least.min(min_level.min_depth[tile_y * min_level.side + tile_x]);
+        for tile_y in tile_y0..=tile_y1 {
+            for &tile in
+                &tiles[tile_y * min_level.side + tile_x0..=tile_y * min_level.side + tile_x1]
+            {
+                least = least.min(tile);
             }
         }
         least
     }
 
     /// The map coordinates (texels, continuous) and depth of a world point;
-    /// `None` behind a perspective view.
+    /// `None` behind a perspective view. `View::film` of
+    /// `View::clip_vertex`, with one division (1/depth) instead of two.
+    #[inline]
     pub(super) fn project(&self, p: Vec3A) -> Option<(f32, f32, f32)> {
-        let vertex = self.view.clip_vertex(p, Vec3::ZERO);
-        if vertex.w <= 0.0 {
-            return None;
-        }
-        let (x, y) = self.view.film(vertex.x, vertex.y, vertex.w);
-        Some((x, y, vertex.depth))
+        let view = &self.view;
+        let relative = p - view.origin;
+        let depth = relative.dot(view.forward);
+        let (clip_x, clip_y) = (relative.dot(view.right), relative.dot(view.up));
+        let (ndc_x, ndc_y) = if view.perspective {
+            if depth <= 0.0 {
+                return None;
+            }
+            let inverse_depth = 1.0 / depth;
+            (clip_x * inverse_depth, clip_y * inverse_depth)
+        } else {
+            (clip_x, clip_y)
+        };
+        Some((
+            (ndc_x + 1.0) * self.half_size.x,
+            (1.0 - ndc_y) * self.half_size.y,
+            depth,
+        ))
     }
 
     /// The stored depth of the texel containing map point (x, y), clamped
-    /// to the map. `x.max(0.0) as usize` is `floor` clamped at zero (NaN
-    /// goes to 0 too) without the libm call `floor` is on baseline x86-64.
+    /// to the map. Truncation is `floor` wherever the clamp does not
+    /// decide (it differs only on (−1, 0), which clamps to 0 either way;
+    /// NaN goes to 0), and an f32 → i32 cast is one instruction where
+    /// f32 → usize is a 64-bit two-way conversion and `floor` a libm call.
     #[inline]
     pub(super) fn depth_at(&self, x: f32, y: f32) -> f32 {
-        let texel_x = (x.max(0.0) as usize).min(self.view.width as usize - 1);
-        let texel_y = (y.max(0.0) as usize).min(self.view.height as usize - 1);
+        let texel_x = (x as i32).max(0).min(self.last_texel.0) as usize;
+        let texel_y = (y as i32).max(0).min(self.last_texel.1) as usize;
         self.depth[texel_y * self.view.width as usize + texel_x]
+    }
+
+    /// PCSS's blocker search (Fernando 2005) around map point (x, y): the
+    /// mean depth of the stored surfaces nearer than the receiver plane at
+    /// BLOCKER_SEARCH_TAPS spiral taps
+    /// over a disc of `radius_texels` (clamped to [1, MAX_FILTER_RADIUS_TEXELS]),
+    /// or `None` when none is. A blocker at depth d occludes part of a light
+    /// of radius R for taps up to R (d_r − d) / d away, so searching R's
+    /// width in texels covers blockers from halfway to the light down to
+    /// the receiver.
+    pub(super) fn search_blockers(
+        &self,
+        x: f32,
+        y: f32,
+        radius_texels: f32,
+        receiver: &ReceiverPlane,
+        rng: &mut SampleRng,
+    ) -> Option<f32> {
+        let search_texels = radius_texels.clamp(1.0, MAX_FILTER_RADIUS_TEXELS);
+        // Early out: no stored depth in the search square is nearer than
+        // the receiver plane's farthest point over it, so no tap can find a
+        // blocker (the answer the taps would give, with ≤ 4 pyramid reads).
+        // The 1e-5 relative slack covers the rounding of the per-tap sums.
+        let deepest_receiver = receiver.farthest_within(search_texels);
+        let least_stored = self.min_depth_over(
+            x - search_texels,
+            x + search_texels,
+            y - search_texels,
+            y + search_texels,
+        );
+        if least_stored >= deepest_receiver + deepest_receiver.abs() * 1e-5 {
+            return None;
+        }
+        let spiral: [Vec2; BLOCKER_SEARCH_TAPS] = vogel_spiral(BLOCKER_SEARCH_TAPS, rng);
+        let mut blocker_sum = 0.0;
+        let mut blocker_count = 0;
+        for &unit in &spiral {
+            let offset = unit * search_texels;
+            let stored = self.depth_at(x + offset.x, y + offset.y);
+            if stored < receiver.at(offset) {
+                blocker_sum += stored;
+                blocker_count += 1;
+            }
+        }
+        (blocker_count > 0).then(|| blocker_sum / blocker_count as f32)
+    }
+
+    /// The depth slope ∂d/∂(x, y), in depth units per texel, of the plane
+    /// through world point `p` (at `depth`) with normal `normal`, as the map
+    /// sees it, clamped to 8 texels of depth per texel for grazing planes.
+    ///
+    /// Closed form, no extra projections: a perspective texel (x, y) sees
+    /// the plane at depth t = (n·r) / (n·D(x, y)) with r = p − origin and
+    /// n·D = (n·r)/d at the sample, so ∂t/∂x = −d² (n·∂D/∂x) / (n·r); an
+    /// orthographic one at t = (n·r − n·E(x, y)) / (n·forward), so
+    /// ∂t/∂x = −(n·∂E/∂x) / (n·forward). Either is independent of the sign
+    /// of `normal`.
+    pub(super) fn receiver_plane_gradient(&self, p: Vec3A, depth: f32, normal: Vec3A) -> Vec2 {
+        let along = Vec2::new(
+            normal.dot(self.texel_steps[0]),
+            normal.dot(self.texel_steps[1]),
+        );
+        let scale = if self.view.perspective {
+            -depth * depth / normal.dot(p - self.view.origin)
+        } else {
+            -1.0 / normal.dot(self.view.forward)
+        };
+        let limit = 8.0 * self.texel_world_size(depth);
+        let gradient = along * scale;
+        if gradient.is_finite() {
+            gradient.clamp_length_max(limit)
+        } else if scale.is_nan() {
+            Vec2::ZERO
+        } else {
+            // An edge-on plane (n·r = 0): the slope in `along`'s direction
+            // is unbounded; the clamp keeps its direction.
+            along.normalize_or_zero() * (limit * scale.signum())
+        }
     }
 
     /// World size of one texel at `depth`.
@@ -320,13 +535,17 @@ impl ShadowMap {
     /// (Fernando 2005): the mean depth d_b of the blockers found in a search
     /// region gives a penumbra width R (d_r − d_b) / d_b at the receiver
     /// (similar triangles between the light of radius R, the blocker and
-    /// the receiver at depth d_r).
+    /// the receiver at depth d_r). The blocker search is shared by the
+    /// samples of a pixel on one surface: `pixel_key` names the pixel and
+    /// surface, `blocker_cache` holds the light's last search
+    /// ([`BlockerCache`]).
     ///
     /// Depth bias: a tap at texel offset (Δx, Δy) is compared with the
     /// receiver *plane's* depth there (d_r + ∂d/∂x Δx + ∂d/∂y Δy, the
     /// receiver-plane depth bias of Isidoro 2006, so a tilted receiver does
     /// not shadow itself across a wide kernel) minus DEPTH_BIAS_TEXELS
     /// texels' world size.
+    #[allow(clippy::too_many_arguments)]
     pub(super) fn visibility(
         &self,
         light: &Light,
@@ -334,7 +553,14 @@ impl ShadowMap {
         ng: Vec3A,
         samples_per_pixel: u32,
         filter_rng: impl FnOnce() -> SampleRng,
+        blocker_cache: &mut BlockerCache,
+        pixel_key: u64,
     ) -> f32 {
+        // This pixel's first sample on this surface found nothing that could
+        // shadow it from this (spherical) light: neither can the rest.
+        if blocker_cache.key == pixel_key && blocker_cache.mean_blocker_depth.is_none() {
+            return 1.0;
+        }
         let map = match self {
             ShadowMap::Unshadowed => return 1.0,
             ShadowMap::Orthographic(map) => map,
@@ -366,32 +592,12 @@ impl ShadowMap {
             return 1.0;
         }
         let texel = map.texel_world_size(depth);
-        // The receiver plane's depth gradient in texels, from two tangent steps.
-        let (tangent, bitangent) = orthonormal_basis(ng);
-        let step = texel.max(1e-6);
-        let gradient = match (
-            map.project(p + tangent * step),
-            map.project(p + bitangent * step),
-        ) {
-            (Some((xa, ya, da)), Some((xb, yb, db))) => {
-                let (ax, ay, ad) = (xa - x, ya - y, da - depth);
-                let (bx, by, bd) = (xb - x, yb - y, db - depth);
-                let determinant = ax * by - ay * bx;
-                if determinant.abs() > 1e-12 {
-                    let gradient = Vec2::new(
-                        (ad * by - bd * ay) / determinant,
-                        (bd * ax - ad * bx) / determinant,
-                    );
-                    // Grazing receivers: clamp the slope to 8 texels of depth per texel.
-                    gradient.clamp_length_max(8.0 * texel)
-                } else {
-                    Vec2::ZERO
-                }
-            }
-            _ => Vec2::ZERO,
+        let gradient = map.receiver_plane_gradient(p, depth, ng);
+        let receiver = ReceiverPlane {
+            biased_depth: depth - DEPTH_BIAS_TEXELS * texel,
+            gradient,
         };
-        let bias = DEPTH_BIAS_TEXELS * texel;
-        let receiver_at = |offset: Vec2| depth + gradient.dot(offset) - bias;
+        let receiver_at = |offset: Vec2| receiver.at(offset);
 
         let Light::Sphere {
             radius: light_radius,
@@ -418,70 +624,134 @@ impl ShadowMap {
             return lit;
         };
 
-        // Blocker search: a blocker at depth d occludes part of the light
-        // for taps up to R (d_r − d) / d away (world size at the receiver);
-        // searching R covers blockers from halfway to the light down to the
-        // receiver.
-        let search_texels = (light_radius / texel).clamp(1.0, MAX_FILTER_RADIUS_TEXELS);
-        // Early out: no stored depth in the search square is nearer than
-        // the receiver plane's nearest point over it, so no tap can find a
-        // blocker (the answer the taps would give, with ≤ 4 pyramid reads).
-        // The 1e-5 relative slack covers the rounding of the per-tap sums.
-        let deepest_receiver = depth + (gradient.x.abs() + gradient.y.abs()) * search_texels - bias;
-        let least_stored = map.min_depth_over(
-            floor_exact(x - search_texels) as i64,
-            floor_exact(x + search_texels) as i64,
-            floor_exact(y - search_texels) as i64,
-            floor_exact(y + search_texels) as i64,
-        );
-        if least_stored >= deepest_receiver + deepest_receiver.abs() * 1e-5 {
+        // The blocker search, once per pixel and surface (`BlockerCache`).
+        let mut rng = filter_rng();
+        let blocker_depth = if blocker_cache.key == pixel_key {
+            blocker_cache.mean_blocker_depth
+        } else {
+            let found = map.search_blockers(x, y, light_radius / texel, &receiver, &mut rng);
+            *blocker_cache = BlockerCache {
+                key: pixel_key,
+                mean_blocker_depth: found,
+            };
+            found
+        };
+        let Some(blocker_depth) = blocker_depth else {
             return 1.0;
-        }
+        };
         // A spherical light: PCSS (Fernando 2005) with Reeves' comparisons
         // at the taps of a Vogel spiral (stratified in area over the disc),
         // rotated and radially jittered per camera sample so a pixel's
         // samples together cover the disc densely. About 64 taps per pixel
         // in all, at least 4 per camera sample.
-        // The spiral is drawn only past the early out: its random rotation
-        // and jitter come from this lookup's own stream, so skipping them
-        // for an unshadowed receiver changes no other value.
-        let taps = (64 / samples_per_pixel.max(1)).clamp(4, 16);
-        let mut rng = filter_rng();
-        let rotation_angle = std::f32::consts::TAU * rng.next_f32();
-        let radial_jitter = rng.next_f32();
-        let (sin_start, cos_start) = rotation_angle.sin_cos();
-        let (sin_step, cos_step) = GOLDEN_ANGLE.sin_cos();
-        let spiral = |radius: f32| {
-            let mut direction = Vec2::new(cos_start, sin_start);
-            (0..taps).map(move |tap| {
-                let offset =
-                    direction * (radius * ((tap as f32 + radial_jitter) / taps as f32).sqrt());
-                direction = Vec2::new(
-                    direction.x * cos_step - direction.y * sin_step,
-                    direction.x * sin_step + direction.y * cos_step,
-                );
-                offset
-            })
-        };
-
-        let mut blocker_sum = 0.0;
-        let mut blocker_count = 0;
-        for offset in spiral(search_texels) {
-            let stored = map.depth_at(x + offset.x, y + offset.y);
-            if stored < receiver_at(offset) {
-                blocker_sum += stored;
-                blocker_count += 1;
-            }
-        }
-        if blocker_count == 0 {
-            return 1.0;
-        }
-        let blocker_depth = blocker_sum / blocker_count as f32;
         let penumbra_world = light_radius * (depth - blocker_depth) / blocker_depth.max(1e-6);
         let radius = (penumbra_world / texel).clamp(1.0, MAX_FILTER_RADIUS_TEXELS);
-        let lit = spiral(radius)
-            .filter(|&offset| map.depth_at(x + offset.x, y + offset.y) >= receiver_at(offset))
+        let taps = (64 / samples_per_pixel.max(1)).clamp(4, MAX_TAPS as u32) as usize;
+        let spiral: [Vec2; MAX_TAPS] = vogel_spiral(taps, &mut rng);
+        let lit = spiral[..taps]
+            .iter()
+            .filter(|&&unit| {
+                let offset = unit * radius;
+                map.depth_at(x + offset.x, y + offset.y) >= receiver_at(offset)
+            })
             .count();
         lit as f32 / taps as f32
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 64² map seen through `view` (nothing drawn: only its projection
+    /// and texel steps matter here).
+    fn empty_map(perspective: bool) -> DepthMap {
+        let forward = Vec3A::new(0.3, -1.0, 0.2).normalize();
+        let (right, up) = orthonormal_basis(forward);
+        let scale = if perspective { 1.1 } else { 0.25 };
+        DepthMap::render(
+            View {
+                origin: Vec3A::new(1.0, 6.0, -2.0),
+                forward,
+                right: right / scale,
+                up: up / scale,
+                perspective,
+                near: if perspective {
+                    SHADOW_NEAR
+                } else {
+                    f32::NEG_INFINITY
+                },
+                width: 64,
+                height: 64,
+            },
+            &[],
+        )
+    }
+
+    /// The closed-form receiver-plane slope equals the slope measured by
+    /// projecting points of the plane one texel apart: for perspective
+    /// (cube face) and orthographic maps, planes of many tilts, either
+    /// normal sign.
+    #[test]
+    fn receiver_plane_gradient_matches_projected_plane_points() {
+        for perspective in [true, false] {
+            let map = empty_map(perspective);
+            let mut checked = 0;
+            for k in 0..200 {
+                let t = k as f32;
+                let p = Vec3A::new((t * 0.37).sin() * 1.5, (t * 0.11).cos(), (t * 0.23).sin());
+                let normal = Vec3A::new((t * 1.7).sin(), (t * 0.9).cos() + 1.2, (t * 2.3).cos())
+                    .normalize()
+                    * if k % 2 == 0 { 1.0 } else { -1.0 };
+                let (x, y, depth) = map.project(p).unwrap();
+                let gradient = map.receiver_plane_gradient(p, depth, normal);
+                let limit = 8.0 * map.texel_world_size(depth);
+                if gradient.length() >= 0.5 * limit {
+                    continue; // clamped or nearly: not the closed form's job
+                }
+                // Points of the plane along two tangents, projected.
+                let (tangent, bitangent) = orthonormal_basis(normal);
+                let step = map.texel_world_size(depth) * 0.5;
+                let (xa, ya, da) = map.project(p + tangent * step).unwrap();
+                let (xb, yb, db) = map.project(p + bitangent * step).unwrap();
+                // Predicted depth changes from the slope and the texel moves.
+                for (dx, dy, dd) in [(xa - x, ya - y, da - depth), (xb - x, yb - y, db - depth)] {
+                    let predicted = gradient.x * dx + gradient.y * dy;
+                    let tolerance = 2e-3 * limit + 1e-5 * depth.abs();
+                    assert!(
+                        (predicted - dd).abs() <= tolerance,
+                        "perspective {perspective}, case {k}: slope predicts {predicted}, plane moves {dd}"
+                    );
+                }
+                checked += 1;
+            }
+            assert!(checked > 100, "only {checked} unclamped planes");
+        }
+    }
+
+    /// Edge-on and degenerate receivers give a finite, clamped slope.
+    #[test]
+    fn receiver_plane_gradient_is_finite_for_edge_on_planes() {
+        for perspective in [true, false] {
+            let map = empty_map(perspective);
+            let p = Vec3A::new(0.2, 0.5, 0.1);
+            let (_, _, depth) = map.project(p).unwrap();
+            let towards = if perspective {
+                p - map.view.origin
+            } else {
+                map.view.forward
+            };
+            // Normal perpendicular to the line of sight: edge-on.
+            let (edge_on, _) = orthonormal_basis(towards.normalize());
+            let limit = 8.0 * map.texel_world_size(depth);
+            for normal in [edge_on, Vec3A::ZERO, Vec3A::splat(f32::NAN)] {
+                let gradient = map.receiver_plane_gradient(p, depth, normal);
+                assert!(gradient.is_finite(), "{normal:?}: {gradient:?}");
+                assert!(
+                    gradient.length() <= limit * (1.0 + 1e-5),
+                    "{normal:?}: {gradient:?}"
+                );
+            }
+        }
     }
 }
