@@ -151,7 +151,11 @@ impl DepthMap {
     /// texel centres.
     pub(super) fn render(view: View, meshes: &[RasterMesh]) -> DepthMap {
         let resolution = view.width;
-        let mut depth = vec![f32::INFINITY; (resolution * view.height) as usize];
+        // Rasterized as *nearness*, a quantity linear in screen space and
+        // larger for nearer surfaces: 1/w for a perspective view, −depth
+        // for an orthographic one; converted to depth once at the end (one
+        // division per texel, not one per covered texel per triangle).
+        let mut nearness = vec![f32::NEG_INFINITY; (resolution * view.height) as usize];
         let mut polygon = Vec::new();
         for mesh in meshes {
             for corners in &mesh.triangles {
@@ -163,11 +167,13 @@ impl DepthMap {
                     let Some((x0, y0, dl1, dl2)) = ScreenTriangle::edge_setup(film) else {
                         continue;
                     };
-                    // Linear in screen space: 1/w for a perspective view,
-                    // the depth itself for an orthographic one.
-                    let key = Vec3::from(
-                        fan_corners.map(|v| if view.perspective { 1.0 / v.w } else { v.depth }),
-                    );
+                    let key = fan_corners.map(|v| {
+                        if view.perspective {
+                            1.0 / v.w
+                        } else {
+                            -v.depth
+                        }
+                    });
                     let xs = film.map(|f| f.0);
                     let ys = film.map(|f| f.1);
                     let setup = ScreenTriangle {
@@ -182,6 +188,10 @@ impl DepthMap {
                         object: 0,
                         triangle: 0,
                     };
+                    // λ1, λ2 and the key are affine in the texel centre's x
+                    // along a row: value = row part + x part · centre_x.
+                    let (key_1, key_2) = (key[1] - key[0], key[2] - key[0]);
+                    let key_per_x = key_1 * dl1.x + key_2 * dl2.x;
                     let (min_x, max_x, min_y, max_y) = setup.pixel_bounds(view.width, view.height);
                     for texel_y in min_y..=max_y {
                         let centre_y = texel_y as f32 + 0.5;
@@ -190,27 +200,34 @@ impl DepthMap {
                         else {
                             continue;
                         };
-                        for texel_x in span_start as i32..=span_end as i32 {
-                            let Some(weights) =
-                                setup.screen_weights(texel_x as f32 + 0.5, texel_y as f32 + 0.5)
-                            else {
-                                continue;
-                            };
-                            let interpolated = key.dot(weights);
-                            let distance = if view.perspective {
-                                1.0 / interpolated
-                            } else {
-                                interpolated
-                            };
-                            let index = (texel_y as u32 * resolution + texel_x as u32) as usize;
-                            if distance < depth[index] {
-                                depth[index] = distance;
+                        let dy = centre_y - y0;
+                        let l1_row = dl1.y * dy - dl1.x * x0;
+                        let l2_row = dl2.y * dy - dl2.x * x0;
+                        let key_row = key[0] + key_1 * l1_row + key_2 * l2_row;
+                        let row = &mut nearness[(texel_y as u32 * resolution) as usize..]
+                            [span_start as usize..=span_end as usize];
+                        for (column, stored) in (span_start..=span_end).zip(row) {
+                            let centre_x = column as f32 + 0.5;
+                            let l1 = l1_row + dl1.x * centre_x;
+                            let l2 = l2_row + dl2.x * centre_x;
+                            let key_here = key_row + key_per_x * centre_x;
+                            if l1 >= 0.0 && l2 >= 0.0 && l1 + l2 <= 1.0 && key_here > *stored {
+                                *stored = key_here;
                             }
                         }
                     }
                 }
             }
         }
+        let depth: Vec<f32> = if view.perspective {
+            // 1/(−∞) would be −0: an empty texel is infinitely far.
+            nearness
+                .iter()
+                .map(|&n| if n > 0.0 { 1.0 / n } else { f32::INFINITY })
+                .collect()
+        } else {
+            nearness.iter().map(|&n| -n).collect()
+        };
         let min_levels = min_pyramid(&depth, resolution as usize, view.height as usize);
         let texel_per_unit_depth = 2.0 / view.right.length() / view.width as f32;
         // x_clip = r·right spans [−1, 1] over the width (per unit depth for a
