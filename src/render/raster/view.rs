@@ -290,9 +290,9 @@ pub(super) fn weights_inside(weights: Vec3) -> bool {
 /// inside tests can tell.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(super) enum PixelCoverage {
-    /// No sample in the pixel passes `screen_weights`.
+    /// No sample in the pixel is inside (`weights_inside`).
     Outside,
-    /// Every sample in the pixel passes `screen_weights`.
+    /// Every sample in the pixel is inside.
     Inside,
     /// Test each sample.
     Partial,
@@ -309,7 +309,7 @@ pub(super) struct CameraTriangle {
     inverse_w_gradient: Vec2,
     /// Per weight λ_i: how far its value at a pixel's centre, as
     /// `weights_at` computes it, can be from its value at any sample of
-    /// that pixel as `screen_weights` computes it (see `pixel_coverage`).
+    /// that pixel (see `pixel_coverage`).
     coverage_margin: Vec3,
 }
 
@@ -543,10 +543,9 @@ mod tests {
                     }
                     for &offset_y in &offsets {
                         for &offset_x in &offsets {
-                            let passes = triangle
-                                .screen
-                                .screen_weights(x + offset_x, y + offset_y)
-                                .is_some();
+                            let passes = weights_inside(
+                                triangle.screen.weights_at(x + offset_x, y + offset_y),
+                            );
                             assert_eq!(
                                 passes,
                                 coverage == PixelCoverage::Inside,
