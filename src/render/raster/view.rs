@@ -475,7 +475,7 @@ pub(super) fn floor_exact(v: f32) -> f32 {
 
 #[cfg(test)]
 mod tests {
-    use super::{CameraTriangle, PixelCoverage, ScreenTriangle, floor_exact};
+    use super::{CameraTriangle, PixelCoverage, ScreenTriangle, floor_exact, weights_inside};
     use glam::{Vec2, Vec3};
 
     /// A clipped-looking screen triangle: corners at film points with
