@@ -60,7 +60,7 @@ mod shadow_needed;
 mod tessellate;
 mod view;
 
-use shadow_map::ShadowMap;
+use shadow_map::{BlockerCache, ShadowMap};
 pub(crate) use shadow_needed::shadow_map_needed;
 use tessellate::RasterMesh;
 use view::{CameraTriangle, PixelCoverage, View, camera_triangles, weights_inside};
@@ -259,6 +259,9 @@ impl RasterScene<'_, '_> {
             }
         }
 
+        // Each band starts with empty blocker searches (bands run in any
+        // order on any thread; the bytes must not depend on it).
+        let mut blocker_caches = vec![BlockerCache::default(); scene.lights.len()];
         for (material_index, group) in samples_by_material.iter().enumerate() {
             let material = &scene.materials[material_index];
             for chunk in group.chunks(SHADING_BATCH_SIZE) {
@@ -313,8 +316,16 @@ impl RasterScene<'_, '_> {
                     // light whose map is skipped (`shadow_map_needed`),
                     // leaves another's taps unchanged.
                     let mut cached = [f32::NAN; 8];
+                    // The pixel (band-local) and the object it sees: the
+                    // samples sharing a key share a spherical light's
+                    // blocker search (`BlockerCache`).
+                    let object = self.screen_triangles
+                        [visible_triangle[sample_index as usize] as usize]
+                        .screen
+                        .object;
+                    let pixel_key = u64::from(sample_index / spp) | (u64::from(object) << 32);
                     let mut visibility = |light_index: usize, _sample: &LightSample| -> f32 {
-                        let lookup = || {
+                        let mut lookup = || {
                             // Keyed only when the taps need it (most
                             // receivers take an early out first).
                             let filter_rng = || {
@@ -332,6 +343,8 @@ impl RasterScene<'_, '_> {
                                 ng,
                                 spp,
                                 filter_rng,
+                                &mut blocker_caches[light_index],
+                                pixel_key,
                             )
                         };
                         match cached.get_mut(light_index) {

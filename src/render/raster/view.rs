@@ -201,13 +201,6 @@ impl ScreenTriangle {
         Vec3::new(l0, l1, l2)
     }
 
-    /// Screen-space weights (λ0, λ1, λ2) at (x, y) when the point is inside.
-    #[inline]
-    pub(super) fn screen_weights(&self, x: f32, y: f32) -> Option<Vec3> {
-        let weights = self.weights_at(x, y);
-        weights_inside(weights).then_some(weights)
-    }
-
     /// The pixel columns (inclusive, within min_x..=max_x) whose part of the
     /// strip y_top ≤ y ≤ y_bottom can meet the triangle: each of the three
     /// half-planes λ_i ≥ 0 bounds x once y is free in the strip (a
@@ -278,9 +271,9 @@ pub(super) fn weights_inside(weights: Vec3) -> bool {
 /// inside tests can tell.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(super) enum PixelCoverage {
-    /// No sample in the pixel passes `screen_weights`.
+    /// No sample in the pixel is inside (`weights_inside`).
     Outside,
-    /// Every sample in the pixel passes `screen_weights`.
+    /// Every sample in the pixel is inside.
     Inside,
     /// Test each sample.
     Partial,
@@ -299,7 +292,7 @@ pub(super) struct CameraTriangle {
     inverse_w_steps: Vec4,
     /// Per weight λ_i: how far its value at a pixel's centre, as
     /// `weights_at` computes it, can be from its value at any sample of
-    /// that pixel as `screen_weights` computes it (see `pixel_coverage`).
+    /// that pixel (see `pixel_coverage`).
     coverage_margin: Vec3,
 }
 
@@ -335,7 +328,7 @@ impl CameraTriangle {
     /// Whether the triangle covers none, all or part of the samples of the
     /// pixel whose top-left corner is (pixel_x, pixel_y), from its weights
     /// at the pixel's centre: exactly what testing every sample with
-    /// `screen_weights` would find, for Outside and Inside, rounding
+    /// `weights_inside(weights_at(..))` would find, for Outside and Inside, rounding
     /// included (the margins bound it), so the pixel loop may skip the
     /// tests and the image does not change.
     #[inline]
@@ -488,7 +481,7 @@ pub(super) fn floor_exact(v: f32) -> f32 {
 
 #[cfg(test)]
 mod tests {
-    use super::{CameraTriangle, PixelCoverage, ScreenTriangle, floor_exact};
+    use super::{CameraTriangle, PixelCoverage, ScreenTriangle, floor_exact, weights_inside};
     use glam::{Vec2, Vec3, Vec3A};
 
     /// A clipped-looking screen triangle: corners at film points with
@@ -515,7 +508,7 @@ mod tests {
     }
 
     /// `pixel_coverage` agrees with testing every sample: in an Inside
-    /// pixel every point passes `screen_weights`, in an Outside one none
+    /// pixel every point is inside (`weights_inside`), in an Outside one none
     /// does, for triangles large and small, thin and far from the first
     /// corner, at points across the pixel including its closed edges.
     /// Most pixels of a large triangle are classified, not left Partial.
@@ -556,10 +549,9 @@ mod tests {
                     }
                     for &offset_y in &offsets {
                         for &offset_x in &offsets {
-                            let passes = triangle
-                                .screen
-                                .screen_weights(x + offset_x, y + offset_y)
-                                .is_some();
+                            let passes = weights_inside(
+                                triangle.screen.weights_at(x + offset_x, y + offset_y),
+                            );
                             assert_eq!(
                                 passes,
                                 coverage == PixelCoverage::Inside,
