@@ -17,26 +17,41 @@
 //! 3. **Visibility.** Bands of rows are rasterized in parallel. Every
 //!    camera sample (the film's own stratified positions, so the sample
 //!    sequence is the tracer's) keeps the nearest triangle by 1/w, which is
-//!    linear in screen space.
-//! 4. **Shading.** Visible samples are grouped by material into
-//!    [`ShadingBatch`]es and shaded through the tracer's own code
-//!    (`interaction_from_surface`, the texture's `evaluate`,
-//!    `modulated_inputs`, `direct_lighting`); only the visibility of a light
-//!    differs: a PCF lookup in its shadow map instead of a shadow ray.
+//!    linear in screen space. Each pixel of a triangle's row span is first
+//!    classified from its centre (`CameraTriangle::pixel_coverage`, with
+//!    margins that bound the rounding): wholly outside, its samples are
+//!    skipped; wholly inside, they take the depth test without inside
+//!    tests; only pixels on an edge test each sample, so the same samples
+//!    pass as when every one is tested.
+//! 4. **Shading.** Visible samples are grouped by material (a counting
+//!    sort, sample order within a material) into [`ShadingBatch`]es,
+//!    written in place, and shaded through the tracer's own code
+//!    (`shading_sample_from_surface`, the texture's `evaluate`, the bump
+//!    stage, `modulated_inputs`, `direct_lighting`); only the visibility of
+//!    a light differs: a PCF lookup in its shadow map instead of a shadow
+//!    ray. A worker keeps its band buffers from band to band
+//!    (`RasterWorkspace`).
 //!
 //! Attributes are interpolated perspective-correctly (Watt §8.1.1): the
-//! barycentrics b_i/w and 1/w are linear in screen space, so
-//! b_i = (Σ λ_j b_ij/w_j) / (Σ λ_j /w_j) for screen-space weights λ_j. On an
-//! analytic shape the interpolated object-space point is then handed to the
-//! shape's own surface function, which puts it back on the true surface
-//! and gives the same uv, normal and dP/du, dP/dv as the tracer; on a mesh
-//! the barycentrics go to `TriangleMesh::surface_at` as a ray hit would.
+//! barycentrics over w, N = b/w, and D = 1/w are affine in screen space, so
+//! a triangle stores them at its first corner with their x and y gradients
+//! and a sample's barycentrics are b = N/D. On an analytic shape the
+//! interpolated object-space point is then handed to the shape's own
+//! surface function, which puts it back on the true surface and gives the
+//! same uv, normal and dP/du, dP/dv as the tracer; on a mesh the
+//! barycentrics go to `TriangleMesh::surface_at` as a ray hit would.
 //!
 //! Screen-space derivatives come from 2×2 pixel quads, as a GPU takes them:
 //! the quad's other pixels evaluate the *same* triangle's interpolants at
 //! the same sub-pixel offset (GPU "helper" lanes), and dP/dx, dP/dy, du/dx,
 //! ... are the differences across the quad's columns and rows, scaled by
-//! 1/sqrt(spp) as the tracer's ray differentials are.
+//! 1/sqrt(spp) as the tracer's ray differentials are. They are taken in
+//! closed form, not by evaluating the partner pixel: one pixel along x, N
+//! and D change by their gradients N_x and D_x, so the barycentric
+//! difference to the partner is (N_x − b D_x) / D(partner) (exact in real
+//! arithmetic; `CameraTriangle::sample_barycentrics`), and the corner
+//! positions and uvs, being interpolated linearly, change by the same
+//! combination of corners.
 //!
 //! Not in raster mode: mirror reflection, refraction and see-through
 //! opacity (a partly opaque surface is shaded as the tracer shades its
@@ -187,6 +202,8 @@ struct RasterWorkspace {
     outputs_per_material: Vec<Option<TextureOutputs>>,
     bump_scratch: BumpScratch,
     bumped_normals: Vec<Vec3>,
+    /// One per light, reset for every band.
+    blocker_caches: Vec<BlockerCache>,
 }
 
 impl RasterWorkspace {
@@ -200,6 +217,7 @@ impl RasterWorkspace {
             outputs_per_material: texture_outputs_per_material(scene),
             bump_scratch: BumpScratch::default(),
             bumped_normals: Vec::with_capacity(SHADING_BATCH_SIZE),
+            blocker_caches: Vec::with_capacity(scene.lights.len()),
         }
     }
 }
@@ -223,6 +241,7 @@ impl RasterScene<'_, '_> {
             outputs_per_material,
             bump_scratch,
             bumped_normals,
+            blocker_caches,
         } = workspace;
 
         // Camera samples, pixel-major then sample-minor, exactly as the
@@ -261,7 +280,8 @@ impl RasterScene<'_, '_> {
 
         // Each band starts with empty blocker searches (bands run in any
         // order on any thread; the bytes must not depend on it).
-        let mut blocker_caches = vec![BlockerCache::default(); scene.lights.len()];
+        blocker_caches.clear();
+        blocker_caches.resize(scene.lights.len(), BlockerCache::default());
         for (material_index, group) in samples_by_material.iter().enumerate() {
             let material = &scene.materials[material_index];
             for chunk in group.chunks(SHADING_BATCH_SIZE) {
