@@ -625,9 +625,9 @@ mod tests {
                 }
                 let got = got.unwrap_or_else(|| panic!("at ({x}, {y}): no barycentrics"));
                 let own_scale = own.iter().fold(0.0f64, |m, e| m.max(e.abs()));
-                for i in 0..3 {
+                for (i, &expected) in own.iter().enumerate() {
                     assert!(
-                        close(got.barycentric[i], own[i], own_scale),
+                        close(got.barycentric[i], expected, own_scale),
                         "at ({x}, {y})"
                     );
                 }
@@ -646,9 +646,9 @@ mod tests {
                     }
                     let expected = [0, 1, 2].map(|i| (other[i] - own[i]) * sign);
                     let scale = expected.iter().fold(0.0f64, |m, e| m.max(e.abs()));
-                    for i in 0..3 {
+                    for (i, &expected_i) in expected.iter().enumerate() {
                         assert!(
-                            close(difference[i], expected[i], scale),
+                            close(difference[i], expected_i, scale),
                             "at ({x}, {y}): {difference} vs {expected:?}"
                         );
                     }
