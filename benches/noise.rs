@@ -6,13 +6,18 @@
 //! "vm16"/"vm64" groups call the batch API on 16- and 64-lane slices, the
 //! shape the VM uses. See benches/README.md for the command and ratios.
 //!
+//! The "bases" group times each `--noise-basis` setting (`basis_noise3_batch`,
+//! `basis_noise4_batch`) on one 1024-point batch of scattered points, so its
+//! rows compare the bases with each other.
+//!
 //! The comparison crates are dev-dependencies of the benches only.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use fastnoise_lite::{FastNoiseLite, FractalType, NoiseType};
 use noise::{Fbm, MultiFractal, NoiseFn, Perlin};
 use std::hint::black_box;
-use texl::noise::{self as tn, FractalParams, Real};
+use texl::ir::quality::basis_name;
+use texl::noise::{self as tn, FractalParams, NoiseBasis, Real};
 
 const SIDE: usize = 512;
 const SPACING: f64 = 1.0 / 32.0;
@@ -312,5 +317,69 @@ fn bench_fractals(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, bench_noise3, bench_noise4, bench_fractals);
+/// Points of the "bases" batch.
+const BASIS_BATCH: usize = 1024;
+
+/// `n` points scattered over [-64, 64) (a fixed SplitMix64 stream), so every
+/// lane falls in a different lattice cell, as on a textured surface.
+fn scattered<R: Real>(n: usize, seed: u64) -> Vec<R> {
+    let mut state = seed;
+    (0..n)
+        .map(|_| {
+            state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut z = state;
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            z ^= z >> 31;
+            let unit = (z >> 11) as f64 / (1u64 << 53) as f64;
+            R::from_f64(unit * 128.0 - 64.0)
+        })
+        .collect()
+}
+
+/// `bases/{basis} {3d|4d} {f32|f64}`: one 1024-point batch of each basis.
+fn bench_bases_for<R: Real>(
+    g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+) {
+    let (xs, ys, zs, ts) = (
+        scattered::<R>(BASIS_BATCH, 1),
+        scattered::<R>(BASIS_BATCH, 2),
+        scattered::<R>(BASIS_BATCH, 3),
+        scattered::<R>(BASIS_BATCH, 4),
+    );
+    let mut out = vec![R::ZERO; BASIS_BATCH];
+    for basis in NoiseBasis::ALL {
+        g.bench_function(format!("{} 3d {}", basis_name(basis), R::NAME), |b| {
+            b.iter(|| {
+                tn::basis_noise3_batch(basis, &xs, &ys, &zs, &mut out);
+                black_box(&out);
+            })
+        });
+        if basis == NoiseBasis::ValueCubic {
+            continue; // 4D value-cubic is 4D value-linear (basis_noise4)
+        }
+        g.bench_function(format!("{} 4d {}", basis_name(basis), R::NAME), |b| {
+            b.iter(|| {
+                tn::basis_noise4_batch(basis, &xs, &ys, &zs, &ts, &mut out);
+                black_box(&out);
+            })
+        });
+    }
+}
+
+fn bench_bases(c: &mut Criterion) {
+    let mut g = c.benchmark_group("bases");
+    g.throughput(Throughput::Elements(BASIS_BATCH as u64));
+    bench_bases_for::<f32>(&mut g);
+    bench_bases_for::<f64>(&mut g);
+    g.finish();
+}
+
+criterion_group!(
+    benches,
+    bench_noise3,
+    bench_noise4,
+    bench_fractals,
+    bench_bases
+);
 criterion_main!(benches);
