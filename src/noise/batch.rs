@@ -7,9 +7,10 @@
 //! gradient selects become blends, `floor` becomes `roundps`. Each is
 //! compiled three times — AVX2, SSE4.1 and portable — and picked at run time
 //! with `is_x86_feature_detected!` (CI builds for generic x86-64, where
-//! `floor` is a library call). On the AVX2 path, 3D and 4D improved noise
-//! (f32 and f64) run the hand-written kernels of `simd_x86.rs` over the
-//! longest multiple of the vector width, the lane loop over the rest. No
+//! `floor` is a library call). On the AVX2 path, 3D and 4D noise of every
+//! basis (f32 and f64; so also every fractal) run the hand-written kernels
+//! of `simd_x86.rs` over the longest multiple of the vector width, the lane
+//! loop over the rest. No
 //! path uses fused multiply-add, and IEEE add/mul/floor are exact-rounded
 //! everywhere, so **every path gives the scalar result bit for bit**
 //! (tested in tests/noise_batch.rs, which forces each path through the
@@ -204,75 +205,76 @@ fn map4<R: Real>(
     }
 }
 
-/// Runs the hand-vectorised AVX2 kernel (f32 × 8 or f64 × 4) over the
-/// longest prefix it handles and returns that prefix's length (0 when the
-/// CPU lacks AVX2). Bit-identical to the scalar function.
+/// Runs the hand-vectorised AVX2 kernel of `basis` (f32 × 8 or f64 × 4)
+/// over the longest prefix it handles and returns that prefix's length (0
+/// when the path is not AVX2). Bit-identical to the scalar function.
 #[inline(always)]
-fn improved_noise3_simd_prefix<R: Real>(xs: &[R], ys: &[R], zs: &[R], out: &mut [R]) -> usize {
+fn basis_noise3_simd_prefix<R: Real>(
+    basis: NoiseBasis,
+    xs: &[R],
+    ys: &[R],
+    zs: &[R],
+    out: &mut [R],
+) -> usize {
     #[cfg(target_arch = "x86_64")]
     {
+        use super::simd_x86::{self, F32Registers};
         use core::any::TypeId;
-        let path = current_dispatch_path();
-        if matches!(path, BatchDispatchPath::Avx2 | BatchDispatchPath::Avx512Vl) {
-            if TypeId::of::<R>() == TypeId::of::<f32>() {
-                // SAFETY: R is f32 (equal TypeIds), so reinterpreting the
-                // slices is the identity; AVX2 is present (checked above).
-                unsafe {
-                    let cast = |s: &[R]| &*(s as *const [R] as *const [f32]);
-                    let out = &mut *(out as *mut [R] as *mut [f32]);
-                    if path == BatchDispatchPath::Avx512Vl {
-                        // SAFETY: AVX-512F/VL present (the path says so).
-                        return super::simd_x86::improved_noise3_f32_avx512vl(
-                            cast(xs),
-                            cast(ys),
-                            cast(zs),
-                            out,
-                        );
-                    }
-                    return super::simd_x86::improved_noise3_f32_avx2(
-                        cast(xs),
-                        cast(ys),
-                        cast(zs),
-                        out,
-                    );
-                }
+        let registers = match current_dispatch_path() {
+            BatchDispatchPath::Avx2 => F32Registers::Avx2,
+            BatchDispatchPath::Avx512Vl => F32Registers::Avx512Vl,
+            _ => return 0,
+        };
+        if TypeId::of::<R>() == TypeId::of::<f32>() {
+            // SAFETY: R is f32 (equal TypeIds), so reinterpreting the slices
+            // is the identity; the path is only chosen (detected or forced)
+            // when the CPU has its features (Avx512Vl: AVX2 + AVX-512F/VL).
+            unsafe {
+                let cast = |s: &[R]| &*(s as *const [R] as *const [f32]);
+                let out = &mut *(out as *mut [R] as *mut [f32]);
+                return simd_x86::basis_noise3_f32(
+                    basis,
+                    registers,
+                    cast(xs),
+                    cast(ys),
+                    cast(zs),
+                    out,
+                );
             }
-            if TypeId::of::<R>() == TypeId::of::<f64>() {
-                // SAFETY: as above, with R = f64.
-                unsafe {
-                    let cast = |s: &[R]| &*(s as *const [R] as *const [f64]);
-                    let out = &mut *(out as *mut [R] as *mut [f64]);
-                    return super::simd_x86::improved_noise3_f64_avx2(
-                        cast(xs),
-                        cast(ys),
-                        cast(zs),
-                        out,
-                    );
-                }
+        }
+        if TypeId::of::<R>() == TypeId::of::<f64>() {
+            // SAFETY: as above, with R = f64; both AVX paths have AVX2.
+            unsafe {
+                let cast = |s: &[R]| &*(s as *const [R] as *const [f64]);
+                let out = &mut *(out as *mut [R] as *mut [f64]);
+                return simd_x86::basis_noise3_f64(basis, cast(xs), cast(ys), cast(zs), out);
             }
         }
     }
-    let _ = (xs, ys, zs, out);
+    let _ = (basis, xs, ys, zs, out);
     0
 }
 
-/// Improved noise over equal-length lanes: SIMD prefix, scalar remainder.
+/// 3D noise of `basis` over equal-length lanes: SIMD prefix, then the
+/// scalar function over the rest (all of it on the portable and SSE4.1
+/// paths).
 #[inline(always)]
-fn improved_noise3_lanes<R: Real>(xs: &[R], ys: &[R], zs: &[R], out: &mut [R]) {
+fn basis_noise3_lanes<R: Real>(basis: NoiseBasis, xs: &[R], ys: &[R], zs: &[R], out: &mut [R]) {
     check_lengths(&[xs.len(), ys.len(), zs.len()], out.len());
-    let done = improved_noise3_simd_prefix(xs, ys, zs, out);
-    map3(
-        improved_noise3,
-        &xs[done..],
-        &ys[done..],
-        &zs[done..],
-        &mut out[done..],
-    );
+    let done = basis_noise3_simd_prefix(basis, xs, ys, zs, out);
+    let (xs, ys, zs, out) = (&xs[done..], &ys[done..], &zs[done..], &mut out[done..]);
+    match basis {
+        NoiseBasis::ValueLinear => map3(value_noise3_linear, xs, ys, zs, out),
+        NoiseBasis::ValueCubic => map3(value_noise3_cubic, xs, ys, zs, out),
+        NoiseBasis::GradientCubicFade => map3(gradient_noise3_cubic_fade, xs, ys, zs, out),
+        NoiseBasis::GradientQuintic => map3(improved_noise3, xs, ys, zs, out),
+    }
 }
 
-/// [`improved_noise3_simd_prefix`] for 4D improved noise.
+/// [`basis_noise3_simd_prefix`] for 4D noise.
 #[inline(always)]
-fn improved_noise4_simd_prefix<R: Real>(
+fn basis_noise4_simd_prefix<R: Real>(
+    basis: NoiseBasis,
     xs: &[R],
     ys: &[R],
     zs: &[R],
@@ -281,70 +283,82 @@ fn improved_noise4_simd_prefix<R: Real>(
 ) -> usize {
     #[cfg(target_arch = "x86_64")]
     {
+        use super::simd_x86;
         use core::any::TypeId;
         let path = current_dispatch_path();
-        if matches!(path, BatchDispatchPath::Avx2 | BatchDispatchPath::Avx512Vl) {
-            if TypeId::of::<R>() == TypeId::of::<f32>() {
-                // SAFETY: R is f32 (equal TypeIds), so reinterpreting the
-                // slices is the identity; AVX2 is present (the path says so).
-                unsafe {
-                    let cast = |s: &[R]| &*(s as *const [R] as *const [f32]);
-                    let out = &mut *(out as *mut [R] as *mut [f32]);
-                    return super::simd_x86::improved_noise4_f32_avx2(
-                        cast(xs),
-                        cast(ys),
-                        cast(zs),
-                        cast(ts),
-                        out,
-                    );
-                }
+        if !matches!(path, BatchDispatchPath::Avx2 | BatchDispatchPath::Avx512Vl) {
+            return 0;
+        }
+        if TypeId::of::<R>() == TypeId::of::<f32>() {
+            // SAFETY: R is f32 (equal TypeIds), so reinterpreting the slices
+            // is the identity; AVX2 is present (the path says so).
+            unsafe {
+                let cast = |s: &[R]| &*(s as *const [R] as *const [f32]);
+                let out = &mut *(out as *mut [R] as *mut [f32]);
+                return simd_x86::basis_noise4_f32(
+                    basis,
+                    cast(xs),
+                    cast(ys),
+                    cast(zs),
+                    cast(ts),
+                    out,
+                );
             }
-            if TypeId::of::<R>() == TypeId::of::<f64>() {
-                // SAFETY: as above, with R = f64.
-                unsafe {
-                    let cast = |s: &[R]| &*(s as *const [R] as *const [f64]);
-                    let out = &mut *(out as *mut [R] as *mut [f64]);
-                    return super::simd_x86::improved_noise4_f64_avx2(
-                        cast(xs),
-                        cast(ys),
-                        cast(zs),
-                        cast(ts),
-                        out,
-                    );
-                }
+        }
+        if TypeId::of::<R>() == TypeId::of::<f64>() {
+            // SAFETY: as above, with R = f64.
+            unsafe {
+                let cast = |s: &[R]| &*(s as *const [R] as *const [f64]);
+                let out = &mut *(out as *mut [R] as *mut [f64]);
+                return simd_x86::basis_noise4_f64(
+                    basis,
+                    cast(xs),
+                    cast(ys),
+                    cast(zs),
+                    cast(ts),
+                    out,
+                );
             }
         }
     }
-    let _ = (xs, ys, zs, ts, out);
+    let _ = (basis, xs, ys, zs, ts, out);
     0
 }
 
-/// 4D improved noise over equal-length lanes: SIMD prefix, scalar remainder.
+/// 4D noise of `basis` over equal-length lanes: SIMD prefix, scalar rest.
 #[inline(always)]
-fn improved_noise4_lanes<R: Real>(xs: &[R], ys: &[R], zs: &[R], ts: &[R], out: &mut [R]) {
+fn basis_noise4_lanes<R: Real>(
+    basis: NoiseBasis,
+    xs: &[R],
+    ys: &[R],
+    zs: &[R],
+    ts: &[R],
+    out: &mut [R],
+) {
     check_lengths(&[xs.len(), ys.len(), zs.len(), ts.len()], out.len());
-    let done = improved_noise4_simd_prefix(xs, ys, zs, ts, out);
-    map4(
-        improved_noise4,
-        &xs[done..],
-        &ys[done..],
-        &zs[done..],
-        &ts[done..],
-        &mut out[done..],
-    );
+    let done = basis_noise4_simd_prefix(basis, xs, ys, zs, ts, out);
+    let (xs, ys, zs, ts) = (&xs[done..], &ys[done..], &zs[done..], &ts[done..]);
+    let out = &mut out[done..];
+    match basis {
+        NoiseBasis::ValueLinear | NoiseBasis::ValueCubic => {
+            map4(value_noise4_linear, xs, ys, zs, ts, out)
+        }
+        NoiseBasis::GradientCubicFade => map4(gradient_noise4_cubic_fade, xs, ys, zs, ts, out),
+        NoiseBasis::GradientQuintic => map4(improved_noise4, xs, ys, zs, ts, out),
+    }
 }
 
 dispatched! {
     /// Batch [`improved_noise3`].
     pub fn improved_noise3_batch<R: Real>(xs: &[R], ys: &[R], zs: &[R], out: &mut [R]) {
-        improved_noise3_lanes(xs, ys, zs, out)
+        basis_noise3_lanes(NoiseBasis::GradientQuintic, xs, ys, zs, out)
     }
 }
 
 dispatched! {
     /// Batch [`improved_noise4`].
     pub fn improved_noise4_batch<R: Real>(xs: &[R], ys: &[R], zs: &[R], ts: &[R], out: &mut [R]) {
-        improved_noise4_lanes(xs, ys, zs, ts, out)
+        basis_noise4_lanes(NoiseBasis::GradientQuintic, xs, ys, zs, ts, out)
     }
 }
 
@@ -353,12 +367,7 @@ dispatched! {
     pub fn basis_noise3_batch<R: Real>(
         basis: NoiseBasis, xs: &[R], ys: &[R], zs: &[R], out: &mut [R]
     ) {
-        match basis {
-            NoiseBasis::ValueLinear => map3(value_noise3_linear, xs, ys, zs, out),
-            NoiseBasis::ValueCubic => map3(value_noise3_cubic, xs, ys, zs, out),
-            NoiseBasis::GradientCubicFade => map3(gradient_noise3_cubic_fade, xs, ys, zs, out),
-            NoiseBasis::GradientQuintic => improved_noise3_lanes(xs, ys, zs, out),
-        }
+        basis_noise3_lanes(basis, xs, ys, zs, out)
     }
 }
 
@@ -367,13 +376,7 @@ dispatched! {
     pub fn basis_noise4_batch<R: Real>(
         basis: NoiseBasis, xs: &[R], ys: &[R], zs: &[R], ts: &[R], out: &mut [R]
     ) {
-        match basis {
-            NoiseBasis::ValueLinear | NoiseBasis::ValueCubic => {
-                map4(value_noise4_linear, xs, ys, zs, ts, out)
-            }
-            NoiseBasis::GradientCubicFade => map4(gradient_noise4_cubic_fade, xs, ys, zs, ts, out),
-            NoiseBasis::GradientQuintic => improved_noise4_lanes(xs, ys, zs, ts, out),
-        }
+        basis_noise4_lanes(basis, xs, ys, zs, ts, out)
     }
 }
 
@@ -459,7 +462,7 @@ fn fractal_chunk<R: Real, const DIM4: bool>(
     out.copy_from_slice(sums);
 }
 
-/// Splits a batch into chunks and runs the basis-specialised chunk kernel.
+/// Splits a batch into chunks and runs the chunk kernel on each.
 #[inline(always)]
 fn fractal_batch<R: Real, const DIM4: bool>(
     lanes: FractalLanes<'_, R>,
@@ -489,57 +492,25 @@ fn fractal_batch<R: Real, const DIM4: bool>(
             ts: lanes.ts.map(|ts| &ts[start..end]),
             footprints: lanes.footprints.map(|fps| &fps[start..end]),
         };
-        // One kernel per basis, so the inner loops have no match.
-        match (DIM4, params.basis) {
-            (false, NoiseBasis::GradientQuintic) => fractal_chunk::<R, DIM4>(
-                |x, y, z, _, o| improved_noise3_lanes(x, y, z, o),
+        // The basis is matched once per octave and chunk, outside the
+        // lane loops.
+        let basis = params.basis;
+        if DIM4 {
+            fractal_chunk::<R, DIM4>(
+                |x, y, z, t, o| basis_noise4_lanes(basis, x, y, z, t, o),
                 &chunk,
                 params,
                 absolute,
                 out_chunk,
-            ),
-            (false, NoiseBasis::GradientCubicFade) => fractal_chunk::<R, DIM4>(
-                |x, y, z, _, o| map3(gradient_noise3_cubic_fade, x, y, z, o),
+            )
+        } else {
+            fractal_chunk::<R, DIM4>(
+                |x, y, z, _, o| basis_noise3_lanes(basis, x, y, z, o),
                 &chunk,
                 params,
                 absolute,
                 out_chunk,
-            ),
-            (false, NoiseBasis::ValueLinear) => fractal_chunk::<R, DIM4>(
-                |x, y, z, _, o| map3(value_noise3_linear, x, y, z, o),
-                &chunk,
-                params,
-                absolute,
-                out_chunk,
-            ),
-            (false, NoiseBasis::ValueCubic) => fractal_chunk::<R, DIM4>(
-                |x, y, z, _, o| map3(value_noise3_cubic, x, y, z, o),
-                &chunk,
-                params,
-                absolute,
-                out_chunk,
-            ),
-            (true, NoiseBasis::GradientQuintic) => fractal_chunk::<R, DIM4>(
-                |x, y, z, t, o| improved_noise4_lanes(x, y, z, t, o),
-                &chunk,
-                params,
-                absolute,
-                out_chunk,
-            ),
-            (true, NoiseBasis::GradientCubicFade) => fractal_chunk::<R, DIM4>(
-                |x, y, z, t, o| map4(gradient_noise4_cubic_fade, x, y, z, t, o),
-                &chunk,
-                params,
-                absolute,
-                out_chunk,
-            ),
-            (true, NoiseBasis::ValueLinear | NoiseBasis::ValueCubic) => fractal_chunk::<R, DIM4>(
-                |x, y, z, t, o| map4(value_noise4_linear, x, y, z, t, o),
-                &chunk,
-                params,
-                absolute,
-                out_chunk,
-            ),
+            )
         }
     }
 }

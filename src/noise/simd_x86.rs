@@ -1,26 +1,45 @@
-//! Hand-vectorised AVX2 kernels for improved noise: 3D (f32 × 8, f64 × 4)
-//! and 4D (f32 × 8, f64 × 4).
+//! Hand-vectorised AVX2 kernels for every noise basis, 3D and 4D, in f32 × 8
+//! and f64 × 4 lanes.
 //!
-//! The compiler's auto-vectoriser does not vectorise the scalar body (gathers
-//! from the permutation and the gradient selects defeat its cost model), so
-//! these kernels spell out the reference's operations lane-wise with
+//! The compiler's auto-vectoriser does not vectorise the scalar bodies
+//! (gathers from the permutation and the gradient selects defeat its cost
+//! model), so these kernels spell out the scalar operations lane-wise with
 //! intrinsics: the same IEEE operations in the same order as
-//! `gradient::improved_noise3` / `improved_noise4`, no fused multiply-add,
-//! negation as a sign-bit flip (what scalar `-u` does), and the lattice index
-//! computed exactly as `lattice::lattice_cell` (NaN → index 0: `cvttps`
-//! gives 0x8000_0000, whose low byte is 0, and the scalar saturating cast
-//! gives 0). So every lane is bit-for-bit the scalar result
-//! (tests/noise_batch.rs checks it on every dispatch path).
+//! `gradient::improved_noise3` / `gradient_noise3_cubic_fade` /
+//! `value::value_noise3_linear` / `value_noise3_cubic` and their 4D forms,
+//! no fused multiply-add, negation as a sign-bit flip (what scalar `-u`
+//! does), and the lattice index computed exactly as `lattice::lattice_cell`
+//! (NaN → index 0: `cvttps` gives 0x8000_0000, whose low byte is 0, and the
+//! scalar saturating cast gives 0). So every lane is bit-for-bit the scalar
+//! result (tests/noise_batch.rs checks it on every dispatch path).
 //!
-//! **Paired permutation look-ups.** The reference's hash always needs
-//! `P[i]` together with `P[i + 1]` (`P[X]`/`P[X+1]`, `P[A]`/`P[A+1]`, …,
+//! **One body per kernel.** Each kernel is written once, generic over
+//! - [`Lanes`]: the vector type — [`F32x8`] or [`F64x4`] (each method is one
+//!   or a few intrinsics);
+//! - for the trilinear lattice kernels ([`Lattice`]), the [`Fade`] applied to
+//!   the cell offsets (quintic, cubic, or none for value noise) and the
+//!   [`Corner`] value (the reference's gradient dot product, or the hashed
+//!   lattice value). Gradient-quintic, gradient-cubic and value-linear noise
+//!   are the same interpolation of the same corner hashes — value noise's
+//!   `P[P[P[i] + j] + k]` over wrapped indices equals the gradient chain's
+//!   hash, because `perm(n)` depends only on `n mod 256`.
+//!
+//! Tricubic value noise ([`ValueCubic`]) has its own body: 64 corners.
+//!
+//! **Paired and quadruple permutation look-ups.** The reference's hash
+//! always needs `P[i]` together with `P[i + 1]` (`P[X]`/`P[X+1]`, …,
 //! `P[AA]`/`P[AA+1]`), so [`PERM_PAIRS`] stores both in one 32-bit entry
 //! (`P[i] | P[i+1] << 16`) and one gather serves two look-ups: 7 gathers
-//! per 8 lanes in 3D instead of 14, 15 in 4D instead of 30. Profiling
-//! (callgrind; see benches/README.md) showed the gathers dominate.
+//! per 8 lanes in 3D instead of 14, 15 in 4D instead of 30. Tricubic value
+//! noise needs `P[i − 1] … P[i + 2]`, so [`PERM_QUADS`] packs four bytes:
+//! 21 gathers per 8 lanes for its 84 look-ups. Profiling (callgrind; see
+//! benches/README.md) showed the gathers dominate.
 
+use super::basis::NoiseBasis;
 use super::lattice::{PERM, perm};
+use super::value::LATTICE_VALUE_STEP;
 use core::arch::x86_64::*;
+use core::marker::PhantomData;
 
 /// `PERM_PAIRS[i] = P[i] | P[i + 1] << 16` over the doubled table (the
 /// `i + 1` wraps at 512, which no index the noise forms reaches: every
@@ -35,432 +54,367 @@ static PERM_PAIRS: [u32; 512] = {
     table
 };
 
-/// The 8 corner hashes of the reference (`P[AA]`, `P[BA]`, `P[AB]`, `P[BB]`,
-/// then the same `+ 1`), per lane, by scalar table look-ups (14 a lane). Used
-/// by the f64 kernel, where it measured faster than 4-lane `vpgatherdd`;
-/// the f32 kernel gathers 8 lanes at a time, which measured faster there.
-#[inline(always)]
-fn corner_hashes<const N: usize>(
-    cell_x: &[i32; N],
-    cell_y: &[i32; N],
-    cell_z: &[i32; N],
-) -> [[i32; N]; 8] {
-    let mut hashes = [[0i32; N]; 8];
-    for lane in 0..N {
-        let (x, y, z) = (
-            cell_x[lane] as u32,
-            cell_y[lane] as u32,
-            cell_z[lane] as u32,
-        );
-        let a = perm(x) + y;
-        let aa = perm(a) + z;
-        let ab = perm(a + 1) + z;
-        let b = perm(x + 1) + y;
-        let ba = perm(b) + z;
-        let bb = perm(b + 1) + z;
-        hashes[0][lane] = perm(aa) as i32;
-        hashes[1][lane] = perm(ba) as i32;
-        hashes[2][lane] = perm(ab) as i32;
-        hashes[3][lane] = perm(bb) as i32;
-        hashes[4][lane] = perm(aa + 1) as i32;
-        hashes[5][lane] = perm(ba + 1) as i32;
-        hashes[6][lane] = perm(ab + 1) as i32;
-        hashes[7][lane] = perm(bb + 1) as i32;
+/// `PERM_QUADS[i]` = the bytes `P[i], P[i+1], P[i+2], P[i+3]` (low byte
+/// first), indices mod 256. An entry depends only on `i mod 256`, so the
+/// gather's `& 511` mask gives the right entry for any index, wrapped or not.
+static PERM_QUADS: [u32; 512] = {
+    let mut table = [0u32; 512];
+    let mut i = 0;
+    while i < 512 {
+        let mut byte = 0;
+        while byte < 4 {
+            table[i] |= PERM[(i + byte) & 511] << (8 * byte);
+            byte += 1;
+        }
+        i += 1;
     }
-    hashes
-}
+    table
+};
 
-/// Lattice index (`floor(x) mod 256`, as i32 lanes) and cell offset.
-#[inline(always)]
-unsafe fn lattice_cell_f32(x: __m256) -> (__m256i, __m256) {
-    unsafe {
-        let floor_x = _mm256_floor_ps(x);
-        let n_wraps = _mm256_floor_ps(_mm256_mul_ps(floor_x, _mm256_set1_ps(1.0 / 256.0)));
-        let wrapped = _mm256_sub_ps(floor_x, _mm256_mul_ps(n_wraps, _mm256_set1_ps(256.0)));
-        let index = _mm256_and_si256(_mm256_cvttps_epi32(wrapped), _mm256_set1_epi32(255));
-        (index, _mm256_sub_ps(x, floor_x))
-    }
-}
-
-/// `(P[i], P[i + 1])` for 8 lanes from one gather of [`PERM_PAIRS`].
-#[inline(always)]
-unsafe fn perm_pairs8(index: __m256i) -> (__m256i, __m256i) {
-    unsafe {
-        let masked = _mm256_and_si256(index, _mm256_set1_epi32(511));
-        let pairs = _mm256_i32gather_epi32::<4>(PERM_PAIRS.as_ptr() as *const i32, masked);
-        (
-            _mm256_and_si256(pairs, _mm256_set1_epi32(0xFFFF)),
-            _mm256_srli_epi32::<16>(pairs),
-        )
-    }
-}
-
-#[inline(always)]
-unsafe fn fade_f32(t: __m256) -> __m256 {
-    unsafe {
-        // t*t*t*(t*(t*6 - 15) + 10), in the reference's order.
-        let t3 = _mm256_mul_ps(_mm256_mul_ps(t, t), t);
-        let inner = _mm256_sub_ps(_mm256_mul_ps(t, _mm256_set1_ps(6.0)), _mm256_set1_ps(15.0));
-        let poly = _mm256_add_ps(_mm256_mul_ps(t, inner), _mm256_set1_ps(10.0));
-        _mm256_mul_ps(t3, poly)
-    }
-}
-
-#[inline(always)]
-unsafe fn lerp_f32(t: __m256, a: __m256, b: __m256) -> __m256 {
-    unsafe { _mm256_add_ps(a, _mm256_mul_ps(t, _mm256_sub_ps(b, a))) }
-}
-
-/// The reference's `grad(hash, x, y, z)` on 8 lanes.
-#[inline(always)]
-unsafe fn grad_f32(hash: __m256i, x: __m256, y: __m256, z: __m256) -> __m256 {
-    unsafe {
-        let h = _mm256_and_si256(hash, _mm256_set1_epi32(15));
-        let h_lt_8 = _mm256_castsi256_ps(_mm256_cmpgt_epi32(_mm256_set1_epi32(8), h));
-        let h_lt_4 = _mm256_castsi256_ps(_mm256_cmpgt_epi32(_mm256_set1_epi32(4), h));
-        let h_12_14 = _mm256_castsi256_ps(_mm256_or_si256(
-            _mm256_cmpeq_epi32(h, _mm256_set1_epi32(12)),
-            _mm256_cmpeq_epi32(h, _mm256_set1_epi32(14)),
-        ));
-        // blendv(a, b, m) takes b where m is set.
-        let u = _mm256_blendv_ps(y, x, h_lt_8);
-        let v = _mm256_blendv_ps(_mm256_blendv_ps(z, x, h_12_14), y, h_lt_4);
-        let sign_u = _mm256_slli_epi32::<31>(_mm256_and_si256(h, _mm256_set1_epi32(1)));
-        let sign_v = _mm256_slli_epi32::<30>(_mm256_and_si256(h, _mm256_set1_epi32(2)));
-        let signed_u = _mm256_xor_ps(u, _mm256_castsi256_ps(sign_u));
-        let signed_v = _mm256_xor_ps(v, _mm256_castsi256_ps(sign_v));
-        _mm256_add_ps(signed_u, signed_v)
-    }
-}
-
-#[inline(always)]
-unsafe fn improved_noise3_f32x8(x: __m256, y: __m256, z: __m256) -> __m256 {
-    unsafe {
-        let (cell_x, x) = lattice_cell_f32(x);
-        let (cell_y, y) = lattice_cell_f32(y);
-        let (cell_z, z) = lattice_cell_f32(z);
-        let (u, v, w) = (fade_f32(x), fade_f32(y), fade_f32(z));
-        let one = _mm256_set1_ps(1.0);
-        let (x1, y1, z1) = (
-            _mm256_sub_ps(x, one),
-            _mm256_sub_ps(y, one),
-            _mm256_sub_ps(z, one),
-        );
-        // The reference's chain A = P[X] + Y, AA = P[A] + Z, ..., with each
-        // (P[i], P[i+1]) pair from one gather.
-        let (p_x, p_x1) = perm_pairs8(cell_x);
-        let (a, b) = (
-            _mm256_add_epi32(p_x, cell_y),
-            _mm256_add_epi32(p_x1, cell_y),
-        );
-        let (p_a, p_a1) = perm_pairs8(a);
-        let (p_b, p_b1) = perm_pairs8(b);
-        let (aa, ab) = (
-            _mm256_add_epi32(p_a, cell_z),
-            _mm256_add_epi32(p_a1, cell_z),
-        );
-        let (ba, bb) = (
-            _mm256_add_epi32(p_b, cell_z),
-            _mm256_add_epi32(p_b1, cell_z),
-        );
-        let (h_aa, h_aa1) = perm_pairs8(aa);
-        let (h_ba, h_ba1) = perm_pairs8(ba);
-        let (h_ab, h_ab1) = perm_pairs8(ab);
-        let (h_bb, h_bb1) = perm_pairs8(bb);
-        let g000 = grad_f32(h_aa, x, y, z);
-        let g100 = grad_f32(h_ba, x1, y, z);
-        let g010 = grad_f32(h_ab, x, y1, z);
-        let g110 = grad_f32(h_bb, x1, y1, z);
-        let g001 = grad_f32(h_aa1, x, y, z1);
-        let g101 = grad_f32(h_ba1, x1, y, z1);
-        let g011 = grad_f32(h_ab1, x, y1, z1);
-        let g111 = grad_f32(h_bb1, x1, y1, z1);
-        lerp_f32(
-            w,
-            lerp_f32(v, lerp_f32(u, g000, g100), lerp_f32(u, g010, g110)),
-            lerp_f32(v, lerp_f32(u, g001, g101), lerp_f32(u, g011, g111)),
-        )
-    }
-}
-
-/// Processes the longest multiple-of-8 prefix; returns its length. (Two
-/// vectors per iteration measured no faster: the 16 ymm registers spill.)
+/// One AVX2 vector of noise lanes and the i32 lattice indices that go with
+/// it. The kernels are written once over this trait; its two impls are
+/// [`F32x8`] and [`F64x4`].
 ///
 /// # Safety
-/// The CPU must support AVX2; slices must have equal lengths.
-#[target_feature(enable = "avx2")]
-pub(crate) unsafe fn improved_noise3_f32_avx2(
-    xs: &[f32],
-    ys: &[f32],
-    zs: &[f32],
-    out: &mut [f32],
-) -> usize {
-    let n = out.len() / 8 * 8;
-    let mut i = 0;
-    while i < n {
-        // SAFETY: i + 8 ≤ n ≤ every slice's length.
+/// Every method uses AVX2 intrinsics: call them only where the CPU has
+/// AVX2 (the `#[target_feature]` entry points below, into which all of
+/// this is inlined).
+trait Lanes {
+    /// The element type (`f32` or `f64`).
+    type Scalar: Copy;
+    /// The value vector.
+    type V: Copy;
+    /// The index vector: one i32 per value lane.
+    type I: Copy;
+    const WIDTH: usize;
+
+    /// # Safety
+    /// `src` must be valid for reading `WIDTH` elements.
+    unsafe fn load(src: *const Self::Scalar) -> Self::V;
+    /// # Safety
+    /// `dst` must be valid for writing `WIDTH` elements.
+    unsafe fn store(dst: *mut Self::Scalar, value: Self::V);
+    /// `value` rounded to the element type (as `Real::from_f64`), in every lane.
+    unsafe fn splat(value: f64) -> Self::V;
+    unsafe fn add(a: Self::V, b: Self::V) -> Self::V;
+    unsafe fn sub(a: Self::V, b: Self::V) -> Self::V;
+    unsafe fn mul(a: Self::V, b: Self::V) -> Self::V;
+    /// `lattice::lattice_cell`: index `floor(x) mod 256` and offset `x − floor(x)`.
+    unsafe fn lattice_cell(x: Self::V) -> (Self::I, Self::V);
+    unsafe fn splat_index(value: i32) -> Self::I;
+    unsafe fn add_index(a: Self::I, b: Self::I) -> Self::I;
+    /// Small non-negative integers to values, exactly (`Real::from_u32`).
+    unsafe fn index_to_value(index: Self::I) -> Self::V;
+    /// `(P[i], P[i + 1])` from one gather of [`PERM_PAIRS`].
+    unsafe fn perm_pairs(index: Self::I) -> (Self::I, Self::I);
+    /// `[P[i], P[i + 1], P[i + 2], P[i + 3]]` from one gather of [`PERM_QUADS`].
+    unsafe fn perm_quads(index: Self::I) -> [Self::I; 4];
+    /// The reference's `grad(hash, x, y, z)`.
+    unsafe fn grad3(hash: Self::I, x: Self::V, y: Self::V, z: Self::V) -> Self::V;
+    /// `gradient::grad4`.
+    unsafe fn grad4(hash: Self::I, x: Self::V, y: Self::V, z: Self::V, w: Self::V) -> Self::V;
+    /// The 8 corner hashes of a 3D cell in the order `P[AA]`, `P[BA]`,
+    /// `P[AB]`, `P[BB]`, then the same `+ 1` (corners 000, 100, 010, 110,
+    /// 001, 101, 011, 111).
+    unsafe fn corner_hashes3(cell_x: Self::I, cell_y: Self::I, cell_z: Self::I) -> [Self::I; 8];
+}
+
+/// f32 × 8: values in `__m256`, indices in `__m256i`.
+struct F32x8;
+
+/// f64 × 4: values in `__m256d`, indices in 4 × i32 (`__m128i`).
+struct F64x4;
+
+impl Lanes for F32x8 {
+    type Scalar = f32;
+    type V = __m256;
+    type I = __m256i;
+    const WIDTH: usize = 8;
+
+    #[inline(always)]
+    unsafe fn load(src: *const f32) -> __m256 {
+        unsafe { _mm256_loadu_ps(src) }
+    }
+    #[inline(always)]
+    unsafe fn store(dst: *mut f32, value: __m256) {
+        unsafe { _mm256_storeu_ps(dst, value) }
+    }
+    #[inline(always)]
+    unsafe fn splat(value: f64) -> __m256 {
+        unsafe { _mm256_set1_ps(value as f32) }
+    }
+    #[inline(always)]
+    unsafe fn add(a: __m256, b: __m256) -> __m256 {
+        unsafe { _mm256_add_ps(a, b) }
+    }
+    #[inline(always)]
+    unsafe fn sub(a: __m256, b: __m256) -> __m256 {
+        unsafe { _mm256_sub_ps(a, b) }
+    }
+    #[inline(always)]
+    unsafe fn mul(a: __m256, b: __m256) -> __m256 {
+        unsafe { _mm256_mul_ps(a, b) }
+    }
+    #[inline(always)]
+    unsafe fn lattice_cell(x: __m256) -> (__m256i, __m256) {
         unsafe {
-            let x = _mm256_loadu_ps(xs.as_ptr().add(i));
-            let y = _mm256_loadu_ps(ys.as_ptr().add(i));
-            let z = _mm256_loadu_ps(zs.as_ptr().add(i));
-            _mm256_storeu_ps(out.as_mut_ptr().add(i), improved_noise3_f32x8(x, y, z));
+            let floor_x = _mm256_floor_ps(x);
+            let n_wraps = _mm256_floor_ps(_mm256_mul_ps(floor_x, _mm256_set1_ps(1.0 / 256.0)));
+            let wrapped = _mm256_sub_ps(floor_x, _mm256_mul_ps(n_wraps, _mm256_set1_ps(256.0)));
+            let index = _mm256_and_si256(_mm256_cvttps_epi32(wrapped), _mm256_set1_epi32(255));
+            (index, _mm256_sub_ps(x, floor_x))
         }
-        i += 8;
     }
-    n
-}
-
-/// [`improved_noise3_f32_avx2`] compiled with AVX-512VL as well: the same
-/// intrinsics, but LLVM gets 32 vector registers, so two vectors (16
-/// lanes) per iteration fit without spills and one vector's gathers
-/// overlap the other's arithmetic. Bit-identical to the AVX2 kernel (same
-/// IEEE operations; no FMA contraction).
-///
-/// # Safety
-/// The CPU must support AVX2, AVX-512F and AVX-512VL; slices must have
-/// equal lengths.
-#[target_feature(enable = "avx2,avx512f,avx512vl")]
-pub(crate) unsafe fn improved_noise3_f32_avx512vl(
-    xs: &[f32],
-    ys: &[f32],
-    zs: &[f32],
-    out: &mut [f32],
-) -> usize {
-    let n16 = out.len() / 16 * 16;
-    let mut i = 0;
-    while i < n16 {
-        // SAFETY: i + 16 ≤ n16 ≤ every slice's length.
+    #[inline(always)]
+    unsafe fn splat_index(value: i32) -> __m256i {
+        unsafe { _mm256_set1_epi32(value) }
+    }
+    #[inline(always)]
+    unsafe fn add_index(a: __m256i, b: __m256i) -> __m256i {
+        unsafe { _mm256_add_epi32(a, b) }
+    }
+    #[inline(always)]
+    unsafe fn index_to_value(index: __m256i) -> __m256 {
+        unsafe { _mm256_cvtepi32_ps(index) }
+    }
+    #[inline(always)]
+    unsafe fn perm_pairs(index: __m256i) -> (__m256i, __m256i) {
         unsafe {
-            let x0 = _mm256_loadu_ps(xs.as_ptr().add(i));
-            let y0 = _mm256_loadu_ps(ys.as_ptr().add(i));
-            let z0 = _mm256_loadu_ps(zs.as_ptr().add(i));
-            let x1 = _mm256_loadu_ps(xs.as_ptr().add(i + 8));
-            let y1 = _mm256_loadu_ps(ys.as_ptr().add(i + 8));
-            let z1 = _mm256_loadu_ps(zs.as_ptr().add(i + 8));
-            let r0 = improved_noise3_f32x8(x0, y0, z0);
-            let r1 = improved_noise3_f32x8(x1, y1, z1);
-            _mm256_storeu_ps(out.as_mut_ptr().add(i), r0);
-            _mm256_storeu_ps(out.as_mut_ptr().add(i + 8), r1);
+            let masked = _mm256_and_si256(index, _mm256_set1_epi32(511));
+            let pairs = _mm256_i32gather_epi32::<4>(PERM_PAIRS.as_ptr() as *const i32, masked);
+            (
+                _mm256_and_si256(pairs, _mm256_set1_epi32(0xFFFF)),
+                _mm256_srli_epi32::<16>(pairs),
+            )
         }
-        i += 16;
     }
-    // SAFETY: the caller's guarantees cover the sub-slices.
-    i + unsafe { improved_noise3_f32_avx2(&xs[i..], &ys[i..], &zs[i..], &mut out[i..]) }
-}
-
-// ---- 4D, f32 × 8 ----
-
-/// The 4D gradient `GRAD4[hash & 31]` (real.rs `grad4_table_f64`) dotted
-/// with (x, y, z, w) on 8 lanes. The components are built from the hash
-/// bits instead of looked up: bits 3-4 (`q`) pick the zero axis (q = 0 → w,
-/// 1 → z, 2 → y, 3 → x), bits 0-2 the signs of the other three axes in axis
-/// order. Each component is exactly the table's ±1.0 or +0.0, and the dot
-/// product is the scalar `((gx·x + gy·y) + gz·z) + gw·w`, so the result is
-/// bit-identical (zeros' signs included).
-#[inline(always)]
-unsafe fn grad4_f32(hash: __m256i, x: __m256, y: __m256, z: __m256, w: __m256) -> __m256 {
-    unsafe {
-        let h = _mm256_and_si256(hash, _mm256_set1_epi32(31));
-        let q = _mm256_and_si256(h, _mm256_set1_epi32(24));
-        let q0 = _mm256_cmpeq_epi32(q, _mm256_setzero_si256());
-        let q1 = _mm256_cmpeq_epi32(q, _mm256_set1_epi32(8));
-        let q2 = _mm256_cmpeq_epi32(q, _mm256_set1_epi32(16));
-        let q3 = _mm256_cmpeq_epi32(q, _mm256_set1_epi32(24));
-        let sign = _mm256_set1_epi32(i32::MIN);
-        let one = _mm256_set1_epi32(0x3F80_0000); // 1.0f32
-        // ±1.0 with the sign taken from hash bit 0, 1 or 2.
-        let one_s0 = _mm256_or_si256(one, _mm256_slli_epi32::<31>(h));
-        let one_s1 = _mm256_or_si256(one, _mm256_and_si256(_mm256_slli_epi32::<30>(h), sign));
-        let one_s2 = _mm256_or_si256(one, _mm256_and_si256(_mm256_slli_epi32::<29>(h), sign));
-        let gx = _mm256_andnot_si256(q3, one_s0);
-        let gy = _mm256_blendv_epi8(_mm256_andnot_si256(q2, one_s1), one_s0, q3);
-        let gz = _mm256_andnot_si256(q1, _mm256_blendv_epi8(one_s1, one_s2, q0));
-        let gw = _mm256_andnot_si256(q0, one_s2);
-        let dot_xy = _mm256_add_ps(
-            _mm256_mul_ps(_mm256_castsi256_ps(gx), x),
-            _mm256_mul_ps(_mm256_castsi256_ps(gy), y),
-        );
-        let dot_xyz = _mm256_add_ps(dot_xy, _mm256_mul_ps(_mm256_castsi256_ps(gz), z));
-        _mm256_add_ps(dot_xyz, _mm256_mul_ps(_mm256_castsi256_ps(gw), w))
-    }
-}
-
-/// One t-slice of 4D noise: the 8 corner gradients (hashes in the order
-/// aaa, baa, aba, bba, aab, bab, abb, bbb) interpolated along x, then y,
-/// then z, as the scalar `slice` closure of `gradient_noise4_with_fade`.
-/// `offsets` = [x, x − 1, y, y − 1, z, z − 1].
-#[inline(always)]
-unsafe fn noise4_t_slice_f32(
-    hashes: &[__m256i; 8],
-    fades: &[__m256; 3],
-    offsets: &[__m256; 6],
-    t_off: __m256,
-) -> __m256 {
-    unsafe {
-        let [x, x1, y, y1, z, z1] = *offsets;
-        let [fade_x, fade_y, fade_z] = *fades;
-        lerp_f32(
-            fade_z,
-            lerp_f32(
-                fade_y,
-                lerp_f32(
-                    fade_x,
-                    grad4_f32(hashes[0], x, y, z, t_off),
-                    grad4_f32(hashes[1], x1, y, z, t_off),
-                ),
-                lerp_f32(
-                    fade_x,
-                    grad4_f32(hashes[2], x, y1, z, t_off),
-                    grad4_f32(hashes[3], x1, y1, z, t_off),
-                ),
-            ),
-            lerp_f32(
-                fade_y,
-                lerp_f32(
-                    fade_x,
-                    grad4_f32(hashes[4], x, y, z1, t_off),
-                    grad4_f32(hashes[5], x1, y, z1, t_off),
-                ),
-                lerp_f32(
-                    fade_x,
-                    grad4_f32(hashes[6], x, y1, z1, t_off),
-                    grad4_f32(hashes[7], x1, y1, z1, t_off),
-                ),
-            ),
-        )
-    }
-}
-
-/// `gradient::improved_noise4` on 8 lanes: the chained hash one level
-/// deeper than 3D, 15 paired gathers for the 30 look-ups.
-#[inline(always)]
-unsafe fn improved_noise4_f32x8(x: __m256, y: __m256, z: __m256, t: __m256) -> __m256 {
-    unsafe {
-        let (cell_x, x) = lattice_cell_f32(x);
-        let (cell_y, y) = lattice_cell_f32(y);
-        let (cell_z, z) = lattice_cell_f32(z);
-        let (cell_t, t) = lattice_cell_f32(t);
-        let (fade_x, fade_y, fade_z, fade_t) = (fade_f32(x), fade_f32(y), fade_f32(z), fade_f32(t));
-        let one = _mm256_set1_ps(1.0);
-        let (x1, y1, z1, t1) = (
-            _mm256_sub_ps(x, one),
-            _mm256_sub_ps(y, one),
-            _mm256_sub_ps(z, one),
-            _mm256_sub_ps(t, one),
-        );
-        let (p_x, p_x1) = perm_pairs8(cell_x);
-        let (a, b) = (
-            _mm256_add_epi32(p_x, cell_y),
-            _mm256_add_epi32(p_x1, cell_y),
-        );
-        let (p_a, p_a1) = perm_pairs8(a);
-        let (p_b, p_b1) = perm_pairs8(b);
-        let (aa, ab) = (
-            _mm256_add_epi32(p_a, cell_z),
-            _mm256_add_epi32(p_a1, cell_z),
-        );
-        let (ba, bb) = (
-            _mm256_add_epi32(p_b, cell_z),
-            _mm256_add_epi32(p_b1, cell_z),
-        );
-        let (p_aa, p_aa1) = perm_pairs8(aa);
-        let (p_ab, p_ab1) = perm_pairs8(ab);
-        let (p_ba, p_ba1) = perm_pairs8(ba);
-        let (p_bb, p_bb1) = perm_pairs8(bb);
-        let (aaa, aab) = (
-            _mm256_add_epi32(p_aa, cell_t),
-            _mm256_add_epi32(p_aa1, cell_t),
-        );
-        let (aba, abb) = (
-            _mm256_add_epi32(p_ab, cell_t),
-            _mm256_add_epi32(p_ab1, cell_t),
-        );
-        let (baa, bab) = (
-            _mm256_add_epi32(p_ba, cell_t),
-            _mm256_add_epi32(p_ba1, cell_t),
-        );
-        let (bba, bbb) = (
-            _mm256_add_epi32(p_bb, cell_t),
-            _mm256_add_epi32(p_bb1, cell_t),
-        );
-        // Corner hashes P[corner + dt] for dt = 0 (.0) and 1 (.1).
-        let h_aaa = perm_pairs8(aaa);
-        let h_baa = perm_pairs8(baa);
-        let h_aba = perm_pairs8(aba);
-        let h_bba = perm_pairs8(bba);
-        let h_aab = perm_pairs8(aab);
-        let h_bab = perm_pairs8(bab);
-        let h_abb = perm_pairs8(abb);
-        let h_bbb = perm_pairs8(bbb);
-        let corners_t0 = [
-            h_aaa.0, h_baa.0, h_aba.0, h_bba.0, h_aab.0, h_bab.0, h_abb.0, h_bbb.0,
-        ];
-        let corners_t1 = [
-            h_aaa.1, h_baa.1, h_aba.1, h_bba.1, h_aab.1, h_bab.1, h_abb.1, h_bbb.1,
-        ];
-        let offsets = [x, x1, y, y1, z, z1];
-        let fades = [fade_x, fade_y, fade_z];
-        let slice0 = noise4_t_slice_f32(&corners_t0, &fades, &offsets, t);
-        let slice1 = noise4_t_slice_f32(&corners_t1, &fades, &offsets, t1);
-        lerp_f32(fade_t, slice0, slice1)
-    }
-}
-
-/// 4D improved noise over the longest multiple-of-8 prefix; returns its
-/// length.
-///
-/// # Safety
-/// The CPU must support AVX2; slices must have equal lengths.
-#[target_feature(enable = "avx2")]
-pub(crate) unsafe fn improved_noise4_f32_avx2(
-    xs: &[f32],
-    ys: &[f32],
-    zs: &[f32],
-    ts: &[f32],
-    out: &mut [f32],
-) -> usize {
-    let n = out.len() / 8 * 8;
-    let mut i = 0;
-    while i < n {
-        // SAFETY: i + 8 ≤ n ≤ every slice's length.
+    #[inline(always)]
+    unsafe fn perm_quads(index: __m256i) -> [__m256i; 4] {
         unsafe {
-            let x = _mm256_loadu_ps(xs.as_ptr().add(i));
-            let y = _mm256_loadu_ps(ys.as_ptr().add(i));
-            let z = _mm256_loadu_ps(zs.as_ptr().add(i));
-            let t = _mm256_loadu_ps(ts.as_ptr().add(i));
-            _mm256_storeu_ps(out.as_mut_ptr().add(i), improved_noise4_f32x8(x, y, z, t));
+            let masked = _mm256_and_si256(index, _mm256_set1_epi32(511));
+            let quads = _mm256_i32gather_epi32::<4>(PERM_QUADS.as_ptr() as *const i32, masked);
+            let byte = _mm256_set1_epi32(0xFF);
+            [
+                _mm256_and_si256(quads, byte),
+                _mm256_and_si256(_mm256_srli_epi32::<8>(quads), byte),
+                _mm256_and_si256(_mm256_srli_epi32::<16>(quads), byte),
+                _mm256_srli_epi32::<24>(quads),
+            ]
         }
-        i += 8;
     }
-    n
+    #[inline(always)]
+    unsafe fn grad3(hash: __m256i, x: __m256, y: __m256, z: __m256) -> __m256 {
+        unsafe {
+            let h = _mm256_and_si256(hash, _mm256_set1_epi32(15));
+            let h_lt_8 = _mm256_castsi256_ps(_mm256_cmpgt_epi32(_mm256_set1_epi32(8), h));
+            let h_lt_4 = _mm256_castsi256_ps(_mm256_cmpgt_epi32(_mm256_set1_epi32(4), h));
+            let h_12_14 = _mm256_castsi256_ps(_mm256_or_si256(
+                _mm256_cmpeq_epi32(h, _mm256_set1_epi32(12)),
+                _mm256_cmpeq_epi32(h, _mm256_set1_epi32(14)),
+            ));
+            // blendv(a, b, m) takes b where m is set.
+            let u = _mm256_blendv_ps(y, x, h_lt_8);
+            let v = _mm256_blendv_ps(_mm256_blendv_ps(z, x, h_12_14), y, h_lt_4);
+            let sign_u = _mm256_slli_epi32::<31>(_mm256_and_si256(h, _mm256_set1_epi32(1)));
+            let sign_v = _mm256_slli_epi32::<30>(_mm256_and_si256(h, _mm256_set1_epi32(2)));
+            let signed_u = _mm256_xor_ps(u, _mm256_castsi256_ps(sign_u));
+            let signed_v = _mm256_xor_ps(v, _mm256_castsi256_ps(sign_v));
+            _mm256_add_ps(signed_u, signed_v)
+        }
+    }
+    /// The 4D gradient `GRAD4[hash & 31]` (real.rs `grad4_table_f64`)
+    /// dotted with (x, y, z, w). The components are built from the hash
+    /// bits instead of looked up: bits 3-4 (`q`) pick the zero axis (q = 0
+    /// → w, 1 → z, 2 → y, 3 → x), bits 0-2 the signs of the other three
+    /// axes in axis order. Each component is exactly the table's ±1.0 or
+    /// +0.0, and the dot product is the scalar `((gx·x + gy·y) + gz·z) +
+    /// gw·w`, so the result is bit-identical (zeros' signs included).
+    #[inline(always)]
+    unsafe fn grad4(hash: __m256i, x: __m256, y: __m256, z: __m256, w: __m256) -> __m256 {
+        unsafe {
+            let h = _mm256_and_si256(hash, _mm256_set1_epi32(31));
+            let q = _mm256_and_si256(h, _mm256_set1_epi32(24));
+            let q0 = _mm256_cmpeq_epi32(q, _mm256_setzero_si256());
+            let q1 = _mm256_cmpeq_epi32(q, _mm256_set1_epi32(8));
+            let q2 = _mm256_cmpeq_epi32(q, _mm256_set1_epi32(16));
+            let q3 = _mm256_cmpeq_epi32(q, _mm256_set1_epi32(24));
+            let sign = _mm256_set1_epi32(i32::MIN);
+            let one = _mm256_set1_epi32(0x3F80_0000); // 1.0f32
+            // ±1.0 with the sign taken from hash bit 0, 1 or 2.
+            let one_s0 = _mm256_or_si256(one, _mm256_slli_epi32::<31>(h));
+            let one_s1 = _mm256_or_si256(one, _mm256_and_si256(_mm256_slli_epi32::<30>(h), sign));
+            let one_s2 = _mm256_or_si256(one, _mm256_and_si256(_mm256_slli_epi32::<29>(h), sign));
+            let gx = _mm256_andnot_si256(q3, one_s0);
+            let gy = _mm256_blendv_epi8(_mm256_andnot_si256(q2, one_s1), one_s0, q3);
+            let gz = _mm256_andnot_si256(q1, _mm256_blendv_epi8(one_s1, one_s2, q0));
+            let gw = _mm256_andnot_si256(q0, one_s2);
+            let dot_xy = _mm256_add_ps(
+                _mm256_mul_ps(_mm256_castsi256_ps(gx), x),
+                _mm256_mul_ps(_mm256_castsi256_ps(gy), y),
+            );
+            let dot_xyz = _mm256_add_ps(dot_xy, _mm256_mul_ps(_mm256_castsi256_ps(gz), z));
+            _mm256_add_ps(dot_xyz, _mm256_mul_ps(_mm256_castsi256_ps(gw), w))
+        }
+    }
+    /// Gathered, 8 lanes at a time (measured faster than scalar look-ups
+    /// for f32).
+    #[inline(always)]
+    unsafe fn corner_hashes3(cell_x: __m256i, cell_y: __m256i, cell_z: __m256i) -> [__m256i; 8] {
+        unsafe { gathered_corner_hashes3::<Self>(cell_x, cell_y, cell_z) }
+    }
 }
 
-// ---- f64 × 4: indices in 4 × i32 (__m128i), values in __m256d ----
+impl Lanes for F64x4 {
+    type Scalar = f64;
+    type V = __m256d;
+    type I = __m128i;
+    const WIDTH: usize = 4;
 
-#[inline(always)]
-unsafe fn lattice_cell_f64(x: __m256d) -> (__m128i, __m256d) {
-    unsafe {
-        let floor_x = _mm256_floor_pd(x);
-        let n_wraps = _mm256_floor_pd(_mm256_mul_pd(floor_x, _mm256_set1_pd(1.0 / 256.0)));
-        let wrapped = _mm256_sub_pd(floor_x, _mm256_mul_pd(n_wraps, _mm256_set1_pd(256.0)));
-        let index = _mm_and_si128(_mm256_cvttpd_epi32(wrapped), _mm_set1_epi32(255));
-        (index, _mm256_sub_pd(x, floor_x))
+    #[inline(always)]
+    unsafe fn load(src: *const f64) -> __m256d {
+        unsafe { _mm256_loadu_pd(src) }
     }
-}
-
-#[inline(always)]
-unsafe fn fade_f64(t: __m256d) -> __m256d {
-    unsafe {
-        let t3 = _mm256_mul_pd(_mm256_mul_pd(t, t), t);
-        let inner = _mm256_sub_pd(_mm256_mul_pd(t, _mm256_set1_pd(6.0)), _mm256_set1_pd(15.0));
-        let poly = _mm256_add_pd(_mm256_mul_pd(t, inner), _mm256_set1_pd(10.0));
-        _mm256_mul_pd(t3, poly)
+    #[inline(always)]
+    unsafe fn store(dst: *mut f64, value: __m256d) {
+        unsafe { _mm256_storeu_pd(dst, value) }
     }
-}
-
-#[inline(always)]
-unsafe fn lerp_f64(t: __m256d, a: __m256d, b: __m256d) -> __m256d {
-    unsafe { _mm256_add_pd(a, _mm256_mul_pd(t, _mm256_sub_pd(b, a))) }
+    #[inline(always)]
+    unsafe fn splat(value: f64) -> __m256d {
+        unsafe { _mm256_set1_pd(value) }
+    }
+    #[inline(always)]
+    unsafe fn add(a: __m256d, b: __m256d) -> __m256d {
+        unsafe { _mm256_add_pd(a, b) }
+    }
+    #[inline(always)]
+    unsafe fn sub(a: __m256d, b: __m256d) -> __m256d {
+        unsafe { _mm256_sub_pd(a, b) }
+    }
+    #[inline(always)]
+    unsafe fn mul(a: __m256d, b: __m256d) -> __m256d {
+        unsafe { _mm256_mul_pd(a, b) }
+    }
+    #[inline(always)]
+    unsafe fn lattice_cell(x: __m256d) -> (__m128i, __m256d) {
+        unsafe {
+            let floor_x = _mm256_floor_pd(x);
+            let n_wraps = _mm256_floor_pd(_mm256_mul_pd(floor_x, _mm256_set1_pd(1.0 / 256.0)));
+            let wrapped = _mm256_sub_pd(floor_x, _mm256_mul_pd(n_wraps, _mm256_set1_pd(256.0)));
+            let index = _mm_and_si128(_mm256_cvttpd_epi32(wrapped), _mm_set1_epi32(255));
+            (index, _mm256_sub_pd(x, floor_x))
+        }
+    }
+    #[inline(always)]
+    unsafe fn splat_index(value: i32) -> __m128i {
+        unsafe { _mm_set1_epi32(value) }
+    }
+    #[inline(always)]
+    unsafe fn add_index(a: __m128i, b: __m128i) -> __m128i {
+        unsafe { _mm_add_epi32(a, b) }
+    }
+    #[inline(always)]
+    unsafe fn index_to_value(index: __m128i) -> __m256d {
+        unsafe { _mm256_cvtepi32_pd(index) }
+    }
+    #[inline(always)]
+    unsafe fn perm_pairs(index: __m128i) -> (__m128i, __m128i) {
+        unsafe {
+            let masked = _mm_and_si128(index, _mm_set1_epi32(511));
+            let pairs = _mm_i32gather_epi32::<4>(PERM_PAIRS.as_ptr() as *const i32, masked);
+            (
+                _mm_and_si128(pairs, _mm_set1_epi32(0xFFFF)),
+                _mm_srli_epi32::<16>(pairs),
+            )
+        }
+    }
+    #[inline(always)]
+    unsafe fn perm_quads(index: __m128i) -> [__m128i; 4] {
+        unsafe {
+            let masked = _mm_and_si128(index, _mm_set1_epi32(511));
+            let quads = _mm_i32gather_epi32::<4>(PERM_QUADS.as_ptr() as *const i32, masked);
+            let byte = _mm_set1_epi32(0xFF);
+            [
+                _mm_and_si128(quads, byte),
+                _mm_and_si128(_mm_srli_epi32::<8>(quads), byte),
+                _mm_and_si128(_mm_srli_epi32::<16>(quads), byte),
+                _mm_srli_epi32::<24>(quads),
+            ]
+        }
+    }
+    #[inline(always)]
+    unsafe fn grad3(hash: __m128i, x: __m256d, y: __m256d, z: __m256d) -> __m256d {
+        unsafe {
+            let h = _mm_and_si128(hash, _mm_set1_epi32(15));
+            let h_lt_8 = widen_mask(_mm_cmplt_epi32(h, _mm_set1_epi32(8)));
+            let h_lt_4 = widen_mask(_mm_cmplt_epi32(h, _mm_set1_epi32(4)));
+            let h_12_14 = widen_mask(_mm_or_si128(
+                _mm_cmpeq_epi32(h, _mm_set1_epi32(12)),
+                _mm_cmpeq_epi32(h, _mm_set1_epi32(14)),
+            ));
+            let u = _mm256_blendv_pd(y, x, h_lt_8);
+            let v = _mm256_blendv_pd(_mm256_blendv_pd(z, x, h_12_14), y, h_lt_4);
+            let h64 = _mm256_cvtepi32_epi64(h);
+            let sign_u = _mm256_slli_epi64::<63>(_mm256_and_si256(h64, _mm256_set1_epi64x(1)));
+            let sign_v = _mm256_slli_epi64::<62>(_mm256_and_si256(h64, _mm256_set1_epi64x(2)));
+            let signed_u = _mm256_xor_pd(u, _mm256_castsi256_pd(sign_u));
+            let signed_v = _mm256_xor_pd(v, _mm256_castsi256_pd(sign_v));
+            _mm256_add_pd(signed_u, signed_v)
+        }
+    }
+    /// [`F32x8::grad4`]'s component construction on the hash widened to
+    /// 64 bits (1.0 = 0x3FF0…, sign bit 63).
+    #[inline(always)]
+    unsafe fn grad4(hash: __m128i, x: __m256d, y: __m256d, z: __m256d, w: __m256d) -> __m256d {
+        unsafe {
+            let h = _mm256_cvtepi32_epi64(_mm_and_si128(hash, _mm_set1_epi32(31)));
+            let q = _mm256_and_si256(h, _mm256_set1_epi64x(24));
+            let q0 = _mm256_cmpeq_epi64(q, _mm256_setzero_si256());
+            let q1 = _mm256_cmpeq_epi64(q, _mm256_set1_epi64x(8));
+            let q2 = _mm256_cmpeq_epi64(q, _mm256_set1_epi64x(16));
+            let q3 = _mm256_cmpeq_epi64(q, _mm256_set1_epi64x(24));
+            let sign = _mm256_set1_epi64x(i64::MIN);
+            let one = _mm256_set1_epi64x(0x3FF0_0000_0000_0000); // 1.0f64
+            let one_s0 = _mm256_or_si256(one, _mm256_slli_epi64::<63>(h));
+            let one_s1 = _mm256_or_si256(one, _mm256_and_si256(_mm256_slli_epi64::<62>(h), sign));
+            let one_s2 = _mm256_or_si256(one, _mm256_and_si256(_mm256_slli_epi64::<61>(h), sign));
+            let gx = _mm256_andnot_si256(q3, one_s0);
+            let gy = _mm256_blendv_epi8(_mm256_andnot_si256(q2, one_s1), one_s0, q3);
+            let gz = _mm256_andnot_si256(q1, _mm256_blendv_epi8(one_s1, one_s2, q0));
+            let gw = _mm256_andnot_si256(q0, one_s2);
+            let dot_xy = _mm256_add_pd(
+                _mm256_mul_pd(_mm256_castsi256_pd(gx), x),
+                _mm256_mul_pd(_mm256_castsi256_pd(gy), y),
+            );
+            let dot_xyz = _mm256_add_pd(dot_xy, _mm256_mul_pd(_mm256_castsi256_pd(gz), z));
+            _mm256_add_pd(dot_xyz, _mm256_mul_pd(_mm256_castsi256_pd(gw), w))
+        }
+    }
+    /// By scalar table look-ups (14 a lane): for 4 lanes this measured
+    /// faster than 4-lane `vpgatherdd`.
+    #[inline(always)]
+    unsafe fn corner_hashes3(cell_x: __m128i, cell_y: __m128i, cell_z: __m128i) -> [__m128i; 8] {
+        unsafe {
+            let mut cells = [[0u32; 4]; 3];
+            _mm_storeu_si128(cells[0].as_mut_ptr() as *mut __m128i, cell_x);
+            _mm_storeu_si128(cells[1].as_mut_ptr() as *mut __m128i, cell_y);
+            _mm_storeu_si128(cells[2].as_mut_ptr() as *mut __m128i, cell_z);
+            let mut hashes = [[0u32; 4]; 8];
+            for lane in 0..4 {
+                let (x, y, z) = (cells[0][lane], cells[1][lane], cells[2][lane]);
+                let a = perm(x) + y;
+                let aa = perm(a) + z;
+                let ab = perm(a + 1) + z;
+                let b = perm(x + 1) + y;
+                let ba = perm(b) + z;
+                let bb = perm(b + 1) + z;
+                let corners = [aa, ba, ab, bb, aa + 1, ba + 1, ab + 1, bb + 1];
+                for (corner, hash) in corners.into_iter().zip(&mut hashes) {
+                    hash[lane] = perm(corner);
+                }
+            }
+            hashes.map(|hash| _mm_loadu_si128(hash.as_ptr() as *const __m128i))
+        }
+    }
 }
 
 /// A 32-bit lane mask widened to 64-bit lanes (sign extension keeps −1).
@@ -469,255 +423,595 @@ unsafe fn widen_mask(mask: __m128i) -> __m256d {
     unsafe { _mm256_castsi256_pd(_mm256_cvtepi32_epi64(mask)) }
 }
 
+/// [`Lanes::corner_hashes3`] by the reference's chain `A = P[X] + Y`,
+/// `AA = P[A] + Z`, …, each `(P[i], P[i+1])` pair from one gather.
 #[inline(always)]
-unsafe fn grad_f64(hash: __m128i, x: __m256d, y: __m256d, z: __m256d) -> __m256d {
+unsafe fn gathered_corner_hashes3<L: Lanes>(cell_x: L::I, cell_y: L::I, cell_z: L::I) -> [L::I; 8] {
     unsafe {
-        let h = _mm_and_si128(hash, _mm_set1_epi32(15));
-        let h_lt_8 = widen_mask(_mm_cmplt_epi32(h, _mm_set1_epi32(8)));
-        let h_lt_4 = widen_mask(_mm_cmplt_epi32(h, _mm_set1_epi32(4)));
-        let h_12_14 = widen_mask(_mm_or_si128(
-            _mm_cmpeq_epi32(h, _mm_set1_epi32(12)),
-            _mm_cmpeq_epi32(h, _mm_set1_epi32(14)),
-        ));
-        let u = _mm256_blendv_pd(y, x, h_lt_8);
-        let v = _mm256_blendv_pd(_mm256_blendv_pd(z, x, h_12_14), y, h_lt_4);
-        let h64 = _mm256_cvtepi32_epi64(h);
-        let sign_u = _mm256_slli_epi64::<63>(_mm256_and_si256(h64, _mm256_set1_epi64x(1)));
-        let sign_v = _mm256_slli_epi64::<62>(_mm256_and_si256(h64, _mm256_set1_epi64x(2)));
-        let signed_u = _mm256_xor_pd(u, _mm256_castsi256_pd(sign_u));
-        let signed_v = _mm256_xor_pd(v, _mm256_castsi256_pd(sign_v));
-        _mm256_add_pd(signed_u, signed_v)
+        let (p_x, p_x1) = L::perm_pairs(cell_x);
+        let (a, b) = (L::add_index(p_x, cell_y), L::add_index(p_x1, cell_y));
+        let (p_a, p_a1) = L::perm_pairs(a);
+        let (p_b, p_b1) = L::perm_pairs(b);
+        let (aa, ab) = (L::add_index(p_a, cell_z), L::add_index(p_a1, cell_z));
+        let (ba, bb) = (L::add_index(p_b, cell_z), L::add_index(p_b1, cell_z));
+        let (h_aa, h_aa1) = L::perm_pairs(aa);
+        let (h_ba, h_ba1) = L::perm_pairs(ba);
+        let (h_ab, h_ab1) = L::perm_pairs(ab);
+        let (h_bb, h_bb1) = L::perm_pairs(bb);
+        [h_aa, h_ba, h_ab, h_bb, h_aa1, h_ba1, h_ab1, h_bb1]
     }
 }
 
+/// The 16 corner hashes of a 4D cell: `lattice::corner_hashes4`'s chain
+/// with paired gathers (15 for the 30 look-ups), then `P[h + dt]` for
+/// dt = 0 (first array) and dt = 1 (second), each in the corner order
+/// aaa, baa, aba, bba, aab, bab, abb, bbb (x, y, z; a = 0, b = 1).
 #[inline(always)]
-unsafe fn improved_noise3_f64x4(x: __m256d, y: __m256d, z: __m256d) -> __m256d {
+unsafe fn gathered_corner_hashes4<L: Lanes>(
+    cell_x: L::I,
+    cell_y: L::I,
+    cell_z: L::I,
+    cell_t: L::I,
+) -> [[L::I; 8]; 2] {
     unsafe {
-        let (cell_x, x) = lattice_cell_f64(x);
-        let (cell_y, y) = lattice_cell_f64(y);
-        let (cell_z, z) = lattice_cell_f64(z);
-        let (u, v, w) = (fade_f64(x), fade_f64(y), fade_f64(z));
-        let one = _mm256_set1_pd(1.0);
-        let (x1, y1, z1) = (
-            _mm256_sub_pd(x, one),
-            _mm256_sub_pd(y, one),
-            _mm256_sub_pd(z, one),
-        );
-        let mut cells = [[0i32; 4]; 3];
-        _mm_storeu_si128(cells[0].as_mut_ptr() as *mut __m128i, cell_x);
-        _mm_storeu_si128(cells[1].as_mut_ptr() as *mut __m128i, cell_y);
-        _mm_storeu_si128(cells[2].as_mut_ptr() as *mut __m128i, cell_z);
-        let hashes = corner_hashes(&cells[0], &cells[1], &cells[2]);
-        let hash = |c: usize| _mm_loadu_si128(hashes[c].as_ptr() as *const __m128i);
-        let g000 = grad_f64(hash(0), x, y, z);
-        let g100 = grad_f64(hash(1), x1, y, z);
-        let g010 = grad_f64(hash(2), x, y1, z);
-        let g110 = grad_f64(hash(3), x1, y1, z);
-        let g001 = grad_f64(hash(4), x, y, z1);
-        let g101 = grad_f64(hash(5), x1, y, z1);
-        let g011 = grad_f64(hash(6), x, y1, z1);
-        let g111 = grad_f64(hash(7), x1, y1, z1);
-        lerp_f64(
-            w,
-            lerp_f64(v, lerp_f64(u, g000, g100), lerp_f64(u, g010, g110)),
-            lerp_f64(v, lerp_f64(u, g001, g101), lerp_f64(u, g011, g111)),
-        )
+        let (p_x, p_x1) = L::perm_pairs(cell_x);
+        let (a, b) = (L::add_index(p_x, cell_y), L::add_index(p_x1, cell_y));
+        let (p_a, p_a1) = L::perm_pairs(a);
+        let (p_b, p_b1) = L::perm_pairs(b);
+        let (aa, ab) = (L::add_index(p_a, cell_z), L::add_index(p_a1, cell_z));
+        let (ba, bb) = (L::add_index(p_b, cell_z), L::add_index(p_b1, cell_z));
+        let (p_aa, p_aa1) = L::perm_pairs(aa);
+        let (p_ab, p_ab1) = L::perm_pairs(ab);
+        let (p_ba, p_ba1) = L::perm_pairs(ba);
+        let (p_bb, p_bb1) = L::perm_pairs(bb);
+        let with_t = |p| L::add_index(p, cell_t);
+        let corners = [
+            with_t(p_aa),
+            with_t(p_ba),
+            with_t(p_ab),
+            with_t(p_bb),
+            with_t(p_aa1),
+            with_t(p_ba1),
+            with_t(p_ab1),
+            with_t(p_bb1),
+        ];
+        let mut hashes = [[L::splat_index(0); 8]; 2];
+        for (corner, &index) in corners.iter().enumerate() {
+            let (h_t0, h_t1) = L::perm_pairs(index);
+            hashes[0][corner] = h_t0;
+            hashes[1][corner] = h_t1;
+        }
+        hashes
     }
 }
 
-/// Processes the longest multiple-of-4 prefix; returns its length.
+/// The reference's `lerp(t, a, b) = a + t (b - a)`.
+#[inline(always)]
+unsafe fn lerp<L: Lanes>(t: L::V, a: L::V, b: L::V) -> L::V {
+    unsafe { L::add(a, L::mul(t, L::sub(b, a))) }
+}
+
+/// The curve a trilinear kernel applies to the cell offsets before
+/// interpolating.
+trait Fade {
+    unsafe fn fade<L: Lanes>(t: L::V) -> L::V;
+}
+
+/// `gradient::fade_quintic`: `t*t*t*(t*(t*6 - 15) + 10)`, the reference's order.
+struct QuinticFade;
+
+/// `gradient::fade_cubic`: `t*t*(3 - 2*t)`.
+struct CubicFade;
+
+/// No fade: value noise interpolates linearly in the offset itself.
+struct NoFade;
+
+impl Fade for QuinticFade {
+    #[inline(always)]
+    unsafe fn fade<L: Lanes>(t: L::V) -> L::V {
+        unsafe {
+            let t3 = L::mul(L::mul(t, t), t);
+            let inner = L::sub(L::mul(t, L::splat(6.0)), L::splat(15.0));
+            L::mul(t3, L::add(L::mul(t, inner), L::splat(10.0)))
+        }
+    }
+}
+
+impl Fade for CubicFade {
+    #[inline(always)]
+    unsafe fn fade<L: Lanes>(t: L::V) -> L::V {
+        unsafe {
+            L::mul(
+                L::mul(t, t),
+                L::sub(L::splat(3.0), L::mul(L::splat(2.0), t)),
+            )
+        }
+    }
+}
+
+impl Fade for NoFade {
+    #[inline(always)]
+    unsafe fn fade<L: Lanes>(t: L::V) -> L::V {
+        t
+    }
+}
+
+/// What a lattice corner contributes, from its hash and the point's offset
+/// from it.
+trait Corner {
+    unsafe fn corner3<L: Lanes>(hash: L::I, x: L::V, y: L::V, z: L::V) -> L::V;
+    unsafe fn corner4<L: Lanes>(hash: L::I, x: L::V, y: L::V, z: L::V, t: L::V) -> L::V;
+}
+
+/// Gradient noise: the corner gradient dotted with the offset.
+struct Gradient;
+
+/// Value noise: `value::lattice_value(hash)`, `hash · 2/255 − 1`; the
+/// offset is unused.
+struct Value;
+
+impl Corner for Gradient {
+    #[inline(always)]
+    unsafe fn corner3<L: Lanes>(hash: L::I, x: L::V, y: L::V, z: L::V) -> L::V {
+        unsafe { L::grad3(hash, x, y, z) }
+    }
+    #[inline(always)]
+    unsafe fn corner4<L: Lanes>(hash: L::I, x: L::V, y: L::V, z: L::V, t: L::V) -> L::V {
+        unsafe { L::grad4(hash, x, y, z, t) }
+    }
+}
+
+impl Value {
+    #[inline(always)]
+    unsafe fn lattice_value<L: Lanes>(hash: L::I) -> L::V {
+        unsafe {
+            L::sub(
+                L::mul(L::index_to_value(hash), L::splat(LATTICE_VALUE_STEP)),
+                L::splat(1.0),
+            )
+        }
+    }
+}
+
+impl Corner for Value {
+    #[inline(always)]
+    unsafe fn corner3<L: Lanes>(hash: L::I, _: L::V, _: L::V, _: L::V) -> L::V {
+        unsafe { Value::lattice_value::<L>(hash) }
+    }
+    #[inline(always)]
+    unsafe fn corner4<L: Lanes>(hash: L::I, _: L::V, _: L::V, _: L::V, _: L::V) -> L::V {
+        unsafe { Value::lattice_value::<L>(hash) }
+    }
+}
+
+/// A noise of 3D points, one vector at a time.
+trait Noise3 {
+    unsafe fn noise3<L: Lanes>(x: L::V, y: L::V, z: L::V) -> L::V;
+}
+
+/// A noise of 4D points, one vector at a time.
+trait Noise4 {
+    unsafe fn noise4<L: Lanes>(x: L::V, y: L::V, z: L::V, t: L::V) -> L::V;
+}
+
+/// Multilinear interpolation of per-corner values over the lattice cell,
+/// with the offsets faded by `F` and the corners valued by `C`.
+struct Lattice<F, C>(PhantomData<(F, C)>);
+
+/// Perlin's 2002 improved noise (`gradient::improved_noise3/4`).
+type ImprovedNoise = Lattice<QuinticFade, Gradient>;
+/// `gradient::gradient_noise3/4_cubic_fade`.
+type GradientCubicFade = Lattice<CubicFade, Gradient>;
+/// `value::value_noise3/4_linear`.
+type ValueLinear = Lattice<NoFade, Value>;
+
+impl<F: Fade, C: Corner> Noise3 for Lattice<F, C> {
+    /// `gradient_noise3_with_fade` (and `value_noise3_linear`): interpolate
+    /// along x, then y, then z.
+    #[inline(always)]
+    unsafe fn noise3<L: Lanes>(x: L::V, y: L::V, z: L::V) -> L::V {
+        unsafe {
+            let (cell_x, x) = L::lattice_cell(x);
+            let (cell_y, y) = L::lattice_cell(y);
+            let (cell_z, z) = L::lattice_cell(z);
+            let (u, v, w) = (F::fade::<L>(x), F::fade::<L>(y), F::fade::<L>(z));
+            let one = L::splat(1.0);
+            let (x1, y1, z1) = (L::sub(x, one), L::sub(y, one), L::sub(z, one));
+            let h = L::corner_hashes3(cell_x, cell_y, cell_z);
+            let c000 = C::corner3::<L>(h[0], x, y, z);
+            let c100 = C::corner3::<L>(h[1], x1, y, z);
+            let c010 = C::corner3::<L>(h[2], x, y1, z);
+            let c110 = C::corner3::<L>(h[3], x1, y1, z);
+            let c001 = C::corner3::<L>(h[4], x, y, z1);
+            let c101 = C::corner3::<L>(h[5], x1, y, z1);
+            let c011 = C::corner3::<L>(h[6], x, y1, z1);
+            let c111 = C::corner3::<L>(h[7], x1, y1, z1);
+            lerp::<L>(
+                w,
+                lerp::<L>(v, lerp::<L>(u, c000, c100), lerp::<L>(u, c010, c110)),
+                lerp::<L>(v, lerp::<L>(u, c001, c101), lerp::<L>(u, c011, c111)),
+            )
+        }
+    }
+}
+
+impl<F: Fade, C: Corner> Lattice<F, C> {
+    /// One t-slice of 4D noise: the 8 corners (hashes in the order aaa,
+    /// baa, aba, bba, aab, bab, abb, bbb) interpolated along x, then y,
+    /// then z, as the scalar `slice` closure of `gradient_noise4_with_fade`
+    /// and `value_noise4_linear`. `offsets` = [x, x − 1, y, y − 1, z, z − 1].
+    #[inline(always)]
+    unsafe fn t_slice<L: Lanes>(
+        hashes: &[L::I; 8],
+        fades: &[L::V; 3],
+        offsets: &[L::V; 6],
+        t_off: L::V,
+    ) -> L::V {
+        unsafe {
+            let [x, x1, y, y1, z, z1] = *offsets;
+            let [fade_x, fade_y, fade_z] = *fades;
+            let c = |corner: usize, x, y, z| C::corner4::<L>(hashes[corner], x, y, z, t_off);
+            lerp::<L>(
+                fade_z,
+                lerp::<L>(
+                    fade_y,
+                    lerp::<L>(fade_x, c(0, x, y, z), c(1, x1, y, z)),
+                    lerp::<L>(fade_x, c(2, x, y1, z), c(3, x1, y1, z)),
+                ),
+                lerp::<L>(
+                    fade_y,
+                    lerp::<L>(fade_x, c(4, x, y, z1), c(5, x1, y, z1)),
+                    lerp::<L>(fade_x, c(6, x, y1, z1), c(7, x1, y1, z1)),
+                ),
+            )
+        }
+    }
+}
+
+impl<F: Fade, C: Corner> Noise4 for Lattice<F, C> {
+    /// `gradient_noise4_with_fade` (and `value_noise4_linear`): the chained
+    /// hash one level deeper than 3D, interpolated along x, y, z, then t.
+    #[inline(always)]
+    unsafe fn noise4<L: Lanes>(x: L::V, y: L::V, z: L::V, t: L::V) -> L::V {
+        unsafe {
+            let (cell_x, x) = L::lattice_cell(x);
+            let (cell_y, y) = L::lattice_cell(y);
+            let (cell_z, z) = L::lattice_cell(z);
+            let (cell_t, t) = L::lattice_cell(t);
+            let fades = [F::fade::<L>(x), F::fade::<L>(y), F::fade::<L>(z)];
+            let fade_t = F::fade::<L>(t);
+            let one = L::splat(1.0);
+            let (x1, y1, z1, t1) = (
+                L::sub(x, one),
+                L::sub(y, one),
+                L::sub(z, one),
+                L::sub(t, one),
+            );
+            let [corners_t0, corners_t1] =
+                gathered_corner_hashes4::<L>(cell_x, cell_y, cell_z, cell_t);
+            let offsets = [x, x1, y, y1, z, z1];
+            let slice0 = Self::t_slice::<L>(&corners_t0, &fades, &offsets, t);
+            let slice1 = Self::t_slice::<L>(&corners_t1, &fades, &offsets, t1);
+            lerp::<L>(fade_t, slice0, slice1)
+        }
+    }
+}
+
+/// `value::value_noise3_cubic`: tricubic Catmull-Rom over the 4 × 4 × 4
+/// lattice points around the cell.
+struct ValueCubic;
+
+impl ValueCubic {
+    /// `value::catmull_rom`, operation for operation:
+    /// `p1 + ½t (p2 − p0 + t (2p0 − 5p1 + 4p2 − p3 + t (3(p1 − p2) + p3 − p0)))`.
+    #[inline(always)]
+    unsafe fn catmull_rom<L: Lanes>(t: L::V, p: [L::V; 4]) -> L::V {
+        unsafe {
+            let [p0, p1, p2, p3] = p;
+            let c = |value: f64| L::splat(value);
+            let cubic = L::sub(L::add(L::mul(c(3.0), L::sub(p1, p2)), p3), p0);
+            let quadratic = L::add(
+                L::sub(
+                    L::add(
+                        L::sub(L::mul(c(2.0), p0), L::mul(c(5.0), p1)),
+                        L::mul(c(4.0), p2),
+                    ),
+                    p3,
+                ),
+                L::mul(t, cubic),
+            );
+            let linear = L::add(L::sub(p2, p0), L::mul(t, quadratic));
+            L::add(p1, L::mul(L::mul(c(0.5), t), linear))
+        }
+    }
+}
+
+impl Noise3 for ValueCubic {
+    /// The hash chain `P[P[P[i] + j] + k]` over i − 1 … i + 2 (and the same
+    /// in j, k): one quad gather gives the four x neighbours, four more the
+    /// 16 (x, y) pairs, sixteen more the 64 corners, four z neighbours each.
+    /// `c + 255 ≡ c − 1 (mod 256)`, and the quad gathers wrap mod 256, so no
+    /// index needs masking here. Interpolated along x, then y, then z, as
+    /// the scalar loops.
+    #[inline(always)]
+    unsafe fn noise3<L: Lanes>(x: L::V, y: L::V, z: L::V) -> L::V {
+        unsafe {
+            let (cell_x, fx) = L::lattice_cell(x);
+            let (cell_y, fy) = L::lattice_cell(y);
+            let (cell_z, fz) = L::lattice_cell(z);
+            let minus_one = L::splat_index(255);
+            let first_y = L::add_index(cell_y, minus_one);
+            let first_z = L::add_index(cell_z, minus_one);
+            // p_x[dx] = P[i − 1 + dx]; p_xy[dx][dy] = P[p_x[dx] + j − 1 + dy].
+            let p_x = L::perm_quads(L::add_index(cell_x, minus_one));
+            let mut p_xy = [[L::splat_index(0); 4]; 4];
+            for (row, &p) in p_xy.iter_mut().zip(&p_x) {
+                *row = L::perm_quads(L::add_index(p, first_y));
+            }
+            // along_x[dz][dy]: Catmull-Rom along x at (j − 1 + dy, k − 1 + dz).
+            let mut along_x = [[L::splat(0.0); 4]; 4];
+            for dy in 0..4 {
+                let mut corners = [[L::splat_index(0); 4]; 4]; // [dx][dz]
+                for (hashes, p) in corners.iter_mut().zip(&p_xy) {
+                    *hashes = L::perm_quads(L::add_index(p[dy], first_z));
+                }
+                for (dz, row) in along_x.iter_mut().enumerate() {
+                    let value = |dx: usize| Value::lattice_value::<L>(corners[dx][dz]);
+                    row[dy] = Self::catmull_rom::<L>(fx, [value(0), value(1), value(2), value(3)]);
+                }
+            }
+            let mut along_y = [L::splat(0.0); 4];
+            for (slot, row) in along_y.iter_mut().zip(&along_x) {
+                *slot = Self::catmull_rom::<L>(fy, *row);
+            }
+            Self::catmull_rom::<L>(fz, along_y)
+        }
+    }
+}
+
+/// `out[i] = K::noise3(xs[i], ys[i], zs[i])` over the longest multiple of
+/// the vector width; returns that prefix's length.
 ///
 /// # Safety
-/// The CPU must support AVX2; slices must have equal lengths.
+/// The CPU must support AVX2 (callers are `#[target_feature]` functions).
+#[inline(always)]
+unsafe fn map3<L: Lanes, K: Noise3>(
+    xs: &[L::Scalar],
+    ys: &[L::Scalar],
+    zs: &[L::Scalar],
+    out: &mut [L::Scalar],
+) -> usize {
+    let n = out.len().min(xs.len()).min(ys.len()).min(zs.len()) / L::WIDTH * L::WIDTH;
+    let mut i = 0;
+    while i < n {
+        // SAFETY: i + WIDTH ≤ n ≤ every slice's length.
+        unsafe {
+            let x = L::load(xs.as_ptr().add(i));
+            let y = L::load(ys.as_ptr().add(i));
+            let z = L::load(zs.as_ptr().add(i));
+            L::store(out.as_mut_ptr().add(i), K::noise3::<L>(x, y, z));
+        }
+        i += L::WIDTH;
+    }
+    n
+}
+
+/// [`map3`] for 4D noise.
+///
+/// # Safety
+/// As [`map3`].
+#[inline(always)]
+unsafe fn map4<L: Lanes, K: Noise4>(
+    xs: &[L::Scalar],
+    ys: &[L::Scalar],
+    zs: &[L::Scalar],
+    ts: &[L::Scalar],
+    out: &mut [L::Scalar],
+) -> usize {
+    let shortest = out
+        .len()
+        .min(xs.len())
+        .min(ys.len())
+        .min(zs.len())
+        .min(ts.len());
+    let n = shortest / L::WIDTH * L::WIDTH;
+    let mut i = 0;
+    while i < n {
+        // SAFETY: i + WIDTH ≤ n ≤ every slice's length.
+        unsafe {
+            let x = L::load(xs.as_ptr().add(i));
+            let y = L::load(ys.as_ptr().add(i));
+            let z = L::load(zs.as_ptr().add(i));
+            let t = L::load(ts.as_ptr().add(i));
+            L::store(out.as_mut_ptr().add(i), K::noise4::<L>(x, y, z, t));
+        }
+        i += L::WIDTH;
+    }
+    n
+}
+
 #[target_feature(enable = "avx2")]
-pub(crate) unsafe fn improved_noise3_f64_avx2(
+unsafe fn map3_avx2<L: Lanes, K: Noise3>(
+    xs: &[L::Scalar],
+    ys: &[L::Scalar],
+    zs: &[L::Scalar],
+    out: &mut [L::Scalar],
+) -> usize {
+    // SAFETY: AVX2 is enabled here.
+    unsafe { map3::<L, K>(xs, ys, zs, out) }
+}
+
+#[target_feature(enable = "avx2")]
+unsafe fn map4_avx2<L: Lanes, K: Noise4>(
+    xs: &[L::Scalar],
+    ys: &[L::Scalar],
+    zs: &[L::Scalar],
+    ts: &[L::Scalar],
+    out: &mut [L::Scalar],
+) -> usize {
+    // SAFETY: AVX2 is enabled here.
+    unsafe { map4::<L, K>(xs, ys, zs, ts, out) }
+}
+
+/// The f32 3D kernels compiled with AVX-512VL as well: the same AVX2
+/// intrinsics, but LLVM gets 32 vector registers, so two vectors (16 lanes)
+/// per iteration fit without spills and one vector's gathers overlap the
+/// other's arithmetic (under plain AVX2 the 16 ymm registers spill and two
+/// vectors measured no faster). Bit-identical to the AVX2 build (same IEEE
+/// operations; no FMA contraction).
+#[target_feature(enable = "avx2,avx512f,avx512vl")]
+unsafe fn map3_f32_avx512vl<K: Noise3>(
+    xs: &[f32],
+    ys: &[f32],
+    zs: &[f32],
+    out: &mut [f32],
+) -> usize {
+    let n16 = out.len().min(xs.len()).min(ys.len()).min(zs.len()) / 16 * 16;
+    let mut i = 0;
+    while i < n16 {
+        // SAFETY: i + 16 ≤ n16 ≤ every slice's length; AVX2 is enabled.
+        unsafe {
+            let load = |s: &[f32], at: usize| F32x8::load(s.as_ptr().add(at));
+            let r0 = K::noise3::<F32x8>(load(xs, i), load(ys, i), load(zs, i));
+            let r1 = K::noise3::<F32x8>(load(xs, i + 8), load(ys, i + 8), load(zs, i + 8));
+            F32x8::store(out.as_mut_ptr().add(i), r0);
+            F32x8::store(out.as_mut_ptr().add(i + 8), r1);
+        }
+        i += 16;
+    }
+    // SAFETY: AVX2 is enabled; the sub-slices are in bounds.
+    i + unsafe { map3::<F32x8, K>(&xs[i..], &ys[i..], &zs[i..], &mut out[i..]) }
+}
+
+/// The vector instructions a 3D f32 kernel may use.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub(crate) enum F32Registers {
+    /// 16 ymm registers: one 8-lane vector per iteration.
+    Avx2,
+    /// 32 registers (AVX-512VL): two 8-lane vectors per iteration.
+    Avx512Vl,
+}
+
+/// 3D noise of `basis` over the longest multiple-of-8 prefix; returns its
+/// length. Bit-identical to `basis::basis_noise3`.
+///
+/// # Safety
+/// The CPU must support AVX2, and AVX-512F/VL as well for
+/// [`F32Registers::Avx512Vl`].
+pub(crate) unsafe fn basis_noise3_f32(
+    basis: NoiseBasis,
+    registers: F32Registers,
+    xs: &[f32],
+    ys: &[f32],
+    zs: &[f32],
+    out: &mut [f32],
+) -> usize {
+    // SAFETY: the caller guarantees the features each call needs.
+    unsafe {
+        match (registers, basis) {
+            (F32Registers::Avx2, NoiseBasis::GradientQuintic) => {
+                map3_avx2::<F32x8, ImprovedNoise>(xs, ys, zs, out)
+            }
+            (F32Registers::Avx2, NoiseBasis::GradientCubicFade) => {
+                map3_avx2::<F32x8, GradientCubicFade>(xs, ys, zs, out)
+            }
+            (F32Registers::Avx2, NoiseBasis::ValueLinear) => {
+                map3_avx2::<F32x8, ValueLinear>(xs, ys, zs, out)
+            }
+            (F32Registers::Avx2, NoiseBasis::ValueCubic) => {
+                map3_avx2::<F32x8, ValueCubic>(xs, ys, zs, out)
+            }
+            (F32Registers::Avx512Vl, NoiseBasis::GradientQuintic) => {
+                map3_f32_avx512vl::<ImprovedNoise>(xs, ys, zs, out)
+            }
+            (F32Registers::Avx512Vl, NoiseBasis::GradientCubicFade) => {
+                map3_f32_avx512vl::<GradientCubicFade>(xs, ys, zs, out)
+            }
+            (F32Registers::Avx512Vl, NoiseBasis::ValueLinear) => {
+                map3_f32_avx512vl::<ValueLinear>(xs, ys, zs, out)
+            }
+            (F32Registers::Avx512Vl, NoiseBasis::ValueCubic) => {
+                map3_f32_avx512vl::<ValueCubic>(xs, ys, zs, out)
+            }
+        }
+    }
+}
+
+/// [`basis_noise3_f32`] in f64 × 4 (AVX2 only); multiple-of-4 prefix.
+///
+/// # Safety
+/// The CPU must support AVX2.
+pub(crate) unsafe fn basis_noise3_f64(
+    basis: NoiseBasis,
     xs: &[f64],
     ys: &[f64],
     zs: &[f64],
     out: &mut [f64],
 ) -> usize {
-    let n = out.len() / 4 * 4;
-    let mut i = 0;
-    while i < n {
-        // SAFETY: i + 4 ≤ n ≤ every slice's length.
-        unsafe {
-            let x = _mm256_loadu_pd(xs.as_ptr().add(i));
-            let y = _mm256_loadu_pd(ys.as_ptr().add(i));
-            let z = _mm256_loadu_pd(zs.as_ptr().add(i));
-            _mm256_storeu_pd(out.as_mut_ptr().add(i), improved_noise3_f64x4(x, y, z));
+    // SAFETY: the caller guarantees AVX2.
+    unsafe {
+        match basis {
+            NoiseBasis::GradientQuintic => map3_avx2::<F64x4, ImprovedNoise>(xs, ys, zs, out),
+            NoiseBasis::GradientCubicFade => map3_avx2::<F64x4, GradientCubicFade>(xs, ys, zs, out),
+            NoiseBasis::ValueLinear => map3_avx2::<F64x4, ValueLinear>(xs, ys, zs, out),
+            NoiseBasis::ValueCubic => map3_avx2::<F64x4, ValueCubic>(xs, ys, zs, out),
         }
-        i += 4;
-    }
-    n
-}
-
-// ---- 4D, f64 × 4: indices in 4 × i32 (__m128i), values in __m256d ----
-
-/// `(P[i], P[i + 1])` for 4 lanes from one gather of [`PERM_PAIRS`].
-#[inline(always)]
-unsafe fn perm_pairs4(index: __m128i) -> (__m128i, __m128i) {
-    unsafe {
-        let masked = _mm_and_si128(index, _mm_set1_epi32(511));
-        let pairs = _mm_i32gather_epi32::<4>(PERM_PAIRS.as_ptr() as *const i32, masked);
-        (
-            _mm_and_si128(pairs, _mm_set1_epi32(0xFFFF)),
-            _mm_srli_epi32::<16>(pairs),
-        )
     }
 }
 
-/// [`grad4_f32`] in f64 lanes: the same component construction on the hash
-/// widened to 64 bits (1.0 = 0x3FF0…, sign bit 63).
-#[inline(always)]
-unsafe fn grad4_f64(hash: __m128i, x: __m256d, y: __m256d, z: __m256d, w: __m256d) -> __m256d {
-    unsafe {
-        let h = _mm256_cvtepi32_epi64(_mm_and_si128(hash, _mm_set1_epi32(31)));
-        let q = _mm256_and_si256(h, _mm256_set1_epi64x(24));
-        let q0 = _mm256_cmpeq_epi64(q, _mm256_setzero_si256());
-        let q1 = _mm256_cmpeq_epi64(q, _mm256_set1_epi64x(8));
-        let q2 = _mm256_cmpeq_epi64(q, _mm256_set1_epi64x(16));
-        let q3 = _mm256_cmpeq_epi64(q, _mm256_set1_epi64x(24));
-        let sign = _mm256_set1_epi64x(i64::MIN);
-        let one = _mm256_set1_epi64x(0x3FF0_0000_0000_0000); // 1.0f64
-        let one_s0 = _mm256_or_si256(one, _mm256_slli_epi64::<63>(h));
-        let one_s1 = _mm256_or_si256(one, _mm256_and_si256(_mm256_slli_epi64::<62>(h), sign));
-        let one_s2 = _mm256_or_si256(one, _mm256_and_si256(_mm256_slli_epi64::<61>(h), sign));
-        let gx = _mm256_andnot_si256(q3, one_s0);
-        let gy = _mm256_blendv_epi8(_mm256_andnot_si256(q2, one_s1), one_s0, q3);
-        let gz = _mm256_andnot_si256(q1, _mm256_blendv_epi8(one_s1, one_s2, q0));
-        let gw = _mm256_andnot_si256(q0, one_s2);
-        let dot_xy = _mm256_add_pd(
-            _mm256_mul_pd(_mm256_castsi256_pd(gx), x),
-            _mm256_mul_pd(_mm256_castsi256_pd(gy), y),
-        );
-        let dot_xyz = _mm256_add_pd(dot_xy, _mm256_mul_pd(_mm256_castsi256_pd(gz), z));
-        _mm256_add_pd(dot_xyz, _mm256_mul_pd(_mm256_castsi256_pd(gw), w))
-    }
-}
-
-/// One t-slice of 4D noise: the 8 corner gradients (hashes in the order
-/// aaa, baa, aba, bba, aab, bab, abb, bbb) interpolated along x, then y,
-/// then z, as the scalar `slice` closure of `gradient_noise4_with_fade`.
-/// `offsets` = [x, x − 1, y, y − 1, z, z − 1].
-#[inline(always)]
-unsafe fn noise4_t_slice_f64(
-    hashes: &[__m128i; 8],
-    fades: &[__m256d; 3],
-    offsets: &[__m256d; 6],
-    t_off: __m256d,
-) -> __m256d {
-    unsafe {
-        let [x, x1, y, y1, z, z1] = *offsets;
-        let [fade_x, fade_y, fade_z] = *fades;
-        lerp_f64(
-            fade_z,
-            lerp_f64(
-                fade_y,
-                lerp_f64(
-                    fade_x,
-                    grad4_f64(hashes[0], x, y, z, t_off),
-                    grad4_f64(hashes[1], x1, y, z, t_off),
-                ),
-                lerp_f64(
-                    fade_x,
-                    grad4_f64(hashes[2], x, y1, z, t_off),
-                    grad4_f64(hashes[3], x1, y1, z, t_off),
-                ),
-            ),
-            lerp_f64(
-                fade_y,
-                lerp_f64(
-                    fade_x,
-                    grad4_f64(hashes[4], x, y, z1, t_off),
-                    grad4_f64(hashes[5], x1, y, z1, t_off),
-                ),
-                lerp_f64(
-                    fade_x,
-                    grad4_f64(hashes[6], x, y1, z1, t_off),
-                    grad4_f64(hashes[7], x1, y1, z1, t_off),
-                ),
-            ),
-        )
-    }
-}
-
-/// `gradient::improved_noise4` on 4 f64 lanes (see [`improved_noise4_f32x8`]).
-#[inline(always)]
-unsafe fn improved_noise4_f64x4(x: __m256d, y: __m256d, z: __m256d, t: __m256d) -> __m256d {
-    unsafe {
-        let (cell_x, x) = lattice_cell_f64(x);
-        let (cell_y, y) = lattice_cell_f64(y);
-        let (cell_z, z) = lattice_cell_f64(z);
-        let (cell_t, t) = lattice_cell_f64(t);
-        let (fade_x, fade_y, fade_z, fade_t) = (fade_f64(x), fade_f64(y), fade_f64(z), fade_f64(t));
-        let one = _mm256_set1_pd(1.0);
-        let (x1, y1, z1, t1) = (
-            _mm256_sub_pd(x, one),
-            _mm256_sub_pd(y, one),
-            _mm256_sub_pd(z, one),
-            _mm256_sub_pd(t, one),
-        );
-        let (p_x, p_x1) = perm_pairs4(cell_x);
-        let (a, b) = (_mm_add_epi32(p_x, cell_y), _mm_add_epi32(p_x1, cell_y));
-        let (p_a, p_a1) = perm_pairs4(a);
-        let (p_b, p_b1) = perm_pairs4(b);
-        let (aa, ab) = (_mm_add_epi32(p_a, cell_z), _mm_add_epi32(p_a1, cell_z));
-        let (ba, bb) = (_mm_add_epi32(p_b, cell_z), _mm_add_epi32(p_b1, cell_z));
-        let (p_aa, p_aa1) = perm_pairs4(aa);
-        let (p_ab, p_ab1) = perm_pairs4(ab);
-        let (p_ba, p_ba1) = perm_pairs4(ba);
-        let (p_bb, p_bb1) = perm_pairs4(bb);
-        let (aaa, aab) = (_mm_add_epi32(p_aa, cell_t), _mm_add_epi32(p_aa1, cell_t));
-        let (aba, abb) = (_mm_add_epi32(p_ab, cell_t), _mm_add_epi32(p_ab1, cell_t));
-        let (baa, bab) = (_mm_add_epi32(p_ba, cell_t), _mm_add_epi32(p_ba1, cell_t));
-        let (bba, bbb) = (_mm_add_epi32(p_bb, cell_t), _mm_add_epi32(p_bb1, cell_t));
-        let h_aaa = perm_pairs4(aaa);
-        let h_baa = perm_pairs4(baa);
-        let h_aba = perm_pairs4(aba);
-        let h_bba = perm_pairs4(bba);
-        let h_aab = perm_pairs4(aab);
-        let h_bab = perm_pairs4(bab);
-        let h_abb = perm_pairs4(abb);
-        let h_bbb = perm_pairs4(bbb);
-        let corners_t0 = [
-            h_aaa.0, h_baa.0, h_aba.0, h_bba.0, h_aab.0, h_bab.0, h_abb.0, h_bbb.0,
-        ];
-        let corners_t1 = [
-            h_aaa.1, h_baa.1, h_aba.1, h_bba.1, h_aab.1, h_bab.1, h_abb.1, h_bbb.1,
-        ];
-        let offsets = [x, x1, y, y1, z, z1];
-        let fades = [fade_x, fade_y, fade_z];
-        let slice0 = noise4_t_slice_f64(&corners_t0, &fades, &offsets, t);
-        let slice1 = noise4_t_slice_f64(&corners_t1, &fades, &offsets, t1);
-        lerp_f64(fade_t, slice0, slice1)
-    }
-}
-
-/// 4D improved noise over the longest multiple-of-4 prefix; returns its
-/// length.
+/// 4D noise of `basis` (bit-identical to `basis::basis_noise4`: value-cubic
+/// is quadrilinear there too) over the longest prefix that is a multiple
+/// of the vector width (8 for f32, 4 for f64); returns its length.
 ///
 /// # Safety
-/// The CPU must support AVX2; slices must have equal lengths.
-#[target_feature(enable = "avx2")]
-pub(crate) unsafe fn improved_noise4_f64_avx2(
+/// The CPU must support AVX2.
+pub(crate) unsafe fn basis_noise4_f32(
+    basis: NoiseBasis,
+    xs: &[f32],
+    ys: &[f32],
+    zs: &[f32],
+    ts: &[f32],
+    out: &mut [f32],
+) -> usize {
+    // SAFETY: the caller guarantees AVX2.
+    unsafe { basis_noise4_avx2::<F32x8>(basis, xs, ys, zs, ts, out) }
+}
+
+/// [`basis_noise4_f32`] in f64 × 4.
+///
+/// # Safety
+/// The CPU must support AVX2.
+pub(crate) unsafe fn basis_noise4_f64(
+    basis: NoiseBasis,
     xs: &[f64],
     ys: &[f64],
     zs: &[f64],
     ts: &[f64],
     out: &mut [f64],
 ) -> usize {
-    let n = out.len() / 4 * 4;
-    let mut i = 0;
-    while i < n {
-        // SAFETY: i + 4 ≤ n ≤ every slice's length.
-        unsafe {
-            let x = _mm256_loadu_pd(xs.as_ptr().add(i));
-            let y = _mm256_loadu_pd(ys.as_ptr().add(i));
-            let z = _mm256_loadu_pd(zs.as_ptr().add(i));
-            let t = _mm256_loadu_pd(ts.as_ptr().add(i));
-            _mm256_storeu_pd(out.as_mut_ptr().add(i), improved_noise4_f64x4(x, y, z, t));
+    // SAFETY: the caller guarantees AVX2.
+    unsafe { basis_noise4_avx2::<F64x4>(basis, xs, ys, zs, ts, out) }
+}
+
+/// # Safety
+/// The CPU must support AVX2.
+#[inline(always)]
+unsafe fn basis_noise4_avx2<L: Lanes>(
+    basis: NoiseBasis,
+    xs: &[L::Scalar],
+    ys: &[L::Scalar],
+    zs: &[L::Scalar],
+    ts: &[L::Scalar],
+    out: &mut [L::Scalar],
+) -> usize {
+    // SAFETY: the caller guarantees AVX2.
+    unsafe {
+        match basis {
+            NoiseBasis::GradientQuintic => map4_avx2::<L, ImprovedNoise>(xs, ys, zs, ts, out),
+            NoiseBasis::GradientCubicFade => map4_avx2::<L, GradientCubicFade>(xs, ys, zs, ts, out),
+            NoiseBasis::ValueLinear | NoiseBasis::ValueCubic => {
+                map4_avx2::<L, ValueLinear>(xs, ys, zs, ts, out)
+            }
         }
-        i += 4;
     }
-    n
 }

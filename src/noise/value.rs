@@ -6,12 +6,16 @@
 use super::lattice::{lattice_cell, perm};
 use super::real::Real;
 
+/// The spacing of the lattice values, `2/255` (shared with the SIMD kernels
+/// of `simd_x86.rs`, which must round it the same way).
+pub(crate) const LATTICE_VALUE_STEP: f64 = 2.0 / 255.0;
+
 /// The lattice value at hashed corner `hash` (0..=255): 256 evenly spaced
 /// values in [-1, 1], `hash * 2/255 - 1`. Because the permutation is a
 /// bijection, the values over one period have mean exactly 0.
 #[inline(always)]
 fn lattice_value<R: Real>(hash: u32) -> R {
-    R::from_u32(hash) * R::from_f64(2.0 / 255.0) - R::ONE
+    R::from_u32(hash) * R::from_f64(LATTICE_VALUE_STEP) - R::ONE
 }
 
 /// The value at lattice point (i, j, k) (each already reduced mod 256):
