@@ -4,6 +4,10 @@
 //! result must not depend on it.) `every_dispatch_path_*` force each path
 //! (portable, SSE4.1, AVX2, AVX2 + AVX-512VL) through the hidden hook
 //! `force_batch_dispatch_path` and check that they agree bit for bit.
+//! `every_basis_kernel_equals_its_scalar_function_*` check each basis's
+//! kernels (the SIMD ones on the AVX2 paths) against the scalar functions
+//! by name, on lattice points, their one-ulp neighbours, and huge, tiny,
+//! NaN and infinite coordinates.
 
 mod noise_common;
 
@@ -23,7 +27,9 @@ const ALL_PATHS: [BatchDispatchPath; 4] = [
     BatchDispatchPath::Avx512Vl,
 ];
 
-const LENGTHS: [usize; 12] = [0, 1, 3, 4, 7, 8, 9, 16, 17, 63, 64, 200];
+/// Around every vector width (4 f64, 8 f32 lanes; 16 per AVX-512VL
+/// iteration) and the fractal chunk (64).
+const LENGTHS: [usize; 16] = [0, 1, 3, 4, 7, 8, 9, 15, 16, 17, 24, 25, 63, 64, 65, 200];
 
 /// Points: mostly ordinary, with some extremes mixed in.
 fn points<R: Real>(rng: &mut SplitMix64, n: usize) -> Vec<R> {
@@ -309,4 +315,201 @@ fn every_dispatch_path_agrees_bit_for_bit_on_hard_inputs_f32() {
 #[test]
 fn every_dispatch_path_agrees_bit_for_bit_on_hard_inputs_f64() {
     paths_agree::<f64>(22);
+}
+
+/// `v`'s neighbour one ulp away in the direction of `up` (`v` finite and
+/// non-zero), in the precision of `R`. (Bit arithmetic: `next_up` needs a
+/// newer Rust than the crate's MSRV.)
+fn ulp_neighbour<R: Real>(v: f64, up: bool) -> R {
+    let away_from_zero = up == (v > 0.0);
+    if R::NAME == "f32" {
+        let bits = (v as f32).to_bits();
+        R::from_f64(f32::from_bits(if away_from_zero { bits + 1 } else { bits - 1 }) as f64)
+    } else {
+        let bits = v.to_bits();
+        R::from_f64(f64::from_bits(if away_from_zero {
+            bits + 1
+        } else {
+            bits - 1
+        }))
+    }
+}
+
+/// Coordinates that stress a kernel's lattice arithmetic: lattice points
+/// (noise there is the lattice value, or 0 for gradient noise) and their
+/// one-ulp neighbours on both sides (the floor and the wrap at 256 change
+/// there), cell offsets, signed zeros, denormals, values past 2^24, 2^31
+/// and 2^53 (where the reference's `(int)` cast would saturate), the f32
+/// range's edge, NaN and ±∞ — mixed with ordinary points, each coordinate
+/// drawn independently.
+fn lattice_and_extreme_points<R: Real>(rng: &mut SplitMix64, n: usize) -> Vec<R> {
+    const LATTICE: [f64; 15] = [
+        -512.0, -257.0, -256.0, -255.0, -2.0, -1.0, 1.0, 2.0, 127.0, 255.0, 256.0, 257.0, 511.0,
+        1000.0, 65_536.0,
+    ];
+    const SPECIAL: [f64; 28] = [
+        0.0,
+        -0.0,
+        0.5,
+        -0.5,
+        0.25,
+        255.75,
+        -255.25,
+        5e-324,
+        -5e-324,
+        1e-40,
+        -1.4e-45,
+        1e-300,
+        16_777_215.0,
+        16_777_216.0,
+        16_777_218.0,
+        2_147_483_648.0,
+        -2_147_483_649.0,
+        2.5e9,
+        1e12,
+        -1e12,
+        9_007_199_254_740_992.0,
+        9_007_199_254_740_994.0,
+        3.4e38,
+        -3.4e38,
+        1e300,
+        f64::NAN,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    ];
+    (0..n)
+        .map(|_| {
+            let pick = |len: usize, rng: &mut SplitMix64| (rng.next_u64() % len as u64) as usize;
+            match rng.next_u64() % 5 {
+                0 => R::from_f64(LATTICE[pick(LATTICE.len(), rng)]),
+                1 => {
+                    let v = LATTICE[pick(LATTICE.len(), rng)];
+                    ulp_neighbour::<R>(v, rng.next_u64() % 2 == 0)
+                }
+                2 => R::from_f64(SPECIAL[pick(SPECIAL.len(), rng)]),
+                _ => R::from_f64(rng.range(-300.0, 300.0)),
+            }
+        })
+        .collect()
+}
+
+/// Each basis's batch against its scalar function, called by name, on
+/// every dispatch path.
+fn basis_kernels_equal_scalar<R: Real>(seed: u64) {
+    const N: usize = 2001; // odd: every kernel runs its vector loop and a tail
+    let mut rng = SplitMix64(seed);
+    let (xs, ys, zs, ts) = (
+        lattice_and_extreme_points::<R>(&mut rng, N),
+        lattice_and_extreme_points::<R>(&mut rng, N),
+        lattice_and_extreme_points::<R>(&mut rng, N),
+        lattice_and_extreme_points::<R>(&mut rng, N),
+    );
+    type Scalar3<R> = fn(R, R, R) -> R;
+    type Scalar4<R> = fn(R, R, R, R) -> R;
+    let bases: [(NoiseBasis, Scalar3<R>, Scalar4<R>); 4] = [
+        (
+            NoiseBasis::ValueLinear,
+            value_noise3_linear,
+            value_noise4_linear,
+        ),
+        // There is no 4D tricubic value noise: the basis falls back to
+        // quadrilinear (`basis_noise4`).
+        (
+            NoiseBasis::ValueCubic,
+            value_noise3_cubic,
+            value_noise4_linear,
+        ),
+        (
+            NoiseBasis::GradientCubicFade,
+            gradient_noise3_cubic_fade,
+            gradient_noise4_cubic_fade,
+        ),
+        (
+            NoiseBasis::GradientQuintic,
+            improved_noise3,
+            improved_noise4,
+        ),
+    ];
+    let mut out = vec![R::ZERO; N];
+    on_every_path(|path| {
+        for (basis, scalar3, scalar4) in bases {
+            for n in [N, 16, 9] {
+                let what = format!("{basis:?} on {} ({n} lanes)", path.name());
+                let out = &mut out[..n];
+                basis_noise3_batch(basis, &xs[..n], &ys[..n], &zs[..n], out);
+                assert_bits_equal(out, |i| scalar3(xs[i], ys[i], zs[i]), &format!("3D {what}"));
+                basis_noise4_batch(basis, &xs[..n], &ys[..n], &zs[..n], &ts[..n], out);
+                assert_bits_equal(
+                    out,
+                    |i| scalar4(xs[i], ys[i], zs[i], ts[i]),
+                    &format!("4D {what}"),
+                );
+            }
+        }
+    });
+}
+
+#[test]
+fn every_basis_kernel_equals_its_scalar_function_on_lattice_and_extreme_points_f32() {
+    basis_kernels_equal_scalar::<f32>(31);
+}
+
+#[test]
+fn every_basis_kernel_equals_its_scalar_function_on_lattice_and_extreme_points_f64() {
+    basis_kernels_equal_scalar::<f64>(32);
+}
+
+/// At lattice points value noise is exactly the hashed lattice value
+/// (`hash · 2/255 − 1`, so a multiple of 2/255 offset by −1) and gradient
+/// noise is exactly 0, on every path: a check of the kernels' corner
+/// values that does not go through the scalar functions.
+#[test]
+fn batch_noise_at_lattice_points_is_the_lattice_value_or_zero() {
+    let lattice: Vec<f64> = (-300..300).map(f64::from).collect();
+    let n = lattice.len();
+    let mut rng = SplitMix64(41);
+    let mut shuffled = || -> Vec<f64> {
+        (0..n)
+            .map(|_| lattice[(rng.next_u64() % n as u64) as usize])
+            .collect()
+    };
+    let (xs, ys, zs, ts) = (shuffled(), shuffled(), shuffled(), shuffled());
+    let mut out = vec![0.0f64; n];
+    on_every_path(|path| {
+        for basis in NoiseBasis::ALL {
+            let what = format!("{basis:?} on {}", path.name());
+            basis_noise3_batch(basis, &xs, &ys, &zs, &mut out);
+            check_lattice_values(basis, &out, &format!("3D {what}"));
+            basis_noise4_batch(basis, &xs, &ys, &zs, &ts, &mut out);
+            check_lattice_values(basis, &out, &format!("4D {what}"));
+        }
+    });
+}
+
+fn check_lattice_values(basis: NoiseBasis, out: &[f64], what: &str) {
+    let mut hashes_seen = std::collections::BTreeSet::new();
+    for (i, &v) in out.iter().enumerate() {
+        match basis {
+            NoiseBasis::GradientCubicFade | NoiseBasis::GradientQuintic => {
+                assert_eq!(v, 0.0, "{what} lane {i}")
+            }
+            NoiseBasis::ValueLinear | NoiseBasis::ValueCubic => {
+                let hash = (v + 1.0) * 127.5;
+                assert!(
+                    (hash - hash.round()).abs() < 1e-9 && (0.0..=255.0).contains(&hash),
+                    "{what} lane {i}: {v} is not a lattice value"
+                );
+                hashes_seen.insert(hash.round() as u32);
+            }
+        }
+    }
+    // 600 random lattice points hash to many distinct values (a kernel that
+    // read one table entry for every lane would give one).
+    if matches!(basis, NoiseBasis::ValueLinear | NoiseBasis::ValueCubic) {
+        assert!(
+            hashes_seen.len() > 150,
+            "{what}: {} distinct",
+            hashes_seen.len()
+        );
+    }
 }
