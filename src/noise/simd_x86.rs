@@ -36,7 +36,7 @@
 //! benches/README.md) showed the gathers dominate.
 
 use super::basis::NoiseBasis;
-use super::lattice::{PERM, perm};
+use super::lattice::PERM;
 use super::value::LATTICE_VALUE_STEP;
 use core::arch::x86_64::*;
 use core::marker::PhantomData;
@@ -113,10 +113,6 @@ trait Lanes {
     unsafe fn grad3(hash: Self::I, x: Self::V, y: Self::V, z: Self::V) -> Self::V;
     /// `gradient::grad4`.
     unsafe fn grad4(hash: Self::I, x: Self::V, y: Self::V, z: Self::V, w: Self::V) -> Self::V;
-    /// The 8 corner hashes of a 3D cell in the order `P[AA]`, `P[BA]`,
-    /// `P[AB]`, `P[BB]`, then the same `+ 1` (corners 000, 100, 010, 110,
-    /// 001, 101, 011, 111).
-    unsafe fn corner_hashes3(cell_x: Self::I, cell_y: Self::I, cell_z: Self::I) -> [Self::I; 8];
 }
 
 /// f32 × 8: values in `__m256`, indices in `__m256i`.
@@ -256,12 +252,6 @@ impl Lanes for F32x8 {
             _mm256_add_ps(dot_xyz, _mm256_mul_ps(_mm256_castsi256_ps(gw), w))
         }
     }
-    /// Gathered, 8 lanes at a time (measured faster than scalar look-ups
-    /// for f32).
-    #[inline(always)]
-    unsafe fn corner_hashes3(cell_x: __m256i, cell_y: __m256i, cell_z: __m256i) -> [__m256i; 8] {
-        unsafe { gathered_corner_hashes3::<Self>(cell_x, cell_y, cell_z) }
-    }
 }
 
 impl Lanes for F64x4 {
@@ -389,32 +379,6 @@ impl Lanes for F64x4 {
             _mm256_add_pd(dot_xyz, _mm256_mul_pd(_mm256_castsi256_pd(gw), w))
         }
     }
-    /// By scalar table look-ups (14 a lane): for 4 lanes this measured
-    /// faster than 4-lane `vpgatherdd`.
-    #[inline(always)]
-    unsafe fn corner_hashes3(cell_x: __m128i, cell_y: __m128i, cell_z: __m128i) -> [__m128i; 8] {
-        unsafe {
-            let mut cells = [[0u32; 4]; 3];
-            _mm_storeu_si128(cells[0].as_mut_ptr() as *mut __m128i, cell_x);
-            _mm_storeu_si128(cells[1].as_mut_ptr() as *mut __m128i, cell_y);
-            _mm_storeu_si128(cells[2].as_mut_ptr() as *mut __m128i, cell_z);
-            let mut hashes = [[0u32; 4]; 8];
-            for lane in 0..4 {
-                let (x, y, z) = (cells[0][lane], cells[1][lane], cells[2][lane]);
-                let a = perm(x) + y;
-                let aa = perm(a) + z;
-                let ab = perm(a + 1) + z;
-                let b = perm(x + 1) + y;
-                let ba = perm(b) + z;
-                let bb = perm(b + 1) + z;
-                let corners = [aa, ba, ab, bb, aa + 1, ba + 1, ab + 1, bb + 1];
-                for (corner, hash) in corners.into_iter().zip(&mut hashes) {
-                    hash[lane] = perm(corner);
-                }
-            }
-            hashes.map(|hash| _mm_loadu_si128(hash.as_ptr() as *const __m128i))
-        }
-    }
 }
 
 /// A 32-bit lane mask widened to 64-bit lanes (sign extension keeps −1).
@@ -423,10 +387,14 @@ unsafe fn widen_mask(mask: __m128i) -> __m256d {
     unsafe { _mm256_castsi256_pd(_mm256_cvtepi32_epi64(mask)) }
 }
 
-/// [`Lanes::corner_hashes3`] by the reference's chain `A = P[X] + Y`,
-/// `AA = P[A] + Z`, …, each `(P[i], P[i+1])` pair from one gather.
+/// The 8 corner hashes of a 3D cell in the order `P[AA]`, `P[BA]`, `P[AB]`,
+/// `P[BB]`, then the same `+ 1` (corners 000, 100, 010, 110, 001, 101,
+/// 011, 111), by the reference's chain `A = P[X] + Y`, `AA = P[A] + Z`, …,
+/// each `(P[i], P[i+1])` pair from one gather. (For f64 × 4 this replaced
+/// 14 scalar look-ups a lane, which had measured faster than the 14
+/// unpaired 4-lane gathers; see benches/README.md.)
 #[inline(always)]
-unsafe fn gathered_corner_hashes3<L: Lanes>(cell_x: L::I, cell_y: L::I, cell_z: L::I) -> [L::I; 8] {
+unsafe fn corner_hashes3<L: Lanes>(cell_x: L::I, cell_y: L::I, cell_z: L::I) -> [L::I; 8] {
     unsafe {
         let (p_x, p_x1) = L::perm_pairs(cell_x);
         let (a, b) = (L::add_index(p_x, cell_y), L::add_index(p_x1, cell_y));
@@ -443,41 +411,22 @@ unsafe fn gathered_corner_hashes3<L: Lanes>(cell_x: L::I, cell_y: L::I, cell_z: 
 }
 
 /// The 16 corner hashes of a 4D cell: `lattice::corner_hashes4`'s chain
-/// with paired gathers (15 for the 30 look-ups), then `P[h + dt]` for
-/// dt = 0 (first array) and dt = 1 (second), each in the corner order
-/// aaa, baa, aba, bba, aab, bab, abb, bbb (x, y, z; a = 0, b = 1).
+/// (the 3D chain one level deeper: `P[h + T]`, `P[h + T + 1]` for each 3D
+/// corner hash h), with paired gathers (15 for the 30 look-ups). The first
+/// array is the t = 0 corners, the second t = 1, each in the corner order
+/// of [`corner_hashes3`] (000, 100, 010, 110, 001, 101, 011, 111 in x y z).
 #[inline(always)]
-unsafe fn gathered_corner_hashes4<L: Lanes>(
+unsafe fn corner_hashes4<L: Lanes>(
     cell_x: L::I,
     cell_y: L::I,
     cell_z: L::I,
     cell_t: L::I,
 ) -> [[L::I; 8]; 2] {
     unsafe {
-        let (p_x, p_x1) = L::perm_pairs(cell_x);
-        let (a, b) = (L::add_index(p_x, cell_y), L::add_index(p_x1, cell_y));
-        let (p_a, p_a1) = L::perm_pairs(a);
-        let (p_b, p_b1) = L::perm_pairs(b);
-        let (aa, ab) = (L::add_index(p_a, cell_z), L::add_index(p_a1, cell_z));
-        let (ba, bb) = (L::add_index(p_b, cell_z), L::add_index(p_b1, cell_z));
-        let (p_aa, p_aa1) = L::perm_pairs(aa);
-        let (p_ab, p_ab1) = L::perm_pairs(ab);
-        let (p_ba, p_ba1) = L::perm_pairs(ba);
-        let (p_bb, p_bb1) = L::perm_pairs(bb);
-        let with_t = |p| L::add_index(p, cell_t);
-        let corners = [
-            with_t(p_aa),
-            with_t(p_ba),
-            with_t(p_ab),
-            with_t(p_bb),
-            with_t(p_aa1),
-            with_t(p_ba1),
-            with_t(p_ab1),
-            with_t(p_bb1),
-        ];
+        let hashes3 = corner_hashes3::<L>(cell_x, cell_y, cell_z);
         let mut hashes = [[L::splat_index(0); 8]; 2];
-        for (corner, &index) in corners.iter().enumerate() {
-            let (h_t0, h_t1) = L::perm_pairs(index);
+        for (corner, &hash3) in hashes3.iter().enumerate() {
+            let (h_t0, h_t1) = L::perm_pairs(L::add_index(hash3, cell_t));
             hashes[0][corner] = h_t0;
             hashes[1][corner] = h_t1;
         }
@@ -617,7 +566,7 @@ impl<F: Fade, C: Corner> Noise3 for Lattice<F, C> {
             let (u, v, w) = (F::fade::<L>(x), F::fade::<L>(y), F::fade::<L>(z));
             let one = L::splat(1.0);
             let (x1, y1, z1) = (L::sub(x, one), L::sub(y, one), L::sub(z, one));
-            let h = L::corner_hashes3(cell_x, cell_y, cell_z);
+            let h = corner_hashes3::<L>(cell_x, cell_y, cell_z);
             let c000 = C::corner3::<L>(h[0], x, y, z);
             let c100 = C::corner3::<L>(h[1], x1, y, z);
             let c010 = C::corner3::<L>(h[2], x, y1, z);
@@ -636,8 +585,9 @@ impl<F: Fade, C: Corner> Noise3 for Lattice<F, C> {
 }
 
 impl<F: Fade, C: Corner> Lattice<F, C> {
-    /// One t-slice of 4D noise: the 8 corners (hashes in the order aaa,
-    /// baa, aba, bba, aab, bab, abb, bbb) interpolated along x, then y,
+    /// One t-slice of 4D noise: the 8 corners (hashes in the order of
+    /// [`corner_hashes3`]: 000, 100, 010, 110, 001, 101, 011, 111 in x y z)
+    /// interpolated along x, then y,
     /// then z, as the scalar `slice` closure of `gradient_noise4_with_fade`
     /// and `value_noise4_linear`. `offsets` = [x, x − 1, y, y − 1, z, z − 1].
     #[inline(always)]
@@ -687,8 +637,7 @@ impl<F: Fade, C: Corner> Noise4 for Lattice<F, C> {
                 L::sub(z, one),
                 L::sub(t, one),
             );
-            let [corners_t0, corners_t1] =
-                gathered_corner_hashes4::<L>(cell_x, cell_y, cell_z, cell_t);
+            let [corners_t0, corners_t1] = corner_hashes4::<L>(cell_x, cell_y, cell_z, cell_t);
             let offsets = [x, x1, y, y1, z, z1];
             let slice0 = Self::t_slice::<L>(&corners_t0, &fades, &offsets, t);
             let slice1 = Self::t_slice::<L>(&corners_t1, &fades, &offsets, t1);
@@ -930,8 +879,11 @@ pub(crate) unsafe fn basis_noise3_f32(
             (F32Registers::Avx512Vl, NoiseBasis::ValueLinear) => {
                 map3_f32_avx512vl::<ValueLinear>(xs, ys, zs, out)
             }
+            // Tricubic value noise measured ≈ 10 % slower compiled for
+            // AVX-512VL (with one or two vectors per iteration) than the
+            // plain AVX2 build: it takes the AVX2 kernel.
             (F32Registers::Avx512Vl, NoiseBasis::ValueCubic) => {
-                map3_f32_avx512vl::<ValueCubic>(xs, ys, zs, out)
+                map3_avx2::<F32x8, ValueCubic>(xs, ys, zs, out)
             }
         }
     }
