@@ -36,7 +36,7 @@
 //! benches/README.md) showed the gathers dominate.
 
 use super::basis::NoiseBasis;
-use super::lattice::PERM;
+use super::lattice::{PERM, perm};
 use super::value::LATTICE_VALUE_STEP;
 use core::arch::x86_64::*;
 use core::marker::PhantomData;
@@ -113,6 +113,8 @@ trait Lanes {
     unsafe fn grad3(hash: Self::I, x: Self::V, y: Self::V, z: Self::V) -> Self::V;
     /// `gradient::grad4`.
     unsafe fn grad4(hash: Self::I, x: Self::V, y: Self::V, z: Self::V, w: Self::V) -> Self::V;
+    /// The 8 corner hashes of a 3D cell, as [`gathered_corner_hashes3`].
+    unsafe fn corner_hashes3(cell_x: Self::I, cell_y: Self::I, cell_z: Self::I) -> [Self::I; 8];
 }
 
 /// f32 × 8: values in `__m256`, indices in `__m256i`.
@@ -252,6 +254,12 @@ impl Lanes for F32x8 {
             _mm256_add_ps(dot_xyz, _mm256_mul_ps(_mm256_castsi256_ps(gw), w))
         }
     }
+    /// Gathered, 8 lanes at a time (measured faster than scalar look-ups
+    /// for f32).
+    #[inline(always)]
+    unsafe fn corner_hashes3(cell_x: __m256i, cell_y: __m256i, cell_z: __m256i) -> [__m256i; 8] {
+        unsafe { gathered_corner_hashes3::<Self>(cell_x, cell_y, cell_z) }
+    }
 }
 
 impl Lanes for F64x4 {
@@ -379,6 +387,35 @@ impl Lanes for F64x4 {
             _mm256_add_pd(dot_xyz, _mm256_mul_pd(_mm256_castsi256_pd(gw), w))
         }
     }
+    /// By scalar table look-ups (14 a lane): for the 4-lane gradient
+    /// kernels this measured 15–22 % faster than the 7 paired gathers
+    /// (release build; the scalar loads overlap the vector arithmetic),
+    /// though value-linear alone would gain ≈ 12 % from the gathers
+    /// (benches/README.md). The 4D kernels gather.
+    #[inline(always)]
+    unsafe fn corner_hashes3(cell_x: __m128i, cell_y: __m128i, cell_z: __m128i) -> [__m128i; 8] {
+        unsafe {
+            let mut cells = [[0u32; 4]; 3];
+            _mm_storeu_si128(cells[0].as_mut_ptr() as *mut __m128i, cell_x);
+            _mm_storeu_si128(cells[1].as_mut_ptr() as *mut __m128i, cell_y);
+            _mm_storeu_si128(cells[2].as_mut_ptr() as *mut __m128i, cell_z);
+            let mut hashes = [[0u32; 4]; 8];
+            for lane in 0..4 {
+                let (x, y, z) = (cells[0][lane], cells[1][lane], cells[2][lane]);
+                let a = perm(x) + y;
+                let aa = perm(a) + z;
+                let ab = perm(a + 1) + z;
+                let b = perm(x + 1) + y;
+                let ba = perm(b) + z;
+                let bb = perm(b + 1) + z;
+                let corners = [aa, ba, ab, bb, aa + 1, ba + 1, ab + 1, bb + 1];
+                for (corner, hash) in corners.into_iter().zip(&mut hashes) {
+                    hash[lane] = perm(corner);
+                }
+            }
+            hashes.map(|hash| _mm_loadu_si128(hash.as_ptr() as *const __m128i))
+        }
+    }
 }
 
 /// A 32-bit lane mask widened to 64-bit lanes (sign extension keeps −1).
@@ -390,11 +427,9 @@ unsafe fn widen_mask(mask: __m128i) -> __m256d {
 /// The 8 corner hashes of a 3D cell in the order `P[AA]`, `P[BA]`, `P[AB]`,
 /// `P[BB]`, then the same `+ 1` (corners 000, 100, 010, 110, 001, 101,
 /// 011, 111), by the reference's chain `A = P[X] + Y`, `AA = P[A] + Z`, …,
-/// each `(P[i], P[i+1])` pair from one gather. (For f64 × 4 this replaced
-/// 14 scalar look-ups a lane, which had measured faster than the 14
-/// unpaired 4-lane gathers; see benches/README.md.)
+/// each `(P[i], P[i+1])` pair from one gather.
 #[inline(always)]
-unsafe fn corner_hashes3<L: Lanes>(cell_x: L::I, cell_y: L::I, cell_z: L::I) -> [L::I; 8] {
+unsafe fn gathered_corner_hashes3<L: Lanes>(cell_x: L::I, cell_y: L::I, cell_z: L::I) -> [L::I; 8] {
     unsafe {
         let (p_x, p_x1) = L::perm_pairs(cell_x);
         let (a, b) = (L::add_index(p_x, cell_y), L::add_index(p_x1, cell_y));
@@ -414,7 +449,7 @@ unsafe fn corner_hashes3<L: Lanes>(cell_x: L::I, cell_y: L::I, cell_z: L::I) -> 
 /// (the 3D chain one level deeper: `P[h + T]`, `P[h + T + 1]` for each 3D
 /// corner hash h), with paired gathers (15 for the 30 look-ups). The first
 /// array is the t = 0 corners, the second t = 1, each in the corner order
-/// of [`corner_hashes3`] (000, 100, 010, 110, 001, 101, 011, 111 in x y z).
+/// of [`gathered_corner_hashes3`] (000, 100, 010, 110, 001, 101, 011, 111 in x y z).
 #[inline(always)]
 unsafe fn corner_hashes4<L: Lanes>(
     cell_x: L::I,
@@ -423,7 +458,7 @@ unsafe fn corner_hashes4<L: Lanes>(
     cell_t: L::I,
 ) -> [[L::I; 8]; 2] {
     unsafe {
-        let hashes3 = corner_hashes3::<L>(cell_x, cell_y, cell_z);
+        let hashes3 = gathered_corner_hashes3::<L>(cell_x, cell_y, cell_z);
         let mut hashes = [[L::splat_index(0); 8]; 2];
         for (corner, &hash3) in hashes3.iter().enumerate() {
             let (h_t0, h_t1) = L::perm_pairs(L::add_index(hash3, cell_t));
@@ -566,7 +601,7 @@ impl<F: Fade, C: Corner> Noise3 for Lattice<F, C> {
             let (u, v, w) = (F::fade::<L>(x), F::fade::<L>(y), F::fade::<L>(z));
             let one = L::splat(1.0);
             let (x1, y1, z1) = (L::sub(x, one), L::sub(y, one), L::sub(z, one));
-            let h = corner_hashes3::<L>(cell_x, cell_y, cell_z);
+            let h = L::corner_hashes3(cell_x, cell_y, cell_z);
             let c000 = C::corner3::<L>(h[0], x, y, z);
             let c100 = C::corner3::<L>(h[1], x1, y, z);
             let c010 = C::corner3::<L>(h[2], x, y1, z);
@@ -586,7 +621,7 @@ impl<F: Fade, C: Corner> Noise3 for Lattice<F, C> {
 
 impl<F: Fade, C: Corner> Lattice<F, C> {
     /// One t-slice of 4D noise: the 8 corners (hashes in the order of
-    /// [`corner_hashes3`]: 000, 100, 010, 110, 001, 101, 011, 111 in x y z)
+    /// [`gathered_corner_hashes3`]: 000, 100, 010, 110, 001, 101, 011, 111 in x y z)
     /// interpolated along x, then y,
     /// then z, as the scalar `slice` closure of `gradient_noise4_with_fade`
     /// and `value_noise4_linear`. `offsets` = [x, x − 1, y, y − 1, z, z − 1].
