@@ -22,7 +22,9 @@
 //!    [`ShadingBatch`]es and shaded through the tracer's own code
 //!    (`interaction_from_surface`, the texture's `evaluate`,
 //!    `modulated_inputs`, `direct_lighting`); only the visibility of a light
-//!    differs: a PCF lookup in its shadow map instead of a shadow ray.
+//!    differs: a PCF lookup in its shadow map instead of a shadow ray. A
+//!    spherical light's blocker search is made once per pixel and surface
+//!    and shared by its samples (`shadow_map::BlockerCache`).
 //!
 //! Attributes are interpolated perspective-correctly (Watt §8.1.1): the
 //! barycentrics b_i/w and 1/w are linear in screen space, so
