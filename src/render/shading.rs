@@ -7,7 +7,7 @@
 //! [`SHADING_BATCH_SIZE`] samples and asks for all of them at once, so a
 //! batched VM can run each instruction across the whole batch.
 
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3, Vec3A};
 
 /// How many shading samples the renderer gathers before calling a texture.
 /// 64 keeps a batch's registers inside L1 for a VM with a few dozen
@@ -46,7 +46,7 @@ impl OutputDesc {
 /// (or the previous bounce) towards the surface. The differentials are
 /// per *sample spacing*: the camera's pixel differentials scaled by
 /// 1/sqrt(spp) as in pbrt's `ScaleDifferentials`.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct ShadingBatch {
     pub p_object: Vec<Vec3>,
     pub p_world: Vec<Vec3>,
@@ -69,8 +69,9 @@ pub struct ShadingBatch {
     pub duvdx: Vec<Vec2>,
     pub duvdy: Vec<Vec2>,
     pub time: Vec<f32>,
-    /// Filter width in object space: max(|dP/dx|, |dP/dy|), as pbrt's FBm
-    /// uses for band-limiting (Watt §8.7.2). Zero when unknown.
+    /// Filter width in object space, [`footprint_of_differentials`] of
+    /// `dpdx_object` and `dpdy_object`: what band-limited noise is limited
+    /// by (Watt §8.7.2). Zero when unknown.
     pub footprint: Vec<f32>,
     pub centroid_object: Vec<Vec3>,
     /// Index of the scene object that was hit, for textures that care.
@@ -152,6 +153,42 @@ impl ShadingBatch {
         self.centroid_object.push(sample.centroid_object);
         self.object_index.push(sample.object_index);
     }
+
+    /// Appends samples one array at a time: the same batch as pushing them
+    /// in order, without `push`'s capacity check per array per sample.
+    pub fn extend_from_samples(&mut self, samples: &[ShadingSample]) {
+        self.p_object.extend(samples.iter().map(|s| s.p_object));
+        self.p_world.extend(samples.iter().map(|s| s.p_world));
+        self.n_world.extend(samples.iter().map(|s| s.n_world));
+        self.n_object.extend(samples.iter().map(|s| s.n_object));
+        self.ng_world.extend(samples.iter().map(|s| s.ng_world));
+        self.incident.extend(samples.iter().map(|s| s.incident));
+        self.uv.extend(samples.iter().map(|s| s.uv));
+        self.dpdu.extend(samples.iter().map(|s| s.dpdu));
+        self.dpdv.extend(samples.iter().map(|s| s.dpdv));
+        self.dpdx_object
+            .extend(samples.iter().map(|s| s.dpdx_object));
+        self.dpdy_object
+            .extend(samples.iter().map(|s| s.dpdy_object));
+        self.duvdx.extend(samples.iter().map(|s| s.duvdx));
+        self.duvdy.extend(samples.iter().map(|s| s.duvdy));
+        self.time.extend(samples.iter().map(|s| s.time));
+        self.footprint.extend(samples.iter().map(|s| s.footprint));
+        self.centroid_object
+            .extend(samples.iter().map(|s| s.centroid_object));
+        self.object_index
+            .extend(samples.iter().map(|s| s.object_index));
+    }
+}
+
+/// A sample's scalar footprint from its differentials to the neighbouring
+/// samples in x and y: the mean of their lengths. pbrt takes the larger;
+/// on a surface seen at a grazing angle that is the long axis of a thin
+/// footprint, along which alone the pixel averages, and band-limiting by it
+/// drops octaves the short axis still resolves (`tests/band_limit.rs`
+/// measures both; the rule itself is in `noise::fractal`).
+pub fn footprint_of_differentials(dpdx: Vec3A, dpdy: Vec3A) -> f32 {
+    0.5 * (dpdx.length() + dpdy.length())
 }
 
 /// One lane of a [`ShadingBatch`], as the integrators build it.
@@ -406,6 +443,46 @@ impl SurfaceTexture for CheckerTexture {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `extend_from_samples` builds the batch `push` builds, every array in
+    /// step, after lanes already in the batch.
+    #[test]
+    fn extend_from_samples_matches_pushing_in_order() {
+        let sample = |i: u32| {
+            let f = i as f32;
+            let v = |k: f32| Vec3::new(f + k, f * 2.0 + k, f * 3.0 + k);
+            ShadingSample {
+                p_object: v(0.1),
+                p_world: v(0.2),
+                n_world: v(0.3),
+                n_object: v(0.4),
+                ng_world: v(0.5),
+                incident: v(0.6),
+                uv: Vec2::new(f, -f),
+                dpdu: v(0.7),
+                dpdv: v(0.8),
+                dpdx_object: v(0.9),
+                dpdy_object: v(1.0),
+                duvdx: Vec2::new(f + 0.5, f),
+                duvdy: Vec2::new(f, f + 0.5),
+                time: f * 0.25,
+                footprint: f * 0.125,
+                centroid_object: v(1.1),
+                object_index: i,
+            }
+        };
+        let samples: Vec<ShadingSample> = (1..6).map(sample).collect();
+        let mut pushed = ShadingBatch::with_capacity(2);
+        let mut extended = ShadingBatch::with_capacity(2);
+        pushed.push(&sample(0));
+        extended.push(&sample(0));
+        for s in &samples {
+            pushed.push(s);
+        }
+        extended.extend_from_samples(&samples);
+        assert_eq!(extended.len(), 6);
+        assert_eq!(extended, pushed);
+    }
 
     #[test]
     fn checker_parity_continues_across_zero() {

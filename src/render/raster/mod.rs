@@ -22,7 +22,9 @@
 //!    [`ShadingBatch`]es and shaded through the tracer's own code
 //!    (`interaction_from_surface`, the texture's `evaluate`,
 //!    `modulated_inputs`, `direct_lighting`); only the visibility of a light
-//!    differs: a PCF lookup in its shadow map instead of a shadow ray.
+//!    differs: a PCF lookup in its shadow map instead of a shadow ray. A
+//!    spherical light's blocker search is made once per pixel and surface
+//!    and shared by its samples (`shadow_map::BlockerCache`).
 //!
 //! Attributes are interpolated perspective-correctly (Watt §8.1.1): the
 //! barycentrics b_i/w and 1/w are linear in screen space, so
@@ -42,15 +44,16 @@
 //! opacity (a partly opaque surface is shaded as the tracer shades its
 //! first hit, and nothing behind it is seen).
 
-use super::film::{Image, SampleRng, stratified_offset};
+use super::bump::BumpScratch;
+use super::film::{Image, SampleRng};
 use super::light::LightSample;
-use super::mesh::MeshHit;
-use super::shading::{SHADING_BATCH_SIZE, ShadingBatch, TextureOutputs};
-use super::shape::Shape;
+use super::scene::Scene;
+use super::shading::{SHADING_BATCH_SIZE, ShadingBatch, ShadingSample, TextureOutputs};
 use super::stats::ShadowMapStats;
 use super::trace::{
-    BAND_ROWS, BandResult, CameraSample, FootprintSource, Interaction, RenderStats, TraceContext,
-    direct_lighting, interaction_from_surface, modulated_inputs, resolve_film, splat_band,
+    BAND_ROWS, BandResult, CameraSample, FootprintSource, RenderStats, TraceContext,
+    band_camera_samples, direct_lighting, modulated_inputs, resolve_film,
+    shading_sample_from_surface, splat_band, texture_outputs_per_material,
 };
 use glam::{Vec2, Vec3, Vec3A};
 
@@ -59,10 +62,10 @@ mod shadow_needed;
 mod tessellate;
 mod view;
 
-use shadow_map::ShadowMap;
+use shadow_map::{BlockerCache, ShadowMap};
 pub(crate) use shadow_needed::shadow_map_needed;
 use tessellate::RasterMesh;
-use view::{ScreenTriangle, View, camera_triangles, floor_exact};
+use view::{CameraTriangle, PixelCoverage, View, camera_triangles, weights_inside};
 
 /// Side of every shadow Z-buffer (each cube face, and the orthographic map).
 /// 1024² keeps a 512-pixel image's shadow edges to about a pixel for the
@@ -123,7 +126,7 @@ pub(crate) fn render_raster(
     let band_count = context.height.div_ceil(BAND_ROWS) as usize;
     let mut bins: Vec<Vec<u32>> = vec![Vec::new(); band_count];
     for (triangle_index, triangle) in screen_triangles.iter().enumerate() {
-        let (_, _, min_y, max_y) = triangle.pixel_bounds(context.width, context.height);
+        let (_, _, min_y, max_y) = triangle.screen.pixel_bounds(context.width, context.height);
         if min_y > max_y {
             continue;
         }
@@ -141,15 +144,18 @@ pub(crate) fn render_raster(
     };
     let bands: Vec<BandResult> = (0..band_count)
         .into_par_iter()
-        .map(|band_index| {
-            let first_row = band_index as u32 * BAND_ROWS;
-            let last_row = (first_row + BAND_ROWS).min(context.height);
-            let band = raster.render_band(first_row, last_row, &bins[band_index]);
-            if let Some(progress) = progress {
-                progress(last_row - first_row);
-            }
-            band
-        })
+        .map_init(
+            || RasterWorkspace::new(scene),
+            |workspace, band_index| {
+                let first_row = band_index as u32 * BAND_ROWS;
+                let last_row = (first_row + BAND_ROWS).min(context.height);
+                let band = raster.render_band(workspace, first_row, last_row, &bins[band_index]);
+                if let Some(progress) = progress {
+                    progress(last_row - first_row);
+                }
+                band
+            },
+        )
         .collect();
     let (image, mut stats) = resolve_film(context, bands);
     stats.shadow_maps = shadow_map_stats;
@@ -161,41 +167,84 @@ struct RasterScene<'a, 'b> {
     camera_view: View,
     meshes: Vec<RasterMesh>,
     shadow_maps: Vec<ShadowMap>,
-    screen_triangles: Vec<ScreenTriangle>,
+    screen_triangles: Vec<CameraTriangle>,
 }
 
 /// No triangle covers the sample.
 const EMPTY: u32 = u32::MAX;
 
+/// The buffers one band needs, kept by a worker thread from band to band
+/// (rayon's `map_init`, as the tracer's `BandWorkspace`), so rendering a
+/// band allocates nothing once the first band has sized them.
+struct RasterWorkspace {
+    samples: Vec<CameraSample>,
+    /// The z-buffer: the nearest 1/w per camera sample and its screen
+    /// triangle (`EMPTY` where none covers it).
+    nearness: Vec<f32>,
+    visible_triangle: Vec<u32>,
+    /// Visible sample indices, one list per material, in sample order: a
+    /// stable grouping by material (a counting sort).
+    samples_by_material: Vec<Vec<u32>>,
+    /// One batch's shading samples, before they are spread into `batch`.
+    chunk_samples: Vec<ShadingSample>,
+    batch: ShadingBatch,
+    outputs_per_material: Vec<Option<TextureOutputs>>,
+    bump_scratch: BumpScratch,
+    bumped_normals: Vec<Vec3>,
+}
+
+impl RasterWorkspace {
+    fn new(scene: &Scene) -> Self {
+        Self {
+            samples: Vec::new(),
+            nearness: Vec::new(),
+            visible_triangle: Vec::new(),
+            samples_by_material: vec![Vec::new(); scene.materials.len()],
+            chunk_samples: Vec::with_capacity(SHADING_BATCH_SIZE),
+            batch: ShadingBatch::with_capacity(SHADING_BATCH_SIZE),
+            outputs_per_material: texture_outputs_per_material(scene),
+            bump_scratch: BumpScratch::default(),
+            bumped_normals: Vec::with_capacity(SHADING_BATCH_SIZE),
+        }
+    }
+}
+
 impl RasterScene<'_, '_> {
-    fn render_band(&self, first_row: u32, last_row: u32, bin: &[u32]) -> BandResult {
+    fn render_band(
+        &self,
+        workspace: &mut RasterWorkspace,
+        first_row: u32,
+        last_row: u32,
+        bin: &[u32],
+    ) -> BandResult {
         let context = self.context;
         let width = context.width;
         let spp = context.samples_per_pixel;
+        let RasterWorkspace {
+            samples,
+            nearness,
+            visible_triangle,
+            samples_by_material,
+            chunk_samples,
+            batch,
+            outputs_per_material,
+            bump_scratch,
+            bumped_normals,
+        } = workspace;
 
-        // Camera samples, pixel-major then sample-minor, exactly as the tracer
-        // lays them out (same positions, same order, same splat).
-        let sample_count = ((last_row - first_row) * width * spp) as usize;
-        let mut samples = Vec::with_capacity(sample_count);
-        for pixel_y in first_row..last_row {
-            for pixel_x in 0..width {
-                for sample_in_pixel in 0..spp {
-                    let (offset_x, offset_y) =
-                        stratified_offset((context.seed, pixel_x, pixel_y), sample_in_pixel, spp);
-                    samples.push(CameraSample {
-                        film_x: pixel_x as f32 + offset_x,
-                        film_y: pixel_y as f32 + offset_y,
-                        radiance: glam::Vec3::ZERO,
-                    });
-                }
-            }
-        }
+        // Camera samples, pixel-major then sample-minor, exactly as the
+        // tracer lays them out (same positions, same order, same splat).
+        band_camera_samples(context, first_row, last_row, samples);
+        let sample_count = samples.len();
 
         // The z-buffer: nearest 1/w and its triangle, per camera sample.
-        let mut nearness = vec![0.0f32; sample_count];
-        let mut visible_triangle = vec![EMPTY; sample_count];
+        nearness.clear();
+        nearness.resize(sample_count, 0.0);
+        visible_triangle.clear();
+        visible_triangle.resize(sample_count, EMPTY);
         for &triangle_index in bin {
-            let triangle = &self.screen_triangles[triangle_index as usize];
+            let camera_triangle = &self.screen_triangles[triangle_index as usize];
+            let triangle = &camera_triangle.screen;
             let (min_x, max_x, min_y, max_y) = triangle.pixel_bounds(width, context.height);
             let row_start = (min_y as u32).max(first_row);
             let row_end = (max_y as u32).min(last_row - 1);
@@ -206,74 +255,72 @@ impl RasterScene<'_, '_> {
                     continue;
                 };
                 for pixel_x in span_start..=span_end {
+                    // Most pixels of a span are wholly inside or outside:
+                    // their samples need no inside tests (the same samples
+                    // pass as when each is tested).
+                    let coverage = camera_triangle.pixel_coverage(pixel_x as f32, pixel_y as f32);
+                    if coverage == PixelCoverage::Outside {
+                        continue;
+                    }
                     let base = (((pixel_y - first_row) * width + pixel_x) * spp) as usize;
-                    for index in base..base + spp as usize {
-                        let sample = &samples[index];
-                        let Some(weights) = triangle.screen_weights(sample.film_x, sample.film_y)
-                        else {
+                    let pixel = base..base + spp as usize;
+                    let pixel_samples = samples[pixel.clone()]
+                        .iter()
+                        .zip(&mut nearness[pixel.clone()])
+                        .zip(&mut visible_triangle[pixel]);
+                    for ((sample, nearest), visible) in pixel_samples {
+                        let weights = triangle.weights_at(sample.film_x, sample.film_y);
+                        if coverage == PixelCoverage::Partial && !weights_inside(weights) {
                             continue;
-                        };
+                        }
                         let inverse_w = triangle.inverse_w.dot(weights);
-                        if inverse_w > nearness[index] {
-                            nearness[index] = inverse_w;
-                            visible_triangle[index] = triangle_index;
+                        if inverse_w > *nearest {
+                            *nearest = inverse_w;
+                            *visible = triangle_index;
                         }
                     }
                 }
             }
         }
 
-        // Visible samples grouped by material (stable: sample order inside a
-        // material, so the result is deterministic).
+        // Visible samples grouped by material, in sample order inside a
+        // material, so the result is deterministic.
         let mut stats = RenderStats {
             camera_samples: sample_count as u64,
             ..RenderStats::default()
         };
-        let mut visible: Vec<(u32, u32)> = Vec::with_capacity(sample_count);
+        for list in samples_by_material.iter_mut() {
+            list.clear();
+        }
+        let scene = context.scene;
         for (index, &triangle_index) in visible_triangle.iter().enumerate() {
             if triangle_index == EMPTY {
-                samples[index].radiance = context.scene.settings.background;
+                samples[index].radiance = scene.settings.background;
             } else {
-                let object = self.screen_triangles[triangle_index as usize].object as usize;
-                let material = context.scene.objects[object].material_index as u32;
-                visible.push((material, index as u32));
+                let object = self.screen_triangles[triangle_index as usize].screen.object as usize;
+                samples_by_material[scene.objects[object].material_index].push(index as u32);
             }
         }
-        visible.sort_by_key(|&(material, _)| material);
 
-        let scene = context.scene;
-        let mut batch = ShadingBatch::with_capacity(SHADING_BATCH_SIZE);
-        let mut interactions: Vec<Interaction> = Vec::with_capacity(SHADING_BATCH_SIZE);
-        let mut bump_scratch = super::bump::BumpScratch::default();
-        let mut bumped_normals: Vec<Vec3> = Vec::with_capacity(SHADING_BATCH_SIZE);
-        let mut outputs_per_material: Vec<Option<TextureOutputs>> = scene
-            .materials
-            .iter()
-            .map(|material| {
-                material
-                    .texture
-                    .as_ref()
-                    .map(|texture| TextureOutputs::new(texture.outputs(), SHADING_BATCH_SIZE))
-            })
-            .collect();
-        for group in visible.chunk_by(|a, b| a.0 == b.0) {
-            let material_index = group[0].0 as usize;
+        // Each band starts with empty blocker searches (bands run in any
+        // order on any thread; the bytes must not depend on it).
+        let mut blocker_caches = vec![BlockerCache::default(); scene.lights.len()];
+        for (material_index, group) in samples_by_material.iter().enumerate() {
             let material = &scene.materials[material_index];
             for chunk in group.chunks(SHADING_BATCH_SIZE) {
-                batch.clear();
-                interactions.clear();
-                for &(_, sample_index) in chunk {
+                chunk_samples.clear();
+                chunk_samples.extend(chunk.iter().map(|&sample_index| {
                     let sample = &samples[sample_index as usize];
                     let triangle =
                         &self.screen_triangles[visible_triangle[sample_index as usize] as usize];
-                    let interaction = self.interaction(triangle, sample.film_x, sample.film_y);
-                    batch.push(&interaction.sample);
-                    interactions.push(interaction);
-                }
+                    self.shading_sample(triangle, sample.film_x, sample.film_y)
+                }));
+                batch.clear();
+                batch.extend_from_samples(chunk_samples);
                 let outputs = match (&material.texture, &mut outputs_per_material[material_index]) {
                     (Some(texture), Some(outputs)) => {
                         outputs.resize(batch.len());
-                        texture.evaluate(&batch, outputs);
+                        texture.evaluate(batch, outputs);
                         stats.texture_batches += 1;
                         Some(&*outputs)
                     }
@@ -281,27 +328,25 @@ impl RasterScene<'_, '_> {
                 };
                 // Bump (Watt §8.4): the tracer's bump stage, so both
                 // integrators shade the same perturbed normals.
-                if super::bump::bump_material_batch(
+                let shading_normals = if super::bump::bump_material_batch(
                     &scene.objects,
                     material,
-                    &batch,
+                    batch,
                     outputs,
-                    &mut bump_scratch,
-                    &mut bumped_normals,
+                    bump_scratch,
+                    bumped_normals,
                     &mut stats.bump,
                 ) {
-                    for (interaction, &normal) in interactions.iter_mut().zip(bumped_normals.iter())
-                    {
-                        interaction.sample.n_world = normal;
-                    }
-                }
-                for (lane, &(_, sample_index)) in chunk.iter().enumerate() {
-                    let interaction = &interactions[lane];
+                    &bumped_normals[..]
+                } else {
+                    &batch.n_world[..]
+                };
+                for (lane, &sample_index) in chunk.iter().enumerate() {
                     let inputs = modulated_inputs(material, outputs, lane);
-                    let p: Vec3A = interaction.sample.p_world.into();
-                    let n: Vec3A = interaction.sample.n_world.into();
-                    let ng: Vec3A = interaction.sample.ng_world.into();
-                    let incident: Vec3A = interaction.sample.incident.into();
+                    let p: Vec3A = batch.p_world[lane].into();
+                    let n: Vec3A = shading_normals[lane].into();
+                    let ng: Vec3A = batch.ng_world[lane].into();
+                    let incident: Vec3A = batch.incident[lane].into();
                     let sample_in_pixel = sample_index % spp;
                     // The tracer's stream for a camera ray's first hit (path
                     // key 1, depth 0), so area-light samples agree too.
@@ -313,8 +358,16 @@ impl RasterScene<'_, '_> {
                     // light whose map is skipped (`shadow_map_needed`),
                     // leaves another's taps unchanged.
                     let mut cached = [f32::NAN; 8];
+                    // The pixel (band-local) and the object it sees: the
+                    // samples sharing a key share a spherical light's
+                    // blocker search (`BlockerCache`).
+                    let object = self.screen_triangles
+                        [visible_triangle[sample_index as usize] as usize]
+                        .screen
+                        .object;
+                    let pixel_key = u64::from(sample_index / spp) | (u64::from(object) << 32);
                     let mut visibility = |light_index: usize, _sample: &LightSample| -> f32 {
-                        let lookup = || {
+                        let mut lookup = || {
                             // Keyed only when the taps need it (most
                             // receivers take an early out first).
                             let filter_rng = || {
@@ -332,6 +385,8 @@ impl RasterScene<'_, '_> {
                                 ng,
                                 spp,
                                 filter_rng,
+                                &mut blocker_caches[light_index],
+                                pixel_key,
                             )
                         };
                         match cached.get_mut(light_index) {
@@ -358,83 +413,57 @@ impl RasterScene<'_, '_> {
                 }
             }
         }
-        splat_band(context, first_row, last_row, &mut samples, stats)
+        splat_band(context, first_row, last_row, samples, stats)
     }
 
     /// The shading sample at film point (x, y) on a visible screen triangle,
     /// with derivatives from its 2×2 pixel quad.
-    fn interaction(&self, triangle: &ScreenTriangle, film_x: f32, film_y: f32) -> Interaction {
-        let object_index = triangle.object as usize;
+    fn shading_sample(&self, triangle: &CameraTriangle, film_x: f32, film_y: f32) -> ShadingSample {
+        let object_index = triangle.screen.object as usize;
         let object = &self.context.scene.objects[object_index];
         let mesh = &self.meshes[object_index];
-        let triangle_index = triangle.triangle as usize;
-        let part = mesh.parts[triangle_index];
-        // Only a sample on a degenerate edge has no barycentrics: use the centroid.
-        let sample_barycentric = triangle.barycentric_at(film_x, film_y);
-        let barycentric = sample_barycentric.unwrap_or(Vec3::splat(1.0 / 3.0));
+        let triangle_index = triangle.screen.triangle as usize;
+        // Only a sample on a degenerate edge has no barycentrics: use the
+        // centroid, with no footprint.
+        let sample = triangle.screen.barycentric_at(film_x, film_y);
+        let barycentric = sample.map_or(Vec3::splat(1.0 / 3.0), |(barycentric, _)| barycentric);
         let local = mesh.surface(object, triangle_index, barycentric);
 
-        // The 2×2 quad this pixel belongs to, evaluated at this sample's own
-        // sub-pixel offset: column pair (x0, x0 + 1), row pair (y0, y0 + 1).
-        // The neighbours interpolate the triangle's corner positions and uvs
-        // (what a GPU quad differences), not the exact surface.
-        let pixel_x = floor_exact(film_x);
-        let pixel_y = floor_exact(film_y);
-        let quad_x = pixel_x - (pixel_x as i64 & 1) as f32;
-        let quad_y = pixel_y - (pixel_y as i64 & 1) as f32;
-        let (offset_x, offset_y) = (film_x - pixel_x, film_y - pixel_y);
+        // The 2×2 quad this pixel belongs to, at this sample's own sub-pixel
+        // offset: the other pixel of its column pair is one to the right
+        // from an even column, one to the left from an odd one (film
+        // coordinates are non-negative, so truncation is the floor); rows
+        // likewise. The differences interpolate the triangle's corner
+        // positions and uvs (what a GPU quad differences), not the exact
+        // surface.
+        let partner = Vec2::new(
+            if film_x as i32 & 1 == 0 { 1.0 } else { -1.0 },
+            if film_y as i32 & 1 == 0 { 1.0 } else { -1.0 },
+        );
         let scale = self.context.differential_scale;
-        let attributes_at = |x: f32, y: f32| {
-            triangle
-                .barycentric_at(x, y)
-                .map(|barycentric| mesh.point_and_uv(triangle_index, barycentric))
+        let difference = |barycentric_difference: Option<Vec3>| {
+            barycentric_difference
+                .map(|db| {
+                    // Linear in the barycentrics, so this is the difference
+                    // of the interpolated points and uvs.
+                    let (dp, duv) = mesh.point_and_uv(triangle_index, db);
+                    (dp * scale, duv * scale)
+                })
+                .filter(|(dp, duv)| dp.is_finite() && duv.is_finite())
+                .unwrap_or((Vec3A::ZERO, Vec2::ZERO))
         };
-        // One member of each pair is the sample itself: `film − pixel` is
-        // exact (Sterbenz: film ∈ [pixel, 2 pixel] for pixel ≥ 1), so
-        // `pixel + offset` is `film` to the bit and its attributes are the
-        // sample's own, computed once here instead of twice more.
-        let sample_attributes =
-            sample_barycentric.map(|barycentric| mesh.point_and_uv(triangle_index, barycentric));
-        let difference = |a: Option<(Vec3A, Vec2)>, b: Option<(Vec3A, Vec2)>| match (a, b) {
-            (Some((p_a, uv_a)), Some((p_b, uv_b))) => {
-                let dp = (p_b - p_a) * scale;
-                let duv = (uv_b - uv_a) * scale;
-                if dp.is_finite() && duv.is_finite() {
-                    (dp, duv)
-                } else {
-                    (Vec3A::ZERO, Vec2::ZERO)
-                }
+        let [db_dx, db_dy] = match sample {
+            Some((barycentric, inverse_w)) => {
+                triangle.quad_barycentric_differences(barycentric, inverse_w, partner)
             }
-            _ => (Vec3A::ZERO, Vec2::ZERO),
+            None => [None, None],
         };
-        let (dpdx_object, duvdx) = if quad_x == pixel_x {
-            difference(
-                sample_attributes,
-                attributes_at(quad_x + 1.0 + offset_x, film_y),
-            )
-        } else {
-            difference(attributes_at(quad_x + offset_x, film_y), sample_attributes)
-        };
-        let (dpdy_object, duvdy) = if quad_y == pixel_y {
-            difference(
-                sample_attributes,
-                attributes_at(film_x, quad_y + 1.0 + offset_y),
-            )
-        } else {
-            difference(attributes_at(film_x, quad_y + offset_y), sample_attributes)
-        };
+        let (dpdx_object, duvdx) = difference(db_dx);
+        let (dpdy_object, duvdy) = difference(db_dy);
         let p_world = object.world_from_object.transform_point3a(local.p);
-        let mesh_hit = matches!(object.shape, Shape::Mesh(_)).then(|| MeshHit {
-            t: 0.0,
-            triangle: triangle_index as u32,
-            b1: barycentric.y,
-            b2: barycentric.z,
-        });
-        interaction_from_surface(
+        shading_sample_from_surface(
             self.context,
             object_index,
-            part,
-            mesh_hit.as_ref(),
             &local,
             p_world - self.camera_view.origin,
             FootprintSource::ScreenDerivatives {
@@ -444,5 +473,6 @@ impl RasterScene<'_, '_> {
                 duvdy,
             },
         )
+        .sample
     }
 }

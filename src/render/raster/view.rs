@@ -98,9 +98,7 @@ impl View {
     pub(super) fn clip_triangle(&self, corners: [Vec3A; 3], out: &mut Vec<ClipVertex>) {
         out.clear();
         let barycentrics = [Vec3::X, Vec3::Y, Vec3::Z];
-        let mut polygon: Vec<ClipVertex> = (0..3)
-            .map(|i| self.clip_vertex(corners[i], barycentrics[i]))
-            .collect();
+        let vertices = [0, 1, 2].map(|i| self.clip_vertex(corners[i], barycentrics[i]));
         let near = if self.perspective {
             self.near
         } else {
@@ -113,6 +111,23 @@ impl View {
             &|v| GUARD_BAND * v.w - v.y,
             &|v| GUARD_BAND * v.w + v.y,
         ];
+        // The two common cases without clipping: a triangle inside every
+        // plane is kept as it is (as clipping leaves it, to the bit), and
+        // one wholly outside a plane has nothing inside (most triangles, for
+        // a cube face's view; clipping could at most leave a rounding-thin
+        // sliver along the plane).
+        let inside = vertices.map(|v| planes.map(|plane| plane(&v) >= 0.0));
+        if inside
+            .iter()
+            .all(|vertex| vertex.iter().all(|&inside| inside))
+        {
+            out.extend(vertices);
+            return;
+        }
+        if (0..planes.len()).any(|plane| inside.iter().all(|vertex| !vertex[plane])) {
+            return;
+        }
+        let mut polygon = vertices.to_vec();
         let mut next = Vec::with_capacity(8);
         for plane in planes {
             if polygon.is_empty() {
@@ -175,20 +190,21 @@ impl ScreenTriangle {
         Some((x0, y0, dl1, dl2))
     }
 
-    /// Screen-space weights (λ0, λ1, λ2) at (x, y) when the point is inside.
+    /// Screen-space weights (λ0, λ1, λ2) at (x, y), inside or not.
     #[inline]
-    pub(super) fn screen_weights(&self, x: f32, y: f32) -> Option<Vec3> {
+    pub(super) fn weights_at(&self, x: f32, y: f32) -> Vec3 {
         let dx = x - self.x0;
         let dy = y - self.y0;
         let l1 = self.dl1.x * dx + self.dl1.y * dy;
         let l2 = self.dl2.x * dx + self.dl2.y * dy;
         let l0 = 1.0 - l1 - l2;
-        (l1 >= 0.0 && l2 >= 0.0 && l0 >= 0.0).then_some(Vec3::new(l0, l1, l2))
+        Vec3::new(l0, l1, l2)
     }
 
     /// Perspective-correct barycentrics of the unclipped triangle at any
-    /// film point, inside or (for quad neighbours) outside the triangle.
-    pub(super) fn barycentric_at(&self, x: f32, y: f32) -> Option<Vec3> {
+    /// film point, inside or outside the triangle, and 1/w there; `None`
+    /// where 1/w ≤ 0 (behind the eye).
+    pub(super) fn barycentric_at(&self, x: f32, y: f32) -> Option<(Vec3, f32)> {
         let dx = x - self.x0;
         let dy = y - self.y0;
         let l1 = self.dl1.x * dx + self.dl1.y * dy;
@@ -201,7 +217,7 @@ impl ScreenTriangle {
         let over_w = self.barycentric_over_w[0] * weights.x
             + self.barycentric_over_w[1] * weights.y
             + self.barycentric_over_w[2] * weights.z;
-        Some(over_w / inverse_w)
+        Some((over_w / inverse_w, inverse_w))
     }
 
     /// The pixel columns (inclusive, within min_x..=max_x) whose part of the
@@ -262,8 +278,151 @@ impl ScreenTriangle {
     }
 }
 
+/// The inside test of screen weights (λ0, λ1, λ2): all non-negative, so a
+/// sample on an edge belongs to both triangles that share it (the depth
+/// test picks one), and NaN is outside.
+#[inline]
+pub(super) fn weights_inside(weights: Vec3) -> bool {
+    weights.y >= 0.0 && weights.z >= 0.0 && weights.x >= 0.0
+}
+
+/// How much of a pixel a triangle covers, as far as its camera samples'
+/// inside tests can tell.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum PixelCoverage {
+    /// No sample in the pixel is inside (`weights_inside`).
+    Outside,
+    /// Every sample in the pixel is inside.
+    Inside,
+    /// Test each sample.
+    Partial,
+}
+
+/// A screen triangle of the camera pass, with the screen-space gradients
+/// its samples' 2×2-quad differences need.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct CameraTriangle {
+    pub(super) screen: ScreenTriangle,
+    /// ∂/∂x and ∂/∂y of the unclipped barycentrics over w, and of 1/w: both
+    /// are affine in screen space (Watt §8.1.1), so these are constants.
+    barycentric_over_w_gradient: [Vec3; 2],
+    inverse_w_gradient: Vec2,
+    /// Per weight λ_i: how far its value at a pixel's centre, as
+    /// `weights_at` computes it, can be from its value at any sample of
+    /// that pixel (see `pixel_coverage`).
+    coverage_margin: Vec3,
+}
+
+impl CameraTriangle {
+    fn new(screen: ScreenTriangle) -> CameraTriangle {
+        // b/w = c0 λ0 + c1 λ1 + c2 λ2 with λ0 = 1 − λ1 − λ2, so its gradient
+        // is (c1 − c0) ∇λ1 + (c2 − c0) ∇λ2; likewise for 1/w.
+        let [c0, c1, c2] = screen.barycentric_over_w;
+        let q = screen.inverse_w;
+        let (dl1, dl2) = (screen.dl1, screen.dl2);
+        CameraTriangle {
+            screen,
+            barycentric_over_w_gradient: [
+                (c1 - c0) * dl1.x + (c2 - c0) * dl2.x,
+                (c1 - c0) * dl1.y + (c2 - c0) * dl2.y,
+            ],
+            inverse_w_gradient: (q.y - q.x) * dl1 + (q.z - q.x) * dl2,
+            coverage_margin: coverage_margin(&screen),
+        }
+    }
+
+    /// Whether the triangle covers none, all or part of the samples of the
+    /// pixel whose top-left corner is (pixel_x, pixel_y), from its weights
+    /// at the pixel's centre: exactly what testing every sample with
+    /// `screen_weights` would find, for Outside and Inside, rounding
+    /// included (the margins bound it), so the pixel loop may skip the
+    /// tests and the image does not change.
+    #[inline]
+    pub(super) fn pixel_coverage(&self, pixel_x: f32, pixel_y: f32) -> PixelCoverage {
+        let centre = self.screen.weights_at(pixel_x + 0.5, pixel_y + 0.5);
+        if centre.cmplt(-self.coverage_margin).any() {
+            PixelCoverage::Outside
+        } else if centre.cmpge(self.coverage_margin).all() {
+            PixelCoverage::Inside
+        } else {
+            // Near an edge, or NaN anywhere.
+            PixelCoverage::Partial
+        }
+    }
+
+    /// The changes of the perspective-correct barycentrics across a
+    /// sample's 2×2 pixel quad, along its column pair and its row pair, at
+    /// the sample's own sub-pixel offset (a GPU's quad derivatives).
+    /// `partner` is the direction of the other pixel of each pair: +1 from
+    /// a quad's left column (top row), −1 from its right column (bottom
+    /// row). `barycentric` and `inverse_w` are the sample's own.
+    ///
+    /// Closed form, exact in real arithmetic: b = N/D with N = b/w and
+    /// D = 1/w affine in screen space, so one pixel along x they are
+    /// N ± N_x and D ± D_x, and
+    /// b(x + 1) − b(x) = (N_x − b D_x) / D(x + 1) and
+    /// b(x) − b(x − 1) = (N_x − b D_x) / D(x − 1):
+    /// one division per axis instead of the partner's own barycentrics.
+    /// `None` for an axis whose partner lies behind the eye (D ≤ 0 there).
+    pub(super) fn quad_barycentric_differences(
+        &self,
+        barycentric: Vec3,
+        inverse_w: f32,
+        partner: Vec2,
+    ) -> [Option<Vec3>; 2] {
+        let along = |over_w_gradient: Vec3, inverse_w_gradient: f32, partner: f32| {
+            let partner_inverse_w = inverse_w + partner * inverse_w_gradient;
+            (partner_inverse_w > 0.0 && partner_inverse_w.is_finite())
+                .then(|| (over_w_gradient - barycentric * inverse_w_gradient) / partner_inverse_w)
+        };
+        [
+            along(
+                self.barycentric_over_w_gradient[0],
+                self.inverse_w_gradient.x,
+                partner.x,
+            ),
+            along(
+                self.barycentric_over_w_gradient[1],
+                self.inverse_w_gradient.y,
+                partner.y,
+            ),
+        ]
+    }
+}
+
+/// The margins of [`CameraTriangle::pixel_coverage`]. For a weight λ with
+/// gradient g, the exact λ varies by at most h = (|g.x| + |g.y|) / 2
+/// between a pixel's centre and any point of the pixel, and `weights_at`
+/// evaluates λ1 = g.x (x − x0) + g.y (y − y0) to within
+/// 3u (|g.x| |x − x0| + |g.y| |y − y0|) (u = 2⁻²⁴; one rounding each for
+/// the difference, the product and the sum, no FMA), and
+/// λ0 = (1 − λ1) − λ2 to within the errors of λ1 and λ2 plus 2u (1 + |λ1| + |λ2|).
+/// Every pixel the loops visit lies within a pixel of the triangle's
+/// bounding box, which holds (x0, y0), so |x − x0| ≤ (max.x − min.x) + 1.
+/// A centre value at least h + 2E (E bounding the error at the centre and
+/// at the sample alike) therefore leaves every sample's computed λ ≥ 0, and
+/// one below −(h + 2E) leaves every sample's < 0. The bounds are taken
+/// with room to spare (4u, 8u) for the rounding of the bounds themselves.
+fn coverage_margin(screen: &ScreenTriangle) -> Vec3 {
+    let u = f32::EPSILON * 0.5;
+    let reach = screen.max - screen.min + Vec2::ONE;
+    let (g1, g2) = (screen.dl1.abs(), screen.dl2.abs());
+    let largest_1 = g1.dot(reach);
+    let largest_2 = g2.dot(reach);
+    let error_1 = 4.0 * u * largest_1;
+    let error_2 = 4.0 * u * largest_2;
+    let error_0 = error_1 + error_2 + 8.0 * u * (1.0 + largest_1 + largest_2);
+    let half_extent = |g: Vec2| 0.5 * (g.x + g.y) * (1.0 + 4.0 * u);
+    let g0 = (screen.dl1 + screen.dl2).abs() + 2.0 * u * (g1 + g2);
+    Vec3::new(
+        half_extent(g0) + 2.0 * error_0,
+        half_extent(g1) + 2.0 * error_1,
+        half_extent(g2) + 2.0 * error_2,
+    )
+}
+
 /// Every object's triangles, clipped and projected for the camera.
-pub(super) fn camera_triangles(view: &View, meshes: &[RasterMesh]) -> Vec<ScreenTriangle> {
+pub(super) fn camera_triangles(view: &View, meshes: &[RasterMesh]) -> Vec<CameraTriangle> {
     let mut triangles = Vec::new();
     let mut polygon = Vec::new();
     for (object_index, mesh) in meshes.iter().enumerate() {
@@ -278,7 +437,7 @@ pub(super) fn camera_triangles(view: &View, meshes: &[RasterMesh]) -> Vec<Screen
                 };
                 let xs = film.map(|f| f.0);
                 let ys = film.map(|f| f.1);
-                triangles.push(ScreenTriangle {
+                triangles.push(CameraTriangle::new(ScreenTriangle {
                     x0,
                     y0,
                     dl1,
@@ -289,7 +448,7 @@ pub(super) fn camera_triangles(view: &View, meshes: &[RasterMesh]) -> Vec<Screen
                     barycentric_over_w: fan_corners.map(|v| v.barycentric / v.w),
                     object: object_index as u32,
                     triangle: triangle_index as u32,
-                });
+                }));
             }
         }
     }
@@ -316,7 +475,177 @@ pub(super) fn floor_exact(v: f32) -> f32 {
 
 #[cfg(test)]
 mod tests {
-    use super::floor_exact;
+    use super::{CameraTriangle, PixelCoverage, ScreenTriangle, floor_exact, weights_inside};
+    use glam::{Vec2, Vec3};
+
+    /// A clipped-looking screen triangle: corners at film points with
+    /// different depths and general (not unit) unclipped barycentrics.
+    fn perspective_triangle(film: [(f32, f32); 3], w: [f32; 3]) -> CameraTriangle {
+        let (x0, y0, dl1, dl2) = ScreenTriangle::edge_setup(film).unwrap();
+        let barycentrics = [
+            Vec3::new(0.7, 0.2, 0.1),
+            Vec3::new(0.1, 0.8, 0.1),
+            Vec3::new(0.05, 0.15, 0.8),
+        ];
+        CameraTriangle::new(ScreenTriangle {
+            x0,
+            y0,
+            dl1,
+            dl2,
+            min: Vec2::ZERO,
+            max: Vec2::splat(64.0),
+            inverse_w: Vec3::from(w.map(|w| 1.0 / w)),
+            barycentric_over_w: [0, 1, 2].map(|i| barycentrics[i] / w[i]),
+            object: 0,
+            triangle: 0,
+        })
+    }
+
+    /// `pixel_coverage` agrees with testing every sample: in an Inside
+    /// pixel every point passes `screen_weights`, in an Outside one none
+    /// does, for triangles large and small, thin and far from the first
+    /// corner, at points across the pixel including its closed edges.
+    /// Most pixels of a large triangle are classified, not left Partial.
+    #[test]
+    fn pixel_coverage_agrees_with_every_sample_test() {
+        let triangles = [
+            perspective_triangle([(3.0, 2.0), (60.0, 9.0), (20.0, 55.0)], [1.0, 4.0, 9.0]),
+            perspective_triangle([(0.3, 0.1), (63.7, 30.2), (1.1, 63.9)], [1.0, 1.0, 1.0]),
+            // A sliver: nearly parallel long edges.
+            perspective_triangle([(0.5, 0.5), (63.5, 40.0), (63.5, 40.8)], [1.0, 1.0, 1.0]),
+            // Small, inside a few pixels.
+            perspective_triangle([(10.2, 10.7), (12.9, 11.1), (11.4, 13.6)], [2.0, 3.0, 4.0]),
+        ];
+        let offsets = [
+            0.0,
+            f32::EPSILON,
+            0.013,
+            0.25,
+            0.5,
+            0.731,
+            0.999,
+            1.0 - f32::EPSILON,
+            1.0,
+        ];
+        let (mut inside, mut outside, mut partial) = (0, 0, 0);
+        for triangle in &triangles {
+            for pixel_y in 0..64 {
+                for pixel_x in 0..64 {
+                    let (x, y) = (pixel_x as f32, pixel_y as f32);
+                    let coverage = triangle.pixel_coverage(x, y);
+                    match coverage {
+                        PixelCoverage::Inside => inside += 1,
+                        PixelCoverage::Outside => outside += 1,
+                        PixelCoverage::Partial => {
+                            partial += 1;
+                            continue;
+                        }
+                    }
+                    for &offset_y in &offsets {
+                        for &offset_x in &offsets {
+                            let passes = weights_inside(
+                                triangle.screen.weights_at(x + offset_x, y + offset_y),
+                            );
+                            assert_eq!(
+                                passes,
+                                coverage == PixelCoverage::Inside,
+                                "{coverage:?} pixel ({pixel_x}, {pixel_y}) at +({offset_x}, {offset_y})"
+                            );
+                        }
+                    }
+                }
+            }
+        }
+        assert!(
+            inside > 2000 && outside > 6000,
+            "{inside} {outside} {partial}"
+        );
+        assert!(partial < inside + outside, "{inside} {outside} {partial}");
+    }
+
+    /// Perspective-correct barycentrics and 1/w at a film point, in f64
+    /// from the triangle's own (f32) set-up: the reference the closed form
+    /// is held to.
+    fn barycentric_f64(triangle: &ScreenTriangle, x: f64, y: f64) -> ([f64; 3], f64) {
+        let dx = x - triangle.x0 as f64;
+        let dy = y - triangle.y0 as f64;
+        let l1 = triangle.dl1.x as f64 * dx + triangle.dl1.y as f64 * dy;
+        let l2 = triangle.dl2.x as f64 * dx + triangle.dl2.y as f64 * dy;
+        let weights = [1.0 - l1 - l2, l1, l2];
+        let q = triangle.inverse_w.to_array();
+        let inverse_w: f64 = (0..3).map(|j| weights[j] * q[j] as f64).sum();
+        let barycentric = [0, 1, 2].map(|i| {
+            (0..3)
+                .map(|j| weights[j] * triangle.barycentric_over_w[j][i] as f64)
+                .sum::<f64>()
+                / inverse_w
+        });
+        (barycentric, inverse_w)
+    }
+
+    /// The closed-form quad differences are the differences of the
+    /// partner pixel's perspective-correct barycentrics (what the
+    /// rasterizer evaluated explicitly before) from either column and row
+    /// of a quad, inside the triangle and for partners outside it, to f32
+    /// rounding where the partner's 1/w is not itself lost to cancellation;
+    /// a partner behind the eye gives none.
+    #[test]
+    fn quad_differences_match_the_partner_pixels_barycentrics() {
+        let triangles = [
+            perspective_triangle([(3.0, 2.0), (60.0, 9.0), (20.0, 55.0)], [1.0, 4.0, 9.0]),
+            perspective_triangle([(10.5, 40.25), (50.0, 3.0), (5.0, 7.5)], [30.0, 2.0, 0.5]),
+            perspective_triangle([(0.0, 0.0), (64.0, 1.0), (1.0, 64.0)], [2.0, 2.0, 2.0]),
+        ];
+        let mut compared = 0;
+        for triangle in &triangles {
+            let largest_inverse_w = triangle.screen.inverse_w.max_element() as f64;
+            for step in 0..400 {
+                let x = 1.0 + (step % 20) as f32 * 3.1 + 0.37;
+                let y = 1.0 + (step / 20) as f32 * 3.1 + 0.61;
+                let Some((barycentric, inverse_w)) = triangle.screen.barycentric_at(x, y) else {
+                    continue;
+                };
+                let partner = Vec2::new(
+                    if x as u32 & 1 == 0 { 1.0 } else { -1.0 },
+                    if y as u32 & 1 == 0 { 1.0 } else { -1.0 },
+                );
+                let differences =
+                    triangle.quad_barycentric_differences(barycentric, inverse_w, partner);
+                let (own, _) = barycentric_f64(&triangle.screen, x as f64, y as f64);
+                let partners = [
+                    (x as f64 + partner.x as f64, y as f64, partner.x as f64),
+                    (x as f64, y as f64 + partner.y as f64, partner.y as f64),
+                ];
+                for (got, (px, py, sign)) in differences.into_iter().zip(partners) {
+                    let (other, other_inverse_w) = barycentric_f64(&triangle.screen, px, py);
+                    if other_inverse_w <= 0.0 {
+                        assert!(got.is_none(), "at ({x}, {y}): {got:?} behind the eye");
+                        continue;
+                    }
+                    if other_inverse_w < 0.05 * largest_inverse_w {
+                        continue; // ill-conditioned in any f32 evaluation
+                    }
+                    let got = got.unwrap_or_else(|| panic!("at ({x}, {y}): no difference"));
+                    let expected = [0, 1, 2].map(|i| (other[i] - own[i]) * sign);
+                    let scale = expected.iter().fold(1e-2f64, |m, e| m.max(e.abs()));
+                    for i in 0..3 {
+                        assert!(
+                            (got[i] as f64 - expected[i]).abs() <= 1e-4 * scale,
+                            "at ({x}, {y}): {got} vs {expected:?}"
+                        );
+                    }
+                    compared += 1;
+                }
+            }
+        }
+        assert!(compared > 1000, "{compared}");
+        // A partner behind the eye: 1/w falls to zero one pixel away.
+        let steep = perspective_triangle([(0.0, 0.0), (1.0, 0.0), (0.0, 8.0)], [1.0, 1e9, 1.0]);
+        let (barycentric, inverse_w) = steep.screen.barycentric_at(0.9, 0.5).unwrap();
+        let [along_x, _] =
+            steep.quad_barycentric_differences(barycentric, inverse_w, Vec2::new(1.0, 1.0));
+        assert!(along_x.is_none(), "{along_x:?}");
+    }
 
     /// `floor_exact` must agree with libm's `floor` to the bit (the raster
     /// images are unchanged by it only then): integers, halves, values just
