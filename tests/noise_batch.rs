@@ -430,7 +430,7 @@ fn basis_kernels_equal_scalar<R: Real>(seed: u64) {
             improved_noise4,
         ),
     ];
-    let mut out = vec![R::ZERO; N];
+    let mut out = [R::ZERO; N];
     on_every_path(|path| {
         for (basis, scalar3, scalar4) in bases {
             for n in [N, 16, 9] {
