@@ -29,8 +29,9 @@
 //!    (`shading_sample_from_surface`, the texture's `evaluate`, the bump
 //!    stage, `modulated_inputs`, `direct_lighting`); only the visibility of
 //!    a light differs: a PCF lookup in its shadow map instead of a shadow
-//!    ray. A worker keeps its band buffers from band to band
-//!    (`RasterWorkspace`).
+//!    ray. A spherical light's blocker search is made once per pixel and
+//!    surface and shared by its samples (`shadow_map::BlockerCache`). A
+//!    worker keeps its band buffers from band to band (`RasterWorkspace`).
 //!
 //! Attributes are interpolated perspective-correctly (Watt §8.1.1): the
 //! barycentrics over w, N = b/w, and D = 1/w are affine in screen space, so
