@@ -5,8 +5,8 @@ use super::super::light::{Light, orthonormal_basis};
 use super::super::shape::SceneObject;
 use super::SHADOW_MAP_RESOLUTION;
 use super::tessellate::RasterMesh;
-use super::view::{ScreenTriangle, View, floor_exact};
-use glam::{Vec2, Vec3, Vec3A};
+use super::view::{View, floor_exact, for_each_screen_triangle};
+use glam::{Vec2, Vec3A};
 
 /// The shadow maps' near distance from the light (scene units).
 pub(super) const SHADOW_NEAR: f32 = 1e-2;
@@ -156,69 +156,43 @@ impl DepthMap {
         // for an orthographic one; converted to depth once at the end (one
         // division per texel, not one per covered texel per triangle).
         let mut nearness = vec![f32::NEG_INFINITY; (resolution * view.height) as usize];
-        let mut polygon = Vec::new();
-        for mesh in meshes {
-            for corners in &mesh.triangles {
-                let corners = corners.map(|i| mesh.positions_world[i as usize]);
-                view.clip_triangle(corners, &mut polygon);
-                for fan in 1..polygon.len().saturating_sub(1) {
-                    let fan_corners = [polygon[0], polygon[fan], polygon[fan + 1]];
-                    let film = fan_corners.map(|v| view.film(v.x, v.y, v.w));
-                    let Some((x0, y0, dl1, dl2)) = ScreenTriangle::edge_setup(film) else {
-                        continue;
-                    };
-                    let key = fan_corners.map(|v| {
-                        if view.perspective {
-                            1.0 / v.w
-                        } else {
-                            -v.depth
-                        }
-                    });
-                    let xs = film.map(|f| f.0);
-                    let ys = film.map(|f| f.1);
-                    let setup = ScreenTriangle {
-                        x0,
-                        y0,
-                        dl1,
-                        dl2,
-                        min: Vec2::new(xs[0].min(xs[1]).min(xs[2]), ys[0].min(ys[1]).min(ys[2])),
-                        max: Vec2::new(xs[0].max(xs[1]).max(xs[2]), ys[0].max(ys[1]).max(ys[2])),
-                        inverse_w: Vec3::ZERO,
-                        barycentric_over_w: [Vec3::ZERO; 3],
-                        object: 0,
-                        triangle: 0,
-                    };
-                    // λ1, λ2 and the key are affine in the texel centre's x
-                    // along a row: value = row part + x part · centre_x.
-                    let (key_1, key_2) = (key[1] - key[0], key[2] - key[0]);
-                    let key_per_x = key_1 * dl1.x + key_2 * dl2.x;
-                    let (min_x, max_x, min_y, max_y) = setup.pixel_bounds(view.width, view.height);
-                    for texel_y in min_y..=max_y {
-                        let centre_y = texel_y as f32 + 0.5;
-                        let Some((span_start, span_end)) =
-                            setup.row_span(centre_y, centre_y, min_x, max_x)
-                        else {
-                            continue;
-                        };
-                        let dy = centre_y - y0;
-                        let l1_row = dl1.y * dy - dl1.x * x0;
-                        let l2_row = dl2.y * dy - dl2.x * x0;
-                        let key_row = key[0] + key_1 * l1_row + key_2 * l2_row;
-                        let row = &mut nearness[(texel_y as u32 * resolution) as usize..]
-                            [span_start as usize..=span_end as usize];
-                        for (column, stored) in (span_start..=span_end).zip(row) {
-                            let centre_x = column as f32 + 0.5;
-                            let l1 = l1_row + dl1.x * centre_x;
-                            let l2 = l2_row + dl2.x * centre_x;
-                            let key_here = key_row + key_per_x * centre_x;
-                            if l1 >= 0.0 && l2 >= 0.0 && l1 + l2 <= 1.0 && key_here > *stored {
-                                *stored = key_here;
-                            }
-                        }
+        for_each_screen_triangle(&view, meshes, |fan_corners, setup| {
+            let (x0, y0, dl1, dl2) = (setup.x0, setup.y0, setup.dl1, setup.dl2);
+            let key = fan_corners.map(|v| {
+                if view.perspective {
+                    1.0 / v.w
+                } else {
+                    -v.depth
+                }
+            });
+            // λ1, λ2 and the key are affine in the texel centre's x
+            // along a row: value = row part + x part · centre_x.
+            let (key_1, key_2) = (key[1] - key[0], key[2] - key[0]);
+            let key_per_x = key_1 * dl1.x + key_2 * dl2.x;
+            let (min_x, max_x, min_y, max_y) = setup.pixel_bounds(view.width, view.height);
+            for texel_y in min_y..=max_y {
+                let centre_y = texel_y as f32 + 0.5;
+                let Some((span_start, span_end)) = setup.row_span(centre_y, centre_y, min_x, max_x)
+                else {
+                    continue;
+                };
+                let dy = centre_y - y0;
+                let l1_row = dl1.y * dy - dl1.x * x0;
+                let l2_row = dl2.y * dy - dl2.x * x0;
+                let key_row = key[0] + key_1 * l1_row + key_2 * l2_row;
+                let row = &mut nearness[(texel_y as u32 * resolution) as usize..]
+                    [span_start as usize..=span_end as usize];
+                for (column, stored) in (span_start..=span_end).zip(row) {
+                    let centre_x = column as f32 + 0.5;
+                    let l1 = l1_row + dl1.x * centre_x;
+                    let l2 = l2_row + dl2.x * centre_x;
+                    let key_here = key_row + key_per_x * centre_x;
+                    if l1 >= 0.0 && l2 >= 0.0 && l1 + l2 <= 1.0 && key_here > *stored {
+                        *stored = key_here;
                     }
                 }
             }
-        }
+        });
         let depth: Vec<f32> = if view.perspective {
             // 1/(−∞) would be −0: an empty texel is infinitely far.
             nearness

@@ -427,9 +427,14 @@ fn coverage_margin(screen: &ScreenTriangle) -> Vec3 {
     )
 }
 
-/// Every object's triangles, clipped and projected for the camera.
-pub(super) fn camera_triangles(view: &View, meshes: &[RasterMesh]) -> Vec<CameraTriangle> {
-    let mut triangles = Vec::new();
+/// Every object's triangles clipped against `view` (near plane, guard
+/// band) and set up on its film, one fan triangle at a time with its clip
+/// corners: what the camera pass and every depth map rasterize.
+pub(super) fn for_each_screen_triangle(
+    view: &View,
+    meshes: &[RasterMesh],
+    mut each: impl FnMut([ClipVertex; 3], ScreenTriangle),
+) {
     let mut polygon = Vec::new();
     for (object_index, mesh) in meshes.iter().enumerate() {
         for (triangle_index, corners) in mesh.triangles.iter().enumerate() {
@@ -443,21 +448,32 @@ pub(super) fn camera_triangles(view: &View, meshes: &[RasterMesh]) -> Vec<Camera
                 };
                 let xs = film.map(|f| f.0);
                 let ys = film.map(|f| f.1);
-                triangles.push(CameraTriangle::new(ScreenTriangle {
-                    x0,
-                    y0,
-                    dl1,
-                    dl2,
-                    min: Vec2::new(xs[0].min(xs[1]).min(xs[2]), ys[0].min(ys[1]).min(ys[2])),
-                    max: Vec2::new(xs[0].max(xs[1]).max(xs[2]), ys[0].max(ys[1]).max(ys[2])),
-                    inverse_w: Vec3::from(fan_corners.map(|v| 1.0 / v.w)),
-                    barycentric_over_w: fan_corners.map(|v| v.barycentric / v.w),
-                    object: object_index as u32,
-                    triangle: triangle_index as u32,
-                }));
+                each(
+                    fan_corners,
+                    ScreenTriangle {
+                        x0,
+                        y0,
+                        dl1,
+                        dl2,
+                        min: Vec2::new(xs[0].min(xs[1]).min(xs[2]), ys[0].min(ys[1]).min(ys[2])),
+                        max: Vec2::new(xs[0].max(xs[1]).max(xs[2]), ys[0].max(ys[1]).max(ys[2])),
+                        inverse_w: Vec3::from(fan_corners.map(|v| 1.0 / v.w)),
+                        barycentric_over_w: fan_corners.map(|v| v.barycentric / v.w),
+                        object: object_index as u32,
+                        triangle: triangle_index as u32,
+                    },
+                );
             }
         }
     }
+}
+
+/// Every object's triangles, clipped and projected for the camera.
+pub(super) fn camera_triangles(view: &View, meshes: &[RasterMesh]) -> Vec<CameraTriangle> {
+    let mut triangles = Vec::new();
+    for_each_screen_triangle(view, meshes, |_, screen| {
+        triangles.push(CameraTriangle::new(screen));
+    });
     triangles
 }
 
