@@ -777,6 +777,27 @@ impl BandWorkspace {
     }
 }
 
+/// Runs `material`'s texture (if it has one) over `batch` into its
+/// per-material output buffer, counting the batch; the outputs the shading
+/// loops read, or `None` for an untextured material. Both integrators'
+/// shading loops call it.
+pub(crate) fn evaluate_material_texture<'a>(
+    material: &Material,
+    batch: &ShadingBatch,
+    outputs: &'a mut Option<TextureOutputs>,
+    stats: &mut RenderStats,
+) -> Option<&'a TextureOutputs> {
+    match (&material.texture, outputs) {
+        (Some(texture), Some(outputs)) => {
+            outputs.resize(batch.len());
+            texture.evaluate(batch, outputs);
+            stats.texture_batches += 1;
+            Some(&*outputs)
+        }
+        _ => None,
+    }
+}
+
 /// One batch's output buffers per material (`None` for an untextured
 /// one), for a band workspace of either integrator.
 pub(crate) fn texture_outputs_per_material(scene: &Scene) -> Vec<Option<TextureOutputs>> {
@@ -903,15 +924,12 @@ fn render_band(
                     batch.push(&interaction.sample);
                     interactions.push(interaction);
                 }
-                let outputs = match (&material.texture, &mut outputs_per_material[material_index]) {
-                    (Some(texture), Some(outputs)) => {
-                        outputs.resize(batch.len());
-                        texture.evaluate(batch, outputs);
-                        stats.texture_batches += 1;
-                        Some(&*outputs)
-                    }
-                    _ => None,
-                };
+                let outputs = evaluate_material_texture(
+                    material,
+                    batch,
+                    &mut outputs_per_material[material_index],
+                    &mut stats,
+                );
                 // Bump (Watt §8.4): perturb the shading normals before lighting.
                 if super::bump::bump_material_batch(
                     &scene.objects,

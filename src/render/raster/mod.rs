@@ -66,8 +66,8 @@ use super::shading::{SHADING_BATCH_SIZE, ShadingBatch, ShadingSample, TextureOut
 use super::stats::ShadowMapStats;
 use super::trace::{
     BAND_ROWS, BandResult, CameraSample, FootprintSource, RenderStats, TraceContext,
-    band_camera_samples, direct_lighting, modulated_inputs, resolve_film,
-    shading_sample_from_surface, splat_band, texture_outputs_per_material,
+    band_camera_samples, direct_lighting, evaluate_material_texture, modulated_inputs,
+    resolve_film, shading_sample_from_surface, splat_band, texture_outputs_per_material,
 };
 use glam::{Vec2, Vec3, Vec3A};
 
@@ -296,15 +296,12 @@ impl RasterScene<'_, '_> {
                         &self.shading_sample(triangle, sample.film_x, sample.film_y),
                     );
                 }
-                let outputs = match (&material.texture, &mut outputs_per_material[material_index]) {
-                    (Some(texture), Some(outputs)) => {
-                        outputs.resize(batch.len());
-                        texture.evaluate(batch, outputs);
-                        stats.texture_batches += 1;
-                        Some(&*outputs)
-                    }
-                    _ => None,
-                };
+                let outputs = evaluate_material_texture(
+                    material,
+                    batch,
+                    &mut outputs_per_material[material_index],
+                    &mut stats,
+                );
                 // Bump (Watt §8.4): the tracer's bump stage, so both
                 // integrators shade the same perturbed normals.
                 let shading_normals = if super::bump::bump_material_batch(
