@@ -128,7 +128,7 @@ pub fn eval_builtin<R: Real>(id: BuiltinId, args: &[Vec<Scalar<R>>]) -> Vec<Scal
         Vec2 | Vec3 | Rgb => args.iter().map(|a| a[0]).collect(),
         Vec3FromColor | ColorFromVec3 => args[0].clone(),
         Luminance => {
-            let w = [0.2126, 0.7152, 0.0722].map(|x| Scalar::F(R::from_f64(x)));
+            let w = crate::texture::REC709_LUMA.map(|x| Scalar::F(R::from_f64(x)));
             vec![Scalar::F(dot(&w, &args[0]))]
         }
         Noise2 => call(

@@ -46,7 +46,7 @@ pub struct TripLimitExceeded {
 /// lanes in order.
 pub fn interpret<R: Real>(
     function: &Function,
-    globals: &[R; 13],
+    globals: &[R; GlobalLane::COUNT],
     params: &[Vec<Constant>],
 ) -> Result<Vec<R>, TripLimitExceeded> {
     let mut values: Vec<Scalar<R>> = function
@@ -76,7 +76,7 @@ fn constant<R: Real>(c: Constant) -> Scalar<R> {
 
 fn run_region<R: Real>(
     body: &[Stmt],
-    globals: &[R; 13],
+    globals: &[R; GlobalLane::COUNT],
     params: &[Vec<Constant>],
     values: &mut Vec<Scalar<R>>,
 ) -> Result<(), TripLimitExceeded> {
@@ -125,7 +125,7 @@ fn run_region<R: Real>(
 
 fn eval_op<R: Real>(
     op: &Op,
-    globals: &[R; 13],
+    globals: &[R; GlobalLane::COUNT],
     params: &[Vec<Constant>],
     values: &[Scalar<R>],
 ) -> Scalar<R> {
@@ -210,8 +210,8 @@ fn eval_op<R: Real>(
 }
 
 /// The globals array for [`interpret`] from named lanes (others zero).
-pub fn globals_from<R: Real>(pairs: &[(GlobalLane, R)]) -> [R; 13] {
-    let mut globals = [R::ZERO; 13];
+pub fn globals_from<R: Real>(pairs: &[(GlobalLane, R)]) -> [R; GlobalLane::COUNT] {
+    let mut globals = [R::ZERO; GlobalLane::COUNT];
     for &(lane, value) in pairs {
         globals[lane.index()] = value;
     }

@@ -736,7 +736,7 @@ impl Lowerer<'_, '_> {
             Vec2 | Vec3 | Rgb => a.iter().map(|arg| arg[0]).collect(),
             Vec3FromColor | ColorFromVec3 => a[0].clone(),
             Luminance => {
-                let weights = [0.2126, 0.7152, 0.0722];
+                let weights = crate::texture::REC709_LUMA;
                 let w: Vec<ValueId> = weights
                     .iter()
                     .map(|&x| self.constant(Constant::Float(x)))

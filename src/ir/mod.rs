@@ -162,7 +162,10 @@ pub enum GlobalLane {
 }
 
 impl GlobalLane {
-    pub const ALL: [GlobalLane; 13] = [
+    /// How many global lanes a sample has: the length of every globals array.
+    pub const COUNT: usize = 13;
+
+    pub const ALL: [GlobalLane; GlobalLane::COUNT] = [
         GlobalLane::Px,
         GlobalLane::Py,
         GlobalLane::Pz,

@@ -206,7 +206,7 @@ impl SurfaceTexture for ImageSurfaceTexture {
             let colour = value.truncate();
             out.color_mut(0)[lane] = colour;
             out.float_mut(1)[lane] = value.w;
-            out.float_mut(2)[lane] = colour.dot(Vec3::new(0.2126, 0.7152, 0.0722));
+            out.float_mut(2)[lane] = colour.dot(crate::texture::REC709_LUMA_F32);
         }
     }
 }

@@ -141,9 +141,8 @@ pub fn display_luma(image: &Image) -> Vec<f32> {
         .pixels
         .iter()
         .map(|p| {
-            0.2126 * linear_to_srgb(p.x)
-                + 0.7152 * linear_to_srgb(p.y)
-                + 0.0722 * linear_to_srgb(p.z)
+            let w = crate::texture::REC709_LUMA_F32;
+            w.x * linear_to_srgb(p.x) + w.y * linear_to_srgb(p.y) + w.z * linear_to_srgb(p.z)
         })
         .collect()
 }

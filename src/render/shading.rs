@@ -360,7 +360,7 @@ impl TextureOutputs {
     pub fn float_at(&self, index: usize, lane: usize) -> f32 {
         match &self.channels[index] {
             OutputChannel::Float(values) => values[lane],
-            OutputChannel::Color(values) => values[lane].dot(Vec3::new(0.2126, 0.7152, 0.0722)),
+            OutputChannel::Color(values) => values[lane].dot(crate::texture::REC709_LUMA_F32),
         }
     }
 }

@@ -195,7 +195,7 @@ impl SceneStats {
 
 /// The language names of the globals a program reads, from its per-lane
 /// global registers (`vm::Code::globals`, indexed by `ir::GlobalLane`).
-pub fn globals_read(lanes_read: &[bool; 13]) -> Vec<&'static str> {
+pub fn globals_read(lanes_read: &[bool; crate::ir::GlobalLane::COUNT]) -> Vec<&'static str> {
     use crate::ir::GlobalLane as G;
     let groups: [(&'static str, &[G]); 6] = [
         ("P", &[G::Px, G::Py, G::Pz]),

@@ -79,7 +79,7 @@ impl TextureCompiler for VmTextureCompiler {
 struct Workspace<R: Real> {
     scratch: Box<Scratch<R, VM_LANES>>,
     /// Lanes 0–2 P, 3–5 N, 6–8 I, 9–10 uv, 11 time, 12 footprint.
-    globals: [Vec<R>; 13],
+    globals: [Vec<R>; GlobalLane::COUNT],
     /// One slice per output lane, in `Program::outputs` order.
     outputs: Vec<Vec<R>>,
 }
@@ -425,7 +425,7 @@ impl SurfaceTexture for VmTexture {
 
     fn stats(&self) -> TextureStats {
         let code = self.program.code();
-        let mut lanes_read = [false; 13];
+        let mut lanes_read = [false; GlobalLane::COUNT];
         for lane in GlobalLane::ALL {
             lanes_read[lane.index()] = code.globals[lane.index()].is_some();
         }
@@ -564,7 +564,7 @@ fn gradient_in<R: Real>(
 
 /// The batch's globals as one slice per scalar lane in lane type `R` (the
 /// layout of [`Workspace::globals`]; f32 → R is exact).
-fn transpose_globals<R: Real>(batch: &ShadingBatch, globals: &mut [Vec<R>; 13]) {
+fn transpose_globals<R: Real>(batch: &ShadingBatch, globals: &mut [Vec<R>; GlobalLane::COUNT]) {
     for lane in globals.iter_mut() {
         lane.clear();
     }

@@ -16,6 +16,18 @@
 //! returns finite values for every input (documented per function) and
 //! never panics.
 
+/// Rec. 709 luma weights (ITU-R BT.709 §3.2): `Y = 0.2126 R + 0.7152 G + 0.0722 B`.
+/// One definition for the language's `luminance`, the renderer's float view of a
+/// colour and the SSIM luma; f64 so the language's f64 path keeps every digit.
+pub const REC709_LUMA: [f64; 3] = [0.2126, 0.7152, 0.0722];
+
+/// [`REC709_LUMA`] as the renderer's f32 vector.
+pub const REC709_LUMA_F32: glam::Vec3 = glam::Vec3::new(
+    REC709_LUMA[0] as f32,
+    REC709_LUMA[1] as f32,
+    REC709_LUMA[2] as f32,
+);
+
 pub mod bump;
 pub mod environment;
 pub mod frame;
@@ -39,3 +51,16 @@ pub use mipmap::{
     ColourSpace, FilterMode, ImageTexture, MipLevel, MipMap, MipMapCache, SamplerSettings,
     TextureError, WrapMode,
 };
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn rec709_f32_weights_round_like_the_f32_literals() {
+        // The f32 view is narrowed from the f64 table; it must be the same
+        // bits the renderer used as f32 literals, or golden images move.
+        assert_eq!(
+            super::REC709_LUMA_F32.to_array(),
+            [0.2126f32, 0.7152f32, 0.0722f32]
+        );
+    }
+}

@@ -56,7 +56,7 @@ pub struct Code {
     /// included, after binding).
     pub constants: Vec<(Reg, Constant)>,
     /// `globals[lane]` is the float register holding that global, if read.
-    pub globals: [Option<FReg>; 13],
+    pub globals: [Option<FReg>; GlobalLane::COUNT],
     /// The mask register of lanes that hold real samples (the batch tail
     /// beyond the sample count is false).
     pub valid_mask: BReg,
@@ -90,7 +90,7 @@ pub fn emit(function: &Function, param_values: &[Vec<Constant>]) -> Code {
             int_registers: 0,
             bool_registers: 0,
             constants: Vec::new(),
-            globals: [None; 13],
+            globals: [None; GlobalLane::COUNT],
             valid_mask: 0,
             outputs: Vec::new(),
         },
