@@ -68,7 +68,10 @@ fn blank_comments_and_strings(text: &str) -> String {
     while i < bytes.len() {
         let rest = &bytes[i..];
         if rest.starts_with(b"//") {
-            let end = rest.iter().position(|&b| b == b'\n').map_or(bytes.len(), |p| i + p);
+            let end = rest
+                .iter()
+                .position(|&b| b == b'\n')
+                .map_or(bytes.len(), |p| i + p);
             blank(&mut out, i, end);
             i = end;
         } else if rest.starts_with(b"/*") {
@@ -90,7 +93,9 @@ fn blank_comments_and_strings(text: &str) -> String {
             }
             blank(&mut out, i, j);
             i = j;
-        } else if rest.starts_with(b"r#\"") || rest.starts_with(b"r\"") || rest.starts_with(b"r##\"")
+        } else if rest.starts_with(b"r#\"")
+            || rest.starts_with(b"r\"")
+            || rest.starts_with(b"r##\"")
         {
             let hashes = rest[1..].iter().take_while(|&&b| b == b'#').count();
             let open = 2 + hashes;
@@ -109,8 +114,7 @@ fn blank_comments_and_strings(text: &str) -> String {
             }
             blank(&mut out, i, (j + 1).min(bytes.len()));
             i = j + 1;
-        } else if rest[0] == b'\''
-            && (rest.get(2) == Some(&b'\'') || (rest.get(1) == Some(&b'\\')))
+        } else if rest[0] == b'\'' && (rest.get(2) == Some(&b'\'') || (rest.get(1) == Some(&b'\\')))
         {
             // A char literal ('x' or '\n', '\''); lifetimes have no closing quote.
             let mut j = i + 1;
@@ -219,7 +223,11 @@ fn expand_use_tree(tree: &str) -> Vec<(Vec<String>, String)> {
             let head = tree[..brace].trim().trim_end_matches("::");
             let inner = &tree[brace + 1..tree.rfind('}').expect("balanced use tree")];
             let mut base = prefix.to_vec();
-            base.extend(head.split("::").filter(|s| !s.is_empty()).map(str::to_string));
+            base.extend(
+                head.split("::")
+                    .filter(|s| !s.is_empty())
+                    .map(str::to_string),
+            );
             for part in split_top(inner) {
                 walk(&base, part, out);
             }
@@ -244,8 +252,15 @@ fn expand_use_tree(tree: &str) -> Vec<(Vec<String>, String)> {
     out
 }
 
-/// Every `use` statement: (byte offset, is `pub`, expanded paths).
-fn use_statements(code: &str) -> Vec<(usize, bool, Vec<(Vec<String>, String)>)> {
+/// One `use` item: where it starts, whether it re-exports, and its paths
+/// with the names they bind.
+struct UseStatement {
+    offset: usize,
+    is_pub: bool,
+    paths: Vec<(Vec<String>, String)>,
+}
+
+fn use_statements(code: &str) -> Vec<UseStatement> {
     let bytes = code.as_bytes();
     let mut found = Vec::new();
     let mut search = 0;
@@ -255,7 +270,9 @@ fn use_statements(code: &str) -> Vec<(usize, bool, Vec<(Vec<String>, String)>)> 
         if start > 0 && is_ident_byte(bytes[start - 1]) {
             continue;
         }
-        let Some(len) = code[start..].find(';') else { break };
+        let Some(len) = code[start..].find(';') else {
+            break;
+        };
         let body = &code[start + 4..start + len];
         // A `use` item starts a statement: only visibility may precede it.
         let before = code[..start].trim_end();
@@ -271,7 +288,11 @@ fn use_statements(code: &str) -> Vec<(usize, bool, Vec<(Vec<String>, String)>)> 
         if !starts_item {
             continue;
         }
-        found.push((start, is_pub, expand_use_tree(body)));
+        found.push(UseStatement {
+            offset: start,
+            is_pub,
+            paths: expand_use_tree(body),
+        });
         search = start + len;
     }
     found
@@ -287,7 +308,8 @@ impl Crate {
         let mut by_path = HashMap::new();
         let mut pending = vec![(Vec::<String>::new(), src_dir().join(root_file))];
         while let Some((path, file)) = pending.pop() {
-            let text = fs::read_to_string(&file).unwrap_or_else(|e| panic!("{}: {e}", file.display()));
+            let text =
+                fs::read_to_string(&file).unwrap_or_else(|e| panic!("{}: {e}", file.display()));
             let code = blank_test_items(&blank_comments_and_strings(&text));
             let children = child_modules(&code);
             let dir = if path.is_empty() || file.ends_with("mod.rs") {
@@ -306,16 +328,22 @@ impl Crate {
                 }
             }
             by_path.insert(path.clone(), modules.len());
-            modules.push(Module { path, file, code, children, reexports: HashMap::new() });
+            modules.push(Module {
+                path,
+                file,
+                code,
+                children,
+                reexports: HashMap::new(),
+            });
         }
         let mut krate = Crate { modules, by_path };
         for index in 0..krate.modules.len() {
             let mut reexports = HashMap::new();
-            for (_, is_pub, paths) in use_statements(&krate.modules[index].code) {
-                if !is_pub {
+            for statement in use_statements(&krate.modules[index].code) {
+                if !statement.is_pub {
                     continue;
                 }
-                for (path, name) in paths {
+                for (path, name) in statement.paths {
                     if let Some(absolute) = krate.absolute(index, &path) {
                         reexports.insert(name, absolute);
                     }
@@ -389,12 +417,22 @@ impl Crate {
                     && let Some(to) = self.resolve(&absolute, 0)
                     && to != from
                 {
-                    edges.push(Edge { from, to, line: line_of(code, offset), text });
+                    edges.push(Edge {
+                        from,
+                        to,
+                        line: line_of(code, offset),
+                        text,
+                    });
                 }
             };
             let uses = use_statements(code);
             let mut in_use = Vec::new();
-            for (offset, is_pub, paths) in &uses {
+            for UseStatement {
+                offset,
+                is_pub,
+                paths,
+            } in &uses
+            {
                 let end = offset + code[*offset..].find(';').unwrap_or(0);
                 in_use.push(*offset..end);
                 if *is_pub {
@@ -439,7 +477,10 @@ impl Crate {
 
     fn name(&self, index: usize) -> String {
         let file = &self.modules[index].file;
-        file.strip_prefix(src_dir().parent().unwrap()).unwrap_or(file).display().to_string()
+        file.strip_prefix(src_dir().parent().unwrap())
+            .unwrap_or(file)
+            .display()
+            .to_string()
     }
 }
 
@@ -512,13 +553,13 @@ fn file_cycle_report(krate: &Crate, edges: &[Edge]) -> Vec<String> {
         .into_iter()
         .map(|component| {
             let members: BTreeSet<usize> = component.iter().copied().collect();
-            let mut text = format!(
-                "import cycle between {} files:\n",
-                members.len()
-            );
+            let mut text = format!("import cycle between {} files:\n", members.len());
             let mut seen = BTreeSet::new();
             for e in edges {
-                if members.contains(&e.from) && members.contains(&e.to) && seen.insert((e.from, e.to)) {
+                if members.contains(&e.from)
+                    && members.contains(&e.to)
+                    && seen.insert((e.from, e.to))
+                {
                     text += &format!(
                         "    {}:{} → {} ({})\n",
                         krate.name(e.from),
@@ -538,8 +579,12 @@ fn file_cycle_report(krate: &Crate, edges: &[Edge]) -> Vec<String> {
 fn documented_layers() -> Vec<Vec<Vec<String>>> {
     let doc = fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("ARCHITECTURE.md"))
         .expect("ARCHITECTURE.md");
-    let begin = doc.find("<!-- layers:begin").expect("ARCHITECTURE.md has a layers:begin marker");
-    let end = doc.find("<!-- layers:end").expect("ARCHITECTURE.md has a layers:end marker");
+    let begin = doc
+        .find("<!-- layers:begin")
+        .expect("ARCHITECTURE.md has a layers:begin marker");
+    let end = doc
+        .find("<!-- layers:end")
+        .expect("ARCHITECTURE.md has a layers:end marker");
     doc[begin..end]
         .lines()
         .skip(1)
@@ -563,7 +608,8 @@ fn place(layers: &[Vec<Vec<String>>], module: &[String]) -> Option<(usize, Vec<S
     let mut best: Option<(usize, Vec<String>)> = None;
     for (layer, entries) in layers.iter().enumerate() {
         for entry in entries {
-            if module.starts_with(entry) && best.as_ref().is_none_or(|(_, b)| entry.len() > b.len()) {
+            if module.starts_with(entry) && best.as_ref().is_none_or(|(_, b)| entry.len() > b.len())
+            {
                 best = Some((layer, entry.clone()));
             }
         }
@@ -600,7 +646,11 @@ fn layering_violations(krate: &Crate, edges: &[Edge], layers: &[Vec<Vec<String>>
                 krate.name(e.to),
                 ef.join("::"),
                 et.join("::"),
-                if lt == lf { "same layer" } else { "a layer above it" }
+                if lt == lf {
+                    "same layer"
+                } else {
+                    "a layer above it"
+                }
             ));
         }
     }
@@ -628,7 +678,10 @@ fn top_level_cycles(krate: &Crate, edges: &[Edge]) -> Vec<String> {
         .into_iter()
         .map(|c| {
             let members: Vec<&str> = c.iter().map(|i| names[i].as_str()).collect();
-            format!("import cycle between top-level modules: {}", members.join(", "))
+            format!(
+                "import cycle between top-level modules: {}",
+                members.join(", ")
+            )
         })
         .collect()
 }
@@ -647,13 +700,23 @@ fn all_problems(root_file: &str, layered: bool) -> Vec<String> {
 #[test]
 fn the_library_imports_only_point_down_the_documented_layers() {
     let problems = all_problems("lib.rs", true);
-    assert!(problems.is_empty(), "{} problems:\n{}", problems.len(), problems.join("\n"));
+    assert!(
+        problems.is_empty(),
+        "{} problems:\n{}",
+        problems.len(),
+        problems.join("\n")
+    );
 }
 
 #[test]
 fn the_command_line_has_no_import_cycle() {
     let problems = all_problems("main.rs", false);
-    assert!(problems.is_empty(), "{} problems:\n{}", problems.len(), problems.join("\n"));
+    assert!(
+        problems.is_empty(),
+        "{} problems:\n{}",
+        problems.len(),
+        problems.join("\n")
+    );
 }
 
 #[test]
@@ -661,7 +724,11 @@ fn the_graph_is_not_vacuous() {
     // A parser that found no edges would pass every check above.
     let krate = Crate::load("lib.rs");
     let edges = krate.edges();
-    assert!(krate.modules.len() > 50, "only {} modules found", krate.modules.len());
+    assert!(
+        krate.modules.len() > 50,
+        "only {} modules found",
+        krate.modules.len()
+    );
     assert!(edges.len() > 200, "only {} import edges found", edges.len());
     let layers = documented_layers();
     assert!(layers.len() >= 5, "only {} layers documented", layers.len());
@@ -680,8 +747,16 @@ fn cycles_and_upward_imports_are_detected() {
         vec![vec!["render".to_string()]],
         vec![vec!["render".to_string(), "studies".to_string()]],
     ];
-    assert_eq!(place(&layers, &["render".into(), "film".into()]).unwrap().0, 1);
-    assert_eq!(place(&layers, &["render".into(), "studies".into(), "x".into()]).unwrap().0, 2);
+    assert_eq!(
+        place(&layers, &["render".into(), "film".into()]).unwrap().0,
+        1
+    );
+    assert_eq!(
+        place(&layers, &["render".into(), "studies".into(), "x".into()])
+            .unwrap()
+            .0,
+        2
+    );
     assert!(place(&layers, &["vm".into()]).is_none());
 }
 
@@ -691,7 +766,15 @@ fn use_trees_expand_to_every_path() {
         .into_iter()
         .map(|(p, name)| format!("{}={name}", p.join("::")))
         .collect();
-    assert_eq!(paths, ["crate::a::b=b", "crate::a::c=c", "crate::a::c::D=E", "crate::a::f::G=G"]);
+    assert_eq!(
+        paths,
+        [
+            "crate::a::b=b",
+            "crate::a::c=c",
+            "crate::a::c::D=E",
+            "crate::a::f::G=G"
+        ]
+    );
     let blanked = blank_comments_and_strings("let s = \"crate::x\"; // crate::y\nuse crate::z;");
     assert!(!blanked.contains("crate::x") && !blanked.contains("crate::y"));
     assert!(blanked.contains("use crate::z;"));

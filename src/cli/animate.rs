@@ -47,7 +47,7 @@ pub struct AnimateArgs {
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     pub start: f32,
     /// Image size as WIDTHxHEIGHT, overriding the scene's.
-    #[arg(long, value_parser = super::parse_size)]
+    #[arg(long, value_parser = super::args::parse_size)]
     pub size: Option<(u32, u32)>,
     /// Samples per pixel, overriding the scene's.
     #[arg(long)]
@@ -159,7 +159,7 @@ pub fn run(args: AnimateArgs) -> ExitCode {
         (None, Some(texture_path)) => {
             let mut parameters = BTreeMap::new();
             for text in &args.set {
-                match super::parse_parameter(text) {
+                match super::args::parse_parameter(text) {
                     Ok((name, value)) => {
                         parameters.insert(name, value);
                     }

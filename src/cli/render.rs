@@ -30,7 +30,7 @@ pub struct RenderArgs {
     #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(DefaultObject::NAMES), conflicts_with = "scene")]
     pub object: Option<String>,
     /// Image size as WIDTHxHEIGHT, overriding the scene's.
-    #[arg(long, value_parser = super::parse_size)]
+    #[arg(long, value_parser = super::args::parse_size)]
     pub size: Option<(u32, u32)>,
     /// Samples per pixel, overriding the scene's.
     #[arg(long)]
@@ -92,7 +92,7 @@ pub fn run(args: RenderArgs) -> ExitCode {
         (None, Some(texture_path)) => {
             let mut parameters = BTreeMap::new();
             for text in &args.set {
-                match super::parse_parameter(text) {
+                match super::args::parse_parameter(text) {
                     Ok((name, value)) => {
                         parameters.insert(name, value);
                     }

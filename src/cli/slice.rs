@@ -21,7 +21,7 @@ pub struct SliceArgs {
     #[arg(long)]
     pub output_name: Option<String>,
     /// Image size as WIDTHxHEIGHT.
-    #[arg(long, default_value = "512x512", value_parser = super::parse_size)]
+    #[arg(long, default_value = "512x512", value_parser = super::args::parse_size)]
     pub size: (u32, u32),
     /// The slice is the plane z = Z.
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]

@@ -34,7 +34,7 @@ pub struct TradeoffArgs {
     pub baseline_spp: Option<u32>,
     /// Image size as WIDTHxHEIGHT [default: the scene's, or 64 pixels wide
     /// with --quick].
-    #[arg(long, value_parser = super::parse_size)]
+    #[arg(long, value_parser = super::args::parse_size)]
     pub size: Option<(u32, u32)>,
     /// The knobs to vary, comma-separated, in report order [default: all]:
     /// spp, band-limit, octaves, noise, bump, mip, precision, mode, preset.
