@@ -10,7 +10,8 @@ use std::sync::Arc;
 use glam::{Vec2, Vec3};
 use texl::render::default_scene::{DefaultObject, default_scene};
 use texl::render::shading::ShadingSample;
-use texl::render::stats::{ProgramStats, SceneStats, TextureStats};
+use texl::render::shading::{ProgramStats, TextureStats};
+use texl::render::stats::SceneStats;
 use texl::render::texl_texture::{VmTexture, VmTextureCompiler};
 use texl::render::{
     Image, RenderMode, RenderOptions, Scene, ShadingBatch, SurfaceTexture, TextureOutputs,

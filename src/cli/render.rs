@@ -10,7 +10,8 @@ use texl::render::bump::BumpMethod;
 use texl::render::default_scene::{DefaultObject, default_scene};
 use texl::render::film::OutputFormat;
 use texl::render::quality::{RenderQuality, load_scene_with_quality};
-use texl::render::stats::{SceneStats, TextureStats};
+use texl::render::shading::TextureStats;
+use texl::render::stats::SceneStats;
 use texl::render::{
     RenderMode, RenderOptions, TextureCompiler, TextureRequest, render_scene, write_image,
 };

@@ -130,6 +130,72 @@ fn permuted_index(index: u32, n: u32, key: u64) -> u32 {
     }
 }
 
+/// Largest accepted image side, and pixel count (8192² ≈ 67 M pixels,
+/// about 800 MB of f32 film): beyond this a typo, not a render.
+pub const MAX_IMAGE_SIDE: u32 = 32_768;
+pub const MAX_IMAGE_PIXELS: u64 = 8192 * 8192;
+pub const MAX_SAMPLES_PER_PIXEL: u32 = 65_536;
+
+/// An image size or sample count the film refuses.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ImageSettingsError {
+    ZeroSize { width: u32, height: u32 },
+    TooLarge { width: u32, height: u32 },
+    ZeroSamples,
+    TooManySamples(u32),
+}
+
+impl std::fmt::Display for ImageSettingsError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ImageSettingsError::ZeroSize { width, height } => {
+                write!(
+                    f,
+                    "image size {width}x{height} has no pixels; both sides must be at least 1"
+                )
+            }
+            ImageSettingsError::TooLarge { width, height } => write!(
+                f,
+                "image size {width}x{height} is too large (at most {MAX_IMAGE_SIDE} per side and {MAX_IMAGE_PIXELS} pixels)"
+            ),
+            ImageSettingsError::ZeroSamples => write!(f, "samples per pixel must be at least 1"),
+            ImageSettingsError::TooManySamples(spp) => {
+                write!(
+                    f,
+                    "{spp} samples per pixel is too many (at most {MAX_SAMPLES_PER_PIXEL})"
+                )
+            }
+        }
+    }
+}
+
+impl std::error::Error for ImageSettingsError {}
+
+/// Checks an image size and sample count against the film's limits (the
+/// scene loader checks the scene's own, a render the final ones).
+pub fn validate_image_settings(
+    width: u32,
+    height: u32,
+    spp: u32,
+) -> Result<(), ImageSettingsError> {
+    if width == 0 || height == 0 {
+        return Err(ImageSettingsError::ZeroSize { width, height });
+    }
+    if width > MAX_IMAGE_SIDE
+        || height > MAX_IMAGE_SIDE
+        || width as u64 * height as u64 > MAX_IMAGE_PIXELS
+    {
+        return Err(ImageSettingsError::TooLarge { width, height });
+    }
+    if spp == 0 {
+        return Err(ImageSettingsError::ZeroSamples);
+    }
+    if spp > MAX_SAMPLES_PER_PIXEL {
+        return Err(ImageSettingsError::TooManySamples(spp));
+    }
+    Ok(())
+}
+
 /// A finished image in linear RGB, row-major from the top-left.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Image {

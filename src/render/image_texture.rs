@@ -185,14 +185,17 @@ impl SurfaceTexture for ImageSurfaceTexture {
     }
 
     /// The pyramid is reported only once something was shaded with it.
-    fn stats(&self) -> super::stats::TextureStats {
-        super::stats::TextureStats::Image {
+    fn stats(&self) -> super::shading::TextureStats {
+        super::shading::TextureStats::Image {
             path: self.path.clone(),
-            pyramid: self.mipmap.get().map(|mipmap| super::stats::PyramidStats {
-                width: mipmap.width(),
-                height: mipmap.height(),
-                levels: mipmap.n_levels(),
-            }),
+            pyramid: self
+                .mipmap
+                .get()
+                .map(|mipmap| super::shading::PyramidStats {
+                    width: mipmap.width(),
+                    height: mipmap.height(),
+                    levels: mipmap.n_levels(),
+                }),
         }
     }
 

@@ -455,14 +455,14 @@ pub fn parse_scene(
     let render = &section.render;
     if let Some(size) = &render.size {
         let [width, height] = *size.get_ref();
-        if let Err(error) = super::trace::validate_image_settings(width, height, 1) {
+        if let Err(error) = super::film::validate_image_settings(width, height, 1) {
             return Err(error_at(Some(size.span()), format!("render.size: {error}")));
         }
         settings.width = width;
         settings.height = height;
     }
     if let Some(spp) = &render.spp {
-        if let Err(error) = super::trace::validate_image_settings(1, 1, *spp.get_ref()) {
+        if let Err(error) = super::film::validate_image_settings(1, 1, *spp.get_ref()) {
             return Err(error_at(Some(spp.span()), format!("render.spp: {error}")));
         }
         settings.samples_per_pixel = *spp.get_ref();

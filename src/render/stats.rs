@@ -1,5 +1,6 @@
 //! What a render computed and what it skipped: the data behind
-//! `texl render --stats` (issue #7, "compute only what the scene requires").
+//! `texl render --stats`, so a user can check that a render computes only
+//! what the scene requires.
 //!
 //! The library gathers it ([`SceneStats::collect`]); the CLI only formats
 //! it. Per material: the texture's instruction counts before and after
@@ -10,69 +11,11 @@
 //! shadow maps built and skipped, the bump stage's extra work, and the
 //! NaN / ∞ samples the film replaced.
 
-use std::path::PathBuf;
-
 use super::bump::{BumpMethod, BumpStats};
 use super::scene::Scene;
+use super::shading::TextureStats;
 use super::shape::Shape;
 use super::trace::RenderStats;
-
-/// What a `.texl` program costs after the bind stage, and what it was before.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct ProgramStats {
-    /// The texture's name in its script.
-    pub texture_name: String,
-    /// The script the texture came from.
-    pub source: PathBuf,
-    /// Bytecode instructions with parameters left as run-time registers and
-    /// every output kept (`texl disasm`'s "before specialisation").
-    pub instructions_unspecialised: usize,
-    /// Instructions with the material's parameters (and defaults) folded in,
-    /// every output still kept.
-    pub instructions_parameters_folded: usize,
-    /// Instructions of the program that runs: parameters folded and the
-    /// outputs no material input binds removed as dead code.
-    pub instructions: usize,
-    /// The outputs the program computes (display names, as materials bind them).
-    pub outputs_kept: Vec<String>,
-    /// The script's outputs that no input binds, removed by specialisation.
-    pub outputs_dropped: Vec<String>,
-    /// The shading globals the specialised program reads, by their language
-    /// names: a subset of `P`, `N`, `I`, `uv`, `time`, `footprint`, in that order.
-    pub globals_read: Vec<&'static str>,
-    /// Whether the program reads the sample footprint: the footprint slice
-    /// `ir::footprint` builds for band-limited noise (or a direct read of
-    /// the `footprint` global). Absent means no derivative lanes at all.
-    pub footprint_slice: bool,
-    /// Whether any 4D (`noise(p, t)`-style) noise survived specialisation.
-    pub uses_4d_noise: bool,
-    /// Instructions of the gradient program for an AD bump, when the texture
-    /// has one (`None`: no gradient program; AD requests fall back to FD).
-    pub gradient_instructions: Option<usize>,
-}
-
-/// A loaded image pyramid.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct PyramidStats {
-    pub width: u32,
-    pub height: u32,
-    pub levels: usize,
-}
-
-/// What a texture is, for the statistics.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub enum TextureStats {
-    /// A built-in Rust texture (constant, checker, height fields, tests).
-    Native { outputs: usize },
-    /// An image texture; `pyramid` is `None` while nothing has been shaded
-    /// with it (images load on first lookup).
-    Image {
-        path: PathBuf,
-        pyramid: Option<PyramidStats>,
-    },
-    /// A `.texl` texture compiled to bytecode.
-    Program(ProgramStats),
-}
 
 /// One material of the scene.
 #[derive(Clone, Debug, PartialEq)]
@@ -191,23 +134,4 @@ impl SceneStats {
             infinite_samples: render.infinite_samples,
         }
     }
-}
-
-/// The language names of the globals a program reads, from its per-lane
-/// global registers (`vm::Code::globals`, indexed by `ir::GlobalLane`).
-pub fn globals_read(lanes_read: &[bool; crate::ir::GlobalLane::COUNT]) -> Vec<&'static str> {
-    use crate::ir::GlobalLane as G;
-    let groups: [(&'static str, &[G]); 6] = [
-        ("P", &[G::Px, G::Py, G::Pz]),
-        ("N", &[G::Nx, G::Ny, G::Nz]),
-        ("I", &[G::Ix, G::Iy, G::Iz]),
-        ("uv", &[G::U, G::V]),
-        ("time", &[G::Time]),
-        ("footprint", &[G::Footprint]),
-    ];
-    groups
-        .iter()
-        .filter(|(_, lanes)| lanes.iter().any(|lane| lanes_read[lane.index()]))
-        .map(|(name, _)| *name)
-        .collect()
 }

@@ -24,9 +24,10 @@ use crate::ir::{Constant, GlobalLane, ParamInfo, ScalarType};
 use crate::render::quality::{Precision, TextureQuality};
 use crate::render::scene_file::{ParameterValue, TextureCompiler, TextureRequest};
 use crate::render::shading::{
-    OutputDesc, OutputKind, SHADING_BATCH_SIZE, ShadingBatch, SurfaceTexture, TextureOutputs,
+    OutputDesc, OutputKind, ProgramStats, SHADING_BATCH_SIZE, ShadingBatch, SurfaceTexture,
+    TextureOutputs, TextureStats, globals_read,
 };
-use crate::render::stats::{ProgramStats, TextureStats, globals_read};
+
 use crate::syntax::source::FileSystemLoader;
 use crate::vm::{CompileError, CompiledTexture, Program, Scratch};
 

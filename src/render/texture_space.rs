@@ -318,7 +318,7 @@ impl SurfaceTexture for TextureSpace {
         self.inner.outputs()
     }
 
-    fn stats(&self) -> super::stats::TextureStats {
+    fn stats(&self) -> super::shading::TextureStats {
         self.inner.stats()
     }
 

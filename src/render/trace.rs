@@ -13,7 +13,9 @@
 //! in band order afterwards, so the bytes never depend on the thread count.
 
 use super::camera::{Camera, RayDifferential};
-use super::film::{Filter, Image, SampleRng, mix64, stratified_offset};
+use super::film::{
+    Filter, Image, ImageSettingsError, SampleRng, mix64, stratified_offset, validate_image_settings,
+};
 use super::light::{Light, LightSample};
 use super::reflection::fresnel_dielectric;
 use super::scene::{Material, Scene};
@@ -24,12 +26,6 @@ use super::shape::{LocalSurface, ObjectHit, Ray, ShapePart};
 use glam::{Vec2, Vec3, Vec3A, Vec4};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
-
-/// Largest accepted image side, and pixel count (8192² ≈ 67 M pixels,
-/// about 800 MB of f32 film): beyond this a typo, not a render.
-pub const MAX_IMAGE_SIDE: u32 = 32_768;
-pub const MAX_IMAGE_PIXELS: u64 = 8192 * 8192;
-pub const MAX_SAMPLES_PER_PIXEL: u32 = 65_536;
 
 /// Rows per parallel work item. Four rows of 512 pixels at 16 spp is a
 /// 32 k-ray wavefront: big enough for full texture batches per material,
@@ -102,33 +98,15 @@ pub struct RenderOutput {
 
 #[derive(Clone, Debug, PartialEq)]
 pub enum RenderError {
-    ZeroSize { width: u32, height: u32 },
-    TooLarge { width: u32, height: u32 },
-    ZeroSamples,
-    TooManySamples(u32),
+    /// The image size or sample count is outside the film's limits.
+    Settings(ImageSettingsError),
     ThreadPool(String),
 }
 
 impl std::fmt::Display for RenderError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            RenderError::ZeroSize { width, height } => {
-                write!(
-                    f,
-                    "image size {width}x{height} has no pixels; both sides must be at least 1"
-                )
-            }
-            RenderError::TooLarge { width, height } => write!(
-                f,
-                "image size {width}x{height} is too large (at most {MAX_IMAGE_SIDE} per side and {MAX_IMAGE_PIXELS} pixels)"
-            ),
-            RenderError::ZeroSamples => write!(f, "samples per pixel must be at least 1"),
-            RenderError::TooManySamples(spp) => {
-                write!(
-                    f,
-                    "{spp} samples per pixel is too many (at most {MAX_SAMPLES_PER_PIXEL})"
-                )
-            }
+            RenderError::Settings(error) => write!(f, "{error}"),
             RenderError::ThreadPool(message) => write!(f, "cannot start worker threads: {message}"),
         }
     }
@@ -146,27 +124,8 @@ pub fn resolve_settings(
     let spp = options
         .samples_per_pixel
         .unwrap_or(scene.settings.samples_per_pixel);
-    validate_image_settings(width, height, spp)?;
+    validate_image_settings(width, height, spp).map_err(RenderError::Settings)?;
     Ok((width, height, spp))
-}
-
-pub fn validate_image_settings(width: u32, height: u32, spp: u32) -> Result<(), RenderError> {
-    if width == 0 || height == 0 {
-        return Err(RenderError::ZeroSize { width, height });
-    }
-    if width > MAX_IMAGE_SIDE
-        || height > MAX_IMAGE_SIDE
-        || width as u64 * height as u64 > MAX_IMAGE_PIXELS
-    {
-        return Err(RenderError::TooLarge { width, height });
-    }
-    if spp == 0 {
-        return Err(RenderError::ZeroSamples);
-    }
-    if spp > MAX_SAMPLES_PER_PIXEL {
-        return Err(RenderError::TooManySamples(spp));
-    }
-    Ok(())
 }
 
 /// Renders `scene` with `options`: the library entry point behind `texl render`.
