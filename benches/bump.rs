@@ -27,8 +27,8 @@ use texl::ir::intrinsic::{GradientKernel, eval_intrinsic};
 use texl::ir::semantics_real::Real;
 use texl::ir::specialise::Specialisation;
 use texl::render::bump::{BumpMethod, BumpScratch, BumpSettings, BumpStats, bump_batch_normals};
+use texl::render::geometry::shape::{SceneObject, Shape};
 use texl::render::shading::{ShadingBatch, ShadingSample, SurfaceTexture, TextureOutputs};
-use texl::render::shape::{SceneObject, Shape};
 use texl::render::texl_texture::VmTexture;
 use texl::syntax::source::FileSystemLoader;
 

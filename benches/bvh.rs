@@ -8,7 +8,7 @@ use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use glam::Vec3;
-use texl::render::mesh::{Bvh, BvhBuildStrategy, TriangleMesh};
+use texl::render::geometry::mesh::{Bvh, BvhBuildStrategy, TriangleMesh};
 
 const RAY_COUNT: usize = 10_000;
 

@@ -31,8 +31,8 @@ use texl::render::bump::{
     BumpMethod, BumpScratch, BumpSettings, BumpStats, HeightField, HeightSpace, HeightTexture,
     bump_batch_normals,
 };
+use texl::render::geometry::shape::{SceneObject, Shape};
 use texl::render::shading::{ShadingBatch, ShadingSample, SurfaceTexture, TextureOutputs};
-use texl::render::shape::{SceneObject, Shape};
 use texl::render::texl_texture::{VmTexture, VmTextureCompiler};
 use texl::render::{RenderOptions, parse_scene, render_scene};
 use texl::syntax::source::FileSystemLoader;

@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 use texl::check::MemoryLoader;
 use texl::ir::semantics_real::Real;
 use texl::ir::specialise::Specialisation;
-use texl::render::light::Light;
+use texl::render::geometry::light::Light;
 use texl::render::texl_texture::VmTextureCompiler;
 use texl::render::{
     Image, RenderMode, RenderOptions, RenderOutput, Scene, parse_scene, render_scene,

@@ -3,8 +3,8 @@
 
 use glam::{Vec2, Vec3};
 use proptest::prelude::*;
-use texl::render::mesh::bvh::WatertightRay;
-use texl::render::mesh::{
+use texl::render::geometry::mesh::bvh::WatertightRay;
+use texl::render::geometry::mesh::{
     Bvh, BvhBuildStrategy, MeshHit, TraversalCounts, TriangleMesh, intersect_triangle_watertight,
 };
 

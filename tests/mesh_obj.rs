@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use glam::Vec3;
-use texl::render::mesh::{Bvh, MeshError, TriangleMesh};
+use texl::render::geometry::mesh::{Bvh, MeshError, TriangleMesh};
 
 fn example(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))

@@ -5,9 +5,9 @@
 use std::f32::consts::{PI, TAU};
 
 use glam::{Mat4, Quat, Vec2, Vec3};
-use texl::render::mesh::teapot::teapot_patches;
-use texl::render::mesh::teapot_data::{TEAPOT_CONTROL_POINTS, TEAPOT_PATCHES};
-use texl::render::mesh::{Bvh, MeshHit, TriangleMesh, VaseProfile};
+use texl::render::geometry::mesh::teapot::teapot_patches;
+use texl::render::geometry::mesh::teapot_data::{TEAPOT_CONTROL_POINTS, TEAPOT_PATCHES};
+use texl::render::geometry::mesh::{Bvh, MeshHit, TriangleMesh, VaseProfile};
 
 /// Every triangle's winding normal agrees with its (interpolated) vertex
 /// normals, and every normal is unit length and finite.

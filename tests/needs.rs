@@ -472,7 +472,7 @@ fn scene_stats_count_meshes_and_images() {
         .objects
         .iter()
         .filter_map(|object| match &object.shape {
-            texl::render::shape::Shape::Mesh(mesh) => Some(mesh.mesh.triangle_count()),
+            texl::render::geometry::shape::Shape::Mesh(mesh) => Some(mesh.mesh.triangle_count()),
             _ => None,
         })
         .sum();

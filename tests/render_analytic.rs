@@ -279,7 +279,7 @@ fn default_scene_renders_every_object() {
 /// in the tangent plane turns it by dp (radius 1). A flat quad's is zero.
 #[test]
 fn smooth_mesh_normal_derivative_matches_the_sphere_it_tessellates() {
-    use texl::render::mesh::{MeshHit, TriangleMesh};
+    use texl::render::geometry::mesh::{MeshHit, TriangleMesh};
     let sphere = TriangleMesh::sphere(64, 128);
     assert!(
         sphere.normals.is_some(),

@@ -331,7 +331,7 @@ fn object_id_scene(scene: &Scene) -> Scene {
 /// centre: where its trace render differs from the area-lit one is the
 /// penumbra (and the area light's sampling noise).
 fn point_light_scene(scene: &Scene) -> Scene {
-    use texl::render::light::Light;
+    use texl::render::geometry::light::Light;
     let mut point_scene = scene.clone();
     for light in &mut point_scene.lights {
         if let Light::Sphere {

@@ -16,8 +16,8 @@ use texl::render::bump::{
     bump_batch_normals,
 };
 use texl::render::environment::SceneEnvironment;
+use texl::render::geometry::shape::{SceneObject, Shape};
 use texl::render::shading::{ShadingBatch, ShadingSample, SurfaceTexture, TextureOutputs};
-use texl::render::shape::{SceneObject, Shape};
 use texl::render::{
     Image, NoTextureCompiler, RenderOptions, load_scene, parse_scene, render_scene,
 };

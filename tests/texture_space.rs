@@ -12,8 +12,8 @@ use glam::{Affine3A, Quat, Vec2, Vec3, Vec3A};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use texl::render::bump::{BumpMethod, BumpScratch, BumpSettings, BumpStats, bump_batch_normals};
+use texl::render::geometry::shape::{Ray, SceneObject};
 use texl::render::shading::{ShadingSample, footprint_of_differentials};
-use texl::render::shape::{Ray, SceneObject};
 use texl::render::texl_texture::VmTextureCompiler;
 use texl::render::texture_space::{SurfaceSpace, TextureSpace, TextureSpaceSettings};
 use texl::render::{
@@ -356,7 +356,7 @@ fn world_space_carries_the_object_differentials_into_the_world() {
         Vec3::new(1.0, 2.0, 3.0),
     );
     let object = SceneObject::new(
-        texl::render::shape::Shape::Sphere { radius: 1.0 },
+        texl::render::geometry::shape::Shape::Sphere { radius: 1.0 },
         0,
         world_from_object,
     );

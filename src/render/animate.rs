@@ -7,12 +7,12 @@
 //! [`render_scene`]; frames are rendered one after another, each one
 //! threaded by the renderer, so a frame's bytes depend only on its time.
 
-use super::camera::CameraDesc;
 use super::film::{Image, ImageWriteError, write_image};
-use super::mesh::TriangleMesh;
+use super::geometry::camera::CameraDesc;
+use super::geometry::mesh::TriangleMesh;
+use super::geometry::shape::{MeshShape, SceneObject, Shape};
 use super::scene::{Material, RenderSettings, Scene};
 use super::shading::SurfaceTexture;
-use super::shape::{MeshShape, SceneObject, Shape};
 use super::trace::{RenderError, RenderOptions, RenderStats, render_scene};
 use glam::{Affine3A, Mat4, Vec3};
 use std::path::{Path, PathBuf};

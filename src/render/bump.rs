@@ -28,11 +28,11 @@
 //! The texture library's functions guarantee a unit, finite normal that is
 //! never below the geometric surface, whatever B does (NaN, ∞, huge).
 
+use super::geometry::shape::SceneObject;
 use super::scene::Material;
 use super::shading::{
     OutputDesc, OutputKind, ShadingBatch, ShadingSample, SurfaceTexture, TextureOutputs,
 };
-use super::shape::SceneObject;
 use crate::noise::{FractalParams, fbm3};
 use crate::texture::bump::FALLBACK_BUMP_STEP;
 use crate::texture::{blinn_bump_normal, bump_finite_difference_step, gradient_bump_normal};

@@ -1,13 +1,13 @@
 //! The embedded scene of `texl render FILE.texl`: the textured object on a
 //! ground plane, a key light with soft shadows, a camera that frames it.
 
-use super::camera::CameraDesc;
-use super::light::Light;
-use super::mesh::{TriangleMesh, VaseProfile};
+use super::geometry::camera::CameraDesc;
+use super::geometry::light::Light;
+use super::geometry::mesh::{TriangleMesh, VaseProfile};
+use super::geometry::shape::{MeshShape, SceneObject, Shape};
 use super::reflection::SurfaceCoefficients;
 use super::scene::{Material, RenderSettings, Scene};
 use super::shading::SurfaceTexture;
-use super::shape::{MeshShape, SceneObject, Shape};
 use glam::{Affine3A, Quat, Vec3, Vec3A};
 use std::sync::Arc;
 

@@ -23,9 +23,9 @@
 //! mip levels where neighbouring pixels' reflected rays diverge (pbrt-v3
 //! §10.1; Watt's "cone" of §8.6.3).
 
-use super::camera::RayDifferential;
+use super::geometry::camera::RayDifferential;
+use super::geometry::shape::Ray;
 use super::scene::Scene;
-use super::shape::Ray;
 use crate::texture::{
     ColourSpace, CubeEnvironmentMap, LatLongEnvironmentMap, LatLongProjection, MipMap,
     PrefilterSettings, PrefilteredEnvironment, SphereEnvironmentMap, prefilter_miller_hoffman,

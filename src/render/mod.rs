@@ -7,13 +7,11 @@
 
 pub mod animate;
 pub mod bump;
-pub mod camera;
 pub mod default_scene;
 pub mod environment;
 pub mod film;
+pub mod geometry;
 pub mod image_texture;
-pub mod light;
-pub mod mesh;
 pub mod metrics;
 pub mod quality;
 pub mod raster;
@@ -21,7 +19,6 @@ pub mod reflection;
 pub mod scene;
 pub mod scene_file;
 pub mod shading;
-pub mod shape;
 pub mod slice;
 pub mod stats;
 pub mod texl_texture;

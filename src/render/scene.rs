@@ -2,12 +2,12 @@
 //! their bound textures) and objects. Built by the TOML loader
 //! (`scene_file`) or in code (`default_scene`).
 
-use super::camera::CameraDesc;
 use super::film::Filter;
-use super::light::Light;
+use super::geometry::camera::CameraDesc;
+use super::geometry::light::Light;
+use super::geometry::shape::SceneObject;
 use super::reflection::{ReflectionModel, SurfaceCoefficients};
 use super::shading::{OutputKind, SurfaceTexture};
-use super::shape::SceneObject;
 use glam::Vec3;
 use std::sync::Arc;
 

@@ -30,14 +30,14 @@
 //! translate = [0, 1, 0]
 //! ```
 
-use super::camera::CameraDesc;
 use super::film::Filter;
-use super::light::Light;
-use super::mesh::{TriangleMesh, VaseProfile};
+use super::geometry::camera::CameraDesc;
+use super::geometry::light::Light;
+use super::geometry::mesh::{TriangleMesh, VaseProfile};
+use super::geometry::shape::{MeshShape, SceneObject, Shape};
 use super::reflection::{Distribution, FresnelMode, ReflectionModel, SurfaceCoefficients};
 use super::scene::{Material, MaterialBindings, RenderSettings, Scene};
 use super::shading::{CheckerSpace, CheckerTexture, ConstantTexture, OutputKind, SurfaceTexture};
-use super::shape::{MeshShape, SceneObject, Shape};
 use glam::{Affine3A, EulerRot, Quat, Vec3};
 use serde::Deserialize;
 use std::collections::BTreeMap;

@@ -12,9 +12,9 @@
 //! NaN / ∞ samples the film replaced.
 
 use super::bump::{BumpMethod, BumpStats};
+use super::geometry::shape::Shape;
 use super::scene::Scene;
 use super::shading::TextureStats;
-use super::shape::Shape;
 use super::trace::RenderStats;
 
 /// One material of the scene.
@@ -109,7 +109,7 @@ impl SceneStats {
             })
             .collect();
         let mut meshes = MeshStats::default();
-        let mut seen: Vec<*const super::shape::MeshShape> = Vec::new();
+        let mut seen: Vec<*const super::geometry::shape::MeshShape> = Vec::new();
         for object in &scene.objects {
             match &object.shape {
                 Shape::Mesh(mesh_shape) => {

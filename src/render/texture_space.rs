@@ -48,11 +48,11 @@
 //! `∇_object B = Mᵀ ∇_texture B` (for world space `M = T · W`, the texture
 //! transform after the object's `world_from_object`).
 
+use super::geometry::shape::SceneObject;
 use super::scene::Material;
 use super::shading::{
     OutputDesc, ShadingBatch, SurfaceTexture, TextureOutputs, footprint_of_differentials,
 };
-use super::shape::SceneObject;
 use glam::{Affine3A, Mat3A, Vec3, Vec3A};
 use std::sync::{Arc, Mutex};
 

@@ -12,17 +12,17 @@
 //! accumulators that reach one row beyond the band; the bands are summed
 //! in band order afterwards, so the bytes never depend on the thread count.
 
-use super::camera::{Camera, RayDifferential};
 use super::film::{
     Filter, Image, ImageSettingsError, SampleRng, mix64, stratified_offset, validate_image_settings,
 };
-use super::light::{Light, LightSample};
+use super::geometry::camera::{Camera, RayDifferential};
+use super::geometry::light::{Light, LightSample};
+use super::geometry::shape::{LocalSurface, ObjectHit, Ray, ShapePart};
 use super::reflection::fresnel_dielectric;
 use super::scene::{Material, Scene};
 use super::shading::{
     SHADING_BATCH_SIZE, ShadingBatch, ShadingSample, TextureOutputs, footprint_of_differentials,
 };
-use super::shape::{LocalSurface, ObjectHit, Ray, ShapePart};
 use glam::{Vec2, Vec3, Vec3A, Vec4};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -248,7 +248,7 @@ pub(crate) struct Interaction {
     /// True when the ray arrived on the outside of the surface.
     pub front_face: bool,
     /// How far secondary rays start off the surface along `ng_world`: the
-    /// f32 error bound of P ([`super::shape::SceneObject::ray_offset`]).
+    /// f32 error bound of P ([`super::geometry::shape::SceneObject::ray_offset`]).
     pub ray_offset: f32,
 }
 
@@ -449,7 +449,7 @@ pub(crate) fn interaction_from_surface(
     context: &TraceContext,
     object_index: usize,
     part: ShapePart,
-    mesh_hit: Option<&super::mesh::MeshHit>,
+    mesh_hit: Option<&super::geometry::mesh::MeshHit>,
     local: &LocalSurface,
     incident: Vec3A,
     footprint: FootprintSource,
@@ -467,7 +467,7 @@ pub(crate) fn interaction_from_surface(
     // its interpolated vertex normals over the hit triangle.
     let normal_differential = |dp_object: Vec3A| -> Vec3A {
         match (&object.shape, mesh_hit) {
-            (super::shape::Shape::Mesh(mesh_shape), Some(hit)) => mesh_shape
+            (super::geometry::shape::Shape::Mesh(mesh_shape), Some(hit)) => mesh_shape
                 .mesh
                 .shading_normal_differential(hit, dp_object.into())
                 .into(),

@@ -60,7 +60,7 @@
 
 use super::bump::BumpScratch;
 use super::film::{Image, SampleRng};
-use super::light::LightSample;
+use super::geometry::light::LightSample;
 use super::scene::Scene;
 use super::shading::{SHADING_BATCH_SIZE, ShadingBatch, ShadingSample, TextureOutputs};
 use super::stats::ShadowMapStats;

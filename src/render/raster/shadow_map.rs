@@ -1,8 +1,8 @@
 //! Shadow Z-buffers and their percentage-closer filtered lookups.
 
 use super::super::film::SampleRng;
-use super::super::light::{Light, orthonormal_basis};
-use super::super::shape::SceneObject;
+use super::super::geometry::light::{Light, orthonormal_basis};
+use super::super::geometry::shape::SceneObject;
 use super::SHADOW_MAP_RESOLUTION;
 use super::tessellate::RasterMesh;
 use super::view::{View, floor_exact, for_each_screen_triangle};

@@ -1,8 +1,8 @@
 //! Which lights need a shadow Z-buffer.
 
-use super::super::light::Light;
+use super::super::geometry::light::Light;
+use super::super::geometry::shape::{SceneObject, Shape};
 use super::super::scene::Scene;
-use super::super::shape::{SceneObject, Shape};
 use glam::Vec3A;
 
 /// Where an object lies in the world, as far as shadows go: a bounding

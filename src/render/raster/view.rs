@@ -1,6 +1,6 @@
 //! Projection, clipping and triangle setup.
 
-use super::super::camera::CameraDesc;
+use super::super::geometry::camera::CameraDesc;
 use super::tessellate::RasterMesh;
 use glam::{Vec2, Vec3, Vec3A, Vec4};
 

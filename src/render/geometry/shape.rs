@@ -84,14 +84,6 @@ impl Ray {
     }
 }
 
-/// A fixed-fraction offset, 1e-4 of |p| (at least 1e-4): the tracer's
-/// offset before [`SceneObject::ray_offset`]. Far from the origin it is far
-/// too large (100 units at 1e6, so shadow rays started above their
-/// casters); kept for callers outside the tracer that want a crude bound.
-pub fn ray_epsilon(p: Vec3A) -> f32 {
-    1e-4 * p.abs().max_element().max(1.0)
-}
-
 /// pbrt-v3's γ_n = n u / (1 − n u), u = 2⁻²⁴: the relative error bound of
 /// n successive f32 roundings (pbrt-v3 §3.9.1, eq. 3.9).
 fn gamma(n: f32) -> f32 {
