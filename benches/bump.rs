@@ -26,10 +26,12 @@ use texl::ir::Intrinsic;
 use texl::ir::intrinsic::{GradientKernel, eval_intrinsic};
 use texl::ir::semantics_real::Real;
 use texl::ir::specialise::Specialisation;
-use texl::render::bump::{BumpMethod, BumpScratch, BumpSettings, BumpStats, bump_batch_normals};
 use texl::render::geometry::shape::{SceneObject, Shape};
 use texl::render::shading::{ShadingBatch, ShadingSample, SurfaceTexture, TextureOutputs};
-use texl::render::texl_texture::VmTexture;
+use texl::render::texturing::bump::{
+    BumpMethod, BumpScratch, BumpSettings, BumpStats, bump_batch_normals,
+};
+use texl::render::texturing::texl::VmTexture;
 use texl::syntax::source::FileSystemLoader;
 
 const BUMPY: &str = "texture bumpy() -> { color: color, height: float } {

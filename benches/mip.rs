@@ -16,7 +16,7 @@
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use std::path::Path;
-use texl::render::{RenderOptions, load_scene, render_scene, texl_texture::VmTextureCompiler};
+use texl::render::{RenderOptions, load_scene, render_scene, texturing::texl::VmTextureFactory};
 
 const WIDTH: u32 = 320;
 const HEIGHT: u32 = 240;
@@ -28,7 +28,8 @@ fn bench_scene(criterion: &mut Criterion, group_name: &str, cases: &[(&str, &str
         let path = Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("examples")
             .join(file);
-        let scene = load_scene(&path, &VmTextureCompiler).unwrap_or_else(|e| panic!("{e}"));
+        let scene =
+            load_scene(&path, &VmTextureFactory::default()).unwrap_or_else(|e| panic!("{e}"));
         let options = RenderOptions {
             width: Some(WIDTH),
             height: Some(HEIGHT),

@@ -19,8 +19,8 @@ use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use std::path::Path;
 use std::sync::Arc;
 use texl::render::default_scene::{DefaultObject, default_scene};
-use texl::render::shading::{CheckerSpace, CheckerTexture};
-use texl::render::texl_texture::VmTexture;
+use texl::render::texturing::native::{CheckerSpace, CheckerTexture};
+use texl::render::texturing::texl::VmTexture;
 use texl::render::{RenderMode, RenderOptions, Scene, render_scene};
 
 const SIZE: u32 = 512;

@@ -24,7 +24,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use texl::render::default_scene::{DefaultObject, default_scene};
 use texl::render::shading::{SHADING_BATCH_SIZE, ShadingSample};
-use texl::render::texl_texture::VmTexture;
+use texl::render::texturing::texl::VmTexture;
 use texl::render::{
     OutputDesc, RenderOptions, ShadingBatch, SurfaceTexture, TextureOutputs, render_scene,
 };
@@ -160,7 +160,7 @@ fn render(criterion: &mut Criterion) {
 fn shadow_maps(criterion: &mut Criterion) {
     let scene = texl::render::load_scene(
         &example("checkerboard_mip.toml"),
-        &texl::render::texl_texture::VmTextureCompiler,
+        &texl::render::texturing::texl::VmTextureFactory::default(),
     )
     .unwrap_or_else(|error| panic!("{error}"));
     let mut group = criterion.benchmark_group("raster/checkerboard_plane_160x120x4");

@@ -15,7 +15,7 @@ use texl::render::animate::{
     AnimationSettings, AnimationTarget, BILLBOARD_BACKGROUND, BillboardRectangle, billboard_scene,
     frame_path, render_animation, render_frame,
 };
-use texl::render::texl_texture::VmTexture;
+use texl::render::texturing::texl::VmTexture;
 use texl::vm::{DEFAULT_LANES, GlobalSlices, compile_source};
 
 fn example(name: &str) -> PathBuf {

@@ -7,7 +7,7 @@
 //!   constant B leaves N unchanged;
 //! - the bumpy sphere's fBm height: AD's gradient equals f64 central
 //!   differences of the same program, and AD normals agree with the native
-//!   FD bump of `render::bump::HeightTexture` (an independent fBm);
+//!   FD bump of `render::texturing::bump::HeightTexture` (an independent fBm);
 //! - every example texture's float outputs at random points (AD in f64 vs
 //!   central differences, points near a kink skipped);
 //! - random IR programs (branches, kept and unrolled loops, selects,
@@ -27,13 +27,13 @@ use texl::ir::{
     BinaryOp, Builder, Constant, Function, GlobalLane, Intrinsic, Op, OutputInfo, ScalarType,
     ValueId,
 };
-use texl::render::bump::{
-    BumpMethod, BumpScratch, BumpSettings, BumpStats, HeightField, HeightSpace, HeightTexture,
-    bump_batch_normals,
-};
 use texl::render::geometry::shape::{SceneObject, Shape};
 use texl::render::shading::{ShadingBatch, ShadingSample, SurfaceTexture, TextureOutputs};
-use texl::render::texl_texture::{VmTexture, VmTextureCompiler};
+use texl::render::texturing::bump::{
+    BumpMethod, BumpScratch, BumpSettings, BumpStats, bump_batch_normals,
+};
+use texl::render::texturing::native::{HeightField, HeightSpace, HeightTexture};
+use texl::render::texturing::texl::{VmTexture, VmTextureFactory};
 use texl::render::{RenderOptions, parse_scene, render_scene};
 use texl::syntax::source::FileSystemLoader;
 use texl::vm::{CompiledTexture, GlobalSlices, GradientProgramError, Program};
@@ -789,7 +789,7 @@ fn render_ad_and_fd(scene_text: &str, path: &Path, size: u32) -> (texl::render::
                 "bump_method = \"fd\"",
                 &format!("bump_method = \"{method}\""),
             );
-        let scene = parse_scene(&text, path, &VmTextureCompiler).unwrap();
+        let scene = parse_scene(&text, path, &VmTextureFactory::default()).unwrap();
         render_scene(&scene, &options).unwrap()
     };
     let (ad, fd) = (with_method("ad"), with_method("fd"));

@@ -30,8 +30,8 @@ use texl::noise::{
 };
 use texl::render::{
     OutputDesc, OutputKind, ParameterValue, RenderOptions, ShadingBatch, SurfaceTexture,
-    TextureCompiler, TextureOutputs, TextureRequest, parse_scene, render_scene,
-    texl_texture::VmTextureCompiler,
+    TextureFactory, TextureOutputs, TextureRequest, parse_scene, render_scene,
+    texturing::texl::VmTextureFactory,
 };
 
 const WIDTH: u32 = 96;
@@ -63,7 +63,7 @@ fn render(
     name: &str,
     spp: u32,
     seed: Option<u64>,
-    compiler: &dyn TextureCompiler,
+    compiler: &dyn TextureFactory,
     edit: &dyn Fn(String) -> String,
 ) -> Vec<u8> {
     let path = example(name);
@@ -183,12 +183,18 @@ fn errors_against_reference(
     seeds: &[Option<u64>],
     edit: &dyn Fn(String) -> String,
 ) -> (Errors, Errors) {
-    let reference = render(unfiltered, REFERENCE_SPP, None, &VmTextureCompiler, edit);
+    let reference = render(
+        unfiltered,
+        REFERENCE_SPP,
+        None,
+        &VmTextureFactory::default(),
+        edit,
+    );
     let bands = Bands::of(&reference);
     let measure = |name: &str| {
         let images: Vec<Vec<u8>> = seeds
             .iter()
-            .map(|&seed| render(name, spp, seed, &VmTextureCompiler, edit))
+            .map(|&seed| render(name, spp, seed, &VmTextureFactory::default(), edit))
             .collect();
         Errors::of(&images, &reference, &bands)
     };
@@ -305,7 +311,7 @@ fn mip_mapping_lowers_the_error_at_one_spp() {
             "checkerboard_point.toml",
             spp,
             None,
-            &VmTextureCompiler,
+            &VmTextureFactory::default(),
             &unchanged,
         )
     };
@@ -427,7 +433,7 @@ struct StudyCompiler {
     filter: Option<(Axes, BandLimitRule)>,
 }
 
-impl TextureCompiler for StudyCompiler {
+impl TextureFactory for StudyCompiler {
     fn compile(&self, request: &TextureRequest) -> Result<Arc<dyn SurfaceTexture>, String> {
         let scale = match request.parameters.get("scale") {
             None => 2.0,
@@ -454,7 +460,7 @@ fn study_marble_is_the_shipped_marble() {
         .into_iter()
         .zip([Some(1), Some(2)])
     {
-        let vm = render(vm_scene, 1, seed, &VmTextureCompiler, &unchanged);
+        let vm = render(vm_scene, 1, seed, &VmTextureFactory::default(), &unchanged);
         let native = render(vm_scene, 1, seed, &study(filter), &unchanged);
         assert!(
             vm == native,

@@ -16,7 +16,7 @@ use texl::check::MemoryLoader;
 use texl::ir::semantics_real::Real;
 use texl::ir::specialise::Specialisation;
 use texl::render::geometry::light::Light;
-use texl::render::texl_texture::VmTextureCompiler;
+use texl::render::texturing::texl::VmTextureFactory;
 use texl::render::{
     Image, RenderMode, RenderOptions, RenderOutput, Scene, parse_scene, render_scene,
 };
@@ -46,7 +46,7 @@ fn scene_in(directory: &Path, scene_text: &str, files: &[(&str, &str)]) -> Scene
     parse_scene(
         scene_text,
         &directory.join("scene.toml"),
-        &VmTextureCompiler,
+        &VmTextureFactory::default(),
     )
     .unwrap_or_else(|error| panic!("{error}\n{scene_text}"))
 }
@@ -54,7 +54,7 @@ fn scene_in(directory: &Path, scene_text: &str, files: &[(&str, &str)]) -> Scene
 /// A scene whose only file references are to `examples/` (images).
 fn example_relative_scene(scene_text: &str) -> Scene {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/extremes_case.toml");
-    parse_scene(scene_text, &path, &VmTextureCompiler)
+    parse_scene(scene_text, &path, &VmTextureFactory::default())
         .unwrap_or_else(|error| panic!("{error}\n{scene_text}"))
 }
 
@@ -548,10 +548,10 @@ fn objects_far_from_origin_render_like_at_the_origin() {
 /// which is why docs/EXTREMES.md recommends object space far out.
 #[test]
 fn f64_evaluation_does_not_cure_world_space_far_from_origin() {
-    use texl::render::quality::{Precision, TextureQuality};
+    use texl::render::texturing::texl::{Precision, TextureQuality};
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/far_from_origin.toml");
     let render_in = |precision: Precision| {
-        let compiler = VmTextureCompiler::with_quality(TextureQuality {
+        let compiler = VmTextureFactory::with_quality(TextureQuality {
             precision,
             ..TextureQuality::DEFAULT
         });
@@ -569,8 +569,12 @@ fn f64_evaluation_does_not_cure_world_space_far_from_origin() {
 
 /// A scene with no file references (native textures only).
 fn example_free_scene(text: &str) -> Scene {
-    parse_scene(text, Path::new("extremes.toml"), &VmTextureCompiler)
-        .unwrap_or_else(|error| panic!("{error}\n{text}"))
+    parse_scene(
+        text,
+        Path::new("extremes.toml"),
+        &VmTextureFactory::default(),
+    )
+    .unwrap_or_else(|error| panic!("{error}\n{text}"))
 }
 
 /// **Shadow acne at the origin and far away**: the lit top of the ground
@@ -897,9 +901,13 @@ shape = {{ type = "mesh", file = "{name}" }}
 material = "white"
 "#
         );
-        let error = parse_scene(&text, &directory.join("scene.toml"), &VmTextureCompiler)
-            .err()
-            .unwrap_or_else(|| panic!("{name} loaded"));
+        let error = parse_scene(
+            &text,
+            &directory.join("scene.toml"),
+            &VmTextureFactory::default(),
+        )
+        .err()
+        .unwrap_or_else(|| panic!("{name} loaded"));
         let message = error.to_string();
         assert!(
             message.contains(name) && message.contains("finite"),
@@ -960,8 +968,12 @@ fn zero_radius_sphere_light_is_a_point_light() {
     let written = lit_sphere_on_plane(
         "[[lights]]\ntype = \"sphere\"\nposition = [3, 5, 2]\nradius = 0\nintensity = [30, 30, 30]\n",
     );
-    let error = parse_scene(&written, Path::new("zero.toml"), &VmTextureCompiler)
-        .expect_err("radius 0 is rejected");
+    let error = parse_scene(
+        &written,
+        Path::new("zero.toml"),
+        &VmTextureFactory::default(),
+    )
+    .expect_err("radius 0 is rejected");
     assert!(error.to_string().contains("positive"), "{error}");
 
     let point = example_free_scene(&lit_sphere_on_plane(POINT_LIGHT));

@@ -12,7 +12,7 @@ use texl::render::default_scene::{DefaultObject, default_scene};
 use texl::render::shading::ShadingSample;
 use texl::render::shading::{ProgramStats, TextureStats};
 use texl::render::stats::SceneStats;
-use texl::render::texl_texture::{VmTexture, VmTextureCompiler};
+use texl::render::texturing::texl::{VmTexture, VmTextureFactory};
 use texl::render::{
     Image, RenderMode, RenderOptions, Scene, ShadingBatch, SurfaceTexture, TextureOutputs,
     parse_scene, render_scene,
@@ -27,7 +27,7 @@ fn scene(text: &str) -> Scene {
     parse_scene(
         text,
         &examples().join("needs_test.toml"),
-        &VmTextureCompiler,
+        &VmTextureFactory::default(),
     )
     .unwrap_or_else(|error| panic!("{error}"))
 }
@@ -211,7 +211,12 @@ fn binding_a_missing_output_names_every_declared_output() {
     let text = format!(
         "{CAMERA_AND_LIGHT}[materials.s]\ntexture = {{ file = \"stone.texl\" }}\nbind = {{ diffuse = \"colour\" }}\n"
     );
-    let error = parse_scene(&text, &examples().join("t.toml"), &VmTextureCompiler).unwrap_err();
+    let error = parse_scene(
+        &text,
+        &examples().join("t.toml"),
+        &VmTextureFactory::default(),
+    )
+    .unwrap_err();
     assert!(
         error.message.contains("no output `colour`")
             && error.message.contains("color, height, moss"),
@@ -455,8 +460,11 @@ translate = [0, 6, 0]
 
 #[test]
 fn scene_stats_count_meshes_and_images() {
-    let meshes = texl::render::load_scene(&examples().join("meshes.toml"), &VmTextureCompiler)
-        .unwrap_or_else(|error| panic!("{error}"));
+    let meshes = texl::render::load_scene(
+        &examples().join("meshes.toml"),
+        &VmTextureFactory::default(),
+    )
+    .unwrap_or_else(|error| panic!("{error}"));
     let output = render_scene(
         &meshes,
         &RenderOptions {
@@ -480,15 +488,18 @@ fn scene_stats_count_meshes_and_images() {
     assert!(stats.meshes.triangles <= triangles);
     assert_eq!(stats.shadow_maps.built + stats.shadow_maps.skipped, 0);
     // Raster mode never queries a BVH, so a fresh load builds none.
-    let meshes = texl::render::load_scene(&examples().join("meshes.toml"), &VmTextureCompiler)
-        .unwrap_or_else(|error| panic!("{error}"));
+    let meshes = texl::render::load_scene(
+        &examples().join("meshes.toml"),
+        &VmTextureFactory::default(),
+    )
+    .unwrap_or_else(|error| panic!("{error}"));
     let (_, stats) = raster(&meshes, false);
     assert_eq!(stats.meshes.bvhs_built, 0);
     assert!(stats.meshes.meshes >= 1 && stats.shadow_maps.built >= 1);
 
     let mip = texl::render::load_scene(
         &examples().join("checkerboard_mip.toml"),
-        &VmTextureCompiler,
+        &VmTextureFactory::default(),
     )
     .unwrap_or_else(|error| panic!("{error}"));
     let output = render_scene(

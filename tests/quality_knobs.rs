@@ -22,12 +22,12 @@ use texl::ir::GlobalLane;
 use texl::ir::quality::NoiseQuality;
 use texl::ir::specialise::Specialisation;
 use texl::noise::{self, FractalParams, NoiseBasis};
-use texl::render::bump::BumpMethod;
 use texl::render::default_scene::DefaultObject;
 use texl::render::quality::{
-    Precision, QualityPreset, RenderQuality, TextureQuality, default_scene_with_quality,
-    load_scene_with_quality,
+    QualityPreset, RenderQuality, default_scene_with_quality, load_scene_with_quality,
 };
+use texl::render::texturing::bump::BumpMethod;
+use texl::render::texturing::texl::{Precision, TextureQuality};
 use texl::render::{Image, RenderOptions, load_scene, render_scene};
 use texl::vm::{DEFAULT_LANES, GlobalSlices, Program, compile_source_with_quality};
 
@@ -355,7 +355,7 @@ fn a_noise_basis_changes_a_rendered_texture() {
 #[test]
 fn mip_mapping_off_samples_level_zero_bilinearly() {
     let scene_path = repo_path("examples/checkerboard_mip.toml");
-    let compiler = RenderQuality::DEFAULT.texture_compiler();
+    let compiler = RenderQuality::DEFAULT.texture_factory();
     let mipmapped = small_render(
         &load_scene_with_quality(&scene_path, &compiler, &RenderQuality::DEFAULT).unwrap(),
     );
@@ -377,7 +377,7 @@ fn mip_mapping_off_samples_level_zero_bilinearly() {
 #[test]
 fn the_bump_override_reaches_every_material() {
     let scene_path = repo_path("examples/bumpy_sphere.toml");
-    let compiler = RenderQuality::DEFAULT.texture_compiler();
+    let compiler = RenderQuality::DEFAULT.texture_factory();
     let as_written = load_scene(&scene_path, &compiler).unwrap();
     for method in [
         BumpMethod::FiniteDifference,

@@ -5,12 +5,10 @@ use glam::Vec3;
 use std::path::Path;
 use std::sync::{Arc, Mutex};
 use texl::render::shading::{OutputKind, ShadingBatch, SurfaceTexture, TextureOutputs};
-use texl::render::{
-    NoTextureCompiler, OutputDesc, RenderOptions, Scene, parse_scene, render_scene,
-};
+use texl::render::{NoTextureFactory, OutputDesc, RenderOptions, Scene, parse_scene, render_scene};
 
 fn scene_from(text: &str) -> Scene {
-    parse_scene(text, Path::new("analytic.toml"), &NoTextureCompiler).expect("test scene parses")
+    parse_scene(text, Path::new("analytic.toml"), &NoTextureFactory).expect("test scene parses")
 }
 
 /// A disc of radius R facing the camera on its axis at distance D projects
@@ -233,7 +231,7 @@ rotate = [90, 0, 0]
 #[test]
 fn default_scene_renders_every_object() {
     use texl::render::default_scene::{DefaultObject, default_scene};
-    use texl::render::shading::ConstantTexture;
+    use texl::render::texturing::native::ConstantTexture;
     for name in DefaultObject::NAMES {
         let object = DefaultObject::from_name(name).unwrap();
         let scene = default_scene(

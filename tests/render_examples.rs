@@ -8,7 +8,7 @@
 
 use std::path::{Path, PathBuf};
 use texl::render::{
-    Image, RenderOptions, load_scene, render_scene, texl_texture::VmTextureCompiler, write_image,
+    Image, RenderOptions, load_scene, render_scene, texturing::texl::VmTextureFactory, write_image,
 };
 
 const GOLDEN_WIDTH: u32 = 160;
@@ -34,7 +34,8 @@ fn example_scenes() -> Vec<PathBuf> {
 }
 
 fn render_small(path: &Path, threads: usize) -> Image {
-    let scene = load_scene(path, &VmTextureCompiler).unwrap_or_else(|error| panic!("{error}"));
+    let scene =
+        load_scene(path, &VmTextureFactory::default()).unwrap_or_else(|error| panic!("{error}"));
     let output = render_scene(
         &scene,
         &RenderOptions {

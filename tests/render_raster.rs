@@ -7,12 +7,12 @@ use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 use texl::render::shading::{OutputKind, ShadingBatch, SurfaceTexture, TextureOutputs};
 use texl::render::{
-    Image, NoTextureCompiler, OutputDesc, RenderMode, RenderOptions, Scene, load_scene,
-    parse_scene, render_scene,
+    Image, NoTextureFactory, OutputDesc, RenderMode, RenderOptions, Scene, load_scene, parse_scene,
+    render_scene,
 };
 
 fn scene_from(text: &str) -> Scene {
-    parse_scene(text, Path::new("raster.toml"), &NoTextureCompiler).expect("test scene parses")
+    parse_scene(text, Path::new("raster.toml"), &NoTextureFactory).expect("test scene parses")
 }
 
 fn render(scene: &Scene, mode: RenderMode, threads: Option<usize>) -> Image {
@@ -382,7 +382,7 @@ fn raster_agrees_with_trace_on_mirror_free_examples() {
         // tracer changed, not the rasterizer.
         ("meshes.toml", 39.5, 53.0, 62.0),
     ] {
-        let scene = load_scene(&examples_dir().join(name), &NoTextureCompiler).unwrap();
+        let scene = load_scene(&examples_dir().join(name), &NoTextureFactory).unwrap();
         assert!(
             scene
                 .materials
@@ -458,7 +458,7 @@ fn raster_agrees_with_trace_on_mirror_free_examples() {
 #[test]
 fn raster_threads_1_and_2_give_identical_bytes() {
     for name in ["checker_sphere.toml", "meshes.toml"] {
-        let scene = load_scene(&examples_dir().join(name), &NoTextureCompiler).unwrap();
+        let scene = load_scene(&examples_dir().join(name), &NoTextureFactory).unwrap();
         let options = |threads| RenderOptions {
             width: Some(96),
             height: Some(72),
@@ -480,7 +480,7 @@ fn raster_threads_1_and_2_give_identical_bytes() {
 #[test]
 fn raster_renders_every_object_and_example_without_nan() {
     use texl::render::default_scene::{DefaultObject, default_scene};
-    use texl::render::shading::ConstantTexture;
+    use texl::render::texturing::native::ConstantTexture;
     for name in DefaultObject::NAMES {
         let object = DefaultObject::from_name(name).unwrap();
         let scene = default_scene(
@@ -521,7 +521,11 @@ fn raster_renders_every_object_and_example_without_nan() {
         if path.extension().is_none_or(|extension| extension != "toml") {
             continue;
         }
-        let scene = load_scene(&path, &texl::render::texl_texture::VmTextureCompiler).unwrap();
+        let scene = load_scene(
+            &path,
+            &texl::render::texturing::texl::VmTextureFactory::default(),
+        )
+        .unwrap();
         let output = render_scene(
             &scene,
             &RenderOptions {
@@ -548,11 +552,7 @@ fn raster_renders_every_object_and_example_without_nan() {
 /// differs from the same scene with the bump switched off.
 #[test]
 fn raster_bumps_like_the_tracer() {
-    let scene = load_scene(
-        &examples_dir().join("bumpy_sphere.toml"),
-        &NoTextureCompiler,
-    )
-    .unwrap();
+    let scene = load_scene(&examples_dir().join("bumpy_sphere.toml"), &NoTextureFactory).unwrap();
     let options = |mode| RenderOptions {
         width: Some(120),
         height: Some(120),

@@ -11,16 +11,14 @@ use glam::{Affine3A, Vec2, Vec3, Vec4};
 use image::{Rgb, RgbImage};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use texl::render::bump::{
-    BumpMethod, BumpScratch, BumpSettings, BumpStats, HeightField, HeightSpace, HeightTexture,
-    bump_batch_normals,
-};
-use texl::render::environment::SceneEnvironment;
 use texl::render::geometry::shape::{SceneObject, Shape};
 use texl::render::shading::{ShadingBatch, ShadingSample, SurfaceTexture, TextureOutputs};
-use texl::render::{
-    Image, NoTextureCompiler, RenderOptions, load_scene, parse_scene, render_scene,
+use texl::render::texturing::bump::{
+    BumpMethod, BumpScratch, BumpSettings, BumpStats, bump_batch_normals,
 };
+use texl::render::texturing::environment::SceneEnvironment;
+use texl::render::texturing::native::{HeightField, HeightSpace, HeightTexture};
+use texl::render::{Image, NoTextureFactory, RenderOptions, load_scene, parse_scene, render_scene};
 use texl::texture::MipMap;
 use texl::texture::procedural::checkerboard_image;
 
@@ -302,7 +300,7 @@ fn bump_never_gives_nan_nor_dips_below_the_geometric_surface() {
 // Whole renders.
 
 fn render_file(path: &Path, size: (u32, u32), spp: u32) -> texl::render::RenderOutput {
-    let scene = load_scene(path, &NoTextureCompiler).unwrap_or_else(|error| panic!("{error}"));
+    let scene = load_scene(path, &NoTextureFactory).unwrap_or_else(|error| panic!("{error}"));
     render_scene(
         &scene,
         &RenderOptions {
@@ -348,7 +346,7 @@ fn scene_from_text(text: &str) -> Result<texl::render::Scene, texl::render::Scen
     parse_scene(
         text,
         &examples_directory().join("inline.toml"),
-        &NoTextureCompiler,
+        &NoTextureFactory,
     )
 }
 

@@ -9,7 +9,7 @@ use glam::{Vec2, Vec3};
 use texl::eval::{Sample, evaluate};
 use texl::render::default_scene::{DefaultObject, default_scene};
 use texl::render::shading::ShadingSample;
-use texl::render::texl_texture::VmTexture;
+use texl::render::texturing::texl::VmTexture;
 use texl::render::{
     OutputKind, ParameterValue, RenderOptions, ShadingBatch, SurfaceTexture, TextureOutputs,
     render_scene,

@@ -1,4 +1,4 @@
-//! Texture space (`render::texture_space`, Watt §8.7): a solid texture on a
+//! Texture space (`render::texturing::space`, Watt §8.7): a solid texture on a
 //! moved object is unchanged in object space and changes in world space;
 //! `texture_transform` maps P, N (inverse transpose), the differentials and
 //! the footprint; bump mapping through a texture space keeps unit normals
@@ -11,13 +11,15 @@
 use glam::{Affine3A, Quat, Vec2, Vec3, Vec3A};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use texl::render::bump::{BumpMethod, BumpScratch, BumpSettings, BumpStats, bump_batch_normals};
 use texl::render::geometry::shape::{Ray, SceneObject};
 use texl::render::shading::{ShadingSample, footprint_of_differentials};
-use texl::render::texl_texture::VmTextureCompiler;
-use texl::render::texture_space::{SurfaceSpace, TextureSpace, TextureSpaceSettings};
+use texl::render::texturing::bump::{
+    BumpMethod, BumpScratch, BumpSettings, BumpStats, bump_batch_normals,
+};
+use texl::render::texturing::space::{SurfaceSpace, TextureSpace, TextureSpaceSettings};
+use texl::render::texturing::texl::VmTextureFactory;
 use texl::render::{
-    NoTextureCompiler, Scene, SceneError, ShadingBatch, SurfaceTexture, TextureOutputs, parse_scene,
+    NoTextureFactory, Scene, SceneError, ShadingBatch, SurfaceTexture, TextureOutputs, parse_scene,
 };
 
 /// A scene file placed in `examples/`, so `file = "marble.texl"` resolves.
@@ -45,7 +47,8 @@ material = "marble"
 {object_transform}
 "#
     );
-    parse_scene(&text, &example_path(), &VmTextureCompiler).unwrap_or_else(|e| panic!("{e}"))
+    parse_scene(&text, &example_path(), &VmTextureFactory::default())
+        .unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// The shading sample where a world ray first hits `object`, with the
@@ -232,7 +235,9 @@ fn texture_transform_scale_two_is_the_texture_at_two_p() {
 /// batch itself.
 fn space_with(settings: TextureSpaceSettings, objects: &[SceneObject]) -> TextureSpace {
     TextureSpace::new(
-        Arc::new(texl::render::shading::ConstantTexture::new(Vec3::ONE)),
+        Arc::new(texl::render::texturing::native::ConstantTexture::new(
+            Vec3::ONE,
+        )),
         settings,
         objects,
     )
@@ -410,7 +415,7 @@ rotate = [0, 35, 0]
 translate = [0.4, 0, -0.3]
 "#
     );
-    let scene = parse_scene(&text, &example_path(), &NoTextureCompiler).unwrap();
+    let scene = parse_scene(&text, &example_path(), &NoTextureFactory).unwrap();
     bumped_normals(&scene, method, Vec3::ZERO, 0.02)
 }
 
@@ -529,7 +534,7 @@ translate = [0.3, -0.8, 0.1]
 rotate = [0, 40, 15]
 scale = [1.5, 0.8, 1.0]
 "#;
-    let scene = parse_scene(text, &example_path(), &NoTextureCompiler).unwrap();
+    let scene = parse_scene(text, &example_path(), &NoTextureFactory).unwrap();
     let mut tilted = 0;
     for differential in [0.0, 0.003] {
         let (normals, geometric) = bumped_normals(
@@ -566,7 +571,7 @@ shape = {{ type = "sphere", radius = 1 }}
 material = "m"
 "#
     );
-    parse_scene(&text, Path::new("dir/t.toml"), &NoTextureCompiler).unwrap_err()
+    parse_scene(&text, Path::new("dir/t.toml"), &NoTextureFactory).unwrap_err()
 }
 
 #[test]

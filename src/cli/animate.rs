@@ -23,7 +23,7 @@ use texl::render::animate::{
 };
 use texl::render::default_scene::{DefaultObject, default_scene};
 use texl::render::quality::load_scene_with_quality;
-use texl::render::texl_texture::VmTexture;
+use texl::render::texturing::texl::VmTexture;
 use texl::render::{ParameterValue, RenderOptions, SurfaceTexture};
 
 #[derive(Args, Debug)]
@@ -148,7 +148,7 @@ pub fn run(args: AnimateArgs) -> ExitCode {
     let (quality, preset_spp) = args.quality.resolve();
     let (mut scene, scene_description) = match (&args.scene, &args.texture_file) {
         (Some(scene_path), _) => {
-            match load_scene_with_quality(scene_path, &quality.texture_compiler(), &quality) {
+            match load_scene_with_quality(scene_path, &quality.texture_factory(), &quality) {
                 Ok(scene) => (scene, scene_path.display().to_string()),
                 Err(error) => {
                     eprintln!("error: {error}");

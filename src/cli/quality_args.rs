@@ -7,8 +7,9 @@
 use clap::{Args, ValueEnum};
 use texl::ir::quality::NoiseQuality;
 use texl::noise::NoiseBasis;
-use texl::render::bump::BumpMethod;
-use texl::render::quality::{Precision, QualityPreset, RenderQuality, TextureQuality};
+use texl::render::quality::{QualityPreset, RenderQuality};
+use texl::render::texturing::bump::BumpMethod;
+use texl::render::texturing::texl::{Precision, TextureQuality};
 
 /// `--noise-basis`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]

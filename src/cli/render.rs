@@ -6,14 +6,14 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
-use texl::render::bump::BumpMethod;
 use texl::render::default_scene::{DefaultObject, default_scene};
 use texl::render::film::OutputFormat;
 use texl::render::quality::{RenderQuality, load_scene_with_quality};
 use texl::render::shading::TextureStats;
 use texl::render::stats::SceneStats;
+use texl::render::texturing::bump::BumpMethod;
 use texl::render::{
-    RenderMode, RenderOptions, TextureCompiler, TextureRequest, render_scene, write_image,
+    RenderMode, RenderOptions, TextureFactory, TextureRequest, render_scene, write_image,
 };
 
 #[derive(Args, Debug)]
@@ -66,8 +66,8 @@ pub enum ModeArg {
 
 /// The `.texl` compiler scenes and scripts go through, at `quality`. The VM
 /// plugs in here.
-pub fn texture_compiler(quality: &RenderQuality) -> Box<dyn TextureCompiler> {
-    Box::new(quality.texture_compiler())
+pub fn texture_compiler(quality: &RenderQuality) -> Box<dyn TextureFactory> {
+    Box::new(quality.texture_factory())
 }
 
 pub fn run(args: RenderArgs) -> ExitCode {

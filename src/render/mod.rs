@@ -3,15 +3,12 @@
 //! the film.
 //!
 //! Textures are reached only through [`shading::SurfaceTexture`]; `.texl`
-//! scripts come in through the [`scene_file::TextureCompiler`] hook.
+//! scripts come in through the [`texturing::factory::TextureFactory`] hook.
 
 pub mod animate;
-pub mod bump;
 pub mod default_scene;
-pub mod environment;
 pub mod film;
 pub mod geometry;
-pub mod image_texture;
 pub mod metrics;
 pub mod quality;
 pub mod raster;
@@ -21,16 +18,13 @@ pub mod scene_file;
 pub mod shading;
 pub mod slice;
 pub mod stats;
-pub mod texl_texture;
-pub mod texture_space;
+pub mod texturing;
 pub mod trace;
 pub mod tradeoff;
 
 pub use film::{Filter, Image, write_image};
 pub use scene::{Material, MaterialBindings, RenderSettings, Scene};
-pub use scene_file::{
-    NoTextureCompiler, ParameterValue, SceneError, TextureCompiler, TextureRequest, load_scene,
-    parse_scene,
-};
+pub use scene_file::{SceneError, load_scene, parse_scene};
 pub use shading::{OutputDesc, OutputKind, ShadingBatch, SurfaceTexture, TextureOutputs};
+pub use texturing::factory::{NoTextureFactory, ParameterValue, TextureFactory, TextureRequest};
 pub use trace::{RenderError, RenderMode, RenderOptions, RenderOutput, RenderStats, render_scene};

@@ -1,12 +1,13 @@
-//! Quality settings: every speed/accuracy knob of a render in one place
-//! (issue #7), and the `--quality draft|good|best` presets.
+//! Quality settings: every speed/accuracy knob of a render in one place, so
+//! that a user (or `texl tradeoff`) can trade time for accuracy knowingly,
+//! and the `--quality draft|good|best` presets.
 //!
 //! | knob | where it acts | default |
 //! |---|---|---|
 //! | noise basis | compile time: `ir::quality` rewrites `noise`, `turbulence`, `fbm` | gradient, quintic fade (Perlin 2002) |
 //! | band-limiting | compile time: band-limited fractals become fixed sums, the footprint slice dead code | on |
 //! | octave cap | compile time: every fractal sums at most N octaves | none |
-//! | precision | compile time: the VM's lane type in [`VmTexture`](super::texl_texture::VmTexture) | f32 |
+//! | precision | compile time: the VM's lane type in [`VmTexture`](super::texturing::texl::VmTexture) | f32 |
 //! | bump method | load time: overrides every material's `bump_method` | the scene's |
 //! | mip-mapping | load time: trilinear image textures sample bilinearly at level 0 | on |
 //!
@@ -17,85 +18,13 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::Arc;
 
-use super::bump::BumpMethod;
 use super::default_scene::{DefaultObject, default_scene};
 use super::scene::Scene;
-use super::scene_file::{ParameterValue, SceneError, TextureCompiler, TextureRequest, load_scene};
+use super::scene_file::{SceneError, load_scene};
 use super::shading::SurfaceTexture;
-use super::texl_texture::VmTextureCompiler;
-use crate::ir::quality::NoiseQuality;
-use crate::noise::NoiseBasis;
-
-/// The floating-point type textures are evaluated in.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-pub enum Precision {
-    /// Single precision: the fast default.
-    #[default]
-    F32,
-    /// Double precision inside the texture: about 1.5× the VM time on
-    /// marble (benches/quality.rs). The renderer's shading batch is f32, so
-    /// the inputs are still f32-rounded; what f64 removes is the rounding
-    /// of the texture's own arithmetic (`P * scale`, the octaves' `2^i p`,
-    /// the lattice fractions: in f32 at |p| = 2^k only 24 − k bits of the
-    /// fraction remain).
-    F64,
-}
-
-impl Precision {
-    pub const ALL: [Precision; 2] = [Precision::F32, Precision::F64];
-
-    /// `f32` or `f64`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Precision::F32 => "f32",
-            Precision::F64 => "f64",
-        }
-    }
-
-    pub fn from_name(name: &str) -> Option<Precision> {
-        Self::ALL.into_iter().find(|p| p.name() == name)
-    }
-}
-
-/// The knobs fixed when a `.texl` texture is compiled.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub struct TextureQuality {
-    /// The lattice noise behind `noise`, `turbulence` and `fbm`.
-    pub noise_basis: NoiseBasis,
-    /// Band-limited `turbulence(p)` / `fbm(p)` (Watt §8.7.2); off sums all
-    /// octaves unfiltered.
-    pub band_limit: bool,
-    /// At most this many octaves in every fractal call.
-    pub octave_cap: Option<u32>,
-    /// The VM's lane type.
-    pub precision: Precision,
-}
-
-impl TextureQuality {
-    /// The language's meaning: quintic gradient noise, band-limited, no
-    /// cap, f32.
-    pub const DEFAULT: TextureQuality = TextureQuality {
-        noise_basis: NoiseBasis::GradientQuintic,
-        band_limit: true,
-        octave_cap: None,
-        precision: Precision::F32,
-    };
-
-    /// The compile-time noise knobs, for `ir::quality`.
-    pub fn noise_quality(&self) -> NoiseQuality {
-        NoiseQuality {
-            basis: self.noise_basis,
-            band_limit: self.band_limit,
-            octave_cap: self.octave_cap,
-        }
-    }
-}
-
-impl Default for TextureQuality {
-    fn default() -> Self {
-        Self::DEFAULT
-    }
-}
+use super::texturing::bump::BumpMethod;
+use super::texturing::factory::{ParameterValue, TextureFactory, TextureRequest};
+use super::texturing::texl::{Precision, TextureQuality, VmTextureFactory};
 
 /// Every quality knob of a render except the sample count.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -116,9 +45,9 @@ impl RenderQuality {
         mip_mapping: true,
     };
 
-    /// The `.texl` compiler for these settings.
-    pub fn texture_compiler(&self) -> VmTextureCompiler {
-        VmTextureCompiler::with_quality(self.texture)
+    /// The `.texl` texture factory for these settings.
+    pub fn texture_factory(&self) -> VmTextureFactory {
+        VmTextureFactory::with_quality(self.texture)
     }
 
     /// Apply the load-time overrides that act on a built scene (the bump
@@ -217,14 +146,14 @@ impl QualityPreset {
     }
 }
 
-/// A [`TextureCompiler`] that forwards to `inner` and carries the load-time
+/// A [`TextureFactory`] that forwards to `inner` and carries the load-time
 /// image override (mip-mapping off) to the scene loader.
-struct QualityTextureCompiler<'a> {
-    inner: &'a dyn TextureCompiler,
+struct QualityTextureFactory<'a> {
+    inner: &'a dyn TextureFactory,
     mip_mapping: bool,
 }
 
-impl TextureCompiler for QualityTextureCompiler<'_> {
+impl TextureFactory for QualityTextureFactory<'_> {
     fn compile(&self, request: &TextureRequest) -> Result<Arc<dyn SurfaceTexture>, String> {
         self.inner.compile(request)
     }
@@ -235,16 +164,16 @@ impl TextureCompiler for QualityTextureCompiler<'_> {
 }
 
 /// Load a scene file under `quality`: `.texl` textures go through
-/// `compiler` (pass `quality.texture_compiler()` for the compile-time
+/// `factory` (pass `quality.texture_factory()` for the compile-time
 /// knobs), image textures obey `quality.mip_mapping`, and every material
 /// takes `quality.bump_method` when it is set.
 pub fn load_scene_with_quality(
     path: &Path,
-    compiler: &dyn TextureCompiler,
+    factory: &dyn TextureFactory,
     quality: &RenderQuality,
 ) -> Result<Scene, SceneError> {
-    let overriding = QualityTextureCompiler {
-        inner: compiler,
+    let overriding = QualityTextureFactory {
+        inner: factory,
         mip_mapping: quality.mip_mapping,
     };
     let mut scene = load_scene(path, &overriding)?;
@@ -262,7 +191,7 @@ pub fn default_scene_with_quality(
     object: DefaultObject,
     quality: &RenderQuality,
 ) -> Result<Scene, String> {
-    let texture = quality.texture_compiler().compile(&TextureRequest {
+    let texture = quality.texture_factory().compile(&TextureRequest {
         source_path: texture_path,
         texture_name,
         parameters,

@@ -41,12 +41,12 @@ pub struct Material {
     pub texture: Option<Arc<dyn SurfaceTexture>>,
     pub bindings: MaterialBindings,
     /// Scale and derivative method of the bump bound in `bindings.bump`.
-    pub bump: super::bump::BumpSettings,
+    pub bump: super::texturing::bump::BumpSettings,
     /// Where the texture sees the surface (object or world space, and the
     /// texture transform). Applied by wrapping `texture` in a
-    /// `texture_space::TextureSpace` (`texture_space::bind_texture_spaces`,
-    /// which the scene loader calls once the objects are placed).
-    pub texture_space: super::texture_space::TextureSpaceSettings,
+    /// `texturing::space::TextureSpace` (`bind_texture_spaces`, which the
+    /// scene loader calls once the objects are placed).
+    pub texture_space: super::texturing::space::TextureSpaceSettings,
 }
 
 impl std::fmt::Debug for Material {
@@ -80,8 +80,8 @@ impl Material {
             opacity: 1.0,
             texture: None,
             bindings: MaterialBindings::default(),
-            bump: super::bump::BumpSettings::default(),
-            texture_space: super::texture_space::TextureSpaceSettings::default(),
+            bump: super::texturing::bump::BumpSettings::default(),
+            texture_space: super::texturing::space::TextureSpaceSettings::default(),
         }
     }
 
@@ -210,5 +210,5 @@ pub struct Scene {
     pub objects: Vec<SceneObject>,
     pub settings: RenderSettings,
     /// What escaped rays see instead of `settings.background` (Watt §8.6).
-    pub environment: Option<Arc<super::environment::SceneEnvironment>>,
+    pub environment: Option<Arc<super::texturing::environment::SceneEnvironment>>,
 }

@@ -37,7 +37,13 @@ use super::geometry::mesh::{TriangleMesh, VaseProfile};
 use super::geometry::shape::{MeshShape, SceneObject, Shape};
 use super::reflection::{Distribution, FresnelMode, ReflectionModel, SurfaceCoefficients};
 use super::scene::{Material, MaterialBindings, RenderSettings, Scene};
-use super::shading::{CheckerSpace, CheckerTexture, ConstantTexture, OutputKind, SurfaceTexture};
+use super::shading::{OutputKind, SurfaceTexture};
+use super::texturing::bump::{BumpMethod, BumpSettings};
+use super::texturing::environment::{EnvironmentSection, SceneEnvironment};
+use super::texturing::factory::{ParameterValue, TextureFactory, TextureRequest};
+use super::texturing::image::{ImageSurfaceTexture, ImageTextureKeys, MappingSection, WrapSection};
+use super::texturing::native::create_native;
+use super::texturing::space::{SurfaceSpace, TextureSpace, TextureSpaceSettings};
 use glam::{Affine3A, EulerRot, Quat, Vec3};
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -75,51 +81,6 @@ impl std::fmt::Display for SceneError {
 
 impl std::error::Error for SceneError {}
 
-/// A parameter value given to a texture from a scene.
-#[derive(Clone, Debug, PartialEq)]
-pub enum ParameterValue {
-    Float(f32),
-    Bool(bool),
-    /// A 2-, 3- or 4-vector (colours are 3-vectors).
-    Vector(Vec<f32>),
-    Text(String),
-}
-
-/// What a scene asks a texture compiler for.
-#[derive(Clone, Debug)]
-pub struct TextureRequest<'a> {
-    /// The `.texl` file, already resolved against the scene's directory.
-    pub source_path: &'a Path,
-    /// Which texture of the file; `None` means the file's only texture.
-    pub texture_name: Option<&'a str>,
-    pub parameters: &'a BTreeMap<String, ParameterValue>,
-}
-
-/// The hook through which scenes load `.texl` textures: the VM plugs in
-/// here. An `Err` is a human-readable diagnostic (possibly many lines).
-pub trait TextureCompiler: Send + Sync {
-    fn compile(&self, request: &TextureRequest) -> Result<Arc<dyn SurfaceTexture>, String>;
-
-    /// The mip-mapping quality knob (`render::quality`): false makes image
-    /// textures whose filter is trilinear sample level 0 bilinearly.
-    fn image_mip_mapping(&self) -> bool {
-        true
-    }
-}
-
-/// The compiler used until the VM is wired in: it refuses `.texl` files
-/// (after checking they exist), so only native textures work.
-pub struct NoTextureCompiler;
-
-impl TextureCompiler for NoTextureCompiler {
-    fn compile(&self, request: &TextureRequest) -> Result<Arc<dyn SurfaceTexture>, String> {
-        Err(format!(
-            "cannot compile {}: this build has no .texl compiler attached (use a native texture)",
-            request.source_path.display()
-        ))
-    }
-}
-
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct SceneSection {
@@ -132,8 +93,8 @@ struct SceneSection {
     materials: BTreeMap<String, Spanned<MaterialSection>>,
     #[serde(default)]
     objects: Vec<ObjectSection>,
-    /// Environment map for escaped rays (Watt §8.6); see `render::environment`.
-    environment: Option<Spanned<super::environment::EnvironmentSection>>,
+    /// Environment map for escaped rays (Watt §8.6); see `texturing::environment`.
+    environment: Option<Spanned<EnvironmentSection>>,
 }
 
 #[derive(Deserialize, Default)]
@@ -249,12 +210,12 @@ struct MaterialSection {
     opacity: f32,
     texture: Option<Spanned<TextureSection>>,
     bind: Option<BindSection>,
-    /// Multiplies the bump height (Watt §8.4); see `render::bump`.
+    /// Multiplies the bump height (Watt §8.4); see `texturing::bump`.
     bump_scale: Option<Spanned<f32>>,
     /// "fd" (finite differences, default) or "ad" (the texture's gradient).
     bump_method: Option<Spanned<String>>,
     /// "object" (default) or "world": the space the texture sees P, N and
-    /// the footprint in (`render::texture_space`).
+    /// the footprint in (`texturing::space`).
     space: Option<Spanned<String>>,
     /// Scale, rotate and translate from that space into texture space, as
     /// an object's transform takes them.
@@ -338,11 +299,11 @@ struct TextureSection {
     #[serde(default)]
     parameters: BTreeMap<String, Spanned<ParameterSection>>,
     /// An image file (PNG / JPEG / EXR), relative to the scene file; see
-    /// `render::image_texture` for the keys below.
+    /// `texturing::image` for the keys below.
     image: Option<Spanned<String>>,
     filter: Option<Spanned<String>>,
-    wrap: Option<Spanned<super::image_texture::WrapSection>>,
-    mapping: Option<Spanned<super::image_texture::MappingSection>>,
+    wrap: Option<Spanned<WrapSection>>,
+    mapping: Option<Spanned<MappingSection>>,
     colour_space: Option<Spanned<String>>,
     uv_scale: Option<Spanned<[f32; 2]>>,
 }
@@ -420,15 +381,15 @@ enum ShapeKind {
 }
 
 /// Reads and builds a scene file. Texture files are resolved relative to
-/// the scene file and handed to `compiler`.
-pub fn load_scene(path: &Path, compiler: &dyn TextureCompiler) -> Result<Scene, SceneError> {
+/// the scene file and handed to `factory`.
+pub fn load_scene(path: &Path, factory: &dyn TextureFactory) -> Result<Scene, SceneError> {
     let text = std::fs::read_to_string(path).map_err(|error| SceneError {
         path: path.into(),
         line: 0,
         column: 0,
         message: format!("cannot read scene file: {error}"),
     })?;
-    parse_scene(&text, path, compiler)
+    parse_scene(&text, path, factory)
 }
 
 /// Builds a scene from TOML text; `path` names it in errors and anchors
@@ -436,7 +397,7 @@ pub fn load_scene(path: &Path, compiler: &dyn TextureCompiler) -> Result<Scene, 
 pub fn parse_scene(
     text: &str,
     path: &Path,
-    compiler: &dyn TextureCompiler,
+    factory: &dyn TextureFactory,
 ) -> Result<Scene, SceneError> {
     let base_directory = path.parent().unwrap_or(Path::new("")).to_path_buf();
     let error_at = |span: Option<Range<usize>>, message: String| {
@@ -523,8 +484,7 @@ pub fn parse_scene(
     let mut materials = Vec::new();
     let mut material_indices = BTreeMap::new();
     for (name, material_section) in &section.materials {
-        let material =
-            build_material(name, material_section, &base_directory, compiler, &error_at)?;
+        let material = build_material(name, material_section, &base_directory, factory, &error_at)?;
         material_indices.insert(name.clone(), materials.len());
         materials.push(material);
     }
@@ -571,13 +531,13 @@ pub fn parse_scene(
     }
 
     // Texture spaces need the objects' final transforms (world space).
-    super::texture_space::bind_texture_spaces(&mut materials, &objects);
+    bind_texture_spaces(&mut materials, &objects);
 
     let environment = match &section.environment {
         None => None,
         Some(environment) => Some(Arc::new(
-            super::environment::build_environment(environment, &base_directory)
-                .map_err(|(span, message)| error_at(span, message))?,
+            SceneEnvironment::create(environment, &base_directory)
+                .map_err(|error| error_at(error.span, error.message))?,
         )),
     };
 
@@ -839,7 +799,7 @@ fn build_material(
     name: &str,
     spanned_section: &Spanned<MaterialSection>,
     base_directory: &Path,
-    compiler: &dyn TextureCompiler,
+    factory: &dyn TextureFactory,
     error_at: &dyn Fn(Option<Range<usize>>, String) -> SceneError,
 ) -> Result<Material, SceneError> {
     let section = spanned_section.get_ref();
@@ -869,7 +829,7 @@ fn build_material(
             name,
             texture_section,
             base_directory,
-            compiler,
+            factory,
             error_at,
         )?),
     };
@@ -955,13 +915,12 @@ fn build_material(
     Ok(material)
 }
 
-/// A material's `space` and `texture_transform` (`render::texture_space`).
+/// A material's `space` and `texture_transform` (`texturing::space`).
 fn build_texture_space_settings(
     spanned_section: &Spanned<MaterialSection>,
     has_texture: bool,
     error_at: &dyn Fn(Option<Range<usize>>, String) -> SceneError,
-) -> Result<super::texture_space::TextureSpaceSettings, SceneError> {
-    use super::texture_space::{SurfaceSpace, TextureSpaceSettings};
+) -> Result<TextureSpaceSettings, SceneError> {
     let section = spanned_section.get_ref();
     let mut settings = TextureSpaceSettings::default();
     if let Some(space) = &section.space {
@@ -1001,8 +960,7 @@ fn build_texture_space_settings(
 fn build_bump_settings(
     section: &MaterialSection,
     error_at: &dyn Fn(Option<Range<usize>>, String) -> SceneError,
-) -> Result<super::bump::BumpSettings, SceneError> {
-    use super::bump::{BumpMethod, BumpSettings};
+) -> Result<BumpSettings, SceneError> {
     let mut settings = BumpSettings::default();
     if let Some(scale) = &section.bump_scale {
         if !scale.get_ref().is_finite() {
@@ -1032,7 +990,7 @@ fn build_texture(
     material_name: &str,
     spanned_section: &Spanned<TextureSection>,
     base_directory: &Path,
-    compiler: &dyn TextureCompiler,
+    factory: &dyn TextureFactory,
     error_at: &dyn Fn(Option<Range<usize>>, String) -> SceneError,
 ) -> Result<Arc<dyn SurfaceTexture>, SceneError> {
     let section = spanned_section.get_ref();
@@ -1078,20 +1036,23 @@ fn build_texture(
                 ),
             ));
         }
-        let texture = super::image_texture::build_image_texture(
-            &super::image_texture::ImageTextureSection {
+        let texture = ImageSurfaceTexture::create(
+            &ImageTextureKeys {
                 image,
                 filter: section.filter.as_ref(),
                 wrap: section.wrap.as_ref(),
                 mapping: section.mapping.as_ref(),
                 colour_space: section.colour_space.as_ref(),
                 uv_scale: section.uv_scale.as_ref(),
-                mip_mapping: compiler.image_mip_mapping(),
+                mip_mapping: factory.image_mip_mapping(),
             },
             base_directory,
         )
-        .map_err(|(span, message)| {
-            error_at(span, format!("material `{material_name}`: {message}"))
+        .map_err(|error| {
+            error_at(
+                error.span,
+                format!("material `{material_name}`: {}", error.message),
+            )
         })?;
         return Ok(Arc::new(texture));
     }
@@ -1107,7 +1068,7 @@ fn build_texture(
                     ),
                 ));
             }
-            compiler
+            factory
                 .compile(&TextureRequest {
                     source_path: &source_path,
                     texture_name: section.name.as_deref(),
@@ -1129,7 +1090,7 @@ fn build_texture(
                     "texture.name applies to .texl files, not native textures".into(),
                 ));
             }
-            native_texture(native.get_ref(), &parameters)
+            create_native(native.get_ref(), &parameters)
                 .map_err(|message| error_at(Some(native.span()), message))
         }
         _ => Err(error_at(
@@ -1141,121 +1102,22 @@ fn build_texture(
     }
 }
 
-fn colour_parameter(
-    parameters: &BTreeMap<String, ParameterValue>,
-    key: &str,
-    default: Vec3,
-) -> Result<Vec3, String> {
-    match parameters.get(key) {
-        None => Ok(default),
-        Some(ParameterValue::Float(grey)) => Ok(Vec3::splat(*grey)),
-        Some(ParameterValue::Vector(vector)) if vector.len() == 3 => {
-            Ok(Vec3::new(vector[0], vector[1], vector[2]))
+/// Wraps every textured material whose texture space is not plain object
+/// space in a [`TextureSpace`], using the objects' transforms for world
+/// space. Call it once, after the objects are final (the scene loader
+/// does); calling it again would apply the transform twice.
+pub fn bind_texture_spaces(materials: &mut [Material], objects: &[SceneObject]) {
+    for material in materials {
+        if material.texture_space.is_plain_object_space() {
+            continue;
         }
-        Some(other) => Err(format!(
-            "parameter `{key}` must be a colour [r, g, b], not {other:?}"
-        )),
-    }
-}
-
-/// The built-in textures: `constant` (parameter `color`) and `checker`
-/// (`color_a`, `color_b`, `frequency`, `space` = "uv" | "object").
-pub fn native_texture(
-    name: &str,
-    parameters: &BTreeMap<String, ParameterValue>,
-) -> Result<Arc<dyn SurfaceTexture>, String> {
-    let check_keys = |allowed: &[&str]| -> Result<(), String> {
-        match parameters
-            .keys()
-            .find(|key| !allowed.contains(&key.as_str()))
-        {
-            Some(key) => Err(format!(
-                "native texture `{name}` has no parameter `{key}` (it takes: {})",
-                allowed.join(", ")
-            )),
-            None => Ok(()),
+        if let Some(texture) = material.texture.take() {
+            material.texture = Some(Arc::new(TextureSpace::new(
+                texture,
+                material.texture_space,
+                objects,
+            )));
         }
-    };
-    match name {
-        "constant" => {
-            check_keys(&["color"])?;
-            Ok(Arc::new(ConstantTexture::new(colour_parameter(
-                parameters,
-                "color",
-                Vec3::splat(0.8),
-            )?)))
-        }
-        "checker" => {
-            check_keys(&["color_a", "color_b", "frequency", "space"])?;
-            let frequency = match parameters.get("frequency") {
-                None => 4.0,
-                Some(ParameterValue::Float(frequency)) => *frequency,
-                Some(other) => {
-                    return Err(format!(
-                        "parameter `frequency` must be a number, not {other:?}"
-                    ));
-                }
-            };
-            let space = match parameters.get("space") {
-                None => CheckerSpace::Uv,
-                Some(ParameterValue::Text(space)) if space == "uv" => CheckerSpace::Uv,
-                Some(ParameterValue::Text(space)) if space == "object" => CheckerSpace::Object,
-                Some(other) => {
-                    return Err(format!(
-                        "parameter `space` must be \"uv\" or \"object\", not {other:?}"
-                    ));
-                }
-            };
-            Ok(Arc::new(CheckerTexture::new(
-                colour_parameter(parameters, "color_a", Vec3::splat(0.9))?,
-                colour_parameter(parameters, "color_b", Vec3::splat(0.1))?,
-                frequency,
-                space,
-            )))
-        }
-        "ramp_height" | "fbm_height" => {
-            use super::bump::{HeightField, HeightSpace, HeightTexture};
-            let number = |key: &str, default: f32| -> Result<f32, String> {
-                match parameters.get(key) {
-                    None => Ok(default),
-                    Some(ParameterValue::Float(value)) if value.is_finite() => Ok(*value),
-                    Some(other) => Err(format!(
-                        "parameter `{key}` must be a finite number, not {other:?}"
-                    )),
-                }
-            };
-            let space = match parameters.get("space") {
-                None => HeightSpace::Object,
-                Some(ParameterValue::Text(space)) if space == "object" => HeightSpace::Object,
-                Some(ParameterValue::Text(space)) if space == "uv" => HeightSpace::Uv,
-                Some(other) => {
-                    return Err(format!(
-                        "parameter `space` must be \"uv\" or \"object\", not {other:?}"
-                    ));
-                }
-            };
-            let field = if name == "ramp_height" {
-                check_keys(&["slope", "space", "color"])?;
-                HeightField::Ramp {
-                    slope: number("slope", 1.0)?,
-                }
-            } else {
-                check_keys(&["frequency", "amplitude", "octaves", "space", "color"])?;
-                HeightField::Fbm {
-                    frequency: number("frequency", 4.0)?,
-                    amplitude: number("amplitude", 0.05)?,
-                    octaves: number("octaves", 4.0)?.clamp(1.0, 16.0) as u32,
-                }
-            };
-            Ok(Arc::new(HeightTexture::new(
-                field,
-                space,
-                colour_parameter(parameters, "color", Vec3::ONE)?,
-            )))
-        }
-        other => Err(format!(
-            "unknown native texture `{other}` (known: constant, checker, ramp_height, fbm_height)"
-        )),
     }
 }
 
@@ -1271,6 +1133,7 @@ fn line_and_column(text: &str, offset: usize) -> (usize, usize) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::render::texturing::factory::NoTextureFactory;
 
     const MINIMAL: &str = r#"
 [camera]
@@ -1287,7 +1150,7 @@ material = "grey"
 "#;
 
     fn parse(text: &str) -> Result<Scene, SceneError> {
-        parse_scene(text, Path::new("dir/test.toml"), &NoTextureCompiler)
+        parse_scene(text, Path::new("dir/test.toml"), &NoTextureFactory)
     }
 
     #[test]

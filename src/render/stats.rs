@@ -11,10 +11,10 @@
 //! shadow maps built and skipped, the bump stage's extra work, and the
 //! NaN / ∞ samples the film replaced.
 
-use super::bump::{BumpMethod, BumpStats};
 use super::geometry::shape::Shape;
 use super::scene::Scene;
 use super::shading::TextureStats;
+use super::texturing::bump::{BumpMethod, BumpStats};
 use super::trace::RenderStats;
 
 /// One material of the scene.

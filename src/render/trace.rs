@@ -17,12 +17,14 @@ use super::film::{
 };
 use super::geometry::camera::{Camera, RayDifferential};
 use super::geometry::light::{Light, LightSample};
-use super::geometry::shape::{LocalSurface, ObjectHit, Ray, ShapePart};
+use super::geometry::shape::{LocalSurface, ObjectHit, Ray, SceneObject, ShapePart};
 use super::reflection::fresnel_dielectric;
 use super::scene::{Material, Scene};
 use super::shading::{
     SHADING_BATCH_SIZE, ShadingBatch, ShadingSample, TextureOutputs, footprint_of_differentials,
 };
+use super::texturing::bump::{BumpScratch, BumpStats, bump_batch_normals};
+use super::texturing::environment::differential_cone;
 use glam::{Vec2, Vec3, Vec3A, Vec4};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -78,7 +80,7 @@ pub struct RenderStats {
     pub infinite_samples: u64,
     /// The bump stage (Watt §8.4): batches bumped, extra FD evaluations,
     /// and AD requests that fell back to finite differences.
-    pub bump: super::bump::BumpStats,
+    pub bump: super::texturing::bump::BumpStats,
     /// Raster mode's shadow Z-buffers, built and skipped (zero when tracing).
     pub shadow_maps: super::stats::ShadowMapStats,
     pub elapsed: Duration,
@@ -715,7 +717,7 @@ pub(crate) struct BandWorkspace {
     batch: ShadingBatch,
     interactions: Vec<Interaction>,
     outputs_per_material: Vec<Option<TextureOutputs>>,
-    bump_scratch: super::bump::BumpScratch,
+    bump_scratch: super::texturing::bump::BumpScratch,
     bumped_normals: Vec<Vec3>,
 }
 
@@ -730,7 +732,7 @@ impl BandWorkspace {
             batch: ShadingBatch::with_capacity(SHADING_BATCH_SIZE),
             interactions: Vec::with_capacity(SHADING_BATCH_SIZE),
             outputs_per_material: texture_outputs_per_material(scene),
-            bump_scratch: super::bump::BumpScratch::default(),
+            bump_scratch: super::texturing::bump::BumpScratch::default(),
             bumped_normals: Vec::with_capacity(SHADING_BATCH_SIZE),
         }
     }
@@ -770,6 +772,47 @@ pub(crate) fn texture_outputs_per_material(scene: &Scene) -> Vec<Option<TextureO
                 .map(|texture| TextureOutputs::new(texture.outputs(), SHADING_BATCH_SIZE))
         })
         .collect()
+}
+
+/// The bump stage for one material's batch, or `None` when the material
+/// has no bump: the normals to shade with.
+#[allow(clippy::too_many_arguments)]
+pub fn bump_material_batch(
+    objects: &[SceneObject],
+    material: &Material,
+    batch: &ShadingBatch,
+    outputs: Option<&TextureOutputs>,
+    scratch: &mut BumpScratch,
+    normals: &mut Vec<Vec3>,
+    stats: &mut BumpStats,
+) -> bool {
+    let (Some(channel), Some(texture), Some(outputs)) =
+        (material.bindings.bump, material.texture.as_ref(), outputs)
+    else {
+        return false;
+    };
+    bump_batch_normals(
+        objects,
+        &material.bump,
+        channel,
+        texture.as_ref(),
+        batch,
+        outputs,
+        scratch,
+        normals,
+        stats,
+    );
+    true
+}
+
+/// What an escaped ray sees: the environment, or the scene's background.
+pub(crate) fn escaped_radiance(scene: &Scene, ray: &Ray, differential: &RayDifferential) -> Vec3 {
+    match &scene.environment {
+        Some(environment) => {
+            environment.radiance(ray.direction.into(), differential_cone(ray, differential))
+        }
+        None => scene.settings.background,
+    }
 }
 
 /// Fills `samples` with the band's camera samples, pixel-major then
@@ -852,12 +895,8 @@ fn render_band(
                     hits.push((ray_index as u32, object_index as u32, hit));
                 }
                 None => {
-                    samples[path.sample_index as usize].radiance += path.weight
-                        * super::environment::escaped_radiance(
-                            scene,
-                            &path.ray,
-                            &path.differential,
-                        );
+                    samples[path.sample_index as usize].radiance +=
+                        path.weight * escaped_radiance(scene, &path.ray, &path.differential);
                 }
             }
         }
@@ -890,7 +929,7 @@ fn render_band(
                     &mut stats,
                 );
                 // Bump (Watt §8.4): perturb the shading normals before lighting.
-                if super::bump::bump_material_batch(
+                if bump_material_batch(
                     &scene.objects,
                     material,
                     batch,

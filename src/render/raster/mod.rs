@@ -58,12 +58,12 @@
 //! opacity (a partly opaque surface is shaded as the tracer shades its
 //! first hit, and nothing behind it is seen).
 
-use super::bump::BumpScratch;
 use super::film::{Image, SampleRng};
 use super::geometry::light::LightSample;
 use super::scene::Scene;
 use super::shading::{SHADING_BATCH_SIZE, ShadingBatch, ShadingSample, TextureOutputs};
 use super::stats::ShadowMapStats;
+use super::texturing::bump::BumpScratch;
 use super::trace::{
     BAND_ROWS, BandResult, CameraSample, FootprintSource, RenderStats, TraceContext,
     band_camera_samples, direct_lighting, evaluate_material_texture, modulated_inputs,
@@ -304,7 +304,7 @@ impl RasterScene<'_, '_> {
                 );
                 // Bump (Watt §8.4): the tracer's bump stage, so both
                 // integrators shade the same perturbed normals.
-                let shading_normals = if super::bump::bump_material_batch(
+                let shading_normals = if super::trace::bump_material_batch(
                     &scene.objects,
                     material,
                     batch,

@@ -21,17 +21,19 @@
 mod figures;
 pub mod report;
 
-pub use super::quality::{Precision, QualityPreset, RenderQuality, TextureQuality};
+pub use super::quality::{QualityPreset, RenderQuality};
+pub use super::texturing::texl::{Precision, TextureQuality};
 pub use report::{WriteReportError, write_report};
 
-use super::bump::BumpMethod;
 use super::default_scene::DefaultObject;
 use super::film::Image;
 use super::metrics::{ImageError, MetricsError, compare_images};
 use super::quality::{default_scene_with_quality, load_scene_with_quality};
 use super::scene::Scene;
-use super::scene_file::{SceneError, TextureCompiler, TextureRequest};
+use super::scene_file::SceneError;
 use super::shading::SurfaceTexture;
+use super::texturing::bump::BumpMethod;
+use super::texturing::factory::{TextureFactory, TextureRequest};
 use super::trace::{RenderError, RenderMode, RenderOptions, render_scene};
 use crate::ir::intrinsic::Intrinsic;
 use crate::noise::NoiseBasis;
@@ -502,11 +504,11 @@ fn estimated_work(setup: &RenderSetup) -> u64 {
 /// A texture compiler that records which `.texl` textures a scene loads,
 /// so their IR can be inspected for the features the knobs need.
 struct RecordingCompiler<'a> {
-    inner: &'a dyn TextureCompiler,
+    inner: &'a dyn TextureFactory,
     requests: Mutex<Vec<(PathBuf, Option<String>)>>,
 }
 
-impl TextureCompiler for RecordingCompiler<'_> {
+impl TextureFactory for RecordingCompiler<'_> {
     fn compile(&self, request: &TextureRequest) -> Result<Arc<dyn SurfaceTexture>, String> {
         if let Ok(mut requests) = self.requests.lock() {
             requests.push((
@@ -529,7 +531,7 @@ pub fn load_scene_for_setup(
     source: &SceneSource,
     setup: &RenderSetup,
 ) -> Result<(Scene, SceneFeatures), TradeoffError> {
-    let compiler = setup.quality.texture_compiler();
+    let compiler = setup.quality.texture_factory();
     let recorder = RecordingCompiler {
         inner: &compiler,
         requests: Mutex::new(Vec::new()),

@@ -31,7 +31,7 @@
 //! `mapping.space = "world"` — which the reflected-ray O mapping needs,
 //! because the view direction is carried in world space only — and the
 //! environment lookups of escaped rays (always world space,
-//! `render::environment`) are not affected by a material's texture space.
+//! `texturing::environment`) are not affected by a material's texture space.
 //!
 //! A `.texl` script reads `P`, `N` and `footprint` from the texture-space
 //! fields and `I` from `incident` (world space). With `space = "world"` and
@@ -48,9 +48,8 @@
 //! `∇_object B = Mᵀ ∇_texture B` (for world space `M = T · W`, the texture
 //! transform after the object's `world_from_object`).
 
-use super::geometry::shape::SceneObject;
-use super::scene::Material;
-use super::shading::{
+use crate::render::geometry::shape::SceneObject;
+use crate::render::shading::{
     OutputDesc, ShadingBatch, SurfaceTexture, TextureOutputs, footprint_of_differentials,
 };
 use glam::{Affine3A, Mat3A, Vec3, Vec3A};
@@ -90,25 +89,6 @@ impl TextureSpaceSettings {
     /// integrators built it, and no wrapper is needed.
     pub fn is_plain_object_space(&self) -> bool {
         self.space == SurfaceSpace::Object && self.texture_from_space == Affine3A::IDENTITY
-    }
-}
-
-/// Wraps every textured material whose texture space is not plain object
-/// space in a [`TextureSpace`], using the objects' transforms for world
-/// space. Call it once, after the objects are final (the scene loader
-/// does); calling it again would apply the transform twice.
-pub fn bind_texture_spaces(materials: &mut [Material], objects: &[SceneObject]) {
-    for material in materials {
-        if material.texture_space.is_plain_object_space() {
-            continue;
-        }
-        if let Some(texture) = material.texture.take() {
-            material.texture = Some(Arc::new(TextureSpace::new(
-                texture,
-                material.texture_space,
-                objects,
-            )));
-        }
     }
 }
 
@@ -318,7 +298,7 @@ impl SurfaceTexture for TextureSpace {
         self.inner.outputs()
     }
 
-    fn stats(&self) -> super::shading::TextureStats {
+    fn stats(&self) -> crate::render::shading::TextureStats {
         self.inner.stats()
     }
 
@@ -437,7 +417,9 @@ mod tests {
 
     #[test]
     fn gradient_declined_by_the_inner_texture_stays_declined() {
-        let inner = Arc::new(crate::render::shading::ConstantTexture::new(Vec3::ONE));
+        let inner = Arc::new(crate::render::texturing::native::ConstantTexture::new(
+            Vec3::ONE,
+        ));
         let wrapped = TextureSpace::new(
             inner,
             TextureSpaceSettings {

@@ -8,6 +8,10 @@
 //! per-thread workspace taken from a small pool, so the lane buffers and VM
 //! registers are allocated once per thread, not per batch.
 //!
+//! The quality knobs fixed when a texture is compiled ([`TextureQuality`],
+//! with the lane type [`Precision`]) live here, beside the only code that
+//! reads them.
+//!
 //! Texture space: `P` and `N` are object space (Watt §8.7: a solid texture is
 //! carved from the block and moves with it), `I` is the incident direction in
 //! world space, `uv` the surface parameterisation, `footprint` the sample's
@@ -18,11 +22,12 @@ use std::sync::{Arc, Mutex, OnceLock};
 
 use glam::Vec3;
 
+use super::factory::{ParameterValue, TextureFactory, TextureRequest};
+use crate::ir::quality::NoiseQuality;
 use crate::ir::semantics_real::Real;
 use crate::ir::specialise::Specialisation;
 use crate::ir::{Constant, GlobalLane, ParamInfo, ScalarType};
-use crate::render::quality::{Precision, TextureQuality};
-use crate::render::scene_file::{ParameterValue, TextureCompiler, TextureRequest};
+use crate::noise::NoiseBasis;
 use crate::render::shading::{
     OutputDesc, OutputKind, ProgramStats, SHADING_BATCH_SIZE, ShadingBatch, SurfaceTexture,
     TextureOutputs, TextureStats, globals_read,
@@ -34,24 +39,88 @@ use crate::vm::{CompileError, CompiledTexture, Program, Scratch};
 /// VM lanes per run: the shading batch is evaluated in runs of this many.
 const VM_LANES: usize = 32;
 
-/// Compiles `.texl` files from scenes (and `texl render FILE.texl`) to VM
-/// programs, under a [`TextureQuality`] (noise basis, band-limiting,
-/// octave cap, f32 or f64 evaluation) fixed at compile time.
+/// The floating-point type textures are evaluated in.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Precision {
+    /// Single precision: the fast default.
+    #[default]
+    F32,
+    /// Double precision inside the texture: about 1.5× the VM time on
+    /// marble (benches/quality.rs). The renderer's shading batch is f32, so
+    /// the inputs are still f32-rounded; what f64 removes is the rounding
+    /// of the texture's own arithmetic (`P * scale`, the octaves' `2^i p`,
+    /// the lattice fractions: in f32 at |p| = 2^k only 24 − k bits of the
+    /// fraction remain).
+    F64,
+}
+
+impl Precision {
+    pub const ALL: [Precision; 2] = [Precision::F32, Precision::F64];
+
+    /// `f32` or `f64`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Precision::F32 => "f32",
+            Precision::F64 => "f64",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<Precision> {
+        Self::ALL.into_iter().find(|p| p.name() == name)
+    }
+}
+
+/// The knobs fixed when a `.texl` texture is compiled.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct TextureQuality {
+    /// The lattice noise behind `noise`, `turbulence` and `fbm`.
+    pub noise_basis: NoiseBasis,
+    /// Band-limited `turbulence(p)` / `fbm(p)` (Watt §8.7.2); off sums all
+    /// octaves unfiltered.
+    pub band_limit: bool,
+    /// At most this many octaves in every fractal call.
+    pub octave_cap: Option<u32>,
+    /// The VM's lane type.
+    pub precision: Precision,
+}
+
+impl TextureQuality {
+    /// The language's meaning: quintic gradient noise, band-limited, no
+    /// cap, f32.
+    pub const DEFAULT: TextureQuality = TextureQuality {
+        noise_basis: NoiseBasis::GradientQuintic,
+        band_limit: true,
+        octave_cap: None,
+        precision: Precision::F32,
+    };
+
+    /// The compile-time noise knobs, for `ir::quality`.
+    pub fn noise_quality(&self) -> NoiseQuality {
+        NoiseQuality {
+            basis: self.noise_basis,
+            band_limit: self.band_limit,
+            octave_cap: self.octave_cap,
+        }
+    }
+}
+
+impl Default for TextureQuality {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+/// The [`TextureFactory`] of scenes (and `texl render FILE.texl`): it
+/// compiles `.texl` files to VM programs under a [`TextureQuality`] (noise
+/// basis, band-limiting, octave cap, f32 or f64 evaluation) fixed at
+/// compile time. `VmTextureFactory::default()` is the language's defaults.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct VmTextureCompiler {
+pub struct VmTextureFactory {
     quality: TextureQuality,
 }
 
-/// The default-quality compiler, spelt like a unit struct: scenes, tests and
-/// benches write `load_scene(path, &VmTextureCompiler)`, which predates the
-/// quality knobs and keeps meaning "the language's defaults".
-#[allow(non_upper_case_globals)]
-pub const VmTextureCompiler: VmTextureCompiler = VmTextureCompiler {
-    quality: TextureQuality::DEFAULT,
-};
-
-impl VmTextureCompiler {
-    /// A compiler whose textures are compiled and evaluated under `quality`.
+impl VmTextureFactory {
+    /// A factory whose textures are compiled and evaluated under `quality`.
     pub fn with_quality(quality: TextureQuality) -> Self {
         Self { quality }
     }
@@ -59,17 +128,23 @@ impl VmTextureCompiler {
     pub fn quality(&self) -> TextureQuality {
         self.quality
     }
-}
 
-impl TextureCompiler for VmTextureCompiler {
-    fn compile(&self, request: &TextureRequest) -> Result<Arc<dyn SurfaceTexture>, String> {
-        let texture = VmTexture::compile_file_with_quality(
+    /// The texture `request` asks for, as the concrete [`VmTexture`] (a
+    /// study that inspects the compiled program uses this; scenes go
+    /// through [`TextureFactory::compile`]).
+    pub fn compile_vm_texture(&self, request: &TextureRequest) -> Result<VmTexture, String> {
+        VmTexture::compile_file_with_quality(
             request.source_path,
             request.texture_name,
             request.parameters.iter().map(|(k, v)| (k.as_str(), v)),
             &self.quality,
-        )?;
-        Ok(Arc::new(texture))
+        )
+    }
+}
+
+impl TextureFactory for VmTextureFactory {
+    fn compile(&self, request: &TextureRequest) -> Result<Arc<dyn SurfaceTexture>, String> {
+        Ok(Arc::new(self.compile_vm_texture(request)?))
     }
 }
 
@@ -327,13 +402,6 @@ impl VmTexture {
             })
         })
         .as_ref()
-    }
-
-    /// Evaluate in `precision` from now on (f32 is the default of
-    /// [`Self::from_program`]).
-    pub fn with_precision(mut self, precision: Precision) -> Self {
-        self.precision = precision;
-        self
     }
 
     /// The VM lane type this texture evaluates in.

@@ -23,16 +23,16 @@
 //! mip levels where neighbouring pixels' reflected rays diverge (pbrt-v3
 //! §10.1; Watt's "cone" of §8.6.3).
 
-use super::geometry::camera::RayDifferential;
-use super::geometry::shape::Ray;
-use super::scene::Scene;
+use super::factory::SceneKeyError;
+use super::image_cache::shared_mipmap_cache;
+use crate::render::geometry::camera::RayDifferential;
+use crate::render::geometry::shape::Ray;
 use crate::texture::{
     ColourSpace, CubeEnvironmentMap, LatLongEnvironmentMap, LatLongProjection, MipMap,
     PrefilterSettings, PrefilteredEnvironment, SphereEnvironmentMap, prefilter_miller_hoffman,
 };
 use glam::{Mat3, Vec3, Vec3A};
 use serde::Deserialize;
-use std::ops::Range;
 use std::path::Path;
 use std::sync::Arc;
 use toml::Spanned;
@@ -128,20 +128,10 @@ pub fn differential_cone(ray: &Ray, differential: &RayDifferential) -> f32 {
     spread(differential.x_direction).max(spread(differential.y_direction))
 }
 
-/// What an escaped ray sees: the environment, or the scene's background.
-pub fn escaped_radiance(scene: &Scene, ray: &Ray, differential: &RayDifferential) -> Vec3 {
-    match &scene.environment {
-        Some(environment) => {
-            environment.radiance(ray.direction.into(), differential_cone(ray, differential))
-        }
-        None => scene.settings.background,
-    }
-}
-
 /// The `environment` table of a scene file.
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
-pub(crate) struct EnvironmentSection {
+pub struct EnvironmentSection {
     latlong: Option<Spanned<String>>,
     cube: Option<Spanned<Vec<String>>>,
     sphere: Option<Spanned<String>>,
@@ -158,52 +148,47 @@ enum IntensitySection {
     Colour([f32; 3]),
 }
 
-/// An error in the environment table: where (a byte span) and what.
-pub(crate) type EnvironmentError = (Option<Range<usize>>, String);
-
-fn load_map(
-    base_directory: &Path,
-    file: &Spanned<String>,
-) -> Result<Arc<MipMap>, EnvironmentError> {
+fn load_map(base_directory: &Path, file: &Spanned<String>) -> Result<Arc<MipMap>, SceneKeyError> {
     let path = base_directory.join(file.get_ref());
-    super::image_texture::shared_mipmap_cache()
+    shared_mipmap_cache()
         .get_or_load(&path, ColourSpace::Auto)
-        .map_err(|error| (Some(file.span()), format!("environment: {error}")))
+        .map_err(|error| SceneKeyError::new(Some(file.span()), format!("environment: {error}")))
 }
 
-/// Builds the scene environment from its table (images through the shared
-/// mip-map cache, so a map used twice loads once).
-pub(crate) fn build_environment(
-    section: &Spanned<EnvironmentSection>,
-    base_directory: &Path,
-) -> Result<SceneEnvironment, EnvironmentError> {
-    let table = section.get_ref();
-    let intensity = match table.intensity.as_ref().map(|i| *i.get_ref()) {
-        None => Vec3::ONE,
-        Some(IntensitySection::Grey(grey)) => Vec3::splat(grey),
-        Some(IntensitySection::Colour(colour)) => colour.into(),
-    };
-    if !(intensity.is_finite() && intensity.min_element() >= 0.0) {
-        return Err((
-            table.intensity.as_ref().map(|i| i.span()),
-            "environment.intensity must be finite and not negative".into(),
-        ));
-    }
-    let prefiltered = table.prefiltered.as_ref().is_some_and(|p| *p.get_ref());
-    match (&table.latlong, &table.cube, &table.sphere) {
+impl SceneEnvironment {
+    /// Builds the scene environment from its table (images through the shared
+    /// mip-map cache, so a map used twice loads once).
+    pub fn create(
+        section: &Spanned<EnvironmentSection>,
+        base_directory: &Path,
+    ) -> Result<SceneEnvironment, SceneKeyError> {
+        let table = section.get_ref();
+        let intensity = match table.intensity.as_ref().map(|i| *i.get_ref()) {
+            None => Vec3::ONE,
+            Some(IntensitySection::Grey(grey)) => Vec3::splat(grey),
+            Some(IntensitySection::Colour(colour)) => colour.into(),
+        };
+        if !(intensity.is_finite() && intensity.min_element() >= 0.0) {
+            return Err(SceneKeyError::new(
+                table.intensity.as_ref().map(|i| i.span()),
+                "environment.intensity must be finite and not negative".into(),
+            ));
+        }
+        let prefiltered = table.prefiltered.as_ref().is_some_and(|p| *p.get_ref());
+        match (&table.latlong, &table.cube, &table.sphere) {
         (Some(file), None, None) => Ok(SceneEnvironment::latlong(
             load_map(base_directory, file)?,
             intensity,
             prefiltered,
         )),
-        (None, Some(_), None) | (None, None, Some(_)) if prefiltered => Err((
+        (None, Some(_), None) | (None, None, Some(_)) if prefiltered => Err(SceneKeyError::new(
                 table.prefiltered.as_ref().map(|p| p.span()),
                 "environment.prefiltered needs a `latlong` map (the Miller–Hoffman prefilter is built on lat-long maps)".into(),
             )),
         (None, Some(files), None) => {
             let names = files.get_ref();
             if names.len() != 6 {
-                return Err((
+                return Err(SceneKeyError::new(
                     Some(files.span()),
                     format!(
                         "environment.cube needs 6 images (+X, −X, +Y, −Y, +Z, −Z), not {}",
@@ -218,7 +203,7 @@ pub(crate) fn build_environment(
             }
             let faces: [Arc<MipMap>; 6] = faces.try_into().expect("six faces checked above");
             let map = CubeEnvironmentMap::new(faces)
-                .map_err(|error| (Some(files.span()), format!("environment.cube: {error}")))?;
+                .map_err(|error| SceneKeyError::new(Some(files.span()), format!("environment.cube: {error}")))?;
             Ok(SceneEnvironment {
                 map: EnvironmentMap::Cube(map),
                 intensity,
@@ -233,9 +218,10 @@ pub(crate) fn build_environment(
             intensity,
             prefiltered: None,
         }),
-        _ => Err((
+        _ => Err(SceneKeyError::new(
             Some(section.span()),
             "environment needs exactly one of `latlong`, `cube` or `sphere`".into(),
         )),
+    }
     }
 }

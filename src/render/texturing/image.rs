@@ -7,7 +7,8 @@
 //!             mapping = { surface = "cylinder", by = "centroid", radius = 1, d = -2 } }
 //! ```
 //!
-//! * Images go through one process-wide [`MipMapCache`], so an image used by
+//! * Images go through one process-wide mip-map cache
+//!   ([`shared_mipmap_cache`]), so an image used by
 //!   several materials (or scenes in one process) is decoded once; a scene
 //!   load only checks the file's header, and the pyramid is built on the
 //!   first lookup, so an image is loaded only if something is shaded with it.
@@ -23,11 +24,16 @@
 //!   intermediate surface in the world, which `by = "reflected"` requires
 //!   (the batch carries the view direction in world space only).
 
-use super::shading::{OutputDesc, OutputKind, ShadingBatch, SurfaceTexture, TextureOutputs};
+use super::factory::SceneKeyError;
+use super::image_cache::shared_mipmap_cache;
+use crate::render::shading::{
+    OutputDesc, OutputKind, PyramidStats, ShadingBatch, SurfaceTexture, TextureOutputs,
+    TextureStats,
+};
 use crate::texture::{
     ColourSpace, CubeSurface, CylinderSurface, FilterMode, Frame, IntermediateSurface,
-    MappingDifferentials, MappingInput, MipMap, MipMapCache, OMapping, PlaneSurface,
-    SamplerSettings, SphereSurface, WrapMode, two_part_map_with_derivatives,
+    MappingDifferentials, MappingInput, MipMap, OMapping, PlaneSurface, SamplerSettings,
+    SphereSurface, WrapMode, two_part_map_with_derivatives,
 };
 use glam::{Vec2, Vec3, Vec4};
 use serde::Deserialize;
@@ -35,12 +41,6 @@ use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, OnceLock};
 use toml::Spanned;
-
-/// The cache every scene's image textures and environment maps share.
-pub fn shared_mipmap_cache() -> &'static MipMapCache {
-    static CACHE: OnceLock<MipMapCache> = OnceLock::new();
-    CACHE.get_or_init(MipMapCache::new)
-}
 
 /// The space the intermediate surface is placed in.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -139,17 +139,6 @@ impl ImageSurfaceTexture {
         }
     }
 
-    /// A texture on an already built pyramid (tests, generated images).
-    pub fn from_mipmap(
-        mipmap: Arc<MipMap>,
-        sampler: SamplerSettings,
-        mapping: Option<TwoPartMapping>,
-    ) -> Self {
-        let texture = Self::new(PathBuf::new(), ColourSpace::Linear, sampler, mapping);
-        let _ = texture.mipmap.set(mipmap);
-        texture
-    }
-
     /// The pyramid, loading it on first use; `None` if it cannot be decoded.
     pub fn mipmap(&self) -> Option<&Arc<MipMap>> {
         if let Some(mipmap) = self.mipmap.get() {
@@ -185,17 +174,14 @@ impl SurfaceTexture for ImageSurfaceTexture {
     }
 
     /// The pyramid is reported only once something was shaded with it.
-    fn stats(&self) -> super::shading::TextureStats {
-        super::shading::TextureStats::Image {
+    fn stats(&self) -> TextureStats {
+        TextureStats::Image {
             path: self.path.clone(),
-            pyramid: self
-                .mipmap
-                .get()
-                .map(|mipmap| super::shading::PyramidStats {
-                    width: mipmap.width(),
-                    height: mipmap.height(),
-                    levels: mipmap.n_levels(),
-                }),
+            pyramid: self.mipmap.get().map(|mipmap| PyramidStats {
+                width: mipmap.width(),
+                height: mipmap.height(),
+                levels: mipmap.n_levels(),
+            }),
         }
     }
 
@@ -217,7 +203,7 @@ impl SurfaceTexture for ImageSurfaceTexture {
 /// `wrap = "repeat"` or `wrap = ["repeat", "clamp"]` (u, v).
 #[derive(Deserialize, Clone)]
 #[serde(untagged)]
-pub(crate) enum WrapSection {
+pub enum WrapSection {
     Both(String),
     PerAxis([String; 2]),
 }
@@ -225,7 +211,7 @@ pub(crate) enum WrapSection {
 /// The `mapping` table of an image texture.
 #[derive(Deserialize, Clone)]
 #[serde(deny_unknown_fields)]
-pub(crate) struct MappingSection {
+pub struct MappingSection {
     surface: Spanned<String>,
     by: Spanned<String>,
     #[serde(default)]
@@ -266,8 +252,10 @@ fn default_reference() -> [f32; 3] {
     [1.0, 0.0, 0.0]
 }
 
-/// The image-texture keys of a scene's texture table.
-pub(crate) struct ImageTextureSection<'a> {
+/// The image-texture keys of a scene's texture table, as
+/// [`ImageSurfaceTexture::create`] reads them (`wrap` and `mapping` in the
+/// serde forms above; the rest of the table is the scene loader's).
+pub struct ImageTextureKeys<'a> {
     pub image: &'a Spanned<String>,
     pub filter: Option<&'a Spanned<String>>,
     pub wrap: Option<&'a Spanned<WrapSection>>,
@@ -279,9 +267,6 @@ pub(crate) struct ImageTextureSection<'a> {
     pub mip_mapping: bool,
 }
 
-/// An error in the texture table: where (a byte span) and what.
-pub(crate) type ImageTextureError = (Option<Range<usize>>, String);
-
 fn parse_wrap(text: &str) -> Option<WrapMode> {
     match text {
         "repeat" => Some(WrapMode::Repeat),
@@ -291,200 +276,208 @@ fn parse_wrap(text: &str) -> Option<WrapMode> {
     }
 }
 
-fn finite_positive(value: f32, what: &str, span: &Range<usize>) -> Result<f32, ImageTextureError> {
+fn finite_positive(value: f32, what: &str, span: &Range<usize>) -> Result<f32, SceneKeyError> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
-        Err((
+        Err(SceneKeyError::new(
             Some(span.clone()),
             format!("mapping.{what} must be finite and positive, not {value}"),
         ))
     }
 }
 
-/// Builds the intermediate surface and O mapping of a `mapping` table.
-pub(crate) fn build_mapping(
-    section: &Spanned<MappingSection>,
-) -> Result<TwoPartMapping, ImageTextureError> {
-    let span = section.span();
-    let table = section.get_ref();
-    let axis = Vec3::from(table.axis);
-    if !(axis.is_finite() && axis.length() > 0.0) {
-        return Err((Some(span), "mapping.axis must be a non-zero vector".into()));
-    }
-    let frame = Frame::new(table.origin.into(), axis, table.reference.into());
-    let surface = match table.surface.get_ref().as_str() {
-        "plane" => {
-            let (scale_u, scale_v) = match table.scale {
-                None => (1.0, 1.0),
-                Some(ScaleSection::Uniform(s)) => (s, s),
-                Some(ScaleSection::PerAxis([u, v])) => (u, v),
-            };
-            // A negative scale flips that axis (e.g. to stand an image upright).
-            if !(scale_u.is_finite() && scale_v.is_finite() && scale_u != 0.0 && scale_v != 0.0) {
-                return Err((
-                    Some(span),
-                    "mapping.scale must be finite and non-zero".into(),
+impl TwoPartMapping {
+    /// Builds the intermediate surface and O mapping of a `mapping` table.
+    pub fn create(section: &Spanned<MappingSection>) -> Result<TwoPartMapping, SceneKeyError> {
+        let span = section.span();
+        let table = section.get_ref();
+        let axis = Vec3::from(table.axis);
+        if !(axis.is_finite() && axis.length() > 0.0) {
+            return Err(SceneKeyError::new(
+                Some(span),
+                "mapping.axis must be a non-zero vector".into(),
+            ));
+        }
+        let frame = Frame::new(table.origin.into(), axis, table.reference.into());
+        let surface = match table.surface.get_ref().as_str() {
+            "plane" => {
+                let (scale_u, scale_v) = match table.scale {
+                    None => (1.0, 1.0),
+                    Some(ScaleSection::Uniform(s)) => (s, s),
+                    Some(ScaleSection::PerAxis([u, v])) => (u, v),
+                };
+                // A negative scale flips that axis (e.g. to stand an image upright).
+                if !(scale_u.is_finite() && scale_v.is_finite() && scale_u != 0.0 && scale_v != 0.0)
+                {
+                    return Err(SceneKeyError::new(
+                        Some(span),
+                        "mapping.scale must be finite and non-zero".into(),
+                    ));
+                }
+                IntermediateSurface::Plane(PlaneSurface {
+                    frame,
+                    scale_u,
+                    scale_v,
+                })
+            }
+            "cylinder" => {
+                let radius = finite_positive(table.radius.unwrap_or(1.0), "radius", &span)?;
+                // Default c = r makes u = θ − θ₀ ... one turn is u ∈ [0, 2π);
+                // c = 2πr/1 wraps the image once around, the useful default.
+                let c = table.c.unwrap_or(std::f32::consts::TAU * radius);
+                let d = table.d.unwrap_or(-1.0);
+                if !(c.is_finite() && c != 0.0 && d.is_finite() && d != 0.0) {
+                    return Err(SceneKeyError::new(
+                        Some(span),
+                        "mapping.c and mapping.d must be finite and non-zero".into(),
+                    ));
+                }
+                IntermediateSurface::Cylinder(CylinderSurface {
+                    frame,
+                    radius,
+                    c,
+                    d,
+                    theta0: table.theta0,
+                    h0: table.h0,
+                })
+            }
+            "cube" => IntermediateSurface::Cube(CubeSurface {
+                frame,
+                half_size: finite_positive(table.half_size.unwrap_or(1.0), "half_size", &span)?,
+            }),
+            "sphere" => IntermediateSurface::Sphere(SphereSurface {
+                frame,
+                radius: finite_positive(table.radius.unwrap_or(1.0), "radius", &span)?,
+            }),
+            other => {
+                return Err(SceneKeyError::new(
+                    Some(table.surface.span()),
+                    format!(
+                        "mapping.surface `{other}` is not one of plane, cylinder, cube, sphere"
+                    ),
                 ));
             }
-            IntermediateSurface::Plane(PlaneSurface {
-                frame,
-                scale_u,
-                scale_v,
-            })
-        }
-        "cylinder" => {
-            let radius = finite_positive(table.radius.unwrap_or(1.0), "radius", &span)?;
-            // Default c = r makes u = θ − θ₀ ... one turn is u ∈ [0, 2π);
-            // c = 2πr/1 wraps the image once around, the useful default.
-            let c = table.c.unwrap_or(std::f32::consts::TAU * radius);
-            let d = table.d.unwrap_or(-1.0);
-            if !(c.is_finite() && c != 0.0 && d.is_finite() && d != 0.0) {
-                return Err((
-                    Some(span),
-                    "mapping.c and mapping.d must be finite and non-zero".into(),
+        };
+        let by = match table.by.get_ref().as_str() {
+            "reflected" => OMapping::ReflectedRay,
+            "normal" => OMapping::SurfaceNormal,
+            "centroid" => OMapping::Centroid,
+            "intermediate" => OMapping::IntermediateNormal,
+            other => {
+                return Err(SceneKeyError::new(
+                    Some(table.by.span()),
+                    format!(
+                        "mapping.by `{other}` is not one of reflected, normal, centroid, intermediate"
+                    ),
                 ));
             }
-            IntermediateSurface::Cylinder(CylinderSurface {
-                frame,
-                radius,
-                c,
-                d,
-                theta0: table.theta0,
-                h0: table.h0,
-            })
-        }
-        "cube" => IntermediateSurface::Cube(CubeSurface {
-            frame,
-            half_size: finite_positive(table.half_size.unwrap_or(1.0), "half_size", &span)?,
-        }),
-        "sphere" => IntermediateSurface::Sphere(SphereSurface {
-            frame,
-            radius: finite_positive(table.radius.unwrap_or(1.0), "radius", &span)?,
-        }),
-        other => {
-            return Err((
-                Some(table.surface.span()),
-                format!("mapping.surface `{other}` is not one of plane, cylinder, cube, sphere"),
-            ));
-        }
-    };
-    let by = match table.by.get_ref().as_str() {
-        "reflected" => OMapping::ReflectedRay,
-        "normal" => OMapping::SurfaceNormal,
-        "centroid" => OMapping::Centroid,
-        "intermediate" => OMapping::IntermediateNormal,
-        other => {
-            return Err((
-                Some(table.by.span()),
-                format!(
-                    "mapping.by `{other}` is not one of reflected, normal, centroid, intermediate"
-                ),
-            ));
-        }
-    };
-    let space = match table.space.as_ref().map(|s| s.get_ref().as_str()) {
-        None | Some("object") => MappingSpace::Object,
-        Some("world") => MappingSpace::World,
-        Some(other) => {
-            return Err((
-                table.space.as_ref().map(|s| s.span()),
-                format!("mapping.space `{other}` is not object or world"),
-            ));
-        }
-    };
-    if by == OMapping::ReflectedRay && space == MappingSpace::Object {
-        return Err((
+        };
+        let space = match table.space.as_ref().map(|s| s.get_ref().as_str()) {
+            None | Some("object") => MappingSpace::Object,
+            Some("world") => MappingSpace::World,
+            Some(other) => {
+                return Err(SceneKeyError::new(
+                    table.space.as_ref().map(|s| s.span()),
+                    format!("mapping.space `{other}` is not object or world"),
+                ));
+            }
+        };
+        if by == OMapping::ReflectedRay && space == MappingSpace::Object {
+            return Err(SceneKeyError::new(
             Some(table.by.span()),
             "mapping.by = \"reflected\" needs space = \"world\" (the view direction is known in world space only)".into(),
         ));
+        }
+        Ok(TwoPartMapping { surface, by, space })
     }
-    Ok(TwoPartMapping { surface, by, space })
 }
 
-/// Builds an image texture from its scene keys; `base_directory` anchors
-/// the image path. Checks the file's header now; decodes on first use.
-pub(crate) fn build_image_texture(
-    section: &ImageTextureSection,
-    base_directory: &Path,
-) -> Result<ImageSurfaceTexture, ImageTextureError> {
-    let path = base_directory.join(section.image.get_ref());
-    if let Err(error) = image::image_dimensions(&path) {
-        return Err((
-            Some(section.image.span()),
-            format!("texture image {}: {error}", path.display()),
-        ));
-    }
-    let filter = match section.filter.map(|f| f.get_ref().as_str()) {
-        None | Some("trilinear") => FilterMode::Trilinear,
-        Some("bilinear") => FilterMode::Bilinear,
-        Some("point") => FilterMode::Point,
-        Some(other) => {
-            return Err((
-                section.filter.map(|f| f.span()),
-                format!("texture.filter `{other}` is not one of point, bilinear, trilinear"),
+impl ImageSurfaceTexture {
+    /// Builds an image texture from its scene keys; `base_directory` anchors
+    /// the image path. Checks the file's header now; decodes on first use.
+    pub fn create(
+        section: &ImageTextureKeys,
+        base_directory: &Path,
+    ) -> Result<ImageSurfaceTexture, SceneKeyError> {
+        let path = base_directory.join(section.image.get_ref());
+        if let Err(error) = image::image_dimensions(&path) {
+            return Err(SceneKeyError::new(
+                Some(section.image.span()),
+                format!("texture image {}: {error}", path.display()),
             ));
         }
-    };
-    // Mip-mapping off: the same reconstruction at full resolution, so the
-    // knob isolates the pyramid (point sampling stays point sampling).
-    let filter = if !section.mip_mapping && filter == FilterMode::Trilinear {
-        FilterMode::Bilinear
-    } else {
-        filter
-    };
-    let (wrap_u, wrap_v) = match section.wrap {
-        None => (WrapMode::Repeat, WrapMode::Repeat),
-        Some(wrap) => {
-            let bad = |text: &str| {
-                (
-                    Some(wrap.span()),
-                    format!("texture.wrap `{text}` is not one of repeat, clamp, mirror"),
-                )
-            };
-            match wrap.get_ref() {
-                WrapSection::Both(mode) => {
-                    let mode = parse_wrap(mode).ok_or_else(|| bad(mode))?;
-                    (mode, mode)
-                }
-                WrapSection::PerAxis([u, v]) => (
-                    parse_wrap(u).ok_or_else(|| bad(u))?,
-                    parse_wrap(v).ok_or_else(|| bad(v))?,
-                ),
+        let filter = match section.filter.map(|f| f.get_ref().as_str()) {
+            None | Some("trilinear") => FilterMode::Trilinear,
+            Some("bilinear") => FilterMode::Bilinear,
+            Some("point") => FilterMode::Point,
+            Some(other) => {
+                return Err(SceneKeyError::new(
+                    section.filter.map(|f| f.span()),
+                    format!("texture.filter `{other}` is not one of point, bilinear, trilinear"),
+                ));
             }
+        };
+        // Mip-mapping off: the same reconstruction at full resolution, so the
+        // knob isolates the pyramid (point sampling stays point sampling).
+        let filter = if !section.mip_mapping && filter == FilterMode::Trilinear {
+            FilterMode::Bilinear
+        } else {
+            filter
+        };
+        let (wrap_u, wrap_v) = match section.wrap {
+            None => (WrapMode::Repeat, WrapMode::Repeat),
+            Some(wrap) => {
+                let bad = |text: &str| {
+                    SceneKeyError::new(
+                        Some(wrap.span()),
+                        format!("texture.wrap `{text}` is not one of repeat, clamp, mirror"),
+                    )
+                };
+                match wrap.get_ref() {
+                    WrapSection::Both(mode) => {
+                        let mode = parse_wrap(mode).ok_or_else(|| bad(mode))?;
+                        (mode, mode)
+                    }
+                    WrapSection::PerAxis([u, v]) => (
+                        parse_wrap(u).ok_or_else(|| bad(u))?,
+                        parse_wrap(v).ok_or_else(|| bad(v))?,
+                    ),
+                }
+            }
+        };
+        let colour_space = match section.colour_space.map(|c| c.get_ref().as_str()) {
+            None | Some("auto") => ColourSpace::Auto,
+            Some("srgb") => ColourSpace::Srgb,
+            Some("linear") => ColourSpace::Linear,
+            Some(other) => {
+                return Err(SceneKeyError::new(
+                    section.colour_space.map(|c| c.span()),
+                    format!("texture.colour_space `{other}` is not one of auto, srgb, linear"),
+                ));
+            }
+        };
+        let mapping = section.mapping.map(TwoPartMapping::create).transpose()?;
+        let mut texture = ImageSurfaceTexture::new(
+            path,
+            colour_space,
+            SamplerSettings {
+                wrap_u,
+                wrap_v,
+                filter,
+            },
+            mapping,
+        );
+        if let Some(scale) = section.uv_scale {
+            let scale = Vec2::from(*scale.get_ref());
+            if !scale.is_finite() {
+                return Err(SceneKeyError::new(
+                    Some(section.uv_scale.unwrap().span()),
+                    "texture.uv_scale must be finite".into(),
+                ));
+            }
+            texture.uv_scale = scale;
         }
-    };
-    let colour_space = match section.colour_space.map(|c| c.get_ref().as_str()) {
-        None | Some("auto") => ColourSpace::Auto,
-        Some("srgb") => ColourSpace::Srgb,
-        Some("linear") => ColourSpace::Linear,
-        Some(other) => {
-            return Err((
-                section.colour_space.map(|c| c.span()),
-                format!("texture.colour_space `{other}` is not one of auto, srgb, linear"),
-            ));
-        }
-    };
-    let mapping = section.mapping.map(build_mapping).transpose()?;
-    let mut texture = ImageSurfaceTexture::new(
-        path,
-        colour_space,
-        SamplerSettings {
-            wrap_u,
-            wrap_v,
-            filter,
-        },
-        mapping,
-    );
-    if let Some(scale) = section.uv_scale {
-        let scale = Vec2::from(*scale.get_ref());
-        if !scale.is_finite() {
-            return Err((
-                Some(section.uv_scale.unwrap().span()),
-                "texture.uv_scale must be finite".into(),
-            ));
-        }
-        texture.uv_scale = scale;
+        Ok(texture)
     }
-    Ok(texture)
 }
