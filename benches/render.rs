@@ -18,7 +18,7 @@
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use std::path::Path;
 use std::sync::Arc;
-use texl::render::default_scene::{DefaultObject, default_scene};
+use texl::render::scene::default_scene::{DefaultObject, default_scene};
 use texl::render::texturing::native::{CheckerSpace, CheckerTexture};
 use texl::render::texturing::texl::VmTexture;
 use texl::render::{RenderMode, RenderOptions, Scene, render_scene};

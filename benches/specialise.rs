@@ -22,7 +22,7 @@ use glam::{Vec2, Vec3};
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use texl::render::default_scene::{DefaultObject, default_scene};
+use texl::render::scene::default_scene::{DefaultObject, default_scene};
 use texl::render::shading::{SHADING_BATCH_SIZE, ShadingSample};
 use texl::render::texturing::texl::VmTexture;
 use texl::render::{

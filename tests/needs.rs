@@ -8,7 +8,7 @@ use std::process::Command;
 use std::sync::Arc;
 
 use glam::{Vec2, Vec3};
-use texl::render::default_scene::{DefaultObject, default_scene};
+use texl::render::scene::default_scene::{DefaultObject, default_scene};
 use texl::render::shading::ShadingSample;
 use texl::render::shading::{ProgramStats, TextureStats};
 use texl::render::stats::SceneStats;

@@ -230,7 +230,7 @@ rotate = [90, 0, 0]
 /// covers a plausible part of the frame (not empty, not everything).
 #[test]
 fn default_scene_renders_every_object() {
-    use texl::render::default_scene::{DefaultObject, default_scene};
+    use texl::render::scene::default_scene::{DefaultObject, default_scene};
     use texl::render::texturing::native::ConstantTexture;
     for name in DefaultObject::NAMES {
         let object = DefaultObject::from_name(name).unwrap();

@@ -479,7 +479,7 @@ fn raster_threads_1_and_2_give_identical_bytes() {
 /// raster mode with no NaN or ∞, and the textured object is on screen.
 #[test]
 fn raster_renders_every_object_and_example_without_nan() {
-    use texl::render::default_scene::{DefaultObject, default_scene};
+    use texl::render::scene::default_scene::{DefaultObject, default_scene};
     use texl::render::texturing::native::ConstantTexture;
     for name in DefaultObject::NAMES {
         let object = DefaultObject::from_name(name).unwrap();

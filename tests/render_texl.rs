@@ -7,7 +7,7 @@ use std::process::Command;
 
 use glam::{Vec2, Vec3};
 use texl::eval::{Sample, evaluate};
-use texl::render::default_scene::{DefaultObject, default_scene};
+use texl::render::scene::default_scene::{DefaultObject, default_scene};
 use texl::render::shading::ShadingSample;
 use texl::render::texturing::texl::VmTexture;
 use texl::render::{

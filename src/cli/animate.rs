@@ -21,8 +21,8 @@ use texl::render::animate::{
     AnimationSettings, AnimationTarget, BILLBOARD_BACKGROUND, BillboardRectangle, billboard_scene,
     render_animation,
 };
-use texl::render::default_scene::{DefaultObject, default_scene};
 use texl::render::quality::load_scene_with_quality;
+use texl::render::scene::default_scene::{DefaultObject, default_scene};
 use texl::render::texturing::texl::VmTexture;
 use texl::render::{ParameterValue, RenderOptions, SurfaceTexture};
 

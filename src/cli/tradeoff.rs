@@ -5,7 +5,7 @@ use clap::Args;
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use texl::render::default_scene::DefaultObject;
+use texl::render::scene::default_scene::DefaultObject;
 use texl::render::tradeoff::{
     KnobOutcome, ProgressEvent, SceneSource, TradeoffError, TradeoffOptions, knob_by_name,
     knob_names, run_tradeoff, write_report,

@@ -6,7 +6,6 @@
 //! scripts come in through the [`texturing::factory::TextureFactory`] hook.
 
 pub mod animate;
-pub mod default_scene;
 pub mod film;
 pub mod geometry;
 pub mod metrics;
@@ -14,7 +13,6 @@ pub mod quality;
 pub mod raster;
 pub mod reflection;
 pub mod scene;
-pub mod scene_file;
 pub mod shading;
 pub mod slice;
 pub mod stats;
@@ -23,8 +21,10 @@ pub mod trace;
 pub mod tradeoff;
 
 pub use film::{Filter, Image, write_image};
-pub use scene::{Material, MaterialBindings, RenderSettings, Scene};
-pub use scene_file::{SceneError, load_scene, parse_scene};
+pub use scene::description::{RenderSettings, Scene};
+pub use scene::file::error::SceneError;
+pub use scene::file::{load_scene, parse_scene};
+pub use scene::material::{Material, MaterialBindings};
 pub use shading::{OutputDesc, OutputKind, ShadingBatch, SurfaceTexture, TextureOutputs};
 pub use texturing::factory::{NoTextureFactory, ParameterValue, TextureFactory, TextureRequest};
 pub use trace::{RenderError, RenderMode, RenderOptions, RenderOutput, RenderStats, render_scene};

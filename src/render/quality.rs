@@ -18,9 +18,10 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::Arc;
 
-use super::default_scene::{DefaultObject, default_scene};
-use super::scene::Scene;
-use super::scene_file::{SceneError, load_scene};
+use super::scene::default_scene::{DefaultObject, default_scene};
+use super::scene::description::Scene;
+use super::scene::file::error::SceneError;
+use super::scene::file::load_scene;
 use super::shading::SurfaceTexture;
 use super::texturing::bump::BumpMethod;
 use super::texturing::factory::{ParameterValue, TextureFactory, TextureRequest};

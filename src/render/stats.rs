@@ -12,7 +12,7 @@
 //! NaN / ∞ samples the film replaced.
 
 use super::geometry::shape::Shape;
-use super::scene::Scene;
+use super::scene::description::Scene;
 use super::shading::TextureStats;
 use super::texturing::bump::{BumpMethod, BumpStats};
 use super::trace::RenderStats;

@@ -19,7 +19,8 @@ use super::geometry::camera::{Camera, RayDifferential};
 use super::geometry::light::{Light, LightSample};
 use super::geometry::shape::{LocalSurface, ObjectHit, Ray, SceneObject, ShapePart};
 use super::reflection::fresnel_dielectric;
-use super::scene::{Material, Scene};
+use super::scene::description::Scene;
+use super::scene::material::Material;
 use super::shading::{
     SHADING_BATCH_SIZE, ShadingBatch, ShadingSample, TextureOutputs, footprint_of_differentials,
 };

@@ -60,7 +60,7 @@
 
 use super::film::{Image, SampleRng};
 use super::geometry::light::LightSample;
-use super::scene::Scene;
+use super::scene::description::Scene;
 use super::shading::{SHADING_BATCH_SIZE, ShadingBatch, ShadingSample, TextureOutputs};
 use super::stats::ShadowMapStats;
 use super::texturing::bump::BumpScratch;

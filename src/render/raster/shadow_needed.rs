@@ -2,7 +2,7 @@
 
 use super::super::geometry::light::Light;
 use super::super::geometry::shape::{SceneObject, Shape};
-use super::super::scene::Scene;
+use super::super::scene::description::Scene;
 use glam::Vec3A;
 
 /// Where an object lies in the world, as far as shadows go: a bounding

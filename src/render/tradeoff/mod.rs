@@ -25,12 +25,12 @@ pub use super::quality::{QualityPreset, RenderQuality};
 pub use super::texturing::texl::{Precision, TextureQuality};
 pub use report::{WriteReportError, write_report};
 
-use super::default_scene::DefaultObject;
 use super::film::Image;
 use super::metrics::{ImageError, MetricsError, compare_images};
 use super::quality::{default_scene_with_quality, load_scene_with_quality};
-use super::scene::Scene;
-use super::scene_file::SceneError;
+use super::scene::default_scene::DefaultObject;
+use super::scene::description::Scene;
+use super::scene::file::error::SceneError;
 use super::shading::SurfaceTexture;
 use super::texturing::bump::BumpMethod;
 use super::texturing::factory::{TextureFactory, TextureRequest};

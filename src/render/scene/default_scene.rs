@@ -1,13 +1,14 @@
 //! The embedded scene of `texl render FILE.texl`: the textured object on a
 //! ground plane, a key light with soft shadows, a camera that frames it.
 
-use super::geometry::camera::CameraDesc;
-use super::geometry::light::Light;
-use super::geometry::mesh::{TriangleMesh, VaseProfile};
-use super::geometry::shape::{MeshShape, SceneObject, Shape};
-use super::reflection::SurfaceCoefficients;
-use super::scene::{Material, RenderSettings, Scene};
-use super::shading::SurfaceTexture;
+use super::description::{RenderSettings, Scene};
+use super::material::Material;
+use crate::render::geometry::camera::CameraDesc;
+use crate::render::geometry::light::Light;
+use crate::render::geometry::mesh::{TriangleMesh, VaseProfile};
+use crate::render::geometry::shape::{MeshShape, SceneObject, Shape};
+use crate::render::reflection::{ReflectionModel, SurfaceCoefficients};
+use crate::render::shading::SurfaceTexture;
 use glam::{Affine3A, Quat, Vec3, Vec3A};
 use std::sync::Arc;
 
@@ -47,7 +48,7 @@ impl DefaultObject {
 /// plastic Blinn–Phong; the ground a matte light grey.
 pub fn default_scene(texture: Arc<dyn SurfaceTexture>, object: DefaultObject) -> Scene {
     let mut textured = Material::matte("texture", Vec3::ONE);
-    textured.model = super::reflection::ReflectionModel::BlinnPhong;
+    textured.model = ReflectionModel::BlinnPhong;
     textured.coefficients = SurfaceCoefficients {
         diffuse: Vec3::ONE,
         specular: Vec3::splat(0.25),

@@ -1,13 +1,11 @@
-//! The scene as the integrators use it: camera, lights, materials (with
-//! their bound textures) and objects. Built by the TOML loader
-//! (`scene_file`) or in code (`default_scene`).
+//! A material: a reflection model and its coefficients, Whitted's mirror
+//! and transmission weights, and the texture that modulates them with the
+//! bindings that say which texture output drives which input.
 
-use super::film::Filter;
-use super::geometry::camera::CameraDesc;
-use super::geometry::light::Light;
-use super::geometry::shape::SceneObject;
-use super::reflection::{ReflectionModel, SurfaceCoefficients};
-use super::shading::{OutputKind, SurfaceTexture};
+use crate::render::reflection::{ReflectionModel, SurfaceCoefficients};
+use crate::render::shading::{OutputKind, SurfaceTexture};
+use crate::render::texturing::bump::BumpSettings;
+use crate::render::texturing::space::TextureSpaceSettings;
 use glam::Vec3;
 use std::sync::Arc;
 
@@ -20,7 +18,7 @@ pub struct MaterialBindings {
     pub specular: Option<usize>,
     pub roughness: Option<usize>,
     pub opacity: Option<usize>,
-    /// Bump height B (a float output), applied by `render::bump` before
+    /// Bump height B (a float output), applied by `texturing::bump` before
     /// lighting.
     pub bump: Option<usize>,
 }
@@ -41,12 +39,12 @@ pub struct Material {
     pub texture: Option<Arc<dyn SurfaceTexture>>,
     pub bindings: MaterialBindings,
     /// Scale and derivative method of the bump bound in `bindings.bump`.
-    pub bump: super::texturing::bump::BumpSettings,
+    pub bump: BumpSettings,
     /// Where the texture sees the surface (object or world space, and the
     /// texture transform). Applied by wrapping `texture` in a
     /// `texturing::space::TextureSpace` (`bind_texture_spaces`, which the
     /// scene loader calls once the objects are placed).
-    pub texture_space: super::texturing::space::TextureSpaceSettings,
+    pub texture_space: TextureSpaceSettings,
 }
 
 impl std::fmt::Debug for Material {
@@ -80,8 +78,8 @@ impl Material {
             opacity: 1.0,
             texture: None,
             bindings: MaterialBindings::default(),
-            bump: super::texturing::bump::BumpSettings::default(),
-            texture_space: super::texturing::space::TextureSpaceSettings::default(),
+            bump: BumpSettings::default(),
+            texture_space: TextureSpaceSettings::default(),
         }
     }
 
@@ -109,9 +107,16 @@ impl Material {
             bump: find(&["height", "bump"]).filter(|&i| outputs[i].kind == OutputKind::Float),
         };
         self.texture = Some(texture);
-        // A texture that cannot be narrowed keeps every output; the only
-        // error possible here is a bug, and the full texture still works.
-        let _ = self.specialise_texture_to_bindings();
+        // The bindings were just found among the texture's own outputs, so
+        // narrowing cannot ask for an output it lacks; an error would be a
+        // bug in the texture's re-specialisation. The material is then left
+        // as it was, with the full texture, which computes every bound
+        // output correctly (only more slowly), so the render goes on.
+        let narrowed = self.specialise_texture_to_bindings();
+        debug_assert!(
+            narrowed.is_ok(),
+            "narrowing to the conventional bindings failed: {narrowed:?}"
+        );
         self
     }
 
@@ -122,7 +127,8 @@ impl Material {
     /// outputs, by name. Each material owns its texture (a script bound by
     /// two materials is compiled for each, with that material's parameters
     /// and outputs), so no union is needed. A texture that cannot drop
-    /// outputs (native, image) is kept as it is.
+    /// outputs (native, image) is kept as it is. On an error the material
+    /// is unchanged.
     pub fn specialise_texture_to_bindings(&mut self) -> Result<(), String> {
         let Some(texture) = &self.texture else {
             return Ok(());
@@ -168,47 +174,4 @@ impl Material {
         self.texture = Some(narrowed);
         Ok(())
     }
-}
-
-/// Scene-level render settings; the CLI may override any of them.
-#[derive(Clone, Debug, PartialEq)]
-pub struct RenderSettings {
-    pub width: u32,
-    pub height: u32,
-    pub samples_per_pixel: u32,
-    /// Whitted recursion limit: rays beyond this many bounces are not traced.
-    pub max_depth: u32,
-    pub filter: Filter,
-    pub background: Vec3,
-    /// Ambient light intensity (Watt's I_a); multiplied by the diffuse colour.
-    pub ambient: Vec3,
-    pub time: f32,
-    pub seed: u64,
-}
-
-impl Default for RenderSettings {
-    fn default() -> Self {
-        Self {
-            width: 512,
-            height: 512,
-            samples_per_pixel: 4,
-            max_depth: 5,
-            filter: Filter::Tent,
-            background: Vec3::new(0.05, 0.06, 0.08),
-            ambient: Vec3::splat(0.05),
-            time: 0.0,
-            seed: 0,
-        }
-    }
-}
-
-#[derive(Clone, Debug)]
-pub struct Scene {
-    pub camera: CameraDesc,
-    pub lights: Vec<Light>,
-    pub materials: Vec<Material>,
-    pub objects: Vec<SceneObject>,
-    pub settings: RenderSettings,
-    /// What escaped rays see instead of `settings.background` (Watt §8.6).
-    pub environment: Option<Arc<super::texturing::environment::SceneEnvironment>>,
 }

@@ -1,429 +1,54 @@
-//! The scene file: TOML read with serde, every table `deny_unknown_fields`
-//! (an unused key is an error, as in pbrt), errors carrying file, line,
-//! column and the offending key, and paths resolved against the scene
-//! file's directory.
-//!
-//! ```toml
-//! [render]
-//! size = [640, 480]
-//! spp = 16
-//!
-//! [camera]
-//! look_from = [0, 1.5, 5]
-//! look_at = [0, 0.8, 0]
-//! fov = 40
-//!
-//! [[lights]]
-//! type = "sphere"
-//! position = [4, 6, 3]
-//! radius = 0.5
-//! intensity = [60, 60, 60]
-//!
-//! [materials.marble]
-//! model = "phong"
-//! texture = { file = "marble.texl", name = "marble", parameters = { scale = 3.0 } }
-//! bind = { diffuse = "color" }
-//!
-//! [[objects]]
-//! shape = { type = "sphere", radius = 1 }
-//! material = "marble"
-//! translate = [0, 1, 0]
-//! ```
+//! Builders: each turns one table of the scene file's schema into the
+//! renderer's type, checking what serde cannot (which keys a light or shape
+//! `type` takes, ranges, names), and positions every error at its key.
+//! A texture table is handed to the texture that builds from it
+//! (`texturing::native`, `texturing::image`, or the `TextureFactory` for
+//! `.texl` files).
 
-use super::film::Filter;
-use super::geometry::camera::CameraDesc;
-use super::geometry::light::Light;
-use super::geometry::mesh::{TriangleMesh, VaseProfile};
-use super::geometry::shape::{MeshShape, SceneObject, Shape};
-use super::reflection::{Distribution, FresnelMode, ReflectionModel, SurfaceCoefficients};
-use super::scene::{Material, MaterialBindings, RenderSettings, Scene};
-use super::shading::{OutputKind, SurfaceTexture};
-use super::texturing::bump::{BumpMethod, BumpSettings};
-use super::texturing::environment::{EnvironmentSection, SceneEnvironment};
-use super::texturing::factory::{ParameterValue, TextureFactory, TextureRequest};
-use super::texturing::image::{ImageSurfaceTexture, ImageTextureKeys, MappingSection, WrapSection};
-use super::texturing::native::create_native;
-use super::texturing::space::{SurfaceSpace, TextureSpace, TextureSpaceSettings};
-use glam::{Affine3A, EulerRot, Quat, Vec3};
-use serde::Deserialize;
+use super::error::{ErrorAt, SceneError};
+use super::schema::{
+    CameraSection, DistributionName, FilterName, FresnelName, LightKind, LightSection,
+    MaterialSection, ModelName, ObjectSection, ParameterSection, RenderSection, ShapeKind,
+    ShapeSection, TextureSection, TransformSection, default_light_samples,
+};
+use crate::render::film::{Filter, validate_image_settings};
+use crate::render::geometry::camera::CameraDesc;
+use crate::render::geometry::light::Light;
+use crate::render::geometry::mesh::{TriangleMesh, VaseProfile};
+use crate::render::geometry::shape::{MeshShape, SceneObject, Shape};
+use crate::render::reflection::{Distribution, FresnelMode, ReflectionModel, SurfaceCoefficients};
+use crate::render::scene::description::RenderSettings;
+use crate::render::scene::material::{Material, MaterialBindings};
+use crate::render::shading::{OutputKind, SurfaceTexture};
+use crate::render::texturing::bump::{BumpMethod, BumpSettings};
+use crate::render::texturing::factory::{ParameterValue, TextureFactory, TextureRequest};
+use crate::render::texturing::image::{ImageSurfaceTexture, ImageTextureKeys};
+use crate::render::texturing::native::create_native;
+use crate::render::texturing::space::{SurfaceSpace, TextureSpace, TextureSpaceSettings};
+use glam::{Affine3A, Vec3};
 use std::collections::BTreeMap;
 use std::ops::Range;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::Arc;
 use toml::Spanned;
 
-/// A scene-file error, positioned in the file.
-#[derive(Clone, Debug, PartialEq)]
-pub struct SceneError {
-    pub path: PathBuf,
-    /// 1-based; 0 when the error is about the file as a whole.
-    pub line: usize,
-    pub column: usize,
-    pub message: String,
-}
-
-impl std::fmt::Display for SceneError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        if self.line == 0 {
-            write!(f, "{}: {}", self.path.display(), self.message)
-        } else {
-            write!(
-                f,
-                "{}:{}:{}: {}",
-                self.path.display(),
-                self.line,
-                self.column,
-                self.message
-            )
-        }
-    }
-}
-
-impl std::error::Error for SceneError {}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct SceneSection {
-    #[serde(default)]
-    render: RenderSection,
-    camera: CameraSection,
-    #[serde(default)]
-    lights: Vec<LightSection>,
-    #[serde(default)]
-    materials: BTreeMap<String, Spanned<MaterialSection>>,
-    #[serde(default)]
-    objects: Vec<ObjectSection>,
-    /// Environment map for escaped rays (Watt §8.6); see `texturing::environment`.
-    environment: Option<Spanned<EnvironmentSection>>,
-}
-
-#[derive(Deserialize, Default)]
-#[serde(deny_unknown_fields)]
-struct RenderSection {
-    size: Option<Spanned<[u32; 2]>>,
-    spp: Option<Spanned<u32>>,
-    max_depth: Option<u32>,
-    filter: Option<FilterName>,
-    background: Option<[f32; 3]>,
-    ambient: Option<[f32; 3]>,
-    time: Option<f32>,
-    seed: Option<u64>,
-}
-
-#[derive(Deserialize, Clone, Copy)]
-#[serde(rename_all = "snake_case")]
-enum FilterName {
-    Box,
-    Tent,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct CameraSection {
-    look_from: [f32; 3],
-    look_at: [f32; 3],
-    #[serde(default = "default_up")]
-    up: [f32; 3],
-    /// Vertical field of view in degrees.
-    fov: Spanned<f32>,
-    aperture: Option<Spanned<f32>>,
-}
-
-fn default_up() -> [f32; 3] {
-    [0.0, 1.0, 0.0]
-}
-
-/// A light. Flat rather than an internally tagged enum so that serde does
-/// not buffer it and every bad value keeps its exact position; which keys
-/// each `type` takes is checked by `build_light`.
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct LightSection {
-    #[serde(rename = "type")]
-    kind: Spanned<LightKind>,
-    position: Option<Spanned<[f32; 3]>>,
-    direction: Option<Spanned<[f32; 3]>>,
-    intensity: Option<Spanned<[f32; 3]>>,
-    radiance: Option<Spanned<[f32; 3]>>,
-    radius: Option<Spanned<f32>>,
-    samples: Option<Spanned<u32>>,
-}
-
-#[derive(Deserialize, Clone, Copy, Debug)]
-#[serde(rename_all = "snake_case")]
-enum LightKind {
-    Point,
-    Directional,
-    Sphere,
-}
-
-fn default_light_samples() -> u32 {
-    16
-}
-
-#[derive(Deserialize, Clone, Copy)]
-#[serde(rename_all = "snake_case")]
-enum ModelName {
-    Phong,
-    BlinnPhong,
-    CookTorrance,
-}
-
-#[derive(Deserialize, Clone, Copy)]
-#[serde(rename_all = "snake_case")]
-enum DistributionName {
-    Beckmann,
-    Gaussian,
-}
-
-#[derive(Deserialize, Clone, Copy)]
-#[serde(rename_all = "snake_case")]
-enum FresnelName {
-    Schlick,
-    Full,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct MaterialSection {
-    #[serde(default = "default_model")]
-    model: ModelName,
-    #[serde(default = "default_diffuse")]
-    diffuse: [f32; 3],
-    #[serde(default)]
-    specular: Option<[f32; 3]>,
-    #[serde(default = "default_shininess")]
-    shininess: f32,
-    #[serde(default = "default_roughness")]
-    roughness: f32,
-    #[serde(default = "default_distribution")]
-    distribution: DistributionName,
-    #[serde(default = "default_fresnel")]
-    fresnel: FresnelName,
-    #[serde(default)]
-    mirror: [f32; 3],
-    #[serde(default)]
-    transmission: [f32; 3],
-    #[serde(default = "default_ior")]
-    ior: f32,
-    #[serde(default = "default_opacity")]
-    opacity: f32,
-    texture: Option<Spanned<TextureSection>>,
-    bind: Option<BindSection>,
-    /// Multiplies the bump height (Watt §8.4); see `texturing::bump`.
-    bump_scale: Option<Spanned<f32>>,
-    /// "fd" (finite differences, default) or "ad" (the texture's gradient).
-    bump_method: Option<Spanned<String>>,
-    /// "object" (default) or "world": the space the texture sees P, N and
-    /// the footprint in (`texturing::space`).
-    space: Option<Spanned<String>>,
-    /// Scale, rotate and translate from that space into texture space, as
-    /// an object's transform takes them.
-    texture_transform: Option<Spanned<TransformSection>>,
-}
-
-/// A transform as an object takes it: scale, then rotate (degrees about x,
-/// then y, then z), then translate. Objects carry these keys inline; a
-/// material's `texture_transform` is this table.
-#[derive(Deserialize, Default)]
-#[serde(deny_unknown_fields)]
-struct TransformSection {
-    #[serde(default)]
-    translate: [f32; 3],
-    #[serde(default)]
-    rotate: [f32; 3],
-    #[serde(default)]
-    scale: Option<ScaleSection>,
-}
-
-impl TransformSection {
-    /// `translate · rotate · scale`, or the scale when it is zero or not
-    /// finite (the caller words the error).
-    fn to_affine(&self) -> Result<Affine3A, Vec3> {
-        let scale = match self.scale {
-            None => Vec3::ONE,
-            Some(ScaleSection::Uniform(factor)) => Vec3::splat(factor),
-            Some(ScaleSection::PerAxis(factors)) => factors.into(),
-        };
-        if scale.cmpeq(Vec3::ZERO).any() || !scale.is_finite() {
-            return Err(scale);
-        }
-        let [rx, ry, rz] = self.rotate.map(f32::to_radians);
-        let affine = Affine3A::from_scale_rotation_translation(
-            scale,
-            Quat::from_euler(EulerRot::ZYX, rz, ry, rx),
-            self.translate.into(),
-        );
-        if affine.is_finite() {
-            Ok(affine)
-        } else {
-            Err(scale)
-        }
-    }
-}
-
-fn default_model() -> ModelName {
-    ModelName::Phong
-}
-fn default_diffuse() -> [f32; 3] {
-    [0.8, 0.8, 0.8]
-}
-fn default_shininess() -> f32 {
-    32.0
-}
-fn default_roughness() -> f32 {
-    0.3
-}
-fn default_distribution() -> DistributionName {
-    DistributionName::Beckmann
-}
-fn default_fresnel() -> FresnelName {
-    FresnelName::Full
-}
-fn default_ior() -> f32 {
-    1.5
-}
-fn default_opacity() -> f32 {
-    1.0
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct TextureSection {
-    /// A `.texl` file, relative to the scene file.
-    file: Option<Spanned<String>>,
-    /// The texture inside `file`.
-    name: Option<String>,
-    /// A built-in texture: "constant" or "checker".
-    native: Option<Spanned<String>>,
-    #[serde(default)]
-    parameters: BTreeMap<String, Spanned<ParameterSection>>,
-    /// An image file (PNG / JPEG / EXR), relative to the scene file; see
-    /// `texturing::image` for the keys below.
-    image: Option<Spanned<String>>,
-    filter: Option<Spanned<String>>,
-    wrap: Option<Spanned<WrapSection>>,
-    mapping: Option<Spanned<MappingSection>>,
-    colour_space: Option<Spanned<String>>,
-    uv_scale: Option<Spanned<[f32; 2]>>,
-}
-
-#[derive(Deserialize, Clone)]
-#[serde(untagged)]
-enum ParameterSection {
-    Bool(bool),
-    Integer(i64),
-    Float(f64),
-    Vector(Vec<f64>),
-    Text(String),
-}
-
-#[derive(Deserialize, Default)]
-#[serde(deny_unknown_fields)]
-struct BindSection {
-    diffuse: Option<Spanned<String>>,
-    specular: Option<Spanned<String>>,
-    roughness: Option<Spanned<String>>,
-    opacity: Option<Spanned<String>>,
-    bump: Option<Spanned<String>>,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct ObjectSection {
-    shape: ShapeSection,
-    material: Spanned<String>,
-    #[serde(default)]
-    translate: [f32; 3],
-    /// Rotation in degrees about x, then y, then z.
-    #[serde(default)]
-    rotate: [f32; 3],
-    #[serde(default)]
-    scale: Option<ScaleSection>,
-}
-
-#[derive(Deserialize, Clone, Copy)]
-#[serde(untagged)]
-enum ScaleSection {
-    Uniform(f32),
-    PerAxis([f32; 3]),
-}
-
-/// A shape, flat for exact error positions like [`LightSection`].
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct ShapeSection {
-    #[serde(rename = "type")]
-    kind: Spanned<ShapeKind>,
-    radius: Option<Spanned<f32>>,
-    height: Option<Spanned<f32>>,
-    size: Option<Spanned<[f32; 3]>>,
-    capped: Option<Spanned<bool>>,
-    /// An OBJ file for `type = "mesh"`, relative to the scene file.
-    file: Option<Spanned<String>>,
-    /// Steps around the axis for `type = "vase"`.
-    segments: Option<Spanned<u32>>,
-    /// Subdivisions per Bézier patch side for `type = "teapot"`.
-    subdivisions: Option<Spanned<u32>>,
-}
-
-#[derive(Deserialize, Clone, Copy, Debug)]
-#[serde(rename_all = "snake_case")]
-enum ShapeKind {
-    Sphere,
-    Plane,
-    Disc,
-    Box,
-    Cylinder,
-    Mesh,
-    Vase,
-    Teapot,
-}
-
-/// Reads and builds a scene file. Texture files are resolved relative to
-/// the scene file and handed to `factory`.
-pub fn load_scene(path: &Path, factory: &dyn TextureFactory) -> Result<Scene, SceneError> {
-    let text = std::fs::read_to_string(path).map_err(|error| SceneError {
-        path: path.into(),
-        line: 0,
-        column: 0,
-        message: format!("cannot read scene file: {error}"),
-    })?;
-    parse_scene(&text, path, factory)
-}
-
-/// Builds a scene from TOML text; `path` names it in errors and anchors
-/// relative paths.
-pub fn parse_scene(
-    text: &str,
-    path: &Path,
-    factory: &dyn TextureFactory,
-) -> Result<Scene, SceneError> {
-    let base_directory = path.parent().unwrap_or(Path::new("")).to_path_buf();
-    let error_at = |span: Option<Range<usize>>, message: String| {
-        let (line, column) = span.map_or((0, 0), |span| line_and_column(text, span.start));
-        SceneError {
-            path: path.into(),
-            line,
-            column,
-            message,
-        }
-    };
-    let section: SceneSection = toml::from_str(text)
-        .map_err(|error| error_at(error.span(), error.message().trim().to_string()))?;
-
+/// The `[render]` table over the defaults, the size and sample count
+/// checked against the film's limits.
+pub(super) fn build_settings(
+    render: &RenderSection,
+    error_at: &ErrorAt<'_>,
+) -> Result<RenderSettings, SceneError> {
     let mut settings = RenderSettings::default();
-    let render = &section.render;
     if let Some(size) = &render.size {
         let [width, height] = *size.get_ref();
-        if let Err(error) = super::film::validate_image_settings(width, height, 1) {
+        if let Err(error) = validate_image_settings(width, height, 1) {
             return Err(error_at(Some(size.span()), format!("render.size: {error}")));
         }
         settings.width = width;
         settings.height = height;
     }
     if let Some(spp) = &render.spp {
-        if let Err(error) = super::film::validate_image_settings(1, 1, *spp.get_ref()) {
+        if let Err(error) = validate_image_settings(1, 1, *spp.get_ref()) {
             return Err(error_at(Some(spp.span()), format!("render.spp: {error}")));
         }
         settings.samples_per_pixel = *spp.get_ref();
@@ -449,8 +74,14 @@ pub fn parse_scene(
     if let Some(seed) = render.seed {
         settings.seed = seed;
     }
+    Ok(settings)
+}
 
-    let camera_section = &section.camera;
+/// The `[camera]` table: a pinhole camera with a field of view in (0°, 180°).
+pub(super) fn build_camera(
+    camera_section: &CameraSection,
+    error_at: &ErrorAt<'_>,
+) -> Result<CameraDesc, SceneError> {
     if let Some(aperture) = camera_section
         .aperture
         .as_ref()
@@ -468,87 +99,57 @@ pub fn parse_scene(
             format!("camera.fov: {fov} degrees is not in (0, 180)"),
         ));
     }
-    let camera = CameraDesc {
+    Ok(CameraDesc {
         look_from: camera_section.look_from.into(),
         look_at: camera_section.look_at.into(),
         up: camera_section.up.into(),
         vertical_fov_degrees: fov,
-    };
-
-    let lights = section
-        .lights
-        .iter()
-        .map(|light| build_light(light, &error_at))
-        .collect::<Result<Vec<_>, _>>()?;
-
-    let mut materials = Vec::new();
-    let mut material_indices = BTreeMap::new();
-    for (name, material_section) in &section.materials {
-        let material = build_material(name, material_section, &base_directory, factory, &error_at)?;
-        material_indices.insert(name.clone(), materials.len());
-        materials.push(material);
-    }
-
-    let mut objects = Vec::new();
-    for object_section in &section.objects {
-        let material_name = object_section.material.get_ref();
-        let Some(&material_index) = material_indices.get(material_name) else {
-            let known: Vec<&str> = material_indices.keys().map(String::as_str).collect();
-            return Err(error_at(
-                Some(object_section.material.span()),
-                format!(
-                    "unknown material `{material_name}` (the scene defines: {})",
-                    if known.is_empty() {
-                        "none".into()
-                    } else {
-                        known.join(", ")
-                    }
-                ),
-            ));
-        };
-        let (shape, object_from_shape) =
-            build_shape(&object_section.shape, &base_directory, &error_at)?;
-        let world_from_object = TransformSection {
-            translate: object_section.translate,
-            rotate: object_section.rotate,
-            scale: object_section.scale,
-        }
-        .to_affine()
-        .map_err(|scale| {
-            error_at(
-                Some(object_section.material.span()),
-                format!(
-                    "object with material `{material_name}`: scale {scale} must be finite and non-zero"
-                ),
-            )
-        })?;
-        let mut object =
-            SceneObject::new(shape, material_index, world_from_object * object_from_shape);
-        if let Shape::Mesh(mesh_shape) = &object.shape {
-            object.centroid_object = mesh_shape.mesh.centroid().into();
-        }
-        objects.push(object);
-    }
-
-    // Texture spaces need the objects' final transforms (world space).
-    bind_texture_spaces(&mut materials, &objects);
-
-    let environment = match &section.environment {
-        None => None,
-        Some(environment) => Some(Arc::new(
-            SceneEnvironment::create(environment, &base_directory)
-                .map_err(|error| error_at(error.span, error.message))?,
-        )),
-    };
-
-    Ok(Scene {
-        camera,
-        lights,
-        materials,
-        objects,
-        settings,
-        environment,
     })
+}
+
+/// One `[[objects]]` entry: its shape placed by its transform, and the
+/// index of the material it names.
+pub(super) fn build_object(
+    object_section: &ObjectSection,
+    material_indices: &BTreeMap<String, usize>,
+    base_directory: &Path,
+    error_at: &ErrorAt<'_>,
+) -> Result<SceneObject, SceneError> {
+    let material_name = object_section.material.get_ref();
+    let Some(&material_index) = material_indices.get(material_name) else {
+        let known: Vec<&str> = material_indices.keys().map(String::as_str).collect();
+        return Err(error_at(
+            Some(object_section.material.span()),
+            format!(
+                "unknown material `{material_name}` (the scene defines: {})",
+                if known.is_empty() {
+                    "none".into()
+                } else {
+                    known.join(", ")
+                }
+            ),
+        ));
+    };
+    let (shape, object_from_shape) = build_shape(&object_section.shape, base_directory, error_at)?;
+    let world_from_object = TransformSection {
+        translate: object_section.translate,
+        rotate: object_section.rotate,
+        scale: object_section.scale,
+    }
+    .to_affine()
+    .map_err(|scale| {
+        error_at(
+            Some(object_section.material.span()),
+            format!(
+                "object with material `{material_name}`: scale {scale} must be finite and non-zero"
+            ),
+        )
+    })?;
+    let mut object = SceneObject::new(shape, material_index, world_from_object * object_from_shape);
+    if let Shape::Mesh(mesh_shape) = &object.shape {
+        object.centroid_object = mesh_shape.mesh.centroid().into();
+    }
+    Ok(object)
 }
 
 /// Present optional keys, by name, with their spans.
@@ -562,7 +163,7 @@ fn check_keys(
     present: &KeySpans,
     allowed: &[&str],
     required: &[&str],
-    error_at: &dyn Fn(Option<Range<usize>>, String) -> SceneError,
+    error_at: &ErrorAt<'_>,
 ) -> Result<(), SceneError> {
     for (key, span) in present {
         if !allowed.contains(key) {
@@ -593,7 +194,7 @@ fn check_keys(
 fn positive(
     value: &Option<Spanned<f32>>,
     key: &str,
-    error_at: &dyn Fn(Option<Range<usize>>, String) -> SceneError,
+    error_at: &ErrorAt<'_>,
 ) -> Result<f32, SceneError> {
     let value = value.as_ref().expect("checked by check_keys");
     let number = *value.get_ref();
@@ -607,9 +208,9 @@ fn positive(
     }
 }
 
-fn build_light(
+pub(super) fn build_light(
     section: &LightSection,
-    error_at: &dyn Fn(Option<Range<usize>>, String) -> SceneError,
+    error_at: &ErrorAt<'_>,
 ) -> Result<Light, SceneError> {
     let mut present: KeySpans = Vec::new();
     let mut note = |key: &'static str, span: Option<Range<usize>>| {
@@ -685,10 +286,10 @@ fn build_light(
 /// The shape, and the fixed transform from its own space to the object's:
 /// the mesh module's generated vase and teapot are z-up, the scene is
 /// y-up, so they are turned by −90° about x; OBJ files are taken as y-up.
-fn build_shape(
+pub(super) fn build_shape(
     section: &ShapeSection,
     base_directory: &Path,
-    error_at: &dyn Fn(Option<Range<usize>>, String) -> SceneError,
+    error_at: &ErrorAt<'_>,
 ) -> Result<(Shape, Affine3A), SceneError> {
     let mut present: KeySpans = Vec::new();
     let mut note = |key: &'static str, span: Option<Range<usize>>| {
@@ -795,12 +396,12 @@ fn build_shape(
     Ok((shape, Affine3A::IDENTITY))
 }
 
-fn build_material(
+pub(super) fn build_material(
     name: &str,
     spanned_section: &Spanned<MaterialSection>,
     base_directory: &Path,
     factory: &dyn TextureFactory,
-    error_at: &dyn Fn(Option<Range<usize>>, String) -> SceneError,
+    error_at: &ErrorAt<'_>,
 ) -> Result<Material, SceneError> {
     let section = spanned_section.get_ref();
     let model = match section.model {
@@ -919,7 +520,7 @@ fn build_material(
 fn build_texture_space_settings(
     spanned_section: &Spanned<MaterialSection>,
     has_texture: bool,
-    error_at: &dyn Fn(Option<Range<usize>>, String) -> SceneError,
+    error_at: &ErrorAt<'_>,
 ) -> Result<TextureSpaceSettings, SceneError> {
     let section = spanned_section.get_ref();
     let mut settings = TextureSpaceSettings::default();
@@ -959,7 +560,7 @@ fn build_texture_space_settings(
 
 fn build_bump_settings(
     section: &MaterialSection,
-    error_at: &dyn Fn(Option<Range<usize>>, String) -> SceneError,
+    error_at: &ErrorAt<'_>,
 ) -> Result<BumpSettings, SceneError> {
     let mut settings = BumpSettings::default();
     if let Some(scale) = &section.bump_scale {
@@ -991,7 +592,7 @@ fn build_texture(
     spanned_section: &Spanned<TextureSection>,
     base_directory: &Path,
     factory: &dyn TextureFactory,
-    error_at: &dyn Fn(Option<Range<usize>>, String) -> SceneError,
+    error_at: &ErrorAt<'_>,
 ) -> Result<Arc<dyn SurfaceTexture>, SceneError> {
     let section = spanned_section.get_ref();
     let mut parameters = BTreeMap::new();
@@ -1106,7 +707,7 @@ fn build_texture(
 /// space in a [`TextureSpace`], using the objects' transforms for world
 /// space. Call it once, after the objects are final (the scene loader
 /// does); calling it again would apply the transform twice.
-pub fn bind_texture_spaces(materials: &mut [Material], objects: &[SceneObject]) {
+pub(super) fn bind_texture_spaces(materials: &mut [Material], objects: &[SceneObject]) {
     for material in materials {
         if material.texture_space.is_plain_object_space() {
             continue;
@@ -1118,99 +719,5 @@ pub fn bind_texture_spaces(materials: &mut [Material], objects: &[SceneObject]) 
                 objects,
             )));
         }
-    }
-}
-
-/// 1-based line and column (in characters) of a byte offset.
-fn line_and_column(text: &str, offset: usize) -> (usize, usize) {
-    let offset = offset.min(text.len());
-    let before = &text[..offset];
-    let line = before.matches('\n').count() + 1;
-    let line_start = before.rfind('\n').map_or(0, |index| index + 1);
-    (line, before[line_start..].chars().count() + 1)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::render::texturing::factory::NoTextureFactory;
-
-    const MINIMAL: &str = r#"
-[camera]
-look_from = [0, 1, 5]
-look_at = [0, 1, 0]
-fov = 40
-
-[materials.grey]
-diffuse = [0.5, 0.5, 0.5]
-
-[[objects]]
-shape = { type = "sphere", radius = 1 }
-material = "grey"
-"#;
-
-    fn parse(text: &str) -> Result<Scene, SceneError> {
-        parse_scene(text, Path::new("dir/test.toml"), &NoTextureFactory)
-    }
-
-    #[test]
-    fn minimal_scene_parses() {
-        let scene = parse(MINIMAL).unwrap();
-        assert_eq!(scene.objects.len(), 1);
-        assert_eq!(scene.materials[0].coefficients.diffuse, Vec3::splat(0.5));
-    }
-
-    #[test]
-    fn unknown_key_in_shape_is_named_with_position() {
-        let text = MINIMAL.replace("radius = 1 }", "radius = 1, radus = 2 }");
-        let error = parse(&text).unwrap_err();
-        assert!(error.message.contains("radus"), "{error}");
-        assert_eq!((error.line, error.column), (11, 40), "{error}");
-    }
-
-    #[test]
-    fn key_of_another_shape_is_named() {
-        let text = MINIMAL.replace("radius = 1 }", "radius = 1, height = 2 }");
-        let error = parse(&text).unwrap_err();
-        assert!(
-            error
-                .message
-                .contains("`height` does not apply to a sphere"),
-            "{error}"
-        );
-        assert_eq!((error.line, error.column), (11, 49), "{error}");
-        let text = MINIMAL.replace("radius = 1 }", "radius = -1 }");
-        let error = parse(&text).unwrap_err();
-        assert!(error.message.contains("positive"), "{error}");
-        let text = MINIMAL.replace(
-            "type = \"sphere\", radius = 1",
-            "type = \"cylinder\", radius = 1",
-        );
-        let error = parse(&text).unwrap_err();
-        assert!(error.message.contains("needs `height`"), "{error}");
-    }
-
-    #[test]
-    fn unknown_top_level_key_is_an_error() {
-        let error = parse(&format!("{MINIMAL}\n[extra]\nx = 1\n")).unwrap_err();
-        assert!(error.message.contains("extra"), "{error}");
-        assert!(error.line > 0);
-    }
-
-    #[test]
-    fn unknown_material_names_the_known_ones() {
-        let text = MINIMAL.replace("material = \"grey\"", "material = \"gray\"");
-        let error = parse(&text).unwrap_err();
-        assert!(
-            error.message.contains("gray") && error.message.contains("grey"),
-            "{error}"
-        );
-        assert_eq!((error.line, error.column), (12, 12), "{error}");
-    }
-
-    #[test]
-    fn line_and_column_count_characters() {
-        assert_eq!(line_and_column("ab\ncé\nx", 6), (2, 3));
-        assert_eq!(line_and_column("abc", 0), (1, 1));
     }
 }

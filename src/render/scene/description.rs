@@ -1,0 +1,55 @@
+//! The scene as the integrators use it: camera, lights, materials (with
+//! their bound textures), objects, render settings and environment. Built
+//! by the TOML loader (`scene::file`) or in code (`scene::default_scene`).
+
+use super::material::Material;
+use crate::render::film::Filter;
+use crate::render::geometry::camera::CameraDesc;
+use crate::render::geometry::light::Light;
+use crate::render::geometry::shape::SceneObject;
+use crate::render::texturing::environment::SceneEnvironment;
+use glam::Vec3;
+use std::sync::Arc;
+
+/// Scene-level render settings; the CLI may override any of them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RenderSettings {
+    pub width: u32,
+    pub height: u32,
+    pub samples_per_pixel: u32,
+    /// Whitted recursion limit: rays beyond this many bounces are not traced.
+    pub max_depth: u32,
+    pub filter: Filter,
+    pub background: Vec3,
+    /// Ambient light intensity (Watt's I_a); multiplied by the diffuse colour.
+    pub ambient: Vec3,
+    pub time: f32,
+    pub seed: u64,
+}
+
+impl Default for RenderSettings {
+    fn default() -> Self {
+        Self {
+            width: 512,
+            height: 512,
+            samples_per_pixel: 4,
+            max_depth: 5,
+            filter: Filter::Tent,
+            background: Vec3::new(0.05, 0.06, 0.08),
+            ambient: Vec3::splat(0.05),
+            time: 0.0,
+            seed: 0,
+        }
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct Scene {
+    pub camera: CameraDesc,
+    pub lights: Vec<Light>,
+    pub materials: Vec<Material>,
+    pub objects: Vec<SceneObject>,
+    pub settings: RenderSettings,
+    /// What escaped rays see instead of `settings.background` (Watt §8.6).
+    pub environment: Option<Arc<SceneEnvironment>>,
+}
