@@ -225,7 +225,8 @@ pub fn run(args: AnimateArgs) -> ExitCode {
         threads: args.threads,
         ..RenderOptions::default()
     };
-    let (_, height, _) = match texl::render::trace::resolve_settings(&scene, &options) {
+    let (_, height, _) = match texl::render::integrate::options::resolve_settings(&scene, &options)
+    {
         Ok(resolved) => resolved,
         Err(error) => {
             eprintln!("error: {error}");

@@ -144,13 +144,14 @@ pub fn run(args: RenderArgs) -> ExitCode {
         threads: args.threads,
         ..RenderOptions::default()
     };
-    let (width, height, spp) = match texl::render::trace::resolve_settings(&scene, &options) {
-        Ok(settings) => settings,
-        Err(error) => {
-            eprintln!("error: {error}");
-            return ExitCode::from(1);
-        }
-    };
+    let (width, height, spp) =
+        match texl::render::integrate::options::resolve_settings(&scene, &options) {
+            Ok(settings) => settings,
+            Err(error) => {
+                eprintln!("error: {error}");
+                return ExitCode::from(1);
+            }
+        };
     let progress_bar = if std::io::stderr().is_terminal() {
         let bar = indicatif::ProgressBar::new(height as u64);
         bar.set_style(

@@ -8,23 +8,23 @@
 pub mod animate;
 pub mod film;
 pub mod geometry;
+pub mod integrate;
 pub mod metrics;
 pub mod quality;
-pub mod raster;
 pub mod reflection;
 pub mod scene;
 pub mod shading;
 pub mod slice;
 pub mod stats;
 pub mod texturing;
-pub mod trace;
 pub mod tradeoff;
 
 pub use film::{Filter, Image, write_image};
+pub use integrate::options::{RenderError, RenderMode, RenderOptions, RenderOutput, RenderStats};
+pub use integrate::render_scene;
 pub use scene::description::{RenderSettings, Scene};
 pub use scene::file::error::SceneError;
 pub use scene::file::{load_scene, parse_scene};
 pub use scene::material::{Material, MaterialBindings};
 pub use shading::{OutputDesc, OutputKind, ShadingBatch, SurfaceTexture, TextureOutputs};
 pub use texturing::factory::{NoTextureFactory, ParameterValue, TextureFactory, TextureRequest};
-pub use trace::{RenderError, RenderMode, RenderOptions, RenderOutput, RenderStats, render_scene};

@@ -12,10 +12,10 @@
 //! NaN / ∞ samples the film replaced.
 
 use super::geometry::shape::Shape;
+use super::integrate::options::{RenderStats, ShadowMapStats};
 use super::scene::description::Scene;
 use super::shading::TextureStats;
 use super::texturing::bump::{BumpMethod, BumpStats};
-use super::trace::RenderStats;
 
 /// One material of the scene.
 #[derive(Clone, Debug, PartialEq)]
@@ -50,20 +50,6 @@ pub struct MeshStats {
     pub triangles: usize,
     /// Objects with an analytic shape (no BVH, no tessellation in trace mode).
     pub analytic_objects: usize,
-}
-
-/// Shadow Z-buffers of a raster render (a trace render uses shadow rays and
-/// builds none).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct ShadowMapStats {
-    /// Lights whose shadow map was rendered.
-    pub built: u32,
-    /// Lights whose shadow map was skipped because nothing in the scene can
-    /// shadow what the light shines on (`raster::shadow_map_needed`).
-    pub skipped: u32,
-    /// Depth maps rendered over the built lights (6 per cube map, 1 per
-    /// orthographic map).
-    pub depth_maps: u32,
 }
 
 /// Everything `--stats` prints, gathered after a render.

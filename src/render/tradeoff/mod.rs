@@ -26,6 +26,8 @@ pub use super::texturing::texl::{Precision, TextureQuality};
 pub use report::{WriteReportError, write_report};
 
 use super::film::Image;
+use super::integrate::options::{RenderError, RenderMode, RenderOptions};
+use super::integrate::render_scene;
 use super::metrics::{ImageError, MetricsError, compare_images};
 use super::quality::{default_scene_with_quality, load_scene_with_quality};
 use super::scene::default_scene::DefaultObject;
@@ -34,7 +36,6 @@ use super::scene::file::error::SceneError;
 use super::shading::SurfaceTexture;
 use super::texturing::bump::BumpMethod;
 use super::texturing::factory::{TextureFactory, TextureRequest};
-use super::trace::{RenderError, RenderMode, RenderOptions, render_scene};
 use crate::ir::intrinsic::Intrinsic;
 use crate::noise::NoiseBasis;
 use std::collections::BTreeMap;
@@ -731,7 +732,7 @@ pub fn run_tradeoff(
 
     // Which knobs apply is known from one load of the scene.
     let (probe_scene, features) = load_scene_for_setup(&options.source, &baseline_setup)?;
-    let (width, height, _) = super::trace::resolve_settings(
+    let (width, height, _) = super::integrate::options::resolve_settings(
         &probe_scene,
         &RenderOptions {
             width: options.size.map(|(width, _)| width),

@@ -15,9 +15,9 @@ use super::figures;
 use super::{KnobOutcome, MeasuredRender, Precision, RenderSetup, TradeoffRun};
 use crate::noise::NoiseBasis;
 use crate::render::film::write_image;
+use crate::render::integrate::options::RenderMode;
 use crate::render::metrics::format_psnr;
 use crate::render::texturing::bump::BumpMethod;
-use crate::render::trace::RenderMode;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 

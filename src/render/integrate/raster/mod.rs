@@ -58,17 +58,20 @@
 //! opacity (a partly opaque surface is shaded as the tracer shades its
 //! first hit, and nothing behind it is seen).
 
-use super::film::{Image, SampleRng};
-use super::geometry::light::LightSample;
-use super::scene::description::Scene;
-use super::shading::{SHADING_BATCH_SIZE, ShadingBatch, ShadingSample, TextureOutputs};
-use super::stats::ShadowMapStats;
-use super::texturing::bump::BumpScratch;
-use super::trace::{
-    BAND_ROWS, BandResult, CameraSample, FootprintSource, RenderStats, TraceContext,
-    band_camera_samples, direct_lighting, evaluate_material_texture, modulated_inputs,
-    resolve_film, shading_sample_from_surface, splat_band, texture_outputs_per_material,
+use super::band::{
+    BAND_ROWS, BandResult, CameraSample, band_camera_samples, resolve_film, splat_band,
 };
+use super::options::{RenderStats, ShadowMapStats};
+use super::shade::{
+    FootprintSource, RenderContext, bump_material_batch, direct_lighting,
+    evaluate_material_texture, modulated_inputs, shading_sample_from_surface,
+    texture_outputs_per_material,
+};
+use crate::render::film::{Image, SampleRng};
+use crate::render::geometry::light::LightSample;
+use crate::render::scene::description::Scene;
+use crate::render::shading::{SHADING_BATCH_SIZE, ShadingBatch, ShadingSample, TextureOutputs};
+use crate::render::texturing::bump::BumpScratch;
 use glam::{Vec2, Vec3, Vec3A};
 
 mod shadow_map;
@@ -77,19 +80,14 @@ mod tessellate;
 mod view;
 
 use shadow_map::{BlockerCache, ShadowMap};
-pub(crate) use shadow_needed::shadow_map_needed;
+use shadow_needed::shadow_map_needed;
 use tessellate::RasterMesh;
 use view::{CameraTriangle, PixelCoverage, View, camera_triangles, weights_inside};
-
-/// Side of every shadow Z-buffer (each cube face, and the orthographic map).
-/// 1024² keeps a 512-pixel image's shadow edges to about a pixel for the
-/// default scene's key light, at 4 MB a face.
-pub const SHADOW_MAP_RESOLUTION: u32 = 1024;
 
 /// Renders the image with the rasterizer; called by `render_scene` inside
 /// its thread pool.
 pub(crate) fn render_raster(
-    context: &TraceContext,
+    context: &RenderContext,
     progress: Option<&(dyn Fn(u32) + Send + Sync)>,
 ) -> (Image, RenderStats) {
     use rayon::prelude::*;
@@ -177,7 +175,7 @@ pub(crate) fn render_raster(
 }
 
 struct RasterScene<'a, 'b> {
-    context: &'a TraceContext<'b>,
+    context: &'a RenderContext<'b>,
     camera_view: View,
     meshes: Vec<RasterMesh>,
     shadow_maps: Vec<ShadowMap>,
@@ -304,7 +302,7 @@ impl RasterScene<'_, '_> {
                 );
                 // Bump (Watt §8.4): the tracer's bump stage, so both
                 // integrators shade the same perturbed normals.
-                let shading_normals = if super::trace::bump_material_batch(
+                let shading_normals = if bump_material_batch(
                     &scene.objects,
                     material,
                     batch,

@@ -1,8 +1,8 @@
 //! Tessellation: every object as triangles in its own object space.
 
-use super::super::geometry::camera::CameraDesc;
-use super::super::geometry::mesh::{MeshHit, TriangleMesh};
-use super::super::geometry::shape::{LocalSurface, SceneObject, Shape, ShapePart};
+use crate::render::geometry::camera::CameraDesc;
+use crate::render::geometry::mesh::{MeshHit, TriangleMesh};
+use crate::render::geometry::shape::{LocalSurface, SceneObject, Shape, ShapePart};
 use glam::{Vec2, Vec3, Vec3A};
 use std::f32::consts::PI;
 

@@ -1,12 +1,16 @@
 //! Shadow Z-buffers and their percentage-closer filtered lookups.
 
-use super::super::film::SampleRng;
-use super::super::geometry::light::{Light, orthonormal_basis};
-use super::super::geometry::shape::SceneObject;
-use super::SHADOW_MAP_RESOLUTION;
 use super::tessellate::RasterMesh;
 use super::view::{View, floor_exact, for_each_screen_triangle};
+use crate::render::film::SampleRng;
+use crate::render::geometry::light::{Light, orthonormal_basis};
+use crate::render::geometry::shape::SceneObject;
 use glam::{Vec2, Vec3A};
+
+/// Side of every shadow Z-buffer (each cube face, and the orthographic map).
+/// 1024² keeps a 512-pixel image's shadow edges to about a pixel for the
+/// default scene's key light, at 4 MB a face.
+const SHADOW_MAP_RESOLUTION: u32 = 1024;
 
 /// The shadow maps' near distance from the light (scene units).
 pub(super) const SHADOW_NEAR: f32 = 1e-2;

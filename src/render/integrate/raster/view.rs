@@ -1,7 +1,7 @@
 //! Projection, clipping and triangle setup.
 
-use super::super::geometry::camera::CameraDesc;
 use super::tessellate::RasterMesh;
+use crate::render::geometry::camera::CameraDesc;
 use glam::{Vec2, Vec3, Vec3A, Vec4};
 
 /// The camera's near clipping distance, in scene units. 1/w depth keeps its

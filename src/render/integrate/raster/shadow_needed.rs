@@ -1,8 +1,8 @@
 //! Which lights need a shadow Z-buffer.
 
-use super::super::geometry::light::Light;
-use super::super::geometry::shape::{SceneObject, Shape};
-use super::super::scene::description::Scene;
+use crate::render::geometry::light::Light;
+use crate::render::geometry::shape::{SceneObject, Shape};
+use crate::render::scene::description::Scene;
 use glam::Vec3A;
 
 /// Where an object lies in the world, as far as shadows go: a bounding

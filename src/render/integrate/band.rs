@@ -1,0 +1,200 @@
+//! A band of image rows, the unit both integrators render in parallel:
+//! its camera samples ([`band_camera_samples`], pixel-major then
+//! sample-minor, the same positions for both), the splat of their radiance
+//! through the reconstruction filter into accumulators that reach one row
+//! beyond the band ([`splat_band`]), and the sum of the bands in band order
+//! ([`resolve_film`]), so the bytes never depend on the thread count.
+
+use super::options::RenderStats;
+use super::shade::RenderContext;
+use crate::render::film::{Image, stratified_offset};
+use glam::{Vec3, Vec4};
+
+/// Rows per parallel work item. Four rows of 512 pixels at 16 spp is a
+/// 32 k-ray wavefront: big enough for full texture batches per material,
+/// small enough that 2 threads get 128 items to balance.
+pub(crate) const BAND_ROWS: u32 = 4;
+
+/// A camera sample: where it lies on the film and what it has gathered.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct CameraSample {
+    pub film_x: f32,
+    pub film_y: f32,
+    pub radiance: Vec3,
+}
+
+pub(crate) struct BandResult {
+    /// First image row the accumulators cover (may be -radius).
+    first_row: i64,
+    rows: u32,
+    /// Per pixel (Σ w·r, Σ w·g, Σ w·b, Σ w): one SIMD multiply-add per
+    /// target pixel; lane for lane the same f32 operations as separate
+    /// colour and weight sums.
+    weighted_sums: Vec<Vec4>,
+    stats: RenderStats,
+}
+
+/// Fills `samples` with the band's camera samples, pixel-major then
+/// sample-minor (the order both integrators and the splat rely on).
+pub(crate) fn band_camera_samples(
+    context: &RenderContext,
+    first_row: u32,
+    last_row: u32,
+    samples: &mut Vec<CameraSample>,
+) {
+    let width = context.width;
+    let spp = context.samples_per_pixel;
+    samples.clear();
+    samples.reserve(((last_row - first_row) * width * spp) as usize);
+    for pixel_y in first_row..last_row {
+        for pixel_x in 0..width {
+            for sample_in_pixel in 0..spp {
+                let (offset_x, offset_y) =
+                    stratified_offset((context.seed, pixel_x, pixel_y), sample_in_pixel, spp);
+                samples.push(CameraSample {
+                    film_x: pixel_x as f32 + offset_x,
+                    film_y: pixel_y as f32 + offset_y,
+                    radiance: Vec3::ZERO,
+                });
+            }
+        }
+    }
+}
+
+/// `x.floor() as i64` without the libm call for the film's non-negative
+/// coordinates: truncation is the floor there (baseline x86-64 has no
+/// SSE4.1 `roundss`, so `floor` is a function call per sample).
+#[inline]
+fn floor_to_i64(x: f32) -> i64 {
+    if x >= 0.0 { x as i64 } else { x.floor() as i64 }
+}
+
+/// Widest filter footprint, in pixels per axis, `splat_band` handles.
+const MAX_SPLAT_DIAMETER: usize = 7;
+
+pub(crate) fn splat_band(
+    context: &RenderContext,
+    first_row: u32,
+    last_row: u32,
+    samples: &mut [CameraSample],
+    mut stats: RenderStats,
+) -> BandResult {
+    let width = context.width as i64;
+    let radius = context.filter.pixel_radius() as i64;
+    let accumulator_first_row = first_row as i64 - radius;
+    let accumulator_rows = (last_row - first_row) + 2 * radius as u32;
+    let mut weighted_sums = vec![Vec4::ZERO; (accumulator_rows as i64 * width) as usize];
+    let diameter = (2 * radius + 1) as usize;
+    assert!(diameter <= MAX_SPLAT_DIAMETER, "filter radius {radius}");
+    let filter = context.filter;
+    for sample in samples.iter_mut() {
+        // Never let a NaN or ∞ reach the film silently: count, then drop to black.
+        if sample.radiance.is_nan() {
+            stats.nan_samples += 1;
+            sample.radiance = Vec3::ZERO;
+        } else if !sample.radiance.is_finite() {
+            stats.infinite_samples += 1;
+            sample.radiance = Vec3::ZERO;
+        }
+        let radiance_and_one = sample.radiance.extend(1.0);
+        let pixel_x = floor_to_i64(sample.film_x);
+        let pixel_y = floor_to_i64(sample.film_y);
+        // Both filters are separable, w(dx, dy) = w_x(dx) w_y(dy): the
+        // 2r + 1 factors of each axis are computed once per sample and
+        // their products are exactly `Filter::weight`'s, so the film is
+        // the same as with the 2D weight per target pixel. A zero factor
+        // makes the product zero, which the 2D loop skipped too.
+        let mut weights_x = [0.0f32; MAX_SPLAT_DIAMETER];
+        let mut weights_y = [0.0f32; MAX_SPLAT_DIAMETER];
+        for offset in 0..diameter {
+            let delta = offset as i64 - radius;
+            weights_x[offset] =
+                filter.axis_weight(sample.film_x - ((pixel_x + delta) as f32 + 0.5));
+            weights_y[offset] =
+                filter.axis_weight(sample.film_y - ((pixel_y + delta) as f32 + 0.5));
+        }
+        // Columns clipped to the image (rows always fit the accumulator).
+        let first_x = (pixel_x - radius).max(0);
+        let last_x = (pixel_x + radius).min(width - 1);
+        if first_x > last_x {
+            continue;
+        }
+        let columns = (last_x - first_x + 1) as usize;
+        let first_column_offset = (first_x - (pixel_x - radius)) as usize;
+        let weights_x = &weights_x[first_column_offset..first_column_offset + columns];
+        for (row_offset, &weight_y) in weights_y[..diameter].iter().enumerate() {
+            if weight_y <= 0.0 {
+                continue;
+            }
+            let target_y = pixel_y - radius + row_offset as i64;
+            let row_start = ((target_y - accumulator_first_row) * width + first_x) as usize;
+            let sum_row = &mut weighted_sums[row_start..row_start + columns];
+            for (sum, &weight_x) in sum_row.iter_mut().zip(weights_x) {
+                let weight = weight_x * weight_y;
+                if weight <= 0.0 {
+                    continue;
+                }
+                *sum += radiance_and_one * weight;
+            }
+        }
+    }
+    BandResult {
+        first_row: accumulator_first_row,
+        rows: accumulator_rows,
+        weighted_sums,
+        stats,
+    }
+}
+
+/// Sums the bands in band order (fixed, whatever the thread count) and
+/// normalises by the filter weights.
+pub(crate) fn resolve_film(
+    context: &RenderContext,
+    bands: Vec<BandResult>,
+) -> (Image, RenderStats) {
+    let width = context.width as usize;
+    let height = context.height as i64;
+    let mut weighted_sums = vec![Vec4::ZERO; width * context.height as usize];
+    let mut stats = RenderStats::default();
+    for band in bands {
+        for row in 0..band.rows as i64 {
+            let image_row = band.first_row + row;
+            if image_row < 0 || image_row >= height {
+                continue;
+            }
+            let source = row as usize * width;
+            let target = image_row as usize * width;
+            for x in 0..width {
+                weighted_sums[target + x] += band.weighted_sums[source + x];
+            }
+        }
+        stats.camera_samples += band.stats.camera_samples;
+        stats.rays += band.stats.rays;
+        stats.shadow_rays += band.stats.shadow_rays;
+        stats.texture_batches += band.stats.texture_batches;
+        stats.nan_samples += band.stats.nan_samples;
+        stats.infinite_samples += band.stats.infinite_samples;
+        stats.bump.batches += band.stats.bump.batches;
+        stats.bump.extra_evaluations += band.stats.bump.extra_evaluations;
+        stats.bump.ad_fallback_batches += band.stats.bump.ad_fallback_batches;
+    }
+    let pixels = weighted_sums
+        .iter()
+        .map(|&sum| {
+            let weight = sum.w;
+            if weight > 0.0 {
+                sum.truncate() / weight
+            } else {
+                Vec3::ZERO
+            }
+        })
+        .collect();
+    (
+        Image {
+            width: context.width,
+            height: context.height,
+            pixels,
+        },
+        stats,
+    )
+}

@@ -1,0 +1,60 @@
+//! How pixels are computed: [`render_scene`] validates the settings, builds
+//! the [`shade::RenderContext`] and hands it to one of two integrators, the
+//! Whitted ray tracer (`trace`) or the z-buffer rasterizer (`raster`).
+//!
+//! Both share everything but visibility: `options` (what a render is asked
+//! and reports), `shade` (the shading sample of a surface point, texture
+//! evaluation, bump, direct lighting, what escaped rays see) and `band`
+//! (camera samples of a band of rows, the filter splat, the film). Neither
+//! integrator imports the other.
+
+pub mod band;
+pub mod options;
+pub mod raster;
+pub mod shade;
+pub mod trace;
+
+use crate::render::geometry::camera::Camera;
+use crate::render::scene::description::Scene;
+use options::{RenderError, RenderMode, RenderOptions, RenderOutput, resolve_settings};
+use raster::render_raster;
+use shade::RenderContext;
+use std::time::Instant;
+use trace::render_trace;
+
+/// Renders `scene` with `options`: the library entry point behind `texl render`.
+pub fn render_scene(scene: &Scene, options: &RenderOptions) -> Result<RenderOutput, RenderError> {
+    let (width, height, spp) = resolve_settings(scene, options)?;
+    let start = Instant::now();
+    let pool = {
+        let mut builder = rayon::ThreadPoolBuilder::new();
+        if let Some(threads) = options.threads {
+            builder = builder.num_threads(threads.max(1));
+        }
+        builder
+            .build()
+            .map_err(|error| RenderError::ThreadPool(error.to_string()))?
+    };
+    let context = RenderContext {
+        scene,
+        camera: Camera::new(&scene.camera, width, height),
+        width,
+        height,
+        samples_per_pixel: spp,
+        differential_scale: 1.0 / (spp as f32).sqrt(),
+        filter: scene.settings.filter,
+        seed: scene.settings.seed,
+        max_depth: options.max_depth.unwrap_or(scene.settings.max_depth),
+        time: options.time.unwrap_or(scene.settings.time),
+        build_every_shadow_map: options.build_every_shadow_map,
+    };
+    let (image, mut stats) = match options.mode {
+        RenderMode::Trace => pool.install(|| render_trace(&context, options.progress.as_deref())),
+        RenderMode::Raster => pool.install(|| render_raster(&context, options.progress.as_deref())),
+    };
+    stats.width = width;
+    stats.height = height;
+    stats.samples_per_pixel = spp;
+    stats.elapsed = start.elapsed();
+    Ok(RenderOutput { image, stats })
+}

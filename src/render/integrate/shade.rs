@@ -1,0 +1,354 @@
+//! The shading core both integrators share, so that a surface point looks
+//! the same whichever one found it: [`RenderContext`] (everything fixed for
+//! one render), [`shading_sample_from_surface`] (P, N, I, uv, dP/du, dP/dv
+//! and the footprint of a surface point), texture evaluation per material
+//! batch, the bump stage, texture modulation of the material inputs,
+//! [`direct_lighting`] (with the integrator's own light visibility), and
+//! what an escaped ray sees.
+
+use super::options::RenderStats;
+use crate::render::film::{Filter, SampleRng};
+use crate::render::geometry::camera::{Camera, RayDifferential};
+use crate::render::geometry::light::{Light, LightSample};
+use crate::render::geometry::shape::{LocalSurface, Ray, SceneObject};
+use crate::render::reflection::SurfaceCoefficients;
+use crate::render::scene::description::Scene;
+use crate::render::scene::material::Material;
+use crate::render::shading::{
+    SHADING_BATCH_SIZE, ShadingBatch, ShadingSample, TextureOutputs, footprint_of_differentials,
+};
+use crate::render::texturing::bump::{BumpScratch, BumpStats, bump_batch_normals};
+use crate::render::texturing::environment::differential_cone;
+use glam::{Vec2, Vec3, Vec3A};
+
+/// Everything fixed for one render.
+pub(crate) struct RenderContext<'a> {
+    pub scene: &'a Scene,
+    pub camera: Camera,
+    pub width: u32,
+    pub height: u32,
+    pub samples_per_pixel: u32,
+    pub differential_scale: f32,
+    pub filter: Filter,
+    pub seed: u64,
+    pub max_depth: u32,
+    pub time: f32,
+    /// See [`RenderOptions::build_every_shadow_map`].
+    pub build_every_shadow_map: bool,
+}
+
+/// Where a shading sample's footprint comes from.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum FootprintSource<'a> {
+    /// The tracer: differential rays meet the tangent plane at P
+    /// (pbrt-v3 §10.1.1).
+    RayDifferential(&'a RayDifferential),
+    /// The rasterizer: differences across a 2×2 pixel quad, already scaled
+    /// to one sample spacing. P in object space, uv as the surface maps it.
+    ScreenDerivatives {
+        dpdx_object: Vec3A,
+        dpdy_object: Vec3A,
+        duvdx: Vec2,
+        duvdy: Vec2,
+    },
+    /// No footprint (zero filter width).
+    Unknown,
+}
+
+/// A shading sample and what the tracer's secondary rays also need of its
+/// frame.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct SurfaceSample {
+    pub sample: ShadingSample,
+    /// World-space change of P to the neighbouring sample in x and y.
+    pub dpdx: Vec3A,
+    pub dpdy: Vec3A,
+    /// True when the ray arrived on the outside of the surface.
+    pub front_face: bool,
+}
+
+/// The shading sample of a known surface point, shared by both integrators
+/// so that a texture sees the same P, N, I, uv and footprint whichever one
+/// found the point. `incident` need not be unit length.
+#[inline(always)]
+pub(crate) fn shading_sample_from_surface(
+    context: &RenderContext,
+    object_index: usize,
+    local: &LocalSurface,
+    incident: Vec3A,
+    footprint: FootprintSource,
+) -> SurfaceSample {
+    let object = &context.scene.objects[object_index];
+    let p_world = object.world_from_object.transform_point3a(local.p);
+    let outward_normal = (object.normal_from_object * local.ng).normalize_or(Vec3A::Y);
+    let front_face = outward_normal.dot(incident) < 0.0;
+    let facing_sign = if front_face { 1.0 } else { -1.0 };
+    let ng_world = outward_normal * facing_sign;
+    let n_world = (object.normal_from_object * local.ns).normalize_or(outward_normal) * facing_sign;
+    let n_object = local.ns.normalize_or(Vec3A::Y) * facing_sign;
+    let dpdu = object.world_from_object.matrix3 * local.dpdu;
+    let dpdv = object.world_from_object.matrix3 * local.dpdv;
+
+    let (dpdx, dpdy, dpdx_object, dpdy_object, duvdx, duvdy) = match footprint {
+        FootprintSource::RayDifferential(differential) => {
+            let offset_on_plane = |origin: Vec3A, direction: Vec3A| -> Vec3A {
+                let denominator = ng_world.dot(direction);
+                if denominator.abs() < 1e-8 {
+                    return Vec3A::ZERO;
+                }
+                let t = ng_world.dot(p_world - origin) / denominator;
+                let offset = origin + direction * t - p_world;
+                if offset.is_finite() {
+                    offset
+                } else {
+                    Vec3A::ZERO
+                }
+            };
+            let dpdx = offset_on_plane(differential.x_origin, differential.x_direction);
+            let dpdy = offset_on_plane(differential.y_origin, differential.y_direction);
+            (
+                dpdx,
+                dpdy,
+                object.object_from_world.matrix3 * dpdx,
+                object.object_from_world.matrix3 * dpdy,
+                uv_differential(dpdu, dpdv, ng_world, dpdx),
+                uv_differential(dpdu, dpdv, ng_world, dpdy),
+            )
+        }
+        FootprintSource::ScreenDerivatives {
+            dpdx_object,
+            dpdy_object,
+            duvdx,
+            duvdy,
+        } => (
+            object.world_from_object.matrix3 * dpdx_object,
+            object.world_from_object.matrix3 * dpdy_object,
+            dpdx_object,
+            dpdy_object,
+            duvdx,
+            duvdy,
+        ),
+        FootprintSource::Unknown => (
+            Vec3A::ZERO,
+            Vec3A::ZERO,
+            Vec3A::ZERO,
+            Vec3A::ZERO,
+            Vec2::ZERO,
+            Vec2::ZERO,
+        ),
+    };
+    SurfaceSample {
+        sample: ShadingSample {
+            p_object: local.p.into(),
+            p_world: p_world.into(),
+            n_world: n_world.into(),
+            n_object: n_object.into(),
+            ng_world: ng_world.into(),
+            incident: incident.normalize_or_zero().into(),
+            uv: local.uv,
+            dpdu: dpdu.into(),
+            dpdv: dpdv.into(),
+            dpdx_object: dpdx_object.into(),
+            dpdy_object: dpdy_object.into(),
+            duvdx,
+            duvdy,
+            time: context.time,
+            footprint: footprint_of_differentials(dpdx_object, dpdy_object),
+            centroid_object: object.centroid_object.into(),
+            object_index: object_index as u32,
+        },
+        dpdx,
+        dpdy,
+        front_face,
+    }
+}
+
+/// Solves dP = dpdu du + dpdv dv for (du, dv) in the two coordinates where
+/// the normal is smallest (pbrt-v3 §10.1.1, least squares made well-posed).
+fn uv_differential(dpdu: Vec3A, dpdv: Vec3A, n: Vec3A, dp: Vec3A) -> Vec2 {
+    let abs_n = n.abs();
+    let (axis_0, axis_1) = if abs_n.x > abs_n.y && abs_n.x > abs_n.z {
+        (1, 2)
+    } else if abs_n.y > abs_n.z {
+        (0, 2)
+    } else {
+        (0, 1)
+    };
+    let (a00, a01, a10, a11) = (dpdu[axis_0], dpdv[axis_0], dpdu[axis_1], dpdv[axis_1]);
+    let determinant = a00 * a11 - a01 * a10;
+    if determinant.abs() < 1e-12 {
+        return Vec2::ZERO;
+    }
+    let (b0, b1) = (dp[axis_0], dp[axis_1]);
+    let du = (a11 * b0 - a01 * b1) / determinant;
+    let dv = (a00 * b1 - a10 * b0) / determinant;
+    let result = Vec2::new(du, dv);
+    if result.is_finite() {
+        result
+    } else {
+        Vec2::ZERO
+    }
+}
+
+/// The material inputs of one lane after texture modulation.
+pub(crate) struct ShadedInputs {
+    pub coefficients: SurfaceCoefficients,
+    pub opacity: f32,
+}
+
+pub(crate) fn modulated_inputs(
+    material: &Material,
+    outputs: Option<&TextureOutputs>,
+    lane: usize,
+) -> ShadedInputs {
+    let mut coefficients = material.coefficients;
+    let mut opacity = material.opacity;
+    if let Some(outputs) = outputs {
+        let bindings = &material.bindings;
+        if let Some(channel) = bindings.diffuse {
+            coefficients.diffuse *= outputs.color_at(channel, lane);
+        }
+        if let Some(channel) = bindings.specular {
+            coefficients.specular *= outputs.color_at(channel, lane);
+        }
+        if let Some(channel) = bindings.roughness {
+            coefficients.roughness *= outputs.float_at(channel, lane);
+        }
+        if let Some(channel) = bindings.opacity {
+            opacity *= outputs.float_at(channel, lane);
+        }
+    }
+    ShadedInputs {
+        coefficients,
+        opacity: opacity.clamp(0.0, 1.0),
+    }
+}
+
+/// Direct light at a shading point: ambient plus every light sample,
+/// through the material's reflection model, times its visibility.
+/// `light_visibility(light_index, sample)` says how much of the sample
+/// reaches P, in [0, 1]: a shadow ray in the tracer, a filtered shadow
+/// Z-buffer lookup in the rasterizer.
+///
+/// An area light's `samples` are per *pixel*: each of the pixel's camera
+/// samples takes ceil(samples / spp) of them, from its own strata, so 16
+/// spp with a 16-sample light costs one shadow ray per hit, not sixteen.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn direct_lighting(
+    context: &RenderContext,
+    material: &Material,
+    inputs: &ShadedInputs,
+    p: Vec3A,
+    n: Vec3A,
+    to_viewer: Vec3A,
+    sample_in_pixel: u32,
+    rng: &mut SampleRng,
+    light_visibility: &mut dyn FnMut(usize, &LightSample) -> f32,
+) -> Vec3 {
+    let mut radiance = context.scene.settings.ambient * inputs.coefficients.diffuse;
+    for (light_index, light) in context.scene.lights.iter().enumerate() {
+        let strata = light.sample_count();
+        let samples_here = strata.div_ceil(context.samples_per_pixel).max(1);
+        let sample_weight = 1.0 / samples_here as f32;
+        for sample_index in 0..samples_here {
+            let (u1, u2) = match light {
+                Light::Sphere { .. } => (rng.next_f32(), rng.next_f32()),
+                _ => (0.0, 0.0),
+            };
+            let stratum = (sample_in_pixel * samples_here + sample_index) % strata;
+            let light_sample = light.sample(p, stratum, strata, u1, u2);
+            if n.dot(light_sample.direction) <= 0.0 {
+                continue;
+            }
+            let reflected =
+                material
+                    .model
+                    .evaluate(&inputs.coefficients, n, to_viewer, light_sample.direction);
+            if reflected == Vec3::ZERO {
+                continue;
+            }
+            let visibility = light_visibility(light_index, &light_sample);
+            if visibility > 0.0 {
+                radiance += reflected * light_sample.radiance * (sample_weight * visibility);
+            }
+        }
+    }
+    radiance
+}
+
+/// Runs `material`'s texture (if it has one) over `batch` into its
+/// per-material output buffer, counting the batch; the outputs the shading
+/// loops read, or `None` for an untextured material. Both integrators'
+/// shading loops call it.
+pub(crate) fn evaluate_material_texture<'a>(
+    material: &Material,
+    batch: &ShadingBatch,
+    outputs: &'a mut Option<TextureOutputs>,
+    stats: &mut RenderStats,
+) -> Option<&'a TextureOutputs> {
+    match (&material.texture, outputs) {
+        (Some(texture), Some(outputs)) => {
+            outputs.resize(batch.len());
+            texture.evaluate(batch, outputs);
+            stats.texture_batches += 1;
+            Some(&*outputs)
+        }
+        _ => None,
+    }
+}
+
+/// One batch's output buffers per material (`None` for an untextured
+/// one), for a band workspace of either integrator.
+pub(crate) fn texture_outputs_per_material(scene: &Scene) -> Vec<Option<TextureOutputs>> {
+    scene
+        .materials
+        .iter()
+        .map(|material| {
+            material
+                .texture
+                .as_ref()
+                .map(|texture| TextureOutputs::new(texture.outputs(), SHADING_BATCH_SIZE))
+        })
+        .collect()
+}
+
+/// The bump stage for one material's batch, or `None` when the material
+/// has no bump: the normals to shade with.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn bump_material_batch(
+    objects: &[SceneObject],
+    material: &Material,
+    batch: &ShadingBatch,
+    outputs: Option<&TextureOutputs>,
+    scratch: &mut BumpScratch,
+    normals: &mut Vec<Vec3>,
+    stats: &mut BumpStats,
+) -> bool {
+    let (Some(channel), Some(texture), Some(outputs)) =
+        (material.bindings.bump, material.texture.as_ref(), outputs)
+    else {
+        return false;
+    };
+    bump_batch_normals(
+        objects,
+        &material.bump,
+        channel,
+        texture.as_ref(),
+        batch,
+        outputs,
+        scratch,
+        normals,
+        stats,
+    );
+    true
+}
+
+/// What an escaped ray sees: the environment, or the scene's background.
+pub(crate) fn escaped_radiance(scene: &Scene, ray: &Ray, differential: &RayDifferential) -> Vec3 {
+    match &scene.environment {
+        Some(environment) => {
+            environment.radiance(ray.direction.into(), differential_cone(ray, differential))
+        }
+        None => scene.settings.background,
+    }
+}

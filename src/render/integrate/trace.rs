@@ -1,0 +1,572 @@
+//! The Whitted ray tracer (Watt §10.3.1).
+//!
+//! The image is cut into bands of rows, rendered in parallel (rayon). Inside
+//! a band the tracer works a *wavefront* at a time: all camera samples of
+//! the band are intersected, the hits grouped by material and shaded in
+//! batches of `SHADING_BATCH_SIZE` (one texture call per batch, so a
+//! batched VM runs each instruction across the whole batch), and the
+//! reflected, refracted and see-through rays they spawn form the next
+//! wavefront, until none are left or the depth limit is reached.
+//!
+//! Samples are splatted through the reconstruction filter into per-band
+//! accumulators that reach one row beyond the band; the bands are summed
+//! in band order afterwards, so the bytes never depend on the thread count.
+
+use super::band::{
+    BAND_ROWS, BandResult, CameraSample, band_camera_samples, resolve_film, splat_band,
+};
+use super::options::RenderStats;
+use super::shade::{
+    FootprintSource, RenderContext, SurfaceSample, bump_material_batch, direct_lighting,
+    escaped_radiance, evaluate_material_texture, modulated_inputs, shading_sample_from_surface,
+    texture_outputs_per_material,
+};
+use crate::render::film::{Image, SampleRng, mix64};
+use crate::render::geometry::camera::RayDifferential;
+use crate::render::geometry::light::LightSample;
+use crate::render::geometry::mesh::MeshHit;
+use crate::render::geometry::shape::{LocalSurface, ObjectHit, Ray, Shape, ShapePart};
+use crate::render::reflection::fresnel_dielectric;
+use crate::render::scene::description::Scene;
+use crate::render::scene::material::Material;
+use crate::render::shading::{SHADING_BATCH_SIZE, ShadingBatch, ShadingSample, TextureOutputs};
+use crate::render::texturing::bump::BumpScratch;
+use glam::{Vec3, Vec3A};
+
+/// Renders the image with the ray tracer, band by band in parallel; called
+/// by `render_scene` inside its thread pool.
+pub(crate) fn render_trace(
+    context: &RenderContext,
+    progress: Option<&(dyn Fn(u32) + Send + Sync)>,
+) -> (Image, RenderStats) {
+    use rayon::prelude::*;
+    let height = context.height;
+    let band_starts: Vec<u32> = (0..height).step_by(BAND_ROWS as usize).collect();
+    let bands: Vec<BandResult> = band_starts
+        .par_iter()
+        .map_init(
+            || BandWorkspace::new(context.scene),
+            |workspace, &first_row| {
+                let last_row = (first_row + BAND_ROWS).min(height);
+                let band = render_band(context, workspace, first_row, last_row);
+                if let Some(progress) = progress {
+                    progress(last_row - first_row);
+                }
+                band
+            },
+        )
+        .collect();
+    resolve_film(context, bands)
+}
+
+/// Paths whose remaining weight is below this are not continued (the
+/// adaptive depth control of Hall & Greenberg 1983).
+const MIN_PATH_WEIGHT: f32 = 1e-3;
+
+/// One ray of a wavefront, and whose sample it adds to.
+#[derive(Clone, Copy, Debug)]
+struct PathRay {
+    ray: Ray,
+    differential: RayDifferential,
+    /// The product of the kr / kt / (1 − opacity) factors along the path.
+    weight: Vec3,
+    /// Index of the camera sample within the band.
+    sample_index: u32,
+    depth: u32,
+    /// Distinguishes the paths of one camera sample, for their random streams.
+    path_key: u64,
+}
+
+/// The differential geometry at a hit, in the forms shading needs.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Interaction {
+    pub sample: ShadingSample,
+    /// The change of the world normal along dP/dx and dP/dy (facing side).
+    pub dndx: Vec3A,
+    pub dndy: Vec3A,
+    pub dpdx: Vec3A,
+    pub dpdy: Vec3A,
+    /// True when the ray arrived on the outside of the surface.
+    pub front_face: bool,
+    /// How far secondary rays start off the surface along `ng_world`: the
+    /// f32 error bound of P ([`SceneObject::ray_offset`](crate::render::geometry::shape::SceneObject::ray_offset)).
+    pub ray_offset: f32,
+}
+
+impl Interaction {
+    /// The origin of a secondary ray leaving P along `direction`: P moved
+    /// by `ray_offset` along the geometric normal, to the side the ray goes
+    /// (pbrt-v3 §3.9.5), so neither a bumped shading normal nor rounding
+    /// lets it start on the wrong side and hit its own surface.
+    pub fn spawn_origin(&self, direction: Vec3A) -> Vec3A {
+        let ng: Vec3A = self.sample.ng_world.into();
+        let p: Vec3A = self.sample.p_world.into();
+        let offset = ng * self.ray_offset;
+        if ng.dot(direction) < 0.0 {
+            p - offset
+        } else {
+            p + offset
+        }
+    }
+}
+
+impl RenderContext<'_> {
+    fn closest_hit(&self, ray: &Ray) -> Option<(usize, ObjectHit)> {
+        let mut t_max = f32::INFINITY;
+        let mut best = None;
+        for (object_index, object) in self.scene.objects.iter().enumerate() {
+            if let Some(hit) = object.intersect(ray, 0.0, t_max) {
+                t_max = hit.t;
+                best = Some((object_index, hit));
+            }
+        }
+        best
+    }
+
+    fn occluded(&self, ray: &Ray, t_max: f32) -> bool {
+        self.scene
+            .objects
+            .iter()
+            .any(|object| object.occludes(ray, 0.0, t_max))
+    }
+}
+
+/// Builds the shading sample for a hit: P in both spaces, facing normals,
+/// dP/du, dP/dv, and the footprint from the ray differentials (the
+/// differential rays meet the tangent plane at P; pbrt-v3 §10.1.1).
+pub(crate) fn interaction_at(
+    context: &RenderContext,
+    ray: &Ray,
+    differential: Option<&RayDifferential>,
+    object_index: usize,
+    hit: &ObjectHit,
+) -> Interaction {
+    let local = context.scene.objects[object_index].surface_at(hit);
+    let footprint = match differential {
+        Some(differential) => FootprintSource::RayDifferential(differential),
+        None => FootprintSource::Unknown,
+    };
+    interaction_from_surface(
+        context,
+        object_index,
+        hit.part,
+        hit.mesh_hit.as_ref(),
+        &local,
+        ray.direction,
+        footprint,
+    )
+}
+
+/// The tracer's interaction at a known surface point: the shared shading
+/// sample ([`shading_sample_from_surface`]) and what secondary rays need
+/// besides (dN/dx, dN/dy, the spawn offset).
+pub(crate) fn interaction_from_surface(
+    context: &RenderContext,
+    object_index: usize,
+    part: ShapePart,
+    mesh_hit: Option<&MeshHit>,
+    local: &LocalSurface,
+    incident: Vec3A,
+    footprint: FootprintSource,
+) -> Interaction {
+    let object = &context.scene.objects[object_index];
+    let SurfaceSample {
+        sample,
+        dpdx,
+        dpdy,
+        front_face,
+    } = shading_sample_from_surface(context, object_index, local, incident, footprint);
+    let facing_sign = if front_face { 1.0 } else { -1.0 };
+    // dN/dx, dN/dy for the reflected and refracted differentials: the
+    // shape's analytic derivative, or on a smooth mesh the derivative of
+    // its interpolated vertex normals over the hit triangle.
+    let normal_differential = |dp_object: Vec3A| -> Vec3A {
+        match (&object.shape, mesh_hit) {
+            (Shape::Mesh(mesh_shape), Some(hit)) => mesh_shape
+                .mesh
+                .shading_normal_differential(hit, dp_object.into())
+                .into(),
+            _ => object.shape.normal_differential(local.p, part, dp_object),
+        }
+    };
+    let to_world_normal = |dn_object: Vec3A| (object.normal_from_object * dn_object) * facing_sign;
+    let dndx = to_world_normal(normal_differential(sample.dpdx_object.into()));
+    let dndy = to_world_normal(normal_differential(sample.dpdy_object.into()));
+    Interaction {
+        sample,
+        dndx,
+        dndy,
+        dpdx,
+        dpdy,
+        front_face,
+        ray_offset: object.ray_offset(local.p, sample.ng_world.into()),
+    }
+}
+
+/// The tracer's visibility: one shadow ray from just off P, on the side
+/// of the surface the light is (see [`Interaction::spawn_origin`]).
+fn shadow_ray_visibility<'a>(
+    context: &'a RenderContext,
+    interaction: &'a Interaction,
+    shadow_rays: &'a mut u64,
+) -> impl FnMut(usize, &LightSample) -> f32 + 'a {
+    move |_light_index, light_sample| {
+        *shadow_rays += 1;
+        // Start on the side the shading normal faces (it decided the light
+        // is visible, n·l > 0), even where the geometric normal disagrees
+        // (a bumped or interpolated normal near the terminator).
+        let n: Vec3A = interaction.sample.n_world.into();
+        let shadow_ray = Ray::new(interaction.spawn_origin(n), light_sample.direction);
+        // Stop just short of the light: a few ulps of the distance, not a
+        // fixed fraction (1e-4 of a 5000-unit shadow ray is half a unit,
+        // enough to end it before an occluder wrapped around the light).
+        let shadow_distance = if light_sample.distance.is_finite() {
+            light_sample.distance * (1.0 - 8.0 * f32::EPSILON) - interaction.ray_offset
+        } else {
+            f32::INFINITY
+        };
+        if context.occluded(&shadow_ray, shadow_distance) {
+            0.0
+        } else {
+            1.0
+        }
+    }
+}
+
+fn reflect(direction: Vec3A, n: Vec3A) -> Vec3A {
+    direction - n * (2.0 * direction.dot(n))
+}
+
+/// The mirror ray and its differentials (pbrt-v3 §10.1.3).
+fn reflected_path(
+    interaction: &Interaction,
+    ray: &Ray,
+    differential: &RayDifferential,
+) -> (Ray, RayDifferential) {
+    let n: Vec3A = interaction.sample.n_world.into();
+    let p: Vec3A = interaction.sample.p_world.into();
+    let direction = reflect(ray.direction, n);
+    let wo = -ray.direction;
+    let offset_differential = |aux_direction: Vec3A, dndx: Vec3A| -> Vec3A {
+        let dwo = -(aux_direction - ray.direction);
+        let d_dn = dwo.dot(n) + wo.dot(dndx);
+        (direction - dwo + (dndx * wo.dot(n) + n * d_dn) * 2.0).normalize_or(direction)
+    };
+    (
+        Ray::new(interaction.spawn_origin(direction), direction),
+        RayDifferential {
+            x_origin: p + interaction.dpdx,
+            x_direction: offset_differential(differential.x_direction, interaction.dndx),
+            y_origin: p + interaction.dpdy,
+            y_direction: offset_differential(differential.y_direction, interaction.dndy),
+        },
+    )
+}
+
+/// The refracted ray for relative index `eta` = n_incident / n_transmitted,
+/// or `None` under total internal reflection (Snell; pbrt-v3 §10.1.3 for
+/// the differentials).
+fn refracted_path(
+    interaction: &Interaction,
+    ray: &Ray,
+    differential: &RayDifferential,
+    eta: f32,
+) -> Option<(Ray, RayDifferential)> {
+    let n: Vec3A = interaction.sample.n_world.into();
+    let p: Vec3A = interaction.sample.p_world.into();
+    let wo = -ray.direction;
+    let cos_incident = wo.dot(n);
+    let sin_transmitted_squared = eta * eta * (1.0 - cos_incident * cos_incident).max(0.0);
+    if sin_transmitted_squared >= 1.0 {
+        return None;
+    }
+    let cos_transmitted = (1.0 - sin_transmitted_squared).sqrt();
+    let direction = (ray.direction * eta + n * (eta * cos_incident - cos_transmitted)).normalize();
+    let mu = eta * cos_incident - cos_transmitted;
+    let offset_differential = |aux_direction: Vec3A, dndx: Vec3A| -> Vec3A {
+        let dwo = -(aux_direction - ray.direction);
+        let d_dn = dwo.dot(n) + wo.dot(dndx);
+        let dmu = (eta - (eta * eta * cos_incident) / cos_transmitted) * d_dn;
+        (direction - dwo * eta + dndx * mu + n * dmu).normalize_or(direction)
+    };
+    Some((
+        Ray::new(interaction.spawn_origin(direction), direction),
+        RayDifferential {
+            x_origin: p + interaction.dpdx,
+            x_direction: offset_differential(differential.x_direction, interaction.dndx),
+            y_origin: p + interaction.dpdy,
+            y_direction: offset_differential(differential.y_direction, interaction.dndy),
+        },
+    ))
+}
+
+/// The buffers one band needs, kept by a worker thread from band to band
+/// (rayon's `map_init`), so rendering a band allocates nothing once the
+/// first band has sized them: the wavefronts of a 4-row band at 16 spp
+/// are megabytes, and allocating them per band cost page faults and
+/// allocator traffic on every band.
+pub(crate) struct BandWorkspace {
+    samples: Vec<CameraSample>,
+    wavefront: Vec<PathRay>,
+    next_wavefront: Vec<PathRay>,
+    /// The wavefront's hits in ray order: (ray index, object index, hit).
+    hits: Vec<(u32, u32, ObjectHit)>,
+    /// Indices into `hits`, one list per material, in ray order: a stable
+    /// grouping by material (a counting sort), without moving the hits.
+    hits_by_material: Vec<Vec<u32>>,
+    batch: ShadingBatch,
+    interactions: Vec<Interaction>,
+    outputs_per_material: Vec<Option<TextureOutputs>>,
+    bump_scratch: BumpScratch,
+    bumped_normals: Vec<Vec3>,
+}
+
+impl BandWorkspace {
+    pub(crate) fn new(scene: &Scene) -> Self {
+        Self {
+            samples: Vec::new(),
+            wavefront: Vec::new(),
+            next_wavefront: Vec::new(),
+            hits: Vec::new(),
+            hits_by_material: vec![Vec::new(); scene.materials.len()],
+            batch: ShadingBatch::with_capacity(SHADING_BATCH_SIZE),
+            interactions: Vec::with_capacity(SHADING_BATCH_SIZE),
+            outputs_per_material: texture_outputs_per_material(scene),
+            bump_scratch: BumpScratch::default(),
+            bumped_normals: Vec::with_capacity(SHADING_BATCH_SIZE),
+        }
+    }
+}
+
+fn render_band(
+    context: &RenderContext,
+    workspace: &mut BandWorkspace,
+    first_row: u32,
+    last_row: u32,
+) -> BandResult {
+    let mut stats = RenderStats::default();
+    let BandWorkspace {
+        samples,
+        wavefront,
+        next_wavefront,
+        hits,
+        hits_by_material,
+        batch,
+        interactions,
+        outputs_per_material,
+        bump_scratch,
+        bumped_normals,
+    } = workspace;
+
+    band_camera_samples(context, first_row, last_row, samples);
+    wavefront.clear();
+    wavefront.extend(samples.iter().enumerate().map(|(sample_index, sample)| {
+        let (ray, differential) =
+            context
+                .camera
+                .generate_ray(sample.film_x, sample.film_y, context.differential_scale);
+        PathRay {
+            ray,
+            differential,
+            weight: Vec3::ONE,
+            sample_index: sample_index as u32,
+            depth: 0,
+            path_key: 1,
+        }
+    }));
+    stats.camera_samples = samples.len() as u64;
+
+    let scene = context.scene;
+    while !wavefront.is_empty() {
+        stats.rays += wavefront.len() as u64;
+        hits.clear();
+        for list in hits_by_material.iter_mut() {
+            list.clear();
+        }
+        for (ray_index, path) in wavefront.iter().enumerate() {
+            match context.closest_hit(&path.ray) {
+                Some((object_index, hit)) => {
+                    hits_by_material[scene.objects[object_index].material_index]
+                        .push(hits.len() as u32);
+                    hits.push((ray_index as u32, object_index as u32, hit));
+                }
+                None => {
+                    samples[path.sample_index as usize].radiance +=
+                        path.weight * escaped_radiance(scene, &path.ray, &path.differential);
+                }
+            }
+        }
+
+        // Materials in index order, each material's hits in ray order:
+        // the order a stable sort by material gives, so the result is
+        // deterministic.
+        for (material_index, group) in hits_by_material.iter().enumerate() {
+            let material = &scene.materials[material_index];
+            for chunk in group.chunks(SHADING_BATCH_SIZE) {
+                batch.clear();
+                interactions.clear();
+                for &hit_index in chunk {
+                    let (ray_index, object_index, hit) = &hits[hit_index as usize];
+                    let path = &wavefront[*ray_index as usize];
+                    let interaction = interaction_at(
+                        context,
+                        &path.ray,
+                        Some(&path.differential),
+                        *object_index as usize,
+                        hit,
+                    );
+                    batch.push(&interaction.sample);
+                    interactions.push(interaction);
+                }
+                let outputs = evaluate_material_texture(
+                    material,
+                    batch,
+                    &mut outputs_per_material[material_index],
+                    &mut stats,
+                );
+                // Bump (Watt §8.4): perturb the shading normals before lighting.
+                if bump_material_batch(
+                    &scene.objects,
+                    material,
+                    batch,
+                    outputs,
+                    bump_scratch,
+                    bumped_normals,
+                    &mut stats.bump,
+                ) {
+                    for (interaction, &normal) in interactions.iter_mut().zip(bumped_normals.iter())
+                    {
+                        interaction.sample.n_world = normal;
+                    }
+                }
+                for (lane, &hit_index) in chunk.iter().enumerate() {
+                    let path = &wavefront[hits[hit_index as usize].0 as usize];
+                    shade_lane(
+                        context,
+                        material,
+                        outputs,
+                        lane,
+                        path,
+                        &interactions[lane],
+                        samples,
+                        next_wavefront,
+                        &mut stats,
+                    );
+                }
+            }
+        }
+        std::mem::swap(wavefront, next_wavefront);
+        next_wavefront.clear();
+    }
+
+    splat_band(context, first_row, last_row, samples, stats)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn shade_lane(
+    context: &RenderContext,
+    material: &Material,
+    outputs: Option<&TextureOutputs>,
+    lane: usize,
+    path: &PathRay,
+    interaction: &Interaction,
+    samples: &mut [CameraSample],
+    next_wavefront: &mut Vec<PathRay>,
+    stats: &mut RenderStats,
+) {
+    let inputs = modulated_inputs(material, outputs, lane);
+    let p: Vec3A = interaction.sample.p_world.into();
+    let n: Vec3A = interaction.sample.n_world.into();
+    let samples_per_pixel = context.samples_per_pixel;
+    let sample_index = path.sample_index;
+    let pixel_index = sample_index / samples_per_pixel;
+    let mut rng = SampleRng::new(
+        context.seed ^ path.path_key,
+        pixel_index,
+        path.depth,
+        sample_index % samples_per_pixel,
+        1,
+    );
+    let local = direct_lighting(
+        context,
+        material,
+        &inputs,
+        p,
+        n,
+        -path.ray.direction,
+        sample_index % samples_per_pixel,
+        &mut rng,
+        &mut shadow_ray_visibility(context, interaction, &mut stats.shadow_rays),
+    );
+    let environment_light = context
+        .scene
+        .environment
+        .as_ref()
+        .map_or(Vec3::ZERO, |env| {
+            env.prefiltered_lighting(
+                inputs.coefficients.diffuse,
+                inputs.coefficients.specular,
+                n.into(),
+                (-path.ray.direction).into(),
+            )
+        });
+    samples[sample_index as usize].radiance +=
+        path.weight * inputs.opacity * (local + environment_light);
+
+    if path.depth >= context.max_depth {
+        return;
+    }
+    let mut spawn = |ray: Ray, differential: RayDifferential, weight: Vec3, kind: u64| {
+        if weight.max_element() >= MIN_PATH_WEIGHT {
+            next_wavefront.push(PathRay {
+                ray,
+                differential,
+                weight,
+                sample_index,
+                depth: path.depth + 1,
+                path_key: mix64(path.path_key.wrapping_mul(4) + kind),
+            });
+        }
+    };
+    // See-through part of a partly opaque surface: continue unchanged.
+    if inputs.opacity < 1.0 {
+        let through = Ray::new(
+            interaction.spawn_origin(path.ray.direction),
+            path.ray.direction,
+        );
+        spawn(
+            through,
+            path.differential,
+            path.weight * (1.0 - inputs.opacity),
+            1,
+        );
+    }
+    let opaque_weight = path.weight * inputs.opacity;
+    // Whitted: I = local + kr R + kt T, with Fresnel dividing a
+    // transmissive surface's kt between its reflection and refraction.
+    let mut reflection_weight = material.mirror;
+    if material.transmission != Vec3::ZERO {
+        let (eta, relative_ior) = if interaction.front_face {
+            (1.0 / material.ior, material.ior)
+        } else {
+            (material.ior, 1.0 / material.ior)
+        };
+        let cos_incident = (-path.ray.direction).dot(n);
+        let reflectance = fresnel_dielectric(cos_incident, relative_ior);
+        reflection_weight += material.transmission * reflectance;
+        if let Some((ray, differential)) =
+            refracted_path(interaction, &path.ray, &path.differential, eta)
+        {
+            spawn(
+                ray,
+                differential,
+                opaque_weight * material.transmission * (1.0 - reflectance),
+                2,
+            );
+        }
+    }
+    if reflection_weight != Vec3::ZERO {
+        let (ray, differential) = reflected_path(interaction, &path.ray, &path.differential);
+        spawn(ray, differential, opaque_weight * reflection_weight, 3);
+    }
+}
