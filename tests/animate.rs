@@ -1,4 +1,4 @@
-//! The animated flame (Watt §8.7.3) and `texl::render::animate`: the
+//! The animated flame (Watt §8.7.3) and `texl::render::studies::animate`: the
 //! flame's colour against its formula, computed independently from the
 //! noise library; frames that change with time and only with time; the GIF
 //! and PNG-sequence writers.
@@ -11,7 +11,7 @@ use texl::ir::specialise::Specialisation;
 use texl::noise::fractal::{FractalParams, turbulence4};
 use texl::noise::spline_catmull_rom;
 use texl::render::RenderOptions;
-use texl::render::animate::{
+use texl::render::studies::animate::{
     AnimationSettings, AnimationTarget, BILLBOARD_BACKGROUND, BillboardRectangle, billboard_scene,
     frame_path, render_animation, render_frame,
 };

@@ -11,7 +11,7 @@ use glam::{Vec2, Vec3};
 use texl::render::scene::default_scene::{DefaultObject, default_scene};
 use texl::render::shading::ShadingSample;
 use texl::render::shading::{ProgramStats, TextureStats};
-use texl::render::stats::SceneStats;
+use texl::render::studies::stats::SceneStats;
 use texl::render::texturing::texl::{VmTexture, VmTextureFactory};
 use texl::render::{
     Image, RenderMode, RenderOptions, Scene, ShadingBatch, SurfaceTexture, TextureOutputs,

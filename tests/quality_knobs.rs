@@ -22,10 +22,10 @@ use texl::ir::GlobalLane;
 use texl::ir::quality::NoiseQuality;
 use texl::ir::specialise::Specialisation;
 use texl::noise::{self, FractalParams, NoiseBasis};
-use texl::render::quality::{
+use texl::render::scene::default_scene::DefaultObject;
+use texl::render::studies::quality::{
     QualityPreset, RenderQuality, default_scene_with_quality, load_scene_with_quality,
 };
-use texl::render::scene::default_scene::DefaultObject;
 use texl::render::texturing::bump::BumpMethod;
 use texl::render::texturing::texl::{Precision, TextureQuality};
 use texl::render::{Image, RenderOptions, load_scene, render_scene};

@@ -2,7 +2,7 @@
 //! [--size WxH] [--spp N] [--set k=v]... -o flame.gif`: frames at
 //! time = start + i / fps, written as an animated GIF or, when `-o`
 //! contains `%04d`, a numbered PNG sequence. The frame loop and the writers
-//! are `texl::render::animate`; this file parses, picks the scene and
+//! are `texl::render::studies::animate`; this file parses, picks the scene and
 //! reports.
 //!
 //! The scene for a `.texl` file: a texture with an `opacity` output (a
@@ -17,12 +17,12 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
-use texl::render::animate::{
+use texl::render::scene::default_scene::{DefaultObject, default_scene};
+use texl::render::studies::animate::{
     AnimationSettings, AnimationTarget, BILLBOARD_BACKGROUND, BillboardRectangle, billboard_scene,
     render_animation,
 };
-use texl::render::quality::load_scene_with_quality;
-use texl::render::scene::default_scene::{DefaultObject, default_scene};
+use texl::render::studies::quality::load_scene_with_quality;
 use texl::render::texturing::texl::VmTexture;
 use texl::render::{ParameterValue, RenderOptions, SurfaceTexture};
 
@@ -287,7 +287,7 @@ pub fn run(args: AnimateArgs) -> ExitCode {
             infinite_samples: stats.infinite_samples,
             ..Default::default()
         };
-        let scene_stats = texl::render::stats::SceneStats::collect(&scene, &render_stats);
+        let scene_stats = texl::render::studies::stats::SceneStats::collect(&scene, &render_stats);
         eprint!("{}", super::render::format_scene_stats(&scene_stats));
         eprintln!(
             "stats: non-finite samples: {} NaN, {} infinite (replaced by black)",

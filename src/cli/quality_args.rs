@@ -7,7 +7,7 @@
 use clap::{Args, ValueEnum};
 use texl::ir::quality::NoiseQuality;
 use texl::noise::NoiseBasis;
-use texl::render::quality::{QualityPreset, RenderQuality};
+use texl::render::studies::quality::{QualityPreset, RenderQuality};
 use texl::render::texturing::bump::BumpMethod;
 use texl::render::texturing::texl::{Precision, TextureQuality};
 

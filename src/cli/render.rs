@@ -7,10 +7,10 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
 use texl::render::film::OutputFormat;
-use texl::render::quality::{RenderQuality, load_scene_with_quality};
 use texl::render::scene::default_scene::{DefaultObject, default_scene};
 use texl::render::shading::TextureStats;
-use texl::render::stats::SceneStats;
+use texl::render::studies::quality::{RenderQuality, load_scene_with_quality};
+use texl::render::studies::stats::SceneStats;
 use texl::render::texturing::bump::BumpMethod;
 use texl::render::{
     RenderMode, RenderOptions, TextureFactory, TextureRequest, render_scene, write_image,

@@ -1,13 +1,13 @@
 //! `texl slice FILE.texl [--texture NAME] [--size 512x512] [--z 0] [--scale 1]
 //! [--time t] [--threads N] [--set k=v]... -o slice.png`: the texture on the
 //! plane z = Z over [0, scale]², unlit (Watt Figure 8.20a). The work is
-//! `texl::render::slice::render_slice`; this file parses and reports.
+//! `texl::render::studies::slice::render_slice`; this file parses and reports.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use texl::ir::specialise::Specialisation;
-use texl::render::slice::{SliceOutput, SliceSettings, render_slice};
+use texl::render::studies::slice::{SliceOutput, SliceSettings, render_slice};
 use texl::render::write_image;
 
 #[derive(clap::Args, Debug)]

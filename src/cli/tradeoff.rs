@@ -6,10 +6,11 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use texl::render::scene::default_scene::DefaultObject;
-use texl::render::tradeoff::{
-    KnobOutcome, ProgressEvent, SceneSource, TradeoffError, TradeoffOptions, knob_by_name,
-    knob_names, run_tradeoff, write_report,
+use texl::render::studies::tradeoff::knobs::{knob_by_name, knob_names};
+use texl::render::studies::tradeoff::run::{
+    KnobOutcome, ProgressEvent, SceneSource, TradeoffError, TradeoffOptions, run_tradeoff,
 };
+use texl::render::studies::tradeoff::write_report;
 
 #[derive(Args, Debug)]
 pub struct TradeoffArgs {
@@ -163,9 +164,9 @@ pub fn run(args: TradeoffArgs) -> ExitCode {
 
 /// The `--quick` size: [`QUICK_WIDTH`] across, the scene's aspect ratio.
 fn quick_size(source: &SceneSource) -> Result<(u32, u32), TradeoffError> {
-    let (scene, _) = texl::render::tradeoff::load_scene_for_setup(
+    let (scene, _) = texl::render::studies::tradeoff::run::load_scene_for_setup(
         source,
-        &texl::render::tradeoff::RenderSetup::baseline(1),
+        &texl::render::studies::tradeoff::knobs::RenderSetup::baseline(1),
     )?;
     let (width, height) = (scene.settings.width.max(1), scene.settings.height.max(1));
     let quick_height = (u64::from(QUICK_WIDTH) * u64::from(height) / u64::from(width)).max(1);

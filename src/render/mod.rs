@@ -5,19 +5,14 @@
 //! Textures are reached only through [`shading::SurfaceTexture`]; `.texl`
 //! scripts come in through the [`texturing::factory::TextureFactory`] hook.
 
-pub mod animate;
 pub mod film;
 pub mod geometry;
 pub mod integrate;
-pub mod metrics;
-pub mod quality;
 pub mod reflection;
 pub mod scene;
 pub mod shading;
-pub mod slice;
-pub mod stats;
+pub mod studies;
 pub mod texturing;
-pub mod tradeoff;
 
 pub use film::{Filter, Image, write_image};
 pub use integrate::options::{RenderError, RenderMode, RenderOptions, RenderOutput, RenderStats};

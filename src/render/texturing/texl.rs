@@ -409,6 +409,13 @@ impl VmTexture {
         self.precision
     }
 
+    /// The texture as compiled and optimised, before any material's
+    /// parameters were bound (`None` for a texture built from a bare
+    /// program): its IR says which builtins the script calls.
+    pub fn compiled(&self) -> Option<&CompiledTexture> {
+        self.unspecialised.as_ref().map(|origin| &origin.compiled)
+    }
+
     /// The specialised program (for instruction counts and disassembly).
     pub fn program(&self) -> &Program {
         &self.program

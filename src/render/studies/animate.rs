@@ -7,15 +7,15 @@
 //! [`render_scene`]; frames are rendered one after another, each one
 //! threaded by the renderer, so a frame's bytes depend only on its time.
 
-use super::film::{Image, ImageWriteError, write_image};
-use super::geometry::camera::CameraDesc;
-use super::geometry::mesh::TriangleMesh;
-use super::geometry::shape::{MeshShape, SceneObject, Shape};
-use super::integrate::options::{RenderError, RenderOptions, RenderStats};
-use super::integrate::render_scene;
-use super::scene::description::{RenderSettings, Scene};
-use super::scene::material::Material;
-use super::shading::SurfaceTexture;
+use crate::render::film::{Image, ImageWriteError, write_image};
+use crate::render::geometry::camera::CameraDesc;
+use crate::render::geometry::mesh::TriangleMesh;
+use crate::render::geometry::shape::{MeshShape, SceneObject, Shape};
+use crate::render::integrate::options::{RenderError, RenderOptions, RenderStats};
+use crate::render::integrate::render_scene;
+use crate::render::scene::description::{RenderSettings, Scene};
+use crate::render::scene::material::Material;
+use crate::render::shading::SurfaceTexture;
 use glam::{Affine3A, Mat4, Vec3};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;

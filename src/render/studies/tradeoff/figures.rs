@@ -6,7 +6,9 @@
 //! with plotters' `ab_glyph` backend, so no system font or fontconfig is
 //! needed and the figures are the same on every machine.
 
-use super::{KnobOutcome, MeasuredRender, TradeoffRun};
+use super::run::{KnobOutcome, MeasuredRender, TradeoffRun};
+use crate::render::film::{Image, linear_to_srgb};
+use crate::render::studies::metrics::format_psnr;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
@@ -248,7 +250,7 @@ fn save_rgb_png(buffer: Vec<u8>, width: u32, height: u32, path: &Path) -> Result
 
 /// A cell of the contact sheet: an image and its two label lines.
 struct SheetCell<'a> {
-    image: &'a super::Image,
+    image: &'a Image,
     title: String,
     subtitle: String,
 }
@@ -285,7 +287,7 @@ pub fn write_contact_sheet(run: &TradeoffRun, path: &Path) -> Result<(), String>
                     ),
                     subtitle: format!(
                         "{} dB {:.3}",
-                        super::super::metrics::format_psnr(render.error.psnr_db),
+                        format_psnr(render.error.psnr_db),
                         render.error.ssim
                     ),
                 })
@@ -359,7 +361,7 @@ pub fn write_contact_sheet(run: &TradeoffRun, path: &Path) -> Result<(), String>
 
 /// The image as 8-bit sRGB, box-averaged over `step × step` blocks (in
 /// linear colour, so the thumbnail keeps the render's mean brightness).
-fn downsample_srgb(image: &super::Image, step: u32) -> Vec<u8> {
+fn downsample_srgb(image: &Image, step: u32) -> Vec<u8> {
     let thumb_width = image.width.div_ceil(step);
     let thumb_height = image.height.div_ceil(step);
     let mut bytes = Vec::with_capacity((thumb_width * thumb_height * 3) as usize);
@@ -375,7 +377,7 @@ fn downsample_srgb(image: &super::Image, step: u32) -> Vec<u8> {
             }
             let mean = sum / count.max(1.0);
             for channel in [mean.x, mean.y, mean.z] {
-                let encoded = super::super::film::linear_to_srgb(channel);
+                let encoded = linear_to_srgb(channel);
                 bytes.push((encoded * 255.0 + 0.5).clamp(0.0, 255.0) as u8);
             }
         }

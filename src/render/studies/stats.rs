@@ -11,11 +11,11 @@
 //! shadow maps built and skipped, the bump stage's extra work, and the
 //! NaN / ∞ samples the film replaced.
 
-use super::geometry::shape::Shape;
-use super::integrate::options::{RenderStats, ShadowMapStats};
-use super::scene::description::Scene;
-use super::shading::TextureStats;
-use super::texturing::bump::{BumpMethod, BumpStats};
+use crate::render::geometry::shape::Shape;
+use crate::render::integrate::options::{RenderStats, ShadowMapStats};
+use crate::render::scene::description::Scene;
+use crate::render::shading::TextureStats;
+use crate::render::texturing::bump::{BumpMethod, BumpStats};
 
 /// One material of the scene.
 #[derive(Clone, Debug, PartialEq)]
@@ -95,7 +95,7 @@ impl SceneStats {
             })
             .collect();
         let mut meshes = MeshStats::default();
-        let mut seen: Vec<*const super::geometry::shape::MeshShape> = Vec::new();
+        let mut seen: Vec<*const crate::render::geometry::shape::MeshShape> = Vec::new();
         for object in &scene.objects {
             match &object.shape {
                 Shape::Mesh(mesh_shape) => {

@@ -9,7 +9,7 @@
 //! texture space, `scale / width`, so band-limited turbulence drops the
 //! octaves the pixel grid cannot show (Watt §8.7.2).
 
-use super::film::Image;
+use crate::render::film::Image;
 use crate::vm::{DEFAULT_LANES, Program, RuntimeError};
 use glam::Vec3;
 

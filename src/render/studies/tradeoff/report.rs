@@ -12,12 +12,14 @@
 //! half-written report (an older report is replaced only at that moment).
 
 use super::figures;
-use super::{KnobOutcome, MeasuredRender, Precision, RenderSetup, TradeoffRun};
+use super::knobs::RenderSetup;
+use super::run::{KnobOutcome, MeasuredRender, TradeoffRun};
 use crate::noise::NoiseBasis;
 use crate::render::film::write_image;
 use crate::render::integrate::options::RenderMode;
-use crate::render::metrics::format_psnr;
+use crate::render::studies::metrics::format_psnr;
 use crate::render::texturing::bump::BumpMethod;
+use crate::render::texturing::texl::Precision;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 

@@ -22,7 +22,7 @@
 //! drops the 5-pixel border ('valid' filtering), which changes the mean
 //! slightly at the edges and not at all in the interior.
 
-use super::film::{Image, linear_to_srgb};
+use crate::render::film::{Image, linear_to_srgb};
 
 /// Wang et al. 2004, §III-C: K1 = 0.01, K2 = 0.03, dynamic range L = 1
 /// (luma in [0, 1]); C1 = (K1 L)², C2 = (K2 L)² keep the ratios stable
@@ -252,7 +252,7 @@ mod tests {
 
     /// A deterministic pseudo-random value in [0, 1) per pixel and seed.
     fn hash_unit(x: u32, y: u32, seed: u32) -> f32 {
-        let mixed = super::super::film::mix64(
+        let mixed = crate::render::film::mix64(
             (u64::from(x) << 40) ^ (u64::from(y) << 20) ^ u64::from(seed),
         );
         (mixed >> 40) as f32 / (1u64 << 24) as f32

@@ -7,7 +7,7 @@
 //! | noise basis | compile time: `ir::quality` rewrites `noise`, `turbulence`, `fbm` | gradient, quintic fade (Perlin 2002) |
 //! | band-limiting | compile time: band-limited fractals become fixed sums, the footprint slice dead code | on |
 //! | octave cap | compile time: every fractal sums at most N octaves | none |
-//! | precision | compile time: the VM's lane type in [`VmTexture`](super::texturing::texl::VmTexture) | f32 |
+//! | precision | compile time: the VM's lane type in [`VmTexture`](crate::render::texturing::texl::VmTexture) | f32 |
 //! | bump method | load time: overrides every material's `bump_method` | the scene's |
 //! | mip-mapping | load time: trilinear image textures sample bilinearly at level 0 | on |
 //!
@@ -18,14 +18,14 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::Arc;
 
-use super::scene::default_scene::{DefaultObject, default_scene};
-use super::scene::description::Scene;
-use super::scene::file::error::SceneError;
-use super::scene::file::load_scene;
-use super::shading::SurfaceTexture;
-use super::texturing::bump::BumpMethod;
-use super::texturing::factory::{ParameterValue, TextureFactory, TextureRequest};
-use super::texturing::texl::{Precision, TextureQuality, VmTextureFactory};
+use crate::render::scene::default_scene::{DefaultObject, default_scene};
+use crate::render::scene::description::Scene;
+use crate::render::scene::file::error::SceneError;
+use crate::render::scene::file::load_scene;
+use crate::render::shading::SurfaceTexture;
+use crate::render::texturing::bump::BumpMethod;
+use crate::render::texturing::factory::{ParameterValue, TextureFactory, TextureRequest};
+use crate::render::texturing::texl::{Precision, TextureQuality, VmTextureFactory};
 
 /// Every quality knob of a render except the sample count.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -192,7 +192,28 @@ pub fn default_scene_with_quality(
     object: DefaultObject,
     quality: &RenderQuality,
 ) -> Result<Scene, String> {
-    let texture = quality.texture_factory().compile(&TextureRequest {
+    default_scene_with_factory(
+        &quality.texture_factory(),
+        texture_path,
+        texture_name,
+        parameters,
+        object,
+        quality,
+    )
+}
+
+/// [`default_scene_with_quality`] with the texture built by `factory`
+/// (which should compile under `quality.texture`), as
+/// [`load_scene_with_quality`] takes one.
+pub fn default_scene_with_factory(
+    factory: &dyn TextureFactory,
+    texture_path: &Path,
+    texture_name: Option<&str>,
+    parameters: &BTreeMap<String, ParameterValue>,
+    object: DefaultObject,
+    quality: &RenderQuality,
+) -> Result<Scene, String> {
+    let texture = factory.compile(&TextureRequest {
         source_path: texture_path,
         texture_name,
         parameters,
