@@ -30,7 +30,7 @@
 
 use glam::{Vec3, Vec3A};
 
-use super::TriangleMesh;
+use super::triangle_mesh::{MeshHit, TriangleMesh};
 
 /// An axis-aligned bounding box. [`Aabb::EMPTY`] has min = +∞, max = -∞, so
 /// the union with anything is that thing.
@@ -91,15 +91,14 @@ impl Aabb {
     }
 }
 
-/// A ray hit on a mesh: distance along the ray (in units of `dir`'s length),
-/// the triangle index into `mesh.indices`, and the barycentric weights of the
-/// triangle's second and third corners (the first is `1 - b1 - b2`).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct MeshHit {
-    pub t: f32,
-    pub triangle: u32,
-    pub b1: f32,
-    pub b2: f32,
+impl TriangleMesh {
+    /// The axis-aligned box around all positions ([`Aabb::EMPTY`] when there
+    /// are none).
+    pub fn bounds(&self) -> Aabb {
+        self.positions
+            .iter()
+            .fold(Aabb::EMPTY, |bounds, &p| bounds.union_point(p))
+    }
 }
 
 /// How [`Bvh::build_with`] chooses splits.

@@ -24,7 +24,7 @@ use std::f32::consts::{PI, TAU};
 
 use glam::{Vec2, Vec3};
 
-use super::{MeshError, TriangleMesh};
+use super::triangle_mesh::{MeshError, TriangleMesh};
 
 /// Positions on a grid of `(columns + 1) × (rows + 1)` vertices, vertex
 /// `(column, row)` at index `row * (columns + 1) + column`, triangulated into

@@ -4,7 +4,7 @@
 use glam::{Vec2, Vec3};
 
 use super::teapot_data::{TEAPOT_CONTROL_POINTS, TEAPOT_PATCHES};
-use super::{TriangleMesh, weld_positions};
+use super::triangle_mesh::{TriangleMesh, weld_positions};
 
 /// Positions closer than this (in teapot units, the body is 4 wide) are the
 /// same point on a shared patch edge: the seams evaluate to within a few ulps

@@ -15,7 +15,7 @@ use super::figures;
 use super::knobs::RenderSetup;
 use super::run::{KnobOutcome, MeasuredRender, TradeoffRun};
 use crate::noise::NoiseBasis;
-use crate::render::film::write_image;
+use crate::render::film::{Image, write_image};
 use crate::render::integrate::options::RenderMode;
 use crate::render::studies::metrics::format_psnr;
 use crate::render::texturing::bump::BumpMethod;
@@ -96,7 +96,7 @@ fn write_contents(
     };
     let images = directory.join("images");
     std::fs::create_dir_all(&images).map_err(|error| fail(&images, error.to_string()))?;
-    let save = |image: &crate::render::Image, file_name: &str| {
+    let save = |image: &Image, file_name: &str| {
         let path = images.join(file_name);
         write_image(image, &path).map_err(|error| fail(&path, error.to_string()))
     };
