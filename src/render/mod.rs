@@ -1,6 +1,19 @@
-//! The renderer: scene files, camera, analytic geometry, lights, local
-//! reflection models, the Whitted ray tracer, the z-buffer rasterizer and
-//! the film.
+//! The renderer, in layers; a folder imports only from the layers above it
+//! in this list, and nothing imports `studies`:
+//!
+//! - leaves: [`shading`] (the texture interface: `ShadingBatch`,
+//!   `SurfaceTexture`, `TextureOutputs`, what a texture reports for
+//!   `--stats`), [`film`] (filters, sample positions, images, image
+//!   limits), [`reflection`] (Phong, Blinn–Phong, Cook–Torrance);
+//! - [`geometry`]: shapes, meshes and their BVH, camera, lights;
+//! - [`texturing`]: everything behind `SurfaceTexture` (the `.texl` VM
+//!   texture and its factory, image and native textures, texture spaces,
+//!   bump, environment maps);
+//! - [`scene`]: the scene, its materials, the built-in scene, the scene file;
+//! - [`integrate`]: `render_scene`, the shared shading core, and the two
+//!   integrators (Whitted tracer, z-buffer rasterizer);
+//! - [`studies`]: quality knobs and presets, `--stats`, metrics, animation,
+//!   slices, `texl tradeoff`.
 //!
 //! Textures are reached only through [`shading::SurfaceTexture`]; `.texl`
 //! scripts come in through the [`texturing::factory::TextureFactory`] hook.

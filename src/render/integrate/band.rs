@@ -1,9 +1,9 @@
 //! A band of image rows, the unit both integrators render in parallel:
-//! its camera samples ([`band_camera_samples`], pixel-major then
+//! its camera samples (`band_camera_samples`, pixel-major then
 //! sample-minor, the same positions for both), the splat of their radiance
 //! through the reconstruction filter into accumulators that reach one row
-//! beyond the band ([`splat_band`]), and the sum of the bands in band order
-//! ([`resolve_film`]), so the bytes never depend on the thread count.
+//! beyond the band (`splat_band`), and the sum of the bands in band order
+//! (`resolve_film`), so the bytes never depend on the thread count.
 
 use super::options::RenderStats;
 use super::shade::RenderContext;

@@ -1,5 +1,5 @@
 //! How pixels are computed: [`render_scene`] validates the settings, builds
-//! the [`shade::RenderContext`] and hands it to one of two integrators, the
+//! the `shade::RenderContext` and hands it to one of two integrators, the
 //! Whitted ray tracer (`trace`) or the z-buffer rasterizer (`raster`).
 //!
 //! Both share everything but visibility: `options` (what a render is asked

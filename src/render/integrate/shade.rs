@@ -1,9 +1,9 @@
 //! The shading core both integrators share, so that a surface point looks
-//! the same whichever one found it: [`RenderContext`] (everything fixed for
-//! one render), [`shading_sample_from_surface`] (P, N, I, uv, dP/du, dP/dv
+//! the same whichever one found it: `RenderContext` (everything fixed for
+//! one render), `shading_sample_from_surface` (P, N, I, uv, dP/du, dP/dv
 //! and the footprint of a surface point), texture evaluation per material
 //! batch, the bump stage, texture modulation of the material inputs,
-//! [`direct_lighting`] (with the integrator's own light visibility), and
+//! `direct_lighting` (with the integrator's own light visibility), and
 //! what an escaped ray sees.
 
 use super::options::RenderStats;

@@ -18,6 +18,10 @@
 //! is (cube faces +X, −X, +Y, −Y, +Z, −Z in OpenGL order, which is y-up;
 //! the sphere map's viewer looks along −z).
 //!
+//! The environment builds itself from its scene table
+//! ([`SceneEnvironment::create`], serde form [`EnvironmentSection`] declared
+//! here beside the code that reads it).
+//!
 //! **Filtering.** An escaped ray's cone is the angle between it and its
 //! ray differentials, so a curved mirror's reflection is read from coarser
 //! mip levels where neighbouring pixels' reflected rays diverge (pbrt-v3

@@ -23,6 +23,11 @@
 //!   stays on the object when it moves); `space = "world"` places the
 //!   intermediate surface in the world, which `by = "reflected"` requires
 //!   (the batch carries the view direction in world space only).
+//!
+//! The texture builds itself from its scene keys
+//! ([`ImageSurfaceTexture::create`], [`TwoPartMapping::create`]); the serde
+//! forms of its `wrap` and `mapping` tables are declared here, beside the
+//! code that reads them, and the scene schema embeds them.
 
 use super::factory::SceneKeyError;
 use super::image_cache::shared_mipmap_cache;

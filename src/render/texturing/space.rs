@@ -231,11 +231,11 @@ impl TextureSpace {
 }
 
 /// The footprint in texture space, [`footprint_of_differentials`] of the
-/// transformed differentials (the rule `trace::interaction_from_surface`
-/// applies in object space). A batch with a footprint but no differentials
-/// (built by hand) has its footprint scaled by the longest column of the
-/// linear map: exact for rotations and uniform scales, an upper bound
-/// within √3 otherwise.
+/// transformed differentials (the rule the integrators'
+/// `shading_sample_from_surface` applies in object space). A batch with a
+/// footprint but no differentials (built by hand) has its footprint scaled
+/// by the longest column of the linear map: exact for rotations and
+/// uniform scales, an upper bound within √3 otherwise.
 fn texture_footprint(footprint: f32, dpdx: Vec3A, dpdy: Vec3A, linear: Mat3A) -> f32 {
     let from_differentials = footprint_of_differentials(dpdx, dpdy);
     let result = if from_differentials > 0.0 || footprint == 0.0 {

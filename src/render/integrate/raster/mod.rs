@@ -25,13 +25,15 @@
 //!    pass as when every one is tested.
 //! 4. **Shading.** Visible samples are grouped by material (a counting
 //!    sort, sample order within a material) into [`ShadingBatch`]es,
-//!    written in place, and shaded through the tracer's own code
-//!    (`shading_sample_from_surface`, the texture's `evaluate`, the bump
-//!    stage, `modulated_inputs`, `direct_lighting`); only the visibility of
-//!    a light differs: a PCF lookup in its shadow map instead of a shadow
-//!    ray. A spherical light's blocker search is made once per pixel and
-//!    surface and shared by its samples (`shadow_map::BlockerCache`). A
-//!    worker keeps its band buffers from band to band (`RasterWorkspace`).
+//!    written in place, and shaded through the core the tracer shades with
+//!    too (`integrate::shade`: `shading_sample_from_surface`, the texture's
+//!    `evaluate`, the bump stage, `modulated_inputs`, `direct_lighting`),
+//!    with the tracer's camera samples, splat and film (`integrate::band`);
+//!    only the visibility of a light differs: a PCF lookup in its shadow
+//!    map instead of a shadow ray. A spherical light's blocker search is
+//!    made once per pixel and surface and shared by its samples
+//!    (`shadow_map::BlockerCache`). A worker keeps its band buffers from
+//!    band to band (`RasterWorkspace`).
 //!
 //! Attributes are interpolated perspective-correctly (Watt §8.1.1): the
 //! barycentrics over w, N = b/w, and D = 1/w are affine in screen space, so
@@ -300,7 +302,7 @@ impl RasterScene<'_, '_> {
                     &mut outputs_per_material[material_index],
                     &mut stats,
                 );
-                // Bump (Watt §8.4): the tracer's bump stage, so both
+                // Bump (Watt §8.4): the shared bump stage, so both
                 // integrators shade the same perturbed normals.
                 let shading_normals = if bump_material_batch(
                     &scene.objects,

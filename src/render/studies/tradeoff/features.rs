@@ -3,7 +3,7 @@
 //! the picture is skipped with the reason.
 //!
 //! The `.texl` features are read from the textures the scene load compiled,
-//! through [`FeatureRecorder`], the texture factory the study loads with:
+//! through `FeatureRecorder`, the texture factory the study loads with:
 //! each compiled texture carries its optimised IR, so nothing is compiled
 //! twice and the renderer still reaches `.texl` files only through its
 //! texture factory.
