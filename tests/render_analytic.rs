@@ -5,12 +5,10 @@ use glam::Vec3;
 use std::path::Path;
 use std::sync::{Arc, Mutex};
 use texl::render::shading::{OutputKind, ShadingBatch, SurfaceTexture, TextureOutputs};
-use texl::render::{
-    NoTextureCompiler, OutputDesc, RenderOptions, Scene, parse_scene, render_scene,
-};
+use texl::render::{NoTextureFactory, OutputDesc, RenderOptions, Scene, parse_scene, render_scene};
 
 fn scene_from(text: &str) -> Scene {
-    parse_scene(text, Path::new("analytic.toml"), &NoTextureCompiler).expect("test scene parses")
+    parse_scene(text, Path::new("analytic.toml"), &NoTextureFactory).expect("test scene parses")
 }
 
 /// A disc of radius R facing the camera on its axis at distance D projects
@@ -232,8 +230,8 @@ rotate = [90, 0, 0]
 /// covers a plausible part of the frame (not empty, not everything).
 #[test]
 fn default_scene_renders_every_object() {
-    use texl::render::default_scene::{DefaultObject, default_scene};
-    use texl::render::shading::ConstantTexture;
+    use texl::render::scene::default_scene::{DefaultObject, default_scene};
+    use texl::render::texturing::native::ConstantTexture;
     for name in DefaultObject::NAMES {
         let object = DefaultObject::from_name(name).unwrap();
         let scene = default_scene(
@@ -279,7 +277,7 @@ fn default_scene_renders_every_object() {
 /// in the tangent plane turns it by dp (radius 1). A flat quad's is zero.
 #[test]
 fn smooth_mesh_normal_derivative_matches_the_sphere_it_tessellates() {
-    use texl::render::mesh::{MeshHit, TriangleMesh};
+    use texl::render::geometry::mesh::{MeshHit, TriangleMesh};
     let sphere = TriangleMesh::sphere(64, 128);
     assert!(
         sphere.normals.is_some(),

@@ -6,13 +6,14 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
-use texl::render::bump::BumpMethod;
-use texl::render::default_scene::{DefaultObject, default_scene};
 use texl::render::film::OutputFormat;
-use texl::render::quality::{RenderQuality, load_scene_with_quality};
-use texl::render::stats::{SceneStats, TextureStats};
+use texl::render::scene::default_scene::{DefaultObject, default_scene};
+use texl::render::shading::TextureStats;
+use texl::render::studies::quality::{RenderQuality, load_scene_with_quality};
+use texl::render::studies::stats::SceneStats;
+use texl::render::texturing::bump::BumpMethod;
 use texl::render::{
-    RenderMode, RenderOptions, TextureCompiler, TextureRequest, render_scene, write_image,
+    RenderMode, RenderOptions, TextureFactory, TextureRequest, render_scene, write_image,
 };
 
 #[derive(Args, Debug)]
@@ -65,8 +66,8 @@ pub enum ModeArg {
 
 /// The `.texl` compiler scenes and scripts go through, at `quality`. The VM
 /// plugs in here.
-pub fn texture_compiler(quality: &RenderQuality) -> Box<dyn TextureCompiler> {
-    Box::new(quality.texture_compiler())
+pub fn texture_compiler(quality: &RenderQuality) -> Box<dyn TextureFactory> {
+    Box::new(quality.texture_factory())
 }
 
 pub fn run(args: RenderArgs) -> ExitCode {
@@ -143,13 +144,14 @@ pub fn run(args: RenderArgs) -> ExitCode {
         threads: args.threads,
         ..RenderOptions::default()
     };
-    let (width, height, spp) = match texl::render::trace::resolve_settings(&scene, &options) {
-        Ok(settings) => settings,
-        Err(error) => {
-            eprintln!("error: {error}");
-            return ExitCode::from(1);
-        }
-    };
+    let (width, height, spp) =
+        match texl::render::integrate::options::resolve_settings(&scene, &options) {
+            Ok(settings) => settings,
+            Err(error) => {
+                eprintln!("error: {error}");
+                return ExitCode::from(1);
+            }
+        };
     let progress_bar = if std::io::stderr().is_terminal() {
         let bar = indicatif::ProgressBar::new(height as u64);
         bar.set_style(

@@ -1,39 +1,38 @@
-//! The renderer: scene files, camera, analytic geometry, lights, local
-//! reflection models, the Whitted ray tracer, the z-buffer rasterizer and
-//! the film.
+//! The renderer, in layers; a folder imports only from the layers above it
+//! in this list, and nothing imports `studies`:
+//!
+//! - leaves: [`shading`] (the texture interface: `ShadingBatch`,
+//!   `SurfaceTexture`, `TextureOutputs`, what a texture reports for
+//!   `--stats`), [`film`] (filters, sample positions, images, image
+//!   limits), [`reflection`] (Phong, Blinn–Phong, Cook–Torrance);
+//! - [`geometry`]: shapes, meshes and their BVH, camera, lights;
+//! - [`texturing`]: everything behind `SurfaceTexture` (the `.texl` VM
+//!   texture and its factory, image and native textures, texture spaces,
+//!   bump, environment maps);
+//! - [`scene`]: the scene, its materials, the built-in scene, the scene file;
+//! - [`integrate`]: `render_scene`, the shared shading core, and the two
+//!   integrators (Whitted tracer, z-buffer rasterizer);
+//! - [`studies`]: quality knobs and presets, `--stats`, metrics, animation,
+//!   slices, `texl tradeoff`.
 //!
 //! Textures are reached only through [`shading::SurfaceTexture`]; `.texl`
-//! scripts come in through the [`scene_file::TextureCompiler`] hook.
+//! scripts come in through the [`texturing::factory::TextureFactory`] hook.
 
-pub mod animate;
-pub mod bump;
-pub mod camera;
-pub mod default_scene;
-pub mod environment;
 pub mod film;
-pub mod image_texture;
-pub mod light;
-pub mod mesh;
-pub mod metrics;
-pub mod quality;
-pub mod raster;
+pub mod geometry;
+pub mod integrate;
 pub mod reflection;
 pub mod scene;
-pub mod scene_file;
 pub mod shading;
-pub mod shape;
-pub mod slice;
-pub mod stats;
-pub mod texl_texture;
-pub mod texture_space;
-pub mod trace;
-pub mod tradeoff;
+pub mod studies;
+pub mod texturing;
 
 pub use film::{Filter, Image, write_image};
-pub use scene::{Material, MaterialBindings, RenderSettings, Scene};
-pub use scene_file::{
-    NoTextureCompiler, ParameterValue, SceneError, TextureCompiler, TextureRequest, load_scene,
-    parse_scene,
-};
+pub use integrate::options::{RenderError, RenderMode, RenderOptions, RenderOutput, RenderStats};
+pub use integrate::render_scene;
+pub use scene::description::{RenderSettings, Scene};
+pub use scene::file::error::SceneError;
+pub use scene::file::{load_scene, parse_scene};
+pub use scene::material::{Material, MaterialBindings};
 pub use shading::{OutputDesc, OutputKind, ShadingBatch, SurfaceTexture, TextureOutputs};
-pub use trace::{RenderError, RenderMode, RenderOptions, RenderOutput, RenderStats, render_scene};
+pub use texturing::factory::{NoTextureFactory, ParameterValue, TextureFactory, TextureRequest};

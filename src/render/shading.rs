@@ -6,8 +6,13 @@
 //! [`SurfaceTexture`]; the renderer fills a [`ShadingBatch`] of up to
 //! [`SHADING_BATCH_SIZE`] samples and asks for all of them at once, so a
 //! batched VM can run each instruction across the whole batch.
+//!
+//! What a texture reports of itself for `texl render --stats`
+//! ([`TextureStats`]) is part of the interface too, so that the statistics
+//! (a study on top of the renderer) depend on textures, not the reverse.
 
 use glam::{Vec2, Vec3, Vec3A};
+use std::path::PathBuf;
 
 /// How many shading samples the renderer gathers before calling a texture.
 /// 64 keeps a batch's registers inside L1 for a VM with a few dozen
@@ -402,105 +407,87 @@ pub trait SurfaceTexture: Send + Sync {
     }
 
     /// What the texture is and costs, for `texl render --stats`.
-    fn stats(&self) -> super::stats::TextureStats {
-        super::stats::TextureStats::Native {
+    fn stats(&self) -> TextureStats {
+        TextureStats::Native {
             outputs: self.outputs().len(),
         }
     }
 }
 
-/// A texture with one colour output, `color`, the same everywhere.
-#[derive(Clone, Debug)]
-pub struct ConstantTexture {
-    color: Vec3,
-    outputs: Vec<OutputDesc>,
+/// What a `.texl` program costs after the bind stage, and what it was before.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ProgramStats {
+    /// The texture's name in its script.
+    pub texture_name: String,
+    /// The script the texture came from.
+    pub source: PathBuf,
+    /// Bytecode instructions with parameters left as run-time registers and
+    /// every output kept (`texl disasm`'s "before specialisation").
+    pub instructions_unspecialised: usize,
+    /// Instructions with the material's parameters (and defaults) folded in,
+    /// every output still kept.
+    pub instructions_parameters_folded: usize,
+    /// Instructions of the program that runs: parameters folded and the
+    /// outputs no material input binds removed as dead code.
+    pub instructions: usize,
+    /// The outputs the program computes (display names, as materials bind them).
+    pub outputs_kept: Vec<String>,
+    /// The script's outputs that no input binds, removed by specialisation.
+    pub outputs_dropped: Vec<String>,
+    /// The shading globals the specialised program reads, by their language
+    /// names: a subset of `P`, `N`, `I`, `uv`, `time`, `footprint`, in that order.
+    pub globals_read: Vec<&'static str>,
+    /// Whether the program reads the sample footprint: the footprint slice
+    /// `ir::footprint` builds for band-limited noise (or a direct read of
+    /// the `footprint` global). Absent means no derivative lanes at all.
+    pub footprint_slice: bool,
+    /// Whether any 4D (`noise(p, t)`-style) noise survived specialisation.
+    pub uses_4d_noise: bool,
+    /// Instructions of the gradient program for an AD bump, when the texture
+    /// has one (`None`: no gradient program; AD requests fall back to FD).
+    pub gradient_instructions: Option<usize>,
 }
 
-impl ConstantTexture {
-    pub fn new(color: Vec3) -> Self {
-        Self {
-            color,
-            outputs: vec![OutputDesc::new("color", OutputKind::Color)],
-        }
-    }
-}
-
-impl SurfaceTexture for ConstantTexture {
-    fn outputs(&self) -> &[OutputDesc] {
-        &self.outputs
-    }
-
-    fn evaluate(&self, batch: &ShadingBatch, out: &mut TextureOutputs) {
-        out.color_mut(0)[..batch.len()].fill(self.color);
-    }
-}
-
-/// Where a [`CheckerTexture`] reads its coordinates.
+/// A loaded image pyramid.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum CheckerSpace {
-    /// Squares in (u, v): `floor(s u) + floor(s v)` parity.
-    Uv,
-    /// Cubes in object space: `floor(s x) + floor(s y) + floor(s z)` parity.
-    Object,
+pub struct PyramidStats {
+    pub width: u32,
+    pub height: u32,
+    pub levels: usize,
 }
 
-/// A two-colour checkerboard with outputs `color` and `mask` (0 or 1, the
-/// parity, so a scene can bind it to e.g. roughness).
-#[derive(Clone, Debug)]
-pub struct CheckerTexture {
-    pub color_even: Vec3,
-    pub color_odd: Vec3,
-    pub frequency: f32,
-    pub space: CheckerSpace,
-    outputs: Vec<OutputDesc>,
+/// What a texture is, for the statistics.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum TextureStats {
+    /// A built-in Rust texture (constant, checker, height fields, tests).
+    Native { outputs: usize },
+    /// An image texture; `pyramid` is `None` while nothing has been shaded
+    /// with it (images load on first lookup).
+    Image {
+        path: PathBuf,
+        pyramid: Option<PyramidStats>,
+    },
+    /// A `.texl` texture compiled to bytecode.
+    Program(ProgramStats),
 }
 
-impl CheckerTexture {
-    pub fn new(color_even: Vec3, color_odd: Vec3, frequency: f32, space: CheckerSpace) -> Self {
-        Self {
-            color_even,
-            color_odd,
-            frequency,
-            space,
-            outputs: vec![
-                OutputDesc::new("color", OutputKind::Color),
-                OutputDesc::new("mask", OutputKind::Float),
-            ],
-        }
-    }
-
-    /// 1.0 on odd cells, 0.0 on even ones. `floor` (not truncation) so the
-    /// pattern continues across zero instead of doubling a row there.
-    pub fn parity(&self, p_object: Vec3, uv: Vec2) -> f32 {
-        let cell_sum = match self.space {
-            CheckerSpace::Uv => {
-                (uv.x * self.frequency).floor() as i64 + (uv.y * self.frequency).floor() as i64
-            }
-            CheckerSpace::Object => {
-                let q = p_object * self.frequency;
-                q.x.floor() as i64 + q.y.floor() as i64 + q.z.floor() as i64
-            }
-        };
-        cell_sum.rem_euclid(2) as f32
-    }
-}
-
-impl SurfaceTexture for CheckerTexture {
-    fn outputs(&self) -> &[OutputDesc] {
-        &self.outputs
-    }
-
-    fn evaluate(&self, batch: &ShadingBatch, out: &mut TextureOutputs) {
-        for lane in 0..batch.len() {
-            let parity = self.parity(batch.p_object[lane], batch.uv[lane]);
-            out.float_mut(1)[lane] = parity;
-            out.color_mut(0)[lane] = if parity > 0.5 {
-                self.color_odd
-            } else {
-                self.color_even
-            };
-        }
-    }
+/// The language names of the globals a program reads, from its per-lane
+/// global registers (`vm::Code::globals`, indexed by `ir::GlobalLane`).
+pub fn globals_read(lanes_read: &[bool; crate::ir::GlobalLane::COUNT]) -> Vec<&'static str> {
+    use crate::ir::GlobalLane as G;
+    let groups: [(&'static str, &[G]); 6] = [
+        ("P", &[G::Px, G::Py, G::Pz]),
+        ("N", &[G::Nx, G::Ny, G::Nz]),
+        ("I", &[G::Ix, G::Iy, G::Iz]),
+        ("uv", &[G::U, G::V]),
+        ("time", &[G::Time]),
+        ("footprint", &[G::Footprint]),
+    ];
+    groups
+        .iter()
+        .filter(|(_, lanes)| lanes.iter().any(|lane| lanes_read[lane.index()]))
+        .map(|(name, _)| *name)
+        .collect()
 }
 
 #[cfg(test)]
@@ -551,38 +538,5 @@ mod tests {
             assert_eq!(in_place.len(), samples.len());
             assert_eq!(in_place, pushed, "after {earlier_lanes} lanes");
         }
-    }
-
-    #[test]
-    fn checker_parity_continues_across_zero() {
-        let checker = CheckerTexture::new(Vec3::ZERO, Vec3::ONE, 1.0, CheckerSpace::Uv);
-        assert_eq!(checker.parity(Vec3::ZERO, Vec2::new(0.5, 0.5)), 0.0);
-        assert_eq!(checker.parity(Vec3::ZERO, Vec2::new(-0.5, 0.5)), 1.0);
-        assert_eq!(checker.parity(Vec3::ZERO, Vec2::new(-0.5, -0.5)), 0.0);
-        assert_eq!(checker.parity(Vec3::ZERO, Vec2::new(1.5, 0.5)), 1.0);
-    }
-
-    #[test]
-    fn checker_fills_both_outputs() {
-        let checker = CheckerTexture::new(
-            Vec3::splat(0.2),
-            Vec3::splat(0.8),
-            2.0,
-            CheckerSpace::Object,
-        );
-        let mut batch = ShadingBatch::with_capacity(2);
-        batch.push(&ShadingSample {
-            p_object: Vec3::new(0.1, 0.1, 0.1),
-            ..Default::default()
-        });
-        batch.push(&ShadingSample {
-            p_object: Vec3::new(0.6, 0.1, 0.1),
-            ..Default::default()
-        });
-        let mut out = TextureOutputs::new(checker.outputs(), batch.len());
-        checker.evaluate(&batch, &mut out);
-        assert_eq!(out.color_at(0, 0), Vec3::splat(0.2));
-        assert_eq!(out.color_at(0, 1), Vec3::splat(0.8));
-        assert_eq!(out.float_at(1, 1), 1.0);
     }
 }

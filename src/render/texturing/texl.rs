@@ -1,0 +1,769 @@
+//! The bind stage: a `.texl` texture, compiled to VM bytecode and specialised
+//! on a material's constant parameters, behind the renderer's
+//! [`SurfaceTexture`] interface.
+//!
+//! The renderer hands over batches of up to [`SHADING_BATCH_SIZE`] samples in
+//! array-of-structs form; [`VmTexture::evaluate`] transposes them into one
+//! slice per scalar lane (the VM's structure-of-arrays globals) in a
+//! per-thread workspace taken from a small pool, so the lane buffers and VM
+//! registers are allocated once per thread, not per batch.
+//!
+//! The quality knobs fixed when a texture is compiled ([`TextureQuality`],
+//! with the lane type [`Precision`]) live here, beside the only code that
+//! reads them.
+//!
+//! Texture space: `P` and `N` are object space (Watt §8.7: a solid texture is
+//! carved from the block and moves with it), `I` is the incident direction in
+//! world space, `uv` the surface parameterisation, `footprint` the sample's
+//! width in object space.
+
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex, OnceLock};
+
+use glam::Vec3;
+
+use super::factory::{ParameterValue, TextureFactory, TextureRequest};
+use crate::ir::quality::NoiseQuality;
+use crate::ir::semantics_real::Real;
+use crate::ir::specialise::Specialisation;
+use crate::ir::{Constant, GlobalLane, ParamInfo, ScalarType};
+use crate::noise::NoiseBasis;
+use crate::render::shading::{
+    OutputDesc, OutputKind, ProgramStats, SHADING_BATCH_SIZE, ShadingBatch, SurfaceTexture,
+    TextureOutputs, TextureStats, globals_read,
+};
+
+use crate::syntax::source::FileSystemLoader;
+use crate::vm::{CompileError, CompiledTexture, Program, Scratch};
+
+/// VM lanes per run: the shading batch is evaluated in runs of this many.
+const VM_LANES: usize = 32;
+
+/// The floating-point type textures are evaluated in.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Precision {
+    /// Single precision: the fast default.
+    #[default]
+    F32,
+    /// Double precision inside the texture: about 1.5× the VM time on
+    /// marble (benches/quality.rs). The renderer's shading batch is f32, so
+    /// the inputs are still f32-rounded; what f64 removes is the rounding
+    /// of the texture's own arithmetic (`P * scale`, the octaves' `2^i p`,
+    /// the lattice fractions: in f32 at |p| = 2^k only 24 − k bits of the
+    /// fraction remain).
+    F64,
+}
+
+impl Precision {
+    pub const ALL: [Precision; 2] = [Precision::F32, Precision::F64];
+
+    /// `f32` or `f64`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Precision::F32 => "f32",
+            Precision::F64 => "f64",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<Precision> {
+        Self::ALL.into_iter().find(|p| p.name() == name)
+    }
+}
+
+/// The knobs fixed when a `.texl` texture is compiled.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct TextureQuality {
+    /// The lattice noise behind `noise`, `turbulence` and `fbm`.
+    pub noise_basis: NoiseBasis,
+    /// Band-limited `turbulence(p)` / `fbm(p)` (Watt §8.7.2); off sums all
+    /// octaves unfiltered.
+    pub band_limit: bool,
+    /// At most this many octaves in every fractal call.
+    pub octave_cap: Option<u32>,
+    /// The VM's lane type.
+    pub precision: Precision,
+}
+
+impl TextureQuality {
+    /// The language's meaning: quintic gradient noise, band-limited, no
+    /// cap, f32.
+    pub const DEFAULT: TextureQuality = TextureQuality {
+        noise_basis: NoiseBasis::GradientQuintic,
+        band_limit: true,
+        octave_cap: None,
+        precision: Precision::F32,
+    };
+
+    /// The compile-time noise knobs, for `ir::quality`.
+    pub fn noise_quality(&self) -> NoiseQuality {
+        NoiseQuality {
+            basis: self.noise_basis,
+            band_limit: self.band_limit,
+            octave_cap: self.octave_cap,
+        }
+    }
+}
+
+impl Default for TextureQuality {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+/// The [`TextureFactory`] of scenes (and `texl render FILE.texl`): it
+/// compiles `.texl` files to VM programs under a [`TextureQuality`] (noise
+/// basis, band-limiting, octave cap, f32 or f64 evaluation) fixed at
+/// compile time. `VmTextureFactory::default()` is the language's defaults.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct VmTextureFactory {
+    quality: TextureQuality,
+}
+
+impl VmTextureFactory {
+    /// A factory whose textures are compiled and evaluated under `quality`.
+    pub fn with_quality(quality: TextureQuality) -> Self {
+        Self { quality }
+    }
+
+    pub fn quality(&self) -> TextureQuality {
+        self.quality
+    }
+
+    /// The texture `request` asks for, as the concrete [`VmTexture`] (a
+    /// study that inspects the compiled program uses this; scenes go
+    /// through [`TextureFactory::compile`]).
+    pub fn compile_vm_texture(&self, request: &TextureRequest) -> Result<VmTexture, String> {
+        VmTexture::compile_file_with_quality(
+            request.source_path,
+            request.texture_name,
+            request.parameters.iter().map(|(k, v)| (k.as_str(), v)),
+            &self.quality,
+        )
+    }
+}
+
+impl TextureFactory for VmTextureFactory {
+    fn compile(&self, request: &TextureRequest) -> Result<Arc<dyn SurfaceTexture>, String> {
+        Ok(Arc::new(self.compile_vm_texture(request)?))
+    }
+}
+
+/// Scalar lanes of the VM's globals, transposed from a [`ShadingBatch`],
+/// in the evaluation precision `R` (f32, or f64 for
+/// [`Precision::F64`]: the batch's f32 values widened exactly, the outputs
+/// rounded back to f32 for the renderer).
+struct Workspace<R: Real> {
+    scratch: Box<Scratch<R, VM_LANES>>,
+    /// Lanes 0–2 P, 3–5 N, 6–8 I, 9–10 uv, 11 time, 12 footprint.
+    globals: [Vec<R>; GlobalLane::COUNT],
+    /// One slice per output lane, in `Program::outputs` order.
+    outputs: Vec<Vec<R>>,
+}
+
+/// Per-thread workspaces of one precision, reused across batches.
+type WorkspacePool<R> = Mutex<Vec<Workspace<R>>>;
+
+/// The texture before specialisation and the material's parameter values:
+/// kept so that the bind stage can re-specialise on the outputs a material
+/// binds (`SurfaceTexture::with_only_outputs`) and `--stats` can count what
+/// specialisation removed.
+struct Unspecialised {
+    compiled: CompiledTexture,
+    source: PathBuf,
+    bindings: Vec<(String, Vec<Constant>)>,
+    /// Instruction count with the parameters folded and every output kept.
+    instructions_parameters_folded: usize,
+}
+
+/// A compiled, specialised texture ready for the renderer.
+pub struct VmTexture {
+    program: Program,
+    /// `None` for a texture built from a bare [`Program`].
+    unspecialised: Option<Arc<Unspecialised>>,
+    outputs: Vec<OutputDesc>,
+    /// Lanes per output (1 for float, 3 for colour), in `outputs` order.
+    output_lanes: Vec<usize>,
+    /// The VM's lane type, chosen at compile time.
+    precision: Precision,
+    workspaces: WorkspacePool<f32>,
+    workspaces_f64: WorkspacePool<f64>,
+    /// The first runtime error (e.g. a loop over its trip limit); the lanes
+    /// of a failed run are NaN, so the film counts and reports them.
+    first_runtime_error: OnceLock<String>,
+    /// Per output channel, its gradient program once asked for.
+    gradient_programs: Vec<OnceLock<Option<GradientEvaluator>>>,
+}
+
+/// A gradient program (∂B/∂P by automatic differentiation) and its
+/// per-thread workspaces in both lane types.
+struct GradientEvaluator {
+    program: Program,
+    workspaces: WorkspacePool<f32>,
+    workspaces_f64: WorkspacePool<f64>,
+}
+
+impl VmTexture {
+    /// Read, check, compile and specialise `path`'s texture `texture_name`
+    /// (the last texture when `None`) with the given parameter values.
+    /// Errors are rendered diagnostics, ready to print.
+    pub fn compile_file<'a>(
+        path: &Path,
+        texture_name: Option<&str>,
+        parameters: impl IntoIterator<Item = (&'a str, &'a ParameterValue)>,
+    ) -> Result<Self, String> {
+        Self::compile_file_with_quality(path, texture_name, parameters, &TextureQuality::DEFAULT)
+    }
+
+    /// [`Self::compile_file`] under the texture quality knobs: the noise
+    /// ones go into the compile (`ir::quality`), the precision picks the
+    /// VM's lane type.
+    pub fn compile_file_with_quality<'a>(
+        path: &Path,
+        texture_name: Option<&str>,
+        parameters: impl IntoIterator<Item = (&'a str, &'a ParameterValue)>,
+        quality: &TextureQuality,
+    ) -> Result<Self, String> {
+        let name = path.to_string_lossy().into_owned();
+        let source = std::fs::read_to_string(path)
+            .map_err(|error| format!("cannot read {name}: {error}"))?;
+        let compiled = crate::vm::compile_source_with_quality(
+            &name,
+            &source,
+            &FileSystemLoader,
+            texture_name,
+            &quality.noise_quality(),
+        )
+        .map_err(|error| match error {
+            CompileError::Diagnostics(diagnostics) => diagnostics.render(false),
+            other => other.to_string(),
+        })?;
+        let params = compiled.texture.params();
+        let mut bindings = Vec::new();
+        for (param_name, value) in parameters {
+            let Some(param) = params.iter().find(|p| p.name == param_name) else {
+                let known: Vec<&str> = params.iter().map(|p| p.name.as_str()).collect();
+                return Err(format!(
+                    "texture `{}` has no parameter `{param_name}`; its parameters are: {}",
+                    compiled.texture.name(),
+                    if known.is_empty() {
+                        "(none)".to_string()
+                    } else {
+                        known.join(", ")
+                    }
+                ));
+            };
+            bindings.push((param_name.to_string(), parameter_constants(param, value)?));
+        }
+        let program = compiled
+            .texture
+            .specialise(&Specialisation {
+                bindings: bindings.clone(),
+                used_outputs: None,
+            })
+            .map_err(|error| format!("{error:?}"))?;
+        let unspecialised = Arc::new(Unspecialised {
+            instructions_parameters_folded: program.counts().instructions,
+            compiled: compiled.texture,
+            source: path.to_path_buf(),
+            bindings,
+        });
+        let mut texture = Self::from_program(program)?;
+        texture.unspecialised = Some(unspecialised);
+        texture.precision = quality.precision;
+        Ok(texture)
+    }
+
+    /// This texture re-specialised to compute only `used` (display names,
+    /// as [`SurfaceTexture::outputs`] gives them), in the order the texture
+    /// declares them. `Ok(None)` when it cannot be (built from a bare
+    /// program) or would not change.
+    pub fn specialised_to_outputs(&self, used: &[&str]) -> Result<Option<VmTexture>, String> {
+        let Some(unspecialised) = &self.unspecialised else {
+            return Ok(None);
+        };
+        for name in used {
+            if !self.outputs.iter().any(|output| output.name == *name) {
+                let known: Vec<&str> = self.outputs.iter().map(|o| o.name.as_str()).collect();
+                return Err(format!(
+                    "the texture has no output `{name}` (it has: {})",
+                    known.join(", ")
+                ));
+            }
+        }
+        // Display names back to the script's names (a single unnamed output
+        // is shown as `color` or `value`), in declaration order.
+        let kept: Vec<String> = self
+            .outputs
+            .iter()
+            .zip(self.program.outputs())
+            .filter(|(desc, _)| used.contains(&desc.name.as_str()))
+            .map(|(_, layout)| layout.name.clone())
+            .collect();
+        if kept.len() == self.outputs.len() {
+            return Ok(None);
+        }
+        let program = unspecialised
+            .compiled
+            .specialise(&Specialisation {
+                bindings: unspecialised.bindings.clone(),
+                used_outputs: Some(kept),
+            })
+            .map_err(|error| error.to_string())?;
+        let mut texture = Self::from_program(program)?;
+        texture.unspecialised = Some(Arc::clone(unspecialised));
+        texture.precision = self.precision;
+        Ok(Some(texture))
+    }
+
+    /// Wrap an already specialised program. Outputs must be `float` or
+    /// 3-lane (`color`, `vec3`) values: those are what materials bind.
+    pub fn from_program(program: Program) -> Result<Self, String> {
+        let mut outputs = Vec::new();
+        let mut output_lanes = Vec::new();
+        for output in program.outputs() {
+            let name = display_name(&output.name, &output.type_name);
+            let kind = match output.lanes.len() {
+                1 if output.type_name == "float" => OutputKind::Float,
+                3 => OutputKind::Color,
+                _ => {
+                    return Err(format!(
+                        "output `{name}` has type {}; a material binds float or color outputs",
+                        output.type_name
+                    ));
+                }
+            };
+            outputs.push(OutputDesc::new(name, kind));
+            output_lanes.push(output.lanes.len());
+        }
+        let output_count = outputs.len();
+        Ok(Self {
+            program,
+            unspecialised: None,
+            outputs,
+            output_lanes,
+            precision: Precision::F32,
+            workspaces: Mutex::new(Vec::new()),
+            workspaces_f64: Mutex::new(Vec::new()),
+            first_runtime_error: OnceLock::new(),
+            gradient_programs: (0..output_count).map(|_| OnceLock::new()).collect(),
+        })
+    }
+
+    /// Wrap a compiled texture specialised by `specialisation` (its
+    /// bindings; every output kept), keeping the texture so
+    /// [`SurfaceTexture::height_gradient`] can build gradient programs
+    /// (automatic differentiation) on demand.
+    pub fn from_compiled(
+        texture: CompiledTexture,
+        specialisation: Specialisation,
+    ) -> Result<Self, String> {
+        let program = texture
+            .specialise(&specialisation)
+            .map_err(|error| error.to_string())?;
+        let mut vm_texture = Self::from_program(program)?;
+        vm_texture.unspecialised = Some(Arc::new(Unspecialised {
+            instructions_parameters_folded: vm_texture.program.counts().instructions,
+            compiled: texture,
+            source: PathBuf::new(),
+            bindings: specialisation.bindings,
+        }));
+        Ok(vm_texture)
+    }
+
+    /// The gradient program of output channel `output` (built on first
+    /// use; `None` when the output cannot be differentiated, e.g. it reads
+    /// uv, or the texture was built from a bare program).
+    pub fn gradient_program(&self, output: usize) -> Option<&Program> {
+        self.gradient_evaluator(output).map(|g| &g.program)
+    }
+
+    fn gradient_evaluator(&self, output: usize) -> Option<&GradientEvaluator> {
+        let slot = self.gradient_programs.get(output)?;
+        slot.get_or_init(|| {
+            // Built from the unspecialised texture (with the material's
+            // bindings), so a re-specialised texture differentiates too.
+            let unspecialised = self.unspecialised.as_ref()?;
+            if self.outputs[output].kind != OutputKind::Float {
+                return None;
+            }
+            let name = &self.program.outputs()[output].name;
+            let spec = Specialisation {
+                bindings: unspecialised.bindings.clone(),
+                used_outputs: Some(vec![name.clone()]),
+            };
+            let program = unspecialised
+                .compiled
+                .specialise_with_gradient(&spec, name)
+                .ok()?;
+            Some(GradientEvaluator {
+                program,
+                workspaces: Mutex::new(Vec::new()),
+                workspaces_f64: Mutex::new(Vec::new()),
+            })
+        })
+        .as_ref()
+    }
+
+    /// The VM lane type this texture evaluates in.
+    pub fn precision(&self) -> Precision {
+        self.precision
+    }
+
+    /// The texture as compiled and optimised, before any material's
+    /// parameters were bound (`None` for a texture built from a bare
+    /// program): its IR says which builtins the script calls.
+    pub fn compiled(&self) -> Option<&CompiledTexture> {
+        self.unspecialised.as_ref().map(|origin| &origin.compiled)
+    }
+
+    /// The specialised program (for instruction counts and disassembly).
+    pub fn program(&self) -> &Program {
+        &self.program
+    }
+
+    /// The first runtime error any batch hit, if one did.
+    pub fn runtime_error(&self) -> Option<&str> {
+        self.first_runtime_error.get().map(String::as_str)
+    }
+
+    fn take_workspace<R: Real>(&self, pool: &WorkspacePool<R>) -> Workspace<R> {
+        let pooled = pool.lock().ok().and_then(|mut pool| pool.pop());
+        pooled.unwrap_or_else(|| Workspace {
+            scratch: Box::new(self.program.new_scratch::<R, VM_LANES>()),
+            globals: std::array::from_fn(|_| Vec::with_capacity(SHADING_BATCH_SIZE)),
+            outputs: vec![Vec::with_capacity(SHADING_BATCH_SIZE); self.program.output_lane_count()],
+        })
+    }
+}
+
+/// The name a material binds an output by: the script's field name, or for
+/// a texture returning a single value, `value` (a float) or `color`.
+fn display_name(script_name: &str, type_name: &str) -> String {
+    match (script_name, type_name) {
+        ("", "float") => "value".to_string(),
+        ("", _) => "color".to_string(),
+        (name, _) => name.to_string(),
+    }
+}
+
+/// A scene or `--set` value as the VM's per-lane constants of `param`.
+fn parameter_constants(param: &ParamInfo, value: &ParameterValue) -> Result<Vec<Constant>, String> {
+    let components: Vec<ParameterValue> = match value {
+        ParameterValue::Vector(values) => {
+            values.iter().map(|&v| ParameterValue::Float(v)).collect()
+        }
+        other => vec![other.clone()],
+    };
+    let lane_count = param.lane_types.len();
+    // A single number for a vector parameter is broadcast, as in the language.
+    let components = if components.len() == 1 && lane_count > 1 {
+        vec![components[0].clone(); lane_count]
+    } else {
+        components
+    };
+    if components.len() != lane_count {
+        return Err(format!(
+            "parameter `{}` is a {} ({lane_count} component(s)); the value given has {}",
+            param.name,
+            param.type_name,
+            components.len()
+        ));
+    }
+    components
+        .iter()
+        .zip(&param.lane_types)
+        .map(|(component, ty)| match (component, ty) {
+            (ParameterValue::Float(v), ScalarType::Float) => Ok(Constant::Float(f64::from(*v))),
+            (ParameterValue::Float(v), ScalarType::Int) if v.fract() == 0.0 && v.abs() < 2.0e9 => {
+                Ok(Constant::Int(*v as i32))
+            }
+            (ParameterValue::Bool(b), ScalarType::Bool) => Ok(Constant::Bool(*b)),
+            _ => Err(format!(
+                "parameter `{}` expects a {}; got {component:?}",
+                param.name, param.type_name
+            )),
+        })
+        .collect()
+}
+
+impl SurfaceTexture for VmTexture {
+    fn outputs(&self) -> &[OutputDesc] {
+        &self.outputs
+    }
+
+    fn with_only_outputs(&self, used: &[&str]) -> Option<Result<Arc<dyn SurfaceTexture>, String>> {
+        match self.specialised_to_outputs(used) {
+            Ok(None) => None,
+            Ok(Some(texture)) => Some(Ok(Arc::new(texture))),
+            Err(error) => Some(Err(error)),
+        }
+    }
+
+    fn stats(&self) -> TextureStats {
+        let code = self.program.code();
+        let mut lanes_read = [false; GlobalLane::COUNT];
+        for lane in GlobalLane::ALL {
+            lanes_read[lane.index()] = code.globals[lane.index()].is_some();
+        }
+        let instructions = self.program.counts().instructions;
+        let outputs_kept: Vec<String> = self.outputs.iter().map(|o| o.name.clone()).collect();
+        let (texture_name, source, instructions_unspecialised, folded, dropped) =
+            match &self.unspecialised {
+                Some(origin) => {
+                    let dropped = origin
+                        .compiled
+                        .outputs()
+                        .iter()
+                        .map(|o| display_name(&o.name, &o.type_name))
+                        .filter(|name| !outputs_kept.contains(name))
+                        .collect();
+                    (
+                        origin.compiled.name().to_string(),
+                        origin.source.clone(),
+                        origin.compiled.unspecialised().counts().instructions,
+                        origin.instructions_parameters_folded,
+                        dropped,
+                    )
+                }
+                None => (
+                    String::new(),
+                    PathBuf::new(),
+                    instructions,
+                    instructions,
+                    Vec::new(),
+                ),
+            };
+        TextureStats::Program(ProgramStats {
+            texture_name,
+            source,
+            instructions_unspecialised,
+            instructions_parameters_folded: folded,
+            instructions,
+            outputs_kept,
+            outputs_dropped: dropped,
+            globals_read: globals_read(&lanes_read),
+            footprint_slice: lanes_read[GlobalLane::Footprint.index()],
+            uses_4d_noise: self.program.uses_4d_noise(),
+            // The gradient programs this texture has built so far (one per
+            // AD-bumped output, built on the first `height_gradient`).
+            gradient_instructions: self
+                .gradient_programs
+                .iter()
+                .filter_map(|slot| slot.get().and_then(Option::as_ref))
+                .map(|gradient| gradient.program.counts().instructions)
+                .reduce(|a, b| a + b),
+        })
+    }
+
+    fn evaluate(&self, batch: &ShadingBatch, out: &mut TextureOutputs) {
+        match self.precision {
+            Precision::F32 => self.evaluate_in(&self.workspaces, batch, out),
+            Precision::F64 => self.evaluate_in(&self.workspaces_f64, batch, out),
+        }
+    }
+
+    /// ∂B/∂P_object by the VM's forward-mode AD: the gradient program of
+    /// output `output` (built once, on the first call) is run on the batch
+    /// in the texture's precision and its last three output lanes are the
+    /// partials. `false` (the renderer falls back to finite differences and
+    /// counts it) when the output cannot be differentiated or a batch hits
+    /// a runtime error.
+    fn height_gradient(&self, output: usize, batch: &ShadingBatch, gradients: &mut [Vec3]) -> bool {
+        let Some(evaluator) = self.gradient_evaluator(output) else {
+            return false;
+        };
+        match self.precision {
+            Precision::F32 => {
+                gradient_in(&evaluator.program, &evaluator.workspaces, batch, gradients)
+            }
+            Precision::F64 => gradient_in(
+                &evaluator.program,
+                &evaluator.workspaces_f64,
+                batch,
+                gradients,
+            ),
+        }
+    }
+}
+
+/// Runs a gradient program on `batch` in lane type `R` and writes its last
+/// three output lanes (∂B/∂P) into `gradients`; `false` on a runtime error.
+fn gradient_in<R: Real>(
+    program: &Program,
+    pool: &WorkspacePool<R>,
+    batch: &ShadingBatch,
+    gradients: &mut [Vec3],
+) -> bool {
+    let count = batch.len();
+    let pooled = pool.lock().ok().and_then(|mut pool| pool.pop());
+    let mut workspace = pooled.unwrap_or_else(|| Workspace {
+        scratch: Box::new(program.new_scratch::<R, VM_LANES>()),
+        globals: std::array::from_fn(|_| Vec::with_capacity(SHADING_BATCH_SIZE)),
+        outputs: vec![Vec::with_capacity(SHADING_BATCH_SIZE); program.output_lane_count()],
+    });
+    let Workspace {
+        scratch,
+        globals,
+        outputs,
+    } = &mut workspace;
+    transpose_globals(batch, globals);
+    for lane in outputs.iter_mut() {
+        lane.clear();
+        lane.resize(count, R::ZERO);
+    }
+    let slices = crate::vm::GlobalSlices {
+        count,
+        p: [&globals[0], &globals[1], &globals[2]],
+        n: [&globals[3], &globals[4], &globals[5]],
+        i: [&globals[6], &globals[7], &globals[8]],
+        uv: [&globals[9], &globals[10]],
+        time: &globals[11],
+        footprint: &globals[12],
+    };
+    let mut output_slices: Vec<&mut [R]> =
+        outputs.iter_mut().map(|lane| lane.as_mut_slice()).collect();
+    let ok = program
+        .evaluate(scratch, &slices, &mut output_slices)
+        .is_ok();
+    if ok {
+        let first = outputs.len() - 3;
+        let lane = |k: usize, s: usize| outputs[first + k][s].to_f64() as f32;
+        for (s, gradient) in gradients[..count].iter_mut().enumerate() {
+            *gradient = Vec3::new(lane(0, s), lane(1, s), lane(2, s));
+        }
+    }
+    if let Ok(mut pool) = pool.lock() {
+        pool.push(workspace);
+    }
+    ok
+}
+
+/// The batch's globals as one slice per scalar lane in lane type `R` (the
+/// layout of [`Workspace::globals`]; f32 → R is exact).
+fn transpose_globals<R: Real>(batch: &ShadingBatch, globals: &mut [Vec<R>; GlobalLane::COUNT]) {
+    for lane in globals.iter_mut() {
+        lane.clear();
+    }
+    for s in 0..batch.len() {
+        let (p, n, i, uv) = (
+            batch.p_object[s],
+            batch.n_object[s],
+            batch.incident[s],
+            batch.uv[s],
+        );
+        let values = [
+            p.x,
+            p.y,
+            p.z,
+            n.x,
+            n.y,
+            n.z,
+            i.x,
+            i.y,
+            i.z,
+            uv.x,
+            uv.y,
+            batch.time[s],
+            batch.footprint[s],
+        ];
+        for (lane, value) in globals.iter_mut().zip(values) {
+            lane.push(R::from_f64(f64::from(value)));
+        }
+    }
+}
+
+impl VmTexture {
+    /// One shading batch through the VM in lane type `R`.
+    fn evaluate_in<R: Real>(
+        &self,
+        pool: &WorkspacePool<R>,
+        batch: &ShadingBatch,
+        out: &mut TextureOutputs,
+    ) {
+        let count = batch.len();
+        let mut workspace = self.take_workspace(pool);
+        let Workspace {
+            scratch,
+            globals,
+            outputs,
+        } = &mut workspace;
+
+        // Transpose the batch into one slice per scalar lane.
+        for lane in globals.iter_mut() {
+            lane.clear();
+        }
+        for s in 0..count {
+            let (p, n, i, uv) = (
+                batch.p_object[s],
+                batch.n_object[s],
+                batch.incident[s],
+                batch.uv[s],
+            );
+            let values = [
+                p.x,
+                p.y,
+                p.z,
+                n.x,
+                n.y,
+                n.z,
+                i.x,
+                i.y,
+                i.z,
+                uv.x,
+                uv.y,
+                batch.time[s],
+                batch.footprint[s],
+            ];
+            for (lane, value) in globals.iter_mut().zip(values) {
+                // f32 → R is exact for both lane types.
+                lane.push(R::from_f64(f64::from(value)));
+            }
+        }
+        for lane in outputs.iter_mut() {
+            lane.clear();
+            lane.resize(count, R::ZERO);
+        }
+        let slices = crate::vm::GlobalSlices {
+            count,
+            p: [&globals[0], &globals[1], &globals[2]],
+            n: [&globals[3], &globals[4], &globals[5]],
+            i: [&globals[6], &globals[7], &globals[8]],
+            uv: [&globals[9], &globals[10]],
+            time: &globals[11],
+            footprint: &globals[12],
+        };
+        let mut output_slices: Vec<&mut [R]> =
+            outputs.iter_mut().map(|lane| lane.as_mut_slice()).collect();
+        if let Err(error) = self.program.evaluate(scratch, &slices, &mut output_slices) {
+            let _ = self.first_runtime_error.set(error.to_string());
+            for lane in output_slices.iter_mut() {
+                lane.fill(R::from_f64(f64::NAN));
+            }
+        }
+
+        // Scatter the output lanes into the renderer's channels (f64
+        // results rounded to the renderer's f32).
+        let lane_value = |lane: usize, s: usize| outputs[lane][s].to_f64() as f32;
+        let mut lane_index = 0;
+        for (channel, &lanes) in self.output_lanes.iter().enumerate() {
+            if lanes == 1 {
+                for (s, value) in out.float_mut(channel)[..count].iter_mut().enumerate() {
+                    *value = lane_value(lane_index, s);
+                }
+            } else {
+                let colours = out.color_mut(channel);
+                for (s, colour) in colours[..count].iter_mut().enumerate() {
+                    *colour = glam::Vec3::new(
+                        lane_value(lane_index, s),
+                        lane_value(lane_index + 1, s),
+                        lane_value(lane_index + 2, s),
+                    );
+                }
+            }
+            lane_index += lanes;
+        }
+        if let Ok(mut pool) = pool.lock() {
+            pool.push(workspace);
+        }
+    }
+}
