@@ -22,10 +22,9 @@
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use glam::{Affine3A, Vec2, Vec3};
 use std::hint::black_box;
-use texl::ir::Intrinsic;
-use texl::ir::intrinsic::{GradientKernel, eval_intrinsic};
-use texl::ir::semantics_real::Real;
 use texl::ir::specialise::Specialisation;
+use texl::lanes::noise_calls::value_and_partials;
+use texl::lanes::{GradientKernel, Intrinsic, eval_intrinsic};
 use texl::render::bump::{BumpMethod, BumpScratch, BumpSettings, BumpStats, bump_batch_normals};
 use texl::render::shading::{ShadingBatch, ShadingSample, SurfaceTexture, TextureOutputs};
 use texl::render::shape::{SceneObject, Shape};
@@ -232,7 +231,7 @@ fn noise_gradient(criterion: &mut Criterion) {
     group.bench_function("fused", |bencher| {
         bencher.iter(|| {
             for (p, o) in black_box(&pts).iter().zip(out.iter_mut()) {
-                let (value, g) = f32::value_and_partials(GradientKernel::Noise3, p);
+                let (value, g) = value_and_partials(GradientKernel::Noise3, p);
                 *o = [value, g[0], g[1], g[2]];
             }
         });

@@ -16,7 +16,6 @@ use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use fastnoise_lite::{FastNoiseLite, FractalType, NoiseType};
 use noise::{Fbm, MultiFractal, NoiseFn, Perlin};
 use std::hint::black_box;
-use texl::ir::quality::basis_name;
 use texl::noise::{self as tn, FractalParams, NoiseBasis, Real};
 
 const SIDE: usize = 512;
@@ -349,7 +348,7 @@ fn bench_bases_for<R: Real>(
     );
     let mut out = vec![R::ZERO; BASIS_BATCH];
     for basis in NoiseBasis::ALL {
-        g.bench_function(format!("{} 3d {}", basis_name(basis), R::NAME), |b| {
+        g.bench_function(format!("{} 3d {}", basis.name(), R::NAME), |b| {
             b.iter(|| {
                 tn::basis_noise3_batch(basis, &xs, &ys, &zs, &mut out);
                 black_box(&out);
@@ -358,7 +357,7 @@ fn bench_bases_for<R: Real>(
         if basis == NoiseBasis::ValueCubic {
             continue; // 4D value-cubic is 4D value-linear (basis_noise4)
         }
-        g.bench_function(format!("{} 4d {}", basis_name(basis), R::NAME), |b| {
+        g.bench_function(format!("{} 4d {}", basis.name(), R::NAME), |b| {
             b.iter(|| {
                 tn::basis_noise4_batch(basis, &xs, &ys, &zs, &ts, &mut out);
                 black_box(&out);

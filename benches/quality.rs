@@ -10,9 +10,9 @@
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use std::hint::black_box;
 use texl::check::FileSystemLoader;
-use texl::ir::quality::{NoiseQuality, basis_name};
-use texl::ir::semantics_real::Real;
+use texl::ir::quality::NoiseQuality;
 use texl::ir::specialise::Specialisation;
+use texl::lanes::Real;
 use texl::noise::NoiseBasis;
 use texl::vm::{DEFAULT_LANES, GlobalSlices, Program, compile_source_with_quality};
 
@@ -66,7 +66,7 @@ fn knobs(c: &mut Criterion) {
             basis,
             ..NoiseQuality::DEFAULT
         };
-        bench_program::<f32>(c, &format!("{}_f32", basis_name(basis)), &marble(&quality));
+        bench_program::<f32>(c, &format!("{}_f32", basis.name()), &marble(&quality));
     }
     let unfiltered = NoiseQuality {
         band_limit: false,

@@ -14,10 +14,11 @@ use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use std::hint::black_box;
 use texl::ir::specialise::Specialisation;
 use texl::ir::{
-    BinaryOp, Builder, Constant, Function, GlobalLane, Intrinsic, Op, OutputInfo, ParamInfo,
-    ScalarType,
+    BinaryOp, Builder, Constant, Function, GlobalLane, Op, OutputInfo, ParamInfo, ScalarType,
 };
-use texl::vm::noise_bridge::{spline_catmull_rom, turbulence3};
+use texl::lanes::Intrinsic;
+use texl::lanes::noise_calls::{self, turbulence3};
+use texl::noise::spline_catmull_rom;
 use texl::vm::{CompiledTexture, GlobalSlices, Program};
 
 const SAMPLES: usize = 4096;
@@ -99,7 +100,7 @@ fn cheap_ir() -> Function {
     function
 }
 
-fn points<R: texl::ir::semantics_real::Real>() -> [Vec<R>; 3] {
+fn points<R: texl::lanes::Real>() -> [Vec<R>; 3] {
     let mut state = 0x1234_5678_u64;
     let mut next = || {
         state = state
@@ -113,7 +114,7 @@ fn points<R: texl::ir::semantics_real::Real>() -> [Vec<R>; 3] {
     [xs, ys, zs]
 }
 
-fn run_vm<R: texl::ir::semantics_real::Real, const LANES: usize>(
+fn run_vm<R: texl::lanes::Real, const LANES: usize>(
     program: &Program,
     p: &[Vec<R>; 3],
     out: &mut [Vec<R>],
@@ -131,7 +132,7 @@ fn run_vm<R: texl::ir::semantics_real::Real, const LANES: usize>(
 
 /// Marble hand-written over the batch noise, 32 samples at a time, the
 /// same arithmetic order as the VM (so the results match bit for bit).
-fn native_marble<R: texl::ir::semantics_real::Real>(p: &[Vec<R>; 3], out: &mut [Vec<R>]) {
+fn native_marble<R: texl::lanes::Real>(p: &[Vec<R>; 3], out: &mut [Vec<R>]) {
     const CHUNK: usize = 32;
     let scale = R::from_f64(SCALE);
     let veins = R::from_f64(VEINS);
@@ -150,11 +151,11 @@ fn native_marble<R: texl::ir::semantics_real::Real>(p: &[Vec<R>; 3], out: &mut [
             ys[l] = p[1][start + l] * scale;
             zs[l] = p[2][start + l] * scale;
         }
-        R::turbulence3_batch(&xs[..n], &ys[..n], &zs[..n], 8, &mut turb[..n]);
+        noise_calls::turbulence3_batch(&xs[..n], &ys[..n], &zs[..n], 8, &mut turb[..n]);
         for l in 0..n {
             let t = half + half * (xs[l] + veins * turb[l]).sin();
             for c in 0..3 {
-                out[c][start + l] = R::spline_catmull_rom(t, &knots[c]);
+                out[c][start + l] = spline_catmull_rom(t, &knots[c]);
             }
         }
     }

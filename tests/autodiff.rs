@@ -24,9 +24,9 @@ use proptest::prelude::*;
 use texl::ir::autodiff::{AutodiffError, partial_output_names};
 use texl::ir::specialise::Specialisation;
 use texl::ir::{
-    BinaryOp, Builder, Constant, Function, GlobalLane, Intrinsic, Op, OutputInfo, ScalarType,
-    ValueId,
+    BinaryOp, Builder, Constant, Function, GlobalLane, Op, OutputInfo, ScalarType, ValueId,
 };
+use texl::lanes::Intrinsic;
 use texl::render::bump::{
     BumpMethod, BumpScratch, BumpSettings, BumpStats, HeightField, HeightSpace, HeightTexture,
     bump_batch_normals,

@@ -4,6 +4,7 @@
 use texl::builtins::BuiltinId;
 use texl::check::typed::*;
 use texl::check::{MemoryLoader, check_source};
+use texl::types::{ConstValue, Type};
 
 fn check(source: &str) -> Program {
     match check_source("test.texl", source, &MemoryLoader::new()) {

@@ -13,8 +13,8 @@
 use glam::{Vec2, Vec3, Vec4};
 use std::path::{Path, PathBuf};
 use texl::check::MemoryLoader;
-use texl::ir::semantics_real::Real;
 use texl::ir::specialise::Specialisation;
+use texl::lanes::Real;
 use texl::render::light::Light;
 use texl::render::texl_texture::VmTextureCompiler;
 use texl::render::{

@@ -12,9 +12,10 @@ use proptest::prelude::*;
 use texl::ir::interp::interpret;
 use texl::ir::specialise::Specialisation;
 use texl::ir::{
-    BinaryOp, Builder, Constant, Function, GlobalLane, Intrinsic, Op, OutputInfo, ScalarType,
-    UnaryOp, ValueId, footprint,
+    BinaryOp, Builder, Constant, Function, GlobalLane, Op, OutputInfo, ScalarType, UnaryOp,
+    ValueId, footprint,
 };
+use texl::lanes::Intrinsic;
 use texl::vm::{CompiledTexture, GlobalSlices};
 
 /// A small deterministic generator (SplitMix64) driven by proptest's seed.

@@ -2,9 +2,9 @@
 //! table, and gives the same bits as the generic path (`eval_intrinsic`
 //! lane by lane) in f64 and f32, NaN and out-of-range `t` included.
 
-use texl::ir::intrinsic::eval_intrinsic;
 use texl::ir::specialise::Specialisation;
-use texl::ir::{Builder, Function, GlobalLane, Intrinsic, OutputInfo};
+use texl::ir::{Builder, Function, GlobalLane, OutputInfo};
+use texl::lanes::{Intrinsic, eval_intrinsic};
 use texl::vm::{CompiledTexture, GlobalSlices};
 
 const KNOTS: [f64; 5] = [0.9, 0.1, 0.7, 0.3, 0.2];
@@ -43,7 +43,7 @@ fn spline_ir() -> Function {
     function
 }
 
-fn check<R: texl::ir::semantics_real::Real>() {
+fn check<R: texl::lanes::Real>() {
     let program = CompiledTexture::from_ir(spline_ir())
         .specialise(&Specialisation::default())
         .unwrap();

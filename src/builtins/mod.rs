@@ -11,7 +11,7 @@
 
 pub mod scalar;
 
-use crate::check::types::Type;
+use crate::types::Type;
 
 /// The type a builtin parameter accepts.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

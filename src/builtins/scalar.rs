@@ -4,10 +4,7 @@
 //! evaluator and the VM agree bit for bit in f64.
 
 use super::BuiltinId;
-use crate::ir::Intrinsic;
-use crate::ir::interp::Scalar;
-use crate::ir::intrinsic::{eval_intrinsic, safe_div};
-use crate::ir::semantics_real::Real;
+use crate::lanes::{Intrinsic, Real, Scalar, eval_intrinsic, safe_div};
 
 fn f<R: Real>(s: Scalar<R>) -> R {
     match s {
@@ -91,7 +88,7 @@ pub fn eval_builtin<R: Real>(id: BuiltinId, args: &[Vec<Scalar<R>>]) -> Vec<Scal
             let (x, y) = (i(args[0][0]), i(args[1][0]));
             vec![Scalar::I(if y > x { y } else { x })]
         }
-        IntFromFloat => vec![Scalar::I(f(args[0][0]).to_i32())],
+        IntFromFloat => vec![Scalar::I(f(args[0][0]).to_i32_saturating())],
         DotV2 | DotV3 => vec![Scalar::F(dot(&args[0], &args[1]))],
         Cross => {
             let (u, v) = (floats(&args[0]), floats(&args[1]));

@@ -6,6 +6,7 @@ use crate::builtins::{self, BuiltinId, BuiltinInfo, ParamType};
 use crate::check::typed::{self, *};
 use crate::syntax::ast;
 use crate::syntax::diagnostic::Diagnostic;
+use crate::types::{ArrayElement, ConstValue, Type};
 use std::collections::HashMap;
 
 /// A user function's signature, known before any body is checked.

@@ -6,7 +6,6 @@
 
 mod checker;
 pub mod typed;
-pub mod types;
 
 pub use crate::syntax::source::{FileSystemLoader, MemoryLoader, SourceLoader};
 pub use crate::syntax::{Diagnostic, Diagnostics};

@@ -12,9 +12,9 @@
 //! the VM's loop-bound limit.
 
 use crate::builtins::BuiltinId;
-pub use crate::check::types::{ArrayElement, ConstValue, Type};
 pub use crate::syntax::ast::{FunctionKind, Span};
 pub use crate::syntax::source::{FileId, SourceFile};
+use crate::types::{ConstValue, Type};
 
 /// Index of a function in [`Program::functions`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]

@@ -8,8 +8,8 @@ use std::process::ExitCode;
 use texl::check::FileSystemLoader;
 use texl::ir::Constant;
 use texl::ir::quality::NoiseQuality;
-use texl::ir::semantics_real::Real;
 use texl::ir::specialise::Specialisation;
+use texl::lanes::Real;
 use texl::vm::{CompileError, GlobalSlices, Program, compile_source_with_quality};
 
 #[derive(clap::Args, Debug)]

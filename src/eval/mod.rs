@@ -21,12 +21,9 @@ use crate::check::typed::{
     BinaryOp, Block, Conversion, Expr, ExprKind, Function, Global, LocalId, Output, Program,
     StmtKind, UnaryOp,
 };
-use crate::ir::fold::{div_int, rem_int};
-use crate::ir::interp::Scalar;
-use crate::ir::intrinsic::{eval_intrinsic, safe_div};
 use crate::ir::lower::const_lanes;
-use crate::ir::semantics_real::Real;
-use crate::ir::{Constant, Intrinsic, MAX_LOOP_TRIPS, SourceSpan};
+use crate::ir::{Constant, MAX_LOOP_TRIPS, SourceSpan};
+use crate::lanes::{Intrinsic, Real, Scalar, div_int, eval_intrinsic, rem_int, safe_div};
 
 /// The per-sample inputs.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

@@ -62,11 +62,11 @@
 
 use std::collections::{HashMap, HashSet};
 
-use super::intrinsic::GradientKernel;
 use super::{
-    BinaryOp, Constant, Function, GlobalLane, Intrinsic, Op, OutputInfo, ScalarType, SourceSpan,
-    Stmt, StmtKind, UnaryOp, ValueId,
+    BinaryOp, Constant, Function, GlobalLane, Op, OutputInfo, ScalarType, SourceSpan, Stmt,
+    StmtKind, UnaryOp, ValueId,
 };
+use crate::lanes::{GradientKernel, Intrinsic};
 
 /// The names of the three appended outputs, for height output `height`.
 pub fn partial_output_names(height: &str) -> [String; 3] {

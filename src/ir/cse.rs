@@ -157,7 +157,8 @@ fn cse_region(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ir::{BinaryOp, Builder, GlobalLane, Intrinsic, OutputInfo, ScalarType};
+    use crate::ir::{BinaryOp, Builder, GlobalLane, OutputInfo, ScalarType};
+    use crate::lanes::Intrinsic;
 
     fn float_output(function: &mut Function, lanes: Vec<ValueId>) {
         function.outputs.push(OutputInfo {

@@ -127,7 +127,8 @@ fn sweep(body: Vec<Stmt>, live: &HashSet<ValueId>) -> Vec<Stmt> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ir::{BinaryOp, Builder, GlobalLane, Intrinsic, Op, OutputInfo, ScalarType};
+    use crate::ir::{BinaryOp, Builder, GlobalLane, Op, OutputInfo, ScalarType};
+    use crate::lanes::Intrinsic;
 
     #[test]
     fn values_no_output_needs_are_removed() {

@@ -16,9 +16,8 @@
 
 use std::collections::HashMap;
 
-use super::intrinsic::{eval_intrinsic, safe_div};
-use super::semantics_real::Real;
 use super::{BinaryOp, Constant, Function, Op, Stmt, StmtKind, UnaryOp, ValueId};
+use crate::lanes::{Real, div_int, eval_intrinsic, rem_int, safe_div};
 
 /// Fold every foldable definition of `function` in place.
 pub fn fold_constants(function: &mut Function) {
@@ -118,16 +117,6 @@ pub fn div_float<R: Real>(a: R, b: R) -> R {
     safe_div(a, b)
 }
 
-/// `DivI`: truncating, 0 when `b == 0`, `i32::MIN / -1 == i32::MIN`.
-pub fn div_int(a: i32, b: i32) -> i32 {
-    if b == 0 { 0 } else { a.wrapping_div(b) }
-}
-
-/// `RemI`: the sign of `a`, 0 when `b == 0`, `i32::MIN % -1 == 0`.
-pub fn rem_int(a: i32, b: i32) -> i32 {
-    if b == 0 { 0 } else { a.wrapping_rem(b) }
-}
-
 /// The meaning of a binary operator on constants (also used by the
 /// evaluator). Float operations are computed in f64.
 pub fn eval_binary(op: BinaryOp, a: Constant, b: Constant) -> Constant {
@@ -166,7 +155,8 @@ pub fn eval_binary(op: BinaryOp, a: Constant, b: Constant) -> Constant {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ir::{Builder, GlobalLane, Intrinsic, OutputInfo, ScalarType};
+    use crate::ir::{Builder, GlobalLane, OutputInfo, ScalarType};
+    use crate::lanes::Intrinsic;
 
     fn output(function: &mut Function, lanes: Vec<ValueId>) {
         function.outputs.push(OutputInfo {

@@ -38,9 +38,9 @@
 use std::collections::{HashMap, HashSet};
 
 use super::{
-    BinaryOp, Constant, Function, GlobalLane, Intrinsic, Op, ScalarType, Stmt, StmtKind, UnaryOp,
-    ValueId,
+    BinaryOp, Constant, Function, GlobalLane, Op, ScalarType, Stmt, StmtKind, UnaryOp, ValueId,
 };
+use crate::lanes::Intrinsic;
 
 /// Replace every `FootprintOf(v)` by computed footprint values.
 pub fn propagate(function: &mut Function) {

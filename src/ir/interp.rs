@@ -1,39 +1,14 @@
 //! A plain scalar interpreter of the IR, one sample at a time: the oracle
 //! the batched VM and every pass are checked against at the IR level (the
 //! tree-walking evaluator in `eval/` is the oracle one level up, for the
-//! lowering). It uses the same operator semantics ([`super::fold`]) and
-//! intrinsics ([`super::intrinsic`]) as everything else.
+//! lowering). It uses the same operator and intrinsic semantics
+//! (`crate::lanes`) as everything else.
 
-use super::fold::{div_int, rem_int};
-use super::intrinsic::{eval_intrinsic, safe_div};
-use super::semantics_real::Real;
 use super::{
     BinaryOp, Constant, Function, GlobalLane, MAX_LOOP_TRIPS, Op, SourceSpan, Stmt, StmtKind,
     UnaryOp,
 };
-
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Scalar<R> {
-    F(R),
-    I(i32),
-    B(bool),
-}
-
-impl<R: Real> Scalar<R> {
-    pub fn as_real(self) -> R {
-        match self {
-            Scalar::F(x) => x,
-            Scalar::I(i) => R::from_i32(i),
-            Scalar::B(b) => {
-                if b {
-                    R::ONE
-                } else {
-                    R::ZERO
-                }
-            }
-        }
-    }
-}
+use crate::lanes::{Real, Scalar, div_int, eval_intrinsic, rem_int, safe_div};
 
 /// A loop bound over [`MAX_LOOP_TRIPS`], with the loop's span.
 #[derive(Clone, Debug, PartialEq)]
@@ -152,7 +127,7 @@ fn eval_op<R: Real>(
             UnaryOp::NegI => Scalar::I(i(*a).wrapping_neg()),
             UnaryOp::Not => Scalar::B(!b(*a)),
             UnaryOp::IntToFloat => Scalar::F(R::from_i32(i(*a))),
-            UnaryOp::FloatToInt => Scalar::I(f(*a).to_i32()),
+            UnaryOp::FloatToInt => Scalar::I(f(*a).to_i32_saturating()),
         },
         Op::Binary(binary, x, y) => {
             use BinaryOp::*;

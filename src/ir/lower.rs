@@ -21,14 +21,15 @@ use std::collections::HashMap;
 
 use super::footprint::point_footprint;
 use super::{
-    BinaryOp as IrBinary, Builder, Constant, Function, GlobalLane, Intrinsic, Op, OutputInfo,
-    ParamInfo, ScalarType, SourceSpan, UnaryOp as IrUnary, ValueId,
+    BinaryOp as IrBinary, Builder, Constant, Function, GlobalLane, Op, OutputInfo, ParamInfo,
+    ScalarType, SourceSpan, UnaryOp as IrUnary, ValueId,
 };
 use crate::builtins::BuiltinId;
 use crate::check::typed::{
-    self, BinaryOp, Block, ConstValue, Conversion, Expr, ExprKind, Global, LocalId, Output,
-    StmtKind, Type, UnaryOp,
+    self, BinaryOp, Block, Conversion, Expr, ExprKind, Global, LocalId, Output, StmtKind, UnaryOp,
 };
+use crate::lanes::Intrinsic;
+use crate::types::{ArrayElement, ConstValue, Type};
 
 /// A lowering failure (a construct the IR cannot express), with its span.
 #[derive(Clone, Debug, PartialEq)]
@@ -53,8 +54,8 @@ pub fn lane_types(ty: Type) -> Vec<ScalarType> {
         Type::Float => vec![ScalarType::Float],
         Type::Vec2 => vec![ScalarType::Float; 2],
         Type::Vec3 | Type::Color => vec![ScalarType::Float; 3],
-        Type::Array(typed::ArrayElement::Float, n) => vec![ScalarType::Float; n as usize],
-        Type::Array(typed::ArrayElement::Color, n) => vec![ScalarType::Float; 3 * n as usize],
+        Type::Array(ArrayElement::Float, n) => vec![ScalarType::Float; n as usize],
+        Type::Array(ArrayElement::Color, n) => vec![ScalarType::Float; 3 * n as usize],
         Type::Record | Type::Unit => Vec::new(),
     }
 }

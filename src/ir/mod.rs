@@ -47,17 +47,15 @@ pub mod dce;
 pub mod fold;
 pub mod footprint;
 pub mod interp;
-pub mod intrinsic;
 pub mod lower;
 pub mod print;
 pub mod promote;
 pub mod quality;
-pub mod semantics_real;
 pub mod specialise;
 pub mod unroll;
 pub mod validate;
 
-pub use intrinsic::Intrinsic;
+use crate::lanes::Intrinsic;
 
 /// The largest trip count a kept loop may run for one lane before the VM and
 /// the evaluator stop with a runtime error. 2^20 iterations is far more than

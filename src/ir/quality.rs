@@ -24,7 +24,8 @@
 //! evaluates noise of constants, and must see the chosen basis):
 //! `CompiledTexture::from_ir_with_quality` does exactly that.
 
-use super::{Function, Intrinsic, Op, Stmt, StmtKind};
+use super::{Function, Op, Stmt, StmtKind};
+use crate::lanes::Intrinsic;
 use crate::noise::NoiseBasis;
 
 /// The noise knobs a texture is compiled under.
@@ -57,24 +58,6 @@ impl Default for NoiseQuality {
     fn default() -> Self {
         Self::DEFAULT
     }
-}
-
-/// The CLI / report name of a basis (`value-linear`, `value-cubic`,
-/// `gradient-cubic`, `gradient-quintic`).
-pub fn basis_name(basis: NoiseBasis) -> &'static str {
-    match basis {
-        NoiseBasis::ValueLinear => "value-linear",
-        NoiseBasis::ValueCubic => "value-cubic",
-        NoiseBasis::GradientCubicFade => "gradient-cubic",
-        NoiseBasis::GradientQuintic => "gradient-quintic",
-    }
-}
-
-/// The basis a [`basis_name`] names.
-pub fn basis_from_name(name: &str) -> Option<NoiseBasis> {
-    NoiseBasis::ALL
-        .into_iter()
-        .find(|&basis| basis_name(basis) == name)
 }
 
 /// Rewrite every noise-family call of `function` under `quality`.
@@ -303,13 +286,5 @@ mod tests {
                 .iter()
                 .any(|(i, _)| matches!(i, Intrinsic::Turbulence3Band { .. }))
         );
-    }
-
-    #[test]
-    fn basis_names_round_trip() {
-        for basis in NoiseBasis::ALL {
-            assert_eq!(basis_from_name(basis_name(basis)), Some(basis));
-        }
-        assert_eq!(basis_from_name("perlin"), None);
     }
 }

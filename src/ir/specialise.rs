@@ -155,9 +155,8 @@ fn bind_region(body: &mut [Stmt], bound: &[Option<Vec<Constant>>]) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ir::{
-        BinaryOp, Builder, GlobalLane, Intrinsic, OutputInfo, ParamInfo, ScalarType, ValueId,
-    };
+    use crate::ir::{BinaryOp, Builder, GlobalLane, OutputInfo, ParamInfo, ScalarType, ValueId};
+    use crate::lanes::Intrinsic;
 
     /// `texture t(animated: bool = true, amount: float = 1) -> { color: float, height: float }`
     /// with `color = animated ? noise(P, time) : noise(P)` and

@@ -38,6 +38,24 @@ impl NoiseBasis {
         NoiseBasis::GradientQuintic,
     ];
 
+    /// The CLI and report name of the basis (`value-linear`, `value-cubic`,
+    /// `gradient-cubic`, `gradient-quintic`).
+    pub fn name(self) -> &'static str {
+        match self {
+            NoiseBasis::ValueLinear => "value-linear",
+            NoiseBasis::ValueCubic => "value-cubic",
+            NoiseBasis::GradientCubicFade => "gradient-cubic",
+            NoiseBasis::GradientQuintic => "gradient-quintic",
+        }
+    }
+
+    /// The basis a [`Self::name`] names.
+    pub fn from_name(name: &str) -> Option<NoiseBasis> {
+        NoiseBasis::ALL
+            .into_iter()
+            .find(|&basis| basis.name() == name)
+    }
+
     /// Mean of |noise| over space, the value band-limited turbulence adds in
     /// place of each dropped octave.
     ///
@@ -95,5 +113,18 @@ pub fn basis_noise4<R: Real>(basis: NoiseBasis, x: R, y: R, z: R, t: R) -> R {
         NoiseBasis::ValueLinear | NoiseBasis::ValueCubic => value_noise4_linear(x, y, z, t),
         NoiseBasis::GradientCubicFade => gradient_noise4_cubic_fade(x, y, z, t),
         NoiseBasis::GradientQuintic => improved_noise4(x, y, z, t),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn basis_names_round_trip() {
+        for basis in NoiseBasis::ALL {
+            assert_eq!(NoiseBasis::from_name(basis.name()), Some(basis));
+        }
+        assert_eq!(NoiseBasis::from_name("perlin"), None);
     }
 }

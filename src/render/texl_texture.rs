@@ -18,9 +18,9 @@ use std::sync::{Arc, Mutex, OnceLock};
 
 use glam::Vec3;
 
-use crate::ir::semantics_real::Real;
 use crate::ir::specialise::Specialisation;
 use crate::ir::{Constant, GlobalLane, ParamInfo, ScalarType};
+use crate::lanes::Real;
 use crate::render::quality::{Precision, TextureQuality};
 use crate::render::scene_file::{ParameterValue, TextureCompiler, TextureRequest};
 use crate::render::shading::{

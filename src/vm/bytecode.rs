@@ -6,10 +6,9 @@
 //! writes to mutable variables (`Mov*Masked`) and decide whether a branch
 //! or loop body runs at all (`BranchIfNone`). Operations on lanes a mask
 //! excludes compute throwaway values, which is safe because every operation
-//! is total (see `ir::intrinsic` and `ir::fold` for the rules).
+//! is total (see `lanes::semantics` for the rules).
 
-use crate::ir::Intrinsic;
-use crate::ir::intrinsic::GradientKernel;
+use crate::lanes::{GradientKernel, Intrinsic};
 
 /// A register slot of [`Inst::ValueAndPartials`] that is not written.
 pub const NO_REGISTER: FReg = u32::MAX;

@@ -170,7 +170,7 @@ pub fn instruction_text(code: &Code, pc: usize) -> String {
                 .map(|&r| f(r))
                 .collect();
             let octaves = match func {
-                crate::ir::Intrinsic::BasisFractal { octaves, .. } => {
+                crate::lanes::Intrinsic::BasisFractal { octaves, .. } => {
                     format!(", octaves={octaves}")
                 }
                 _ => String::new(),

@@ -16,11 +16,11 @@
 use std::collections::HashMap;
 
 use super::bytecode::{BReg, FReg, IReg, Inst};
-use crate::ir::intrinsic::GradientKernel;
 use crate::ir::{
-    BinaryOp, Constant, Function, GlobalLane, Intrinsic, Op, ScalarType, SourceSpan, Stmt,
-    StmtKind, UnaryOp, ValueId,
+    BinaryOp, Constant, Function, GlobalLane, Op, ScalarType, SourceSpan, Stmt, StmtKind, UnaryOp,
+    ValueId,
 };
+use crate::lanes::{GradientKernel, Intrinsic};
 
 /// A typed register.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

@@ -13,10 +13,9 @@
 
 use super::bytecode::Inst;
 use super::emit::{Code, Reg};
-use crate::ir::Intrinsic;
-use crate::ir::intrinsic::eval_intrinsic;
-use crate::ir::semantics_real::Real;
 use crate::ir::{Constant, MAX_LOOP_TRIPS, SourceSpan};
+use crate::lanes::{Intrinsic, Real, div_int, eval_intrinsic, noise_calls, rem_int};
+use crate::noise;
 
 /// The default batch width. 32 lanes measured fastest on marble (see
 /// `benches/vm.rs`): wide enough to amortise dispatch, narrow enough that
@@ -172,10 +171,10 @@ pub fn run<R: Real, const LANES: usize>(
             Inst::SubI { dst, a, b } => lanes2!(s.i, dst, a, b, |x, y| x.wrapping_sub(y)),
             Inst::MulI { dst, a, b } => lanes2!(s.i, dst, a, b, |x, y| x.wrapping_mul(y)),
             Inst::DivI { dst, a, b } => {
-                lanes2!(s.i, dst, a, b, |x, y| crate::ir::fold::div_int(x, y))
+                lanes2!(s.i, dst, a, b, |x, y| div_int(x, y))
             }
             Inst::RemI { dst, a, b } => {
-                lanes2!(s.i, dst, a, b, |x, y| crate::ir::fold::rem_int(x, y))
+                lanes2!(s.i, dst, a, b, |x, y| rem_int(x, y))
             }
             Inst::NegI { dst, a } => {
                 let a = s.i[a as usize];
@@ -215,7 +214,7 @@ pub fn run<R: Real, const LANES: usize>(
                 let a = s.f[a as usize];
                 let d = &mut s.i[dst as usize];
                 for l in 0..LANES {
-                    d[l] = a[l].to_i32();
+                    d[l] = a[l].to_i32_saturating();
                 }
             }
             Inst::SelectF { dst, cond, a, b } => {
@@ -311,7 +310,7 @@ pub fn run<R: Real, const LANES: usize>(
             }
             Inst::Noise3 { dst, x, y, z } => {
                 let (x, y, z) = (s.f[x as usize], s.f[y as usize], s.f[z as usize]);
-                R::noise3_batch(&x, &y, &z, &mut s.f[dst as usize]);
+                noise::improved_noise3_batch(&x, &y, &z, &mut s.f[dst as usize]);
             }
             Inst::Turbulence3 {
                 dst,
@@ -321,7 +320,7 @@ pub fn run<R: Real, const LANES: usize>(
                 octaves,
             } => {
                 let (x, y, z) = (s.f[x as usize], s.f[y as usize], s.f[z as usize]);
-                R::turbulence3_batch(&x, &y, &z, octaves, &mut s.f[dst as usize]);
+                noise_calls::turbulence3_batch(&x, &y, &z, octaves, &mut s.f[dst as usize]);
             }
             Inst::Turbulence3Band {
                 dst,
@@ -333,7 +332,14 @@ pub fn run<R: Real, const LANES: usize>(
             } => {
                 let (x, y, z) = (s.f[x as usize], s.f[y as usize], s.f[z as usize]);
                 let fp = s.f[footprint as usize];
-                R::turbulence3_band_batch(&x, &y, &z, &fp, max_octaves, &mut s.f[dst as usize]);
+                noise_calls::turbulence3_band_batch(
+                    &x,
+                    &y,
+                    &z,
+                    &fp,
+                    max_octaves,
+                    &mut s.f[dst as usize],
+                );
             }
             Inst::CallN {
                 f,
@@ -362,12 +368,12 @@ pub fn run<R: Real, const LANES: usize>(
                 match f {
                     Intrinsic::SplineLinear { .. } => {
                         for l in 0..LANES {
-                            d[l] = R::spline_linear(t[l], knots);
+                            d[l] = noise::spline_linear(t[l], knots);
                         }
                     }
                     _ => {
                         for l in 0..LANES {
-                            d[l] = R::spline_catmull_rom(t[l], knots);
+                            d[l] = noise::spline_catmull_rom(t[l], knots);
                         }
                     }
                 }
@@ -388,7 +394,11 @@ pub fn run<R: Real, const LANES: usize>(
                 }
                 let slices: [&[R]; MAX_NOISE_BATCH_ARGUMENTS] =
                     std::array::from_fn(|slot| &staged[slot][..]);
-                R::basis_intrinsic_batch(f, &slices[..registers.len()], &mut s.f[dst as usize]);
+                noise_calls::basis_intrinsic_batch(
+                    f,
+                    &slices[..registers.len()],
+                    &mut s.f[dst as usize],
+                );
             }
             Inst::ValueAndPartials {
                 kernel,
@@ -403,7 +413,8 @@ pub fn run<R: Real, const LANES: usize>(
                     for (slot, &reg) in registers.iter().enumerate() {
                         s.arguments[slot] = s.f[reg as usize][l];
                     }
-                    let (v, g) = R::value_and_partials(kernel, &s.arguments[..count as usize]);
+                    let (v, g) =
+                        noise_calls::value_and_partials(kernel, &s.arguments[..count as usize]);
                     if value != NO_REGISTER {
                         s.f[value as usize][l] = v;
                     }

@@ -10,7 +10,6 @@ pub mod bytecode;
 pub mod disasm;
 pub mod emit;
 pub mod exec;
-pub mod noise_bridge;
 pub mod program;
 
 pub use exec::{DEFAULT_LANES, RuntimeError, Scratch};

@@ -2,7 +2,8 @@
 //! over batches of shading samples.
 //!
 //! ```
-//! use texl::ir::{Builder, Function, GlobalLane, Intrinsic, OutputInfo, BinaryOp};
+//! use texl::ir::{Builder, Function, GlobalLane, OutputInfo, BinaryOp};
+//! use texl::lanes::Intrinsic;
 //! use texl::ir::specialise::Specialisation;
 //! use texl::vm::{CompiledTexture, GlobalSlices, DEFAULT_LANES};
 //!
@@ -30,7 +31,7 @@
 //! let globals = GlobalSlices { p: [&xs, &ys, &zs], ..GlobalSlices::empty(3) };
 //! let mut value_out = [0.0f32; 3];
 //! program.evaluate(&mut scratch, &globals, &mut [&mut value_out]).unwrap();
-//! assert_eq!(value_out[1], texl::ir::intrinsic::eval_intrinsic(Intrinsic::Noise3, &[1.4f32, 0.4, 1.0]));
+//! assert_eq!(value_out[1], texl::lanes::eval_intrinsic(Intrinsic::Noise3, &[1.4f32, 0.4, 1.0]));
 //! ```
 
 // Lane loops index several same-length arrays by the lane number; that
@@ -40,9 +41,9 @@
 use super::emit::{Code, OutputLayout, emit};
 use super::exec::{RuntimeError, Scratch, run};
 use crate::ir::quality::{NoiseQuality, apply_noise_quality};
-use crate::ir::semantics_real::Real;
 use crate::ir::specialise::{Specialisation, SpecialiseError, specialise};
-use crate::ir::{Constant, Function, GlobalLane, Intrinsic, OutputInfo, ParamInfo, footprint};
+use crate::ir::{Constant, Function, GlobalLane, OutputInfo, ParamInfo, footprint};
+use crate::lanes::{Intrinsic, Real};
 
 /// A texture lowered and optimised, before any material fixes its
 /// parameters. Cheap to clone; specialise it into [`Program`]s.

@@ -33,7 +33,7 @@ use super::scene::Scene;
 use super::scene_file::{SceneError, TextureCompiler, TextureRequest};
 use super::shading::SurfaceTexture;
 use super::trace::{RenderError, RenderMode, RenderOptions, render_scene};
-use crate::ir::intrinsic::Intrinsic;
+use crate::lanes::Intrinsic;
 use crate::noise::NoiseBasis;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

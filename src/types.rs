@@ -30,7 +30,7 @@ pub enum Type {
     Array(ArrayElement, u32),
     /// The record of named outputs of the enclosing texture. Only a texture
     /// whose declared result is `-> { name: type, ... }` produces it; the
-    /// field names and types are the function's [`crate::check::typed::Output`].
+    /// field names and types are the function's `Output` in the typed AST.
     Record,
     /// The type of statements-as-expressions: an `if` without `else`, a block
     /// without a tail expression, a `for` loop.

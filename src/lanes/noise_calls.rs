@@ -1,19 +1,25 @@
-//! The one place the IR, the VM and the evaluator call the noise library
-//! (`texl::noise`): every noise, fractal and spline intrinsic maps here to
-//! its scalar or batch form, with the fractal parameters the language fixes
-//! (lacunarity 2, gain ½, Perlin's improved gradient noise as the basis).
+//! The language's binding of the noise library (`texl::noise`): every
+//! noise and fractal intrinsic's scalar and batch form, with the fractal
+//! parameters the language fixes (lacunarity 2, gain ½, Perlin's improved
+//! gradient noise as the basis), and the value-and-partials kernels of
+//! automatic differentiation.
+//!
+//! The scalar entry points are deliberately out of line: the noise kernels
+//! are `#[inline(always)]` and [`eval_intrinsic`](super::eval_intrinsic) is
+//! inlined into every lane loop, so these keep one copy of each kernel per
+//! precision instead of one per call site. Splines need no binding; callers
+//! use `noise::spline_*` directly.
 
-use crate::ir::Intrinsic;
+use crate::lanes::{GradientKernel, Intrinsic};
 use crate::noise::{self, FractalParams, NoiseBasis, Real};
 
 /// The fractal parameters of the language's `turbulence` / `fbm`: Watt's
-/// `Σ |noise(2^i p)| / 2^i` over the improved-noise basis.
+/// `Σ |noise(2^i p)| / 2^i` over the improved-noise basis (the noise
+/// library's defaults), summing `octaves` octaves.
 pub fn fractal_params(octaves: u32) -> FractalParams {
     FractalParams {
         max_octaves: octaves,
-        lacunarity: 2.0,
-        gain: 0.5,
-        basis: NoiseBasis::GradientQuintic,
+        ..FractalParams::default()
     }
 }
 
@@ -69,20 +75,6 @@ pub fn fbm4_band<R: Real>(x: R, y: R, z: R, t: R, fp: R, max_octaves: u32) -> R 
     noise::fbm4_bandlimited([x, y, z], t, fp, &fractal_params(max_octaves))
 }
 
-#[inline]
-pub fn spline_catmull_rom<R: Real>(t: R, knots: &[R]) -> R {
-    noise::spline_catmull_rom(t, knots)
-}
-
-#[inline]
-pub fn spline_linear<R: Real>(t: R, knots: &[R]) -> R {
-    noise::spline_linear(t, knots)
-}
-
-pub fn noise3_batch<R: Real>(xs: &[R], ys: &[R], zs: &[R], out: &mut [R]) {
-    noise::improved_noise3_batch(xs, ys, zs, out)
-}
-
 pub fn turbulence3_batch<R: Real>(xs: &[R], ys: &[R], zs: &[R], octaves: u32, out: &mut [R]) {
     noise::turbulence3_batch(xs, ys, zs, &fractal_params(octaves), out)
 }
@@ -98,16 +90,13 @@ pub fn turbulence3_band_batch<R: Real>(
     noise::turbulence3_bandlimited_batch(xs, ys, zs, footprints, &fractal_params(max_octaves), out)
 }
 
-/// The value and partials of a gradient kernel (see
-/// [`GradientKernel`](crate::ir::intrinsic::GradientKernel)) at `args`,
+/// The value and partials of a gradient kernel (see [`GradientKernel`]) at
+/// `args`,
 /// through `noise::analytic_gradient` with the language's fractal
 /// parameters. Splines give `∂/∂t` only (their knots enter linearly and are
 /// differentiated in the IR).
-pub fn value_and_partials<R: Real>(
-    kernel: crate::ir::intrinsic::GradientKernel,
-    args: &[R],
-) -> (R, [R; 4]) {
-    use crate::ir::intrinsic::GradientKernel as G;
+pub fn value_and_partials<R: Real>(kernel: GradientKernel, args: &[R]) -> (R, [R; 4]) {
+    use GradientKernel as G;
     let widen3 = |(value, g): (R, [R; 3])| (value, [g[0], g[1], g[2], R::ZERO]);
     let p = |args: &[R]| [args[0], args[1], args[2]];
     match kernel {
@@ -319,7 +308,7 @@ mod tests {
                 turbulence3_band(xs[i], ys[i], zs[i], fps[i], 8).to_bits()
             );
         }
-        noise3_batch(&xs, &ys, &zs, &mut out);
+        noise::improved_noise3_batch(&xs, &ys, &zs, &mut out);
         for i in 0..xs.len() {
             assert_eq!(out[i].to_bits(), noise3(xs[i], ys[i], zs[i]).to_bits());
         }
