@@ -4,7 +4,7 @@
 //! The front end's builtin table names source-level overloads (`dot(vec3,
 //! vec3)`, `noise(vec3)`, ...); the lowering turns each into IR arithmetic
 //! plus these lane-level intrinsics. This file names them and their shapes
-//! (arity, family); what each computes is [`super::semantics`].
+//! (arity, family); what each computes is `eval_intrinsic`, in `semantics.rs`.
 
 use crate::noise::NoiseBasis;
 

@@ -4,13 +4,13 @@
 //! gradient noise as the basis), and the value-and-partials kernels of
 //! automatic differentiation.
 //!
-//! The scalar entry points are deliberately out of line: the noise kernels
-//! are `#[inline(always)]` and [`eval_intrinsic`](super::eval_intrinsic) is
-//! inlined into every lane loop, so these keep one copy of each kernel per
-//! precision instead of one per call site. Splines need no binding; callers
-//! use `noise::spline_*` directly.
+//! The scalar entry points carry no `#[inline]` on purpose: the noise
+//! kernels are `#[inline(always)]` and `eval_intrinsic` (in `semantics.rs`)
+//! is inlined into every lane loop, so this layer is where each kernel
+//! becomes one function per precision instead of a copy at every call
+//! site. Splines need no binding; callers use `noise::spline_*` directly.
 
-use crate::lanes::{GradientKernel, Intrinsic};
+use super::intrinsic::{GradientKernel, Intrinsic};
 use crate::noise::{self, FractalParams, NoiseBasis, Real};
 
 /// The fractal parameters of the language's `turbulence` / `fbm`: Watt's

@@ -19,9 +19,9 @@
 //! rule is the IR's float division (`DivF`): `a / 0 = 0`, so `normalize` of
 //! the zero vector is the zero vector.
 
+use super::intrinsic::Intrinsic;
 use super::noise_calls;
 use super::real::Real;
-use crate::lanes::Intrinsic;
 use crate::noise;
 
 /// Evaluate `intrinsic` on scalar `args` (length [`Intrinsic::arity`]).

@@ -6,7 +6,7 @@
 //! writes to mutable variables (`Mov*Masked`) and decide whether a branch
 //! or loop body runs at all (`BranchIfNone`). Operations on lanes a mask
 //! excludes compute throwaway values, which is safe because every operation
-//! is total (see `lanes::semantics` for the rules).
+//! is total (see `lanes::semantics` and `ir::fold` for the rules).
 
 use crate::lanes::{GradientKernel, Intrinsic};
 
