@@ -3,27 +3,13 @@
 //! the same order as the IR lowering of that builtin (`ir::lower`), so the
 //! evaluator and the VM agree bit for bit in f64.
 
-use super::BuiltinId;
+use super::info::{BuiltinId, MAX_EXPLICIT_OCTAVES};
 use crate::lanes::{Intrinsic, Real, Scalar, eval_intrinsic, safe_div};
 
-fn f<R: Real>(s: Scalar<R>) -> R {
-    match s {
-        Scalar::F(x) => x,
-        other => panic!("ill-typed builtin argument {other:?}"),
-    }
-}
-
-fn i<R: Real>(s: Scalar<R>) -> i32 {
-    match s {
-        Scalar::I(x) => x,
-        other => panic!("ill-typed builtin argument {other:?}"),
-    }
-}
-
 fn dot<R: Real>(a: &[Scalar<R>], b: &[Scalar<R>]) -> R {
-    let mut sum = f(a[0]) * f(b[0]);
+    let mut sum = a[0].as_float() * b[0].as_float();
     for k in 1..a.len() {
-        sum = sum + f(a[k]) * f(b[k]);
+        sum = sum + a[k].as_float() * b[k].as_float();
     }
     sum
 }
@@ -33,62 +19,39 @@ fn length<R: Real>(v: &[Scalar<R>]) -> R {
 }
 
 /// Evaluate builtin `id` on argument values given as lanes. Explicit octave
-/// counts are clamped to [0, 32], as the lowering does.
+/// counts are clamped to [0, [`MAX_EXPLICIT_OCTAVES`]], as the lowering does.
 pub fn eval_builtin<R: Real>(id: BuiltinId, args: &[Vec<Scalar<R>>]) -> Vec<Scalar<R>> {
     use BuiltinId::*;
-    let per_lane = |intrinsic: Intrinsic| -> Vec<Scalar<R>> {
+    if let Some(intrinsic) = id.info().lane_intrinsic {
         let n = args[0].len();
-        (0..n)
+        return (0..n)
             .map(|k| {
                 let lane: Vec<R> = args
                     .iter()
-                    .map(|a| f(if a.len() == 1 { a[0] } else { a[k] }))
+                    .map(|a| if a.len() == 1 { a[0] } else { a[k] }.as_float())
                     .collect();
                 Scalar::F(eval_intrinsic(intrinsic, &lane))
             })
-            .collect()
-    };
+            .collect();
+    }
     let call =
         |intrinsic: Intrinsic, lanes: Vec<R>| vec![Scalar::F(eval_intrinsic(intrinsic, &lanes))];
-    let floats = |a: &[Scalar<R>]| -> Vec<R> { a.iter().map(|&s| f(s)).collect() };
-    let octaves = |s: Scalar<R>| i(s).clamp(0, 32) as u32;
+    let floats = |a: &[Scalar<R>]| -> Vec<R> { a.iter().map(|&s| s.as_float()).collect() };
+    let octaves = |s: Scalar<R>| s.as_int().clamp(0, MAX_EXPLICIT_OCTAVES) as u32;
     match id {
-        Sin => per_lane(Intrinsic::Sin),
-        Cos => per_lane(Intrinsic::Cos),
-        Tan => per_lane(Intrinsic::Tan),
-        Asin => per_lane(Intrinsic::Asin),
-        Acos => per_lane(Intrinsic::Acos),
-        Atan => per_lane(Intrinsic::Atan),
-        Atan2 => per_lane(Intrinsic::Atan2),
-        Sqrt => per_lane(Intrinsic::Sqrt),
-        Exp => per_lane(Intrinsic::Exp),
-        Log => per_lane(Intrinsic::Log),
-        Pow => per_lane(Intrinsic::Pow),
-        AbsF | AbsV2 | AbsV3 | AbsC => per_lane(Intrinsic::Abs),
-        FloorF | FloorV2 | FloorV3 | FloorC => per_lane(Intrinsic::Floor),
-        CeilF | CeilV2 | CeilV3 | CeilC => per_lane(Intrinsic::Ceil),
-        FractF | FractV2 | FractV3 | FractC => per_lane(Intrinsic::Fract),
-        SignF | SignV2 | SignV3 | SignC => per_lane(Intrinsic::Sign),
-        ModF | ModV2 | ModV3 | ModC => per_lane(Intrinsic::Mod),
-        MinF | MinV2 | MinV3 | MinC => per_lane(Intrinsic::Min),
-        MaxF | MaxV2 | MaxV3 | MaxC => per_lane(Intrinsic::Max),
-        ClampF | ClampV2 | ClampV3 | ClampC => per_lane(Intrinsic::Clamp),
-        MixF | MixV2 | MixV3 | MixC => per_lane(Intrinsic::Mix),
-        Step => per_lane(Intrinsic::Step),
-        Smoothstep => per_lane(Intrinsic::Smoothstep),
         AbsI => {
-            let x = i(args[0][0]);
+            let x = args[0][0].as_int();
             vec![Scalar::I(if x < 0 { x.wrapping_neg() } else { x })]
         }
         MinI => {
-            let (x, y) = (i(args[0][0]), i(args[1][0]));
+            let (x, y) = (args[0][0].as_int(), args[1][0].as_int());
             vec![Scalar::I(if y < x { y } else { x })]
         }
         MaxI => {
-            let (x, y) = (i(args[0][0]), i(args[1][0]));
+            let (x, y) = (args[0][0].as_int(), args[1][0].as_int());
             vec![Scalar::I(if y > x { y } else { x })]
         }
-        IntFromFloat => vec![Scalar::I(f(args[0][0]).to_i32_saturating())],
+        IntFromFloat => vec![Scalar::I(args[0][0].as_float().to_i32_saturating())],
         DotV2 | DotV3 => vec![Scalar::F(dot(&args[0], &args[1]))],
         Cross => {
             let (u, v) = (floats(&args[0]), floats(&args[1]));
@@ -102,14 +65,14 @@ pub fn eval_builtin<R: Real>(id: BuiltinId, args: &[Vec<Scalar<R>>]) -> Vec<Scal
             let len = length(&args[0]);
             args[0]
                 .iter()
-                .map(|&c| Scalar::F(safe_div(f(c), len)))
+                .map(|&c| Scalar::F(safe_div(c.as_float(), len)))
                 .collect()
         }
         DistanceV2 | DistanceV3 => {
             let d: Vec<Scalar<R>> = args[0]
                 .iter()
                 .zip(&args[1])
-                .map(|(&a, &b)| Scalar::F(f(a) - f(b)))
+                .map(|(&a, &b)| Scalar::F(a.as_float() - b.as_float()))
                 .collect();
             vec![Scalar::F(length(&d))]
         }
@@ -119,7 +82,7 @@ pub fn eval_builtin<R: Real>(id: BuiltinId, args: &[Vec<Scalar<R>>]) -> Vec<Scal
             args[0]
                 .iter()
                 .zip(&args[1])
-                .map(|(&ik, &nk)| Scalar::F(f(ik) - twice * f(nk)))
+                .map(|(&ik, &nk)| Scalar::F(ik.as_float() - twice * nk.as_float()))
                 .collect()
         }
         Vec2 | Vec3 | Rgb => args.iter().map(|a| a[0]).collect(),
@@ -130,17 +93,17 @@ pub fn eval_builtin<R: Real>(id: BuiltinId, args: &[Vec<Scalar<R>>]) -> Vec<Scal
         }
         Noise2 => call(
             Intrinsic::Noise3,
-            vec![f(args[0][0]), f(args[0][1]), R::ZERO],
+            vec![args[0][0].as_float(), args[0][1].as_float(), R::ZERO],
         ),
         ValueNoise2 => call(
             Intrinsic::ValueNoise3Cubic,
-            vec![f(args[0][0]), f(args[0][1]), R::ZERO],
+            vec![args[0][0].as_float(), args[0][1].as_float(), R::ZERO],
         ),
         Noise3 => call(Intrinsic::Noise3, floats(&args[0])),
         ValueNoise3 => call(Intrinsic::ValueNoise3Cubic, floats(&args[0])),
         Noise4 | ValueNoise4 => {
             let mut lanes = floats(&args[0]);
-            lanes.push(f(args[1][0]));
+            lanes.push(args[1][0].as_float());
             let intrinsic = if id == Noise4 {
                 Intrinsic::Noise4
             } else {
@@ -170,11 +133,11 @@ pub fn eval_builtin<R: Real>(id: BuiltinId, args: &[Vec<Scalar<R>>]) -> Vec<Scal
                 Intrinsic::Fbm4 { octaves: n }
             };
             let mut lanes = floats(&args[0]);
-            lanes.push(f(args[1][0]));
+            lanes.push(args[1][0].as_float());
             call(intrinsic, lanes)
         }
         SplineFloat | LinearSplineFloat => {
-            let mut lanes = vec![f(args[0][0])];
+            let mut lanes = vec![args[0][0].as_float()];
             lanes.extend(floats(&args[1]));
             let knots = args[1].len() as u32;
             let intrinsic = if id == SplineFloat {
@@ -197,11 +160,13 @@ pub fn eval_builtin<R: Real>(id: BuiltinId, args: &[Vec<Scalar<R>>]) -> Vec<Scal
             };
             (0..3)
                 .map(|channel| {
-                    let mut lanes = vec![f(args[0][0])];
-                    lanes.extend((0..knots).map(|k| f(args[1][3 * k + channel])));
+                    let mut lanes = vec![args[0][0].as_float()];
+                    lanes.extend((0..knots).map(|k| args[1][3 * k + channel].as_float()));
                     Scalar::F(eval_intrinsic(intrinsic, &lanes))
                 })
                 .collect()
         }
+        // Every other overload is one intrinsic per lane (handled above).
+        _ => unreachable!("{id:?} has a lane intrinsic in the builtin table"),
     }
 }

@@ -315,3 +315,98 @@ fn binary<R: Real>(op: BinaryOp, x: Scalar<R>, y: Scalar<R>) -> Scalar<R> {
         (op, a, b) => panic!("ill-typed binary {op:?} on {a:?}, {b:?}"),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::builtins::{BUILTINS, BuiltinInfo, ParamType};
+    use crate::check::MemoryLoader;
+    use crate::ir::specialise::Specialisation;
+    use crate::types::Type;
+    use crate::vm::{GlobalSlices, compile_source};
+
+    /// A texture calling `info` once, with arguments that vary with `P`
+    /// (octave counts stay literals: the lowering needs them constant).
+    fn call_source(info: &BuiltinInfo) -> String {
+        let args: Vec<String> = info
+            .params
+            .iter()
+            .enumerate()
+            .map(|(k, param)| match param.ty {
+                ParamType::Value(Type::Float) => {
+                    format!("(P.x * {} + 0.{k})", 0.37 + 0.2 * k as f64)
+                }
+                ParamType::Value(Type::Int) if param.name == "n_octaves" => "3".to_string(),
+                ParamType::Value(Type::Int) => format!("int(P.y * {}.0)", 5 + k),
+                ParamType::Value(Type::Vec2) => format!("vec2(P.x + 0.{k}, P.y)"),
+                ParamType::Value(Type::Vec3) => format!("(P * 1.3 + vec3(0.{k}, 0.2, 0.3))"),
+                ParamType::Value(Type::Color) => format!("rgb(P.z, P.x + 0.{k}, P.y)"),
+                ParamType::FloatArray { min_len } => {
+                    let knots: Vec<String> = (0..min_len)
+                        .map(|j| format!("{:?}", 0.3 * j as f64))
+                        .collect();
+                    format!("[{}]", knots.join(", "))
+                }
+                ParamType::ColorArray { min_len } => {
+                    let knots: Vec<String> = (0..min_len)
+                        .map(|j| format!("rgb({:?}, 0.5, 0.25)", 0.3 * j as f64))
+                        .collect();
+                    format!("[{}]", knots.join(", "))
+                }
+                ParamType::Value(other) => panic!("no test argument of type {other}"),
+            })
+            .collect();
+        let result = match info.result {
+            Type::Int => Type::Float,
+            other => other,
+        };
+        format!(
+            "texture t() -> {result} {{ {}({}) }}",
+            info.name,
+            args.join(", ")
+        )
+    }
+
+    /// Every builtin overload lowers, runs on the VM and agrees bit for bit
+    /// with this evaluator in f64 (at footprint 0): the lowering and
+    /// `builtins::scalar` read the same table, lane intrinsics included.
+    #[test]
+    fn every_builtin_agrees_with_the_vm() {
+        let points = [[0.3, -1.7, 2.5], [-4.25, 0.6, 0.1], [11.5, 3.0, -0.8]];
+        for info in BUILTINS {
+            let source = call_source(info);
+            let compiled = compile_source("builtin.texl", &source, &MemoryLoader::default(), None)
+                .unwrap_or_else(|e| panic!("{source}: {e}"));
+            let program = compiled
+                .texture
+                .specialise(&Specialisation::default())
+                .unwrap();
+            let lane = |axis: usize| points.map(|p| p[axis]);
+            let (xs, ys, zs) = (lane(0), lane(1), lane(2));
+            let globals = GlobalSlices {
+                p: [&xs, &ys, &zs],
+                ..GlobalSlices::empty(points.len())
+            };
+            let mut out = vec![[0.0f64; 3]; program.output_lane_count()];
+            let mut slices: Vec<&mut [f64]> = out.iter_mut().map(|v| v.as_mut_slice()).collect();
+            program
+                .evaluate(&mut program.new_scratch::<f64, 4>(), &globals, &mut slices)
+                .unwrap();
+            let texture = compiled.program.function(compiled.texture_id);
+            for (s, p) in points.iter().enumerate() {
+                let sample = Sample {
+                    p: *p,
+                    ..Sample::default()
+                };
+                let expected = evaluate::<f64>(&compiled.program, texture, &[], sample).unwrap();
+                for (k, want) in expected.iter().enumerate() {
+                    let got = out[k][s];
+                    assert!(
+                        got.to_bits() == want.to_bits() || (got.is_nan() && want.is_nan()),
+                        "{source} at {p:?} lane {k}: vm {got}, evaluator {want}"
+                    );
+                }
+            }
+        }
+    }
+}

@@ -15,7 +15,8 @@
 //!   [`super::footprint::point_footprint`].
 //! - Ints are 32-bit in the IR (wrapping); integer literals wrap to 32 bits.
 //! - Explicit octave counts must be compile-time constants after lowering
-//!   (a literal or constant arithmetic); they are clamped to [0, 32].
+//!   (a literal or constant arithmetic); they are clamped to
+//!   [0, `MAX_EXPLICIT_OCTAVES`].
 
 use std::collections::HashMap;
 
@@ -24,7 +25,7 @@ use super::{
     BinaryOp as IrBinary, Builder, Constant, Function, GlobalLane, Op, OutputInfo, ParamInfo,
     ScalarType, SourceSpan, UnaryOp as IrUnary, ValueId,
 };
-use crate::builtins::BuiltinId;
+use crate::builtins::{BuiltinId, MAX_EXPLICIT_OCTAVES};
 use crate::check::typed::{
     self, BinaryOp, Block, Conversion, Expr, ExprKind, Global, LocalId, Output, StmtKind, UnaryOp,
 };
@@ -622,7 +623,7 @@ impl Lowerer<'_, '_> {
 
     fn octaves(&self, value: ValueId, span: SourceSpan) -> Result<u32, LowerError> {
         match self.constants.get(&value) {
-            Some(Constant::Int(n)) => Ok((*n).clamp(0, 32) as u32),
+            Some(Constant::Int(n)) => Ok((*n).clamp(0, MAX_EXPLICIT_OCTAVES) as u32),
             _ => Err(LowerError {
                 message: "the octave count must be a constant (a literal)".into(),
                 span,
@@ -651,30 +652,10 @@ impl Lowerer<'_, '_> {
                 })
                 .collect()
         };
+        if let Some(intrinsic) = id.info().lane_intrinsic {
+            return Ok(per_lane(self, intrinsic));
+        }
         let out = match id {
-            Sin => per_lane(self, Intrinsic::Sin),
-            Cos => per_lane(self, Intrinsic::Cos),
-            Tan => per_lane(self, Intrinsic::Tan),
-            Asin => per_lane(self, Intrinsic::Asin),
-            Acos => per_lane(self, Intrinsic::Acos),
-            Atan => per_lane(self, Intrinsic::Atan),
-            Atan2 => per_lane(self, Intrinsic::Atan2),
-            Sqrt => per_lane(self, Intrinsic::Sqrt),
-            Exp => per_lane(self, Intrinsic::Exp),
-            Log => per_lane(self, Intrinsic::Log),
-            Pow => per_lane(self, Intrinsic::Pow),
-            AbsF | AbsV2 | AbsV3 | AbsC => per_lane(self, Intrinsic::Abs),
-            FloorF | FloorV2 | FloorV3 | FloorC => per_lane(self, Intrinsic::Floor),
-            CeilF | CeilV2 | CeilV3 | CeilC => per_lane(self, Intrinsic::Ceil),
-            FractF | FractV2 | FractV3 | FractC => per_lane(self, Intrinsic::Fract),
-            SignF | SignV2 | SignV3 | SignC => per_lane(self, Intrinsic::Sign),
-            ModF | ModV2 | ModV3 | ModC => per_lane(self, Intrinsic::Mod),
-            MinF | MinV2 | MinV3 | MinC => per_lane(self, Intrinsic::Min),
-            MaxF | MaxV2 | MaxV3 | MaxC => per_lane(self, Intrinsic::Max),
-            ClampF | ClampV2 | ClampV3 | ClampC => per_lane(self, Intrinsic::Clamp),
-            MixF | MixV2 | MixV3 | MixC => per_lane(self, Intrinsic::Mix),
-            Step => per_lane(self, Intrinsic::Step),
-            Smoothstep => per_lane(self, Intrinsic::Smoothstep),
             AbsI => {
                 let x = a[0][0];
                 let zero = self.constant(Constant::Int(0));
@@ -834,6 +815,8 @@ impl Lowerer<'_, '_> {
                     })
                     .collect()
             }
+            // Every other overload is one intrinsic per lane (handled above).
+            _ => unreachable!("{id:?} has a lane intrinsic in the builtin table"),
         };
         let _ = span;
         Ok(out)

@@ -1,0 +1,389 @@
+//! The builtin table: one row per overload, in [`BuiltinId`] order (a
+//! test in `mod.rs` keeps the two parallel). Each row is the signature
+//! columns (id, name, parameters, result, lane intrinsic) on its first line
+//! and the documentation (description, domain, range) after it; SPEC.md §7
+//! is generated from these rows.
+
+use super::info::{BuiltinId, BuiltinInfo, BuiltinParam, Footprint, ParamType};
+use crate::lanes::Intrinsic as L;
+use crate::types::Type;
+
+const fn value(name: &'static str, ty: Type) -> BuiltinParam {
+    BuiltinParam {
+        name,
+        ty: ParamType::Value(ty),
+    }
+}
+
+/// A spline's constant array of at least `min_len` float knots.
+const fn float_knots(min_len: u32) -> BuiltinParam {
+    BuiltinParam {
+        name: "knots",
+        ty: ParamType::FloatArray { min_len },
+    }
+}
+
+/// A spline's constant array of at least `min_len` colour knots.
+const fn color_knots(min_len: u32) -> BuiltinParam {
+    BuiltinParam {
+        name: "knots",
+        ty: ParamType::ColorArray { min_len },
+    }
+}
+
+const F: Type = Type::Float;
+const I: Type = Type::Int;
+const V2: Type = Type::Vec2;
+const V3: Type = Type::Vec3;
+const C: Type = Type::Color;
+
+const P_X: &[BuiltinParam] = &[value("x", F)];
+const P_Y_X: &[BuiltinParam] = &[value("y", F), value("x", F)];
+const P_X_Y: &[BuiltinParam] = &[value("x", F), value("y", F)];
+
+macro_rules! params {
+    ($($name:literal : $ty:expr),* $(,)?) => {
+        &[$(value($name, $ty)),*]
+    };
+}
+
+/// A builtin of the plain kind: no broadcasting, no footprint, and a
+/// lowering rule of its own.
+const fn plain(
+    id: BuiltinId,
+    name: &'static str,
+    params: &'static [BuiltinParam],
+    result: Type,
+    doc: &'static str,
+    domain: &'static str,
+    range: &'static str,
+) -> BuiltinInfo {
+    BuiltinInfo {
+        id,
+        name,
+        params,
+        result,
+        componentwise: false,
+        footprint: Footprint::Ignored,
+        lane_intrinsic: None,
+        doc,
+        domain,
+        range,
+    }
+}
+
+/// A builtin that is `intrinsic` on each lane of its float arguments.
+#[allow(clippy::too_many_arguments)]
+const fn lane_wise(
+    id: BuiltinId,
+    name: &'static str,
+    params: &'static [BuiltinParam],
+    result: Type,
+    intrinsic: L,
+    doc: &'static str,
+    domain: &'static str,
+    range: &'static str,
+) -> BuiltinInfo {
+    BuiltinInfo {
+        lane_intrinsic: Some(intrinsic),
+        ..plain(id, name, params, result, doc, domain, range)
+    }
+}
+
+/// A component-wise builtin: `intrinsic` on each component, with scalars
+/// broadcast to its vector parameters.
+#[allow(clippy::too_many_arguments)]
+const fn compwise(
+    id: BuiltinId,
+    name: &'static str,
+    params: &'static [BuiltinParam],
+    result: Type,
+    intrinsic: L,
+    doc: &'static str,
+    domain: &'static str,
+    range: &'static str,
+) -> BuiltinInfo {
+    BuiltinInfo {
+        componentwise: true,
+        ..lane_wise(id, name, params, result, intrinsic, doc, domain, range)
+    }
+}
+
+/// A band-limited fractal sum (footprint of the point argument).
+const fn band_limited(
+    id: BuiltinId,
+    name: &'static str,
+    params: &'static [BuiltinParam],
+    doc: &'static str,
+    range: &'static str,
+) -> BuiltinInfo {
+    BuiltinInfo {
+        footprint: Footprint::BandLimitedByPoint,
+        ..plain(
+            id,
+            name,
+            params,
+            F,
+            doc,
+            "every finite point and time; a NaN or infinite input gives NaN",
+            range,
+        )
+    }
+}
+
+const ANY_FINITE: &str = "all finite x; NaN in, NaN out";
+const COMPONENTWISE_ANY: &str = "all finite components; applied to each component";
+
+use BuiltinId::*;
+
+/// The builtin table, indexed by `BuiltinId as usize`.
+#[rustfmt::skip]
+pub static BUILTINS: &[BuiltinInfo] = &[
+    lane_wise(Sin, "sin", P_X, F, L::Sin,
+        "Sine of x radians.", ANY_FINITE, "[-1, 1]"),
+    lane_wise(Cos, "cos", P_X, F, L::Cos,
+        "Cosine of x radians.", ANY_FINITE, "[-1, 1]"),
+    lane_wise(Tan, "tan", P_X, F, L::Tan,
+        "Tangent of x radians.", ANY_FINITE, "all floats"),
+    lane_wise(Asin, "asin", P_X, F, L::Asin,
+        "Arc sine, in radians.", "x in [-1, 1]; outside: NaN (IEEE 754)", "[-pi/2, pi/2]"),
+    lane_wise(Acos, "acos", P_X, F, L::Acos,
+        "Arc cosine, in radians.", "x in [-1, 1]; outside: NaN (IEEE 754)", "[0, pi]"),
+    lane_wise(Atan, "atan", P_X, F, L::Atan,
+        "Arc tangent, in radians.", ANY_FINITE, "(-pi/2, pi/2)"),
+    lane_wise(Atan2, "atan2", P_Y_X, F, L::Atan2,
+        "Angle of the point (x, y) from the +x axis, in radians (y first, as in C).",
+        "all (y, x); atan2(0, 0) = 0",
+        "[-pi, pi]"),
+    lane_wise(Sqrt, "sqrt", P_X, F, L::Sqrt,
+        "Square root.", "x >= 0; x < 0 gives NaN (IEEE 754)", "[0, inf)"),
+    lane_wise(Exp, "exp", P_X, F, L::Exp,
+        "e raised to x.", "all x; overflows to +inf above about 709 (f64) or 88 (f32)", "[0, inf]"),
+    lane_wise(Log, "log", P_X, F, L::Log,
+        "Natural logarithm.", "x > 0; log(0) = -inf, x < 0 gives NaN (IEEE 754)", "all floats"),
+    lane_wise(Pow, "pow", P_X_Y, F, L::Pow,
+        "x raised to y.",
+        "x > 0, or x = 0 with y > 0, or integral y; otherwise NaN (IEEE 754 pow)",
+        "all floats"),
+    compwise(AbsF, "abs", P_X, F, L::Abs,
+        "Absolute value.", ANY_FINITE, "[0, inf)"),
+    compwise(AbsV2, "abs", params!["x": V2], V2, L::Abs,
+        "Component-wise absolute value.", COMPONENTWISE_ANY, "components >= 0"),
+    compwise(AbsV3, "abs", params!["x": V3], V3, L::Abs,
+        "Component-wise absolute value.", COMPONENTWISE_ANY, "components >= 0"),
+    compwise(AbsC, "abs", params!["x": C], C, L::Abs,
+        "Component-wise absolute value.", COMPONENTWISE_ANY, "components >= 0"),
+    compwise(FloorF, "floor", P_X, F, L::Floor,
+        "Largest integer value <= x.", ANY_FINITE, "integral floats"),
+    compwise(FloorV2, "floor", params!["x": V2], V2, L::Floor,
+        "Component-wise floor.", COMPONENTWISE_ANY, "integral components"),
+    compwise(FloorV3, "floor", params!["x": V3], V3, L::Floor,
+        "Component-wise floor.", COMPONENTWISE_ANY, "integral components"),
+    compwise(FloorC, "floor", params!["x": C], C, L::Floor,
+        "Component-wise floor.", COMPONENTWISE_ANY, "integral components"),
+    compwise(CeilF, "ceil", P_X, F, L::Ceil,
+        "Smallest integer value >= x.", ANY_FINITE, "integral floats"),
+    compwise(CeilV2, "ceil", params!["x": V2], V2, L::Ceil,
+        "Component-wise ceiling.", COMPONENTWISE_ANY, "integral components"),
+    compwise(CeilV3, "ceil", params!["x": V3], V3, L::Ceil,
+        "Component-wise ceiling.", COMPONENTWISE_ANY, "integral components"),
+    compwise(CeilC, "ceil", params!["x": C], C, L::Ceil,
+        "Component-wise ceiling.", COMPONENTWISE_ANY, "integral components"),
+    compwise(FractF, "fract", P_X, F, L::Fract,
+        "x - floor(x).", ANY_FINITE, "[0, 1)"),
+    compwise(FractV2, "fract", params!["x": V2], V2, L::Fract,
+        "Component-wise x - floor(x).", COMPONENTWISE_ANY, "components in [0, 1)"),
+    compwise(FractV3, "fract", params!["x": V3], V3, L::Fract,
+        "Component-wise x - floor(x).", COMPONENTWISE_ANY, "components in [0, 1)"),
+    compwise(FractC, "fract", params!["x": C], C, L::Fract,
+        "Component-wise x - floor(x).", COMPONENTWISE_ANY, "components in [0, 1)"),
+    compwise(SignF, "sign", P_X, F, L::Sign,
+        "-1 for x < 0, 0 for x = 0, 1 for x > 0.", "all x; sign(NaN) = 0", "{-1, 0, 1}"),
+    compwise(SignV2, "sign", params!["x": V2], V2, L::Sign,
+        "Component-wise sign.", COMPONENTWISE_ANY, "components in {-1, 0, 1}"),
+    compwise(SignV3, "sign", params!["x": V3], V3, L::Sign,
+        "Component-wise sign.", COMPONENTWISE_ANY, "components in {-1, 0, 1}"),
+    compwise(SignC, "sign", params!["x": C], C, L::Sign,
+        "Component-wise sign.", COMPONENTWISE_ANY, "components in {-1, 0, 1}"),
+    compwise(ModF, "mod", P_X_Y, F, L::Mod,
+        "Floored modulo x - y * floor(x / y) (GLSL mod; the sign follows y).",
+        "y != 0; y = 0 gives NaN",
+        "[0, y) for y > 0, (y, 0] for y < 0"),
+    compwise(ModV2, "mod", params!["x": V2, "y": V2], V2, L::Mod,
+        "Component-wise floored modulo.",
+        "components of y != 0; 0 gives NaN",
+        "as mod(float, float) per component"),
+    compwise(ModV3, "mod", params!["x": V3, "y": V3], V3, L::Mod,
+        "Component-wise floored modulo.",
+        "components of y != 0; 0 gives NaN",
+        "as mod(float, float) per component"),
+    compwise(ModC, "mod", params!["x": C, "y": C], C, L::Mod,
+        "Component-wise floored modulo.",
+        "components of y != 0; 0 gives NaN",
+        "as mod(float, float) per component"),
+    compwise(MinF, "min", P_X_Y, F, L::Min,
+        "The smaller of x and y.", "all; if one is NaN the other is returned", "{x, y}"),
+    compwise(MinV2, "min", params!["x": V2, "y": V2], V2, L::Min,
+        "Component-wise minimum.", COMPONENTWISE_ANY, "per component {x, y}"),
+    compwise(MinV3, "min", params!["x": V3, "y": V3], V3, L::Min,
+        "Component-wise minimum.", COMPONENTWISE_ANY, "per component {x, y}"),
+    compwise(MinC, "min", params!["x": C, "y": C], C, L::Min,
+        "Component-wise minimum.", COMPONENTWISE_ANY, "per component {x, y}"),
+    compwise(MaxF, "max", P_X_Y, F, L::Max,
+        "The larger of x and y.", "all; if one is NaN the other is returned", "{x, y}"),
+    compwise(MaxV2, "max", params!["x": V2, "y": V2], V2, L::Max,
+        "Component-wise maximum.", COMPONENTWISE_ANY, "per component {x, y}"),
+    compwise(MaxV3, "max", params!["x": V3, "y": V3], V3, L::Max,
+        "Component-wise maximum.", COMPONENTWISE_ANY, "per component {x, y}"),
+    compwise(MaxC, "max", params!["x": C, "y": C], C, L::Max,
+        "Component-wise maximum.", COMPONENTWISE_ANY, "per component {x, y}"),
+    compwise(ClampF, "clamp", params!["x": F, "lo": F, "hi": F], F, L::Clamp,
+        "min(max(x, lo), hi).", "lo <= hi; otherwise the result is hi", "[lo, hi]"),
+    compwise(ClampV2, "clamp", params!["x": V2, "lo": V2, "hi": V2], V2, L::Clamp,
+        "Component-wise clamp.", "lo <= hi per component", "per component [lo, hi]"),
+    compwise(ClampV3, "clamp", params!["x": V3, "lo": V3, "hi": V3], V3, L::Clamp,
+        "Component-wise clamp.", "lo <= hi per component", "per component [lo, hi]"),
+    compwise(ClampC, "clamp", params!["x": C, "lo": C, "hi": C], C, L::Clamp,
+        "Component-wise clamp.", "lo <= hi per component", "per component [lo, hi]"),
+    compwise(MixF, "mix", params!["a": F, "b": F, "t": F], F, L::Mix,
+        "Linear interpolation a * (1 - t) + b * t.",
+        "all; t outside [0, 1] extrapolates",
+        "all floats"),
+    compwise(MixV2, "mix", params!["a": V2, "b": V2, "t": F], V2, L::Mix,
+        "Linear interpolation a * (1 - t) + b * t.",
+        "all; t outside [0, 1] extrapolates",
+        "all vec2"),
+    compwise(MixV3, "mix", params!["a": V3, "b": V3, "t": F], V3, L::Mix,
+        "Linear interpolation a * (1 - t) + b * t.",
+        "all; t outside [0, 1] extrapolates",
+        "all vec3"),
+    compwise(MixC, "mix", params!["a": C, "b": C, "t": F], C, L::Mix,
+        "Linear interpolation a * (1 - t) + b * t.",
+        "all; t outside [0, 1] extrapolates",
+        "all colors"),
+    lane_wise(Step, "step", params!["edge": F, "x": F], F, L::Step,
+        "0 for x < edge, else 1.", "all", "{0, 1}"),
+    lane_wise(Smoothstep, "smoothstep", params!["e0": F, "e1": F, "x": F], F, L::Smoothstep,
+        "Hermite 3t^2 - 2t^3 of t = clamp((x - e0) / (e1 - e0), 0, 1).",
+        "e0 != e1; e0 = e1 gives step(e0, x)",
+        "[0, 1]"),
+    plain(AbsI, "abs", params!["x": I], I,
+        "Absolute value of an integer.",
+        "all; abs of the most negative int wraps to itself",
+        "[0, max int]"),
+    plain(MinI, "min", params!["x": I, "y": I], I,
+        "The smaller integer.", "all", "{x, y}"),
+    plain(MaxI, "max", params!["x": I, "y": I], I,
+        "The larger integer.", "all", "{x, y}"),
+    plain(IntFromFloat, "int", P_X, I,
+        "x truncated toward zero.", "all; saturates at the int range, NaN gives 0", "all ints"),
+    plain(DotV2, "dot", params!["a": V2, "b": V2], F,
+        "Dot product.", "all", "all floats"),
+    plain(DotV3, "dot", params!["a": V3, "b": V3], F,
+        "Dot product.", "all", "all floats"),
+    plain(Cross, "cross", params!["a": V3, "b": V3], V3,
+        "Cross product a x b (right-handed).", "all", "all vec3"),
+    plain(LengthV2, "length", params!["v": V2], F,
+        "Euclidean length.", "all", "[0, inf)"),
+    plain(LengthV3, "length", params!["v": V3], F,
+        "Euclidean length.", "all", "[0, inf)"),
+    plain(NormalizeV2, "normalize", params!["v": V2], V2,
+        "v / length(v).",
+        "length(v) > 0; the zero vector gives the zero vector",
+        "unit vectors and 0"),
+    plain(NormalizeV3, "normalize", params!["v": V3], V3,
+        "v / length(v).",
+        "length(v) > 0; the zero vector gives the zero vector",
+        "unit vectors and 0"),
+    plain(DistanceV2, "distance", params!["a": V2, "b": V2], F,
+        "length(a - b).", "all", "[0, inf)"),
+    plain(DistanceV3, "distance", params!["a": V3, "b": V3], F,
+        "length(a - b).", "all", "[0, inf)"),
+    plain(Reflect, "reflect", params!["i": V3, "n": V3], V3,
+        "i - 2 dot(n, i) n: the mirror direction of i about the unit normal n (Watt §7.1).",
+        "n of unit length for a true reflection",
+        "all vec3"),
+    plain(Vec2, "vec2", params!["x": F, "y": F], V2,
+        "The vector (x, y).", "all", "all vec2"),
+    plain(Vec3, "vec3", params!["x": F, "y": F, "z": F], V3,
+        "The vector (x, y, z).", "all", "all vec3"),
+    plain(Rgb, "rgb", params!["r": F, "g": F, "b": F], C,
+        "The linear RGB colour (r, g, b).",
+        "all; components outside [0, 1] are kept",
+        "all colors"),
+    plain(Vec3FromColor, "vec3", params!["c": C], V3,
+        "The colour's (r, g, b) as a vector (x, y, z).", "all", "all vec3"),
+    plain(ColorFromVec3, "rgb", params!["v": V3], C,
+        "The vector's (x, y, z) as a colour (r, g, b).", "all", "all colors"),
+    plain(Luminance, "luminance", params!["c": C], F,
+        "Rec. 709 luminance 0.2126 r + 0.7152 g + 0.0722 b.",
+        "all",
+        "[0, 1] for colours in [0, 1]"),
+    plain(Noise2, "noise", params!["p": V2], F,
+        "Perlin's 2002 improved gradient noise at (p.x, p.y, 0).",
+        "every finite point; the lattice wraps modulo 256; a NaN or infinite input gives NaN",
+        "[-1, 1], 0 at lattice points"),
+    plain(Noise3, "noise", params!["p": V3], F,
+        "Perlin's 2002 improved gradient noise (Watt §8.7.1), bit-for-bit the reference in f64.",
+        "every finite point; the lattice wraps modulo 256; a NaN or infinite input gives NaN",
+        "[-1, 1], 0 at lattice points"),
+    plain(Noise4, "noise", params!["p": V3, "t": F], F,
+        "4D extension of improved noise over (p, t), for animation.",
+        "every finite point and time; a NaN or infinite input gives NaN",
+        "[-1, 1], 0 at lattice points"),
+    plain(ValueNoise2, "vnoise", params!["p": V2], F,
+        "Value lattice noise with cubic interpolation at (p.x, p.y, 0) (Watt §8.7.1).",
+        "every finite point; a NaN or infinite input gives NaN",
+        "[-1, 1]"),
+    plain(ValueNoise3, "vnoise", params!["p": V3], F,
+        "Value lattice noise with cubic interpolation (Watt §8.7.1).",
+        "every finite point; a NaN or infinite input gives NaN",
+        "[-1, 1]"),
+    plain(ValueNoise4, "vnoise", params!["p": V3, "t": F], F,
+        "Value lattice noise over (p, t) with cubic interpolation.",
+        "every finite point and time; a NaN or infinite input gives NaN",
+        "[-1, 1]"),
+    band_limited(Turbulence3, "turbulence", params!["p": V3],
+        "Band-limited turbulence sum |noise(2^i p)| / 2^i (Watt §8.7.2), octaves chosen from the footprint of p; dropped octaves are replaced by their mean.",
+        "[0, 2)"),
+    band_limited(Turbulence4, "turbulence", params!["p": V3, "t": F],
+        "Band-limited 4D turbulence sum |noise(2^i p, 2^i t)| / 2^i, octaves from the footprint of p.",
+        "[0, 2)"),
+    plain(Turbulence3Octaves, "turbulence", params!["p": V3, "n_octaves": I], F,
+        "Exact unfiltered turbulence sum over i in 0..n_octaves.",
+        "n_octaves clamped to [0, 32]; non-finite p gives 0",
+        "[0, 2)"),
+    plain(Turbulence4Octaves, "turbulence", params!["p": V3, "t": F, "n_octaves": I], F,
+        "Exact unfiltered 4D turbulence sum over i in 0..n_octaves.",
+        "n_octaves clamped to [0, 32]; a NaN or infinite input gives NaN",
+        "[0, 2)"),
+    band_limited(Fbm3, "fbm", params!["p": V3],
+        "Band-limited fractional Brownian motion: the signed sum noise(2^i p) / 2^i, octaves from the footprint of p.",
+        "(-2, 2)"),
+    band_limited(Fbm4, "fbm", params!["p": V3, "t": F],
+        "Band-limited 4D fBm: the signed sum noise(2^i p, 2^i t) / 2^i.", "(-2, 2)"),
+    plain(Fbm3Octaves, "fbm", params!["p": V3, "n_octaves": I], F,
+        "Exact unfiltered fBm over i in 0..n_octaves.",
+        "n_octaves clamped to [0, 32]; non-finite p gives 0",
+        "(-2, 2)"),
+    plain(Fbm4Octaves, "fbm", params!["p": V3, "t": F, "n_octaves": I], F,
+        "Exact unfiltered 4D fBm over i in 0..n_octaves.",
+        "n_octaves clamped to [0, 32]; a NaN or infinite input gives NaN",
+        "(-2, 2)"),
+    plain(SplineFloat, "spline", &[value("x", F), float_knots(4)], F,
+        "Catmull-Rom spline through the knots, x in [0, 1] spanning the second to the next-to-last knot; the first and last knots are tangent controls (RenderMan spline).",
+        "all x; clamped to [0, 1], NaN gives the first interior knot",
+        "the hull of the knots, overshooting slightly"),
+    plain(SplineColor, "spline", &[value("x", F), color_knots(4)], C,
+        "Catmull-Rom colour spline (Watt §8.7.3 marble and flame colour maps).",
+        "all x; clamped to [0, 1], NaN gives the first interior knot",
+        "the hull of the knots, overshooting slightly"),
+    plain(LinearSplineFloat, "linear_spline", &[value("x", F), float_knots(2)], F,
+        "Piecewise-linear interpolation of evenly spaced knots over x in [0, 1].",
+        "all x; clamped to [0, 1], NaN gives the first knot",
+        "[min knot, max knot]"),
+    plain(LinearSplineColor, "linear_spline", &[value("x", F), color_knots(2)], C,
+        "Piecewise-linear colour ramp of evenly spaced knots over x in [0, 1].",
+        "all x; clamped to [0, 1], NaN gives the first knot",
+        "per component [min knot, max knot]"),
+];
