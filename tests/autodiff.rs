@@ -735,7 +735,7 @@ proptest! {
         texl::ir::specialise::specialise(&mut function, &spec).unwrap();
         texl::ir::autodiff::differentiate(&mut function, "height").unwrap();
         texl::ir::validate::validate(&function).map_err(TestCaseError::fail)?;
-        texl::ir::optimise(&mut function);
+        texl::ir::optimise::optimise(&mut function);
         texl::ir::validate::validate(&function).map_err(TestCaseError::fail)?;
         let vm = evaluate_f64(&gradient, &points);
         for (s, p) in points.iter().enumerate() {

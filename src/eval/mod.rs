@@ -21,8 +21,7 @@ use crate::check::typed::{
     BinaryOp, Block, Conversion, Expr, ExprKind, Function, Global, LocalId, Output, Program,
     StmtKind, UnaryOp,
 };
-use crate::ir::lower::const_lanes;
-use crate::ir::{Constant, MAX_LOOP_TRIPS, SourceSpan};
+use crate::ir::{Constant, MAX_LOOP_TRIPS, SourceSpan, const_lanes, lane_types};
 use crate::lanes::{Intrinsic, Real, Scalar, div_int, eval_intrinsic, rem_int, safe_div};
 
 /// The per-sample inputs.
@@ -199,7 +198,7 @@ impl<R: Real> Evaluator<'_, R> {
                 .collect(),
             ExprKind::Convert(Conversion::Broadcast, a) => {
                 let a = self.expr(a, locals)?;
-                let n = crate::ir::lower::lane_types(expr.ty).len();
+                let n = lane_types(expr.ty).len();
                 vec![a[0]; n]
             }
             ExprKind::Swizzle { base, components } => {

@@ -871,7 +871,7 @@ mod tests {
     fn partials_are_appended_and_only_the_slice_pays() {
         let mut function = sample();
         differentiate(&mut function, "height").expect("differentiable");
-        crate::ir::optimise(&mut function);
+        crate::ir::optimise::optimise(&mut function);
         crate::ir::validate::validate(&function).expect("valid");
         assert_eq!(function.outputs.len(), 5);
         assert_eq!(function.outputs[2].name, "d(height)/dP.x");
@@ -920,7 +920,7 @@ mod tests {
             lanes: vec![h],
         });
         differentiate(&mut function, "h").expect("differentiable");
-        crate::ir::optimise(&mut function);
+        crate::ir::optimise::optimise(&mut function);
         for output in &function.outputs[1..] {
             let lane = output.lanes[0];
             let is_zero = function.body.iter().any(|s| {

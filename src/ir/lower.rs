@@ -23,14 +23,14 @@ use std::collections::HashMap;
 use super::footprint::point_footprint;
 use super::{
     BinaryOp as IrBinary, Builder, Constant, Function, GlobalLane, Op, OutputInfo, ParamInfo,
-    ScalarType, SourceSpan, UnaryOp as IrUnary, ValueId,
+    ScalarType, SourceSpan, UnaryOp as IrUnary, ValueId, const_lanes, lane_types,
 };
 use crate::builtins::{BuiltinId, MAX_EXPLICIT_OCTAVES};
 use crate::check::typed::{
     self, BinaryOp, Block, Conversion, Expr, ExprKind, Global, LocalId, Output, StmtKind, UnaryOp,
 };
 use crate::lanes::Intrinsic;
-use crate::types::{ArrayElement, ConstValue, Type};
+use crate::types::Type;
 
 /// A lowering failure (a construct the IR cannot express), with its span.
 #[derive(Clone, Debug, PartialEq)]
@@ -46,33 +46,6 @@ impl std::fmt::Display for LowerError {
 }
 
 impl std::error::Error for LowerError {}
-
-/// The scalar type of each lane of a value type.
-pub fn lane_types(ty: Type) -> Vec<ScalarType> {
-    match ty {
-        Type::Bool => vec![ScalarType::Bool],
-        Type::Int => vec![ScalarType::Int],
-        Type::Float => vec![ScalarType::Float],
-        Type::Vec2 => vec![ScalarType::Float; 2],
-        Type::Vec3 | Type::Color => vec![ScalarType::Float; 3],
-        Type::Array(ArrayElement::Float, n) => vec![ScalarType::Float; n as usize],
-        Type::Array(ArrayElement::Color, n) => vec![ScalarType::Float; 3 * n as usize],
-        Type::Record | Type::Unit => Vec::new(),
-    }
-}
-
-/// The lanes of a constant.
-pub fn const_lanes(value: &ConstValue) -> Vec<Constant> {
-    match *value {
-        ConstValue::Bool(b) => vec![Constant::Bool(b)],
-        ConstValue::Int(i) => vec![Constant::Int(i as i32)],
-        ConstValue::Float(x) => vec![Constant::Float(x)],
-        ConstValue::Vec2(v) => v.iter().map(|&x| Constant::Float(x)).collect(),
-        ConstValue::Vec3(v) | ConstValue::Color(v) => {
-            v.iter().map(|&x| Constant::Float(x)).collect()
-        }
-    }
-}
 
 fn span_of(span: typed::Span) -> SourceSpan {
     SourceSpan::new(span.start, span.end)

@@ -20,7 +20,7 @@
 //! - **Octave cap**: every fractal call sums at most N octaves (the count
 //!   of a fixed sum, the cap of a band-limited one).
 //!
-//! Run it on lowered IR, before [`crate::ir::optimise`] (constant folding
+//! Run it on lowered IR, before `ir::optimise` (constant folding
 //! evaluates noise of constants, and must see the chosen basis):
 //! `CompiledTexture::from_ir_with_quality` does exactly that.
 

@@ -125,7 +125,7 @@ pub fn specialise(function: &mut Function, spec: &Specialisation) -> Result<(), 
         function.outputs.retain(|o| used.contains(&o.name));
     }
     bind_region(&mut function.body, &bound);
-    super::optimise(function);
+    super::optimise::optimise(function);
     Ok(())
 }
 

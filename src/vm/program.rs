@@ -80,7 +80,7 @@ impl CompiledTexture {
         let defs_after_lowering = function.count_defs();
         apply_noise_quality(&mut function, quality);
         footprint::propagate(&mut function);
-        crate::ir::optimise(&mut function);
+        crate::ir::optimise::optimise(&mut function);
         CompiledTexture {
             function,
             defs_after_lowering,
@@ -157,7 +157,7 @@ impl CompiledTexture {
         specialise(&mut function, &full).map_err(GradientProgramError::Specialise)?;
         crate::ir::autodiff::differentiate(&mut function, height_output)
             .map_err(GradientProgramError::Autodiff)?;
-        crate::ir::optimise(&mut function);
+        crate::ir::optimise::optimise(&mut function);
         let code = emit(&function, &[]);
         Ok(Program::new(
             code,
