@@ -88,17 +88,6 @@ impl Constant {
             Constant::Bool(_) => ScalarType::Bool,
         }
     }
-
-    /// Bitwise identity, so that `0.0` and `-0.0` (and NaNs) are kept apart
-    /// when constants are compared for common-subexpression elimination.
-    pub fn same_bits(self, other: Constant) -> bool {
-        match (self, other) {
-            (Constant::Float(a), Constant::Float(b)) => a.to_bits() == b.to_bits(),
-            (Constant::Int(a), Constant::Int(b)) => a == b,
-            (Constant::Bool(a), Constant::Bool(b)) => a == b,
-            _ => false,
-        }
-    }
 }
 
 /// The lanes of a constant.

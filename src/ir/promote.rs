@@ -10,7 +10,7 @@
 
 use std::collections::{HashMap, HashSet};
 
-use super::{Function, Op, Stmt, StmtKind, ValueId};
+use super::{Function, Stmt, StmtKind, ValueId};
 
 pub fn promote_variables(function: &mut Function) {
     let mut nested_assigned = HashSet::new();
@@ -144,15 +144,10 @@ pub fn rename_reads(stmt: &mut Stmt, renames: &HashMap<ValueId, ValueId>) {
     }
 }
 
-/// Is `op` a plain copy? (Helper for tests and CSE.)
-pub fn is_copy(op: &Op) -> bool {
-    matches!(op, Op::Copy(_))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ir::{BinaryOp, Builder, Constant, GlobalLane, OutputInfo, ScalarType};
+    use crate::ir::{BinaryOp, Builder, Constant, GlobalLane, Op, OutputInfo, ScalarType};
 
     #[test]
     fn straight_line_variables_become_ssa() {

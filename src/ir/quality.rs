@@ -1,7 +1,9 @@
 //! The noise quality pass: the speed/accuracy knobs of the noise family,
 //! applied to a lowered texture before anything is folded or emitted.
 //!
-//! Three knobs (issue #7), each a rewrite of `Op::Call` intrinsics:
+//! Three knobs, each a rewrite of `Op::Call` intrinsics, so that the
+//! renderer's quality presets (`render::quality`) can trade the accuracy of
+//! a script's noise for speed without editing the script:
 //!
 //! - **Basis** (Watt §8.7.1): `Noise3`, `Noise4` and every fractal sum are
 //!   evaluated over [`NoiseQuality::basis`] instead of Perlin's 2002

@@ -41,11 +41,6 @@ impl Diagnostic {
         self.hint = Some(hint.into());
         self
     }
-
-    pub fn with_note(mut self, file: FileId, span: Span, note: impl Into<String>) -> Diagnostic {
-        self.notes.push((file, span, note.into()));
-        self
-    }
 }
 
 /// The diagnostics of one run, with the source files they point into.

@@ -174,19 +174,19 @@ impl Emitter<'_> {
         reg
     }
 
-    fn f(&mut self, value: ValueId) -> FReg {
+    fn float_reg(&mut self, value: ValueId) -> FReg {
         match self.register_of(value) {
             Reg::F(r) => r,
             other => panic!("ill-typed IR: {value:?} is {other:?}, expected float"),
         }
     }
-    fn i(&mut self, value: ValueId) -> IReg {
+    fn int_reg(&mut self, value: ValueId) -> IReg {
         match self.register_of(value) {
             Reg::I(r) => r,
             other => panic!("ill-typed IR: {value:?} is {other:?}, expected int"),
         }
     }
-    fn b(&mut self, value: ValueId) -> BReg {
+    fn bool_reg(&mut self, value: ValueId) -> BReg {
         match self.register_of(value) {
             Reg::B(r) => r,
             other => panic!("ill-typed IR: {value:?} is {other:?}, expected bool"),
@@ -260,7 +260,7 @@ impl Emitter<'_> {
                     then_body,
                     else_body,
                 } => {
-                    let cond = self.b(*cond);
+                    let cond = self.bool_reg(*cond);
                     // Both masks before either body runs: a body may assign
                     // the variable the condition was read from.
                     let then_mask = self.new_b();
@@ -299,9 +299,9 @@ impl Emitter<'_> {
                     end,
                     body,
                 } => {
-                    let counter = self.i(*counter);
-                    let start = self.i(*start);
-                    let end = self.i(*end);
+                    let counter = self.int_reg(*counter);
+                    let start = self.int_reg(*start);
+                    let end = self.int_reg(*end);
                     self.push(Inst::LoopGuard { start, end, mask });
                     self.push(Inst::MovIMasked {
                         dst: counter,
@@ -399,7 +399,7 @@ impl Emitter<'_> {
         if partials.iter().all(Option::is_none) {
             return None;
         }
-        let regs: Vec<FReg> = args.iter().map(|&a| self.f(a)).collect();
+        let regs: Vec<FReg> = args.iter().map(|&a| self.float_reg(a)).collect();
         let slot = |emitter: &mut Self, v: Option<ValueId>| match v {
             Some(v) => {
                 let r = emitter.new_f();
@@ -467,36 +467,36 @@ impl Emitter<'_> {
                 self.mov(dst, src, None);
             }
             (Reg::F(dst), Op::Unary(UnaryOp::NegF, a)) => {
-                let a = self.f(*a);
+                let a = self.float_reg(*a);
                 self.push(Inst::NegF { dst, a });
             }
             (Reg::I(dst), Op::Unary(UnaryOp::NegI, a)) => {
-                let a = self.i(*a);
+                let a = self.int_reg(*a);
                 self.push(Inst::NegI { dst, a });
             }
             (Reg::B(dst), Op::Unary(UnaryOp::Not, a)) => {
-                let a = self.b(*a);
+                let a = self.bool_reg(*a);
                 self.push(Inst::NotB { dst, a });
             }
             (Reg::F(dst), Op::Unary(UnaryOp::IntToFloat, a)) => {
-                let a = self.i(*a);
+                let a = self.int_reg(*a);
                 self.push(Inst::IntToFloat { dst, a });
             }
             (Reg::I(dst), Op::Unary(UnaryOp::FloatToInt, a)) => {
-                let a = self.f(*a);
+                let a = self.float_reg(*a);
                 self.push(Inst::FloatToInt { dst, a });
             }
             (_, Op::Binary(binary, a, b)) => self.binary(dst, *binary, *a, *b),
             (Reg::F(dst), Op::Select(c, a, b)) => {
-                let (cond, a, b) = (self.b(*c), self.f(*a), self.f(*b));
+                let (cond, a, b) = (self.bool_reg(*c), self.float_reg(*a), self.float_reg(*b));
                 self.push(Inst::SelectF { dst, cond, a, b });
             }
             (Reg::I(dst), Op::Select(c, a, b)) => {
-                let (cond, a, b) = (self.b(*c), self.i(*a), self.i(*b));
+                let (cond, a, b) = (self.bool_reg(*c), self.int_reg(*a), self.int_reg(*b));
                 self.push(Inst::SelectI { dst, cond, a, b });
             }
             (Reg::B(dst), Op::Select(c, a, b)) => {
-                let (cond, a, b) = (self.b(*c), self.b(*a), self.b(*b));
+                let (cond, a, b) = (self.bool_reg(*c), self.bool_reg(*a), self.bool_reg(*b));
                 self.push(Inst::SelectB { dst, cond, a, b });
             }
             (Reg::F(dst), Op::Call(intrinsic, args)) => self.call(dst, *intrinsic, args),
@@ -518,7 +518,7 @@ impl Emitter<'_> {
                 let Reg::F(dst) = dst else {
                     panic!("float op into {dst:?}")
                 };
-                let (a, b) = (self.f(a), self.f(b));
+                let (a, b) = (self.float_reg(a), self.float_reg(b));
                 match op {
                     AddF => Inst::AddF { dst, a, b },
                     SubF => Inst::SubF { dst, a, b },
@@ -530,7 +530,7 @@ impl Emitter<'_> {
                 let Reg::I(dst) = dst else {
                     panic!("int op into {dst:?}")
                 };
-                let (a, b) = (self.i(a), self.i(b));
+                let (a, b) = (self.int_reg(a), self.int_reg(b));
                 match op {
                     AddI => Inst::AddI { dst, a, b },
                     SubI => Inst::SubI { dst, a, b },
@@ -542,7 +542,7 @@ impl Emitter<'_> {
             // `a > b` is `b < a` and `a >= b` is `b <= a`, NaN included.
             LtF | LeF | GtF | GeF | EqF | NeF => {
                 let dst = dst_b(dst);
-                let (a, b) = (self.f(a), self.f(b));
+                let (a, b) = (self.float_reg(a), self.float_reg(b));
                 match op {
                     LtF => Inst::LtF { dst, a, b },
                     LeF => Inst::LeF { dst, a, b },
@@ -554,7 +554,7 @@ impl Emitter<'_> {
             }
             LtI | LeI | GtI | GeI | EqI | NeI => {
                 let dst = dst_b(dst);
-                let (a, b) = (self.i(a), self.i(b));
+                let (a, b) = (self.int_reg(a), self.int_reg(b));
                 match op {
                     LtI => Inst::LtI { dst, a, b },
                     LeI => Inst::LeI { dst, a, b },
@@ -566,7 +566,7 @@ impl Emitter<'_> {
             }
             And | Or | EqB | NeB => {
                 let dst = dst_b(dst);
-                let (a, b) = (self.b(a), self.b(b));
+                let (a, b) = (self.bool_reg(a), self.bool_reg(b));
                 match op {
                     And => Inst::AndB { dst, a, b },
                     Or => Inst::OrB { dst, a, b },
@@ -579,7 +579,7 @@ impl Emitter<'_> {
     }
 
     fn call(&mut self, dst: FReg, intrinsic: Intrinsic, args: &[ValueId]) {
-        let regs: Vec<FReg> = args.iter().map(|&a| self.f(a)).collect();
+        let regs: Vec<FReg> = args.iter().map(|&a| self.float_reg(a)).collect();
         let inst = match (intrinsic, regs.as_slice()) {
             (Intrinsic::Noise3, &[x, y, z]) => Inst::Noise3 { dst, x, y, z },
             (Intrinsic::Turbulence3 { octaves }, &[x, y, z]) => Inst::Turbulence3 {
@@ -639,9 +639,4 @@ impl Emitter<'_> {
         };
         self.push(inst);
     }
-}
-
-/// The register a global lane was given, if the code reads it.
-pub fn global_register(code: &Code, lane: GlobalLane) -> Option<FReg> {
-    code.globals[lane.index()]
 }
