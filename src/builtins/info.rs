@@ -12,6 +12,10 @@ use crate::types::Type;
 /// loses nothing visible and bounds what one call can cost.
 pub const MAX_EXPLICIT_OCTAVES: i32 = 32;
 
+/// The octave cap of the band-limited `turbulence(p)` and `fbm(p)`: what a
+/// point sample (footprint 0) sums, read by the lowering and the evaluator.
+pub const BAND_LIMITED_MAX_OCTAVES: u32 = 8;
+
 /// The type a builtin parameter accepts.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ParamType {

@@ -16,8 +16,8 @@ mod spec;
 mod table;
 
 pub use info::{
-    BuiltinId, BuiltinInfo, BuiltinParam, Footprint, MAX_EXPLICIT_OCTAVES, ParamType,
-    param_type_name,
+    BAND_LIMITED_MAX_OCTAVES, BuiltinId, BuiltinInfo, BuiltinParam, Footprint,
+    MAX_EXPLICIT_OCTAVES, ParamType, param_type_name,
 };
 pub use spec::markdown_table;
 pub use table::BUILTINS;

@@ -15,8 +15,8 @@
 
 use std::collections::HashMap;
 
-use crate::builtins::BuiltinId;
 use crate::builtins::scalar::eval_builtin;
+use crate::builtins::{BAND_LIMITED_MAX_OCTAVES, BuiltinId};
 use crate::check::typed::{
     BinaryOp, Block, Conversion, Expr, ExprKind, Function, Global, LocalId, Output, Program,
     StmtKind, UnaryOp,
@@ -250,21 +250,22 @@ impl<R: Real> Evaluator<'_, R> {
     fn builtin(&self, id: BuiltinId, args: &[Lanes<R>]) -> Lanes<R> {
         let f = |s: Scalar<R>| s.as_real();
         let footprint = self.sample.footprint;
+        let max_octaves = BAND_LIMITED_MAX_OCTAVES;
         match id {
             BuiltinId::Turbulence3 | BuiltinId::Fbm3 => {
                 let intrinsic = if id == BuiltinId::Turbulence3 {
-                    Intrinsic::Turbulence3Band { max_octaves: 8 }
+                    Intrinsic::Turbulence3Band { max_octaves }
                 } else {
-                    Intrinsic::Fbm3Band { max_octaves: 8 }
+                    Intrinsic::Fbm3Band { max_octaves }
                 };
                 let lanes = [f(args[0][0]), f(args[0][1]), f(args[0][2]), footprint];
                 vec![Scalar::F(eval_intrinsic(intrinsic, &lanes))]
             }
             BuiltinId::Turbulence4 | BuiltinId::Fbm4 => {
                 let intrinsic = if id == BuiltinId::Turbulence4 {
-                    Intrinsic::Turbulence4Band { max_octaves: 8 }
+                    Intrinsic::Turbulence4Band { max_octaves }
                 } else {
-                    Intrinsic::Fbm4Band { max_octaves: 8 }
+                    Intrinsic::Fbm4Band { max_octaves }
                 };
                 let lanes = [
                     f(args[0][0]),

@@ -17,19 +17,21 @@
 //! - Explicit octave counts must be compile-time constants after lowering
 //!   (a literal or constant arithmetic); they are clamped to
 //!   [0, `MAX_EXPLICIT_OCTAVES`].
+//!
+//! Builtin calls are lowered in `builtins.rs`, one method per family of the
+//! builtin table.
+
+mod builtins;
 
 use std::collections::HashMap;
 
-use super::footprint::point_footprint;
 use super::{
     BinaryOp as IrBinary, Builder, Constant, Function, GlobalLane, Op, OutputInfo, ParamInfo,
     ScalarType, SourceSpan, UnaryOp as IrUnary, ValueId, const_lanes, lane_types,
 };
-use crate::builtins::{BuiltinId, MAX_EXPLICIT_OCTAVES};
 use crate::check::typed::{
     self, BinaryOp, Block, Conversion, Expr, ExprKind, Global, LocalId, Output, StmtKind, UnaryOp,
 };
-use crate::lanes::Intrinsic;
 use crate::types::Type;
 
 /// A lowering failure (a construct the IR cannot express), with its span.
@@ -525,7 +527,7 @@ impl Lowerer<'_, '_> {
                     arg_lanes.push(self.expr(arg)?);
                 }
                 self.b.span = span_of(expr.span);
-                self.builtin(*builtin, &arg_lanes, args, expr)?
+                self.builtin(*builtin, &arg_lanes, args)?
             }
             ExprKind::Array(values) => values
                 .iter()
@@ -570,228 +572,5 @@ impl Lowerer<'_, '_> {
             ExprKind::Block(block) => self.block(block)?,
         };
         Ok(lanes)
-    }
-
-    fn call(&mut self, f: Intrinsic, args: Vec<ValueId>) -> ValueId {
-        self.b.call(f, args)
-    }
-
-    fn bin(&mut self, op: IrBinary, a: ValueId, b: ValueId) -> ValueId {
-        self.b.binary(op, a, b)
-    }
-
-    fn dot(&mut self, a: &[ValueId], b: &[ValueId]) -> ValueId {
-        let mut sum = self.bin(IrBinary::MulF, a[0], b[0]);
-        for k in 1..a.len() {
-            let term = self.bin(IrBinary::MulF, a[k], b[k]);
-            sum = self.bin(IrBinary::AddF, sum, term);
-        }
-        sum
-    }
-
-    fn length(&mut self, v: &[ValueId]) -> ValueId {
-        let squared = self.dot(v, v);
-        self.call(Intrinsic::Sqrt, vec![squared])
-    }
-
-    fn octaves(&self, value: ValueId, span: SourceSpan) -> Result<u32, LowerError> {
-        match self.constants.get(&value) {
-            Some(Constant::Int(n)) => Ok((*n).clamp(0, MAX_EXPLICIT_OCTAVES) as u32),
-            _ => Err(LowerError {
-                message: "the octave count must be a constant (a literal)".into(),
-                span,
-            }),
-        }
-    }
-
-    fn builtin(
-        &mut self,
-        id: BuiltinId,
-        a: &[Vec<ValueId>],
-        args: &[Expr],
-        expr: &Expr,
-    ) -> Result<Vec<ValueId>, LowerError> {
-        use BuiltinId::*;
-        let span = span_of(expr.span);
-        let per_lane = |this: &mut Self, f: Intrinsic| -> Vec<ValueId> {
-            let n = a[0].len();
-            (0..n)
-                .map(|k| {
-                    let lane_args = a
-                        .iter()
-                        .map(|arg| if arg.len() == 1 { arg[0] } else { arg[k] })
-                        .collect();
-                    this.call(f, lane_args)
-                })
-                .collect()
-        };
-        if let Some(intrinsic) = id.info().lane_intrinsic {
-            return Ok(per_lane(self, intrinsic));
-        }
-        let out = match id {
-            AbsI => {
-                let x = a[0][0];
-                let zero = self.constant(Constant::Int(0));
-                let negative = self.bin(IrBinary::LtI, x, zero);
-                let negated = self.b.unary(IrUnary::NegI, x);
-                vec![self.b.select(negative, negated, x)]
-            }
-            MinI | MaxI => {
-                let (x, y) = (a[0][0], a[1][0]);
-                let y_first = if id == MinI {
-                    self.bin(IrBinary::LtI, y, x)
-                } else {
-                    self.bin(IrBinary::GtI, y, x)
-                };
-                vec![self.b.select(y_first, y, x)]
-            }
-            IntFromFloat => vec![self.b.unary(IrUnary::FloatToInt, a[0][0])],
-            DotV2 | DotV3 => vec![self.dot(&a[0], &a[1])],
-            Cross => {
-                let (u, v) = (&a[0], &a[1]);
-                // (u.y v.z - u.z v.y, u.z v.x - u.x v.z, u.x v.y - u.y v.x)
-                let mut out = Vec::new();
-                for (i, j) in [(1, 2), (2, 0), (0, 1)] {
-                    let l = self.bin(IrBinary::MulF, u[i], v[j]);
-                    let r = self.bin(IrBinary::MulF, u[j], v[i]);
-                    out.push(self.bin(IrBinary::SubF, l, r));
-                }
-                out
-            }
-            LengthV2 | LengthV3 => vec![self.length(&a[0])],
-            NormalizeV2 | NormalizeV3 => {
-                // DivF gives 0 for a zero length: normalize(0) = 0.
-                let length = self.length(&a[0]);
-                a[0].iter()
-                    .map(|&c| self.bin(IrBinary::DivF, c, length))
-                    .collect()
-            }
-            DistanceV2 | DistanceV3 => {
-                let difference: Vec<ValueId> = a[0]
-                    .iter()
-                    .zip(&a[1])
-                    .map(|(&x, &y)| self.bin(IrBinary::SubF, x, y))
-                    .collect();
-                vec![self.length(&difference)]
-            }
-            Reflect => {
-                // Watt §7.1: i - 2 dot(n, i) n.
-                let (i, n) = (&a[0], &a[1]);
-                let d = self.dot(n, i);
-                let two = self.constant(Constant::Float(2.0));
-                let twice = self.bin(IrBinary::MulF, two, d);
-                i.iter()
-                    .zip(n)
-                    .map(|(&ik, &nk)| {
-                        let t = self.bin(IrBinary::MulF, twice, nk);
-                        self.bin(IrBinary::SubF, ik, t)
-                    })
-                    .collect()
-            }
-            Vec2 | Vec3 | Rgb => a.iter().map(|arg| arg[0]).collect(),
-            Vec3FromColor | ColorFromVec3 => a[0].clone(),
-            Luminance => {
-                let weights = crate::texture::REC709_LUMA;
-                let w: Vec<ValueId> = weights
-                    .iter()
-                    .map(|&x| self.constant(Constant::Float(x)))
-                    .collect();
-                vec![self.dot(&w, &a[0])]
-            }
-            Noise2 | ValueNoise2 => {
-                let zero = self.constant(Constant::Float(0.0));
-                let f = if id == Noise2 {
-                    Intrinsic::Noise3
-                } else {
-                    Intrinsic::ValueNoise3Cubic
-                };
-                vec![self.call(f, vec![a[0][0], a[0][1], zero])]
-            }
-            Noise3 => vec![self.call(Intrinsic::Noise3, a[0].clone())],
-            ValueNoise3 => vec![self.call(Intrinsic::ValueNoise3Cubic, a[0].clone())],
-            Noise4 | ValueNoise4 => {
-                let mut lanes = a[0].clone();
-                lanes.push(a[1][0]);
-                let f = if id == Noise4 {
-                    Intrinsic::Noise4
-                } else {
-                    Intrinsic::ValueNoise4Linear
-                };
-                vec![self.call(f, lanes)]
-            }
-            Turbulence3 | Fbm3 => {
-                let fp = point_footprint(&mut self.b, &a[0]);
-                let mut lanes = a[0].clone();
-                lanes.push(fp);
-                let f = if id == Turbulence3 {
-                    Intrinsic::Turbulence3Band { max_octaves: 8 }
-                } else {
-                    Intrinsic::Fbm3Band { max_octaves: 8 }
-                };
-                vec![self.call(f, lanes)]
-            }
-            Turbulence4 | Fbm4 => {
-                let fp = point_footprint(&mut self.b, &a[0]);
-                let mut lanes = a[0].clone();
-                lanes.push(a[1][0]);
-                lanes.push(fp);
-                let f = if id == Turbulence4 {
-                    Intrinsic::Turbulence4Band { max_octaves: 8 }
-                } else {
-                    Intrinsic::Fbm4Band { max_octaves: 8 }
-                };
-                vec![self.call(f, lanes)]
-            }
-            Turbulence3Octaves | Fbm3Octaves => {
-                let octaves = self.octaves(a[1][0], span_of(args[1].span))?;
-                let f = if id == Turbulence3Octaves {
-                    Intrinsic::Turbulence3 { octaves }
-                } else {
-                    Intrinsic::Fbm3 { octaves }
-                };
-                vec![self.call(f, a[0].clone())]
-            }
-            Turbulence4Octaves | Fbm4Octaves => {
-                let octaves = self.octaves(a[2][0], span_of(args[2].span))?;
-                let f = if id == Turbulence4Octaves {
-                    Intrinsic::Turbulence4 { octaves }
-                } else {
-                    Intrinsic::Fbm4 { octaves }
-                };
-                let mut lanes = a[0].clone();
-                lanes.push(a[1][0]);
-                vec![self.call(f, lanes)]
-            }
-            SplineFloat | LinearSplineFloat => {
-                let knots = a[1].len() as u32;
-                let f = if id == SplineFloat {
-                    Intrinsic::Spline { knots }
-                } else {
-                    Intrinsic::SplineLinear { knots }
-                };
-                let mut lanes = vec![a[0][0]];
-                lanes.extend(&a[1]);
-                vec![self.call(f, lanes)]
-            }
-            SplineColor | LinearSplineColor => {
-                let knots = (a[1].len() / 3) as u32;
-                let f = if id == SplineColor {
-                    Intrinsic::Spline { knots }
-                } else {
-                    Intrinsic::SplineLinear { knots }
-                };
-                (0..3)
-                    .map(|channel| {
-                        let mut lanes = vec![a[0][0]];
-                        lanes.extend((0..knots as usize).map(|k| a[1][3 * k + channel]));
-                        self.call(f, lanes)
-                    })
-                    .collect()
-            }
-            // Every other overload is one intrinsic per lane (handled above).
-            _ => unreachable!("{id:?} has a lane intrinsic in the builtin table"),
-        };
-        let _ = span;
-        Ok(out)
     }
 }
