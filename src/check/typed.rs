@@ -309,3 +309,10 @@ pub enum ExprKind {
     },
     Block(Box<Block>),
 }
+
+impl Program {
+    /// The names of every user and prelude function, for tools.
+    pub fn function_names(&self) -> impl Iterator<Item = &str> {
+        self.functions.iter().map(|f| f.name.as_str())
+    }
+}

@@ -1,0 +1,301 @@
+//! Items: each function's signature (pass 1), parameter defaults, and a
+//! function body checked against its signature (pass 2).
+
+use crate::builtins;
+use crate::check::typed::*;
+use crate::syntax::ast;
+use crate::types::{ConstValue, Type};
+use std::collections::HashMap;
+
+use super::Checker;
+use super::const_eval::const_eval;
+use super::scope::{BodyContext, Signature};
+use super::stmt::block_diverges;
+use super::suggest::closest_name;
+
+fn type_from_name(name: &str) -> Option<Type> {
+    Some(match name {
+        "float" => Type::Float,
+        "int" => Type::Int,
+        "bool" => Type::Bool,
+        "vec2" => Type::Vec2,
+        "vec3" => Type::Vec3,
+        "color" => Type::Color,
+        _ => return None,
+    })
+}
+
+const TYPE_NAMES: [&str; 6] = ["float", "int", "bool", "vec2", "vec3", "color"];
+
+impl<'a> Checker<'a> {
+    pub(super) fn resolve_type(&mut self, file: FileId, ty: &ast::TypeExpr) -> Option<Type> {
+        if let Some(t) = type_from_name(&ty.name) {
+            return Some(t);
+        }
+        let suggestion = closest_name(&ty.name, TYPE_NAMES);
+        let diagnostic = self.error(file, ty.span, format!("unknown type `{}`", ty.name));
+        diagnostic.label = Some("not a type".to_string());
+        diagnostic.hint = Some(match suggestion {
+            Some(s) => {
+                format!("did you mean `{s}`? The types are float, int, bool, vec2, vec3 and color")
+            }
+            None => "the types are float, int, bool, vec2, vec3 and color".to_string(),
+        });
+        None
+    }
+
+    /// Pass 1: every function's name, parameters and output, so bodies can
+    /// call functions declared later or in other files.
+    pub(super) fn collect_signatures(&mut self) {
+        let files: Vec<(FileId, &'a ast::Module)> =
+            self.files.iter().map(|f| (f.id, f.module)).collect();
+        // The prelude (file 0) is collected last so user functions of the
+        // same name take precedence over it.
+        let order = files
+            .iter()
+            .filter(|(id, _)| id.0 != 0)
+            .chain(files.iter().filter(|(id, _)| id.0 == 0));
+        let mut pending: Vec<(FileId, &'a ast::FunctionDecl)> = Vec::new();
+        for (file, module) in order {
+            for item in &module.items {
+                if let ast::ItemKind::Function(decl) = &item.kind {
+                    pending.push((*file, decl));
+                }
+            }
+        }
+        for (file, decl) in pending {
+            let name = decl.name.name.clone();
+            if builtins::overloads(&name).next().is_some() {
+                self.error(
+                    file,
+                    decl.name.span,
+                    format!("`{name}` is a builtin function and cannot be redefined"),
+                )
+                .hint = Some("choose another name".to_string());
+                continue;
+            }
+            if let Some(&existing) = self.function_names.get(&name) {
+                let previous = &self.signatures[existing.0 as usize];
+                if file.0 == 0 && previous.file.0 != 0 {
+                    // A user function hides the prelude function of that name.
+                    continue;
+                }
+                let (previous_file, previous_span) = (previous.file, previous.name_span);
+                self.error(
+                    file,
+                    decl.name.span,
+                    format!("the function `{name}` is defined twice"),
+                )
+                .notes
+                .push((
+                    previous_file,
+                    previous_span,
+                    "first defined here".to_string(),
+                ));
+                continue;
+            }
+            let errors_before = self.diagnostics.len();
+            let mut signature = self.check_signature(file, decl);
+            signature.poisoned = self.diagnostics.len() > errors_before;
+            let id = FunctionId(self.signatures.len() as u32);
+            self.function_names.insert(name, id);
+            self.signatures.push(signature);
+            self.declarations.push(decl);
+            self.calls.push(Vec::new());
+        }
+    }
+
+    pub(super) fn check_signature(&mut self, file: FileId, decl: &ast::FunctionDecl) -> Signature {
+        let mut params = Vec::new();
+        let mut seen: HashMap<&str, Span> = HashMap::new();
+        for (index, param) in decl.params.iter().enumerate() {
+            if let Some(&first) = seen.get(param.name.name.as_str()) {
+                self.error(
+                    file,
+                    param.name.span,
+                    format!("duplicate parameter `{}`", param.name.name),
+                )
+                .notes
+                .push((file, first, "first declared here".to_string()));
+            }
+            seen.insert(&param.name.name, param.name.span);
+            let ty = self.resolve_type(file, &param.ty).unwrap_or(Type::Float);
+            let default = match (&param.default, decl.kind) {
+                (Some(default), _) => self.check_default(file, default, ty),
+                (None, FunctionKind::Texture) => {
+                    self.error(
+                        file,
+                        param.span,
+                        format!(
+                            "texture parameter `{}` needs a default value",
+                            param.name.name
+                        ),
+                    )
+                    .hint = Some(format!(
+                        "write `{}: {} = ...`; a renderer calls a texture without arguments unless a scene sets them",
+                        param.name.name, ty
+                    ));
+                    None
+                }
+                (None, FunctionKind::Helper) => None,
+            };
+            params.push(Param {
+                local: LocalId(index as u32),
+                name: param.name.name.clone(),
+                ty,
+                default,
+                span: param.span,
+            });
+        }
+        let output = match &decl.result {
+            ast::ResultType::Single(ty) => {
+                Output::Single(self.resolve_type(file, ty).unwrap_or(Type::Float))
+            }
+            ast::ResultType::Record(fields, span) => {
+                if decl.kind == FunctionKind::Helper {
+                    self.error(
+                        file,
+                        *span,
+                        "only a `texture` can return a record of outputs",
+                    )
+                    .hint = Some("return one value from a helper `fn`".to_string());
+                }
+                if fields.is_empty() {
+                    self.error(file, *span, "a record of outputs needs at least one field");
+                }
+                let mut out = Vec::new();
+                let mut seen: HashMap<&str, Span> = HashMap::new();
+                for (name, ty) in fields {
+                    if let Some(&first) = seen.get(name.name.as_str()) {
+                        self.error(file, name.span, format!("duplicate output `{}`", name.name))
+                            .notes
+                            .push((file, first, "first declared here".to_string()));
+                    }
+                    seen.insert(&name.name, name.span);
+                    out.push(OutputField {
+                        name: name.name.clone(),
+                        ty: self.resolve_type(file, ty).unwrap_or(Type::Float),
+                        span: name.span,
+                    });
+                }
+                Output::Record(out)
+            }
+        };
+        Signature {
+            name: decl.name.name.clone(),
+            kind: decl.kind,
+            file,
+            name_span: decl.name.span,
+            params,
+            output,
+            poisoned: false,
+        }
+    }
+
+    /// A parameter default: a constant expression of the parameter's type.
+    pub(super) fn check_default(
+        &mut self,
+        file: FileId,
+        default: &ast::Expr,
+        ty: Type,
+    ) -> Option<ConstValue> {
+        let mut context = BodyContext {
+            file,
+            function: FunctionId(u32::MAX),
+            output: Output::Single(ty),
+            locals: Vec::new(),
+            scopes: vec![HashMap::new()],
+            n_params: 0,
+            poisoned: Default::default(),
+        };
+        let typed = self.check_expr(&mut context, default, Some(ty)).ok()?;
+        let typed = self.coerce(file, typed, ty, false).ok()?;
+        match const_eval(&typed) {
+            Some(value) => Some(value),
+            None => {
+                self.error(file, default.span, "a parameter default must be a constant")
+                    .hint = Some(
+                    "use literals, arithmetic on literals, or vec2/vec3/rgb of literals"
+                        .to_string(),
+                );
+                None
+            }
+        }
+    }
+
+    pub(super) fn check_function(&mut self, id: FunctionId) -> Option<Function> {
+        let decl = self.declarations[id.0 as usize];
+        let signature = &self.signatures[id.0 as usize];
+        if signature.poisoned {
+            return None;
+        }
+        let file = signature.file;
+        let output = signature.output.clone();
+        let params = signature.params.clone();
+        let name = signature.name.clone();
+        let kind = signature.kind;
+        let mut context = BodyContext {
+            file,
+            function: id,
+            output: output.clone(),
+            locals: Vec::new(),
+            scopes: vec![HashMap::new()],
+            n_params: params.len(),
+            poisoned: Default::default(),
+        };
+        for param in &params {
+            context.declare(&param.name, param.ty, false, param.span);
+        }
+        let expected = output.value_type();
+        let body = self
+            .check_block(&mut context, &decl.body, Some(expected))
+            .ok()?;
+        let body = self.finish_body(&context, body, expected, &name)?;
+        Some(Function {
+            id,
+            name,
+            kind,
+            file,
+            span: decl.body.span.to(decl.name.span),
+            params,
+            output,
+            locals: context.locals,
+            body,
+        })
+    }
+
+    /// The body's value must have the declared type unless every path returns.
+    pub(super) fn finish_body(
+        &mut self,
+        context: &BodyContext,
+        mut body: Block,
+        expected: Type,
+        name: &str,
+    ) -> Option<Block> {
+        if block_diverges(&body) {
+            return Some(body);
+        }
+        match body.tail.take() {
+            Some(tail) => {
+                let tail = self.coerce(context.file, *tail, expected, false).ok()?;
+                body.ty = tail.ty;
+                body.tail = Some(Box::new(tail));
+                Some(body)
+            }
+            None => {
+                let end = Span::new(body.span.end.saturating_sub(1), body.span.end);
+                let diagnostic = self.error(
+                    context.file,
+                    end,
+                    format!("`{name}` must return a value of type `{expected}`, but its body ends without one"),
+                );
+                diagnostic.label = Some("the body ends here without a value".to_string());
+                diagnostic.hint = Some(
+                    "end the body with an expression (no `;` after it), or `return` a value"
+                        .to_string(),
+                );
+                None
+            }
+        }
+    }
+}

@@ -1,0 +1,71 @@
+//! The checker's state shared by every phase: a function's signature, the
+//! scopes of one body, and the "already reported" marker.
+
+use crate::check::typed::*;
+use crate::types::Type;
+use std::collections::HashMap;
+
+/// A user function's signature, known before any body is checked.
+pub(super) struct Signature {
+    pub(super) name: String,
+    pub(super) kind: FunctionKind,
+    pub(super) file: FileId,
+    pub(super) name_span: Span,
+    pub(super) params: Vec<Param>,
+    pub(super) output: Output,
+    /// The signature itself had errors: its body is not checked, so a
+    /// wrong parameter type gives one diagnostic, not one per use.
+    pub(super) poisoned: bool,
+}
+
+/// The state of checking one function body.
+pub(super) struct BodyContext {
+    pub(super) file: FileId,
+    pub(super) function: FunctionId,
+    pub(super) output: Output,
+    pub(super) locals: Vec<Local>,
+    pub(super) scopes: Vec<HashMap<String, LocalId>>,
+    /// Params are read-only: remembered to give a precise error.
+    pub(super) n_params: usize,
+    /// Locals whose `let` failed to check: uses of them are not reported
+    /// again (the first error explains them).
+    pub(super) poisoned: std::collections::HashSet<LocalId>,
+}
+
+impl BodyContext {
+    pub(super) fn lookup(&self, name: &str) -> Option<LocalId> {
+        self.scopes
+            .iter()
+            .rev()
+            .find_map(|scope| scope.get(name).copied())
+    }
+
+    pub(super) fn declare(&mut self, name: &str, ty: Type, mutable: bool, span: Span) -> LocalId {
+        let id = LocalId(self.locals.len() as u32);
+        self.locals.push(Local {
+            name: name.to_string(),
+            ty,
+            mutable,
+            span,
+        });
+        if let Some(scope) = self.scopes.last_mut() {
+            scope.insert(name.to_string(), id);
+        }
+        id
+    }
+
+    pub(super) fn visible_names(&self) -> Vec<String> {
+        self.scopes
+            .iter()
+            .flat_map(|scope| scope.keys().cloned())
+            .collect()
+    }
+}
+
+/// Marker for "an error was already reported for this expression": the
+/// caller stops checking the enclosing construct, so one mistake gives one
+/// diagnostic rather than a cascade.
+#[derive(Debug)]
+pub(super) struct Reported;
+
+pub(super) type Checked<T> = Result<T, Reported>;

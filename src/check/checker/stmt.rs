@@ -1,0 +1,286 @@
+//! Blocks and statements: scopes, `let`, assignment, `for`, `return`, and
+//! whether a block diverges (every path returns).
+
+use crate::check::typed::*;
+use crate::syntax::ast;
+use crate::types::Type;
+use std::collections::HashMap;
+
+use super::Checker;
+use super::scope::{BodyContext, Checked, Reported};
+
+/// Does control never reach the end of this block (every path returns)?
+pub(super) fn block_diverges(block: &Block) -> bool {
+    block.stmts.iter().any(|stmt| match &stmt.kind {
+        StmtKind::Return(_) => true,
+        StmtKind::Expr(e) | StmtKind::Let { value: e, .. } | StmtKind::Assign { value: e, .. } => {
+            expr_diverges(e)
+        }
+        StmtKind::For { .. } => false,
+    }) || block.tail.as_deref().is_some_and(expr_diverges)
+}
+
+fn expr_diverges(expr: &Expr) -> bool {
+    match &expr.kind {
+        ExprKind::If {
+            then_branch,
+            else_branch: Some(else_branch),
+            ..
+        } => block_diverges(then_branch) && block_diverges(else_branch),
+        ExprKind::Block(block) => block_diverges(block),
+        _ => false,
+    }
+}
+
+impl<'a> Checker<'a> {
+    pub(super) fn check_block(
+        &mut self,
+        context: &mut BodyContext,
+        block: &ast::Block,
+        expected: Option<Type>,
+    ) -> Checked<Block> {
+        context.scopes.push(HashMap::new());
+        let result = self.check_block_inner(context, block, expected);
+        context.scopes.pop();
+        result
+    }
+
+    pub(super) fn check_block_inner(
+        &mut self,
+        context: &mut BodyContext,
+        block: &ast::Block,
+        expected: Option<Type>,
+    ) -> Checked<Block> {
+        let mut stmts = Vec::with_capacity(block.stmts.len());
+        let mut failed = false;
+        for stmt in &block.stmts {
+            match self.check_stmt(context, stmt) {
+                Ok(Some(stmt)) => stmts.push(stmt),
+                Ok(None) => {}
+                Err(Reported) => failed = true,
+            }
+        }
+        let tail = match &block.tail {
+            Some(tail) => match self.check_expr(context, tail, expected) {
+                Ok(tail) => Some(Box::new(tail)),
+                Err(Reported) => return Err(Reported),
+            },
+            None => None,
+        };
+        if failed {
+            return Err(Reported);
+        }
+        let ty = tail.as_ref().map_or(Type::Unit, |t| t.ty);
+        Ok(Block {
+            stmts,
+            tail,
+            ty,
+            span: block.span,
+        })
+    }
+
+    pub(super) fn check_stmt(
+        &mut self,
+        context: &mut BodyContext,
+        stmt: &ast::Stmt,
+    ) -> Checked<Option<Stmt>> {
+        let file = context.file;
+        let kind = match &stmt.kind {
+            ast::StmtKind::Let {
+                mutable,
+                name,
+                ty,
+                value,
+            } => self.check_let(context, *mutable, name, ty.as_ref(), value)?,
+            ast::StmtKind::Assign { target, op, value } => {
+                self.check_assign(context, target, *op, value, stmt.span)?
+            }
+            ast::StmtKind::For {
+                var,
+                start,
+                end,
+                body,
+            } => {
+                let start = self.check_loop_bound(context, start)?;
+                let end = self.check_loop_bound(context, end)?;
+                context.scopes.push(HashMap::new());
+                let var_id = context.declare(&var.name, Type::Int, false, var.span);
+                let body = self.check_block(context, body, None);
+                context.scopes.pop();
+                StmtKind::For {
+                    var: var_id,
+                    start,
+                    end,
+                    body: body?,
+                }
+            }
+            ast::StmtKind::Return(value) => {
+                let expected = context.output.value_type();
+                let Some(value) = value else {
+                    self.error(
+                        file,
+                        stmt.span,
+                        format!("`return` needs a value of type `{expected}`"),
+                    );
+                    return Err(Reported);
+                };
+                let value = self.check_expr(context, value, Some(expected))?;
+                StmtKind::Return(self.coerce(file, value, expected, false)?)
+            }
+            ast::StmtKind::Expr(expr) => StmtKind::Expr(self.check_expr(context, expr, None)?),
+            ast::StmtKind::Error => return Ok(None),
+        };
+        Ok(Some(Stmt {
+            kind,
+            span: stmt.span,
+        }))
+    }
+
+    /// `let [mut] name [: type] = value;`. A failed `let` still declares
+    /// its name (poisoned), so later uses are not reported again.
+    fn check_let(
+        &mut self,
+        context: &mut BodyContext,
+        mutable: bool,
+        name: &ast::Ident,
+        ty: Option<&ast::TypeExpr>,
+        value: &ast::Expr,
+    ) -> Checked<StmtKind> {
+        let file = context.file;
+        let annotated = match ty {
+            Some(ty) => match self.resolve_type(file, ty) {
+                Some(t) => Some(t),
+                None => {
+                    let id = context.declare(&name.name, Type::Unit, mutable, name.span);
+                    context.poisoned.insert(id);
+                    return Err(Reported);
+                }
+            },
+            None => None,
+        };
+        let checked =
+            self.check_expr(context, value, annotated)
+                .and_then(|value| match annotated {
+                    Some(target) => self.coerce(file, value, target, false),
+                    None => Ok(value),
+                });
+        let value = match checked {
+            Ok(value) => value,
+            Err(Reported) => {
+                let id = context.declare(
+                    &name.name,
+                    annotated.unwrap_or(Type::Unit),
+                    mutable,
+                    name.span,
+                );
+                context.poisoned.insert(id);
+                return Err(Reported);
+            }
+        };
+        if matches!(value.ty, Type::Unit | Type::Record | Type::Array(..)) {
+            let message = match value.ty {
+                Type::Unit => "this expression has no value to bind".to_string(),
+                Type::Record => "a record of outputs cannot be bound to a variable".to_string(),
+                _ => "an array can only be passed straight to `spline`".to_string(),
+            };
+            self.error(file, value.span, message);
+            return Err(Reported);
+        }
+        let local = context.declare(&name.name, value.ty, mutable, name.span);
+        Ok(StmtKind::Let { local, value })
+    }
+
+    /// `name op= value;`: the target must be a mutable local; a compound
+    /// operator reads it first.
+    fn check_assign(
+        &mut self,
+        context: &mut BodyContext,
+        target: &ast::Ident,
+        op: ast::AssignOp,
+        value: &ast::Expr,
+        span: Span,
+    ) -> Checked<StmtKind> {
+        let file = context.file;
+        let Some(local) = context.lookup(&target.name) else {
+            if Global::from_name(&target.name).is_some() {
+                self.error(
+                    file,
+                    target.span,
+                    format!("cannot assign to the global `{}`", target.name),
+                )
+                .hint = Some(format!("copy it first: `let mut p = {};`", target.name));
+            } else {
+                self.unknown_name(context, &target.name, target.span);
+            }
+            return Err(Reported);
+        };
+        if context.poisoned.contains(&local) {
+            return Err(Reported);
+        }
+        let info = context.locals[local.0 as usize].clone();
+        if !info.mutable {
+            let is_param = (local.0 as usize) < context.n_params;
+            let diagnostic = self.error(
+                file,
+                target.span,
+                format!(
+                    "cannot assign to `{}`: it is {}",
+                    target.name,
+                    if is_param {
+                        "a parameter"
+                    } else {
+                        "not mutable"
+                    }
+                ),
+            );
+            diagnostic.hint = Some(if is_param {
+                format!("copy it into a variable: `let mut {0} = {0};`", target.name)
+            } else {
+                format!("declare it with `let mut {}`", target.name)
+            });
+            diagnostic
+                .notes
+                .push((file, info.span, "declared here".to_string()));
+            return Err(Reported);
+        }
+        let value = match op {
+            ast::AssignOp::Set => self.check_expr(context, value, Some(info.ty))?,
+            compound => {
+                let binary_op = match compound {
+                    ast::AssignOp::Add => ast::BinaryOp::Add,
+                    ast::AssignOp::Sub => ast::BinaryOp::Sub,
+                    ast::AssignOp::Mul => ast::BinaryOp::Mul,
+                    _ => ast::BinaryOp::Div,
+                };
+                let current = Expr {
+                    kind: ExprKind::Local(local),
+                    ty: info.ty,
+                    span: target.span,
+                };
+                let rhs = self.check_expr(context, value, None)?;
+                self.binary(file, binary_op, current, rhs, span)?
+            }
+        };
+        let value = self.coerce(file, value, info.ty, false)?;
+        Ok(StmtKind::Assign { local, value })
+    }
+
+    pub(super) fn check_loop_bound(
+        &mut self,
+        context: &mut BodyContext,
+        bound: &ast::Expr,
+    ) -> Checked<Expr> {
+        let typed = self.check_expr(context, bound, Some(Type::Int))?;
+        if typed.ty != Type::Int {
+            let diagnostic = self.error(
+                context.file,
+                typed.span,
+                format!("loop bounds must be `int`, found `{}`", typed.ty),
+            );
+            diagnostic.hint =
+                Some("truncate with `int(x)`, or write an integer literal such as `8`".to_string());
+            return Err(Reported);
+        }
+        Ok(typed)
+    }
+}
