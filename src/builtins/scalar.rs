@@ -9,7 +9,7 @@ use crate::lanes::{Intrinsic, Real, Scalar, eval_intrinsic, safe_div};
 fn dot<R: Real>(a: &[Scalar<R>], b: &[Scalar<R>]) -> R {
     let mut sum = a[0].as_float() * b[0].as_float();
     for k in 1..a.len() {
-        sum = sum + a[k].as_float() * b[k].as_float();
+        sum += a[k].as_float() * b[k].as_float();
     }
     sum
 }
