@@ -392,7 +392,7 @@ impl Function {
         ValueId(self.values.len() as u32 - 1)
     }
 
-    /// A fresh mutable variable (assign it with [`Builder::assign`]).
+    /// A fresh mutable variable (assign it with `Builder::assign`).
     pub fn new_variable(&mut self, ty: ScalarType, name: Option<String>) -> ValueId {
         self.values.push(ValueInfo {
             ty,

@@ -21,7 +21,7 @@
 //!   (see [`promote`] for how straight-line ones become SSA again).
 //!
 //! User functions are inlined by the lowering, so a `Function` has no calls
-//! other than [`Intrinsic`]s.
+//! other than [`Intrinsic`](crate::lanes::Intrinsic)s.
 //!
 //! # Control flow
 //!

@@ -47,7 +47,7 @@
 //! | `turbulence`, `fbm` (3D, 4D) | the same; turbulence is `Σ gⁱ sign(nᵢ) ∇nᵢ` (0 at a zero crossing) |
 //! | band-limited `turbulence`, `fbm` | the same with the **footprint held locally constant** (its derivative is ignored: the octave count does not move with P) |
 //!
-//! The partials of a noise-family call are [`Intrinsic::Partial`] calls
+//! The partials of a noise-family call are [`Intrinsic::Partial`](crate::lanes::Intrinsic::Partial) calls
 //! placed right after the value call, so the VM's emitter fuses value and
 //! partials into one lattice pass (`Inst::ValueAndPartials`) instead of
 //! four.
@@ -117,7 +117,7 @@ impl std::error::Error for AutodiffError {}
 /// Append ∂B/∂P.{x,y,z} outputs (named by [`partial_output_names`]) for the
 /// float output `height` of `function`. The function should be optimised
 /// first (constant loops unrolled, dead code gone); run
-/// [`super::optimise`] afterwards to fold, CSE and prune the new code.
+/// [`super::optimise::optimise`] afterwards to fold, CSE and prune the new code.
 pub fn differentiate(function: &mut Function, height: &str) -> Result<(), AutodiffError> {
     let Some(output) = function.outputs.iter().find(|o| o.name == height) else {
         return Err(AutodiffError::UnknownOutput {
