@@ -1,9 +1,9 @@
 //! Constant folding: an SSA definition whose operands are all constants
-//! becomes a constant, builtins ([`Intrinsic`](crate::lanes::Intrinsic)s) of constant arguments
-//! included, plus the algebraic identities that are exact in IEEE
-//! arithmetic (`x * 1`, `x - 0`, `x / 1`, `x + -0`, `select` on a constant
-//! condition). `x * 0` and `x + 0` are *not* folded: they differ for NaN,
-//! infinities and `-0`.
+//! becomes a constant, builtins ([`Intrinsic`](crate::lanes::Intrinsic)s)
+//! of constant arguments included, plus the algebraic identities that are
+//! exact in IEEE arithmetic (`x * 1`, `x - 0`, `x / 1`, `x + -0`, `select`
+//! on a constant condition). `x * 0` and `x + 0` are *not* folded: they
+//! differ for NaN, infinities and `-0`.
 //!
 //! Folding always computes in f64, with [`eval_unary`], [`eval_binary`] and
 //! [`eval_intrinsic`], the same functions the VM and the evaluator use, so
