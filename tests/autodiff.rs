@@ -24,9 +24,9 @@ use proptest::prelude::*;
 use texl::ir::autodiff::{AutodiffError, partial_output_names};
 use texl::ir::specialise::Specialisation;
 use texl::ir::{
-    BinaryOp, Builder, Constant, Function, GlobalLane, Intrinsic, Op, OutputInfo, ScalarType,
-    ValueId,
+    BinaryOp, Builder, Constant, Function, GlobalLane, Op, OutputInfo, ScalarType, ValueId,
 };
+use texl::lanes::Intrinsic;
 use texl::render::geometry::shape::{SceneObject, Shape};
 use texl::render::shading::{ShadingBatch, ShadingSample, SurfaceTexture, TextureOutputs};
 use texl::render::texturing::bump::{
@@ -735,7 +735,7 @@ proptest! {
         texl::ir::specialise::specialise(&mut function, &spec).unwrap();
         texl::ir::autodiff::differentiate(&mut function, "height").unwrap();
         texl::ir::validate::validate(&function).map_err(TestCaseError::fail)?;
-        texl::ir::optimise(&mut function);
+        texl::ir::optimise::optimise(&mut function);
         texl::ir::validate::validate(&function).map_err(TestCaseError::fail)?;
         let vm = evaluate_f64(&gradient, &points);
         for (s, p) in points.iter().enumerate() {

@@ -12,9 +12,9 @@
 //! the VM's loop-bound limit.
 
 use crate::builtins::BuiltinId;
-pub use crate::check::types::{ArrayElement, ConstValue, Type};
 pub use crate::syntax::ast::{FunctionKind, Span};
 pub use crate::syntax::source::{FileId, SourceFile};
+use crate::types::{ConstValue, Type};
 
 /// Index of a function in [`Program::functions`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -308,4 +308,11 @@ pub enum ExprKind {
         else_branch: Option<Box<Block>>,
     },
     Block(Box<Block>),
+}
+
+impl Program {
+    /// The names of every user and prelude function, for tools.
+    pub fn function_names(&self) -> impl Iterator<Item = &str> {
+        self.functions.iter().map(|f| f.name.as_str())
+    }
 }

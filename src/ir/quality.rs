@@ -1,7 +1,9 @@
 //! The noise quality pass: the speed/accuracy knobs of the noise family,
 //! applied to a lowered texture before anything is folded or emitted.
 //!
-//! Three knobs (issue #7), each a rewrite of `Op::Call` intrinsics:
+//! Three knobs, each a rewrite of `Op::Call` intrinsics, so that the
+//! renderer's quality presets (`render::quality`) can trade the accuracy of
+//! a script's noise for speed without editing the script:
 //!
 //! - **Basis** (Watt §8.7.1): `Noise3`, `Noise4` and every fractal sum are
 //!   evaluated over [`NoiseQuality::basis`] instead of Perlin's 2002
@@ -20,11 +22,12 @@
 //! - **Octave cap**: every fractal call sums at most N octaves (the count
 //!   of a fixed sum, the cap of a band-limited one).
 //!
-//! Run it on lowered IR, before [`crate::ir::optimise`] (constant folding
+//! Run it on lowered IR, before `ir::optimise` (constant folding
 //! evaluates noise of constants, and must see the chosen basis):
 //! `CompiledTexture::from_ir_with_quality` does exactly that.
 
-use super::{Function, Intrinsic, Op, Stmt, StmtKind};
+use super::{Function, Op, Stmt, StmtKind};
+use crate::lanes::Intrinsic;
 use crate::noise::NoiseBasis;
 
 /// The noise knobs a texture is compiled under.
@@ -57,24 +60,6 @@ impl Default for NoiseQuality {
     fn default() -> Self {
         Self::DEFAULT
     }
-}
-
-/// The CLI / report name of a basis (`value-linear`, `value-cubic`,
-/// `gradient-cubic`, `gradient-quintic`).
-pub fn basis_name(basis: NoiseBasis) -> &'static str {
-    match basis {
-        NoiseBasis::ValueLinear => "value-linear",
-        NoiseBasis::ValueCubic => "value-cubic",
-        NoiseBasis::GradientCubicFade => "gradient-cubic",
-        NoiseBasis::GradientQuintic => "gradient-quintic",
-    }
-}
-
-/// The basis a [`basis_name`] names.
-pub fn basis_from_name(name: &str) -> Option<NoiseBasis> {
-    NoiseBasis::ALL
-        .into_iter()
-        .find(|&basis| basis_name(basis) == name)
 }
 
 /// Rewrite every noise-family call of `function` under `quality`.
@@ -303,13 +288,5 @@ mod tests {
                 .iter()
                 .any(|(i, _)| matches!(i, Intrinsic::Turbulence3Band { .. }))
         );
-    }
-
-    #[test]
-    fn basis_names_round_trip() {
-        for basis in NoiseBasis::ALL {
-            assert_eq!(basis_from_name(basis_name(basis)), Some(basis));
-        }
-        assert_eq!(basis_from_name("perlin"), None);
     }
 }

@@ -125,7 +125,7 @@ pub fn specialise(function: &mut Function, spec: &Specialisation) -> Result<(), 
         function.outputs.retain(|o| used.contains(&o.name));
     }
     bind_region(&mut function.body, &bound);
-    super::optimise(function);
+    super::optimise::optimise(function);
     Ok(())
 }
 
@@ -155,9 +155,8 @@ fn bind_region(body: &mut [Stmt], bound: &[Option<Vec<Constant>>]) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ir::{
-        BinaryOp, Builder, GlobalLane, Intrinsic, OutputInfo, ParamInfo, ScalarType, ValueId,
-    };
+    use crate::ir::{BinaryOp, Builder, GlobalLane, OutputInfo, ParamInfo, ScalarType, ValueId};
+    use crate::lanes::Intrinsic;
 
     /// `texture t(animated: bool = true, amount: float = 1) -> { color: float, height: float }`
     /// with `color = animated ? noise(P, time) : noise(P)` and

@@ -2,7 +2,8 @@
 //! over batches of shading samples.
 //!
 //! ```
-//! use texl::ir::{Builder, Function, GlobalLane, Intrinsic, OutputInfo, BinaryOp};
+//! use texl::ir::{Builder, Function, GlobalLane, OutputInfo, BinaryOp};
+//! use texl::lanes::Intrinsic;
 //! use texl::ir::specialise::Specialisation;
 //! use texl::vm::{CompiledTexture, GlobalSlices, DEFAULT_LANES};
 //!
@@ -30,7 +31,7 @@
 //! let globals = GlobalSlices { p: [&xs, &ys, &zs], ..GlobalSlices::empty(3) };
 //! let mut value_out = [0.0f32; 3];
 //! program.evaluate(&mut scratch, &globals, &mut [&mut value_out]).unwrap();
-//! assert_eq!(value_out[1], texl::ir::intrinsic::eval_intrinsic(Intrinsic::Noise3, &[1.4f32, 0.4, 1.0]));
+//! assert_eq!(value_out[1], texl::lanes::eval_intrinsic(Intrinsic::Noise3, &[1.4f32, 0.4, 1.0]));
 //! ```
 
 // Lane loops index several same-length arrays by the lane number; that
@@ -40,9 +41,9 @@
 use super::emit::{Code, OutputLayout, emit};
 use super::exec::{RuntimeError, Scratch, run};
 use crate::ir::quality::{NoiseQuality, apply_noise_quality};
-use crate::ir::semantics_real::Real;
 use crate::ir::specialise::{Specialisation, SpecialiseError, specialise};
-use crate::ir::{Constant, Function, GlobalLane, Intrinsic, OutputInfo, ParamInfo, footprint};
+use crate::ir::{Constant, Function, GlobalLane, OutputInfo, ParamInfo, footprint};
+use crate::lanes::{Intrinsic, Real};
 
 /// A texture lowered and optimised, before any material fixes its
 /// parameters. Cheap to clone; specialise it into [`Program`]s.
@@ -79,7 +80,7 @@ impl CompiledTexture {
         let defs_after_lowering = function.count_defs();
         apply_noise_quality(&mut function, quality);
         footprint::propagate(&mut function);
-        crate::ir::optimise(&mut function);
+        crate::ir::optimise::optimise(&mut function);
         CompiledTexture {
             function,
             defs_after_lowering,
@@ -156,7 +157,7 @@ impl CompiledTexture {
         specialise(&mut function, &full).map_err(GradientProgramError::Specialise)?;
         crate::ir::autodiff::differentiate(&mut function, height_output)
             .map_err(GradientProgramError::Autodiff)?;
-        crate::ir::optimise(&mut function);
+        crate::ir::optimise::optimise(&mut function);
         let code = emit(&function, &[]);
         Ok(Program::new(
             code,

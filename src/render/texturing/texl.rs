@@ -24,9 +24,9 @@ use glam::Vec3;
 
 use super::factory::{ParameterValue, TextureFactory, TextureRequest};
 use crate::ir::quality::NoiseQuality;
-use crate::ir::semantics_real::Real;
 use crate::ir::specialise::Specialisation;
 use crate::ir::{Constant, GlobalLane, ParamInfo, ScalarType};
+use crate::lanes::Real;
 use crate::noise::NoiseBasis;
 use crate::render::shading::{
     OutputDesc, OutputKind, ProgramStats, SHADING_BATCH_SIZE, ShadingBatch, SurfaceTexture,

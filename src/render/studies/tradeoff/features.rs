@@ -8,7 +8,7 @@
 //! twice and the renderer still reaches `.texl` files only through its
 //! texture factory.
 
-use crate::ir::intrinsic::Intrinsic;
+use crate::lanes::Intrinsic;
 use crate::render::scene::description::Scene;
 use crate::render::shading::SurfaceTexture;
 use crate::render::texturing::factory::{TextureFactory, TextureRequest};
