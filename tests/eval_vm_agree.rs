@@ -4,56 +4,42 @@
 
 use proptest::prelude::*;
 use texl::check::MemoryLoader;
-use texl::eval::{Sample, evaluate};
-use texl::ir::specialise::Specialisation;
-use texl::vm::{GlobalSlices, compile_source};
+use texl::eval::Sample;
+use texl::eval::agree::compare_with_vm;
+use texl::vm::compile_source;
 
-fn same(a: f64, b: f64) -> bool {
-    (a.is_nan() && b.is_nan()) || a.to_bits() == b.to_bits()
-}
-
-/// Evaluate `source` at the points through both, returning the mismatches.
+/// Evaluate `source` at the points (x, y, z, time) through both, returning
+/// the mismatches. Neither may report a runtime error.
 fn compare(name: &str, source: &str, points: &[[f64; 4]]) -> Vec<String> {
-    let loader = MemoryLoader::default();
-    let compiled = compile_source(name, source, &loader, None)
+    let compiled = compile_source(name, source, &MemoryLoader::default(), None)
         .unwrap_or_else(|e| panic!("{name} does not compile: {e}"));
-    let program = compiled
-        .texture
-        .specialise(&Specialisation::default())
-        .unwrap();
-    let texture = compiled.program.function(compiled.texture_id);
-    let n = points.len();
-    let lane = |k: usize| points.iter().map(|p| p[k]).collect::<Vec<f64>>();
-    let (xs, ys, zs, ts) = (lane(0), lane(1), lane(2), lane(3));
-    let globals = GlobalSlices {
-        p: [&xs, &ys, &zs],
-        time: &ts,
-        ..GlobalSlices::empty(n)
-    };
-    let mut out = vec![vec![0.0f64; n]; program.output_lane_count()];
-    let mut slices: Vec<&mut [f64]> = out.iter_mut().map(|v| v.as_mut_slice()).collect();
-    let mut scratch = program.new_scratch::<f64, 16>();
-    program
-        .evaluate(&mut scratch, &globals, &mut slices)
-        .unwrap();
-    let mut mismatches = Vec::new();
-    for (s, p) in points.iter().enumerate() {
-        let sample = Sample {
+    let samples: Vec<Sample<f64>> = points
+        .iter()
+        .map(|p| Sample {
             p: [p[0], p[1], p[2]],
             time: p[3],
             ..Sample::default()
-        };
-        let expected = evaluate::<f64>(&compiled.program, texture, &[], sample).unwrap();
-        for (k, want) in expected.iter().enumerate() {
-            if !same(out[k][s], *want) {
-                mismatches.push(format!(
-                    "{name} at {p:?} lane {k}: vm {} evaluator {want}",
-                    out[k][s]
-                ));
-            }
+        })
+        .collect();
+    let comparison = compare_with_vm::<16>(&compiled, &samples).unwrap();
+    if let Err(error) = &comparison.vm {
+        panic!("{name}: the VM failed: {error}");
+    }
+    for (expected, p) in comparison.evaluator.iter().zip(points) {
+        if let Err(error) = expected {
+            panic!("{name} at {p:?}: the evaluator failed: {error:?}");
         }
     }
-    mismatches
+    comparison
+        .mismatches()
+        .iter()
+        .map(|m| {
+            format!(
+                "{name} at {:?} lane {}: vm {} evaluator {}",
+                points[m.sample], m.lane, m.vm, m.evaluator
+            )
+        })
+        .collect()
 }
 
 #[test]

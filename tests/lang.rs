@@ -5,17 +5,73 @@
 //! - `// expect error: <fragment>` — a diagnostic must start on this line,
 //!   and its message, label or hint must contain the fragment. Every
 //!   diagnostic must be expected by such a line: no unexpected errors.
+//! - `// expect: <value> at P=(x, y, z)` (optionally followed by
+//!   `, time=t`) — the program checks, and its last texture, evaluated at
+//!   that sample (every other global zero) with its parameter defaults,
+//!   gives `<value>`. It is evaluated by the VM in f64 and by the reference
+//!   evaluator, which must agree bit for bit (`texl::eval::agree`).
+//!   `<value>` is one number for a one-lane output, or a parenthesised list
+//!   of every output lane in order (`(r, g, b)` for a colour, a record's
+//!   fields concatenated in declaration order). Numbers are written as
+//!   Rust reads an `f64` (`0.25`, `-2147483648`, `1e9`, `nan`, `inf`,
+//!   `-inf`).
+//!
+//!   **Tolerance:** none by default: each lane must equal (`==`) the `f64`
+//!   nearest the written number, so `-0` matches `0` and `nan` matches any
+//!   NaN. A result that is not an exact decimal is written with an absolute
+//!   tolerance for every lane, `<value> ± <tolerance>` (or `+-`).
+//! - `// expect runtime error: <fragment>` (optionally followed by
+//!   `at P=(x, y, z)` and `, time=t`; P is 0 otherwise) — evaluating at
+//!   that sample stops with a runtime error whose message contains the
+//!   fragment and whose span starts on this line, in the VM and in the
+//!   evaluator alike.
 //!
 //! A file must have at least one annotation. Imports resolve relative to the
 //! file through the real file system.
 
 use std::path::{Path, PathBuf};
 use texl::check::{FileSystemLoader, check_source};
+use texl::eval::Sample;
+use texl::eval::agree::compare_with_vm;
 use texl::syntax::diagnostic::line_col;
+use texl::vm::compile_source;
 
+/// An expected diagnostic or runtime error: a fragment of its message on a line.
 struct Expectation {
     line: usize,
     fragment: String,
+}
+
+/// An `// expect: <value> at P=…` line.
+struct ValueExpectation {
+    line: usize,
+    lanes: Vec<f64>,
+    tolerance: f64,
+    sample: Sample<f64>,
+}
+
+/// An `// expect runtime error:` line.
+struct RuntimeErrorExpectation {
+    expected: Expectation,
+    sample: Sample<f64>,
+}
+
+/// Every annotation of one file.
+#[derive(Default)]
+struct Annotations {
+    ok: bool,
+    errors: Vec<Expectation>,
+    values: Vec<ValueExpectation>,
+    runtime_errors: Vec<RuntimeErrorExpectation>,
+}
+
+impl Annotations {
+    fn is_empty(&self) -> bool {
+        !self.ok
+            && self.errors.is_empty()
+            && self.values.is_empty()
+            && self.runtime_errors.is_empty()
+    }
 }
 
 fn texl_files(dir: &Path, out: &mut Vec<PathBuf>) {
@@ -33,36 +89,139 @@ fn texl_files(dir: &Path, out: &mut Vec<PathBuf>) {
     }
 }
 
+/// `1.5` or `(0, -1e9, nan)`.
+fn parse_numbers(text: &str) -> Result<Vec<f64>, String> {
+    let text = text.trim();
+    let list = match text.strip_prefix('(') {
+        Some(rest) => rest
+            .strip_suffix(')')
+            .ok_or_else(|| format!("unclosed list {text:?}"))?,
+        None => text,
+    };
+    list.split(',')
+        .map(|number| {
+            number
+                .trim()
+                .parse::<f64>()
+                .map_err(|_| format!("{:?} is not a number", number.trim()))
+        })
+        .collect()
+}
+
+/// `P=(x, y, z)`, optionally followed by `, time=t` or ` time=t`.
+fn parse_sample(text: &str) -> Result<Sample<f64>, String> {
+    let point = text
+        .trim()
+        .strip_prefix("P=")
+        .ok_or_else(|| format!("expected `P=(x, y, z)`, found {text:?}"))?;
+    let close = point
+        .find(')')
+        .ok_or_else(|| format!("unclosed point {point:?}"))?;
+    let p: [f64; 3] = parse_numbers(&point[..=close])?
+        .try_into()
+        .map_err(|_| format!("P needs three coordinates: {point:?}"))?;
+    let rest = point[close + 1..].trim_start_matches([',', ' ']);
+    let time = match rest.strip_prefix("time=") {
+        Some(time) => parse_numbers(time)?[0],
+        None if rest.trim().is_empty() => 0.0,
+        None => return Err(format!("unexpected {rest:?} after the point")),
+    };
+    Ok(Sample {
+        p,
+        time,
+        ..Sample::default()
+    })
+}
+
+/// The text after `// expect:` when it is not `ok`: `<value> [± tol] at P=…`.
+fn parse_value(line: usize, text: &str) -> Result<ValueExpectation, String> {
+    let (value, sample) = text
+        .rsplit_once(" at ")
+        .ok_or_else(|| format!("expected `<value> at P=(x, y, z)`, found {text:?}"))?;
+    let (value, tolerance) = match value.split_once('±').or_else(|| value.split_once("+-")) {
+        Some((value, tolerance)) => (value, parse_numbers(tolerance)?[0]),
+        None => (value, 0.0),
+    };
+    Ok(ValueExpectation {
+        line,
+        lanes: parse_numbers(value)?,
+        tolerance,
+        sample: parse_sample(sample)?,
+    })
+}
+
+/// The text after `// expect runtime error:`: `<fragment> [at P=…]`.
+fn parse_runtime_error(line: usize, text: &str) -> Result<RuntimeErrorExpectation, String> {
+    let (fragment, sample) = match text.rsplit_once(" at P=") {
+        Some((fragment, point)) => (fragment, parse_sample(&format!("P={point}"))?),
+        None => (text, Sample::default()),
+    };
+    Ok(RuntimeErrorExpectation {
+        expected: Expectation {
+            line,
+            fragment: fragment.trim().to_string(),
+        },
+        sample,
+    })
+}
+
+/// Reads the annotations; a line that cannot be parsed is a failure.
+fn annotations(name: &str, source: &str, failures: &mut Vec<String>) -> Annotations {
+    const VALUE: &str = "// expect:";
+    const ERROR: &str = "// expect error:";
+    const RUNTIME_ERROR: &str = "// expect runtime error:";
+    let mut found = Annotations::default();
+    for (index, text) in source.lines().enumerate() {
+        let line = index + 1;
+        let mut parsed = Ok(());
+        if let Some(position) = text.find(VALUE) {
+            let value = text[position + VALUE.len()..].trim();
+            if value == "ok" {
+                found.ok = true;
+            } else {
+                parsed = parse_value(line, value).map(|value| found.values.push(value));
+            }
+        }
+        if let Some(position) = text.find(ERROR) {
+            found.errors.push(Expectation {
+                line,
+                fragment: text[position + ERROR.len()..].trim().to_string(),
+            });
+        }
+        if let Some(position) = text.find(RUNTIME_ERROR) {
+            parsed = parse_runtime_error(line, text[position + RUNTIME_ERROR.len()..].trim())
+                .map(|expected| found.runtime_errors.push(expected));
+        }
+        if let Err(error) = parsed {
+            failures.push(format!("{name}:{line}: bad annotation: {error}"));
+        }
+    }
+    found
+}
+
 /// Returns a description of every way the file failed its annotations.
 fn run_file(path: &Path) -> Vec<String> {
     let source = std::fs::read_to_string(path).expect("test programs are UTF-8");
-    let mut expect_ok = false;
-    let mut expectations = Vec::new();
-    for (index, line) in source.lines().enumerate() {
-        if line.contains("// expect: ok") {
-            expect_ok = true;
-        }
-        if let Some(position) = line.find("// expect error:") {
-            let fragment = line[position + "// expect error:".len()..].trim();
-            expectations.push(Expectation {
-                line: index + 1,
-                fragment: fragment.to_string(),
-            });
-        }
-    }
     let name = path.to_string_lossy().into_owned();
     let mut failures = Vec::new();
-    if !expect_ok && expectations.is_empty() {
+    let annotations = annotations(&name, &source, &mut failures);
+    if annotations.is_empty() {
         failures.push(format!(
-            "{name}: no `// expect: ok` or `// expect error:` annotation"
+            "{name}: no `// expect: ok`, `// expect error:`, `// expect: <value>` or \
+             `// expect runtime error:` annotation"
         ));
         return failures;
     }
+    let expectations = &annotations.errors;
     let result = check_source(&name, &source, &FileSystemLoader);
     match result {
-        Ok(_) if expectations.is_empty() => {}
+        Ok(_) if expectations.is_empty() => {
+            if !annotations.values.is_empty() || !annotations.runtime_errors.is_empty() {
+                failures.extend(run_evaluations(&name, &source, &annotations));
+            }
+        }
         Ok(_) => {
-            for e in &expectations {
+            for e in expectations {
                 failures.push(format!(
                     "{name}:{}: expected an error containing {:?}, but the program checked",
                     e.line, e.fragment
@@ -107,6 +266,88 @@ fn run_file(path: &Path) -> Vec<String> {
     failures
 }
 
+/// The value and runtime-error expectations of a file that checked.
+fn run_evaluations(name: &str, source: &str, annotations: &Annotations) -> Vec<String> {
+    let compiled = match compile_source(name, source, &FileSystemLoader, None) {
+        Ok(compiled) => compiled,
+        Err(error) => return vec![format!("{name}: does not compile: {error}")],
+    };
+    let compare = |sample: Sample<f64>| {
+        compare_with_vm::<8>(&compiled, &[sample])
+            .unwrap_or_else(|error| panic!("{name}: the defaults do not specialise: {error}"))
+    };
+    let mut failures = Vec::new();
+    for expected in &annotations.values {
+        let at = format!("{name}:{} at {:?}", expected.line, expected.sample.p);
+        let comparison = compare(expected.sample);
+        let (vm, evaluator) = match (&comparison.vm, &comparison.evaluator[0]) {
+            (Ok(vm), Ok(evaluator)) => (&vm[0], evaluator),
+            (vm, evaluator) => {
+                failures.push(format!(
+                    "{at}: a runtime error: vm {:?}, evaluator {:?}",
+                    vm.as_ref().err(),
+                    evaluator.as_ref().err()
+                ));
+                continue;
+            }
+        };
+        if let Some(mismatch) = comparison.mismatches().first() {
+            failures.push(format!(
+                "{at}: the VM and the evaluator disagree: {mismatch} (evaluator {evaluator:?})"
+            ));
+        }
+        let lane_matches = |(&got, &want): (&f64, &f64)| {
+            if want.is_nan() {
+                got.is_nan()
+            } else {
+                got == want || (got - want).abs() <= expected.tolerance
+            }
+        };
+        if vm.len() != expected.lanes.len() || !vm.iter().zip(&expected.lanes).all(lane_matches) {
+            failures.push(format!(
+                "{at}: expected {:?} (± {}), got {vm:?}",
+                expected.lanes, expected.tolerance
+            ));
+        }
+    }
+    for RuntimeErrorExpectation { expected, sample } in &annotations.runtime_errors {
+        let at = format!("{name}:{} at {:?}", expected.line, sample.p);
+        let comparison = compare(*sample);
+        let errors = [
+            (
+                "the VM",
+                comparison.vm.as_ref().err().map(|e| (&e.message, e.span)),
+            ),
+            (
+                "the evaluator",
+                comparison.evaluator[0]
+                    .as_ref()
+                    .err()
+                    .map(|e| (&e.message, e.span)),
+            ),
+        ];
+        for (who, error) in errors {
+            match error {
+                None => failures.push(format!(
+                    "{at}: expected a runtime error containing {:?} from {who}, but it ran",
+                    expected.fragment
+                )),
+                Some((message, span)) => {
+                    let (line, _) = line_col(source, span.start as usize);
+                    if line != expected.line || !message.contains(&expected.fragment) {
+                        failures.push(format!(
+                            "{at}: expected a runtime error containing {:?} from {who}; \
+                             got {message:?} on line {line}",
+                            expected.fragment
+                        ));
+                    }
+                }
+            }
+        }
+    }
+    failures
+}
+
 #[test]
 fn annotated_programs() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/lang");
@@ -116,6 +357,14 @@ fn annotated_programs() {
         files.len() >= 20,
         "expected the test programs under {}",
         root.display()
+    );
+    let run = files
+        .iter()
+        .filter(|f| f.parent().is_some_and(|dir| dir.ends_with("run")))
+        .count();
+    assert!(
+        run >= 5,
+        "expected the evaluated programs under tests/lang/run"
     );
     let failures: Vec<String> = files.iter().flat_map(|f| run_file(f)).collect();
     assert!(
@@ -129,20 +378,60 @@ fn annotated_programs() {
 
 #[test]
 fn the_runner_notices_a_wrong_expectation() {
-    // The runner itself must be able to fail: a fragment that does not
-    // match, and an error with no expectation, are both reported.
+    // The runner itself must be able to fail: each file below breaks its
+    // annotations in one way, and the runner must report exactly that.
     let dir = std::env::temp_dir().join(format!("texl-lang-runner-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
-    let wrong = dir.join("wrong.texl");
-    std::fs::write(
-        &wrong,
+    let failures_of = |file: &str, source: &str| {
+        let path = dir.join(file);
+        std::fs::write(&path, source).expect("write");
+        run_file(&path)
+    };
+    // A fragment that does not match, and an error with no expectation.
+    let failures = failures_of(
+        "wrong.texl",
         "texture t() -> float {\n    nosuch // expect error: a message that never appears\n}\n",
-    )
-    .expect("write");
-    let failures = run_file(&wrong);
+    );
     assert_eq!(failures.len(), 2, "{failures:?}");
-    let unannotated = dir.join("unannotated.texl");
-    std::fs::write(&unannotated, "texture t() -> float { 1.0 }\n").expect("write");
-    assert_eq!(run_file(&unannotated).len(), 1);
+    let failures = failures_of("unannotated.texl", "texture t() -> float { 1.0 }\n");
+    assert_eq!(failures.len(), 1, "{failures:?}");
+    // Right values, with a tolerance and a time, pass...
+    let failures = failures_of(
+        "right_values.texl",
+        "// expect: 0.25 at P=(4, 0, 0)\n// expect: 0.333 ± 0.001 at P=(3, 0, 0)\n\
+         // expect: 0.75 at P=(1, 0, 0), time=0.25\ntexture t() -> float { 1.0 / P.x - time }\n",
+    );
+    assert!(failures.is_empty(), "{failures:?}");
+    // ...and a wrong value, a wrong lane count, a value outside its
+    // tolerance and an unreadable value fail, one failure each.
+    let failures = failures_of(
+        "wrong_values.texl",
+        "// expect: 0.5 at P=(4, 0, 0)\n// expect: (0.25, 0.25) at P=(4, 0, 0)\n\
+         // expect: 0.3 ± 0.01 at P=(3, 0, 0)\n// expect: banana at P=(4, 0, 0)\n\
+         texture t() -> float { 1.0 / P.x }\n",
+    );
+    assert_eq!(failures.len(), 4, "{failures:?}");
+    // A loop over the trip limit is reported by the VM and the evaluator on
+    // its line: the right line passes; a wrong line, a wrong fragment and a
+    // sample below the limit fail, once for each of the two.
+    let looping = |annotation_line: usize, annotation: &str| {
+        let mut lines = vec![
+            "texture t() -> float {",
+            "    let mut s = 0.0;",
+            "    for i in 0..int(P.x) { s = s + 1.0; }",
+            "    s",
+            "}",
+        ];
+        let annotated = format!("{}{annotation}", lines[annotation_line - 1]);
+        lines[annotation_line - 1] = &annotated;
+        failures_of("looping.texl", &(lines.join("\n") + "\n"))
+    };
+    let limit = " // expect runtime error: more than the maximum at P=(1e9, 0, 0)";
+    assert!(looping(3, limit).is_empty(), "{:?}", looping(3, limit));
+    assert_eq!(looping(2, limit).len(), 2, "{:?}", looping(2, limit));
+    let wrong = " // expect runtime error: a message that never appears at P=(1e9, 0, 0)";
+    assert_eq!(looping(3, wrong).len(), 2, "{:?}", looping(3, wrong));
+    let below = " // expect runtime error: more than the maximum at P=(5, 0, 0)";
+    assert_eq!(looping(3, below).len(), 2, "{:?}", looping(3, below));
     let _ = std::fs::remove_dir_all(&dir);
 }

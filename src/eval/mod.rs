@@ -13,6 +13,8 @@
 //! footprint 0 (every octave) — what `texl eval` uses unless asked — and
 //! differ only in the octave count otherwise.
 
+pub mod agree;
+
 use std::collections::HashMap;
 
 use crate::builtins::BuiltinId;

@@ -1,0 +1,115 @@
+//! The VM checked against the reference evaluator: one harness for the
+//! agreement tests, the annotated-program runner (`tests/lang.rs`) and the
+//! `fuzz_vm` target. Both run in f64 at footprint-free samples, where they
+//! must agree bit for bit (see the module doc of [`crate::eval`]).
+
+use std::fmt;
+
+use crate::eval::{EvalError, Sample, evaluate};
+use crate::ir::specialise::{Specialisation, SpecialiseError};
+use crate::vm::{Compiled, GlobalSlices, RuntimeError};
+
+/// One texture evaluated at a list of samples by the VM and by the evaluator.
+#[derive(Clone, Debug)]
+pub struct Comparison {
+    /// The VM's output lanes per sample (`vm[sample][lane]`, record fields
+    /// concatenated), or the runtime error that stopped it: the VM stops the
+    /// whole call at the first batch with a lane over the loop limit.
+    pub vm: Result<Vec<Vec<f64>>, RuntimeError>,
+    /// The evaluator's output lanes, or its runtime error, per sample.
+    pub evaluator: Vec<Result<Vec<f64>, EvalError>>,
+}
+
+/// An output lane of a sample on which the two disagree.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Mismatch {
+    pub sample: usize,
+    pub lane: usize,
+    pub vm: f64,
+    pub evaluator: f64,
+}
+
+impl fmt::Display for Mismatch {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "sample {} lane {}: vm {} evaluator {}",
+            self.sample, self.lane, self.vm, self.evaluator
+        )
+    }
+}
+
+/// The same bits, or both NaN (NaN payloads are not part of the semantics).
+pub fn same_result(a: f64, b: f64) -> bool {
+    a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
+}
+
+impl Comparison {
+    /// Every lane where both produced a value and the values are not
+    /// [`same_result`]. Samples where either reported a runtime error are
+    /// skipped; whether the errors agree is the caller's question.
+    pub fn mismatches(&self) -> Vec<Mismatch> {
+        let Ok(vm) = &self.vm else {
+            return Vec::new();
+        };
+        let mut mismatches = Vec::new();
+        for (sample, (got, expected)) in vm.iter().zip(&self.evaluator).enumerate() {
+            let Ok(expected) = expected else { continue };
+            for (lane, (&vm, &evaluator)) in got.iter().zip(expected).enumerate() {
+                if !same_result(vm, evaluator) {
+                    mismatches.push(Mismatch {
+                        sample,
+                        lane,
+                        vm,
+                        evaluator,
+                    });
+                }
+            }
+        }
+        mismatches
+    }
+}
+
+/// Specialises the texture of `compiled` on its parameter defaults and
+/// evaluates it at `samples` through the VM (f64, `LANES` samples a batch)
+/// and through the evaluator.
+pub fn compare_with_vm<const LANES: usize>(
+    compiled: &Compiled,
+    samples: &[Sample<f64>],
+) -> Result<Comparison, SpecialiseError> {
+    let program = compiled.texture.specialise(&Specialisation::default())?;
+    let lane = |field: fn(&Sample<f64>) -> f64| samples.iter().map(field).collect::<Vec<f64>>();
+    let (px, py, pz) = (lane(|s| s.p[0]), lane(|s| s.p[1]), lane(|s| s.p[2]));
+    let (nx, ny, nz) = (lane(|s| s.n[0]), lane(|s| s.n[1]), lane(|s| s.n[2]));
+    let (ix, iy, iz) = (lane(|s| s.i[0]), lane(|s| s.i[1]), lane(|s| s.i[2]));
+    let (u, v) = (lane(|s| s.uv[0]), lane(|s| s.uv[1]));
+    let (time, footprint) = (lane(|s| s.time), lane(|s| s.footprint));
+    let globals = GlobalSlices {
+        count: samples.len(),
+        p: [&px, &py, &pz],
+        n: [&nx, &ny, &nz],
+        i: [&ix, &iy, &iz],
+        uv: [&u, &v],
+        time: &time,
+        footprint: &footprint,
+    };
+    let mut out = vec![vec![0.0f64; samples.len()]; program.output_lane_count()];
+    let mut slices: Vec<&mut [f64]> = out.iter_mut().map(|lane| lane.as_mut_slice()).collect();
+    let vm = program
+        .evaluate(
+            &mut program.new_scratch::<f64, LANES>(),
+            &globals,
+            &mut slices,
+        )
+        .map(|()| {
+            (0..samples.len())
+                .map(|sample| out.iter().map(|lane| lane[sample]).collect())
+                .collect()
+        });
+    let texture = compiled.program.function(compiled.texture_id);
+    let evaluator = samples
+        .iter()
+        .map(|&sample| evaluate::<f64>(&compiled.program, texture, &[], sample))
+        .collect();
+    Ok(Comparison { vm, evaluator })
+}
