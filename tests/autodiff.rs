@@ -17,6 +17,9 @@
 //! - whole renders: the bark cylinder with AD has no fallback batch and
 //!   matches the FD render.
 
+mod common;
+
+use common::psnr::psnr_srgb8;
 use std::path::{Path, PathBuf};
 
 use glam::{Affine3A, Vec2, Vec3};
@@ -755,20 +758,6 @@ proptest! {
 // ---------------------------------------------------------------------------
 // Whole renders.
 
-fn psnr_8bit(a: &[u8], b: &[u8]) -> f64 {
-    let squared_error: f64 = a
-        .iter()
-        .zip(b)
-        .map(|(&x, &y)| (x as f64 - y as f64).powi(2))
-        .sum::<f64>()
-        / a.len() as f64;
-    if squared_error == 0.0 {
-        f64::INFINITY
-    } else {
-        10.0 * (255.0f64 * 255.0 / squared_error).log10()
-    }
-}
-
 /// Renders `scene_text` (a scene file's text, resolved against `path`)
 /// with its bump method set to AD and to FD; returns the AD stats and the
 /// PSNR between the two images.
@@ -796,7 +785,7 @@ fn render_ad_and_fd(scene_text: &str, path: &Path, size: u32) -> (texl::render::
     assert!(ad.stats.bump.batches > 0);
     assert_eq!(fd.stats.bump.extra_evaluations, 2 * fd.stats.bump.batches);
     assert_eq!(ad.stats.nan_samples, 0);
-    let psnr = psnr_8bit(&ad.image.to_srgb8(), &fd.image.to_srgb8());
+    let psnr = psnr_srgb8(&ad.image, &fd.image);
     (ad.stats, psnr)
 }
 

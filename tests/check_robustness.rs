@@ -249,11 +249,15 @@ fn regression_a_two_byte_control_character_before_an_error_renders() {
 #[test]
 fn fuzz_regressions_check_without_panicking() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/regressions");
+    let mut replayed = 0;
     for entry in std::fs::read_dir(&dir).expect("fuzz/regressions") {
         let bytes = std::fs::read(entry.expect("entry").path()).expect("read");
         let source = String::from_utf8_lossy(&bytes);
         if let Err(d) = check_source("input.texl", &source, &MemoryLoader::new()) {
             assert_no_internal_error(&d);
         }
+        replayed += 1;
     }
+    // An emptied (or moved) directory must not pass silently.
+    assert!(replayed >= 1, "no fuzz regressions in {}", dir.display());
 }

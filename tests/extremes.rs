@@ -10,6 +10,9 @@
 //!
 //! Images are small (at most 64×48, 1–4 spp) so the suite stays fast.
 
+mod common;
+
+use common::psnr::psnr_srgb8;
 use glam::{Vec2, Vec3, Vec4};
 use std::path::{Path, PathBuf};
 use texl::check::MemoryLoader;
@@ -106,23 +109,6 @@ fn assert_clean(output: &RenderOutput, what: &str) {
         (0, 0),
         "{what}: NaN / infinite samples were replaced"
     );
-}
-
-/// PSNR (dB) of two images as the user sees them: 8-bit sRGB, peak 255.
-fn psnr_srgb8(a: &Image, b: &Image) -> f64 {
-    let (a, b) = (a.to_srgb8(), b.to_srgb8());
-    assert_eq!(a.len(), b.len());
-    let mean_squared_error = a
-        .iter()
-        .zip(&b)
-        .map(|(&x, &y)| (x as f64 - y as f64).powi(2))
-        .sum::<f64>()
-        / a.len() as f64;
-    if mean_squared_error == 0.0 {
-        f64::INFINITY
-    } else {
-        10.0 * (255.0f64 * 255.0 / mean_squared_error).log10()
-    }
 }
 
 fn bits(image: &Image) -> Vec<u32> {

@@ -415,7 +415,7 @@ fn the_runner_notices_a_wrong_expectation() {
     // its line: the right line passes; a wrong line, a wrong fragment and a
     // sample below the limit fail, once for each of the two.
     let looping = |annotation_line: usize, annotation: &str| {
-        let mut lines = vec![
+        let mut lines = [
             "texture t() -> float {",
             "    let mut s = 0.0;",
             "    for i in 0..int(P.x) { s = s + 1.0; }",

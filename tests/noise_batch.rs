@@ -9,9 +9,9 @@
 //! by name, on lattice points, their one-ulp neighbours, and huge, tiny,
 //! NaN and infinite coordinates.
 
-mod noise_common;
+mod common;
 
-use noise_common::SplitMix64;
+use common::rng::SplitMix64;
 use std::sync::Mutex;
 use texl::noise::*;
 

@@ -1,14 +1,16 @@
-//! Property tests (proptest) of the noise functions, plus the statistical
+//! Property tests (proptest) of the noise functions, plus statistics: the
 //! invariance check of Watt §8.7.1 (mean ≈ 0, similar variance under
-//! rotation and translation of the domain).
+//! rotation and translation of the domain) and the mean of |noise| (the
+//! constants band-limited turbulence uses for dropped octaves).
 
-mod noise_common;
+mod common;
 
-use noise_common::SplitMix64;
+use common::noise_statistics::{mean_abs3, mean_abs4};
+use common::rng::SplitMix64;
 use proptest::prelude::*;
 use texl::noise::*;
 
-/// The measured maxima (tests/noise_statistics.rs `measure_max_abs`),
+/// The measured maxima (`cargo bench --bench noise_statistics_study -- max_abs`),
 /// rounded up in the 4th digit: improved noise is not bounded by 1.
 const MAX_ABS_NOISE3: f64 = 1.0359;
 const MAX_ABS_NOISE4: f64 = 1.1967;
@@ -218,5 +220,23 @@ fn statistics_are_invariant_under_rotation_and_translation() {
                 "{basis:?} {what}: variance {var} vs {var0}"
             );
         }
+    }
+}
+
+#[test]
+fn mean_abs_constants_match_a_fresh_measurement() {
+    for basis in NoiseBasis::ALL {
+        let measured3 = mean_abs3(basis, 200_000, 7);
+        assert!(
+            (measured3 - basis.mean_abs()).abs() < 3e-3,
+            "{basis:?}: 3D mean |noise| measured {measured3}, constant {}",
+            basis.mean_abs()
+        );
+        let measured4 = mean_abs4(basis, 200_000, 8);
+        assert!(
+            (measured4 - basis.mean_abs4()).abs() < 3e-3,
+            "{basis:?}: 4D mean |noise| measured {measured4}, constant {}",
+            basis.mean_abs4()
+        );
     }
 }

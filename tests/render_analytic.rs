@@ -1,22 +1,21 @@
 //! Analytic scenes whose answers are known in closed form (pbrt's style of
 //! renderer test): coverage fractions, a Lambertian mean, the footprint.
+//! Where the answer does not depend on the integrator, each test runs
+//! both, with the same bound for both.
 
+mod common;
+
+use common::render::{FootprintRecorder, MODES, render, scene_from};
 use glam::Vec3;
-use std::path::Path;
-use std::sync::{Arc, Mutex};
-use texl::render::shading::{OutputKind, ShadingBatch, SurfaceTexture, TextureOutputs};
-use texl::render::{
-    NoTextureCompiler, OutputDesc, RenderOptions, Scene, parse_scene, render_scene,
-};
-
-fn scene_from(text: &str) -> Scene {
-    parse_scene(text, Path::new("analytic.toml"), &NoTextureCompiler).expect("test scene parses")
-}
+use std::sync::Arc;
+use texl::render::{RenderOptions, render_scene};
 
 /// A disc of radius R facing the camera on its axis at distance D projects
 /// to a circle of radius R / (D tan(fov/2)) half-heights, so with ambient 1,
 /// diffuse 1, no lights and a black background the mean pixel is the
-/// covered fraction π ρ² (H/2)² / (W H).
+/// covered fraction π ρ² (H/2)² / (W H). The rasterized disc is a polygon
+/// of n segments whose area is (n / 2π) sin(2π/n) of the circle's; the
+/// tessellation keeps that within the same tolerance.
 #[test]
 fn disc_facing_camera_covers_its_projected_area() {
     let (distance, radius, fov_degrees) = (4.0f64, 1.0f64, 40.0f64);
@@ -41,20 +40,23 @@ material = "white"
 rotate = [90, 0, 0]
 "#
     ));
-    let output = render_scene(&scene, &RenderOptions::default()).unwrap();
     let rho = radius / (distance * (fov_degrees.to_radians() / 2.0).tan());
     let (width, height) = (160.0f64, 120.0f64);
     let expected = std::f64::consts::PI * (rho * height / 2.0).powi(2) / (width * height);
-    let mean = output.image.mean().x as f64;
-    assert!(
-        (mean - expected).abs() < 0.003,
-        "mean {mean}, expected coverage {expected}"
-    );
+    for mode in MODES {
+        let mean = render(&scene, mode, None).mean().x as f64;
+        assert!(
+            (mean - expected).abs() < 0.003,
+            "{mode:?}: mean {mean}, expected coverage {expected}"
+        );
+    }
 }
 
 /// A ground plane seen by a camera at height h pitched down by θ: the
 /// horizon sits tan θ / tan(fov/2) half-heights above the centre, so the
-/// plane covers (1 + tan θ / tan(fov/2)) / 2 of the frame.
+/// plane covers (1 + tan θ / tan(fov/2)) / 2 of the frame. The rasterized
+/// plane (a finite grid of rings out to ~6·10⁴ units) must reach the
+/// horizon too.
 #[test]
 fn ground_plane_covers_the_frame_below_the_horizon() {
     let pitch = 10.0f64.to_radians();
@@ -81,15 +83,16 @@ material = "white"
         1.0 - pitch.tan(),
         fov.to_degrees()
     ));
-    let output = render_scene(&scene, &RenderOptions::default()).unwrap();
     let expected = (1.0 + pitch.tan() / (fov / 2.0).tan()) / 2.0;
-    let mean = output.image.mean().x as f64;
-    // Near the horizon the plane is hit at huge distances; one pixel row of
-    // 200 is the tolerance.
-    assert!(
-        (mean - expected).abs() < 1.0 / 200.0,
-        "mean {mean}, expected {expected}"
-    );
+    for mode in MODES {
+        let mean = render(&scene, mode, None).mean().x as f64;
+        // Near the horizon the plane is hit at huge distances; one pixel
+        // row of 200 is the tolerance.
+        assert!(
+            (mean - expected).abs() < 1.0 / 200.0,
+            "{mode:?}: mean {mean}, expected {expected}"
+        );
+    }
 }
 
 /// A Lambertian sphere lit by a directional light along the view direction.
@@ -161,33 +164,20 @@ material = "matte"
     assert_eq!(output.stats.nan_samples + output.stats.infinite_samples, 0);
 }
 
-/// Records the footprint of every sample it shades.
-struct FootprintRecorder {
-    outputs: Vec<OutputDesc>,
-    footprints: Mutex<Vec<(f32, Vec3, usize)>>,
-}
-
-impl SurfaceTexture for FootprintRecorder {
-    fn outputs(&self) -> &[OutputDesc] {
-        &self.outputs
-    }
-    fn evaluate(&self, batch: &ShadingBatch, out: &mut TextureOutputs) {
-        let mut footprints = self.footprints.lock().unwrap();
-        for lane in 0..batch.len() {
-            footprints.push((batch.footprint[lane], batch.p_world[lane], batch.len()));
-            out.color_mut(0)[lane] = Vec3::ONE;
-        }
-    }
-}
-
 /// On a plane facing the camera at distance D, neighbouring samples are
 /// 2 D tan(fov/2) / H / sqrt(spp) apart at the centre of the image: the
-/// footprint the ray differentials must report.
+/// footprint the ray differentials (trace) or the 2×2-quad differences
+/// (raster) must report. The plane's uv is its object x, -z, so |duv/dx|
+/// is the same number.
 #[test]
 fn footprint_matches_sample_spacing_on_a_facing_plane() {
     let (distance, fov_degrees, height, spp) = (5.0f32, 30.0f32, 90u32, 4u32);
-    let mut scene = scene_from(&format!(
-        r#"
+    let expected = 2.0 * distance * (fov_degrees.to_radians() / 2.0).tan()
+        / height as f32
+        / (spp as f32).sqrt();
+    for mode in MODES {
+        let mut scene = scene_from(&format!(
+            r#"
 [render]
 size = [90, {height}]
 spp = {spp}
@@ -202,30 +192,33 @@ shape = {{ type = "plane" }}
 material = "recorded"
 rotate = [90, 0, 0]
 "#
-    ));
-    let recorder = Arc::new(FootprintRecorder {
-        outputs: vec![OutputDesc::new("color", OutputKind::Color)],
-        footprints: Mutex::new(Vec::new()),
-    });
-    scene.materials[0] = scene.materials[0]
-        .clone()
-        .with_texture_by_convention(recorder.clone());
-    render_scene(&scene, &RenderOptions::default()).unwrap();
-    let footprints = recorder.footprints.lock().unwrap();
-    assert_eq!(footprints.len(), (90 * height * spp) as usize);
-    assert!(footprints.iter().all(|&(_, _, batch_len)| batch_len <= 64));
-    let expected = 2.0 * distance * (fov_degrees.to_radians() / 2.0).tan()
-        / height as f32
-        / (spp as f32).sqrt();
-    let (centre_footprint, _, _) = footprints
-        .iter()
-        .copied()
-        .min_by(|a, b| a.1.length().total_cmp(&b.1.length()))
-        .unwrap();
-    assert!(
-        (centre_footprint - expected).abs() / expected < 0.01,
-        "footprint {centre_footprint}, expected {expected}"
-    );
+        ));
+        let recorder = FootprintRecorder::new();
+        scene.materials[0] = scene.materials[0]
+            .clone()
+            .with_texture_by_convention(recorder.clone());
+        render(&scene, mode, Some(1));
+        let samples = recorder.samples.lock().unwrap();
+        assert_eq!(samples.len(), (90 * height * spp) as usize, "{mode:?}");
+        assert!(
+            samples.iter().all(|sample| sample.batch_len <= 64),
+            "{mode:?}: a batch over 64 samples"
+        );
+        let centre = samples
+            .iter()
+            .min_by(|a, b| a.p_world.length().total_cmp(&b.p_world.length()))
+            .unwrap();
+        assert!(
+            (centre.footprint - expected).abs() / expected < 0.01,
+            "{mode:?}: footprint {}, expected {expected}",
+            centre.footprint
+        );
+        assert!(
+            (centre.duvdx - expected).abs() / expected < 0.01,
+            "{mode:?}: |duv/dx| {}, expected {expected}",
+            centre.duvdx
+        );
+    }
 }
 
 /// Every built-in object renders on the default scene without NaNs, and
@@ -234,42 +227,45 @@ rotate = [90, 0, 0]
 fn default_scene_renders_every_object() {
     use texl::render::default_scene::{DefaultObject, default_scene};
     use texl::render::shading::ConstantTexture;
-    for name in DefaultObject::NAMES {
-        let object = DefaultObject::from_name(name).unwrap();
-        let scene = default_scene(
-            Arc::new(ConstantTexture::new(Vec3::new(1.0, 0.0, 0.0))),
-            object,
-        );
-        let output = render_scene(
-            &scene,
-            &RenderOptions {
-                width: Some(64),
-                height: Some(48),
-                samples_per_pixel: Some(1),
-                ..RenderOptions::default()
-            },
-        )
-        .unwrap();
-        assert_eq!(
-            output.stats.nan_samples + output.stats.infinite_samples,
-            0,
-            "{name}"
-        );
-        // Red-dominant pixels are the textured object (the ground is grey,
-        // the sky blue-grey).
-        let red_fraction = output
-            .image
-            .pixels
-            .iter()
-            .filter(|p| p.x > 2.0 * p.y.max(p.z) && p.x > 0.02)
-            .count() as f32
-            / output.image.pixels.len() as f32;
-        // The plane is the textured object itself and may fill the frame.
-        let upper = if name == "plane" { 1.0 } else { 0.95 };
-        assert!(
-            red_fraction > 0.03 && red_fraction <= upper,
-            "{name}: {red_fraction}"
-        );
+    for mode in MODES {
+        for name in DefaultObject::NAMES {
+            let object = DefaultObject::from_name(name).unwrap();
+            let scene = default_scene(
+                Arc::new(ConstantTexture::new(Vec3::new(1.0, 0.0, 0.0))),
+                object,
+            );
+            let output = render_scene(
+                &scene,
+                &RenderOptions {
+                    width: Some(64),
+                    height: Some(48),
+                    samples_per_pixel: Some(1),
+                    mode,
+                    ..RenderOptions::default()
+                },
+            )
+            .unwrap();
+            assert_eq!(
+                output.stats.nan_samples + output.stats.infinite_samples,
+                0,
+                "{mode:?} {name}"
+            );
+            // Red-dominant pixels are the textured object (the ground is
+            // grey, the sky blue-grey).
+            let red_fraction = output
+                .image
+                .pixels
+                .iter()
+                .filter(|p| p.x > 2.0 * p.y.max(p.z) && p.x > 0.02)
+                .count() as f32
+                / output.image.pixels.len() as f32;
+            // The plane is the textured object itself and may fill the frame.
+            let upper = if name == "plane" { 1.0 } else { 0.95 };
+            assert!(
+                red_fraction > 0.03 && red_fraction <= upper,
+                "{mode:?} {name}: {red_fraction}"
+            );
+        }
     }
 }
 

@@ -6,6 +6,9 @@
 //! `TEXL_UPDATE_GOLDEN=1 cargo test --release --test render_examples` and
 //! review the PNGs in the diff.
 
+mod common;
+
+use common::psnr::psnr_srgb8_bytes;
 use std::path::{Path, PathBuf};
 use texl::render::{
     Image, RenderOptions, load_scene, render_scene, texl_texture::VmTextureCompiler, write_image,
@@ -55,21 +58,6 @@ fn render_small(path: &Path, threads: usize) -> Image {
     output.image
 }
 
-fn psnr_8bit(a: &[u8], b: &[u8]) -> f64 {
-    assert_eq!(a.len(), b.len());
-    let squared_error: f64 = a
-        .iter()
-        .zip(b)
-        .map(|(&x, &y)| (x as f64 - y as f64).powi(2))
-        .sum::<f64>()
-        / a.len() as f64;
-    if squared_error == 0.0 {
-        f64::INFINITY
-    } else {
-        10.0 * (255.0f64 * 255.0 / squared_error).log10()
-    }
-}
-
 #[test]
 fn there_are_at_least_three_example_scenes() {
     assert!(example_scenes().len() >= 3, "{:?}", example_scenes());
@@ -105,7 +93,7 @@ fn examples_match_golden_images() {
             (golden.width(), golden.height()),
             (GOLDEN_WIDTH, GOLDEN_HEIGHT)
         );
-        let psnr = psnr_8bit(golden.as_raw(), &image.to_srgb8());
+        let psnr = psnr_srgb8_bytes(golden.as_raw(), &image.to_srgb8());
         if psnr < MIN_PSNR_DB {
             failures.push(format!("{name}: {psnr:.1} dB"));
         }

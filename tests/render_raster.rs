@@ -1,112 +1,18 @@
-//! `--mode raster`: analytic coverage, agreement with the tracer (means,
-//! footprints, PSNR on the example scenes without mirrors or glass),
-//! determinism across thread counts, and no NaN on any built-in object.
+//! `--mode raster`: agreement with the tracer (means, PSNR on the example
+//! scenes without mirrors or glass, bump), determinism across thread
+//! counts, and no NaN on any example. The analytic scenes both integrators
+//! must get right (coverage, footprints, every built-in object) are in
+//! `render_analytic.rs`.
 
+mod common;
+
+use common::psnr::{psnr_srgb8, psnr_srgb8_bytes};
+use common::render::{render, scene_from};
 use glam::Vec3;
 use std::path::{Path, PathBuf};
-use std::sync::{Arc, Mutex};
-use texl::render::shading::{OutputKind, ShadingBatch, SurfaceTexture, TextureOutputs};
 use texl::render::{
-    Image, NoTextureCompiler, OutputDesc, RenderMode, RenderOptions, Scene, load_scene,
-    parse_scene, render_scene,
+    Image, NoTextureCompiler, RenderMode, RenderOptions, Scene, load_scene, render_scene,
 };
-
-fn scene_from(text: &str) -> Scene {
-    parse_scene(text, Path::new("raster.toml"), &NoTextureCompiler).expect("test scene parses")
-}
-
-fn render(scene: &Scene, mode: RenderMode, threads: Option<usize>) -> Image {
-    let output = render_scene(
-        scene,
-        &RenderOptions {
-            mode,
-            threads,
-            ..RenderOptions::default()
-        },
-    )
-    .unwrap();
-    assert_eq!(output.stats.nan_samples + output.stats.infinite_samples, 0);
-    assert!(output.image.pixels.iter().all(|p| p.is_finite()));
-    output.image
-}
-
-/// A disc of radius R facing the camera on its axis at distance D projects
-/// to a circle of radius R / (D tan(fov/2)) half-heights; with ambient 1,
-/// diffuse 1, no lights and a black background the mean pixel is the
-/// covered fraction π ρ² (H/2)² / (W H). The rasterized disc is a polygon
-/// of n segments whose area is (n / 2π) sin(2π/n) of the circle's; the
-/// tessellation keeps that within the tolerance.
-#[test]
-fn raster_disc_covers_its_projected_area() {
-    let (distance, radius, fov_degrees) = (4.0f64, 1.0f64, 40.0f64);
-    let scene = scene_from(&format!(
-        r#"
-[render]
-size = [160, 120]
-spp = 16
-filter = "box"
-background = [0, 0, 0]
-ambient = [1, 1, 1]
-[camera]
-look_from = [0, 0, {distance}]
-look_at = [0, 0, 0]
-fov = {fov_degrees}
-[materials.white]
-diffuse = [1, 1, 1]
-specular = [0, 0, 0]
-[[objects]]
-shape = {{ type = "disc", radius = {radius} }}
-material = "white"
-rotate = [90, 0, 0]
-"#
-    ));
-    let image = render(&scene, RenderMode::Raster, None);
-    let rho = radius / (distance * (fov_degrees.to_radians() / 2.0).tan());
-    let expected = std::f64::consts::PI * (rho * 60.0).powi(2) / (160.0 * 120.0);
-    let mean = image.mean().x as f64;
-    assert!(
-        (mean - expected).abs() < 0.003,
-        "mean {mean}, expected coverage {expected}"
-    );
-}
-
-/// A ground plane seen from height 1 pitched down by θ covers
-/// (1 + tan θ / tan(fov/2)) / 2 of the frame: the rasterized plane (a
-/// finite grid of rings out to ~6·10⁴ units) must reach the horizon too.
-#[test]
-fn raster_ground_plane_covers_the_frame_below_the_horizon() {
-    let pitch = 10.0f64.to_radians();
-    let fov = 50.0f64.to_radians();
-    let scene = scene_from(&format!(
-        r#"
-[render]
-size = [64, 200]
-spp = 4
-filter = "box"
-background = [0, 0, 0]
-ambient = [1, 1, 1]
-[camera]
-look_from = [0, 1, 0]
-look_at = [0, {}, -1]
-fov = {}
-[materials.white]
-diffuse = [1, 1, 1]
-specular = [0, 0, 0]
-[[objects]]
-shape = {{ type = "plane" }}
-material = "white"
-"#,
-        1.0 - pitch.tan(),
-        fov.to_degrees()
-    ));
-    let image = render(&scene, RenderMode::Raster, None);
-    let expected = (1.0 + pitch.tan() / (fov / 2.0).tan()) / 2.0;
-    let mean = image.mean().x as f64;
-    assert!(
-        (mean - expected).abs() < 1.0 / 200.0,
-        "mean {mean}, expected {expected}"
-    );
-}
 
 /// A Lambertian sphere lit by a point light at the camera, over nothing:
 /// the raster mean pixel matches the tracer's (same shading code, the only
@@ -147,98 +53,8 @@ material = "matte"
     );
 }
 
-/// Records the footprint and duv/dx of every sample it shades.
-struct FootprintRecorder {
-    outputs: Vec<OutputDesc>,
-    footprints: Mutex<Vec<(f32, f32, Vec3)>>,
-}
-
-impl SurfaceTexture for FootprintRecorder {
-    fn outputs(&self) -> &[OutputDesc] {
-        &self.outputs
-    }
-    fn evaluate(&self, batch: &ShadingBatch, out: &mut TextureOutputs) {
-        let mut footprints = self.footprints.lock().unwrap();
-        for lane in 0..batch.len() {
-            footprints.push((
-                batch.footprint[lane],
-                batch.duvdx[lane].length(),
-                batch.p_world[lane],
-            ));
-            out.color_mut(0)[lane] = Vec3::ONE;
-        }
-    }
-}
-
-/// On a plane facing the camera at distance D, neighbouring samples are
-/// 2 D tan(fov/2) / H / sqrt(spp) apart at the centre of the image: the
-/// 2×2-quad differences must give that footprint (and the plane's uv is
-/// its object x, -z, so |duv/dx| is the same number).
-#[test]
-fn raster_footprint_matches_sample_spacing_on_a_facing_plane() {
-    let (distance, fov_degrees, height, spp) = (5.0f32, 30.0f32, 90u32, 4u32);
-    let mut scene = scene_from(&format!(
-        r#"
-[render]
-size = [90, {height}]
-spp = {spp}
-[camera]
-look_from = [0, 0, {distance}]
-look_at = [0, 0, 0]
-fov = {fov_degrees}
-[materials.recorded]
-diffuse = [1, 1, 1]
-[[objects]]
-shape = {{ type = "plane" }}
-material = "recorded"
-rotate = [90, 0, 0]
-"#
-    ));
-    let recorder = Arc::new(FootprintRecorder {
-        outputs: vec![OutputDesc::new("color", OutputKind::Color)],
-        footprints: Mutex::new(Vec::new()),
-    });
-    scene.materials[0] = scene.materials[0]
-        .clone()
-        .with_texture_by_convention(recorder.clone());
-    render(&scene, RenderMode::Raster, Some(1));
-    let footprints = recorder.footprints.lock().unwrap();
-    assert_eq!(footprints.len(), (90 * height * spp) as usize);
-    let expected = 2.0 * distance * (fov_degrees.to_radians() / 2.0).tan()
-        / height as f32
-        / (spp as f32).sqrt();
-    let &(centre_footprint, centre_duv, _) = footprints
-        .iter()
-        .min_by(|a, b| a.2.length().total_cmp(&b.2.length()))
-        .unwrap();
-    assert!(
-        (centre_footprint - expected).abs() / expected < 0.01,
-        "footprint {centre_footprint}, expected {expected}"
-    );
-    assert!(
-        (centre_duv - expected).abs() / expected < 0.01,
-        "|duv/dx| {centre_duv}, expected {expected}"
-    );
-}
-
 fn examples_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("examples")
-}
-
-fn psnr_8bit(a: &Image, b: &Image) -> f64 {
-    let (a, b) = (a.to_srgb8(), b.to_srgb8());
-    assert_eq!(a.len(), b.len());
-    let squared_error: f64 = a
-        .iter()
-        .zip(&b)
-        .map(|(&x, &y)| (x as f64 - y as f64).powi(2))
-        .sum::<f64>()
-        / a.len() as f64;
-    if squared_error == 0.0 {
-        f64::INFINITY
-    } else {
-        10.0 * (255.0f64 * 255.0 / squared_error).log10()
-    }
 }
 
 fn small_options(mode: RenderMode, threads: usize) -> RenderOptions {
@@ -254,26 +70,16 @@ fn small_options(mode: RenderMode, threads: usize) -> RenderOptions {
 
 /// PSNR (8-bit sRGB) over the pixels whose `excluded` flag is false.
 fn masked_psnr_8bit(a: &Image, b: &Image, excluded: &[bool]) -> f64 {
-    let (a, b) = (a.to_srgb8(), b.to_srgb8());
-    let mut squared_error = 0.0f64;
-    let mut count = 0usize;
-    for (pixel, _) in excluded
-        .iter()
-        .enumerate()
-        .filter(|(_, excluded)| !**excluded)
-    {
-        for channel in 0..3 {
-            let index = pixel * 3 + channel;
-            squared_error += (a[index] as f64 - b[index] as f64).powi(2);
-            count += 1;
-        }
-    }
-    let mean = squared_error / count.max(1) as f64;
-    if mean == 0.0 {
-        f64::INFINITY
-    } else {
-        10.0 * (255.0f64 * 255.0 / mean).log10()
-    }
+    let kept = |image: &Image| -> Vec<u8> {
+        image
+            .to_srgb8()
+            .chunks_exact(3)
+            .zip(excluded)
+            .filter(|(_, excluded)| !**excluded)
+            .flat_map(|(pixel, _)| pixel.iter().copied())
+            .collect()
+    };
+    psnr_srgb8_bytes(&kept(a), &kept(b))
 }
 
 /// Pixels where the two images differ by more than `threshold` (8-bit, any
@@ -419,7 +225,7 @@ fn raster_agrees_with_trace_on_mirror_free_examples() {
             100.0 * fraction(&unconverged)
         );
 
-        let psnr_all = psnr_8bit(&traced, &rasterized);
+        let psnr_all = psnr_srgb8(&traced, &rasterized);
         let psnr_masked = masked_psnr_8bit(&traced, &rasterized, &excluded);
         let silhouettes_or_unconverged: Vec<bool> = (0..silhouettes.len())
             .map(|pixel| silhouettes[pixel] || unconverged[pixel])
@@ -474,48 +280,11 @@ fn raster_threads_1_and_2_give_identical_bytes() {
     }
 }
 
-/// Every built-in object and every example scene (mirrors and glass
-/// included: raster mode shades them without the extra rays) renders in
-/// raster mode with no NaN or ∞, and the textured object is on screen.
+/// Every example scene (mirrors and glass included: raster mode shades
+/// them without the extra rays) renders in raster mode with no NaN or ∞.
+/// (Every built-in object: `render_analytic.rs`.)
 #[test]
-fn raster_renders_every_object_and_example_without_nan() {
-    use texl::render::default_scene::{DefaultObject, default_scene};
-    use texl::render::shading::ConstantTexture;
-    for name in DefaultObject::NAMES {
-        let object = DefaultObject::from_name(name).unwrap();
-        let scene = default_scene(
-            Arc::new(ConstantTexture::new(Vec3::new(1.0, 0.0, 0.0))),
-            object,
-        );
-        let output = render_scene(
-            &scene,
-            &RenderOptions {
-                width: Some(64),
-                height: Some(48),
-                samples_per_pixel: Some(1),
-                mode: RenderMode::Raster,
-                ..RenderOptions::default()
-            },
-        )
-        .unwrap();
-        assert_eq!(
-            output.stats.nan_samples + output.stats.infinite_samples,
-            0,
-            "{name}"
-        );
-        let red_fraction = output
-            .image
-            .pixels
-            .iter()
-            .filter(|p| p.x > 2.0 * p.y.max(p.z) && p.x > 0.02)
-            .count() as f32
-            / output.image.pixels.len() as f32;
-        let upper = if name == "plane" { 1.0 } else { 0.95 };
-        assert!(
-            red_fraction > 0.03 && red_fraction <= upper,
-            "{name}: {red_fraction}"
-        );
-    }
+fn raster_renders_every_example_without_nan() {
     for entry in std::fs::read_dir(examples_dir()).unwrap() {
         let path = entry.unwrap().path();
         if path.extension().is_none_or(|extension| extension != "toml") {
@@ -573,8 +342,8 @@ fn raster_bumps_like_the_tracer() {
         material.bump.scale = 0.0;
     }
     let rasterized_flat = render_scene(&flat, &options(RenderMode::Raster)).unwrap();
-    let bumped_vs_trace = psnr_8bit(&traced.image, &rasterized.image);
-    let flat_vs_trace = psnr_8bit(&traced.image, &rasterized_flat.image);
+    let bumped_vs_trace = psnr_srgb8(&traced.image, &rasterized.image);
+    let flat_vs_trace = psnr_srgb8(&traced.image, &rasterized_flat.image);
     eprintln!(
         "bumpy_sphere 120x120x4: raster vs trace {bumped_vs_trace:.2} dB; unbumped raster vs trace {flat_vs_trace:.2} dB"
     );

@@ -19,7 +19,7 @@ pub enum NoiseBasis {
     /// Perlin's 2002 improved noise (quintic fade): the reference.
     ///
     /// Ranges (maximum |noise| found by random search plus local
-    /// refinement, `measure_max_abs` in tests/noise_statistics.rs):
+    /// refinement, `cargo bench --bench noise_statistics_study -- max_abs`):
     /// GradientQuintic 1.035804 in 3D (so improved noise is *not* bounded by
     /// 1; near (96.5097, 207.3521, 93.5084)) and 1.196667 in 4D;
     /// GradientCubicFade 1.044194 / 1.232970; ValueLinear exactly 1 (proved:
@@ -41,8 +41,8 @@ impl NoiseBasis {
     /// Mean of |noise| over space, the value band-limited turbulence adds in
     /// place of each dropped octave.
     ///
-    /// Measured by `cargo test --release --test noise_statistics --
-    /// --ignored --nocapture measure_mean_abs`: the average of |noise| over
+    /// Measured by `cargo bench --bench noise_statistics_study --
+    /// mean_abs`: the average of |noise| over
     /// 10⁷ uniform points in [0, 256)³ (whole permutation periods; 4D over
     /// [0, 256)⁴). Standard error is below 1e-4; the normal test suite
     /// re-measures each with 2·10⁵ points and checks the constant within

@@ -32,7 +32,7 @@
 //! (`tests/noise_spectral.rs`), so an octave at the Nyquist limit is still
 //! partly resolved, and the pixel filter (not the sample spacing) decides
 //! how much of it a pixel keeps. The constants were chosen by measurement,
-//! the study in `tests/band_limit.rs` (`band_limit_rule_study`; figures in
+//! the study `benches/band_limit_study.rs` (figures in
 //! `benches/README.md`): against a many-sample reference on a receding
 //! plane and a facing one, for turbulence and fBm, at 1 and 4 spp. Watt's
 //! §8.7.2 rule as first implemented here, dropping octave k once

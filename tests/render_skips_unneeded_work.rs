@@ -1,4 +1,4 @@
-//! "Compute only what the scene requires" (issue #7): a material's program
+//! The renderer computes only what the scene requires: a material's program
 //! keeps only the outputs it binds, derivative lanes exist only where noise
 //! is band-limited, raster mode skips shadow maps that cannot shadow
 //! anything (with byte-identical images), and `--stats` reports it all.

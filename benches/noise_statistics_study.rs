@@ -1,40 +1,22 @@
-//! Statistical properties: mean of |noise| (the constants band-limited
-//! turbulence uses for dropped octaves), bounds, mean ≈ 0 and variance
-//! invariance under rotation and translation (Watt §8.7.1).
+//! Studies of the noise bases' statistics, which print the constants and
+//! bounds the library documents (`noise::basis`) and the tests check
+//! (`tests/noise_properties.rs`). Not a benchmark: a program run by
+//!
+//! ```sh
+//! cargo bench --bench noise_statistics_study              # both, about 50 s
+//! cargo bench --bench noise_statistics_study -- mean_abs  # or max_abs
+//! ```
 
-mod noise_common;
+#[path = "../tests/common/mod.rs"]
+mod common;
 
-use noise_common::SplitMix64;
+use common::noise_statistics::{mean_abs3, mean_abs4};
+use common::rng::SplitMix64;
 use texl::noise::{NoiseBasis, basis_noise3, basis_noise4};
 
-fn mean_abs3(basis: NoiseBasis, n_samples: usize, seed: u64) -> f64 {
-    let mut rng = SplitMix64(seed);
-    let mut sum = 0.0;
-    for _ in 0..n_samples {
-        let (x, y, z) = (
-            rng.range(0.0, 256.0),
-            rng.range(0.0, 256.0),
-            rng.range(0.0, 256.0),
-        );
-        sum += basis_noise3(basis, x, y, z).abs();
-    }
-    sum / n_samples as f64
-}
-
-fn mean_abs4(basis: NoiseBasis, n_samples: usize, seed: u64) -> f64 {
-    let mut rng = SplitMix64(seed);
-    let mut sum = 0.0;
-    for _ in 0..n_samples {
-        let p: [f64; 4] = std::array::from_fn(|_| rng.range(0.0, 256.0));
-        sum += basis_noise4(basis, p[0], p[1], p[2], p[3]).abs();
-    }
-    sum / n_samples as f64
-}
-
-/// Prints the measured constants (10^7 points per basis). Run with
-/// `cargo test --release --test noise_statistics -- --ignored --nocapture measure_mean_abs`.
-#[test]
-#[ignore = "measurement, prints constants; ~30 s"]
+/// Prints the mean |noise| per basis in 3D and 4D (10^7 points each), and
+/// the largest |noise| of the 3D points: the constants band-limited sums
+/// put in for dropped octaves (`NoiseBasis::mean_abs`, `mean_abs4`).
 fn measure_mean_abs() {
     for basis in NoiseBasis::ALL {
         let mut max_abs: f64 = 0.0;
@@ -51,24 +33,6 @@ fn measure_mean_abs() {
             "{basis:?}: mean|n| 3D = {:.5}, 4D = {:.5}, max|n| 3D = {max_abs:.5}",
             mean_abs3(basis, 10_000_000, 1),
             mean_abs4(basis, 10_000_000, 2)
-        );
-    }
-}
-
-#[test]
-fn mean_abs_constants_match_a_fresh_measurement() {
-    for basis in NoiseBasis::ALL {
-        let measured3 = mean_abs3(basis, 200_000, 7);
-        assert!(
-            (measured3 - basis.mean_abs()).abs() < 3e-3,
-            "{basis:?}: 3D mean |noise| measured {measured3}, constant {}",
-            basis.mean_abs()
-        );
-        let measured4 = mean_abs4(basis, 200_000, 8);
-        assert!(
-            (measured4 - basis.mean_abs4()).abs() < 3e-3,
-            "{basis:?}: 4D mean |noise| measured {measured4}, constant {}",
-            basis.mean_abs4()
         );
     }
 }
@@ -116,14 +80,25 @@ fn search_max<const D: usize>(f: impl Fn([f64; D]) -> f64) -> (f64, [f64; D]) {
 }
 
 /// Prints the maximum |noise| found per basis, 3D and 4D, with its point
-/// (the documented measured bounds). Run with
-/// `cargo test --release --test noise_statistics -- --ignored --nocapture measure_max_abs`.
-#[test]
-#[ignore = "measurement, prints the maximum |noise| found; ~20 s"]
+/// (the documented measured bounds).
 fn measure_max_abs() {
     for basis in NoiseBasis::ALL {
         let (max3, at3) = search_max(|p: [f64; 3]| basis_noise3(basis, p[0], p[1], p[2]));
         let (max4, at4) = search_max(|p: [f64; 4]| basis_noise4(basis, p[0], p[1], p[2], p[3]));
         println!("{basis:?}: max |noise| 3D = {max3:.6} at {at3:?}; 4D = {max4:.6} at {at4:?}");
+    }
+}
+
+fn main() {
+    // `cargo bench` passes `--bench`; any other argument names the studies to run.
+    let chosen: Vec<String> = std::env::args()
+        .skip(1)
+        .filter(|a| !a.starts_with("--"))
+        .collect();
+    let studies: [(&str, fn()); 2] = [("mean_abs", measure_mean_abs), ("max_abs", measure_max_abs)];
+    for (name, study) in studies {
+        if chosen.is_empty() || chosen.iter().any(|c| c == name) {
+            study();
+        }
     }
 }

@@ -1,6 +1,5 @@
-//! Helpers shared by the noise test files (a deterministic RNG, so every
-//! run samples the same points and a failure reproduces).
-#![allow(dead_code)]
+//! A deterministic RNG, so every run samples the same points and a failure
+//! reproduces.
 
 /// SplitMix64 (Steele, Lea & Flood 2014): tiny, fast, good enough to spread
 /// sample points; deterministic per seed.
