@@ -1,6 +1,13 @@
 //! The VM agrees with the reference evaluator on every example script and
 //! on annotated programs: bit for bit in f64 (footprint 0, where the two
-//! band-limit identically), over random points including huge ones.
+//! band-limit identically), over random points including huge ones; and a
+//! loop over the trip limit is a runtime error carrying the loop's span in
+//! both.
+//!
+//! The documented results of degenerate operations (division by zero,
+//! wrapping, out-of-domain maths, normalize of zero, spline clamping) are
+//! annotated programs under `tests/lang/run/`, which the runner evaluates
+//! through the same harness, as is the loop error at line precision.
 
 use proptest::prelude::*;
 use texl::check::MemoryLoader;
@@ -98,4 +105,31 @@ proptest! {
             prop_assert!(mismatches.is_empty(), "{}", mismatches[..mismatches.len().min(5)].join("\n"));
         }
     }
+}
+
+/// What cannot be an annotation in `tests/lang/run/`: the error's exact
+/// byte offset (the `for` keyword, not just its line), and a batch of
+/// several samples of which one is over the limit.
+#[test]
+fn loops_over_the_trip_limit_are_errors_with_the_loop_span() {
+    let source = "texture t() -> float {\n    let mut s = 0.0;\n    for i in 0..int(P.x) { s = s + 1.0; }\n    s\n}\n";
+    let compiled = compile_source("loop.texl", source, &MemoryLoader::default(), None).unwrap();
+    let at_x = |xs: [f64; 2]| {
+        xs.map(|x| Sample {
+            p: [x, 0.0, 0.0],
+            ..Sample::default()
+        })
+    };
+    let loop_start = source.find("for").unwrap();
+    let over = compare_with_vm::<8>(&compiled, &at_x([5.0, 1e9])).unwrap();
+    let error = over.vm.unwrap_err();
+    assert_eq!(error.span.start as usize, loop_start, "{error}");
+    assert!(error.message.contains("more than the maximum"), "{error}");
+    // The evaluator reports the same span.
+    let error = over.evaluator[1].clone().unwrap_err();
+    assert_eq!(error.span.start as usize, loop_start);
+    // Below the limit the same loop runs.
+    let below = compare_with_vm::<8>(&compiled, &at_x([5.0, 6.0])).unwrap();
+    assert!(below.mismatches().is_empty(), "{:?}", below.mismatches());
+    assert_eq!(below.vm.unwrap(), [[5.0], [6.0]]);
 }
