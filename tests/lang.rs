@@ -427,11 +427,17 @@ fn the_runner_notices_a_wrong_expectation() {
         failures_of("looping.texl", &(lines.join("\n") + "\n"))
     };
     let limit = " // expect runtime error: more than the maximum at P=(1e9, 0, 0)";
-    assert!(looping(3, limit).is_empty(), "{:?}", looping(3, limit));
-    assert_eq!(looping(2, limit).len(), 2, "{:?}", looping(2, limit));
     let wrong = " // expect runtime error: a message that never appears at P=(1e9, 0, 0)";
-    assert_eq!(looping(3, wrong).len(), 2, "{:?}", looping(3, wrong));
     let below = " // expect runtime error: more than the maximum at P=(5, 0, 0)";
-    assert_eq!(looping(3, below).len(), 2, "{:?}", looping(3, below));
+    for (line, annotation, n_failures) in
+        [(3, limit, 0), (2, limit, 2), (3, wrong, 2), (3, below, 2)]
+    {
+        let failures = looping(line, annotation);
+        assert_eq!(
+            failures.len(),
+            n_failures,
+            "line {line}{annotation}: {failures:?}"
+        );
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -1,7 +1,7 @@
 //! The VM checked against the reference evaluator: one harness for the
 //! agreement tests, the annotated-program runner (`tests/lang.rs`) and the
-//! `fuzz_vm` target. Both run in f64 at footprint-free samples, where they
-//! must agree bit for bit (see the module doc of [`crate::eval`]).
+//! `fuzz_vm` target. Both run in f64; at footprint 0 they must agree bit
+//! for bit (see the module doc of [`crate::eval`]).
 
 use std::fmt;
 
