@@ -1,59 +1,52 @@
 //! The VM agrees with the reference evaluator on every example script and
 //! on annotated programs: bit for bit in f64 (footprint 0, where the two
-//! band-limit identically), over random points including huge ones.
+//! band-limit identically), over random points including huge ones; and a
+//! loop over the trip limit is a runtime error carrying the loop's span in
+//! both.
+//!
+//! The documented results of degenerate operations (division by zero,
+//! wrapping, out-of-domain maths, normalize of zero, spline clamping) are
+//! annotated programs under `tests/lang/run/`, which the runner evaluates
+//! through the same harness, as is the loop error at line precision.
 
 use proptest::prelude::*;
 use texl::check::MemoryLoader;
-use texl::eval::{Sample, evaluate};
-use texl::ir::specialise::Specialisation;
-use texl::vm::{GlobalSlices, compile_source};
+use texl::eval::Sample;
+use texl::eval::agree::compare_with_vm;
+use texl::vm::compile_source;
 
-fn same(a: f64, b: f64) -> bool {
-    (a.is_nan() && b.is_nan()) || a.to_bits() == b.to_bits()
-}
-
-/// Evaluate `source` at the points through both, returning the mismatches.
+/// Evaluate `source` at the points (x, y, z, time) through both, returning
+/// the mismatches. Neither may report a runtime error.
 fn compare(name: &str, source: &str, points: &[[f64; 4]]) -> Vec<String> {
-    let loader = MemoryLoader::default();
-    let compiled = compile_source(name, source, &loader, None)
+    let compiled = compile_source(name, source, &MemoryLoader::default(), None)
         .unwrap_or_else(|e| panic!("{name} does not compile: {e}"));
-    let program = compiled
-        .texture
-        .specialise(&Specialisation::default())
-        .unwrap();
-    let texture = compiled.program.function(compiled.texture_id);
-    let n = points.len();
-    let lane = |k: usize| points.iter().map(|p| p[k]).collect::<Vec<f64>>();
-    let (xs, ys, zs, ts) = (lane(0), lane(1), lane(2), lane(3));
-    let globals = GlobalSlices {
-        p: [&xs, &ys, &zs],
-        time: &ts,
-        ..GlobalSlices::empty(n)
-    };
-    let mut out = vec![vec![0.0f64; n]; program.output_lane_count()];
-    let mut slices: Vec<&mut [f64]> = out.iter_mut().map(|v| v.as_mut_slice()).collect();
-    let mut scratch = program.new_scratch::<f64, 16>();
-    program
-        .evaluate(&mut scratch, &globals, &mut slices)
-        .unwrap();
-    let mut mismatches = Vec::new();
-    for (s, p) in points.iter().enumerate() {
-        let sample = Sample {
+    let samples: Vec<Sample<f64>> = points
+        .iter()
+        .map(|p| Sample {
             p: [p[0], p[1], p[2]],
             time: p[3],
             ..Sample::default()
-        };
-        let expected = evaluate::<f64>(&compiled.program, texture, &[], sample).unwrap();
-        for (k, want) in expected.iter().enumerate() {
-            if !same(out[k][s], *want) {
-                mismatches.push(format!(
-                    "{name} at {p:?} lane {k}: vm {} evaluator {want}",
-                    out[k][s]
-                ));
-            }
+        })
+        .collect();
+    let comparison = compare_with_vm::<16>(&compiled, &samples).unwrap();
+    if let Err(error) = &comparison.vm {
+        panic!("{name}: the VM failed: {error}");
+    }
+    for (expected, p) in comparison.evaluator.iter().zip(points) {
+        if let Err(error) = expected {
+            panic!("{name} at {p:?}: the evaluator failed: {error:?}");
         }
     }
-    mismatches
+    comparison
+        .mismatches()
+        .iter()
+        .map(|m| {
+            format!(
+                "{name} at {:?} lane {}: vm {} evaluator {}",
+                points[m.sample], m.lane, m.vm, m.evaluator
+            )
+        })
+        .collect()
 }
 
 #[test]
@@ -112,4 +105,31 @@ proptest! {
             prop_assert!(mismatches.is_empty(), "{}", mismatches[..mismatches.len().min(5)].join("\n"));
         }
     }
+}
+
+/// What cannot be an annotation in `tests/lang/run/`: the error's exact
+/// byte offset (the `for` keyword, not just its line), and a batch of
+/// several samples of which one is over the limit.
+#[test]
+fn loops_over_the_trip_limit_are_errors_with_the_loop_span() {
+    let source = "texture t() -> float {\n    let mut s = 0.0;\n    for i in 0..int(P.x) { s = s + 1.0; }\n    s\n}\n";
+    let compiled = compile_source("loop.texl", source, &MemoryLoader::default(), None).unwrap();
+    let at_x = |xs: [f64; 2]| {
+        xs.map(|x| Sample {
+            p: [x, 0.0, 0.0],
+            ..Sample::default()
+        })
+    };
+    let loop_start = source.find("for").unwrap();
+    let over = compare_with_vm::<8>(&compiled, &at_x([5.0, 1e9])).unwrap();
+    let error = over.vm.unwrap_err();
+    assert_eq!(error.span.start as usize, loop_start, "{error}");
+    assert!(error.message.contains("more than the maximum"), "{error}");
+    // The evaluator reports the same span.
+    let error = over.evaluator[1].clone().unwrap_err();
+    assert_eq!(error.span.start as usize, loop_start);
+    // Below the limit the same loop runs.
+    let below = compare_with_vm::<8>(&compiled, &at_x([5.0, 6.0])).unwrap();
+    assert!(below.mismatches().is_empty(), "{:?}", below.mismatches());
+    assert_eq!(below.vm.unwrap(), [[5.0], [6.0]]);
 }

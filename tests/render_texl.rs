@@ -1,5 +1,5 @@
 //! The bind stage: `.texl` textures compiled to the VM and called by the
-//! renderer through `SurfaceTexture` (src/render/texl_texture.rs).
+//! renderer through `SurfaceTexture` (src/render/texturing/texl.rs).
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
