@@ -1,6 +1,6 @@
 //! The noise quality knobs, per sample: examples/marble.texl through the VM
 //! under each noise basis, with band-limiting off, with the octave cap,
-//! and in f64 (issue #7: what each setting costs; `texl tradeoff` measures
+//! and in f64 (what each setting costs; `texl tradeoff` measures
 //! what it buys). One thread, 4096 samples on a plane patch with a
 //! footprint of 0.004 (about 6 of the 8 octaves kept at the marble's scale
 //! of 2.5).

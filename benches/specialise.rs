@@ -1,5 +1,5 @@
-//! What the bind stage's specialisation saves (issue #7, "compute only what
-//! the scene requires"), per sample, on one thread:
+//! What the bind stage's specialisation saves (the renderer computes only
+//! what the scene requires), per sample, on one thread:
 //!
 //! - `evaluate/*`: a texture's `SurfaceTexture::evaluate` over 4096 samples
 //!   (64 batches of 64, the renderer's batch size) as the bind stage can

@@ -1,4 +1,4 @@
-//! Numerical stability at the extremes (issue #7, item 4): one suite, one
+//! Numerical stability at the extremes: one suite, one
 //! documented case per function. Every case asserts that nothing panics and
 //! that no NaN or ∞ reaches the output, and states (and asserts) a bound on
 //! the error wherever one can be stated. The figures and the table of cases

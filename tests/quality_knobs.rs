@@ -1,4 +1,4 @@
-//! The quality knobs end to end (issue #7): each one changes what it should,
+//! The quality knobs end to end: each one changes what it should,
 //! and equals the noise library's own function for that setting.
 //!
 //! - noise basis: the VM in f64 equals `noise::basis_noise3/4` and the

@@ -17,8 +17,8 @@
 //!   footprint is 2 + 1/⌊w/2⌋ texels wide and the edge texels are shared
 //!   fractionally). For power-of-two sizes this is the ordinary 2 × 2 box;
 //!   in every case each level's mean equals the image mean (up to rounding).
-//! * **Level selection** (Williams' D, with the component form the brief and
-//!   pbrt use): `D = log2(max(|∂u/∂x|·w, |∂v/∂x|·h, |∂u/∂y|·w, |∂v/∂y|·h))`
+//! * **Level selection** (Williams' D in the per-component form
+//!   pbrt uses): `D = log2(max(|∂u/∂x|·w, |∂v/∂x|·h, |∂u/∂y|·w, |∂v/∂y|·h))`
 //!   for the level-0 size w × h, clamped to `[0, n_levels − 1]`; D ≤ 0 is
 //!   magnification and uses bilinear filtering of level 0. (Watt's text
 //!   takes the Euclidean lengths of the two derivative vectors instead; the
