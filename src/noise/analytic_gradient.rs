@@ -36,8 +36,11 @@ use super::basis::NoiseBasis;
 use super::fractal::{
     FractalParams, OctavePlan, full_plan, octave_plan, reduce_integer_coordinate,
 };
-use super::lattice::{corner_hashes4, lattice_cell, perm};
+use super::gradient::{FadeCurve, gradient_noise3, gradient_noise4};
+use super::interpolant::Interpolant;
+use super::lattice::{lattice_cell, perm};
 use super::real::Real;
+use core::ops::{Add, Mul, Sub};
 
 /// A forward-mode dual number: `value` and its partials with respect to
 /// `N` inputs.
@@ -47,23 +50,8 @@ pub struct Dual<R, const N: usize> {
     pub partials: [R; N],
 }
 
-impl<R: Real, const N: usize> Dual<R, N> {
-    #[inline(always)]
-    fn constant(value: R) -> Self {
-        Dual {
-            value,
-            partials: [R::ZERO; N],
-        }
-    }
-
-    /// The input number `axis` (its partial along itself is 1).
-    #[inline(always)]
-    fn variable(value: R, axis: usize) -> Self {
-        let mut partials = [R::ZERO; N];
-        partials[axis] = R::ONE;
-        Dual { value, partials }
-    }
-
+impl<R: Real, const N: usize> Add for Dual<R, N> {
+    type Output = Self;
     #[inline(always)]
     fn add(self, other: Self) -> Self {
         let mut partials = self.partials;
@@ -75,7 +63,10 @@ impl<R: Real, const N: usize> Dual<R, N> {
             partials,
         }
     }
+}
 
+impl<R: Real, const N: usize> Sub for Dual<R, N> {
+    type Output = Self;
     #[inline(always)]
     fn sub(self, other: Self) -> Self {
         let mut partials = self.partials;
@@ -87,7 +78,10 @@ impl<R: Real, const N: usize> Dual<R, N> {
             partials,
         }
     }
+}
 
+impl<R: Real, const N: usize> Mul for Dual<R, N> {
+    type Output = Self;
     #[inline(always)]
     fn mul(self, other: Self) -> Self {
         let mut partials = [R::ZERO; N];
@@ -99,8 +93,31 @@ impl<R: Real, const N: usize> Dual<R, N> {
             partials,
         }
     }
+}
 
-    /// `|self|`, with derivative `sign(value) · partials` (0 at the kink).
+impl<R: Real, const N: usize> Interpolant<R> for Dual<R, N> {
+    #[inline(always)]
+    fn constant(value: R) -> Self {
+        Dual {
+            value,
+            partials: [R::ZERO; N],
+        }
+    }
+
+    #[inline(always)]
+    fn with_partial(value: R, axis: usize, partial: R) -> Self {
+        let mut partials = [R::ZERO; N];
+        partials[axis] = partial;
+        Dual { value, partials }
+    }
+
+    #[inline(always)]
+    fn with_gradient<const K: usize>(value: R, gradient: [R; K]) -> Self {
+        let mut partials = [R::ZERO; N];
+        partials[..K].copy_from_slice(&gradient);
+        Dual { value, partials }
+    }
+
     #[inline(always)]
     fn abs(self) -> Self {
         let sign = if self.value > R::ZERO {
@@ -123,178 +140,32 @@ fn lerp<R: Real, const N: usize>(t: Dual<R, N>, a: Dual<R, N>, b: Dual<R, N>) ->
     a.add(t.mul(b.sub(a)))
 }
 
-/// A fade curve and its derivative, as a dual of the cell offset `t`
-/// along `axis`.
-#[inline(always)]
-fn fade_dual<R: Real, const N: usize>(t: R, axis: usize, quintic: bool) -> Dual<R, N> {
-    let (value, slope) = if quintic {
-        // f = 6t⁵ − 15t⁴ + 10t³ in the reference's order; f' = 30 t² (t − 1)².
-        let value = super::gradient::fade_quintic(t);
-        let t_minus_one = t - R::ONE;
-        (value, R::from_f64(30.0) * t * t * t_minus_one * t_minus_one)
-    } else {
-        // f = 3t² − 2t³; f' = 6 t (1 − t).
-        (
-            super::gradient::fade_cubic(t),
-            R::from_f64(6.0) * t * (R::ONE - t),
-        )
-    };
-    let mut partials = [R::ZERO; N];
-    partials[axis] = slope;
-    Dual { value, partials }
-}
-
-/// `grad3(hash, x, y, z)` on duals: the value is exactly the reference's;
-/// the gradient is the selected cube-edge direction (±1 on two axes).
-#[inline(always)]
-fn grad3_dual<R: Real>(hash: u32, x: R, y: R, z: R) -> Dual<R, 3> {
-    let value = super::gradient::grad3(hash, x, y, z);
-    let h = hash & 15;
-    let u_axis = if h < 8 { 0 } else { 1 };
-    let v_axis = if h < 4 {
-        1
-    } else if h == 12 || h == 14 {
-        0
-    } else {
-        2
-    };
-    let mut partials = [R::ZERO; 3];
-    partials[u_axis] = if h & 1 == 0 { R::ONE } else { -R::ONE };
-    partials[v_axis] = if h & 2 == 0 { R::ONE } else { -R::ONE };
-    Dual { value, partials }
-}
-
-/// `grad4` on duals: the gradient is the table row itself.
-#[inline(always)]
-fn grad4_dual<R: Real>(hash: u32, x: R, y: R, z: R, w: R) -> Dual<R, 4> {
-    let g = R::GRAD4[(hash & 31) as usize];
-    Dual {
-        value: super::gradient::grad4(hash, x, y, z, w),
-        partials: g,
-    }
-}
-
-/// 3D gradient noise on duals (the body is `gradient_noise3_with_fade`'s).
-#[inline(always)]
-fn gradient_noise3_dual<R: Real>(x: R, y: R, z: R, quintic: bool) -> Dual<R, 3> {
-    let (cell_x, x) = lattice_cell(x);
-    let (cell_y, y) = lattice_cell(y);
-    let (cell_z, z) = lattice_cell(z);
-    let u = fade_dual::<R, 3>(x, 0, quintic);
-    let v = fade_dual::<R, 3>(y, 1, quintic);
-    let w = fade_dual::<R, 3>(z, 2, quintic);
-    let one = R::ONE;
-    let a = perm(cell_x) + cell_y;
-    let aa = perm(a) + cell_z;
-    let ab = perm(a + 1) + cell_z;
-    let b = perm(cell_x + 1) + cell_y;
-    let ba = perm(b) + cell_z;
-    let bb = perm(b + 1) + cell_z;
-    lerp(
-        w,
-        lerp(
-            v,
-            lerp(
-                u,
-                grad3_dual(perm(aa), x, y, z),
-                grad3_dual(perm(ba), x - one, y, z),
-            ),
-            lerp(
-                u,
-                grad3_dual(perm(ab), x, y - one, z),
-                grad3_dual(perm(bb), x - one, y - one, z),
-            ),
-        ),
-        lerp(
-            v,
-            lerp(
-                u,
-                grad3_dual(perm(aa + 1), x, y, z - one),
-                grad3_dual(perm(ba + 1), x - one, y, z - one),
-            ),
-            lerp(
-                u,
-                grad3_dual(perm(ab + 1), x, y - one, z - one),
-                grad3_dual(perm(bb + 1), x - one, y - one, z - one),
-            ),
-        ),
-    )
-}
-
-/// 4D gradient noise on duals (the body is `gradient_noise4_with_fade`'s).
-#[inline(always)]
-fn gradient_noise4_dual<R: Real>(x: R, y: R, z: R, t: R, quintic: bool) -> Dual<R, 4> {
-    let (cell_x, x) = lattice_cell(x);
-    let (cell_y, y) = lattice_cell(y);
-    let (cell_z, z) = lattice_cell(z);
-    let (cell_t, t) = lattice_cell(t);
-    let fade_x = fade_dual::<R, 4>(x, 0, quintic);
-    let fade_y = fade_dual::<R, 4>(y, 1, quintic);
-    let fade_z = fade_dual::<R, 4>(z, 2, quintic);
-    let fade_t = fade_dual::<R, 4>(t, 3, quintic);
-    let one = R::ONE;
-    let (x1, y1, z1, t1) = (x - one, y - one, z - one, t - one);
-    let [aaa, aab, aba, abb, baa, bab, bba, bbb] = corner_hashes4(cell_x, cell_y, cell_z, cell_t);
-    let slice = |t_off: R, dt: u32| {
-        lerp(
-            fade_z,
-            lerp(
-                fade_y,
-                lerp(
-                    fade_x,
-                    grad4_dual(perm(aaa + dt), x, y, z, t_off),
-                    grad4_dual(perm(baa + dt), x1, y, z, t_off),
-                ),
-                lerp(
-                    fade_x,
-                    grad4_dual(perm(aba + dt), x, y1, z, t_off),
-                    grad4_dual(perm(bba + dt), x1, y1, z, t_off),
-                ),
-            ),
-            lerp(
-                fade_y,
-                lerp(
-                    fade_x,
-                    grad4_dual(perm(aab + dt), x, y, z1, t_off),
-                    grad4_dual(perm(bab + dt), x1, y, z1, t_off),
-                ),
-                lerp(
-                    fade_x,
-                    grad4_dual(perm(abb + dt), x, y1, z1, t_off),
-                    grad4_dual(perm(bbb + dt), x1, y1, z1, t_off),
-                ),
-            ),
-        )
-    };
-    lerp(fade_t, slice(t, 0), slice(t1, 1))
-}
-
 /// Perlin's improved noise and its gradient `(∂/∂x, ∂/∂y, ∂/∂z)`; the value
 /// is bit-identical to [`improved_noise3`](super::improved_noise3).
 #[inline(always)]
 pub fn improved_noise3_with_gradient<R: Real>(x: R, y: R, z: R) -> (R, [R; 3]) {
-    let d = gradient_noise3_dual(x, y, z, true);
+    let d: Dual<R, 3> = gradient_noise3(x, y, z, FadeCurve::Quintic);
     (d.value, d.partials)
 }
 
 /// 4D improved noise and its gradient `(∂/∂x, ∂/∂y, ∂/∂z, ∂/∂t)`.
 #[inline(always)]
 pub fn improved_noise4_with_gradient<R: Real>(x: R, y: R, z: R, t: R) -> (R, [R; 4]) {
-    let d = gradient_noise4_dual(x, y, z, t, true);
+    let d: Dual<R, 4> = gradient_noise4(x, y, z, t, FadeCurve::Quintic);
     (d.value, d.partials)
 }
 
 /// Cubic-fade gradient noise and its gradient.
 #[inline(always)]
 pub fn gradient_noise3_cubic_fade_with_gradient<R: Real>(x: R, y: R, z: R) -> (R, [R; 3]) {
-    let d = gradient_noise3_dual(x, y, z, false);
+    let d: Dual<R, 3> = gradient_noise3(x, y, z, FadeCurve::Cubic);
     (d.value, d.partials)
 }
 
 /// 4D cubic-fade gradient noise and its gradient.
 #[inline(always)]
 pub fn gradient_noise4_cubic_fade_with_gradient<R: Real>(x: R, y: R, z: R, t: R) -> (R, [R; 4]) {
-    let d = gradient_noise4_dual(x, y, z, t, false);
+    let d: Dual<R, 4> = gradient_noise4(x, y, z, t, FadeCurve::Cubic);
     (d.value, d.partials)
 }
 

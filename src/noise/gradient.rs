@@ -1,35 +1,53 @@
 //! Gradient noise: Perlin's 2002 improved noise in 3D (bit-for-bit the Java
 //! reference), its 4D extension, and the cheaper cubic-fade variant.
 
+use super::interpolant::{Interpolant, lerp};
 use super::lattice::{corner_hashes4, lattice_cell, perm};
 use super::real::Real;
 
-/// Perlin's quintic fade `6t^5 - 15t^4 + 10t^3`, in the reference's exact
-/// operation order `t*t*t*(t*(t*6 - 15) + 10)` (bit-exactness depends on it).
-#[inline(always)]
-pub(crate) fn fade_quintic<R: Real>(t: R) -> R {
-    t * t * t * (t * (t * R::from_f64(6.0) - R::from_f64(15.0)) + R::from_f64(10.0))
+/// The fade curve that weights the corners of a gradient-noise cell.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum FadeCurve {
+    /// Perlin's 2002 quintic `6t^5 - 15t^4 + 10t^3` (C2 across cells).
+    Quintic,
+    /// The 1985 cubic `3t^2 - 2t^3`: cheaper, but its second derivative
+    /// jumps at cell borders.
+    Cubic,
 }
 
-/// The classic cubic fade `3t^2 - 2t^3` (Perlin 1985), written `t*t*(3 - 2t)`.
-/// Cheaper, but its second derivative jumps at cell borders.
-#[inline(always)]
-pub(crate) fn fade_cubic<R: Real>(t: R) -> R {
-    t * t * (R::from_f64(3.0) - R::from_f64(2.0) * t)
-}
-
-/// The reference's `lerp(t, a, b) = a + t (b - a)`.
-#[inline(always)]
-pub(crate) fn lerp<R: Real>(t: R, a: R, b: R) -> R {
-    a + t * (b - a)
+impl FadeCurve {
+    /// The weight at offset `t` as an [`Interpolant`] of input `axis`: the
+    /// curve's value and its slope (`30 t^2 (t - 1)^2`, `6 t (1 - t)`).
+    #[inline(always)]
+    fn weight<R: Real, T: Interpolant<R>>(self, t: R, axis: usize) -> T {
+        match self {
+            FadeCurve::Quintic => {
+                // The reference's exact operation order
+                // `t*t*t*(t*(t*6 - 15) + 10)` (bit-exactness depends on it).
+                let value = t
+                    * t
+                    * t
+                    * (t * (t * R::from_f64(6.0) - R::from_f64(15.0)) + R::from_f64(10.0));
+                let t_minus_one = t - R::ONE;
+                let slope = R::from_f64(30.0) * t * t * t_minus_one * t_minus_one;
+                T::with_partial(value, axis, slope)
+            }
+            FadeCurve::Cubic => {
+                let value = t * t * (R::from_f64(3.0) - R::from_f64(2.0) * t);
+                let slope = R::from_f64(6.0) * t * (R::ONE - t);
+                T::with_partial(value, axis, slope)
+            }
+        }
+    }
 }
 
 /// The reference's `grad(hash, x, y, z)`: the dot product of the offset with
 /// one of 12 cube-edge gradients (16 entries, 4 repeated), selected by the
 /// low 4 bits of the hash. Written as selects, not branches or a table, so
-/// it is exactly the reference's `(±u) + (±v)` and vectorises to blends.
+/// it is exactly the reference's `(±u) + (±v)` and vectorises to blends. The
+/// term is linear in the offset: its gradient is the selected direction.
 #[inline(always)]
-pub(crate) fn grad3<R: Real>(hash: u32, x: R, y: R, z: R) -> R {
+fn grad3<R: Real, T: Interpolant<R>>(hash: u32, x: R, y: R, z: R) -> T {
     let h = hash & 15;
     let u = if h < 8 { x } else { y };
     let v = if h < 4 {
@@ -41,7 +59,19 @@ pub(crate) fn grad3<R: Real>(hash: u32, x: R, y: R, z: R) -> R {
     };
     let signed_u = if h & 1 == 0 { u } else { -u };
     let signed_v = if h & 2 == 0 { v } else { -v };
-    signed_u + signed_v
+    // The same selects on axes: ±1 along u's axis and v's (never the same).
+    let u_axis = if h < 8 { 0 } else { 1 };
+    let v_axis = if h < 4 {
+        1
+    } else if h == 12 || h == 14 {
+        0
+    } else {
+        2
+    };
+    let mut direction = [R::ZERO; 3];
+    direction[u_axis] = if h & 1 == 0 { R::ONE } else { -R::ONE };
+    direction[v_axis] = if h & 2 == 0 { R::ONE } else { -R::ONE };
+    T::with_gradient(signed_u + signed_v, direction)
 }
 
 /// The 4D gradient set: the 32 edge midpoints of the 4D hypercube, i.e. all
@@ -51,24 +81,24 @@ pub(crate) fn grad3<R: Real>(hash: u32, x: R, y: R, z: R) -> R {
 /// extension; there is no published 4D reference to be exact to. Bits 3-4
 /// of the hash pick the zero axis (w, z, y, x for 0..3), bits 0-2 the signs
 /// of the other three (table `Real::GRAD4`). The dot product is summed in
-/// axis order.
+/// axis order; its gradient is the table row.
 #[inline(always)]
-pub(crate) fn grad4<R: Real>(hash: u32, x: R, y: R, z: R, w: R) -> R {
+fn grad4<R: Real, T: Interpolant<R>>(hash: u32, x: R, y: R, z: R, w: R) -> T {
     // A table look-up, not a select chain: the hash is random, so branches
     // on it mispredict half the time. Multiplying by ±1 and 0 is exact.
     let g = &R::GRAD4[(hash & 31) as usize];
-    g[0] * x + g[1] * y + g[2] * z + g[3] * w
+    T::with_gradient(g[0] * x + g[1] * y + g[2] * z + g[3] * w, *g)
 }
 
 /// Improved noise in 3D with a given fade curve; the body is the reference's.
 #[inline(always)]
-fn gradient_noise3_with_fade<R: Real>(x: R, y: R, z: R, fade: impl Fn(R) -> R) -> R {
+pub(crate) fn gradient_noise3<R: Real, T: Interpolant<R>>(x: R, y: R, z: R, fade: FadeCurve) -> T {
     let (cell_x, x) = lattice_cell(x);
     let (cell_y, y) = lattice_cell(y);
     let (cell_z, z) = lattice_cell(z);
-    let u = fade(x);
-    let v = fade(y);
-    let w = fade(z);
+    let u = fade.weight::<R, T>(x, 0);
+    let v = fade.weight::<R, T>(y, 1);
+    let w = fade.weight::<R, T>(z, 2);
     let one = R::ONE;
     // Hash the 8 cube corners exactly as the reference: A = P[X] + Y, ...
     let a = perm(cell_x) + cell_y;
@@ -112,7 +142,7 @@ fn gradient_noise3_with_fade<R: Real>(x: R, y: R, z: R, fade: impl Fn(R) -> R) -
 /// NaN or ±∞ in any coordinate gives NaN.
 #[inline(always)]
 pub fn improved_noise3<R: Real>(x: R, y: R, z: R) -> R {
-    gradient_noise3_with_fade(x, y, z, fade_quintic)
+    gradient_noise3(x, y, z, FadeCurve::Quintic)
 }
 
 /// 2D improved noise: simply `improved_noise3(x, y, 0)` (the z = 0 slice, the
@@ -127,20 +157,26 @@ pub fn improved_noise2<R: Real>(x: R, y: R) -> R {
 /// the same lattice and gradients, cheaper, C1 rather than C2 across cells.
 #[inline(always)]
 pub fn gradient_noise3_cubic_fade<R: Real>(x: R, y: R, z: R) -> R {
-    gradient_noise3_with_fade(x, y, z, fade_cubic)
+    gradient_noise3(x, y, z, FadeCurve::Cubic)
 }
 
 /// Improved noise in 4D with a given fade curve.
 #[inline(always)]
-fn gradient_noise4_with_fade<R: Real>(x: R, y: R, z: R, t: R, fade: impl Fn(R) -> R) -> R {
+pub(crate) fn gradient_noise4<R: Real, T: Interpolant<R>>(
+    x: R,
+    y: R,
+    z: R,
+    t: R,
+    fade: FadeCurve,
+) -> T {
     let (cell_x, x) = lattice_cell(x);
     let (cell_y, y) = lattice_cell(y);
     let (cell_z, z) = lattice_cell(z);
     let (cell_t, t) = lattice_cell(t);
-    let fade_x = fade(x);
-    let fade_y = fade(y);
-    let fade_z = fade(z);
-    let fade_t = fade(t);
+    let fade_x = fade.weight::<R, T>(x, 0);
+    let fade_y = fade.weight::<R, T>(y, 1);
+    let fade_z = fade.weight::<R, T>(z, 2);
+    let fade_t = fade.weight::<R, T>(t, 3);
     let one = R::ONE;
     let (x1, y1, z1, t1) = (x - one, y - one, z - one, t - one);
     // Hash the 16 corners by the reference's chained scheme, one level
@@ -187,11 +223,11 @@ fn gradient_noise4_with_fade<R: Real>(x: R, y: R, z: R, t: R, fade: impl Fn(R) -
 /// different hash); it is continuous in `t` and has the same statistics.
 #[inline(always)]
 pub fn improved_noise4<R: Real>(x: R, y: R, z: R, t: R) -> R {
-    gradient_noise4_with_fade(x, y, z, t, fade_quintic)
+    gradient_noise4(x, y, z, t, FadeCurve::Quintic)
 }
 
 /// 4D gradient noise with the cubic fade.
 #[inline(always)]
 pub fn gradient_noise4_cubic_fade<R: Real>(x: R, y: R, z: R, t: R) -> R {
-    gradient_noise4_with_fade(x, y, z, t, fade_cubic)
+    gradient_noise4(x, y, z, t, FadeCurve::Cubic)
 }

@@ -29,6 +29,7 @@ mod basis;
 mod batch;
 pub mod fractal;
 mod gradient;
+mod interpolant;
 mod lattice;
 mod real;
 #[cfg(target_arch = "x86_64")]
