@@ -40,6 +40,7 @@ use super::gradient::{FadeCurve, gradient_noise3, gradient_noise4};
 use super::interpolant::Interpolant;
 use super::lattice::{lattice_cell, perm};
 use super::real::Real;
+use super::value::{quadrilinear_value_noise, trilinear_value_noise};
 use core::ops::{Add, Mul, Sub};
 
 /// A forward-mode dual number: `value` and its partials with respect to
@@ -134,12 +135,6 @@ impl<R: Real, const N: usize> Interpolant<R> for Dual<R, N> {
     }
 }
 
-/// The reference's `lerp(t, a, b) = a + t (b − a)` on duals.
-#[inline(always)]
-fn lerp<R: Real, const N: usize>(t: Dual<R, N>, a: Dual<R, N>, b: Dual<R, N>) -> Dual<R, N> {
-    a.add(t.mul(b.sub(a)))
-}
-
 /// Perlin's improved noise and its gradient `(∂/∂x, ∂/∂y, ∂/∂z)`; the value
 /// is bit-identical to [`improved_noise3`](super::improved_noise3).
 #[inline(always)]
@@ -169,76 +164,25 @@ pub fn gradient_noise4_cubic_fade_with_gradient<R: Real>(x: R, y: R, z: R, t: R)
     (d.value, d.partials)
 }
 
-/// The lattice value (as in `value.rs`): `hash · 2/255 − 1`.
-#[inline(always)]
-fn lattice_value<R: Real, const N: usize>(hash: u32) -> Dual<R, N> {
-    Dual::constant(R::from_u32(hash) * R::from_f64(2.0 / 255.0) - R::ONE)
-}
-
 /// Trilinear value noise and its gradient (value bit-identical to
 /// [`value_noise3_linear`](super::value_noise3_linear)).
 #[inline(always)]
 pub fn value_noise3_linear_with_gradient<R: Real>(x: R, y: R, z: R) -> (R, [R; 3]) {
-    let (i, fx) = lattice_cell(x);
-    let (j, fy) = lattice_cell(y);
-    let (k, fz) = lattice_cell(z);
-    let (fx, fy, fz) = (
-        Dual::<R, 3>::variable(fx, 0),
-        Dual::variable(fy, 1),
-        Dual::variable(fz, 2),
-    );
-    let (i1, j1, k1) = ((i + 1) & 255, (j + 1) & 255, (k + 1) & 255);
-    let c = |a: u32, b: u32, c: u32| lattice_value::<R, 3>(perm(perm(perm(a) + b) + c));
-    let d = lerp(
-        fz,
-        lerp(
-            fy,
-            lerp(fx, c(i, j, k), c(i1, j, k)),
-            lerp(fx, c(i, j1, k), c(i1, j1, k)),
-        ),
-        lerp(
-            fy,
-            lerp(fx, c(i, j, k1), c(i1, j, k1)),
-            lerp(fx, c(i, j1, k1), c(i1, j1, k1)),
-        ),
-    );
+    let d: Dual<R, 3> = trilinear_value_noise(x, y, z);
     (d.value, d.partials)
 }
 
 /// Quadrilinear 4D value noise and its gradient.
 #[inline(always)]
 pub fn value_noise4_linear_with_gradient<R: Real>(x: R, y: R, z: R, t: R) -> (R, [R; 4]) {
-    let (i, fx) = lattice_cell(x);
-    let (j, fy) = lattice_cell(y);
-    let (k, fz) = lattice_cell(z);
-    let (l, ft) = lattice_cell(t);
-    let (fx, fy, fz, ft) = (
-        Dual::<R, 4>::variable(fx, 0),
-        Dual::variable(fy, 1),
-        Dual::variable(fz, 2),
-        Dual::variable(ft, 3),
-    );
-    let (i1, j1, k1, l1) = ((i + 1) & 255, (j + 1) & 255, (k + 1) & 255, (l + 1) & 255);
-    let c = |a: u32, b: u32, c: u32, d: u32| {
-        lattice_value::<R, 4>(perm(perm(perm(perm(a) + b) + c) + d))
-    };
-    let slice = |l: u32| {
-        lerp(
-            fz,
-            lerp(
-                fy,
-                lerp(fx, c(i, j, k, l), c(i1, j, k, l)),
-                lerp(fx, c(i, j1, k, l), c(i1, j1, k, l)),
-            ),
-            lerp(
-                fy,
-                lerp(fx, c(i, j, k1, l), c(i1, j, k1, l)),
-                lerp(fx, c(i, j1, k1, l), c(i1, j1, k1, l)),
-            ),
-        )
-    };
-    let d = lerp(ft, slice(l), slice(l1));
+    let d: Dual<R, 4> = quadrilinear_value_noise(x, y, z, t);
     (d.value, d.partials)
+}
+
+/// The lattice value (as in `value.rs`): `hash · 2/255 − 1`.
+#[inline(always)]
+fn lattice_value<R: Real, const N: usize>(hash: u32) -> Dual<R, N> {
+    Dual::constant(R::from_u32(hash) * R::from_f64(2.0 / 255.0) - R::ONE)
 }
 
 /// Catmull-Rom (`value.rs`'s `catmull_rom`, same operation order) on duals.

@@ -3,6 +3,7 @@
 //! or by tricubic Catmull-Rom over the 4×4×4 neighbourhood (smooth, about
 //! eight times the lattice look-ups: "far more expensive", as Watt says).
 
+use super::interpolant::{Interpolant, lerp};
 use super::lattice::{lattice_cell, perm};
 use super::real::Real;
 
@@ -30,27 +31,31 @@ fn corner_value4<R: Real>(i: u32, j: u32, k: u32, l: u32) -> R {
     lattice_value(perm(perm(perm(perm(i) + j) + k) + l))
 }
 
-#[inline(always)]
-fn lerp<R: Real>(t: R, a: R, b: R) -> R {
-    a + t * (b - a)
-}
-
 /// Value noise with trilinear interpolation of the 8 corner values. Range
 /// [-1, 1]; exactly the lattice value at lattice points.
 #[inline(always)]
 pub fn value_noise3_linear<R: Real>(x: R, y: R, z: R) -> R {
+    trilinear_value_noise(x, y, z)
+}
+
+/// [`value_noise3_linear`] over any [`Interpolant`]: the corner values are
+/// constants, the cell offsets the interpolation weights.
+#[inline(always)]
+pub(crate) fn trilinear_value_noise<R: Real, T: Interpolant<R>>(x: R, y: R, z: R) -> T {
     let (i, fx) = lattice_cell(x);
     let (j, fy) = lattice_cell(y);
     let (k, fz) = lattice_cell(z);
+    let (fx, fy, fz) = (T::variable(fx, 0), T::variable(fy, 1), T::variable(fz, 2));
     let (i1, j1, k1) = ((i + 1) & 255, (j + 1) & 255, (k + 1) & 255);
-    let c000 = corner_value3(i, j, k);
-    let c100 = corner_value3(i1, j, k);
-    let c010 = corner_value3(i, j1, k);
-    let c110 = corner_value3(i1, j1, k);
-    let c001 = corner_value3(i, j, k1);
-    let c101 = corner_value3(i1, j, k1);
-    let c011 = corner_value3(i, j1, k1);
-    let c111 = corner_value3(i1, j1, k1);
+    let c = |i: u32, j: u32, k: u32| T::constant(corner_value3(i, j, k));
+    let c000 = c(i, j, k);
+    let c100 = c(i1, j, k);
+    let c010 = c(i, j1, k);
+    let c110 = c(i1, j1, k);
+    let c001 = c(i, j, k1);
+    let c101 = c(i1, j, k1);
+    let c011 = c(i, j1, k1);
+    let c111 = c(i1, j1, k1);
     lerp(
         fz,
         lerp(fy, lerp(fx, c000, c100), lerp(fx, c010, c110)),
@@ -61,27 +66,36 @@ pub fn value_noise3_linear<R: Real>(x: R, y: R, z: R) -> R {
 /// Value noise with quadrilinear interpolation of the 16 corners.
 #[inline(always)]
 pub fn value_noise4_linear<R: Real>(x: R, y: R, z: R, t: R) -> R {
+    quadrilinear_value_noise(x, y, z, t)
+}
+
+/// [`value_noise4_linear`] over any [`Interpolant`].
+#[inline(always)]
+pub(crate) fn quadrilinear_value_noise<R: Real, T: Interpolant<R>>(x: R, y: R, z: R, t: R) -> T {
     let (i, fx) = lattice_cell(x);
     let (j, fy) = lattice_cell(y);
     let (k, fz) = lattice_cell(z);
     let (l, ft) = lattice_cell(t);
+    let (fx, fy, fz, ft) = (
+        T::variable(fx, 0),
+        T::variable(fy, 1),
+        T::variable(fz, 2),
+        T::variable(ft, 3),
+    );
     let (i1, j1, k1, l1) = ((i + 1) & 255, (j + 1) & 255, (k + 1) & 255, (l + 1) & 255);
+    let c = |i: u32, j: u32, k: u32, l: u32| T::constant(corner_value4(i, j, k, l));
     let slice = |l: u32| {
         lerp(
             fz,
             lerp(
                 fy,
-                lerp(fx, corner_value4(i, j, k, l), corner_value4(i1, j, k, l)),
-                lerp(fx, corner_value4(i, j1, k, l), corner_value4(i1, j1, k, l)),
+                lerp(fx, c(i, j, k, l), c(i1, j, k, l)),
+                lerp(fx, c(i, j1, k, l), c(i1, j1, k, l)),
             ),
             lerp(
                 fy,
-                lerp(fx, corner_value4(i, j, k1, l), corner_value4(i1, j, k1, l)),
-                lerp(
-                    fx,
-                    corner_value4(i, j1, k1, l),
-                    corner_value4(i1, j1, k1, l),
-                ),
+                lerp(fx, c(i, j, k1, l), c(i1, j, k1, l)),
+                lerp(fx, c(i, j1, k1, l), c(i1, j1, k1, l)),
             ),
         )
     };
