@@ -37,10 +37,9 @@ use super::fractal::{
     FractalParams, OctavePlan, full_plan, octave_plan, reduce_integer_coordinate,
 };
 use super::gradient::{FadeCurve, gradient_noise3, gradient_noise4};
-use super::interpolant::Interpolant;
-use super::lattice::{lattice_cell, perm};
+use super::interpolant::{Interpolant, catmull_rom};
 use super::real::Real;
-use super::value::{quadrilinear_value_noise, trilinear_value_noise};
+use super::value::{quadrilinear_value_noise, tricubic_value_noise, trilinear_value_noise};
 use core::ops::{Add, Mul, Sub};
 
 /// A forward-mode dual number: `value` and its partials with respect to
@@ -179,56 +178,10 @@ pub fn value_noise4_linear_with_gradient<R: Real>(x: R, y: R, z: R, t: R) -> (R,
     (d.value, d.partials)
 }
 
-/// The lattice value (as in `value.rs`): `hash · 2/255 − 1`.
-#[inline(always)]
-fn lattice_value<R: Real, const N: usize>(hash: u32) -> Dual<R, N> {
-    Dual::constant(R::from_u32(hash) * R::from_f64(2.0 / 255.0) - R::ONE)
-}
-
-/// Catmull-Rom (`value.rs`'s `catmull_rom`, same operation order) on duals.
-#[inline(always)]
-fn catmull_rom_dual<R: Real, const N: usize>(
-    t: Dual<R, N>,
-    p0: Dual<R, N>,
-    p1: Dual<R, N>,
-    p2: Dual<R, N>,
-    p3: Dual<R, N>,
-) -> Dual<R, N> {
-    let k = |c: f64| Dual::<R, N>::constant(R::from_f64(c));
-    let inner = k(3.0).mul(p1.sub(p2)).add(p3).sub(p0);
-    let middle = k(2.0)
-        .mul(p0)
-        .sub(k(5.0).mul(p1))
-        .add(k(4.0).mul(p2))
-        .sub(p3)
-        .add(t.mul(inner));
-    p1.add(k(0.5).mul(t).mul(p2.sub(p0).add(t.mul(middle))))
-}
-
 /// Tricubic Catmull-Rom value noise and its gradient.
 #[inline(always)]
 pub fn value_noise3_cubic_with_gradient<R: Real>(x: R, y: R, z: R) -> (R, [R; 3]) {
-    let (i, fx) = lattice_cell(x);
-    let (j, fy) = lattice_cell(y);
-    let (k, fz) = lattice_cell(z);
-    let (fx, fy, fz) = (
-        Dual::<R, 3>::variable(fx, 0),
-        Dual::variable(fy, 1),
-        Dual::variable(fz, 2),
-    );
-    let offsets = |c: u32| [(c + 255) & 255, c, (c + 1) & 255, (c + 2) & 255];
-    let (ii, jj, kk) = (offsets(i), offsets(j), offsets(k));
-    let zero = Dual::constant(R::ZERO);
-    let mut along_z = [zero; 4];
-    for (dz, slot) in along_z.iter_mut().enumerate() {
-        let mut along_y = [zero; 4];
-        for (dy, row) in along_y.iter_mut().enumerate() {
-            let v = |dx: usize| lattice_value::<R, 3>(perm(perm(perm(ii[dx]) + jj[dy]) + kk[dz]));
-            *row = catmull_rom_dual(fx, v(0), v(1), v(2), v(3));
-        }
-        *slot = catmull_rom_dual(fy, along_y[0], along_y[1], along_y[2], along_y[3]);
-    }
-    let d = catmull_rom_dual(fz, along_z[0], along_z[1], along_z[2], along_z[3]);
+    let d: Dual<R, 3> = tricubic_value_noise(x, y, z);
     (d.value, d.partials)
 }
 
@@ -497,7 +450,7 @@ pub fn spline_catmull_rom_dt<R: Real>(t: R, knots: &[R]) -> R {
     }
     let n_segments = n - 3;
     let (i, local) = spline_segment(t, n_segments);
-    let d = catmull_rom_dual(
+    let d = catmull_rom(
         Dual::<R, 1>::variable(local, 0),
         Dual::constant(knots[i]),
         Dual::constant(knots[i + 1]),

@@ -74,3 +74,20 @@ impl<R: Real> Interpolant<R> for R {
 pub(crate) fn lerp<R: Real, T: Interpolant<R>>(t: T, a: T, b: T) -> T {
     a + t * (b - a)
 }
+
+/// Catmull-Rom interpolation between `p1` (t = 0) and `p2` (t = 1), with
+/// `p0`, `p3` the outer neighbours (tangent (p2 − p0)/2 at p1):
+/// `p1 + t/2 (p2 − p0 + t (2p0 − 5p1 + 4p2 − p3 + t (3(p1 − p2) + p3 − p0)))`.
+#[inline(always)]
+pub(crate) fn catmull_rom<R: Real, T: Interpolant<R>>(t: T, p0: T, p1: T, p2: T, p3: T) -> T {
+    let coefficient = |c: f64| T::constant(R::from_f64(c));
+    let half = coefficient(0.5);
+    let two = coefficient(2.0);
+    let three = coefficient(3.0);
+    let four = coefficient(4.0);
+    let five = coefficient(5.0);
+    p1 + half
+        * t
+        * (p2 - p0
+            + t * (two * p0 - five * p1 + four * p2 - p3 + t * (three * (p1 - p2) + p3 - p0)))
+}

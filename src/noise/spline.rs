@@ -17,8 +17,8 @@
 //! with OSL's `"linear"` basis, whose end-knot handling may differ, has not
 //! been checked; the language layer should document whichever it exposes.
 
+use super::interpolant::catmull_rom;
 use super::real::Real;
-use super::value::catmull_rom;
 
 /// `t` clamped to [0, 1], NaN → 0.
 #[inline(always)]

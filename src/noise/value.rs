@@ -3,7 +3,7 @@
 //! or by tricubic Catmull-Rom over the 4×4×4 neighbourhood (smooth, about
 //! eight times the lattice look-ups: "far more expensive", as Watt says).
 
-use super::interpolant::{Interpolant, lerp};
+use super::interpolant::{Interpolant, catmull_rom, lerp};
 use super::lattice::{lattice_cell, perm};
 use super::real::Real;
 
@@ -102,22 +102,6 @@ pub(crate) fn quadrilinear_value_noise<R: Real, T: Interpolant<R>>(x: R, y: R, z
     lerp(ft, slice(l), slice(l1))
 }
 
-/// Catmull-Rom interpolation between `p1` (t = 0) and `p2` (t = 1), with
-/// `p0`, `p3` the outer neighbours (tangent (p2 - p0)/2 at p1):
-/// `p1 + t/2 (p2 - p0 + t (2p0 - 5p1 + 4p2 - p3 + t (3(p1 - p2) + p3 - p0)))`.
-#[inline(always)]
-pub(crate) fn catmull_rom<R: Real>(t: R, p0: R, p1: R, p2: R, p3: R) -> R {
-    let half = R::from_f64(0.5);
-    let two = R::from_f64(2.0);
-    let three = R::from_f64(3.0);
-    let four = R::from_f64(4.0);
-    let five = R::from_f64(5.0);
-    p1 + half
-        * t
-        * (p2 - p0
-            + t * (two * p0 - five * p1 + four * p2 - p3 + t * (three * (p1 - p2) + p3 - p0)))
-}
-
 /// Value noise with tricubic Catmull-Rom interpolation over the 4×4×4
 /// lattice neighbourhood. C1 and interpolating (equal to the lattice value
 /// at lattice points). Catmull-Rom overshoots: the 1D weights sum to 1 but
@@ -125,17 +109,24 @@ pub(crate) fn catmull_rom<R: Real>(t: R, p0: R, p1: R, p2: R, p3: R) -> R {
 /// (proved); the measured maximum is much smaller (see tests).
 #[inline(always)]
 pub fn value_noise3_cubic<R: Real>(x: R, y: R, z: R) -> R {
+    tricubic_value_noise(x, y, z)
+}
+
+/// [`value_noise3_cubic`] over any [`Interpolant`].
+#[inline(always)]
+pub(crate) fn tricubic_value_noise<R: Real, T: Interpolant<R>>(x: R, y: R, z: R) -> T {
     let (i, fx) = lattice_cell(x);
     let (j, fy) = lattice_cell(y);
     let (k, fz) = lattice_cell(z);
+    let (fx, fy, fz) = (T::variable(fx, 0), T::variable(fy, 1), T::variable(fz, 2));
     // Neighbour indices -1, 0, +1, +2, wrapped mod 256.
     let offsets = |c: u32| [(c + 255) & 255, c, (c + 1) & 255, (c + 2) & 255];
     let (ii, jj, kk) = (offsets(i), offsets(j), offsets(k));
-    let mut along_z = [R::ZERO; 4];
+    let mut along_z = [T::constant(R::ZERO); 4];
     for (dz, slot) in along_z.iter_mut().enumerate() {
-        let mut along_y = [R::ZERO; 4];
+        let mut along_y = [T::constant(R::ZERO); 4];
         for (dy, row) in along_y.iter_mut().enumerate() {
-            let v = |dx: usize| corner_value3::<R>(ii[dx], jj[dy], kk[dz]);
+            let v = |dx: usize| T::constant(corner_value3(ii[dx], jj[dy], kk[dz]));
             *row = catmull_rom(fx, v(0), v(1), v(2), v(3));
         }
         *slot = catmull_rom(fy, along_y[0], along_y[1], along_y[2], along_y[3]);
