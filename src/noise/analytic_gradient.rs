@@ -34,7 +34,7 @@
 
 use super::basis::NoiseBasis;
 use super::fractal::{
-    FractalParams, OctavePlan, full_plan, octave_plan, reduce_integer_coordinate,
+    FractalParams, OctaveNoise, OctavePlan, fractal3, fractal4, full_plan, octave_plan,
 };
 use super::gradient::{FadeCurve, gradient_noise3, gradient_noise4};
 use super::interpolant::{Interpolant, catmull_rom};
@@ -215,44 +215,30 @@ pub fn basis_noise4_with_gradient<R: Real>(
     }
 }
 
-/// The fractal sum of `fractal.rs` on duals: the value is bit-identical to
-/// `fractal3`'s / `fractal4`'s, the gradient is `Σ term_i'`, with the
-/// footprint (in the plan) held constant. `noise_at(freq)` is the basis
-/// noise at the octave's scaled point with its gradient there; the chain
-/// rule through `q = freq · p` multiplies that gradient by `freq`.
-#[inline(always)]
-fn fractal_with_gradient<R: Real, const N: usize>(
-    plan: OctavePlan<R>,
-    params: &FractalParams,
-    absolute: bool,
-    mean_abs: R,
-    noise_at: impl Fn(R) -> (R, [R; N]),
-) -> (R, [R; N]) {
-    let lacunarity = R::from_f64(params.lacunarity);
-    let gain = R::from_f64(params.gain);
-    let mut sum = Dual::<R, N>::constant(R::ZERO);
-    let mut freq = R::ONE;
-    let mut amp = R::ONE;
-    for octave in 0..params.max_octaves {
-        let value = if super::fractal::octave_needed(octave, &plan) {
-            let (value, gradient) = noise_at(freq);
-            Dual {
-                value,
-                partials: gradient.map(|g| g * freq),
-            }
-        } else {
-            Dual::constant(R::ZERO)
-        };
-        sum = sum.add(octave_term_dual(
-            octave, &plan, amp, value, absolute, mean_abs,
-        ));
-        freq *= lacunarity;
-        amp *= gain;
+impl<R: Real> OctaveNoise<R, 3> for Dual<R, 3> {
+    #[inline(always)]
+    fn octave_noise(basis: NoiseBasis, q: [R; 3], freq: R) -> Self {
+        let (value, gradient) = basis_noise3_with_gradient(basis, q[0], q[1], q[2]);
+        Dual {
+            value,
+            partials: gradient.map(|g| g * freq),
+        }
     }
-    (sum.value, sum.partials)
 }
 
-/// The 3D fractal sum on duals.
+impl<R: Real> OctaveNoise<R, 4> for Dual<R, 4> {
+    #[inline(always)]
+    fn octave_noise(basis: NoiseBasis, q: [R; 4], freq: R) -> Self {
+        let (value, gradient) = basis_noise4_with_gradient(basis, q[0], q[1], q[2], q[3]);
+        Dual {
+            value,
+            partials: gradient.map(|g| g * freq),
+        }
+    }
+}
+
+/// The 3D fractal sum and its gradient: the value is bit-identical to the
+/// plain sum's, the gradient is `Σ term_i'`.
 #[inline(always)]
 fn fractal3_with_gradient<R: Real>(
     p: [R; 3],
@@ -260,15 +246,11 @@ fn fractal3_with_gradient<R: Real>(
     params: &FractalParams,
     absolute: bool,
 ) -> (R, [R; 3]) {
-    // `reduce_integer_coordinate` subtracts a multiple of 256: slope 1.
-    let p = p.map(reduce_integer_coordinate);
-    let mean_abs = R::from_f64(params.basis.mean_abs());
-    fractal_with_gradient(plan, params, absolute, mean_abs, |freq| {
-        basis_noise3_with_gradient(params.basis, p[0] * freq, p[1] * freq, p[2] * freq)
-    })
+    let d: Dual<R, 3> = fractal3(p, plan, params, absolute);
+    (d.value, d.partials)
 }
 
-/// The 4D fractal sum on duals (time scaled by `L^i` like the other axes).
+/// The 4D fractal sum and its gradient.
 #[inline(always)]
 fn fractal4_with_gradient<R: Real>(
     p: [R; 3],
@@ -277,44 +259,8 @@ fn fractal4_with_gradient<R: Real>(
     params: &FractalParams,
     absolute: bool,
 ) -> (R, [R; 4]) {
-    let p = p.map(reduce_integer_coordinate);
-    let t = reduce_integer_coordinate(t);
-    let mean_abs = R::from_f64(params.basis.mean_abs4());
-    fractal_with_gradient(plan, params, absolute, mean_abs, |freq| {
-        basis_noise4_with_gradient(
-            params.basis,
-            p[0] * freq,
-            p[1] * freq,
-            p[2] * freq,
-            t * freq,
-        )
-    })
-}
-
-/// `fractal::octave_term` on duals (same branches, same value bits).
-#[inline(always)]
-fn octave_term_dual<R: Real, const N: usize>(
-    octave: u32,
-    plan: &OctavePlan<R>,
-    amp: R,
-    value: Dual<R, N>,
-    absolute: bool,
-    mean_abs: R,
-) -> Dual<R, N> {
-    let (value, mean) = if absolute {
-        (value.abs(), mean_abs)
-    } else {
-        (value, R::ZERO)
-    };
-    let amp = Dual::constant(amp);
-    if octave < plan.n_full {
-        amp.mul(value)
-    } else if octave == plan.n_full && plan.fade_weight > R::ZERO {
-        let mean = Dual::constant(mean);
-        amp.mul(mean.add(Dual::constant(plan.fade_weight).mul(value.sub(mean))))
-    } else {
-        amp.mul(Dual::constant(mean))
-    }
+    let d: Dual<R, 4> = fractal4(p, t, plan, params, absolute);
+    (d.value, d.partials)
 }
 
 /// [`turbulence3`](super::turbulence3) and its gradient.

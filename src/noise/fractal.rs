@@ -57,6 +57,7 @@
 //! otherwise.
 
 use super::basis::{NoiseBasis, basis_noise3, basis_noise4};
+use super::interpolant::Interpolant;
 use super::real::Real;
 
 /// Reduces a coordinate that is so large it is an integer (|c| ≥ 2^53 in
@@ -225,85 +226,112 @@ pub(crate) fn octave_needed<R: Real>(octave: u32, plan: &OctavePlan<R>) -> bool 
 /// `value`, ignored when not needed) to the sum. `absolute` selects
 /// turbulence (|noise|, dropped octaves → `mean_abs`) over fBm (signed,
 /// dropped → 0). Scalar and batch code both add exactly this term for every
-/// octave, in order, which is what makes them bit-identical.
+/// octave, in order, which is what makes them bit-identical. Over a dual
+/// number the footprint (in `plan`) is held constant, so the fade weight of
+/// the partial octave multiplies its gradient and a dropped octave (a
+/// constant mean) contributes none.
 #[inline(always)]
-pub(crate) fn octave_term<R: Real>(
+pub(crate) fn octave_term<R: Real, T: Interpolant<R>>(
     octave: u32,
     plan: &OctavePlan<R>,
     amp: R,
-    value: R,
+    value: T,
     absolute: bool,
     mean_abs: R,
-) -> R {
+) -> T {
     let (value, mean) = if absolute {
         (value.abs(), mean_abs)
     } else {
         (value, R::ZERO)
     };
+    let amp = T::constant(amp);
     if octave < plan.n_full {
         amp * value
     } else if octave == plan.n_full && plan.fade_weight > R::ZERO {
-        amp * (mean + plan.fade_weight * (value - mean))
+        let mean = T::constant(mean);
+        amp * (mean + T::constant(plan.fade_weight) * (value - mean))
     } else {
-        amp * mean
+        amp * T::constant(mean)
     }
 }
 
+/// What a fractal sum adds up over `D` coordinates: the basis noise at an
+/// octave's point, as a plain number or as a dual number with its
+/// gradient (`analytic_gradient.rs`).
+pub(crate) trait OctaveNoise<R: Real, const D: usize>: Interpolant<R> {
+    /// The noise of `basis` at the octave's point `q = freq · p`, and its
+    /// partials with respect to `p` (by the chain rule, `freq` times those
+    /// with respect to `q`).
+    fn octave_noise(basis: NoiseBasis, q: [R; D], freq: R) -> Self;
+}
+
+impl<R: Real> OctaveNoise<R, 3> for R {
+    #[inline(always)]
+    fn octave_noise(basis: NoiseBasis, q: [R; 3], _freq: R) -> R {
+        basis_noise3(basis, q[0], q[1], q[2])
+    }
+}
+
+impl<R: Real> OctaveNoise<R, 4> for R {
+    #[inline(always)]
+    fn octave_noise(basis: NoiseBasis, q: [R; 4], _freq: R) -> R {
+        basis_noise4(basis, q[0], q[1], q[2], q[3])
+    }
+}
+
+/// The octave loop of every fractal sum, 3D or 4D (`D`), of the value or of
+/// the value and its gradient (`T`).
 #[inline(always)]
-fn fractal3<R: Real>(p: [R; 3], plan: OctavePlan<R>, params: &FractalParams, absolute: bool) -> R {
+fn fractal_sum<R: Real, T: OctaveNoise<R, D>, const D: usize>(
+    p: [R; D],
+    plan: OctavePlan<R>,
+    params: &FractalParams,
+    absolute: bool,
+    mean_abs: R,
+) -> T {
     let lacunarity = R::from_f64(params.lacunarity);
     let gain = R::from_f64(params.gain);
-    let mean_abs = R::from_f64(params.basis.mean_abs());
+    // Subtracts a multiple of 256, so the derivative is unchanged (slope 1).
     let p = p.map(reduce_integer_coordinate);
-    let mut sum = R::ZERO;
+    let mut sum = T::constant(R::ZERO);
     let mut freq = R::ONE;
     let mut amp = R::ONE;
     for octave in 0..params.max_octaves {
         let value = if octave_needed(octave, &plan) {
-            basis_noise3(params.basis, p[0] * freq, p[1] * freq, p[2] * freq)
+            T::octave_noise(params.basis, p.map(|c| c * freq), freq)
         } else {
-            R::ZERO
+            T::constant(R::ZERO)
         };
-        sum += octave_term(octave, &plan, amp, value, absolute, mean_abs);
+        sum = sum + octave_term(octave, &plan, amp, value, absolute, mean_abs);
         freq *= lacunarity;
         amp *= gain;
     }
     sum
 }
 
+/// The 3D fractal sum (turbulence when `absolute`, else fBm) under `plan`.
 #[inline(always)]
-fn fractal4<R: Real>(
+pub(crate) fn fractal3<R: Real, T: OctaveNoise<R, 3>>(
+    p: [R; 3],
+    plan: OctavePlan<R>,
+    params: &FractalParams,
+    absolute: bool,
+) -> T {
+    let mean_abs = R::from_f64(params.basis.mean_abs());
+    fractal_sum(p, plan, params, absolute, mean_abs)
+}
+
+/// The 4D fractal sum: time is scaled by `L^i` like the other axes.
+#[inline(always)]
+pub(crate) fn fractal4<R: Real, T: OctaveNoise<R, 4>>(
     p: [R; 3],
     t: R,
     plan: OctavePlan<R>,
     params: &FractalParams,
     absolute: bool,
-) -> R {
-    let lacunarity = R::from_f64(params.lacunarity);
-    let gain = R::from_f64(params.gain);
+) -> T {
     let mean_abs = R::from_f64(params.basis.mean_abs4());
-    let p = p.map(reduce_integer_coordinate);
-    let t = reduce_integer_coordinate(t);
-    let mut sum = R::ZERO;
-    let mut freq = R::ONE;
-    let mut amp = R::ONE;
-    for octave in 0..params.max_octaves {
-        let value = if octave_needed(octave, &plan) {
-            basis_noise4(
-                params.basis,
-                p[0] * freq,
-                p[1] * freq,
-                p[2] * freq,
-                t * freq,
-            )
-        } else {
-            R::ZERO
-        };
-        sum += octave_term(octave, &plan, amp, value, absolute, mean_abs);
-        freq *= lacunarity;
-        amp *= gain;
-    }
-    sum
+    fractal_sum([p[0], p[1], p[2], t], plan, params, absolute, mean_abs)
 }
 
 /// `Σ_{i<max_octaves} g^i |noise(L^i p)|` (≥ 0 for finite p).
