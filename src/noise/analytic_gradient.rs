@@ -39,6 +39,7 @@ use super::fractal::{
 use super::gradient::{FadeCurve, gradient_noise3, gradient_noise4};
 use super::interpolant::{Interpolant, catmull_rom};
 use super::real::Real;
+use super::spline::segment;
 use super::value::{quadrilinear_value_noise, tricubic_value_noise, trilinear_value_noise};
 use core::ops::{Add, Mul, Sub};
 
@@ -395,7 +396,7 @@ pub fn spline_catmull_rom_dt<R: Real>(t: R, knots: &[R]) -> R {
         return R::ZERO;
     }
     let n_segments = n - 3;
-    let (i, local) = spline_segment(t, n_segments);
+    let (i, local) = segment(t, n_segments);
     let d = catmull_rom(
         Dual::<R, 1>::variable(local, 0),
         Dual::constant(knots[i]),
@@ -414,15 +415,8 @@ pub fn spline_linear_dt<R: Real>(t: R, knots: &[R]) -> R {
     if n < 2 || !(t >= R::ZERO && t <= R::ONE) {
         return R::ZERO;
     }
-    let (i, _) = spline_segment(t, n - 1);
+    let (i, _) = segment(t, n - 1);
     (knots[i + 1] - knots[i]) * R::from_u32((n - 1) as u32)
-}
-
-/// `spline.rs`'s segment choice (t already in [0, 1]).
-fn spline_segment<R: Real>(t: R, n_segments: usize) -> (usize, R) {
-    let scaled = t * R::from_u32(n_segments as u32);
-    let index = (scaled.floor().to_i32_saturating().max(0) as usize).min(n_segments - 1);
-    (index, scaled - R::from_u32(index as u32))
 }
 
 #[cfg(test)]

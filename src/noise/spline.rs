@@ -33,9 +33,10 @@ fn clamp_unit<R: Real>(t: R) -> R {
     }
 }
 
-/// Segment index and local parameter for `n_segments ≥ 1` uniform segments.
+/// Segment index and local parameter for `n_segments ≥ 1` uniform segments
+/// (shared with the slopes `spline_*_dt`).
 #[inline(always)]
-fn segment<R: Real>(t: R, n_segments: usize) -> (usize, R) {
+pub(crate) fn segment<R: Real>(t: R, n_segments: usize) -> (usize, R) {
     let scaled = clamp_unit(t) * R::from_u32(n_segments as u32);
     let index = (scaled.floor().to_i32_saturating().max(0) as usize).min(n_segments - 1);
     (index, scaled - R::from_u32(index as u32))
