@@ -34,10 +34,14 @@
 
 use super::basis::NoiseBasis;
 use super::fractal::{
-    FractalParams, OctavePlan, full_plan, octave_plan, reduce_integer_coordinate,
+    FractalParams, OctaveNoise, OctavePlan, fractal3, fractal4, full_plan, octave_plan,
 };
-use super::lattice::{corner_hashes4, lattice_cell, perm};
+use super::gradient::{FadeCurve, gradient_noise3, gradient_noise4};
+use super::interpolant::{Interpolant, catmull_rom};
 use super::real::Real;
+use super::spline::segment;
+use super::value::{quadrilinear_value_noise, tricubic_value_noise, trilinear_value_noise};
+use core::ops::{Add, Mul, Sub};
 
 /// A forward-mode dual number: `value` and its partials with respect to
 /// `N` inputs.
@@ -47,23 +51,8 @@ pub struct Dual<R, const N: usize> {
     pub partials: [R; N],
 }
 
-impl<R: Real, const N: usize> Dual<R, N> {
-    #[inline(always)]
-    fn constant(value: R) -> Self {
-        Dual {
-            value,
-            partials: [R::ZERO; N],
-        }
-    }
-
-    /// The input number `axis` (its partial along itself is 1).
-    #[inline(always)]
-    fn variable(value: R, axis: usize) -> Self {
-        let mut partials = [R::ZERO; N];
-        partials[axis] = R::ONE;
-        Dual { value, partials }
-    }
-
+impl<R: Real, const N: usize> Add for Dual<R, N> {
+    type Output = Self;
     #[inline(always)]
     fn add(self, other: Self) -> Self {
         let mut partials = self.partials;
@@ -75,7 +64,10 @@ impl<R: Real, const N: usize> Dual<R, N> {
             partials,
         }
     }
+}
 
+impl<R: Real, const N: usize> Sub for Dual<R, N> {
+    type Output = Self;
     #[inline(always)]
     fn sub(self, other: Self) -> Self {
         let mut partials = self.partials;
@@ -87,7 +79,10 @@ impl<R: Real, const N: usize> Dual<R, N> {
             partials,
         }
     }
+}
 
+impl<R: Real, const N: usize> Mul for Dual<R, N> {
+    type Output = Self;
     #[inline(always)]
     fn mul(self, other: Self) -> Self {
         let mut partials = [R::ZERO; N];
@@ -99,8 +94,31 @@ impl<R: Real, const N: usize> Dual<R, N> {
             partials,
         }
     }
+}
 
-    /// `|self|`, with derivative `sign(value) · partials` (0 at the kink).
+impl<R: Real, const N: usize> Interpolant<R> for Dual<R, N> {
+    #[inline(always)]
+    fn constant(value: R) -> Self {
+        Dual {
+            value,
+            partials: [R::ZERO; N],
+        }
+    }
+
+    #[inline(always)]
+    fn with_partial(value: R, axis: usize, partial: R) -> Self {
+        let mut partials = [R::ZERO; N];
+        partials[axis] = partial;
+        Dual { value, partials }
+    }
+
+    #[inline(always)]
+    fn with_gradient<const K: usize>(value: R, gradient: [R; K]) -> Self {
+        let mut partials = [R::ZERO; N];
+        partials[..K].copy_from_slice(&gradient);
+        Dual { value, partials }
+    }
+
     #[inline(always)]
     fn abs(self) -> Self {
         let sign = if self.value > R::ZERO {
@@ -117,303 +135,54 @@ impl<R: Real, const N: usize> Dual<R, N> {
     }
 }
 
-/// The reference's `lerp(t, a, b) = a + t (b − a)` on duals.
-#[inline(always)]
-fn lerp<R: Real, const N: usize>(t: Dual<R, N>, a: Dual<R, N>, b: Dual<R, N>) -> Dual<R, N> {
-    a.add(t.mul(b.sub(a)))
-}
-
-/// A fade curve and its derivative, as a dual of the cell offset `t`
-/// along `axis`.
-#[inline(always)]
-fn fade_dual<R: Real, const N: usize>(t: R, axis: usize, quintic: bool) -> Dual<R, N> {
-    let (value, slope) = if quintic {
-        // f = 6t⁵ − 15t⁴ + 10t³ in the reference's order; f' = 30 t² (t − 1)².
-        let value = super::gradient::fade_quintic(t);
-        let t_minus_one = t - R::ONE;
-        (value, R::from_f64(30.0) * t * t * t_minus_one * t_minus_one)
-    } else {
-        // f = 3t² − 2t³; f' = 6 t (1 − t).
-        (
-            super::gradient::fade_cubic(t),
-            R::from_f64(6.0) * t * (R::ONE - t),
-        )
-    };
-    let mut partials = [R::ZERO; N];
-    partials[axis] = slope;
-    Dual { value, partials }
-}
-
-/// `grad3(hash, x, y, z)` on duals: the value is exactly the reference's;
-/// the gradient is the selected cube-edge direction (±1 on two axes).
-#[inline(always)]
-fn grad3_dual<R: Real>(hash: u32, x: R, y: R, z: R) -> Dual<R, 3> {
-    let value = super::gradient::grad3(hash, x, y, z);
-    let h = hash & 15;
-    let u_axis = if h < 8 { 0 } else { 1 };
-    let v_axis = if h < 4 {
-        1
-    } else if h == 12 || h == 14 {
-        0
-    } else {
-        2
-    };
-    let mut partials = [R::ZERO; 3];
-    partials[u_axis] = if h & 1 == 0 { R::ONE } else { -R::ONE };
-    partials[v_axis] = if h & 2 == 0 { R::ONE } else { -R::ONE };
-    Dual { value, partials }
-}
-
-/// `grad4` on duals: the gradient is the table row itself.
-#[inline(always)]
-fn grad4_dual<R: Real>(hash: u32, x: R, y: R, z: R, w: R) -> Dual<R, 4> {
-    let g = R::GRAD4[(hash & 31) as usize];
-    Dual {
-        value: super::gradient::grad4(hash, x, y, z, w),
-        partials: g,
-    }
-}
-
-/// 3D gradient noise on duals (the body is `gradient_noise3_with_fade`'s).
-#[inline(always)]
-fn gradient_noise3_dual<R: Real>(x: R, y: R, z: R, quintic: bool) -> Dual<R, 3> {
-    let (cell_x, x) = lattice_cell(x);
-    let (cell_y, y) = lattice_cell(y);
-    let (cell_z, z) = lattice_cell(z);
-    let u = fade_dual::<R, 3>(x, 0, quintic);
-    let v = fade_dual::<R, 3>(y, 1, quintic);
-    let w = fade_dual::<R, 3>(z, 2, quintic);
-    let one = R::ONE;
-    let a = perm(cell_x) + cell_y;
-    let aa = perm(a) + cell_z;
-    let ab = perm(a + 1) + cell_z;
-    let b = perm(cell_x + 1) + cell_y;
-    let ba = perm(b) + cell_z;
-    let bb = perm(b + 1) + cell_z;
-    lerp(
-        w,
-        lerp(
-            v,
-            lerp(
-                u,
-                grad3_dual(perm(aa), x, y, z),
-                grad3_dual(perm(ba), x - one, y, z),
-            ),
-            lerp(
-                u,
-                grad3_dual(perm(ab), x, y - one, z),
-                grad3_dual(perm(bb), x - one, y - one, z),
-            ),
-        ),
-        lerp(
-            v,
-            lerp(
-                u,
-                grad3_dual(perm(aa + 1), x, y, z - one),
-                grad3_dual(perm(ba + 1), x - one, y, z - one),
-            ),
-            lerp(
-                u,
-                grad3_dual(perm(ab + 1), x, y - one, z - one),
-                grad3_dual(perm(bb + 1), x - one, y - one, z - one),
-            ),
-        ),
-    )
-}
-
-/// 4D gradient noise on duals (the body is `gradient_noise4_with_fade`'s).
-#[inline(always)]
-fn gradient_noise4_dual<R: Real>(x: R, y: R, z: R, t: R, quintic: bool) -> Dual<R, 4> {
-    let (cell_x, x) = lattice_cell(x);
-    let (cell_y, y) = lattice_cell(y);
-    let (cell_z, z) = lattice_cell(z);
-    let (cell_t, t) = lattice_cell(t);
-    let fade_x = fade_dual::<R, 4>(x, 0, quintic);
-    let fade_y = fade_dual::<R, 4>(y, 1, quintic);
-    let fade_z = fade_dual::<R, 4>(z, 2, quintic);
-    let fade_t = fade_dual::<R, 4>(t, 3, quintic);
-    let one = R::ONE;
-    let (x1, y1, z1, t1) = (x - one, y - one, z - one, t - one);
-    let [aaa, aab, aba, abb, baa, bab, bba, bbb] = corner_hashes4(cell_x, cell_y, cell_z, cell_t);
-    let slice = |t_off: R, dt: u32| {
-        lerp(
-            fade_z,
-            lerp(
-                fade_y,
-                lerp(
-                    fade_x,
-                    grad4_dual(perm(aaa + dt), x, y, z, t_off),
-                    grad4_dual(perm(baa + dt), x1, y, z, t_off),
-                ),
-                lerp(
-                    fade_x,
-                    grad4_dual(perm(aba + dt), x, y1, z, t_off),
-                    grad4_dual(perm(bba + dt), x1, y1, z, t_off),
-                ),
-            ),
-            lerp(
-                fade_y,
-                lerp(
-                    fade_x,
-                    grad4_dual(perm(aab + dt), x, y, z1, t_off),
-                    grad4_dual(perm(bab + dt), x1, y, z1, t_off),
-                ),
-                lerp(
-                    fade_x,
-                    grad4_dual(perm(abb + dt), x, y1, z1, t_off),
-                    grad4_dual(perm(bbb + dt), x1, y1, z1, t_off),
-                ),
-            ),
-        )
-    };
-    lerp(fade_t, slice(t, 0), slice(t1, 1))
-}
-
 /// Perlin's improved noise and its gradient `(∂/∂x, ∂/∂y, ∂/∂z)`; the value
 /// is bit-identical to [`improved_noise3`](super::improved_noise3).
 #[inline(always)]
 pub fn improved_noise3_with_gradient<R: Real>(x: R, y: R, z: R) -> (R, [R; 3]) {
-    let d = gradient_noise3_dual(x, y, z, true);
+    let d: Dual<R, 3> = gradient_noise3(x, y, z, FadeCurve::Quintic);
     (d.value, d.partials)
 }
 
 /// 4D improved noise and its gradient `(∂/∂x, ∂/∂y, ∂/∂z, ∂/∂t)`.
 #[inline(always)]
 pub fn improved_noise4_with_gradient<R: Real>(x: R, y: R, z: R, t: R) -> (R, [R; 4]) {
-    let d = gradient_noise4_dual(x, y, z, t, true);
+    let d: Dual<R, 4> = gradient_noise4(x, y, z, t, FadeCurve::Quintic);
     (d.value, d.partials)
 }
 
 /// Cubic-fade gradient noise and its gradient.
 #[inline(always)]
 pub fn gradient_noise3_cubic_fade_with_gradient<R: Real>(x: R, y: R, z: R) -> (R, [R; 3]) {
-    let d = gradient_noise3_dual(x, y, z, false);
+    let d: Dual<R, 3> = gradient_noise3(x, y, z, FadeCurve::Cubic);
     (d.value, d.partials)
 }
 
 /// 4D cubic-fade gradient noise and its gradient.
 #[inline(always)]
 pub fn gradient_noise4_cubic_fade_with_gradient<R: Real>(x: R, y: R, z: R, t: R) -> (R, [R; 4]) {
-    let d = gradient_noise4_dual(x, y, z, t, false);
+    let d: Dual<R, 4> = gradient_noise4(x, y, z, t, FadeCurve::Cubic);
     (d.value, d.partials)
-}
-
-/// The lattice value (as in `value.rs`): `hash · 2/255 − 1`.
-#[inline(always)]
-fn lattice_value<R: Real, const N: usize>(hash: u32) -> Dual<R, N> {
-    Dual::constant(R::from_u32(hash) * R::from_f64(2.0 / 255.0) - R::ONE)
 }
 
 /// Trilinear value noise and its gradient (value bit-identical to
 /// [`value_noise3_linear`](super::value_noise3_linear)).
 #[inline(always)]
 pub fn value_noise3_linear_with_gradient<R: Real>(x: R, y: R, z: R) -> (R, [R; 3]) {
-    let (i, fx) = lattice_cell(x);
-    let (j, fy) = lattice_cell(y);
-    let (k, fz) = lattice_cell(z);
-    let (fx, fy, fz) = (
-        Dual::<R, 3>::variable(fx, 0),
-        Dual::variable(fy, 1),
-        Dual::variable(fz, 2),
-    );
-    let (i1, j1, k1) = ((i + 1) & 255, (j + 1) & 255, (k + 1) & 255);
-    let c = |a: u32, b: u32, c: u32| lattice_value::<R, 3>(perm(perm(perm(a) + b) + c));
-    let d = lerp(
-        fz,
-        lerp(
-            fy,
-            lerp(fx, c(i, j, k), c(i1, j, k)),
-            lerp(fx, c(i, j1, k), c(i1, j1, k)),
-        ),
-        lerp(
-            fy,
-            lerp(fx, c(i, j, k1), c(i1, j, k1)),
-            lerp(fx, c(i, j1, k1), c(i1, j1, k1)),
-        ),
-    );
+    let d: Dual<R, 3> = trilinear_value_noise(x, y, z);
     (d.value, d.partials)
 }
 
 /// Quadrilinear 4D value noise and its gradient.
 #[inline(always)]
 pub fn value_noise4_linear_with_gradient<R: Real>(x: R, y: R, z: R, t: R) -> (R, [R; 4]) {
-    let (i, fx) = lattice_cell(x);
-    let (j, fy) = lattice_cell(y);
-    let (k, fz) = lattice_cell(z);
-    let (l, ft) = lattice_cell(t);
-    let (fx, fy, fz, ft) = (
-        Dual::<R, 4>::variable(fx, 0),
-        Dual::variable(fy, 1),
-        Dual::variable(fz, 2),
-        Dual::variable(ft, 3),
-    );
-    let (i1, j1, k1, l1) = ((i + 1) & 255, (j + 1) & 255, (k + 1) & 255, (l + 1) & 255);
-    let c = |a: u32, b: u32, c: u32, d: u32| {
-        lattice_value::<R, 4>(perm(perm(perm(perm(a) + b) + c) + d))
-    };
-    let slice = |l: u32| {
-        lerp(
-            fz,
-            lerp(
-                fy,
-                lerp(fx, c(i, j, k, l), c(i1, j, k, l)),
-                lerp(fx, c(i, j1, k, l), c(i1, j1, k, l)),
-            ),
-            lerp(
-                fy,
-                lerp(fx, c(i, j, k1, l), c(i1, j, k1, l)),
-                lerp(fx, c(i, j1, k1, l), c(i1, j1, k1, l)),
-            ),
-        )
-    };
-    let d = lerp(ft, slice(l), slice(l1));
+    let d: Dual<R, 4> = quadrilinear_value_noise(x, y, z, t);
     (d.value, d.partials)
-}
-
-/// Catmull-Rom (`value.rs`'s `catmull_rom`, same operation order) on duals.
-#[inline(always)]
-fn catmull_rom_dual<R: Real, const N: usize>(
-    t: Dual<R, N>,
-    p0: Dual<R, N>,
-    p1: Dual<R, N>,
-    p2: Dual<R, N>,
-    p3: Dual<R, N>,
-) -> Dual<R, N> {
-    let k = |c: f64| Dual::<R, N>::constant(R::from_f64(c));
-    let inner = k(3.0).mul(p1.sub(p2)).add(p3).sub(p0);
-    let middle = k(2.0)
-        .mul(p0)
-        .sub(k(5.0).mul(p1))
-        .add(k(4.0).mul(p2))
-        .sub(p3)
-        .add(t.mul(inner));
-    p1.add(k(0.5).mul(t).mul(p2.sub(p0).add(t.mul(middle))))
 }
 
 /// Tricubic Catmull-Rom value noise and its gradient.
 #[inline(always)]
 pub fn value_noise3_cubic_with_gradient<R: Real>(x: R, y: R, z: R) -> (R, [R; 3]) {
-    let (i, fx) = lattice_cell(x);
-    let (j, fy) = lattice_cell(y);
-    let (k, fz) = lattice_cell(z);
-    let (fx, fy, fz) = (
-        Dual::<R, 3>::variable(fx, 0),
-        Dual::variable(fy, 1),
-        Dual::variable(fz, 2),
-    );
-    let offsets = |c: u32| [(c + 255) & 255, c, (c + 1) & 255, (c + 2) & 255];
-    let (ii, jj, kk) = (offsets(i), offsets(j), offsets(k));
-    let zero = Dual::constant(R::ZERO);
-    let mut along_z = [zero; 4];
-    for (dz, slot) in along_z.iter_mut().enumerate() {
-        let mut along_y = [zero; 4];
-        for (dy, row) in along_y.iter_mut().enumerate() {
-            let v = |dx: usize| lattice_value::<R, 3>(perm(perm(perm(ii[dx]) + jj[dy]) + kk[dz]));
-            *row = catmull_rom_dual(fx, v(0), v(1), v(2), v(3));
-        }
-        *slot = catmull_rom_dual(fy, along_y[0], along_y[1], along_y[2], along_y[3]);
-    }
-    let d = catmull_rom_dual(fz, along_z[0], along_z[1], along_z[2], along_z[3]);
+    let d: Dual<R, 3> = tricubic_value_noise(x, y, z);
     (d.value, d.partials)
 }
 
@@ -447,44 +216,30 @@ pub fn basis_noise4_with_gradient<R: Real>(
     }
 }
 
-/// The fractal sum of `fractal.rs` on duals: the value is bit-identical to
-/// `fractal3`'s / `fractal4`'s, the gradient is `Σ term_i'`, with the
-/// footprint (in the plan) held constant. `noise_at(freq)` is the basis
-/// noise at the octave's scaled point with its gradient there; the chain
-/// rule through `q = freq · p` multiplies that gradient by `freq`.
-#[inline(always)]
-fn fractal_with_gradient<R: Real, const N: usize>(
-    plan: OctavePlan<R>,
-    params: &FractalParams,
-    absolute: bool,
-    mean_abs: R,
-    noise_at: impl Fn(R) -> (R, [R; N]),
-) -> (R, [R; N]) {
-    let lacunarity = R::from_f64(params.lacunarity);
-    let gain = R::from_f64(params.gain);
-    let mut sum = Dual::<R, N>::constant(R::ZERO);
-    let mut freq = R::ONE;
-    let mut amp = R::ONE;
-    for octave in 0..params.max_octaves {
-        let value = if super::fractal::octave_needed(octave, &plan) {
-            let (value, gradient) = noise_at(freq);
-            Dual {
-                value,
-                partials: gradient.map(|g| g * freq),
-            }
-        } else {
-            Dual::constant(R::ZERO)
-        };
-        sum = sum.add(octave_term_dual(
-            octave, &plan, amp, value, absolute, mean_abs,
-        ));
-        freq *= lacunarity;
-        amp *= gain;
+impl<R: Real> OctaveNoise<R, 3> for Dual<R, 3> {
+    #[inline(always)]
+    fn octave_noise(basis: NoiseBasis, q: [R; 3], freq: R) -> Self {
+        let (value, gradient) = basis_noise3_with_gradient(basis, q[0], q[1], q[2]);
+        Dual {
+            value,
+            partials: gradient.map(|g| g * freq),
+        }
     }
-    (sum.value, sum.partials)
 }
 
-/// The 3D fractal sum on duals.
+impl<R: Real> OctaveNoise<R, 4> for Dual<R, 4> {
+    #[inline(always)]
+    fn octave_noise(basis: NoiseBasis, q: [R; 4], freq: R) -> Self {
+        let (value, gradient) = basis_noise4_with_gradient(basis, q[0], q[1], q[2], q[3]);
+        Dual {
+            value,
+            partials: gradient.map(|g| g * freq),
+        }
+    }
+}
+
+/// The 3D fractal sum and its gradient: the value is bit-identical to the
+/// plain sum's, the gradient is `Σ term_i'`.
 #[inline(always)]
 fn fractal3_with_gradient<R: Real>(
     p: [R; 3],
@@ -492,15 +247,11 @@ fn fractal3_with_gradient<R: Real>(
     params: &FractalParams,
     absolute: bool,
 ) -> (R, [R; 3]) {
-    // `reduce_integer_coordinate` subtracts a multiple of 256: slope 1.
-    let p = p.map(reduce_integer_coordinate);
-    let mean_abs = R::from_f64(params.basis.mean_abs());
-    fractal_with_gradient(plan, params, absolute, mean_abs, |freq| {
-        basis_noise3_with_gradient(params.basis, p[0] * freq, p[1] * freq, p[2] * freq)
-    })
+    let d: Dual<R, 3> = fractal3(p, plan, params, absolute);
+    (d.value, d.partials)
 }
 
-/// The 4D fractal sum on duals (time scaled by `L^i` like the other axes).
+/// The 4D fractal sum and its gradient.
 #[inline(always)]
 fn fractal4_with_gradient<R: Real>(
     p: [R; 3],
@@ -509,44 +260,8 @@ fn fractal4_with_gradient<R: Real>(
     params: &FractalParams,
     absolute: bool,
 ) -> (R, [R; 4]) {
-    let p = p.map(reduce_integer_coordinate);
-    let t = reduce_integer_coordinate(t);
-    let mean_abs = R::from_f64(params.basis.mean_abs4());
-    fractal_with_gradient(plan, params, absolute, mean_abs, |freq| {
-        basis_noise4_with_gradient(
-            params.basis,
-            p[0] * freq,
-            p[1] * freq,
-            p[2] * freq,
-            t * freq,
-        )
-    })
-}
-
-/// `fractal::octave_term` on duals (same branches, same value bits).
-#[inline(always)]
-fn octave_term_dual<R: Real, const N: usize>(
-    octave: u32,
-    plan: &OctavePlan<R>,
-    amp: R,
-    value: Dual<R, N>,
-    absolute: bool,
-    mean_abs: R,
-) -> Dual<R, N> {
-    let (value, mean) = if absolute {
-        (value.abs(), mean_abs)
-    } else {
-        (value, R::ZERO)
-    };
-    let amp = Dual::constant(amp);
-    if octave < plan.n_full {
-        amp.mul(value)
-    } else if octave == plan.n_full && plan.fade_weight > R::ZERO {
-        let mean = Dual::constant(mean);
-        amp.mul(mean.add(Dual::constant(plan.fade_weight).mul(value.sub(mean))))
-    } else {
-        amp.mul(Dual::constant(mean))
-    }
+    let d: Dual<R, 4> = fractal4(p, t, plan, params, absolute);
+    (d.value, d.partials)
 }
 
 /// [`turbulence3`](super::turbulence3) and its gradient.
@@ -681,8 +396,8 @@ pub fn spline_catmull_rom_dt<R: Real>(t: R, knots: &[R]) -> R {
         return R::ZERO;
     }
     let n_segments = n - 3;
-    let (i, local) = spline_segment(t, n_segments);
-    let d = catmull_rom_dual(
+    let (i, local) = segment(t, n_segments);
+    let d = catmull_rom(
         Dual::<R, 1>::variable(local, 0),
         Dual::constant(knots[i]),
         Dual::constant(knots[i + 1]),
@@ -700,15 +415,8 @@ pub fn spline_linear_dt<R: Real>(t: R, knots: &[R]) -> R {
     if n < 2 || !(t >= R::ZERO && t <= R::ONE) {
         return R::ZERO;
     }
-    let (i, _) = spline_segment(t, n - 1);
+    let (i, _) = segment(t, n - 1);
     (knots[i + 1] - knots[i]) * R::from_u32((n - 1) as u32)
-}
-
-/// `spline.rs`'s segment choice (t already in [0, 1]).
-fn spline_segment<R: Real>(t: R, n_segments: usize) -> (usize, R) {
-    let scaled = t * R::from_u32(n_segments as u32);
-    let index = (scaled.floor().to_i32_saturating().max(0) as usize).min(n_segments - 1);
-    (index, scaled - R::from_u32(index as u32))
 }
 
 #[cfg(test)]
