@@ -25,6 +25,7 @@ use crate::check::typed::{
 };
 use crate::ir::{Constant, MAX_LOOP_TRIPS, SourceSpan, const_lanes, lane_types};
 use crate::lanes::{Intrinsic, Real, Scalar, div_int, eval_intrinsic, rem_int, safe_div};
+use crate::syntax::source::FileId;
 
 /// The per-sample inputs.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -54,6 +55,8 @@ type Lanes<R> = Vec<Scalar<R>>;
 struct Evaluator<'p, R> {
     program: &'p Program,
     sample: Sample<R>,
+    /// The file of the function being evaluated, for the spans of errors.
+    file: FileId,
 }
 
 /// Evaluate `texture` at one sample with the given parameter values (one
@@ -65,7 +68,11 @@ pub fn evaluate<R: Real>(
     params: &[Option<Vec<Constant>>],
     sample: Sample<R>,
 ) -> Result<Vec<R>, EvalError> {
-    let evaluator = Evaluator { program, sample };
+    let evaluator = Evaluator {
+        program,
+        sample,
+        file: texture.file,
+    };
     let mut locals: HashMap<LocalId, Lanes<R>> = HashMap::new();
     for (index, param) in texture.params.iter().enumerate() {
         let lanes = match params.get(index).cloned().flatten() {
@@ -87,17 +94,17 @@ fn constant<R: Real>(c: Constant) -> Scalar<R> {
     }
 }
 
-fn span_of(span: crate::check::typed::Span) -> SourceSpan {
-    SourceSpan::new(span.start, span.end)
-}
-
 impl<R: Real> Evaluator<'_, R> {
     fn call(
         &self,
         function: &Function,
         mut locals: HashMap<LocalId, Lanes<R>>,
     ) -> Result<Lanes<R>, EvalError> {
-        match self.block(&function.body, &mut locals) {
+        let body = Evaluator {
+            file: function.file,
+            ..*self
+        };
+        match body.block(&function.body, &mut locals) {
             Ok(lanes) => Ok(lanes),
             Err(Flow::Return(lanes)) => Ok(lanes),
             Err(Flow::Error(e)) => Err(e),
@@ -129,7 +136,7 @@ impl<R: Real> Evaluator<'_, R> {
                                 "loop would run {} times, more than the maximum of {MAX_LOOP_TRIPS}",
                                 end as i64 - start as i64
                             ),
-                            span: span_of(stmt.span),
+                            span: SourceSpan::new(self.file, stmt.span),
                         }));
                     }
                     let mut i = start;

@@ -3,6 +3,8 @@
 //! and how a source type and a constant map onto lanes.
 
 use crate::lanes::Intrinsic;
+use crate::syntax::ast::Span;
+use crate::syntax::source::FileId;
 use crate::types::{ArrayElement, ConstValue, Type};
 
 /// The largest trip count a kept loop may run for one lane before the VM and
@@ -11,19 +13,37 @@ use crate::types::{ArrayElement, ConstValue, Type};
 /// under a second for a batch, so a runaway bound is reported, not a hang.
 pub const MAX_LOOP_TRIPS: i64 = 1 << 20;
 
-/// A byte range in the texture's source file, carried by every statement so
-/// runtime problems (a loop bound over [`MAX_LOOP_TRIPS`]) point at the line.
+/// A byte range in one of the program's source files, carried by every
+/// statement so runtime problems (a loop bound over [`MAX_LOOP_TRIPS`]) point
+/// at the line. The file is the one the statement was written in: a user
+/// function inlined from an import or the prelude keeps its own file.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub struct SourceSpan {
+    /// A [`FileId`], as a bare `u32` so the span stays `Default` (the
+    /// synthetic statements of the passes have no source).
+    pub file: u32,
     pub start: u32,
     pub end: u32,
 }
 
 impl SourceSpan {
-    pub fn new(start: usize, end: usize) -> Self {
+    pub fn new(file: FileId, span: Span) -> Self {
         SourceSpan {
-            start: start as u32,
-            end: end as u32,
+            file: file.0,
+            start: span.start as u32,
+            end: span.end as u32,
+        }
+    }
+
+    pub fn file(self) -> FileId {
+        FileId(self.file)
+    }
+
+    /// The byte range in [`Self::file`], as diagnostics take it.
+    pub fn bytes(self) -> Span {
+        Span {
+            start: self.start as usize,
+            end: self.end as usize,
         }
     }
 }

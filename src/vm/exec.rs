@@ -16,6 +16,8 @@ use super::emit::{Code, Reg};
 use crate::ir::{Constant, MAX_LOOP_TRIPS, SourceSpan};
 use crate::lanes::{Intrinsic, Real, div_int, eval_intrinsic, noise_calls, rem_int};
 use crate::noise;
+use crate::syntax::diagnostic::{Diagnostic, Diagnostics};
+use crate::syntax::source::SourceFile;
 
 /// The default batch width. 32 lanes measured fastest on marble (see
 /// `benches/vm.rs`): wide enough to amortise dispatch, narrow enough that
@@ -33,12 +35,46 @@ pub struct RuntimeError {
     pub span: SourceSpan,
 }
 
+impl RuntimeError {
+    /// The error as a diagnostic in `files` (the checked program's
+    /// [`Program::files`](crate::check::typed::Program::files)), rendered
+    /// like a checker error: `--> file:line:col` and the source line.
+    pub fn diagnostics(&self, files: &[SourceFile]) -> Diagnostics {
+        let known = (self.span.file as usize) < files.len();
+        Diagnostics {
+            files: files.to_vec(),
+            items: if known {
+                vec![Diagnostic::error(
+                    self.span.file(),
+                    self.span.bytes(),
+                    self.message.clone(),
+                )]
+            } else {
+                Vec::new()
+            },
+        }
+    }
+
+    /// [`Self::diagnostics`] rendered without colour; the bare message when
+    /// the span's file is not in `files`.
+    pub fn render(&self, files: &[SourceFile]) -> String {
+        let diagnostics = self.diagnostics(files);
+        if diagnostics.is_empty() {
+            format!("error: {self}\n")
+        } else {
+            diagnostics.render(false)
+        }
+    }
+}
+
+/// Without the source files only the span's numbers are known; users see
+/// [`RuntimeError::render`].
 impl std::fmt::Display for RuntimeError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "{} (at bytes {}..{})",
-            self.message, self.span.start, self.span.end
+            "{} (file #{}, bytes {}..{})",
+            self.message, self.span.file, self.span.start, self.span.end
         )
     }
 }

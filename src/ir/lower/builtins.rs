@@ -2,7 +2,7 @@
 //! builtin table's `lane_intrinsic` column) is that intrinsic per lane;
 //! every other overload has a rule here, grouped by the table's families.
 
-use super::{LowerError, Lowerer, span_of};
+use super::{LowerError, Lowerer};
 use crate::builtins::{BAND_LIMITED_MAX_OCTAVES, BuiltinId, MAX_EXPLICIT_OCTAVES};
 use crate::check::typed::Expr;
 use crate::ir::footprint::point_footprint;
@@ -213,7 +213,7 @@ impl Lowerer<'_, '_> {
                 vec![self.call(f, lanes)]
             }
             Turbulence3Octaves | Fbm3Octaves => {
-                let octaves = self.octaves(a[1][0], span_of(args[1].span))?;
+                let octaves = self.octaves(a[1][0], self.span_of(args[1].span))?;
                 let f = if id == Turbulence3Octaves {
                     Intrinsic::Turbulence3 { octaves }
                 } else {
@@ -222,7 +222,7 @@ impl Lowerer<'_, '_> {
                 vec![self.call(f, a[0].clone())]
             }
             Turbulence4Octaves | Fbm4Octaves => {
-                let octaves = self.octaves(a[2][0], span_of(args[2].span))?;
+                let octaves = self.octaves(a[2][0], self.span_of(args[2].span))?;
                 let f = if id == Turbulence4Octaves {
                     Intrinsic::Turbulence4 { octaves }
                 } else {

@@ -32,6 +32,7 @@ use super::{
 use crate::check::typed::{
     self, BinaryOp, Block, Conversion, Expr, ExprKind, Global, LocalId, Output, StmtKind, UnaryOp,
 };
+use crate::syntax::source::FileId;
 use crate::types::Type;
 
 /// A lowering failure (a construct the IR cannot express), with its span.
@@ -49,11 +50,10 @@ impl std::fmt::Display for LowerError {
 
 impl std::error::Error for LowerError {}
 
-fn span_of(span: typed::Span) -> SourceSpan {
-    SourceSpan::new(span.start, span.end)
-}
-
 struct Frame {
+    /// The file the function being lowered was written in: the spans of an
+    /// inlined callee point into its own file.
+    file: FileId,
     locals: HashMap<LocalId, Vec<ValueId>>,
     /// `mutable[local]`: declared `let mut`.
     mutable: Vec<bool>,
@@ -98,7 +98,7 @@ pub fn lower_texture(
             constants: HashMap::new(),
             frames: Vec::new(),
         };
-        lowerer.b.span = span_of(texture.span);
+        lowerer.b.span = SourceSpan::new(texture.file, texture.span);
         let mut locals = HashMap::new();
         for (index, param) in texture.params.iter().enumerate() {
             let lanes = lane_types(param.ty)
@@ -188,6 +188,12 @@ impl Lowerer<'_, '_> {
         self.frames.last_mut().expect("inside a function")
     }
 
+    /// `span` in the file of the function being lowered.
+    fn span_of(&self, span: typed::Span) -> SourceSpan {
+        let frame = self.frames.last().expect("inside a function");
+        SourceSpan::new(frame.file, span)
+    }
+
     fn constant(&mut self, c: Constant) -> ValueId {
         let v = self.b.def(c.ty(), Op::Const(c));
         self.constants.insert(v, c);
@@ -214,6 +220,7 @@ impl Lowerer<'_, '_> {
             None
         };
         self.frames.push(Frame {
+            file: function.file,
             locals,
             mutable: function.locals.iter().map(|l| l.mutable).collect(),
             early_return: early_return.clone(),
@@ -261,7 +268,7 @@ impl Lowerer<'_, '_> {
     /// Lower `block.stmts[first..]` and the tail.
     fn block_from(&mut self, block: &Block, first: usize) -> Result<Vec<ValueId>, LowerError> {
         for (index, stmt) in block.stmts.iter().enumerate().skip(first) {
-            self.b.span = span_of(stmt.span);
+            self.b.span = self.span_of(stmt.span);
             self.stmt(stmt)?;
             let rest_exists = index + 1 < block.stmts.len() || block.tail.is_some();
             if rest_exists
@@ -323,7 +330,7 @@ impl Lowerer<'_, '_> {
                     .cloned()
                     .ok_or_else(|| LowerError {
                         message: "assignment to an unbound local".into(),
-                        span: span_of(stmt.span),
+                        span: self.span_of(stmt.span),
                     })?;
                 for (&var, &v) in vars.iter().zip(&lanes) {
                     if self.b.function.is_mutable(var) {
@@ -344,7 +351,7 @@ impl Lowerer<'_, '_> {
                     .function
                     .new_variable(ScalarType::Int, Some("i".into()));
                 self.frame().locals.insert(*var, vec![counter]);
-                self.b.span = span_of(stmt.span);
+                self.b.span = self.span_of(stmt.span);
                 self.b.begin_region();
                 let guarded = block_may_return(body);
                 match self.frame().early_return.clone() {
@@ -359,7 +366,7 @@ impl Lowerer<'_, '_> {
                         self.block(body)?;
                     }
                 }
-                self.b.span = span_of(stmt.span);
+                self.b.span = self.span_of(stmt.span);
                 self.b.end_for(counter, start, end);
             }
             StmtKind::Return(value) => {
@@ -370,7 +377,7 @@ impl Lowerer<'_, '_> {
                         .clone()
                         .ok_or_else(|| LowerError {
                             message: "return outside a function".into(),
-                            span: span_of(stmt.span),
+                            span: self.span_of(stmt.span),
                         })?;
                 for (&r, &v) in result.iter().zip(&lanes) {
                     self.b.assign(r, Op::Copy(v));
@@ -401,7 +408,7 @@ pub fn output_lane_types(output: &Output) -> Vec<ScalarType> {
 
 impl Lowerer<'_, '_> {
     fn expr(&mut self, expr: &Expr) -> Result<Vec<ValueId>, LowerError> {
-        self.b.span = span_of(expr.span);
+        self.b.span = self.span_of(expr.span);
         let lanes = match &expr.kind {
             ExprKind::Const(value) => const_lanes(value)
                 .into_iter()
@@ -415,7 +422,7 @@ impl Lowerer<'_, '_> {
                     .cloned()
                     .ok_or_else(|| LowerError {
                         message: "read of an unbound local".into(),
-                        span: span_of(expr.span),
+                        span: self.span_of(expr.span),
                     })?;
                 self.snapshot(&lanes)
             }
@@ -526,7 +533,7 @@ impl Lowerer<'_, '_> {
                 for arg in args {
                     arg_lanes.push(self.expr(arg)?);
                 }
-                self.b.span = span_of(expr.span);
+                self.b.span = self.span_of(expr.span);
                 self.builtin(*builtin, &arg_lanes, args)?
             }
             ExprKind::Array(values) => values
@@ -565,7 +572,7 @@ impl Lowerer<'_, '_> {
                         self.b.assign(r, Op::Copy(v));
                     }
                 }
-                self.b.span = span_of(expr.span);
+                self.b.span = self.span_of(expr.span);
                 self.b.end_if(cond);
                 self.snapshot(&result)
             }
