@@ -1,6 +1,8 @@
 //! `texl eval FILE.texl --at x,y,z [--time t] [--set name=value]...` and
 //! `texl eval FILE.texl --points points.csv [--precision f32|f64]`: run a
-//! texture through the batched VM and print its outputs.
+//! texture through the batched VM and print its outputs (`--trace` with
+//! `--at`: every instruction the VM runs, on stderr). A runtime error is
+//! shown at its line, in the file it was written in.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -10,7 +12,7 @@ use texl::ir::Constant;
 use texl::ir::quality::NoiseQuality;
 use texl::ir::specialise::Specialisation;
 use texl::lanes::Real;
-use texl::vm::{CompileError, GlobalSlices, Program, compile_source_with_quality};
+use texl::vm::{CompileError, GlobalSlices, Program, RuntimeError, compile_source_with_quality};
 
 #[derive(clap::Args, Debug)]
 pub struct EvalArgs {
@@ -37,6 +39,10 @@ pub struct EvalArgs {
     /// Evaluation precision.
     #[arg(long, default_value = "f64", value_parser = ["f32", "f64"])]
     pub precision: String,
+    /// Print every VM instruction as it runs, with its lane-0 result, to
+    /// stderr (with `--at`: the one point).
+    #[arg(long, requires = "at")]
+    pub trace: bool,
     #[command(flatten)]
     pub noise_quality: super::quality_args::NoiseQualityArgs,
 }
@@ -219,7 +225,11 @@ fn read_points(path: &PathBuf) -> Result<Points, String> {
     })
 }
 
-fn evaluate_points<R: Real>(program: &Program, points: &Points) -> Result<Vec<Vec<R>>, String> {
+fn evaluate_points<R: Real>(
+    program: &Program,
+    points: &Points,
+    trace: bool,
+) -> Result<Vec<Vec<R>>, RuntimeError> {
     let lanes: Vec<Vec<R>> = points
         .columns
         .iter()
@@ -244,9 +254,8 @@ fn evaluate_points<R: Real>(program: &Program, points: &Points) -> Result<Vec<Ve
     let mut out = vec![vec![R::ZERO; count]; program.output_lane_count()];
     let mut slices: Vec<&mut [R]> = out.iter_mut().map(|v| v.as_mut_slice()).collect();
     let mut scratch = program.new_scratch::<R, { texl::vm::DEFAULT_LANES }>();
-    program
-        .evaluate(&mut scratch, &globals, &mut slices)
-        .map_err(|e| e.to_string())?;
+    scratch.trace = trace;
+    program.evaluate(&mut scratch, &globals, &mut slices)?;
     Ok(out)
 }
 
@@ -320,19 +329,19 @@ pub fn run(args: EvalArgs) -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    let values: Result<Vec<Vec<f64>>, String> = if args.precision == "f32" {
-        evaluate_points::<f32>(&program, &points).map(|v| {
+    let values: Result<Vec<Vec<f64>>, RuntimeError> = if args.precision == "f32" {
+        evaluate_points::<f32>(&program, &points, args.trace).map(|v| {
             v.into_iter()
                 .map(|c| c.into_iter().map(|x| x as f64).collect())
                 .collect()
         })
     } else {
-        evaluate_points::<f64>(&program, &points)
+        evaluate_points::<f64>(&program, &points, args.trace)
     };
     let values = match values {
         Ok(values) => values,
-        Err(message) => {
-            eprintln!("error: {message}");
+        Err(error) => {
+            eprint!("{}", compiled.render_runtime_error(&error));
             return ExitCode::from(1);
         }
     };

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use texl::ir::specialise::Specialisation;
-use texl::render::studies::slice::{SliceOutput, SliceSettings, render_slice};
+use texl::render::studies::slice::{SliceError, SliceOutput, SliceSettings, render_slice};
 use texl::render::write_image;
 
 #[derive(clap::Args, Debug)]
@@ -115,6 +115,10 @@ pub fn run(args: SliceArgs) -> ExitCode {
     let start = std::time::Instant::now();
     let image = match render_slice(&program, output, &settings, args.threads) {
         Ok(image) => image,
+        Err(SliceError::Runtime(error)) => {
+            eprint!("{}", compiled.render_runtime_error(&error));
+            return ExitCode::from(1);
+        }
         Err(error) => {
             eprintln!("error: {error}");
             return ExitCode::from(1);

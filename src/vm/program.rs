@@ -416,6 +416,14 @@ pub struct Compiled {
     pub texture_id: crate::check::typed::FunctionId,
 }
 
+impl Compiled {
+    /// A runtime error of one of this texture's programs, rendered in the
+    /// program's source files: `--> file:line:col` and the source line.
+    pub fn render_runtime_error(&self, error: &RuntimeError) -> String {
+        error.render(&self.program.files)
+    }
+}
+
 /// Check `source`, pick a texture (`name`, or the last one declared when
 /// `name` is `None`), lower and optimise it.
 pub fn compile_source(
