@@ -262,6 +262,9 @@ pub fn run(args: AnimateArgs) -> ExitCode {
             return ExitCode::from(1);
         }
     };
+    if let Some(report) = scene.runtime_error() {
+        eprint!("{}", super::render::runtime_error_warning(&report));
+    }
     if stats.nan_samples + stats.infinite_samples > 0 {
         eprintln!(
             "warning: {} NaN and {} infinite samples were replaced by black",

@@ -8,7 +8,7 @@ use std::process::ExitCode;
 use std::sync::Arc;
 use texl::render::film::OutputFormat;
 use texl::render::scene::default_scene::{DefaultObject, default_scene};
-use texl::render::shading::TextureStats;
+use texl::render::shading::{RuntimeErrorReport, TextureStats};
 use texl::render::studies::quality::{RenderQuality, load_scene_with_quality};
 use texl::render::studies::stats::SceneStats;
 use texl::render::texturing::bump::BumpMethod;
@@ -183,6 +183,9 @@ pub fn run(args: RenderArgs) -> ExitCode {
         eprintln!("error: {error}");
         return ExitCode::from(2);
     }
+    if let Some(report) = scene.runtime_error() {
+        eprint!("{}", runtime_error_warning(&report));
+    }
     let stats = &output.stats;
     if stats.nan_samples + stats.infinite_samples > 0 {
         eprintln!(
@@ -209,6 +212,17 @@ pub fn run(args: RenderArgs) -> ExitCode {
         );
     }
     ExitCode::SUCCESS
+}
+
+/// The warning after a render whose textures hit runtime errors (the film
+/// counts their NaN samples too): how many samples, and the first error at
+/// its line.
+pub fn runtime_error_warning(report: &RuntimeErrorReport) -> String {
+    let plural = if report.samples == 1 { "" } else { "s" };
+    format!(
+        "warning: {} sample{plural} hit a runtime error; the first:\n{}",
+        report.samples, report.first
+    )
 }
 
 /// The `--stats` report, one `stats:` line per fact.

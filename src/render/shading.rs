@@ -412,6 +412,22 @@ pub trait SurfaceTexture: Send + Sync {
             outputs: self.outputs().len(),
         }
     }
+
+    /// The runtime errors `evaluate` hit so far (a `.texl` loop over its
+    /// trip limit), whose samples it filled with NaN. `None` when there
+    /// were none, or the texture cannot fail.
+    fn runtime_error(&self) -> Option<RuntimeErrorReport> {
+        None
+    }
+}
+
+/// The runtime errors a texture hit while rendering: how many samples had
+/// one, and the first, rendered for the user (`--> file:line:col` and the
+/// source line).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct RuntimeErrorReport {
+    pub samples: u64,
+    pub first: String,
 }
 
 /// What a `.texl` program costs after the bind stage, and what it was before.

@@ -7,6 +7,7 @@ use crate::render::film::Filter;
 use crate::render::geometry::camera::CameraDesc;
 use crate::render::geometry::light::Light;
 use crate::render::geometry::shape::SceneObject;
+use crate::render::shading::RuntimeErrorReport;
 use crate::render::texturing::environment::SceneEnvironment;
 use glam::Vec3;
 use std::sync::Arc;
@@ -52,4 +53,30 @@ pub struct Scene {
     pub settings: RenderSettings,
     /// What escaped rays see instead of `settings.background` (Watt §8.6).
     pub environment: Option<Arc<SceneEnvironment>>,
+}
+
+impl Scene {
+    /// The runtime errors the materials' textures hit in the renders so far:
+    /// the samples summed over the textures, and the first error of the
+    /// first material that had one. A texture shared by several materials
+    /// is counted once.
+    pub fn runtime_error(&self) -> Option<RuntimeErrorReport> {
+        let mut seen: Vec<*const ()> = Vec::new();
+        let mut total: Option<RuntimeErrorReport> = None;
+        for texture in self.materials.iter().filter_map(|m| m.texture.as_ref()) {
+            let pointer = Arc::as_ptr(texture) as *const ();
+            if seen.contains(&pointer) {
+                continue;
+            }
+            seen.push(pointer);
+            let Some(report) = texture.runtime_error() else {
+                continue;
+            };
+            match &mut total {
+                None => total = Some(report),
+                Some(total) => total.samples += report.samples,
+            }
+        }
+        total
+    }
 }

@@ -302,6 +302,10 @@ impl SurfaceTexture for TextureSpace {
         self.inner.stats()
     }
 
+    fn runtime_error(&self) -> Option<crate::render::shading::RuntimeErrorReport> {
+        self.inner.runtime_error()
+    }
+
     fn evaluate(&self, batch: &ShadingBatch, out: &mut TextureOutputs) {
         let mut texture_batch = self.take_scratch();
         self.transform_batch(batch, &mut texture_batch);

@@ -18,6 +18,7 @@
 //! width in object space.
 
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, OnceLock};
 
 use glam::Vec3;
@@ -29,12 +30,12 @@ use crate::ir::{Constant, GlobalLane, ParamInfo, ScalarType};
 use crate::lanes::Real;
 use crate::noise::NoiseBasis;
 use crate::render::shading::{
-    OutputDesc, OutputKind, ProgramStats, SHADING_BATCH_SIZE, ShadingBatch, SurfaceTexture,
-    TextureOutputs, TextureStats, globals_read,
+    OutputDesc, OutputKind, ProgramStats, RuntimeErrorReport, SHADING_BATCH_SIZE, ShadingBatch,
+    SurfaceTexture, TextureOutputs, TextureStats, globals_read,
 };
 
-use crate::syntax::source::FileSystemLoader;
-use crate::vm::{CompileError, CompiledTexture, Program, Scratch};
+use crate::syntax::source::{FileSystemLoader, SourceFile};
+use crate::vm::{CompileError, CompiledTexture, Program, RuntimeError, Scratch};
 
 /// VM lanes per run: the shading batch is evaluated in runs of this many.
 const VM_LANES: usize = 32;
@@ -173,6 +174,10 @@ struct Unspecialised {
     bindings: Vec<(String, Vec<Constant>)>,
     /// Instruction count with the parameters folded and every output kept.
     instructions_parameters_folded: usize,
+    /// The checked program's source files (the script, its imports, the
+    /// prelude), to show a runtime error at its line; empty for a texture
+    /// built from a bare [`CompiledTexture`].
+    files: Vec<SourceFile>,
 }
 
 /// A compiled, specialised texture ready for the renderer.
@@ -188,8 +193,10 @@ pub struct VmTexture {
     workspaces: WorkspacePool<f32>,
     workspaces_f64: WorkspacePool<f64>,
     /// The first runtime error (e.g. a loop over its trip limit); the lanes
-    /// of a failed run are NaN, so the film counts and reports them.
-    first_runtime_error: OnceLock<String>,
+    /// of a failed batch are NaN, so the film counts them too.
+    first_runtime_error: OnceLock<RuntimeError>,
+    /// Samples of the batches that hit a runtime error.
+    runtime_error_samples: AtomicU64,
     /// Per output channel, its gradient program once asked for.
     gradient_programs: Vec<OnceLock<Option<GradientEvaluator>>>,
 }
@@ -266,6 +273,7 @@ impl VmTexture {
             compiled: compiled.texture,
             source: path.to_path_buf(),
             bindings,
+            files: compiled.program.files,
         });
         let mut texture = Self::from_program(program)?;
         texture.unspecialised = Some(unspecialised);
@@ -345,6 +353,7 @@ impl VmTexture {
             workspaces: Mutex::new(Vec::new()),
             workspaces_f64: Mutex::new(Vec::new()),
             first_runtime_error: OnceLock::new(),
+            runtime_error_samples: AtomicU64::new(0),
             gradient_programs: (0..output_count).map(|_| OnceLock::new()).collect(),
         })
     }
@@ -366,6 +375,7 @@ impl VmTexture {
             compiled: texture,
             source: PathBuf::new(),
             bindings: specialisation.bindings,
+            files: Vec::new(),
         }));
         Ok(vm_texture)
     }
@@ -419,11 +429,6 @@ impl VmTexture {
     /// The specialised program (for instruction counts and disassembly).
     pub fn program(&self) -> &Program {
         &self.program
-    }
-
-    /// The first runtime error any batch hit, if one did.
-    pub fn runtime_error(&self) -> Option<&str> {
-        self.first_runtime_error.get().map(String::as_str)
     }
 
     fn take_workspace<R: Real>(&self, pool: &WorkspacePool<R>) -> Workspace<R> {
@@ -497,6 +502,18 @@ impl SurfaceTexture for VmTexture {
             Ok(Some(texture)) => Some(Ok(Arc::new(texture))),
             Err(error) => Some(Err(error)),
         }
+    }
+
+    fn runtime_error(&self) -> Option<RuntimeErrorReport> {
+        let error = self.first_runtime_error.get()?;
+        let files = self
+            .unspecialised
+            .as_ref()
+            .map_or(&[][..], |origin| origin.files.as_slice());
+        Some(RuntimeErrorReport {
+            samples: self.runtime_error_samples.load(Ordering::Relaxed),
+            first: error.render(files),
+        })
     }
 
     fn stats(&self) -> TextureStats {
@@ -735,7 +752,9 @@ impl VmTexture {
         let mut output_slices: Vec<&mut [R]> =
             outputs.iter_mut().map(|lane| lane.as_mut_slice()).collect();
         if let Err(error) = self.program.evaluate(scratch, &slices, &mut output_slices) {
-            let _ = self.first_runtime_error.set(error.to_string());
+            let _ = self.first_runtime_error.set(error);
+            self.runtime_error_samples
+                .fetch_add(count as u64, Ordering::Relaxed);
             for lane in output_slices.iter_mut() {
                 lane.fill(R::from_f64(f64::NAN));
             }
