@@ -2,7 +2,7 @@
 //! applied to a lowered texture before anything is folded or emitted.
 //!
 //! Three knobs, each a rewrite of `Op::Call` intrinsics, so that the
-//! renderer's quality presets (`render::quality`) can trade the accuracy of
+//! renderer's quality presets (`render::studies::quality`) can trade the accuracy of
 //! a script's noise for speed without editing the script:
 //!
 //! - **Basis** (Watt §8.7.1): `Noise3`, `Noise4` and every fractal sum are
