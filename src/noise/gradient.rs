@@ -2,7 +2,7 @@
 //! reference), its 4D extension, and the cheaper cubic-fade variant.
 
 use super::interpolant::{Interpolant, lerp};
-use super::lattice::{corner_hashes4, lattice_cell, perm};
+use super::lattice::{corner_hashes3, corner_hashes4, lattice_cell, perm};
 use super::real::Real;
 
 /// The fade curve that weights the corners of a gradient-noise cell.
@@ -101,34 +101,29 @@ pub(crate) fn gradient_noise3<R: Real, T: Interpolant<R>>(x: R, y: R, z: R, fade
     let w = fade.weight::<R, T>(z, 2);
     let one = R::ONE;
     // Hash the 8 cube corners exactly as the reference: A = P[X] + Y, ...
-    let a = perm(cell_x) + cell_y;
-    let aa = perm(a) + cell_z;
-    let ab = perm(a + 1) + cell_z;
-    let b = perm(cell_x + 1) + cell_y;
-    let ba = perm(b) + cell_z;
-    let bb = perm(b + 1) + cell_z;
+    let [h000, h100, h010, h110, h001, h101, h011, h111] = corner_hashes3(cell_x, cell_y, cell_z);
     lerp(
         w,
         lerp(
             v,
-            lerp(u, grad3(perm(aa), x, y, z), grad3(perm(ba), x - one, y, z)),
+            lerp(u, grad3(h000, x, y, z), grad3(h100, x - one, y, z)),
             lerp(
                 u,
-                grad3(perm(ab), x, y - one, z),
-                grad3(perm(bb), x - one, y - one, z),
+                grad3(h010, x, y - one, z),
+                grad3(h110, x - one, y - one, z),
             ),
         ),
         lerp(
             v,
             lerp(
                 u,
-                grad3(perm(aa + 1), x, y, z - one),
-                grad3(perm(ba + 1), x - one, y, z - one),
+                grad3(h001, x, y, z - one),
+                grad3(h101, x - one, y, z - one),
             ),
             lerp(
                 u,
-                grad3(perm(ab + 1), x, y - one, z - one),
-                grad3(perm(bb + 1), x - one, y - one, z - one),
+                grad3(h011, x, y - one, z - one),
+                grad3(h111, x - one, y - one, z - one),
             ),
         ),
     )
@@ -181,7 +176,7 @@ pub(crate) fn gradient_noise4<R: Real, T: Interpolant<R>>(
     let (x1, y1, z1, t1) = (x - one, y - one, z - one, t - one);
     // Hash the 16 corners by the reference's chained scheme, one level
     // deeper: corner (i,j,k,l) = P[P[P[P[X+i] + Y+j] + Z+k] + T+l].
-    let [aaa, aab, aba, abb, baa, bab, bba, bbb] = corner_hashes4(cell_x, cell_y, cell_z, cell_t);
+    let [aaa, baa, aba, bba, aab, bab, abb, bbb] = corner_hashes4(cell_x, cell_y, cell_z, cell_t);
     // Interpolate along x, then y, then z, then t (the reference's order).
     let slice = |t_off: R, dt: u32| {
         lerp(

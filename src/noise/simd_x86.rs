@@ -36,7 +36,7 @@
 //! benches/README.md) showed the gathers dominate.
 
 use super::basis::NoiseBasis;
-use super::lattice::{PERM, perm};
+use super::lattice::{self, PERM};
 use super::value::LATTICE_VALUE_STEP;
 use core::arch::x86_64::*;
 use core::marker::PhantomData;
@@ -401,16 +401,10 @@ impl Lanes for F64x4 {
             _mm_storeu_si128(cells[2].as_mut_ptr() as *mut __m128i, cell_z);
             let mut hashes = [[0u32; 4]; 8];
             for lane in 0..4 {
-                let (x, y, z) = (cells[0][lane], cells[1][lane], cells[2][lane]);
-                let a = perm(x) + y;
-                let aa = perm(a) + z;
-                let ab = perm(a + 1) + z;
-                let b = perm(x + 1) + y;
-                let ba = perm(b) + z;
-                let bb = perm(b + 1) + z;
-                let corners = [aa, ba, ab, bb, aa + 1, ba + 1, ab + 1, bb + 1];
+                let corners =
+                    lattice::corner_hashes3(cells[0][lane], cells[1][lane], cells[2][lane]);
                 for (corner, hash) in corners.into_iter().zip(&mut hashes) {
-                    hash[lane] = perm(corner);
+                    hash[lane] = corner;
                 }
             }
             hashes.map(|hash| _mm_loadu_si128(hash.as_ptr() as *const __m128i))
@@ -424,10 +418,11 @@ unsafe fn widen_mask(mask: __m128i) -> __m256d {
     unsafe { _mm256_castsi256_pd(_mm256_cvtepi32_epi64(mask)) }
 }
 
-/// The 8 corner hashes of a 3D cell in the order `P[AA]`, `P[BA]`, `P[AB]`,
-/// `P[BB]`, then the same `+ 1` (corners 000, 100, 010, 110, 001, 101,
-/// 011, 111), by the reference's chain `A = P[X] + Y`, `AA = P[A] + Z`, …,
-/// each `(P[i], P[i+1])` pair from one gather.
+/// `lattice::corner_hashes3` across the lanes: the 8 corner hashes of a 3D
+/// cell in the order `P[AA]`, `P[BA]`, `P[AB]`, `P[BB]`, then the same `+ 1`
+/// (corners 000, 100, 010, 110, 001, 101, 011, 111), by the reference's
+/// chain `A = P[X] + Y`, `AA = P[A] + Z`, …, each `(P[i], P[i+1])` pair from
+/// one gather (the vector chain cannot call the scalar one).
 #[inline(always)]
 unsafe fn gathered_corner_hashes3<L: Lanes>(cell_x: L::I, cell_y: L::I, cell_z: L::I) -> [L::I; 8] {
     unsafe {
@@ -481,10 +476,10 @@ trait Fade {
     unsafe fn fade<L: Lanes>(t: L::V) -> L::V;
 }
 
-/// `gradient::fade_quintic`: `t*t*t*(t*(t*6 - 15) + 10)`, the reference's order.
+/// `gradient::FadeCurve::Quintic`: `t*t*t*(t*(t*6 - 15) + 10)`, the reference's order.
 struct QuinticFade;
 
-/// `gradient::fade_cubic`: `t*t*(3 - 2*t)`.
+/// `gradient::FadeCurve::Cubic`: `t*t*(3 - 2*t)`.
 struct CubicFade;
 
 /// No fade: value noise interpolates linearly in the offset itself.
@@ -590,7 +585,7 @@ type GradientCubicFade = Lattice<CubicFade, Gradient>;
 type ValueLinear = Lattice<NoFade, Value>;
 
 impl<F: Fade, C: Corner> Noise3 for Lattice<F, C> {
-    /// `gradient_noise3_with_fade` (and `value_noise3_linear`): interpolate
+    /// `gradient::gradient_noise3` (and `value_noise3_linear`): interpolate
     /// along x, then y, then z.
     #[inline(always)]
     unsafe fn noise3<L: Lanes>(x: L::V, y: L::V, z: L::V) -> L::V {
@@ -623,7 +618,7 @@ impl<F: Fade, C: Corner> Lattice<F, C> {
     /// One t-slice of 4D noise: the 8 corners (hashes in the order of
     /// [`gathered_corner_hashes3`]: 000, 100, 010, 110, 001, 101, 011, 111 in x y z)
     /// interpolated along x, then y,
-    /// then z, as the scalar `slice` closure of `gradient_noise4_with_fade`
+    /// then z, as the scalar `slice` closure of `gradient::gradient_noise4`
     /// and `value_noise4_linear`. `offsets` = [x, x − 1, y, y − 1, z, z − 1].
     #[inline(always)]
     unsafe fn t_slice<L: Lanes>(
@@ -654,7 +649,7 @@ impl<F: Fade, C: Corner> Lattice<F, C> {
 }
 
 impl<F: Fade, C: Corner> Noise4 for Lattice<F, C> {
-    /// `gradient_noise4_with_fade` (and `value_noise4_linear`): the chained
+    /// `gradient::gradient_noise4` (and `value_noise4_linear`): the chained
     /// hash one level deeper than 3D, interpolated along x, y, z, then t.
     #[inline(always)]
     unsafe fn noise4<L: Lanes>(x: L::V, y: L::V, z: L::V, t: L::V) -> L::V {
@@ -686,7 +681,7 @@ impl<F: Fade, C: Corner> Noise4 for Lattice<F, C> {
 struct ValueCubic;
 
 impl ValueCubic {
-    /// `value::catmull_rom`, operation for operation:
+    /// `interpolant::catmull_rom`, operation for operation:
     /// `p1 + ½t (p2 − p0 + t (2p0 − 5p1 + 4p2 − p3 + t (3(p1 − p2) + p3 − p0)))`.
     #[inline(always)]
     unsafe fn catmull_rom<L: Lanes>(t: L::V, p: [L::V; 4]) -> L::V {
