@@ -2,17 +2,19 @@
 //! bump mapping (`ir::autodiff`): each function returns the noise value
 //! **and** its partial derivatives from one pass over the lattice.
 //!
-//! (The brief named this file `gradient.rs`; that name already holds the
-//! gradient *noise* itself, so the derivatives live here.)
+//! Named for what it returns — the exact ("analytic") gradient, as against
+//! the finite differences it replaces in bump mapping — and kept apart from
+//! `gradient.rs`, which is gradient *noise*.
 //!
 //! # How
 //!
-//! Every function below is the corresponding noise function re-run on
-//! forward-mode dual numbers [`Dual`]: a value plus `N` partials, with
-//! `(a + b)' = a' + b'`, `(a b)' = a' b + a b'`. The value part is computed
-//! with exactly the original operation order, so it is **bit-identical**
-//! to the plain noise (tests check it), and the partials are those of the
-//! exact piecewise polynomial, not an approximation:
+//! The kernels (`gradient.rs`, `value.rs`, `fractal.rs`) are written once
+//! over the trait `Interpolant` (`interpolant.rs`); this file instantiates
+//! them with forward-mode dual numbers [`Dual`]: a value plus `N` partials, with
+//! `(a + b)' = a' + b'`, `(a b)' = a' b + a b'`. `Dual`'s operators compute
+//! the value part with exactly the plain operation, so the value is
+//! **bit-identical** to the plain noise (tests check it), and the partials
+//! are those of the exact piecewise polynomial, not an approximation:
 //!
 //! - improved noise: the corner terms `grad(h, x−i, y−j, z−k)` are linear
 //!   (their gradient is the selected ±1 lattice direction), the fade
@@ -216,6 +218,8 @@ pub fn basis_noise4_with_gradient<R: Real>(
     }
 }
 
+/// An octave's basis noise and its gradient at `q = freq · p`, as a dual
+/// in `p`: the chain rule multiplies the gradient by `freq`.
 impl<R: Real> OctaveNoise<R, 3> for Dual<R, 3> {
     #[inline(always)]
     fn octave_noise(basis: NoiseBasis, q: [R; 3], freq: R) -> Self {

@@ -59,7 +59,10 @@ fn grad3<R: Real, T: Interpolant<R>>(hash: u32, x: R, y: R, z: R) -> T {
     };
     let signed_u = if h & 1 == 0 { u } else { -u };
     let signed_v = if h & 2 == 0 { v } else { -v };
-    // The same selects on axes: ±1 along u's axis and v's (never the same).
+    // The same selects on axis numbers give the gradient, ±1 along u's axis
+    // and v's (never the same one). They are kept apart from the value's
+    // selects so the plain path stays the reference's blends; for a plain
+    // number they are dead code.
     let u_axis = if h < 8 { 0 } else { 1 };
     let v_axis = if h < 4 {
         1

@@ -18,6 +18,9 @@
 //!   (Watt §8.7.2, pbrt's octave clamp); see [`fractal`] for the formulas.
 //! - Analytic gradients of all of the above ([`analytic_gradient`]): value
 //!   and partials from one lattice pass, for automatic-differentiation bump.
+//!   Each kernel is written once, generic over what it interpolates (a
+//!   plain number or a dual number, `interpolant.rs`), so the value and its
+//!   derivative cannot drift apart.
 //! - Splines: [`spline_catmull_rom`], [`spline_linear`] and colour forms.
 //!
 //! Non-finite inputs: a NaN or ±∞ coordinate gives NaN from every noise and
