@@ -104,29 +104,29 @@ pub(crate) fn gradient_noise3<R: Real, T: Interpolant<R>>(x: R, y: R, z: R, fade
     let w = fade.weight::<R, T>(z, 2);
     let one = R::ONE;
     // Hash the 8 cube corners exactly as the reference: A = P[X] + Y, ...
-    let [h000, h100, h010, h110, h001, h101, h011, h111] = corner_hashes3(cell_x, cell_y, cell_z);
+    let [aa, ba, ab, bb] = corner_hashes3(cell_x, cell_y, cell_z);
     lerp(
         w,
         lerp(
             v,
-            lerp(u, grad3(h000, x, y, z), grad3(h100, x - one, y, z)),
+            lerp(u, grad3(perm(aa), x, y, z), grad3(perm(ba), x - one, y, z)),
             lerp(
                 u,
-                grad3(h010, x, y - one, z),
-                grad3(h110, x - one, y - one, z),
+                grad3(perm(ab), x, y - one, z),
+                grad3(perm(bb), x - one, y - one, z),
             ),
         ),
         lerp(
             v,
             lerp(
                 u,
-                grad3(h001, x, y, z - one),
-                grad3(h101, x - one, y, z - one),
+                grad3(perm(aa + 1), x, y, z - one),
+                grad3(perm(ba + 1), x - one, y, z - one),
             ),
             lerp(
                 u,
-                grad3(h011, x, y - one, z - one),
-                grad3(h111, x - one, y - one, z - one),
+                grad3(perm(ab + 1), x, y - one, z - one),
+                grad3(perm(bb + 1), x - one, y - one, z - one),
             ),
         ),
     )

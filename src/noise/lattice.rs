@@ -43,38 +43,42 @@ pub(crate) fn perm(index: u32) -> u32 {
     PERM[(index & 511) as usize]
 }
 
-/// The hashes of a 3D cell's 8 corners by the reference's chain
-/// `A = P[X] + Y`, `AA = P[A] + Z`, `AB = P[A + 1] + Z`, `B = P[X + 1] + Y`,
-/// `BA = P[B] + Z`, `BB = P[B + 1] + Z`: `P[AA]`, `P[BA]`, `P[AB]`, `P[BB]`,
-/// then the same `+ 1`, i.e. `P[P[P[X+i] + Y+j] + Z+k]` for the corners
-/// (i, j, k) = 000, 100, 010, 110, 001, 101, 011, 111 (x fastest).
+/// The hashes of a 3D cell's corners along x and y, one level short of z,
+/// by the reference's chain: `A = P[X] + Y`, `AA = P[A] + Z`,
+/// `AB = P[A + 1] + Z`, `B = P[X + 1] + Y`, `BA = P[B] + Z`,
+/// `BB = P[B + 1] + Z`. Returned as `[AA, BA, AB, BB]`, i.e.
+/// `h = P[P[X+i] + Y+j] + Z` for (i, j) = 00, 10, 01, 11, so corner
+/// (i, j, k) hashes to `P[h + k]`. The caller does that last look-up where
+/// it uses the hash: the eight look-ups done up front measured 2 % more
+/// instructions in the dual-number kernel (more values live at once).
 #[inline(always)]
-pub(crate) fn corner_hashes3(cell_x: u32, cell_y: u32, cell_z: u32) -> [u32; 8] {
+pub(crate) fn corner_hashes3(cell_x: u32, cell_y: u32, cell_z: u32) -> [u32; 4] {
     let a = perm(cell_x) + cell_y;
     let aa = perm(a) + cell_z;
     let ab = perm(a + 1) + cell_z;
     let b = perm(cell_x + 1) + cell_y;
     let ba = perm(b) + cell_z;
     let bb = perm(b + 1) + cell_z;
-    [
-        perm(aa),
-        perm(ba),
-        perm(ab),
-        perm(bb),
-        perm(aa + 1),
-        perm(ba + 1),
-        perm(ab + 1),
-        perm(bb + 1),
-    ]
+    [aa, ba, ab, bb]
 }
 
 /// The hashes of a 4D cell's corners along x, y and z, one level short of
-/// t: `h = P[P[P[X+i] + Y+j] + Z+k] + T` in [`corner_hashes3`]'s order, so
-/// corner (i, j, k, l) hashes to `P[h + l]` — the reference's chained
-/// scheme one level deeper.
+/// t: `h = P[P[P[X+i] + Y+j] + Z+k] + T` for (i, j, k) = 000, 100, 010, 110,
+/// 001, 101, 011, 111 (x fastest), so corner (i, j, k, l) hashes to
+/// `P[h + l]` — the reference's chained scheme one level deeper.
 #[inline(always)]
 pub(crate) fn corner_hashes4(cell_x: u32, cell_y: u32, cell_z: u32, cell_t: u32) -> [u32; 8] {
-    corner_hashes3(cell_x, cell_y, cell_z).map(|hash| hash + cell_t)
+    let [aa, ba, ab, bb] = corner_hashes3(cell_x, cell_y, cell_z);
+    [
+        perm(aa) + cell_t,
+        perm(ba) + cell_t,
+        perm(ab) + cell_t,
+        perm(bb) + cell_t,
+        perm(aa + 1) + cell_t,
+        perm(ba + 1) + cell_t,
+        perm(ab + 1) + cell_t,
+        perm(bb + 1) + cell_t,
+    ]
 }
 
 /// Splits a coordinate into its lattice index `floor(x) mod 256` and the

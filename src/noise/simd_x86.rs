@@ -36,7 +36,7 @@
 //! benches/README.md) showed the gathers dominate.
 
 use super::basis::NoiseBasis;
-use super::lattice::{self, PERM};
+use super::lattice::{self, PERM, perm};
 use super::value::LATTICE_VALUE_STEP;
 use core::arch::x86_64::*;
 use core::marker::PhantomData;
@@ -401,10 +401,11 @@ impl Lanes for F64x4 {
             _mm_storeu_si128(cells[2].as_mut_ptr() as *mut __m128i, cell_z);
             let mut hashes = [[0u32; 4]; 8];
             for lane in 0..4 {
-                let corners =
-                    lattice::corner_hashes3(cells[0][lane], cells[1][lane], cells[2][lane]);
+                let (x, y, z) = (cells[0][lane], cells[1][lane], cells[2][lane]);
+                let [aa, ba, ab, bb] = lattice::corner_hashes3(x, y, z);
+                let corners = [aa, ba, ab, bb, aa + 1, ba + 1, ab + 1, bb + 1];
                 for (corner, hash) in corners.into_iter().zip(&mut hashes) {
-                    hash[lane] = corner;
+                    hash[lane] = perm(corner);
                 }
             }
             hashes.map(|hash| _mm_loadu_si128(hash.as_ptr() as *const __m128i))
@@ -418,11 +419,11 @@ unsafe fn widen_mask(mask: __m128i) -> __m256d {
     unsafe { _mm256_castsi256_pd(_mm256_cvtepi32_epi64(mask)) }
 }
 
-/// `lattice::corner_hashes3` across the lanes: the 8 corner hashes of a 3D
-/// cell in the order `P[AA]`, `P[BA]`, `P[AB]`, `P[BB]`, then the same `+ 1`
-/// (corners 000, 100, 010, 110, 001, 101, 011, 111), by the reference's
-/// chain `A = P[X] + Y`, `AA = P[A] + Z`, …, each `(P[i], P[i+1])` pair from
-/// one gather (the vector chain cannot call the scalar one).
+/// The 8 corner hashes of a 3D cell in the order `P[AA]`, `P[BA]`, `P[AB]`,
+/// `P[BB]`, then the same `+ 1` (corners 000, 100, 010, 110, 001, 101,
+/// 011, 111), by the reference's chain `A = P[X] + Y`, `AA = P[A] + Z`, …
+/// (`lattice::corner_hashes3` across the lanes, which cannot call the
+/// scalar one), each `(P[i], P[i+1])` pair from one gather.
 #[inline(always)]
 unsafe fn gathered_corner_hashes3<L: Lanes>(cell_x: L::I, cell_y: L::I, cell_z: L::I) -> [L::I; 8] {
     unsafe {
