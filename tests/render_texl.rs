@@ -96,7 +96,7 @@ fn scene_parameters_specialise_the_texture_and_unknown_ones_are_refused() {
     let path = example("marble.texl");
     let ps = points(8);
     let batch = batch_at(&ps);
-    let evaluate_with = |veins: f32| {
+    let evaluate_with = |veins: f64| {
         let parameters = BTreeMap::from([("veins".to_string(), ParameterValue::Float(veins))]);
         let texture =
             VmTexture::compile_file(&path, None, parameters.iter().map(|(k, v)| (k.as_str(), v)))

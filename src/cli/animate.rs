@@ -38,10 +38,10 @@ pub struct AnimateArgs {
     #[arg(long, conflicts_with = "scene")]
     pub texture: Option<String>,
     /// Number of frames.
-    #[arg(long)]
-    pub frames: u32,
+    #[arg(long, allow_negative_numbers = true)]
+    pub frames: i64,
     /// Frames per second: frame i is at time start + i / fps.
-    #[arg(long, default_value_t = 12.0)]
+    #[arg(long, default_value_t = 12.0, allow_negative_numbers = true)]
     pub fps: f32,
     /// The time of the first frame.
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
@@ -52,9 +52,14 @@ pub struct AnimateArgs {
     /// Samples per pixel, overriding the scene's.
     #[arg(long)]
     pub spp: Option<u32>,
-    /// Worker threads (default: one per core).
+    /// Worker threads (default: one per core; at most 1024).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// When a texture hits a runtime error, still write the frames, with
+    /// those samples black, and say so. Without it the animation fails
+    /// (exit 1) and leaves an existing GIF untouched.
+    #[arg(long)]
+    pub keep_going: bool,
     /// A texture parameter, name=value (a number, true/false, or x,y,z).
     #[arg(
         long = "set",
@@ -107,8 +112,8 @@ fn billboard_rectangle(
         return rectangle;
     };
     let value_of = |parameter: &str| -> Option<f32> {
-        if let Some(ParameterValue::Float(value)) = parameters.get(parameter) {
-            return Some(*value);
+        if let Some(value) = parameters.get(parameter).and_then(ParameterValue::number) {
+            return Some(value as f32);
         }
         let info = compiled
             .texture
@@ -131,7 +136,8 @@ fn billboard_rectangle(
 
 pub fn run(args: AnimateArgs) -> ExitCode {
     let settings = AnimationSettings {
-        frames: args.frames,
+        // Out of u32's range is below 1 or over the maximum either way.
+        frames: u32::try_from(args.frames).unwrap_or(if args.frames < 0 { 0 } else { u32::MAX }),
         fps: args.fps,
         start: args.start,
     };
@@ -157,18 +163,13 @@ pub fn run(args: AnimateArgs) -> ExitCode {
             }
         }
         (None, Some(texture_path)) => {
-            let mut parameters = BTreeMap::new();
-            for text in &args.set {
-                match super::args::parse_parameter(text) {
-                    Ok((name, value)) => {
-                        parameters.insert(name, value);
-                    }
-                    Err(message) => {
-                        eprintln!("error: {message}");
-                        return ExitCode::from(2);
-                    }
+            let parameters = match super::args::parse_parameters(&args.set) {
+                Ok(parameters) => parameters,
+                Err(message) => {
+                    eprintln!("error: {message}");
+                    return ExitCode::from(2);
                 }
-            }
+            };
             let background = match args.background.as_deref().map(parse_colour) {
                 None => BILLBOARD_BACKGROUND,
                 Some(Ok(colour)) => colour,
@@ -223,6 +224,7 @@ pub fn run(args: AnimateArgs) -> ExitCode {
         height: args.size.map(|(_, height)| height),
         samples_per_pixel: args.spp.or(preset_spp),
         threads: args.threads,
+        keep_going: args.keep_going,
         ..RenderOptions::default()
     };
     let (_, height, _) = match texl::render::integrate::options::resolve_settings(&scene, &options)
@@ -262,15 +264,14 @@ pub fn run(args: AnimateArgs) -> ExitCode {
             return ExitCode::from(1);
         }
     };
-    if let Some(report) = scene.runtime_error() {
-        eprint!("{}", super::render::runtime_error_warning(&report));
-    }
-    if stats.nan_samples + stats.infinite_samples > 0 {
-        eprintln!(
-            "warning: {} NaN and {} infinite samples were replaced by black",
-            stats.nan_samples, stats.infinite_samples
-        );
-    }
+    eprint!(
+        "{}",
+        super::render::non_finite_warnings(
+            scene.runtime_error().as_ref(),
+            stats.nan_samples,
+            stats.infinite_samples
+        )
+    );
     eprintln!(
         "{}: {} frames {}x{}, {} spp, time {}..{} at {} fps, on {scene_description}; {:.2} s ({:.2} s rendering)",
         args.output,

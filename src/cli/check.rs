@@ -24,13 +24,10 @@ pub fn run(args: CheckArgs) -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    let source = match String::from_utf8(bytes) {
+    let source = match super::args::decode_utf8(&name, bytes) {
         Ok(source) => source,
-        Err(error) => {
-            eprintln!(
-                "error: {name} is not valid UTF-8 (first bad byte at offset {})",
-                error.utf8_error().valid_up_to()
-            );
+        Err(message) => {
+            eprintln!("error: {message}");
             return ExitCode::from(2);
         }
     };

@@ -33,7 +33,7 @@ pub fn run(args: DisasmArgs) -> ExitCode {
             Ok(compiled) => compiled,
             Err(code) => return code,
         };
-    let bindings = match super::eval::parse_sets(&args.set, compiled.texture.params()) {
+    let bindings = match super::eval::parse_sets(&args.set, &compiled.texture) {
         Ok(bindings) => bindings,
         Err(message) => {
             eprintln!("error: {message}");

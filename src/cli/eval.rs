@@ -12,7 +12,8 @@ use texl::ir::Constant;
 use texl::ir::quality::NoiseQuality;
 use texl::ir::specialise::Specialisation;
 use texl::lanes::Real;
-use texl::vm::{CompileError, GlobalSlices, Program, RuntimeError, compile_source_with_quality};
+use texl::render::texturing::texl::bind_parameters;
+use texl::vm::{CompileError, GlobalSlices, Program, RuntimeError, compile_chosen_texture};
 
 #[derive(clap::Args, Debug)]
 pub struct EvalArgs {
@@ -27,8 +28,8 @@ pub struct EvalArgs {
     /// The time for `--at`.
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     pub time: f64,
-    /// The footprint for `--at` (0: no band-limiting).
-    #[arg(long, default_value_t = 0.0)]
+    /// The footprint for `--at` (0: no band-limiting; not negative).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub footprint: f64,
     /// Bind a parameter: `name=value` (a vector as `x,y,z`). Repeatable.
     #[arg(long = "set", value_name = "NAME=VALUE", allow_hyphen_values = true)]
@@ -60,21 +61,28 @@ pub fn load_with_quality(
     quality: &NoiseQuality,
 ) -> Result<texl::vm::Compiled, ExitCode> {
     let name = file.to_string_lossy().into_owned();
-    let source = match std::fs::read_to_string(file) {
-        Ok(source) => source,
+    let bytes = match std::fs::read(file) {
+        Ok(bytes) => bytes,
         Err(error) => {
             eprintln!("error: cannot read {name}: {error}");
             return Err(ExitCode::from(2));
         }
     };
-    match compile_source_with_quality(&name, &source, &FileSystemLoader, texture, quality) {
+    let source = match super::args::decode_utf8(&name, bytes) {
+        Ok(source) => source,
+        Err(message) => {
+            eprintln!("error: {message}");
+            return Err(ExitCode::from(2));
+        }
+    };
+    match compile_chosen_texture(&name, &source, &FileSystemLoader, texture, quality) {
         Ok(compiled) => Ok(compiled),
         Err(CompileError::Diagnostics(d)) => {
             eprint!("{}", d.render(false));
             Err(ExitCode::from(1))
         }
         Err(error) => {
-            eprintln!("error: {error}");
+            eprintln!("error: {name}: {error}");
             Err(ExitCode::from(1))
         }
     }
@@ -83,54 +91,14 @@ pub fn load_with_quality(
 /// Parse `--set name=value` against the texture's parameters.
 pub fn parse_sets(
     sets: &[String],
-    params: &[texl::ir::ParamInfo],
+    texture: &texl::vm::CompiledTexture,
 ) -> Result<Vec<(String, Vec<Constant>)>, String> {
-    let mut bindings = Vec::new();
-    for set in sets {
-        let Some((name, value)) = set.split_once('=') else {
-            return Err(format!("--set expects name=value, got `{set}`"));
-        };
-        let name = name.trim();
-        let Some(param) = params.iter().find(|p| p.name == name) else {
-            let known: Vec<&str> = params.iter().map(|p| p.name.as_str()).collect();
-            return Err(format!(
-                "unknown parameter `{name}`; the texture's parameters are: {}",
-                if known.is_empty() {
-                    "(none)".to_string()
-                } else {
-                    known.join(", ")
-                }
-            ));
-        };
-        let parts: Vec<&str> = value.split(',').map(str::trim).collect();
-        if parts.len() != param.lane_types.len() {
-            return Err(format!(
-                "parameter `{name}` is a {} ({} component(s)); `{value}` has {}",
-                param.type_name,
-                param.lane_types.len(),
-                parts.len()
-            ));
-        }
-        let mut lanes = Vec::new();
-        for (part, ty) in parts.iter().zip(&param.lane_types) {
-            let lane = match ty {
-                texl::ir::ScalarType::Float => part.parse::<f64>().ok().map(Constant::Float),
-                texl::ir::ScalarType::Int => part.parse::<i32>().ok().map(Constant::Int),
-                texl::ir::ScalarType::Bool => part.parse::<bool>().ok().map(Constant::Bool),
-            };
-            match lane {
-                Some(lane) => lanes.push(lane),
-                None => {
-                    return Err(format!(
-                        "parameter `{name}` expects a {}; cannot read `{part}`",
-                        param.type_name
-                    ));
-                }
-            }
-        }
-        bindings.push((name.to_string(), lanes));
-    }
-    Ok(bindings)
+    let values = super::args::parse_parameters(sets)?;
+    bind_parameters(
+        texture.name(),
+        texture.params(),
+        values.iter().map(|(name, value)| (name.as_str(), value)),
+    )
 }
 
 /// The CSV column names of the program's outputs.
@@ -270,7 +238,7 @@ pub fn run(args: EvalArgs) -> ExitCode {
         Ok(compiled) => compiled,
         Err(code) => return code,
     };
-    let bindings = match parse_sets(&args.set, compiled.texture.params()) {
+    let bindings = match parse_sets(&args.set, &compiled.texture) {
         Ok(bindings) => bindings,
         Err(message) => {
             eprintln!("error: {message}");
@@ -287,6 +255,13 @@ pub fn run(args: EvalArgs) -> ExitCode {
             return ExitCode::from(1);
         }
     };
+    if !(args.footprint.is_finite() && args.footprint >= 0.0) {
+        eprintln!(
+            "error: --footprint must be a finite number of at least 0, got {}",
+            args.footprint
+        );
+        return ExitCode::from(2);
+    }
     let points = match (&args.at, &args.points) {
         (Some(at), None) => {
             let parts: Vec<&str> = at.split(',').map(str::trim).collect();

@@ -4,6 +4,7 @@
 
 use clap::{Args, ValueEnum};
 use std::process::ExitCode;
+use texl::builtins::MAX_EXPLICIT_OCTAVES;
 use texl::noise::{self, FractalParams, Real};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -38,11 +39,12 @@ pub struct NoiseArgs {
     /// Which function.
     #[arg(long, value_enum, default_value = "gradient")]
     pub kind: NoiseKind,
-    /// Octaves of turbulence / fbm.
-    #[arg(long, default_value_t = 8)]
-    pub octaves: u32,
+    /// Octaves of turbulence / fbm, 0 to 32 (others are clamped, with a
+    /// note, as the language clamps an explicit octave count).
+    #[arg(long, default_value_t = 8, allow_negative_numbers = true)]
+    pub octaves: i64,
     /// Sample footprint for band-limited turbulence / fbm (0 = all octaves).
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, allow_negative_numbers = true)]
     pub footprint: Option<f64>,
     /// Arithmetic precision.
     #[arg(long, value_enum, default_value = "f64")]
@@ -63,12 +65,12 @@ fn parse_point(text: &str) -> Result<[f64; 3], String> {
     Ok(point)
 }
 
-fn evaluate<R: Real>(args: &NoiseArgs, point: [f64; 3]) -> R {
+fn evaluate<R: Real>(args: &NoiseArgs, octaves: u32, point: [f64; 3]) -> R {
     let p = point.map(R::from_f64);
     let time = args.time.map(R::from_f64);
     let footprint = args.footprint.map(R::from_f64);
     let params = FractalParams {
-        max_octaves: args.octaves,
+        max_octaves: octaves,
         ..FractalParams::default()
     };
     match (args.kind, time) {
@@ -113,10 +115,18 @@ pub fn run(args: NoiseArgs) -> ExitCode {
         eprintln!("error: --footprint applies only to --kind turbulence or fbm");
         return ExitCode::from(2);
     }
+    let octaves = args.octaves.clamp(0, i64::from(MAX_EXPLICIT_OCTAVES));
+    if octaves != args.octaves {
+        eprintln!(
+            "note: --octaves {} clamped to {octaves}: the language's range is 0 to {MAX_EXPLICIT_OCTAVES}",
+            args.octaves
+        );
+    }
+    let octaves = octaves as u32;
     // Rust's `Display` for floats prints the shortest round-trip decimal.
     match args.precision {
-        Precision::F64 => println!("{}", evaluate::<f64>(&args, point)),
-        Precision::F32 => println!("{}", evaluate::<f32>(&args, point)),
+        Precision::F64 => println!("{}", evaluate::<f64>(&args, octaves, point)),
+        Precision::F32 => println!("{}", evaluate::<f32>(&args, octaves, point)),
     }
     ExitCode::SUCCESS
 }

@@ -1,12 +1,13 @@
 //! `texl render`: a scene file, or a `.texl` texture on the default scene.
 
 use clap::{Args, ValueEnum};
-use std::collections::BTreeMap;
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::Arc;
+use std::time::Instant;
 use texl::render::film::OutputFormat;
+use texl::render::integrate::options::{RenderError, validate_threads};
 use texl::render::scene::default_scene::{DefaultObject, default_scene};
 use texl::render::shading::{RuntimeErrorReport, TextureStats};
 use texl::render::studies::quality::{RenderQuality, load_scene_with_quality};
@@ -41,12 +42,27 @@ pub struct RenderArgs {
     /// Z-buffers; no reflection, refraction or see-through opacity).
     #[arg(long, value_enum, default_value_t = ModeArg::Trace)]
     pub mode: ModeArg,
-    /// Worker threads (default: one per core).
+    /// Worker threads (default: one per core; at most 1024).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// The texture to show when the file declares several (required then).
+    #[arg(long, conflicts_with = "scene")]
+    pub texture: Option<String>,
     /// A texture parameter, name=value (a number, true/false, or x,y,z).
-    #[arg(long = "set", value_name = "NAME=VALUE")]
+    /// Only with a FILE.texl: a scene sets its textures' parameters in
+    /// their material tables.
+    #[arg(
+        long = "set",
+        value_name = "NAME=VALUE",
+        allow_hyphen_values = true,
+        conflicts_with = "scene"
+    )]
     pub set: Vec<String>,
+    /// When a texture hits a runtime error (a loop over its trip limit),
+    /// still write the image, with those samples black, and say so. Without
+    /// it the render fails (exit 1) and leaves the output file untouched.
+    #[arg(long)]
+    pub keep_going: bool,
     /// After the summary, print what each material's program costs (before
     /// and after specialisation, the globals it reads) and what the render
     /// built or skipped (image pyramids, BVHs, shadow maps, bump work).
@@ -78,6 +94,13 @@ pub fn run(args: RenderArgs) -> ExitCode {
         );
         return ExitCode::from(2);
     }
+    if let Some(threads) = args.threads
+        && let Err(error) = validate_threads(threads)
+    {
+        eprintln!("error: --threads: {error}");
+        return ExitCode::from(2);
+    }
+    let start = Instant::now();
     let (quality, preset_spp) = args.quality.resolve();
     let compiler = texture_compiler(&quality);
     let scene = match (&args.scene, &args.texture_file) {
@@ -91,30 +114,28 @@ pub fn run(args: RenderArgs) -> ExitCode {
             }
         }
         (None, Some(texture_path)) => {
-            let mut parameters = BTreeMap::new();
-            for text in &args.set {
-                match super::args::parse_parameter(text) {
-                    Ok((name, value)) => {
-                        parameters.insert(name, value);
-                    }
-                    Err(message) => {
-                        eprintln!("error: {message}");
-                        return ExitCode::from(2);
-                    }
+            let parameters = match super::args::parse_parameters(&args.set) {
+                Ok(parameters) => parameters,
+                Err(message) => {
+                    eprintln!("error: {message}");
+                    return ExitCode::from(2);
                 }
-            }
-            if !texture_path.is_file() {
-                eprintln!("error: {}: no such file", texture_path.display());
-                return ExitCode::from(1);
+            };
+            if let Err(code) = check_script_is_readable(texture_path) {
+                return code;
             }
             let texture = match compiler.compile(&TextureRequest {
                 source_path: texture_path,
-                texture_name: None,
+                texture_name: args.texture.as_deref(),
                 parameters: &parameters,
             }) {
                 Ok(texture) => texture,
                 Err(diagnostic) => {
-                    eprintln!("error: {diagnostic}");
+                    eprintln!(
+                        "error: cannot compile {}:\n{}",
+                        texture_path.display(),
+                        diagnostic.trim_end()
+                    );
                     return ExitCode::from(1);
                 }
             };
@@ -132,6 +153,7 @@ pub fn run(args: RenderArgs) -> ExitCode {
             return ExitCode::from(2);
         }
     };
+    let loading = start.elapsed();
 
     let mut options = RenderOptions {
         width: args.size.map(|(width, _)| width),
@@ -142,6 +164,7 @@ pub fn run(args: RenderArgs) -> ExitCode {
             ModeArg::Raster => RenderMode::Raster,
         },
         threads: args.threads,
+        keep_going: args.keep_going,
         ..RenderOptions::default()
     };
     let (width, height, spp) =
@@ -173,6 +196,12 @@ pub fn run(args: RenderArgs) -> ExitCode {
                 bar.finish_and_clear();
             }
             eprintln!("error: {error}");
+            if matches!(error, RenderError::Runtime(_)) {
+                eprintln!(
+                    "error: {} was not written (--keep-going writes it with those samples black)",
+                    args.output.display()
+                );
+            }
             return ExitCode::from(1);
         }
     };
@@ -183,19 +212,20 @@ pub fn run(args: RenderArgs) -> ExitCode {
         eprintln!("error: {error}");
         return ExitCode::from(2);
     }
-    if let Some(report) = scene.runtime_error() {
-        eprint!("{}", runtime_error_warning(&report));
-    }
     let stats = &output.stats;
-    if stats.nan_samples + stats.infinite_samples > 0 {
-        eprintln!(
-            "warning: {} NaN and {} infinite samples were replaced by black",
-            stats.nan_samples, stats.infinite_samples
-        );
-    }
+    eprint!(
+        "{}",
+        non_finite_warnings(
+            scene.runtime_error().as_ref(),
+            stats.nan_samples,
+            stats.infinite_samples
+        )
+    );
     eprintln!(
-        "{}: {width}x{height}, {spp} spp, {:.2} s, {:.2} M samples/s ({} rays, {} shadow rays)",
+        "{}: {width}x{height}, {spp} spp, {:.2} s ({:.2} s loading and compiling, {:.2} s rendering), {:.2} M samples/s ({} rays, {} shadow rays)",
         args.output.display(),
+        start.elapsed().as_secs_f64(),
+        loading.as_secs_f64(),
         stats.elapsed.as_secs_f64(),
         stats.samples_per_second() / 1e6,
         stats.rays,
@@ -214,15 +244,53 @@ pub fn run(args: RenderArgs) -> ExitCode {
     ExitCode::SUCCESS
 }
 
-/// The warning after a render whose textures hit runtime errors (the film
-/// counts their NaN samples too): how many samples, and the first error at
-/// its line.
-pub fn runtime_error_warning(report: &RuntimeErrorReport) -> String {
-    let plural = if report.samples == 1 { "" } else { "s" };
-    format!(
-        "warning: {} sample{plural} hit a runtime error; the first:\n{}",
-        report.samples, report.first
-    )
+/// A script given on the command line must be a readable UTF-8 file:
+/// otherwise the error (and exit code 2) every command gives for one.
+pub fn check_script_is_readable(path: &Path) -> Result<(), ExitCode> {
+    let name = path.to_string_lossy();
+    let bytes = match std::fs::read(path) {
+        Ok(bytes) => bytes,
+        Err(error) => {
+            eprintln!("error: cannot read {name}: {error}");
+            return Err(ExitCode::from(2));
+        }
+    };
+    match super::args::decode_utf8(&name, bytes) {
+        Ok(_) => Ok(()),
+        Err(message) => {
+            eprintln!("error: {message}");
+            Err(ExitCode::from(2))
+        }
+    }
+}
+
+/// The warnings after a render that kept going through runtime errors
+/// (`--keep-going`: how many samples, the first error at its line, and that
+/// they are black) and that replaced NaN or infinite samples by black (a
+/// runtime error's samples are among those).
+pub fn non_finite_warnings(
+    runtime_error: Option<&RuntimeErrorReport>,
+    nan_samples: u64,
+    infinite_samples: u64,
+) -> String {
+    let mut text = String::new();
+    if let Some(report) = runtime_error {
+        text += &format!(
+            "warning: {}\nwarning: kept going: those samples are black in the image\n",
+            report.describe()
+        );
+    }
+    if nan_samples + infinite_samples > 0 {
+        text += &format!(
+            "warning: {nan_samples} NaN and {infinite_samples} infinite samples were replaced by black{}\n",
+            if runtime_error.is_some() {
+                " (including those of the runtime error)"
+            } else {
+                ""
+            }
+        );
+    }
+    text
 }
 
 /// The `--stats` report, one `stats:` line per fact.

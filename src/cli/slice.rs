@@ -27,12 +27,12 @@ pub struct SliceArgs {
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     pub z: f64,
     /// The slice covers [0, scale]² in x and y.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
     pub scale: f64,
     /// The value of the `time` global.
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     pub time: f64,
-    /// Worker threads (default: one per core).
+    /// Worker threads (default: one per core; at most 1024).
     #[arg(long)]
     pub threads: Option<usize>,
     /// Bind a parameter: `name=value` (a vector as `x,y,z`). Repeatable.
@@ -51,6 +51,12 @@ pub fn run(args: SliceArgs) -> ExitCode {
         );
         return ExitCode::from(2);
     }
+    if let Some(threads) = args.threads
+        && let Err(error) = texl::render::integrate::options::validate_threads(threads)
+    {
+        eprintln!("error: --threads: {error}");
+        return ExitCode::from(2);
+    }
     if !(args.scale.is_finite() && args.scale > 0.0) {
         eprintln!(
             "error: --scale must be a positive number, got {}",
@@ -62,7 +68,7 @@ pub fn run(args: SliceArgs) -> ExitCode {
         Ok(compiled) => compiled,
         Err(code) => return code,
     };
-    let bindings = match super::eval::parse_sets(&args.set, compiled.texture.params()) {
+    let bindings = match super::eval::parse_sets(&args.set, &compiled.texture) {
         Ok(bindings) => bindings,
         Err(message) => {
             eprintln!("error: {message}");
@@ -113,8 +119,8 @@ pub fn run(args: SliceArgs) -> ExitCode {
         time: args.time,
     };
     let start = std::time::Instant::now();
-    let image = match render_slice(&program, output, &settings, args.threads) {
-        Ok(image) => image,
+    let slice = match render_slice(&program, output, &settings, args.threads) {
+        Ok(slice) => slice,
         Err(SliceError::Runtime(error)) => {
             eprint!("{}", compiled.render_runtime_error(&error));
             return ExitCode::from(1);
@@ -125,10 +131,14 @@ pub fn run(args: SliceArgs) -> ExitCode {
         }
     };
     let elapsed = start.elapsed();
-    if let Err(error) = write_image(&image, &args.output) {
+    if let Err(error) = write_image(&slice.image, &args.output) {
         eprintln!("error: {error}");
         return ExitCode::from(2);
     }
+    eprint!(
+        "{}",
+        super::render::non_finite_warnings(None, slice.nan_samples, slice.infinite_samples)
+    );
     let samples = settings.width as f64 * settings.height as f64;
     eprintln!(
         "{}: {}x{} slice z = {} over [0, {}]², time {}, output `{}`, {:.3} s, {:.2} M samples/s",

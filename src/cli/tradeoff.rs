@@ -45,7 +45,7 @@ pub struct TradeoffArgs {
     /// 4-spp baseline, fewer settings per knob.
     #[arg(long)]
     pub quick: bool,
-    /// Worker threads (default: one per core).
+    /// Worker threads (default: one per core; at most 1024).
     #[arg(long)]
     pub threads: Option<usize>,
     /// Renders per setting; the fastest time is reported.
@@ -83,6 +83,12 @@ pub fn run(args: TradeoffArgs) -> ExitCode {
             );
             return ExitCode::from(2);
         }
+    }
+    if let Some(threads) = args.threads
+        && let Err(error) = texl::render::integrate::options::validate_threads(threads)
+    {
+        eprintln!("error: --threads: {error}");
+        return ExitCode::from(2);
     }
     if args.repeats == 0 {
         eprintln!("error: --repeats must be at least 1");

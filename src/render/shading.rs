@@ -430,6 +430,19 @@ pub struct RuntimeErrorReport {
     pub first: String,
 }
 
+impl RuntimeErrorReport {
+    /// How many samples hit a runtime error, then the first one as
+    /// rendered (`file:line:col` and the source line).
+    pub fn describe(&self) -> String {
+        let plural = if self.samples == 1 { "" } else { "s" };
+        format!(
+            "{} sample{plural} hit a runtime error; the first:\n{}",
+            self.samples,
+            self.first.trim_end()
+        )
+    }
+}
+
 /// What a `.texl` program costs after the bind stage, and what it was before.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct ProgramStats {

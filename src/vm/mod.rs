@@ -15,5 +15,5 @@ pub mod program;
 pub use exec::{DEFAULT_LANES, RuntimeError, Scratch};
 pub use program::{
     CompileError, Compiled, CompiledTexture, GlobalSlices, GradientProgramError, Program,
-    compile_source, compile_source_with_quality,
+    compile_chosen_texture, compile_source, compile_source_with_quality,
 };

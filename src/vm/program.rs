@@ -394,9 +394,10 @@ impl std::fmt::Display for CompileError {
                     "no texture `{name}`; the file declares: {}",
                     available.join(", ")
                 ),
+                None if available.is_empty() => write!(f, "the file declares no texture"),
                 None => write!(
                     f,
-                    "the file declares {} textures ({}); pick one with --texture",
+                    "the file declares {} textures ({}); name the one to use (`--texture NAME`, or `name` in a scene's texture table)",
                     available.len(),
                     available.join(", ")
                 ),
@@ -433,6 +434,33 @@ pub fn compile_source(
     name: Option<&str>,
 ) -> Result<Compiled, CompileError> {
     compile_source_with_quality(file_name, source, loader, name, &NoiseQuality::DEFAULT)
+}
+
+/// The texture a user chose: `name`, or with none named the file's only
+/// texture. A file of several with none named is
+/// [`CompileError::NoSuchTexture`] listing them, never silently one of
+/// them (the command line's `--texture` and a scene's `texture.name` go
+/// through here).
+pub fn compile_chosen_texture(
+    file_name: &str,
+    source: &str,
+    loader: &dyn crate::check::SourceLoader,
+    name: Option<&str>,
+    quality: &NoiseQuality,
+) -> Result<Compiled, CompileError> {
+    let compiled = compile_source_with_quality(file_name, source, loader, name, quality)?;
+    if name.is_none() && compiled.program.textures.len() > 1 {
+        return Err(CompileError::NoSuchTexture {
+            wanted: None,
+            available: compiled
+                .program
+                .textures
+                .iter()
+                .map(|&id| compiled.program.function(id).name.clone())
+                .collect(),
+        });
+    }
+    Ok(compiled)
 }
 
 /// [`compile_source`] under the noise quality knobs (basis, band-limiting,

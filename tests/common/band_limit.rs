@@ -13,8 +13,8 @@ use texl::noise::{
     turbulence3, turbulence3_bandlimited_with_rule,
 };
 use texl::render::{
-    OutputDesc, OutputKind, ParameterValue, RenderOptions, ShadingBatch, SurfaceTexture,
-    TextureFactory, TextureOutputs, TextureRequest, parse_scene, render_scene,
+    OutputDesc, OutputKind, RenderOptions, ShadingBatch, SurfaceTexture, TextureFactory,
+    TextureOutputs, TextureRequest, parse_scene, render_scene,
 };
 
 pub const WIDTH: u32 = 96;
@@ -229,8 +229,10 @@ impl TextureFactory for StudyCompiler {
     fn compile(&self, request: &TextureRequest) -> Result<Arc<dyn SurfaceTexture>, String> {
         let scale = match request.parameters.get("scale") {
             None => 2.0,
-            Some(ParameterValue::Float(scale)) => *scale,
-            Some(other) => return Err(format!("scale = {other:?}")),
+            Some(other) => match other.number() {
+                Some(scale) => scale as f32,
+                None => return Err(format!("scale = {other}")),
+            },
         };
         Ok(Arc::new(StudyMarble {
             outputs: vec![OutputDesc::new("color", OutputKind::Color)],

@@ -56,5 +56,12 @@ pub fn render_scene(scene: &Scene, options: &RenderOptions) -> Result<RenderOutp
     stats.height = height;
     stats.samples_per_pixel = spp;
     stats.elapsed = start.elapsed();
+    // A runtime error left NaN samples (black in the image): the picture is
+    // wrong, so it is not the render's result unless the caller asked.
+    if !options.keep_going
+        && let Some(report) = scene.runtime_error()
+    {
+        return Err(RenderError::Runtime(report));
+    }
     Ok(RenderOutput { image, stats })
 }

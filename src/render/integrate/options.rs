@@ -1,9 +1,11 @@
 //! What a render is asked and what it reports: [`RenderOptions`] (the
 //! overrides of a scene's settings and how to run), [`RenderStats`] and
-//! [`RenderOutput`], and [`RenderError`].
+//! [`RenderOutput`], [`RenderError`], and the bounds on a render's work
+//! that the film's limits do not cover ([`MAX_DEPTH`], [`MAX_THREADS`]).
 
 use crate::render::film::{Image, ImageSettingsError, validate_image_settings};
 use crate::render::scene::description::Scene;
+use crate::render::shading::RuntimeErrorReport;
 use crate::render::texturing::bump::BumpStats;
 use std::sync::Arc;
 use std::time::Duration;
@@ -32,7 +34,20 @@ pub struct RenderOptions {
     /// `raster::shadow_map_needed` proves unnecessary (for testing that
     /// skipping them changes nothing).
     pub build_every_shadow_map: bool,
+    /// Finish a render whose textures hit runtime errors (those samples
+    /// black) instead of failing it with [`RenderError::Runtime`].
+    pub keep_going: bool,
 }
+
+/// The deepest Whitted recursion a render may ask for: each bounce can
+/// double the rays (reflection and refraction), and no image needs more
+/// than a few dozen.
+pub const MAX_DEPTH: u32 = 64;
+
+/// The most worker threads a render may ask for. More threads than cores
+/// only cost memory and start-up (each has its own stack and workspace);
+/// this bound stops a typo from spawning millions before any work.
+pub const MAX_THREADS: usize = 1024;
 
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct RenderStats {
@@ -72,21 +87,39 @@ pub struct RenderOutput {
 pub enum RenderError {
     /// The image size or sample count is outside the film's limits.
     Settings(ImageSettingsError),
+    /// `max_depth` over [`MAX_DEPTH`].
+    TooDeep(u32),
+    /// `threads` over [`MAX_THREADS`].
+    TooManyThreads(usize),
     ThreadPool(String),
+    /// A texture hit a runtime error (a loop over its trip limit, …) and
+    /// the render was not asked to keep going; the image is discarded.
+    Runtime(RuntimeErrorReport),
 }
 
 impl std::fmt::Display for RenderError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             RenderError::Settings(error) => write!(f, "{error}"),
+            RenderError::TooDeep(depth) => write!(
+                f,
+                "max_depth {depth} is too deep (at most {MAX_DEPTH} bounces)"
+            ),
+            RenderError::TooManyThreads(threads) => write!(
+                f,
+                "{threads} worker threads is too many (at most {MAX_THREADS})"
+            ),
             RenderError::ThreadPool(message) => write!(f, "cannot start worker threads: {message}"),
+            RenderError::Runtime(report) => write!(f, "{}", report.describe()),
         }
     }
 }
 
 impl std::error::Error for RenderError {}
 
-/// The size and sample count a render will use, validated.
+/// The size and sample count a render will use, validated, with the
+/// recursion depth and thread count checked against their bounds (before
+/// any thread is started).
 pub fn resolve_settings(
     scene: &Scene,
     options: &RenderOptions,
@@ -97,7 +130,22 @@ pub fn resolve_settings(
         .samples_per_pixel
         .unwrap_or(scene.settings.samples_per_pixel);
     validate_image_settings(width, height, spp).map_err(RenderError::Settings)?;
+    let max_depth = options.max_depth.unwrap_or(scene.settings.max_depth);
+    if max_depth > MAX_DEPTH {
+        return Err(RenderError::TooDeep(max_depth));
+    }
+    if let Some(threads) = options.threads {
+        validate_threads(threads)?;
+    }
     Ok((width, height, spp))
+}
+
+/// A requested worker-thread count against [`MAX_THREADS`] (0 means one).
+pub fn validate_threads(threads: usize) -> Result<(), RenderError> {
+    if threads > MAX_THREADS {
+        return Err(RenderError::TooManyThreads(threads));
+    }
+    Ok(())
 }
 
 /// Shadow Z-buffers of a raster render (a trace render uses shadow rays and

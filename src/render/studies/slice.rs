@@ -8,8 +8,11 @@
 //! stands upright). The footprint of every sample is one pixel's width in
 //! texture space, `scale / width`, so band-limited turbulence drops the
 //! octaves the pixel grid cannot show (Watt §8.7.2).
+//!
+//! As in a render, a NaN or infinite pixel is counted and replaced by black,
+//! so the caller can report it and no file gets a raw NaN.
 
-use crate::render::film::Image;
+use crate::render::film::{Image, ImageSettingsError, validate_image_settings};
 use crate::vm::{DEFAULT_LANES, Program, RuntimeError};
 use glam::Vec3;
 
@@ -111,7 +114,8 @@ impl SliceOutput {
 /// Why a slice could not be made.
 #[derive(Debug)]
 pub enum SliceError {
-    ZeroSize { width: u32, height: u32 },
+    /// The size is empty or over the film's limits.
+    Size(ImageSettingsError),
     ThreadPool(String),
     Runtime(RuntimeError),
 }
@@ -119,10 +123,7 @@ pub enum SliceError {
 impl std::fmt::Display for SliceError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            SliceError::ZeroSize { width, height } => write!(
-                f,
-                "slice size {width}x{height} has no pixels; both sides must be at least 1"
-            ),
+            SliceError::Size(error) => write!(f, "slice: {error}"),
             SliceError::ThreadPool(message) => write!(f, "cannot start worker threads: {message}"),
             SliceError::Runtime(error) => write!(f, "{error}"),
         }
@@ -131,8 +132,13 @@ impl std::fmt::Display for SliceError {
 
 impl std::error::Error for SliceError {}
 
-/// The largest side a slice may have (as the renderer's image limit).
-pub const MAX_SLICE_SIDE: u32 = 16_384;
+/// A rendered slice and the NaN and infinite pixels it replaced by black.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SliceImage {
+    pub image: Image,
+    pub nan_samples: u64,
+    pub infinite_samples: u64,
+}
 
 /// Evaluates `program` over the slice, one rayon task per row, each row
 /// evaluated in batches of the VM's lanes (f32). Every pixel depends only
@@ -142,11 +148,9 @@ pub fn render_slice(
     output: SliceOutput,
     settings: &SliceSettings,
     threads: Option<usize>,
-) -> Result<Image, SliceError> {
+) -> Result<SliceImage, SliceError> {
     let (width, height) = (settings.width, settings.height);
-    if width == 0 || height == 0 || width > MAX_SLICE_SIDE || height > MAX_SLICE_SIDE {
-        return Err(SliceError::ZeroSize { width, height });
-    }
+    validate_image_settings(width, height, 1).map_err(SliceError::Size)?;
     let mut builder = rayon::ThreadPoolBuilder::new();
     if let Some(threads) = threads {
         builder = builder.num_threads(threads.max(1));
@@ -168,10 +172,24 @@ pub fn render_slice(
     for row in rows {
         pixels.extend(row.map_err(SliceError::Runtime)?);
     }
-    Ok(Image {
-        width,
-        height,
-        pixels,
+    let (mut nan_samples, mut infinite_samples) = (0, 0);
+    for pixel in &mut pixels {
+        if pixel.is_nan() {
+            nan_samples += 1;
+            *pixel = Vec3::ZERO;
+        } else if !pixel.is_finite() {
+            infinite_samples += 1;
+            *pixel = Vec3::ZERO;
+        }
+    }
+    Ok(SliceImage {
+        image: Image {
+            width,
+            height,
+            pixels,
+        },
+        nan_samples,
+        infinite_samples,
     })
 }
 

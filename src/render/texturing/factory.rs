@@ -13,14 +13,57 @@ use std::ops::Range;
 use std::path::Path;
 use std::sync::Arc;
 
-/// A parameter value given to a texture from a scene.
+/// A parameter value given to a texture from a scene or `--set`. Numbers
+/// keep the precision they were written with (an integer stays an exact
+/// integer, a float is an f64) until the texture converts them to its
+/// parameter's type.
 #[derive(Clone, Debug, PartialEq)]
 pub enum ParameterValue {
-    Float(f32),
+    /// A number written with a fraction or an exponent.
+    Float(f64),
+    /// A number written as an integer.
+    Int(i64),
     Bool(bool),
     /// A 2-, 3- or 4-vector (colours are 3-vectors).
-    Vector(Vec<f32>),
+    Vector(Vec<f64>),
     Text(String),
+}
+
+impl ParameterValue {
+    /// The value as a number, when it is one (an integer converted).
+    pub fn number(&self) -> Option<f64> {
+        match self {
+            ParameterValue::Float(value) => Some(*value),
+            ParameterValue::Int(value) => Some(*value as f64),
+            _ => None,
+        }
+    }
+
+    /// What kind of value this is, for messages: "a number", "a vector", ….
+    pub fn kind(&self) -> &'static str {
+        match self {
+            ParameterValue::Float(_) | ParameterValue::Int(_) => "a number",
+            ParameterValue::Bool(_) => "a bool",
+            ParameterValue::Vector(_) => "a vector",
+            ParameterValue::Text(_) => "text",
+        }
+    }
+}
+
+/// As the user wrote it: `1.5`, `7`, `true`, `[1, 0.5, 0]`, `"abc"`.
+impl std::fmt::Display for ParameterValue {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ParameterValue::Float(value) => write!(f, "{value}"),
+            ParameterValue::Int(value) => write!(f, "{value}"),
+            ParameterValue::Bool(flag) => write!(f, "{flag}"),
+            ParameterValue::Vector(values) => {
+                let parts: Vec<String> = values.iter().map(f64::to_string).collect();
+                write!(f, "[{}]", parts.join(", "))
+            }
+            ParameterValue::Text(text) => write!(f, "{text:?}"),
+        }
+    }
 }
 
 /// What a scene asks a texture factory for.

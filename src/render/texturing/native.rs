@@ -57,13 +57,17 @@ fn colour_parameter(
 ) -> Result<Vec3, String> {
     match parameters.get(key) {
         None => Ok(default),
-        Some(ParameterValue::Float(grey)) => Ok(Vec3::splat(*grey)),
-        Some(ParameterValue::Vector(vector)) if vector.len() == 3 => {
-            Ok(Vec3::new(vector[0], vector[1], vector[2]))
-        }
-        Some(other) => Err(format!(
-            "parameter `{key}` must be a colour [r, g, b], not {other:?}"
+        Some(ParameterValue::Vector(vector)) if vector.len() == 3 => Ok(Vec3::new(
+            vector[0] as f32,
+            vector[1] as f32,
+            vector[2] as f32,
         )),
+        Some(other) => match other.number() {
+            Some(grey) => Ok(Vec3::splat(grey as f32)),
+            None => Err(format!(
+                "parameter `{key}` must be a colour [r, g, b], not {other}"
+            )),
+        },
     }
 }
 
@@ -147,12 +151,14 @@ impl CheckerTexture {
         )?;
         let frequency = match parameters.get("frequency") {
             None => 4.0,
-            Some(ParameterValue::Float(frequency)) => *frequency,
-            Some(other) => {
-                return Err(format!(
-                    "parameter `frequency` must be a number, not {other:?}"
-                ));
-            }
+            Some(other) => match other.number() {
+                Some(frequency) => frequency as f32,
+                None => {
+                    return Err(format!(
+                        "parameter `frequency` must be a number, not {other}"
+                    ));
+                }
+            },
         };
         let space = match parameters.get("space") {
             None => CheckerSpace::Uv,
@@ -160,7 +166,7 @@ impl CheckerTexture {
             Some(ParameterValue::Text(space)) if space == "object" => CheckerSpace::Object,
             Some(other) => {
                 return Err(format!(
-                    "parameter `space` must be \"uv\" or \"object\", not {other:?}"
+                    "parameter `space` must be \"uv\" or \"object\", not {other}"
                 ));
             }
         };
@@ -270,10 +276,12 @@ impl HeightTexture {
         let number = |key: &str, default: f32| -> Result<f32, String> {
             match parameters.get(key) {
                 None => Ok(default),
-                Some(ParameterValue::Float(value)) if value.is_finite() => Ok(*value),
-                Some(other) => Err(format!(
-                    "parameter `{key}` must be a finite number, not {other:?}"
-                )),
+                Some(other) => match other.number() {
+                    Some(value) if value.is_finite() => Ok(value as f32),
+                    _ => Err(format!(
+                        "parameter `{key}` must be a finite number, not {other}"
+                    )),
+                },
             }
         };
         let space = match parameters.get("space") {
@@ -282,7 +290,7 @@ impl HeightTexture {
             Some(ParameterValue::Text(space)) if space == "uv" => HeightSpace::Uv,
             Some(other) => {
                 return Err(format!(
-                    "parameter `space` must be \"uv\" or \"object\", not {other:?}"
+                    "parameter `space` must be \"uv\" or \"object\", not {other}"
                 ));
             }
         };

@@ -211,7 +211,7 @@ struct GradientEvaluator {
 
 impl VmTexture {
     /// Read, check, compile and specialise `path`'s texture `texture_name`
-    /// (the last texture when `None`) with the given parameter values.
+    /// (the file's only texture when `None`) with the given parameter values.
     /// Errors are rendered diagnostics, ready to print.
     pub fn compile_file<'a>(
         path: &Path,
@@ -233,7 +233,7 @@ impl VmTexture {
         let name = path.to_string_lossy().into_owned();
         let source = std::fs::read_to_string(path)
             .map_err(|error| format!("cannot read {name}: {error}"))?;
-        let compiled = crate::vm::compile_source_with_quality(
+        let compiled = crate::vm::compile_chosen_texture(
             &name,
             &source,
             &FileSystemLoader,
@@ -244,30 +244,18 @@ impl VmTexture {
             CompileError::Diagnostics(diagnostics) => diagnostics.render(false),
             other => other.to_string(),
         })?;
-        let params = compiled.texture.params();
-        let mut bindings = Vec::new();
-        for (param_name, value) in parameters {
-            let Some(param) = params.iter().find(|p| p.name == param_name) else {
-                let known: Vec<&str> = params.iter().map(|p| p.name.as_str()).collect();
-                return Err(format!(
-                    "texture `{}` has no parameter `{param_name}`; its parameters are: {}",
-                    compiled.texture.name(),
-                    if known.is_empty() {
-                        "(none)".to_string()
-                    } else {
-                        known.join(", ")
-                    }
-                ));
-            };
-            bindings.push((param_name.to_string(), parameter_constants(param, value)?));
-        }
+        let bindings = bind_parameters(
+            compiled.texture.name(),
+            compiled.texture.params(),
+            parameters,
+        )?;
         let program = compiled
             .texture
             .specialise(&Specialisation {
                 bindings: bindings.clone(),
                 used_outputs: None,
             })
-            .map_err(|error| format!("{error:?}"))?;
+            .map_err(|error| error.to_string())?;
         let unspecialised = Arc::new(Unspecialised {
             instructions_parameters_folded: program.counts().instructions,
             compiled: compiled.texture,
@@ -451,7 +439,36 @@ fn display_name(script_name: &str, type_name: &str) -> String {
     }
 }
 
-/// A scene or `--set` value as the VM's per-lane constants of `param`.
+/// Parameter values (a scene's `parameters`, `--set name=value`) as the
+/// VM's bindings of texture `texture`'s parameters `params`. An unknown name
+/// or a value of the wrong type is an error naming the valid parameters or
+/// the type.
+pub fn bind_parameters<'a>(
+    texture: &str,
+    params: &[ParamInfo],
+    values: impl IntoIterator<Item = (&'a str, &'a ParameterValue)>,
+) -> Result<Vec<(String, Vec<Constant>)>, String> {
+    let mut bindings = Vec::new();
+    for (name, value) in values {
+        let Some(param) = params.iter().find(|p| p.name == name) else {
+            let known: Vec<&str> = params.iter().map(|p| p.name.as_str()).collect();
+            return Err(format!(
+                "texture `{texture}`: unknown parameter `{name}`; the texture's parameters are: {}",
+                if known.is_empty() {
+                    "(none)".to_string()
+                } else {
+                    known.join(", ")
+                }
+            ));
+        };
+        bindings.push((name.to_string(), parameter_constants(param, value)?));
+    }
+    Ok(bindings)
+}
+
+/// A scene or `--set` value as the VM's per-lane constants of `param`:
+/// an integer is exact for an `int` (within its 32 bits) and converted for
+/// a `float`; a float is an `int` only when it is a whole number in range.
 fn parameter_constants(param: &ParamInfo, value: &ParameterValue) -> Result<Vec<Constant>, String> {
     let components: Vec<ParameterValue> = match value {
         ParameterValue::Vector(values) => {
@@ -466,29 +483,60 @@ fn parameter_constants(param: &ParamInfo, value: &ParameterValue) -> Result<Vec<
     } else {
         components
     };
+    let expected = with_article(&param.type_name);
     if components.len() != lane_count {
         return Err(format!(
-            "parameter `{}` is a {} ({lane_count} component(s)); the value given has {}",
+            "parameter `{}` is {expected} ({lane_count} component{}); {value} has {}",
             param.name,
-            param.type_name,
+            if lane_count == 1 { "" } else { "s" },
             components.len()
         ));
     }
+    let mismatch = || {
+        format!(
+            "parameter `{}` is {expected}; {value} is {}",
+            param.name,
+            value.kind()
+        )
+    };
     components
         .iter()
         .zip(&param.lane_types)
         .map(|(component, ty)| match (component, ty) {
-            (ParameterValue::Float(v), ScalarType::Float) => Ok(Constant::Float(f64::from(*v))),
-            (ParameterValue::Float(v), ScalarType::Int) if v.fract() == 0.0 && v.abs() < 2.0e9 => {
-                Ok(Constant::Int(*v as i32))
+            (ParameterValue::Float(v), ScalarType::Float) => Ok(Constant::Float(*v)),
+            (ParameterValue::Int(v), ScalarType::Float) => Ok(Constant::Float(*v as f64)),
+            (ParameterValue::Int(v), ScalarType::Int) => i32::try_from(*v)
+                .map(Constant::Int)
+                .map_err(|_| int_out_of_range(&param.name, &v.to_string())),
+            (ParameterValue::Float(v), ScalarType::Int) if v.fract() == 0.0 => {
+                if (f64::from(i32::MIN)..=f64::from(i32::MAX)).contains(v) {
+                    Ok(Constant::Int(*v as i32))
+                } else {
+                    Err(int_out_of_range(&param.name, &v.to_string()))
+                }
             }
-            (ParameterValue::Bool(b), ScalarType::Bool) => Ok(Constant::Bool(*b)),
-            _ => Err(format!(
-                "parameter `{}` expects a {}; got {component:?}",
-                param.name, param.type_name
+            (ParameterValue::Float(v), ScalarType::Int) => Err(format!(
+                "parameter `{}` is an int; {v} is not a whole number",
+                param.name
             )),
+            (ParameterValue::Bool(b), ScalarType::Bool) => Ok(Constant::Bool(*b)),
+            _ => Err(mismatch()),
         })
         .collect()
+}
+
+/// `an int`, `a float`, `a vec3`: a type name with its article.
+fn with_article(type_name: &str) -> String {
+    let vowel = type_name.starts_with(['a', 'e', 'i', 'o', 'u']);
+    format!("{} {type_name}", if vowel { "an" } else { "a" })
+}
+
+fn int_out_of_range(name: &str, value: &str) -> String {
+    format!(
+        "parameter `{name}` is an int; {value} is out of its range ({} to {})",
+        i32::MIN,
+        i32::MAX
+    )
 }
 
 impl SurfaceTexture for VmTexture {

@@ -599,8 +599,8 @@ fn build_texture(
     for (key, value) in &section.parameters {
         let converted = match value.get_ref().clone() {
             ParameterSection::Bool(flag) => ParameterValue::Bool(flag),
-            ParameterSection::Integer(integer) => ParameterValue::Float(integer as f32),
-            ParameterSection::Float(float) => ParameterValue::Float(float as f32),
+            ParameterSection::Integer(integer) => ParameterValue::Int(integer),
+            ParameterSection::Float(float) => ParameterValue::Float(float),
             ParameterSection::Vector(vector) => {
                 if !(2..=4).contains(&vector.len()) {
                     return Err(error_at(
@@ -608,7 +608,7 @@ fn build_texture(
                         format!("parameter `{key}`: a vector needs 2, 3 or 4 numbers"),
                     ));
                 }
-                ParameterValue::Vector(vector.into_iter().map(|x| x as f32).collect())
+                ParameterValue::Vector(vector)
             }
             ParameterSection::Text(text) => ParameterValue::Text(text),
         };
