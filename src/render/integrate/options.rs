@@ -4,7 +4,7 @@
 //! that the film's limits do not cover ([`MAX_DEPTH`], [`MAX_THREADS`]).
 
 use crate::render::film::{Image, ImageSettingsError, validate_image_settings};
-use crate::render::scene::description::Scene;
+use crate::render::scene::description::{MAX_DEPTH, Scene};
 use crate::render::shading::RuntimeErrorReport;
 use crate::render::texturing::bump::BumpStats;
 use std::sync::Arc;
@@ -38,11 +38,6 @@ pub struct RenderOptions {
     /// black) instead of failing it with [`RenderError::Runtime`].
     pub keep_going: bool,
 }
-
-/// The deepest Whitted recursion a render may ask for: each bounce can
-/// double the rays (reflection and refraction), and no image needs more
-/// than a few dozen.
-pub const MAX_DEPTH: u32 = 64;
 
 /// The most worker threads a render may ask for. More threads than cores
 /// only cost memory and start-up (each has its own stack and workspace);

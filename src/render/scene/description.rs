@@ -12,6 +12,11 @@ use crate::render::texturing::environment::SceneEnvironment;
 use glam::Vec3;
 use std::sync::Arc;
 
+/// The deepest Whitted recursion a scene or render may ask for: each
+/// bounce can double the rays (reflection and refraction), and no image
+/// needs more than a few dozen.
+pub const MAX_DEPTH: u32 = 64;
+
 /// Scene-level render settings; the CLI may override any of them.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RenderSettings {

@@ -7,9 +7,13 @@
 
 use super::error::{ErrorAt, SceneError};
 use super::schema::{
-    CameraSection, DistributionName, FilterName, FresnelName, LightKind, LightSection,
+    CameraSection, DEFAULT_UP, DistributionName, FilterName, FresnelName, LightKind, LightSection,
     MaterialSection, ModelName, ObjectSection, ParameterSection, RenderSection, ShapeKind,
-    ShapeSection, TextureSection, TransformSection, default_light_samples,
+    ShapeSection, TextureSection, TransformSection, Vector3, default_light_samples,
+};
+use super::values::{
+    LIGHT_SAMPLES, SHININESS, TEAPOT_SUBDIVISIONS, VASE_SEGMENTS, colour, colour_or, count_in,
+    finite_number, finite_vector, number_in, positive_number,
 };
 use crate::render::film::{Filter, validate_image_settings};
 use crate::render::geometry::camera::CameraDesc;
@@ -17,7 +21,7 @@ use crate::render::geometry::light::Light;
 use crate::render::geometry::mesh::{TriangleMesh, VaseProfile};
 use crate::render::geometry::shape::{MeshShape, SceneObject, Shape};
 use crate::render::reflection::{Distribution, FresnelMode, ReflectionModel, SurfaceCoefficients};
-use crate::render::scene::description::RenderSettings;
+use crate::render::scene::description::{MAX_DEPTH, RenderSettings};
 use crate::render::scene::material::{Material, MaterialBindings};
 use crate::render::shading::{OutputKind, SurfaceTexture};
 use crate::render::texturing::bump::{BumpMethod, BumpSettings};
@@ -40,7 +44,7 @@ pub(super) fn build_settings(
 ) -> Result<RenderSettings, SceneError> {
     let mut settings = RenderSettings::default();
     if let Some(size) = &render.size {
-        let [width, height] = *size.get_ref();
+        let [width, height] = size.get_ref().0;
         if let Err(error) = validate_image_settings(width, height, 1) {
             return Err(error_at(Some(size.span()), format!("render.size: {error}")));
         }
@@ -53,8 +57,8 @@ pub(super) fn build_settings(
         }
         settings.samples_per_pixel = *spp.get_ref();
     }
-    if let Some(max_depth) = render.max_depth {
-        settings.max_depth = max_depth;
+    if let Some(max_depth) = &render.max_depth {
+        settings.max_depth = count_in(max_depth, "max_depth", &(0..=MAX_DEPTH), error_at)?;
     }
     if let Some(filter) = render.filter {
         settings.filter = match filter {
@@ -62,14 +66,15 @@ pub(super) fn build_settings(
             FilterName::Tent => Filter::Tent,
         };
     }
-    if let Some(background) = render.background {
-        settings.background = background.into();
-    }
-    if let Some(ambient) = render.ambient {
-        settings.ambient = ambient.into();
-    }
-    if let Some(time) = render.time {
-        settings.time = time;
+    settings.background = colour_or(
+        &render.background,
+        "background",
+        settings.background,
+        error_at,
+    )?;
+    settings.ambient = colour_or(&render.ambient, "ambient", settings.ambient, error_at)?;
+    if let Some(time) = &render.time {
+        settings.time = finite_number(time, "time", error_at)?;
     }
     if let Some(seed) = render.seed {
         settings.seed = seed;
@@ -99,10 +104,46 @@ pub(super) fn build_camera(
             format!("camera.fov: {fov} degrees is not in (0, 180)"),
         ));
     }
+    let look_from = finite_vector(&camera_section.look_from, "look_from", error_at)?;
+    let look_at = finite_vector(&camera_section.look_at, "look_at", error_at)?;
+    let up = match &camera_section.up {
+        Some(up) => finite_vector(up, "up", error_at)?,
+        None => DEFAULT_UP,
+    };
+    let view = look_at - look_from;
+    if !(view.length() > 0.0) || !view.normalize().is_finite() {
+        return Err(error_at(
+            Some(camera_section.look_at.span()),
+            format!(
+                "camera.look_at {look_at} is the camera's own position: there is no view direction"
+            ),
+        ));
+    }
+    // The image's vertical is `up` projected off the view: it must be a
+    // direction that is not along the view (sin of the angle > 1e-4).
+    let up_span = camera_section
+        .up
+        .as_ref()
+        .map_or(camera_section.look_at.span(), Spanned::span);
+    if !(up.length() > 0.0) || !up.normalize().is_finite() {
+        return Err(error_at(
+            Some(up_span),
+            format!("camera.up {up} must be a non-zero direction"),
+        ));
+    }
+    if !(view.normalize().cross(up.normalize()).length() > 1e-4) {
+        return Err(error_at(
+            Some(up_span),
+            format!(
+                "camera.up {up} is parallel to the view direction {}: the image's vertical is undefined",
+                view.normalize()
+            ),
+        ));
+    }
     Ok(CameraDesc {
-        look_from: camera_section.look_from.into(),
-        look_at: camera_section.look_at.into(),
-        up: camera_section.up.into(),
+        look_from,
+        look_at,
+        up,
         vertical_fov_degrees: fov,
     })
 }
@@ -132,16 +173,17 @@ pub(super) fn build_object(
     };
     let (shape, object_from_shape) = build_shape(&object_section.shape, base_directory, error_at)?;
     let world_from_object = TransformSection {
-        translate: object_section.translate,
-        rotate: object_section.rotate,
-        scale: object_section.scale,
+        translate: object_section.translate.clone(),
+        rotate: object_section.rotate.clone(),
+        scale: object_section.scale.clone(),
     }
     .to_affine()
-    .map_err(|scale| {
+    .map_err(|error| {
         error_at(
-            Some(object_section.material.span()),
+            error.span.clone().or(Some(object_section.material.span())),
             format!(
-                "object with material `{material_name}`: scale {scale} must be finite and non-zero"
+                "object with material `{material_name}`: {}",
+                error.message()
             ),
         )
     })?;
@@ -196,16 +238,11 @@ fn positive(
     key: &str,
     error_at: &ErrorAt<'_>,
 ) -> Result<f32, SceneError> {
-    let value = value.as_ref().expect("checked by check_keys");
-    let number = *value.get_ref();
-    if number > 0.0 && number.is_finite() {
-        Ok(number)
-    } else {
-        Err(error_at(
-            Some(value.span()),
-            format!("`{key}` must be positive, not {number}"),
-        ))
-    }
+    positive_number(
+        value.as_ref().expect("checked by check_keys"),
+        key,
+        error_at,
+    )
 }
 
 pub(super) fn build_light(
@@ -250,15 +287,19 @@ pub(super) fn build_light(
         required,
         error_at,
     )?;
-    let vector =
-        |value: &Option<Spanned<[f32; 3]>>| Vec3::from(*value.as_ref().expect("checked").get_ref());
+    let vector = |value: &Option<Spanned<Vector3>>, key: &str| {
+        finite_vector(value.as_ref().expect("checked"), key, error_at)
+    };
+    let intensity = |value: &Option<Spanned<Vector3>>, key: &str| {
+        colour(value.as_ref().expect("checked"), key, error_at)
+    };
     Ok(match kind {
         LightKind::Point => Light::Point {
-            position: vector(&section.position).into(),
-            intensity: vector(&section.intensity),
+            position: vector(&section.position, "position")?.into(),
+            intensity: intensity(&section.intensity, "intensity")?,
         },
         LightKind::Directional => {
-            let direction = vector(&section.direction);
+            let direction = vector(&section.direction, "direction")?;
             if direction.length_squared() == 0.0 || !direction.is_finite() {
                 return Err(error_at(
                     section.direction.as_ref().map(Spanned::span),
@@ -267,18 +308,17 @@ pub(super) fn build_light(
             }
             Light::Directional {
                 direction: direction.normalize().into(),
-                radiance: vector(&section.radiance),
+                radiance: intensity(&section.radiance, "radiance")?,
             }
         }
         LightKind::Sphere => Light::Sphere {
-            centre: vector(&section.position).into(),
+            centre: vector(&section.position, "position")?.into(),
             radius: positive(&section.radius, "radius", error_at)?,
-            intensity: vector(&section.intensity),
-            samples: section
-                .samples
-                .as_ref()
-                .map_or(default_light_samples(), |samples| *samples.get_ref())
-                .max(1),
+            intensity: intensity(&section.intensity, "intensity")?,
+            samples: match &section.samples {
+                None => default_light_samples(),
+                Some(samples) => count_in(samples, "samples", &LIGHT_SAMPLES, error_at)?,
+            },
         },
     })
 }
@@ -343,20 +383,20 @@ pub(super) fn build_shape(
             ));
         }
         ShapeKind::Vase => {
-            let segments = section
-                .segments
-                .as_ref()
-                .map_or(96, |s| *s.get_ref())
-                .clamp(3, 4096);
+            let segments = match &section.segments {
+                None => 96,
+                Some(segments) => count_in(segments, "segments", &VASE_SEGMENTS, error_at)?,
+            };
             let mesh = TriangleMesh::vase(&VaseProfile::watt_vase(), segments);
             return Ok((Shape::Mesh(Arc::new(MeshShape::new(mesh))), y_up_from_z_up));
         }
         ShapeKind::Teapot => {
-            let subdivisions = section
-                .subdivisions
-                .as_ref()
-                .map_or(12, |s| *s.get_ref())
-                .clamp(1, 256);
+            let subdivisions = match &section.subdivisions {
+                None => 12,
+                Some(subdivisions) => {
+                    count_in(subdivisions, "subdivisions", &TEAPOT_SUBDIVISIONS, error_at)?
+                }
+            };
             let mesh = TriangleMesh::teapot(subdivisions);
             return Ok((Shape::Mesh(Arc::new(MeshShape::new(mesh))), y_up_from_z_up));
         }
@@ -421,8 +461,8 @@ pub(super) fn build_material(
     // Phong's ks defaults to a modest white highlight; Cook–Torrance's F0
     // to 0.04, a plastic (μ = 1.5, Watt §7.6.4).
     let default_specular = match model {
-        ReflectionModel::CookTorrance { .. } => [0.04; 3],
-        _ => [0.3; 3],
+        ReflectionModel::CookTorrance { .. } => Vec3::splat(0.04),
+        _ => Vec3::splat(0.3),
     };
     let texture = match &section.texture {
         None => None,
@@ -481,15 +521,24 @@ pub(super) fn build_material(
         name: name.into(),
         model,
         coefficients: SurfaceCoefficients {
-            diffuse: section.diffuse.into(),
-            specular: section.specular.unwrap_or(default_specular).into(),
-            shininess: section.shininess,
-            roughness: section.roughness,
+            diffuse: colour_or(&section.diffuse, "diffuse", Vec3::splat(0.8), error_at)?,
+            specular: colour_or(&section.specular, "specular", default_specular, error_at)?,
+            shininess: section.shininess.as_ref().map_or(Ok(32.0), |shininess| {
+                number_in(shininess, "shininess", &SHININESS, error_at)
+            })?,
+            roughness: section.roughness.as_ref().map_or(Ok(0.3), |roughness| {
+                number_in(roughness, "roughness", &(f32::MIN_POSITIVE..=1.0), error_at)
+            })?,
         },
-        mirror: section.mirror.into(),
-        transmission: section.transmission.into(),
-        ior: section.ior,
-        opacity: section.opacity,
+        mirror: colour_or(&section.mirror, "mirror", Vec3::ZERO, error_at)?,
+        transmission: colour_or(&section.transmission, "transmission", Vec3::ZERO, error_at)?,
+        ior: section
+            .ior
+            .as_ref()
+            .map_or(Ok(1.5), |ior| positive_number(ior, "ior", error_at))?,
+        opacity: section.opacity.as_ref().map_or(Ok(1.0), |opacity| {
+            number_in(opacity, "opacity", &(0.0..=1.0), error_at)
+        })?,
         texture: None,
         bindings,
         bump: build_bump_settings(section, error_at)?,
@@ -537,10 +586,10 @@ fn build_texture_space_settings(
         };
     }
     if let Some(transform) = &section.texture_transform {
-        settings.texture_from_space = transform.get_ref().to_affine().map_err(|scale| {
+        settings.texture_from_space = transform.get_ref().to_affine().map_err(|error| {
             error_at(
-                Some(transform.span()),
-                format!("texture_transform: scale {scale} must be finite and non-zero"),
+                error.span.clone().or(Some(transform.span())),
+                format!("texture_transform: {}", error.message()),
             )
         })?;
     }

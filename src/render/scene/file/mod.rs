@@ -4,7 +4,8 @@
 //! file's directory.
 //!
 //! `schema` is the serde form of the file, `build` turns each table into
-//! the renderer's types, `error` positions the errors; this module reads
+//! the renderer's types, `values` checks single values (finite, in range,
+//! the bounds on a scene's work), `error` positions the errors; this module reads
 //! the file and builds the scene in order: settings, camera, lights,
 //! materials, objects, texture spaces, environment.
 //!
@@ -38,6 +39,7 @@
 mod build;
 pub mod error;
 mod schema;
+pub mod values;
 
 use crate::render::scene::description::Scene;
 use crate::render::texturing::environment::SceneEnvironment;

@@ -13,9 +13,34 @@
 use crate::render::texturing::environment::EnvironmentSection;
 use crate::render::texturing::image::{MappingSection, WrapSection};
 use glam::{Affine3A, EulerRot, Quat, Vec3};
-use serde::Deserialize;
+use serde::{Deserialize, Deserializer};
 use std::collections::BTreeMap;
 use toml::Spanned;
+
+/// An array of exactly `N` values. Serde reads a TOML array into `[T; N]`
+/// by taking the first `N` elements and ignoring the rest, so
+/// `size = [64, 48, 3]` would pass; this type rejects any other length.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Exact<T, const N: usize>(pub [T; N]);
+
+/// Three numbers: a point, a direction, a colour, angles.
+pub type Vector3 = Exact<f32, 3>;
+
+impl<'de, T: Deserialize<'de>, const N: usize> Deserialize<'de> for Exact<T, N> {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let values = Vec::<T>::deserialize(deserializer)?;
+        let count = values.len();
+        values.try_into().map(Exact).map_err(|_| {
+            serde::de::Error::custom(format!("expected an array of {N} values, found {count}"))
+        })
+    }
+}
+
+impl From<Vector3> for Vec3 {
+    fn from(value: Vector3) -> Vec3 {
+        Vec3::from(value.0)
+    }
+}
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -36,13 +61,13 @@ pub struct SceneSection {
 #[derive(Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct RenderSection {
-    pub size: Option<Spanned<[u32; 2]>>,
+    pub size: Option<Spanned<Exact<u32, 2>>>,
     pub spp: Option<Spanned<u32>>,
-    pub max_depth: Option<u32>,
+    pub max_depth: Option<Spanned<u32>>,
     pub filter: Option<FilterName>,
-    pub background: Option<[f32; 3]>,
-    pub ambient: Option<[f32; 3]>,
-    pub time: Option<f32>,
+    pub background: Option<Spanned<Vector3>>,
+    pub ambient: Option<Spanned<Vector3>>,
+    pub time: Option<Spanned<f32>>,
     pub seed: Option<u64>,
 }
 
@@ -56,18 +81,16 @@ pub enum FilterName {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CameraSection {
-    pub look_from: [f32; 3],
-    pub look_at: [f32; 3],
-    #[serde(default = "default_up")]
-    pub up: [f32; 3],
+    pub look_from: Spanned<Vector3>,
+    pub look_at: Spanned<Vector3>,
+    pub up: Option<Spanned<Vector3>>,
     /// Vertical field of view in degrees.
     pub fov: Spanned<f32>,
     pub aperture: Option<Spanned<f32>>,
 }
 
-fn default_up() -> [f32; 3] {
-    [0.0, 1.0, 0.0]
-}
+/// The camera's `up` when the scene gives none.
+pub const DEFAULT_UP: Vec3 = Vec3::Y;
 
 /// A light. Flat rather than an internally tagged enum so that serde does
 /// not buffer it and every bad value keeps its exact position; which keys
@@ -77,10 +100,10 @@ fn default_up() -> [f32; 3] {
 pub struct LightSection {
     #[serde(rename = "type")]
     pub kind: Spanned<LightKind>,
-    pub position: Option<Spanned<[f32; 3]>>,
-    pub direction: Option<Spanned<[f32; 3]>>,
-    pub intensity: Option<Spanned<[f32; 3]>>,
-    pub radiance: Option<Spanned<[f32; 3]>>,
+    pub position: Option<Spanned<Vector3>>,
+    pub direction: Option<Spanned<Vector3>>,
+    pub intensity: Option<Spanned<Vector3>>,
+    pub radiance: Option<Spanned<Vector3>>,
     pub radius: Option<Spanned<f32>>,
     pub samples: Option<Spanned<u32>>,
 }
@@ -124,26 +147,18 @@ pub enum FresnelName {
 pub struct MaterialSection {
     #[serde(default = "default_model")]
     pub model: ModelName,
-    #[serde(default = "default_diffuse")]
-    pub diffuse: [f32; 3],
-    #[serde(default)]
-    pub specular: Option<[f32; 3]>,
-    #[serde(default = "default_shininess")]
-    pub shininess: f32,
-    #[serde(default = "default_roughness")]
-    pub roughness: f32,
+    pub diffuse: Option<Spanned<Vector3>>,
+    pub specular: Option<Spanned<Vector3>>,
+    pub shininess: Option<Spanned<f32>>,
+    pub roughness: Option<Spanned<f32>>,
     #[serde(default = "default_distribution")]
     pub distribution: DistributionName,
     #[serde(default = "default_fresnel")]
     pub fresnel: FresnelName,
-    #[serde(default)]
-    pub mirror: [f32; 3],
-    #[serde(default)]
-    pub transmission: [f32; 3],
-    #[serde(default = "default_ior")]
-    pub ior: f32,
-    #[serde(default = "default_opacity")]
-    pub opacity: f32,
+    pub mirror: Option<Spanned<Vector3>>,
+    pub transmission: Option<Spanned<Vector3>>,
+    pub ior: Option<Spanned<f32>>,
+    pub opacity: Option<Spanned<f32>>,
     pub texture: Option<Spanned<TextureSection>>,
     pub bind: Option<BindSection>,
     /// Multiplies the bump height (Watt §8.4); see `texturing::bump`.
@@ -164,63 +179,79 @@ pub struct MaterialSection {
 #[derive(Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct TransformSection {
-    #[serde(default)]
-    pub translate: [f32; 3],
-    #[serde(default)]
-    pub rotate: [f32; 3],
-    #[serde(default)]
-    pub scale: Option<ScaleSection>,
+    pub translate: Option<Spanned<Vector3>>,
+    pub rotate: Option<Spanned<Vector3>>,
+    pub scale: Option<Spanned<ScaleSection>>,
+}
+
+/// A transform key whose value cannot place anything: which key, where,
+/// and what it holds (the caller words the error).
+#[derive(Clone, Debug, PartialEq)]
+pub struct TransformError {
+    pub key: &'static str,
+    pub span: Option<std::ops::Range<usize>>,
+    pub value: Vec3,
+}
+
+impl TransformError {
+    /// "`rotate` [NaN, 0, 0] must be finite" (a scale also non-zero).
+    pub fn message(&self) -> String {
+        let requirement = if self.key == "scale" {
+            "finite and non-zero"
+        } else {
+            "finite"
+        };
+        format!("`{}` {} must be {requirement}", self.key, self.value)
+    }
 }
 
 impl TransformSection {
-    /// `translate · rotate · scale`, or the scale when it is zero or not
-    /// finite (the caller words the error).
-    pub fn to_affine(&self) -> Result<Affine3A, Vec3> {
-        let scale = match self.scale {
+    /// `translate · rotate · scale`, or the key whose value is not finite
+    /// (or, for the scale, zero).
+    pub fn to_affine(&self) -> Result<Affine3A, TransformError> {
+        let key_value = |key: &'static str, value: &Option<Spanned<Vector3>>, default: Vec3| {
+            let vector = value.as_ref().map_or(default, |v| Vec3::from(*v.get_ref()));
+            if vector.is_finite() {
+                Ok(vector)
+            } else {
+                Err(TransformError {
+                    key,
+                    span: value.as_ref().map(Spanned::span),
+                    value: vector,
+                })
+            }
+        };
+        let translate = key_value("translate", &self.translate, Vec3::ZERO)?;
+        let rotate = key_value("rotate", &self.rotate, Vec3::ZERO)?;
+        let scale = match self.scale.as_ref().map(|s| *s.get_ref()) {
             None => Vec3::ONE,
             Some(ScaleSection::Uniform(factor)) => Vec3::splat(factor),
             Some(ScaleSection::PerAxis(factors)) => factors.into(),
         };
         if scale.cmpeq(Vec3::ZERO).any() || !scale.is_finite() {
-            return Err(scale);
+            return Err(TransformError {
+                key: "scale",
+                span: self.scale.as_ref().map(Spanned::span),
+                value: scale,
+            });
         }
-        let [rx, ry, rz] = self.rotate.map(f32::to_radians);
-        let affine = Affine3A::from_scale_rotation_translation(
+        let [rx, ry, rz] = rotate.to_array().map(f32::to_radians);
+        Ok(Affine3A::from_scale_rotation_translation(
             scale,
             Quat::from_euler(EulerRot::ZYX, rz, ry, rx),
-            self.translate.into(),
-        );
-        if affine.is_finite() {
-            Ok(affine)
-        } else {
-            Err(scale)
-        }
+            translate,
+        ))
     }
 }
 
 fn default_model() -> ModelName {
     ModelName::Phong
 }
-fn default_diffuse() -> [f32; 3] {
-    [0.8, 0.8, 0.8]
-}
-fn default_shininess() -> f32 {
-    32.0
-}
-fn default_roughness() -> f32 {
-    0.3
-}
 fn default_distribution() -> DistributionName {
     DistributionName::Beckmann
 }
 fn default_fresnel() -> FresnelName {
     FresnelName::Full
-}
-fn default_ior() -> f32 {
-    1.5
-}
-fn default_opacity() -> f32 {
-    1.0
 }
 
 #[derive(Deserialize)]
@@ -269,20 +300,17 @@ pub struct BindSection {
 pub struct ObjectSection {
     pub shape: ShapeSection,
     pub material: Spanned<String>,
-    #[serde(default)]
-    pub translate: [f32; 3],
+    pub translate: Option<Spanned<Vector3>>,
     /// Rotation in degrees about x, then y, then z.
-    #[serde(default)]
-    pub rotate: [f32; 3],
-    #[serde(default)]
-    pub scale: Option<ScaleSection>,
+    pub rotate: Option<Spanned<Vector3>>,
+    pub scale: Option<Spanned<ScaleSection>>,
 }
 
 #[derive(Deserialize, Clone, Copy)]
 #[serde(untagged)]
 pub enum ScaleSection {
     Uniform(f32),
-    PerAxis([f32; 3]),
+    PerAxis(Vector3),
 }
 
 /// A shape, flat for exact error positions like [`LightSection`].
@@ -293,7 +321,7 @@ pub struct ShapeSection {
     pub kind: Spanned<ShapeKind>,
     pub radius: Option<Spanned<f32>>,
     pub height: Option<Spanned<f32>>,
-    pub size: Option<Spanned<[f32; 3]>>,
+    pub size: Option<Spanned<Vector3>>,
     pub capped: Option<Spanned<bool>>,
     /// An OBJ file for `type = "mesh"`, relative to the scene file.
     pub file: Option<Spanned<String>>,
