@@ -13,7 +13,7 @@ use super::schema::{
 };
 use super::values::{
     LIGHT_SAMPLES, SHININESS, TEAPOT_SUBDIVISIONS, VASE_SEGMENTS, colour, colour_or, count_in,
-    finite_number, finite_vector, number_in, positive_number,
+    finite_number, finite_vector, number_in, positive_at_most, positive_number,
 };
 use crate::render::film::{Filter, validate_image_settings};
 use crate::render::geometry::camera::CameraDesc;
@@ -527,7 +527,7 @@ pub(super) fn build_material(
                 number_in(shininess, "shininess", &SHININESS, error_at)
             })?,
             roughness: section.roughness.as_ref().map_or(Ok(0.3), |roughness| {
-                number_in(roughness, "roughness", &(f32::MIN_POSITIVE..=1.0), error_at)
+                positive_at_most(roughness, "roughness", 1.0, error_at)
             })?,
         },
         mirror: colour_or(&section.mirror, "mirror", Vec3::ZERO, error_at)?,

@@ -307,7 +307,7 @@ pub struct ObjectSection {
 }
 
 #[derive(Deserialize, Clone, Copy)]
-#[serde(untagged)]
+#[serde(untagged, expecting = "`scale` is a number or an array of 3 numbers")]
 pub enum ScaleSection {
     Uniform(f32),
     PerAxis(Vector3),

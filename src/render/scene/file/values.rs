@@ -88,6 +88,24 @@ pub(super) fn positive_number(
     }
 }
 
+/// A number of `key` greater than 0 and at most `most`.
+pub(super) fn positive_at_most(
+    value: &Spanned<f32>,
+    key: &str,
+    most: f32,
+    error_at: &ErrorAt<'_>,
+) -> Result<f32, SceneError> {
+    let number = *value.get_ref();
+    if number > 0.0 && number <= most {
+        Ok(number)
+    } else {
+        Err(error_at(
+            Some(value.span()),
+            format!("`{key}` must be greater than 0 and at most {most}, not {number}"),
+        ))
+    }
+}
+
 /// A finite number of `key`.
 pub(super) fn finite_number(
     value: &Spanned<f32>,
