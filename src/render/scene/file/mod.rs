@@ -204,4 +204,151 @@ material = "grey"
         );
         assert_eq!((error.line, error.column), (12, 12), "{error}");
     }
+
+    /// MINIMAL with a sphere light, `replace`d by `with`; the error it
+    /// gives must contain `fragment` and be at the first line of `with`
+    /// that is new (not a table header).
+    fn assert_rejected(replace: &str, with: &str, fragment: &str) {
+        let scene = format!(
+            "{MINIMAL}\n[[lights]]\ntype = \"sphere\"\nposition = [4, 6, 3]\nradius = 0.5\nintensity = [60, 60, 60]\n"
+        );
+        assert!(scene.contains(replace), "{replace}");
+        let text = scene.replacen(replace, with, 1);
+        let error = match parse(&text) {
+            Ok(_) => panic!("accepted: {with}"),
+            Err(error) => error,
+        };
+        let new_line = with
+            .lines()
+            .find(|l| !l.starts_with('[') && !scene.lines().any(|old| old == *l))
+            .unwrap();
+        let line = text.lines().position(|l| l == new_line).unwrap() + 1;
+        assert_eq!(error.line, line, "{with}: {error}");
+        assert!(error.column > 0, "{error}");
+        assert!(error.message.contains(fragment), "{with}: {error}");
+    }
+
+    #[test]
+    fn camera_at_its_target_is_rejected() {
+        assert_rejected(
+            "look_at = [0, 1, 0]",
+            "look_at = [0, 1, 5]",
+            "is the camera's own position",
+        );
+    }
+
+    #[test]
+    fn camera_up_along_the_view_or_zero_is_rejected() {
+        assert_rejected(
+            "fov = 40",
+            "up = [0, 0, -3]\nfov = 40",
+            "parallel to the view",
+        );
+        assert_rejected("fov = 40", "up = [0, 0, 0]\nfov = 40", "non-zero");
+    }
+
+    #[test]
+    fn non_finite_camera_values_are_rejected() {
+        assert_rejected("look_from = [0, 1, 5]", "look_from = [nan, 1, 5]", "finite");
+        assert_rejected("look_at = [0, 1, 0]", "look_at = [0, inf, 0]", "finite");
+        assert_rejected("fov = 40", "up = [0, nan, 0]\nfov = 40", "finite");
+    }
+
+    #[test]
+    fn non_finite_material_values_are_rejected() {
+        let diffuse = "diffuse = [0.5, 0.5, 0.5]";
+        assert_rejected(diffuse, "ior = nan", "`ior`");
+        assert_rejected(diffuse, "ior = 0", "`ior`");
+        assert_rejected(diffuse, "roughness = nan", "`roughness`");
+        assert_rejected(diffuse, "roughness = inf", "`roughness`");
+        assert_rejected(diffuse, "shininess = -1e30", "`shininess`");
+        assert_rejected(diffuse, "shininess = inf", "`shininess`");
+        assert_rejected(diffuse, "opacity = nan", "`opacity`");
+        assert_rejected(diffuse, "diffuse = [nan, 0, 0]", "`diffuse`");
+        assert_rejected(diffuse, "mirror = [-1, 0, 0]", "`mirror`");
+    }
+
+    #[test]
+    fn non_finite_render_time_is_rejected() {
+        assert_rejected("[camera]", "[render]\ntime = nan\n\n[camera]", "`time`");
+    }
+
+    #[test]
+    fn wrong_arity_arrays_are_rejected() {
+        assert_rejected(
+            "[camera]",
+            "[render]\nsize = [64, 48, 3]\n\n[camera]",
+            "expected an array of 2 values, found 3",
+        );
+        assert_rejected(
+            "look_from = [0, 1, 5]",
+            "look_from = [0, 1, 5, 7]",
+            "expected an array of 3 values, found 4",
+        );
+    }
+
+    #[test]
+    fn negative_light_intensity_is_rejected() {
+        assert_rejected(
+            "intensity = [60, 60, 60]",
+            "intensity = [-60, 60, 60]",
+            "not negative",
+        );
+    }
+
+    #[test]
+    fn light_samples_out_of_range_are_errors_not_clamps() {
+        let radius = "radius = 0.5";
+        assert_rejected(radius, "samples = 0", "`samples` = 0 is out of range (1 to 4096)");
+        assert_rejected(radius, "samples = 1000000000", "out of range (1 to 4096)");
+    }
+
+    #[test]
+    fn max_depth_beyond_the_maximum_is_rejected() {
+        assert_rejected(
+            "[camera]",
+            "[render]\nmax_depth = 4000000000\n\n[camera]",
+            "out of range (0 to 64)",
+        );
+    }
+
+    #[test]
+    fn vase_segments_and_teapot_subdivisions_out_of_range_are_errors_not_clamps() {
+        let shape = "shape = { type = \"sphere\", radius = 1 }";
+        assert_rejected(
+            shape,
+            "shape = { type = \"vase\", segments = 0 }",
+            "`segments` = 0 is out of range (3 to 4096)",
+        );
+        assert_rejected(
+            shape,
+            "shape = { type = \"vase\", segments = 4000000000 }",
+            "out of range (3 to 4096)",
+        );
+        assert_rejected(
+            shape,
+            "shape = { type = \"teapot\", subdivisions = 1000000 }",
+            "`subdivisions` = 1000000 is out of range (1 to 64)",
+        );
+    }
+
+    #[test]
+    fn nan_rotate_is_blamed_on_rotate() {
+        let material = "material = \"grey\"";
+        assert_rejected(
+            material,
+            "material = \"grey\"\nrotate = [nan, 0, 0]",
+            "`rotate` [NaN, 0, 0] must be finite",
+        );
+        assert_rejected(
+            material,
+            "material = \"grey\"\ntranslate = [0, inf, 0]",
+            "`translate` [0, inf, 0] must be finite",
+        );
+        assert_rejected(
+            material,
+            "material = \"grey\"\nscale = 0",
+            "`scale` [0, 0, 0] must be finite and non-zero",
+        );
+    }
 }

@@ -1,0 +1,364 @@
+//! The command line against bad or surprising arguments: `--set` is never
+//! silently ignored and keeps integers exact, a file of several textures
+//! needs `--texture`, bounds are checked before any work, negative numbers
+//! reach the options' own checks, and every command reports a file that is
+//! not UTF-8 the same way.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn scratch_dir(test: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("texl-cli-inputs-{test}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn texl(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_texl"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn path(path: &Path) -> &str {
+    path.to_str().unwrap()
+}
+
+fn stderr(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stderr).into_owned()
+}
+
+/// White where the int parameter `a` is exactly 16777217 (which f32 cannot
+/// hold), black elsewhere; `n` takes 2e9 (over f32's exact integers).
+const EXACT_INTS: &str = "\
+texture t(a: int = 0, n: int = 0, s: float = 1.0) -> color {
+    let mut v = 0.0;
+    if a == 16777217 && n == 2000000000 { v = 1.0; }
+    rgb(v * s, v * s, v * s)
+}
+";
+
+const TWO_TEXTURES: &str = "\
+texture red() -> color { rgb(1.0, 0.0, 0.0) }
+texture green() -> color { rgb(0.0, 1.0, 0.0) }
+";
+
+#[test]
+fn set_with_scene_is_not_ignored() {
+    let dir = scratch_dir("set_scene");
+    let scene = dir.join("scene.toml");
+    std::fs::write(
+        &scene,
+        "[camera]\nlook_from = [0, 0, 5]\nlook_at = [0, 0, 0]\nfov = 40\n",
+    )
+    .unwrap();
+    let image = dir.join("x.png");
+    let output = texl(&[
+        "render",
+        "--scene",
+        path(&scene),
+        "--set",
+        "scale=abc",
+        "-o",
+        path(&image),
+    ]);
+    assert_eq!(output.status.code(), Some(2), "{}", stderr(&output));
+    assert!(stderr(&output).contains("--set"), "{}", stderr(&output));
+    assert!(!image.exists());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn set_keeps_int_parameters_exact() {
+    let dir = scratch_dir("set_exact");
+    let script = dir.join("exact.texl");
+    std::fs::write(&script, EXACT_INTS).unwrap();
+    // eval and render read the same values the same way.
+    let output = texl(&[
+        "eval",
+        path(&script),
+        "--at",
+        "0,0,0",
+        "--set",
+        "a=16777217",
+        "--set",
+        "n=2000000000",
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    assert_eq!(String::from_utf8_lossy(&output.stdout), "r = 1\ng = 1\nb = 1\n");
+    let brightness = |a: &str| {
+        let image = dir.join(format!("{a}.png"));
+        let output = texl(&[
+            "render",
+            path(&script),
+            "--set",
+            &format!("a={a}"),
+            "--set",
+            "n=2000000000",
+            "--size",
+            "16x12",
+            "--spp",
+            "1",
+            "-o",
+            path(&image),
+        ]);
+        assert!(output.status.success(), "{}", stderr(&output));
+        let pixels = image::open(&image).unwrap().to_rgb8();
+        pixels.pixels().map(|p| u64::from(p.0[0])).sum::<u64>()
+    };
+    // Through f32 both would be 16777216 and render alike.
+    assert!(brightness("16777217") > brightness("16777216"));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn set_errors_name_the_parameters_and_types_without_debug_text() {
+    let dir = scratch_dir("set_errors");
+    let script = dir.join("exact.texl");
+    std::fs::write(&script, EXACT_INTS).unwrap();
+    let image = dir.join("x.png");
+    let render = |set: &str| {
+        let output = texl(&[
+            "render",
+            path(&script),
+            "--set",
+            set,
+            "--size",
+            "4x4",
+            "-o",
+            path(&image),
+        ]);
+        assert_eq!(output.status.code(), Some(1), "{}", stderr(&output));
+        stderr(&output)
+    };
+    let unknown = render("bogus=3");
+    assert!(
+        unknown.contains("unknown parameter `bogus`") && unknown.contains("a, n, s"),
+        "{unknown}"
+    );
+    let text = render("a=abc");
+    assert!(text.contains("`a` is an int; \"abc\" is text"), "{text}");
+    let fraction = render("a=1.5");
+    assert!(fraction.contains("`a` is an int; 1.5 is not a whole number"), "{fraction}");
+    let range = render("a=3000000000");
+    assert!(range.contains("out of its range"), "{range}");
+    let flag = render("s=true");
+    assert!(flag.contains("`s` is a float; true is a bool"), "{flag}");
+    for message in [&unknown, &text, &fraction, &range, &flag] {
+        for debug in ["Float(", "Text(", "Bool(", "Int(", "a int"] {
+            assert!(!message.contains(debug), "{message}");
+        }
+    }
+    assert!(!image.exists());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn two_textures_without_texture_flag_is_an_error() {
+    let dir = scratch_dir("two_textures");
+    let script = dir.join("two.texl");
+    std::fs::write(&script, TWO_TEXTURES).unwrap();
+    let image = dir.join("x.png");
+    let commands: [Vec<&str>; 4] = [
+        vec!["render", path(&script), "--size", "4x4", "-o", path(&image)],
+        vec!["slice", path(&script), "--size", "4x4", "-o", path(&image)],
+        vec!["eval", path(&script), "--at", "0,0,0"],
+        vec!["disasm", path(&script)],
+    ];
+    for args in &commands {
+        let output = texl(args);
+        let message = stderr(&output);
+        assert_eq!(output.status.code(), Some(1), "{args:?}: {message}");
+        assert!(
+            message.contains("2 textures (red, green)") && message.contains("--texture"),
+            "{args:?}: {message}"
+        );
+        // With --texture each takes the one named.
+        let mut chosen = args.clone();
+        chosen.extend(["--texture", "red"]);
+        let output = texl(&chosen);
+        assert!(output.status.success(), "{chosen:?}: {}", stderr(&output));
+    }
+    assert!(image.exists());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_file_without_textures_mentions_no_option() {
+    let dir = scratch_dir("no_texture");
+    let script = dir.join("helpers.texl");
+    std::fs::write(&script, "fn f() -> float { 1.0 }\n").unwrap();
+    let image = dir.join("x.png");
+    for args in [
+        vec!["render", path(&script), "-o", path(&image)],
+        vec!["eval", path(&script), "--at", "0,0,0"],
+    ] {
+        let output = texl(&args);
+        let message = stderr(&output);
+        assert_eq!(output.status.code(), Some(1), "{message}");
+        assert!(message.contains("declares no texture"), "{message}");
+        assert!(!message.contains("--"), "{message}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn threads_over_the_maximum_are_refused_before_any_work() {
+    let dir = scratch_dir("threads");
+    let script = dir.join("flat.texl");
+    std::fs::write(&script, "texture t() -> float { 0.5 }\n").unwrap();
+    let image = dir.join("x.png");
+    for args in [
+        vec!["render", path(&script), "--threads", "100000000", "-o", path(&image)],
+        vec!["slice", path(&script), "--threads", "100000000", "-o", path(&image)],
+    ] {
+        let started = std::time::Instant::now();
+        let output = texl(&args);
+        assert_eq!(output.status.code(), Some(2), "{}", stderr(&output));
+        assert!(stderr(&output).contains("at most 1024"), "{}", stderr(&output));
+        assert!(started.elapsed().as_secs() < 20);
+    }
+    assert!(!image.exists());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn slice_too_large_says_too_large() {
+    let dir = scratch_dir("slice_size");
+    let script = dir.join("flat.texl");
+    std::fs::write(&script, "texture t() -> float { 0.5 }\n").unwrap();
+    let output = texl(&[
+        "slice",
+        path(&script),
+        "--size",
+        "99999x99999",
+        "-o",
+        path(&dir.join("x.png")),
+    ]);
+    let message = stderr(&output);
+    assert_eq!(output.status.code(), Some(1), "{message}");
+    assert!(message.contains("too large"), "{message}");
+    assert!(!message.contains("no pixels"), "{message}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn noise_octaves_beyond_the_language_maximum_are_clamped_with_a_note() {
+    let run = |octaves: &str| {
+        let output = texl(&[
+            "noise",
+            "--at",
+            "0.1,0.2,0.3",
+            "--kind",
+            "turbulence",
+            "--octaves",
+            octaves,
+        ]);
+        assert!(output.status.success(), "{}", stderr(&output));
+        (String::from_utf8_lossy(&output.stdout).into_owned(), stderr(&output))
+    };
+    let (huge, note) = run("1000000");
+    let (most, quiet) = run("32");
+    assert_eq!(huge, most);
+    assert!(huge.trim().parse::<f64>().unwrap().is_finite(), "{huge}");
+    assert!(note.contains("clamped to 32"), "{note}");
+    assert!(quiet.is_empty(), "{quiet}");
+}
+
+#[test]
+fn negative_numbers_reach_the_options_own_checks() {
+    let dir = scratch_dir("negative");
+    let script = dir.join("flat.texl");
+    std::fs::write(&script, "texture t() -> float { 0.5 }\n").unwrap();
+    let image = dir.join("x.png");
+    let cases: [(Vec<&str>, &str); 4] = [
+        (
+            vec!["eval", path(&script), "--at", "0,0,0", "--footprint", "-1"],
+            "--footprint must be",
+        ),
+        (
+            vec!["slice", path(&script), "--scale", "-1", "-o", path(&image)],
+            "--scale must be a positive number",
+        ),
+        (
+            vec!["animate", path(&script), "--frames", "-1", "-o", "x.gif"],
+            "--frames must be at least 1",
+        ),
+        (
+            vec!["noise", "--at", "0,0,0", "--kind", "fbm", "--octaves", "-1"],
+            "clamped to 0",
+        ),
+    ];
+    for (args, expected) in cases {
+        let output = texl(&args);
+        let message = stderr(&output);
+        assert!(message.contains(expected), "{args:?}: {message}");
+        assert!(!message.contains("unexpected argument"), "{message}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn invalid_utf8_gives_the_same_diagnostic_in_check_render_and_eval() {
+    let dir = scratch_dir("utf8");
+    let script = dir.join("bad.texl");
+    std::fs::write(&script, b"texture t() -> float { 1.0 }\n// \xff\xfe\n").unwrap();
+    let expected = format!(
+        "error: {} is not valid UTF-8 (first bad byte at offset 32)\n",
+        path(&script)
+    );
+    for args in [
+        vec!["check", path(&script)],
+        vec!["render", path(&script), "-o", path(&dir.join("x.png"))],
+        vec!["eval", path(&script), "--at", "0,0,0"],
+    ] {
+        let output = texl(&args);
+        assert_eq!(output.status.code(), Some(2), "{args:?}");
+        assert_eq!(stderr(&output), expected, "{args:?}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn script_errors_in_render_are_not_prefixed_twice() {
+    let dir = scratch_dir("prefix");
+    let script = dir.join("broken.texl");
+    std::fs::write(&script, "texture t() -> float { nope }\n").unwrap();
+    let output = texl(&["render", path(&script), "-o", path(&dir.join("x.png"))]);
+    let message = stderr(&output);
+    assert_eq!(output.status.code(), Some(1), "{message}");
+    assert!(message.contains("broken.texl:1:"), "{message}");
+    assert!(!message.contains("error: Error"), "{message}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn render_summary_counts_the_compile_time() {
+    let dir = scratch_dir("summary");
+    let script = dir.join("flat.texl");
+    std::fs::write(&script, "texture t() -> float { 0.5 }\n").unwrap();
+    let output = texl(&[
+        "render",
+        path(&script),
+        "--size",
+        "4x4",
+        "--spp",
+        "1",
+        "-o",
+        path(&dir.join("x.png")),
+    ]);
+    let message = stderr(&output);
+    assert!(output.status.success(), "{message}");
+    // `…, 1 spp, TOTAL s (LOAD s loading and compiling, RENDER s rendering), …`
+    let summary = message.lines().last().unwrap();
+    let number_before = |text: &str, marker: &str| -> f64 {
+        let (before, _) = text.split_once(marker).unwrap_or_else(|| panic!("{summary}"));
+        let start = before.rfind([' ', '(']).map_or(0, |i| i + 1);
+        before[start..].parse().unwrap_or_else(|_| panic!("{summary}"))
+    };
+    let total = number_before(summary, " s (");
+    let loading = number_before(summary, " s loading and compiling");
+    let rendering = number_before(summary, " s rendering");
+    assert!(total + 0.011 >= loading + rendering, "{summary}");
+    std::fs::remove_dir_all(&dir).ok();
+}
