@@ -235,13 +235,29 @@ fn keep_going_writes_black_samples() {
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(output.status.success(), "{stderr}");
     assert!(stderr.contains("those samples are black"), "{stderr}");
-    let image = image::open(&image_path).unwrap().to_rgb8();
-    assert_eq!(image.dimensions(), (16, 12));
-    // Every surface sample failed, so the sphere and the ground are black;
-    // only the background (not black) is left.
-    let black = image.pixels().filter(|p| p.0 == [0, 0, 0]).count();
-    assert!(black >= 16 * 12 / 4, "{black} black pixels; {stderr}");
-    assert!(black < 16 * 12, "the background is not black");
+    let black_pixels = |path: &Path| {
+        let image = image::open(path).unwrap().to_rgb8();
+        assert_eq!(image.dimensions(), (16, 12));
+        image.pixels().filter(|p| p.0 == [0, 0, 0]).count()
+    };
+    // The textured sphere's samples all failed: its pixels are black. The
+    // same scene with a texture that works has no black pixel at all.
+    let failed = black_pixels(&image_path);
+    let working = dir.join("working.texl");
+    std::fs::write(&working, "texture t() -> color { rgb(0.5, 0.5, 0.5) }\n").unwrap();
+    let output = texl(&[
+        "render",
+        path(&working),
+        "--size",
+        "16x12",
+        "--spp",
+        "1",
+        "-o",
+        path(&image_path),
+    ]);
+    assert!(output.status.success(), "{output:?}");
+    assert_eq!(black_pixels(&image_path), 0);
+    assert!(failed >= 8, "{failed} black pixels; {stderr}");
     std::fs::remove_dir_all(&dir).ok();
 }
 
