@@ -85,7 +85,10 @@ fn set_keeps_int_parameters_exact() {
         "n=2000000000",
     ]);
     assert!(output.status.success(), "{}", stderr(&output));
-    assert_eq!(String::from_utf8_lossy(&output.stdout), "r = 1\ng = 1\nb = 1\n");
+    assert_eq!(
+        String::from_utf8_lossy(&output.stdout),
+        "r = 1\ng = 1\nb = 1\n"
+    );
     let brightness = |a: &str| {
         let image = dir.join(format!("{a}.png"));
         let output = texl(&[
@@ -139,7 +142,10 @@ fn set_errors_name_the_parameters_and_types_without_debug_text() {
     let text = render("a=abc");
     assert!(text.contains("`a` is an int; \"abc\" is text"), "{text}");
     let fraction = render("a=1.5");
-    assert!(fraction.contains("`a` is an int; 1.5 is not a whole number"), "{fraction}");
+    assert!(
+        fraction.contains("`a` is an int; 1.5 is not a whole number"),
+        "{fraction}"
+    );
     let range = render("a=3000000000");
     assert!(range.contains("out of its range"), "{range}");
     let flag = render("s=true");
@@ -209,13 +215,31 @@ fn threads_over_the_maximum_are_refused_before_any_work() {
     std::fs::write(&script, "texture t() -> float { 0.5 }\n").unwrap();
     let image = dir.join("x.png");
     for args in [
-        vec!["render", path(&script), "--threads", "100000000", "-o", path(&image)],
-        vec!["slice", path(&script), "--threads", "100000000", "-o", path(&image)],
+        vec![
+            "render",
+            path(&script),
+            "--threads",
+            "100000000",
+            "-o",
+            path(&image),
+        ],
+        vec![
+            "slice",
+            path(&script),
+            "--threads",
+            "100000000",
+            "-o",
+            path(&image),
+        ],
     ] {
         let started = std::time::Instant::now();
         let output = texl(&args);
         assert_eq!(output.status.code(), Some(2), "{}", stderr(&output));
-        assert!(stderr(&output).contains("at most 1024"), "{}", stderr(&output));
+        assert!(
+            stderr(&output).contains("at most 1024"),
+            "{}",
+            stderr(&output)
+        );
         assert!(started.elapsed().as_secs() < 20);
     }
     assert!(!image.exists());
@@ -255,7 +279,10 @@ fn noise_octaves_beyond_the_language_maximum_are_clamped_with_a_note() {
             octaves,
         ]);
         assert!(output.status.success(), "{}", stderr(&output));
-        (String::from_utf8_lossy(&output.stdout).into_owned(), stderr(&output))
+        (
+            String::from_utf8_lossy(&output.stdout).into_owned(),
+            stderr(&output),
+        )
     };
     let (huge, note) = run("1000000");
     let (most, quiet) = run("32");
@@ -352,9 +379,13 @@ fn render_summary_counts_the_compile_time() {
     // `…, 1 spp, TOTAL s (LOAD s loading and compiling, RENDER s rendering), …`
     let summary = message.lines().last().unwrap();
     let number_before = |text: &str, marker: &str| -> f64 {
-        let (before, _) = text.split_once(marker).unwrap_or_else(|| panic!("{summary}"));
+        let (before, _) = text
+            .split_once(marker)
+            .unwrap_or_else(|| panic!("{summary}"));
         let start = before.rfind([' ', '(']).map_or(0, |i| i + 1);
-        before[start..].parse().unwrap_or_else(|_| panic!("{summary}"))
+        before[start..]
+            .parse()
+            .unwrap_or_else(|_| panic!("{summary}"))
     };
     let total = number_before(summary, " s (");
     let loading = number_before(summary, " s loading and compiling");

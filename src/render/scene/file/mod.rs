@@ -299,8 +299,16 @@ material = "grey"
     #[test]
     fn light_samples_out_of_range_are_errors_not_clamps() {
         let radius = "radius = 0.5";
-        assert_rejected(radius, "samples = 0", "`samples` = 0 is out of range (1 to 4096)");
-        assert_rejected(radius, "samples = 1000000000", "out of range (1 to 4096)");
+        assert_rejected(
+            radius,
+            "radius = 0.5\nsamples = 0",
+            "`samples` = 0 is out of range (1 to 4096)",
+        );
+        assert_rejected(
+            radius,
+            "radius = 0.5\nsamples = 1000000000",
+            "out of range (1 to 4096)",
+        );
     }
 
     #[test]
