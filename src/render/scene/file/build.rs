@@ -110,33 +110,33 @@ pub(super) fn build_camera(
         Some(up) => finite_vector(up, "up", error_at)?,
         None => DEFAULT_UP,
     };
-    let view = look_at - look_from;
-    if !(view.length() > 0.0) || !view.normalize().is_finite() {
+    // `try_normalize` is `None` for a zero vector and for one whose length
+    // overflows f32.
+    let Some(view) = (look_at - look_from).try_normalize() else {
         return Err(error_at(
             Some(camera_section.look_at.span()),
             format!(
                 "camera.look_at {look_at} is the camera's own position: there is no view direction"
             ),
         ));
-    }
+    };
     // The image's vertical is `up` projected off the view: it must be a
     // direction that is not along the view (sin of the angle > 1e-4).
     let up_span = camera_section
         .up
         .as_ref()
         .map_or(camera_section.look_at.span(), Spanned::span);
-    if !(up.length() > 0.0) || !up.normalize().is_finite() {
+    let Some(up_direction) = up.try_normalize() else {
         return Err(error_at(
             Some(up_span),
             format!("camera.up {up} must be a non-zero direction"),
         ));
-    }
-    if !(view.normalize().cross(up.normalize()).length() > 1e-4) {
+    };
+    if view.cross(up_direction).length() <= 1e-4 {
         return Err(error_at(
             Some(up_span),
             format!(
-                "camera.up {up} is parallel to the view direction {}: the image's vertical is undefined",
-                view.normalize()
+                "camera.up {up} is parallel to the view direction {view}: the image's vertical is undefined"
             ),
         ));
     }
