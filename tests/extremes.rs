@@ -469,7 +469,10 @@ translate = [{x0}, 1, {z0}]
 /// quantised to a whole unit: a visible staircase, but the scene is still
 /// there). At 1e8 and 1e9 f32 cannot place a point on a radius-1 sphere
 /// (ulp 8 and 64): the known limit, where only "no panic, no NaN" is
-/// asserted (Blender #119797, #121969 report the same in Cycles).
+/// asserted (Blender #119797, #121969 report the same in Cycles). At 1e9
+/// the camera's 6-unit offset rounds away, so it looks straight down along
+/// its `up`: the scene loader rejects that camera, and that error is what
+/// the case asserts there.
 #[test]
 fn objects_far_from_origin_render_like_at_the_origin() {
     let (width, height, spp) = (64, 48, 4);
@@ -492,6 +495,23 @@ fn objects_far_from_origin_render_like_at_the_origin() {
         (1e8, None),
         (1e9, None),
     ] {
+        if distance == 1e9 {
+            let text = far_scene_text(distance);
+            let error = parse_scene(
+                &text,
+                Path::new("extremes.toml"),
+                &VmTextureFactory::default(),
+            )
+            .err()
+            .unwrap_or_else(|| panic!("a camera along its up was accepted:\n{text}"));
+            assert!(error.message.contains("parallel to the view"), "{error}");
+            println!(
+                "| {distance:.0e} | {:.3e} | rejected: {} | none (known limit) |",
+                f32_ulp(distance),
+                error.message
+            );
+            continue;
+        }
         let output = render_small(
             &example_free_scene(&far_scene_text(distance)),
             width,

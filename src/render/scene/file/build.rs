@@ -121,7 +121,8 @@ pub(super) fn build_camera(
         ));
     };
     // The image's vertical is `up` projected off the view: it must be a
-    // direction that is not along the view (sin of the angle > 1e-4).
+    // direction that is not along the view (sin of the angle over 1e-6,
+    // about f32's resolution of a unit vector).
     let up_span = camera_section
         .up
         .as_ref()
@@ -132,7 +133,7 @@ pub(super) fn build_camera(
             format!("camera.up {up} must be a non-zero direction"),
         ));
     };
-    if view.cross(up_direction).length() <= 1e-4 {
+    if view.cross(up_direction).length() <= 1e-6 {
         return Err(error_at(
             Some(up_span),
             format!(
