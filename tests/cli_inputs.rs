@@ -298,7 +298,7 @@ fn negative_numbers_reach_the_options_own_checks() {
     let script = dir.join("flat.texl");
     std::fs::write(&script, "texture t() -> float { 0.5 }\n").unwrap();
     let image = dir.join("x.png");
-    let cases: [(Vec<&str>, &str); 4] = [
+    let cases: [(Vec<&str>, &str); 5] = [
         (
             vec!["eval", path(&script), "--at", "0,0,0", "--footprint", "-1"],
             "--footprint must be",
@@ -314,6 +314,18 @@ fn negative_numbers_reach_the_options_own_checks() {
         (
             vec!["noise", "--at", "0,0,0", "--kind", "fbm", "--octaves", "-1"],
             "clamped to 0",
+        ),
+        (
+            vec![
+                "noise",
+                "--at",
+                "0,0,0",
+                "--kind",
+                "fbm",
+                "--footprint",
+                "-1",
+            ],
+            "--footprint must be",
         ),
     ];
     for (args, expected) in cases {

@@ -111,6 +111,12 @@ pub fn run(args: NoiseArgs) -> ExitCode {
         eprintln!("error: --kind value-cubic has no 4D form; drop --time or use value-linear");
         return ExitCode::from(2);
     }
+    if let Some(footprint) = args.footprint
+        && !(footprint.is_finite() && footprint >= 0.0)
+    {
+        eprintln!("error: --footprint must be a finite number of at least 0, got {footprint}");
+        return ExitCode::from(2);
+    }
     if args.footprint.is_some() && !matches!(args.kind, NoiseKind::Turbulence | NoiseKind::Fbm) {
         eprintln!("error: --footprint applies only to --kind turbulence or fbm");
         return ExitCode::from(2);
