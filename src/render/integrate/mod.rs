@@ -47,11 +47,13 @@ pub fn render_scene(scene: &Scene, options: &RenderOptions) -> Result<RenderOutp
         max_depth: options.max_depth.unwrap_or(scene.settings.max_depth),
         time: options.time.unwrap_or(scene.settings.time),
         build_every_shadow_map: options.build_every_shadow_map,
+        cancel: options.cancel.as_deref(),
     };
     let (image, mut stats) = match options.mode {
         RenderMode::Trace => pool.install(|| render_trace(&context, options.progress.as_deref())),
         RenderMode::Raster => pool.install(|| render_raster(&context, options.progress.as_deref())),
-    };
+    }
+    .ok_or(RenderError::Cancelled)?;
     stats.width = width;
     stats.height = height;
     stats.samples_per_pixel = spp;

@@ -6,6 +6,7 @@ use crate::render::film::{Image, ImageSettingsError, validate_image_settings};
 use crate::render::scene::description::Scene;
 use crate::render::texturing::bump::BumpStats;
 use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
 use std::time::Duration;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -32,6 +33,10 @@ pub struct RenderOptions {
     /// `raster::shadow_map_needed` proves unnecessary (for testing that
     /// skipping them changes nothing).
     pub build_every_shadow_map: bool,
+    /// Set it to stop the render in flight (a live preview whose script
+    /// changed): bands not yet started are skipped and `render_scene`
+    /// returns [`RenderError::Cancelled`].
+    pub cancel: Option<Arc<AtomicBool>>,
 }
 
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -73,6 +78,8 @@ pub enum RenderError {
     /// The image size or sample count is outside the film's limits.
     Settings(ImageSettingsError),
     ThreadPool(String),
+    /// [`RenderOptions::cancel`] was set before the render finished.
+    Cancelled,
 }
 
 impl std::fmt::Display for RenderError {
@@ -80,6 +87,7 @@ impl std::fmt::Display for RenderError {
         match self {
             RenderError::Settings(error) => write!(f, "{error}"),
             RenderError::ThreadPool(message) => write!(f, "cannot start worker threads: {message}"),
+            RenderError::Cancelled => write!(f, "the render was cancelled"),
         }
     }
 }

@@ -20,6 +20,7 @@ use crate::render::shading::{
 use crate::render::texturing::bump::{BumpScratch, BumpStats, bump_batch_normals};
 use crate::render::texturing::environment::differential_cone;
 use glam::{Vec2, Vec3, Vec3A};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Everything fixed for one render.
 pub(crate) struct RenderContext<'a> {
@@ -35,6 +36,16 @@ pub(crate) struct RenderContext<'a> {
     pub time: f32,
     /// See [`RenderOptions::build_every_shadow_map`].
     pub build_every_shadow_map: bool,
+    /// See [`RenderOptions::cancel`].
+    pub cancel: Option<&'a AtomicBool>,
+}
+
+impl RenderContext<'_> {
+    /// Whether the caller has asked the render to stop; the integrators
+    /// check it once per band, so a band in flight finishes.
+    pub fn cancelled(&self) -> bool {
+        self.cancel.is_some_and(|flag| flag.load(Ordering::Relaxed))
+    }
 }
 
 /// Where a shading sample's footprint comes from.

@@ -34,11 +34,12 @@ use crate::render::texturing::bump::BumpScratch;
 use glam::{Vec3, Vec3A};
 
 /// Renders the image with the ray tracer, band by band in parallel; called
-/// by `render_scene` inside its thread pool.
+/// by `render_scene` inside its thread pool. `None` when the render was
+/// cancelled.
 pub(crate) fn render_trace(
     context: &RenderContext,
     progress: Option<&(dyn Fn(u32) + Send + Sync)>,
-) -> (Image, RenderStats) {
+) -> Option<(Image, RenderStats)> {
     use rayon::prelude::*;
     let height = context.height;
     let band_starts: Vec<u32> = (0..height).step_by(BAND_ROWS as usize).collect();
@@ -47,16 +48,19 @@ pub(crate) fn render_trace(
         .map_init(
             || BandWorkspace::new(context.scene),
             |workspace, &first_row| {
+                if context.cancelled() {
+                    return None;
+                }
                 let last_row = (first_row + BAND_ROWS).min(height);
                 let band = render_band(context, workspace, first_row, last_row);
                 if let Some(progress) = progress {
                     progress(last_row - first_row);
                 }
-                band
+                Some(band)
             },
         )
-        .collect();
-    resolve_film(context, bands)
+        .collect::<Option<_>>()?;
+    Some(resolve_film(context, bands))
 }
 
 /// Paths whose remaining weight is below this are not continued (the

@@ -244,14 +244,53 @@ impl VmTexture {
             CompileError::Diagnostics(diagnostics) => diagnostics.render(false),
             other => other.to_string(),
         })?;
-        let params = compiled.texture.params();
+        Self::specialised_on(
+            compiled.texture,
+            path.to_path_buf(),
+            compiled.program.files,
+            parameters,
+            quality.precision,
+        )
+    }
+
+    /// This texture with other parameter values (those not given take
+    /// their defaults): the compiled texture specialised again, without
+    /// reading or compiling the script, so a live preview can follow a
+    /// slider. `Err` for a texture built from a bare program, or a value
+    /// the texture does not take.
+    pub fn with_parameters<'a>(
+        &self,
+        parameters: impl IntoIterator<Item = (&'a str, &'a ParameterValue)>,
+    ) -> Result<Self, String> {
+        let Some(origin) = &self.unspecialised else {
+            return Err("this texture was built from a bare program: it has no parameters".into());
+        };
+        Self::specialised_on(
+            origin.compiled.clone(),
+            origin.source.clone(),
+            origin.files.clone(),
+            parameters,
+            self.precision,
+        )
+    }
+
+    /// `compiled` specialised on `parameters`, remembering where it came
+    /// from (for re-specialisation and runtime errors at their line).
+    fn specialised_on<'a>(
+        compiled: CompiledTexture,
+        source: PathBuf,
+        files: Vec<SourceFile>,
+        parameters: impl IntoIterator<Item = (&'a str, &'a ParameterValue)>,
+        precision: Precision,
+    ) -> Result<Self, String> {
+        let params = compiled.params();
         let mut bindings = Vec::new();
         for (param_name, value) in parameters {
             let Some(param) = params.iter().find(|p| p.name == param_name) else {
                 let known: Vec<&str> = params.iter().map(|p| p.name.as_str()).collect();
                 return Err(format!(
                     "texture `{}` has no parameter `{param_name}`; its parameters are: {}",
-                    compiled.texture.name(),
+                    compiled.name(),
                     if known.is_empty() {
                         "(none)".to_string()
                     } else {
@@ -262,7 +301,6 @@ impl VmTexture {
             bindings.push((param_name.to_string(), parameter_constants(param, value)?));
         }
         let program = compiled
-            .texture
             .specialise(&Specialisation {
                 bindings: bindings.clone(),
                 used_outputs: None,
@@ -270,14 +308,14 @@ impl VmTexture {
             .map_err(|error| format!("{error:?}"))?;
         let unspecialised = Arc::new(Unspecialised {
             instructions_parameters_folded: program.counts().instructions,
-            compiled: compiled.texture,
-            source: path.to_path_buf(),
+            compiled,
+            source,
             bindings,
-            files: compiled.program.files,
+            files,
         });
         let mut texture = Self::from_program(program)?;
         texture.unspecialised = Some(unspecialised);
-        texture.precision = quality.precision;
+        texture.precision = precision;
         Ok(texture)
     }
 

@@ -87,11 +87,11 @@ use tessellate::RasterMesh;
 use view::{CameraTriangle, PixelCoverage, View, camera_triangles, weights_inside};
 
 /// Renders the image with the rasterizer; called by `render_scene` inside
-/// its thread pool.
+/// its thread pool. `None` when the render was cancelled.
 pub(crate) fn render_raster(
     context: &RenderContext,
     progress: Option<&(dyn Fn(u32) + Send + Sync)>,
-) -> (Image, RenderStats) {
+) -> Option<(Image, RenderStats)> {
     use rayon::prelude::*;
     let scene = context.scene;
     let camera_view = View::camera(&scene.camera, context.width, context.height);
@@ -161,19 +161,22 @@ pub(crate) fn render_raster(
         .map_init(
             || RasterWorkspace::new(scene),
             |workspace, band_index| {
+                if context.cancelled() {
+                    return None;
+                }
                 let first_row = band_index as u32 * BAND_ROWS;
                 let last_row = (first_row + BAND_ROWS).min(context.height);
                 let band = raster.render_band(workspace, first_row, last_row, &bins[band_index]);
                 if let Some(progress) = progress {
                     progress(last_row - first_row);
                 }
-                band
+                Some(band)
             },
         )
-        .collect();
+        .collect::<Option<_>>()?;
     let (image, mut stats) = resolve_film(context, bands);
     stats.shadow_maps = shadow_map_stats;
-    (image, stats)
+    Some((image, stats))
 }
 
 struct RasterScene<'a, 'b> {
