@@ -15,9 +15,12 @@ mod eval;
 
 mod animate;
 mod args;
+mod preview;
 mod quality_args;
 mod slice;
 mod tradeoff;
+mod watch;
+mod watcher;
 
 /// texl: a procedural texture language and rendering engine.
 #[derive(Parser, Debug)]
@@ -45,6 +48,10 @@ pub enum Command {
     Animate(animate::AnimateArgs),
     /// Render a scene along each quality knob; report time and error vs a reference.
     Tradeoff(tradeoff::TradeoffArgs),
+    /// Serve a live page that re-renders a script on every save, with controls for its parameters.
+    Preview(preview::PreviewArgs),
+    /// `texl render` again on every save of the script, its imports or the scene.
+    Watch(watch::WatchArgs),
 }
 
 pub fn run(cli: Cli) -> ExitCode {
@@ -57,5 +64,7 @@ pub fn run(cli: Cli) -> ExitCode {
         Command::Slice(args) => slice::run(args),
         Command::Animate(args) => animate::run(args),
         Command::Tradeoff(args) => tradeoff::run(args),
+        Command::Preview(args) => preview::run(args),
+        Command::Watch(args) => watch::run(args),
     }
 }

@@ -16,7 +16,7 @@ use texl::render::{
     RenderMode, RenderOptions, TextureFactory, TextureRequest, render_scene, write_image,
 };
 
-#[derive(Args, Debug)]
+#[derive(Args, Debug, Clone)]
 pub struct RenderArgs {
     /// A .texl script whose texture is shown on the built-in scene.
     #[arg(conflicts_with = "scene")]

@@ -1,0 +1,177 @@
+//! What the preview's HTTP handlers and its render session share: the
+//! page's controls, the latest frame (for saving), the parameter JSON, the
+//! page events and the queue of render requests with its cancel flag.
+
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{Receiver, Sender, SyncSender, TrySendError};
+use std::sync::{Arc, Mutex};
+use texl::render::film::Image;
+
+/// Lit render of the scene, or the unlit slice z = 0 of the texture.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum View {
+    #[default]
+    Lit,
+    Slice,
+}
+
+/// The page's controls: what to render. The page posts all of it on every
+/// change; the session checks it against the script.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Controls {
+    /// The texture of a multi-texture file (`None`: the last one, as
+    /// `texl render` picks).
+    pub texture: Option<String>,
+    /// The built-in scene's object (`DefaultObject::NAMES`).
+    pub object: String,
+    pub view: View,
+    /// `draft`, `good` or `best`.
+    pub quality: String,
+    pub time: f32,
+    /// Parameter values by name: numbers, booleans or arrays of numbers.
+    pub parameters: BTreeMap<String, serde_json::Value>,
+}
+
+/// A pushed frame, kept so the save button writes what the page shows.
+#[derive(Clone, Debug)]
+pub struct Frame {
+    pub image: Image,
+    pub controls: Controls,
+    pub samples_per_pixel: u32,
+    /// True for the last pass (the chosen quality).
+    pub refined: bool,
+}
+
+/// What makes the session render again.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RenderRequest {
+    /// The script, an import or the scene was saved: compile again.
+    FilesChanged,
+    /// The controls changed: specialise and render again.
+    ControlsChanged,
+}
+
+/// The session's queue. Sending cancels the render in flight: the flag is
+/// set after the request is queued, and the session arms a fresh flag
+/// before it drains the queue, so a request is either seen before a
+/// render starts or cancels it.
+pub struct RenderRequests {
+    sender: Mutex<Sender<RenderRequest>>,
+    current_cancel: Mutex<Arc<AtomicBool>>,
+}
+
+impl RenderRequests {
+    pub fn new() -> (Self, Receiver<RenderRequest>) {
+        let (sender, receiver) = std::sync::mpsc::channel();
+        let requests = Self {
+            sender: Mutex::new(sender),
+            current_cancel: Mutex::new(Arc::new(AtomicBool::new(false))),
+        };
+        (requests, receiver)
+    }
+
+    pub fn send(&self, request: RenderRequest) {
+        if let Ok(sender) = self.sender.lock() {
+            let _ = sender.send(request);
+        }
+        if let Ok(flag) = self.current_cancel.lock() {
+            flag.store(true, Ordering::Relaxed);
+        }
+    }
+
+    /// A fresh cancel flag for the next render (call before draining).
+    pub fn arm(&self) -> Arc<AtomicBool> {
+        let flag = Arc::new(AtomicBool::new(false));
+        if let Ok(mut current) = self.current_cancel.lock() {
+            *current = Arc::clone(&flag);
+        }
+        flag
+    }
+}
+
+/// Most pages a preview serves at once; each holds one event stream.
+pub const MAX_EVENT_STREAMS: usize = 16;
+
+/// Server-sent events to every open page. The latest frame and the latest
+/// diagnostics are kept and sent to a page when it connects.
+#[derive(Default)]
+pub struct PageEvents {
+    streams: Mutex<Vec<SyncSender<Arc<str>>>>,
+    latest_frame: Mutex<Option<Arc<str>>>,
+    latest_diagnostics: Mutex<Option<Arc<str>>>,
+}
+
+impl PageEvents {
+    /// A new page's stream, primed with the current frame and diagnostics;
+    /// `None` when too many are open.
+    pub fn subscribe(&self) -> Option<Receiver<Arc<str>>> {
+        let mut streams = self.streams.lock().ok()?;
+        streams.retain(|stream| stream.try_send(Arc::from(": keep-alive\n\n")).is_ok());
+        if streams.len() >= MAX_EVENT_STREAMS {
+            return None;
+        }
+        // Frames are large: a slow page drops them rather than queueing.
+        let (sender, receiver) = std::sync::mpsc::sync_channel(8);
+        for kept in [&self.latest_frame, &self.latest_diagnostics] {
+            if let Some(event) = kept.lock().ok().and_then(|kept| kept.clone()) {
+                let _ = sender.try_send(event);
+            }
+        }
+        streams.push(sender);
+        Some(receiver)
+    }
+
+    /// Sends `data` (one line of JSON) as event `name` to every page.
+    pub fn publish(&self, name: &str, data: &str) {
+        let event: Arc<str> = Arc::from(format!("event: {name}\ndata: {data}\n\n"));
+        let kept = match name {
+            "frame" => Some(&self.latest_frame),
+            "diagnostics" => Some(&self.latest_diagnostics),
+            _ => None,
+        };
+        if let Some(kept) = kept.and_then(|kept| kept.lock().ok()).as_mut() {
+            **kept = Some(Arc::clone(&event));
+        }
+        if name == "frame" {
+            // A new frame means the diagnostics shown were resolved.
+            if let Ok(mut diagnostics) = self.latest_diagnostics.lock() {
+                *diagnostics = None;
+            }
+        }
+        if let Ok(mut streams) = self.streams.lock() {
+            streams.retain(|stream| {
+                !matches!(
+                    stream.try_send(Arc::clone(&event)),
+                    Err(TrySendError::Disconnected(_))
+                )
+            });
+        }
+    }
+}
+
+/// Everything the handlers and the session share.
+pub struct Shared {
+    /// The script as given on the command line (diagnostics name it so).
+    pub script: PathBuf,
+    /// Where saved images go.
+    pub script_directory: PathBuf,
+    pub scene: Option<PathBuf>,
+    /// The preview's image size.
+    pub size: (u32, u32),
+    /// Host header values accepted besides the loopback names (the
+    /// `--listen` address).
+    pub extra_hosts: Vec<String>,
+    pub controls: Mutex<Controls>,
+    /// The last good `texl params --json` document of the script.
+    pub params_json: Mutex<Option<String>>,
+    /// The texture names of the last good compile.
+    pub texture_names: Mutex<Vec<String>>,
+    pub last_frame: Mutex<Option<Frame>>,
+    pub events: PageEvents,
+    pub requests: RenderRequests,
+}
