@@ -240,6 +240,8 @@ mod tests {
                 sender.send(()).unwrap();
                 std::thread::sleep(Duration::from_millis(30));
             }
+            // Still connected while the debounce waits out its quiet.
+            std::thread::sleep(Duration::from_millis(300));
         });
         debounce(&events, Duration::from_millis(80), Some(LONG)).unwrap();
         // Four events 30 ms apart, then 80 ms of quiet.

@@ -95,11 +95,10 @@ pub fn run_session(
     let mut broken: Option<String> = None;
     let mut generation: u64 = 0;
     while let Ok(first) = requests.recv() {
-        let cancel = shared.requests.arm();
-        let mut files_changed = first == RenderRequest::FilesChanged;
-        while let Ok(request) = requests.try_recv() {
-            files_changed |= request == RenderRequest::FilesChanged;
-        }
+        let (cancel, queued) = shared.requests.arm(&requests);
+        let files_changed = std::iter::once(first)
+            .chain(queued)
+            .any(|request| request == RenderRequest::FilesChanged);
         let controls = shared
             .controls
             .lock()

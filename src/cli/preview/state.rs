@@ -56,41 +56,40 @@ pub enum RenderRequest {
     ControlsChanged,
 }
 
-/// The session's queue. Sending cancels the render in flight: the flag is
-/// set after the request is queued, and the session arms a fresh flag
-/// before it drains the queue, so a request is either seen before a
-/// render starts or cancels it.
+/// The session's queue. Sending cancels the render in flight. One lock
+/// covers queueing and setting the flag on one side and arming a fresh flag
+/// and draining the queue on the other, so a request is either drained
+/// before a render starts or left queued with that render cancelled.
 pub struct RenderRequests {
-    sender: Mutex<Sender<RenderRequest>>,
-    current_cancel: Mutex<Arc<AtomicBool>>,
+    queue: Mutex<(Sender<RenderRequest>, Arc<AtomicBool>)>,
 }
 
 impl RenderRequests {
     pub fn new() -> (Self, Receiver<RenderRequest>) {
         let (sender, receiver) = std::sync::mpsc::channel();
         let requests = Self {
-            sender: Mutex::new(sender),
-            current_cancel: Mutex::new(Arc::new(AtomicBool::new(false))),
+            queue: Mutex::new((sender, Arc::new(AtomicBool::new(false)))),
         };
         (requests, receiver)
     }
 
     pub fn send(&self, request: RenderRequest) {
-        if let Ok(sender) = self.sender.lock() {
-            let _ = sender.send(request);
-        }
-        if let Ok(flag) = self.current_cancel.lock() {
-            flag.store(true, Ordering::Relaxed);
+        if let Ok(queue) = self.queue.lock() {
+            let _ = queue.0.send(request);
+            queue.1.store(true, Ordering::Relaxed);
         }
     }
 
-    /// A fresh cancel flag for the next render (call before draining).
-    pub fn arm(&self) -> Arc<AtomicBool> {
+    /// A fresh cancel flag for the next render, and every request queued
+    /// now (`receiver` is the one [`Self::new`] returned).
+    pub fn arm(&self, receiver: &Receiver<RenderRequest>) -> (Arc<AtomicBool>, Vec<RenderRequest>) {
         let flag = Arc::new(AtomicBool::new(false));
-        if let Ok(mut current) = self.current_cancel.lock() {
-            *current = Arc::clone(&flag);
+        let mut drained = Vec::new();
+        if let Ok(mut queue) = self.queue.lock() {
+            queue.1 = Arc::clone(&flag);
+            drained.extend(receiver.try_iter());
         }
-        flag
+        (flag, drained)
     }
 }
 
@@ -174,4 +173,61 @@ pub struct Shared {
     pub last_frame: Mutex<Option<Frame>>,
     pub events: PageEvents,
     pub requests: RenderRequests,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_request_drained_when_arming_does_not_cancel_the_render_it_starts() {
+        let (requests, receiver) = RenderRequests::new();
+        requests.send(RenderRequest::FilesChanged);
+        requests.send(RenderRequest::ControlsChanged);
+        assert_eq!(receiver.recv(), Ok(RenderRequest::FilesChanged));
+        let (flag, queued) = requests.arm(&receiver);
+        assert_eq!(queued, vec![RenderRequest::ControlsChanged]);
+        assert!(!flag.load(Ordering::Relaxed));
+        // One sent after arming cancels that render and stays queued.
+        requests.send(RenderRequest::ControlsChanged);
+        assert!(flag.load(Ordering::Relaxed));
+        assert_eq!(receiver.try_recv(), Ok(RenderRequest::ControlsChanged));
+    }
+
+    /// Many senders racing the session: whenever a render's flag is set,
+    /// the request that set it is still queued (so the session renders
+    /// again instead of leaving a cancelled render as the last word).
+    #[test]
+    fn a_cancelled_render_always_leaves_its_request_queued() {
+        let (requests, receiver) = RenderRequests::new();
+        let requests = Arc::new(requests);
+        let senders: Vec<_> = (0..3)
+            .map(|_| {
+                let requests = Arc::clone(&requests);
+                std::thread::spawn(move || {
+                    for _ in 0..2000 {
+                        requests.send(RenderRequest::ControlsChanged);
+                        std::thread::yield_now();
+                    }
+                })
+            })
+            .collect();
+        let mut received = 0;
+        while received < 6000 {
+            let Ok(_) = receiver.recv() else { break };
+            received += 1;
+            let (flag, queued) = requests.arm(&receiver);
+            received += queued.len();
+            std::thread::yield_now();
+            if flag.load(Ordering::Relaxed) {
+                let pending = receiver.try_recv();
+                assert!(pending.is_ok(), "cancelled with nothing queued");
+                received += 1;
+            }
+        }
+        for sender in senders {
+            sender.join().unwrap();
+        }
+        assert_eq!(received, 6000);
+    }
 }

@@ -1,0 +1,233 @@
+//! `texl preview` and `texl watch` end to end: the real binary, its HTTP
+//! server and event stream, and files rewritten on disk.
+
+mod preview_client;
+
+use preview_client::{Preview, save_by_rename, scratch_directory};
+use std::path::Path;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+const WAIT: Duration = Duration::from_secs(120);
+
+const STRIPES: &str = "// a test texture\n\
+texture stripes(frequency: float = 2.0, tint: color = rgb(1.0, 0.5, 0.2)) -> color {\n\
+    tint * (0.5 + 0.5 * sin(frequency * P.x * 6.0))\n\
+}\n";
+
+const STRIPES_EDITED: &str = "// a test texture, edited\n\
+texture stripes(frequency: float = 2.0, tint: color = rgb(1.0, 0.5, 0.2)) -> color {\n\
+    tint * (0.5 + 0.5 * cos(frequency * P.y * 9.0))\n\
+}\n";
+
+/// Line 3 calls an unknown function.
+const STRIPES_BROKEN: &str = "// a test texture, broken\n\
+texture stripes(frequency: float = 2.0, tint: color = rgb(1.0, 0.5, 0.2)) -> color {\n\
+    tint * (0.5 + 0.5 * sine(frequency * P.y * 9.0))\n\
+}\n";
+
+fn small() -> [&'static str; 4] {
+    ["--size", "64x48", "--quality", "draft"]
+}
+
+#[test]
+fn preview_renders_follows_saves_keeps_the_image_on_errors_and_follows_controls() {
+    let directory = scratch_directory("cli");
+    std::fs::write(directory.join("stripes.texl"), STRIPES).unwrap();
+    let preview = Preview::start(&directory, "stripes.texl", &small());
+    let mut events = preview.events();
+
+    let first = events.next_refined_frame(WAIT).expect("a first frame");
+    assert_eq!(first.data["generation"], 1);
+    let first_png = first.data["png"].as_str().unwrap().to_string();
+
+    // The parameter document is served.
+    let (status, body) = preview.request("GET", "/api/params", "");
+    assert_eq!(status, 200);
+    let document: serde_json::Value = serde_json::from_str(&body).unwrap();
+    assert_eq!(document["textures"][0]["name"], "stripes");
+    assert_eq!(
+        document["textures"][0]["parameters"][0]["name"],
+        "frequency"
+    );
+
+    // A save by rename re-renders.
+    save_by_rename(&directory.join("stripes.texl"), STRIPES_EDITED);
+    let edited = events
+        .next_refined_frame(WAIT)
+        .expect("a frame after the save");
+    assert_eq!(edited.data["generation"], 2);
+    let edited_png = edited.data["png"].as_str().unwrap().to_string();
+    assert_ne!(edited_png, first_png);
+
+    // An error: the diagnostics of `texl check`, at their line.
+    std::fs::write(directory.join("stripes.texl"), STRIPES_BROKEN).unwrap();
+    let diagnostics = events.next_named("diagnostics", WAIT).expect("diagnostics");
+    let text = diagnostics.data["text"].as_str().unwrap();
+    let check = Command::new(env!("CARGO_BIN_EXE_texl"))
+        .current_dir(&directory)
+        .args(["check", "stripes.texl"])
+        .stderr(Stdio::piped())
+        .output()
+        .unwrap();
+    let check_text = String::from_utf8_lossy(&check.stderr);
+    assert!(text.contains("stripes.texl:3:"), "{text}");
+    assert!(text.contains("sine(frequency"), "{text}");
+    assert!(
+        check_text.starts_with(text.trim_end()),
+        "preview:\n{text}\ncheck:\n{check_text}"
+    );
+    // A control change while broken renders nothing and keeps the error.
+    let (status, _) = preview.request(
+        "POST",
+        "/api/controls",
+        r#"{"texture":null,"object":"cube","view":"lit","quality":"draft","time":0,"parameters":{}}"#,
+    );
+    assert_eq!(status, 200);
+    let still = events.next(Duration::from_secs(3));
+    assert!(
+        still
+            .as_ref()
+            .is_none_or(|event| event.name == "diagnostics"),
+        "{still:?}"
+    );
+
+    // Fixed: the image comes back.
+    std::fs::write(directory.join("stripes.texl"), STRIPES_EDITED).unwrap();
+    let fixed = events
+        .next_refined_frame(WAIT)
+        .expect("a frame after the fix");
+    assert!(fixed.data["generation"].as_u64().unwrap() > 2);
+
+    // A parameter: specialised and rendered again.
+    let (status, body) = preview.request(
+        "POST",
+        "/api/controls",
+        r#"{"texture":null,"object":"cube","view":"lit","quality":"draft","time":0,"parameters":{"frequency":7.0}}"#,
+    );
+    assert_eq!(status, 200, "{body}");
+    let moved = events
+        .next_refined_frame(WAIT)
+        .expect("a frame after the control");
+    assert_eq!(moved.data["generation"], fixed.data["generation"]);
+    assert_ne!(moved.data["png"], fixed.data["png"]);
+
+    // The unlit slice.
+    let (status, _) = preview.request(
+        "POST",
+        "/api/controls",
+        r#"{"texture":null,"object":"cube","view":"slice","quality":"draft","time":0,"parameters":{"frequency":7.0}}"#,
+    );
+    assert_eq!(status, 200);
+    let slice = events.next_refined_frame(WAIT).expect("a slice frame");
+    assert_eq!(slice.data["width"], 64);
+
+    // Save next to the script, with the command line.
+    let (status, body) = preview.request("POST", "/api/save", r#"{"name":"saved"}"#);
+    assert_eq!(status, 200, "{body}");
+    assert!(directory.join("saved.png").is_file());
+    assert!(directory.join("saved.exr").is_file());
+    let saved: serde_json::Value = serde_json::from_str(&body).unwrap();
+    assert!(
+        saved["command"]
+            .as_str()
+            .unwrap()
+            .contains("--set frequency=7.0"),
+        "{body}"
+    );
+}
+
+#[test]
+fn preview_refuses_foreign_hosts_unknown_paths_and_unimplemented_probes() {
+    let directory = scratch_directory("http");
+    std::fs::write(directory.join("stripes.texl"), STRIPES).unwrap();
+    std::fs::write(directory.join("secret.txt"), "secret").unwrap();
+    let preview = Preview::start(&directory, "stripes.texl", &small());
+    let (status, body) = preview.request("GET", "/", "");
+    assert_eq!(status, 200);
+    assert!(body.contains("<title>texl preview</title>"));
+    let (status, _) = preview.request_with_host("GET", "/", "", "rebound.example:8808");
+    assert_eq!(status, 403);
+    for path in [
+        "/secret.txt",
+        "/../secret.txt",
+        "/stripes.texl",
+        "/%2e%2e/secret.txt",
+    ] {
+        let (status, body) = preview.request("GET", path, "");
+        assert_eq!(status, 404, "{path}");
+        assert!(!body.contains("secret\n"), "{path}");
+    }
+    let (status, body) = preview.request("GET", "/api/probe?x=1&y=1", "");
+    assert_eq!(status, 501);
+    assert!(body.contains("\"error\""), "{body}");
+}
+
+#[test]
+fn preview_binds_loopback_only_by_default() {
+    let directory = scratch_directory("bind");
+    std::fs::write(directory.join("stripes.texl"), STRIPES).unwrap();
+    let preview = Preview::start(&directory, "stripes.texl", &small());
+    assert!(
+        preview.address.starts_with("127.0.0.1:"),
+        "{}",
+        preview.address
+    );
+}
+
+/// Waits until `path`'s bytes differ from `before` (or it appears).
+fn wait_for_new_contents(path: &Path, before: Option<&[u8]>) -> Vec<u8> {
+    let deadline = Instant::now() + WAIT;
+    loop {
+        if let Ok(bytes) = std::fs::read(path)
+            && Some(bytes.as_slice()) != before
+            && !bytes.is_empty()
+        {
+            return bytes;
+        }
+        assert!(
+            Instant::now() < deadline,
+            "{} never changed",
+            path.display()
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+#[test]
+fn watch_re_renders_on_save_and_keeps_a_good_output_when_the_script_breaks() {
+    let directory = scratch_directory("watch");
+    let script = directory.join("stripes.texl");
+    std::fs::write(&script, STRIPES).unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_texl"))
+        .current_dir(&directory)
+        .args([
+            "watch",
+            "stripes.texl",
+            "-o",
+            "out.png",
+            "--size",
+            "48x32",
+            "--spp",
+            "1",
+        ])
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let output = directory.join("out.png");
+    let first = wait_for_new_contents(&output, None);
+    save_by_rename(&script, STRIPES_EDITED);
+    let second = wait_for_new_contents(&output, Some(&first));
+    std::fs::write(&script, STRIPES_BROKEN).unwrap();
+    std::thread::sleep(Duration::from_secs(3));
+    assert_eq!(
+        std::fs::read(&output).unwrap(),
+        second,
+        "a failed render replaced out.png"
+    );
+    std::fs::write(&script, STRIPES).unwrap();
+    let third = wait_for_new_contents(&output, Some(&second));
+    assert_eq!(third, first, "the same script renders the same bytes");
+    let _ = child.kill();
+    let _ = child.wait();
+}
