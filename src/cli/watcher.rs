@@ -18,7 +18,7 @@ use std::time::Duration;
 /// reported: a save's events (truncate, write, rename, attribute change)
 /// arrive within a few milliseconds, and the preview's first frame should
 /// follow the save well inside its 150 ms goal.
-pub const SAVE_QUIET: Duration = Duration::from_millis(25);
+pub const SAVE_QUIET: Duration = Duration::from_millis(15);
 
 /// The watched files, as absolute paths (event paths are absolute).
 #[derive(Default)]

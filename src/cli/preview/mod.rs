@@ -26,7 +26,7 @@ use std::sync::{Arc, Mutex};
 use texl::render::scene::default_scene::DefaultObject;
 
 /// The preview's default image size: 4:3, small enough that the first
-/// pass (half of it per side, one sample) comes back within the latency
+/// pass (a quarter of it per side, one sample) comes back within the latency
 /// goal on two cores.
 const DEFAULT_SIZE: (u32, u32) = (512, 384);
 const DEFAULT_PORT: u16 = 8808;
@@ -50,7 +50,7 @@ pub struct PreviewArgs {
     /// Open the page in the desktop's browser (xdg-open).
     #[arg(long)]
     pub open: bool,
-    /// The full image size as WIDTHxHEIGHT (the first pass is half of it).
+    /// The full image size as WIDTHxHEIGHT (the first pass is a quarter of it per side).
     #[arg(long, value_parser = super::args::parse_size)]
     pub size: Option<(u32, u32)>,
     /// The built-in scene's first object (the page can change it).

@@ -37,10 +37,15 @@ struct Pass {
     samples_per_pixel: Option<u32>,
 }
 
-/// The passes after every change. The first is a quarter of the pixels at
-/// one sample each (the first frame's latency goal is 150 ms on two cores;
-/// `benches/preview_latency.rs` measures it), the last the chosen quality.
-const PASSES: [Pass; 2] = [
+/// The passes after every change: a sixteenth of the pixels at one sample
+/// each (the first frame's latency goal is 150 ms p95 on two cores; a
+/// quarter of the pixels took 150 ms p50 to render alone on marble,
+/// `benches/preview_latency.rs`), a quarter, then the chosen quality.
+const PASSES: [Pass; 3] = [
+    Pass {
+        scale: 0.25,
+        samples_per_pixel: Some(1),
+    },
     Pass {
         scale: 0.5,
         samples_per_pixel: Some(1),
