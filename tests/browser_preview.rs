@@ -134,10 +134,18 @@ impl Browser {
         result["result"]["value"].clone()
     }
 
-    /// Waits until `expression` is true in the page.
+    /// Waits until `expression` is true in the page (an exception, as
+    /// while the page is still loading, counts as not yet).
     fn wait_for(&mut self, what: &str, expression: &str) {
         let deadline = Instant::now() + WAIT;
-        while self.evaluate(expression) != Value::Bool(true) {
+        loop {
+            let result = self.call(
+                "Runtime.evaluate",
+                json!({ "expression": expression, "returnByValue": true }),
+            );
+            if result["result"]["value"] == Value::Bool(true) {
+                return;
+            }
             assert!(Instant::now() < deadline, "timed out waiting for {what}");
             std::thread::sleep(Duration::from_millis(50));
         }
