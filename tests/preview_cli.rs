@@ -231,3 +231,139 @@ fn watch_re_renders_on_save_and_keeps_a_good_output_when_the_script_breaks() {
     let _ = child.kill();
     let _ = child.wait();
 }
+
+/// Line 4's loop runs past the trip limit (2^20) wherever P.x > 0, so
+/// about half the samples hit a runtime error.
+const LOOPING: &str = "// a texture whose loop is too long on one side\n\
+texture looping() -> color {\n\
+    let mut s = 0.0;\n\
+    for i in 0..int(step(0.0, P.x) * 2.0e6) { s = s + 1.0; }\n\
+    rgb(0.5, 0.5, 0.5 + 1.0e-9 * s)\n\
+}\n";
+
+#[test]
+fn preview_shows_a_runtime_error_with_its_source_line_over_the_frame() {
+    let directory = scratch_directory("runtime");
+    std::fs::write(directory.join("looping.texl"), LOOPING).unwrap();
+    let preview = Preview::start(&directory, "looping.texl", &small());
+    let mut events = preview.events();
+    let frame = events.next_refined_frame(WAIT).expect("a frame");
+    let problems = frame.data["problems"].as_str().unwrap();
+    assert!(problems.contains("hit a runtime error"), "{problems}");
+    assert!(problems.contains("more than the maximum"), "{problems}");
+    assert!(problems.contains("NaN"), "{problems}");
+    assert!(problems.contains("looping.texl:4:"), "{problems}");
+    assert!(
+        problems.contains("for i in 0..int(step(0.0, P.x)"),
+        "{problems}"
+    );
+}
+
+const SCENE: &str = "[render]\nsize = [64, 48]\nspp = 1\n\n\
+[camera]\nlook_from = [0, 2.0, 5.5]\nlook_at = [0, 0.9, 0]\nfov = 38\n\n\
+[[lights]]\ntype = \"directional\"\ndirection = [0.3, -0.5, -1.0]\nradiance = [1, 1, 1]\n\n\
+[materials.striped]\nmodel = \"phong\"\n\
+texture = { file = \"stripes.texl\", parameters = { frequency = 3.0 } }\n\
+bind = { diffuse = \"color\" }\n\n\
+[[objects]]\nshape = { type = \"sphere\", radius = 1 }\nmaterial = \"striped\"\ntranslate = [0, 1, 0]\n";
+
+#[test]
+fn preview_of_a_scene_follows_the_scene_file_and_the_controls() {
+    let directory = scratch_directory("scene");
+    std::fs::write(directory.join("stripes.texl"), STRIPES).unwrap();
+    std::fs::write(directory.join("scene.toml"), SCENE).unwrap();
+    let preview = Preview::start(
+        &directory,
+        "stripes.texl",
+        &[
+            "--scene",
+            "scene.toml",
+            "--size",
+            "64x48",
+            "--quality",
+            "draft",
+        ],
+    );
+    let mut events = preview.events();
+    let first = events.next_refined_frame(WAIT).expect("a frame");
+    // The controls override the scene's value of the script's parameter.
+    let (status, _) = preview.request(
+        "POST",
+        "/api/controls",
+        r#"{"texture":null,"object":"sphere","view":"lit","quality":"draft","time":0,"parameters":{"frequency":9.0}}"#,
+    );
+    assert_eq!(status, 200);
+    let moved = events
+        .next_refined_frame(WAIT)
+        .expect("a frame after the control");
+    assert_ne!(moved.data["png"], first.data["png"]);
+    // The scene file is watched: a brighter light is a new frame.
+    std::fs::write(
+        directory.join("scene.toml"),
+        SCENE.replace("radiance = [1, 1, 1]", "radiance = [3, 3, 3]"),
+    )
+    .unwrap();
+    let relit = events
+        .next_refined_frame(WAIT)
+        .expect("a frame after the scene changed");
+    assert_ne!(relit.data["png"], moved.data["png"]);
+    // A scene error is shown with the scene file's line.
+    std::fs::write(
+        directory.join("scene.toml"),
+        SCENE.replace("fov = 38", "fov = \"wide\""),
+    )
+    .unwrap();
+    let diagnostics = events.next_named("diagnostics", WAIT).expect("diagnostics");
+    assert!(
+        diagnostics.data["text"]
+            .as_str()
+            .unwrap()
+            .contains("scene.toml"),
+        "{}",
+        diagnostics.data
+    );
+}
+
+#[test]
+fn preview_watches_an_import_once_it_is_added_and_not_after_it_is_removed() {
+    let directory = scratch_directory("imports");
+    std::fs::create_dir_all(directory.join("lib")).unwrap();
+    let library = directory.join("lib/shade.texl");
+    std::fs::write(
+        &library,
+        "fn shade(x: float) -> float { 0.5 + 0.5 * sin(x) }\n",
+    )
+    .unwrap();
+    std::fs::write(directory.join("stripes.texl"), STRIPES).unwrap();
+    let preview = Preview::start(&directory, "stripes.texl", &small());
+    let mut events = preview.events();
+    events.next_refined_frame(WAIT).expect("a frame");
+    let importing = "import \"lib/shade.texl\";\n\
+        texture stripes(frequency: float = 2.0) -> color {\n\
+            rgb(1.0, 0.5, 0.2) * shade(frequency * P.x * 6.0)\n\
+        }\n";
+    std::fs::write(directory.join("stripes.texl"), importing).unwrap();
+    let with_import = events
+        .next_refined_frame(WAIT)
+        .expect("a frame with the import");
+    // Saving the import now re-renders.
+    save_by_rename(
+        &library,
+        "fn shade(x: float) -> float { 0.5 + 0.5 * cos(x) }\n",
+    );
+    let edited = events
+        .next_refined_frame(WAIT)
+        .expect("a frame after the import changed");
+    assert!(edited.data["generation"].as_u64() > with_import.data["generation"].as_u64());
+    assert_ne!(edited.data["png"], with_import.data["png"]);
+    // Removed: saving it no longer does.
+    std::fs::write(directory.join("stripes.texl"), STRIPES).unwrap();
+    events
+        .next_refined_frame(WAIT)
+        .expect("a frame without the import");
+    std::fs::write(&library, "fn shade(x: float) -> float { x }\n").unwrap();
+    assert!(
+        events.next_named("frame", Duration::from_secs(2)).is_none(),
+        "a removed import still re-renders"
+    );
+}
