@@ -34,7 +34,7 @@ texture stripes(frequency: float = 2.0, tint: color = rgb(1.0, 0.5, 0.2)) -> col
 
 /// Headless chromium and one DevTools connection to its page.
 struct Browser {
-    child: Child,
+    _chromium: KillOnDrop,
     socket: tungstenite::WebSocket<TcpStream>,
     next_id: u64,
     _profile: PathBuf,
@@ -43,21 +43,24 @@ struct Browser {
 impl Browser {
     fn start() -> Browser {
         let profile = scratch_directory("browser-profile");
-        let child = Command::new("chromium")
-            .args([
-                "--headless=new",
-                "--no-sandbox",
-                "--disable-gpu",
-                "--no-first-run",
-                "--window-size=1280,900",
-                "--remote-debugging-port=0",
-            ])
-            .arg(format!("--user-data-dir={}", profile.display()))
-            .arg("about:blank")
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()
-            .expect("TEXL_BROWSER_TEST=1 needs Debian's chromium (apt-get install chromium)");
+        // Killed on drop, also when starting fails below.
+        let child = KillOnDrop(
+            Command::new("chromium")
+                .args([
+                    "--headless=new",
+                    "--no-sandbox",
+                    "--disable-gpu",
+                    "--no-first-run",
+                    "--window-size=1280,900",
+                    "--remote-debugging-port=0",
+                ])
+                .arg(format!("--user-data-dir={}", profile.display()))
+                .arg("about:blank")
+                .stdout(Stdio::null())
+                .stderr(Stdio::null())
+                .spawn()
+                .expect("TEXL_BROWSER_TEST=1 needs Debian's chromium (apt-get install chromium)"),
+        );
         // Chromium writes its DevTools port here once it listens.
         let port_file = profile.join("DevToolsActivePort");
         let deadline = Instant::now() + WAIT;
@@ -95,7 +98,7 @@ impl Browser {
         let stream = TcpStream::connect(("127.0.0.1", port)).unwrap();
         let (socket, _) = tungstenite::client(url, stream).expect("DevTools WebSocket");
         Browser {
-            child,
+            _chromium: child,
             socket,
             next_id: 1,
             _profile: profile,
@@ -171,10 +174,13 @@ impl Browser {
     }
 }
 
-impl Drop for Browser {
+/// A child process killed when dropped.
+struct KillOnDrop(Child);
+
+impl Drop for KillOnDrop {
     fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
+        let _ = self.0.kill();
+        let _ = self.0.wait();
     }
 }
 
