@@ -8,6 +8,7 @@ use crate::render::scene::description::{MAX_DEPTH, Scene};
 use crate::render::shading::RuntimeErrorReport;
 use crate::render::texturing::bump::BumpStats;
 use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
 use std::time::Duration;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -37,6 +38,10 @@ pub struct RenderOptions {
     /// Finish a render whose textures hit runtime errors (those samples
     /// black) instead of failing it with [`RenderError::Runtime`].
     pub keep_going: bool,
+    /// Set it to stop the render in flight (a live preview whose script
+    /// changed): bands not yet started are skipped and `render_scene`
+    /// returns [`RenderError::Cancelled`].
+    pub cancel: Option<Arc<AtomicBool>>,
 }
 
 /// The most worker threads a render may ask for. More threads than cores
@@ -90,6 +95,8 @@ pub enum RenderError {
     /// A texture hit a runtime error (a loop over its trip limit, …) and
     /// the render was not asked to keep going; the image is discarded.
     Runtime(RuntimeErrorReport),
+    /// [`RenderOptions::cancel`] was set before the render finished.
+    Cancelled,
 }
 
 impl std::fmt::Display for RenderError {
@@ -106,6 +113,7 @@ impl std::fmt::Display for RenderError {
             ),
             RenderError::ThreadPool(message) => write!(f, "cannot start worker threads: {message}"),
             RenderError::Runtime(report) => write!(f, "{}", report.describe()),
+            RenderError::Cancelled => write!(f, "the render was cancelled"),
         }
     }
 }
