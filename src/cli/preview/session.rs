@@ -243,13 +243,13 @@ pub fn json_parameter(value: &serde_json::Value) -> Option<ParameterValue> {
     match value {
         serde_json::Value::Bool(flag) => Some(ParameterValue::Bool(*flag)),
         serde_json::Value::Number(number) => {
-            let value = number.as_f64()? as f32;
+            let value = number.as_f64()?;
             value.is_finite().then_some(ParameterValue::Float(value))
         }
         serde_json::Value::Array(components) if (2..=4).contains(&components.len()) => {
-            let values: Option<Vec<f32>> = components
+            let values: Option<Vec<f64>> = components
                 .iter()
-                .map(|c| c.as_f64().map(|v| v as f32).filter(|v| v.is_finite()))
+                .map(|c| c.as_f64().filter(|v| v.is_finite()))
                 .collect();
             values.map(ParameterValue::Vector)
         }
@@ -374,6 +374,9 @@ fn render_passes(
             samples_per_pixel: pass.samples_per_pixel.or(preset_spp),
             time: Some(controls.time),
             cancel: Some(Arc::clone(cancel)),
+            // The page shows a runtime error's line over the frame it
+            // spoiled, so the frame is wanted even then.
+            keep_going: true,
             ..RenderOptions::default()
         };
         let start = Instant::now();
@@ -385,17 +388,12 @@ fn render_passes(
                 return;
             }
         };
-        let mut problems = String::new();
-        if let Some(report) = scene.runtime_error() {
-            problems.push_str(&crate::cli::render::runtime_error_warning(&report));
-        }
         let stats = &output.stats;
-        if stats.nan_samples + stats.infinite_samples > 0 {
-            problems.push_str(&format!(
-                "warning: {} NaN and {} infinite samples were replaced by black\n",
-                stats.nan_samples, stats.infinite_samples
-            ));
-        }
+        let problems = crate::cli::render::non_finite_warnings(
+            scene.runtime_error().as_ref(),
+            stats.nan_samples,
+            stats.infinite_samples,
+        );
         publish_frame(
             shared,
             FrameEvent {
@@ -446,17 +444,21 @@ fn render_slice_frame(shared: &Shared, build: &Build, controls: &Controls, gener
     };
     let start = Instant::now();
     match render_slice(program, output, &settings, None) {
-        Ok(image) => publish_frame(
+        Ok(slice) => publish_frame(
             shared,
             FrameEvent {
-                image,
+                image: slice.image,
                 controls,
                 generation,
                 pass: 0,
                 refined: true,
                 samples_per_pixel: 1,
                 millis: start.elapsed().as_secs_f64() * 1e3,
-                problems: "",
+                problems: &crate::cli::render::non_finite_warnings(
+                    None,
+                    slice.nan_samples,
+                    slice.infinite_samples,
+                ),
             },
         ),
         Err(texl::render::studies::slice::SliceError::Runtime(error)) => {
