@@ -10,6 +10,7 @@
 pub mod builtins;
 pub mod check;
 pub mod eval;
+pub mod files;
 pub mod ir;
 pub mod lanes;
 pub mod noise;
