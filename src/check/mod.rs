@@ -21,8 +21,9 @@ use checker::{Checker, ParsedFile};
 /// including 2 MiB test threads.
 const CHECK_STACK_BYTES: usize = 256 * 1024 * 1024;
 
-/// Sources larger than this are rejected before lexing (SPEC.md §1).
-pub const MAX_SOURCE_BYTES: usize = 16 * 1024 * 1024;
+/// Sources larger than this are rejected before lexing (SPEC.md §1); files
+/// are not even read past it ([`crate::files::InputKind::Script`]).
+pub const MAX_SOURCE_BYTES: usize = crate::files::InputKind::Script.max_bytes() as usize;
 
 /// Lex, parse and check `source` (named `file_name` in diagnostics and for
 /// resolving its imports), with the prelude available.

@@ -97,7 +97,7 @@ fn billboard_rectangle(
     parameters: &BTreeMap<String, ParameterValue>,
 ) -> BillboardRectangle {
     let mut rectangle = BillboardRectangle::default();
-    let Ok(source) = std::fs::read_to_string(file) else {
+    let Ok(source) = texl::files::read_text_bounded(file, texl::files::InputKind::Script) else {
         return rectangle;
     };
     let name = file.to_string_lossy();

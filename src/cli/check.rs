@@ -8,6 +8,7 @@ use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use texl::check::{FileSystemLoader, check_source};
+use texl::files::{InputKind, read_text_bounded};
 
 #[derive(clap::Args, Debug)]
 pub struct CheckArgs {
@@ -17,20 +18,10 @@ pub struct CheckArgs {
 
 pub fn run(args: CheckArgs) -> ExitCode {
     let name = args.file.to_string_lossy().into_owned();
-    let bytes = match std::fs::read(&args.file) {
-        Ok(bytes) => bytes,
-        Err(error) => {
-            eprintln!("error: cannot read {name}: {error}");
-            return ExitCode::from(2);
-        }
-    };
-    let source = match String::from_utf8(bytes) {
+    let source = match read_text_bounded(&args.file, InputKind::Script) {
         Ok(source) => source,
         Err(error) => {
-            eprintln!(
-                "error: {name} is not valid UTF-8 (first bad byte at offset {})",
-                error.utf8_error().valid_up_to()
-            );
+            eprintln!("error: cannot read {error}");
             return ExitCode::from(2);
         }
     };

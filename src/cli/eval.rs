@@ -7,6 +7,7 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use texl::files::{InputKind, read_text_bounded};
 use texl::check::FileSystemLoader;
 use texl::ir::Constant;
 use texl::ir::quality::NoiseQuality;
@@ -60,10 +61,10 @@ pub fn load_with_quality(
     quality: &NoiseQuality,
 ) -> Result<texl::vm::Compiled, ExitCode> {
     let name = file.to_string_lossy().into_owned();
-    let source = match std::fs::read_to_string(file) {
+    let source = match read_text_bounded(file, InputKind::Script) {
         Ok(source) => source,
         Err(error) => {
-            eprintln!("error: cannot read {name}: {error}");
+            eprintln!("error: cannot read {error}");
             return Err(ExitCode::from(2));
         }
     };
@@ -177,15 +178,28 @@ const INPUTS: [&str; 11] = [
     "time",
 ];
 
+/// One CSV cell: trimmed, and unquoted when written as `"x"` (spreadsheets
+/// quote header cells).
+fn csv_cell(cell: &str) -> String {
+    let cell = cell.trim();
+    cell.strip_prefix('"')
+        .and_then(|inner| inner.strip_suffix('"'))
+        .unwrap_or(cell)
+        .trim()
+        .to_string()
+}
+
 fn read_points(path: &PathBuf) -> Result<Points, String> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let text =
+        read_text_bounded(path, InputKind::Points).map_err(|error| format!("cannot read {error}"))?;
+    // Spreadsheets start UTF-8 CSV files with a byte order mark.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
     let mut lines = text.lines().filter(|l| !l.trim().is_empty());
     let header: Vec<String> = lines
         .next()
         .ok_or("the CSV is empty")?
         .split(',')
-        .map(|s| s.trim().to_string())
+        .map(csv_cell)
         .collect();
     for required in ["x", "y", "z"] {
         if !header.iter().any(|h| h == required) {
@@ -198,7 +212,7 @@ fn read_points(path: &PathBuf) -> Result<Points, String> {
     let mut rows = Vec::new();
     let mut columns: [Vec<f64>; 11] = Default::default();
     for (row_index, line) in lines.enumerate() {
-        let cells: Vec<String> = line.split(',').map(|s| s.trim().to_string()).collect();
+        let cells: Vec<String> = line.split(',').map(csv_cell).collect();
         if cells.len() != header.len() {
             return Err(format!(
                 "row {} has {} cells, the header {}",

@@ -1,5 +1,6 @@
 //! Source files and how imports find them.
 
+use crate::files::{InputKind, read_text_bounded};
 use std::path::{Component, Path, PathBuf};
 
 /// Index of a source file in the list the checker builds (and
@@ -28,13 +29,14 @@ pub trait SourceLoader: Sync {
     fn load(&self, name: &str) -> Result<String, String>;
 }
 
-/// Reads imports from the file system.
+/// Reads imports from the file system, through the bounded reader: a
+/// directory, device or FIFO, or a file over the source limit, is an error
+/// at the `import`, never read.
 pub struct FileSystemLoader;
 
 impl SourceLoader for FileSystemLoader {
     fn load(&self, name: &str) -> Result<String, String> {
-        let bytes = std::fs::read(name).map_err(|error| error.to_string())?;
-        String::from_utf8(bytes).map_err(|_| "the file is not valid UTF-8".to_string())
+        read_text_bounded(Path::new(name), InputKind::Script).map_err(|error| error.reason())
     }
 }
 

@@ -231,8 +231,8 @@ impl VmTexture {
         quality: &TextureQuality,
     ) -> Result<Self, String> {
         let name = path.to_string_lossy().into_owned();
-        let source = std::fs::read_to_string(path)
-            .map_err(|error| format!("cannot read {name}: {error}"))?;
+        let source = crate::files::read_text_bounded(path, crate::files::InputKind::Script)
+            .map_err(|error| format!("cannot read {error}"))?;
         let compiled = crate::vm::compile_source_with_quality(
             &name,
             &source,

@@ -15,6 +15,7 @@
 //! the renderer wraps a `TriangleMesh` plus its `Bvh` as one of its shapes.
 
 pub mod bvh;
+mod obj;
 pub mod shapes;
 pub mod teapot;
 pub mod teapot_data;

@@ -36,8 +36,13 @@ pub struct TriangleMesh {
 /// Why a mesh could not be loaded or built.
 #[derive(Clone, Debug, PartialEq)]
 pub enum MeshError {
-    /// The OBJ file could not be opened or parsed (tobj's message).
-    ObjLoad { path: PathBuf, message: String },
+    /// The OBJ file could not be read (the reason) or parsed (tobj's
+    /// message and, where it can be found, the OBJ line it is about).
+    ObjLoad {
+        path: PathBuf,
+        line: Option<usize>,
+        message: String,
+    },
     /// The file parsed but holds no triangles (only points, lines or nothing).
     NoTriangles { path: PathBuf },
     /// A triangle names a vertex that does not exist.
@@ -61,9 +66,16 @@ pub enum MeshError {
 impl fmt::Display for MeshError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            MeshError::ObjLoad { path, message } => {
-                write!(f, "{}: cannot load OBJ: {message}", path.display())
-            }
+            MeshError::ObjLoad {
+                path,
+                line: Some(line),
+                message,
+            } => write!(f, "{}:{line}: cannot load OBJ: {message}", path.display()),
+            MeshError::ObjLoad {
+                path,
+                line: None,
+                message,
+            } => write!(f, "{}: cannot load OBJ: {message}", path.display()),
             MeshError::NoTriangles { path } => {
                 write!(
                     f,
@@ -212,17 +224,7 @@ impl TriangleMesh {
     /// scene file assigns materials.
     pub fn from_obj(path: impl AsRef<Path>) -> Result<Self, MeshError> {
         let path = path.as_ref();
-        let load_options = tobj::LoadOptions {
-            single_index: true,
-            triangulate: true,
-            ignore_points: true,
-            ignore_lines: true,
-        };
-        let (models, _materials) =
-            tobj::load_obj(path, &load_options).map_err(|error| MeshError::ObjLoad {
-                path: path.to_path_buf(),
-                message: error.to_string(),
-            })?;
+        let models = super::obj::load_obj_models(path)?;
 
         let all_have_normals = models.iter().all(|model| !model.mesh.normals.is_empty());
         let all_have_uvs = models.iter().all(|model| !model.mesh.texcoords.is_empty());
@@ -271,6 +273,7 @@ impl TriangleMesh {
         };
         mesh.validate().map_err(|error| MeshError::ObjLoad {
             path: path.to_path_buf(),
+            line: None,
             message: error.to_string(),
         })?;
         match &mut mesh.normals {

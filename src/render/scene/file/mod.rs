@@ -55,12 +55,14 @@ use std::sync::Arc;
 /// Reads and builds a scene file. Texture files are resolved relative to
 /// the scene file and handed to `factory`.
 pub fn load_scene(path: &Path, factory: &dyn TextureFactory) -> Result<Scene, SceneError> {
-    let text = std::fs::read_to_string(path).map_err(|error| SceneError {
-        path: path.into(),
-        line: 0,
-        column: 0,
-        message: format!("cannot read scene file: {error}"),
-    })?;
+    let text = crate::files::read_text_bounded(path, crate::files::InputKind::Scene).map_err(
+        |error| SceneError {
+            path: path.into(),
+            line: 0,
+            column: 0,
+            message: format!("cannot read scene file: {}", error.reason()),
+        },
+    )?;
     parse_scene(&text, path, factory)
 }
 

@@ -186,7 +186,7 @@ impl TextureFactory for FeatureRecorder {
 /// Names of the materials whose texture is an `image`, read from the scene
 /// file's TOML (the loaded scene holds them as opaque `SurfaceTexture`s).
 pub(super) fn image_materials_in_scene_file(path: &Path) -> Vec<String> {
-    let Ok(text) = std::fs::read_to_string(path) else {
+    let Ok(text) = crate::files::read_text_bounded(path, crate::files::InputKind::Scene) else {
         return Vec::new();
     };
     let Ok(table) = text.parse::<toml::Table>() else {
