@@ -156,6 +156,18 @@ pub fn read_bounded(path: &Path, kind: InputKind) -> Result<Vec<u8>, ReadError> 
     Ok(bytes)
 }
 
+/// Checks, without opening it, that `path` is a regular file within
+/// `kind`'s limit (for files another component reads later).
+pub fn check_input(path: &Path, kind: InputKind) -> Result<(), ReadError> {
+    let fail = |failure| ReadError {
+        path: path.to_path_buf(),
+        kind,
+        failure,
+    };
+    let metadata = std::fs::metadata(path).map_err(|error| fail(ReadFailure::Io(error)))?;
+    check_regular(&metadata, kind.max_bytes()).map_err(fail)
+}
+
 /// [`read_bounded`], as UTF-8 text.
 pub fn read_text_bounded(path: &Path, kind: InputKind) -> Result<String, ReadError> {
     let bytes = read_bounded(path, kind)?;

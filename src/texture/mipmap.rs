@@ -54,7 +54,37 @@ pub enum TextureError {
         path: PathBuf,
         source: image::ImageError,
     },
+    /// The image file could not be read (missing, a directory or device,
+    /// too large).
+    Read(crate::files::ReadError),
+    /// The header declares more pixels than [`MAX_TEXTURE_PIXELS`] or a
+    /// side over [`MAX_TEXTURE_SIDE`]; refused before decoding.
+    TooManyPixels {
+        path: PathBuf,
+        width: u32,
+        height: u32,
+    },
+    /// A float image (EXR, HDR) holds NaN or infinite texels.
+    NonFiniteTexels {
+        path: PathBuf,
+        count: usize,
+        first: (u32, u32),
+    },
 }
+
+/// The largest image texture or environment map, in pixels (8192², or
+/// 16384 × 4096, ...). Images are held as an RGBA `f32` pyramid of
+/// 4/3 · 16 bytes per pixel, so this caps one image at about 1.33 GiB; the
+/// decoder's own allocations are capped at 16 bytes per pixel of it
+/// ([`MAX_DECODE_BYTES`]).
+pub const MAX_TEXTURE_PIXELS: u64 = 1 << 26;
+
+/// The longest side of an image texture or environment map.
+pub const MAX_TEXTURE_SIDE: u32 = 32768;
+
+/// The `image` decoder's allocation cap: one RGBA `f32` copy of the
+/// largest allowed image.
+pub const MAX_DECODE_BYTES: u64 = MAX_TEXTURE_PIXELS * 16;
 
 impl fmt::Display for TextureError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -76,6 +106,24 @@ impl fmt::Display for TextureError {
             TextureError::Write { path, source } => {
                 write!(f, "cannot write image {}: {source}", path.display())
             }
+            TextureError::Read(error) => write!(f, "cannot load image {error}"),
+            TextureError::TooManyPixels {
+                path,
+                width,
+                height,
+            } => write!(
+                f,
+                "cannot load image {}: {width}×{height} is too large (the limit is {MAX_TEXTURE_PIXELS} pixels, e.g. 8192×8192, and {MAX_TEXTURE_SIDE} per side)",
+                path.display()
+            ),
+            TextureError::NonFiniteTexels { path, count, first } => write!(
+                f,
+                "cannot load image {}: {count} texel{} NaN or infinite (the first at x = {}, y = {})",
+                path.display(),
+                if *count == 1 { " is" } else { "s are" },
+                first.0,
+                first.1
+            ),
         }
     }
 }
@@ -165,6 +213,73 @@ impl MipLevel {
             (sum[3] / n) as f32,
         )
     }
+}
+
+/// Decodes the image at `path` within the texture limits (see
+/// [`MipMap::load`]).
+fn decode_image(path: &Path) -> Result<image::DynamicImage, TextureError> {
+    let bytes = crate::files::read_bounded(path, crate::files::InputKind::Image)
+        .map_err(TextureError::Read)?;
+    let image_error = |source| TextureError::Image {
+        path: path.to_path_buf(),
+        source,
+    };
+    let (width, height) = limited_reader(&bytes, path)
+        .and_then(|header| header.into_dimensions())
+        .map_err(image_error)?;
+    if width > MAX_TEXTURE_SIDE
+        || height > MAX_TEXTURE_SIDE
+        || u64::from(width) * u64::from(height) > MAX_TEXTURE_PIXELS
+    {
+        return Err(TextureError::TooManyPixels {
+            path: path.to_path_buf(),
+            width,
+            height,
+        });
+    }
+    limited_reader(&bytes, path)
+        .and_then(|reader| reader.decode())
+        .map_err(image_error)
+}
+
+/// A decoder over `bytes` under the texture limits; the format from the
+/// content, else from the extension (as `image::open` does).
+fn limited_reader<'a>(
+    bytes: &'a [u8],
+    path: &Path,
+) -> image::ImageResult<image::ImageReader<std::io::Cursor<&'a [u8]>>> {
+    let mut reader = image::ImageReader::new(std::io::Cursor::new(bytes)).with_guessed_format()?;
+    if reader.format().is_none() {
+        if let Ok(format) = image::ImageFormat::from_path(path) {
+            reader.set_format(format);
+        }
+    }
+    let mut limits = image::Limits::default();
+    limits.max_image_width = Some(MAX_TEXTURE_SIDE);
+    limits.max_image_height = Some(MAX_TEXTURE_SIDE);
+    limits.max_alloc = Some(MAX_DECODE_BYTES);
+    reader.limits(limits);
+    Ok(reader)
+}
+
+/// How many texels of a float image are NaN or infinite, and where the
+/// first is (8- and 16-bit images cannot hold either).
+fn non_finite_texels(image: &image::DynamicImage) -> Option<(usize, (u32, u32))> {
+    let buffer = match image {
+        image::DynamicImage::ImageRgb32F(_) | image::DynamicImage::ImageRgba32F(_) => {
+            image.to_rgba32f()
+        }
+        _ => return None,
+    };
+    let mut count = 0;
+    let mut first = None;
+    for (x, y, pixel) in buffer.enumerate_pixels() {
+        if !pixel.0.iter().all(|c| c.is_finite()) {
+            count += 1;
+            first.get_or_insert((x, y));
+        }
+    }
+    first.map(|first| (count, first))
 }
 
 /// A mip pyramid: level 0 is the full image, each further level halves it,
@@ -382,11 +497,21 @@ impl MipMap {
 
     /// Load a PNG, JPEG, EXR (or any format the `image` features enable) and
     /// build its pyramid.
+    ///
+    /// The file goes through the bounded reader; the header's size is
+    /// checked against [`MAX_TEXTURE_PIXELS`] before anything is decoded, the
+    /// decoder runs under the `image` crate's `Limits`, and any decoding
+    /// error (truncated data, a bad checksum) or non-finite texel is an
+    /// error here, never a texture that fails later.
     pub fn load(path: &Path, colour_space: ColourSpace) -> Result<MipMap, TextureError> {
-        let image = image::open(path).map_err(|source| TextureError::Image {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let image = decode_image(path)?;
+        if let Some((count, first)) = non_finite_texels(&image) {
+            return Err(TextureError::NonFiniteTexels {
+                path: path.to_path_buf(),
+                count,
+                first,
+            });
+        }
         MipMap::from_image(&image, colour_space)
     }
 

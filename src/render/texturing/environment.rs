@@ -159,6 +159,44 @@ fn load_map(base_directory: &Path, file: &Spanned<String>) -> Result<Arc<MipMap>
         .map_err(|error| SceneKeyError::new(Some(file.span()), format!("environment: {error}")))
 }
 
+/// A map's shape: width over height, for the projections that need one.
+#[derive(Clone, Copy)]
+enum MapShape {
+    /// Lat-long: 360° of longitude over 180° of latitude.
+    TwoToOne,
+    /// A sphere (mirror-ball) map: the disc fills a square.
+    Square,
+}
+
+/// Loads a map and refuses one whose aspect ratio its projection cannot
+/// use: the width must be the shape's multiple of the height within 1 %
+/// (or one pixel, for tiny maps), else directions would be stretched.
+fn load_shaped_map(
+    base_directory: &Path,
+    file: &Spanned<String>,
+    shape: MapShape,
+) -> Result<Arc<MipMap>, SceneKeyError> {
+    let map = load_map(base_directory, file)?;
+    let (width, height) = (f64::from(map.width()), f64::from(map.height()));
+    let (ratio, what) = match shape {
+        MapShape::TwoToOne => (2.0, "a lat-long map must be twice as wide as it is high"),
+        MapShape::Square => (1.0, "a sphere map must be square"),
+    };
+    let expected_width = ratio * height;
+    if (width - expected_width).abs() > (0.01 * expected_width).max(1.0) {
+        return Err(SceneKeyError::new(
+            Some(file.span()),
+            format!(
+                "environment: {} is {}×{}; {what} (within 1 %)",
+                base_directory.join(file.get_ref()).display(),
+                map.width(),
+                map.height()
+            ),
+        ));
+    }
+    Ok(map)
+}
+
 impl SceneEnvironment {
     /// Builds the scene environment from its table (images through the shared
     /// mip-map cache, so a map used twice loads once).
@@ -181,7 +219,7 @@ impl SceneEnvironment {
         let prefiltered = table.prefiltered.as_ref().is_some_and(|p| *p.get_ref());
         match (&table.latlong, &table.cube, &table.sphere) {
         (Some(file), None, None) => Ok(SceneEnvironment::latlong(
-            load_map(base_directory, file)?,
+            load_shaped_map(base_directory, file, MapShape::TwoToOne)?,
             intensity,
             prefiltered,
         )),
@@ -215,9 +253,10 @@ impl SceneEnvironment {
             })
         }
         (None, None, Some(file)) => Ok(SceneEnvironment {
-            map: EnvironmentMap::Sphere(SphereEnvironmentMap::new(load_map(
+            map: EnvironmentMap::Sphere(SphereEnvironmentMap::new(load_shaped_map(
                 base_directory,
                 file,
+                MapShape::Square,
             )?)),
             intensity,
             prefiltered: None,

@@ -144,13 +144,21 @@ impl ImageSurfaceTexture {
         }
     }
 
-    /// The pyramid, loading it on first use; `None` if it cannot be decoded.
-    pub fn mipmap(&self) -> Option<&Arc<MipMap>> {
+    /// Decodes the image and builds its pyramid now, if not done yet
+    /// ([`Self::create`] does, so scene errors come at load time).
+    pub fn load(&self) -> Result<&Arc<MipMap>, crate::texture::TextureError> {
         if let Some(mipmap) = self.mipmap.get() {
-            return Some(mipmap);
+            return Ok(mipmap);
         }
-        match shared_mipmap_cache().get_or_load(&self.path, self.colour_space) {
-            Ok(mipmap) => Some(self.mipmap.get_or_init(|| mipmap)),
+        let mipmap = shared_mipmap_cache().get_or_load(&self.path, self.colour_space)?;
+        Ok(self.mipmap.get_or_init(|| mipmap))
+    }
+
+    /// The pyramid, loading it on first use; `None` if it cannot be decoded
+    /// (only for a texture made with [`Self::new`], which defers the load).
+    pub fn mipmap(&self) -> Option<&Arc<MipMap>> {
+        match self.load() {
+            Ok(mipmap) => Some(mipmap),
             Err(error) => {
                 static REPORTED: OnceLock<()> = OnceLock::new();
                 REPORTED.get_or_init(|| eprintln!("warning: {error}; shading it magenta"));
@@ -400,18 +408,14 @@ impl TwoPartMapping {
 
 impl ImageSurfaceTexture {
     /// Builds an image texture from its scene keys; `base_directory` anchors
-    /// the image path. Checks the file's header now; decodes on first use.
+    /// the image path. Decodes the image now (through the shared cache), so
+    /// an unreadable, corrupt or oversized image is an error at its scene
+    /// key, never a texture that fails while rendering.
     pub fn create(
         section: &ImageTextureKeys,
         base_directory: &Path,
     ) -> Result<ImageSurfaceTexture, SceneKeyError> {
         let path = base_directory.join(section.image.get_ref());
-        if let Err(error) = image::image_dimensions(&path) {
-            return Err(SceneKeyError::new(
-                Some(section.image.span()),
-                format!("texture image {}: {error}", path.display()),
-            ));
-        }
         let filter = match section.filter.map(|f| f.get_ref().as_str()) {
             None | Some("trilinear") => FilterMode::Trilinear,
             Some("bilinear") => FilterMode::Bilinear,
@@ -483,6 +487,9 @@ impl ImageSurfaceTexture {
             }
             texture.uv_scale = scale;
         }
+        texture.load().map_err(|error| {
+            SceneKeyError::new(Some(section.image.span()), error.to_string())
+        })?;
         Ok(texture)
     }
 }

@@ -660,14 +660,23 @@ fn build_texture(
     match (&section.file, &section.native) {
         (Some(file), None) => {
             let source_path = base_directory.join(file.get_ref());
-            if !source_path.is_file() {
-                return Err(error_at(
-                    Some(file.span()),
-                    format!(
-                        "material `{material_name}`: texture file {} not found",
-                        source_path.display()
-                    ),
-                ));
+            match crate::files::check_input(&source_path, crate::files::InputKind::Script) {
+                Ok(()) => {}
+                Err(error) if error.is_not_found() => {
+                    return Err(error_at(
+                        Some(file.span()),
+                        format!(
+                            "material `{material_name}`: texture file {} not found",
+                            source_path.display()
+                        ),
+                    ));
+                }
+                Err(error) => {
+                    return Err(error_at(
+                        Some(file.span()),
+                        format!("material `{material_name}`: texture file {error}"),
+                    ));
+                }
             }
             factory
                 .compile(&TextureRequest {
