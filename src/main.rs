@@ -8,5 +8,11 @@ use clap::Parser;
 
 fn main() -> std::process::ExitCode {
     let args = cli::Cli::parse();
+    // Pending output temporaries are deleted on Ctrl-C / SIGTERM.
+    if let Err(error) = texl::files::remove_temporaries_on_interrupt() {
+        eprintln!(
+            "warning: cannot watch for interrupts ({error}); an interrupted write may leave its temporary file"
+        );
+    }
     cli::run(args)
 }

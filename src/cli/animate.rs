@@ -1,7 +1,7 @@
 //! `texl animate FILE.texl|--scene S.toml --frames N [--fps F] [--start T]
 //! [--size WxH] [--spp N] [--set k=v]... -o flame.gif`: frames at
 //! time = start + i / fps, written as an animated GIF or, when `-o`
-//! contains `%04d`, a numbered PNG sequence. The frame loop and the writers
+//! contains a frame number (`%04d`, `%d`), a numbered PNG sequence. The frame loop and the writers
 //! are `texl::render::studies::animate`; this file parses, picks the scene and
 //! reports.
 //!
@@ -66,7 +66,8 @@ pub struct AnimateArgs {
     /// The background behind a billboard texture, as r,g,b (linear).
     #[arg(long, conflicts_with = "scene")]
     pub background: Option<String>,
-    /// flame.gif, or a PNG sequence such as frames/flame_%04d.png.
+    /// flame.gif, or a PNG sequence with one frame number, %d or %0Nd, such
+    /// as frames/flame_%04d.png. Checked before rendering, like render's -o.
     #[arg(short = 'o', long, default_value = "animation.gif")]
     pub output: String,
     /// After the summary, print what each material's program costs and
@@ -218,6 +219,12 @@ pub fn run(args: AnimateArgs) -> ExitCode {
     };
     // The bump override reaches the billboard and default scenes too.
     quality.apply_to_scene(&mut scene);
+    // Every input is read by now: refuse outputs that are one of them, or
+    // that cannot be written, before rendering.
+    if let Err(error) = target.check_writable(settings.frames) {
+        eprintln!("error: {error}");
+        return ExitCode::from(2);
+    }
     let mut options = RenderOptions {
         width: args.size.map(|(width, _)| width),
         height: args.size.map(|(_, height)| height),

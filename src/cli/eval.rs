@@ -7,8 +7,8 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use texl::files::{InputKind, read_text_bounded};
 use texl::check::FileSystemLoader;
+use texl::files::{InputKind, read_text_bounded};
 use texl::ir::Constant;
 use texl::ir::quality::NoiseQuality;
 use texl::ir::specialise::Specialisation;
@@ -190,8 +190,8 @@ fn csv_cell(cell: &str) -> String {
 }
 
 fn read_points(path: &PathBuf) -> Result<Points, String> {
-    let text =
-        read_text_bounded(path, InputKind::Points).map_err(|error| format!("cannot read {error}"))?;
+    let text = read_text_bounded(path, InputKind::Points)
+        .map_err(|error| format!("cannot read {error}"))?;
     // Spreadsheets start UTF-8 CSV files with a byte order mark.
     let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
     let mut lines = text.lines().filter(|l| !l.trim().is_empty());

@@ -25,6 +25,8 @@ pub struct RenderArgs {
     #[arg(long)]
     pub scene: Option<PathBuf>,
     /// Output image: .png (8-bit sRGB) or .exr / .hdr (linear float).
+    /// Checked before rendering: its directory must exist, and it must not
+    /// be an input, a directory or a symbolic link; replaced atomically.
     #[arg(short = 'o', long, default_value = "out.png")]
     pub output: PathBuf,
     /// The object of the built-in scene.
@@ -103,8 +105,10 @@ pub fn run(args: RenderArgs) -> ExitCode {
                     }
                 }
             }
-            if !texture_path.is_file() {
-                eprintln!("error: {}: no such file", texture_path.display());
+            if let Err(error) =
+                texl::files::check_input(texture_path, texl::files::InputKind::Script)
+            {
+                eprintln!("error: {error}");
                 return ExitCode::from(1);
             }
             let texture = match compiler.compile(&TextureRequest {
@@ -133,6 +137,12 @@ pub fn run(args: RenderArgs) -> ExitCode {
         }
     };
 
+    // Every input is read by now: refuse an output that is one of them, or
+    // that cannot be written, before rendering.
+    if let Err(error) = texl::render::film::check_image_output(&args.output) {
+        eprintln!("error: {error}");
+        return ExitCode::from(2);
+    }
     let mut options = RenderOptions {
         width: args.size.map(|(width, _)| width),
         height: args.size.map(|(_, height)| height),

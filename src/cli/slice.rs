@@ -39,6 +39,8 @@ pub struct SliceArgs {
     #[arg(long = "set", value_name = "NAME=VALUE", allow_hyphen_values = true)]
     pub set: Vec<String>,
     /// Output image (.png: 8-bit sRGB; .exr / .hdr: linear float).
+    /// Checked before rendering: its directory must exist, and it must not
+    /// be an input, a directory or a symbolic link; replaced atomically.
     #[arg(short = 'o', long, default_value = "slice.png")]
     pub output: PathBuf,
 }
@@ -62,6 +64,12 @@ pub fn run(args: SliceArgs) -> ExitCode {
         Ok(compiled) => compiled,
         Err(code) => return code,
     };
+    // The script and its imports are read: refuse an output that is one of
+    // them, or that cannot be written, before rendering.
+    if let Err(error) = texl::render::film::check_image_output(&args.output) {
+        eprintln!("error: {error}");
+        return ExitCode::from(2);
+    }
     let bindings = match super::eval::parse_sets(&args.set, compiled.texture.params()) {
         Ok(bindings) => bindings,
         Err(message) => {

@@ -10,7 +10,7 @@ use texl::render::studies::tradeoff::knobs::{knob_by_name, knob_names};
 use texl::render::studies::tradeoff::run::{
     KnobOutcome, ProgressEvent, SceneSource, TradeoffError, TradeoffOptions, run_tradeoff,
 };
-use texl::render::studies::tradeoff::write_report;
+use texl::render::studies::tradeoff::{check_report_directory, write_report};
 
 #[derive(Args, Debug)]
 pub struct TradeoffArgs {
@@ -23,7 +23,8 @@ pub struct TradeoffArgs {
     /// The object of the built-in scene (with FILE.texl).
     #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(DefaultObject::NAMES), conflicts_with = "scene")]
     pub object: Option<String>,
-    /// Report directory [default: tradeoff/<scene stem>/].
+    /// Report directory [default: tradeoff/<scene stem>/]. An existing one
+    /// is replaced only if it is a previous report (it holds .texl-tradeoff).
     #[arg(short = 'o', long)]
     pub output: Option<PathBuf>,
     /// Samples per pixel of the reference [default: 256, or 64 with --quick].
@@ -112,6 +113,11 @@ pub fn run(args: TradeoffArgs) -> ExitCode {
         .output
         .clone()
         .unwrap_or_else(|| PathBuf::from("tradeoff").join(source.stem()));
+    // Before any render: the report replaces only a previous report.
+    if let Err(error) = check_report_directory(&output) {
+        eprintln!("error: {error}");
+        return ExitCode::from(2);
+    }
     let bar = if std::io::stderr().is_terminal() {
         let bar = indicatif::ProgressBar::new(1);
         bar.set_style(

@@ -87,7 +87,9 @@ impl ReadError {
             ReadFailure::Io(error) => error.to_string(),
             ReadFailure::Directory => format!("it is a directory, not a {noun}"),
             ReadFailure::NotRegular(what) => {
-                format!("it is {what}, not a regular file (texl reads a {noun} only from a regular file)")
+                format!(
+                    "it is {what}, not a regular file (texl reads a {noun} only from a regular file)"
+                )
             }
             ReadFailure::TooLarge { bytes } => format!(
                 "it is too large for a {noun} ({bytes} bytes; the limit is {})",
@@ -269,7 +271,9 @@ static INPUTS_READ: Mutex<Vec<InputRead>> = Mutex::new(Vec::new());
 fn remember_input(path: &Path, metadata: &Metadata) {
     let identity = FileIdentity::of(metadata);
     let canonical = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
-    let mut inputs = INPUTS_READ.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+    let mut inputs = INPUTS_READ
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner());
     if !inputs
         .iter()
         .any(|input| input.identity == identity && input.canonical == canonical)
@@ -288,7 +292,9 @@ fn remember_input(path: &Path, metadata: &Metadata) {
 pub(super) fn input_that_is(existing: &Path, metadata: &Metadata) -> Option<PathBuf> {
     let identity = FileIdentity::of(metadata);
     let canonical = std::fs::canonicalize(existing).ok();
-    let inputs = INPUTS_READ.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+    let inputs = INPUTS_READ
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner());
     inputs
         .iter()
         .find(|input| match (input.identity, identity) {

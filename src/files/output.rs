@@ -40,7 +40,9 @@ pub enum OutputFailure {
     /// The output path is one of this run's input files (named as read).
     IsAnInput(PathBuf),
     /// The output path is an existing directory that texl did not write.
-    ForeignDirectory { marker: &'static str },
+    ForeignDirectory {
+        marker: &'static str,
+    },
     /// The output path is an existing file where a directory is written.
     IsAFile,
     Io(std::io::Error),

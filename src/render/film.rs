@@ -5,6 +5,7 @@
 //! (seed, pixel, sample index, purpose), never a shared generator, so an
 //! image does not depend on which thread rendered which tile.
 
+use crate::files::{OutputError, OutputFile, check_output_path};
 use glam::Vec3;
 use std::path::{Path, PathBuf};
 
@@ -244,7 +245,8 @@ pub fn srgb_to_linear(encoded: f32) -> f32 {
 #[derive(Debug)]
 pub enum ImageWriteError {
     UnknownExtension(PathBuf),
-    Io(PathBuf, std::io::Error),
+    /// The output path is unusable, or writing or renaming it failed.
+    Output(OutputError),
     Encode(PathBuf, image::ImageError),
 }
 
@@ -256,7 +258,7 @@ impl std::fmt::Display for ImageWriteError {
                 "{}: unknown image extension (use .png for 8-bit sRGB, .exr or .hdr for linear float)",
                 path.display()
             ),
-            ImageWriteError::Io(path, error) => write!(f, "{}: {error}", path.display()),
+            ImageWriteError::Output(error) => write!(f, "{error}"),
             ImageWriteError::Encode(path, error) => write!(f, "{}: {error}", path.display()),
         }
     }
@@ -285,31 +287,15 @@ impl OutputFormat {
 }
 
 /// Writes `image` to `path`: PNG as 8-bit sRGB, EXR / HDR as linear f32.
-/// The bytes go to a temporary file in the same directory, renamed over
-/// `path` only once complete, so a failed write never clobbers a good image.
+/// The bytes go to a temporary beside `path` (`files::OutputFile`: a random
+/// name, never through a planted link), renamed over `path` only once
+/// complete, so a failed write never clobbers a good image.
 pub fn write_image(image: &Image, path: &Path) -> Result<(), ImageWriteError> {
     let format = OutputFormat::from_path(path)
         .ok_or_else(|| ImageWriteError::UnknownExtension(path.into()))?;
-    let file_name = path
-        .file_name()
-        .map(|name| name.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let temporary_path = path.with_file_name(format!(".{file_name}.{}.tmp", std::process::id()));
-    let result = write_image_to(image, &temporary_path, format).and_then(|()| {
-        std::fs::rename(&temporary_path, path)
-            .map_err(|error| ImageWriteError::Io(path.into(), error))
-    });
-    if result.is_err() {
-        let _ = std::fs::remove_file(&temporary_path);
-    }
-    result
-}
-
-fn write_image_to(image: &Image, path: &Path, format: OutputFormat) -> Result<(), ImageWriteError> {
-    let file =
-        std::fs::File::create(path).map_err(|error| ImageWriteError::Io(path.into(), error))?;
-    let mut writer = std::io::BufWriter::new(file);
+    let mut output = OutputFile::create(path).map_err(ImageWriteError::Output)?;
     let encode_error = |error| ImageWriteError::Encode(path.into(), error);
+    let mut writer = std::io::BufWriter::new(output.file());
     match format {
         OutputFormat::Png => {
             let buffer = image::RgbImage::from_raw(image.width, image.height, image.to_srgb8())
@@ -333,10 +319,18 @@ fn write_image_to(image: &Image, path: &Path, format: OutputFormat) -> Result<()
         }
     }
     use std::io::Write;
-    writer
-        .flush()
-        .map_err(|error| ImageWriteError::Io(path.into(), error))?;
-    Ok(())
+    let flushed = writer.flush();
+    drop(writer);
+    flushed.map_err(|error| ImageWriteError::Output(output.error(error)))?;
+    output.commit().map_err(ImageWriteError::Output)
+}
+
+/// Checks, before rendering, that `path` can receive an image: a known
+/// extension, and a path `files::check_output_path` accepts (its directory
+/// exists and is writable; it is not a directory, link or input).
+pub fn check_image_output(path: &Path) -> Result<(), ImageWriteError> {
+    OutputFormat::from_path(path).ok_or_else(|| ImageWriteError::UnknownExtension(path.into()))?;
+    check_output_path(path).map_err(ImageWriteError::Output)
 }
 
 #[cfg(test)]

@@ -7,7 +7,8 @@
 //! [`render_scene`]; frames are rendered one after another, each one
 //! threaded by the renderer, so a frame's bytes depend only on its time.
 
-use crate::render::film::{Image, ImageWriteError, write_image};
+use crate::files::{OutputError, OutputFile, check_output_path};
+use crate::render::film::{Image, ImageWriteError, check_image_output, write_image};
 use crate::render::geometry::camera::CameraDesc;
 use crate::render::geometry::mesh::TriangleMesh;
 use crate::render::geometry::shape::{MeshShape, SceneObject, Shape};
@@ -83,19 +84,75 @@ pub const MAX_FRAMES: u32 = 86_400;
 pub enum AnimationTarget {
     /// One animated GIF.
     Gif(PathBuf),
-    /// One PNG per frame; the pattern contains `%04d`, replaced by the
-    /// zero-padded frame number.
+    /// One PNG per frame; the pattern contains one frame-number
+    /// placeholder ([`FramePlaceholder`]).
     PngSequence(String),
 }
 
-/// The placeholder a PNG-sequence path must contain.
+/// The printf-style frame number in a PNG-sequence path: `%d`, or `%0Nd`
+/// for a number zero-padded to N digits (`%04d` → `0007`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FramePlaceholder {
+    /// Byte range of the placeholder in the pattern.
+    start: usize,
+    end: usize,
+    /// Minimum digits (0 for `%d`).
+    width: usize,
+}
+
+impl FramePlaceholder {
+    /// Every placeholder in `pattern`, in order.
+    fn find_all(pattern: &str) -> Vec<FramePlaceholder> {
+        let bytes = pattern.as_bytes();
+        let mut found = Vec::new();
+        let mut index = 0;
+        while index < bytes.len() {
+            if bytes[index] != b'%' {
+                index += 1;
+                continue;
+            }
+            let digits_start = index + 1;
+            let mut cursor = digits_start;
+            while cursor < bytes.len() && bytes[cursor].is_ascii_digit() {
+                cursor += 1;
+            }
+            let digits = &pattern[digits_start..cursor];
+            let padded = digits.is_empty() || digits.starts_with('0');
+            if cursor < bytes.len() && bytes[cursor] == b'd' && padded {
+                found.push(FramePlaceholder {
+                    start: index,
+                    end: cursor + 1,
+                    width: digits.parse().unwrap_or(0),
+                });
+                index = cursor + 1;
+            } else {
+                index += 1;
+            }
+        }
+        found
+    }
+
+    /// The one placeholder of a PNG-sequence pattern (`None` when there is
+    /// none).
+    fn of(pattern: &str) -> Result<Option<FramePlaceholder>, AnimateError> {
+        match FramePlaceholder::find_all(pattern).as_slice() {
+            [] => Ok(None),
+            [one] => Ok(Some(*one)),
+            _ => Err(AnimateError::Settings(format!(
+                "{pattern}: a frame sequence needs exactly one frame number (%d or %0Nd such as %04d)"
+            ))),
+        }
+    }
+}
+
+/// The placeholder the help and messages suggest.
 pub const FRAME_NUMBER_PLACEHOLDER: &str = "%04d";
 
 impl AnimationTarget {
-    /// A path containing `%04d` is a PNG sequence; otherwise it must end in
-    /// `.gif`.
+    /// A path with one frame number (`%d`, `%04d`, ...) is a PNG sequence;
+    /// otherwise it must end in `.gif`.
     pub fn from_path(path: &str) -> Result<AnimationTarget, AnimateError> {
-        if path.contains(FRAME_NUMBER_PLACEHOLDER) {
+        if FramePlaceholder::of(path)?.is_some() {
             let extension_ok = Path::new(path)
                 .extension()
                 .and_then(|e| e.to_str())
@@ -115,15 +172,35 @@ impl AnimationTarget {
             Ok(AnimationTarget::Gif(PathBuf::from(path)))
         } else {
             Err(AnimateError::Settings(format!(
-                "{path}: write an animated .gif, or a PNG sequence whose name contains {FRAME_NUMBER_PLACEHOLDER}"
+                "{path}: write an animated .gif, or a PNG sequence whose name contains a frame number such as {FRAME_NUMBER_PLACEHOLDER}"
             )))
+        }
+    }
+
+    /// Checks, before rendering, that every output can be written: the GIF,
+    /// or each frame of a `frames`-long sequence (`files::check_output_path`).
+    pub fn check_writable(&self, frames: u32) -> Result<(), AnimateError> {
+        match self {
+            AnimationTarget::Gif(path) => check_output_path(path).map_err(AnimateError::Output),
+            AnimationTarget::PngSequence(pattern) => (0..frames).try_for_each(|index| {
+                check_image_output(&frame_path(pattern, index)).map_err(AnimateError::Write)
+            }),
         }
     }
 }
 
-/// The path of frame `index` of a PNG-sequence pattern.
+/// The path of frame `index` of a PNG-sequence pattern (a pattern without a
+/// placeholder names every frame alike).
 pub fn frame_path(pattern: &str, index: u32) -> PathBuf {
-    PathBuf::from(pattern.replacen(FRAME_NUMBER_PLACEHOLDER, &format!("{index:04}"), 1))
+    match FramePlaceholder::find_all(pattern).first() {
+        Some(placeholder) => PathBuf::from(format!(
+            "{}{index:0width$}{}",
+            &pattern[..placeholder.start],
+            &pattern[placeholder.end..],
+            width = placeholder.width
+        )),
+        None => PathBuf::from(pattern),
+    }
 }
 
 #[derive(Debug)]
@@ -131,7 +208,7 @@ pub enum AnimateError {
     Settings(String),
     Render(RenderError),
     Write(ImageWriteError),
-    Io(PathBuf, std::io::Error),
+    Output(OutputError),
     Encode(PathBuf, image::ImageError),
 }
 
@@ -141,7 +218,7 @@ impl std::fmt::Display for AnimateError {
             AnimateError::Settings(message) => write!(f, "{message}"),
             AnimateError::Render(error) => write!(f, "{error}"),
             AnimateError::Write(error) => write!(f, "{error}"),
-            AnimateError::Io(path, error) => write!(f, "{}: {error}", path.display()),
+            AnimateError::Output(error) => write!(f, "{error}"),
             AnimateError::Encode(path, error) => write!(f, "{}: {error}", path.display()),
         }
     }
@@ -313,19 +390,13 @@ impl GifWriter {
                 .lock()
                 .map_err(|_| AnimateError::Settings("GIF buffer lock poisoned".into()))?,
         );
-        let file_name = path
-            .file_name()
-            .map(|name| name.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        let temporary_path =
-            path.with_file_name(format!(".{file_name}.{}.tmp", std::process::id()));
-        let result = std::fs::write(&temporary_path, &bytes)
-            .and_then(|()| std::fs::rename(&temporary_path, &path))
-            .map_err(|error| AnimateError::Io(path.clone(), error));
-        if result.is_err() {
-            let _ = std::fs::remove_file(&temporary_path);
-        }
-        result
+        let mut output = OutputFile::create(&path).map_err(AnimateError::Output)?;
+        use std::io::Write;
+        output
+            .file()
+            .write_all(&bytes)
+            .map_err(|error| AnimateError::Output(output.error(error)))?;
+        output.commit().map_err(AnimateError::Output)
     }
 }
 

@@ -487,9 +487,9 @@ impl ImageSurfaceTexture {
             }
             texture.uv_scale = scale;
         }
-        texture.load().map_err(|error| {
-            SceneKeyError::new(Some(section.image.span()), error.to_string())
-        })?;
+        texture
+            .load()
+            .map_err(|error| SceneKeyError::new(Some(section.image.span()), error.to_string()))?;
         Ok(texture)
     }
 }

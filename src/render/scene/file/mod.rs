@@ -55,14 +55,15 @@ use std::sync::Arc;
 /// Reads and builds a scene file. Texture files are resolved relative to
 /// the scene file and handed to `factory`.
 pub fn load_scene(path: &Path, factory: &dyn TextureFactory) -> Result<Scene, SceneError> {
-    let text = crate::files::read_text_bounded(path, crate::files::InputKind::Scene).map_err(
-        |error| SceneError {
-            path: path.into(),
-            line: 0,
-            column: 0,
-            message: format!("cannot read scene file: {}", error.reason()),
-        },
-    )?;
+    let text =
+        crate::files::read_text_bounded(path, crate::files::InputKind::Scene).map_err(|error| {
+            SceneError {
+                path: path.into(),
+                line: 0,
+                column: 0,
+                message: format!("cannot read scene file: {}", error.reason()),
+            }
+        })?;
     parse_scene(&text, path, factory)
 }
 

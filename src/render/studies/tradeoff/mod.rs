@@ -25,4 +25,4 @@ pub mod knobs;
 pub mod report;
 pub mod run;
 
-pub use report::{WriteReportError, write_report};
+pub use report::{REPORT_MARKER, WriteReportError, check_report_directory, write_report};

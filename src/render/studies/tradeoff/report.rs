@@ -9,7 +9,8 @@
 //!
 //! The whole directory is written beside its final place and renamed into
 //! it when complete, so a failed or interrupted run never leaves a
-//! half-written report (an older report is replaced only at that moment).
+//! half-written report (an older report is replaced only at that moment,
+//! and only a directory holding [`REPORT_MARKER`] counts as one).
 
 use super::figures;
 use super::knobs::RenderSetup;
@@ -43,8 +44,44 @@ pub fn image_file_name(render: &MeasuredRender) -> String {
     format!("{}-{}.png", render.knob, render.label)
 }
 
+/// The file every report directory holds, so `texl tradeoff -o DIR` can
+/// tell a previous report (replaced) from any other directory (refused).
+pub const REPORT_MARKER: &str = ".texl-tradeoff";
+
+/// Checks, before the study runs, that `directory` can receive a report:
+/// absent (its parents are created), or a previous report.
+pub fn check_report_directory(directory: &Path) -> Result<(), WriteReportError> {
+    // Missing parents are created at write time: check the topmost missing
+    // one can be made.
+    let topmost_missing = directory
+        .ancestors()
+        .filter(|ancestor| !ancestor.as_os_str().is_empty())
+        .take_while(|ancestor| !ancestor.exists())
+        .last()
+        .unwrap_or(directory);
+    crate::files::check_output_directory_path(topmost_missing, REPORT_MARKER).map_err(|error| {
+        WriteReportError {
+            path: directory.to_path_buf(),
+            message: without_path_prefix(&error, topmost_missing),
+        }
+    })
+}
+
+/// An output error's text without its leading `PATH: ` (the report error
+/// adds the path itself).
+fn without_path_prefix(error: &crate::files::OutputError, path: &Path) -> String {
+    let text = error.to_string();
+    let prefix = format!("{}: ", path.display());
+    text.strip_prefix(&prefix).unwrap_or(&text).to_string()
+}
+
 /// Writes the report for `run` into `directory`; `command_line` is quoted
 /// at its top so the figures can be regenerated.
+///
+/// The report is written into a fresh directory of random name beside
+/// `directory` (`files::OutputDirectory`) and put in place when complete;
+/// an existing `directory` is replaced only when it is a previous report
+/// (it holds [`REPORT_MARKER`]), never any other directory or file.
 pub fn write_report(
     run: &TradeoffRun,
     directory: &Path,
@@ -54,35 +91,18 @@ pub fn write_report(
         path: path.to_path_buf(),
         message,
     };
-    let name = directory
-        .file_name()
-        .map(|name| name.to_string_lossy().into_owned())
-        .ok_or_else(|| fail(directory, "not a directory name".to_string()))?;
-    let parent = match directory.parent() {
-        Some(parent) if !parent.as_os_str().is_empty() => parent.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    std::fs::create_dir_all(&parent).map_err(|error| fail(&parent, error.to_string()))?;
-    let partial = parent.join(format!(".{name}.partial-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&partial);
-    let result = write_contents(run, &partial, command_line).and_then(|()| {
-        // Swap the finished directory in: move an old report aside first
-        // (a directory cannot be renamed over a non-empty one), then drop it.
-        let old = parent.join(format!(".{name}.old-{}", std::process::id()));
-        let had_old = directory.exists();
-        if had_old {
-            std::fs::rename(directory, &old).map_err(|error| fail(directory, error.to_string()))?;
-        }
-        std::fs::rename(&partial, directory).map_err(|error| fail(directory, error.to_string()))?;
-        if had_old {
-            let _ = std::fs::remove_dir_all(&old);
-        }
-        Ok(())
-    });
-    if result.is_err() {
-        let _ = std::fs::remove_dir_all(&partial);
+    if directory.file_name().is_none() {
+        return Err(fail(directory, "not a directory name".to_string()));
     }
-    result
+    if let Some(parent) = directory.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent).map_err(|error| fail(parent, error.to_string()))?;
+    }
+    let output = crate::files::OutputDirectory::create(directory, REPORT_MARKER)
+        .map_err(|error| fail(directory, without_path_prefix(&error, directory)))?;
+    write_contents(run, output.contents(), command_line)?;
+    output
+        .commit()
+        .map_err(|error| fail(directory, without_path_prefix(&error, directory)))
 }
 
 fn write_contents(
