@@ -314,8 +314,10 @@ fn truncated_or_corrupt_image_is_an_error_at_load_not_magenta() {
     let good = std::fs::read(workspace.path("good.png")).unwrap();
     let data = idat_data_offset(&good);
     let truncated = good[..data + 40].to_vec();
+    // Data intact, the IDAT chunk's checksum (just before IEND) wrong.
     let mut bad_crc = good.clone();
-    bad_crc[data + 10] ^= 0x55;
+    let iend = good.windows(4).position(|w| w == b"IEND").unwrap();
+    bad_crc[iend - 8] ^= 0x01;
     // The header says 64 × 64 but the data holds far fewer rows.
     let mut short = image::RgbImage::new(64, 4);
     short.fill(200);

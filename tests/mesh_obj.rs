@@ -83,7 +83,8 @@ fn bad_obj_files_give_clear_errors() {
     assert!(matches!(error, MeshError::ObjLoad { .. }));
     let message = error.to_string();
     assert!(
-        message.contains("no_such_mesh.obj") && message.contains("open file failed"),
+        // The operating system's reason, not tobj's "open file failed".
+        message.contains("no_such_mesh.obj") && message.contains("No such file or directory"),
         "{message}"
     );
 

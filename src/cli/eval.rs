@@ -4,7 +4,7 @@
 //! `--at`: every instruction the VM runs, on stderr). A runtime error is
 //! shown at its line, in the file it was written in.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use texl::check::FileSystemLoader;
@@ -49,14 +49,14 @@ pub struct EvalArgs {
 }
 
 /// Read and compile a script, returning the exit code on failure.
-pub fn load(file: &PathBuf, texture: Option<&str>) -> Result<texl::vm::Compiled, ExitCode> {
+pub fn load(file: &Path, texture: Option<&str>) -> Result<texl::vm::Compiled, ExitCode> {
     load_with_quality(file, texture, &NoiseQuality::DEFAULT)
 }
 
 /// [`load`] under the noise quality knobs (`--noise-basis`,
 /// `--no-band-limit`, `--max-octaves`).
 pub fn load_with_quality(
-    file: &PathBuf,
+    file: &Path,
     texture: Option<&str>,
     quality: &NoiseQuality,
 ) -> Result<texl::vm::Compiled, ExitCode> {
@@ -189,7 +189,7 @@ fn csv_cell(cell: &str) -> String {
         .to_string()
 }
 
-fn read_points(path: &PathBuf) -> Result<Points, String> {
+fn read_points(path: &Path) -> Result<Points, String> {
     let text = read_text_bounded(path, InputKind::Points)
         .map_err(|error| format!("cannot read {error}"))?;
     // Spreadsheets start UTF-8 CSV files with a byte order mark.
