@@ -2,15 +2,20 @@
 //! from memory (material libraries are not opened: the scene assigns
 //! materials), with tobj's errors placed on the OBJ line they are about.
 
-use super::triangle_mesh::MeshError;
 use crate::files::{InputKind, read_bounded};
 use std::path::Path;
 
+/// Why an OBJ file could not be read: the reason, and the OBJ line it is
+/// about when known (1-based).
+pub(super) struct ObjReadError {
+    pub line: Option<usize>,
+    pub message: String,
+}
+
 /// The models of the OBJ file at `path`, triangulated with one index per
 /// vertex.
-pub(super) fn load_obj_models(path: &Path) -> Result<Vec<tobj::Model>, MeshError> {
-    let bytes = read_bounded(path, InputKind::Mesh).map_err(|error| MeshError::ObjLoad {
-        path: path.to_path_buf(),
+pub(super) fn load_obj_models(path: &Path) -> Result<Vec<tobj::Model>, ObjReadError> {
+    let bytes = read_bounded(path, InputKind::Mesh).map_err(|error| ObjReadError {
         line: None,
         message: error.reason(),
     })?;
@@ -26,8 +31,7 @@ pub(super) fn load_obj_models(path: &Path) -> Result<Vec<tobj::Model>, MeshError
             |error| {
                 let text = String::from_utf8_lossy(&bytes);
                 let line = line_of_error(&text, &error);
-                MeshError::ObjLoad {
-                    path: path.to_path_buf(),
+                ObjReadError {
                     message: match line {
                         Some(number) => format!(
                             "{error}: `{}`",

@@ -224,7 +224,11 @@ impl TriangleMesh {
     /// scene file assigns materials.
     pub fn from_obj(path: impl AsRef<Path>) -> Result<Self, MeshError> {
         let path = path.as_ref();
-        let models = super::obj::load_obj_models(path)?;
+        let models = super::obj::load_obj_models(path).map_err(|error| MeshError::ObjLoad {
+            path: path.to_path_buf(),
+            line: error.line,
+            message: error.message,
+        })?;
 
         let all_have_normals = models.iter().all(|model| !model.mesh.normals.is_empty());
         let all_have_uvs = models.iter().all(|model| !model.mesh.texcoords.is_empty());
