@@ -274,20 +274,33 @@ fn a_second_run_replaces_the_report_whole() {
     let directory = scratch_directory("tradeoff_replace");
     let scene = tiny_marble_scene(&directory);
     let report_directory = directory.join("report");
-    std::fs::create_dir_all(&report_directory).unwrap();
+    let run_study = || {
+        run(texl()
+            .arg("tradeoff")
+            .arg("--scene")
+            .arg(&scene)
+            .arg("--quick")
+            .arg("--size")
+            .arg("16x12")
+            .arg("--knobs")
+            .arg("spp")
+            .arg("-o")
+            .arg(&report_directory))
+    };
+    let first = run_study();
+    assert!(
+        first.status.success(),
+        "{}",
+        String::from_utf8_lossy(&first.stderr)
+    );
+    // A file only the earlier report has must not survive the second run.
     std::fs::write(report_directory.join("stale.txt"), "from an earlier run").unwrap();
-    let output = run(texl()
-        .arg("tradeoff")
-        .arg("--scene")
-        .arg(&scene)
-        .arg("--quick")
-        .arg("--size")
-        .arg("16x12")
-        .arg("--knobs")
-        .arg("spp")
-        .arg("-o")
-        .arg(&report_directory));
-    assert!(output.status.success());
+    let second = run_study();
+    assert!(
+        second.status.success(),
+        "{}",
+        String::from_utf8_lossy(&second.stderr)
+    );
     assert!(report_directory.join("report.md").is_file());
     assert!(!report_directory.join("stale.txt").exists());
 }
