@@ -72,19 +72,31 @@ pub fn side_by_side(images: &[RgbImage], gap: u32, background: [u8; 3]) -> RgbIm
     canvas
 }
 
-/// [`side_by_side`], written to `path` (format from the extension).
+/// [`side_by_side`], written to `path` (format from the extension) through
+/// `files::OutputFile`, so a failed write leaves any old file whole.
 pub fn write_side_by_side(
     path: &Path,
     images: &[RgbImage],
     gap: u32,
     background: [u8; 3],
 ) -> Result<(), TextureError> {
+    let write_error = |source| TextureError::Write {
+        path: path.to_path_buf(),
+        source,
+    };
+    let io_error = |error: std::io::Error| write_error(image::ImageError::IoError(error));
+    let format = image::ImageFormat::from_path(path).map_err(write_error)?;
+    let mut output = crate::files::OutputFile::create(path)
+        .map_err(|error| io_error(std::io::Error::other(error.to_string())))?;
+    let mut writer = std::io::BufWriter::new(output.file());
     side_by_side(images, gap, background)
-        .save(path)
-        .map_err(|source| TextureError::Write {
-            path: path.to_path_buf(),
-            source,
-        })
+        .write_to(&mut writer, format)
+        .map_err(write_error)?;
+    std::io::Write::flush(&mut writer).map_err(io_error)?;
+    drop(writer);
+    output
+        .commit()
+        .map_err(|error| io_error(std::io::Error::other(error.to_string())))
 }
 
 /// A pinhole camera looking down at the ground plane y = 0 as it recedes to
