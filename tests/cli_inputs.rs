@@ -343,7 +343,7 @@ fn invalid_utf8_gives_the_same_diagnostic_in_check_render_and_eval() {
     let script = dir.join("bad.texl");
     std::fs::write(&script, b"texture t() -> float { 1.0 }\n// \xff\xfe\n").unwrap();
     let expected = format!(
-        "error: {} is not valid UTF-8 (first bad byte at offset 32)\n",
+        "error: cannot read {}: it is not valid UTF-8 (first bad byte at offset 32)\n",
         path(&script)
     );
     for args in [

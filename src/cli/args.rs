@@ -4,18 +4,6 @@
 use std::collections::BTreeMap;
 use texl::render::ParameterValue;
 
-/// A script's bytes as text, or the error every command gives for a file
-/// that is not UTF-8: the byte offset of the first bad byte (exit code 2,
-/// like any other unreadable file).
-pub fn decode_utf8(name: &str, bytes: Vec<u8>) -> Result<String, String> {
-    String::from_utf8(bytes).map_err(|error| {
-        format!(
-            "{name} is not valid UTF-8 (first bad byte at offset {})",
-            error.utf8_error().valid_up_to()
-        )
-    })
-}
-
 /// `WIDTHxHEIGHT`, e.g. `512x384`.
 pub fn parse_size(text: &str) -> Result<(u32, u32), String> {
     let (width, height) = text

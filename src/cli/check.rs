@@ -8,6 +8,7 @@ use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use texl::check::{FileSystemLoader, check_source};
+use texl::files::{InputKind, read_text_bounded};
 
 #[derive(clap::Args, Debug)]
 pub struct CheckArgs {
@@ -17,17 +18,10 @@ pub struct CheckArgs {
 
 pub fn run(args: CheckArgs) -> ExitCode {
     let name = args.file.to_string_lossy().into_owned();
-    let bytes = match std::fs::read(&args.file) {
-        Ok(bytes) => bytes,
-        Err(error) => {
-            eprintln!("error: cannot read {name}: {error}");
-            return ExitCode::from(2);
-        }
-    };
-    let source = match super::args::decode_utf8(&name, bytes) {
+    let source = match read_text_bounded(&args.file, InputKind::Script) {
         Ok(source) => source,
-        Err(message) => {
-            eprintln!("error: {message}");
+        Err(error) => {
+            eprintln!("error: cannot read {error}");
             return ExitCode::from(2);
         }
     };

@@ -4,10 +4,11 @@
 //! `--at`: every instruction the VM runs, on stderr). A runtime error is
 //! shown at its line, in the file it was written in.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use texl::check::FileSystemLoader;
+use texl::files::{InputKind, read_text_bounded};
 use texl::ir::Constant;
 use texl::ir::quality::NoiseQuality;
 use texl::ir::specialise::Specialisation;
@@ -49,29 +50,22 @@ pub struct EvalArgs {
 }
 
 /// Read and compile a script, returning the exit code on failure.
-pub fn load(file: &PathBuf, texture: Option<&str>) -> Result<texl::vm::Compiled, ExitCode> {
+pub fn load(file: &Path, texture: Option<&str>) -> Result<texl::vm::Compiled, ExitCode> {
     load_with_quality(file, texture, &NoiseQuality::DEFAULT)
 }
 
 /// [`load`] under the noise quality knobs (`--noise-basis`,
 /// `--no-band-limit`, `--max-octaves`).
 pub fn load_with_quality(
-    file: &PathBuf,
+    file: &Path,
     texture: Option<&str>,
     quality: &NoiseQuality,
 ) -> Result<texl::vm::Compiled, ExitCode> {
     let name = file.to_string_lossy().into_owned();
-    let bytes = match std::fs::read(file) {
-        Ok(bytes) => bytes,
-        Err(error) => {
-            eprintln!("error: cannot read {name}: {error}");
-            return Err(ExitCode::from(2));
-        }
-    };
-    let source = match super::args::decode_utf8(&name, bytes) {
+    let source = match read_text_bounded(file, InputKind::Script) {
         Ok(source) => source,
-        Err(message) => {
-            eprintln!("error: {message}");
+        Err(error) => {
+            eprintln!("error: cannot read {error}");
             return Err(ExitCode::from(2));
         }
     };
@@ -145,15 +139,28 @@ const INPUTS: [&str; 11] = [
     "time",
 ];
 
-fn read_points(path: &PathBuf) -> Result<Points, String> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+/// One CSV cell: trimmed, and unquoted when written as `"x"` (spreadsheets
+/// quote header cells).
+fn csv_cell(cell: &str) -> String {
+    let cell = cell.trim();
+    cell.strip_prefix('"')
+        .and_then(|inner| inner.strip_suffix('"'))
+        .unwrap_or(cell)
+        .trim()
+        .to_string()
+}
+
+fn read_points(path: &Path) -> Result<Points, String> {
+    let text = read_text_bounded(path, InputKind::Points)
+        .map_err(|error| format!("cannot read {error}"))?;
+    // Spreadsheets start UTF-8 CSV files with a byte order mark.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
     let mut lines = text.lines().filter(|l| !l.trim().is_empty());
     let header: Vec<String> = lines
         .next()
         .ok_or("the CSV is empty")?
         .split(',')
-        .map(|s| s.trim().to_string())
+        .map(csv_cell)
         .collect();
     for required in ["x", "y", "z"] {
         if !header.iter().any(|h| h == required) {
@@ -166,7 +173,7 @@ fn read_points(path: &PathBuf) -> Result<Points, String> {
     let mut rows = Vec::new();
     let mut columns: [Vec<f64>; 11] = Default::default();
     for (row_index, line) in lines.enumerate() {
-        let cells: Vec<String> = line.split(',').map(|s| s.trim().to_string()).collect();
+        let cells: Vec<String> = line.split(',').map(csv_cell).collect();
         if cells.len() != header.len() {
             return Err(format!(
                 "row {} has {} cells, the header {}",

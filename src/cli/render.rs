@@ -26,6 +26,8 @@ pub struct RenderArgs {
     #[arg(long)]
     pub scene: Option<PathBuf>,
     /// Output image: .png (8-bit sRGB) or .exr / .hdr (linear float).
+    /// Checked before rendering: its directory must exist, and it must not
+    /// be an input, a directory or a symbolic link; replaced atomically.
     #[arg(short = 'o', long, default_value = "out.png")]
     pub output: PathBuf,
     /// The object of the built-in scene.
@@ -155,6 +157,12 @@ pub fn run(args: RenderArgs) -> ExitCode {
     };
     let loading = start.elapsed();
 
+    // Every input is read by now: refuse an output that is one of them, or
+    // that cannot be written, before rendering.
+    if let Err(error) = texl::render::film::check_image_output(&args.output) {
+        eprintln!("error: {error}");
+        return ExitCode::from(2);
+    }
     let mut options = RenderOptions {
         width: args.size.map(|(width, _)| width),
         height: args.size.map(|(_, height)| height),
@@ -247,18 +255,10 @@ pub fn run(args: RenderArgs) -> ExitCode {
 /// A script given on the command line must be a readable UTF-8 file:
 /// otherwise the error (and exit code 2) every command gives for one.
 pub fn check_script_is_readable(path: &Path) -> Result<(), ExitCode> {
-    let name = path.to_string_lossy();
-    let bytes = match std::fs::read(path) {
-        Ok(bytes) => bytes,
-        Err(error) => {
-            eprintln!("error: cannot read {name}: {error}");
-            return Err(ExitCode::from(2));
-        }
-    };
-    match super::args::decode_utf8(&name, bytes) {
+    match texl::files::read_text_bounded(path, texl::files::InputKind::Script) {
         Ok(_) => Ok(()),
-        Err(message) => {
-            eprintln!("error: {message}");
+        Err(error) => {
+            eprintln!("error: cannot read {error}");
             Err(ExitCode::from(2))
         }
     }

@@ -147,7 +147,7 @@ pub fn debounce<T: Ord>(
 pub fn script_files(script: &Path) -> Vec<PathBuf> {
     let mut files = vec![script.to_path_buf()];
     let name = script.to_string_lossy().into_owned();
-    let Ok(source) = std::fs::read_to_string(script) else {
+    let Ok(source) = texl::files::read_text_bounded(script, texl::files::InputKind::Script) else {
         return files;
     };
     let read = match texl::check::check_source(&name, &source, &texl::check::FileSystemLoader) {

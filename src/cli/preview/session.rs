@@ -163,12 +163,12 @@ fn compile(
     if let Some(scene) = &shared.scene {
         watched.extend(scene_files(scene));
     }
-    let source = std::fs::read_to_string(script);
+    let source = texl::files::read_text_bounded(script, texl::files::InputKind::Script);
     let checked = match &source {
         Ok(source) => texl::check::check_source(&name, source, &texl::check::FileSystemLoader),
         Err(error) => {
             let _ = watcher.watch(watched.iter().map(PathBuf::as_path));
-            return Err(format!("error: cannot read {name}: {error}\n"));
+            return Err(format!("error: cannot read {error}\n"));
         }
     };
     let files = match &checked {
