@@ -40,6 +40,7 @@ fn marble_ir() -> Function {
             type_name: "float".into(),
             lane_types: vec![ScalarType::Float],
             default: vec![Constant::Float(default)],
+            range: None,
         });
     }
     let mut b = Builder::new(&mut function);

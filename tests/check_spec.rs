@@ -62,4 +62,8 @@ fn the_editor_grammar_knows_every_keyword_type_and_global() {
     for global in texl::check::typed::Global::ALL {
         assert!(grammar.contains(global.name()), "{} missing", global.name());
     }
+    assert!(
+        grammar.contains("keyword.other.range.parameter.texl"),
+        "the parameter range `in low..high` has no scope"
+    );
 }

@@ -87,9 +87,14 @@ impl Printer<'_> {
                 .as_ref()
                 .map(|value| format!(" = {}", constant(value)))
                 .unwrap_or_default();
+            let range = param
+                .range
+                .as_ref()
+                .map(|(low, high)| format!(" in {}..{}", constant(low), constant(high)))
+                .unwrap_or_default();
             let _ = writeln!(
                 out,
-                "  param {}: {}{default}",
+                "  param {}: {}{default}{range}",
                 self.local(param.local),
                 param.ty
             );

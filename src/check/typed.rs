@@ -164,8 +164,12 @@ pub struct Param {
     pub local: LocalId,
     pub name: String,
     pub ty: Type,
-    /// The default, already converted to `ty` (textures; helpers may omit it).
+    /// The default, already converted to `ty` (textures only; a helper's
+    /// parameters have none).
     pub default: Option<ConstValue>,
+    /// `in low..high`: the values the parameter may be bound to, both ends
+    /// included, of the parameter's type (`int` or `float` textures only).
+    pub range: Option<(ConstValue, ConstValue)>,
     pub span: Span,
 }
 

@@ -364,6 +364,9 @@ pub struct ParamInfo {
     pub lane_types: Vec<ScalarType>,
     /// The default value, one constant per lane.
     pub default: Vec<Constant>,
+    /// The declared `in low..high` (both included) of an `int` or `float`
+    /// parameter; binding a value outside it is an error.
+    pub range: Option<[Constant; 2]>,
 }
 
 /// One output of a texture: the unnamed result (`name` empty) or a record

@@ -42,6 +42,12 @@ pub enum SpecialiseError {
         name: String,
         known: Vec<String>,
     },
+    /// A value outside the parameter's declared `in low..high`.
+    OutOfRange {
+        name: String,
+        value: Constant,
+        range: [Constant; 2],
+    },
 }
 
 impl fmt::Display for SpecialiseError {
@@ -72,8 +78,33 @@ impl fmt::Display for SpecialiseError {
                 "unknown output `{name}`; the texture's outputs are: {}",
                 known.join(", ")
             ),
+            SpecialiseError::OutOfRange { name, value, range } => write!(
+                f,
+                "parameter `{name}` is declared `in {}..{}`; {} is outside that range",
+                constant_text(range[0]),
+                constant_text(range[1]),
+                constant_text(*value)
+            ),
         }
     }
+}
+
+fn constant_text(value: Constant) -> String {
+    match value {
+        Constant::Float(x) => format!("{x:?}"),
+        Constant::Int(i) => i.to_string(),
+        Constant::Bool(b) => b.to_string(),
+    }
+}
+
+/// Whether `value` lies in `low..=high` (false for NaN).
+fn in_range(value: Constant, [low, high]: [Constant; 2]) -> bool {
+    let number = |c: Constant| match c {
+        Constant::Float(x) => x,
+        Constant::Int(i) => f64::from(i),
+        Constant::Bool(_) => f64::NAN,
+    };
+    (number(low)..=number(high)).contains(&number(value))
 }
 
 impl std::error::Error for SpecialiseError {}
@@ -110,6 +141,15 @@ pub fn specialise(function: &mut Function, spec: &Specialisation) -> Result<(), 
                 });
             }
             converted.push(lane);
+        }
+        if let Some(range) = param.range
+            && let Some(&value) = converted.iter().find(|&&lane| !in_range(lane, range))
+        {
+            return Err(SpecialiseError::OutOfRange {
+                name: name.clone(),
+                value,
+                range,
+            });
         }
         bound[index] = Some(converted);
     }
@@ -168,12 +208,14 @@ mod tests {
             type_name: "bool".into(),
             lane_types: vec![ScalarType::Bool],
             default: vec![Constant::Bool(true)],
+            range: None,
         });
         function.params.push(ParamInfo {
             name: "amount".into(),
             type_name: "float".into(),
             lane_types: vec![ScalarType::Float],
             default: vec![Constant::Float(1.0)],
+            range: None,
         });
         let colour = function.new_variable(ScalarType::Float, None);
         let mut b = Builder::new(&mut function);

@@ -79,12 +79,23 @@ pub struct FunctionDecl {
     pub body: Block,
 }
 
-/// `name: type = default` (the default is optional).
+/// `name: type = default in low..high` (the default and the range are
+/// optional in the grammar; the checker says where each is allowed).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Param {
     pub name: Ident,
     pub ty: TypeExpr,
     pub default: Option<Expr>,
+    pub range: Option<ParamRange>,
+    pub span: Span,
+}
+
+/// `in low..high`: the values a texture parameter may take, both ends
+/// included; `span` covers `low..high`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ParamRange {
+    pub low: Expr,
+    pub high: Expr,
     pub span: Span,
 }
 

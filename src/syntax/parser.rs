@@ -163,6 +163,10 @@ fn limit_expression_depth(module: &mut Module, errors: &mut Vec<SyntaxError>) {
                 if let Some(default) = &mut param.default {
                     roots.push(default);
                 }
+                if let Some(range) = &mut param.range {
+                    roots.push(&mut range.low);
+                    roots.push(&mut range.high);
+                }
             }
             collect_block_roots(&mut function.body, &mut roots);
         }
@@ -813,11 +817,26 @@ where
         .clone()
         .then_ignore(just(Token::Colon))
         .then(type_parser())
-        .then(just(Token::Assign).ignore_then(expr).or_not())
-        .map_with(|((name, ty), default), e| Param {
+        .then(just(Token::Assign).ignore_then(expr.clone()).or_not())
+        .then(
+            just(Token::In)
+                .ignore_then(
+                    expr.clone()
+                        .then_ignore(just(Token::DotDot))
+                        .then(expr)
+                        .map_with(|(low, high), e| ParamRange {
+                            low,
+                            high,
+                            span: sp(e.span()),
+                        }),
+                )
+                .or_not(),
+        )
+        .map_with(|(((name, ty), default), range), e| Param {
             name,
             ty,
             default,
+            range,
             span: sp(e.span()),
         })
         .labelled("parameter");

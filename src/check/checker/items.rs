@@ -121,7 +121,23 @@ impl<'a> Checker<'a> {
             seen.insert(&param.name.name, param.name.span);
             let ty = self.resolve_type(file, &param.ty).unwrap_or(Type::Float);
             let default = match (&param.default, decl.kind) {
-                (Some(default), _) => self.check_default(file, default, ty),
+                (Some(default), FunctionKind::Texture) => self.check_default(file, default, ty),
+                (Some(default), FunctionKind::Helper) => {
+                    let diagnostic = self.error(
+                        file,
+                        default.span,
+                        format!(
+                            "helper parameter `{}` cannot have a default value",
+                            param.name.name
+                        ),
+                    );
+                    diagnostic.label = Some("remove this default".to_string());
+                    diagnostic.hint = Some(
+                        "only `texture` parameters have defaults; every call of a `fn` passes every argument"
+                            .to_string(),
+                    );
+                    None
+                }
                 (None, FunctionKind::Texture) => {
                     self.error(
                         file,
@@ -139,11 +155,16 @@ impl<'a> Checker<'a> {
                 }
                 (None, FunctionKind::Helper) => None,
             };
+            let range = match &param.range {
+                Some(range) => self.check_range(file, decl.kind, param, range, ty, default),
+                None => None,
+            };
             params.push(Param {
                 local: LocalId(index as u32),
                 name: param.name.name.clone(),
                 ty,
                 default,
+                range,
                 span: param.span,
             });
         }
@@ -221,6 +242,81 @@ impl<'a> Checker<'a> {
                 None
             }
         }
+    }
+
+    /// A parameter range `in low..high`: texture parameters of type `int` or
+    /// `float` only (a control for it is a slider), with constant bounds of
+    /// the parameter's type, `low < high`, and the default inside.
+    fn check_range(
+        &mut self,
+        file: FileId,
+        kind: FunctionKind,
+        param: &ast::Param,
+        range: &ast::ParamRange,
+        ty: Type,
+        default: Option<ConstValue>,
+    ) -> Option<(ConstValue, ConstValue)> {
+        if kind == FunctionKind::Helper {
+            self.error(
+                file,
+                range.span,
+                format!("helper parameter `{}` cannot have a range", param.name.name),
+            )
+            .hint = Some("only `texture` parameters have ranges".to_string());
+            return None;
+        }
+        if !matches!(ty, Type::Int | Type::Float) {
+            let diagnostic = self.error(
+                file,
+                range.span,
+                format!(
+                    "parameter `{}` of type `{ty}` cannot have a range",
+                    param.name.name
+                ),
+            );
+            diagnostic.label = Some("only `int` and `float` parameters have ranges".to_string());
+            diagnostic.hint = Some(
+                "a range bounds one number; clamp the components in the body instead".to_string(),
+            );
+            return None;
+        }
+        let low = self.check_default(file, &range.low, ty);
+        let high = self.check_default(file, &range.high, ty);
+        let (low, high) = (low?, high?);
+        let as_f64 = |value: ConstValue| match value {
+            ConstValue::Int(i) => i as f64,
+            ConstValue::Float(x) => x,
+            _ => f64::NAN,
+        };
+        if as_f64(low).partial_cmp(&as_f64(high)) != Some(std::cmp::Ordering::Less) {
+            let diagnostic = self.error(
+                file,
+                range.span,
+                format!("the range of `{}` is empty: {low}..{high}", param.name.name),
+            );
+            diagnostic.label = Some("the low end must be below the high end".to_string());
+            return None;
+        }
+        if let Some(value) = default {
+            let x = as_f64(value);
+            if !(as_f64(low)..=as_f64(high)).contains(&x) {
+                let span = param.default.as_ref().map_or(param.span, |d| d.span);
+                let diagnostic = self.error(
+                    file,
+                    span,
+                    format!(
+                        "the default of `{}` ({value}) is outside its range {low}..{high}",
+                        param.name.name
+                    ),
+                );
+                diagnostic.label = Some("not in the range".to_string());
+                diagnostic
+                    .notes
+                    .push((file, range.span, "the range is declared here".to_string()));
+                return None;
+            }
+        }
+        Some((low, high))
     }
 
     pub(super) fn check_function(&mut self, id: FunctionId) -> Option<Function> {

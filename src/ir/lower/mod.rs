@@ -85,6 +85,9 @@ pub fn lower_texture(
             type_name: param.ty.name(),
             lane_types: lane_types(param.ty),
             default,
+            range: param
+                .range
+                .map(|(low, high)| [const_lanes(&low)[0], const_lanes(&high)[0]]),
         });
     }
     let outputs: Vec<(String, Type)> = match &texture.output {

@@ -267,7 +267,7 @@ impl VmTexture {
                 bindings: bindings.clone(),
                 used_outputs: None,
             })
-            .map_err(|error| format!("{error:?}"))?;
+            .map_err(|error| error.to_string())?;
         let unspecialised = Arc::new(Unspecialised {
             instructions_parameters_folded: program.counts().instructions,
             compiled: compiled.texture,
