@@ -15,6 +15,7 @@ mod eval;
 
 mod animate;
 mod args;
+mod params;
 mod quality_args;
 mod slice;
 mod tradeoff;
@@ -45,6 +46,8 @@ pub enum Command {
     Animate(animate::AnimateArgs),
     /// Render a scene along each quality knob; report time and error vs a reference.
     Tradeoff(tradeoff::TradeoffArgs),
+    /// List every texture's parameters (type, default, range), outputs and globals; --json for tools.
+    Params(params::ParamsArgs),
 }
 
 pub fn run(cli: Cli) -> ExitCode {
@@ -57,5 +60,6 @@ pub fn run(cli: Cli) -> ExitCode {
         Command::Slice(args) => slice::run(args),
         Command::Animate(args) => animate::run(args),
         Command::Tradeoff(args) => tradeoff::run(args),
+        Command::Params(args) => params::run(args),
     }
 }
