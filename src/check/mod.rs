@@ -109,6 +109,11 @@ fn check_on_this_thread(
                 let mut diagnostic =
                     Diagnostic::error(file, error.span, error.message).with_label(error.label);
                 diagnostic.hint = error.hint;
+                diagnostic.notes = error
+                    .notes
+                    .into_iter()
+                    .map(|(span, note)| (file, span, note))
+                    .collect();
                 diagnostics.push(diagnostic);
             }
             module

@@ -30,12 +30,14 @@ pub const MAX_EXPRESSION_DEPTH: usize = 512;
 /// At most this many syntax errors are reported per file.
 pub const MAX_ERRORS: usize = 100;
 
-/// A syntax error: where, what, and an optional hint.
+/// A syntax error: where, what, secondary locations (an unclosed bracket's
+/// opener), and an optional hint.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SyntaxError {
     pub span: Span,
     pub message: String,
     pub label: String,
+    pub notes: Vec<(Span, String)>,
     pub hint: Option<String>,
 }
 
@@ -79,6 +81,13 @@ pub fn parse(source: &str) -> (Module, Vec<SyntaxError>) {
         errors.push(error);
         return (Module::default(), errors);
     }
+    // After an unterminated comment or string every bracket is unclosed:
+    // the lexical error says why, so the brackets are not labelled too.
+    let unclosed = if suppress_from == usize::MAX {
+        unclosed_brackets(&good_tokens)
+    } else {
+        Vec::new()
+    };
     let end = source.len();
     let stream = Stream::from_iter(
         good_tokens
@@ -95,12 +104,14 @@ pub fn parse(source: &str) -> (Module, Vec<SyntaxError>) {
             .map(convert_error)
             .filter(|e| e.span.start < suppress_from && !suppressed_starts.contains(&e.span.start)),
     );
+    point_at_unclosed_brackets(&unclosed, &mut errors);
     let mut module = module.unwrap_or_default();
     limit_expression_depth(&mut module, &mut errors);
     if errors.len() > MAX_ERRORS {
         let last = errors[MAX_ERRORS].span;
         errors.truncate(MAX_ERRORS);
         errors.push(SyntaxError {
+            notes: Vec::new(),
             span: last,
             message: format!("too many errors; stopping after {MAX_ERRORS}"),
             label: "the first error not reported is here".to_string(),
@@ -119,10 +130,63 @@ fn lex_error(error: LexError, span: Span) -> SyntaxError {
         _ => None,
     };
     SyntaxError {
+        notes: Vec::new(),
         span,
         message: error.message().to_string(),
         label: error.message().to_string(),
         hint: hint.map(str::to_string),
+    }
+}
+
+/// The opening brackets that are never closed, with their text: matched
+/// as rustc does, so a closer that matches a bracket further out closes it
+/// and leaves the ones inside it unclosed, and a closer that matches
+/// nothing open is left to the parser to report.
+fn unclosed_brackets(tokens: &[(Token<'_>, Span)]) -> Vec<(Span, &'static str)> {
+    let closer_of = |token: &Token<'_>| match token {
+        Token::LParen => Some(("(", Token::RParen)),
+        Token::LBracket => Some(("[", Token::RBracket)),
+        Token::LBrace => Some(("{", Token::RBrace)),
+        _ => None,
+    };
+    let mut open: Vec<(Span, &'static str, Token<'_>)> = Vec::new();
+    let mut unclosed = Vec::new();
+    for (token, span) in tokens {
+        if let Some((text, closer)) = closer_of(token) {
+            open.push((*span, text, closer));
+        } else if matches!(token, Token::RParen | Token::RBracket | Token::RBrace)
+            && let Some(depth) = open.iter().rposition(|(_, _, closer)| closer == token)
+        {
+            for (span, text, _) in open.drain(depth..).skip(1) {
+                unclosed.push((span, text));
+            }
+        }
+    }
+    unclosed.extend(open.into_iter().map(|(span, text, _)| (span, text)));
+    unclosed.sort_by_key(|(span, _)| span.start);
+    unclosed
+}
+
+/// Point at each unclosed bracket from the first error after it (where the
+/// parser gave up), as a secondary label; a bracket no error follows gets
+/// its own error.
+fn point_at_unclosed_brackets(unclosed: &[(Span, &'static str)], errors: &mut Vec<SyntaxError>) {
+    for &(opener, text) in unclosed {
+        let label = format!("this `{text}` is never closed");
+        match errors
+            .iter_mut()
+            .filter(|error| error.span.start >= opener.end)
+            .min_by_key(|error| error.span.start)
+        {
+            Some(error) => error.notes.push((opener, label)),
+            None => errors.push(SyntaxError {
+                span: opener,
+                message: format!("unclosed `{text}`"),
+                label,
+                notes: Vec::new(),
+                hint: None,
+            }),
+        }
     }
 }
 
@@ -136,6 +200,7 @@ fn check_nesting(tokens: &[(Token<'_>, Span)]) -> Option<SyntaxError> {
                 depth += 1;
                 if depth > MAX_NESTING_DEPTH {
                     return Some(SyntaxError {
+                        notes: Vec::new(),
                         span: *span,
                         message: format!(
                             "brackets nested too deeply (more than {MAX_NESTING_DEPTH} levels)"
@@ -175,6 +240,7 @@ fn limit_expression_depth(module: &mut Module, errors: &mut Vec<SyntaxError>) {
     for root in roots {
         if let Some(span) = find_too_deep(root) {
             errors.push(SyntaxError {
+                notes: Vec::new(),
                 span,
                 message: format!(
                     "expression nested too deeply (more than {MAX_EXPRESSION_DEPTH} levels)"
@@ -352,6 +418,7 @@ fn convert_error(error: Rich<'_, Token<'_>, SimpleSpan>) -> SyntaxError {
     let span = Span::new(error.span().start, error.span().end);
     match error.reason() {
         chumsky::error::RichReason::Custom(message) => SyntaxError {
+            notes: Vec::new(),
             span,
             message: message.clone(),
             label: message.clone(),
@@ -383,6 +450,7 @@ fn convert_error(error: Rich<'_, Token<'_>, SimpleSpan>) -> SyntaxError {
                 None
             };
             SyntaxError {
+                notes: Vec::new(),
                 span,
                 message: format!("unexpected {found_text}, expected {expected_text}"),
                 label: format!("unexpected {found_text}"),
