@@ -509,7 +509,10 @@ fn error_expr(span: SimpleSpan) -> Expr {
     }
 }
 
-/// The block and expression parsers, mutually recursive.
+/// The block and expression parsers, mutually recursive. Both are built
+/// with `recursive`, whose handle inside a definition is weak:
+/// `Recursive::declare`/`define` make a parser own itself through a
+/// reference cycle, so every parser built (one per parse) would leak.
 fn block_and_expr_parsers<'src, I>() -> (
     impl Parser<'src, I, Block, Extra<'src>> + Clone,
     impl Parser<'src, I, Expr, Extra<'src>> + Clone,
@@ -517,8 +520,23 @@ fn block_and_expr_parsers<'src, I>() -> (
 where
     I: ValueInput<'src, Token = Token<'src>, Span = SimpleSpan>,
 {
-    let mut expr = Recursive::declare();
-    let mut block = Recursive::declare();
+    let mut strong_block = None;
+    let expr = recursive(|expr| {
+        let block = recursive(|block| block_parser(expr.clone(), block));
+        strong_block = Some(block.clone());
+        expr_parser(expr, block)
+    });
+    let block = strong_block.expect("the expression's definition builds the block parser");
+    (block, expr)
+}
+
+/// Expressions, given the parsers of the expressions and blocks inside them.
+fn expr_parser<'src, I, E, B>(expr: E, block: B) -> impl Parser<'src, I, Expr, Extra<'src>> + Clone
+where
+    I: ValueInput<'src, Token = Token<'src>, Span = SimpleSpan>,
+    E: Parser<'src, I, Expr, Extra<'src>> + Clone + 'src,
+    B: Parser<'src, I, Block, Extra<'src>> + Clone + 'src,
+{
     let ident = ident_parser();
 
     let literal = select! {
@@ -708,8 +726,21 @@ where
     .boxed();
     let and = binary_level(equality, just(Token::AndAnd).to(BinaryOp::And)).boxed();
     let or = binary_level(and, just(Token::OrOr).to(BinaryOp::Or)).boxed();
-    expr.define(or.labelled("expression"));
+    or.labelled("expression")
+}
 
+/// Blocks and their statements, given the parsers of the expressions and
+/// blocks inside them.
+fn block_parser<'src, I, E, B>(
+    expr: E,
+    block: B,
+) -> impl Parser<'src, I, Block, Extra<'src>> + Clone
+where
+    I: ValueInput<'src, Token = Token<'src>, Span = SimpleSpan>,
+    E: Parser<'src, I, Expr, Extra<'src>> + Clone + 'src,
+    B: Parser<'src, I, Block, Extra<'src>> + Clone + 'src,
+{
+    let ident = ident_parser();
     // Statements.
     let semicolon = just(Token::Semi).or_not().map(|s| s.is_some());
     let let_stmt = just(Token::Let)
@@ -811,67 +842,63 @@ where
         .recover_with(via_parser(stmt_recovery))
         .boxed();
 
-    block.define(
-        stmt.repeated()
-            .collect::<Vec<RawStmt>>()
-            .delimited_by(just(Token::LBrace), just(Token::RBrace))
-            .validate(|raw: Vec<RawStmt>, e, emitter| {
-                let count = raw.len();
-                let mut stmts = Vec::with_capacity(count);
-                let mut tail = None;
-                // Only the first missing `;` of a block is reported: after it
-                // the reader knows what is wrong, and a line of 100 000 bare
-                // names must not give 100 000 errors.
-                let mut reported_missing_semicolon = false;
-                for (index, raw_stmt) in raw.into_iter().enumerate() {
-                    let is_last = index + 1 == count;
-                    let missing_semicolon = !raw_stmt.has_semicolon
-                        && match &raw_stmt.stmt.kind {
-                            StmtKind::Expr(value) => !is_last && !is_block_like(value),
-                            StmtKind::Assign { .. } => true,
-                            _ => false,
-                        };
-                    if missing_semicolon && !reported_missing_semicolon {
-                        reported_missing_semicolon = true;
-                        let end = raw_stmt.stmt.span.end;
-                        emitter.emit(Rich::custom(
-                            SimpleSpan::from(end..end),
-                            "expected `;` after this statement",
-                        ));
-                    }
-                    match raw_stmt.stmt.kind {
-                        StmtKind::Expr(value) if !raw_stmt.has_semicolon && is_last => {
-                            tail = Some(Box::new(value));
-                        }
-                        _ => stmts.push(raw_stmt.stmt),
-                    }
+    stmt.repeated()
+        .collect::<Vec<RawStmt>>()
+        .delimited_by(just(Token::LBrace), just(Token::RBrace))
+        .validate(|raw: Vec<RawStmt>, e, emitter| {
+            let count = raw.len();
+            let mut stmts = Vec::with_capacity(count);
+            let mut tail = None;
+            // Only the first missing `;` of a block is reported: after it
+            // the reader knows what is wrong, and a line of 100 000 bare
+            // names must not give 100 000 errors.
+            let mut reported_missing_semicolon = false;
+            for (index, raw_stmt) in raw.into_iter().enumerate() {
+                let is_last = index + 1 == count;
+                let missing_semicolon = !raw_stmt.has_semicolon
+                    && match &raw_stmt.stmt.kind {
+                        StmtKind::Expr(value) => !is_last && !is_block_like(value),
+                        StmtKind::Assign { .. } => true,
+                        _ => false,
+                    };
+                if missing_semicolon && !reported_missing_semicolon {
+                    reported_missing_semicolon = true;
+                    let end = raw_stmt.stmt.span.end;
+                    emitter.emit(Rich::custom(
+                        SimpleSpan::from(end..end),
+                        "expected `;` after this statement",
+                    ));
                 }
-                Block {
-                    stmts,
-                    tail,
-                    span: sp(e.span()),
+                match raw_stmt.stmt.kind {
+                    StmtKind::Expr(value) if !raw_stmt.has_semicolon && is_last => {
+                        tail = Some(Box::new(value));
+                    }
+                    _ => stmts.push(raw_stmt.stmt),
                 }
-            })
-            .recover_with(via_parser(nested_delimiters(
-                Token::LBrace,
-                Token::RBrace,
-                [
-                    (Token::LParen, Token::RParen),
-                    (Token::LBracket, Token::RBracket),
-                ],
-                |span| Block {
-                    stmts: vec![Stmt {
-                        kind: StmtKind::Error,
-                        span: sp(span),
-                    }],
-                    tail: None,
+            }
+            Block {
+                stmts,
+                tail,
+                span: sp(e.span()),
+            }
+        })
+        .recover_with(via_parser(nested_delimiters(
+            Token::LBrace,
+            Token::RBrace,
+            [
+                (Token::LParen, Token::RParen),
+                (Token::LBracket, Token::RBracket),
+            ],
+            |span| Block {
+                stmts: vec![Stmt {
+                    kind: StmtKind::Error,
                     span: sp(span),
-                },
-            )))
-            .labelled("block"),
-    );
-
-    (block, expr)
+                }],
+                tail: None,
+                span: sp(span),
+            },
+        )))
+        .labelled("block")
 }
 
 fn module_parser<'src, I>() -> impl Parser<'src, I, Module, Extra<'src>>
