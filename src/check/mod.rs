@@ -141,6 +141,20 @@ fn check_on_this_thread(
                 if sources.iter().any(|s| s.name == resolved) {
                     continue;
                 }
+                // Only scripts are imported: whatever else a path names
+                // (`/etc/passwd`, a device) would be parsed and its first
+                // line echoed in the diagnostics.
+                if !resolved.ends_with(".texl") {
+                    diagnostics.push(
+                        Diagnostic::error(
+                            file,
+                            *path_span,
+                            format!("cannot import \"{path}\": only `.texl` files can be imported"),
+                        )
+                        .with_label("not a `.texl` file"),
+                    );
+                    continue;
+                }
                 match loader.load(&resolved) {
                     Ok(text) => sources.push(SourceFile {
                         name: resolved,

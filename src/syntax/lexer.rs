@@ -285,11 +285,22 @@ fn colour<'src>(lex: &mut logos::Lexer<'src, Token<'src>>) -> [f64; 3] {
     [component(0), component(1), component(2)]
 }
 
+/// U+FEFF as UTF-8.
+const BYTE_ORDER_MARK: &str = "\u{feff}";
+
 /// Lex a whole source: every token with its span, errors included as
 /// [`Token::Error`]. Comments and whitespace are dropped.
 pub fn lex(source: &str) -> Vec<(Token<'_>, Span)> {
-    Token::lexer(source)
+    // A UTF-8 byte-order mark at the very start (as some Windows editors
+    // write) is not part of the text; spans stay offsets into `source`.
+    let skipped = if source.starts_with(BYTE_ORDER_MARK) {
+        BYTE_ORDER_MARK.len()
+    } else {
+        0
+    };
+    Token::lexer(&source[skipped..])
         .spanned()
+        .map(|(result, range)| (result, range.start + skipped..range.end + skipped))
         .map(|(result, range)| match result {
             Ok(token) => (token, Span::from(range)),
             Err(error) => {

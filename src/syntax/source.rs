@@ -33,6 +33,12 @@ pub struct FileSystemLoader;
 
 impl SourceLoader for FileSystemLoader {
     fn load(&self, name: &str) -> Result<String, String> {
+        // A directory, device or FIFO is refused before it is opened (a
+        // FIFO would block, a device never end).
+        let metadata = std::fs::metadata(name).map_err(|error| error.to_string())?;
+        if !metadata.is_file() {
+            return Err("not a regular file".to_string());
+        }
         let bytes = std::fs::read(name).map_err(|error| error.to_string())?;
         String::from_utf8(bytes).map_err(|_| "the file is not valid UTF-8".to_string())
     }
