@@ -16,6 +16,7 @@ mod eval;
 mod animate;
 mod args;
 mod params;
+mod probe;
 mod quality_args;
 mod slice;
 mod tradeoff;

@@ -52,6 +52,12 @@ pub struct RenderArgs {
     /// built or skipped (image pyramids, BVHs, shadow maps, bump work).
     #[arg(long)]
     pub stats: bool,
+    /// Instead of rendering, print what the camera samples of pixel X,Y
+    /// (from the top left) see: the object hit, P in world, object and
+    /// texture space, the footprint and every texture output. No image is
+    /// written.
+    #[arg(long, value_name = "X,Y", value_parser = super::probe::parse_pixel)]
+    pub probe: Option<(u32, u32)>,
     #[command(flatten)]
     pub quality: super::quality_args::QualityArgs,
 }
@@ -144,6 +150,9 @@ pub fn run(args: RenderArgs) -> ExitCode {
         threads: args.threads,
         ..RenderOptions::default()
     };
+    if let Some((x, y)) = args.probe {
+        return super::probe::run(&scene, &options, x, y);
+    }
     let (width, height, spp) =
         match texl::render::integrate::options::resolve_settings(&scene, &options) {
             Ok(settings) => settings,

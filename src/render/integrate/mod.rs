@@ -10,13 +10,13 @@
 
 pub mod band;
 pub mod options;
+pub mod probe;
 pub mod raster;
 pub mod shade;
 pub mod trace;
 
-use crate::render::geometry::camera::Camera;
 use crate::render::scene::description::Scene;
-use options::{RenderError, RenderMode, RenderOptions, RenderOutput, resolve_settings};
+use options::{RenderError, RenderMode, RenderOptions, RenderOutput};
 use raster::render_raster;
 use shade::RenderContext;
 use std::time::Instant;
@@ -24,7 +24,8 @@ use trace::render_trace;
 
 /// Renders `scene` with `options`: the library entry point behind `texl render`.
 pub fn render_scene(scene: &Scene, options: &RenderOptions) -> Result<RenderOutput, RenderError> {
-    let (width, height, spp) = resolve_settings(scene, options)?;
+    let context = RenderContext::new(scene, options)?;
+    let (width, height, spp) = (context.width, context.height, context.samples_per_pixel);
     let start = Instant::now();
     let pool = {
         let mut builder = rayon::ThreadPoolBuilder::new();
@@ -34,19 +35,6 @@ pub fn render_scene(scene: &Scene, options: &RenderOptions) -> Result<RenderOutp
         builder
             .build()
             .map_err(|error| RenderError::ThreadPool(error.to_string()))?
-    };
-    let context = RenderContext {
-        scene,
-        camera: Camera::new(&scene.camera, width, height),
-        width,
-        height,
-        samples_per_pixel: spp,
-        differential_scale: 1.0 / (spp as f32).sqrt(),
-        filter: scene.settings.filter,
-        seed: scene.settings.seed,
-        max_depth: options.max_depth.unwrap_or(scene.settings.max_depth),
-        time: options.time.unwrap_or(scene.settings.time),
-        build_every_shadow_map: options.build_every_shadow_map,
     };
     let (image, mut stats) = match options.mode {
         RenderMode::Trace => pool.install(|| render_trace(&context, options.progress.as_deref())),

@@ -6,7 +6,7 @@
 //! `direct_lighting` (with the integrator's own light visibility), and
 //! what an escaped ray sees.
 
-use super::options::RenderStats;
+use super::options::{RenderError, RenderOptions, RenderStats, resolve_settings};
 use crate::render::film::{Filter, SampleRng};
 use crate::render::geometry::camera::{Camera, RayDifferential};
 use crate::render::geometry::light::{Light, LightSample};
@@ -35,6 +35,30 @@ pub(crate) struct RenderContext<'a> {
     pub time: f32,
     /// See [`RenderOptions::build_every_shadow_map`].
     pub build_every_shadow_map: bool,
+}
+
+impl<'a> RenderContext<'a> {
+    /// The context of a render of `scene` as `options` ask (the settings
+    /// validated): what `render_scene` and the pixel probe both use.
+    pub(crate) fn new(
+        scene: &'a Scene,
+        options: &RenderOptions,
+    ) -> Result<RenderContext<'a>, RenderError> {
+        let (width, height, spp) = resolve_settings(scene, options)?;
+        Ok(RenderContext {
+            scene,
+            camera: Camera::new(&scene.camera, width, height),
+            width,
+            height,
+            samples_per_pixel: spp,
+            differential_scale: 1.0 / (spp as f32).sqrt(),
+            filter: scene.settings.filter,
+            seed: scene.settings.seed,
+            max_depth: options.max_depth.unwrap_or(scene.settings.max_depth),
+            time: options.time.unwrap_or(scene.settings.time),
+            build_every_shadow_map: options.build_every_shadow_map,
+        })
+    }
 }
 
 /// Where a shading sample's footprint comes from.

@@ -111,7 +111,7 @@ impl Interaction {
 }
 
 impl RenderContext<'_> {
-    fn closest_hit(&self, ray: &Ray) -> Option<(usize, ObjectHit)> {
+    pub(crate) fn closest_hit(&self, ray: &Ray) -> Option<(usize, ObjectHit)> {
         let mut t_max = f32::INFINITY;
         let mut best = None;
         for (object_index, object) in self.scene.objects.iter().enumerate() {
