@@ -60,6 +60,37 @@ fn probe_reports_the_texture_outputs_the_texture_computes_at_that_point() {
             hit.outputs[0].name
         );
     }
+    // marble makes one band-limited call, `turbulence(p)` with p = P * 2.5,
+    // whose footprint is 2.5 times the sample's.
+    let source = std::fs::read_to_string(marble()).unwrap();
+    let (line_index, line) = source
+        .lines()
+        .enumerate()
+        .find(|(_, line)| line.contains("turbulence(p)"))
+        .unwrap();
+    let column = line.find("turbulence(p)").unwrap() + 1;
+    for sample in &report.samples {
+        let hit = sample.hit.as_ref().unwrap();
+        let [call] = hit.band_limited_calls.as_slice() else {
+            panic!("{:?}", hit.band_limited_calls)
+        };
+        assert_eq!(call.function, "turbulence");
+        assert!(
+            call.location
+                .ends_with(&format!("marble.texl:{}:{column}", line_index + 1)),
+            "{}",
+            call.location
+        );
+        let expected = 2.5 * f64::from(hit.footprint);
+        assert!(
+            (call.footprint - expected).abs() <= 1e-6 * expected,
+            "{call:?}"
+        );
+        assert!(
+            call.octaves_kept > 0.0 && call.octaves_kept < f64::from(call.max_octaves),
+            "a pixel's footprint drops some octaves: {call:?}"
+        );
+    }
     let json = serde_json::to_value(&report).unwrap();
     assert!(json["samples"][0]["hit"]["outputs"][0]["value"].is_array());
 }
@@ -101,7 +132,13 @@ fn render_probe_prints_the_sample_and_writes_no_image() {
         stdout.starts_with("pixel 20,20 of 40x40: 1 camera sample(s)"),
         "{stdout}"
     );
-    for field in ["object 0", "P texture", "footprint", "output color = ("] {
+    for field in [
+        "object 0",
+        "P texture",
+        "footprint",
+        "output color = (",
+        "octaves kept",
+    ] {
         assert!(stdout.contains(field), "{field} in {stdout}");
     }
     assert!(!output.exists(), "--probe writes no image");

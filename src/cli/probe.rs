@@ -70,6 +70,12 @@ fn report_text(report: &ProbeReport) -> String {
             };
             out.push_str(&format!("  output {} = {value}\n", output.name));
         }
+        for call in &hit.band_limited_calls {
+            out.push_str(&format!(
+                "  {} at {}: {:.3} of {} octaves kept (footprint {})\n",
+                call.function, call.location, call.octaves_kept, call.max_octaves, call.footprint
+            ));
+        }
     }
     out
 }

@@ -54,8 +54,8 @@ pub struct RenderArgs {
     pub stats: bool,
     /// Instead of rendering, print what the camera samples of pixel X,Y
     /// (from the top left) see: the object hit, P in world, object and
-    /// texture space, the footprint and every texture output. No image is
-    /// written.
+    /// texture space, the footprint, every texture output and the octaves
+    /// each band-limited turbulence/fBm call kept. No image is written.
     #[arg(long, value_name = "X,Y", value_parser = super::probe::parse_pixel)]
     pub probe: Option<(u32, u32)>,
     #[command(flatten)]

@@ -24,6 +24,22 @@ pub fn interpret<R: Real>(
     globals: &[R; GlobalLane::COUNT],
     params: &[Vec<Constant>],
 ) -> Result<Vec<R>, TripLimitExceeded> {
+    let values = interpret_values(function, globals, params)?;
+    Ok(function
+        .outputs
+        .iter()
+        .flat_map(|o| o.lanes.iter().map(|&v| values[v.index()].as_real()))
+        .collect())
+}
+
+/// [`interpret`], returning every value of the function, indexed by
+/// `ValueId`, as the run left it (a value defined in a loop holds its last
+/// iteration's), for tools that inspect intermediate results.
+pub fn interpret_values<R: Real>(
+    function: &Function,
+    globals: &[R; GlobalLane::COUNT],
+    params: &[Vec<Constant>],
+) -> Result<Vec<Scalar<R>>, TripLimitExceeded> {
     let mut values: Vec<Scalar<R>> = function
         .values
         .iter()
@@ -34,11 +50,7 @@ pub fn interpret<R: Real>(
         })
         .collect();
     run_region(&function.body, globals, params, &mut values)?;
-    Ok(function
-        .outputs
-        .iter()
-        .flat_map(|o| o.lanes.iter().map(|&v| values[v.index()].as_real()))
-        .collect())
+    Ok(values)
 }
 
 fn constant<R: Real>(c: Constant) -> Scalar<R> {

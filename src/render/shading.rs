@@ -281,6 +281,22 @@ pub struct ShadingSample {
     pub object_index: u32,
 }
 
+/// One band-limited noise call as a texture made it at one sample.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct BandLimitedCall {
+    /// `file:line:col` of the call in the script.
+    pub location: String,
+    /// The builtin (`turbulence`, `fbm`).
+    pub function: String,
+    /// The footprint of the call's point argument.
+    pub footprint: f64,
+    /// The octaves the call sums at a zero footprint.
+    pub max_octaves: u32,
+    /// The (continuous) octave count band-limiting kept: octave k is summed
+    /// in full below it and faded in the fraction above.
+    pub octaves_kept: f64,
+}
+
 /// One output channel of a texture for a whole batch.
 #[derive(Clone, Debug, PartialEq)]
 pub enum OutputChannel {
@@ -418,6 +434,14 @@ pub trait SurfaceTexture: Send + Sync {
     /// were none, or the texture cannot fail.
     fn runtime_error(&self) -> Option<RuntimeErrorReport> {
         None
+    }
+
+    /// For the pixel probe: each band-limited `turbulence`/`fbm` call the
+    /// texture makes at lane 0 of `batch`, with the octaves band-limiting
+    /// kept. Empty for a texture without such calls (the default).
+    fn band_limited_calls(&self, batch: &ShadingBatch) -> Vec<BandLimitedCall> {
+        let _ = batch;
+        Vec::new()
     }
 }
 

@@ -1,6 +1,7 @@
 //! The pixel probe: what the tracer's camera samples of one pixel see
 //! before lighting — the object hit, P in world, object and texture space,
-//! the footprint, and every output the material's texture computed there.
+//! the footprint, every output the material's texture computed there, and
+//! the octaves each band-limited noise call kept.
 //! `texl render --probe X,Y` prints it; `ProbeReport` serialises for tools.
 //!
 //! The samples are the render's own (`band::band_camera_samples` positions,
@@ -14,7 +15,7 @@ use super::options::{RenderError, RenderOptions};
 use super::shade::RenderContext;
 use super::trace::interaction_at;
 use crate::render::scene::description::Scene;
-use crate::render::shading::{OutputKind, ShadingBatch, TextureOutputs};
+use crate::render::shading::{BandLimitedCall, OutputKind, ShadingBatch, TextureOutputs};
 use crate::render::texturing::space::TextureSpace;
 
 /// Every camera sample of one pixel.
@@ -54,6 +55,9 @@ pub struct ProbeHit {
     pub time: f32,
     /// Every output of the material's texture (none when it has no texture).
     pub outputs: Vec<ProbeOutput>,
+    /// Each band-limited `turbulence`/`fbm` call the texture made here and
+    /// how many octaves band-limiting kept.
+    pub band_limited_calls: Vec<BandLimitedCall>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -169,6 +173,10 @@ fn probe_sample(context: &RenderContext, sample: &CameraSample) -> Option<ProbeH
         }
         None => Vec::new(),
     };
+    let band_limited_calls = material
+        .texture
+        .as_ref()
+        .map_or_else(Vec::new, |texture| texture.band_limited_calls(&batch));
     Some(ProbeHit {
         object: object_index,
         material: material.name.clone(),
@@ -180,5 +188,6 @@ fn probe_sample(context: &RenderContext, sample: &CameraSample) -> Option<ProbeH
         uv: shading.uv.to_array(),
         time: shading.time,
         outputs,
+        band_limited_calls,
     })
 }

@@ -306,6 +306,17 @@ impl SurfaceTexture for TextureSpace {
         self.inner.runtime_error()
     }
 
+    fn band_limited_calls(
+        &self,
+        batch: &ShadingBatch,
+    ) -> Vec<crate::render::shading::BandLimitedCall> {
+        let mut texture_batch = self.take_scratch();
+        self.transform_batch(batch, &mut texture_batch);
+        let calls = self.inner.band_limited_calls(&texture_batch);
+        self.return_scratch(texture_batch);
+        calls
+    }
+
     fn evaluate(&self, batch: &ShadingBatch, out: &mut TextureOutputs) {
         let mut texture_batch = self.take_scratch();
         self.transform_batch(batch, &mut texture_batch);

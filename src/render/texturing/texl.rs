@@ -30,8 +30,8 @@ use crate::ir::{Constant, GlobalLane, ParamInfo, ScalarType};
 use crate::lanes::Real;
 use crate::noise::NoiseBasis;
 use crate::render::shading::{
-    OutputDesc, OutputKind, ProgramStats, RuntimeErrorReport, SHADING_BATCH_SIZE, ShadingBatch,
-    SurfaceTexture, TextureOutputs, TextureStats, globals_read,
+    BandLimitedCall, OutputDesc, OutputKind, ProgramStats, RuntimeErrorReport, SHADING_BATCH_SIZE,
+    ShadingBatch, SurfaceTexture, TextureOutputs, TextureStats, globals_read,
 };
 
 use crate::syntax::source::{FileSystemLoader, SourceFile};
@@ -516,6 +516,39 @@ impl SurfaceTexture for VmTexture {
         })
     }
 
+    fn band_limited_calls(&self, batch: &ShadingBatch) -> Vec<BandLimitedCall> {
+        let Some(origin) = &self.unspecialised else {
+            return Vec::new();
+        };
+        if batch.is_empty() {
+            return Vec::new();
+        }
+        // The IR interpreter runs the compiled function at lane 0 with the
+        // material's parameter values; each band-limited call's footprint
+        // argument is then read from its value.
+        let function = origin.compiled.ir();
+        let params: Vec<Vec<Constant>> = function
+            .params
+            .iter()
+            .map(|param| {
+                origin
+                    .bindings
+                    .iter()
+                    .find(|(name, _)| name == &param.name)
+                    .map_or_else(|| param.default.clone(), |(_, lanes)| lanes.clone())
+            })
+            .collect();
+        let mut lanes: [Vec<f64>; GlobalLane::COUNT] = Default::default();
+        transpose_globals(batch, &mut lanes);
+        let globals: [f64; GlobalLane::COUNT] = std::array::from_fn(|index| lanes[index][0]);
+        let Ok(values) = crate::ir::interp::interpret_values(function, &globals, &params) else {
+            return Vec::new();
+        };
+        let mut calls = Vec::new();
+        collect_band_limited_calls(&function.body, &values, &origin.files, &mut calls);
+        calls
+    }
+
     fn stats(&self) -> TextureStats {
         let code = self.program.code();
         let mut lanes_read = [false; GlobalLane::COUNT];
@@ -657,6 +690,70 @@ fn gradient_in<R: Real>(
 
 /// The batch's globals as one slice per scalar lane in lane type `R` (the
 /// layout of [`Workspace::globals`]; f32 → R is exact).
+/// The band-limited noise calls of `body` (nested regions included), in
+/// program order, with the octaves kept for their footprint argument's
+/// value in `values`.
+fn collect_band_limited_calls(
+    body: &[crate::ir::Stmt],
+    values: &[crate::lanes::Scalar<f64>],
+    files: &[SourceFile],
+    calls: &mut Vec<BandLimitedCall>,
+) {
+    use crate::ir::{Op, StmtKind};
+    use crate::lanes::Intrinsic;
+    for stmt in body {
+        match &stmt.kind {
+            StmtKind::Def {
+                op: Op::Call(intrinsic, args),
+                ..
+            } => {
+                let (function, max_octaves) = match *intrinsic {
+                    Intrinsic::Turbulence3Band { max_octaves }
+                    | Intrinsic::Turbulence4Band { max_octaves } => ("turbulence", max_octaves),
+                    Intrinsic::Fbm3Band { max_octaves } | Intrinsic::Fbm4Band { max_octaves } => {
+                        ("fbm", max_octaves)
+                    }
+                    _ => continue,
+                };
+                let Some(footprint) = args.last().map(|id| values[id.index()].as_real()) else {
+                    continue;
+                };
+                let octaves_kept = crate::noise::fractal::bandlimited_octave_count(
+                    footprint,
+                    &crate::lanes::noise_calls::fractal_params(max_octaves),
+                );
+                let location = match files.get(stmt.span.file as usize) {
+                    Some(file) => {
+                        let (line, column) = crate::syntax::diagnostic::line_col(
+                            &file.text,
+                            stmt.span.start as usize,
+                        );
+                        format!("{}:{line}:{column}", file.name)
+                    }
+                    None => "(unknown)".to_string(),
+                };
+                calls.push(BandLimitedCall {
+                    location,
+                    function: function.to_string(),
+                    footprint,
+                    max_octaves,
+                    octaves_kept,
+                });
+            }
+            StmtKind::Def { .. } => {}
+            StmtKind::If {
+                then_body,
+                else_body,
+                ..
+            } => {
+                collect_band_limited_calls(then_body, values, files, calls);
+                collect_band_limited_calls(else_body, values, files, calls);
+            }
+            StmtKind::For { body, .. } => collect_band_limited_calls(body, values, files, calls),
+        }
+    }
+}
+
 fn transpose_globals<R: Real>(batch: &ShadingBatch, globals: &mut [Vec<R>; GlobalLane::COUNT]) {
     for lane in globals.iter_mut() {
         lane.clear();
