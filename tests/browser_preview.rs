@@ -273,7 +273,7 @@ fn the_page_follows_saves_errors_sliders_and_the_probe() {
     );
     browser.screenshot("4-slider");
 
-    // The probe: a click on the image shows the server's answer.
+    // The probe: a click on the image shows what the VM computed there.
     let rect = browser.evaluate(
         "(() => { const r = document.getElementById('frame').getBoundingClientRect();\
          return [r.left + r.width / 2, r.top + r.height / 2]; })()",
@@ -281,7 +281,7 @@ fn the_page_follows_saves_errors_sliders_and_the_probe() {
     browser.click(rect[0].as_f64().unwrap(), rect[1].as_f64().unwrap());
     browser.wait_for(
         "the probe's answer",
-        "document.getElementById('probe').textContent.includes('not available')",
+        "document.getElementById('probe').textContent.includes('p_texture')",
     );
     browser.screenshot("5-probe");
 }

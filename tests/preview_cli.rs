@@ -138,7 +138,7 @@ fn preview_renders_follows_saves_keeps_the_image_on_errors_and_follows_controls(
 }
 
 #[test]
-fn preview_refuses_foreign_hosts_unknown_paths_and_unimplemented_probes() {
+fn preview_refuses_foreign_hosts_and_unknown_paths_and_probes_a_pixel() {
     let directory = scratch_directory("http");
     std::fs::write(directory.join("stripes.texl"), STRIPES).unwrap();
     std::fs::write(directory.join("secret.txt"), "secret").unwrap();
@@ -158,9 +158,22 @@ fn preview_refuses_foreign_hosts_unknown_paths_and_unimplemented_probes() {
         assert_eq!(status, 404, "{path}");
         assert!(!body.contains("secret\n"), "{path}");
     }
-    let (status, body) = preview.request("GET", "/api/probe?x=1&y=1", "");
-    assert_eq!(status, 501);
-    assert!(body.contains("\"error\""), "{body}");
+    // The probe traces the last finished lit frame: the middle pixel of
+    // the built-in scene hits the object, and its texture's output is there.
+    preview
+        .events()
+        .next_refined_frame(WAIT)
+        .expect("a first frame");
+    let (status, body) = preview.request("GET", "/api/probe?x=32&y=24", "");
+    assert_eq!(status, 200, "{body}");
+    let report: serde_json::Value = serde_json::from_str(&body).unwrap();
+    assert_eq!(report["pixel"], serde_json::json!([32, 24]));
+    let hit = &report["samples"][0]["hit"];
+    assert!(hit["p_texture"].is_array(), "{body}");
+    assert!(hit["footprint"].as_f64().unwrap() > 0.0, "{body}");
+    assert_eq!(hit["outputs"].as_array().unwrap().len(), 1, "{body}");
+    let (status, _) = preview.request("GET", "/api/probe?x=64&y=0", "");
+    assert_eq!(status, 400);
 }
 
 #[test]

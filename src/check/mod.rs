@@ -5,6 +5,7 @@
 //! [`SourceLoader`] and the embedded prelude is always loaded as `FileId(0)`.
 
 mod checker;
+pub mod interface;
 pub mod typed;
 
 pub use crate::syntax::source::{FileSystemLoader, MemoryLoader, SourceLoader};
@@ -109,6 +110,11 @@ fn check_on_this_thread(
                 let mut diagnostic =
                     Diagnostic::error(file, error.span, error.message).with_label(error.label);
                 diagnostic.hint = error.hint;
+                diagnostic.notes = error
+                    .notes
+                    .into_iter()
+                    .map(|(span, note)| (file, span, note))
+                    .collect();
                 diagnostics.push(diagnostic);
             }
             module
@@ -134,6 +140,20 @@ fn check_on_this_thread(
                 let importer = sources[index].name.clone();
                 let resolved = resolve_import(&importer, path);
                 if sources.iter().any(|s| s.name == resolved) {
+                    continue;
+                }
+                // Only scripts are imported: whatever else a path names
+                // (`/etc/passwd`, a device) would be parsed and its first
+                // line echoed in the diagnostics.
+                if !resolved.ends_with(".texl") {
+                    diagnostics.push(
+                        Diagnostic::error(
+                            file,
+                            *path_span,
+                            format!("cannot import \"{path}\": only `.texl` files can be imported"),
+                        )
+                        .with_label("not a `.texl` file"),
+                    );
                     continue;
                 }
                 match loader.load(&resolved) {

@@ -15,7 +15,9 @@ mod eval;
 
 mod animate;
 mod args;
+mod params;
 mod preview;
+mod probe;
 mod quality_args;
 mod slice;
 mod tradeoff;
@@ -52,6 +54,8 @@ pub enum Command {
     Preview(preview::PreviewArgs),
     /// `texl render` again on every save of the script, its imports or the scene.
     Watch(watch::WatchArgs),
+    /// List every texture's parameters (type, default, range), outputs and globals; --json for tools.
+    Params(params::ParamsArgs),
 }
 
 pub fn run(cli: Cli) -> ExitCode {
@@ -66,5 +70,6 @@ pub fn run(cli: Cli) -> ExitCode {
         Command::Tradeoff(args) => tradeoff::run(args),
         Command::Preview(args) => preview::run(args),
         Command::Watch(args) => watch::run(args),
+        Command::Params(args) => params::run(args),
     }
 }

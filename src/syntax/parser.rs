@@ -30,12 +30,14 @@ pub const MAX_EXPRESSION_DEPTH: usize = 512;
 /// At most this many syntax errors are reported per file.
 pub const MAX_ERRORS: usize = 100;
 
-/// A syntax error: where, what, and an optional hint.
+/// A syntax error: where, what, secondary locations (an unclosed bracket's
+/// opener), and an optional hint.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SyntaxError {
     pub span: Span,
     pub message: String,
     pub label: String,
+    pub notes: Vec<(Span, String)>,
     pub hint: Option<String>,
 }
 
@@ -79,6 +81,13 @@ pub fn parse(source: &str) -> (Module, Vec<SyntaxError>) {
         errors.push(error);
         return (Module::default(), errors);
     }
+    // After an unterminated comment or string every bracket is unclosed:
+    // the lexical error says why, so the brackets are not labelled too.
+    let unclosed = if suppress_from == usize::MAX {
+        unclosed_brackets(&good_tokens)
+    } else {
+        Vec::new()
+    };
     let end = source.len();
     let stream = Stream::from_iter(
         good_tokens
@@ -95,12 +104,14 @@ pub fn parse(source: &str) -> (Module, Vec<SyntaxError>) {
             .map(convert_error)
             .filter(|e| e.span.start < suppress_from && !suppressed_starts.contains(&e.span.start)),
     );
+    point_at_unclosed_brackets(&unclosed, &mut errors);
     let mut module = module.unwrap_or_default();
     limit_expression_depth(&mut module, &mut errors);
     if errors.len() > MAX_ERRORS {
         let last = errors[MAX_ERRORS].span;
         errors.truncate(MAX_ERRORS);
         errors.push(SyntaxError {
+            notes: Vec::new(),
             span: last,
             message: format!("too many errors; stopping after {MAX_ERRORS}"),
             label: "the first error not reported is here".to_string(),
@@ -119,10 +130,63 @@ fn lex_error(error: LexError, span: Span) -> SyntaxError {
         _ => None,
     };
     SyntaxError {
+        notes: Vec::new(),
         span,
         message: error.message().to_string(),
         label: error.message().to_string(),
         hint: hint.map(str::to_string),
+    }
+}
+
+/// The opening brackets that are never closed, with their text: matched
+/// as rustc does, so a closer that matches a bracket further out closes it
+/// and leaves the ones inside it unclosed, and a closer that matches
+/// nothing open is left to the parser to report.
+fn unclosed_brackets(tokens: &[(Token<'_>, Span)]) -> Vec<(Span, &'static str)> {
+    let closer_of = |token: &Token<'_>| match token {
+        Token::LParen => Some(("(", Token::RParen)),
+        Token::LBracket => Some(("[", Token::RBracket)),
+        Token::LBrace => Some(("{", Token::RBrace)),
+        _ => None,
+    };
+    let mut open: Vec<(Span, &'static str, Token<'_>)> = Vec::new();
+    let mut unclosed = Vec::new();
+    for (token, span) in tokens {
+        if let Some((text, closer)) = closer_of(token) {
+            open.push((*span, text, closer));
+        } else if matches!(token, Token::RParen | Token::RBracket | Token::RBrace)
+            && let Some(depth) = open.iter().rposition(|(_, _, closer)| closer == token)
+        {
+            for (span, text, _) in open.drain(depth..).skip(1) {
+                unclosed.push((span, text));
+            }
+        }
+    }
+    unclosed.extend(open.into_iter().map(|(span, text, _)| (span, text)));
+    unclosed.sort_by_key(|(span, _)| span.start);
+    unclosed
+}
+
+/// Point at each unclosed bracket from the first error after it (where the
+/// parser gave up), as a secondary label; a bracket no error follows gets
+/// its own error.
+fn point_at_unclosed_brackets(unclosed: &[(Span, &'static str)], errors: &mut Vec<SyntaxError>) {
+    for &(opener, text) in unclosed {
+        let label = format!("this `{text}` is never closed");
+        match errors
+            .iter_mut()
+            .filter(|error| error.span.start >= opener.end)
+            .min_by_key(|error| error.span.start)
+        {
+            Some(error) => error.notes.push((opener, label)),
+            None => errors.push(SyntaxError {
+                span: opener,
+                message: format!("unclosed `{text}`"),
+                label,
+                notes: Vec::new(),
+                hint: None,
+            }),
+        }
     }
 }
 
@@ -136,6 +200,7 @@ fn check_nesting(tokens: &[(Token<'_>, Span)]) -> Option<SyntaxError> {
                 depth += 1;
                 if depth > MAX_NESTING_DEPTH {
                     return Some(SyntaxError {
+                        notes: Vec::new(),
                         span: *span,
                         message: format!(
                             "brackets nested too deeply (more than {MAX_NESTING_DEPTH} levels)"
@@ -163,6 +228,10 @@ fn limit_expression_depth(module: &mut Module, errors: &mut Vec<SyntaxError>) {
                 if let Some(default) = &mut param.default {
                     roots.push(default);
                 }
+                if let Some(range) = &mut param.range {
+                    roots.push(&mut range.low);
+                    roots.push(&mut range.high);
+                }
             }
             collect_block_roots(&mut function.body, &mut roots);
         }
@@ -171,6 +240,7 @@ fn limit_expression_depth(module: &mut Module, errors: &mut Vec<SyntaxError>) {
     for root in roots {
         if let Some(span) = find_too_deep(root) {
             errors.push(SyntaxError {
+                notes: Vec::new(),
                 span,
                 message: format!(
                     "expression nested too deeply (more than {MAX_EXPRESSION_DEPTH} levels)"
@@ -348,6 +418,7 @@ fn convert_error(error: Rich<'_, Token<'_>, SimpleSpan>) -> SyntaxError {
     let span = Span::new(error.span().start, error.span().end);
     match error.reason() {
         chumsky::error::RichReason::Custom(message) => SyntaxError {
+            notes: Vec::new(),
             span,
             message: message.clone(),
             label: message.clone(),
@@ -379,6 +450,7 @@ fn convert_error(error: Rich<'_, Token<'_>, SimpleSpan>) -> SyntaxError {
                 None
             };
             SyntaxError {
+                notes: Vec::new(),
                 span,
                 message: format!("unexpected {found_text}, expected {expected_text}"),
                 label: format!("unexpected {found_text}"),
@@ -437,7 +509,10 @@ fn error_expr(span: SimpleSpan) -> Expr {
     }
 }
 
-/// The block and expression parsers, mutually recursive.
+/// The block and expression parsers, mutually recursive. Both are built
+/// with `recursive`, whose handle inside a definition is weak:
+/// `Recursive::declare`/`define` make a parser own itself through a
+/// reference cycle, so every parser built (one per parse) would leak.
 fn block_and_expr_parsers<'src, I>() -> (
     impl Parser<'src, I, Block, Extra<'src>> + Clone,
     impl Parser<'src, I, Expr, Extra<'src>> + Clone,
@@ -445,8 +520,23 @@ fn block_and_expr_parsers<'src, I>() -> (
 where
     I: ValueInput<'src, Token = Token<'src>, Span = SimpleSpan>,
 {
-    let mut expr = Recursive::declare();
-    let mut block = Recursive::declare();
+    let mut strong_block = None;
+    let expr = recursive(|expr| {
+        let block = recursive(|block| block_parser(expr.clone(), block));
+        strong_block = Some(block.clone());
+        expr_parser(expr, block)
+    });
+    let block = strong_block.expect("the expression's definition builds the block parser");
+    (block, expr)
+}
+
+/// Expressions, given the parsers of the expressions and blocks inside them.
+fn expr_parser<'src, I, E, B>(expr: E, block: B) -> impl Parser<'src, I, Expr, Extra<'src>> + Clone
+where
+    I: ValueInput<'src, Token = Token<'src>, Span = SimpleSpan>,
+    E: Parser<'src, I, Expr, Extra<'src>> + Clone + 'src,
+    B: Parser<'src, I, Block, Extra<'src>> + Clone + 'src,
+{
     let ident = ident_parser();
 
     let literal = select! {
@@ -636,8 +726,21 @@ where
     .boxed();
     let and = binary_level(equality, just(Token::AndAnd).to(BinaryOp::And)).boxed();
     let or = binary_level(and, just(Token::OrOr).to(BinaryOp::Or)).boxed();
-    expr.define(or.labelled("expression"));
+    or.labelled("expression")
+}
 
+/// Blocks and their statements, given the parsers of the expressions and
+/// blocks inside them.
+fn block_parser<'src, I, E, B>(
+    expr: E,
+    block: B,
+) -> impl Parser<'src, I, Block, Extra<'src>> + Clone
+where
+    I: ValueInput<'src, Token = Token<'src>, Span = SimpleSpan>,
+    E: Parser<'src, I, Expr, Extra<'src>> + Clone + 'src,
+    B: Parser<'src, I, Block, Extra<'src>> + Clone + 'src,
+{
+    let ident = ident_parser();
     // Statements.
     let semicolon = just(Token::Semi).or_not().map(|s| s.is_some());
     let let_stmt = just(Token::Let)
@@ -739,67 +842,63 @@ where
         .recover_with(via_parser(stmt_recovery))
         .boxed();
 
-    block.define(
-        stmt.repeated()
-            .collect::<Vec<RawStmt>>()
-            .delimited_by(just(Token::LBrace), just(Token::RBrace))
-            .validate(|raw: Vec<RawStmt>, e, emitter| {
-                let count = raw.len();
-                let mut stmts = Vec::with_capacity(count);
-                let mut tail = None;
-                // Only the first missing `;` of a block is reported: after it
-                // the reader knows what is wrong, and a line of 100 000 bare
-                // names must not give 100 000 errors.
-                let mut reported_missing_semicolon = false;
-                for (index, raw_stmt) in raw.into_iter().enumerate() {
-                    let is_last = index + 1 == count;
-                    let missing_semicolon = !raw_stmt.has_semicolon
-                        && match &raw_stmt.stmt.kind {
-                            StmtKind::Expr(value) => !is_last && !is_block_like(value),
-                            StmtKind::Assign { .. } => true,
-                            _ => false,
-                        };
-                    if missing_semicolon && !reported_missing_semicolon {
-                        reported_missing_semicolon = true;
-                        let end = raw_stmt.stmt.span.end;
-                        emitter.emit(Rich::custom(
-                            SimpleSpan::from(end..end),
-                            "expected `;` after this statement",
-                        ));
-                    }
-                    match raw_stmt.stmt.kind {
-                        StmtKind::Expr(value) if !raw_stmt.has_semicolon && is_last => {
-                            tail = Some(Box::new(value));
-                        }
-                        _ => stmts.push(raw_stmt.stmt),
-                    }
+    stmt.repeated()
+        .collect::<Vec<RawStmt>>()
+        .delimited_by(just(Token::LBrace), just(Token::RBrace))
+        .validate(|raw: Vec<RawStmt>, e, emitter| {
+            let count = raw.len();
+            let mut stmts = Vec::with_capacity(count);
+            let mut tail = None;
+            // Only the first missing `;` of a block is reported: after it
+            // the reader knows what is wrong, and a line of 100 000 bare
+            // names must not give 100 000 errors.
+            let mut reported_missing_semicolon = false;
+            for (index, raw_stmt) in raw.into_iter().enumerate() {
+                let is_last = index + 1 == count;
+                let missing_semicolon = !raw_stmt.has_semicolon
+                    && match &raw_stmt.stmt.kind {
+                        StmtKind::Expr(value) => !is_last && !is_block_like(value),
+                        StmtKind::Assign { .. } => true,
+                        _ => false,
+                    };
+                if missing_semicolon && !reported_missing_semicolon {
+                    reported_missing_semicolon = true;
+                    let end = raw_stmt.stmt.span.end;
+                    emitter.emit(Rich::custom(
+                        SimpleSpan::from(end..end),
+                        "expected `;` after this statement",
+                    ));
                 }
-                Block {
-                    stmts,
-                    tail,
-                    span: sp(e.span()),
+                match raw_stmt.stmt.kind {
+                    StmtKind::Expr(value) if !raw_stmt.has_semicolon && is_last => {
+                        tail = Some(Box::new(value));
+                    }
+                    _ => stmts.push(raw_stmt.stmt),
                 }
-            })
-            .recover_with(via_parser(nested_delimiters(
-                Token::LBrace,
-                Token::RBrace,
-                [
-                    (Token::LParen, Token::RParen),
-                    (Token::LBracket, Token::RBracket),
-                ],
-                |span| Block {
-                    stmts: vec![Stmt {
-                        kind: StmtKind::Error,
-                        span: sp(span),
-                    }],
-                    tail: None,
+            }
+            Block {
+                stmts,
+                tail,
+                span: sp(e.span()),
+            }
+        })
+        .recover_with(via_parser(nested_delimiters(
+            Token::LBrace,
+            Token::RBrace,
+            [
+                (Token::LParen, Token::RParen),
+                (Token::LBracket, Token::RBracket),
+            ],
+            |span| Block {
+                stmts: vec![Stmt {
+                    kind: StmtKind::Error,
                     span: sp(span),
-                },
-            )))
-            .labelled("block"),
-    );
-
-    (block, expr)
+                }],
+                tail: None,
+                span: sp(span),
+            },
+        )))
+        .labelled("block")
 }
 
 fn module_parser<'src, I>() -> impl Parser<'src, I, Module, Extra<'src>>
@@ -813,11 +912,26 @@ where
         .clone()
         .then_ignore(just(Token::Colon))
         .then(type_parser())
-        .then(just(Token::Assign).ignore_then(expr).or_not())
-        .map_with(|((name, ty), default), e| Param {
+        .then(just(Token::Assign).ignore_then(expr.clone()).or_not())
+        .then(
+            just(Token::In)
+                .ignore_then(
+                    expr.clone()
+                        .then_ignore(just(Token::DotDot))
+                        .then(expr)
+                        .map_with(|(low, high), e| ParamRange {
+                            low,
+                            high,
+                            span: sp(e.span()),
+                        }),
+                )
+                .or_not(),
+        )
+        .map_with(|(((name, ty), default), range), e| Param {
             name,
             ty,
             default,
+            range,
             span: sp(e.span()),
         })
         .labelled("parameter");

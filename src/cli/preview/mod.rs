@@ -7,7 +7,6 @@
 //! save button's files and command line, `probe` the pixel probe's seam;
 //! `page/` is the page itself (plain HTML, CSS and JavaScript, embedded).
 
-mod params;
 mod probe;
 mod save;
 mod server;
@@ -136,6 +135,7 @@ pub fn run(args: PreviewArgs) -> ExitCode {
         params_json: Mutex::new(None),
         texture_names: Mutex::new(Vec::new()),
         last_frame: Mutex::new(None),
+        probe_target: Mutex::new(None),
         events: PageEvents::default(),
         requests,
     });

@@ -356,6 +356,7 @@ mod tests {
             params_json: Mutex::new(None),
             texture_names: Mutex::new(vec!["a".into()]),
             last_frame: Mutex::new(None),
+            probe_target: Mutex::new(None),
             events: PageEvents::default(),
             requests,
         };
@@ -500,10 +501,10 @@ mod tests {
     }
 
     #[test]
-    fn probe_is_501_with_a_message_and_checks_its_pixel() {
+    fn probe_before_a_lit_frame_is_409_with_a_message_and_checks_its_pixel() {
         let (shared, _requests) = shared();
         let reply = route("GET", "/api/probe?x=3&y=4", LOCAL, b"", &shared);
-        assert_eq!(status(&reply), 501);
+        assert_eq!(status(&reply), 409);
         let value: serde_json::Value = serde_json::from_str(&body(&reply)).unwrap();
         assert!(value["error"].as_str().unwrap().contains("probe"));
         for url in ["/api/probe", "/api/probe?x=64&y=0", "/api/probe?x=-1&y=2"] {

@@ -6,8 +6,7 @@
 //! chosen quality — pushing each to the pages. A newer request cancels the
 //! render in flight (`RenderOptions::cancel`).
 
-use super::params::params_document;
-use super::state::{Controls, Frame, RenderRequest, Shared, View};
+use super::state::{Controls, Frame, ProbeTarget, RenderRequest, Shared, View};
 use crate::cli::quality_args::{QualityArgs, QualityPresetArg};
 use crate::cli::watcher::{SourceWatcher, scene_files};
 use base64::Engine;
@@ -199,11 +198,9 @@ fn compile(
     if textures.is_empty() {
         return Err(format!("error: {name} declares no texture\n"));
     }
-    let entries: Vec<(&str, &texl::vm::CompiledTexture)> = textures
-        .iter()
-        .filter_map(|(name, texture)| texture.compiled().map(|c| (name.as_str(), c)))
-        .collect();
-    let document = params_document(&name, &entries).to_string();
+    // The same document as `texl params --json`.
+    let interface = texl::check::interface::script_interface(&name, &program);
+    let document = serde_json::to_string(&interface).map_err(|error| error.to_string())?;
     if let Ok(mut params) = shared.params_json.lock() {
         *params = Some(document.clone());
     }
@@ -355,7 +352,7 @@ fn render_passes(
         return;
     }
     let scene = match scene_for(shared, build, controls, quality) {
-        Ok(scene) => scene,
+        Ok(scene) => Arc::new(scene),
         Err((kind, text)) => {
             publish_diagnostics(shared, generation, kind, &text);
             return;
@@ -407,11 +404,23 @@ fn render_passes(
                 problems: &problems,
             },
         );
+        if refined && let Ok(mut target) = shared.probe_target.lock() {
+            *target = Some(ProbeTarget {
+                scene: Arc::clone(&scene),
+                options: RenderOptions {
+                    cancel: None,
+                    ..options
+                },
+            });
+        }
     }
 }
 
 fn render_slice_frame(shared: &Shared, build: &Build, controls: &Controls, generation: u64) {
     let (width, height) = shared.size;
+    if let Ok(mut target) = shared.probe_target.lock() {
+        *target = None;
+    }
     let Some(base) = build.texture(controls.texture.as_deref()) else {
         return;
     };

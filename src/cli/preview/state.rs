@@ -9,6 +9,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{Receiver, Sender, SyncSender, TrySendError};
 use std::sync::{Arc, Mutex};
 use texl::render::film::Image;
+use texl::render::{RenderOptions, Scene};
 
 /// Lit render of the scene, or the unlit slice z = 0 of the texture.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -45,6 +46,14 @@ pub struct Frame {
     pub samples_per_pixel: u32,
     /// True for the last pass (the chosen quality).
     pub refined: bool,
+}
+
+/// The scene and settings of the last lit frame, full size: what the pixel
+/// probe traces (the slice view has none).
+#[derive(Clone)]
+pub struct ProbeTarget {
+    pub scene: Arc<Scene>,
+    pub options: RenderOptions,
 }
 
 /// What makes the session render again.
@@ -171,6 +180,7 @@ pub struct Shared {
     /// The texture names of the last good compile.
     pub texture_names: Mutex<Vec<String>>,
     pub last_frame: Mutex<Option<Frame>>,
+    pub probe_target: Mutex<Option<ProbeTarget>>,
     pub events: PageEvents,
     pub requests: RenderRequests,
 }

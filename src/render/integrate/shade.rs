@@ -6,7 +6,7 @@
 //! `direct_lighting` (with the integrator's own light visibility), and
 //! what an escaped ray sees.
 
-use super::options::RenderStats;
+use super::options::{RenderError, RenderOptions, RenderStats, resolve_settings};
 use crate::render::film::{Filter, SampleRng};
 use crate::render::geometry::camera::{Camera, RayDifferential};
 use crate::render::geometry::light::{Light, LightSample};
@@ -40,7 +40,30 @@ pub(crate) struct RenderContext<'a> {
     pub cancel: Option<&'a AtomicBool>,
 }
 
-impl RenderContext<'_> {
+impl<'a> RenderContext<'a> {
+    /// The context of a render of `scene` as `options` ask (the settings
+    /// validated): what `render_scene` and the pixel probe both use.
+    pub(crate) fn new(
+        scene: &'a Scene,
+        options: &'a RenderOptions,
+    ) -> Result<RenderContext<'a>, RenderError> {
+        let (width, height, spp) = resolve_settings(scene, options)?;
+        Ok(RenderContext {
+            scene,
+            camera: Camera::new(&scene.camera, width, height),
+            width,
+            height,
+            samples_per_pixel: spp,
+            differential_scale: 1.0 / (spp as f32).sqrt(),
+            filter: scene.settings.filter,
+            seed: scene.settings.seed,
+            max_depth: options.max_depth.unwrap_or(scene.settings.max_depth),
+            time: options.time.unwrap_or(scene.settings.time),
+            build_every_shadow_map: options.build_every_shadow_map,
+            cancel: options.cancel.as_deref(),
+        })
+    }
+
     /// Whether the caller has asked the render to stop; the integrators
     /// check it once per band, so a band in flight finishes.
     pub fn cancelled(&self) -> bool {

@@ -329,7 +329,13 @@ function wireProbe() {
         message.textContent = body.error;
         box.appendChild(message);
       } else {
-        box.appendChild(probeTable(body));
+        // One camera sample's view (the first that hit), with the count.
+        const hits = body.samples.filter((sample) => sample.hit);
+        const summary = document.createElement("p");
+        summary.textContent = "pixel " + body.pixel.join(", ") + ": " + body.samples.length +
+          " camera sample(s), " + hits.length + " on an object" + (hits.length ? "; the first:" : "");
+        box.appendChild(summary);
+        if (hits.length) box.appendChild(probeTable(hits[0].hit));
       }
     });
   });
