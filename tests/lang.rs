@@ -26,13 +26,20 @@
 //!   fragment and whose span starts on this line, in the VM and in the
 //!   evaluator alike.
 //!
+//! Every program that checks, whatever its annotations, also runs each of
+//! its textures through the VM and the reference evaluator at
+//! [`AGREEMENT_POINTS`]: in f64 they must agree bit for bit, in f32 within
+//! [`F32_AGREEMENT`] (a folded constant is the f64 result rounded once), and
+//! a runtime error on one side must be one on the other, with the same
+//! message and span.
+//!
 //! A file must have at least one annotation. Imports resolve relative to the
 //! file through the real file system.
 
 use std::path::{Path, PathBuf};
 use texl::check::{FileSystemLoader, check_source};
 use texl::eval::Sample;
-use texl::eval::agree::compare_with_vm;
+use texl::eval::agree::{Comparison, compare_with_vm, compare_with_vm_in};
 use texl::syntax::diagnostic::line_col;
 use texl::vm::compile_source;
 
@@ -215,7 +222,11 @@ fn run_file(path: &Path) -> Vec<String> {
     let expectations = &annotations.errors;
     let result = check_source(&name, &source, &FileSystemLoader);
     match result {
-        Ok(_) if expectations.is_empty() => {
+        Ok(program) if expectations.is_empty() => {
+            for &texture in &program.textures {
+                let texture = &program.function(texture).name;
+                failures.extend(run_agreement(&name, &source, texture));
+            }
             if !annotations.values.is_empty() || !annotations.runtime_errors.is_empty() {
                 failures.extend(run_evaluations(&name, &source, &annotations));
             }
@@ -264,6 +275,86 @@ fn run_file(path: &Path) -> Vec<String> {
         }
     }
     failures
+}
+
+/// The points every program that checks is evaluated at: (x, y, z, time),
+/// both signs, both sides of the unit cube's faces, a large coordinate and
+/// the origin.
+const AGREEMENT_POINTS: [[f64; 4]; 6] = [
+    [0.0, 0.0, 0.0, 0.0],
+    [0.25, -1.5, 3.0, 0.5],
+    [0.2, 0.2, 0.2, 1.0],
+    [-3.7, 2.1, -0.5, 2.25],
+    [10.5, -0.3, 7.25, -1.0],
+    [1234.5, 0.75, -98.0, 0.125],
+];
+
+/// In f32 the VM and the evaluator must agree within this fraction of the
+/// larger magnitude (at least 1): the VM runs constants folded in f64 and
+/// rounded once, the evaluator computes them in f32.
+const F32_AGREEMENT: f64 = 1e-4;
+
+/// `texture` of a file that checked, through the VM and the evaluator at
+/// [`AGREEMENT_POINTS`], in f64 and f32.
+fn run_agreement(name: &str, source: &str, texture: &str) -> Vec<String> {
+    let compiled = match compile_source(name, source, &FileSystemLoader, Some(texture)) {
+        Ok(compiled) => compiled,
+        Err(error) => {
+            return vec![format!(
+                "{name}: texture `{texture}` does not compile: {error}"
+            )];
+        }
+    };
+    let mut failures = Vec::new();
+    for point in AGREEMENT_POINTS {
+        let sample = [Sample {
+            p: [point[0], point[1], point[2]],
+            time: point[3],
+            ..Sample::default()
+        }];
+        let at = format!(
+            "{name}: texture `{texture}` at P={:?}, time={}",
+            sample[0].p, point[3]
+        );
+        let specialise = |result: Result<Comparison, _>| {
+            result.unwrap_or_else(|error| panic!("{at}: the defaults do not specialise: {error}"))
+        };
+        let wide = specialise(compare_with_vm::<8>(&compiled, &sample));
+        let narrow = specialise(compare_with_vm_in::<f32, 8>(&compiled, &sample));
+        for (precision, comparison, tolerance) in
+            [("f64", &wide, 0.0), ("f32", &narrow, F32_AGREEMENT)]
+        {
+            if let Some(failure) = disagreement(comparison, tolerance) {
+                failures.push(format!("{at} in {precision}: {failure}"));
+            }
+        }
+    }
+    failures
+}
+
+/// How the one-sample `comparison` shows the VM and the evaluator
+/// disagreeing, if it does: a lane further apart than `tolerance` times the
+/// larger magnitude (0: bit for bit), or a runtime error on one side only
+/// or with another message or span.
+fn disagreement(comparison: &Comparison, tolerance: f64) -> Option<String> {
+    match (&comparison.vm, &comparison.evaluator[0]) {
+        (Ok(vm), Ok(evaluator)) => {
+            let vm = &vm[0];
+            let close = |(&a, &b): (&f64, &f64)| {
+                texl::eval::agree::same_result(a, b)
+                    || (a - b).abs() <= tolerance * a.abs().max(b.abs()).max(1.0)
+            };
+            (vm.len() != evaluator.len() || !vm.iter().zip(evaluator).all(close))
+                .then(|| format!("vm {vm:?}, evaluator {evaluator:?}"))
+        }
+        (Err(vm), Err(evaluator)) => (vm.message != evaluator.message || vm.span != evaluator.span)
+            .then(|| format!("different runtime errors: vm {vm:?}, evaluator {evaluator:?}")),
+        (vm, evaluator) => Some(format!(
+            "a runtime error on one side only: vm {:?}, evaluator {:?}",
+            vm.as_ref().err(),
+            evaluator.as_ref().err()
+        )),
+    }
 }
 
 /// The value and runtime-error expectations of a file that checked.
@@ -374,6 +465,42 @@ fn annotated_programs() {
         files.len(),
         failures.join("\n")
     );
+}
+
+#[test]
+fn the_agreement_check_notices_a_disagreement() {
+    use texl::eval::EvalError;
+    use texl::vm::RuntimeError;
+    let span = texl::ir::SourceSpan::default();
+    let values = |vm: f64, evaluator: f64| Comparison {
+        vm: Ok(vec![vec![1.0, vm]]),
+        evaluator: vec![Ok(vec![1.0, evaluator])],
+    };
+    assert_eq!(disagreement(&values(0.5, 0.5), 0.0), None);
+    assert_eq!(disagreement(&values(f64::NAN, -f64::NAN), 0.0), None);
+    assert!(disagreement(&values(0.5, 0.5 + f64::EPSILON), 0.0).is_some());
+    assert_eq!(disagreement(&values(1000.0, 1000.05), 1e-4), None);
+    assert!(disagreement(&values(1000.0, 1000.2), 1e-4).is_some());
+    assert!(disagreement(&values(0.0, f64::NAN), 1e-4).is_some());
+    let vm_error = |message: &str| RuntimeError {
+        message: message.into(),
+        span,
+    };
+    let evaluator_error = |message: &str| EvalError {
+        message: message.into(),
+        span,
+    };
+    let errors = |vm: &str, evaluator: &str| Comparison {
+        vm: Err(vm_error(vm)),
+        evaluator: vec![Err(evaluator_error(evaluator))],
+    };
+    assert_eq!(disagreement(&errors("too many", "too many"), 0.0), None);
+    assert!(disagreement(&errors("too many", "other"), 0.0).is_some());
+    let one_sided = Comparison {
+        vm: Err(vm_error("too many")),
+        evaluator: vec![Ok(vec![1.0])],
+    };
+    assert!(disagreement(&one_sided, 0.0).is_some());
 }
 
 #[test]

@@ -7,6 +7,7 @@ use std::fmt;
 
 use crate::eval::{EvalError, Sample, evaluate};
 use crate::ir::specialise::{Specialisation, SpecialiseError};
+use crate::lanes::Real;
 use crate::vm::{Compiled, GlobalSlices, RuntimeError};
 
 /// One texture evaluated at a list of samples by the VM and by the evaluator.
@@ -77,8 +78,21 @@ pub fn compare_with_vm<const LANES: usize>(
     compiled: &Compiled,
     samples: &[Sample<f64>],
 ) -> Result<Comparison, SpecialiseError> {
+    compare_with_vm_in::<f64, LANES>(compiled, samples)
+}
+
+/// [`compare_with_vm`] in the precision `R` (`f32` or `f64`): both sides
+/// compute in `R`, the samples are rounded to `R` once, and the results are
+/// widened to `f64` exactly. Bit-for-bit agreement holds in f64 only; in
+/// f32 a folded constant is the f64 result rounded once (see `ir::fold`),
+/// so callers compare f32 results with a tolerance.
+pub fn compare_with_vm_in<R: Real, const LANES: usize>(
+    compiled: &Compiled,
+    samples: &[Sample<f64>],
+) -> Result<Comparison, SpecialiseError> {
     let program = compiled.texture.specialise(&Specialisation::default())?;
-    let lane = |field: fn(&Sample<f64>) -> f64| samples.iter().map(field).collect::<Vec<f64>>();
+    let samples: Vec<Sample<R>> = samples.iter().map(narrow).collect();
+    let lane = |field: fn(&Sample<R>) -> R| samples.iter().map(field).collect::<Vec<R>>();
     let (px, py, pz) = (lane(|s| s.p[0]), lane(|s| s.p[1]), lane(|s| s.p[2]));
     let (nx, ny, nz) = (lane(|s| s.n[0]), lane(|s| s.n[1]), lane(|s| s.n[2]));
     let (ix, iy, iz) = (lane(|s| s.i[0]), lane(|s| s.i[1]), lane(|s| s.i[2]));
@@ -93,23 +107,39 @@ pub fn compare_with_vm<const LANES: usize>(
         time: &time,
         footprint: &footprint,
     };
-    let mut out = vec![vec![0.0f64; samples.len()]; program.output_lane_count()];
-    let mut slices: Vec<&mut [f64]> = out.iter_mut().map(|lane| lane.as_mut_slice()).collect();
+    let mut out = vec![vec![R::ZERO; samples.len()]; program.output_lane_count()];
+    let mut slices: Vec<&mut [R]> = out.iter_mut().map(|lane| lane.as_mut_slice()).collect();
     let vm = program
         .evaluate(
-            &mut program.new_scratch::<f64, LANES>(),
+            &mut program.new_scratch::<R, LANES>(),
             &globals,
             &mut slices,
         )
         .map(|()| {
             (0..samples.len())
-                .map(|sample| out.iter().map(|lane| lane[sample]).collect())
+                .map(|sample| out.iter().map(|lane| lane[sample].to_f64()).collect())
                 .collect()
         });
     let texture = compiled.program.function(compiled.texture_id);
     let evaluator = samples
         .iter()
-        .map(|&sample| evaluate::<f64>(&compiled.program, texture, &[], sample))
+        .map(|&sample| {
+            evaluate::<R>(&compiled.program, texture, &[], sample)
+                .map(|lanes| lanes.into_iter().map(|x| x.to_f64()).collect())
+        })
         .collect();
     Ok(Comparison { vm, evaluator })
+}
+
+/// `sample` rounded to the precision `R`.
+fn narrow<R: Real>(sample: &Sample<f64>) -> Sample<R> {
+    let r = R::from_f64;
+    Sample {
+        p: sample.p.map(r),
+        n: sample.n.map(r),
+        i: sample.i.map(r),
+        uv: sample.uv.map(r),
+        time: r(sample.time),
+        footprint: r(sample.footprint),
+    }
 }

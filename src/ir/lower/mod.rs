@@ -59,6 +59,9 @@ struct Frame {
     mutable: Vec<bool>,
     /// Result variables and the `done` flag, when the function returns early.
     early_return: Option<(Vec<ValueId>, ValueId)>,
+    /// The lanes of this function's result: what a `Type::Record` value in
+    /// its body holds (the type itself does not carry its fields).
+    result_lanes: Vec<ScalarType>,
 }
 
 struct Lowerer<'p, 'f> {
@@ -194,6 +197,20 @@ impl Lowerer<'_, '_> {
         SourceSpan::new(frame.file, span)
     }
 
+    /// The lane types of a value of type `ty` in the function being lowered:
+    /// a record is the function's own result record.
+    fn value_lane_types(&self, ty: Type) -> Vec<ScalarType> {
+        match ty {
+            Type::Record => self
+                .frames
+                .last()
+                .expect("inside a function")
+                .result_lanes
+                .clone(),
+            _ => lane_types(ty),
+        }
+    }
+
     fn constant(&mut self, c: Constant) -> ValueId {
         let v = self.b.def(c.ty(), Op::Const(c));
         self.constants.insert(v, c);
@@ -205,9 +222,11 @@ impl Lowerer<'_, '_> {
         function: &typed::Function,
         locals: HashMap<LocalId, Vec<ValueId>>,
     ) -> Result<Vec<ValueId>, LowerError> {
+        let result_lanes = output_lane_types(&function.output);
         let early_return = if block_may_return(&function.body) {
-            let result = output_lane_types(&function.output)
-                .into_iter()
+            let result = result_lanes
+                .iter()
+                .copied()
                 .map(|ty| self.b.function.new_variable(ty, Some("result".into())))
                 .collect();
             let done = self
@@ -224,6 +243,7 @@ impl Lowerer<'_, '_> {
             locals,
             mutable: function.locals.iter().map(|l| l.mutable).collect(),
             early_return: early_return.clone(),
+            result_lanes,
         });
         let lanes = self.block(&function.body)?;
         let out = match early_return {
@@ -556,7 +576,8 @@ impl Lowerer<'_, '_> {
                 else_branch,
             } => {
                 let cond = self.expr(cond)?[0];
-                let result: Vec<ValueId> = lane_types(expr.ty)
+                let result: Vec<ValueId> = self
+                    .value_lane_types(expr.ty)
                     .into_iter()
                     .map(|ty| self.b.function.new_variable(ty, None))
                     .collect();
