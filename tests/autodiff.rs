@@ -698,7 +698,7 @@ fn random_program(seed: u64) -> Function {
                 let sum = b.binary(BinaryOp::AddF, kept, added);
                 let squashed = b.call(Intrinsic::Sin, vec![sum]);
                 b.assign(accumulator, Op::Copy(squashed));
-                b.end_for(counter, start, end);
+                b.end_for(counter, start, end, 1);
                 b.def(ScalarType::Float, Op::Copy(accumulator))
             }
         };

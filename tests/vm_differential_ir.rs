@@ -253,7 +253,7 @@ impl Generator<'_, '_> {
                 }
                 self.int_vars.pop();
                 self.close_scope();
-                self.b.end_for(counter, start, end);
+                self.b.end_for(counter, start, end, 1);
             }
             _ => {
                 let x = self.pick(ScalarType::Float);

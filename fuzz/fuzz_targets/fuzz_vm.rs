@@ -1,6 +1,9 @@
 //! Compile never panics, and for every script that checks, the VM agrees
-//! with the reference evaluator (bit for bit in f64, NaN matching NaN) at a
-//! few points where neither reports a loop-limit error.
+//! with the reference evaluator at a few points, one sample per call:
+//! where both run, bit for bit in f64 (NaN matching NaN); a runtime error
+//! (loop trip limit, work budget) from the VM must be one from the
+//! evaluator too. The evaluator may stop where the VM does not: a loop the
+//! optimiser removed as dead raises nothing in the VM.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
@@ -15,16 +18,19 @@ fuzz_target!(|data: &[u8]| {
         return;
     };
     let points = [[0.25, -1.5, 3.0], [1e9, 0.0, -0.0], [f64::NAN, 2.0, 7.5]];
-    let samples = points.map(|p| Sample {
-        p,
-        ..Sample::default()
-    });
-    let Ok(comparison) = compare_with_vm::<8>(&compiled, &samples) else {
-        return;
-    };
-    // The VM stops the whole batch on the first lane over the loop limit,
-    // so samples where either side reports that error are not compared.
-    if let Some(mismatch) = comparison.mismatches().first() {
-        panic!("{mismatch}");
+    for p in points {
+        let sample = [Sample {
+            p,
+            ..Sample::default()
+        }];
+        let Ok(comparison) = compare_with_vm::<8>(&compiled, &sample) else {
+            return;
+        };
+        if let (Err(vm), Ok(evaluator)) = (&comparison.vm, &comparison.evaluator[0]) {
+            panic!("at {p:?}: the VM stopped ({vm}) but the evaluator gave {evaluator:?}");
+        }
+        if let Some(mismatch) = comparison.mismatches().first() {
+            panic!("at {p:?}: {mismatch}");
+        }
     }
 });

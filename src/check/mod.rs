@@ -5,6 +5,7 @@
 //! [`SourceLoader`] and the embedded prelude is always loaded as `FileId(0)`.
 
 mod checker;
+pub mod size;
 pub mod typed;
 
 pub use crate::syntax::source::{FileSystemLoader, MemoryLoader, SourceLoader};

@@ -88,6 +88,9 @@ pub struct Program {
     /// The textures declared in the checked file itself (not its imports),
     /// in source order.
     pub textures: Vec<FunctionId>,
+    /// Indexed by [`FunctionId`]: the size of each function with every call
+    /// inlined, in operations ([`crate::check::size`]).
+    pub inlined_sizes: Vec<u64>,
 }
 
 impl Program {

@@ -12,6 +12,7 @@ use texl::ir::Constant;
 use texl::ir::quality::NoiseQuality;
 use texl::ir::specialise::Specialisation;
 use texl::lanes::Real;
+use texl::vm::points::Points;
 use texl::vm::{CompileError, GlobalSlices, Program, RuntimeError, compile_source_with_quality};
 
 #[derive(clap::Args, Debug)]
@@ -156,73 +157,10 @@ pub fn output_columns(program: &Program) -> Vec<String> {
     columns
 }
 
-struct Points {
-    header: Vec<String>,
-    rows: Vec<Vec<String>>,
-    columns: [Vec<f64>; 11],
-}
-
-/// Column order in `Points::columns`.
-const INPUTS: [&str; 11] = [
-    "x",
-    "y",
-    "z",
-    "t",
-    "footprint",
-    "nx",
-    "ny",
-    "nz",
-    "u",
-    "v",
-    "time",
-];
-
 fn read_points(path: &PathBuf) -> Result<Points, String> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    let mut lines = text.lines().filter(|l| !l.trim().is_empty());
-    let header: Vec<String> = lines
-        .next()
-        .ok_or("the CSV is empty")?
-        .split(',')
-        .map(|s| s.trim().to_string())
-        .collect();
-    for required in ["x", "y", "z"] {
-        if !header.iter().any(|h| h == required) {
-            return Err(format!(
-                "the CSV header needs x,y,z; it has {}",
-                header.join(",")
-            ));
-        }
-    }
-    let mut rows = Vec::new();
-    let mut columns: [Vec<f64>; 11] = Default::default();
-    for (row_index, line) in lines.enumerate() {
-        let cells: Vec<String> = line.split(',').map(|s| s.trim().to_string()).collect();
-        if cells.len() != header.len() {
-            return Err(format!(
-                "row {} has {} cells, the header {}",
-                row_index + 2,
-                cells.len(),
-                header.len()
-            ));
-        }
-        for (slot, name) in INPUTS.iter().enumerate() {
-            let value = match header.iter().position(|h| h == name) {
-                Some(c) => cells[c].parse::<f64>().map_err(|_| {
-                    format!("row {}: `{}` is not a number", row_index + 2, cells[c])
-                })?,
-                None => 0.0,
-            };
-            columns[slot].push(value);
-        }
-        rows.push(cells);
-    }
-    Ok(Points {
-        header,
-        rows,
-        columns,
-    })
+    Points::parse_csv(&text)
 }
 
 fn evaluate_points<R: Real>(

@@ -15,10 +15,12 @@
 
 pub mod agree;
 
+use std::cell::Cell;
 use std::collections::HashMap;
 
 use crate::builtins::scalar::eval_builtin;
 use crate::builtins::{BAND_LIMITED_MAX_OCTAVES, BuiltinId};
+use crate::check::size::{charge_loop, loop_weight, over_work_budget_message};
 use crate::check::typed::{
     BinaryOp, Block, Conversion, Expr, ExprKind, Function, Global, LocalId, Output, Program,
     StmtKind, UnaryOp,
@@ -57,6 +59,9 @@ struct Evaluator<'p, R> {
     sample: Sample<R>,
     /// The file of the function being evaluated, for the spans of errors.
     file: FileId,
+    /// The sample's work so far, charged at loop entry like the VM's
+    /// (`check::size::charge_loop`).
+    work: &'p Cell<u64>,
 }
 
 /// Evaluate `texture` at one sample with the given parameter values (one
@@ -68,10 +73,12 @@ pub fn evaluate<R: Real>(
     params: &[Option<Vec<Constant>>],
     sample: Sample<R>,
 ) -> Result<Vec<R>, EvalError> {
+    let work = Cell::new(0);
     let evaluator = Evaluator {
         program,
         sample,
         file: texture.file,
+        work: &work,
     };
     let mut locals: HashMap<LocalId, Lanes<R>> = HashMap::new();
     for (index, param) in texture.params.iter().enumerate() {
@@ -130,12 +137,21 @@ impl<R: Real> Evaluator<'_, R> {
                 } => {
                     let start = int(self.expr(start, locals)?[0]);
                     let end = int(self.expr(end, locals)?[0]);
-                    if end as i64 - start as i64 > MAX_LOOP_TRIPS {
+                    let trips = end as i64 - start as i64;
+                    let message = if trips > MAX_LOOP_TRIPS {
+                        Some(format!(
+                            "loop would run {trips} times, more than the maximum of {MAX_LOOP_TRIPS}"
+                        ))
+                    } else {
+                        let mut work = self.work.get();
+                        let weight = loop_weight(body, &self.program.inlined_sizes);
+                        let within = charge_loop(&mut work, trips, weight);
+                        self.work.set(work);
+                        (!within).then(over_work_budget_message)
+                    };
+                    if let Some(message) = message {
                         return Err(Flow::Error(EvalError {
-                            message: format!(
-                                "loop would run {} times, more than the maximum of {MAX_LOOP_TRIPS}",
-                                end as i64 - start as i64
-                            ),
+                            message,
                             span: SourceSpan::new(self.file, stmt.span),
                         }));
                     }

@@ -105,12 +105,13 @@ impl<'f> Builder<'f> {
     }
 
     /// Close the region opened for the loop body and emit the `for`.
-    pub fn end_for(&mut self, counter: ValueId, start: ValueId, end: ValueId) {
+    pub fn end_for(&mut self, counter: ValueId, start: ValueId, end: ValueId, weight: u64) {
         let body = self.pop_region();
         self.push(StmtKind::For {
             counter,
             start,
             end,
+            weight,
             body,
         });
     }

@@ -134,6 +134,7 @@ fn cse_region(
                 counter,
                 start,
                 end,
+                weight,
                 body,
             } => {
                 scopes.push(HashMap::new());
@@ -144,6 +145,7 @@ fn cse_region(
                         counter,
                         start,
                         end,
+                        weight,
                         body,
                     },
                     span: stmt.span,

@@ -32,9 +32,12 @@ pub fn eliminate_dead_code(function: &mut Function) {
 }
 
 /// One marking sweep; returns whether the region holds a live definition.
+/// It walks the region backwards, so a straight-line chain of definitions
+/// is marked in one sweep (forwards, each sweep marked one more link and a
+/// chain of n took n sweeps); only loops need further sweeps.
 fn mark(body: &[Stmt], live: &mut HashSet<ValueId>) -> bool {
     let mut any_live = false;
-    for stmt in body {
+    for stmt in body.iter().rev() {
         match &stmt.kind {
             StmtKind::Def { dst, op } => {
                 if live.contains(dst) {
@@ -58,6 +61,7 @@ fn mark(body: &[Stmt], live: &mut HashSet<ValueId>) -> bool {
                 counter,
                 start,
                 end,
+                weight: _,
                 body,
             } => {
                 if mark(body, live) {
@@ -104,6 +108,7 @@ fn sweep(body: Vec<Stmt>, live: &HashSet<ValueId>) -> Vec<Stmt> {
                 counter,
                 start,
                 end,
+                weight,
                 body,
             } => {
                 let body = sweep(body, live);
@@ -113,6 +118,7 @@ fn sweep(body: Vec<Stmt>, live: &HashSet<ValueId>) -> Vec<Stmt> {
                             counter,
                             start,
                             end,
+                            weight,
                             body,
                         },
                         span,
@@ -149,6 +155,22 @@ mod tests {
     }
 
     #[test]
+    fn a_long_let_chain_is_marked_in_one_sweep() {
+        // A 20,000-line `let` chain once took a sweep per link (quadratic).
+        let mut function = Function::new("t");
+        let mut b = Builder::new(&mut function);
+        let mut v = b.global(GlobalLane::Px);
+        let y = b.global(GlobalLane::Py);
+        for _ in 0..1000 {
+            v = b.binary(BinaryOp::AddF, v, y);
+        }
+        b.finish();
+        let mut live = HashSet::from([v]);
+        assert!(mark(&function.body, &mut live));
+        assert_eq!(live.len(), 1002, "every link and both globals in one sweep");
+    }
+
+    #[test]
     fn loops_feeding_outputs_keep_their_counter_and_bounds() {
         let mut function = Function::new("t");
         let acc = function.new_variable(ScalarType::Float, None);
@@ -165,7 +187,7 @@ mod tests {
         b.assign(acc, Op::Copy(doubled));
         let dead_sum = b.binary(BinaryOp::AddF, dead, x);
         b.assign(dead, Op::Copy(dead_sum));
-        b.end_for(counter, start, end);
+        b.end_for(counter, start, end, 1);
         b.finish();
         function.outputs.push(OutputInfo {
             name: String::new(),

@@ -220,6 +220,7 @@ fn rewrite(function: &mut Function, body: Vec<Stmt>, fp: &HashMap<ValueId, Value
                 counter,
                 start,
                 end,
+                weight,
                 body,
             } => {
                 let body = rewrite(function, body, fp);
@@ -228,6 +229,7 @@ fn rewrite(function: &mut Function, body: Vec<Stmt>, fp: &HashMap<ValueId, Value
                         counter,
                         start,
                         end,
+                        weight,
                         body,
                     },
                     span,

@@ -7,11 +7,7 @@ use crate::syntax::ast::Span;
 use crate::syntax::source::FileId;
 use crate::types::{ArrayElement, ConstValue, Type};
 
-/// The largest trip count a kept loop may run for one lane before the VM and
-/// the evaluator stop with a runtime error. 2^20 iterations is far more than
-/// any texture needs (octave loops run ≤ 16 times) and still finishes in well
-/// under a second for a batch, so a runaway bound is reported, not a hang.
-pub const MAX_LOOP_TRIPS: i64 = 1 << 20;
+pub use crate::check::size::MAX_LOOP_TRIPS;
 
 /// A byte range in one of the program's source files, carried by every
 /// statement so runtime problems (a loop bound over [`MAX_LOOP_TRIPS`]) point
@@ -345,11 +341,15 @@ pub enum StmtKind {
     /// `for counter in start..end { body }`: `counter` is a mutable int set
     /// to `start`, the body runs while `counter < end` and `counter` then
     /// increases by one. `start` and `end` are evaluated once, before the
-    /// loop. A trip count above [`MAX_LOOP_TRIPS`] is a runtime error.
+    /// loop. A trip count above [`MAX_LOOP_TRIPS`] is a runtime error, and
+    /// each lane entering the loop is charged its trips × `weight` against
+    /// the per-sample work budget (`check::size`).
     For {
         counter: ValueId,
         start: ValueId,
         end: ValueId,
+        /// The loop body's size in the typed program (`check::size::loop_weight`).
+        weight: u64,
         body: Vec<Stmt>,
     },
 }

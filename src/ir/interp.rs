@@ -76,6 +76,7 @@ fn run_region<R: Real>(
                 counter,
                 start,
                 end,
+                weight: _,
                 body,
             } => {
                 let (Scalar::I(s), Scalar::I(e)) = (values[start.index()], values[end.index()])

@@ -73,6 +73,7 @@ fn print_body(function: &Function, body: &[Stmt], depth: usize, out: &mut String
                 counter,
                 start,
                 end,
+                weight: _,
                 body,
             } => {
                 let _ = writeln!(

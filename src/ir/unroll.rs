@@ -107,6 +107,7 @@ fn unroll_region(
                 counter,
                 start,
                 end,
+                weight,
                 body,
             } => {
                 let body = unroll_region(function, body, constants);
@@ -138,6 +139,7 @@ fn unroll_region(
                             counter,
                             start,
                             end,
+                            weight,
                             body,
                         },
                         span,
@@ -186,11 +188,13 @@ pub fn clone_with_fresh_values(
                 counter,
                 start,
                 end,
+                weight,
                 body,
             } => StmtKind::For {
                 counter: *counter,
                 start: rename(renames, *start),
                 end: rename(renames, *end),
+                weight: *weight,
                 body: clone_with_fresh_values(function, body, renames),
             },
         };
@@ -222,7 +226,7 @@ mod tests {
         let term = b.binary(BinaryOp::MulF, i_float, x);
         let sum = b.binary(BinaryOp::AddF, acc, term);
         b.assign(acc, Op::Copy(sum));
-        b.end_for(counter, start, end);
+        b.end_for(counter, start, end, 1);
         let result = b.def(ScalarType::Float, Op::Copy(acc));
         b.finish();
         function.outputs.push(OutputInfo {

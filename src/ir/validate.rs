@@ -82,6 +82,7 @@ fn check_region(
                 counter,
                 start,
                 end,
+                weight: _,
                 body,
             } => {
                 check_read(function, scope, *start)?;

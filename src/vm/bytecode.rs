@@ -198,8 +198,14 @@ pub enum Inst {
     /// `if !any(mask) { pc = target }`: skip a body no lane takes.
     BranchIfNone { mask: BReg, target: u32 },
     /// Runtime error (with this instruction's span) if any lane of `mask`
-    /// has `end - start > MAX_LOOP_TRIPS`.
-    LoopGuard { start: IReg, end: IReg, mask: BReg },
+    /// has `end - start > MAX_LOOP_TRIPS`, or goes over the per-sample work
+    /// budget once charged `(end - start) × weight` (`check::size`).
+    LoopGuard {
+        start: IReg,
+        end: IReg,
+        mask: BReg,
+        weight: u32,
+    },
 }
 
 impl Inst {

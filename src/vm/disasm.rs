@@ -211,7 +211,9 @@ pub fn instruction_text(code: &Code, pc: usize) -> String {
         }
         Jump { target } => format!("jump   @{target}"),
         BranchIfNone { mask, target } => format!("skipif none {} -> @{target}", b(mask)),
-        LoopGuard { start, end, mask } => {
+        LoopGuard {
+            start, end, mask, ..
+        } => {
             format!("guard  {}..{} if {}", i(start), i(end), b(mask))
         }
     }

@@ -297,12 +297,19 @@ impl Emitter<'_> {
                     counter,
                     start,
                     end,
+                    weight,
                     body,
                 } => {
                     let counter = self.int_reg(*counter);
                     let start = self.int_reg(*start);
                     let end = self.int_reg(*end);
-                    self.push(Inst::LoopGuard { start, end, mask });
+                    self.push(Inst::LoopGuard {
+                        start,
+                        end,
+                        mask,
+                        // The compile budget keeps a body's size far below u32::MAX.
+                        weight: u32::try_from(*weight).unwrap_or(u32::MAX),
+                    });
                     self.push(Inst::MovIMasked {
                         dst: counter,
                         src: start,

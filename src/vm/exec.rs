@@ -13,6 +13,7 @@
 
 use super::bytecode::Inst;
 use super::emit::{Code, Reg};
+use crate::check::size::{charge_loop, over_work_budget_message};
 use crate::ir::{Constant, MAX_LOOP_TRIPS, SourceSpan};
 use crate::lanes::{Intrinsic, Real, div_int, eval_intrinsic, noise_calls, rem_int};
 use crate::noise;
@@ -92,6 +93,9 @@ pub struct Scratch<R: Real, const LANES: usize> {
     knots: Vec<R>,
     /// Print every instruction and its lane-0 result to stderr.
     pub trace: bool,
+    /// Each lane's work so far in this batch, charged at loop entry
+    /// against the per-sample budget (`check::size::MAX_SAMPLE_WORK`).
+    work: [u64; LANES],
 }
 
 impl<R: Real, const LANES: usize> Scratch<R, LANES> {
@@ -104,6 +108,7 @@ impl<R: Real, const LANES: usize> Scratch<R, LANES> {
             arguments: vec![R::ZERO; code.arguments.len().max(1)],
             knots: code.knots.iter().map(|&k| R::from_f64(k)).collect(),
             trace: false,
+            work: [0; LANES],
         };
         for &(reg, constant) in &code.constants {
             match (reg, constant) {
@@ -180,6 +185,8 @@ pub fn run<R: Real, const LANES: usize>(
     code: &Code,
     s: &mut Scratch<R, LANES>,
 ) -> Result<(), RuntimeError> {
+    // One batch holds one sample per lane: the work budget starts afresh.
+    s.work = [0; LANES];
     let mut pc = 0usize;
     let instructions = &code.instructions;
     while pc < instructions.len() {
@@ -467,18 +474,31 @@ pub fn run<R: Real, const LANES: usize>(
                     pc = target as usize;
                 }
             }
-            Inst::LoopGuard { start, end, mask } => {
+            Inst::LoopGuard {
+                start,
+                end,
+                mask,
+                weight,
+            } => {
                 let (start, end, m) = (s.i[start as usize], s.i[end as usize], s.b[mask as usize]);
                 for l in 0..LANES {
-                    if m[l] && end[l] as i64 - start[l] as i64 > MAX_LOOP_TRIPS {
-                        return Err(RuntimeError {
-                            message: format!(
-                                "loop would run {} times, more than the maximum of {MAX_LOOP_TRIPS}",
-                                end[l] as i64 - start[l] as i64
-                            ),
-                            span: code.spans[pc - 1],
-                        });
+                    if !m[l] {
+                        continue;
                     }
+                    let trips = end[l] as i64 - start[l] as i64;
+                    let message = if trips > MAX_LOOP_TRIPS {
+                        format!(
+                            "loop would run {trips} times, more than the maximum of {MAX_LOOP_TRIPS}"
+                        )
+                    } else if !charge_loop(&mut s.work[l], trips, weight as u64) {
+                        over_work_budget_message()
+                    } else {
+                        continue;
+                    };
+                    return Err(RuntimeError {
+                        message,
+                        span: code.spans[pc - 1],
+                    });
                 }
             }
         }

@@ -374,14 +374,14 @@ impl Program {
 /// Why a texture could not be compiled.
 #[derive(Debug)]
 pub enum CompileError {
-    /// Checker diagnostics (render them with `Diagnostics::render`).
+    /// Checker diagnostics, and a construct lowering cannot express, as a
+    /// diagnostic at its span.
     Diagnostics(Box<crate::syntax::Diagnostics>),
     /// No texture of that name (or the file declares several and none was named).
     NoSuchTexture {
         wanted: Option<String>,
         available: Vec<String>,
     },
-    Lower(crate::ir::lower::LowerError),
 }
 
 impl std::fmt::Display for CompileError {
@@ -401,7 +401,6 @@ impl std::fmt::Display for CompileError {
                     available.join(", ")
                 ),
             },
-            CompileError::Lower(e) => write!(f, "{e}"),
         }
     }
 }
@@ -464,7 +463,16 @@ pub fn compile_source_with_quality(
         available: available.clone(),
     })?;
     let function = crate::ir::lower::lower_texture(&program, program.function(texture_id))
-        .map_err(CompileError::Lower)?;
+        .map_err(|error| {
+            CompileError::Diagnostics(Box::new(crate::syntax::Diagnostics {
+                files: program.files.clone(),
+                items: vec![crate::syntax::Diagnostic::error(
+                    error.span.file(),
+                    error.span.bytes(),
+                    error.message,
+                )],
+            }))
+        })?;
     Ok(Compiled {
         texture: CompiledTexture::from_ir_with_quality(function, quality),
         program,

@@ -79,7 +79,24 @@ impl<'a> Checker<'a> {
         let span = expr.span;
         let (kind, ty) = match &expr.kind {
             ast::ExprKind::Float(x) => (ExprKind::Const(ConstValue::Float(*x)), Type::Float),
-            ast::ExprKind::Int(i) => (ExprKind::Const(ConstValue::Int(*i)), Type::Int),
+            ast::ExprKind::Int(i) => {
+                // `int` is 32-bit: a wider literal would wrap silently
+                // (`-2147483648` is read whole, below).
+                if *i > i64::from(i32::MAX) {
+                    self.error(
+                        file,
+                        span,
+                        format!("the integer {i} does not fit a 32-bit `int`"),
+                    )
+                    .hint = Some(format!(
+                        "`int` holds {} ..= {}; write a float (`{i}.0`) for larger values",
+                        i32::MIN,
+                        i32::MAX
+                    ));
+                    return Err(Reported);
+                }
+                (ExprKind::Const(ConstValue::Int(*i)), Type::Int)
+            }
             ast::ExprKind::Bool(b) => (ExprKind::Const(ConstValue::Bool(*b)), Type::Bool),
             ast::ExprKind::Color(c) => (ExprKind::Const(ConstValue::Color(*c)), Type::Color),
             ast::ExprKind::Name(name) => {
@@ -106,6 +123,11 @@ impl<'a> Checker<'a> {
                 }
             }
             ast::ExprKind::Paren(inner) => return self.check_expr(context, inner, expected),
+            ast::ExprKind::Unary(ast::UnaryOp::Neg, operand) if matches!(operand.kind, ast::ExprKind::Int(i) if i == 1 << 31) =>
+            {
+                // i32::MIN: its magnitude alone does not fit.
+                (ExprKind::Const(ConstValue::Int(-(1 << 31))), Type::Int)
+            }
             ast::ExprKind::Unary(op, operand) => {
                 let operand = self.check_expr(context, operand, None)?;
                 match op {

@@ -3,9 +3,11 @@
 //! [`Program`]. Errors are collected (many per run) as [`Diagnostic`]s.
 //!
 //! The phases, one file each: `items` (signatures, then bodies), `stmt`,
-//! `expr` and `call` (typing), `const_eval`, `recursion`, and `suggest`
-//! (hints); `scope` holds the state they share.
+//! `expr` and `call` (typing), `const_eval`, `recursion`, `budget` (the
+//! compile budget on inlined size), and `suggest` (hints); `scope` holds
+//! the state they share.
 
+mod budget;
 mod call;
 mod const_eval;
 mod expr;
@@ -71,18 +73,24 @@ impl<'a> Checker<'a> {
         if !self.diagnostics.is_empty() {
             return (None, self.diagnostics);
         }
-        let textures = self
+        let textures: Vec<FunctionId> = self
             .signatures
             .iter()
             .enumerate()
             .filter(|(_, s)| s.kind == FunctionKind::Texture && s.file == self.main_file)
             .map(|(i, _)| FunctionId(i as u32))
             .collect();
+        let inlined_sizes = crate::check::size::inlined_sizes(&functions);
+        self.check_inlined_size(&functions, &inlined_sizes, &textures);
+        if !self.diagnostics.is_empty() {
+            return (None, self.diagnostics);
+        }
         (
             Some(Program {
                 files: sources,
                 functions,
                 textures,
+                inlined_sizes,
             }),
             self.diagnostics,
         )

@@ -1,12 +1,14 @@
 //! Blocks and statements: scopes, `let`, assignment, `for`, `return`, and
 //! whether a block diverges (every path returns).
 
+use crate::check::size::MAX_LOOP_TRIPS;
 use crate::check::typed::*;
 use crate::syntax::ast;
-use crate::types::Type;
+use crate::types::{ConstValue, Type};
 use std::collections::HashMap;
 
 use super::Checker;
+use super::const_eval::const_eval;
 use super::scope::{BodyContext, Checked, Reported};
 
 /// Does control never reach the end of this block (every path returns)?
@@ -103,6 +105,7 @@ impl<'a> Checker<'a> {
             } => {
                 let start = self.check_loop_bound(context, start)?;
                 let end = self.check_loop_bound(context, end)?;
+                self.check_constant_trips(context, &start, &end, stmt.span);
                 context.scopes.push(HashMap::new());
                 let var_id = context.declare(&var.name, Type::Int, false, var.span);
                 let body = self.check_block(context, body, None);
@@ -282,5 +285,32 @@ impl<'a> Checker<'a> {
             return Err(Reported);
         }
         Ok(typed)
+    }
+
+    /// Constant bounds over the trip limit would fail on every sample at
+    /// run time: say so now, at the loop.
+    fn check_constant_trips(
+        &mut self,
+        context: &BodyContext,
+        start: &Expr,
+        end: &Expr,
+        span: Span,
+    ) {
+        let (Some(ConstValue::Int(s)), Some(ConstValue::Int(e))) =
+            (const_eval(start), const_eval(end))
+        else {
+            return;
+        };
+        let trips = e.saturating_sub(s);
+        if trips > MAX_LOOP_TRIPS {
+            self.error(
+                context.file,
+                span,
+                format!(
+                    "this loop would run {trips} times, more than the maximum of {MAX_LOOP_TRIPS}"
+                ),
+            )
+            .hint = Some("every loop must finish within the trip limit on every sample".into());
+        }
     }
 }

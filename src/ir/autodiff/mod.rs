@@ -366,6 +366,7 @@ impl Pass<'_> {
                     counter,
                     start,
                     end,
+                    weight,
                     body,
                 } => {
                     let body = self.rewrite(body);
@@ -374,6 +375,7 @@ impl Pass<'_> {
                             counter,
                             start,
                             end,
+                            weight,
                             body,
                         },
                         span,

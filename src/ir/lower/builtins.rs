@@ -296,7 +296,7 @@ impl Lowerer<'_, '_> {
         match self.constants.get(&value) {
             Some(Constant::Int(n)) => Ok((*n).clamp(0, MAX_EXPLICIT_OCTAVES) as u32),
             _ => Err(LowerError {
-                message: "the octave count must be a constant (a literal)".into(),
+                message: "the octave count must be a constant (a literal, or arithmetic on literals and constant `let`s)".into(),
                 span,
             }),
         }

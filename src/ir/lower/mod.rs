@@ -25,10 +25,12 @@ mod builtins;
 
 use std::collections::HashMap;
 
+use super::fold::{eval_binary, eval_unary};
 use super::{
     BinaryOp as IrBinary, Builder, Constant, Function, GlobalLane, Op, OutputInfo, ParamInfo,
     ScalarType, SourceSpan, UnaryOp as IrUnary, ValueId, const_lanes, lane_types,
 };
+use crate::check::size::loop_weight;
 use crate::check::typed::{
     self, BinaryOp, Block, Conversion, Expr, ExprKind, Global, LocalId, Output, StmtKind, UnaryOp,
 };
@@ -211,6 +213,24 @@ impl Lowerer<'_, '_> {
         }
     }
 
+    /// Records `value` as constant when all its `operands` are: what an
+    /// explicit octave count needs (`-5`, `2 + 2`), folded by the rules
+    /// constant folding uses.
+    fn record_folded(
+        &mut self,
+        value: ValueId,
+        fold: impl FnOnce(&[Constant]) -> Option<Constant>,
+        operands: &[ValueId],
+    ) {
+        let known: Option<Vec<Constant>> = operands
+            .iter()
+            .map(|v| self.constants.get(v).copied())
+            .collect();
+        if let Some(folded) = known.as_deref().and_then(fold) {
+            self.constants.insert(value, folded);
+        }
+    }
+
     fn constant(&mut self, c: Constant) -> ValueId {
         let v = self.b.def(c.ty(), Op::Const(c));
         self.constants.insert(v, c);
@@ -387,7 +407,8 @@ impl Lowerer<'_, '_> {
                     }
                 }
                 self.b.span = self.span_of(stmt.span);
-                self.b.end_for(counter, start, end);
+                let weight = loop_weight(body, &self.program.inlined_sizes);
+                self.b.end_for(counter, start, end, weight);
             }
             StmtKind::Return(value) => {
                 let lanes = self.expr(value)?;
@@ -466,7 +487,9 @@ impl Lowerer<'_, '_> {
                             (UnaryOp::Neg, ScalarType::Int) => IrUnary::NegI,
                             (UnaryOp::Neg, _) => IrUnary::NegF,
                         };
-                        self.b.unary(op, v)
+                        let value = self.b.unary(op, v);
+                        self.record_folded(value, |c| c.first().map(|&a| eval_unary(op, a)), &[v]);
+                        value
                     })
                     .collect()
             }
@@ -506,7 +529,11 @@ impl Lowerer<'_, '_> {
                 };
                 a.iter()
                     .zip(&b)
-                    .map(|(&x, &y)| self.b.binary(ir, x, y))
+                    .map(|(&x, &y)| {
+                        let value = self.b.binary(ir, x, y);
+                        self.record_folded(value, |c| Some(eval_binary(ir, c[0], c[1])), &[x, y]);
+                        value
+                    })
                     .collect()
             }
             ExprKind::Convert(Conversion::IntToFloat, a) => {
