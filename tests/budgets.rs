@@ -48,7 +48,7 @@ fn exponential_inlining_is_refused_at_check_time_instead_of_aborting_in_lowering
 #[test]
 fn inlining_under_the_compile_budget_still_compiles_and_runs() {
     // 2^12 inlined calls: about 20k operations, well under the budget.
-    assert!(MAX_INLINED_SIZE > 1 << 15);
+    const { assert!(MAX_INLINED_SIZE > 1 << 15) };
     let compiled = compile_source(
         "exp.texl",
         &exponential_inlining(12),
