@@ -6,6 +6,7 @@
 
 mod checker;
 pub mod interface;
+pub mod size;
 pub mod typed;
 
 pub use crate::syntax::source::{FileSystemLoader, MemoryLoader, SourceLoader};

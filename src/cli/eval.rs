@@ -14,6 +14,7 @@ use texl::ir::quality::NoiseQuality;
 use texl::ir::specialise::Specialisation;
 use texl::lanes::Real;
 use texl::render::texturing::texl::bind_parameters;
+use texl::vm::points::Points;
 use texl::vm::{CompileError, GlobalSlices, Program, RuntimeError, compile_chosen_texture};
 
 #[derive(clap::Args, Debug)]
@@ -118,86 +119,10 @@ pub fn output_columns(program: &Program) -> Vec<String> {
     columns
 }
 
-struct Points {
-    header: Vec<String>,
-    rows: Vec<Vec<String>>,
-    columns: [Vec<f64>; 11],
-}
-
-/// Column order in `Points::columns`.
-const INPUTS: [&str; 11] = [
-    "x",
-    "y",
-    "z",
-    "t",
-    "footprint",
-    "nx",
-    "ny",
-    "nz",
-    "u",
-    "v",
-    "time",
-];
-
-/// One CSV cell: trimmed, and unquoted when written as `"x"` (spreadsheets
-/// quote header cells).
-fn csv_cell(cell: &str) -> String {
-    let cell = cell.trim();
-    cell.strip_prefix('"')
-        .and_then(|inner| inner.strip_suffix('"'))
-        .unwrap_or(cell)
-        .trim()
-        .to_string()
-}
-
 fn read_points(path: &Path) -> Result<Points, String> {
     let text = read_text_bounded(path, InputKind::Points)
         .map_err(|error| format!("cannot read {error}"))?;
-    // Spreadsheets start UTF-8 CSV files with a byte order mark.
-    let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
-    let mut lines = text.lines().filter(|l| !l.trim().is_empty());
-    let header: Vec<String> = lines
-        .next()
-        .ok_or("the CSV is empty")?
-        .split(',')
-        .map(csv_cell)
-        .collect();
-    for required in ["x", "y", "z"] {
-        if !header.iter().any(|h| h == required) {
-            return Err(format!(
-                "the CSV header needs x,y,z; it has {}",
-                header.join(",")
-            ));
-        }
-    }
-    let mut rows = Vec::new();
-    let mut columns: [Vec<f64>; 11] = Default::default();
-    for (row_index, line) in lines.enumerate() {
-        let cells: Vec<String> = line.split(',').map(csv_cell).collect();
-        if cells.len() != header.len() {
-            return Err(format!(
-                "row {} has {} cells, the header {}",
-                row_index + 2,
-                cells.len(),
-                header.len()
-            ));
-        }
-        for (slot, name) in INPUTS.iter().enumerate() {
-            let value = match header.iter().position(|h| h == name) {
-                Some(c) => cells[c].parse::<f64>().map_err(|_| {
-                    format!("row {}: `{}` is not a number", row_index + 2, cells[c])
-                })?,
-                None => 0.0,
-            };
-            columns[slot].push(value);
-        }
-        rows.push(cells);
-    }
-    Ok(Points {
-        header,
-        rows,
-        columns,
-    })
+    Points::parse_csv(&text)
 }
 
 fn evaluate_points<R: Real>(

@@ -25,10 +25,12 @@ mod builtins;
 
 use std::collections::HashMap;
 
+use super::fold::{eval_binary, eval_unary};
 use super::{
     BinaryOp as IrBinary, Builder, Constant, Function, GlobalLane, Op, OutputInfo, ParamInfo,
     ScalarType, SourceSpan, UnaryOp as IrUnary, ValueId, const_lanes, lane_types,
 };
+use crate::check::size::loop_weight;
 use crate::check::typed::{
     self, BinaryOp, Block, Conversion, Expr, ExprKind, Global, LocalId, Output, StmtKind, UnaryOp,
 };
@@ -59,6 +61,9 @@ struct Frame {
     mutable: Vec<bool>,
     /// Result variables and the `done` flag, when the function returns early.
     early_return: Option<(Vec<ValueId>, ValueId)>,
+    /// The lanes of this function's result: what a `Type::Record` value in
+    /// its body holds (the type itself does not carry its fields).
+    result_lanes: Vec<ScalarType>,
 }
 
 struct Lowerer<'p, 'f> {
@@ -197,6 +202,38 @@ impl Lowerer<'_, '_> {
         SourceSpan::new(frame.file, span)
     }
 
+    /// The lane types of a value of type `ty` in the function being lowered:
+    /// a record is the function's own result record.
+    fn value_lane_types(&self, ty: Type) -> Vec<ScalarType> {
+        match ty {
+            Type::Record => self
+                .frames
+                .last()
+                .expect("inside a function")
+                .result_lanes
+                .clone(),
+            _ => lane_types(ty),
+        }
+    }
+
+    /// Records `value` as constant when all its `operands` are: what an
+    /// explicit octave count needs (`-5`, `2 + 2`), folded by the rules
+    /// constant folding uses.
+    fn record_folded(
+        &mut self,
+        value: ValueId,
+        fold: impl FnOnce(&[Constant]) -> Option<Constant>,
+        operands: &[ValueId],
+    ) {
+        let known: Option<Vec<Constant>> = operands
+            .iter()
+            .map(|v| self.constants.get(v).copied())
+            .collect();
+        if let Some(folded) = known.as_deref().and_then(fold) {
+            self.constants.insert(value, folded);
+        }
+    }
+
     fn constant(&mut self, c: Constant) -> ValueId {
         let v = self.b.def(c.ty(), Op::Const(c));
         self.constants.insert(v, c);
@@ -208,9 +245,11 @@ impl Lowerer<'_, '_> {
         function: &typed::Function,
         locals: HashMap<LocalId, Vec<ValueId>>,
     ) -> Result<Vec<ValueId>, LowerError> {
+        let result_lanes = output_lane_types(&function.output);
         let early_return = if block_may_return(&function.body) {
-            let result = output_lane_types(&function.output)
-                .into_iter()
+            let result = result_lanes
+                .iter()
+                .copied()
                 .map(|ty| self.b.function.new_variable(ty, Some("result".into())))
                 .collect();
             let done = self
@@ -227,6 +266,7 @@ impl Lowerer<'_, '_> {
             locals,
             mutable: function.locals.iter().map(|l| l.mutable).collect(),
             early_return: early_return.clone(),
+            result_lanes,
         });
         let lanes = self.block(&function.body)?;
         let out = match early_return {
@@ -370,7 +410,8 @@ impl Lowerer<'_, '_> {
                     }
                 }
                 self.b.span = self.span_of(stmt.span);
-                self.b.end_for(counter, start, end);
+                let weight = loop_weight(body, &self.program.inlined_sizes);
+                self.b.end_for(counter, start, end, weight);
             }
             StmtKind::Return(value) => {
                 let lanes = self.expr(value)?;
@@ -449,7 +490,9 @@ impl Lowerer<'_, '_> {
                             (UnaryOp::Neg, ScalarType::Int) => IrUnary::NegI,
                             (UnaryOp::Neg, _) => IrUnary::NegF,
                         };
-                        self.b.unary(op, v)
+                        let value = self.b.unary(op, v);
+                        self.record_folded(value, |c| c.first().map(|&a| eval_unary(op, a)), &[v]);
+                        value
                     })
                     .collect()
             }
@@ -489,7 +532,11 @@ impl Lowerer<'_, '_> {
                 };
                 a.iter()
                     .zip(&b)
-                    .map(|(&x, &y)| self.b.binary(ir, x, y))
+                    .map(|(&x, &y)| {
+                        let value = self.b.binary(ir, x, y);
+                        self.record_folded(value, |c| Some(eval_binary(ir, c[0], c[1])), &[x, y]);
+                        value
+                    })
                     .collect()
             }
             ExprKind::Convert(Conversion::IntToFloat, a) => {
@@ -559,7 +606,8 @@ impl Lowerer<'_, '_> {
                 else_branch,
             } => {
                 let cond = self.expr(cond)?[0];
-                let result: Vec<ValueId> = lane_types(expr.ty)
+                let result: Vec<ValueId> = self
+                    .value_lane_types(expr.ty)
                     .into_iter()
                     .map(|ty| self.b.function.new_variable(ty, None))
                     .collect();
