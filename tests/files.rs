@@ -316,3 +316,20 @@ fn sigint_removes_the_temporary() {
         );
     }
 }
+
+/// `texl watch` reads its script again after every save: an input replaced
+/// by rename since it was read no longer holds its old inode, so an output
+/// that now has that inode (reused by the file system, or here a link
+/// made before the save) is not that input.
+#[test]
+fn an_input_replaced_by_rename_no_longer_refuses_its_old_inode() {
+    let workspace = Workspace::new("replaced-input");
+    let script = workspace.write("watched.texl", b"texture t() -> float { 1.0 }\n");
+    read_bounded(&script, InputKind::Script).unwrap();
+    let old_inode = workspace.path("old.png");
+    std::fs::hard_link(&script, &old_inode).unwrap();
+    assert!(check_output_path(&old_inode).is_err(), "still the input");
+    let saved = workspace.write("watched.texl.new", b"texture t() -> float { 2.0 }\n");
+    std::fs::rename(&saved, &script).unwrap();
+    check_output_path(&old_inode).unwrap();
+}

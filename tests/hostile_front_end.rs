@@ -54,7 +54,7 @@ fn import_of_a_directory_or_fifo_named_texl_is_refused() {
         "import \"folder.texl\";\ntexture t() -> float { 1.0 }\n",
         &FileSystemLoader,
     );
-    assert!(text.contains("not a regular file"), "{text}");
+    assert!(text.contains("it is a directory"), "{text}");
     // A FIFO would block the reader forever; it is refused before opening.
     let fifo = dir.join("pipe.texl");
     let made = std::process::Command::new("mkfifo").arg(&fifo).status();

@@ -155,12 +155,15 @@ fn write_png(path: &Path, width: u32, height: u32) {
 #[test]
 fn import_of_dev_zero_is_refused() {
     let workspace = Workspace::new("dev-zero");
-    let script = workspace.write("main.texl", format!("import \"/dev/zero\";\n{SCRIPT}"));
+    // Imports must be named `.texl`; a link of that name reaches the device.
+    let zero = workspace.path("zero.texl");
+    std::os::unix::fs::symlink("/dev/zero", &zero).unwrap();
+    let script = workspace.write("main.texl", format!("import \"zero.texl\";\n{SCRIPT}"));
     let output = texl_within(Duration::from_secs(60), &["check", text(&script)]);
     assert_eq!(output.status.code(), Some(1), "{}", stderr(&output));
     let message = stderr(&output);
     assert!(
-        message.contains("/dev/zero") && message.contains("character device"),
+        message.contains("zero.texl") && message.contains("character device"),
         "{message}"
     );
     assert!(message.contains("main.texl:1:8"), "{message}");
@@ -450,13 +453,16 @@ fn output_equal_to_the_script_is_refused() {
         );
         assert_eq!(std::fs::read_to_string(&script).unwrap(), SCRIPT);
     }
-    // An import is an input too.
-    let library = workspace.write("lib.png", "fn grey() -> float { 0.5 }\n");
+    // An import is an input too, whatever name reaches it (a hard link
+    // with an image's name is the same file).
+    let library = workspace.write("lib.texl", "fn grey() -> float { 0.5 }\n");
+    let alias = workspace.path("lib.png");
+    std::fs::hard_link(&library, &alias).unwrap();
     let main = workspace.write(
         "main.texl",
-        "import \"lib.png\";\ntexture t() -> float { grey() }\n",
+        "import \"lib.texl\";\ntexture t() -> float { grey() }\n",
     );
-    let output = texl(&["slice", text(&main), "--size", "8x8", "-o", text(&library)]);
+    let output = texl(&["slice", text(&main), "--size", "8x8", "-o", text(&alias)]);
     assert_eq!(output.status.code(), Some(2), "{}", stderr(&output));
     assert!(
         std::fs::read_to_string(&library)

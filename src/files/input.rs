@@ -298,7 +298,16 @@ pub(super) fn input_that_is(existing: &Path, metadata: &Metadata) -> Option<Path
     inputs
         .iter()
         .find(|input| match (input.identity, identity) {
-            (Some(known), Some(identity)) => known == identity,
+            // The record must still be that path's file: a script saved by
+            // rename-replace since it was read (`texl watch` reads it again
+            // each time) freed its inode, which a new output may reuse.
+            (Some(known), Some(identity)) => {
+                known == identity
+                    && std::fs::metadata(&input.given)
+                        .ok()
+                        .and_then(|now| FileIdentity::of(&now))
+                        == Some(known)
+            }
             _ => canonical.as_deref() == Some(input.canonical.as_path()),
         })
         .map(|input| input.given.clone())

@@ -391,6 +391,17 @@ fn render_passes(
             stats.nan_samples,
             stats.infinite_samples,
         );
+        // Set before the frame is pushed, so a page that saw the refined
+        // frame can probe it.
+        if refined && let Ok(mut target) = shared.probe_target.lock() {
+            *target = Some(ProbeTarget {
+                scene: Arc::clone(&scene),
+                options: RenderOptions {
+                    cancel: None,
+                    ..options.clone()
+                },
+            });
+        }
         publish_frame(
             shared,
             FrameEvent {
@@ -404,15 +415,6 @@ fn render_passes(
                 problems: &problems,
             },
         );
-        if refined && let Ok(mut target) = shared.probe_target.lock() {
-            *target = Some(ProbeTarget {
-                scene: Arc::clone(&scene),
-                options: RenderOptions {
-                    cancel: None,
-                    ..options
-                },
-            });
-        }
     }
 }
 
