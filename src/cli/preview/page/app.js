@@ -291,13 +291,23 @@ function wireSave() {
   });
 }
 
+// Numbers to five significant digits, vectors as (x, y, z).
+function probeCell(cell) {
+  if (typeof cell === "string") return cell;
+  if (typeof cell === "number") return String(Number(cell.toPrecision(5)));
+  if (Array.isArray(cell) && cell.every((c) => typeof c === "number")) {
+    return "(" + cell.map(probeCell).join(", ") + ")";
+  }
+  return JSON.stringify(cell);
+}
+
 function probeTable(value) {
   const table = document.createElement("table");
   const addRow = (cells, header) => {
     const row = table.insertRow();
     for (const cell of cells) {
       const element = document.createElement(header ? "th" : "td");
-      element.textContent = typeof cell === "string" ? cell : JSON.stringify(cell);
+      element.textContent = probeCell(cell);
       row.appendChild(element);
     }
   };
