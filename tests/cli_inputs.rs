@@ -4,29 +4,12 @@
 //! reach the options' own checks, and every command reports a file that is
 //! not UTF-8 the same way.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn scratch_dir(test: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("texl-cli-inputs-{test}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+use common::cli::{path, scratch_dir, stderr, texl};
 
-fn texl(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_texl"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn path(path: &Path) -> &str {
-    path.to_str().unwrap()
-}
-
-fn stderr(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stderr).into_owned()
-}
+/// The scratch directories' prefix.
+const SUITE: &str = "cli-inputs";
 
 /// White where the int parameter `a` is exactly 16777217 (which f32 cannot
 /// hold), black elsewhere; `n` takes 2e9 (over f32's exact integers).
@@ -45,7 +28,7 @@ texture green() -> color { rgb(0.0, 1.0, 0.0) }
 
 #[test]
 fn set_with_scene_is_not_ignored() {
-    let dir = scratch_dir("set_scene");
+    let dir = scratch_dir(SUITE, "set_scene");
     let scene = dir.join("scene.toml");
     std::fs::write(
         &scene,
@@ -70,7 +53,7 @@ fn set_with_scene_is_not_ignored() {
 
 #[test]
 fn set_keeps_int_parameters_exact() {
-    let dir = scratch_dir("set_exact");
+    let dir = scratch_dir(SUITE, "set_exact");
     let script = dir.join("exact.texl");
     std::fs::write(&script, EXACT_INTS).unwrap();
     // eval and render read the same values the same way.
@@ -116,7 +99,7 @@ fn set_keeps_int_parameters_exact() {
 
 #[test]
 fn set_errors_name_the_parameters_and_types_without_debug_text() {
-    let dir = scratch_dir("set_errors");
+    let dir = scratch_dir(SUITE, "set_errors");
     let script = dir.join("exact.texl");
     std::fs::write(&script, EXACT_INTS).unwrap();
     let image = dir.join("x.png");
@@ -161,7 +144,7 @@ fn set_errors_name_the_parameters_and_types_without_debug_text() {
 
 #[test]
 fn two_textures_without_texture_flag_is_an_error() {
-    let dir = scratch_dir("two_textures");
+    let dir = scratch_dir(SUITE, "two_textures");
     let script = dir.join("two.texl");
     std::fs::write(&script, TWO_TEXTURES).unwrap();
     let image = dir.join("x.png");
@@ -191,7 +174,7 @@ fn two_textures_without_texture_flag_is_an_error() {
 
 #[test]
 fn a_file_without_textures_mentions_no_option() {
-    let dir = scratch_dir("no_texture");
+    let dir = scratch_dir(SUITE, "no_texture");
     let script = dir.join("helpers.texl");
     std::fs::write(&script, "fn f() -> float { 1.0 }\n").unwrap();
     let image = dir.join("x.png");
@@ -210,7 +193,7 @@ fn a_file_without_textures_mentions_no_option() {
 
 #[test]
 fn threads_over_the_maximum_are_refused_before_any_work() {
-    let dir = scratch_dir("threads");
+    let dir = scratch_dir(SUITE, "threads");
     let script = dir.join("flat.texl");
     std::fs::write(&script, "texture t() -> float { 0.5 }\n").unwrap();
     let image = dir.join("x.png");
@@ -248,7 +231,7 @@ fn threads_over_the_maximum_are_refused_before_any_work() {
 
 #[test]
 fn slice_too_large_says_too_large() {
-    let dir = scratch_dir("slice_size");
+    let dir = scratch_dir(SUITE, "slice_size");
     let script = dir.join("flat.texl");
     std::fs::write(&script, "texture t() -> float { 0.5 }\n").unwrap();
     let output = texl(&[
@@ -294,7 +277,7 @@ fn noise_octaves_beyond_the_language_maximum_are_clamped_with_a_note() {
 
 #[test]
 fn negative_numbers_reach_the_options_own_checks() {
-    let dir = scratch_dir("negative");
+    let dir = scratch_dir(SUITE, "negative");
     let script = dir.join("flat.texl");
     std::fs::write(&script, "texture t() -> float { 0.5 }\n").unwrap();
     let image = dir.join("x.png");
@@ -339,7 +322,7 @@ fn negative_numbers_reach_the_options_own_checks() {
 
 #[test]
 fn invalid_utf8_gives_the_same_diagnostic_in_check_render_and_eval() {
-    let dir = scratch_dir("utf8");
+    let dir = scratch_dir(SUITE, "utf8");
     let script = dir.join("bad.texl");
     std::fs::write(&script, b"texture t() -> float { 1.0 }\n// \xff\xfe\n").unwrap();
     let expected = format!(
@@ -360,7 +343,7 @@ fn invalid_utf8_gives_the_same_diagnostic_in_check_render_and_eval() {
 
 #[test]
 fn script_errors_in_render_are_not_prefixed_twice() {
-    let dir = scratch_dir("prefix");
+    let dir = scratch_dir(SUITE, "prefix");
     let script = dir.join("broken.texl");
     std::fs::write(&script, "texture t() -> float { nope }\n").unwrap();
     let output = texl(&["render", path(&script), "-o", path(&dir.join("x.png"))]);
@@ -373,7 +356,7 @@ fn script_errors_in_render_are_not_prefixed_twice() {
 
 #[test]
 fn render_summary_counts_the_compile_time() {
-    let dir = scratch_dir("summary");
+    let dir = scratch_dir(SUITE, "summary");
     let script = dir.join("flat.texl");
     std::fs::write(&script, "texture t() -> float { 0.5 }\n").unwrap();
     let output = texl(&[

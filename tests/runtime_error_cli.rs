@@ -6,8 +6,13 @@
 //! with those samples black and says how many samples hit one and the
 //! first; and `texl eval --trace` prints the VM's instructions.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
+
+use common::cli::{path, scratch_dir, texl};
+use std::path::Path;
+
+/// The scratch directories' prefix.
+const SUITE: &str = "runtime-error";
 
 /// A loop whose bound is over the trip limit (2^20) for every sample, so it
 /// fails at run time without running any iteration.
@@ -46,27 +51,9 @@ texture t() -> color {
 }
 ";
 
-fn scratch_dir(test: &str) -> PathBuf {
-    let dir =
-        std::env::temp_dir().join(format!("texl-runtime-error-{test}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn texl(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_texl"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn path(path: &Path) -> &str {
-    path.to_str().unwrap()
-}
-
 #[test]
 fn eval_shows_a_runtime_error_at_its_line() {
-    let dir = scratch_dir("eval");
+    let dir = scratch_dir(SUITE, "eval");
     let script = dir.join("loop.texl");
     std::fs::write(&script, LOCAL_LOOP).unwrap();
     let output = texl(&["eval", path(&script), "--at", "0,0,0"]);
@@ -87,7 +74,7 @@ fn eval_shows_a_runtime_error_at_its_line() {
 
 #[test]
 fn a_runtime_error_in_an_imported_function_points_at_its_file() {
-    let dir = scratch_dir("import");
+    let dir = scratch_dir(SUITE, "import");
     std::fs::write(dir.join("library.texl"), LIBRARY).unwrap();
     let script = dir.join("main.texl");
     std::fs::write(&script, IMPORTING).unwrap();
@@ -102,7 +89,7 @@ fn a_runtime_error_in_an_imported_function_points_at_its_file() {
 
 #[test]
 fn eval_trace_prints_the_instructions_it_runs() {
-    let dir = scratch_dir("trace");
+    let dir = scratch_dir(SUITE, "trace");
     let script = dir.join("trace.texl");
     std::fs::write(&script, "texture t() -> float { P.x * 2.0 + P.y }\n").unwrap();
     let output = texl(&["eval", path(&script), "--at", "1,2,3", "--trace"]);
@@ -121,7 +108,7 @@ fn eval_trace_prints_the_instructions_it_runs() {
 
 #[test]
 fn render_reports_how_many_samples_hit_a_runtime_error_and_the_first() {
-    let dir = scratch_dir("render");
+    let dir = scratch_dir(SUITE, "render");
     let script = dir.join("colour.texl");
     std::fs::write(&script, COLOUR_LOOP).unwrap();
     let image = dir.join("out.png");
@@ -193,7 +180,7 @@ fn assert_fails_with_the_loop_error(args: &[&str], script: &Path, line_col: &str
 
 #[test]
 fn loop_limit_error_fails_the_render_and_keeps_the_old_image() {
-    let dir = scratch_dir("render_fails");
+    let dir = scratch_dir(SUITE, "render_fails");
     let script = dir.join("colour.texl");
     std::fs::write(&script, COLOUR_LOOP).unwrap();
     let image = dir.join("keep.png");
@@ -216,7 +203,7 @@ fn loop_limit_error_fails_the_render_and_keeps_the_old_image() {
 
 #[test]
 fn keep_going_writes_black_samples() {
-    let dir = scratch_dir("keep_going");
+    let dir = scratch_dir(SUITE, "keep_going");
     let script = dir.join("colour.texl");
     std::fs::write(&script, COLOUR_LOOP).unwrap();
     let image_path = dir.join("out.png");
@@ -263,7 +250,7 @@ fn keep_going_writes_black_samples() {
 
 #[test]
 fn a_scene_material_runtime_error_fails_the_render() {
-    let dir = scratch_dir("scene");
+    let dir = scratch_dir(SUITE, "scene");
     std::fs::write(dir.join("colour.texl"), COLOUR_LOOP).unwrap();
     let scene = dir.join("scene.toml");
     std::fs::write(
@@ -296,7 +283,7 @@ material = "looped"
 
 #[test]
 fn a_parameter_set_over_the_loop_limit_fails_the_render() {
-    let dir = scratch_dir("set");
+    let dir = scratch_dir(SUITE, "set");
     let script = dir.join("count.texl");
     std::fs::write(
         &script,
@@ -338,7 +325,7 @@ fn a_parameter_set_over_the_loop_limit_fails_the_render() {
 
 #[test]
 fn loop_limit_error_fails_the_animation_and_keeps_the_old_gif() {
-    let dir = scratch_dir("animate");
+    let dir = scratch_dir(SUITE, "animate");
     let script = dir.join("colour.texl");
     std::fs::write(&script, COLOUR_LOOP).unwrap();
     let gif = dir.join("keep.gif");
@@ -362,7 +349,7 @@ fn loop_limit_error_fails_the_animation_and_keeps_the_old_gif() {
 
 #[test]
 fn loop_limit_error_fails_the_tradeoff_study() {
-    let dir = scratch_dir("tradeoff");
+    let dir = scratch_dir(SUITE, "tradeoff");
     let script = dir.join("colour.texl");
     std::fs::write(&script, COLOUR_LOOP).unwrap();
     let report = dir.join("report");
@@ -389,7 +376,7 @@ fn loop_limit_error_fails_the_tradeoff_study() {
 
 #[test]
 fn slice_shows_a_runtime_error_at_its_line_and_keeps_the_old_image() {
-    let dir = scratch_dir("slice");
+    let dir = scratch_dir(SUITE, "slice");
     let script = dir.join("loop.texl");
     std::fs::write(&script, LOCAL_LOOP).unwrap();
     let image = dir.join("keep.png");
@@ -408,7 +395,7 @@ fn slice_shows_a_runtime_error_at_its_line_and_keeps_the_old_image() {
 
 #[test]
 fn slice_counts_nan_samples_and_writes_no_nan_to_exr() {
-    let dir = scratch_dir("slice_nan");
+    let dir = scratch_dir(SUITE, "slice_nan");
     let script = dir.join("nan.texl");
     // NaN where x < 0.5 (the left half of the slice), finite elsewhere.
     std::fs::write(

@@ -3,6 +3,7 @@
 #![allow(dead_code)]
 
 pub mod band_limit;
+pub mod cli;
 pub mod noise_statistics;
 pub mod psnr;
 pub mod render;
