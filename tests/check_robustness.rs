@@ -251,7 +251,11 @@ fn fuzz_regressions_check_without_panicking() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/regressions");
     let mut replayed = 0;
     for entry in std::fs::read_dir(&dir).expect("fuzz/regressions") {
-        let bytes = std::fs::read(entry.expect("entry").path()).expect("read");
+        let path = entry.expect("entry").path();
+        if path.is_dir() {
+            continue; // inputs of other targets (`obj/`)
+        }
+        let bytes = std::fs::read(path).expect("read");
         let source = String::from_utf8_lossy(&bytes);
         if let Err(d) = check_source("input.texl", &source, &MemoryLoader::new()) {
             assert_no_internal_error(&d);

@@ -143,3 +143,83 @@ fn validate_names_the_bad_index_or_attribute() {
     .unwrap_err();
     assert_eq!(error, MeshError::NonFinitePosition { vertex: 2 });
 }
+
+/// The OBJ line and message of a file `from_obj` must refuse.
+fn obj_error(name: &str, contents: &str) -> (Option<usize>, String) {
+    match TriangleMesh::from_obj(temporary_obj(name, contents)) {
+        Err(MeshError::ObjLoad { line, message, .. }) => (line, message),
+        other => panic!("{name}: expected an OBJ load error, got {other:?}"),
+    }
+}
+
+const TRIANGLE: &str = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nvn 0 0 1\nvn 0 1 0\n";
+
+#[test]
+fn obj_texcoord_index_out_of_range_is_an_error_on_its_line() {
+    // tobj adds a negative index to the count so far: -4 after three `vt`s
+    // overflowed its offset arithmetic.
+    let (line, message) = obj_error(
+        "texcoord_relative.obj",
+        &format!("{TRIANGLE}v 1 1 0\nf 1/1 4/2 3/3 2/-4\n"),
+    );
+    assert_eq!(line, Some(10), "{message}");
+    assert!(
+        message.contains("texture-coordinate index -4") && message.contains("`f 1/1 4/2 3/3 2/-4`"),
+        "{message}"
+    );
+    let (line, message) = obj_error("texcoord_zero.obj", &format!("{TRIANGLE}f 1/0 2/1 3/1\n"));
+    assert_eq!(line, Some(9), "{message}");
+    assert!(message.contains("texture-coordinate index 0"), "{message}");
+}
+
+#[test]
+fn obj_normal_index_that_wraps_tobjs_offset_is_an_error_not_another_normal() {
+    // 3 × (this − 1) wraps to 2 in 64 bits: without the check tobj read the
+    // second normal for it and accepted the mesh.
+    let (line, message) = obj_error(
+        "normal_wraps.obj",
+        &format!("{TRIANGLE}f 1//6148914691236517207 2//1 3//1\n"),
+    );
+    assert_eq!(line, Some(9), "{message}");
+    assert!(
+        message.contains("normal index 6148914691236517207") && message.contains("2 `vn`"),
+        "{message}"
+    );
+    let (line, message) = obj_error(
+        "normal_relative.obj",
+        &format!("{TRIANGLE}f 1//-3 2//1 3//1\n"),
+    );
+    assert_eq!(line, Some(9), "{message}");
+    assert!(message.contains("normal index -3"), "{message}");
+    // In-range relative and absolute indices still load.
+    let mesh = TriangleMesh::from_obj(temporary_obj(
+        "relative_ok.obj",
+        &format!("{TRIANGLE}f -3/-3/-2 -2/-2/-2 -1/-1/-2\n"),
+    ))
+    .unwrap();
+    assert_eq!(mesh.triangle_count(), 1);
+}
+
+/// OBJ inputs the `obj` fuzz target once failed on: each loads to a valid
+/// mesh or is refused with an error on an OBJ line.
+#[test]
+fn fuzz_obj_regressions_load_or_fail_cleanly() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/regressions/obj");
+    let mut replayed = 0;
+    for entry in std::fs::read_dir(&dir).expect("fuzz/regressions/obj") {
+        let path = entry.expect("entry").path();
+        match TriangleMesh::from_obj(&path) {
+            Ok(mesh) => mesh.validate().unwrap(),
+            Err(MeshError::ObjLoad { line, message, .. }) => {
+                assert!(line.is_some(), "{}: {message}", path.display())
+            }
+            Err(other) => panic!("{}: {other}", path.display()),
+        }
+        replayed += 1;
+    }
+    assert!(
+        replayed >= 1,
+        "no OBJ fuzz regressions in {}",
+        dir.display()
+    );
+}

@@ -1,6 +1,9 @@
 //! Reading a Wavefront OBJ file: through the bounded reader, parsed by tobj
 //! from memory (material libraries are not opened: the scene assigns
 //! materials), with tobj's errors placed on the OBJ line they are about.
+//! Face indices are checked here before tobj sees them: tobj turns an index
+//! outside the file into an offset that overflows (a panic with overflow
+//! checks, a wrong texture coordinate or normal without them).
 
 use crate::files::{InputKind, read_bounded};
 use std::path::Path;
@@ -19,6 +22,7 @@ pub(super) fn load_obj_models(path: &Path) -> Result<Vec<tobj::Model>, ObjReadEr
         line: None,
         message: error.reason(),
     })?;
+    check_face_indices(&String::from_utf8_lossy(&bytes))?;
     let load_options = tobj::LoadOptions {
         single_index: true,
         triangulate: true,
@@ -44,6 +48,70 @@ pub(super) fn load_obj_models(path: &Path) -> Result<Vec<tobj::Model>, ObjReadEr
             },
         )?;
     Ok(models)
+}
+
+/// Every index of every `f` and `l` statement names an existing vertex,
+/// texture coordinate or normal: a positive one within the whole file, a
+/// negative (relative) one within those read before its line; 0 is never an
+/// index. A corner tobj cannot parse is left for tobj to report.
+fn check_face_indices(text: &str) -> Result<(), ObjReadError> {
+    const KINDS: [(&str, &str); 3] = [
+        ("v", "vertex"),
+        ("vt", "texture-coordinate"),
+        ("vn", "normal"),
+    ];
+    let statements = || {
+        text.lines().enumerate().filter_map(|(index, line)| {
+            let mut words = line.split_whitespace();
+            words
+                .next()
+                .map(|keyword| (index + 1, line, keyword, words))
+        })
+    };
+    let mut totals = [0usize; 3];
+    for (_, _, keyword, _) in statements() {
+        if let Some(slot) = KINDS.iter().position(|(name, _)| *name == keyword) {
+            totals[slot] += 1;
+        }
+    }
+    let mut so_far = [0usize; 3];
+    for (number, line, keyword, words) in statements() {
+        if let Some(slot) = KINDS.iter().position(|(name, _)| *name == keyword) {
+            so_far[slot] += 1;
+            continue;
+        }
+        if keyword != "f" && keyword != "l" {
+            continue;
+        }
+        for corner in words {
+            for (slot, part) in corner.split('/').take(KINDS.len()).enumerate() {
+                let Ok(index) = part.parse::<i64>() else {
+                    continue;
+                };
+                let (name, kind) = KINDS[slot];
+                let problem = if index == 0 {
+                    format!("{kind} index 0 (OBJ indices start at 1)")
+                } else if index < 0 && index.unsigned_abs() > so_far[slot] as u64 {
+                    format!(
+                        "{kind} index {index} is out of range: {} `{name}` line(s) precede it",
+                        so_far[slot]
+                    )
+                } else if index > 0 && index as u64 > totals[slot] as u64 {
+                    format!(
+                        "{kind} index {index} is out of range: the file has {} `{name}` line(s)",
+                        totals[slot]
+                    )
+                } else {
+                    continue;
+                };
+                return Err(ObjReadError {
+                    line: Some(number),
+                    message: format!("{problem}: `{}`", line.trim()),
+                });
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The first line (1-based) that tobj's `error` is about, found by tobj's
