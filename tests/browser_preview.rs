@@ -6,31 +6,15 @@
 mod preview_client;
 
 use base64::Engine;
-use preview_client::{Preview, save_by_rename, scratch_directory};
+use preview_client::{
+    Preview, STRIPES, STRIPES_BROKEN, STRIPES_EDITED, WAIT, save_by_rename, scratch_directory,
+};
 use serde_json::{Value, json};
 use std::io::{Read, Write};
 use std::net::TcpStream;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
-
-const WAIT: Duration = Duration::from_secs(120);
-
-const STRIPES: &str = "// a test texture\n\
-texture stripes(frequency: float = 2.0, tint: color = rgb(1.0, 0.5, 0.2)) -> color {\n\
-    tint * (0.5 + 0.5 * sin(frequency * P.x * 6.0))\n\
-}\n";
-
-const STRIPES_EDITED: &str = "// a test texture, edited\n\
-texture stripes(frequency: float = 2.0, tint: color = rgb(1.0, 0.5, 0.2)) -> color {\n\
-    tint * (0.5 + 0.5 * cos(frequency * P.y * 9.0))\n\
-}\n";
-
-/// Line 3 calls an unknown function.
-const STRIPES_BROKEN: &str = "// a test texture, broken\n\
-texture stripes(frequency: float = 2.0, tint: color = rgb(1.0, 0.5, 0.2)) -> color {\n\
-    tint * (0.5 + 0.5 * sine(frequency * P.y * 9.0))\n\
-}\n";
 
 /// Headless chromium and one DevTools connection to its page.
 struct Browser {

@@ -9,6 +9,27 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
+/// How long a test waits for a frame or a file before failing.
+pub const WAIT: Duration = Duration::from_secs(120);
+
+/// The test texture both preview suites edit: as first written, edited,
+/// and broken at line 3.
+pub const STRIPES: &str = "// a test texture\n\
+texture stripes(frequency: float = 2.0, tint: color = rgb(1.0, 0.5, 0.2)) -> color {\n\
+    tint * (0.5 + 0.5 * sin(frequency * P.x * 6.0))\n\
+}\n";
+
+pub const STRIPES_EDITED: &str = "// a test texture, edited\n\
+texture stripes(frequency: float = 2.0, tint: color = rgb(1.0, 0.5, 0.2)) -> color {\n\
+    tint * (0.5 + 0.5 * cos(frequency * P.y * 9.0))\n\
+}\n";
+
+/// Line 3 calls an unknown function.
+pub const STRIPES_BROKEN: &str = "// a test texture, broken\n\
+texture stripes(frequency: float = 2.0, tint: color = rgb(1.0, 0.5, 0.2)) -> color {\n\
+    tint * (0.5 + 0.5 * sine(frequency * P.y * 9.0))\n\
+}\n";
+
 pub struct Preview {
     child: Child,
     /// `127.0.0.1:PORT`
