@@ -11,7 +11,7 @@
 //! ([`TextureStats`]) is part of the interface too, so that the statistics
 //! (a study on top of the renderer) depend on textures, not the reverse.
 
-use glam::{Vec2, Vec3, Vec3A};
+use glam::{DVec3, Vec2, Vec3, Vec3A};
 use std::path::PathBuf;
 
 /// How many shading samples the renderer gathers before calling a texture.
@@ -81,6 +81,15 @@ pub struct ShadingBatch {
     pub centroid_object: Vec<Vec3>,
     /// Index of the scene object that was hit, for textures that care.
     pub object_index: Vec<u32>,
+    /// The exact (f64) world point `p_world` is measured from: lane i's
+    /// world position is `p_world_origin + p_world[i]`, so a renderer that
+    /// works relative to the camera keeps f32 offsets small however far the
+    /// scene is from the world origin. Zero when positions are absolute.
+    pub p_world_origin: DVec3,
+    /// The exact (f64) point `p_object` and `centroid_object` are measured
+    /// from, in the same space as they are (object space, or texture space
+    /// once `TextureSpace` has rewritten the batch). Zero when absolute.
+    pub p_object_origin: DVec3,
 }
 
 impl ShadingBatch {
@@ -136,6 +145,8 @@ impl ShadingBatch {
         self.footprint.clear();
         self.centroid_object.clear();
         self.object_index.clear();
+        self.p_world_origin = DVec3::ZERO;
+        self.p_object_origin = DVec3::ZERO;
     }
 
     /// Appends one sample; every array grows by one.

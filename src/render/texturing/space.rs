@@ -273,6 +273,8 @@ fn copy_batch(batch: &ShadingBatch, into: &mut ShadingBatch) {
         footprint,
         centroid_object,
         object_index,
+        p_world_origin,
+        p_object_origin,
     } = batch;
     into.p_object.clone_from(p_object);
     into.p_world.clone_from(p_world);
@@ -291,6 +293,8 @@ fn copy_batch(batch: &ShadingBatch, into: &mut ShadingBatch) {
     into.footprint.clone_from(footprint);
     into.centroid_object.clone_from(centroid_object);
     into.object_index.clone_from(object_index);
+    into.p_world_origin = *p_world_origin;
+    into.p_object_origin = *p_object_origin;
 }
 
 impl SurfaceTexture for TextureSpace {
