@@ -388,3 +388,38 @@ fn render_summary_counts_the_compile_time() {
     assert!(total + 0.011 >= loading + rendering, "{summary}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A scene file given where a script belongs (`texl render scene.toml`)
+/// is named as a scene, with the `--scene` spelling, by every command that
+/// reads a script, instead of being lexed as texl.
+#[test]
+fn scene_file_given_as_a_script_says_use_scene() {
+    let dir = scratch_dir(SUITE, "scene_as_script");
+    let scene = dir.join("scene.toml");
+    std::fs::write(
+        &scene,
+        "# a scene\n[camera]\nlook_from = [0, 0, 5]\nlook_at = [0, 0, 0]\nfov = 40\n",
+    )
+    .unwrap();
+    let image = dir.join("x.png");
+    for command in [
+        vec!["render", path(&scene), "-o", path(&image)],
+        vec!["check", path(&scene)],
+        vec!["disasm", path(&scene)],
+        vec!["params", path(&scene)],
+    ] {
+        let output = texl(&command);
+        let text = stderr(&output);
+        assert!(!output.status.success(), "{command:?}: {text}");
+        assert!(
+            text.contains("is a scene file (.toml)") && text.contains("--scene"),
+            "{command:?}: {text}"
+        );
+        assert!(
+            !text.contains("invalid colour literal"),
+            "{command:?}: {text}"
+        );
+    }
+    assert!(!image.exists());
+    std::fs::remove_dir_all(&dir).ok();
+}

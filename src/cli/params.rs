@@ -30,10 +30,10 @@ pub struct ParamsArgs {
 
 pub fn run(args: ParamsArgs) -> ExitCode {
     let name = args.file.to_string_lossy().into_owned();
-    let source = match std::fs::read_to_string(&args.file) {
+    let source = match texl::files::read_text_bounded(&args.file, texl::files::InputKind::Script) {
         Ok(source) => source,
         Err(error) => {
-            eprintln!("error: cannot read {name}: {error}");
+            eprintln!("error: cannot read {error}");
             return ExitCode::from(2);
         }
     };

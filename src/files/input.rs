@@ -76,6 +76,10 @@ pub enum ReadFailure {
     NotUtf8 {
         offset: usize,
     },
+    /// A `.toml` file where a script was expected: the commonest slip is
+    /// `texl render scene.toml`, and lexing TOML as texl gives a screenful
+    /// of errors that never say so.
+    SceneGivenAsScript,
 }
 
 impl ReadError {
@@ -98,6 +102,10 @@ impl ReadError {
             ReadFailure::NotUtf8 { offset } => {
                 format!("it is not valid UTF-8 (first bad byte at offset {offset})")
             }
+            ReadFailure::SceneGivenAsScript => format!(
+                "it is a scene file (.toml), not a {noun}: give scenes with `--scene {}`",
+                self.path.display()
+            ),
         }
     }
 
@@ -140,6 +148,13 @@ pub fn read_bounded(path: &Path, kind: InputKind) -> Result<Vec<u8>, ReadError> 
     let limit = kind.max_bytes();
     let metadata = std::fs::metadata(path).map_err(|error| fail(ReadFailure::Io(error)))?;
     check_regular(&metadata, limit).map_err(fail)?;
+    if kind == InputKind::Script
+        && path
+            .extension()
+            .is_some_and(|extension| extension == "toml")
+    {
+        return Err(fail(ReadFailure::SceneGivenAsScript));
+    }
     let file = open_without_blocking(path).map_err(|error| fail(ReadFailure::Io(error)))?;
     let opened = file
         .metadata()
