@@ -148,11 +148,26 @@ fn two_textures_without_texture_flag_is_an_error() {
     let script = dir.join("two.texl");
     std::fs::write(&script, TWO_TEXTURES).unwrap();
     let image = dir.join("x.png");
-    let commands: [Vec<&str>; 4] = [
+    let report = dir.join("report");
+    let commands: [Vec<&str>; 5] = [
         vec!["render", path(&script), "--size", "4x4", "-o", path(&image)],
         vec!["slice", path(&script), "--size", "4x4", "-o", path(&image)],
         vec!["eval", path(&script), "--at", "0,0,0"],
         vec!["disasm", path(&script)],
+        vec![
+            "tradeoff",
+            path(&script),
+            "--knobs",
+            "spp",
+            "--size",
+            "8x6",
+            "--reference-spp",
+            "2",
+            "--baseline-spp",
+            "1",
+            "-o",
+            path(&report),
+        ],
     ];
     for args in &commands {
         let output = texl(args);
@@ -421,5 +436,57 @@ fn scene_file_given_as_a_script_says_use_scene() {
         );
     }
     assert!(!image.exists());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// `texl tradeoff --set` binds the parameter in every render of the study:
+/// the reference with `v=1` (a white sphere) is not the default's (black).
+#[test]
+fn tradeoff_binds_set_parameters() {
+    let dir = scratch_dir(SUITE, "tradeoff_set");
+    let script = dir.join("v.texl");
+    std::fs::write(
+        &script,
+        "texture t(v: float = 0.0) -> color { rgb(v, v, v) }\n",
+    )
+    .unwrap();
+    let reference = |name: &str, set: &[&str]| {
+        let report = dir.join(name);
+        let mut args = vec![
+            "tradeoff",
+            path(&script),
+            "--knobs",
+            "spp",
+            "--size",
+            "8x6",
+            "--reference-spp",
+            "2",
+            "--baseline-spp",
+            "1",
+            "-o",
+            path(&report),
+        ];
+        args.extend(set);
+        let output = texl(&args);
+        assert!(output.status.success(), "{args:?}: {}", stderr(&output));
+        image::open(report.join("images/reference.png"))
+            .unwrap()
+            .to_rgb8()
+    };
+    let default = reference("default", &[]);
+    let white = reference("white", &["--set", "v=1"]);
+    let brightness =
+        |image: &image::RgbImage| image.as_raw().iter().map(|&b| b as u64).sum::<u64>();
+    assert!(
+        brightness(&white) > brightness(&default),
+        "--set v=1 was not bound"
+    );
+    let output = texl(&["tradeoff", path(&script), "--set", "nope=1", "--quick"]);
+    assert_eq!(output.status.code(), Some(1), "{}", stderr(&output));
+    assert!(
+        stderr(&output).contains("unknown parameter `nope`"),
+        "{}",
+        stderr(&output)
+    );
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -23,6 +23,19 @@ pub struct TradeoffArgs {
     /// The object of the built-in scene (with FILE.texl).
     #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(DefaultObject::NAMES), conflicts_with = "scene")]
     pub object: Option<String>,
+    /// The texture to study when the file declares several (required then).
+    #[arg(long, conflicts_with = "scene")]
+    pub texture: Option<String>,
+    /// A texture parameter, name=value (a number, true/false, or x,y,z),
+    /// bound in every render of the study. Only with a FILE.texl: a scene
+    /// sets its textures' parameters in their material tables.
+    #[arg(
+        long = "set",
+        value_name = "NAME=VALUE",
+        allow_hyphen_values = true,
+        conflicts_with = "scene"
+    )]
+    pub set: Vec<String>,
     /// Report directory [default: tradeoff/<scene stem>/]. An existing one
     /// is replaced only if it is a previous report (it holds .texl-tradeoff).
     #[arg(short = 'o', long)]
@@ -67,6 +80,14 @@ pub fn run(args: TradeoffArgs) -> ExitCode {
                 .as_deref()
                 .and_then(DefaultObject::from_name)
                 .unwrap_or_default(),
+            texture_name: args.texture.clone(),
+            parameters: match super::args::parse_parameters(&args.set) {
+                Ok(parameters) => parameters,
+                Err(message) => {
+                    eprintln!("error: {message}");
+                    return ExitCode::from(2);
+                }
+            },
         },
         (None, None) => {
             eprintln!("error: give a FILE.texl or --scene SCENE.toml");

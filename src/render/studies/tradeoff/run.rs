@@ -12,6 +12,7 @@ use crate::render::scene::description::Scene;
 use crate::render::scene::file::error::SceneError;
 use crate::render::studies::metrics::{ImageError, MetricsError, compare_images};
 use crate::render::studies::quality::{default_scene_with_factory, load_scene_with_quality};
+use crate::render::texturing::factory::ParameterValue;
 use crate::render::texturing::texl::Precision;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -25,6 +26,10 @@ pub enum SceneSource {
     Texture {
         path: PathBuf,
         object: DefaultObject,
+        /// Which texture of a file that defines several (`None`: its only one).
+        texture_name: Option<String>,
+        /// The texture's parameters (`--set`), bound before every render.
+        parameters: BTreeMap<String, ParameterValue>,
     },
 }
 
@@ -201,15 +206,20 @@ pub fn load_scene_for_setup(
                 .map_err(TradeoffError::Scene)?;
             (scene, image_materials_in_scene_file(path))
         }
-        SceneSource::Texture { path, object } => {
+        SceneSource::Texture {
+            path,
+            object,
+            texture_name,
+            parameters,
+        } => {
             if !path.is_file() {
                 return Err(TradeoffError::MissingFile(path.clone()));
             }
             let scene = default_scene_with_factory(
                 &recorder,
                 path,
-                None,
-                &BTreeMap::new(),
+                texture_name.as_deref(),
+                parameters,
                 *object,
                 &setup.quality,
             )
