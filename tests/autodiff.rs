@@ -605,22 +605,32 @@ fn random_program(seed: u64) -> Function {
                 b.call(Intrinsic::Exp, vec![s])
             }
             6 => {
-                // sqrt(1 + a²), pow(1 + a², k), log(1 + a²), atan.
+                // sqrt(1 + a²), pow(1 + a², k), log(1 + a²), log2(1 + a²), atan.
                 let square = b.binary(BinaryOp::MulF, a, a);
                 let one = b.const_f(1.0);
                 let positive = b.binary(BinaryOp::AddF, square, one);
-                match rng.below(4) {
+                match rng.below(5) {
                     0 => b.call(Intrinsic::Sqrt, vec![positive]),
                     1 => b.call(Intrinsic::Pow, vec![positive, k]),
                     2 => b.call(Intrinsic::Log, vec![positive]),
+                    3 => b.call(Intrinsic::Log2, vec![positive]),
                     _ => b.call(Intrinsic::Atan, vec![a]),
                 }
             }
             7 => b.call(Intrinsic::Atan2, vec![a, c]),
             8 => b.call(Intrinsic::Abs, vec![a]),
             9 => {
-                let intrinsic = [Intrinsic::Min, Intrinsic::Max, Intrinsic::Mod][rng.below(3)];
-                let c = if intrinsic == Intrinsic::Mod { k } else { c };
+                let intrinsic = [
+                    Intrinsic::Min,
+                    Intrinsic::Max,
+                    Intrinsic::Mod,
+                    Intrinsic::Fmod,
+                ][rng.below(4)];
+                let c = if matches!(intrinsic, Intrinsic::Mod | Intrinsic::Fmod) {
+                    k
+                } else {
+                    c
+                };
                 b.call(intrinsic, vec![a, c])
             }
             10 => {

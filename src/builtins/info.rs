@@ -198,4 +198,13 @@ pub enum BuiltinId {
     SplineColor,
     LinearSplineFloat,
     LinearSplineColor,
+    // Small builtins a port from C, GLSL or OSL expects.
+    Log2,
+    FmodF,
+    FmodV2,
+    FmodV3,
+    FmodC,
+    Vec3FromFloat,
+    RgbFromFloat,
+    ClampI,
 }

@@ -63,7 +63,7 @@ mod tests {
         for (index, info) in BUILTINS.iter().enumerate() {
             assert_eq!(info.id as usize, index, "{:?} is out of place", info.id);
         }
-        assert_eq!(BUILTINS.len(), BuiltinId::LinearSplineColor as usize + 1);
+        assert_eq!(BUILTINS.len(), BuiltinId::ClampI as usize + 1);
     }
 
     #[test]

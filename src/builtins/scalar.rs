@@ -51,6 +51,16 @@ pub fn eval_builtin<R: Real>(id: BuiltinId, args: &[Vec<Scalar<R>>]) -> Vec<Scal
             let (x, y) = (args[0][0].as_int(), args[1][0].as_int());
             vec![Scalar::I(if y > x { y } else { x })]
         }
+        ClampI => {
+            // min(max(x, lo), hi), as the float clamp: hi when lo > hi.
+            let (x, lo, hi) = (
+                args[0][0].as_int(),
+                args[1][0].as_int(),
+                args[2][0].as_int(),
+            );
+            let at_least_lo = if lo > x { lo } else { x };
+            vec![Scalar::I(if hi < at_least_lo { hi } else { at_least_lo })]
+        }
         IntFromFloat => vec![Scalar::I(args[0][0].as_float().to_i32_saturating())],
         DotV2 | DotV3 => vec![Scalar::F(dot(&args[0], &args[1]))],
         Cross => {
@@ -86,6 +96,7 @@ pub fn eval_builtin<R: Real>(id: BuiltinId, args: &[Vec<Scalar<R>>]) -> Vec<Scal
                 .collect()
         }
         Vec2 | Vec3 | Rgb => args.iter().map(|a| a[0]).collect(),
+        Vec3FromFloat | RgbFromFloat => vec![args[0][0]; 3],
         Vec3FromColor | ColorFromVec3 => args[0].clone(),
         Luminance => {
             let w = crate::texture::REC709_LUMA.map(|x| Scalar::F(R::from_f64(x)));

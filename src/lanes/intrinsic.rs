@@ -26,6 +26,8 @@ pub enum Intrinsic {
     Exp,
     /// Natural log (IEEE: -inf at 0, NaN below).
     Log,
+    /// Base-2 logarithm (IEEE: -inf at 0, NaN below).
+    Log2,
     /// IEEE `pow(x, y)`.
     Pow,
     Abs,
@@ -35,6 +37,9 @@ pub enum Intrinsic {
     Fract,
     /// GLSL `mod(x, y) = x - y * floor(x / y)` (NaN when y = 0).
     Mod,
+    /// C `fmod(x, y)`: the exact remainder of truncated division, the sign
+    /// of x (NaN when y = 0).
+    Fmod,
     /// `-1`, `0` or `1`; `sign(±0) = sign(NaN) = 0`.
     Sign,
     /// IEEE minNum (the other argument when one is NaN).
@@ -294,9 +299,9 @@ impl Intrinsic {
     pub fn arity(self) -> usize {
         use Intrinsic::*;
         match self {
-            Sin | Cos | Tan | Asin | Acos | Atan | Sqrt | Exp | Log | Abs | Floor | Ceil
+            Sin | Cos | Tan | Asin | Acos | Atan | Sqrt | Exp | Log | Log2 | Abs | Floor | Ceil
             | Fract | Sign => 1,
-            Atan2 | Pow | Mod | Min | Max | Step => 2,
+            Atan2 | Pow | Mod | Fmod | Min | Max | Step => 2,
             Clamp | Mix | Smoothstep => 3,
             Noise3 | ValueNoise3Linear | ValueNoise3Cubic => 3,
             Turbulence3 { .. } | Fbm3 { .. } => 3,

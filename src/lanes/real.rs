@@ -23,6 +23,8 @@ pub trait Real: noise::Real {
     fn ln(self) -> Self;
     fn powf(self, y: Self) -> Self;
     fn ceil(self) -> Self;
+    /// C's `fmod`: the exact remainder of truncated division (Rust's `%`).
+    fn fmod(self, y: Self) -> Self;
 }
 
 macro_rules! impl_real {
@@ -79,6 +81,10 @@ macro_rules! impl_real {
             #[inline(always)]
             fn ceil(self) -> Self {
                 <$t>::ceil(self)
+            }
+            #[inline(always)]
+            fn fmod(self, y: Self) -> Self {
+                self % y
             }
         }
     };

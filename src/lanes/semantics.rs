@@ -13,7 +13,7 @@
 //!
 //! The rules are the builtin table's (`src/builtins`, the `domain` column):
 //! IEEE 754 results, so `sqrt(-1)`, `log(-1)`, `asin(2)`, `pow(-2, 0.5)` and
-//! `mod(x, 0)` are NaN and `log(0)` is -inf; `min`/`max` return the other
+//! `mod(x, 0)` and `fmod(x, 0)` are NaN and `log(0)` is -inf; `min`/`max` return the other
 //! argument when one is NaN (IEEE minNum/maxNum, Rust's `f64::min`);
 //! `sign(NaN) = 0`; `smoothstep(e, e, x) = step(e, x)`. The one non-IEEE
 //! rule is the IR's float division (`DivF`): `a / 0 = 0`, so `normalize` of
@@ -45,6 +45,7 @@ pub fn eval_intrinsic<R: Real>(intrinsic: Intrinsic, args: &[R]) -> R {
         Sqrt => args[0].sqrt(),
         Exp => args[0].exp(),
         Log => args[0].ln(),
+        Log2 => args[0].log2(),
         Pow => args[0].powf(args[1]),
         Abs => args[0].abs(),
         Floor => args[0].floor(),
@@ -54,6 +55,7 @@ pub fn eval_intrinsic<R: Real>(intrinsic: Intrinsic, args: &[R]) -> R {
             let (x, y) = (args[0], args[1]);
             x - y * (x / y).floor()
         }
+        Fmod => args[0].fmod(args[1]),
         Sign => {
             let x = args[0];
             if x > zero {
@@ -160,6 +162,9 @@ mod tests {
         assert!(eval1(Intrinsic::Log, -1.0).is_nan());
         assert!(eval_intrinsic::<f64>(Intrinsic::Pow, &[-2.0, 0.5]).is_nan());
         assert!(eval_intrinsic::<f64>(Intrinsic::Mod, &[5.0, 0.0]).is_nan());
+        assert!(eval_intrinsic::<f64>(Intrinsic::Fmod, &[5.0, 0.0]).is_nan());
+        assert_eq!(eval1(Intrinsic::Log2, 0.0), f64::NEG_INFINITY);
+        assert!(eval1(Intrinsic::Log2, -1.0).is_nan());
         assert!(eval1(Intrinsic::Asin, 2.0).is_nan());
         assert_eq!(eval_intrinsic::<f64>(Intrinsic::Min, &[f64::NAN, 2.0]), 2.0);
         assert_eq!(eval_intrinsic::<f64>(Intrinsic::Max, &[3.0, f64::NAN]), 3.0);
@@ -172,6 +177,10 @@ mod tests {
         // GLSL mod takes the sign of the divisor: -1 mod 3 = 2.
         assert_eq!(eval_intrinsic::<f64>(Intrinsic::Mod, &[-1.0, 3.0]), 2.0);
         assert_eq!(eval1(Intrinsic::Fract, -0.25), 0.75);
+        // C fmod takes the sign of the dividend: fmod(-1, 3) = -1.
+        assert_eq!(eval_intrinsic::<f64>(Intrinsic::Fmod, &[-1.0, 3.0]), -1.0);
+        assert_eq!(eval_intrinsic::<f64>(Intrinsic::Fmod, &[7.5, -2.0]), 1.5);
+        assert_eq!(eval1(Intrinsic::Log2, 8.0), 3.0);
         assert_eq!(eval_intrinsic::<f64>(Intrinsic::Step, &[0.5, 0.4]), 0.0);
         assert_eq!(eval_intrinsic::<f64>(Intrinsic::Step, &[0.5, 0.5]), 1.0);
         assert_eq!(

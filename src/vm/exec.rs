@@ -325,8 +325,8 @@ pub fn run<R: Real, const LANES: usize>(
                 dispatch_intrinsic!(
                     f,
                     [
-                        Sin, Cos, Tan, Asin, Acos, Atan, Sqrt, Exp, Log, Abs, Floor, Ceil, Fract,
-                        Sign
+                        Sin, Cos, Tan, Asin, Acos, Atan, Sqrt, Exp, Log, Log2, Abs, Floor, Ceil,
+                        Fract, Sign
                     ],
                     |g| for l in 0..LANES {
                         d[l] = eval_intrinsic(g, &[a[l]]);
@@ -336,13 +336,11 @@ pub fn run<R: Real, const LANES: usize>(
             Inst::Math2 { f, dst, a, b } => {
                 let (a, b) = (s.f[a as usize], s.f[b as usize]);
                 let d = &mut s.f[dst as usize];
-                dispatch_intrinsic!(
-                    f,
-                    [Atan2, Pow, Mod, Min, Max, Step],
-                    |g| for l in 0..LANES {
-                        d[l] = eval_intrinsic(g, &[a[l], b[l]]);
-                    }
-                );
+                dispatch_intrinsic!(f, [Atan2, Pow, Mod, Fmod, Min, Max, Step], |g| for l in
+                    0..LANES
+                {
+                    d[l] = eval_intrinsic(g, &[a[l], b[l]]);
+                });
             }
             Inst::Math3 { f, dst, a, b, c } => {
                 let (a, b, c) = (s.f[a as usize], s.f[b as usize], s.f[c as usize]);

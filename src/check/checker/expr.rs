@@ -257,7 +257,7 @@ impl<'a> Checker<'a> {
                         &a,
                         &b,
                         Some(
-                            "`%` is for `int`; use `mod(x, y)` for floats and vectors".to_string(),
+                            "`%` is for `int`; for floats and vectors use `fmod(x, y)` (truncated, the sign of x, as C's `%` and `fmod`) or `mod(x, y)` (floored, the sign of y, as GLSL's `mod`)".to_string(),
                         ),
                     );
                 }

@@ -32,12 +32,12 @@
 //! | `asin`, `acos`, `atan` | `±da / sqrt(1 − a²)` (0 where that is 0), `da / (1 + a²)` |
 //! | `atan2(y, x)` | `(x dy − y dx) / (x² + y²)`, 0 at the origin |
 //! | `sqrt a` | `da / (2 sqrt a)`, **0 at a = 0** (the kink: the one-sided slope is ∞) |
-//! | `exp a`, `log a` | `exp a da`, `da / a` (0 at a = 0) |
+//! | `exp a`, `log a`, `log2 a` | `exp a da`, `da / a`, `da / (a ln 2)` (0 at a = 0) |
 //! | `pow(x, y)` | `y pow(x, y−1) dx + pow(x, y) log(x) dy`, the `dy` term 0 where x ≤ 0 |
 //! | `abs a` | `sign(a) da` (0 at a = 0) |
 //! | `floor`, `ceil`, `sign`, `step` | 0 (piecewise constant; the jumps are not differentiated) |
 //! | `fract a` | `da` (the jump at integers is ignored) |
-//! | `mod(x, y)` | `dx − floor(x/y) dy` |
+//! | `mod(x, y)`, `fmod(x, y)` | `dx − floor(x/y) dy`, `dx − trunc(x/y) dy` |
 //! | `min(a, b)`, `max(a, b)` | the derivative of the argument chosen; at a tie, of `a` (the first) |
 //! | `clamp(x, lo, hi)` | as `min(max(x, lo), hi)`: `dx` inside, `dlo`/`dhi` where clamped (at a tie, `dx`) |
 //! | `mix(a, b, t)` | `(1 − t) da + t db + (b − a) dt` |

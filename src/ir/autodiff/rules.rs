@@ -25,12 +25,11 @@ enum RuleFamily {
 fn rule_family(intrinsic: Intrinsic) -> Option<RuleFamily> {
     use Intrinsic::*;
     match intrinsic {
-        Sin | Cos | Tan | Asin | Acos | Atan | Atan2 | Sqrt | Exp | Log | Pow => {
+        Sin | Cos | Tan | Asin | Acos | Atan | Atan2 | Sqrt | Exp | Log | Log2 | Pow => {
             Some(RuleFamily::Elementary)
         }
-        Abs | Floor | Ceil | Fract | Mod | Sign | Min | Max | Clamp | Mix | Step | Smoothstep => {
-            Some(RuleFamily::Componentwise)
-        }
+        Abs | Floor | Ceil | Fract | Mod | Fmod | Sign | Min | Max | Clamp | Mix | Step
+        | Smoothstep => Some(RuleFamily::Componentwise),
         other => GradientKernel::of(other).map(RuleFamily::Kernel),
     }
 }
@@ -305,6 +304,13 @@ fn elementary_rule(
             let one = e.constant(1.0);
             e.div(one, a)
         }),
+        Log2 => chain1(e, da, |e| {
+            // 1 / (a ln 2), 0 at a = 0 (DivF).
+            let ln2 = e.constant(std::f64::consts::LN_2);
+            let denominator = e.mul(ln2, a);
+            let one = e.constant(1.0);
+            e.div(one, denominator)
+        }),
         Pow => {
             let (x, y) = (args[0], args[1]);
             let (dx, dy) = (of(x), of(y));
@@ -356,6 +362,24 @@ fn componentwise_rule(
             let k = dy.iter().any(Option::is_some).then(|| {
                 let ratio = e.div(x, y);
                 e.call(Floor, vec![ratio])
+            });
+            per_axis(e, &[dx, dy], |e, d| {
+                let k_dy = k.and_then(|k| e.scale_d(k, d[1]));
+                e.sub_d(d[0], k_dy)
+            })
+        }
+        Fmod => {
+            // fmod(x, y) = x − y trunc(x/y): dx − trunc(x/y) dy, trunc
+            // as floor for a non-negative quotient and ceil below.
+            let (x, y) = (args[0], args[1]);
+            let (dx, dy) = (of(x), of(y));
+            let k = dy.iter().any(Option::is_some).then(|| {
+                let ratio = e.div(x, y);
+                let down = e.call(Floor, vec![ratio]);
+                let up = e.call(Ceil, vec![ratio]);
+                let zero = e.constant(0.0);
+                let negative = e.binary(BinaryOp::LtF, ratio, zero);
+                e.def(Op::Select(negative, up, down))
             });
             per_axis(e, &[dx, dy], |e, d| {
                 let k_dy = k.and_then(|k| e.scale_d(k, d[1]));

@@ -23,12 +23,11 @@ impl Lowerer<'_, '_> {
             return Ok(self.lane_wise(intrinsic, a));
         }
         Ok(match id {
-            AbsI | MinI | MaxI | IntFromFloat => self.integer_builtin(id, a),
+            AbsI | MinI | MaxI | ClampI | IntFromFloat => self.integer_builtin(id, a),
             DotV2 | DotV3 | Cross | LengthV2 | LengthV3 | NormalizeV2 | NormalizeV3
             | DistanceV2 | DistanceV3 | Reflect => self.geometry_builtin(id, a),
-            Vec2 | Vec3 | Rgb | Vec3FromColor | ColorFromVec3 | Luminance => {
-                self.constructor_builtin(id, a)
-            }
+            Vec2 | Vec3 | Rgb | Vec3FromFloat | RgbFromFloat | Vec3FromColor | ColorFromVec3
+            | Luminance => self.constructor_builtin(id, a),
             Noise2 | Noise3 | Noise4 | ValueNoise2 | ValueNoise3 | ValueNoise4 => {
                 self.noise_builtin(id, a)
             }
@@ -56,7 +55,8 @@ impl Lowerer<'_, '_> {
             .collect()
     }
 
-    /// `abs`, `min`, `max` of ints and `int(x)`: integer IR arithmetic.
+    /// `abs`, `min`, `max`, `clamp` of ints and `int(x)`: integer IR
+    /// arithmetic.
     fn integer_builtin(&mut self, id: BuiltinId, a: &[Vec<ValueId>]) -> Vec<ValueId> {
         use BuiltinId::*;
         match id {
@@ -75,6 +75,14 @@ impl Lowerer<'_, '_> {
                     self.bin(IrBinary::GtI, y, x)
                 };
                 vec![self.b.select(y_first, y, x)]
+            }
+            ClampI => {
+                // min(max(x, lo), hi), as the float clamp: hi when lo > hi.
+                let (x, lo, hi) = (a[0][0], a[1][0], a[2][0]);
+                let below = self.bin(IrBinary::GtI, lo, x);
+                let at_least_lo = self.b.select(below, lo, x);
+                let above = self.bin(IrBinary::LtI, hi, at_least_lo);
+                vec![self.b.select(above, hi, at_least_lo)]
             }
             IntFromFloat => vec![self.b.unary(IrUnary::FloatToInt, a[0][0])],
             _ => unreachable!("{id:?} is lowered by another family"),
@@ -136,6 +144,7 @@ impl Lowerer<'_, '_> {
         use BuiltinId::*;
         match id {
             Vec2 | Vec3 | Rgb => a.iter().map(|arg| arg[0]).collect(),
+            Vec3FromFloat | RgbFromFloat => vec![a[0][0]; 3],
             Vec3FromColor | ColorFromVec3 => a[0].clone(),
             Luminance => {
                 let weights = crate::texture::REC709_LUMA;
