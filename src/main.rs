@@ -7,6 +7,7 @@ mod cli;
 use clap::Parser;
 
 fn main() -> std::process::ExitCode {
+    cli::pipes::end_quietly_when_stdout_closes();
     let args = cli::Cli::parse();
     // Pending output temporaries are deleted on Ctrl-C / SIGTERM.
     if let Err(error) = texl::files::remove_temporaries_on_interrupt() {

@@ -16,6 +16,7 @@ mod eval;
 mod animate;
 mod args;
 mod params;
+pub mod pipes;
 mod preview;
 mod probe;
 mod quality_args;
