@@ -82,3 +82,18 @@ fn arbitrary_bytes_never_crash_the_checker() {
         String::from_utf8_lossy(&output.stderr)
     );
 }
+
+#[test]
+fn a_script_with_warnings_exits_0_with_them_on_stderr() {
+    let path = temp_file(
+        "signed_noise.texl",
+        b"texture t() -> float {\n    noise(P) - 0.5\n}\n",
+    );
+    let output = texl_check(&path);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(0), "{stderr}");
+    assert!(output.stdout.is_empty());
+    assert!(stderr.contains("Warning: `noise` is signed"), "{stderr}");
+    assert!(stderr.contains("signed_noise.texl:2:5"), "{stderr}");
+    assert!(stderr.contains("unoise(p) - 0.5"), "{stderr}");
+}

@@ -5,6 +5,10 @@
 //! - `// expect error: <fragment>` — a diagnostic must start on this line,
 //!   and its message, label or hint must contain the fragment. Every
 //!   diagnostic must be expected by such a line: no unexpected errors.
+//! - `// expect warning: <fragment>` — the program checks, and a warning
+//!   (`texl::check::lint`) must start on this line, its message, label or
+//!   hint containing the fragment. Every warning must be expected by such
+//!   a line, in every program that checks.
 //! - `// expect: <value> at P=(x, y, z)` (optionally followed by
 //!   `, time=t`) — the program checks, and its last texture, evaluated at
 //!   that sample (every other global zero) with its parameter defaults,
@@ -68,6 +72,7 @@ struct RuntimeErrorExpectation {
 struct Annotations {
     ok: bool,
     errors: Vec<Expectation>,
+    warnings: Vec<Expectation>,
     values: Vec<ValueExpectation>,
     runtime_errors: Vec<RuntimeErrorExpectation>,
 }
@@ -76,6 +81,7 @@ impl Annotations {
     fn is_empty(&self) -> bool {
         !self.ok
             && self.errors.is_empty()
+            && self.warnings.is_empty()
             && self.values.is_empty()
             && self.runtime_errors.is_empty()
     }
@@ -177,6 +183,7 @@ fn annotations(name: &str, source: &str, failures: &mut Vec<String>) -> Annotati
     const VALUE: &str = "// expect:";
     const ERROR: &str = "// expect error:";
     const RUNTIME_ERROR: &str = "// expect runtime error:";
+    const WARNING: &str = "// expect warning:";
     let mut found = Annotations::default();
     for (index, text) in source.lines().enumerate() {
         let line = index + 1;
@@ -193,6 +200,12 @@ fn annotations(name: &str, source: &str, failures: &mut Vec<String>) -> Annotati
             found.errors.push(Expectation {
                 line,
                 fragment: text[position + ERROR.len()..].trim().to_string(),
+            });
+        }
+        if let Some(position) = text.find(WARNING) {
+            found.warnings.push(Expectation {
+                line,
+                fragment: text[position + WARNING.len()..].trim().to_string(),
             });
         }
         if let Some(position) = text.find(RUNTIME_ERROR) {
@@ -223,6 +236,13 @@ fn run_file(path: &Path) -> Vec<String> {
     let result = check_source(&name, &source, &FileSystemLoader);
     match result {
         Ok(program) if expectations.is_empty() => {
+            let warnings = texl::check::lint::warnings(&program);
+            failures.extend(unmatched_diagnostics(
+                &name,
+                &warnings,
+                &annotations.warnings,
+                "warning",
+            ));
             for &texture in &program.textures {
                 let texture = &program.function(texture).name;
                 failures.extend(run_agreement(&name, &source, texture));
@@ -240,38 +260,56 @@ fn run_file(path: &Path) -> Vec<String> {
             }
         }
         Err(diagnostics) => {
-            let rendered = diagnostics.render(false);
-            let mut matched = vec![false; expectations.len()];
-            for diagnostic in &diagnostics.items {
-                let file = &diagnostics.files[diagnostic.file.0 as usize];
-                let (line, _) = line_col(&file.text, diagnostic.span.start);
-                let texts = [
-                    Some(diagnostic.message.as_str()),
-                    diagnostic.label.as_deref(),
-                    diagnostic.hint.as_deref(),
-                ];
-                let in_this_file = file.name == name;
-                let found = expectations.iter().enumerate().find(|(_, e)| {
-                    in_this_file
-                        && e.line == line
-                        && texts.iter().flatten().any(|t| t.contains(&e.fragment))
-                });
-                match found {
-                    Some((index, _)) => matched[index] = true,
-                    None => failures.push(format!(
-                        "{name}: unexpected diagnostic at {}:{line}: {}",
-                        file.name, diagnostic.message
-                    )),
-                }
-            }
-            for (e, ok) in expectations.iter().zip(&matched) {
-                if !ok {
-                    failures.push(format!(
-                        "{name}:{}: expected an error containing {:?}; got:\n{rendered}",
-                        e.line, e.fragment
-                    ));
-                }
-            }
+            failures.extend(unmatched_diagnostics(
+                &name,
+                &diagnostics,
+                expectations,
+                "error",
+            ));
+        }
+    }
+    failures
+}
+
+/// Every diagnostic not expected by an `expectations` line, and every
+/// expectation no diagnostic met (`kind`: "error" or "warning").
+fn unmatched_diagnostics(
+    name: &str,
+    diagnostics: &texl::check::Diagnostics,
+    expectations: &[Expectation],
+    kind: &str,
+) -> Vec<String> {
+    let mut failures = Vec::new();
+    let rendered = diagnostics.render(false);
+    let mut matched = vec![false; expectations.len()];
+    for diagnostic in &diagnostics.items {
+        let file = &diagnostics.files[diagnostic.file.0 as usize];
+        let (line, _) = line_col(&file.text, diagnostic.span.start);
+        let texts = [
+            Some(diagnostic.message.as_str()),
+            diagnostic.label.as_deref(),
+            diagnostic.hint.as_deref(),
+        ];
+        let in_this_file = file.name == name;
+        let found = expectations.iter().enumerate().find(|(_, e)| {
+            in_this_file
+                && e.line == line
+                && texts.iter().flatten().any(|t| t.contains(&e.fragment))
+        });
+        match found {
+            Some((index, _)) => matched[index] = true,
+            None => failures.push(format!(
+                "{name}: unexpected {kind} at {}:{line}: {}",
+                file.name, diagnostic.message
+            )),
+        }
+    }
+    for (e, ok) in expectations.iter().zip(&matched) {
+        if !ok {
+            failures.push(format!(
+                "{name}:{}: expected {kind} containing {:?}; got:\n{rendered}",
+                e.line, e.fragment
+            ));
         }
     }
     failures

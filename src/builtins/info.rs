@@ -207,4 +207,10 @@ pub enum BuiltinId {
     Vec3FromFloat,
     RgbFromFloat,
     ClampI,
+    // Noise conventions of other shading languages: 1-D and unsigned noise.
+    Noise1,
+    UnsignedNoise1,
+    UnsignedNoise2,
+    UnsignedNoise3,
+    UnsignedNoise4,
 }

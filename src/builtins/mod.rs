@@ -36,6 +36,26 @@ impl BuiltinId {
     pub fn name(self) -> &'static str {
         self.info().name
     }
+
+    /// For an unsigned noise (`unoise`, in [0, 1]), the signed overload it
+    /// rescales: `unoise(p) = 0.5 + 0.5 * noise(p)`.
+    pub fn signed_noise(self) -> Option<BuiltinId> {
+        use BuiltinId::*;
+        match self {
+            UnsignedNoise1 => Some(Noise1),
+            UnsignedNoise2 => Some(Noise2),
+            UnsignedNoise3 => Some(Noise3),
+            UnsignedNoise4 => Some(Noise4),
+            _ => None,
+        }
+    }
+
+    /// Perlin's signed gradient noise, any dimension: what an author used to
+    /// OSL's or RenderMan's unsigned `noise` may mistake for [0, 1].
+    pub fn is_signed_noise(self) -> bool {
+        use BuiltinId::*;
+        matches!(self, Noise1 | Noise2 | Noise3 | Noise4)
+    }
 }
 
 /// All overloads of a name, in table order (empty when the name is unknown).
@@ -63,7 +83,7 @@ mod tests {
         for (index, info) in BUILTINS.iter().enumerate() {
             assert_eq!(info.id as usize, index, "{:?} is out of place", info.id);
         }
-        assert_eq!(BUILTINS.len(), BuiltinId::ClampI as usize + 1);
+        assert_eq!(BUILTINS.len(), BuiltinId::UnsignedNoise4 as usize + 1);
     }
 
     #[test]

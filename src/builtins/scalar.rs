@@ -111,6 +111,19 @@ pub fn eval_builtin<R: Real>(id: BuiltinId, args: &[Vec<Scalar<R>>]) -> Vec<Scal
             vec![args[0][0].as_float(), args[0][1].as_float(), R::ZERO],
         ),
         Noise3 => call(Intrinsic::Noise3, floats(&args[0])),
+        Noise1 => {
+            let half = R::from_f64(0.5);
+            call(Intrinsic::Noise3, vec![args[0][0].as_float(), half, half])
+        }
+        UnsignedNoise1 | UnsignedNoise2 | UnsignedNoise3 | UnsignedNoise4 => {
+            let signed_id = id
+                .signed_noise()
+                .expect("an unsigned noise has a signed form");
+            let signed = eval_builtin(signed_id, args)[0].as_float();
+            // 0.5 + 0.5 n, in the lowering's order.
+            let half = R::from_f64(0.5);
+            vec![Scalar::F(half + half * signed)]
+        }
         ValueNoise3 => call(Intrinsic::ValueNoise3Cubic, floats(&args[0])),
         Noise4 | ValueNoise4 => {
             let mut lanes = floats(&args[0]);

@@ -6,6 +6,7 @@
 
 mod checker;
 pub mod interface;
+pub mod lint;
 pub mod size;
 pub mod typed;
 

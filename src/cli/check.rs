@@ -1,13 +1,13 @@
 //! `texl check FILE.texl`: diagnostics only.
 //!
-//! Exit 0 and nothing on stdout for a good script; exit 1 with diagnostics on
-//! stderr for a bad one; exit 2 for a usage or I/O error (missing file, not
+//! Exit 0 and nothing on stdout for a good script (its warnings, if any, on
+//! stderr); exit 1 with diagnostics on stderr for a bad one; exit 2 for a usage or I/O error (missing file, not
 //! UTF-8, a directory).
 
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use texl::check::{FileSystemLoader, check_source};
+use texl::check::{FileSystemLoader, check_source, lint};
 use texl::files::{InputKind, read_text_bounded};
 
 #[derive(clap::Args, Debug)]
@@ -26,7 +26,14 @@ pub fn run(args: CheckArgs) -> ExitCode {
         }
     };
     match check_source(&name, &source, &FileSystemLoader) {
-        Ok(_) => ExitCode::SUCCESS,
+        Ok(program) => {
+            let warnings = lint::warnings(&program);
+            if !warnings.is_empty() {
+                let colour = std::io::stderr().is_terminal();
+                let _ = std::io::stderr().write_all(warnings.render(colour).as_bytes());
+            }
+            ExitCode::SUCCESS
+        }
         Err(diagnostics) => {
             let colour = std::io::stderr().is_terminal();
             let mut stderr = std::io::stderr().lock();

@@ -5,9 +5,19 @@
 use crate::syntax::ast::Span;
 use crate::syntax::source::{FileId, SourceFile};
 
+/// Whether a diagnostic stops the script (an error) or only points at
+/// likely trouble in a script that runs (a warning).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Severity {
+    #[default]
+    Error,
+    Warning,
+}
+
 /// One problem in the user's input.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Diagnostic {
+    pub severity: Severity,
     pub file: FileId,
     /// The primary location: what the message is about.
     pub span: Span,
@@ -23,12 +33,20 @@ pub struct Diagnostic {
 impl Diagnostic {
     pub fn error(file: FileId, span: Span, message: impl Into<String>) -> Diagnostic {
         Diagnostic {
+            severity: Severity::Error,
             file,
             span,
             message: message.into(),
             label: None,
             notes: Vec::new(),
             hint: None,
+        }
+    }
+
+    pub fn warning(file: FileId, span: Span, message: impl Into<String>) -> Diagnostic {
+        Diagnostic {
+            severity: Severity::Warning,
+            ..Diagnostic::error(file, span, message)
         }
     }
 
@@ -128,8 +146,15 @@ impl Diagnostics {
                     .clone()
                     .unwrap_or_else(|| diagnostic.message.clone()),
             )
-            .with_color(Color::Red);
-        let mut report = Report::build(ReportKind::Error, (name(diagnostic.file), primary_span))
+            .with_color(match diagnostic.severity {
+                Severity::Error => Color::Red,
+                Severity::Warning => Color::Yellow,
+            });
+        let kind = match diagnostic.severity {
+            Severity::Error => ReportKind::Error,
+            Severity::Warning => ReportKind::Warning,
+        };
+        let mut report = Report::build(kind, (name(diagnostic.file), primary_span))
             .with_config(config)
             .with_message(&diagnostic.message)
             .with_label(primary);

@@ -28,8 +28,18 @@ impl Lowerer<'_, '_> {
             | DistanceV2 | DistanceV3 | Reflect => self.geometry_builtin(id, a),
             Vec2 | Vec3 | Rgb | Vec3FromFloat | RgbFromFloat | Vec3FromColor | ColorFromVec3
             | Luminance => self.constructor_builtin(id, a),
-            Noise2 | Noise3 | Noise4 | ValueNoise2 | ValueNoise3 | ValueNoise4 => {
+            Noise1 | Noise2 | Noise3 | Noise4 | ValueNoise2 | ValueNoise3 | ValueNoise4 => {
                 self.noise_builtin(id, a)
+            }
+            UnsignedNoise1 | UnsignedNoise2 | UnsignedNoise3 | UnsignedNoise4 => {
+                let signed_id = id
+                    .signed_noise()
+                    .expect("an unsigned noise has a signed form");
+                let signed = self.noise_builtin(signed_id, a)[0];
+                // 0.5 + 0.5 n: [-1, 1] onto [0, 1].
+                let half = self.constant(Constant::Float(0.5));
+                let scaled = self.bin(IrBinary::MulF, half, signed);
+                vec![self.bin(IrBinary::AddF, half, scaled)]
             }
             Turbulence3 | Turbulence4 | Turbulence3Octaves | Turbulence4Octaves | Fbm3 | Fbm4
             | Fbm3Octaves | Fbm4Octaves => self.fractal_builtin(id, a, args)?,
@@ -158,10 +168,15 @@ impl Lowerer<'_, '_> {
         }
     }
 
-    /// Gradient and value noise in 2D (at z = 0), 3D and 4D.
+    /// Gradient noise in 1D (at y = z = 0.5), gradient and value noise in
+    /// 2D (at z = 0), 3D and 4D.
     fn noise_builtin(&mut self, id: BuiltinId, a: &[Vec<ValueId>]) -> Vec<ValueId> {
         use BuiltinId::*;
         match id {
+            Noise1 => {
+                let half = self.constant(Constant::Float(0.5));
+                vec![self.call(Intrinsic::Noise3, vec![a[0][0], half, half])]
+            }
             Noise2 | ValueNoise2 => {
                 let zero = self.constant(Constant::Float(0.0));
                 let f = if id == Noise2 {
