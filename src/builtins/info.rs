@@ -44,6 +44,8 @@ pub enum Footprint {
     /// global through the arithmetic that computed the point (see SPEC.md,
     /// "Band-limiting").
     BandLimitedByPoint,
+    /// The result *is* the footprint of the argument, by the same rule.
+    FootprintOfArgument,
 }
 
 /// The signature and documentation of one builtin overload.
@@ -213,4 +215,7 @@ pub enum BuiltinId {
     UnsignedNoise2,
     UnsignedNoise3,
     UnsignedNoise4,
+    // Antialiasing: the footprint of any value (OSL's filterwidth).
+    FilterWidthF,
+    FilterWidthV3,
 }

@@ -137,8 +137,8 @@ pub fn eval_builtin<R: Real>(id: BuiltinId, args: &[Vec<Scalar<R>>]) -> Vec<Scal
         }
         // The band-limited forms need the point's footprint, which only the
         // evaluator knows (it tracks footprints); see `eval::Evaluator`.
-        Turbulence3 | Fbm3 | Turbulence4 | Fbm4 => {
-            panic!("band-limited builtins are evaluated with their footprint by eval/")
+        Turbulence3 | Fbm3 | Turbulence4 | Fbm4 | FilterWidthF | FilterWidthV3 => {
+            panic!("footprint builtins are evaluated with their footprint by eval/")
         }
         Turbulence3Octaves | Fbm3Octaves => {
             let n = octaves(args[1][0]);

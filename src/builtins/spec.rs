@@ -11,6 +11,7 @@ pub fn markdown_table() -> String {
     for info in BUILTINS {
         let band_limited = match info.footprint {
             Footprint::BandLimitedByPoint => " Band-limited by the footprint of `p`.",
+            Footprint::FootprintOfArgument => "",
             Footprint::Ignored => "",
         };
         let row = format!(

@@ -131,6 +131,18 @@ const fn band_limited(
     }
 }
 
+/// `filterwidth`: the footprint of its argument.
+const fn filter_width(
+    id: BuiltinId,
+    params: &'static [BuiltinParam],
+    doc: &'static str,
+) -> BuiltinInfo {
+    BuiltinInfo {
+        footprint: Footprint::FootprintOfArgument,
+        ..plain(id, "filterwidth", params, F, doc, "all", "[0, inf)")
+    }
+}
+
 const ANY_FINITE: &str = "all finite x; NaN in, NaN out";
 const COMPONENTWISE_ANY: &str = "all finite components; applied to each component";
 
@@ -430,4 +442,8 @@ pub static BUILTINS: &[BuiltinInfo] = &[
         "Unsigned 4D noise 0.5 + 0.5 * noise(p, t).",
         "every finite point and time; a NaN or infinite input gives NaN",
         "[0, 1], 0.5 at lattice points"),
+    filter_width(FilterWidthF, params!["x": F],
+        "The footprint of x: how much x varies over the sample, by the footprint rule band-limited noise uses (SPEC.md, Antialiasing); 0 for a point sample or a value that does not depend on P. aastep, pulse, stripes and checker filter over it."),
+    filter_width(FilterWidthV3, params!["p": V3],
+        "The footprint of a point, the largest of its components' footprints: exactly the width turbulence(p) and fbm(p) band-limit by."),
 ];

@@ -11,7 +11,9 @@
 //! footprints through arithmetic (the VM does, see `ir::footprint`); it
 //! uses the sample's `footprint` global unchanged. The two agree exactly at
 //! footprint 0 (every octave) — what `texl eval` uses unless asked — and
-//! differ only in the octave count otherwise.
+//! differ only in the octave count otherwise. `filterwidth(x)` is likewise
+//! the sample's `footprint` here, so `aastep` and the filtered patterns
+//! agree exactly at footprint 0, where they are their unfiltered selves.
 
 pub mod agree;
 
@@ -301,6 +303,9 @@ impl<R: Real> Evaluator<'_, R> {
                 ];
                 vec![Scalar::F(eval_intrinsic(intrinsic, &lanes))]
             }
+            // Like band-limited noise, the footprint of any value is the
+            // sample's own here (see the module doc): exact at footprint 0.
+            BuiltinId::FilterWidthF | BuiltinId::FilterWidthV3 => vec![Scalar::F(footprint)],
             _ => eval_builtin(id, args),
         }
     }

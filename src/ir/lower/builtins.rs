@@ -46,6 +46,8 @@ impl Lowerer<'_, '_> {
             SplineFloat | SplineColor | LinearSplineFloat | LinearSplineColor => {
                 self.spline_builtin(id, a)
             }
+            // The footprint slice (`ir::footprint`) fills it in.
+            FilterWidthF | FilterWidthV3 => vec![point_footprint(&mut self.b, &a[0])],
             // Every other overload is one intrinsic per lane (handled above).
             _ => unreachable!("{id:?} has a lane intrinsic in the builtin table"),
         })
