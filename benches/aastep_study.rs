@@ -20,7 +20,7 @@ use std::time::Instant;
 use texl::render::texturing::texl::VmTextureFactory;
 
 const SCENE: &str = "checker_horizon.toml";
-const SEEDS: [u64; 4] = [1, 2, 3, 4];
+const SEEDS: [u64; 8] = [1, 2, 3, 4, 5, 6, 7, 8];
 
 /// The scene with its texture replaced by `texture` of the same file.
 fn with_texture(texture: &'static str) -> impl Fn(String) -> String {
