@@ -90,6 +90,14 @@ const PROGRAMS: &[&str] = &[
     // Integer wrapping, division by zero, normalize of zero.
     "texture t() -> color { let big = 2147483647 + int(P.x); let q = 7 / (int(P.y) - int(P.y));
        let v = normalize(P - P); rgb(big, q, v.x + 1.0 / (P.z - P.z)) }",
+    // The small builtins, unsigned and 1-D noise, and the filtered patterns
+    // (at footprint 0, their unfiltered selves).
+    "texture t() -> { a: float, b: float, c: vec3, d: color, e: int, f: float } {
+       { a: fmod(P.x, P.y), b: log2(abs(P.z) + 0.5), c: fmod(P, vec3(1.5, -2.0, 0.7)),
+         d: rgb(unoise(P) + noise(P.x) + unoise(P.xy) + unoise(P, P.y) + unoise(P.z)),
+         e: clamp(int(P.x), -3, int(P.y)) + max(int(P.z), 2) + abs(int(P.y)),
+         f: aastep(0.0, P.x) + checker(P, 0.5) + stripes(P.y, 0.3) + pulse(-1.0, 1.0, P.z)
+            + filterwidth(P) + filterwidth(P.x * P.y) + vec3(P.z).y } }",
     // Nested ifs with vector results.
     "texture t() -> vec3 { if P.x > 0.0 { if P.y > 0.0 { P * 2.0 } else { -P } } else { cross(P, vec3(1.0, 2.0, 3.0)) } }",
 ];
