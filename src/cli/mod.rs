@@ -35,7 +35,7 @@ pub struct Cli {
 
 #[derive(Subcommand, Debug)]
 pub enum Command {
-    /// Check a texture script: diagnostics only, exit 1 on error.
+    /// Check a texture script: errors (exit 1) and warnings (exit 0) on stderr.
     Check(check::CheckArgs),
     /// Evaluate a noise function at one point and print the value.
     Noise(noise::NoiseArgs),
