@@ -44,6 +44,8 @@ pub enum Footprint {
     /// global through the arithmetic that computed the point (see SPEC.md,
     /// "Band-limiting").
     BandLimitedByPoint,
+    /// The result *is* the footprint of the argument, by the same rule.
+    FootprintOfArgument,
 }
 
 /// The signature and documentation of one builtin overload.
@@ -198,4 +200,22 @@ pub enum BuiltinId {
     SplineColor,
     LinearSplineFloat,
     LinearSplineColor,
+    // Small builtins a port from C, GLSL or OSL expects.
+    Log2,
+    FmodF,
+    FmodV2,
+    FmodV3,
+    FmodC,
+    Vec3FromFloat,
+    RgbFromFloat,
+    ClampI,
+    // Noise conventions of other shading languages: 1-D and unsigned noise.
+    Noise1,
+    UnsignedNoise1,
+    UnsignedNoise2,
+    UnsignedNoise3,
+    UnsignedNoise4,
+    // Antialiasing: the footprint of any value (OSL's filterwidth).
+    FilterWidthF,
+    FilterWidthV3,
 }

@@ -51,6 +51,16 @@ pub fn eval_builtin<R: Real>(id: BuiltinId, args: &[Vec<Scalar<R>>]) -> Vec<Scal
             let (x, y) = (args[0][0].as_int(), args[1][0].as_int());
             vec![Scalar::I(if y > x { y } else { x })]
         }
+        ClampI => {
+            // min(max(x, lo), hi), as the float clamp: hi when lo > hi.
+            let (x, lo, hi) = (
+                args[0][0].as_int(),
+                args[1][0].as_int(),
+                args[2][0].as_int(),
+            );
+            let at_least_lo = if lo > x { lo } else { x };
+            vec![Scalar::I(if hi < at_least_lo { hi } else { at_least_lo })]
+        }
         IntFromFloat => vec![Scalar::I(args[0][0].as_float().to_i32_saturating())],
         DotV2 | DotV3 => vec![Scalar::F(dot(&args[0], &args[1]))],
         Cross => {
@@ -86,6 +96,7 @@ pub fn eval_builtin<R: Real>(id: BuiltinId, args: &[Vec<Scalar<R>>]) -> Vec<Scal
                 .collect()
         }
         Vec2 | Vec3 | Rgb => args.iter().map(|a| a[0]).collect(),
+        Vec3FromFloat | RgbFromFloat => vec![args[0][0]; 3],
         Vec3FromColor | ColorFromVec3 => args[0].clone(),
         Luminance => {
             let w = crate::texture::REC709_LUMA.map(|x| Scalar::F(R::from_f64(x)));
@@ -100,6 +111,19 @@ pub fn eval_builtin<R: Real>(id: BuiltinId, args: &[Vec<Scalar<R>>]) -> Vec<Scal
             vec![args[0][0].as_float(), args[0][1].as_float(), R::ZERO],
         ),
         Noise3 => call(Intrinsic::Noise3, floats(&args[0])),
+        Noise1 => {
+            let half = R::from_f64(0.5);
+            call(Intrinsic::Noise3, vec![args[0][0].as_float(), half, half])
+        }
+        UnsignedNoise1 | UnsignedNoise2 | UnsignedNoise3 | UnsignedNoise4 => {
+            let signed_id = id
+                .signed_noise()
+                .expect("an unsigned noise has a signed form");
+            let signed = eval_builtin(signed_id, args)[0].as_float();
+            // 0.5 + 0.5 n, in the lowering's order.
+            let half = R::from_f64(0.5);
+            vec![Scalar::F(half + half * signed)]
+        }
         ValueNoise3 => call(Intrinsic::ValueNoise3Cubic, floats(&args[0])),
         Noise4 | ValueNoise4 => {
             let mut lanes = floats(&args[0]);
@@ -113,8 +137,8 @@ pub fn eval_builtin<R: Real>(id: BuiltinId, args: &[Vec<Scalar<R>>]) -> Vec<Scal
         }
         // The band-limited forms need the point's footprint, which only the
         // evaluator knows (it tracks footprints); see `eval::Evaluator`.
-        Turbulence3 | Fbm3 | Turbulence4 | Fbm4 => {
-            panic!("band-limited builtins are evaluated with their footprint by eval/")
+        Turbulence3 | Fbm3 | Turbulence4 | Fbm4 | FilterWidthF | FilterWidthV3 => {
+            panic!("footprint builtins are evaluated with their footprint by eval/")
         }
         Turbulence3Octaves | Fbm3Octaves => {
             let n = octaves(args[1][0]);

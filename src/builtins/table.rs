@@ -131,6 +131,18 @@ const fn band_limited(
     }
 }
 
+/// `filterwidth`: the footprint of its argument.
+const fn filter_width(
+    id: BuiltinId,
+    params: &'static [BuiltinParam],
+    doc: &'static str,
+) -> BuiltinInfo {
+    BuiltinInfo {
+        footprint: Footprint::FootprintOfArgument,
+        ..plain(id, "filterwidth", params, F, doc, "all", "[0, inf)")
+    }
+}
+
 const ANY_FINITE: &str = "all finite x; NaN in, NaN out";
 const COMPONENTWISE_ANY: &str = "all finite components; applied to each component";
 
@@ -386,4 +398,52 @@ pub static BUILTINS: &[BuiltinInfo] = &[
         "Piecewise-linear colour ramp of evenly spaced knots over x in [0, 1].",
         "all x; clamped to [0, 1], NaN gives the first knot",
         "per component [min knot, max knot]"),
+    lane_wise(Log2, "log2", P_X, F, L::Log2,
+        "Base-2 logarithm.", "x > 0; log2(0) = -inf, x < 0 gives NaN (IEEE 754)", "all floats"),
+    compwise(FmodF, "fmod", P_X_Y, F, L::Fmod,
+        "Truncated remainder x - y * trunc(x / y), exactly (C fmod, OSL fmod; the sign follows x). For the floored GLSL form see mod.",
+        "y != 0; y = 0 gives NaN",
+        "(-abs(y), abs(y)), the sign of x"),
+    compwise(FmodV2, "fmod", params!["x": V2, "y": V2], V2, L::Fmod,
+        "Component-wise truncated remainder.",
+        "components of y != 0; 0 gives NaN",
+        "as fmod(float, float) per component"),
+    compwise(FmodV3, "fmod", params!["x": V3, "y": V3], V3, L::Fmod,
+        "Component-wise truncated remainder.",
+        "components of y != 0; 0 gives NaN",
+        "as fmod(float, float) per component"),
+    compwise(FmodC, "fmod", params!["x": C, "y": C], C, L::Fmod,
+        "Component-wise truncated remainder.",
+        "components of y != 0; 0 gives NaN",
+        "as fmod(float, float) per component"),
+    plain(Vec3FromFloat, "vec3", params!["x": F], V3,
+        "The vector (x, x, x).", "all", "all vec3"),
+    plain(RgbFromFloat, "rgb", params!["x": F], C,
+        "The grey (x, x, x).", "all; components outside [0, 1] are kept", "all colors"),
+    plain(ClampI, "clamp", params!["x": I, "lo": I, "hi": I], I,
+        "min(max(x, lo), hi) of integers.", "lo <= hi; otherwise the result is hi", "[lo, hi]"),
+    plain(Noise1, "noise", params!["x": F], F,
+        "1-D improved noise: noise(vec3(x, 0.5, 0.5)), pbrt's Noise(x) (off the lattice planes, so it is not 0 at integers).",
+        "every finite x; a NaN or infinite input gives NaN",
+        "[-1, 1]"),
+    plain(UnsignedNoise1, "unoise", params!["x": F], F,
+        "Unsigned 1-D noise 0.5 + 0.5 * noise(x): the convention of OSL's and RenderMan's noise.",
+        "every finite x; a NaN or infinite input gives NaN",
+        "[0, 1]"),
+    plain(UnsignedNoise2, "unoise", params!["p": V2], F,
+        "Unsigned noise 0.5 + 0.5 * noise(p) at (p.x, p.y, 0).",
+        "every finite point; a NaN or infinite input gives NaN",
+        "[0, 1], 0.5 at lattice points"),
+    plain(UnsignedNoise3, "unoise", params!["p": V3], F,
+        "Unsigned noise 0.5 + 0.5 * noise(p): OSL's and RenderMan's noise(p) convention on Perlin's 2002 noise.",
+        "every finite point; a NaN or infinite input gives NaN",
+        "[0, 1], 0.5 at lattice points"),
+    plain(UnsignedNoise4, "unoise", params!["p": V3, "t": F], F,
+        "Unsigned 4D noise 0.5 + 0.5 * noise(p, t).",
+        "every finite point and time; a NaN or infinite input gives NaN",
+        "[0, 1], 0.5 at lattice points"),
+    filter_width(FilterWidthF, params!["x": F],
+        "The footprint of x: how much x varies over the sample, by the footprint rule band-limited noise uses (SPEC.md, Antialiasing); 0 for a point sample or a value that does not depend on P. aastep, pulse, stripes and checker filter over it."),
+    filter_width(FilterWidthV3, params!["p": V3],
+        "The footprint of a point, the largest of its components' footprints: exactly the width turbulence(p) and fbm(p) band-limit by."),
 ];

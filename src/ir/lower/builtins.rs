@@ -23,20 +23,31 @@ impl Lowerer<'_, '_> {
             return Ok(self.lane_wise(intrinsic, a));
         }
         Ok(match id {
-            AbsI | MinI | MaxI | IntFromFloat => self.integer_builtin(id, a),
+            AbsI | MinI | MaxI | ClampI | IntFromFloat => self.integer_builtin(id, a),
             DotV2 | DotV3 | Cross | LengthV2 | LengthV3 | NormalizeV2 | NormalizeV3
             | DistanceV2 | DistanceV3 | Reflect => self.geometry_builtin(id, a),
-            Vec2 | Vec3 | Rgb | Vec3FromColor | ColorFromVec3 | Luminance => {
-                self.constructor_builtin(id, a)
-            }
-            Noise2 | Noise3 | Noise4 | ValueNoise2 | ValueNoise3 | ValueNoise4 => {
+            Vec2 | Vec3 | Rgb | Vec3FromFloat | RgbFromFloat | Vec3FromColor | ColorFromVec3
+            | Luminance => self.constructor_builtin(id, a),
+            Noise1 | Noise2 | Noise3 | Noise4 | ValueNoise2 | ValueNoise3 | ValueNoise4 => {
                 self.noise_builtin(id, a)
+            }
+            UnsignedNoise1 | UnsignedNoise2 | UnsignedNoise3 | UnsignedNoise4 => {
+                let signed_id = id
+                    .signed_noise()
+                    .expect("an unsigned noise has a signed form");
+                let signed = self.noise_builtin(signed_id, a)[0];
+                // 0.5 + 0.5 n: [-1, 1] onto [0, 1].
+                let half = self.constant(Constant::Float(0.5));
+                let scaled = self.bin(IrBinary::MulF, half, signed);
+                vec![self.bin(IrBinary::AddF, half, scaled)]
             }
             Turbulence3 | Turbulence4 | Turbulence3Octaves | Turbulence4Octaves | Fbm3 | Fbm4
             | Fbm3Octaves | Fbm4Octaves => self.fractal_builtin(id, a, args)?,
             SplineFloat | SplineColor | LinearSplineFloat | LinearSplineColor => {
                 self.spline_builtin(id, a)
             }
+            // The footprint slice (`ir::footprint`) fills it in.
+            FilterWidthF | FilterWidthV3 => vec![point_footprint(&mut self.b, &a[0])],
             // Every other overload is one intrinsic per lane (handled above).
             _ => unreachable!("{id:?} has a lane intrinsic in the builtin table"),
         })
@@ -56,7 +67,8 @@ impl Lowerer<'_, '_> {
             .collect()
     }
 
-    /// `abs`, `min`, `max` of ints and `int(x)`: integer IR arithmetic.
+    /// `abs`, `min`, `max`, `clamp` of ints and `int(x)`: integer IR
+    /// arithmetic.
     fn integer_builtin(&mut self, id: BuiltinId, a: &[Vec<ValueId>]) -> Vec<ValueId> {
         use BuiltinId::*;
         match id {
@@ -75,6 +87,14 @@ impl Lowerer<'_, '_> {
                     self.bin(IrBinary::GtI, y, x)
                 };
                 vec![self.b.select(y_first, y, x)]
+            }
+            ClampI => {
+                // min(max(x, lo), hi), as the float clamp: hi when lo > hi.
+                let (x, lo, hi) = (a[0][0], a[1][0], a[2][0]);
+                let below = self.bin(IrBinary::GtI, lo, x);
+                let at_least_lo = self.b.select(below, lo, x);
+                let above = self.bin(IrBinary::LtI, hi, at_least_lo);
+                vec![self.b.select(above, hi, at_least_lo)]
             }
             IntFromFloat => vec![self.b.unary(IrUnary::FloatToInt, a[0][0])],
             _ => unreachable!("{id:?} is lowered by another family"),
@@ -136,6 +156,7 @@ impl Lowerer<'_, '_> {
         use BuiltinId::*;
         match id {
             Vec2 | Vec3 | Rgb => a.iter().map(|arg| arg[0]).collect(),
+            Vec3FromFloat | RgbFromFloat => vec![a[0][0]; 3],
             Vec3FromColor | ColorFromVec3 => a[0].clone(),
             Luminance => {
                 let weights = crate::texture::REC709_LUMA;
@@ -149,10 +170,15 @@ impl Lowerer<'_, '_> {
         }
     }
 
-    /// Gradient and value noise in 2D (at z = 0), 3D and 4D.
+    /// Gradient noise in 1D (at y = z = 0.5), gradient and value noise in
+    /// 2D (at z = 0), 3D and 4D.
     fn noise_builtin(&mut self, id: BuiltinId, a: &[Vec<ValueId>]) -> Vec<ValueId> {
         use BuiltinId::*;
         match id {
+            Noise1 => {
+                let half = self.constant(Constant::Float(0.5));
+                vec![self.call(Intrinsic::Noise3, vec![a[0][0], half, half])]
+            }
             Noise2 | ValueNoise2 => {
                 let zero = self.constant(Constant::Float(0.0));
                 let f = if id == Noise2 {
