@@ -44,6 +44,37 @@ pub struct SyntaxError {
 /// Lex and parse one file. The module always comes back (with error nodes
 /// where the input was bad) together with every lexical and syntax error.
 pub fn parse(source: &str) -> (Module, Vec<SyntaxError>) {
+    let (module, errors, _) = parse_counting_work(source);
+    (module, errors)
+}
+
+/// How much work one parse did, in tokens read by the parser: a token read
+/// again after backtracking counts again, so this measures the cost of
+/// error recovery independently of the machine.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ParseWork {
+    /// Tokens the lexer produced (lexical errors excluded).
+    pub tokens: usize,
+    /// Token reads by the parser, re-reads included.
+    pub token_reads: usize,
+}
+
+/// Counts the parser's token reads (chumsky's inspector hook); never rewound.
+#[derive(Default)]
+struct TokenReads(usize);
+
+impl<'src, I: chumsky::input::Input<'src>> chumsky::inspector::Inspector<'src, I> for TokenReads {
+    type Checkpoint = ();
+    fn on_token(&mut self, _: &I::Token) {
+        self.0 += 1;
+    }
+    fn on_save<'parse>(&self, _: &chumsky::input::Cursor<'src, 'parse, I>) {}
+    fn on_rewind<'parse>(&mut self, _: &chumsky::input::Checkpoint<'src, 'parse, I, ()>) {}
+}
+
+/// [`parse`], also returning how much work it did (for the tests that hold
+/// error recovery to linear work).
+pub fn parse_counting_work(source: &str) -> (Module, Vec<SyntaxError>, ParseWork) {
     let tokens = lex(source);
     let mut errors = Vec::new();
     let mut good_tokens = Vec::with_capacity(tokens.len());
@@ -77,9 +108,13 @@ pub fn parse(source: &str) -> (Module, Vec<SyntaxError>) {
     if after_error {
         suppressed_starts.push(source.len());
     }
+    let mut work = ParseWork {
+        tokens: good_tokens.len(),
+        token_reads: 0,
+    };
     if let Some(error) = check_nesting(&good_tokens) {
         errors.push(error);
-        return (Module::default(), errors);
+        return (Module::default(), errors, work);
     }
     // After an unterminated comment or string every bracket is unclosed:
     // the lexical error says why, so the brackets are not labelled too.
@@ -97,12 +132,25 @@ pub fn parse(source: &str) -> (Module, Vec<SyntaxError>) {
     .map(SimpleSpan::from(end..end), |(token, span): (_, _)| {
         (token, span)
     });
-    let (module, parse_errors) = module_parser().parse(stream).into_output_errors();
+    let mut reads = TokenReads::default();
+    let (module, parse_errors) = module_parser()
+        .parse_with_state(stream, &mut reads)
+        .into_output_errors();
+    work.token_reads = reads.0;
+    // Each bracket still open at the end of the file reports its missing
+    // closer there; one error says it, with every opener as a note.
+    let mut end_of_file_reported = false;
     errors.extend(
         parse_errors
             .into_iter()
             .map(convert_error)
-            .filter(|e| e.span.start < suppress_from && !suppressed_starts.contains(&e.span.start)),
+            .filter(|e| e.span.start < suppress_from && !suppressed_starts.contains(&e.span.start))
+            .filter(|e| {
+                let at_end = e.span.start >= end;
+                let repeated = at_end && end_of_file_reported;
+                end_of_file_reported |= at_end;
+                !repeated
+            }),
     );
     point_at_unclosed_brackets(&unclosed, &mut errors);
     let mut module = module.unwrap_or_default();
@@ -118,7 +166,7 @@ pub fn parse(source: &str) -> (Module, Vec<SyntaxError>) {
             hint: None,
         });
     }
-    (module, errors)
+    (module, errors, work)
 }
 
 fn lex_error(error: LexError, span: Span) -> SyntaxError {
@@ -143,16 +191,15 @@ fn lex_error(error: LexError, span: Span) -> SyntaxError {
 /// and leaves the ones inside it unclosed, and a closer that matches
 /// nothing open is left to the parser to report.
 fn unclosed_brackets(tokens: &[(Token<'_>, Span)]) -> Vec<(Span, &'static str)> {
-    let closer_of = |token: &Token<'_>| match token {
-        Token::LParen => Some(("(", Token::RParen)),
-        Token::LBracket => Some(("[", Token::RBracket)),
-        Token::LBrace => Some(("{", Token::RBrace)),
-        _ => None,
-    };
     let mut open: Vec<(Span, &'static str, Token<'_>)> = Vec::new();
     let mut unclosed = Vec::new();
     for (token, span) in tokens {
-        if let Some((text, closer)) = closer_of(token) {
+        if let Some(closer) = closer_of(token) {
+            let text = match token {
+                Token::LParen => "(",
+                Token::LBracket => "[",
+                _ => "{",
+            };
             open.push((*span, text, closer));
         } else if matches!(token, Token::RParen | Token::RBracket | Token::RBrace)
             && let Some(depth) = open.iter().rposition(|(_, _, closer)| closer == token)
@@ -464,7 +511,7 @@ fn sp(span: SimpleSpan) -> Span {
     Span::new(span.start, span.end)
 }
 
-type Extra<'src> = extra::Err<Rich<'src, Token<'src>, SimpleSpan>>;
+type Extra<'src> = extra::Full<Rich<'src, Token<'src>, SimpleSpan>, TokenReads, ()>;
 
 /// A statement while parsing a block, before the tail is split off:
 /// whether a `;` followed it decides if it may be the block's value.
@@ -500,6 +547,79 @@ where
             span: sp(e.span()),
         })
         .labelled("type")
+}
+
+/// A closing bracket, or the end of the file (the bracket is reported
+/// missing). An expression or block still open at the end of the file ends
+/// there: were it to fail instead, everything around it would fail too and
+/// be parsed again by the recovery of the statement around it, doubling the
+/// work per level of unclosed nesting.
+fn closing<'src, I>(closer: Token<'src>) -> impl Parser<'src, I, (), Extra<'src>> + Clone
+where
+    I: ValueInput<'src, Token = Token<'src>, Span = SimpleSpan>,
+{
+    just(closer).ignored().recover_with(via_parser(end()))
+}
+
+/// The closing bracket of an opening one.
+fn closer_of(token: &Token<'_>) -> Option<Token<'static>> {
+    match token {
+        Token::LParen => Some(Token::RParen),
+        Token::LBracket => Some(Token::RBracket),
+        Token::LBrace => Some(Token::RBrace),
+        _ => None,
+    }
+}
+
+/// Recovery for a bracketed group that failed to parse: skip from its
+/// opener to the matching closer (consumed), and stop early — before the
+/// token — at a closer of a bracket opened outside the group, at a `;` not
+/// inside a `{` of the group (a `(` or `[` group cannot hold one), at the
+/// start of an item (`texture`, `fn`, `import`), or at the end of the file. One scan, bounded by the statement, never a re-parse:
+/// chumsky's `nested_delimiters` fails on an unclosed group after scanning
+/// to the end of the file, once per failing group.
+fn skip_group<'src, I, O>(
+    opener: Token<'src>,
+    fallback: impl Fn(SimpleSpan) -> O + Clone,
+) -> impl Parser<'src, I, O, Extra<'src>> + Clone
+where
+    I: ValueInput<'src, Token = Token<'src>, Span = SimpleSpan>,
+{
+    custom(move |inp| {
+        let start = inp.cursor();
+        match inp.next() {
+            Some(token) if token == opener => {}
+            found => {
+                let span = inp.span_since(&start);
+                return Err(Rich::custom(
+                    span,
+                    format!("expected {opener}, found {found:?}"),
+                ));
+            }
+        }
+        let mut open: Vec<Token<'static>> = closer_of(&opener).into_iter().collect();
+        while !open.is_empty() {
+            let before = inp.save();
+            let Some(token) = inp.next() else { break };
+            if let Some(closer) = closer_of(&token) {
+                open.push(closer);
+            } else if matches!(token, Token::RParen | Token::RBracket | Token::RBrace) {
+                match open.iter().rposition(|closer| *closer == token) {
+                    Some(depth) => open.truncate(depth),
+                    None => {
+                        inp.rewind(before);
+                        break;
+                    }
+                }
+            } else if (token == Token::Semi && !open.contains(&Token::RBrace))
+                || matches!(token, Token::Texture | Token::Fn | Token::Import)
+            {
+                inp.rewind(before);
+                break;
+            }
+        }
+        Ok(fallback(inp.span_since(&start)))
+    })
 }
 
 fn error_expr(span: SimpleSpan) -> Expr {
@@ -562,7 +682,7 @@ where
         .then(
             comma_list
                 .clone()
-                .delimited_by(just(Token::LParen), just(Token::RParen))
+                .delimited_by(just(Token::LParen), closing(Token::RParen))
                 .or_not(),
         )
         .map_with(|(callee, args), e| Expr {
@@ -575,14 +695,14 @@ where
 
     let paren = expr
         .clone()
-        .delimited_by(just(Token::LParen), just(Token::RParen))
+        .delimited_by(just(Token::LParen), closing(Token::RParen))
         .map_with(|inner, e| Expr {
             kind: ExprKind::Paren(Box::new(inner)),
             span: sp(e.span()),
         });
 
     let array = comma_list
-        .delimited_by(just(Token::LBracket), just(Token::RBracket))
+        .delimited_by(just(Token::LBracket), closing(Token::RBracket))
         .map_with(|items, e| Expr {
             kind: ExprKind::Array(items),
             span: sp(e.span()),
@@ -596,7 +716,7 @@ where
         .at_least(1)
         .allow_trailing()
         .collect::<Vec<(Ident, Expr)>>()
-        .delimited_by(just(Token::LBrace), just(Token::RBrace))
+        .delimited_by(just(Token::LBrace), closing(Token::RBrace))
         .map_with(|fields, e| Expr {
             kind: ExprKind::Record(fields),
             span: sp(e.span()),
@@ -635,24 +755,8 @@ where
         block_expr,
         if_expr,
     ))
-    .recover_with(via_parser(nested_delimiters(
-        Token::LParen,
-        Token::RParen,
-        [
-            (Token::LBracket, Token::RBracket),
-            (Token::LBrace, Token::RBrace),
-        ],
-        error_expr,
-    )))
-    .recover_with(via_parser(nested_delimiters(
-        Token::LBracket,
-        Token::RBracket,
-        [
-            (Token::LParen, Token::RParen),
-            (Token::LBrace, Token::RBrace),
-        ],
-        error_expr,
-    )))
+    .recover_with(via_parser(skip_group(Token::LParen, error_expr)))
+    .recover_with(via_parser(skip_group(Token::LBracket, error_expr)))
     .labelled("expression")
     .boxed();
 
@@ -844,7 +948,7 @@ where
 
     stmt.repeated()
         .collect::<Vec<RawStmt>>()
-        .delimited_by(just(Token::LBrace), just(Token::RBrace))
+        .delimited_by(just(Token::LBrace), closing(Token::RBrace))
         .validate(|raw: Vec<RawStmt>, e, emitter| {
             let count = raw.len();
             let mut stmts = Vec::with_capacity(count);
@@ -882,22 +986,14 @@ where
                 span: sp(e.span()),
             }
         })
-        .recover_with(via_parser(nested_delimiters(
-            Token::LBrace,
-            Token::RBrace,
-            [
-                (Token::LParen, Token::RParen),
-                (Token::LBracket, Token::RBracket),
-            ],
-            |span| Block {
-                stmts: vec![Stmt {
-                    kind: StmtKind::Error,
-                    span: sp(span),
-                }],
-                tail: None,
+        .recover_with(via_parser(skip_group(Token::LBrace, |span| Block {
+            stmts: vec![Stmt {
+                kind: StmtKind::Error,
                 span: sp(span),
-            },
-        )))
+            }],
+            tail: None,
+            span: sp(span),
+        })))
         .labelled("block")
 }
 
