@@ -229,6 +229,8 @@ pub enum UnaryOp {
     Neg,
     /// Logical not of bool.
     Not,
+    /// Bitwise complement of int.
+    BitNot,
 }
 
 /// Binary operators. Both operands have the same type after conversion.
@@ -254,6 +256,14 @@ pub enum BinaryOp {
     /// only when needed (it has no side effects, so lanes may evaluate it).
     And,
     Or,
+    /// `&` `|` `^` on int, bitwise on the two's-complement bits.
+    BitAnd,
+    BitOr,
+    BitXor,
+    /// `<<` `>>` on int: the count is taken modulo 32 (`lanes::shift_left`,
+    /// `lanes::shift_right`); `>>` is arithmetic.
+    Shl,
+    Shr,
 }
 
 /// An implicit conversion made explicit by the checker.

@@ -26,7 +26,9 @@ use crate::check::typed::{
     StmtKind, UnaryOp,
 };
 use crate::ir::{Constant, MAX_LOOP_TRIPS, SourceSpan, const_lanes, lane_types};
-use crate::lanes::{Intrinsic, Real, Scalar, div_int, eval_intrinsic, rem_int, safe_div};
+use crate::lanes::{
+    Intrinsic, Real, Scalar, div_int, eval_intrinsic, rem_int, safe_div, shift_left, shift_right,
+};
 use crate::syntax::source::FileId;
 
 /// The per-sample inputs.
@@ -202,6 +204,7 @@ impl<R: Real> Evaluator<'_, R> {
                 a.into_iter()
                     .map(|v| match (op, v) {
                         (UnaryOp::Not, Scalar::B(b)) => Scalar::B(!b),
+                        (UnaryOp::BitNot, Scalar::I(i)) => Scalar::I(!i),
                         (UnaryOp::Neg, Scalar::I(i)) => Scalar::I(i.wrapping_neg()),
                         (UnaryOp::Neg, Scalar::F(x)) => Scalar::F(-x),
                         (_, other) => panic!("ill-typed unary operand {other:?}"),
@@ -321,6 +324,11 @@ fn binary<R: Real>(op: BinaryOp, x: Scalar<R>, y: Scalar<R>) -> Scalar<R> {
         (BinaryOp::Mul, I(a), I(b)) => I(a.wrapping_mul(b)),
         (BinaryOp::Div, I(a), I(b)) => I(div_int(a, b)),
         (BinaryOp::Rem, I(a), I(b)) => I(rem_int(a, b)),
+        (BinaryOp::BitAnd, I(a), I(b)) => I(a & b),
+        (BinaryOp::BitOr, I(a), I(b)) => I(a | b),
+        (BinaryOp::BitXor, I(a), I(b)) => I(a ^ b),
+        (BinaryOp::Shl, I(a), I(b)) => I(shift_left(a, b)),
+        (BinaryOp::Shr, I(a), I(b)) => I(shift_right(a, b)),
         (BinaryOp::Add, F(a), F(b)) => F(a + b),
         (BinaryOp::Sub, F(a), F(b)) => F(a - b),
         (BinaryOp::Mul, F(a), F(b)) => F(a * b),

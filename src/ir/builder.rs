@@ -63,7 +63,7 @@ impl<'f> Builder<'f> {
     pub fn unary(&mut self, op: UnaryOp, a: ValueId) -> ValueId {
         let ty = match op {
             UnaryOp::NegF | UnaryOp::IntToFloat => ScalarType::Float,
-            UnaryOp::NegI | UnaryOp::FloatToInt => ScalarType::Int,
+            UnaryOp::NegI | UnaryOp::NotI | UnaryOp::FloatToInt => ScalarType::Int,
             UnaryOp::Not => ScalarType::Bool,
         };
         self.def(ty, Op::Unary(op, a))

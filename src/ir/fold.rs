@@ -17,7 +17,7 @@
 use std::collections::HashMap;
 
 use super::{BinaryOp, Constant, Function, Op, Stmt, StmtKind, UnaryOp, ValueId};
-use crate::lanes::{Real, div_int, eval_intrinsic, rem_int, safe_div};
+use crate::lanes::{Real, div_int, eval_intrinsic, rem_int, safe_div, shift_left, shift_right};
 
 /// Fold every foldable definition of `function` in place.
 pub fn fold_constants(function: &mut Function) {
@@ -105,6 +105,7 @@ pub fn eval_unary(op: UnaryOp, a: Constant) -> Constant {
     match (op, a) {
         (UnaryOp::NegF, Constant::Float(x)) => Constant::Float(-x),
         (UnaryOp::NegI, Constant::Int(x)) => Constant::Int(x.wrapping_neg()),
+        (UnaryOp::NotI, Constant::Int(x)) => Constant::Int(!x),
         (UnaryOp::Not, Constant::Bool(x)) => Constant::Bool(!x),
         (UnaryOp::IntToFloat, Constant::Int(x)) => Constant::Float(x as f64),
         (UnaryOp::FloatToInt, Constant::Float(x)) => Constant::Int(x as i32),
@@ -132,6 +133,11 @@ pub fn eval_binary(op: BinaryOp, a: Constant, b: Constant) -> Constant {
         (MulI, Int(a), Int(b)) => Int(a.wrapping_mul(b)),
         (DivI, Int(a), Int(b)) => Int(div_int(a, b)),
         (RemI, Int(a), Int(b)) => Int(rem_int(a, b)),
+        (AndI, Int(a), Int(b)) => Int(a & b),
+        (OrI, Int(a), Int(b)) => Int(a | b),
+        (XorI, Int(a), Int(b)) => Int(a ^ b),
+        (ShlI, Int(a), Int(b)) => Int(shift_left(a, b)),
+        (ShrI, Int(a), Int(b)) => Int(shift_right(a, b)),
         (LtF, Float(a), Float(b)) => Bool(a < b),
         (LeF, Float(a), Float(b)) => Bool(a <= b),
         (GtF, Float(a), Float(b)) => Bool(a > b),
@@ -272,6 +278,12 @@ mod tests {
         );
         assert_eq!(eval_binary(BinaryOp::RemI, Int(i32::MIN), Int(-1)), Int(0));
         assert_eq!(eval_unary(UnaryOp::NegI, Int(i32::MIN)), Int(i32::MIN));
+        assert_eq!(eval_unary(UnaryOp::NotI, Int(0)), Int(-1));
+        assert_eq!(eval_binary(BinaryOp::ShlI, Int(1), Int(32)), Int(1));
+        assert_eq!(eval_binary(BinaryOp::ShlI, Int(1), Int(-1)), Int(i32::MIN));
+        assert_eq!(eval_binary(BinaryOp::ShrI, Int(-8), Int(1)), Int(-4));
+        assert_eq!(eval_binary(BinaryOp::ShrI, Int(i32::MIN), Int(63)), Int(-1));
+        assert_eq!(eval_binary(BinaryOp::XorI, Int(12), Int(10)), Int(6));
         assert_eq!(
             eval_binary(BinaryOp::DivF, Constant::Float(1.0), Constant::Float(0.0)),
             Constant::Float(0.0)

@@ -191,6 +191,8 @@ pub enum UnaryOp {
     NegI,
     /// `!a`.
     Not,
+    /// `~a`: the bitwise complement of an int.
+    NotI,
     /// int → float, exact for |a| < 2^24 in f32 and always in f64.
     IntToFloat,
     /// float → int, truncating toward zero and saturating; NaN → 0
@@ -215,6 +217,14 @@ pub enum BinaryOp {
     DivI,
     /// `a % b` with the sign of `a`, 0 when `b == 0`.
     RemI,
+    /// Bitwise and, or, xor of ints.
+    AndI,
+    OrI,
+    XorI,
+    /// `a << b` and `a >> b` (arithmetic), the count taken modulo 32
+    /// (`lanes::shift_left`, `lanes::shift_right`).
+    ShlI,
+    ShrI,
     LtF,
     LeF,
     GtF,
@@ -239,7 +249,8 @@ impl BinaryOp {
         use BinaryOp::*;
         match self {
             AddF | SubF | MulF | DivF | LtF | LeF | GtF | GeF | EqF | NeF => ScalarType::Float,
-            AddI | SubI | MulI | DivI | RemI | LtI | LeI | GtI | GeI | EqI | NeI => ScalarType::Int,
+            AddI | SubI | MulI | DivI | RemI | AndI | OrI | XorI | ShlI | ShrI | LtI | LeI | GtI
+            | GeI | EqI | NeI => ScalarType::Int,
             And | Or | EqB | NeB => ScalarType::Bool,
         }
     }
@@ -249,7 +260,7 @@ impl BinaryOp {
         use BinaryOp::*;
         match self {
             AddF | SubF | MulF | DivF => ScalarType::Float,
-            AddI | SubI | MulI | DivI | RemI => ScalarType::Int,
+            AddI | SubI | MulI | DivI | RemI | AndI | OrI | XorI | ShlI | ShrI => ScalarType::Int,
             _ => ScalarType::Bool,
         }
     }
@@ -259,7 +270,20 @@ impl BinaryOp {
         use BinaryOp::*;
         matches!(
             self,
-            AddF | MulF | AddI | MulI | EqF | NeF | EqI | NeI | And | Or | EqB | NeB
+            AddF | MulF
+                | AddI
+                | MulI
+                | AndI
+                | OrI
+                | XorI
+                | EqF
+                | NeF
+                | EqI
+                | NeI
+                | And
+                | Or
+                | EqB
+                | NeB
         )
     }
 }

@@ -8,7 +8,9 @@ use super::{
     BinaryOp, Constant, Function, GlobalLane, MAX_LOOP_TRIPS, Op, SourceSpan, Stmt, StmtKind,
     UnaryOp,
 };
-use crate::lanes::{Real, Scalar, div_int, eval_intrinsic, rem_int, safe_div};
+use crate::lanes::{
+    Real, Scalar, div_int, eval_intrinsic, rem_int, safe_div, shift_left, shift_right,
+};
 
 /// A loop bound over [`MAX_LOOP_TRIPS`], with the loop's span.
 #[derive(Clone, Debug, PartialEq)]
@@ -138,6 +140,7 @@ fn eval_op<R: Real>(
         Op::Unary(unary, a) => match unary {
             UnaryOp::NegF => Scalar::F(-f(*a)),
             UnaryOp::NegI => Scalar::I(i(*a).wrapping_neg()),
+            UnaryOp::NotI => Scalar::I(!i(*a)),
             UnaryOp::Not => Scalar::B(!b(*a)),
             UnaryOp::IntToFloat => Scalar::F(R::from_i32(i(*a))),
             UnaryOp::FloatToInt => Scalar::I(f(*a).to_i32_saturating()),
@@ -154,6 +157,11 @@ fn eval_op<R: Real>(
                 MulI => Scalar::I(i(*x).wrapping_mul(i(*y))),
                 DivI => Scalar::I(div_int(i(*x), i(*y))),
                 RemI => Scalar::I(rem_int(i(*x), i(*y))),
+                AndI => Scalar::I(i(*x) & i(*y)),
+                OrI => Scalar::I(i(*x) | i(*y)),
+                XorI => Scalar::I(i(*x) ^ i(*y)),
+                ShlI => Scalar::I(shift_left(i(*x), i(*y))),
+                ShrI => Scalar::I(shift_right(i(*x), i(*y))),
                 LtF => Scalar::B(f(*x) < f(*y)),
                 LeF => Scalar::B(f(*x) <= f(*y)),
                 GtF => Scalar::B(f(*x) > f(*y)),

@@ -118,7 +118,7 @@ fn check_op_types(function: &Function, dst: ValueId, op: &Op) -> Result<(), Stri
         Op::Unary(unary, a) => {
             let (operand, result) = match unary {
                 UnaryOp::NegF => (ScalarType::Float, ScalarType::Float),
-                UnaryOp::NegI => (ScalarType::Int, ScalarType::Int),
+                UnaryOp::NegI | UnaryOp::NotI => (ScalarType::Int, ScalarType::Int),
                 UnaryOp::Not => (ScalarType::Bool, ScalarType::Bool),
                 UnaryOp::IntToFloat => (ScalarType::Int, ScalarType::Float),
                 UnaryOp::FloatToInt => (ScalarType::Float, ScalarType::Int),

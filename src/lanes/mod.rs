@@ -20,4 +20,4 @@ pub mod semantics;
 pub use intrinsic::{GradientKernel, Intrinsic};
 pub use real::Real;
 pub use scalar::Scalar;
-pub use semantics::{div_int, eval_intrinsic, rem_int, safe_div};
+pub use semantics::{div_int, eval_intrinsic, rem_int, safe_div, shift_left, shift_right};

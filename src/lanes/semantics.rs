@@ -131,6 +131,19 @@ pub fn rem_int(a: i32, b: i32) -> i32 {
     if b == 0 { 0 } else { a.wrapping_rem(b) }
 }
 
+/// `ShlI`: `a << b` with the count taken modulo 32 (so every count is
+/// defined, as C's and Rust's unchecked shifts are not); bits shifted out
+/// are lost, as in wrapping arithmetic.
+pub fn shift_left(a: i32, b: i32) -> i32 {
+    a.wrapping_shl(b as u32)
+}
+
+/// `ShrI`: `a >> b`, arithmetic (the sign bit is copied in), the count
+/// taken modulo 32.
+pub fn shift_right(a: i32, b: i32) -> i32 {
+    a.wrapping_shr(b as u32)
+}
+
 /// IEEE minNum: the smaller, or the other argument when one is NaN.
 fn min<R: Real>(a: R, b: R) -> R {
     if a.is_nan() || b < a { b } else { a }

@@ -179,6 +179,8 @@ pub enum UnaryOp {
     Neg,
     /// `!x`
     Not,
+    /// `~x`: bitwise complement of an `int`.
+    BitNot,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -199,6 +201,14 @@ pub enum BinaryOp {
     And,
     /// `||`, short-circuit.
     Or,
+    /// `&` `|` `^` on `int`: bitwise.
+    BitAnd,
+    BitOr,
+    BitXor,
+    /// `<<`, `>>` on `int`: the shift count is taken modulo 32; `>>` is
+    /// arithmetic (copies the sign bit).
+    Shl,
+    Shr,
 }
 
 impl BinaryOp {
@@ -217,6 +227,11 @@ impl BinaryOp {
             BinaryOp::Ge => ">=",
             BinaryOp::And => "&&",
             BinaryOp::Or => "||",
+            BinaryOp::BitAnd => "&",
+            BinaryOp::BitOr => "|",
+            BinaryOp::BitXor => "^",
+            BinaryOp::Shl => "<<",
+            BinaryOp::Shr => ">>",
         }
     }
 }

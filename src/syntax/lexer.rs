@@ -147,6 +147,18 @@ pub enum Token<'src> {
     OrOr,
     #[token("!")]
     Bang,
+    #[token("&")]
+    Amp,
+    #[token("|")]
+    Pipe,
+    #[token("^")]
+    Caret,
+    #[token("~")]
+    Tilde,
+    #[token("<<")]
+    Shl,
+    #[token(">>")]
+    Shr,
     #[token("->")]
     Arrow,
     #[token("(")]
@@ -360,6 +372,12 @@ impl fmt::Display for Token<'_> {
             Token::AndAnd => "`&&`",
             Token::OrOr => "`||`",
             Token::Bang => "`!`",
+            Token::Amp => "`&`",
+            Token::Pipe => "`|`",
+            Token::Caret => "`^`",
+            Token::Tilde => "`~`",
+            Token::Shl => "`<<`",
+            Token::Shr => "`>>`",
             Token::Arrow => "`->`",
             Token::LParen => "`(`",
             Token::RParen => "`)`",

@@ -9,10 +9,17 @@
 //! | 2     | `&&`                   | left          |
 //! | 3     | `==` `!=`              | left          |
 //! | 4     | `<` `<=` `>` `>=`      | left          |
-//! | 5     | `+` `-`                | left          |
-//! | 6     | `*` `/` `%`            | left          |
-//! | 7     | unary `-` `!`          | prefix        |
-//! | 8     | `.field`, calls        | postfix       |
+//! | 5     | `\|`                   | left          |
+//! | 6     | `^`                    | left          |
+//! | 7     | `&`                    | left          |
+//! | 8     | `<<` `>>`              | left          |
+//! | 9     | `+` `-`                | left          |
+//! | 10    | `*` `/` `%`            | left          |
+//! | 11    | unary `-` `!` `~`      | prefix        |
+//! | 12    | `.field`, calls        | postfix       |
+//!
+//! The bit operators bind tighter than the comparisons, as in Rust (in C
+//! they are looser, so `n & 1 == 0` reads `n & (1 == 0)` there).
 
 use crate::syntax::ast::*;
 use crate::syntax::lexer::{LexError, Token, lex};
@@ -774,6 +781,7 @@ where
     let unary_op = select! {
         Token::Minus => UnaryOp::Neg,
         Token::Bang => UnaryOp::Not,
+        Token::Tilde => UnaryOp::BitNot,
     }
     .map_with(|op, e| (op, sp(e.span())));
     let unary = unary_op
@@ -818,8 +826,16 @@ where
         select! { Token::Plus => BinaryOp::Add, Token::Minus => BinaryOp::Sub },
     )
     .boxed();
-    let comparison = binary_level(
+    let shift = binary_level(
         sum,
+        select! { Token::Shl => BinaryOp::Shl, Token::Shr => BinaryOp::Shr },
+    )
+    .boxed();
+    let bit_and = binary_level(shift, just(Token::Amp).to(BinaryOp::BitAnd)).boxed();
+    let bit_xor = binary_level(bit_and, just(Token::Caret).to(BinaryOp::BitXor)).boxed();
+    let bit_or = binary_level(bit_xor, just(Token::Pipe).to(BinaryOp::BitOr)).boxed();
+    let comparison = binary_level(
+        bit_or,
         select! { Token::Lt => BinaryOp::Lt, Token::Le => BinaryOp::Le, Token::Gt => BinaryOp::Gt, Token::Ge => BinaryOp::Ge },
     )
     .boxed();

@@ -44,6 +44,18 @@ pub enum Inst {
     RemI { dst: IReg, a: IReg, b: IReg },
     /// `dst = -a` (wrapping)
     NegI { dst: IReg, a: IReg },
+    /// `dst = a & b`
+    AndI { dst: IReg, a: IReg, b: IReg },
+    /// `dst = a | b`
+    OrI { dst: IReg, a: IReg, b: IReg },
+    /// `dst = a ^ b`
+    XorI { dst: IReg, a: IReg, b: IReg },
+    /// `dst = a << (b mod 32)`
+    ShlI { dst: IReg, a: IReg, b: IReg },
+    /// `dst = a >> (b mod 32)` (arithmetic)
+    ShrI { dst: IReg, a: IReg, b: IReg },
+    /// `dst = ~a`
+    NotI { dst: IReg, a: IReg },
     /// `dst = a < b` (floats)
     LtF { dst: BReg, a: FReg, b: FReg },
     /// `dst = a <= b` (floats)

@@ -481,6 +481,10 @@ impl Emitter<'_> {
                 let a = self.int_reg(*a);
                 self.push(Inst::NegI { dst, a });
             }
+            (Reg::I(dst), Op::Unary(UnaryOp::NotI, a)) => {
+                let a = self.int_reg(*a);
+                self.push(Inst::NotI { dst, a });
+            }
             (Reg::B(dst), Op::Unary(UnaryOp::Not, a)) => {
                 let a = self.bool_reg(*a);
                 self.push(Inst::NotB { dst, a });
@@ -533,7 +537,7 @@ impl Emitter<'_> {
                     _ => Inst::DivF { dst, a, b },
                 }
             }
-            AddI | SubI | MulI | DivI | RemI => {
+            AddI | SubI | MulI | DivI | RemI | AndI | OrI | XorI | ShlI | ShrI => {
                 let Reg::I(dst) = dst else {
                     panic!("int op into {dst:?}")
                 };
@@ -543,6 +547,11 @@ impl Emitter<'_> {
                     SubI => Inst::SubI { dst, a, b },
                     MulI => Inst::MulI { dst, a, b },
                     DivI => Inst::DivI { dst, a, b },
+                    AndI => Inst::AndI { dst, a, b },
+                    OrI => Inst::OrI { dst, a, b },
+                    XorI => Inst::XorI { dst, a, b },
+                    ShlI => Inst::ShlI { dst, a, b },
+                    ShrI => Inst::ShrI { dst, a, b },
                     _ => Inst::RemI { dst, a, b },
                 }
             }

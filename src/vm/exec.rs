@@ -15,7 +15,9 @@ use super::bytecode::Inst;
 use super::emit::{Code, Reg};
 use crate::check::size::{charge_loop, over_work_budget_message};
 use crate::ir::{Constant, MAX_LOOP_TRIPS, SourceSpan};
-use crate::lanes::{Intrinsic, Real, div_int, eval_intrinsic, noise_calls, rem_int};
+use crate::lanes::{
+    Intrinsic, Real, div_int, eval_intrinsic, noise_calls, rem_int, shift_left, shift_right,
+};
 use crate::noise;
 use crate::syntax::diagnostic::{Diagnostic, Diagnostics};
 use crate::syntax::source::SourceFile;
@@ -224,6 +226,18 @@ pub fn run<R: Real, const LANES: usize>(
                 let d = &mut s.i[dst as usize];
                 for l in 0..LANES {
                     d[l] = a[l].wrapping_neg();
+                }
+            }
+            Inst::AndI { dst, a, b } => lanes2!(s.i, dst, a, b, |x, y| x & y),
+            Inst::OrI { dst, a, b } => lanes2!(s.i, dst, a, b, |x, y| x | y),
+            Inst::XorI { dst, a, b } => lanes2!(s.i, dst, a, b, |x, y| x ^ y),
+            Inst::ShlI { dst, a, b } => lanes2!(s.i, dst, a, b, |x, y| shift_left(x, y)),
+            Inst::ShrI { dst, a, b } => lanes2!(s.i, dst, a, b, |x, y| shift_right(x, y)),
+            Inst::NotI { dst, a } => {
+                let a = s.i[a as usize];
+                let d = &mut s.i[dst as usize];
+                for l in 0..LANES {
+                    d[l] = !a[l];
                 }
             }
             Inst::LtF { dst, a, b } => compare!(s, f, dst, a, b, |x, y| x < y),

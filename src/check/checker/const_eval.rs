@@ -3,6 +3,7 @@
 
 use crate::builtins::BuiltinId;
 use crate::check::typed::*;
+use crate::lanes::{shift_left, shift_right};
 use crate::types::{ConstValue, Type};
 
 /// Evaluate a typed expression at compile time, if it is constant
@@ -42,6 +43,10 @@ pub(super) fn const_eval(expr: &Expr) -> Option<ConstValue> {
                 rebuild(expr.ty, &c)
             }
         },
+        ExprKind::Unary(UnaryOp::BitNot, inner) => match const_eval(inner)? {
+            ConstValue::Int(i) => Some(ConstValue::Int(i64::from(!(i as i32)))),
+            _ => None,
+        },
         ExprKind::Unary(UnaryOp::Not, inner) => match const_eval(inner)? {
             ConstValue::Bool(b) => Some(ConstValue::Bool(!b)),
             _ => None,
@@ -56,6 +61,12 @@ pub(super) fn const_eval(expr: &Expr) -> Option<ConstValue> {
                     BinaryOp::Mul => x.wrapping_mul(y),
                     BinaryOp::Div => x.checked_div(y).unwrap_or(0),
                     BinaryOp::Rem => x.checked_rem(y).unwrap_or(0),
+                    // On the 32-bit values, as the VM computes them.
+                    BinaryOp::BitAnd => i64::from(x as i32 & y as i32),
+                    BinaryOp::BitOr => i64::from(x as i32 | y as i32),
+                    BinaryOp::BitXor => i64::from(x as i32 ^ y as i32),
+                    BinaryOp::Shl => i64::from(shift_left(x as i32, y as i32)),
+                    BinaryOp::Shr => i64::from(shift_right(x as i32, y as i32)),
                     _ => return None,
                 }));
             }

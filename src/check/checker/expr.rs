@@ -27,6 +27,11 @@ fn convert_binary_op(op: ast::BinaryOp) -> BinaryOp {
         ast::BinaryOp::Ge => BinaryOp::Ge,
         ast::BinaryOp::And => BinaryOp::And,
         ast::BinaryOp::Or => BinaryOp::Or,
+        ast::BinaryOp::BitAnd => BinaryOp::BitAnd,
+        ast::BinaryOp::BitOr => BinaryOp::BitOr,
+        ast::BinaryOp::BitXor => BinaryOp::BitXor,
+        ast::BinaryOp::Shl => BinaryOp::Shl,
+        ast::BinaryOp::Shr => BinaryOp::Shr,
     }
 }
 
@@ -138,16 +143,34 @@ impl<'a> Checker<'a> {
                     ast::UnaryOp::Not if operand.ty == Type::Bool => {
                         (ExprKind::Unary(UnaryOp::Not, Box::new(operand)), Type::Bool)
                     }
+                    ast::UnaryOp::BitNot if operand.ty == Type::Int => {
+                        (ExprKind::Unary(UnaryOp::BitNot, Box::new(operand)), Type::Int)
+                    }
                     _ => {
                         let (symbol, wants) = match op {
                             ast::UnaryOp::Neg => ("-", "a number or vector"),
                             ast::UnaryOp::Not => ("!", "`bool`"),
+                            ast::UnaryOp::BitNot => ("~", "`int`"),
+                        };
+                        let hint = match (op, operand.ty) {
+                            (ast::UnaryOp::Not, Type::Int) => {
+                                Some("the bitwise complement of an `int` is `~x`".to_string())
+                            }
+                            (ast::UnaryOp::BitNot, Type::Bool) => {
+                                Some("the logical not of a `bool` is `!x`".to_string())
+                            }
+                            (ast::UnaryOp::BitNot, Type::Float) => Some(
+                                "bit operators work on `int` only; convert with `int(x)` first"
+                                    .to_string(),
+                            ),
+                            _ => None,
                         };
                         self.error(
                             file,
                             operand.span,
                             format!("`{symbol}` needs {wants}, found `{}`", operand.ty),
-                        );
+                        )
+                        .hint = hint;
                         return Err(Reported);
                     }
                 }
@@ -247,6 +270,34 @@ impl<'a> Checker<'a> {
                 Ok(Expr {
                     kind: ExprKind::Binary(typed_op, Box::new(a), Box::new(b)),
                     ty: Type::Bool,
+                    span,
+                })
+            }
+            B::BitAnd | B::BitOr | B::BitXor | B::Shl | B::Shr => {
+                if a.ty != Type::Int || b.ty != Type::Int {
+                    let both_bool = a.ty == Type::Bool && b.ty == Type::Bool;
+                    let hint = match op {
+                        B::BitAnd if both_bool => "the logical and of two `bool`s is `&&`",
+                        B::BitOr if both_bool => "the logical or of two `bool`s is `||`",
+                        B::BitXor if both_bool => "the logical xor of two `bool`s is `a != b`",
+                        B::Shl => {
+                            "bit operators work on `int` only; convert a float with `int(x)` \
+                             (truncates), or scale it by a power of two with `x * pow(2.0, n)`"
+                        }
+                        B::Shr => {
+                            "bit operators work on `int` only; convert a float with `int(x)` \
+                             (truncates), or scale it by a power of two with `x / pow(2.0, n)`"
+                        }
+                        _ => {
+                            "bit operators work on `int` only; convert a float with `int(x)` \
+                             (truncates)"
+                        }
+                    };
+                    return mismatch(self, &a, &b, Some(hint.to_string()));
+                }
+                Ok(Expr {
+                    kind: ExprKind::Binary(typed_op, Box::new(a), Box::new(b)),
+                    ty: Type::Int,
                     span,
                 })
             }

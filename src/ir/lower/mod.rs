@@ -489,6 +489,7 @@ impl Lowerer<'_, '_> {
                             (UnaryOp::Not, _) => IrUnary::Not,
                             (UnaryOp::Neg, ScalarType::Int) => IrUnary::NegI,
                             (UnaryOp::Neg, _) => IrUnary::NegF,
+                            (UnaryOp::BitNot, _) => IrUnary::NotI,
                         };
                         let value = self.b.unary(op, v);
                         self.record_folded(value, |c| c.first().map(|&a| eval_unary(op, a)), &[v]);
@@ -529,6 +530,11 @@ impl Lowerer<'_, '_> {
                     // No side effects, so both operands may be evaluated.
                     BinaryOp::And => IrBinary::And,
                     BinaryOp::Or => IrBinary::Or,
+                    BinaryOp::BitAnd => IrBinary::AndI,
+                    BinaryOp::BitOr => IrBinary::OrI,
+                    BinaryOp::BitXor => IrBinary::XorI,
+                    BinaryOp::Shl => IrBinary::ShlI,
+                    BinaryOp::Shr => IrBinary::ShrI,
                 };
                 a.iter()
                     .zip(&b)
