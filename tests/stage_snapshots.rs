@@ -145,6 +145,12 @@ impl Printer<'_> {
                     let _ = writeln!(out, "{inner}discard");
                     self.expr(value, depth + 2, out);
                 }
+                StmtKind::Break => {
+                    let _ = writeln!(out, "{inner}break");
+                }
+                StmtKind::Continue => {
+                    let _ = writeln!(out, "{inner}continue");
+                }
             }
         }
         if let Some(tail) = &block.tail {

@@ -198,6 +198,7 @@ fn push_block<'a>(block: &'a Block, exprs: &mut Vec<&'a Expr>) {
             | StmtKind::Assign { value, .. }
             | StmtKind::Return(value)
             | StmtKind::Expr(value) => exprs.push(value),
+            StmtKind::Break | StmtKind::Continue => {}
             StmtKind::For {
                 start, end, body, ..
             } => {

@@ -95,6 +95,7 @@ fn measure_block(block: &Block, sizes: &[u64], loops: Loops) -> u64 {
             | StmtKind::Expr(value) => {
                 size = size.saturating_add(measure_expr(value, sizes, loops))
             }
+            StmtKind::Break | StmtKind::Continue => {}
             StmtKind::For {
                 start, end, body, ..
             } => {
@@ -170,6 +171,7 @@ pub fn visit_block(block: &Block, f: &mut dyn FnMut(&Expr)) {
             | StmtKind::Assign { value, .. }
             | StmtKind::Return(value)
             | StmtKind::Expr(value) => visit_expr(value, f),
+            StmtKind::Break | StmtKind::Continue => {}
             StmtKind::For {
                 start, end, body, ..
             } => {

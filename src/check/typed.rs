@@ -219,6 +219,11 @@ pub enum StmtKind {
     },
     /// Leave the function with this value (type `output.value_type()`).
     Return(Expr),
+    /// Leave the innermost enclosing `for` loop of the same function.
+    Break,
+    /// End this trip of the innermost enclosing `for` loop of the same
+    /// function; the loop goes on with the next.
+    Continue,
     /// Evaluate and discard.
     Expr(Expr),
 }

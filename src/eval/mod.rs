@@ -51,6 +51,9 @@ pub struct EvalError {
 
 enum Flow<R> {
     Return(Vec<Scalar<R>>),
+    /// `break` and `continue`, caught by the innermost loop.
+    Break,
+    Continue,
     Error(EvalError),
 }
 
@@ -117,6 +120,9 @@ impl<R: Real> Evaluator<'_, R> {
             Ok(lanes) => Ok(lanes),
             Err(Flow::Return(lanes)) => Ok(lanes),
             Err(Flow::Error(e)) => Err(e),
+            Err(Flow::Break | Flow::Continue) => {
+                unreachable!("the checker keeps `break` and `continue` inside loops")
+            }
         }
     }
 
@@ -160,7 +166,11 @@ impl<R: Real> Evaluator<'_, R> {
                     let mut i = start;
                     while i < end {
                         locals.insert(*var, vec![Scalar::I(i)]);
-                        self.block(body, locals)?;
+                        match self.block(body, locals) {
+                            Ok(_) | Err(Flow::Continue) => {}
+                            Err(Flow::Break) => break,
+                            Err(flow) => return Err(flow),
+                        }
                         i += 1;
                     }
                 }
@@ -168,6 +178,8 @@ impl<R: Real> Evaluator<'_, R> {
                     let v = self.expr(value, locals)?;
                     return Err(Flow::Return(v));
                 }
+                StmtKind::Break => return Err(Flow::Break),
+                StmtKind::Continue => return Err(Flow::Continue),
                 StmtKind::Expr(value) => {
                     self.expr(value, locals)?;
                 }

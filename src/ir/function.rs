@@ -249,8 +249,8 @@ impl BinaryOp {
         use BinaryOp::*;
         match self {
             AddF | SubF | MulF | DivF | LtF | LeF | GtF | GeF | EqF | NeF => ScalarType::Float,
-            AddI | SubI | MulI | DivI | RemI | AndI | OrI | XorI | ShlI | ShrI | LtI | LeI | GtI
-            | GeI | EqI | NeI => ScalarType::Int,
+            AddI | SubI | MulI | DivI | RemI | AndI | OrI | XorI | ShlI | ShrI | LtI | LeI
+            | GtI | GeI | EqI | NeI => ScalarType::Int,
             And | Or | EqB | NeB => ScalarType::Bool,
         }
     }

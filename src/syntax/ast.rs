@@ -161,6 +161,10 @@ pub enum StmtKind {
     },
     /// `return [value];`
     Return(Option<Expr>),
+    /// `break;`: leave the innermost `for` loop.
+    Break,
+    /// `continue;`: go on with the innermost `for` loop's next trip.
+    Continue,
     /// An expression evaluated for its effects (`expr;`, or a block-like
     /// expression such as `if` standing alone).
     Expr(Expr),

@@ -104,6 +104,10 @@ pub enum Token<'src> {
     In,
     #[token("return")]
     Return,
+    #[token("break")]
+    Break,
+    #[token("continue")]
+    Continue,
     #[token("true")]
     True,
     #[token("false")]
@@ -351,6 +355,8 @@ impl fmt::Display for Token<'_> {
             Token::For => "`for`",
             Token::In => "`in`",
             Token::Return => "`return`",
+            Token::Break => "`break`",
+            Token::Continue => "`continue`",
             Token::True => "`true`",
             Token::False => "`false`",
             Token::Plus => "`+`",

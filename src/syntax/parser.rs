@@ -326,7 +326,7 @@ fn collect_block_roots<'a>(block: &'a mut Block, roots: &mut Vec<&'a mut Expr>) 
                 collect_block_roots(body, roots);
             }
             StmtKind::Return(Some(value)) | StmtKind::Expr(value) => roots.push(value),
-            StmtKind::Return(None) | StmtKind::Error => {}
+            StmtKind::Return(None) | StmtKind::Break | StmtKind::Continue | StmtKind::Error => {}
         }
     }
     if let Some(tail) = &mut block.tail {
@@ -350,7 +350,8 @@ fn children(expr: &Expr) -> Vec<&Expr> {
                     block_children(body, out);
                 }
                 StmtKind::Return(Some(value)) | StmtKind::Expr(value) => out.push(value),
-                StmtKind::Return(None) | StmtKind::Error => {}
+                StmtKind::Return(None) | StmtKind::Break | StmtKind::Continue | StmtKind::Error => {
+                }
             }
         }
         if let Some(tail) = &block.tail {
@@ -444,7 +445,10 @@ fn dismantle(root: Expr) {
                             });
                         }
                         StmtKind::Return(Some(value)) | StmtKind::Expr(value) => work.push(value),
-                        StmtKind::Return(None) | StmtKind::Error => {}
+                        StmtKind::Return(None)
+                        | StmtKind::Break
+                        | StmtKind::Continue
+                        | StmtKind::Error => {}
                     }
                 }
                 if let Some(tail) = block.tail {
@@ -933,6 +937,19 @@ where
             // `return x` ends its block with or without `;`.
             has_semicolon: true,
         });
+    // `break` and `continue` end their block with or without `;`, as `return`.
+    let loop_exit_stmt = select! {
+        Token::Break => StmtKind::Break,
+        Token::Continue => StmtKind::Continue,
+    }
+    .then(semicolon.clone())
+    .map_with(|(kind, _), e| RawStmt {
+        stmt: Stmt {
+            kind,
+            span: sp(e.span()),
+        },
+        has_semicolon: true,
+    });
     let expr_stmt = expr
         .clone()
         .then(semicolon)
@@ -957,10 +974,17 @@ where
             },
             has_semicolon: true,
         });
-    let stmt = choice((let_stmt, for_stmt, return_stmt, assign_stmt, expr_stmt))
-        .labelled("statement")
-        .recover_with(via_parser(stmt_recovery))
-        .boxed();
+    let stmt = choice((
+        let_stmt,
+        for_stmt,
+        return_stmt,
+        loop_exit_stmt,
+        assign_stmt,
+        expr_stmt,
+    ))
+    .labelled("statement")
+    .recover_with(via_parser(stmt_recovery))
+    .boxed();
 
     stmt.repeated()
         .collect::<Vec<RawStmt>>()

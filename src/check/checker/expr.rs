@@ -143,9 +143,10 @@ impl<'a> Checker<'a> {
                     ast::UnaryOp::Not if operand.ty == Type::Bool => {
                         (ExprKind::Unary(UnaryOp::Not, Box::new(operand)), Type::Bool)
                     }
-                    ast::UnaryOp::BitNot if operand.ty == Type::Int => {
-                        (ExprKind::Unary(UnaryOp::BitNot, Box::new(operand)), Type::Int)
-                    }
+                    ast::UnaryOp::BitNot if operand.ty == Type::Int => (
+                        ExprKind::Unary(UnaryOp::BitNot, Box::new(operand)),
+                        Type::Int,
+                    ),
                     _ => {
                         let (symbol, wants) = match op {
                             ast::UnaryOp::Neg => ("-", "a number or vector"),

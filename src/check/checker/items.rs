@@ -228,6 +228,7 @@ impl<'a> Checker<'a> {
             scopes: vec![HashMap::new()],
             n_params: 0,
             poisoned: Default::default(),
+            loop_depth: 0,
         };
         let typed = self.check_expr(&mut context, default, Some(ty)).ok()?;
         let typed = self.coerce(file, typed, ty, false).ok()?;
@@ -338,6 +339,7 @@ impl<'a> Checker<'a> {
             scopes: vec![HashMap::new()],
             n_params: params.len(),
             poisoned: Default::default(),
+            loop_depth: 0,
         };
         for param in &params {
             context.declare(&param.name, param.ty, false, param.span);

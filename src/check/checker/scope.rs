@@ -30,6 +30,9 @@ pub(super) struct BodyContext {
     /// Locals whose `let` failed to check: uses of them are not reported
     /// again (the first error explains them).
     pub(super) poisoned: std::collections::HashSet<LocalId>,
+    /// How many `for` bodies enclose the statement being checked (`break`
+    /// and `continue` need one).
+    pub(super) loop_depth: usize,
 }
 
 impl BodyContext {

@@ -18,7 +18,9 @@ pub(super) fn block_diverges(block: &Block) -> bool {
         StmtKind::Expr(e) | StmtKind::Let { value: e, .. } | StmtKind::Assign { value: e, .. } => {
             expr_diverges(e)
         }
-        StmtKind::For { .. } => false,
+        // A branch that leaves its loop has no value either, but `if` as
+        // a value needs one from each branch that reaches its end.
+        StmtKind::For { .. } | StmtKind::Break | StmtKind::Continue => false,
     }) || block.tail.as_deref().is_some_and(expr_diverges)
 }
 
@@ -108,7 +110,9 @@ impl<'a> Checker<'a> {
                 self.check_constant_trips(context, &start, &end, stmt.span);
                 context.scopes.push(HashMap::new());
                 let var_id = context.declare(&var.name, Type::Int, false, var.span);
+                context.loop_depth += 1;
                 let body = self.check_block(context, body, None);
+                context.loop_depth -= 1;
                 context.scopes.pop();
                 StmtKind::For {
                     var: var_id,
@@ -129,6 +133,21 @@ impl<'a> Checker<'a> {
                 };
                 let value = self.check_expr(context, value, Some(expected))?;
                 StmtKind::Return(self.coerce(file, value, expected, false)?)
+            }
+            ast::StmtKind::Break | ast::StmtKind::Continue => {
+                let (word, kind) = match stmt.kind {
+                    ast::StmtKind::Break => ("break", StmtKind::Break),
+                    _ => ("continue", StmtKind::Continue),
+                };
+                if context.loop_depth == 0 {
+                    self.error(file, stmt.span, format!("`{word}` outside a loop"))
+                        .hint = Some(format!(
+                        "`{word}` works only inside the body of a `for` loop of the same \
+                         function; to leave a function early, write `return value;`"
+                    ));
+                    return Err(Reported);
+                }
+                kind
             }
             ast::StmtKind::Expr(expr) => StmtKind::Expr(self.check_expr(context, expr, None)?),
             ast::StmtKind::Error => return Ok(None),

@@ -61,9 +61,22 @@ struct Frame {
     mutable: Vec<bool>,
     /// Result variables and the `done` flag, when the function returns early.
     early_return: Option<(Vec<ValueId>, ValueId)>,
+    /// The flags of each enclosing loop of this function, innermost last
+    /// (`None` for a loop without `break` or `continue`).
+    loops: Vec<Option<LoopFlags>>,
     /// The lanes of this function's result: what a `Type::Record` value in
     /// its body holds (the type itself does not carry its fields).
     result_lanes: Vec<ScalarType>,
+}
+
+/// A loop's `break` and `continue`: `skip` is set where this trip is over
+/// (statements after one that may leave run under `if !skip`), `broken`
+/// where the loop is (each trip starts with `skip = broken`). The loop still
+/// runs its trips, as lanes of a batch must, with nothing left to do.
+#[derive(Clone, Copy)]
+struct LoopFlags {
+    skip: ValueId,
+    broken: Option<ValueId>,
 }
 
 struct Lowerer<'p, 'f> {
@@ -152,42 +165,85 @@ fn zero_lanes(ty: Type) -> Vec<Constant> {
         .collect()
 }
 
-fn block_may_return(block: &Block) -> bool {
-    block.stmts.iter().any(stmt_may_return) || block.tail.as_deref().is_some_and(expr_may_return)
+/// A way out of the straight line of statements: what the flags of the
+/// lowering stand for.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Exit {
+    /// `return`, anywhere in the function (loops included).
+    Return,
+    /// `break` of the innermost loop (not inside a nested loop's body).
+    Break,
+    /// `break` or `continue` of the innermost loop.
+    EndOfTrip,
 }
 
-fn stmt_may_return(stmt: &typed::Stmt) -> bool {
-    match &stmt.kind {
-        StmtKind::Return(_) => true,
-        StmtKind::Let { value, .. } | StmtKind::Assign { value, .. } | StmtKind::Expr(value) => {
-            expr_may_return(value)
+impl Exit {
+    fn is(self, stmt: &StmtKind) -> bool {
+        match self {
+            Exit::Return => matches!(stmt, StmtKind::Return(_)),
+            Exit::Break => matches!(stmt, StmtKind::Break),
+            Exit::EndOfTrip => matches!(stmt, StmtKind::Break | StmtKind::Continue),
         }
-        StmtKind::For {
-            start, end, body, ..
-        } => expr_may_return(start) || expr_may_return(end) || block_may_return(body),
     }
 }
 
-fn expr_may_return(expr: &Expr) -> bool {
+fn block_may_return(block: &Block) -> bool {
+    block_may(block, Exit::Return)
+}
+
+fn stmt_may_return(stmt: &typed::Stmt) -> bool {
+    stmt_may(stmt, Exit::Return)
+}
+
+fn block_may(block: &Block, exit: Exit) -> bool {
+    block.stmts.iter().any(|stmt| stmt_may(stmt, exit))
+        || block
+            .tail
+            .as_deref()
+            .is_some_and(|tail| expr_may(tail, exit))
+}
+
+fn stmt_may(stmt: &typed::Stmt, exit: Exit) -> bool {
+    match &stmt.kind {
+        kind if exit.is(kind) => true,
+        StmtKind::Return(value)
+        | StmtKind::Let { value, .. }
+        | StmtKind::Assign { value, .. }
+        | StmtKind::Expr(value) => expr_may(value, exit),
+        StmtKind::Break | StmtKind::Continue => false,
+        // A nested loop's `break` and `continue` are its own.
+        StmtKind::For {
+            start, end, body, ..
+        } => {
+            expr_may(start, exit)
+                || expr_may(end, exit)
+                || (exit == Exit::Return && block_may(body, exit))
+        }
+    }
+}
+
+fn expr_may(expr: &Expr, exit: Exit) -> bool {
     match &expr.kind {
         ExprKind::Const(_) | ExprKind::Local(_) | ExprKind::Global(_) | ExprKind::Array(_) => false,
-        ExprKind::Unary(_, a) | ExprKind::Convert(_, a) => expr_may_return(a),
-        ExprKind::Swizzle { base, .. } => expr_may_return(base),
-        ExprKind::Binary(_, a, b) => expr_may_return(a) || expr_may_return(b),
-        // A call's own returns stay inside the inlined callee.
+        ExprKind::Unary(_, a) | ExprKind::Convert(_, a) => expr_may(a, exit),
+        ExprKind::Swizzle { base, .. } => expr_may(base, exit),
+        ExprKind::Binary(_, a, b) => expr_may(a, exit) || expr_may(b, exit),
+        // A call's own returns and loops stay inside the inlined callee.
         ExprKind::Call { args, .. } | ExprKind::Builtin { args, .. } | ExprKind::Record(args) => {
-            args.iter().any(expr_may_return)
+            args.iter().any(|arg| expr_may(arg, exit))
         }
         ExprKind::If {
             cond,
             then_branch,
             else_branch,
         } => {
-            expr_may_return(cond)
-                || block_may_return(then_branch)
-                || else_branch.as_deref().is_some_and(block_may_return)
+            expr_may(cond, exit)
+                || block_may(then_branch, exit)
+                || else_branch
+                    .as_deref()
+                    .is_some_and(|branch| block_may(branch, exit))
         }
-        ExprKind::Block(block) => block_may_return(block),
+        ExprKind::Block(block) => block_may(block, exit),
     }
 }
 
@@ -266,6 +322,7 @@ impl Lowerer<'_, '_> {
             locals,
             mutable: function.locals.iter().map(|l| l.mutable).collect(),
             early_return: early_return.clone(),
+            loops: Vec::new(),
             result_lanes,
         });
         let lanes = self.block(&function.body)?;
@@ -314,12 +371,10 @@ impl Lowerer<'_, '_> {
             self.b.span = self.span_of(stmt.span);
             self.stmt(stmt)?;
             let rest_exists = index + 1 < block.stmts.len() || block.tail.is_some();
-            if rest_exists
-                && stmt_may_return(stmt)
-                && let Some((_, done)) = self.frame().early_return.clone()
-            {
-                // The rest of the block runs only where no `return` ran.
-                let not_done = self.b.unary(IrUnary::Not, done);
+            if rest_exists && let Some(stop) = self.stop_after(stmt) {
+                // The rest of the block runs only where no `return`, `break`
+                // or `continue` ran.
+                let not_done = self.b.unary(IrUnary::Not, stop);
                 self.b.begin_region();
                 let lanes = self.block_from(block, index + 1)?;
                 let carried: Vec<ValueId> = lanes
@@ -340,6 +395,30 @@ impl Lowerer<'_, '_> {
         match &block.tail {
             Some(tail) => self.expr(tail),
             None => Ok(Vec::new()),
+        }
+    }
+
+    /// The flag that is set where the statements after `stmt` must not run
+    /// (a `return` ran, or a `break` or `continue` of the innermost loop),
+    /// if `stmt` may set one.
+    fn stop_after(&mut self, stmt: &typed::Stmt) -> Option<ValueId> {
+        let done = self
+            .frame()
+            .early_return
+            .as_ref()
+            .map(|(_, done)| *done)
+            .filter(|_| stmt_may_return(stmt));
+        let skip = self
+            .frame()
+            .loops
+            .last()
+            .copied()
+            .flatten()
+            .map(|flags| flags.skip)
+            .filter(|_| stmt_may(stmt, Exit::EndOfTrip));
+        match (done, skip) {
+            (Some(done), Some(skip)) => Some(self.b.binary(IrBinary::Or, done, skip)),
+            (one, other) => one.or(other),
         }
     }
 
@@ -395,20 +474,56 @@ impl Lowerer<'_, '_> {
                     .new_variable(ScalarType::Int, Some("i".into()));
                 self.frame().locals.insert(*var, vec![counter]);
                 self.b.span = self.span_of(stmt.span);
+                let flags = block_may(body, Exit::EndOfTrip).then(|| {
+                    let broken = block_may(body, Exit::Break).then(|| {
+                        let broken = self
+                            .b
+                            .function
+                            .new_variable(ScalarType::Bool, Some("broken".into()));
+                        self.b.assign(broken, Op::Const(Constant::Bool(false)));
+                        broken
+                    });
+                    let skip = self
+                        .b
+                        .function
+                        .new_variable(ScalarType::Bool, Some("skip".into()));
+                    LoopFlags { skip, broken }
+                });
                 self.b.begin_region();
-                let guarded = block_may_return(body);
-                match self.frame().early_return.clone() {
-                    Some((_, done)) if guarded => {
-                        let not_done = self.b.unary(IrUnary::Not, done);
-                        self.b.begin_region();
-                        self.block(body)?;
-                        self.b.begin_region();
-                        self.b.end_if(not_done);
-                    }
-                    _ => {
-                        self.block(body)?;
-                    }
+                if let Some(flags) = flags {
+                    let start_of_trip = match flags.broken {
+                        Some(broken) => Op::Copy(broken),
+                        None => Op::Const(Constant::Bool(false)),
+                    };
+                    self.b.assign(flags.skip, start_of_trip);
                 }
+                // The body runs where no `return` finished the function and
+                // no `break` the loop.
+                let done = self
+                    .frame()
+                    .early_return
+                    .as_ref()
+                    .map(|(_, done)| *done)
+                    .filter(|_| block_may_return(body));
+                let broken = flags.and_then(|flags| flags.broken);
+                let stop = match (done, broken) {
+                    (Some(done), Some(broken)) => Some(self.b.binary(IrBinary::Or, done, broken)),
+                    (one, other) => one.or(other),
+                };
+                self.frame().loops.push(flags);
+                let lowered = match stop {
+                    Some(stop) => {
+                        let go = self.b.unary(IrUnary::Not, stop);
+                        self.b.begin_region();
+                        let lowered = self.block(body);
+                        self.b.begin_region();
+                        self.b.end_if(go);
+                        lowered
+                    }
+                    None => self.block(body),
+                };
+                self.frame().loops.pop();
+                lowered?;
                 self.b.span = self.span_of(stmt.span);
                 let weight = loop_weight(body, &self.program.inlined_sizes);
                 self.b.end_for(counter, start, end, weight);
@@ -427,6 +542,22 @@ impl Lowerer<'_, '_> {
                     self.b.assign(r, Op::Copy(v));
                 }
                 self.b.assign(done, Op::Const(Constant::Bool(true)));
+            }
+            StmtKind::Break | StmtKind::Continue => {
+                let flags = self
+                    .frame()
+                    .loops
+                    .last()
+                    .copied()
+                    .flatten()
+                    .ok_or_else(|| LowerError {
+                        message: "`break` or `continue` outside a loop".into(),
+                        span: self.span_of(stmt.span),
+                    })?;
+                if let (StmtKind::Break, Some(broken)) = (&stmt.kind, flags.broken) {
+                    self.b.assign(broken, Op::Const(Constant::Bool(true)));
+                }
+                self.b.assign(flags.skip, Op::Const(Constant::Bool(true)));
             }
             StmtKind::Expr(value) => {
                 self.expr(value)?;
