@@ -60,7 +60,17 @@ pub enum ItemKind {
         path_span: Span,
     },
     Function(FunctionDecl),
+    /// `const NAME: type = value;`
+    Const(ConstDecl),
     Error,
+}
+
+/// A named constant: its value is computed when the script is checked.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConstDecl {
+    pub name: Ident,
+    pub ty: TypeExpr,
+    pub value: Expr,
 }
 
 /// `texture` (an entry point the renderer can call) or `fn` (a helper).

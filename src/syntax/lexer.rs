@@ -90,6 +90,8 @@ pub enum Token<'src> {
     Fn,
     #[token("import")]
     Import,
+    #[token("const")]
+    Const,
     #[token("let")]
     Let,
     #[token("mut")]
@@ -348,6 +350,7 @@ impl fmt::Display for Token<'_> {
             Token::Texture => "`texture`",
             Token::Fn => "`fn`",
             Token::Import => "`import`",
+            Token::Const => "`const`",
             Token::Let => "`let`",
             Token::Mut => "`mut`",
             Token::If => "`if`",

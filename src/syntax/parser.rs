@@ -277,17 +277,21 @@ fn check_nesting(tokens: &[(Token<'_>, Span)]) -> Option<SyntaxError> {
 fn limit_expression_depth(module: &mut Module, errors: &mut Vec<SyntaxError>) {
     let mut roots: Vec<&mut Expr> = Vec::new();
     for item in &mut module.items {
-        if let ItemKind::Function(function) = &mut item.kind {
-            for param in &mut function.params {
-                if let Some(default) = &mut param.default {
-                    roots.push(default);
+        match &mut item.kind {
+            ItemKind::Const(constant) => roots.push(&mut constant.value),
+            ItemKind::Function(function) => {
+                for param in &mut function.params {
+                    if let Some(default) = &mut param.default {
+                        roots.push(default);
+                    }
+                    if let Some(range) = &mut param.range {
+                        roots.push(&mut range.low);
+                        roots.push(&mut range.high);
+                    }
                 }
-                if let Some(range) = &mut param.range {
-                    roots.push(&mut range.low);
-                    roots.push(&mut range.high);
-                }
+                collect_block_roots(&mut function.body, &mut roots);
             }
-            collect_block_roots(&mut function.body, &mut roots);
+            ItemKind::Import { .. } | ItemKind::Error => {}
         }
     }
     // The blocks inside expressions are visited as part of their expression.
@@ -623,7 +627,10 @@ where
                     }
                 }
             } else if (token == Token::Semi && !open.contains(&Token::RBrace))
-                || matches!(token, Token::Texture | Token::Fn | Token::Import)
+                || matches!(
+                    token,
+                    Token::Texture | Token::Fn | Token::Import | Token::Const
+                )
             {
                 inp.rewind(before);
                 break;
@@ -1043,6 +1050,7 @@ where
 {
     let (block, expr) = block_and_expr_parsers();
     let ident = ident_parser();
+    let const_value = expr.clone();
 
     let param = ident
         .clone()
@@ -1110,6 +1118,18 @@ where
             span: sp(e.span()),
         });
 
+    let constant = just(Token::Const)
+        .ignore_then(ident_parser())
+        .then_ignore(just(Token::Colon))
+        .then(type_parser())
+        .then_ignore(just(Token::Assign))
+        .then(const_value)
+        .then_ignore(just(Token::Semi))
+        .map_with(|((name, ty), value), e| Item {
+            kind: ItemKind::Const(ConstDecl { name, ty, value }),
+            span: sp(e.span()),
+        });
+
     let import = just(Token::Import)
         .ignore_then(
             select! { Token::Str(path) => path }
@@ -1121,17 +1141,21 @@ where
             span: sp(e.span()),
         });
 
-    // Skip to the next `texture`, `fn` or `import` after a bad item.
-    let item_start = choice((just(Token::Texture), just(Token::Fn), just(Token::Import)));
+    // Skip to the next `texture`, `fn`, `const` or `import` after a bad item.
+    let item_start = choice((
+        just(Token::Texture),
+        just(Token::Fn),
+        just(Token::Import),
+        just(Token::Const),
+    ));
     let item_recovery = any()
         .then(any().and_is(item_start.not()).repeated())
         .map_with(|_, e| Item {
             kind: ItemKind::Error,
             span: sp(e.span()),
         });
-    let item = function
-        .or(import)
-        .labelled("`texture`, `fn` or `import`")
+    let item = choice((function, constant, import))
+        .labelled("`texture`, `fn`, `const` or `import`")
         .recover_with(via_parser(item_recovery));
 
     item.repeated()

@@ -110,6 +110,8 @@ impl<'a> Checker<'a> {
                         return Err(Reported);
                     }
                     (ExprKind::Local(local), context.locals[local.0 as usize].ty)
+                } else if let Some((value, ty)) = self.named_constant(name) {
+                    (ExprKind::Const(value), ty)
                 } else if let Some(global) = Global::from_name(name) {
                     (ExprKind::Global(global), global.ty())
                 } else {

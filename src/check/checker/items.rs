@@ -220,6 +220,18 @@ impl<'a> Checker<'a> {
         default: &ast::Expr,
         ty: Type,
     ) -> Option<ConstValue> {
+        self.check_constant_value(file, default, ty, "a parameter default")
+    }
+
+    /// A value computed when the script is checked (a parameter default,
+    /// a `const`): an expression of type `ty` that `const_eval` folds.
+    pub(super) fn check_constant_value(
+        &mut self,
+        file: FileId,
+        default: &ast::Expr,
+        ty: Type,
+        what: &str,
+    ) -> Option<ConstValue> {
         let mut context = BodyContext {
             file,
             function: FunctionId(u32::MAX),
@@ -235,9 +247,9 @@ impl<'a> Checker<'a> {
         match const_eval(&typed) {
             Some(value) => Some(value),
             None => {
-                self.error(file, default.span, "a parameter default must be a constant")
+                self.error(file, default.span, format!("{what} must be a constant"))
                     .hint = Some(
-                    "use literals, arithmetic on literals, or vec2/vec3/rgb of literals"
+                    "use literals, constants, arithmetic on them, or vec2/vec3/rgb of them"
                         .to_string(),
                 );
                 None

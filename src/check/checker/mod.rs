@@ -10,6 +10,7 @@
 mod budget;
 mod call;
 mod const_eval;
+mod constants;
 mod expr;
 mod items;
 mod recursion;
@@ -39,6 +40,8 @@ pub(crate) struct Checker<'a> {
     function_names: HashMap<String, FunctionId>,
     /// Call sites per function (caller → [(callee, span)]), for the recursion check.
     calls: Vec<Vec<(FunctionId, Span)>>,
+    /// The top-level `const`s of every file, by name.
+    constants: constants::Constants,
 }
 
 impl<'a> Checker<'a> {
@@ -51,6 +54,7 @@ impl<'a> Checker<'a> {
             declarations: Vec::new(),
             function_names: HashMap::new(),
             calls: Vec::new(),
+            constants: Default::default(),
         }
     }
 
@@ -62,6 +66,7 @@ impl<'a> Checker<'a> {
 
     /// Check everything; `None` when any diagnostic was reported.
     pub(crate) fn check(mut self, sources: Vec<SourceFile>) -> (Option<Program>, Vec<Diagnostic>) {
+        self.collect_constants();
         self.collect_signatures();
         let mut functions = Vec::with_capacity(self.declarations.len());
         for index in 0..self.declarations.len() {

@@ -1,0 +1,107 @@
+//! Named constants: the built-in `PI`, `TAU` and `E`, and a script's
+//! top-level `const NAME: type = value;`, each computed once when checked
+//! and substituted at every use.
+
+use crate::check::typed::*;
+use crate::syntax::ast;
+use crate::types::{ConstValue, Type};
+use std::collections::HashMap;
+
+use super::Checker;
+
+/// The built-in constants, as f64 (the VM rounds each once to f32).
+pub(super) const BUILTIN_CONSTANTS: [(&str, f64); 3] = [
+    ("PI", std::f64::consts::PI),
+    ("TAU", std::f64::consts::TAU),
+    ("E", std::f64::consts::E),
+];
+
+/// A top-level constant: its value and where it is declared.
+pub(super) struct NamedConstant {
+    pub(super) value: ConstValue,
+    pub(super) file: FileId,
+    pub(super) span: Span,
+}
+
+/// The value of a built-in or declared constant named `name`.
+pub(super) fn builtin_constant(name: &str) -> Option<ConstValue> {
+    BUILTIN_CONSTANTS
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|&(_, value)| ConstValue::Float(value))
+}
+
+impl<'a> Checker<'a> {
+    /// Pass 0: every file's `const` items, in file order (the prelude
+    /// last), so parameter defaults and bodies can use them; a constant may
+    /// use the constants declared before it.
+    pub(super) fn collect_constants(&mut self) {
+        let files: Vec<(FileId, &'a ast::Module)> =
+            self.files.iter().map(|f| (f.id, f.module)).collect();
+        let order = files
+            .iter()
+            .filter(|(id, _)| id.0 != 0)
+            .chain(files.iter().filter(|(id, _)| id.0 == 0));
+        let mut pending: Vec<(FileId, &'a ast::ConstDecl)> = Vec::new();
+        for (file, module) in order {
+            for item in &module.items {
+                if let ast::ItemKind::Const(decl) = &item.kind {
+                    pending.push((*file, decl));
+                }
+            }
+        }
+        for (file, decl) in pending {
+            let name = &decl.name.name;
+            if builtin_constant(name).is_some() || Global::from_name(name).is_some() {
+                self.error(
+                    file,
+                    decl.name.span,
+                    format!("`{name}` is built in and cannot be redefined"),
+                )
+                .hint = Some("choose another name".to_string());
+                continue;
+            }
+            if let Some(previous) = self.constants.get(name) {
+                let (previous_file, previous_span) = (previous.file, previous.span);
+                self.error(
+                    file,
+                    decl.name.span,
+                    format!("the constant `{name}` is defined twice"),
+                )
+                .notes
+                .push((
+                    previous_file,
+                    previous_span,
+                    "first defined here".to_string(),
+                ));
+                continue;
+            }
+            let Some(ty) = self.resolve_type(file, &decl.ty) else {
+                continue;
+            };
+            if let Some(value) = self.check_constant_value(file, &decl.value, ty, "a `const`") {
+                self.constants.insert(
+                    name.clone(),
+                    NamedConstant {
+                        value,
+                        file,
+                        span: decl.name.span,
+                    },
+                );
+            }
+        }
+    }
+
+    /// The constant a name stands for, if it names one.
+    pub(super) fn named_constant(&self, name: &str) -> Option<(ConstValue, Type)> {
+        let value = self
+            .constants
+            .get(name)
+            .map(|c| c.value)
+            .or_else(|| builtin_constant(name))?;
+        Some((value, value.ty()))
+    }
+}
+
+/// The declared constants by name.
+pub(super) type Constants = HashMap<String, NamedConstant>;
