@@ -29,6 +29,10 @@ pub enum LexError {
     FloatTooLarge,
     /// `#` not followed by exactly six hex digits.
     InvalidColor,
+    /// `++` or `--`, which texl does not have.
+    IncrementOperator,
+    /// `?` (of C's `c ? a : b`), which texl does not have.
+    ConditionalOperator,
 }
 
 impl LexError {
@@ -47,6 +51,8 @@ impl LexError {
             LexError::InvalidColor => {
                 "invalid colour literal: expected `#` and six hex digits, e.g. `#ff8800`"
             }
+            LexError::IncrementOperator => "texl has no `++` or `--` operator",
+            LexError::ConditionalOperator => "texl has no `?:` conditional operator",
         }
     }
 }
@@ -193,6 +199,13 @@ pub enum Token<'src> {
     #[token("\0", nul_byte)]
     Nul,
 
+    /// Other languages' operators, lexed to give an error that names the
+    /// texl form.
+    #[token("++", foreign_operator)]
+    #[token("--", foreign_operator)]
+    #[token("?", foreign_operator)]
+    ForeignOperator,
+
     /// Not produced by logos: the lexer maps each error to this token.
     Error(LexError),
 }
@@ -293,6 +306,13 @@ fn nul_byte<'src>(_: &mut logos::Lexer<'src, Token<'src>>) -> Result<Skip, LexEr
     Err(LexError::NulByte)
 }
 
+fn foreign_operator<'src>(lex: &mut logos::Lexer<'src, Token<'src>>) -> Result<Skip, LexError> {
+    Err(match lex.slice() {
+        "?" => LexError::ConditionalOperator,
+        _ => LexError::IncrementOperator,
+    })
+}
+
 /// `#rrggbb` → components in [0, 1] (byte / 255).
 fn colour<'src>(lex: &mut logos::Lexer<'src, Token<'src>>) -> [f64; 3] {
     let hex = &lex.slice()[1..];
@@ -346,7 +366,7 @@ impl fmt::Display for Token<'_> {
             Token::Error(_) | Token::BlockComment | Token::NumberStart | Token::BadColor => {
                 "invalid token"
             }
-            Token::BadString | Token::Nul => "invalid token",
+            Token::BadString | Token::Nul | Token::ForeignOperator => "invalid token",
             Token::Texture => "`texture`",
             Token::Fn => "`fn`",
             Token::Import => "`import`",

@@ -182,6 +182,10 @@ fn lex_error(error: LexError, span: Span) -> SyntaxError {
         LexError::MissingExponentDigits => Some("write the exponent's digits, e.g. `1e-3`"),
         LexError::UnsupportedRadix => Some("write the value in decimal"),
         LexError::UnterminatedString => Some("strings end with `\"` on the same line"),
+        LexError::IncrementOperator => Some("write `i += 1;` or `i -= 1;`"),
+        LexError::ConditionalOperator => {
+            Some("`if` is an expression: write `if c { a } else { b }`")
+        }
         _ => None,
     };
     SyntaxError {
@@ -944,6 +948,49 @@ where
             // `return x` ends its block with or without `;`.
             has_semicolon: true,
         });
+    // Other languages' statements, parsed to say what texl has instead.
+    let while_stmt = select! { Token::Ident(name) if name == "while" => () }
+        .ignore_then(expr.clone())
+        .then(block.clone())
+        .validate(|_, e, emitter| {
+            emitter.emit(Rich::custom(
+                e.span(),
+                "texl has no `while` loop (every loop is bounded): write \
+                 `for i in 0..LIMIT { if !(condition) { break; } ... }`",
+            ));
+            RawStmt {
+                stmt: Stmt {
+                    kind: StmtKind::Error,
+                    span: sp(e.span()),
+                },
+                has_semicolon: true,
+            }
+        });
+    let component_assign_stmt = ident
+        .clone()
+        .then(
+            just(Token::Dot)
+                .ignore_then(ident.clone())
+                .repeated()
+                .at_least(1),
+        )
+        .then(assign_op)
+        .then(expr.clone())
+        .then(semicolon.clone())
+        .validate(|_, e, emitter| {
+            emitter.emit(Rich::custom(
+                e.span(),
+                "texl cannot assign to a component: build the whole value again, e.g. \
+                 `p = vec3(p.x, p.y, 0.0);` for `p.z = 0.0;`",
+            ));
+            RawStmt {
+                stmt: Stmt {
+                    kind: StmtKind::Error,
+                    span: sp(e.span()),
+                },
+                has_semicolon: true,
+            }
+        });
     // `break` and `continue` end their block with or without `;`, as `return`.
     let loop_exit_stmt = select! {
         Token::Break => StmtKind::Break,
@@ -986,6 +1033,8 @@ where
         for_stmt,
         return_stmt,
         loop_exit_stmt,
+        while_stmt,
+        component_assign_stmt,
         assign_stmt,
         expr_stmt,
     ))

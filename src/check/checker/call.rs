@@ -63,7 +63,9 @@ impl<'a> Checker<'a> {
             let suggestion = closest_name(name, candidates).map(str::to_string);
             let diagnostic = self.error(file, callee.span, format!("unknown function `{name}`"));
             diagnostic.label = Some("no builtin or function of this name".to_string());
-            diagnostic.hint = suggestion.map(|s| format!("did you mean `{s}`?"));
+            diagnostic.hint = foreign_function_hint(name)
+                .map(str::to_string)
+                .or_else(|| suggestion.map(|s| format!("did you mean `{s}`?")));
             return Err(Reported);
         };
         let signature = &self.signatures[function.0 as usize];
@@ -232,4 +234,22 @@ impl<'a> Checker<'a> {
             span,
         })
     }
+}
+
+/// What to write in texl for a function of another shading language that
+/// texl has under another name or form (consulted only when `name` is no
+/// builtin or function, so a builtin added later wins).
+fn foreign_function_hint(name: &str) -> Option<&'static str> {
+    Some(match name {
+        "float" => "texl has no `float(x)`: an `int` converts to `float` implicitly, so write `x`",
+        "color" => "a colour is made with `rgb(r, g, b)`",
+        "fmod" => {
+            "texl has no `fmod`: `mod(x, y)` is floored (the sign of `y`, as GLSL's); for C's \
+             truncated remainder write `x - y * int(x / y)`"
+        }
+        "lerp" => "texl's linear interpolation is `mix(a, b, t)`",
+        "saturate" => "write `clamp(x, 0.0, 1.0)`",
+        "frac" => "texl's fractional part is `fract(x)`",
+        _ => return None,
+    })
 }

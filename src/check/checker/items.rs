@@ -94,9 +94,7 @@ impl<'a> Checker<'a> {
                 ));
                 continue;
             }
-            let errors_before = self.diagnostics.len();
-            let mut signature = self.check_signature(file, decl);
-            signature.poisoned = self.diagnostics.len() > errors_before;
+            let signature = self.check_signature(file, decl);
             let id = FunctionId(self.signatures.len() as u32);
             self.function_names.insert(name, id);
             self.signatures.push(signature);
@@ -106,6 +104,10 @@ impl<'a> Checker<'a> {
     }
 
     pub(super) fn check_signature(&mut self, file: FileId, decl: &ast::FunctionDecl) -> Signature {
+        let errors_before = self.diagnostics.len();
+        // Errors in a parameter's default or range leave its type known:
+        // they do not poison the signature, so the body is still checked.
+        let mut value_errors = 0;
         let mut params = Vec::new();
         let mut seen: HashMap<&str, Span> = HashMap::new();
         for (index, param) in decl.params.iter().enumerate() {
@@ -120,6 +122,7 @@ impl<'a> Checker<'a> {
             }
             seen.insert(&param.name.name, param.name.span);
             let ty = self.resolve_type(file, &param.ty).unwrap_or(Type::Float);
+            let value_errors_before = self.diagnostics.len();
             let default = match (&param.default, decl.kind) {
                 (Some(default), FunctionKind::Texture) => self.check_default(file, default, ty),
                 (Some(default), FunctionKind::Helper) => {
@@ -159,6 +162,7 @@ impl<'a> Checker<'a> {
                 Some(range) => self.check_range(file, decl.kind, param, range, ty, default),
                 None => None,
             };
+            value_errors += self.diagnostics.len() - value_errors_before;
             params.push(Param {
                 local: LocalId(index as u32),
                 name: param.name.name.clone(),
@@ -209,7 +213,7 @@ impl<'a> Checker<'a> {
             name_span: decl.name.span,
             params,
             output,
-            poisoned: false,
+            poisoned: self.diagnostics.len() - errors_before > value_errors,
         }
     }
 
@@ -241,6 +245,7 @@ impl<'a> Checker<'a> {
             n_params: 0,
             poisoned: Default::default(),
             loop_depth: 0,
+            int_literal_inits: HashMap::new(),
         };
         let typed = self.check_expr(&mut context, default, Some(ty)).ok()?;
         let typed = self.coerce(file, typed, ty, false).ok()?;
@@ -352,6 +357,7 @@ impl<'a> Checker<'a> {
             n_params: params.len(),
             poisoned: Default::default(),
             loop_depth: 0,
+            int_literal_inits: HashMap::new(),
         };
         for param in &params {
             context.declare(&param.name, param.ty, false, param.span);

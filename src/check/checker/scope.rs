@@ -33,6 +33,10 @@ pub(super) struct BodyContext {
     /// How many `for` bodies enclose the statement being checked (`break`
     /// and `continue` need one).
     pub(super) loop_depth: usize,
+    /// `let mut` locals whose type came from an integer literal (`let mut
+    /// x = 0;`), with the literal's span and value: assigning one a float
+    /// later is reported at the literal, where the fix is.
+    pub(super) int_literal_inits: HashMap<LocalId, (Span, i64)>,
 }
 
 impl BodyContext {

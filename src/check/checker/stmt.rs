@@ -105,9 +105,12 @@ impl<'a> Checker<'a> {
                 end,
                 body,
             } => {
-                let start = self.check_loop_bound(context, start)?;
-                let end = self.check_loop_bound(context, end)?;
-                self.check_constant_trips(context, &start, &end, stmt.span);
+                // A bad bound does not hide the errors in the body.
+                let start = self.check_loop_bound(context, start);
+                let end = self.check_loop_bound(context, end);
+                if let (Ok(start), Ok(end)) = (&start, &end) {
+                    self.check_constant_trips(context, start, end, stmt.span);
+                }
                 context.scopes.push(HashMap::new());
                 let var_id = context.declare(&var.name, Type::Int, false, var.span);
                 context.loop_depth += 1;
@@ -116,8 +119,8 @@ impl<'a> Checker<'a> {
                 context.scopes.pop();
                 StmtKind::For {
                     var: var_id,
-                    start,
-                    end,
+                    start: start?,
+                    end: end?,
                     body: body?,
                 }
             }
@@ -209,6 +212,10 @@ impl<'a> Checker<'a> {
             return Err(Reported);
         }
         let local = context.declare(&name.name, value.ty, mutable, name.span);
+        if let (true, None, ExprKind::Const(ConstValue::Int(i))) = (mutable, annotated, &value.kind)
+        {
+            context.int_literal_inits.insert(local, (value.span, *i));
+        }
         Ok(StmtKind::Let { local, value })
     }
 
@@ -283,6 +290,22 @@ impl<'a> Checker<'a> {
                 self.binary(file, binary_op, current, rhs, span)?
             }
         };
+        if let (Type::Int, Type::Float, Some(&(literal, i))) =
+            (info.ty, value.ty, context.int_literal_inits.get(&local))
+        {
+            let name = &target.name;
+            let diagnostic = self.error(
+                file,
+                literal,
+                format!("`{name}` is an `int` (its initial value `{i}` is), but is assigned a `float` later"),
+            );
+            diagnostic.label = Some(format!("write `{i}.0` to make `{name}` a `float`"));
+            diagnostic.hint = Some(format!("write `let mut {name} = {i}.0;`"));
+            diagnostic
+                .notes
+                .push((file, value.span, "a `float` is assigned here".to_string()));
+            return Err(Reported);
+        }
         let value = self.coerce(file, value, info.ty, false)?;
         Ok(StmtKind::Assign { local, value })
     }

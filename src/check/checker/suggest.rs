@@ -82,6 +82,18 @@ impl<'a> Checker<'a> {
             closest_name(name, candidates.iter().map(String::as_str)).map(str::to_string);
         let diagnostic = self.error(context.file, span, format!("unknown name `{name}`"));
         diagnostic.label = Some("not found in this scope".to_string());
-        diagnostic.hint = suggestion.map(|s| format!("did you mean `{s}`?"));
+        diagnostic.hint = foreign_name_hint(name)
+            .map(str::to_string)
+            .or_else(|| suggestion.map(|s| format!("did you mean `{s}`?")));
     }
+}
+
+/// What to write in texl for a constant of C, GLSL or OSL.
+fn foreign_name_hint(name: &str) -> Option<&'static str> {
+    Some(match name {
+        "M_PI" => "texl's π is `PI`",
+        "M_2PI" | "M_TWO_PI" | "M_TAU" => "texl's 2π is `TAU`",
+        "M_E" => "texl's e is `E`",
+        _ => return None,
+    })
 }
