@@ -782,12 +782,32 @@ where
     .labelled("expression")
     .boxed();
 
+    // `v[i]`, C's and GLSL's indexing, is parsed only to say what to write.
+    let index = expr
+        .clone()
+        .delimited_by(just(Token::LBracket), closing(Token::RBracket))
+        .validate(|_, e, emitter| {
+            emitter.emit(Rich::custom(
+                e.span(),
+                "texl has no indexing: write a component, `.x`, `.y` or `.z` \
+                 (`v[0]` is `v.x`, `c[0]` is `c.r`); `[...]` lists are the knots of \
+                 `spline` and `linear_spline`",
+            ));
+            None
+        });
     let postfix = atom.foldl_with(
-        just(Token::Dot).ignore_then(ident.clone()).repeated(),
+        just(Token::Dot)
+            .ignore_then(ident.clone())
+            .map(Some)
+            .or(index)
+            .repeated(),
         |base, field, e| Expr {
-            kind: ExprKind::Field {
-                base: Box::new(base),
-                field,
+            kind: match field {
+                Some(field) => ExprKind::Field {
+                    base: Box::new(base),
+                    field,
+                },
+                None => ExprKind::Error,
             },
             span: sp(e.span()),
         },
