@@ -219,6 +219,11 @@ pub enum StmtKind {
     },
     /// Leave the function with this value (type `output.value_type()`).
     Return(Expr),
+    /// Leave the innermost enclosing `for` loop of the same function.
+    Break,
+    /// End this trip of the innermost enclosing `for` loop of the same
+    /// function; the loop goes on with the next.
+    Continue,
     /// Evaluate and discard.
     Expr(Expr),
 }
@@ -229,6 +234,8 @@ pub enum UnaryOp {
     Neg,
     /// Logical not of bool.
     Not,
+    /// Bitwise complement of int.
+    BitNot,
 }
 
 /// Binary operators. Both operands have the same type after conversion.
@@ -254,6 +261,14 @@ pub enum BinaryOp {
     /// only when needed (it has no side effects, so lanes may evaluate it).
     And,
     Or,
+    /// `&` `|` `^` on int, bitwise on the two's-complement bits.
+    BitAnd,
+    BitOr,
+    BitXor,
+    /// `<<` `>>` on int: the count is taken modulo 32 (`lanes::shift_left`,
+    /// `lanes::shift_right`); `>>` is arithmetic.
+    Shl,
+    Shr,
 }
 
 /// An implicit conversion made explicit by the checker.

@@ -60,7 +60,17 @@ pub enum ItemKind {
         path_span: Span,
     },
     Function(FunctionDecl),
+    /// `const NAME: type = value;`
+    Const(ConstDecl),
     Error,
+}
+
+/// A named constant: its value is computed when the script is checked.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConstDecl {
+    pub name: Ident,
+    pub ty: TypeExpr,
+    pub value: Expr,
 }
 
 /// `texture` (an entry point the renderer can call) or `fn` (a helper).
@@ -161,6 +171,10 @@ pub enum StmtKind {
     },
     /// `return [value];`
     Return(Option<Expr>),
+    /// `break;`: leave the innermost `for` loop.
+    Break,
+    /// `continue;`: go on with the innermost `for` loop's next trip.
+    Continue,
     /// An expression evaluated for its effects (`expr;`, or a block-like
     /// expression such as `if` standing alone).
     Expr(Expr),
@@ -179,6 +193,8 @@ pub enum UnaryOp {
     Neg,
     /// `!x`
     Not,
+    /// `~x`: bitwise complement of an `int`.
+    BitNot,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -199,6 +215,14 @@ pub enum BinaryOp {
     And,
     /// `||`, short-circuit.
     Or,
+    /// `&` `|` `^` on `int`: bitwise.
+    BitAnd,
+    BitOr,
+    BitXor,
+    /// `<<`, `>>` on `int`: the shift count is taken modulo 32; `>>` is
+    /// arithmetic (copies the sign bit).
+    Shl,
+    Shr,
 }
 
 impl BinaryOp {
@@ -217,6 +241,11 @@ impl BinaryOp {
             BinaryOp::Ge => ">=",
             BinaryOp::And => "&&",
             BinaryOp::Or => "||",
+            BinaryOp::BitAnd => "&",
+            BinaryOp::BitOr => "|",
+            BinaryOp::BitXor => "^",
+            BinaryOp::Shl => "<<",
+            BinaryOp::Shr => ">>",
         }
     }
 }

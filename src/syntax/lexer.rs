@@ -29,6 +29,10 @@ pub enum LexError {
     FloatTooLarge,
     /// `#` not followed by exactly six hex digits.
     InvalidColor,
+    /// `++` or `--`, which texl does not have.
+    IncrementOperator,
+    /// `?` (of C's `c ? a : b`), which texl does not have.
+    ConditionalOperator,
 }
 
 impl LexError {
@@ -47,6 +51,8 @@ impl LexError {
             LexError::InvalidColor => {
                 "invalid colour literal: expected `#` and six hex digits, e.g. `#ff8800`"
             }
+            LexError::IncrementOperator => "texl has no `++` or `--` operator",
+            LexError::ConditionalOperator => "texl has no `?:` conditional operator",
         }
     }
 }
@@ -90,6 +96,8 @@ pub enum Token<'src> {
     Fn,
     #[token("import")]
     Import,
+    #[token("const")]
+    Const,
     #[token("let")]
     Let,
     #[token("mut")]
@@ -104,6 +112,10 @@ pub enum Token<'src> {
     In,
     #[token("return")]
     Return,
+    #[token("break")]
+    Break,
+    #[token("continue")]
+    Continue,
     #[token("true")]
     True,
     #[token("false")]
@@ -147,6 +159,18 @@ pub enum Token<'src> {
     OrOr,
     #[token("!")]
     Bang,
+    #[token("&")]
+    Amp,
+    #[token("|")]
+    Pipe,
+    #[token("^")]
+    Caret,
+    #[token("~")]
+    Tilde,
+    #[token("<<")]
+    Shl,
+    #[token(">>")]
+    Shr,
     #[token("->")]
     Arrow,
     #[token("(")]
@@ -174,6 +198,13 @@ pub enum Token<'src> {
 
     #[token("\0", nul_byte)]
     Nul,
+
+    /// Other languages' operators, lexed to give an error that names the
+    /// texl form.
+    #[token("++", foreign_operator)]
+    #[token("--", foreign_operator)]
+    #[token("?", foreign_operator)]
+    ForeignOperator,
 
     /// Not produced by logos: the lexer maps each error to this token.
     Error(LexError),
@@ -275,6 +306,13 @@ fn nul_byte<'src>(_: &mut logos::Lexer<'src, Token<'src>>) -> Result<Skip, LexEr
     Err(LexError::NulByte)
 }
 
+fn foreign_operator<'src>(lex: &mut logos::Lexer<'src, Token<'src>>) -> Result<Skip, LexError> {
+    Err(match lex.slice() {
+        "?" => LexError::ConditionalOperator,
+        _ => LexError::IncrementOperator,
+    })
+}
+
 /// `#rrggbb` → components in [0, 1] (byte / 255).
 fn colour<'src>(lex: &mut logos::Lexer<'src, Token<'src>>) -> [f64; 3] {
     let hex = &lex.slice()[1..];
@@ -328,10 +366,11 @@ impl fmt::Display for Token<'_> {
             Token::Error(_) | Token::BlockComment | Token::NumberStart | Token::BadColor => {
                 "invalid token"
             }
-            Token::BadString | Token::Nul => "invalid token",
+            Token::BadString | Token::Nul | Token::ForeignOperator => "invalid token",
             Token::Texture => "`texture`",
             Token::Fn => "`fn`",
             Token::Import => "`import`",
+            Token::Const => "`const`",
             Token::Let => "`let`",
             Token::Mut => "`mut`",
             Token::If => "`if`",
@@ -339,6 +378,8 @@ impl fmt::Display for Token<'_> {
             Token::For => "`for`",
             Token::In => "`in`",
             Token::Return => "`return`",
+            Token::Break => "`break`",
+            Token::Continue => "`continue`",
             Token::True => "`true`",
             Token::False => "`false`",
             Token::Plus => "`+`",
@@ -360,6 +401,12 @@ impl fmt::Display for Token<'_> {
             Token::AndAnd => "`&&`",
             Token::OrOr => "`||`",
             Token::Bang => "`!`",
+            Token::Amp => "`&`",
+            Token::Pipe => "`|`",
+            Token::Caret => "`^`",
+            Token::Tilde => "`~`",
+            Token::Shl => "`<<`",
+            Token::Shr => "`>>`",
             Token::Arrow => "`->`",
             Token::LParen => "`(`",
             Token::RParen => "`)`",

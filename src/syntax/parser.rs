@@ -9,10 +9,17 @@
 //! | 2     | `&&`                   | left          |
 //! | 3     | `==` `!=`              | left          |
 //! | 4     | `<` `<=` `>` `>=`      | left          |
-//! | 5     | `+` `-`                | left          |
-//! | 6     | `*` `/` `%`            | left          |
-//! | 7     | unary `-` `!`          | prefix        |
-//! | 8     | `.field`, calls        | postfix       |
+//! | 5     | `\|`                   | left          |
+//! | 6     | `^`                    | left          |
+//! | 7     | `&`                    | left          |
+//! | 8     | `<<` `>>`              | left          |
+//! | 9     | `+` `-`                | left          |
+//! | 10    | `*` `/` `%`            | left          |
+//! | 11    | unary `-` `!` `~`      | prefix        |
+//! | 12    | `.field`, calls        | postfix       |
+//!
+//! The bit operators bind tighter than the comparisons, as in Rust (in C
+//! they are looser, so `n & 1 == 0` reads `n & (1 == 0)` there).
 
 use crate::syntax::ast::*;
 use crate::syntax::lexer::{LexError, Token, lex};
@@ -44,6 +51,37 @@ pub struct SyntaxError {
 /// Lex and parse one file. The module always comes back (with error nodes
 /// where the input was bad) together with every lexical and syntax error.
 pub fn parse(source: &str) -> (Module, Vec<SyntaxError>) {
+    let (module, errors, _) = parse_counting_work(source);
+    (module, errors)
+}
+
+/// How much work one parse did, in tokens read by the parser: a token read
+/// again after backtracking counts again, so this measures the cost of
+/// error recovery independently of the machine.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ParseWork {
+    /// Tokens the lexer produced (lexical errors excluded).
+    pub tokens: usize,
+    /// Token reads by the parser, re-reads included.
+    pub token_reads: usize,
+}
+
+/// Counts the parser's token reads (chumsky's inspector hook); never rewound.
+#[derive(Default)]
+struct TokenReads(usize);
+
+impl<'src, I: chumsky::input::Input<'src>> chumsky::inspector::Inspector<'src, I> for TokenReads {
+    type Checkpoint = ();
+    fn on_token(&mut self, _: &I::Token) {
+        self.0 += 1;
+    }
+    fn on_save<'parse>(&self, _: &chumsky::input::Cursor<'src, 'parse, I>) {}
+    fn on_rewind<'parse>(&mut self, _: &chumsky::input::Checkpoint<'src, 'parse, I, ()>) {}
+}
+
+/// [`parse`], also returning how much work it did (for the tests that hold
+/// error recovery to linear work).
+pub fn parse_counting_work(source: &str) -> (Module, Vec<SyntaxError>, ParseWork) {
     let tokens = lex(source);
     let mut errors = Vec::new();
     let mut good_tokens = Vec::with_capacity(tokens.len());
@@ -77,9 +115,13 @@ pub fn parse(source: &str) -> (Module, Vec<SyntaxError>) {
     if after_error {
         suppressed_starts.push(source.len());
     }
+    let mut work = ParseWork {
+        tokens: good_tokens.len(),
+        token_reads: 0,
+    };
     if let Some(error) = check_nesting(&good_tokens) {
         errors.push(error);
-        return (Module::default(), errors);
+        return (Module::default(), errors, work);
     }
     // After an unterminated comment or string every bracket is unclosed:
     // the lexical error says why, so the brackets are not labelled too.
@@ -97,12 +139,25 @@ pub fn parse(source: &str) -> (Module, Vec<SyntaxError>) {
     .map(SimpleSpan::from(end..end), |(token, span): (_, _)| {
         (token, span)
     });
-    let (module, parse_errors) = module_parser().parse(stream).into_output_errors();
+    let mut reads = TokenReads::default();
+    let (module, parse_errors) = module_parser()
+        .parse_with_state(stream, &mut reads)
+        .into_output_errors();
+    work.token_reads = reads.0;
+    // Each bracket still open at the end of the file reports its missing
+    // closer there; one error says it, with every opener as a note.
+    let mut end_of_file_reported = false;
     errors.extend(
         parse_errors
             .into_iter()
             .map(convert_error)
-            .filter(|e| e.span.start < suppress_from && !suppressed_starts.contains(&e.span.start)),
+            .filter(|e| e.span.start < suppress_from && !suppressed_starts.contains(&e.span.start))
+            .filter(|e| {
+                let at_end = e.span.start >= end;
+                let repeated = at_end && end_of_file_reported;
+                end_of_file_reported |= at_end;
+                !repeated
+            }),
     );
     point_at_unclosed_brackets(&unclosed, &mut errors);
     let mut module = module.unwrap_or_default();
@@ -118,7 +173,7 @@ pub fn parse(source: &str) -> (Module, Vec<SyntaxError>) {
             hint: None,
         });
     }
-    (module, errors)
+    (module, errors, work)
 }
 
 fn lex_error(error: LexError, span: Span) -> SyntaxError {
@@ -127,6 +182,10 @@ fn lex_error(error: LexError, span: Span) -> SyntaxError {
         LexError::MissingExponentDigits => Some("write the exponent's digits, e.g. `1e-3`"),
         LexError::UnsupportedRadix => Some("write the value in decimal"),
         LexError::UnterminatedString => Some("strings end with `\"` on the same line"),
+        LexError::IncrementOperator => Some("write `i += 1;` or `i -= 1;`"),
+        LexError::ConditionalOperator => {
+            Some("`if` is an expression: write `if c { a } else { b }`")
+        }
         _ => None,
     };
     SyntaxError {
@@ -143,16 +202,15 @@ fn lex_error(error: LexError, span: Span) -> SyntaxError {
 /// and leaves the ones inside it unclosed, and a closer that matches
 /// nothing open is left to the parser to report.
 fn unclosed_brackets(tokens: &[(Token<'_>, Span)]) -> Vec<(Span, &'static str)> {
-    let closer_of = |token: &Token<'_>| match token {
-        Token::LParen => Some(("(", Token::RParen)),
-        Token::LBracket => Some(("[", Token::RBracket)),
-        Token::LBrace => Some(("{", Token::RBrace)),
-        _ => None,
-    };
     let mut open: Vec<(Span, &'static str, Token<'_>)> = Vec::new();
     let mut unclosed = Vec::new();
     for (token, span) in tokens {
-        if let Some((text, closer)) = closer_of(token) {
+        if let Some(closer) = closer_of(token) {
+            let text = match token {
+                Token::LParen => "(",
+                Token::LBracket => "[",
+                _ => "{",
+            };
             open.push((*span, text, closer));
         } else if matches!(token, Token::RParen | Token::RBracket | Token::RBrace)
             && let Some(depth) = open.iter().rposition(|(_, _, closer)| closer == token)
@@ -223,17 +281,21 @@ fn check_nesting(tokens: &[(Token<'_>, Span)]) -> Option<SyntaxError> {
 fn limit_expression_depth(module: &mut Module, errors: &mut Vec<SyntaxError>) {
     let mut roots: Vec<&mut Expr> = Vec::new();
     for item in &mut module.items {
-        if let ItemKind::Function(function) = &mut item.kind {
-            for param in &mut function.params {
-                if let Some(default) = &mut param.default {
-                    roots.push(default);
+        match &mut item.kind {
+            ItemKind::Const(constant) => roots.push(&mut constant.value),
+            ItemKind::Function(function) => {
+                for param in &mut function.params {
+                    if let Some(default) = &mut param.default {
+                        roots.push(default);
+                    }
+                    if let Some(range) = &mut param.range {
+                        roots.push(&mut range.low);
+                        roots.push(&mut range.high);
+                    }
                 }
-                if let Some(range) = &mut param.range {
-                    roots.push(&mut range.low);
-                    roots.push(&mut range.high);
-                }
+                collect_block_roots(&mut function.body, &mut roots);
             }
-            collect_block_roots(&mut function.body, &mut roots);
+            ItemKind::Import { .. } | ItemKind::Error => {}
         }
     }
     // The blocks inside expressions are visited as part of their expression.
@@ -272,7 +334,7 @@ fn collect_block_roots<'a>(block: &'a mut Block, roots: &mut Vec<&'a mut Expr>) 
                 collect_block_roots(body, roots);
             }
             StmtKind::Return(Some(value)) | StmtKind::Expr(value) => roots.push(value),
-            StmtKind::Return(None) | StmtKind::Error => {}
+            StmtKind::Return(None) | StmtKind::Break | StmtKind::Continue | StmtKind::Error => {}
         }
     }
     if let Some(tail) = &mut block.tail {
@@ -296,7 +358,8 @@ fn children(expr: &Expr) -> Vec<&Expr> {
                     block_children(body, out);
                 }
                 StmtKind::Return(Some(value)) | StmtKind::Expr(value) => out.push(value),
-                StmtKind::Return(None) | StmtKind::Error => {}
+                StmtKind::Return(None) | StmtKind::Break | StmtKind::Continue | StmtKind::Error => {
+                }
             }
         }
         if let Some(tail) = &block.tail {
@@ -390,7 +453,10 @@ fn dismantle(root: Expr) {
                             });
                         }
                         StmtKind::Return(Some(value)) | StmtKind::Expr(value) => work.push(value),
-                        StmtKind::Return(None) | StmtKind::Error => {}
+                        StmtKind::Return(None)
+                        | StmtKind::Break
+                        | StmtKind::Continue
+                        | StmtKind::Error => {}
                     }
                 }
                 if let Some(tail) = block.tail {
@@ -464,7 +530,7 @@ fn sp(span: SimpleSpan) -> Span {
     Span::new(span.start, span.end)
 }
 
-type Extra<'src> = extra::Err<Rich<'src, Token<'src>, SimpleSpan>>;
+type Extra<'src> = extra::Full<Rich<'src, Token<'src>, SimpleSpan>, TokenReads, ()>;
 
 /// A statement while parsing a block, before the tail is split off:
 /// whether a `;` followed it decides if it may be the block's value.
@@ -500,6 +566,82 @@ where
             span: sp(e.span()),
         })
         .labelled("type")
+}
+
+/// A closing bracket, or the end of the file (the bracket is reported
+/// missing). An expression or block still open at the end of the file ends
+/// there: were it to fail instead, everything around it would fail too and
+/// be parsed again by the recovery of the statement around it, doubling the
+/// work per level of unclosed nesting.
+fn closing<'src, I>(closer: Token<'src>) -> impl Parser<'src, I, (), Extra<'src>> + Clone
+where
+    I: ValueInput<'src, Token = Token<'src>, Span = SimpleSpan>,
+{
+    just(closer).ignored().recover_with(via_parser(end()))
+}
+
+/// The closing bracket of an opening one.
+fn closer_of(token: &Token<'_>) -> Option<Token<'static>> {
+    match token {
+        Token::LParen => Some(Token::RParen),
+        Token::LBracket => Some(Token::RBracket),
+        Token::LBrace => Some(Token::RBrace),
+        _ => None,
+    }
+}
+
+/// Recovery for a bracketed group that failed to parse: skip from its
+/// opener to the matching closer (consumed), and stop early — before the
+/// token — at a closer of a bracket opened outside the group, at a `;` not
+/// inside a `{` of the group (a `(` or `[` group cannot hold one), at the
+/// start of an item (`texture`, `fn`, `import`), or at the end of the file. One scan, bounded by the statement, never a re-parse:
+/// chumsky's `nested_delimiters` fails on an unclosed group after scanning
+/// to the end of the file, once per failing group.
+fn skip_group<'src, I, O>(
+    opener: Token<'src>,
+    fallback: impl Fn(SimpleSpan) -> O + Clone,
+) -> impl Parser<'src, I, O, Extra<'src>> + Clone
+where
+    I: ValueInput<'src, Token = Token<'src>, Span = SimpleSpan>,
+{
+    custom(move |inp| {
+        let start = inp.cursor();
+        match inp.next() {
+            Some(token) if token == opener => {}
+            found => {
+                let span = inp.span_since(&start);
+                return Err(Rich::custom(
+                    span,
+                    format!("expected {opener}, found {found:?}"),
+                ));
+            }
+        }
+        let mut open: Vec<Token<'static>> = closer_of(&opener).into_iter().collect();
+        while !open.is_empty() {
+            let before = inp.save();
+            let Some(token) = inp.next() else { break };
+            if let Some(closer) = closer_of(&token) {
+                open.push(closer);
+            } else if matches!(token, Token::RParen | Token::RBracket | Token::RBrace) {
+                match open.iter().rposition(|closer| *closer == token) {
+                    Some(depth) => open.truncate(depth),
+                    None => {
+                        inp.rewind(before);
+                        break;
+                    }
+                }
+            } else if (token == Token::Semi && !open.contains(&Token::RBrace))
+                || matches!(
+                    token,
+                    Token::Texture | Token::Fn | Token::Import | Token::Const
+                )
+            {
+                inp.rewind(before);
+                break;
+            }
+        }
+        Ok(fallback(inp.span_since(&start)))
+    })
 }
 
 fn error_expr(span: SimpleSpan) -> Expr {
@@ -562,7 +704,7 @@ where
         .then(
             comma_list
                 .clone()
-                .delimited_by(just(Token::LParen), just(Token::RParen))
+                .delimited_by(just(Token::LParen), closing(Token::RParen))
                 .or_not(),
         )
         .map_with(|(callee, args), e| Expr {
@@ -575,14 +717,14 @@ where
 
     let paren = expr
         .clone()
-        .delimited_by(just(Token::LParen), just(Token::RParen))
+        .delimited_by(just(Token::LParen), closing(Token::RParen))
         .map_with(|inner, e| Expr {
             kind: ExprKind::Paren(Box::new(inner)),
             span: sp(e.span()),
         });
 
     let array = comma_list
-        .delimited_by(just(Token::LBracket), just(Token::RBracket))
+        .delimited_by(just(Token::LBracket), closing(Token::RBracket))
         .map_with(|items, e| Expr {
             kind: ExprKind::Array(items),
             span: sp(e.span()),
@@ -596,7 +738,7 @@ where
         .at_least(1)
         .allow_trailing()
         .collect::<Vec<(Ident, Expr)>>()
-        .delimited_by(just(Token::LBrace), just(Token::RBrace))
+        .delimited_by(just(Token::LBrace), closing(Token::RBrace))
         .map_with(|fields, e| Expr {
             kind: ExprKind::Record(fields),
             span: sp(e.span()),
@@ -635,33 +777,37 @@ where
         block_expr,
         if_expr,
     ))
-    .recover_with(via_parser(nested_delimiters(
-        Token::LParen,
-        Token::RParen,
-        [
-            (Token::LBracket, Token::RBracket),
-            (Token::LBrace, Token::RBrace),
-        ],
-        error_expr,
-    )))
-    .recover_with(via_parser(nested_delimiters(
-        Token::LBracket,
-        Token::RBracket,
-        [
-            (Token::LParen, Token::RParen),
-            (Token::LBrace, Token::RBrace),
-        ],
-        error_expr,
-    )))
+    .recover_with(via_parser(skip_group(Token::LParen, error_expr)))
+    .recover_with(via_parser(skip_group(Token::LBracket, error_expr)))
     .labelled("expression")
     .boxed();
 
+    // `v[i]`, C's and GLSL's indexing, is parsed only to say what to write.
+    let index = expr
+        .clone()
+        .delimited_by(just(Token::LBracket), closing(Token::RBracket))
+        .validate(|_, e, emitter| {
+            emitter.emit(Rich::custom(
+                e.span(),
+                "texl has no indexing: write a component, `.x`, `.y` or `.z` \
+                 (`v[0]` is `v.x`, `c[0]` is `c.r`); `[...]` lists are the knots of \
+                 `spline` and `linear_spline`",
+            ));
+            None
+        });
     let postfix = atom.foldl_with(
-        just(Token::Dot).ignore_then(ident.clone()).repeated(),
+        just(Token::Dot)
+            .ignore_then(ident.clone())
+            .map(Some)
+            .or(index)
+            .repeated(),
         |base, field, e| Expr {
-            kind: ExprKind::Field {
-                base: Box::new(base),
-                field,
+            kind: match field {
+                Some(field) => ExprKind::Field {
+                    base: Box::new(base),
+                    field,
+                },
+                None => ExprKind::Error,
             },
             span: sp(e.span()),
         },
@@ -670,6 +816,7 @@ where
     let unary_op = select! {
         Token::Minus => UnaryOp::Neg,
         Token::Bang => UnaryOp::Not,
+        Token::Tilde => UnaryOp::BitNot,
     }
     .map_with(|op, e| (op, sp(e.span())));
     let unary = unary_op
@@ -714,8 +861,16 @@ where
         select! { Token::Plus => BinaryOp::Add, Token::Minus => BinaryOp::Sub },
     )
     .boxed();
-    let comparison = binary_level(
+    let shift = binary_level(
         sum,
+        select! { Token::Shl => BinaryOp::Shl, Token::Shr => BinaryOp::Shr },
+    )
+    .boxed();
+    let bit_and = binary_level(shift, just(Token::Amp).to(BinaryOp::BitAnd)).boxed();
+    let bit_xor = binary_level(bit_and, just(Token::Caret).to(BinaryOp::BitXor)).boxed();
+    let bit_or = binary_level(bit_xor, just(Token::Pipe).to(BinaryOp::BitOr)).boxed();
+    let comparison = binary_level(
+        bit_or,
         select! { Token::Lt => BinaryOp::Lt, Token::Le => BinaryOp::Le, Token::Gt => BinaryOp::Gt, Token::Ge => BinaryOp::Ge },
     )
     .boxed();
@@ -813,6 +968,62 @@ where
             // `return x` ends its block with or without `;`.
             has_semicolon: true,
         });
+    // Other languages' statements, parsed to say what texl has instead.
+    let while_stmt = select! { Token::Ident(name) if name == "while" => () }
+        .ignore_then(expr.clone())
+        .then(block.clone())
+        .validate(|_, e, emitter| {
+            emitter.emit(Rich::custom(
+                e.span(),
+                "texl has no `while` loop (every loop is bounded): write \
+                 `for i in 0..LIMIT { if !(condition) { break; } ... }`",
+            ));
+            RawStmt {
+                stmt: Stmt {
+                    kind: StmtKind::Error,
+                    span: sp(e.span()),
+                },
+                has_semicolon: true,
+            }
+        });
+    let component_assign_stmt = ident
+        .clone()
+        .then(
+            just(Token::Dot)
+                .ignore_then(ident.clone())
+                .repeated()
+                .at_least(1),
+        )
+        .then(assign_op)
+        .then(expr.clone())
+        .then(semicolon.clone())
+        .validate(|_, e, emitter| {
+            emitter.emit(Rich::custom(
+                e.span(),
+                "texl cannot assign to a component: build the whole value again, e.g. \
+                 `p = vec3(p.x, p.y, 0.0);` for `p.z = 0.0;`",
+            ));
+            RawStmt {
+                stmt: Stmt {
+                    kind: StmtKind::Error,
+                    span: sp(e.span()),
+                },
+                has_semicolon: true,
+            }
+        });
+    // `break` and `continue` end their block with or without `;`, as `return`.
+    let loop_exit_stmt = select! {
+        Token::Break => StmtKind::Break,
+        Token::Continue => StmtKind::Continue,
+    }
+    .then(semicolon.clone())
+    .map_with(|(kind, _), e| RawStmt {
+        stmt: Stmt {
+            kind,
+            span: sp(e.span()),
+        },
+        has_semicolon: true,
+    });
     let expr_stmt = expr
         .clone()
         .then(semicolon)
@@ -837,14 +1048,23 @@ where
             },
             has_semicolon: true,
         });
-    let stmt = choice((let_stmt, for_stmt, return_stmt, assign_stmt, expr_stmt))
-        .labelled("statement")
-        .recover_with(via_parser(stmt_recovery))
-        .boxed();
+    let stmt = choice((
+        let_stmt,
+        for_stmt,
+        return_stmt,
+        loop_exit_stmt,
+        while_stmt,
+        component_assign_stmt,
+        assign_stmt,
+        expr_stmt,
+    ))
+    .labelled("statement")
+    .recover_with(via_parser(stmt_recovery))
+    .boxed();
 
     stmt.repeated()
         .collect::<Vec<RawStmt>>()
-        .delimited_by(just(Token::LBrace), just(Token::RBrace))
+        .delimited_by(just(Token::LBrace), closing(Token::RBrace))
         .validate(|raw: Vec<RawStmt>, e, emitter| {
             let count = raw.len();
             let mut stmts = Vec::with_capacity(count);
@@ -882,22 +1102,14 @@ where
                 span: sp(e.span()),
             }
         })
-        .recover_with(via_parser(nested_delimiters(
-            Token::LBrace,
-            Token::RBrace,
-            [
-                (Token::LParen, Token::RParen),
-                (Token::LBracket, Token::RBracket),
-            ],
-            |span| Block {
-                stmts: vec![Stmt {
-                    kind: StmtKind::Error,
-                    span: sp(span),
-                }],
-                tail: None,
+        .recover_with(via_parser(skip_group(Token::LBrace, |span| Block {
+            stmts: vec![Stmt {
+                kind: StmtKind::Error,
                 span: sp(span),
-            },
-        )))
+            }],
+            tail: None,
+            span: sp(span),
+        })))
         .labelled("block")
 }
 
@@ -907,6 +1119,7 @@ where
 {
     let (block, expr) = block_and_expr_parsers();
     let ident = ident_parser();
+    let const_value = expr.clone();
 
     let param = ident
         .clone()
@@ -974,6 +1187,18 @@ where
             span: sp(e.span()),
         });
 
+    let constant = just(Token::Const)
+        .ignore_then(ident_parser())
+        .then_ignore(just(Token::Colon))
+        .then(type_parser())
+        .then_ignore(just(Token::Assign))
+        .then(const_value)
+        .then_ignore(just(Token::Semi))
+        .map_with(|((name, ty), value), e| Item {
+            kind: ItemKind::Const(ConstDecl { name, ty, value }),
+            span: sp(e.span()),
+        });
+
     let import = just(Token::Import)
         .ignore_then(
             select! { Token::Str(path) => path }
@@ -985,17 +1210,21 @@ where
             span: sp(e.span()),
         });
 
-    // Skip to the next `texture`, `fn` or `import` after a bad item.
-    let item_start = choice((just(Token::Texture), just(Token::Fn), just(Token::Import)));
+    // Skip to the next `texture`, `fn`, `const` or `import` after a bad item.
+    let item_start = choice((
+        just(Token::Texture),
+        just(Token::Fn),
+        just(Token::Import),
+        just(Token::Const),
+    ));
     let item_recovery = any()
         .then(any().and_is(item_start.not()).repeated())
         .map_with(|_, e| Item {
             kind: ItemKind::Error,
             span: sp(e.span()),
         });
-    let item = function
-        .or(import)
-        .labelled("`texture`, `fn` or `import`")
+    let item = choice((function, constant, import))
+        .labelled("`texture`, `fn`, `const` or `import`")
         .recover_with(via_parser(item_recovery));
 
     item.repeated()
