@@ -64,6 +64,7 @@ impl SignedNoiseLint<'_> {
                     self.expr(end);
                     self.block(body);
                 }
+                StmtKind::Break | StmtKind::Continue => {}
             }
         }
         if let Some(tail) = &block.tail {
