@@ -985,7 +985,7 @@ fn zero_radius_sphere_light_is_a_point_light() {
     let point = example_free_scene(&lit_sphere_on_plane(POINT_LIGHT));
     let mut zero_sphere = point.clone();
     zero_sphere.lights = vec![Light::Sphere {
-        centre: glam::Vec3A::new(3.0, 5.0, 2.0),
+        centre: glam::DVec3::new(3.0, 5.0, 2.0),
         radius: 0.0,
         intensity: Vec3::splat(30.0),
         samples: 4,

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::Arc;
 
-use glam::Vec3;
+use glam::DVec3;
 use texl::render::scene::default_scene::{DefaultObject, default_scene};
 use texl::render::shading::ShadingSample;
 use texl::render::texturing::texl::VmTexture;
@@ -47,7 +47,7 @@ fn probe_reports_the_texture_outputs_the_texture_computes_at_that_point() {
         // The same texture at the reported point and footprint, alone.
         let mut batch = ShadingBatch::with_capacity(1);
         batch.push(&ShadingSample {
-            p_object: Vec3::from_array(hit.p_texture),
+            p_object: DVec3::from_array(hit.p_texture).as_vec3(),
             footprint: hit.footprint,
             ..ShadingSample::default()
         });

@@ -27,7 +27,7 @@ pub fn run(scene: &Scene, options: &RenderOptions, x: u32, y: u32) -> ExitCode {
     }
 }
 
-fn vector(values: &[f32]) -> String {
+fn vector<T: std::fmt::Display>(values: &[T]) -> String {
     let parts: Vec<String> = values.iter().map(|v| format!("{v}")).collect();
     format!("({})", parts.join(", "))
 }

@@ -123,6 +123,17 @@ impl ShadingBatch {
         self.p_object.len()
     }
 
+    /// Lane `lane`'s exact object-space (or texture-space) point:
+    /// `p_object_origin + p_object[lane]`.
+    pub fn p_object_absolute(&self, lane: usize) -> DVec3 {
+        self.p_object_origin + self.p_object[lane].as_dvec3()
+    }
+
+    /// Lane `lane`'s exact world point: `p_world_origin + p_world[lane]`.
+    pub fn p_world_absolute(&self, lane: usize) -> DVec3 {
+        self.p_world_origin + self.p_world[lane].as_dvec3()
+    }
+
     pub fn is_empty(&self) -> bool {
         self.p_object.is_empty()
     }

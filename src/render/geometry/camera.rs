@@ -1,17 +1,26 @@
 //! A pinhole camera that generates rays with ray differentials
 //! (Igehy 1999; pbrt-v3 §2.5.1), so every shading sample knows its footprint.
 
+use super::frame::{frame_origin, relative_to};
 use super::shape::Ray;
-use glam::{Vec3, Vec3A};
+use glam::{DVec3, Vec3, Vec3A};
 
-/// Where the camera is and what it sees. `vertical_fov_degrees` spans the
-/// full image height.
+/// Where the camera is and what it sees, in exact (f64) world
+/// coordinates. `vertical_fov_degrees` spans the full image height.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CameraDesc {
-    pub look_from: Vec3,
-    pub look_at: Vec3,
+    pub look_from: DVec3,
+    pub look_at: DVec3,
     pub up: Vec3,
     pub vertical_fov_degrees: f32,
+}
+
+impl CameraDesc {
+    /// The exact world point a render of this camera measures its f32
+    /// coordinates from (`geometry::frame`).
+    pub fn frame_origin(&self) -> DVec3 {
+        frame_origin(self.look_from)
+    }
 }
 
 /// The differential rays for a one-sample step in film x and in film y.
@@ -23,7 +32,8 @@ pub struct RayDifferential {
     pub y_direction: Vec3A,
 }
 
-/// The camera prepared for one image size.
+/// The camera prepared for one image size, in the render frame (positions
+/// relative to the frame origin it was made for).
 #[derive(Clone, Copy, Debug)]
 pub struct Camera {
     origin: Vec3A,
@@ -37,14 +47,17 @@ pub struct Camera {
 }
 
 impl Camera {
-    pub fn new(desc: &CameraDesc, width: u32, height: u32) -> Self {
-        let forward = Vec3A::from(desc.look_at - desc.look_from).normalize();
+    /// The camera of `desc` in the frame whose origin is `frame_origin`.
+    pub fn new(desc: &CameraDesc, frame_origin: DVec3, width: u32, height: u32) -> Self {
+        let look_from = relative_to(desc.look_from, frame_origin);
+        let look_at = relative_to(desc.look_at, frame_origin);
+        let forward = (look_at - look_from).normalize();
         let right_unit = forward.cross(Vec3A::from(desc.up)).normalize();
         let up_unit = right_unit.cross(forward);
         let half_height = (desc.vertical_fov_degrees.to_radians() * 0.5).tan();
         let half_width = half_height * width as f32 / height as f32;
         Self {
-            origin: desc.look_from.into(),
+            origin: look_from,
             forward,
             right: right_unit * half_width,
             up: up_unit * half_height,
@@ -116,11 +129,12 @@ mod tests {
     fn test_camera() -> Camera {
         Camera::new(
             &CameraDesc {
-                look_from: Vec3::new(0.0, 1.0, 5.0),
-                look_at: Vec3::new(0.0, 1.0, 0.0),
+                look_from: DVec3::new(0.0, 1.0, 5.0),
+                look_at: DVec3::new(0.0, 1.0, 0.0),
                 up: Vec3::Y,
                 vertical_fov_degrees: 60.0,
             },
+            DVec3::ZERO,
             200,
             100,
         )

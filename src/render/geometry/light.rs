@@ -3,21 +3,28 @@
 //! All three are evaluated the Whitted way: each gives one or more
 //! (direction, distance, radiance) samples towards a shading point, and a
 //! shadow ray decides whether each sample is visible (Watt §10.3.1).
+//!
+//! A scene holds its lights with exact world positions ([`LightDesc`],
+//! f64); a render samples them in its frame ([`Light`], f32 relative to the
+//! frame origin, `geometry::frame`), where `LightDesc::in_frame` put them.
 
-use glam::{Vec3, Vec3A};
+use super::frame::relative_to;
+use glam::{DVec3, Vec3, Vec3A};
 use std::f32::consts::TAU;
 
+/// A light whose position is a `P`: `Vec3A` in the render frame (what the
+/// integrators sample), `DVec3` in the scene ([`LightDesc`]).
 #[derive(Clone, Debug, PartialEq)]
-pub enum Light {
+pub enum Light<P = Vec3A> {
     /// Radiant intensity `intensity` at `position`, falling off as 1/d².
-    Point { position: Vec3A, intensity: Vec3 },
+    Point { position: P, intensity: Vec3 },
     /// Light arriving along `direction` (the way it travels) with
     /// irradiance `radiance` on a surface facing it.
     Directional { direction: Vec3A, radiance: Vec3 },
     /// A sphere of radius `radius` with total intensity `intensity`,
     /// sampled `samples` times per shading point for the penumbra.
     Sphere {
-        centre: Vec3A,
+        centre: P,
         radius: f32,
         intensity: Vec3,
         samples: u32,
@@ -37,14 +44,53 @@ pub struct LightSample {
     pub radiance: Vec3,
 }
 
-impl Light {
+/// A light as the scene holds it: positions exact in world space.
+pub type LightDesc = Light<DVec3>;
+
+impl LightDesc {
+    /// This light in the render frame whose origin is `origin`: its
+    /// position relative to the origin, rounded to f32 once.
+    pub fn in_frame(&self, origin: DVec3) -> Light {
+        match *self {
+            Light::Point {
+                position,
+                intensity,
+            } => Light::Point {
+                position: relative_to(position, origin),
+                intensity,
+            },
+            Light::Directional {
+                direction,
+                radiance,
+            } => Light::Directional {
+                direction,
+                radiance,
+            },
+            Light::Sphere {
+                centre,
+                radius,
+                intensity,
+                samples,
+            } => Light::Sphere {
+                centre: relative_to(centre, origin),
+                radius,
+                intensity,
+                samples,
+            },
+        }
+    }
+}
+
+impl<P> Light<P> {
     pub fn sample_count(&self) -> u32 {
         match self {
             Light::Sphere { samples, .. } => (*samples).max(1),
             _ => 1,
         }
     }
+}
 
+impl Light {
     /// A sample towards `p` in stratum `stratum` of `strata` (the sphere
     /// light stratifies cos θ); `(u1, u2)` are uniform in [0, 1) (only the
     /// sphere light uses them).

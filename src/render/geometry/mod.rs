@@ -1,9 +1,11 @@
 //! What the scene is made of, without materials or textures: the analytic
 //! shapes and placed objects with their ray tests and surface frames
 //! (`shape`), triangle meshes and their BVH (`mesh`), the pinhole camera
-//! with ray differentials (`camera`), and the lights (`light`).
+//! with ray differentials (`camera`), the lights (`light`), and the render
+//! frame the f64 scene is rounded into, relative to the camera (`frame`).
 
 pub mod camera;
+pub mod frame;
 pub mod light;
 pub mod mesh;
 pub mod shape;

@@ -6,7 +6,9 @@
 //! surface is parameterised so that `dpdu × dpdv` points outwards, the
 //! orientation Blinn's bump formula (Watt §8.4) assumes.
 //!
-//! Precision: geometry is f32. Intersections are solved in object space,
+//! Precision: placements are f64 (`SceneObject::world_position`), and
+//! rendering is f32 in a frame near the camera (`geometry::frame`), so
+//! the coordinates below stay small wherever the scene is. Intersections are solved in object space,
 //! where the shapes have their authored size, hit points are projected back
 //! onto the surface, and secondary rays leave along the geometric normal by
 //! [`SceneObject::ray_offset`], the f32 rounding-error bound of the point
@@ -14,8 +16,9 @@
 //! to their casters far from the origin (tests/extremes.rs measures it to
 //! 1e9; docs/EXTREMES.md has the figures and the limits).
 
+use super::frame::relative_to;
 use super::mesh::{Bvh, MeshHit, TriangleMesh};
-use glam::{Affine3A, Mat3A, Vec2, Vec3, Vec3A};
+use glam::{Affine3A, DAffine3, DVec3, Mat3A, Vec2, Vec3, Vec3A};
 use std::f32::consts::{PI, TAU};
 use std::sync::Arc;
 
@@ -461,11 +464,18 @@ fn cylinder_surface(p: Vec3A, radius: f32, height: f32, part: ShapePart) -> Loca
 }
 
 /// A shape placed in the world: `world_from_object` maps object space to
-/// world space; normals go through the inverse transpose.
+/// the render frame (world space relative to the frame origin,
+/// `geometry::frame`; the world itself for an object as the scene holds
+/// it); normals go through the inverse transpose. Where the object is,
+/// exactly, is `world_position` (f64): `in_frame` rounds it into a frame.
 #[derive(Clone, Debug)]
 pub struct SceneObject {
     pub shape: Shape,
     pub material_index: usize,
+    /// The exact world position of the object-space origin: the
+    /// translation of the world placement, of which `world_from_object`
+    /// holds the f32 rounding relative to a frame origin.
+    pub world_position: DVec3,
     pub world_from_object: Affine3A,
     pub object_from_world: Affine3A,
     /// Inverse transpose of the linear part, for normals.
@@ -480,7 +490,31 @@ pub struct SceneObject {
 }
 
 impl SceneObject {
+    /// An object placed by an f32 transform (its world position is that
+    /// transform's translation, exactly).
     pub fn new(shape: Shape, material_index: usize, world_from_object: Affine3A) -> Self {
+        let world_position = world_from_object.translation.as_dvec3();
+        Self::placed(
+            shape,
+            material_index,
+            world_from_object.matrix3,
+            world_position,
+        )
+    }
+
+    /// An object turned and scaled by `linear` with its origin at the exact
+    /// world point `world_position` (held as the scene holds it: the frame
+    /// is the world, so `world_from_object` is absolute, rounded to f32).
+    pub fn placed(
+        shape: Shape,
+        material_index: usize,
+        linear: Mat3A,
+        world_position: DVec3,
+    ) -> Self {
+        let world_from_object = Affine3A {
+            matrix3: linear,
+            translation: relative_to(world_position, DVec3::ZERO),
+        };
         let object_from_world = world_from_object.inverse();
         let vertex_magnitude = match &shape {
             Shape::Mesh(mesh_shape) => {
@@ -497,11 +531,35 @@ impl SceneObject {
         Self {
             shape,
             material_index,
+            world_position,
             world_from_object,
             object_from_world,
             normal_from_object: object_from_world.matrix3.transpose(),
             centroid_object: Vec3A::ZERO,
             vertex_magnitude,
+        }
+    }
+
+    /// This object in the render frame whose origin is `origin`: its
+    /// placement relative to the origin formed in f64 and rounded to f32
+    /// once (the linear part is the object's own, whatever the frame).
+    pub fn in_frame(&self, origin: DVec3) -> SceneObject {
+        let world_from_object = Affine3A {
+            matrix3: self.world_from_object.matrix3,
+            translation: relative_to(self.world_position, origin),
+        };
+        SceneObject {
+            world_from_object,
+            object_from_world: world_from_object.inverse(),
+            ..self.clone()
+        }
+    }
+
+    /// The exact (f64) map from object space to world space.
+    pub fn world_placement(&self) -> DAffine3 {
+        DAffine3 {
+            matrix3: self.world_from_object.matrix3.as_dmat3(),
+            translation: self.world_position,
         }
     }
 

@@ -43,11 +43,13 @@ pub struct ProbeHit {
     /// Index of the object in the scene.
     pub object: usize,
     pub material: String,
-    pub p_world: [f32; 3],
+    /// The exact world point (f64: the render frame's origin plus the f32
+    /// offset the renderer shaded, so it is right however far out).
+    pub p_world: [f64; 3],
     pub p_object: [f32; 3],
     /// P as the texture sees it (object or world space, then the
-    /// material's texture transform).
-    pub p_texture: [f32; 3],
+    /// material's texture transform), exact as `p_world` is.
+    pub p_texture: [f64; 3],
     /// The sample's footprint in texture space (0 = a point sample).
     pub footprint: f32,
     pub n_world: [f32; 3],
@@ -140,9 +142,10 @@ fn probe_sample(context: &RenderContext, sample: &CameraSample) -> Option<ProbeH
     let interaction = interaction_at(context, &ray, Some(&differential), object_index, &hit);
     let shading = interaction.sample;
     let scene = context.scene;
-    let material = &scene.materials[scene.objects[object_index].material_index];
+    let material = &scene.materials[context.objects[object_index].material_index];
     let mut batch = ShadingBatch::with_capacity(1);
     batch.push(&shading);
+    batch.p_world_origin = context.origin;
     // What the texture sees: the batch through the material's texture
     // space, by the same code a render runs.
     let seen = match &material.texture {
@@ -180,9 +183,9 @@ fn probe_sample(context: &RenderContext, sample: &CameraSample) -> Option<ProbeH
     Some(ProbeHit {
         object: object_index,
         material: material.name.clone(),
-        p_world: shading.p_world.to_array(),
+        p_world: batch.p_world_absolute(0).to_array(),
         p_object: shading.p_object.to_array(),
-        p_texture: seen.p_object[0].to_array(),
+        p_texture: seen.p_object_absolute(0).to_array(),
         footprint: seen.footprint[0],
         n_world: shading.n_world.to_array(),
         uv: shading.uv.to_array(),

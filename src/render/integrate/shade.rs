@@ -19,12 +19,22 @@ use crate::render::shading::{
 };
 use crate::render::texturing::bump::{BumpScratch, BumpStats, bump_batch_normals};
 use crate::render::texturing::environment::differential_cone;
-use glam::{Vec2, Vec3, Vec3A};
+use glam::{DVec3, Vec2, Vec3, Vec3A};
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Everything fixed for one render.
+///
+/// Geometry is in the render frame (`geometry::frame`): `objects`,
+/// `lights` and `camera` are the scene's, rounded to f32 relative to the
+/// exact world point `origin` near the camera, and every position the
+/// integrators compute (rays, hits, shading points) is relative to it;
+/// shading batches carry `origin` as their `p_world_origin`. Read the
+/// scene's objects and lights through these, never `scene.objects`.
 pub(crate) struct RenderContext<'a> {
     pub scene: &'a Scene,
+    pub origin: DVec3,
+    pub objects: Vec<SceneObject>,
+    pub lights: Vec<Light>,
     pub camera: Camera,
     pub width: u32,
     pub height: u32,
@@ -48,9 +58,21 @@ impl<'a> RenderContext<'a> {
         options: &'a RenderOptions,
     ) -> Result<RenderContext<'a>, RenderError> {
         let (width, height, spp) = resolve_settings(scene, options)?;
+        let origin = scene.camera.frame_origin();
         Ok(RenderContext {
             scene,
-            camera: Camera::new(&scene.camera, width, height),
+            origin,
+            objects: scene
+                .objects
+                .iter()
+                .map(|object| object.in_frame(origin))
+                .collect(),
+            lights: scene
+                .lights
+                .iter()
+                .map(|light| light.in_frame(origin))
+                .collect(),
+            camera: Camera::new(&scene.camera, origin, width, height),
             width,
             height,
             samples_per_pixel: spp,
@@ -112,7 +134,7 @@ pub(crate) fn shading_sample_from_surface(
     incident: Vec3A,
     footprint: FootprintSource,
 ) -> SurfaceSample {
-    let object = &context.scene.objects[object_index];
+    let object = &context.objects[object_index];
     let p_world = object.world_from_object.transform_point3a(local.p);
     let outward_normal = (object.normal_from_object * local.ng).normalize_or(Vec3A::Y);
     let front_face = outward_normal.dot(incident) < 0.0;
@@ -280,7 +302,7 @@ pub(crate) fn direct_lighting(
     light_visibility: &mut dyn FnMut(usize, &LightSample) -> f32,
 ) -> Vec3 {
     let mut radiance = context.scene.settings.ambient * inputs.coefficients.diffuse;
-    for (light_index, light) in context.scene.lights.iter().enumerate() {
+    for (light_index, light) in context.lights.iter().enumerate() {
         let strata = light.sample_count();
         let samples_here = strata.div_ceil(context.samples_per_pixel).max(1);
         let sample_weight = 1.0 / samples_here as f32;

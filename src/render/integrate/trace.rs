@@ -118,7 +118,7 @@ impl RenderContext<'_> {
     pub(crate) fn closest_hit(&self, ray: &Ray) -> Option<(usize, ObjectHit)> {
         let mut t_max = f32::INFINITY;
         let mut best = None;
-        for (object_index, object) in self.scene.objects.iter().enumerate() {
+        for (object_index, object) in self.objects.iter().enumerate() {
             if let Some(hit) = object.intersect(ray, 0.0, t_max) {
                 t_max = hit.t;
                 best = Some((object_index, hit));
@@ -128,8 +128,7 @@ impl RenderContext<'_> {
     }
 
     fn occluded(&self, ray: &Ray, t_max: f32) -> bool {
-        self.scene
-            .objects
+        self.objects
             .iter()
             .any(|object| object.occludes(ray, 0.0, t_max))
     }
@@ -145,7 +144,7 @@ pub(crate) fn interaction_at(
     object_index: usize,
     hit: &ObjectHit,
 ) -> Interaction {
-    let local = context.scene.objects[object_index].surface_at(hit);
+    let local = context.objects[object_index].surface_at(hit);
     let footprint = match differential {
         Some(differential) => FootprintSource::RayDifferential(differential),
         None => FootprintSource::Unknown,
@@ -173,7 +172,7 @@ pub(crate) fn interaction_from_surface(
     incident: Vec3A,
     footprint: FootprintSource,
 ) -> Interaction {
-    let object = &context.scene.objects[object_index];
+    let object = &context.objects[object_index];
     let SurfaceSample {
         sample,
         dpdx,
@@ -390,7 +389,7 @@ fn render_band(
         for (ray_index, path) in wavefront.iter().enumerate() {
             match context.closest_hit(&path.ray) {
                 Some((object_index, hit)) => {
-                    hits_by_material[scene.objects[object_index].material_index]
+                    hits_by_material[context.objects[object_index].material_index]
                         .push(hits.len() as u32);
                     hits.push((ray_index as u32, object_index as u32, hit));
                 }
@@ -408,6 +407,7 @@ fn render_band(
             let material = &scene.materials[material_index];
             for chunk in group.chunks(SHADING_BATCH_SIZE) {
                 batch.clear();
+                batch.p_world_origin = context.origin;
                 interactions.clear();
                 for &hit_index in chunk {
                     let (ray_index, object_index, hit) = &hits[hit_index as usize];
@@ -430,7 +430,7 @@ fn render_band(
                 );
                 // Bump (Watt §8.4): perturb the shading normals before lighting.
                 if bump_material_batch(
-                    &scene.objects,
+                    &context.objects,
                     material,
                     batch,
                     outputs,

@@ -9,7 +9,7 @@ use crate::render::geometry::mesh::{TriangleMesh, VaseProfile};
 use crate::render::geometry::shape::{MeshShape, SceneObject, Shape};
 use crate::render::reflection::{ReflectionModel, SurfaceCoefficients};
 use crate::render::shading::SurfaceTexture;
-use glam::{Affine3A, Quat, Vec3, Vec3A};
+use glam::{Affine3A, DVec3, Quat, Vec3, Vec3A};
 use std::sync::Arc;
 
 /// The object the texture is shown on.
@@ -128,14 +128,14 @@ pub fn default_scene(texture: Arc<dyn SurfaceTexture>, object: DefaultObject) ->
     };
     Scene {
         camera: CameraDesc {
-            look_from,
-            look_at,
+            look_from: look_from.as_dvec3(),
+            look_at: look_at.as_dvec3(),
             up: Vec3::Y,
             vertical_fov_degrees: 35.0,
         },
         lights: vec![
             Light::Sphere {
-                centre: Vec3A::new(4.0, 6.0, 4.0),
+                centre: DVec3::new(4.0, 6.0, 4.0),
                 radius: 0.6,
                 intensity: Vec3::splat(70.0),
                 samples: 8,

@@ -5,7 +5,7 @@
 use super::material::Material;
 use crate::render::film::Filter;
 use crate::render::geometry::camera::CameraDesc;
-use crate::render::geometry::light::Light;
+use crate::render::geometry::light::LightDesc;
 use crate::render::geometry::shape::SceneObject;
 use crate::render::shading::RuntimeErrorReport;
 use crate::render::texturing::environment::SceneEnvironment;
@@ -49,10 +49,13 @@ impl Default for RenderSettings {
     }
 }
 
+/// Positions (the camera, light positions, object placements) are exact
+/// f64 world coordinates; a render rounds them into its frame near the
+/// camera (`geometry::frame`).
 #[derive(Clone, Debug)]
 pub struct Scene {
     pub camera: CameraDesc,
-    pub lights: Vec<Light>,
+    pub lights: Vec<LightDesc>,
     pub materials: Vec<Material>,
     pub objects: Vec<SceneObject>,
     pub settings: RenderSettings,

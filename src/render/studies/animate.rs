@@ -459,8 +459,8 @@ pub fn billboard_scene(
     let height_pixels = (width_pixels as f32 / BILLBOARD_ASPECT).round() as u32;
     Scene {
         camera: CameraDesc {
-            look_from: centre + Vec3::new(0.0, 0.0, distance),
-            look_at: centre,
+            look_from: (centre + Vec3::new(0.0, 0.0, distance)).as_dvec3(),
+            look_at: centre.as_dvec3(),
             up: Vec3::Y,
             vertical_fov_degrees,
         },

@@ -205,6 +205,11 @@ pub fn bump_batch_normals(
     // Finite differences: build the two offset batches.
     scratch.offset_u.clear();
     scratch.offset_v.clear();
+    // The offset points are measured from the batch's own origins.
+    for offset_batch in [&mut scratch.offset_u, &mut scratch.offset_v] {
+        offset_batch.p_world_origin = batch.p_world_origin;
+        offset_batch.p_object_origin = batch.p_object_origin;
+    }
     scratch.steps.clear();
     scratch.tangents.clear();
     for lane in 0..lanes {

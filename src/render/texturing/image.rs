@@ -82,7 +82,8 @@ impl TwoPartMapping {
             ),
             MappingSpace::World => (
                 MappingInput {
-                    position: batch.p_world[lane],
+                    // The mappings are f32: the exact world point, rounded.
+                    position: batch.p_world_absolute(lane).as_vec3(),
                     normal: batch.n_world[lane],
                     view_direction: -batch.incident[lane],
                     centroid: Vec3::ZERO,

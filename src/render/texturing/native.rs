@@ -10,7 +10,7 @@ use crate::noise::{FractalParams, fbm3};
 use crate::render::shading::{
     OutputDesc, OutputKind, ShadingBatch, SurfaceTexture, TextureOutputs,
 };
-use glam::{Vec2, Vec3};
+use glam::{DVec3, Vec2, Vec3};
 use std::collections::BTreeMap;
 use std::sync::Arc;
 
@@ -181,12 +181,24 @@ impl CheckerTexture {
     /// 1.0 on odd cells, 0.0 on even ones. `floor` (not truncation) so the
     /// pattern continues across zero instead of doubling a row there.
     pub fn parity(&self, p_object: Vec3, uv: Vec2) -> f32 {
+        self.parity_from(DVec3::ZERO, p_object, uv)
+    }
+
+    /// [`Self::parity`] at the point `origin + p_object`: with a zero
+    /// origin in f32 (as ever), otherwise exactly in f64, so cells far from
+    /// the origin (a world-space checker in a frame near the camera) are
+    /// as sharp as near it.
+    pub fn parity_from(&self, origin: DVec3, p_object: Vec3, uv: Vec2) -> f32 {
         let cell_sum = match self.space {
             CheckerSpace::Uv => {
                 (uv.x * self.frequency).floor() as i64 + (uv.y * self.frequency).floor() as i64
             }
-            CheckerSpace::Object => {
+            CheckerSpace::Object if origin == DVec3::ZERO => {
                 let q = p_object * self.frequency;
+                q.x.floor() as i64 + q.y.floor() as i64 + q.z.floor() as i64
+            }
+            CheckerSpace::Object => {
+                let q = (origin + p_object.as_dvec3()) * f64::from(self.frequency);
                 q.x.floor() as i64 + q.y.floor() as i64 + q.z.floor() as i64
             }
         };
@@ -201,7 +213,8 @@ impl SurfaceTexture for CheckerTexture {
 
     fn evaluate(&self, batch: &ShadingBatch, out: &mut TextureOutputs) {
         for lane in 0..batch.len() {
-            let parity = self.parity(batch.p_object[lane], batch.uv[lane]);
+            let parity =
+                self.parity_from(batch.p_object_origin, batch.p_object[lane], batch.uv[lane]);
             out.float_mut(1)[lane] = parity;
             out.color_mut(0)[lane] = if parity > 0.5 {
                 self.color_odd
@@ -346,7 +359,9 @@ impl SurfaceTexture for HeightTexture {
     fn evaluate(&self, batch: &ShadingBatch, out: &mut TextureOutputs) {
         out.color_mut(0)[..batch.len()].fill(self.color);
         for lane in 0..batch.len() {
-            out.float_mut(1)[lane] = self.height(batch.p_object[lane], batch.uv[lane]);
+            // The height field is f32: its point is the exact one, rounded.
+            let p_object = batch.p_object_absolute(lane).as_vec3();
+            out.float_mut(1)[lane] = self.height(p_object, batch.uv[lane]);
         }
     }
 

@@ -48,11 +48,12 @@
 //! `∇_object B = Mᵀ ∇_texture B` (for world space `M = T · W`, the texture
 //! transform after the object's `world_from_object`).
 
+use crate::render::geometry::frame::relative_to;
 use crate::render::geometry::shape::SceneObject;
 use crate::render::shading::{
     OutputDesc, ShadingBatch, SurfaceTexture, TextureOutputs, footprint_of_differentials,
 };
-use glam::{Affine3A, Mat3A, Vec3, Vec3A};
+use glam::{Affine3A, DAffine3, DVec3, Mat3A, Vec3, Vec3A};
 use std::sync::{Arc, Mutex};
 
 /// The space a material's texture is evaluated in, before its texture
@@ -105,6 +106,10 @@ pub struct TextureSpace {
     /// and centroid into the world. An index past the end (a batch built by
     /// hand) is taken to be an object placed at the world's origin.
     world_from_object: Vec<Affine3A>,
+    /// World space only: each object's exact placement
+    /// (`SceneObject::world_placement`), for centroids in a frame away from
+    /// the world origin.
+    world_placement: Vec<DAffine3>,
     /// Re-used texture-space batches, one per concurrent caller, so that a
     /// batch allocates nothing once the pool is warm.
     scratch_batches: Mutex<Vec<ShadingBatch>>,
@@ -135,12 +140,12 @@ impl TextureSpace {
             // normal as it is rather than produce NaN.
             Mat3A::IDENTITY
         };
-        let world_from_object = match settings.space {
-            SurfaceSpace::Object => Vec::new(),
+        let (world_from_object, world_placement) = match settings.space {
+            SurfaceSpace::Object => (Vec::new(), Vec::new()),
             SurfaceSpace::World => objects
                 .iter()
-                .map(|object| object.world_from_object)
-                .collect(),
+                .map(|object| (object.world_from_object, object.world_placement()))
+                .unzip(),
         };
         Self {
             inner,
@@ -148,6 +153,7 @@ impl TextureSpace {
             texture_from_space: settings.texture_from_space,
             normal_from_space,
             world_from_object,
+            world_placement,
             scratch_batches: Mutex::new(Vec::new()),
         }
     }
@@ -177,8 +183,47 @@ impl TextureSpace {
 
     /// Writes the texture-space version of `batch` into `into` (every field
     /// copied, the surface-space ones then rewritten).
+    ///
+    /// Origins: a batch's positions are f32 offsets from exact f64 origins
+    /// (`ShadingBatch::p_world_origin`, `p_object_origin`). The texture-space
+    /// point `T · (origin + offset)` is split the same way: the origin
+    /// `T · origin` in f64, the offset `linear(T) · offset` in f32, so no
+    /// large coordinate is ever rounded to f32 here. A zero origin (the
+    /// frame is the world near the origin) keeps the whole of `T`, its
+    /// translation included, in the f32 part, exactly as before origins
+    /// existed.
     pub fn transform_batch(&self, batch: &ShadingBatch, into: &mut ShadingBatch) {
         copy_batch(batch, into);
+        let space_origin = match self.space {
+            SurfaceSpace::Object => batch.p_object_origin,
+            SurfaceSpace::World => batch.p_world_origin,
+        };
+        let (texture_origin, offset_transform) = if space_origin == DVec3::ZERO {
+            (DVec3::ZERO, self.texture_from_space)
+        } else {
+            let exact = DAffine3 {
+                matrix3: self.texture_from_space.matrix3.as_dmat3(),
+                translation: self.texture_from_space.translation.as_dvec3(),
+            };
+            let origin = match self.space {
+                // Object space keeps its origin linear: the texture
+                // transform's translation stays with the offsets.
+                SurfaceSpace::Object => exact.transform_vector3(space_origin),
+                SurfaceSpace::World => exact.transform_point3(space_origin),
+            };
+            let translation = match self.space {
+                SurfaceSpace::Object => self.texture_from_space.translation,
+                SurfaceSpace::World => Vec3A::ZERO,
+            };
+            (
+                origin,
+                Affine3A {
+                    matrix3: self.texture_from_space.matrix3,
+                    translation,
+                },
+            )
+        };
+        into.p_object_origin = texture_origin;
         for lane in 0..batch.len() {
             let object_index = batch.object_index[lane];
             let (position_space, normal_space, centroid_space) = match self.space {
@@ -190,29 +235,43 @@ impl TextureSpace {
                 SurfaceSpace::World => (
                     Vec3A::from(batch.p_world[lane]),
                     Vec3A::from(batch.n_world[lane]),
-                    self.world_from_object_of(object_index)
-                        .transform_point3a(batch.centroid_object[lane].into()),
+                    self.centroid_in_frame(object_index, batch.centroid_object[lane], space_origin),
                 ),
             };
             let linear = self.texture_from_object_linear(object_index);
             let dpdx = linear * Vec3A::from(batch.dpdx_object[lane]);
             let dpdy = linear * Vec3A::from(batch.dpdy_object[lane]);
-            into.p_object[lane] = self
-                .texture_from_space
-                .transform_point3a(position_space)
-                .into();
+            into.p_object[lane] = offset_transform.transform_point3a(position_space).into();
             into.n_object[lane] = (self.normal_from_space * normal_space)
                 .try_normalize()
                 .unwrap_or(normal_space)
                 .into();
-            into.centroid_object[lane] = self
-                .texture_from_space
-                .transform_point3a(centroid_space)
-                .into();
+            into.centroid_object[lane] = offset_transform.transform_point3a(centroid_space).into();
             into.dpdx_object[lane] = dpdx.into();
             into.dpdy_object[lane] = dpdy.into();
             into.footprint[lane] = texture_footprint(batch.footprint[lane], dpdx, dpdy, linear);
         }
+    }
+
+    /// An object's centroid in world space, as an offset from the frame
+    /// origin `origin`: from the exact placement, rounded once, when the
+    /// frame is not the world; by the object's f32 transform otherwise (as
+    /// before frames existed).
+    fn centroid_in_frame(&self, object_index: u32, centroid_object: Vec3, origin: DVec3) -> Vec3A {
+        if origin == DVec3::ZERO {
+            return self
+                .world_from_object_of(object_index)
+                .transform_point3a(centroid_object.into());
+        }
+        let placement = self
+            .world_placement
+            .get(object_index as usize)
+            .copied()
+            .unwrap_or(DAffine3::IDENTITY);
+        relative_to(
+            placement.transform_point3(centroid_object.as_dvec3()),
+            origin,
+        )
     }
 
     fn take_scratch(&self) -> ShadingBatch {

@@ -841,8 +841,10 @@ fn transpose_globals<R: Real>(batch: &ShadingBatch, globals: &mut [Vec<R>; Globa
         lane.clear();
     }
     for s in 0..batch.len() {
+        // P reaches the VM as the exact point rounded to f32 once; this is
+        // where split (origin + offset) evaluation plugs in.
         let (p, n, i, uv) = (
-            batch.p_object[s],
+            batch.p_object_absolute(s).as_vec3(),
             batch.n_object[s],
             batch.incident[s],
             batch.uv[s],
@@ -889,8 +891,10 @@ impl VmTexture {
             lane.clear();
         }
         for s in 0..count {
+            // P reaches the VM as the exact point rounded to f32 once; this
+            // is where split (origin + offset) evaluation plugs in.
             let (p, n, i, uv) = (
-                batch.p_object[s],
+                batch.p_object_absolute(s).as_vec3(),
                 batch.n_object[s],
                 batch.incident[s],
                 batch.uv[s],

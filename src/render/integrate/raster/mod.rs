@@ -94,25 +94,25 @@ pub(crate) fn render_raster(
 ) -> Option<(Image, RenderStats)> {
     use rayon::prelude::*;
     let scene = context.scene;
-    let camera_view = View::camera(&scene.camera, context.width, context.height);
-    let meshes: Vec<RasterMesh> = scene
+    let camera_view = View::camera(&scene.camera, context.origin, context.width, context.height);
+    let meshes: Vec<RasterMesh> = context
         .objects
         .iter()
-        .map(|object| RasterMesh::tessellate(object, &scene.camera, context.height))
+        .map(|object| RasterMesh::tessellate(object, &scene.camera, context.origin, context.height))
         .collect();
     let aspect = context.width as f32 / context.height.max(1) as f32;
-    let needed: Vec<bool> = scene
+    let needed: Vec<bool> = context
         .lights
         .iter()
-        .map(|light| context.build_every_shadow_map || shadow_map_needed(light, scene, aspect))
+        .map(|light| context.build_every_shadow_map || shadow_map_needed(light, context, aspect))
         .collect();
-    let shadow_maps: Vec<ShadowMap> = scene
+    let shadow_maps: Vec<ShadowMap> = context
         .lights
         .par_iter()
         .zip(&needed)
         .map(|(light, &needed)| {
             if needed {
-                ShadowMap::render(light, &scene.objects, &meshes)
+                ShadowMap::render(light, &context.objects, &meshes)
             } else {
                 ShadowMap::Unshadowed
             }
@@ -278,17 +278,18 @@ impl RasterScene<'_, '_> {
                 samples[index].radiance = scene.settings.background;
             } else {
                 let object = self.screen_triangles[triangle_index as usize].screen.object as usize;
-                samples_by_material[scene.objects[object].material_index].push(index as u32);
+                samples_by_material[context.objects[object].material_index].push(index as u32);
             }
         }
 
         // Each band starts with empty blocker searches (bands run in any
         // order on any thread; the bytes must not depend on it).
         blocker_caches.clear();
-        blocker_caches.resize(scene.lights.len(), BlockerCache::default());
+        blocker_caches.resize(context.lights.len(), BlockerCache::default());
         for (material_index, group) in samples_by_material.iter().enumerate() {
             let material = &scene.materials[material_index];
             for chunk in group.chunks(SHADING_BATCH_SIZE) {
+                batch.p_world_origin = context.origin;
                 let mut lanes = batch.lanes_mut(chunk.len());
                 for (lane, &sample_index) in chunk.iter().enumerate() {
                     let sample = &samples[sample_index as usize];
@@ -308,7 +309,7 @@ impl RasterScene<'_, '_> {
                 // Bump (Watt §8.4): the shared bump stage, so both
                 // integrators shade the same perturbed normals.
                 let shading_normals = if bump_material_batch(
-                    &scene.objects,
+                    &context.objects,
                     material,
                     batch,
                     outputs,
@@ -359,7 +360,7 @@ impl RasterScene<'_, '_> {
                                 )
                             };
                             self.shadow_maps[light_index].visibility(
-                                &scene.lights[light_index],
+                                &context.lights[light_index],
                                 p,
                                 ng,
                                 spp,
@@ -460,7 +461,7 @@ impl RasterScene<'_, '_> {
     /// with derivatives from its 2×2 pixel quad.
     fn shading_sample(&self, triangle: &CameraTriangle, film_x: f32, film_y: f32) -> ShadingSample {
         let object_index = triangle.screen.object as usize;
-        let object = &self.context.scene.objects[object_index];
+        let object = &self.context.objects[object_index];
         let mesh = &self.meshes[object_index];
         let triangle_index = triangle.screen.triangle as usize;
         let corners = mesh.corners(triangle_index);

@@ -1,8 +1,9 @@
 //! Which lights need a shadow Z-buffer.
 
+use crate::render::geometry::frame::relative_to;
 use crate::render::geometry::light::Light;
 use crate::render::geometry::shape::{SceneObject, Shape};
-use crate::render::scene::description::Scene;
+use crate::render::integrate::shade::RenderContext;
 use glam::Vec3A;
 
 /// Where an object lies in the world, as far as shadows go: a bounding
@@ -172,11 +173,12 @@ pub(super) fn distance_to_segment(point: Vec3A, start: Vec3A, end: Vec3A) -> f32
 ///
 /// A skipped light's lookups return exactly 1 (no tap taken); the taps of
 /// the other lights are unchanged, each light having its own stream.
-pub(crate) fn shadow_map_needed(light: &Light, scene: &Scene, aspect: f32) -> bool {
-    let extents: Vec<ShadowExtent> = scene.objects.iter().map(ShadowExtent::of).collect();
+pub(crate) fn shadow_map_needed(light: &Light, context: &RenderContext, aspect: f32) -> bool {
+    let scene = context.scene;
+    let extents: Vec<ShadowExtent> = context.objects.iter().map(ShadowExtent::of).collect();
     let camera = &scene.camera;
-    let eye: Vec3A = camera.look_from.into();
-    let forward = (Vec3A::from(camera.look_at) - eye).normalize_or_zero();
+    let eye = relative_to(camera.look_from, context.origin);
+    let forward = (relative_to(camera.look_at, context.origin) - eye).normalize_or_zero();
     // Half the view's diagonal angle: the cone around `forward` that holds
     // the whole frustum.
     let half_tan = (camera.vertical_fov_degrees.to_radians() * 0.5).tan();
@@ -193,7 +195,7 @@ pub(crate) fn shadow_map_needed(light: &Light, scene: &Scene, aspect: f32) -> bo
         let angle = (to_centre.dot(forward) / distance).clamp(-1.0, 1.0).acos();
         angle - (radius / distance).min(1.0).asin() <= half_diagonal
     };
-    for (receiver_index, (receiver, extent)) in scene.objects.iter().zip(&extents).enumerate() {
+    for (receiver_index, (receiver, extent)) in context.objects.iter().zip(&extents).enumerate() {
         if !in_view(extent) {
             continue;
         }

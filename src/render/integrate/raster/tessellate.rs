@@ -1,9 +1,10 @@
 //! Tessellation: every object as triangles in its own object space.
 
 use crate::render::geometry::camera::CameraDesc;
+use crate::render::geometry::frame::relative_to;
 use crate::render::geometry::mesh::{MeshHit, TriangleMesh};
 use crate::render::geometry::shape::{LocalSurface, SceneObject, Shape, ShapePart};
-use glam::{Vec2, Vec3, Vec3A};
+use glam::{DVec3, Vec2, Vec3, Vec3A};
 use std::f32::consts::PI;
 
 /// Largest chord error (sagitta) allowed in a tessellated silhouette, in
@@ -40,9 +41,10 @@ impl RasterMesh {
     pub(super) fn tessellate(
         object: &SceneObject,
         camera: &CameraDesc,
+        frame_origin: DVec3,
         image_height: u32,
     ) -> RasterMesh {
-        let segments = angular_segments(object, camera, image_height);
+        let segments = angular_segments(object, camera, frame_origin, image_height);
         let mut mesh = RasterMesh {
             positions_object: Vec::new(),
             positions_world: Vec::new(),
@@ -61,7 +63,7 @@ impl RasterMesh {
             Shape::Plane => {
                 let camera_object = object
                     .object_from_world
-                    .transform_point3a(camera.look_from.into());
+                    .transform_point3a(relative_to(camera.look_from, frame_origin));
                 mesh.append_plane_rings(Vec2::new(camera_object.x, camera_object.z));
             }
             Shape::Disc { radius } => {
@@ -299,6 +301,7 @@ pub(super) fn area_preserving_scale(segments: u32) -> f32 {
 pub(super) fn angular_segments(
     object: &SceneObject,
     camera: &CameraDesc,
+    frame_origin: DVec3,
     image_height: u32,
 ) -> u32 {
     let Some((low, high)) = object.shape.bounds() else {
@@ -318,7 +321,7 @@ pub(super) fn angular_segments(
     }
     let centre = (world_low + world_high) * 0.5;
     let radius = (world_high - world_low).length() * 0.5;
-    let distance = (centre - Vec3A::from(camera.look_from)).length() - radius;
+    let distance = (centre - relative_to(camera.look_from, frame_origin)).length() - radius;
     let focal_pixels =
         image_height as f32 * 0.5 / (camera.vertical_fov_degrees.to_radians() * 0.5).tan();
     let radius_pixels = radius * focal_pixels / distance.max(radius * 0.05).max(1e-6);

@@ -2,7 +2,8 @@
 
 use super::tessellate::RasterMesh;
 use crate::render::geometry::camera::CameraDesc;
-use glam::{Vec2, Vec3, Vec3A, Vec4};
+use crate::render::geometry::frame::relative_to;
+use glam::{DVec3, Vec2, Vec3, Vec3A, Vec4};
 
 /// The camera's near clipping distance, in scene units. 1/w depth keeps its
 /// precision however small this is; it only has to exclude w ≤ 0.
@@ -55,14 +56,17 @@ impl ClipVertex {
 impl View {
     /// The same projection as `Camera::generate_ray` inverts: film x right,
     /// y down, the vertical field of view spanning the image height.
-    pub(super) fn camera(desc: &CameraDesc, width: u32, height: u32) -> View {
-        let forward = Vec3A::from(desc.look_at - desc.look_from).normalize();
+    /// In the render frame whose origin is `frame_origin`, as
+    /// `Camera::new` places the tracer's camera.
+    pub(super) fn camera(desc: &CameraDesc, frame_origin: DVec3, width: u32, height: u32) -> View {
+        let look_from = relative_to(desc.look_from, frame_origin);
+        let forward = (relative_to(desc.look_at, frame_origin) - look_from).normalize();
         let right_unit = forward.cross(Vec3A::from(desc.up)).normalize();
         let up_unit = right_unit.cross(forward);
         let half_height = (desc.vertical_fov_degrees.to_radians() * 0.5).tan();
         let half_width = half_height * width as f32 / height as f32;
         View {
-            origin: desc.look_from.into(),
+            origin: look_from,
             forward,
             right: right_unit / half_width,
             up: up_unit / half_height,

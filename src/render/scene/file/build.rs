@@ -8,16 +8,16 @@
 use super::error::{ErrorAt, SceneError};
 use super::schema::{
     CameraSection, DEFAULT_UP, DistributionName, FilterName, FresnelName, LightKind, LightSection,
-    MaterialSection, ModelName, ObjectSection, ParameterSection, RenderSection, ShapeKind,
+    MaterialSection, ModelName, ObjectSection, ParameterSection, Point3, RenderSection, ShapeKind,
     ShapeSection, TextureSection, TransformSection, Vector3, default_light_samples,
 };
 use super::values::{
     LIGHT_SAMPLES, SHININESS, TEAPOT_SUBDIVISIONS, VASE_SEGMENTS, colour, colour_or, count_in,
-    finite_number, finite_vector, number_in, positive_at_most, positive_number,
+    finite_number, finite_vector, number_in, positive_at_most, positive_number, world_position,
 };
 use crate::render::film::{Filter, validate_image_settings};
 use crate::render::geometry::camera::CameraDesc;
-use crate::render::geometry::light::Light;
+use crate::render::geometry::light::{Light, LightDesc};
 use crate::render::geometry::mesh::{TriangleMesh, VaseProfile};
 use crate::render::geometry::shape::{MeshShape, SceneObject, Shape};
 use crate::render::reflection::{Distribution, FresnelMode, ReflectionModel, SurfaceCoefficients};
@@ -104,8 +104,8 @@ pub(super) fn build_camera(
             format!("camera.fov: {fov} degrees is not in (0, 180)"),
         ));
     }
-    let look_from = finite_vector(&camera_section.look_from, "look_from", error_at)?;
-    let look_at = finite_vector(&camera_section.look_at, "look_at", error_at)?;
+    let look_from = world_position(&camera_section.look_from, "look_from", error_at)?;
+    let look_at = world_position(&camera_section.look_at, "look_at", error_at)?;
     let up = match &camera_section.up {
         Some(up) => finite_vector(up, "up", error_at)?,
         None => DEFAULT_UP,
@@ -133,7 +133,7 @@ pub(super) fn build_camera(
             format!("camera.up {up} must be a non-zero direction"),
         ));
     };
-    if view.cross(up_direction).length() <= 1e-6 {
+    if view.cross(up_direction.as_dvec3()).length() <= 1e-6 {
         return Err(error_at(
             Some(up_span),
             format!(
@@ -173,8 +173,9 @@ pub(super) fn build_object(
         ));
     };
     let (shape, object_from_shape) = build_shape(&object_section.shape, base_directory, error_at)?;
-    let world_from_object = TransformSection {
-        translate: object_section.translate.clone(),
+    // The object's turn and scale; its translation is placed in f64.
+    let object_linear = TransformSection {
+        translate: None,
         rotate: object_section.rotate.clone(),
         scale: object_section.scale.clone(),
     }
@@ -188,7 +189,16 @@ pub(super) fn build_object(
             ),
         )
     })?;
-    let mut object = SceneObject::new(shape, material_index, world_from_object * object_from_shape);
+    let world_position = match &object_section.translate {
+        Some(translate) => world_position(translate, "translate", error_at)?,
+        None => glam::DVec3::ZERO,
+    };
+    let mut object = SceneObject::placed(
+        shape,
+        material_index,
+        (object_linear * object_from_shape).matrix3,
+        world_position,
+    );
     if let Shape::Mesh(mesh_shape) = &object.shape {
         object.centroid_object = mesh_shape.mesh.centroid().into();
     }
@@ -249,7 +259,7 @@ fn positive(
 pub(super) fn build_light(
     section: &LightSection,
     error_at: &ErrorAt<'_>,
-) -> Result<Light, SceneError> {
+) -> Result<LightDesc, SceneError> {
     let mut present: KeySpans = Vec::new();
     let mut note = |key: &'static str, span: Option<Range<usize>>| {
         if let Some(span) = span {
@@ -291,12 +301,15 @@ pub(super) fn build_light(
     let vector = |value: &Option<Spanned<Vector3>>, key: &str| {
         finite_vector(value.as_ref().expect("checked"), key, error_at)
     };
+    let position = |value: &Option<Spanned<Point3>>, key: &str| {
+        world_position(value.as_ref().expect("checked"), key, error_at)
+    };
     let intensity = |value: &Option<Spanned<Vector3>>, key: &str| {
         colour(value.as_ref().expect("checked"), key, error_at)
     };
     Ok(match kind {
         LightKind::Point => Light::Point {
-            position: vector(&section.position, "position")?.into(),
+            position: position(&section.position, "position")?,
             intensity: intensity(&section.intensity, "intensity")?,
         },
         LightKind::Directional => {
@@ -313,7 +326,7 @@ pub(super) fn build_light(
             }
         }
         LightKind::Sphere => Light::Sphere {
-            centre: vector(&section.position, "position")?.into(),
+            centre: position(&section.position, "position")?,
             radius: positive(&section.radius, "radius", error_at)?,
             intensity: intensity(&section.intensity, "intensity")?,
             samples: match &section.samples {

@@ -23,8 +23,13 @@ use toml::Spanned;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Exact<T, const N: usize>(pub [T; N]);
 
-/// Three numbers: a point, a direction, a colour, angles.
+/// Three numbers: a direction, a colour, angles.
 pub type Vector3 = Exact<f32, 3>;
+
+/// Three numbers that place something in the world (a camera, a light, an
+/// object's translation): read as f64, so a scene far from the origin is
+/// placed exactly (`geometry::frame`).
+pub type Point3 = Exact<f64, 3>;
 
 impl<'de, T: Deserialize<'de>, const N: usize> Deserialize<'de> for Exact<T, N> {
     fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
@@ -81,8 +86,8 @@ pub enum FilterName {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CameraSection {
-    pub look_from: Spanned<Vector3>,
-    pub look_at: Spanned<Vector3>,
+    pub look_from: Spanned<Point3>,
+    pub look_at: Spanned<Point3>,
     pub up: Option<Spanned<Vector3>>,
     /// Vertical field of view in degrees.
     pub fov: Spanned<f32>,
@@ -100,7 +105,7 @@ pub const DEFAULT_UP: Vec3 = Vec3::Y;
 pub struct LightSection {
     #[serde(rename = "type")]
     pub kind: Spanned<LightKind>,
-    pub position: Option<Spanned<Vector3>>,
+    pub position: Option<Spanned<Point3>>,
     pub direction: Option<Spanned<Vector3>>,
     pub intensity: Option<Spanned<Vector3>>,
     pub radiance: Option<Spanned<Vector3>>,
@@ -300,7 +305,7 @@ pub struct BindSection {
 pub struct ObjectSection {
     pub shape: ShapeSection,
     pub material: Spanned<String>,
-    pub translate: Option<Spanned<Vector3>>,
+    pub translate: Option<Spanned<Point3>>,
     /// Rotation in degrees about x, then y, then z.
     pub rotate: Option<Spanned<Vector3>>,
     pub scale: Option<Spanned<ScaleSection>>,

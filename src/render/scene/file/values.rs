@@ -5,8 +5,9 @@
 //! checks that apply them.
 
 use super::error::{ErrorAt, SceneError};
-use super::schema::Vector3;
-use glam::Vec3;
+use super::schema::{Point3, Vector3};
+use crate::render::geometry::frame::MAX_COORDINATE;
+use glam::{DVec3, Vec3};
 use std::ops::RangeInclusive;
 use toml::Spanned;
 
@@ -138,6 +139,33 @@ pub(super) fn finite_vector(
             format!("`{key}` {vector} must be finite"),
         ))
     }
+}
+
+/// A world position of `key`: finite, and no coordinate beyond
+/// [`MAX_COORDINATE`], past which f64 cannot place a unit-sized object.
+pub(super) fn world_position(
+    value: &Spanned<Point3>,
+    key: &str,
+    error_at: &ErrorAt<'_>,
+) -> Result<DVec3, SceneError> {
+    let point = DVec3::from(value.get_ref().0);
+    if !point.is_finite() {
+        return Err(error_at(
+            Some(value.span()),
+            format!("`{key}` {point} must be finite"),
+        ));
+    }
+    if point.abs().max_element() > MAX_COORDINATE {
+        return Err(error_at(
+            Some(value.span()),
+            format!(
+                "`{key}` {point} is too far from the origin: coordinates must be within \
+                 ±2^50 (about 1.13e15), beyond which f64 cannot place a point to better \
+                 than half a unit"
+            ),
+        ));
+    }
+    Ok(point)
 }
 
 /// A colour or intensity of `key`: finite and not negative in any channel.
