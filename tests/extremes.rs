@@ -460,19 +460,17 @@ translate = [{x0}, 1, {z0}]
 
 /// **Sphere on a plane translated 1e3 … 1e9 from the origin**, against the
 /// same scene at the origin (64×48, 4 spp, PSNR of the 8-bit images).
-/// f32 world coordinates have an ulp of |P| · 1.2e-7, so the world hit
-/// point (and every shadow-ray origin) is rounded to 6e-5 at 1e3, 0.0625
-/// at 1e6 and 1.0 at 1e7; ray offsets must grow with that error (pbrt-v3
-/// §3.9) but no faster, or shadows detach from their casters.
-/// Bounds: ≥ 40 dB to 1e5 (last-bit differences of shading), ≥ 28 dB at
-/// 1e6 (shadow edges quantised to 1/16 unit), ≥ 15 dB at 1e7 (edges
-/// quantised to a whole unit: a visible staircase, but the scene is still
-/// there). At 1e8 and 1e9 f32 cannot place a point on a radius-1 sphere
-/// (ulp 8 and 64): the known limit, where only "no panic, no NaN" is
-/// asserted (Blender #119797, #121969 report the same in Cycles). At 1e9
-/// the camera's 6-unit offset rounds away, so it looks straight down along
-/// its `up`: the scene loader rejects that camera, and that error is what
-/// the case asserts there.
+/// Before the render frame, f32 world coordinates had an ulp of
+/// |P| · 1.2e-7, so the world hit point (and every shadow-ray origin) was
+/// rounded to 0.0625 at 1e6 and 1.0 at 1e7 (28 and 15 dB were the bounds),
+/// at 1e8 no point could be placed on a radius-1 sphere, and at 1e9 the
+/// camera's 6-unit offset rounded away (the loader rejected the camera).
+/// Now the scene is held in f64 and rendered in f32 relative to a frame
+/// origin near the camera (`geometry::frame`). These distances are
+/// multiples of the frame's 32-unit grid, so the frame coordinates are the
+/// origin scene's own and the images are identical (∞ dB; the
+/// render-frame case below moves the scene off the grid). Bound: ≥ 40 dB
+/// at every distance, and the rasterizer renders without NaN at each.
 #[test]
 fn objects_far_from_origin_render_like_at_the_origin() {
     let (width, height, spp) = (64, 48, 4);
@@ -486,32 +484,8 @@ fn objects_far_from_origin_render_like_at_the_origin() {
     println!("\nfar from the origin: sphere on a plane, 64x48, 4 spp, PSNR vs the origin render");
     println!("| distance | f32 ulp | PSNR (dB) | bound (dB) |");
     println!("|---:|---:|---:|---:|");
-    for (distance, bound_db) in [
-        (1e3, Some(40.0)),
-        (1e4, Some(40.0)),
-        (1e5, Some(40.0)),
-        (1e6, Some(28.0)),
-        (1e7, Some(15.0)),
-        (1e8, None),
-        (1e9, None),
-    ] {
-        if distance == 1e9 {
-            let text = far_scene_text(distance);
-            let error = parse_scene(
-                &text,
-                Path::new("extremes.toml"),
-                &VmTextureFactory::default(),
-            )
-            .err()
-            .unwrap_or_else(|| panic!("a camera along its up was accepted:\n{text}"));
-            assert!(error.message.contains("parallel to the view"), "{error}");
-            println!(
-                "| {distance:.0e} | {:.3e} | rejected: {} | none (known limit) |",
-                f32_ulp(distance),
-                error.message
-            );
-            continue;
-        }
+    for distance in [1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9] {
+        let bound_db = 40.0;
         let output = render_small(
             &example_free_scene(&far_scene_text(distance)),
             width,
@@ -531,16 +505,13 @@ fn objects_far_from_origin_render_like_at_the_origin() {
         assert_clean(&raster, &format!("raster at distance {distance:e}"));
         let psnr = psnr_srgb8(&reference.image, &output.image);
         println!(
-            "| {distance:.0e} | {:.3e} | {psnr:.1} | {} |",
+            "| {distance:.0e} | {:.3e} | {psnr:.1} | {bound_db} |",
             f32_ulp(distance),
-            bound_db.map_or("none (known limit)".to_string(), |b: f64| format!("{b}"))
         );
-        if let Some(bound_db) = bound_db {
-            assert!(
-                psnr >= bound_db,
-                "at {distance:e}: {psnr:.1} dB < {bound_db} dB"
-            );
-        }
+        assert!(
+            psnr >= bound_db,
+            "at {distance:e}: {psnr:.1} dB < {bound_db} dB"
+        );
     }
 }
 
@@ -680,6 +651,224 @@ translate = [{d}, 0, {d}]
                 assert!((pixel.x - 0.8).abs() <= 0.008, "acne on {what}: {pixel:?}");
             }
         }
+    }
+}
+
+// ---------------------------------------------------------------------------
+// 2b. The render frame: f64 scene, f32 relative to the camera
+// ---------------------------------------------------------------------------
+
+/// The distances of the render-frame study: about 1e6, 1e9, 1e12 and 1e15,
+/// each plus a different offset off the frame's 32-unit grid (a scene on a
+/// grid point would render bit-identically to the origin's, which proves
+/// less). Every coordinate below is d plus a multiple of 1/8, exact in f64
+/// to 2⁵⁰ (the loader's bound, `geometry::frame::MAX_COORDINATE`).
+const FRAME_DISTANCES: [f64; 4] = [1e6 + 13.375, 1e9 + 7.625, 1e12 + 21.25, 1e15 + 2.5];
+
+/// A sphere, a mesh (a box-shaped OBJ, flat-shaded) and a ground plane with
+/// an object-space checker, lit by a point light that makes both objects
+/// cast shadows on the plane, all translated by (d, 0, d) with the camera
+/// a few units away. Materials are constant or object space, so only
+/// geometry (hits, normals, shadow rays and maps, projection) feels d.
+fn frame_scene_text(d: f64) -> String {
+    let at = |x: f64, z: f64| (d + x, d + z);
+    let (camera_x, camera_z) = at(0.5, 6.5);
+    let (look_x, look_z) = at(0.0, 0.0);
+    let (light_x, light_z) = at(-3.0, 4.0);
+    let (sphere_x, sphere_z) = at(-1.0, 0.0);
+    let (mesh_x, mesh_z) = at(1.25, -0.5);
+    format!(
+        r#"
+[render]
+background = [0.1, 0.1, 0.12]
+ambient = [0.05, 0.05, 0.05]
+filter = "box"
+[camera]
+look_from = [{camera_x}, 3, {camera_z}]
+look_at = [{look_x}, 0.5, {look_z}]
+fov = 45
+[[lights]]
+type = "point"
+position = [{light_x}, 5, {light_z}]
+intensity = [50, 50, 50]
+[materials.ground]
+diffuse = [0.8, 0.8, 0.8]
+specular = [0, 0, 0]
+texture = {{ native = "checker", parameters = {{ space = "object", frequency = 1.0, color_a = [1, 1, 1], color_b = [0.3, 0.3, 0.3] }} }}
+[materials.ball]
+model = "blinn_phong"
+diffuse = [0.7, 0.3, 0.2]
+specular = [0.3, 0.3, 0.3]
+shininess = 40
+[materials.block]
+diffuse = [0.2, 0.4, 0.7]
+specular = [0.1, 0.1, 0.1]
+[[objects]]
+shape = {{ type = "plane" }}
+material = "ground"
+translate = [{d}, 0, {d}]
+[[objects]]
+shape = {{ type = "sphere", radius = 1 }}
+material = "ball"
+translate = [{sphere_x}, 1, {sphere_z}]
+[[objects]]
+shape = {{ type = "mesh", file = "block.obj" }}
+material = "block"
+translate = [{mesh_x}, 0, {mesh_z}]
+rotate = [0, 30, 0]
+"#
+    )
+}
+
+/// A 1 × 1.5 × 1 box standing on y = 0, as an OBJ with flat faces
+/// (no vertex normals), counter-clockwise seen from outside.
+const BLOCK_OBJ: &str = "\
+v -0.5 0 -0.5\nv 0.5 0 -0.5\nv 0.5 0 0.5\nv -0.5 0 0.5\n\
+v -0.5 1.5 -0.5\nv 0.5 1.5 -0.5\nv 0.5 1.5 0.5\nv -0.5 1.5 0.5\n\
+f 1 2 3\nf 1 3 4\nf 5 8 7\nf 5 7 6\nf 1 5 6\nf 1 6 2\n\
+f 2 6 7\nf 2 7 3\nf 3 7 8\nf 3 8 4\nf 4 8 5\nf 4 5 1\n";
+
+/// **A sphere, a mesh and a plane with shadows, 1e6 … 1e15 from the
+/// origin, camera a few units away**, against the same scene at the
+/// origin, traced and rasterized (64×48, 4 spp, PSNR of the 8-bit sRGB
+/// images). The scene is held in f64 and each render rounds it once into
+/// a frame whose origin is the camera snapped to a 32-unit grid
+/// (`geometry::frame`), so every f32 coordinate the renderer sees is a few
+/// tens of units at most, wherever the scene is: the far render differs
+/// from the origin's only by the rounding of those small coordinates.
+/// Bound: ≥ 45 dB at every distance in both modes (measured: see
+/// docs/EXTREMES.md; before the frame, 1e8 and beyond had no picture).
+#[test]
+fn sphere_mesh_and_plane_far_from_origin_render_like_at_the_origin() {
+    let directory = scratch_directory("frame");
+    let scene_at = |d: f64| {
+        scene_in(
+            &directory,
+            &frame_scene_text(d),
+            &[("block.obj", BLOCK_OBJ)],
+        )
+    };
+    let (width, height, spp) = (64, 48, 4);
+    let origin_scene = scene_at(0.0);
+    let modes = [RenderMode::Trace, RenderMode::Raster];
+    let references: Vec<RenderOutput> = modes
+        .iter()
+        .map(|&mode| {
+            let reference = render_with(&origin_scene, width, height, spp, mode);
+            assert_clean(&reference, &format!("{mode:?} at the origin"));
+            // The origin render shows the scene: shadowed and lit ground.
+            let luminance = |p: &Vec3| p.x + p.y + p.z;
+            let darkest = reference
+                .image
+                .pixels
+                .iter()
+                .map(luminance)
+                .fold(f32::INFINITY, f32::min);
+            let brightest = reference
+                .image
+                .pixels
+                .iter()
+                .map(luminance)
+                .fold(0.0, f32::max);
+            assert!(
+                brightest > 4.0 * darkest,
+                "{mode:?}: a flat image ({darkest}, {brightest})"
+            );
+            reference
+        })
+        .collect();
+    println!(
+        "\nrender frame: sphere, mesh and plane with shadows, 64x48, 4 spp, PSNR vs the origin"
+    );
+    println!("| distance | f32 ulp at d | trace PSNR (dB) | raster PSNR (dB) | bound (dB) |");
+    println!("|---:|---:|---:|---:|---:|");
+    let mut rows = 0;
+    for &distance in &FRAME_DISTANCES {
+        let scene = scene_at(distance);
+        let psnr: Vec<f64> = modes
+            .iter()
+            .zip(&references)
+            .map(|(&mode, reference)| {
+                let output = render_with(&scene, width, height, spp, mode);
+                assert_clean(&output, &format!("{mode:?} at {distance:e}"));
+                psnr_srgb8(&reference.image, &output.image)
+            })
+            .collect();
+        println!(
+            "| {distance:.0e} | {:.1e} | {:.1} | {:.1} | 45 |",
+            f32_ulp(distance),
+            psnr[0],
+            psnr[1]
+        );
+        for (mode, psnr) in modes.iter().zip(&psnr) {
+            assert!(
+                *psnr >= 45.0,
+                "{mode:?} at {distance:e}: {psnr:.1} dB < 45 dB"
+            );
+        }
+        rows += 1;
+    }
+    assert_eq!(rows, FRAME_DISTANCES.len());
+}
+
+/// **A position beyond the frame's bound is a scene error, with its line.**
+/// Past 2⁵⁰ ≈ 1.13e15 f64 spaces values more than 0.25 apart (at 2⁵³ not
+/// even the integers), so a camera a few units from what it looks at, or a
+/// unit sphere, cannot be placed: the loader says so at the key rather
+/// than render a rounded-away scene. Bound: 1e15 + 13.375 loads (the study
+/// above renders it); 2e15 is rejected for the camera, a light and an
+/// object, each message naming the key, the file and the line.
+#[test]
+fn positions_beyond_the_frame_bound_are_rejected_at_their_line() {
+    let directory = scratch_directory("frame_bound");
+    let scene_text = |d: f64| frame_scene_text(d);
+    let nearest = scene_in(
+        &directory,
+        &scene_text(FRAME_DISTANCES[3]),
+        &[("block.obj", BLOCK_OBJ)],
+    );
+    assert_eq!(nearest.objects.len(), 3);
+    let far = 2e15;
+    let origin_text = scene_text(0.0);
+    let cases = [
+        (
+            "look_from",
+            "look_from = [0.5, 3, 6.5]",
+            format!("look_from = [{far}, 3, 6.5]"),
+        ),
+        (
+            "position",
+            "position = [-3, 5, 4]",
+            format!("position = [-3, 5, {far}]"),
+        ),
+        (
+            "translate",
+            "translate = [-1, 1, 0]",
+            format!("translate = [{far}, 1, 0]"),
+        ),
+    ];
+    for (key, near, rejected) in cases {
+        assert!(
+            origin_text.contains(near),
+            "{key}: {near} not in\n{origin_text}"
+        );
+        let text = origin_text.replace(near, &rejected);
+        let line = text
+            .lines()
+            .position(|l| l.contains(&rejected))
+            .expect("the replaced line")
+            + 1;
+        let path = directory.join("far.toml");
+        let error = parse_scene(&text, &path, &VmTextureFactory::default())
+            .err()
+            .unwrap_or_else(|| panic!("{key} at {far:e} was accepted"));
+        let message = error.to_string();
+        assert!(message.contains("too far from the origin"), "{message}");
+        assert!(message.contains(&format!("`{key}`")), "{message}");
+        assert!(
+            message.contains(&format!("far.toml:{line}:")),
+            "line {line}: {message}"
+        );
     }
 }
 

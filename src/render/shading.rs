@@ -134,6 +134,26 @@ impl ShadingBatch {
         self.p_world_origin + self.p_world[lane].as_dvec3()
     }
 
+    /// [`Self::p_object_absolute`] rounded to f32, for code that works on
+    /// absolute f32 points: with a zero origin the lane itself, bit for bit
+    /// (signed zeros included).
+    pub fn p_object_rounded(&self, lane: usize) -> Vec3 {
+        if self.p_object_origin == DVec3::ZERO {
+            self.p_object[lane]
+        } else {
+            self.p_object_absolute(lane).as_vec3()
+        }
+    }
+
+    /// [`Self::p_world_absolute`] rounded to f32, as `p_object_rounded`.
+    pub fn p_world_rounded(&self, lane: usize) -> Vec3 {
+        if self.p_world_origin == DVec3::ZERO {
+            self.p_world[lane]
+        } else {
+            self.p_world_absolute(lane).as_vec3()
+        }
+    }
+
     pub fn is_empty(&self) -> bool {
         self.p_object.is_empty()
     }

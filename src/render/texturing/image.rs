@@ -83,7 +83,7 @@ impl TwoPartMapping {
             MappingSpace::World => (
                 MappingInput {
                     // The mappings are f32: the exact world point, rounded.
-                    position: batch.p_world_absolute(lane).as_vec3(),
+                    position: batch.p_world_rounded(lane),
                     normal: batch.n_world[lane],
                     view_direction: -batch.incident[lane],
                     centroid: Vec3::ZERO,

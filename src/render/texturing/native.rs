@@ -360,7 +360,7 @@ impl SurfaceTexture for HeightTexture {
         out.color_mut(0)[..batch.len()].fill(self.color);
         for lane in 0..batch.len() {
             // The height field is f32: its point is the exact one, rounded.
-            let p_object = batch.p_object_absolute(lane).as_vec3();
+            let p_object = batch.p_object_rounded(lane);
             out.float_mut(1)[lane] = self.height(p_object, batch.uv[lane]);
         }
     }

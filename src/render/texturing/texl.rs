@@ -844,7 +844,7 @@ fn transpose_globals<R: Real>(batch: &ShadingBatch, globals: &mut [Vec<R>; Globa
         // P reaches the VM as the exact point rounded to f32 once; this is
         // where split (origin + offset) evaluation plugs in.
         let (p, n, i, uv) = (
-            batch.p_object_absolute(s).as_vec3(),
+            batch.p_object_rounded(s),
             batch.n_object[s],
             batch.incident[s],
             batch.uv[s],
@@ -894,7 +894,7 @@ impl VmTexture {
             // P reaches the VM as the exact point rounded to f32 once; this
             // is where split (origin + offset) evaluation plugs in.
             let (p, n, i, uv) = (
-                batch.p_object_absolute(s).as_vec3(),
+                batch.p_object_rounded(s),
                 batch.n_object[s],
                 batch.incident[s],
                 batch.uv[s],
