@@ -413,9 +413,9 @@ fn world_space_fbm_precision_f32_versus_f64() {
 
 /// A grey sphere (radius 1) resting on a checked plane at (d, 0, d), a point
 /// light and the camera moved along; every offset is a small integer, so
-/// the camera and light are exactly translated wherever f32 has integer
-/// resolution (to 1.6e7). Textures are in object space, so only the
-/// geometry (hits, shadow rays) feels the distance.
+/// the camera and light are exactly translated (the scene file's positions
+/// are f64). Textures are in object space, so only the geometry (hits,
+/// shadow rays) feels the distance.
 fn far_scene_text(distance: f64) -> String {
     let d = distance;
     format!(
@@ -869,6 +869,109 @@ fn positions_beyond_the_frame_bound_are_rejected_at_their_line() {
             message.contains(&format!("far.toml:{line}:")),
             "line {line}: {message}"
         );
+    }
+}
+
+/// **The pixel probe reports far points exactly.** The renderer shades in
+/// f32 offsets from its frame origin; the probe adds the origin back in
+/// f64, so the world point it reports for a pixel of the render-frame scene
+/// at 1e9 + 7.625 is the origin scene's point for the same pixel plus the
+/// translation, to the f32 rounding of the small offset (an absolute f32
+/// point would be off by up to 32 there). Bound: every hit sample within
+/// 1e-4 of the translated origin point, and the ground's height exactly 0.
+#[test]
+fn probe_reports_far_world_points_in_f64() {
+    let directory = scratch_directory("frame_probe");
+    let scene_at = |d: f64| {
+        scene_in(
+            &directory,
+            &frame_scene_text(d),
+            &[("block.obj", BLOCK_OBJ)],
+        )
+    };
+    let distance = FRAME_DISTANCES[1];
+    let options = RenderOptions {
+        width: Some(64),
+        height: Some(48),
+        samples_per_pixel: Some(2),
+        ..RenderOptions::default()
+    };
+    let mut checked = 0;
+    // A ground pixel near the bottom and a sphere pixel left of centre.
+    for (x, y) in [(32, 46), (20, 24)] {
+        let near = texl::render::probe_pixel(&scene_at(0.0), &options, x, y).unwrap();
+        let far = texl::render::probe_pixel(&scene_at(distance), &options, x, y).unwrap();
+        for (near, far) in near.samples.iter().zip(&far.samples) {
+            let (Some(near), Some(far)) = (&near.hit, &far.hit) else {
+                panic!("pixel {x},{y} misses the scene");
+            };
+            assert_eq!(near.object, far.object);
+            let expected = [
+                near.p_world[0] + distance,
+                near.p_world[1],
+                near.p_world[2] + distance,
+            ];
+            for axis in 0..3 {
+                assert!(
+                    (far.p_world[axis] - expected[axis]).abs() < 1e-4,
+                    "pixel {x},{y} axis {axis}: {:?} vs {expected:?}",
+                    far.p_world
+                );
+            }
+            if far.object == 0 {
+                assert_eq!(far.p_world[1], 0.0, "the ground is at y = 0");
+            }
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 4);
+}
+
+/// **A world-space checker far from the origin keeps its cells.** The
+/// native checker in world space (`space = "world"` on the material) finds
+/// its cell from the exact point, the frame origin plus the f32 offset, in
+/// f64. Translated by (1e9 + 8, 0, 1e9 + 8) — an even number of cells,
+/// off the frame grid — the checked plane must look as at the origin; with
+/// absolute f32 points (ulp 64 at 1e9) there were no cells at all. Bound:
+/// ≥ 45 dB against the origin render, trace and raster.
+#[test]
+fn world_space_checker_far_from_origin_keeps_its_cells() {
+    let text = |d: f64| {
+        format!(
+            r#"
+[render]
+background = [0.1, 0.1, 0.12]
+ambient = [0.2, 0.2, 0.2]
+filter = "box"
+[camera]
+look_from = [{cx}, 3, {cz}]
+look_at = [{d}, 0, {d}]
+fov = 50
+[[lights]]
+type = "directional"
+direction = [0.2, -1, 0.1]
+radiance = [1, 1, 1]
+[materials.ground]
+diffuse = [0.8, 0.8, 0.8]
+specular = [0, 0, 0]
+space = "world"
+texture = {{ native = "checker", parameters = {{ space = "object", frequency = 1.0, color_a = [1, 1, 1], color_b = [0.2, 0.2, 0.2] }} }}
+[[objects]]
+shape = {{ type = "plane" }}
+material = "ground"
+translate = [{d}, 0, {d}]
+"#,
+            cx = d + 0.25,
+            cz = d + 5.0,
+        )
+    };
+    for mode in [RenderMode::Trace, RenderMode::Raster] {
+        let reference = render_with(&example_free_scene(&text(0.0)), 64, 48, 2, mode);
+        let far = render_with(&example_free_scene(&text(1e9 + 8.0)), 64, 48, 2, mode);
+        assert_clean(&far, "world-space checker at 1e9");
+        let psnr = psnr_srgb8(&reference.image, &far.image);
+        println!("world-space checker at 1e9 + 8, {mode:?}: {psnr:.1} dB");
+        assert!(psnr >= 45.0, "{mode:?}: {psnr:.1} dB");
     }
 }
 

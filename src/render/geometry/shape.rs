@@ -6,15 +6,16 @@
 //! surface is parameterised so that `dpdu × dpdv` points outwards, the
 //! orientation Blinn's bump formula (Watt §8.4) assumes.
 //!
-//! Precision: placements are f64 (`SceneObject::world_position`), and
-//! rendering is f32 in a frame near the camera (`geometry::frame`), so
-//! the coordinates below stay small wherever the scene is. Intersections are solved in object space,
-//! where the shapes have their authored size, hit points are projected back
-//! onto the surface, and secondary rays leave along the geometric normal by
-//! [`SceneObject::ray_offset`], the f32 rounding-error bound of the point
-//! (pbrt-v3 §3.9): a few ulps of the coordinates, so shadows stay attached
-//! to their casters far from the origin (tests/extremes.rs measures it to
-//! 1e9; docs/EXTREMES.md has the figures and the limits).
+//! Precision: placements are f64 (`SceneObject::world_position`) and
+//! rendering is f32 in a frame near the camera (`geometry::frame`), so the
+//! world coordinates below stay small wherever the scene is. Intersections
+//! are solved in object space, where the shapes have their authored size,
+//! hit points are projected back onto the surface, and secondary rays
+//! leave along the geometric normal by [`SceneObject::ray_offset`], the f32
+//! rounding-error bound of the point (pbrt-v3 §3.9): a few ulps of the
+//! coordinates, so shadows stay attached to their casters
+//! (tests/extremes.rs measures the renderer to 1e15 from the origin;
+//! docs/EXTREMES.md has the figures and the limits).
 
 use super::frame::relative_to;
 use super::mesh::{Bvh, MeshHit, TriangleMesh};
