@@ -34,7 +34,8 @@
 //! two-sided one (the fade's slope is 0 there); value noise linear is only
 //! C0 across cells and gets the derivative of the cell above.
 
-use super::basis::NoiseBasis;
+use super::basis::{NoiseBasis, basis_kernel3, basis_kernel4};
+use super::lattice::LatticeCoordinate;
 use super::fractal::{
     FractalParams, OctaveNoise, OctavePlan, fractal3, fractal4, full_plan, octave_plan,
 };
@@ -222,22 +223,24 @@ pub fn basis_noise4_with_gradient<R: Real>(
 /// in `p`: the chain rule multiplies the gradient by `freq`.
 impl<R: Real> OctaveNoise<R, 3> for Dual<R, 3> {
     #[inline(always)]
-    fn octave_noise(basis: NoiseBasis, q: [R; 3], freq: R) -> Self {
-        let (value, gradient) = basis_noise3_with_gradient(basis, q[0], q[1], q[2]);
+    fn octave_noise<C: LatticeCoordinate<Real = R>>(basis: NoiseBasis, q: [C; 3], freq: R)
+    -> Self {
+        let d: Dual<R, 3> = basis_kernel3(basis, q[0], q[1], q[2]);
         Dual {
-            value,
-            partials: gradient.map(|g| g * freq),
+            value: d.value,
+            partials: d.partials.map(|g| g * freq),
         }
     }
 }
 
 impl<R: Real> OctaveNoise<R, 4> for Dual<R, 4> {
     #[inline(always)]
-    fn octave_noise(basis: NoiseBasis, q: [R; 4], freq: R) -> Self {
-        let (value, gradient) = basis_noise4_with_gradient(basis, q[0], q[1], q[2], q[3]);
+    fn octave_noise<C: LatticeCoordinate<Real = R>>(basis: NoiseBasis, q: [C; 4], freq: R)
+    -> Self {
+        let d: Dual<R, 4> = basis_kernel4(basis, q[0], q[1], q[2], q[3]);
         Dual {
-            value,
-            partials: gradient.map(|g| g * freq),
+            value: d.value,
+            partials: d.partials.map(|g| g * freq),
         }
     }
 }

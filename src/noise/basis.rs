@@ -4,7 +4,11 @@
 use super::gradient::{
     gradient_noise3_cubic_fade, gradient_noise4_cubic_fade, improved_noise3, improved_noise4,
 };
+use super::gradient::{FadeCurve, gradient_noise3, gradient_noise4};
+use super::interpolant::Interpolant;
+use super::lattice::LatticeCoordinate;
 use super::real::Real;
+use super::value::{quadrilinear_value_noise, tricubic_value_noise, trilinear_value_noise};
 use super::value::{value_noise3_cubic, value_noise3_linear, value_noise4_linear};
 
 /// Which lattice noise a fractal sums.
@@ -113,6 +117,41 @@ pub fn basis_noise4<R: Real>(basis: NoiseBasis, x: R, y: R, z: R, t: R) -> R {
         NoiseBasis::ValueLinear | NoiseBasis::ValueCubic => value_noise4_linear(x, y, z, t),
         NoiseBasis::GradientCubicFade => gradient_noise4_cubic_fade(x, y, z, t),
         NoiseBasis::GradientQuintic => improved_noise4(x, y, z, t),
+    }
+}
+
+/// 3D noise of `basis` at any lattice coordinate (plain or split), as any
+/// [`Interpolant`] (the value, or the value and its gradient): the one
+/// dispatch the fractal sums and the split forms share.
+#[inline(always)]
+pub(crate) fn basis_kernel3<R: Real, T: Interpolant<R>, C: LatticeCoordinate<Real = R>>(
+    basis: NoiseBasis,
+    x: C,
+    y: C,
+    z: C,
+) -> T {
+    match basis {
+        NoiseBasis::ValueLinear => trilinear_value_noise(x, y, z),
+        NoiseBasis::ValueCubic => tricubic_value_noise(x, y, z),
+        NoiseBasis::GradientCubicFade => gradient_noise3(x, y, z, FadeCurve::Cubic),
+        NoiseBasis::GradientQuintic => gradient_noise3(x, y, z, FadeCurve::Quintic),
+    }
+}
+
+/// [`basis_kernel3`] in 4D (`ValueCubic` is quadrilinear, as in
+/// [`basis_noise4`]).
+#[inline(always)]
+pub(crate) fn basis_kernel4<R: Real, T: Interpolant<R>, C: LatticeCoordinate<Real = R>>(
+    basis: NoiseBasis,
+    x: C,
+    y: C,
+    z: C,
+    t: C,
+) -> T {
+    match basis {
+        NoiseBasis::ValueLinear | NoiseBasis::ValueCubic => quadrilinear_value_noise(x, y, z, t),
+        NoiseBasis::GradientCubicFade => gradient_noise4(x, y, z, t, FadeCurve::Cubic),
+        NoiseBasis::GradientQuintic => gradient_noise4(x, y, z, t, FadeCurve::Quintic),
     }
 }
 

@@ -56,7 +56,8 @@
 //! finer than octave 0, so all octaves are kept when `w ≤ K` and dropped
 //! otherwise.
 
-use super::basis::{NoiseBasis, basis_noise3, basis_noise4};
+use super::basis::{NoiseBasis, basis_kernel3, basis_kernel4};
+use super::lattice::LatticeCoordinate;
 use super::interpolant::Interpolant;
 use super::real::Real;
 
@@ -262,20 +263,22 @@ pub(crate) trait OctaveNoise<R: Real, const D: usize>: Interpolant<R> {
     /// The noise of `basis` at the octave's point `q = freq · p`, and its
     /// partials with respect to `p` (by the chain rule, `freq` times those
     /// with respect to `q`).
-    fn octave_noise(basis: NoiseBasis, q: [R; D], freq: R) -> Self;
+    /// `q` may be a split coordinate (exact cell, small offset).
+    fn octave_noise<C: LatticeCoordinate<Real = R>>(basis: NoiseBasis, q: [C; D], freq: R)
+    -> Self;
 }
 
 impl<R: Real> OctaveNoise<R, 3> for R {
     #[inline(always)]
-    fn octave_noise(basis: NoiseBasis, q: [R; 3], _freq: R) -> R {
-        basis_noise3(basis, q[0], q[1], q[2])
+    fn octave_noise<C: LatticeCoordinate<Real = R>>(basis: NoiseBasis, q: [C; 3], _freq: R) -> R {
+        basis_kernel3(basis, q[0], q[1], q[2])
     }
 }
 
 impl<R: Real> OctaveNoise<R, 4> for R {
     #[inline(always)]
-    fn octave_noise(basis: NoiseBasis, q: [R; 4], _freq: R) -> R {
-        basis_noise4(basis, q[0], q[1], q[2], q[3])
+    fn octave_noise<C: LatticeCoordinate<Real = R>>(basis: NoiseBasis, q: [C; 4], _freq: R) -> R {
+        basis_kernel4(basis, q[0], q[1], q[2], q[3])
     }
 }
 

@@ -2,7 +2,7 @@
 //! reference), its 4D extension, and the cheaper cubic-fade variant.
 
 use super::interpolant::{Interpolant, lerp};
-use super::lattice::{corner_hashes3, corner_hashes4, lattice_cell, perm};
+use super::lattice::{LatticeCoordinate, corner_hashes3, corner_hashes4, perm};
 use super::real::Real;
 
 /// The fade curve that weights the corners of a gradient-noise cell.
@@ -95,10 +95,15 @@ fn grad4<R: Real, T: Interpolant<R>>(hash: u32, x: R, y: R, z: R, w: R) -> T {
 
 /// Improved noise in 3D with a given fade curve; the body is the reference's.
 #[inline(always)]
-pub(crate) fn gradient_noise3<R: Real, T: Interpolant<R>>(x: R, y: R, z: R, fade: FadeCurve) -> T {
-    let (cell_x, x) = lattice_cell(x);
-    let (cell_y, y) = lattice_cell(y);
-    let (cell_z, z) = lattice_cell(z);
+pub(crate) fn gradient_noise3<R: Real, T: Interpolant<R>, C: LatticeCoordinate<Real = R>>(
+    x: C,
+    y: C,
+    z: C,
+    fade: FadeCurve,
+) -> T {
+    let (cell_x, x) = x.cell();
+    let (cell_y, y) = y.cell();
+    let (cell_z, z) = z.cell();
     let u = fade.weight::<R, T>(x, 0);
     let v = fade.weight::<R, T>(y, 1);
     let w = fade.weight::<R, T>(z, 2);
@@ -160,17 +165,17 @@ pub fn gradient_noise3_cubic_fade<R: Real>(x: R, y: R, z: R) -> R {
 
 /// Improved noise in 4D with a given fade curve.
 #[inline(always)]
-pub(crate) fn gradient_noise4<R: Real, T: Interpolant<R>>(
-    x: R,
-    y: R,
-    z: R,
-    t: R,
+pub(crate) fn gradient_noise4<R: Real, T: Interpolant<R>, C: LatticeCoordinate<Real = R>>(
+    x: C,
+    y: C,
+    z: C,
+    t: C,
     fade: FadeCurve,
 ) -> T {
-    let (cell_x, x) = lattice_cell(x);
-    let (cell_y, y) = lattice_cell(y);
-    let (cell_z, z) = lattice_cell(z);
-    let (cell_t, t) = lattice_cell(t);
+    let (cell_x, x) = x.cell();
+    let (cell_y, y) = y.cell();
+    let (cell_z, z) = z.cell();
+    let (cell_t, t) = t.cell();
     let fade_x = fade.weight::<R, T>(x, 0);
     let fade_y = fade.weight::<R, T>(y, 1);
     let fade_z = fade.weight::<R, T>(z, 2);

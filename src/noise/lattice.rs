@@ -102,3 +102,23 @@ pub(crate) fn lattice_cell<R: Real>(x: R) -> (u32, R) {
     let index = (wrapped.to_i32_saturating() as u32) & 255;
     (index, x - floor_x)
 }
+
+/// A coordinate the lattice kernels can split into a cell index (mod 256)
+/// and the offset inside the cell: a plain number (by [`lattice_cell`]), or
+/// a split coordinate whose cell comes from an exact origin and whose
+/// fraction from a small offset (`split.rs`). The kernels are generic over
+/// it, so both forms run the same interpolation code.
+pub(crate) trait LatticeCoordinate: Copy {
+    /// The precision of the offset inside the cell.
+    type Real: Real;
+    /// `(cell index mod 256, offset in [0, 1))`.
+    fn cell(self) -> (u32, Self::Real);
+}
+
+impl<R: Real> LatticeCoordinate for R {
+    type Real = R;
+    #[inline(always)]
+    fn cell(self) -> (u32, R) {
+        lattice_cell(self)
+    }
+}

@@ -29,6 +29,7 @@
 
 pub mod analytic_gradient;
 mod basis;
+#[macro_use]
 mod batch;
 pub mod fractal;
 mod gradient;
@@ -38,6 +39,7 @@ mod real;
 #[cfg(target_arch = "x86_64")]
 mod simd_x86;
 mod spline;
+mod split;
 mod value;
 
 pub use analytic_gradient::{
@@ -76,5 +78,12 @@ pub use real::Real;
 pub use spline::{
     spline_catmull_rom, spline_catmull_rom_batch, spline_catmull_rom_rgb,
     spline_catmull_rom_rgb_batch, spline_linear, spline_linear_rgb,
+};
+pub use split::{
+    ExactCoordinate, FractalKind, SplitLanes, basis_noise3_split, basis_noise3_split_batch,
+    basis_noise3_split_with_gradient, basis_noise4_split, basis_noise4_split_batch,
+    basis_noise4_split_with_gradient, fractal3_split, fractal3_split_batch,
+    fractal3_split_with_gradient, fractal4_split, fractal4_split_batch,
+    fractal4_split_with_gradient,
 };
 pub use value::{value_noise3_cubic, value_noise3_linear, value_noise4_linear};

@@ -4,7 +4,7 @@
 //! eight times the lattice look-ups: "far more expensive", as Watt says).
 
 use super::interpolant::{Interpolant, catmull_rom, lerp};
-use super::lattice::{lattice_cell, perm};
+use super::lattice::{LatticeCoordinate, perm};
 use super::real::Real;
 
 /// The spacing of the lattice values, `2/255` (shared with the SIMD kernels
@@ -41,10 +41,14 @@ pub fn value_noise3_linear<R: Real>(x: R, y: R, z: R) -> R {
 /// [`value_noise3_linear`] over any [`Interpolant`]: the corner values are
 /// constants, the cell offsets the interpolation weights.
 #[inline(always)]
-pub(crate) fn trilinear_value_noise<R: Real, T: Interpolant<R>>(x: R, y: R, z: R) -> T {
-    let (i, fx) = lattice_cell(x);
-    let (j, fy) = lattice_cell(y);
-    let (k, fz) = lattice_cell(z);
+pub(crate) fn trilinear_value_noise<R: Real, T: Interpolant<R>, C: LatticeCoordinate<Real = R>>(
+    x: C,
+    y: C,
+    z: C,
+) -> T {
+    let (i, fx) = x.cell();
+    let (j, fy) = y.cell();
+    let (k, fz) = z.cell();
     let (fx, fy, fz) = (T::variable(fx, 0), T::variable(fy, 1), T::variable(fz, 2));
     let (i1, j1, k1) = ((i + 1) & 255, (j + 1) & 255, (k + 1) & 255);
     let c = |i: u32, j: u32, k: u32| T::constant(corner_value3(i, j, k));
@@ -71,11 +75,16 @@ pub fn value_noise4_linear<R: Real>(x: R, y: R, z: R, t: R) -> R {
 
 /// [`value_noise4_linear`] over any [`Interpolant`].
 #[inline(always)]
-pub(crate) fn quadrilinear_value_noise<R: Real, T: Interpolant<R>>(x: R, y: R, z: R, t: R) -> T {
-    let (i, fx) = lattice_cell(x);
-    let (j, fy) = lattice_cell(y);
-    let (k, fz) = lattice_cell(z);
-    let (l, ft) = lattice_cell(t);
+pub(crate) fn quadrilinear_value_noise<R: Real, T: Interpolant<R>, C: LatticeCoordinate<Real = R>>(
+    x: C,
+    y: C,
+    z: C,
+    t: C,
+) -> T {
+    let (i, fx) = x.cell();
+    let (j, fy) = y.cell();
+    let (k, fz) = z.cell();
+    let (l, ft) = t.cell();
     let (fx, fy, fz, ft) = (
         T::variable(fx, 0),
         T::variable(fy, 1),
@@ -114,10 +123,14 @@ pub fn value_noise3_cubic<R: Real>(x: R, y: R, z: R) -> R {
 
 /// [`value_noise3_cubic`] over any [`Interpolant`].
 #[inline(always)]
-pub(crate) fn tricubic_value_noise<R: Real, T: Interpolant<R>>(x: R, y: R, z: R) -> T {
-    let (i, fx) = lattice_cell(x);
-    let (j, fy) = lattice_cell(y);
-    let (k, fz) = lattice_cell(z);
+pub(crate) fn tricubic_value_noise<R: Real, T: Interpolant<R>, C: LatticeCoordinate<Real = R>>(
+    x: C,
+    y: C,
+    z: C,
+) -> T {
+    let (i, fx) = x.cell();
+    let (j, fy) = y.cell();
+    let (k, fz) = z.cell();
     let (fx, fy, fz) = (T::variable(fx, 0), T::variable(fy, 1), T::variable(fz, 2));
     // Neighbour indices -1, 0, +1, +2, wrapped mod 256.
     let offsets = |c: u32| [(c + 255) & 255, c, (c + 1) & 255, (c + 2) & 255];
