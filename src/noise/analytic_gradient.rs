@@ -35,12 +35,12 @@
 //! C0 across cells and gets the derivative of the cell above.
 
 use super::basis::{NoiseBasis, basis_kernel3, basis_kernel4};
-use super::lattice::LatticeCoordinate;
 use super::fractal::{
     FractalParams, OctaveNoise, OctavePlan, fractal3, fractal4, full_plan, octave_plan,
 };
 use super::gradient::{FadeCurve, gradient_noise3, gradient_noise4};
 use super::interpolant::{Interpolant, catmull_rom};
+use super::lattice::LatticeCoordinate;
 use super::real::Real;
 use super::spline::segment;
 use super::value::{quadrilinear_value_noise, tricubic_value_noise, trilinear_value_noise};
@@ -223,8 +223,7 @@ pub fn basis_noise4_with_gradient<R: Real>(
 /// in `p`: the chain rule multiplies the gradient by `freq`.
 impl<R: Real> OctaveNoise<R, 3> for Dual<R, 3> {
     #[inline(always)]
-    fn octave_noise<C: LatticeCoordinate<Real = R>>(basis: NoiseBasis, q: [C; 3], freq: R)
-    -> Self {
+    fn octave_noise<C: LatticeCoordinate<Real = R>>(basis: NoiseBasis, q: [C; 3], freq: R) -> Self {
         let d: Dual<R, 3> = basis_kernel3(basis, q[0], q[1], q[2]);
         Dual {
             value: d.value,
@@ -235,8 +234,7 @@ impl<R: Real> OctaveNoise<R, 3> for Dual<R, 3> {
 
 impl<R: Real> OctaveNoise<R, 4> for Dual<R, 4> {
     #[inline(always)]
-    fn octave_noise<C: LatticeCoordinate<Real = R>>(basis: NoiseBasis, q: [C; 4], freq: R)
-    -> Self {
+    fn octave_noise<C: LatticeCoordinate<Real = R>>(basis: NoiseBasis, q: [C; 4], freq: R) -> Self {
         let d: Dual<R, 4> = basis_kernel4(basis, q[0], q[1], q[2], q[3]);
         Dual {
             value: d.value,

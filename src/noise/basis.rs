@@ -1,10 +1,10 @@
 //! The choice of lattice noise, as one enum: the speed/accuracy knob the
 //! language and renderer expose.
 
+use super::gradient::{FadeCurve, gradient_noise3, gradient_noise4};
 use super::gradient::{
     gradient_noise3_cubic_fade, gradient_noise4_cubic_fade, improved_noise3, improved_noise4,
 };
-use super::gradient::{FadeCurve, gradient_noise3, gradient_noise4};
 use super::interpolant::Interpolant;
 use super::lattice::LatticeCoordinate;
 use super::real::Real;

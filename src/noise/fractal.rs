@@ -57,8 +57,8 @@
 //! otherwise.
 
 use super::basis::{NoiseBasis, basis_kernel3, basis_kernel4};
-use super::lattice::LatticeCoordinate;
 use super::interpolant::Interpolant;
+use super::lattice::LatticeCoordinate;
 use super::real::Real;
 
 /// Reduces a coordinate that is so large it is an integer (|c| ≥ 2^53 in
@@ -264,8 +264,7 @@ pub(crate) trait OctaveNoise<R: Real, const D: usize>: Interpolant<R> {
     /// partials with respect to `p` (by the chain rule, `freq` times those
     /// with respect to `q`).
     /// `q` may be a split coordinate (exact cell, small offset).
-    fn octave_noise<C: LatticeCoordinate<Real = R>>(basis: NoiseBasis, q: [C; D], freq: R)
-    -> Self;
+    fn octave_noise<C: LatticeCoordinate<Real = R>>(basis: NoiseBasis, q: [C; D], freq: R) -> Self;
 }
 
 impl<R: Real> OctaveNoise<R, 3> for R {

@@ -245,8 +245,7 @@ fn split_fractal_sum<R: Real, T: OctaveNoise<R, D>, const D: usize>(
     for octave in 0..params.max_octaves {
         let value = if octave_needed(octave, &plan) {
             let axes = octave_axes::<R, D>(origin, freq_exact);
-            let q: [SplitCoordinate<R>; D] =
-                core::array::from_fn(|k| axes[k].at(offset[k] * freq));
+            let q: [SplitCoordinate<R>; D] = core::array::from_fn(|k| axes[k].at(offset[k] * freq));
             T::octave_noise(params.basis, q, freq)
         } else {
             T::constant(R::ZERO)
@@ -300,8 +299,7 @@ pub fn fractal3_split_with_gradient<R: Real>(
 ) -> (R, [R; 3]) {
     let mean_abs = R::from_f64(params.basis.mean_abs());
     let plan = plan_of(&kind, params);
-    let d: Dual<R, 3> =
-        split_fractal_sum(&origin, offset, plan, params, kind.turbulence, mean_abs);
+    let d: Dual<R, 3> = split_fractal_sum(&origin, offset, plan, params, kind.turbulence, mean_abs);
     (d.value, d.partials)
 }
 
@@ -314,8 +312,7 @@ pub fn fractal4_split_with_gradient<R: Real>(
 ) -> (R, [R; 4]) {
     let mean_abs = R::from_f64(params.basis.mean_abs4());
     let plan = plan_of(&kind, params);
-    let d: Dual<R, 4> =
-        split_fractal_sum(&origin, offset, plan, params, kind.turbulence, mean_abs);
+    let d: Dual<R, 4> = split_fractal_sum(&origin, offset, plan, params, kind.turbulence, mean_abs);
     (d.value, d.partials)
 }
 
@@ -351,7 +348,8 @@ fn noise_split_lanes<R: Real, const D: usize>(
     lanes.check(out.len());
     let axes = origin.map(ExactCoordinate::lattice_axis::<R>);
     for (lane, o) in out.iter_mut().enumerate() {
-        let q: [SplitCoordinate<R>; D] = core::array::from_fn(|k| axes[k].at(lanes.offsets[k][lane]));
+        let q: [SplitCoordinate<R>; D] =
+            core::array::from_fn(|k| axes[k].at(lanes.offsets[k][lane]));
         *o = <R as OctaveNoise<R, D>>::octave_noise(basis, q, R::ONE);
     }
 }

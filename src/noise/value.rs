@@ -75,7 +75,11 @@ pub fn value_noise4_linear<R: Real>(x: R, y: R, z: R, t: R) -> R {
 
 /// [`value_noise4_linear`] over any [`Interpolant`].
 #[inline(always)]
-pub(crate) fn quadrilinear_value_noise<R: Real, T: Interpolant<R>, C: LatticeCoordinate<Real = R>>(
+pub(crate) fn quadrilinear_value_noise<
+    R: Real,
+    T: Interpolant<R>,
+    C: LatticeCoordinate<Real = R>,
+>(
     x: C,
     y: C,
     z: C,
