@@ -62,6 +62,7 @@ pub mod print;
 pub mod promote;
 pub mod quality;
 pub mod specialise;
+pub mod split;
 pub mod unroll;
 pub mod validate;
 

@@ -362,3 +362,122 @@ mod tests {
         check::<f64>(f64::to_bits);
     }
 }
+
+/// What a noise intrinsic computes, as the split (far-origin) forms of the
+/// noise library take it: the basis, 3 or 4 coordinates, and for fractal
+/// sums their kind and parameters. A footprint argument, when there is
+/// one, follows the coordinates.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SplitForm {
+    pub basis: NoiseBasis,
+    /// 3 or 4 coordinates.
+    pub dimensions: usize,
+    /// `Some((turbulence, band_limited, params))` for a fractal sum.
+    pub fractal: Option<(bool, bool, FractalParams)>,
+}
+
+impl SplitForm {
+    /// The form of a noise value intrinsic (`None` for splines, partials
+    /// and non-noise intrinsics).
+    pub fn of(intrinsic: Intrinsic) -> Option<SplitForm> {
+        use GradientKernel as G;
+        let quintic = NoiseBasis::GradientQuintic;
+        let plain = |basis, dimensions| SplitForm {
+            basis,
+            dimensions,
+            fractal: None,
+        };
+        let fractal = |dimensions, turbulence, band, params| SplitForm {
+            basis: NoiseBasis::GradientQuintic,
+            dimensions,
+            fractal: Some((turbulence, band, params)),
+        };
+        Some(match GradientKernel::of(intrinsic)? {
+            G::Noise3 => plain(quintic, 3),
+            G::Noise4 => plain(quintic, 4),
+            G::ValueNoise3Linear => plain(NoiseBasis::ValueLinear, 3),
+            G::ValueNoise3Cubic => plain(NoiseBasis::ValueCubic, 3),
+            G::ValueNoise4Linear => plain(NoiseBasis::ValueLinear, 4),
+            G::BasisNoise3 { basis } => plain(basis, 3),
+            G::BasisNoise4 { basis } => plain(basis, 4),
+            G::Turbulence3 { octaves } => fractal(3, true, false, fractal_params(octaves)),
+            G::Fbm3 { octaves } => fractal(3, false, false, fractal_params(octaves)),
+            G::Turbulence4 { octaves } => fractal(4, true, false, fractal_params(octaves)),
+            G::Fbm4 { octaves } => fractal(4, false, false, fractal_params(octaves)),
+            G::Turbulence3Band { max_octaves } => {
+                fractal(3, true, true, fractal_params(max_octaves))
+            }
+            G::Fbm3Band { max_octaves } => fractal(3, false, true, fractal_params(max_octaves)),
+            G::Turbulence4Band { max_octaves } => {
+                fractal(4, true, true, fractal_params(max_octaves))
+            }
+            G::Fbm4Band { max_octaves } => fractal(4, false, true, fractal_params(max_octaves)),
+            G::BasisFractal {
+                basis,
+                turbulence,
+                four_d,
+                band_limited,
+                octaves,
+            } => SplitForm {
+                basis,
+                dimensions: if four_d { 4 } else { 3 },
+                fractal: Some((
+                    turbulence,
+                    band_limited,
+                    fractal_params_with_basis(octaves, basis),
+                )),
+            },
+            G::Spline { .. } | G::SplineLinear { .. } => return None,
+        })
+    }
+}
+
+/// A noise intrinsic over a batch at `origin + args` (the split form: the
+/// lattice cell from the exact origin, the fraction from the lanes; see
+/// `noise::split`). `args` are the intrinsic's arguments (coordinates,
+/// then the footprint of a band-limited sum); `origin[3]` is the time
+/// axis's, unused in 3D. An intrinsic without a [`SplitForm`] gives NaN
+/// (the compiler never routes one here).
+pub fn split_intrinsic_batch<R: Real>(
+    intrinsic: Intrinsic,
+    origin: &[noise::ExactCoordinate; 4],
+    args: &[&[R]],
+    out: &mut [R],
+) {
+    let Some(form) = SplitForm::of(intrinsic) else {
+        out.fill(R::from_f64(f64::NAN));
+        return;
+    };
+    let origin3 = [origin[0], origin[1], origin[2]];
+    let footprints = |band: bool| band.then(|| args[form.dimensions]);
+    match (form.dimensions, form.fractal) {
+        (3, None) => {
+            let lanes = noise::SplitLanes {
+                offsets: [args[0], args[1], args[2]],
+                footprints: None,
+            };
+            noise::basis_noise3_split_batch(form.basis, &origin3, &lanes, out)
+        }
+        (_, None) => {
+            let lanes = noise::SplitLanes {
+                offsets: [args[0], args[1], args[2], args[3]],
+                footprints: None,
+            };
+            noise::basis_noise4_split_batch(form.basis, origin, &lanes, out)
+        }
+        (3, Some((turbulence, band, params))) => {
+            let lanes = noise::SplitLanes {
+                offsets: [args[0], args[1], args[2]],
+                footprints: footprints(band),
+            };
+            noise::fractal3_split_batch(&origin3, &lanes, turbulence, &params, out)
+        }
+        (_, Some((turbulence, band, params))) => {
+            let lanes = noise::SplitLanes {
+                offsets: [args[0], args[1], args[2], args[3]],
+                footprints: footprints(band),
+            };
+            noise::fractal4_split_batch(origin, &lanes, turbulence, &params, out)
+        }
+    }
+}

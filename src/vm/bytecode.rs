@@ -180,6 +180,19 @@ pub enum Inst {
         first: u32,
         count: u32,
     },
+    /// `dst = f(origin + args[first..first + count])` over the whole batch,
+    /// `f` a noise intrinsic: its coordinates are the lanes' offsets from
+    /// the batch's origin in slot `origin` (`Code::split_rows`), and the
+    /// noise library's split form takes the lattice cell from that exact
+    /// origin (`ir::split`, `noise::split`). Only in the code for batches
+    /// with a non-zero origin.
+    SplitNoise {
+        f: Intrinsic,
+        dst: FReg,
+        first: u32,
+        count: u32,
+        origin: u32,
+    },
     /// `value = f(args)`, `partials[k] = ∂f/∂args[k]` for
     /// `f = kernel.intrinsic()`, the arguments listed in `Code::arguments`:
     /// one pass of `noise::analytic_gradient` per lane fills all of them
@@ -230,7 +243,8 @@ impl Inst {
             | Turbulence3Band { dst, .. }
             | CallN { dst, .. }
             | SplineConst { dst, .. }
-            | NoiseBatch { dst, .. } => Some(dst),
+            | NoiseBatch { dst, .. }
+            | SplitNoise { dst, .. } => Some(dst),
             ValueAndPartials {
                 value, partials, ..
             } => [value, partials[0], partials[1], partials[2], partials[3]]

@@ -182,6 +182,24 @@ pub fn instruction_text(code: &Code, pc: usize) -> String {
                 args.join(", ")
             )
         }
+        SplitNoise {
+            f: func,
+            dst,
+            first,
+            count,
+            origin,
+        } => {
+            let args: Vec<String> = code.arguments[first as usize..(first + count) as usize]
+                .iter()
+                .map(|&r| f(r))
+                .collect();
+            format!(
+                "noises {}, {}(origin#{origin} + ({}))",
+                f(dst),
+                func.lowercase_name(),
+                args.join(", ")
+            )
+        }
         ValueAndPartials {
             kernel,
             value,

@@ -61,6 +61,10 @@ pub struct Code {
     /// beyond the sample count is false).
     pub valid_mask: BReg,
     pub outputs: Vec<OutputLayout>,
+    /// Per [`Inst::SplitNoise`] origin slot, the rows (coefficients on P)
+    /// of its coordinates x, y, z, t (`ir::split`): the slot's origin is
+    /// `row · O` for the batch's origin O. Empty in plain code.
+    pub split_rows: Vec<[[f64; 3]; 4]>,
 }
 
 struct Emitter<'a> {
@@ -73,12 +77,26 @@ struct Emitter<'a> {
     /// written: what `SplineConst` may fold into its knot table.
     float_constants: HashMap<FReg, f64>,
     span: SourceSpan,
+    /// The calls to emit as [`Inst::SplitNoise`], with their origin slot.
+    split_calls: HashMap<ValueId, u32>,
+    /// The value whose definition is being emitted.
+    defining: Option<ValueId>,
 }
 
 /// Emit `function`. Unbound parameters (`Op::Param`) take the values in
 /// `param_values` (one list of lanes per parameter, normally the defaults),
 /// filled into their registers once per scratch.
 pub fn emit(function: &Function, param_values: &[Vec<Constant>]) -> Code {
+    emit_with_split_calls(function, param_values, &[])
+}
+
+/// [`emit`], with the noise calls of `split_calls` (`ir::split`) emitted as
+/// [`Inst::SplitNoise`]: the code a batch with a non-zero origin runs.
+pub fn emit_with_split_calls(
+    function: &Function,
+    param_values: &[Vec<Constant>],
+    split_calls: &[crate::ir::split::SplitCall],
+) -> Code {
     let mut emitter = Emitter {
         function,
         code: Code {
@@ -93,11 +111,18 @@ pub fn emit(function: &Function, param_values: &[Vec<Constant>]) -> Code {
             globals: [None; GlobalLane::COUNT],
             valid_mask: 0,
             outputs: Vec::new(),
+            split_rows: split_calls.iter().map(|call| call.rows).collect(),
         },
         registers: HashMap::new(),
         param_values: param_values.to_vec(),
         float_constants: HashMap::new(),
         span: SourceSpan::default(),
+        split_calls: split_calls
+            .iter()
+            .enumerate()
+            .map(|(slot, call)| (call.call, slot as u32))
+            .collect(),
+        defining: None,
     };
     emitter.code.valid_mask = emitter.new_b();
     let valid = emitter.code.valid_mask;
@@ -439,6 +464,7 @@ impl Emitter<'_> {
     }
 
     fn def(&mut self, dst: ValueId, op: &Op, mask: BReg, top_level: bool) {
+        self.defining = Some(dst);
         let mutable = self.function.is_mutable(dst);
         if !mutable {
             let reg = match self.existing_register(op) {
@@ -587,6 +613,18 @@ impl Emitter<'_> {
 
     fn call(&mut self, dst: FReg, intrinsic: Intrinsic, args: &[ValueId]) {
         let regs: Vec<FReg> = args.iter().map(|&a| self.float_reg(a)).collect();
+        if let Some(&origin) = self.defining.and_then(|v| self.split_calls.get(&v)) {
+            let first = self.code.arguments.len() as u32;
+            self.code.arguments.extend_from_slice(&regs);
+            self.push(Inst::SplitNoise {
+                f: intrinsic,
+                dst,
+                first,
+                count: regs.len() as u32,
+                origin,
+            });
+            return;
+        }
         let inst = match (intrinsic, regs.as_slice()) {
             (Intrinsic::Noise3, &[x, y, z]) => Inst::Noise3 { dst, x, y, z },
             (Intrinsic::Turbulence3 { octaves }, &[x, y, z]) => Inst::Turbulence3 {

@@ -96,6 +96,9 @@ pub struct Scratch<R: Real, const LANES: usize> {
     /// Each lane's work so far in this batch, charged at loop entry
     /// against the per-sample budget (`check::size::MAX_SAMPLE_WORK`).
     work: [u64; LANES],
+    /// The origin of each `SplitNoise` slot for the current batch
+    /// (`Code::split_rows` applied to the batch's origin).
+    pub(crate) origins: Vec<[noise::ExactCoordinate; 4]>,
 }
 
 impl<R: Real, const LANES: usize> Scratch<R, LANES> {
@@ -109,6 +112,7 @@ impl<R: Real, const LANES: usize> Scratch<R, LANES> {
             knots: code.knots.iter().map(|&k| R::from_f64(k)).collect(),
             trace: false,
             work: [0; LANES],
+            origins: vec![[noise::ExactCoordinate::ZERO; 4]; code.split_rows.len()],
         };
         for &(reg, constant) in &code.constants {
             match (reg, constant) {
@@ -439,6 +443,29 @@ pub fn run<R: Real, const LANES: usize>(
                     std::array::from_fn(|slot| &staged[slot][..]);
                 noise_calls::basis_intrinsic_batch(
                     f,
+                    &slices[..registers.len()],
+                    &mut s.f[dst as usize],
+                );
+            }
+            Inst::SplitNoise {
+                f,
+                dst,
+                first,
+                count,
+                origin,
+            } => {
+                // Staged as for `NoiseBatch` (the destination may be an
+                // argument).
+                let registers = &code.arguments[first as usize..(first + count) as usize];
+                let mut staged = [[R::ZERO; LANES]; MAX_NOISE_BATCH_ARGUMENTS];
+                for (slot, &reg) in registers.iter().enumerate() {
+                    staged[slot] = s.f[reg as usize];
+                }
+                let slices: [&[R]; MAX_NOISE_BATCH_ARGUMENTS] =
+                    std::array::from_fn(|slot| &staged[slot][..]);
+                noise_calls::split_intrinsic_batch(
+                    f,
+                    &s.origins[origin as usize],
                     &slices[..registers.len()],
                     &mut s.f[dst as usize],
                 );

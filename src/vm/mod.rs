@@ -15,6 +15,7 @@ pub mod program;
 
 pub use exec::{DEFAULT_LANES, RuntimeError, Scratch};
 pub use program::{
-    CompileError, Compiled, CompiledTexture, GlobalSlices, GradientProgramError, Program,
+    CompileError, Compiled, CompiledTexture, FarOriginPath, GlobalSlices, GradientProgramError,
+    Program,
     compile_chosen_texture, compile_source, compile_source_with_quality,
 };

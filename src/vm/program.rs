@@ -42,8 +42,9 @@ use super::emit::{Code, OutputLayout, emit};
 use super::exec::{RuntimeError, Scratch, run};
 use crate::ir::quality::{NoiseQuality, apply_noise_quality};
 use crate::ir::specialise::{Specialisation, SpecialiseError, specialise};
-use crate::ir::{Constant, Function, GlobalLane, OutputInfo, ParamInfo, footprint};
+use crate::ir::{Constant, Function, GlobalLane, OutputInfo, ParamInfo, SourceSpan, footprint};
 use crate::lanes::{Intrinsic, Real};
+use crate::noise::ExactCoordinate;
 
 /// A texture lowered and optimised, before any material fixes its
 /// parameters. Cheap to clone; specialise it into [`Program`]s.
@@ -116,10 +117,9 @@ impl CompiledTexture {
             }
         }
         specialise(&mut function, &full)?;
-        let code = emit(&function, &[]);
         Ok(Program::new(
-            code,
             &function,
+            &[],
             Counts {
                 ir_lowered: self.defs_after_lowering,
                 ir_optimised: self.function.count_defs(),
@@ -158,10 +158,9 @@ impl CompiledTexture {
         crate::ir::autodiff::differentiate(&mut function, height_output)
             .map_err(GradientProgramError::Autodiff)?;
         crate::ir::optimise::optimise(&mut function);
-        let code = emit(&function, &[]);
         Ok(Program::new(
-            code,
             &function,
+            &[],
             Counts {
                 ir_lowered: self.defs_after_lowering,
                 ir_optimised: self.function.count_defs(),
@@ -181,11 +180,10 @@ impl CompiledTexture {
             .iter()
             .map(|p| p.default.clone())
             .collect();
-        let code = emit(&self.function, &defaults);
         let n = self.function.count_defs();
         Program::new(
-            code,
             &self.function,
+            &defaults,
             Counts {
                 ir_lowered: self.defs_after_lowering,
                 ir_optimised: n,
@@ -218,6 +216,8 @@ impl std::error::Error for GradientProgramError {}
 #[derive(Clone, Debug)]
 pub struct Program {
     code: Code,
+    /// What a batch with a non-zero origin runs (`ir::split`).
+    far: FarOriginCode,
     counts: Counts,
     uses_time: bool,
     uses_4d_noise: bool,
@@ -269,13 +269,56 @@ impl<'a, R> GlobalSlices<'a, R> {
     }
 }
 
+/// How a program evaluates a batch whose points are `origin + offset`
+/// with a non-zero origin (see `ir::split`).
+#[derive(Clone, Debug)]
+enum FarOriginCode {
+    /// P reaches no noise and no output: the plain code is exact.
+    Unaffected,
+    /// The plain code with these noise calls taking split points.
+    Split { code: Box<Code>, calls: usize },
+    /// P is used otherwise: the caller evaluates in f64 with P = O + o.
+    Promote { reason: String, span: SourceSpan },
+}
+
+/// What a far origin does to a program, for reports (`--stats`).
+#[derive(Clone, Debug, PartialEq)]
+pub enum FarOriginPath {
+    /// The program does not depend on P through noise or outputs.
+    Unaffected,
+    /// `calls` noise calls take the split point (exact lattice cell, f32
+    /// fraction); everything else runs on the f32 offsets unchanged.
+    Split { calls: usize },
+    /// P is used in a way that needs the full point (`reason`, first at
+    /// `span`): the texture is evaluated in f64 with P = origin + offset.
+    PromotedToF64 { reason: String, span: SourceSpan },
+}
+
 impl Program {
-    fn new(code: Code, function: &Function, mut counts: Counts) -> Self {
+    fn new(function: &Function, param_values: &[Vec<Constant>], mut counts: Counts) -> Self {
+        let code = emit(function, param_values);
+        let far = match crate::ir::split::split_plan(function) {
+            crate::ir::split::SplitPlan::Split(calls) if calls.is_empty() => {
+                FarOriginCode::Unaffected
+            }
+            crate::ir::split::SplitPlan::Split(calls) => FarOriginCode::Split {
+                code: Box::new(super::emit::emit_with_split_calls(
+                    function,
+                    param_values,
+                    &calls,
+                )),
+                calls: calls.len(),
+            },
+            crate::ir::split::SplitPlan::Promote { reason, span } => {
+                FarOriginCode::Promote { reason, span }
+            }
+        };
         counts.instructions = code.instructions.len();
         let uses_time = code.globals[GlobalLane::Time.index()].is_some();
         Program {
             uses_4d_noise: function.count_calls(Intrinsic::is_4d) > 0,
             code,
+            far,
             counts,
             uses_time,
         }
@@ -328,6 +371,77 @@ impl Program {
         globals: &GlobalSlices<R>,
         outputs: &mut [&mut [R]],
     ) -> Result<(), RuntimeError> {
+        self.evaluate_code(&self.code, scratch, globals, outputs)
+    }
+
+    /// What a non-zero origin does to this program.
+    pub fn far_origin_path(&self) -> FarOriginPath {
+        match &self.far {
+            FarOriginCode::Unaffected => FarOriginPath::Unaffected,
+            FarOriginCode::Split { calls, .. } => FarOriginPath::Split { calls: *calls },
+            FarOriginCode::Promote { reason, span } => FarOriginPath::PromotedToF64 {
+                reason: reason.clone(),
+                span: *span,
+            },
+        }
+    }
+
+    /// Whether a far origin needs the f64 point ([`FarOriginPath::PromotedToF64`]).
+    pub fn far_origin_is_promoted(&self) -> bool {
+        matches!(self.far, FarOriginCode::Promote { .. })
+    }
+
+    /// Registers for [`Self::evaluate_split`] (the split code's own), or
+    /// None when the program has no split code (unaffected or promoted).
+    pub fn new_split_scratch<R: Real, const LANES: usize>(&self) -> Option<Scratch<R, LANES>> {
+        match &self.far {
+            FarOriginCode::Split { code, .. } => Some(Scratch::new(code)),
+            _ => None,
+        }
+    }
+
+    /// Evaluate samples whose points are `origin + P` (`globals.p` the f32
+    /// offsets, `origin` exact): noise calls on P take their lattice cell
+    /// from the origin. `scratch` comes from [`Self::new_split_scratch`]
+    /// when the program has split code, else from [`Self::new_scratch`];
+    /// a promoted program (`FarOriginPath::PromotedToF64`) must instead be
+    /// evaluated in f64 at the full point (this panics).
+    pub fn evaluate_split<R: Real, const LANES: usize>(
+        &self,
+        scratch: &mut Scratch<R, LANES>,
+        origin: [f64; 3],
+        globals: &GlobalSlices<R>,
+        outputs: &mut [&mut [R]],
+    ) -> Result<(), RuntimeError> {
+        match &self.far {
+            FarOriginCode::Unaffected => self.evaluate_code(&self.code, scratch, globals, outputs),
+            FarOriginCode::Split { code, .. } => {
+                let origin = origin.map(ExactCoordinate::new);
+                for (slot, rows) in scratch.origins.iter_mut().zip(&code.split_rows) {
+                    *slot = rows.map(|row| {
+                        row.iter()
+                            .zip(origin)
+                            .filter(|(a, _)| **a != 0.0)
+                            .fold(ExactCoordinate::ZERO, |sum, (&a, o)| {
+                                sum.plus(o.scaled(a))
+                            })
+                    });
+                }
+                self.evaluate_code(code, scratch, globals, outputs)
+            }
+            FarOriginCode::Promote { reason, .. } => {
+                panic!("evaluate_split on a program promoted to f64 ({reason})")
+            }
+        }
+    }
+
+    fn evaluate_code<R: Real, const LANES: usize>(
+        &self,
+        code: &Code,
+        scratch: &mut Scratch<R, LANES>,
+        globals: &GlobalSlices<R>,
+        outputs: &mut [&mut [R]],
+    ) -> Result<(), RuntimeError> {
         assert_eq!(
             outputs.len(),
             self.output_lane_count(),
@@ -338,7 +452,7 @@ impl Program {
         while start < count {
             let n = (count - start).min(LANES);
             for lane in GlobalLane::ALL {
-                if let Some(reg) = self.code.globals[lane.index()] {
+                if let Some(reg) = code.globals[lane.index()] {
                     let source = globals.lane(lane);
                     let register = &mut scratch.f[reg as usize];
                     for l in 0..LANES {
@@ -350,13 +464,13 @@ impl Program {
                     }
                 }
             }
-            let valid = &mut scratch.b[self.code.valid_mask as usize];
+            let valid = &mut scratch.b[code.valid_mask as usize];
             for (l, v) in valid.iter_mut().enumerate() {
                 *v = l < n;
             }
-            run(&self.code, scratch)?;
+            run(code, scratch)?;
             let mut slot = 0;
-            for output in &self.code.outputs {
+            for output in &code.outputs {
                 for &reg in &output.lanes {
                     let out = &mut outputs[slot][start..start + n];
                     for (l, o) in out.iter_mut().enumerate() {

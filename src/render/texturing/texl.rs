@@ -159,6 +159,23 @@ struct Workspace<R: Real> {
     globals: [Vec<R>; GlobalLane::COUNT],
     /// One slice per output lane, in `Program::outputs` order.
     outputs: Vec<Vec<R>>,
+    /// Registers of the program's split code (batches with a non-zero
+    /// origin), made on the first such batch.
+    split_scratch: Option<Box<Scratch<R, VM_LANES>>>,
+}
+
+/// Where a batch's texture-space points are measured from, and how the
+/// VM takes them (`ShadingBatch::p_object_origin`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum PointOrigin {
+    /// Zero: P is the batch's f32 point, as it always was.
+    Absolute,
+    /// P is the f32 offset and noise calls take their lattice cell from
+    /// the exact origin (`Program::evaluate_split`).
+    Split([f64; 3]),
+    /// P is `origin + offset` in f64 (the f64 VM): `--precision f64`, and
+    /// f32 textures that use P other than affinely before noise.
+    Widened([f64; 3]),
 }
 
 /// Per-thread workspaces of one precision, reused across batches.
@@ -199,6 +216,9 @@ pub struct VmTexture {
     runtime_error_samples: AtomicU64,
     /// Per output channel, its gradient program once asked for.
     gradient_programs: Vec<OnceLock<Option<GradientEvaluator>>>,
+    /// Batches with a non-zero origin evaluated split / widened to f64.
+    far_batches_split: AtomicU64,
+    far_batches_widened: AtomicU64,
 }
 
 /// A gradient program (∂B/∂P by automatic differentiation) and its
@@ -377,6 +397,8 @@ impl VmTexture {
             first_runtime_error: OnceLock::new(),
             runtime_error_samples: AtomicU64::new(0),
             gradient_programs: (0..output_count).map(|_| OnceLock::new()).collect(),
+            far_batches_split: AtomicU64::new(0),
+            far_batches_widened: AtomicU64::new(0),
         })
     }
 
@@ -459,7 +481,24 @@ impl VmTexture {
             scratch: Box::new(self.program.new_scratch::<R, VM_LANES>()),
             globals: std::array::from_fn(|_| Vec::with_capacity(SHADING_BATCH_SIZE)),
             outputs: vec![Vec::with_capacity(SHADING_BATCH_SIZE); self.program.output_lane_count()],
+            split_scratch: None,
         })
+    }
+
+    /// How this texture takes `batch`'s points.
+    fn point_origin(&self, batch: &ShadingBatch) -> PointOrigin {
+        let origin = batch.p_object_origin;
+        if origin == glam::DVec3::ZERO {
+            return PointOrigin::Absolute;
+        }
+        let origin = origin.to_array();
+        if self.precision == Precision::F32 && !self.program.far_origin_is_promoted() {
+            self.far_batches_split.fetch_add(1, Ordering::Relaxed);
+            PointOrigin::Split(origin)
+        } else {
+            self.far_batches_widened.fetch_add(1, Ordering::Relaxed);
+            PointOrigin::Widened(origin)
+        }
     }
 }
 
@@ -688,9 +727,12 @@ impl SurfaceTexture for VmTexture {
     }
 
     fn evaluate(&self, batch: &ShadingBatch, out: &mut TextureOutputs) {
-        match self.precision {
-            Precision::F32 => self.evaluate_in(&self.workspaces, batch, out),
-            Precision::F64 => self.evaluate_in(&self.workspaces_f64, batch, out),
+        let origin = self.point_origin(batch);
+        match (self.precision, origin) {
+            (_, PointOrigin::Widened(_)) | (Precision::F64, _) => {
+                self.evaluate_in(&self.workspaces_f64, batch, origin, out)
+            }
+            (Precision::F32, _) => self.evaluate_in(&self.workspaces, batch, origin, out),
         }
     }
 
@@ -704,11 +746,14 @@ impl SurfaceTexture for VmTexture {
         let Some(evaluator) = self.gradient_evaluator(output) else {
             return false;
         };
+        // Far from the origin the gradient program (its partials need the
+        // full point) runs in f64 at origin + offset.
+        let far = batch.p_object_origin != glam::DVec3::ZERO;
         match self.precision {
-            Precision::F32 => {
+            Precision::F32 if !far => {
                 gradient_in(&evaluator.program, &evaluator.workspaces, batch, gradients)
             }
-            Precision::F64 => gradient_in(
+            _ => gradient_in(
                 &evaluator.program,
                 &evaluator.workspaces_f64,
                 batch,
@@ -732,11 +777,13 @@ fn gradient_in<R: Real>(
         scratch: Box::new(program.new_scratch::<R, VM_LANES>()),
         globals: std::array::from_fn(|_| Vec::with_capacity(SHADING_BATCH_SIZE)),
         outputs: vec![Vec::with_capacity(SHADING_BATCH_SIZE); program.output_lane_count()],
+        split_scratch: None,
     });
     let Workspace {
         scratch,
         globals,
         outputs,
+        ..
     } = &mut workspace;
     transpose_globals(batch, globals);
     for lane in outputs.iter_mut() {
@@ -866,6 +913,19 @@ fn transpose_globals<R: Real>(batch: &ShadingBatch, globals: &mut [Vec<R>; Globa
             lane.push(R::from_f64(f64::from(value)));
         }
     }
+    widen_points(batch.p_object_origin.to_array(), globals);
+}
+
+/// Adds the batch's origin to the P lanes (in `R`; a no-op at a zero
+/// origin, so absolute batches keep their bits).
+fn widen_points<R: Real>(origin: [f64; 3], globals: &mut [Vec<R>; GlobalLane::COUNT]) {
+    for (axis, &o) in origin.iter().enumerate() {
+        if o != 0.0 {
+            for value in globals[axis].iter_mut() {
+                *value = R::from_f64(o + value.to_f64());
+            }
+        }
+    }
 }
 
 impl VmTexture {
@@ -874,6 +934,7 @@ impl VmTexture {
         &self,
         pool: &WorkspacePool<R>,
         batch: &ShadingBatch,
+        origin: PointOrigin,
         out: &mut TextureOutputs,
     ) {
         let count = batch.len();
@@ -882,6 +943,7 @@ impl VmTexture {
             scratch,
             globals,
             outputs,
+            split_scratch,
         } = &mut workspace;
 
         // Transpose the batch into one slice per scalar lane.
@@ -915,6 +977,9 @@ impl VmTexture {
                 lane.push(R::from_f64(f64::from(value)));
             }
         }
+        if let PointOrigin::Widened(origin) = origin {
+            widen_points(origin, globals);
+        }
         for lane in outputs.iter_mut() {
             lane.clear();
             lane.resize(count, R::ZERO);
@@ -930,7 +995,22 @@ impl VmTexture {
         };
         let mut output_slices: Vec<&mut [R]> =
             outputs.iter_mut().map(|lane| lane.as_mut_slice()).collect();
-        if let Err(error) = self.program.evaluate(scratch, &slices, &mut output_slices) {
+        let result = match origin {
+            PointOrigin::Split(origin) => {
+                if split_scratch.is_none() {
+                    *split_scratch = self.program.new_split_scratch().map(Box::new);
+                }
+                // A program without split code (P reaches no noise) runs
+                // its plain code on the offsets: nothing depends on O.
+                let scratch = split_scratch.as_deref_mut().unwrap_or(scratch);
+                self.program
+                    .evaluate_split(scratch, origin, &slices, &mut output_slices)
+            }
+            PointOrigin::Absolute | PointOrigin::Widened(_) => {
+                self.program.evaluate(scratch, &slices, &mut output_slices)
+            }
+        };
+        if let Err(error) = result {
             let _ = self.first_runtime_error.set(error);
             self.runtime_error_samples
                 .fetch_add(count as u64, Ordering::Relaxed);
