@@ -1435,3 +1435,181 @@ fn cli_reports_nan_samples_on_stderr() {
     let decoded = image::open(&output_path).unwrap().to_rgb8();
     assert_eq!((decoded.width(), decoded.height()), (32, 24));
 }
+
+// ---------------------------------------------------------------------------
+// Split texture coordinates: a batch's texture-space points as an exact f64
+// origin plus f32 offsets (`ShadingBatch::p_object_origin`), evaluated by
+// the VM with the lattice cell from the origin (`ir::split`, `noise::split`).
+// ---------------------------------------------------------------------------
+
+/// Marble's veins without its `sin(x)` ramp: P reaches the texture only
+/// through turbulence, so the whole texture takes the split path. (Perlin's
+/// marble reads `sin(stripes · p.x)` too, which needs the full point: it is
+/// promoted to f64, see `marble_far_from_origin_is_promoted_to_f64`.)
+const SPLIT_VEINS: &str =
+    "texture veins(scale: float = 2.5, stripes: float = 2.5, veins: float = 1.2) -> color {
+    let p = P * scale;
+    let t = sin(stripes * veins * turbulence(p));
+    spline(0.5 + 0.5 * t, [rgb(0.95, 0.93, 0.90), rgb(0.95, 0.93, 0.90), rgb(0.85, 0.80, 0.76),
+                           rgb(0.55, 0.48, 0.44), rgb(0.15, 0.11, 0.10), rgb(0.15, 0.11, 0.10)])
+}";
+
+/// A 96×96 grid of texture-space offsets on a slanted 2×2 patch (what a
+/// camera a few units away shades), as one batch per 256 samples, with
+/// `origin`; returns the colours as an image.
+fn texture_image_at(
+    texture: &dyn texl::render::shading::SurfaceTexture,
+    origin: glam::DVec3,
+    absolute: bool,
+) -> Image {
+    use texl::render::shading::{ShadingBatch, ShadingSample, TextureOutputs};
+    let size = 96u32;
+    let mut pixels = Vec::new();
+    let points: Vec<Vec3> = (0..size * size)
+        .map(|i| {
+            let (x, y) = (
+                (i % size) as f32 / size as f32,
+                (i / size) as f32 / size as f32,
+            );
+            Vec3::new(2.0 * x, 0.3 + 0.5 * y, 2.0 * y)
+        })
+        .collect();
+    for chunk in points.chunks(256) {
+        let mut batch = ShadingBatch::default();
+        for &offset in chunk {
+            let p_object = if absolute {
+                // What the renderer did before: the f32-rounded full point.
+                (origin + offset.as_dvec3()).as_vec3()
+            } else {
+                offset
+            };
+            batch.push(&ShadingSample {
+                p_object,
+                n_object: Vec3::Y,
+                ..ShadingSample::default()
+            });
+        }
+        if !absolute {
+            batch.p_object_origin = origin;
+        }
+        let mut out = TextureOutputs::new(texture.outputs(), batch.len());
+        texture.evaluate(&batch, &mut out);
+        for lane in 0..batch.len() {
+            let c = out.color_at(0, lane);
+            pixels.push(c);
+        }
+    }
+    Image {
+        width: size,
+        height: size,
+        pixels,
+    }
+}
+
+/// The origins of the texture rows: about 1e6 … 1e15 along (1, 0, 1),
+/// rounded to a multiple of 512 so that `P · 2.5` moves by a multiple of
+/// the lattice period 256 (1280 = 5 · 256): the exact picture is the
+/// origin's.
+fn lattice_periodic_distance(distance: f64) -> f64 {
+    (distance / 512.0).round() * 512.0
+}
+
+#[test]
+fn world_space_veins_far_from_origin_look_like_at_the_origin() {
+    let compiled = compile_source("veins.texl", SPLIT_VEINS, &MemoryLoader::default(), None)
+        .unwrap()
+        .texture;
+    assert!(matches!(
+        compiled
+            .specialise(&Specialisation::default())
+            .unwrap()
+            .far_origin_path(),
+        texl::vm::FarOriginPath::Split { calls: 1 }
+    ));
+    let texture = texl::render::texturing::texl::VmTexture::from_compiled(
+        compiled,
+        Specialisation::default(),
+    )
+    .unwrap();
+    let at_origin = texture_image_at(&texture, glam::DVec3::ZERO, true);
+    println!("| distance | PSNR split f32 (dB) | PSNR f32 point (dB) |");
+    // (distance, asserted bound): the goals are 45 dB at 1e9, 40 at 1e12.
+    let rows = [(1e6, 45.0), (1e9, 45.0), (1e12, 40.0), (1e15, 40.0)];
+    for (distance, bound) in rows {
+        let d = lattice_periodic_distance(distance);
+        let origin = glam::DVec3::new(d, 0.0, d);
+        let split = texture_image_at(&texture, origin, false);
+        let rounded = texture_image_at(&texture, origin, true);
+        let psnr_split = psnr_srgb8(&split, &at_origin);
+        let psnr_rounded = psnr_srgb8(&rounded, &at_origin);
+        println!("| {distance:.0e} | {psnr_split:.1} | {psnr_rounded:.1} |");
+        assert!(
+            psnr_split >= bound,
+            "split at {distance:e}: {psnr_split:.1} dB < {bound} dB"
+        );
+        assert_image_finite(&split, "split veins");
+    }
+}
+
+/// Perlin's marble reads `sin(stripes · p.x)`: not affine before noise, so
+/// a far batch is evaluated with P = origin + offset in f64 (the report
+/// says why), and that agrees with an f64 evaluation of the exact points.
+#[test]
+fn marble_far_from_origin_is_promoted_to_f64() {
+    let source = std::fs::read_to_string("examples/marble.texl").unwrap();
+    let program = compile_texture(&source);
+    match program.far_origin_path() {
+        texl::vm::FarOriginPath::PromotedToF64 { reason, .. } => {
+            assert!(reason.contains("other than noise"), "{reason}")
+        }
+        other => panic!("marble: {other:?}"),
+    }
+    let compiled = compile_source("marble.texl", &source, &MemoryLoader::default(), None)
+        .unwrap()
+        .texture;
+    let texture = texl::render::texturing::texl::VmTexture::from_compiled(
+        compiled,
+        Specialisation::default(),
+    )
+    .unwrap();
+    let d = lattice_periodic_distance(1e9);
+    let origin = glam::DVec3::new(d, 0.0, d);
+    let promoted = texture_image_at(&texture, origin, false);
+    // The same points in f64 by hand: offsets widened, origin added.
+    let program_f64 = compile_texture(&source);
+    let size = 96u32;
+    let points: Vec<[f64; 3]> = (0..size * size)
+        .map(|i| {
+            let (x, y) = (
+                (i % size) as f32 / size as f32,
+                (i / size) as f32 / size as f32,
+            );
+            let o = Vec3::new(2.0 * x, 0.3 + 0.5 * y, 2.0 * y).as_dvec3();
+            [d + o.x, o.y, d + o.z]
+        })
+        .collect();
+    let lanes: [Vec<f64>; 3] = std::array::from_fn(|axis| points.iter().map(|p| p[axis]).collect());
+    let globals = GlobalSlices {
+        p: [&lanes[0], &lanes[1], &lanes[2]],
+        ..GlobalSlices::empty(points.len())
+    };
+    let mut rgb = vec![vec![0.0f64; points.len()]; 3];
+    let [r, g, b] = &mut rgb[..] else {
+        unreachable!()
+    };
+    program_f64
+        .evaluate(
+            &mut program_f64.new_scratch::<f64, 32>(),
+            &globals,
+            &mut [r.as_mut_slice(), g.as_mut_slice(), b.as_mut_slice()],
+        )
+        .unwrap();
+    let reference = Image {
+        width: size,
+        height: size,
+        pixels: (0..points.len())
+            .map(|i| Vec3::new(rgb[0][i] as f32, rgb[1][i] as f32, rgb[2][i] as f32))
+            .collect(),
+    };
+    assert_eq!(bits(&promoted), bits(&reference));
+}

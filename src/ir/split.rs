@@ -144,20 +144,18 @@ impl Analysis<'_> {
             Op::Unary(_, a) => self.independent(&[*a], "a conversion of P", span)?,
             Op::Binary(BinaryOp::AddF, a, b) => add(self.row(*a), self.row(*b), 1.0),
             Op::Binary(BinaryOp::SubF, a, b) => add(self.row(*a), self.row(*b), -1.0),
-            Op::Binary(BinaryOp::MulF, a, b) => {
-                match (self.depends(*a), self.depends(*b)) {
-                    (false, false) => ZERO,
-                    (true, false) => match self.constants.get(b) {
-                        Some(&c) => scale(self.row(*a), c),
-                        None => return Err(promote("P times a non-constant", span)),
-                    },
-                    (false, true) => match self.constants.get(a) {
-                        Some(&c) => scale(self.row(*b), c),
-                        None => return Err(promote("P times a non-constant", span)),
-                    },
-                    (true, true) => return Err(promote("a product of P with itself", span)),
-                }
-            }
+            Op::Binary(BinaryOp::MulF, a, b) => match (self.depends(*a), self.depends(*b)) {
+                (false, false) => ZERO,
+                (true, false) => match self.constants.get(b) {
+                    Some(&c) => scale(self.row(*a), c),
+                    None => return Err(promote("P times a non-constant", span)),
+                },
+                (false, true) => match self.constants.get(a) {
+                    Some(&c) => scale(self.row(*b), c),
+                    None => return Err(promote("P times a non-constant", span)),
+                },
+                (true, true) => return Err(promote("a product of P with itself", span)),
+            },
             Op::Binary(BinaryOp::DivF, a, b) => {
                 if self.depends(*b) {
                     return Err(promote("a division by P", span));
@@ -165,7 +163,7 @@ impl Analysis<'_> {
                 match (self.depends(*a), self.constants.get(b)) {
                     (false, _) => ZERO,
                     // `x / 0 = 0` in the language: independent of P.
-                    (true, Some(&c)) if c == 0.0 => ZERO,
+                    (true, Some(0.0)) => ZERO,
                     (true, Some(&c)) => self.row(*a).map(|x| x / c),
                     (true, None) => return Err(promote("P divided by a non-constant", span)),
                 }

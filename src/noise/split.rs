@@ -337,13 +337,13 @@ impl<R, const D: usize> SplitLanes<'_, R, D> {
 /// `out[i] = noise(origin + offset_i)` over a batch; the origin is split
 /// once per call.
 #[inline(always)]
-fn noise_split_lanes<R: Real, const D: usize>(
+fn noise_split_lanes<R, const D: usize>(
     basis: NoiseBasis,
     origin: &[ExactCoordinate; D],
     lanes: &SplitLanes<'_, R, D>,
     out: &mut [R],
 ) where
-    R: OctaveNoise<R, D>,
+    R: Real + OctaveNoise<R, D>,
 {
     lanes.check(out.len());
     let axes = origin.map(ExactCoordinate::lattice_axis::<R>);
@@ -359,14 +359,14 @@ fn noise_split_lanes<R: Real, const D: usize>(
 /// form's order (so the lanes equal [`fractal3_split`] / [`fractal4_split`]
 /// bit for bit).
 #[inline(always)]
-fn fractal_split_lanes<R: Real, const D: usize>(
+fn fractal_split_lanes<R, const D: usize>(
     origin: &[ExactCoordinate; D],
     lanes: &SplitLanes<'_, R, D>,
     turbulence: bool,
     params: &FractalParams,
     out: &mut [R],
 ) where
-    R: OctaveNoise<R, D>,
+    R: Real + OctaveNoise<R, D>,
 {
     lanes.check(out.len());
     let mean_abs = R::from_f64(if D == 4 {

@@ -16,6 +16,5 @@ pub mod program;
 pub use exec::{DEFAULT_LANES, RuntimeError, Scratch};
 pub use program::{
     CompileError, Compiled, CompiledTexture, FarOriginPath, GlobalSlices, GradientProgramError,
-    Program,
-    compile_chosen_texture, compile_source, compile_source_with_quality,
+    Program, compile_chosen_texture, compile_source, compile_source_with_quality,
 };

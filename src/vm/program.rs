@@ -422,9 +422,7 @@ impl Program {
                         row.iter()
                             .zip(origin)
                             .filter(|(a, _)| **a != 0.0)
-                            .fold(ExactCoordinate::ZERO, |sum, (&a, o)| {
-                                sum.plus(o.scaled(a))
-                            })
+                            .fold(ExactCoordinate::ZERO, |sum, (&a, o)| sum.plus(o.scaled(a)))
                     });
                 }
                 self.evaluate_code(code, scratch, globals, outputs)
