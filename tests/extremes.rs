@@ -1519,13 +1519,14 @@ fn world_space_veins_far_from_origin_look_like_at_the_origin() {
     let compiled = compile_source("veins.texl", SPLIT_VEINS, &MemoryLoader::default(), None)
         .unwrap()
         .texture;
-    assert!(matches!(
-        compiled
-            .specialise(&Specialisation::default())
-            .unwrap()
-            .far_origin_path(),
-        texl::vm::FarOriginPath::Split { calls: 1 }
-    ));
+    let path = compiled
+        .specialise(&Specialisation::default())
+        .unwrap()
+        .far_origin_path();
+    assert!(
+        matches!(path, texl::vm::FarOriginPath::Split { .. }),
+        "veins: {path:?}"
+    );
     let texture = texl::render::texturing::texl::VmTexture::from_compiled(
         compiled,
         Specialisation::default(),

@@ -55,7 +55,7 @@ pub enum SplitPlan {
 pub fn split_plan(function: &Function) -> SplitPlan {
     let mut analysis = Analysis {
         function,
-        rows: vec![[0.0; 3]; function.values.len()],
+        shapes: vec![INDEPENDENT; function.values.len()],
         assigned: vec![false; function.values.len()],
         constants: HashMap::new(),
         calls: Vec::new(),
@@ -65,162 +65,38 @@ pub fn split_plan(function: &Function) -> SplitPlan {
     }
     for output in &function.outputs {
         for &lane in &output.lanes {
-            if analysis.depends(lane) {
-                return SplitPlan::Promote {
-                    reason: "an output depends on P directly".to_string(),
-                    span: SourceSpan::default(),
-                };
+            if let Err(promote) = analysis.require_independent(lane, "an output") {
+                return promote;
             }
         }
     }
     SplitPlan::Split(analysis.calls)
 }
 
+/// What the analysis knows of a value: affine in P with coefficients
+/// `Row` (zero: independent of P), or a non-affine function of P (`why`,
+/// first made at `span`). A non-affine value is harmless until something
+/// needs it: it only promotes the function when it reaches an output, a
+/// branch, a loop bound or a noise argument, so a footprint term such as
+/// `abs(P.x) · 0` costs nothing.
+#[derive(Clone, Debug, PartialEq)]
+enum Shape {
+    Affine(Row),
+    NonAffine { why: &'static str, span: SourceSpan },
+}
+
+const INDEPENDENT: Shape = Shape::Affine([0.0; 3]);
+
 struct Analysis<'a> {
     function: &'a Function,
-    rows: Vec<Row>,
+    shapes: Vec<Shape>,
     assigned: Vec<bool>,
     constants: HashMap<ValueId, f64>,
     calls: Vec<SplitCall>,
 }
 
-const ZERO: Row = [0.0; 3];
-
 fn scale(row: Row, factor: f64) -> Row {
     row.map(|a| a * factor)
-}
-
-impl Analysis<'_> {
-    fn depends(&self, value: ValueId) -> bool {
-        self.rows[value.index()] != ZERO
-    }
-
-    fn row(&self, value: ValueId) -> Row {
-        self.rows[value.index()]
-    }
-
-    fn region(&mut self, body: &[Stmt]) -> Result<(), SplitPlan> {
-        for stmt in body {
-            match &stmt.kind {
-                StmtKind::Def { dst, op } => {
-                    let row = self.op_row(op, *dst, stmt.span)?;
-                    let index = dst.index();
-                    if self.function.is_mutable(*dst) {
-                        if self.assigned[index] && self.rows[index] != row {
-                            return Err(promote(
-                                "a variable holds P with different coefficients",
-                                stmt.span,
-                            ));
-                        }
-                        self.assigned[index] = true;
-                    } else if let Op::Const(Constant::Float(c)) = op {
-                        self.constants.insert(*dst, *c);
-                    }
-                    self.rows[index] = row;
-                }
-                StmtKind::If {
-                    then_body,
-                    else_body,
-                    ..
-                } => {
-                    self.region(then_body)?;
-                    self.region(else_body)?;
-                }
-                StmtKind::For { body, .. } => self.region(body)?,
-            }
-        }
-        Ok(())
-    }
-
-    fn op_row(&mut self, op: &Op, dst: ValueId, span: SourceSpan) -> Result<Row, SplitPlan> {
-        Ok(match op {
-            Op::Const(_) | Op::Param { .. } => ZERO,
-            Op::Global(GlobalLane::Px) => [1.0, 0.0, 0.0],
-            Op::Global(GlobalLane::Py) => [0.0, 1.0, 0.0],
-            Op::Global(GlobalLane::Pz) => [0.0, 0.0, 1.0],
-            Op::Global(_) => ZERO,
-            Op::Copy(a) => self.row(*a),
-            Op::Unary(UnaryOp::NegF, a) => scale(self.row(*a), -1.0),
-            Op::Unary(_, a) => self.independent(&[*a], "a conversion of P", span)?,
-            Op::Binary(BinaryOp::AddF, a, b) => add(self.row(*a), self.row(*b), 1.0),
-            Op::Binary(BinaryOp::SubF, a, b) => add(self.row(*a), self.row(*b), -1.0),
-            Op::Binary(BinaryOp::MulF, a, b) => match (self.depends(*a), self.depends(*b)) {
-                (false, false) => ZERO,
-                (true, false) => match self.constants.get(b) {
-                    Some(&c) => scale(self.row(*a), c),
-                    None => return Err(promote("P times a non-constant", span)),
-                },
-                (false, true) => match self.constants.get(a) {
-                    Some(&c) => scale(self.row(*b), c),
-                    None => return Err(promote("P times a non-constant", span)),
-                },
-                (true, true) => return Err(promote("a product of P with itself", span)),
-            },
-            Op::Binary(BinaryOp::DivF, a, b) => {
-                if self.depends(*b) {
-                    return Err(promote("a division by P", span));
-                }
-                match (self.depends(*a), self.constants.get(b)) {
-                    (false, _) => ZERO,
-                    // `x / 0 = 0` in the language: independent of P.
-                    (true, Some(0.0)) => ZERO,
-                    (true, Some(&c)) => self.row(*a).map(|x| x / c),
-                    (true, None) => return Err(promote("P divided by a non-constant", span)),
-                }
-            }
-            Op::Binary(_, a, b) => self.independent(&[*a, *b], "a comparison of P", span)?,
-            Op::Select(c, a, b) => {
-                self.independent(&[*c], "a condition on P", span)?;
-                if self.row(*a) != self.row(*b) {
-                    return Err(promote("a select between different uses of P", span));
-                }
-                self.row(*a)
-            }
-            Op::Call(intrinsic, args) => self.call(*intrinsic, args, dst, span)?,
-            Op::FootprintOf(a) => self.independent(&[*a], "a footprint of P", span)?,
-        })
-    }
-
-    /// Zero when none of `values` depends on P, else a promotion.
-    fn independent(
-        &self,
-        values: &[ValueId],
-        what: &str,
-        span: SourceSpan,
-    ) -> Result<Row, SplitPlan> {
-        if values.iter().any(|&v| self.depends(v)) {
-            Err(promote(what, span))
-        } else {
-            Ok(ZERO)
-        }
-    }
-
-    fn call(
-        &mut self,
-        intrinsic: Intrinsic,
-        args: &[ValueId],
-        dst: ValueId,
-        span: SourceSpan,
-    ) -> Result<Row, SplitPlan> {
-        let Some(form) = SplitForm::of(intrinsic) else {
-            let what = match intrinsic {
-                Intrinsic::Partial { .. } => "a derivative of noise of P (bump)",
-                _ => "a function of P other than noise",
-            };
-            return self.independent(args, what, span);
-        };
-        let coordinates = &args[..form.dimensions];
-        self.independent(&args[form.dimensions..], "a footprint of P", span)?;
-        if coordinates.iter().any(|&a| self.depends(a)) {
-            let mut rows = [ZERO; 4];
-            for (row, &arg) in rows.iter_mut().zip(coordinates) {
-                *row = self.row(arg);
-            }
-            self.calls.push(SplitCall { call: dst, rows });
-        }
-        // The split call's value is exact: nothing of it is missing.
-        Ok(ZERO)
-    }
 }
 
 fn add(a: Row, b: Row, sign: f64) -> Row {
@@ -231,5 +107,196 @@ fn promote(what: &str, span: SourceSpan) -> SplitPlan {
     SplitPlan::Promote {
         reason: what.to_string(),
         span,
+    }
+}
+
+impl Analysis<'_> {
+    fn shape(&self, value: ValueId) -> &Shape {
+        &self.shapes[value.index()]
+    }
+
+    fn is_independent(&self, value: ValueId) -> bool {
+        *self.shape(value) == INDEPENDENT
+    }
+
+    /// Fails with the reason when `value` depends on P at all: what a
+    /// branch, a loop bound, an output or a footprint needs.
+    fn require_independent(&self, value: ValueId, use_: &str) -> Result<(), SplitPlan> {
+        match self.shape(value) {
+            Shape::Affine(row) if *row == [0.0; 3] => Ok(()),
+            Shape::Affine(_) => Err(promote(
+                &format!("{use_} depends on P"),
+                SourceSpan::default(),
+            )),
+            Shape::NonAffine { why, span } => Err(promote(why, *span)),
+        }
+    }
+
+    /// Fails when `value` is not affine in P (a noise coordinate).
+    fn require_affine(&self, value: ValueId) -> Result<Row, SplitPlan> {
+        match self.shape(value) {
+            Shape::Affine(row) => Ok(*row),
+            Shape::NonAffine { why, span } => Err(promote(why, *span)),
+        }
+    }
+
+    fn region(&mut self, body: &[Stmt]) -> Result<(), SplitPlan> {
+        for stmt in body {
+            match &stmt.kind {
+                StmtKind::Def { dst, op } => {
+                    let shape = self.op_shape(op, *dst, stmt.span)?;
+                    let index = dst.index();
+                    if self.function.is_mutable(*dst) {
+                        if self.assigned[index] && self.shapes[index] != shape {
+                            let mixed = Shape::NonAffine {
+                                why: "a variable holds P with different coefficients",
+                                span: stmt.span,
+                            };
+                            self.shapes[index] = mixed;
+                            continue;
+                        }
+                        self.assigned[index] = true;
+                    } else if let Op::Const(Constant::Float(c)) = op {
+                        self.constants.insert(*dst, *c);
+                    }
+                    self.shapes[index] = shape;
+                }
+                StmtKind::If {
+                    cond,
+                    then_body,
+                    else_body,
+                } => {
+                    self.require_independent(*cond, "a branch")?;
+                    self.region(then_body)?;
+                    self.region(else_body)?;
+                }
+                StmtKind::For {
+                    start, end, body, ..
+                } => {
+                    self.require_independent(*start, "a loop bound")?;
+                    self.require_independent(*end, "a loop bound")?;
+                    self.region(body)?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The shape of `op`'s result; non-affine when an operand is and the
+    /// operation does not cancel P.
+    fn op_shape(&mut self, op: &Op, dst: ValueId, span: SourceSpan) -> Result<Shape, SplitPlan> {
+        let non_affine = |why| Shape::NonAffine { why, span };
+        // The first non-affine operand, if any, makes the result so (it
+        // keeps the first reason).
+        let tainted = op.operands().into_iter().find_map(|v| match self.shape(v) {
+            Shape::NonAffine { .. } => Some(self.shape(v).clone()),
+            Shape::Affine(_) => None,
+        });
+        let row = |v: ValueId| match self.shape(v) {
+            Shape::Affine(row) => *row,
+            Shape::NonAffine { .. } => [0.0; 3],
+        };
+        Ok(match op {
+            Op::Const(_) | Op::Param { .. } => INDEPENDENT,
+            Op::Global(GlobalLane::Px) => Shape::Affine([1.0, 0.0, 0.0]),
+            Op::Global(GlobalLane::Py) => Shape::Affine([0.0, 1.0, 0.0]),
+            Op::Global(GlobalLane::Pz) => Shape::Affine([0.0, 0.0, 1.0]),
+            Op::Global(_) => INDEPENDENT,
+            // A product with the constant 0 is 0 whatever P is (for the
+            // finite points a renderer shades).
+            Op::Binary(BinaryOp::MulF, a, b)
+                if self.constants.get(a) == Some(&0.0) || self.constants.get(b) == Some(&0.0) =>
+            {
+                INDEPENDENT
+            }
+            Op::Call(intrinsic, args) => self.call(*intrinsic, args, dst, span)?,
+            _ if tainted.is_some() => tainted.unwrap_or(INDEPENDENT),
+            Op::Copy(a) => Shape::Affine(row(*a)),
+            Op::Unary(UnaryOp::NegF, a) => Shape::Affine(scale(row(*a), -1.0)),
+            Op::Unary(_, a) if self.is_independent(*a) => INDEPENDENT,
+            Op::Unary(..) => non_affine("a conversion of P"),
+            Op::Binary(BinaryOp::AddF, a, b) => Shape::Affine(add(row(*a), row(*b), 1.0)),
+            Op::Binary(BinaryOp::SubF, a, b) => Shape::Affine(add(row(*a), row(*b), -1.0)),
+            Op::Binary(BinaryOp::MulF, a, b) => {
+                match (self.is_independent(*a), self.is_independent(*b)) {
+                    (true, true) => INDEPENDENT,
+                    (false, true) => match self.constants.get(b) {
+                        Some(&c) => Shape::Affine(scale(row(*a), c)),
+                        None => non_affine("P times a non-constant"),
+                    },
+                    (true, false) => match self.constants.get(a) {
+                        Some(&c) => Shape::Affine(scale(row(*b), c)),
+                        None => non_affine("P times a non-constant"),
+                    },
+                    (false, false) => non_affine("a product of P with itself"),
+                }
+            }
+            Op::Binary(BinaryOp::DivF, a, b) => {
+                if !self.is_independent(*b) {
+                    non_affine("a division by P")
+                } else if self.is_independent(*a) {
+                    INDEPENDENT
+                } else {
+                    match self.constants.get(b) {
+                        // `x / 0 = 0` in the language: independent of P.
+                        Some(0.0) => INDEPENDENT,
+                        Some(&c) => Shape::Affine(row(*a).map(|x| x / c)),
+                        None => non_affine("P divided by a non-constant"),
+                    }
+                }
+            }
+            Op::Binary(_, a, b) if self.is_independent(*a) && self.is_independent(*b) => {
+                INDEPENDENT
+            }
+            Op::Binary(..) => non_affine("a comparison of P"),
+            Op::Select(c, a, b) => {
+                if !self.is_independent(*c) {
+                    non_affine("a condition on P")
+                } else if row(*a) == row(*b) {
+                    Shape::Affine(row(*a))
+                } else {
+                    non_affine("a select between different uses of P")
+                }
+            }
+            Op::FootprintOf(a) if self.is_independent(*a) => INDEPENDENT,
+            Op::FootprintOf(_) => non_affine("a footprint of P"),
+        })
+    }
+
+    fn call(
+        &mut self,
+        intrinsic: Intrinsic,
+        args: &[ValueId],
+        dst: ValueId,
+        span: SourceSpan,
+    ) -> Result<Shape, SplitPlan> {
+        let Some(form) = SplitForm::of(intrinsic) else {
+            if args.iter().all(|&a| self.is_independent(a)) {
+                return Ok(INDEPENDENT);
+            }
+            let why = match intrinsic {
+                Intrinsic::Partial { .. } => "a derivative of noise of P (bump)",
+                _ => "a function of P other than noise",
+            };
+            return Ok(args
+                .iter()
+                .find_map(|&a| match self.shape(a) {
+                    Shape::NonAffine { .. } => Some(self.shape(a).clone()),
+                    Shape::Affine(_) => None,
+                })
+                .unwrap_or(Shape::NonAffine { why, span }));
+        };
+        for &footprint in &args[form.dimensions..] {
+            self.require_independent(footprint, "a footprint")?;
+        }
+        let mut rows = [[0.0; 3]; 4];
+        for (row, &arg) in rows.iter_mut().zip(&args[..form.dimensions]) {
+            *row = self.require_affine(arg)?;
+        }
+        if rows.iter().any(|row| *row != [0.0; 3]) {
+            self.calls.push(SplitCall { call: dst, rows });
+        }
+        // The split call's value is exact: nothing of it is missing.
+        Ok(INDEPENDENT)
     }
 }
