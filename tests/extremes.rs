@@ -1549,6 +1549,18 @@ fn world_space_veins_far_from_origin_look_like_at_the_origin() {
             "split at {distance:e}: {psnr_split:.1} dB < {bound} dB"
         );
         assert_image_finite(&split, "split veins");
+        // An origin with a fraction: the exact picture is the origin's
+        // shifted by it, so the split batch must match absolute points
+        // `fraction + offset` (f32 at magnitude ~2: rounding 1e-7).
+        let fraction = glam::DVec3::new(0.3717, 0.0, 0.8125);
+        let shifted = texture_image_at(&texture, origin + fraction, false);
+        let near = texture_image_at(&texture, fraction, true);
+        let psnr_fraction = psnr_srgb8(&shifted, &near);
+        println!("|   + fraction | {psnr_fraction:.1} | |");
+        assert!(
+            psnr_fraction >= bound,
+            "split at {distance:e} + fraction: {psnr_fraction:.1} dB < {bound} dB"
+        );
     }
 }
 

@@ -408,6 +408,11 @@ pub fn format_scene_stats(stats: &SceneStats) -> String {
                 yes_no(program.footprint_slice),
                 yes_no(program.uses_4d_noise),
             );
+            let _ = writeln!(
+                text,
+                "stats:   far from the origin: {}; batches with an origin: {} split, {} in f64",
+                program.far_origin, program.far_batches[0], program.far_batches[1],
+            );
         }
     }
     let images = &stats.images;

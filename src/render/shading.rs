@@ -510,6 +510,13 @@ pub struct ProgramStats {
     /// Instructions of the gradient program for an AD bump, when the texture
     /// has one (`None`: no gradient program; AD requests fall back to FD).
     pub gradient_instructions: Option<usize>,
+    /// How a batch with a non-zero texture-space origin is evaluated:
+    /// `split: N noise calls` (exact lattice cell from the f64 origin, f32
+    /// fraction), `f64: <why> at file:line:col` (P promoted to f64) or
+    /// `unaffected` (P reaches no noise or output).
+    pub far_origin: String,
+    /// Batches evaluated so far with a non-zero origin: split, in f64.
+    pub far_batches: [u64; 2],
 }
 
 /// A loaded image pyramid.

@@ -35,7 +35,7 @@ use crate::render::shading::{
 };
 
 use crate::syntax::source::{FileSystemLoader, SourceFile};
-use crate::vm::{CompileError, CompiledTexture, Program, RuntimeError, Scratch};
+use crate::vm::{CompileError, CompiledTexture, FarOriginPath, Program, RuntimeError, Scratch};
 
 /// VM lanes per run: the shading batch is evaluated in runs of this many.
 const VM_LANES: usize = 32;
@@ -485,6 +485,34 @@ impl VmTexture {
         })
     }
 
+    /// The `--stats` line of [`ProgramStats::far_origin`].
+    fn far_origin_report(&self) -> String {
+        if self.precision == Precision::F64 {
+            return "f64: --precision f64 (origin + offset widened)".to_string();
+        }
+        match self.program.far_origin_path() {
+            FarOriginPath::Unaffected => "unaffected".to_string(),
+            FarOriginPath::Split { calls } => format!(
+                "split: {calls} noise call{} (exact lattice cell, f32 fraction)",
+                if calls == 1 { "" } else { "s" }
+            ),
+            FarOriginPath::PromotedToF64 { reason, span } => {
+                let files = self
+                    .unspecialised
+                    .as_ref()
+                    .map_or(&[][..], |origin| origin.files.as_slice());
+                match files.get(span.file as usize) {
+                    Some(file) if span != crate::ir::SourceSpan::default() => {
+                        let (line, column) =
+                            crate::syntax::diagnostic::line_col(&file.text, span.start as usize);
+                        format!("f64: {reason} at {}:{line}:{column}", file.name)
+                    }
+                    _ => format!("f64: {reason}"),
+                }
+            }
+        }
+    }
+
     /// How this texture takes `batch`'s points.
     fn point_origin(&self, batch: &ShadingBatch) -> PointOrigin {
         let origin = batch.p_object_origin;
@@ -723,6 +751,11 @@ impl SurfaceTexture for VmTexture {
                 .filter_map(|slot| slot.get().and_then(Option::as_ref))
                 .map(|gradient| gradient.program.counts().instructions)
                 .reduce(|a, b| a + b),
+            far_origin: self.far_origin_report(),
+            far_batches: [
+                self.far_batches_split.load(Ordering::Relaxed),
+                self.far_batches_widened.load(Ordering::Relaxed),
+            ],
         })
     }
 
