@@ -1626,3 +1626,56 @@ fn marble_far_from_origin_is_promoted_to_f64() {
     };
     assert_eq!(bits(&promoted), bits(&reference));
 }
+
+/// `texl eval --precision f32` at far points: their rounded mean becomes
+/// an exact origin and the points f32 offsets from it, so f32 values at
+/// 1e9 (a multiple of the period, so the truth is the near points') match
+/// the f64 ones to 1e-5; before, f32 at 1e9 was noise of the rounding.
+#[test]
+fn eval_cli_evaluates_far_points_split_in_f32() {
+    use common::cli::{path, scratch_dir, texl};
+    let dir = scratch_dir("extremes", "eval_far_points");
+    let script = dir.join("veins.texl");
+    std::fs::write(&script, SPLIT_VEINS.replace("-> color", "-> float").replace(
+        "spline(0.5 + 0.5 * t, [rgb(0.95, 0.93, 0.90), rgb(0.95, 0.93, 0.90), rgb(0.85, 0.80, 0.76),\n                           rgb(0.55, 0.48, 0.44), rgb(0.15, 0.11, 0.10), rgb(0.15, 0.11, 0.10)])",
+        "t",
+    ))
+    .unwrap();
+    let d = lattice_periodic_distance(1e9);
+    let offsets: Vec<[f64; 3]> = unit_cube_points(64);
+    let csv = |origin: f64| {
+        let mut text = String::from("x,y,z\n");
+        for o in &offsets {
+            text.push_str(&format!("{},{},{}\n", origin + o[0], o[1], origin + o[2]));
+        }
+        text
+    };
+    let values = |origin: f64, precision: &str| -> Vec<f64> {
+        let points = dir.join(format!("points-{origin}.csv"));
+        std::fs::write(&points, csv(origin)).unwrap();
+        let output = texl(&[
+            "eval",
+            path(&script),
+            "--points",
+            path(&points),
+            "--precision",
+            precision,
+        ]);
+        assert!(output.status.success(), "{}", common::cli::stderr(&output));
+        String::from_utf8(output.stdout)
+            .unwrap()
+            .lines()
+            .skip(1)
+            .map(|line| line.rsplit(',').next().unwrap().parse().unwrap())
+            .collect()
+    };
+    let near = values(0.0, "f64");
+    let far = values(d, "f32");
+    assert_eq!(near.len(), offsets.len());
+    let worst = near
+        .iter()
+        .zip(&far)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(worst <= 1e-5, "f32 split at 1e9: max error {worst}");
+}

@@ -1,6 +1,7 @@
 //! `texl eval FILE.texl --at x,y,z [--time t] [--set name=value]...` and
 //! `texl eval FILE.texl --points points.csv [--precision f32|f64]`: run a
-//! texture through the batched VM and print its outputs (`--trace` with
+//! texture through the batched VM and print its outputs (far points split
+//! in f32: see `--precision`) (`--trace` with
 //! `--at`: every instruction the VM runs, on stderr). A runtime error is
 //! shown at its line, in the file it was written in.
 
@@ -39,7 +40,12 @@ pub struct EvalArgs {
     /// The texture to evaluate when the file declares several.
     #[arg(long)]
     pub texture: Option<String>,
-    /// Evaluation precision.
+    /// Evaluation precision. `f64`: everything in f64. `f32`: f32 lanes on
+    /// an exact lattice — when the points' rounded mean is 1024 or more
+    /// from the origin on some axis, it becomes an exact f64 origin and the
+    /// points f32 offsets from it, so noise takes its lattice cell from the
+    /// origin and only its fraction from f32 (a texture that uses P other
+    /// than affinely before noise is then evaluated in f64; a note says so).
     #[arg(long, default_value = "f64", value_parser = ["f32", "f64"])]
     pub precision: String,
     /// Print every VM instruction as it runs, with its lane-0 result, to
@@ -125,15 +131,63 @@ fn read_points(path: &Path) -> Result<Points, String> {
     Points::parse_csv(&text)
 }
 
-fn evaluate_points<R: Real>(
+/// From this distance on (per axis, of the points' rounded mean) an f32
+/// evaluation takes its points split: f32 spacing there is 1.2e-4.
+const SPLIT_FROM: f64 = 1024.0;
+
+/// The split origin of `points` for an f32 evaluation: their mean, rounded
+/// to an integer (exact in f64), when it is at least [`SPLIT_FROM`] away.
+fn split_origin(points: &Points) -> Option<[f64; 3]> {
+    let count = points.rows.len().max(1) as f64;
+    let origin: [f64; 3] =
+        std::array::from_fn(|axis| (points.columns[axis].iter().sum::<f64>() / count).round());
+    origin
+        .iter()
+        .any(|o| o.abs() >= SPLIT_FROM && o.is_finite())
+        .then_some(origin)
+}
+
+/// Evaluates `points` in f32; far points (see [`split_origin`]) as an
+/// exact origin plus f32 offsets (noise takes its lattice cell from the
+/// origin), or in f64 when the texture uses P otherwise.
+fn evaluate_points_f32(
     program: &Program,
     points: &Points,
     trace: bool,
+) -> Result<Vec<Vec<f64>>, RuntimeError> {
+    let widen = |v: Vec<Vec<f32>>| -> Vec<Vec<f64>> {
+        v.into_iter()
+            .map(|c| c.into_iter().map(f64::from).collect())
+            .collect()
+    };
+    match split_origin(points) {
+        None => evaluate_points::<f32>(program, points, None, trace).map(widen),
+        Some(_) if program.far_origin_is_promoted() => {
+            if let texl::vm::FarOriginPath::PromotedToF64 { reason, .. } = program.far_origin_path()
+            {
+                eprintln!("note: far points evaluated in f64: {reason}");
+            }
+            evaluate_points::<f64>(program, points, None, trace)
+        }
+        Some(origin) => evaluate_points::<f32>(program, points, Some(origin), trace).map(widen),
+    }
+}
+
+fn evaluate_points<R: Real>(
+    program: &Program,
+    points: &Points,
+    split: Option<[f64; 3]>,
+    trace: bool,
 ) -> Result<Vec<Vec<R>>, RuntimeError> {
+    let origin = split.unwrap_or([0.0; 3]);
     let lanes: Vec<Vec<R>> = points
         .columns
         .iter()
-        .map(|c| c.iter().map(|&x| R::from_f64(x)).collect())
+        .enumerate()
+        .map(|(column, c)| {
+            let o = if column < 3 { origin[column] } else { 0.0 };
+            c.iter().map(|&x| R::from_f64(x - o)).collect()
+        })
         .collect();
     // `t` and `time` are both accepted for the time column.
     let time = if points.header.iter().any(|h| h == "t") {
@@ -153,9 +207,21 @@ fn evaluate_points<R: Real>(
     };
     let mut out = vec![vec![R::ZERO; count]; program.output_lane_count()];
     let mut slices: Vec<&mut [R]> = out.iter_mut().map(|v| v.as_mut_slice()).collect();
-    let mut scratch = program.new_scratch::<R, { texl::vm::DEFAULT_LANES }>();
-    scratch.trace = trace;
-    program.evaluate(&mut scratch, &globals, &mut slices)?;
+    const LANES: usize = texl::vm::DEFAULT_LANES;
+    match split {
+        Some(origin) => {
+            let mut scratch = program
+                .new_split_scratch::<R, LANES>()
+                .unwrap_or_else(|| program.new_scratch());
+            scratch.trace = trace;
+            program.evaluate_split(&mut scratch, origin, &globals, &mut slices)?;
+        }
+        None => {
+            let mut scratch = program.new_scratch::<R, LANES>();
+            scratch.trace = trace;
+            program.evaluate(&mut scratch, &globals, &mut slices)?;
+        }
+    }
     Ok(out)
 }
 
@@ -237,13 +303,9 @@ pub fn run(args: EvalArgs) -> ExitCode {
         }
     };
     let values: Result<Vec<Vec<f64>>, RuntimeError> = if args.precision == "f32" {
-        evaluate_points::<f32>(&program, &points, args.trace).map(|v| {
-            v.into_iter()
-                .map(|c| c.into_iter().map(|x| x as f64).collect())
-                .collect()
-        })
+        evaluate_points_f32(&program, &points, args.trace)
     } else {
-        evaluate_points::<f64>(&program, &points, args.trace)
+        evaluate_points::<f64>(&program, &points, None, args.trace)
     };
     let values = match values {
         Ok(values) => values,
