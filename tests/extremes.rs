@@ -1551,8 +1551,10 @@ fn world_space_veins_far_from_origin_look_like_at_the_origin() {
         assert_image_finite(&split, "split veins");
         // An origin with a fraction: the exact picture is the origin's
         // shifted by it, so the split batch must match absolute points
-        // `fraction + offset` (f32 at magnitude ~2: rounding 1e-7).
-        let fraction = glam::DVec3::new(0.3717, 0.0, 0.8125);
+        // `fraction + offset` (f32 at magnitude ~2: rounding 1e-7). The
+        // fraction is a multiple of 1/8, so `d + fraction` is exact in f64
+        // even at 1e15 (ulp 0.125).
+        let fraction = glam::DVec3::new(0.375, 0.0, 0.625);
         let shifted = texture_image_at(&texture, origin + fraction, false);
         let near = texture_image_at(&texture, fraction, true);
         let psnr_fraction = psnr_srgb8(&shifted, &near);

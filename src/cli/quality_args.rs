@@ -38,10 +38,12 @@ impl NoiseBasisArg {
 /// `--precision`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum PrecisionArg {
-    /// Single precision (the default): fast.
+    /// Single precision (the default): f32 fractions on an exact lattice —
+    /// a batch whose texture-space points are an f64 origin plus f32
+    /// offsets takes noise's lattice cell from the origin.
     F32,
-    /// Double precision: slower, less rounding inside the texture (the
-    /// renderer hands it f32 positions).
+    /// Double precision: everything in f64 (a batch's origin plus offset
+    /// widened to f64); slower.
     F64,
 }
 

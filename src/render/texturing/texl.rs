@@ -43,15 +43,18 @@ const VM_LANES: usize = 32;
 /// The floating-point type textures are evaluated in.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Precision {
-    /// Single precision: the fast default.
+    /// Single precision, the fast default: f32 fractions on an exact
+    /// lattice. A batch whose points are `p_object_origin + p_object`
+    /// (non-zero origin) runs the program's split code: noise calls affine
+    /// in P take their lattice cell from the f64 origin and their fraction
+    /// from the f32 offsets (`ir::split`); a texture that uses P otherwise
+    /// is evaluated in f64 at the full point. A zero origin is the plain
+    /// f32 program, bit for bit.
     #[default]
     F32,
-    /// Double precision inside the texture: about 1.5× the VM time on
-    /// marble (benches/quality.rs). The renderer's shading batch is f32, so
-    /// the inputs are still f32-rounded; what f64 removes is the rounding
-    /// of the texture's own arithmetic (`P * scale`, the octaves' `2^i p`,
-    /// the lattice fractions: in f32 at |p| = 2^k only 24 − k bits of the
-    /// fraction remain).
+    /// Everything in f64: the batch's origin plus offset widened to f64,
+    /// about 1.5× the VM time on marble (benches/quality.rs). Bit-exact
+    /// with Perlin's reference (`tests/golden/`).
     F64,
 }
 
