@@ -374,11 +374,62 @@ fn bench_bases(c: &mut Criterion) {
     g.finish();
 }
 
+/// `split/…`: the far-origin (split) batch forms against the plain ones
+/// on the same 1024 f32 offsets, the origin at 1e9 (`noise::split`): what
+/// a world-space texture far from the origin pays for an exact lattice.
+fn bench_split(c: &mut Criterion) {
+    let mut g = c.benchmark_group("split");
+    g.throughput(Throughput::Elements(BASIS_BATCH as u64));
+    let (xs, ys, zs) = (
+        scattered::<f32>(BASIS_BATCH, 1),
+        scattered::<f32>(BASIS_BATCH, 2),
+        scattered::<f32>(BASIS_BATCH, 3),
+    );
+    let origin = [1e9 + 0.25, 3.0, -2e9 + 0.5].map(tn::ExactCoordinate::new);
+    let lanes = tn::SplitLanes {
+        offsets: [&xs[..], &ys[..], &zs[..]],
+        footprints: None,
+    };
+    let mut out = vec![0.0f32; BASIS_BATCH];
+    for basis in NoiseBasis::ALL {
+        g.bench_function(format!("{} 3d plain", basis.name()), |b| {
+            b.iter(|| {
+                tn::basis_noise3_batch(basis, &xs, &ys, &zs, &mut out);
+                black_box(&out);
+            })
+        });
+        g.bench_function(format!("{} 3d split", basis.name()), |b| {
+            b.iter(|| {
+                tn::basis_noise3_split_batch(basis, &origin, &lanes, &mut out);
+                black_box(&out);
+            })
+        });
+    }
+    let params = tn::FractalParams {
+        max_octaves: 5,
+        ..tn::FractalParams::default()
+    };
+    g.bench_function("fbm5 plain", |b| {
+        b.iter(|| {
+            tn::fbm3_batch(&xs, &ys, &zs, &params, &mut out);
+            black_box(&out);
+        })
+    });
+    g.bench_function("fbm5 split", |b| {
+        b.iter(|| {
+            tn::fractal3_split_batch(&origin, &lanes, false, &params, &mut out);
+            black_box(&out);
+        })
+    });
+    g.finish();
+}
+
 criterion_group!(
     benches,
     bench_noise3,
     bench_noise4,
     bench_fractals,
-    bench_bases
+    bench_bases,
+    bench_split
 );
 criterion_main!(benches);
