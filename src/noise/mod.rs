@@ -21,6 +21,11 @@
 //!   Each kernel is written once, generic over what it interpolates (a
 //!   plain number or a dual number, `interpolant.rs`), so the value and its
 //!   derivative cannot drift apart.
+//! - Split evaluation ([`split`]): every basis and fractal at a point
+//!   given as an exact f64 origin ([`ExactCoordinate`]) plus an offset in
+//!   the lane precision, the lattice cell from the origin and the fraction
+//!   from the offset, so f32 keeps its accuracy at any distance (scalar,
+//!   gradient and batch forms).
 //! - Splines: [`spline_catmull_rom`], [`spline_linear`] and colour forms.
 //!
 //! Non-finite inputs: a NaN or ±∞ coordinate gives NaN from every noise and
@@ -39,7 +44,7 @@ mod real;
 #[cfg(target_arch = "x86_64")]
 mod simd_x86;
 mod spline;
-mod split;
+pub mod split;
 mod value;
 
 pub use analytic_gradient::{

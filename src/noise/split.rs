@@ -29,7 +29,7 @@
 
 use super::analytic_gradient::Dual;
 use super::basis::{NoiseBasis, basis_kernel3, basis_kernel4};
-use super::batch::{BatchDispatchPath, current_dispatch_path};
+use super::batch::{BatchDispatchPath, CHUNK_LANES, current_dispatch_path};
 use super::fractal::{
     FractalParams, OctaveNoise, OctavePlan, full_plan, octave_needed, octave_plan, octave_term,
 };
@@ -354,10 +354,11 @@ fn noise_split_lanes<R, const D: usize>(
     }
 }
 
-/// A split fractal sum over a batch, octave-major: each octave's origin is
-/// scaled and split once, then every lane adds its term, in the scalar
-/// form's order (so the lanes equal [`fractal3_split`] / [`fractal4_split`]
-/// bit for bit).
+/// A split fractal sum over a batch, octave-major in chunks of
+/// [`CHUNK_LANES`]: each lane's octave plan is made once, each octave's
+/// origin is scaled and split once per chunk, then every lane adds its
+/// term, in the scalar form's order (so the lanes equal [`fractal3_split`]
+/// / [`fractal4_split`] bit for bit).
 #[inline(always)]
 fn fractal_split_lanes<R, const D: usize>(
     origin: &[ExactCoordinate; D],
@@ -376,30 +377,45 @@ fn fractal_split_lanes<R, const D: usize>(
     });
     let lacunarity = R::from_f64(params.lacunarity);
     let gain = R::from_f64(params.gain);
-    let plan = |lane: usize| match lanes.footprints {
-        Some(footprints) => octave_plan(footprints[lane], params),
-        None => full_plan(params),
-    };
-    out.fill(R::ZERO);
-    let mut freq = R::ONE;
-    let mut freq_exact = 1.0f64;
-    let mut amp = R::ONE;
-    for octave in 0..params.max_octaves {
-        let axes = octave_axes::<R, D>(origin, freq_exact);
-        for (lane, sum) in out.iter_mut().enumerate() {
-            let plan = plan(lane);
-            let value = if octave_needed(octave, &plan) {
-                let q: [SplitCoordinate<R>; D] =
-                    core::array::from_fn(|k| axes[k].at(lanes.offsets[k][lane] * freq));
-                <R as OctaveNoise<R, D>>::octave_noise(params.basis, q, freq)
-            } else {
-                R::ZERO
-            };
-            *sum += octave_term(octave, &plan, amp, value, turbulence, mean_abs);
+    for (chunk, sums) in out.chunks_mut(CHUNK_LANES).enumerate() {
+        let start = chunk * CHUNK_LANES;
+        let mut plans = [full_plan::<R>(params); CHUNK_LANES];
+        if let Some(footprints) = lanes.footprints {
+            for (lane, plan) in plans[..sums.len()].iter_mut().enumerate() {
+                *plan = octave_plan(footprints[start + lane], params);
+            }
         }
-        freq *= lacunarity;
-        freq_exact *= params.lacunarity;
-        amp *= gain;
+        sums.fill(R::ZERO);
+        let mut freq = R::ONE;
+        let mut freq_exact = 1.0f64;
+        let mut amp = R::ONE;
+        for octave in 0..params.max_octaves {
+            if plans[..sums.len()]
+                .iter()
+                .any(|plan| octave_needed(octave, plan))
+            {
+                let axes = octave_axes::<R, D>(origin, freq_exact);
+                for (lane, sum) in sums.iter_mut().enumerate() {
+                    let plan = &plans[lane];
+                    let value = if octave_needed(octave, plan) {
+                        let q: [SplitCoordinate<R>; D] = core::array::from_fn(|k| {
+                            axes[k].at(lanes.offsets[k][start + lane] * freq)
+                        });
+                        <R as OctaveNoise<R, D>>::octave_noise(params.basis, q, freq)
+                    } else {
+                        R::ZERO
+                    };
+                    *sum += octave_term(octave, plan, amp, value, turbulence, mean_abs);
+                }
+            } else {
+                for (lane, sum) in sums.iter_mut().enumerate() {
+                    *sum += octave_term(octave, &plans[lane], amp, R::ZERO, turbulence, mean_abs);
+                }
+            }
+            freq *= lacunarity;
+            freq_exact *= params.lacunarity;
+            amp *= gain;
+        }
     }
 }
 
