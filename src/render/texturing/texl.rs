@@ -35,7 +35,7 @@ use crate::render::shading::{
 };
 
 use crate::syntax::source::{FileSystemLoader, SourceFile};
-use crate::vm::{CompileError, CompiledTexture, Program, RuntimeError, Scratch};
+use crate::vm::{CompileError, CompiledTexture, FarOriginPath, Program, RuntimeError, Scratch};
 
 /// VM lanes per run: the shading batch is evaluated in runs of this many.
 const VM_LANES: usize = 32;
@@ -43,15 +43,18 @@ const VM_LANES: usize = 32;
 /// The floating-point type textures are evaluated in.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Precision {
-    /// Single precision: the fast default.
+    /// Single precision, the fast default: f32 fractions on an exact
+    /// lattice. A batch whose points are `p_object_origin + p_object`
+    /// (non-zero origin) runs the program's split code: noise calls affine
+    /// in P take their lattice cell from the f64 origin and their fraction
+    /// from the f32 offsets (`ir::split`); a texture that uses P otherwise
+    /// is evaluated in f64 at the full point. A zero origin is the plain
+    /// f32 program, bit for bit.
     #[default]
     F32,
-    /// Double precision inside the texture: about 1.5× the VM time on
-    /// marble (benches/quality.rs). The renderer's shading batch is f32, so
-    /// the inputs are still f32-rounded; what f64 removes is the rounding
-    /// of the texture's own arithmetic (`P * scale`, the octaves' `2^i p`,
-    /// the lattice fractions: in f32 at |p| = 2^k only 24 − k bits of the
-    /// fraction remain).
+    /// Everything in f64: the batch's origin plus offset widened to f64,
+    /// about 1.5× the VM time on marble (benches/quality.rs). Bit-exact
+    /// with Perlin's reference (`tests/golden/`).
     F64,
 }
 
@@ -159,6 +162,23 @@ struct Workspace<R: Real> {
     globals: [Vec<R>; GlobalLane::COUNT],
     /// One slice per output lane, in `Program::outputs` order.
     outputs: Vec<Vec<R>>,
+    /// Registers of the program's split code (batches with a non-zero
+    /// origin), made on the first such batch.
+    split_scratch: Option<Box<Scratch<R, VM_LANES>>>,
+}
+
+/// Where a batch's texture-space points are measured from, and how the
+/// VM takes them (`ShadingBatch::p_object_origin`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum PointOrigin {
+    /// Zero: P is the batch's f32 point, as it always was.
+    Absolute,
+    /// P is the f32 offset and noise calls take their lattice cell from
+    /// the exact origin (`Program::evaluate_split`).
+    Split([f64; 3]),
+    /// P is `origin + offset` in f64 (the f64 VM): `--precision f64`, and
+    /// f32 textures that use P other than affinely before noise.
+    Widened([f64; 3]),
 }
 
 /// Per-thread workspaces of one precision, reused across batches.
@@ -199,6 +219,9 @@ pub struct VmTexture {
     runtime_error_samples: AtomicU64,
     /// Per output channel, its gradient program once asked for.
     gradient_programs: Vec<OnceLock<Option<GradientEvaluator>>>,
+    /// Batches with a non-zero origin evaluated split / widened to f64.
+    far_batches_split: AtomicU64,
+    far_batches_widened: AtomicU64,
 }
 
 /// A gradient program (∂B/∂P by automatic differentiation) and its
@@ -377,6 +400,8 @@ impl VmTexture {
             first_runtime_error: OnceLock::new(),
             runtime_error_samples: AtomicU64::new(0),
             gradient_programs: (0..output_count).map(|_| OnceLock::new()).collect(),
+            far_batches_split: AtomicU64::new(0),
+            far_batches_widened: AtomicU64::new(0),
         })
     }
 
@@ -459,7 +484,52 @@ impl VmTexture {
             scratch: Box::new(self.program.new_scratch::<R, VM_LANES>()),
             globals: std::array::from_fn(|_| Vec::with_capacity(SHADING_BATCH_SIZE)),
             outputs: vec![Vec::with_capacity(SHADING_BATCH_SIZE); self.program.output_lane_count()],
+            split_scratch: None,
         })
+    }
+
+    /// The `--stats` line of [`ProgramStats::far_origin`].
+    fn far_origin_report(&self) -> String {
+        if self.precision == Precision::F64 {
+            return "f64: --precision f64 (origin + offset widened)".to_string();
+        }
+        match self.program.far_origin_path() {
+            FarOriginPath::Unaffected => "unaffected".to_string(),
+            FarOriginPath::Split { calls } => format!(
+                "split: {calls} noise call{} (exact lattice cell, f32 fraction)",
+                if calls == 1 { "" } else { "s" }
+            ),
+            FarOriginPath::PromotedToF64 { reason, span } => {
+                let files = self
+                    .unspecialised
+                    .as_ref()
+                    .map_or(&[][..], |origin| origin.files.as_slice());
+                match files.get(span.file as usize) {
+                    Some(file) if span != crate::ir::SourceSpan::default() => {
+                        let (line, column) =
+                            crate::syntax::diagnostic::line_col(&file.text, span.start as usize);
+                        format!("f64: {reason} at {}:{line}:{column}", file.name)
+                    }
+                    _ => format!("f64: {reason}"),
+                }
+            }
+        }
+    }
+
+    /// How this texture takes `batch`'s points.
+    fn point_origin(&self, batch: &ShadingBatch) -> PointOrigin {
+        let origin = batch.p_object_origin;
+        if origin == glam::DVec3::ZERO {
+            return PointOrigin::Absolute;
+        }
+        let origin = origin.to_array();
+        if self.precision == Precision::F32 && !self.program.far_origin_is_promoted() {
+            self.far_batches_split.fetch_add(1, Ordering::Relaxed);
+            PointOrigin::Split(origin)
+        } else {
+            self.far_batches_widened.fetch_add(1, Ordering::Relaxed);
+            PointOrigin::Widened(origin)
+        }
     }
 }
 
@@ -684,13 +754,21 @@ impl SurfaceTexture for VmTexture {
                 .filter_map(|slot| slot.get().and_then(Option::as_ref))
                 .map(|gradient| gradient.program.counts().instructions)
                 .reduce(|a, b| a + b),
+            far_origin: self.far_origin_report(),
+            far_batches: [
+                self.far_batches_split.load(Ordering::Relaxed),
+                self.far_batches_widened.load(Ordering::Relaxed),
+            ],
         })
     }
 
     fn evaluate(&self, batch: &ShadingBatch, out: &mut TextureOutputs) {
-        match self.precision {
-            Precision::F32 => self.evaluate_in(&self.workspaces, batch, out),
-            Precision::F64 => self.evaluate_in(&self.workspaces_f64, batch, out),
+        let origin = self.point_origin(batch);
+        match (self.precision, origin) {
+            (_, PointOrigin::Widened(_)) | (Precision::F64, _) => {
+                self.evaluate_in(&self.workspaces_f64, batch, origin, out)
+            }
+            (Precision::F32, _) => self.evaluate_in(&self.workspaces, batch, origin, out),
         }
     }
 
@@ -704,11 +782,14 @@ impl SurfaceTexture for VmTexture {
         let Some(evaluator) = self.gradient_evaluator(output) else {
             return false;
         };
+        // Far from the origin the gradient program (its partials need the
+        // full point) runs in f64 at origin + offset.
+        let far = batch.p_object_origin != glam::DVec3::ZERO;
         match self.precision {
-            Precision::F32 => {
+            Precision::F32 if !far => {
                 gradient_in(&evaluator.program, &evaluator.workspaces, batch, gradients)
             }
-            Precision::F64 => gradient_in(
+            _ => gradient_in(
                 &evaluator.program,
                 &evaluator.workspaces_f64,
                 batch,
@@ -732,11 +813,13 @@ fn gradient_in<R: Real>(
         scratch: Box::new(program.new_scratch::<R, VM_LANES>()),
         globals: std::array::from_fn(|_| Vec::with_capacity(SHADING_BATCH_SIZE)),
         outputs: vec![Vec::with_capacity(SHADING_BATCH_SIZE); program.output_lane_count()],
+        split_scratch: None,
     });
     let Workspace {
         scratch,
         globals,
         outputs,
+        ..
     } = &mut workspace;
     transpose_globals(batch, globals);
     for lane in outputs.iter_mut() {
@@ -841,10 +924,9 @@ fn transpose_globals<R: Real>(batch: &ShadingBatch, globals: &mut [Vec<R>; Globa
         lane.clear();
     }
     for s in 0..batch.len() {
-        // P reaches the VM as the exact point rounded to f32 once; this is
-        // where split (origin + offset) evaluation plugs in.
+        // P lanes are the offsets; `widen_points` adds the origin.
         let (p, n, i, uv) = (
-            batch.p_object_rounded(s),
+            batch.p_object[s],
             batch.n_object[s],
             batch.incident[s],
             batch.uv[s],
@@ -868,6 +950,19 @@ fn transpose_globals<R: Real>(batch: &ShadingBatch, globals: &mut [Vec<R>; Globa
             lane.push(R::from_f64(f64::from(value)));
         }
     }
+    widen_points(batch.p_object_origin.to_array(), globals);
+}
+
+/// Adds the batch's origin to the P lanes (in `R`; a no-op at a zero
+/// origin, so absolute batches keep their bits).
+fn widen_points<R: Real>(origin: [f64; 3], globals: &mut [Vec<R>; GlobalLane::COUNT]) {
+    for (axis, &o) in origin.iter().enumerate() {
+        if o != 0.0 {
+            for value in globals[axis].iter_mut() {
+                *value = R::from_f64(o + value.to_f64());
+            }
+        }
+    }
 }
 
 impl VmTexture {
@@ -876,6 +971,7 @@ impl VmTexture {
         &self,
         pool: &WorkspacePool<R>,
         batch: &ShadingBatch,
+        origin: PointOrigin,
         out: &mut TextureOutputs,
     ) {
         let count = batch.len();
@@ -884,6 +980,7 @@ impl VmTexture {
             scratch,
             globals,
             outputs,
+            split_scratch,
         } = &mut workspace;
 
         // Transpose the batch into one slice per scalar lane.
@@ -891,10 +988,10 @@ impl VmTexture {
             lane.clear();
         }
         for s in 0..count {
-            // P reaches the VM as the exact point rounded to f32 once; this
-            // is where split (origin + offset) evaluation plugs in.
+            // P lanes are the offsets: a split batch passes its origin to
+            // the VM, a widened one adds it below.
             let (p, n, i, uv) = (
-                batch.p_object_rounded(s),
+                batch.p_object[s],
                 batch.n_object[s],
                 batch.incident[s],
                 batch.uv[s],
@@ -919,6 +1016,9 @@ impl VmTexture {
                 lane.push(R::from_f64(f64::from(value)));
             }
         }
+        if let PointOrigin::Widened(origin) = origin {
+            widen_points(origin, globals);
+        }
         for lane in outputs.iter_mut() {
             lane.clear();
             lane.resize(count, R::ZERO);
@@ -934,7 +1034,22 @@ impl VmTexture {
         };
         let mut output_slices: Vec<&mut [R]> =
             outputs.iter_mut().map(|lane| lane.as_mut_slice()).collect();
-        if let Err(error) = self.program.evaluate(scratch, &slices, &mut output_slices) {
+        let result = match origin {
+            PointOrigin::Split(origin) => {
+                if split_scratch.is_none() {
+                    *split_scratch = self.program.new_split_scratch().map(Box::new);
+                }
+                // A program without split code (P reaches no noise) runs
+                // its plain code on the offsets: nothing depends on O.
+                let scratch = split_scratch.as_deref_mut().unwrap_or(scratch);
+                self.program
+                    .evaluate_split(scratch, origin, &slices, &mut output_slices)
+            }
+            PointOrigin::Absolute | PointOrigin::Widened(_) => {
+                self.program.evaluate(scratch, &slices, &mut output_slices)
+            }
+        };
+        if let Err(error) = result {
             let _ = self.first_runtime_error.set(error);
             self.runtime_error_samples
                 .fetch_add(count as u64, Ordering::Relaxed);
