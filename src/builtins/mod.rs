@@ -10,6 +10,7 @@
 //! is tested against the table ([`markdown_table`], `spec.rs`) so the
 //! reference cannot drift.
 
+pub mod cellular;
 mod info;
 pub mod scalar;
 mod spec;
@@ -63,7 +64,7 @@ mod tests {
         for (index, info) in BUILTINS.iter().enumerate() {
             assert_eq!(info.id as usize, index, "{:?} is out of place", info.id);
         }
-        assert_eq!(BUILTINS.len(), BuiltinId::LinearSplineColor as usize + 1);
+        assert_eq!(BUILTINS.len(), BuiltinId::HashV4 as usize + 1);
     }
 
     #[test]

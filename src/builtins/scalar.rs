@@ -3,6 +3,7 @@
 //! the same order as the IR lowering of that builtin (`ir::lower`), so the
 //! evaluator and the VM agree bit for bit in f64.
 
+use super::cellular::{cell_hash_intrinsic, cellular_form, cellular_intrinsics, metric_clamped};
 use super::info::{BuiltinId, MAX_EXPLICIT_OCTAVES};
 use crate::lanes::{Intrinsic, Real, Scalar, eval_intrinsic, safe_div};
 
@@ -38,6 +39,22 @@ pub fn eval_builtin<R: Real>(id: BuiltinId, args: &[Vec<Scalar<R>>]) -> Vec<Scal
         |intrinsic: Intrinsic, lanes: Vec<R>| vec![Scalar::F(eval_intrinsic(intrinsic, &lanes))];
     let floats = |a: &[Scalar<R>]| -> Vec<R> { a.iter().map(|&s| s.as_float()).collect() };
     let octaves = |s: Scalar<R>| s.as_int().clamp(0, MAX_EXPLICIT_OCTAVES) as u32;
+    if let Some((output, dims)) = cellular_form(id) {
+        // (p, [t,] jitter, metric): the point's lanes and the jitter.
+        let metric = metric_clamped(i64::from(args[args.len() - 1][0].as_int()));
+        let lanes: Vec<R> = args[..args.len() - 1]
+            .iter()
+            .flat_map(|a| floats(a))
+            .collect();
+        return cellular_intrinsics(output, dims, metric)
+            .into_iter()
+            .map(|intrinsic| Scalar::F(eval_intrinsic(intrinsic, &lanes)))
+            .collect();
+    }
+    if let Some(intrinsic) = cell_hash_intrinsic(id) {
+        let lanes: Vec<R> = args.iter().flat_map(|a| floats(a)).collect();
+        return call(intrinsic, lanes);
+    }
     match id {
         AbsI => {
             let x = args[0][0].as_int();

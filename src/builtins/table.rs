@@ -134,6 +134,27 @@ const fn band_limited(
 const ANY_FINITE: &str = "all finite x; NaN in, NaN out";
 const COMPONENTWISE_ANY: &str = "all finite components; applied to each component";
 
+const CELL2: &[BuiltinParam] = params!["p": V2, "jitter": F, "metric": I];
+const CELL3: &[BuiltinParam] = params!["p": V3, "jitter": F, "metric": I];
+const CELL4: &[BuiltinParam] = params!["p": V3, "t": F, "jitter": F, "metric": I];
+const CELL_F1_DOC: &str = "Cellular (Worley) noise F1: the distance from p to the nearest feature point, one per unit cell at cell + 0.5 + jitter (r - 0.5), r random per cell; metric 0 Euclidean, 1 Manhattan, 2 Chebyshev.";
+const CELL_F2_DOC: &str =
+    "Cellular noise F2: the distance from p to the second-nearest feature point (as cell_f1).";
+const CELL_EDGE_DOC: &str =
+    "F2 - F1: 0 on the borders between cells, for cracks, mortar and cell outlines (as cell_f1).";
+const CELL_ID_DOC: &str = "A random value per cell, of the cell whose feature point is nearest p: the same for every p in one Voronoi cell (per-cell colour).";
+const CELL_POINT_DOC: &str = "The nearest feature point itself (as cell_f1).";
+const CELL_DOMAIN: &str = "every finite point; jitter clamped to [0, 1] (0: a regular grid); metric a constant 0, 1 or 2; not band-limited; a NaN or infinite point gives NaN";
+const CELL_DISTANCE_RANGE: &str = "[0, 2 sqrt(n)) Euclidean, [0, 2n) Manhattan, [0, 2) Chebyshev, n the point's coordinates; F1 <= F2";
+const CELL_EDGE_RANGE: &str = "[0, 2 sqrt(n)) as F2";
+const CELL_POINT_RANGE: &str = "within 1.5 cells of p per axis";
+const CELL_NOISE_DOC: &str =
+    "A random value constant on each integer cell floor(p) (OSL cellnoise).";
+const CELL_NOISE_DOMAIN: &str =
+    "every finite point; not band-limited; a NaN or infinite input gives NaN";
+const HASH_DOC: &str = "White noise: an unrelated random value for every distinct point (its coordinates rounded to f32, so f32 and f64 agree).";
+const HASH_DOMAIN: &str = "every finite point; a NaN or infinite input gives NaN";
+
 use BuiltinId::*;
 
 /// The builtin table, indexed by `BuiltinId as usize`.
@@ -386,4 +407,29 @@ pub static BUILTINS: &[BuiltinInfo] = &[
         "Piecewise-linear colour ramp of evenly spaced knots over x in [0, 1].",
         "all x; clamped to [0, 1], NaN gives the first knot",
         "per component [min knot, max knot]"),
+    plain(CellF1V2, "cell_f1", CELL2, F, CELL_F1_DOC, CELL_DOMAIN, CELL_DISTANCE_RANGE),
+    plain(CellF1V3, "cell_f1", CELL3, F, CELL_F1_DOC, CELL_DOMAIN, CELL_DISTANCE_RANGE),
+    plain(CellF1V4, "cell_f1", CELL4, F, CELL_F1_DOC, CELL_DOMAIN, CELL_DISTANCE_RANGE),
+    plain(CellF2V2, "cell_f2", CELL2, F, CELL_F2_DOC, CELL_DOMAIN, CELL_DISTANCE_RANGE),
+    plain(CellF2V3, "cell_f2", CELL3, F, CELL_F2_DOC, CELL_DOMAIN, CELL_DISTANCE_RANGE),
+    plain(CellF2V4, "cell_f2", CELL4, F, CELL_F2_DOC, CELL_DOMAIN, CELL_DISTANCE_RANGE),
+    plain(CellEdgeV2, "cell_edge", CELL2, F, CELL_EDGE_DOC, CELL_DOMAIN, CELL_EDGE_RANGE),
+    plain(CellEdgeV3, "cell_edge", CELL3, F, CELL_EDGE_DOC, CELL_DOMAIN, CELL_EDGE_RANGE),
+    plain(CellEdgeV4, "cell_edge", CELL4, F, CELL_EDGE_DOC, CELL_DOMAIN, CELL_EDGE_RANGE),
+    plain(CellIdV2, "cell_id", CELL2, F, CELL_ID_DOC, CELL_DOMAIN, "[0, 1)"),
+    plain(CellIdV3, "cell_id", CELL3, F, CELL_ID_DOC, CELL_DOMAIN, "[0, 1)"),
+    plain(CellIdV4, "cell_id", CELL4, F, CELL_ID_DOC, CELL_DOMAIN, "[0, 1)"),
+    plain(CellPointV2, "cell_point", CELL2, V2, CELL_POINT_DOC, CELL_DOMAIN, CELL_POINT_RANGE),
+    plain(CellPointV3, "cell_point", CELL3, V3, CELL_POINT_DOC, CELL_DOMAIN, CELL_POINT_RANGE),
+    plain(CellPointV4, "cell_point", CELL4, V3,
+        "The spatial part (x, y, z) of the nearest feature point in (p, t).",
+        CELL_DOMAIN, CELL_POINT_RANGE),
+    plain(CellNoiseF, "cellnoise", params!["x": F], F, CELL_NOISE_DOC, CELL_NOISE_DOMAIN, "[0, 1)"),
+    plain(CellNoiseV2, "cellnoise", params!["p": V2], F, CELL_NOISE_DOC, CELL_NOISE_DOMAIN, "[0, 1)"),
+    plain(CellNoiseV3, "cellnoise", params!["p": V3], F, CELL_NOISE_DOC, CELL_NOISE_DOMAIN, "[0, 1)"),
+    plain(CellNoiseV4, "cellnoise", params!["p": V3, "t": F], F, CELL_NOISE_DOC, CELL_NOISE_DOMAIN, "[0, 1)"),
+    plain(HashF, "hash", params!["x": F], F, HASH_DOC, HASH_DOMAIN, "[0, 1)"),
+    plain(HashV2, "hash", params!["p": V2], F, HASH_DOC, HASH_DOMAIN, "[0, 1)"),
+    plain(HashV3, "hash", params!["p": V3], F, HASH_DOC, HASH_DOMAIN, "[0, 1)"),
+    plain(HashV4, "hash", params!["p": V3, "t": F], F, HASH_DOC, HASH_DOMAIN, "[0, 1)"),
 ];

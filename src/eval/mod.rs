@@ -362,6 +362,7 @@ mod tests {
                     format!("(P.x * {} + 0.{k})", 0.37 + 0.2 * k as f64)
                 }
                 ParamType::Value(Type::Int) if param.name == "n_octaves" => "3".to_string(),
+                ParamType::Value(Type::Int) if param.name == "metric" => format!("{}", k % 3),
                 ParamType::Value(Type::Int) => format!("int(P.y * {}.0)", 5 + k),
                 ParamType::Value(Type::Vec2) => format!("vec2(P.x + 0.{k}, P.y)"),
                 ParamType::Value(Type::Vec3) => format!("(P * 1.3 + vec3(0.{k}, 0.2, 0.3))"),

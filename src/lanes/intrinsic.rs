@@ -6,7 +6,7 @@
 //! plus these lane-level intrinsics. This file names them and their shapes
 //! (arity, family); what each computes is `eval_intrinsic`, in `semantics.rs`.
 
-use crate::noise::NoiseBasis;
+use crate::noise::{CellFeature, CellMetric, NoiseBasis};
 
 /// A lane-level builtin. Arguments and result are floats.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -131,6 +131,23 @@ pub enum Intrinsic {
         of: GradientKernel,
         axis: u32,
     },
+    /// Cellular noise (`noise::cellular`): arguments the point's `dims`
+    /// coordinates (2, 3 or 4), then the jitter.
+    Cellular {
+        dims: u8,
+        metric: CellMetric,
+        feature: CellFeature,
+    },
+    /// `cellnoise`: the id of the integer cell of the point's `dims`
+    /// coordinates (`noise::cell_noise`).
+    CellNoise {
+        dims: u8,
+    },
+    /// `hash`: white noise of the point's `dims` coordinates
+    /// (`noise::point_hash`).
+    PointHash {
+        dims: u8,
+    },
 }
 
 /// An intrinsic whose analytic partial derivatives come from a kernel of
@@ -186,6 +203,12 @@ pub enum GradientKernel {
         band_limited: bool,
         octaves: u32,
     },
+    /// A cellular distance (F1, F2 or F2 − F1; see `Intrinsic::Cellular`).
+    Cellular {
+        dims: u8,
+        metric: CellMetric,
+        feature: CellFeature,
+    },
 }
 
 impl GradientKernel {
@@ -222,6 +245,15 @@ impl GradientKernel {
                 four_d,
                 band_limited,
                 octaves,
+            },
+            I::Cellular {
+                dims,
+                metric,
+                feature,
+            } if feature.is_distance() => GradientKernel::Cellular {
+                dims,
+                metric,
+                feature,
             },
             _ => return None,
         })
@@ -261,6 +293,15 @@ impl GradientKernel {
                 band_limited,
                 octaves,
             },
+            G::Cellular {
+                dims,
+                metric,
+                feature,
+            } => Intrinsic::Cellular {
+                dims,
+                metric,
+                feature,
+            },
         }
     }
 
@@ -285,6 +326,7 @@ impl GradientKernel {
             G::BasisNoise3 { .. } | G::BasisFractal { four_d: false, .. } => 3,
             G::BasisNoise4 { .. } | G::BasisFractal { four_d: true, .. } => 4,
             G::Spline { .. } | G::SplineLinear { .. } => 1,
+            G::Cellular { dims, .. } => usize::from(dims),
         }
     }
 }
@@ -312,6 +354,8 @@ impl Intrinsic {
                 band_limited,
                 ..
             } => 3 + usize::from(four_d) + usize::from(band_limited),
+            Cellular { dims, .. } => usize::from(dims) + 1,
+            CellNoise { dims } | PointHash { dims } => usize::from(dims),
         }
     }
 
@@ -338,6 +382,19 @@ impl Intrinsic {
                 | BasisNoise3 { .. }
                 | BasisNoise4 { .. }
                 | BasisFractal { .. }
+                | Cellular { .. }
+                | CellNoise { .. }
+                | PointHash { .. }
+        )
+    }
+
+    /// The cellular family (`Cellular`, `CellNoise`, `PointHash`): the VM
+    /// runs them through `lanes::pattern_calls`' batch form
+    /// (`Inst::NoiseBatch`).
+    pub fn is_cellular(self) -> bool {
+        matches!(
+            self,
+            Intrinsic::Cellular { .. } | Intrinsic::CellNoise { .. } | Intrinsic::PointHash { .. }
         )
     }
 
@@ -367,6 +424,9 @@ impl Intrinsic {
                 | Fbm4Band { .. }
                 | BasisNoise4 { .. }
                 | BasisFractal { four_d: true, .. }
+                | Cellular { dims: 4, .. }
+                | CellNoise { dims: 4 }
+                | PointHash { dims: 4 }
         ) || matches!(self, Partial { of, .. } if of.intrinsic().is_4d())
     }
 
@@ -394,6 +454,13 @@ impl Intrinsic {
                     basis_suffix(basis)
                 );
             }
+            Cellular {
+                dims,
+                metric,
+                feature,
+            } => return format!("cellular{dims}[{} {}]", metric.name(), feature.name()),
+            CellNoise { dims } => return format!("cellnoise{dims}"),
+            PointHash { dims } => return format!("hash{dims}"),
             _ => {}
         }
         format!("{self:?}")

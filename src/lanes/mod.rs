@@ -5,7 +5,8 @@
 //! [`real`] is the lane float type (`f32`, `f64`), [`intrinsic`] the
 //! lane-level builtins, [`semantics`] what each computes
 //! ([`eval_intrinsic`], the one definition of every lane builtin),
-//! [`noise_calls`] the language's binding of the noise library, and
+//! [`noise_calls`] the language's binding of the noise library
+//! ([`pattern_calls`] of its cellular family), and
 //! [`scalar`] one lane of a value in the scalar evaluators.
 //!
 //! **Invariant:** `lanes/` depends only on `noise/`; it knows nothing of
@@ -13,6 +14,7 @@
 
 pub mod intrinsic;
 pub mod noise_calls;
+pub mod pattern_calls;
 pub mod real;
 pub mod scalar;
 pub mod semantics;

@@ -201,6 +201,11 @@ pub fn value_and_partials<R: Real>(kernel: GradientKernel, args: &[R]) -> (R, [R
                 R::ZERO,
             ],
         ),
+        G::Cellular {
+            dims,
+            metric,
+            feature,
+        } => super::pattern_calls::cellular_value_and_partials(dims, metric, feature, args),
     }
 }
 

@@ -18,7 +18,6 @@ pub trait Real: noise::Real {
     fn acos(self) -> Self;
     fn atan(self) -> Self;
     fn atan2(self, x: Self) -> Self;
-    fn sqrt(self) -> Self;
     fn exp(self) -> Self;
     fn ln(self) -> Self;
     fn powf(self, y: Self) -> Self;
@@ -59,10 +58,6 @@ macro_rules! impl_real {
             #[inline(always)]
             fn atan2(self, x: Self) -> Self {
                 <$t>::atan2(self, x)
-            }
-            #[inline(always)]
-            fn sqrt(self) -> Self {
-                <$t>::sqrt(self)
             }
             #[inline(always)]
             fn exp(self) -> Self {

@@ -21,6 +21,7 @@
 
 use super::intrinsic::Intrinsic;
 use super::noise_calls;
+use super::pattern_calls;
 use super::real::Real;
 use crate::noise;
 
@@ -112,6 +113,9 @@ pub fn eval_intrinsic<R: Real>(intrinsic: Intrinsic, args: &[R]) -> R {
         Partial { of, axis } => noise_calls::value_and_partials(of, args).1[axis as usize],
         BasisNoise3 { .. } | BasisNoise4 { .. } | BasisFractal { .. } => {
             noise_calls::basis_intrinsic(intrinsic, args)
+        }
+        Cellular { .. } | CellNoise { .. } | PointHash { .. } => {
+            pattern_calls::cellular_intrinsic(intrinsic, args)
         }
     }
 }

@@ -107,7 +107,7 @@ pub fn force_batch_dispatch_path(path: Option<BatchDispatchPath>) -> bool {
 /// fastest this CPU supports. (Two relaxed atomic loads; called once per
 /// batch call, not per lane.)
 #[inline(always)]
-fn current_dispatch_path() -> BatchDispatchPath {
+pub(super) fn current_dispatch_path() -> BatchDispatchPath {
     match FORCED_DISPATCH_PATH.load(Ordering::Relaxed) {
         1 => return BatchDispatchPath::Portable,
         2 => return BatchDispatchPath::Sse41,

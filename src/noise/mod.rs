@@ -21,6 +21,9 @@
 //!   Each kernel is written once, generic over what it interpolates (a
 //!   plain number or a dual number, `interpolant.rs`), so the value and its
 //!   derivative cannot drift apart.
+//! - Cellular noise ([`cellular`], Worley 1996): F1, F2, cell ids and
+//!   feature points under three metrics, 2D to 4D, with partials; a batch
+//!   form for 3D; OSL's [`cell_noise`] and [`point_hash`].
 //! - Splines: [`spline_catmull_rom`], [`spline_linear`] and colour forms.
 //!
 //! Non-finite inputs: a NaN or ±∞ coordinate gives NaN from every noise and
@@ -30,6 +33,7 @@
 pub mod analytic_gradient;
 mod basis;
 mod batch;
+mod cellular;
 pub mod fractal;
 mod gradient;
 mod interpolant;
@@ -60,6 +64,9 @@ pub use batch::{
     fbm3_bandlimited_batch, fbm3_batch, fbm4_bandlimited_batch, fbm4_batch, improved_noise3_batch,
     improved_noise4_batch, turbulence3_bandlimited_batch, turbulence3_batch,
     turbulence4_bandlimited_batch, turbulence4_batch,
+};
+pub use cellular::{
+    CellFeature, CellMetric, Cells, cell_noise, cellular, cellular3_batch, point_hash,
 };
 pub use fractal::{
     BandLimitRule, FractalParams, bandlimited_octave_count, bandlimited_octave_count_with_rule,

@@ -39,6 +39,8 @@ pub trait Real:
     fn from_u32(value: u32) -> Self;
     fn floor(self) -> Self;
     fn abs(self) -> Self;
+    /// IEEE square root (correctly rounded, so every path agrees).
+    fn sqrt(self) -> Self;
     fn log2(self) -> Self;
     fn is_nan(self) -> bool;
     fn is_finite(self) -> bool;
@@ -118,6 +120,10 @@ impl Real for f32 {
         f32::abs(self)
     }
     #[inline(always)]
+    fn sqrt(self) -> Self {
+        f32::sqrt(self)
+    }
+    #[inline(always)]
     fn log2(self) -> Self {
         f32::log2(self)
     }
@@ -161,6 +167,10 @@ impl Real for f64 {
     #[inline(always)]
     fn abs(self) -> Self {
         f64::abs(self)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        f64::sqrt(self)
     }
     #[inline(always)]
     fn log2(self) -> Self {

@@ -15,7 +15,7 @@ use super::bytecode::Inst;
 use super::emit::{Code, Reg};
 use crate::check::size::{charge_loop, over_work_budget_message};
 use crate::ir::{Constant, MAX_LOOP_TRIPS, SourceSpan};
-use crate::lanes::{Intrinsic, Real, div_int, eval_intrinsic, noise_calls, rem_int};
+use crate::lanes::{Intrinsic, Real, div_int, eval_intrinsic, noise_calls, pattern_calls, rem_int};
 use crate::noise;
 use crate::syntax::diagnostic::{Diagnostic, Diagnostics};
 use crate::syntax::source::SourceFile;
@@ -437,11 +437,12 @@ pub fn run<R: Real, const LANES: usize>(
                 }
                 let slices: [&[R]; MAX_NOISE_BATCH_ARGUMENTS] =
                     std::array::from_fn(|slot| &staged[slot][..]);
-                noise_calls::basis_intrinsic_batch(
-                    f,
-                    &slices[..registers.len()],
-                    &mut s.f[dst as usize],
-                );
+                let (args, out) = (&slices[..registers.len()], &mut s.f[dst as usize]);
+                if f.is_cellular() {
+                    pattern_calls::cellular_intrinsic_batch(f, args, out);
+                } else {
+                    noise_calls::basis_intrinsic_batch(f, args, out);
+                }
             }
             Inst::ValueAndPartials {
                 kernel,

@@ -52,7 +52,17 @@ pub(super) fn is_piecewise_constant(op: &Op) -> bool {
                 Intrinsic::Floor | Intrinsic::Ceil | Intrinsic::Sign | Intrinsic::Step,
                 _
             )
-    )
+    ) || matches!(op, Op::Call(intrinsic, _) if is_cell_constant(*intrinsic))
+}
+
+/// The cellular family's piecewise-constant outputs: cell ids, feature
+/// points, `cellnoise` and `hash`.
+fn is_cell_constant(intrinsic: Intrinsic) -> bool {
+    match intrinsic {
+        Intrinsic::Cellular { feature, .. } => !feature.is_distance(),
+        Intrinsic::CellNoise { .. } | Intrinsic::PointHash { .. } => true,
+        _ => false,
+    }
 }
 
 /// Appends derivative definitions; every helper treats `None` as a known

@@ -3,11 +3,15 @@
 //! every other overload has a rule here, grouped by the table's families.
 
 use super::{LowerError, Lowerer};
+use crate::builtins::cellular::{
+    CellOutput, cell_hash_intrinsic, cellular_form, cellular_intrinsics,
+};
 use crate::builtins::{BAND_LIMITED_MAX_OCTAVES, BuiltinId, MAX_EXPLICIT_OCTAVES};
 use crate::check::typed::Expr;
 use crate::ir::footprint::point_footprint;
 use crate::ir::{BinaryOp as IrBinary, Constant, SourceSpan, UnaryOp as IrUnary, ValueId};
 use crate::lanes::Intrinsic;
+use crate::noise::CellMetric;
 
 impl Lowerer<'_, '_> {
     /// The lanes of builtin `id` applied to the argument lanes `a` (`args`
@@ -21,6 +25,13 @@ impl Lowerer<'_, '_> {
         use BuiltinId::*;
         if let Some(intrinsic) = id.info().lane_intrinsic {
             return Ok(self.lane_wise(intrinsic, a));
+        }
+        if let Some((output, dims)) = cellular_form(id) {
+            return self.cellular_builtin(output, dims, a, args);
+        }
+        if let Some(intrinsic) = cell_hash_intrinsic(id) {
+            let lanes = a.iter().flatten().copied().collect();
+            return Ok(vec![self.call(intrinsic, lanes)]);
         }
         Ok(match id {
             AbsI | MinI | MaxI | IntFromFloat => self.integer_builtin(id, a),
@@ -290,6 +301,34 @@ impl Lowerer<'_, '_> {
     fn length(&mut self, v: &[ValueId]) -> ValueId {
         let squared = self.dot(v, v);
         self.call(Intrinsic::Sqrt, vec![squared])
+    }
+
+    /// `cell_*(p, [t,] jitter, metric)`: one cellular intrinsic per result
+    /// lane over the point's lanes and the jitter; `metric` must be a
+    /// constant naming a metric.
+    fn cellular_builtin(
+        &mut self,
+        output: CellOutput,
+        dims: u8,
+        a: &[Vec<ValueId>],
+        args: &[Expr],
+    ) -> Result<Vec<ValueId>, LowerError> {
+        let last = a.len() - 1;
+        let span = self.span_of(args[last].span);
+        let metric = match self.constants.get(&a[last][0]) {
+            Some(Constant::Int(n)) => CellMetric::from_index(i64::from(*n)),
+            _ => None,
+        }
+        .ok_or_else(|| LowerError {
+            message: "the metric must be a constant 0 (Euclidean), 1 (Manhattan) or 2 (Chebyshev)"
+                .into(),
+            span,
+        })?;
+        let lanes: Vec<ValueId> = a[..last].iter().flatten().copied().collect();
+        Ok(cellular_intrinsics(output, dims, metric)
+            .into_iter()
+            .map(|intrinsic| self.call(intrinsic, lanes.clone()))
+            .collect())
     }
 
     fn octaves(&self, value: ValueId, span: SourceSpan) -> Result<u32, LowerError> {

@@ -1,0 +1,82 @@
+//! What each cellular-family overload computes, read by the lowering and
+//! the scalar evaluator alike so the two cannot disagree: the feature, the
+//! dimension of the point and how many lanes the result has.
+
+use super::info::BuiltinId;
+use crate::lanes::Intrinsic;
+use crate::noise::{CellFeature, CellMetric};
+
+/// What a `cell_*` overload returns.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CellOutput {
+    /// One float: F1, F2, F2 − F1 or the cell id.
+    Scalar(CellFeature),
+    /// The nearest feature point, one lane per spatial coordinate.
+    Point,
+}
+
+/// A `cell_*` overload: its output and the point's dimension (2, 3, or 4
+/// for `(p: vec3, t)`). `None` for every other builtin.
+pub fn cellular_form(id: BuiltinId) -> Option<(CellOutput, u8)> {
+    use BuiltinId::*;
+    use CellOutput::{Point, Scalar};
+    Some(match id {
+        CellF1V2 => (Scalar(CellFeature::F1), 2),
+        CellF1V3 => (Scalar(CellFeature::F1), 3),
+        CellF1V4 => (Scalar(CellFeature::F1), 4),
+        CellF2V2 => (Scalar(CellFeature::F2), 2),
+        CellF2V3 => (Scalar(CellFeature::F2), 3),
+        CellF2V4 => (Scalar(CellFeature::F2), 4),
+        CellEdgeV2 => (Scalar(CellFeature::Edge), 2),
+        CellEdgeV3 => (Scalar(CellFeature::Edge), 3),
+        CellEdgeV4 => (Scalar(CellFeature::Edge), 4),
+        CellIdV2 => (Scalar(CellFeature::Id), 2),
+        CellIdV3 => (Scalar(CellFeature::Id), 3),
+        CellIdV4 => (Scalar(CellFeature::Id), 4),
+        CellPointV2 => (Point, 2),
+        CellPointV3 => (Point, 3),
+        CellPointV4 => (Point, 4),
+        _ => return None,
+    })
+}
+
+/// The intrinsics of a `cell_*` call, one per result lane: a scalar
+/// feature is one call, a point one call per spatial axis (x, y for 2D;
+/// x, y, z for 3D and 4D).
+pub fn cellular_intrinsics(output: CellOutput, dims: u8, metric: CellMetric) -> Vec<Intrinsic> {
+    let features = match output {
+        CellOutput::Scalar(feature) => vec![feature],
+        CellOutput::Point => (0..dims.min(3)).map(CellFeature::Point).collect(),
+    };
+    features
+        .into_iter()
+        .map(|feature| Intrinsic::Cellular {
+            dims,
+            metric,
+            feature,
+        })
+        .collect()
+}
+
+/// `cellnoise` and `hash` overloads: the intrinsic (its dimension is the
+/// argument lanes: float 1, vec2 2, vec3 3, (vec3, t) 4).
+pub fn cell_hash_intrinsic(id: BuiltinId) -> Option<Intrinsic> {
+    use BuiltinId::*;
+    Some(match id {
+        CellNoiseF => Intrinsic::CellNoise { dims: 1 },
+        CellNoiseV2 => Intrinsic::CellNoise { dims: 2 },
+        CellNoiseV3 => Intrinsic::CellNoise { dims: 3 },
+        CellNoiseV4 => Intrinsic::CellNoise { dims: 4 },
+        HashF => Intrinsic::PointHash { dims: 1 },
+        HashV2 => Intrinsic::PointHash { dims: 2 },
+        HashV3 => Intrinsic::PointHash { dims: 3 },
+        HashV4 => Intrinsic::PointHash { dims: 4 },
+        _ => return None,
+    })
+}
+
+/// The metric a constant `metric` argument names; the evaluator clamps
+/// an out-of-range one (the lowering refuses it first).
+pub fn metric_clamped(index: i64) -> CellMetric {
+    CellMetric::from_index(index.clamp(0, 2)).unwrap_or(CellMetric::Euclidean)
+}

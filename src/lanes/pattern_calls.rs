@@ -1,0 +1,146 @@
+//! The language's binding of the noise library's cellular family
+//! (`noise::cellular`, `cell_noise`, `point_hash`): scalar and batch forms
+//! of `Intrinsic::Cellular`, `CellNoise` and `PointHash`, and the value and
+//! partials of the cellular distances for automatic differentiation.
+
+use super::intrinsic::Intrinsic;
+use crate::noise::{self, CellFeature, CellMetric, Real};
+
+/// `cellular` at the point of `coords` (2, 3 or 4 of them).
+fn cells<R: Real, const D: usize>(
+    coords: &[R],
+    jitter: R,
+    metric: CellMetric,
+) -> noise::Cells<R, D> {
+    noise::cellular(core::array::from_fn(|a| coords[a]), jitter, metric)
+}
+
+/// `feature`'s value and partials (widened to four) at `args` (the
+/// point's `dims` coordinates, then the jitter).
+pub fn cellular_value_and_partials<R: Real>(
+    dims: u8,
+    metric: CellMetric,
+    feature: CellFeature,
+    args: &[R],
+) -> (R, [R; 4]) {
+    fn widen<R: Real, const D: usize>(c: noise::Cells<R, D>, f: CellFeature) -> (R, [R; 4]) {
+        let g = c.feature_gradient(f);
+        let mut out = [R::ZERO; 4];
+        out[..D].copy_from_slice(&g);
+        (c.feature(f), out)
+    }
+    let d = usize::from(dims);
+    let jitter = args[d];
+    match dims {
+        2 => widen(cells::<R, 2>(args, jitter, metric), feature),
+        3 => widen(cells::<R, 3>(args, jitter, metric), feature),
+        _ => widen(cells::<R, 4>(args, jitter, metric), feature),
+    }
+}
+
+/// A cellular-family intrinsic (`Intrinsic::is_cellular`) on scalar
+/// arguments; any other intrinsic gives NaN (the IR never routes one here).
+pub fn cellular_intrinsic<R: Real>(intrinsic: Intrinsic, args: &[R]) -> R {
+    match intrinsic {
+        Intrinsic::Cellular {
+            dims,
+            metric,
+            feature,
+        } => cellular_value_and_partials(dims, metric, feature, args).0,
+        Intrinsic::CellNoise { dims } => match dims {
+            1 => noise::cell_noise([args[0]]),
+            2 => noise::cell_noise([args[0], args[1]]),
+            3 => noise::cell_noise([args[0], args[1], args[2]]),
+            _ => noise::cell_noise([args[0], args[1], args[2], args[3]]),
+        },
+        Intrinsic::PointHash { dims } => match dims {
+            1 => noise::point_hash([args[0]]),
+            2 => noise::point_hash([args[0], args[1]]),
+            3 => noise::point_hash([args[0], args[1], args[2]]),
+            _ => noise::point_hash([args[0], args[1], args[2], args[3]]),
+        },
+        _ => R::from_f64(f64::NAN),
+    }
+}
+
+/// Batch [`cellular_intrinsic`]: `args` holds one slice per argument, each
+/// as long as `out`; bit for bit the scalar form. 3D distances run the
+/// noise library's vectorised batch kernel.
+pub fn cellular_intrinsic_batch<R: Real>(intrinsic: Intrinsic, args: &[&[R]], out: &mut [R]) {
+    if let Intrinsic::Cellular {
+        dims: 3,
+        metric,
+        feature,
+    } = intrinsic
+    {
+        return noise::cellular3_batch(args[0], args[1], args[2], args[3], metric, feature, out);
+    }
+    let mut lane = [R::ZERO; 5];
+    for (l, o) in out.iter_mut().enumerate() {
+        for (slot, column) in args.iter().enumerate() {
+            lane[slot] = column[l];
+        }
+        *o = cellular_intrinsic(intrinsic, &lane[..args.len()]);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every cellular intrinsic shape: batch == scalar bit for bit (f32 and
+    /// f64), over a length that is not a multiple of the batch width.
+    #[test]
+    fn batch_forms_equal_scalar_forms() {
+        fn check<R: Real>(to_bits: impl Fn(R) -> u64) {
+            let n = 45;
+            let lane = |scale: f64, offset: f64| -> Vec<R> {
+                (0..n)
+                    .map(|i| R::from_f64(i as f64 * scale + offset))
+                    .collect()
+            };
+            let columns = [
+                lane(0.37, -3.0),
+                lane(-0.29, 1.7),
+                lane(0.11, 0.3),
+                lane(0.05, 2.0),
+                lane(0.021, 0.0),
+            ];
+            let mut intrinsics = Vec::new();
+            for dims in 2..=4u8 {
+                for metric in CellMetric::ALL {
+                    for feature in [
+                        CellFeature::F1,
+                        CellFeature::F2,
+                        CellFeature::Edge,
+                        CellFeature::Id,
+                        CellFeature::Point(1),
+                    ] {
+                        intrinsics.push(Intrinsic::Cellular {
+                            dims,
+                            metric,
+                            feature,
+                        });
+                    }
+                }
+            }
+            for dims in 1..=4u8 {
+                intrinsics.push(Intrinsic::CellNoise { dims });
+                intrinsics.push(Intrinsic::PointHash { dims });
+            }
+            for intrinsic in intrinsics {
+                let arity = intrinsic.arity();
+                let slices: Vec<&[R]> = columns[..arity].iter().map(Vec::as_slice).collect();
+                let mut out = vec![R::ZERO; n];
+                cellular_intrinsic_batch(intrinsic, &slices, &mut out);
+                for i in 0..n {
+                    let args: Vec<R> = columns[..arity].iter().map(|c| c[i]).collect();
+                    let scalar = cellular_intrinsic(intrinsic, &args);
+                    assert_eq!(to_bits(out[i]), to_bits(scalar), "{intrinsic:?} lane {i}");
+                }
+            }
+        }
+        check::<f32>(|x| u64::from(x.to_bits()));
+        check::<f64>(f64::to_bits);
+    }
+}
