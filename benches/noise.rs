@@ -10,13 +10,18 @@
 //! `basis_noise4_batch`) on one 1024-point batch of scattered points, so its
 //! rows compare the bases with each other.
 //!
+//! The "cellular3" group times 3D cellular F1 and F2 (f32 batch, as the VM
+//! calls it) against FastNoise Lite's cellular distances.
+//!
 //! The comparison crates are dev-dependencies of the benches only.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use fastnoise_lite::{FastNoiseLite, FractalType, NoiseType};
+use fastnoise_lite::{
+    CellularDistanceFunction, CellularReturnType, FastNoiseLite, FractalType, NoiseType,
+};
 use noise::{Fbm, MultiFractal, NoiseFn, Perlin};
 use std::hint::black_box;
-use texl::noise::{self as tn, FractalParams, NoiseBasis, Real};
+use texl::noise::{self as tn, CellFeature, CellMetric, FractalParams, NoiseBasis, Real};
 
 const SIDE: usize = 512;
 const SPACING: f64 = 1.0 / 32.0;
@@ -374,11 +379,64 @@ fn bench_bases(c: &mut Criterion) {
     g.finish();
 }
 
+/// 3D cellular F1 and F2 (Euclidean, jitter 1) against FastNoise Lite's
+/// cellular `Distance` and `Distance2` (Euclidean, its default jitter 1),
+/// on the same plane at frequency 1.
+fn bench_cellular(c: &mut Criterion) {
+    let mut g = c.benchmark_group("cellular3");
+    g.throughput(Throughput::Elements((SIDE * SIDE) as u64));
+    g.sample_size(20);
+    let full = SIDE * SIDE;
+    let jitter = vec![1.0f32; full];
+    for (name, feature) in [("f1", CellFeature::F1), ("f2", CellFeature::F2)] {
+        for lanes in [full, 64] {
+            let jitter = &jitter;
+            ours_batch::<f32>(&mut g, name, lanes, move |p, r, out| {
+                let j = &jitter[r.clone()];
+                tn::cellular3_batch(
+                    &p.xs[r.clone()],
+                    &p.ys[r.clone()],
+                    &p.zs[r],
+                    j,
+                    CellMetric::Euclidean,
+                    feature,
+                    out,
+                )
+            });
+        }
+    }
+    ours_scalar::<f32>(&mut g, "f1", |x, y, z, _| {
+        tn::cellular([x, y, z], 1.0, CellMetric::Euclidean).f1
+    });
+    let plane32 = plane::<f32>();
+    let mut out32 = vec![0.0f32; full];
+    for (name, returned) in [
+        ("f1", CellularReturnType::Distance),
+        ("f2", CellularReturnType::Distance2),
+    ] {
+        let mut fnl = FastNoiseLite::new();
+        fnl.set_noise_type(Some(NoiseType::Cellular));
+        fnl.set_frequency(Some(1.0));
+        fnl.set_cellular_distance_function(Some(CellularDistanceFunction::Euclidean));
+        fnl.set_cellular_return_type(Some(returned));
+        g.bench_function(format!("fastnoise-lite f32 cellular {name}"), |b| {
+            b.iter(|| {
+                for (i, o) in out32.iter_mut().enumerate() {
+                    *o = fnl.get_noise_3d(plane32.xs[i], plane32.ys[i], plane32.zs[i]);
+                }
+                black_box(&out32);
+            })
+        });
+    }
+    g.finish();
+}
+
 criterion_group!(
     benches,
     bench_noise3,
     bench_noise4,
     bench_fractals,
-    bench_bases
+    bench_bases,
+    bench_cellular
 );
 criterion_main!(benches);

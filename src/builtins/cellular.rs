@@ -1,6 +1,7 @@
-//! What each cellular-family overload computes, read by the lowering and
-//! the scalar evaluator alike so the two cannot disagree: the feature, the
-//! dimension of the point and how many lanes the result has.
+//! What each pattern overload (cellular noise, `cellnoise`, `hash`, the
+//! controlled fractals) computes, read by the lowering and the evaluators
+//! alike so they cannot disagree: the feature, the dimension of the point
+//! and how many lanes the result has.
 
 use super::info::BuiltinId;
 use crate::lanes::Intrinsic;
@@ -71,6 +72,19 @@ pub fn cell_hash_intrinsic(id: BuiltinId) -> Option<Intrinsic> {
         HashV2 => Intrinsic::PointHash { dims: 2 },
         HashV3 => Intrinsic::PointHash { dims: 3 },
         HashV4 => Intrinsic::PointHash { dims: 4 },
+        _ => return None,
+    })
+}
+
+/// The fractal kind of a controlled-fractal overload (arguments p,
+/// octaves, lacunarity, gain[, offset]); `None` for every other builtin.
+pub fn controlled_fractal_kind(id: BuiltinId) -> Option<crate::noise::FractalKind> {
+    use crate::noise::FractalKind;
+    Some(match id {
+        BuiltinId::Fbm3Controlled => FractalKind::Fbm,
+        BuiltinId::Turbulence3Controlled => FractalKind::Turbulence,
+        BuiltinId::Ridged3 => FractalKind::Ridged,
+        BuiltinId::Hybrid3 => FractalKind::Hybrid,
         _ => return None,
     })
 }

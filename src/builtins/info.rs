@@ -224,4 +224,10 @@ pub enum BuiltinId {
     HashV2,
     HashV3,
     HashV4,
+    // Fractal sums with per-sample octaves, lacunarity and gain
+    // (band-limited by the footprint of p).
+    Fbm3Controlled,
+    Turbulence3Controlled,
+    Ridged3,
+    Hybrid3,
 }

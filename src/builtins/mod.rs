@@ -64,7 +64,7 @@ mod tests {
         for (index, info) in BUILTINS.iter().enumerate() {
             assert_eq!(info.id as usize, index, "{:?} is out of place", info.id);
         }
-        assert_eq!(BUILTINS.len(), BuiltinId::HashV4 as usize + 1);
+        assert_eq!(BUILTINS.len(), BuiltinId::Hybrid3 as usize + 1);
     }
 
     #[test]

@@ -130,7 +130,14 @@ pub fn eval_builtin<R: Real>(id: BuiltinId, args: &[Vec<Scalar<R>>]) -> Vec<Scal
         }
         // The band-limited forms need the point's footprint, which only the
         // evaluator knows (it tracks footprints); see `eval::Evaluator`.
-        Turbulence3 | Fbm3 | Turbulence4 | Fbm4 => {
+        Turbulence3
+        | Fbm3
+        | Turbulence4
+        | Fbm4
+        | Fbm3Controlled
+        | Turbulence3Controlled
+        | Ridged3
+        | Hybrid3 => {
             panic!("band-limited builtins are evaluated with their footprint by eval/")
         }
         Turbulence3Octaves | Fbm3Octaves => {

@@ -155,6 +155,33 @@ const CELL_NOISE_DOMAIN: &str =
 const HASH_DOC: &str = "White noise: an unrelated random value for every distinct point (its coordinates rounded to f32, so f32 and f64 agree).";
 const HASH_DOMAIN: &str = "every finite point; a NaN or infinite input gives NaN";
 
+const CONTROLLED: &[BuiltinParam] = params!["p": V3, "octaves": F, "lacunarity": F, "gain": F];
+const CONTROLLED_OFFSET: &[BuiltinParam] =
+    params!["p": V3, "octaves": F, "lacunarity": F, "gain": F, "offset": F];
+
+/// A fractal sum with per-sample controls, band-limited by the footprint
+/// of its point.
+const fn controlled(
+    id: BuiltinId,
+    name: &'static str,
+    params: &'static [BuiltinParam],
+    doc: &'static str,
+    range: &'static str,
+) -> BuiltinInfo {
+    BuiltinInfo {
+        footprint: Footprint::BandLimitedByPoint,
+        ..plain(
+            id,
+            name,
+            params,
+            F,
+            doc,
+            "every finite point; octaves clamped to [0, 16] (NaN: 0); lacunarity and gain as given (lacunarity > 1 for band-limiting); a NaN or infinite point gives NaN",
+            range,
+        )
+    }
+}
+
 use BuiltinId::*;
 
 /// The builtin table, indexed by `BuiltinId as usize`.
@@ -432,4 +459,16 @@ pub static BUILTINS: &[BuiltinInfo] = &[
     plain(HashV2, "hash", params!["p": V2], F, HASH_DOC, HASH_DOMAIN, "[0, 1)"),
     plain(HashV3, "hash", params!["p": V3], F, HASH_DOC, HASH_DOMAIN, "[0, 1)"),
     plain(HashV4, "hash", params!["p": V3, "t": F], F, HASH_DOC, HASH_DOMAIN, "[0, 1)"),
+    controlled(Fbm3Controlled, "fbm", CONTROLLED,
+        "fBm with controls: the signed sum gain^i noise(lacunarity^i p) over a fractional octave count (the last octave faded by its fraction); band-limited by the footprint of p.",
+        "(-1/(1 - gain), 1/(1 - gain)) for gain in [0, 1)"),
+    controlled(Turbulence3Controlled, "turbulence", CONTROLLED,
+        "Turbulence with controls: the sum gain^i |noise(lacunarity^i p)| over a fractional octave count; band-limited by the footprint of p, dropped octaves replaced by their mean.",
+        "[0, 1/(1 - gain)) for gain in [0, 1)"),
+    controlled(Ridged3, "ridged", CONTROLLED_OFFSET,
+        "Musgrave's ridged multifractal: s_i = w_i (offset - |noise(lacunarity^i p)|)^2 with w_0 = 1, w_i = clamp(2 s_(i-1), 0, 1), summed as gain^i s_i; fractional octaves and band-limiting as fbm. Mountains and veins: offset 1.",
+        "[0, m/(1 - gain)), m = max(offset^2, (offset - 1)^2), for gain in [0, 1)"),
+    controlled(Hybrid3, "hybrid", CONTROLLED_OFFSET,
+        "Musgrave's hybrid multifractal: s_i = gain^i (noise(lacunarity^i p) + offset), summed with weights w_0 = 1, w_(i+1) = min(w_i, 1) s_i (smooth valleys, rough peaks); fractional octaves and band-limiting as fbm. Offset about 0.7.",
+        "bounded for offset in [0, 1] and gain in [0, 1); 0.7 and 0.5 give about [0, 3)"),
 ];

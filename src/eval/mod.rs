@@ -18,6 +18,7 @@ pub mod agree;
 use std::cell::Cell;
 use std::collections::HashMap;
 
+use crate::builtins::cellular::controlled_fractal_kind;
 use crate::builtins::scalar::eval_builtin;
 use crate::builtins::{BAND_LIMITED_MAX_OCTAVES, BuiltinId};
 use crate::check::size::{charge_loop, loop_weight, over_work_budget_message};
@@ -301,7 +302,19 @@ impl<R: Real> Evaluator<'_, R> {
                 ];
                 vec![Scalar::F(eval_intrinsic(intrinsic, &lanes))]
             }
-            _ => eval_builtin(id, args),
+            _ => match controlled_fractal_kind(id) {
+                Some(kind) => {
+                    // (x, y, z, octaves, lacunarity, gain, offset, footprint).
+                    let mut lanes: Vec<R> = args.iter().flatten().map(|&s| f(s)).collect();
+                    if lanes.len() == 6 {
+                        lanes.push(R::ZERO);
+                    }
+                    lanes.push(footprint);
+                    let intrinsic = Intrinsic::ControlledFractal { kind };
+                    vec![Scalar::F(eval_intrinsic(intrinsic, &lanes))]
+                }
+                None => eval_builtin(id, args),
+            },
         }
     }
 }

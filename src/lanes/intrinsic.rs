@@ -6,7 +6,7 @@
 //! plus these lane-level intrinsics. This file names them and their shapes
 //! (arity, family); what each computes is `eval_intrinsic`, in `semantics.rs`.
 
-use crate::noise::{CellFeature, CellMetric, NoiseBasis};
+use crate::noise::{CellFeature, CellMetric, FractalKind, NoiseBasis};
 
 /// A lane-level builtin. Arguments and result are floats.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -148,6 +148,12 @@ pub enum Intrinsic {
     PointHash {
         dims: u8,
     },
+    /// A fractal sum with per-sample controls
+    /// (`noise::controlled_fractal3`): arguments (x, y, z, octaves,
+    /// lacunarity, gain, offset, footprint).
+    ControlledFractal {
+        kind: FractalKind,
+    },
 }
 
 /// An intrinsic whose analytic partial derivatives come from a kernel of
@@ -209,6 +215,9 @@ pub enum GradientKernel {
         metric: CellMetric,
         feature: CellFeature,
     },
+    ControlledFractal {
+        kind: FractalKind,
+    },
 }
 
 impl GradientKernel {
@@ -255,6 +264,7 @@ impl GradientKernel {
                 metric,
                 feature,
             },
+            I::ControlledFractal { kind } => GradientKernel::ControlledFractal { kind },
             _ => return None,
         })
     }
@@ -302,6 +312,7 @@ impl GradientKernel {
                 metric,
                 feature,
             },
+            G::ControlledFractal { kind } => Intrinsic::ControlledFractal { kind },
         }
     }
 
@@ -327,6 +338,7 @@ impl GradientKernel {
             G::BasisNoise4 { .. } | G::BasisFractal { four_d: true, .. } => 4,
             G::Spline { .. } | G::SplineLinear { .. } => 1,
             G::Cellular { dims, .. } => usize::from(dims),
+            G::ControlledFractal { .. } => 3,
         }
     }
 }
@@ -356,6 +368,7 @@ impl Intrinsic {
             } => 3 + usize::from(four_d) + usize::from(band_limited),
             Cellular { dims, .. } => usize::from(dims) + 1,
             CellNoise { dims } | PointHash { dims } => usize::from(dims),
+            ControlledFractal { .. } => 8,
         }
     }
 
@@ -385,16 +398,20 @@ impl Intrinsic {
                 | Cellular { .. }
                 | CellNoise { .. }
                 | PointHash { .. }
+                | ControlledFractal { .. }
         )
     }
 
-    /// The cellular family (`Cellular`, `CellNoise`, `PointHash`): the VM
-    /// runs them through `lanes::pattern_calls`' batch form
-    /// (`Inst::NoiseBatch`).
-    pub fn is_cellular(self) -> bool {
+    /// The pattern vocabulary of `lanes::pattern_calls` (the cellular
+    /// family and the controlled fractals): the VM runs them through its
+    /// batch form (`Inst::NoiseBatch`).
+    pub fn is_pattern(self) -> bool {
         matches!(
             self,
-            Intrinsic::Cellular { .. } | Intrinsic::CellNoise { .. } | Intrinsic::PointHash { .. }
+            Intrinsic::Cellular { .. }
+                | Intrinsic::CellNoise { .. }
+                | Intrinsic::PointHash { .. }
+                | Intrinsic::ControlledFractal { .. }
         )
     }
 
@@ -461,6 +478,7 @@ impl Intrinsic {
             } => return format!("cellular{dims}[{} {}]", metric.name(), feature.name()),
             CellNoise { dims } => return format!("cellnoise{dims}"),
             PointHash { dims } => return format!("hash{dims}"),
+            ControlledFractal { kind } => return format!("{}3controlled", kind.name()),
             _ => {}
         }
         format!("{self:?}")

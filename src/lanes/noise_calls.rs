@@ -206,6 +206,9 @@ pub fn value_and_partials<R: Real>(kernel: GradientKernel, args: &[R]) -> (R, [R
             metric,
             feature,
         } => super::pattern_calls::cellular_value_and_partials(dims, metric, feature, args),
+        G::ControlledFractal { kind } => {
+            super::pattern_calls::controlled_fractal_value_and_partials(kind, args)
+        }
     }
 }
 

@@ -1,10 +1,12 @@
-//! The language's binding of the noise library's cellular family
-//! (`noise::cellular`, `cell_noise`, `point_hash`): scalar and batch forms
-//! of `Intrinsic::Cellular`, `CellNoise` and `PointHash`, and the value and
-//! partials of the cellular distances for automatic differentiation.
+//! The language's binding of the noise library's pattern vocabulary: the
+//! cellular family (`noise::cellular`, `cell_noise`, `point_hash`) and the
+//! controlled fractals (`noise::controlled_fractal3`). Scalar and batch
+//! forms of `Intrinsic::Cellular`, `CellNoise`, `PointHash` and
+//! `ControlledFractal`, and the value and partials of the differentiable
+//! ones for automatic differentiation.
 
 use super::intrinsic::Intrinsic;
-use crate::noise::{self, CellFeature, CellMetric, Real};
+use crate::noise::{self, CellFeature, CellMetric, FractalControls, FractalKind, Real};
 
 /// `cellular` at the point of `coords` (2, 3 or 4 of them).
 fn cells<R: Real, const D: usize>(
@@ -38,9 +40,32 @@ pub fn cellular_value_and_partials<R: Real>(
     }
 }
 
-/// A cellular-family intrinsic (`Intrinsic::is_cellular`) on scalar
-/// arguments; any other intrinsic gives NaN (the IR never routes one here).
-pub fn cellular_intrinsic<R: Real>(intrinsic: Intrinsic, args: &[R]) -> R {
+/// The controls and footprint of a `ControlledFractal`'s arguments
+/// (x, y, z, octaves, lacunarity, gain, offset, footprint).
+fn controls<R: Real>(args: &[R]) -> (FractalControls<R>, R) {
+    let controls = FractalControls {
+        octaves: args[3],
+        lacunarity: args[4],
+        gain: args[5],
+        offset: args[6],
+    };
+    (controls, args[7])
+}
+
+/// A controlled fractal's value and partials (widened to four).
+pub fn controlled_fractal_value_and_partials<R: Real>(
+    kind: FractalKind,
+    args: &[R],
+) -> (R, [R; 4]) {
+    let (c, footprint) = controls(args);
+    let (value, g) =
+        noise::controlled_fractal3_with_gradient(kind, [args[0], args[1], args[2]], &c, footprint);
+    (value, [g[0], g[1], g[2], R::ZERO])
+}
+
+/// A pattern intrinsic (`Intrinsic::is_pattern`) on scalar arguments; any
+/// other intrinsic gives NaN (the IR never routes one here).
+pub fn pattern_intrinsic<R: Real>(intrinsic: Intrinsic, args: &[R]) -> R {
     match intrinsic {
         Intrinsic::Cellular {
             dims,
@@ -59,14 +84,18 @@ pub fn cellular_intrinsic<R: Real>(intrinsic: Intrinsic, args: &[R]) -> R {
             3 => noise::point_hash([args[0], args[1], args[2]]),
             _ => noise::point_hash([args[0], args[1], args[2], args[3]]),
         },
+        Intrinsic::ControlledFractal { kind } => {
+            let (c, footprint) = controls(args);
+            noise::controlled_fractal3(kind, [args[0], args[1], args[2]], &c, footprint)
+        }
         _ => R::from_f64(f64::NAN),
     }
 }
 
-/// Batch [`cellular_intrinsic`]: `args` holds one slice per argument, each
+/// Batch [`pattern_intrinsic`]: `args` holds one slice per argument, each
 /// as long as `out`; bit for bit the scalar form. 3D distances run the
 /// noise library's vectorised batch kernel.
-pub fn cellular_intrinsic_batch<R: Real>(intrinsic: Intrinsic, args: &[&[R]], out: &mut [R]) {
+pub fn pattern_intrinsic_batch<R: Real>(intrinsic: Intrinsic, args: &[&[R]], out: &mut [R]) {
     if let Intrinsic::Cellular {
         dims: 3,
         metric,
@@ -75,12 +104,18 @@ pub fn cellular_intrinsic_batch<R: Real>(intrinsic: Intrinsic, args: &[&[R]], ou
     {
         return noise::cellular3_batch(args[0], args[1], args[2], args[3], metric, feature, out);
     }
-    let mut lane = [R::ZERO; 5];
+    if let Intrinsic::ControlledFractal { kind } = intrinsic {
+        let a = args;
+        return noise::controlled_fractal3_batch(
+            kind, a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7], out,
+        );
+    }
+    let mut lane = [R::ZERO; 8];
     for (l, o) in out.iter_mut().enumerate() {
         for (slot, column) in args.iter().enumerate() {
             lane[slot] = column[l];
         }
-        *o = cellular_intrinsic(intrinsic, &lane[..args.len()]);
+        *o = pattern_intrinsic(intrinsic, &lane[..args.len()]);
     }
 }
 
@@ -99,12 +134,17 @@ mod tests {
                     .map(|i| R::from_f64(i as f64 * scale + offset))
                     .collect()
             };
+            // Columns 3.. double as octaves, lacunarity, gain, offset and
+            // footprint of the controlled fractals.
             let columns = [
                 lane(0.37, -3.0),
                 lane(-0.29, 1.7),
                 lane(0.11, 0.3),
-                lane(0.05, 2.0),
-                lane(0.021, 0.0),
+                lane(0.17, 0.5),
+                lane(0.021, 1.9),
+                lane(0.005, 0.4),
+                lane(0.01, 0.8),
+                lane(0.0005, 0.0),
             ];
             let mut intrinsics = Vec::new();
             for dims in 2..=4u8 {
@@ -128,14 +168,22 @@ mod tests {
                 intrinsics.push(Intrinsic::CellNoise { dims });
                 intrinsics.push(Intrinsic::PointHash { dims });
             }
+            for kind in [
+                FractalKind::Fbm,
+                FractalKind::Turbulence,
+                FractalKind::Ridged,
+                FractalKind::Hybrid,
+            ] {
+                intrinsics.push(Intrinsic::ControlledFractal { kind });
+            }
             for intrinsic in intrinsics {
                 let arity = intrinsic.arity();
                 let slices: Vec<&[R]> = columns[..arity].iter().map(Vec::as_slice).collect();
                 let mut out = vec![R::ZERO; n];
-                cellular_intrinsic_batch(intrinsic, &slices, &mut out);
+                pattern_intrinsic_batch(intrinsic, &slices, &mut out);
                 for i in 0..n {
                     let args: Vec<R> = columns[..arity].iter().map(|c| c[i]).collect();
-                    let scalar = cellular_intrinsic(intrinsic, &args);
+                    let scalar = pattern_intrinsic(intrinsic, &args);
                     assert_eq!(to_bits(out[i]), to_bits(scalar), "{intrinsic:?} lane {i}");
                 }
             }

@@ -114,8 +114,8 @@ pub fn eval_intrinsic<R: Real>(intrinsic: Intrinsic, args: &[R]) -> R {
         BasisNoise3 { .. } | BasisNoise4 { .. } | BasisFractal { .. } => {
             noise_calls::basis_intrinsic(intrinsic, args)
         }
-        Cellular { .. } | CellNoise { .. } | PointHash { .. } => {
-            pattern_calls::cellular_intrinsic(intrinsic, args)
+        Cellular { .. } | CellNoise { .. } | PointHash { .. } | ControlledFractal { .. } => {
+            pattern_calls::pattern_intrinsic(intrinsic, args)
         }
     }
 }

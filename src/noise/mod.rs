@@ -21,6 +21,9 @@
 //!   Each kernel is written once, generic over what it interpolates (a
 //!   plain number or a dual number, `interpolant.rs`), so the value and its
 //!   derivative cannot drift apart.
+//! - Controlled fractals ([`controlled_fractal3`]): fBm, turbulence,
+//!   ridged and hybrid multifractals with per-sample lacunarity, gain and
+//!   a fractional octave count, band-limited.
 //! - Cellular noise ([`cellular`], Worley 1996): F1, F2, cell ids and
 //!   feature points under three metrics, 2D to 4D, with partials; a batch
 //!   form for 3D; OSL's [`cell_noise`] and [`point_hash`].
@@ -38,6 +41,7 @@ pub mod fractal;
 mod gradient;
 mod interpolant;
 mod lattice;
+mod multifractal;
 mod real;
 #[cfg(target_arch = "x86_64")]
 mod simd_x86;
@@ -79,6 +83,10 @@ pub use gradient::{
     improved_noise4,
 };
 pub use lattice::PERLIN_PERMUTATION;
+pub use multifractal::{
+    FractalControls, FractalKind, MAX_CONTROLLED_OCTAVES, controlled_fractal3,
+    controlled_fractal3_batch, controlled_fractal3_with_gradient,
+};
 pub use real::Real;
 pub use spline::{
     spline_catmull_rom, spline_catmull_rom_batch, spline_catmull_rom_rgb,

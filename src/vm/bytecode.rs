@@ -172,7 +172,7 @@ pub enum Inst {
     },
     /// `dst = f(args[first..first + count])` over the whole batch at once,
     /// `f` a basis-noise intrinsic (`Intrinsic::is_basis_noise`, from the
-    /// noise quality pass) or a cellular one (`Intrinsic::is_cellular`):
+    /// noise quality pass) or a cellular one (`Intrinsic::is_pattern`):
     /// one call of the noise library's batch form,
     /// arguments listed in `Code::arguments`.
     NoiseBatch {

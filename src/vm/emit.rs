@@ -620,7 +620,7 @@ impl Emitter<'_> {
                     count: knots.len() as u32,
                 }
             }
-            (f, regs) if f.is_basis_noise() || f.is_cellular() => {
+            (f, regs) if f.is_basis_noise() || f.is_pattern() => {
                 let first = self.code.arguments.len() as u32;
                 self.code.arguments.extend_from_slice(regs);
                 Inst::NoiseBatch {

@@ -25,9 +25,9 @@ use crate::syntax::source::SourceFile;
 /// a few hundred registers stay in L1/L2.
 pub const DEFAULT_LANES: usize = 32;
 
-/// The most arguments a basis-noise intrinsic takes: (x, y, z, t,
-/// footprint) of a band-limited 4D fractal.
-const MAX_NOISE_BATCH_ARGUMENTS: usize = 5;
+/// The most arguments a batch noise intrinsic takes: (x, y, z, octaves,
+/// lacunarity, gain, offset, footprint) of a controlled fractal.
+const MAX_NOISE_BATCH_ARGUMENTS: usize = 8;
 
 /// A runtime error, pointing at the script.
 #[derive(Clone, Debug, PartialEq)]
@@ -427,8 +427,8 @@ pub fn run<R: Real, const LANES: usize>(
                 first,
                 count,
             } => {
-                // Copy the argument registers out (at most five: x, y, z,
-                // t, footprint), so the destination can be borrowed mutably
+                // Copy the argument registers out (at most
+                // MAX_NOISE_BATCH_ARGUMENTS), so the destination can be borrowed mutably
                 // even when it is also an argument.
                 let registers = &code.arguments[first as usize..(first + count) as usize];
                 let mut staged = [[R::ZERO; LANES]; MAX_NOISE_BATCH_ARGUMENTS];
@@ -438,8 +438,8 @@ pub fn run<R: Real, const LANES: usize>(
                 let slices: [&[R]; MAX_NOISE_BATCH_ARGUMENTS] =
                     std::array::from_fn(|slot| &staged[slot][..]);
                 let (args, out) = (&slices[..registers.len()], &mut s.f[dst as usize]);
-                if f.is_cellular() {
-                    pattern_calls::cellular_intrinsic_batch(f, args, out);
+                if f.is_pattern() {
+                    pattern_calls::pattern_intrinsic_batch(f, args, out);
                 } else {
                     noise_calls::basis_intrinsic_batch(f, args, out);
                 }

@@ -4,7 +4,7 @@
 
 use super::{LowerError, Lowerer};
 use crate::builtins::cellular::{
-    CellOutput, cell_hash_intrinsic, cellular_form, cellular_intrinsics,
+    CellOutput, cell_hash_intrinsic, cellular_form, cellular_intrinsics, controlled_fractal_kind,
 };
 use crate::builtins::{BAND_LIMITED_MAX_OCTAVES, BuiltinId, MAX_EXPLICIT_OCTAVES};
 use crate::check::typed::Expr;
@@ -32,6 +32,18 @@ impl Lowerer<'_, '_> {
         if let Some(intrinsic) = cell_hash_intrinsic(id) {
             let lanes = a.iter().flatten().copied().collect();
             return Ok(vec![self.call(intrinsic, lanes)]);
+        }
+        if let Some(kind) = controlled_fractal_kind(id) {
+            // (x, y, z, octaves, lacunarity, gain, offset, footprint of p).
+            let mut lanes = a[0].clone();
+            lanes.extend(a[1..].iter().map(|arg| arg[0]));
+            if lanes.len() == 6 {
+                lanes.push(self.constant(Constant::Float(0.0)));
+            }
+            lanes.push(point_footprint(&mut self.b, &a[0]));
+            return Ok(vec![
+                self.call(Intrinsic::ControlledFractal { kind }, lanes),
+            ]);
         }
         Ok(match id {
             AbsI | MinI | MaxI | IntFromFloat => self.integer_builtin(id, a),
