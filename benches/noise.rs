@@ -10,6 +10,9 @@
 //! `basis_noise4_batch`) on one 1024-point batch of scattered points, so its
 //! rows compare the bases with each other.
 //!
+//! The "multifractal8" group times the ridged multifractal and the
+//! controlled turbulence against `turbulence3_batch` at 8 octaves.
+//!
 //! The "cellular3" group times 3D cellular F1 and F2 (f32 batch, as the VM
 //! calls it) against FastNoise Lite's cellular distances.
 //!
@@ -431,12 +434,57 @@ fn bench_cellular(c: &mut Criterion) {
     g.finish();
 }
 
+/// Ridged multifractal against turbulence at equal octaves (8; f32 batch,
+/// footprint 0), and the controlled turbulence (per-sample octaves,
+/// lacunarity, gain) against the fixed one.
+fn bench_multifractal(c: &mut Criterion) {
+    let mut g = c.benchmark_group("multifractal8");
+    g.throughput(Throughput::Elements((SIDE * SIDE) as u64));
+    g.sample_size(20);
+    let full = SIDE * SIDE;
+    let fixed = FractalParams {
+        max_octaves: 8,
+        ..FractalParams::default()
+    };
+    ours_batch::<f32>(&mut g, "turbulence8", 64, |p, r, out| {
+        tn::turbulence3_batch(&p.xs[r.clone()], &p.ys[r.clone()], &p.zs[r], &fixed, out)
+    });
+    let column = |x: f32| vec![x; full];
+    let (octaves, lacunarity, gain, offset, footprint) = (
+        column(8.0),
+        column(2.0),
+        column(0.5),
+        column(1.0),
+        column(0.0),
+    );
+    for kind in [tn::FractalKind::Turbulence, tn::FractalKind::Ridged] {
+        let name = format!("{} controlled", kind.name());
+        let (o, l, gn, of, fp) = (&octaves, &lacunarity, &gain, &offset, &footprint);
+        ours_batch::<f32>(&mut g, &name, 64, move |p, r, out| {
+            tn::controlled_fractal3_batch(
+                kind,
+                &p.xs[r.clone()],
+                &p.ys[r.clone()],
+                &p.zs[r.clone()],
+                &o[r.clone()],
+                &l[r.clone()],
+                &gn[r.clone()],
+                &of[r.clone()],
+                &fp[r],
+                out,
+            )
+        });
+    }
+    g.finish();
+}
+
 criterion_group!(
     benches,
     bench_noise3,
     bench_noise4,
     bench_fractals,
     bench_bases,
-    bench_cellular
+    bench_cellular,
+    bench_multifractal
 );
 criterion_main!(benches);

@@ -101,7 +101,10 @@ fn a_zero_footprint_keeps_every_requested_octave() {
     for kind in KINDS {
         let c7 = controls(7.0, 2.0, 0.5);
         let c8 = controls(8.0, 2.0, 0.5);
-        assert_ne!(controlled_fractal3(kind, p, &c7, 0.0), controlled_fractal3(kind, p, &c8, 0.0));
+        assert_ne!(
+            controlled_fractal3(kind, p, &c7, 0.0),
+            controlled_fractal3(kind, p, &c8, 0.0)
+        );
         assert_eq!(
             controlled_fractal3(kind, p, &c8, 0.0),
             controlled_fractal3(kind, p, &c8, 1e-9),
