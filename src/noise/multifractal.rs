@@ -381,7 +381,7 @@ pub fn controlled_fractal3_batch<R: Real>(
                 if octave < plan.needed {
                     accs[l].add(kind, octave, amp[l], noise[l], &plan, c.offset);
                 } else {
-                    accs[l].sum = accs[l].sum + dropped_term(kind, octave, amp[l], &plan);
+                    accs[l].sum += dropped_term(kind, octave, amp[l], &plan);
                 }
                 freq[l] *= c.lacunarity;
                 amp[l] *= c.gain;
