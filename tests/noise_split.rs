@@ -74,7 +74,7 @@ proptest! {
             let params = params(basis, 5);
             for turbulence in [true, false] {
                 for band in [None, Some(footprint)] {
-                    let kind = FractalKind { turbulence, footprint: band };
+                    let kind = SplitFractal { turbulence, footprint: band };
                     let split = fractal3_split(exact(origin), offset, kind, &params) as f64;
                     let truth = match (turbulence, band) {
                         (true, None) => turbulence3(p, &params),
@@ -85,7 +85,7 @@ proptest! {
                     prop_assert!((split - truth).abs() <= TOLERANCE,
                         "{basis:?} fractal {kind:?} at {origin:?} + {offset:?}: {split} vs {truth}");
                 }
-                let kind = FractalKind { turbulence, footprint: None };
+                let kind = SplitFractal { turbulence, footprint: None };
                 let split = fractal4_split(origin4, [dx, dy, dz, dt], kind, &params) as f64;
                 let truth = if turbulence { turbulence4(p, t, &params) } else { fbm4(p, t, &params) };
                 prop_assert!((split - truth).abs() <= TOLERANCE,
@@ -111,7 +111,7 @@ proptest! {
                     "{basis:?} ∂{k}: {} vs {}", gradient[k], truth_gradient[k]);
             }
             let params = params(basis, 4);
-            let kind = FractalKind { turbulence: false, footprint: None };
+            let kind = SplitFractal { turbulence: false, footprint: None };
             let (value, gradient) = fractal3_split_with_gradient(exact(origin), [dx, dy, dz], kind, &params);
             let (truth, truth_gradient) = fbm3_with_gradient(p, &params);
             prop_assert!((f64::from(value) - truth).abs() <= TOLERANCE);
@@ -142,7 +142,7 @@ fn split_at_a_zero_origin_is_the_plain_noise() {
                 max_octaves: 6,
                 ..FractalParams::default()
             };
-            let kind = FractalKind {
+            let kind = SplitFractal {
                 turbulence: true,
                 footprint: None,
             };
@@ -214,7 +214,7 @@ fn split_batches_equal_split_scalars_on_every_path() {
                 };
                 fractal3_split_batch(&origin3, &banded, turbulence, &params, &mut out);
                 for i in 0..n {
-                    let kind = FractalKind {
+                    let kind = SplitFractal {
                         turbulence,
                         footprint: Some(fps[i]),
                     };
@@ -223,7 +223,7 @@ fn split_batches_equal_split_scalars_on_every_path() {
                 }
                 fractal4_split_batch(&origin4, &lanes4, turbulence, &params, &mut out);
                 for i in 0..n {
-                    let kind = FractalKind {
+                    let kind = SplitFractal {
                         turbulence,
                         footprint: None,
                     };

@@ -218,4 +218,36 @@ pub enum BuiltinId {
     // Antialiasing: the footprint of any value (OSL's filterwidth).
     FilterWidthF,
     FilterWidthV3,
+    // Cellular noise (Worley 1996) over vec2, vec3 and (vec3, t): F1, F2,
+    // F2 - F1, the nearest cell's id and its feature point; then OSL's
+    // cellnoise and hash over float, vec2, vec3 and (vec3, t).
+    CellF1V2,
+    CellF1V3,
+    CellF1V4,
+    CellF2V2,
+    CellF2V3,
+    CellF2V4,
+    CellEdgeV2,
+    CellEdgeV3,
+    CellEdgeV4,
+    CellIdV2,
+    CellIdV3,
+    CellIdV4,
+    CellPointV2,
+    CellPointV3,
+    CellPointV4,
+    CellNoiseF,
+    CellNoiseV2,
+    CellNoiseV3,
+    CellNoiseV4,
+    HashF,
+    HashV2,
+    HashV3,
+    HashV4,
+    // Fractal sums with per-sample octaves, lacunarity and gain
+    // (band-limited by the footprint of p).
+    Fbm3Controlled,
+    Turbulence3Controlled,
+    Ridged3,
+    Hybrid3,
 }

@@ -20,6 +20,7 @@ pub mod agree;
 use std::cell::Cell;
 use std::collections::HashMap;
 
+use crate::builtins::cellular::controlled_fractal_kind;
 use crate::builtins::scalar::eval_builtin;
 use crate::builtins::{BAND_LIMITED_MAX_OCTAVES, BuiltinId};
 use crate::check::size::{charge_loop, loop_weight, over_work_budget_message};
@@ -321,7 +322,19 @@ impl<R: Real> Evaluator<'_, R> {
             // Like band-limited noise, the footprint of any value is the
             // sample's own here (see the module doc): exact at footprint 0.
             BuiltinId::FilterWidthF | BuiltinId::FilterWidthV3 => vec![Scalar::F(footprint)],
-            _ => eval_builtin(id, args),
+            _ => match controlled_fractal_kind(id) {
+                Some(kind) => {
+                    // (x, y, z, octaves, lacunarity, gain, offset, footprint).
+                    let mut lanes: Vec<R> = args.iter().flatten().map(|&s| f(s)).collect();
+                    if lanes.len() == 6 {
+                        lanes.push(R::ZERO);
+                    }
+                    lanes.push(footprint);
+                    let intrinsic = Intrinsic::ControlledFractal { kind };
+                    vec![Scalar::F(eval_intrinsic(intrinsic, &lanes))]
+                }
+                None => eval_builtin(id, args),
+            },
         }
     }
 }
@@ -387,6 +400,7 @@ mod tests {
                     format!("(P.x * {} + 0.{k})", 0.37 + 0.2 * k as f64)
                 }
                 ParamType::Value(Type::Int) if param.name == "n_octaves" => "3".to_string(),
+                ParamType::Value(Type::Int) if param.name == "metric" => format!("{}", k % 3),
                 ParamType::Value(Type::Int) => format!("int(P.y * {}.0)", 5 + k),
                 ParamType::Value(Type::Vec2) => format!("vec2(P.x + 0.{k}, P.y)"),
                 ParamType::Value(Type::Vec3) => format!("(P * 1.3 + vec3(0.{k}, 0.2, 0.3))"),

@@ -6,7 +6,7 @@
 //! plus these lane-level intrinsics. This file names them and their shapes
 //! (arity, family); what each computes is `eval_intrinsic`, in `semantics.rs`.
 
-use crate::noise::NoiseBasis;
+use crate::noise::{CellFeature, CellMetric, FractalKind, NoiseBasis};
 
 /// A lane-level builtin. Arguments and result are floats.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -136,6 +136,29 @@ pub enum Intrinsic {
         of: GradientKernel,
         axis: u32,
     },
+    /// Cellular noise (`noise::cellular`): arguments the point's `dims`
+    /// coordinates (2, 3 or 4), then the jitter.
+    Cellular {
+        dims: u8,
+        metric: CellMetric,
+        feature: CellFeature,
+    },
+    /// `cellnoise`: the id of the integer cell of the point's `dims`
+    /// coordinates (`noise::cell_noise`).
+    CellNoise {
+        dims: u8,
+    },
+    /// `hash`: white noise of the point's `dims` coordinates
+    /// (`noise::point_hash`).
+    PointHash {
+        dims: u8,
+    },
+    /// A fractal sum with per-sample controls
+    /// (`noise::controlled_fractal3`): arguments (x, y, z, octaves,
+    /// lacunarity, gain, offset, footprint).
+    ControlledFractal {
+        kind: FractalKind,
+    },
 }
 
 /// An intrinsic whose analytic partial derivatives come from a kernel of
@@ -191,6 +214,15 @@ pub enum GradientKernel {
         band_limited: bool,
         octaves: u32,
     },
+    /// A cellular distance (F1, F2 or F2 − F1; see `Intrinsic::Cellular`).
+    Cellular {
+        dims: u8,
+        metric: CellMetric,
+        feature: CellFeature,
+    },
+    ControlledFractal {
+        kind: FractalKind,
+    },
 }
 
 impl GradientKernel {
@@ -228,6 +260,16 @@ impl GradientKernel {
                 band_limited,
                 octaves,
             },
+            I::Cellular {
+                dims,
+                metric,
+                feature,
+            } if feature.is_distance() => GradientKernel::Cellular {
+                dims,
+                metric,
+                feature,
+            },
+            I::ControlledFractal { kind } => GradientKernel::ControlledFractal { kind },
             _ => return None,
         })
     }
@@ -266,6 +308,16 @@ impl GradientKernel {
                 band_limited,
                 octaves,
             },
+            G::Cellular {
+                dims,
+                metric,
+                feature,
+            } => Intrinsic::Cellular {
+                dims,
+                metric,
+                feature,
+            },
+            G::ControlledFractal { kind } => Intrinsic::ControlledFractal { kind },
         }
     }
 
@@ -290,6 +342,8 @@ impl GradientKernel {
             G::BasisNoise3 { .. } | G::BasisFractal { four_d: false, .. } => 3,
             G::BasisNoise4 { .. } | G::BasisFractal { four_d: true, .. } => 4,
             G::Spline { .. } | G::SplineLinear { .. } => 1,
+            G::Cellular { dims, .. } => usize::from(dims),
+            G::ControlledFractal { .. } => 3,
         }
     }
 }
@@ -317,6 +371,9 @@ impl Intrinsic {
                 band_limited,
                 ..
             } => 3 + usize::from(four_d) + usize::from(band_limited),
+            Cellular { dims, .. } => usize::from(dims) + 1,
+            CellNoise { dims } | PointHash { dims } => usize::from(dims),
+            ControlledFractal { .. } => 8,
         }
     }
 
@@ -343,6 +400,23 @@ impl Intrinsic {
                 | BasisNoise3 { .. }
                 | BasisNoise4 { .. }
                 | BasisFractal { .. }
+                | Cellular { .. }
+                | CellNoise { .. }
+                | PointHash { .. }
+                | ControlledFractal { .. }
+        )
+    }
+
+    /// The pattern vocabulary of `lanes::pattern_calls` (the cellular
+    /// family and the controlled fractals): the VM runs them through its
+    /// batch form (`Inst::NoiseBatch`).
+    pub fn is_pattern(self) -> bool {
+        matches!(
+            self,
+            Intrinsic::Cellular { .. }
+                | Intrinsic::CellNoise { .. }
+                | Intrinsic::PointHash { .. }
+                | Intrinsic::ControlledFractal { .. }
         )
     }
 
@@ -372,6 +446,9 @@ impl Intrinsic {
                 | Fbm4Band { .. }
                 | BasisNoise4 { .. }
                 | BasisFractal { four_d: true, .. }
+                | Cellular { dims: 4, .. }
+                | CellNoise { dims: 4 }
+                | PointHash { dims: 4 }
         ) || matches!(self, Partial { of, .. } if of.intrinsic().is_4d())
     }
 
@@ -399,6 +476,14 @@ impl Intrinsic {
                     basis_suffix(basis)
                 );
             }
+            Cellular {
+                dims,
+                metric,
+                feature,
+            } => return format!("cellular{dims}[{} {}]", metric.name(), feature.name()),
+            CellNoise { dims } => return format!("cellnoise{dims}"),
+            PointHash { dims } => return format!("hash{dims}"),
+            ControlledFractal { kind } => return format!("{}3controlled", kind.name()),
             _ => {}
         }
         format!("{self:?}")

@@ -201,6 +201,14 @@ pub fn value_and_partials<R: Real>(kernel: GradientKernel, args: &[R]) -> (R, [R
                 R::ZERO,
             ],
         ),
+        G::Cellular {
+            dims,
+            metric,
+            feature,
+        } => super::pattern_calls::cellular_value_and_partials(dims, metric, feature, args),
+        G::ControlledFractal { kind } => {
+            super::pattern_calls::controlled_fractal_value_and_partials(kind, args)
+        }
     }
 }
 
@@ -428,6 +436,9 @@ impl SplitForm {
                 )),
             },
             G::Spline { .. } | G::SplineLinear { .. } => return None,
+            // No split forms yet: a texture using them far from the origin
+            // is promoted to f64 (exact, at f64 speed).
+            G::Cellular { .. } | G::ControlledFractal { .. } => return None,
         })
     }
 }

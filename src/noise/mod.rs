@@ -26,6 +26,12 @@
 //!   the lane precision, the lattice cell from the origin and the fraction
 //!   from the offset, so f32 keeps its accuracy at any distance (scalar,
 //!   gradient and batch forms).
+//! - Controlled fractals ([`controlled_fractal3`]): fBm, turbulence,
+//!   ridged and hybrid multifractals with per-sample lacunarity, gain and
+//!   a fractional octave count, band-limited.
+//! - Cellular noise ([`cellular`], Worley 1996): F1, F2, cell ids and
+//!   feature points under three metrics, 2D to 4D, with partials; a batch
+//!   form for 3D; OSL's [`cell_noise`] and [`point_hash`].
 //! - Splines: [`spline_catmull_rom`], [`spline_linear`] and colour forms.
 //!
 //! Non-finite inputs: a NaN or ±∞ coordinate gives NaN from every noise and
@@ -36,10 +42,12 @@ pub mod analytic_gradient;
 mod basis;
 #[macro_use]
 mod batch;
+mod cellular;
 pub mod fractal;
 mod gradient;
 mod interpolant;
 mod lattice;
+mod multifractal;
 mod real;
 #[cfg(target_arch = "x86_64")]
 mod simd_x86;
@@ -68,6 +76,9 @@ pub use batch::{
     improved_noise4_batch, turbulence3_bandlimited_batch, turbulence3_batch,
     turbulence4_bandlimited_batch, turbulence4_batch,
 };
+pub use cellular::{
+    CellFeature, CellMetric, Cells, cell_noise, cellular, cellular3_batch, point_hash,
+};
 pub use fractal::{
     BandLimitRule, FractalParams, bandlimited_octave_count, bandlimited_octave_count_with_rule,
     fbm3, fbm3_bandlimited, fbm3_bandlimited_with_rule, fbm4, fbm4_bandlimited, turbulence3,
@@ -79,13 +90,17 @@ pub use gradient::{
     improved_noise4,
 };
 pub use lattice::PERLIN_PERMUTATION;
+pub use multifractal::{
+    FractalControls, FractalKind, MAX_CONTROLLED_OCTAVES, controlled_fractal3,
+    controlled_fractal3_batch, controlled_fractal3_with_gradient,
+};
 pub use real::Real;
 pub use spline::{
     spline_catmull_rom, spline_catmull_rom_batch, spline_catmull_rom_rgb,
     spline_catmull_rom_rgb_batch, spline_linear, spline_linear_rgb,
 };
 pub use split::{
-    ExactCoordinate, FractalKind, SplitLanes, basis_noise3_split, basis_noise3_split_batch,
+    ExactCoordinate, SplitFractal, SplitLanes, basis_noise3_split, basis_noise3_split_batch,
     basis_noise3_split_with_gradient, basis_noise4_split, basis_noise4_split_batch,
     basis_noise4_split_with_gradient, fractal3_split, fractal3_split_batch,
     fractal3_split_with_gradient, fractal4_split, fractal4_split_batch,

@@ -207,7 +207,7 @@ pub fn basis_noise4_split_with_gradient<R: Real>(
 /// What kind of fractal sum: turbulence (|noise|) or fBm, plain or
 /// band-limited by a footprint.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct FractalKind<R> {
+pub struct SplitFractal<R> {
     /// Turbulence (Σ g^i |noise|) rather than fBm (Σ g^i noise).
     pub turbulence: bool,
     /// The footprint of a band-limited sum; None sums every octave.
@@ -259,7 +259,7 @@ fn split_fractal_sum<R: Real, T: OctaveNoise<R, D>, const D: usize>(
 }
 
 #[inline(always)]
-fn plan_of<R: Real>(kind: &FractalKind<R>, params: &FractalParams) -> OctavePlan<R> {
+fn plan_of<R: Real>(kind: &SplitFractal<R>, params: &FractalParams) -> OctavePlan<R> {
     match kind.footprint {
         Some(footprint) => octave_plan(footprint, params),
         None => full_plan(params),
@@ -270,7 +270,7 @@ fn plan_of<R: Real>(kind: &FractalKind<R>, params: &FractalParams) -> OctavePlan
 pub fn fractal3_split<R: Real>(
     origin: [ExactCoordinate; 3],
     offset: [R; 3],
-    kind: FractalKind<R>,
+    kind: SplitFractal<R>,
     params: &FractalParams,
 ) -> R {
     let mean_abs = R::from_f64(params.basis.mean_abs());
@@ -282,7 +282,7 @@ pub fn fractal3_split<R: Real>(
 pub fn fractal4_split<R: Real>(
     origin: [ExactCoordinate; 4],
     offset: [R; 4],
-    kind: FractalKind<R>,
+    kind: SplitFractal<R>,
     params: &FractalParams,
 ) -> R {
     let mean_abs = R::from_f64(params.basis.mean_abs4());
@@ -294,7 +294,7 @@ pub fn fractal4_split<R: Real>(
 pub fn fractal3_split_with_gradient<R: Real>(
     origin: [ExactCoordinate; 3],
     offset: [R; 3],
-    kind: FractalKind<R>,
+    kind: SplitFractal<R>,
     params: &FractalParams,
 ) -> (R, [R; 3]) {
     let mean_abs = R::from_f64(params.basis.mean_abs());
@@ -307,7 +307,7 @@ pub fn fractal3_split_with_gradient<R: Real>(
 pub fn fractal4_split_with_gradient<R: Real>(
     origin: [ExactCoordinate; 4],
     offset: [R; 4],
-    kind: FractalKind<R>,
+    kind: SplitFractal<R>,
     params: &FractalParams,
 ) -> (R, [R; 4]) {
     let mean_abs = R::from_f64(params.basis.mean_abs4());
