@@ -5,9 +5,9 @@
 use crate::check::typed::*;
 use crate::syntax::ast;
 use crate::types::{ConstValue, Type};
-use std::collections::HashMap;
 
 use super::Checker;
+use super::scope::NamedConstant;
 
 /// The built-in constants, as f64 (the VM rounds each once to f32).
 pub(super) const BUILTIN_CONSTANTS: [(&str, f64); 3] = [
@@ -15,13 +15,6 @@ pub(super) const BUILTIN_CONSTANTS: [(&str, f64); 3] = [
     ("TAU", std::f64::consts::TAU),
     ("E", std::f64::consts::E),
 ];
-
-/// A top-level constant: its value and where it is declared.
-pub(super) struct NamedConstant {
-    pub(super) value: ConstValue,
-    pub(super) file: FileId,
-    pub(super) span: Span,
-}
 
 /// The value of a built-in or declared constant named `name`.
 pub(super) fn builtin_constant(name: &str) -> Option<ConstValue> {
@@ -102,6 +95,3 @@ impl<'a> Checker<'a> {
         Some((value, value.ty()))
     }
 }
-
-/// The declared constants by name.
-pub(super) type Constants = HashMap<String, NamedConstant>;

@@ -21,7 +21,7 @@ mod suggest;
 use crate::check::typed::*;
 use crate::syntax::ast;
 use crate::syntax::diagnostic::Diagnostic;
-use scope::Signature;
+use scope::{NamedConstant, Signature};
 use std::collections::HashMap;
 
 /// One loaded, parsed file.
@@ -41,7 +41,7 @@ pub(crate) struct Checker<'a> {
     /// Call sites per function (caller → [(callee, span)]), for the recursion check.
     calls: Vec<Vec<(FunctionId, Span)>>,
     /// The top-level `const`s of every file, by name.
-    constants: constants::Constants,
+    constants: HashMap<String, NamedConstant>,
 }
 
 impl<'a> Checker<'a> {

@@ -18,6 +18,13 @@ pub(super) struct Signature {
     pub(super) poisoned: bool,
 }
 
+/// A top-level `const`: its value and where it is declared.
+pub(super) struct NamedConstant {
+    pub(super) value: crate::types::ConstValue,
+    pub(super) file: FileId,
+    pub(super) span: Span,
+}
+
 /// The state of checking one function body.
 pub(super) struct BodyContext {
     pub(super) file: FileId,
