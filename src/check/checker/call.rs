@@ -243,10 +243,6 @@ fn foreign_function_hint(name: &str) -> Option<&'static str> {
     Some(match name {
         "float" => "texl has no `float(x)`: an `int` converts to `float` implicitly, so write `x`",
         "color" => "a colour is made with `rgb(r, g, b)`",
-        "fmod" => {
-            "texl has no `fmod`: `mod(x, y)` is floored (the sign of `y`, as GLSL's); for C's \
-             truncated remainder write `x - y * int(x / y)`"
-        }
         "lerp" => "texl's linear interpolation is `mix(a, b, t)`",
         "saturate" => "write `clamp(x, 0.0, 1.0)`",
         "frac" => "texl's fractional part is `fract(x)`",
