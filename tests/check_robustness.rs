@@ -59,7 +59,8 @@ fn a_very_long_operator_chain_is_an_error_not_a_stack_overflow() {
     let chain = vec!["1.0"; 200_000].join(" + ");
     let diagnostics = diagnostics_of(&format!("texture t() -> float {{ {chain} }}"));
     assert!(messages(&diagnostics)[0].contains("expression nested too deeply"));
-    let negations = format!("texture t() -> float {{ {}1.0 }}", "-".repeat(200_000));
+    // Spaced: `--` is C's decrement, an error in texl, not two negations.
+    let negations = format!("texture t() -> float {{ {}1.0 }}", "- ".repeat(200_000));
     let diagnostics = diagnostics_of(&negations);
     assert!(messages(&diagnostics)[0].contains("expression nested too deeply"));
 }
