@@ -516,15 +516,15 @@ fn objects_far_from_origin_render_like_at_the_origin() {
 }
 
 /// **The f32-vs-f64 knob on a world-space texture far from the origin**
-/// (`examples/far_from_origin.toml`: world-space marble at 1e6). Shading
-/// points reach textures as f32, and the f64 VM widens them exactly, so
-/// f64 evaluation removes only the arithmetic rounding inside the texture,
-/// not the 1/16-unit rounding of P that dominates there (the precision
-/// tables: "f64 of the f32 point" equals the f32 error). Bound: both
-/// render without NaN, and they agree to ≥ 30 dB: f64 is not a cure here,
-/// which is why docs/EXTREMES.md recommends object space far out.
+/// (`examples/far_from_origin.toml`: world-space marble at 1e6). Batches
+/// carry the frame's exact origin; marble's `sin(stripes · p.x)` is not
+/// affine in P before noise, so in f32 a far batch is promoted to f64 at
+/// origin + offset — what `--precision f64` does. Bound: both render
+/// without NaN, to identical bits. (Before the exact origin, P reached the
+/// texture rounded to f32, 1/16 unit at 1e6, and f64 evaluation could not
+/// undo that: the two agreed only to 30 dB, both grainy.)
 #[test]
-fn f64_evaluation_does_not_cure_world_space_far_from_origin() {
+fn world_space_marble_far_out_renders_the_same_in_f32_and_f64() {
     use texl::render::texturing::texl::{Precision, TextureQuality};
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/far_from_origin.toml");
     let render_in = |precision: Precision| {
@@ -541,7 +541,7 @@ fn f64_evaluation_does_not_cure_world_space_far_from_origin() {
     assert_clean(&double, "far_from_origin f64");
     let psnr = psnr_srgb8(&single.image, &double.image);
     println!("\nfar_from_origin.toml (world-space marble at 1e6): f32 vs f64 render, {psnr:.1} dB");
-    assert!(psnr >= 30.0, "{psnr:.1} dB");
+    assert_eq!(bits(&single.image), bits(&double.image), "{psnr:.1} dB");
 }
 
 /// A scene with no file references (native textures only).
@@ -1972,4 +1972,80 @@ fn eval_cli_evaluates_far_points_split_in_f32() {
         .map(|(a, b)| (a - b).abs())
         .fold(0.0, f64::max);
     assert!(worst <= 1e-5, "f32 split at 1e9: max error {worst}");
+}
+
+/// **A world-space marble-veins scene 1e9 and 1e12 from the origin,
+/// rendered**: the camera-relative frame and the texture's exact origin
+/// together, through the renderer. The veins (marble's turbulence and
+/// spline without the `sin(x)` ramp, so every use of P is affine before
+/// noise and far batches take the split f32 path) in world space on a
+/// sphere and a plane, the whole scene moved by (d, 0, d) with d a
+/// multiple of 102.4 (256 / 2.5), so `P · 2.5` moves by a multiple of the
+/// lattice period and the exact picture is the origin's; the camera a few
+/// units away. d is off the frame's 32-unit grid (3 · 102.4 past a
+/// multiple of 512), so the far render's f32 coordinates are not the
+/// origin's and only the bound, not bit-equality, can hold.
+/// Bound: ≥ 45 dB at 1e9, ≥ 40 dB at 1e12, traced and rasterized (before
+/// the frame and the split origin: 27.6 dB at 1e6 for the full marble, no
+/// picture at 1e9). Perlin's full marble is promoted to f64 far out
+/// (`marble_far_from_origin_is_promoted_to_f64`); its `sin(stripes · p.x)`
+/// is not periodic in the lattice, so no far placement reproduces the
+/// origin's picture exactly.
+#[test]
+fn world_space_veins_scene_far_from_origin_renders_like_at_the_origin() {
+    let directory = scratch_directory("veins-scene");
+    let text = |d: f64| {
+        format!(
+            r#"
+[render]
+filter = "box"
+[camera]
+look_from = [{d}, 2.0, {cz}]
+look_at = [{d}, 0.9, {d}]
+fov = 38
+[[lights]]
+type = "point"
+position = [{lx}, 6, {lz}]
+intensity = [70, 70, 70]
+[materials.ground]
+diffuse = [0.6, 0.6, 0.58]
+specular = [0, 0, 0]
+[materials.veins]
+model = "blinn_phong"
+specular = [0.25, 0.25, 0.25]
+shininess = 80
+texture = {{ file = "veins.texl" }}
+bind = {{ diffuse = "color" }}
+space = "world"
+[[objects]]
+shape = {{ type = "plane" }}
+material = "veins"
+translate = [{d}, 0, {d}]
+[[objects]]
+shape = {{ type = "sphere", radius = 1 }}
+material = "veins"
+translate = [{d}, 1, {d}]
+"#,
+            cz = d + 5.5,
+            lx = d + 4.0,
+            lz = d + 3.0,
+        )
+    };
+    let scene_at = |d: f64| scene_in(&directory, &text(d), &[("veins.texl", SPLIT_VEINS)]);
+    let origin_scene = scene_at(0.0);
+    for mode in [RenderMode::Trace, RenderMode::Raster] {
+        let reference = render_with(&origin_scene, 64, 48, 2, mode);
+        assert_clean(&reference, "world-space veins at the origin");
+        for (distance, bound) in [(1e9, 45.0), (1e12, 40.0)] {
+            let d = lattice_periodic_distance(distance) + 3.0 * 102.4;
+            let far = render_with(&scene_at(d), 64, 48, 2, mode);
+            assert_clean(&far, "world-space veins far from the origin");
+            let psnr = psnr_srgb8(&reference.image, &far.image);
+            println!("world-space veins scene at {distance:e}, {mode:?}: {psnr:.1} dB");
+            assert!(
+                psnr >= bound,
+                "{mode:?} at {distance:e}: {psnr:.1} dB < {bound}"
+            );
+        }
+    }
 }
