@@ -11,7 +11,7 @@
 // form is the one the compiler vectorises and the clearest to read.
 #![allow(clippy::needless_range_loop)]
 
-use super::bytecode::Inst;
+use super::bytecode::{FReg, Inst};
 use super::emit::{Code, Reg};
 use crate::check::size::{charge_loop, over_work_budget_message};
 use crate::ir::{Constant, MAX_LOOP_TRIPS, SourceSpan};
@@ -184,6 +184,21 @@ macro_rules! dispatch_intrinsic {
             }
         }
     };
+}
+
+/// Copies a batched call's argument registers (at most
+/// `MAX_NOISE_BATCH_ARGUMENTS`) out of the register file, so the
+/// destination can be borrowed mutably even when it is also an argument.
+#[inline(always)]
+fn stage_arguments<R: Real, const LANES: usize>(
+    registers: &[[R; LANES]],
+    arguments: &[FReg],
+) -> [[R; LANES]; MAX_NOISE_BATCH_ARGUMENTS] {
+    let mut staged = [[R::ZERO; LANES]; MAX_NOISE_BATCH_ARGUMENTS];
+    for (slot, &reg) in arguments.iter().enumerate() {
+        staged[slot] = registers[reg as usize];
+    }
+    staged
 }
 
 /// Run `code` over one batch whose inputs are already in `scratch` (globals
@@ -444,14 +459,8 @@ pub fn run<R: Real, const LANES: usize>(
                 first,
                 count,
             } => {
-                // Copy the argument registers out (at most
-                // MAX_NOISE_BATCH_ARGUMENTS), so the destination can be borrowed mutably
-                // even when it is also an argument.
                 let registers = &code.arguments[first as usize..(first + count) as usize];
-                let mut staged = [[R::ZERO; LANES]; MAX_NOISE_BATCH_ARGUMENTS];
-                for (slot, &reg) in registers.iter().enumerate() {
-                    staged[slot] = s.f[reg as usize];
-                }
+                let staged = stage_arguments(&s.f, registers);
                 let slices: [&[R]; MAX_NOISE_BATCH_ARGUMENTS] =
                     std::array::from_fn(|slot| &staged[slot][..]);
                 let (args, out) = (&slices[..registers.len()], &mut s.f[dst as usize]);
@@ -468,13 +477,8 @@ pub fn run<R: Real, const LANES: usize>(
                 count,
                 origin,
             } => {
-                // Staged as for `NoiseBatch` (the destination may be an
-                // argument).
                 let registers = &code.arguments[first as usize..(first + count) as usize];
-                let mut staged = [[R::ZERO; LANES]; MAX_NOISE_BATCH_ARGUMENTS];
-                for (slot, &reg) in registers.iter().enumerate() {
-                    staged[slot] = s.f[reg as usize];
-                }
+                let staged = stage_arguments(&s.f, registers);
                 let slices: [&[R]; MAX_NOISE_BATCH_ARGUMENTS] =
                     std::array::from_fn(|slot| &staged[slot][..]);
                 noise_calls::split_intrinsic_batch(
