@@ -14,16 +14,37 @@ pub fn markdown_table() -> String {
             Footprint::FootprintOfArgument => "",
             Footprint::Ignored => "",
         };
-        let row = format!(
+        out.push_str(&format!(
             "| `{}` | {} | {}{} | {} | {} |\n",
-            info.signature(),
+            cell(&info.signature()),
             if info.componentwise { "✓" } else { "" },
-            info.doc,
+            cell(info.doc),
             band_limited,
-            info.domain,
-            info.range
-        );
-        out.push_str(&row.replace("||", "\\|\\|"));
+            cell(info.domain),
+            cell(info.range)
+        ));
     }
     out
+}
+
+/// A table cell's text with every `|` escaped (`|noise(p)|`, `a || b`):
+/// unescaped, Markdown would end the cell there.
+fn cell(text: &str) -> String {
+    text.replace('|', "\\|")
+}
+
+#[cfg(test)]
+mod tests {
+    /// Every row has exactly the header's five cells once escaped `|`s
+    /// are skipped (a doc such as `|noise(p)|` once split its row).
+    #[test]
+    fn every_row_has_five_cells() {
+        for row in super::markdown_table().lines() {
+            let unescaped = row
+                .char_indices()
+                .filter(|&(i, c)| c == '|' && (i == 0 || row.as_bytes()[i - 1] != b'\\'))
+                .count();
+            assert_eq!(unescaped, 6, "{row}");
+        }
+    }
 }
