@@ -29,17 +29,11 @@ impl<'a> Checker<'a> {
     /// last), so parameter defaults and bodies can use them; a constant may
     /// use the constants declared before it.
     pub(super) fn collect_constants(&mut self) {
-        let files: Vec<(FileId, &'a ast::Module)> =
-            self.files.iter().map(|f| (f.id, f.module)).collect();
-        let order = files
-            .iter()
-            .filter(|(id, _)| id.0 != 0)
-            .chain(files.iter().filter(|(id, _)| id.0 == 0));
         let mut pending: Vec<(FileId, &'a ast::ConstDecl)> = Vec::new();
-        for (file, module) in order {
+        for (file, module) in self.modules_prelude_last() {
             for item in &module.items {
                 if let ast::ItemKind::Const(decl) = &item.kind {
-                    pending.push((*file, decl));
+                    pending.push((file, decl));
                 }
             }
         }

@@ -28,6 +28,15 @@ fn type_from_name(name: &str) -> Option<Type> {
 const TYPE_NAMES: [&str; 6] = ["float", "int", "bool", "vec2", "vec3", "color"];
 
 impl<'a> Checker<'a> {
+    /// Every file's module, user files in order and the prelude (file 0)
+    /// last, so a user's function or constant of the same name is collected
+    /// before the prelude's and takes precedence.
+    pub(super) fn modules_prelude_last(&self) -> Vec<(FileId, &'a ast::Module)> {
+        let user = self.files.iter().filter(|f| f.id.0 != 0);
+        let prelude = self.files.iter().filter(|f| f.id.0 == 0);
+        user.chain(prelude).map(|f| (f.id, f.module)).collect()
+    }
+
     pub(super) fn resolve_type(&mut self, file: FileId, ty: &ast::TypeExpr) -> Option<Type> {
         if let Some(t) = type_from_name(&ty.name) {
             return Some(t);
@@ -47,19 +56,11 @@ impl<'a> Checker<'a> {
     /// Pass 1: every function's name, parameters and output, so bodies can
     /// call functions declared later or in other files.
     pub(super) fn collect_signatures(&mut self) {
-        let files: Vec<(FileId, &'a ast::Module)> =
-            self.files.iter().map(|f| (f.id, f.module)).collect();
-        // The prelude (file 0) is collected last so user functions of the
-        // same name take precedence over it.
-        let order = files
-            .iter()
-            .filter(|(id, _)| id.0 != 0)
-            .chain(files.iter().filter(|(id, _)| id.0 == 0));
         let mut pending: Vec<(FileId, &'a ast::FunctionDecl)> = Vec::new();
-        for (file, module) in order {
+        for (file, module) in self.modules_prelude_last() {
             for item in &module.items {
                 if let ast::ItemKind::Function(decl) = &item.kind {
-                    pending.push((*file, decl));
+                    pending.push((file, decl));
                 }
             }
         }
