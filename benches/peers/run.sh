@@ -1,0 +1,111 @@
+#!/usr/bin/env bash
+# One interleaved speed comparison on examples/peer_marble.toml: texl trace,
+# texl raster and Mitsuba 3 (llvm_ad_rgb, warm kernels), alternating ROUNDS
+# times so a change in machine load hits every engine alike. Not part of CI.
+# See benches/peers/README.md.
+#
+#   cargo build --profile ci
+#   benches/peers/run.sh [ROUNDS]        # default 5 rounds
+#
+# Environment: THREADS (default 2), REPEAT (renders per engine per round,
+# default 3), TEXL (default target/ci/texl), PYTHON (default python3).
+#
+# Every round runs REPEAT texl trace processes, REPEAT texl raster processes,
+# then one Mitsuba process (a cold render, then REPEAT warm ones). texl's
+# time is its own "rendering" figure (the scene load and texture compile
+# excluded, as Mitsuba's cold render and scene load are), taken from the
+# M samples/s it prints; Mitsuba's is the wall time of mi.render plus the
+# wait for its kernels. The table gives medians over all rounds.
+set -euo pipefail
+
+ROUNDS=${1:-5}
+THREADS=${THREADS:-2}
+REPEAT=${REPEAT:-3}
+PYTHON=${PYTHON:-python3}
+REPO=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
+TEXL=${TEXL:-$REPO/target/ci/texl}
+SCENE=$REPO/examples/peer_marble.toml
+MITSUBA=$REPO/benches/peers/mitsuba_peer_marble.py
+
+positive_int() {
+    [[ $2 =~ ^[1-9][0-9]*$ ]] || { echo "error: $1 must be a positive integer, not '$2'" >&2; exit 2; }
+}
+positive_int ROUNDS "$ROUNDS"
+positive_int THREADS "$THREADS"
+positive_int REPEAT "$REPEAT"
+if [[ ! -x $TEXL ]]; then
+    echo "error: $TEXL is not built: run 'cargo build --profile ci' (or set TEXL)" >&2
+    exit 2
+fi
+if ! "$PYTHON" -c "import mitsuba, drjit" 2>/dev/null; then
+    echo "error: $PYTHON cannot import mitsuba and drjit: pip install mitsuba==3.9.1 drjit==1.5.0" >&2
+    exit 2
+fi
+
+WORK=$(mktemp -d)
+trap 'rm -rf "$WORK"' EXIT
+TIMES=$WORK/times.txt  # lines: engine seconds
+
+# One texl render; appends its render time and prints nothing else.
+texl_render() {
+    local mode=$1 log=$WORK/texl-$1.log
+    "$TEXL" render --scene "$SCENE" --mode "$mode" --threads "$THREADS" \
+        -o "$WORK/texl-$mode.png" 2>"$log" || { cat "$log" >&2; exit 1; }
+    # "...: 512x512, 16 spp, T s (...), R M samples/s (...)": the rate has
+    # three significant digits where the seconds have two decimals.
+    sed -nE 's/.*: ([0-9]+)x([0-9]+), ([0-9]+) spp, .* ([0-9.]+) M samples\/s.*/\1 \2 \3 \4/p' "$log" \
+        | awk -v engine="texl-$mode" '{ print engine, $1 * $2 * $3 / ($4 * 1e6); found = 1 }
+                                       END { if (!found) exit 1 }' >>"$TIMES" \
+        || { echo "error: no timing line in texl's output:" >&2; cat "$log" >&2; exit 1; }
+}
+
+mitsuba_render() {
+    local log=$WORK/mitsuba.log
+    "$PYTHON" "$MITSUBA" --threads "$THREADS" --warm "$REPEAT" >"$log" 2>&1 \
+        || { cat "$log" >&2; exit 1; }
+    awk '/^RESULT engine=mitsuba/ {
+            for (i = 2; i <= NF; i++) { split($i, kv, "="); v[kv[1]] = kv[2] }
+            n = split(v["times"], t, ",")
+            for (i = 1; i <= n; i++) print "mitsuba", t[i]
+            print "mitsuba-cold", v["cold_s"]; found = 1
+        }
+        END { if (!found) exit 1 }' "$log" >>"$TIMES" \
+        || { echo "error: no RESULT line in Mitsuba's output:" >&2; cat "$log" >&2; exit 1; }
+}
+
+SAMPLES=$((512 * 512 * 16))
+echo "peer comparison: examples/peer_marble.toml, 512x512, 16 spp, $THREADS threads,"
+echo "$ROUNDS rounds of (texl trace x$REPEAT, texl raster x$REPEAT, Mitsuba cold + warm x$REPEAT)"
+echo "texl: $("$TEXL" --version 2>/dev/null || echo "$TEXL") ($(git -C "$REPO" rev-parse --short HEAD 2>/dev/null || echo '?'))"
+"$PYTHON" -c "import mitsuba, drjit; print(f'Mitsuba {mitsuba.__version__}, Dr.Jit {drjit.__version__}')"
+echo "start: $(date -u '+%F %T UTC'), load average $(cut -d' ' -f1-3 /proc/loadavg)"
+for round in $(seq 1 "$ROUNDS"); do
+    for _ in $(seq 1 "$REPEAT"); do texl_render trace; done
+    for _ in $(seq 1 "$REPEAT"); do texl_render raster; done
+    mitsuba_render
+    echo "  round $round/$ROUNDS done, load average $(cut -d' ' -f1-3 /proc/loadavg)"
+done
+echo "end:   $(date -u '+%F %T UTC'), load average $(cut -d' ' -f1-3 /proc/loadavg)"
+echo
+
+# Medians per engine; the speed column is Mitsuba's median time over the
+# engine's (above 1: faster than Mitsuba warm).
+sort -k1,1 -k2,2g "$TIMES" | awk -v samples="$SAMPLES" '
+    { t[$1, ++n[$1]] = $2; if (!($1 in seen)) { seen[$1] = 1; order[++engines] = $1 } }
+    function median(e,   k) {
+        k = n[e]
+        return (k % 2) ? t[e, (k + 1) / 2] : (t[e, k / 2] + t[e, k / 2 + 1]) / 2
+    }
+    END {
+        reference = median("mitsuba")
+        printf "| engine | renders | median s | min s | max s | M camera samples/s | speed vs Mitsuba warm |\n"
+        printf "|---|---|---|---|---|---|---|\n"
+        split("texl-trace texl-raster mitsuba mitsuba-cold", wanted, " ")
+        for (w = 1; w <= 4; w++) {
+            e = wanted[w]
+            if (!(e in n)) continue
+            m = median(e)
+            printf "| %s | %d | %.3f | %.3f | %.3f | %.2f | %.2fx |\n", e, n[e], m, t[e, 1], t[e, n[e]],
+                samples / m / 1e6, reference / m
+        }
+    }'
