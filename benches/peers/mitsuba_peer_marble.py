@@ -32,7 +32,8 @@ Usage (from the repository root):
 
 The last line printed is machine-readable for benches/peers/run.sh:
 
-    RESULT engine=mitsuba cold_s=... median_s=... msps=... renders=...
+    RESULT engine=mitsuba cold_s=... median_s=... msps=... renders=... \
+        cold_cpu_s=... times=T1,T2,... cpu_times=C1,C2,...
 """
 
 import argparse
@@ -85,6 +86,11 @@ MARBLE_VEINS = 1.2
 MARBLE_OCTAVES = 8
 MARBLE_LIGHT = (0.95, 0.93, 0.90)
 MARBLE_DARK = (0.15, 0.11, 0.10)
+# A texl texture output bound to an input *multiplies* the material's own
+# value (src/render/scene/material.rs), and the example's marble material
+# gives no `diffuse`, so it keeps the loader's default kd = 0.8: the sphere's
+# albedo is 0.8 x the marble.
+MARBLE_MATERIAL_DIFFUSE = 0.8
 
 
 def parse_args(argv):
@@ -108,10 +114,16 @@ def parse_args(argv):
                         default="stratified",
                         help="sampler (default stratified: texl's jittered n x n grid)")
     parser.add_argument("--albedo", choices=["marble", "constant"], default="marble",
-                        help="sphere albedo: the marble, or a constant grey 0.5 "
+                        help="sphere albedo: the marble, or a constant grey 0.8 x 0.5 "
                         "(subtract the two timings for the marble's cost)")
     parser.add_argument("--same-seed", action="store_true",
                         help="warm renders reuse seed 0 (default: seed = render index)")
+    parser.add_argument("--check-texture", action="store_true",
+                        help="instead of rendering: evaluate the marble at points on the "
+                        "sphere here and with `texl eval --precision f32`, print the "
+                        "largest difference, exit 1 if it exceeds 1e-4")
+    parser.add_argument("--texl", type=Path, default=REPO / "target" / "ci" / "texl",
+                        help="the texl binary for --check-texture (default target/ci/texl)")
     args = parser.parse_args(argv)
     if args.warm < 1:
         parser.error("--warm must be at least 1")
@@ -155,9 +167,13 @@ def read_permutation(path=LATTICE_RS):
     return table
 
 
-def define_texture(mi, dr, permutation):
-    """The marble as a Mitsuba texture plugin whose eval is traced Dr.Jit code."""
+def marble_functions(mi, dr, permutation):
+    """`marble(x, y, z) -> (r, g, b)` of object-space P, as Dr.Jit arithmetic."""
     Float, UInt32, Int32 = mi.Float, mi.UInt32, mi.Int32
+    # Doubled so P[P[x] + y] needs no second wrap. An evaluated array: the
+    # kernel gathers from it instead of baking 512 constants in.
+    table = UInt32(permutation + permutation)
+    dr.make_opaque(table)
 
     def fade(t):
         # 6t^5 - 15t^4 + 10t^3 in the reference's operation order.
@@ -166,7 +182,7 @@ def define_texture(mi, dr, permutation):
     def lerp(t, a, b):
         return a + t * (b - a)
 
-    def grad(table, hash_index, x, y, z):
+    def grad(hash_index, x, y, z):
         # One of the 12 cube-edge gradients (16 entries, 4 repeated) dotted
         # with the offset, chosen by the low 4 bits of the permuted hash.
         h = dr.gather(UInt32, table, hash_index) & 15
@@ -175,7 +191,7 @@ def define_texture(mi, dr, permutation):
         return (dr.select((h & 1) == 0, u, -u)
                 + dr.select((h & 2) == 0, v, -v))
 
-    def noise(table, x, y, z):
+    def noise(x, y, z):
         fx, fy, fz = dr.floor(x), dr.floor(y), dr.floor(z)
         # floor(x) mod 256 (two's complement & 255 is the floor modulo).
         cx = UInt32(Int32(fx)) & 255
@@ -193,44 +209,50 @@ def define_texture(mi, dr, permutation):
         return lerp(
             w,
             lerp(v,
-                 lerp(u, grad(table, aa, x, y, z), grad(table, ba, x1, y, z)),
-                 lerp(u, grad(table, ab, x, y1, z), grad(table, bb, x1, y1, z))),
+                 lerp(u, grad(aa, x, y, z), grad(ba, x1, y, z)),
+                 lerp(u, grad(ab, x, y1, z), grad(bb, x1, y1, z))),
             lerp(v,
-                 lerp(u, grad(table, aa + 1, x, y, z1), grad(table, ba + 1, x1, y, z1)),
-                 lerp(u, grad(table, ab + 1, x, y1, z1), grad(table, bb + 1, x1, y1, z1))),
+                 lerp(u, grad(aa + 1, x, y, z1), grad(ba + 1, x1, y, z1)),
+                 lerp(u, grad(ab + 1, x, y1, z1), grad(bb + 1, x1, y1, z1))),
         )
 
-    def turbulence(table, x, y, z, octaves):
+    def turbulence(x, y, z, octaves):
         # texl's exact-octave turbulence: freq *= 2, amp *= 0.5, sum amp |n|.
         total = Float(0.0)
         freq, amp = 1.0, 1.0
         for _ in range(octaves):
-            total += amp * dr.abs(noise(table, x * freq, y * freq, z * freq))
+            total += amp * dr.abs(noise(x * freq, y * freq, z * freq))
             freq *= 2.0
             amp *= 0.5
         return total
 
+    def marble(x, y, z):
+        px, py, pz = x * MARBLE_SCALE, y * MARBLE_SCALE, z * MARBLE_SCALE
+        turb = turbulence(px, py, pz, MARBLE_OCTAVES)
+        t = 0.5 + 0.5 * dr.sin(MARBLE_STRIPES * (px + MARBLE_VEINS * turb))
+        # mix(a, b, t) = a (1 - t) + b t, texl's definition.
+        return tuple(a * (1.0 - t) + b * t for a, b in zip(MARBLE_LIGHT, MARBLE_DARK))
+
+    return noise, marble
+
+
+def define_texture(mi, dr, permutation):
+    """Registers the marble as the Mitsuba texture plugin `peer_marble`."""
+    _, marble = marble_functions(mi, dr, permutation)
+
     class PeerMarble(mi.Texture):
-        """examples/peer_marble.texl on a sphere centred at `centre`."""
+        """examples/peer_marble.texl on a sphere centred at `centre`; P is
+        the object-space point, as texl's default texture space gives it."""
 
         def __init__(self, props):
             mi.Texture.__init__(self, props)
             self.centre = [props.get("centre_x", 0.0), props.get("centre_y", 0.0),
                            props.get("centre_z", 0.0)]
-            # Doubled so P[P[x] + y] needs no second wrap. An evaluated
-            # array: the kernel gathers from it instead of baking it in.
-            self.table = UInt32(permutation + permutation)
-            dr.make_opaque(self.table)
 
         def eval(self, si, active=True):
-            px = (si.p.x - self.centre[0]) * MARBLE_SCALE
-            py = (si.p.y - self.centre[1]) * MARBLE_SCALE
-            pz = (si.p.z - self.centre[2]) * MARBLE_SCALE
-            turb = turbulence(self.table, px, py, pz, MARBLE_OCTAVES)
-            t = 0.5 + 0.5 * dr.sin(MARBLE_STRIPES * (px + MARBLE_VEINS * turb))
-            # mix(a, b, t) = a (1 - t) + b t, texl's definition.
-            return mi.Color3f(*[a * (1.0 - t) + b * t
-                                for a, b in zip(MARBLE_LIGHT, MARBLE_DARK)])
+            colour = marble(si.p.x - self.centre[0], si.p.y - self.centre[1],
+                            si.p.z - self.centre[2])
+            return mi.Color3f(*[MARBLE_MATERIAL_DIFFUSE * c for c in colour])
 
         def eval_1(self, si, active=True):
             return mi.luminance(self.eval(si, active))
@@ -256,7 +278,7 @@ def scene_dict(mi, args):
         sphere_albedo = {"type": "peer_marble", "centre_x": SPHERE_CENTRE[0],
                          "centre_y": SPHERE_CENTRE[1], "centre_z": SPHERE_CENTRE[2]}
     else:
-        sphere_albedo = {"type": "rgb", "value": [0.5, 0.5, 0.5]}
+        sphere_albedo = {"type": "rgb", "value": [MARBLE_MATERIAL_DIFFUSE * 0.5] * 3}
     return {
         "type": "scene",
         # Direct light only; one emitter sample (one shadow ray, the light
@@ -300,12 +322,69 @@ def scene_dict(mi, args):
     }
 
 
+# Perlin's improved noise at this point (lang/SPEC.md, noise::gradient docs).
+NOISE_REFERENCE_POINT = (3.14, 42.0, 7.0)
+NOISE_REFERENCE_VALUE = 0.13691995878400012
+CHECK_POINTS = 4096
+CHECK_TOLERANCE = 1e-4
+
+
+def sphere_points(count):
+    """`count` points spread over the unit sphere (a Fibonacci spiral)."""
+    golden_angle = math.pi * (3.0 - math.sqrt(5.0))
+    points = []
+    for i in range(count):
+        y = 1.0 - 2.0 * (i + 0.5) / count
+        r = math.sqrt(max(0.0, 1.0 - y * y))
+        points.append((r * math.cos(golden_angle * i), y, r * math.sin(golden_angle * i)))
+    return points
+
+
+def check_texture(mi, dr, args):
+    """The Dr.Jit marble against texl's own evaluation of peer_marble.texl."""
+    import subprocess
+    import tempfile
+
+    noise, marble = marble_functions(mi, dr, read_permutation())
+    value = noise(*[mi.Float(c) for c in NOISE_REFERENCE_POINT])[0]
+    print(f"noise{NOISE_REFERENCE_POINT} = {value:.9f} (f64 reference "
+          f"{NOISE_REFERENCE_VALUE:.9f}, difference {abs(value - NOISE_REFERENCE_VALUE):.2e})")
+    points = sphere_points(CHECK_POINTS)
+    ours = marble(*[mi.Float([p[axis] for p in points]) for axis in range(3)])
+    if not args.texl.exists():
+        sys.exit(f"error: {args.texl} is not built: cargo build --profile ci (or --texl PATH)")
+    with tempfile.NamedTemporaryFile("w", suffix=".csv", delete=False) as csv:
+        csv.write("x,y,z\n")
+        csv.writelines(f"{x!r},{y!r},{z!r}\n" for x, y, z in points)
+    try:
+        run = subprocess.run([str(args.texl), "eval", str(REPO / "examples" / "peer_marble.texl"),
+                              "--points", csv.name, "--precision", "f32"],
+                             capture_output=True, text=True, check=False)
+    finally:
+        os.unlink(csv.name)
+    if run.returncode != 0:
+        sys.exit(f"error: texl eval failed:\n{run.stderr}")
+    rows = [line.split(",") for line in run.stdout.strip().splitlines()[1:]]
+    if len(rows) != len(points):
+        sys.exit(f"error: texl eval gave {len(rows)} rows for {len(points)} points")
+    worst = 0.0
+    for i, row in enumerate(rows):
+        for channel in range(3):
+            worst = max(worst, abs(float(row[-3 + channel]) - ours[channel][i]))
+    print(f"marble at {len(points)} points on the sphere: largest |Mitsuba - texl| = {worst:.2e}")
+    if not (noise_ok := abs(value - NOISE_REFERENCE_VALUE) < 1e-5) or worst > CHECK_TOLERANCE:
+        print(f"FAIL: above the tolerance ({'noise' if not noise_ok else 'marble'})")
+        sys.exit(1)
+    print("ok")
+
+
 def render_once(mi, dr, scene, spp, seed):
-    start = time.perf_counter()
+    """(image, wall seconds, CPU seconds of the whole process, all threads)."""
+    start, start_cpu = time.perf_counter(), time.process_time()
     image = mi.render(scene, spp=spp, seed=seed)
     dr.eval(image)
     dr.sync_thread()  # wait for the kernel, not just its launch
-    return image, time.perf_counter() - start
+    return image, time.perf_counter() - start, time.process_time() - start_cpu
 
 
 def main(argv):
@@ -320,6 +399,9 @@ def main(argv):
         sys.exit(f"error: variant llvm_ad_rgb unavailable ({error}); "
                  f"DRJIT_LIBLLVM_PATH={llvm or 'unset'}: install Debian's libllvm19")
     dr.set_thread_count(args.threads)
+    if args.check_texture:
+        check_texture(mi, dr, args)
+        return
     define_texture(mi, dr, read_permutation())
     scene = mi.load_dict(scene_dict(mi, args))
 
@@ -328,14 +410,17 @@ def main(argv):
           f"LLVM {llvm or 'default'}, {dr.thread_count()} threads")
     print(f"{args.size}x{args.size}, {args.spp} spp, {args.sampler} sampler, "
           f"{args.filter} filter, {args.albedo} albedo")
-    image, cold = render_once(mi, dr, scene, args.spp, 0)
-    print(f"cold render: {cold:.3f} s (tracing + compile or kernel-cache load)")
-    warm = []
+    image, cold, cold_cpu = render_once(mi, dr, scene, args.spp, 0)
+    print(f"cold render: {cold:.3f} s, {cold_cpu:.3f} s CPU "
+          "(tracing + LLVM compile, or a load from the kernel cache)")
+    warm, warm_cpu = [], []
     for index in range(args.warm):
         seed = 0 if args.same_seed else index + 1
-        image, seconds = render_once(mi, dr, scene, args.spp, seed)
+        image, seconds, cpu = render_once(mi, dr, scene, args.spp, seed)
         warm.append(seconds)
-        print(f"warm render {index + 1}: {seconds:.3f} s, {samples / seconds / 1e6:.2f} M samples/s")
+        warm_cpu.append(cpu)
+        print(f"warm render {index + 1}: {seconds:.3f} s, {cpu:.3f} s CPU, "
+              f"{samples / seconds / 1e6:.2f} M samples/s")
     median = statistics.median(warm)
     print(f"median warm: {median:.3f} s, {samples / median / 1e6:.2f} M camera samples/s "
           f"({samples} camera samples)")
@@ -347,7 +432,9 @@ def main(argv):
         print(f"wrote {args.out}")
     print(f"RESULT engine=mitsuba cold_s={cold:.4f} median_s={median:.4f} "
           f"msps={samples / median / 1e6:.3f} renders={len(warm)} "
-          f"times={','.join(f'{s:.4f}' for s in warm)}")
+          f"cold_cpu_s={cold_cpu:.4f} "
+          f"times={','.join(f'{s:.4f}' for s in warm)} "
+          f"cpu_times={','.join(f'{s:.4f}' for s in warm_cpu)}")
 
 
 if __name__ == "__main__":

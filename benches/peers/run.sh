@@ -44,21 +44,26 @@ fi
 
 WORK=$(mktemp -d)
 trap 'rm -rf "$WORK"' EXIT
-TIMES=$WORK/times.txt  # lines: engine seconds
+TIMES=$WORK/times.txt  # lines: engine wall-seconds cpu-seconds
 
-# One texl render; appends its render time and prints nothing else.
+# One texl render; appends its render time and the process's CPU time.
 texl_render() {
-    local mode=$1 log=$WORK/texl-$1.log
-    "$TEXL" render --scene "$SCENE" --mode "$mode" --threads "$THREADS" \
-        -o "$WORK/texl-$mode.png" 2>"$log" || { cat "$log" >&2; exit 1; }
+    local mode=$1 log=$WORK/texl-$1.log cpu
+    # bash's `time` keyword reports the child's user and system CPU.
+    { TIMEFORMAT='%3U %3S'; time "$TEXL" render --scene "$SCENE" --mode "$mode" \
+        --threads "$THREADS" -o "$WORK/texl-$mode.png" 2>"$log"; } 2>"$WORK/cpu" \
+        || { cat "$log" >&2; exit 1; }
+    cpu=$(awk '{ print $1 + $2 }' "$WORK/cpu")
     # "...: 512x512, 16 spp, T s (...), R M samples/s (...)": the rate has
     # three significant digits where the seconds have two decimals.
     sed -nE 's/.*: ([0-9]+)x([0-9]+), ([0-9]+) spp, .* ([0-9.]+) M samples\/s.*/\1 \2 \3 \4/p' "$log" \
-        | awk -v engine="texl-$mode" '{ print engine, $1 * $2 * $3 / ($4 * 1e6); found = 1 }
-                                       END { if (!found) exit 1 }' >>"$TIMES" \
+        | awk -v engine="texl-$mode" -v cpu="$cpu" '
+            { print engine, $1 * $2 * $3 / ($4 * 1e6), cpu; found = 1 }
+            END { if (!found) exit 1 }' >>"$TIMES" \
         || { echo "error: no timing line in texl's output:" >&2; cat "$log" >&2; exit 1; }
 }
 
+# One Mitsuba process: a cold render, then REPEAT warm ones.
 mitsuba_render() {
     local log=$WORK/mitsuba.log
     "$PYTHON" "$MITSUBA" --threads "$THREADS" --warm "$REPEAT" >"$log" 2>&1 \
@@ -66,8 +71,9 @@ mitsuba_render() {
     awk '/^RESULT engine=mitsuba/ {
             for (i = 2; i <= NF; i++) { split($i, kv, "="); v[kv[1]] = kv[2] }
             n = split(v["times"], t, ",")
-            for (i = 1; i <= n; i++) print "mitsuba", t[i]
-            print "mitsuba-cold", v["cold_s"]; found = 1
+            split(v["cpu_times"], c, ",")
+            for (i = 1; i <= n; i++) print "mitsuba", t[i], c[i]
+            print "mitsuba-cold", v["cold_s"], v["cold_cpu_s"]; found = 1
         }
         END { if (!found) exit 1 }' "$log" >>"$TIMES" \
         || { echo "error: no RESULT line in Mitsuba's output:" >&2; cat "$log" >&2; exit 1; }
@@ -88,24 +94,28 @@ done
 echo "end:   $(date -u '+%F %T UTC'), load average $(cut -d' ' -f1-3 /proc/loadavg)"
 echo
 
-# Medians per engine; the speed column is Mitsuba's median time over the
-# engine's (above 1: faster than Mitsuba warm).
-sort -k1,1 -k2,2g "$TIMES" | awk -v samples="$SAMPLES" '
-    { t[$1, ++n[$1]] = $2; if (!($1 in seen)) { seen[$1] = 1; order[++engines] = $1 } }
-    function median(e,   k) {
-        k = n[e]
-        return (k % 2) ? t[e, (k + 1) / 2] : (t[e, k / 2] + t[e, k / 2 + 1]) / 2
-    }
-    END {
-        reference = median("mitsuba")
-        printf "| engine | renders | median s | min s | max s | M camera samples/s | speed vs Mitsuba warm |\n"
-        printf "|---|---|---|---|---|---|---|\n"
-        split("texl-trace texl-raster mitsuba mitsuba-cold", wanted, " ")
-        for (w = 1; w <= 4; w++) {
-            e = wanted[w]
-            if (!(e in n)) continue
-            m = median(e)
-            printf "| %s | %d | %.3f | %.3f | %.3f | %.2f | %.2fx |\n", e, n[e], m, t[e, 1], t[e, n[e]],
-                samples / m / 1e6, reference / m
-        }
-    }'
+# Medians per engine (wall and CPU separately); the speed column is
+# Mitsuba's median warm wall time over the engine's (above 1: faster).
+median_of() {  # engine column -> "count median min max"
+    awk -v e="$1" -v col="$2" '$1 == e { print $col }' "$TIMES" | sort -g | awk '
+        { v[++n] = $1 }
+        END {
+            if (n == 0) exit
+            m = (n % 2) ? v[(n + 1) / 2] : (v[n / 2] + v[n / 2 + 1]) / 2
+            print n, m, v[1], v[n]
+        }'
+}
+read -r _ REFERENCE _ _ <<<"$(median_of mitsuba 2)"
+echo "| engine | renders | median s | min s | max s | median CPU s | M camera samples/s | speed vs Mitsuba warm |"
+echo "|---|---|---|---|---|---|---|---|"
+for engine in texl-trace texl-raster mitsuba mitsuba-cold; do
+    read -r count wall low high <<<"$(median_of "$engine" 2)"
+    read -r _ cpu _ _ <<<"$(median_of "$engine" 3)"
+    awk -v e="$engine" -v n="$count" -v m="$wall" -v lo="$low" -v hi="$high" -v c="$cpu" \
+        -v s="$SAMPLES" -v r="$REFERENCE" 'BEGIN {
+            printf "| %s | %d | %.3f | %.3f | %.3f | %.3f | %.2f | %.2fx |\n", e, n, m, lo, hi, c, s / m / 1e6, r / m
+        }'
+done
+echo
+echo "texl's CPU time is the whole process (scene load, texture compile and PNG write"
+echo "included, about 0.05 s); Mitsuba's is the process's CPU during mi.render."
