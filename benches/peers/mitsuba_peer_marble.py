@@ -118,6 +118,9 @@ def parse_args(argv):
                         "(subtract the two timings for the marble's cost)")
     parser.add_argument("--same-seed", action="store_true",
                         help="warm renders reuse seed 0 (default: seed = render index)")
+    parser.add_argument("--fresh-kernel-cache", action="store_true",
+                        help="compile the cold render for real: point Dr.Jit's on-disk "
+                        "kernel cache ($HOME/.drjit) at an empty temporary directory")
     parser.add_argument("--check-texture", action="store_true",
                         help="instead of rendering: evaluate the marble at points on the "
                         "sphere here and with `texl eval --precision f32`, print the "
@@ -390,6 +393,15 @@ def render_once(mi, dr, scene, spp, seed):
 def main(argv):
     args = parse_args(argv)
     llvm = find_libllvm()
+    if args.fresh_kernel_cache:
+        # Dr.Jit keeps compiled kernels in $HOME/.drjit and reads it at
+        # import; an empty HOME makes the cold render compile.
+        import atexit
+        import shutil
+        import tempfile
+        fresh_home = tempfile.mkdtemp(prefix="mitsuba-peer-home-")
+        atexit.register(shutil.rmtree, fresh_home, ignore_errors=True)
+        os.environ["HOME"] = fresh_home
     import drjit as dr
     import mitsuba as mi
 
@@ -411,8 +423,9 @@ def main(argv):
     print(f"{args.size}x{args.size}, {args.spp} spp, {args.sampler} sampler, "
           f"{args.filter} filter, {args.albedo} albedo")
     image, cold, cold_cpu = render_once(mi, dr, scene, args.spp, 0)
-    print(f"cold render: {cold:.3f} s, {cold_cpu:.3f} s CPU "
-          "(tracing + LLVM compile, or a load from the kernel cache)")
+    how = "tracing + LLVM compile" if args.fresh_kernel_cache else \
+        "tracing + LLVM compile, or a load from the kernel cache"
+    print(f"cold render: {cold:.3f} s, {cold_cpu:.3f} s CPU ({how})")
     warm, warm_cpu = [], []
     for index in range(args.warm):
         seed = 0 if args.same_seed else index + 1
