@@ -74,9 +74,12 @@ TEXL_LIGHT_RADIANCE = 2.0
 GROUND_ALBEDO = 0.45
 SPHERE_CENTRE = [0.0, 1.0, 0.0]
 SPHERE_RADIUS = 1.0
-# texl's plane is infinite; a square this large ends less than a pixel
-# below the horizon at this camera (atan(2 / 1e4) = 0.011 deg, a pixel
-# is 39.6 / 512 = 0.077 deg).
+# texl's plane is infinite. Mitsuba's ground is a square; this one ends
+# 0.15 pixel below the horizon (atan(2 / 1e4) = 0.011 deg, a pixel is
+# 39.6 / 512 = 0.077 deg), where the sensor's default far clip (1e4) also
+# cuts it, so the horizon row is darker than texl trace's by about 20
+# levels. A 1e5 square loses precision on the near ground (41 dB against
+# texl instead of 47), so the square stays this size.
 GROUND_HALF_SIZE = 1.0e4
 
 # examples/peer_marble.texl's parameters and colours.
