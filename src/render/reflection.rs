@@ -134,6 +134,15 @@ impl ReflectionModel {
         let n_dot_v = n.dot(to_viewer).max(0.0);
         let diffuse = coefficients.diffuse * n_dot_l;
         let specular = match *self {
+            // A black specular contributes nothing whatever the lobe: skip
+            // the `powf` (a libm call per light sample on a diffuse-only
+            // surface). The shininess is finite and non-negative and the
+            // cosine in [0, 1], so the lobe is finite and 0 × lobe = 0.
+            ReflectionModel::Phong | ReflectionModel::BlinnPhong
+                if coefficients.specular == Vec3::ZERO =>
+            {
+                Vec3::ZERO
+            }
             ReflectionModel::Phong => {
                 // R = 2 (N·L) N − L, the mirror direction of the light.
                 let reflected = n * (2.0 * n_dot_l) - to_light;
