@@ -87,30 +87,56 @@ impl SampleRng {
 /// any other count uses n-rooks jitter (one sample per row and per
 /// column, the columns shuffled by the pixel's own permutation).
 pub fn stratified_offset(rng_seed: (u64, u32, u32), index: u32, spp: u32) -> (f32, f32) {
-    let (seed, pixel_x, pixel_y) = rng_seed;
-    let mut rng = SampleRng::new(seed, pixel_x, pixel_y, index, 0);
-    let jitter_x = rng.next_f32();
-    let jitter_y = rng.next_f32();
-    let side = (spp as f64).sqrt().round() as u32;
-    if side * side == spp {
-        let cell_x = index % side;
-        let cell_y = index / side;
-        (
-            (cell_x as f32 + jitter_x) / side as f32,
-            (cell_y as f32 + jitter_y) / side as f32,
-        )
-    } else {
-        // A keyed permutation of 0..spp: invert nothing, just rank by hash.
-        let row = index;
-        let column = permuted_index(
-            index,
+    PixelStrata::new(spp).offset(rng_seed, index)
+}
+
+/// The strata of `spp` samples per pixel, decided once per render
+/// instead of per sample (the square test is a libm `sqrt` and `round`
+/// in f64): [`PixelStrata::offset`] is [`stratified_offset`].
+#[derive(Clone, Copy, Debug)]
+pub struct PixelStrata {
+    spp: u32,
+    /// The side of the n×n grid, or `None` for n-rooks.
+    side: Option<u32>,
+}
+
+impl PixelStrata {
+    pub fn new(spp: u32) -> Self {
+        let side = (spp as f64).sqrt().round() as u32;
+        Self {
             spp,
-            mix64(seed ^ ((pixel_x as u64) << 20) ^ pixel_y as u64),
-        );
-        (
-            (column as f32 + jitter_x) / spp as f32,
-            (row as f32 + jitter_y) / spp as f32,
-        )
+            side: (side * side == spp).then_some(side),
+        }
+    }
+
+    /// Sample `index` of the pixel `rng_seed` = (seed, x, y).
+    #[inline]
+    pub fn offset(&self, rng_seed: (u64, u32, u32), index: u32) -> (f32, f32) {
+        let (seed, pixel_x, pixel_y) = rng_seed;
+        let spp = self.spp;
+        let mut rng = SampleRng::new(seed, pixel_x, pixel_y, index, 0);
+        let jitter_x = rng.next_f32();
+        let jitter_y = rng.next_f32();
+        if let Some(side) = self.side {
+            let cell_x = index % side;
+            let cell_y = index / side;
+            (
+                (cell_x as f32 + jitter_x) / side as f32,
+                (cell_y as f32 + jitter_y) / side as f32,
+            )
+        } else {
+            // A keyed permutation of 0..spp: invert nothing, just rank by hash.
+            let row = index;
+            let column = permuted_index(
+                index,
+                spp,
+                mix64(seed ^ ((pixel_x as u64) << 20) ^ pixel_y as u64),
+            );
+            (
+                (column as f32 + jitter_x) / spp as f32,
+                (row as f32 + jitter_y) / spp as f32,
+            )
+        }
     }
 }
 
