@@ -7,7 +7,7 @@
 
 use super::options::RenderStats;
 use super::shade::RenderContext;
-use crate::render::film::{Image, stratified_offset};
+use crate::render::film::{Filter, Image, PixelStrata};
 use glam::{Vec3, Vec4};
 
 /// Rows per parallel work item. Four rows of 512 pixels at 16 spp is a
@@ -44,13 +44,14 @@ pub(crate) fn band_camera_samples(
 ) {
     let width = context.width;
     let spp = context.samples_per_pixel;
+    let strata = PixelStrata::new(spp);
     samples.clear();
     samples.reserve(((last_row - first_row) * width * spp) as usize);
     for pixel_y in first_row..last_row {
         for pixel_x in 0..width {
             for sample_in_pixel in 0..spp {
                 let (offset_x, offset_y) =
-                    stratified_offset((context.seed, pixel_x, pixel_y), sample_in_pixel, spp);
+                    strata.offset((context.seed, pixel_x, pixel_y), sample_in_pixel);
                 samples.push(CameraSample {
                     film_x: pixel_x as f32 + offset_x,
                     film_y: pixel_y as f32 + offset_y,
@@ -67,6 +68,65 @@ pub(crate) fn band_camera_samples(
 #[inline]
 fn floor_to_i64(x: f32) -> i64 {
     if x >= 0.0 { x as i64 } else { x.floor() as i64 }
+}
+
+/// The tent filter's splat of one sample: of the 3×3 pixels around the
+/// sample's own, only the 2×2 whose centres lie within one pixel of it on
+/// both axes can get a non-zero weight (the pair per axis is the own pixel
+/// and the neighbour on the side of the centre the sample lies), so only
+/// those four are visited. Each weight is the same `axis_weight`
+/// expression of the same target pixel as the general loop's, and the
+/// targets are summed in the same sample order, so the film is the same to
+/// the bit; the general loop's other five pixels always had weight 0
+/// (`film − (p ± 1.5)` rounds to |d| ≥ 1 on the far side, exactly).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn splat_tent(
+    film_x: f32,
+    film_y: f32,
+    pixel_x: i64,
+    pixel_y: i64,
+    radiance_and_one: Vec4,
+    width: i64,
+    accumulator_first_row: i64,
+    weighted_sums: &mut [Vec4],
+) {
+    let filter = Filter::Tent;
+    // The first pixel of the pair on each axis, and the pair's two factors.
+    let pair = |film: f32, pixel: i64| -> (i64, [f32; 2]) {
+        let first = if film - (pixel as f32 + 0.5) < 0.0 {
+            pixel - 1
+        } else {
+            pixel
+        };
+        (
+            first,
+            [
+                filter.axis_weight(film - (first as f32 + 0.5)),
+                filter.axis_weight(film - ((first + 1) as f32 + 0.5)),
+            ],
+        )
+    };
+    let (first_x, weights_x) = pair(film_x, pixel_x);
+    let (first_y, weights_y) = pair(film_y, pixel_y);
+    for (row, &weight_y) in weights_y.iter().enumerate() {
+        if weight_y <= 0.0 {
+            continue;
+        }
+        let row_start = (first_y + row as i64 - accumulator_first_row) * width;
+        for (column, &weight_x) in weights_x.iter().enumerate() {
+            let target_x = first_x + column as i64;
+            // Columns clipped to the image (rows always fit the accumulator).
+            if target_x < 0 || target_x >= width {
+                continue;
+            }
+            let weight = weight_x * weight_y;
+            if weight <= 0.0 {
+                continue;
+            }
+            weighted_sums[(row_start + target_x) as usize] += radiance_and_one * weight;
+        }
+    }
 }
 
 /// Widest filter footprint, in pixels per axis, `splat_band` handles.
@@ -99,6 +159,19 @@ pub(crate) fn splat_band(
         let radiance_and_one = sample.radiance.extend(1.0);
         let pixel_x = floor_to_i64(sample.film_x);
         let pixel_y = floor_to_i64(sample.film_y);
+        if filter == Filter::Tent {
+            splat_tent(
+                sample.film_x,
+                sample.film_y,
+                pixel_x,
+                pixel_y,
+                radiance_and_one,
+                width,
+                accumulator_first_row,
+                &mut weighted_sums,
+            );
+            continue;
+        }
         // Both filters are separable, w(dx, dy) = w_x(dx) w_y(dy): the
         // 2r + 1 factors of each axis are computed once per sample and
         // their products are exactly `Filter::weight`'s, so the film is
