@@ -13,7 +13,7 @@ use serde::Serialize;
 use super::band::{CameraSample, band_camera_samples};
 use super::options::{RenderError, RenderOptions};
 use super::shade::RenderContext;
-use super::trace::interaction_at;
+use super::trace::{HitNeeds, interaction_at};
 use crate::render::scene::description::Scene;
 use crate::render::shading::{BandLimitedCall, OutputKind, ShadingBatch, TextureOutputs};
 use crate::render::texturing::space::TextureSpace;
@@ -139,7 +139,14 @@ fn probe_sample(context: &RenderContext, sample: &CameraSample) -> Option<ProbeH
             .camera
             .generate_ray(sample.film_x, sample.film_y, context.differential_scale);
     let (object_index, hit) = context.closest_hit(&ray)?;
-    let interaction = interaction_at(context, &ray, Some(&differential), object_index, &hit);
+    let interaction = interaction_at(
+        context,
+        &ray,
+        Some(&differential),
+        object_index,
+        &hit,
+        HitNeeds::ALL,
+    );
     let shading = interaction.sample;
     let scene = context.scene;
     let material = &scene.materials[context.objects[object_index].material_index];

@@ -31,7 +31,7 @@ use crate::render::scene::description::Scene;
 use crate::render::scene::material::Material;
 use crate::render::shading::{SHADING_BATCH_SIZE, ShadingBatch, ShadingSample, TextureOutputs};
 use crate::render::texturing::bump::BumpScratch;
-use glam::{Vec3, Vec3A};
+use glam::{DVec3, Vec3, Vec3A};
 
 /// Renders the image with the ray tracer, band by band in parallel; called
 /// by `render_scene` inside its thread pool. `None` when the render was
@@ -134,20 +134,55 @@ impl RenderContext<'_> {
     }
 }
 
+/// What the shading of a material's hits reads beyond P, the normals, the
+/// facing side and the spawn offset: the tracer computes only that. One
+/// flag per group of derived quantities; each skipped group is left zero
+/// in the [`Interaction`] and its sample, and nothing reads it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct HitNeeds {
+    /// The material has a texture: its hits fill a shading batch, and the
+    /// footprint lanes from the ray differentials (dP/dx, dP/dy in object
+    /// space, du/dx..., the scalar footprint) are part of it.
+    pub texture: bool,
+    /// The material can spawn a reflected or refracted ray (mirror or
+    /// transmission weight): those rays' differentials need dP/dx, dP/dy in
+    /// world space and dN/dx, dN/dy.
+    pub secondary_rays: bool,
+}
+
+impl HitNeeds {
+    /// Everything (the pixel probe reports the full interaction).
+    pub(crate) const ALL: HitNeeds = HitNeeds {
+        texture: true,
+        secondary_rays: true,
+    };
+
+    pub(crate) fn of(material: &Material) -> HitNeeds {
+        HitNeeds {
+            texture: material.texture.is_some(),
+            secondary_rays: material.mirror != Vec3::ZERO || material.transmission != Vec3::ZERO,
+        }
+    }
+}
+
 /// Builds the shading sample for a hit: P in both spaces, facing normals,
 /// dP/du, dP/dv, and the footprint from the ray differentials (the
-/// differential rays meet the tangent plane at P; pbrt-v3 §10.1.1).
+/// differential rays meet the tangent plane at P; pbrt-v3 §10.1.1), as
+/// far as `needs` asks.
 pub(crate) fn interaction_at(
     context: &RenderContext,
     ray: &Ray,
     differential: Option<&RayDifferential>,
     object_index: usize,
     hit: &ObjectHit,
+    needs: HitNeeds,
 ) -> Interaction {
     let local = context.objects[object_index].surface_at(hit);
     let footprint = match differential {
-        Some(differential) => FootprintSource::RayDifferential(differential),
-        None => FootprintSource::Unknown,
+        Some(differential) if needs.texture || needs.secondary_rays => {
+            FootprintSource::RayDifferential(differential)
+        }
+        _ => FootprintSource::Unknown,
     };
     interaction_from_surface(
         context,
@@ -157,12 +192,15 @@ pub(crate) fn interaction_at(
         &local,
         ray.direction,
         footprint,
+        needs.secondary_rays,
     )
 }
 
 /// The tracer's interaction at a known surface point: the shared shading
 /// sample ([`shading_sample_from_surface`]) and what secondary rays need
-/// besides (dN/dx, dN/dy, the spawn offset).
+/// besides (the spawn offset; dN/dx, dN/dy when `normal_differentials`,
+/// else zero).
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn interaction_from_surface(
     context: &RenderContext,
     object_index: usize,
@@ -171,6 +209,7 @@ pub(crate) fn interaction_from_surface(
     local: &LocalSurface,
     incident: Vec3A,
     footprint: FootprintSource,
+    normal_differentials: bool,
 ) -> Interaction {
     let object = &context.objects[object_index];
     let SurfaceSample {
@@ -193,8 +232,14 @@ pub(crate) fn interaction_from_surface(
         }
     };
     let to_world_normal = |dn_object: Vec3A| (object.normal_from_object * dn_object) * facing_sign;
-    let dndx = to_world_normal(normal_differential(sample.dpdx_object.into()));
-    let dndy = to_world_normal(normal_differential(sample.dpdy_object.into()));
+    let (dndx, dndy) = if normal_differentials {
+        (
+            to_world_normal(normal_differential(sample.dpdx_object.into())),
+            to_world_normal(normal_differential(sample.dpdy_object.into())),
+        )
+    } else {
+        (Vec3A::ZERO, Vec3A::ZERO)
+    };
     Interaction {
         sample,
         dndx,
@@ -405,22 +450,37 @@ fn render_band(
         // deterministic.
         for (material_index, group) in hits_by_material.iter().enumerate() {
             let material = &scene.materials[material_index];
+            let needs = HitNeeds::of(material);
             for chunk in group.chunks(SHADING_BATCH_SIZE) {
-                batch.clear();
-                batch.p_world_origin = context.origin;
                 interactions.clear();
                 for &hit_index in chunk {
                     let (ray_index, object_index, hit) = &hits[hit_index as usize];
                     let path = &wavefront[*ray_index as usize];
-                    let interaction = interaction_at(
+                    // A path at the depth limit spawns nothing.
+                    let path_needs = HitNeeds {
+                        secondary_rays: needs.secondary_rays && path.depth < context.max_depth,
+                        ..needs
+                    };
+                    interactions.push(interaction_at(
                         context,
                         &path.ray,
                         Some(&path.differential),
                         *object_index as usize,
                         hit,
-                    );
-                    batch.push(&interaction.sample);
-                    interactions.push(interaction);
+                        path_needs,
+                    ));
+                }
+                // Only a textured material reads the batch (the texture,
+                // then the bump stage); the lanes are written in place.
+                if needs.texture {
+                    batch.p_world_origin = context.origin;
+                    batch.p_object_origin = DVec3::ZERO;
+                    let mut lanes = batch.lanes_mut(chunk.len());
+                    for (lane, interaction) in interactions.iter().enumerate() {
+                        lanes.set(lane, &interaction.sample);
+                    }
+                } else {
+                    batch.clear();
                 }
                 let outputs = evaluate_material_texture(
                     material,
