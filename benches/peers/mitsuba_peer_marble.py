@@ -378,8 +378,13 @@ def check_texture(mi, dr, args):
         for channel in range(3):
             worst = max(worst, abs(float(row[-3 + channel]) - ours[channel][i]))
     print(f"marble at {len(points)} points on the sphere: largest |Mitsuba - texl| = {worst:.2e}")
-    if not (noise_ok := abs(value - NOISE_REFERENCE_VALUE) < 1e-5) or worst > CHECK_TOLERANCE:
-        print(f"FAIL: above the tolerance ({'noise' if not noise_ok else 'marble'})")
+    failures = []
+    if not abs(value - NOISE_REFERENCE_VALUE) < 1e-5:
+        failures.append("noise off the reference by 1e-5 or more")
+    if not worst <= CHECK_TOLERANCE:
+        failures.append(f"marble off texl's by more than {CHECK_TOLERANCE}")
+    if failures:
+        print("FAIL: " + "; ".join(failures))
         sys.exit(1)
     print("ok")
 
