@@ -3,10 +3,11 @@
 
 Renders the scene with the `llvm_ad_rgb` variant, so the whole camera
 sample -- camera ray, intersection, the marble texture, the shadow ray, the
-film splat -- is traced by Dr.Jit into one LLVM kernel (the "megakernel").
-It renders once cold (tracing plus LLVM compilation, or a load from Dr.Jit's
-kernel cache on disk), then N times warm, and prints every wall time, the
-median warm time and the camera samples per second. See
+film splat -- is traced by Dr.Jit into one LLVM kernel (the "megakernel";
+a second, small kernel develops the film). It renders once cold (tracing
+plus LLVM compilation, or a load from Dr.Jit's kernel cache on disk unless
+--fresh-kernel-cache), then N times warm, and prints every wall and CPU
+time, the median warm time and the camera samples per second. See
 benches/peers/README.md for what is matched to texl and what is not.
 
 The marble is a custom Mitsuba texture written in Python whose `eval` is
@@ -17,6 +18,8 @@ textures. It computes what examples/peer_marble.texl computes:
     t = 0.5 + 0.5 * sin(2.5 * (p.x + 1.2 * turbulence(p, 8)))
     colour = mix(rgb(0.95, 0.93, 0.90), rgb(0.15, 0.11, 0.10), t)
 
+and the sphere's albedo is 0.8 x colour, as in texl (the bound output
+multiplies the material's default kd).
 with texl's definitions (src/noise/fractal.rs, lang/SPEC.md §6):
 turbulence(p, n) = sum_{i<n} 0.5^i |noise(2^i p)|, the exact unfiltered sum
 (no footprint, no offset), and noise = Perlin's improved noise (Perlin,
