@@ -3,10 +3,11 @@
 
 Renders the scene with the `llvm_ad_rgb` variant, so the whole camera
 sample -- camera ray, intersection, the marble texture, the shadow ray, the
-film splat -- is traced by Dr.Jit into one LLVM kernel (the "megakernel").
-It renders once cold (tracing plus LLVM compilation, or a load from Dr.Jit's
-kernel cache on disk), then N times warm, and prints every wall time, the
-median warm time and the camera samples per second. See
+film splat -- is traced by Dr.Jit into one LLVM kernel (the "megakernel";
+a second, small kernel develops the film). It renders once cold (tracing
+plus LLVM compilation, or a load from Dr.Jit's kernel cache on disk unless
+--fresh-kernel-cache), then N times warm, and prints every wall and CPU
+time, the median warm time and the camera samples per second. See
 benches/peers/README.md for what is matched to texl and what is not.
 
 The marble is a custom Mitsuba texture written in Python whose `eval` is
@@ -17,6 +18,8 @@ textures. It computes what examples/peer_marble.texl computes:
     t = 0.5 + 0.5 * sin(2.5 * (p.x + 1.2 * turbulence(p, 8)))
     colour = mix(rgb(0.95, 0.93, 0.90), rgb(0.15, 0.11, 0.10), t)
 
+and the sphere's albedo is 0.8 x colour, as in texl (the bound output
+multiplies the material's default kd).
 with texl's definitions (src/noise/fractal.rs, lang/SPEC.md §6):
 turbulence(p, n) = sum_{i<n} 0.5^i |noise(2^i p)|, the exact unfiltered sum
 (no footprint, no offset), and noise = Perlin's improved noise (Perlin,
@@ -378,8 +381,13 @@ def check_texture(mi, dr, args):
         for channel in range(3):
             worst = max(worst, abs(float(row[-3 + channel]) - ours[channel][i]))
     print(f"marble at {len(points)} points on the sphere: largest |Mitsuba - texl| = {worst:.2e}")
-    if not (noise_ok := abs(value - NOISE_REFERENCE_VALUE) < 1e-5) or worst > CHECK_TOLERANCE:
-        print(f"FAIL: above the tolerance ({'noise' if not noise_ok else 'marble'})")
+    failures = []
+    if not abs(value - NOISE_REFERENCE_VALUE) < 1e-5:
+        failures.append("noise off the reference by 1e-5 or more")
+    if not worst <= CHECK_TOLERANCE:
+        failures.append(f"marble off texl's by more than {CHECK_TOLERANCE}")
+    if failures:
+        print("FAIL: " + "; ".join(failures))
         sys.exit(1)
     print("ok")
 
