@@ -74,6 +74,12 @@ impl SampleRng {
         Self { key, counter: 0 }
     }
 
+    /// A stream for code that will not draw from it (keying costs three
+    /// hashes): fixed, not decorrelated from anything.
+    pub const fn unkeyed() -> Self {
+        Self { key: 0, counter: 0 }
+    }
+
     /// Uniform in [0, 1), 24 random bits so the value is exact in f32.
     pub fn next_f32(&mut self) -> f32 {
         self.counter += 1;

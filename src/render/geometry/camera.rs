@@ -83,21 +83,42 @@ impl Camera {
         film_y: f32,
         differential_scale: f32,
     ) -> (Ray, RayDifferential) {
+        (
+            self.primary_ray(film_x, film_y),
+            self.ray_differential(film_x, film_y, differential_scale),
+        )
+    }
+
+    /// The primary ray of [`Camera::generate_ray`] alone, for a tracer that
+    /// asks for the differential only where a hit reads it.
+    #[inline]
+    pub fn primary_ray(&self, film_x: f32, film_y: f32) -> Ray {
+        let direction = self.direction_through(film_x, film_y);
+        Ray::new(self.origin, direction * direction.length_recip())
+    }
+
+    /// The differential of [`Camera::generate_ray`] alone: the same
+    /// arithmetic from the same film point, so computing it later gives the
+    /// same bits as computing it with the ray.
+    #[inline]
+    pub fn ray_differential(
+        &self,
+        film_x: f32,
+        film_y: f32,
+        differential_scale: f32,
+    ) -> RayDifferential {
         let direction = self.direction_through(film_x, film_y);
         let step_x =
             (self.direction_through(film_x + 1.0, film_y) - direction) * differential_scale;
         let step_y =
             (self.direction_through(film_x, film_y + 1.0) - direction) * differential_scale;
         let inverse_length = direction.length_recip();
-        (
-            Ray::new(self.origin, direction * inverse_length),
-            RayDifferential {
-                x_origin: self.origin,
-                x_direction: ((direction + step_x) * inverse_length).normalize(),
-                y_origin: self.origin,
-                y_direction: ((direction + step_y) * inverse_length).normalize(),
-            },
-        )
+        RayDifferential {
+            x_origin: self.origin,
+            x_direction: ((direction + step_x) * inverse_length).normalize(),
+            y_origin: self.origin,
+            y_direction: ((direction + step_y) * inverse_length).normalize(),
+        }
     }
 
     /// Projects a world point to film coordinates (pixels) and its depth

@@ -44,6 +44,10 @@ pub(crate) struct RenderContext<'a> {
     pub seed: u64,
     pub max_depth: u32,
     pub time: f32,
+    /// Whether a light draws random numbers in [`direct_lighting`] (a
+    /// sphere light): otherwise its `rng` is never read, and the tracer
+    /// does not key one per hit.
+    pub lights_draw_random: bool,
     /// See [`RenderOptions::build_every_shadow_map`].
     pub build_every_shadow_map: bool,
     /// See [`RenderOptions::cancel`].
@@ -72,6 +76,10 @@ impl<'a> RenderContext<'a> {
                 .iter()
                 .map(|light| light.in_frame(origin))
                 .collect(),
+            lights_draw_random: scene
+                .lights
+                .iter()
+                .any(|light| matches!(light, Light::Sphere { .. })),
             camera: Camera::new(&scene.camera, origin, width, height),
             width,
             height,
@@ -125,7 +133,12 @@ pub(crate) struct SurfaceSample {
 
 /// The shading sample of a known surface point, shared by both integrators
 /// so that a texture sees the same P, N, I, uv and footprint whichever one
-/// found the point. `incident` need not be unit length.
+/// found the point. `incident` need not be unit length. Without
+/// `texture_lanes` only what lighting and secondary rays read is filled
+/// (P in both spaces, the facing normals, dP/dx, dP/dy and their object-space
+/// forms when `footprint` gives them); the lanes only a texture reads
+/// (N and I in object space, uv and its derivatives, dP/du, dP/dv, the
+/// scalar footprint, the centroid) are left zero.
 #[inline(always)]
 pub(crate) fn shading_sample_from_surface(
     context: &RenderContext,
@@ -133,6 +146,7 @@ pub(crate) fn shading_sample_from_surface(
     local: &LocalSurface,
     incident: Vec3A,
     footprint: FootprintSource,
+    texture_lanes: bool,
 ) -> SurfaceSample {
     let object = &context.objects[object_index];
     let p_world = object.world_from_object.transform_point3a(local.p);
@@ -141,81 +155,105 @@ pub(crate) fn shading_sample_from_surface(
     let facing_sign = if front_face { 1.0 } else { -1.0 };
     let ng_world = outward_normal * facing_sign;
     let n_world = (object.normal_from_object * local.ns).normalize_or(outward_normal) * facing_sign;
-    let n_object = local.ns.normalize_or(Vec3A::Y) * facing_sign;
-    let dpdu = object.world_from_object.matrix3 * local.dpdu;
-    let dpdv = object.world_from_object.matrix3 * local.dpdv;
 
-    let (dpdx, dpdy, dpdx_object, dpdy_object, duvdx, duvdy) = match footprint {
+    let (dpdx, dpdy, dpdx_object, dpdy_object) = match footprint {
         FootprintSource::RayDifferential(differential) => {
-            let offset_on_plane = |origin: Vec3A, direction: Vec3A| -> Vec3A {
-                let denominator = ng_world.dot(direction);
-                if denominator.abs() < 1e-8 {
-                    return Vec3A::ZERO;
-                }
-                let t = ng_world.dot(p_world - origin) / denominator;
-                let offset = origin + direction * t - p_world;
-                if offset.is_finite() {
-                    offset
-                } else {
-                    Vec3A::ZERO
-                }
-            };
-            let dpdx = offset_on_plane(differential.x_origin, differential.x_direction);
-            let dpdy = offset_on_plane(differential.y_origin, differential.y_direction);
+            let dpdx = offset_on_tangent_plane(
+                p_world,
+                ng_world,
+                differential.x_origin,
+                differential.x_direction,
+            );
+            let dpdy = offset_on_tangent_plane(
+                p_world,
+                ng_world,
+                differential.y_origin,
+                differential.y_direction,
+            );
             (
                 dpdx,
                 dpdy,
                 object.object_from_world.matrix3 * dpdx,
                 object.object_from_world.matrix3 * dpdy,
-                uv_differential(dpdu, dpdv, ng_world, dpdx),
-                uv_differential(dpdu, dpdv, ng_world, dpdy),
             )
         }
         FootprintSource::ScreenDerivatives {
             dpdx_object,
             dpdy_object,
-            duvdx,
-            duvdy,
+            ..
         } => (
             object.world_from_object.matrix3 * dpdx_object,
             object.world_from_object.matrix3 * dpdy_object,
             dpdx_object,
             dpdy_object,
-            duvdx,
-            duvdy,
         ),
-        FootprintSource::Unknown => (
-            Vec3A::ZERO,
-            Vec3A::ZERO,
-            Vec3A::ZERO,
-            Vec3A::ZERO,
-            Vec2::ZERO,
-            Vec2::ZERO,
+        FootprintSource::Unknown => (Vec3A::ZERO, Vec3A::ZERO, Vec3A::ZERO, Vec3A::ZERO),
+    };
+    let sample = ShadingSample {
+        p_object: local.p.into(),
+        p_world: p_world.into(),
+        n_world: n_world.into(),
+        ng_world: ng_world.into(),
+        dpdx_object: dpdx_object.into(),
+        dpdy_object: dpdy_object.into(),
+        time: context.time,
+        object_index: object_index as u32,
+        ..ShadingSample::default()
+    };
+    if !texture_lanes {
+        return SurfaceSample {
+            sample,
+            dpdx,
+            dpdy,
+            front_face,
+        };
+    }
+
+    let n_object = local.ns.normalize_or(Vec3A::Y) * facing_sign;
+    let dpdu = object.world_from_object.matrix3 * local.dpdu;
+    let dpdv = object.world_from_object.matrix3 * local.dpdv;
+    let (duvdx, duvdy) = match footprint {
+        FootprintSource::RayDifferential(_) => (
+            uv_differential(dpdu, dpdv, ng_world, dpdx),
+            uv_differential(dpdu, dpdv, ng_world, dpdy),
         ),
+        FootprintSource::ScreenDerivatives { duvdx, duvdy, .. } => (duvdx, duvdy),
+        FootprintSource::Unknown => (Vec2::ZERO, Vec2::ZERO),
     };
     SurfaceSample {
         sample: ShadingSample {
-            p_object: local.p.into(),
-            p_world: p_world.into(),
-            n_world: n_world.into(),
             n_object: n_object.into(),
-            ng_world: ng_world.into(),
             incident: incident.normalize_or_zero().into(),
             uv: local.uv,
             dpdu: dpdu.into(),
             dpdv: dpdv.into(),
-            dpdx_object: dpdx_object.into(),
-            dpdy_object: dpdy_object.into(),
             duvdx,
             duvdy,
-            time: context.time,
             footprint: footprint_of_differentials(dpdx_object, dpdy_object),
             centroid_object: object.centroid_object.into(),
-            object_index: object_index as u32,
+            ..sample
         },
         dpdx,
         dpdy,
         front_face,
+    }
+}
+
+/// Where the differential ray (origin, direction) meets the tangent plane
+/// at P (normal `ng`), as an offset from P; zero for a ray along the plane
+/// (pbrt-v3 §10.1.1).
+#[inline(always)]
+fn offset_on_tangent_plane(p: Vec3A, ng: Vec3A, origin: Vec3A, direction: Vec3A) -> Vec3A {
+    let denominator = ng.dot(direction);
+    if denominator.abs() < 1e-8 {
+        return Vec3A::ZERO;
+    }
+    let t = ng.dot(p - origin) / denominator;
+    let offset = origin + direction * t - p;
+    if offset.is_finite() {
+        offset
+    } else {
+        Vec3A::ZERO
     }
 }
 
@@ -307,6 +345,7 @@ pub(crate) fn direct_lighting(
         let samples_here = strata.div_ceil(context.samples_per_pixel).max(1);
         let sample_weight = 1.0 / samples_here as f32;
         for sample_index in 0..samples_here {
+            // Keep `RenderContext::lights_draw_random` in step with this.
             let (u1, u2) = match light {
                 Light::Sphere { .. } => (rng.next_f32(), rng.next_f32()),
                 _ => (0.0, 0.0),

@@ -71,7 +71,11 @@ const MIN_PATH_WEIGHT: f32 = 1e-3;
 #[derive(Clone, Copy, Debug)]
 struct PathRay {
     ray: Ray,
-    differential: RayDifferential,
+    /// `None` for a ray from the camera (or continuing one unchanged
+    /// through a partly opaque surface): its differential is the camera's
+    /// at its sample's film point ([`PathRay::differential`]), computed
+    /// only where a hit reads it.
+    differential: Option<RayDifferential>,
     /// The product of the kr / kt / (1 − opacity) factors along the path.
     weight: Vec3,
     /// Index of the camera sample within the band.
@@ -79,6 +83,21 @@ struct PathRay {
     depth: u32,
     /// Distinguishes the paths of one camera sample, for their random streams.
     path_key: u64,
+}
+
+impl PathRay {
+    /// The ray's differential, the camera's for a camera ray (the same
+    /// bits `Camera::generate_ray` gives with the ray).
+    fn differential(&self, context: &RenderContext, samples: &[CameraSample]) -> RayDifferential {
+        self.differential.unwrap_or_else(|| {
+            let sample = &samples[self.sample_index as usize];
+            context.camera.ray_differential(
+                sample.film_x,
+                sample.film_y,
+                context.differential_scale,
+            )
+        })
+    }
 }
 
 /// The differential geometry at a hit, in the forms shading needs.
@@ -192,6 +211,7 @@ pub(crate) fn interaction_at(
         &local,
         ray.direction,
         footprint,
+        needs.texture,
         needs.secondary_rays,
     )
 }
@@ -199,7 +219,7 @@ pub(crate) fn interaction_at(
 /// The tracer's interaction at a known surface point: the shared shading
 /// sample ([`shading_sample_from_surface`]) and what secondary rays need
 /// besides (the spawn offset; dN/dx, dN/dy when `normal_differentials`,
-/// else zero).
+/// else zero). `texture_lanes` as `shading_sample_from_surface`'s.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn interaction_from_surface(
     context: &RenderContext,
@@ -209,6 +229,7 @@ pub(crate) fn interaction_from_surface(
     local: &LocalSurface,
     incident: Vec3A,
     footprint: FootprintSource,
+    texture_lanes: bool,
     normal_differentials: bool,
 ) -> Interaction {
     let object = &context.objects[object_index];
@@ -217,7 +238,14 @@ pub(crate) fn interaction_from_surface(
         dpdx,
         dpdy,
         front_face,
-    } = shading_sample_from_surface(context, object_index, local, incident, footprint);
+    } = shading_sample_from_surface(
+        context,
+        object_index,
+        local,
+        incident,
+        footprint,
+        texture_lanes,
+    );
     let facing_sign = if front_face { 1.0 } else { -1.0 };
     // dN/dx, dN/dy for the reflected and refracted differentials: the
     // shape's analytic derivative, or on a smooth mesh the derivative of
@@ -408,20 +436,19 @@ fn render_band(
 
     band_camera_samples(context, first_row, last_row, samples);
     wavefront.clear();
-    wavefront.extend(samples.iter().enumerate().map(|(sample_index, sample)| {
-        let (ray, differential) =
-            context
-                .camera
-                .generate_ray(sample.film_x, sample.film_y, context.differential_scale);
-        PathRay {
-            ray,
-            differential,
-            weight: Vec3::ONE,
-            sample_index: sample_index as u32,
-            depth: 0,
-            path_key: 1,
-        }
-    }));
+    wavefront.extend(
+        samples
+            .iter()
+            .enumerate()
+            .map(|(sample_index, sample)| PathRay {
+                ray: context.camera.primary_ray(sample.film_x, sample.film_y),
+                differential: None,
+                weight: Vec3::ONE,
+                sample_index: sample_index as u32,
+                depth: 0,
+                path_key: 1,
+            }),
+    );
     stats.camera_samples = samples.len() as u64;
 
     let scene = context.scene;
@@ -439,8 +466,9 @@ fn render_band(
                     hits.push((ray_index as u32, object_index as u32, hit));
                 }
                 None => {
+                    let differential = path.differential(context, samples);
                     samples[path.sample_index as usize].radiance +=
-                        path.weight * escaped_radiance(scene, &path.ray, &path.differential);
+                        path.weight * escaped_radiance(scene, &path.ray, &differential);
                 }
             }
         }
@@ -461,10 +489,12 @@ fn render_band(
                         secondary_rays: needs.secondary_rays && path.depth < context.max_depth,
                         ..needs
                     };
+                    let differential = (path_needs.texture || path_needs.secondary_rays)
+                        .then(|| path.differential(context, samples));
                     interactions.push(interaction_at(
                         context,
                         &path.ray,
-                        Some(&path.differential),
+                        differential.as_ref(),
                         *object_index as usize,
                         hit,
                         path_needs,
@@ -544,13 +574,18 @@ fn shade_lane(
     let samples_per_pixel = context.samples_per_pixel;
     let sample_index = path.sample_index;
     let pixel_index = sample_index / samples_per_pixel;
-    let mut rng = SampleRng::new(
-        context.seed ^ path.path_key,
-        pixel_index,
-        path.depth,
-        sample_index % samples_per_pixel,
-        1,
-    );
+    // Keying the stream is three hashes; skipped when no light draws.
+    let mut rng = if context.lights_draw_random {
+        SampleRng::new(
+            context.seed ^ path.path_key,
+            pixel_index,
+            path.depth,
+            sample_index % samples_per_pixel,
+            1,
+        )
+    } else {
+        SampleRng::unkeyed()
+    };
     let local = direct_lighting(
         context,
         material,
@@ -577,10 +612,16 @@ fn shade_lane(
     samples[sample_index as usize].radiance +=
         path.weight * inputs.opacity * (local + environment_light);
 
-    if path.depth >= context.max_depth {
+    // Nothing to spawn: no see-through part, no mirror or transmission.
+    if path.depth >= context.max_depth
+        || (inputs.opacity >= 1.0
+            && material.mirror == Vec3::ZERO
+            && material.transmission == Vec3::ZERO)
+    {
         return;
     }
-    let mut spawn = |ray: Ray, differential: RayDifferential, weight: Vec3, kind: u64| {
+    let differential = path.differential(context, samples);
+    let mut spawn = |ray: Ray, differential: Option<RayDifferential>, weight: Vec3, kind: u64| {
         if weight.max_element() >= MIN_PATH_WEIGHT {
             next_wavefront.push(PathRay {
                 ray,
@@ -619,18 +660,23 @@ fn shade_lane(
         let reflectance = fresnel_dielectric(cos_incident, relative_ior);
         reflection_weight += material.transmission * reflectance;
         if let Some((ray, differential)) =
-            refracted_path(interaction, &path.ray, &path.differential, eta)
+            refracted_path(interaction, &path.ray, &differential, eta)
         {
             spawn(
                 ray,
-                differential,
+                Some(differential),
                 opaque_weight * material.transmission * (1.0 - reflectance),
                 2,
             );
         }
     }
     if reflection_weight != Vec3::ZERO {
-        let (ray, differential) = reflected_path(interaction, &path.ray, &path.differential);
-        spawn(ray, differential, opaque_weight * reflection_weight, 3);
+        let (ray, differential) = reflected_path(interaction, &path.ray, &differential);
+        spawn(
+            ray,
+            Some(differential),
+            opaque_weight * reflection_weight,
+            3,
+        );
     }
 }

@@ -507,6 +507,7 @@ impl RasterScene<'_, '_> {
                 duvdx,
                 duvdy,
             },
+            true,
         )
         .sample
     }
