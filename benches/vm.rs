@@ -41,6 +41,7 @@ fn marble_ir() -> Function {
             lane_types: vec![ScalarType::Float],
             default: vec![Constant::Float(default)],
             range: None,
+            choices: None,
         });
     }
     let mut b = Builder::new(&mut function);

@@ -1,17 +1,47 @@
 //! The value types of texl and compile-time constant values.
 //!
 //! Every typed expression carries a [`Type`]; it is `Copy` so passes can pass
-//! it around freely. Arrays exist only as constant spline-knot lists, and the
-//! record type exists only as the result of a texture with named outputs
-//! (see [`Type::Record`]).
+//! it around freely. Arrays are constant tables (spline knots, `const`
+//! lookup tables, indexed with `a[i]`), and the record type exists only as
+//! the result of a function with named outputs (see [`Type::Record`]).
 
 use std::fmt;
 
-/// The kind of element an array literal holds (spline knots).
+/// The type of the elements of a constant array (spline knots, lookup
+/// tables): every value type but `bool`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum ArrayElement {
+    Int,
     Float,
+    Vec2,
+    Vec3,
     Color,
+}
+
+impl ArrayElement {
+    /// The value type of one element.
+    pub fn ty(self) -> Type {
+        match self {
+            ArrayElement::Int => Type::Int,
+            ArrayElement::Float => Type::Float,
+            ArrayElement::Vec2 => Type::Vec2,
+            ArrayElement::Vec3 => Type::Vec3,
+            ArrayElement::Color => Type::Color,
+        }
+    }
+
+    /// The element kind of a value type (`None` for `bool` and the
+    /// non-value types).
+    pub fn of(ty: Type) -> Option<ArrayElement> {
+        Some(match ty {
+            Type::Int => ArrayElement::Int,
+            Type::Float => ArrayElement::Float,
+            Type::Vec2 => ArrayElement::Vec2,
+            Type::Vec3 => ArrayElement::Vec3,
+            Type::Color => ArrayElement::Color,
+            _ => return None,
+        })
+    }
 }
 
 /// A texl value type.
@@ -77,8 +107,7 @@ impl fmt::Display for Type {
             Type::Vec2 => write!(f, "vec2"),
             Type::Vec3 => write!(f, "vec3"),
             Type::Color => write!(f, "color"),
-            Type::Array(ArrayElement::Float, n) => write!(f, "[float; {n}]"),
-            Type::Array(ArrayElement::Color, n) => write!(f, "[color; {n}]"),
+            Type::Array(element, n) => write!(f, "[{}; {n}]", element.ty()),
             Type::Record => write!(f, "record"),
             Type::Unit => write!(f, "()"),
         }

@@ -66,4 +66,12 @@ fn the_editor_grammar_knows_every_keyword_type_and_global() {
         grammar.contains("keyword.other.range.parameter.texl"),
         "the parameter range `in low..high` has no scope"
     );
+    assert!(
+        grammar.contains("storage.type.mode.texl"),
+        "a mode parameter's `mode(...)` has no scope"
+    );
+    assert!(
+        grammar.contains("meta.binding.record.texl"),
+        "`let { a, b } = f(...)` has no scope"
+    );
 }

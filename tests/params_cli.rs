@@ -187,3 +187,99 @@ fn params_table_and_errors() {
     assert_eq!(code, 2);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A mode parameter: `texl params --json` gives its type `mode`, its
+/// default by name and its choices, the table lists them; `texl eval --set`
+/// and a scene file choose one by name, and an unknown name is an error
+/// listing the choices.
+#[test]
+fn a_mode_parameter_is_listed_with_its_choices_and_set_by_name() {
+    let directory = std::env::temp_dir().join(format!("texl-params-mode-{}", std::process::id()));
+    std::fs::create_dir_all(&directory).unwrap();
+    let script = directory.join("waves.texl");
+    std::fs::write(
+        &script,
+        "texture waves(profile: mode(sine, saw, tri) = tri) -> float {\n\
+         \x20   if profile == sine { 1.0 } else if profile == saw { 2.0 } else { 3.0 }\n\
+         }\n",
+    )
+    .unwrap();
+    let (code, json, stderr) = params(&["--json"], &script);
+    assert_eq!(code, 0, "{stderr}");
+    let document: Value = serde_json::from_str(&json).unwrap();
+    let parameter = &document["textures"][0]["parameters"][0];
+    assert_eq!(parameter["type"], "mode", "{json}");
+    assert_eq!(parameter["default"], "tri", "{json}");
+    assert_eq!(
+        parameter["choices"],
+        serde_json::json!(["sine", "saw", "tri"])
+    );
+    assert_eq!(parameter["range"], Value::Null, "{json}");
+    let (code, table, _) = params(&[], &script);
+    assert_eq!(code, 0);
+    assert!(table.contains("sine | saw | tri"), "{table}");
+
+    let eval = |set: &str| {
+        Command::new(env!("CARGO_BIN_EXE_texl"))
+            .arg("eval")
+            .arg(&script)
+            .args(["--at", "0,0,0", "--set", set])
+            .output()
+            .expect("run texl")
+    };
+    let saw = eval("profile=saw");
+    assert!(
+        saw.status.success(),
+        "{}",
+        String::from_utf8_lossy(&saw.stderr)
+    );
+    assert!(String::from_utf8_lossy(&saw.stdout).contains('2'));
+    let wrong = eval("profile=square");
+    assert_eq!(wrong.status.code(), Some(1));
+    let message = String::from_utf8_lossy(&wrong.stderr);
+    assert!(
+        message.contains("not one of its choices: sine, saw, tri"),
+        "{message}"
+    );
+
+    // A scene's material table names the choice.
+    let render = |choice: &str| {
+        let scene = directory.join(format!("{choice}.toml"));
+        std::fs::write(
+            &scene,
+            format!(
+                "[render]\nsize = [8, 8]\nspp = 1\n\n[camera]\nlook_from = [0, 0, 3]\n\
+                 look_at = [0, 0, 0]\nfov = 40\n\n[[lights]]\ntype = \"directional\"\n\
+                 direction = [0, 0, -1]\nradiance = [1, 1, 1]\n\n[materials.m]\n\
+                 texture = {{ file = \"waves.texl\", parameters = {{ profile = \"{choice}\" }} }}\n\n\
+                 [[objects]]\nshape = {{ type = \"sphere\" }}\nmaterial = \"m\"\n"
+            ),
+        )
+        .unwrap();
+        Command::new(env!("CARGO_BIN_EXE_texl"))
+            .args(["render", "--scene"])
+            .arg(&scene)
+            .arg("-o")
+            .arg(directory.join(format!("{choice}.png")))
+            .output()
+            .expect("run texl")
+    };
+    let saw = render("saw");
+    assert!(
+        saw.status.success(),
+        "{}",
+        String::from_utf8_lossy(&saw.stderr)
+    );
+    let wrong = render("square");
+    assert_eq!(
+        wrong.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&wrong.stderr)
+    );
+    let message = String::from_utf8_lossy(&wrong.stderr);
+    assert!(
+        message.contains("not one of its choices: sine, saw, tri"),
+        "{message}"
+    );
+}

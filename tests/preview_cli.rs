@@ -364,3 +364,59 @@ fn preview_watches_an_import_once_it_is_added_and_not_after_it_is_removed() {
         "a removed import still re-renders"
     );
 }
+
+/// A mode parameter: `/api/params` lists its choices, the page builds a
+/// `<select>` menu from them, and choosing one renders that branch.
+#[test]
+fn preview_offers_a_mode_parameter_as_a_menu_and_renders_the_choice() {
+    let directory = scratch_directory("mode");
+    std::fs::write(
+        directory.join("waves.texl"),
+        "texture waves(profile: mode(sine, saw, tri) = sine) -> color {\n\
+         \x20   let x = if profile == saw { fract(P.x * 4.0) } else { 0.5 + 0.5 * sin(P.x * 9.0) };\n\
+         \x20   rgb(x, x, x)\n\
+         }\n",
+    )
+    .unwrap();
+    let preview = Preview::start(&directory, "waves.texl", &small());
+    let mut events = preview.events();
+    let first = events.next_refined_frame(WAIT).expect("a first frame");
+
+    let (status, body) = preview.request("GET", "/api/params", "");
+    assert_eq!(status, 200);
+    let document: serde_json::Value = serde_json::from_str(&body).unwrap();
+    let parameter = &document["textures"][0]["parameters"][0];
+    assert_eq!(parameter["type"], "mode", "{body}");
+    assert_eq!(parameter["default"], "sine", "{body}");
+    assert_eq!(
+        parameter["choices"],
+        serde_json::json!(["sine", "saw", "tri"]),
+        "{body}"
+    );
+
+    let (status, page) = preview.request("GET", "/app.js", "");
+    assert_eq!(status, 200);
+    assert!(
+        page.contains("case \"mode\""),
+        "the page has no mode control"
+    );
+    assert!(page.contains("createElement(\"select\")"), "no menu");
+    assert!(
+        page.contains("parameter.choices"),
+        "the menu ignores the choices"
+    );
+
+    let (status, body) = preview.request(
+        "POST",
+        "/api/controls",
+        r#"{"texture":null,"object":"cube","view":"lit","quality":"draft","time":0,"parameters":{"profile":"saw"}}"#,
+    );
+    assert_eq!(status, 200, "{body}");
+    let chosen = events
+        .next_refined_frame(WAIT)
+        .expect("a frame after choosing");
+    assert_ne!(chosen.data["png"], first.data["png"]);
+    let (status, body) = preview.request("POST", "/api/save", r#"{"name":"saw"}"#);
+    assert_eq!(status, 200, "{body}");
+    assert!(body.contains("--set profile=saw"), "{body}");
+}

@@ -126,6 +126,14 @@ impl Printer<'_> {
                     let _ = writeln!(out, "{inner}assign {}", self.local(*local));
                     self.expr(value, depth + 2, out);
                 }
+                StmtKind::LetRecord { bindings, value } => {
+                    let names: Vec<String> = bindings
+                        .iter()
+                        .map(|&(field, local)| format!("{field}: {}", self.local(local)))
+                        .collect();
+                    let _ = writeln!(out, "{inner}let {{ {} }}", names.join(", "));
+                    self.expr(value, depth + 2, out);
+                }
                 StmtKind::For {
                     var,
                     start,
@@ -218,6 +226,11 @@ impl Printer<'_> {
             ExprKind::Record(fields) => {
                 let _ = writeln!(out, "{indent}record: {ty}");
                 fields.iter().collect()
+            }
+            ExprKind::Index { table, index } => {
+                let values: Vec<String> = table.iter().map(constant).collect();
+                let _ = writeln!(out, "{indent}index [{}]: {ty}", values.join(", "));
+                vec![index]
             }
             ExprKind::If {
                 cond,

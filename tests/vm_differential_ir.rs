@@ -201,6 +201,28 @@ impl Generator<'_, '_> {
                 self.push(ScalarType::Int, w);
                 let back = self.b.unary(UnaryOp::IntToFloat, w);
                 self.push(ScalarType::Float, back);
+                // A constant-table read at an int index, far outside the
+                // table as often as inside (clamped): floats and ints.
+                let index = self.pick(ScalarType::Int);
+                let len = 1 + self.rng.below(5);
+                let floats: Vec<Constant> = (0..len)
+                    .map(|_| Constant::Float(self.float_constant()))
+                    .collect();
+                let read = self.b.def(
+                    ScalarType::Float,
+                    Op::Gather {
+                        table: floats,
+                        index,
+                    },
+                );
+                self.push(ScalarType::Float, read);
+                let ints: Vec<Constant> = (0..len)
+                    .map(|_| Constant::Int(self.rng.next() as i32))
+                    .collect();
+                let read = self
+                    .b
+                    .def(ScalarType::Int, Op::Gather { table: ints, index });
+                self.push(ScalarType::Int, read);
             }
             9 => {
                 let c = self.pick(ScalarType::Bool);

@@ -48,8 +48,13 @@ pub struct ParameterInterface {
     #[serde(rename = "type")]
     pub ty: String,
     pub default: ParameterValue,
-    /// The declared `in low..high`, both ends included; `None` without one.
+    /// The declared `in low..high`, both ends included; `None` without one
+    /// (and for a mode).
     pub range: Option<[ParameterValue; 2]>,
+    /// A mode parameter's choices in declaration order (its type is then
+    /// `mode` and its default one of them, by name); absent otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub choices: Option<Vec<String>>,
 }
 
 /// A constant as JSON shows it: a number, a bool, or an array of the
@@ -61,6 +66,8 @@ pub enum ParameterValue {
     Int(i64),
     Float(f64),
     Components(Vec<f64>),
+    /// A mode parameter's value: the name of a choice.
+    Choice(String),
 }
 
 impl From<ConstValue> for ParameterValue {
@@ -82,6 +89,7 @@ impl std::fmt::Display for ParameterValue {
             ParameterValue::Bool(b) => write!(f, "{b}"),
             ParameterValue::Int(i) => write!(f, "{i}"),
             ParameterValue::Float(x) => write!(f, "{x:?}"),
+            ParameterValue::Choice(name) => write!(f, "{name}"),
             ParameterValue::Components(xs) => {
                 let parts: Vec<String> = xs.iter().map(|x| format!("{x:?}")).collect();
                 write!(f, "({})", parts.join(", "))
@@ -121,15 +129,31 @@ fn texture_interface(program: &Program, id: FunctionId) -> TextureInterface {
     let parameters = texture
         .params
         .iter()
-        .map(|param| ParameterInterface {
-            name: param.name.clone(),
-            ty: param.ty.name(),
-            // The checker gives every texture parameter a default.
-            default: param
-                .default
-                .map(ParameterValue::from)
-                .unwrap_or(ParameterValue::Components(Vec::new())),
-            range: param.range.map(|(low, high)| [low.into(), high.into()]),
+        .map(|param| match &param.choices {
+            Some(choices) => {
+                let default = match param.default {
+                    Some(ConstValue::Int(i)) => choices.get(i as usize),
+                    _ => None,
+                };
+                ParameterInterface {
+                    name: param.name.clone(),
+                    ty: "mode".to_string(),
+                    default: ParameterValue::Choice(default.unwrap_or(&choices[0]).clone()),
+                    range: None,
+                    choices: Some(choices.clone()),
+                }
+            }
+            None => ParameterInterface {
+                name: param.name.clone(),
+                ty: param.ty.name(),
+                // The checker gives every texture parameter a default.
+                default: param
+                    .default
+                    .map(ParameterValue::from)
+                    .unwrap_or(ParameterValue::Components(Vec::new())),
+                range: param.range.map(|(low, high)| [low.into(), high.into()]),
+                choices: None,
+            },
         })
         .collect();
     TextureInterface {
@@ -160,7 +184,9 @@ fn globals_read(program: &Program, root: FunctionId) -> HashSet<Global> {
                 ExprKind::Global(global) => {
                     read.insert(*global);
                 }
-                ExprKind::Unary(_, operand) | ExprKind::Convert(_, operand) => exprs.push(operand),
+                ExprKind::Unary(_, operand)
+                | ExprKind::Convert(_, operand)
+                | ExprKind::Index { index: operand, .. } => exprs.push(operand),
                 ExprKind::Swizzle { base, .. } => exprs.push(base),
                 ExprKind::Binary(_, a, b) => {
                     exprs.push(a);
@@ -195,6 +221,7 @@ fn push_block<'a>(block: &'a Block, exprs: &mut Vec<&'a Expr>) {
     for stmt in &block.stmts {
         match &stmt.kind {
             StmtKind::Let { value, .. }
+            | StmtKind::LetRecord { value, .. }
             | StmtKind::Assign { value, .. }
             | StmtKind::Return(value)
             | StmtKind::Expr(value) => exprs.push(value),

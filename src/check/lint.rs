@@ -55,6 +55,7 @@ impl SignedNoiseLint<'_> {
                     }
                 }
                 StmtKind::Assign { value, .. }
+                | StmtKind::LetRecord { value, .. }
                 | StmtKind::Return(value)
                 | StmtKind::Expr(value) => self.expr(value),
                 StmtKind::For {
@@ -77,7 +78,9 @@ impl SignedNoiseLint<'_> {
             self.check_subtraction(expr, left, right);
         }
         match &expr.kind {
-            ExprKind::Unary(_, a) | ExprKind::Convert(_, a) => self.expr(a),
+            ExprKind::Unary(_, a) | ExprKind::Convert(_, a) | ExprKind::Index { index: a, .. } => {
+                self.expr(a)
+            }
             ExprKind::Swizzle { base, .. } => self.expr(base),
             ExprKind::Binary(_, a, b) => {
                 self.expr(a);

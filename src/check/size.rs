@@ -90,6 +90,7 @@ fn measure_block(block: &Block, sizes: &[u64], loops: Loops) -> u64 {
         size = size.saturating_add(1);
         match &stmt.kind {
             StmtKind::Let { value, .. }
+            | StmtKind::LetRecord { value, .. }
             | StmtKind::Assign { value, .. }
             | StmtKind::Return(value)
             | StmtKind::Expr(value) => {
@@ -127,7 +128,9 @@ fn measure_expr(expr: &Expr, sizes: &[u64], loops: Loops) -> u64 {
     };
     let children = match &expr.kind {
         ExprKind::Const(_) | ExprKind::Local(_) | ExprKind::Global(_) | ExprKind::Array(_) => 0,
-        ExprKind::Unary(_, a) | ExprKind::Convert(_, a) => measure_expr(a, sizes, loops),
+        ExprKind::Unary(_, a) | ExprKind::Convert(_, a) | ExprKind::Index { index: a, .. } => {
+            measure_expr(a, sizes, loops)
+        }
         ExprKind::Swizzle { base, .. } => measure_expr(base, sizes, loops),
         ExprKind::Binary(_, a, b) => {
             measure_expr(a, sizes, loops).saturating_add(measure_expr(b, sizes, loops))
@@ -168,6 +171,7 @@ pub fn visit_block(block: &Block, f: &mut dyn FnMut(&Expr)) {
     for stmt in &block.stmts {
         match &stmt.kind {
             StmtKind::Let { value, .. }
+            | StmtKind::LetRecord { value, .. }
             | StmtKind::Assign { value, .. }
             | StmtKind::Return(value)
             | StmtKind::Expr(value) => visit_expr(value, f),
@@ -191,7 +195,9 @@ pub fn visit_expr(expr: &Expr, f: &mut dyn FnMut(&Expr)) {
     f(expr);
     match &expr.kind {
         ExprKind::Const(_) | ExprKind::Local(_) | ExprKind::Global(_) | ExprKind::Array(_) => {}
-        ExprKind::Unary(_, a) | ExprKind::Convert(_, a) => visit_expr(a, f),
+        ExprKind::Unary(_, a) | ExprKind::Convert(_, a) | ExprKind::Index { index: a, .. } => {
+            visit_expr(a, f)
+        }
         ExprKind::Swizzle { base, .. } => visit_expr(base, f),
         ExprKind::Binary(_, a, b) => {
             visit_expr(a, f);

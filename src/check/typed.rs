@@ -116,7 +116,8 @@ impl Program {
 pub enum Output {
     /// `-> type`
     Single(Type),
-    /// `-> { name: type, ... }` (textures only), fields in declaration order.
+    /// `-> { name: type, ... }`, fields in declaration order: a texture's
+    /// named outputs, or a helper's record (taken apart by `LetRecord`).
     Record(Vec<OutputField>),
 }
 
@@ -173,6 +174,9 @@ pub struct Param {
     /// `in low..high`: the values the parameter may be bound to, both ends
     /// included, of the parameter's type (`int` or `float` textures only).
     pub range: Option<(ConstValue, ConstValue)>,
+    /// A mode parameter's choices, in declaration order: the parameter is an
+    /// `int`, the index of the choice (`range` is `0..=choices - 1`).
+    pub choices: Option<Vec<String>>,
     pub span: Span,
 }
 
@@ -204,6 +208,13 @@ pub struct Stmt {
 pub enum StmtKind {
     /// Bind a fresh local (its type is `value.ty`).
     Let { local: LocalId, value: Expr },
+    /// `let { a, b } = f(...)`: `value` is a [`ExprKind::Call`] of a
+    /// function whose output is a record; each binding is the index of a
+    /// field of that record (declaration order) and the fresh local it binds.
+    LetRecord {
+        bindings: Vec<(usize, LocalId)>,
+        value: Expr,
+    },
     /// Overwrite a mutable local; compound assignments (`+=`) are already
     /// expanded to `local = local + value` with conversions explicit.
     Assign { local: LocalId, value: Expr },
@@ -315,8 +326,17 @@ pub enum ExprKind {
         builtin: BuiltinId,
         args: Vec<Expr>,
     },
-    /// Constant knots of a spline (only as a builtin argument).
+    /// A constant array: spline knots, or a table (`const`, `let`), every
+    /// element of the array's element type.
     Array(Vec<ConstValue>),
+    /// `table[index]`: the element at the int `index` clamped into
+    /// `0..table.len()` (`ir::gather_index`); the node's type is the
+    /// elements'. The table is always constant (the checker resolves the
+    /// array being indexed to its elements).
+    Index {
+        table: Vec<ConstValue>,
+        index: Box<Expr>,
+    },
     /// The outputs of a record texture, in the order of its `Output::Record`
     /// fields (not source order), each converted to its field type.
     Record(Vec<Expr>),

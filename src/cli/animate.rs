@@ -60,7 +60,8 @@ pub struct AnimateArgs {
     /// (exit 1) and leaves an existing GIF untouched.
     #[arg(long)]
     pub keep_going: bool,
-    /// A texture parameter, name=value (a number, true/false, or x,y,z).
+    /// A texture parameter, name=value (a number, true/false, x,y,z, or a
+    /// mode's choice by name).
     #[arg(
         long = "set",
         value_name = "NAME=VALUE",

@@ -34,7 +34,8 @@ pub struct EvalArgs {
     /// The footprint for `--at` (0: no band-limiting; not negative).
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub footprint: f64,
-    /// Bind a parameter: `name=value` (a vector as `x,y,z`). Repeatable.
+    /// Bind a parameter: `name=value` (a vector as `x,y,z`, a mode by the
+    /// name of its choice). Repeatable.
     #[arg(long = "set", value_name = "NAME=VALUE", allow_hyphen_values = true)]
     pub set: Vec<String>,
     /// The texture to evaluate when the file declares several.

@@ -19,7 +19,8 @@ use texl::check::{FileSystemLoader, check_source};
 \"outputs\": [{\"name\": \"value\", \"type\": \"color\"}],\n                 \
 \"globals\": [\"P\"],\n                 \
 \"parameters\": [{\"name\": \"scale\", \"type\": \"float\", \"default\": 2.5, \"range\": [0.1, 10.0]}]}]}\n\
-A single unnamed output is `value`; vec2/vec3/color defaults are arrays; `range` is null without `in low..high`.")]
+A single unnamed output is `value`; vec2/vec3/color defaults are arrays; `range` is null without `in low..high`.\n\
+A mode parameter (`profile: mode(sine, saw) = sine`) has type \"mode\", its default by name and \"choices\": [\"sine\", \"saw\"]; set it with `--set profile=saw`.")]
 pub struct ParamsArgs {
     /// The texture script.
     pub file: PathBuf,
@@ -94,10 +95,11 @@ fn table(interface: &ScriptInterface) -> String {
                     p.name.clone(),
                     p.ty.clone(),
                     p.default.to_string(),
-                    p.range
-                        .as_ref()
-                        .map(|[low, high]| format!("{low}..{high}"))
-                        .unwrap_or_else(|| "-".to_string()),
+                    match (&p.range, &p.choices) {
+                        (_, Some(choices)) => choices.join(" | "),
+                        (Some([low, high]), None) => format!("{low}..{high}"),
+                        (None, None) => "-".to_string(),
+                    },
                 ]
             })
             .collect();

@@ -50,7 +50,8 @@ pub struct RenderArgs {
     /// The texture to show when the file declares several (required then).
     #[arg(long, conflicts_with = "scene")]
     pub texture: Option<String>,
-    /// A texture parameter, name=value (a number, true/false, or x,y,z).
+    /// A texture parameter, name=value (a number, true/false, x,y,z, or a
+    /// mode's choice by name).
     /// Only with a FILE.texl: a scene sets its textures' parameters in
     /// their material tables.
     #[arg(

@@ -35,7 +35,8 @@ pub struct SliceArgs {
     /// Worker threads (default: one per core; at most 1024).
     #[arg(long)]
     pub threads: Option<usize>,
-    /// Bind a parameter: `name=value` (a vector as `x,y,z`). Repeatable.
+    /// Bind a parameter: `name=value` (a vector as `x,y,z`, a mode by the
+    /// name of its choice). Repeatable.
     #[arg(long = "set", value_name = "NAME=VALUE", allow_hyphen_values = true)]
     pub set: Vec<String>,
     /// Output image (.png: 8-bit sRGB; .exr / .hdr: linear float).

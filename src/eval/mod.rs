@@ -30,7 +30,8 @@ use crate::check::typed::{
 };
 use crate::ir::{Constant, MAX_LOOP_TRIPS, SourceSpan, const_lanes, lane_types};
 use crate::lanes::{
-    Intrinsic, Real, Scalar, div_int, eval_intrinsic, rem_int, safe_div, shift_left, shift_right,
+    Intrinsic, Real, Scalar, div_int, eval_intrinsic, gather_index, rem_int, safe_div, shift_left,
+    shift_right,
 };
 use crate::syntax::source::FileId;
 
@@ -139,6 +140,26 @@ impl<R: Real> Evaluator<'_, R> {
                 StmtKind::Let { local, value } | StmtKind::Assign { local, value } => {
                     let v = self.expr(value, locals)?;
                     locals.insert(*local, v);
+                }
+                StmtKind::LetRecord { bindings, value } => {
+                    let lanes = self.expr(value, locals)?;
+                    let ExprKind::Call { function, .. } = value.kind else {
+                        unreachable!("the checker binds records only from calls")
+                    };
+                    let Output::Record(fields) = &self.program.function(function).output else {
+                        unreachable!("the checker binds records only of record functions")
+                    };
+                    let mut starts = Vec::with_capacity(fields.len());
+                    let mut offset = 0;
+                    for field in fields {
+                        starts.push(offset);
+                        offset += lane_types(field.ty).len();
+                    }
+                    for &(field, local) in bindings {
+                        let n = lane_types(fields[field].ty).len();
+                        let start = starts[field];
+                        locals.insert(local, lanes[start..start + n].to_vec());
+                    }
                 }
                 StmtKind::For {
                     var,
@@ -265,6 +286,13 @@ impl<R: Real> Evaluator<'_, R> {
                 self.builtin(*builtin, &values)
             }
             ExprKind::Array(values) => values.iter().flat_map(const_lanes).map(constant).collect(),
+            ExprKind::Index { table, index } => {
+                let i = int(self.expr(index, locals)?[0]);
+                const_lanes(&table[gather_index(i, table.len())])
+                    .into_iter()
+                    .map(constant)
+                    .collect()
+            }
             ExprKind::Record(fields) => {
                 let mut lanes = Vec::new();
                 for field in fields {

@@ -16,7 +16,7 @@
 
 use std::collections::HashMap;
 
-use super::{BinaryOp, Constant, Function, Op, Stmt, StmtKind, UnaryOp, ValueId};
+use super::{BinaryOp, Constant, Function, Op, Stmt, StmtKind, UnaryOp, ValueId, gather_index};
 use crate::lanes::{Real, div_int, eval_intrinsic, rem_int, safe_div, shift_left, shift_right};
 
 /// Fold every foldable definition of `function` in place.
@@ -96,6 +96,10 @@ fn fold_op(function: &Function, op: &Op, constants: &HashMap<ValueId, Constant>)
             let values: Option<Vec<f64>> = args.iter().map(|&arg| float(arg)).collect();
             values.map(|values| Op::Const(Constant::Float(eval_intrinsic(*intrinsic, &values))))
         }
+        Op::Gather { table, index } => match constant(*index) {
+            Some(Constant::Int(i)) => Some(Op::Const(table[gather_index(i, table.len())])),
+            _ => None,
+        },
         Op::Const(_) | Op::Global(_) | Op::Param { .. } | Op::FootprintOf(_) => None,
     }
 }

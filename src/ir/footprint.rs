@@ -247,7 +247,8 @@ fn footprint_rule(e: &mut Emitter, op: &Op, fp: &HashMap<ValueId, ValueId>) -> V
         None => e.zero(),
     };
     match op {
-        Op::Const(_) | Op::Param { .. } | Op::FootprintOf(_) => e.zero(),
+        // A table read at an int index is piecewise constant.
+        Op::Const(_) | Op::Param { .. } | Op::FootprintOf(_) | Op::Gather { .. } => e.zero(),
         Op::Global(GlobalLane::Px | GlobalLane::Py | GlobalLane::Pz) => {
             e.def(Op::Global(GlobalLane::Footprint))
         }

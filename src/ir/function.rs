@@ -5,7 +5,7 @@
 use crate::lanes::Intrinsic;
 use crate::syntax::ast::Span;
 use crate::syntax::source::FileId;
-use crate::types::{ArrayElement, ConstValue, Type};
+use crate::types::{ConstValue, Type};
 
 pub use crate::check::size::MAX_LOOP_TRIPS;
 
@@ -71,8 +71,10 @@ pub fn lane_types(ty: Type) -> Vec<ScalarType> {
         Type::Float => vec![ScalarType::Float],
         Type::Vec2 => vec![ScalarType::Float; 2],
         Type::Vec3 | Type::Color => vec![ScalarType::Float; 3],
-        Type::Array(ArrayElement::Float, n) => vec![ScalarType::Float; n as usize],
-        Type::Array(ArrayElement::Color, n) => vec![ScalarType::Float; 3 * n as usize],
+        Type::Array(element, n) => {
+            let one = lane_types(element.ty());
+            (0..n).flat_map(|_| one.iter().copied()).collect()
+        }
         Type::Record | Type::Unit => Vec::new(),
     }
 }
@@ -307,7 +309,17 @@ pub enum Op {
     /// The footprint (width of the region covered by the sample) of a float
     /// value; replaced by real computations in `footprint::propagate`.
     FootprintOf(ValueId),
+    /// `table[gather_index(index, table.len())]`: one lane of a constant
+    /// array read at an int index, clamped into the table (`a[i]`). The
+    /// elements all have one scalar type, the result's; a `vec3` table is
+    /// three of these, one per component.
+    Gather {
+        table: Vec<Constant>,
+        index: ValueId,
+    },
 }
+
+pub use crate::lanes::gather_index;
 
 impl Op {
     /// Every value this operation reads, in order.
@@ -315,6 +327,7 @@ impl Op {
         match self {
             Op::Const(_) | Op::Global(_) | Op::Param { .. } => Vec::new(),
             Op::Copy(a) | Op::Unary(_, a) | Op::FootprintOf(a) => vec![*a],
+            Op::Gather { index, .. } => vec![*index],
             Op::Binary(_, a, b) => vec![*a, *b],
             Op::Select(c, a, b) => vec![*c, *a, *b],
             Op::Call(_, args) => args.clone(),
@@ -326,6 +339,7 @@ impl Op {
         match self {
             Op::Const(_) | Op::Global(_) | Op::Param { .. } => {}
             Op::Copy(a) | Op::Unary(_, a) | Op::FootprintOf(a) => *a = f(*a),
+            Op::Gather { index, .. } => *index = f(*index),
             Op::Binary(_, a, b) => {
                 *a = f(*a);
                 *b = f(*b);
@@ -391,6 +405,9 @@ pub struct ParamInfo {
     /// The declared `in low..high` (both included) of an `int` or `float`
     /// parameter; binding a value outside it is an error.
     pub range: Option<[Constant; 2]>,
+    /// A mode parameter's choices: its one `int` lane is the index of one,
+    /// and a scene or `--set` names it (`profile = "saw"`).
+    pub choices: Option<Vec<String>>,
 }
 
 /// One output of a texture: the unnamed result (`name` empty) or a record

@@ -201,6 +201,9 @@ fn eval_op<R: Real>(
             }
             Scalar::F(eval_intrinsic(*intrinsic, arguments))
         }
+        Op::Gather { table, index } => {
+            constant(table[super::function::gather_index(i(*index), table.len())])
+        }
         Op::FootprintOf(_) => panic!("FootprintOf must be propagated before interpretation"),
     }
 }

@@ -32,6 +32,11 @@ pub fn print_op(function: &Function, op: &Op) -> String {
             args.iter().map(n).collect::<Vec<_>>().join(", ")
         ),
         Op::FootprintOf(a) => format!("footprint_of {}", n(a)),
+        Op::Gather { table, index } => {
+            let lane = |c: &Constant| print_op(function, &Op::Const(*c));
+            let table: Vec<String> = table.iter().map(lane).collect();
+            format!("gather [{}][{}]", table.join(", "), n(index))
+        }
     }
 }
 

@@ -209,6 +209,7 @@ mod tests {
             lane_types: vec![ScalarType::Bool],
             default: vec![Constant::Bool(true)],
             range: None,
+            choices: None,
         });
         function.params.push(ParamInfo {
             name: "amount".into(),
@@ -216,6 +217,7 @@ mod tests {
             lane_types: vec![ScalarType::Float],
             default: vec![Constant::Float(1.0)],
             range: None,
+            choices: None,
         });
         let colour = function.new_variable(ScalarType::Float, None);
         let mut b = Builder::new(&mut function);

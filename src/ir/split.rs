@@ -258,6 +258,8 @@ impl Analysis<'_> {
                     non_affine("a select between different uses of P")
                 }
             }
+            Op::Gather { index, .. } if self.is_independent(*index) => INDEPENDENT,
+            Op::Gather { .. } => non_affine("a table read at an index computed from P"),
             Op::FootprintOf(a) if self.is_independent(*a) => INDEPENDENT,
             Op::FootprintOf(_) => non_affine("a footprint of P"),
         })

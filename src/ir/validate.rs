@@ -136,6 +136,12 @@ fn check_op_types(function: &Function, dst: ValueId, op: &Op) -> Result<(), Stri
             expect(function, *a, ty)?;
             expect(function, *b, ty)?;
         }
+        Op::Gather { table, index } => {
+            expect(function, *index, ScalarType::Int)?;
+            if table.is_empty() || table.iter().any(|c| c.ty() != ty) {
+                return Err(format!("{dst:?}: gather from a table not all of {ty:?}"));
+            }
+        }
         Op::Call(intrinsic, args) => {
             if args.len() != intrinsic.arity() {
                 return Err(format!("{dst:?}: {intrinsic:?} with {} args", args.len()));

@@ -22,4 +22,6 @@ pub mod semantics;
 pub use intrinsic::{GradientKernel, Intrinsic};
 pub use real::Real;
 pub use scalar::Scalar;
-pub use semantics::{div_int, eval_intrinsic, rem_int, safe_div, shift_left, shift_right};
+pub use semantics::{
+    div_int, eval_intrinsic, gather_index, rem_int, safe_div, shift_left, shift_right,
+};

@@ -137,6 +137,14 @@ pub fn rem_int(a: i32, b: i32) -> i32 {
     if b == 0 { 0 } else { a.wrapping_rem(b) }
 }
 
+/// The element `a[index]` reads of a table of `len` elements (`len > 0`):
+/// the index clamped into `0..len`, so every index is defined (SPEC §3,
+/// "Arrays"). The one definition constant folding, the VM and both
+/// evaluators use (`Op::Gather`).
+pub fn gather_index(index: i32, len: usize) -> usize {
+    (index.max(0) as usize).min(len - 1)
+}
+
 /// `ShlI`: `a << b` with the count taken modulo 32 (so every count is
 /// defined, as C's and Rust's unchecked shifts are not); bits shifted out
 /// are lost, as in wrapping arithmetic.

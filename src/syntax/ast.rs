@@ -95,6 +95,9 @@ pub struct FunctionDecl {
 pub struct Param {
     pub name: Ident,
     pub ty: TypeExpr,
+    /// `mode(a, b, c)` in place of a type: the parameter's choices (a mode
+    /// parameter; `ty` is then `mode` at the keyword).
+    pub choices: Option<Vec<Ident>>,
     pub default: Option<Expr>,
     pub range: Option<ParamRange>,
     pub span: Span,
@@ -109,11 +112,14 @@ pub struct ParamRange {
     pub span: Span,
 }
 
-/// A type as written: a name such as `float` or `vec3` (resolved by the checker).
+/// A type as written: a name such as `float` or `vec3` (resolved by the
+/// checker), or an array `[name; length]`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TypeExpr {
     pub name: String,
     pub span: Span,
+    /// `[name; length]`: an array of `length` elements of type `name`.
+    pub length: Option<i64>,
 }
 
 /// `-> type` or `-> { name: type, ... }`.
@@ -154,6 +160,12 @@ pub enum StmtKind {
         mutable: bool,
         name: Ident,
         ty: Option<TypeExpr>,
+        value: Expr,
+    },
+    /// `let { a, b } = f(...);`: the named fields of a function's record
+    /// result bound to locals of the same names.
+    LetRecord {
+        fields: Vec<Ident>,
         value: Expr,
     },
     /// `name op= value;`
@@ -273,8 +285,13 @@ pub enum ExprKind {
         base: Box<Expr>,
         field: Ident,
     },
-    /// `[a, b, ...]`: constant spline knots.
+    /// `[a, b, ...]`: a constant array (spline knots, lookup tables).
     Array(Vec<Expr>),
+    /// `base[index]`: an element of a constant array.
+    Index {
+        base: Box<Expr>,
+        index: Box<Expr>,
+    },
     /// `{ name: value, ... }`: the outputs of a record texture.
     Record(Vec<(Ident, Expr)>),
     /// `if cond { ... } else ...`; the else branch is a block or another `if`.

@@ -325,7 +325,9 @@ fn limit_expression_depth(module: &mut Module, errors: &mut Vec<SyntaxError>) {
 fn collect_block_roots<'a>(block: &'a mut Block, roots: &mut Vec<&'a mut Expr>) {
     for stmt in &mut block.stmts {
         match &mut stmt.kind {
-            StmtKind::Let { value, .. } | StmtKind::Assign { value, .. } => roots.push(value),
+            StmtKind::Let { value, .. }
+            | StmtKind::LetRecord { value, .. }
+            | StmtKind::Assign { value, .. } => roots.push(value),
             StmtKind::For {
                 start, end, body, ..
             } => {
@@ -349,7 +351,9 @@ fn children(expr: &Expr) -> Vec<&Expr> {
     fn block_children<'a>(block: &'a Block, out: &mut Vec<&'a Expr>) {
         for stmt in &block.stmts {
             match &stmt.kind {
-                StmtKind::Let { value, .. } | StmtKind::Assign { value, .. } => out.push(value),
+                StmtKind::Let { value, .. }
+                | StmtKind::LetRecord { value, .. }
+                | StmtKind::Assign { value, .. } => out.push(value),
                 StmtKind::For {
                     start, end, body, ..
                 } => {
@@ -370,7 +374,10 @@ fn children(expr: &Expr) -> Vec<&Expr> {
         ExprKind::Unary(_, a) | ExprKind::Paren(a) | ExprKind::Field { base: a, .. } => {
             out.push(a.as_ref())
         }
-        ExprKind::Binary(_, a, b) => {
+        ExprKind::Binary(_, a, b)
+        | ExprKind::Index {
+            base: a, index: b, ..
+        } => {
             out.push(a.as_ref());
             out.push(b.as_ref());
         }
@@ -416,7 +423,7 @@ fn dismantle(root: Expr) {
             ExprKind::Unary(_, a) | ExprKind::Paren(a) | ExprKind::Field { base: a, .. } => {
                 work.push(*a)
             }
-            ExprKind::Binary(_, a, b) => {
+            ExprKind::Binary(_, a, b) | ExprKind::Index { base: a, index: b } => {
                 work.push(*a);
                 work.push(*b);
             }
@@ -439,9 +446,9 @@ fn dismantle(root: Expr) {
             ExprKind::Block(block) => {
                 for stmt in block.stmts {
                     match stmt.kind {
-                        StmtKind::Let { value, .. } | StmtKind::Assign { value, .. } => {
-                            work.push(value)
-                        }
+                        StmtKind::Let { value, .. }
+                        | StmtKind::LetRecord { value, .. }
+                        | StmtKind::Assign { value, .. } => work.push(value),
                         StmtKind::For {
                             start, end, body, ..
                         } => {
@@ -560,12 +567,23 @@ fn type_parser<'src, I>() -> impl Parser<'src, I, TypeExpr, Extra<'src>> + Clone
 where
     I: ValueInput<'src, Token = Token<'src>, Span = SimpleSpan>,
 {
-    select! { Token::Ident(name) => name }
-        .map_with(|name: &str, e| TypeExpr {
+    let name = select! { Token::Ident(name) => name };
+    let single = name.map_with(|name: &str, e| TypeExpr {
+        name: name.to_string(),
+        span: sp(e.span()),
+        length: None,
+    });
+    // `[T; N]`: an array type (of `const` tables and `let` annotations).
+    let array = name
+        .then_ignore(just(Token::Semi))
+        .then(select! { Token::Int(n) => n })
+        .delimited_by(just(Token::LBracket), just(Token::RBracket))
+        .map_with(|(name, length): (&str, i64), e| TypeExpr {
             name: name.to_string(),
             span: sp(e.span()),
-        })
-        .labelled("type")
+            length: Some(length),
+        });
+    single.or(array).labelled("type")
 }
 
 /// A closing bracket, or the end of the file (the bracket is reported
@@ -782,32 +800,27 @@ where
     .labelled("expression")
     .boxed();
 
-    // `v[i]`, C's and GLSL's indexing, is parsed only to say what to write.
+    // `a[i]`: the checker says what to write when `a` is a vector.
     let index = expr
         .clone()
         .delimited_by(just(Token::LBracket), closing(Token::RBracket))
-        .validate(|_, e, emitter| {
-            emitter.emit(Rich::custom(
-                e.span(),
-                "texl has no indexing: write a component, `.x`, `.y` or `.z` \
-                 (`v[0]` is `v.x`, `c[0]` is `c.r`); `[...]` lists are the knots of \
-                 `spline` and `linear_spline`",
-            ));
-            None
-        });
+        .map(Err);
     let postfix = atom.foldl_with(
         just(Token::Dot)
             .ignore_then(ident.clone())
-            .map(Some)
+            .map(Ok)
             .or(index)
             .repeated(),
         |base, field, e| Expr {
             kind: match field {
-                Some(field) => ExprKind::Field {
+                Ok(field) => ExprKind::Field {
                     base: Box::new(base),
                     field,
                 },
-                None => ExprKind::Error,
+                Err(index) => ExprKind::Index {
+                    base: Box::new(base),
+                    index: Box::new(index),
+                },
             },
             span: sp(e.span()),
         },
@@ -913,6 +926,27 @@ where
                     ty,
                     value,
                 },
+                span: sp(e.span()),
+            },
+            has_semicolon: true,
+        });
+    // `let { a, b } = f(...);`
+    let let_record_stmt = just(Token::Let)
+        .ignore_then(
+            ident
+                .clone()
+                .separated_by(just(Token::Comma))
+                .at_least(1)
+                .allow_trailing()
+                .collect::<Vec<Ident>>()
+                .delimited_by(just(Token::LBrace), just(Token::RBrace)),
+        )
+        .then_ignore(just(Token::Assign))
+        .then(expr.clone())
+        .then_ignore(just(Token::Semi))
+        .map_with(|(fields, value), e| RawStmt {
+            stmt: Stmt {
+                kind: StmtKind::LetRecord { fields, value },
                 span: sp(e.span()),
             },
             has_semicolon: true,
@@ -1050,6 +1084,7 @@ where
         });
     let stmt = choice((
         let_stmt,
+        let_record_stmt,
         for_stmt,
         return_stmt,
         loop_exit_stmt,
@@ -1121,10 +1156,26 @@ where
     let ident = ident_parser();
     let const_value = expr.clone();
 
+    // `mode(a, b, c)`: the choices of a mode parameter, in place of its type.
+    let mode = select! { Token::Ident(name) if name == "mode" => name }
+        .map_with(|name: &str, e| TypeExpr {
+            name: name.to_string(),
+            span: sp(e.span()),
+            length: None,
+        })
+        .then(
+            ident
+                .clone()
+                .separated_by(just(Token::Comma))
+                .allow_trailing()
+                .collect::<Vec<Ident>>()
+                .delimited_by(just(Token::LParen), just(Token::RParen)),
+        )
+        .map(|(ty, choices)| (ty, Some(choices)));
     let param = ident
         .clone()
         .then_ignore(just(Token::Colon))
-        .then(type_parser())
+        .then(mode.or(type_parser().map(|ty| (ty, None))))
         .then(just(Token::Assign).ignore_then(expr.clone()).or_not())
         .then(
             just(Token::In)
@@ -1140,9 +1191,10 @@ where
                 )
                 .or_not(),
         )
-        .map_with(|(((name, ty), default), range), e| Param {
+        .map_with(|(((name, (ty, choices)), default), range), e| Param {
             name,
             ty,
+            choices,
             default,
             range,
             span: sp(e.span()),

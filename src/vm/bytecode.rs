@@ -182,6 +182,23 @@ pub enum Inst {
         first: u32,
         count: u32,
     },
+    /// `dst = float_table[first + gather_index(index, count)]`: a lane of a
+    /// constant array read at an int index, clamped into the table
+    /// (`ir::gather_index`); the table is stored once in `Code::float_table`
+    /// (converted to the lane type once per scratch).
+    GatherF {
+        dst: FReg,
+        index: IReg,
+        first: u32,
+        count: u32,
+    },
+    /// `dst = int_table[first + gather_index(index, count)]` (ints).
+    GatherI {
+        dst: IReg,
+        index: IReg,
+        first: u32,
+        count: u32,
+    },
     /// `dst = f(args[first..first + count])` over the whole batch at once,
     /// `f` a basis-noise intrinsic (`Intrinsic::is_basis_noise`, from the
     /// noise quality pass) or a cellular one (`Intrinsic::is_pattern`):
@@ -256,6 +273,7 @@ impl Inst {
             | Turbulence3Band { dst, .. }
             | CallN { dst, .. }
             | SplineConst { dst, .. }
+            | GatherF { dst, .. }
             | NoiseBatch { dst, .. }
             | SplitNoise { dst, .. } => Some(dst),
             ValueAndPartials {

@@ -165,6 +165,30 @@ pub fn instruction_text(code: &Code, pc: usize) -> String {
                 knots.join(", ")
             )
         }
+        GatherF {
+            dst,
+            index,
+            first,
+            count,
+        } => {
+            let table: Vec<String> = code.float_table[first as usize..(first + count) as usize]
+                .iter()
+                .map(|k| format!("{k:?}"))
+                .collect();
+            format!("gatherf {}, [{}][{}]", f(dst), table.join(", "), i(index))
+        }
+        GatherI {
+            dst,
+            index,
+            first,
+            count,
+        } => {
+            let table: Vec<String> = code.int_table[first as usize..(first + count) as usize]
+                .iter()
+                .map(|k| k.to_string())
+                .collect();
+            format!("gatheri {}, [{}][{}]", i(dst), table.join(", "), i(index))
+        }
         NoiseBatch {
             f: func,
             dst,

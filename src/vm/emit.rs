@@ -49,6 +49,10 @@ pub struct Code {
     /// Constant knot values of `SplineConst` instructions (f64, converted
     /// to the lane type once per scratch like every other constant).
     pub knots: Vec<f64>,
+    /// The tables of `GatherF` (f64, converted to the lane type once per
+    /// scratch) and `GatherI` instructions.
+    pub float_table: Vec<f64>,
+    pub int_table: Vec<i32>,
     pub float_registers: u32,
     pub int_registers: u32,
     pub bool_registers: u32,
@@ -104,6 +108,8 @@ pub fn emit_with_split_calls(
             spans: Vec::new(),
             arguments: Vec::new(),
             knots: Vec::new(),
+            float_table: Vec::new(),
+            int_table: Vec::new(),
             float_registers: 0,
             int_registers: 0,
             bool_registers: 0,
@@ -537,6 +543,7 @@ impl Emitter<'_> {
                 self.push(Inst::SelectB { dst, cond, a, b });
             }
             (Reg::F(dst), Op::Call(intrinsic, args)) => self.call(dst, *intrinsic, args),
+            (dst, Op::Gather { table, index }) => self.gather(dst, table, *index),
             (_, Op::FootprintOf(_)) => {
                 panic!("FootprintOf reached the emitter: run ir::footprint::propagate first")
             }
@@ -616,6 +623,42 @@ impl Emitter<'_> {
                     _ => Inst::NeB { dst, a, b },
                 }
             }
+        };
+        self.push(inst);
+    }
+
+    /// A table read: the table appended to the code's float or int table.
+    fn gather(&mut self, dst: Reg, table: &[Constant], index: ValueId) {
+        let index = self.int_reg(index);
+        let count = table.len() as u32;
+        let inst = match dst {
+            Reg::F(dst) => {
+                let first = self.code.float_table.len() as u32;
+                self.code.float_table.extend(table.iter().map(|c| match c {
+                    Constant::Float(x) => *x,
+                    other => panic!("ill-typed IR: {other:?} in a float table"),
+                }));
+                Inst::GatherF {
+                    dst,
+                    index,
+                    first,
+                    count,
+                }
+            }
+            Reg::I(dst) => {
+                let first = self.code.int_table.len() as u32;
+                self.code.int_table.extend(table.iter().map(|c| match c {
+                    Constant::Int(i) => *i,
+                    other => panic!("ill-typed IR: {other:?} in an int table"),
+                }));
+                Inst::GatherI {
+                    dst,
+                    index,
+                    first,
+                    count,
+                }
+            }
+            Reg::B(_) => panic!("ill-typed IR: a bool table"),
         };
         self.push(inst);
     }

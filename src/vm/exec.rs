@@ -14,7 +14,7 @@
 use super::bytecode::{FReg, Inst};
 use super::emit::{Code, Reg};
 use crate::check::size::{charge_loop, over_work_budget_message};
-use crate::ir::{Constant, MAX_LOOP_TRIPS, SourceSpan};
+use crate::ir::{Constant, MAX_LOOP_TRIPS, SourceSpan, gather_index};
 use crate::lanes::{
     Intrinsic, Real, div_int, eval_intrinsic, noise_calls, pattern_calls, rem_int, shift_left,
     shift_right,
@@ -94,6 +94,8 @@ pub struct Scratch<R: Real, const LANES: usize> {
     arguments: Vec<R>,
     /// `Code::knots` in the lane type, for `SplineConst`.
     knots: Vec<R>,
+    /// `Code::float_table` in the lane type, for `GatherF`.
+    float_table: Vec<R>,
     /// Print every instruction and its lane-0 result to stderr.
     pub trace: bool,
     /// Each lane's work so far in this batch, charged at loop entry
@@ -113,6 +115,7 @@ impl<R: Real, const LANES: usize> Scratch<R, LANES> {
             b: vec![[false; LANES]; code.bool_registers as usize],
             arguments: vec![R::ZERO; code.arguments.len().max(1)],
             knots: code.knots.iter().map(|&k| R::from_f64(k)).collect(),
+            float_table: code.float_table.iter().map(|&k| R::from_f64(k)).collect(),
             trace: false,
             work: [0; LANES],
             origins: vec![[noise::ExactCoordinate::ZERO; 4]; code.split_rows.len()],
@@ -451,6 +454,32 @@ pub fn run<R: Real, const LANES: usize>(
                             d[l] = noise::spline_catmull_rom(t[l], knots);
                         }
                     }
+                }
+            }
+            Inst::GatherF {
+                dst,
+                index,
+                first,
+                count,
+            } => {
+                let table = &s.float_table[first as usize..(first + count) as usize];
+                let index = s.i[index as usize];
+                let d = &mut s.f[dst as usize];
+                for l in 0..LANES {
+                    d[l] = table[gather_index(index[l], table.len())];
+                }
+            }
+            Inst::GatherI {
+                dst,
+                index,
+                first,
+                count,
+            } => {
+                let table = &code.int_table[first as usize..(first + count) as usize];
+                let index = s.i[index as usize];
+                let d = &mut s.i[dst as usize];
+                for l in 0..LANES {
+                    d[l] = table[gather_index(index[l], table.len())];
                 }
             }
             Inst::NoiseBatch {

@@ -34,6 +34,8 @@ impl<'a> Checker<'a> {
     ) -> Checked<Expr> {
         let file = context.file;
         let name = callee.name.as_str();
+        // Only this call may return a record, not those in its arguments.
+        let record_allowed = std::mem::replace(&mut context.record_call_allowed, false);
         if context.lookup(name).is_some() || Global::from_name(name).is_some() {
             self.error(
                 file,
@@ -76,12 +78,13 @@ impl<'a> Checker<'a> {
             .collect();
         let output = signature.output.clone();
         let (callee_file, callee_span) = (signature.file, signature.name_span);
-        if let Output::Record(_) = output {
+        if let (Output::Record(_), false) = (&output, record_allowed) {
             self.error(
                 file,
                 callee.span,
-                format!("`{name}` returns a record of outputs and cannot be called"),
-            );
+                format!("`{name}` returns a record; take it apart where you call it"),
+            )
+            .hint = Some(format!("write `let {{ ... }} = {name}(...);`"));
             return Err(Reported);
         }
         if params.len() != typed_args.len() {

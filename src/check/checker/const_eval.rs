@@ -3,7 +3,7 @@
 
 use crate::builtins::BuiltinId;
 use crate::check::typed::*;
-use crate::lanes::{shift_left, shift_right};
+use crate::lanes::{gather_index, shift_left, shift_right};
 use crate::types::{ConstValue, Type};
 
 /// Evaluate a typed expression at compile time, if it is constant
@@ -28,6 +28,10 @@ pub(super) fn const_eval(expr: &Expr) -> Option<ConstValue> {
     }
     match &expr.kind {
         ExprKind::Const(value) => Some(*value),
+        ExprKind::Index { table, index } => match const_eval(index)? {
+            ConstValue::Int(i) => Some(table[gather_index(i as i32, table.len())]),
+            _ => None,
+        },
         ExprKind::Convert(Conversion::IntToFloat, inner) => match const_eval(inner)? {
             ConstValue::Int(i) => Some(ConstValue::Float(i as f64)),
             _ => None,

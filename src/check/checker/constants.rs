@@ -7,7 +7,7 @@ use crate::syntax::ast;
 use crate::types::{ConstValue, Type};
 
 use super::Checker;
-use super::scope::NamedConstant;
+use super::scope::{BodyContext, ConstantValue, NamedConstant};
 
 /// The built-in constants, as f64 (the VM rounds each once to f32).
 pub(super) const BUILTIN_CONSTANTS: [(&str, f64); 3] = [
@@ -66,7 +66,15 @@ impl<'a> Checker<'a> {
             let Some(ty) = self.resolve_type(file, &decl.ty) else {
                 continue;
             };
-            if let Some(value) = self.check_constant_value(file, &decl.value, ty, "a `const`") {
+            let value = match ty {
+                Type::Array(..) => self
+                    .check_constant_array(file, &decl.value, ty)
+                    .map(|values| ConstantValue::Array(ty, values)),
+                _ => self
+                    .check_constant_value(file, &decl.value, ty, "a `const`")
+                    .map(ConstantValue::Scalar),
+            };
+            if let Some(value) = value {
                 self.constants.insert(
                     name.clone(),
                     NamedConstant {
@@ -79,13 +87,38 @@ impl<'a> Checker<'a> {
         }
     }
 
-    /// The constant a name stands for, if it names one.
-    pub(super) fn named_constant(&self, name: &str) -> Option<(ConstValue, Type)> {
-        let value = self
-            .constants
-            .get(name)
-            .map(|c| c.value)
-            .or_else(|| builtin_constant(name))?;
-        Some((value, value.ty()))
+    /// The value of `const NAME: [T; N] = [...]`: an array literal of that
+    /// type (its elements constants, ints converted where T is float).
+    fn check_constant_array(
+        &mut self,
+        file: FileId,
+        value: &ast::Expr,
+        ty: Type,
+    ) -> Option<Vec<ConstValue>> {
+        let mut context = BodyContext::new(file, FunctionId(u32::MAX), Output::Single(ty), 0);
+        let typed = self.check_expr(&mut context, value, Some(ty)).ok()?;
+        let typed = self.coerce(file, typed, ty, false).ok()?;
+        match typed.kind {
+            ExprKind::Array(values) => Some(values),
+            _ => {
+                self.error(
+                    file,
+                    value.span,
+                    "an array `const` must be an array literal",
+                )
+                .hint = Some("write its elements: `[1.0, 2.0, 3.0]`".to_string());
+                None
+            }
+        }
+    }
+
+    /// The constant a name stands for, if it names one: its typed value
+    /// (a literal or a constant array) and type.
+    pub(super) fn named_constant(&self, name: &str) -> Option<(ExprKind, Type)> {
+        match self.constants.get(name).map(|c| &c.value) {
+            Some(ConstantValue::Scalar(value)) => Some((ExprKind::Const(*value), value.ty())),
+            Some(ConstantValue::Array(ty, values)) => Some((ExprKind::Array(values.clone()), *ty)),
+            None => builtin_constant(name).map(|value| (ExprKind::Const(value), value.ty())),
+        }
     }
 }

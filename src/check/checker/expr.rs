@@ -109,9 +109,29 @@ impl<'a> Checker<'a> {
                     if context.poisoned.contains(&local) {
                         return Err(Reported);
                     }
-                    (ExprKind::Local(local), context.locals[local.0 as usize].ty)
+                    let ty = context.locals[local.0 as usize].ty;
+                    if let Some(choices) = context.modes.get(&local) {
+                        let diagnostic = self.error(
+                            file,
+                            span,
+                            format!(
+                                "the mode `{name}` can only be compared with one of its choices"
+                            ),
+                        );
+                        diagnostic.label = Some("a mode, not a number".to_string());
+                        diagnostic.hint = Some(format!(
+                            "write `{name} == {}` (or `!=`); the choices are: {}",
+                            choices[0],
+                            choices.join(", ")
+                        ));
+                        return Err(Reported);
+                    }
+                    match context.array_locals.get(&local) {
+                        Some(values) => (ExprKind::Array(values.clone()), ty),
+                        None => (ExprKind::Local(local), ty),
+                    }
                 } else if let Some((value, ty)) = self.named_constant(name) {
-                    (ExprKind::Const(value), ty)
+                    (value, ty)
                 } else if let Some(global) = Global::from_name(name) {
                     (ExprKind::Global(global), global.ty())
                 } else {
@@ -178,6 +198,12 @@ impl<'a> Checker<'a> {
                     }
                 }
             }
+            ast::ExprKind::Binary(op @ (ast::BinaryOp::Eq | ast::BinaryOp::Ne), a, b)
+                if self.mode_operand(context, a).is_some()
+                    || self.mode_operand(context, b).is_some() =>
+            {
+                return self.mode_comparison(context, *op, a, b, span);
+            }
             ast::ExprKind::Binary(op, a, b) => {
                 let a = self.check_expr(context, a, None);
                 let b = self.check_expr(context, b, None);
@@ -191,7 +217,10 @@ impl<'a> Checker<'a> {
             ast::ExprKind::Call { callee, args } => {
                 return self.call(context, callee, args, span);
             }
-            ast::ExprKind::Array(items) => return self.array(context, items, span),
+            ast::ExprKind::Array(items) => return self.array(context, items, expected, span),
+            ast::ExprKind::Index { base, index } => {
+                return self.index(context, base, index, span);
+            }
             ast::ExprKind::Record(fields) => return self.record(context, fields, expected, span),
             ast::ExprKind::If {
                 cond,
@@ -418,57 +447,88 @@ impl<'a> Checker<'a> {
         })
     }
 
+    /// `[a, b, ...]`: constant elements of one type. Integer literals are
+    /// floats (spline knots) unless an `[int; N]` is expected.
     pub(super) fn array(
         &mut self,
         context: &mut BodyContext,
         items: &[ast::Expr],
+        expected: Option<Type>,
         span: Span,
     ) -> Checked<Expr> {
         let file = context.file;
+        let wanted = match expected {
+            Some(Type::Array(element, _)) => Some(element),
+            _ => None,
+        };
+        if items.len() as i64 > super::items::MAX_ARRAY_LENGTH {
+            self.error(
+                file,
+                span,
+                format!(
+                    "an array has at most {} elements, this one {}",
+                    super::items::MAX_ARRAY_LENGTH,
+                    items.len()
+                ),
+            );
+            return Err(Reported);
+        }
         let mut values = Vec::with_capacity(items.len());
-        let mut element: Option<ArrayElement> = None;
+        let mut element: Option<ArrayElement> = wanted;
+        let mut failed = false;
         for item in items {
-            let typed = self.check_expr(context, item, None)?;
+            let Ok(typed) = self.check_expr(context, item, wanted.map(ArrayElement::ty)) else {
+                failed = true;
+                continue;
+            };
             let Some(value) = const_eval(&typed) else {
+                self.error(file, item.span, "array elements must be constants")
+                    .hint = Some(
+                    "use literals, constants, arithmetic on them, or vec2/vec3/rgb of them"
+                        .to_string(),
+                );
+                failed = true;
+                continue;
+            };
+            let value = match (value, element.unwrap_or(ArrayElement::Float)) {
+                (ConstValue::Int(i), ArrayElement::Float) => ConstValue::Float(i as f64),
+                (value, _) => value,
+            };
+            let Some(kind) = ArrayElement::of(value.ty()) else {
                 self.error(
                     file,
                     item.span,
-                    "array elements (spline knots) must be constants",
+                    format!("an array cannot hold `{}`s", value.ty()),
                 )
-                .hint = Some("use literals, or rgb/vec3 of literals".to_string());
-                return Err(Reported);
-            };
-            let (kind, value) = match value {
-                ConstValue::Int(i) => (ArrayElement::Float, ConstValue::Float(i as f64)),
-                ConstValue::Float(_) => (ArrayElement::Float, value),
-                ConstValue::Color(_) => (ArrayElement::Color, value),
-                other => {
-                    self.error(
-                        file,
-                        item.span,
-                        format!(
-                            "array elements must be `float` or `color`, found `{}`",
-                            other.ty()
-                        ),
-                    );
-                    return Err(Reported);
-                }
+                .hint = Some("store `int`s 0 and 1 and compare with `== 1`".to_string());
+                failed = true;
+                continue;
             };
             match element {
                 Some(existing) if existing != kind => {
-                    self.error(
+                    let diagnostic = self.error(
                         file,
                         item.span,
-                        "array elements must all be floats or all colours",
+                        format!(
+                            "array elements must all be `{}`, found `{}`",
+                            existing.ty(),
+                            kind.ty()
+                        ),
                     );
-                    return Err(Reported);
+                    diagnostic.label = Some(format!("this is `{}`", kind.ty()));
+                    diagnostic.hint = conversion_hint(existing.ty(), kind.ty());
+                    failed = true;
+                    continue;
                 }
                 _ => element = Some(kind),
             }
             values.push(value);
         }
-        let Some(element) = element else {
-            self.error(file, span, "an empty array has no knots");
+        if failed {
+            return Err(Reported);
+        }
+        let (Some(element), false) = (element, values.is_empty()) else {
+            self.error(file, span, "an array needs at least one element");
             return Err(Reported);
         };
         let ty = Type::Array(element, values.len() as u32);
@@ -477,6 +537,147 @@ impl<'a> Checker<'a> {
             ty,
             span,
         })
+    }
+
+    /// `base[index]`: `base` a constant array, `index` an `int`. A literal
+    /// index outside the array is an error; a computed one is clamped.
+    pub(super) fn index(
+        &mut self,
+        context: &mut BodyContext,
+        base: &ast::Expr,
+        index: &ast::Expr,
+        span: Span,
+    ) -> Checked<Expr> {
+        let file = context.file;
+        let base = self.check_expr(context, base, None);
+        let index = self.check_expr(context, index, Some(Type::Int));
+        let base = base?;
+        let (table, element) = match (base.kind, base.ty) {
+            (ExprKind::Array(table), Type::Array(element, _)) => (table, element),
+            (_, ty) => {
+                let diagnostic = self.error(
+                    file,
+                    base.span,
+                    format!("`{ty}` cannot be indexed: only constant arrays can"),
+                );
+                diagnostic.label = Some(format!("this is `{ty}`"));
+                diagnostic.hint = Some(if ty.is_vector_like() {
+                    "write a component, `.x`, `.y` or `.z` (`v[0]` is `v.x`, `c[0]` is `c.r`)"
+                        .to_string()
+                } else {
+                    "declare a table with `const NAME: [T; N] = [...];` and index that".to_string()
+                });
+                return Err(Reported);
+            }
+        };
+        let index = index?;
+        if index.ty != Type::Int {
+            let diagnostic = self.error(
+                file,
+                index.span,
+                format!("an array index is an `int`, found `{}`", index.ty),
+            );
+            diagnostic.label = Some(format!("this is `{}`", index.ty));
+            diagnostic.hint = Some(
+                "convert with `int(x)` (truncates) or `int(floor(x))` (rounds down)".to_string(),
+            );
+            return Err(Reported);
+        }
+        if let Some(ConstValue::Int(i)) = const_eval(&index) {
+            if !(0..table.len() as i64).contains(&i) {
+                let diagnostic = self.error(
+                    file,
+                    index.span,
+                    format!(
+                        "index {i} is out of range for `{}` (0 to {})",
+                        base.ty,
+                        table.len() - 1
+                    ),
+                );
+                diagnostic.label = Some("out of range".to_string());
+                diagnostic.hint = Some(
+                    "a computed index is clamped into the array; a constant one must be inside it"
+                        .to_string(),
+                );
+                return Err(Reported);
+            }
+        }
+        Ok(Expr {
+            kind: ExprKind::Index {
+                table,
+                index: Box::new(index),
+            },
+            ty: element.ty(),
+            span,
+        })
+    }
+
+    /// The choices of `expr` when it names a mode parameter.
+    pub(super) fn mode_operand(&self, context: &BodyContext, expr: &ast::Expr) -> Option<LocalId> {
+        let ast::ExprKind::Name(name) = &expr.kind else {
+            return None;
+        };
+        context
+            .lookup(name)
+            .filter(|local| context.modes.contains_key(local))
+    }
+
+    /// `mode == choice` (either order, or `!=`): the mode's int against the
+    /// choice's index. A name that is not a choice is an error listing them.
+    fn mode_comparison(
+        &mut self,
+        context: &mut BodyContext,
+        op: ast::BinaryOp,
+        a: &ast::Expr,
+        b: &ast::Expr,
+        span: Span,
+    ) -> Checked<Expr> {
+        let file = context.file;
+        let (mode, other) = match self.mode_operand(context, a) {
+            Some(mode) => (mode, b),
+            None => (self.mode_operand(context, b).ok_or(Reported)?, a),
+        };
+        let choices = context.modes[&mode].clone();
+        let mode_name = context.locals[mode.0 as usize].name.clone();
+        let listed = choices.join(", ");
+        let choice = match &other.kind {
+            ast::ExprKind::Name(name) => choices.iter().position(|c| c == name),
+            _ => None,
+        };
+        let Some(choice) = choice else {
+            let message = match &other.kind {
+                ast::ExprKind::Name(name) => {
+                    format!("`{name}` is not a choice of the mode `{mode_name}`")
+                }
+                _ => format!("the mode `{mode_name}` can only be compared with one of its choices"),
+            };
+            let suggestion = match &other.kind {
+                ast::ExprKind::Name(name) => closest_name(name, choices.iter().map(String::as_str)),
+                _ => None,
+            };
+            let diagnostic = self.error(file, other.span, message);
+            diagnostic.label = Some("not a choice".to_string());
+            diagnostic.hint = Some(match suggestion {
+                Some(s) => format!("did you mean `{s}`? The choices are: {listed}"),
+                None => format!("the choices are: {listed}"),
+            });
+            return Err(Reported);
+        };
+        let local = Expr {
+            kind: ExprKind::Local(mode),
+            ty: Type::Int,
+            span: if std::ptr::eq(other, b) {
+                a.span
+            } else {
+                b.span
+            },
+        };
+        let value = Expr {
+            kind: ExprKind::Const(ConstValue::Int(choice as i64)),
+            ty: Type::Int,
+            span: other.span,
+        };
+        self.binary(file, op, local, value, span)
     }
 
     pub(super) fn record(
@@ -491,16 +692,16 @@ impl<'a> Checker<'a> {
             self.error(
                 file,
                 span,
-                "a record literal is only the result of a texture with named outputs",
+                "a record literal is only the result of a function with named outputs",
             )
-            .hint = Some("declare the texture as `-> { name: type, ... }`".to_string());
+            .hint = Some("declare the result as `-> { name: type, ... }`".to_string());
             return Err(Reported);
         };
         if expected != Some(Type::Record) {
             self.error(
                 file,
                 span,
-                "a record literal can only be the texture's result",
+                "a record literal can only be the function's result",
             )
             .hint = Some("put it last in the body, or after `return`".to_string());
             return Err(Reported);
@@ -511,10 +712,14 @@ impl<'a> Checker<'a> {
             let Some(index) = outputs.iter().position(|o| o.name == name.name) else {
                 let suggestion = closest_name(&name.name, outputs.iter().map(|o| o.name.as_str()));
                 let declared: Vec<&str> = outputs.iter().map(|o| o.name.as_str()).collect();
+                let what = match self.signatures.get(context.function.0 as usize) {
+                    Some(s) if s.kind == FunctionKind::Helper => "function",
+                    _ => "texture",
+                };
                 self.error(
                     file,
                     name.span,
-                    format!("the texture has no output `{}`", name.name),
+                    format!("the {what} has no output `{}`", name.name),
                 )
                 .hint = Some(match suggestion {
                     Some(s) => format!("did you mean `{s}`?"),

@@ -4,7 +4,7 @@
 use crate::builtins;
 use crate::check::typed::*;
 use crate::syntax::ast;
-use crate::types::{ConstValue, Type};
+use crate::types::{ArrayElement, ConstValue, Type};
 use std::collections::HashMap;
 
 use super::Checker;
@@ -27,6 +27,10 @@ fn type_from_name(name: &str) -> Option<Type> {
 
 const TYPE_NAMES: [&str; 6] = ["float", "int", "bool", "vec2", "vec3", "color"];
 
+/// The longest constant array: a lookup table is data in the program (a
+/// 256-entry permutation is typical), not an image.
+pub(super) const MAX_ARRAY_LENGTH: i64 = 65_536;
+
 impl<'a> Checker<'a> {
     /// Every file's module, user files in order and the prelude (file 0)
     /// last, so a user's function or constant of the same name is collected
@@ -38,6 +42,22 @@ impl<'a> Checker<'a> {
     }
 
     pub(super) fn resolve_type(&mut self, file: FileId, ty: &ast::TypeExpr) -> Option<Type> {
+        if let (Some(element), Some(length)) = (type_from_name(&ty.name), ty.length) {
+            let Some(element) = ArrayElement::of(element) else {
+                self.error(file, ty.span, "an array cannot hold `bool`s")
+                    .hint = Some("store `int`s 0 and 1 and compare with `== 1`".to_string());
+                return None;
+            };
+            if !(1..=MAX_ARRAY_LENGTH).contains(&length) {
+                self.error(
+                    file,
+                    ty.span,
+                    format!("an array has 1 to {MAX_ARRAY_LENGTH} elements, not {length}"),
+                );
+                return None;
+            }
+            return Some(Type::Array(element, length as u32));
+        }
         if let Some(t) = type_from_name(&ty.name) {
             return Some(t);
         }
@@ -122,7 +142,40 @@ impl<'a> Checker<'a> {
                 .push((file, first, "first declared here".to_string()));
             }
             seen.insert(&param.name.name, param.name.span);
+            if let Some(choices) = &param.choices {
+                let errors_before = self.diagnostics.len();
+                let default = self.check_mode_param(file, decl.kind, param, choices);
+                value_errors += self.diagnostics.len() - errors_before;
+                // A bad default keeps the choices: the body's comparisons
+                // are still checked against them.
+                let n = choices.len() as i64;
+                let range = (n > 0).then_some((ConstValue::Int(0), ConstValue::Int(n - 1)));
+                let choices = Some(choices.iter().map(|c| c.name.clone()).collect());
+                let default = default.map(ConstValue::Int);
+                params.push(Param {
+                    local: LocalId(index as u32),
+                    name: param.name.name.clone(),
+                    ty: Type::Int,
+                    default,
+                    range,
+                    choices,
+                    span: param.span,
+                });
+                continue;
+            }
             let ty = self.resolve_type(file, &param.ty).unwrap_or(Type::Float);
+            if let Type::Array(..) = ty {
+                self.error(
+                    file,
+                    param.ty.span,
+                    format!("parameter `{}` cannot be an array", param.name.name),
+                )
+                .hint = Some(
+                    "arrays are constant tables: declare it `const NAME: [T; N] = [...];` and \
+                     index it in the body"
+                        .to_string(),
+                );
+            }
             let value_errors_before = self.diagnostics.len();
             let default = match (&param.default, decl.kind) {
                 (Some(default), FunctionKind::Texture) => self.check_default(file, default, ty),
@@ -170,22 +223,25 @@ impl<'a> Checker<'a> {
                 ty,
                 default,
                 range,
+                choices: None,
                 span: param.span,
             });
         }
-        let output = match &decl.result {
-            ast::ResultType::Single(ty) => {
-                Output::Single(self.resolve_type(file, ty).unwrap_or(Type::Float))
+        let result_type = |checker: &mut Self, ty: &ast::TypeExpr| {
+            let resolved = checker.resolve_type(file, ty).unwrap_or(Type::Float);
+            if let Type::Array(..) = resolved {
+                checker
+                    .error(file, ty.span, "a function cannot return an array")
+                    .hint = Some(
+                    "arrays are constant tables: declare a `const` and index it where needed"
+                        .to_string(),
+                );
             }
+            resolved
+        };
+        let output = match &decl.result {
+            ast::ResultType::Single(ty) => Output::Single(result_type(self, ty)),
             ast::ResultType::Record(fields, span) => {
-                if decl.kind == FunctionKind::Helper {
-                    self.error(
-                        file,
-                        *span,
-                        "only a `texture` can return a record of outputs",
-                    )
-                    .hint = Some("return one value from a helper `fn`".to_string());
-                }
                 if fields.is_empty() {
                     self.error(file, *span, "a record of outputs needs at least one field");
                 }
@@ -200,7 +256,7 @@ impl<'a> Checker<'a> {
                     seen.insert(&name.name, name.span);
                     out.push(OutputField {
                         name: name.name.clone(),
-                        ty: self.resolve_type(file, ty).unwrap_or(Type::Float),
+                        ty: result_type(self, ty),
                         span: name.span,
                     });
                 }
@@ -215,6 +271,89 @@ impl<'a> Checker<'a> {
             params,
             output,
             poisoned: self.diagnostics.len() - errors_before > value_errors,
+        }
+    }
+
+    /// A mode parameter `name: mode(a, b, c) = b`: a texture's, with
+    /// distinct choices and a default among them. Returns the default's
+    /// index.
+    fn check_mode_param(
+        &mut self,
+        file: FileId,
+        kind: FunctionKind,
+        param: &ast::Param,
+        choices: &[ast::Ident],
+    ) -> Option<i64> {
+        let name = &param.name.name;
+        if kind == FunctionKind::Helper {
+            self.error(
+                file,
+                param.ty.span,
+                format!("helper parameter `{name}` cannot be a mode"),
+            )
+            .hint = Some(
+                "only `texture` parameters are modes; pass the comparison's result as a `bool`"
+                    .to_string(),
+            );
+            return None;
+        }
+        if choices.is_empty() {
+            self.error(file, param.ty.span, format!("mode `{name}` has no choices"))
+                .hint = Some(format!("list them: `{name}: mode(first, second) = first`"));
+            return None;
+        }
+        let mut seen: HashMap<&str, Span> = HashMap::new();
+        for choice in choices {
+            if let Some(&first) = seen.get(choice.name.as_str()) {
+                self.error(
+                    file,
+                    choice.span,
+                    format!("the choice `{}` is listed twice", choice.name),
+                )
+                .notes
+                .push((file, first, "first listed here".to_string()));
+                return None;
+            }
+            seen.insert(&choice.name, choice.span);
+        }
+        if param.range.is_some() {
+            self.error(
+                file,
+                param.range.as_ref().map_or(param.span, |r| r.span),
+                format!("mode `{name}` cannot have a range: its choices are its values"),
+            );
+            return None;
+        }
+        let listed = choices
+            .iter()
+            .map(|c| c.name.as_str())
+            .collect::<Vec<_>>()
+            .join(", ");
+        let Some(default) = &param.default else {
+            self.error(
+                file,
+                param.span,
+                format!("texture parameter `{name}` needs a default value"),
+            )
+            .hint = Some(format!("write `= {}`, one of: {listed}", choices[0].name));
+            return None;
+        };
+        let default_name = match &default.kind {
+            ast::ExprKind::Name(n) => Some(n.as_str()),
+            _ => None,
+        };
+        match default_name.and_then(|n| choices.iter().position(|c| c.name == n)) {
+            Some(index) => Some(index as i64),
+            None => {
+                let diagnostic = self.error(
+                    file,
+                    default.span,
+                    format!("the default of mode `{name}` is not one of its choices"),
+                );
+                diagnostic.label = Some("not a choice".to_string());
+                diagnostic.hint = Some(format!("the choices are: {listed}"));
+                None
+            }
         }
     }
 
@@ -237,17 +376,7 @@ impl<'a> Checker<'a> {
         ty: Type,
         what: &str,
     ) -> Option<ConstValue> {
-        let mut context = BodyContext {
-            file,
-            function: FunctionId(u32::MAX),
-            output: Output::Single(ty),
-            locals: Vec::new(),
-            scopes: vec![HashMap::new()],
-            n_params: 0,
-            poisoned: Default::default(),
-            loop_depth: 0,
-            int_literal_inits: HashMap::new(),
-        };
+        let mut context = BodyContext::new(file, FunctionId(u32::MAX), Output::Single(ty), 0);
         let typed = self.check_expr(&mut context, default, Some(ty)).ok()?;
         let typed = self.coerce(file, typed, ty, false).ok()?;
         match const_eval(&typed) {
@@ -349,19 +478,12 @@ impl<'a> Checker<'a> {
         let params = signature.params.clone();
         let name = signature.name.clone();
         let kind = signature.kind;
-        let mut context = BodyContext {
-            file,
-            function: id,
-            output: output.clone(),
-            locals: Vec::new(),
-            scopes: vec![HashMap::new()],
-            n_params: params.len(),
-            poisoned: Default::default(),
-            loop_depth: 0,
-            int_literal_inits: HashMap::new(),
-        };
+        let mut context = BodyContext::new(file, id, output.clone(), params.len());
         for param in &params {
-            context.declare(&param.name, param.ty, false, param.span);
+            let local = context.declare(&param.name, param.ty, false, param.span);
+            if let Some(choices) = &param.choices {
+                context.modes.insert(local, choices.clone());
+            }
         }
         let expected = output.value_type();
         let body = self

@@ -18,9 +18,17 @@ pub(super) struct Signature {
     pub(super) poisoned: bool,
 }
 
+/// The value of a named constant: one value, or a constant array (its
+/// type and elements).
+#[derive(Clone, Debug)]
+pub(super) enum ConstantValue {
+    Scalar(crate::types::ConstValue),
+    Array(Type, Vec<crate::types::ConstValue>),
+}
+
 /// A top-level `const`: its value and where it is declared.
 pub(super) struct NamedConstant {
-    pub(super) value: crate::types::ConstValue,
+    pub(super) value: ConstantValue,
     pub(super) file: FileId,
     pub(super) span: Span,
 }
@@ -44,6 +52,37 @@ pub(super) struct BodyContext {
     /// x = 0;`), with the literal's span and value: assigning one a float
     /// later is reported at the literal, where the fix is.
     pub(super) int_literal_inits: HashMap<LocalId, (Span, i64)>,
+    /// Locals bound to a constant array (`let a = [...]`), with its
+    /// elements: a read of one is the array itself, so every array the
+    /// typed program indexes is a constant table.
+    pub(super) array_locals: HashMap<LocalId, Vec<crate::types::ConstValue>>,
+    /// Mode parameters (`profile: mode(sine, saw)`), with their choices:
+    /// such a local may only be compared with one of them.
+    pub(super) modes: HashMap<LocalId, Vec<String>>,
+    /// Set while checking the value of `let { a, b } = f(...)`: the one
+    /// place a call of a function returning a record is allowed.
+    pub(super) record_call_allowed: bool,
+}
+
+impl BodyContext {
+    /// The context of a function body (or, with `FunctionId(u32::MAX)`,
+    /// of a constant expression outside any function).
+    pub(super) fn new(file: FileId, function: FunctionId, output: Output, n_params: usize) -> Self {
+        BodyContext {
+            file,
+            function,
+            output,
+            locals: Vec::new(),
+            scopes: vec![HashMap::new()],
+            n_params,
+            poisoned: Default::default(),
+            loop_depth: 0,
+            int_literal_inits: HashMap::new(),
+            array_locals: HashMap::new(),
+            modes: HashMap::new(),
+            record_call_allowed: false,
+        }
+    }
 }
 
 impl BodyContext {

@@ -10,14 +10,16 @@ use std::collections::HashMap;
 use super::Checker;
 use super::const_eval::const_eval;
 use super::scope::{BodyContext, Checked, Reported};
+use super::suggest::closest_name;
 
 /// Does control never reach the end of this block (every path returns)?
 pub(super) fn block_diverges(block: &Block) -> bool {
     block.stmts.iter().any(|stmt| match &stmt.kind {
         StmtKind::Return(_) => true,
-        StmtKind::Expr(e) | StmtKind::Let { value: e, .. } | StmtKind::Assign { value: e, .. } => {
-            expr_diverges(e)
-        }
+        StmtKind::Expr(e)
+        | StmtKind::Let { value: e, .. }
+        | StmtKind::LetRecord { value: e, .. }
+        | StmtKind::Assign { value: e, .. } => expr_diverges(e),
         // A branch that leaves its loop has no value either, but `if` as
         // a value needs one from each branch that reaches its end.
         StmtKind::For { .. } | StmtKind::Break | StmtKind::Continue => false,
@@ -96,6 +98,9 @@ impl<'a> Checker<'a> {
                 ty,
                 value,
             } => self.check_let(context, *mutable, name, ty.as_ref(), value)?,
+            ast::StmtKind::LetRecord { fields, value } => {
+                self.check_let_record(context, fields, value)?
+            }
             ast::StmtKind::Assign { target, op, value } => {
                 self.check_assign(context, target, *op, value, stmt.span)?
             }
@@ -202,13 +207,27 @@ impl<'a> Checker<'a> {
                 return Err(Reported);
             }
         };
+        if let (Type::Array(..), ExprKind::Array(values), false) = (value.ty, &value.kind, mutable)
+        {
+            // A constant table: each read of the local is the table itself.
+            let values = values.clone();
+            let local = context.declare(&name.name, value.ty, false, name.span);
+            context.array_locals.insert(local, values);
+            return Ok(StmtKind::Let { local, value });
+        }
         if matches!(value.ty, Type::Unit | Type::Record | Type::Array(..)) {
             let message = match value.ty {
                 Type::Unit => "this expression has no value to bind".to_string(),
                 Type::Record => "a record of outputs cannot be bound to a variable".to_string(),
-                _ => "an array can only be passed straight to `spline`".to_string(),
+                _ if mutable => "an array is a constant table and cannot be `let mut`".to_string(),
+                _ => "an array `let` must be a constant array".to_string(),
             };
-            self.error(file, value.span, message);
+            let hint = match value.ty {
+                Type::Record => Some("take it apart: `let { a, b } = f(...);`".to_string()),
+                Type::Array(..) => Some("write `let a = [...];` or declare a `const`".to_string()),
+                _ => None,
+            };
+            self.error(file, value.span, message).hint = hint;
             return Err(Reported);
         }
         let local = context.declare(&name.name, value.ty, mutable, name.span);
@@ -217,6 +236,106 @@ impl<'a> Checker<'a> {
             context.int_literal_inits.insert(local, (value.span, *i));
         }
         Ok(StmtKind::Let { local, value })
+    }
+
+    /// `let { a, b } = f(...);`: `f` returns a record; each name is one of
+    /// its fields (any subset, any order) and becomes an immutable local.
+    fn check_let_record(
+        &mut self,
+        context: &mut BodyContext,
+        fields: &[ast::Ident],
+        value: &ast::Expr,
+    ) -> Checked<StmtKind> {
+        let file = context.file;
+        let poison = |context: &mut BodyContext| {
+            for field in fields {
+                let id = context.declare(&field.name, Type::Unit, false, field.span);
+                context.poisoned.insert(id);
+            }
+        };
+        let callee = match &value.kind {
+            ast::ExprKind::Call { callee, .. } => self.function_names.get(&callee.name).copied(),
+            _ => None,
+        };
+        let Some(function) = callee else {
+            // An unknown function is reported by the call; a builtin or any
+            // other expression has no record to take apart.
+            let checked = self.check_expr(context, value, None);
+            if let Ok(other) = checked {
+                self.error(
+                    file,
+                    value.span,
+                    format!("this is `{}`, not a record", other.ty),
+                )
+                .hint = Some(
+                    "`let { a, b } = f(x);` takes apart the record a function declared \
+                     `-> { name: type, ... }` returns"
+                        .to_string(),
+                );
+            }
+            poison(context);
+            return Err(Reported);
+        };
+        let signature = &self.signatures[function.0 as usize];
+        let Output::Record(outputs) = signature.output.clone() else {
+            let (name, ty) = (signature.name.clone(), signature.output.value_type());
+            self.error(
+                file,
+                value.span,
+                format!("`{name}` returns `{ty}`, not a record"),
+            )
+            .hint = Some(format!("bind it to one name: `let x = {name}(...);`"));
+            poison(context);
+            return Err(Reported);
+        };
+        context.record_call_allowed = true;
+        let checked = self.check_expr(context, value, None);
+        context.record_call_allowed = false;
+        let mut bindings = Vec::with_capacity(fields.len());
+        let mut failed = checked.is_err();
+        let mut seen: HashMap<&str, Span> = HashMap::new();
+        for field in fields {
+            let index = outputs.iter().position(|o| o.name == field.name);
+            if let Some(&first) = seen.get(field.name.as_str()) {
+                self.error(file, field.span, format!("`{}` is bound twice", field.name))
+                    .notes
+                    .push((file, first, "first bound here".to_string()));
+                failed = true;
+            } else if index.is_none() {
+                let names: Vec<&str> = outputs.iter().map(|o| o.name.as_str()).collect();
+                let suggestion = closest_name(&field.name, names.iter().copied());
+                let diagnostic = self.error(
+                    file,
+                    field.span,
+                    format!("the record has no field `{}`", field.name),
+                );
+                diagnostic.label = Some("not a field".to_string());
+                diagnostic.hint = Some(match suggestion {
+                    Some(s) => format!("did you mean `{s}`? The fields are: {}", names.join(", ")),
+                    None => format!("the fields are: {}", names.join(", ")),
+                });
+                failed = true;
+            }
+            seen.insert(&field.name, field.span);
+            let ty = index.map_or(Type::Unit, |i| outputs[i].ty);
+            let local = context.declare(&field.name, ty, false, field.span);
+            match index {
+                Some(i) if !failed => bindings.push((i, local)),
+                _ => {
+                    context.poisoned.insert(local);
+                }
+            }
+        }
+        if failed {
+            for (_, local) in &bindings {
+                context.poisoned.insert(*local);
+            }
+            return Err(Reported);
+        }
+        Ok(StmtKind::LetRecord {
+            bindings,
+            value: checked?,
+        })
     }
 
     /// `name op= value;`: the target must be a mutable local; a compound

@@ -84,6 +84,8 @@ pub fn command_line(
                 .map(|c| c.to_string())
                 .collect::<Vec<_>>()
                 .join(","),
+            // A mode's choice is an identifier: no quotes needed.
+            serde_json::Value::String(choice) => choice.clone(),
             other => other.to_string(),
         };
         format!("--set {name}={value}")

@@ -239,6 +239,8 @@ fn parameter_values(texture: &VmTexture, controls: &Controls) -> Vec<(String, Pa
 pub fn json_parameter(value: &serde_json::Value) -> Option<ParameterValue> {
     match value {
         serde_json::Value::Bool(flag) => Some(ParameterValue::Bool(*flag)),
+        // A mode's choice, by name (the page's `<select>`).
+        serde_json::Value::String(choice) => Some(ParameterValue::Text(choice.clone())),
         serde_json::Value::Number(number) => {
             let value = number.as_f64()?;
             value.is_finite().then_some(ParameterValue::Float(value))

@@ -46,6 +46,7 @@ pub(super) fn is_piecewise_constant(op: &Op) -> bool {
         Op::Const(_)
             | Op::Param { .. }
             | Op::FootprintOf(_)
+            | Op::Gather { .. }
             | Op::Unary(UnaryOp::IntToFloat, _)
             | Op::Call(
                 Intrinsic::Floor | Intrinsic::Ceil | Intrinsic::Sign | Intrinsic::Step,
@@ -213,7 +214,7 @@ pub(super) fn rule(e: &mut Emitter, op: &Op, partials: &HashMap<ValueId, Partial
             per_axis(e, &[of(*a), of(*b)], |e, d| e.select_d(c, d[0], d[1]))
         }
         Op::Call(intrinsic, args) => call_rule(e, *intrinsic, args, &of),
-        Op::Const(_) | Op::Param { .. } | Op::FootprintOf(_) => [None; 3],
+        Op::Const(_) | Op::Param { .. } | Op::FootprintOf(_) | Op::Gather { .. } => [None; 3],
     }
 }
 

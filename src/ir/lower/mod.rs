@@ -28,7 +28,7 @@ use std::collections::HashMap;
 use super::fold::{eval_binary, eval_unary};
 use super::{
     BinaryOp as IrBinary, Builder, Constant, Function, GlobalLane, Op, OutputInfo, ParamInfo,
-    ScalarType, SourceSpan, UnaryOp as IrUnary, ValueId, const_lanes, lane_types,
+    ScalarType, SourceSpan, UnaryOp as IrUnary, ValueId, const_lanes, gather_index, lane_types,
 };
 use crate::check::size::loop_weight;
 use crate::check::typed::{
@@ -106,6 +106,7 @@ pub fn lower_texture(
             range: param
                 .range
                 .map(|(low, high)| [const_lanes(&low)[0], const_lanes(&high)[0]]),
+            choices: param.choices.clone(),
         });
     }
     let outputs: Vec<(String, Type)> = match &texture.output {
@@ -208,6 +209,7 @@ fn stmt_may(stmt: &typed::Stmt, exit: Exit) -> bool {
         kind if exit.is(kind) => true,
         StmtKind::Return(value)
         | StmtKind::Let { value, .. }
+        | StmtKind::LetRecord { value, .. }
         | StmtKind::Assign { value, .. }
         | StmtKind::Expr(value) => expr_may(value, exit),
         StmtKind::Break | StmtKind::Continue => false,
@@ -225,7 +227,9 @@ fn stmt_may(stmt: &typed::Stmt, exit: Exit) -> bool {
 fn expr_may(expr: &Expr, exit: Exit) -> bool {
     match &expr.kind {
         ExprKind::Const(_) | ExprKind::Local(_) | ExprKind::Global(_) | ExprKind::Array(_) => false,
-        ExprKind::Unary(_, a) | ExprKind::Convert(_, a) => expr_may(a, exit),
+        ExprKind::Unary(_, a) | ExprKind::Convert(_, a) | ExprKind::Index { index: a, .. } => {
+            expr_may(a, exit)
+        }
         ExprKind::Swizzle { base, .. } => expr_may(base, exit),
         ExprKind::Binary(_, a, b) => expr_may(a, exit) || expr_may(b, exit),
         // A call's own returns and loops stay inside the inlined callee.
@@ -442,6 +446,33 @@ impl Lowerer<'_, '_> {
                     lanes
                 };
                 self.frame().locals.insert(*local, lanes);
+            }
+            StmtKind::LetRecord { bindings, value } => {
+                let lanes = self.expr(value)?;
+                let ExprKind::Call { function, .. } = value.kind else {
+                    return Err(LowerError {
+                        message: "a record binding of something other than a call".into(),
+                        span: self.span_of(stmt.span),
+                    });
+                };
+                let Output::Record(fields) = &self.program.function(function).output else {
+                    return Err(LowerError {
+                        message: "a record binding of a function without a record".into(),
+                        span: self.span_of(stmt.span),
+                    });
+                };
+                // Each field's lanes, at its offset in the concatenation.
+                let mut offsets = Vec::with_capacity(fields.len());
+                let mut offset = 0;
+                for field in fields {
+                    let n = lane_types(field.ty).len();
+                    offsets.push(offset..offset + n);
+                    offset += n;
+                }
+                for &(field, local) in bindings {
+                    let field_lanes = lanes[offsets[field].clone()].to_vec();
+                    self.frame().locals.insert(local, field_lanes);
+                }
             }
             StmtKind::Assign { local, value } => {
                 let lanes = self.expr(value)?;
@@ -736,6 +767,35 @@ impl Lowerer<'_, '_> {
                     lanes.extend(self.expr(field)?);
                 }
                 lanes
+            }
+            ExprKind::Index { table, index } => {
+                let index = self.expr(index)?[0];
+                // One gather per lane of the element, from that lane's column.
+                let rows: Vec<Vec<Constant>> = table.iter().map(const_lanes).collect();
+                let width = rows.first().map_or(0, Vec::len);
+                (0..width)
+                    .map(|lane| {
+                        let column: Vec<Constant> = rows.iter().map(|row| row[lane]).collect();
+                        let ty = column[0].ty();
+                        let value = self.b.def(
+                            ty,
+                            Op::Gather {
+                                table: column.clone(),
+                                index,
+                            },
+                        );
+                        // A constant index gives a constant (an octave count).
+                        self.record_folded(
+                            value,
+                            |c| match c[0] {
+                                Constant::Int(i) => Some(column[gather_index(i, column.len())]),
+                                _ => None,
+                            },
+                            &[index],
+                        );
+                        value
+                    })
+                    .collect()
             }
             ExprKind::If {
                 cond,

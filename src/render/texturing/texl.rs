@@ -574,6 +574,21 @@ pub fn bind_parameters<'a>(
 /// an integer is exact for an `int` (within its 32 bits) and converted for
 /// a `float`; a float is an `int` only when it is a whole number in range.
 fn parameter_constants(param: &ParamInfo, value: &ParameterValue) -> Result<Vec<Constant>, String> {
+    // A mode is set by the name of one of its choices.
+    if let Some(choices) = &param.choices {
+        let chosen = match value {
+            ParameterValue::Text(name) => choices.iter().position(|c| c == name),
+            _ => None,
+        };
+        return match chosen {
+            Some(index) => Ok(vec![Constant::Int(index as i32)]),
+            None => Err(format!(
+                "parameter `{}` is a mode; {value} is not one of its choices: {}",
+                param.name,
+                choices.join(", ")
+            )),
+        };
+    }
     let components: Vec<ParameterValue> = match value {
         ParameterValue::Vector(values) => {
             values.iter().map(|&v| ParameterValue::Float(v)).collect()

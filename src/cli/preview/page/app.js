@@ -138,6 +138,21 @@ function parameterControl(parameter) {
       row.appendChild(input);
       break;
     }
+    case "mode": {
+      // A mode parameter: one of its named choices.
+      const select = document.createElement("select");
+      for (const choice of parameter.choices || []) {
+        const option = document.createElement("option");
+        option.value = choice;
+        option.textContent = choice;
+        option.selected = choice === value;
+        select.appendChild(option);
+      }
+      select.setAttribute("aria-label", parameter.name);
+      select.addEventListener("change", () => setParameter(parameter.name, select.value));
+      row.appendChild(select);
+      break;
+    }
     case "bool": {
       const input = document.createElement("input");
       input.type = "checkbox";
