@@ -47,7 +47,14 @@ fn a_record_from_a_helper_costs_nothing() {
         record_count, inline_count,
         "{record_code}\n---\n{inline_code}"
     );
-    assert_eq!(record_code, inline_code);
+    // The same instructions on the same registers; only the source spans
+    // after `;` differ.
+    let without_spans = |code: &str| -> Vec<String> {
+        code.lines()
+            .map(|line| line.split(" ; ").next().unwrap_or(line).trim_end().to_string())
+            .collect()
+    };
+    assert_eq!(without_spans(&record_code), without_spans(&inline_code));
 }
 
 /// A computed index is one table read per lane of the element (three for a
@@ -59,7 +66,7 @@ fn a_computed_index_gathers_and_a_constant_one_folds() {
         const PERM: [int; 4] = [3, 0, 2, 1];
         texture t() -> color {
             let i = PERM[int(floor(P.x * 4.0))];
-            PALETTE[i] + PALETTE[2] * float(PERM[1] + 1)
+            PALETTE[i] + PALETTE[2] * (PERM[1] + 1)
         }";
     let (code, _) = compiled(source, Vec::new());
     assert_eq!(code.matches("gatherf").count(), 3, "{code}");
