@@ -72,6 +72,6 @@ fn the_editor_grammar_knows_every_keyword_type_and_global() {
     );
     assert!(
         grammar.contains("meta.binding.record.texl"),
-        "`let { a, b } = f(...)` has no scope"
+        "`let {{ a, b }} = f(...)` has no scope"
     );
 }

@@ -252,7 +252,7 @@ fn a_mode_parameter_is_listed_with_its_choices_and_set_by_name() {
                  look_at = [0, 0, 0]\nfov = 40\n\n[[lights]]\ntype = \"directional\"\n\
                  direction = [0, 0, -1]\nradiance = [1, 1, 1]\n\n[materials.m]\n\
                  texture = {{ file = \"waves.texl\", parameters = {{ profile = \"{choice}\" }} }}\n\n\
-                 [[objects]]\nshape = {{ type = \"sphere\" }}\nmaterial = \"m\"\n"
+                 [[objects]]\nshape = {{ type = \"sphere\", radius = 1.0 }}\nmaterial = \"m\"\n"
             ),
         )
         .unwrap();
