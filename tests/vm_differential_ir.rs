@@ -12,8 +12,8 @@ use proptest::prelude::*;
 use texl::ir::interp::interpret;
 use texl::ir::specialise::Specialisation;
 use texl::ir::{
-    BinaryOp, Builder, Constant, Function, GlobalLane, Op, OutputInfo, ScalarType, UnaryOp,
-    ValueId, footprint,
+    BinaryOp, Builder, Constant, Function, GlobalLane, Op, OutputInfo, ScalarType, ScreenAxis,
+    UnaryOp, ValueId, autodiff, footprint,
 };
 use texl::lanes::Intrinsic;
 use texl::vm::{CompiledTexture, GlobalSlices};
@@ -141,7 +141,7 @@ impl Generator<'_, '_> {
                 self.push(ScalarType::Float, v);
             }
             6 => {
-                let kind = self.rng.below(5);
+                let kind = self.rng.below(6);
                 let p: Vec<ValueId> = (0..3).map(|_| self.pick(ScalarType::Float)).collect();
                 let v = match kind {
                     0 => self.b.call(Noise3, p),
@@ -160,6 +160,11 @@ impl Generator<'_, '_> {
                         let mut args = p;
                         args.push(t);
                         self.b.call(Noise4, args)
+                    }
+                    // Dx/Dy of any float so far (`autodiff::screen_derivatives`).
+                    4 => {
+                        let axis = [ScreenAxis::X, ScreenAxis::Y][self.rng.below(2)];
+                        self.b.def(ScalarType::Float, Op::ScreenDerivative(axis, p[0]))
                     }
                     _ => {
                         let knots = 2 + self.rng.below(4) as u32;
@@ -336,6 +341,7 @@ proptest! {
         let mut oracle_ir = generate(seed);
         texl::ir::validate::validate(&oracle_ir).map_err(TestCaseError::fail)?;
         footprint::propagate(&mut oracle_ir);
+        autodiff::screen_derivatives(&mut oracle_ir);
         texl::ir::validate::validate(&oracle_ir).map_err(TestCaseError::fail)?;
 
         let texture = CompiledTexture::from_ir(generate(seed));
@@ -347,7 +353,14 @@ proptest! {
         let zs: Vec<f64> = inputs.iter().map(|s| s.2).collect();
         let ts: Vec<f64> = inputs.iter().map(|s| s.3).collect();
         let fps: Vec<f64> = inputs.iter().map(|s| s.0.abs() * 1e-3).collect();
-        let globals = GlobalSlices { p: [&xs, &ys, &zs], time: &ts, footprint: &fps, ..GlobalSlices::empty(SAMPLES) };
+        // Screen differentials (dPdx, dPdy) derived from the inputs.
+        let dpdx: Vec<f64> = inputs.iter().map(|s| s.1 * 0.01).collect();
+        let dpdy: Vec<f64> = inputs.iter().map(|s| s.3 * -0.02).collect();
+        let globals = GlobalSlices {
+            p: [&xs, &ys, &zs], time: &ts, footprint: &fps,
+            dpdx: [&dpdx, &[], &dpdy], dpdy: [&[], &dpdy, &dpdx],
+            ..GlobalSlices::empty(SAMPLES)
+        };
         let n_out = program.output_lane_count();
         let mut out = vec![vec![0.0f64; SAMPLES]; n_out];
         let mut scratch = program.new_scratch::<f64, 8>();
@@ -358,6 +371,8 @@ proptest! {
             let g = texl::ir::interp::globals_from(&[
                 (GlobalLane::Px, xs[s]), (GlobalLane::Py, ys[s]), (GlobalLane::Pz, zs[s]),
                 (GlobalLane::Time, ts[s]), (GlobalLane::Footprint, fps[s]),
+                (GlobalLane::DPdxX, dpdx[s]), (GlobalLane::DPdxZ, dpdy[s]),
+                (GlobalLane::DPdyY, dpdy[s]), (GlobalLane::DPdyZ, dpdx[s]),
             ]);
             let expected = interpret::<f64>(&oracle_ir, &g, &[]).expect("small loops");
             for k in 0..n_out {
@@ -371,7 +386,12 @@ proptest! {
         let mut scratch32 = program.new_scratch::<f32, 16>();
         let narrow = |v: &[f64]| -> Vec<f32> { v.iter().map(|&x| x as f32).collect() };
         let (x32, y32, z32, t32, f32s) = (narrow(&xs), narrow(&ys), narrow(&zs), narrow(&ts), narrow(&fps));
-        let globals32 = GlobalSlices { p: [&x32, &y32, &z32], time: &t32, footprint: &f32s, ..GlobalSlices::empty(SAMPLES) };
+        let (dx32, dy32) = (narrow(&dpdx), narrow(&dpdy));
+        let globals32 = GlobalSlices {
+            p: [&x32, &y32, &z32], time: &t32, footprint: &f32s,
+            dpdx: [&dx32, &[], &dy32], dpdy: [&[], &dy32, &dx32],
+            ..GlobalSlices::empty(SAMPLES)
+        };
         let mut out32 = vec![vec![0.0f32; SAMPLES]; n_out];
         let mut slices32: Vec<&mut [f32]> = out32.iter_mut().map(|v| v.as_mut_slice()).collect();
         program.evaluate(&mut scratch32, &globals32, &mut slices32).expect("small loops");
@@ -381,6 +401,8 @@ proptest! {
             let g = texl::ir::interp::globals_from(&[
                 (GlobalLane::Px, x32[s]), (GlobalLane::Py, y32[s]), (GlobalLane::Pz, z32[s]),
                 (GlobalLane::Time, t32[s]), (GlobalLane::Footprint, f32s[s]),
+                (GlobalLane::DPdxX, dx32[s]), (GlobalLane::DPdxZ, dy32[s]),
+                (GlobalLane::DPdyY, dy32[s]), (GlobalLane::DPdyZ, dx32[s]),
             ]);
             let expected = interpret::<f32>(&specialised, &g, &[]).expect("small loops");
             for k in 0..n_out {

@@ -218,6 +218,15 @@ pub enum BuiltinId {
     // Antialiasing: the footprint of any value (OSL's filterwidth).
     FilterWidthF,
     FilterWidthV3,
+    // Per-axis screen derivatives (OSL's and RSL's Dx, Dy).
+    DxF,
+    DxV2,
+    DxV3,
+    DxC,
+    DyF,
+    DyV2,
+    DyV3,
+    DyC,
     // Cellular noise (Worley 1996) over vec2, vec3 and (vec3, t): F1, F2,
     // F2 - F1, the nearest cell's id and its feature point; then OSL's
     // cellnoise and hash over float, vec2, vec3 and (vec3, t).

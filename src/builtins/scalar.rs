@@ -163,7 +163,15 @@ pub fn eval_builtin<R: Real>(id: BuiltinId, args: &[Vec<Scalar<R>>]) -> Vec<Scal
         | Ridged3
         | Hybrid3
         | FilterWidthF
-        | FilterWidthV3 => {
+        | FilterWidthV3
+        | DxF
+        | DxV2
+        | DxV3
+        | DxC
+        | DyF
+        | DyV2
+        | DyV3
+        | DyC => {
             panic!(
                 "band-limited and footprint builtins are evaluated with their footprint by eval/"
             )

@@ -143,6 +143,9 @@ const fn filter_width(
     }
 }
 
+const DX_DOC: &str = "The change of x to the neighbouring sample along the screen's x axis, first order: the derivative of x by P dotted with dPdx, plus by uv with uv's differential (SPEC.md, Per-axis derivatives); per component for a vector. 0 in `texl eval` unless --dx is given.";
+const DY_DOC: &str = "The change of x to the neighbouring sample along the screen's y axis (as Dx, with dPdy; --dy in `texl eval`).";
+const DERIV_DOMAIN: &str = "all; the jumps of floor, step and cell ids are not differentiated; Dx of a Dx is 0";
 const ANY_FINITE: &str = "all finite x; NaN in, NaN out";
 const COMPONENTWISE_ANY: &str = "all finite components; applied to each component";
 
@@ -494,6 +497,14 @@ pub static BUILTINS: &[BuiltinInfo] = &[
         "The footprint of x: how much x varies over the sample, by the footprint rule band-limited noise uses (SPEC.md, Antialiasing); 0 for a point sample or a value that does not depend on P. aastep, pulse, stripes and checker filter over it."),
     filter_width(FilterWidthV3, params!["p": V3],
         "The footprint of a point, the largest of its components' footprints: exactly the width turbulence(p) and fbm(p) band-limit by."),
+    plain(DxF, "Dx", params!["x": F], F, DX_DOC, DERIV_DOMAIN, "all"),
+    plain(DxV2, "Dx", params!["x": V2], V2, DX_DOC, DERIV_DOMAIN, "all"),
+    plain(DxV3, "Dx", params!["x": V3], V3, DX_DOC, DERIV_DOMAIN, "all"),
+    plain(DxC, "Dx", params!["x": C], C, DX_DOC, DERIV_DOMAIN, "all"),
+    plain(DyF, "Dy", params!["x": F], F, DY_DOC, DERIV_DOMAIN, "all"),
+    plain(DyV2, "Dy", params!["x": V2], V2, DY_DOC, DERIV_DOMAIN, "all"),
+    plain(DyV3, "Dy", params!["x": V3], V3, DY_DOC, DERIV_DOMAIN, "all"),
+    plain(DyC, "Dy", params!["x": C], C, DY_DOC, DERIV_DOMAIN, "all"),
     plain(CellF1V2, "cell_f1", CELL2, F, CELL_F1_DOC, CELL_DOMAIN, CELL_DISTANCE_RANGE),
     plain(CellF1V3, "cell_f1", CELL3, F, CELL_F1_DOC, CELL_DOMAIN, CELL_DISTANCE_RANGE),
     plain(CellF1V4, "cell_f1", CELL4, F, CELL_F1_DOC, CELL_DOMAIN, CELL_DISTANCE_RANGE),

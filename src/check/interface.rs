@@ -27,7 +27,7 @@ pub struct TextureInterface {
     pub outputs: Vec<OutputInterface>,
     /// The globals the texture's code names, directly or in a function it
     /// calls, in the order of [`Global::ALL`] (`P`, `N`, `I`, `uv`, `time`,
-    /// `footprint`). A band-limited noise call also reads the footprint
+    /// `footprint`, `dPdx`, `dPdy`). A band-limited noise call also reads the footprint
     /// without naming it; that is not listed.
     pub globals: Vec<String>,
     pub parameters: Vec<ParameterInterface>,

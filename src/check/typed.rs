@@ -41,16 +41,22 @@ pub enum Global {
     Time,
     /// `footprint: float` — the sample's width in texture space (0 = a point).
     Footprint,
+    /// `dPdx: vec3`, `dPdy: vec3` — the change of P to the neighbouring
+    /// sample along the screen's x and y (0 where unknown, as in `eval`).
+    DPdx,
+    DPdy,
 }
 
 impl Global {
-    pub const ALL: [Global; 6] = [
+    pub const ALL: [Global; 8] = [
         Global::P,
         Global::N,
         Global::I,
         Global::Uv,
         Global::Time,
         Global::Footprint,
+        Global::DPdx,
+        Global::DPdy,
     ];
 
     /// The name a script uses.
@@ -62,12 +68,14 @@ impl Global {
             Global::Uv => "uv",
             Global::Time => "time",
             Global::Footprint => "footprint",
+            Global::DPdx => "dPdx",
+            Global::DPdy => "dPdy",
         }
     }
 
     pub fn ty(self) -> Type {
         match self {
-            Global::P | Global::N | Global::I => Type::Vec3,
+            Global::P | Global::N | Global::I | Global::DPdx | Global::DPdy => Type::Vec3,
             Global::Uv => Type::Vec2,
             Global::Time | Global::Footprint => Type::Float,
         }

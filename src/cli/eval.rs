@@ -1,4 +1,5 @@
-//! `texl eval FILE.texl --at x,y,z [--time t] [--set name=value]...` and
+//! `texl eval FILE.texl --at x,y,z [--time t] [--dx x,y,z --dy x,y,z]
+//! [--set name=value]...` and
 //! `texl eval FILE.texl --points points.csv [--precision f32|f64]`: run a
 //! texture through the batched VM and print its outputs (far points split
 //! in f32: see `--precision`) (`--trace` with
@@ -15,7 +16,7 @@ use texl::ir::quality::NoiseQuality;
 use texl::ir::specialise::Specialisation;
 use texl::lanes::Real;
 use texl::render::texturing::texl::bind_parameters;
-use texl::vm::points::Points;
+use texl::vm::points::{INPUT_COUNT, Points};
 use texl::vm::{CompileError, GlobalSlices, Program, RuntimeError, compile_chosen_texture};
 
 #[derive(clap::Args, Debug)]
@@ -25,7 +26,8 @@ pub struct EvalArgs {
     /// One point `x,y,z`.
     #[arg(long, allow_hyphen_values = true)]
     pub at: Option<String>,
-    /// A CSV file with a header containing x,y,z (optionally t, footprint, nx,ny,nz, u,v).
+    /// A CSV file with a header containing x,y,z (optionally t, footprint, nx,ny,nz, u,v,
+    /// and the screen differentials dPdx.x,dPdx.y,dPdx.z,dPdy.x,dPdy.y,dPdy.z).
     #[arg(long)]
     pub points: Option<PathBuf>,
     /// The time for `--at`.
@@ -34,6 +36,14 @@ pub struct EvalArgs {
     /// The footprint for `--at` (0: no band-limiting; not negative).
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub footprint: f64,
+    /// The screen differential dPdx for `--at`: `x,y,z`, the change of P to
+    /// the next sample along the screen's x (what `Dx` and `dPdx` see; 0 if
+    /// not given). Finite.
+    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true)]
+    pub dx: Option<String>,
+    /// The screen differential dPdy for `--at` (as `--dx`, along y).
+    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true)]
+    pub dy: Option<String>,
     /// Bind a parameter: `name=value` (a vector as `x,y,z`). Repeatable.
     #[arg(long = "set", value_name = "NAME=VALUE", allow_hyphen_values = true)]
     pub set: Vec<String>,
@@ -204,6 +214,10 @@ fn evaluate_points<R: Real>(
         uv: [&lanes[8], &lanes[9]],
         time,
         footprint: &lanes[4],
+        dpdx: [&lanes[11], &lanes[12], &lanes[13]],
+        dpdy: [&lanes[14], &lanes[15], &lanes[16]],
+        duvdx: [&[], &[]],
+        duvdy: [&[], &[]],
     };
     let mut out = vec![vec![R::ZERO; count]; program.output_lane_count()];
     let mut slices: Vec<&mut [R]> = out.iter_mut().map(|v| v.as_mut_slice()).collect();
@@ -223,6 +237,16 @@ fn evaluate_points<R: Real>(
         }
     }
     Ok(out)
+}
+
+/// `x,y,z` as three numbers.
+fn parse_vector3(text: &str) -> Option<[f64; 3]> {
+    let parts: Vec<f64> = text
+        .split(',')
+        .map(|p| p.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .ok()?;
+    parts.try_into().ok()
 }
 
 fn format_value(x: f64) -> String {
@@ -260,6 +284,28 @@ pub fn run(args: EvalArgs) -> ExitCode {
         );
         return ExitCode::from(2);
     }
+    let differential = |flag: &str, value: &Option<String>| -> Result<[f64; 3], ExitCode> {
+        let Some(text) = value else {
+            return Ok([0.0; 3]);
+        };
+        if args.at.is_none() {
+            eprintln!(
+                "error: --{flag} goes with --at; with --points give dPdx.x … dPdy.z columns"
+            );
+            return Err(ExitCode::from(2));
+        }
+        match parse_vector3(text) {
+            Some(v) if v.iter().all(|x| x.is_finite()) => Ok(v),
+            _ => {
+                eprintln!("error: --{flag} expects finite x,y,z, got `{text}`");
+                Err(ExitCode::from(2))
+            }
+        }
+    };
+    let (dpdx, dpdy) = match (differential("dx", &args.dx), differential("dy", &args.dy)) {
+        (Ok(dpdx), Ok(dpdy)) => (dpdx, dpdy),
+        (Err(code), _) | (_, Err(code)) => return code,
+    };
     let points = match (&args.at, &args.points) {
         (Some(at), None) => {
             let parts: Vec<&str> = at.split(',').map(str::trim).collect();
@@ -275,7 +321,7 @@ pub fn run(args: EvalArgs) -> ExitCode {
                 eprintln!("error: --at expects x,y,z, got `{at}`");
                 return ExitCode::from(2);
             }
-            let mut columns: [Vec<f64>; 11] = Default::default();
+            let mut columns: [Vec<f64>; INPUT_COUNT] = Default::default();
             columns[0].push(xyz[0]);
             columns[1].push(xyz[1]);
             columns[2].push(xyz[2]);
@@ -283,6 +329,10 @@ pub fn run(args: EvalArgs) -> ExitCode {
             columns[4].push(args.footprint);
             for c in columns.iter_mut().skip(5) {
                 c.push(0.0);
+            }
+            for axis in 0..3 {
+                columns[11 + axis][0] = dpdx[axis];
+                columns[14 + axis][0] = dpdy[axis];
             }
             Points {
                 header: vec!["x".into(), "y".into(), "z".into(), "t".into()],

@@ -98,6 +98,8 @@ pub fn compare_with_vm_in<R: Real, const LANES: usize>(
     let (ix, iy, iz) = (lane(|s| s.i[0]), lane(|s| s.i[1]), lane(|s| s.i[2]));
     let (u, v) = (lane(|s| s.uv[0]), lane(|s| s.uv[1]));
     let (time, footprint) = (lane(|s| s.time), lane(|s| s.footprint));
+    let dpdx = [lane(|s| s.dpdx[0]), lane(|s| s.dpdx[1]), lane(|s| s.dpdx[2])];
+    let dpdy = [lane(|s| s.dpdy[0]), lane(|s| s.dpdy[1]), lane(|s| s.dpdy[2])];
     let globals = GlobalSlices {
         count: samples.len(),
         p: [&px, &py, &pz],
@@ -106,6 +108,9 @@ pub fn compare_with_vm_in<R: Real, const LANES: usize>(
         uv: [&u, &v],
         time: &time,
         footprint: &footprint,
+        dpdx: [&dpdx[0], &dpdx[1], &dpdx[2]],
+        dpdy: [&dpdy[0], &dpdy[1], &dpdy[2]],
+        ..GlobalSlices::empty(samples.len())
     };
     let mut out = vec![vec![R::ZERO; samples.len()]; program.output_lane_count()];
     let mut slices: Vec<&mut [R]> = out.iter_mut().map(|lane| lane.as_mut_slice()).collect();
@@ -141,5 +146,7 @@ fn narrow<R: Real>(sample: &Sample<f64>) -> Sample<R> {
         uv: sample.uv.map(r),
         time: r(sample.time),
         footprint: r(sample.footprint),
+        dpdx: sample.dpdx.map(r),
+        dpdy: sample.dpdy.map(r),
     }
 }

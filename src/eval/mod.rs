@@ -43,6 +43,9 @@ pub struct Sample<R> {
     pub uv: [R; 2],
     pub time: R,
     pub footprint: R,
+    /// The screen differentials of P (`dPdx`, `dPdy`).
+    pub dpdx: [R; 3],
+    pub dpdy: [R; 3],
 }
 
 /// A runtime error (a loop over the trip limit) with its span.
@@ -211,6 +214,8 @@ impl<R: Real> Evaluator<'_, R> {
                     Global::Uv => s.uv.to_vec(),
                     Global::Time => vec![s.time],
                     Global::Footprint => vec![s.footprint],
+                    Global::DPdx => s.dpdx.to_vec(),
+                    Global::DPdy => s.dpdy.to_vec(),
                 };
                 lanes.into_iter().map(Scalar::F).collect()
             }
@@ -322,6 +327,17 @@ impl<R: Real> Evaluator<'_, R> {
             // Like band-limited noise, the footprint of any value is the
             // sample's own here (see the module doc): exact at footprint 0.
             BuiltinId::FilterWidthF | BuiltinId::FilterWidthV3 => vec![Scalar::F(footprint)],
+            // Nor derivatives: the VM's `Dx`/`Dy` (`ir::autodiff`) are 0
+            // here, exact when the sample's differentials are 0 (`texl eval`
+            // without --dx/--dy), up to the sign of a zero.
+            BuiltinId::DxF
+            | BuiltinId::DxV2
+            | BuiltinId::DxV3
+            | BuiltinId::DxC
+            | BuiltinId::DyF
+            | BuiltinId::DyV2
+            | BuiltinId::DyV3
+            | BuiltinId::DyC => vec![Scalar::F(R::ZERO); args[0].len()],
             _ => match controlled_fractal_kind(id) {
                 Some(kind) => {
                     // (x, y, z, octaves, lacunarity, gain, offset, footprint).

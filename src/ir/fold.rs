@@ -96,7 +96,11 @@ fn fold_op(function: &Function, op: &Op, constants: &HashMap<ValueId, Constant>)
             let values: Option<Vec<f64>> = args.iter().map(|&arg| float(arg)).collect();
             values.map(|values| Op::Const(Constant::Float(eval_intrinsic(*intrinsic, &values))))
         }
-        Op::Const(_) | Op::Global(_) | Op::Param { .. } | Op::FootprintOf(_) => None,
+        Op::Const(_)
+        | Op::Global(_)
+        | Op::Param { .. }
+        | Op::FootprintOf(_)
+        | Op::ScreenDerivative(..) => None,
     }
 }
 

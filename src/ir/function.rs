@@ -137,11 +137,26 @@ pub enum GlobalLane {
     V,
     Time,
     Footprint,
+    /// The screen-space differentials of P (the change of P to the next
+    /// sample in x and in y) and of uv, read only by the code
+    /// `autodiff::screen_derivatives` emits for `Dx`/`Dy` and by the
+    /// `dPdx`/`dPdy` globals; a renderer fills them only when the program
+    /// reads them.
+    DPdxX,
+    DPdxY,
+    DPdxZ,
+    DPdyX,
+    DPdyY,
+    DPdyZ,
+    DuDx,
+    DvDx,
+    DuDy,
+    DvDy,
 }
 
 impl GlobalLane {
     /// How many global lanes a sample has: the length of every globals array.
-    pub const COUNT: usize = 13;
+    pub const COUNT: usize = 23;
 
     pub const ALL: [GlobalLane; GlobalLane::COUNT] = [
         GlobalLane::Px,
@@ -157,6 +172,16 @@ impl GlobalLane {
         GlobalLane::V,
         GlobalLane::Time,
         GlobalLane::Footprint,
+        GlobalLane::DPdxX,
+        GlobalLane::DPdxY,
+        GlobalLane::DPdxZ,
+        GlobalLane::DPdyX,
+        GlobalLane::DPdyY,
+        GlobalLane::DPdyZ,
+        GlobalLane::DuDx,
+        GlobalLane::DvDx,
+        GlobalLane::DuDy,
+        GlobalLane::DvDy,
     ];
 
     pub fn index(self) -> usize {
@@ -178,6 +203,16 @@ impl GlobalLane {
             GlobalLane::V => "uv.y",
             GlobalLane::Time => "time",
             GlobalLane::Footprint => "footprint",
+            GlobalLane::DPdxX => "dPdx.x",
+            GlobalLane::DPdxY => "dPdx.y",
+            GlobalLane::DPdxZ => "dPdx.z",
+            GlobalLane::DPdyX => "dPdy.x",
+            GlobalLane::DPdyY => "dPdy.y",
+            GlobalLane::DPdyZ => "dPdy.z",
+            GlobalLane::DuDx => "Dx(uv).x",
+            GlobalLane::DvDx => "Dx(uv).y",
+            GlobalLane::DuDy => "Dy(uv).x",
+            GlobalLane::DvDy => "Dy(uv).y",
         }
     }
 }
@@ -307,6 +342,16 @@ pub enum Op {
     /// The footprint (width of the region covered by the sample) of a float
     /// value; replaced by real computations in `footprint::propagate`.
     FootprintOf(ValueId),
+    /// The derivative of a float value along a screen axis (`Dx`, `Dy`);
+    /// replaced by real computations in `autodiff::screen_derivatives`.
+    ScreenDerivative(ScreenAxis, ValueId),
+}
+
+/// The two screen axes a sample's differentials are measured along.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ScreenAxis {
+    X,
+    Y,
 }
 
 impl Op {
@@ -314,7 +359,9 @@ impl Op {
     pub fn operands(&self) -> Vec<ValueId> {
         match self {
             Op::Const(_) | Op::Global(_) | Op::Param { .. } => Vec::new(),
-            Op::Copy(a) | Op::Unary(_, a) | Op::FootprintOf(a) => vec![*a],
+            Op::Copy(a) | Op::Unary(_, a) | Op::FootprintOf(a) | Op::ScreenDerivative(_, a) => {
+                vec![*a]
+            }
             Op::Binary(_, a, b) => vec![*a, *b],
             Op::Select(c, a, b) => vec![*c, *a, *b],
             Op::Call(_, args) => args.clone(),
@@ -325,7 +372,9 @@ impl Op {
     pub fn map_operands(&mut self, mut f: impl FnMut(ValueId) -> ValueId) {
         match self {
             Op::Const(_) | Op::Global(_) | Op::Param { .. } => {}
-            Op::Copy(a) | Op::Unary(_, a) | Op::FootprintOf(a) => *a = f(*a),
+            Op::Copy(a) | Op::Unary(_, a) | Op::FootprintOf(a) | Op::ScreenDerivative(_, a) => {
+                *a = f(*a)
+            }
             Op::Binary(_, a, b) => {
                 *a = f(*a);
                 *b = f(*b);

@@ -202,6 +202,9 @@ fn eval_op<R: Real>(
             Scalar::F(eval_intrinsic(*intrinsic, arguments))
         }
         Op::FootprintOf(_) => panic!("FootprintOf must be propagated before interpretation"),
+        Op::ScreenDerivative(..) => {
+            panic!("ScreenDerivative must be expanded before interpretation")
+        }
     }
 }
 

@@ -32,6 +32,7 @@ pub fn print_op(function: &Function, op: &Op) -> String {
             args.iter().map(n).collect::<Vec<_>>().join(", ")
         ),
         Op::FootprintOf(a) => format!("footprint_of {}", n(a)),
+        Op::ScreenDerivative(axis, a) => format!("screen_derivative {axis:?} {}", n(a)),
     }
 }
 

@@ -260,6 +260,8 @@ impl Analysis<'_> {
             }
             Op::FootprintOf(a) if self.is_independent(*a) => INDEPENDENT,
             Op::FootprintOf(_) => non_affine("a footprint of P"),
+            Op::ScreenDerivative(_, a) if self.is_independent(*a) => INDEPENDENT,
+            Op::ScreenDerivative(..) => non_affine("a screen derivative of P"),
         })
     }
 

@@ -577,13 +577,17 @@ pub enum TextureStats {
 /// global registers (`vm::Code::globals`, indexed by `ir::GlobalLane`).
 pub fn globals_read(lanes_read: &[bool; crate::ir::GlobalLane::COUNT]) -> Vec<&'static str> {
     use crate::ir::GlobalLane as G;
-    let groups: [(&'static str, &[G]); 6] = [
+    let groups: [(&'static str, &[G]); 9] = [
         ("P", &[G::Px, G::Py, G::Pz]),
         ("N", &[G::Nx, G::Ny, G::Nz]),
         ("I", &[G::Ix, G::Iy, G::Iz]),
         ("uv", &[G::U, G::V]),
         ("time", &[G::Time]),
         ("footprint", &[G::Footprint]),
+        ("dPdx", &[G::DPdxX, G::DPdxY, G::DPdxZ]),
+        ("dPdy", &[G::DPdyX, G::DPdyY, G::DPdyZ]),
+        // Read by `Dx`/`Dy` of a value that depends on uv.
+        ("duv", &[G::DuDx, G::DvDx, G::DuDy, G::DvDy]),
     ];
     groups
         .iter()

@@ -540,6 +540,9 @@ impl Emitter<'_> {
             (_, Op::FootprintOf(_)) => {
                 panic!("FootprintOf reached the emitter: run ir::footprint::propagate first")
             }
+            (_, Op::ScreenDerivative(..)) => panic!(
+                "ScreenDerivative reached the emitter: run ir::autodiff::screen_derivatives first"
+            ),
             (dst, op) => panic!("ill-typed IR: {op:?} into {dst:?}"),
         }
     }

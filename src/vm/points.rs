@@ -1,11 +1,12 @@
 //! Sample points as CSV text (`texl eval --points`): a header naming the
-//! columns (x, y, z required; t or time, footprint, nx, ny, nz, u, v
-//! optional, others kept and echoed) and one row of numbers per sample.
+//! columns (x, y, z required; t or time, footprint, nx, ny, nz, u, v and
+//! the screen differentials dPdx.x … dPdy.z optional, others kept and
+//! echoed) and one row of numbers per sample.
 //! The columns are laid out in [`INPUTS`] order, ready for
 //! [`GlobalSlices`](super::GlobalSlices).
 
 /// Column order in [`Points::columns`].
-pub const INPUTS: [&str; 11] = [
+pub const INPUTS: [&str; INPUT_COUNT] = [
     "x",
     "y",
     "z",
@@ -17,7 +18,16 @@ pub const INPUTS: [&str; 11] = [
     "u",
     "v",
     "time",
+    "dPdx.x",
+    "dPdx.y",
+    "dPdx.z",
+    "dPdy.x",
+    "dPdy.y",
+    "dPdy.z",
 ];
+
+/// How many input columns a point has.
+pub const INPUT_COUNT: usize = 17;
 
 /// The rows of a CSV of sample points.
 #[derive(Clone, Debug, PartialEq)]
@@ -27,7 +37,7 @@ pub struct Points {
     /// Every data row's cells, trimmed (echoed beside the outputs).
     pub rows: Vec<Vec<String>>,
     /// One column per name of [`INPUTS`], 0 where the header lacks it.
-    pub columns: [Vec<f64>; 11],
+    pub columns: [Vec<f64>; INPUT_COUNT],
 }
 
 impl Points {
@@ -52,7 +62,7 @@ impl Points {
             }
         }
         let mut rows = Vec::new();
-        let mut columns: [Vec<f64>; 11] = Default::default();
+        let mut columns: [Vec<f64>; INPUT_COUNT] = Default::default();
         for (row_index, line) in lines.enumerate() {
             let cells: Vec<String> = line.split(',').map(csv_cell).collect();
             if cells.len() != header.len() {

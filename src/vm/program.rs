@@ -81,6 +81,7 @@ impl CompiledTexture {
         let defs_after_lowering = function.count_defs();
         apply_noise_quality(&mut function, quality);
         footprint::propagate(&mut function);
+        crate::ir::autodiff::screen_derivatives(&mut function);
         crate::ir::optimise::optimise(&mut function);
         CompiledTexture {
             function,
@@ -234,6 +235,12 @@ pub struct GlobalSlices<'a, R> {
     pub uv: [&'a [R]; 2],
     pub time: &'a [R],
     pub footprint: &'a [R],
+    /// The screen differentials of P and uv, read only by programs that
+    /// use `Dx`, `Dy`, `dPdx` or `dPdy` (empty otherwise: zeros).
+    pub dpdx: [&'a [R]; 3],
+    pub dpdy: [&'a [R]; 3],
+    pub duvdx: [&'a [R]; 2],
+    pub duvdy: [&'a [R]; 2],
 }
 
 impl<'a, R> GlobalSlices<'a, R> {
@@ -247,6 +254,10 @@ impl<'a, R> GlobalSlices<'a, R> {
             uv: [&[], &[]],
             time: &[],
             footprint: &[],
+            dpdx: [&[], &[], &[]],
+            dpdy: [&[], &[], &[]],
+            duvdx: [&[], &[]],
+            duvdy: [&[], &[]],
         }
     }
 
@@ -265,6 +276,16 @@ impl<'a, R> GlobalSlices<'a, R> {
             GlobalLane::V => self.uv[1],
             GlobalLane::Time => self.time,
             GlobalLane::Footprint => self.footprint,
+            GlobalLane::DPdxX => self.dpdx[0],
+            GlobalLane::DPdxY => self.dpdx[1],
+            GlobalLane::DPdxZ => self.dpdx[2],
+            GlobalLane::DPdyX => self.dpdy[0],
+            GlobalLane::DPdyY => self.dpdy[1],
+            GlobalLane::DPdyZ => self.dpdy[2],
+            GlobalLane::DuDx => self.duvdx[0],
+            GlobalLane::DvDx => self.duvdx[1],
+            GlobalLane::DuDy => self.duvdy[0],
+            GlobalLane::DvDy => self.duvdy[1],
         }
     }
 }

@@ -65,9 +65,10 @@ use std::collections::{HashMap, HashSet};
 mod rules;
 
 use crate::ir::{
-    Function, GlobalLane, Op, OutputInfo, ScalarType, SourceSpan, Stmt, StmtKind, ValueId,
+    Constant, Function, GlobalLane, Op, OutputInfo, ScalarType, ScreenAxis, SourceSpan, Stmt,
+    StmtKind, ValueId,
 };
-use rules::{Emitter, Partials, has_rule, is_piecewise_constant, rule};
+use rules::{Emitter, Partials, Seeds, has_rule, is_piecewise_constant, rule};
 
 /// The names of the three appended outputs, for height output `height`.
 pub fn partial_output_names(height: &str) -> [String; 3] {
@@ -143,7 +144,7 @@ pub fn differentiate(function: &mut Function, height: &str) -> Result<(), Autodi
             }
         }
     }
-    let forward = forward_dependent(function, &defs);
+    let forward = forward_dependent(function, &defs, Seeds::ObjectAxes);
     let active: HashSet<ValueId> = slice.intersection(&forward).copied().collect();
     for v in &active {
         for op in defs.get(v).into_iter().flatten() {
@@ -157,27 +158,13 @@ pub fn differentiate(function: &mut Function, height: &str) -> Result<(), Autodi
         }
     }
 
-    // Mutable active values get three mutable derivative variables up
-    // front (a loop body may read them before their first assignment);
-    // SSA values get theirs when they are defined.
-    let mut partials: HashMap<ValueId, Partials> = HashMap::new();
-    let mut sorted: Vec<ValueId> = active.iter().copied().collect();
-    sorted.sort();
-    for &v in &sorted {
-        if function.is_mutable(v) {
-            let name = function.values[v.index()].name.clone();
-            let vars = [0, 1, 2].map(|axis| {
-                let name = name.as_ref().map(|n| format!("d{n}/dP{axis}"));
-                Some(function.new_variable(ScalarType::Float, name))
-            });
-            partials.insert(v, vars);
-        }
-    }
+    let partials = mutable_partials(function, &active, Seeds::ObjectAxes);
     let body = std::mem::take(&mut function.body);
     let mut pass = Pass {
         function,
         active: &active,
         partials,
+        seeds: Seeds::ObjectAxes,
     };
     let mut body = pass.rewrite(body);
     let result = pass.partials.get(&target).copied().unwrap_or([None; 3]);
@@ -206,6 +193,90 @@ pub fn differentiate(function: &mut Function, height: &str) -> Result<(), Autodi
         });
     }
     Ok(())
+}
+
+/// Replace every `ScreenDerivative(axis, v)` (`Dx`, `Dy`) by the
+/// derivative of `v` along that screen axis: the rules above with the
+/// screen seeds, `Dx(P.x) = dPdx.x` and `Dx(uv.x)` the sample's du/dx, so
+/// `Dx(e) = ∂e/∂P · dPdx + ∂e/∂uv · duv/dx` is computed over the backward
+/// slice of the targets only (a texture that never calls `Dx` or `Dy`
+/// pays nothing, and its program reads no differential lane). The third
+/// axis of [`Partials`] is a known zero throughout, so no code is emitted
+/// for it. Where this differs from [`differentiate`]: uv is followed
+/// (seeded by its own differentials) instead of refused, and an intrinsic
+/// without a rule — none today — counts as locally constant instead of
+/// failing, since this runs on every compile.
+pub fn screen_derivatives(function: &mut Function) {
+    let mut targets = Vec::new();
+    collect_screen_targets(&function.body, &mut targets);
+    if targets.is_empty() {
+        return;
+    }
+    let mut defs: HashMap<ValueId, Vec<Op>> = HashMap::new();
+    collect_defs(&function.body, &mut defs);
+    let mut slice = HashSet::new();
+    for &target in &targets {
+        slice.extend(backward_slice(function, &defs, target));
+    }
+    let forward = forward_dependent(function, &defs, Seeds::Screen);
+    let active: HashSet<ValueId> = slice.intersection(&forward).copied().collect();
+    let partials = mutable_partials(function, &active, Seeds::Screen);
+    let body = std::mem::take(&mut function.body);
+    let mut pass = Pass {
+        function,
+        active: &active,
+        partials,
+        seeds: Seeds::Screen,
+    };
+    let body = pass.rewrite(body);
+    function.body = body;
+}
+
+fn collect_screen_targets(body: &[Stmt], out: &mut Vec<ValueId>) {
+    for stmt in body {
+        match &stmt.kind {
+            StmtKind::Def {
+                op: Op::ScreenDerivative(_, v),
+                ..
+            } => out.push(*v),
+            StmtKind::Def { .. } => {}
+            StmtKind::If {
+                then_body,
+                else_body,
+                ..
+            } => {
+                collect_screen_targets(then_body, out);
+                collect_screen_targets(else_body, out);
+            }
+            StmtKind::For { body, .. } => collect_screen_targets(body, out),
+        }
+    }
+}
+
+/// Mutable active values get their mutable derivative variables up front
+/// (a loop body may read them before their first assignment); SSA values
+/// get theirs when they are defined.
+fn mutable_partials(
+    function: &mut Function,
+    active: &HashSet<ValueId>,
+    seeds: Seeds,
+) -> HashMap<ValueId, Partials> {
+    let mut partials: HashMap<ValueId, Partials> = HashMap::new();
+    let mut sorted: Vec<ValueId> = active.iter().copied().collect();
+    sorted.sort();
+    for &v in &sorted {
+        if function.is_mutable(v) {
+            let name = function.values[v.index()].name.clone();
+            let vars = std::array::from_fn(|axis| {
+                (axis < seeds.axes()).then(|| {
+                    let name = name.as_ref().map(|n| seeds.variable_name(n, axis));
+                    function.new_variable(ScalarType::Float, name)
+                })
+            });
+            partials.insert(v, vars);
+        }
+    }
+    partials
 }
 
 fn collect_defs(body: &[Stmt], out: &mut HashMap<ValueId, Vec<Op>>) {
@@ -248,7 +319,11 @@ fn backward_slice(
 /// The float values whose derivative with respect to P may be non-zero: a
 /// fixpoint over the definitions, since loop-carried variables feed
 /// themselves.
-fn forward_dependent(function: &Function, defs: &HashMap<ValueId, Vec<Op>>) -> HashSet<ValueId> {
+fn forward_dependent(
+    function: &Function,
+    defs: &HashMap<ValueId, Vec<Op>>,
+    seeds: Seeds,
+) -> HashSet<ValueId> {
     let mut forward: HashSet<ValueId> = HashSet::new();
     let mut sorted: Vec<(&ValueId, &Vec<Op>)> = defs.iter().collect();
     sorted.sort_by_key(|(v, _)| **v);
@@ -259,8 +334,9 @@ fn forward_dependent(function: &Function, defs: &HashMap<ValueId, Vec<Op>>) -> H
                 continue;
             }
             let depends = ops.iter().any(|op| match op {
-                Op::Global(GlobalLane::Px | GlobalLane::Py | GlobalLane::Pz) => true,
+                Op::Global(lane) => seeds.is_source(*lane),
                 op if is_piecewise_constant(op) => false,
+                Op::Call(intrinsic, _) if seeds == Seeds::Screen && !has_rule(*intrinsic) => false,
                 op => op.operands().iter().any(|a| forward.contains(a)),
             });
             if depends {
@@ -277,6 +353,7 @@ struct Pass<'a> {
     function: &'a mut Function,
     active: &'a HashSet<ValueId>,
     partials: HashMap<ValueId, Partials>,
+    seeds: Seeds,
 }
 
 impl Pass<'_> {
@@ -302,16 +379,19 @@ impl Pass<'_> {
                             out: Vec::new(),
                             span,
                         };
-                        let d = rule(&mut e, &op, &self.partials);
+                        let d = rule(&mut e, &op, &self.partials, self.seeds);
                         let snapshots = d.map(|d| d.unwrap_or_else(|| e.constant(0.0)));
                         let mut extra = std::mem::take(&mut e.out);
                         out.append(&mut extra);
                         out.push(primal);
                         let vars = self.partials[&dst];
+                        // Screen seeds allocate no variable for the unused
+                        // third axis (its derivative is a known zero).
                         for (var, value) in vars.into_iter().zip(snapshots) {
+                            let Some(var) = var else { continue };
                             out.push(Stmt {
                                 kind: StmtKind::Def {
-                                    dst: var.expect("mutable partials are allocated"),
+                                    dst: var,
                                     op: Op::Copy(value),
                                 },
                                 span,
@@ -324,7 +404,7 @@ impl Pass<'_> {
                             out: Vec::new(),
                             span,
                         };
-                        let d = rule(&mut e, &op, &self.partials);
+                        let d = rule(&mut e, &op, &self.partials, self.seeds);
                         // A rule may pass an operand's partial through
                         // (`copy`, `+ constant`); an SSA value must not
                         // alias a mutable partial that changes later.
@@ -341,6 +421,25 @@ impl Pass<'_> {
                         out.append(&mut extra);
                         self.partials.insert(dst, d);
                     }
+                }
+                StmtKind::Def {
+                    dst,
+                    op: Op::ScreenDerivative(axis, v),
+                } => {
+                    // Read at this point of the program: a mutable value's
+                    // derivative variable holds its latest assignment's.
+                    let d = self.partials.get(&v).and_then(|d| match axis {
+                        ScreenAxis::X => d[0],
+                        ScreenAxis::Y => d[1],
+                    });
+                    let op = match d {
+                        Some(d) => Op::Copy(d),
+                        None => Op::Const(Constant::Float(0.0)),
+                    };
+                    out.push(Stmt {
+                        kind: StmtKind::Def { dst, op },
+                        span,
+                    });
                 }
                 StmtKind::Def { dst, op } => out.push(Stmt {
                     kind: StmtKind::Def { dst, op },

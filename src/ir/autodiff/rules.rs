@@ -12,6 +12,74 @@ use crate::lanes::{GradientKernel, Intrinsic};
 /// Derivatives of one value along the three axes; `None` is a known zero.
 pub(super) type Partials = [Option<ValueId>; 3];
 
+/// What the axes of [`Partials`] differentiate along: the seeds the
+/// globals start from. Every other rule is linear in the seeds, so the
+/// same table serves both.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Seeds {
+    /// ∂/∂P.x, ∂/∂P.y, ∂/∂P.z (AD bump): P's lanes are the unit vectors.
+    ObjectAxes,
+    /// Along the screen's x and y (`Dx`, `Dy`): P's lanes start from the
+    /// sample's `dPdx`/`dPdy` lanes and uv's from its uv differentials;
+    /// the third axis is unused and stays a known zero.
+    Screen,
+}
+
+impl Seeds {
+    /// How many of the three axes carry derivatives.
+    pub(super) fn axes(self) -> usize {
+        match self {
+            Seeds::ObjectAxes => 3,
+            Seeds::Screen => 2,
+        }
+    }
+
+    /// Whether a global's derivative is seeded (non-zero).
+    pub(super) fn is_source(self, lane: GlobalLane) -> bool {
+        use GlobalLane as G;
+        match self {
+            Seeds::ObjectAxes => matches!(lane, G::Px | G::Py | G::Pz),
+            Seeds::Screen => matches!(lane, G::Px | G::Py | G::Pz | G::U | G::V),
+        }
+    }
+
+    /// The name of a mutable variable's derivative variable along `axis`.
+    pub(super) fn variable_name(self, variable: &str, axis: usize) -> String {
+        match self {
+            Seeds::ObjectAxes => format!("d{variable}/dP{axis}"),
+            Seeds::Screen => format!("D{}({variable})", ["x", "y", "z"][axis]),
+        }
+    }
+
+    /// A global's derivatives along the axes.
+    fn of_global(self, e: &mut Emitter, lane: GlobalLane) -> Partials {
+        use GlobalLane as G;
+        match self {
+            Seeds::ObjectAxes => {
+                let axis = match lane {
+                    G::Px => 0,
+                    G::Py => 1,
+                    G::Pz => 2,
+                    _ => return [None; 3],
+                };
+                let one = e.constant(1.0);
+                std::array::from_fn(|k| (k == axis).then_some(one))
+            }
+            Seeds::Screen => {
+                let (x, y) = match lane {
+                    G::Px => (G::DPdxX, G::DPdyX),
+                    G::Py => (G::DPdxY, G::DPdyY),
+                    G::Pz => (G::DPdxZ, G::DPdyZ),
+                    G::U => (G::DuDx, G::DuDy),
+                    G::V => (G::DvDx, G::DvDy),
+                    _ => return [None; 3],
+                };
+                [Some(e.def(Op::Global(x))), Some(e.def(Op::Global(y))), None]
+            }
+        }
+    }
+}
+
 /// Which rule differentiates an intrinsic.
 enum RuleFamily {
     /// Trigonometric, exponential and power functions.
@@ -46,6 +114,7 @@ pub(super) fn is_piecewise_constant(op: &Op) -> bool {
         Op::Const(_)
             | Op::Param { .. }
             | Op::FootprintOf(_)
+            | Op::ScreenDerivative(..)
             | Op::Unary(UnaryOp::IntToFloat, _)
             | Op::Call(
                 Intrinsic::Floor | Intrinsic::Ceil | Intrinsic::Sign | Intrinsic::Step,
@@ -161,20 +230,19 @@ fn per_axis(
 }
 
 /// The derivatives of a value defined by `op`, per the module table.
-pub(super) fn rule(e: &mut Emitter, op: &Op, partials: &HashMap<ValueId, Partials>) -> Partials {
+pub(super) fn rule(
+    e: &mut Emitter,
+    op: &Op,
+    partials: &HashMap<ValueId, Partials>,
+    seeds: Seeds,
+) -> Partials {
     let of = |v: ValueId| partials.get(&v).copied().unwrap_or([None; 3]);
     match op {
-        Op::Global(lane @ (GlobalLane::Px | GlobalLane::Py | GlobalLane::Pz)) => {
-            let axis = match lane {
-                GlobalLane::Px => 0,
-                GlobalLane::Py => 1,
-                _ => 2,
-            };
-            let one = e.constant(1.0);
-            std::array::from_fn(|k| (k == axis).then_some(one))
-        }
+        Op::Global(lane) => seeds.of_global(e, *lane),
         op if is_piecewise_constant(op) => [None; 3],
-        Op::Global(_) => [None; 3],
+        // Only the screen pass reaches an intrinsic without a rule (the
+        // bump pass refuses it first): held locally constant.
+        Op::Call(intrinsic, _) if !has_rule(*intrinsic) => [None; 3],
         Op::Copy(a) => of(*a),
         Op::Unary(UnaryOp::NegF, a) => {
             let da = of(*a);
@@ -213,7 +281,9 @@ pub(super) fn rule(e: &mut Emitter, op: &Op, partials: &HashMap<ValueId, Partial
             per_axis(e, &[of(*a), of(*b)], |e, d| e.select_d(c, d[0], d[1]))
         }
         Op::Call(intrinsic, args) => call_rule(e, *intrinsic, args, &of),
-        Op::Const(_) | Op::Param { .. } | Op::FootprintOf(_) => [None; 3],
+        Op::Const(_) | Op::Param { .. } | Op::FootprintOf(_) | Op::ScreenDerivative(..) => {
+            [None; 3]
+        }
     }
 }
 

@@ -9,7 +9,10 @@ use crate::builtins::cellular::{
 use crate::builtins::{BAND_LIMITED_MAX_OCTAVES, BuiltinId, MAX_EXPLICIT_OCTAVES};
 use crate::check::typed::Expr;
 use crate::ir::footprint::point_footprint;
-use crate::ir::{BinaryOp as IrBinary, Constant, SourceSpan, UnaryOp as IrUnary, ValueId};
+use crate::ir::{
+    BinaryOp as IrBinary, Constant, Op, ScalarType, ScreenAxis, SourceSpan, UnaryOp as IrUnary,
+    ValueId,
+};
 use crate::lanes::Intrinsic;
 use crate::noise::CellMetric;
 
@@ -71,6 +74,20 @@ impl Lowerer<'_, '_> {
             }
             // The footprint slice (`ir::footprint`) fills it in.
             FilterWidthF | FilterWidthV3 => vec![point_footprint(&mut self.b, &a[0])],
+            // `autodiff::screen_derivatives` fills them in, lane by lane.
+            DxF | DxV2 | DxV3 | DxC | DyF | DyV2 | DyV3 | DyC => {
+                let axis = if matches!(id, DxF | DxV2 | DxV3 | DxC) {
+                    ScreenAxis::X
+                } else {
+                    ScreenAxis::Y
+                };
+                a[0].iter()
+                    .map(|&v| {
+                        self.b
+                            .def(ScalarType::Float, Op::ScreenDerivative(axis, v))
+                    })
+                    .collect()
+            }
             // Every other overload is one intrinsic per lane (handled above).
             _ => unreachable!("{id:?} has a lane intrinsic in the builtin table"),
         })

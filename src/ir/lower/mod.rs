@@ -609,6 +609,8 @@ impl Lowerer<'_, '_> {
                     Global::Uv => &[GlobalLane::U, GlobalLane::V],
                     Global::Time => &[GlobalLane::Time],
                     Global::Footprint => &[GlobalLane::Footprint],
+                    Global::DPdx => &[GlobalLane::DPdxX, GlobalLane::DPdxY, GlobalLane::DPdxZ],
+                    Global::DPdy => &[GlobalLane::DPdyX, GlobalLane::DPdyY, GlobalLane::DPdyZ],
                 };
                 lanes.iter().map(|&g| self.b.global(g)).collect()
             }

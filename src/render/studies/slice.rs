@@ -226,6 +226,8 @@ fn slice_row(
         uv: [&us, &vs],
         time: &time,
         footprint: &footprint,
+        // A slice has no camera: Dx, Dy, dPdx and dPdy are 0 here.
+        ..crate::vm::GlobalSlices::empty(width)
     };
     let mut lanes = vec![vec![0.0f32; width]; program.output_lane_count()];
     {

@@ -158,7 +158,8 @@ impl TextureFactory for VmTextureFactory {
 /// rounded back to f32 for the renderer).
 struct Workspace<R: Real> {
     scratch: Box<Scratch<R, VM_LANES>>,
-    /// Lanes 0–2 P, 3–5 N, 6–8 I, 9–10 uv, 11 time, 12 footprint.
+    /// Lanes 0–2 P, 3–5 N, 6–8 I, 9–10 uv, 11 time, 12 footprint, 13–22
+    /// the differentials (filled only for programs that read them).
     globals: [Vec<R>; GlobalLane::COUNT],
     /// One slice per output lane, in `Program::outputs` order.
     outputs: Vec<Vec<R>>,
@@ -834,6 +835,10 @@ fn gradient_in<R: Real>(
         uv: [&globals[9], &globals[10]],
         time: &globals[11],
         footprint: &globals[12],
+        dpdx: [&globals[13], &globals[14], &globals[15]],
+        dpdy: [&globals[16], &globals[17], &globals[18]],
+        duvdx: [&globals[19], &globals[20]],
+        duvdy: [&globals[21], &globals[22]],
     };
     let mut output_slices: Vec<&mut [R]> =
         outputs.iter_mut().map(|lane| lane.as_mut_slice()).collect();
@@ -950,7 +955,36 @@ fn transpose_globals<R: Real>(batch: &ShadingBatch, globals: &mut [Vec<R>; Globa
             lane.push(R::from_f64(f64::from(value)));
         }
     }
+    push_differentials(batch, globals);
     widen_points(batch.p_object_origin.to_array(), globals);
+}
+
+/// Whether a program reads a screen-differential lane (`Dx`, `Dy`,
+/// `dPdx`, `dPdy`): only then are those ten lanes transposed.
+fn reads_differentials(code: &crate::vm::emit::Code) -> bool {
+    GlobalLane::ALL[GlobalLane::DPdxX.index()..]
+        .iter()
+        .any(|lane| code.globals[lane.index()].is_some())
+}
+
+/// Fills the differential lanes (`GlobalLane::DPdxX` on) from the batch's
+/// texture-space `dpdx_object`/`dpdy_object` and uv differentials; the
+/// other lanes are untouched.
+fn push_differentials<R: Real>(batch: &ShadingBatch, globals: &mut [Vec<R>; GlobalLane::COUNT]) {
+    let first = GlobalLane::DPdxX.index();
+    for lane in &mut globals[first..] {
+        lane.clear();
+    }
+    for s in 0..batch.len() {
+        let (dx, dy) = (batch.dpdx_object[s], batch.dpdy_object[s]);
+        let (duvdx, duvdy) = (batch.duvdx[s], batch.duvdy[s]);
+        let values = [
+            dx.x, dx.y, dx.z, dy.x, dy.y, dy.z, duvdx.x, duvdx.y, duvdy.x, duvdy.y,
+        ];
+        for (lane, value) in globals[first..].iter_mut().zip(values) {
+            lane.push(R::from_f64(f64::from(value)));
+        }
+    }
 }
 
 /// Adds the batch's origin to the P lanes (in `R`; a no-op at a zero
@@ -1016,6 +1050,9 @@ impl VmTexture {
                 lane.push(R::from_f64(f64::from(value)));
             }
         }
+        if reads_differentials(self.program.code()) {
+            push_differentials(batch, globals);
+        }
         if let PointOrigin::Widened(origin) = origin {
             widen_points(origin, globals);
         }
@@ -1031,6 +1068,10 @@ impl VmTexture {
             uv: [&globals[9], &globals[10]],
             time: &globals[11],
             footprint: &globals[12],
+            dpdx: [&globals[13], &globals[14], &globals[15]],
+            dpdy: [&globals[16], &globals[17], &globals[18]],
+            duvdx: [&globals[19], &globals[20]],
+            duvdy: [&globals[21], &globals[22]],
         };
         let mut output_slices: Vec<&mut [R]> =
             outputs.iter_mut().map(|lane| lane.as_mut_slice()).collect();
