@@ -164,7 +164,8 @@ impl Generator<'_, '_> {
                     // Dx/Dy of any float so far (`autodiff::screen_derivatives`).
                     4 => {
                         let axis = [ScreenAxis::X, ScreenAxis::Y][self.rng.below(2)];
-                        self.b.def(ScalarType::Float, Op::ScreenDerivative(axis, p[0]))
+                        self.b
+                            .def(ScalarType::Float, Op::ScreenDerivative(axis, p[0]))
                     }
                     _ => {
                         let knots = 2 + self.rng.below(4) as u32;

@@ -145,7 +145,8 @@ const fn filter_width(
 
 const DX_DOC: &str = "The change of x to the neighbouring sample along the screen's x axis, first order: the derivative of x by P dotted with dPdx, plus by uv with uv's differential (SPEC.md, Per-axis derivatives); per component for a vector. 0 in `texl eval` unless --dx is given.";
 const DY_DOC: &str = "The change of x to the neighbouring sample along the screen's y axis (as Dx, with dPdy; --dy in `texl eval`).";
-const DERIV_DOMAIN: &str = "all; the jumps of floor, step and cell ids are not differentiated; Dx of a Dx is 0";
+const DERIV_DOMAIN: &str =
+    "all; the jumps of floor, step and cell ids are not differentiated; Dx of a Dx is 0";
 const ANY_FINITE: &str = "all finite x; NaN in, NaN out";
 const COMPONENTWISE_ANY: &str = "all finite components; applied to each component";
 

@@ -289,9 +289,7 @@ pub fn run(args: EvalArgs) -> ExitCode {
             return Ok([0.0; 3]);
         };
         if args.at.is_none() {
-            eprintln!(
-                "error: --{flag} goes with --at; with --points give dPdx.x … dPdy.z columns"
-            );
+            eprintln!("error: --{flag} goes with --at; with --points give dPdx.x … dPdy.z columns");
             return Err(ExitCode::from(2));
         }
         match parse_vector3(text) {

@@ -98,8 +98,16 @@ pub fn compare_with_vm_in<R: Real, const LANES: usize>(
     let (ix, iy, iz) = (lane(|s| s.i[0]), lane(|s| s.i[1]), lane(|s| s.i[2]));
     let (u, v) = (lane(|s| s.uv[0]), lane(|s| s.uv[1]));
     let (time, footprint) = (lane(|s| s.time), lane(|s| s.footprint));
-    let dpdx = [lane(|s| s.dpdx[0]), lane(|s| s.dpdx[1]), lane(|s| s.dpdx[2])];
-    let dpdy = [lane(|s| s.dpdy[0]), lane(|s| s.dpdy[1]), lane(|s| s.dpdy[2])];
+    let dpdx = [
+        lane(|s| s.dpdx[0]),
+        lane(|s| s.dpdx[1]),
+        lane(|s| s.dpdx[2]),
+    ];
+    let dpdy = [
+        lane(|s| s.dpdy[0]),
+        lane(|s| s.dpdy[1]),
+        lane(|s| s.dpdy[2]),
+    ];
     let globals = GlobalSlices {
         count: samples.len(),
         p: [&px, &py, &pz],

@@ -247,9 +247,7 @@ fn footprint_rule(e: &mut Emitter, op: &Op, fp: &HashMap<ValueId, ValueId>) -> V
         None => e.zero(),
     };
     match op {
-        Op::Const(_) | Op::Param { .. } | Op::FootprintOf(_) | Op::ScreenDerivative(..) => {
-            e.zero()
-        }
+        Op::Const(_) | Op::Param { .. } | Op::FootprintOf(_) | Op::ScreenDerivative(..) => e.zero(),
         Op::Global(GlobalLane::Px | GlobalLane::Py | GlobalLane::Pz) => {
             e.def(Op::Global(GlobalLane::Footprint))
         }

@@ -69,5 +69,6 @@ pub mod validate;
 pub use builder::Builder;
 pub use function::{
     BinaryOp, Constant, Function, GlobalLane, MAX_LOOP_TRIPS, Op, OutputInfo, ParamInfo,
-    ScalarType, ScreenAxis, SourceSpan, Stmt, StmtKind, UnaryOp, ValueId, ValueInfo, const_lanes, lane_types,
+    ScalarType, ScreenAxis, SourceSpan, Stmt, StmtKind, UnaryOp, ValueId, ValueInfo, const_lanes,
+    lane_types,
 };

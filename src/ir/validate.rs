@@ -112,7 +112,9 @@ fn check_op_types(function: &Function, dst: ValueId, op: &Op) -> Result<(), Stri
                 return Err(format!("{dst:?}: constant {c:?} of the wrong type"));
             }
         }
-        Op::Global(_) | Op::FootprintOf(_) | Op::ScreenDerivative(..) => expect(function, dst, ScalarType::Float)?,
+        Op::Global(_) | Op::FootprintOf(_) | Op::ScreenDerivative(..) => {
+            expect(function, dst, ScalarType::Float)?
+        }
         Op::Param { .. } => {}
         Op::Copy(a) => expect(function, *a, ty)?,
         Op::Unary(unary, a) => {

@@ -82,10 +82,7 @@ impl Lowerer<'_, '_> {
                     ScreenAxis::Y
                 };
                 a[0].iter()
-                    .map(|&v| {
-                        self.b
-                            .def(ScalarType::Float, Op::ScreenDerivative(axis, v))
-                    })
+                    .map(|&v| self.b.def(ScalarType::Float, Op::ScreenDerivative(axis, v)))
                     .collect()
             }
             // Every other overload is one intrinsic per lane (handled above).
