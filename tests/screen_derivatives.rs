@@ -236,3 +236,64 @@ fn only_programs_that_use_derivatives_read_the_differential_lanes() {
     assert_eq!(globals(&plain), ["P"]);
     assert_eq!(globals(&deriv), ["P", "dPdx"]);
 }
+
+fn texl(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_texl"))
+        .args(args)
+        .output()
+        .expect("run texl")
+}
+
+/// `texl eval --dx/--dy` and the CSV differential columns give the same
+/// numbers as the library; bad vectors are usage errors.
+#[test]
+fn eval_takes_the_differentials_from_flags_and_csv_columns() {
+    let path = write_script(
+        "cli.texl",
+        "texture t() -> float { Dx(P.x * P.y) + Dy(P.z) }",
+    );
+    let file = path.to_str().unwrap();
+    let out = texl(&[
+        "eval",
+        file,
+        "--at",
+        "0.5,2,0",
+        "--dx",
+        "0.25,-1,0",
+        "--dy",
+        "0,0,3",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // Dx(x y) = y dPdx.x + x dPdx.y = 2 (0.25) + 0.5 (-1) = 0; Dy(z) = 3.
+    assert_eq!(String::from_utf8_lossy(&out.stdout).trim(), "value = 3");
+    let out = texl(&["eval", file, "--at", "0.5,2,0"]);
+    assert_eq!(String::from_utf8_lossy(&out.stdout).trim(), "value = 0");
+    let csv = path.with_file_name("points.csv");
+    std::fs::write(
+        &csv,
+        "x,y,z,dPdx.x,dPdx.y,dPdx.z,dPdy.x,dPdy.y,dPdy.z\n0.5,2,0,1,0,0,0,0,-2\n",
+    )
+    .unwrap();
+    let out = texl(&["eval", file, "--points", csv.to_str().unwrap()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let last = String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .last()
+        .unwrap()
+        .to_string();
+    assert!(last.ends_with(",0"), "{last}");
+    for bad in [["--dx", "1,2"], ["--dy", "1,nan,0"], ["--dx", "a,b,c"]] {
+        let out = texl(&["eval", file, "--at", "0,0,0", bad[0], bad[1]]);
+        assert_eq!(out.status.code(), Some(2), "{bad:?}");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(stderr.contains("expects finite x,y,z"), "{stderr}");
+    }
+}
