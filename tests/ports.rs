@@ -393,7 +393,7 @@ fn blender_wave(
     };
     n += phase;
     if distortion != 0.0 {
-        n = n + distortion * (fractal_unoise(p, detail, 0.5) * 2.0 - 1.0);
+        n += distortion * (fractal_unoise(p, detail, 0.5) * 2.0 - 1.0);
     }
     let tau = std::f64::consts::TAU;
     let fac = match profile {
@@ -498,7 +498,7 @@ fn pbrt_fbm(p: [f64; 3], dpdx: [f64; 3], dpdy: [f64; 3], omega: f64, max_octaves
     let len2 = |v: [f64; 3]| v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
     let len2 = len2(dpdx).max(len2(dpdy));
     // pbrt's Log2 is log(x) / ln 2, multiplied by 1 / ln 2.
-    let log2 = len2.ln() * 1.4426950408889634;
+    let log2 = len2.ln() * std::f64::consts::LOG2_E;
     let n = (-1.0 - 0.5 * log2).clamp(0.0, f64::from(max_octaves));
     let n_int = n.floor() as i32;
     let (mut sum, mut lambda, mut o) = (0.0, 1.0, 1.0);

@@ -79,6 +79,7 @@ fn vm_texture_agrees_with_the_reference_evaluator() {
             uv: [f64::from(p.x), f64::from(p.y)],
             time: 0.0,
             footprint: 0.0,
+            ..Sample::default()
         };
         let reference = evaluate(&program, marble, &[], sample).unwrap();
         let got = out.color_at(0, lane);
