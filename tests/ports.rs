@@ -11,9 +11,17 @@
 //! still agrees bit for bit — the tolerance stated per test is then 0, and
 //! `pbrt_noise_differs_from_perlins_in_two_gradient_cases` measures how far
 //! pbrt's own noise is from the substitute.
+//!
+//! Each port also renders on the default sphere against a small golden
+//! image, `tests/golden/ports/<name>.png` (the gallery's settings;
+//! `TEXL_UPDATE_PORTS_GOLDEN=1` rewrites these only).
+
+mod common;
 
 use std::path::Path;
+use std::sync::Arc;
 
+use common::psnr::psnr_srgb8_bytes;
 use texl::check::MemoryLoader;
 use texl::ir::Constant;
 use texl::ir::specialise::Specialisation;
@@ -606,4 +614,72 @@ fn pbrt_noise_differs_from_perlins_in_two_gradient_cases() {
         "dots agree at {dots_agree} of {POINTS}"
     );
     eprintln!("pbrt noise vs Perlin 2002: RMS {rms:.4}; dots agree at {dots_agree}/{POINTS}");
+}
+
+/// The gallery's parameter settings of each port (README, Ports).
+const GALLERY: [(&str, &[(&str, f64)]); 6] = [
+    ("blender_brick", &[("scale", 2.0)]),
+    ("blender_magic", &[("scale", 1.0)]),
+    ("blender_checker", &[("scale", 3.0)]),
+    ("blender_wave", &[("scale", 0.5), ("distortion", 6.0)]),
+    ("pbrt_dots", &[]),
+    ("pbrt_marble", &[("scale", 4.0), ("variation", 0.6)]),
+];
+
+#[test]
+fn every_port_renders_like_its_golden_image() {
+    use texl::render::scene::default_scene::{DefaultObject, default_scene};
+    use texl::render::texturing::texl::VmTexture;
+    use texl::render::{ParameterValue, RenderOptions, SurfaceTexture, render_scene, write_image};
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let golden_directory = root.join("tests/golden/ports");
+    let update = std::env::var_os("TEXL_UPDATE_PORTS_GOLDEN").is_some();
+    let mut failures = Vec::new();
+    for (name, settings) in GALLERY {
+        let values: Vec<(&str, ParameterValue)> = settings
+            .iter()
+            .map(|(n, v)| (*n, ParameterValue::Float(*v)))
+            .collect();
+        let path = root.join(format!("examples/ports/{name}.texl"));
+        let texture: Arc<dyn SurfaceTexture> = Arc::new(
+            VmTexture::compile_file(&path, None, values.iter().map(|(n, v)| (*n, v)))
+                .unwrap_or_else(|e| panic!("{e}")),
+        );
+        let scene = default_scene(texture, DefaultObject::default());
+        let output = render_scene(
+            &scene,
+            &RenderOptions {
+                width: Some(80),
+                height: Some(60),
+                samples_per_pixel: Some(2),
+                threads: Some(2),
+                ..RenderOptions::default()
+            },
+        )
+        .unwrap();
+        assert_eq!(
+            output.stats.nan_samples + output.stats.infinite_samples,
+            0,
+            "{name}"
+        );
+        let golden_path = golden_directory.join(format!("{name}.png"));
+        if update {
+            std::fs::create_dir_all(&golden_directory).unwrap();
+            write_image(&output.image, &golden_path).unwrap();
+            continue;
+        }
+        let golden = image::open(&golden_path)
+            .unwrap_or_else(|e| {
+                panic!(
+                    "{}: {e} (TEXL_UPDATE_PORTS_GOLDEN=1 creates it)",
+                    golden_path.display()
+                )
+            })
+            .to_rgb8();
+        let psnr = psnr_srgb8_bytes(golden.as_raw(), &output.image.to_srgb8());
+        if psnr < 40.0 {
+            failures.push(format!("{name}: {psnr:.1} dB"));
+        }
+    }
+    assert!(failures.is_empty(), "changed ports: {failures:?}");
 }
