@@ -100,7 +100,11 @@ fn fold_op(function: &Function, op: &Op, constants: &HashMap<ValueId, Constant>)
             Some(Constant::Int(i)) => Some(Op::Const(table[gather_index(i, table.len())])),
             _ => None,
         },
-        Op::Const(_) | Op::Global(_) | Op::Param { .. } | Op::FootprintOf(_) => None,
+        Op::Const(_)
+        | Op::Global(_)
+        | Op::Param { .. }
+        | Op::FootprintOf(_)
+        | Op::ScreenDerivative(..) => None,
     }
 }
 

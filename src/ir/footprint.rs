@@ -248,7 +248,11 @@ fn footprint_rule(e: &mut Emitter, op: &Op, fp: &HashMap<ValueId, ValueId>) -> V
     };
     match op {
         // A table read at an int index is piecewise constant.
-        Op::Const(_) | Op::Param { .. } | Op::FootprintOf(_) | Op::Gather { .. } => e.zero(),
+        Op::Const(_)
+        | Op::Param { .. }
+        | Op::FootprintOf(_)
+        | Op::Gather { .. }
+        | Op::ScreenDerivative(..) => e.zero(),
         Op::Global(GlobalLane::Px | GlobalLane::Py | GlobalLane::Pz) => {
             e.def(Op::Global(GlobalLane::Footprint))
         }

@@ -205,6 +205,9 @@ fn eval_op<R: Real>(
             constant(table[super::function::gather_index(i(*index), table.len())])
         }
         Op::FootprintOf(_) => panic!("FootprintOf must be propagated before interpretation"),
+        Op::ScreenDerivative(..) => {
+            panic!("ScreenDerivative must be expanded before interpretation")
+        }
     }
 }
 

@@ -37,6 +37,7 @@ pub fn print_op(function: &Function, op: &Op) -> String {
             let table: Vec<String> = table.iter().map(lane).collect();
             format!("gather [{}][{}]", table.join(", "), n(index))
         }
+        Op::ScreenDerivative(axis, a) => format!("screen_derivative {axis:?} {}", n(a)),
     }
 }
 
