@@ -201,6 +201,32 @@ impl Shape {
         }
     }
 
+    /// [`Shape::surface_at`] without the parameterisation where it costs
+    /// (the sphere's and the cylinder side's angles: atan2, acos, sin,
+    /// cos): the same P, normals, part, with uv, dP/du and dP/dv zero on
+    /// those two, for shading that reads neither.
+    pub fn surface_point(&self, p: Vec3A, part: ShapePart) -> LocalSurface {
+        let unparameterised = |p: Vec3A, ng: Vec3A| LocalSurface {
+            p,
+            ng,
+            ns: ng,
+            uv: Vec2::ZERO,
+            dpdu: Vec3A::ZERO,
+            dpdv: Vec3A::ZERO,
+        };
+        match *self {
+            Shape::Sphere { radius } => {
+                let (p, ng) = sphere_point(p, radius);
+                unparameterised(p, ng)
+            }
+            Shape::Cylinder { radius, .. } if part == CYLINDER_SIDE => {
+                let (p, radial) = cylinder_side_point(p, radius);
+                unparameterised(p, radial)
+            }
+            _ => self.surface_at(p, part),
+        }
+    }
+
     /// The change of the unit normal for a small step `dp` along the surface
     /// at `p` (object space): dp/r on a sphere, its radial part over r on a
     /// cylinder's side, zero on flat parts. Used for reflected and refracted
@@ -366,8 +392,7 @@ fn intersect_cylinder(
 /// θ = π v from the south pole (v = 0) to the north pole (v = 1), so
 /// p = r (sin θ cos φ, -cos θ, -sin θ sin φ) and dpdu × dpdv points out.
 fn sphere_surface(p: Vec3A, radius: f32) -> LocalSurface {
-    let ng = p.normalize_or(Vec3A::Y);
-    let p = ng * radius;
+    let (p, ng) = sphere_point(p, radius);
     let mut phi = (-p.z).atan2(p.x);
     if phi < 0.0 {
         phi += TAU;
@@ -389,6 +414,23 @@ fn sphere_surface(p: Vec3A, radius: f32) -> LocalSurface {
         dpdu,
         dpdv,
     }
+}
+
+/// A hit projected onto the sphere, and its outward normal.
+#[inline(always)]
+fn sphere_point(p: Vec3A, radius: f32) -> (Vec3A, Vec3A) {
+    let ng = p.normalize_or(Vec3A::Y);
+    (ng * radius, ng)
+}
+
+/// A hit projected onto the cylinder's side, and its outward normal.
+#[inline(always)]
+fn cylinder_side_point(p: Vec3A, radius: f32) -> (Vec3A, Vec3A) {
+    let radial = Vec3A::new(p.x, 0.0, p.z).normalize_or(Vec3A::X);
+    (
+        Vec3A::new(radial.x * radius, p.y, radial.z * radius),
+        radial,
+    )
 }
 
 /// Per-face tangent axes (u, v) with u × v = the face normal.
@@ -429,8 +471,7 @@ fn cuboid_surface(p: Vec3A, half_size: Vec3A, face: ShapePart) -> LocalSurface {
 fn cylinder_surface(p: Vec3A, radius: f32, height: f32, part: ShapePart) -> LocalSurface {
     match part {
         CYLINDER_SIDE => {
-            let radial = Vec3A::new(p.x, 0.0, p.z).normalize_or(Vec3A::X);
-            let p = Vec3A::new(radial.x * radius, p.y, radial.z * radius);
+            let (p, radial) = cylinder_side_point(p, radius);
             let mut phi = (-p.z).atan2(p.x);
             if phi < 0.0 {
                 phi += TAU;
@@ -662,8 +703,10 @@ impl SceneObject {
         self.intersect(world_ray, t_min, t_max).is_some()
     }
 
-    /// The local surface at a hit found by `intersect`.
-    pub fn surface_at(&self, hit: &ObjectHit) -> LocalSurface {
+    /// The local surface at a hit found by `intersect`; without
+    /// `parameterised`, an analytic shape may leave uv, dP/du and dP/dv zero
+    /// ([`Shape::surface_point`]).
+    pub fn surface_at(&self, hit: &ObjectHit, parameterised: bool) -> LocalSurface {
         match (&self.shape, &hit.mesh_hit) {
             (Shape::Mesh(mesh_shape), Some(mesh_hit)) => {
                 let surface = mesh_shape.mesh.surface_at(mesh_hit);
@@ -676,7 +719,8 @@ impl SceneObject {
                     dpdv: surface.dpdv.into(),
                 }
             }
-            _ => self.shape.surface_at(hit.p_object, hit.part),
+            _ if parameterised => self.shape.surface_at(hit.p_object, hit.part),
+            _ => self.shape.surface_point(hit.p_object, hit.part),
         }
     }
 }

@@ -29,7 +29,9 @@ use crate::render::geometry::shape::{LocalSurface, ObjectHit, Ray, Shape, ShapeP
 use crate::render::reflection::fresnel_dielectric;
 use crate::render::scene::description::Scene;
 use crate::render::scene::material::Material;
-use crate::render::shading::{SHADING_BATCH_SIZE, ShadingBatch, ShadingSample, TextureOutputs};
+use crate::render::shading::{
+    SHADING_BATCH_SIZE, ShadingBatch, ShadingSample, TextureOutputs, TextureStats,
+};
 use crate::render::texturing::bump::BumpScratch;
 use glam::{DVec3, Vec3, Vec3A};
 
@@ -159,10 +161,14 @@ impl RenderContext<'_> {
 /// in the [`Interaction`] and its sample, and nothing reads it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) struct HitNeeds {
-    /// The material has a texture: its hits fill a shading batch, and the
-    /// footprint lanes from the ray differentials (dP/dx, dP/dy in object
-    /// space, du/dx..., the scalar footprint) are part of it.
+    /// The material has a texture: its hits fill a shading batch.
     pub texture: bool,
+    /// The texture reads the surface parameterisation: uv, dP/du, dP/dv
+    /// (and, with `footprint`, du/dx...).
+    pub uv: bool,
+    /// The texture reads the footprint lanes from the ray differentials
+    /// (dP/dx, dP/dy in object space, the scalar footprint).
+    pub footprint: bool,
     /// The material can spawn a reflected or refracted ray (mirror or
     /// transmission weight): those rays' differentials need dP/dx, dP/dy in
     /// world space and dN/dx, dN/dy.
@@ -173,13 +179,48 @@ impl HitNeeds {
     /// Everything (the pixel probe reports the full interaction).
     pub(crate) const ALL: HitNeeds = HitNeeds {
         texture: true,
+        uv: true,
+        footprint: true,
         secondary_rays: true,
     };
 
+    /// What `material`'s hits need. Only a `.texl` program in plain object
+    /// space without a bump stage is taken at its word (the globals its
+    /// specialised code reads, and its footprint slice); a native or image
+    /// texture, a texture space (which maps by uv or tangents) or a bump
+    /// stage (which steps along dP/du, dP/dv) gets every lane, and so does a
+    /// program reading a global this list does not know.
     pub(crate) fn of(material: &Material) -> HitNeeds {
-        HitNeeds {
-            texture: material.texture.is_some(),
-            secondary_rays: material.mirror != Vec3::ZERO || material.transmission != Vec3::ZERO,
+        let secondary_rays = material.mirror != Vec3::ZERO || material.transmission != Vec3::ZERO;
+        let Some(texture) = &material.texture else {
+            return HitNeeds {
+                texture: false,
+                uv: false,
+                footprint: false,
+                secondary_rays,
+            };
+        };
+        match texture.stats() {
+            TextureStats::Program(program)
+                if material.texture_space.is_plain_object_space()
+                    && material.bindings.bump.is_none() =>
+            {
+                let reads = |name: &str| program.globals_read.contains(&name);
+                let unknown = program
+                    .globals_read
+                    .iter()
+                    .any(|name| !["P", "N", "I", "uv", "time", "footprint"].contains(name));
+                HitNeeds {
+                    texture: true,
+                    uv: unknown || reads("uv"),
+                    footprint: unknown || program.footprint_slice || reads("footprint"),
+                    secondary_rays,
+                }
+            }
+            _ => HitNeeds {
+                secondary_rays,
+                ..HitNeeds::ALL
+            },
         }
     }
 }
@@ -196,9 +237,9 @@ pub(crate) fn interaction_at(
     hit: &ObjectHit,
     needs: HitNeeds,
 ) -> Interaction {
-    let local = context.objects[object_index].surface_at(hit);
+    let local = context.objects[object_index].surface_at(hit, needs.uv);
     let footprint = match differential {
-        Some(differential) if needs.texture || needs.secondary_rays => {
+        Some(differential) if needs.footprint || needs.secondary_rays => {
             FootprintSource::RayDifferential(differential)
         }
         _ => FootprintSource::Unknown,
@@ -390,6 +431,8 @@ pub(crate) struct BandWorkspace {
     /// Indices into `hits`, one list per material, in ray order: a stable
     /// grouping by material (a counting sort), without moving the hits.
     hits_by_material: Vec<Vec<u32>>,
+    /// Per material, what its hits need ([`HitNeeds::of`], asked once).
+    needs_by_material: Vec<HitNeeds>,
     batch: ShadingBatch,
     interactions: Vec<Interaction>,
     outputs_per_material: Vec<Option<TextureOutputs>>,
@@ -405,6 +448,7 @@ impl BandWorkspace {
             next_wavefront: Vec::new(),
             hits: Vec::new(),
             hits_by_material: vec![Vec::new(); scene.materials.len()],
+            needs_by_material: scene.materials.iter().map(HitNeeds::of).collect(),
             batch: ShadingBatch::with_capacity(SHADING_BATCH_SIZE),
             interactions: Vec::with_capacity(SHADING_BATCH_SIZE),
             outputs_per_material: texture_outputs_per_material(scene),
@@ -427,6 +471,7 @@ fn render_band(
         next_wavefront,
         hits,
         hits_by_material,
+        needs_by_material,
         batch,
         interactions,
         outputs_per_material,
@@ -478,7 +523,7 @@ fn render_band(
         // deterministic.
         for (material_index, group) in hits_by_material.iter().enumerate() {
             let material = &scene.materials[material_index];
-            let needs = HitNeeds::of(material);
+            let needs = needs_by_material[material_index];
             for chunk in group.chunks(SHADING_BATCH_SIZE) {
                 interactions.clear();
                 for &hit_index in chunk {
@@ -489,7 +534,7 @@ fn render_band(
                         secondary_rays: needs.secondary_rays && path.depth < context.max_depth,
                         ..needs
                     };
-                    let differential = (path_needs.texture || path_needs.secondary_rays)
+                    let differential = (path_needs.footprint || path_needs.secondary_rays)
                         .then(|| path.differential(context, samples));
                     interactions.push(interaction_at(
                         context,
