@@ -98,6 +98,16 @@ const PROGRAMS: &[&str] = &[
          e: clamp(int(P.x), -3, int(P.y)) + max(int(P.z), 2) + abs(int(P.y)),
          f: aastep(0.0, P.x) + checker(P, 0.5) + stripes(P.y, 0.3) + pulse(-1.0, 1.0, P.z)
             + filterwidth(P) + filterwidth(P.x * P.y) + vec3(P.z).y } }",
+    // Constant tables read at computed (clamped, huge, NaN-derived)
+    // indices, a record helper taken apart, and a mode compared.
+    "const PERM: [int; 5] = [3, 7, 1, 2, 0];
+     const PALETTE: [color; 3] = [rgb(1.0, 0.5, 0.0), rgb(0.0, 1.0, 0.0), #0000ff];
+     fn parts(x: float) -> { whole: int, part: float } { { part: fract(x), whole: int(floor(x)) } }
+     texture t(profile: mode(a, b) = b) -> color {
+       let { whole, part } = parts(P.x);
+       let local = [vec2(0.5, 1.0), vec2(-2.0, 3.0)];
+       let c = PALETTE[PERM[whole & 7] - 1] * part + local[int(P.y)].y;
+       if profile == a { c } else { c + PERM[whole] } }",
     // Nested ifs with vector results.
     "texture t() -> vec3 { if P.x > 0.0 { if P.y > 0.0 { P * 2.0 } else { -P } } else { cross(P, vec3(1.0, 2.0, 3.0)) } }",
 ];

@@ -51,7 +51,13 @@ fn a_record_from_a_helper_costs_nothing() {
     // after `;` differ.
     let without_spans = |code: &str| -> Vec<String> {
         code.lines()
-            .map(|line| line.split(" ; ").next().unwrap_or(line).trim_end().to_string())
+            .map(|line| {
+                line.split(" ; ")
+                    .next()
+                    .unwrap_or(line)
+                    .trim_end()
+                    .to_string()
+            })
             .collect()
     };
     assert_eq!(without_spans(&record_code), without_spans(&inline_code));

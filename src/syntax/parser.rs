@@ -930,16 +930,18 @@ where
             },
             has_semicolon: true,
         });
-    // `let { a, b } = f(...);`
+    // `let { a, b } = f(...);` (an empty list is the checker's error, so a
+    // `}` here never ends the block early).
     let let_record_stmt = just(Token::Let)
         .ignore_then(
             ident
                 .clone()
                 .separated_by(just(Token::Comma))
-                .at_least(1)
                 .allow_trailing()
                 .collect::<Vec<Ident>>()
-                .delimited_by(just(Token::LBrace), just(Token::RBrace)),
+                .delimited_by(just(Token::LBrace), just(Token::RBrace))
+                // A bad list is skipped to its `}`, not taken for the block's.
+                .recover_with(via_parser(skip_group(Token::LBrace, |_| Vec::new()))),
         )
         .then_ignore(just(Token::Assign))
         .then(expr.clone())

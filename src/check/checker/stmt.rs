@@ -247,6 +247,11 @@ impl<'a> Checker<'a> {
         value: &ast::Expr,
     ) -> Checked<StmtKind> {
         let file = context.file;
+        if fields.is_empty() {
+            self.error(file, value.span, "`let { }` binds no field")
+                .hint = Some("name the fields to bind: `let { a, b } = f(x);`".to_string());
+            return Err(Reported);
+        }
         let poison = |context: &mut BodyContext| {
             for field in fields {
                 let id = context.declare(&field.name, Type::Unit, false, field.span);
