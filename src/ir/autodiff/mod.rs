@@ -1,5 +1,8 @@
 //! Forward-mode automatic differentiation of one float output with respect
-//! to the object-space point `P`, for `bump_method = "ad"`.
+//! to the object-space point `P`, for `bump_method = "ad"`; and, by the same
+//! rules with other seeds, the screen-axis derivatives `Dx`/`Dy` of any
+//! value ([`screen_derivatives`]: `P` seeded by the sample's `dPdx`/`dPdy`,
+//! uv by its differentials, two axes instead of three).
 //!
 //! [`differentiate`] takes a (specialised, optimised) function and the name
 //! of a float output B and appends three float outputs, ∂B/∂P.x, ∂B/∂P.y,
