@@ -1,7 +1,8 @@
 //! Texture library speed: two-part mapping, mip-mapped lookups by filter
 //! (with the receding-checkerboard error printed beside the time),
 //! environment lookups and bump normals. Each benchmark times a batch of
-//! 4096 samples; divide by 4096 for the time per sample.
+//! 4096 samples; divide by 4096 for the time per sample. `slice/*` times
+//! `texl slice`'s compute on marble (65,536 samples an iteration).
 //!
 //! Run: `cargo bench --bench texture -- --warm-up-time 1 --measurement-time 3`
 
@@ -236,11 +237,45 @@ fn bench_bump(c: &mut Criterion) {
     group.finish();
 }
 
+/// `texl slice` of `examples/marble.texl` (8 band-limited octaves of
+/// turbulence through a colour spline) at 1024 pixels a row, one thread:
+/// the compute of `render_slice` without the PNG write. 64 rows (65,536
+/// samples) per iteration: divide by 65,536 for the time per sample (each
+/// row's footprint and samples are those of the 1024² slice).
+fn bench_slice(c: &mut Criterion) {
+    use texl::ir::specialise::Specialisation;
+    use texl::render::studies::slice::{SliceOutput, SliceSettings, render_slice};
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/marble.texl");
+    let source = std::fs::read_to_string(path).unwrap();
+    let compiled =
+        texl::vm::compile_source(path, &source, &texl::syntax::source::FileSystemLoader, None)
+            .unwrap();
+    let program = compiled
+        .texture
+        .specialise(&Specialisation::default())
+        .unwrap();
+    let (_, output) = SliceOutput::choose(&program, None).unwrap();
+    // 64 rows of the 1024 × 1024 slice: the same footprint per sample.
+    let settings = SliceSettings {
+        width: 1024,
+        height: 64,
+        ..SliceSettings::default()
+    };
+    let mut group = c.benchmark_group("slice");
+    group.throughput(Throughput::Elements(1024 * 64));
+    group.sample_size(10);
+    group.bench_function("marble_1024_wide_64_rows_1_thread", |b| {
+        b.iter(|| render_slice(&program, output, black_box(&settings), Some(1)).unwrap())
+    });
+    group.finish();
+}
+
 criterion_group!(
     benches,
     bench_mapping,
     bench_mipmap,
     bench_environment,
-    bench_bump
+    bench_bump,
+    bench_slice
 );
 criterion_main!(benches);

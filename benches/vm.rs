@@ -4,7 +4,8 @@
 //!   VM in f32 and f64 (batch widths 16, 32, 64) vs the same texture
 //!   hand-written over the same batch noise functions, and vs a plain
 //!   scalar hand-written marble (one sample at a time);
-//! - a cheap texture (a few arithmetic ops, no noise): the VM's overhead;
+//! - cheap textures (a few arithmetic ops; a checker mixing two colours by
+//!   a step), no noise: the VM's overhead against the same Rust;
 //! - specialisation: marble with its parameters as run-time registers vs
 //!   folded in.
 //!
@@ -99,6 +100,57 @@ fn cheap_ir() -> Function {
         lanes: vec![v],
     });
     function
+}
+
+/// The two colours of [`checker_ir`].
+const CHECKER_COLOURS: [[f64; 3]; 2] = [[0.9, 0.85, 0.8], [0.1, 0.12, 0.2]];
+
+/// A 3D checker: `mix(a, b, step(0.25, fract((floor(x) + floor(y) +
+/// floor(z)) · 0.5)))` per colour channel.
+fn checker_ir() -> Function {
+    let mut function = Function::new("checker");
+    let mut b = Builder::new(&mut function);
+    let floors: Vec<_> = [GlobalLane::Px, GlobalLane::Py, GlobalLane::Pz]
+        .into_iter()
+        .map(|lane| {
+            let g = b.global(lane);
+            b.call(Intrinsic::Floor, vec![g])
+        })
+        .collect();
+    let xy = b.binary(BinaryOp::AddF, floors[0], floors[1]);
+    let sum = b.binary(BinaryOp::AddF, xy, floors[2]);
+    let half = b.const_f(0.5);
+    let halved = b.binary(BinaryOp::MulF, sum, half);
+    let parity = b.call(Intrinsic::Fract, vec![halved]);
+    let edge = b.const_f(0.25);
+    let t = b.call(Intrinsic::Step, vec![edge, parity]);
+    let mut lanes = Vec::new();
+    for (&from, &to) in CHECKER_COLOURS[0].iter().zip(&CHECKER_COLOURS[1]) {
+        let a = b.const_f(from);
+        let z = b.const_f(to);
+        lanes.push(b.call(Intrinsic::Mix, vec![a, z, t]));
+    }
+    b.finish();
+    function.outputs.push(OutputInfo {
+        name: String::new(),
+        type_name: "color".into(),
+        lanes,
+    });
+    function
+}
+
+/// [`checker_ir`] hand-written, the same operations (so the same bits).
+fn native_checker(p: &[Vec<f32>; 3], out: &mut [Vec<f32>]) {
+    let colours = CHECKER_COLOURS.map(|c| c.map(|x| x as f32));
+    for s in 0..SAMPLES {
+        let sum = p[0][s].floor() + p[1][s].floor() + p[2][s].floor();
+        let h = sum * 0.5;
+        let parity = h - h.floor();
+        let t = if parity < 0.25 { 0.0 } else { 1.0 };
+        for c in 0..3 {
+            out[c][s] = colours[0][c] * (1.0 - t) + colours[1][c] * t;
+        }
+    }
 }
 
 fn points<R: texl::lanes::Real>() -> [Vec<R>; 3] {
@@ -232,6 +284,20 @@ fn benches(c: &mut Criterion) {
                 cheap_out[0][s] = p[0][s] * 2.0 + p[1][s] * 0.5 - p[2][s];
             }
         })
+    });
+    let checker = CompiledTexture::from_ir(checker_ir())
+        .specialise(&Specialisation::default())
+        .unwrap();
+    let mut checker_out = vec![vec![0.0f32; SAMPLES]; 3];
+    let mut check = vec![vec![0.0f32; SAMPLES]; 3];
+    run_vm::<f32, 32>(&checker, &p32, &mut checker_out);
+    native_checker(&p32, &mut check);
+    assert_eq!(checker_out, check, "VM and native checker differ");
+    group.bench_function("checker_vm_f32_lanes32", |b| {
+        b.iter(|| run_vm::<f32, 32>(&checker, black_box(&p32), &mut checker_out))
+    });
+    group.bench_function("checker_native_f32", |b| {
+        b.iter(|| native_checker(black_box(&p32), &mut checker_out))
     });
     group.finish();
     eprintln!(

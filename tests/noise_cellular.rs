@@ -8,13 +8,16 @@
 //!   cell is star-shaped about its site in all three metrics); `cellnoise`
 //!   constant inside an integer cell; F1 is 1-Lipschitz in its metric (the
 //!   triangle inequality); partials vs central differences;
-//! - the 3D batch equals the scalar form bit for bit on every dispatch path.
+//! - the 3D batch equals the scalar form bit for bit on every dispatch path
+//!   (the f32 AVX2 kernel included), at extremes too;
+//! - the periodic forms: equal at p and p + period bit for bit for dyadic
+//!   p, a zero period is the plain form, batch == scalar.
 
 use proptest::prelude::*;
 use std::path::Path;
 use texl::noise::{
     BatchDispatchPath, CellFeature, CellMetric, Real, cell_noise, cellular, cellular3_batch,
-    force_batch_dispatch_path, point_hash,
+    force_batch_dispatch_path, periodic_cellular, periodic_cellular3_batch, point_hash,
 };
 
 struct GoldenRow {
@@ -280,8 +283,24 @@ fn batch_equals_scalar_on_every_dispatch_path() {
             .collect();
         jitter[7] = R::from_f64(f64::NAN);
         let mut xs = xs;
+        let mut ys = ys;
         xs[3] = R::from_f64(f64::NAN);
         xs[11] = R::from_f64(f64::INFINITY);
+        // Extremes inside the 8-lane chunks: cells past ±2^31 (saturating),
+        // past 2^24 (no fraction), tiny and signed-zero coordinates.
+        for (l, x) in [
+            (16, 3.0e9),
+            (17, -3.0e9),
+            (18, 1.0e30),
+            (19, -2.147_483_648e9),
+            (20, 2.0e7),
+            (21, 1.0e-30),
+            (22, -0.0),
+            (23, -1.0e-38),
+        ] {
+            xs[l] = R::from_f64(x);
+            ys[l + 8] = R::from_f64(x);
+        }
         for metric in CellMetric::ALL {
             for feature in [
                 CellFeature::F1,
@@ -318,6 +337,132 @@ fn batch_equals_scalar_on_every_dispatch_path() {
     for path in paths {
         if !force_batch_dispatch_path(Some(path)) {
             eprintln!("dispatch path {} not supported: skipped", path.name());
+            continue;
+        }
+        check::<f32>(|x| u64::from(x.to_bits()));
+        check::<f64>(f64::to_bits);
+        run += 1;
+    }
+    assert!(force_batch_dispatch_path(None));
+    assert!(run >= 1);
+}
+
+/// A dyadic coordinate in [-64, 64) with 8 fraction bits: its sum with an
+/// integer period below 2^10 is exact in f32 and f64.
+fn dyadic() -> impl Strategy<Value = f64> {
+    (-16384i32..16384).prop_map(|k| f64::from(k) / 256.0)
+}
+
+fn all_features<const D: usize>(c: &texl::noise::Cells<f64, D>) -> Vec<u64> {
+    let mut v = vec![c.f1.to_bits(), c.f2.to_bits(), c.id.to_bits()];
+    v.extend(c.f1_gradient.iter().map(|x| x.to_bits()));
+    v.extend(c.f2_gradient.iter().map(|x| x.to_bits()));
+    v
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    /// F1, F2, the id and the partials at p and p + k·period are equal
+    /// bit for bit (2D, 3D and 4D; k in -2..=2; periods 1..=9 per axis,
+    /// fractional periods floored).
+    #[test]
+    fn periodic_forms_repeat_bit_for_bit(
+        p in prop::array::uniform4(dyadic()),
+        period in prop::array::uniform4(1u32..10),
+        shift in prop::array::uniform4(-2i32..=2),
+        jitter in 0.0f64..=1.0,
+        metric in any_metric(),
+    ) {
+        let moved: [f64; 4] = core::array::from_fn(|a| p[a] + f64::from(shift[a]) * f64::from(period[a]));
+        let per: [f64; 4] = core::array::from_fn(|a| f64::from(period[a]) + 0.75);
+        let two = |q: [f64; 4]| periodic_cellular([q[0], q[1]], [per[0], per[1]], jitter, metric);
+        prop_assert_eq!(all_features(&two(p)), all_features(&two(moved)));
+        let three = |q: [f64; 4]| periodic_cellular([q[0], q[1], q[2]], [per[0], per[1], per[2]], jitter, metric);
+        prop_assert_eq!(all_features(&three(p)), all_features(&three(moved)));
+        let four = |q: [f64; 4]| periodic_cellular(q, per, jitter, metric);
+        prop_assert_eq!(all_features(&four(p)), all_features(&four(moved)));
+        // f32: the same points are exact there too.
+        let p32 = p.map(|x| x as f32);
+        let m32 = moved.map(|x| x as f32);
+        let per32 = per.map(|x| x as f32);
+        let a = periodic_cellular([p32[0], p32[1], p32[2]], [per32[0], per32[1], per32[2]], jitter as f32, metric);
+        let b = periodic_cellular([m32[0], m32[1], m32[2]], [per32[0], per32[1], per32[2]], jitter as f32, metric);
+        prop_assert_eq!((a.f1.to_bits(), a.f2.to_bits(), a.id.to_bits()), (b.f1.to_bits(), b.f2.to_bits(), b.id.to_bits()));
+    }
+
+    /// A period below 1 (0, negative, NaN) leaves its axis non-periodic:
+    /// with every axis so, the periodic form is the plain one.
+    #[test]
+    fn periods_below_one_are_the_plain_form(
+        p in point3(),
+        period in prop::array::uniform3(prop_oneof![Just(f64::NAN), -5.0f64..0.999]),
+        jitter in 0.0f64..=1.0,
+        metric in any_metric(),
+    ) {
+        let plain = cellular(p, jitter, metric);
+        let periodic = periodic_cellular(p, period, jitter, metric);
+        prop_assert_eq!(all_features(&plain), all_features(&periodic));
+        prop_assert_eq!(plain.point.map(f64::to_bits), periodic.point.map(f64::to_bits));
+    }
+}
+
+#[test]
+fn periodic_batch_equals_scalar_on_every_dispatch_path() {
+    fn check<R: Real>(to_bits: impl Fn(R) -> u64) {
+        let n = 77;
+        let column = |scale: f64, offset: f64| -> Vec<R> {
+            (0..n)
+                .map(|i| R::from_f64((i as f64 * scale + offset).sin() * 12.0))
+                .collect()
+        };
+        let p = [column(0.37, 0.1), column(0.91, 2.0), column(1.7, -1.0)];
+        // Periods from 0 (not periodic) through 4.5 (floored to 4), with
+        // a NaN and a huge one.
+        let mut period: [Vec<R>; 3] = core::array::from_fn(|a| {
+            (0..n)
+                .map(|i| R::from_f64(((i + a) % 10) as f64 * 0.5))
+                .collect()
+        });
+        period[0][5] = R::from_f64(f64::NAN);
+        period[1][6] = R::from_f64(1.0e12);
+        let jitter = vec![R::from_f64(0.9); n];
+        for metric in CellMetric::ALL {
+            for feature in [
+                CellFeature::F1,
+                CellFeature::F2,
+                CellFeature::Edge,
+                CellFeature::Id,
+                CellFeature::Point(0),
+            ] {
+                let mut out = vec![R::ZERO; n];
+                let ps = [p[0].as_slice(), p[1].as_slice(), p[2].as_slice()];
+                let pers = [
+                    period[0].as_slice(),
+                    period[1].as_slice(),
+                    period[2].as_slice(),
+                ];
+                periodic_cellular3_batch(ps, pers, &jitter, metric, feature, &mut out);
+                for l in 0..n {
+                    let scalar = periodic_cellular(
+                        [p[0][l], p[1][l], p[2][l]],
+                        [period[0][l], period[1][l], period[2][l]],
+                        jitter[l],
+                        metric,
+                    )
+                    .feature(feature);
+                    assert_eq!(
+                        to_bits(out[l]),
+                        to_bits(scalar),
+                        "{metric:?} {feature:?} lane {l}"
+                    );
+                }
+            }
+        }
+    }
+    let mut run = 0;
+    for path in [BatchDispatchPath::Portable, BatchDispatchPath::Avx2] {
+        if !force_batch_dispatch_path(Some(path)) {
             continue;
         }
         check::<f32>(|x| u64::from(x.to_bits()));

@@ -6,11 +6,15 @@
 //!   keeps every requested octave;
 //! - ridged and turbulence are non-negative; the ridged sum at gain g and
 //!   offset 1 stays below 1/(1 − g);
-//! - analytic partials equal central differences (away from kinks).
+//! - analytic partials equal central differences (away from kinks);
+//! - the batch form equals the scalar form bit for bit on every dispatch
+//!   path (NaN matching NaN), with extreme controls and footprints mixed
+//!   lane by lane.
 
 use proptest::prelude::*;
 use texl::noise::{
-    FractalControls, FractalKind, controlled_fractal3, controlled_fractal3_with_gradient,
+    BatchDispatchPath, FractalControls, FractalKind, Real, controlled_fractal3,
+    controlled_fractal3_batch, controlled_fractal3_with_gradient, force_batch_dispatch_path,
 };
 
 const KINDS: [FractalKind; 4] = [
@@ -111,4 +115,72 @@ fn a_zero_footprint_keeps_every_requested_octave() {
             "{kind:?}"
         );
     }
+}
+
+#[test]
+fn batch_equals_scalar_on_every_dispatch_path() {
+    fn check<R: Real>(to_bits: impl Fn(R) -> u64) {
+        // 150 lanes: two whole 64-lane chunks and a partial one.
+        let n = 150;
+        let pick = |i: usize, values: &[f64]| R::from_f64(values[i % values.len()]);
+        let inf = f64::INFINITY;
+        let nan = f64::NAN;
+        let column = |f: &dyn Fn(usize) -> R| -> Vec<R> { (0..n).map(f).collect() };
+        let xs = column(&|i| R::from_f64((i as f64 * 0.37).sin() * 9.0));
+        let ys = column(&|i| R::from_f64((i as f64 * 0.91).cos() * 9.0));
+        let zs = column(&|i| pick(i, &[0.3, -2.5, 1.0e9, 7.75, nan]));
+        let octaves = column(&|i| pick(i, &[8.0, 3.5, 0.0, 16.0, 100.0, nan, 1.25, -1.0, 8.0]));
+        let lacunarity =
+            column(&|i| pick(i, &[2.0, 1.9, inf, 1.0, 0.5, nan, 2.0, 3.0, 0.0, 2.0, 2.0]));
+        let gain = column(&|i| pick(i, &[0.5, 0.7, 1.5, 0.0, nan, 0.5, 0.5]));
+        let offset = column(&|i| pick(i, &[1.0, 0.9, -0.5, 1.2, inf]));
+        let footprint = column(&|i| pick(i, &[0.0, 0.0, 1.0e-3, -0.0, 0.2, nan, inf, 0.0, 0.04]));
+        for kind in KINDS {
+            let mut out = vec![R::ZERO; n];
+            controlled_fractal3_batch(
+                kind,
+                &xs,
+                &ys,
+                &zs,
+                &octaves,
+                &lacunarity,
+                &gain,
+                &offset,
+                &footprint,
+                &mut out,
+            );
+            for l in 0..n {
+                let c = FractalControls {
+                    octaves: octaves[l],
+                    lacunarity: lacunarity[l],
+                    gain: gain[l],
+                    offset: offset[l],
+                };
+                let scalar = controlled_fractal3(kind, [xs[l], ys[l], zs[l]], &c, footprint[l]);
+                // NaN matches NaN (the noise kernels' NaN signs may differ).
+                let same = if scalar.to_f64().is_nan() {
+                    out[l].to_f64().is_nan()
+                } else {
+                    to_bits(out[l]) == to_bits(scalar)
+                };
+                assert!(same, "{kind:?} lane {l}: {} vs {scalar}", out[l]);
+            }
+        }
+    }
+    let mut run = 0;
+    for path in [
+        BatchDispatchPath::Portable,
+        BatchDispatchPath::Sse41,
+        BatchDispatchPath::Avx2,
+        BatchDispatchPath::Avx512Vl,
+    ] {
+        if !force_batch_dispatch_path(Some(path)) {
+            continue;
+        }
+        check::<f32>(|x| u64::from(x.to_bits()));
+        check::<f64>(f64::to_bits);
+        run += 1;
+    }
+    assert!(force_batch_dispatch_path(None));
+    assert!(run >= 1);
 }

@@ -1,5 +1,6 @@
 //! Differential test at the IR level: random well-typed IR programs (with
-//! divergent `if`s, kept and unrolled loops, noise, splines, int wrapping,
+//! divergent `if`s, kept and unrolled loops, noise, cellular noise and its
+//! periodic form, controlled fractals, splines, int wrapping,
 //! division by zero, NaN and huge inputs) run through
 //!
 //! 1. the scalar IR interpreter on the unoptimised program (the oracle),
@@ -141,7 +142,7 @@ impl Generator<'_, '_> {
                 self.push(ScalarType::Float, v);
             }
             6 => {
-                let kind = self.rng.below(5);
+                let kind = self.rng.below(7);
                 let p: Vec<ValueId> = (0..3).map(|_| self.pick(ScalarType::Float)).collect();
                 let v = match kind {
                     0 => self.b.call(Noise3, p),
@@ -160,6 +161,40 @@ impl Generator<'_, '_> {
                         let mut args = p;
                         args.push(t);
                         self.b.call(Noise4, args)
+                    }
+                    5 => {
+                        // Cellular noise, plain or periodic, any metric and
+                        // distance feature: 3D takes the batch kernels.
+                        let dims = 2 + self.rng.below(3) as u8;
+                        let periodic = self.rng.below(2) == 0;
+                        let metric = texl::noise::CellMetric::ALL[self.rng.below(3)];
+                        let feature = [
+                            texl::noise::CellFeature::F1,
+                            texl::noise::CellFeature::F2,
+                            texl::noise::CellFeature::Edge,
+                            texl::noise::CellFeature::Id,
+                        ][self.rng.below(4)];
+                        let f = Cellular {
+                            dims,
+                            metric,
+                            feature,
+                            periodic,
+                        };
+                        let args = (0..f.arity())
+                            .map(|_| self.pick(ScalarType::Float))
+                            .collect();
+                        self.b.call(f, args)
+                    }
+                    6 => {
+                        let kind = [
+                            texl::noise::FractalKind::Ridged,
+                            texl::noise::FractalKind::Turbulence,
+                        ][self.rng.below(2)];
+                        let f = ControlledFractal { kind };
+                        let args = (0..f.arity())
+                            .map(|_| self.pick(ScalarType::Float))
+                            .collect();
+                        self.b.call(f, args)
                     }
                     _ => {
                         let knots = 2 + self.rng.below(4) as u32;

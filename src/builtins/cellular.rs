@@ -1,4 +1,5 @@
-//! What each pattern overload (cellular noise, `cellnoise`, `hash`, the
+//! What each pattern overload (cellular noise and its periodic form,
+//! `cellnoise`, `hash`, the
 //! controlled fractals) computes, read by the lowering and the evaluators
 //! alike so they cannot disagree: the feature, the dimension of the point
 //! and how many lanes the result has.
@@ -16,35 +17,70 @@ pub enum CellOutput {
     Point,
 }
 
-/// A `cell_*` overload: its output and the point's dimension (2, 3, or 4
-/// for `(p: vec3, t)`). `None` for every other builtin.
-pub fn cellular_form(id: BuiltinId) -> Option<(CellOutput, u8)> {
+/// A `cell_*` or `pcell_*` overload.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct CellForm {
+    pub output: CellOutput,
+    /// The point's dimension (2, 3, or 4 for `(p: vec3, t)`).
+    pub dims: u8,
+    /// `pcell_*`: the point's lanes are followed by as many periods.
+    pub periodic: bool,
+}
+
+/// The form of a `cell_*` or `pcell_*` overload; `None` for every other
+/// builtin.
+pub fn cellular_form(id: BuiltinId) -> Option<CellForm> {
     use BuiltinId::*;
     use CellOutput::{Point, Scalar};
-    Some(match id {
-        CellF1V2 => (Scalar(CellFeature::F1), 2),
-        CellF1V3 => (Scalar(CellFeature::F1), 3),
-        CellF1V4 => (Scalar(CellFeature::F1), 4),
-        CellF2V2 => (Scalar(CellFeature::F2), 2),
-        CellF2V3 => (Scalar(CellFeature::F2), 3),
-        CellF2V4 => (Scalar(CellFeature::F2), 4),
-        CellEdgeV2 => (Scalar(CellFeature::Edge), 2),
-        CellEdgeV3 => (Scalar(CellFeature::Edge), 3),
-        CellEdgeV4 => (Scalar(CellFeature::Edge), 4),
-        CellIdV2 => (Scalar(CellFeature::Id), 2),
-        CellIdV3 => (Scalar(CellFeature::Id), 3),
-        CellIdV4 => (Scalar(CellFeature::Id), 4),
-        CellPointV2 => (Point, 2),
-        CellPointV3 => (Point, 3),
-        CellPointV4 => (Point, 4),
+    let (output, dims, periodic) = match id {
+        CellF1V2 => (Scalar(CellFeature::F1), 2, false),
+        CellF1V3 => (Scalar(CellFeature::F1), 3, false),
+        CellF1V4 => (Scalar(CellFeature::F1), 4, false),
+        CellF2V2 => (Scalar(CellFeature::F2), 2, false),
+        CellF2V3 => (Scalar(CellFeature::F2), 3, false),
+        CellF2V4 => (Scalar(CellFeature::F2), 4, false),
+        CellEdgeV2 => (Scalar(CellFeature::Edge), 2, false),
+        CellEdgeV3 => (Scalar(CellFeature::Edge), 3, false),
+        CellEdgeV4 => (Scalar(CellFeature::Edge), 4, false),
+        CellIdV2 => (Scalar(CellFeature::Id), 2, false),
+        CellIdV3 => (Scalar(CellFeature::Id), 3, false),
+        CellIdV4 => (Scalar(CellFeature::Id), 4, false),
+        CellPointV2 => (Point, 2, false),
+        CellPointV3 => (Point, 3, false),
+        CellPointV4 => (Point, 4, false),
+        PCellF1V2 => (Scalar(CellFeature::F1), 2, true),
+        PCellF1V3 => (Scalar(CellFeature::F1), 3, true),
+        PCellF1V4 => (Scalar(CellFeature::F1), 4, true),
+        PCellF2V2 => (Scalar(CellFeature::F2), 2, true),
+        PCellF2V3 => (Scalar(CellFeature::F2), 3, true),
+        PCellF2V4 => (Scalar(CellFeature::F2), 4, true),
+        PCellEdgeV2 => (Scalar(CellFeature::Edge), 2, true),
+        PCellEdgeV3 => (Scalar(CellFeature::Edge), 3, true),
+        PCellEdgeV4 => (Scalar(CellFeature::Edge), 4, true),
+        PCellIdV2 => (Scalar(CellFeature::Id), 2, true),
+        PCellIdV3 => (Scalar(CellFeature::Id), 3, true),
+        PCellIdV4 => (Scalar(CellFeature::Id), 4, true),
+        PCellPointV2 => (Point, 2, true),
+        PCellPointV3 => (Point, 3, true),
+        PCellPointV4 => (Point, 4, true),
         _ => return None,
+    };
+    Some(CellForm {
+        output,
+        dims,
+        periodic,
     })
 }
 
 /// The intrinsics of a `cell_*` call, one per result lane: a scalar
 /// feature is one call, a point one call per spatial axis (x, y for 2D;
 /// x, y, z for 3D and 4D).
-pub fn cellular_intrinsics(output: CellOutput, dims: u8, metric: CellMetric) -> Vec<Intrinsic> {
+pub fn cellular_intrinsics(form: CellForm, metric: CellMetric) -> Vec<Intrinsic> {
+    let CellForm {
+        output,
+        dims,
+        periodic,
+    } = form;
     let features = match output {
         CellOutput::Scalar(feature) => vec![feature],
         CellOutput::Point => (0..dims.min(3)).map(CellFeature::Point).collect(),
@@ -55,6 +91,7 @@ pub fn cellular_intrinsics(output: CellOutput, dims: u8, metric: CellMetric) -> 
             dims,
             metric,
             feature,
+            periodic,
         })
         .collect()
 }

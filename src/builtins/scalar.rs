@@ -39,14 +39,15 @@ pub fn eval_builtin<R: Real>(id: BuiltinId, args: &[Vec<Scalar<R>>]) -> Vec<Scal
         |intrinsic: Intrinsic, lanes: Vec<R>| vec![Scalar::F(eval_intrinsic(intrinsic, &lanes))];
     let floats = |a: &[Scalar<R>]| -> Vec<R> { a.iter().map(|&s| s.as_float()).collect() };
     let octaves = |s: Scalar<R>| s.as_int().clamp(0, MAX_EXPLICIT_OCTAVES) as u32;
-    if let Some((output, dims)) = cellular_form(id) {
-        // (p, [t,] jitter, metric): the point's lanes and the jitter.
+    if let Some(form) = cellular_form(id) {
+        // (p, [t,] [period, [tperiod,]] jitter, metric): every lane but
+        // the metric's.
         let metric = metric_clamped(i64::from(args[args.len() - 1][0].as_int()));
         let lanes: Vec<R> = args[..args.len() - 1]
             .iter()
             .flat_map(|a| floats(a))
             .collect();
-        return cellular_intrinsics(output, dims, metric)
+        return cellular_intrinsics(form, metric)
             .into_iter()
             .map(|intrinsic| Scalar::F(eval_intrinsic(intrinsic, &lanes)))
             .collect();

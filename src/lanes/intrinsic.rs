@@ -137,11 +137,13 @@ pub enum Intrinsic {
         axis: u32,
     },
     /// Cellular noise (`noise::cellular`): arguments the point's `dims`
-    /// coordinates (2, 3 or 4), then the jitter.
+    /// coordinates (2, 3 or 4), then, when `periodic`, the `dims` periods
+    /// (`noise::periodic_cellular`), then the jitter.
     Cellular {
         dims: u8,
         metric: CellMetric,
         feature: CellFeature,
+        periodic: bool,
     },
     /// `cellnoise`: the id of the integer cell of the point's `dims`
     /// coordinates (`noise::cell_noise`).
@@ -219,6 +221,7 @@ pub enum GradientKernel {
         dims: u8,
         metric: CellMetric,
         feature: CellFeature,
+        periodic: bool,
     },
     ControlledFractal {
         kind: FractalKind,
@@ -264,10 +267,12 @@ impl GradientKernel {
                 dims,
                 metric,
                 feature,
+                periodic,
             } if feature.is_distance() => GradientKernel::Cellular {
                 dims,
                 metric,
                 feature,
+                periodic,
             },
             I::ControlledFractal { kind } => GradientKernel::ControlledFractal { kind },
             _ => return None,
@@ -312,10 +317,12 @@ impl GradientKernel {
                 dims,
                 metric,
                 feature,
+                periodic,
             } => Intrinsic::Cellular {
                 dims,
                 metric,
                 feature,
+                periodic,
             },
             G::ControlledFractal { kind } => Intrinsic::ControlledFractal { kind },
         }
@@ -371,7 +378,7 @@ impl Intrinsic {
                 band_limited,
                 ..
             } => 3 + usize::from(four_d) + usize::from(band_limited),
-            Cellular { dims, .. } => usize::from(dims) + 1,
+            Cellular { dims, periodic, .. } => usize::from(dims) * (1 + usize::from(periodic)) + 1,
             CellNoise { dims } | PointHash { dims } => usize::from(dims),
             ControlledFractal { .. } => 8,
         }
@@ -480,7 +487,11 @@ impl Intrinsic {
                 dims,
                 metric,
                 feature,
-            } => return format!("cellular{dims}[{} {}]", metric.name(), feature.name()),
+                periodic,
+            } => {
+                let p = if periodic { "p" } else { "" };
+                return format!("{p}cellular{dims}[{} {}]", metric.name(), feature.name());
+            }
             CellNoise { dims } => return format!("cellnoise{dims}"),
             PointHash { dims } => return format!("hash{dims}"),
             ControlledFractal { kind } => return format!("{}3controlled", kind.name()),

@@ -205,7 +205,10 @@ pub fn value_and_partials<R: Real>(kernel: GradientKernel, args: &[R]) -> (R, [R
             dims,
             metric,
             feature,
-        } => super::pattern_calls::cellular_value_and_partials(dims, metric, feature, args),
+            periodic,
+        } => {
+            super::pattern_calls::cellular_value_and_partials(dims, metric, feature, periodic, args)
+        }
         G::ControlledFractal { kind } => {
             super::pattern_calls::controlled_fractal_value_and_partials(kind, args)
         }

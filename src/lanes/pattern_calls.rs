@@ -8,21 +8,30 @@
 use super::intrinsic::Intrinsic;
 use crate::noise::{self, CellFeature, CellMetric, FractalControls, FractalKind, Real};
 
-/// `cellular` at the point of `coords` (2, 3 or 4 of them).
+/// `cellular` at the point of `args`' first `D` lanes (then, when
+/// `periodic`, `D` periods), with the jitter in the lane after them.
 fn cells<R: Real, const D: usize>(
-    coords: &[R],
-    jitter: R,
+    args: &[R],
+    periodic: bool,
     metric: CellMetric,
 ) -> noise::Cells<R, D> {
-    noise::cellular(core::array::from_fn(|a| coords[a]), jitter, metric)
+    let p = core::array::from_fn(|a| args[a]);
+    if periodic {
+        let period = core::array::from_fn(|a| args[D + a]);
+        noise::periodic_cellular(p, period, args[2 * D], metric)
+    } else {
+        noise::cellular(p, args[D], metric)
+    }
 }
 
 /// `feature`'s value and partials (widened to four) at `args` (the
-/// point's `dims` coordinates, then the jitter).
+/// point's `dims` coordinates, the periods when `periodic`, then the
+/// jitter). The partials are with respect to the point only.
 pub fn cellular_value_and_partials<R: Real>(
     dims: u8,
     metric: CellMetric,
     feature: CellFeature,
+    periodic: bool,
     args: &[R],
 ) -> (R, [R; 4]) {
     fn widen<R: Real, const D: usize>(c: noise::Cells<R, D>, f: CellFeature) -> (R, [R; 4]) {
@@ -31,12 +40,10 @@ pub fn cellular_value_and_partials<R: Real>(
         out[..D].copy_from_slice(&g);
         (c.feature(f), out)
     }
-    let d = usize::from(dims);
-    let jitter = args[d];
     match dims {
-        2 => widen(cells::<R, 2>(args, jitter, metric), feature),
-        3 => widen(cells::<R, 3>(args, jitter, metric), feature),
-        _ => widen(cells::<R, 4>(args, jitter, metric), feature),
+        2 => widen(cells::<R, 2>(args, periodic, metric), feature),
+        3 => widen(cells::<R, 3>(args, periodic, metric), feature),
+        _ => widen(cells::<R, 4>(args, periodic, metric), feature),
     }
 }
 
@@ -71,7 +78,8 @@ pub fn pattern_intrinsic<R: Real>(intrinsic: Intrinsic, args: &[R]) -> R {
             dims,
             metric,
             feature,
-        } => cellular_value_and_partials(dims, metric, feature, args).0,
+            periodic,
+        } => cellular_value_and_partials(dims, metric, feature, periodic, args).0,
         Intrinsic::CellNoise { dims } => match dims {
             1 => noise::cell_noise([args[0]]),
             2 => noise::cell_noise([args[0], args[1]]),
@@ -100,9 +108,15 @@ pub fn pattern_intrinsic_batch<R: Real>(intrinsic: Intrinsic, args: &[&[R]], out
         dims: 3,
         metric,
         feature,
+        periodic,
     } = intrinsic
     {
-        return noise::cellular3_batch(args[0], args[1], args[2], args[3], metric, feature, out);
+        return if periodic {
+            let (p, period) = ([args[0], args[1], args[2]], [args[3], args[4], args[5]]);
+            noise::periodic_cellular3_batch(p, period, args[6], metric, feature, out)
+        } else {
+            noise::cellular3_batch(args[0], args[1], args[2], args[3], metric, feature, out)
+        };
     }
     if let Intrinsic::ControlledFractal { kind } = intrinsic {
         let a = args;
@@ -110,7 +124,8 @@ pub fn pattern_intrinsic_batch<R: Real>(intrinsic: Intrinsic, args: &[&[R]], out
             kind, a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7], out,
         );
     }
-    let mut lane = [R::ZERO; 8];
+    // The widest pattern call: a periodic 4D cellular (4 + 4 + jitter).
+    let mut lane = [R::ZERO; 9];
     for (l, o) in out.iter_mut().enumerate() {
         for (slot, column) in args.iter().enumerate() {
             lane[slot] = column[l];
@@ -145,6 +160,7 @@ mod tests {
                 lane(0.005, 0.4),
                 lane(0.01, 0.8),
                 lane(0.0005, 0.0),
+                lane(0.013, 0.6),
             ];
             let mut intrinsics = Vec::new();
             for dims in 2..=4u8 {
@@ -156,11 +172,14 @@ mod tests {
                         CellFeature::Id,
                         CellFeature::Point(1),
                     ] {
-                        intrinsics.push(Intrinsic::Cellular {
-                            dims,
-                            metric,
-                            feature,
-                        });
+                        for periodic in [false, true] {
+                            intrinsics.push(Intrinsic::Cellular {
+                                dims,
+                                metric,
+                                feature,
+                                periodic,
+                            });
+                        }
                     }
                 }
             }

@@ -22,8 +22,13 @@
 //! they keep full precision wherever the fraction does. A NaN or infinite
 //! coordinate gives NaN in every output (through an `x · 0` guard, branch
 //! free). The batch form equals the scalar form bit for bit: both run the
-//! same lane kernel ([`search`]), the batch over 8 lanes at once (compiled
-//! for AVX2 on x86-64 when the CPU has it) and the scalar over one.
+//! same lane kernel ([`search`]), the batch over 8 lanes at once and the
+//! scalar over one; on x86-64 CPUs with AVX2 the f32 batch distances take
+//! `cellular_x86`'s kernel, the same operations in AVX2 registers.
+//!
+//! **Periodic forms** ([`periodic_cellular`]) wrap each neighbour cell
+//! modulo an integer period per axis before hashing it; the search reads
+//! its cells from a per-axis neighbour table, so both forms share it.
 
 use super::batch::{BatchDispatchPath, current_dispatch_path};
 use super::real::Real;
@@ -112,10 +117,10 @@ fn mix(mut x: u32) -> u32 {
 }
 
 /// The start of every cell hash (the fractional bits of the golden ratio).
-const HASH_SEED: u32 = 0x9e37_79b9;
+pub(super) const HASH_SEED: u32 = 0x9e37_79b9;
 
 /// Per-axis salts for the feature point's offsets (and the id's, last).
-const OFFSET_SALT: [u32; 5] = [
+pub(super) const OFFSET_SALT: [u32; 5] = [
     0x68e3_1da4,
     0xb529_7a4d,
     0x1b56_c4e9,
@@ -172,6 +177,8 @@ fn nan_guard<R: Real, const D: usize>(p: &[R; D]) -> R {
 /// A metric's comparison key of an offset `d` (the squared length for
 /// Euclidean, so no square root per candidate) and the distance of a key.
 trait Metric {
+    /// The metric's name in the SIMD kernel's terms.
+    const KIND: CellMetric;
     fn key<R: Real, const D: usize>(d: &[R; D]) -> R;
     fn distance<R: Real>(key: R) -> R;
     /// `∂ distance / ∂ p` for the offset `d = p − q` and its distance.
@@ -183,6 +190,7 @@ struct Manhattan;
 struct Chebyshev;
 
 impl Metric for Euclidean {
+    const KIND: CellMetric = CellMetric::Euclidean;
     #[inline(always)]
     fn key<R: Real, const D: usize>(d: &[R; D]) -> R {
         let mut k = d[0] * d[0];
@@ -205,6 +213,7 @@ impl Metric for Euclidean {
 }
 
 impl Metric for Manhattan {
+    const KIND: CellMetric = CellMetric::Manhattan;
     #[inline(always)]
     fn key<R: Real, const D: usize>(d: &[R; D]) -> R {
         let mut k = d[0].abs();
@@ -223,6 +232,7 @@ impl Metric for Manhattan {
 }
 
 impl Metric for Chebyshev {
+    const KIND: CellMetric = CellMetric::Chebyshev;
     #[inline(always)]
     fn key<R: Real, const D: usize>(d: &[R; D]) -> R {
         let mut k = d[0].abs();
@@ -284,30 +294,84 @@ const fn neighbour_count(d: usize) -> usize {
     3usize.pow(d as u32)
 }
 
+/// The integer period a float `period` argument names on one axis:
+/// `floor(period)` when it is at least 1 (saturating at 2^31 − 1), else 0,
+/// meaning "not periodic on this axis" (as Houdini's `pnoise` reads a zero
+/// period). NaN is 0.
+#[inline(always)]
+pub(super) fn axis_period<R: Real>(period: R) -> u32 {
+    let f = period.floor();
+    if f >= R::ONE {
+        f.to_i32_saturating() as u32
+    } else {
+        0
+    }
+}
+
+/// The cell `cell + offset` on one axis, wrapped into `[0, period)` when
+/// `period` is non-zero. Wrapping makes the hash (so the feature point and
+/// the id) of cell `c` and cell `c + period` the same, while distances
+/// still come from the unwrapped offset: the search is periodic exactly.
+#[inline(always)]
+fn neighbour_cell(cell: u32, offset: i32, period: u32) -> u32 {
+    if period == 0 {
+        cell.wrapping_add(offset as u32)
+    } else {
+        (i64::from(cell as i32) + i64::from(offset)).rem_euclid(i64::from(period)) as u32
+    }
+}
+
+/// The cells a search visits, per axis and lane: `[axis][offset + 1][lane]`
+/// (so the 3^D neighbours are the products of three indices per axis).
+type NeighbourCells<const D: usize, const N: usize> = [[[u32; N]; 3]; D];
+
+/// The neighbour table of `cell` under `period` (0 per axis and lane: not
+/// periodic).
+#[inline(always)]
+fn neighbour_cells<const D: usize, const N: usize>(
+    cell: &[[u32; N]; D],
+    period: &[[u32; N]; D],
+) -> NeighbourCells<D, N> {
+    let mut table = [[[0u32; N]; 3]; D];
+    for a in 0..D {
+        for (o, row) in table[a].iter_mut().enumerate() {
+            for l in 0..N {
+                row[l] = neighbour_cell(cell[a][l], o as i32 - 1, period[a][l]);
+            }
+        }
+    }
+    table
+}
+
+/// A point's cells and fractions per axis, lane by lane.
+#[inline(always)]
+fn cells_and_fractions<R: Real, const D: usize, const N: usize>(
+    p: &[[R; N]; D],
+) -> ([[u32; N]; D], [[R; N]; D]) {
+    let mut cell = [[0u32; N]; D];
+    let mut frac = [[R::ZERO; N]; D];
+    for a in 0..D {
+        for l in 0..N {
+            (cell[a][l], frac[a][l]) = cell_of(p[a][l]);
+        }
+    }
+    (cell, frac)
+}
+
 /// The result of one search on `N` lanes: the F1 and F2 keys and which
 /// neighbour (an index for [`neighbour_offset`]) holds each point.
-struct Search<R, const D: usize, const N: usize> {
-    cell: [[u32; N]; D],
-    frac: [[R; N]; D],
-    jitter: [R; N],
+struct Search<R, const N: usize> {
     key1: [R; N],
     key2: [R; N],
     nearest: [u32; N],
     second: [u32; N],
 }
 
-/// The feature point of the cell at `cell + offset`, relative to that
-/// cell's corner (so in [0, 1) per axis), and the cell's hash.
+/// The feature point of the (already offset and wrapped) cell `neighbour`,
+/// relative to that cell's corner (so in [0, 1) per axis), and the cell's
+/// hash.
 #[inline(always)]
-fn feature_in_cell<R: Real, const D: usize>(
-    cell: [u32; D],
-    offset: [i32; D],
-    jitter: R,
-) -> ([R; D], u32) {
-    let mut neighbour = [0u32; D];
-    for a in 0..D {
-        neighbour[a] = cell[a].wrapping_add(offset[a] as u32);
-    }
+fn feature_in_cell<R: Real, const D: usize>(neighbour: [u32; D], jitter: R) -> ([R; D], u32) {
     let h = hash_cell(neighbour);
     let half = R::from_f64(0.5);
     let mut q = [R::ZERO; D];
@@ -318,21 +382,26 @@ fn feature_in_cell<R: Real, const D: usize>(
     (q, h)
 }
 
-/// The lane kernel: the 3^D-cell search on `N` lanes at once, written as
-/// selects so the lane loop vectorises. Scalar calls use `N = 1`.
+/// The neighbour `offset`'s cell of lane `l` in `table`.
+#[inline(always)]
+fn table_cell<const D: usize, const N: usize>(
+    table: &NeighbourCells<D, N>,
+    offset: [i32; D],
+    l: usize,
+) -> [u32; D] {
+    core::array::from_fn(|a| table[a][(offset[a] + 1) as usize][l])
+}
+
+/// The portable lane kernel: the 3^D-cell search on `N` lanes at once,
+/// written as selects so the lane loop vectorises. Scalar calls use
+/// `N = 1`. (`cellular_x86` is the same search for F1/F2 keys, 8 f32
+/// lanes in AVX2 registers.)
 #[inline(always)]
 fn search<R: Real, M: Metric, const D: usize, const N: usize>(
-    p: &[[R; N]; D],
+    table: &NeighbourCells<D, N>,
+    frac: &[[R; N]; D],
     jitter: &[R; N],
-) -> Search<R, D, N> {
-    let mut cell = [[0u32; N]; D];
-    let mut frac = [[R::ZERO; N]; D];
-    for a in 0..D {
-        for l in 0..N {
-            (cell[a][l], frac[a][l]) = cell_of(p[a][l]);
-        }
-    }
-    let jitter = jitter.map(clamp_jitter);
+) -> Search<R, N> {
     let infinity = R::from_f64(f64::INFINITY);
     let mut key1 = [infinity; N];
     let mut key2 = [infinity; N];
@@ -341,8 +410,7 @@ fn search<R: Real, M: Metric, const D: usize, const N: usize>(
     for n in 0..neighbour_count(D) {
         let offset = neighbour_offset::<D>(n);
         for l in 0..N {
-            let lane_cell = core::array::from_fn(|a| cell[a][l]);
-            let (q, _) = feature_in_cell(lane_cell, offset, jitter[l]);
+            let (q, _) = feature_in_cell(table_cell(table, offset, l), jitter[l]);
             let d: [R; D] =
                 core::array::from_fn(|a| frac[a][l] - (offset_real::<R>(offset[a]) + q[a]));
             let key = M::key(&d);
@@ -367,9 +435,6 @@ fn search<R: Real, M: Metric, const D: usize, const N: usize>(
         }
     }
     Search {
-        cell,
-        frac,
-        jitter,
         key1,
         key2,
         nearest,
@@ -417,18 +482,23 @@ impl<R: Real, const D: usize> Cells<R, D> {
     }
 }
 
-fn cells_with<R: Real, M: Metric, const D: usize>(p: [R; D], jitter: R) -> Cells<R, D> {
-    let lanes = p.map(|x| [x]);
-    let s = search::<R, M, D, 1>(&lanes, &[jitter]);
+fn cells_with<R: Real, M: Metric, const D: usize>(
+    p: [R; D],
+    period: [u32; D],
+    jitter: R,
+) -> Cells<R, D> {
+    let (cells, fracs) = cells_and_fractions(&p.map(|x| [x]));
+    let table = neighbour_cells(&cells, &period.map(|x| [x]));
+    let jitter = clamp_jitter(jitter);
+    let s = search::<R, M, D, 1>(&table, &fracs, &[jitter]);
     let guard = nan_guard(&p);
-    let cell = core::array::from_fn(|a| s.cell[a][0]);
-    let frac: [R; D] = core::array::from_fn(|a| s.frac[a][0]);
+    let frac: [R; D] = core::array::from_fn(|a| fracs[a][0]);
     let (o1, o2) = (
         neighbour_offset::<D>(s.nearest[0] as usize),
         neighbour_offset::<D>(s.second[0] as usize),
     );
-    let (q1, h1) = feature_in_cell(cell, o1, s.jitter[0]);
-    let (q2, _) = feature_in_cell(cell, o2, s.jitter[0]);
+    let (q1, h1) = feature_in_cell(table_cell(&table, o1, 0), jitter);
+    let (q2, _) = feature_in_cell(table_cell(&table, o2, 0), jitter);
     let f1 = M::distance(s.key1[0]) + guard;
     let f2 = M::distance(s.key2[0]) + guard;
     let d1: [R; D] = core::array::from_fn(|a| frac[a] - (offset_real::<R>(o1[a]) + q1[a]));
@@ -447,98 +517,155 @@ fn cells_with<R: Real, M: Metric, const D: usize>(p: [R; D], jitter: R) -> Cells
     }
 }
 
+fn cells_dispatched<R: Real, const D: usize>(
+    p: [R; D],
+    period: [u32; D],
+    jitter: R,
+    metric: CellMetric,
+) -> Cells<R, D> {
+    match metric {
+        CellMetric::Euclidean => cells_with::<R, Euclidean, D>(p, period, jitter),
+        CellMetric::Manhattan => cells_with::<R, Manhattan, D>(p, period, jitter),
+        CellMetric::Chebyshev => cells_with::<R, Chebyshev, D>(p, period, jitter),
+    }
+}
+
 /// Cellular noise at `p` (2, 3 or 4 coordinates): F1, F2, the nearest
 /// cell's id and point, and the distances' partials.
 pub fn cellular<R: Real, const D: usize>(p: [R; D], jitter: R, metric: CellMetric) -> Cells<R, D> {
-    match metric {
-        CellMetric::Euclidean => cells_with::<R, Euclidean, D>(p, jitter),
-        CellMetric::Manhattan => cells_with::<R, Manhattan, D>(p, jitter),
-        CellMetric::Chebyshev => cells_with::<R, Chebyshev, D>(p, jitter),
-    }
+    cells_dispatched(p, [0; D], jitter, metric)
+}
+
+/// Periodic cellular noise: [`cellular`] with the cells wrapped modulo an
+/// integer period per axis (`floor(period)`; an axis whose period is
+/// below 1, or NaN, is not periodic). Every output but `point` is then
+/// periodic bit for bit: at `p` and `p + period` (where that sum is exact)
+/// the cells' fractions are equal and the wrapped cells hash alike; the
+/// nearest point moves with `p`. Within `[0, period)` on every axis the
+/// field equals no particular part of the non-periodic one.
+pub fn periodic_cellular<R: Real, const D: usize>(
+    p: [R; D],
+    period: [R; D],
+    jitter: R,
+    metric: CellMetric,
+) -> Cells<R, D> {
+    cells_dispatched(p, period.map(axis_period), jitter, metric)
 }
 
 /// Lanes per chunk of [`cellular3_batch`] (one AVX2 f32 vector).
 const BATCH_LANES: usize = 8;
 
-/// F1, F2 or F2 − F1 of 8 lanes from their search (ids and points take
-/// the scalar path: they need a second hash per lane).
+/// One chunk's search inputs: the neighbour table, the fractions and the
+/// clamped jitter of 8 lanes.
+struct Chunk<R> {
+    table: NeighbourCells<3, BATCH_LANES>,
+    frac: [[R; BATCH_LANES]; 3],
+    jitter: [R; BATCH_LANES],
+}
+
+/// The F1 and F2 keys of a chunk: the AVX2 kernel for f32 when `simd`
+/// (the caller checked the CPU), else the portable lane kernel. The two
+/// agree bit for bit (same operations, no FMA; see `cellular_x86`).
 #[inline(always)]
-fn distances_chunk<R: Real, M: Metric>(
-    xs: &[R],
-    ys: &[R],
-    zs: &[R],
-    jitter: &[R],
-    feature: CellFeature,
-    out: &mut [R],
-) {
-    let p: [[R; BATCH_LANES]; 3] = [
-        core::array::from_fn(|l| xs[l]),
-        core::array::from_fn(|l| ys[l]),
-        core::array::from_fn(|l| zs[l]),
-    ];
-    let j: [R; BATCH_LANES] = core::array::from_fn(|l| jitter[l]);
-    let s = search::<R, M, 3, BATCH_LANES>(&p, &j);
-    for l in 0..BATCH_LANES {
-        let guard = nan_guard(&[p[0][l], p[1][l], p[2][l]]);
-        let f1 = M::distance(s.key1[l]) + guard;
-        let f2 = M::distance(s.key2[l]) + guard;
-        out[l] = match feature {
-            CellFeature::F1 => f1,
-            CellFeature::F2 => f2,
-            _ => f2 - f1,
-        };
+fn chunk_keys<R: Real, M: Metric>(
+    chunk: &Chunk<R>,
+    simd: bool,
+) -> ([R; BATCH_LANES], [R; BATCH_LANES]) {
+    #[cfg(target_arch = "x86_64")]
+    if simd && core::any::TypeId::of::<R>() == core::any::TypeId::of::<f32>() {
+        // SAFETY: R is f32 (equal TypeIds), so the arrays have f32's
+        // layout; `simd` is only set on the AVX2 dispatch paths.
+        unsafe {
+            let frac = &*(&chunk.frac as *const [[R; BATCH_LANES]; 3] as *const [[f32; 8]; 3]);
+            let jitter = &*(&chunk.jitter as *const [R; BATCH_LANES] as *const [f32; 8]);
+            let (k1, k2) = super::cellular_x86::keys8(M::KIND, &chunk.table, frac, jitter);
+            return (
+                *(&k1 as *const [f32; 8] as *const [R; BATCH_LANES]),
+                *(&k2 as *const [f32; 8] as *const [R; BATCH_LANES]),
+            );
+        }
     }
+    let _ = simd;
+    let s = search::<R, M, 3, BATCH_LANES>(&chunk.table, &chunk.frac, &chunk.jitter);
+    (s.key1, s.key2)
+}
+
+/// The 3D point columns and, for the periodic forms, the period columns.
+#[derive(Clone, Copy)]
+struct Columns<'a, R> {
+    p: [&'a [R]; 3],
+    period: Option<[&'a [R]; 3]>,
+    jitter: &'a [R],
 }
 
 fn distances_batch<R: Real, M: Metric>(
-    xs: &[R],
-    ys: &[R],
-    zs: &[R],
-    jitter: &[R],
+    columns: Columns<'_, R>,
     feature: CellFeature,
+    simd: bool,
     out: &mut [R],
 ) {
     let whole = out.len() / BATCH_LANES * BATCH_LANES;
     for start in (0..whole).step_by(BATCH_LANES) {
-        let end = start + BATCH_LANES;
-        distances_chunk::<R, M>(
-            &xs[start..end],
-            &ys[start..end],
-            &zs[start..end],
-            &jitter[start..end],
-            feature,
-            &mut out[start..end],
-        );
+        let lane = |column: &[R], l: usize| column[start + l];
+        let p: [[R; BATCH_LANES]; 3] =
+            core::array::from_fn(|a| core::array::from_fn(|l| lane(columns.p[a], l)));
+        let period: [[u32; BATCH_LANES]; 3] = match columns.period {
+            Some(period) => {
+                core::array::from_fn(|a| core::array::from_fn(|l| axis_period(lane(period[a], l))))
+            }
+            None => [[0; BATCH_LANES]; 3],
+        };
+        let (cells, frac) = cells_and_fractions(&p);
+        let chunk = Chunk {
+            table: neighbour_cells(&cells, &period),
+            frac,
+            jitter: core::array::from_fn(|l| clamp_jitter(lane(columns.jitter, l))),
+        };
+        let (key1, key2) = chunk_keys::<R, M>(&chunk, simd);
+        for l in 0..BATCH_LANES {
+            let guard = nan_guard(&[p[0][l], p[1][l], p[2][l]]);
+            let f1 = M::distance(key1[l]) + guard;
+            let f2 = M::distance(key2[l]) + guard;
+            out[start + l] = match feature {
+                CellFeature::F1 => f1,
+                CellFeature::F2 => f2,
+                _ => f2 - f1,
+            };
+        }
     }
-    for l in whole..out.len() {
-        out[l] = cells_with::<R, M, 3>([xs[l], ys[l], zs[l]], jitter[l]).feature(feature);
+    for (l, o) in out.iter_mut().enumerate().skip(whole) {
+        *o = lane_cells::<R, M>(columns, l).feature(feature);
     }
 }
 
-/// [`distances_batch`] compiled for AVX2 (gathers become integer vector
-/// arithmetic: the hash is multiplies, shifts and xors; no FMA, so the
-/// results are the portable ones bit for bit).
+/// Lane `l`'s cells, by the scalar path.
+#[inline(always)]
+fn lane_cells<R: Real, M: Metric>(columns: Columns<'_, R>, l: usize) -> Cells<R, 3> {
+    let period = match columns.period {
+        Some(period) => period.map(|c| axis_period(c[l])),
+        None => [0; 3],
+    };
+    cells_with::<R, M, 3>(columns.p.map(|c| c[l]), period, columns.jitter[l])
+}
+
+/// [`distances_batch`] compiled for AVX2 (the prologue's floors and the
+/// epilogue's square roots vectorise; the search is `cellular_x86`'s; no
+/// FMA, so the results are the portable ones bit for bit).
 ///
 /// # Safety
 /// The CPU must support AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn distances_batch_avx2<R: Real, M: Metric>(
-    xs: &[R],
-    ys: &[R],
-    zs: &[R],
-    jitter: &[R],
+    columns: Columns<'_, R>,
     feature: CellFeature,
     out: &mut [R],
 ) {
-    distances_batch::<R, M>(xs, ys, zs, jitter, feature, out)
+    distances_batch::<R, M>(columns, feature, true, out)
 }
 
 fn distances_batch_dispatched<R: Real, M: Metric>(
-    xs: &[R],
-    ys: &[R],
-    zs: &[R],
-    jitter: &[R],
+    columns: Columns<'_, R>,
     feature: CellFeature,
     out: &mut [R],
 ) {
@@ -548,14 +675,45 @@ fn distances_batch_dispatched<R: Real, M: Metric>(
         BatchDispatchPath::Avx2 | BatchDispatchPath::Avx512Vl
     ) {
         // SAFETY: the dispatch path is AVX2 only when the CPU has it.
-        return unsafe { distances_batch_avx2::<R, M>(xs, ys, zs, jitter, feature, out) };
+        return unsafe { distances_batch_avx2::<R, M>(columns, feature, out) };
     }
-    distances_batch::<R, M>(xs, ys, zs, jitter, feature, out)
+    distances_batch::<R, M>(columns, feature, false, out)
+}
+
+fn cellular3_columns<R: Real>(
+    columns: Columns<'_, R>,
+    metric: CellMetric,
+    feature: CellFeature,
+    out: &mut [R],
+) {
+    let n = out.len();
+    let periods = columns.period.iter().flatten();
+    assert!(
+        columns.p.iter().chain(periods).all(|c| c.len() == n) && columns.jitter.len() == n,
+        "every input slice must have the output's length"
+    );
+    if !feature.is_distance() {
+        for (l, o) in out.iter_mut().enumerate() {
+            *o = match metric {
+                CellMetric::Euclidean => lane_cells::<R, Euclidean>(columns, l),
+                CellMetric::Manhattan => lane_cells::<R, Manhattan>(columns, l),
+                CellMetric::Chebyshev => lane_cells::<R, Chebyshev>(columns, l),
+            }
+            .feature(feature);
+        }
+        return;
+    }
+    match metric {
+        CellMetric::Euclidean => distances_batch_dispatched::<R, Euclidean>(columns, feature, out),
+        CellMetric::Manhattan => distances_batch_dispatched::<R, Manhattan>(columns, feature, out),
+        CellMetric::Chebyshev => distances_batch_dispatched::<R, Chebyshev>(columns, feature, out),
+    }
 }
 
 /// Batch 3D cellular noise over structure-of-arrays slices: lane `l` is
 /// `cellular([xs[l], ys[l], zs[l]], jitter[l], metric).feature(feature)`,
-/// bit for bit. F1, F2 and F2 − F1 run 8 lanes at a time.
+/// bit for bit. F1, F2 and F2 − F1 run 8 lanes at a time (f32 through the
+/// AVX2 kernel when the CPU has it).
 ///
 /// # Panics
 /// If the slices differ in length.
@@ -568,25 +726,34 @@ pub fn cellular3_batch<R: Real>(
     feature: CellFeature,
     out: &mut [R],
 ) {
-    let n = out.len();
-    assert!(xs.len() == n && ys.len() == n && zs.len() == n && jitter.len() == n);
-    if !feature.is_distance() {
-        for l in 0..n {
-            out[l] = cellular([xs[l], ys[l], zs[l]], jitter[l], metric).feature(feature);
-        }
-        return;
-    }
-    match metric {
-        CellMetric::Euclidean => {
-            distances_batch_dispatched::<R, Euclidean>(xs, ys, zs, jitter, feature, out)
-        }
-        CellMetric::Manhattan => {
-            distances_batch_dispatched::<R, Manhattan>(xs, ys, zs, jitter, feature, out)
-        }
-        CellMetric::Chebyshev => {
-            distances_batch_dispatched::<R, Chebyshev>(xs, ys, zs, jitter, feature, out)
-        }
-    }
+    let columns = Columns {
+        p: [xs, ys, zs],
+        period: None,
+        jitter,
+    };
+    cellular3_columns(columns, metric, feature, out)
+}
+
+/// Batch [`periodic_cellular`] in 3D: lane `l` is
+/// `periodic_cellular(p_l, period_l, jitter[l], metric).feature(feature)`
+/// bit for bit, `period` one column per axis.
+///
+/// # Panics
+/// If the slices differ in length.
+pub fn periodic_cellular3_batch<R: Real>(
+    p: [&[R]; 3],
+    period: [&[R]; 3],
+    jitter: &[R],
+    metric: CellMetric,
+    feature: CellFeature,
+    out: &mut [R],
+) {
+    let columns = Columns {
+        p,
+        period: Some(period),
+        jitter,
+    };
+    cellular3_columns(columns, metric, feature, out)
 }
 
 /// OSL's `cellnoise`: a value in [0, 1) constant on each integer cell

@@ -43,6 +43,8 @@ mod basis;
 #[macro_use]
 mod batch;
 mod cellular;
+#[cfg(target_arch = "x86_64")]
+mod cellular_x86;
 pub mod fractal;
 mod gradient;
 mod interpolant;
@@ -77,7 +79,8 @@ pub use batch::{
     turbulence4_bandlimited_batch, turbulence4_batch,
 };
 pub use cellular::{
-    CellFeature, CellMetric, Cells, cell_noise, cellular, cellular3_batch, point_hash,
+    CellFeature, CellMetric, Cells, cell_noise, cellular, cellular3_batch, periodic_cellular,
+    periodic_cellular3_batch, point_hash,
 };
 pub use fractal::{
     BandLimitRule, FractalParams, bandlimited_octave_count, bandlimited_octave_count_with_rule,

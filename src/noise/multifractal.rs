@@ -34,9 +34,13 @@
 //! the vectorised improved-noise batch, then combines per lane with the
 //! same operations as the scalar form, so the two agree bit for bit.
 
+// The chunk loops index several same-length lane arrays by the lane number,
+// the form the compiler vectorises (as in `vm::exec`).
+#![allow(clippy::needless_range_loop)]
+
 use super::analytic_gradient::Dual;
 use super::basis::NoiseBasis;
-use super::batch::improved_noise3_batch;
+use super::batch::{BatchDispatchPath, current_dispatch_path, improved_noise3_batch};
 use super::fractal::{
     FractalParams, OctaveNoise, bandlimited_octave_count, reduce_integer_coordinate,
 };
@@ -133,7 +137,15 @@ fn plan<R: Real>(controls: &FractalControls<R>, footprint: R) -> Plan<R> {
         lacunarity: controls.lacunarity.to_f64(),
         ..FractalParams::default()
     };
-    let (band_whole, band_fraction) = split_count(bandlimited_octave_count(footprint, &params));
+    // A point sample keeps every octave: `bandlimited_octave_count` gives
+    // its maximum at a zero width under every finite lacunarity (∞ gives
+    // ∞/∞ there), so skip its logarithms in that common case.
+    let count = if footprint == R::ZERO && controls.lacunarity.to_f64().is_finite() {
+        R::from_u32(params.max_octaves)
+    } else {
+        bandlimited_octave_count(footprint, &params)
+    };
+    let (band_whole, band_fraction) = split_count(count);
     let x = band_fraction;
     let smooth = x * x * (R::from_f64(3.0) - R::from_f64(2.0) * x);
     let band = (band_whole, smooth);
@@ -309,6 +321,156 @@ pub fn controlled_fractal3_with_gradient<R: Real>(
 /// Lanes per chunk of [`controlled_fractal3_batch`].
 const CHUNK: usize = 64;
 
+/// One chunk's per-lane state, as arrays (so the combine loop vectorises).
+struct ChunkState<R> {
+    user_whole: [u32; CHUNK],
+    user_fraction: [R; CHUNK],
+    band_whole: [u32; CHUNK],
+    band_fraction: [R; CHUNK],
+    terms: [u32; CHUNK],
+    needed: [u32; CHUNK],
+    p: [[R; CHUNK]; 3],
+    freq: [R; CHUNK],
+    amp: [R; CHUNK],
+    lacunarity: [R; CHUNK],
+    gain: [R; CHUNK],
+    offset: [R; CHUNK],
+    sum: [R; CHUNK],
+    carry: [R; CHUNK],
+}
+
+/// Octave `octave` of every lane of a chunk: the scalar loop body of
+/// [`controlled_sum`] with its branches as selects (a lane past its terms
+/// keeps its state; one past its needed octaves adds the dropped term),
+/// so the loop has no data-dependent branch. `kind` is a constant at each
+/// (inlined) call, so the match folds away.
+#[inline(always)]
+fn combine_octave<R: Real>(
+    kind: FractalKind,
+    octave: u32,
+    noise: &[R; CHUNK],
+    s: &mut ChunkState<R>,
+) {
+    for l in 0..CHUNK {
+        let plan = Plan {
+            user: (s.user_whole[l], s.user_fraction[l]),
+            band: (s.band_whole[l], s.band_fraction[l]),
+            terms: s.terms[l],
+            needed: s.needed[l],
+        };
+        let active = octave < plan.terms;
+        let needed = octave < plan.needed;
+        let mut acc = Accumulator::<R, R> {
+            sum: s.sum[l],
+            carry: s.carry[l],
+            precision: PhantomData,
+        };
+        let dropped = acc.sum + dropped_term(kind, octave, s.amp[l], &plan);
+        acc.add(kind, octave, s.amp[l], noise[l], &plan, s.offset[l]);
+        let sum = if needed { acc.sum } else { dropped };
+        s.sum[l] = if active { sum } else { s.sum[l] };
+        s.carry[l] = if active && needed {
+            acc.carry
+        } else {
+            s.carry[l]
+        };
+        let (freq, amp) = (s.freq[l] * s.lacunarity[l], s.amp[l] * s.gain[l]);
+        s.freq[l] = if active { freq } else { s.freq[l] };
+        s.amp[l] = if active { amp } else { s.amp[l] };
+    }
+}
+
+/// One chunk of [`controlled_fractal3_batch`] (`len` ≤ [`CHUNK`] lanes
+/// from `start`); lanes past `len` are padded with no terms.
+#[inline(always)]
+fn controlled_chunk<R: Real>(
+    kind: FractalKind,
+    columns: [&[R]; 8],
+    start: usize,
+    len: usize,
+    out: &mut [R],
+) {
+    let [xs, ys, zs, octaves, lacunarity, gain, offset, footprint] = columns;
+    let zero = [R::ZERO; CHUNK];
+    let mut s = ChunkState {
+        user_whole: [0; CHUNK],
+        user_fraction: zero,
+        band_whole: [0; CHUNK],
+        band_fraction: zero,
+        terms: [0; CHUNK],
+        needed: [0; CHUNK],
+        p: [zero; 3],
+        freq: [R::ONE; CHUNK],
+        amp: [R::ONE; CHUNK],
+        lacunarity: zero,
+        gain: zero,
+        offset: zero,
+        sum: [Accumulator::<R, R>::new(kind).sum; CHUNK],
+        carry: [Accumulator::<R, R>::new(kind).carry; CHUNK],
+    };
+    let mut octave_end = 0;
+    for l in 0..len {
+        let i = start + l;
+        let c = FractalControls {
+            octaves: octaves[i],
+            lacunarity: lacunarity[i],
+            gain: gain[i],
+            offset: offset[i],
+        };
+        let plan = plan(&c, footprint[i]);
+        octave_end = octave_end.max(plan.terms);
+        (s.user_whole[l], s.user_fraction[l]) = plan.user;
+        (s.band_whole[l], s.band_fraction[l]) = plan.band;
+        (s.terms[l], s.needed[l]) = (plan.terms, plan.needed);
+        (s.lacunarity[l], s.gain[l], s.offset[l]) = (c.lacunarity, c.gain, c.offset);
+        let q = [xs[i], ys[i], zs[i]].map(reduce_integer_coordinate);
+        for a in 0..3 {
+            s.p[a][l] = q[a];
+        }
+    }
+    let mut q = [zero; 3];
+    let mut noise = zero;
+    for octave in 0..octave_end {
+        for a in 0..3 {
+            for l in 0..CHUNK {
+                q[a][l] = s.p[a][l] * s.freq[l];
+            }
+        }
+        improved_noise3_batch(&q[0][..len], &q[1][..len], &q[2][..len], &mut noise[..len]);
+        combine_octave(kind, octave, &noise, &mut s);
+    }
+    out[start..start + len].copy_from_slice(&s.sum[..len]);
+}
+
+dispatched! {
+    /// [`controlled_fractal3_batch`] over its eight input columns (x, y,
+    /// z, octaves, lacunarity, gain, offset, footprint), compiled for each
+    /// dispatch path.
+    pub fn controlled_columns<R: Real>(kind: FractalKind, columns: [&[R]; 8], out: &mut [R]) {
+        let n = out.len();
+        assert!(
+            columns.iter().all(|s| s.len() == n),
+            "every input slice must have the output's length"
+        );
+        for start in (0..n).step_by(CHUNK) {
+            let len = CHUNK.min(n - start);
+            // One instance per kind, so each chunk's combine is branch free.
+            match kind {
+                FractalKind::Fbm => controlled_chunk(FractalKind::Fbm, columns, start, len, out),
+                FractalKind::Turbulence => {
+                    controlled_chunk(FractalKind::Turbulence, columns, start, len, out)
+                }
+                FractalKind::Ridged => {
+                    controlled_chunk(FractalKind::Ridged, columns, start, len, out)
+                }
+                FractalKind::Hybrid => {
+                    controlled_chunk(FractalKind::Hybrid, columns, start, len, out)
+                }
+            }
+        }
+    }
+}
+
 /// Batch [`controlled_fractal3`]: one slice per argument, each as long as
 /// `out`; bit for bit the scalar form.
 ///
@@ -327,70 +489,8 @@ pub fn controlled_fractal3_batch<R: Real>(
     footprint: &[R],
     out: &mut [R],
 ) {
-    let n = out.len();
-    assert!(
-        [xs, ys, zs, octaves, lacunarity, gain, offset, footprint]
-            .iter()
-            .all(|s| s.len() == n),
-        "every input slice must have the output's length"
-    );
-    for start in (0..n).step_by(CHUNK) {
-        let len = CHUNK.min(n - start);
-        let lane = |l: usize| start + l;
-        let mut plans = [None; CHUNK];
-        let mut accs = [Accumulator::<R, R>::new(kind); CHUNK];
-        let mut p = [[R::ZERO; 3]; CHUNK];
-        let mut freq = [R::ONE; CHUNK];
-        let mut amp = [R::ONE; CHUNK];
-        let mut controls = [None; CHUNK];
-        let mut octave_end = 0;
-        for l in 0..len {
-            let i = lane(l);
-            let c = FractalControls {
-                octaves: octaves[i],
-                lacunarity: lacunarity[i],
-                gain: gain[i],
-                offset: offset[i],
-            };
-            let plan = plan(&c, footprint[i]);
-            octave_end = octave_end.max(plan.terms);
-            plans[l] = Some(plan);
-            controls[l] = Some(c);
-            p[l] = [xs[i], ys[i], zs[i]].map(reduce_integer_coordinate);
-        }
-        let (mut qx, mut qy, mut qz, mut noise) = (
-            [R::ZERO; CHUNK],
-            [R::ZERO; CHUNK],
-            [R::ZERO; CHUNK],
-            [R::ZERO; CHUNK],
-        );
-        for octave in 0..octave_end {
-            for l in 0..len {
-                qx[l] = p[l][0] * freq[l];
-                qy[l] = p[l][1] * freq[l];
-                qz[l] = p[l][2] * freq[l];
-            }
-            improved_noise3_batch(&qx[..len], &qy[..len], &qz[..len], &mut noise[..len]);
-            for l in 0..len {
-                let (Some(plan), Some(c)) = (plans[l], controls[l]) else {
-                    continue;
-                };
-                if octave >= plan.terms {
-                    continue;
-                }
-                if octave < plan.needed {
-                    accs[l].add(kind, octave, amp[l], noise[l], &plan, c.offset);
-                } else {
-                    accs[l].sum += dropped_term(kind, octave, amp[l], &plan);
-                }
-                freq[l] *= c.lacunarity;
-                amp[l] *= c.gain;
-            }
-        }
-        for l in 0..len {
-            out[lane(l)] = accs[l].sum;
-        }
-    }
+    let columns = [xs, ys, zs, octaves, lacunarity, gain, offset, footprint];
+    controlled_columns(kind, columns, out)
 }
 
 #[cfg(test)]

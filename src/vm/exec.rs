@@ -28,9 +28,9 @@ use crate::syntax::source::SourceFile;
 /// a few hundred registers stay in L1/L2.
 pub const DEFAULT_LANES: usize = 32;
 
-/// The most arguments a batch noise intrinsic takes: (x, y, z, octaves,
-/// lacunarity, gain, offset, footprint) of a controlled fractal.
-const MAX_NOISE_BATCH_ARGUMENTS: usize = 8;
+/// The most arguments a batch noise intrinsic takes: (x, y, z, t, four
+/// periods, jitter) of a periodic 4D cellular call.
+const MAX_NOISE_BATCH_ARGUMENTS: usize = 9;
 
 /// A runtime error, pointing at the script.
 #[derive(Clone, Debug, PartialEq)]
@@ -99,6 +99,8 @@ pub struct Scratch<R: Real, const LANES: usize> {
     /// Each lane's work so far in this batch, charged at loop entry
     /// against the per-sample budget (`check::size::MAX_SAMPLE_WORK`).
     work: [u64; LANES],
+    /// Whether `work` is non-zero (a loop guard ran in the last batch).
+    work_charged: bool,
     /// The origin of each `SplitNoise` slot for the current batch
     /// (`Code::split_rows` applied to the batch's origin).
     pub(crate) origins: Vec<[noise::ExactCoordinate; 4]>,
@@ -115,6 +117,7 @@ impl<R: Real, const LANES: usize> Scratch<R, LANES> {
             knots: code.knots.iter().map(|&k| R::from_f64(k)).collect(),
             trace: false,
             work: [0; LANES],
+            work_charged: false,
             origins: vec![[noise::ExactCoordinate::ZERO; 4]; code.split_rows.len()],
         };
         for &(reg, constant) in &code.constants {
@@ -144,22 +147,64 @@ impl<R: Real, const LANES: usize> Scratch<R, LANES> {
     }
 }
 
+/// Runs `body` on register `dst` (mutably) and the registers `sources`
+/// of the same file. When `dst` is none of the sources they are borrowed
+/// in place; otherwise (an in-place update) the sources are copied first,
+/// as every instruction used to do. Copying two or three `[R; LANES]`
+/// arrays per instruction was a third of a cheap texture's run time.
+#[inline(always)]
+fn with_sources<T: Copy, const LANES: usize, const K: usize>(
+    registers: &mut [[T; LANES]],
+    dst: usize,
+    sources: [usize; K],
+    body: impl FnOnce(&mut [T; LANES], [&[T; LANES]; K]),
+) {
+    if sources.iter().all(|&s| s != dst) {
+        let (low, rest) = registers.split_at_mut(dst);
+        let (d, high) = rest.split_first_mut().expect("register in range");
+        let (low, high): (&[[T; LANES]], &[[T; LANES]]) = (low, high);
+        // A plain loop, not `array::map` (which was not inlined here and
+        // cost more than the lane loops of a cheap texture).
+        let Some(first) = low.first().or(high.first()) else {
+            unreachable!("a source other than dst exists")
+        };
+        let mut refs = [first; K];
+        for k in 0..K {
+            let s = sources[k];
+            refs[k] = if s < dst { &low[s] } else { &high[s - dst - 1] };
+        }
+        body(d, refs)
+    } else {
+        let mut copies = [registers[dst]; K];
+        for k in 0..K {
+            copies[k] = registers[sources[k]];
+        }
+        body(&mut registers[dst], copies.each_ref())
+    }
+}
+
 macro_rules! lanes2 {
     ($regs:expr, $dst:expr, $a:expr, $b:expr, |$x:ident, $y:ident| $e:expr) => {{
-        let a = $regs[$a as usize];
-        let b = $regs[$b as usize];
-        let d = &mut $regs[$dst as usize];
-        for l in 0..LANES {
-            let ($x, $y) = (a[l], b[l]);
-            d[l] = $e;
-        }
+        with_sources(
+            &mut $regs[..],
+            $dst as usize,
+            [$a as usize, $b as usize],
+            #[inline(always)]
+            |d, [a, b]| {
+                for l in 0..LANES {
+                    let ($x, $y) = (a[l], b[l]);
+                    d[l] = $e;
+                }
+            },
+        )
     }};
 }
 
 macro_rules! compare {
     ($s:expr, $file:ident, $dst:expr, $a:expr, $b:expr, |$x:ident, $y:ident| $e:expr) => {{
-        let a = $s.$file[$a as usize];
-        let b = $s.$file[$b as usize];
+        // Different register files: borrowed in place.
+        let a = &$s.$file[$a as usize];
+        let b = &$s.$file[$b as usize];
         let d = &mut $s.b[$dst as usize];
         for l in 0..LANES {
             let ($x, $y) = (a[l], b[l]);
@@ -207,8 +252,13 @@ pub fn run<R: Real, const LANES: usize>(
     code: &Code,
     s: &mut Scratch<R, LANES>,
 ) -> Result<(), RuntimeError> {
-    // One batch holds one sample per lane: the work budget starts afresh.
-    s.work = [0; LANES];
+    // One batch holds one sample per lane: the work budget starts afresh
+    // (cleared only after a batch that charged it: most programs have no
+    // loops, and a cheap texture's batch is not much longer than this).
+    if s.work_charged {
+        s.work = [0; LANES];
+        s.work_charged = false;
+    }
     let mut pc = 0usize;
     let instructions = &code.instructions;
     while pc < instructions.len() {
@@ -225,13 +275,17 @@ pub fn run<R: Real, const LANES: usize>(
                     x / y
                 })
             }
-            Inst::NegF { dst, a } => {
-                let a = s.f[a as usize];
-                let d = &mut s.f[dst as usize];
-                for l in 0..LANES {
-                    d[l] = -a[l];
-                }
-            }
+            Inst::NegF { dst, a } => with_sources(
+                &mut s.f[..],
+                dst as usize,
+                [a as usize],
+                #[inline(always)]
+                |d, [a]| {
+                    for l in 0..LANES {
+                        d[l] = -a[l];
+                    }
+                },
+            ),
             Inst::AddI { dst, a, b } => lanes2!(s.i, dst, a, b, |x, y| x.wrapping_add(y)),
             Inst::SubI { dst, a, b } => lanes2!(s.i, dst, a, b, |x, y| x.wrapping_sub(y)),
             Inst::MulI { dst, a, b } => lanes2!(s.i, dst, a, b, |x, y| x.wrapping_mul(y)),
@@ -295,12 +349,18 @@ pub fn run<R: Real, const LANES: usize>(
                 }
             }
             Inst::SelectF { dst, cond, a, b } => {
-                let c = s.b[cond as usize];
-                let (a, b) = (s.f[a as usize], s.f[b as usize]);
-                let d = &mut s.f[dst as usize];
-                for l in 0..LANES {
-                    d[l] = if c[l] { a[l] } else { b[l] };
-                }
+                let c = &s.b[cond as usize];
+                with_sources(
+                    &mut s.f[..],
+                    dst as usize,
+                    [a as usize, b as usize],
+                    #[inline(always)]
+                    |d, [a, b]| {
+                        for l in 0..LANES {
+                            d[l] = if c[l] { a[l] } else { b[l] };
+                        }
+                    },
+                )
             }
             Inst::SelectI { dst, cond, a, b } => {
                 let c = s.b[cond as usize];
@@ -353,35 +413,50 @@ pub fn run<R: Real, const LANES: usize>(
             // literal intrinsic, which inlines to that one formula (the
             // same definition, so the same bits) and vectorises where the
             // formula does.
-            Inst::Math1 { f, dst, a } => {
-                let a = s.f[a as usize];
-                let d = &mut s.f[dst as usize];
-                dispatch_intrinsic!(
-                    f,
-                    [
-                        Sin, Cos, Tan, Asin, Acos, Atan, Sqrt, Exp, Log, Log2, Abs, Floor, Ceil,
-                        Fract, Sign
-                    ],
-                    |g| for l in 0..LANES {
-                        d[l] = eval_intrinsic(g, &[a[l]]);
-                    }
-                );
-            }
-            Inst::Math2 { f, dst, a, b } => {
-                let (a, b) = (s.f[a as usize], s.f[b as usize]);
-                let d = &mut s.f[dst as usize];
-                dispatch_intrinsic!(f, [Atan2, Pow, Mod, Fmod, Min, Max, Step], |g| for l in
-                    0..LANES
-                {
-                    d[l] = eval_intrinsic(g, &[a[l], b[l]]);
-                });
-            }
+            Inst::Math1 { f, dst, a } => with_sources(
+                &mut s.f[..],
+                dst as usize,
+                [a as usize],
+                #[inline(always)]
+                |d, [a]| {
+                    dispatch_intrinsic!(
+                        f,
+                        [
+                            Sin, Cos, Tan, Asin, Acos, Atan, Sqrt, Exp, Log, Log2, Abs, Floor,
+                            Ceil, Fract, Sign
+                        ],
+                        |g| for l in 0..LANES {
+                            d[l] = eval_intrinsic(g, &[a[l]]);
+                        }
+                    )
+                },
+            ),
+            Inst::Math2 { f, dst, a, b } => with_sources(
+                &mut s.f[..],
+                dst as usize,
+                [a as usize, b as usize],
+                #[inline(always)]
+                |d, [a, b]| {
+                    dispatch_intrinsic!(f, [Atan2, Pow, Mod, Fmod, Min, Max, Step], |g| for l in
+                        0..LANES
+                    {
+                        d[l] = eval_intrinsic(g, &[a[l], b[l]]);
+                    })
+                },
+            ),
             Inst::Math3 { f, dst, a, b, c } => {
-                let (a, b, c) = (s.f[a as usize], s.f[b as usize], s.f[c as usize]);
-                let d = &mut s.f[dst as usize];
-                dispatch_intrinsic!(f, [Clamp, Mix, Smoothstep], |g| for l in 0..LANES {
-                    d[l] = eval_intrinsic(g, &[a[l], b[l], c[l]]);
-                });
+                let sources = [a as usize, b as usize, c as usize];
+                with_sources(
+                    &mut s.f[..],
+                    dst as usize,
+                    sources,
+                    #[inline(always)]
+                    |d, [a, b, c]| {
+                        dispatch_intrinsic!(f, [Clamp, Mix, Smoothstep], |g| for l in 0..LANES {
+                            d[l] = eval_intrinsic(g, &[a[l], b[l], c[l]]);
+                        })
+                    },
+                )
             }
             Inst::Noise3 { dst, x, y, z } => {
                 let (x, y, z) = (s.f[x as usize], s.f[y as usize], s.f[z as usize]);
@@ -525,6 +600,7 @@ pub fn run<R: Real, const LANES: usize>(
                 mask,
                 weight,
             } => {
+                s.work_charged = true;
                 let (start, end, m) = (s.i[start as usize], s.i[end as usize], s.b[mask as usize]);
                 for l in 0..LANES {
                     if !m[l] {

@@ -38,7 +38,7 @@
 // form is the one the compiler vectorises and the clearest to read.
 #![allow(clippy::needless_range_loop)]
 
-use super::emit::{Code, OutputLayout, emit};
+use super::emit::{Code, OutputLayout, Reg, emit};
 use super::exec::{RuntimeError, Scratch, run};
 use crate::ir::quality::{NoiseQuality, apply_noise_quality};
 use crate::ir::specialise::{Specialisation, SpecialiseError, specialise};
@@ -451,15 +451,7 @@ impl Program {
             let n = (count - start).min(LANES);
             for lane in GlobalLane::ALL {
                 if let Some(reg) = code.globals[lane.index()] {
-                    let source = globals.lane(lane);
-                    let register = &mut scratch.f[reg as usize];
-                    for l in 0..LANES {
-                        register[l] = if l < n {
-                            source.get(start + l).copied().unwrap_or(R::ZERO)
-                        } else {
-                            R::ZERO
-                        };
-                    }
+                    fill_global(&mut scratch.f[reg as usize], globals.lane(lane), start, n);
                 }
             }
             let valid = &mut scratch.b[code.valid_mask as usize];
@@ -470,16 +462,56 @@ impl Program {
             let mut slot = 0;
             for output in &code.outputs {
                 for &reg in &output.lanes {
-                    let out = &mut outputs[slot][start..start + n];
-                    for (l, o) in out.iter_mut().enumerate() {
-                        *o = scratch.read(reg, l);
-                    }
+                    read_output(scratch, reg, &mut outputs[slot][start..start + n]);
                     slot += 1;
                 }
             }
             start += n;
         }
         Ok(())
+    }
+}
+
+/// A global's register for the batch of `n` samples from `start`: the
+/// source's values, zeros past `n` (and past a short or absent source).
+/// The whole-slice copy is the common case; the cheap textures' cost was
+/// mostly this fill done lane by lane with bounds checks.
+#[inline(always)]
+fn fill_global<R: Real, const LANES: usize>(
+    register: &mut [R; LANES],
+    source: &[R],
+    start: usize,
+    n: usize,
+) {
+    match source.get(start..start + n) {
+        Some(values) => {
+            register[..n].copy_from_slice(values);
+            register[n..].fill(R::ZERO);
+        }
+        None => {
+            for (l, r) in register.iter_mut().enumerate() {
+                *r = if l < n {
+                    source.get(start + l).copied().unwrap_or(R::ZERO)
+                } else {
+                    R::ZERO
+                };
+            }
+        }
+    }
+}
+
+/// Copies an output register's first `out.len()` lanes out (ints
+/// converted, bools 0/1), matching the register file once per batch.
+#[inline(always)]
+fn read_output<R: Real, const LANES: usize>(scratch: &Scratch<R, LANES>, reg: Reg, out: &mut [R]) {
+    let n = out.len();
+    match reg {
+        Reg::F(r) => out.copy_from_slice(&scratch.f[r as usize][..n]),
+        _ => {
+            for (l, o) in out.iter_mut().enumerate() {
+                *o = scratch.read(reg, l);
+            }
+        }
     }
 }
 

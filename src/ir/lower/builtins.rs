@@ -4,7 +4,7 @@
 
 use super::{LowerError, Lowerer};
 use crate::builtins::cellular::{
-    CellOutput, cell_hash_intrinsic, cellular_form, cellular_intrinsics, controlled_fractal_kind,
+    CellForm, cell_hash_intrinsic, cellular_form, cellular_intrinsics, controlled_fractal_kind,
 };
 use crate::builtins::{BAND_LIMITED_MAX_OCTAVES, BuiltinId, MAX_EXPLICIT_OCTAVES};
 use crate::check::typed::Expr;
@@ -26,8 +26,8 @@ impl Lowerer<'_, '_> {
         if let Some(intrinsic) = id.info().lane_intrinsic {
             return Ok(self.lane_wise(intrinsic, a));
         }
-        if let Some((output, dims)) = cellular_form(id) {
-            return self.cellular_builtin(output, dims, a, args);
+        if let Some(form) = cellular_form(id) {
+            return self.cellular_builtin(form, a, args);
         }
         if let Some(intrinsic) = cell_hash_intrinsic(id) {
             let lanes = a.iter().flatten().copied().collect();
@@ -341,13 +341,13 @@ impl Lowerer<'_, '_> {
         self.call(Intrinsic::Sqrt, vec![squared])
     }
 
-    /// `cell_*(p, [t,] jitter, metric)`: one cellular intrinsic per result
-    /// lane over the point's lanes and the jitter; `metric` must be a
-    /// constant naming a metric.
+    /// `cell_*(p, [t,] jitter, metric)` and `pcell_*(p, [t,] period,
+    /// [tperiod,] jitter, metric)`: one cellular intrinsic per result lane
+    /// over every lane but the metric's; `metric` must be a constant
+    /// naming a metric.
     fn cellular_builtin(
         &mut self,
-        output: CellOutput,
-        dims: u8,
+        form: CellForm,
         a: &[Vec<ValueId>],
         args: &[Expr],
     ) -> Result<Vec<ValueId>, LowerError> {
@@ -363,7 +363,7 @@ impl Lowerer<'_, '_> {
             span,
         })?;
         let lanes: Vec<ValueId> = a[..last].iter().flatten().copied().collect();
-        Ok(cellular_intrinsics(output, dims, metric)
+        Ok(cellular_intrinsics(form, metric)
             .into_iter()
             .map(|intrinsic| self.call(intrinsic, lanes.clone()))
             .collect())
