@@ -528,8 +528,40 @@ fn bench_multifractal(c: &mut Criterion) {
     g.finish();
 }
 
+/// Periodic noise against plain noise (f32 batch, 64-lane calls as the
+/// VM makes them; period 16 per axis, so the bench plane's 16 units cross
+/// the wrap), and periodic turbulence against turbulence at 8 octaves.
+fn bench_periodic(c: &mut Criterion) {
+    let mut g = c.benchmark_group("periodic");
+    g.throughput(Throughput::Elements((SIDE * SIDE) as u64));
+    g.sample_size(20);
+    let period = vec![16.0f32; SIDE * SIDE];
+    let params = FractalParams {
+        max_octaves: 8,
+        ..FractalParams::default()
+    };
+    ours_batch::<f32>(&mut g, "noise3", 64, |p, r, out| {
+        tn::improved_noise3_batch(&p.xs[r.clone()], &p.ys[r.clone()], &p.zs[r], out)
+    });
+    let q = &period;
+    ours_batch::<f32>(&mut g, "pnoise3", 64, move |p, r, out| {
+        let periods = [&q[r.clone()], &q[r.clone()], &q[r.clone()]];
+        tn::periodic_noise3_batch([&p.xs[r.clone()], &p.ys[r.clone()], &p.zs[r]], periods, out)
+    });
+    ours_batch::<f32>(&mut g, "turbulence8", 64, |p, r, out| {
+        tn::turbulence3_batch(&p.xs[r.clone()], &p.ys[r.clone()], &p.zs[r], &params, out)
+    });
+    ours_batch::<f32>(&mut g, "pturbulence8", 64, move |p, r, out| {
+        let periods = [&q[r.clone()], &q[r.clone()], &q[r.clone()]];
+        let points = [&p.xs[r.clone()], &p.ys[r.clone()], &p.zs[r]];
+        tn::periodic_fractal3_batch(points, periods, None, &params, true, out)
+    });
+    g.finish();
+}
+
 criterion_group!(
     benches,
+    bench_periodic,
     bench_noise3,
     bench_noise4,
     bench_fractals,

@@ -171,3 +171,78 @@ fn unknown_parameter_lists_the_real_ones() {
     assert_eq!(run.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&run.stderr).contains("no pixels"));
 }
+
+/// `--tileable` on the seamless marble tile: the tile is accepted, and a
+/// slice over two periods each way (the tile's pixel grid continued) is
+/// four copies of it, byte for byte: the tile equals its copy shifted by
+/// one period in x, in y and in both.
+#[test]
+fn tileable_marble_tile_equals_its_copies_shifted_by_one_period() {
+    let directory = scratch_directory("slice_tileable");
+    let tile_path = directory.join("tile.png");
+    let output = texl()
+        .arg("slice")
+        .arg(example("marble_tile.texl"))
+        .args(["--size", "64x48", "--scale", "4", "--tileable"])
+        .arg("-o")
+        .arg(&tile_path)
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let twice_path = directory.join("twice.png");
+    let status = texl()
+        .arg("slice")
+        .arg(example("marble_tile.texl"))
+        .args(["--size", "128x96", "--scale", "8"])
+        .arg("-o")
+        .arg(&twice_path)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let tile = image::open(&tile_path).unwrap().to_rgb8();
+    let twice = image::open(&twice_path).unwrap().to_rgb8();
+    let mut distinct = std::collections::HashSet::new();
+    for (qx, qy) in [(0, 0), (64, 0), (0, 48), (64, 48)] {
+        for y in 0..48 {
+            for x in 0..64 {
+                let pixel = tile.get_pixel(x, y);
+                distinct.insert(pixel.0);
+                assert_eq!(
+                    pixel,
+                    twice.get_pixel(qx + x, qy + y),
+                    "({x}, {y}) in ({qx}, {qy})"
+                );
+            }
+        }
+    }
+    // A marble, not a flat colour that would tile trivially.
+    assert!(distinct.len() > 100, "{} colours", distinct.len());
+}
+
+/// `--tileable` refuses a texture that does not repeat over the slice
+/// (plain `turbulence`), with the point and the remedy, and writes nothing.
+#[test]
+fn tileable_refuses_a_texture_that_does_not_repeat() {
+    let directory = scratch_directory("slice_not_tileable");
+    let path = directory.join("marble.png");
+    let output = texl()
+        .arg("slice")
+        .arg(example("marble.texl"))
+        .args(["--size", "32x32", "--scale", "4", "--tileable"])
+        .arg("-o")
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert_eq!(output.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("--tileable: the texture does not repeat every 4"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("pnoise(p, period)"), "{stderr}");
+    assert!(!path.exists());
+}

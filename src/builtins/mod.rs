@@ -12,6 +12,7 @@
 
 pub mod cellular;
 mod info;
+pub mod periodic;
 pub mod scalar;
 mod spec;
 mod table;

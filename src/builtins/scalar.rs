@@ -4,7 +4,8 @@
 //! evaluator and the VM agree bit for bit in f64.
 
 use super::cellular::{cell_hash_intrinsic, cellular_form, cellular_intrinsics, metric_clamped};
-use super::info::{BuiltinId, MAX_EXPLICIT_OCTAVES};
+use super::info::{BAND_LIMITED_MAX_OCTAVES, BuiltinId, MAX_EXPLICIT_OCTAVES};
+use super::periodic::periodic_form;
 use crate::lanes::{Intrinsic, Real, Scalar, eval_intrinsic, safe_div};
 
 fn dot<R: Real>(a: &[Scalar<R>], b: &[Scalar<R>]) -> R {
@@ -54,6 +55,17 @@ pub fn eval_builtin<R: Real>(id: BuiltinId, args: &[Vec<Scalar<R>>]) -> Vec<Scal
     if let Some(intrinsic) = cell_hash_intrinsic(id) {
         let lanes: Vec<R> = args.iter().flat_map(|a| floats(a)).collect();
         return call(intrinsic, lanes);
+    }
+    if let Some(form) = periodic_form(id) {
+        assert!(
+            !form.band_limited(),
+            "band-limited builtins are evaluated with their footprint by eval/"
+        );
+        let n = form
+            .octaves_argument()
+            .map_or(BAND_LIMITED_MAX_OCTAVES, |k| octaves(args[k][0]));
+        let source: Vec<Vec<R>> = args.iter().map(|a| floats(a)).collect();
+        return call(form.intrinsic(n), form.lanes(&source, R::ZERO, None));
     }
     match id {
         AbsI => {

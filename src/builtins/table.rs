@@ -167,6 +167,25 @@ const CELL_NOISE_DOMAIN: &str =
 const HASH_DOC: &str = "White noise: an unrelated random value for every distinct point (its coordinates rounded to f32, so f32 and f64 agree).";
 const HASH_DOMAIN: &str = "every finite point; a NaN or infinite input gives NaN";
 
+const PNOISE_DOC: &str = "Periodic improved noise (RenderMan and OSL pnoise): noise(p) on a lattice that repeats every floor(period) cells per axis, so pnoise(p + k period, period) = pnoise(p, period) for integer k; equal to noise(p) for p in [0, period - 1) per axis.";
+const PERIODIC_DOMAIN: &str = "every finite point; each period component floor(period) in [1, 65536], any other (0, negative, NaN, larger) leaves that axis on Perlin's lattice (period 256); a NaN or infinite point gives NaN";
+const PERIODIC_OCTAVES_DOMAIN: &str =
+    "as pnoise; n_octaves clamped to [0, 32]; octave i has period period * 2^i";
+
+/// A periodic band-limited fractal sum (footprint of the point argument).
+const fn periodic_band_limited(
+    id: BuiltinId,
+    name: &'static str,
+    params: &'static [BuiltinParam],
+    doc: &'static str,
+    range: &'static str,
+) -> BuiltinInfo {
+    BuiltinInfo {
+        domain: PERIODIC_DOMAIN,
+        ..band_limited(id, name, params, doc, range)
+    }
+}
+
 const CONTROLLED: &[BuiltinParam] = params!["p": V3, "octaves": F, "lacunarity": F, "gain": F];
 const CONTROLLED_OFFSET: &[BuiltinParam] =
     params!["p": V3, "octaves": F, "lacunarity": F, "gain": F, "offset": F];
@@ -531,4 +550,33 @@ pub static BUILTINS: &[BuiltinInfo] = &[
     controlled(Hybrid3, "hybrid", CONTROLLED_OFFSET,
         "Musgrave's hybrid multifractal: s_i = gain^i (noise(lacunarity^i p) + offset), summed with weights w_0 = 1, w_(i+1) = min(w_i, 1) s_i (smooth valleys, rough peaks); fractional octaves and band-limiting as fbm. Offset about 0.7.",
         "bounded for offset in [0, 1] and gain in [0, 1); 0.7 and 0.5 give about [0, 3)"),
+    plain(PeriodicNoise2, "pnoise", params!["p": V2, "period": V2], F,
+        PNOISE_DOC, PERIODIC_DOMAIN, "[-1, 1], 0 at lattice points"),
+    plain(PeriodicNoise3, "pnoise", params!["p": V3, "period": V3], F,
+        PNOISE_DOC, PERIODIC_DOMAIN, "[-1, 1], 0 at lattice points"),
+    plain(PeriodicNoise4, "pnoise", params!["p": V3, "t": F, "period": V3, "tperiod": F], F,
+        "Periodic 4D noise over (p, t) (OSL pnoise(p, t, pperiod, tperiod)); tperiod 0 animates a tile without repeating in time.",
+        PERIODIC_DOMAIN, "[-1, 1], 0 at lattice points"),
+    periodic_band_limited(PeriodicTurbulence3, "pturbulence", params!["p": V3, "period": V3],
+        "Periodic band-limited turbulence: turbulence(p) with octave i on a lattice of period period * 2^i, so the sum repeats every period (RenderMan pturbulence).",
+        "[0, 2)"),
+    periodic_band_limited(PeriodicTurbulence4, "pturbulence", params!["p": V3, "t": F, "period": V3, "tperiod": F],
+        "Periodic band-limited 4D turbulence over (p, t).", "[0, 2)"),
+    plain(PeriodicTurbulence3Octaves, "pturbulence", params!["p": V3, "period": V3, "n_octaves": I], F,
+        "Periodic unfiltered turbulence over i in 0..n_octaves.",
+        PERIODIC_OCTAVES_DOMAIN, "[0, 2)"),
+    plain(PeriodicTurbulence4Octaves, "pturbulence", params!["p": V3, "t": F, "period": V3, "tperiod": F, "n_octaves": I], F,
+        "Periodic unfiltered 4D turbulence over i in 0..n_octaves.",
+        PERIODIC_OCTAVES_DOMAIN, "[0, 2)"),
+    periodic_band_limited(PeriodicFbm3, "pfbm", params!["p": V3, "period": V3],
+        "Periodic band-limited fBm: fbm(p) with octave i on a lattice of period period * 2^i.",
+        "(-2, 2)"),
+    periodic_band_limited(PeriodicFbm4, "pfbm", params!["p": V3, "t": F, "period": V3, "tperiod": F],
+        "Periodic band-limited 4D fBm over (p, t).", "(-2, 2)"),
+    plain(PeriodicFbm3Octaves, "pfbm", params!["p": V3, "period": V3, "n_octaves": I], F,
+        "Periodic unfiltered fBm over i in 0..n_octaves.",
+        PERIODIC_OCTAVES_DOMAIN, "(-2, 2)"),
+    plain(PeriodicFbm4Octaves, "pfbm", params!["p": V3, "t": F, "period": V3, "tperiod": F, "n_octaves": I], F,
+        "Periodic unfiltered 4D fBm over i in 0..n_octaves.",
+        PERIODIC_OCTAVES_DOMAIN, "(-2, 2)"),
 ];

@@ -1,7 +1,16 @@
 //! `texl slice FILE.texl [--texture NAME] [--size 512x512] [--z 0] [--scale 1]
-//! [--time t] [--threads N] [--set k=v]... -o slice.png`: the texture on the
-//! plane z = Z over [0, scale]², unlit (Watt Figure 8.20a). The work is
-//! `texl::render::studies::slice::render_slice`; this file parses and reports.
+//! [--time t] [--threads N] [--set k=v]... [--tileable] -o slice.png`: the
+//! texture on the plane z = Z over [0, scale]², unlit (Watt Figure 8.20a).
+//! The work is `texl::render::studies::slice::render_slice`; this file
+//! parses and reports.
+//!
+//! `--tileable` writes a seamless tile: the slice's extent is the period.
+//! The pixel centres are one period's uniform grid, so copies of the image
+//! abut exactly when the texture repeats every `scale` in x and y (a
+//! script's `pnoise`/`pturbulence`/`pfbm` with that period, or one that
+//! divides it). The flag checks this before writing: it renders the tile
+//! again shifted by one period in x and y and refuses (exit 1) a texture
+//! whose shifted copy differs, naming the first pixel.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -38,6 +47,12 @@ pub struct SliceArgs {
     /// Bind a parameter: `name=value` (a vector as `x,y,z`). Repeatable.
     #[arg(long = "set", value_name = "NAME=VALUE", allow_hyphen_values = true)]
     pub set: Vec<String>,
+    /// Write a seamless tile: check that the texture repeats every `scale`
+    /// in x and y (the slice's extent is the period; use pnoise,
+    /// pturbulence or pfbm with that period) by rendering the tile shifted
+    /// by one period, and refuse it otherwise.
+    #[arg(long)]
+    pub tileable: bool,
     /// Output image (.png: 8-bit sRGB; .exr / .hdr: linear float).
     /// Checked before rendering: its directory must exist, and it must not
     /// be an input, a directory or a symbolic link; replaced atomically.
@@ -125,6 +140,7 @@ pub fn run(args: SliceArgs) -> ExitCode {
         z: args.z,
         scale: args.scale,
         time: args.time,
+        offset: [0.0, 0.0],
     };
     let start = std::time::Instant::now();
     let slice = match render_slice(&program, output, &settings, args.threads) {
@@ -138,6 +154,27 @@ pub fn run(args: SliceArgs) -> ExitCode {
             return ExitCode::from(1);
         }
     };
+    if args.tileable {
+        let shifted_settings = SliceSettings {
+            offset: [args.scale, args.scale],
+            ..settings
+        };
+        let shifted = match render_slice(&program, output, &shifted_settings, args.threads) {
+            Ok(shifted) => shifted,
+            Err(SliceError::Runtime(error)) => {
+                eprint!("{}", compiled.render_runtime_error(&error));
+                return ExitCode::from(1);
+            }
+            Err(error) => {
+                eprintln!("error: {error}");
+                return ExitCode::from(1);
+            }
+        };
+        if let Some(message) = seam(&slice.image, &shifted.image, &settings) {
+            eprintln!("error: --tileable: {message}");
+            return ExitCode::from(1);
+        }
+    }
     let elapsed = start.elapsed();
     if let Err(error) = write_image(&slice.image, &args.output) {
         eprintln!("error: {error}");
@@ -165,4 +202,41 @@ pub fn run(args: SliceArgs) -> ExitCode {
         samples / elapsed.as_secs_f64().max(1e-9) / 1e6
     );
     ExitCode::SUCCESS
+}
+
+/// The largest difference a seamless tile may show against its copy
+/// shifted by one period: the shifted points are computed in f32, so where
+/// `x + scale` is not exact the texture is evaluated an ulp away.
+const SEAM_TOLERANCE: f32 = 1e-4;
+
+/// Why `tile` is not seamless (its copy shifted by one period in x and y
+/// differs at some pixel), or None.
+fn seam(
+    tile: &texl::render::film::Image,
+    shifted: &texl::render::film::Image,
+    settings: &SliceSettings,
+) -> Option<String> {
+    for row in 0..settings.height {
+        for column in 0..settings.width {
+            let (a, b) = (tile.pixel(column, row), shifted.pixel(column, row));
+            let difference = (a - b).abs().max_element();
+            if difference > SEAM_TOLERANCE || difference.is_nan() {
+                let x = (column as f64 + 0.5) / settings.width as f64 * settings.scale;
+                let y = (1.0 - (row as f64 + 0.5) / settings.height as f64) * settings.scale;
+                return Some(format!(
+                    "the texture does not repeat every {scale} in x and y: at ({x}, {y}) it is \
+                     {a}, at ({x} + {scale}, {y} + {scale}) {b}; make it periodic with that \
+                     period (pnoise(p, period), pturbulence, pfbm) or change --scale",
+                    scale = settings.scale,
+                    a = fmt_colour(a),
+                    b = fmt_colour(b),
+                ));
+            }
+        }
+    }
+    None
+}
+
+fn fmt_colour(c: glam::Vec3) -> String {
+    format!("({}, {}, {})", c.x, c.y, c.z)
 }

@@ -21,6 +21,7 @@ use std::cell::Cell;
 use std::collections::HashMap;
 
 use crate::builtins::cellular::controlled_fractal_kind;
+use crate::builtins::periodic::periodic_form;
 use crate::builtins::scalar::eval_builtin;
 use crate::builtins::{BAND_LIMITED_MAX_OCTAVES, BuiltinId};
 use crate::check::size::{charge_loop, loop_weight, over_work_budget_message};
@@ -322,6 +323,16 @@ impl<R: Real> Evaluator<'_, R> {
             // Like band-limited noise, the footprint of any value is the
             // sample's own here (see the module doc): exact at footprint 0.
             BuiltinId::FilterWidthF | BuiltinId::FilterWidthV3 => vec![Scalar::F(footprint)],
+            _ if periodic_form(id).is_some_and(|form| form.band_limited()) => {
+                let form = periodic_form(id).expect("checked above");
+                let source: Vec<Vec<R>> = args
+                    .iter()
+                    .map(|a| a.iter().map(|&s| f(s)).collect())
+                    .collect();
+                let lanes = form.lanes(&source, R::ZERO, Some(footprint));
+                let intrinsic = form.intrinsic(max_octaves);
+                vec![Scalar::F(eval_intrinsic(intrinsic, &lanes))]
+            }
             _ => match controlled_fractal_kind(id) {
                 Some(kind) => {
                     // (x, y, z, octaves, lacunarity, gain, offset, footprint).

@@ -159,6 +159,21 @@ pub enum Intrinsic {
     ControlledFractal {
         kind: FractalKind,
     },
+    /// Periodic improved noise (`pnoise`, `noise::periodic_noise3/4`):
+    /// arguments the point's `dims` coordinates (3 or 4), then one period
+    /// per coordinate.
+    PeriodicNoise {
+        dims: u8,
+    },
+    /// A periodic fractal sum (`pturbulence` when `turbulence`, else
+    /// `pfbm`): coordinates, periods, then the footprint when
+    /// `band_limited`; `octaves` is the count, or the cap when band-limited.
+    PeriodicFractal {
+        dims: u8,
+        turbulence: bool,
+        band_limited: bool,
+        octaves: u32,
+    },
 }
 
 /// An intrinsic whose analytic partial derivatives come from a kernel of
@@ -223,6 +238,15 @@ pub enum GradientKernel {
     ControlledFractal {
         kind: FractalKind,
     },
+    PeriodicNoise {
+        dims: u8,
+    },
+    PeriodicFractal {
+        dims: u8,
+        turbulence: bool,
+        band_limited: bool,
+        octaves: u32,
+    },
 }
 
 impl GradientKernel {
@@ -270,6 +294,18 @@ impl GradientKernel {
                 feature,
             },
             I::ControlledFractal { kind } => GradientKernel::ControlledFractal { kind },
+            I::PeriodicNoise { dims } => GradientKernel::PeriodicNoise { dims },
+            I::PeriodicFractal {
+                dims,
+                turbulence,
+                band_limited,
+                octaves,
+            } => GradientKernel::PeriodicFractal {
+                dims,
+                turbulence,
+                band_limited,
+                octaves,
+            },
             _ => return None,
         })
     }
@@ -318,6 +354,18 @@ impl GradientKernel {
                 feature,
             },
             G::ControlledFractal { kind } => Intrinsic::ControlledFractal { kind },
+            G::PeriodicNoise { dims } => Intrinsic::PeriodicNoise { dims },
+            G::PeriodicFractal {
+                dims,
+                turbulence,
+                band_limited,
+                octaves,
+            } => Intrinsic::PeriodicFractal {
+                dims,
+                turbulence,
+                band_limited,
+                octaves,
+            },
         }
     }
 
@@ -344,6 +392,8 @@ impl GradientKernel {
             G::Spline { .. } | G::SplineLinear { .. } => 1,
             G::Cellular { dims, .. } => usize::from(dims),
             G::ControlledFractal { .. } => 3,
+            // The periods are integers in effect: piecewise constant.
+            G::PeriodicNoise { dims } | G::PeriodicFractal { dims, .. } => usize::from(dims),
         }
     }
 }
@@ -374,6 +424,10 @@ impl Intrinsic {
             Cellular { dims, .. } => usize::from(dims) + 1,
             CellNoise { dims } | PointHash { dims } => usize::from(dims),
             ControlledFractal { .. } => 8,
+            PeriodicNoise { dims } => 2 * usize::from(dims),
+            PeriodicFractal {
+                dims, band_limited, ..
+            } => 2 * usize::from(dims) + usize::from(band_limited),
         }
     }
 
@@ -404,6 +458,8 @@ impl Intrinsic {
                 | CellNoise { .. }
                 | PointHash { .. }
                 | ControlledFractal { .. }
+                | PeriodicNoise { .. }
+                | PeriodicFractal { .. }
         )
     }
 
@@ -421,14 +477,17 @@ impl Intrinsic {
     }
 
     /// Noise intrinsics under a non-default basis (inserted by
-    /// `ir::quality`): the VM runs them through the noise library's
-    /// portable batch forms (`Inst::NoiseBatch`).
+    /// `ir::quality`), and the periodic forms: the VM runs them through
+    /// the noise library's batch forms (`Inst::NoiseBatch`,
+    /// `noise_calls::basis_intrinsic_batch`).
     pub fn is_basis_noise(self) -> bool {
         matches!(
             self,
             Intrinsic::BasisNoise3 { .. }
                 | Intrinsic::BasisNoise4 { .. }
                 | Intrinsic::BasisFractal { .. }
+                | Intrinsic::PeriodicNoise { .. }
+                | Intrinsic::PeriodicFractal { .. }
         )
     }
 
@@ -449,6 +508,8 @@ impl Intrinsic {
                 | Cellular { dims: 4, .. }
                 | CellNoise { dims: 4 }
                 | PointHash { dims: 4 }
+                | PeriodicNoise { dims: 4 }
+                | PeriodicFractal { dims: 4, .. }
         ) || matches!(self, Partial { of, .. } if of.intrinsic().is_4d())
     }
 
@@ -484,6 +545,19 @@ impl Intrinsic {
             CellNoise { dims } => return format!("cellnoise{dims}"),
             PointHash { dims } => return format!("hash{dims}"),
             ControlledFractal { kind } => return format!("{}3controlled", kind.name()),
+            PeriodicNoise { dims } => return format!("pnoise{dims}"),
+            PeriodicFractal {
+                dims,
+                turbulence,
+                band_limited,
+                ..
+            } => {
+                return format!(
+                    "p{}{dims}{}",
+                    if turbulence { "turbulence" } else { "fbm" },
+                    if band_limited { "band" } else { "" }
+                );
+            }
             _ => {}
         }
         format!("{self:?}")

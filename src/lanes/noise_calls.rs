@@ -209,6 +209,52 @@ pub fn value_and_partials<R: Real>(kernel: GradientKernel, args: &[R]) -> (R, [R
         G::ControlledFractal { kind } => {
             super::pattern_calls::controlled_fractal_value_and_partials(kind, args)
         }
+        G::PeriodicNoise { dims: 3 } => widen3(noise::periodic_noise3_with_gradient(
+            p(args),
+            [args[3], args[4], args[5]],
+        )),
+        G::PeriodicNoise { .. } => noise::periodic_noise4_with_gradient(
+            p(args),
+            args[3],
+            [args[4], args[5], args[6], args[7]],
+        ),
+        G::PeriodicFractal {
+            dims,
+            turbulence,
+            band_limited,
+            octaves,
+        } => {
+            let params = fractal_params(octaves);
+            let footprint = periodic_footprint(dims, band_limited, args);
+            if dims == 3 {
+                widen3(noise::periodic_fractal3_with_gradient(
+                    p(args),
+                    [args[3], args[4], args[5]],
+                    footprint,
+                    &params,
+                    turbulence,
+                ))
+            } else {
+                noise::periodic_fractal4_with_gradient(
+                    p(args),
+                    args[3],
+                    [args[4], args[5], args[6], args[7]],
+                    footprint,
+                    &params,
+                    turbulence,
+                )
+            }
+        }
+    }
+}
+
+/// The footprint lane of a periodic fractal's arguments (after the
+/// coordinates and periods), or 0 (every octave) for an unfiltered sum.
+fn periodic_footprint<R: Real>(dims: u8, band_limited: bool, args: &[R]) -> R {
+    if band_limited {
+        args[2 * usize::from(dims)]
+    } else {
+        R::ZERO
     }
 }
 
@@ -249,6 +295,31 @@ pub fn basis_intrinsic<R: Real>(intrinsic: Intrinsic, args: &[R]) -> R {
                 (true, false, false) => noise::fbm4(p, args[3], &params),
                 (true, true, true) => noise::turbulence4_bandlimited(p, args[3], args[4], &params),
                 (true, true, false) => noise::fbm4_bandlimited(p, args[3], args[4], &params),
+            }
+        }
+        Intrinsic::PeriodicNoise { dims: 3 } => {
+            noise::periodic_noise3([args[0], args[1], args[2]], [args[3], args[4], args[5]])
+        }
+        Intrinsic::PeriodicNoise { .. } => noise::periodic_noise4(
+            [args[0], args[1], args[2]],
+            args[3],
+            [args[4], args[5], args[6], args[7]],
+        ),
+        Intrinsic::PeriodicFractal {
+            dims,
+            turbulence,
+            band_limited,
+            octaves,
+        } => {
+            let params = fractal_params(octaves);
+            let footprint = periodic_footprint(dims, band_limited, args);
+            let p = [args[0], args[1], args[2]];
+            if dims == 3 {
+                let period = [args[3], args[4], args[5]];
+                noise::periodic_fractal3(p, period, footprint, &params, turbulence)
+            } else {
+                let period = [args[4], args[5], args[6], args[7]];
+                noise::periodic_fractal4(p, args[3], period, footprint, &params, turbulence)
             }
         }
         _ => R::from_f64(f64::NAN),
@@ -292,6 +363,44 @@ pub fn basis_intrinsic_batch<R: Real>(intrinsic: Intrinsic, args: &[&[R]], out: 
                 (true, true, false) => {
                     noise::fbm4_bandlimited_batch(xs, ys, zs, args[3], args[4], &params, out)
                 }
+            }
+        }
+        Intrinsic::PeriodicNoise { dims: 3 } => noise::periodic_noise3_batch(
+            [args[0], args[1], args[2]],
+            [args[3], args[4], args[5]],
+            out,
+        ),
+        Intrinsic::PeriodicNoise { .. } => noise::periodic_noise4_batch(
+            [args[0], args[1], args[2], args[3]],
+            [args[4], args[5], args[6], args[7]],
+            out,
+        ),
+        Intrinsic::PeriodicFractal {
+            dims,
+            turbulence,
+            band_limited,
+            octaves,
+        } => {
+            let params = fractal_params(octaves);
+            let footprints = band_limited.then(|| args[2 * usize::from(dims)]);
+            if dims == 3 {
+                noise::periodic_fractal3_batch(
+                    [args[0], args[1], args[2]],
+                    [args[3], args[4], args[5]],
+                    footprints,
+                    &params,
+                    turbulence,
+                    out,
+                )
+            } else {
+                noise::periodic_fractal4_batch(
+                    [args[0], args[1], args[2], args[3]],
+                    [args[4], args[5], args[6], args[7]],
+                    footprints,
+                    &params,
+                    turbulence,
+                    out,
+                )
             }
         }
         _ => out.fill(R::from_f64(f64::NAN)),
@@ -439,6 +548,7 @@ impl SplitForm {
             // No split forms yet: a texture using them far from the origin
             // is promoted to f64 (exact, at f64 speed).
             G::Cellular { .. } | G::ControlledFractal { .. } => return None,
+            G::PeriodicNoise { .. } | G::PeriodicFractal { .. } => return None,
         })
     }
 }

@@ -113,9 +113,11 @@ pub fn eval_intrinsic<R: Real>(intrinsic: Intrinsic, args: &[R]) -> R {
         Spline { .. } => noise::spline_catmull_rom(args[0], &args[1..]),
         SplineLinear { .. } => noise::spline_linear(args[0], &args[1..]),
         Partial { of, axis } => noise_calls::value_and_partials(of, args).1[axis as usize],
-        BasisNoise3 { .. } | BasisNoise4 { .. } | BasisFractal { .. } => {
-            noise_calls::basis_intrinsic(intrinsic, args)
-        }
+        BasisNoise3 { .. }
+        | BasisNoise4 { .. }
+        | BasisFractal { .. }
+        | PeriodicNoise { .. }
+        | PeriodicFractal { .. } => noise_calls::basis_intrinsic(intrinsic, args),
         Cellular { .. } | CellNoise { .. } | PointHash { .. } | ControlledFractal { .. } => {
             pattern_calls::pattern_intrinsic(intrinsic, args)
         }

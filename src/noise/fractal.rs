@@ -281,8 +281,37 @@ impl<R: Real> OctaveNoise<R, 4> for R {
     }
 }
 
+/// The lattice a fractal sum's octaves are evaluated on: Perlin's plain
+/// lattice ([`PlainLattice`], period 256), or a periodic one
+/// (`periodic.rs`), whose octave `i` repeats every `period · L^i` cells.
+pub(crate) trait OctaveLattice<R: Real, const D: usize>: Copy {
+    /// What the noise kernels see for one axis of an octave's point.
+    type Coordinate: LatticeCoordinate<Real = R>;
+    /// `p` with coordinates so large they are integers reduced by a whole
+    /// number of periods (exactly, so the derivative is unchanged).
+    fn reduce(self, p: [R; D]) -> [R; D];
+    /// Octave `octave`'s point `q = L^octave · p` as lattice coordinates.
+    fn octave_point(self, q: [R; D], octave: u32) -> [Self::Coordinate; D];
+}
+
+/// Perlin's lattice: every octave wraps modulo 256.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct PlainLattice;
+
+impl<R: Real, const D: usize> OctaveLattice<R, D> for PlainLattice {
+    type Coordinate = R;
+    #[inline(always)]
+    fn reduce(self, p: [R; D]) -> [R; D] {
+        p.map(reduce_integer_coordinate)
+    }
+    #[inline(always)]
+    fn octave_point(self, q: [R; D], _octave: u32) -> [R; D] {
+        q
+    }
+}
+
 /// The octave loop of every fractal sum, 3D or 4D (`D`), of the value or of
-/// the value and its gradient (`T`).
+/// the value and its gradient (`T`), on the plain lattice.
 #[inline(always)]
 fn fractal_sum<R: Real, T: OctaveNoise<R, D>, const D: usize>(
     p: [R; D],
@@ -291,16 +320,39 @@ fn fractal_sum<R: Real, T: OctaveNoise<R, D>, const D: usize>(
     absolute: bool,
     mean_abs: R,
 ) -> T {
+    fractal_sum_on(PlainLattice, p, plan, params, absolute, mean_abs)
+}
+
+/// [`fractal_sum`] on any [`OctaveLattice`].
+#[inline(always)]
+pub(crate) fn fractal_sum_on<
+    R: Real,
+    T: OctaveNoise<R, D>,
+    L: OctaveLattice<R, D>,
+    const D: usize,
+>(
+    lattice: L,
+    p: [R; D],
+    plan: OctavePlan<R>,
+    params: &FractalParams,
+    absolute: bool,
+    mean_abs: R,
+) -> T {
     let lacunarity = R::from_f64(params.lacunarity);
     let gain = R::from_f64(params.gain);
-    // Subtracts a multiple of 256, so the derivative is unchanged (slope 1).
-    let p = p.map(reduce_integer_coordinate);
+    // Subtracts a multiple of the period, so the derivative is unchanged
+    // (slope 1).
+    let p = lattice.reduce(p);
     let mut sum = T::constant(R::ZERO);
     let mut freq = R::ONE;
     let mut amp = R::ONE;
     for octave in 0..params.max_octaves {
         let value = if octave_needed(octave, &plan) {
-            T::octave_noise(params.basis, p.map(|c| c * freq), freq)
+            T::octave_noise(
+                params.basis,
+                lattice.octave_point(p.map(|c| c * freq), octave),
+                freq,
+            )
         } else {
             T::constant(R::ZERO)
         };

@@ -101,37 +101,42 @@ pub(crate) fn gradient_noise3<R: Real, T: Interpolant<R>, C: LatticeCoordinate<R
     z: C,
     fade: FadeCurve,
 ) -> T {
-    let (cell_x, x) = x.cell();
-    let (cell_y, y) = y.cell();
-    let (cell_z, z) = z.cell();
+    let (cell_x, x) = x.corners();
+    let (cell_y, y) = y.corners();
+    let (cell_z, z) = z.corners();
     let u = fade.weight::<R, T>(x, 0);
     let v = fade.weight::<R, T>(y, 1);
     let w = fade.weight::<R, T>(z, 2);
     let one = R::ONE;
     // Hash the 8 cube corners exactly as the reference: A = P[X] + Y, ...
-    let [aa, ba, ab, bb] = corner_hashes3(cell_x, cell_y, cell_z);
+    let [aa, ba, ab, bb] = corner_hashes3(cell_x, cell_y);
+    let [z0, z1] = cell_z;
     lerp(
         w,
         lerp(
             v,
-            lerp(u, grad3(perm(aa), x, y, z), grad3(perm(ba), x - one, y, z)),
             lerp(
                 u,
-                grad3(perm(ab), x, y - one, z),
-                grad3(perm(bb), x - one, y - one, z),
+                grad3(perm(aa + z0), x, y, z),
+                grad3(perm(ba + z0), x - one, y, z),
+            ),
+            lerp(
+                u,
+                grad3(perm(ab + z0), x, y - one, z),
+                grad3(perm(bb + z0), x - one, y - one, z),
             ),
         ),
         lerp(
             v,
             lerp(
                 u,
-                grad3(perm(aa + 1), x, y, z - one),
-                grad3(perm(ba + 1), x - one, y, z - one),
+                grad3(perm(aa + z1), x, y, z - one),
+                grad3(perm(ba + z1), x - one, y, z - one),
             ),
             lerp(
                 u,
-                grad3(perm(ab + 1), x, y - one, z - one),
-                grad3(perm(bb + 1), x - one, y - one, z - one),
+                grad3(perm(ab + z1), x, y - one, z - one),
+                grad3(perm(bb + z1), x - one, y - one, z - one),
             ),
         ),
     )
@@ -172,10 +177,10 @@ pub(crate) fn gradient_noise4<R: Real, T: Interpolant<R>, C: LatticeCoordinate<R
     t: C,
     fade: FadeCurve,
 ) -> T {
-    let (cell_x, x) = x.cell();
-    let (cell_y, y) = y.cell();
-    let (cell_z, z) = z.cell();
-    let (cell_t, t) = t.cell();
+    let (cell_x, x) = x.corners();
+    let (cell_y, y) = y.corners();
+    let (cell_z, z) = z.corners();
+    let (cell_t, t) = t.corners();
     let fade_x = fade.weight::<R, T>(x, 0);
     let fade_y = fade.weight::<R, T>(y, 1);
     let fade_z = fade.weight::<R, T>(z, 2);
@@ -184,7 +189,7 @@ pub(crate) fn gradient_noise4<R: Real, T: Interpolant<R>, C: LatticeCoordinate<R
     let (x1, y1, z1, t1) = (x - one, y - one, z - one, t - one);
     // Hash the 16 corners by the reference's chained scheme, one level
     // deeper: corner (i,j,k,l) = P[P[P[P[X+i] + Y+j] + Z+k] + T+l].
-    let [aaa, baa, aba, bba, aab, bab, abb, bbb] = corner_hashes4(cell_x, cell_y, cell_z, cell_t);
+    let [aaa, baa, aba, bba, aab, bab, abb, bbb] = corner_hashes4(cell_x, cell_y, cell_z);
     // Interpolate along x, then y, then z, then t (the reference's order).
     let slice = |t_off: R, dt: u32| {
         lerp(
@@ -217,7 +222,7 @@ pub(crate) fn gradient_noise4<R: Real, T: Interpolant<R>, C: LatticeCoordinate<R
             ),
         )
     };
-    lerp(fade_t, slice(t, 0), slice(t1, 1))
+    lerp(fade_t, slice(t, cell_t[0]), slice(t1, cell_t[1]))
 }
 
 /// 4D improved noise for animation: the reference's quintic fade, lattice and

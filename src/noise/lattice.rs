@@ -43,41 +43,43 @@ pub(crate) fn perm(index: u32) -> u32 {
     PERM[(index & 511) as usize]
 }
 
-/// The hashes of a 3D cell's corners along x and y, one level short of z,
-/// by the reference's chain: `A = P[X] + Y`, `AA = P[A] + Z`,
-/// `AB = P[A + 1] + Z`, `B = P[X + 1] + Y`, `BA = P[B] + Z`,
-/// `BB = P[B + 1] + Z`. Returned as `[AA, BA, AB, BB]`, i.e.
-/// `h = P[P[X+i] + Y+j] + Z` for (i, j) = 00, 10, 01, 11, so corner
-/// (i, j, k) hashes to `P[h + k]`. The caller does that last look-up where
-/// it uses the hash: the eight look-ups done up front measured 2 % more
-/// instructions in the dual-number kernel (more values live at once).
+/// The hashes of a 3D cell's corners along x and y, one level short of
+/// z, by the reference's chain `h = P[P[X_i] + Y_j]` for (i, j) = 00, 10,
+/// 01, 11, where `X_0, X_1` are the lattice indices of the cell's two
+/// corners along x (`[X, X + 1]` for the plain lattice; see
+/// [`LatticeCoordinate::corners`]). Corner (i, j, k) hashes to
+/// `P[h + Z_k]`: for the plain lattice that is the reference's
+/// `AA = P[A] + Z`, `P[AA]`, `P[AA + 1]` (integer sums, the same indices).
+/// The caller does that last look-up where it uses the hash: the eight
+/// look-ups done up front measured 2 % more instructions in the
+/// dual-number kernel (more values live at once).
 #[inline(always)]
-pub(crate) fn corner_hashes3(cell_x: u32, cell_y: u32, cell_z: u32) -> [u32; 4] {
-    let a = perm(cell_x) + cell_y;
-    let aa = perm(a) + cell_z;
-    let ab = perm(a + 1) + cell_z;
-    let b = perm(cell_x + 1) + cell_y;
-    let ba = perm(b) + cell_z;
-    let bb = perm(b + 1) + cell_z;
-    [aa, ba, ab, bb]
+pub(crate) fn corner_hashes3(x: [u32; 2], y: [u32; 2]) -> [u32; 4] {
+    let (p_x0, p_x1) = (perm(x[0]), perm(x[1]));
+    [
+        perm(p_x0 + y[0]),
+        perm(p_x1 + y[0]),
+        perm(p_x0 + y[1]),
+        perm(p_x1 + y[1]),
+    ]
 }
 
 /// The hashes of a 4D cell's corners along x, y and z, one level short of
-/// t: `h = P[P[P[X+i] + Y+j] + Z+k] + T` for (i, j, k) = 000, 100, 010, 110,
+/// t: `h = P[P[P[X_i] + Y_j] + Z_k]` for (i, j, k) = 000, 100, 010, 110,
 /// 001, 101, 011, 111 (x fastest), so corner (i, j, k, l) hashes to
-/// `P[h + l]` — the reference's chained scheme one level deeper.
+/// `P[h + T_l]` — the reference's chained scheme one level deeper.
 #[inline(always)]
-pub(crate) fn corner_hashes4(cell_x: u32, cell_y: u32, cell_z: u32, cell_t: u32) -> [u32; 8] {
-    let [aa, ba, ab, bb] = corner_hashes3(cell_x, cell_y, cell_z);
+pub(crate) fn corner_hashes4(x: [u32; 2], y: [u32; 2], z: [u32; 2]) -> [u32; 8] {
+    let [aa, ba, ab, bb] = corner_hashes3(x, y);
     [
-        perm(aa) + cell_t,
-        perm(ba) + cell_t,
-        perm(ab) + cell_t,
-        perm(bb) + cell_t,
-        perm(aa + 1) + cell_t,
-        perm(ba + 1) + cell_t,
-        perm(ab + 1) + cell_t,
-        perm(bb + 1) + cell_t,
+        perm(aa + z[0]),
+        perm(ba + z[0]),
+        perm(ab + z[0]),
+        perm(bb + z[0]),
+        perm(aa + z[1]),
+        perm(ba + z[1]),
+        perm(ab + z[1]),
+        perm(bb + z[1]),
     ]
 }
 
@@ -113,6 +115,16 @@ pub(crate) trait LatticeCoordinate: Copy {
     type Real: Real;
     /// `(cell index mod 256, offset in [0, 1))`.
     fn cell(self) -> (u32, Self::Real);
+    /// The lattice indices (mod 256, or 256 itself) of the cell's two
+    /// corners along this axis, and the offset: `[c, c + 1]` for the plain
+    /// lattice (the doubled table makes index 256 read `P[0]`, so this is
+    /// the reference's `X + 1`). A periodic coordinate (`periodic.rs`)
+    /// wraps the upper corner to 0 in the last cell of its period.
+    #[inline(always)]
+    fn corners(self) -> ([u32; 2], Self::Real) {
+        let (cell, offset) = self.cell();
+        ([cell, cell + 1], offset)
+    }
 }
 
 impl<R: Real> LatticeCoordinate for R {

@@ -29,6 +29,10 @@
 //! - Controlled fractals ([`controlled_fractal3`]): fBm, turbulence,
 //!   ridged and hybrid multifractals with per-sample lacunarity, gain and
 //!   a fractional octave count, band-limited.
+//! - Periodic forms ([`periodic_noise3`], [`periodic_fractal3`], 4D forms;
+//!   `periodic.rs`): RenderMan's and OSL's `pnoise`/`pturbulence`/`pfbm`,
+//!   an integer period per axis, every octave periodic; analytic partials
+//!   and batch forms.
 //! - Cellular noise ([`cellular`], Worley 1996): F1, F2, cell ids and
 //!   feature points under three metrics, 2D to 4D, with partials; a batch
 //!   form for 3D; OSL's [`cell_noise`] and [`point_hash`].
@@ -48,6 +52,7 @@ mod gradient;
 mod interpolant;
 mod lattice;
 mod multifractal;
+mod periodic;
 mod real;
 #[cfg(target_arch = "x86_64")]
 mod simd_x86;
@@ -93,6 +98,13 @@ pub use lattice::PERLIN_PERMUTATION;
 pub use multifractal::{
     FractalControls, FractalKind, MAX_CONTROLLED_OCTAVES, controlled_fractal3,
     controlled_fractal3_batch, controlled_fractal3_with_gradient,
+};
+pub use periodic::{
+    MAX_PERIOD, lattice_period, periodic_fractal3, periodic_fractal3_batch,
+    periodic_fractal3_with_gradient, periodic_fractal4, periodic_fractal4_batch,
+    periodic_fractal4_with_gradient, periodic_noise3, periodic_noise3_batch,
+    periodic_noise3_with_gradient, periodic_noise4, periodic_noise4_batch,
+    periodic_noise4_with_gradient,
 };
 pub use real::Real;
 pub use spline::{

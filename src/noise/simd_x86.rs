@@ -402,8 +402,18 @@ impl Lanes for F64x4 {
             let mut hashes = [[0u32; 4]; 8];
             for lane in 0..4 {
                 let (x, y, z) = (cells[0][lane], cells[1][lane], cells[2][lane]);
-                let [aa, ba, ab, bb] = lattice::corner_hashes3(x, y, z);
-                let corners = [aa, ba, ab, bb, aa + 1, ba + 1, ab + 1, bb + 1];
+                let [aa, ba, ab, bb] = lattice::corner_hashes3([x, x + 1], [y, y + 1]);
+                let z1 = z + 1;
+                let corners = [
+                    aa + z,
+                    ba + z,
+                    ab + z,
+                    bb + z,
+                    aa + z1,
+                    ba + z1,
+                    ab + z1,
+                    bb + z1,
+                ];
                 for (corner, hash) in corners.into_iter().zip(&mut hashes) {
                     hash[lane] = perm(corner);
                 }
@@ -594,10 +604,21 @@ impl<F: Fade, C: Corner> Noise3 for Lattice<F, C> {
             let (cell_x, x) = L::lattice_cell(x);
             let (cell_y, y) = L::lattice_cell(y);
             let (cell_z, z) = L::lattice_cell(z);
+            let h = L::corner_hashes3(cell_x, cell_y, cell_z);
+            Self::interpolate3::<L>(&h, x, y, z)
+        }
+    }
+}
+
+impl<F: Fade, C: Corner> Lattice<F, C> {
+    /// The trilinear interpolation of the 8 corners of hashes `h` (000,
+    /// 100, 010, 110, 001, 101, 011, 111) at cell offsets (x, y, z).
+    #[inline(always)]
+    unsafe fn interpolate3<L: Lanes>(h: &[L::I; 8], x: L::V, y: L::V, z: L::V) -> L::V {
+        unsafe {
             let (u, v, w) = (F::fade::<L>(x), F::fade::<L>(y), F::fade::<L>(z));
             let one = L::splat(1.0);
             let (x1, y1, z1) = (L::sub(x, one), L::sub(y, one), L::sub(z, one));
-            let h = L::corner_hashes3(cell_x, cell_y, cell_z);
             let c000 = C::corner3::<L>(h[0], x, y, z);
             let c100 = C::corner3::<L>(h[1], x1, y, z);
             let c010 = C::corner3::<L>(h[2], x, y1, z);
@@ -997,4 +1018,157 @@ unsafe fn basis_noise4_avx2<L: Lanes>(
             }
         }
     }
+}
+
+/// One axis of a periodic lattice over 8 f32 lanes (`periodic.rs`): the
+/// index (mod 256) of the cell's lower corner, the offset, and whether the
+/// upper corner wrapped to 0 (the last cell of a period); otherwise the
+/// upper corner is the lower one + 1, which the pair gathers read.
+struct PeriodicAxis {
+    lower: __m256i,
+    offset: __m256,
+    wrapped: __m256i,
+}
+
+/// `periodic::lattice_period` and `PeriodicCoordinate::corners` over 8
+/// lanes, exactly: the period `floor(p)` in [1, MAX_PERIOD] else 256, the
+/// remainder `f − P floor(f / P)` with its two corrections. Returns None
+/// when a lane's cell is beyond 2^23 in magnitude (the scalar code takes
+/// f64's `fmod` there; the caller falls back to it for the whole vector).
+#[inline(always)]
+unsafe fn periodic_axis_f32(x: __m256, period: __m256) -> Option<PeriodicAxis> {
+    unsafe {
+        let floor_x = _mm256_floor_ps(x);
+        let magnitude = _mm256_andnot_ps(_mm256_set1_ps(-0.0), floor_x);
+        let big = _mm256_cmp_ps::<_CMP_GE_OQ>(magnitude, _mm256_set1_ps(8_388_608.0));
+        if _mm256_movemask_ps(big) != 0 {
+            return None;
+        }
+        let whole = _mm256_floor_ps(period);
+        let in_range = _mm256_and_ps(
+            _mm256_cmp_ps::<_CMP_GE_OQ>(whole, _mm256_set1_ps(1.0)),
+            _mm256_cmp_ps::<_CMP_LE_OQ>(whole, _mm256_set1_ps(super::periodic::MAX_PERIOD as f32)),
+        );
+        let period = _mm256_blendv_ps(_mm256_set1_ps(256.0), whole, in_range);
+        let quotient = _mm256_floor_ps(_mm256_div_ps(floor_x, period));
+        let mut r = _mm256_sub_ps(floor_x, _mm256_mul_ps(quotient, period));
+        let negative = _mm256_cmp_ps::<_CMP_LT_OQ>(r, _mm256_setzero_ps());
+        r = _mm256_blendv_ps(r, _mm256_add_ps(r, period), negative);
+        let too_big = _mm256_cmp_ps::<_CMP_GE_OQ>(r, period);
+        r = _mm256_blendv_ps(r, _mm256_sub_ps(r, period), too_big);
+        // NaN gives 0x8000_0000, whose low byte is 0, as the scalar cast's 0.
+        let cell = _mm256_cvttps_epi32(r);
+        let next = _mm256_add_epi32(cell, _mm256_set1_epi32(1));
+        let wrapped = _mm256_cmpeq_epi32(next, _mm256_cvttps_epi32(period));
+        Some(PeriodicAxis {
+            lower: _mm256_and_si256(cell, _mm256_set1_epi32(255)),
+            offset: _mm256_sub_ps(x, floor_x),
+            wrapped,
+        })
+    }
+}
+
+/// `P[i]` for 8 indices (the low half of a [`PERM_PAIRS`] gather).
+#[inline(always)]
+unsafe fn perm8(index: __m256i) -> __m256i {
+    unsafe { F32x8::perm_pairs(index).0 }
+}
+
+/// The 8 corner hashes of [`gathered_corner_hashes3`] on a periodic
+/// lattice: one pair gather serves `P[i]` and `P[i + 1]` as there, and
+/// where an axis wrapped its upper corner is index 0, whose look-ups
+/// (`P[base + 0]`) are gathered only when some lane wrapped.
+#[inline(always)]
+unsafe fn periodic_corner_hashes3(
+    x: &PeriodicAxis,
+    y: &PeriodicAxis,
+    z: &PeriodicAxis,
+) -> [__m256i; 8] {
+    unsafe {
+        let wrapped = |axis: &PeriodicAxis| _mm256_movemask_epi8(axis.wrapped) != 0;
+        let fix = |pair_upper: __m256i, base: __m256i, axis: &PeriodicAxis| {
+            _mm256_blendv_epi8(pair_upper, perm8(base), axis.wrapped)
+        };
+        let (p_x0, mut p_x1) = F32x8::perm_pairs(x.lower);
+        if wrapped(x) {
+            p_x1 = _mm256_blendv_epi8(p_x1, _mm256_set1_epi32(PERM[0] as i32), x.wrapped);
+        }
+        let (a, b) = (
+            _mm256_add_epi32(p_x0, y.lower),
+            _mm256_add_epi32(p_x1, y.lower),
+        );
+        let (p_a, mut p_a1) = F32x8::perm_pairs(a);
+        let (p_b, mut p_b1) = F32x8::perm_pairs(b);
+        if wrapped(y) {
+            p_a1 = fix(p_a1, p_x0, y);
+            p_b1 = fix(p_b1, p_x1, y);
+        }
+        let bases = [p_a, p_b, p_a1, p_b1]; // (x, y) = 00, 10, 01, 11
+        let mut lower = [_mm256_setzero_si256(); 4];
+        let mut upper = [_mm256_setzero_si256(); 4];
+        for corner in 0..4 {
+            let (h0, h1) = F32x8::perm_pairs(_mm256_add_epi32(bases[corner], z.lower));
+            lower[corner] = h0;
+            upper[corner] = h1;
+        }
+        if wrapped(z) {
+            for corner in 0..4 {
+                upper[corner] = fix(upper[corner], bases[corner], z);
+            }
+        }
+        [
+            lower[0], lower[1], lower[2], lower[3], upper[0], upper[1], upper[2], upper[3],
+        ]
+    }
+}
+
+/// Periodic improved noise (`periodic::periodic_noise3`) over the longest
+/// multiple-of-8 prefix, 8 f32 lanes at a time; a vector with a cell beyond
+/// 2^23 runs the scalar function. Returns the prefix's length.
+/// Bit-identical to the scalar function: the same remainder, the same
+/// hashes (`P` depends only on its index mod 256, so `(c + 1) mod 256` and
+/// the plain lattice's `c + 1` read the same entries), the same
+/// interpolation as [`ImprovedNoise`].
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[target_feature(enable = "avx2")]
+pub(crate) unsafe fn periodic_noise3_f32(
+    points: [&[f32]; 3],
+    periods: [&[f32]; 3],
+    out: &mut [f32],
+) -> usize {
+    let n = out.len() / 8 * 8;
+    for slice in points.iter().chain(&periods) {
+        assert!(
+            slice.len() >= n,
+            "periodic noise batch: a slice is too short"
+        );
+    }
+    let mut i = 0;
+    while i < n {
+        // SAFETY: i + 8 ≤ n ≤ every slice's length; AVX2 is enabled.
+        unsafe {
+            let load = |s: &[f32]| _mm256_loadu_ps(s.as_ptr().add(i));
+            let axes = (
+                periodic_axis_f32(load(points[0]), load(periods[0])),
+                periodic_axis_f32(load(points[1]), load(periods[1])),
+                periodic_axis_f32(load(points[2]), load(periods[2])),
+            );
+            if let (Some(x), Some(y), Some(z)) = axes {
+                let h = periodic_corner_hashes3(&x, &y, &z);
+                let value = ImprovedNoise::interpolate3::<F32x8>(&h, x.offset, y.offset, z.offset);
+                _mm256_storeu_ps(out.as_mut_ptr().add(i), value);
+            } else {
+                for lane in i..i + 8 {
+                    out[lane] = super::periodic::periodic_noise3(
+                        points.map(|axis| axis[lane]),
+                        periods.map(|axis| axis[lane]),
+                    );
+                }
+            }
+        }
+        i += 8;
+    }
+    n
 }

@@ -46,11 +46,12 @@ pub(crate) fn trilinear_value_noise<R: Real, T: Interpolant<R>, C: LatticeCoordi
     y: C,
     z: C,
 ) -> T {
-    let (i, fx) = x.cell();
-    let (j, fy) = y.cell();
-    let (k, fz) = z.cell();
+    // `corners` gives [c, c + 1] (or the periodic wrap); `corner_value3`
+    // reads `perm`, which depends only on its index mod 256.
+    let ([i, i1], fx) = x.corners();
+    let ([j, j1], fy) = y.corners();
+    let ([k, k1], fz) = z.corners();
     let (fx, fy, fz) = (T::variable(fx, 0), T::variable(fy, 1), T::variable(fz, 2));
-    let (i1, j1, k1) = ((i + 1) & 255, (j + 1) & 255, (k + 1) & 255);
     let c = |i: u32, j: u32, k: u32| T::constant(corner_value3(i, j, k));
     let c000 = c(i, j, k);
     let c100 = c(i1, j, k);
@@ -85,17 +86,16 @@ pub(crate) fn quadrilinear_value_noise<
     z: C,
     t: C,
 ) -> T {
-    let (i, fx) = x.cell();
-    let (j, fy) = y.cell();
-    let (k, fz) = z.cell();
-    let (l, ft) = t.cell();
+    let ([i, i1], fx) = x.corners();
+    let ([j, j1], fy) = y.corners();
+    let ([k, k1], fz) = z.corners();
+    let ([l, l1], ft) = t.corners();
     let (fx, fy, fz, ft) = (
         T::variable(fx, 0),
         T::variable(fy, 1),
         T::variable(fz, 2),
         T::variable(ft, 3),
     );
-    let (i1, j1, k1, l1) = ((i + 1) & 255, (j + 1) & 255, (k + 1) & 255, (l + 1) & 255);
     let c = |i: u32, j: u32, k: u32, l: u32| T::constant(corner_value4(i, j, k, l));
     let slice = |l: u32| {
         lerp(

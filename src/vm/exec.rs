@@ -28,9 +28,9 @@ use crate::syntax::source::SourceFile;
 /// a few hundred registers stay in L1/L2.
 pub const DEFAULT_LANES: usize = 32;
 
-/// The most arguments a batch noise intrinsic takes: (x, y, z, octaves,
-/// lacunarity, gain, offset, footprint) of a controlled fractal.
-const MAX_NOISE_BATCH_ARGUMENTS: usize = 8;
+/// The most arguments a batch noise intrinsic takes: (x, y, z, t, four
+/// periods, footprint) of a band-limited periodic 4D fractal.
+const MAX_NOISE_BATCH_ARGUMENTS: usize = 9;
 
 /// A runtime error, pointing at the script.
 #[derive(Clone, Debug, PartialEq)]

@@ -6,6 +6,7 @@ use super::{LowerError, Lowerer};
 use crate::builtins::cellular::{
     CellOutput, cell_hash_intrinsic, cellular_form, cellular_intrinsics, controlled_fractal_kind,
 };
+use crate::builtins::periodic::periodic_form;
 use crate::builtins::{BAND_LIMITED_MAX_OCTAVES, BuiltinId, MAX_EXPLICIT_OCTAVES};
 use crate::check::typed::Expr;
 use crate::ir::footprint::point_footprint;
@@ -44,6 +45,19 @@ impl Lowerer<'_, '_> {
             return Ok(vec![
                 self.call(Intrinsic::ControlledFractal { kind }, lanes),
             ]);
+        }
+        if let Some(form) = periodic_form(id) {
+            // (coordinates, periods[, footprint of p]); see builtins::periodic.
+            let octaves = match form.octaves_argument() {
+                Some(k) => self.octaves(a[k][0], self.span_of(args[k].span))?,
+                None => BAND_LIMITED_MAX_OCTAVES,
+            };
+            let zero = self.constant(Constant::Float(0.0));
+            let footprint = form
+                .band_limited()
+                .then(|| point_footprint(&mut self.b, &a[0]));
+            let lanes = form.lanes(a, zero, footprint);
+            return Ok(vec![self.call(form.intrinsic(octaves), lanes)]);
         }
         Ok(match id {
             AbsI | MinI | MaxI | ClampI | IntFromFloat => self.integer_builtin(id, a),

@@ -26,6 +26,9 @@ pub struct SliceSettings {
     /// The slice covers [0, scale]² in x and y.
     pub scale: f64,
     pub time: f64,
+    /// Added to every sample's x and y (0 by default): `texl slice
+    /// --tileable` renders the tile shifted by one period to check it.
+    pub offset: [f64; 2],
 }
 
 impl Default for SliceSettings {
@@ -36,6 +39,7 @@ impl Default for SliceSettings {
             z: 0.0,
             scale: 1.0,
             time: 0.0,
+            offset: [0.0, 0.0],
         }
     }
 }
@@ -204,9 +208,10 @@ fn slice_row(
     let width = settings.width as usize;
     let scale = settings.scale;
     // Pixel centres; y points up the picture (row 0 is the top, y = scale).
-    let y = ((1.0 - (row as f64 + 0.5) / settings.height as f64) * scale) as f32;
+    let [offset_x, offset_y] = settings.offset.map(|o| o as f32);
+    let y = ((1.0 - (row as f64 + 0.5) / settings.height as f64) * scale) as f32 + offset_y;
     let xs: Vec<f32> = (0..width)
-        .map(|column| ((column as f64 + 0.5) / width as f64 * scale) as f32)
+        .map(|column| ((column as f64 + 0.5) / width as f64 * scale) as f32 + offset_x)
         .collect();
     let ys = vec![y; width];
     let zs = vec![settings.z as f32; width];

@@ -1,0 +1,443 @@
+//! Periodic noise and fractals, named as in RenderMan and OSL: `pnoise`,
+//! `pturbulence`, `pfbm` — Perlin's improved noise on a lattice that
+//! repeats every `period` cells along each axis, so a texture tiles.
+//!
+//! **The lattice.** Along an axis of period `P` the cell `c = floor(x)` is
+//! reduced to `c mod P` and the cell's upper corner is `(c + 1) mod P`:
+//! the last cell of a period interpolates towards the first one's
+//! gradients. The hash is then the reference's chain over those indices
+//! (mod 256), so inside `[0, P − 1)` cells along every axis `pnoise(p, P)`
+//! is `noise(p)` bit for bit, and `pnoise(p + k P, P) = pnoise(p, P)` bit
+//! for bit for every integer vector `k` for which `p + k P` is computed
+//! exactly (its fraction `x − floor(x)` is then the same number).
+//!
+//! **Periods.** Each axis's period is `floor(period)`, an integer in
+//! `[1, MAX_PERIOD]`. A component outside that range (0, negative, NaN,
+//! ±∞, or above `MAX_PERIOD`) makes the axis *not periodic*: it keeps
+//! Perlin's own lattice, which repeats every 256 cells, so `pnoise(p, 0)`
+//! is `noise(p)` bit for bit. (OSL and RenderMan clamp the period to at
+//! least 1 instead; 0 meaning "no period along this axis" lets a 2D tile
+//! animate along its third axis.)
+//!
+//! **Fractals.** Octave `i` evaluates noise at `L^i p` on a lattice of
+//! period `P · L^i`, so each octave — and the sum — repeats every `P`. The
+//! lacunarity `L` must therefore be an integer: a non-integer lacunarity is
+//! rounded to the nearest integer ≥ 1, for the frequencies and the periods
+//! alike (the language always uses 2). An octave period that is a
+//! multiple of 256 is Perlin's lattice itself (the hash sees indices mod
+//! 256), and is used as such. Band-limiting, gain and the octave terms are
+//! the plain fractal's (`fractal.rs`), so with footprint 0 all octaves are
+//! summed, and the footprint rule is the same.
+//!
+//! **Exactness of the wrap.** `c mod P` is computed in the lane precision
+//! as `c − P floor(c / P)` with one correction, exact while
+//! `|c| + P ≤ 2^24` (f32; 2^53 in f64): the quotient is at most one too
+//! large, the product and the difference are integers below that bound.
+//! Larger cells (integers anyway) take f64's exact `fmod`. Non-finite
+//! coordinates give NaN, as everywhere.
+
+use super::analytic_gradient::Dual;
+use super::basis::NoiseBasis;
+use super::batch::{BatchDispatchPath, current_dispatch_path};
+use super::fractal::{FractalParams, OctaveLattice, OctavePlan, fractal_sum_on, octave_plan};
+use super::gradient::{FadeCurve, gradient_noise3, gradient_noise4};
+use super::interpolant::Interpolant;
+use super::lattice::{LatticeCoordinate, lattice_cell};
+use super::real::Real;
+
+/// The largest period along an axis (larger ones mean "not periodic").
+/// With `L = 2` every octave's period stays below 2^23, where the wrap is
+/// exact in f32 (an octave period reaching a multiple of 256 becomes the
+/// plain lattice).
+pub const MAX_PERIOD: u32 = 1 << 16;
+
+/// The lattice period Perlin's permutation gives every axis.
+const PLAIN_PERIOD: f64 = 256.0;
+
+/// A script's period component as the lattice uses it: `floor(period)` in
+/// `[1, MAX_PERIOD]`, or 256 (Perlin's lattice: not periodic) otherwise.
+#[inline(always)]
+pub fn lattice_period<R: Real>(period: R) -> R {
+    let whole = period.floor();
+    if whole >= R::ONE && whole <= R::from_u32(MAX_PERIOD) {
+        whole
+    } else {
+        R::from_f64(PLAIN_PERIOD)
+    }
+}
+
+/// Octave `octave`'s period for a base lattice period `base` (from
+/// [`lattice_period`]) and integer lacunarity `lacunarity`: `base · L^i`,
+/// or 256 once that is a multiple of 256 (the same hashes) or too large to
+/// wrap exactly.
+#[inline(always)]
+fn octave_period<R: Real>(base: R, lacunarity: f64, octave: u32) -> R {
+    let base = base.to_f64();
+    let mut period = base;
+    for _ in 0..octave {
+        period *= lacunarity;
+        if period % PLAIN_PERIOD == 0.0 || period > f64::from(1u32 << 23) {
+            return R::from_f64(PLAIN_PERIOD);
+        }
+    }
+    R::from_f64(period)
+}
+
+/// A coordinate on a lattice of period `period` (an integer from
+/// [`lattice_period`]).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct PeriodicCoordinate<R> {
+    pub x: R,
+    pub period: R,
+}
+
+impl<R: Real> PeriodicCoordinate<R> {
+    /// `(floor(x) mod period, x − floor(x))`, the remainder exact (see the
+    /// module documentation); NaN for non-finite `x`.
+    #[inline(always)]
+    fn wrapped_cell(self) -> (R, R) {
+        let floor_x = self.x.floor();
+        let period = self.period;
+        let remainder = if floor_x.abs() < R::INTEGER_THRESHOLD * R::from_f64(0.5) {
+            let mut r = floor_x - (floor_x / period).floor() * period;
+            if r < R::ZERO {
+                r = r + period;
+            }
+            if r >= period {
+                r = r - period;
+            }
+            r
+        } else {
+            // An integer beyond 2^23 (f32) / 2^52 (f64): f64's `%` is exact.
+            let r = floor_x.to_f64() % period.to_f64();
+            R::from_f64(if r < 0.0 { r + period.to_f64() } else { r })
+        };
+        (remainder, self.x - floor_x)
+    }
+}
+
+impl<R: Real> LatticeCoordinate for PeriodicCoordinate<R> {
+    type Real = R;
+    #[inline(always)]
+    fn cell(self) -> (u32, R) {
+        let ([cell, _], offset) = self.corners();
+        (cell, offset)
+    }
+    #[inline(always)]
+    fn corners(self) -> ([u32; 2], R) {
+        if self.period == R::from_f64(PLAIN_PERIOD) {
+            // Perlin's lattice: exactly the plain coordinate's cell.
+            let (cell, offset) = lattice_cell(self.x);
+            return ([cell, cell + 1], offset);
+        }
+        let (remainder, offset) = self.wrapped_cell();
+        // remainder ∈ [0, period) or NaN (the saturating cast gives 0).
+        let cell = remainder.to_i32_saturating() as u32;
+        // (NaN: corners [0, 1], as the vector kernel's; the value is NaN.)
+        let upper = if R::from_u32(cell + 1) == self.period && !remainder.is_nan() {
+            0
+        } else {
+            cell + 1
+        };
+        ([cell & 255, upper & 255], offset)
+    }
+}
+
+/// The periodic lattice of a fractal sum: base periods per axis and the
+/// (integer) lacunarity.
+#[derive(Clone, Copy, Debug)]
+struct PeriodicLattice<R, const D: usize> {
+    periods: [R; D],
+    lacunarity: f64,
+}
+
+impl<R: Real, const D: usize> OctaveLattice<R, D> for PeriodicLattice<R, D> {
+    type Coordinate = PeriodicCoordinate<R>;
+    #[inline(always)]
+    fn reduce(self, p: [R; D]) -> [R; D] {
+        // A coordinate so large it is an integer is reduced modulo its
+        // period (exactly), so `L^i p` cannot overflow; with an integer L,
+        // `L^i (c mod P) ≡ L^i c (mod L^i P)`, so no octave changes.
+        core::array::from_fn(|axis| {
+            let c = p[axis];
+            if c.abs() >= R::INTEGER_THRESHOLD {
+                let period = self.periods[axis];
+                let (remainder, _) = PeriodicCoordinate { x: c, period }.wrapped_cell();
+                remainder
+            } else {
+                c
+            }
+        })
+    }
+    #[inline(always)]
+    fn octave_point(self, q: [R; D], octave: u32) -> [PeriodicCoordinate<R>; D] {
+        core::array::from_fn(|axis| PeriodicCoordinate {
+            x: q[axis],
+            period: octave_period(self.periods[axis], self.lacunarity, octave),
+        })
+    }
+}
+
+/// The coordinates of a point and its periods, as the kernels take them.
+#[inline(always)]
+fn periodic_point<R: Real, const D: usize>(
+    p: [R; D],
+    period: [R; D],
+) -> [PeriodicCoordinate<R>; D] {
+    core::array::from_fn(|axis| PeriodicCoordinate {
+        x: p[axis],
+        period: lattice_period(period[axis]),
+    })
+}
+
+/// `pnoise(p, period)`: improved noise on a lattice of period
+/// `floor(period)` per axis (see the module documentation). Range and
+/// statistics are `noise`'s.
+#[inline(always)]
+pub fn periodic_noise3<R: Real>(p: [R; 3], period: [R; 3]) -> R {
+    periodic_noise3_interpolant(p, period)
+}
+
+#[inline(always)]
+fn periodic_noise3_interpolant<R: Real, T: Interpolant<R>>(p: [R; 3], period: [R; 3]) -> T {
+    let [x, y, z] = periodic_point(p, period);
+    gradient_noise3(x, y, z, FadeCurve::Quintic)
+}
+
+/// `pnoise(p, t, period)`: 4D improved noise, periodic along all four axes
+/// (a period component outside `[1, MAX_PERIOD]`, e.g. 0 for time, leaves
+/// that axis on Perlin's lattice).
+#[inline(always)]
+pub fn periodic_noise4<R: Real>(p: [R; 3], t: R, period: [R; 4]) -> R {
+    periodic_noise4_interpolant(p, t, period)
+}
+
+#[inline(always)]
+fn periodic_noise4_interpolant<R: Real, T: Interpolant<R>>(p: [R; 3], t: R, period: [R; 4]) -> T {
+    let [x, y, z, t] = periodic_point([p[0], p[1], p[2], t], period);
+    gradient_noise4(x, y, z, t, FadeCurve::Quintic)
+}
+
+/// [`periodic_noise3`] and its partials.
+pub fn periodic_noise3_with_gradient<R: Real>(p: [R; 3], period: [R; 3]) -> (R, [R; 3]) {
+    let d: Dual<R, 3> = periodic_noise3_interpolant(p, period);
+    (d.value, d.partials)
+}
+
+/// [`periodic_noise4`] and its partials.
+pub fn periodic_noise4_with_gradient<R: Real>(p: [R; 3], t: R, period: [R; 4]) -> (R, [R; 4]) {
+    let d: Dual<R, 4> = periodic_noise4_interpolant(p, t, period);
+    (d.value, d.partials)
+}
+
+/// The fractal parameters a periodic sum runs with: the lacunarity rounded
+/// to an integer ≥ 1 and Perlin's improved noise as the basis (the only
+/// basis whose kernels this lattice wraps).
+#[inline(always)]
+fn periodic_params(params: &FractalParams) -> FractalParams {
+    let lacunarity = params.lacunarity.round();
+    FractalParams {
+        lacunarity: if lacunarity >= 1.0 { lacunarity } else { 1.0 },
+        basis: NoiseBasis::GradientQuintic,
+        ..*params
+    }
+}
+
+#[inline(always)]
+fn periodic_fractal<R: Real, T, const D: usize>(
+    p: [R; D],
+    period: [R; D],
+    footprint: R,
+    params: &FractalParams,
+    turbulence: bool,
+    mean_abs: f64,
+) -> T
+where
+    T: super::fractal::OctaveNoise<R, D>,
+{
+    let params = periodic_params(params);
+    let lattice = PeriodicLattice {
+        periods: period.map(lattice_period),
+        lacunarity: params.lacunarity,
+    };
+    let plan: OctavePlan<R> = octave_plan(footprint, &params);
+    fractal_sum_on(lattice, p, plan, &params, turbulence, R::from_f64(mean_abs))
+}
+
+/// `pturbulence` (`turbulence`) or `pfbm` (otherwise) in 3D: the fractal sum
+/// of `fractal.rs` with octave `i` on a lattice of period `period · L^i`,
+/// band-limited by `footprint` (0 keeps every octave, bit-identical to the
+/// unfiltered sum).
+#[inline(always)]
+pub fn periodic_fractal3<R: Real>(
+    p: [R; 3],
+    period: [R; 3],
+    footprint: R,
+    params: &FractalParams,
+    turbulence: bool,
+) -> R {
+    let mean_abs = NoiseBasis::GradientQuintic.mean_abs();
+    periodic_fractal(p, period, footprint, params, turbulence, mean_abs)
+}
+
+/// [`periodic_fractal3`] over (p, t), periodic along all four axes.
+#[inline(always)]
+pub fn periodic_fractal4<R: Real>(
+    p: [R; 3],
+    t: R,
+    period: [R; 4],
+    footprint: R,
+    params: &FractalParams,
+    turbulence: bool,
+) -> R {
+    let mean_abs = NoiseBasis::GradientQuintic.mean_abs4();
+    let q = [p[0], p[1], p[2], t];
+    periodic_fractal(q, period, footprint, params, turbulence, mean_abs)
+}
+
+/// [`periodic_fractal3`] and its partials (the footprint held constant).
+pub fn periodic_fractal3_with_gradient<R: Real>(
+    p: [R; 3],
+    period: [R; 3],
+    footprint: R,
+    params: &FractalParams,
+    turbulence: bool,
+) -> (R, [R; 3]) {
+    let mean_abs = NoiseBasis::GradientQuintic.mean_abs();
+    let d: Dual<R, 3> = periodic_fractal(p, period, footprint, params, turbulence, mean_abs);
+    (d.value, d.partials)
+}
+
+/// [`periodic_fractal4`] and its partials.
+pub fn periodic_fractal4_with_gradient<R: Real>(
+    p: [R; 3],
+    t: R,
+    period: [R; 4],
+    footprint: R,
+    params: &FractalParams,
+    turbulence: bool,
+) -> (R, [R; 4]) {
+    let mean_abs = NoiseBasis::GradientQuintic.mean_abs4();
+    let q = [p[0], p[1], p[2], t];
+    let d: Dual<R, 4> = periodic_fractal(q, period, footprint, params, turbulence, mean_abs);
+    (d.value, d.partials)
+}
+
+/// Runs the AVX2 kernel of `simd_x86.rs` (f32 only) over the longest
+/// prefix it handles and returns that prefix's length (0 on other paths
+/// and in f64, which take the lane loop).
+#[inline(always)]
+fn periodic_noise3_simd_prefix<R: Real>(
+    points: [&[R]; 3],
+    periods: [&[R]; 3],
+    out: &mut [R],
+) -> usize {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use core::any::TypeId;
+        let avx2 = matches!(
+            current_dispatch_path(),
+            BatchDispatchPath::Avx2 | BatchDispatchPath::Avx512Vl
+        );
+        if avx2 && TypeId::of::<R>() == TypeId::of::<f32>() {
+            // SAFETY: R is f32 (equal TypeIds), so the casts are the
+            // identity; the path is AVX2 only when the CPU has it.
+            unsafe {
+                let cast = |s: &[R]| &*(s as *const [R] as *const [f32]);
+                let out = &mut *(out as *mut [R] as *mut [f32]);
+                return super::simd_x86::periodic_noise3_f32(
+                    points.map(cast),
+                    periods.map(cast),
+                    out,
+                );
+            }
+        }
+    }
+    let _ = (points, periods, out);
+    0
+}
+
+/// Panics unless every slice has `n` lanes.
+fn check_lanes<R>(slices: &[&[R]], n: usize) {
+    for slice in slices {
+        assert_eq!(
+            slice.len(),
+            n,
+            "periodic noise batch: every input slice must have the output's length"
+        );
+    }
+}
+
+dispatched! {
+    /// Batch [`periodic_noise3`]: `points` and `periods` are the x, y, z
+    /// lanes; bit for bit the scalar function per lane.
+    pub fn periodic_noise3_batch<R: Real>(points: [&[R]; 3], periods: [&[R]; 3], out: &mut [R]) {
+        let n = out.len();
+        check_lanes(&[points[0], points[1], points[2], periods[0], periods[1], periods[2]], n);
+        let done = periodic_noise3_simd_prefix(points, periods, out);
+        for (lane, o) in out.iter_mut().enumerate().skip(done) {
+            let p = points.map(|axis| axis[lane]);
+            *o = periodic_noise3(p, periods.map(|axis| axis[lane]));
+        }
+    }
+}
+
+dispatched! {
+    /// Batch [`periodic_noise4`]: x, y, z, t lanes and their periods.
+    pub fn periodic_noise4_batch<R: Real>(points: [&[R]; 4], periods: [&[R]; 4], out: &mut [R]) {
+        let n = out.len();
+        check_lanes(&points, n);
+        check_lanes(&periods, n);
+        for (lane, o) in out.iter_mut().enumerate() {
+            let [x, y, z, t] = points.map(|axis| axis[lane]);
+            *o = periodic_noise4([x, y, z], t, periods.map(|axis| axis[lane]));
+        }
+    }
+}
+
+dispatched! {
+    /// Batch [`periodic_fractal3`]; `footprints` None means 0 in every
+    /// lane (all octaves).
+    pub fn periodic_fractal3_batch<R: Real>(
+        points: [&[R]; 3], periods: [&[R]; 3], footprints: Option<&[R]>,
+        params: &FractalParams, turbulence: bool, out: &mut [R]
+    ) {
+        let n = out.len();
+        check_lanes(&points, n);
+        check_lanes(&periods, n);
+                for lane in 0..n {
+            let footprint = footprints.map_or(R::ZERO, |fps| fps[lane]);
+            out[lane] = periodic_fractal3(
+                points.map(|axis| axis[lane]),
+                periods.map(|axis| axis[lane]),
+                footprint,
+                params,
+                turbulence,
+            );
+        }
+    }
+}
+
+dispatched! {
+    /// Batch [`periodic_fractal4`].
+    pub fn periodic_fractal4_batch<R: Real>(
+        points: [&[R]; 4], periods: [&[R]; 4], footprints: Option<&[R]>,
+        params: &FractalParams, turbulence: bool, out: &mut [R]
+    ) {
+        let n = out.len();
+        check_lanes(&points, n);
+        check_lanes(&periods, n);
+        for lane in 0..n {
+            let footprint = footprints.map_or(R::ZERO, |fps| fps[lane]);
+            let [x, y, z, t] = points.map(|axis| axis[lane]);
+            out[lane] = periodic_fractal4(
+                [x, y, z],
+                t,
+                periods.map(|axis| axis[lane]),
+                footprint,
+                params,
+                turbulence,
+            );
+        }
+    }
+}
