@@ -29,7 +29,8 @@ use crate::syntax::source::SourceFile;
 pub const DEFAULT_LANES: usize = 32;
 
 /// The most arguments a batch noise intrinsic takes: (x, y, z, t, four
-/// periods, jitter) of a periodic 4D cellular call.
+/// periods, jitter or footprint) of a periodic 4D cellular call or a
+/// band-limited periodic 4D fractal.
 const MAX_NOISE_BATCH_ARGUMENTS: usize = 9;
 
 /// A runtime error, pointing at the script.
