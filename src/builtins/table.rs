@@ -164,7 +164,10 @@ const PCELL2: &[BuiltinParam] = params!["p": V2, "period": V2, "jitter": F, "met
 const PCELL3: &[BuiltinParam] = params!["p": V3, "period": V3, "jitter": F, "metric": I];
 const PCELL4: &[BuiltinParam] =
     params!["p": V3, "t": F, "period": V3, "tperiod": F, "jitter": F, "metric": I];
-const PCELL_DOC: &str = "Periodic cellular noise: as the cell_ function of the same name after the p, with the cells wrapped modulo floor(period) on each axis, so the pattern repeats every period (a seamless tile); an axis whose period is below 1 is not periodic.";
+const PCELL_F1_DOC: &str = "Periodic cellular F1: cell_f1 with the cells wrapped modulo floor(period) on each axis, so the pattern repeats every period (a seamless tile); an axis whose period is below 1 is not periodic.";
+const PCELL_F2_DOC: &str = "Periodic cellular F2: cell_f2 with the cells wrapped as pcell_f1.";
+const PCELL_EDGE_DOC: &str = "Periodic F2 - F1: cell_edge with the cells wrapped as pcell_f1.";
+const PCELL_ID_DOC: &str = "Periodic cell id: cell_id with the cells wrapped as pcell_f1 (cells a period apart share their id).";
 const PCELL_POINT_DOC: &str = "The nearest feature point of the periodic cells (as pcell_f1); it moves with p, so it is the one output that does not repeat.";
 const PCELL_DOMAIN: &str = "as cell_f1; periodic bit for bit (equal at p and p + period wherever that sum is exact); a NaN period or one below 1 leaves its axis non-periodic";
 const CELL_NOISE_DOC: &str =
@@ -518,18 +521,18 @@ pub static BUILTINS: &[BuiltinInfo] = &[
     plain(CellPointV4, "cell_point", CELL4, V3,
         "The spatial part (x, y, z) of the nearest feature point in (p, t).",
         CELL_DOMAIN, CELL_POINT_RANGE),
-    plain(PCellF1V2, "pcell_f1", PCELL2, F, PCELL_DOC, PCELL_DOMAIN, CELL_DISTANCE_RANGE),
-    plain(PCellF1V3, "pcell_f1", PCELL3, F, PCELL_DOC, PCELL_DOMAIN, CELL_DISTANCE_RANGE),
-    plain(PCellF1V4, "pcell_f1", PCELL4, F, PCELL_DOC, PCELL_DOMAIN, CELL_DISTANCE_RANGE),
-    plain(PCellF2V2, "pcell_f2", PCELL2, F, PCELL_DOC, PCELL_DOMAIN, CELL_DISTANCE_RANGE),
-    plain(PCellF2V3, "pcell_f2", PCELL3, F, PCELL_DOC, PCELL_DOMAIN, CELL_DISTANCE_RANGE),
-    plain(PCellF2V4, "pcell_f2", PCELL4, F, PCELL_DOC, PCELL_DOMAIN, CELL_DISTANCE_RANGE),
-    plain(PCellEdgeV2, "pcell_edge", PCELL2, F, PCELL_DOC, PCELL_DOMAIN, CELL_EDGE_RANGE),
-    plain(PCellEdgeV3, "pcell_edge", PCELL3, F, PCELL_DOC, PCELL_DOMAIN, CELL_EDGE_RANGE),
-    plain(PCellEdgeV4, "pcell_edge", PCELL4, F, PCELL_DOC, PCELL_DOMAIN, CELL_EDGE_RANGE),
-    plain(PCellIdV2, "pcell_id", PCELL2, F, PCELL_DOC, PCELL_DOMAIN, "[0, 1)"),
-    plain(PCellIdV3, "pcell_id", PCELL3, F, PCELL_DOC, PCELL_DOMAIN, "[0, 1)"),
-    plain(PCellIdV4, "pcell_id", PCELL4, F, PCELL_DOC, PCELL_DOMAIN, "[0, 1)"),
+    plain(PCellF1V2, "pcell_f1", PCELL2, F, PCELL_F1_DOC, PCELL_DOMAIN, CELL_DISTANCE_RANGE),
+    plain(PCellF1V3, "pcell_f1", PCELL3, F, PCELL_F1_DOC, PCELL_DOMAIN, CELL_DISTANCE_RANGE),
+    plain(PCellF1V4, "pcell_f1", PCELL4, F, PCELL_F1_DOC, PCELL_DOMAIN, CELL_DISTANCE_RANGE),
+    plain(PCellF2V2, "pcell_f2", PCELL2, F, PCELL_F2_DOC, PCELL_DOMAIN, CELL_DISTANCE_RANGE),
+    plain(PCellF2V3, "pcell_f2", PCELL3, F, PCELL_F2_DOC, PCELL_DOMAIN, CELL_DISTANCE_RANGE),
+    plain(PCellF2V4, "pcell_f2", PCELL4, F, PCELL_F2_DOC, PCELL_DOMAIN, CELL_DISTANCE_RANGE),
+    plain(PCellEdgeV2, "pcell_edge", PCELL2, F, PCELL_EDGE_DOC, PCELL_DOMAIN, CELL_EDGE_RANGE),
+    plain(PCellEdgeV3, "pcell_edge", PCELL3, F, PCELL_EDGE_DOC, PCELL_DOMAIN, CELL_EDGE_RANGE),
+    plain(PCellEdgeV4, "pcell_edge", PCELL4, F, PCELL_EDGE_DOC, PCELL_DOMAIN, CELL_EDGE_RANGE),
+    plain(PCellIdV2, "pcell_id", PCELL2, F, PCELL_ID_DOC, PCELL_DOMAIN, "[0, 1)"),
+    plain(PCellIdV3, "pcell_id", PCELL3, F, PCELL_ID_DOC, PCELL_DOMAIN, "[0, 1)"),
+    plain(PCellIdV4, "pcell_id", PCELL4, F, PCELL_ID_DOC, PCELL_DOMAIN, "[0, 1)"),
     plain(PCellPointV2, "pcell_point", PCELL2, V2, PCELL_POINT_DOC, PCELL_DOMAIN, CELL_POINT_RANGE),
     plain(PCellPointV3, "pcell_point", PCELL3, V3, PCELL_POINT_DOC, PCELL_DOMAIN, CELL_POINT_RANGE),
     plain(PCellPointV4, "pcell_point", PCELL4, V3, PCELL_POINT_DOC, PCELL_DOMAIN, CELL_POINT_RANGE),

@@ -117,10 +117,10 @@ fn mix(mut x: u32) -> u32 {
 }
 
 /// The start of every cell hash (the fractional bits of the golden ratio).
-pub(super) const HASH_SEED: u32 = 0x9e37_79b9;
+const HASH_SEED: u32 = 0x9e37_79b9;
 
 /// Per-axis salts for the feature point's offsets (and the id's, last).
-pub(super) const OFFSET_SALT: [u32; 5] = [
+const OFFSET_SALT: [u32; 5] = [
     0x68e3_1da4,
     0xb529_7a4d,
     0x1b56_c4e9,
@@ -177,8 +177,9 @@ fn nan_guard<R: Real, const D: usize>(p: &[R; D]) -> R {
 /// A metric's comparison key of an offset `d` (the squared length for
 /// Euclidean, so no square root per candidate) and the distance of a key.
 trait Metric {
-    /// The metric's name in the SIMD kernel's terms.
-    const KIND: CellMetric;
+    /// The metric's number in the SIMD kernel's terms (`CellMetric::ALL`'s
+    /// order).
+    const KIND: u8;
     fn key<R: Real, const D: usize>(d: &[R; D]) -> R;
     fn distance<R: Real>(key: R) -> R;
     /// `∂ distance / ∂ p` for the offset `d = p − q` and its distance.
@@ -190,7 +191,7 @@ struct Manhattan;
 struct Chebyshev;
 
 impl Metric for Euclidean {
-    const KIND: CellMetric = CellMetric::Euclidean;
+    const KIND: u8 = 0;
     #[inline(always)]
     fn key<R: Real, const D: usize>(d: &[R; D]) -> R {
         let mut k = d[0] * d[0];
@@ -213,7 +214,7 @@ impl Metric for Euclidean {
 }
 
 impl Metric for Manhattan {
-    const KIND: CellMetric = CellMetric::Manhattan;
+    const KIND: u8 = 1;
     #[inline(always)]
     fn key<R: Real, const D: usize>(d: &[R; D]) -> R {
         let mut k = d[0].abs();
@@ -232,7 +233,7 @@ impl Metric for Manhattan {
 }
 
 impl Metric for Chebyshev {
-    const KIND: CellMetric = CellMetric::Chebyshev;
+    const KIND: u8 = 2;
     #[inline(always)]
     fn key<R: Real, const D: usize>(d: &[R; D]) -> R {
         let mut k = d[0].abs();
@@ -578,7 +579,11 @@ fn chunk_keys<R: Real, M: Metric>(
         unsafe {
             let frac = &*(&chunk.frac as *const [[R; BATCH_LANES]; 3] as *const [[f32; 8]; 3]);
             let jitter = &*(&chunk.jitter as *const [R; BATCH_LANES] as *const [f32; 8]);
-            let (k1, k2) = super::cellular_x86::keys8(M::KIND, &chunk.table, frac, jitter);
+            let hash = super::cellular_x86::HashConstants {
+                seed: HASH_SEED,
+                salts: [OFFSET_SALT[0], OFFSET_SALT[1], OFFSET_SALT[2]],
+            };
+            let (k1, k2) = super::cellular_x86::keys8(M::KIND, hash, &chunk.table, frac, jitter);
             return (
                 *(&k1 as *const [f32; 8] as *const [R; BATCH_LANES]),
                 *(&k2 as *const [f32; 8] as *const [R; BATCH_LANES]),

@@ -21,7 +21,20 @@
 #[cfg(target_arch = "x86_64")]
 use core::arch::x86_64::*;
 
-use super::cellular::{CellMetric, HASH_SEED, OFFSET_SALT};
+// This file imports nothing from `cellular.rs` (which calls it): the hash
+// constants and the metric come in as arguments.
+
+/// The hash's constants: the seed and the three offset salts.
+#[derive(Clone, Copy)]
+pub(super) struct HashConstants {
+    pub seed: u32,
+    pub salts: [u32; 3],
+}
+
+/// The metrics, numbered as `CellMetric::ALL` is.
+pub(super) const EUCLIDEAN: u8 = 0;
+pub(super) const MANHATTAN: u8 = 1;
+pub(super) const CHEBYSHEV: u8 = 2;
 
 /// `lowbias32` on 8 lanes (the scalar `cellular::mix`).
 #[inline(always)]
@@ -42,12 +55,12 @@ unsafe fn key8<const METRIC: u8>(d: [__m256; 3]) -> __m256 {
     unsafe {
         let abs = |x: __m256| _mm256_andnot_ps(_mm256_set1_ps(-0.0), x);
         match METRIC {
-            0 => {
+            EUCLIDEAN => {
                 let k = _mm256_mul_ps(d[0], d[0]);
                 let k = _mm256_add_ps(k, _mm256_mul_ps(d[1], d[1]));
                 _mm256_add_ps(k, _mm256_mul_ps(d[2], d[2]))
             }
-            1 => _mm256_add_ps(_mm256_add_ps(abs(d[0]), abs(d[1])), abs(d[2])),
+            MANHATTAN => _mm256_add_ps(_mm256_add_ps(abs(d[0]), abs(d[1])), abs(d[2])),
             // `if a > k { a } else { k }` is MAXPS(a, k) exactly (its
             // "first operand if greater, else the second").
             _ => _mm256_max_ps(abs(d[2]), _mm256_max_ps(abs(d[1]), abs(d[0]))),
@@ -59,6 +72,7 @@ unsafe fn key8<const METRIC: u8>(d: [__m256; 3]) -> __m256 {
 #[allow(clippy::needless_range_loop)]
 #[target_feature(enable = "avx2")]
 unsafe fn keys8_metric<const METRIC: u8>(
+    hash: HashConstants,
     table: &[[[u32; 8]; 3]; 3],
     frac: &[[f32; 8]; 3],
     jitter: &[f32; 8],
@@ -71,11 +85,11 @@ unsafe fn keys8_metric<const METRIC: u8>(
         let jitter = _mm256_loadu_ps(jitter.as_ptr());
         let half = _mm256_set1_ps(0.5);
         let scale = _mm256_set1_ps(1.0 / 16_777_216.0);
-        let salt = [0, 1, 2].map(|a| _mm256_set1_epi32(OFFSET_SALT[a] as i32));
+        let salt = hash.salts.map(|s| _mm256_set1_epi32(s as i32));
         let offsets = [-1.0f32, 0.0, 1.0].map(|o| _mm256_set1_ps(o));
         let mut key1 = _mm256_set1_ps(f32::INFINITY);
         let mut key2 = key1;
-        let seed = _mm256_set1_epi32(HASH_SEED as i32);
+        let seed = _mm256_set1_epi32(hash.seed as i32);
         for i in 0..3 {
             let hx = mix8(_mm256_xor_si256(seed, load_u(&table[0][i])));
             for j in 0..3 {
@@ -104,15 +118,16 @@ unsafe fn keys8_metric<const METRIC: u8>(
     }
 }
 
-/// The F1 and F2 keys (squared for Euclidean) of 8 lanes: `table` the
-/// neighbour cells `[axis][offset + 1][lane]`, `frac` the point's fractions,
-/// `jitter` already clamped.
+/// The F1 and F2 keys (squared for Euclidean) of 8 lanes under `metric`
+/// (one of the constants above): `table` the neighbour cells `[axis][offset
+/// + 1][lane]`, `frac` the point's fractions, `jitter` already clamped.
 ///
 /// # Safety
 /// The CPU must support AVX2.
 #[inline]
 pub(super) unsafe fn keys8(
-    metric: CellMetric,
+    metric: u8,
+    hash: HashConstants,
     table: &[[[u32; 8]; 3]; 3],
     frac: &[[f32; 8]; 3],
     jitter: &[f32; 8],
@@ -120,9 +135,9 @@ pub(super) unsafe fn keys8(
     // SAFETY: the caller guarantees AVX2.
     unsafe {
         match metric {
-            CellMetric::Euclidean => keys8_metric::<0>(table, frac, jitter),
-            CellMetric::Manhattan => keys8_metric::<1>(table, frac, jitter),
-            CellMetric::Chebyshev => keys8_metric::<2>(table, frac, jitter),
+            EUCLIDEAN => keys8_metric::<EUCLIDEAN>(hash, table, frac, jitter),
+            MANHATTAN => keys8_metric::<MANHATTAN>(hash, table, frac, jitter),
+            _ => keys8_metric::<CHEBYSHEV>(hash, table, frac, jitter),
         }
     }
 }
