@@ -7,6 +7,8 @@
 //! spherical key light and the directional fill), 512×512 at 16 spp.
 //! `checker_512x512x16` renders the same scene with a cheap native checker
 //! texture (renderer cost without the VM), and the teapot in both modes.
+//! `peer_marble_512x512x16` is `examples/peer_marble.toml`, the scene of the
+//! cost model and the cross-renderer comparison.
 //!
 //! ```sh
 //! cargo bench --bench render -- --warm-up-time 1 --measurement-time 5 default_marble
@@ -83,5 +85,17 @@ fn checker(criterion: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, default_marble, checker);
+/// The cross-renderer comparison scene of the cost model (benches/README.md,
+/// "Cost per camera sample"): `examples/peer_marble.toml`, 512×512 at 16 spp.
+fn peer_marble(criterion: &mut Criterion) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/peer_marble.toml");
+    let scene = texl::render::load_scene(
+        &path,
+        &texl::render::texturing::texl::VmTextureFactory::default(),
+    )
+    .expect("examples/peer_marble.toml loads");
+    bench_modes(criterion, "peer_marble_512x512x16", &scene, &[1, 2]);
+}
+
+criterion_group!(benches, default_marble, checker, peer_marble);
 criterion_main!(benches);

@@ -609,3 +609,106 @@ fn a_gradient_program_exists_only_for_an_ad_bump() {
         }
     }
 }
+
+/// A texture that reports itself as a `.texl` program reading `globals`
+/// (or as a native texture, `None`), delegates its colour to `inner`, and
+/// records what the tracer filled in the lanes it reports not to read.
+struct LaneRecorder {
+    inner: Arc<dyn SurfaceTexture>,
+    globals: Option<Vec<&'static str>>,
+    /// (any uv or dP/du non-zero, any footprint or dP/dx non-zero).
+    seen: std::sync::Mutex<(bool, bool)>,
+}
+
+impl LaneRecorder {
+    fn new(inner: Arc<dyn SurfaceTexture>, globals: Option<Vec<&'static str>>) -> Self {
+        Self {
+            inner,
+            globals,
+            seen: std::sync::Mutex::new((false, false)),
+        }
+    }
+}
+
+impl SurfaceTexture for LaneRecorder {
+    fn outputs(&self) -> &[texl::render::OutputDesc] {
+        self.inner.outputs()
+    }
+
+    fn evaluate(&self, batch: &ShadingBatch, out: &mut TextureOutputs) {
+        let uv = (0..batch.len()).any(|i| batch.uv[i] != Vec2::ZERO || batch.dpdu[i] != Vec3::ZERO);
+        let footprint = (0..batch.len())
+            .any(|i| batch.footprint[i] != 0.0 || batch.dpdx_object[i] != Vec3::ZERO);
+        let mut seen = self.seen.lock().unwrap();
+        seen.0 |= uv;
+        seen.1 |= footprint;
+        self.inner.evaluate(batch, out)
+    }
+
+    fn stats(&self) -> TextureStats {
+        match (&self.globals, self.inner.stats()) {
+            (Some(globals), TextureStats::Program(program)) => {
+                TextureStats::Program(ProgramStats {
+                    globals_read: globals.clone(),
+                    footprint_slice: false,
+                    ..program
+                })
+            }
+            _ => TextureStats::Native { outputs: 1 },
+        }
+    }
+}
+
+fn peer_marble() -> Arc<dyn SurfaceTexture> {
+    Arc::new(
+        VmTexture::compile_file(
+            &examples().join("peer_marble.texl"),
+            None,
+            std::iter::empty(),
+        )
+        .expect("peer_marble.texl compiles"),
+    )
+}
+
+fn small_trace() -> RenderOptions {
+    RenderOptions {
+        width: Some(40),
+        height: Some(30),
+        samples_per_pixel: Some(4),
+        threads: Some(2),
+        ..RenderOptions::default()
+    }
+}
+
+/// The tracer fills uv, dP/du, the footprint and dP/dx only for a program
+/// that reads them (peer_marble reads P alone), every lane for a native
+/// texture or a program reading a global it does not know, and the image
+/// is the same bytes whichever lanes were filled.
+#[test]
+fn the_tracer_fills_only_the_lanes_a_program_reads_with_the_same_image() {
+    let render = |globals: Option<Vec<&'static str>>| {
+        let recorder = Arc::new(LaneRecorder::new(peer_marble(), globals));
+        let scene = default_scene(recorder.clone(), DefaultObject::Sphere);
+        let image = render_scene(&scene, &small_trace()).unwrap().image;
+        let seen = *recorder.seen.lock().unwrap();
+        (image, seen)
+    };
+    let (p_only, seen) = render(Some(vec!["P"]));
+    assert_eq!(seen, (false, false), "P alone: no uv, no footprint lanes");
+    let (with_uv, seen) = render(Some(vec!["P", "uv"]));
+    assert_eq!(seen, (true, false), "P and uv: uv lanes, no footprint");
+    let (unknown, seen) = render(Some(vec!["P", "dPdx"]));
+    assert_eq!(seen, (true, true), "an unknown global: every lane");
+    let (native, seen) = render(None);
+    assert_eq!(seen, (true, true), "a native texture: every lane");
+    let bytes = |image: &Image| -> Vec<u32> {
+        image
+            .pixels
+            .iter()
+            .flat_map(|p| p.to_array().map(f32::to_bits))
+            .collect()
+    };
+    for (name, image) in [("uv", &with_uv), ("unknown", &unknown), ("native", &native)] {
+        assert!(bytes(image) == bytes(&p_only), "{name}: image differs");
+    }
+}

@@ -175,6 +175,18 @@ mod tests {
         assert!((ray2.direction - to_p).length() < 1e-5);
     }
 
+    /// The ray and the differential computed apart (the tracer asks for
+    /// the differential only where a hit reads it) are generate_ray's bits.
+    #[test]
+    fn primary_ray_and_differential_apart_are_generate_rays() {
+        let camera = test_camera();
+        for (x, y) in [(0.0, 0.0), (100.25, 50.75), (199.9, 99.9), (3.5, 71.0)] {
+            let (ray, differential) = camera.generate_ray(x, y, 0.25);
+            assert_eq!(camera.primary_ray(x, y), ray);
+            assert_eq!(camera.ray_differential(x, y, 0.25), differential);
+        }
+    }
+
     #[test]
     fn top_edge_is_half_fov_up() {
         let camera = test_camera();

@@ -799,6 +799,29 @@ mod tests {
         assert!((s2.uv.y - s0.uv.y - step).abs() < 1e-4);
     }
 
+    /// `surface_point` is `surface_at` without the costly parameterisation:
+    /// the same P and normals to the bit on every shape and part.
+    #[test]
+    fn surface_point_keeps_surface_ats_point_and_normals() {
+        for shape in all_shapes() {
+            for i in 0..200 {
+                let a = i as f32 * 0.618_034 * TAU;
+                let origin = Vec3A::new(a.cos() * 5.0, (i % 9) as f32 - 4.0, a.sin() * 5.0);
+                let ray = Ray::new(origin, (Vec3A::new(0.1, 0.05, -0.07) - origin).normalize());
+                let Some((t, part)) = shape.intersect(&ray, 1e-4, f32::INFINITY) else {
+                    continue;
+                };
+                let full = shape.surface_at(ray.at(t), part);
+                let point = shape.surface_point(ray.at(t), part);
+                assert_eq!(
+                    (point.p, point.ng, point.ns),
+                    (full.p, full.ng, full.ns),
+                    "{shape:?} part {part}"
+                );
+            }
+        }
+    }
+
     #[test]
     fn ray_from_inside_cuboid_hits_exit_face() {
         let shape = Shape::Cuboid {

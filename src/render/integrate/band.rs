@@ -271,3 +271,51 @@ pub(crate) fn resolve_film(
         stats,
     )
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::render::film::SampleRng;
+
+    /// The tent splat's 2×2 visit adds, to every pixel, the same f32 sums
+    /// as the 3×3 loop over `Filter::weight`'s separable factors, bit for
+    /// bit: samples on pixel edges and centres, jittered ones, and the
+    /// image's first and last columns.
+    #[test]
+    fn tent_splat_visits_two_by_two_and_matches_the_three_by_three_loop() {
+        let (width, rows) = (5i64, 4i64);
+        let first_row = -1i64;
+        let mut fast = vec![Vec4::ZERO; (width * rows) as usize];
+        let mut reference = fast.clone();
+        let mut rng = SampleRng::new(3, 1, 2, 0, 0);
+        let mut films: Vec<(f32, f32)> =
+            vec![(0.0, 0.0), (0.5, 0.5), (4.999_999_5, 1.5), (2.0, 1.0)];
+        for _ in 0..400 {
+            films.push((rng.next_f32() * 5.0, rng.next_f32() * 2.0));
+        }
+        for (index, &(film_x, film_y)) in films.iter().enumerate() {
+            let radiance = Vec4::new(index as f32 * 0.1, 1.0 / (index + 1) as f32, 0.3, 1.0);
+            let (pixel_x, pixel_y) = (floor_to_i64(film_x), floor_to_i64(film_y));
+            splat_tent(
+                film_x, film_y, pixel_x, pixel_y, radiance, width, first_row, &mut fast,
+            );
+            for dy in -1..=1 {
+                for dx in -1..=1 {
+                    let (x, y) = (pixel_x + dx, pixel_y + dy);
+                    let weight = Filter::Tent.axis_weight(film_x - (x as f32 + 0.5))
+                        * Filter::Tent.axis_weight(film_y - (y as f32 + 0.5));
+                    if weight > 0.0 && (0..width).contains(&x) {
+                        reference[((y - first_row) * width + x) as usize] += radiance * weight;
+                    }
+                }
+            }
+        }
+        let bits = |sums: &[Vec4]| -> Vec<[u32; 4]> {
+            sums.iter()
+                .map(|s| s.to_array().map(f32::to_bits))
+                .collect()
+        };
+        assert_eq!(bits(&fast), bits(&reference));
+        assert!(fast.iter().any(|s| s.w > 0.0));
+    }
+}
