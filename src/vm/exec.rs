@@ -204,6 +204,19 @@ fn stage_arguments<R: Real, const LANES: usize>(
     staged
 }
 
+/// `GatherF` and `GatherI`: each lane reads the table at its index, clamped
+/// into the table (`lanes::gather_index`).
+#[inline(always)]
+fn gather_lanes<T: Copy, const LANES: usize>(
+    table: &[T],
+    index: &[i32; LANES],
+    dst: &mut [T; LANES],
+) {
+    for l in 0..LANES {
+        dst[l] = table[gather_index(index[l], table.len())];
+    }
+}
+
 /// Run `code` over one batch whose inputs are already in `scratch` (globals
 /// filled and the valid mask set).
 pub fn run<R: Real, const LANES: usize>(
@@ -463,11 +476,7 @@ pub fn run<R: Real, const LANES: usize>(
                 count,
             } => {
                 let table = &s.float_table[first as usize..(first + count) as usize];
-                let index = s.i[index as usize];
-                let d = &mut s.f[dst as usize];
-                for l in 0..LANES {
-                    d[l] = table[gather_index(index[l], table.len())];
-                }
+                gather_lanes(table, &s.i[index as usize], &mut s.f[dst as usize]);
             }
             Inst::GatherI {
                 dst,
@@ -477,10 +486,7 @@ pub fn run<R: Real, const LANES: usize>(
             } => {
                 let table = &code.int_table[first as usize..(first + count) as usize];
                 let index = s.i[index as usize];
-                let d = &mut s.i[dst as usize];
-                for l in 0..LANES {
-                    d[l] = table[gather_index(index[l], table.len())];
-                }
+                gather_lanes(table, &index, &mut s.i[dst as usize]);
             }
             Inst::NoiseBatch {
                 f,
