@@ -703,10 +703,14 @@ impl SceneObject {
         self.intersect(world_ray, t_min, t_max).is_some()
     }
 
-    /// The local surface at a hit found by `intersect`; without
-    /// `parameterised`, an analytic shape may leave uv, dP/du and dP/dv zero
-    /// ([`Shape::surface_point`]).
-    pub fn surface_at(&self, hit: &ObjectHit, parameterised: bool) -> LocalSurface {
+    /// The local surface at a hit found by `intersect`.
+    pub fn surface_at(&self, hit: &ObjectHit) -> LocalSurface {
+        self.surface_with(hit, true)
+    }
+
+    /// [`SceneObject::surface_at`]; without `parameterised`, an analytic
+    /// shape may leave uv, dP/du and dP/dv zero ([`Shape::surface_point`]).
+    pub fn surface_with(&self, hit: &ObjectHit, parameterised: bool) -> LocalSurface {
         match (&self.shape, &hit.mesh_hit) {
             (Shape::Mesh(mesh_shape), Some(mesh_hit)) => {
                 let surface = mesh_shape.mesh.surface_at(mesh_hit);

@@ -237,7 +237,7 @@ pub(crate) fn interaction_at(
     hit: &ObjectHit,
     needs: HitNeeds,
 ) -> Interaction {
-    let local = context.objects[object_index].surface_at(hit, needs.uv);
+    let local = context.objects[object_index].surface_with(hit, needs.uv);
     let footprint = match differential {
         Some(differential) if needs.footprint || needs.secondary_rays => {
             FootprintSource::RayDifferential(differential)
