@@ -131,3 +131,28 @@ fn a_mode_is_bound_by_name_and_folded() {
         );
     }
 }
+
+/// A table is stored once however many reads it has: neither the typed
+/// program, the IR nor the VM code copies it per use (a long table read
+/// in a loop of many sites must not multiply its length by its uses).
+#[test]
+fn a_table_is_stored_once_for_all_its_reads() {
+    let elements: Vec<String> = (0..4096).map(|k| format!("{k}.5")).collect();
+    let reads: Vec<String> = (0..200).map(|k| format!("BIG[int(P.x * {k}.0)]")).collect();
+    let source = format!(
+        "const BIG: [float; 4096] = [{}];\ntexture t() -> float {{ {} }}",
+        elements.join(", "),
+        reads.join(" + ")
+    );
+    let compiled = compile_source("big.texl", &source, &MemoryLoader::default(), None).unwrap();
+    let program = compiled
+        .texture
+        .specialise(&Specialisation::default())
+        .unwrap();
+    assert_eq!(program.code().float_table.len(), 4096);
+    let text = program.disassemble();
+    assert!(
+        text.matches("gatherf").count() >= 199,
+        "the reads were merged"
+    );
+}

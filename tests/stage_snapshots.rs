@@ -218,7 +218,7 @@ impl Printer<'_> {
             }
             ExprKind::Array(values) => {
                 let _ = writeln!(out, "{indent}array: {ty}");
-                for value in values {
+                for value in values.iter() {
                     let _ = writeln!(out, "{indent}  {}", constant(value));
                 }
                 vec![]

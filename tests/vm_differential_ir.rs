@@ -211,7 +211,7 @@ impl Generator<'_, '_> {
                 let read = self.b.def(
                     ScalarType::Float,
                     Op::Gather {
-                        table: floats,
+                        table: floats.into(),
                         index,
                     },
                 );
@@ -219,9 +219,13 @@ impl Generator<'_, '_> {
                 let ints: Vec<Constant> = (0..len)
                     .map(|_| Constant::Int(self.rng.next() as i32))
                     .collect();
-                let read = self
-                    .b
-                    .def(ScalarType::Int, Op::Gather { table: ints, index });
+                let read = self.b.def(
+                    ScalarType::Int,
+                    Op::Gather {
+                        table: ints.into(),
+                        index,
+                    },
+                );
                 self.push(ScalarType::Int, read);
             }
             9 => {

@@ -127,7 +127,10 @@ fn measure_expr(expr: &Expr, sizes: &[u64], loops: Loops) -> u64 {
         _ => 1,
     };
     let children = match &expr.kind {
-        ExprKind::Const(_) | ExprKind::Local(_) | ExprKind::Global(_) | ExprKind::Array(_) => 0,
+        ExprKind::Const(_) | ExprKind::Local(_) | ExprKind::Global(_) => 0,
+        // Each element is lowered to a constant where the array is an
+        // argument (spline knots); a table read (`Index`) shares its table.
+        ExprKind::Array(values) => values.len() as u64,
         ExprKind::Unary(_, a) | ExprKind::Convert(_, a) | ExprKind::Index { index: a, .. } => {
             measure_expr(a, sizes, loops)
         }

@@ -15,6 +15,7 @@ use crate::builtins::BuiltinId;
 pub use crate::syntax::ast::{FunctionKind, Span};
 pub use crate::syntax::source::{FileId, SourceFile};
 use crate::types::{ConstValue, Type};
+use std::sync::Arc;
 
 /// Index of a function in [`Program::functions`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -327,14 +328,16 @@ pub enum ExprKind {
         args: Vec<Expr>,
     },
     /// A constant array: spline knots, or a table (`const`, `let`), every
-    /// element of the array's element type.
-    Array(Vec<ConstValue>),
+    /// element of the array's element type. Shared: every use of a named
+    /// table holds the one list, so a program's size never multiplies a
+    /// table's length by its uses.
+    Array(Arc<[ConstValue]>),
     /// `table[index]`: the element at the int `index` clamped into
     /// `0..table.len()` (`ir::gather_index`); the node's type is the
     /// elements'. The table is always constant (the checker resolves the
     /// array being indexed to its elements).
     Index {
-        table: Vec<ConstValue>,
+        table: Arc<[ConstValue]>,
         index: Box<Expr>,
     },
     /// The outputs of a record texture, in the order of its `Output::Record`

@@ -34,6 +34,11 @@ fn key_of(function: &Function, op: &Op) -> Option<Key> {
             Some(Key::Other(format!("{:?}", Op::Binary(*binary, *b, *a))))
         }
         Op::Copy(_) => None,
+        // A table by its identity, not its (possibly long) contents.
+        Op::Gather { table, index } => Some(Key::Other(format!(
+            "gather {:p} {index:?}",
+            std::sync::Arc::as_ptr(table)
+        ))),
         _ => Some(Key::Other(format!("{op:?}"))),
     }
 }

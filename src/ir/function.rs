@@ -314,7 +314,9 @@ pub enum Op {
     /// elements all have one scalar type, the result's; a `vec3` table is
     /// three of these, one per component.
     Gather {
-        table: Vec<Constant>,
+        /// Shared by every read of the same table (`Arc` identity is what
+        /// CSE and the emitter key a table by).
+        table: std::sync::Arc<[Constant]>,
         index: ValueId,
     },
 }

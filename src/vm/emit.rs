@@ -14,6 +14,7 @@
 //! time.
 
 use std::collections::HashMap;
+use std::sync::Arc;
 
 use super::bytecode::{BReg, FReg, IReg, Inst};
 use crate::ir::{
@@ -85,6 +86,10 @@ struct Emitter<'a> {
     split_calls: HashMap<ValueId, u32>,
     /// The value whose definition is being emitted.
     defining: Option<ValueId>,
+    /// Where each gathered table (by the address of its shared list) starts
+    /// in `Code::float_table` or `Code::int_table`: stored once however
+    /// many reads it has.
+    tables: HashMap<usize, u32>,
 }
 
 /// Emit `function`. Unbound parameters (`Op::Param`) take the values in
@@ -129,6 +134,7 @@ pub fn emit_with_split_calls(
             .map(|(slot, call)| (call.call, slot as u32))
             .collect(),
         defining: None,
+        tables: HashMap::new(),
     };
     emitter.code.valid_mask = emitter.new_b();
     let valid = emitter.code.valid_mask;
@@ -627,40 +633,53 @@ impl Emitter<'_> {
         self.push(inst);
     }
 
-    /// A table read: the table appended to the code's float or int table.
-    fn gather(&mut self, dst: Reg, table: &[Constant], index: ValueId) {
+    /// A table read: the table appended once to the code's float or int
+    /// table (the one of its element type), then shared by every read.
+    fn gather(&mut self, dst: Reg, table: &Arc<[Constant]>, index: ValueId) {
         let index = self.int_reg(index);
         let count = table.len() as u32;
-        let inst = match dst {
-            Reg::F(dst) => {
-                let first = self.code.float_table.len() as u32;
-                self.code.float_table.extend(table.iter().map(|c| match c {
-                    Constant::Float(x) => *x,
-                    other => panic!("ill-typed IR: {other:?} in a float table"),
-                }));
-                Inst::GatherF {
-                    dst,
-                    index,
-                    first,
-                    count,
-                }
+        let key = Arc::as_ptr(table) as *const Constant as usize;
+        let first = match self.tables.get(&key) {
+            Some(&first) => first,
+            None => {
+                let first = match dst {
+                    Reg::F(_) => {
+                        let first = self.code.float_table.len() as u32;
+                        self.code.float_table.extend(table.iter().map(|c| match c {
+                            Constant::Float(x) => *x,
+                            other => panic!("ill-typed IR: {other:?} in a float table"),
+                        }));
+                        first
+                    }
+                    Reg::I(_) => {
+                        let first = self.code.int_table.len() as u32;
+                        self.code.int_table.extend(table.iter().map(|c| match c {
+                            Constant::Int(i) => *i,
+                            other => panic!("ill-typed IR: {other:?} in an int table"),
+                        }));
+                        first
+                    }
+                    Reg::B(_) => panic!("ill-typed IR: a bool table"),
+                };
+                self.tables.insert(key, first);
+                first
             }
-            Reg::I(dst) => {
-                let first = self.code.int_table.len() as u32;
-                self.code.int_table.extend(table.iter().map(|c| match c {
-                    Constant::Int(i) => *i,
-                    other => panic!("ill-typed IR: {other:?} in an int table"),
-                }));
-                Inst::GatherI {
-                    dst,
-                    index,
-                    first,
-                    count,
-                }
-            }
-            Reg::B(_) => panic!("ill-typed IR: a bool table"),
         };
-        self.push(inst);
+        self.push(match dst {
+            Reg::F(dst) => Inst::GatherF {
+                dst,
+                index,
+                first,
+                count,
+            },
+            Reg::I(dst) => Inst::GatherI {
+                dst,
+                index,
+                first,
+                count,
+            },
+            Reg::B(_) => unreachable!("refused above"),
+        });
     }
 
     fn call(&mut self, dst: FReg, intrinsic: Intrinsic, args: &[ValueId]) {

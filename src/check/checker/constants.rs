@@ -94,7 +94,7 @@ impl<'a> Checker<'a> {
         file: FileId,
         value: &ast::Expr,
         ty: Type,
-    ) -> Option<Vec<ConstValue>> {
+    ) -> Option<std::sync::Arc<[ConstValue]>> {
         let mut context = BodyContext::new(file, FunctionId(u32::MAX), Output::Single(ty), 0);
         let typed = self.check_expr(&mut context, value, Some(ty)).ok()?;
         let typed = self.coerce(file, typed, ty, false).ok()?;

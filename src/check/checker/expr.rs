@@ -533,7 +533,7 @@ impl<'a> Checker<'a> {
         };
         let ty = Type::Array(element, values.len() as u32);
         Ok(Expr {
-            kind: ExprKind::Array(values),
+            kind: ExprKind::Array(values.into()),
             ty,
             span,
         })

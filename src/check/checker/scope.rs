@@ -23,7 +23,7 @@ pub(super) struct Signature {
 #[derive(Clone, Debug)]
 pub(super) enum ConstantValue {
     Scalar(crate::types::ConstValue),
-    Array(Type, Vec<crate::types::ConstValue>),
+    Array(Type, std::sync::Arc<[crate::types::ConstValue]>),
 }
 
 /// A top-level `const`: its value and where it is declared.
@@ -55,7 +55,7 @@ pub(super) struct BodyContext {
     /// Locals bound to a constant array (`let a = [...]`), with its
     /// elements: a read of one is the array itself, so every array the
     /// typed program indexes is a constant table.
-    pub(super) array_locals: HashMap<LocalId, Vec<crate::types::ConstValue>>,
+    pub(super) array_locals: HashMap<LocalId, std::sync::Arc<[crate::types::ConstValue]>>,
     /// Mode parameters (`profile: mode(sine, saw)`), with their choices:
     /// such a local may only be compared with one of them.
     pub(super) modes: HashMap<LocalId, Vec<String>>,

@@ -24,6 +24,7 @@
 mod builtins;
 
 use std::collections::HashMap;
+use std::sync::Arc;
 
 use super::fold::{eval_binary, eval_unary};
 use super::{
@@ -35,7 +36,7 @@ use crate::check::typed::{
     self, BinaryOp, Block, Conversion, Expr, ExprKind, Global, LocalId, Output, StmtKind, UnaryOp,
 };
 use crate::syntax::source::FileId;
-use crate::types::Type;
+use crate::types::{ConstValue, Type};
 
 /// A lowering failure (a construct the IR cannot express), with its span.
 #[derive(Clone, Debug, PartialEq)]
@@ -84,6 +85,9 @@ struct Lowerer<'p, 'f> {
     b: Builder<'f>,
     constants: HashMap<ValueId, Constant>,
     frames: Vec<Frame>,
+    /// Per table of the typed program (by the address of its shared list),
+    /// the lanes' columns every `Op::Gather` of it shares.
+    table_columns: HashMap<usize, Vec<Arc<[Constant]>>>,
 }
 
 /// Lower the texture `texture` of `program`.
@@ -119,6 +123,7 @@ pub fn lower_texture(
             b: Builder::new(&mut function),
             constants: HashMap::new(),
             frames: Vec::new(),
+            table_columns: HashMap::new(),
         };
         lowerer.b.span = SourceSpan::new(texture.file, texture.span);
         let mut locals = HashMap::new();
@@ -770,12 +775,23 @@ impl Lowerer<'_, '_> {
             }
             ExprKind::Index { table, index } => {
                 let index = self.expr(index)?[0];
-                // One gather per lane of the element, from that lane's column.
-                let rows: Vec<Vec<Constant>> = table.iter().map(const_lanes).collect();
-                let width = rows.first().map_or(0, Vec::len);
-                (0..width)
-                    .map(|lane| {
-                        let column: Vec<Constant> = rows.iter().map(|row| row[lane]).collect();
+                // One gather per lane of the element, from that lane's
+                // column; the columns of a table are built once, shared by
+                // all its reads.
+                let columns = self
+                    .table_columns
+                    .entry(Arc::as_ptr(table) as *const ConstValue as usize)
+                    .or_insert_with(|| {
+                        let rows: Vec<Vec<Constant>> = table.iter().map(const_lanes).collect();
+                        let width = rows.first().map_or(0, Vec::len);
+                        (0..width)
+                            .map(|lane| rows.iter().map(|row| row[lane]).collect())
+                            .collect()
+                    })
+                    .clone();
+                columns
+                    .into_iter()
+                    .map(|column| {
                         let ty = column[0].ty();
                         let value = self.b.def(
                             ty,
