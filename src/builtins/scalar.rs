@@ -64,7 +64,9 @@ pub fn eval_builtin<R: Real>(id: BuiltinId, args: &[Vec<Scalar<R>>]) -> Vec<Scal
         let n = form
             .octaves_argument()
             .map_or(BAND_LIMITED_MAX_OCTAVES, |k| octaves(args[k][0]));
-        let source: Vec<Vec<R>> = args.iter().map(|a| floats(a)).collect();
+        // The float arguments: all but an explicit (int) octave count.
+        let floats_end = form.octaves_argument().unwrap_or(args.len());
+        let source: Vec<Vec<R>> = args[..floats_end].iter().map(|a| floats(a)).collect();
         return call(form.intrinsic(n), form.lanes(&source, R::ZERO, None));
     }
     match id {

@@ -4,6 +4,12 @@
 
 use super::real::Real;
 
+/// The largest period a periodic lattice axis takes (`periodic.rs`;
+/// larger ones mean "not periodic"). With `L = 2` every octave's period
+/// stays below 2^23, where the wrap is exact in f32 (an octave period
+/// reaching a multiple of 256 becomes the plain lattice).
+pub const MAX_PERIOD: u32 = 1 << 16;
+
 /// Ken Perlin's published permutation (ImprovedNoise.java, 2002; the same
 /// table as his 1985 noise and pbrt's `NoisePerm`).
 pub const PERLIN_PERMUTATION: [u8; 256] = [

@@ -45,11 +45,7 @@ use super::interpolant::Interpolant;
 use super::lattice::{LatticeCoordinate, lattice_cell};
 use super::real::Real;
 
-/// The largest period along an axis (larger ones mean "not periodic").
-/// With `L = 2` every octave's period stays below 2^23, where the wrap is
-/// exact in f32 (an octave period reaching a multiple of 256 becomes the
-/// plain lattice).
-pub const MAX_PERIOD: u32 = 1 << 16;
+pub use super::lattice::MAX_PERIOD;
 
 /// The lattice period Perlin's permutation gives every axis.
 const PLAIN_PERIOD: f64 = 256.0;
@@ -345,11 +341,11 @@ fn periodic_noise3_simd_prefix<R: Real>(
             unsafe {
                 let cast = |s: &[R]| &*(s as *const [R] as *const [f32]);
                 let out = &mut *(out as *mut [R] as *mut [f32]);
-                return super::simd_x86::periodic_noise3_f32(
-                    points.map(cast),
-                    periods.map(cast),
-                    out,
-                );
+                let (points, periods) = (points.map(cast), periods.map(cast));
+                let scalar = |lane: usize| {
+                    periodic_noise3(points.map(|a| a[lane]), periods.map(|a| a[lane]))
+                };
+                return super::simd_x86::periodic_noise3_f32(points, periods, out, &scalar);
             }
         }
     }

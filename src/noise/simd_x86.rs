@@ -1047,7 +1047,7 @@ unsafe fn periodic_axis_f32(x: __m256, period: __m256) -> Option<PeriodicAxis> {
         let whole = _mm256_floor_ps(period);
         let in_range = _mm256_and_ps(
             _mm256_cmp_ps::<_CMP_GE_OQ>(whole, _mm256_set1_ps(1.0)),
-            _mm256_cmp_ps::<_CMP_LE_OQ>(whole, _mm256_set1_ps(super::periodic::MAX_PERIOD as f32)),
+            _mm256_cmp_ps::<_CMP_LE_OQ>(whole, _mm256_set1_ps(lattice::MAX_PERIOD as f32)),
         );
         let period = _mm256_blendv_ps(_mm256_set1_ps(256.0), whole, in_range);
         let quotient = _mm256_floor_ps(_mm256_div_ps(floor_x, period));
@@ -1124,7 +1124,8 @@ unsafe fn periodic_corner_hashes3(
 
 /// Periodic improved noise (`periodic::periodic_noise3`) over the longest
 /// multiple-of-8 prefix, 8 f32 lanes at a time; a vector with a cell beyond
-/// 2^23 runs the scalar function. Returns the prefix's length.
+/// 2^23 runs `scalar` (the scalar function at a lane index) on its lanes.
+/// Returns the prefix's length.
 /// Bit-identical to the scalar function: the same remainder, the same
 /// hashes (`P` depends only on its index mod 256, so `(c + 1) mod 256` and
 /// the plain lattice's `c + 1` read the same entries), the same
@@ -1137,6 +1138,7 @@ pub(crate) unsafe fn periodic_noise3_f32(
     points: [&[f32]; 3],
     periods: [&[f32]; 3],
     out: &mut [f32],
+    scalar: &dyn Fn(usize) -> f32,
 ) -> usize {
     let n = out.len() / 8 * 8;
     for slice in points.iter().chain(&periods) {
@@ -1160,11 +1162,8 @@ pub(crate) unsafe fn periodic_noise3_f32(
                 let value = ImprovedNoise::interpolate3::<F32x8>(&h, x.offset, y.offset, z.offset);
                 _mm256_storeu_ps(out.as_mut_ptr().add(i), value);
             } else {
-                for lane in i..i + 8 {
-                    out[lane] = super::periodic::periodic_noise3(
-                        points.map(|axis| axis[lane]),
-                        periods.map(|axis| axis[lane]),
-                    );
+                for (lane, o) in out[i..i + 8].iter_mut().enumerate() {
+                    *o = scalar(i + lane);
                 }
             }
         }
