@@ -97,10 +97,10 @@ impl<R: Real> PeriodicCoordinate<R> {
         let remainder = if floor_x.abs() < R::INTEGER_THRESHOLD * R::from_f64(0.5) {
             let mut r = floor_x - (floor_x / period).floor() * period;
             if r < R::ZERO {
-                r = r + period;
+                r += period;
             }
             if r >= period {
-                r = r - period;
+                r += -period; // exactly r − period (no SubAssign on Real)
             }
             r
         } else {
