@@ -226,6 +226,8 @@ fn same<R: Real>(batch: R, scalar: R) {
 
 #[test]
 fn batch_equals_scalar_on_every_dispatch_path() {
+    // Lane indices address several parallel columns at once.
+    #[allow(clippy::needless_range_loop)]
     fn check<R: Real>(n: usize, rng: &mut SplitMix64) {
         let lane = |rng: &mut SplitMix64, lo: f64, hi: f64| -> Vec<R> {
             (0..n).map(|_| R::from_f64(rng.range(lo, hi))).collect()
