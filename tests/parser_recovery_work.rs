@@ -29,8 +29,9 @@ fn assert_linear(name: &str, source: &str) {
         let work = work(&source.repeat(copies));
         assert!(work.tokens > 0, "{name}: no tokens");
         if work.token_reads == 0 {
-            // Nested too deeply to parse at all: rejected before parsing.
-            assert!(copies > 2, "{name} ×{copies}: nothing parsed");
+            // Nested too deeply to parse at all: rejected before parsing
+            // (the fourth finding holds 200 unclosed `{`, so from two copies).
+            assert!(copies > 1, "{name} ×{copies}: nothing parsed");
             break;
         }
         assert!(
@@ -74,7 +75,7 @@ fn fuzz_findings() -> Vec<(String, String)> {
 #[test]
 fn slow_recovery_fuzz_findings_parse_in_linear_work() {
     let inputs = fuzz_findings();
-    assert_eq!(inputs.len(), 3, "the three parser-recovery findings");
+    assert_eq!(inputs.len(), 4, "the four parser-recovery findings");
     for (name, text) in inputs {
         assert_linear(&name, &text);
     }
@@ -116,4 +117,21 @@ fn a_good_program_is_read_about_once() {
         once.token_reads,
         once.tokens
     );
+}
+
+#[test]
+fn a_lone_semicolon_after_unclosed_blocks_with_stray_closers_parses_in_linear_work() {
+    // The fourth fuzz finding's shape: each `{ s *= x ];` leaves a block
+    // open whose recovery scan stops at the `]`; the lone `;` at the end
+    // made the innermost block fail, then each block around it, each
+    // re-parsing all inside it (`{ x ];` ×16: 8.9 million token reads for
+    // 72 tokens; now 1 151).
+    for depth in [4, 8, 16, 24] {
+        let body = "    { s *= x ];\n".repeat(depth);
+        let source = format!("fn f() -> float {{\n{body};\n");
+        assert_linear(
+            &format!("{depth} unclosed blocks before a lone `;`"),
+            &source,
+        );
+    }
 }

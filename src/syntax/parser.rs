@@ -1071,12 +1071,18 @@ where
             has_semicolon,
         });
     // Skip a bad statement up to its `;` (consumed) or the block's `}` (not
-    // consumed), so the statements after it are still parsed.
+    // consumed), so the statements after it are still parsed. A lone `;` is
+    // a bad statement too: were the block to fail on it, every block around
+    // it would fail and be parsed again by its own recovery, once per level
+    // of nesting (exponential in the unclosed `{` before a stray `]` or `fn`
+    // that stops `skip_group` early).
     let stmt_recovery = any()
         .and_is(just(Token::Semi).or(just(Token::RBrace)).not())
         .repeated()
         .at_least(1)
         .then(just(Token::Semi).or_not())
+        .ignored()
+        .or(just(Token::Semi).ignored())
         .map_with(|_, e| RawStmt {
             stmt: Stmt {
                 kind: StmtKind::Error,
