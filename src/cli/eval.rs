@@ -44,7 +44,7 @@ pub struct EvalArgs {
     /// The screen differential dPdy for `--at` (as `--dx`, along y).
     #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true)]
     pub dy: Option<String>,
-        /// Bind a parameter: `name=value` (a vector as `x,y,z`, a mode by the
+    /// Bind a parameter: `name=value` (a vector as `x,y,z`, a mode by the
     /// name of its choice). Repeatable.
     #[arg(long = "set", value_name = "NAME=VALUE", allow_hyphen_values = true)]
     pub set: Vec<String>,

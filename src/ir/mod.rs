@@ -70,6 +70,5 @@ pub use builder::Builder;
 pub use function::{
     BinaryOp, Constant, Function, GlobalLane, MAX_LOOP_TRIPS, Op, OutputInfo, ParamInfo,
     ScalarType, ScreenAxis, SourceSpan, Stmt, StmtKind, UnaryOp, ValueId, ValueInfo, const_lanes,
-    gather_index,
-    lane_types,
+    gather_index, lane_types,
 };
