@@ -85,7 +85,7 @@ mod tests {
         for (index, info) in BUILTINS.iter().enumerate() {
             assert_eq!(info.id as usize, index, "{:?} is out of place", info.id);
         }
-        assert_eq!(BUILTINS.len(), BuiltinId::Hybrid3 as usize + 1);
+        assert_eq!(BUILTINS.len(), BuiltinId::PeriodicFbm4Octaves as usize + 1);
     }
 
     #[test]

@@ -487,7 +487,8 @@ mod tests {
             r#"{"texture":null,"object":"moon","view":"lit","quality":"good","time":0,"parameters":{}}"#,
             r#"{"texture":null,"object":"cube","view":"lit","quality":"ultra","time":0,"parameters":{}}"#,
             r#"{"texture":"nope","object":"cube","view":"lit","quality":"good","time":0,"parameters":{}}"#,
-            r#"{"texture":null,"object":"cube","view":"lit","quality":"good","time":0,"parameters":{"s":"text"}}"#,
+            // (A string is a mode's choice, checked when the texture binds it.)
+            r#"{"texture":null,"object":"cube","view":"lit","quality":"good","time":0,"parameters":{"s":{"x":1}}}"#,
             r#"{"texture":null,"object":"cube","view":"lit","quality":"good","time":0,"parameters":{},"path":"/etc"}"#,
             "not json",
         ] {
