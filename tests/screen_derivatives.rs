@@ -234,7 +234,9 @@ fn only_programs_that_use_derivatives_read_the_differential_lanes() {
         other => panic!("not a program: {other:?}"),
     };
     assert_eq!(globals(&plain), ["P"]);
-    assert_eq!(globals(&deriv), ["P", "dPdx"]);
+    // `Dx` also reads the uv differentials: it is 0 when every seed of its
+    // axis is (no NaN from an infinite partial times a zero seed).
+    assert_eq!(globals(&deriv), ["P", "dPdx", "duv"]);
 }
 
 fn texl(args: &[&str]) -> std::process::Output {

@@ -358,7 +358,7 @@ impl<R: Real> Evaluator<'_, R> {
             BuiltinId::FilterWidthF | BuiltinId::FilterWidthV3 => vec![Scalar::F(footprint)],
             // Nor derivatives: the VM's `Dx`/`Dy` (`ir::autodiff`) are 0
             // here, exact when the sample's differentials are 0 (`texl eval`
-            // without --dx/--dy), up to the sign of a zero.
+            // without --dx/--dy: the VM then gives +0 too).
             BuiltinId::DxF
             | BuiltinId::DxV2
             | BuiltinId::DxV3

@@ -435,8 +435,23 @@ impl Pass<'_> {
                         ScreenAxis::X => d[0],
                         ScreenAxis::Y => d[1],
                     });
+                    // With no differentials along the axis the derivative
+                    // is 0, as `texl eval` and the reference evaluator give
+                    // it: the chain rule alone would multiply an infinite or
+                    // NaN partial (sqrt at 0, noise at NaN) by the zero
+                    // seeds and give NaN.
                     let op = match d {
-                        Some(d) => Op::Copy(d),
+                        Some(d) => {
+                            let mut e = Emitter {
+                                function: self.function,
+                                out: Vec::new(),
+                                span,
+                            };
+                            let no_differentials = e.screen_seeds_are_zero(axis);
+                            let zero = e.constant(0.0);
+                            out.append(&mut e.out);
+                            Op::Select(no_differentials, zero, d)
+                        }
                         None => Op::Const(Constant::Float(0.0)),
                     };
                     out.push(Stmt {

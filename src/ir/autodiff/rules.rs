@@ -4,8 +4,8 @@
 use std::collections::HashMap;
 
 use crate::ir::{
-    BinaryOp, Constant, Function, GlobalLane, Op, ScalarType, SourceSpan, Stmt, StmtKind, UnaryOp,
-    ValueId,
+    BinaryOp, Constant, Function, GlobalLane, Op, ScalarType, ScreenAxis, SourceSpan, Stmt,
+    StmtKind, UnaryOp, ValueId,
 };
 use crate::lanes::{GradientKernel, Intrinsic};
 
@@ -177,6 +177,25 @@ impl Emitter<'_> {
     }
     fn neg(&mut self, a: ValueId) -> ValueId {
         self.def(Op::Unary(UnaryOp::NegF, a))
+    }
+    /// Whether every screen seed along `axis` (dP and duv) is zero.
+    pub(super) fn screen_seeds_are_zero(&mut self, axis: ScreenAxis) -> ValueId {
+        use GlobalLane as G;
+        let lanes = match axis {
+            ScreenAxis::X => [G::DPdxX, G::DPdxY, G::DPdxZ, G::DuDx, G::DvDx],
+            ScreenAxis::Y => [G::DPdyX, G::DPdyY, G::DPdyZ, G::DuDy, G::DvDy],
+        };
+        let zero = self.constant(0.0);
+        let mut all: Option<ValueId> = None;
+        for lane in lanes {
+            let seed = self.def(Op::Global(lane));
+            let is_zero = self.binary(BinaryOp::EqF, seed, zero);
+            all = Some(match all {
+                Some(all) => self.binary(BinaryOp::And, all, is_zero),
+                None => is_zero,
+            });
+        }
+        all.expect("five seeds")
     }
     /// `da + db` with zeros.
     fn add_d(&mut self, a: Option<ValueId>, b: Option<ValueId>) -> Option<ValueId> {
