@@ -144,32 +144,28 @@ pub fn run(args: SliceArgs) -> ExitCode {
         offset: [0.0, 0.0],
     };
     let start = std::time::Instant::now();
-    let slice = match render_slice(&program, output, &settings, args.threads) {
+    // A failed slice is reported once, at its line for a runtime error.
+    let render = |settings: &SliceSettings| {
+        render_slice(&program, output, settings, args.threads).map_err(|error| {
+            match error {
+                SliceError::Runtime(error) => eprint!("{}", compiled.render_runtime_error(&error)),
+                error => eprintln!("error: {error}"),
+            }
+            ExitCode::from(1)
+        })
+    };
+    let slice = match render(&settings) {
         Ok(slice) => slice,
-        Err(SliceError::Runtime(error)) => {
-            eprint!("{}", compiled.render_runtime_error(&error));
-            return ExitCode::from(1);
-        }
-        Err(error) => {
-            eprintln!("error: {error}");
-            return ExitCode::from(1);
-        }
+        Err(code) => return code,
     };
     if args.tileable {
         let shifted_settings = SliceSettings {
             offset: [args.scale, args.scale],
             ..settings
         };
-        let shifted = match render_slice(&program, output, &shifted_settings, args.threads) {
+        let shifted = match render(&shifted_settings) {
             Ok(shifted) => shifted,
-            Err(SliceError::Runtime(error)) => {
-                eprint!("{}", compiled.render_runtime_error(&error));
-                return ExitCode::from(1);
-            }
-            Err(error) => {
-                eprintln!("error: {error}");
-                return ExitCode::from(1);
-            }
+            Err(code) => return code,
         };
         if let Some(message) = seam(&slice.image, &shifted.image, &settings) {
             eprintln!("error: --tileable: {message}");

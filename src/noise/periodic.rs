@@ -401,7 +401,7 @@ dispatched! {
         let n = out.len();
         check_lanes(&points, n);
         check_lanes(&periods, n);
-                for lane in 0..n {
+        for lane in 0..n {
             let footprint = footprints.map_or(R::ZERO, |fps| fps[lane]);
             out[lane] = periodic_fractal3(
                 points.map(|axis| axis[lane]),
