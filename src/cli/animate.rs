@@ -5,6 +5,11 @@
 //! are `texl::render::studies::animate`; this file parses, picks the scene and
 //! reports.
 //!
+//! On a render farm each task renders some frames (`--frames A..B`,
+//! `--frame K`, `--frames auto/N`: frame K of N from the task index) into
+//! one PNG sequence, and `--assemble DIR -o flame.gif` joins them,
+//! naming any frame missing.
+//!
 //! The scene for a `.texl` file: a texture with an `opacity` output (a
 //! flame, a cloud layer) is drawn self-luminous on a rectangle facing the
 //! camera, sized from its `half_width` and `height` parameters when it has
@@ -20,7 +25,7 @@ use std::sync::Arc;
 use texl::render::scene::default_scene::{DefaultObject, default_scene};
 use texl::render::studies::animate::{
     AnimationSettings, AnimationTarget, BILLBOARD_BACKGROUND, BillboardRectangle, billboard_scene,
-    render_animation,
+    render_frames,
 };
 use texl::render::studies::quality::load_scene_with_quality;
 use texl::render::texturing::texl::VmTexture;
@@ -37,9 +42,31 @@ pub struct AnimateArgs {
     /// The texture to show when the file declares several.
     #[arg(long, conflicts_with = "scene")]
     pub texture: Option<String>,
-    /// Number of frames.
-    #[arg(long, allow_negative_numbers = true)]
-    pub frames: i64,
+    /// Number of frames (0 to N-1); or A..B, the frames numbered A to B,
+    /// both included, of a longer animation; or auto/N, the one frame of N
+    /// a render farm's task index picks (TEXL_TASK_INDEX,
+    /// SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX, the first set). Parts
+    /// of an animation are written as a PNG sequence, each frame under its
+    /// own number; --assemble joins them.
+    #[arg(
+        long,
+        allow_negative_numbers = true,
+        value_name = "N|A..B|auto/N",
+        value_parser = parse_frames,
+        required_unless_present_any = ["frame", "assemble"],
+        conflicts_with = "frame"
+    )]
+    pub frames: Option<FramesArg>,
+    /// Only frame K (as --frames K..K).
+    #[arg(long, value_name = "K")]
+    pub frame: Option<u32>,
+    /// Instead of rendering, join the numbered PNG frames in DIR (written
+    /// by tasks that each rendered some frames) into the GIF -o, at
+    /// --fps; with --frames, exactly those frames, otherwise every frame
+    /// from the lowest number found to the highest. A missing frame fails
+    /// (exit 1) and is named.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["texture_file", "scene", "frame"])]
+    pub assemble: Option<PathBuf>,
     /// Frames per second: frame i is at time start + i / fps.
     #[arg(long, default_value_t = 12.0, allow_negative_numbers = true)]
     pub fps: f32,
@@ -82,6 +109,129 @@ pub struct AnimateArgs {
     pub stats: bool,
     #[command(flatten)]
     pub quality: super::quality_args::QualityArgs,
+}
+
+/// What `--frames` asks for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FramesArg {
+    /// Frames 0 to N-1 (N as given: below 1 is refused later, with the
+    /// settings' own message).
+    Count(i64),
+    /// Frames A to B, both included.
+    Range(u32, u32),
+    /// Frame K of N, K from the task index.
+    Auto(u32),
+}
+
+fn parse_frames(text: &str) -> Result<FramesArg, String> {
+    if let Some((first, last)) = text.split_once("..") {
+        let number = |part: &str| {
+            part.trim()
+                .parse::<u32>()
+                .map_err(|_| format!("`{text}`: `{part}` is not a frame number"))
+        };
+        let (first, last) = (number(first)?, number(last)?);
+        if first > last {
+            return Err(format!(
+                "`{text}`: the range A..B runs from A up to B, both included"
+            ));
+        }
+        return Ok(FramesArg::Range(first, last));
+    }
+    if text.contains('/') {
+        let part = super::farm::parse_task_part(text)?;
+        if part.index.is_some() {
+            return Err(format!(
+                "`{text}`: use auto/N for a task's frame, or --frame K"
+            ));
+        }
+        return Ok(FramesArg::Auto(part.count));
+    }
+    text.trim()
+        .parse::<i64>()
+        .map(FramesArg::Count)
+        .map_err(|_| format!("`{text}` is not a frame count, A..B or auto/N"))
+}
+
+/// The frames to render: their numbers, how many the settings validate,
+/// and the variable a task index came from.
+fn frame_selection(
+    args: &AnimateArgs,
+) -> Result<(std::ops::Range<u32>, u32, Option<&'static str>), String> {
+    let range = |first: u32, last: u32| first..last.saturating_add(1);
+    Ok(match (args.frames, args.frame) {
+        (_, Some(frame)) => (range(frame, frame), 1, None),
+        (Some(FramesArg::Count(count)), None) => {
+            // Out of u32's range is below 1 or over the maximum either way.
+            let count = u32::try_from(count).unwrap_or(if count < 0 { 0 } else { u32::MAX });
+            (0..count, count, None)
+        }
+        (Some(FramesArg::Range(first, last)), None) => {
+            let frames = range(first, last);
+            let count = frames.len() as u32;
+            (frames, count, None)
+        }
+        (Some(FramesArg::Auto(count)), None) => {
+            let part = super::farm::TaskPart { index: None, count };
+            let (index, source) = super::farm::task_index_from_environment("--frames", part)?;
+            (range(index, index), 1, source)
+        }
+        (None, None) => return Err("give --frames N, --frames A..B or --frame K".into()),
+    })
+}
+
+/// `--assemble DIR`: the frames in DIR joined into the GIF `-o`.
+fn assemble(args: &AnimateArgs, directory: &std::path::Path) -> ExitCode {
+    use texl::render::studies::assemble::assemble_gif;
+    let output = std::path::Path::new(&args.output);
+    if !matches!(
+        AnimationTarget::from_path(&args.output),
+        Ok(AnimationTarget::Gif(_))
+    ) {
+        eprintln!(
+            "error: {}: --assemble writes an animated .gif",
+            output.display()
+        );
+        return ExitCode::from(2);
+    }
+    let expected = match args.frames {
+        None => None,
+        Some(FramesArg::Count(count)) if count >= 1 => Some(0..count.min(u32::MAX as i64) as u32),
+        Some(FramesArg::Range(first, last)) => Some(first..last.saturating_add(1)),
+        Some(other) => {
+            eprintln!("error: --assemble takes --frames N or A..B, not {other:?}");
+            return ExitCode::from(2);
+        }
+    };
+    if !(args.fps.is_finite() && args.fps > 0.0) {
+        eprintln!("error: --fps must be a positive number, got {}", args.fps);
+        return ExitCode::from(2);
+    }
+    if let Err(error) = texl::files::check_output_path(output) {
+        eprintln!("error: {error}");
+        return ExitCode::from(2);
+    }
+    let start = std::time::Instant::now();
+    match assemble_gif(directory, expected, args.fps, output) {
+        Ok(assembled) => {
+            eprintln!(
+                "{}: frames {}..{} of {} ({}x{}) at {} fps; {:.2} s",
+                output.display(),
+                assembled.frames.start,
+                assembled.frames.end - 1,
+                directory.display(),
+                assembled.width,
+                assembled.height,
+                args.fps,
+                start.elapsed().as_secs_f64()
+            );
+            ExitCode::SUCCESS
+        }
+        Err(error) => {
+            eprintln!("error: {error}");
+            ExitCode::from(1)
+        }
+    }
 }
 
 fn parse_colour(text: &str) -> Result<glam::Vec3, String> {
@@ -137,9 +287,18 @@ fn billboard_rectangle(
 }
 
 pub fn run(args: AnimateArgs) -> ExitCode {
+    if let Some(directory) = &args.assemble {
+        return assemble(&args, directory);
+    }
+    let (frame_numbers, count, index_source) = match frame_selection(&args) {
+        Ok(selection) => selection,
+        Err(message) => {
+            eprintln!("error: {message}");
+            return ExitCode::from(2);
+        }
+    };
     let settings = AnimationSettings {
-        // Out of u32's range is below 1 or over the maximum either way.
-        frames: u32::try_from(args.frames).unwrap_or(if args.frames < 0 { 0 } else { u32::MAX }),
+        frames: count,
         fps: args.fps,
         start: args.start,
     };
@@ -153,6 +312,17 @@ pub fn run(args: AnimateArgs) -> ExitCode {
             return ExitCode::from(2);
         }
     };
+    let part_of_animation = !matches!(args.frames, Some(FramesArg::Count(_)));
+    if part_of_animation && matches!(target, AnimationTarget::Gif(_)) {
+        eprintln!(
+            "error: {}: frames {}..{} are part of an animation: write them as a PNG sequence such as frames/flame_%04d.png, then join them with `texl animate --assemble frames -o {}`",
+            args.output,
+            frame_numbers.start,
+            frame_numbers.end - 1,
+            args.output
+        );
+        return ExitCode::from(2);
+    }
     let (quality, preset_spp) = args.quality.resolve();
     let (mut scene, scene_description) = match (&args.scene, &args.texture_file) {
         (Some(scene_path), _) => {
@@ -223,7 +393,7 @@ pub fn run(args: AnimateArgs) -> ExitCode {
     quality.apply_to_scene(&mut scene);
     // Every input is read by now: refuse outputs that are one of them, or
     // that cannot be written, before rendering.
-    if let Err(error) = target.check_writable(settings.frames) {
+    if let Err(error) = target.check_frames_writable(frame_numbers.clone()) {
         eprintln!("error: {error}");
         return ExitCode::from(2);
     }
@@ -257,11 +427,19 @@ pub fn run(args: AnimateArgs) -> ExitCode {
         None
     };
     let frames = settings.frames;
-    let result = render_animation(&scene, &options, &settings, &target, |index| {
-        if let Some(bar) = &progress_bar {
-            bar.set_message(format!("{}/{frames}", (index + 2).min(frames)));
-        }
-    });
+    let first = frame_numbers.start;
+    let result = render_frames(
+        &scene,
+        &options,
+        &settings,
+        &target,
+        frame_numbers.clone(),
+        |index| {
+            if let Some(bar) = &progress_bar {
+                bar.set_message(format!("{}/{frames}", (index - first + 2).min(frames)));
+            }
+        },
+    );
     if let Some(bar) = progress_bar {
         bar.finish_and_clear();
     }
@@ -280,15 +458,25 @@ pub fn run(args: AnimateArgs) -> ExitCode {
             stats.infinite_samples
         )
     );
+    let numbers = if part_of_animation {
+        format!(
+            " (numbers {}..{}{})",
+            frame_numbers.start,
+            frame_numbers.end - 1,
+            index_source.map_or(String::new(), |name| format!(", from {name}"))
+        )
+    } else {
+        String::new()
+    };
     eprintln!(
-        "{}: {} frames {}x{}, {} spp, time {}..{} at {} fps, on {scene_description}; {:.2} s ({:.2} s rendering)",
+        "{}: {} frames{numbers} {}x{}, {} spp, time {}..{} at {} fps, on {scene_description}; {:.2} s ({:.2} s rendering)",
         args.output,
         stats.frames,
         stats.width,
         stats.height,
         stats.samples_per_pixel,
-        settings.frame_time(0),
-        settings.frame_time(settings.frames - 1),
+        settings.frame_time(frame_numbers.start),
+        settings.frame_time(frame_numbers.end - 1),
         settings.fps,
         stats.elapsed.as_secs_f64(),
         stats.render_time.as_secs_f64(),

@@ -15,11 +15,14 @@ mod eval;
 
 mod animate;
 mod args;
+mod farm;
+mod merge;
 mod params;
 pub mod pipes;
 mod preview;
 mod probe;
 mod quality_args;
+mod shard;
 mod slice;
 mod tradeoff;
 mod watch;
@@ -55,6 +58,8 @@ pub enum Command {
     Preview(preview::PreviewArgs),
     /// `texl render` again on every save of the script, its imports or the scene.
     Watch(watch::WatchArgs),
+    /// Join the shard files of `texl render --shard K/N` into the image one machine renders.
+    Merge(merge::MergeArgs),
     /// List every texture's parameters (type, default, range), outputs and globals; --json for tools.
     Params(params::ParamsArgs),
 }
@@ -72,5 +77,6 @@ pub fn run(cli: Cli) -> ExitCode {
         Command::Preview(args) => preview::run(args),
         Command::Watch(args) => watch::run(args),
         Command::Params(args) => params::run(args),
+        Command::Merge(args) => merge::run(args),
     }
 }

@@ -77,6 +77,14 @@ pub struct RenderArgs {
     /// each band-limited turbulence/fBm call kept. No image is written.
     #[arg(long, value_name = "X,Y", value_parser = super::probe::parse_pixel)]
     pub probe: Option<(u32, u32)>,
+    /// Render only shard K of N (from 0) for a render farm, and write its
+    /// exact film accumulators and a manifest to -o, a .texlshard file
+    /// (a %d or %04d in its name becomes K); `texl merge` joins all N into
+    /// the image one machine renders, byte for byte. `auto/N` takes K from
+    /// TEXL_TASK_INDEX, SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX, the
+    /// first that is set.
+    #[arg(long, value_name = "K/N", value_parser = super::farm::parse_task_part, conflicts_with = "probe")]
+    pub shard: Option<super::farm::TaskPart>,
     #[command(flatten)]
     pub quality: super::quality_args::QualityArgs,
 }
@@ -96,7 +104,11 @@ pub fn texture_compiler(quality: &RenderQuality) -> Box<dyn TextureFactory> {
 }
 
 pub fn run(args: RenderArgs) -> ExitCode {
-    if OutputFormat::from_path(&args.output).is_none() {
+    let shard = match super::shard::resolve(&args) {
+        Ok(shard) => shard,
+        Err(code) => return code,
+    };
+    if shard.is_none() && OutputFormat::from_path(&args.output).is_none() {
         eprintln!(
             "error: {}: unknown image extension (use .png, .exr or .hdr)",
             args.output.display()
@@ -166,7 +178,11 @@ pub fn run(args: RenderArgs) -> ExitCode {
 
     // Every input is read by now: refuse an output that is one of them, or
     // that cannot be written, before rendering.
-    if let Err(error) = texl::render::film::check_image_output(&args.output) {
+    let output_checked = match &shard {
+        Some(shard) => texl::files::check_output_path(&shard.path).map_err(|e| e.to_string()),
+        None => texl::render::film::check_image_output(&args.output).map_err(|e| e.to_string()),
+    };
+    if let Err(error) = output_checked {
         eprintln!("error: {error}");
         return ExitCode::from(2);
     }
@@ -180,6 +196,7 @@ pub fn run(args: RenderArgs) -> ExitCode {
         },
         threads: args.threads,
         keep_going: args.keep_going,
+        shard: shard.as_ref().map(|shard| shard.selection),
         ..RenderOptions::default()
     };
     if let Some((x, y)) = args.probe {
@@ -194,7 +211,8 @@ pub fn run(args: RenderArgs) -> ExitCode {
             }
         };
     let progress_bar = if std::io::stderr().is_terminal() {
-        let bar = indicatif::ProgressBar::new(height as u64);
+        let rows = shard.as_ref().map_or(height, |shard| shard.rows(height));
+        let bar = indicatif::ProgressBar::new(rows as u64);
         bar.set_style(
             indicatif::ProgressStyle::with_template(
                 "{bar:40} {pos}/{len} rows, {elapsed} (eta {eta})",
@@ -207,6 +225,9 @@ pub fn run(args: RenderArgs) -> ExitCode {
     } else {
         None
     };
+    if let Some(shard) = shard {
+        return super::shard::render(&scene, &options, &shard, progress_bar, start, loading);
+    }
     let output = match render_scene(&scene, &options) {
         Ok(output) => output,
         Err(error) => {

@@ -20,6 +20,8 @@ pub enum InputKind {
     Points,
     /// An image texture or environment map (PNG, JPEG, EXR, HDR, GIF).
     Image,
+    /// A shard of a render (`texl render --shard`, read by `texl merge`).
+    Shard,
 }
 
 impl InputKind {
@@ -39,6 +41,9 @@ impl InputKind {
             // The decoded size is bounded separately (the image pixel cap);
             // this bounds only the encoded bytes held while decoding.
             InputKind::Image => 256 * MIB,
+            // The film of the largest image (MAX_IMAGE_PIXELS × 16 bytes ×
+            // 1.5 for the rows bands share), so one shard can hold it all.
+            InputKind::Shard => 1536 * MIB,
         }
     }
 
@@ -50,6 +55,7 @@ impl InputKind {
             InputKind::Mesh => "OBJ mesh",
             InputKind::Points => "points file",
             InputKind::Image => "image",
+            InputKind::Shard => "shard file",
         }
     }
 }
@@ -169,7 +175,7 @@ pub fn read_bounded(path: &Path, kind: InputKind) -> Result<Vec<u8>, ReadError> 
             bytes: opened.len().max(bytes.len() as u64),
         }));
     }
-    remember_input(path, &opened);
+    remember_input(path, &opened, content_hash(&bytes));
     Ok(bytes)
 }
 
@@ -279,25 +285,76 @@ struct InputRead {
     canonical: PathBuf,
     /// The path it was read by, for messages.
     given: PathBuf,
+    /// [`content_hash`] of the bytes last read.
+    hash: u64,
+}
+
+/// A file this process read through [`read_bounded`], as [`inputs_read`]
+/// lists it.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct InputRecord {
+    /// The path it was first read by.
+    pub path: PathBuf,
+    /// [`content_hash`] of its bytes when last read.
+    pub hash: u64,
+}
+
+/// Every file this process has read through [`read_bounded`], in the order
+/// first read, with the hash of its contents: what a render depends on
+/// besides its settings (a shard's manifest records them).
+pub fn inputs_read() -> Vec<InputRecord> {
+    INPUTS_READ
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner())
+        .iter()
+        .map(|input| InputRecord {
+            path: input.given.clone(),
+            hash: input.hash,
+        })
+        .collect()
+}
+
+/// A 64-bit fingerprint of bytes, eight at a time (multiply-rotate, then
+/// the SplitMix64 finaliser over the length): it tells apart two versions
+/// of an input or a damaged file, fast enough to run on every read; it is
+/// no defence against a forged collision.
+pub fn content_hash(bytes: &[u8]) -> u64 {
+    let mut hash = 0xcbf2_9ce4_8422_2325u64;
+    let mut words = bytes.chunks_exact(8);
+    for word in &mut words {
+        let word = u64::from_le_bytes(word.try_into().expect("eight bytes"));
+        hash = (hash ^ word)
+            .wrapping_mul(0x9e37_79b9_7f4a_7c15)
+            .rotate_left(29);
+    }
+    let mut tail = [0u8; 8];
+    tail[..words.remainder().len()].copy_from_slice(words.remainder());
+    hash = (hash ^ u64::from_le_bytes(tail)).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+    let mut z = hash ^ (bytes.len() as u64).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
 }
 
 static INPUTS_READ: Mutex<Vec<InputRead>> = Mutex::new(Vec::new());
 
-fn remember_input(path: &Path, metadata: &Metadata) {
+fn remember_input(path: &Path, metadata: &Metadata, hash: u64) {
     let identity = FileIdentity::of(metadata);
     let canonical = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
     let mut inputs = INPUTS_READ
         .lock()
         .unwrap_or_else(|poisoned| poisoned.into_inner());
-    if !inputs
-        .iter()
-        .any(|input| input.identity == identity && input.canonical == canonical)
+    match inputs
+        .iter_mut()
+        .find(|input| input.identity == identity && input.canonical == canonical)
     {
-        inputs.push(InputRead {
+        Some(known) => known.hash = hash,
+        None => inputs.push(InputRead {
             identity,
             canonical,
             given: path.to_path_buf(),
-        });
+            hash,
+        }),
     }
 }
 

@@ -17,7 +17,10 @@ mod input;
 mod interrupt;
 mod output;
 
-pub use input::{InputKind, ReadError, ReadFailure, check_input, read_bounded, read_text_bounded};
+pub use input::{
+    InputKind, InputRecord, ReadError, ReadFailure, check_input, content_hash, inputs_read,
+    read_bounded, read_text_bounded,
+};
 pub use interrupt::remove_temporaries_on_interrupt;
 pub use output::{
     OutputDirectory, OutputError, OutputFailure, OutputFile, check_output_directory_path,

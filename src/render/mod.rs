@@ -30,7 +30,7 @@ pub mod texturing;
 pub use film::{Filter, Image, write_image};
 pub use integrate::options::{RenderError, RenderMode, RenderOptions, RenderOutput, RenderStats};
 pub use integrate::probe::{ProbeError, ProbeReport, probe_pixel};
-pub use integrate::render_scene;
+pub use integrate::{render_film, render_scene};
 pub use scene::description::{RenderSettings, Scene};
 pub use scene::file::error::SceneError;
 pub use scene::file::{load_scene, parse_scene};

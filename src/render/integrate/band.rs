@@ -3,7 +3,11 @@
 //! sample-minor, the same positions for both), the splat of their radiance
 //! through the reconstruction filter into accumulators that reach one row
 //! beyond the band (`splat_band`), and the sum of the bands in band order
-//! (`resolve_film`), so the bytes never depend on the thread count.
+//! (`resolve_film` gathers them into a [`Film`], [`Film::resolve`] sums
+//! them), so the bytes never depend on the thread count. A render may own
+//! only some bands ([`ShardSelection`]): its film holds their exact
+//! accumulators, and the films of all shards, resolved together, give the
+//! same bytes as the whole render.
 
 use super::options::RenderStats;
 use super::shade::RenderContext;
@@ -13,7 +17,7 @@ use glam::{Vec3, Vec4};
 /// Rows per parallel work item. Four rows of 512 pixels at 16 spp is a
 /// 32 k-ray wavefront: big enough for full texture batches per material,
 /// small enough that 2 threads get 128 items to balance.
-pub(crate) const BAND_ROWS: u32 = 4;
+pub const BAND_ROWS: u32 = 4;
 
 /// A camera sample: where it lies on the film and what it has gathered.
 #[derive(Clone, Copy, Debug)]
@@ -24,14 +28,172 @@ pub(crate) struct CameraSample {
 }
 
 pub(crate) struct BandResult {
+    accumulators: BandAccumulators,
+    stats: RenderStats,
+}
+
+/// One band's film accumulators: the filter-weighted sums of every pixel
+/// its samples reach, its own rows and `radius` rows either side.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BandAccumulators {
+    /// The band's index: its first own row is `index * BAND_ROWS`.
+    pub index: u32,
     /// First image row the accumulators cover (may be -radius).
-    first_row: i64,
-    rows: u32,
+    pub first_row: i64,
+    pub rows: u32,
     /// Per pixel (Σ w·r, Σ w·g, Σ w·b, Σ w): one SIMD multiply-add per
     /// target pixel; lane for lane the same f32 operations as separate
     /// colour and weight sums.
-    weighted_sums: Vec<Vec4>,
-    stats: RenderStats,
+    pub weighted_sums: Vec<Vec4>,
+}
+
+/// Which bands a render owns: band `b` belongs to shard `b mod count`.
+/// Interleaving 4-row bands spreads the costly parts of an image (the
+/// marble, not the sky) evenly over the shards, whatever their position.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ShardSelection {
+    pub index: u32,
+    pub count: u32,
+}
+
+impl ShardSelection {
+    pub fn owns(self, band: u32) -> bool {
+        band % self.count == self.index
+    }
+}
+
+/// The bands of an image `height` rows tall.
+pub fn band_count(height: u32) -> u32 {
+    height.div_ceil(BAND_ROWS)
+}
+
+/// The indices of the bands `context` renders, in band order.
+pub(crate) fn selected_bands(context: &RenderContext) -> Vec<u32> {
+    (0..band_count(context.height))
+        .filter(|&band| context.shard.is_none_or(|shard| shard.owns(band)))
+        .collect()
+}
+
+/// The accumulators of some or all bands of an image, in band order.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Film {
+    width: u32,
+    height: u32,
+    filter_radius: u32,
+    bands: Vec<BandAccumulators>,
+}
+
+/// Why a set of bands is not a film.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum FilmError {
+    /// The same band twice.
+    Duplicate(u32),
+    /// A band whose index, rows or sums do not fit the image.
+    Shape(u32),
+}
+
+impl std::fmt::Display for FilmError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            FilmError::Duplicate(band) => write!(f, "band {band} is given twice"),
+            FilmError::Shape(band) => write!(f, "band {band} does not fit the image"),
+        }
+    }
+}
+
+impl std::error::Error for FilmError {}
+
+impl Film {
+    /// A film from bands in any order; each must have the rows and sums
+    /// its index has in an image of this size and filter radius.
+    pub fn from_bands(
+        width: u32,
+        height: u32,
+        filter_radius: u32,
+        mut bands: Vec<BandAccumulators>,
+    ) -> Result<Film, FilmError> {
+        bands.sort_by_key(|band| band.index);
+        for pair in bands.windows(2) {
+            if pair[0].index == pair[1].index {
+                return Err(FilmError::Duplicate(pair[0].index));
+            }
+        }
+        for band in &bands {
+            let own_rows = BAND_ROWS.min(height.saturating_sub(band.index * BAND_ROWS));
+            let fits = band.index < band_count(height)
+                && band.first_row == (band.index * BAND_ROWS) as i64 - filter_radius as i64
+                && band.rows == own_rows + 2 * filter_radius
+                && band.weighted_sums.len() as u64 == band.rows as u64 * width as u64;
+            if !fits {
+                return Err(FilmError::Shape(band.index));
+            }
+        }
+        Ok(Film {
+            width,
+            height,
+            filter_radius,
+            bands,
+        })
+    }
+
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+
+    pub fn filter_radius(&self) -> u32 {
+        self.filter_radius
+    }
+
+    /// The bands, in band order.
+    pub fn bands(&self) -> &[BandAccumulators] {
+        &self.bands
+    }
+
+    pub fn into_bands(self) -> Vec<BandAccumulators> {
+        self.bands
+    }
+
+    /// Sums the bands in band order (fixed, whatever the thread count or
+    /// the shards they came from) and normalises by the filter weights;
+    /// pixels no band reached are black.
+    pub fn resolve(&self) -> Image {
+        let width = self.width as usize;
+        let height = self.height as i64;
+        let mut weighted_sums = vec![Vec4::ZERO; width * self.height as usize];
+        for band in &self.bands {
+            for row in 0..band.rows as i64 {
+                let image_row = band.first_row + row;
+                if image_row < 0 || image_row >= height {
+                    continue;
+                }
+                let source = row as usize * width;
+                let target = image_row as usize * width;
+                for x in 0..width {
+                    weighted_sums[target + x] += band.weighted_sums[source + x];
+                }
+            }
+        }
+        let pixels = weighted_sums
+            .iter()
+            .map(|&sum| {
+                let weight = sum.w;
+                if weight > 0.0 {
+                    sum.truncate() / weight
+                } else {
+                    Vec3::ZERO
+                }
+            })
+            .collect();
+        Image {
+            width: self.width,
+            height: self.height,
+            pixels,
+        }
+    }
 }
 
 /// Fills `samples` with the band's camera samples, pixel-major then
@@ -212,35 +374,22 @@ pub(crate) fn splat_band(
         }
     }
     BandResult {
-        first_row: accumulator_first_row,
-        rows: accumulator_rows,
-        weighted_sums,
+        accumulators: BandAccumulators {
+            index: first_row / BAND_ROWS,
+            first_row: accumulator_first_row,
+            rows: accumulator_rows,
+            weighted_sums,
+        },
         stats,
     }
 }
 
-/// Sums the bands in band order (fixed, whatever the thread count) and
-/// normalises by the filter weights.
-pub(crate) fn resolve_film(
-    context: &RenderContext,
-    bands: Vec<BandResult>,
-) -> (Image, RenderStats) {
-    let width = context.width as usize;
-    let height = context.height as i64;
-    let mut weighted_sums = vec![Vec4::ZERO; width * context.height as usize];
+/// Gathers the bands (in band order) into the render's film, and sums
+/// their statistics.
+pub(crate) fn resolve_film(context: &RenderContext, bands: Vec<BandResult>) -> (Film, RenderStats) {
     let mut stats = RenderStats::default();
+    let mut accumulators = Vec::with_capacity(bands.len());
     for band in bands {
-        for row in 0..band.rows as i64 {
-            let image_row = band.first_row + row;
-            if image_row < 0 || image_row >= height {
-                continue;
-            }
-            let source = row as usize * width;
-            let target = image_row as usize * width;
-            for x in 0..width {
-                weighted_sums[target + x] += band.weighted_sums[source + x];
-            }
-        }
         stats.camera_samples += band.stats.camera_samples;
         stats.rays += band.stats.rays;
         stats.shadow_rays += band.stats.shadow_rays;
@@ -250,26 +399,16 @@ pub(crate) fn resolve_film(
         stats.bump.batches += band.stats.bump.batches;
         stats.bump.extra_evaluations += band.stats.bump.extra_evaluations;
         stats.bump.ad_fallback_batches += band.stats.bump.ad_fallback_batches;
+        accumulators.push(band.accumulators);
     }
-    let pixels = weighted_sums
-        .iter()
-        .map(|&sum| {
-            let weight = sum.w;
-            if weight > 0.0 {
-                sum.truncate() / weight
-            } else {
-                Vec3::ZERO
-            }
-        })
-        .collect();
-    (
-        Image {
-            width: context.width,
-            height: context.height,
-            pixels,
-        },
-        stats,
+    let film = Film::from_bands(
+        context.width,
+        context.height,
+        context.filter.pixel_radius() as u32,
+        accumulators,
     )
+    .expect("the integrators render each selected band once, with its own rows");
+    (film, stats)
 }
 
 #[cfg(test)]

@@ -16,7 +16,8 @@ pub mod shade;
 pub mod trace;
 
 use crate::render::scene::description::Scene;
-use options::{RenderError, RenderMode, RenderOptions, RenderOutput};
+use band::Film;
+use options::{RenderError, RenderMode, RenderOptions, RenderOutput, RenderStats};
 use raster::render_raster;
 use shade::RenderContext;
 use std::time::Instant;
@@ -24,6 +25,20 @@ use trace::render_trace;
 
 /// Renders `scene` with `options`: the library entry point behind `texl render`.
 pub fn render_scene(scene: &Scene, options: &RenderOptions) -> Result<RenderOutput, RenderError> {
+    let (film, stats) = render_film(scene, options)?;
+    Ok(RenderOutput {
+        image: film.resolve(),
+        stats,
+    })
+}
+
+/// [`render_scene`] before the film is resolved: the exact accumulators of
+/// the bands `options.shard` selects (all of them without), behind
+/// `texl render --shard`.
+pub fn render_film(
+    scene: &Scene,
+    options: &RenderOptions,
+) -> Result<(Film, RenderStats), RenderError> {
     let context = RenderContext::new(scene, options)?;
     let (width, height, spp) = (context.width, context.height, context.samples_per_pixel);
     let start = Instant::now();
@@ -36,7 +51,7 @@ pub fn render_scene(scene: &Scene, options: &RenderOptions) -> Result<RenderOutp
             .build()
             .map_err(|error| RenderError::ThreadPool(error.to_string()))?
     };
-    let (image, mut stats) = match options.mode {
+    let (film, mut stats) = match options.mode {
         RenderMode::Trace => pool.install(|| render_trace(&context, options.progress.as_deref())),
         RenderMode::Raster => pool.install(|| render_raster(&context, options.progress.as_deref())),
     }
@@ -52,5 +67,5 @@ pub fn render_scene(scene: &Scene, options: &RenderOptions) -> Result<RenderOutp
     {
         return Err(RenderError::Runtime(report));
     }
-    Ok(RenderOutput { image, stats })
+    Ok((film, stats))
 }

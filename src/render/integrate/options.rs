@@ -4,6 +4,7 @@
 //! that the film's limits do not cover ([`MAX_DEPTH`], [`MAX_THREADS`]).
 
 use crate::render::film::{Image, ImageSettingsError, validate_image_settings};
+use crate::render::integrate::band::ShardSelection;
 use crate::render::scene::description::{MAX_DEPTH, Scene};
 use crate::render::shading::RuntimeErrorReport;
 use crate::render::texturing::bump::BumpStats;
@@ -42,6 +43,12 @@ pub struct RenderOptions {
     /// changed): bands not yet started are skipped and `render_scene`
     /// returns [`RenderError::Cancelled`].
     pub cancel: Option<Arc<AtomicBool>>,
+    /// Render only this shard's bands (`texl render --shard K/N`); the
+    /// other pixels of the image are black, and [`render_film`]'s film
+    /// holds only the shard's accumulators.
+    ///
+    /// [`render_film`]: crate::render::integrate::render_film
+    pub shard: Option<ShardSelection>,
 }
 
 /// The most worker threads a render may ask for. More threads than cores
@@ -97,6 +104,8 @@ pub enum RenderError {
     Runtime(RuntimeErrorReport),
     /// [`RenderOptions::cancel`] was set before the render finished.
     Cancelled,
+    /// A shard index not below its count, or a count of zero.
+    Shard(ShardSelection),
 }
 
 impl std::fmt::Display for RenderError {
@@ -114,6 +123,11 @@ impl std::fmt::Display for RenderError {
             RenderError::ThreadPool(message) => write!(f, "cannot start worker threads: {message}"),
             RenderError::Runtime(report) => write!(f, "{}", report.describe()),
             RenderError::Cancelled => write!(f, "the render was cancelled"),
+            RenderError::Shard(shard) => write!(
+                f,
+                "shard {}/{}: the index must be below the count, counting from 0",
+                shard.index, shard.count
+            ),
         }
     }
 }
@@ -139,6 +153,11 @@ pub fn resolve_settings(
     }
     if let Some(threads) = options.threads {
         validate_threads(threads)?;
+    }
+    if let Some(shard) = options.shard
+        && shard.index >= shard.count
+    {
+        return Err(RenderError::Shard(shard));
     }
     Ok((width, height, spp))
 }

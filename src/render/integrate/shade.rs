@@ -6,6 +6,7 @@
 //! `direct_lighting` (with the integrator's own light visibility), and
 //! what an escaped ray sees.
 
+use super::band::ShardSelection;
 use super::options::{RenderError, RenderOptions, RenderStats, resolve_settings};
 use crate::render::film::{Filter, SampleRng};
 use crate::render::geometry::camera::{Camera, RayDifferential};
@@ -52,6 +53,8 @@ pub(crate) struct RenderContext<'a> {
     pub build_every_shadow_map: bool,
     /// See [`RenderOptions::cancel`].
     pub cancel: Option<&'a AtomicBool>,
+    /// See [`RenderOptions::shard`].
+    pub shard: Option<ShardSelection>,
 }
 
 impl<'a> RenderContext<'a> {
@@ -91,6 +94,7 @@ impl<'a> RenderContext<'a> {
             time: options.time.unwrap_or(scene.settings.time),
             build_every_shadow_map: options.build_every_shadow_map,
             cancel: options.cancel.as_deref(),
+            shard: options.shard,
         })
     }
 

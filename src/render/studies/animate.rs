@@ -180,9 +180,14 @@ impl AnimationTarget {
     /// Checks, before rendering, that every output can be written: the GIF,
     /// or each frame of a `frames`-long sequence (`files::check_output_path`).
     pub fn check_writable(&self, frames: u32) -> Result<(), AnimateError> {
+        self.check_frames_writable(0..frames)
+    }
+
+    /// [`AnimationTarget::check_writable`] of the frames numbered `frames`.
+    pub fn check_frames_writable(&self, frames: std::ops::Range<u32>) -> Result<(), AnimateError> {
         match self {
             AnimationTarget::Gif(path) => check_output_path(path).map_err(AnimateError::Output),
-            AnimationTarget::PngSequence(pattern) => (0..frames).try_for_each(|index| {
+            AnimationTarget::PngSequence(pattern) => frames.into_iter().try_for_each(|index| {
                 check_image_output(&frame_path(pattern, index)).map_err(AnimateError::Write)
             }),
         }
@@ -265,6 +270,28 @@ pub fn render_animation(
     options: &RenderOptions,
     settings: &AnimationSettings,
     target: &AnimationTarget,
+    on_frame: impl FnMut(u32),
+) -> Result<AnimationStats, AnimateError> {
+    render_frames(
+        scene,
+        options,
+        settings,
+        target,
+        0..settings.frames,
+        on_frame,
+    )
+}
+
+/// [`render_animation`] of some frames only (`texl animate --frames A..B`,
+/// a render farm's task): frame `i` is still at `settings.frame_time(i)`
+/// and written under its own number, so tasks that render parts of the
+/// range write the same files as one that renders it all.
+pub fn render_frames(
+    scene: &Scene,
+    options: &RenderOptions,
+    settings: &AnimationSettings,
+    target: &AnimationTarget,
+    frames: std::ops::Range<u32>,
     mut on_frame: impl FnMut(u32),
 ) -> Result<AnimationStats, AnimateError> {
     settings.validate()?;
@@ -274,7 +301,7 @@ pub fn render_animation(
         AnimationTarget::Gif(path) => Some(GifWriter::create(path, settings.fps)?),
         AnimationTarget::PngSequence(_) => None,
     };
-    for index in 0..settings.frames {
+    for index in frames {
         let (image, frame_stats) =
             render_frame(scene, options, settings, index).map_err(AnimateError::Render)?;
         stats.frames += 1;
@@ -362,13 +389,23 @@ impl GifWriter {
 
     /// Appends one frame (linear RGB, encoded to sRGB like the PNGs).
     pub fn add_frame(&mut self, image: &Image) -> Result<(), AnimateError> {
-        let rgba: Vec<u8> = image
-            .to_srgb8()
+        self.add_srgb8_frame(image.width, image.height, &image.to_srgb8())
+    }
+
+    /// Appends one frame of 8-bit sRGB bytes, RGB interleaved (a PNG
+    /// frame read back: the same bytes [`GifWriter::add_frame`] encodes).
+    pub fn add_srgb8_frame(
+        &mut self,
+        width: u32,
+        height: u32,
+        rgb: &[u8],
+    ) -> Result<(), AnimateError> {
+        let rgba: Vec<u8> = rgb
             .chunks_exact(3)
             .flat_map(|rgb| [rgb[0], rgb[1], rgb[2], 255])
             .collect();
-        let buffer = image::RgbaImage::from_raw(image.width, image.height, rgba)
-            .expect("buffer size matches the image");
+        let buffer =
+            image::RgbaImage::from_raw(width, height, rgba).expect("buffer size matches the image");
         self.encoder
             .encode_frame(image::Frame::from_parts(buffer, 0, 0, self.delay))
             .map_err(|error| AnimateError::Encode(self.path.clone(), error))

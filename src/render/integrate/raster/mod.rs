@@ -61,7 +61,8 @@
 //! first hit, and nothing behind it is seen).
 
 use super::band::{
-    BAND_ROWS, BandResult, CameraSample, band_camera_samples, resolve_film, splat_band,
+    BAND_ROWS, BandResult, CameraSample, Film, band_camera_samples, resolve_film, selected_bands,
+    splat_band,
 };
 use super::options::{RenderStats, ShadowMapStats};
 use super::shade::{
@@ -69,7 +70,7 @@ use super::shade::{
     evaluate_material_texture, modulated_inputs, shading_sample_from_surface,
     texture_outputs_per_material,
 };
-use crate::render::film::{Image, SampleRng};
+use crate::render::film::SampleRng;
 use crate::render::geometry::light::LightSample;
 use crate::render::scene::description::Scene;
 use crate::render::shading::{SHADING_BATCH_SIZE, ShadingBatch, ShadingSample, TextureOutputs};
@@ -91,7 +92,7 @@ use view::{CameraTriangle, PixelCoverage, View, camera_triangles, weights_inside
 pub(crate) fn render_raster(
     context: &RenderContext,
     progress: Option<&(dyn Fn(u32) + Send + Sync)>,
-) -> Option<(Image, RenderStats)> {
+) -> Option<(Film, RenderStats)> {
     use rayon::prelude::*;
     let scene = context.scene;
     let camera_view = View::camera(&scene.camera, context.origin, context.width, context.height);
@@ -156,11 +157,12 @@ pub(crate) fn render_raster(
         shadow_maps,
         screen_triangles,
     };
-    let bands: Vec<BandResult> = (0..band_count)
+    let bands: Vec<BandResult> = selected_bands(context)
         .into_par_iter()
         .map_init(
             || RasterWorkspace::new(scene),
             |workspace, band_index| {
+                let band_index = band_index as usize;
                 if context.cancelled() {
                     return None;
                 }
@@ -174,9 +176,9 @@ pub(crate) fn render_raster(
             },
         )
         .collect::<Option<_>>()?;
-    let (image, mut stats) = resolve_film(context, bands);
+    let (film, mut stats) = resolve_film(context, bands);
     stats.shadow_maps = shadow_map_stats;
-    Some((image, stats))
+    Some((film, stats))
 }
 
 struct RasterScene<'a, 'b> {
