@@ -10,6 +10,9 @@
 //! `basis_noise4_batch`) on one 1024-point batch of scattered points, so its
 //! rows compare the bases with each other.
 //!
+//! The "lattice" group times the long-period lattice against Perlin's
+//! (`basis_noise3_on_batch`, turbulence, the split forms).
+//!
 //! The "multifractal8" group times the ridged multifractal and the
 //! controlled turbulence against `turbulence3_batch` at 8 octaves.
 //!
@@ -432,6 +435,66 @@ fn bench_split(c: &mut Criterion) {
     g.finish();
 }
 
+/// `lattice/…`: the long-period lattice (`NoiseLattice::Long`, the cell
+/// mod 2^32 hashed) against Perlin's permutation on the same 1024 f32
+/// points, for each basis in 3D, 8-octave turbulence, and the split (far
+/// origin) noise and fBm at 1e9: what `--noise-lattice long` costs.
+fn bench_lattice(c: &mut Criterion) {
+    let mut g = c.benchmark_group("lattice");
+    g.throughput(Throughput::Elements(BASIS_BATCH as u64));
+    let (xs, ys, zs) = (
+        scattered::<f32>(BASIS_BATCH, 1),
+        scattered::<f32>(BASIS_BATCH, 2),
+        scattered::<f32>(BASIS_BATCH, 3),
+    );
+    let mut out = vec![0.0f32; BASIS_BATCH];
+    let origin = [1e9 + 0.25, 3.0, -2e9 + 0.5].map(tn::ExactCoordinate::new);
+    let lanes = tn::SplitLanes {
+        offsets: [&xs[..], &ys[..], &zs[..]],
+        footprints: None,
+    };
+    for lattice in tn::NoiseLattice::ALL {
+        let name = lattice.name();
+        for basis in NoiseBasis::ALL {
+            g.bench_function(format!("{} 3d {name}", basis.name()), |b| {
+                b.iter(|| {
+                    tn::basis_noise3_on_batch(lattice, basis, &xs, &ys, &zs, &mut out);
+                    black_box(&out);
+                })
+            });
+        }
+        let params = FractalParams {
+            max_octaves: 8,
+            lattice,
+            ..FractalParams::default()
+        };
+        g.bench_function(format!("turbulence8 {name}"), |b| {
+            b.iter(|| {
+                tn::turbulence3_batch(&xs, &ys, &zs, &params, &mut out);
+                black_box(&out);
+            })
+        });
+        let basis = NoiseBasis::GradientQuintic;
+        g.bench_function(format!("gradient-quintic 3d split {name}"), |b| {
+            b.iter(|| {
+                tn::basis_noise3_split_on_batch(lattice, basis, &origin, &lanes, &mut out);
+                black_box(&out);
+            })
+        });
+        let fbm5 = FractalParams {
+            max_octaves: 5,
+            ..params
+        };
+        g.bench_function(format!("fbm5 split {name}"), |b| {
+            b.iter(|| {
+                tn::fractal3_split_batch(&origin, &lanes, false, &fbm5, &mut out);
+                black_box(&out);
+            })
+        });
+    }
+    g.finish();
+}
+
 /// 3D cellular F1 and F2 (Euclidean, jitter 1) against FastNoise Lite's
 /// cellular `Distance` and `Distance2` (Euclidean, its default jitter 1),
 /// on the same plane at frequency 1.
@@ -561,6 +624,7 @@ fn bench_periodic(c: &mut Criterion) {
 
 criterion_group!(
     benches,
+    bench_lattice,
     bench_periodic,
     bench_noise3,
     bench_noise4,

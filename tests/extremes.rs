@@ -2049,3 +2049,173 @@ translate = [{d}, 1, {d}]
         }
     }
 }
+
+// ---------------------------------------------------------------------------
+// The long-period lattice (`noise::NoiseLattice::Long`): the integer cell
+// mod 2^32 hashed, so a world-space texture does not repeat every 256
+// lattice cells. Far out it has no origin to repeat, so its oracle is an
+// f64 evaluation of the same far points, or, at whole long periods, the
+// origin's picture.
+// ---------------------------------------------------------------------------
+
+/// The veins texture compiled under `quality` from a scratch file.
+fn veins_texture(
+    quality: texl::render::texturing::texl::TextureQuality,
+) -> texl::render::texturing::texl::VmTexture {
+    let directory = scratch_directory("long-lattice-veins");
+    let path = directory.join("veins.texl");
+    std::fs::write(&path, SPLIT_VEINS).unwrap();
+    texl::render::texturing::texl::VmTexture::compile_file_with_quality(
+        &path,
+        None,
+        std::iter::empty(),
+        &quality,
+    )
+    .unwrap()
+}
+
+/// A whole number of long periods of `P · 2.5` in texture space along an
+/// axis: 2^32 / 2.5 units is not exact in binary, 2^33 is (2.5 · 2^33 =
+/// 5 · 2^32 cells).
+const LONG_VEINS_PERIOD: f64 = 8_589_934_592.0;
+
+/// **World-space veins on the long lattice, 1e6 to 1e15 from the origin.**
+/// The split f32 path (the cell mod 2^32 from the exact origin, the
+/// fraction from the f32 offset) against `--precision f64` (the whole
+/// texture in f64 at origin + offset) of the same far points, and, where
+/// the distance is a whole number of long periods (1e12 and 1e15 rounded
+/// to multiples of 2^33: `P · 2.5` moves by whole multiples of 2^32 cells),
+/// against the origin's picture, the exact one. PSNR of 8-bit sRGB.
+/// Bounds: split vs f64 ≥ 45 dB at 1e6 and 1e9 (there f64's own position
+/// error, ulp(d) · 2.5 · 2^7 at the finest octave, is below 1e-4 of a
+/// cell); split vs the origin's picture ≥ 45 dB at whole periods (measured
+/// identical bytes). f64 itself drifts at 1e12 (ulp 1.2e-4) and is
+/// meaningless at 1e15 (ulp 0.125, a third of a cell): there the f64
+/// column is f64's error, not the split path's, and is only printed.
+#[test]
+fn long_lattice_veins_far_from_origin_match_f64_and_their_periods() {
+    use texl::noise::NoiseLattice;
+    use texl::render::texturing::texl::{Precision, TextureQuality};
+    let long = |precision| TextureQuality {
+        noise_lattice: NoiseLattice::Long,
+        precision,
+        ..TextureQuality::DEFAULT
+    };
+    let split = veins_texture(long(Precision::F32));
+    let reference = veins_texture(long(Precision::F64));
+    let perlin = veins_texture(TextureQuality::DEFAULT);
+    let at_origin = texture_image_at(&split, glam::DVec3::ZERO, true);
+    // The long lattice is a different pattern from Perlin's.
+    let perlin_origin = texture_image_at(&perlin, glam::DVec3::ZERO, true);
+    let differs = psnr_srgb8(&at_origin, &perlin_origin);
+    assert!(differs < 30.0, "long vs Perlin at the origin: {differs:.1} dB");
+    println!(
+        "| distance | d | PSNR split f32 vs f64 (dB) | PSNR split f32 vs origin (dB) | PSNR f64 vs origin (dB) |"
+    );
+    let rows = [(1e6, false), (1e9, false), (1e12, true), (1e15, true)];
+    for (distance, whole_periods) in rows {
+        let d = if whole_periods {
+            (distance / LONG_VEINS_PERIOD).round() * LONG_VEINS_PERIOD
+        } else {
+            distance + 0.375
+        };
+        let origin = glam::DVec3::new(d, 0.0, d);
+        let far = texture_image_at(&split, origin, false);
+        let far_f64 = texture_image_at(&reference, origin, false);
+        assert_image_finite(&far, "long-lattice veins, split");
+        assert_image_finite(&far_f64, "long-lattice veins, f64");
+        let against_f64 = psnr_srgb8(&far, &far_f64);
+        let (against_origin, f64_against_origin) = if whole_periods {
+            (
+                psnr_srgb8(&far, &at_origin),
+                psnr_srgb8(&far_f64, &at_origin),
+            )
+        } else {
+            (f64::NAN, f64::NAN)
+        };
+        println!(
+            "| {distance:.0e} | {d} | {against_f64:.1} | {against_origin:.1} | {f64_against_origin:.1} |"
+        );
+        if whole_periods {
+            assert!(
+                against_origin >= 45.0,
+                "split at {d}: {against_origin:.1} dB against the origin's picture"
+            );
+        } else {
+            assert!(
+                against_f64 >= 45.0,
+                "split at {d}: {against_f64:.1} dB against f64"
+            );
+        }
+    }
+}
+
+/// **A long-lattice world-space veins scene at 1e6 and 1e9, rendered**: the
+/// scene's `lattice = "long"` key through the loader, frame and split path;
+/// the default f32 render against the same scene rendered with f64
+/// textures (`--precision f64`). Bound ≥ 45 dB at both distances, and the
+/// key changes the picture (the long lattice is not Perlin's).
+#[test]
+fn long_lattice_veins_scene_far_from_origin_matches_its_f64_render() {
+    use texl::render::texturing::texl::{Precision, TextureQuality};
+    let directory = scratch_directory("long-lattice-scene");
+    std::fs::write(directory.join("veins.texl"), SPLIT_VEINS).unwrap();
+    let text = |d: f64, lattice: &str| {
+        format!(
+            r#"
+[render]
+filter = "box"
+[camera]
+look_from = [{d}, 2.0, {cz}]
+look_at = [{d}, 0.9, {d}]
+fov = 38
+[[lights]]
+type = "point"
+position = [{lx}, 6, {lz}]
+intensity = [70, 70, 70]
+[materials.veins]
+model = "blinn_phong"
+specular = [0.25, 0.25, 0.25]
+shininess = 80
+texture = {{ file = "veins.texl"{lattice} }}
+bind = {{ diffuse = "color" }}
+space = "world"
+[[objects]]
+shape = {{ type = "plane" }}
+material = "veins"
+translate = [{d}, 0, {d}]
+[[objects]]
+shape = {{ type = "sphere", radius = 1 }}
+material = "veins"
+translate = [{d}, 1, {d}]
+"#,
+            cz = d + 5.5,
+            lx = d + 4.0,
+            lz = d + 3.0,
+        )
+    };
+    let scene = |d: f64, lattice: &str, precision| {
+        let factory = VmTextureFactory::with_quality(TextureQuality {
+            precision,
+            ..TextureQuality::DEFAULT
+        });
+        parse_scene(&text(d, lattice), &directory.join("scene.toml"), &factory)
+            .unwrap_or_else(|error| panic!("{error}"))
+    };
+    let long = r#", lattice = "long""#;
+    for distance in [1e6, 1e9] {
+        let d = distance + 3.0 * 102.4;
+        let f32_render = render_with(&scene(d, long, Precision::F32), 64, 48, 2, RenderMode::Trace);
+        let f64_render = render_with(&scene(d, long, Precision::F64), 64, 48, 2, RenderMode::Trace);
+        let perlin = render_with(&scene(d, "", Precision::F32), 64, 48, 2, RenderMode::Trace);
+        assert_clean(&f32_render, "long-lattice veins scene, f32");
+        assert_clean(&f64_render, "long-lattice veins scene, f64");
+        let psnr = psnr_srgb8(&f32_render.image, &f64_render.image);
+        let versus_perlin = psnr_srgb8(&f32_render.image, &perlin.image);
+        println!(
+            "long-lattice veins scene at {distance:e}: f32 vs f64 {psnr:.1} dB (vs Perlin's lattice {versus_perlin:.1} dB)"
+        );
+        assert!(psnr >= 45.0, "at {distance:e}: {psnr:.1} dB < 45");
+        assert!(versus_perlin < 35.0, "the lattice key changed nothing: {versus_perlin:.1} dB");
+    }
+}

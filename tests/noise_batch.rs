@@ -95,6 +95,13 @@ fn check_all<R: Real>(seed: u64) {
             lacunarity: 1.99,
             gain: 0.6,
             basis: NoiseBasis::GradientCubicFade,
+            lattice: NoiseLattice::Perlin,
+        },
+        FractalParams {
+            max_octaves: 4,
+            basis: NoiseBasis::ValueCubic,
+            lattice: NoiseLattice::Long,
+            ..FractalParams::default()
         },
         FractalParams {
             max_octaves: 3,

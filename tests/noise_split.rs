@@ -3,10 +3,13 @@
 //! point, for every basis, at origins up to 1e15; batch forms equal the
 //! scalar ones bit for bit; a zero origin is the plain noise.
 //!
-//! The truth uses the reference lattice's period: `origin mod 256` is exact
-//! in f64, and `noise(origin + o) = noise((origin mod 256) + o)` (for the
-//! fractals with lacunarity 2 as well: `2^i · 256 k` is a multiple of 256),
-//! so the f64 evaluation at `(origin mod 256) + o` is the exact point's.
+//! The truth uses the lattice's period `T` (256 for Perlin's, 2^32 for the
+//! long lattice): `origin mod T` is exact in f64, and `noise(origin + o) =
+//! noise((origin mod T) + o)` (for the fractals with lacunarity 2 as well:
+//! `2^i · T k` is a multiple of T), so the f64 evaluation at
+//! `(origin mod T) + o` is the exact point's (to f64 rounding: below
+//! 2^32 + 1 the spacing is 2^-20, so the truth's own position error is
+//! 5e-7 before the octaves' factors; far inside the tolerance).
 
 use proptest::prelude::*;
 use texl::noise::*;
@@ -34,17 +37,29 @@ fn exact(origin: [f64; 3]) -> [ExactCoordinate; 3] {
     origin.map(ExactCoordinate::new)
 }
 
-/// The point equivalent to `origin + offset` under the period 256, in f64.
-fn reduced(origin: f64, offset: f32) -> f64 {
-    origin.rem_euclid(256.0) + f64::from(offset)
+/// The point equivalent to `origin + offset` under the lattice's period,
+/// in f64.
+fn reduced(lattice: NoiseLattice, origin: f64, offset: f32) -> f64 {
+    origin.rem_euclid(lattice.period()) + f64::from(offset)
 }
 
-fn params(basis: NoiseBasis, octaves: u32) -> FractalParams {
+fn params(basis: NoiseBasis, lattice: NoiseLattice, octaves: u32) -> FractalParams {
     FractalParams {
         max_octaves: octaves,
         basis,
+        lattice,
         ..FractalParams::default()
     }
+}
+
+/// Every (basis, lattice) pair.
+fn every_noise() -> Vec<(NoiseBasis, NoiseLattice)> {
+    let pairs: Vec<_> = NoiseBasis::ALL
+        .into_iter()
+        .flat_map(|basis| NoiseLattice::ALL.map(|lattice| (basis, lattice)))
+        .collect();
+    assert_eq!(pairs.len(), 8);
+    pairs
 }
 
 proptest! {
@@ -59,19 +74,19 @@ proptest! {
     ) {
         let origin = [ox, oy, oz];
         let offset = [dx, dy, dz];
-        let p = [reduced(ox, dx), reduced(oy, dy), reduced(oz, dz)];
-        let t = reduced(ot, dt);
-        for basis in NoiseBasis::ALL {
-            let split = basis_noise3_split(basis, exact(origin), offset) as f64;
-            let truth = basis_noise3(basis, p[0], p[1], p[2]);
+        for (basis, lattice) in every_noise() {
+            let p = [reduced(lattice, ox, dx), reduced(lattice, oy, dy), reduced(lattice, oz, dz)];
+            let t = reduced(lattice, ot, dt);
+            let split = basis_noise3_split_on(lattice, basis, exact(origin), offset) as f64;
+            let truth = basis_noise3_on(lattice, basis, p[0], p[1], p[2]);
             prop_assert!((split - truth).abs() <= TOLERANCE,
-                "{basis:?} noise at {origin:?} + {offset:?}: {split} vs {truth}");
+                "{basis:?} {lattice:?} noise at {origin:?} + {offset:?}: {split} vs {truth}");
             let origin4 = [ox, oy, oz, ot].map(ExactCoordinate::new);
-            let split4 = basis_noise4_split(basis, origin4, [dx, dy, dz, dt]) as f64;
-            let truth4 = basis_noise4(basis, p[0], p[1], p[2], t);
+            let split4 = basis_noise4_split_on(lattice, basis, origin4, [dx, dy, dz, dt]) as f64;
+            let truth4 = basis_noise4_on(lattice, basis, p[0], p[1], p[2], t);
             prop_assert!((split4 - truth4).abs() <= TOLERANCE,
-                "{basis:?} noise4: {split4} vs {truth4}");
-            let params = params(basis, 5);
+                "{basis:?} {lattice:?} noise4: {split4} vs {truth4}");
+            let params = params(basis, lattice, 5);
             for turbulence in [true, false] {
                 for band in [None, Some(footprint)] {
                     let kind = SplitFractal { turbulence, footprint: band };
@@ -83,13 +98,13 @@ proptest! {
                         (false, Some(w)) => fbm3_bandlimited(p, f64::from(w), &params),
                     };
                     prop_assert!((split - truth).abs() <= TOLERANCE,
-                        "{basis:?} fractal {kind:?} at {origin:?} + {offset:?}: {split} vs {truth}");
+                        "{basis:?} {lattice:?} fractal {kind:?} at {origin:?} + {offset:?}: {split} vs {truth}");
                 }
                 let kind = SplitFractal { turbulence, footprint: None };
                 let split = fractal4_split(origin4, [dx, dy, dz, dt], kind, &params) as f64;
                 let truth = if turbulence { turbulence4(p, t, &params) } else { fbm4(p, t, &params) };
                 prop_assert!((split - truth).abs() <= TOLERANCE,
-                    "{basis:?} 4D fractal: {split} vs {truth}");
+                    "{basis:?} {lattice:?} 4D fractal: {split} vs {truth}");
             }
         }
     }
@@ -100,17 +115,18 @@ proptest! {
         dx in offset_coordinate(), dy in offset_coordinate(), dz in offset_coordinate(),
     ) {
         let origin = [ox, oy, oz];
-        let p = [reduced(ox, dx), reduced(oy, dy), reduced(oz, dz)];
-        for basis in NoiseBasis::ALL {
-            let (value, gradient) = basis_noise3_split_with_gradient(basis, exact(origin), [dx, dy, dz]);
-            let (truth, truth_gradient) = basis_noise3_with_gradient(basis, p[0], p[1], p[2]);
+        for (basis, lattice) in every_noise() {
+            let p = [reduced(lattice, ox, dx), reduced(lattice, oy, dy), reduced(lattice, oz, dz)];
+            let (value, gradient) =
+                basis_noise3_split_on_with_gradient(lattice, basis, exact(origin), [dx, dy, dz]);
+            let (truth, truth_gradient) = basis_noise3_on_with_gradient(lattice, basis, p[0], p[1], p[2]);
             prop_assert!((f64::from(value) - truth).abs() <= TOLERANCE);
             for k in 0..3 {
                 // Partials are ~8× the value's slope; the same relative bound.
                 prop_assert!((f64::from(gradient[k]) - truth_gradient[k]).abs() <= 10.0 * TOLERANCE,
-                    "{basis:?} ∂{k}: {} vs {}", gradient[k], truth_gradient[k]);
+                    "{basis:?} {lattice:?} ∂{k}: {} vs {}", gradient[k], truth_gradient[k]);
             }
-            let params = params(basis, 4);
+            let params = params(basis, lattice, 4);
             let kind = SplitFractal { turbulence: false, footprint: None };
             let (value, gradient) = fractal3_split_with_gradient(exact(origin), [dx, dy, dz], kind, &params);
             let (truth, truth_gradient) = fbm3_with_gradient(p, &params);
@@ -126,7 +142,7 @@ proptest! {
 #[test]
 fn split_at_a_zero_origin_is_the_plain_noise() {
     let zero = [ExactCoordinate::ZERO; 3];
-    for basis in NoiseBasis::ALL {
+    for (basis, lattice) in every_noise() {
         for i in 0..200 {
             let p = [
                 i as f32 * 0.173 - 17.0,
@@ -134,14 +150,10 @@ fn split_at_a_zero_origin_is_the_plain_noise() {
                 i as f32 * -0.07,
             ];
             assert_eq!(
-                basis_noise3_split(basis, zero, p).to_bits(),
-                basis_noise3(basis, p[0], p[1], p[2]).to_bits()
+                basis_noise3_split_on(lattice, basis, zero, p).to_bits(),
+                basis_noise3_on(lattice, basis, p[0], p[1], p[2]).to_bits()
             );
-            let params = FractalParams {
-                basis,
-                max_octaves: 6,
-                ..FractalParams::default()
-            };
+            let params = params(basis, lattice, 6);
             let kind = SplitFractal {
                 turbulence: true,
                 footprint: None,
@@ -178,33 +190,30 @@ fn split_batches_equal_split_scalars_on_every_path() {
             continue;
         }
         ran += 1;
-        for basis in NoiseBasis::ALL {
-            let params = FractalParams {
-                basis,
-                max_octaves: 5,
-                ..FractalParams::default()
-            };
+        for (basis, lattice) in every_noise() {
+            let params = params(basis, lattice, 5);
             let mut out = vec![0.0f32; n];
             let lanes3 = SplitLanes {
                 offsets: [&xs[..], &ys[..], &zs[..]],
                 footprints: None,
             };
-            basis_noise3_split_batch(basis, &origin3, &lanes3, &mut out);
+            basis_noise3_split_on_batch(lattice, basis, &origin3, &lanes3, &mut out);
             for i in 0..n {
-                let scalar = basis_noise3_split(basis, origin3, [xs[i], ys[i], zs[i]]);
+                let scalar = basis_noise3_split_on(lattice, basis, origin3, [xs[i], ys[i], zs[i]]);
                 assert_eq!(
                     out[i].to_bits(),
                     scalar.to_bits(),
-                    "{path:?} {basis:?} lane {i}"
+                    "{path:?} {basis:?} {lattice:?} lane {i}"
                 );
             }
             let lanes4 = SplitLanes {
                 offsets: [&xs[..], &ys[..], &zs[..], &ts[..]],
                 footprints: None,
             };
-            basis_noise4_split_batch(basis, &origin4, &lanes4, &mut out);
+            basis_noise4_split_on_batch(lattice, basis, &origin4, &lanes4, &mut out);
             for i in 0..n {
-                let scalar = basis_noise4_split(basis, origin4, [xs[i], ys[i], zs[i], ts[i]]);
+                let scalar =
+                    basis_noise4_split_on(lattice, basis, origin4, [xs[i], ys[i], zs[i], ts[i]]);
                 assert_eq!(out[i].to_bits(), scalar.to_bits());
             }
             for turbulence in [true, false] {

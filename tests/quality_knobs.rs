@@ -93,6 +93,7 @@ fn params(octaves: u32, basis: NoiseBasis) -> FractalParams {
         lacunarity: 2.0,
         gain: 0.5,
         basis,
+        lattice: texl::noise::NoiseLattice::Perlin,
     }
 }
 
@@ -269,6 +270,7 @@ fn basis_and_cap_combine_in_one_call() {
         basis: NoiseBasis::GradientCubicFade,
         band_limit: false,
         octave_cap: Some(4),
+        ..NoiseQuality::DEFAULT
     };
     let values = evaluate(
         &compile("texture t() -> float { turbulence(P, time) }", &quality),

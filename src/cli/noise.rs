@@ -5,7 +5,7 @@
 use clap::{Args, ValueEnum};
 use std::process::ExitCode;
 use texl::builtins::MAX_EXPLICIT_OCTAVES;
-use texl::noise::{self, FractalParams, Real};
+use texl::noise::{self, FractalParams, NoiseBasis, NoiseLattice, Real};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum NoiseKind {
@@ -49,6 +49,10 @@ pub struct NoiseArgs {
     /// Arithmetic precision.
     #[arg(long, value_enum, default_value = "f64")]
     pub precision: Precision,
+    /// The integer lattice (perlin: the reference, period 256; long:
+    /// period 2^32).
+    #[arg(long, value_enum, value_name = "LATTICE")]
+    pub noise_lattice: Option<super::quality_args::NoiseLatticeArg>,
 }
 
 fn parse_point(text: &str) -> Result<[f64; 3], String> {
@@ -69,16 +73,23 @@ fn evaluate<R: Real>(args: &NoiseArgs, octaves: u32, point: [f64; 3]) -> R {
     let p = point.map(R::from_f64);
     let time = args.time.map(R::from_f64);
     let footprint = args.footprint.map(R::from_f64);
+    let lattice = args
+        .noise_lattice
+        .map_or(NoiseLattice::Perlin, |arg| arg.lattice());
     let params = FractalParams {
         max_octaves: octaves,
+        lattice,
         ..FractalParams::default()
     };
+    // On Perlin's lattice these are exactly improved_noise3/4 and value_noise*.
+    let noise3 = |basis| noise::basis_noise3_on(lattice, basis, p[0], p[1], p[2]);
+    let noise4 = |basis, t| noise::basis_noise4_on(lattice, basis, p[0], p[1], p[2], t);
     match (args.kind, time) {
-        (NoiseKind::Gradient, None) => noise::improved_noise3(p[0], p[1], p[2]),
-        (NoiseKind::Gradient, Some(t)) => noise::improved_noise4(p[0], p[1], p[2], t),
-        (NoiseKind::ValueLinear, None) => noise::value_noise3_linear(p[0], p[1], p[2]),
-        (NoiseKind::ValueLinear, Some(t)) => noise::value_noise4_linear(p[0], p[1], p[2], t),
-        (NoiseKind::ValueCubic, None) => noise::value_noise3_cubic(p[0], p[1], p[2]),
+        (NoiseKind::Gradient, None) => noise3(NoiseBasis::GradientQuintic),
+        (NoiseKind::Gradient, Some(t)) => noise4(NoiseBasis::GradientQuintic, t),
+        (NoiseKind::ValueLinear, None) => noise3(NoiseBasis::ValueLinear),
+        (NoiseKind::ValueLinear, Some(t)) => noise4(NoiseBasis::ValueLinear, t),
+        (NoiseKind::ValueCubic, None) => noise3(NoiseBasis::ValueCubic),
         (NoiseKind::ValueCubic, Some(_)) => unreachable!("rejected in run"),
         (NoiseKind::Turbulence, None) => match footprint {
             None => noise::turbulence3(p, &params),

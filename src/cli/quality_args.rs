@@ -6,7 +6,7 @@
 
 use clap::{Args, ValueEnum};
 use texl::ir::quality::NoiseQuality;
-use texl::noise::NoiseBasis;
+use texl::noise::{NoiseBasis, NoiseLattice};
 use texl::render::studies::quality::{QualityPreset, RenderQuality};
 use texl::render::texturing::bump::BumpMethod;
 use texl::render::texturing::texl::{Precision, TextureQuality};
@@ -31,6 +31,26 @@ impl NoiseBasisArg {
             NoiseBasisArg::ValueCubic => NoiseBasis::ValueCubic,
             NoiseBasisArg::GradientCubic => NoiseBasis::GradientCubicFade,
             NoiseBasisArg::GradientQuintic => NoiseBasis::GradientQuintic,
+        }
+    }
+}
+
+/// `--noise-lattice`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum NoiseLatticeArg {
+    /// Perlin's permutation, the reference (the default): the pattern
+    /// repeats every 256 units of texture space along each axis.
+    Perlin,
+    /// The integer cell hashed: repeats only every 2^32 units, so a
+    /// world-space texture on a large terrain shows no repeat.
+    Long,
+}
+
+impl NoiseLatticeArg {
+    pub fn lattice(self) -> NoiseLattice {
+        match self {
+            NoiseLatticeArg::Perlin => NoiseLattice::Perlin,
+            NoiseLatticeArg::Long => NoiseLattice::Long,
         }
     }
 }
@@ -86,6 +106,10 @@ pub struct NoiseQualityArgs {
     /// explicit vnoise() (value noise) calls keep their own meaning.
     #[arg(long, value_enum, value_name = "BASIS")]
     pub noise_basis: Option<NoiseBasisArg>,
+    /// The integer lattice noise(), turbulence() and fbm() are hashed on
+    /// (a scene texture's own `lattice` key wins for that texture).
+    #[arg(long, value_enum, value_name = "LATTICE")]
+    pub noise_lattice: Option<NoiseLatticeArg>,
     /// Sum every octave of turbulence(p)/fbm(p) unfiltered instead of
     /// dropping those finer than the sample's footprint.
     #[arg(long)]
@@ -100,6 +124,9 @@ impl NoiseQualityArgs {
     pub fn apply_to(&self, base: NoiseQuality) -> NoiseQuality {
         NoiseQuality {
             basis: self.noise_basis.map_or(base.basis, NoiseBasisArg::basis),
+            lattice: self
+                .noise_lattice
+                .map_or(base.lattice, NoiseLatticeArg::lattice),
             band_limit: base.band_limit && !self.no_band_limit,
             octave_cap: self.max_octaves.or(base.octave_cap),
         }
@@ -148,6 +175,7 @@ impl QualityArgs {
         let quality = RenderQuality {
             texture: TextureQuality {
                 noise_basis: noise.basis,
+                noise_lattice: noise.lattice,
                 band_limit: noise.band_limit,
                 octave_cap: noise.octave_cap,
                 precision: match self.precision {

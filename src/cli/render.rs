@@ -137,6 +137,7 @@ pub fn run(args: RenderArgs) -> ExitCode {
                 source_path: texture_path,
                 texture_name: args.texture.as_deref(),
                 parameters: &parameters,
+                lattice: None,
             }) {
                 Ok(texture) => texture,
                 Err(diagnostic) => {

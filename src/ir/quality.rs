@@ -1,7 +1,7 @@
 //! The noise quality pass: the speed/accuracy knobs of the noise family,
 //! applied to a lowered texture before anything is folded or emitted.
 //!
-//! Three knobs, each a rewrite of `Op::Call` intrinsics, so that the
+//! Four knobs, each a rewrite of `Op::Call` intrinsics, so that the
 //! renderer's quality presets (`render::studies::quality`) can trade the accuracy of
 //! a script's noise for speed without editing the script:
 //!
@@ -14,6 +14,13 @@
 //!   `vnoise(...)` (value noise) lowers to its own `ValueNoise*` intrinsic, which
 //!   this pass never touches: the knob changes what `noise` means, not
 //!   what a script asked for by name.
+//! - **Lattice**: `Noise3`, `Noise4` and every fractal sum hashed on
+//!   [`NoiseQuality::lattice`] instead of Perlin's permutation: the long
+//!   lattice (`noise::NoiseLattice::Long`, period 2^32 cells per axis)
+//!   does not repeat every 256 units. Like a basis, a non-default lattice
+//!   makes them `Basis*` intrinsics; explicit `vnoise`, the periodic
+//!   forms, cellular noise and the controlled fractals keep Perlin's
+//!   lattice (their own definitions).
 //! - **Band-limiting off**: a band-limited fractal `(p, footprint)` becomes
 //!   the plain fixed-octave sum of `p` with its cap as the octave count
 //!   (Watt's unfiltered `Σ |noise(2^i p)| / 2^i`). The footprint argument
@@ -28,13 +35,15 @@
 
 use super::{Function, Op, Stmt, StmtKind};
 use crate::lanes::Intrinsic;
-use crate::noise::NoiseBasis;
+use crate::noise::{NoiseBasis, NoiseLattice};
 
 /// The noise knobs a texture is compiled under.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct NoiseQuality {
     /// The lattice noise behind `noise`, `turbulence` and `fbm`.
     pub basis: NoiseBasis,
+    /// The integer lattice they are hashed on.
+    pub lattice: NoiseLattice,
     /// Whether `turbulence(p)` / `fbm(p)` drop octaves finer than the
     /// sample's footprint (Watt §8.7.2); off sums all of them.
     pub band_limit: bool,
@@ -46,6 +55,7 @@ impl NoiseQuality {
     /// The language's own meaning: improved noise, band-limited, uncapped.
     pub const DEFAULT: NoiseQuality = NoiseQuality {
         basis: NoiseBasis::GradientQuintic,
+        lattice: NoiseLattice::Perlin,
         band_limit: true,
         octave_cap: None,
     };
@@ -107,6 +117,8 @@ struct FractalShape {
 fn fractal_shape(intrinsic: Intrinsic) -> Option<(FractalShape, NoiseBasis)> {
     use Intrinsic::*;
     let default = NoiseBasis::GradientQuintic;
+    // (A written `BasisFractal`'s lattice is replaced by the knob's, as its
+    // basis is.)
     let shape = |turbulence, four_d, band_limited, octaves| FractalShape {
         turbulence,
         four_d,
@@ -128,20 +140,23 @@ fn fractal_shape(intrinsic: Intrinsic) -> Option<(FractalShape, NoiseBasis)> {
             four_d,
             band_limited,
             octaves,
+            ..
         } => (shape(turbulence, four_d, band_limited, octaves), basis),
         _ => return None,
     })
 }
 
-/// The intrinsic of a fractal shape and basis: the original variants for
-/// the default basis (their batch kernels), `BasisFractal` otherwise.
-fn fractal_intrinsic(shape: FractalShape, basis: NoiseBasis) -> Intrinsic {
+/// The intrinsic of a fractal shape, basis and lattice: the original
+/// variants for the default basis on Perlin's lattice (their batch
+/// kernels), `BasisFractal` otherwise.
+fn fractal_intrinsic(shape: FractalShape, basis: NoiseBasis, lattice: NoiseLattice) -> Intrinsic {
     use Intrinsic::*;
     let octaves = shape.octaves;
     let max_octaves = octaves;
-    if basis != NoiseBasis::GradientQuintic {
+    if basis != NoiseBasis::GradientQuintic || lattice != NoiseLattice::Perlin {
         return BasisFractal {
             basis,
+            lattice,
             turbulence: shape.turbulence,
             four_d: shape.four_d,
             band_limited: shape.band_limited,
@@ -163,17 +178,17 @@ fn fractal_intrinsic(shape: FractalShape, basis: NoiseBasis) -> Intrinsic {
 /// The replacement of one intrinsic and its new arity, or `None` when the
 /// knobs do not touch it.
 fn rewrite_intrinsic(intrinsic: Intrinsic, quality: &NoiseQuality) -> Option<(Intrinsic, usize)> {
+    let plain_noise = quality.basis == NoiseBasis::GradientQuintic
+        && quality.lattice == NoiseLattice::Perlin;
     let rewritten = match intrinsic {
-        Intrinsic::Noise3 if quality.basis != NoiseBasis::GradientQuintic => {
-            Intrinsic::BasisNoise3 {
-                basis: quality.basis,
-            }
-        }
-        Intrinsic::Noise4 if quality.basis != NoiseBasis::GradientQuintic => {
-            Intrinsic::BasisNoise4 {
-                basis: quality.basis,
-            }
-        }
+        Intrinsic::Noise3 if !plain_noise => Intrinsic::BasisNoise3 {
+            basis: quality.basis,
+            lattice: quality.lattice,
+        },
+        Intrinsic::Noise4 if !plain_noise => Intrinsic::BasisNoise4 {
+            basis: quality.basis,
+            lattice: quality.lattice,
+        },
         _ => {
             let (mut shape, _written_basis) = fractal_shape(intrinsic)?;
             if !quality.band_limit {
@@ -182,9 +197,9 @@ fn rewrite_intrinsic(intrinsic: Intrinsic, quality: &NoiseQuality) -> Option<(In
             if let Some(cap) = quality.octave_cap {
                 shape.octaves = shape.octaves.min(cap);
             }
-            // The knob's basis replaces the improved noise the language's
-            // fractals are defined over.
-            fractal_intrinsic(shape, quality.basis)
+            // The knob's basis and lattice replace the improved noise on
+            // Perlin's lattice the language's fractals are defined over.
+            fractal_intrinsic(shape, quality.basis, quality.lattice)
         }
     };
     (rewritten != intrinsic).then(|| (rewritten, rewritten.arity()))
@@ -242,14 +257,16 @@ mod tests {
         apply_noise_quality(&mut function, &quality);
         let basis = NoiseBasis::ValueLinear;
         assert_eq!(calls(&function, |i| i == Intrinsic::Noise3), 0);
+        let lattice = NoiseLattice::Perlin;
         assert_eq!(
-            calls(&function, |i| i == Intrinsic::BasisNoise3 { basis }),
+            calls(&function, |i| i == Intrinsic::BasisNoise3 { basis, lattice }),
             1
         );
         assert_eq!(
             calls(&function, |i| i
                 == Intrinsic::BasisFractal {
                     basis,
+                    lattice,
                     turbulence: true,
                     four_d: false,
                     band_limited: true,
@@ -257,6 +274,37 @@ mod tests {
                 }),
             1
         );
+        assert_eq!(calls(&function, |i| i == Intrinsic::ValueNoise3Cubic), 1);
+    }
+
+    #[test]
+    fn the_long_lattice_rewrites_noise_and_fractals_with_the_default_basis() {
+        let mut function = texture_with_every_kind();
+        let quality = NoiseQuality {
+            lattice: NoiseLattice::Long,
+            ..NoiseQuality::DEFAULT
+        };
+        apply_noise_quality(&mut function, &quality);
+        let basis = NoiseBasis::GradientQuintic;
+        let lattice = NoiseLattice::Long;
+        assert_eq!(calls(&function, |i| i == Intrinsic::Noise3), 0);
+        assert_eq!(
+            calls(&function, |i| i == Intrinsic::BasisNoise3 { basis, lattice }),
+            1
+        );
+        assert_eq!(
+            calls(&function, |i| i
+                == Intrinsic::BasisFractal {
+                    basis,
+                    lattice,
+                    turbulence: true,
+                    four_d: false,
+                    band_limited: true,
+                    octaves: 8
+                }),
+            1
+        );
+        // A script's explicit value noise keeps Perlin's lattice.
         assert_eq!(calls(&function, |i| i == Intrinsic::ValueNoise3Cubic), 1);
     }
 

@@ -6,7 +6,7 @@
 //! plus these lane-level intrinsics. This file names them and their shapes
 //! (arity, family); what each computes is `eval_intrinsic`, in `semantics.rs`.
 
-use crate::noise::{CellFeature, CellMetric, FractalKind, NoiseBasis};
+use crate::noise::{CellFeature, CellMetric, FractalKind, NoiseBasis, NoiseLattice};
 
 /// A lane-level builtin. Arguments and result are floats.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -106,23 +106,27 @@ pub enum Intrinsic {
     SplineLinear {
         knots: u32,
     },
-    /// `noise(x, y, z)` under a non-default lattice basis: what the quality
-    /// pass (`ir::quality`) turns `Noise3` into. Never written by lowering,
-    /// so a script's `vnoise(...)` keeps its own intrinsic.
+    /// `noise(x, y, z)` under a non-default lattice basis or lattice: what
+    /// the quality pass (`ir::quality`) turns `Noise3` into. Never written
+    /// by lowering, so a script's `vnoise(...)` keeps its own intrinsic.
     BasisNoise3 {
         basis: NoiseBasis,
+        lattice: NoiseLattice,
     },
-    /// `noise(x, y, z, t)` under a non-default basis (see `BasisNoise3`).
+    /// `noise(x, y, z, t)` under a non-default basis or lattice (see
+    /// `BasisNoise3`).
     BasisNoise4 {
         basis: NoiseBasis,
+        lattice: NoiseLattice,
     },
-    /// A fractal sum (Watt §8.7.2) under a non-default basis, inserted by
-    /// the quality pass. Arguments: (x, y, z), then t when `four_d`, then
+    /// A fractal sum (Watt §8.7.2) under a non-default basis or lattice,
+    /// inserted by the quality pass. Arguments: (x, y, z), then t when `four_d`, then
     /// the footprint when `band_limited`; `turbulence` sums |noise|, else
     /// signed noise (fBm). `octaves` is the count, or the cap when
     /// band-limited.
     BasisFractal {
         basis: NoiseBasis,
+        lattice: NoiseLattice,
         turbulence: bool,
         four_d: bool,
         band_limited: bool,
@@ -220,12 +224,15 @@ pub enum GradientKernel {
     },
     BasisNoise3 {
         basis: NoiseBasis,
+        lattice: NoiseLattice,
     },
     BasisNoise4 {
         basis: NoiseBasis,
+        lattice: NoiseLattice,
     },
     BasisFractal {
         basis: NoiseBasis,
+        lattice: NoiseLattice,
         turbulence: bool,
         four_d: bool,
         band_limited: bool,
@@ -272,16 +279,18 @@ impl GradientKernel {
             I::Fbm4Band { max_octaves } => GradientKernel::Fbm4Band { max_octaves },
             I::Spline { knots } => GradientKernel::Spline { knots },
             I::SplineLinear { knots } => GradientKernel::SplineLinear { knots },
-            I::BasisNoise3 { basis } => GradientKernel::BasisNoise3 { basis },
-            I::BasisNoise4 { basis } => GradientKernel::BasisNoise4 { basis },
+            I::BasisNoise3 { basis, lattice } => GradientKernel::BasisNoise3 { basis, lattice },
+            I::BasisNoise4 { basis, lattice } => GradientKernel::BasisNoise4 { basis, lattice },
             I::BasisFractal {
                 basis,
+                lattice,
                 turbulence,
                 four_d,
                 band_limited,
                 octaves,
             } => GradientKernel::BasisFractal {
                 basis,
+                lattice,
                 turbulence,
                 four_d,
                 band_limited,
@@ -334,16 +343,18 @@ impl GradientKernel {
             G::Fbm4Band { max_octaves } => Intrinsic::Fbm4Band { max_octaves },
             G::Spline { knots } => Intrinsic::Spline { knots },
             G::SplineLinear { knots } => Intrinsic::SplineLinear { knots },
-            G::BasisNoise3 { basis } => Intrinsic::BasisNoise3 { basis },
-            G::BasisNoise4 { basis } => Intrinsic::BasisNoise4 { basis },
+            G::BasisNoise3 { basis, lattice } => Intrinsic::BasisNoise3 { basis, lattice },
+            G::BasisNoise4 { basis, lattice } => Intrinsic::BasisNoise4 { basis, lattice },
             G::BasisFractal {
                 basis,
+                lattice,
                 turbulence,
                 four_d,
                 band_limited,
                 octaves,
             } => Intrinsic::BasisFractal {
                 basis,
+                lattice,
                 turbulence,
                 four_d,
                 band_limited,
@@ -525,12 +536,21 @@ impl Intrinsic {
     /// basis in brackets (`turbulence3band[value-cubic]`).
     pub fn lowercase_name(self) -> String {
         use Intrinsic::*;
-        let basis_suffix = NoiseBasis::name;
+        // The lattice is named only when it is not Perlin's.
+        let basis_suffix = |basis: NoiseBasis, lattice: NoiseLattice| match lattice {
+            NoiseLattice::Perlin => basis.name().to_string(),
+            _ => format!("{} {}", basis.name(), lattice.name()),
+        };
         match self {
-            BasisNoise3 { basis } => return format!("noise3[{}]", basis_suffix(basis)),
-            BasisNoise4 { basis } => return format!("noise4[{}]", basis_suffix(basis)),
+            BasisNoise3 { basis, lattice } => {
+                return format!("noise3[{}]", basis_suffix(basis, lattice));
+            }
+            BasisNoise4 { basis, lattice } => {
+                return format!("noise4[{}]", basis_suffix(basis, lattice));
+            }
             BasisFractal {
                 basis,
+                lattice,
                 turbulence,
                 four_d,
                 band_limited,
@@ -541,7 +561,7 @@ impl Intrinsic {
                     if turbulence { "turbulence" } else { "fbm" },
                     if four_d { "4" } else { "3" },
                     if band_limited { "band" } else { "" },
-                    basis_suffix(basis)
+                    basis_suffix(basis, lattice)
                 );
             }
             Cellular {

@@ -11,7 +11,7 @@
 //! site. Splines need no binding; callers use `noise::spline_*` directly.
 
 use super::intrinsic::{GradientKernel, Intrinsic};
-use crate::noise::{self, FractalParams, NoiseBasis, Real};
+use crate::noise::{self, FractalParams, NoiseBasis, NoiseLattice, Real};
 
 /// The fractal parameters of the language's `turbulence` / `fbm`: Watt's
 /// `Σ |noise(2^i p)| / 2^i` over the improved-noise basis (the noise
@@ -146,20 +146,21 @@ pub fn value_and_partials<R: Real>(kernel: GradientKernel, args: &[R]) -> (R, [R
             args[4],
             &fractal_params(max_octaves),
         ),
-        G::BasisNoise3 { basis } => widen3(noise::basis_noise3_with_gradient(
-            basis, args[0], args[1], args[2],
+        G::BasisNoise3 { basis, lattice } => widen3(noise::basis_noise3_on_with_gradient(
+            lattice, basis, args[0], args[1], args[2],
         )),
-        G::BasisNoise4 { basis } => {
-            noise::basis_noise4_with_gradient(basis, args[0], args[1], args[2], args[3])
-        }
+        G::BasisNoise4 { basis, lattice } => noise::basis_noise4_on_with_gradient(
+            lattice, basis, args[0], args[1], args[2], args[3],
+        ),
         G::BasisFractal {
             basis,
+            lattice,
             turbulence,
             four_d,
             band_limited,
             octaves,
         } => {
-            let params = fractal_params_with_basis(octaves, basis);
+            let params = fractal_params_with_basis(octaves, basis, lattice);
             match (four_d, band_limited, turbulence) {
                 (false, false, true) => widen3(noise::turbulence3_with_gradient(p(args), &params)),
                 (false, false, false) => widen3(noise::fbm3_with_gradient(p(args), &params)),
@@ -261,11 +262,17 @@ fn periodic_footprint<R: Real>(dims: u8, band_limited: bool, args: &[R]) -> R {
     }
 }
 
-/// [`fractal_params`] over another lattice basis: the same lacunarity and
-/// gain, so only the interpolation changes (the noise quality knob).
-pub fn fractal_params_with_basis(octaves: u32, basis: NoiseBasis) -> FractalParams {
+/// [`fractal_params`] over another lattice basis or lattice: the same
+/// lacunarity and gain, so only the interpolation or the hashing changes
+/// (the noise quality knobs).
+pub fn fractal_params_with_basis(
+    octaves: u32,
+    basis: NoiseBasis,
+    lattice: NoiseLattice,
+) -> FractalParams {
     FractalParams {
         basis,
+        lattice,
         ..fractal_params(octaves)
     }
 }
@@ -276,18 +283,21 @@ pub fn fractal_params_with_basis(octaves: u32, basis: NoiseBasis) -> FractalPara
 /// chosen basis; they give NaN here (the IR never routes them here).
 pub fn basis_intrinsic<R: Real>(intrinsic: Intrinsic, args: &[R]) -> R {
     match intrinsic {
-        Intrinsic::BasisNoise3 { basis } => noise::basis_noise3(basis, args[0], args[1], args[2]),
-        Intrinsic::BasisNoise4 { basis } => {
-            noise::basis_noise4(basis, args[0], args[1], args[2], args[3])
+        Intrinsic::BasisNoise3 { basis, lattice } => {
+            noise::basis_noise3_on(lattice, basis, args[0], args[1], args[2])
+        }
+        Intrinsic::BasisNoise4 { basis, lattice } => {
+            noise::basis_noise4_on(lattice, basis, args[0], args[1], args[2], args[3])
         }
         Intrinsic::BasisFractal {
             basis,
+            lattice,
             turbulence,
             four_d,
             band_limited,
             octaves,
         } => {
-            let params = fractal_params_with_basis(octaves, basis);
+            let params = fractal_params_with_basis(octaves, basis, lattice);
             let p = [args[0], args[1], args[2]];
             match (four_d, band_limited, turbulence) {
                 (false, false, true) => noise::turbulence3(p, &params),
@@ -334,20 +344,21 @@ pub fn basis_intrinsic<R: Real>(intrinsic: Intrinsic, args: &[R]) -> R {
 /// (the noise library's batch invariant).
 pub fn basis_intrinsic_batch<R: Real>(intrinsic: Intrinsic, args: &[&[R]], out: &mut [R]) {
     match intrinsic {
-        Intrinsic::BasisNoise3 { basis } => {
-            noise::basis_noise3_batch(basis, args[0], args[1], args[2], out)
+        Intrinsic::BasisNoise3 { basis, lattice } => {
+            noise::basis_noise3_on_batch(lattice, basis, args[0], args[1], args[2], out)
         }
-        Intrinsic::BasisNoise4 { basis } => {
-            noise::basis_noise4_batch(basis, args[0], args[1], args[2], args[3], out)
+        Intrinsic::BasisNoise4 { basis, lattice } => {
+            noise::basis_noise4_on_batch(lattice, basis, args[0], args[1], args[2], args[3], out)
         }
         Intrinsic::BasisFractal {
             basis,
+            lattice,
             turbulence,
             four_d,
             band_limited,
             octaves,
         } => {
-            let params = fractal_params_with_basis(octaves, basis);
+            let params = fractal_params_with_basis(octaves, basis, lattice);
             let (xs, ys, zs) = (args[0], args[1], args[2]);
             match (four_d, band_limited, turbulence) {
                 (false, false, true) => noise::turbulence3_batch(xs, ys, zs, &params, out),
@@ -434,8 +445,9 @@ mod tests {
         }
     }
 
-    /// Every basis intrinsic shape: batch == scalar bit for bit (f32 and
-    /// f64), over a length that is not a multiple of any SIMD width.
+    /// Every basis intrinsic shape on both lattices: batch == scalar bit
+    /// for bit (f32 and f64), over a length that is not a multiple of any
+    /// SIMD width.
     #[test]
     fn basis_batch_forms_equal_scalar_forms() {
         fn check<R: Real>(to_bits: impl Fn(R) -> u64) {
@@ -453,12 +465,16 @@ mod tests {
                 lane(0.002, 0.0),
             ];
             let mut intrinsics = Vec::new();
-            for basis in NoiseBasis::ALL {
-                intrinsics.push(Intrinsic::BasisNoise3 { basis });
-                intrinsics.push(Intrinsic::BasisNoise4 { basis });
+            for (basis, lattice) in NoiseBasis::ALL
+                .into_iter()
+                .flat_map(|b| NoiseLattice::ALL.map(|l| (b, l)))
+            {
+                intrinsics.push(Intrinsic::BasisNoise3 { basis, lattice });
+                intrinsics.push(Intrinsic::BasisNoise4 { basis, lattice });
                 for shape in 0..8u32 {
                     intrinsics.push(Intrinsic::BasisFractal {
                         basis,
+                        lattice,
                         turbulence: shape & 1 != 0,
                         four_d: shape & 2 != 0,
                         band_limited: shape & 4 != 0,
@@ -490,6 +506,8 @@ mod tests {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SplitForm {
     pub basis: NoiseBasis,
+    /// The lattice of plain noise (a fractal's is in its parameters).
+    pub lattice: NoiseLattice,
     /// 3 or 4 coordinates.
     pub dimensions: usize,
     /// `Some((turbulence, band_limited, params))` for a fractal sum.
@@ -502,24 +520,27 @@ impl SplitForm {
     pub fn of(intrinsic: Intrinsic) -> Option<SplitForm> {
         use GradientKernel as G;
         let quintic = NoiseBasis::GradientQuintic;
-        let plain = |basis, dimensions| SplitForm {
+        let perlin = NoiseLattice::Perlin;
+        let plain = |basis, lattice, dimensions| SplitForm {
             basis,
+            lattice,
             dimensions,
             fractal: None,
         };
         let fractal = |dimensions, turbulence, band, params| SplitForm {
             basis: NoiseBasis::GradientQuintic,
+            lattice: perlin,
             dimensions,
             fractal: Some((turbulence, band, params)),
         };
         Some(match GradientKernel::of(intrinsic)? {
-            G::Noise3 => plain(quintic, 3),
-            G::Noise4 => plain(quintic, 4),
-            G::ValueNoise3Linear => plain(NoiseBasis::ValueLinear, 3),
-            G::ValueNoise3Cubic => plain(NoiseBasis::ValueCubic, 3),
-            G::ValueNoise4Linear => plain(NoiseBasis::ValueLinear, 4),
-            G::BasisNoise3 { basis } => plain(basis, 3),
-            G::BasisNoise4 { basis } => plain(basis, 4),
+            G::Noise3 => plain(quintic, perlin, 3),
+            G::Noise4 => plain(quintic, perlin, 4),
+            G::ValueNoise3Linear => plain(NoiseBasis::ValueLinear, perlin, 3),
+            G::ValueNoise3Cubic => plain(NoiseBasis::ValueCubic, perlin, 3),
+            G::ValueNoise4Linear => plain(NoiseBasis::ValueLinear, perlin, 4),
+            G::BasisNoise3 { basis, lattice } => plain(basis, lattice, 3),
+            G::BasisNoise4 { basis, lattice } => plain(basis, lattice, 4),
             G::Turbulence3 { octaves } => fractal(3, true, false, fractal_params(octaves)),
             G::Fbm3 { octaves } => fractal(3, false, false, fractal_params(octaves)),
             G::Turbulence4 { octaves } => fractal(4, true, false, fractal_params(octaves)),
@@ -534,17 +555,19 @@ impl SplitForm {
             G::Fbm4Band { max_octaves } => fractal(4, false, true, fractal_params(max_octaves)),
             G::BasisFractal {
                 basis,
+                lattice,
                 turbulence,
                 four_d,
                 band_limited,
                 octaves,
             } => SplitForm {
                 basis,
+                lattice,
                 dimensions: if four_d { 4 } else { 3 },
                 fractal: Some((
                     turbulence,
                     band_limited,
-                    fractal_params_with_basis(octaves, basis),
+                    fractal_params_with_basis(octaves, basis, lattice),
                 )),
             },
             G::Spline { .. } | G::SplineLinear { .. } => return None,
@@ -580,14 +603,14 @@ pub fn split_intrinsic_batch<R: Real>(
                 offsets: [args[0], args[1], args[2]],
                 footprints: None,
             };
-            noise::basis_noise3_split_batch(form.basis, &origin3, &lanes, out)
+            noise::basis_noise3_split_on_batch(form.lattice, form.basis, &origin3, &lanes, out)
         }
         (_, None) => {
             let lanes = noise::SplitLanes {
                 offsets: [args[0], args[1], args[2], args[3]],
                 footprints: None,
             };
-            noise::basis_noise4_split_batch(form.basis, origin, &lanes, out)
+            noise::basis_noise4_split_on_batch(form.lattice, form.basis, origin, &lanes, out)
         }
         (3, Some((turbulence, band, params))) => {
             let lanes = noise::SplitLanes {

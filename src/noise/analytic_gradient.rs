@@ -40,7 +40,7 @@ use super::fractal::{
 };
 use super::gradient::{FadeCurve, gradient_noise3, gradient_noise4};
 use super::interpolant::{Interpolant, catmull_rom};
-use super::lattice::LatticeCoordinate;
+use super::lattice::{LatticeCoordinate, Long, NoiseLattice};
 use super::real::Real;
 use super::spline::segment;
 use super::value::{quadrilinear_value_noise, tricubic_value_noise, trilinear_value_noise};
@@ -216,6 +216,43 @@ pub fn basis_noise4_with_gradient<R: Real>(
         }
         NoiseBasis::GradientCubicFade => gradient_noise4_cubic_fade_with_gradient(x, y, z, t),
         NoiseBasis::GradientQuintic => improved_noise4_with_gradient(x, y, z, t),
+    }
+}
+
+/// [`basis_noise3_with_gradient`] on `lattice`.
+#[inline(always)]
+pub fn basis_noise3_on_with_gradient<R: Real>(
+    lattice: NoiseLattice,
+    basis: NoiseBasis,
+    x: R,
+    y: R,
+    z: R,
+) -> (R, [R; 3]) {
+    match lattice {
+        NoiseLattice::Perlin => basis_noise3_with_gradient(basis, x, y, z),
+        NoiseLattice::Long => {
+            let d: Dual<R, 3> = basis_kernel3(basis, Long(x), Long(y), Long(z));
+            (d.value, d.partials)
+        }
+    }
+}
+
+/// [`basis_noise4_with_gradient`] on `lattice`.
+#[inline(always)]
+pub fn basis_noise4_on_with_gradient<R: Real>(
+    lattice: NoiseLattice,
+    basis: NoiseBasis,
+    x: R,
+    y: R,
+    z: R,
+    t: R,
+) -> (R, [R; 4]) {
+    match lattice {
+        NoiseLattice::Perlin => basis_noise4_with_gradient(basis, x, y, z, t),
+        NoiseLattice::Long => {
+            let d: Dual<R, 4> = basis_kernel4(basis, Long(x), Long(y), Long(z), Long(t));
+            (d.value, d.partials)
+        }
     }
 }
 

@@ -6,7 +6,7 @@ use super::gradient::{
     gradient_noise3_cubic_fade, gradient_noise4_cubic_fade, improved_noise3, improved_noise4,
 };
 use super::interpolant::Interpolant;
-use super::lattice::LatticeCoordinate;
+use super::lattice::{LatticeCoordinate, Long, NoiseLattice};
 use super::real::Real;
 use super::value::{quadrilinear_value_noise, tricubic_value_noise, trilinear_value_noise};
 use super::value::{value_noise3_cubic, value_noise3_linear, value_noise4_linear};
@@ -117,6 +117,31 @@ pub fn basis_noise4<R: Real>(basis: NoiseBasis, x: R, y: R, z: R, t: R) -> R {
         NoiseBasis::ValueLinear | NoiseBasis::ValueCubic => value_noise4_linear(x, y, z, t),
         NoiseBasis::GradientCubicFade => gradient_noise4_cubic_fade(x, y, z, t),
         NoiseBasis::GradientQuintic => improved_noise4(x, y, z, t),
+    }
+}
+
+/// [`basis_noise3`] on `lattice` (Perlin's gives exactly [`basis_noise3`]).
+#[inline(always)]
+pub fn basis_noise3_on<R: Real>(lattice: NoiseLattice, basis: NoiseBasis, x: R, y: R, z: R) -> R {
+    match lattice {
+        NoiseLattice::Perlin => basis_noise3(basis, x, y, z),
+        NoiseLattice::Long => basis_kernel3(basis, Long(x), Long(y), Long(z)),
+    }
+}
+
+/// [`basis_noise4`] on `lattice`.
+#[inline(always)]
+pub fn basis_noise4_on<R: Real>(
+    lattice: NoiseLattice,
+    basis: NoiseBasis,
+    x: R,
+    y: R,
+    z: R,
+    t: R,
+) -> R {
+    match lattice {
+        NoiseLattice::Perlin => basis_noise4(basis, x, y, z, t),
+        NoiseLattice::Long => basis_kernel4(basis, Long(x), Long(y), Long(z), Long(t)),
     }
 }
 

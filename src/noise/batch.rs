@@ -20,10 +20,12 @@
 //! Fractal batches work in chunks of [`CHUNK_LANES`] lanes, octave by
 //! octave, so a chunk's sums stay in registers or L1.
 
-use super::basis::NoiseBasis;
+use super::basis::{NoiseBasis, basis_kernel3, basis_kernel4};
 use super::fractal::{
     FractalParams, OctavePlan, octave_plan, octave_term, reduce_integer_coordinate,
+    reduce_long_coordinate,
 };
+use super::lattice::{Long, NoiseLattice};
 use super::gradient::{
     gradient_noise3_cubic_fade, gradient_noise4_cubic_fade, improved_noise3, improved_noise4,
 };
@@ -348,6 +350,74 @@ fn basis_noise4_lanes<R: Real>(
     }
 }
 
+/// 3D noise of `basis` on the long lattice over equal-length lanes (the
+/// lane loop; the hand-written kernels are Perlin's lattice only). The
+/// basis is matched once, outside the loop.
+#[inline(always)]
+fn long_noise3_lanes<R: Real>(basis: NoiseBasis, xs: &[R], ys: &[R], zs: &[R], out: &mut [R]) {
+    use NoiseBasis::*;
+    let long = |b: NoiseBasis, x: R, y: R, z: R| basis_kernel3(b, Long(x), Long(y), Long(z));
+    match basis {
+        ValueLinear => map3(|x, y, z| long(ValueLinear, x, y, z), xs, ys, zs, out),
+        ValueCubic => map3(|x, y, z| long(ValueCubic, x, y, z), xs, ys, zs, out),
+        GradientCubicFade => map3(|x, y, z| long(GradientCubicFade, x, y, z), xs, ys, zs, out),
+        GradientQuintic => map3(|x, y, z| long(GradientQuintic, x, y, z), xs, ys, zs, out),
+    }
+}
+
+/// [`long_noise3_lanes`] in 4D.
+#[inline(always)]
+fn long_noise4_lanes<R: Real>(
+    basis: NoiseBasis,
+    xs: &[R],
+    ys: &[R],
+    zs: &[R],
+    ts: &[R],
+    out: &mut [R],
+) {
+    use NoiseBasis::*;
+    let long =
+        |b: NoiseBasis, x: R, y: R, z: R, t: R| basis_kernel4(b, Long(x), Long(y), Long(z), Long(t));
+    match basis {
+        ValueLinear | ValueCubic => map4(|x, y, z, t| long(ValueLinear, x, y, z, t), xs, ys, zs, ts, out),
+        GradientCubicFade => map4(|x, y, z, t| long(GradientCubicFade, x, y, z, t), xs, ys, zs, ts, out),
+        GradientQuintic => map4(|x, y, z, t| long(GradientQuintic, x, y, z, t), xs, ys, zs, ts, out),
+    }
+}
+
+/// 3D noise of `basis` on `lattice` over equal-length lanes.
+#[inline(always)]
+fn lattice_noise3_lanes<R: Real>(
+    lattice: NoiseLattice,
+    basis: NoiseBasis,
+    xs: &[R],
+    ys: &[R],
+    zs: &[R],
+    out: &mut [R],
+) {
+    match lattice {
+        NoiseLattice::Perlin => basis_noise3_lanes(basis, xs, ys, zs, out),
+        NoiseLattice::Long => long_noise3_lanes(basis, xs, ys, zs, out),
+    }
+}
+
+/// 4D noise of `basis` on `lattice` over equal-length lanes.
+#[inline(always)]
+fn lattice_noise4_lanes<R: Real>(
+    lattice: NoiseLattice,
+    basis: NoiseBasis,
+    xs: &[R],
+    ys: &[R],
+    zs: &[R],
+    ts: &[R],
+    out: &mut [R],
+) {
+    match lattice {
+        NoiseLattice::Perlin => basis_noise4_lanes(basis, xs, ys, zs, ts, out),
+        NoiseLattice::Long => long_noise4_lanes(basis, xs, ys, zs, ts, out),
+    }
+}
+
 dispatched! {
     /// Batch [`improved_noise3`].
     pub fn improved_noise3_batch<R: Real>(xs: &[R], ys: &[R], zs: &[R], out: &mut [R]) {
@@ -380,6 +450,27 @@ dispatched! {
     }
 }
 
+dispatched! {
+    /// Batch [`basis_noise3_on`](super::basis_noise3_on).
+    pub fn basis_noise3_on_batch<R: Real>(
+        lattice: NoiseLattice, basis: NoiseBasis, xs: &[R], ys: &[R], zs: &[R], out: &mut [R]
+    ) {
+        check_lengths(&[xs.len(), ys.len(), zs.len()], out.len());
+        lattice_noise3_lanes(lattice, basis, xs, ys, zs, out)
+    }
+}
+
+dispatched! {
+    /// Batch [`basis_noise4_on`](super::basis_noise4_on).
+    pub fn basis_noise4_on_batch<R: Real>(
+        lattice: NoiseLattice, basis: NoiseBasis, xs: &[R], ys: &[R], zs: &[R], ts: &[R],
+        out: &mut [R]
+    ) {
+        check_lengths(&[xs.len(), ys.len(), zs.len(), ts.len()], out.len());
+        lattice_noise4_lanes(lattice, basis, xs, ys, zs, ts, out)
+    }
+}
+
 /// The lanes of one fractal batch call: coordinates, optional time and
 /// optional footprints (None = footprint 0 for every lane).
 struct FractalLanes<'a, R> {
@@ -398,6 +489,7 @@ struct FractalLanes<'a, R> {
 #[inline(always)]
 fn fractal_chunk<R: Real, const DIM4: bool>(
     noise_lanes: impl Fn(&[R], &[R], &[R], &[R], &mut [R]),
+    reduce: impl Fn(R) -> R,
     lanes: &FractalLanes<'_, R>,
     params: &FractalParams,
     absolute: bool,
@@ -440,10 +532,10 @@ fn fractal_chunk<R: Real, const DIM4: bool>(
         if octave < octaves_needed {
             let [sx, sy, sz, st] = &mut scaled;
             for lane in 0..len {
-                sx[lane] = reduce_integer_coordinate(xs[lane]) * freq;
-                sy[lane] = reduce_integer_coordinate(ys[lane]) * freq;
-                sz[lane] = reduce_integer_coordinate(zs[lane]) * freq;
-                st[lane] = reduce_integer_coordinate(ts[lane]) * freq;
+                sx[lane] = reduce(xs[lane]) * freq;
+                sy[lane] = reduce(ys[lane]) * freq;
+                sz[lane] = reduce(zs[lane]) * freq;
+                st[lane] = reduce(ts[lane]) * freq;
             }
             noise_lanes(&sx[..len], &sy[..len], &sz[..len], &st[..len], values);
         } else {
@@ -493,24 +585,41 @@ fn fractal_batch<R: Real, const DIM4: bool>(
             footprints: lanes.footprints.map(|fps| &fps[start..end]),
         };
         // The basis is matched once per octave and chunk, outside the
-        // lane loops.
+        // lane loops; the lattice once per chunk.
         let basis = params.basis;
-        if DIM4 {
-            fractal_chunk::<R, DIM4>(
+        match (params.lattice, DIM4) {
+            (NoiseLattice::Perlin, true) => fractal_chunk::<R, DIM4>(
                 |x, y, z, t, o| basis_noise4_lanes(basis, x, y, z, t, o),
+                reduce_integer_coordinate,
                 &chunk,
                 params,
                 absolute,
                 out_chunk,
-            )
-        } else {
-            fractal_chunk::<R, DIM4>(
+            ),
+            (NoiseLattice::Perlin, false) => fractal_chunk::<R, DIM4>(
                 |x, y, z, _, o| basis_noise3_lanes(basis, x, y, z, o),
+                reduce_integer_coordinate,
                 &chunk,
                 params,
                 absolute,
                 out_chunk,
-            )
+            ),
+            (NoiseLattice::Long, true) => fractal_chunk::<R, DIM4>(
+                |x, y, z, t, o| long_noise4_lanes(basis, x, y, z, t, o),
+                reduce_long_coordinate,
+                &chunk,
+                params,
+                absolute,
+                out_chunk,
+            ),
+            (NoiseLattice::Long, false) => fractal_chunk::<R, DIM4>(
+                |x, y, z, _, o| long_noise3_lanes(basis, x, y, z, o),
+                reduce_long_coordinate,
+                &chunk,
+                params,
+                absolute,
+                out_chunk,
+            ),
         }
     }
 }

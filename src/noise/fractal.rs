@@ -46,8 +46,14 @@
 //! the minor axis gives up most of the gain far away.
 //!
 //! Coordinates so large that they are integers are first reduced mod 256
-//! (exactly; no octave changes for L = 2), so `L^i p` never overflows and a
-//! finite point never gives NaN (needs `L^(max_octaves−1) · 2^53` finite).
+//! (exactly; no octave changes for L = 2; mod 2^32 on the long lattice),
+//! so `L^i p` never overflows and a finite point never gives NaN (needs
+//! `L^(max_octaves−1) · 2^53` finite).
+//!
+//! **Lattice.** [`FractalParams::lattice`] picks the integer lattice every
+//! octave is hashed on: Perlin's (period 256, the default) or the long
+//! one (period 2^32 per axis, `lattice.rs`); the sums are otherwise the
+//! same code.
 //!
 //! Footprint rules: `w = 0` → all `max_octaves` octaves (bit-identical to the
 //! plain sum); negative `w` is used as `|w|`; `w = ∞` or NaN → every octave
@@ -58,7 +64,7 @@
 
 use super::basis::{NoiseBasis, basis_kernel3, basis_kernel4};
 use super::interpolant::Interpolant;
-use super::lattice::LatticeCoordinate;
+use super::lattice::{LONG_PERIOD, LatticeCoordinate, Long, NoiseLattice};
 use super::real::Real;
 
 /// Reduces a coordinate that is so large it is an integer (|c| ≥ 2^53 in
@@ -76,6 +82,27 @@ pub(crate) fn reduce_integer_coordinate<R: Real>(c: R) -> R {
     }
 }
 
+/// [`reduce_integer_coordinate`] for the long lattice: a coordinate so
+/// large it is a multiple of 2^32's spacing (|c| ≥ 2^32, and an integer:
+/// the larger of that and `INTEGER_THRESHOLD`) becomes `c mod 2^32`,
+/// computed exactly in f64; the result is a multiple of `c`'s spacing
+/// below 2^32, so it is exact in `R` too. With L = 2 no octave changes
+/// (`2^i c ≡ 2^i (c mod 2^32) (mod 2^32)`).
+#[inline(always)]
+pub(crate) fn reduce_long_coordinate<R: Real>(c: R) -> R {
+    let threshold = if R::INTEGER_THRESHOLD.to_f64() > LONG_PERIOD {
+        R::INTEGER_THRESHOLD
+    } else {
+        R::from_f64(LONG_PERIOD)
+    };
+    if c.abs() >= threshold {
+        let f = c.to_f64();
+        R::from_f64(f - (f * (1.0 / LONG_PERIOD)).floor() * LONG_PERIOD)
+    } else {
+        c
+    }
+}
+
 /// Parameters of a fractal sum.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FractalParams {
@@ -87,6 +114,8 @@ pub struct FractalParams {
     pub gain: f64,
     /// The lattice noise summed.
     pub basis: NoiseBasis,
+    /// The integer lattice it is hashed on (Perlin's by default).
+    pub lattice: NoiseLattice,
 }
 
 impl Default for FractalParams {
@@ -96,6 +125,7 @@ impl Default for FractalParams {
             lacunarity: 2.0,
             gain: 0.5,
             basis: NoiseBasis::GradientQuintic,
+            lattice: NoiseLattice::Perlin,
         }
     }
 }
@@ -310,8 +340,25 @@ impl<R: Real, const D: usize> OctaveLattice<R, D> for PlainLattice {
     }
 }
 
+/// The long lattice ([`NoiseLattice::Long`]): every octave wraps modulo
+/// 2^32.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct LongLattice;
+
+impl<R: Real, const D: usize> OctaveLattice<R, D> for LongLattice {
+    type Coordinate = Long<R>;
+    #[inline(always)]
+    fn reduce(self, p: [R; D]) -> [R; D] {
+        p.map(reduce_long_coordinate)
+    }
+    #[inline(always)]
+    fn octave_point(self, q: [R; D], _octave: u32) -> [Long<R>; D] {
+        q.map(Long)
+    }
+}
+
 /// The octave loop of every fractal sum, 3D or 4D (`D`), of the value or of
-/// the value and its gradient (`T`), on the plain lattice.
+/// the value and its gradient (`T`), on the lattice `params` names.
 #[inline(always)]
 fn fractal_sum<R: Real, T: OctaveNoise<R, D>, const D: usize>(
     p: [R; D],
@@ -320,7 +367,10 @@ fn fractal_sum<R: Real, T: OctaveNoise<R, D>, const D: usize>(
     absolute: bool,
     mean_abs: R,
 ) -> T {
-    fractal_sum_on(PlainLattice, p, plan, params, absolute, mean_abs)
+    match params.lattice {
+        NoiseLattice::Perlin => fractal_sum_on(PlainLattice, p, plan, params, absolute, mean_abs),
+        NoiseLattice::Long => fractal_sum_on(LongLattice, p, plan, params, absolute, mean_abs),
+    }
 }
 
 /// [`fractal_sum`] on any [`OctaveLattice`].

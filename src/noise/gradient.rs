@@ -2,7 +2,9 @@
 //! reference), its 4D extension, and the cheaper cubic-fade variant.
 
 use super::interpolant::{Interpolant, lerp};
-use super::lattice::{LatticeCoordinate, corner_hashes3, corner_hashes4, perm};
+use super::lattice::{
+    LatticeCoordinate, LatticeHash, lattice_corner_hashes3, lattice_corner_hashes4,
+};
 use super::real::Real;
 
 /// The fade curve that weights the corners of a gradient-noise cell.
@@ -109,7 +111,8 @@ pub(crate) fn gradient_noise3<R: Real, T: Interpolant<R>, C: LatticeCoordinate<R
     let w = fade.weight::<R, T>(z, 2);
     let one = R::ONE;
     // Hash the 8 cube corners exactly as the reference: A = P[X] + Y, ...
-    let [aa, ba, ab, bb] = corner_hashes3(cell_x, cell_y);
+    // (on Perlin's lattice; the long lattice runs the same chain).
+    let [aa, ba, ab, bb] = lattice_corner_hashes3::<C::Hash>(cell_x, cell_y);
     let [z0, z1] = cell_z;
     lerp(
         w,
@@ -117,26 +120,26 @@ pub(crate) fn gradient_noise3<R: Real, T: Interpolant<R>, C: LatticeCoordinate<R
             v,
             lerp(
                 u,
-                grad3(perm(aa + z0), x, y, z),
-                grad3(perm(ba + z0), x - one, y, z),
+                grad3(C::Hash::step(aa, z0), x, y, z),
+                grad3(C::Hash::step(ba, z0), x - one, y, z),
             ),
             lerp(
                 u,
-                grad3(perm(ab + z0), x, y - one, z),
-                grad3(perm(bb + z0), x - one, y - one, z),
+                grad3(C::Hash::step(ab, z0), x, y - one, z),
+                grad3(C::Hash::step(bb, z0), x - one, y - one, z),
             ),
         ),
         lerp(
             v,
             lerp(
                 u,
-                grad3(perm(aa + z1), x, y, z - one),
-                grad3(perm(ba + z1), x - one, y, z - one),
+                grad3(C::Hash::step(aa, z1), x, y, z - one),
+                grad3(C::Hash::step(ba, z1), x - one, y, z - one),
             ),
             lerp(
                 u,
-                grad3(perm(ab + z1), x, y - one, z - one),
-                grad3(perm(bb + z1), x - one, y - one, z - one),
+                grad3(C::Hash::step(ab, z1), x, y - one, z - one),
+                grad3(C::Hash::step(bb, z1), x - one, y - one, z - one),
             ),
         ),
     )
@@ -189,7 +192,8 @@ pub(crate) fn gradient_noise4<R: Real, T: Interpolant<R>, C: LatticeCoordinate<R
     let (x1, y1, z1, t1) = (x - one, y - one, z - one, t - one);
     // Hash the 16 corners by the reference's chained scheme, one level
     // deeper: corner (i,j,k,l) = P[P[P[P[X+i] + Y+j] + Z+k] + T+l].
-    let [aaa, baa, aba, bba, aab, bab, abb, bbb] = corner_hashes4(cell_x, cell_y, cell_z);
+    let [aaa, baa, aba, bba, aab, bab, abb, bbb] =
+        lattice_corner_hashes4::<C::Hash>(cell_x, cell_y, cell_z);
     // Interpolate along x, then y, then z, then t (the reference's order).
     let slice = |t_off: R, dt: u32| {
         lerp(
@@ -198,26 +202,26 @@ pub(crate) fn gradient_noise4<R: Real, T: Interpolant<R>, C: LatticeCoordinate<R
                 fade_y,
                 lerp(
                     fade_x,
-                    grad4(perm(aaa + dt), x, y, z, t_off),
-                    grad4(perm(baa + dt), x1, y, z, t_off),
+                    grad4(C::Hash::step(aaa, dt), x, y, z, t_off),
+                    grad4(C::Hash::step(baa, dt), x1, y, z, t_off),
                 ),
                 lerp(
                     fade_x,
-                    grad4(perm(aba + dt), x, y1, z, t_off),
-                    grad4(perm(bba + dt), x1, y1, z, t_off),
+                    grad4(C::Hash::step(aba, dt), x, y1, z, t_off),
+                    grad4(C::Hash::step(bba, dt), x1, y1, z, t_off),
                 ),
             ),
             lerp(
                 fade_y,
                 lerp(
                     fade_x,
-                    grad4(perm(aab + dt), x, y, z1, t_off),
-                    grad4(perm(bab + dt), x1, y, z1, t_off),
+                    grad4(C::Hash::step(aab, dt), x, y, z1, t_off),
+                    grad4(C::Hash::step(bab, dt), x1, y, z1, t_off),
                 ),
                 lerp(
                     fade_x,
-                    grad4(perm(abb + dt), x, y1, z1, t_off),
-                    grad4(perm(bbb + dt), x1, y1, z1, t_off),
+                    grad4(C::Hash::step(abb, dt), x, y1, z1, t_off),
+                    grad4(C::Hash::step(bbb, dt), x1, y1, z1, t_off),
                 ),
             ),
         )

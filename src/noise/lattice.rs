@@ -1,6 +1,7 @@
-//! Lattice hashing per Perlin: the published 256-entry permutation, doubled
-//! to 512 entries so `P[P[x] + y]` never needs a second wrap, and the true
-//! `floor(x) mod 256` lattice index for every finite input.
+//! Lattice hashing: Perlin's published 256-entry permutation, doubled
+//! to 512 entries so `P[P[x] + y]` never needs a second wrap, with the true
+//! `floor(x) mod 256` lattice index for every finite input; and the long
+//! lattice ([`NoiseLattice::Long`]), the integer cell mod 2^32 hashed.
 
 use super::real::Real;
 
@@ -61,32 +62,7 @@ pub(crate) fn perm(index: u32) -> u32 {
 /// dual-number kernel (more values live at once).
 #[inline(always)]
 pub(crate) fn corner_hashes3(x: [u32; 2], y: [u32; 2]) -> [u32; 4] {
-    let (p_x0, p_x1) = (perm(x[0]), perm(x[1]));
-    [
-        perm(p_x0 + y[0]),
-        perm(p_x1 + y[0]),
-        perm(p_x0 + y[1]),
-        perm(p_x1 + y[1]),
-    ]
-}
-
-/// The hashes of a 4D cell's corners along x, y and z, one level short of
-/// t: `h = P[P[P[X_i] + Y_j] + Z_k]` for (i, j, k) = 000, 100, 010, 110,
-/// 001, 101, 011, 111 (x fastest), so corner (i, j, k, l) hashes to
-/// `P[h + T_l]` — the reference's chained scheme one level deeper.
-#[inline(always)]
-pub(crate) fn corner_hashes4(x: [u32; 2], y: [u32; 2], z: [u32; 2]) -> [u32; 8] {
-    let [aa, ba, ab, bb] = corner_hashes3(x, y);
-    [
-        perm(aa + z[0]),
-        perm(ba + z[0]),
-        perm(ab + z[0]),
-        perm(bb + z[0]),
-        perm(aa + z[1]),
-        perm(ba + z[1]),
-        perm(ab + z[1]),
-        perm(bb + z[1]),
-    ]
+    lattice_corner_hashes3::<PerlinHash>(x, y)
 }
 
 /// Splits a coordinate into its lattice index `floor(x) mod 256` and the
@@ -111,32 +87,264 @@ pub(crate) fn lattice_cell<R: Real>(x: R) -> (u32, R) {
     (index, x - floor_x)
 }
 
-/// A coordinate the lattice kernels can split into a cell index (mod 256)
-/// and the offset inside the cell: a plain number (by [`lattice_cell`]), or
-/// a split coordinate whose cell comes from an exact origin and whose
-/// fraction from a small offset (`split.rs`). The kernels are generic over
-/// it, so both forms run the same interpolation code.
+/// Which integer lattice the noise kernels hash: the choice between
+/// Perlin's reference and a lattice whose pattern does not repeat at
+/// the scales a scene reaches.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum NoiseLattice {
+    /// Perlin's permutation (the reference, bit-exact with his Java code):
+    /// every axis repeats every 256 cells.
+    #[default]
+    Perlin,
+    /// The integer cell hashed ([`LongHash`]): period 2^32 cells per axis.
+    /// The gradients are Perlin's 12 cube edges (and 32 hypercube edges in
+    /// 4D), chosen from the hash's low bits as his are from the
+    /// permutation's, so the statistics are improved noise's.
+    Long,
+}
+
+impl NoiseLattice {
+    /// Every lattice, for tests, benches and CLI help.
+    pub const ALL: [NoiseLattice; 2] = [NoiseLattice::Perlin, NoiseLattice::Long];
+
+    /// The CLI, scene and report name (`perlin`, `long`).
+    pub fn name(self) -> &'static str {
+        match self {
+            NoiseLattice::Perlin => "perlin",
+            NoiseLattice::Long => "long",
+        }
+    }
+
+    /// The lattice a [`Self::name`] names.
+    pub fn from_name(name: &str) -> Option<NoiseLattice> {
+        NoiseLattice::ALL
+            .into_iter()
+            .find(|&lattice| lattice.name() == name)
+    }
+
+    /// The number of cells after which every axis repeats.
+    pub fn period(self) -> f64 {
+        match self {
+            NoiseLattice::Perlin => 256.0,
+            NoiseLattice::Long => LONG_PERIOD,
+        }
+    }
+}
+
+/// The long lattice's period per axis, 2^32 cells.
+pub(crate) const LONG_PERIOD: f64 = 4_294_967_296.0;
+
+/// How a lattice turns integer cells into corner hashes, one axis at a
+/// time by the reference's chain: a corner `(i, j, k)` hashes to
+/// `step(step(start(i), j), k)` (4D: one more `step`). Perlin's lattice
+/// is `start(i) = P[i]`, `step(h, j) = P[h + j]`, so the kernels written
+/// over this trait run the reference's exact look-ups.
+pub(crate) trait LatticeHash: Copy {
+    /// `(floor(x) mod period, x − floor(x))` for a plain number.
+    fn cell<R: Real>(x: R) -> (u32, R);
+    /// `(a + b) mod period` for cells already reduced.
+    fn add(a: u32, b: u32) -> u32;
+    /// The index of the cell after `cell`, as the hash chain accepts it
+    /// (Perlin's may be 256, which the doubled table reads as 0).
+    fn upper(cell: u32) -> u32;
+    /// The cells `c − 1, c, c + 1, c + 2` (tricubic interpolation).
+    fn neighbours(cell: u32) -> [u32; 4];
+    /// The first link of the chain, from the x cell.
+    fn start(cell: u32) -> u32;
+    /// The next link: hash so far `h`, the next axis's cell.
+    fn step(h: u32, cell: u32) -> u32;
+    /// A corner hash as a byte, for value noise's 256 lattice values.
+    fn value_byte(h: u32) -> u32;
+}
+
+/// Perlin's permutation lattice (period 256).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct PerlinHash;
+
+impl LatticeHash for PerlinHash {
+    #[inline(always)]
+    fn cell<R: Real>(x: R) -> (u32, R) {
+        lattice_cell(x)
+    }
+    #[inline(always)]
+    fn add(a: u32, b: u32) -> u32 {
+        (a + b) & 255
+    }
+    #[inline(always)]
+    fn upper(cell: u32) -> u32 {
+        cell + 1
+    }
+    #[inline(always)]
+    fn neighbours(c: u32) -> [u32; 4] {
+        [(c + 255) & 255, c, (c + 1) & 255, (c + 2) & 255]
+    }
+    #[inline(always)]
+    fn start(cell: u32) -> u32 {
+        perm(cell)
+    }
+    #[inline(always)]
+    fn step(h: u32, cell: u32) -> u32 {
+        perm(h + cell)
+    }
+    #[inline(always)]
+    fn value_byte(h: u32) -> u32 {
+        h
+    }
+}
+
+/// The long lattice: cells are `floor(x) mod 2^32` (exact for every finite
+/// `x`), hashed by the same chain with a 32-bit integer mixer in place of
+/// the permutation (`start(i) = mix(i + φ)`, `step(h, j) = mix(h + j)`,
+/// wrapping; φ = 0x9E3779B9 keeps cell 0 off the mixer's fixed point 0).
+/// The mixer is Chris Wellons's `lowbias32` (two multiply-xorshift
+/// rounds; a bijection of u32 with near-ideal avalanche), cheap and
+/// vectorisable (`vpmulld`). The gradient of a corner is picked by the low
+/// bits of its hash exactly as Perlin's `grad` picks it, value noise's
+/// lattice value by the high byte.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct LongHash;
+
+/// `lowbias32`: a 32-bit bijective integer hash.
+#[inline(always)]
+fn mix32(mut x: u32) -> u32 {
+    x ^= x >> 16;
+    x = x.wrapping_mul(0x7feb_352d);
+    x ^= x >> 15;
+    x = x.wrapping_mul(0x846c_a68b);
+    x ^= x >> 16;
+    x
+}
+
+/// `(floor(x) mod 2^32, x − floor(x))`. The modulo is computed in f64 as
+/// `f − 2^32 floor(f / 2^32)`, exact for every integer `f` (the division
+/// and product by a power of two are exact, and the difference is an
+/// integer in [0, 2^32) that both operands' spacing divides), then moved
+/// to u32 through i32 (`w − 2^31` fits it exactly; the top bit restored).
+/// NaN or infinite `x` gives cell 2^31 and a NaN offset, so the noise is NaN.
+#[inline(always)]
+pub(crate) fn long_cell<R: Real>(x: R) -> (u32, R) {
+    let floor_x = x.floor();
+    let f = floor_x.to_f64();
+    let wrapped = f - (f * (1.0 / LONG_PERIOD)).floor() * LONG_PERIOD;
+    let index = ((wrapped - 2_147_483_648.0) as i32 as u32) ^ 0x8000_0000;
+    (index, x - floor_x)
+}
+
+impl LatticeHash for LongHash {
+    #[inline(always)]
+    fn cell<R: Real>(x: R) -> (u32, R) {
+        long_cell(x)
+    }
+    #[inline(always)]
+    fn add(a: u32, b: u32) -> u32 {
+        a.wrapping_add(b)
+    }
+    #[inline(always)]
+    fn upper(cell: u32) -> u32 {
+        cell.wrapping_add(1)
+    }
+    #[inline(always)]
+    fn neighbours(c: u32) -> [u32; 4] {
+        [
+            c.wrapping_sub(1),
+            c,
+            c.wrapping_add(1),
+            c.wrapping_add(2),
+        ]
+    }
+    #[inline(always)]
+    fn start(cell: u32) -> u32 {
+        mix32(cell.wrapping_add(0x9e37_79b9))
+    }
+    #[inline(always)]
+    fn step(h: u32, cell: u32) -> u32 {
+        mix32(h.wrapping_add(cell))
+    }
+    #[inline(always)]
+    fn value_byte(h: u32) -> u32 {
+        h >> 24
+    }
+}
+
+/// [`corner_hashes3`] on any lattice: `h = step(start(X_i), Y_j)`.
+#[inline(always)]
+pub(crate) fn lattice_corner_hashes3<H: LatticeHash>(x: [u32; 2], y: [u32; 2]) -> [u32; 4] {
+    let (h_x0, h_x1) = (H::start(x[0]), H::start(x[1]));
+    [
+        H::step(h_x0, y[0]),
+        H::step(h_x1, y[0]),
+        H::step(h_x0, y[1]),
+        H::step(h_x1, y[1]),
+    ]
+}
+
+/// The hashes of a 4D cell's corners along x, y and z, one level short of
+/// t: `h = step(step(start(X_i), Y_j), Z_k)` for (i, j, k) = 000, 100, 010,
+/// 110, 001, 101, 011, 111 (x fastest), so corner (i, j, k, l) hashes to
+/// `step(h, T_l)` — on Perlin's lattice `P[P[P[P[X_i] + Y_j] + Z_k] + T_l]`,
+/// the reference's chained scheme one level deeper.
+#[inline(always)]
+pub(crate) fn lattice_corner_hashes4<H: LatticeHash>(
+    x: [u32; 2],
+    y: [u32; 2],
+    z: [u32; 2],
+) -> [u32; 8] {
+    let [aa, ba, ab, bb] = lattice_corner_hashes3::<H>(x, y);
+    [
+        H::step(aa, z[0]),
+        H::step(ba, z[0]),
+        H::step(ab, z[0]),
+        H::step(bb, z[0]),
+        H::step(aa, z[1]),
+        H::step(ba, z[1]),
+        H::step(ab, z[1]),
+        H::step(bb, z[1]),
+    ]
+}
+
+/// A coordinate the lattice kernels can split into a cell index and the
+/// offset inside the cell: a plain number (by [`lattice_cell`]), a plain
+/// number on the long lattice ([`Long`]), or a split coordinate whose cell
+/// comes from an exact origin and whose fraction from a small offset
+/// (`split.rs`). The kernels are generic over it, so every form runs the
+/// same interpolation code; [`Self::Hash`] says how its cells are hashed.
 pub(crate) trait LatticeCoordinate: Copy {
     /// The precision of the offset inside the cell.
     type Real: Real;
-    /// `(cell index mod 256, offset in [0, 1))`.
+    /// The lattice the cells index.
+    type Hash: LatticeHash;
+    /// `(cell index mod the period, offset in [0, 1))`.
     fn cell(self) -> (u32, Self::Real);
-    /// The lattice indices (mod 256, or 256 itself) of the cell's two
-    /// corners along this axis, and the offset: `[c, c + 1]` for the plain
-    /// lattice (the doubled table makes index 256 read `P[0]`, so this is
+    /// The lattice indices of the cell's two corners along this axis, and
+    /// the offset: `[c, upper(c)]` (for Perlin's lattice `upper(c) = c + 1`,
+    /// which may be 256: the doubled table reads it as `P[0]`, so this is
     /// the reference's `X + 1`). A periodic coordinate (`periodic.rs`)
     /// wraps the upper corner to 0 in the last cell of its period.
     #[inline(always)]
     fn corners(self) -> ([u32; 2], Self::Real) {
         let (cell, offset) = self.cell();
-        ([cell, cell + 1], offset)
+        ([cell, Self::Hash::upper(cell)], offset)
     }
 }
 
 impl<R: Real> LatticeCoordinate for R {
     type Real = R;
+    type Hash = PerlinHash;
     #[inline(always)]
     fn cell(self) -> (u32, R) {
         lattice_cell(self)
+    }
+}
+
+/// A plain number on the long lattice.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Long<R>(pub R);
+
+impl<R: Real> LatticeCoordinate for Long<R> {
+    type Real = R;
+    type Hash = LongHash;
+    #[inline(always)]
+    fn cell(self) -> (u32, R) {
+        long_cell(self.0)
     }
 }

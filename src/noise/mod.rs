@@ -9,7 +9,10 @@
 //! bit for bit on every dispatch path (AVX2, SSE4.1, portable).
 //!
 //! - Lattice: Perlin's permutation ([`PERLIN_PERMUTATION`]), index
-//!   `floor(x) mod 256` with a true floor for every finite input.
+//!   `floor(x) mod 256` with a true floor for every finite input; or the
+//!   long lattice ([`NoiseLattice::Long`]: the cell mod 2^32 hashed, period
+//!   2^32 per axis) for every basis and fractal (`_on` forms,
+//!   [`FractalParams::lattice`]).
 //! - Gradient noise: [`improved_noise3`] (Perlin 2002, exact), [`improved_noise4`]
 //!   (32 hypercube-edge gradients), cubic-fade variants.
 //! - Value noise: [`value_noise3_linear`], [`value_noise3_cubic`] (Watt §8.7.1),
@@ -63,7 +66,8 @@ pub mod split;
 mod value;
 
 pub use analytic_gradient::{
-    basis_noise3_with_gradient, basis_noise4_with_gradient, fbm3_bandlimited_with_gradient,
+    basis_noise3_on_with_gradient, basis_noise3_with_gradient, basis_noise4_on_with_gradient,
+    basis_noise4_with_gradient, fbm3_bandlimited_with_gradient,
     fbm3_with_gradient, fbm4_bandlimited_with_gradient, fbm4_with_gradient,
     fractal3_with_gradient_batch, gradient_noise3_cubic_fade_with_gradient,
     gradient_noise4_cubic_fade_with_gradient, improved_noise3_with_gradient,
@@ -73,12 +77,13 @@ pub use analytic_gradient::{
     value_noise3_cubic_with_gradient, value_noise3_linear_with_gradient,
     value_noise4_linear_with_gradient,
 };
-pub use basis::{NoiseBasis, basis_noise3, basis_noise4};
+pub use basis::{NoiseBasis, basis_noise3, basis_noise3_on, basis_noise4, basis_noise4_on};
 /// Test hook: force a batch dispatch path (tests/noise_batch.rs).
 #[doc(hidden)]
 pub use batch::{BatchDispatchPath, force_batch_dispatch_path};
 pub use batch::{
-    CHUNK_LANES, basis_noise3_batch, basis_noise4_batch, batch_dispatch_path,
+    CHUNK_LANES, basis_noise3_batch, basis_noise3_on_batch, basis_noise4_batch,
+    basis_noise4_on_batch, batch_dispatch_path,
     fbm3_bandlimited_batch, fbm3_batch, fbm4_bandlimited_batch, fbm4_batch, improved_noise3_batch,
     improved_noise4_batch, turbulence3_bandlimited_batch, turbulence3_batch,
     turbulence4_bandlimited_batch, turbulence4_batch,
@@ -97,7 +102,7 @@ pub use gradient::{
     gradient_noise3_cubic_fade, gradient_noise4_cubic_fade, improved_noise2, improved_noise3,
     improved_noise4,
 };
-pub use lattice::PERLIN_PERMUTATION;
+pub use lattice::{NoiseLattice, PERLIN_PERMUTATION};
 pub use multifractal::{
     FractalControls, FractalKind, MAX_CONTROLLED_OCTAVES, controlled_fractal3,
     controlled_fractal3_batch, controlled_fractal3_with_gradient,
@@ -116,7 +121,9 @@ pub use spline::{
 };
 pub use split::{
     ExactCoordinate, SplitFractal, SplitLanes, basis_noise3_split, basis_noise3_split_batch,
+    basis_noise3_split_on, basis_noise3_split_on_batch, basis_noise3_split_on_with_gradient,
     basis_noise3_split_with_gradient, basis_noise4_split, basis_noise4_split_batch,
+    basis_noise4_split_on, basis_noise4_split_on_batch, basis_noise4_split_on_with_gradient,
     basis_noise4_split_with_gradient, fractal3_split, fractal3_split_batch,
     fractal3_split_with_gradient, fractal4_split, fractal4_split_batch,
     fractal4_split_with_gradient,

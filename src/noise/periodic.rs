@@ -38,11 +38,13 @@
 
 use super::analytic_gradient::Dual;
 use super::basis::NoiseBasis;
-use super::batch::{BatchDispatchPath, current_dispatch_path};
-use super::fractal::{FractalParams, OctaveLattice, OctavePlan, fractal_sum_on, octave_plan};
+use super::batch::{BatchDispatchPath, CHUNK_LANES, current_dispatch_path};
+use super::fractal::{
+    FractalParams, OctaveLattice, OctavePlan, fractal_sum_on, octave_plan, octave_term,
+};
 use super::gradient::{FadeCurve, gradient_noise3, gradient_noise4};
 use super::interpolant::Interpolant;
-use super::lattice::{LatticeCoordinate, lattice_cell};
+use super::lattice::{LatticeCoordinate, NoiseLattice, PerlinHash, lattice_cell};
 use super::real::Real;
 
 pub use super::lattice::MAX_PERIOD;
@@ -114,6 +116,7 @@ impl<R: Real> PeriodicCoordinate<R> {
 
 impl<R: Real> LatticeCoordinate for PeriodicCoordinate<R> {
     type Real = R;
+    type Hash = PerlinHash;
     #[inline(always)]
     fn cell(self) -> (u32, R) {
         let ([cell, _], offset) = self.corners();
@@ -227,14 +230,15 @@ pub fn periodic_noise4_with_gradient<R: Real>(p: [R; 3], t: R, period: [R; 4]) -
 }
 
 /// The fractal parameters a periodic sum runs with: the lacunarity rounded
-/// to an integer ≥ 1 and Perlin's improved noise as the basis (the only
-/// basis whose kernels this lattice wraps).
+/// to an integer ≥ 1, Perlin's improved noise as the basis and his
+/// lattice (the only basis and lattice this wrap is defined on).
 #[inline(always)]
 fn periodic_params(params: &FractalParams) -> FractalParams {
     let lacunarity = params.lacunarity.round();
     FractalParams {
         lacunarity: if lacunarity >= 1.0 { lacunarity } else { 1.0 },
         basis: NoiseBasis::GradientQuintic,
+        lattice: NoiseLattice::Perlin,
         ..*params
     }
 }
@@ -321,12 +325,16 @@ pub fn periodic_fractal4_with_gradient<R: Real>(
 
 /// Runs the AVX2 kernel of `simd_x86.rs` (f32 only) over the longest
 /// prefix it handles and returns that prefix's length (0 on other paths
-/// and in f64, which take the lane loop).
+/// and in f64, which take the lane loop). `NORMALISE`: the periods are a
+/// script's (`lattice_period` applies); otherwise they are lattice
+/// periods already (a fractal octave's). `scalar` is the scalar noise at a
+/// lane, for vectors the kernel leaves (cells beyond 2^23).
 #[inline(always)]
-fn periodic_noise3_simd_prefix<R: Real>(
+fn periodic_noise3_simd_prefix<R: Real, const NORMALISE: bool>(
     points: [&[R]; 3],
     periods: [&[R]; 3],
     out: &mut [R],
+    scalar: impl Fn(usize) -> R,
 ) -> usize {
     #[cfg(target_arch = "x86_64")]
     {
@@ -342,15 +350,147 @@ fn periodic_noise3_simd_prefix<R: Real>(
                 let cast = |s: &[R]| &*(s as *const [R] as *const [f32]);
                 let out = &mut *(out as *mut [R] as *mut [f32]);
                 let (points, periods) = (points.map(cast), periods.map(cast));
-                let scalar = |lane: usize| {
-                    periodic_noise3(points.map(|a| a[lane]), periods.map(|a| a[lane]))
-                };
-                return super::simd_x86::periodic_noise3_f32(points, periods, out, &scalar);
+                let scalar = |lane: usize| scalar(lane).to_f64() as f32;
+                return super::simd_x86::periodic_noise3_f32::<NORMALISE>(
+                    points, periods, out, &scalar,
+                );
             }
         }
     }
-    let _ = (points, periods, out);
+    let _ = (points, periods, out, scalar);
     0
+}
+
+/// Periodic improved noise over lanes whose periods are lattice periods
+/// already (an octave's, see [`octave_period`]): the AVX2 kernel over the
+/// longest prefix it takes, the scalar kernel over the rest.
+#[inline(always)]
+fn octave_noise3_lanes<R: Real>(points: [&[R]; 3], periods: [&[R]; 3], out: &mut [R]) {
+    let at = |lane: usize| -> R {
+        let [x, y, z] = core::array::from_fn(|axis| PeriodicCoordinate {
+            x: points[axis][lane],
+            period: periods[axis][lane],
+        });
+        gradient_noise3(x, y, z, FadeCurve::Quintic)
+    };
+    let done = periodic_noise3_simd_prefix::<R, false>(points, periods, out, at);
+    for (lane, o) in out.iter_mut().enumerate().skip(done) {
+        *o = at(lane);
+    }
+}
+
+/// [`octave_noise3_lanes`] in 4D (the lane loop: there is no 4D periodic
+/// vector kernel).
+#[inline(always)]
+fn octave_noise4_lanes<R: Real>(points: [&[R]; 4], periods: [&[R]; 4], out: &mut [R]) {
+    for (lane, o) in out.iter_mut().enumerate() {
+        let [x, y, z, t] = core::array::from_fn(|axis| PeriodicCoordinate {
+            x: points[axis][lane],
+            period: periods[axis][lane],
+        });
+        *o = gradient_noise4(x, y, z, t, FadeCurve::Quintic);
+    }
+}
+
+/// The periodic fractal sum over a batch, octave by octave in chunks of
+/// [`CHUNK_LANES`] (as `batch::fractal_chunk` sums the plain ones): each
+/// lane's plan, base periods and reduced point are made once; per octave
+/// the chunk's points are scaled, each lane's octave period follows
+/// [`octave_period`] incrementally, the noise runs over the chunk (the
+/// vector kernel in 3D), and each lane adds its term. Per lane these are
+/// the scalar [`periodic_fractal`]'s operations in its order, so the
+/// result is the same bit for bit.
+#[inline(always)]
+fn periodic_fractal_lanes<R: Real, const D: usize>(
+    noise_lanes: impl Fn([&[R]; D], [&[R]; D], &mut [R]),
+    points: [&[R]; D],
+    periods: [&[R]; D],
+    footprints: Option<&[R]>,
+    params: &FractalParams,
+    turbulence: bool,
+    out: &mut [R],
+) {
+    let n = out.len();
+    check_lanes(&points, n);
+    check_lanes(&periods, n);
+    if let Some(footprints) = footprints {
+        check_lanes(&[footprints], n);
+    }
+    let params = periodic_params(params);
+    let mean_abs = R::from_f64(if D == 4 {
+        NoiseBasis::GradientQuintic.mean_abs4()
+    } else {
+        NoiseBasis::GradientQuintic.mean_abs()
+    });
+    let lacunarity = R::from_f64(params.lacunarity);
+    let gain = R::from_f64(params.gain);
+    for (chunk, sums) in out.chunks_mut(CHUNK_LANES).enumerate() {
+        let start = chunk * CHUNK_LANES;
+        let len = sums.len();
+        let mut plans = [octave_plan::<R>(R::ZERO, &params); CHUNK_LANES];
+        let mut octaves_needed = 0;
+        let mut reduced = [[R::ZERO; CHUNK_LANES]; D];
+        // Per axis and lane: the octave period so far and whether it has
+        // become Perlin's lattice (256) for good.
+        let mut octave_periods = [[0.0f64; CHUNK_LANES]; D];
+        let mut plain = [[false; CHUNK_LANES]; D];
+        for lane in 0..len {
+            let i = start + lane;
+            let footprint = footprints.map_or(R::ZERO, |fps| fps[i]);
+            let plan = octave_plan(footprint, &params);
+            octaves_needed = octaves_needed.max(plan.n_full + u32::from(plan.fade_weight > R::ZERO));
+            plans[lane] = plan;
+            let lattice: PeriodicLattice<R, D> = PeriodicLattice {
+                periods: core::array::from_fn(|axis| lattice_period(periods[axis][i])),
+                lacunarity: params.lacunarity,
+            };
+            let p: [R; D] = lattice.reduce(core::array::from_fn(|axis| points[axis][i]));
+            for axis in 0..D {
+                reduced[axis][lane] = p[axis];
+                octave_periods[axis][lane] = lattice.periods[axis].to_f64();
+            }
+        }
+        let mut scaled = [[R::ZERO; CHUNK_LANES]; D];
+        let mut period_lanes = [[R::ZERO; CHUNK_LANES]; D];
+        let mut values = [R::ZERO; CHUNK_LANES];
+        sums.fill(R::ZERO);
+        let mut freq = R::ONE;
+        let mut amp = R::ONE;
+        for octave in 0..params.max_octaves {
+            if octave > 0 {
+                for axis in 0..D {
+                    for lane in 0..len {
+                        if !plain[axis][lane] {
+                            let period = octave_periods[axis][lane] * params.lacunarity;
+                            octave_periods[axis][lane] = period;
+                            plain[axis][lane] =
+                                period % PLAIN_PERIOD == 0.0 || period > f64::from(1u32 << 23);
+                        }
+                    }
+                }
+            }
+            if octave < octaves_needed {
+                for axis in 0..D {
+                    for lane in 0..len {
+                        scaled[axis][lane] = reduced[axis][lane] * freq;
+                        period_lanes[axis][lane] = if plain[axis][lane] {
+                            R::from_f64(PLAIN_PERIOD)
+                        } else {
+                            R::from_f64(octave_periods[axis][lane])
+                        };
+                    }
+                }
+                let q: [&[R]; D] = core::array::from_fn(|axis| &scaled[axis][..len]);
+                let per: [&[R]; D] = core::array::from_fn(|axis| &period_lanes[axis][..len]);
+                noise_lanes(q, per, &mut values[..len]);
+            }
+            for (lane, sum) in sums.iter_mut().enumerate() {
+                *sum += octave_term(octave, &plans[lane], amp, values[lane], turbulence, mean_abs);
+            }
+            freq *= lacunarity;
+            amp *= gain;
+        }
+    }
 }
 
 /// Panics unless every slice has `n` lanes.
@@ -370,7 +510,10 @@ dispatched! {
     pub fn periodic_noise3_batch<R: Real>(points: [&[R]; 3], periods: [&[R]; 3], out: &mut [R]) {
         let n = out.len();
         check_lanes(&[points[0], points[1], points[2], periods[0], periods[1], periods[2]], n);
-        let done = periodic_noise3_simd_prefix(points, periods, out);
+        let scalar = |lane: usize| {
+            periodic_noise3(points.map(|a| a[lane]), periods.map(|a| a[lane]))
+        };
+        let done = periodic_noise3_simd_prefix::<R, true>(points, periods, out, scalar);
         for (lane, o) in out.iter_mut().enumerate().skip(done) {
             let p = points.map(|axis| axis[lane]);
             *o = periodic_noise3(p, periods.map(|axis| axis[lane]));
@@ -398,19 +541,8 @@ dispatched! {
         points: [&[R]; 3], periods: [&[R]; 3], footprints: Option<&[R]>,
         params: &FractalParams, turbulence: bool, out: &mut [R]
     ) {
-        let n = out.len();
-        check_lanes(&points, n);
-        check_lanes(&periods, n);
-        for lane in 0..n {
-            let footprint = footprints.map_or(R::ZERO, |fps| fps[lane]);
-            out[lane] = periodic_fractal3(
-                points.map(|axis| axis[lane]),
-                periods.map(|axis| axis[lane]),
-                footprint,
-                params,
-                turbulence,
-            );
-        }
+        let noise = octave_noise3_lanes::<R>;
+        periodic_fractal_lanes(noise, points, periods, footprints, params, turbulence, out)
     }
 }
 
@@ -420,20 +552,7 @@ dispatched! {
         points: [&[R]; 4], periods: [&[R]; 4], footprints: Option<&[R]>,
         params: &FractalParams, turbulence: bool, out: &mut [R]
     ) {
-        let n = out.len();
-        check_lanes(&points, n);
-        check_lanes(&periods, n);
-        for lane in 0..n {
-            let footprint = footprints.map_or(R::ZERO, |fps| fps[lane]);
-            let [x, y, z, t] = points.map(|axis| axis[lane]);
-            out[lane] = periodic_fractal4(
-                [x, y, z],
-                t,
-                periods.map(|axis| axis[lane]),
-                footprint,
-                params,
-                turbulence,
-            );
-        }
+        let noise = octave_noise4_lanes::<R>;
+        periodic_fractal_lanes(noise, points, periods, footprints, params, turbulence, out)
     }
 }

@@ -1031,12 +1031,17 @@ struct PeriodicAxis {
 }
 
 /// `periodic::lattice_period` and `PeriodicCoordinate::corners` over 8
-/// lanes, exactly: the period `floor(p)` in [1, MAX_PERIOD] else 256, the
+/// lanes, exactly: the period `floor(p)` in [1, MAX_PERIOD] else 256 (when
+/// `NORMALISE`; otherwise `period` is already a lattice period, an integer
+/// in [1, 2^23], as a fractal's octave periods are), the
 /// remainder `f − P floor(f / P)` with its two corrections. Returns None
 /// when a lane's cell is beyond 2^23 in magnitude (the scalar code takes
 /// f64's `fmod` there; the caller falls back to it for the whole vector).
 #[inline(always)]
-unsafe fn periodic_axis_f32(x: __m256, period: __m256) -> Option<PeriodicAxis> {
+unsafe fn periodic_axis_f32<const NORMALISE: bool>(
+    x: __m256,
+    period: __m256,
+) -> Option<PeriodicAxis> {
     unsafe {
         let floor_x = _mm256_floor_ps(x);
         let magnitude = _mm256_andnot_ps(_mm256_set1_ps(-0.0), floor_x);
@@ -1044,12 +1049,16 @@ unsafe fn periodic_axis_f32(x: __m256, period: __m256) -> Option<PeriodicAxis> {
         if _mm256_movemask_ps(big) != 0 {
             return None;
         }
-        let whole = _mm256_floor_ps(period);
-        let in_range = _mm256_and_ps(
-            _mm256_cmp_ps::<_CMP_GE_OQ>(whole, _mm256_set1_ps(1.0)),
-            _mm256_cmp_ps::<_CMP_LE_OQ>(whole, _mm256_set1_ps(lattice::MAX_PERIOD as f32)),
-        );
-        let period = _mm256_blendv_ps(_mm256_set1_ps(256.0), whole, in_range);
+        let period = if NORMALISE {
+            let whole = _mm256_floor_ps(period);
+            let in_range = _mm256_and_ps(
+                _mm256_cmp_ps::<_CMP_GE_OQ>(whole, _mm256_set1_ps(1.0)),
+                _mm256_cmp_ps::<_CMP_LE_OQ>(whole, _mm256_set1_ps(lattice::MAX_PERIOD as f32)),
+            );
+            _mm256_blendv_ps(_mm256_set1_ps(256.0), whole, in_range)
+        } else {
+            period
+        };
         let quotient = _mm256_floor_ps(_mm256_div_ps(floor_x, period));
         let mut r = _mm256_sub_ps(floor_x, _mm256_mul_ps(quotient, period));
         let negative = _mm256_cmp_ps::<_CMP_LT_OQ>(r, _mm256_setzero_ps());
@@ -1125,7 +1134,8 @@ unsafe fn periodic_corner_hashes3(
 /// Periodic improved noise (`periodic::periodic_noise3`) over the longest
 /// multiple-of-8 prefix, 8 f32 lanes at a time; a vector with a cell beyond
 /// 2^23 runs `scalar` (the scalar function at a lane index) on its lanes.
-/// Returns the prefix's length.
+/// Returns the prefix's length. With `NORMALISE` false the periods are
+/// taken as lattice periods already (a fractal octave's, up to 2^23).
 /// Bit-identical to the scalar function: the same remainder, the same
 /// hashes (`P` depends only on its index mod 256, so `(c + 1) mod 256` and
 /// the plain lattice's `c + 1` read the same entries), the same
@@ -1134,7 +1144,7 @@ unsafe fn periodic_corner_hashes3(
 /// # Safety
 /// The CPU must support AVX2.
 #[target_feature(enable = "avx2")]
-pub(crate) unsafe fn periodic_noise3_f32(
+pub(crate) unsafe fn periodic_noise3_f32<const NORMALISE: bool>(
     points: [&[f32]; 3],
     periods: [&[f32]; 3],
     out: &mut [f32],
@@ -1153,9 +1163,9 @@ pub(crate) unsafe fn periodic_noise3_f32(
         unsafe {
             let load = |s: &[f32]| _mm256_loadu_ps(s.as_ptr().add(i));
             let axes = (
-                periodic_axis_f32(load(points[0]), load(periods[0])),
-                periodic_axis_f32(load(points[1]), load(periods[1])),
-                periodic_axis_f32(load(points[2]), load(periods[2])),
+                periodic_axis_f32::<NORMALISE>(load(points[0]), load(periods[0])),
+                periodic_axis_f32::<NORMALISE>(load(points[1]), load(periods[1])),
+                periodic_axis_f32::<NORMALISE>(load(points[2]), load(periods[2])),
             );
             if let (Some(x), Some(y), Some(z)) = axes {
                 let h = periodic_corner_hashes3(&x, &y, &z);

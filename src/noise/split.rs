@@ -19,6 +19,11 @@
 //! rounding error, so a non-dyadic lacunarity loses nothing either) and the
 //! offset in `R`, as the plain sums do.
 //!
+//! On the long lattice ([`NoiseLattice::Long`], `_on` forms and
+//! [`FractalParams::lattice`]) the cell is `floor(origin) mod 2^32` plus
+//! the local cell, wrapping, so the exact cell is what the hash sees at any
+//! distance; on Perlin's lattice it is mod 256.
+//!
 //! With the reference lattice (period 256) the result equals the plain
 //! noise of the exact point `origin + offset` up to those roundings; the
 //! kernels are the plain ones (`basis_kernel3/4`, over
@@ -28,12 +33,13 @@
 //! hand-written AVX2 kernels are not used here) and equal the scalar forms bit for bit.
 
 use super::analytic_gradient::Dual;
-use super::basis::{NoiseBasis, basis_kernel3, basis_kernel4};
+use super::basis::NoiseBasis;
 use super::batch::{BatchDispatchPath, CHUNK_LANES, current_dispatch_path};
 use super::fractal::{
     FractalParams, OctaveNoise, OctavePlan, full_plan, octave_needed, octave_plan, octave_term,
 };
-use super::lattice::{LatticeCoordinate, lattice_cell};
+use super::lattice::{LatticeCoordinate, LatticeHash, LongHash, NoiseLattice, PerlinHash};
+use core::marker::PhantomData;
 use super::real::Real;
 
 /// An exact coordinate as the unevaluated sum `hi + lo` of two f64 (`lo`
@@ -87,85 +93,134 @@ impl ExactCoordinate {
         self.hi + self.lo
     }
 
-    /// The lattice cell `floor(hi) mod 256` and the rest `frac(hi) + lo`
-    /// rounded to `R` (in [0, 1] up to `lo`; a rest that rounds to 1 simply
-    /// moves the point one cell on, consistently). NaN or ∞ give a NaN rest.
+    /// The lattice cell `floor(hi) mod the period` (256, or 2^32 on the
+    /// long lattice) and the rest `frac(hi) + lo` rounded to `R` (in [0, 1]
+    /// up to `lo`; a rest that rounds to 1 simply moves the point one cell
+    /// on, consistently). NaN or ∞ give a NaN rest.
     #[inline(always)]
-    fn lattice_axis<R: Real>(self) -> OriginAxis<R> {
-        let (cell, fraction) = lattice_cell(self.hi);
+    fn lattice_axis<R: Real, H: LatticeHash>(self) -> OriginAxis<R, H> {
+        let (cell, fraction) = H::cell(self.hi);
         OriginAxis {
             cell,
             fraction: R::from_f64(fraction + self.lo),
+            lattice: PhantomData,
         }
     }
 }
 
-/// One axis of an origin, split for the lattice.
+/// One axis of an origin, split for the lattice `H`.
 #[derive(Clone, Copy, Debug)]
-struct OriginAxis<R> {
+struct OriginAxis<R, H> {
     cell: u32,
     fraction: R,
+    lattice: PhantomData<H>,
 }
 
-impl<R: Real> OriginAxis<R> {
+impl<R: Real, H: LatticeHash> OriginAxis<R, H> {
     /// The lane coordinate at `offset` from this origin.
     #[inline(always)]
-    fn at(self, offset: R) -> SplitCoordinate<R> {
+    fn at(self, offset: R) -> SplitCoordinate<R, H> {
         SplitCoordinate {
             cell: self.cell,
             local: self.fraction + offset,
+            lattice: PhantomData,
         }
     }
 }
 
-/// A lattice coordinate `cell + local` with an exact integer cell (mod 256)
-/// and a small local part; what the kernels see in place of a plain number.
+/// A lattice coordinate `cell + local` with an exact integer cell (mod the
+/// period of `H`) and a small local part; what the kernels see in place of
+/// a plain number.
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct SplitCoordinate<R> {
+pub(crate) struct SplitCoordinate<R, H> {
     cell: u32,
     local: R,
+    lattice: PhantomData<H>,
 }
 
-impl<R: Real> LatticeCoordinate for SplitCoordinate<R> {
+impl<R: Real, H: LatticeHash> LatticeCoordinate for SplitCoordinate<R, H> {
     type Real = R;
+    type Hash = H;
     #[inline(always)]
     fn cell(self) -> (u32, R) {
-        let (cell, fraction) = lattice_cell(self.local);
-        ((self.cell + cell) & 255, fraction)
+        let (cell, fraction) = H::cell(self.local);
+        (H::add(self.cell, cell), fraction)
     }
 }
 
-/// Noise of `basis` at `origin + offset` (3D).
+/// Noise of `basis` at `origin + offset` on the lattice `H`, as any
+/// interpolant (the value, or the value and its partials).
+#[inline(always)]
+fn split_noise<R: Real, T, H: LatticeHash, const D: usize>(
+    basis: NoiseBasis,
+    origin: [ExactCoordinate; D],
+    offset: [R; D],
+) -> T
+where
+    T: OctaveNoise<R, D>,
+{
+    let axes = origin.map(ExactCoordinate::lattice_axis::<R, H>);
+    let q: [SplitCoordinate<R, H>; D] = core::array::from_fn(|k| axes[k].at(offset[k]));
+    T::octave_noise(basis, q, R::ONE)
+}
+
+/// [`split_noise`] on the lattice a [`NoiseLattice`] names.
+#[inline(always)]
+fn split_noise_on<R: Real, T, const D: usize>(
+    lattice: NoiseLattice,
+    basis: NoiseBasis,
+    origin: [ExactCoordinate; D],
+    offset: [R; D],
+) -> T
+where
+    T: OctaveNoise<R, D>,
+{
+    match lattice {
+        NoiseLattice::Perlin => split_noise::<R, T, PerlinHash, D>(basis, origin, offset),
+        NoiseLattice::Long => split_noise::<R, T, LongHash, D>(basis, origin, offset),
+    }
+}
+
+/// Noise of `basis` at `origin + offset` (3D), on Perlin's lattice.
 #[inline(always)]
 pub fn basis_noise3_split<R: Real>(
     basis: NoiseBasis,
     origin: [ExactCoordinate; 3],
     offset: [R; 3],
 ) -> R {
-    let axes = origin.map(ExactCoordinate::lattice_axis::<R>);
-    basis_kernel3(
-        basis,
-        axes[0].at(offset[0]),
-        axes[1].at(offset[1]),
-        axes[2].at(offset[2]),
-    )
+    basis_noise3_split_on(NoiseLattice::Perlin, basis, origin, offset)
 }
 
-/// Noise of `basis` at `origin + offset` (4D).
+/// [`basis_noise3_split`] on `lattice`.
+#[inline(always)]
+pub fn basis_noise3_split_on<R: Real>(
+    lattice: NoiseLattice,
+    basis: NoiseBasis,
+    origin: [ExactCoordinate; 3],
+    offset: [R; 3],
+) -> R {
+    split_noise_on::<R, R, 3>(lattice, basis, origin, offset)
+}
+
+/// Noise of `basis` at `origin + offset` (4D), on Perlin's lattice.
 #[inline(always)]
 pub fn basis_noise4_split<R: Real>(
     basis: NoiseBasis,
     origin: [ExactCoordinate; 4],
     offset: [R; 4],
 ) -> R {
-    let axes = origin.map(ExactCoordinate::lattice_axis::<R>);
-    basis_kernel4(
-        basis,
-        axes[0].at(offset[0]),
-        axes[1].at(offset[1]),
-        axes[2].at(offset[2]),
-        axes[3].at(offset[3]),
-    )
+    basis_noise4_split_on(NoiseLattice::Perlin, basis, origin, offset)
+}
+
+/// [`basis_noise4_split`] on `lattice`.
+#[inline(always)]
+pub fn basis_noise4_split_on<R: Real>(
+    lattice: NoiseLattice,
+    basis: NoiseBasis,
+    origin: [ExactCoordinate; 4],
+    offset: [R; 4],
+) -> R {
+    split_noise_on::<R, R, 4>(lattice, basis, origin, offset)
 }
 
 /// [`basis_noise3_split`] and its partials with respect to the offset
@@ -176,13 +231,18 @@ pub fn basis_noise3_split_with_gradient<R: Real>(
     origin: [ExactCoordinate; 3],
     offset: [R; 3],
 ) -> (R, [R; 3]) {
-    let axes = origin.map(ExactCoordinate::lattice_axis::<R>);
-    let d: Dual<R, 3> = basis_kernel3(
-        basis,
-        axes[0].at(offset[0]),
-        axes[1].at(offset[1]),
-        axes[2].at(offset[2]),
-    );
+    basis_noise3_split_on_with_gradient(NoiseLattice::Perlin, basis, origin, offset)
+}
+
+/// [`basis_noise3_split_with_gradient`] on `lattice`.
+#[inline(always)]
+pub fn basis_noise3_split_on_with_gradient<R: Real>(
+    lattice: NoiseLattice,
+    basis: NoiseBasis,
+    origin: [ExactCoordinate; 3],
+    offset: [R; 3],
+) -> (R, [R; 3]) {
+    let d: Dual<R, 3> = split_noise_on(lattice, basis, origin, offset);
     (d.value, d.partials)
 }
 
@@ -193,14 +253,18 @@ pub fn basis_noise4_split_with_gradient<R: Real>(
     origin: [ExactCoordinate; 4],
     offset: [R; 4],
 ) -> (R, [R; 4]) {
-    let axes = origin.map(ExactCoordinate::lattice_axis::<R>);
-    let d: Dual<R, 4> = basis_kernel4(
-        basis,
-        axes[0].at(offset[0]),
-        axes[1].at(offset[1]),
-        axes[2].at(offset[2]),
-        axes[3].at(offset[3]),
-    );
+    basis_noise4_split_on_with_gradient(NoiseLattice::Perlin, basis, origin, offset)
+}
+
+/// [`basis_noise4_split_with_gradient`] on `lattice`.
+#[inline(always)]
+pub fn basis_noise4_split_on_with_gradient<R: Real>(
+    lattice: NoiseLattice,
+    basis: NoiseBasis,
+    origin: [ExactCoordinate; 4],
+    offset: [R; 4],
+) -> (R, [R; 4]) {
+    let d: Dual<R, 4> = split_noise_on(lattice, basis, origin, offset);
     (d.value, d.partials)
 }
 
@@ -217,18 +281,18 @@ pub struct SplitFractal<R> {
 /// The octave's origin: `origin · L^i` (exact, see
 /// [`ExactCoordinate::scaled`]) split for the lattice.
 #[inline(always)]
-fn octave_axes<R: Real, const D: usize>(
+fn octave_axes<R: Real, H: LatticeHash, const D: usize>(
     origin: &[ExactCoordinate; D],
     freq: f64,
-) -> [OriginAxis<R>; D] {
-    origin.map(|o| o.scaled(freq).lattice_axis::<R>())
+) -> [OriginAxis<R, H>; D] {
+    origin.map(|o| o.scaled(freq).lattice_axis::<R, H>())
 }
 
 /// The octave loop of every split fractal sum: the plain sum's terms in the
 /// plain sum's order (`fractal::fractal_sum`), with each octave's point
-/// `L^i origin + L^i offset` split.
+/// `L^i origin + L^i offset` split on the lattice `H`.
 #[inline(always)]
-fn split_fractal_sum<R: Real, T: OctaveNoise<R, D>, const D: usize>(
+fn split_fractal_sum_in<R: Real, T: OctaveNoise<R, D>, H: LatticeHash, const D: usize>(
     origin: &[ExactCoordinate; D],
     offset: [R; D],
     plan: OctavePlan<R>,
@@ -244,8 +308,9 @@ fn split_fractal_sum<R: Real, T: OctaveNoise<R, D>, const D: usize>(
     let mut amp = R::ONE;
     for octave in 0..params.max_octaves {
         let value = if octave_needed(octave, &plan) {
-            let axes = octave_axes::<R, D>(origin, freq_exact);
-            let q: [SplitCoordinate<R>; D] = core::array::from_fn(|k| axes[k].at(offset[k] * freq));
+            let axes = octave_axes::<R, H, D>(origin, freq_exact);
+            let q: [SplitCoordinate<R, H>; D] =
+                core::array::from_fn(|k| axes[k].at(offset[k] * freq));
             T::octave_noise(params.basis, q, freq)
         } else {
             T::constant(R::ZERO)
@@ -256,6 +321,26 @@ fn split_fractal_sum<R: Real, T: OctaveNoise<R, D>, const D: usize>(
         amp *= gain;
     }
     sum
+}
+
+/// [`split_fractal_sum_in`] on the lattice `params` names.
+#[inline(always)]
+fn split_fractal_sum<R: Real, T: OctaveNoise<R, D>, const D: usize>(
+    origin: &[ExactCoordinate; D],
+    offset: [R; D],
+    plan: OctavePlan<R>,
+    params: &FractalParams,
+    absolute: bool,
+    mean_abs: R,
+) -> T {
+    match params.lattice {
+        NoiseLattice::Perlin => split_fractal_sum_in::<R, T, PerlinHash, D>(
+            origin, offset, plan, params, absolute, mean_abs,
+        ),
+        NoiseLattice::Long => split_fractal_sum_in::<R, T, LongHash, D>(
+            origin, offset, plan, params, absolute, mean_abs,
+        ),
+    }
 }
 
 #[inline(always)]
@@ -337,7 +422,7 @@ impl<R, const D: usize> SplitLanes<'_, R, D> {
 /// `out[i] = noise(origin + offset_i)` over a batch; the origin is split
 /// once per call.
 #[inline(always)]
-fn noise_split_lanes<R, const D: usize>(
+fn noise_split_lanes<R, H: LatticeHash, const D: usize>(
     basis: NoiseBasis,
     origin: &[ExactCoordinate; D],
     lanes: &SplitLanes<'_, R, D>,
@@ -346,9 +431,9 @@ fn noise_split_lanes<R, const D: usize>(
     R: Real + OctaveNoise<R, D>,
 {
     lanes.check(out.len());
-    let axes = origin.map(ExactCoordinate::lattice_axis::<R>);
+    let axes = origin.map(ExactCoordinate::lattice_axis::<R, H>);
     for (lane, o) in out.iter_mut().enumerate() {
-        let q: [SplitCoordinate<R>; D] =
+        let q: [SplitCoordinate<R, H>; D] =
             core::array::from_fn(|k| axes[k].at(lanes.offsets[k][lane]));
         *o = <R as OctaveNoise<R, D>>::octave_noise(basis, q, R::ONE);
     }
@@ -360,7 +445,7 @@ fn noise_split_lanes<R, const D: usize>(
 /// term, in the scalar form's order (so the lanes equal [`fractal3_split`]
 /// / [`fractal4_split`] bit for bit).
 #[inline(always)]
-fn fractal_split_lanes<R, const D: usize>(
+fn fractal_split_lanes<R, H: LatticeHash, const D: usize>(
     origin: &[ExactCoordinate; D],
     lanes: &SplitLanes<'_, R, D>,
     turbulence: bool,
@@ -394,11 +479,11 @@ fn fractal_split_lanes<R, const D: usize>(
                 .iter()
                 .any(|plan| octave_needed(octave, plan))
             {
-                let axes = octave_axes::<R, D>(origin, freq_exact);
+                let axes = octave_axes::<R, H, D>(origin, freq_exact);
                 for (lane, sum) in sums.iter_mut().enumerate() {
                     let plan = &plans[lane];
                     let value = if octave_needed(octave, plan) {
-                        let q: [SplitCoordinate<R>; D] = core::array::from_fn(|k| {
+                        let q: [SplitCoordinate<R, H>; D] = core::array::from_fn(|k| {
                             axes[k].at(lanes.offsets[k][start + lane] * freq)
                         });
                         <R as OctaveNoise<R, D>>::octave_noise(params.basis, q, freq)
@@ -419,13 +504,61 @@ fn fractal_split_lanes<R, const D: usize>(
     }
 }
 
+/// [`noise_split_lanes`] on the lattice a [`NoiseLattice`] names.
+#[inline(always)]
+fn noise_split_lanes_on<R, const D: usize>(
+    lattice: NoiseLattice,
+    basis: NoiseBasis,
+    origin: &[ExactCoordinate; D],
+    lanes: &SplitLanes<'_, R, D>,
+    out: &mut [R],
+) where
+    R: Real + OctaveNoise<R, D>,
+{
+    match lattice {
+        NoiseLattice::Perlin => noise_split_lanes::<R, PerlinHash, D>(basis, origin, lanes, out),
+        NoiseLattice::Long => noise_split_lanes::<R, LongHash, D>(basis, origin, lanes, out),
+    }
+}
+
+/// [`fractal_split_lanes`] on the lattice `params` names.
+#[inline(always)]
+fn fractal_split_lanes_on<R, const D: usize>(
+    origin: &[ExactCoordinate; D],
+    lanes: &SplitLanes<'_, R, D>,
+    turbulence: bool,
+    params: &FractalParams,
+    out: &mut [R],
+) where
+    R: Real + OctaveNoise<R, D>,
+{
+    match params.lattice {
+        NoiseLattice::Perlin => {
+            fractal_split_lanes::<R, PerlinHash, D>(origin, lanes, turbulence, params, out)
+        }
+        NoiseLattice::Long => {
+            fractal_split_lanes::<R, LongHash, D>(origin, lanes, turbulence, params, out)
+        }
+    }
+}
+
 dispatched! {
     /// Batch [`basis_noise3_split`].
     pub fn basis_noise3_split_batch<R: Real>(
         basis: NoiseBasis, origin: &[ExactCoordinate; 3], lanes: &SplitLanes<'_, R, 3>,
         out: &mut [R]
     ) {
-        noise_split_lanes(basis, origin, lanes, out)
+        noise_split_lanes_on(NoiseLattice::Perlin, basis, origin, lanes, out)
+    }
+}
+
+dispatched! {
+    /// Batch [`basis_noise3_split_on`].
+    pub fn basis_noise3_split_on_batch<R: Real>(
+        lattice: NoiseLattice, basis: NoiseBasis, origin: &[ExactCoordinate; 3],
+        lanes: &SplitLanes<'_, R, 3>, out: &mut [R]
+    ) {
+        noise_split_lanes_on(lattice, basis, origin, lanes, out)
     }
 }
 
@@ -435,7 +568,17 @@ dispatched! {
         basis: NoiseBasis, origin: &[ExactCoordinate; 4], lanes: &SplitLanes<'_, R, 4>,
         out: &mut [R]
     ) {
-        noise_split_lanes(basis, origin, lanes, out)
+        noise_split_lanes_on(NoiseLattice::Perlin, basis, origin, lanes, out)
+    }
+}
+
+dispatched! {
+    /// Batch [`basis_noise4_split_on`].
+    pub fn basis_noise4_split_on_batch<R: Real>(
+        lattice: NoiseLattice, basis: NoiseBasis, origin: &[ExactCoordinate; 4],
+        lanes: &SplitLanes<'_, R, 4>, out: &mut [R]
+    ) {
+        noise_split_lanes_on(lattice, basis, origin, lanes, out)
     }
 }
 
@@ -445,7 +588,7 @@ dispatched! {
         origin: &[ExactCoordinate; 3], lanes: &SplitLanes<'_, R, 3>, turbulence: bool,
         params: &FractalParams, out: &mut [R]
     ) {
-        fractal_split_lanes(origin, lanes, turbulence, params, out)
+        fractal_split_lanes_on(origin, lanes, turbulence, params, out)
     }
 }
 
@@ -455,6 +598,6 @@ dispatched! {
         origin: &[ExactCoordinate; 4], lanes: &SplitLanes<'_, R, 4>, turbulence: bool,
         params: &FractalParams, out: &mut [R]
     ) {
-        fractal_split_lanes(origin, lanes, turbulence, params, out)
+        fractal_split_lanes_on(origin, lanes, turbulence, params, out)
     }
 }

@@ -4,31 +4,32 @@
 //! eight times the lattice look-ups: "far more expensive", as Watt says).
 
 use super::interpolant::{Interpolant, catmull_rom, lerp};
-use super::lattice::{LatticeCoordinate, perm};
+use super::lattice::{LatticeCoordinate, LatticeHash};
 use super::real::Real;
 
 /// The spacing of the lattice values, `2/255` (shared with the SIMD kernels
 /// of `simd_x86.rs`, which must round it the same way).
 pub(crate) const LATTICE_VALUE_STEP: f64 = 2.0 / 255.0;
 
-/// The lattice value at hashed corner `hash` (0..=255): 256 evenly spaced
+/// The lattice value at hashed corner `hash` (its byte, 0..=255): 256 evenly spaced
 /// values in [-1, 1], `hash * 2/255 - 1`. Because the permutation is a
 /// bijection, the values over one period have mean exactly 0.
 #[inline(always)]
-fn lattice_value<R: Real>(hash: u32) -> R {
-    R::from_u32(hash) * R::from_f64(LATTICE_VALUE_STEP) - R::ONE
+fn lattice_value<R: Real, H: LatticeHash>(hash: u32) -> R {
+    R::from_u32(H::value_byte(hash)) * R::from_f64(LATTICE_VALUE_STEP) - R::ONE
 }
 
-/// The value at lattice point (i, j, k) (each already reduced mod 256):
-/// `P[P[P[i] + j] + k]`, the same chained hash the gradient noise uses.
+/// The value at lattice point (i, j, k) (each already reduced mod the
+/// period): on Perlin's lattice `P[P[P[i] + j] + k]`, the same chained hash
+/// the gradient noise uses.
 #[inline(always)]
-fn corner_value3<R: Real>(i: u32, j: u32, k: u32) -> R {
-    lattice_value(perm(perm(perm(i) + j) + k))
+fn corner_value3<R: Real, H: LatticeHash>(i: u32, j: u32, k: u32) -> R {
+    lattice_value::<R, H>(H::step(H::step(H::start(i), j), k))
 }
 
 #[inline(always)]
-fn corner_value4<R: Real>(i: u32, j: u32, k: u32, l: u32) -> R {
-    lattice_value(perm(perm(perm(perm(i) + j) + k) + l))
+fn corner_value4<R: Real, H: LatticeHash>(i: u32, j: u32, k: u32, l: u32) -> R {
+    lattice_value::<R, H>(H::step(H::step(H::step(H::start(i), j), k), l))
 }
 
 /// Value noise with trilinear interpolation of the 8 corner values. Range
@@ -46,13 +47,14 @@ pub(crate) fn trilinear_value_noise<R: Real, T: Interpolant<R>, C: LatticeCoordi
     y: C,
     z: C,
 ) -> T {
-    // `corners` gives [c, c + 1] (or the periodic wrap); `corner_value3`
-    // reads `perm`, which depends only on its index mod 256.
+    // `corners` gives [c, c + 1] (or the periodic wrap); on Perlin's
+    // lattice `corner_value3` reads `perm`, which depends only on its
+    // index mod 256.
     let ([i, i1], fx) = x.corners();
     let ([j, j1], fy) = y.corners();
     let ([k, k1], fz) = z.corners();
     let (fx, fy, fz) = (T::variable(fx, 0), T::variable(fy, 1), T::variable(fz, 2));
-    let c = |i: u32, j: u32, k: u32| T::constant(corner_value3(i, j, k));
+    let c = |i: u32, j: u32, k: u32| T::constant(corner_value3::<R, C::Hash>(i, j, k));
     let c000 = c(i, j, k);
     let c100 = c(i1, j, k);
     let c010 = c(i, j1, k);
@@ -96,7 +98,7 @@ pub(crate) fn quadrilinear_value_noise<
         T::variable(fz, 2),
         T::variable(ft, 3),
     );
-    let c = |i: u32, j: u32, k: u32, l: u32| T::constant(corner_value4(i, j, k, l));
+    let c = |i: u32, j: u32, k: u32, l: u32| T::constant(corner_value4::<R, C::Hash>(i, j, k, l));
     let slice = |l: u32| {
         lerp(
             fz,
@@ -136,14 +138,14 @@ pub(crate) fn tricubic_value_noise<R: Real, T: Interpolant<R>, C: LatticeCoordin
     let (j, fy) = y.cell();
     let (k, fz) = z.cell();
     let (fx, fy, fz) = (T::variable(fx, 0), T::variable(fy, 1), T::variable(fz, 2));
-    // Neighbour indices -1, 0, +1, +2, wrapped mod 256.
-    let offsets = |c: u32| [(c + 255) & 255, c, (c + 1) & 255, (c + 2) & 255];
+    // Neighbour indices -1, 0, +1, +2, wrapped mod the period.
+    let offsets = <C::Hash as LatticeHash>::neighbours;
     let (ii, jj, kk) = (offsets(i), offsets(j), offsets(k));
     let mut along_z = [T::constant(R::ZERO); 4];
     for (dz, slot) in along_z.iter_mut().enumerate() {
         let mut along_y = [T::constant(R::ZERO); 4];
         for (dy, row) in along_y.iter_mut().enumerate() {
-            let v = |dx: usize| T::constant(corner_value3(ii[dx], jj[dy], kk[dz]));
+            let v = |dx: usize| T::constant(corner_value3::<R, C::Hash>(ii[dx], jj[dy], kk[dz]));
             *row = catmull_rom(fx, v(0), v(1), v(2), v(3));
         }
         *slot = catmull_rom(fy, along_y[0], along_y[1], along_y[2], along_y[3]);

@@ -217,6 +217,7 @@ pub fn default_scene_with_factory(
         source_path: texture_path,
         texture_name,
         parameters,
+        lattice: None,
     })?;
     let mut scene = default_scene(texture, object);
     quality.apply_to_scene(&mut scene);

@@ -7,6 +7,7 @@
 //! loader resolves the file and hands it over; what compiles it (the VM,
 //! a test's recorder, nothing at all) is the caller's choice.
 
+use crate::noise::NoiseLattice;
 use crate::render::shading::SurfaceTexture;
 use std::collections::BTreeMap;
 use std::ops::Range;
@@ -74,6 +75,9 @@ pub struct TextureRequest<'a> {
     /// Which texture of the file; `None` means the file's only texture.
     pub texture_name: Option<&'a str>,
     pub parameters: &'a BTreeMap<String, ParameterValue>,
+    /// The noise lattice the scene names for this texture (`lattice =
+    /// "long"`), over the factory's own; `None` keeps the factory's.
+    pub lattice: Option<NoiseLattice>,
 }
 
 /// The hook through which scenes load `.texl` textures: the VM plugs in

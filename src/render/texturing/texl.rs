@@ -28,7 +28,7 @@ use crate::ir::quality::NoiseQuality;
 use crate::ir::specialise::Specialisation;
 use crate::ir::{Constant, GlobalLane, ParamInfo, ScalarType};
 use crate::lanes::Real;
-use crate::noise::NoiseBasis;
+use crate::noise::{NoiseBasis, NoiseLattice};
 use crate::render::shading::{
     BandLimitedCall, OutputDesc, OutputKind, ProgramStats, RuntimeErrorReport, SHADING_BATCH_SIZE,
     ShadingBatch, SurfaceTexture, TextureOutputs, TextureStats, globals_read,
@@ -79,6 +79,9 @@ impl Precision {
 pub struct TextureQuality {
     /// The lattice noise behind `noise`, `turbulence` and `fbm`.
     pub noise_basis: NoiseBasis,
+    /// The integer lattice they are hashed on, for textures whose scene
+    /// entry names none (`TextureRequest::lattice` wins).
+    pub noise_lattice: NoiseLattice,
     /// Band-limited `turbulence(p)` / `fbm(p)` (Watt §8.7.2); off sums all
     /// octaves unfiltered.
     pub band_limit: bool,
@@ -93,6 +96,7 @@ impl TextureQuality {
     /// cap, f32.
     pub const DEFAULT: TextureQuality = TextureQuality {
         noise_basis: NoiseBasis::GradientQuintic,
+        noise_lattice: NoiseLattice::Perlin,
         band_limit: true,
         octave_cap: None,
         precision: Precision::F32,
@@ -102,6 +106,7 @@ impl TextureQuality {
     pub fn noise_quality(&self) -> NoiseQuality {
         NoiseQuality {
             basis: self.noise_basis,
+            lattice: self.noise_lattice,
             band_limit: self.band_limit,
             octave_cap: self.octave_cap,
         }
@@ -137,11 +142,15 @@ impl VmTextureFactory {
     /// study that inspects the compiled program uses this; scenes go
     /// through [`TextureFactory::compile`]).
     pub fn compile_vm_texture(&self, request: &TextureRequest) -> Result<VmTexture, String> {
+        let quality = TextureQuality {
+            noise_lattice: request.lattice.unwrap_or(self.quality.noise_lattice),
+            ..self.quality
+        };
         VmTexture::compile_file_with_quality(
             request.source_path,
             request.texture_name,
             request.parameters.iter().map(|(k, v)| (k.as_str(), v)),
-            &self.quality,
+            &quality,
         )
     }
 }

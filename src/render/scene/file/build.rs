@@ -15,6 +15,7 @@ use super::values::{
     LIGHT_SAMPLES, SHININESS, TEAPOT_SUBDIVISIONS, VASE_SEGMENTS, colour, colour_or, count_in,
     finite_number, finite_vector, number_in, positive_at_most, positive_number, world_position,
 };
+use crate::noise::NoiseLattice;
 use crate::render::film::{Filter, validate_image_settings};
 use crate::render::geometry::camera::CameraDesc;
 use crate::render::geometry::light::{Light, LightDesc};
@@ -691,6 +692,24 @@ fn build_texture(
             ),
         ));
     }
+    let lattice = match &section.lattice {
+        None => None,
+        Some(_) if section.file.is_none() => {
+            return Err(error_at(
+                section.lattice.as_ref().map(Spanned::span),
+                format!("material `{material_name}`: texture.lattice applies to .texl files"),
+            ));
+        }
+        Some(name) => Some(NoiseLattice::from_name(name.get_ref()).ok_or_else(|| {
+            error_at(
+                Some(name.span()),
+                format!(
+                    "material `{material_name}`: texture.lattice `{}` is not \"perlin\" or \"long\"",
+                    name.get_ref()
+                ),
+            )
+        })?),
+    };
     if let Some(image) = &section.image {
         if section.file.is_some() || section.native.is_some() || !section.parameters.is_empty() {
             return Err(error_at(
@@ -746,6 +765,7 @@ fn build_texture(
                     source_path: &source_path,
                     texture_name: section.name.as_deref(),
                     parameters: &parameters,
+                    lattice,
                 })
                 .map_err(|diagnostic| {
                     error_at(

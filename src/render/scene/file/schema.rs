@@ -268,6 +268,9 @@ pub struct TextureSection {
     pub name: Option<String>,
     /// A built-in texture: "constant" or "checker".
     pub native: Option<Spanned<String>>,
+    /// The noise lattice of a `.texl` texture's noise, turbulence and fbm:
+    /// "perlin" (the reference, period 256) or "long" (period 2^32).
+    pub lattice: Option<Spanned<String>>,
     #[serde(default)]
     pub parameters: BTreeMap<String, Spanned<ParameterSection>>,
     /// An image file (PNG / JPEG / EXR), relative to the scene file; see

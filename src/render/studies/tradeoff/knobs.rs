@@ -3,7 +3,7 @@
 //! [`RenderSetup`], the reference and baseline included.
 
 use super::features::SceneNeed;
-use crate::noise::NoiseBasis;
+use crate::noise::{NoiseBasis, NoiseLattice};
 use crate::render::integrate::options::RenderMode;
 use crate::render::studies::quality::{QualityPreset, RenderQuality};
 use crate::render::texturing::bump::BumpMethod;
@@ -28,6 +28,7 @@ impl RenderSetup {
             quality: RenderQuality {
                 texture: TextureQuality {
                     noise_basis: NoiseBasis::GradientQuintic,
+                    noise_lattice: NoiseLattice::Perlin,
                     band_limit: false,
                     octave_cap: None,
                     precision: Precision::F64,
