@@ -2108,7 +2108,10 @@ fn long_lattice_veins_far_from_origin_match_f64_and_their_periods() {
     // The long lattice is a different pattern from Perlin's.
     let perlin_origin = texture_image_at(&perlin, glam::DVec3::ZERO, true);
     let differs = psnr_srgb8(&at_origin, &perlin_origin);
-    assert!(differs < 30.0, "long vs Perlin at the origin: {differs:.1} dB");
+    assert!(
+        differs < 30.0,
+        "long vs Perlin at the origin: {differs:.1} dB"
+    );
     println!(
         "| distance | d | PSNR split f32 vs f64 (dB) | PSNR split f32 vs origin (dB) | PSNR f64 vs origin (dB) |"
     );
@@ -2205,8 +2208,20 @@ translate = [{d}, 1, {d}]
     let long = r#", lattice = "long""#;
     for distance in [1e6, 1e9] {
         let d = distance + 3.0 * 102.4;
-        let f32_render = render_with(&scene(d, long, Precision::F32), 64, 48, 2, RenderMode::Trace);
-        let f64_render = render_with(&scene(d, long, Precision::F64), 64, 48, 2, RenderMode::Trace);
+        let f32_render = render_with(
+            &scene(d, long, Precision::F32),
+            64,
+            48,
+            2,
+            RenderMode::Trace,
+        );
+        let f64_render = render_with(
+            &scene(d, long, Precision::F64),
+            64,
+            48,
+            2,
+            RenderMode::Trace,
+        );
         let perlin = render_with(&scene(d, "", Precision::F32), 64, 48, 2, RenderMode::Trace);
         assert_clean(&f32_render, "long-lattice veins scene, f32");
         assert_clean(&f64_render, "long-lattice veins scene, f64");
@@ -2216,6 +2231,9 @@ translate = [{d}, 1, {d}]
             "long-lattice veins scene at {distance:e}: f32 vs f64 {psnr:.1} dB (vs Perlin's lattice {versus_perlin:.1} dB)"
         );
         assert!(psnr >= 45.0, "at {distance:e}: {psnr:.1} dB < 45");
-        assert!(versus_perlin < 35.0, "the lattice key changed nothing: {versus_perlin:.1} dB");
+        assert!(
+            versus_perlin < 35.0,
+            "the lattice key changed nothing: {versus_perlin:.1} dB"
+        );
     }
 }

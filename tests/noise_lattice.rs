@@ -41,14 +41,22 @@ fn the_long_lattice_repeats_every_2_to_the_32_cells_bit_for_bit() {
                 for periods in [1.0, -1.0, 5.0] {
                     let mut q = *p;
                     q[axis] += periods * TWO_32;
-                    let long = |p: [f64; 3]| basis_noise3_on(NoiseLattice::Long, basis, p[0], p[1], p[2]);
-                    assert_eq!(long(*p).to_bits(), long(q).to_bits(), "{basis:?} {p:?} axis {axis}");
+                    let long =
+                        |p: [f64; 3]| basis_noise3_on(NoiseLattice::Long, basis, p[0], p[1], p[2]);
+                    assert_eq!(
+                        long(*p).to_bits(),
+                        long(q).to_bits(),
+                        "{basis:?} {p:?} axis {axis}"
+                    );
                     let t = 0.375 + p[0];
                     let long4 = |p: [f64; 3], t: f64| {
                         basis_noise4_on(NoiseLattice::Long, basis, p[0], p[1], p[2], t)
                     };
                     assert_eq!(long4(*p, t).to_bits(), long4(q, t).to_bits());
-                    assert_eq!(long4(*p, t).to_bits(), long4(*p, t + periods * TWO_32).to_bits());
+                    assert_eq!(
+                        long4(*p, t).to_bits(),
+                        long4(*p, t + periods * TWO_32).to_bits()
+                    );
                     assert_eq!(
                         turbulence3(*p, &turbulence).to_bits(),
                         turbulence3(q, &turbulence).to_bits(),
@@ -67,7 +75,7 @@ fn the_long_lattice_does_not_repeat_every_256_cells_and_perlins_does() {
         let mut long_equal = 0;
         for p in &points {
             // Off the lattice planes, where gradient noise is 0 anyway.
-            let p = [p[0] + 0.3, p[1] + 0.2, p[2] + 0.1];
+            let p = [p[0] + 0.3125, p[1] + 0.1875, p[2] + 0.0625];
             let q = [p[0] + 256.0, p[1], p[2]];
             let on = |lattice, p: [f64; 3]| basis_noise3_on(lattice, basis, p[0], p[1], p[2]);
             assert_eq!(
@@ -104,7 +112,13 @@ fn perlins_lattice_on_the_lattice_forms_is_the_reference() {
             );
         }
         assert_eq!(
-            basis_noise3_on(NoiseLattice::Perlin, NoiseBasis::GradientQuintic, p[0], p[1], p[2]),
+            basis_noise3_on(
+                NoiseLattice::Perlin,
+                NoiseBasis::GradientQuintic,
+                p[0],
+                p[1],
+                p[2]
+            ),
             improved_noise3(p[0], p[1], p[2])
         );
     }
@@ -145,7 +159,11 @@ fn long_lattice_statistics_match_perlins() {
             "{basis:?}: 4D mean |noise| {mean_abs4} vs {}",
             basis.mean_abs4()
         );
-        assert!((sum / n as f64).abs() < 3e-3, "{basis:?}: mean {}", sum / n as f64);
+        assert!(
+            (sum / n as f64).abs() < 3e-3,
+            "{basis:?}: mean {}",
+            sum / n as f64
+        );
         let bound = match basis {
             NoiseBasis::ValueLinear => 1.0,
             NoiseBasis::ValueCubic => 1.953,
@@ -187,18 +205,30 @@ fn long_lattice_batches_equal_scalars_on_every_path() {
                 basis_noise3_on_batch(long, basis, x, y, z, &mut out);
                 for i in 0..len {
                     let scalar = basis_noise3_on(long, basis, x[i], y[i], z[i]);
-                    assert_eq!(to_bits(out[i]), to_bits(scalar), "{basis:?} noise3 lane {i}");
+                    assert_eq!(
+                        to_bits(out[i]),
+                        to_bits(scalar),
+                        "{basis:?} noise3 lane {i}"
+                    );
                 }
                 basis_noise4_on_batch(long, basis, x, y, z, t, &mut out);
                 for i in 0..len {
                     let scalar = basis_noise4_on(long, basis, x[i], y[i], z[i], t[i]);
-                    assert_eq!(to_bits(out[i]), to_bits(scalar), "{basis:?} noise4 lane {i}");
+                    assert_eq!(
+                        to_bits(out[i]),
+                        to_bits(scalar),
+                        "{basis:?} noise4 lane {i}"
+                    );
                 }
                 let params = params(basis, long, 6);
                 turbulence3_batch(x, y, z, &params, &mut out);
                 for i in 0..len {
                     let scalar = turbulence3([x[i], y[i], z[i]], &params);
-                    assert_eq!(to_bits(out[i]), to_bits(scalar), "{basis:?} turbulence lane {i}");
+                    assert_eq!(
+                        to_bits(out[i]),
+                        to_bits(scalar),
+                        "{basis:?} turbulence lane {i}"
+                    );
                 }
                 fbm3_bandlimited_batch(x, y, z, fp, &params, &mut out);
                 for i in 0..len {
@@ -208,7 +238,11 @@ fn long_lattice_batches_equal_scalars_on_every_path() {
                 turbulence4_bandlimited_batch(x, y, z, t, fp, &params, &mut out);
                 for i in 0..len {
                     let scalar = turbulence4_bandlimited([x[i], y[i], z[i]], t[i], fp[i], &params);
-                    assert_eq!(to_bits(out[i]), to_bits(scalar), "{basis:?} turbulence4 lane {i}");
+                    assert_eq!(
+                        to_bits(out[i]),
+                        to_bits(scalar),
+                        "{basis:?} turbulence4 lane {i}"
+                    );
                 }
             }
         }

@@ -178,8 +178,8 @@ fn fractal_intrinsic(shape: FractalShape, basis: NoiseBasis, lattice: NoiseLatti
 /// The replacement of one intrinsic and its new arity, or `None` when the
 /// knobs do not touch it.
 fn rewrite_intrinsic(intrinsic: Intrinsic, quality: &NoiseQuality) -> Option<(Intrinsic, usize)> {
-    let plain_noise = quality.basis == NoiseBasis::GradientQuintic
-        && quality.lattice == NoiseLattice::Perlin;
+    let plain_noise =
+        quality.basis == NoiseBasis::GradientQuintic && quality.lattice == NoiseLattice::Perlin;
     let rewritten = match intrinsic {
         Intrinsic::Noise3 if !plain_noise => Intrinsic::BasisNoise3 {
             basis: quality.basis,
@@ -259,7 +259,8 @@ mod tests {
         assert_eq!(calls(&function, |i| i == Intrinsic::Noise3), 0);
         let lattice = NoiseLattice::Perlin;
         assert_eq!(
-            calls(&function, |i| i == Intrinsic::BasisNoise3 { basis, lattice }),
+            calls(&function, |i| i
+                == Intrinsic::BasisNoise3 { basis, lattice }),
             1
         );
         assert_eq!(
@@ -289,7 +290,8 @@ mod tests {
         let lattice = NoiseLattice::Long;
         assert_eq!(calls(&function, |i| i == Intrinsic::Noise3), 0);
         assert_eq!(
-            calls(&function, |i| i == Intrinsic::BasisNoise3 { basis, lattice }),
+            calls(&function, |i| i
+                == Intrinsic::BasisNoise3 { basis, lattice }),
             1
         );
         assert_eq!(

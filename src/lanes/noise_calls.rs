@@ -149,9 +149,9 @@ pub fn value_and_partials<R: Real>(kernel: GradientKernel, args: &[R]) -> (R, [R
         G::BasisNoise3 { basis, lattice } => widen3(noise::basis_noise3_on_with_gradient(
             lattice, basis, args[0], args[1], args[2],
         )),
-        G::BasisNoise4 { basis, lattice } => noise::basis_noise4_on_with_gradient(
-            lattice, basis, args[0], args[1], args[2], args[3],
-        ),
+        G::BasisNoise4 { basis, lattice } => {
+            noise::basis_noise4_on_with_gradient(lattice, basis, args[0], args[1], args[2], args[3])
+        }
         G::BasisFractal {
             basis,
             lattice,

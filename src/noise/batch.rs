@@ -25,10 +25,10 @@ use super::fractal::{
     FractalParams, OctavePlan, octave_plan, octave_term, reduce_integer_coordinate,
     reduce_long_coordinate,
 };
-use super::lattice::{Long, NoiseLattice};
 use super::gradient::{
     gradient_noise3_cubic_fade, gradient_noise4_cubic_fade, improved_noise3, improved_noise4,
 };
+use super::lattice::{Long, NoiseLattice};
 use super::real::Real;
 use super::value::{value_noise3_cubic, value_noise3_linear, value_noise4_linear};
 use core::sync::atomic::{AtomicU8, Ordering};
@@ -376,12 +376,34 @@ fn long_noise4_lanes<R: Real>(
     out: &mut [R],
 ) {
     use NoiseBasis::*;
-    let long =
-        |b: NoiseBasis, x: R, y: R, z: R, t: R| basis_kernel4(b, Long(x), Long(y), Long(z), Long(t));
+    let long = |b: NoiseBasis, x: R, y: R, z: R, t: R| {
+        basis_kernel4(b, Long(x), Long(y), Long(z), Long(t))
+    };
     match basis {
-        ValueLinear | ValueCubic => map4(|x, y, z, t| long(ValueLinear, x, y, z, t), xs, ys, zs, ts, out),
-        GradientCubicFade => map4(|x, y, z, t| long(GradientCubicFade, x, y, z, t), xs, ys, zs, ts, out),
-        GradientQuintic => map4(|x, y, z, t| long(GradientQuintic, x, y, z, t), xs, ys, zs, ts, out),
+        ValueLinear | ValueCubic => map4(
+            |x, y, z, t| long(ValueLinear, x, y, z, t),
+            xs,
+            ys,
+            zs,
+            ts,
+            out,
+        ),
+        GradientCubicFade => map4(
+            |x, y, z, t| long(GradientCubicFade, x, y, z, t),
+            xs,
+            ys,
+            zs,
+            ts,
+            out,
+        ),
+        GradientQuintic => map4(
+            |x, y, z, t| long(GradientQuintic, x, y, z, t),
+            xs,
+            ys,
+            zs,
+            ts,
+            out,
+        ),
     }
 }
 

@@ -245,12 +245,7 @@ impl LatticeHash for LongHash {
     }
     #[inline(always)]
     fn neighbours(c: u32) -> [u32; 4] {
-        [
-            c.wrapping_sub(1),
-            c,
-            c.wrapping_add(1),
-            c.wrapping_add(2),
-        ]
+        [c.wrapping_sub(1), c, c.wrapping_add(1), c.wrapping_add(2)]
     }
     #[inline(always)]
     fn start(cell: u32) -> u32 {

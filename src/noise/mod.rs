@@ -67,12 +67,12 @@ mod value;
 
 pub use analytic_gradient::{
     basis_noise3_on_with_gradient, basis_noise3_with_gradient, basis_noise4_on_with_gradient,
-    basis_noise4_with_gradient, fbm3_bandlimited_with_gradient,
-    fbm3_with_gradient, fbm4_bandlimited_with_gradient, fbm4_with_gradient,
-    fractal3_with_gradient_batch, gradient_noise3_cubic_fade_with_gradient,
-    gradient_noise4_cubic_fade_with_gradient, improved_noise3_with_gradient,
-    improved_noise3_with_gradient_batch, improved_noise4_with_gradient, spline_catmull_rom_dt,
-    spline_linear_dt, turbulence3_bandlimited_with_gradient, turbulence3_with_gradient,
+    basis_noise4_with_gradient, fbm3_bandlimited_with_gradient, fbm3_with_gradient,
+    fbm4_bandlimited_with_gradient, fbm4_with_gradient, fractal3_with_gradient_batch,
+    gradient_noise3_cubic_fade_with_gradient, gradient_noise4_cubic_fade_with_gradient,
+    improved_noise3_with_gradient, improved_noise3_with_gradient_batch,
+    improved_noise4_with_gradient, spline_catmull_rom_dt, spline_linear_dt,
+    turbulence3_bandlimited_with_gradient, turbulence3_with_gradient,
     turbulence4_bandlimited_with_gradient, turbulence4_with_gradient,
     value_noise3_cubic_with_gradient, value_noise3_linear_with_gradient,
     value_noise4_linear_with_gradient,
@@ -83,10 +83,10 @@ pub use basis::{NoiseBasis, basis_noise3, basis_noise3_on, basis_noise4, basis_n
 pub use batch::{BatchDispatchPath, force_batch_dispatch_path};
 pub use batch::{
     CHUNK_LANES, basis_noise3_batch, basis_noise3_on_batch, basis_noise4_batch,
-    basis_noise4_on_batch, batch_dispatch_path,
-    fbm3_bandlimited_batch, fbm3_batch, fbm4_bandlimited_batch, fbm4_batch, improved_noise3_batch,
-    improved_noise4_batch, turbulence3_bandlimited_batch, turbulence3_batch,
-    turbulence4_bandlimited_batch, turbulence4_batch,
+    basis_noise4_on_batch, batch_dispatch_path, fbm3_bandlimited_batch, fbm3_batch,
+    fbm4_bandlimited_batch, fbm4_batch, improved_noise3_batch, improved_noise4_batch,
+    turbulence3_bandlimited_batch, turbulence3_batch, turbulence4_bandlimited_batch,
+    turbulence4_batch,
 };
 pub use cellular::{
     CellFeature, CellMetric, Cells, cell_noise, cellular, cellular3_batch, periodic_cellular,

@@ -438,7 +438,8 @@ fn periodic_fractal_lanes<R: Real, const D: usize>(
             let i = start + lane;
             let footprint = footprints.map_or(R::ZERO, |fps| fps[i]);
             let plan = octave_plan(footprint, &params);
-            octaves_needed = octaves_needed.max(plan.n_full + u32::from(plan.fade_weight > R::ZERO));
+            octaves_needed =
+                octaves_needed.max(plan.n_full + u32::from(plan.fade_weight > R::ZERO));
             plans[lane] = plan;
             let lattice: PeriodicLattice<R, D> = PeriodicLattice {
                 periods: core::array::from_fn(|axis| lattice_period(periods[axis][i])),
@@ -485,7 +486,14 @@ fn periodic_fractal_lanes<R: Real, const D: usize>(
                 noise_lanes(q, per, &mut values[..len]);
             }
             for (lane, sum) in sums.iter_mut().enumerate() {
-                *sum += octave_term(octave, &plans[lane], amp, values[lane], turbulence, mean_abs);
+                *sum += octave_term(
+                    octave,
+                    &plans[lane],
+                    amp,
+                    values[lane],
+                    turbulence,
+                    mean_abs,
+                );
             }
             freq *= lacunarity;
             amp *= gain;

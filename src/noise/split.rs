@@ -39,8 +39,8 @@ use super::fractal::{
     FractalParams, OctaveNoise, OctavePlan, full_plan, octave_needed, octave_plan, octave_term,
 };
 use super::lattice::{LatticeCoordinate, LatticeHash, LongHash, NoiseLattice, PerlinHash};
-use core::marker::PhantomData;
 use super::real::Real;
+use core::marker::PhantomData;
 
 /// An exact coordinate as the unevaluated sum `hi + lo` of two f64 (`lo`
 /// carries the rounding error of the products that made `hi`, so a scaled
