@@ -216,7 +216,8 @@ fn bad_shard_sets_fail_naming_the_file_and_write_nothing() {
     // script edited.
     let other_spp = dir.join("other_spp.texlshard");
     let mut changed = args.clone();
-    changed[changed.len() - 1] = "2";
+    let last = changed.len() - 1;
+    changed[last] = "2";
     succeed(texl(
         &[
             &["render"],

@@ -40,7 +40,7 @@ cleanup() {
     done
     if [ "$status" -ne 0 ]; then
         echo "test-local.sh: failed; daemon and job logs:" >&2
-        tail -n 20 "$work"/*.log "$work"/run/*.log 2> /dev/null >&2 || true
+        tail -n 20 "$work"/*.out "$work"/run/*.log 2> /dev/null >&2 || true
     fi
     rm -rf "$work"
     exit "$status"
@@ -54,7 +54,7 @@ mungekey --create --keyfile="$work/munge/munge.key" --force
 socket=$work/munge/munge.socket
 munged --foreground --force --socket="$socket" --key-file="$work/munge/munge.key" \
     --pid-file="$work/munge/munged.pid" --log-file="$work/munge/munged.log" \
-    --seed-file="$work/munge/munged.seed" &
+    --seed-file="$work/munge/munged.seed" > "$work/munged.out" 2>&1 &
 daemons+=($!)
 
 node=$(hostname -s)
@@ -93,9 +93,9 @@ NodeName=$node NodeAddr=127.0.0.1 CPUs=$cpus State=UNKNOWN
 PartitionName=texl Nodes=ALL Default=YES MaxTime=INFINITE State=UP
 EOF
 for _ in $(seq 50); do [ -S "$socket" ] && break; sleep 0.1; done
-slurmctld -D -f "$SLURM_CONF" &
+slurmctld -D -f "$SLURM_CONF" > "$work/slurmctld.out" 2>&1 &
 daemons+=($!)
-slurmd -D -f "$SLURM_CONF" &
+slurmd -D -f "$SLURM_CONF" > "$work/slurmd.out" 2>&1 &
 daemons+=($!)
 for _ in $(seq 150); do
     state=$(sinfo -h -N -o %T 2> /dev/null || true)
