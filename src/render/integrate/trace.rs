@@ -23,8 +23,9 @@ use super::shade::{
 };
 use crate::render::film::{Image, SampleRng, mix64};
 use crate::render::geometry::camera::RayDifferential;
-use crate::render::geometry::light::LightSample;
+use crate::render::geometry::light::{Light, LightSample};
 use crate::render::geometry::mesh::MeshHit;
+use crate::render::geometry::packet::{self, PACKET_WIDTH, RayPacket};
 use crate::render::geometry::shape::{LocalSurface, ObjectHit, Ray, Shape, ShapePart};
 use crate::render::reflection::fresnel_dielectric;
 use crate::render::scene::description::Scene;
@@ -136,16 +137,10 @@ impl Interaction {
 }
 
 impl RenderContext<'_> {
+    /// The nearest hit of one ray: a packet of one, so the pixel probe
+    /// finds what the wavefront's packets find.
     pub(crate) fn closest_hit(&self, ray: &Ray) -> Option<(usize, ObjectHit)> {
-        let mut t_max = f32::INFINITY;
-        let mut best = None;
-        for (object_index, object) in self.objects.iter().enumerate() {
-            if let Some(hit) = object.intersect(ray, 0.0, t_max) {
-                t_max = hit.t;
-                best = Some((object_index, hit));
-            }
-        }
-        best
+        packet::closest_hits(&self.objects, &RayPacket::from_fn(1, |_| *ray)).get(0)
     }
 
     fn occluded(&self, ray: &Ray, t_max: f32) -> bool {
@@ -320,32 +315,101 @@ pub(crate) fn interaction_from_surface(
     }
 }
 
-/// The tracer's visibility: one shadow ray from just off P, on the side
-/// of the surface the light is (see [`Interaction::spawn_origin`]).
+/// The shadow ray towards `light_sample` and how far it goes: from just
+/// off P, on the side of the surface the light is (see
+/// [`Interaction::spawn_origin`]).
+fn shadow_ray(interaction: &Interaction, light_sample: &LightSample) -> (Ray, f32) {
+    // Start on the side the shading normal faces (it decided the light
+    // is visible, n·l > 0), even where the geometric normal disagrees
+    // (a bumped or interpolated normal near the terminator).
+    let n: Vec3A = interaction.sample.n_world.into();
+    let ray = Ray::new(interaction.spawn_origin(n), light_sample.direction);
+    // Stop just short of the light: a few ulps of the distance, not a
+    // fixed fraction (1e-4 of a 5000-unit shadow ray is half a unit,
+    // enough to end it before an occluder wrapped around the light).
+    let distance = if light_sample.distance.is_finite() {
+        light_sample.distance * (1.0 - 8.0 * f32::EPSILON) - interaction.ray_offset
+    } else {
+        f32::INFINITY
+    };
+    (ray, distance)
+}
+
+/// The sample `direct_lighting` takes of a light that draws no random
+/// numbers (a point or directional light: one stratum, `u1 = u2 = 0`), or
+/// `None` for a light that draws them (a sphere light).
+fn fixed_light_sample(light: &Light, p: Vec3A) -> Option<LightSample> {
+    match light {
+        Light::Sphere { .. } => None,
+        _ => Some(light.sample(p, 0, 1, 0.0, 0.0)),
+    }
+}
+
+/// Not yet known: the visibility callback traces the shadow ray itself.
+const VISIBILITY_UNKNOWN: f32 = -1.0;
+
+/// The visibility of every fixed light sample ([`fixed_light_sample`]) a
+/// batch's lanes will ask for, traced in packets: `visibility[lane *
+/// lights + light]` is 0 or 1, or [`VISIBILITY_UNKNOWN`] for a sphere
+/// light and for a light behind the shading normal (which
+/// `direct_lighting` skips). Each value is the one a scalar shadow ray
+/// finds: the packet test is lane-exact.
+fn fixed_light_visibility(
+    context: &RenderContext,
+    interactions: &[Interaction],
+    queries: &mut Vec<(u32, Ray, f32)>,
+    visibility: &mut Vec<f32>,
+) {
+    let lights = context.lights.len();
+    visibility.clear();
+    visibility.resize(interactions.len() * lights, VISIBILITY_UNKNOWN);
+    queries.clear();
+    for (lane, interaction) in interactions.iter().enumerate() {
+        let p: Vec3A = interaction.sample.p_world.into();
+        let n: Vec3A = interaction.sample.n_world.into();
+        for (light_index, light) in context.lights.iter().enumerate() {
+            if let Some(light_sample) = fixed_light_sample(light, p)
+                && n.dot(light_sample.direction) > 0.0
+            {
+                let (ray, distance) = shadow_ray(interaction, &light_sample);
+                queries.push(((lane * lights + light_index) as u32, ray, distance));
+            }
+        }
+    }
+    for chunk in queries.chunks(PACKET_WIDTH) {
+        let rays = RayPacket::from_fn(chunk.len(), |lane| chunk[lane].1);
+        let mut t_max = [0.0; PACKET_WIDTH];
+        for (t, query) in t_max.iter_mut().zip(chunk) {
+            *t = query.2;
+        }
+        let blocked = packet::occluded(&context.objects, &rays, &t_max);
+        for (query, blocked) in chunk.iter().zip(blocked) {
+            visibility[query.0 as usize] = if blocked { 0.0 } else { 1.0 };
+        }
+    }
+}
+
+/// The tracer's visibility: the packet-traced value where
+/// [`fixed_light_visibility`] knows it (`known`, one per light), else one
+/// shadow ray ([`shadow_ray`]).
 fn shadow_ray_visibility<'a>(
     context: &'a RenderContext,
     interaction: &'a Interaction,
+    known: &'a [f32],
     shadow_rays: &'a mut u64,
 ) -> impl FnMut(usize, &LightSample) -> f32 + 'a {
-    move |_light_index, light_sample| {
+    move |light_index, light_sample| {
         *shadow_rays += 1;
-        // Start on the side the shading normal faces (it decided the light
-        // is visible, n·l > 0), even where the geometric normal disagrees
-        // (a bumped or interpolated normal near the terminator).
-        let n: Vec3A = interaction.sample.n_world.into();
-        let shadow_ray = Ray::new(interaction.spawn_origin(n), light_sample.direction);
-        // Stop just short of the light: a few ulps of the distance, not a
-        // fixed fraction (1e-4 of a 5000-unit shadow ray is half a unit,
-        // enough to end it before an occluder wrapped around the light).
-        let shadow_distance = if light_sample.distance.is_finite() {
-            light_sample.distance * (1.0 - 8.0 * f32::EPSILON) - interaction.ray_offset
-        } else {
-            f32::INFINITY
-        };
-        if context.occluded(&shadow_ray, shadow_distance) {
-            0.0
-        } else {
-            1.0
+        match known.get(light_index) {
+            Some(&visibility) if visibility != VISIBILITY_UNKNOWN => visibility,
+            _ => {
+                let (ray, distance) = shadow_ray(interaction, light_sample);
+                if context.occluded(&ray, distance) {
+                    0.0
+                } else {
+                    1.0
+                }
+            }
         }
     }
 }
@@ -438,6 +502,10 @@ pub(crate) struct BandWorkspace {
     outputs_per_material: Vec<Option<TextureOutputs>>,
     bump_scratch: BumpScratch,
     bumped_normals: Vec<Vec3>,
+    /// A batch's shadow rays to fixed light samples, and what they found
+    /// ([`fixed_light_visibility`]).
+    shadow_queries: Vec<(u32, Ray, f32)>,
+    visibility: Vec<f32>,
 }
 
 impl BandWorkspace {
@@ -454,6 +522,8 @@ impl BandWorkspace {
             outputs_per_material: texture_outputs_per_material(scene),
             bump_scratch: BumpScratch::default(),
             bumped_normals: Vec::with_capacity(SHADING_BATCH_SIZE),
+            shadow_queries: Vec::with_capacity(SHADING_BATCH_SIZE),
+            visibility: Vec::with_capacity(SHADING_BATCH_SIZE),
         }
     }
 }
@@ -477,6 +547,8 @@ fn render_band(
         outputs_per_material,
         bump_scratch,
         bumped_normals,
+        shadow_queries,
+        visibility,
     } = workspace;
 
     band_camera_samples(context, first_row, last_row, samples);
@@ -503,17 +575,22 @@ fn render_band(
         for list in hits_by_material.iter_mut() {
             list.clear();
         }
-        for (ray_index, path) in wavefront.iter().enumerate() {
-            match context.closest_hit(&path.ray) {
-                Some((object_index, hit)) => {
-                    hits_by_material[context.objects[object_index].material_index]
-                        .push(hits.len() as u32);
-                    hits.push((ray_index as u32, object_index as u32, hit));
-                }
-                None => {
-                    let differential = path.differential(context, samples);
-                    samples[path.sample_index as usize].radiance +=
-                        path.weight * escaped_radiance(scene, &path.ray, &differential);
+        for (packet_index, paths) in wavefront.chunks(PACKET_WIDTH).enumerate() {
+            let rays = RayPacket::from_fn(paths.len(), |lane| paths[lane].ray);
+            let found = packet::closest_hits(&context.objects, &rays);
+            for (lane, path) in paths.iter().enumerate() {
+                let ray_index = packet_index * PACKET_WIDTH + lane;
+                match found.get(lane) {
+                    Some((object_index, hit)) => {
+                        hits_by_material[context.objects[object_index].material_index]
+                            .push(hits.len() as u32);
+                        hits.push((ray_index as u32, object_index as u32, hit));
+                    }
+                    None => {
+                        let differential = path.differential(context, samples);
+                        samples[path.sample_index as usize].radiance +=
+                            path.weight * escaped_radiance(scene, &path.ray, &differential);
+                    }
                 }
             }
         }
@@ -578,6 +655,8 @@ fn render_band(
                         interaction.sample.n_world = normal;
                     }
                 }
+                fixed_light_visibility(context, interactions, shadow_queries, visibility);
+                let lights = context.lights.len();
                 for (lane, &hit_index) in chunk.iter().enumerate() {
                     let path = &wavefront[hits[hit_index as usize].0 as usize];
                     shade_lane(
@@ -587,6 +666,7 @@ fn render_band(
                         lane,
                         path,
                         &interactions[lane],
+                        &visibility[lane * lights..(lane + 1) * lights],
                         samples,
                         next_wavefront,
                         &mut stats,
@@ -609,6 +689,7 @@ fn shade_lane(
     lane: usize,
     path: &PathRay,
     interaction: &Interaction,
+    known_visibility: &[f32],
     samples: &mut [CameraSample],
     next_wavefront: &mut Vec<PathRay>,
     stats: &mut RenderStats,
@@ -640,7 +721,12 @@ fn shade_lane(
         -path.ray.direction,
         sample_index % samples_per_pixel,
         &mut rng,
-        &mut shadow_ray_visibility(context, interaction, &mut stats.shadow_rays),
+        &mut shadow_ray_visibility(
+            context,
+            interaction,
+            known_visibility,
+            &mut stats.shadow_rays,
+        ),
     );
     let environment_light = context
         .scene
