@@ -752,3 +752,38 @@ fn kubernetes_jobs_match_the_cli_and_merge_to_the_local_render() {
         );
     }
 }
+
+#[test]
+fn a_task_killed_halfway_leaves_nothing_merge_accepts() {
+    let dir = scratch_dir("cli_cluster", "killed");
+    let shard = dir.join("part_0.texlshard");
+    let scene = example("marble_sphere.toml");
+    // Minutes of work on one thread: still rendering when it is killed.
+    let mut command = Command::new(env!("CARGO_BIN_EXE_texl"));
+    command.args([
+        "render",
+        "--scene",
+        path(&scene),
+        "--spp",
+        "4096",
+        "--threads",
+        "1",
+        "--shard",
+        "0/2",
+        "-o",
+        path(&shard),
+    ]);
+    for name in INDEX_VARIABLES {
+        command.env_remove(name);
+    }
+    let mut child = command.spawn().unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(400));
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(!shard.exists(), "a killed task left {}", shard.display());
+    fail_with(
+        texl(&["merge", path(&dir), "-o", path(&dir.join("out.png"))]),
+        1,
+        &["no .texlshard files in this directory"],
+    );
+}

@@ -104,10 +104,11 @@ pub fn texture_compiler(quality: &RenderQuality) -> Box<dyn TextureFactory> {
 }
 
 pub fn run(args: RenderArgs) -> ExitCode {
-    let shard = match super::shard::resolve(&args) {
-        Ok(shard) => shard,
-        Err(code) => return code,
-    };
+    let shard =
+        match super::shard::resolve(args.shard, &args.output, || settings_description(&args)) {
+            Ok(shard) => shard,
+            Err(code) => return code,
+        };
     if shard.is_none() && OutputFormat::from_path(&args.output).is_none() {
         eprintln!(
             "error: {}: unknown image extension (use .png, .exr or .hdr)",
@@ -226,7 +227,20 @@ pub fn run(args: RenderArgs) -> ExitCode {
         None
     };
     if let Some(shard) = shard {
-        return super::shard::render(&scene, &options, &shard, progress_bar, start, loading);
+        let stats = match super::shard::render(&scene, &options, &shard, progress_bar) {
+            Ok(stats) => stats,
+            Err(code) => return code,
+        };
+        eprint!(
+            "{}",
+            non_finite_warnings(
+                scene.runtime_error().as_ref(),
+                stats.nan_samples,
+                stats.infinite_samples
+            )
+        );
+        eprintln!("{}", shard.summary(&stats, start, loading));
+        return ExitCode::SUCCESS;
     }
     let output = match render_scene(&scene, &options) {
         Ok(output) => output,
@@ -281,6 +295,22 @@ pub fn run(args: RenderArgs) -> ExitCode {
         );
     }
     ExitCode::SUCCESS
+}
+
+/// The arguments that decide the image, as text, for a shard's manifest:
+/// all but where the output goes, how many threads, which shard, what is
+/// printed, and the input paths (their contents are in the manifest's
+/// input hashes, so a shard rendered from another directory still merges).
+fn settings_description(args: &RenderArgs) -> String {
+    let mut args = args.clone();
+    args.output = PathBuf::new();
+    args.threads = None;
+    args.shard = None;
+    args.stats = false;
+    args.probe = None;
+    let has_scene = args.scene.take().is_some();
+    let has_script = args.texture_file.take().is_some();
+    format!("scene: {has_scene}, script: {has_script}, {args:?}")
 }
 
 /// A script given on the command line must be a readable UTF-8 file:

@@ -1,14 +1,16 @@
 //! `texl render --shard K/N`: which shard this task renders (`farm`), the
 //! file it goes to, and writing its film and manifest
-//! (`texl::render::studies::shard`). `texl merge` reads them back.
+//! (`texl::render::studies::shard`); `render.rs` calls it and prints the
+//! warnings. `texl merge` reads the shards back.
 
-use super::render::RenderArgs;
+use super::farm::TaskPart;
 use indicatif::ProgressBar;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
-use texl::render::integrate::band::{BAND_ROWS, ShardSelection, band_count};
-use texl::render::integrate::options::RenderError;
+use texl::render::RenderStats;
+use texl::render::integrate::band::{BAND_ROWS, band_count};
+use texl::render::integrate::options::{RenderError, ShardSelection};
 use texl::render::studies::animate::frame_path;
 use texl::render::studies::shard::{SHARD_EXTENSION, ShardCost, ShardManifest, write_shard};
 use texl::render::{RenderMode, RenderOptions, Scene, render_film};
@@ -35,9 +37,14 @@ impl ResolvedShard {
 }
 
 /// `--shard`'s index and output path (`None` without `--shard`); a usage
-/// error is printed and exits 2.
-pub fn resolve(args: &RenderArgs) -> Result<Option<ResolvedShard>, ExitCode> {
-    let Some(part) = args.shard else {
+/// error is printed and exits 2. `settings` describes what decides the
+/// image besides the input files.
+pub fn resolve(
+    part: Option<TaskPart>,
+    output: &Path,
+    settings: impl FnOnce() -> String,
+) -> Result<Option<ResolvedShard>, ExitCode> {
+    let Some(part) = part else {
         return Ok(None);
     };
     let usage = |message: String| {
@@ -46,7 +53,7 @@ pub fn resolve(args: &RenderArgs) -> Result<Option<ResolvedShard>, ExitCode> {
     };
     let (index, source) =
         super::farm::task_index_from_environment("--shard", part).map_err(usage)?;
-    let pattern = args.output.to_string_lossy();
+    let pattern = output.to_string_lossy();
     let path = frame_path(&pattern, index);
     let is_shard = path
         .extension()
@@ -64,36 +71,18 @@ pub fn resolve(args: &RenderArgs) -> Result<Option<ResolvedShard>, ExitCode> {
         },
         path,
         source,
-        settings: settings_description(args),
+        settings: settings(),
     }))
 }
 
-/// The arguments that decide the image, as text: all of `texl render`'s
-/// but where the output goes, how many threads, which shard, what is
-/// printed, and the input paths (their contents are in the manifest's
-/// input hashes, so a shard rendered from another directory still merges).
-fn settings_description(args: &RenderArgs) -> String {
-    let mut args = args.clone();
-    args.output = PathBuf::new();
-    args.threads = None;
-    args.shard = None;
-    args.stats = false;
-    args.probe = None;
-    let has_scene = args.scene.take().is_some();
-    let has_script = args.texture_file.take().is_some();
-    format!("scene: {has_scene}, script: {has_script}, {args:?}")
-}
-
-/// Renders the shard and writes it: exit 0, 1 for a render error, 2 for
-/// an output that cannot be written.
+/// Renders the shard and writes it; the render's statistics, or exit 1
+/// for a render error, 2 for an output that cannot be written.
 pub fn render(
     scene: &Scene,
     options: &RenderOptions,
     shard: &ResolvedShard,
     progress_bar: Option<ProgressBar>,
-    start: Instant,
-    loading: Duration,
-) -> ExitCode {
+) -> Result<RenderStats, ExitCode> {
     let result = render_film(scene, options);
     if let Some(bar) = progress_bar {
         bar.finish_and_clear();
@@ -108,7 +97,7 @@ pub fn render(
                     shard.path.display()
                 );
             }
-            return ExitCode::from(1);
+            return Err(ExitCode::from(1));
         }
     };
     let bands = film.bands().len() as u32;
@@ -131,33 +120,33 @@ pub fn render(
     };
     if let Err(error) = write_shard(&shard.path, &manifest, &film) {
         eprintln!("error: {error}");
-        return ExitCode::from(2);
+        return Err(ExitCode::from(2));
     }
-    eprint!(
-        "{}",
-        super::render::non_finite_warnings(
-            scene.runtime_error().as_ref(),
-            stats.nan_samples,
-            stats.infinite_samples
+    Ok(stats)
+}
+
+impl ResolvedShard {
+    /// The line `texl render --shard` ends with.
+    pub fn summary(&self, stats: &RenderStats, start: Instant, loading: Duration) -> String {
+        let bands = (0..band_count(stats.height))
+            .filter(|&band| self.selection.owns(band))
+            .count();
+        format!(
+            "{}: shard {}/{}{}, {bands} of {} bands of {BAND_ROWS} rows, {}x{}, {} spp, {:.2} s ({:.2} s loading and compiling, {:.2} s rendering), {} rays, {} shadow rays",
+            self.path.display(),
+            self.selection.index,
+            self.selection.count,
+            self.source
+                .map_or(String::new(), |name| format!(" (from {name})")),
+            band_count(stats.height),
+            stats.width,
+            stats.height,
+            stats.samples_per_pixel,
+            start.elapsed().as_secs_f64(),
+            loading.as_secs_f64(),
+            stats.elapsed.as_secs_f64(),
+            stats.rays,
+            stats.shadow_rays,
         )
-    );
-    eprintln!(
-        "{}: shard {}/{}{}, {bands} of {} bands of {BAND_ROWS} rows, {}x{}, {} spp, {:.2} s ({:.2} s loading and compiling, {:.2} s rendering), {} rays, {} shadow rays",
-        shard.path.display(),
-        shard.selection.index,
-        shard.selection.count,
-        shard
-            .source
-            .map_or(String::new(), |name| format!(" (from {name})")),
-        band_count(stats.height),
-        stats.width,
-        stats.height,
-        stats.samples_per_pixel,
-        start.elapsed().as_secs_f64(),
-        loading.as_secs_f64(),
-        stats.elapsed.as_secs_f64(),
-        stats.rays,
-        stats.shadow_rays,
-    );
-    ExitCode::SUCCESS
+    }
 }

@@ -5,7 +5,7 @@
 //! beyond the band (`splat_band`), and the sum of the bands in band order
 //! (`resolve_film` gathers them into a [`Film`], [`Film::resolve`] sums
 //! them), so the bytes never depend on the thread count. A render may own
-//! only some bands ([`ShardSelection`]): its film holds their exact
+//! only some bands (`options::ShardSelection`): its film holds their exact
 //! accumulators, and the films of all shards, resolved together, give the
 //! same bytes as the whole render.
 
@@ -45,21 +45,6 @@ pub struct BandAccumulators {
     /// target pixel; lane for lane the same f32 operations as separate
     /// colour and weight sums.
     pub weighted_sums: Vec<Vec4>,
-}
-
-/// Which bands a render owns: band `b` belongs to shard `b mod count`.
-/// Interleaving 4-row bands spreads the costly parts of an image (the
-/// marble, not the sky) evenly over the shards, whatever their position.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct ShardSelection {
-    pub index: u32,
-    pub count: u32,
-}
-
-impl ShardSelection {
-    pub fn owns(self, band: u32) -> bool {
-        band % self.count == self.index
-    }
 }
 
 /// The bands of an image `height` rows tall.

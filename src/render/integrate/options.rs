@@ -4,7 +4,6 @@
 //! that the film's limits do not cover ([`MAX_DEPTH`], [`MAX_THREADS`]).
 
 use crate::render::film::{Image, ImageSettingsError, validate_image_settings};
-use crate::render::integrate::band::ShardSelection;
 use crate::render::scene::description::{MAX_DEPTH, Scene};
 use crate::render::shading::RuntimeErrorReport;
 use crate::render::texturing::bump::BumpStats;
@@ -49,6 +48,21 @@ pub struct RenderOptions {
     ///
     /// [`render_film`]: crate::render::integrate::render_film
     pub shard: Option<ShardSelection>,
+}
+
+/// Which bands a render owns: band `b` belongs to shard `b mod count`.
+/// Interleaving 4-row bands spreads the costly parts of an image (the
+/// marble, not the sky) evenly over the shards, whatever their position.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ShardSelection {
+    pub index: u32,
+    pub count: u32,
+}
+
+impl ShardSelection {
+    pub fn owns(self, band: u32) -> bool {
+        band % self.count == self.index
+    }
 }
 
 /// The most worker threads a render may ask for. More threads than cores

@@ -6,8 +6,7 @@
 //! `direct_lighting` (with the integrator's own light visibility), and
 //! what an escaped ray sees.
 
-use super::band::ShardSelection;
-use super::options::{RenderError, RenderOptions, RenderStats, resolve_settings};
+use super::options::{RenderError, RenderOptions, RenderStats, ShardSelection, resolve_settings};
 use crate::render::film::{Filter, SampleRng};
 use crate::render::geometry::camera::{Camera, RayDifferential};
 use crate::render::geometry::light::{Light, LightSample};

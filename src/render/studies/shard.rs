@@ -23,10 +23,8 @@
 
 use crate::files::{InputKind, OutputError, OutputFile, ReadError, content_hash, read_bounded};
 use crate::render::film::Image;
-use crate::render::integrate::band::{
-    BandAccumulators, Film, FilmError, ShardSelection, band_count,
-};
-use crate::render::integrate::options::RenderStats;
+use crate::render::integrate::band::{BandAccumulators, Film, FilmError, band_count};
+use crate::render::integrate::options::{RenderStats, ShardSelection};
 use glam::Vec4;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
