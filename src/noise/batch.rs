@@ -350,12 +350,50 @@ fn basis_noise4_lanes<R: Real>(
     }
 }
 
-/// 3D noise of `basis` on the long lattice over equal-length lanes (the
-/// lane loop; the hand-written kernels are Perlin's lattice only). The
-/// basis is matched once, outside the loop.
+/// Runs the AVX2 long-lattice kernel of `simd_x86.rs` (f32, 3D) over the
+/// longest prefix it handles and returns its length (0 on other paths, in
+/// f64, and for tricubic value noise).
+#[inline(always)]
+fn long_noise3_simd_prefix<R: Real>(
+    basis: NoiseBasis,
+    xs: &[R],
+    ys: &[R],
+    zs: &[R],
+    out: &mut [R],
+) -> usize {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use core::any::TypeId;
+        let avx2 = matches!(
+            current_dispatch_path(),
+            BatchDispatchPath::Avx2 | BatchDispatchPath::Avx512Vl
+        );
+        if avx2 && TypeId::of::<R>() == TypeId::of::<f32>() {
+            // SAFETY: R is f32 (equal TypeIds), so the casts are the
+            // identity; the path is AVX2 only when the CPU has it.
+            unsafe {
+                let cast = |s: &[R]| &*(s as *const [R] as *const [f32]);
+                let (xs, ys, zs) = (cast(xs), cast(ys), cast(zs));
+                let out = &mut *(out as *mut [R] as *mut [f32]);
+                let scalar = |lane: usize| -> f32 {
+                    basis_kernel3(basis, Long(xs[lane]), Long(ys[lane]), Long(zs[lane]))
+                };
+                return super::simd_x86::long_noise3_f32(basis, xs, ys, zs, out, &scalar);
+            }
+        }
+    }
+    let _ = (basis, xs, ys, zs, out);
+    0
+}
+
+/// 3D noise of `basis` on the long lattice over equal-length lanes: the
+/// AVX2 kernel's prefix, then the lane loop (the basis matched once,
+/// outside it).
 #[inline(always)]
 fn long_noise3_lanes<R: Real>(basis: NoiseBasis, xs: &[R], ys: &[R], zs: &[R], out: &mut [R]) {
     use NoiseBasis::*;
+    let done = long_noise3_simd_prefix(basis, xs, ys, zs, out);
+    let (xs, ys, zs, out) = (&xs[done..], &ys[done..], &zs[done..], &mut out[done..]);
     let long = |b: NoiseBasis, x: R, y: R, z: R| basis_kernel3(b, Long(x), Long(y), Long(z));
     match basis {
         ValueLinear => map3(|x, y, z| long(ValueLinear, x, y, z), xs, ys, zs, out),

@@ -1181,3 +1181,139 @@ pub(crate) unsafe fn periodic_noise3_f32<const NORMALISE: bool>(
     }
     n
 }
+
+/// `lattice::long_cell` over 8 f32 lanes: the cell `floor(x)` as a
+/// wrapping i32 (for |floor(x)| < 2^31 that is exactly `floor(x) mod 2^32`
+/// in two's complement) and the offset `x − floor(x)`. None when some lane
+/// is beyond 2^31 in magnitude or infinite (the scalar code reduces in f64
+/// there; the caller falls back to it for the whole vector). NaN gives
+/// 0x8000_0000, the scalar cast's 2^31, and a NaN offset.
+#[inline(always)]
+unsafe fn long_cell_f32(x: __m256) -> Option<(__m256i, __m256)> {
+    unsafe {
+        let floor_x = _mm256_floor_ps(x);
+        let magnitude = _mm256_andnot_ps(_mm256_set1_ps(-0.0), floor_x);
+        let big = _mm256_cmp_ps::<_CMP_GE_OQ>(magnitude, _mm256_set1_ps(2_147_483_648.0));
+        if _mm256_movemask_ps(big) != 0 {
+            return None;
+        }
+        Some((_mm256_cvttps_epi32(floor_x), _mm256_sub_ps(x, floor_x)))
+    }
+}
+
+/// `lattice::mix32` (lowbias32) on 8 lanes.
+#[inline(always)]
+unsafe fn mix32_x8(x: __m256i) -> __m256i {
+    unsafe {
+        let x = _mm256_xor_si256(x, _mm256_srli_epi32::<16>(x));
+        let x = _mm256_mullo_epi32(x, _mm256_set1_epi32(0x7feb_352d));
+        let x = _mm256_xor_si256(x, _mm256_srli_epi32::<15>(x));
+        let x = _mm256_mullo_epi32(x, _mm256_set1_epi32(0x846c_a68b_u32 as i32));
+        _mm256_xor_si256(x, _mm256_srli_epi32::<16>(x))
+    }
+}
+
+/// The 8 corner hashes of a 3D cell on the long lattice (000, 100, 010,
+/// 110, 001, 101, 011, 111), `LongHash`'s chain `start`, `step`, `step`.
+#[inline(always)]
+unsafe fn long_corner_hashes3(x: __m256i, y: __m256i, z: __m256i) -> [__m256i; 8] {
+    unsafe {
+        let one = _mm256_set1_epi32(1);
+        let start = |c: __m256i| {
+            mix32_x8(_mm256_add_epi32(
+                c,
+                _mm256_set1_epi32(0x9e37_79b9_u32 as i32),
+            ))
+        };
+        let step = |h: __m256i, c: __m256i| mix32_x8(_mm256_add_epi32(h, c));
+        let (x1, y1, z1) = (
+            _mm256_add_epi32(x, one),
+            _mm256_add_epi32(y, one),
+            _mm256_add_epi32(z, one),
+        );
+        let (hx0, hx1) = (start(x), start(x1));
+        let [aa, ba, ab, bb] = [step(hx0, y), step(hx1, y), step(hx0, y1), step(hx1, y1)];
+        [
+            step(aa, z),
+            step(ba, z),
+            step(ab, z),
+            step(bb, z),
+            step(aa, z1),
+            step(ba, z1),
+            step(ab, z1),
+            step(bb, z1),
+        ]
+    }
+}
+
+/// 3D noise on the long lattice (`basis_kernel3` over `lattice::Long`),
+/// 8 f32 lanes at a time over the longest multiple-of-8 prefix; a vector
+/// with a lane beyond 2^31 runs `scalar` on its lanes. `BYTE`: the corners
+/// are value noise's, valued by the hash's high byte (`LongHash::value_byte`).
+#[inline(always)]
+unsafe fn long_map3<F: Fade, C: Corner, const BYTE: bool>(
+    xs: &[f32],
+    ys: &[f32],
+    zs: &[f32],
+    out: &mut [f32],
+    scalar: &dyn Fn(usize) -> f32,
+) -> usize {
+    let n = out.len().min(xs.len()).min(ys.len()).min(zs.len()) / 8 * 8;
+    let mut i = 0;
+    while i < n {
+        // SAFETY: i + 8 ≤ n ≤ every slice's length; AVX2 is enabled.
+        unsafe {
+            let load = |s: &[f32]| _mm256_loadu_ps(s.as_ptr().add(i));
+            let axes = (
+                long_cell_f32(load(xs)),
+                long_cell_f32(load(ys)),
+                long_cell_f32(load(zs)),
+            );
+            if let (Some((cx, ox)), Some((cy, oy)), Some((cz, oz))) = axes {
+                let mut h = long_corner_hashes3(cx, cy, cz);
+                if BYTE {
+                    h = h.map(|hash| _mm256_srli_epi32::<24>(hash));
+                }
+                let value = Lattice::<F, C>::interpolate3::<F32x8>(&h, ox, oy, oz);
+                _mm256_storeu_ps(out.as_mut_ptr().add(i), value);
+            } else {
+                for (lane, o) in out[i..i + 8].iter_mut().enumerate() {
+                    *o = scalar(i + lane);
+                }
+            }
+        }
+        i += 8;
+    }
+    n
+}
+
+/// 3D noise of `basis` on the long lattice over the longest multiple-of-8
+/// prefix it handles (tricubic value noise: none, it takes the lane loop);
+/// returns the prefix's length. Bit-identical to the scalar kernels: the
+/// same cell, the same hash chain, Perlin's interpolation.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[target_feature(enable = "avx2")]
+pub(crate) unsafe fn long_noise3_f32(
+    basis: NoiseBasis,
+    xs: &[f32],
+    ys: &[f32],
+    zs: &[f32],
+    out: &mut [f32],
+    scalar: &dyn Fn(usize) -> f32,
+) -> usize {
+    // SAFETY: AVX2 is enabled here.
+    unsafe {
+        match basis {
+            NoiseBasis::GradientQuintic => {
+                long_map3::<QuinticFade, Gradient, false>(xs, ys, zs, out, scalar)
+            }
+            NoiseBasis::GradientCubicFade => {
+                long_map3::<CubicFade, Gradient, false>(xs, ys, zs, out, scalar)
+            }
+            NoiseBasis::ValueLinear => long_map3::<NoFade, Value, true>(xs, ys, zs, out, scalar),
+            NoiseBasis::ValueCubic => 0,
+        }
+    }
+}
