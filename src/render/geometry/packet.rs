@@ -24,7 +24,7 @@ pub const PACKET_WIDTH: usize = 8;
 type Lanes = [f32; PACKET_WIDTH];
 
 /// Three coordinates of up to [`PACKET_WIDTH`] vectors.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug)]
 struct Lanes3 {
     x: Lanes,
     y: Lanes,
@@ -32,6 +32,12 @@ struct Lanes3 {
 }
 
 impl Lanes3 {
+    const ZERO: Lanes3 = Lanes3 {
+        x: [0.0; PACKET_WIDTH],
+        y: [0.0; PACKET_WIDTH],
+        z: [0.0; PACKET_WIDTH],
+    };
+
     fn lane(&self, lane: usize) -> Vec3A {
         Vec3A::new(self.x[lane], self.y[lane], self.z[lane])
     }
@@ -45,7 +51,7 @@ impl Lanes3 {
         } else {
             Vec3A::ZERO
         };
-        let mut out = Lanes3::default();
+        let mut out = Lanes3::ZERO;
         for l in 0..PACKET_WIDTH {
             let (x, y, z) = (self.x[l], self.y[l], self.z[l]);
             let ox = m.x_axis.x * x + m.y_axis.x * y + m.z_axis.x * z;
@@ -81,8 +87,8 @@ impl RayPacket {
     pub fn from_fn(len: usize, mut ray: impl FnMut(usize) -> Ray) -> Self {
         assert!((1..=PACKET_WIDTH).contains(&len), "packet of {len} rays");
         let mut packet = RayPacket {
-            origin: Lanes3::default(),
-            direction: Lanes3::default(),
+            origin: Lanes3::ZERO,
+            direction: Lanes3::ZERO,
             len,
         };
         for lane in 0..PACKET_WIDTH {
@@ -226,11 +232,29 @@ impl PacketHits {
 /// The nearest hit of every lane among `objects` (0 < t < ∞): per lane
 /// exactly what testing the objects in order with the scalar
 /// [`SceneObject::intersect`], shrinking t_max to each hit, returns.
+/// Compiled for AVX too (one register per coordinate), picked at run time;
+/// both forms run the same IEEE operations, so they agree bit for bit.
 pub fn closest_hits(objects: &[SceneObject], packet: &RayPacket) -> PacketHits {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: the CPU supports AVX, checked just above.
+        return unsafe { closest_hits_avx(objects, packet) };
+    }
+    closest_hits_portable(objects, packet)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn closest_hits_avx(objects: &[SceneObject], packet: &RayPacket) -> PacketHits {
+    closest_hits_portable(objects, packet)
+}
+
+#[inline(always)]
+fn closest_hits_portable(objects: &[SceneObject], packet: &RayPacket) -> PacketHits {
     let mut hits = PacketHits {
         t: [f32::INFINITY; PACKET_WIDTH],
         object: [NO_OBJECT; PACKET_WIDTH],
-        p_object: Lanes3::default(),
+        p_object: Lanes3::ZERO,
         part: [0; PACKET_WIDTH],
         mesh_hit: [None; PACKET_WIDTH],
     };
@@ -278,8 +302,33 @@ pub fn closest_hits(objects: &[SceneObject], packet: &RayPacket) -> PacketHits {
 
 /// Whether each lane's ray is blocked before its `t_max` (from 0) by any
 /// of `objects`: per lane what [`SceneObject::occludes`] over the objects
-/// returns. Lanes past the packet's length report false.
+/// returns. Lanes past the packet's length report false. Dispatched as
+/// [`closest_hits`] is.
 pub fn occluded(
+    objects: &[SceneObject],
+    packet: &RayPacket,
+    t_max: &[f32; PACKET_WIDTH],
+) -> [bool; PACKET_WIDTH] {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: the CPU supports AVX, checked just above.
+        return unsafe { occluded_avx(objects, packet, t_max) };
+    }
+    occluded_portable(objects, packet, t_max)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn occluded_avx(
+    objects: &[SceneObject],
+    packet: &RayPacket,
+    t_max: &[f32; PACKET_WIDTH],
+) -> [bool; PACKET_WIDTH] {
+    occluded_portable(objects, packet, t_max)
+}
+
+#[inline(always)]
+fn occluded_portable(
     objects: &[SceneObject],
     packet: &RayPacket,
     t_max: &[f32; PACKET_WIDTH],
@@ -430,7 +479,9 @@ mod tests {
             let len = chunk.len() - chunk_index % 3 * (chunk.len() > 3) as usize;
             let packet = RayPacket::from_fn(len, |lane| chunk[lane]);
             let found = closest_hits(&objects, &packet);
+            let portable = closest_hits_portable(&objects, &packet);
             for lane in 0..len {
+                assert_eq!(bits(&found.get(lane)), bits(&portable.get(lane)));
                 let expected = scalar_closest(&objects, &chunk[lane]);
                 assert_eq!(
                     bits(&found.get(lane)),
@@ -466,6 +517,7 @@ mod tests {
             }
             let packet = RayPacket::from_fn(chunk.len(), |lane| chunk[lane]);
             let found = occluded(&objects, &packet, &t_max);
+            assert_eq!(found, occluded_portable(&objects, &packet, &t_max));
             for (lane, ray) in chunk.iter().enumerate() {
                 let expected = objects
                     .iter()

@@ -139,7 +139,7 @@ fn probe_sample(context: &RenderContext, sample: &CameraSample) -> Option<ProbeH
             .camera
             .generate_ray(sample.film_x, sample.film_y, context.differential_scale);
     let (object_index, hit) = context.closest_hit(&ray)?;
-    let interaction = interaction_at(
+    let (_, shading) = interaction_at(
         context,
         &ray,
         Some(&differential),
@@ -147,7 +147,6 @@ fn probe_sample(context: &RenderContext, sample: &CameraSample) -> Option<ProbeH
         &hit,
         HitNeeds::ALL,
     );
-    let shading = interaction.sample;
     let scene = context.scene;
     let material = &scene.materials[context.objects[object_index].material_index];
     let mut batch = ShadingBatch::with_capacity(1);

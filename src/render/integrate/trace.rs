@@ -103,10 +103,16 @@ impl PathRay {
     }
 }
 
-/// The differential geometry at a hit, in the forms shading needs.
+/// What the tracer's lighting and secondary rays read of a hit, in world
+/// space; what a texture reads is its [`ShadingSample`], written straight
+/// into the material's batch, so this stays small.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Interaction {
-    pub sample: ShadingSample,
+    /// P, the shading normal (bumped, once the bump stage ran) and the
+    /// geometric normal, both normals facing the incident ray.
+    pub p_world: Vec3A,
+    pub n_world: Vec3A,
+    pub ng_world: Vec3A,
     /// The change of the world normal along dP/dx and dP/dy (facing side).
     pub dndx: Vec3A,
     pub dndy: Vec3A,
@@ -125,8 +131,7 @@ impl Interaction {
     /// (pbrt-v3 §3.9.5), so neither a bumped shading normal nor rounding
     /// lets it start on the wrong side and hit its own surface.
     pub fn spawn_origin(&self, direction: Vec3A) -> Vec3A {
-        let ng: Vec3A = self.sample.ng_world.into();
-        let p: Vec3A = self.sample.p_world.into();
+        let (ng, p) = (self.ng_world, self.p_world);
         let offset = ng * self.ray_offset;
         if ng.dot(direction) < 0.0 {
             p - offset
@@ -223,7 +228,9 @@ impl HitNeeds {
 /// Builds the shading sample for a hit: P in both spaces, facing normals,
 /// dP/du, dP/dv, and the footprint from the ray differentials (the
 /// differential rays meet the tangent plane at P; pbrt-v3 §10.1.1), as
-/// far as `needs` asks.
+/// far as `needs` asks. Inlined into the band loop, so the sample is
+/// built where the batch stores it.
+#[inline(always)]
 pub(crate) fn interaction_at(
     context: &RenderContext,
     ray: &Ray,
@@ -231,7 +238,7 @@ pub(crate) fn interaction_at(
     object_index: usize,
     hit: &ObjectHit,
     needs: HitNeeds,
-) -> Interaction {
+) -> (Interaction, ShadingSample) {
     let local = context.objects[object_index].surface_with(hit, needs.uv);
     let footprint = match differential {
         Some(differential) if needs.footprint || needs.secondary_rays => {
@@ -257,6 +264,7 @@ pub(crate) fn interaction_at(
 /// besides (the spawn offset; dN/dx, dN/dy when `normal_differentials`,
 /// else zero). `texture_lanes` as `shading_sample_from_surface`'s.
 #[allow(clippy::too_many_arguments)]
+#[inline(always)]
 pub(crate) fn interaction_from_surface(
     context: &RenderContext,
     object_index: usize,
@@ -267,7 +275,7 @@ pub(crate) fn interaction_from_surface(
     footprint: FootprintSource,
     texture_lanes: bool,
     normal_differentials: bool,
-) -> Interaction {
+) -> (Interaction, ShadingSample) {
     let object = &context.objects[object_index];
     let SurfaceSample {
         sample,
@@ -304,15 +312,18 @@ pub(crate) fn interaction_from_surface(
     } else {
         (Vec3A::ZERO, Vec3A::ZERO)
     };
-    Interaction {
-        sample,
+    let interaction = Interaction {
+        p_world: sample.p_world.into(),
+        n_world: sample.n_world.into(),
+        ng_world: sample.ng_world.into(),
         dndx,
         dndy,
         dpdx,
         dpdy,
         front_face,
         ray_offset: object.ray_offset(local.p, sample.ng_world.into()),
-    }
+    };
+    (interaction, sample)
 }
 
 /// The shadow ray towards `light_sample` and how far it goes: from just
@@ -322,8 +333,10 @@ fn shadow_ray(interaction: &Interaction, light_sample: &LightSample) -> (Ray, f3
     // Start on the side the shading normal faces (it decided the light
     // is visible, n·l > 0), even where the geometric normal disagrees
     // (a bumped or interpolated normal near the terminator).
-    let n: Vec3A = interaction.sample.n_world.into();
-    let ray = Ray::new(interaction.spawn_origin(n), light_sample.direction);
+    let ray = Ray::new(
+        interaction.spawn_origin(interaction.n_world),
+        light_sample.direction,
+    );
     // Stop just short of the light: a few ulps of the distance, not a
     // fixed fraction (1e-4 of a 5000-unit shadow ray is half a unit,
     // enough to end it before an occluder wrapped around the light).
@@ -365,8 +378,7 @@ fn fixed_light_visibility(
     visibility.resize(interactions.len() * lights, VISIBILITY_UNKNOWN);
     queries.clear();
     for (lane, interaction) in interactions.iter().enumerate() {
-        let p: Vec3A = interaction.sample.p_world.into();
-        let n: Vec3A = interaction.sample.n_world.into();
+        let (p, n) = (interaction.p_world, interaction.n_world);
         for (light_index, light) in context.lights.iter().enumerate() {
             if let Some(light_sample) = fixed_light_sample(light, p)
                 && n.dot(light_sample.direction) > 0.0
@@ -424,8 +436,7 @@ fn reflected_path(
     ray: &Ray,
     differential: &RayDifferential,
 ) -> (Ray, RayDifferential) {
-    let n: Vec3A = interaction.sample.n_world.into();
-    let p: Vec3A = interaction.sample.p_world.into();
+    let (n, p) = (interaction.n_world, interaction.p_world);
     let direction = reflect(ray.direction, n);
     let wo = -ray.direction;
     let offset_differential = |aux_direction: Vec3A, dndx: Vec3A| -> Vec3A {
@@ -453,8 +464,7 @@ fn refracted_path(
     differential: &RayDifferential,
     eta: f32,
 ) -> Option<(Ray, RayDifferential)> {
-    let n: Vec3A = interaction.sample.n_world.into();
-    let p: Vec3A = interaction.sample.p_world.into();
+    let (n, p) = (interaction.n_world, interaction.p_world);
     let wo = -ray.direction;
     let cos_incident = wo.dot(n);
     let sin_transmitted_squared = eta * eta * (1.0 - cos_incident * cos_incident).max(0.0);
@@ -603,7 +613,17 @@ fn render_band(
             let needs = needs_by_material[material_index];
             for chunk in group.chunks(SHADING_BATCH_SIZE) {
                 interactions.clear();
-                for &hit_index in chunk {
+                // Only a textured material reads the batch (the texture,
+                // then the bump stage); its lanes are written in place.
+                let mut lanes = if needs.texture {
+                    batch.p_world_origin = context.origin;
+                    batch.p_object_origin = DVec3::ZERO;
+                    Some(batch.lanes_mut(chunk.len()))
+                } else {
+                    batch.clear();
+                    None
+                };
+                for (lane, &hit_index) in chunk.iter().enumerate() {
                     let (ray_index, object_index, hit) = &hits[hit_index as usize];
                     let path = &wavefront[*ray_index as usize];
                     // A path at the depth limit spawns nothing.
@@ -613,27 +633,20 @@ fn render_band(
                     };
                     let differential = (path_needs.footprint || path_needs.secondary_rays)
                         .then(|| path.differential(context, samples));
-                    interactions.push(interaction_at(
+                    let (interaction, sample) = interaction_at(
                         context,
                         &path.ray,
                         differential.as_ref(),
                         *object_index as usize,
                         hit,
                         path_needs,
-                    ));
-                }
-                // Only a textured material reads the batch (the texture,
-                // then the bump stage); the lanes are written in place.
-                if needs.texture {
-                    batch.p_world_origin = context.origin;
-                    batch.p_object_origin = DVec3::ZERO;
-                    let mut lanes = batch.lanes_mut(chunk.len());
-                    for (lane, interaction) in interactions.iter().enumerate() {
-                        lanes.set(lane, &interaction.sample);
+                    );
+                    if let Some(lanes) = lanes.as_mut() {
+                        lanes.set(lane, &sample);
                     }
-                } else {
-                    batch.clear();
+                    interactions.push(interaction);
                 }
+                drop(lanes);
                 let outputs = evaluate_material_texture(
                     material,
                     batch,
@@ -652,7 +665,7 @@ fn render_band(
                 ) {
                     for (interaction, &normal) in interactions.iter_mut().zip(bumped_normals.iter())
                     {
-                        interaction.sample.n_world = normal;
+                        interaction.n_world = normal.into();
                     }
                 }
                 fixed_light_visibility(context, interactions, shadow_queries, visibility);
@@ -695,8 +708,7 @@ fn shade_lane(
     stats: &mut RenderStats,
 ) {
     let inputs = modulated_inputs(material, outputs, lane);
-    let p: Vec3A = interaction.sample.p_world.into();
-    let n: Vec3A = interaction.sample.n_world.into();
+    let (p, n) = (interaction.p_world, interaction.n_world);
     let samples_per_pixel = context.samples_per_pixel;
     let sample_index = path.sample_index;
     let pixel_index = sample_index / samples_per_pixel;
