@@ -317,6 +317,82 @@ fn every_dispatch_path_agrees_bit_for_bit_on_hard_inputs_f64() {
     paths_agree::<f64>(22);
 }
 
+/// Spline parameters: random in and around [0, 1], the segment borders of
+/// `n_segments` and their one-ulp neighbours, the clamps' edges, signed
+/// zeros, NaN and ±∞.
+fn spline_parameters<R: Real>(rng: &mut SplitMix64, n_segments: usize, n: usize) -> Vec<R> {
+    let mut special: Vec<R> = [
+        0.0,
+        -0.0,
+        1.0,
+        -1e-30,
+        1e-30,
+        1.0 + 1e-7,
+        f64::NAN,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        1e30,
+    ]
+    .map(R::from_f64)
+    .to_vec();
+    for k in 1..n_segments.max(1) {
+        let border = k as f64 / n_segments as f64;
+        special.extend([
+            R::from_f64(border),
+            ulp_neighbour(border, true),
+            ulp_neighbour(border, false),
+        ]);
+    }
+    (0..n)
+        .map(|i| {
+            if i % 3 == 1 {
+                special[(rng.next_u64() % special.len() as u64) as usize]
+            } else {
+                R::from_f64(rng.range(-0.1, 1.1))
+            }
+        })
+        .collect()
+}
+
+/// The constant-knot spline batches (the VM's `spline` with literal knots)
+/// on every path, every knot count from 0 (the scalar special cases) to 11
+/// (f32: up to 8 knots in a register, more gathered),
+/// against the scalar functions lane by lane.
+fn spline_batches_equal_scalar<R: Real>(seed: u64) {
+    let mut rng = SplitMix64(seed);
+    let mut checked = 0;
+    on_every_path(|path| {
+        for n_knots in 0..12 {
+            let knots: Vec<R> = (0..n_knots)
+                .map(|_| R::from_f64(rng.range(-2.0, 2.0)))
+                .collect();
+            for n in LENGTHS {
+                let ts = spline_parameters::<R>(&mut rng, n_knots.max(4) - 3, n);
+                let mut out = vec![R::ZERO; n];
+                spline_catmull_rom_batch(&ts, &knots, &mut out);
+                let what = format!("catmull-rom, {n_knots} knots, {}", path.name());
+                assert_bits_equal(&out, |i| spline_catmull_rom(ts[i], &knots), &what);
+                let ts = spline_parameters::<R>(&mut rng, n_knots.max(2) - 1, n);
+                spline_linear_batch(&ts, &knots, &mut out);
+                let what = format!("linear, {n_knots} knots, {}", path.name());
+                assert_bits_equal(&out, |i| spline_linear(ts[i], &knots), &what);
+                checked += 1;
+            }
+        }
+    });
+    assert!(checked >= 12 * LENGTHS.len());
+}
+
+#[test]
+fn spline_batches_equal_the_scalar_splines_on_every_path_f32() {
+    spline_batches_equal_scalar::<f32>(31);
+}
+
+#[test]
+fn spline_batches_equal_the_scalar_splines_on_every_path_f64() {
+    spline_batches_equal_scalar::<f64>(32);
+}
+
 /// `v`'s neighbour one ulp away in the direction of `up` (`v` finite and
 /// non-zero), in the precision of `R`. (Bit arithmetic: `next_up` needs a
 /// newer Rust than the crate's MSRV.)

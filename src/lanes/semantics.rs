@@ -161,15 +161,18 @@ pub fn shift_right(a: i32, b: i32) -> i32 {
 }
 
 /// IEEE minNum: the smaller, or the other argument when one is NaN.
+#[inline(always)]
 fn min<R: Real>(a: R, b: R) -> R {
     if a.is_nan() || b < a { b } else { a }
 }
 
 /// IEEE maxNum: the larger, or the other argument when one is NaN.
+#[inline(always)]
 fn max<R: Real>(a: R, b: R) -> R {
     if a.is_nan() || b > a { b } else { a }
 }
 
+#[inline(always)]
 fn clamp<R: Real>(x: R, lo: R, hi: R) -> R {
     min(max(x, lo), hi)
 }

@@ -10,7 +10,7 @@
 //! `floor` is a library call). On the AVX2 path, 3D and 4D noise of every
 //! basis (f32 and f64; so also every fractal) run the hand-written kernels
 //! of `simd_x86.rs` over the longest multiple of the vector width, the lane
-//! loop over the rest. No
+//! loop over the rest, and so do the splines (`spline_x86.rs`). No
 //! path uses fused multiply-add, and IEEE add/mul/floor are exact-rounded
 //! everywhere, so **every path gives the scalar result bit for bit**
 //! (tested in tests/noise_batch.rs, which forces each path through the
@@ -22,12 +22,13 @@
 
 use super::basis::NoiseBasis;
 use super::fractal::{
-    FractalParams, OctavePlan, octave_plan, octave_term, reduce_integer_coordinate,
+    BandLimitRule, BandLimiter, FractalParams, OctavePlan, octave_term, reduce_integer_coordinate,
 };
 use super::gradient::{
     gradient_noise3_cubic_fade, gradient_noise4_cubic_fade, improved_noise3, improved_noise4,
 };
 use super::real::Real;
+use super::spline::SplineKind;
 use super::value::{value_noise3_cubic, value_noise3_linear, value_noise4_linear};
 use core::sync::atomic::{AtomicU8, Ordering};
 
@@ -262,6 +263,9 @@ fn basis_noise3_simd_prefix<R: Real>(
 fn basis_noise3_lanes<R: Real>(basis: NoiseBasis, xs: &[R], ys: &[R], zs: &[R], out: &mut [R]) {
     check_lengths(&[xs.len(), ys.len(), zs.len()], out.len());
     let done = basis_noise3_simd_prefix(basis, xs, ys, zs, out);
+    if done == out.len() {
+        return;
+    }
     let (xs, ys, zs, out) = (&xs[done..], &ys[done..], &zs[done..], &mut out[done..]);
     match basis {
         NoiseBasis::ValueLinear => map3(value_noise3_linear, xs, ys, zs, out),
@@ -337,6 +341,9 @@ fn basis_noise4_lanes<R: Real>(
 ) {
     check_lengths(&[xs.len(), ys.len(), zs.len(), ts.len()], out.len());
     let done = basis_noise4_simd_prefix(basis, xs, ys, zs, ts, out);
+    if done == out.len() {
+        return;
+    }
     let (xs, ys, zs, ts) = (&xs[done..], &ys[done..], &zs[done..], &ts[done..]);
     let out = &mut out[done..];
     match basis {
@@ -380,6 +387,73 @@ dispatched! {
     }
 }
 
+/// A spline over one knot array at every lane's `t`: the AVX2 kernel
+/// (`spline_x86.rs`) over the longest prefix it handles, the scalar
+/// function over the rest (all of it on the portable and SSE4.1 paths, and
+/// with fewer knots than [`SplineKind::min_knots`]).
+#[inline(always)]
+fn spline_lanes<R: Real>(kind: SplineKind, ts: &[R], knots: &[R], out: &mut [R]) {
+    check_lengths(&[ts.len()], out.len());
+    let done = spline_simd_prefix(kind, ts, knots, out);
+    if done == out.len() {
+        return;
+    }
+    for (o, &t) in out[done..].iter_mut().zip(&ts[done..]) {
+        *o = kind.eval(t, knots);
+    }
+}
+
+/// The vector part of [`spline_lanes`]; 0 when the path is not AVX2.
+#[inline(always)]
+fn spline_simd_prefix<R: Real>(kind: SplineKind, ts: &[R], knots: &[R], out: &mut [R]) -> usize {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use super::spline_x86;
+        use core::any::TypeId;
+        if !matches!(
+            current_dispatch_path(),
+            BatchDispatchPath::Avx2 | BatchDispatchPath::Avx512Vl
+        ) {
+            return 0;
+        }
+        if TypeId::of::<R>() == TypeId::of::<f32>() {
+            // SAFETY: R is f32 (equal TypeIds), so reinterpreting the slices
+            // is the identity; AVX2 is present (the path says so).
+            unsafe {
+                let cast = |s: &[R]| &*(s as *const [R] as *const [f32]);
+                let out = &mut *(out as *mut [R] as *mut [f32]);
+                return spline_x86::spline_f32(kind, cast(ts), cast(knots), out);
+            }
+        }
+        if TypeId::of::<R>() == TypeId::of::<f64>() {
+            // SAFETY: as above, with R = f64.
+            unsafe {
+                let cast = |s: &[R]| &*(s as *const [R] as *const [f64]);
+                let out = &mut *(out as *mut [R] as *mut [f64]);
+                return spline_x86::spline_f64(kind, cast(ts), cast(knots), out);
+            }
+        }
+    }
+    let _ = (kind, ts, knots, out);
+    0
+}
+
+dispatched! {
+    /// Batch [`spline_catmull_rom`](super::spline_catmull_rom) over lanes of
+    /// `t` with one knot array (a constant-knot `spline` call of the VM).
+    pub fn spline_catmull_rom_batch<R: Real>(ts: &[R], knots: &[R], out: &mut [R]) {
+        spline_lanes(SplineKind::CatmullRom, ts, knots, out)
+    }
+}
+
+dispatched! {
+    /// Batch [`spline_linear`](super::spline_linear) over lanes of `t` with
+    /// one knot array.
+    pub fn spline_linear_batch<R: Real>(ts: &[R], knots: &[R], out: &mut [R]) {
+        spline_lanes(SplineKind::Linear, ts, knots, out)
+    }
+}
+
 /// The lanes of one fractal batch call: coordinates, optional time and
 /// optional footprints (None = footprint 0 for every lane).
 struct FractalLanes<'a, R> {
@@ -410,14 +484,29 @@ fn fractal_chunk<R: Real, const DIM4: bool>(
     let mut n_full = [params.max_octaves; CHUNK_LANES];
     let mut fade_weight = [R::ZERO; CHUNK_LANES];
     let mut octaves_needed = params.max_octaves;
+    // The fewest full octaves of any lane.
+    let mut fewest_full = params.max_octaves;
     if let Some(footprints) = lanes.footprints {
         octaves_needed = 0;
+        let limiter = BandLimiter::new(params, &BandLimitRule::DEFAULT);
+        // A plan is a function of the footprint alone (of |w|, so −0 and
+        // +0 share one; NaN never compares equal and is planned afresh), and
+        // neighbouring samples often share a footprint (a slice's pixels, a
+        // plane seen head-on): a lane whose footprint equals the previous
+        // lane's takes its plan without the logarithm.
+        let mut previous: Option<(R, OctavePlan<R>)> = None;
         for lane in 0..len {
-            let plan: OctavePlan<R> = octave_plan(footprints[lane], params);
+            let footprint = footprints[lane];
+            let plan = match previous {
+                Some((seen, plan)) if seen == footprint => plan,
+                _ => limiter.plan(footprint),
+            };
+            previous = Some((footprint, plan));
             n_full[lane] = plan.n_full;
             fade_weight[lane] = plan.fade_weight;
             let lane_needs = plan.n_full + u32::from(plan.fade_weight > R::ZERO);
             octaves_needed = octaves_needed.max(lane_needs);
+            fewest_full = fewest_full.min(plan.n_full);
         }
     }
     let lacunarity = R::from_f64(params.lacunarity);
@@ -427,6 +516,18 @@ fn fractal_chunk<R: Real, const DIM4: bool>(
     } else {
         params.basis.mean_abs()
     });
+    // The reduced coordinates do not depend on the octave: reduced once per
+    // chunk (t only in 4D), scaled per octave.
+    // (Index loops: the iterator adapters were calls here, not inlined
+    // into the AVX2 build.)
+    let mut reduced = [[R::ZERO; CHUNK_LANES]; 4];
+    let axes: [&[R]; 4] = [xs, ys, zs, ts];
+    let n_axes = if DIM4 { 4 } else { 3 };
+    for axis in 0..n_axes {
+        for lane in 0..len {
+            reduced[axis][lane] = reduce_integer_coordinate(axes[axis][lane]);
+        }
+    }
     let mut sums = [R::ZERO; CHUNK_LANES];
     let mut values = [R::ZERO; CHUNK_LANES];
     let mut scaled = [[R::ZERO; CHUNK_LANES]; 4];
@@ -438,23 +539,36 @@ fn fractal_chunk<R: Real, const DIM4: bool>(
     let mut amp = R::ONE;
     for octave in 0..params.max_octaves {
         if octave < octaves_needed {
-            let [sx, sy, sz, st] = &mut scaled;
-            for lane in 0..len {
-                sx[lane] = reduce_integer_coordinate(xs[lane]) * freq;
-                sy[lane] = reduce_integer_coordinate(ys[lane]) * freq;
-                sz[lane] = reduce_integer_coordinate(zs[lane]) * freq;
-                st[lane] = reduce_integer_coordinate(ts[lane]) * freq;
+            for axis in 0..n_axes {
+                for lane in 0..len {
+                    scaled[axis][lane] = reduced[axis][lane] * freq;
+                }
             }
+            let [sx, sy, sz, st] = &scaled;
+            // 3D noise ignores its fourth slice.
+            let st = if DIM4 { st } else { sx };
             noise_lanes(&sx[..len], &sy[..len], &sz[..len], &st[..len], values);
         } else {
             values.fill(R::ZERO);
         }
-        for lane in 0..len {
+        if octave < fewest_full {
+            // Every lane sums this octave in full: one plan for the chunk,
+            // so the term's case is decided once and the loop vectorises.
             let plan = OctavePlan {
-                n_full: n_full[lane],
-                fade_weight: fade_weight[lane],
+                n_full: fewest_full,
+                fade_weight: R::ZERO,
             };
-            sums[lane] += octave_term(octave, &plan, amp, values[lane], absolute, mean_abs);
+            for lane in 0..len {
+                sums[lane] += octave_term(octave, &plan, amp, values[lane], absolute, mean_abs);
+            }
+        } else {
+            for lane in 0..len {
+                let plan = OctavePlan {
+                    n_full: n_full[lane],
+                    fade_weight: fade_weight[lane],
+                };
+                sums[lane] += octave_term(octave, &plan, amp, values[lane], absolute, mean_abs);
+            }
         }
         freq *= lacunarity;
         amp *= gain;
@@ -495,8 +609,12 @@ fn fractal_batch<R: Real, const DIM4: bool>(
         // The basis is matched once per octave and chunk, outside the
         // lane loops.
         let basis = params.basis;
+        // The closures are inlined so they are compiled with the caller's
+        // target features (otherwise each was a call per octave, built for
+        // the baseline target).
         if DIM4 {
             fractal_chunk::<R, DIM4>(
+                #[inline(always)]
                 |x, y, z, t, o| basis_noise4_lanes(basis, x, y, z, t, o),
                 &chunk,
                 params,
@@ -505,6 +623,7 @@ fn fractal_batch<R: Real, const DIM4: bool>(
             )
         } else {
             fractal_chunk::<R, DIM4>(
+                #[inline(always)]
                 |x, y, z, _, o| basis_noise3_lanes(basis, x, y, z, o),
                 &chunk,
                 params,

@@ -149,26 +149,77 @@ pub fn bandlimited_octave_count_with_rule<R: Real>(
     params: &FractalParams,
     rule: &BandLimitRule,
 ) -> R {
-    let max = R::from_u32(params.max_octaves);
-    let width = footprint.abs();
-    if width.is_nan() {
-        return R::ZERO;
+    BandLimiter::new(params, rule).octave_count(footprint)
+}
+
+/// The footprint-independent constants of [`bandlimited_octave_count`] (two
+/// f64 logarithms among them), computed once per batch call instead of
+/// once per lane; the scalar forms go through it too, so every form does
+/// the same operations.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct BandLimiter<R> {
+    max_octaves: u32,
+    max: R,
+    log2_lacunarity: R,
+    log2_cutoff: R,
+    cutoff: R,
+    fade_octaves: R,
+}
+
+impl<R: Real> BandLimiter<R> {
+    #[inline(always)]
+    pub(crate) fn new(params: &FractalParams, rule: &BandLimitRule) -> Self {
+        BandLimiter {
+            max_octaves: params.max_octaves,
+            max: R::from_u32(params.max_octaves),
+            log2_lacunarity: R::from_f64(params.lacunarity.log2()),
+            log2_cutoff: R::from_f64(rule.cutoff.log2()),
+            cutoff: R::from_f64(rule.cutoff),
+            fade_octaves: R::from_f64(rule.fade_octaves),
+        }
     }
-    let log2_lacunarity = R::from_f64(params.lacunarity.log2());
-    let n = if log2_lacunarity > R::ZERO {
-        // n = log_L(K / w); w = 0 gives +∞, w = ∞ gives −∞.
-        (R::from_f64(rule.cutoff.log2()) - width.log2()) / log2_lacunarity
-    } else if width <= R::from_f64(rule.cutoff) {
-        max
-    } else {
-        R::ZERO
-    };
-    if n.is_nan() || n < R::ZERO {
-        R::ZERO
-    } else if n > max {
-        max
-    } else {
-        n
+
+    /// The continuous octave count `n ∈ [0, max_octaves]` of `footprint`.
+    #[inline(always)]
+    pub(crate) fn octave_count(&self, footprint: R) -> R {
+        let max = self.max;
+        let width = footprint.abs();
+        if width.is_nan() {
+            return R::ZERO;
+        }
+        let n = if self.log2_lacunarity > R::ZERO {
+            // n = log_L(K / w); w = 0 gives +∞, w = ∞ gives −∞.
+            (self.log2_cutoff - width.log2()) / self.log2_lacunarity
+        } else if width <= self.cutoff {
+            max
+        } else {
+            R::ZERO
+        };
+        if n.is_nan() || n < R::ZERO {
+            R::ZERO
+        } else if n > max {
+            max
+        } else {
+            n
+        }
+    }
+
+    /// The octave plan of `footprint`.
+    #[inline(always)]
+    pub(crate) fn plan(&self, footprint: R) -> OctavePlan<R> {
+        let n = self.octave_count(footprint);
+        let n_floor = n.floor();
+        // n ∈ [0, max_octaves], so the cast is exact.
+        let n_full = n_floor.to_i32_saturating() as u32;
+        let fade_weight = if n_full >= self.max_octaves {
+            R::ZERO
+        } else {
+            smoothstep(R::ZERO, self.fade_octaves, n - n_floor)
+        };
+        OctavePlan {
+            n_full,
+            fade_weight,
+        }
     }
 }
 
@@ -193,19 +244,7 @@ fn octave_plan_with_rule<R: Real>(
     params: &FractalParams,
     rule: &BandLimitRule,
 ) -> OctavePlan<R> {
-    let n = bandlimited_octave_count_with_rule(footprint, params, rule);
-    let n_floor = n.floor();
-    // n ∈ [0, max_octaves], so the cast is exact.
-    let n_full = n_floor.to_i32_saturating() as u32;
-    let fade_weight = if n_full >= params.max_octaves {
-        R::ZERO
-    } else {
-        smoothstep(R::ZERO, R::from_f64(rule.fade_octaves), n - n_floor)
-    };
-    OctavePlan {
-        n_full,
-        fade_weight,
-    }
+    BandLimiter::new(params, rule).plan(footprint)
 }
 
 /// The plan that keeps every octave (footprint 0).

@@ -36,7 +36,9 @@
 //! - Cellular noise ([`cellular`], Worley 1996): F1, F2, cell ids and
 //!   feature points under three metrics, 2D to 4D, with partials; a batch
 //!   form for 3D; OSL's [`cell_noise`] and [`point_hash`].
-//! - Splines: [`spline_catmull_rom`], [`spline_linear`] and colour forms.
+//! - Splines: [`spline_catmull_rom`], [`spline_linear`] and colour forms;
+//!   batch forms over one knot array ([`spline_catmull_rom_batch`],
+//!   [`spline_linear_batch`]).
 //!
 //! Non-finite inputs: a NaN or ±∞ coordinate gives NaN from every noise and
 //! fractal function (IEEE propagation; `x − floor(x)` is NaN); a finite
@@ -59,6 +61,8 @@ mod real;
 #[cfg(target_arch = "x86_64")]
 mod simd_x86;
 mod spline;
+#[cfg(target_arch = "x86_64")]
+mod spline_x86;
 pub mod split;
 mod value;
 
@@ -80,8 +84,9 @@ pub use batch::{BatchDispatchPath, force_batch_dispatch_path};
 pub use batch::{
     CHUNK_LANES, basis_noise3_batch, basis_noise4_batch, batch_dispatch_path,
     fbm3_bandlimited_batch, fbm3_batch, fbm4_bandlimited_batch, fbm4_batch, improved_noise3_batch,
-    improved_noise4_batch, turbulence3_bandlimited_batch, turbulence3_batch,
-    turbulence4_bandlimited_batch, turbulence4_batch,
+    improved_noise4_batch, spline_catmull_rom_batch, spline_linear_batch,
+    turbulence3_bandlimited_batch, turbulence3_batch, turbulence4_bandlimited_batch,
+    turbulence4_batch,
 };
 pub use cellular::{
     CellFeature, CellMetric, Cells, cell_noise, cellular, cellular3_batch, periodic_cellular,
@@ -111,8 +116,8 @@ pub use periodic::{
 };
 pub use real::Real;
 pub use spline::{
-    spline_catmull_rom, spline_catmull_rom_batch, spline_catmull_rom_rgb,
-    spline_catmull_rom_rgb_batch, spline_linear, spline_linear_rgb,
+    spline_catmull_rom, spline_catmull_rom_rgb, spline_catmull_rom_rgb_batch, spline_linear,
+    spline_linear_rgb,
 };
 pub use split::{
     ExactCoordinate, SplitFractal, SplitLanes, basis_noise3_split, basis_noise3_split_batch,

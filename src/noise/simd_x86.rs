@@ -79,7 +79,7 @@ static PERM_QUADS: [u32; 512] = {
 /// Every method uses AVX2 intrinsics: call them only where the CPU has
 /// AVX2 (the `#[target_feature]` entry points below, into which all of
 /// this is inlined).
-trait Lanes {
+pub(super) trait Lanes {
     /// The element type (`f32` or `f64`).
     type Scalar: Copy;
     /// The value vector.
@@ -118,10 +118,10 @@ trait Lanes {
 }
 
 /// f32 × 8: values in `__m256`, indices in `__m256i`.
-struct F32x8;
+pub(super) struct F32x8;
 
 /// f64 × 4: values in `__m256d`, indices in 4 × i32 (`__m128i`).
-struct F64x4;
+pub(super) struct F64x4;
 
 impl Lanes for F32x8 {
     type Scalar = f32;
@@ -200,21 +200,30 @@ impl Lanes for F32x8 {
             ]
         }
     }
+    /// The reference's selects on `h = hash & 15`, read from the hash bits
+    /// (14 operations, not 16): `h < 8` is bit 3 clear, which `blendv`
+    /// reads as the sign of `hash << 28`; `h < 4` is `hash & 12 == 0`;
+    /// `h ∈ {12, 14}` is `hash & 13 == 12`; the signs are bits 0 and 1
+    /// shifted to bit 31.
     #[inline(always)]
     unsafe fn grad3(hash: __m256i, x: __m256, y: __m256, z: __m256) -> __m256 {
         unsafe {
-            let h = _mm256_and_si256(hash, _mm256_set1_epi32(15));
-            let h_lt_8 = _mm256_castsi256_ps(_mm256_cmpgt_epi32(_mm256_set1_epi32(8), h));
-            let h_lt_4 = _mm256_castsi256_ps(_mm256_cmpgt_epi32(_mm256_set1_epi32(4), h));
-            let h_12_14 = _mm256_castsi256_ps(_mm256_or_si256(
-                _mm256_cmpeq_epi32(h, _mm256_set1_epi32(12)),
-                _mm256_cmpeq_epi32(h, _mm256_set1_epi32(14)),
+            let cast = |mask: __m256i| _mm256_castsi256_ps(mask);
+            let h_ge_8 = cast(_mm256_slli_epi32::<28>(hash));
+            let h_lt_4 = cast(_mm256_cmpeq_epi32(
+                _mm256_and_si256(hash, _mm256_set1_epi32(12)),
+                _mm256_setzero_si256(),
             ));
-            // blendv(a, b, m) takes b where m is set.
-            let u = _mm256_blendv_ps(y, x, h_lt_8);
+            let h_12_14 = cast(_mm256_cmpeq_epi32(
+                _mm256_and_si256(hash, _mm256_set1_epi32(13)),
+                _mm256_set1_epi32(12),
+            ));
+            // blendv(a, b, m) takes b where m's sign bit is set.
+            let u = _mm256_blendv_ps(x, y, h_ge_8);
             let v = _mm256_blendv_ps(_mm256_blendv_ps(z, x, h_12_14), y, h_lt_4);
-            let sign_u = _mm256_slli_epi32::<31>(_mm256_and_si256(h, _mm256_set1_epi32(1)));
-            let sign_v = _mm256_slli_epi32::<30>(_mm256_and_si256(h, _mm256_set1_epi32(2)));
+            let sign_u = _mm256_slli_epi32::<31>(hash);
+            let sign_v =
+                _mm256_and_si256(_mm256_slli_epi32::<30>(hash), _mm256_set1_epi32(i32::MIN));
             let signed_u = _mm256_xor_ps(u, _mm256_castsi256_ps(sign_u));
             let signed_v = _mm256_xor_ps(v, _mm256_castsi256_ps(sign_v));
             _mm256_add_ps(signed_u, signed_v)
@@ -700,13 +709,13 @@ impl<F: Fade, C: Corner> Noise4 for Lattice<F, C> {
 
 /// `value::value_noise3_cubic`: tricubic Catmull-Rom over the 4 × 4 × 4
 /// lattice points around the cell.
-struct ValueCubic;
+pub(super) struct ValueCubic;
 
 impl ValueCubic {
     /// `interpolant::catmull_rom`, operation for operation:
     /// `p1 + ½t (p2 − p0 + t (2p0 − 5p1 + 4p2 − p3 + t (3(p1 − p2) + p3 − p0)))`.
     #[inline(always)]
-    unsafe fn catmull_rom<L: Lanes>(t: L::V, p: [L::V; 4]) -> L::V {
+    pub(super) unsafe fn catmull_rom<L: Lanes>(t: L::V, p: [L::V; 4]) -> L::V {
         unsafe {
             let [p0, p1, p2, p3] = p;
             let c = |value: f64| L::splat(value);

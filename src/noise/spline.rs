@@ -88,15 +88,32 @@ pub fn spline_catmull_rom_rgb<R: Real>(t: R, knots: &[[R; 3]]) -> [R; 3] {
     [0, 1, 2].map(|c| catmull_rom(local, k[0][c], k[1][c], k[2][c], k[3][c]))
 }
 
-/// Batch [`spline_catmull_rom`] over lanes of `t` with one knot array.
-pub fn spline_catmull_rom_batch<R: Real>(ts: &[R], knots: &[R], out: &mut [R]) {
-    assert_eq!(
-        ts.len(),
-        out.len(),
-        "spline batch: ts and out lengths differ"
-    );
-    for (o, &t) in out.iter_mut().zip(ts) {
-        *o = spline_catmull_rom(t, knots);
+/// Which spline a batch call evaluates (`batch::spline_*_batch`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum SplineKind {
+    /// [`spline_catmull_rom`].
+    CatmullRom,
+    /// [`spline_linear`].
+    Linear,
+}
+
+impl SplineKind {
+    /// The scalar function.
+    #[inline(always)]
+    pub(crate) fn eval<R: Real>(self, t: R, knots: &[R]) -> R {
+        match self {
+            SplineKind::CatmullRom => spline_catmull_rom(t, knots),
+            SplineKind::Linear => spline_linear(t, knots),
+        }
+    }
+
+    /// The fewest knots with uniform segments of this kind (fewer are the
+    /// scalar function's special cases).
+    pub(crate) fn min_knots(self) -> usize {
+        match self {
+            SplineKind::CatmullRom => 4,
+            SplineKind::Linear => 2,
+        }
     }
 }
 

@@ -532,17 +532,11 @@ pub fn run<R: Real, const LANES: usize>(
                 let knots = &s.knots[first as usize..(first + count) as usize];
                 let t = s.f[t as usize];
                 let d = &mut s.f[dst as usize];
+                // The knots are constants here, so the batch forms (vector
+                // kernels, bit for bit the scalar functions) apply.
                 match f {
-                    Intrinsic::SplineLinear { .. } => {
-                        for l in 0..LANES {
-                            d[l] = noise::spline_linear(t[l], knots);
-                        }
-                    }
-                    _ => {
-                        for l in 0..LANES {
-                            d[l] = noise::spline_catmull_rom(t[l], knots);
-                        }
-                    }
+                    Intrinsic::SplineLinear { .. } => noise::spline_linear_batch(&t, knots, d),
+                    _ => noise::spline_catmull_rom_batch(&t, knots, d),
                 }
             }
             Inst::GatherF {
