@@ -124,7 +124,10 @@ fn merged_shards_equal_the_single_render_byte_for_byte() {
         for count in [1u32, 2, 7, 13] {
             let shard_dir = dir.join(format!("{mode}_{count}"));
             std::fs::create_dir_all(&shard_dir).unwrap();
-            let shards = render_shards(&shard_dir, &args, count);
+            // Shards on one thread, the reference on all: the bytes agree.
+            let mut one_thread = args.clone();
+            one_thread.extend(["--threads", "1"]);
+            let shards = render_shards(&shard_dir, &one_thread, count);
             for (extension, reference) in &references {
                 let merged = shard_dir.join(format!("merged.{extension}"));
                 let summary = succeed(merge(&shards, &merged));

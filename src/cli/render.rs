@@ -240,6 +240,12 @@ pub fn run(args: RenderArgs) -> ExitCode {
             )
         );
         eprintln!("{}", shard.summary(&stats, start, loading));
+        if args.stats {
+            eprint!(
+                "{}",
+                format_stats(&SceneStats::collect(&scene, &stats), options.mode)
+            );
+        }
         return ExitCode::SUCCESS;
     }
     let output = match render_scene(&scene, &options) {
