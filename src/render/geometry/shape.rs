@@ -529,6 +529,35 @@ pub struct SceneObject {
     /// triangle's corners, so its rounding error scales with them, not
     /// with the point (pbrt-v3 §3.9.4).
     pub vertex_magnitude: f32,
+    /// What [`SceneObject::ray_offset`] needs of the placement, formed
+    /// once per placement instead of per hit.
+    offset_terms: RayOffsetTerms,
+}
+
+/// The per-placement parts of [`SceneObject::ray_offset`]'s bound: |M|,
+/// |t| and the facet clearance vector, each the same f32 operations the
+/// bound would run per hit, so the offset is the same to the bit.
+#[derive(Clone, Copy, Debug)]
+struct RayOffsetTerms {
+    absolute_linear: Mat3A,
+    absolute_translation: Vec3A,
+    facet_clearance: Vec3A,
+}
+
+impl RayOffsetTerms {
+    fn new(world_from_object: &Affine3A, vertex_magnitude: f32) -> Self {
+        let linear = world_from_object.matrix3;
+        let absolute_linear = Mat3A::from_cols(
+            linear.x_axis.abs(),
+            linear.y_axis.abs(),
+            linear.z_axis.abs(),
+        );
+        Self {
+            absolute_linear,
+            absolute_translation: world_from_object.translation.abs(),
+            facet_clearance: absolute_linear * Vec3A::splat(1e-4 * vertex_magnitude),
+        }
+    }
 }
 
 impl SceneObject {
@@ -579,6 +608,7 @@ impl SceneObject {
             normal_from_object: object_from_world.matrix3.transpose(),
             centroid_object: Vec3A::ZERO,
             vertex_magnitude,
+            offset_terms: RayOffsetTerms::new(&world_from_object, vertex_magnitude),
         }
     }
 
@@ -593,6 +623,7 @@ impl SceneObject {
         SceneObject {
             world_from_object,
             object_from_world: world_from_object.inverse(),
+            offset_terms: RayOffsetTerms::new(&world_from_object, self.vertex_magnitude),
             ..self.clone()
         }
     }
@@ -620,15 +651,14 @@ impl SceneObject {
     /// (|n| · error). It is a few ulps of the point's coordinates (γ₃ is
     /// 1.5 ulp per trip): 1e-6 at a unit sphere at the origin, ~0.5 at 1e6,
     /// and 0 across an axis-aligned plane whose height is exact.
+    #[inline]
     pub fn ray_offset(&self, p_object: Vec3A, ng_world: Vec3A) -> f32 {
         let object_error = p_object.abs().max(Vec3A::splat(self.vertex_magnitude)) * gamma(7.0);
-        let linear = self.world_from_object.matrix3;
-        let absolute_linear = Mat3A::from_cols(
-            linear.x_axis.abs(),
-            linear.y_axis.abs(),
-            linear.z_axis.abs(),
-        );
-        let translation = self.world_from_object.translation.abs();
+        let RayOffsetTerms {
+            absolute_linear,
+            absolute_translation: translation,
+            facet_clearance,
+        } = self.offset_terms;
         let p_world_magnitude = absolute_linear * p_object.abs() + translation;
         // Once γ₃ for world_from_object, once for object_from_world.
         let world_error = p_world_magnitude * (2.0 * gamma(3.0))
@@ -639,9 +669,7 @@ impl SceneObject {
         // clear its own facet. 1e-4 of the mesh's own size does, as the
         // tracer's old 1e-4 |P| offset did near the origin, but it does not
         // grow with the distance from the origin.
-        let facet_clearance = ng_world
-            .abs()
-            .dot(absolute_linear * Vec3A::splat(1e-4 * self.vertex_magnitude));
+        let facet_clearance = ng_world.abs().dot(facet_clearance);
         let offset = offset.max(facet_clearance);
         if offset.is_finite() { offset } else { 0.0 }
     }
