@@ -374,3 +374,52 @@ fn analytic_partials_match_central_differences() {
         }
     }
 }
+
+/// Octave periods above `MAX_PERIOD` (a base period near 2^16 doubled):
+/// the octave-major batch hands them to the vector kernel as lattice
+/// periods, not as a script's periods to normalise (which would turn them
+/// into 256), so the batch still equals the scalar sum bit for bit, on
+/// every path, f32 and f64.
+#[test]
+fn periodic_fractal_batch_keeps_octave_periods_beyond_max_period() {
+    fn check<R: Real>(to_bits: impl Fn(R) -> u64) {
+        let mut rng = SplitMix64(29);
+        let n = 70;
+        let lane = |rng: &mut SplitMix64, lo: f64, hi: f64| -> Vec<R> {
+            (0..n).map(|_| R::from_f64(rng.range(lo, hi))).collect()
+        };
+        let points: [Vec<R>; 3] = core::array::from_fn(|_| lane(&mut rng, -70_000.0, 70_000.0));
+        let periods: [Vec<R>; 3] =
+            core::array::from_fn(|_| lane(&mut rng, 40_000.0, f64::from(MAX_PERIOD)));
+        let p = [&points[0][..], &points[1][..], &points[2][..]];
+        let q = [&periods[0][..], &periods[1][..], &periods[2][..]];
+        let mut out = vec![R::ZERO; n];
+        periodic_fractal3_batch(p, q, None, &params(6), true, &mut out);
+        for l in 0..n {
+            let scalar = periodic_fractal3(
+                [p[0][l], p[1][l], p[2][l]],
+                [q[0][l], q[1][l], q[2][l]],
+                R::ZERO,
+                &params(6),
+                true,
+            );
+            assert_eq!(to_bits(out[l]), to_bits(scalar), "lane {l}");
+        }
+    }
+    let mut ran = 0;
+    for path in [
+        BatchDispatchPath::Portable,
+        BatchDispatchPath::Sse41,
+        BatchDispatchPath::Avx2,
+        BatchDispatchPath::Avx512Vl,
+    ] {
+        if !force_batch_dispatch_path(Some(path)) {
+            continue;
+        }
+        ran += 1;
+        check::<f32>(|x| u64::from(x.to_bits()));
+        check::<f64>(f64::to_bits);
+    }
+    force_batch_dispatch_path(None);
+    assert!(ran >= 1, "no dispatch path ran");
+}
