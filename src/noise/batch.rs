@@ -524,8 +524,11 @@ fn fractal_chunk<R: Real, const DIM4: bool>(
     let axes: [&[R]; 4] = [xs, ys, zs, ts];
     let n_axes = if DIM4 { 4 } else { 3 };
     for axis in 0..n_axes {
+        // Both sliced to `len`, so the loop has no bounds checks and
+        // vectorises.
+        let (from, to) = (&axes[axis][..len], &mut reduced[axis][..len]);
         for lane in 0..len {
-            reduced[axis][lane] = reduce_integer_coordinate(axes[axis][lane]);
+            to[lane] = reduce_integer_coordinate(from[lane]);
         }
     }
     let mut sums = [R::ZERO; CHUNK_LANES];
@@ -540,8 +543,9 @@ fn fractal_chunk<R: Real, const DIM4: bool>(
     for octave in 0..params.max_octaves {
         if octave < octaves_needed {
             for axis in 0..n_axes {
+                let (from, to) = (&reduced[axis][..len], &mut scaled[axis][..len]);
                 for lane in 0..len {
-                    scaled[axis][lane] = reduced[axis][lane] * freq;
+                    to[lane] = from[lane] * freq;
                 }
             }
             let [sx, sy, sz, st] = &scaled;
