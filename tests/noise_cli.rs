@@ -78,3 +78,38 @@ fn bad_input_is_a_usage_error() {
     assert!(!ok);
     assert!(stderr.contains("--footprint"), "{stderr}");
 }
+
+/// `--noise-lattice long` evaluates on the long lattice, far from the
+/// origin too (the cell is exact in f64 at 3e9), and is not Perlin's.
+#[test]
+fn the_noise_lattice_flag_picks_the_long_lattice() {
+    use texl::noise::*;
+    let p = [3e9 + 0.375, -2.25, 0.3];
+    let at = "3000000000.375,-2.25,0.3";
+    let (ok, stdout, stderr) = texl_noise(&["--at", at, "--noise-lattice", "long"]);
+    assert!(ok, "{stderr}");
+    let long = basis_noise3_on(
+        NoiseLattice::Long,
+        NoiseBasis::GradientQuintic,
+        p[0],
+        p[1],
+        p[2],
+    );
+    assert_eq!(stdout.parse::<f64>().unwrap(), long);
+    let (ok, stdout, _) = texl_noise(&["--at", at, "--kind", "fbm", "--noise-lattice", "long"]);
+    assert!(ok);
+    let params = FractalParams {
+        lattice: NoiseLattice::Long,
+        ..FractalParams::default()
+    };
+    assert_eq!(stdout.parse::<f64>().unwrap(), fbm3(p, &params));
+    let (ok, perlin, _) = texl_noise(&["--at", at]);
+    assert!(ok);
+    assert_ne!(perlin.parse::<f64>().unwrap(), long);
+    let (ok, _, stderr) = texl_noise(&["--at", at, "--noise-lattice", "short"]);
+    assert!(!ok);
+    assert!(
+        stderr.contains("perlin") && stderr.contains("long"),
+        "{stderr}"
+    );
+}

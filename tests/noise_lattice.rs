@@ -346,3 +346,45 @@ fn split_origin_whole_periods_away_is_bit_identical() {
         }
     }
 }
+
+/// A scene texture's `lattice` key: a bad value is an error at its line
+/// naming the choices, and the key applies to `.texl` textures only.
+#[test]
+fn the_scene_lattice_key_is_checked_at_its_line() {
+    use texl::render::parse_scene;
+    use texl::render::texturing::texl::VmTextureFactory;
+    let directory = std::env::temp_dir().join(format!("texl-lattice-key-{}", std::process::id()));
+    std::fs::create_dir_all(&directory).unwrap();
+    std::fs::write(
+        directory.join("t.texl"),
+        "texture t() -> color { rgb(noise(P)) }\n",
+    )
+    .unwrap();
+    let scene = |texture: &str| {
+        format!(
+            "[camera]\nlook_from = [0, 1, 5]\nlook_at = [0, 0, 0]\nfov = 40\n[materials.m]\ntexture = {texture}\n"
+        )
+    };
+    let parse = |text: String| {
+        parse_scene(
+            &text,
+            &directory.join("scene.toml"),
+            &VmTextureFactory::default(),
+        )
+    };
+    assert!(parse(scene(r#"{ file = "t.texl", lattice = "long" }"#)).is_ok());
+    assert!(parse(scene(r#"{ file = "t.texl", lattice = "perlin" }"#)).is_ok());
+    let Err(error) = parse(scene(r#"{ file = "t.texl", lattice = "short" }"#)) else {
+        panic!("a bad lattice is an error");
+    };
+    let error = error.to_string();
+    assert!(
+        error.contains("scene.toml:6:") && error.contains("\"perlin\" or \"long\""),
+        "{error}"
+    );
+    let Err(error) = parse(scene(r#"{ native = "checker", lattice = "long" }"#)) else {
+        panic!("lattice on a native texture is an error");
+    };
+    let error = error.to_string();
+    assert!(error.contains("applies to .texl files"), "{error}");
+}
