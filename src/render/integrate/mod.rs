@@ -1,6 +1,7 @@
 //! How pixels are computed: [`render_scene`] validates the settings, builds
 //! the `shade::RenderContext` and hands it to one of two integrators, the
-//! Whitted ray tracer (`trace`) or the z-buffer rasterizer (`raster`).
+//! Whitted ray tracer (`trace`) or the z-buffer rasterizer (`raster`);
+//! [`render_film`] stops before the film is resolved, for a shard.
 //!
 //! Both share everything but visibility: `options` (what a render is asked
 //! and reports), `shade` (the shading sample of a surface point, texture

@@ -1,5 +1,6 @@
 //! What a render is asked and what it reports: [`RenderOptions`] (the
-//! overrides of a scene's settings and how to run), [`RenderStats`] and
+//! overrides of a scene's settings and how to run, and which bands:
+//! [`ShardSelection`]), [`RenderStats`] and
 //! [`RenderOutput`], [`RenderError`], and the bounds on a render's work
 //! that the film's limits do not cover ([`MAX_DEPTH`], [`MAX_THREADS`]).
 

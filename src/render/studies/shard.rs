@@ -22,7 +22,7 @@
 //! name, and a truncated or damaged copy fails its length or checksum.
 
 use crate::files::{InputKind, OutputError, OutputFile, ReadError, content_hash, read_bounded};
-use crate::render::film::Image;
+use crate::render::film::{Image, validate_image_settings};
 use crate::render::integrate::band::{BandAccumulators, Film, FilmError, band_count};
 use crate::render::integrate::options::{RenderStats, ShardSelection};
 use glam::Vec4;
@@ -438,6 +438,8 @@ pub fn decode_shard(path: &Path, bytes: &[u8]) -> Result<ShardFile, ShardError> 
     if selection.count == 0 || selection.index >= selection.count {
         return Err(damaged("shard index not below the shard count"));
     }
+    validate_image_settings(manifest.width, manifest.height, manifest.samples_per_pixel)
+        .map_err(|error| damaged(&error.to_string()))?;
     let band_total = cursor.u32().ok_or_else(|| damaged("no band count"))?;
     let owned = (0..band_count(manifest.height))
         .filter(|&band| selection.owns(band))
@@ -457,6 +459,7 @@ pub fn decode_shard(path: &Path, bytes: &[u8]) -> Result<ShardFile, ShardError> 
         if !selection.owns(index) || rows > manifest.height + 2 * manifest.filter_radius {
             return Err(damaged(&format!("band {index}")));
         }
+        // Within the image's limits, so this cannot overflow.
         let sums = rows as usize * manifest.width as usize;
         let data = cursor
             .take(sums * 16)
