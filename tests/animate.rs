@@ -155,11 +155,12 @@ fn frames_differ_between_times_and_repeat_at_equal_times() {
         frames: 8,
         fps: 12.0,
         start: 0.25,
+        adaptive: None,
     };
     assert_eq!(settings.frame_time(6), 0.75);
-    let (first, _) = render_frame(&scene, &options, &settings, 0).unwrap();
-    let (later, _) = render_frame(&scene, &options, &settings, 6).unwrap();
-    let (later_again, _) = render_frame(&scene, &options, &settings, 6).unwrap();
+    let (first, _, _) = render_frame(&scene, &options, &settings, 0).unwrap();
+    let (later, _, _) = render_frame(&scene, &options, &settings, 6).unwrap();
+    let (later_again, _, _) = render_frame(&scene, &options, &settings, 6).unwrap();
     assert_eq!(later.to_srgb8(), later_again.to_srgb8());
     let changed = first
         .to_srgb8()
@@ -191,6 +192,7 @@ fn gif_decodes_with_one_image_per_frame() {
         frames: 3,
         fps: 10.0,
         start: 0.0,
+        adaptive: None,
     };
     let mut reported = Vec::new();
     let stats = render_animation(
@@ -236,6 +238,7 @@ fn png_sequence_writes_numbered_frames() {
         frames: 2,
         fps: 24.0,
         start: 1.0,
+        adaptive: None,
     };
     render_animation(&flame_scene(), &small_options(), &settings, &target, |_| {}).unwrap();
     for index in 0..2 {

@@ -82,6 +82,8 @@ pub struct AnimateArgs {
     pub stats: bool,
     #[command(flatten)]
     pub quality: super::quality_args::QualityArgs,
+    #[command(flatten)]
+    pub adaptive: super::adaptive_args::AdaptiveArgs,
 }
 
 fn parse_colour(text: &str) -> Result<glam::Vec3, String> {
@@ -137,11 +139,19 @@ fn billboard_rectangle(
 }
 
 pub fn run(args: AnimateArgs) -> ExitCode {
+    let adaptive = match args.adaptive.resolve() {
+        Ok(adaptive) => adaptive,
+        Err(error) => {
+            eprintln!("error: {error}");
+            return ExitCode::from(2);
+        }
+    };
     let settings = AnimationSettings {
         // Out of u32's range is below 1 or over the maximum either way.
         frames: u32::try_from(args.frames).unwrap_or(if args.frames < 0 { 0 } else { u32::MAX }),
         fps: args.fps,
         start: args.start,
+        adaptive,
     };
     let target = match settings
         .validate()
@@ -244,14 +254,23 @@ pub fn run(args: AnimateArgs) -> ExitCode {
         }
     };
     let progress_bar = if std::io::stderr().is_terminal() {
-        let bar = indicatif::ProgressBar::new(u64::from(height) * u64::from(settings.frames));
+        // An adaptive frame's rounds have no row count known in advance:
+        // its bar counts frames.
+        let rows_per_frame = if settings.adaptive.is_some() {
+            1
+        } else {
+            u64::from(height)
+        };
+        let bar = indicatif::ProgressBar::new(rows_per_frame * u64::from(settings.frames));
         bar.set_style(
             indicatif::ProgressStyle::with_template("{bar:40} frame {msg}, {elapsed} (eta {eta})")
                 .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
         );
         bar.set_message(format!("1/{}", settings.frames));
-        let for_callback = bar.clone();
-        options.progress = Some(Arc::new(move |rows| for_callback.inc(u64::from(rows))));
+        if settings.adaptive.is_none() {
+            let for_callback = bar.clone();
+            options.progress = Some(Arc::new(move |rows| for_callback.inc(u64::from(rows))));
+        }
         Some(bar)
     } else {
         None
@@ -259,6 +278,9 @@ pub fn run(args: AnimateArgs) -> ExitCode {
     let frames = settings.frames;
     let result = render_animation(&scene, &options, &settings, &target, |index| {
         if let Some(bar) = &progress_bar {
+            if adaptive.is_some() {
+                bar.inc(1);
+            }
             bar.set_message(format!("{}/{frames}", (index + 2).min(frames)));
         }
     });
@@ -280,13 +302,19 @@ pub fn run(args: AnimateArgs) -> ExitCode {
             stats.infinite_samples
         )
     );
+    let samples = match (stats.estimated_psnr_min, stats.mean_spp) {
+        (Some(psnr), Some(mean_spp)) => format!(
+            "estimated {psnr:.2} dB or better in every frame, mean {mean_spp:.1} spp (at most {})",
+            stats.samples_per_pixel
+        ),
+        _ => format!("{} spp", stats.samples_per_pixel),
+    };
     eprintln!(
-        "{}: {} frames {}x{}, {} spp, time {}..{} at {} fps, on {scene_description}; {:.2} s ({:.2} s rendering)",
+        "{}: {} frames {}x{}, {samples}, time {}..{} at {} fps, on {scene_description}; {:.2} s ({:.2} s rendering)",
         args.output,
         stats.frames,
         stats.width,
         stats.height,
-        stats.samples_per_pixel,
         settings.frame_time(0),
         settings.frame_time(settings.frames - 1),
         settings.fps,

@@ -9,10 +9,12 @@ use std::process::ExitCode;
 
 mod noise;
 mod render;
+mod render_adaptive;
 
 mod disasm;
 mod eval;
 
+mod adaptive_args;
 mod animate;
 mod args;
 mod params;

@@ -79,6 +79,15 @@ pub struct RenderArgs {
     pub probe: Option<(u32, u32)>,
     #[command(flatten)]
     pub quality: super::quality_args::QualityArgs,
+    #[command(flatten)]
+    pub adaptive: super::adaptive_args::AdaptiveArgs,
+    /// With a target: also write each pixel's estimated error. `.exr`: per
+    /// channel the standard error of the linear value; `.png`: a false-colour
+    /// map of the RMS error of the displayed value, log scale, black at 1/4
+    /// of an 8-bit step or less through blue, green, yellow, red to white at
+    /// 64 steps or more.
+    #[arg(long, value_name = "FILE", requires = "target")]
+    pub error_map: Option<PathBuf>,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -107,6 +116,22 @@ pub fn run(args: RenderArgs) -> ExitCode {
         && let Err(error) = validate_threads(threads)
     {
         eprintln!("error: --threads: {error}");
+        return ExitCode::from(2);
+    }
+    let adaptive = match args.adaptive.resolve() {
+        Ok(adaptive) => adaptive,
+        Err(error) => {
+            eprintln!("error: {error}");
+            return ExitCode::from(2);
+        }
+    };
+    if let Some(error_map) = &args.error_map
+        && OutputFormat::from_path(error_map).is_none_or(|format| format == OutputFormat::Hdr)
+    {
+        eprintln!(
+            "error: --error-map {}: use .exr (the estimate) or .png (a false-colour map)",
+            error_map.display()
+        );
         return ExitCode::from(2);
     }
     let start = Instant::now();
@@ -170,6 +195,19 @@ pub fn run(args: RenderArgs) -> ExitCode {
         eprintln!("error: {error}");
         return ExitCode::from(2);
     }
+    if let Some(error_map) = &args.error_map {
+        if error_map == &args.output {
+            eprintln!(
+                "error: --error-map {}: is the output image too",
+                error_map.display()
+            );
+            return ExitCode::from(2);
+        }
+        if let Err(error) = texl::render::film::check_image_output(error_map) {
+            eprintln!("error: --error-map: {error}");
+            return ExitCode::from(2);
+        }
+    }
     let mut options = RenderOptions {
         width: args.size.map(|(width, _)| width),
         height: args.size.map(|(_, height)| height),
@@ -184,6 +222,9 @@ pub fn run(args: RenderArgs) -> ExitCode {
     };
     if let Some((x, y)) = args.probe {
         return super::probe::run(&scene, &options, x, y);
+    }
+    if let Some(adaptive) = adaptive {
+        return super::render_adaptive::run(&args, &scene, options, &adaptive, start, loading);
     }
     let (width, height, spp) =
         match texl::render::integrate::options::resolve_settings(&scene, &options) {

@@ -24,3 +24,24 @@ pub fn psnr_srgb8_bytes(a: &[u8], b: &[u8]) -> f64 {
 pub fn psnr_srgb8(a: &Image, b: &Image) -> f64 {
     psnr_srgb8_bytes(&a.to_srgb8(), &b.to_srgb8())
 }
+
+/// PSNR (dB) of `image` as its 8-bit sRGB bytes against `reference`'s exact
+/// displayed values (×255, not rounded): the error a viewer of the PNG sees
+/// against the converged image, rounding included, with no rounding of the
+/// reference's own added.
+pub fn psnr_srgb8_against_exact(image: &Image, reference: &Image) -> f64 {
+    assert_eq!(image.pixels.len(), reference.pixels.len());
+    let bytes = image.to_srgb8();
+    let exact = reference
+        .pixels
+        .iter()
+        .flat_map(|p| [p.x, p.y, p.z])
+        .map(|linear| texl::render::film::linear_to_srgb(linear) as f64 * 255.0);
+    let mean_squared_error = bytes
+        .iter()
+        .zip(exact)
+        .map(|(&byte, exact)| (byte as f64 - exact).powi(2))
+        .sum::<f64>()
+        / bytes.len() as f64;
+    10.0 * (255.0f64 * 255.0 / mean_squared_error.max(1e-12)).log10()
+}

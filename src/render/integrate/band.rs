@@ -4,6 +4,11 @@
 //! through the reconstruction filter into accumulators that reach one row
 //! beyond the band (`splat_band`), and the sum of the bands in band order
 //! (`resolve_film`), so the bytes never depend on the thread count.
+//!
+//! An adaptive pass (`RenderContext::active_pixels` set, `integrate::adaptive`)
+//! gives samples only to the pixels still sampling, each the pass's
+//! `samples_per_pixel`, in the same order; `band_sample_offsets` says where
+//! each pixel's samples start for the rasterizer's z-buffer.
 
 use super::options::RenderStats;
 use super::shade::RenderContext;
@@ -46,6 +51,26 @@ pub(crate) fn band_camera_samples(
     let spp = context.samples_per_pixel;
     let strata = PixelStrata::new(spp);
     samples.clear();
+    if let Some(active) = &context.active_pixels {
+        // An adaptive pass: a separate loop, so the fixed-spp one is unchanged.
+        for pixel_y in first_row..last_row {
+            for pixel_x in 0..width {
+                if !active[(pixel_y * width + pixel_x) as usize] {
+                    continue;
+                }
+                for sample_in_pixel in 0..spp {
+                    let (offset_x, offset_y) =
+                        strata.offset((context.seed, pixel_x, pixel_y), sample_in_pixel);
+                    samples.push(CameraSample {
+                        film_x: pixel_x as f32 + offset_x,
+                        film_y: pixel_y as f32 + offset_y,
+                        radiance: Vec3::ZERO,
+                    });
+                }
+            }
+        }
+        return;
+    }
     samples.reserve(((last_row - first_row) * width * spp) as usize);
     for pixel_y in first_row..last_row {
         for pixel_x in 0..width {
@@ -60,6 +85,33 @@ pub(crate) fn band_camera_samples(
             }
         }
     }
+}
+
+/// Where each pixel's samples start in the band's sample list of an
+/// adaptive pass (`offsets[i]..offsets[i + 1]` for band pixel `i`, row-major
+/// from `first_row`; empty for a pixel not sampling), or `None` for a
+/// fixed-spp render, whose pixel `i` starts at `i * spp`.
+pub(crate) fn band_sample_offsets(
+    context: &RenderContext,
+    first_row: u32,
+    last_row: u32,
+    offsets: &mut Vec<u32>,
+) -> bool {
+    let Some(active) = &context.active_pixels else {
+        return false;
+    };
+    let width = context.width as usize;
+    let pixels = &active[first_row as usize * width..last_row as usize * width];
+    offsets.clear();
+    offsets.push(0);
+    let mut next = 0u32;
+    for &sampling in pixels {
+        if sampling {
+            next += context.samples_per_pixel;
+        }
+        offsets.push(next);
+    }
+    true
 }
 
 /// `x.floor() as i64` without the libm call for the film's non-negative
@@ -219,12 +271,45 @@ pub(crate) fn splat_band(
     }
 }
 
-/// Sums the bands in band order (fixed, whatever the thread count) and
-/// normalises by the filter weights.
+/// The film before normalisation: per pixel (Σ w·r, Σ w·g, Σ w·b, Σ w),
+/// row-major, so renders of disjoint sample sets can be added
+/// (`integrate::adaptive` adds its passes into two half-images).
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct FilmSums {
+    pub width: u32,
+    pub height: u32,
+    pub weighted_sums: Vec<Vec4>,
+}
+
+impl FilmSums {
+    /// Each pixel's weighted mean (black where no sample reached it).
+    pub fn to_image(&self) -> Image {
+        let pixels = self
+            .weighted_sums
+            .iter()
+            .map(|&sum| {
+                let weight = sum.w;
+                if weight > 0.0 {
+                    sum.truncate() / weight
+                } else {
+                    Vec3::ZERO
+                }
+            })
+            .collect();
+        Image {
+            width: self.width,
+            height: self.height,
+            pixels,
+        }
+    }
+}
+
+/// Sums the bands in band order (fixed, whatever the thread count); the
+/// image is [`FilmSums::to_image`].
 pub(crate) fn resolve_film(
     context: &RenderContext,
     bands: Vec<BandResult>,
-) -> (Image, RenderStats) {
+) -> (FilmSums, RenderStats) {
     let width = context.width as usize;
     let height = context.height as i64;
     let mut weighted_sums = vec![Vec4::ZERO; width * context.height as usize];
@@ -241,32 +326,13 @@ pub(crate) fn resolve_film(
                 weighted_sums[target + x] += band.weighted_sums[source + x];
             }
         }
-        stats.camera_samples += band.stats.camera_samples;
-        stats.rays += band.stats.rays;
-        stats.shadow_rays += band.stats.shadow_rays;
-        stats.texture_batches += band.stats.texture_batches;
-        stats.nan_samples += band.stats.nan_samples;
-        stats.infinite_samples += band.stats.infinite_samples;
-        stats.bump.batches += band.stats.bump.batches;
-        stats.bump.extra_evaluations += band.stats.bump.extra_evaluations;
-        stats.bump.ad_fallback_batches += band.stats.bump.ad_fallback_batches;
+        stats.accumulate(&band.stats);
     }
-    let pixels = weighted_sums
-        .iter()
-        .map(|&sum| {
-            let weight = sum.w;
-            if weight > 0.0 {
-                sum.truncate() / weight
-            } else {
-                Vec3::ZERO
-            }
-        })
-        .collect();
     (
-        Image {
+        FilmSums {
             width: context.width,
             height: context.height,
-            pixels,
+            weighted_sums,
         },
         stats,
     )

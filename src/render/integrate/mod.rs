@@ -6,41 +6,32 @@
 //! and reports), `shade` (the shading sample of a surface point, texture
 //! evaluation, bump, direct lighting, what escaped rays see) and `band`
 //! (camera samples of a band of rows, the filter splat, the film). Neither
-//! integrator imports the other.
+//! integrator imports the other. `adaptive` renders to a target error in
+//! rounds of passes of these same integrators (`render_progressive`); `pass` runs one integrator pass in a thread pool.
 
+pub mod adaptive;
 pub mod band;
 pub mod options;
+pub mod pass;
 pub mod probe;
 pub mod raster;
 pub mod shade;
 pub mod trace;
 
 use crate::render::scene::description::Scene;
-use options::{RenderError, RenderMode, RenderOptions, RenderOutput};
-use raster::render_raster;
+use options::{RenderError, RenderOptions, RenderOutput};
+use pass::{run_integrator, thread_pool};
 use shade::RenderContext;
 use std::time::Instant;
-use trace::render_trace;
 
 /// Renders `scene` with `options`: the library entry point behind `texl render`.
 pub fn render_scene(scene: &Scene, options: &RenderOptions) -> Result<RenderOutput, RenderError> {
     let context = RenderContext::new(scene, options)?;
     let (width, height, spp) = (context.width, context.height, context.samples_per_pixel);
     let start = Instant::now();
-    let pool = {
-        let mut builder = rayon::ThreadPoolBuilder::new();
-        if let Some(threads) = options.threads {
-            builder = builder.num_threads(threads.max(1));
-        }
-        builder
-            .build()
-            .map_err(|error| RenderError::ThreadPool(error.to_string()))?
-    };
-    let (image, mut stats) = match options.mode {
-        RenderMode::Trace => pool.install(|| render_trace(&context, options.progress.as_deref())),
-        RenderMode::Raster => pool.install(|| render_raster(&context, options.progress.as_deref())),
-    }
-    .ok_or(RenderError::Cancelled)?;
+    let pool = thread_pool(options)?;
+    let (sums, mut stats) = run_integrator(&pool, &context, options)?;
+    let image = sums.to_image();
     stats.width = width;
     stats.height = height;
     stats.samples_per_pixel = spp;

@@ -72,6 +72,21 @@ pub struct RenderStats {
 }
 
 impl RenderStats {
+    /// Adds the counts of work another part of the render did (a band, or
+    /// an adaptive pass): samples, rays, batches, non-finite samples and
+    /// bump work; sizes, shadow maps and time are the caller's.
+    pub fn accumulate(&mut self, other: &RenderStats) {
+        self.camera_samples += other.camera_samples;
+        self.rays += other.rays;
+        self.shadow_rays += other.shadow_rays;
+        self.texture_batches += other.texture_batches;
+        self.nan_samples += other.nan_samples;
+        self.infinite_samples += other.infinite_samples;
+        self.bump.batches += other.bump.batches;
+        self.bump.extra_evaluations += other.bump.extra_evaluations;
+        self.bump.ad_fallback_batches += other.bump.ad_fallback_batches;
+    }
+
     pub fn samples_per_second(&self) -> f64 {
         self.camera_samples as f64 / self.elapsed.as_secs_f64().max(1e-9)
     }

@@ -52,6 +52,9 @@ pub(crate) struct RenderContext<'a> {
     pub build_every_shadow_map: bool,
     /// See [`RenderOptions::cancel`].
     pub cancel: Option<&'a AtomicBool>,
+    /// An adaptive pass (`integrate::adaptive`): the pixels, row-major, that
+    /// get `samples_per_pixel` samples; `None` (every pixel) otherwise.
+    pub active_pixels: Option<Vec<bool>>,
 }
 
 impl<'a> RenderContext<'a> {
@@ -91,6 +94,7 @@ impl<'a> RenderContext<'a> {
             time: options.time.unwrap_or(scene.settings.time),
             build_every_shadow_map: options.build_every_shadow_map,
             cancel: options.cancel.as_deref(),
+            active_pixels: None,
         })
     }
 

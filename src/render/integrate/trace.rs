@@ -13,7 +13,7 @@
 //! in band order afterwards, so the bytes never depend on the thread count.
 
 use super::band::{
-    BAND_ROWS, BandResult, CameraSample, band_camera_samples, resolve_film, splat_band,
+    BAND_ROWS, BandResult, CameraSample, FilmSums, band_camera_samples, resolve_film, splat_band,
 };
 use super::options::RenderStats;
 use super::shade::{
@@ -21,7 +21,7 @@ use super::shade::{
     escaped_radiance, evaluate_material_texture, modulated_inputs, shading_sample_from_surface,
     texture_outputs_per_material,
 };
-use crate::render::film::{Image, SampleRng, mix64};
+use crate::render::film::{SampleRng, mix64};
 use crate::render::geometry::camera::RayDifferential;
 use crate::render::geometry::light::LightSample;
 use crate::render::geometry::mesh::MeshHit;
@@ -41,7 +41,7 @@ use glam::{DVec3, Vec3, Vec3A};
 pub(crate) fn render_trace(
     context: &RenderContext,
     progress: Option<&(dyn Fn(u32) + Send + Sync)>,
-) -> Option<(Image, RenderStats)> {
+) -> Option<(FilmSums, RenderStats)> {
     use rayon::prelude::*;
     let height = context.height;
     let band_starts: Vec<u32> = (0..height).step_by(BAND_ROWS as usize).collect();

@@ -6,12 +6,17 @@
 //! Frame `i` is rendered at time `start + i / fps` through
 //! [`render_scene`]; frames are rendered one after another, each one
 //! threaded by the renderer, so a frame's bytes depend only on its time.
+//! With `AnimationSettings::adaptive` each frame is rendered to a target
+//! error instead (`integrate::adaptive::render_progressive`).
 
 use crate::files::{OutputError, OutputFile, check_output_path};
 use crate::render::film::{Image, ImageWriteError, check_image_output, write_image};
 use crate::render::geometry::camera::CameraDesc;
 use crate::render::geometry::mesh::TriangleMesh;
 use crate::render::geometry::shape::{MeshShape, SceneObject, Shape};
+use crate::render::integrate::adaptive::{
+    AdaptiveError, AdaptiveOptions, ErrorSummary, render_progressive,
+};
 use crate::render::integrate::options::{RenderError, RenderOptions, RenderStats};
 use crate::render::integrate::render_scene;
 use crate::render::scene::description::{RenderSettings, Scene};
@@ -30,6 +35,9 @@ pub struct AnimationSettings {
     pub fps: f32,
     /// The time of frame 0.
     pub start: f32,
+    /// Render each frame to a target error (`integrate::adaptive`) instead
+    /// of at the options' fixed spp.
+    pub adaptive: Option<AdaptiveOptions>,
 }
 
 impl Default for AnimationSettings {
@@ -38,6 +46,7 @@ impl Default for AnimationSettings {
             frames: 24,
             fps: 12.0,
             start: 0.0,
+            adaptive: None,
         }
     }
 }
@@ -71,6 +80,11 @@ impl AnimationSettings {
                 "--start must be finite, got {}",
                 self.start
             )));
+        }
+        if let Some(adaptive) = &self.adaptive {
+            adaptive
+                .validate()
+                .map_err(|error| AnimateError::Adaptive(AdaptiveError::Settings(error)))?;
         }
         Ok(())
     }
@@ -207,6 +221,7 @@ pub fn frame_path(pattern: &str, index: u32) -> PathBuf {
 pub enum AnimateError {
     Settings(String),
     Render(RenderError),
+    Adaptive(AdaptiveError),
     Write(ImageWriteError),
     Output(OutputError),
     Encode(PathBuf, image::ImageError),
@@ -217,6 +232,7 @@ impl std::fmt::Display for AnimateError {
         match self {
             AnimateError::Settings(message) => write!(f, "{message}"),
             AnimateError::Render(error) => write!(f, "{error}"),
+            AnimateError::Adaptive(error) => write!(f, "{error}"),
             AnimateError::Write(error) => write!(f, "{error}"),
             AnimateError::Output(error) => write!(f, "{error}"),
             AnimateError::Encode(path, error) => write!(f, "{}: {error}", path.display()),
@@ -236,6 +252,10 @@ pub struct AnimationStats {
     pub camera_samples: u64,
     pub nan_samples: u64,
     pub infinite_samples: u64,
+    /// Adaptive frames: the lowest estimated PSNR of a frame, and the
+    /// mean samples per pixel over all frames.
+    pub estimated_psnr_min: Option<f64>,
+    pub mean_spp: Option<f64>,
     /// Rendering time alone, without encoding.
     pub render_time: Duration,
     /// Wall time including encoding and writing.
@@ -243,19 +263,26 @@ pub struct AnimationStats {
 }
 
 /// Renders frame `index` of `scene`: `options` with its time set to the
-/// frame's.
+/// frame's (to `settings.adaptive`'s target if set; its estimate then too).
 pub fn render_frame(
     scene: &Scene,
     options: &RenderOptions,
     settings: &AnimationSettings,
     index: u32,
-) -> Result<(Image, RenderStats), RenderError> {
+) -> Result<(Image, RenderStats, Option<ErrorSummary>), AnimateError> {
     let options = RenderOptions {
         time: Some(settings.frame_time(index)),
         ..options.clone()
     };
-    let output = render_scene(scene, &options)?;
-    Ok((output.image, output.stats))
+    if let Some(adaptive) = &settings.adaptive {
+        let output = render_progressive(scene, &options, adaptive, &mut |_| {
+            std::ops::ControlFlow::Continue(())
+        })
+        .map_err(AnimateError::Adaptive)?;
+        return Ok((output.image, output.stats, Some(output.estimate)));
+    }
+    let output = render_scene(scene, &options).map_err(AnimateError::Render)?;
+    Ok((output.image, output.stats, None))
 }
 
 /// Renders every frame and writes them to `target`. `on_frame(index)` is
@@ -275,12 +302,19 @@ pub fn render_animation(
         AnimationTarget::PngSequence(_) => None,
     };
     for index in 0..settings.frames {
-        let (image, frame_stats) =
-            render_frame(scene, options, settings, index).map_err(AnimateError::Render)?;
+        let (image, frame_stats, estimate) = render_frame(scene, options, settings, index)?;
+        if let Some(estimate) = estimate {
+            let lowest = stats.estimated_psnr_min.unwrap_or(f64::INFINITY);
+            stats.estimated_psnr_min = Some(lowest.min(estimate.psnr));
+            let frames_before = stats.frames as f64;
+            let mean = stats.mean_spp.unwrap_or(0.0);
+            stats.mean_spp =
+                Some((mean * frames_before + estimate.mean_spp) / (frames_before + 1.0));
+        }
         stats.frames += 1;
         stats.width = frame_stats.width;
         stats.height = frame_stats.height;
-        stats.samples_per_pixel = frame_stats.samples_per_pixel;
+        stats.samples_per_pixel = stats.samples_per_pixel.max(frame_stats.samples_per_pixel);
         stats.camera_samples += frame_stats.camera_samples;
         stats.nan_samples += frame_stats.nan_samples;
         stats.infinite_samples += frame_stats.infinite_samples;
