@@ -11,14 +11,16 @@
 //! `TEXL_STUDY_SCENES=marble_sphere,checkerboard_mip` limits it to some
 //! scenes; `TEXL_STUDY_SIZE=WxH` changes the image size (default 120x90).
 //!
+//! The reference is a fixed 1024-spp `render_scene`: with `max_spp` 1024
+//! the adaptive sampler keeps its texture footprint, so both converge to it.
+//!
 //! 1. Estimate against truth. The truth is the 8-bit image against the
-//!    exact displayed values of a 1024-spp render of the same sampler
-//!    (`target: None, max_spp: 1024`: the same footprint, so the same
-//!    converged image). Rows: a fixed 16 spp (no stopping) and targets of
-//!    30, 35 and 40 dB; the cost is the rays traced (camera, secondary and
-//!    shadow), which the load of the machine does not change, and seconds.
-//! 2. Time to quality. Both methods against one reference, a fixed 1024-spp
-//!    `render_scene`: fixed spp at 4, 8, …, 512, and adaptive at targets
+//!    reference's exact displayed values. Rows: targets of 30, 35, 40 and
+//!    45 dB (min 8, max 1024 spp); the cost is the rays traced (camera,
+//!    secondary and shadow), which the load of the machine does not
+//!    change, and seconds.
+//! 2. Time to quality, against the same reference: fixed spp at 4, 8, …,
+//!    512, and adaptive at targets
 //!    from 26 to 46 dB (min 8, max 1024); for X in 30, 35, 40 dB, the
 //!    seconds and rays each needs to reach a true PSNR of X, interpolated
 //!    log-linearly between the two runs around X (`—` where no run reached
@@ -144,32 +146,152 @@ fn main() {
         let scene = load_scene(&path, &VmTextureFactory::default())
             .unwrap_or_else(|error| panic!("{error}"));
         eprintln!("{name}: references");
-        let (same_sampler_reference, ..) = adaptive(
-            &scene,
-            AdaptiveOptions {
-                target: None,
-                min_spp: 8,
-                max_spp: 1024,
-            },
-        );
-        let (fixed_reference, ..) = fixed(&scene, 1024);
+        let (reference, ..) = fixed(&scene, 1024);
+        if std::env::var("TEXL_STUDY_PIXELS").is_ok() {
+            let out = render_progressive(
+                &scene,
+                &options(),
+                &AdaptiveOptions {
+                    target: Some(ErrorTarget::Psnr(45.0)),
+                    min_spp: 8,
+                    max_spp: 1024,
+                },
+                &mut |_| ControlFlow::Continue(()),
+            )
+            .unwrap();
+            let bytes = out.image.to_srgb8();
+            let exact: Vec<f64> = reference
+                .pixels
+                .iter()
+                .flat_map(|p| [p.x, p.y, p.z])
+                .map(|l| texl::render::film::linear_to_srgb(l) as f64 * 255.0)
+                .collect();
+            let mut rows: Vec<(f64, usize)> = (0..out.errors.samples.len())
+                .map(|i| {
+                    (
+                        (0..3)
+                            .map(|c| (bytes[3 * i + c] as f64 - exact[3 * i + c]).powi(2))
+                            .sum::<f64>()
+                            / 3.0,
+                        i,
+                    )
+                })
+                .collect();
+            rows.sort_by(|a, b| b.0.total_cmp(&a.0));
+            let total: f64 = rows.iter().map(|r| r.0).sum();
+            let w = out.errors.width as usize;
+            for &(err, i) in rows.iter().take(15) {
+                println!(
+                    "pixel ({}, {}): true {err:.1} est {:.2} spp {} img {:?} ref {:?}",
+                    i % w,
+                    i / w,
+                    out.errors.display_mse[i],
+                    out.errors.samples[i],
+                    out.image.pixels[i],
+                    reference.pixels[i]
+                );
+            }
+            println!(
+                "top 15 share {:.2}",
+                rows.iter().take(15).map(|r| r.0).sum::<f64>() / total
+            );
+            continue;
+        }
+        if std::env::var("TEXL_STUDY_DIAG").is_ok() {
+            let mut other = scene.clone();
+            other.settings.seed ^= 12345;
+            let (o, ..) = fixed(&other, 1024);
+            println!(
+                "fixed seed2 vs fixed: {:.2}",
+                psnr_srgb8_against_exact(&o, &reference)
+            );
+            for (min, max) in [(1024, 1024), (8, 1024), (512, 1024), (64, 1024)] {
+                let (img, ..) = adaptive(
+                    &scene,
+                    AdaptiveOptions {
+                        target: None,
+                        min_spp: min,
+                        max_spp: max,
+                    },
+                );
+                println!(
+                    "progressive {min}..{max} vs fixed: {:.2}",
+                    psnr_srgb8_against_exact(&img, &reference)
+                );
+            }
+            for spp in [8u32, 16, 32] {
+                let k = 16;
+                let mut images = Vec::new();
+                let mut est = 0.0;
+                for i in 0..k {
+                    let mut other = scene.clone();
+                    other.settings.seed = 1000 + i;
+                    let start = Instant::now();
+                    let out = render_progressive(
+                        &other,
+                        &options(),
+                        &AdaptiveOptions {
+                            target: None,
+                            min_spp: spp,
+                            max_spp: 1024,
+                        },
+                        &mut |_| ControlFlow::Break(()),
+                    )
+                    .unwrap();
+                    let _ = start;
+                    est += out
+                        .errors
+                        .display_mse
+                        .iter()
+                        .map(|&m| m as f64)
+                        .sum::<f64>()
+                        / out.errors.display_mse.len() as f64;
+                    images.push(out.image);
+                }
+                est /= k as f64;
+                let disp = |img: &Image| -> Vec<f64> {
+                    img.pixels
+                        .iter()
+                        .flat_map(|p| [p.x, p.y, p.z])
+                        .map(|l| texl::render::film::linear_to_srgb(l) as f64 * 255.0)
+                        .collect()
+                };
+                let all: Vec<Vec<f64>> = images.iter().map(disp).collect();
+                let n = all[0].len();
+                let refd = disp(&reference);
+                let mut var = 0.0;
+                let mut bias2 = 0.0;
+                for j in 0..n {
+                    let mean: f64 = all.iter().map(|a| a[j]).sum::<f64>() / k as f64;
+                    var += all.iter().map(|a| (a[j] - mean).powi(2)).sum::<f64>() / (k - 1) as f64;
+                    bias2 += (mean - refd[j]).powi(2);
+                }
+                var /= n as f64;
+                bias2 /= n as f64;
+                println!(
+                    "spp {spp}: estimated noise MSE {est:.3}, empirical variance {var:.3}, bias² of the mean {bias2:.3} (incl. var/k {:.3})",
+                    var / k as f64
+                );
+            }
+            continue;
+        }
 
         eprintln!("{name}: estimate against truth");
-        for (label, target, max_spp) in [
-            ("16 spp", None, 16),
-            ("30 dB", Some(30.0), 1024),
-            ("35 dB", Some(35.0), 1024),
-            ("40 dB", Some(40.0), 1024),
+        for (label, target) in [
+            ("30 dB", 30.0),
+            ("35 dB", 35.0),
+            ("40 dB", 40.0),
+            ("45 dB", 45.0),
         ] {
             let (image, estimate, mean_spp, rays, seconds) = adaptive(
                 &scene,
                 AdaptiveOptions {
-                    target: target.map(ErrorTarget::Psnr),
+                    target: Some(ErrorTarget::Psnr(target)),
                     min_spp: 8,
-                    max_spp,
+                    max_spp: 1024,
                 },
             );
-            let truth = psnr_srgb8_against_exact(&image, &same_sampler_reference);
+            let truth = psnr_srgb8_against_exact(&image, &reference);
             estimate_rows.push(format!(
                 "| {name} | {label} | {estimate:.2} | {truth:.2} | {:+.2} | {mean_spp:.1} | {:.2} | {seconds:.2} |",
                 estimate - truth,
@@ -177,12 +299,15 @@ fn main() {
             ));
         }
 
+        if std::env::var("TEXL_STUDY_ESTIMATE_ONLY").is_ok() {
+            continue;
+        }
         eprintln!("{name}: time to quality");
         let mut fixed_runs = Vec::new();
         for spp in [4, 8, 16, 32, 64, 128, 256, 512] {
             let (image, rays, seconds) = fixed(&scene, spp);
             fixed_runs.push(Run {
-                true_psnr: psnr_srgb8_against_exact(&image, &fixed_reference),
+                true_psnr: psnr_srgb8_against_exact(&image, &reference),
                 seconds,
                 rays,
             });
@@ -198,7 +323,7 @@ fn main() {
                 },
             );
             adaptive_runs.push(Run {
-                true_psnr: psnr_srgb8_against_exact(&image, &fixed_reference),
+                true_psnr: psnr_srgb8_against_exact(&image, &reference),
                 seconds,
                 rays,
             });
@@ -242,7 +367,7 @@ fn main() {
         ));
     }
     println!(
-        "Estimate against truth (truth: the same sampler at 1024 spp; cost: M rays incl. shadow rays)\n"
+        "Estimate against truth (truth: against a fixed 1024-spp render; cost: M rays incl. shadow rays)\n"
     );
     println!("| scene | run | estimated dB | true dB | error dB | mean spp | M rays | seconds |");
     println!("|---|---|---:|---:|---:|---:|---:|---:|");

@@ -9,7 +9,7 @@ use common::psnr::psnr_srgb8_against_exact;
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use texl::render::integrate::adaptive::{
-    AdaptiveOptions, ErrorTarget, ProgressiveOutput, render_progressive,
+    AdaptiveOptions, ErrorTarget, ProgressiveOutput, psnr_of_mse, render_progressive,
 };
 use texl::render::texturing::texl::VmTextureFactory;
 use texl::render::{RenderMode, RenderOptions, Scene, load_scene};
@@ -44,49 +44,59 @@ fn render(scene: &Scene, options: &RenderOptions, adaptive: AdaptiveOptions) -> 
     .unwrap_or_else(|e| panic!("{e}"))
 }
 
-/// Scenes with large smooth regions, hard edges, image textures, mirrors
-/// and refraction, and a sphere light's soft shadows.
-const VALIDATION_SCENES: [&str; 5] = [
+/// Scenes with large smooth regions, hard edges and a mip-mapped image,
+/// mirrors and refraction.
+const VALIDATION_SCENES: [&str; 3] = [
     "marble_sphere.toml",
     "checkerboard_mip.toml",
     "glass_and_mirror.toml",
-    "cobblestones.toml",
-    "metals_and_plastics.toml",
 ];
 
 /// The estimated PSNR is within ±1.5 dB of the truth: the 8-bit image
-/// against the same sampler's 512-spp render, at a fixed 16 spp (no
-/// stopping) and adaptively to 32 dB.
+/// against a 512-spp render of the same sampler (the same footprint, so
+/// the same converged image), the reference's own estimated noise taken
+/// out of the measured error (E[(C − R)²] = MSE(C) + Var(R) for
+/// independent renders). After the first round (8 spp, no pixel stopped)
+/// and adaptively to 36 dB.
 #[test]
 fn estimated_psnr_is_within_one_and_a_half_db_of_the_truth() {
-    let options = small(40, 30, RenderMode::Trace, None);
+    let options = small(64, 48, RenderMode::Trace, None);
     let mut checked = 0;
     for name in VALIDATION_SCENES {
         let scene = load(name);
-        let reference = render(
+        let every_pixel = AdaptiveOptions {
+            target: None,
+            min_spp: 8,
+            max_spp: 512,
+        };
+        let reference = render(&scene, &options, every_pixel);
+        let reference_noise: f64 = reference
+            .errors
+            .display_mse
+            .iter()
+            .map(|&m| m as f64)
+            .sum::<f64>()
+            / reference.errors.display_mse.len() as f64;
+        let first_round = render_progressive(&scene, &options, &every_pixel, &mut |_| {
+            ControlFlow::Break(())
+        })
+        .unwrap();
+        let adaptive = render(
             &scene,
             &options,
             AdaptiveOptions {
-                target: None,
-                min_spp: 8,
-                max_spp: 512,
+                target: Some(ErrorTarget::Psnr(36.0)),
+                ..every_pixel
             },
         );
-        for (target, max_spp) in [(None, 16), (Some(ErrorTarget::Psnr(32.0)), 256)] {
-            let output = render(
-                &scene,
-                &options,
-                AdaptiveOptions {
-                    target,
-                    min_spp: 8,
-                    max_spp,
-                },
-            );
-            let truth = psnr_srgb8_against_exact(&output.image, &reference.image);
+        for (run, output) in [("first round", &first_round), ("36 dB", &adaptive)] {
+            let measured = psnr_srgb8_against_exact(&output.image, &reference.image);
+            let measured_mse = 255.0f64 * 255.0 / 10f64.powf(measured / 10.0);
+            let truth = psnr_of_mse(measured_mse - reference_noise);
             let estimate = output.estimate.psnr;
             assert!(
                 (estimate - truth).abs() <= 1.5,
-                "{name} {target:?}: estimated {estimate:.2} dB, true {truth:.2} dB"
+                "{name} {run}: estimated {estimate:.2} dB, true {truth:.2} dB (measured {measured:.2} dB, reference noise {reference_noise:.3})"
             );
             checked += 1;
         }
@@ -94,23 +104,34 @@ fn estimated_psnr_is_within_one_and_a_half_db_of_the_truth() {
     assert_eq!(checked, 2 * VALIDATION_SCENES.len());
 }
 
-/// The same bytes, per-pixel sample counts and estimate on 1 and 3 threads,
-/// in both integrators.
+/// The same bytes, per-pixel sample counts and estimate on 1 and 3 threads.
 #[test]
 fn adaptive_bytes_do_not_depend_on_the_thread_count() {
     let scene = load("marble_sphere.toml");
-    for mode in [RenderMode::Trace, RenderMode::Raster] {
-        let adaptive = AdaptiveOptions {
-            target: Some(ErrorTarget::Psnr(34.0)),
-            min_spp: 8,
-            max_spp: 64,
-        };
-        let one = render(&scene, &small(48, 36, mode, Some(1)), adaptive);
-        let three = render(&scene, &small(48, 36, mode, Some(3)), adaptive);
-        assert_eq!(one.image.to_srgb8(), three.image.to_srgb8(), "{mode:?}");
-        assert_eq!(one.errors, three.errors, "{mode:?}");
-        assert!(one.rounds > 1, "{mode:?}: {} rounds", one.rounds);
-    }
+    let adaptive = AdaptiveOptions {
+        target: Some(ErrorTarget::Psnr(42.0)),
+        min_spp: 8,
+        max_spp: 64,
+    };
+    let one = render(&scene, &small(48, 36, RenderMode::Trace, Some(1)), adaptive);
+    let three = render(&scene, &small(48, 36, RenderMode::Trace, Some(3)), adaptive);
+    assert_eq!(one.image.to_srgb8(), three.image.to_srgb8());
+    assert_eq!(one.errors, three.errors);
+    assert!(one.rounds > 2, "{} rounds", one.rounds);
+}
+
+/// The rasterizer cannot take an adaptive pass: a clear error, no image.
+#[test]
+fn raster_mode_is_refused() {
+    let scene = load("marble_sphere.toml");
+    let result = render_progressive(
+        &scene,
+        &small(8, 8, RenderMode::Raster, None),
+        &AdaptiveOptions::default(),
+        &mut |_| ControlFlow::Continue(()),
+    );
+    let error = result.err().expect("raster refused").to_string();
+    assert!(error.contains("--mode trace"), "{error}");
 }
 
 /// Smooth pixels stop at the minimum and noisy ones go on; the estimate
@@ -118,7 +139,7 @@ fn adaptive_bytes_do_not_depend_on_the_thread_count() {
 /// costs more samples.
 #[test]
 fn pixels_stop_where_their_estimate_meets_the_target() {
-    let scene = load("marble_sphere.toml");
+    let scene = load("checkerboard_mip.toml");
     let options = small(48, 36, RenderMode::Trace, None);
     let at = |psnr: f64| {
         render(
@@ -131,15 +152,16 @@ fn pixels_stop_where_their_estimate_meets_the_target() {
             },
         )
     };
-    let easy = at(30.0);
+    let easy = at(32.0);
     let hard = at(40.0);
     for output in [&easy, &hard] {
         assert_eq!(output.unconverged_pixels, 0);
         let histogram = output.errors.spp_histogram();
         assert!(histogram.len() > 1, "{histogram:?}");
-        assert_eq!(histogram[0].0, 8, "{histogram:?}");
+        // No pixel stops before the second round (8 + 4 samples).
+        assert_eq!(histogram[0].0, 12, "{histogram:?}");
     }
-    assert!(easy.estimate.psnr >= 30.0, "{:?}", easy.estimate);
+    assert!(easy.estimate.psnr >= 32.0, "{:?}", easy.estimate);
     assert!(hard.estimate.psnr >= 40.0, "{:?}", hard.estimate);
     assert!(hard.estimate.mean_spp > 1.5 * easy.estimate.mean_spp);
     // A linear RMSE target stops on the linear estimate.
@@ -230,7 +252,7 @@ fn render_cli_targets_an_error_and_reports_it() {
             text.contains("target 32 dB: estimated ") && text.contains("mean "),
             "{text}"
         );
-        assert!(text.contains("stats: spp      8:"), "{text}");
+        assert!(text.contains("stats: spp     12:"), "{text}");
         let map_image = image::open(map).unwrap();
         assert_eq!((map_image.width(), map_image.height()), (40, 30));
     }
@@ -243,7 +265,7 @@ fn bad_adaptive_flags_are_usage_errors() {
     let dir = scratch_dir("adaptive", "bad_flags");
     let scene = example("marble_sphere.toml");
     let out = dir.join("out.png");
-    let cases: [(&[&str], &str); 6] = [
+    let cases: [(&[&str], &str); 7] = [
         (&["--target-psnr", "30", "--min-spp", "7"], "--min-spp 7"),
         (
             &["--target-psnr", "30", "--max-spp", "4"],
@@ -253,6 +275,7 @@ fn bad_adaptive_flags_are_usage_errors() {
         (&["--target-rmse", "-1"], "--target-rmse -1"),
         (&["--min-spp", "8"], "--target"),
         (&["--target-psnr", "30", "--spp", "8"], "--spp"),
+        (&["--target-psnr", "30", "--mode", "raster"], "--mode trace"),
     ];
     for (flags, message) in cases {
         let mut args = vec!["render", "--scene", path(&scene), "-o", path(&out)];

@@ -13,14 +13,25 @@ use texl::render::integrate::adaptive::{
 pub struct AdaptiveArgs {
     /// Render until the estimated PSNR of the 8-bit sRGB image against the
     /// converged one reaches DB (peak 255): samples go in rounds, and each
-    /// pixel stops once the mean estimated error of its 3x3 neighbourhood
-    /// is within what the target allows every pixel. The summary gives the
+    /// pixel stops once the mean estimated error of its 5x5 neighbourhood
+    /// is within what the target leaves each pixel, two rounds running
+    /// (README "Speed against accuracy"). Trace mode only. The summary gives the
     /// estimated PSNR reached and the mean spp.
-    #[arg(long, value_name = "DB", conflicts_with = "spp")]
+    #[arg(
+        long,
+        value_name = "DB",
+        conflicts_with = "spp",
+        allow_negative_numbers = true
+    )]
     pub target_psnr: Option<f64>,
     /// Like --target-psnr, with the target the root-mean-square error in
     /// linear colour (values clamped to [0, 1]), e.g. 0.01.
-    #[arg(long, value_name = "X", conflicts_with = "spp")]
+    #[arg(
+        long,
+        value_name = "X",
+        conflicts_with = "spp",
+        allow_negative_numbers = true
+    )]
     pub target_rmse: Option<f64>,
     /// With a target: the samples every pixel gets first (even; default 8).
     #[arg(long, value_name = "N", requires = "target")]

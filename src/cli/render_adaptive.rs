@@ -62,6 +62,10 @@ pub fn run(
     }
     let output = match result {
         Ok(output) => output,
+        Err(error @ AdaptiveError::Settings(_)) => {
+            eprintln!("error: {error}");
+            return ExitCode::from(2);
+        }
         Err(error) => {
             eprintln!("error: {error}");
             if matches!(error, AdaptiveError::Render(RenderError::Runtime(_))) {

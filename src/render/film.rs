@@ -41,6 +41,23 @@ impl Filter {
         }
     }
 
+    /// Where a sample lies relative to its pixel's centre, per axis, when
+    /// the filter is importance-sampled: `u` uniform in [0, 1) mapped
+    /// through the inverse CDF of `axis_weight` (monotone, so a stratified
+    /// `u` stays stratified). Box: [−½, ½); tent: [−1, 1).
+    pub fn sample_offset(self, u: f32) -> f32 {
+        match self {
+            Filter::Box => u - 0.5,
+            Filter::Tent => {
+                if u < 0.5 {
+                    (2.0 * u).sqrt() - 1.0
+                } else {
+                    1.0 - (2.0 - 2.0 * u).sqrt()
+                }
+            }
+        }
+    }
+
     /// How many pixels around its own a sample can reach.
     pub fn pixel_radius(self) -> i32 {
         match self {

@@ -1,4 +1,6 @@
 //! Rendering to a target error, and progressive rendering: one code path.
+//! The ray tracer only (an adaptive pass samples the filter, which the
+//! rasterizer's per-pixel z-buffer cannot; `band` says why).
 //!
 //! Samples go in *rounds*. Each round gives every pixel still sampling the
 //! same number of new samples, split in two equal *halves* rendered as two
@@ -18,6 +20,11 @@
 //!   the converged image;
 //! - linear colour: (A − B)² / 4.
 //!
+//! The display is not linear (sRGB, and the clamp to [0, 1]), so noise
+//! also biases a displayed value, E[D(C)] ≠ D(E[C]), by the order of the
+//! variance; that is not estimated (measured on the examples it is a few
+//! per cent of the MSE; `docs/ADAPTIVE.md`).
+//!
 //! Fireflies: both spaces clamp each half's channel to [0, 1], the range
 //! the display shows, before the difference, so one very bright sample
 //! counts at most as a full-scale error (never an infinite or
@@ -26,27 +33,31 @@
 //! The stopping rule: the global target is an image MSE M (for a PSNR
 //! target, 255²·10^(−PSNR/10) less the 1/12 the 8-bit rounding costs on
 //! average; for an RMSE target, its square), the mean of the pixels' MSEs.
-//! Each pixel's estimate e is the mean of its 3×3 neighbourhood's (its own
+//! Each pixel's estimate e is the mean of its 5×5 neighbourhood's (its own
 //! is one noisy draw). After each round the per-pixel bound b ≥ M is the
 //! one at which the image would just meet the target if every pixel still
 //! sampling ended at b: mean over pixels of min(e, b) = M ("water
 //! filling": the error smooth pixels leave unused at `min_spp` is spent on
 //! the noisy ones). A pixel still sampling stops once e ≤ b, so when all
-//! have stopped the image's estimated MSE is at most M. A pixel also stops
-//! at `max_spp`.
+//! have stopped the image's estimated MSE is at most M. A pixel stops only
+//! when e ≤ b in two rounds running (one lucky estimate is not enough), so
+//! no pixel stops before the second round; it also stops at `max_spp`.
 //!
 //! Round sizes: `min_spp` first, then about half the samples so far
 //! (rounded to an even count), so the rounds grow geometrically and a
 //! pixel gets at most ~1.5× the samples it needed.
 //!
-//! Every pass keeps the film's footprint of `min_spp` samples
-//! (`differential_scale`), so all rounds estimate the same image.
+//! Every pass keeps the texture footprint of `max_spp` samples per pixel
+//! (`differential_scale`), so all rounds estimate the same image, the one
+//! a fixed-spp render at `max_spp` converges to; a pixel that stops early
+//! is antialiased by its samples, and texture detail finer than that
+//! footprint counts as noise that keeps it sampling.
 //! The bytes do not depend on the thread count: each pass is an ordinary
 //! deterministic render, and the rounds' decisions are made on the summed
 //! film, in pixel order.
 
 use super::band::FilmSums;
-use super::options::{RenderError, RenderOptions, RenderStats};
+use super::options::{RenderError, RenderMode, RenderOptions, RenderStats};
 use super::pass::{run_integrator, thread_pool};
 use super::shade::RenderContext;
 use crate::render::film::{Image, MAX_SAMPLES_PER_PIXEL, linear_to_srgb, mix64, srgb_to_linear};
@@ -113,6 +124,9 @@ pub enum AdaptiveSettingsError {
     Psnr(f64),
     /// An RMSE that is not finite and positive.
     Rmse(f64),
+    /// The rasterizer's z-buffer takes every pixel's samples inside the
+    /// pixel; an adaptive pass draws them from the filter and skips pixels.
+    Raster,
 }
 
 impl std::fmt::Display for AdaptiveSettingsError {
@@ -133,6 +147,10 @@ impl std::fmt::Display for AdaptiveSettingsError {
             AdaptiveSettingsError::Rmse(rmse) => {
                 write!(f, "--target-rmse {rmse}: must be a positive number")
             }
+            AdaptiveSettingsError::Raster => write!(
+                f,
+                "rendering to a target error needs the ray tracer (--mode trace), not the rasterizer"
+            ),
         }
     }
 }
@@ -233,9 +251,9 @@ fn pass_seed(seed: u64, round: u32, half: u32) -> u64 {
 pub struct ErrorMap {
     pub width: u32,
     pub height: u32,
-    /// Per pixel and channel, the estimated variance of the pixel's linear
-    /// value (clamped to [0, 1]): (A − B)² / 4.
-    pub linear_variance: Vec<Vec3>,
+    /// Per pixel and channel, the estimated MSE of the pixel's linear value
+    /// (clamped to [0, 1]): its variance, (A − B)² / 4.
+    pub linear_mse: Vec<Vec3>,
     /// Per pixel, the estimated noise MSE of its displayed 8-bit value,
     /// mean over channels, in 8-bit units² (rounding not included).
     pub display_mse: Vec<f32>,
@@ -270,7 +288,7 @@ impl ErrorMap {
             .sum::<f64>()
             / pixels;
         let linear: f64 = self
-            .linear_variance
+            .linear_mse
             .iter()
             .map(|v| (v.x as f64 + v.y as f64 + v.z as f64) / 3.0)
             .sum::<f64>()
@@ -283,14 +301,14 @@ impl ErrorMap {
         }
     }
 
-    /// The estimate as an image for EXR: per channel, the estimated
-    /// standard error of the pixel's linear value.
+    /// The estimate as an image for EXR: per channel, the estimated RMS
+    /// error of the pixel's linear value.
     pub fn to_standard_error_image(&self) -> Image {
         Image {
             width: self.width,
             height: self.height,
             pixels: self
-                .linear_variance
+                .linear_mse
                 .iter()
                 .map(|v| Vec3::new(v.x.sqrt(), v.y.sqrt(), v.z.sqrt()))
                 .collect(),
@@ -401,16 +419,18 @@ fn estimate_errors(a: &FilmSums, b: &FilmSums, samples: &[u32]) -> (Image, Error
     };
     let bytes = image.to_srgb8();
     let pixel_count = samples.len();
-    let mut linear_variance = Vec::with_capacity(pixel_count);
+    let mut linear_mse = Vec::with_capacity(pixel_count);
     let mut display_mse = Vec::with_capacity(pixel_count);
     let mut rounding_mse = Vec::with_capacity(pixel_count);
     for (index, (&sum_a, &sum_b)) in a.weighted_sums.iter().zip(&b.weighted_sums).enumerate() {
         let (half_a, half_b) = (normalised(sum_a), normalised(sum_b));
+        let shown = image.pixels[index].clamp(Vec3::ZERO, Vec3::ONE);
         let difference = half_a - half_b;
-        linear_variance.push(difference * difference / 4.0);
-        let shown = display(half_a) - display(half_b);
-        display_mse.push(shown.length_squared() / 12.0);
-        let exact = display(image.pixels[index]);
+        linear_mse.push(difference * difference / 4.0);
+        let (display_a, display_b) = (display(half_a), display(half_b));
+        let difference = display_a - display_b;
+        display_mse.push(difference.length_squared() / 12.0);
+        let exact = display(shown);
         let byte = Vec3::new(
             bytes[3 * index] as f32,
             bytes[3 * index + 1] as f32,
@@ -421,7 +441,7 @@ fn estimate_errors(a: &FilmSums, b: &FilmSums, samples: &[u32]) -> (Image, Error
     let errors = ErrorMap {
         width: a.width,
         height: a.height,
-        linear_variance,
+        linear_mse,
         display_mse,
         rounding_mse,
         samples: samples.to_vec(),
@@ -430,7 +450,33 @@ fn estimate_errors(a: &FilmSums, b: &FilmSums, samples: &[u32]) -> (Image, Error
 }
 
 /// Each pixel's estimate as the stopping rule reads it: the mean over its
-/// 3×3 neighbourhood (clipped at the image's edges) of the target's space.
+/// 5×5 neighbourhood (clipped at the image's edges) of the target's space.
+/// The stopping rule's neighbourhood: 5×5 pixels (25 noisy draws of
+/// similar errors; 3×3 let too many pixels stop on a lucky estimate).
+const RADIUS: usize = 2;
+
+/// Each value's mean over its 5×5 neighbourhood (clipped at the image's
+/// edges), on a `width`×`height` row-major grid.
+fn neighbourhood_mean<T>(values: &[T], width: usize, height: usize) -> Vec<T>
+where
+    T: Copy + Default + std::ops::Add<Output = T> + std::ops::Div<f32, Output = T>,
+{
+    let mut means = Vec::with_capacity(values.len());
+    for y in 0..height {
+        for x in 0..width {
+            let (mut sum, mut count) = (T::default(), 0u32);
+            for ny in y.saturating_sub(RADIUS)..(y + RADIUS + 1).min(height) {
+                for nx in x.saturating_sub(RADIUS)..(x + RADIUS + 1).min(width) {
+                    sum = sum + values[ny * width + nx];
+                    count += 1;
+                }
+            }
+            means.push(sum / count as f32);
+        }
+    }
+    means
+}
+
 /// The per-pixel bound b ≥ `image_mse` with mean(min(e, b)) = `image_mse`
 /// over `estimates` (∞ when even mean(e) is within it).
 fn water_level(estimates: &[f64], image_mse: f64) -> f64 {
@@ -450,29 +496,18 @@ fn water_level(estimates: &[f64], image_mse: f64) -> f64 {
 }
 
 fn neighbourhood_estimates(errors: &ErrorMap, target: ErrorTarget) -> Vec<f64> {
-    let (width, height) = (errors.width as usize, errors.height as usize);
-    let own: Vec<f64> = match target {
-        ErrorTarget::Psnr(_) => errors.display_mse.iter().map(|&m| m as f64).collect(),
+    let own: Vec<f32> = match target {
+        ErrorTarget::Psnr(_) => errors.display_mse.clone(),
         ErrorTarget::Rmse(_) => errors
-            .linear_variance
+            .linear_mse
             .iter()
-            .map(|v| (v.x as f64 + v.y as f64 + v.z as f64) / 3.0)
+            .map(|v| (v.x + v.y + v.z) / 3.0)
             .collect(),
     };
-    let mut smoothed = vec![0.0; own.len()];
-    for y in 0..height {
-        for x in 0..width {
-            let (mut sum, mut count) = (0.0, 0u32);
-            for ny in y.saturating_sub(1)..(y + 2).min(height) {
-                for nx in x.saturating_sub(1)..(x + 2).min(width) {
-                    sum += own[ny * width + nx];
-                    count += 1;
-                }
-            }
-            smoothed[y * width + x] = sum / count as f64;
-        }
-    }
-    smoothed
+    neighbourhood_mean(&own, errors.width as usize, errors.height as usize)
+        .into_iter()
+        .map(f64::from)
+        .collect()
 }
 
 /// Renders `scene` in rounds until every pixel meets `adaptive.target`
@@ -488,8 +523,11 @@ pub fn render_progressive(
     on_round: &mut dyn FnMut(&RoundReport) -> ControlFlow<()>,
 ) -> Result<ProgressiveOutput, AdaptiveError> {
     adaptive.validate().map_err(AdaptiveError::Settings)?;
+    if options.mode == RenderMode::Raster {
+        return Err(AdaptiveError::Settings(AdaptiveSettingsError::Raster));
+    }
     let mut context = RenderContext::new(scene, options)?;
-    context.differential_scale = 1.0 / (adaptive.min_spp as f32).sqrt();
+    context.differential_scale = 1.0 / (adaptive.max_spp as f32).sqrt();
     let start = Instant::now();
     let pool = thread_pool(options)?;
     let pixel_count = (context.width * context.height) as usize;
@@ -501,6 +539,8 @@ pub fn render_progressive(
     let mut halves = [empty.clone(), empty];
     let mut samples = vec![0u32; pixel_count];
     let mut sampling = vec![true; pixel_count];
+    // Whether a pixel's estimate was within the bound in the last round.
+    let mut below_before = vec![false; pixel_count];
     let mut stats = RenderStats::default();
     let mut total = 0u32;
     let mut round = 0u32;
@@ -531,11 +571,17 @@ pub fn render_progressive(
         if let Some(target) = adaptive.target {
             let estimates = neighbourhood_estimates(&errors, target);
             let bound = water_level(&estimates, pixel_bound(target));
-            for (active, &estimate) in sampling.iter_mut().zip(&estimates) {
-                if *active && estimate > bound {
-                    unconverged_pixels += u64::from(at_limit);
-                } else {
+            for ((active, &estimate), below) in
+                sampling.iter_mut().zip(&estimates).zip(&mut below_before)
+            {
+                if !*active {
+                    continue;
+                }
+                if estimate <= bound && *below {
                     *active = false;
+                } else {
+                    *below = estimate <= bound;
+                    unconverged_pixels += u64::from(at_limit);
                 }
             }
         }
@@ -630,23 +676,24 @@ mod tests {
         }
     }
 
-    /// Halves that agree give zero noise; halves a known distance apart
+    /// Halves that agree give zero error; halves a known distance apart
     /// give (a − b)²/4 per channel, clamped to the display range.
     #[test]
-    fn half_difference_is_the_variance_estimate() {
+    fn half_difference_is_the_estimate() {
         let film = |values: &[Vec3]| FilmSums {
             width: values.len() as u32,
             height: 1,
             weighted_sums: values.iter().map(|v| v.extend(1.0) * 2.0).collect(),
         };
-        let a = film(&[Vec3::splat(0.5), Vec3::splat(0.2), Vec3::splat(50.0)]);
-        let b = film(&[Vec3::splat(0.5), Vec3::splat(0.4), Vec3::splat(0.0)]);
-        let (image, errors) = estimate_errors(&a, &b, &[4, 4, 4]);
+        let grey = Vec3::splat(0.5);
+        let a = film(&[grey, Vec3::splat(0.2), grey, grey, Vec3::splat(50.0)]);
+        let b = film(&[grey, Vec3::splat(0.4), grey, grey, Vec3::ZERO]);
+        let (image, errors) = estimate_errors(&a, &b, &[4; 5]);
         assert_eq!(image.pixels[1], Vec3::splat(0.3));
-        assert_eq!(errors.linear_variance[0], Vec3::ZERO);
-        assert!((errors.linear_variance[1].x - 0.01).abs() < 1e-6);
+        assert_eq!(errors.linear_mse[0], Vec3::ZERO);
+        assert!((errors.linear_mse[1].x - 0.01).abs() < 1e-6);
         // The firefly counts as a full-scale difference, not 50.
-        assert!((errors.linear_variance[2].x - 0.25).abs() < 1e-6);
-        assert!((errors.display_mse[2] - 255.0 * 255.0 / 4.0).abs() < 1e-2);
+        assert!((errors.linear_mse[4].x - 0.25).abs() < 1e-6);
+        assert!((errors.display_mse[4] - 255.0 * 255.0 / 4.0).abs() < 1e-1);
     }
 }

@@ -7,8 +7,14 @@
 //!
 //! An adaptive pass (`RenderContext::active_pixels` set, `integrate::adaptive`)
 //! gives samples only to the pixels still sampling, each the pass's
-//! `samples_per_pixel`, in the same order; `band_sample_offsets` says where
-//! each pixel's samples start for the rasterizer's z-buffer.
+//! `samples_per_pixel`, in the same order, and filters by importance
+//! sampling instead of splatting: a sample's film position is drawn from
+//! the filter around its pixel's centre (the tent's inverse CDF applied to
+//! the stratified offset) and it counts for its own pixel only, with
+//! weight 1 (`splat_own_pixels`). Splatting would weight a pixel towards
+//! the neighbours that got more samples, so pixels stopping at different
+//! counts would converge to a different image; with the filter sampled,
+//! each pixel converges to the same filtered value as a fixed-spp render.
 
 use super::options::RenderStats;
 use super::shade::RenderContext;
@@ -62,8 +68,8 @@ pub(crate) fn band_camera_samples(
                     let (offset_x, offset_y) =
                         strata.offset((context.seed, pixel_x, pixel_y), sample_in_pixel);
                     samples.push(CameraSample {
-                        film_x: pixel_x as f32 + offset_x,
-                        film_y: pixel_y as f32 + offset_y,
+                        film_x: pixel_x as f32 + 0.5 + context.filter.sample_offset(offset_x),
+                        film_y: pixel_y as f32 + 0.5 + context.filter.sample_offset(offset_y),
                         radiance: Vec3::ZERO,
                     });
                 }
@@ -85,33 +91,6 @@ pub(crate) fn band_camera_samples(
             }
         }
     }
-}
-
-/// Where each pixel's samples start in the band's sample list of an
-/// adaptive pass (`offsets[i]..offsets[i + 1]` for band pixel `i`, row-major
-/// from `first_row`; empty for a pixel not sampling), or `None` for a
-/// fixed-spp render, whose pixel `i` starts at `i * spp`.
-pub(crate) fn band_sample_offsets(
-    context: &RenderContext,
-    first_row: u32,
-    last_row: u32,
-    offsets: &mut Vec<u32>,
-) -> bool {
-    let Some(active) = &context.active_pixels else {
-        return false;
-    };
-    let width = context.width as usize;
-    let pixels = &active[first_row as usize * width..last_row as usize * width];
-    offsets.clear();
-    offsets.push(0);
-    let mut next = 0u32;
-    for &sampling in pixels {
-        if sampling {
-            next += context.samples_per_pixel;
-        }
-        offsets.push(next);
-    }
-    true
 }
 
 /// `x.floor() as i64` without the libm call for the film's non-negative
@@ -184,6 +163,56 @@ fn splat_tent(
 /// Widest filter footprint, in pixels per axis, `splat_band` handles.
 const MAX_SPLAT_DIAMETER: usize = 7;
 
+/// Counts a NaN or ∞ sample and replaces it by black, so none reaches the
+/// film silently.
+#[inline]
+fn drop_non_finite(sample: &mut CameraSample, stats: &mut RenderStats) {
+    if sample.radiance.is_nan() {
+        stats.nan_samples += 1;
+        sample.radiance = Vec3::ZERO;
+    } else if !sample.radiance.is_finite() {
+        stats.infinite_samples += 1;
+        sample.radiance = Vec3::ZERO;
+    }
+}
+
+/// An adaptive pass's film: each sample, its position drawn from the filter
+/// (`band_camera_samples`), adds to its own pixel with weight 1; the
+/// samples are in the band's sampling pixels' order, `samples_per_pixel`
+/// each.
+fn splat_own_pixels(
+    context: &RenderContext,
+    active: &[bool],
+    first_row: u32,
+    last_row: u32,
+    samples: &mut [CameraSample],
+    mut stats: RenderStats,
+) -> BandResult {
+    let width = context.width as usize;
+    let rows = last_row - first_row;
+    let mut weighted_sums = vec![Vec4::ZERO; rows as usize * width];
+    let pixels = &active[first_row as usize * width..last_row as usize * width];
+    let spp = context.samples_per_pixel as usize;
+    let mut own_samples = samples.chunks_mut(spp);
+    for (sum, _) in weighted_sums
+        .iter_mut()
+        .zip(pixels)
+        .filter(|(_, sampling)| **sampling)
+    {
+        let pixel_samples = own_samples.next().expect("spp samples per sampling pixel");
+        for sample in pixel_samples {
+            drop_non_finite(sample, &mut stats);
+            *sum += sample.radiance.extend(1.0);
+        }
+    }
+    BandResult {
+        first_row: first_row as i64,
+        rows,
+        weighted_sums,
+        stats,
+    }
+}
+
 pub(crate) fn splat_band(
     context: &RenderContext,
     first_row: u32,
@@ -191,6 +220,9 @@ pub(crate) fn splat_band(
     samples: &mut [CameraSample],
     mut stats: RenderStats,
 ) -> BandResult {
+    if let Some(active) = &context.active_pixels {
+        return splat_own_pixels(context, active, first_row, last_row, samples, stats);
+    }
     let width = context.width as i64;
     let radius = context.filter.pixel_radius() as i64;
     let accumulator_first_row = first_row as i64 - radius;
@@ -200,14 +232,7 @@ pub(crate) fn splat_band(
     assert!(diameter <= MAX_SPLAT_DIAMETER, "filter radius {radius}");
     let filter = context.filter;
     for sample in samples.iter_mut() {
-        // Never let a NaN or ∞ reach the film silently: count, then drop to black.
-        if sample.radiance.is_nan() {
-            stats.nan_samples += 1;
-            sample.radiance = Vec3::ZERO;
-        } else if !sample.radiance.is_finite() {
-            stats.infinite_samples += 1;
-            sample.radiance = Vec3::ZERO;
-        }
+        drop_non_finite(sample, &mut stats);
         let radiance_and_one = sample.radiance.extend(1.0);
         let pixel_x = floor_to_i64(sample.film_x);
         let pixel_y = floor_to_i64(sample.film_y);

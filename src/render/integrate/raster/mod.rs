@@ -61,8 +61,7 @@
 //! first hit, and nothing behind it is seen).
 
 use super::band::{
-    BAND_ROWS, BandResult, CameraSample, FilmSums, band_camera_samples, band_sample_offsets,
-    resolve_film, splat_band,
+    BAND_ROWS, BandResult, CameraSample, FilmSums, band_camera_samples, resolve_film, splat_band,
 };
 use super::options::{RenderStats, ShadowMapStats};
 use super::shade::{
@@ -200,9 +199,6 @@ struct RasterWorkspace {
     /// triangle (`EMPTY` where none covers it).
     nearness: Vec<f32>,
     visible_triangle: Vec<u32>,
-    /// An adaptive pass's first sample of each band pixel
-    /// (`band::band_sample_offsets`); unused at a fixed spp.
-    sample_offsets: Vec<u32>,
     /// Visible sample indices, one list per material, in sample order: a
     /// stable grouping by material (a counting sort).
     samples_by_material: Vec<Vec<u32>>,
@@ -220,7 +216,6 @@ impl RasterWorkspace {
             samples: Vec::new(),
             nearness: Vec::new(),
             visible_triangle: Vec::new(),
-            sample_offsets: Vec::new(),
             samples_by_material: vec![Vec::new(); scene.materials.len()],
             batch: ShadingBatch::with_capacity(SHADING_BATCH_SIZE),
             outputs_per_material: texture_outputs_per_material(scene),
@@ -245,7 +240,6 @@ impl RasterScene<'_, '_> {
             samples,
             nearness,
             visible_triangle,
-            sample_offsets,
             samples_by_material,
             batch,
             outputs_per_material,
@@ -258,8 +252,6 @@ impl RasterScene<'_, '_> {
         // tracer lays them out (same positions, same order, same splat).
         band_camera_samples(context, first_row, last_row, samples);
         let sample_count = samples.len();
-        let offsets = band_sample_offsets(context, first_row, last_row, sample_offsets)
-            .then_some(&sample_offsets[..]);
 
         // The z-buffer: nearest 1/w and its triangle, per camera sample.
         self.depth_test(
@@ -267,7 +259,6 @@ impl RasterScene<'_, '_> {
             last_row,
             bin,
             samples,
-            offsets,
             nearness,
             visible_triangle,
         );
@@ -407,16 +398,13 @@ impl RasterScene<'_, '_> {
 
     /// The z-buffer of one band: for each camera sample, the nearest 1/w
     /// of the band's triangles that cover it and that triangle (`EMPTY`
-    /// where none does). `offsets`: an adaptive pass's
-    /// `band::band_sample_offsets`.
-    #[allow(clippy::too_many_arguments)]
+    /// where none does).
     fn depth_test(
         &self,
         first_row: u32,
         last_row: u32,
         bin: &[u32],
         samples: &[CameraSample],
-        offsets: Option<&[u32]>,
         nearness: &mut Vec<f32>,
         visible_triangle: &mut Vec<u32>,
     ) {
@@ -447,13 +435,8 @@ impl RasterScene<'_, '_> {
                     if coverage == PixelCoverage::Outside {
                         continue;
                     }
-                    let band_pixel = ((pixel_y - first_row) * width + pixel_x) as usize;
-                    let pixel = match offsets {
-                        None => band_pixel * spp as usize..(band_pixel + 1) * spp as usize,
-                        Some(offsets) => {
-                            offsets[band_pixel] as usize..offsets[band_pixel + 1] as usize
-                        }
-                    };
+                    let base = (((pixel_y - first_row) * width + pixel_x) * spp) as usize;
+                    let pixel = base..base + spp as usize;
                     let pixel_samples = samples[pixel.clone()]
                         .iter()
                         .zip(&mut nearness[pixel.clone()])
