@@ -9,7 +9,7 @@
 //! ```
 //!
 //! `TEXL_STUDY_SCENES=marble_sphere,checkerboard_mip` limits it to some
-//! scenes; `TEXL_STUDY_SIZE=WxH` changes the image size (default 120x90).
+//! scenes; `TEXL_STUDY_SIZE=WxH` changes the image size (default 64x48).
 //!
 //! The reference is a fixed 1024-spp `render_scene`: with `max_spp` 1024
 //! the adaptive sampler keeps its texture footprint, so both converge to it.
@@ -67,7 +67,7 @@ fn scenes() -> Vec<PathBuf> {
 }
 
 fn size() -> (u32, u32) {
-    let text = std::env::var("TEXL_STUDY_SIZE").unwrap_or_else(|_| "120x90".into());
+    let text = std::env::var("TEXL_STUDY_SIZE").unwrap_or_else(|_| "64x48".into());
     let (width, height) = text.split_once('x').expect("TEXL_STUDY_SIZE is WxH");
     (width.parse().unwrap(), height.parse().unwrap())
 }
@@ -147,135 +147,6 @@ fn main() {
             .unwrap_or_else(|error| panic!("{error}"));
         eprintln!("{name}: references");
         let (reference, ..) = fixed(&scene, 1024);
-        if std::env::var("TEXL_STUDY_PIXELS").is_ok() {
-            let out = render_progressive(
-                &scene,
-                &options(),
-                &AdaptiveOptions {
-                    target: Some(ErrorTarget::Psnr(45.0)),
-                    min_spp: 8,
-                    max_spp: 1024,
-                },
-                &mut |_| ControlFlow::Continue(()),
-            )
-            .unwrap();
-            let bytes = out.image.to_srgb8();
-            let exact: Vec<f64> = reference
-                .pixels
-                .iter()
-                .flat_map(|p| [p.x, p.y, p.z])
-                .map(|l| texl::render::film::linear_to_srgb(l) as f64 * 255.0)
-                .collect();
-            let mut rows: Vec<(f64, usize)> = (0..out.errors.samples.len())
-                .map(|i| {
-                    (
-                        (0..3)
-                            .map(|c| (bytes[3 * i + c] as f64 - exact[3 * i + c]).powi(2))
-                            .sum::<f64>()
-                            / 3.0,
-                        i,
-                    )
-                })
-                .collect();
-            rows.sort_by(|a, b| b.0.total_cmp(&a.0));
-            let total: f64 = rows.iter().map(|r| r.0).sum();
-            let w = out.errors.width as usize;
-            for &(err, i) in rows.iter().take(15) {
-                println!(
-                    "pixel ({}, {}): true {err:.1} est {:.2} spp {} img {:?} ref {:?}",
-                    i % w,
-                    i / w,
-                    out.errors.display_mse[i],
-                    out.errors.samples[i],
-                    out.image.pixels[i],
-                    reference.pixels[i]
-                );
-            }
-            println!(
-                "top 15 share {:.2}",
-                rows.iter().take(15).map(|r| r.0).sum::<f64>() / total
-            );
-            continue;
-        }
-        if std::env::var("TEXL_STUDY_DIAG").is_ok() {
-            let mut other = scene.clone();
-            other.settings.seed ^= 12345;
-            let (o, ..) = fixed(&other, 1024);
-            println!(
-                "fixed seed2 vs fixed: {:.2}",
-                psnr_srgb8_against_exact(&o, &reference)
-            );
-            for (min, max) in [(1024, 1024), (8, 1024), (512, 1024), (64, 1024)] {
-                let (img, ..) = adaptive(
-                    &scene,
-                    AdaptiveOptions {
-                        target: None,
-                        min_spp: min,
-                        max_spp: max,
-                    },
-                );
-                println!(
-                    "progressive {min}..{max} vs fixed: {:.2}",
-                    psnr_srgb8_against_exact(&img, &reference)
-                );
-            }
-            for spp in [8u32, 16, 32] {
-                let k = 16;
-                let mut images = Vec::new();
-                let mut est = 0.0;
-                for i in 0..k {
-                    let mut other = scene.clone();
-                    other.settings.seed = 1000 + i;
-                    let start = Instant::now();
-                    let out = render_progressive(
-                        &other,
-                        &options(),
-                        &AdaptiveOptions {
-                            target: None,
-                            min_spp: spp,
-                            max_spp: 1024,
-                        },
-                        &mut |_| ControlFlow::Break(()),
-                    )
-                    .unwrap();
-                    let _ = start;
-                    est += out
-                        .errors
-                        .display_mse
-                        .iter()
-                        .map(|&m| m as f64)
-                        .sum::<f64>()
-                        / out.errors.display_mse.len() as f64;
-                    images.push(out.image);
-                }
-                est /= k as f64;
-                let disp = |img: &Image| -> Vec<f64> {
-                    img.pixels
-                        .iter()
-                        .flat_map(|p| [p.x, p.y, p.z])
-                        .map(|l| texl::render::film::linear_to_srgb(l) as f64 * 255.0)
-                        .collect()
-                };
-                let all: Vec<Vec<f64>> = images.iter().map(disp).collect();
-                let n = all[0].len();
-                let refd = disp(&reference);
-                let mut var = 0.0;
-                let mut bias2 = 0.0;
-                for j in 0..n {
-                    let mean: f64 = all.iter().map(|a| a[j]).sum::<f64>() / k as f64;
-                    var += all.iter().map(|a| (a[j] - mean).powi(2)).sum::<f64>() / (k - 1) as f64;
-                    bias2 += (mean - refd[j]).powi(2);
-                }
-                var /= n as f64;
-                bias2 /= n as f64;
-                println!(
-                    "spp {spp}: estimated noise MSE {est:.3}, empirical variance {var:.3}, bias² of the mean {bias2:.3} (incl. var/k {:.3})",
-                    var / k as f64
-                );
-            }
-            continue;
-        }
-
         eprintln!("{name}: estimate against truth");
         for (label, target) in [
             ("30 dB", 30.0),

@@ -130,7 +130,7 @@ fn raster_mode_is_refused() {
         &AdaptiveOptions::default(),
         &mut |_| ControlFlow::Continue(()),
     );
-    let error = result.err().expect("raster refused").to_string();
+    let error = result.expect_err("raster refused").to_string();
     assert!(error.contains("--mode trace"), "{error}");
 }
 
