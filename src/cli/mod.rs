@@ -9,7 +9,6 @@ use std::process::ExitCode;
 
 mod noise;
 mod render;
-mod render_adaptive;
 
 mod disasm;
 mod eval;
