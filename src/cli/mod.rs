@@ -13,6 +13,7 @@ mod render;
 mod disasm;
 mod eval;
 
+mod adaptive_args;
 mod animate;
 mod args;
 mod farm;

@@ -8,6 +8,17 @@
 //! only some bands (`options::ShardSelection`): its film holds their exact
 //! accumulators, and the films of all shards, resolved together, give the
 //! same bytes as the whole render.
+//!
+//! An adaptive pass (`RenderContext::active_pixels` set, `integrate::adaptive`)
+//! gives samples only to the pixels still sampling, each the pass's
+//! `samples_per_pixel`, in the same order, and filters by importance
+//! sampling instead of splatting: a sample's film position is drawn from
+//! the filter around its pixel's centre (the tent's inverse CDF applied to
+//! the stratified offset) and it counts for its own pixel only, with
+//! weight 1 (`splat_own_pixels`). Splatting would weight a pixel towards
+//! the neighbours that got more samples, so pixels stopping at different
+//! counts would converge to a different image; with the filter sampled,
+//! each pixel converges to the same filtered value as a fixed-spp render.
 
 use super::options::RenderStats;
 use super::shade::RenderContext;
@@ -146,6 +157,12 @@ impl Film {
     /// the shards they came from) and normalises by the filter weights;
     /// pixels no band reached are black.
     pub fn resolve(&self) -> Image {
+        self.sums().to_image()
+    }
+
+    /// The bands summed in band order (fixed, whatever the thread count or
+    /// the shards they came from), before normalisation.
+    pub(crate) fn sums(&self) -> FilmSums {
         let width = self.width as usize;
         let height = self.height as i64;
         let mut weighted_sums = vec![Vec4::ZERO; width * self.height as usize];
@@ -162,21 +179,10 @@ impl Film {
                 }
             }
         }
-        let pixels = weighted_sums
-            .iter()
-            .map(|&sum| {
-                let weight = sum.w;
-                if weight > 0.0 {
-                    sum.truncate() / weight
-                } else {
-                    Vec3::ZERO
-                }
-            })
-            .collect();
-        Image {
+        FilmSums {
             width: self.width,
             height: self.height,
-            pixels,
+            weighted_sums,
         }
     }
 }
@@ -193,6 +199,26 @@ pub(crate) fn band_camera_samples(
     let spp = context.samples_per_pixel;
     let strata = PixelStrata::new(spp);
     samples.clear();
+    if let Some(active) = &context.active_pixels {
+        // An adaptive pass: a separate loop, so the fixed-spp one is unchanged.
+        for pixel_y in first_row..last_row {
+            for pixel_x in 0..width {
+                if !active[(pixel_y * width + pixel_x) as usize] {
+                    continue;
+                }
+                for sample_in_pixel in 0..spp {
+                    let (offset_x, offset_y) =
+                        strata.offset((context.seed, pixel_x, pixel_y), sample_in_pixel);
+                    samples.push(CameraSample {
+                        film_x: pixel_x as f32 + 0.5 + context.filter.sample_offset(offset_x),
+                        film_y: pixel_y as f32 + 0.5 + context.filter.sample_offset(offset_y),
+                        radiance: Vec3::ZERO,
+                    });
+                }
+            }
+        }
+        return;
+    }
     samples.reserve(((last_row - first_row) * width * spp) as usize);
     for pixel_y in first_row..last_row {
         for pixel_x in 0..width {
@@ -279,6 +305,63 @@ fn splat_tent(
 /// Widest filter footprint, in pixels per axis, `splat_band` handles.
 const MAX_SPLAT_DIAMETER: usize = 7;
 
+/// Counts a NaN or ∞ sample and replaces it by black, so none reaches the
+/// film silently.
+#[inline]
+fn drop_non_finite(sample: &mut CameraSample, stats: &mut RenderStats) {
+    if sample.radiance.is_nan() {
+        stats.nan_samples += 1;
+        sample.radiance = Vec3::ZERO;
+    } else if !sample.radiance.is_finite() {
+        stats.infinite_samples += 1;
+        sample.radiance = Vec3::ZERO;
+    }
+}
+
+/// An adaptive pass's film: each sample, its position drawn from the filter
+/// (`band_camera_samples`), adds to its own pixel with weight 1; the
+/// samples are in the band's sampling pixels' order, `samples_per_pixel`
+/// each.
+fn splat_own_pixels(
+    context: &RenderContext,
+    active: &[bool],
+    first_row: u32,
+    last_row: u32,
+    samples: &mut [CameraSample],
+    mut stats: RenderStats,
+) -> BandResult {
+    let width = context.width as usize;
+    // The film's band shape (its rows and `radius` rows either side, as
+    // `splat_band` fills them); only the own rows receive samples here.
+    let radius = context.filter.pixel_radius() as u32;
+    let rows = last_row - first_row;
+    let mut weighted_sums = vec![Vec4::ZERO; (rows + 2 * radius) as usize * width];
+    let own_rows = &mut weighted_sums[radius as usize * width..(radius + rows) as usize * width];
+    let pixels = &active[first_row as usize * width..last_row as usize * width];
+    let spp = context.samples_per_pixel as usize;
+    let mut own_samples = samples.chunks_mut(spp);
+    for (sum, _) in own_rows
+        .iter_mut()
+        .zip(pixels)
+        .filter(|(_, sampling)| **sampling)
+    {
+        let pixel_samples = own_samples.next().expect("spp samples per sampling pixel");
+        for sample in pixel_samples {
+            drop_non_finite(sample, &mut stats);
+            *sum += sample.radiance.extend(1.0);
+        }
+    }
+    BandResult {
+        accumulators: BandAccumulators {
+            index: first_row / BAND_ROWS,
+            first_row: first_row as i64 - radius as i64,
+            rows: rows + 2 * radius,
+            weighted_sums,
+        },
+        stats,
+    }
+}
+
 pub(crate) fn splat_band(
     context: &RenderContext,
     first_row: u32,
@@ -286,6 +369,9 @@ pub(crate) fn splat_band(
     samples: &mut [CameraSample],
     mut stats: RenderStats,
 ) -> BandResult {
+    if let Some(active) = &context.active_pixels {
+        return splat_own_pixels(context, active, first_row, last_row, samples, stats);
+    }
     let width = context.width as i64;
     let radius = context.filter.pixel_radius() as i64;
     let accumulator_first_row = first_row as i64 - radius;
@@ -295,14 +381,7 @@ pub(crate) fn splat_band(
     assert!(diameter <= MAX_SPLAT_DIAMETER, "filter radius {radius}");
     let filter = context.filter;
     for sample in samples.iter_mut() {
-        // Never let a NaN or ∞ reach the film silently: count, then drop to black.
-        if sample.radiance.is_nan() {
-            stats.nan_samples += 1;
-            sample.radiance = Vec3::ZERO;
-        } else if !sample.radiance.is_finite() {
-            stats.infinite_samples += 1;
-            sample.radiance = Vec3::ZERO;
-        }
+        drop_non_finite(sample, &mut stats);
         let radiance_and_one = sample.radiance.extend(1.0);
         let pixel_x = floor_to_i64(sample.film_x);
         let pixel_y = floor_to_i64(sample.film_y);
@@ -369,21 +448,46 @@ pub(crate) fn splat_band(
     }
 }
 
+/// The film before normalisation: per pixel (Σ w·r, Σ w·g, Σ w·b, Σ w),
+/// row-major, so renders of disjoint sample sets can be added
+/// (`integrate::adaptive` adds its passes into two half-images).
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct FilmSums {
+    pub width: u32,
+    pub height: u32,
+    pub weighted_sums: Vec<Vec4>,
+}
+
+impl FilmSums {
+    /// Each pixel's weighted mean (black where no sample reached it).
+    pub fn to_image(&self) -> Image {
+        let pixels = self
+            .weighted_sums
+            .iter()
+            .map(|&sum| {
+                let weight = sum.w;
+                if weight > 0.0 {
+                    sum.truncate() / weight
+                } else {
+                    Vec3::ZERO
+                }
+            })
+            .collect();
+        Image {
+            width: self.width,
+            height: self.height,
+            pixels,
+        }
+    }
+}
+
 /// Gathers the bands (in band order) into the render's film, and sums
 /// their statistics.
 pub(crate) fn resolve_film(context: &RenderContext, bands: Vec<BandResult>) -> (Film, RenderStats) {
     let mut stats = RenderStats::default();
     let mut accumulators = Vec::with_capacity(bands.len());
     for band in bands {
-        stats.camera_samples += band.stats.camera_samples;
-        stats.rays += band.stats.rays;
-        stats.shadow_rays += band.stats.shadow_rays;
-        stats.texture_batches += band.stats.texture_batches;
-        stats.nan_samples += band.stats.nan_samples;
-        stats.infinite_samples += band.stats.infinite_samples;
-        stats.bump.batches += band.stats.bump.batches;
-        stats.bump.extra_evaluations += band.stats.bump.extra_evaluations;
-        stats.bump.ad_fallback_batches += band.stats.bump.ad_fallback_batches;
+        stats.accumulate(&band.stats);
         accumulators.push(band.accumulators);
     }
     let film = Film::from_bands(

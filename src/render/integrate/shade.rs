@@ -54,6 +54,9 @@ pub(crate) struct RenderContext<'a> {
     pub cancel: Option<&'a AtomicBool>,
     /// See [`RenderOptions::shard`].
     pub shard: Option<ShardSelection>,
+    /// An adaptive pass (`integrate::adaptive`): the pixels, row-major, that
+    /// get `samples_per_pixel` samples; `None` (every pixel) otherwise.
+    pub active_pixels: Option<Vec<bool>>,
 }
 
 impl<'a> RenderContext<'a> {
@@ -94,6 +97,7 @@ impl<'a> RenderContext<'a> {
             build_every_shadow_map: options.build_every_shadow_map,
             cancel: options.cancel.as_deref(),
             shard: options.shard,
+            active_pixels: None,
         })
     }
 
