@@ -268,8 +268,10 @@ pub struct ShadingBatchLanes<'a> {
 }
 
 impl ShadingBatchLanes<'_> {
-    /// Overwrites lane `lane` of every array with `sample`.
-    #[inline]
+    /// Overwrites lane `lane` of every array with `sample`. Always
+    /// inlined, so a sample built where it is stored never goes through
+    /// memory.
+    #[inline(always)]
     pub fn set(&mut self, lane: usize, sample: &ShadingSample) {
         self.p_object[lane] = sample.p_object;
         self.p_world[lane] = sample.p_world;
