@@ -14,6 +14,11 @@
 //! rays). Spheres, planes and discs are tested in packets; every other
 //! shape (cuboids, cylinders, meshes) lane by lane through the scalar test.
 
+// The lane loops index several arrays by one lane number: that is the
+// structure-of-arrays form the vectoriser turns into one operation per
+// coordinate, clearer than zipping six iterators.
+#![allow(clippy::needless_range_loop)]
+
 use super::mesh::MeshHit;
 use super::shape::{ObjectHit, Ray, SceneObject, Shape};
 use glam::{Affine3A, Vec3A};

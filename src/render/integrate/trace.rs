@@ -646,7 +646,6 @@ fn render_band(
                     }
                     interactions.push(interaction);
                 }
-                drop(lanes);
                 let outputs = evaluate_material_texture(
                     material,
                     batch,
