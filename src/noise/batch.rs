@@ -30,6 +30,8 @@ use super::gradient::{
 };
 use super::lattice::{Long, NoiseLattice};
 use super::real::Real;
+#[cfg(target_arch = "x86_64")]
+use super::real::{lanes_as, lanes_as_mut};
 use super::spline::SplineKind;
 use super::value::{value_noise3_cubic, value_noise3_linear, value_noise4_linear};
 use core::sync::atomic::{AtomicU8, Ordering};
@@ -222,36 +224,23 @@ fn basis_noise3_simd_prefix<R: Real>(
     #[cfg(target_arch = "x86_64")]
     {
         use super::simd_x86::{self, F32Registers};
-        use core::any::TypeId;
         let registers = match current_dispatch_path() {
             BatchDispatchPath::Avx2 => F32Registers::Avx2,
             BatchDispatchPath::Avx512Vl => F32Registers::Avx512Vl,
             _ => return 0,
         };
-        if TypeId::of::<R>() == TypeId::of::<f32>() {
-            // SAFETY: R is f32 (equal TypeIds), so reinterpreting the slices
-            // is the identity; the path is only chosen (detected or forced)
-            // when the CPU has its features (Avx512Vl: AVX2 + AVX-512F/VL).
-            unsafe {
-                let cast = |s: &[R]| &*(s as *const [R] as *const [f32]);
-                let out = &mut *(out as *mut [R] as *mut [f32]);
-                return simd_x86::basis_noise3_f32(
-                    basis,
-                    registers,
-                    cast(xs),
-                    cast(ys),
-                    cast(zs),
-                    out,
-                );
-            }
+        if let Some(out) = lanes_as_mut::<R, f32>(out) {
+            let cast = |s| lanes_as::<R, f32>(s).expect("R is f32");
+            // SAFETY: the path is only chosen (detected or forced) when the
+            // CPU has its features (Avx512Vl: AVX2 + AVX-512F/VL).
+            return unsafe {
+                simd_x86::basis_noise3_f32(basis, registers, cast(xs), cast(ys), cast(zs), out)
+            };
         }
-        if TypeId::of::<R>() == TypeId::of::<f64>() {
-            // SAFETY: as above, with R = f64; both AVX paths have AVX2.
-            unsafe {
-                let cast = |s: &[R]| &*(s as *const [R] as *const [f64]);
-                let out = &mut *(out as *mut [R] as *mut [f64]);
-                return simd_x86::basis_noise3_f64(basis, cast(xs), cast(ys), cast(zs), out);
-            }
+        if let Some(out) = lanes_as_mut::<R, f64>(out) {
+            let cast = |s| lanes_as::<R, f64>(s).expect("R is f64");
+            // SAFETY: as above; both AVX paths have AVX2.
+            return unsafe { simd_x86::basis_noise3_f64(basis, cast(xs), cast(ys), cast(zs), out) };
         }
     }
     let _ = (basis, xs, ys, zs, out);
@@ -290,41 +279,23 @@ fn basis_noise4_simd_prefix<R: Real>(
     #[cfg(target_arch = "x86_64")]
     {
         use super::simd_x86;
-        use core::any::TypeId;
         let path = current_dispatch_path();
         if !matches!(path, BatchDispatchPath::Avx2 | BatchDispatchPath::Avx512Vl) {
             return 0;
         }
-        if TypeId::of::<R>() == TypeId::of::<f32>() {
-            // SAFETY: R is f32 (equal TypeIds), so reinterpreting the slices
-            // is the identity; AVX2 is present (the path says so).
-            unsafe {
-                let cast = |s: &[R]| &*(s as *const [R] as *const [f32]);
-                let out = &mut *(out as *mut [R] as *mut [f32]);
-                return simd_x86::basis_noise4_f32(
-                    basis,
-                    cast(xs),
-                    cast(ys),
-                    cast(zs),
-                    cast(ts),
-                    out,
-                );
-            }
+        if let Some(out) = lanes_as_mut::<R, f32>(out) {
+            let cast = |s| lanes_as::<R, f32>(s).expect("R is f32");
+            // SAFETY: AVX2 is present (the path says so).
+            return unsafe {
+                simd_x86::basis_noise4_f32(basis, cast(xs), cast(ys), cast(zs), cast(ts), out)
+            };
         }
-        if TypeId::of::<R>() == TypeId::of::<f64>() {
-            // SAFETY: as above, with R = f64.
-            unsafe {
-                let cast = |s: &[R]| &*(s as *const [R] as *const [f64]);
-                let out = &mut *(out as *mut [R] as *mut [f64]);
-                return simd_x86::basis_noise4_f64(
-                    basis,
-                    cast(xs),
-                    cast(ys),
-                    cast(zs),
-                    cast(ts),
-                    out,
-                );
-            }
+        if let Some(out) = lanes_as_mut::<R, f64>(out) {
+            let cast = |s| lanes_as::<R, f64>(s).expect("R is f64");
+            // SAFETY: as above.
+            return unsafe {
+                simd_x86::basis_noise4_f64(basis, cast(xs), cast(ys), cast(zs), cast(ts), out)
+            };
         }
     }
     let _ = (basis, xs, ys, zs, ts, out);
@@ -370,23 +341,18 @@ fn long_noise3_simd_prefix<R: Real>(
 ) -> usize {
     #[cfg(target_arch = "x86_64")]
     {
-        use core::any::TypeId;
         let avx2 = matches!(
             current_dispatch_path(),
             BatchDispatchPath::Avx2 | BatchDispatchPath::Avx512Vl
         );
-        if avx2 && TypeId::of::<R>() == TypeId::of::<f32>() {
-            // SAFETY: R is f32 (equal TypeIds), so the casts are the
-            // identity; the path is AVX2 only when the CPU has it.
-            unsafe {
-                let cast = |s: &[R]| &*(s as *const [R] as *const [f32]);
-                let (xs, ys, zs) = (cast(xs), cast(ys), cast(zs));
-                let out = &mut *(out as *mut [R] as *mut [f32]);
-                let scalar = |lane: usize| -> f32 {
-                    basis_kernel3(basis, Long(xs[lane]), Long(ys[lane]), Long(zs[lane]))
-                };
-                return super::simd_x86::long_noise3_f32(basis, xs, ys, zs, out, &scalar);
-            }
+        if avx2 && let Some(out) = lanes_as_mut::<R, f32>(out) {
+            let cast = |s| lanes_as::<R, f32>(s).expect("R is f32");
+            let (xs, ys, zs) = (cast(xs), cast(ys), cast(zs));
+            let scalar = |lane: usize| -> f32 {
+                basis_kernel3(basis, Long(xs[lane]), Long(ys[lane]), Long(zs[lane]))
+            };
+            // SAFETY: the path is AVX2 only when the CPU has it.
+            return unsafe { super::simd_x86::long_noise3_f32(basis, xs, ys, zs, out, &scalar) };
         }
     }
     let _ = (basis, xs, ys, zs, out);
@@ -560,29 +526,21 @@ fn spline_simd_prefix<R: Real>(kind: SplineKind, ts: &[R], knots: &[R], out: &mu
     #[cfg(target_arch = "x86_64")]
     {
         use super::spline_x86;
-        use core::any::TypeId;
         if !matches!(
             current_dispatch_path(),
             BatchDispatchPath::Avx2 | BatchDispatchPath::Avx512Vl
         ) {
             return 0;
         }
-        if TypeId::of::<R>() == TypeId::of::<f32>() {
-            // SAFETY: R is f32 (equal TypeIds), so reinterpreting the slices
-            // is the identity; AVX2 is present (the path says so).
-            unsafe {
-                let cast = |s: &[R]| &*(s as *const [R] as *const [f32]);
-                let out = &mut *(out as *mut [R] as *mut [f32]);
-                return spline_x86::spline_f32(kind, cast(ts), cast(knots), out);
-            }
+        if let Some(out) = lanes_as_mut::<R, f32>(out) {
+            let cast = |s| lanes_as::<R, f32>(s).expect("R is f32");
+            // SAFETY: AVX2 is present (the path says so).
+            return unsafe { spline_x86::spline_f32(kind, cast(ts), cast(knots), out) };
         }
-        if TypeId::of::<R>() == TypeId::of::<f64>() {
-            // SAFETY: as above, with R = f64.
-            unsafe {
-                let cast = |s: &[R]| &*(s as *const [R] as *const [f64]);
-                let out = &mut *(out as *mut [R] as *mut [f64]);
-                return spline_x86::spline_f64(kind, cast(ts), cast(knots), out);
-            }
+        if let Some(out) = lanes_as_mut::<R, f64>(out) {
+            let cast = |s| lanes_as::<R, f64>(s).expect("R is f64");
+            // SAFETY: as above.
+            return unsafe { spline_x86::spline_f64(kind, cast(ts), cast(knots), out) };
         }
     }
     let _ = (kind, ts, knots, out);

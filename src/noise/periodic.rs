@@ -46,6 +46,8 @@ use super::gradient::{FadeCurve, gradient_noise3, gradient_noise4};
 use super::interpolant::Interpolant;
 use super::lattice::{LatticeCoordinate, NoiseLattice, PerlinHash, lattice_cell};
 use super::real::Real;
+#[cfg(target_arch = "x86_64")]
+use super::real::{lanes_as, lanes_as_mut};
 
 pub use super::lattice::MAX_PERIOD;
 
@@ -338,23 +340,18 @@ fn periodic_noise3_simd_prefix<R: Real, const NORMALISE: bool>(
 ) -> usize {
     #[cfg(target_arch = "x86_64")]
     {
-        use core::any::TypeId;
         let avx2 = matches!(
             current_dispatch_path(),
             BatchDispatchPath::Avx2 | BatchDispatchPath::Avx512Vl
         );
-        if avx2 && TypeId::of::<R>() == TypeId::of::<f32>() {
-            // SAFETY: R is f32 (equal TypeIds), so the casts are the
-            // identity; the path is AVX2 only when the CPU has it.
-            unsafe {
-                let cast = |s: &[R]| &*(s as *const [R] as *const [f32]);
-                let out = &mut *(out as *mut [R] as *mut [f32]);
-                let (points, periods) = (points.map(cast), periods.map(cast));
-                let scalar = |lane: usize| scalar(lane).to_f64() as f32;
-                return super::simd_x86::periodic_noise3_f32::<NORMALISE>(
-                    points, periods, out, &scalar,
-                );
-            }
+        if avx2 && let Some(out) = lanes_as_mut::<R, f32>(out) {
+            let cast = |s| lanes_as::<R, f32>(s).expect("R is f32");
+            let (points, periods) = (points.map(cast), periods.map(cast));
+            let scalar = |lane: usize| scalar(lane).to_f64() as f32;
+            // SAFETY: the path is AVX2 only when the CPU has it.
+            return unsafe {
+                super::simd_x86::periodic_noise3_f32::<NORMALISE>(points, periods, out, &scalar)
+            };
         }
     }
     let _ = (points, periods, out, scalar);

@@ -189,3 +189,28 @@ impl Real for f64 {
         self as i32
     }
 }
+
+/// `lanes` as a slice of `T` when the lane type `R` is `T`, `None`
+/// otherwise: how the generic batch forms reach their f32 and f64 SIMD
+/// kernels.
+#[inline(always)]
+pub(crate) fn lanes_as<R: 'static, T: 'static>(lanes: &[R]) -> Option<&[T]> {
+    if core::any::TypeId::of::<R>() == core::any::TypeId::of::<T>() {
+        // SAFETY: R and T are the same type (equal TypeIds), so the cast is
+        // the identity.
+        Some(unsafe { &*(lanes as *const [R] as *const [T]) })
+    } else {
+        None
+    }
+}
+
+/// [`lanes_as`] for the output lanes.
+#[inline(always)]
+pub(crate) fn lanes_as_mut<R: 'static, T: 'static>(lanes: &mut [R]) -> Option<&mut [T]> {
+    if core::any::TypeId::of::<R>() == core::any::TypeId::of::<T>() {
+        // SAFETY: as in `lanes_as`.
+        Some(unsafe { &mut *(lanes as *mut [R] as *mut [T]) })
+    } else {
+        None
+    }
+}
