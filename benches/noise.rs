@@ -594,11 +594,12 @@ fn bench_multifractal(c: &mut Criterion) {
 /// Periodic noise against plain noise (f32 batch, 64-lane calls as the
 /// VM makes them; period 16 per axis, so the bench plane's 16 units cross
 /// the wrap), and periodic turbulence against turbulence at 8 octaves.
+/// The "p12" rows take period 12, which is not a power of two (the
+/// kernel's general remainder, not the cell's low bits).
 fn bench_periodic(c: &mut Criterion) {
     let mut g = c.benchmark_group("periodic");
     g.throughput(Throughput::Elements((SIDE * SIDE) as u64));
     g.sample_size(20);
-    let period = vec![16.0f32; SIDE * SIDE];
     let params = FractalParams {
         max_octaves: 8,
         ..FractalParams::default()
@@ -606,19 +607,27 @@ fn bench_periodic(c: &mut Criterion) {
     ours_batch::<f32>(&mut g, "noise3", 64, |p, r, out| {
         tn::improved_noise3_batch(&p.xs[r.clone()], &p.ys[r.clone()], &p.zs[r], out)
     });
-    let q = &period;
-    ours_batch::<f32>(&mut g, "pnoise3", 64, move |p, r, out| {
-        let periods = [&q[r.clone()], &q[r.clone()], &q[r.clone()]];
-        tn::periodic_noise3_batch([&p.xs[r.clone()], &p.ys[r.clone()], &p.zs[r]], periods, out)
-    });
     ours_batch::<f32>(&mut g, "turbulence8", 64, |p, r, out| {
         tn::turbulence3_batch(&p.xs[r.clone()], &p.ys[r.clone()], &p.zs[r], &params, out)
     });
-    ours_batch::<f32>(&mut g, "pturbulence8", 64, move |p, r, out| {
-        let periods = [&q[r.clone()], &q[r.clone()], &q[r.clone()]];
-        let points = [&p.xs[r.clone()], &p.ys[r.clone()], &p.zs[r]];
-        tn::periodic_fractal3_batch(points, periods, None, &params, true, out)
-    });
+    for (suffix, period) in [("", 16.0f32), (" p12", 12.0)] {
+        let q = vec![period; SIDE * SIDE];
+        let q = &q;
+        ours_batch::<f32>(&mut g, &format!("pnoise3{suffix}"), 64, move |p, r, out| {
+            let periods = [&q[r.clone()], &q[r.clone()], &q[r.clone()]];
+            tn::periodic_noise3_batch([&p.xs[r.clone()], &p.ys[r.clone()], &p.zs[r]], periods, out)
+        });
+        ours_batch::<f32>(
+            &mut g,
+            &format!("pturbulence8{suffix}"),
+            64,
+            move |p, r, out| {
+                let periods = [&q[r.clone()], &q[r.clone()], &q[r.clone()]];
+                let points = [&p.xs[r.clone()], &p.ys[r.clone()], &p.zs[r]];
+                tn::periodic_fractal3_batch(points, periods, None, &params, true, out)
+            },
+        );
+    }
     g.finish();
 }
 

@@ -423,3 +423,95 @@ fn periodic_fractal_batch_keeps_octave_periods_beyond_max_period() {
     force_batch_dispatch_path(None);
     assert!(ran >= 1, "no dispatch path ran");
 }
+
+/// A period the same in every lane (what a script's constant period gives
+/// the VM) takes the vector kernel's once-per-call wrap: a power of two by
+/// the cell's low bits, any other by a reciprocal and two corrections. Both
+/// against the scalar functions, bit for bit, on cells next to multiples
+/// of the period up to 2^23 (where a quotient one off must be corrected),
+/// with one axis per lane in some calls, for noise and the fractal sums.
+#[test]
+fn uniform_period_batches_equal_scalar() {
+    #[allow(clippy::needless_range_loop)]
+    fn check<R: Real>(period: f64, rng: &mut SplitMix64) {
+        let n = 67;
+        let whole = period.floor();
+        let base = if (1.0..=f64::from(MAX_PERIOD)).contains(&whole) {
+            whole
+        } else {
+            256.0
+        };
+        // Near a multiple k·P of the (lattice) period, k up to 2^23 / P,
+        // either sign; a few lanes far beyond, at ±2^23 or NaN.
+        let lane = |rng: &mut SplitMix64| -> R {
+            let k = (rng.range(-1.0, 1.0) * 8_388_608.0 / base).trunc();
+            let v = match rng.next_u64() % 8 {
+                0 => rng.range(-50.0, 50.0),
+                1 => 8_388_607.5 * rng.range(-1.0, 1.0).signum(),
+                _ => k * base + rng.range(-1.5, 1.5),
+            };
+            R::from_f64(v)
+        };
+        let mut points: [Vec<R>; 3] = core::array::from_fn(|_| (0..n).map(|_| lane(rng)).collect());
+        points[1][9] = R::from_f64(f64::NAN);
+        points[2][20] = R::from_f64(-8_388_608.25);
+        let uniform = vec![R::from_f64(period); n];
+        let mixed: Vec<R> = (0..n)
+            .map(|l| R::from_f64(period + (l % 3) as f64))
+            .collect();
+        let p = [&points[0][..], &points[1][..], &points[2][..]];
+        let footprints: Vec<R> = (0..n).map(|_| R::from_f64(rng.range(0.0, 0.05))).collect();
+        for q in [[&uniform[..]; 3], [&uniform[..], &mixed[..], &uniform[..]]] {
+            let at = |l: usize| ([p[0][l], p[1][l], p[2][l]], [q[0][l], q[1][l], q[2][l]]);
+            let mut out = vec![R::ZERO; n];
+            periodic_noise3_batch(p, q, &mut out);
+            for l in 0..n {
+                let (pl, ql) = at(l);
+                same(out[l], periodic_noise3(pl, ql));
+            }
+            for band in [None, Some(&footprints[..])] {
+                periodic_fractal3_batch(p, q, band, &params(7), true, &mut out);
+                for l in 0..n {
+                    let (pl, ql) = at(l);
+                    let fp = band.map_or(R::ZERO, |f| f[l]);
+                    same(out[l], periodic_fractal3(pl, ql, fp, &params(7), true));
+                }
+            }
+        }
+    }
+    let mut rng = SplitMix64(41);
+    let periods = [
+        1.0,
+        2.0,
+        3.0,
+        5.0,
+        7.9,
+        16.0,
+        40.0,
+        255.0,
+        256.0,
+        300.0,
+        4096.0,
+        49_999.0,
+        65_536.0,
+        65_537.0,
+        0.0,
+        -3.0,
+        f64::NAN,
+    ];
+    for path in [
+        BatchDispatchPath::Portable,
+        BatchDispatchPath::Sse41,
+        BatchDispatchPath::Avx2,
+        BatchDispatchPath::Avx512Vl,
+    ] {
+        if !force_batch_dispatch_path(Some(path)) {
+            continue;
+        }
+        for &period in &periods {
+            check::<f32>(period, &mut rng);
+            check::<f64>(period, &mut rng);
+        }
+    }
+    force_batch_dispatch_path(None);
+}

@@ -40,7 +40,8 @@ use super::analytic_gradient::Dual;
 use super::basis::NoiseBasis;
 use super::batch::{BatchDispatchPath, CHUNK_LANES, current_dispatch_path};
 use super::fractal::{
-    FractalParams, OctaveLattice, OctavePlan, fractal_sum_on, octave_plan, octave_term,
+    BandLimitRule, BandLimiter, FractalParams, OctaveLattice, OctavePlan, fractal_sum_on,
+    full_plan, octave_plan, octave_term,
 };
 use super::gradient::{FadeCurve, gradient_noise3, gradient_noise4};
 use super::interpolant::Interpolant;
@@ -76,7 +77,7 @@ fn octave_period<R: Real>(base: R, lacunarity: f64, octave: u32) -> R {
     let mut period = base;
     for _ in 0..octave {
         period *= lacunarity;
-        if period % PLAIN_PERIOD == 0.0 || period > f64::from(1u32 << 23) {
+        if plain_octave_period(period) {
             return R::from_f64(PLAIN_PERIOD);
         }
     }
@@ -325,16 +326,47 @@ pub fn periodic_fractal4_with_gradient<R: Real>(
     (d.value, d.partials)
 }
 
+/// One axis's periods over a batch: the same in every lane (so the
+/// vector kernel prepares the wrap once per call), or per lane.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum AxisPeriods<'a, R> {
+    Uniform(R),
+    Lanes(&'a [R]),
+}
+
+impl<'a, R: Real> AxisPeriods<'a, R> {
+    /// `lanes` as one period when every lane holds the same number (equal
+    /// numbers have one `lattice_period`, +0 and −0 included).
+    #[inline(always)]
+    fn of(lanes: &'a [R]) -> Self {
+        match lanes.first() {
+            // No early exit: the comparison loop vectorises.
+            Some(&first) if lanes.iter().fold(true, |same, &p| same & (p == first)) => {
+                AxisPeriods::Uniform(first)
+            }
+            _ => AxisPeriods::Lanes(lanes),
+        }
+    }
+
+    #[inline(always)]
+    fn at(self, lane: usize) -> R {
+        match self {
+            AxisPeriods::Uniform(period) => period,
+            AxisPeriods::Lanes(lanes) => lanes[lane],
+        }
+    }
+}
+
 /// Runs the AVX2 kernel of `simd_x86.rs` (f32 only) over the longest
 /// prefix it handles and returns that prefix's length (0 on other paths
 /// and in f64, which take the lane loop). `NORMALISE`: the periods are a
 /// script's (`lattice_period` applies); otherwise they are lattice
 /// periods already (a fractal octave's). `scalar` is the scalar noise at a
-/// lane, for vectors the kernel leaves (cells beyond 2^23).
+/// lane, for vectors the kernel leaves (cells beyond 2^23, NaN).
 #[inline(always)]
 fn periodic_noise3_simd_prefix<R: Real, const NORMALISE: bool>(
     points: [&[R]; 3],
-    periods: [&[R]; 3],
+    periods: [AxisPeriods<'_, R>; 3],
     out: &mut [R],
     scalar: impl Fn(usize) -> R,
 ) -> usize {
@@ -346,7 +378,12 @@ fn periodic_noise3_simd_prefix<R: Real, const NORMALISE: bool>(
         );
         if avx2 && let Some(out) = lanes_as_mut::<R, f32>(out) {
             let cast = |s| lanes_as::<R, f32>(s).expect("R is f32");
-            let (points, periods) = (points.map(cast), periods.map(cast));
+            let points = points.map(cast);
+            let periods = periods.map(|axis| match axis {
+                // Exact: R is f32.
+                AxisPeriods::Uniform(period) => AxisPeriods::Uniform(period.to_f64() as f32),
+                AxisPeriods::Lanes(lanes) => AxisPeriods::Lanes(cast(lanes)),
+            });
             let scalar = |lane: usize| scalar(lane).to_f64() as f32;
             // SAFETY: the path is AVX2 only when the CPU has it.
             return unsafe {
@@ -362,11 +399,15 @@ fn periodic_noise3_simd_prefix<R: Real, const NORMALISE: bool>(
 /// already (an octave's, see [`octave_period`]): the AVX2 kernel over the
 /// longest prefix it takes, the scalar kernel over the rest.
 #[inline(always)]
-fn octave_noise3_lanes<R: Real>(points: [&[R]; 3], periods: [&[R]; 3], out: &mut [R]) {
+fn octave_noise3_lanes<R: Real>(
+    points: [&[R]; 3],
+    periods: [AxisPeriods<'_, R>; 3],
+    out: &mut [R],
+) {
     let at = |lane: usize| -> R {
         let [x, y, z] = core::array::from_fn(|axis| PeriodicCoordinate {
             x: points[axis][lane],
-            period: periods[axis][lane],
+            period: periods[axis].at(lane),
         });
         gradient_noise3(x, y, z, FadeCurve::Quintic)
     };
@@ -379,27 +420,111 @@ fn octave_noise3_lanes<R: Real>(points: [&[R]; 3], periods: [&[R]; 3], out: &mut
 /// [`octave_noise3_lanes`] in 4D (the lane loop: there is no 4D periodic
 /// vector kernel).
 #[inline(always)]
-fn octave_noise4_lanes<R: Real>(points: [&[R]; 4], periods: [&[R]; 4], out: &mut [R]) {
+fn octave_noise4_lanes<R: Real>(
+    points: [&[R]; 4],
+    periods: [AxisPeriods<'_, R>; 4],
+    out: &mut [R],
+) {
     for (lane, o) in out.iter_mut().enumerate() {
         let [x, y, z, t] = core::array::from_fn(|axis| PeriodicCoordinate {
             x: points[axis][lane],
-            period: periods[axis][lane],
+            period: periods[axis].at(lane),
         });
         *o = gradient_noise4(x, y, z, t, FadeCurve::Quintic);
     }
 }
 
+/// Whether an octave period (an integer, see [`octave_period`]) is
+/// Perlin's lattice for good: a multiple of 256 (the same hashes) or too
+/// large to wrap exactly.
+#[inline(always)]
+fn plain_octave_period(period: f64) -> bool {
+    // Below 2^23 the period is an exact integer: its low byte decides.
+    period > f64::from(1u32 << 23) || (period as u32) % 256 == 0
+}
+
+/// One axis's octave periods over a chunk, octave by octave as
+/// [`octave_period`] makes them: per lane the period so far and whether it
+/// has become Perlin's lattice (256) for good — for lane 0 alone when the
+/// base period is the same in every lane (`uniform`).
+struct OctavePeriods<R> {
+    periods: [f64; CHUNK_LANES],
+    plain: [bool; CHUNK_LANES],
+    lanes: [R; CHUNK_LANES],
+    uniform: bool,
+    len: usize,
+}
+
+impl<R: Real> OctavePeriods<R> {
+    /// Octave 0's: the lattice periods of a chunk's `len` lanes.
+    #[inline(always)]
+    fn new(periods: AxisPeriods<'_, R>, len: usize) -> Self {
+        let uniform = matches!(periods, AxisPeriods::Uniform(_));
+        let mut state = OctavePeriods {
+            periods: [0.0; CHUNK_LANES],
+            plain: [false; CHUNK_LANES],
+            lanes: [R::ZERO; CHUNK_LANES],
+            uniform,
+            len,
+        };
+        for lane in 0..state.tracked() {
+            state.periods[lane] = lattice_period(periods.at(lane)).to_f64();
+        }
+        state
+    }
+
+    /// How many lanes carry their own period.
+    #[inline(always)]
+    fn tracked(&self) -> usize {
+        if self.uniform {
+            self.len.min(1)
+        } else {
+            self.len
+        }
+    }
+
+    /// On to the next octave's periods (lacunarity `lacunarity`).
+    #[inline(always)]
+    fn advance(&mut self, lacunarity: f64) {
+        for lane in 0..self.tracked() {
+            if !self.plain[lane] {
+                self.periods[lane] *= lacunarity;
+                self.plain[lane] = plain_octave_period(self.periods[lane]);
+            }
+        }
+    }
+
+    /// The current octave's lattice periods, as the noise takes them.
+    #[inline(always)]
+    fn current(&mut self) -> AxisPeriods<'_, R> {
+        let period = |periods: &Self, lane: usize| {
+            R::from_f64(if periods.plain[lane] {
+                PLAIN_PERIOD
+            } else {
+                periods.periods[lane]
+            })
+        };
+        if self.uniform {
+            return AxisPeriods::Uniform(period(self, 0));
+        }
+        for lane in 0..self.len {
+            self.lanes[lane] = period(self, lane);
+        }
+        AxisPeriods::Lanes(&self.lanes[..self.len])
+    }
+}
+
 /// The periodic fractal sum over a batch, octave by octave in chunks of
 /// [`CHUNK_LANES`] (as `batch::fractal_chunk` sums the plain ones): each
-/// lane's plan, base periods and reduced point are made once; per octave
-/// the chunk's points are scaled, each lane's octave period follows
-/// [`octave_period`] incrementally, the noise runs over the chunk (the
-/// vector kernel in 3D), and each lane adds its term. Per lane these are
-/// the scalar [`periodic_fractal`]'s operations in its order, so the
-/// result is the same bit for bit.
+/// lane's plan, base periods and reduced point are made once (a period the
+/// same in every lane once per chunk); per octave the chunk's points are
+/// scaled, the octave periods follow [`octave_period`] incrementally, the
+/// noise runs over the chunk (the vector kernel in 3D), and each lane adds
+/// its term. Per lane these are the scalar [`periodic_fractal`]'s
+/// operations in its order, so the result is the same bit for bit.
 #[inline(always)]
 fn periodic_fractal_lanes<R: Real, const D: usize>(
-    noise_lanes: impl Fn([&[R]; D], [&[R]; D], &mut [R]),
+    noise_lanes: impl Fn([&[R]; D], [AxisPeriods<'_, R>; D], &mut [R]),
     points: [&[R]; D],
     periods: [&[R]; D],
     footprints: Option<&[R]>,
@@ -414,6 +539,7 @@ fn periodic_fractal_lanes<R: Real, const D: usize>(
         check_lanes(&[footprints], n);
     }
     let params = periodic_params(params);
+    let limiter = BandLimiter::new(&params, &BandLimitRule::DEFAULT);
     let mean_abs = R::from_f64(if D == 4 {
         NoiseBasis::GradientQuintic.mean_abs4()
     } else {
@@ -424,73 +550,75 @@ fn periodic_fractal_lanes<R: Real, const D: usize>(
     for (chunk, sums) in out.chunks_mut(CHUNK_LANES).enumerate() {
         let start = chunk * CHUNK_LANES;
         let len = sums.len();
-        let mut plans = [octave_plan::<R>(R::ZERO, &params); CHUNK_LANES];
-        let mut octaves_needed = 0;
-        let mut reduced = [[R::ZERO; CHUNK_LANES]; D];
-        // Per axis and lane: the octave period so far and whether it has
-        // become Perlin's lattice (256) for good.
-        let mut octave_periods = [[0.0f64; CHUNK_LANES]; D];
-        let mut plain = [[false; CHUNK_LANES]; D];
-        for lane in 0..len {
-            let i = start + lane;
-            let footprint = footprints.map_or(R::ZERO, |fps| fps[i]);
-            let plan = octave_plan(footprint, &params);
-            octaves_needed =
-                octaves_needed.max(plan.n_full + u32::from(plan.fade_weight > R::ZERO));
-            plans[lane] = plan;
-            let lattice: PeriodicLattice<R, D> = PeriodicLattice {
-                periods: core::array::from_fn(|axis| lattice_period(periods[axis][i])),
-                lacunarity: params.lacunarity,
-            };
-            let p: [R; D] = lattice.reduce(core::array::from_fn(|axis| points[axis][i]));
-            for axis in 0..D {
-                reduced[axis][lane] = p[axis];
-                octave_periods[axis][lane] = lattice.periods[axis].to_f64();
+        let chunk_periods: [AxisPeriods<'_, R>; D] =
+            core::array::from_fn(|axis| AxisPeriods::of(&periods[axis][start..start + len]));
+        let mut plans = [full_plan::<R>(&params); CHUNK_LANES];
+        let mut octaves_needed = params.max_octaves;
+        // The fewest full octaves of any lane: below it one plan serves all.
+        let mut fewest_full = params.max_octaves;
+        if let Some(footprints) = footprints {
+            octaves_needed = 0;
+            // A plan is a function of the footprint: a lane whose footprint
+            // equals the previous lane's takes its plan without the logarithm.
+            let mut previous: Option<(R, OctavePlan<R>)> = None;
+            for (lane, plan) in plans[..len].iter_mut().enumerate() {
+                let footprint = footprints[start + lane];
+                *plan = match previous {
+                    Some((seen, plan)) if seen == footprint => plan,
+                    _ => limiter.plan(footprint),
+                };
+                previous = Some((footprint, *plan));
+                octaves_needed =
+                    octaves_needed.max(plan.n_full + u32::from(plan.fade_weight > R::ZERO));
+                fewest_full = fewest_full.min(plan.n_full);
             }
         }
+        let mut reduced = [[R::ZERO; CHUNK_LANES]; D];
+        for lane in 0..len {
+            let lattice: PeriodicLattice<R, D> = PeriodicLattice {
+                periods: core::array::from_fn(|axis| lattice_period(chunk_periods[axis].at(lane))),
+                lacunarity: params.lacunarity,
+            };
+            let p: [R; D] = lattice.reduce(core::array::from_fn(|axis| points[axis][start + lane]));
+            for axis in 0..D {
+                reduced[axis][lane] = p[axis];
+            }
+        }
+        let mut octave_periods = chunk_periods.map(|axis| OctavePeriods::new(axis, len));
         let mut scaled = [[R::ZERO; CHUNK_LANES]; D];
-        let mut period_lanes = [[R::ZERO; CHUNK_LANES]; D];
         let mut values = [R::ZERO; CHUNK_LANES];
+        let values = &mut values[..len];
         sums.fill(R::ZERO);
         let mut freq = R::ONE;
         let mut amp = R::ONE;
         for octave in 0..params.max_octaves {
             if octave > 0 {
-                for axis in 0..D {
-                    for lane in 0..len {
-                        if !plain[axis][lane] {
-                            let period = octave_periods[axis][lane] * params.lacunarity;
-                            octave_periods[axis][lane] = period;
-                            plain[axis][lane] =
-                                period % PLAIN_PERIOD == 0.0 || period > f64::from(1u32 << 23);
-                        }
-                    }
+                for axis in &mut octave_periods {
+                    axis.advance(params.lacunarity);
                 }
             }
             if octave < octaves_needed {
                 for axis in 0..D {
+                    let (from, to) = (&reduced[axis][..len], &mut scaled[axis][..len]);
                     for lane in 0..len {
-                        scaled[axis][lane] = reduced[axis][lane] * freq;
-                        period_lanes[axis][lane] = if plain[axis][lane] {
-                            R::from_f64(PLAIN_PERIOD)
-                        } else {
-                            R::from_f64(octave_periods[axis][lane])
-                        };
+                        to[lane] = from[lane] * freq;
                     }
                 }
                 let q: [&[R]; D] = core::array::from_fn(|axis| &scaled[axis][..len]);
-                let per: [&[R]; D] = core::array::from_fn(|axis| &period_lanes[axis][..len]);
-                noise_lanes(q, per, &mut values[..len]);
+                let per = octave_periods.each_mut().map(OctavePeriods::current);
+                noise_lanes(q, per, values);
             }
-            for (lane, sum) in sums.iter_mut().enumerate() {
-                *sum += octave_term(
-                    octave,
-                    &plans[lane],
-                    amp,
-                    values[lane],
-                    turbulence,
-                    mean_abs,
-                );
+            if octave < fewest_full {
+                // Every lane sums this octave in full: the term's case is
+                // decided once and the loop vectorises.
+                let plan = full_plan::<R>(&params);
+                for (sum, &value) in sums.iter_mut().zip(values.iter()) {
+                    *sum += octave_term(octave, &plan, amp, value, turbulence, mean_abs);
+                }
+            } else {
+                for ((sum, &value), plan) in sums.iter_mut().zip(values.iter()).zip(&plans) {
+                    *sum += octave_term(octave, plan, amp, value, turbulence, mean_abs);
+                }
             }
             freq *= lacunarity;
             amp *= gain;
@@ -518,10 +646,10 @@ dispatched! {
         let scalar = |lane: usize| {
             periodic_noise3(points.map(|a| a[lane]), periods.map(|a| a[lane]))
         };
-        let done = periodic_noise3_simd_prefix::<R, true>(points, periods, out, scalar);
+        let axes = periods.map(AxisPeriods::of);
+        let done = periodic_noise3_simd_prefix::<R, true>(points, axes, out, scalar);
         for (lane, o) in out.iter_mut().enumerate().skip(done) {
-            let p = points.map(|axis| axis[lane]);
-            *o = periodic_noise3(p, periods.map(|axis| axis[lane]));
+            *o = scalar(lane);
         }
     }
 }

@@ -37,6 +37,7 @@
 
 use super::basis::NoiseBasis;
 use super::lattice::{self, PERM, perm};
+use super::periodic::{AxisPeriods, lattice_period};
 use super::value::LATTICE_VALUE_STEP;
 use core::arch::x86_64::*;
 use core::marker::PhantomData;
@@ -1039,50 +1040,98 @@ struct PeriodicAxis {
     wrapped: __m256i,
 }
 
-/// `periodic::lattice_period` and `PeriodicCoordinate::corners` over 8
-/// lanes, exactly: the period `floor(p)` in [1, MAX_PERIOD] else 256 (when
-/// `NORMALISE`; otherwise `period` is already a lattice period, an integer
-/// in [1, 2^23], as a fractal's octave periods are), the
-/// remainder `f − P floor(f / P)` with its two corrections. Returns None
-/// when a lane's cell is beyond 2^23 in magnitude (the scalar code takes
-/// f64's `fmod` there; the caller falls back to it for the whole vector).
-#[inline(always)]
-unsafe fn periodic_axis_f32<const NORMALISE: bool>(
-    x: __m256,
+/// An axis's lattice period (an integer in [1, 2^23]) as the wrap uses
+/// it: P, 1/P, P − 1 as an index, and whether P is a power of two.
+#[derive(Clone, Copy)]
+struct AxisPeriod {
     period: __m256,
-) -> Option<PeriodicAxis> {
-    unsafe {
-        let floor_x = _mm256_floor_ps(x);
-        let magnitude = _mm256_andnot_ps(_mm256_set1_ps(-0.0), floor_x);
-        let big = _mm256_cmp_ps::<_CMP_GE_OQ>(magnitude, _mm256_set1_ps(8_388_608.0));
-        if _mm256_movemask_ps(big) != 0 {
-            return None;
-        }
+    reciprocal: __m256,
+    last: __m256i,
+    power_of_two: bool,
+}
+
+impl AxisPeriod {
+    /// The period of every lane, once per call. `NORMALISE`: a script's
+    /// period (`periodic::lattice_period` applies).
+    #[inline(always)]
+    unsafe fn uniform<const NORMALISE: bool>(period: f32) -> Self {
         let period = if NORMALISE {
-            let whole = _mm256_floor_ps(period);
-            let in_range = _mm256_and_ps(
-                _mm256_cmp_ps::<_CMP_GE_OQ>(whole, _mm256_set1_ps(1.0)),
-                _mm256_cmp_ps::<_CMP_LE_OQ>(whole, _mm256_set1_ps(lattice::MAX_PERIOD as f32)),
-            );
-            _mm256_blendv_ps(_mm256_set1_ps(256.0), whole, in_range)
+            lattice_period(period)
         } else {
             period
         };
-        let quotient = _mm256_floor_ps(_mm256_div_ps(floor_x, period));
-        let mut r = _mm256_sub_ps(floor_x, _mm256_mul_ps(quotient, period));
-        let negative = _mm256_cmp_ps::<_CMP_LT_OQ>(r, _mm256_setzero_ps());
-        r = _mm256_blendv_ps(r, _mm256_add_ps(r, period), negative);
-        let too_big = _mm256_cmp_ps::<_CMP_GE_OQ>(r, period);
-        r = _mm256_blendv_ps(r, _mm256_sub_ps(r, period), too_big);
-        // NaN gives 0x8000_0000, whose low byte is 0, as the scalar cast's 0.
-        let cell = _mm256_cvttps_epi32(r);
-        let next = _mm256_add_epi32(cell, _mm256_set1_epi32(1));
-        let wrapped = _mm256_cmpeq_epi32(next, _mm256_cvttps_epi32(period));
-        Some(PeriodicAxis {
-            lower: _mm256_and_si256(cell, _mm256_set1_epi32(255)),
+        let whole = period as u32;
+        unsafe {
+            AxisPeriod {
+                period: _mm256_set1_ps(period),
+                reciprocal: _mm256_set1_ps(1.0 / period),
+                last: _mm256_set1_epi32(whole as i32 - 1),
+                power_of_two: whole.is_power_of_two(),
+            }
+        }
+    }
+
+    /// Eight lanes' periods (normalised as `lattice_period` when
+    /// `NORMALISE`).
+    #[inline(always)]
+    unsafe fn lanes<const NORMALISE: bool>(period: __m256) -> Self {
+        unsafe {
+            let period = if NORMALISE {
+                let whole = _mm256_floor_ps(period);
+                let max = _mm256_set1_ps(lattice::MAX_PERIOD as f32);
+                let in_range = _mm256_and_ps(
+                    _mm256_cmp_ps::<_CMP_GE_OQ>(whole, _mm256_set1_ps(1.0)),
+                    _mm256_cmp_ps::<_CMP_LE_OQ>(whole, max),
+                );
+                _mm256_blendv_ps(_mm256_set1_ps(256.0), whole, in_range)
+            } else {
+                period
+            };
+            AxisPeriod {
+                period,
+                reciprocal: _mm256_div_ps(_mm256_set1_ps(1.0), period),
+                last: _mm256_sub_epi32(_mm256_cvttps_epi32(period), _mm256_set1_epi32(1)),
+                power_of_two: false,
+            }
+        }
+    }
+}
+
+/// `PeriodicCoordinate::corners` over 8 lanes, exactly, and a vector
+/// whose sign bit is set in the lanes whose cell is below 2^23 in
+/// magnitude (not NaN): the remainder is exact there; the scalar code
+/// takes f64's `fmod` elsewhere, and the caller falls back to it for the
+/// whole vector.
+///
+/// The remainder `c mod P` of the cell c: for a power of two, c's low
+/// bits (two's complement); otherwise `c − P floor(c · (1/P))`. The
+/// product is within 1/P of c/P (|c| < 2^23, 1/P and the product each
+/// rounded to 2^-24 relative), so the quotient is at most one off either
+/// way: `c − qP` is an exact integer in [−P, 2P), and two exact steps
+/// bring it into [0, P), each a blend on the sign bit (never −0: a zero
+/// difference is +0).
+#[inline(always)]
+unsafe fn periodic_axis_f32(x: __m256, period: &AxisPeriod) -> (PeriodicAxis, __m256) {
+    unsafe {
+        let floor_x = _mm256_floor_ps(x);
+        let magnitude = _mm256_andnot_ps(_mm256_set1_ps(-0.0), floor_x);
+        let inside = _mm256_sub_ps(magnitude, _mm256_set1_ps(8_388_608.0));
+        let remainder = if period.power_of_two {
+            _mm256_and_si256(_mm256_cvttps_epi32(floor_x), period.last)
+        } else {
+            let p = period.period;
+            let quotient = _mm256_floor_ps(_mm256_mul_ps(floor_x, period.reciprocal));
+            let r = _mm256_sub_ps(floor_x, _mm256_mul_ps(quotient, p));
+            let r = _mm256_blendv_ps(r, _mm256_add_ps(r, p), r);
+            let s = _mm256_sub_ps(r, p);
+            _mm256_cvttps_epi32(_mm256_blendv_ps(s, r, s))
+        };
+        let axis = PeriodicAxis {
+            lower: _mm256_and_si256(remainder, _mm256_set1_epi32(255)),
             offset: _mm256_sub_ps(x, floor_x),
-            wrapped,
-        })
+            wrapped: _mm256_cmpeq_epi32(remainder, period.last),
+        };
+        (axis, inside)
     }
 }
 
@@ -1093,9 +1142,10 @@ unsafe fn perm8(index: __m256i) -> __m256i {
 }
 
 /// The 8 corner hashes of [`gathered_corner_hashes3`] on a periodic
-/// lattice: one pair gather serves `P[i]` and `P[i + 1]` as there, and
-/// where an axis wrapped its upper corner is index 0, whose look-ups
-/// (`P[base + 0]`) are gathered only when some lane wrapped.
+/// lattice: where no lane wrapped (most vectors) exactly that chain on the
+/// reduced cells; otherwise one pair gather serves `P[i]` and `P[i + 1]`
+/// as there, and where an axis wrapped its upper corner is index 0, whose
+/// look-ups (`P[base + 0]`) are gathered only for the axes that wrapped.
 #[inline(always)]
 unsafe fn periodic_corner_hashes3(
     x: &PeriodicAxis,
@@ -1103,7 +1153,11 @@ unsafe fn periodic_corner_hashes3(
     z: &PeriodicAxis,
 ) -> [__m256i; 8] {
     unsafe {
-        let wrapped = |axis: &PeriodicAxis| _mm256_movemask_epi8(axis.wrapped) != 0;
+        let any = _mm256_or_si256(_mm256_or_si256(x.wrapped, y.wrapped), z.wrapped);
+        if _mm256_testz_si256(any, any) != 0 {
+            return gathered_corner_hashes3::<F32x8>(x.lower, y.lower, z.lower);
+        }
+        let wrapped = |axis: &PeriodicAxis| _mm256_testz_si256(axis.wrapped, axis.wrapped) == 0;
         let fix = |pair_upper: __m256i, base: __m256i, axis: &PeriodicAxis| {
             _mm256_blendv_epi8(pair_upper, perm8(base), axis.wrapped)
         };
@@ -1140,11 +1194,21 @@ unsafe fn periodic_corner_hashes3(
     }
 }
 
+/// An axis's periods in [`periodic_noise3_f32`]: prepared once, or loaded
+/// and prepared per vector.
+#[derive(Clone, Copy)]
+enum Prepared<'a> {
+    Once(AxisPeriod),
+    PerVector(&'a [f32]),
+}
+
 /// Periodic improved noise (`periodic::periodic_noise3`) over the longest
 /// multiple-of-8 prefix, 8 f32 lanes at a time; a vector with a cell beyond
-/// 2^23 runs `scalar` (the scalar function at a lane index) on its lanes.
-/// Returns the prefix's length. With `NORMALISE` false the periods are
-/// taken as lattice periods already (a fractal octave's, up to 2^23).
+/// 2^23 or NaN runs `scalar` (the scalar function at a lane index) on its
+/// lanes. Returns the prefix's length. With `NORMALISE` false the periods
+/// are taken as lattice periods already (a fractal octave's, up to 2^23).
+/// A period the same in every lane is prepared once per call (its
+/// reciprocal, whether it is a power of two); lane periods once per vector.
 /// Bit-identical to the scalar function: the same remainder, the same
 /// hashes (`P` depends only on its index mod 256, so `(c + 1) mod 256` and
 /// the plain lattice's `c + 1` read the same entries), the same
@@ -1155,28 +1219,43 @@ unsafe fn periodic_corner_hashes3(
 #[target_feature(enable = "avx2")]
 pub(crate) unsafe fn periodic_noise3_f32<const NORMALISE: bool>(
     points: [&[f32]; 3],
-    periods: [&[f32]; 3],
+    periods: [AxisPeriods<'_, f32>; 3],
     out: &mut [f32],
     scalar: &dyn Fn(usize) -> f32,
 ) -> usize {
     let n = out.len() / 8 * 8;
-    for slice in points.iter().chain(&periods) {
+    let lanes = periods.iter().filter_map(|p| match p {
+        AxisPeriods::Lanes(lanes) => Some(lanes),
+        AxisPeriods::Uniform(_) => None,
+    });
+    for slice in points.iter().chain(lanes) {
         assert!(
             slice.len() >= n,
             "periodic noise batch: a slice is too short"
         );
     }
+    // SAFETY: AVX2 is enabled.
+    let prepared = periods.map(|p| match p {
+        AxisPeriods::Uniform(period) => {
+            Prepared::Once(unsafe { AxisPeriod::uniform::<NORMALISE>(period) })
+        }
+        AxisPeriods::Lanes(lanes) => Prepared::PerVector(lanes),
+    });
     let mut i = 0;
     while i < n {
         // SAFETY: i + 8 ≤ n ≤ every slice's length; AVX2 is enabled.
         unsafe {
             let load = |s: &[f32]| _mm256_loadu_ps(s.as_ptr().add(i));
-            let axes = (
-                periodic_axis_f32::<NORMALISE>(load(points[0]), load(periods[0])),
-                periodic_axis_f32::<NORMALISE>(load(points[1]), load(periods[1])),
-                periodic_axis_f32::<NORMALISE>(load(points[2]), load(periods[2])),
-            );
-            if let (Some(x), Some(y), Some(z)) = axes {
+            let axis = |a: usize| {
+                let period = match prepared[a] {
+                    Prepared::Once(period) => period,
+                    Prepared::PerVector(lanes) => AxisPeriod::lanes::<NORMALISE>(load(lanes)),
+                };
+                periodic_axis_f32(load(points[a]), &period)
+            };
+            let ((x, in_x), (y, in_y), (z, in_z)) = (axis(0), axis(1), axis(2));
+            let inside = _mm256_and_ps(_mm256_and_ps(in_x, in_y), in_z);
+            if _mm256_movemask_ps(inside) == 0xFF {
                 let h = periodic_corner_hashes3(&x, &y, &z);
                 let value = ImprovedNoise::interpolate3::<F32x8>(&h, x.offset, y.offset, z.offset);
                 _mm256_storeu_ps(out.as_mut_ptr().add(i), value);
