@@ -70,6 +70,7 @@ use super::shade::{
     evaluate_material_texture, modulated_inputs, shading_sample_from_surface,
     texture_outputs_per_material,
 };
+use super::trace::HitNeeds;
 use crate::render::film::SampleRng;
 use crate::render::geometry::light::LightSample;
 use crate::render::scene::description::Scene;
@@ -156,6 +157,7 @@ pub(crate) fn render_raster(
         meshes,
         shadow_maps,
         screen_triangles,
+        needs_by_material: scene.materials.iter().map(HitNeeds::of).collect(),
     };
     let bands: Vec<BandResult> = selected_bands(context)
         .into_par_iter()
@@ -187,6 +189,20 @@ struct RasterScene<'a, 'b> {
     meshes: Vec<RasterMesh>,
     shadow_maps: Vec<ShadowMap>,
     screen_triangles: Vec<CameraTriangle>,
+    /// Per material, what its samples need (the tracer's [`HitNeeds`]; a
+    /// rasterizer spawns no secondary rays, so only the texture's lanes).
+    needs_by_material: Vec<HitNeeds>,
+}
+
+/// What lighting reads of a visible sample: world P, the shading normal
+/// (bumped, for a bumped material), the geometric normal and the unit
+/// direction to the eye.
+#[derive(Clone, Copy, Debug)]
+struct LitSurface {
+    p: Vec3A,
+    n: Vec3A,
+    ng: Vec3A,
+    to_viewer: Vec3A,
 }
 
 /// No triangle covers the sample.
@@ -208,6 +224,8 @@ struct RasterWorkspace {
     outputs_per_material: Vec<Option<TextureOutputs>>,
     bump_scratch: BumpScratch,
     bumped_normals: Vec<Vec3>,
+    /// The lit surface of each lane of the batch being shaded.
+    surfaces: Vec<LitSurface>,
     /// One per light, reset for every band.
     blocker_caches: Vec<BlockerCache>,
 }
@@ -223,6 +241,7 @@ impl RasterWorkspace {
             outputs_per_material: texture_outputs_per_material(scene),
             bump_scratch: BumpScratch::default(),
             bumped_normals: Vec::with_capacity(SHADING_BATCH_SIZE),
+            surfaces: Vec::with_capacity(SHADING_BATCH_SIZE),
             blocker_caches: Vec::with_capacity(scene.lights.len()),
         }
     }
@@ -247,6 +266,7 @@ impl RasterScene<'_, '_> {
             outputs_per_material,
             bump_scratch,
             bumped_normals,
+            surfaces,
             blocker_caches,
         } = workspace;
 
@@ -290,17 +310,46 @@ impl RasterScene<'_, '_> {
         blocker_caches.resize(context.lights.len(), BlockerCache::default());
         for (material_index, group) in samples_by_material.iter().enumerate() {
             let material = &scene.materials[material_index];
+            let needs = self.needs_by_material[material_index];
             for chunk in group.chunks(SHADING_BATCH_SIZE) {
-                batch.p_world_origin = context.origin;
-                let mut lanes = batch.lanes_mut(chunk.len());
-                for (lane, &sample_index) in chunk.iter().enumerate() {
-                    let sample = &samples[sample_index as usize];
-                    let triangle =
-                        &self.screen_triangles[visible_triangle[sample_index as usize] as usize];
-                    lanes.set(
-                        lane,
-                        &self.shading_sample(triangle, sample.film_x, sample.film_y),
-                    );
+                surfaces.clear();
+                // Only a textured material reads the batch (the texture,
+                // then the bump stage); its lanes are written in place.
+                if needs.texture {
+                    batch.p_world_origin = context.origin;
+                    let mut lanes = batch.lanes_mut(chunk.len());
+                    for (lane, &sample_index) in chunk.iter().enumerate() {
+                        let sample = self.shading_sample(
+                            &samples[sample_index as usize],
+                            visible_triangle[sample_index as usize],
+                            needs,
+                        );
+                        lanes.set(lane, &sample);
+                        surfaces.push(LitSurface {
+                            p: sample.p_world.into(),
+                            n: sample.n_world.into(),
+                            ng: sample.ng_world.into(),
+                            to_viewer: -Vec3A::from(sample.incident),
+                        });
+                    }
+                } else {
+                    batch.clear();
+                    surfaces.extend(chunk.iter().map(|&sample_index| {
+                        let sample = self.shading_sample(
+                            &samples[sample_index as usize],
+                            visible_triangle[sample_index as usize],
+                            needs,
+                        );
+                        // The direction `shading_sample_from_surface` stores
+                        // as the incident lane, from the same P.
+                        let p: Vec3A = sample.p_world.into();
+                        LitSurface {
+                            p,
+                            n: sample.n_world.into(),
+                            ng: sample.ng_world.into(),
+                            to_viewer: -(p - self.camera_view.origin).normalize_or_zero(),
+                        }
+                    }));
                 }
                 let outputs = evaluate_material_texture(
                     material,
@@ -310,7 +359,7 @@ impl RasterScene<'_, '_> {
                 );
                 // Bump (Watt §8.4): the shared bump stage, so both
                 // integrators shade the same perturbed normals.
-                let shading_normals = if bump_material_batch(
+                if bump_material_batch(
                     &context.objects,
                     material,
                     batch,
@@ -319,21 +368,21 @@ impl RasterScene<'_, '_> {
                     bumped_normals,
                     &mut stats.bump,
                 ) {
-                    &bumped_normals[..]
-                } else {
-                    &batch.n_world[..]
-                };
-                for (lane, &sample_index) in chunk.iter().enumerate() {
+                    for (surface, &normal) in surfaces.iter_mut().zip(bumped_normals.iter()) {
+                        surface.n = normal.into();
+                    }
+                }
+                for (lane, (surface, &sample_index)) in surfaces.iter().zip(chunk).enumerate() {
                     let inputs = modulated_inputs(material, outputs, lane);
-                    let p: Vec3A = batch.p_world[lane].into();
-                    let n: Vec3A = shading_normals[lane].into();
-                    let ng: Vec3A = batch.ng_world[lane].into();
-                    let incident: Vec3A = batch.incident[lane].into();
                     let sample_in_pixel = sample_index % spp;
                     // The tracer's stream for a camera ray's first hit (path
-                    // key 1, depth 0), so area-light samples agree too.
-                    let mut rng =
-                        SampleRng::new(context.seed ^ 1, sample_index / spp, 0, sample_in_pixel, 1);
+                    // key 1, depth 0), so area-light samples agree too;
+                    // keying it is three hashes, skipped when no light draws.
+                    let mut rng = if context.lights_draw_random {
+                        SampleRng::new(context.seed ^ 1, sample_index / spp, 0, sample_in_pixel, 1)
+                    } else {
+                        SampleRng::unkeyed()
+                    };
                     // One filtered lookup per light per sample, however many
                     // light samples direct_lighting takes; each light's taps
                     // from its own stream, so one light's early-out, or a
@@ -363,8 +412,8 @@ impl RasterScene<'_, '_> {
                             };
                             self.shadow_maps[light_index].visibility(
                                 &context.lights[light_index],
-                                p,
-                                ng,
+                                surface.p,
+                                surface.ng,
                                 spp,
                                 filter_rng,
                                 &mut blocker_caches[light_index],
@@ -384,9 +433,9 @@ impl RasterScene<'_, '_> {
                         context,
                         material,
                         &inputs,
-                        p,
-                        n,
-                        -incident,
+                        surface.p,
+                        surface.n,
+                        surface.to_viewer,
                         sample_in_pixel,
                         &mut rng,
                         &mut visibility,
@@ -459,9 +508,20 @@ impl RasterScene<'_, '_> {
         }
     }
 
-    /// The shading sample at film point (x, y) on a visible screen triangle,
-    /// with derivatives from its 2×2 pixel quad.
-    fn shading_sample(&self, triangle: &CameraTriangle, film_x: f32, film_y: f32) -> ShadingSample {
+    /// The shading sample of a camera sample on its visible screen
+    /// triangle, as far as `needs` asks: the surface's uv and dP/du, dP/dv
+    /// only with `needs.uv`, the footprint (the differences across the
+    /// sample's 2×2 pixel quad) only with `needs.footprint`, the lanes only
+    /// a texture reads only with `needs.texture`; what is skipped is zero.
+    #[inline(always)]
+    fn shading_sample(
+        &self,
+        sample: &CameraSample,
+        triangle_index: u32,
+        needs: HitNeeds,
+    ) -> ShadingSample {
+        let triangle = &self.screen_triangles[triangle_index as usize];
+        let (film_x, film_y) = (sample.film_x, sample.film_y);
         let object_index = triangle.screen.object as usize;
         let object = &self.context.objects[object_index];
         let mesh = &self.meshes[object_index];
@@ -474,42 +534,49 @@ impl RasterScene<'_, '_> {
         // likewise. The differences interpolate the triangle's corner
         // positions and uvs (what a GPU quad differences), not the exact
         // surface.
-        let partner = Vec2::new(
-            if film_x as i32 & 1 == 0 { 1.0 } else { -1.0 },
-            if film_y as i32 & 1 == 0 { 1.0 } else { -1.0 },
-        );
+        let partner = needs.footprint.then(|| {
+            Vec2::new(
+                if film_x as i32 & 1 == 0 { 1.0 } else { -1.0 },
+                if film_y as i32 & 1 == 0 { 1.0 } else { -1.0 },
+            )
+        });
         // Only a sample on a degenerate edge has no barycentrics: use the
         // centroid, with no footprint.
         let barycentrics = triangle.sample_barycentrics(film_x, film_y, partner);
         let barycentric = barycentrics.map_or(Vec3A::splat(1.0 / 3.0), |b| b.barycentric);
-        let (point, _) = corners.point_and_uv(barycentric);
-        let local = mesh.surface(object, triangle_index, barycentric, point);
-        let scale = self.context.differential_scale;
-        let difference = |barycentric_difference: Vec3A| {
-            let (dp, duv) = corners.point_and_uv(barycentric_difference);
-            let (dp, duv) = (dp * scale, duv * scale);
-            if dp.is_finite() && duv.is_finite() {
-                (dp, duv)
-            } else {
-                (Vec3A::ZERO, Vec2::ZERO)
+        let point = corners.point(barycentric);
+        let local = mesh.surface(object, triangle_index, barycentric, point, needs.uv);
+        let footprint = if needs.footprint {
+            let scale = self.context.differential_scale;
+            let difference = |barycentric_difference: Vec3A| {
+                let (dp, duv) = corners.point_and_uv(barycentric_difference);
+                let (dp, duv) = (dp * scale, duv * scale);
+                if dp.is_finite() && duv.is_finite() {
+                    (dp, duv)
+                } else {
+                    (Vec3A::ZERO, Vec2::ZERO)
+                }
+            };
+            let [db_dx, db_dy] = barycentrics.map_or([Vec3A::ZERO; 2], |b| b.quad_differences);
+            let (dpdx_object, duvdx) = difference(db_dx);
+            let (dpdy_object, duvdy) = difference(db_dy);
+            FootprintSource::ScreenDerivatives {
+                dpdx_object,
+                dpdy_object,
+                duvdx,
+                duvdy,
             }
+        } else {
+            FootprintSource::Unknown
         };
-        let [db_dx, db_dy] = barycentrics.map_or([Vec3A::ZERO; 2], |b| b.quad_differences);
-        let (dpdx_object, duvdx) = difference(db_dx);
-        let (dpdy_object, duvdy) = difference(db_dy);
         let p_world = object.world_from_object.transform_point3a(local.p);
         shading_sample_from_surface(
             self.context,
             object_index,
             &local,
             p_world - self.camera_view.origin,
-            FootprintSource::ScreenDerivatives {
-                dpdx_object,
-                dpdy_object,
-                duvdx,
-                duvdy,
-            },
-            true,
+            footprint,
+            needs.texture,
         )
         .sample
     }

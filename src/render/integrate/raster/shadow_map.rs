@@ -1,11 +1,11 @@
 //! Shadow Z-buffers and their percentage-closer filtered lookups.
 
 use super::tessellate::RasterMesh;
-use super::view::{View, floor_exact, for_each_screen_triangle};
+use super::view::{ScreenTriangle, View, floor_exact, for_each_screen_triangle};
 use crate::render::film::SampleRng;
 use crate::render::geometry::light::{Light, orthonormal_basis};
 use crate::render::geometry::shape::SceneObject;
-use glam::{Vec2, Vec3A};
+use glam::{Vec2, Vec3A, Vec4};
 
 /// Side of every shadow Z-buffer (each cube face, and the orthographic map).
 /// 1024² keeps a 512-pixel image's shadow edges to about a pixel for the
@@ -152,16 +152,22 @@ impl Default for BlockerCache {
 
 impl DepthMap {
     /// Renders every object into a map seen through `view`, sampling at
-    /// texel centres.
-    pub(super) fn render(view: View, meshes: &[RasterMesh]) -> DepthMap {
-        let resolution = view.width;
+    /// texel centres, with the min-depth pyramid only when `min_pyramid`
+    /// asks (only a spherical light's blocker search reads it;
+    /// [`DepthMap::min_depth_over`] must not be called without it).
+    pub(super) fn render(view: View, meshes: &[RasterMesh], min_pyramid: bool) -> DepthMap {
+        use rayon::prelude::*;
+        let resolution = view.width as usize;
         // Rasterized as *nearness*, a quantity linear in screen space and
         // larger for nearer surfaces: 1/w for a perspective view, −depth
         // for an orthographic one; converted to depth once at the end (one
         // division per texel, not one per covered texel per triangle).
-        let mut nearness = vec![f32::NEG_INFINITY; (resolution * view.height) as usize];
+        let mut triangles = Vec::new();
         for_each_screen_triangle(&view, meshes, |fan_corners, setup| {
-            let (x0, y0, dl1, dl2) = (setup.x0, setup.y0, setup.dl1, setup.dl2);
+            let bounds = setup.pixel_bounds(view.width, view.height);
+            if bounds.2 > bounds.3 {
+                return;
+            }
             let key = fan_corners.map(|v| {
                 if view.perspective {
                     1.0 / v.w
@@ -169,44 +175,53 @@ impl DepthMap {
                     -v.depth
                 }
             });
-            // λ1, λ2 and the key are affine in the texel centre's x
-            // along a row: value = row part + x part · centre_x.
-            let (key_1, key_2) = (key[1] - key[0], key[2] - key[0]);
-            let key_per_x = key_1 * dl1.x + key_2 * dl2.x;
-            let (min_x, max_x, min_y, max_y) = setup.pixel_bounds(view.width, view.height);
-            for texel_y in min_y..=max_y {
-                let centre_y = texel_y as f32 + 0.5;
-                let Some((span_start, span_end)) = setup.row_span(centre_y, centre_y, min_x, max_x)
-                else {
-                    continue;
-                };
-                let dy = centre_y - y0;
-                let l1_row = dl1.y * dy - dl1.x * x0;
-                let l2_row = dl2.y * dy - dl2.x * x0;
-                let key_row = key[0] + key_1 * l1_row + key_2 * l2_row;
-                let row = &mut nearness[(texel_y as u32 * resolution) as usize..]
-                    [span_start as usize..=span_end as usize];
-                for (column, stored) in (span_start..=span_end).zip(row) {
-                    let centre_x = column as f32 + 0.5;
-                    let l1 = l1_row + dl1.x * centre_x;
-                    let l2 = l2_row + dl2.x * centre_x;
-                    let key_here = key_row + key_per_x * centre_x;
-                    if l1 >= 0.0 && l2 >= 0.0 && l1 + l2 <= 1.0 && key_here > *stored {
-                        *stored = key_here;
+            triangles.push((setup, key, bounds));
+        });
+        // Strips of rows in parallel (the map of a single light is otherwise
+        // one thread's work while the others wait for it), each strip taking
+        // the triangles in the same order, so every texel sees the same
+        // sequence of candidates and keeps the same value.
+        const STRIP_ROWS: usize = 32;
+        let mut nearness = vec![f32::NEG_INFINITY; resolution * view.height as usize];
+        nearness
+            .par_chunks_mut(STRIP_ROWS * resolution)
+            .enumerate()
+            .for_each(|(strip, texels)| {
+                let first_row = (strip * STRIP_ROWS) as i32;
+                let last_row = first_row + (texels.len() / resolution) as i32 - 1;
+                for (setup, key, (min_x, max_x, min_y, max_y)) in &triangles {
+                    if *max_y < first_row || *min_y > last_row {
+                        continue;
+                    }
+                    for texel_y in (*min_y).max(first_row)..=(*max_y).min(last_row) {
+                        let row = (texel_y - first_row) as usize * resolution;
+                        rasterize_row(
+                            setup,
+                            key,
+                            texel_y,
+                            *min_x,
+                            *max_x,
+                            &mut texels[row..][..resolution],
+                        );
                     }
                 }
+            });
+        // In place: 1/(−∞) would be −0, and an empty texel is infinitely far.
+        if view.perspective {
+            for n in &mut nearness {
+                *n = if *n > 0.0 { 1.0 / *n } else { f32::INFINITY };
             }
-        });
-        let depth: Vec<f32> = if view.perspective {
-            // 1/(−∞) would be −0: an empty texel is infinitely far.
-            nearness
-                .iter()
-                .map(|&n| if n > 0.0 { 1.0 / n } else { f32::INFINITY })
-                .collect()
         } else {
-            nearness.iter().map(|&n| -n).collect()
+            for n in &mut nearness {
+                *n = -*n;
+            }
+        }
+        let depth = nearness;
+        let min_levels = if min_pyramid {
+            self::min_pyramid(&depth, resolution, view.height as usize)
+        } else {
+            Vec::new()
         };
-        let min_levels = min_pyramid(&depth, resolution as usize, view.height as usize);
         let texel_per_unit_depth = 2.0 / view.right.length() / view.width as f32;
         // x_clip = r·right spans [−1, 1] over the width (per unit depth for a
         // perspective view), so one texel moves the seen point by
@@ -392,6 +407,72 @@ impl DepthMap {
     }
 }
 
+/// One texel row of a depth-map triangle: every texel centre of the row
+/// inside the triangle keeps the larger of its stored nearness and the
+/// triangle's (`key` at the corners). λ1, λ2 and the key are affine in the
+/// centre's x along the row (value = row part + x part · centre_x); four
+/// texels at a time, each lane the scalar expression's own operations
+/// (no FMA), so the stored values are the scalar loop's to the bit.
+fn rasterize_row(
+    setup: &ScreenTriangle,
+    key: &[f32; 3],
+    texel_y: i32,
+    min_x: i32,
+    max_x: i32,
+    row: &mut [f32],
+) {
+    let centre_y = texel_y as f32 + 0.5;
+    let Some((span_start, span_end)) = setup.row_span(centre_y, centre_y, min_x, max_x) else {
+        return;
+    };
+    let (x0, y0, dl1, dl2) = (setup.x0, setup.y0, setup.dl1, setup.dl2);
+    let (key_1, key_2) = (key[1] - key[0], key[2] - key[0]);
+    let key_per_x = key_1 * dl1.x + key_2 * dl2.x;
+    let dy = centre_y - y0;
+    let l1_row = dl1.y * dy - dl1.x * x0;
+    let l2_row = dl2.y * dy - dl2.x * x0;
+    let key_row = key[0] + key_1 * l1_row + key_2 * l2_row;
+    let texel = |centre_x: f32, stored: &mut f32| {
+        let l1 = l1_row + dl1.x * centre_x;
+        let l2 = l2_row + dl2.x * centre_x;
+        let key_here = key_row + key_per_x * centre_x;
+        if l1 >= 0.0 && l2 >= 0.0 && l1 + l2 <= 1.0 && key_here > *stored {
+            *stored = key_here;
+        }
+    };
+    let span = &mut row[span_start as usize..=span_end as usize];
+    let mut chunks = span.chunks_exact_mut(4);
+    let mut column = span_start as f32;
+    let (l1_row4, l2_row4, key_row4) = (
+        Vec4::splat(l1_row),
+        Vec4::splat(l2_row),
+        Vec4::splat(key_row),
+    );
+    let (dl1_x4, dl2_x4, key_per_x4) = (
+        Vec4::splat(dl1.x),
+        Vec4::splat(dl2.x),
+        Vec4::splat(key_per_x),
+    );
+    for stored in &mut chunks {
+        // Integers below 2^24 and their halves are exact in f32.
+        let centre = Vec4::new(column, column + 1.0, column + 2.0, column + 3.0) + Vec4::splat(0.5);
+        let l1 = l1_row4 + dl1_x4 * centre;
+        let l2 = l2_row4 + dl2_x4 * centre;
+        let key_here = key_row4 + key_per_x4 * centre;
+        let current = Vec4::from_slice(stored);
+        let take = l1.cmpge(Vec4::ZERO)
+            & l2.cmpge(Vec4::ZERO)
+            & (l1 + l2).cmple(Vec4::ONE)
+            & key_here.cmpgt(current);
+        Vec4::select(take, key_here, current).write_to_slice(stored);
+        column += 4.0;
+    }
+    for stored in chunks.into_remainder() {
+        texel(column + 0.5, stored);
+        column += 1.0;
+    }
+}
+
 /// The min-depth pyramid of a `width` × `height` depth map: level k holds
 /// the minimum over tiles of 2^(k+1) texels a side, up to
 /// MAX_MIN_TILE_TEXELS. Partial tiles at the edges take the minimum of the
@@ -444,8 +525,9 @@ impl ShadowMap {
         meshes: &[RasterMesh],
     ) -> ShadowMap {
         match *light {
-            Light::Point { position, .. } => Self::cube(position, meshes),
-            Light::Sphere { centre, .. } => Self::cube(centre, meshes),
+            // Only a spherical light's blocker search reads the min pyramid.
+            Light::Point { position, .. } => Self::cube(position, meshes, false),
+            Light::Sphere { centre, .. } => Self::cube(centre, meshes, true),
             Light::Directional { direction, .. } => {
                 let forward = direction.normalize_or(Vec3A::NEG_Y);
                 let (right_unit, up_unit) = orthonormal_basis(forward);
@@ -480,12 +562,12 @@ impl ShadowMap {
                     width: SHADOW_MAP_RESOLUTION,
                     height: SHADOW_MAP_RESOLUTION,
                 };
-                ShadowMap::Orthographic(DepthMap::render(view, meshes))
+                ShadowMap::Orthographic(DepthMap::render(view, meshes, false))
             }
         }
     }
 
-    pub(super) fn cube(centre: Vec3A, meshes: &[RasterMesh]) -> ShadowMap {
+    pub(super) fn cube(centre: Vec3A, meshes: &[RasterMesh], min_pyramid: bool) -> ShadowMap {
         // Widen each face so a filter kernel near its edge stays on it.
         let half_tangent =
             1.0 + 2.0 * (MAX_FILTER_RADIUS_TEXELS + 2.0) / SHADOW_MAP_RESOLUTION as f32;
@@ -513,7 +595,7 @@ impl ShadowMap {
                     width: SHADOW_MAP_RESOLUTION,
                     height: SHADOW_MAP_RESOLUTION,
                 };
-                DepthMap::render(view, meshes)
+                DepthMap::render(view, meshes, min_pyramid)
             })
             .collect();
         ShadowMap::Cube(maps)
@@ -680,6 +762,7 @@ mod tests {
                 height: 64,
             },
             &[],
+            false,
         )
     }
 

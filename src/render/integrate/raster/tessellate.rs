@@ -224,20 +224,32 @@ impl RasterMesh {
     /// A triangle's corner positions (object space) and uvs.
     #[inline]
     pub(super) fn corners(&self, triangle: usize) -> TriangleCorners {
+        // Indexed by hand: `array::map` here was not inlined (≈ 140
+        // instructions a camera sample through `try_map` and its closures).
+        let [a, b, c] = self.triangles[triangle];
+        let positions = &self.positions_object;
         TriangleCorners {
-            positions: self.triangles[triangle].map(|i| self.positions_object[i as usize]),
+            positions: [
+                positions[a as usize],
+                positions[b as usize],
+                positions[c as usize],
+            ],
             uvs: self.corner_uvs[triangle],
         }
     }
 
     /// The local surface at barycentrics (b0, b1, b2) of a triangle, whose
-    /// interpolated object-space point is `point`.
+    /// interpolated object-space point is `point`; without `parameterised`,
+    /// an analytic shape leaves uv, dP/du and dP/dv zero
+    /// ([`Shape::surface_point`]: the same P and normals).
+    #[inline]
     pub(super) fn surface(
         &self,
         object: &SceneObject,
         triangle: usize,
         barycentric: Vec3A,
         point: Vec3A,
+        parameterised: bool,
     ) -> LocalSurface {
         if let Shape::Mesh(mesh_shape) = &object.shape {
             let surface = mesh_shape.mesh.surface_at(&MeshHit {
@@ -258,7 +270,12 @@ impl RasterMesh {
         // The shape's own surface function projects the point back onto the
         // true surface (a sphere's radius, a cylinder's side) and
         // parameterises it.
-        object.shape.surface_at(point, self.parts[triangle])
+        let part = self.parts[triangle];
+        if parameterised {
+            object.shape.surface_at(point, part)
+        } else {
+            object.shape.surface_point(point, part)
+        }
     }
 }
 
@@ -275,12 +292,18 @@ impl TriangleCorners {
     /// gives the difference of the points and uvs.
     #[inline]
     pub(super) fn point_and_uv(&self, barycentric: Vec3A) -> (Vec3A, Vec2) {
-        let [a, b, c] = self.positions;
         let [uv_a, uv_b, uv_c] = self.uvs;
         (
-            a * barycentric.x + b * barycentric.y + c * barycentric.z,
+            self.point(barycentric),
             uv_a * barycentric.x + uv_b * barycentric.y + uv_c * barycentric.z,
         )
+    }
+
+    /// The interpolated object-space point alone.
+    #[inline]
+    pub(super) fn point(&self, barycentric: Vec3A) -> Vec3A {
+        let [a, b, c] = self.positions;
+        a * barycentric.x + b * barycentric.y + c * barycentric.z
     }
 }
 

@@ -353,8 +353,9 @@ impl CameraTriangle {
     /// sample's 2×2 pixel quad at its own sub-pixel offset (a GPU's quad
     /// derivatives). `partner` is the direction of the other pixel of each
     /// pair: +1 from a quad's left column (top row), −1 from its right
-    /// column (bottom row). `None` where 1/w ≤ 0 at the sample (only on a
-    /// degenerate edge).
+    /// column (bottom row); without it the differences are zero and not
+    /// computed. `None` where 1/w ≤ 0 at the sample (only on a degenerate
+    /// edge).
     ///
     /// Closed form, exact in real arithmetic: b = N/D with N = b/w and
     /// D = 1/w affine in screen space, so one pixel along x they are
@@ -367,12 +368,22 @@ impl CameraTriangle {
         &self,
         x: f32,
         y: f32,
-        partner: Vec2,
+        partner: Option<Vec2>,
     ) -> Option<SampleBarycentrics> {
         let [at_first_corner, along_x, along_y] = self.homogeneous;
         let here =
             at_first_corner + along_x * (x - self.screen.x0) + along_y * (y - self.screen.y0);
         let inverse_w = here.w;
+        let Some(partner) = partner else {
+            // The vector test's first lane, alone.
+            if !(inverse_w > 0.0 && inverse_w < f32::INFINITY) {
+                return None;
+            }
+            return Some(SampleBarycentrics {
+                barycentric: Vec3A::from_vec4(here) / inverse_w,
+                quad_differences: [Vec3A::ZERO; 2],
+            });
+        };
         // 1/w at the sample and at its two partners, tested together
         // (0 < 1/w < ∞; one vector compare, where the scalar form compiles
         // to a float-class test per value).
@@ -636,7 +647,13 @@ mod tests {
                     if x as u32 & 1 == 0 { 1.0 } else { -1.0 },
                     if y as u32 & 1 == 0 { 1.0 } else { -1.0 },
                 );
-                let got = triangle.sample_barycentrics(x, y, partner);
+                let got = triangle.sample_barycentrics(x, y, Some(partner));
+                let alone = triangle.sample_barycentrics(x, y, None);
+                assert_eq!(
+                    got.map(|b| b.barycentric.to_array().map(f32::to_bits)),
+                    alone.map(|b| b.barycentric.to_array().map(f32::to_bits)),
+                    "at ({x}, {y}): without the partner"
+                );
                 let (own, own_inverse_w) = barycentric_f64(&triangle.screen, x as f64, y as f64);
                 if own_inverse_w < 0.05 * largest_inverse_w {
                     // Behind the eye, or ill-conditioned in any f32 evaluation.
@@ -679,11 +696,18 @@ mod tests {
         assert!(compared > 1000, "{compared}");
         // A partner behind the eye: 1/w falls to zero one pixel away.
         let steep = perspective_triangle([(0.0, 0.0), (1.0, 0.0), (0.0, 8.0)], [1.0, 1e9, 1.0]);
-        let sample = steep.sample_barycentrics(0.9, 0.5, Vec2::ONE).unwrap();
+        let sample = steep
+            .sample_barycentrics(0.9, 0.5, Some(Vec2::ONE))
+            .unwrap();
         assert_eq!(sample.quad_differences[0], Vec3A::ZERO);
         assert_ne!(sample.quad_differences[1], Vec3A::ZERO);
         // A sample behind the eye has no barycentrics.
-        assert!(steep.sample_barycentrics(1.9, 0.5, Vec2::ONE).is_none());
+        assert!(
+            steep
+                .sample_barycentrics(1.9, 0.5, Some(Vec2::ONE))
+                .is_none()
+        );
+        assert!(steep.sample_barycentrics(1.9, 0.5, None).is_none());
     }
 
     /// `floor_exact` must agree with libm's `floor` to the bit (the raster
