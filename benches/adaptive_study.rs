@@ -1,31 +1,38 @@
 //! The adaptive-sampling study (`docs/ADAPTIVE.md`): for every example
-//! scene, the estimated PSNR of `render_progressive` against the truth,
-//! and the time to reach a true PSNR adaptively against fixed spp. It
-//! prints Markdown tables and asserts nothing (the assertions on a few
-//! scenes are `tests/adaptive.rs`):
+//! scene and the default marble scene (`texl render examples/marble.texl`),
+//! the estimated PSNR of `render_progressive` against the truth, and the
+//! time to reach a true PSNR adaptively against fixed spp. It prints
+//! Markdown tables and asserts nothing (the assertions on a few scenes are
+//! `tests/adaptive.rs`):
 //!
 //! ```sh
 //! nice -n 5 cargo bench --profile ci --bench adaptive_study
 //! ```
 //!
-//! `TEXL_STUDY_SCENES=marble_sphere,checkerboard_mip` limits it to some
-//! scenes; `TEXL_STUDY_SIZE=WxH` changes the image size (default 64x48).
+//! `TEXL_STUDY_SCENES=default_marble,checkerboard_mip` limits it to some
+//! scenes; `TEXL_STUDY_SIZE=WxH` changes the image size (default 128x96);
+//! `TEXL_STUDY_REFERENCE_SPP=N` the reference's samples (default 1024);
+//! `TEXL_STUDY_ESTIMATE_ONLY=1` skips the time-to-quality runs.
 //!
-//! The reference is a fixed 1024-spp `render_scene`: with `max_spp` 1024
-//! the adaptive sampler keeps its texture footprint, so both converge to it.
+//! The reference is two fixed `render_scene`s of N/2 spp with different
+//! seeds, averaged: with `max_spp` 1024 the adaptive sampler keeps the
+//! texture footprint of 1024 spp, so both converge to the same image. The
+//! truth is the 8-bit image's MSE against the reference's exact displayed
+//! values less the reference's own noise (a quarter of the two renders'
+//! mean squared display difference: E[(C − R)²] = MSE(C) + Var(R) for
+//! independent renders), as a PSNR.
 //!
-//! 1. Estimate against truth. The truth is the 8-bit image against the
-//!    reference's exact displayed values. Rows: targets of 30, 35, 40 and
-//!    45 dB (min 8, max 1024 spp); the cost is the rays traced (camera,
-//!    secondary and shadow), which the load of the machine does not
-//!    change, and seconds.
+//! 1. Estimate against truth. Rows: targets of 30, 35, 40 and 45 dB (min
+//!    8, max 1024 spp); the cost is the rays traced (camera, secondary and
+//!    shadow), which the load of the machine does not change, and seconds.
 //! 2. Time to quality, against the same reference: fixed spp at 4, 8, …,
-//!    512, and adaptive at targets
-//!    from 26 to 46 dB (min 8, max 1024); for X in 30, 35, 40 dB, the
-//!    seconds and rays each needs to reach a true PSNR of X, interpolated
-//!    log-linearly between the two runs around X (`—` where no run reached
-//!    X). The speed-up is fixed over adaptive. One thread, so the times of
-//!    one scene are comparable on a shared machine.
+//!    512, and adaptive at targets from 26 to 48 dB (min 8, max 1024),
+//!    each series stopped once it is 2 dB past the last goal; for X in 30,
+//!    35, 40 dB, the seconds and rays each needs to reach a true PSNR of X,
+//!    interpolated log-linearly between the two runs around X (`—` where no
+//!    run reached X), and the fixed spp that needs. The speed-up is fixed
+//!    over adaptive. One thread, so the times of one scene are comparable
+//!    on a shared machine.
 
 #[path = "../tests/common/mod.rs"]
 mod common;
@@ -33,41 +40,103 @@ mod common;
 use common::psnr::psnr_srgb8_against_exact;
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::Instant;
-use texl::render::integrate::adaptive::{AdaptiveOptions, ErrorTarget, render_progressive};
-use texl::render::texturing::texl::VmTextureFactory;
+use texl::render::film::linear_to_srgb;
+use texl::render::integrate::adaptive::{
+    AdaptiveOptions, ErrorTarget, psnr_of_mse, render_progressive,
+};
+use texl::render::scene::default_scene::{DefaultObject, default_scene};
+use texl::render::texturing::texl::{VmTexture, VmTextureFactory};
 use texl::render::{Image, RenderOptions, Scene, load_scene, render_scene};
 
 struct Run {
     true_psnr: f64,
     seconds: f64,
     rays: u64,
+    /// The fixed spp, or the adaptive mean spp.
+    spp: f64,
 }
 
-fn scenes() -> Vec<PathBuf> {
+/// The converged image's stand-in and its own noise.
+struct Reference {
+    image: Image,
+    /// Display MSE (8-bit units²) of the reference's noise.
+    noise_mse: f64,
+}
+
+fn reference(scene: &Scene) -> Reference {
+    let spp: u32 = std::env::var("TEXL_STUDY_REFERENCE_SPP")
+        .map(|text| text.parse().expect("TEXL_STUDY_REFERENCE_SPP is a number"))
+        .unwrap_or(1024);
+    let mut other = scene.clone();
+    other.settings.seed ^= 0x5eed_0f_2e7e;
+    let (first, ..) = fixed(scene, spp / 2);
+    let (second, ..) = fixed(&other, spp / 2);
+    let display = |v: f32| linear_to_srgb(v) as f64 * 255.0;
+    let mut noise = 0.0;
+    let mut pixels = Vec::with_capacity(first.pixels.len());
+    for (a, b) in first.pixels.iter().zip(&second.pixels) {
+        for (x, y) in [(a.x, b.x), (a.y, b.y), (a.z, b.z)] {
+            noise += (display(x) - display(y)).powi(2) / 4.0;
+        }
+        pixels.push((*a + *b) / 2.0);
+    }
+    Reference {
+        noise_mse: noise / (3 * pixels.len()) as f64,
+        image: Image { pixels, ..first },
+    }
+}
+
+/// The true PSNR of `image`: against the reference, its noise taken out.
+fn true_psnr(image: &Image, reference: &Reference) -> f64 {
+    let measured = psnr_srgb8_against_exact(image, &reference.image);
+    let measured_mse = 255.0f64 * 255.0 / 10f64.powf(measured / 10.0);
+    psnr_of_mse((measured_mse - reference.noise_mse).max(1e-3))
+}
+
+/// The default marble scene's name in the tables.
+const DEFAULT_MARBLE: &str = "default_marble";
+
+fn scenes() -> Vec<(String, Scene)> {
     let only: Option<Vec<String>> = std::env::var("TEXL_STUDY_SCENES")
         .ok()
-        .map(|list| list.split(',').map(|name| format!("{name}.toml")).collect());
-    let mut scenes: Vec<PathBuf> =
-        std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("examples"))
-            .unwrap()
-            .map(|entry| entry.unwrap().path())
-            .filter(|path| path.extension().is_some_and(|e| e == "toml"))
-            .filter(|path| {
-                only.as_ref().is_none_or(|names| {
-                    names
-                        .iter()
-                        .any(|name| path.file_name().unwrap() == name.as_str())
-                })
-            })
-            .collect();
-    scenes.sort();
-    assert!(!scenes.is_empty(), "no example scene selected");
+        .map(|list| list.split(',').map(str::to_string).collect());
+    let wanted = |name: &str| {
+        only.as_ref()
+            .is_none_or(|names| names.iter().any(|n| n == name))
+    };
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut paths: Vec<PathBuf> = std::fs::read_dir(root.join("examples"))
+        .unwrap()
+        .map(|entry| entry.unwrap().path())
+        .filter(|path| path.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    paths.sort();
+    let mut scenes = Vec::new();
+    if wanted(DEFAULT_MARBLE) {
+        let marble = root.join("examples/marble.texl");
+        let texture = VmTexture::compile_file(&marble, None, std::iter::empty())
+            .expect("examples/marble.texl compiles");
+        scenes.push((
+            DEFAULT_MARBLE.to_string(),
+            default_scene(Arc::new(texture), DefaultObject::Sphere),
+        ));
+    }
+    for path in paths {
+        let name = path.file_stem().unwrap().to_string_lossy().into_owned();
+        if wanted(&name) {
+            let scene = load_scene(&path, &VmTextureFactory::default())
+                .unwrap_or_else(|error| panic!("{error}"));
+            scenes.push((name, scene));
+        }
+    }
+    assert!(!scenes.is_empty(), "no scene selected");
     scenes
 }
 
 fn size() -> (u32, u32) {
-    let text = std::env::var("TEXL_STUDY_SIZE").unwrap_or_else(|_| "64x48".into());
+    let text = std::env::var("TEXL_STUDY_SIZE").unwrap_or_else(|_| "128x96".into());
     let (width, height) = text.split_once('x').expect("TEXL_STUDY_SIZE is WxH");
     (width.parse().unwrap(), height.parse().unwrap())
 }
@@ -117,14 +186,14 @@ fn fixed(scene: &Scene, spp: u32) -> (Image, u64, f64) {
     )
 }
 
-/// The cost (seconds, rays) of reaching a true PSNR of `goal` on a curve
-/// of runs, interpolated log-linearly between the last run below and the
-/// first at or above it (in the runs' order, by increasing cost).
-fn cost_to_reach(runs: &[Run], goal: f64) -> Option<(f64, f64)> {
+/// The cost (seconds, rays, spp) of reaching a true PSNR of `goal` on a
+/// curve of runs, interpolated log-linearly between the last run below and
+/// the first at or above it (in the runs' order, by increasing cost).
+fn cost_to_reach(runs: &[Run], goal: f64) -> Option<(f64, f64, f64)> {
     let above = runs.iter().position(|run| run.true_psnr >= goal)?;
     let high = &runs[above];
     if above == 0 {
-        return Some((high.seconds, high.rays as f64));
+        return Some((high.seconds, high.rays as f64, high.spp));
     }
     let low = &runs[above - 1];
     let t = ((goal - low.true_psnr) / (high.true_psnr - low.true_psnr)).clamp(0.0, 1.0);
@@ -132,39 +201,35 @@ fn cost_to_reach(runs: &[Run], goal: f64) -> Option<(f64, f64)> {
     Some((
         lerp_log(low.seconds, high.seconds),
         lerp_log(low.rays as f64, high.rays as f64),
+        lerp_log(low.spp, high.spp),
     ))
+}
+
+/// The adaptive options of a target.
+fn to_target(psnr: f64) -> AdaptiveOptions {
+    AdaptiveOptions {
+        target: Some(ErrorTarget::Psnr(psnr)),
+        min_spp: 8,
+        max_spp: 1024,
+    }
 }
 
 fn main() {
     let (width, height) = size();
     let goals = [30.0, 35.0, 40.0];
+    let last_goal = goals[goals.len() - 1];
     println!("Image {width}x{height}, one thread.\n");
     let mut estimate_rows = Vec::new();
     let mut speed_rows = Vec::new();
-    for path in scenes() {
-        let name = path.file_stem().unwrap().to_string_lossy().into_owned();
-        let scene = load_scene(&path, &VmTextureFactory::default())
-            .unwrap_or_else(|error| panic!("{error}"));
-        eprintln!("{name}: references");
-        let (reference, ..) = fixed(&scene, 1024);
+    for (name, scene) in scenes() {
+        eprintln!("{name}: reference");
+        let reference = reference(&scene);
         eprintln!("{name}: estimate against truth");
-        for (label, target) in [
-            ("30 dB", 30.0),
-            ("35 dB", 35.0),
-            ("40 dB", 40.0),
-            ("45 dB", 45.0),
-        ] {
-            let (image, estimate, mean_spp, rays, seconds) = adaptive(
-                &scene,
-                AdaptiveOptions {
-                    target: Some(ErrorTarget::Psnr(target)),
-                    min_spp: 8,
-                    max_spp: 1024,
-                },
-            );
-            let truth = psnr_srgb8_against_exact(&image, &reference);
+        for target in [30.0, 35.0, 40.0, 45.0] {
+            let (image, estimate, mean_spp, rays, seconds) = adaptive(&scene, to_target(target));
+            let truth = true_psnr(&image, &reference);
             estimate_rows.push(format!(
-                "| {name} | {label} | {estimate:.2} | {truth:.2} | {:+.2} | {mean_spp:.1} | {:.2} | {seconds:.2} |",
+                "| {name} | {target} dB | {estimate:.2} | {truth:.2} | {:+.2} | {mean_spp:.1} | {:.2} | {seconds:.2} |",
                 estimate - truth,
                 rays as f64 / 1e6,
             ));
@@ -177,27 +242,30 @@ fn main() {
         let mut fixed_runs = Vec::new();
         for spp in [4, 8, 16, 32, 64, 128, 256, 512] {
             let (image, rays, seconds) = fixed(&scene, spp);
+            let true_psnr = true_psnr(&image, &reference);
             fixed_runs.push(Run {
-                true_psnr: psnr_srgb8_against_exact(&image, &reference),
+                true_psnr,
                 seconds,
                 rays,
+                spp: spp as f64,
             });
+            if true_psnr > last_goal + 2.0 {
+                break;
+            }
         }
         let mut adaptive_runs = Vec::new();
-        for target in [26.0, 30.0, 34.0, 38.0, 42.0, 46.0] {
-            let (image, _, _, rays, seconds) = adaptive(
-                &scene,
-                AdaptiveOptions {
-                    target: Some(ErrorTarget::Psnr(target)),
-                    min_spp: 8,
-                    max_spp: 1024,
-                },
-            );
+        for target in [26.0, 30.0, 33.0, 36.0, 39.0, 42.0, 45.0, 48.0] {
+            let (image, _, mean_spp, rays, seconds) = adaptive(&scene, to_target(target));
+            let true_psnr = true_psnr(&image, &reference);
             adaptive_runs.push(Run {
-                true_psnr: psnr_srgb8_against_exact(&image, &reference),
+                true_psnr,
                 seconds,
                 rays,
+                spp: mean_spp,
             });
+            if true_psnr > last_goal + 2.0 {
+                break;
+            }
         }
         // Curves must rise with cost for the interpolation: keep each
         // run's best-so-far PSNR.
@@ -215,7 +283,8 @@ fn main() {
                 cost_to_reach(&adaptive_runs, goal),
             ) {
                 (Some(fixed), Some(adaptive)) => format!(
-                    "{:.2} s / {:.2} s = **{:.2}×** (rays {:.2}×)",
+                    "{:.0} spp: {:.2} s / {:.2} s = **{:.2}×** (rays {:.2}×)",
+                    fixed.2,
                     fixed.0,
                     adaptive.0,
                     fixed.0 / adaptive.0,
@@ -229,27 +298,23 @@ fn main() {
             };
             cells.push(cell);
         }
-        let best = |runs: &[Run]| runs.last().map_or(f64::NAN, |run| run.true_psnr);
-        speed_rows.push(format!(
-            "| {name} | {} | {:.1} / {:.1} |",
-            cells.join(" | "),
-            best(&fixed_runs),
-            best(&adaptive_runs)
-        ));
+        speed_rows.push(format!("| {name} | {} |", cells.join(" | ")));
     }
     println!(
-        "Estimate against truth (truth: against a fixed 1024-spp render; cost: M rays incl. shadow rays)\n"
+        "Estimate against truth (truth: against the reference, its noise taken out; cost: M rays incl. shadow rays)\n"
     );
-    println!("| scene | run | estimated dB | true dB | error dB | mean spp | M rays | seconds |");
+    println!(
+        "| scene | target | estimated dB | true dB | error dB | mean spp | M rays | seconds |"
+    );
     println!("|---|---|---:|---:|---:|---:|---:|---:|");
     for row in &estimate_rows {
         println!("{row}");
     }
     println!(
-        "\nTime to reach a true PSNR (against a fixed 1024-spp render): fixed spp / adaptive = speed-up\n"
+        "\nTime to reach a true PSNR: the fixed spp that needs, fixed seconds / adaptive seconds = speed-up\n"
     );
-    println!("| scene | 30 dB | 35 dB | 40 dB | best dB fixed / adaptive |");
-    println!("|---|---|---|---|---|");
+    println!("| scene | 30 dB | 35 dB | 40 dB |");
+    println!("|---|---|---|---|");
     for row in &speed_rows {
         println!("{row}");
     }

@@ -1,17 +1,29 @@
 //! Rendering to a target error, and progressive rendering: one code path.
-//! The ray tracer only (an adaptive pass samples the filter, which the
-//! rasterizer's per-pixel z-buffer cannot; `band` says why).
+//! The ray tracer only (an adaptive pass skips pixels and keeps its splat
+//! by source pixel, which the rasterizer's per-pixel z-buffer cannot;
+//! `band` says how).
 //!
 //! Samples go in *rounds*. Each round gives every pixel still sampling the
-//! same number of new samples, split in two equal *halves* rendered as two
-//! passes of the ordinary integrator (`pass::run_integrator`), each with
-//! its own seed, so the two half-images A and B are independent estimates
-//! of the same pixel, each stratified on its own. The image is A + B (their
-//! film sums added), and the variance of a pixel of it is estimated from
-//! the two halves: for independent, identically distributed A and B,
+//! same number of new samples in one pass of the ordinary integrator
+//! (`pass::run_integrator`), sample k of a pixel to half-image k mod 2,
+//! each half stratified on its own with its own seed, so the two
+//! half-images A and B are independent estimates of the same pixel. The
+//! image is A + B, and the variance of a pixel of it is estimated from the
+//! two halves: for independent, identically distributed A and B,
 //! Var((A + B) / 2) = E[(A − B)²] / 4 (`docs/ADAPTIVE.md` says why halves
 //! and not a running variance: the sampler is stratified, and a per-sample
 //! variance ignores the stratification, overestimating the error).
+//!
+//! The film: each pixel's samples are splatted through the filter as in a
+//! fixed render, but kept by source pixel (`band::SOURCE_SLOTS` sums per
+//! pixel: per half, the 3×3 it reaches), and a pixel's value sums its
+//! sources' sums each divided by that source's sample count
+//! (`half_images`), so a neighbour that sampled more weighs no more, and
+//! every pixel converges to the fixed-spp render's filtered value
+//! whatever its neighbours' counts. Area lights: each half of a pixel
+//! walks the light's strata one per sample from a keyed start, continuing
+//! from round to round (`shade::AdaptivePass::light_strata`), so a sample
+//! casts as many shadow rays as in a fixed render at `max_spp`.
 //!
 //! Estimates, per pixel and channel, in two spaces:
 //! - displayed 8-bit sRGB: (a − b)² / 4 with a, b the halves' displayed
@@ -56,10 +68,10 @@
 //! deterministic render, and the rounds' decisions are made on the summed
 //! film, in pixel order.
 
-use super::band::FilmSums;
+use super::band::{FilmSums, SOURCE_SLOTS};
 use super::options::{RenderError, RenderMode, RenderOptions, RenderStats};
 use super::pass::{run_integrator, thread_pool};
-use super::shade::RenderContext;
+use super::shade::{AdaptivePass, RenderContext};
 use crate::render::film::{Image, MAX_SAMPLES_PER_PIXEL, linear_to_srgb, mix64, srgb_to_linear};
 use crate::render::scene::description::Scene;
 use glam::{Vec3, Vec4};
@@ -240,10 +252,46 @@ pub fn round_samples(total: u32, min_spp: u32, max_spp: u32) -> u32 {
     add.min(max_spp - total)
 }
 
-/// The seed of one half of one round: every pass its own sample positions
-/// and random streams, decorrelated from the scene seed's fixed-spp render.
-fn pass_seed(seed: u64, round: u32, half: u32) -> u64 {
-    mix64(seed ^ mix64(0xada9_71e5 ^ ((round as u64) << 1 | half as u64)))
+/// The seed of one round's pass: every pass its own sample positions and
+/// random streams, decorrelated from the scene seed's fixed-spp render.
+fn pass_seed(seed: u64, round: u32) -> u64 {
+    mix64(seed ^ mix64(0xada9_71e5 ^ ((round as u64) << 1)))
+}
+
+/// The two half-images' film sums from every pixel's per-source sums: a
+/// pixel's sum is Σ over the 3×3 sources q around it of q's sums for it
+/// divided by q's sample count, so each source counts as a density of one
+/// sample per pixel whatever its count, and the pixel converges to the
+/// filtered value of a fixed-spp render.
+fn half_images(source_slots: &[Vec4], samples: &[u32], width: u32, height: u32) -> [FilmSums; 2] {
+    let (width, height) = (width as usize, height as usize);
+    let mut halves = [0, 1].map(|_| FilmSums {
+        width: width as u32,
+        height: height as u32,
+        weighted_sums: vec![Vec4::ZERO; width * height],
+    });
+    for y in 0..height {
+        for x in 0..width {
+            let source = y * width + x;
+            if samples[source] == 0 {
+                continue;
+            }
+            let scale = 1.0 / samples[source] as f32;
+            let slots = &source_slots[source * SOURCE_SLOTS..][..SOURCE_SLOTS];
+            for (half, film) in halves.iter_mut().enumerate() {
+                for (slot, &sum) in slots[half * 9..][..9].iter().enumerate() {
+                    let (tx, ty) = (
+                        (x + slot % 3).wrapping_sub(1),
+                        (y + slot / 3).wrapping_sub(1),
+                    );
+                    if tx < width && ty < height {
+                        film.weighted_sums[ty * width + tx] += sum * scale;
+                    }
+                }
+            }
+        }
+    }
+    halves
 }
 
 /// Per-pixel error estimates of an image made of two half-images.
@@ -531,12 +579,8 @@ pub fn render_progressive(
     let start = Instant::now();
     let pool = thread_pool(options)?;
     let pixel_count = (context.width * context.height) as usize;
-    let empty = FilmSums {
-        width: context.width,
-        height: context.height,
-        weighted_sums: vec![Vec4::ZERO; pixel_count],
-    };
-    let mut halves = [empty.clone(), empty];
+    // Per pixel, its samples' sums by half and target (`band::SOURCE_SLOTS`).
+    let mut source_slots = vec![Vec4::ZERO; pixel_count * SOURCE_SLOTS];
     let mut samples = vec![0u32; pixel_count];
     let mut sampling = vec![true; pixel_count];
     // Whether a pixel's estimate was within the bound in the last round.
@@ -546,19 +590,29 @@ pub fn render_progressive(
     let mut round = 0u32;
     loop {
         let add = round_samples(total, adaptive.min_spp, adaptive.max_spp);
-        for (half, sums) in halves.iter_mut().enumerate() {
-            context.samples_per_pixel = add / 2;
-            context.seed = pass_seed(scene.settings.seed, round, half as u32);
-            context.active_pixels = Some(sampling);
-            let (pass, pass_stats) = run_integrator(&pool, &context, options)?;
-            let pass = pass.sums();
-            sampling = context.active_pixels.take().expect("set above");
-            for (sum, new) in sums.weighted_sums.iter_mut().zip(&pass.weighted_sums) {
-                *sum += *new;
+        context.samples_per_pixel = add;
+        context.seed = pass_seed(scene.settings.seed, round);
+        context.adaptive = Some(AdaptivePass {
+            active: sampling,
+            half_samples_before: total / 2,
+            light_spread: adaptive.max_spp / 2,
+            strata_key: mix64(scene.settings.seed ^ 0x5742_a7a0),
+        });
+        let (pass, pass_stats) = run_integrator(&pool, &context, options)?;
+        sampling = context.adaptive.take().expect("set above").active;
+        let mut pass_slots = pass.source_slots().chunks(SOURCE_SLOTS);
+        for (slots, _) in source_slots
+            .chunks_mut(SOURCE_SLOTS)
+            .zip(&sampling)
+            .filter(|(_, active)| **active)
+        {
+            let new = pass_slots.next().expect("slots per sampling pixel");
+            for (sum, add) in slots.iter_mut().zip(new) {
+                *sum += *add;
             }
-            stats.accumulate(&pass_stats);
-            stats.shadow_maps = pass_stats.shadow_maps;
         }
+        stats.accumulate(&pass_stats);
+        stats.shadow_maps = pass_stats.shadow_maps;
         total += add;
         round += 1;
         for (count, &active) in samples.iter_mut().zip(&sampling) {
@@ -566,7 +620,8 @@ pub fn render_progressive(
                 *count += add;
             }
         }
-        let (image, errors) = estimate_errors(&halves[0], &halves[1], &samples);
+        let [half_a, half_b] = half_images(&source_slots, &samples, context.width, context.height);
+        let (image, errors) = estimate_errors(&half_a, &half_b, &samples);
         let at_limit = total >= adaptive.max_spp;
         let mut unconverged_pixels = 0u64;
         if let Some(target) = adaptive.target {
@@ -675,6 +730,43 @@ mod tests {
         ] {
             assert!(bad.validate().is_err(), "{bad:?}");
         }
+    }
+
+    /// Sources with different sample counts, each adding to its 3×3 the
+    /// sums of its count of samples of a constant radiance with weights
+    /// that differ by source and target: every pixel still sees the
+    /// constant, and a source counts as one sample's density whatever its
+    /// count (a plain sum would lean towards the source with more).
+    #[test]
+    fn half_images_weigh_each_source_by_its_count() {
+        let (width, height) = (4u32, 3u32);
+        let pixels = (width * height) as usize;
+        let radiance = Vec3::new(0.25, 0.5, 0.75);
+        let samples: Vec<u32> = (0..pixels as u32).map(|i| 2 + 6 * (i % 3)).collect();
+        let mut slots = vec![Vec4::ZERO; pixels * SOURCE_SLOTS];
+        for (source, &count) in samples.iter().enumerate() {
+            for slot in 0..SOURCE_SLOTS {
+                let weight = (1 + (source + slot) % 5) as f32 / 8.0;
+                slots[source * SOURCE_SLOTS + slot] = radiance.extend(1.0) * weight * count as f32;
+            }
+        }
+        let [a, b] = half_images(&slots, &samples, width, height);
+        for film in [&a, &b] {
+            for pixel in film.to_image().pixels {
+                assert!((pixel - radiance).abs().max_element() < 1e-6, "{pixel}");
+            }
+        }
+        // Pixel (1, 0)'s weight is the sum of its six sources' weights for
+        // it (slot (dy + 1)·3 + dx + 1 of the source at offset −(dx, dy)).
+        let expected: f32 = [(0usize, 5usize), (1, 4), (2, 3), (4, 2), (5, 1), (6, 0)]
+            .iter()
+            .map(|&(source, slot)| (1 + (source + slot) % 5) as f32 / 8.0)
+            .sum();
+        assert!(
+            (a.weighted_sums[1].w - expected).abs() < 1e-6,
+            "{}",
+            a.weighted_sums[1].w
+        );
     }
 
     /// Halves that agree give zero error; halves a known distance apart

@@ -9,20 +9,24 @@
 //! accumulators, and the films of all shards, resolved together, give the
 //! same bytes as the whole render.
 //!
-//! An adaptive pass (`RenderContext::active_pixels` set, `integrate::adaptive`)
+//! An adaptive pass (`RenderContext::adaptive` set, `integrate::adaptive`)
 //! gives samples only to the pixels still sampling, each the pass's
-//! `samples_per_pixel`, in the same order, and filters by importance
-//! sampling instead of splatting: a sample's film position is drawn from
-//! the filter around its pixel's centre (the tent's inverse CDF applied to
-//! the stratified offset) and it counts for its own pixel only, with
-//! weight 1 (`splat_own_pixels`). Splatting would weight a pixel towards
-//! the neighbours that got more samples, so pixels stopping at different
-//! counts would converge to a different image; with the filter sampled,
-//! each pixel converges to the same filtered value as a fixed-spp render.
+//! `samples_per_pixel`, in the same order, sample k of a pixel to
+//! half-image k mod 2 (each half stratified on its own, with its own seed),
+//! and keeps each sample's splat apart by its *source* pixel: per sampling
+//! pixel, per half, the tent-weighted sums of the 3×3 pixels it reaches
+//! (`splat_by_source`, [`SOURCE_SLOTS`] per pixel). A plain splat would
+//! weight a pixel towards the neighbours that got more samples, so pixels
+//! stopping at different counts would converge to a different image;
+//! `integrate::adaptive` divides each source's sums by its sample count
+//! instead, so every pixel converges to the fixed-spp render's value, and
+//! keeps the splat's reuse of a sample by four pixels (sampling the filter
+//! per pixel, the alternative, needs about 2.25 times the samples for the
+//! same noise on a smooth region).
 
 use super::options::RenderStats;
 use super::shade::RenderContext;
-use crate::render::film::{Filter, Image, PixelStrata};
+use crate::render::film::{Filter, Image, PixelStrata, mix64};
 use glam::{Vec3, Vec4};
 
 /// Rows per parallel work item. Four rows of 512 pixels at 16 spp is a
@@ -40,8 +44,15 @@ pub(crate) struct CameraSample {
 
 pub(crate) struct BandResult {
     accumulators: BandAccumulators,
+    /// An adaptive pass's per-source sums (`splat_by_source`); empty otherwise.
+    source_slots: Vec<Vec4>,
     stats: RenderStats,
 }
+
+/// Per sampling pixel of an adaptive pass: for each half, the sums
+/// (Σ w·r, Σ w·g, Σ w·b, Σ w) its samples add to each of the 3×3 pixels
+/// around it, row-major from (−1, −1).
+pub(crate) const SOURCE_SLOTS: usize = 18;
 
 /// One band's film accumulators: the filter-weighted sums of every pixel
 /// its samples reach, its own rows and `radius` rows either side.
@@ -77,6 +88,9 @@ pub struct Film {
     height: u32,
     filter_radius: u32,
     bands: Vec<BandAccumulators>,
+    /// An adaptive pass's [`SOURCE_SLOTS`] per sampling pixel, in pixel
+    /// order; empty otherwise.
+    source_slots: Vec<Vec4>,
 }
 
 /// Why a set of bands is not a film.
@@ -129,7 +143,14 @@ impl Film {
             height,
             filter_radius,
             bands,
+            source_slots: Vec::new(),
         })
+    }
+
+    /// An adaptive pass's per-source sums ([`SOURCE_SLOTS`] per sampling
+    /// pixel, in pixel order).
+    pub(crate) fn source_slots(&self) -> &[Vec4] {
+        &self.source_slots
     }
 
     pub fn width(&self) -> u32 {
@@ -199,19 +220,22 @@ pub(crate) fn band_camera_samples(
     let spp = context.samples_per_pixel;
     let strata = PixelStrata::new(spp);
     samples.clear();
-    if let Some(active) = &context.active_pixels {
+    if let Some(pass) = &context.adaptive {
         // An adaptive pass: a separate loop, so the fixed-spp one is unchanged.
+        let half_strata = PixelStrata::new(spp / 2);
+        let half_seeds = [0, 1].map(|half| adaptive_half_seed(context.seed, half));
         for pixel_y in first_row..last_row {
             for pixel_x in 0..width {
-                if !active[(pixel_y * width + pixel_x) as usize] {
+                if !pass.active[(pixel_y * width + pixel_x) as usize] {
                     continue;
                 }
                 for sample_in_pixel in 0..spp {
+                    let seed = half_seeds[(sample_in_pixel % 2) as usize];
                     let (offset_x, offset_y) =
-                        strata.offset((context.seed, pixel_x, pixel_y), sample_in_pixel);
+                        half_strata.offset((seed, pixel_x, pixel_y), sample_in_pixel / 2);
                     samples.push(CameraSample {
-                        film_x: pixel_x as f32 + 0.5 + context.filter.sample_offset(offset_x),
-                        film_y: pixel_y as f32 + 0.5 + context.filter.sample_offset(offset_y),
+                        film_x: pixel_x as f32 + offset_x,
+                        film_y: pixel_y as f32 + offset_y,
                         radiance: Vec3::ZERO,
                     });
                 }
@@ -318,11 +342,16 @@ fn drop_non_finite(sample: &mut CameraSample, stats: &mut RenderStats) {
     }
 }
 
-/// An adaptive pass's film: each sample, its position drawn from the filter
-/// (`band_camera_samples`), adds to its own pixel with weight 1; the
-/// samples are in the band's sampling pixels' order, `samples_per_pixel`
-/// each.
-fn splat_own_pixels(
+/// The sample-position seed of half-image `half` of an adaptive pass.
+fn adaptive_half_seed(seed: u64, half: u32) -> u64 {
+    mix64(seed ^ (0x4a1f_0000 + half as u64))
+}
+
+/// An adaptive pass's splat: per sampling pixel of the band (in pixel
+/// order, `samples_per_pixel` samples each, sample k in half k mod 2) its
+/// [`SOURCE_SLOTS`] sums, with the filter's weights, targets outside the
+/// image left out.
+fn splat_by_source(
     context: &RenderContext,
     active: &[bool],
     first_row: u32,
@@ -330,34 +359,59 @@ fn splat_own_pixels(
     samples: &mut [CameraSample],
     mut stats: RenderStats,
 ) -> BandResult {
-    let width = context.width as usize;
-    // The film's band shape (its rows and `radius` rows either side, as
-    // `splat_band` fills them); only the own rows receive samples here.
-    let radius = context.filter.pixel_radius() as u32;
-    let rows = last_row - first_row;
-    let mut weighted_sums = vec![Vec4::ZERO; (rows + 2 * radius) as usize * width];
-    let own_rows = &mut weighted_sums[radius as usize * width..(radius + rows) as usize * width];
-    let pixels = &active[first_row as usize * width..last_row as usize * width];
+    let (width, height) = (context.width as i64, context.height as i64);
     let spp = context.samples_per_pixel as usize;
-    let mut own_samples = samples.chunks_mut(spp);
-    for (sum, _) in own_rows
-        .iter_mut()
-        .zip(pixels)
-        .filter(|(_, sampling)| **sampling)
-    {
-        let pixel_samples = own_samples.next().expect("spp samples per sampling pixel");
-        for sample in pixel_samples {
+    let mut source_slots = vec![Vec4::ZERO; samples.len() / spp.max(1) * SOURCE_SLOTS];
+    let pixels =
+        (first_row as i64 * width..last_row as i64 * width).filter(|&index| active[index as usize]);
+    let filter = context.filter;
+    for (pixel, (slots, pixel_samples)) in pixels.zip(
+        source_slots
+            .chunks_mut(SOURCE_SLOTS)
+            .zip(samples.chunks_mut(spp)),
+    ) {
+        let (pixel_x, pixel_y) = (pixel % width, pixel / width);
+        // Targets outside the image get nothing (as the fixed splat clips).
+        let inside = |d: i64, at: i64, size: i64| (0..size).contains(&(at + d - 1));
+        for (sample_in_pixel, sample) in pixel_samples.iter_mut().enumerate() {
             drop_non_finite(sample, &mut stats);
-            *sum += sample.radiance.extend(1.0);
+            let radiance_and_one = sample.radiance.extend(1.0);
+            // Both filters are separable and reach at most the 3×3.
+            let axis = |film: f32, pixel: i64, size: i64| -> [f32; 3] {
+                [0, 1, 2].map(|d| {
+                    if inside(d, pixel, size) {
+                        filter.axis_weight(film - ((pixel + d - 1) as f32 + 0.5))
+                    } else {
+                        0.0
+                    }
+                })
+            };
+            let weights_x = axis(sample.film_x, pixel_x, width);
+            let weights_y = axis(sample.film_y, pixel_y, height);
+            let half = &mut slots[(sample_in_pixel % 2) * 9..][..9];
+            for (row, &weight_y) in half.chunks_mut(3).zip(&weights_y) {
+                if weight_y <= 0.0 {
+                    continue;
+                }
+                for (slot, &weight_x) in row.iter_mut().zip(&weights_x) {
+                    let weight = weight_x * weight_y;
+                    if weight > 0.0 {
+                        *slot += radiance_and_one * weight;
+                    }
+                }
+            }
         }
     }
+    let radius = context.filter.pixel_radius() as u32;
+    let rows = last_row - first_row;
     BandResult {
         accumulators: BandAccumulators {
             index: first_row / BAND_ROWS,
             first_row: first_row as i64 - radius as i64,
             rows: rows + 2 * radius,
-            weighted_sums,
+            weighted_sums: vec![Vec4::ZERO; (rows + 2 * radius) as usize * width as usize],
         },
+        source_slots,
         stats,
     }
 }
@@ -369,8 +423,8 @@ pub(crate) fn splat_band(
     samples: &mut [CameraSample],
     mut stats: RenderStats,
 ) -> BandResult {
-    if let Some(active) = &context.active_pixels {
-        return splat_own_pixels(context, active, first_row, last_row, samples, stats);
+    if let Some(pass) = &context.adaptive {
+        return splat_by_source(context, &pass.active, first_row, last_row, samples, stats);
     }
     let width = context.width as i64;
     let radius = context.filter.pixel_radius() as i64;
@@ -444,6 +498,7 @@ pub(crate) fn splat_band(
             rows: accumulator_rows,
             weighted_sums,
         },
+        source_slots: Vec::new(),
         stats,
     }
 }
@@ -486,17 +541,20 @@ impl FilmSums {
 pub(crate) fn resolve_film(context: &RenderContext, bands: Vec<BandResult>) -> (Film, RenderStats) {
     let mut stats = RenderStats::default();
     let mut accumulators = Vec::with_capacity(bands.len());
+    let mut source_slots = Vec::new();
     for band in bands {
         stats.accumulate(&band.stats);
         accumulators.push(band.accumulators);
+        source_slots.extend_from_slice(&band.source_slots);
     }
-    let film = Film::from_bands(
+    let mut film = Film::from_bands(
         context.width,
         context.height,
         context.filter.pixel_radius() as u32,
         accumulators,
     )
     .expect("the integrators render each selected band once, with its own rows");
+    film.source_slots = source_slots;
     (film, stats)
 }
 

@@ -7,7 +7,7 @@
 //! what an escaped ray sees.
 
 use super::options::{RenderError, RenderOptions, RenderStats, ShardSelection, resolve_settings};
-use crate::render::film::{Filter, SampleRng};
+use crate::render::film::{Filter, SampleRng, mix64};
 use crate::render::geometry::camera::{Camera, RayDifferential};
 use crate::render::geometry::light::{Light, LightSample};
 use crate::render::geometry::shape::{LocalSurface, Ray, SceneObject};
@@ -54,9 +54,50 @@ pub(crate) struct RenderContext<'a> {
     pub cancel: Option<&'a AtomicBool>,
     /// See [`RenderOptions::shard`].
     pub shard: Option<ShardSelection>,
-    /// An adaptive pass (`integrate::adaptive`): the pixels, row-major, that
-    /// get `samples_per_pixel` samples; `None` (every pixel) otherwise.
-    pub active_pixels: Option<Vec<bool>>,
+    /// An adaptive pass (`integrate::adaptive`); `None` otherwise.
+    pub adaptive: Option<AdaptivePass>,
+}
+
+/// What an adaptive pass changes (`band` and `integrate::adaptive` say how
+/// it is used): which pixels sample, and where their light strata continue.
+#[derive(Clone, Debug)]
+pub(crate) struct AdaptivePass {
+    /// The pixels, row-major, that get `samples_per_pixel` samples: sample
+    /// k of a pixel goes to half-image k mod 2.
+    pub active: Vec<bool>,
+    /// Samples each half-image of a sampling pixel already has.
+    pub half_samples_before: u32,
+    /// The per-half sample count an area light's strata are spread over
+    /// (as a fixed render's spp): each half of a pixel walks the strata
+    /// from a keyed start, continuing from round to round.
+    pub light_spread: u32,
+    /// Keys each pixel's start stratum; the same in every pass of a render.
+    pub strata_key: u64,
+}
+
+impl AdaptivePass {
+    /// The light strata of sample `sample_in_pixel` of pixel (x, y) in this
+    /// pass. The start is uniform over the strata, so however many samples
+    /// a pixel ends with, every stratum is equally likely to be in its
+    /// walk: the light is sampled without bias, one shadow ray per sample
+    /// at the default spread.
+    pub fn light_strata(&self, pixel_x: u32, pixel_y: u32, sample_in_pixel: u32) -> LightStrata {
+        let half = sample_in_pixel % 2;
+        let key =
+            mix64(self.strata_key ^ ((pixel_y as u64) << 33 | (pixel_x as u64) << 1 | half as u64));
+        LightStrata {
+            index: (key as u32 & 0xffff) + self.half_samples_before + sample_in_pixel / 2,
+            spread: self.light_spread,
+        }
+    }
+}
+
+/// Which strata of an area light a camera sample takes: with `s` strata
+/// it takes ceil(s / spread) of them, from `index` times that on.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct LightStrata {
+    pub index: u32,
+    pub spread: u32,
 }
 
 impl<'a> RenderContext<'a> {
@@ -97,7 +138,7 @@ impl<'a> RenderContext<'a> {
             build_every_shadow_map: options.build_every_shadow_map,
             cancel: options.cancel.as_deref(),
             shard: options.shard,
-            active_pixels: None,
+            adaptive: None,
         })
     }
 
@@ -346,10 +387,40 @@ pub(crate) fn direct_lighting(
     rng: &mut SampleRng,
     light_visibility: &mut dyn FnMut(usize, &LightSample) -> f32,
 ) -> Vec3 {
+    let strata = LightStrata {
+        index: sample_in_pixel,
+        spread: context.samples_per_pixel,
+    };
+    direct_lighting_in_strata(
+        context,
+        material,
+        inputs,
+        p,
+        n,
+        to_viewer,
+        strata,
+        rng,
+        light_visibility,
+    )
+}
+
+/// [`direct_lighting`] with the area lights' strata given.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn direct_lighting_in_strata(
+    context: &RenderContext,
+    material: &Material,
+    inputs: &ShadedInputs,
+    p: Vec3A,
+    n: Vec3A,
+    to_viewer: Vec3A,
+    light_strata: LightStrata,
+    rng: &mut SampleRng,
+    light_visibility: &mut dyn FnMut(usize, &LightSample) -> f32,
+) -> Vec3 {
     let mut radiance = context.scene.settings.ambient * inputs.coefficients.diffuse;
     for (light_index, light) in context.lights.iter().enumerate() {
         let strata = light.sample_count();
-        let samples_here = strata.div_ceil(context.samples_per_pixel).max(1);
+        let samples_here = strata.div_ceil(light_strata.spread).max(1);
         let sample_weight = 1.0 / samples_here as f32;
         for sample_index in 0..samples_here {
             // Keep `RenderContext::lights_draw_random` in step with this.
@@ -357,7 +428,7 @@ pub(crate) fn direct_lighting(
                 Light::Sphere { .. } => (rng.next_f32(), rng.next_f32()),
                 _ => (0.0, 0.0),
             };
-            let stratum = (sample_in_pixel * samples_here + sample_index) % strata;
+            let stratum = (light_strata.index * samples_here + sample_index) % strata;
             let light_sample = light.sample(p, stratum, strata, u1, u2);
             if n.dot(light_sample.direction) <= 0.0 {
                 continue;

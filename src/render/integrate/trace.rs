@@ -18,9 +18,9 @@ use super::band::{
 };
 use super::options::RenderStats;
 use super::shade::{
-    FootprintSource, RenderContext, SurfaceSample, bump_material_batch, direct_lighting,
-    escaped_radiance, evaluate_material_texture, modulated_inputs, shading_sample_from_surface,
-    texture_outputs_per_material,
+    FootprintSource, LightStrata, RenderContext, SurfaceSample, bump_material_batch,
+    direct_lighting_in_strata, escaped_radiance, evaluate_material_texture, modulated_inputs,
+    shading_sample_from_surface, texture_outputs_per_material,
 };
 use crate::render::film::{SampleRng, mix64};
 use crate::render::geometry::camera::RayDifferential;
@@ -724,14 +724,26 @@ fn shade_lane(
     } else {
         SampleRng::unkeyed()
     };
-    let local = direct_lighting(
+    let sample_in_pixel = sample_index % samples_per_pixel;
+    let light_strata = match &context.adaptive {
+        None => LightStrata {
+            index: sample_in_pixel,
+            spread: samples_per_pixel,
+        },
+        // An adaptive pass's samples lie in their own pixel.
+        Some(pass) => {
+            let sample = &samples[sample_index as usize];
+            pass.light_strata(sample.film_x as u32, sample.film_y as u32, sample_in_pixel)
+        }
+    };
+    let local = direct_lighting_in_strata(
         context,
         material,
         &inputs,
         p,
         n,
         -path.ray.direction,
-        sample_index % samples_per_pixel,
+        light_strata,
         &mut rng,
         &mut shadow_ray_visibility(
             context,
