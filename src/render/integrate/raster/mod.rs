@@ -76,7 +76,7 @@ use crate::render::geometry::light::LightSample;
 use crate::render::scene::description::Scene;
 use crate::render::shading::{SHADING_BATCH_SIZE, ShadingBatch, ShadingSample, TextureOutputs};
 use crate::render::texturing::bump::BumpScratch;
-use glam::{Vec2, Vec3, Vec3A};
+use glam::{Vec2, Vec3, Vec3A, Vec4};
 
 mod shadow_map;
 mod shadow_needed;
@@ -488,19 +488,54 @@ impl RasterScene<'_, '_> {
                     }
                     let base = (((pixel_y - first_row) * width + pixel_x) * spp) as usize;
                     let pixel = base..base + spp as usize;
-                    let pixel_samples = samples[pixel.clone()]
-                        .iter()
-                        .zip(&mut nearness[pixel.clone()])
-                        .zip(&mut visible_triangle[pixel]);
-                    for ((sample, nearest), visible) in pixel_samples {
+                    let partial = coverage == PixelCoverage::Partial;
+                    let pixel_samples = &samples[pixel.clone()];
+                    let nearest = &mut nearness[pixel.clone()];
+                    let visible = &mut visible_triangle[pixel];
+                    // Four samples at a time (`ScreenTriangle::depth_lanes`:
+                    // each lane the scalar test's own operations), then the
+                    // rest one by one.
+                    let fours = pixel_samples.len() / 4 * 4;
+                    for start in (0..fours).step_by(4) {
+                        let four = &pixel_samples[start..start + 4];
+                        let (inside, inverse_w) = triangle.depth_lanes(
+                            Vec4::new(
+                                four[0].film_x,
+                                four[1].film_x,
+                                four[2].film_x,
+                                four[3].film_x,
+                            ),
+                            Vec4::new(
+                                four[0].film_y,
+                                four[1].film_y,
+                                four[2].film_y,
+                                four[3].film_y,
+                            ),
+                        );
+                        let stored = &mut nearest[start..start + 4];
+                        let current = Vec4::from_slice(stored);
+                        let mut nearer = inverse_w.cmpgt(current);
+                        if partial {
+                            nearer &= inside;
+                        }
+                        Vec4::select(nearer, inverse_w, current).write_to_slice(stored);
+                        let mask = nearer.bitmask();
+                        for (lane, visible) in visible[start..start + 4].iter_mut().enumerate() {
+                            if mask & (1 << lane) != 0 {
+                                *visible = triangle_index;
+                            }
+                        }
+                    }
+                    for index in fours..pixel_samples.len() {
+                        let sample = &pixel_samples[index];
                         let weights = triangle.weights_at(sample.film_x, sample.film_y);
-                        if coverage == PixelCoverage::Partial && !weights_inside(weights) {
+                        if partial && !weights_inside(weights) {
                             continue;
                         }
                         let inverse_w = triangle.inverse_w.dot(weights);
-                        if inverse_w > *nearest {
-                            *nearest = inverse_w;
-                            *visible = triangle_index;
+                        if inverse_w > nearest[index] {
+                            nearest[index] = inverse_w;
+                            visible[index] = triangle_index;
                         }
                     }
                 }

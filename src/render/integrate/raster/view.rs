@@ -3,7 +3,7 @@
 use super::tessellate::RasterMesh;
 use crate::render::geometry::camera::CameraDesc;
 use crate::render::geometry::frame::relative_to;
-use glam::{DVec3, Vec2, Vec3, Vec3A, Vec4};
+use glam::{BVec4A, DVec3, Vec2, Vec3, Vec3A, Vec4};
 
 /// The camera's near clipping distance, in scene units. 1/w depth keeps its
 /// precision however small this is; it only has to exclude w ≤ 0.
@@ -203,6 +203,23 @@ impl ScreenTriangle {
         let l2 = self.dl2.x * dx + self.dl2.y * dy;
         let l0 = 1.0 - l1 - l2;
         Vec3::new(l0, l1, l2)
+    }
+
+    /// Four points' depth test quantities at once: whether each is inside
+    /// (`weights_inside(weights_at(..))`) and its 1/w
+    /// (`inverse_w.dot(weights_at(..))`), every lane computed with the
+    /// scalar forms' operations in their order (no FMA), so to the bit.
+    #[inline]
+    pub(super) fn depth_lanes(&self, x: Vec4, y: Vec4) -> (BVec4A, Vec4) {
+        let dx = x - Vec4::splat(self.x0);
+        let dy = y - Vec4::splat(self.y0);
+        let l1 = Vec4::splat(self.dl1.x) * dx + Vec4::splat(self.dl1.y) * dy;
+        let l2 = Vec4::splat(self.dl2.x) * dx + Vec4::splat(self.dl2.y) * dy;
+        let l0 = Vec4::ONE - l1 - l2;
+        let inside = l1.cmpge(Vec4::ZERO) & l2.cmpge(Vec4::ZERO) & l0.cmpge(Vec4::ZERO);
+        let q = self.inverse_w;
+        let inverse_w = Vec4::splat(q.x) * l0 + Vec4::splat(q.y) * l1 + Vec4::splat(q.z) * l2;
+        (inside, inverse_w)
     }
 
     /// The pixel columns (inclusive, within min_x..=max_x) whose part of the
@@ -598,6 +615,48 @@ mod tests {
             "{inside} {outside} {partial}"
         );
         assert!(partial < inside + outside, "{inside} {outside} {partial}");
+    }
+
+    /// `depth_lanes` is the scalar depth test to the bit: the same inside
+    /// verdicts and 1/w bits as `weights_inside(weights_at(..))` and
+    /// `inverse_w.dot(weights_at(..))`, at points inside, outside and on
+    /// the edges of several triangles.
+    #[test]
+    fn depth_lanes_match_the_scalar_test_to_the_bit() {
+        let triangles = [
+            perspective_triangle([(3.0, 2.0), (60.0, 9.0), (20.0, 55.0)], [1.0, 4.0, 9.0]),
+            perspective_triangle([(0.5, 0.5), (63.5, 40.0), (63.5, 40.8)], [1.0, 1.0, 1.0]),
+            perspective_triangle([(10.2, 10.7), (12.9, 11.1), (11.4, 13.6)], [2.0, 3.0, 4.0]),
+        ];
+        let (mut inside, mut outside) = (0, 0);
+        for triangle in &triangles {
+            let screen = &triangle.screen;
+            for step in 0..4096 {
+                let xs = [0, 1, 2, 3].map(|k| ((step * 4 + k) % 257) as f32 * 0.251 - 0.3);
+                let ys = [0, 1, 2, 3].map(|k| ((step * 4 + k) / 257) as f32 * 1.013 + 0.07);
+                let (lanes_inside, lanes_w) =
+                    screen.depth_lanes(glam::Vec4::from(xs), glam::Vec4::from(ys));
+                let mask = lanes_inside.bitmask();
+                for k in 0..4 {
+                    let weights = screen.weights_at(xs[k], ys[k]);
+                    let expected = weights_inside(weights);
+                    assert_eq!(mask & (1 << k) != 0, expected, "({}, {})", xs[k], ys[k]);
+                    assert_eq!(
+                        lanes_w.to_array()[k].to_bits(),
+                        screen.inverse_w.dot(weights).to_bits(),
+                        "({}, {})",
+                        xs[k],
+                        ys[k]
+                    );
+                    if expected {
+                        inside += 1;
+                    } else {
+                        outside += 1;
+                    }
+                }
+            }
+        }
+        assert!(inside > 1000 && outside > 1000, "{inside} {outside}");
     }
 
     /// Perspective-correct barycentrics and 1/w at a film point, in f64
