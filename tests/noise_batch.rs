@@ -596,3 +596,67 @@ fn check_lattice_values(basis: NoiseBasis, out: &[f64], what: &str) {
         );
     }
 }
+
+/// Rows of nearby points, as a slice's or a tile's samples: at the coarse
+/// octaves all 8 lanes of a vector share their lattice cell (the kernels
+/// look that cell's hashes up once), at the fine ones they straddle cell
+/// borders, and `offsets` puts some rows across the 256-cell wrap and at
+/// negative cells.
+fn coherent_rows<R: Real>(rng: &mut SplitMix64, n: usize) -> [Vec<R>; 3] {
+    let offsets = [0.0, 255.99, -0.01, -256.0 * 3.0 + 0.4, 1e6 + 0.5];
+    let origin = offsets[(rng.next_u64() % offsets.len() as u64) as usize];
+    let step = [1e-4, 2.5 / 1024.0, 0.05, 0.4][(rng.next_u64() % 4) as usize];
+    let (y, z) = (rng.range(-3.0, 3.0), rng.range(-3.0, 3.0));
+    let xs = (0..n)
+        .map(|i| R::from_f64(origin + step * i as f64))
+        .collect();
+    // Every other row varies y too, more slowly.
+    let dy = if rng.next_u64() % 2 == 0 {
+        0.0
+    } else {
+        step / 8.0
+    };
+    let ys = (0..n).map(|i| R::from_f64(y + dy * i as f64)).collect();
+    [xs, ys, vec![R::from_f64(z); n]]
+}
+
+fn coherent_batches_equal_scalar<R: Real>(seed: u64) {
+    let mut rng = SplitMix64(seed);
+    let band_limited = FractalParams::default();
+    let cubic = FractalParams {
+        basis: NoiseBasis::GradientCubicFade,
+        ..FractalParams::default()
+    };
+    on_every_path(|path| {
+        for row in 0..24 {
+            let n = [64, 200, 17][row % 3];
+            let [xs, ys, zs] = coherent_rows::<R>(&mut rng, n);
+            let ws = vec![R::from_f64([0.0, 2.5 / 1024.0, 0.01][row % 3]); n];
+            let mut out = vec![R::ZERO; n];
+            let what = |name: &str| format!("{name}, coherent row {row} on {}", path.name());
+            for basis in NoiseBasis::ALL {
+                basis_noise3_batch(basis, &xs, &ys, &zs, &mut out);
+                let scalar = |i: usize| basis_noise3(basis, xs[i], ys[i], zs[i]);
+                assert_bits_equal(&out, scalar, &what(&format!("{basis:?}")));
+            }
+            let p = |i: usize| [xs[i], ys[i], zs[i]];
+            for params in [&band_limited, &cubic] {
+                turbulence3_bandlimited_batch(&xs, &ys, &zs, &ws, params, &mut out);
+                let scalar = |i| turbulence3_bandlimited(p(i), ws[i], params);
+                assert_bits_equal(&out, scalar, &what("turbulence3_bandlimited"));
+                fbm3_batch(&xs, &ys, &zs, params, &mut out);
+                assert_bits_equal(&out, |i| fbm3(p(i), params), &what("fbm3"));
+            }
+        }
+    });
+}
+
+#[test]
+fn batches_of_nearby_points_equal_the_scalar_forms_on_every_path_f32() {
+    coherent_batches_equal_scalar::<f32>(41);
+}
+
+#[test]
+fn batches_of_nearby_points_equal_the_scalar_forms_on_every_path_f64() {
+    coherent_batches_equal_scalar::<f64>(42);
+}

@@ -212,13 +212,13 @@ fn map4<R: Real>(
 
 /// Runs the hand-vectorised AVX2 kernel of `basis` (f32 × 8 or f64 × 4)
 /// over the longest prefix it handles and returns that prefix's length (0
-/// when the path is not AVX2). Bit-identical to the scalar function.
+/// when the path is not AVX2). Bit-identical to the scalar function, at the
+/// points `(x, y, z) · freq` when `freq` is given.
 #[inline(always)]
 fn basis_noise3_simd_prefix<R: Real>(
     basis: NoiseBasis,
-    xs: &[R],
-    ys: &[R],
-    zs: &[R],
+    [xs, ys, zs]: [&[R]; 3],
+    freq: Option<R>,
     out: &mut [R],
 ) -> usize {
     #[cfg(target_arch = "x86_64")]
@@ -229,21 +229,24 @@ fn basis_noise3_simd_prefix<R: Real>(
             BatchDispatchPath::Avx512Vl => F32Registers::Avx512Vl,
             _ => return 0,
         };
+        // The frequency is an `R`, so the kernel's rounding of it to its
+        // lane type is exact.
+        let freq = freq.map(R::to_f64);
         if let Some(out) = lanes_as_mut::<R, f32>(out) {
             let cast = |s| lanes_as::<R, f32>(s).expect("R is f32");
+            let points = [cast(xs), cast(ys), cast(zs)];
             // SAFETY: the path is only chosen (detected or forced) when the
             // CPU has its features (Avx512Vl: AVX2 + AVX-512F/VL).
-            return unsafe {
-                simd_x86::basis_noise3_f32(basis, registers, cast(xs), cast(ys), cast(zs), out)
-            };
+            return unsafe { simd_x86::basis_noise3_f32(basis, registers, points, freq, out) };
         }
         if let Some(out) = lanes_as_mut::<R, f64>(out) {
             let cast = |s| lanes_as::<R, f64>(s).expect("R is f64");
+            let points = [cast(xs), cast(ys), cast(zs)];
             // SAFETY: as above; both AVX paths have AVX2.
-            return unsafe { simd_x86::basis_noise3_f64(basis, cast(xs), cast(ys), cast(zs), out) };
+            return unsafe { simd_x86::basis_noise3_f64(basis, points, freq, out) };
         }
     }
-    let _ = (basis, xs, ys, zs, out);
+    let _ = (basis, xs, ys, zs, freq, out);
     0
 }
 
@@ -252,17 +255,45 @@ fn basis_noise3_simd_prefix<R: Real>(
 /// paths).
 #[inline(always)]
 fn basis_noise3_lanes<R: Real>(basis: NoiseBasis, xs: &[R], ys: &[R], zs: &[R], out: &mut [R]) {
+    basis_noise3_scaled_lanes(basis, [xs, ys, zs], None, out)
+}
+
+/// [`basis_noise3_lanes`] at the points `(x, y, z) · freq` when `freq` is
+/// given (a fractal octave's points, each product rounded as the scalar
+/// sum's `x * freq`): the vector kernels scale in registers.
+#[inline(always)]
+fn basis_noise3_scaled_lanes<R: Real>(
+    basis: NoiseBasis,
+    [xs, ys, zs]: [&[R]; 3],
+    freq: Option<R>,
+    out: &mut [R],
+) {
     check_lengths(&[xs.len(), ys.len(), zs.len()], out.len());
-    let done = basis_noise3_simd_prefix(basis, xs, ys, zs, out);
+    let done = basis_noise3_simd_prefix(basis, [xs, ys, zs], freq, out);
     if done == out.len() {
         return;
     }
     let (xs, ys, zs, out) = (&xs[done..], &ys[done..], &zs[done..], &mut out[done..]);
+    let lanes = [xs, ys, zs];
     match basis {
-        NoiseBasis::ValueLinear => map3(value_noise3_linear, xs, ys, zs, out),
-        NoiseBasis::ValueCubic => map3(value_noise3_cubic, xs, ys, zs, out),
-        NoiseBasis::GradientCubicFade => map3(gradient_noise3_cubic_fade, xs, ys, zs, out),
-        NoiseBasis::GradientQuintic => map3(improved_noise3, xs, ys, zs, out),
+        NoiseBasis::ValueLinear => map3_at(value_noise3_linear, lanes, freq, out),
+        NoiseBasis::ValueCubic => map3_at(value_noise3_cubic, lanes, freq, out),
+        NoiseBasis::GradientCubicFade => map3_at(gradient_noise3_cubic_fade, lanes, freq, out),
+        NoiseBasis::GradientQuintic => map3_at(improved_noise3, lanes, freq, out),
+    }
+}
+
+/// [`map3`] at the points `(x, y, z) · freq` when `freq` is given.
+#[inline(always)]
+fn map3_at<R: Real>(
+    noise: impl Fn(R, R, R) -> R,
+    [xs, ys, zs]: [&[R]; 3],
+    freq: Option<R>,
+    out: &mut [R],
+) {
+    match freq {
+        Some(f) => map3(|x, y, z| noise(x * f, y * f, z * f), xs, ys, zs, out),
+        None => map3(noise, xs, ys, zs, out),
     }
 }
 
@@ -573,14 +604,42 @@ struct FractalLanes<'a, R> {
     footprints: Option<&'a [R]>,
 }
 
+/// One octave's points over a fractal chunk: the chunk's reduced
+/// coordinates (x, y, z, t; in 3D the fourth is unused) and the octave's
+/// frequency. The octave's point is `reduced · freq`, each product rounded
+/// as the scalar sum's `x * freq`.
+struct OctavePoints<'a, R> {
+    reduced: [&'a [R]; 4],
+    freq: R,
+}
+
+impl<R: Real> OctavePoints<'_, R> {
+    /// The first `axes` coordinates of the octave's points, scaled into
+    /// `scaled` (for the kernels that do not scale in registers).
+    #[inline(always)]
+    fn scaled<'s>(&self, axes: usize, scaled: &'s mut [[R; CHUNK_LANES]; 4]) -> [&'s [R]; 4] {
+        let len = self.reduced[0].len();
+        for axis in 0..axes {
+            // Both sliced to `len`, so the loop has no bounds checks and
+            // vectorises.
+            let (from, to) = (&self.reduced[axis][..len], &mut scaled[axis][..len]);
+            for lane in 0..len {
+                to[lane] = from[lane] * self.freq;
+            }
+        }
+        let [x, y, z, t] = scaled;
+        [&x[..len], &y[..len], &z[..len], &t[..len]]
+    }
+}
+
 /// One chunk (≤ CHUNK_LANES lanes) of a fractal sum, octave by octave:
-/// scale the lanes' coordinates by the octave's frequency, evaluate the
-/// noise over the chunk with `noise_lanes` (xs, ys, zs, ts, out), add each
-/// lane's term. Per lane, the terms and their order are exactly the scalar
+/// evaluate the noise at the octave's points with `noise_lanes` (the
+/// points, a scratch buffer for scaling them, out), add each lane's term.
+/// Per lane, the terms and their order are exactly the scalar
 /// `fractal3/4`'s (same products `x * freq`, same `octave_term`).
 #[inline(always)]
 fn fractal_chunk<R: Real, const DIM4: bool>(
-    noise_lanes: impl Fn(&[R], &[R], &[R], &[R], &mut [R]),
+    noise_lanes: impl Fn(&OctavePoints<'_, R>, &mut [[R; CHUNK_LANES]; 4], &mut [R]),
     reduce: impl Fn(R) -> R,
     lanes: &FractalLanes<'_, R>,
     params: &FractalParams,
@@ -627,7 +686,8 @@ fn fractal_chunk<R: Real, const DIM4: bool>(
         params.basis.mean_abs()
     });
     // The reduced coordinates do not depend on the octave: reduced once per
-    // chunk (t only in 4D), scaled per octave.
+    // chunk (t only in 4D), scaled per octave (in the kernel's registers
+    // where it takes the frequency).
     // (Index loops: the iterator adapters were calls here, not inlined
     // into the AVX2 build.)
     let mut reduced = [[R::ZERO; CHUNK_LANES]; 4];
@@ -652,16 +712,16 @@ fn fractal_chunk<R: Real, const DIM4: bool>(
     let mut amp = R::ONE;
     for octave in 0..params.max_octaves {
         if octave < octaves_needed {
-            for axis in 0..n_axes {
-                let (from, to) = (&reduced[axis][..len], &mut scaled[axis][..len]);
-                for lane in 0..len {
-                    to[lane] = from[lane] * freq;
-                }
-            }
-            let [sx, sy, sz, st] = &scaled;
-            // 3D noise ignores its fourth slice.
-            let st = if DIM4 { st } else { sx };
-            noise_lanes(&sx[..len], &sy[..len], &sz[..len], &st[..len], values);
+            let points = OctavePoints {
+                reduced: [
+                    &reduced[0][..len],
+                    &reduced[1][..len],
+                    &reduced[2][..len],
+                    &reduced[3][..len],
+                ],
+                freq,
+            };
+            noise_lanes(&points, &mut scaled, values);
         } else {
             values.fill(R::ZERO);
         }
@@ -729,7 +789,10 @@ fn fractal_batch<R: Real, const DIM4: bool>(
         match (params.lattice, DIM4) {
             (NoiseLattice::Perlin, true) => fractal_chunk::<R, DIM4>(
                 #[inline(always)]
-                |x, y, z, t, o| basis_noise4_lanes(basis, x, y, z, t, o),
+                |points, scaled, o| {
+                    let [x, y, z, t] = points.scaled(4, scaled);
+                    basis_noise4_lanes(basis, x, y, z, t, o)
+                },
                 reduce_integer_coordinate,
                 &chunk,
                 params,
@@ -738,7 +801,10 @@ fn fractal_batch<R: Real, const DIM4: bool>(
             ),
             (NoiseLattice::Perlin, false) => fractal_chunk::<R, DIM4>(
                 #[inline(always)]
-                |x, y, z, _, o| basis_noise3_lanes(basis, x, y, z, o),
+                |points, _, o| {
+                    let [x, y, z, _] = points.reduced;
+                    basis_noise3_scaled_lanes(basis, [x, y, z], Some(points.freq), o)
+                },
                 reduce_integer_coordinate,
                 &chunk,
                 params,
@@ -747,7 +813,10 @@ fn fractal_batch<R: Real, const DIM4: bool>(
             ),
             (NoiseLattice::Long, true) => fractal_chunk::<R, DIM4>(
                 #[inline(always)]
-                |x, y, z, t, o| long_noise4_lanes(basis, x, y, z, t, o),
+                |points, scaled, o| {
+                    let [x, y, z, t] = points.scaled(4, scaled);
+                    long_noise4_lanes(basis, x, y, z, t, o)
+                },
                 reduce_long_coordinate,
                 &chunk,
                 params,
@@ -756,7 +825,10 @@ fn fractal_batch<R: Real, const DIM4: bool>(
             ),
             (NoiseLattice::Long, false) => fractal_chunk::<R, DIM4>(
                 #[inline(always)]
-                |x, y, z, _, o| long_noise3_lanes(basis, x, y, z, o),
+                |points, scaled, o| {
+                    let [x, y, z, _] = points.scaled(3, scaled);
+                    long_noise3_lanes(basis, x, y, z, o)
+                },
                 reduce_long_coordinate,
                 &chunk,
                 params,

@@ -40,6 +40,7 @@ use super::lattice::{self, PERM, perm};
 use super::value::LATTICE_VALUE_STEP;
 use core::arch::x86_64::*;
 use core::marker::PhantomData;
+use core::mem::MaybeUninit;
 
 /// `PERM_PAIRS[i] = P[i] | P[i + 1] << 16` over the doubled table (the
 /// `i + 1` wraps at 512, which no index the noise forms reaches: every
@@ -264,10 +265,40 @@ impl Lanes for F32x8 {
         }
     }
     /// Gathered, 8 lanes at a time (measured faster than scalar look-ups
-    /// for f32).
+    /// for f32), unless the 8 lanes share one cell: then the chain is
+    /// looked up once and broadcast. Neighbouring samples share their cell
+    /// at the coarse octaves (a slice's 8 pixels span 1/50 of a cell at
+    /// the first and a third at the fifth), and the gathers were half of
+    /// the kernel's time on this Zen 3 (≈ 5 ns each), the check is 9
+    /// operations.
     #[inline(always)]
     unsafe fn corner_hashes3(cell_x: __m256i, cell_y: __m256i, cell_z: __m256i) -> [__m256i; 8] {
-        unsafe { gathered_corner_hashes3::<Self>(cell_x, cell_y, cell_z) }
+        unsafe {
+            let first = |cell: __m256i| _mm256_broadcastd_epi32(_mm256_castsi256_si128(cell));
+            let same = |cell: __m256i| _mm256_cmpeq_epi32(cell, first(cell));
+            let shared =
+                _mm256_and_si256(same(cell_x), _mm256_and_si256(same(cell_y), same(cell_z)));
+            if _mm256_movemask_epi8(shared) == -1 {
+                let lane0 = |cell: __m256i| _mm256_cvtsi256_si32(cell) as u32;
+                let pairs = shared_corner_pairs3(lane0(cell_x), lane0(cell_y), lane0(cell_z));
+                let low = _mm256_set1_epi32(0xFFFF);
+                // Not `array::map`: it is not inlined into the AVX2 build.
+                let broadcast = |corner: usize| _mm256_set1_epi32(pairs[corner] as i32);
+                let (aa, ba, ab, bb) = (broadcast(0), broadcast(1), broadcast(2), broadcast(3));
+                [
+                    _mm256_and_si256(aa, low),
+                    _mm256_and_si256(ba, low),
+                    _mm256_and_si256(ab, low),
+                    _mm256_and_si256(bb, low),
+                    _mm256_srli_epi32::<16>(aa),
+                    _mm256_srli_epi32::<16>(ba),
+                    _mm256_srli_epi32::<16>(ab),
+                    _mm256_srli_epi32::<16>(bb),
+                ]
+            } else {
+                gathered_corner_hashes3::<Self>(cell_x, cell_y, cell_z)
+            }
+        }
     }
 }
 
@@ -460,6 +491,19 @@ unsafe fn gathered_corner_hashes3<L: Lanes>(cell_x: L::I, cell_y: L::I, cell_z: 
     }
 }
 
+/// [`gathered_corner_hashes3`] for one cell (indices in 0..256): the
+/// [`PERM_PAIRS`] entries of `AA`, `BA`, `AB`, `BB`, each `P[h] | P[h + 1] << 16`
+/// (the corners 000, 100, 010, 110 in the low halves, 001 … 111 in the high).
+#[inline(always)]
+fn shared_corner_pairs3(x: u32, y: u32, z: u32) -> [u32; 4] {
+    let pair = |index: u32| PERM_PAIRS[(index & 511) as usize];
+    let p_x = pair(x);
+    let (p_a, p_b) = (pair((p_x & 0xFFFF) + y), pair((p_x >> 16) + y));
+    let (aa, ab) = ((p_a & 0xFFFF) + z, (p_a >> 16) + z);
+    let (ba, bb) = ((p_b & 0xFFFF) + z, (p_b >> 16) + z);
+    [pair(aa), pair(ba), pair(ab), pair(bb)]
+}
+
 /// The 16 corner hashes of a 4D cell: `lattice::corner_hashes4`'s chain
 /// (the 3D chain one level deeper: `P[h + T]`, `P[h + T + 1]` for each 3D
 /// corner hash h), with paired gathers (15 for the 30 look-ups). The first
@@ -583,9 +627,27 @@ impl Corner for Value {
     }
 }
 
+/// The most vectors [`Noise3::block3`] takes at once: 64 f32 lanes, a
+/// fractal chunk (`batch::CHUNK_LANES`).
+const BLOCK_VECTORS: usize = 8;
+
 /// A noise of 3D points, one vector at a time.
 trait Noise3 {
     unsafe fn noise3<L: Lanes>(x: L::V, y: L::V, z: L::V) -> L::V;
+
+    /// `out(v, noise3(point(v)))` for the vectors `v < vectors` (at most
+    /// [`BLOCK_VECTORS`]), in any order of evaluation the kernel likes.
+    #[inline(always)]
+    unsafe fn block3<L: Lanes>(
+        vectors: usize,
+        point: impl Fn(usize) -> [L::V; 3],
+        mut out: impl FnMut(usize, L::V),
+    ) {
+        for v in 0..vectors {
+            let [x, y, z] = point(v);
+            out(v, unsafe { Self::noise3::<L>(x, y, z) });
+        }
+    }
 }
 
 /// A noise of 4D points, one vector at a time.
@@ -615,6 +677,44 @@ impl<F: Fade, C: Corner> Noise3 for Lattice<F, C> {
             let (cell_z, z) = L::lattice_cell(z);
             let h = L::corner_hashes3(cell_x, cell_y, cell_z);
             Self::interpolate3::<L>(&h, x, y, z)
+        }
+    }
+
+    /// In two passes: every vector's cell and corner hashes first, then
+    /// every interpolation. One vector's hash chain is three dependent
+    /// gathers, and with the interpolation in the same iteration (≈ 270
+    /// instructions, more than the reorder buffer holds) the core waited
+    /// on them; a pass of hash chains alone (≈ 60 instructions each)
+    /// overlaps several vectors' gathers.
+    #[inline(always)]
+    unsafe fn block3<L: Lanes>(
+        vectors: usize,
+        point: impl Fn(usize) -> [L::V; 3],
+        mut out: impl FnMut(usize, L::V),
+    ) {
+        debug_assert!(vectors <= BLOCK_VECTORS);
+        let mut hashes = [const { MaybeUninit::<[L::I; 8]>::uninit() }; BLOCK_VECTORS];
+        let mut offsets = [const { MaybeUninit::<[L::V; 3]>::uninit() }; BLOCK_VECTORS];
+        for v in 0..vectors.min(BLOCK_VECTORS) {
+            let [x, y, z] = point(v);
+            // SAFETY: the caller has AVX2 (as for every method here).
+            unsafe {
+                let (cell_x, x) = L::lattice_cell(x);
+                let (cell_y, y) = L::lattice_cell(y);
+                let (cell_z, z) = L::lattice_cell(z);
+                hashes[v].write(L::corner_hashes3(cell_x, cell_y, cell_z));
+                offsets[v].write([x, y, z]);
+            }
+        }
+        for v in 0..vectors.min(BLOCK_VECTORS) {
+            // SAFETY: the first pass wrote slots 0..vectors; AVX2 as above.
+            unsafe {
+                let [x, y, z] = offsets[v].assume_init();
+                out(
+                    v,
+                    Self::interpolate3::<L>(hashes[v].assume_init_ref(), x, y, z),
+                );
+            }
         }
     }
 }
@@ -780,36 +880,48 @@ impl Noise3 for ValueCubic {
 }
 
 /// `out[i] = K::noise3(xs[i], ys[i], zs[i])` over the longest multiple of
-/// the vector width; returns that prefix's length.
+/// the vector width, at the points `(x, y, z) · freq` when `SCALED` (each
+/// product rounded as the scalar `x * freq`), a block of vectors at a
+/// time; returns that prefix's length.
 ///
 /// # Safety
 /// The CPU must support AVX2 (callers are `#[target_feature]` functions).
 #[inline(always)]
-unsafe fn map3<L: Lanes, K: Noise3>(
+unsafe fn scaled_map3<L: Lanes, K: Noise3, const SCALED: bool>(
     xs: &[L::Scalar],
     ys: &[L::Scalar],
     zs: &[L::Scalar],
+    freq: f64,
     out: &mut [L::Scalar],
 ) -> usize {
     let n = out.len().min(xs.len()).min(ys.len()).min(zs.len()) / L::WIDTH * L::WIDTH;
+    // SAFETY: AVX2, as the caller guarantees.
+    let freq = unsafe { L::splat(freq) };
     let mut i = 0;
     while i < n {
-        // SAFETY: i + WIDTH ≤ n ≤ every slice's length.
+        let vectors = ((n - i) / L::WIDTH).min(BLOCK_VECTORS);
+        // SAFETY: every vector read or written is below i + vectors ·
+        // WIDTH ≤ n ≤ every slice's length.
         unsafe {
-            let x = L::load(xs.as_ptr().add(i));
-            let y = L::load(ys.as_ptr().add(i));
-            let z = L::load(zs.as_ptr().add(i));
-            L::store(out.as_mut_ptr().add(i), K::noise3::<L>(x, y, z));
+            let load = |s: &[L::Scalar], v: usize| {
+                let value = L::load(s.as_ptr().add(i + v * L::WIDTH));
+                if SCALED { L::mul(value, freq) } else { value }
+            };
+            K::block3::<L>(
+                vectors,
+                |v| [load(xs, v), load(ys, v), load(zs, v)],
+                |v, value| L::store(out.as_mut_ptr().add(i + v * L::WIDTH), value),
+            );
         }
-        i += L::WIDTH;
+        i += vectors * L::WIDTH;
     }
     n
 }
 
-/// [`map3`] for 4D noise.
+/// [`scaled_map3`] for 4D noise, unscaled.
 ///
 /// # Safety
-/// As [`map3`].
+/// As [`scaled_map3`].
 #[inline(always)]
 unsafe fn map4<L: Lanes, K: Noise4>(
     xs: &[L::Scalar],
@@ -840,15 +952,22 @@ unsafe fn map4<L: Lanes, K: Noise4>(
     n
 }
 
+/// [`scaled_map3`], scaled by `freq` when given.
 #[target_feature(enable = "avx2")]
 unsafe fn map3_avx2<L: Lanes, K: Noise3>(
     xs: &[L::Scalar],
     ys: &[L::Scalar],
     zs: &[L::Scalar],
+    freq: Option<f64>,
     out: &mut [L::Scalar],
 ) -> usize {
     // SAFETY: AVX2 is enabled here.
-    unsafe { map3::<L, K>(xs, ys, zs, out) }
+    unsafe {
+        match freq {
+            Some(freq) => scaled_map3::<L, K, true>(xs, ys, zs, freq, out),
+            None => scaled_map3::<L, K, false>(xs, ys, zs, 1.0, out),
+        }
+    }
 }
 
 #[target_feature(enable = "avx2")]
@@ -874,6 +993,7 @@ unsafe fn map3_f32_avx512vl<K: Noise3>(
     xs: &[f32],
     ys: &[f32],
     zs: &[f32],
+    freq: Option<f64>,
     out: &mut [f32],
 ) -> usize {
     let n16 = out.len().min(xs.len()).min(ys.len()).min(zs.len()) / 16 * 16;
@@ -881,7 +1001,10 @@ unsafe fn map3_f32_avx512vl<K: Noise3>(
     while i < n16 {
         // SAFETY: i + 16 ≤ n16 ≤ every slice's length; AVX2 is enabled.
         unsafe {
-            let load = |s: &[f32], at: usize| F32x8::load(s.as_ptr().add(at));
+            let load = |s: &[f32], at: usize| {
+                let value = F32x8::load(s.as_ptr().add(at));
+                freq.map_or(value, |freq| F32x8::mul(value, F32x8::splat(freq)))
+            };
             let r0 = K::noise3::<F32x8>(load(xs, i), load(ys, i), load(zs, i));
             let r1 = K::noise3::<F32x8>(load(xs, i + 8), load(ys, i + 8), load(zs, i + 8));
             F32x8::store(out.as_mut_ptr().add(i), r0);
@@ -890,7 +1013,16 @@ unsafe fn map3_f32_avx512vl<K: Noise3>(
         i += 16;
     }
     // SAFETY: AVX2 is enabled; the sub-slices are in bounds.
-    i + unsafe { map3::<F32x8, K>(&xs[i..], &ys[i..], &zs[i..], &mut out[i..]) }
+    i + unsafe {
+        match freq {
+            Some(freq) => {
+                scaled_map3::<F32x8, K, true>(&xs[i..], &ys[i..], &zs[i..], freq, &mut out[i..])
+            }
+            None => {
+                scaled_map3::<F32x8, K, false>(&xs[i..], &ys[i..], &zs[i..], 1.0, &mut out[i..])
+            }
+        }
+    }
 }
 
 /// The vector instructions a 3D f32 kernel may use.
@@ -903,7 +1035,9 @@ pub(crate) enum F32Registers {
 }
 
 /// 3D noise of `basis` over the longest multiple-of-8 prefix; returns its
-/// length. Bit-identical to `basis::basis_noise3`.
+/// length. Bit-identical to `basis::basis_noise3`, at the points
+/// `(x, y, z) · freq` when `freq` is given (each product rounded to f32, as
+/// a fractal octave's `x * freq`).
 ///
 /// # Safety
 /// The CPU must support AVX2, and AVX-512F/VL as well for
@@ -911,40 +1045,39 @@ pub(crate) enum F32Registers {
 pub(crate) unsafe fn basis_noise3_f32(
     basis: NoiseBasis,
     registers: F32Registers,
-    xs: &[f32],
-    ys: &[f32],
-    zs: &[f32],
+    [xs, ys, zs]: [&[f32]; 3],
+    freq: Option<f64>,
     out: &mut [f32],
 ) -> usize {
     // SAFETY: the caller guarantees the features each call needs.
     unsafe {
         match (registers, basis) {
             (F32Registers::Avx2, NoiseBasis::GradientQuintic) => {
-                map3_avx2::<F32x8, ImprovedNoise>(xs, ys, zs, out)
+                map3_avx2::<F32x8, ImprovedNoise>(xs, ys, zs, freq, out)
             }
             (F32Registers::Avx2, NoiseBasis::GradientCubicFade) => {
-                map3_avx2::<F32x8, GradientCubicFade>(xs, ys, zs, out)
+                map3_avx2::<F32x8, GradientCubicFade>(xs, ys, zs, freq, out)
             }
             (F32Registers::Avx2, NoiseBasis::ValueLinear) => {
-                map3_avx2::<F32x8, ValueLinear>(xs, ys, zs, out)
+                map3_avx2::<F32x8, ValueLinear>(xs, ys, zs, freq, out)
             }
             (F32Registers::Avx2, NoiseBasis::ValueCubic) => {
-                map3_avx2::<F32x8, ValueCubic>(xs, ys, zs, out)
+                map3_avx2::<F32x8, ValueCubic>(xs, ys, zs, freq, out)
             }
             (F32Registers::Avx512Vl, NoiseBasis::GradientQuintic) => {
-                map3_f32_avx512vl::<ImprovedNoise>(xs, ys, zs, out)
+                map3_f32_avx512vl::<ImprovedNoise>(xs, ys, zs, freq, out)
             }
             (F32Registers::Avx512Vl, NoiseBasis::GradientCubicFade) => {
-                map3_f32_avx512vl::<GradientCubicFade>(xs, ys, zs, out)
+                map3_f32_avx512vl::<GradientCubicFade>(xs, ys, zs, freq, out)
             }
             (F32Registers::Avx512Vl, NoiseBasis::ValueLinear) => {
-                map3_f32_avx512vl::<ValueLinear>(xs, ys, zs, out)
+                map3_f32_avx512vl::<ValueLinear>(xs, ys, zs, freq, out)
             }
             // Tricubic value noise measured ≈ 10 % slower compiled for
             // AVX-512VL (with one or two vectors per iteration) than the
             // plain AVX2 build: it takes the AVX2 kernel.
             (F32Registers::Avx512Vl, NoiseBasis::ValueCubic) => {
-                map3_avx2::<F32x8, ValueCubic>(xs, ys, zs, out)
+                map3_avx2::<F32x8, ValueCubic>(xs, ys, zs, freq, out)
             }
         }
     }
@@ -956,18 +1089,19 @@ pub(crate) unsafe fn basis_noise3_f32(
 /// The CPU must support AVX2.
 pub(crate) unsafe fn basis_noise3_f64(
     basis: NoiseBasis,
-    xs: &[f64],
-    ys: &[f64],
-    zs: &[f64],
+    [xs, ys, zs]: [&[f64]; 3],
+    freq: Option<f64>,
     out: &mut [f64],
 ) -> usize {
     // SAFETY: the caller guarantees AVX2.
     unsafe {
         match basis {
-            NoiseBasis::GradientQuintic => map3_avx2::<F64x4, ImprovedNoise>(xs, ys, zs, out),
-            NoiseBasis::GradientCubicFade => map3_avx2::<F64x4, GradientCubicFade>(xs, ys, zs, out),
-            NoiseBasis::ValueLinear => map3_avx2::<F64x4, ValueLinear>(xs, ys, zs, out),
-            NoiseBasis::ValueCubic => map3_avx2::<F64x4, ValueCubic>(xs, ys, zs, out),
+            NoiseBasis::GradientQuintic => map3_avx2::<F64x4, ImprovedNoise>(xs, ys, zs, freq, out),
+            NoiseBasis::GradientCubicFade => {
+                map3_avx2::<F64x4, GradientCubicFade>(xs, ys, zs, freq, out)
+            }
+            NoiseBasis::ValueLinear => map3_avx2::<F64x4, ValueLinear>(xs, ys, zs, freq, out),
+            NoiseBasis::ValueCubic => map3_avx2::<F64x4, ValueCubic>(xs, ys, zs, freq, out),
         }
     }
 }

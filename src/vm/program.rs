@@ -363,6 +363,16 @@ impl Program {
         self.uses_4d_noise
     }
 
+    /// Whether the program reads global `lane` (in its plain or its split
+    /// code): the lanes a caller must fill.
+    pub fn reads_global(&self, lane: GlobalLane) -> bool {
+        let in_split = match &self.far {
+            FarOriginCode::Split { code, .. } => code.globals[lane.index()].is_some(),
+            _ => false,
+        };
+        self.code.globals[lane.index()].is_some() || in_split
+    }
+
     /// The outputs in order; each has one lane per component, and
     /// [`Program::evaluate`] takes one output slice per lane in this order.
     pub fn outputs(&self) -> &[OutputLayout] {

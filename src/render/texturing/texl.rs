@@ -168,7 +168,8 @@ impl TextureFactory for VmTextureFactory {
 struct Workspace<R: Real> {
     scratch: Box<Scratch<R, VM_LANES>>,
     /// Lanes 0–2 P, 3–5 N, 6–8 I, 9–10 uv, 11 time, 12 footprint, 13–22
-    /// the differentials (filled only for programs that read them).
+    /// the differentials (for a batch, only the lanes the program reads
+    /// are filled).
     globals: [Vec<R>; GlobalLane::COUNT],
     /// One slice per output lane, in `Program::outputs` order.
     outputs: Vec<Vec<R>>,
@@ -949,38 +950,57 @@ fn collect_band_limited_calls(
 }
 
 fn transpose_globals<R: Real>(batch: &ShadingBatch, globals: &mut [Vec<R>; GlobalLane::COUNT]) {
-    for lane in globals.iter_mut() {
-        lane.clear();
-    }
-    for s in 0..batch.len() {
-        // P lanes are the offsets; `widen_points` adds the origin.
-        let (p, n, i, uv) = (
-            batch.p_object[s],
-            batch.n_object[s],
-            batch.incident[s],
-            batch.uv[s],
-        );
-        let values = [
-            p.x,
-            p.y,
-            p.z,
-            n.x,
-            n.y,
-            n.z,
-            i.x,
-            i.y,
-            i.z,
-            uv.x,
-            uv.y,
-            batch.time[s],
-            batch.footprint[s],
-        ];
-        for (lane, value) in globals.iter_mut().zip(values) {
-            lane.push(R::from_f64(f64::from(value)));
-        }
-    }
+    // P lanes are the offsets; `widen_points` adds the origin.
+    transpose_base_globals(batch, globals, |_| true);
     push_differentials(batch, globals);
     widen_points(batch.p_object_origin.to_array(), globals);
+}
+
+/// The batch's P, N, I, uv, time and footprint (lanes 0–12 of
+/// [`Workspace::globals`]) in `R`, f32 → R exactly: the lanes `read` names
+/// filled a column at a time, the others left empty. Sample by sample,
+/// pushing all 13, this was ≈ 90 instructions per textured sample on
+/// peer_marble, which reads two of them.
+fn transpose_base_globals<R: Real>(
+    batch: &ShadingBatch,
+    globals: &mut [Vec<R>; GlobalLane::COUNT],
+    read: impl Fn(GlobalLane) -> bool,
+) {
+    fn column<R: Real, T>(lane: &mut Vec<R>, items: &[T], field: impl Fn(&T) -> f32) {
+        lane.extend(items.iter().map(|item| R::from_f64(f64::from(field(item)))));
+    }
+    let count = batch.len();
+    for (&name, lane) in GlobalLane::ALL[..GlobalLane::DPdxX.index()]
+        .iter()
+        .zip(globals.iter_mut())
+    {
+        lane.clear();
+        if !read(name) {
+            continue;
+        }
+        let (p, n, i) = (
+            &batch.p_object[..count],
+            &batch.n_object[..count],
+            &batch.incident[..count],
+        );
+        match name {
+            GlobalLane::Px => column(lane, p, |v| v.x),
+            GlobalLane::Py => column(lane, p, |v| v.y),
+            GlobalLane::Pz => column(lane, p, |v| v.z),
+            GlobalLane::Nx => column(lane, n, |v| v.x),
+            GlobalLane::Ny => column(lane, n, |v| v.y),
+            GlobalLane::Nz => column(lane, n, |v| v.z),
+            GlobalLane::Ix => column(lane, i, |v| v.x),
+            GlobalLane::Iy => column(lane, i, |v| v.y),
+            GlobalLane::Iz => column(lane, i, |v| v.z),
+            GlobalLane::U => column(lane, &batch.uv[..count], |v| v.x),
+            GlobalLane::V => column(lane, &batch.uv[..count], |v| v.y),
+            GlobalLane::Time => column(lane, &batch.time[..count], |&t| t),
+            GlobalLane::Footprint => column(lane, &batch.footprint[..count], |&w| w),
+            // `push_differentials` fills these.
+            _ => {}
+        }
+    }
 }
 
 /// Whether a program reads a screen-differential lane (`Dx`, `Dy`,
@@ -1041,39 +1061,10 @@ impl VmTexture {
             split_scratch,
         } = &mut workspace;
 
-        // Transpose the batch into one slice per scalar lane.
-        for lane in globals.iter_mut() {
-            lane.clear();
-        }
-        for s in 0..count {
-            // P lanes are the offsets: a split batch passes its origin to
-            // the VM, a widened one adds it below.
-            let (p, n, i, uv) = (
-                batch.p_object[s],
-                batch.n_object[s],
-                batch.incident[s],
-                batch.uv[s],
-            );
-            let values = [
-                p.x,
-                p.y,
-                p.z,
-                n.x,
-                n.y,
-                n.z,
-                i.x,
-                i.y,
-                i.z,
-                uv.x,
-                uv.y,
-                batch.time[s],
-                batch.footprint[s],
-            ];
-            for (lane, value) in globals.iter_mut().zip(values) {
-                // f32 → R is exact for both lane types.
-                lane.push(R::from_f64(f64::from(value)));
-            }
-        }
+        // Transpose the batch into one slice per scalar lane read. P lanes
+        // are the offsets: a split batch passes its origin to the VM, a
+        // widened one adds it below.
+        transpose_base_globals(batch, globals, |lane| self.program.reads_global(lane));
         if reads_differentials(self.program.code()) {
             push_differentials(batch, globals);
         }
