@@ -12,7 +12,8 @@
 //! `TEXL_STUDY_SCENES=default_marble,checkerboard_mip` limits it to some
 //! scenes; `TEXL_STUDY_SIZE=WxH` changes the image size (default 128x96);
 //! `TEXL_STUDY_REFERENCE_SPP=N` the reference's samples (default 1024);
-//! `TEXL_STUDY_ESTIMATE_ONLY=1` skips the time-to-quality runs.
+//! `TEXL_STUDY_ESTIMATE_ONLY=1` skips the time-to-quality runs;
+//! `TEXL_STUDY_MIN_SPP=N` the adaptive runs' `min_spp` (default 8).
 //!
 //! The reference is two fixed `render_scene`s of N/2 spp with different
 //! seeds, averaged: with `max_spp` 1024 the adaptive sampler keeps the
@@ -26,12 +27,13 @@
 //!    8, max 1024 spp); the cost is the rays traced (camera, secondary and
 //!    shadow), which the load of the machine does not change, and seconds.
 //! 2. Time to quality, against the same reference: fixed spp at 4, 8, …,
-//!    512, and adaptive at targets from 26 to 48 dB (min 8, max 1024),
-//!    each series stopped once it is 2 dB past the last goal; for X in 30,
-//!    35, 40 dB, the seconds and rays each needs to reach a true PSNR of X,
-//!    interpolated log-linearly between the two runs around X (`—` where no
-//!    run reached X), and the fixed spp that needs. The speed-up is fixed
-//!    over adaptive. One thread, so the times of one scene are comparable
+//!    128; the goals are the true PSNRs of fixed 16, 32 and 64 spp (what a
+//!    user would otherwise render), and adaptive runs (min 8, max 1024)
+//!    target from 4 dB below the first goal up in 2 dB steps until one is
+//!    1 dB past the last; for each goal, the seconds and rays each needs to
+//!    reach it, interpolated log-linearly between the two runs around it
+//!    (`not reached` where no adaptive run did). The speed-up is fixed over
+//!    adaptive. One thread, so the times of one scene are comparable
 //!    on a shared machine.
 
 #[path = "../tests/common/mod.rs"]
@@ -205,19 +207,26 @@ fn cost_to_reach(runs: &[Run], goal: f64) -> Option<(f64, f64, f64)> {
     ))
 }
 
+/// The fixed renders of the time-to-quality curve, and those whose true
+/// PSNR are the goals (targets a fixed render needs at least 16 spp for).
+const FIXED_SPP: [u32; 6] = [4, 8, 16, 32, 64, 128];
+const GOAL_SPP: [u32; 3] = [16, 32, 64];
+/// Below the PSNR 8-bit rounding alone allows (58.9 dB).
+const MAX_TARGET: f64 = 58.0;
+
 /// The adaptive options of a target.
 fn to_target(psnr: f64) -> AdaptiveOptions {
     AdaptiveOptions {
         target: Some(ErrorTarget::Psnr(psnr)),
-        min_spp: 8,
+        min_spp: std::env::var("TEXL_STUDY_MIN_SPP")
+            .map(|text| text.parse().expect("TEXL_STUDY_MIN_SPP is a number"))
+            .unwrap_or(8),
         max_spp: 1024,
     }
 }
 
 fn main() {
     let (width, height) = size();
-    let goals = [30.0, 35.0, 40.0];
-    let last_goal = goals[goals.len() - 1];
     println!("Image {width}x{height}, one thread.\n");
     let mut estimate_rows = Vec::new();
     let mut speed_rows = Vec::new();
@@ -240,21 +249,24 @@ fn main() {
         }
         eprintln!("{name}: time to quality");
         let mut fixed_runs = Vec::new();
-        for spp in [4, 8, 16, 32, 64, 128, 256, 512] {
+        for spp in FIXED_SPP {
             let (image, rays, seconds) = fixed(&scene, spp);
-            let true_psnr = true_psnr(&image, &reference);
             fixed_runs.push(Run {
-                true_psnr,
+                true_psnr: true_psnr(&image, &reference),
                 seconds,
                 rays,
                 spp: spp as f64,
             });
-            if true_psnr > last_goal + 2.0 {
-                break;
-            }
         }
+        // The goals: what fixed 16, 32 and 64 spp reach.
+        let goals: Vec<f64> = GOAL_SPP
+            .iter()
+            .map(|&spp| fixed_runs[FIXED_SPP.iter().position(|&s| s == spp).unwrap()].true_psnr)
+            .collect();
+        let last_goal = goals.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         let mut adaptive_runs = Vec::new();
-        for target in [26.0, 30.0, 33.0, 36.0, 39.0, 42.0, 45.0, 48.0] {
+        let mut target = (goals[0] - 4.0).floor();
+        while target < MAX_TARGET {
             let (image, _, mean_spp, rays, seconds) = adaptive(&scene, to_target(target));
             let true_psnr = true_psnr(&image, &reference);
             adaptive_runs.push(Run {
@@ -263,9 +275,10 @@ fn main() {
                 rays,
                 spp: mean_spp,
             });
-            if true_psnr > last_goal + 2.0 {
+            if true_psnr > last_goal + 1.0 {
                 break;
             }
+            target += 2.0;
         }
         // Curves must rise with cost for the interpolation: keep each
         // run's best-so-far PSNR.
@@ -277,24 +290,21 @@ fn main() {
             }
         }
         let mut cells = Vec::new();
-        for goal in goals {
+        for &goal in &goals {
             let cell = match (
                 cost_to_reach(&fixed_runs, goal),
                 cost_to_reach(&adaptive_runs, goal),
             ) {
                 (Some(fixed), Some(adaptive)) => format!(
-                    "{:.0} spp: {:.2} s / {:.2} s = **{:.2}×** (rays {:.2}×)",
-                    fixed.2,
+                    "{goal:.1} dB: {:.2} s / {:.2} s = **{:.2}×** (rays {:.2}×, {:.0} spp)",
                     fixed.0,
                     adaptive.0,
                     fixed.0 / adaptive.0,
-                    fixed.1 / adaptive.1
+                    fixed.1 / adaptive.1,
+                    adaptive.2,
                 ),
-                (fixed, adaptive) => format!(
-                    "{} / {}",
-                    fixed.map_or("—".to_string(), |f| format!("{:.2} s", f.0)),
-                    adaptive.map_or("—".to_string(), |a| format!("{:.2} s", a.0)),
-                ),
+                (_, None) => format!("{goal:.1} dB: not reached adaptively"),
+                (None, _) => unreachable!("the goals are fixed runs"),
             };
             cells.push(cell);
         }
@@ -311,9 +321,9 @@ fn main() {
         println!("{row}");
     }
     println!(
-        "\nTime to reach a true PSNR: the fixed spp that needs, fixed seconds / adaptive seconds = speed-up\n"
+        "\nTime to reach the true PSNR of fixed 16, 32 and 64 spp: fixed seconds / adaptive seconds = speed-up (rays: the same ratio of rays traced; spp: adaptive mean spp there)\n"
     );
-    println!("| scene | 30 dB | 35 dB | 40 dB |");
+    println!("| scene | fixed 16 spp | fixed 32 spp | fixed 64 spp |");
     println!("|---|---|---|---|");
     for row in &speed_rows {
         println!("{row}");

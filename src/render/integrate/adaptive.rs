@@ -18,7 +18,7 @@
 //! fixed render, but kept by source pixel (`band::SOURCE_SLOTS` sums per
 //! pixel: per half, the 3×3 it reaches), and a pixel's value sums its
 //! sources' sums each divided by that source's sample count
-//! (`half_images`), so a neighbour that sampled more weighs no more, and
+//! (`update_half_images`), so a neighbour that sampled more weighs no more, and
 //! every pixel converges to the fixed-spp render's filtered value
 //! whatever its neighbours' counts. Area lights: each half of a pixel
 //! walks the light's strata one per sample from a keyed start, continuing
@@ -258,40 +258,60 @@ fn pass_seed(seed: u64, round: u32) -> u64 {
     mix64(seed ^ mix64(0xada9_71e5 ^ ((round as u64) << 1)))
 }
 
-/// The two half-images' film sums from every pixel's per-source sums: a
-/// pixel's sum is Σ over the 3×3 sources q around it of q's sums for it
-/// divided by q's sample count, so each source counts as a density of one
-/// sample per pixel whatever its count, and the pixel converges to the
-/// filtered value of a fixed-spp render.
-fn half_images(source_slots: &[Vec4], samples: &[u32], width: u32, height: u32) -> [FilmSums; 2] {
-    let (width, height) = (width as usize, height as usize);
-    let mut halves = [0, 1].map(|_| FilmSums {
-        width: width as u32,
-        height: height as u32,
-        weighted_sums: vec![Vec4::ZERO; width * height],
-    });
+/// The pixels a round changed: those with a pixel that sampled in their
+/// 3×3 (the splat reaches no farther).
+fn touched_pixels(sampled: &[bool], width: usize, height: usize) -> Vec<bool> {
+    let mut touched = vec![false; sampled.len()];
     for y in 0..height {
         for x in 0..width {
-            let source = y * width + x;
-            if samples[source] == 0 {
-                continue;
-            }
-            let scale = 1.0 / samples[source] as f32;
-            let slots = &source_slots[source * SOURCE_SLOTS..][..SOURCE_SLOTS];
-            for (half, film) in halves.iter_mut().enumerate() {
-                for (slot, &sum) in slots[half * 9..][..9].iter().enumerate() {
-                    let (tx, ty) = (
-                        (x + slot % 3).wrapping_sub(1),
-                        (y + slot / 3).wrapping_sub(1),
-                    );
-                    if tx < width && ty < height {
-                        film.weighted_sums[ty * width + tx] += sum * scale;
-                    }
+            if sampled[y * width + x] {
+                for ty in y.saturating_sub(1)..(y + 2).min(height) {
+                    touched[ty * width + x.saturating_sub(1)..ty * width + (x + 2).min(width)]
+                        .fill(true);
                 }
             }
         }
     }
-    halves
+    touched
+}
+
+/// The two half-images' film sums at the `touched` pixels, from the
+/// per-source sums: a pixel's sum is Σ over the 3×3 sources q around it of
+/// q's sums for it divided by q's sample count, so each source counts as a
+/// density of one sample per pixel whatever its count, and the pixel
+/// converges to the filtered value of a fixed-spp render.
+fn update_half_images(
+    source_slots: &[Vec4],
+    samples: &[u32],
+    touched: &[bool],
+    halves: &mut [FilmSums; 2],
+) {
+    let (width, height) = (halves[0].width as usize, halves[0].height as usize);
+    for y in 0..height {
+        for x in 0..width {
+            let target = y * width + x;
+            if !touched[target] {
+                continue;
+            }
+            let mut sums = [Vec4::ZERO; 2];
+            for sy in y.saturating_sub(1)..(y + 2).min(height) {
+                for sx in x.saturating_sub(1)..(x + 2).min(width) {
+                    let source = sy * width + sx;
+                    if samples[source] == 0 {
+                        continue;
+                    }
+                    let scale = 1.0 / samples[source] as f32;
+                    // The source's slot for this target: offset (x − sx, y − sy).
+                    let slot = (y + 1 - sy) * 3 + (x + 1 - sx);
+                    let slots = &source_slots[source * SOURCE_SLOTS..][..SOURCE_SLOTS];
+                    sums[0] += slots[slot] * scale;
+                    sums[1] += slots[9 + slot] * scale;
+                }
+            }
+            halves[0].weighted_sums[target] = sums[0];
+            halves[1].weighted_sums[target] = sums[1];
+        }
+    }
 }
 
 /// Per-pixel error estimates of an image made of two half-images.
@@ -325,6 +345,19 @@ pub struct ErrorSummary {
 }
 
 impl ErrorMap {
+    /// A map of no samples and no error.
+    fn empty(width: u32, height: u32) -> ErrorMap {
+        let pixels = (width * height) as usize;
+        ErrorMap {
+            width,
+            height,
+            linear_mse: vec![Vec3::ZERO; pixels],
+            display_mse: vec![0.0; pixels],
+            rounding_mse: vec![0.0; pixels],
+            samples: vec![0; pixels],
+        }
+    }
+
     /// The image's estimate: the mean over pixels of the per-pixel ones.
     pub fn summary(&self) -> ErrorSummary {
         let pixels = self.display_mse.len().max(1) as f64;
@@ -445,12 +478,29 @@ pub struct ProgressiveOutput {
 
 /// The per-pixel estimates of the image made of halves `a` and `b`, and
 /// that image.
+#[cfg(test)]
 fn estimate_errors(a: &FilmSums, b: &FilmSums, samples: &[u32]) -> (Image, ErrorMap) {
-    let mut combined = a.clone();
-    for (sum, other) in combined.weighted_sums.iter_mut().zip(&b.weighted_sums) {
-        *sum += *other;
-    }
-    let image = combined.to_image();
+    let pixels = samples.len();
+    let mut image = Image {
+        width: a.width,
+        height: a.height,
+        pixels: vec![Vec3::ZERO; pixels],
+    };
+    let mut errors = ErrorMap::empty(a.width, a.height);
+    errors.samples = samples.to_vec();
+    update_errors(a, b, &vec![true; pixels], &mut image, &mut errors);
+    (image, errors)
+}
+
+/// The image made of halves `a` and `b`, and its per-pixel estimates, at
+/// the `touched` pixels (the others keep theirs).
+fn update_errors(
+    a: &FilmSums,
+    b: &FilmSums,
+    touched: &[bool],
+    image: &mut Image,
+    errors: &mut ErrorMap,
+) {
     let normalised = |sum: Vec4| -> Vec3 {
         if sum.w > 0.0 {
             (sum.truncate() / sum.w).clamp(Vec3::ZERO, Vec3::ONE)
@@ -465,36 +515,28 @@ fn estimate_errors(a: &FilmSums, b: &FilmSums, samples: &[u32]) -> (Image, Error
             linear_to_srgb(v.z),
         ) * 255.0
     };
-    let bytes = image.to_srgb8();
-    let pixel_count = samples.len();
-    let mut linear_mse = Vec::with_capacity(pixel_count);
-    let mut display_mse = Vec::with_capacity(pixel_count);
-    let mut rounding_mse = Vec::with_capacity(pixel_count);
     for (index, (&sum_a, &sum_b)) in a.weighted_sums.iter().zip(&b.weighted_sums).enumerate() {
+        if !touched[index] {
+            continue;
+        }
+        let combined = sum_a + sum_b;
+        image.pixels[index] = if combined.w > 0.0 {
+            combined.truncate() / combined.w
+        } else {
+            Vec3::ZERO
+        };
         let (half_a, half_b) = (normalised(sum_a), normalised(sum_b));
-        let shown = image.pixels[index].clamp(Vec3::ZERO, Vec3::ONE);
+        let exact = display(image.pixels[index].clamp(Vec3::ZERO, Vec3::ONE));
         let difference = half_a - half_b;
-        linear_mse.push(difference * difference / 4.0);
-        let (display_a, display_b) = (display(half_a), display(half_b));
-        let difference = display_a - display_b;
-        display_mse.push(difference.length_squared() / 12.0);
-        let exact = display(shown);
-        let byte = Vec3::new(
-            bytes[3 * index] as f32,
-            bytes[3 * index + 1] as f32,
-            bytes[3 * index + 2] as f32,
-        );
-        rounding_mse.push((byte - exact).length_squared() / 3.0);
+        errors.linear_mse[index] = difference * difference / 4.0;
+        let difference = display(half_a) - display(half_b);
+        errors.display_mse[index] = difference.length_squared() / 12.0;
+        // The byte `Image::to_srgb8` writes: the same f32 operations.
+        let byte = (exact + 0.5)
+            .clamp(Vec3::ZERO, Vec3::splat(255.0))
+            .map(|v| v as u8 as f32);
+        errors.rounding_mse[index] = (byte - exact).length_squared() / 3.0;
     }
-    let errors = ErrorMap {
-        width: a.width,
-        height: a.height,
-        linear_mse,
-        display_mse,
-        rounding_mse,
-        samples: samples.to_vec(),
-    };
-    (image, errors)
 }
 
 /// Each pixel's estimate as the stopping rule reads it: the mean over its
@@ -504,22 +546,28 @@ fn estimate_errors(a: &FilmSums, b: &FilmSums, samples: &[u32]) -> (Image, Error
 const RADIUS: usize = 2;
 
 /// Each value's mean over its 5×5 neighbourhood (clipped at the image's
-/// edges), on a `width`×`height` row-major grid.
-fn neighbourhood_mean<T>(values: &[T], width: usize, height: usize) -> Vec<T>
-where
-    T: Copy + Default + std::ops::Add<Output = T> + std::ops::Div<f32, Output = T>,
-{
+/// edges), on a `width`×`height` row-major grid: from a summed-area table
+/// (in f64, so the differences lose nothing that matters), a few
+/// operations per pixel whatever the radius.
+fn neighbourhood_mean(values: &[f32], width: usize, height: usize) -> Vec<f64> {
+    // table[(y + 1)(width + 1) + x + 1] = Σ of values[..=y][..=x].
+    let stride = width + 1;
+    let mut table = vec![0.0f64; stride * (height + 1)];
+    for y in 0..height {
+        let mut row = 0.0;
+        for x in 0..width {
+            row += values[y * width + x] as f64;
+            table[(y + 1) * stride + x + 1] = table[y * stride + x + 1] + row;
+        }
+    }
     let mut means = Vec::with_capacity(values.len());
     for y in 0..height {
+        let (y0, y1) = (y.saturating_sub(RADIUS), (y + RADIUS + 1).min(height));
         for x in 0..width {
-            let (mut sum, mut count) = (T::default(), 0u32);
-            for ny in y.saturating_sub(RADIUS)..(y + RADIUS + 1).min(height) {
-                for nx in x.saturating_sub(RADIUS)..(x + RADIUS + 1).min(width) {
-                    sum = sum + values[ny * width + nx];
-                    count += 1;
-                }
-            }
-            means.push(sum / count as f32);
+            let (x0, x1) = (x.saturating_sub(RADIUS), (x + RADIUS + 1).min(width));
+            let sum = table[y1 * stride + x1] - table[y0 * stride + x1] - table[y1 * stride + x0]
+                + table[y0 * stride + x0];
+            means.push(sum.max(0.0) / ((y1 - y0) * (x1 - x0)) as f64);
         }
     }
     means
@@ -553,9 +601,6 @@ fn neighbourhood_estimates(errors: &ErrorMap, target: ErrorTarget) -> Vec<f64> {
             .collect(),
     };
     neighbourhood_mean(&own, errors.width as usize, errors.height as usize)
-        .into_iter()
-        .map(f64::from)
-        .collect()
 }
 
 /// Renders `scene` in rounds until every pixel meets `adaptive.target`
@@ -581,6 +626,19 @@ pub fn render_progressive(
     let pixel_count = (context.width * context.height) as usize;
     // Per pixel, its samples' sums by half and target (`band::SOURCE_SLOTS`).
     let mut source_slots = vec![Vec4::ZERO; pixel_count * SOURCE_SLOTS];
+    let (width, height) = (context.width as usize, context.height as usize);
+    let empty = FilmSums {
+        width: context.width,
+        height: context.height,
+        weighted_sums: vec![Vec4::ZERO; pixel_count],
+    };
+    let mut halves = [empty.clone(), empty];
+    let mut image = Image {
+        width: context.width,
+        height: context.height,
+        pixels: vec![Vec3::ZERO; pixel_count],
+    };
+    let mut errors = ErrorMap::empty(context.width, context.height);
     let mut samples = vec![0u32; pixel_count];
     let mut sampling = vec![true; pixel_count];
     // Whether a pixel's estimate was within the bound in the last round.
@@ -620,8 +678,10 @@ pub fn render_progressive(
                 *count += add;
             }
         }
-        let [half_a, half_b] = half_images(&source_slots, &samples, context.width, context.height);
-        let (image, errors) = estimate_errors(&half_a, &half_b, &samples);
+        let touched = touched_pixels(&sampling, width, height);
+        update_half_images(&source_slots, &samples, &touched, &mut halves);
+        update_errors(&halves[0], &halves[1], &touched, &mut image, &mut errors);
+        errors.samples.copy_from_slice(&samples);
         let at_limit = total >= adaptive.max_spp;
         let mut unconverged_pixels = 0u64;
         if let Some(target) = adaptive.target {
@@ -750,7 +810,14 @@ mod tests {
                 slots[source * SOURCE_SLOTS + slot] = radiance.extend(1.0) * weight * count as f32;
             }
         }
-        let [a, b] = half_images(&slots, &samples, width, height);
+        let empty = FilmSums {
+            width,
+            height,
+            weighted_sums: vec![Vec4::ZERO; pixels],
+        };
+        let mut halves = [empty.clone(), empty];
+        update_half_images(&slots, &samples, &vec![true; pixels], &mut halves);
+        let [a, b] = halves;
         for film in [&a, &b] {
             for pixel in film.to_image().pixels {
                 assert!((pixel - radiance).abs().max_element() < 1e-6, "{pixel}");

@@ -12,7 +12,8 @@
 //! An adaptive pass (`RenderContext::adaptive` set, `integrate::adaptive`)
 //! gives samples only to the pixels still sampling, each the pass's
 //! `samples_per_pixel`, in the same order, sample k of a pixel to
-//! half-image k mod 2 (each half stratified on its own, with its own seed),
+//! half-image k mod 2 (each half stratified on its own, across rounds:
+//! `adaptive_offset`),
 //! and keeps each sample's splat apart by its *source* pixel: per sampling
 //! pixel, per half, the tent-weighted sums of the 3×3 pixels it reaches
 //! (`splat_by_source`, [`SOURCE_SLOTS`] per pixel). A plain splat would
@@ -25,7 +26,7 @@
 //! same noise on a smooth region).
 
 use super::options::RenderStats;
-use super::shade::RenderContext;
+use super::shade::{AdaptivePass, RenderContext};
 use crate::render::film::{Filter, Image, PixelStrata, mix64};
 use glam::{Vec3, Vec4};
 
@@ -222,17 +223,14 @@ pub(crate) fn band_camera_samples(
     samples.clear();
     if let Some(pass) = &context.adaptive {
         // An adaptive pass: a separate loop, so the fixed-spp one is unchanged.
-        let half_strata = PixelStrata::new(spp / 2);
-        let half_seeds = [0, 1].map(|half| adaptive_half_seed(context.seed, half));
         for pixel_y in first_row..last_row {
             for pixel_x in 0..width {
                 if !pass.active[(pixel_y * width + pixel_x) as usize] {
                     continue;
                 }
                 for sample_in_pixel in 0..spp {
-                    let seed = half_seeds[(sample_in_pixel % 2) as usize];
                     let (offset_x, offset_y) =
-                        half_strata.offset((seed, pixel_x, pixel_y), sample_in_pixel / 2);
+                        adaptive_offset(pass, pixel_x, pixel_y, sample_in_pixel);
                     samples.push(CameraSample {
                         film_x: pixel_x as f32 + offset_x,
                         film_y: pixel_y as f32 + offset_y,
@@ -342,9 +340,44 @@ fn drop_non_finite(sample: &mut CameraSample, stats: &mut RenderStats) {
     }
 }
 
-/// The sample-position seed of half-image `half` of an adaptive pass.
-fn adaptive_half_seed(seed: u64, half: u32) -> u64 {
-    mix64(seed ^ (0x4a1f_0000 + half as u64))
+/// Point `index` of the (0, 2)-sequence in base 2 (Sobol's first two
+/// dimensions), as 32-bit fractions: every prefix of 2^m points has one
+/// point in each dyadic box of area 2^−m, and other prefixes are nearly
+/// as even.
+fn sobol_02(index: u32) -> (u32, u32) {
+    let (mut y, mut direction, mut bits) = (0u32, 1u32 << 31, index);
+    while bits != 0 {
+        if bits & 1 != 0 {
+            y ^= direction;
+        }
+        direction ^= direction >> 1;
+        bits >>= 1;
+    }
+    (index.reverse_bits(), y)
+}
+
+/// The offset in its pixel of sample `sample_in_pixel` of an adaptive
+/// pass: each half-image of a pixel walks its own randomly shifted
+/// (0, 2)-sequence (an XOR of keyed bits, which keeps the strata and
+/// makes every point uniform), continuing from round to round, so a
+/// pixel's samples stay stratified however many rounds it gets, as a
+/// fixed render's grid is.
+fn adaptive_offset(
+    pass: &AdaptivePass,
+    pixel_x: u32,
+    pixel_y: u32,
+    sample_in_pixel: u32,
+) -> (f32, f32) {
+    let half = sample_in_pixel % 2;
+    let shift = mix64(
+        pass.strata_key
+            ^ 0x0ff5_e7
+            ^ ((pixel_y as u64) << 33 | (pixel_x as u64) << 1 | half as u64),
+    );
+    let (x, y) = sobol_02(pass.half_samples_before + sample_in_pixel / 2);
+    // The top 24 bits: exact in f32, below 1.
+    let unit = |bits: u32| (bits >> 8) as f32 / (1u32 << 24) as f32;
+    (unit(x ^ shift as u32), unit(y ^ (shift >> 32) as u32))
 }
 
 /// An adaptive pass's splat: per sampling pixel of the band (in pixel
@@ -372,22 +405,29 @@ fn splat_by_source(
     ) {
         let (pixel_x, pixel_y) = (pixel % width, pixel / width);
         // Targets outside the image get nothing (as the fixed splat clips).
-        let inside = |d: i64, at: i64, size: i64| (0..size).contains(&(at + d - 1));
+        let inside = |pixel: i64, size: i64| [pixel > 0, true, pixel + 1 < size];
+        let (inside_x, inside_y) = (inside(pixel_x, width), inside(pixel_y, height));
+        let (centre_x, centre_y) = (pixel_x as f32 + 0.5, pixel_y as f32 + 0.5);
         for (sample_in_pixel, sample) in pixel_samples.iter_mut().enumerate() {
             drop_non_finite(sample, &mut stats);
             let radiance_and_one = sample.radiance.extend(1.0);
             // Both filters are separable and reach at most the 3×3.
-            let axis = |film: f32, pixel: i64, size: i64| -> [f32; 3] {
-                [0, 1, 2].map(|d| {
-                    if inside(d, pixel, size) {
-                        filter.axis_weight(film - ((pixel + d - 1) as f32 + 0.5))
+            let axis = |offset: f32, inside: [bool; 3]| -> [f32; 3] {
+                let weight = |d: f32, inside: bool| {
+                    if inside {
+                        filter.axis_weight(offset - d)
                     } else {
                         0.0
                     }
-                })
+                };
+                [
+                    weight(-1.0, inside[0]),
+                    weight(0.0, inside[1]),
+                    weight(1.0, inside[2]),
+                ]
             };
-            let weights_x = axis(sample.film_x, pixel_x, width);
-            let weights_y = axis(sample.film_y, pixel_y, height);
+            let weights_x = axis(sample.film_x - centre_x, inside_x);
+            let weights_y = axis(sample.film_y - centre_y, inside_y);
             let half = &mut slots[(sample_in_pixel % 2) * 9..][..9];
             for (row, &weight_y) in half.chunks_mut(3).zip(&weights_y) {
                 if weight_y <= 0.0 {
