@@ -12,6 +12,9 @@
 #   TRADEOFF_REFERENCE_SPP  samples per pixel of the reference [256]
 #   TRADEOFF_REPEATS        renders per setting, fastest time kept [3]
 #   TRADEOFF_THREADS        worker threads [all cores]
+#   TRADEOFF_SCENES         comma-separated stems to rerun [all]; the other
+#                           scenes keep their previous docs/tradeoffs/<stem>/
+#                           (each section's "Machine:" line dates its run)
 set -euo pipefail
 
 cd "$(dirname "$0")/.."
@@ -34,6 +37,7 @@ work_directory=$(realpath --relative-to=. "$target_directory/tradeoffs")
 documents=docs/tradeoffs
 rm -rf "$work_directory" "$documents.new"
 mkdir -p "$work_directory" "$documents.new"
+selected=",${TRADEOFF_SCENES:-},"
 
 # What to study: the input (a scene file, or a .texl on the built-in scene)
 # and a modest size with the scene's aspect ratio.
@@ -46,11 +50,21 @@ studies=(
     "examples/marble.texl|256x256"
 )
 
+rerun=()
 for study in "${studies[@]}"; do
     input=${study%|*}
     size=${study#*|}
     stem=$(basename "${input##* }")
     stem=${stem%.*}
+    if [[ $selected != ",," && $selected != *",$stem,"* ]]; then
+        if [[ ! -f "$documents/$stem/report.md" ]]; then
+            echo "error: $stem is not in TRADEOFF_SCENES and has no previous report" >&2
+            exit 1
+        fi
+        cp -a "$documents/$stem" "$documents.new/$stem"
+        continue
+    fi
+    rerun+=("$stem")
     echo "== texl tradeoff $input --size $size" >&2
     # shellcheck disable=SC2086 # $input is two words for scene files
     "$texl" tradeoff $input --size "$size" --reference-spp "$reference_spp" \
@@ -74,12 +88,20 @@ output=docs/TRADEOFFS.md
     echo "rerun the script. Each section is one \`texl tradeoff\` report; its exact"
     echo "command line is at its top, and the full report (with every setting's"
     echo "image) is written to \`target/tradeoffs/<scene>/\`."
+    if [[ $selected != ",," ]]; then
+        echo
+        echo "Last run: ${rerun[*]} only (\`TRADEOFF_SCENES\`); the other sections are"
+        echo "from an earlier run of the script, dated in their \"Machine:\" line."
+    fi
     echo
     echo "How to read the tables: every knob is varied alone from the baseline;"
     echo "time is the render alone (texture compilation excluded); RMSE and PSNR"
     echo "are in linear colour against the reference, SSIM on the displayed luma."
     echo "Higher PSNR and SSIM are better; a speed-up above 1 is faster than the"
-    echo "baseline."
+    echo "baseline. \"Time to reach a PSNR\" reads each knob's settings as a curve"
+    echo "and gives the least time it reaches each level; the Pareto front is the"
+    echo "renders no other beats on both time and PSNR; \`adaptive\` renders to a"
+    echo "target PSNR (\`texl render --target-psnr\`) beside fixed spp."
     for study in "${studies[@]}"; do
         input=${study%|*}
         stem=$(basename "${input##* }")

@@ -1,8 +1,12 @@
 //! `texl tradeoff`, run as a user runs it: the report directory's rows,
-//! the ordering of the measured errors, the figures, and bad input.
+//! the ordering of the measured errors, the figures, and bad input; and
+//! the time-to-level and Pareto-front arithmetic on synthetic series.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
+use texl::render::studies::tradeoff::frontier::{
+    Point, TimeToLevel, pareto_front, psnr_levels, time_to_level,
+};
 
 fn texl() -> Command {
     Command::new(env!("CARGO_BIN_EXE_texl"))
@@ -75,7 +79,8 @@ translate = [0, 0.8, 0]
     scene
 }
 
-/// One row of a knob's table: setting, seconds, speed-up, RMSE, PSNR, SSIM.
+/// One row of a knob's table: setting, seconds, speed-up, RMSE, PSNR, SSIM,
+/// and for renders to a target, mean spp.
 #[derive(Debug)]
 struct Row {
     setting: String,
@@ -83,6 +88,7 @@ struct Row {
     rmse: f64,
     psnr_db: f64,
     ssim: f64,
+    mean_spp: Option<f64>,
 }
 
 /// The rows of the table headed `## ... (`knob`)`, or `None` if absent.
@@ -99,7 +105,7 @@ fn knob_rows(report: &str, knob: &str) -> Option<Vec<Row>> {
         .skip(2) // header and alignment rows
         .map(|line| {
             let cells: Vec<&str> = line.trim_matches('|').split('|').map(str::trim).collect();
-            assert_eq!(cells.len(), 6, "row `{line}`");
+            assert!(matches!(cells.len(), 6 | 7), "row `{line}`");
             let number = |cell: &str| -> f64 {
                 let cell = cell.trim_end_matches('×');
                 if cell == "inf" {
@@ -115,6 +121,7 @@ fn knob_rows(report: &str, knob: &str) -> Option<Vec<Row>> {
                 rmse: number(cells[3]),
                 psnr_db: number(cells[4]),
                 ssim: number(cells[5]),
+                mean_spp: cells.get(6).map(|cell| number(cell)),
             }
         })
         .collect();
@@ -339,7 +346,10 @@ fn an_unknown_knob_is_a_usage_error_listing_the_knobs() {
     assert_eq!(output.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(stderr.contains("`sharpness`"), "{stderr}");
-    assert!(stderr.contains("spp, band-limit, octaves"), "{stderr}");
+    assert!(
+        stderr.contains("spp, adaptive, band-limit, octaves"),
+        "{stderr}"
+    );
     assert!(!directory.join("report").exists());
 }
 
@@ -396,4 +406,266 @@ fn a_quick_study_runs_on_every_example_scene() {
             );
         }
     }
+}
+
+fn point(seconds: f64, psnr_db: f64) -> Point {
+    Point { seconds, psnr_db }
+}
+
+fn assert_close(actual: Option<f64>, expected: f64) {
+    let actual = actual.expect("reached");
+    assert!(
+        (actual - expected).abs() <= 1e-12 * expected,
+        "{actual} against {expected}"
+    );
+}
+
+#[test]
+fn time_to_level_interpolates_psnr_against_log_time_between_settings() {
+    // Three settings, each 4× the time of the one before and 6 dB better.
+    let series = [point(0.1, 30.0), point(0.4, 36.0), point(1.6, 42.0)];
+    // A measured setting that reaches the level exactly counts as itself.
+    assert_eq!(
+        time_to_level(&series, 36.0),
+        TimeToLevel::Measured {
+            seconds: 0.4,
+            setting: 1
+        }
+    );
+    // Below every setting: the cheapest one.
+    assert_eq!(
+        time_to_level(&series, 25.0),
+        TimeToLevel::Measured {
+            seconds: 0.1,
+            setting: 0
+        }
+    );
+    // Between settings: the fraction of the way in PSNR is the fraction of
+    // the way in log time.
+    let at_33 = time_to_level(&series, 33.0);
+    assert!(
+        matches!(at_33, TimeToLevel::Interpolated { from: 0, to: 1, .. }),
+        "{at_33:?}"
+    );
+    let fraction = (33.0 - 30.0) / (36.0 - 30.0);
+    assert_close(at_33.seconds(), 0.1 * (0.4f64 / 0.1).powf(fraction));
+    let fraction = (40.5 - 36.0) / (42.0 - 36.0);
+    assert_close(
+        time_to_level(&series, 40.5).seconds(),
+        0.4 * (1.6f64 / 0.4).powf(fraction),
+    );
+    // Beyond the best setting.
+    assert_eq!(time_to_level(&series, 42.5), TimeToLevel::NotReached);
+    assert_eq!(time_to_level(&[], 30.0), TimeToLevel::NotReached);
+}
+
+#[test]
+fn time_to_level_is_the_least_time_along_a_series_that_is_not_monotone() {
+    // Settings in knob order whose time does not rise with PSNR: every
+    // crossing of the level counts, the cheapest wins.
+    let series = [point(0.3, 38.0), point(0.1, 28.0), point(0.2, 33.0)];
+    let first_crossing = 0.3 * (0.1f64 / 0.3).powf((30.0 - 38.0) / (28.0 - 38.0));
+    let second_crossing = 0.1 * (0.2f64 / 0.1).powf((30.0 - 28.0) / (33.0 - 28.0));
+    assert!(first_crossing < second_crossing && first_crossing < 0.2);
+    let time = time_to_level(&series, 30.0);
+    assert!(
+        matches!(time, TimeToLevel::Interpolated { from: 0, to: 1, .. }),
+        "{time:?}"
+    );
+    assert_close(time.seconds(), first_crossing);
+    // A render identical to the reference (infinite PSNR) is not
+    // interpolated towards: it reaches every level at its own time.
+    let series = [point(0.1, 30.0), point(0.2, f64::INFINITY)];
+    assert_eq!(
+        time_to_level(&series, 40.0),
+        TimeToLevel::Measured {
+            seconds: 0.2,
+            setting: 1
+        }
+    );
+}
+
+#[test]
+fn psnr_levels_are_five_multiples_of_five_up_to_the_best_finite_psnr() {
+    let levels = psnr_levels([31.2, 52.7, f64::INFINITY, 18.0].into_iter());
+    assert_eq!(levels, [30.0, 35.0, 40.0, 45.0, 50.0]);
+    assert_eq!(psnr_levels([12.0].into_iter()), [5.0, 10.0]);
+    assert!(psnr_levels([f64::INFINITY].into_iter()).is_empty());
+}
+
+#[test]
+fn pareto_front_excludes_dominated_points_and_keeps_ties() {
+    let points = [
+        point(1.0, 30.0),     // 0: the fastest
+        point(2.0, 35.0),     // 1
+        point(2.0, 33.0),     // 2: as fast as 1, worse
+        point(3.0, 35.0),     // 3: as good as 1, slower
+        point(4.0, 40.0),     // 4
+        point(4.0, 40.0),     // 5: equal to 4: neither dominates
+        point(5.0, 39.0),     // 6: slower and worse than 4
+        point(0.5, f64::NAN), // 7: no PSNR
+        point(6.0, 45.0),     // 8: the most accurate
+        point(0.9, 29.0),     // 9: faster than 0, worse: on the front
+        point(7.0, 44.0),     // 10: dominated by 8
+    ];
+    assert_eq!(pareto_front(&points), [9, 0, 1, 4, 5, 8]);
+    assert!(pareto_front(&[]).is_empty());
+
+    // On random sets: no front point is dominated by any point, and every
+    // other point is dominated by one on the front.
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let dominates = |p: &Point, q: &Point| {
+        p.seconds <= q.seconds
+            && p.psnr_db >= q.psnr_db
+            && (p.seconds < q.seconds || p.psnr_db > q.psnr_db)
+    };
+    for _ in 0..50 {
+        // Coarse values, so ties in time or PSNR happen.
+        let points: Vec<Point> = (0..30)
+            .map(|_| point((next() * 8.0).round() / 4.0, (next() * 12.0).round() + 20.0))
+            .collect();
+        let front = pareto_front(&points);
+        for (index, candidate) in points.iter().enumerate() {
+            let dominated = points.iter().any(|other| dominates(other, candidate));
+            assert_eq!(front.contains(&index), !dominated, "{candidate:?}");
+        }
+        for pair in front.windows(2) {
+            assert!(points[pair[0]].seconds <= points[pair[1]].seconds);
+        }
+    }
+}
+
+/// The cells of the table under the heading `## TITLE`, header row first.
+fn section_table(report: &str, title: &str) -> Vec<Vec<String>> {
+    let heading = format!("## {title}");
+    report
+        .lines()
+        .skip_while(|line| *line != heading)
+        .skip(1)
+        .skip_while(|line| !line.starts_with('|'))
+        .take_while(|line| line.starts_with('|'))
+        .enumerate()
+        .filter(|(index, _)| *index != 1) // the alignment row
+        .map(|(_, line)| {
+            line.trim_matches('|')
+                .split('|')
+                .map(|cell| cell.trim().to_string())
+                .collect()
+        })
+        .collect()
+}
+
+#[test]
+fn a_quick_study_measures_adaptive_beside_fixed_spp_with_its_front() {
+    let directory = scratch_directory("tradeoff_adaptive");
+    let scene = tiny_marble_scene(&directory);
+    let report_directory = directory.join("report");
+    let output = run(texl()
+        .arg("tradeoff")
+        .arg("--scene")
+        .arg(&scene)
+        .args(["--quick", "--size", "32x24", "--knobs", "spp,adaptive"])
+        .arg("-o")
+        .arg(&report_directory));
+    assert!(output.status.success(), "exit {:?}", output.status);
+    let report = std::fs::read_to_string(report_directory.join("report.md")).unwrap();
+
+    // The adaptive series: its quick targets, each with a mean sample
+    // count, more samples for the higher target, a finite PSNR.
+    let adaptive = knob_rows(&report, "adaptive").expect("adaptive table");
+    let targets: Vec<&str> = adaptive.iter().map(|row| row.setting.as_str()).collect();
+    assert_eq!(targets, ["35dB", "45dB"], "{report}");
+    let spp: Vec<f64> = adaptive
+        .iter()
+        .map(|row| row.mean_spp.expect("mean spp column"))
+        .collect();
+    assert!(
+        spp[0] >= 2.0 && spp[0] <= spp[1] && spp[1] <= 1024.0,
+        "{adaptive:?}"
+    );
+    for row in &adaptive {
+        assert!(row.psnr_db.is_finite() && row.seconds > 0.0, "{row:?}");
+    }
+    assert!(
+        knob_rows(&report, "spp")
+            .unwrap()
+            .iter()
+            .all(|row| row.mean_spp.is_none()),
+        "{report}"
+    );
+
+    // The time-to-level table has both series, and a level of its own
+    // that the best render reaches; the comparison line follows it.
+    let table = section_table(&report, "Time to reach a PSNR");
+    assert_eq!(table[0][0], "knob", "{report}");
+    let knobs: Vec<&str> = table[1..].iter().map(|row| row[0].as_str()).collect();
+    assert_eq!(knobs, ["spp", "adaptive"], "{report}");
+    let last = table[0].len() - 1;
+    assert!(
+        table[1..].iter().any(|row| row[last] != "not reached"),
+        "{report}"
+    );
+    assert!(
+        report.contains("Adaptive against fixed spp, time to the same PSNR"),
+        "{report}"
+    );
+    // The time printed for a level a setting reaches itself is that
+    // setting's time in its table.
+    let spp_rows = knob_rows(&report, "spp").unwrap();
+    for cell in &table[1][1..] {
+        if let Some(setting) = cell.strip_suffix(')').filter(|_| !cell.starts_with('≈')) {
+            let (seconds, label) = setting.split_once(" (").expect(cell);
+            let row = spp_rows
+                .iter()
+                .find(|row| row.setting.trim_end_matches(" *(baseline)*") == label)
+                .expect(cell);
+            assert_eq!(seconds.parse::<f64>().unwrap(), row.seconds, "{cell}");
+        }
+    }
+
+    // The front: renders of the study, none beaten on both time and PSNR
+    // by any row of the tables.
+    let front = section_table(&report, "Pareto front");
+    assert_eq!(front[0], ["render", "time (s)", "PSNR (dB)"], "{report}");
+    assert!(front.len() >= 2, "{report}");
+    let rows: Vec<Row> = ["spp", "adaptive"]
+        .into_iter()
+        .flat_map(|knob| knob_rows(&report, knob).unwrap())
+        .collect();
+    for entry in &front[1..] {
+        let (seconds, psnr_db): (f64, f64) = (entry[1].parse().unwrap(), entry[2].parse().unwrap());
+        for row in &rows {
+            assert!(
+                !(row.seconds < seconds && row.psnr_db > psnr_db),
+                "{row:?} beats front entry {entry:?}"
+            );
+        }
+    }
+
+    // The plot is still written, the front in its legend.
+    let image = image::open(report_directory.join("tradeoff.png")).unwrap();
+    assert!(image.width() >= 400);
+    let svg = std::fs::read_to_string(report_directory.join("tradeoff.svg")).unwrap();
+    assert!(
+        svg.contains("Pareto front") && svg.contains("adaptive"),
+        "legend"
+    );
+    assert!(
+        report_directory
+            .join("images")
+            .join("adaptive-45dB.png")
+            .is_file()
+    );
+    // The CLI summary prints the same tables.
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("## Time to reach a PSNR") && stderr.contains("## Pareto front"),
+        "{stderr}"
+    );
 }

@@ -7,6 +7,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use texl::render::scene::default_scene::DefaultObject;
 use texl::render::studies::tradeoff::knobs::{knob_by_name, knob_names};
+use texl::render::studies::tradeoff::report::{pareto_front_markdown, time_to_level_markdown};
 use texl::render::studies::tradeoff::run::{
     KnobOutcome, ProgressEvent, SceneSource, TradeoffError, TradeoffOptions, run_tradeoff,
 };
@@ -52,7 +53,8 @@ pub struct TradeoffArgs {
     #[arg(long, value_parser = super::args::parse_size)]
     pub size: Option<(u32, u32)>,
     /// The knobs to vary, comma-separated, in report order [default: all]:
-    /// spp, band-limit, octaves, noise, bump, mip, precision, mode, preset.
+    /// spp, adaptive (render to target PSNRs), band-limit, octaves, noise,
+    /// bump, mip, precision, mode, preset.
     #[arg(long, value_delimiter = ',')]
     pub knobs: Option<Vec<String>>,
     /// A fast study for tests and CI: 64 pixels wide, 64-spp reference,
@@ -191,6 +193,12 @@ pub fn run(args: TradeoffArgs) -> ExitCode {
         output.display(),
         run.knobs.len(),
         run.render_count,
+    );
+    // The summary across knobs, as in report.md.
+    eprint!(
+        "\n{}{}",
+        time_to_level_markdown(&run),
+        pareto_front_markdown(&run)
     );
     ExitCode::SUCCESS
 }

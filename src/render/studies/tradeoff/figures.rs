@@ -1,11 +1,13 @@
-//! The study's figures: the time-vs-error plot (plotters, SVG and PNG, log
-//! axes, one curve per knob) and the labelled contact sheet.
+//! The study's figures: the time-vs-PSNR plot (plotters, SVG and PNG, log
+//! time, one curve per knob, the Pareto front over all of them marked and
+//! joined) and the labelled contact sheet.
 //!
 //! Text is drawn with DejaVu Sans Mono, compiled into the binary
 //! (`DejaVuSansMono.ttf`, Bitstream Vera licence beside it) and registered
 //! with plotters' `ab_glyph` backend, so no system font or fontconfig is
 //! needed and the figures are the same on every machine.
 
+use super::frontier::run_front;
 use super::run::{KnobOutcome, MeasuredRender, TradeoffRun};
 use crate::render::film::{Image, linear_to_srgb};
 use crate::render::studies::metrics::format_psnr;
@@ -32,17 +34,43 @@ fn register_font() -> Result<(), String> {
 /// Plot size in pixels (and SVG user units).
 pub const PLOT_SIZE: (u32, u32) = (900, 600);
 
-/// A knob's curve: its name and (seconds, RMSE, setting label, is the
+/// A knob's curve: its name and (seconds, PSNR, setting label, is the
 /// baseline) points.
 struct Curve {
     name: String,
     points: Vec<(f64, f64, String, bool)>,
 }
 
-/// RMSE is plotted on a log axis, where 0 (a setting identical to the
-/// reference) has no place: such points sit at this floor, and the report
-/// tables give the exact value.
-const RMSE_FLOOR: f64 = 1e-7;
+/// The PSNR axis: the measured finite range, padded. An infinite PSNR (a
+/// setting identical to the reference) has no place on it and is drawn on
+/// its top edge; the report tables give the exact value.
+struct PsnrAxis {
+    range: std::ops::Range<f64>,
+}
+
+impl PsnrAxis {
+    fn covering(values: impl Iterator<Item = f64>) -> Self {
+        let (low, high) = values
+            .filter(|psnr| psnr.is_finite())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(low, high), psnr| {
+                (low.min(psnr), high.max(psnr))
+            });
+        if !low.is_finite() {
+            return PsnrAxis { range: 0.0..60.0 };
+        }
+        // Room above for the setting labels, and at least 10 dB shown.
+        let (low, high) = (low - 2.0, (high + 3.0).max(low + 10.0));
+        PsnrAxis { range: low..high }
+    }
+
+    fn place(&self, psnr_db: f64) -> f64 {
+        psnr_db.clamp(self.range.start, self.range.end)
+    }
+}
+
+fn render_point(render: &MeasuredRender) -> (f64, f64) {
+    (render.time.as_secs_f64().max(1e-6), render.error.psnr_db)
+}
 
 fn curves(run: &TradeoffRun) -> Vec<Curve> {
     run.knobs
@@ -53,9 +81,10 @@ fn curves(run: &TradeoffRun) -> Vec<Curve> {
                 points: renders
                     .iter()
                     .map(|render: &MeasuredRender| {
+                        let (seconds, psnr_db) = render_point(render);
                         (
-                            render.time.as_secs_f64().max(1e-6),
-                            render.error.rmse.max(RMSE_FLOOR),
+                            seconds,
+                            psnr_db,
                             render.label.to_string(),
                             render.is_baseline,
                         )
@@ -69,7 +98,7 @@ fn curves(run: &TradeoffRun) -> Vec<Curve> {
 
 /// A colour per curve, in knob order (Tableau 10: distinct in print and
 /// for common colour-vision deficiencies).
-const CURVE_COLOURS: [RGBColor; 8] = [
+const CURVE_COLOURS: [RGBColor; 10] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),
@@ -78,6 +107,8 @@ const CURVE_COLOURS: [RGBColor; 8] = [
     RGBColor(140, 86, 75),
     RGBColor(227, 119, 194),
     RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
 ];
 
 /// The range of a log axis covering `values`, padded by a factor each way.
@@ -110,7 +141,7 @@ fn draw_plot<DB: DrawingBackend>(
             .iter()
             .flat_map(|curve| curve.points.iter().map(|point| point.0)),
     );
-    let y_range = log_range(
+    let y_axis = PsnrAxis::covering(
         curves
             .iter()
             .flat_map(|curve| curve.points.iter().map(|point| point.1)),
@@ -118,7 +149,7 @@ fn draw_plot<DB: DrawingBackend>(
     let mut chart = ChartBuilder::on(&root)
         .caption(
             format!(
-                "{}: render time vs error ({}x{}, reference {} spp)",
+                "{}: render time vs PSNR ({}x{}, reference {} spp)",
                 run.scene_name, run.width, run.height, run.reference_setup.samples_per_pixel
             ),
             (FONT_FAMILY, 20),
@@ -126,21 +157,25 @@ fn draw_plot<DB: DrawingBackend>(
         .margin(16)
         .x_label_area_size(48)
         .y_label_area_size(80)
-        .build_cartesian_2d(x_range.log_scale(), y_range.log_scale())
+        .build_cartesian_2d(x_range.log_scale(), y_axis.range.clone())
         .map_err(error)?;
     chart
         .configure_mesh()
         .x_desc("render time (s, log)")
-        .y_desc("RMSE vs reference, linear colour (log)")
+        .y_desc("PSNR vs reference, linear colour (dB)")
         .label_style((FONT_FAMILY, 14))
         .axis_desc_style((FONT_FAMILY, 15))
         .x_label_formatter(&|seconds| format_axis_number(*seconds))
-        .y_label_formatter(&|rmse| format_axis_number(*rmse))
+        .y_label_formatter(&|psnr| format!("{psnr:.0}"))
         .draw()
         .map_err(error)?;
     for (curve_index, curve) in curves.iter().enumerate() {
         let colour = CURVE_COLOURS[curve_index % CURVE_COLOURS.len()];
-        let line: Vec<(f64, f64)> = curve.points.iter().map(|p| (p.0, p.1)).collect();
+        let line: Vec<(f64, f64)> = curve
+            .points
+            .iter()
+            .map(|p| (p.0, y_axis.place(p.1)))
+            .collect();
         chart
             .draw_series(LineSeries::new(line, colour.stroke_width(2)))
             .map_err(error)?
@@ -155,13 +190,13 @@ fn draw_plot<DB: DrawingBackend>(
                 curve
                     .points
                     .iter()
-                    .map(|(seconds, rmse, label, is_baseline)| {
+                    .map(|(seconds, psnr_db, label, is_baseline)| {
                         let label = if *is_baseline {
                             String::new()
                         } else {
                             label.clone()
                         };
-                        EmptyElement::at((*seconds, *rmse))
+                        EmptyElement::at((*seconds, y_axis.place(*psnr_db)))
                             + Circle::new((0, 0), 4, colour.filled())
                             + Text::new(
                                 label,
@@ -172,20 +207,44 @@ fn draw_plot<DB: DrawingBackend>(
             )
             .map_err(error)?;
     }
+    // The front: the settings no other beats on both time and PSNR, joined
+    // in time order, each ringed.
+    let front: Vec<(f64, f64)> = run_front(run)
+        .into_iter()
+        .map(|render| {
+            let (seconds, psnr_db) = render_point(render);
+            (seconds, y_axis.place(psnr_db))
+        })
+        .collect();
+    if !front.is_empty() {
+        let style = BLACK.stroke_width(1);
+        chart
+            .draw_series(DashedLineSeries::new(front.clone(), 6, 4, style))
+            .map_err(error)?
+            .label("Pareto front")
+            .legend(move |(x, y)| {
+                Rectangle::new([(x + 8, y - 4), (x + 16, y + 4)], BLACK.stroke_width(2))
+            });
+        chart
+            .draw_series(front.iter().map(|&point| {
+                EmptyElement::at(point) + Rectangle::new([(-7, -7), (7, 7)], BLACK.stroke_width(2))
+            }))
+            .map_err(error)?;
+    }
     let baseline_point = (
         run.baseline_time.as_secs_f64().max(1e-6),
         run.knobs.iter().find_map(|result| match &result.outcome {
             KnobOutcome::Measured(renders) => renders
                 .iter()
                 .find(|render| render.is_baseline)
-                .map(|render| render.error.rmse.max(RMSE_FLOOR)),
+                .map(|render| y_axis.place(render.error.psnr_db)),
             KnobOutcome::Skipped(_) => None,
         }),
     );
-    if let (seconds, Some(rmse)) = baseline_point {
+    if let (seconds, Some(psnr_db)) = baseline_point {
         chart
             .draw_series(std::iter::once(
-                EmptyElement::at((seconds, rmse))
+                EmptyElement::at((seconds, psnr_db))
                     + Circle::new((0, 0), 8, BLACK.stroke_width(2))
                     + Text::new(
                         "baseline".to_string(),
@@ -197,7 +256,7 @@ fn draw_plot<DB: DrawingBackend>(
     }
     chart
         .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
+        .position(SeriesLabelPosition::LowerRight)
         .label_font((FONT_FAMILY, 14))
         .border_style(BLACK)
         .background_style(WHITE.mix(0.85))

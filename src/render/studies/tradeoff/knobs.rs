@@ -4,6 +4,7 @@
 
 use super::features::SceneNeed;
 use crate::noise::{NoiseBasis, NoiseLattice};
+use crate::render::integrate::adaptive::AdaptiveOptions;
 use crate::render::integrate::options::RenderMode;
 use crate::render::studies::quality::{QualityPreset, RenderQuality};
 use crate::render::texturing::bump::BumpMethod;
@@ -12,9 +13,13 @@ use crate::render::texturing::texl::{Precision, TextureQuality};
 /// Everything a render of the study varies.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RenderSetup {
+    /// The sample count; with a `target_psnr`, the most any pixel gets.
     pub samples_per_pixel: u32,
     pub mode: RenderMode,
     pub quality: RenderQuality,
+    /// Render to this estimated PSNR (dB, of the displayed 8-bit image:
+    /// `texl render --target-psnr`) instead of a fixed sample count.
+    pub target_psnr: Option<f64>,
 }
 
 impl RenderSetup {
@@ -36,6 +41,7 @@ impl RenderSetup {
                 bump_method: Some(BumpMethod::AutomaticDifferentiation),
                 mip_mapping: true,
             },
+            target_psnr: None,
         }
     }
 
@@ -45,6 +51,7 @@ impl RenderSetup {
             samples_per_pixel,
             mode: RenderMode::Trace,
             quality: RenderQuality::default(),
+            target_psnr: None,
         }
     }
 }
@@ -90,6 +97,18 @@ pub const KNOBS: &[Knob] = &[
             setting("64", |s| s.samples_per_pixel = 64, false),
         ],
         note: "Stratified samples per pixel; the noise of the estimate falls as 1/sqrt(spp), so each 4× costs 4× the time for about 6 dB.",
+    },
+    Knob {
+        name: "adaptive",
+        title: "Rendering to a target PSNR (`texl render --target-psnr`)",
+        needs: SceneNeed::Nothing,
+        settings: &[
+            setting("35dB", |s| render_to_target(s, 35.0), true),
+            setting("40dB", |s| render_to_target(s, 40.0), false),
+            setting("45dB", |s| render_to_target(s, 45.0), true),
+            setting("50dB", |s| render_to_target(s, 50.0), false),
+        ],
+        note: "Adaptive sampling as `texl render --target-psnr DB` runs it (the renderer's default `--min-spp` and `--max-spp`; rounds of samples until the estimated error meets the target), with the baseline's other settings. The target is the PSNR of the displayed 8-bit sRGB image against the converged one, as the renderer estimates it; the PSNR column is the study's (linear colour against the reference), so the two differ. Mean spp is over the pixels.",
     },
     Knob {
         name: "band-limit",
@@ -209,6 +228,13 @@ pub const KNOBS: &[Knob] = &[
         note: "`--quality draft|good|best` as defined in `render::studies::quality::QualityPreset::settings`, each changing several knobs (and spp) at once.",
     },
 ];
+
+/// Adaptive sampling to `psnr_db`, with the renderer's default sample
+/// range (`texl render --target-psnr` without `--min-spp`/`--max-spp`).
+fn render_to_target(setup: &mut RenderSetup, psnr_db: f64) {
+    setup.target_psnr = Some(psnr_db);
+    setup.samples_per_pixel = AdaptiveOptions::default().max_spp;
+}
 
 /// A `--quality` preset replaces the quality and the sample count; the
 /// integrator stays the baseline's.

@@ -15,12 +15,18 @@
 //! renders them all (`run`); `features` finds what the scene has that a
 //! knob needs.
 //!
-//! [`report`] turns a [`TradeoffRun`](run::TradeoffRun) into the report directory: the
-//! Markdown tables, the time-vs-error plot ([`figures`]), every setting's
+//! One knob, `adaptive`, renders to a target PSNR (adaptive sampling)
+//! instead of a sample count, so it is measured beside fixed spp.
+//!
+//! [`frontier`] reads across the knobs: the time each needs to reach a
+//! PSNR level, and the Pareto front of time against PSNR. [`report`]
+//! turns a [`TradeoffRun`](run::TradeoffRun) into the report directory: the
+//! Markdown tables, the time-vs-PSNR plot ([`figures`]), every setting's
 //! image and a labelled contact sheet.
 
 pub mod features;
 mod figures;
+pub mod frontier;
 pub mod knobs;
 pub mod report;
 pub mod run;

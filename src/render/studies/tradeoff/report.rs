@@ -1,8 +1,11 @@
 //! The report directory of a study:
 //!
 //! ```text
-//! report.md            one Markdown table per knob, the command, the machine
-//! tradeoff.svg / .png  time vs RMSE, log axes, one curve per knob
+//! report.md            the time to reach each PSNR level per knob, the
+//!                      Pareto front, one Markdown table per knob, the
+//!                      command, the machine
+//! tradeoff.svg / .png  time vs PSNR, log time, one curve per knob, the
+//!                      Pareto front marked
 //! contact_sheet.png    every image, labelled, one row per knob
 //! images/              reference.png, baseline.png, <knob>-<setting>.png
 //! ```
@@ -13,6 +16,7 @@
 //! and only a directory holding [`REPORT_MARKER`] counts as one).
 
 use super::figures;
+use super::frontier::{TimeToLevel, run_front, run_time_to_levels};
 use super::knobs::RenderSetup;
 use super::run::{KnobOutcome, MeasuredRender, TradeoffRun};
 use crate::noise::NoiseBasis;
@@ -213,6 +217,109 @@ fn utc_date_of_unix_seconds(seconds: u64) -> String {
     format!("{year:04}-{month:02}-{day:02}")
 }
 
+/// One cell of the time-to-level table: seconds, and the setting that
+/// reaches the level (or the two it is interpolated between).
+fn time_to_level_cell(time: &TimeToLevel, renders: &[&MeasuredRender]) -> String {
+    match *time {
+        TimeToLevel::Measured { seconds, setting } => {
+            format!("{seconds:.3} ({})", renders[setting].label)
+        }
+        TimeToLevel::Interpolated { seconds, from, to } => format!(
+            "≈{seconds:.3} ({}→{})",
+            renders[from].label, renders[to].label
+        ),
+        TimeToLevel::NotReached => "not reached".to_string(),
+    }
+}
+
+/// The time-to-level section: per measured knob, the least time at which
+/// it reaches each of the study's PSNR levels, and adaptive against fixed
+/// spp where both were measured.
+pub fn time_to_level_markdown(run: &TradeoffRun) -> String {
+    let (levels, rows) = run_time_to_levels(run);
+    let mut text = String::new();
+    if levels.is_empty() {
+        return text;
+    }
+    let _ = writeln!(
+        text,
+        "## Time to reach a PSNR\n\nThe least render time (s) at which each knob's settings reach the \
+         PSNR, with the setting that does; ≈ marks a time interpolated between two consecutive \
+         settings (PSNR linear in log time). Levels: five multiples of 5 dB up to the best that \
+         fixed spp reaches.\n"
+    );
+    let _ = write!(text, "| knob |");
+    for level in &levels {
+        let _ = write!(text, " {level:.0} dB |");
+    }
+    let _ = writeln!(text, "\n|---|{}", "--:|".repeat(levels.len()));
+    let series = super::frontier::run_series(run);
+    for ((name, times), (_, renders)) in rows.iter().zip(&series) {
+        let renders: Vec<&MeasuredRender> = renders.iter().collect();
+        let _ = write!(text, "| {name} |");
+        for time in times {
+            let _ = write!(text, " {} |", time_to_level_cell(time, &renders));
+        }
+        text.push('\n');
+    }
+    let row = |knob: &str| rows.iter().find(|(name, _)| *name == knob);
+    if let (Some((_, fixed)), Some((_, adaptive))) = (row("spp"), row("adaptive")) {
+        let ratios: Vec<String> = levels
+            .iter()
+            .zip(fixed.iter().zip(adaptive))
+            .filter_map(|(level, (fixed, adaptive))| {
+                Some(format!(
+                    "{level:.0} dB {:.2}×",
+                    adaptive.seconds()? / fixed.seconds()?.max(1e-12)
+                ))
+            })
+            .collect();
+        let _ = writeln!(
+            text,
+            "\nAdaptive against fixed spp, time to the same PSNR (adaptive / fixed; above 1 \
+             adaptive is slower): {}.",
+            if ratios.is_empty() {
+                "no level both reach".to_string()
+            } else {
+                ratios.join(", ")
+            }
+        );
+    }
+    text.push('\n');
+    text
+}
+
+/// The Pareto front section: the renders no other beats on both time and
+/// PSNR, over every knob, by time.
+pub fn pareto_front_markdown(run: &TradeoffRun) -> String {
+    let mut text = String::new();
+    let front = run_front(run);
+    if front.is_empty() {
+        return text;
+    }
+    let _ = writeln!(
+        text,
+        "## Pareto front\n\nThe renders no other render of the study beats on both time and PSNR \
+         (over every knob; squares on the plot), fastest first.\n\n\
+         | render | time (s) | PSNR (dB) |\n|---|--:|--:|"
+    );
+    for render in front {
+        let name = if render.is_baseline {
+            "baseline".to_string()
+        } else {
+            format!("{}={}", render.knob, render.label)
+        };
+        let _ = writeln!(
+            text,
+            "| {name} | {:.3} | {} |",
+            render.time.as_secs_f64(),
+            format_psnr(render.error.psnr_db)
+        );
+    }
+    text.push('\n');
+    text
+}
+
 /// The report's Markdown.
 pub fn markdown(run: &TradeoffRun, command_line: &str) -> String {
     let mut text = String::new();
@@ -249,24 +356,31 @@ pub fn markdown(run: &TradeoffRun, command_line: &str) -> String {
     );
     let _ = writeln!(
         text,
-        "![render time vs RMSE, one curve per knob](tradeoff.svg)\n"
+        "![render time vs PSNR, one curve per knob, the Pareto front marked](tradeoff.svg)\n"
     );
+    text.push_str(&time_to_level_markdown(run));
+    text.push_str(&pareto_front_markdown(run));
     let mut skipped = Vec::new();
     for result in &run.knobs {
         match &result.outcome {
             KnobOutcome::Skipped(reason) => skipped.push((result.knob.name, *reason)),
             KnobOutcome::Measured(renders) => {
+                // Renders to a target have a sample count of their own.
+                let adaptive = renders.iter().any(|render| render.mean_spp.is_some());
                 let _ = writeln!(
                     text,
-                    "## {} (`{}`)\n\n| setting | time (s) | speed-up | RMSE | PSNR (dB) | SSIM |\n|---|--:|--:|--:|--:|--:|",
-                    result.knob.title, result.knob.name
+                    "## {} (`{}`)\n\n| setting | time (s) | speed-up | RMSE | PSNR (dB) | SSIM |{}\n|---|--:|--:|--:|--:|--:|{}",
+                    result.knob.title,
+                    result.knob.name,
+                    if adaptive { " mean spp |" } else { "" },
+                    if adaptive { "--:|" } else { "" },
                 );
                 let mut notes = Vec::new();
                 for render in renders {
                     let seconds = render.time.as_secs_f64();
                     let _ = writeln!(
                         text,
-                        "| {}{} | {:.3} | {:.2}× | {:.5} | {} | {:.4} |",
+                        "| {}{} | {:.3} | {:.2}× | {:.5} | {} | {:.4} |{}",
                         render.label,
                         if render.is_baseline {
                             " *(baseline)*"
@@ -277,7 +391,12 @@ pub fn markdown(run: &TradeoffRun, command_line: &str) -> String {
                         baseline_seconds / seconds.max(1e-9),
                         render.error.rmse,
                         format_psnr(render.error.psnr_db),
-                        render.error.ssim
+                        render.error.ssim,
+                        match (adaptive, render.mean_spp) {
+                            (false, _) => String::new(),
+                            (true, Some(spp)) => format!(" {spp:.1} |"),
+                            (true, None) => format!(" {} |", render.setup.samples_per_pixel),
+                        }
                     );
                     if render.bad_samples > 0 {
                         notes.push(format!(

@@ -5,6 +5,9 @@
 use super::features::{FeatureRecorder, SceneFeatures, image_materials_in_scene_file};
 use super::knobs::{KNOBS, Knob, KnobSetting, RenderSetup, knob_by_name, knob_names};
 use crate::render::film::Image;
+use crate::render::integrate::adaptive::{
+    AdaptiveError, AdaptiveOptions, ErrorTarget, render_progressive,
+};
 use crate::render::integrate::options::{RenderError, RenderOptions, resolve_settings};
 use crate::render::integrate::render_scene;
 use crate::render::scene::default_scene::DefaultObject;
@@ -15,6 +18,7 @@ use crate::render::studies::quality::{default_scene_with_factory, load_scene_wit
 use crate::render::texturing::factory::ParameterValue;
 use crate::render::texturing::texl::Precision;
 use std::collections::BTreeMap;
+use std::ops::ControlFlow;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Duration;
@@ -100,6 +104,9 @@ pub struct MeasuredRender {
     pub bad_samples: u64,
     /// AD requests that fell back to finite differences.
     pub ad_fallback_batches: u64,
+    /// Samples per pixel, mean over the pixels, of a render to a target
+    /// (`None`: a fixed count, `setup.samples_per_pixel`).
+    pub mean_spp: Option<f64>,
 }
 
 /// The measured settings of one knob, or why it was skipped.
@@ -143,6 +150,7 @@ pub enum TradeoffError {
     Scene(SceneError),
     Texture(String),
     Render(RenderError),
+    Adaptive(AdaptiveError),
     Metrics(MetricsError),
     MissingFile(PathBuf),
 }
@@ -156,6 +164,7 @@ impl std::fmt::Display for TradeoffError {
             TradeoffError::Scene(error) => write!(f, "{error}"),
             TradeoffError::Texture(message) => write!(f, "{message}"),
             TradeoffError::Render(error) => write!(f, "{error}"),
+            TradeoffError::Adaptive(error) => write!(f, "{error}"),
             TradeoffError::Metrics(error) => write!(f, "{error}"),
             TradeoffError::MissingFile(path) => write!(f, "{}: no such file", path.display()),
         }
@@ -179,13 +188,22 @@ pub struct ProgressEvent {
     pub work_total: u64,
 }
 
+/// What a render to a target is counted as in [`ProgressEvent`] work: its
+/// sample count is known only once it has finished (12–60 mean spp on
+/// the examples at 35–50 dB targets).
+const ESTIMATED_TARGET_SPP: u32 = 32;
+
 /// A render's estimated cost in [`ProgressEvent`] work units.
 fn estimated_work(setup: &RenderSetup) -> u64 {
     let precision_factor = match setup.quality.texture.precision {
         Precision::F32 => 1,
         Precision::F64 => 2,
     };
-    u64::from(setup.samples_per_pixel) * precision_factor
+    let samples = match setup.target_psnr {
+        None => setup.samples_per_pixel,
+        Some(_) => ESTIMATED_TARGET_SPP,
+    };
+    u64::from(samples) * precision_factor
 }
 
 /// Loads the scene for `setup` (through `studies::quality`: the `.texl`
@@ -253,6 +271,7 @@ struct Rendered {
     time: Duration,
     bad_samples: u64,
     ad_fallback_batches: u64,
+    mean_spp: Option<f64>,
 }
 
 /// Renders `setup` `repeats` times (the same image each time: the renderer
@@ -273,13 +292,31 @@ fn render_setup(
     };
     let mut fastest: Option<Rendered> = None;
     for _ in 0..repeats.max(1) {
-        let output = render_scene(&scene, &render_options).map_err(TradeoffError::Render)?;
-        let stats = &output.stats;
+        let (image, stats, mean_spp) = match setup.target_psnr {
+            None => {
+                let output =
+                    render_scene(&scene, &render_options).map_err(TradeoffError::Render)?;
+                (output.image, output.stats, None)
+            }
+            Some(psnr_db) => {
+                let adaptive = AdaptiveOptions {
+                    target: Some(ErrorTarget::Psnr(psnr_db)),
+                    max_spp: setup.samples_per_pixel,
+                    ..AdaptiveOptions::default()
+                };
+                let output = render_progressive(&scene, &render_options, &adaptive, &mut |_| {
+                    ControlFlow::Continue(())
+                })
+                .map_err(TradeoffError::Adaptive)?;
+                (output.image, output.stats, Some(output.estimate.mean_spp))
+            }
+        };
         let rendered = Rendered {
             time: stats.elapsed,
             bad_samples: stats.nan_samples + stats.infinite_samples,
             ad_fallback_batches: stats.bump.ad_fallback_batches,
-            image: Arc::new(output.image),
+            image: Arc::new(image),
+            mean_spp,
         };
         if fastest
             .as_ref()
@@ -380,6 +417,7 @@ pub fn run_tradeoff(
                             time: baseline.time,
                             bad_samples: baseline.bad_samples,
                             ad_fallback_batches: baseline.ad_fallback_batches,
+                            mean_spp: None,
                         };
                         (shared, baseline_error)
                     } else {
@@ -399,6 +437,7 @@ pub fn run_tradeoff(
                         image: rendered.image,
                         bad_samples: rendered.bad_samples,
                         ad_fallback_batches: rendered.ad_fallback_batches,
+                        mean_spp: rendered.mean_spp,
                     });
                 }
                 KnobOutcome::Measured(measured)
@@ -434,6 +473,6 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(error.contains("`sharpness`"), "{error}");
-        assert!(error.contains("spp, band-limit"), "{error}");
+        assert!(error.contains("spp, adaptive, band-limit"), "{error}");
     }
 }
