@@ -269,8 +269,12 @@ fn closest_hits_portable(objects: &[SceneObject], packet: &RayPacket) -> PacketH
             Some(t_hit) => {
                 for l in 0..PACKET_WIDTH {
                     let t = t_hit[l];
-                    // NaN (no hit) fails the comparison; a hit is < t_max.
-                    let hit = t < f32::INFINITY;
+                    // NaN is no hit; any other value is a hit (< t_max ≤ ∞).
+                    // Not `t < ∞`: LLVM compiles that to `vcmpneq_oqss`,
+                    // whose NaN result valgrind 3.19 gets wrong (it treats
+                    // the AVX predicates NEQ_OQ and EQ_UQ as NEQ_UQ and
+                    // EQ_OQ), so callgrind saw every miss as a hit at NaN.
+                    let hit = !t.is_nan();
                     hits.t[l] = select(hit, t, hits.t[l]);
                     // `object_ray.at(t)`.
                     hits.p_object.x[l] =
