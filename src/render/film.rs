@@ -85,9 +85,27 @@ pub struct SampleRng {
 
 impl SampleRng {
     pub fn new(seed: u64, pixel_x: u32, pixel_y: u32, sample_index: u32, purpose: u32) -> Self {
+        Self::with_sample_hash(
+            seed,
+            pixel_x,
+            pixel_y,
+            SampleRng::sample_hash(sample_index, purpose),
+        )
+    }
+
+    /// The part of the key that depends on the sample index and purpose
+    /// only: a caller keying many pixels' streams computes it once per
+    /// index ([`SampleRng::with_sample_hash`]).
+    #[inline]
+    pub fn sample_hash(sample_index: u32, purpose: u32) -> u64 {
+        mix64((sample_index as u64) | ((purpose as u64) << 32))
+    }
+
+    /// [`SampleRng::new`] with its sample hash given: the same stream.
+    #[inline]
+    pub fn with_sample_hash(seed: u64, pixel_x: u32, pixel_y: u32, sample_hash: u64) -> Self {
         let pixel_key = (pixel_x as u64) | ((pixel_y as u64) << 32);
-        let sample_key = (sample_index as u64) | ((purpose as u64) << 32);
-        let key = mix64(seed ^ mix64(pixel_key ^ mix64(sample_key)));
+        let key = mix64(seed ^ mix64(pixel_key ^ sample_hash));
         Self { key, counter: 0 }
     }
 
@@ -135,32 +153,106 @@ impl PixelStrata {
     /// Sample `index` of the pixel `rng_seed` = (seed, x, y).
     #[inline]
     pub fn offset(&self, rng_seed: (u64, u32, u32), index: u32) -> (f32, f32) {
-        let (seed, pixel_x, pixel_y) = rng_seed;
-        let spp = self.spp;
-        let mut rng = SampleRng::new(seed, pixel_x, pixel_y, index, 0);
-        let jitter_x = rng.next_f32();
-        let jitter_y = rng.next_f32();
-        if let Some(side) = self.side {
-            let cell_x = index % side;
-            let cell_y = index / side;
-            (
-                (cell_x as f32 + jitter_x) / side as f32,
-                (cell_y as f32 + jitter_y) / side as f32,
-            )
-        } else {
-            // A keyed permutation of 0..spp: invert nothing, just rank by hash.
-            let row = index;
-            let column = permuted_index(
-                index,
-                spp,
-                mix64(seed ^ ((pixel_x as u64) << 20) ^ pixel_y as u64),
-            );
-            (
-                (column as f32 + jitter_x) / spp as f32,
-                (row as f32 + jitter_y) / spp as f32,
-            )
+        self.offset_hashed(rng_seed, index, PixelStrata::sample_hash(index))
+    }
+
+    /// The hash of sample `index` that every pixel's offset of that index
+    /// shares ([`PixelStrata::offset_hashed`]).
+    #[inline]
+    pub fn sample_hash(index: u32) -> u64 {
+        SampleRng::sample_hash(index, 0)
+    }
+
+    /// [`PixelStrata::offset`] with the index's [`PixelStrata::sample_hash`]
+    /// given, so a band computes it once per index, not once per sample.
+    #[inline]
+    pub fn offset_hashed(
+        &self,
+        rng_seed: (u64, u32, u32),
+        index: u32,
+        sample_hash: u64,
+    ) -> (f32, f32) {
+        let jitter = pixel_jitter(rng_seed, sample_hash);
+        match self.side {
+            Some(side) => grid_offset(side, index % side, index / side, jitter),
+            None => {
+                let column = permuted_index(index, self.spp, rooks_key(rng_seed));
+                rooks_offset(self.spp, column, index, jitter)
+            }
         }
     }
+
+    /// Every offset of the pixel `rng_seed`, in index order, through
+    /// `emit`: [`PixelStrata::offset_hashed`] of each index, with
+    /// `sample_hashes[index]` its sample hash (one per sample of the
+    /// pixel), and the pixel's own work (the grid cell's division, the
+    /// n-rooks key) done once per pixel.
+    #[inline]
+    pub fn pixel_offsets(
+        &self,
+        rng_seed: (u64, u32, u32),
+        sample_hashes: &[u64],
+        mut emit: impl FnMut(f32, f32),
+    ) {
+        debug_assert_eq!(sample_hashes.len(), self.spp as usize);
+        match self.side {
+            Some(side) => {
+                let (mut cell_x, mut cell_y) = (0, 0);
+                for &hash in sample_hashes {
+                    let (x, y) = grid_offset(side, cell_x, cell_y, pixel_jitter(rng_seed, hash));
+                    emit(x, y);
+                    cell_x += 1;
+                    if cell_x == side {
+                        cell_x = 0;
+                        cell_y += 1;
+                    }
+                }
+            }
+            None => {
+                let key = rooks_key(rng_seed);
+                for (&hash, index) in sample_hashes.iter().zip(0..) {
+                    let column = permuted_index(index, self.spp, key);
+                    let (x, y) =
+                        rooks_offset(self.spp, column, index, pixel_jitter(rng_seed, hash));
+                    emit(x, y);
+                }
+            }
+        }
+    }
+}
+
+/// A sample's two jitter numbers: the first two of its stream.
+#[inline(always)]
+fn pixel_jitter(rng_seed: (u64, u32, u32), sample_hash: u64) -> (f32, f32) {
+    let (seed, pixel_x, pixel_y) = rng_seed;
+    let mut rng = SampleRng::with_sample_hash(seed, pixel_x, pixel_y, sample_hash);
+    let jitter_x = rng.next_f32();
+    (jitter_x, rng.next_f32())
+}
+
+/// The jittered point of cell (x, y) of an n×n grid.
+#[inline(always)]
+fn grid_offset(side: u32, cell_x: u32, cell_y: u32, jitter: (f32, f32)) -> (f32, f32) {
+    (
+        (cell_x as f32 + jitter.0) / side as f32,
+        (cell_y as f32 + jitter.1) / side as f32,
+    )
+}
+
+/// The key of a pixel's n-rooks permutation: a keyed permutation of
+/// 0..spp (invert nothing, just rank by hash).
+#[inline(always)]
+fn rooks_key((seed, pixel_x, pixel_y): (u64, u32, u32)) -> u64 {
+    mix64(seed ^ ((pixel_x as u64) << 20) ^ pixel_y as u64)
+}
+
+/// The jittered point of n-rooks sample `row` in column `column`.
+#[inline(always)]
+fn rooks_offset(spp: u32, column: u32, row: u32, jitter: (f32, f32)) -> (f32, f32) {
+    (
+        (column as f32 + jitter.0) / spp as f32,
+        (row as f32 + jitter.1) / spp as f32,
+    )
 }
 
 /// A bijection of 0..n keyed by `key` (cycle-walking over a power-of-two
@@ -431,6 +523,47 @@ mod tests {
                 columns.iter().all(|&count| count == spp / side),
                 "{spp}: {columns:?}"
             );
+        }
+    }
+
+    /// The stream keyed in two parts (the sample hash shared by a band's
+    /// pixels) is the nested-hash key of the one-call form, written out.
+    #[test]
+    fn split_keying_gives_the_nested_hash_stream() {
+        for (seed, x, y, index, purpose) in [
+            (0u64, 0, 0, 0, 0),
+            (7, 3, 9, 15, 0),
+            (u64::MAX, 511, 2, 3, 1),
+        ] {
+            let pixel_key = x as u64 | (y as u64) << 32;
+            let sample_key = index as u64 | (purpose as u64) << 32;
+            let key = mix64(seed ^ mix64(pixel_key ^ mix64(sample_key)));
+            let expected: Vec<u32> = (1..=3u64)
+                .map(|counter| {
+                    (mix64(key ^ counter.wrapping_mul(0xd1b5_4a32_d192_ed03)) >> 40) as u32
+                })
+                .collect();
+            let mut rng =
+                SampleRng::with_sample_hash(seed, x, y, SampleRng::sample_hash(index, purpose));
+            let drawn: Vec<u32> = (0..3)
+                .map(|_| (rng.next_f32() * (1u64 << 24) as f32) as u32)
+                .collect();
+            assert_eq!(drawn, expected);
+        }
+        for spp in [4u32, 5, 9] {
+            let strata = PixelStrata::new(spp);
+            let hashes: Vec<u64> = (0..spp).map(PixelStrata::sample_hash).collect();
+            let mut all = Vec::new();
+            strata.pixel_offsets((7, 3, 9), &hashes, |x, y| all.push((x, y)));
+            assert_eq!(all.len(), spp as usize);
+            for index in 0..spp {
+                let expected = stratified_offset((7, 3, 9), index, spp);
+                assert_eq!(
+                    strata.offset_hashed((7, 3, 9), index, hashes[index as usize]),
+                    expected
+                );
+                assert_eq!(all[index as usize], expected, "spp {spp} sample {index}");
+            }
         }
     }
 

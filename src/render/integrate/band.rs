@@ -198,6 +198,9 @@ pub(crate) fn band_camera_samples(
     let width = context.width;
     let spp = context.samples_per_pixel;
     let strata = PixelStrata::new(spp);
+    // Every pixel's sample `i` shares this part of its key.
+    let sample_hashes: Vec<u64> = (0..spp).map(PixelStrata::sample_hash).collect();
+    let seed = context.seed;
     samples.clear();
     if let Some(active) = &context.active_pixels {
         // An adaptive pass: a separate loop, so the fixed-spp one is unchanged.
@@ -206,15 +209,13 @@ pub(crate) fn band_camera_samples(
                 if !active[(pixel_y * width + pixel_x) as usize] {
                     continue;
                 }
-                for sample_in_pixel in 0..spp {
-                    let (offset_x, offset_y) =
-                        strata.offset((context.seed, pixel_x, pixel_y), sample_in_pixel);
+                strata.pixel_offsets((seed, pixel_x, pixel_y), &sample_hashes, |x, y| {
                     samples.push(CameraSample {
-                        film_x: pixel_x as f32 + 0.5 + context.filter.sample_offset(offset_x),
-                        film_y: pixel_y as f32 + 0.5 + context.filter.sample_offset(offset_y),
+                        film_x: pixel_x as f32 + 0.5 + context.filter.sample_offset(x),
+                        film_y: pixel_y as f32 + 0.5 + context.filter.sample_offset(y),
                         radiance: Vec3::ZERO,
-                    });
-                }
+                    })
+                });
             }
         }
         return;
@@ -222,15 +223,13 @@ pub(crate) fn band_camera_samples(
     samples.reserve(((last_row - first_row) * width * spp) as usize);
     for pixel_y in first_row..last_row {
         for pixel_x in 0..width {
-            for sample_in_pixel in 0..spp {
-                let (offset_x, offset_y) =
-                    strata.offset((context.seed, pixel_x, pixel_y), sample_in_pixel);
+            strata.pixel_offsets((seed, pixel_x, pixel_y), &sample_hashes, |x, y| {
                 samples.push(CameraSample {
-                    film_x: pixel_x as f32 + offset_x,
-                    film_y: pixel_y as f32 + offset_y,
+                    film_x: pixel_x as f32 + x,
+                    film_y: pixel_y as f32 + y,
                     radiance: Vec3::ZERO,
-                });
-            }
+                })
+            });
         }
     }
 }
@@ -265,39 +264,52 @@ fn splat_tent(
     weighted_sums: &mut [Vec4],
 ) {
     let filter = Filter::Tent;
-    // The first pixel of the pair on each axis, and the pair's two factors.
+    // The first pixel of the pair on each axis, and the pair's two
+    // factors; the own pixel's offset `d` is one of the two.
     let pair = |film: f32, pixel: i64| -> (i64, [f32; 2]) {
-        let first = if film - (pixel as f32 + 0.5) < 0.0 {
-            pixel - 1
+        let d = film - (pixel as f32 + 0.5);
+        if d < 0.0 {
+            let first = pixel - 1;
+            (
+                first,
+                [
+                    filter.axis_weight(film - (first as f32 + 0.5)),
+                    filter.axis_weight(d),
+                ],
+            )
         } else {
-            pixel
-        };
-        (
-            first,
-            [
-                filter.axis_weight(film - (first as f32 + 0.5)),
-                filter.axis_weight(film - ((first + 1) as f32 + 0.5)),
-            ],
-        )
-    };
-    let (first_x, weights_x) = pair(film_x, pixel_x);
-    let (first_y, weights_y) = pair(film_y, pixel_y);
-    for (row, &weight_y) in weights_y.iter().enumerate() {
-        if weight_y <= 0.0 {
-            continue;
+            (
+                pixel,
+                [
+                    filter.axis_weight(d),
+                    filter.axis_weight(film - ((pixel + 1) as f32 + 0.5)),
+                ],
+            )
         }
-        let row_start = (first_y + row as i64 - accumulator_first_row) * width;
-        for (column, &weight_x) in weights_x.iter().enumerate() {
-            let target_x = first_x + column as i64;
-            // Columns clipped to the image (rows always fit the accumulator).
-            if target_x < 0 || target_x >= width {
-                continue;
+    };
+    let (first_x, [weight_x0, weight_x1]) = pair(film_x, pixel_x);
+    let (first_y, [weight_y0, weight_y1]) = pair(film_y, pixel_y);
+    // A zero factor makes its products zero, skipped below as the row
+    // and column loops skipped them (rows always fit the accumulator).
+    let start = (first_y - accumulator_first_row) * width + first_x;
+    let mut add = |target: i64, weight: f32| {
+        if weight > 0.0 {
+            weighted_sums[target as usize] += radiance_and_one * weight;
+        }
+    };
+    if first_x >= 0 && first_x + 1 < width {
+        add(start, weight_x0 * weight_y0);
+        add(start + 1, weight_x1 * weight_y0);
+        add(start + width, weight_x0 * weight_y1);
+        add(start + width + 1, weight_x1 * weight_y1);
+        return;
+    }
+    // A pair reaching past the image's first or last column.
+    for (row, weight_y) in [(0, weight_y0), (width, weight_y1)] {
+        for (column, weight_x) in [(0, weight_x0), (1, weight_x1)] {
+            if (0..width).contains(&(first_x + column)) {
+                add(start + row + column, weight_x * weight_y);
             }
-            let weight = weight_x * weight_y;
-            if weight <= 0.0 {
-                continue;
-            }
-            weighted_sums[(row_start + target_x) as usize] += radiance_and_one * weight;
         }
     }
 }
@@ -309,6 +321,12 @@ const MAX_SPLAT_DIAMETER: usize = 7;
 /// film silently.
 #[inline]
 fn drop_non_finite(sample: &mut CameraSample, stats: &mut RenderStats) {
+    // One vector test for the common case: r − r is 0 in every lane
+    // exactly when every component is finite.
+    let radiance = Vec4::from((sample.radiance, 0.0));
+    if (radiance - radiance).cmpeq(Vec4::ZERO).all() {
+        return;
+    }
     if sample.radiance.is_nan() {
         stats.nan_samples += 1;
         sample.radiance = Vec3::ZERO;
@@ -380,60 +398,74 @@ pub(crate) fn splat_band(
     let diameter = (2 * radius + 1) as usize;
     assert!(diameter <= MAX_SPLAT_DIAMETER, "filter radius {radius}");
     let filter = context.filter;
-    for sample in samples.iter_mut() {
-        drop_non_finite(sample, &mut stats);
-        let radiance_and_one = sample.radiance.extend(1.0);
-        let pixel_x = floor_to_i64(sample.film_x);
-        let pixel_y = floor_to_i64(sample.film_y);
-        if filter == Filter::Tent {
-            splat_tent(
-                sample.film_x,
-                sample.film_y,
-                pixel_x,
-                pixel_y,
-                radiance_and_one,
-                width,
-                accumulator_first_row,
-                &mut weighted_sums,
-            );
-            continue;
-        }
-        // Both filters are separable, w(dx, dy) = w_x(dx) w_y(dy): the
-        // 2r + 1 factors of each axis are computed once per sample and
-        // their products are exactly `Filter::weight`'s, so the film is
-        // the same as with the 2D weight per target pixel. A zero factor
-        // makes the product zero, which the 2D loop skipped too.
-        let mut weights_x = [0.0f32; MAX_SPLAT_DIAMETER];
-        let mut weights_y = [0.0f32; MAX_SPLAT_DIAMETER];
-        for offset in 0..diameter {
-            let delta = offset as i64 - radius;
-            weights_x[offset] =
-                filter.axis_weight(sample.film_x - ((pixel_x + delta) as f32 + 0.5));
-            weights_y[offset] =
-                filter.axis_weight(sample.film_y - ((pixel_y + delta) as f32 + 0.5));
-        }
-        // Columns clipped to the image (rows always fit the accumulator).
-        let first_x = (pixel_x - radius).max(0);
-        let last_x = (pixel_x + radius).min(width - 1);
-        if first_x > last_x {
-            continue;
-        }
-        let columns = (last_x - first_x + 1) as usize;
-        let first_column_offset = (first_x - (pixel_x - radius)) as usize;
-        let weights_x = &weights_x[first_column_offset..first_column_offset + columns];
-        for (row_offset, &weight_y) in weights_y[..diameter].iter().enumerate() {
-            if weight_y <= 0.0 {
+    // The samples are pixel-major (`band_camera_samples`): each chunk of
+    // `spp` is one pixel's, in row order.
+    let spp = context.samples_per_pixel as usize;
+    assert_eq!(
+        samples.len(),
+        (last_row - first_row) as usize * width as usize * spp,
+        "a band's camera samples"
+    );
+    let pixels = (first_row as i64..last_row as i64).flat_map(|y| (0..width).map(move |x| (x, y)));
+    for (pixel_samples, (own_x, own_y)) in samples.chunks_mut(spp).zip(pixels) {
+        for sample in pixel_samples {
+            drop_non_finite(sample, &mut stats);
+            let radiance_and_one = sample.radiance.extend(1.0);
+            if filter == Filter::Tent {
+                // The own pixel stands for floor(film): film = own + offset
+                // with the offset in [0, 1) rounds into [own, own + 1], where
+                // the tent's pair (and so every weight) is the floor's.
+                splat_tent(
+                    sample.film_x,
+                    sample.film_y,
+                    own_x,
+                    own_y,
+                    radiance_and_one,
+                    width,
+                    accumulator_first_row,
+                    &mut weighted_sums,
+                );
                 continue;
             }
-            let target_y = pixel_y - radius + row_offset as i64;
-            let row_start = ((target_y - accumulator_first_row) * width + first_x) as usize;
-            let sum_row = &mut weighted_sums[row_start..row_start + columns];
-            for (sum, &weight_x) in sum_row.iter_mut().zip(weights_x) {
-                let weight = weight_x * weight_y;
-                if weight <= 0.0 {
+            let pixel_x = floor_to_i64(sample.film_x);
+            let pixel_y = floor_to_i64(sample.film_y);
+            // Both filters are separable, w(dx, dy) = w_x(dx) w_y(dy): the
+            // 2r + 1 factors of each axis are computed once per sample and
+            // their products are exactly `Filter::weight`'s, so the film is
+            // the same as with the 2D weight per target pixel. A zero factor
+            // makes the product zero, which the 2D loop skipped too.
+            let mut weights_x = [0.0f32; MAX_SPLAT_DIAMETER];
+            let mut weights_y = [0.0f32; MAX_SPLAT_DIAMETER];
+            for offset in 0..diameter {
+                let delta = offset as i64 - radius;
+                weights_x[offset] =
+                    filter.axis_weight(sample.film_x - ((pixel_x + delta) as f32 + 0.5));
+                weights_y[offset] =
+                    filter.axis_weight(sample.film_y - ((pixel_y + delta) as f32 + 0.5));
+            }
+            // Columns clipped to the image (rows always fit the accumulator).
+            let first_x = (pixel_x - radius).max(0);
+            let last_x = (pixel_x + radius).min(width - 1);
+            if first_x > last_x {
+                continue;
+            }
+            let columns = (last_x - first_x + 1) as usize;
+            let first_column_offset = (first_x - (pixel_x - radius)) as usize;
+            let weights_x = &weights_x[first_column_offset..first_column_offset + columns];
+            for (row_offset, &weight_y) in weights_y[..diameter].iter().enumerate() {
+                if weight_y <= 0.0 {
                     continue;
                 }
-                *sum += radiance_and_one * weight;
+                let target_y = pixel_y - radius + row_offset as i64;
+                let row_start = ((target_y - accumulator_first_row) * width + first_x) as usize;
+                let sum_row = &mut weighted_sums[row_start..row_start + columns];
+                for (sum, &weight_x) in sum_row.iter_mut().zip(weights_x) {
+                    let weight = weight_x * weight_y;
+                    if weight <= 0.0 {
+                        continue;
+                    }
+                    *sum += radiance_and_one * weight;
+                }
             }
         }
     }
@@ -545,5 +577,54 @@ mod tests {
         };
         assert_eq!(bits(&fast), bits(&reference));
         assert!(fast.iter().any(|s| s.w > 0.0));
+    }
+
+    /// `splat_band` passes a sample's own pixel, not floor(film): on a
+    /// sample that rounded up onto the next pixel's edge the two differ by
+    /// one, and the splat is the same to the bit.
+    #[test]
+    fn tent_splat_from_the_own_pixel_is_the_floors() {
+        let (width, first_row) = (6i64, -1i64);
+        for film in [
+            (1.0f32, 1.0f32),
+            (3.0, 2.0),
+            (5.0, 1.0),
+            (2.0, 0.5),
+            (0.25, 2.0),
+        ] {
+            let mut from_floor = vec![Vec4::ZERO; (width * 4) as usize];
+            let mut from_own = from_floor.clone();
+            let radiance = Vec4::new(0.3, 0.7, 1.9, 1.0);
+            let (floor_x, floor_y) = (floor_to_i64(film.0), floor_to_i64(film.1));
+            // The own pixel one less on an edge (the sample rounded up).
+            let own = |f: f32, floor: i64| if f == floor as f32 { floor - 1 } else { floor };
+            splat_tent(
+                film.0,
+                film.1,
+                floor_x,
+                floor_y,
+                radiance,
+                width,
+                first_row,
+                &mut from_floor,
+            );
+            let (own_x, own_y) = (own(film.0, floor_x), own(film.1, floor_y));
+            splat_tent(
+                film.0,
+                film.1,
+                own_x,
+                own_y,
+                radiance,
+                width,
+                first_row,
+                &mut from_own,
+            );
+            let bits = |sums: &[Vec4]| -> Vec<[u32; 4]> {
+                sums.iter()
+                    .map(|s| s.to_array().map(f32::to_bits))
+                    .collect()
+            };
+            assert_eq!(bits(&from_own), bits(&from_floor), "film {film:?}");
+        }
     }
 }
