@@ -94,6 +94,7 @@ impl Light {
     /// A sample towards `p` in stratum `stratum` of `strata` (the sphere
     /// light stratifies cos θ); `(u1, u2)` are uniform in [0, 1) (only the
     /// sphere light uses them).
+    #[inline]
     pub fn sample(&self, p: Vec3A, stratum: u32, strata: u32, u1: f32, u2: f32) -> LightSample {
         match *self {
             Light::Point {

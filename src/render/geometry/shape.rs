@@ -738,6 +738,7 @@ impl SceneObject {
 
     /// [`SceneObject::surface_at`]; without `parameterised`, an analytic
     /// shape may leave uv, dP/du and dP/dv zero ([`Shape::surface_point`]).
+    #[inline]
     pub fn surface_with(&self, hit: &ObjectHit, parameterised: bool) -> LocalSurface {
         match (&self.shape, &hit.mesh_hit) {
             (Shape::Mesh(mesh_shape), Some(mesh_hit)) => {

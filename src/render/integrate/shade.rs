@@ -161,7 +161,17 @@ pub(crate) fn shading_sample_from_surface(
     let front_face = outward_normal.dot(incident) < 0.0;
     let facing_sign = if front_face { 1.0 } else { -1.0 };
     let ng_world = outward_normal * facing_sign;
-    let n_world = (object.normal_from_object * local.ns).normalize_or(outward_normal) * facing_sign;
+    // Most shapes shade with their geometric normal (the same bits): its
+    // world form is the one just computed.
+    let same_bits = |a: f32, b: f32| a.to_bits() == b.to_bits();
+    let shading_is_geometric = same_bits(local.ns.x, local.ng.x)
+        && same_bits(local.ns.y, local.ng.y)
+        && same_bits(local.ns.z, local.ng.z);
+    let n_world = if shading_is_geometric {
+        ng_world
+    } else {
+        (object.normal_from_object * local.ns).normalize_or(outward_normal) * facing_sign
+    };
 
     let (dpdx, dpdy, dpdx_object, dpdy_object) = match footprint {
         FootprintSource::RayDifferential(differential) => {
@@ -236,7 +246,11 @@ pub(crate) fn shading_sample_from_surface(
             dpdv: dpdv.into(),
             duvdx,
             duvdy,
-            footprint: footprint_of_differentials(dpdx_object, dpdy_object),
+            // No differentials: both are zero and so is their mean length.
+            footprint: match footprint {
+                FootprintSource::Unknown => 0.0,
+                _ => footprint_of_differentials(dpdx_object, dpdy_object),
+            },
             centroid_object: object.centroid_object.into(),
             ..sample
         },
@@ -297,6 +311,7 @@ pub(crate) struct ShadedInputs {
     pub opacity: f32,
 }
 
+#[inline]
 pub(crate) fn modulated_inputs(
     material: &Material,
     outputs: Option<&TextureOutputs>,
@@ -334,7 +349,10 @@ pub(crate) fn modulated_inputs(
 /// An area light's `samples` are per *pixel*: each of the pixel's camera
 /// samples takes ceil(samples / spp) of them, from its own strata, so 16
 /// spp with a 16-sample light costs one shadow ray per hit, not sixteen.
+/// Only such a light (it draws random numbers) reads `sample_in_pixel`
+/// and `rng`.
 #[allow(clippy::too_many_arguments)]
+#[inline]
 pub(crate) fn direct_lighting(
     context: &RenderContext,
     material: &Material,
@@ -344,35 +362,45 @@ pub(crate) fn direct_lighting(
     to_viewer: Vec3A,
     sample_in_pixel: u32,
     rng: &mut SampleRng,
-    light_visibility: &mut dyn FnMut(usize, &LightSample) -> f32,
+    mut light_visibility: impl FnMut(usize, &LightSample) -> f32,
 ) -> Vec3 {
     let mut radiance = context.scene.settings.ambient * inputs.coefficients.diffuse;
+    let mut add = |light_index: usize, light_sample: &LightSample, sample_weight: f32| {
+        if n.dot(light_sample.direction) <= 0.0 {
+            return;
+        }
+        let reflected =
+            material
+                .model
+                .evaluate(&inputs.coefficients, n, to_viewer, light_sample.direction);
+        if reflected == Vec3::ZERO {
+            return;
+        }
+        let visibility = light_visibility(light_index, light_sample);
+        if visibility > 0.0 {
+            radiance += reflected * light_sample.radiance * (sample_weight * visibility);
+        }
+    };
     for (light_index, light) in context.lights.iter().enumerate() {
+        // Keep `RenderContext::lights_draw_random` in step with this.
+        if !matches!(light, Light::Sphere { .. }) {
+            // A point or directional light: one sample, stratum 0 of 1,
+            // no random numbers, weight 1 (what the loop below computes
+            // for one stratum, without its divisions).
+            add(light_index, &light.sample(p, 0, 1, 0.0, 0.0), 1.0);
+            continue;
+        }
         let strata = light.sample_count();
         let samples_here = strata.div_ceil(context.samples_per_pixel).max(1);
         let sample_weight = 1.0 / samples_here as f32;
         for sample_index in 0..samples_here {
-            // Keep `RenderContext::lights_draw_random` in step with this.
-            let (u1, u2) = match light {
-                Light::Sphere { .. } => (rng.next_f32(), rng.next_f32()),
-                _ => (0.0, 0.0),
-            };
+            let (u1, u2) = (rng.next_f32(), rng.next_f32());
             let stratum = (sample_in_pixel * samples_here + sample_index) % strata;
-            let light_sample = light.sample(p, stratum, strata, u1, u2);
-            if n.dot(light_sample.direction) <= 0.0 {
-                continue;
-            }
-            let reflected =
-                material
-                    .model
-                    .evaluate(&inputs.coefficients, n, to_viewer, light_sample.direction);
-            if reflected == Vec3::ZERO {
-                continue;
-            }
-            let visibility = light_visibility(light_index, &light_sample);
-            if visibility > 0.0 {
-                radiance += reflected * light_sample.radiance * (sample_weight * visibility);
-            }
+            add(
+                light_index,
+                &light.sample(p, stratum, strata, u1, u2),
+                sample_weight,
+            );
         }
     }
     radiance

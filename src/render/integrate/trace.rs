@@ -711,18 +711,21 @@ fn shade_lane(
     let (p, n) = (interaction.p_world, interaction.n_world);
     let samples_per_pixel = context.samples_per_pixel;
     let sample_index = path.sample_index;
-    let pixel_index = sample_index / samples_per_pixel;
-    // Keying the stream is three hashes; skipped when no light draws.
-    let mut rng = if context.lights_draw_random {
-        SampleRng::new(
+    // Keying the stream is three hashes and the sample's place in its
+    // pixel two divisions; both skipped when no light draws (only a
+    // drawing light reads them).
+    let (sample_in_pixel, mut rng) = if context.lights_draw_random {
+        let sample_in_pixel = sample_index % samples_per_pixel;
+        let rng = SampleRng::new(
             context.seed ^ path.path_key,
-            pixel_index,
+            sample_index / samples_per_pixel,
             path.depth,
-            sample_index % samples_per_pixel,
+            sample_in_pixel,
             1,
-        )
+        );
+        (sample_in_pixel, rng)
     } else {
-        SampleRng::unkeyed()
+        (0, SampleRng::unkeyed())
     };
     let local = direct_lighting(
         context,
@@ -731,7 +734,7 @@ fn shade_lane(
         p,
         n,
         -path.ray.direction,
-        sample_index % samples_per_pixel,
+        sample_in_pixel,
         &mut rng,
         &mut shadow_ray_visibility(
             context,
