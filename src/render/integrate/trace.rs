@@ -711,30 +711,36 @@ fn shade_lane(
     let (p, n) = (interaction.p_world, interaction.n_world);
     let samples_per_pixel = context.samples_per_pixel;
     let sample_index = path.sample_index;
-    let pixel_index = sample_index / samples_per_pixel;
-    // Keying the stream is three hashes; skipped when no light draws.
-    let mut rng = if context.lights_draw_random {
-        SampleRng::new(
+    // Keying the stream is three hashes and the sample's place in its
+    // pixel two divisions; both skipped when no light draws (only a
+    // drawing light reads them, and its strata).
+    let (light_strata, mut rng) = if context.lights_draw_random {
+        let sample_in_pixel = sample_index % samples_per_pixel;
+        let rng = SampleRng::new(
             context.seed ^ path.path_key,
-            pixel_index,
+            sample_index / samples_per_pixel,
             path.depth,
-            sample_index % samples_per_pixel,
+            sample_in_pixel,
             1,
-        )
+        );
+        let light_strata = match &context.adaptive {
+            None => LightStrata {
+                index: sample_in_pixel,
+                spread: samples_per_pixel,
+            },
+            // An adaptive pass's samples lie in their own pixel.
+            Some(pass) => {
+                let sample = &samples[sample_index as usize];
+                pass.light_strata(sample.film_x as u32, sample.film_y as u32, sample_in_pixel)
+            }
+        };
+        (light_strata, rng)
     } else {
-        SampleRng::unkeyed()
-    };
-    let sample_in_pixel = sample_index % samples_per_pixel;
-    let light_strata = match &context.adaptive {
-        None => LightStrata {
-            index: sample_in_pixel,
+        let unread = LightStrata {
+            index: 0,
             spread: samples_per_pixel,
-        },
-        // An adaptive pass's samples lie in their own pixel.
-        Some(pass) => {
-            let sample = &samples[sample_index as usize];
-            pass.light_strata(sample.film_x as u32, sample.film_y as u32, sample_in_pixel)
-        }
+        };
+        (unread, SampleRng::unkeyed())
     };
     let local = direct_lighting_in_strata(
         context,
