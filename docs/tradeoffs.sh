@@ -113,6 +113,44 @@ output=docs/TRADEOFFS.md
             -e "s#](\\([^)/:]*\\.\\(svg\\|png\\)\\))#](tradeoffs/$stem/\\1)#g" \
             "$documents/$stem/report.md"
     done
+    # Written from the runs of the date it gives; revisit it when the
+    # adaptive rows change.
+    cat <<'DECISION'
+
+## Presets as PSNR targets? No: they stay sample counts
+
+Decided from the runs above of 2026-12-25 (marble_sphere, bumpy_sphere,
+checkerboard_mip at 320x240 and 256x256, fastest of 3, load average 15-20
+on 2 cores: the seconds are inflated, the sample counts are not). Each
+scene's "Time to reach a PSNR" table and its line "Adaptive against fixed
+spp" have the numbers; in short:
+
+- **Adaptive is slower to every level measured**: the time to the same
+  true PSNR is 2.0-5.9x fixed spp's on marble_sphere (30-45 dB),
+  2.6-5.6x on bumpy_sphere (30-45 dB) and 3.4-34x on checkerboard_mip
+  (25-45 dB). It also takes more samples, so this is not the load: at
+  about 45 dB true, bumpy_sphere needs 79 mean spp adaptive (44.8 dB)
+  where fixed spp reaches 45 dB between 16 and 64 spp, and
+  checkerboard_mip 83 mean spp (45.6 dB) against fixed 64 spp's 47.8 dB.
+- **A draft target cannot be as cheap as draft**: no adaptive pixel stops
+  before the second round (12 spp with the default `--min-spp 8`), and
+  draft is 4 spp. On marble_sphere the 35 and 40 dB targets both stop at
+  that floor (41.9 dB true, 2.7 s) where draft gives 41.1 dB in 0.5 s.
+- **The same target is a different true PSNR per scene**: the target is
+  the estimated PSNR of the displayed 8-bit image against the converged
+  one, so a 35 dB target gave 41.9 dB (marble_sphere), 34.5 dB
+  (bumpy_sphere) and 35.4 dB (checkerboard_mip) in the study's linear
+  PSNR against the reference. A preset named by a PSNR would not mean
+  that PSNR.
+- **Presets set more than noise**: best's f64 textures and AD bump remove
+  errors the two-halves estimate cannot see (both halves share them), and
+  adaptive rendering is trace-only while `--quality` also drives
+  `--mode raster`.
+
+What would change it: an adaptive renderer that reaches a level in less
+time than fixed spp (the "Adaptive against fixed spp" ratios below 1),
+which `TRADEOFF_SCENES=... docs/tradeoffs.sh` shows on rerun.
+DECISION
 } > "$output.tmp"
 mv "$output.tmp" "$output"
 echo "wrote $output and $documents/" >&2
