@@ -2,6 +2,9 @@
 //! the ordering of the measured errors, the figures, and bad input; and
 //! the time-to-level and Pareto-front arithmetic on synthetic series.
 
+mod common;
+
+use common::rng::SplitMix64;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use texl::render::studies::tradeoff::frontier::{
@@ -128,22 +131,24 @@ fn knob_rows(report: &str, knob: &str) -> Option<Vec<Row>> {
     Some(rows)
 }
 
+/// Runs `texl tradeoff --quick` on `scene` at `size` along `knobs`,
+/// writing the report to `report_directory`.
+fn quick_study(scene: &Path, size: &str, knobs: &str, report_directory: &Path) -> Output {
+    run(texl()
+        .arg("tradeoff")
+        .arg("--scene")
+        .arg(scene)
+        .args(["--quick", "--size", size, "--knobs", knobs])
+        .arg("-o")
+        .arg(report_directory))
+}
+
 #[test]
 fn quick_study_writes_the_tables_figures_and_images() {
     let directory = scratch_directory("tradeoff_quick");
     let scene = tiny_marble_scene(&directory);
     let report_directory = directory.join("report");
-    let output = run(texl()
-        .arg("tradeoff")
-        .arg("--scene")
-        .arg(&scene)
-        .arg("--quick")
-        .arg("--size")
-        .arg("48x36")
-        .arg("--knobs")
-        .arg("spp,noise,bump,mode")
-        .arg("-o")
-        .arg(&report_directory));
+    let output = quick_study(&scene, "48x36", "spp,noise,bump,mode", &report_directory);
     assert!(output.status.success(), "exit {:?}", output.status);
 
     let report = std::fs::read_to_string(report_directory.join("report.md")).unwrap();
@@ -245,17 +250,7 @@ fn quick_study_writes_the_tables_figures_and_images() {
 fn quick_knob_rows(scene: &str, knob: &str, size: &str) -> Vec<Row> {
     let directory = scratch_directory(&format!("tradeoff_{knob}"));
     let report_directory = directory.join("report");
-    let output = run(texl()
-        .arg("tradeoff")
-        .arg("--scene")
-        .arg(example(scene))
-        .arg("--quick")
-        .arg("--size")
-        .arg(size)
-        .arg("--knobs")
-        .arg(knob)
-        .arg("-o")
-        .arg(&report_directory));
+    let output = quick_study(&example(scene), size, knob, &report_directory);
     assert!(output.status.success());
     let report = std::fs::read_to_string(report_directory.join("report.md")).unwrap();
     knob_rows(&report, knob).unwrap_or_else(|| panic!("no {knob} table:\n{report}"))
@@ -513,13 +508,7 @@ fn pareto_front_excludes_dominated_points_and_keeps_ties() {
 
     // On random sets: no front point is dominated by any point, and every
     // other point is dominated by one on the front.
-    let mut state = 0x2545_f491_4f6c_dd1du64;
-    let mut next = || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        (state >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut rng = SplitMix64(7);
     let dominates = |p: &Point, q: &Point| {
         p.seconds <= q.seconds
             && p.psnr_db >= q.psnr_db
@@ -528,7 +517,10 @@ fn pareto_front_excludes_dominated_points_and_keeps_ties() {
     for _ in 0..50 {
         // Coarse values, so ties in time or PSNR happen.
         let points: Vec<Point> = (0..30)
-            .map(|_| point((next() * 8.0).round() / 4.0, (next() * 12.0).round() + 20.0))
+            .map(|_| {
+                let seconds = (rng.unit() * 8.0).round() / 4.0;
+                point(seconds, (rng.unit() * 12.0).round() + 20.0)
+            })
             .collect();
         let front = pareto_front(&points);
         for (index, candidate) in points.iter().enumerate() {
@@ -566,13 +558,7 @@ fn a_quick_study_measures_adaptive_beside_fixed_spp_with_its_front() {
     let directory = scratch_directory("tradeoff_adaptive");
     let scene = tiny_marble_scene(&directory);
     let report_directory = directory.join("report");
-    let output = run(texl()
-        .arg("tradeoff")
-        .arg("--scene")
-        .arg(&scene)
-        .args(["--quick", "--size", "32x24", "--knobs", "spp,adaptive"])
-        .arg("-o")
-        .arg(&report_directory));
+    let output = quick_study(&scene, "32x24", "spp,adaptive", &report_directory);
     assert!(output.status.success(), "exit {:?}", output.status);
     let report = std::fs::read_to_string(report_directory.join("report.md")).unwrap();
 
