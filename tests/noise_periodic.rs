@@ -224,6 +224,25 @@ fn same<R: Real>(batch: R, scalar: R) {
     );
 }
 
+/// Runs `run` once on each batch dispatch path this CPU has (then back to
+/// the detected one); returns how many ran.
+fn on_every_dispatch_path(mut run: impl FnMut()) -> usize {
+    let mut ran = 0;
+    for path in [
+        BatchDispatchPath::Portable,
+        BatchDispatchPath::Sse41,
+        BatchDispatchPath::Avx2,
+        BatchDispatchPath::Avx512Vl,
+    ] {
+        if force_batch_dispatch_path(Some(path)) {
+            run();
+            ran += 1;
+        }
+    }
+    force_batch_dispatch_path(None);
+    ran
+}
+
 #[test]
 fn batch_equals_scalar_on_every_dispatch_path() {
     // Lane indices address several parallel columns at once.
@@ -303,21 +322,12 @@ fn batch_equals_scalar_on_every_dispatch_path() {
         }
     }
     let mut rng = SplitMix64(13);
-    for path in [
-        BatchDispatchPath::Portable,
-        BatchDispatchPath::Sse41,
-        BatchDispatchPath::Avx2,
-        BatchDispatchPath::Avx512Vl,
-    ] {
-        if !force_batch_dispatch_path(Some(path)) {
-            continue;
-        }
+    on_every_dispatch_path(|| {
         for n in [0, 1, 7, 8, 9, 17, 64, 65] {
             check::<f32>(n, &mut rng);
             check::<f64>(n, &mut rng);
         }
-    }
-    force_batch_dispatch_path(None);
+    });
 }
 
 /// The analytic partials (what AD bump uses) against central differences
@@ -406,21 +416,10 @@ fn periodic_fractal_batch_keeps_octave_periods_beyond_max_period() {
             assert_eq!(to_bits(out[l]), to_bits(scalar), "lane {l}");
         }
     }
-    let mut ran = 0;
-    for path in [
-        BatchDispatchPath::Portable,
-        BatchDispatchPath::Sse41,
-        BatchDispatchPath::Avx2,
-        BatchDispatchPath::Avx512Vl,
-    ] {
-        if !force_batch_dispatch_path(Some(path)) {
-            continue;
-        }
-        ran += 1;
+    let ran = on_every_dispatch_path(|| {
         check::<f32>(|x| u64::from(x.to_bits()));
         check::<f64>(f64::to_bits);
-    }
-    force_batch_dispatch_path(None);
+    });
     assert!(ran >= 1, "no dispatch path ran");
 }
 
@@ -499,19 +498,10 @@ fn uniform_period_batches_equal_scalar() {
         -3.0,
         f64::NAN,
     ];
-    for path in [
-        BatchDispatchPath::Portable,
-        BatchDispatchPath::Sse41,
-        BatchDispatchPath::Avx2,
-        BatchDispatchPath::Avx512Vl,
-    ] {
-        if !force_batch_dispatch_path(Some(path)) {
-            continue;
-        }
+    on_every_dispatch_path(|| {
         for &period in &periods {
             check::<f32>(period, &mut rng);
             check::<f64>(period, &mut rng);
         }
-    }
-    force_batch_dispatch_path(None);
+    });
 }

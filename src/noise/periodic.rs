@@ -157,19 +157,7 @@ impl<R: Real, const D: usize> OctaveLattice<R, D> for PeriodicLattice<R, D> {
     type Coordinate = PeriodicCoordinate<R>;
     #[inline(always)]
     fn reduce(self, p: [R; D]) -> [R; D] {
-        // A coordinate so large it is an integer is reduced modulo its
-        // period (exactly), so `L^i p` cannot overflow; with an integer L,
-        // `L^i (c mod P) ≡ L^i c (mod L^i P)`, so no octave changes.
-        core::array::from_fn(|axis| {
-            let c = p[axis];
-            if c.abs() >= R::INTEGER_THRESHOLD {
-                let period = self.periods[axis];
-                let (remainder, _) = PeriodicCoordinate { x: c, period }.wrapped_cell();
-                remainder
-            } else {
-                c
-            }
-        })
+        core::array::from_fn(|axis| reduced_coordinate(p[axis], self.periods[axis]))
     }
     #[inline(always)]
     fn octave_point(self, q: [R; D], octave: u32) -> [PeriodicCoordinate<R>; D] {
@@ -177,6 +165,18 @@ impl<R: Real, const D: usize> OctaveLattice<R, D> for PeriodicLattice<R, D> {
             x: q[axis],
             period: octave_period(self.periods[axis], self.lacunarity, octave),
         })
+    }
+}
+
+/// A coordinate so large it is an integer reduced modulo its (lattice)
+/// period, exactly, so `L^i p` cannot overflow; with an integer L,
+/// `L^i (c mod P) ≡ L^i c (mod L^i P)`, so no octave changes.
+#[inline(always)]
+fn reduced_coordinate<R: Real>(c: R, period: R) -> R {
+    if c.abs() >= R::INTEGER_THRESHOLD {
+        PeriodicCoordinate { x: c, period }.wrapped_cell().0
+    } else {
+        c
     }
 }
 
@@ -253,7 +253,6 @@ fn periodic_fractal<R: Real, T, const D: usize>(
     footprint: R,
     params: &FractalParams,
     turbulence: bool,
-    mean_abs: f64,
 ) -> T
 where
     T: super::fractal::OctaveNoise<R, D>,
@@ -264,7 +263,19 @@ where
         lacunarity: params.lacunarity,
     };
     let plan: OctavePlan<R> = octave_plan(footprint, &params);
-    fractal_sum_on(lattice, p, plan, &params, turbulence, R::from_f64(mean_abs))
+    let mean_abs = R::from_f64(periodic_mean_abs::<D>());
+    fractal_sum_on(lattice, p, plan, &params, turbulence, mean_abs)
+}
+
+/// `|noise|`'s mean in `D` dimensions (what turbulence's faded octave
+/// tends to).
+#[inline(always)]
+fn periodic_mean_abs<const D: usize>() -> f64 {
+    if D == 4 {
+        NoiseBasis::GradientQuintic.mean_abs4()
+    } else {
+        NoiseBasis::GradientQuintic.mean_abs()
+    }
 }
 
 /// `pturbulence` (`turbulence`) or `pfbm` (otherwise) in 3D: the fractal sum
@@ -279,8 +290,7 @@ pub fn periodic_fractal3<R: Real>(
     params: &FractalParams,
     turbulence: bool,
 ) -> R {
-    let mean_abs = NoiseBasis::GradientQuintic.mean_abs();
-    periodic_fractal(p, period, footprint, params, turbulence, mean_abs)
+    periodic_fractal(p, period, footprint, params, turbulence)
 }
 
 /// [`periodic_fractal3`] over (p, t), periodic along all four axes.
@@ -293,9 +303,7 @@ pub fn periodic_fractal4<R: Real>(
     params: &FractalParams,
     turbulence: bool,
 ) -> R {
-    let mean_abs = NoiseBasis::GradientQuintic.mean_abs4();
-    let q = [p[0], p[1], p[2], t];
-    periodic_fractal(q, period, footprint, params, turbulence, mean_abs)
+    periodic_fractal([p[0], p[1], p[2], t], period, footprint, params, turbulence)
 }
 
 /// [`periodic_fractal3`] and its partials (the footprint held constant).
@@ -306,8 +314,7 @@ pub fn periodic_fractal3_with_gradient<R: Real>(
     params: &FractalParams,
     turbulence: bool,
 ) -> (R, [R; 3]) {
-    let mean_abs = NoiseBasis::GradientQuintic.mean_abs();
-    let d: Dual<R, 3> = periodic_fractal(p, period, footprint, params, turbulence, mean_abs);
+    let d: Dual<R, 3> = periodic_fractal(p, period, footprint, params, turbulence);
     (d.value, d.partials)
 }
 
@@ -320,9 +327,8 @@ pub fn periodic_fractal4_with_gradient<R: Real>(
     params: &FractalParams,
     turbulence: bool,
 ) -> (R, [R; 4]) {
-    let mean_abs = NoiseBasis::GradientQuintic.mean_abs4();
     let q = [p[0], p[1], p[2], t];
-    let d: Dual<R, 4> = periodic_fractal(q, period, footprint, params, turbulence, mean_abs);
+    let d: Dual<R, 4> = periodic_fractal(q, period, footprint, params, turbulence);
     (d.value, d.partials)
 }
 
@@ -339,12 +345,18 @@ impl<'a, R: Real> AxisPeriods<'a, R> {
     /// numbers have one `lattice_period`, +0 and −0 included).
     #[inline(always)]
     fn of(lanes: &'a [R]) -> Self {
-        match lanes.first() {
-            // No early exit: the comparison loop vectorises.
-            Some(&first) if lanes.iter().fold(true, |same, &p| same & (p == first)) => {
-                AxisPeriods::Uniform(first)
-            }
-            _ => AxisPeriods::Lanes(lanes),
+        let Some(&first) = lanes.first() else {
+            return AxisPeriods::Lanes(lanes);
+        };
+        // No early exit, so the comparison loop vectorises.
+        let mut same = true;
+        for &period in lanes {
+            same &= period == first;
+        }
+        if same {
+            AxisPeriods::Uniform(first)
+        } else {
+            AxisPeriods::Lanes(lanes)
         }
     }
 
@@ -378,12 +390,15 @@ fn periodic_noise3_simd_prefix<R: Real, const NORMALISE: bool>(
         );
         if avx2 && let Some(out) = lanes_as_mut::<R, f32>(out) {
             let cast = |s| lanes_as::<R, f32>(s).expect("R is f32");
-            let points = points.map(cast);
-            let periods = periods.map(|axis| match axis {
+            let period = |axis| match axis {
                 // Exact: R is f32.
-                AxisPeriods::Uniform(period) => AxisPeriods::Uniform(period.to_f64() as f32),
+                AxisPeriods::Uniform(period) => AxisPeriods::Uniform(R::to_f64(period) as f32),
                 AxisPeriods::Lanes(lanes) => AxisPeriods::Lanes(cast(lanes)),
-            });
+            };
+            // (Arrays spelled out: `map`'s closures were calls in the AVX2
+            // build, a fifth of the cost of a 64-lane call.)
+            let points = [cast(points[0]), cast(points[1]), cast(points[2])];
+            let periods = [period(periods[0]), period(periods[1]), period(periods[2])];
             let scalar = |lane: usize| scalar(lane).to_f64() as f32;
             // SAFETY: the path is AVX2 only when the CPU has it.
             return unsafe {
@@ -443,85 +458,16 @@ fn plain_octave_period(period: f64) -> bool {
     period > f64::from(1u32 << 23) || (period as u32) % 256 == 0
 }
 
-/// One axis's octave periods over a chunk, octave by octave as
-/// [`octave_period`] makes them: per lane the period so far and whether it
-/// has become Perlin's lattice (256) for good — for lane 0 alone when the
-/// base period is the same in every lane (`uniform`).
-struct OctavePeriods<R> {
-    periods: [f64; CHUNK_LANES],
-    plain: [bool; CHUNK_LANES],
-    lanes: [R; CHUNK_LANES],
-    uniform: bool,
-    len: usize,
-}
-
-impl<R: Real> OctavePeriods<R> {
-    /// Octave 0's: the lattice periods of a chunk's `len` lanes.
-    #[inline(always)]
-    fn new(periods: AxisPeriods<'_, R>, len: usize) -> Self {
-        let uniform = matches!(periods, AxisPeriods::Uniform(_));
-        let mut state = OctavePeriods {
-            periods: [0.0; CHUNK_LANES],
-            plain: [false; CHUNK_LANES],
-            lanes: [R::ZERO; CHUNK_LANES],
-            uniform,
-            len,
-        };
-        for lane in 0..state.tracked() {
-            state.periods[lane] = lattice_period(periods.at(lane)).to_f64();
-        }
-        state
-    }
-
-    /// How many lanes carry their own period.
-    #[inline(always)]
-    fn tracked(&self) -> usize {
-        if self.uniform {
-            self.len.min(1)
-        } else {
-            self.len
-        }
-    }
-
-    /// On to the next octave's periods (lacunarity `lacunarity`).
-    #[inline(always)]
-    fn advance(&mut self, lacunarity: f64) {
-        for lane in 0..self.tracked() {
-            if !self.plain[lane] {
-                self.periods[lane] *= lacunarity;
-                self.plain[lane] = plain_octave_period(self.periods[lane]);
-            }
-        }
-    }
-
-    /// The current octave's lattice periods, as the noise takes them.
-    #[inline(always)]
-    fn current(&mut self) -> AxisPeriods<'_, R> {
-        let period = |periods: &Self, lane: usize| {
-            R::from_f64(if periods.plain[lane] {
-                PLAIN_PERIOD
-            } else {
-                periods.periods[lane]
-            })
-        };
-        if self.uniform {
-            return AxisPeriods::Uniform(period(self, 0));
-        }
-        for lane in 0..self.len {
-            self.lanes[lane] = period(self, lane);
-        }
-        AxisPeriods::Lanes(&self.lanes[..self.len])
-    }
-}
-
 /// The periodic fractal sum over a batch, octave by octave in chunks of
 /// [`CHUNK_LANES`] (as `batch::fractal_chunk` sums the plain ones): each
-/// lane's plan, base periods and reduced point are made once (a period the
-/// same in every lane once per chunk); per octave the chunk's points are
-/// scaled, the octave periods follow [`octave_period`] incrementally, the
-/// noise runs over the chunk (the vector kernel in 3D), and each lane adds
-/// its term. Per lane these are the scalar [`periodic_fractal`]'s
-/// operations in its order, so the result is the same bit for bit.
+/// lane's plan, base periods and reduced point are made once (an axis's
+/// period the same in every lane once per chunk); per octave the chunk's
+/// points are scaled, the octave periods follow [`octave_period`]
+/// incrementally, the noise runs over the chunk (the vector kernel in 3D),
+/// and each lane adds its term. Per lane these are the scalar
+/// [`periodic_fractal`]'s operations in its order, so the result is the
+/// same bit for bit. (Loops over the axes, not `array::from_fn` or `map`:
+/// their closures were calls in the AVX2 build, `floor` a libm call.)
 #[inline(always)]
 fn periodic_fractal_lanes<R: Real, const D: usize>(
     noise_lanes: impl Fn([&[R]; D], [AxisPeriods<'_, R>; D], &mut [R]),
@@ -540,19 +486,24 @@ fn periodic_fractal_lanes<R: Real, const D: usize>(
     }
     let params = periodic_params(params);
     let limiter = BandLimiter::new(&params, &BandLimitRule::DEFAULT);
-    let mean_abs = R::from_f64(if D == 4 {
-        NoiseBasis::GradientQuintic.mean_abs4()
-    } else {
-        NoiseBasis::GradientQuintic.mean_abs()
-    });
+    let mean_abs = R::from_f64(periodic_mean_abs::<D>());
     let lacunarity = R::from_f64(params.lacunarity);
     let gain = R::from_f64(params.gain);
+    let full = full_plan::<R>(&params);
+    let mut plans = [full; CHUNK_LANES];
+    let mut reduced = [[R::ZERO; CHUNK_LANES]; D];
+    let mut scaled = [[R::ZERO; CHUNK_LANES]; D];
+    // Per axis: whether its period is the same in every lane of the chunk,
+    // and per lane (lane 0 alone if so) the octave period so far and
+    // whether it has become Perlin's lattice (256) for good.
+    let mut uniform = [false; D];
+    let mut octave_periods = [[0.0f64; CHUNK_LANES]; D];
+    let mut plain = [[false; CHUNK_LANES]; D];
+    let mut period_lanes = [[R::ZERO; CHUNK_LANES]; D];
+    let mut values = [R::ZERO; CHUNK_LANES];
     for (chunk, sums) in out.chunks_mut(CHUNK_LANES).enumerate() {
         let start = chunk * CHUNK_LANES;
         let len = sums.len();
-        let chunk_periods: [AxisPeriods<'_, R>; D] =
-            core::array::from_fn(|axis| AxisPeriods::of(&periods[axis][start..start + len]));
-        let mut plans = [full_plan::<R>(&params); CHUNK_LANES];
         let mut octaves_needed = params.max_octaves;
         // The fewest full octaves of any lane: below it one plan serves all.
         let mut fewest_full = params.max_octaves;
@@ -573,47 +524,73 @@ fn periodic_fractal_lanes<R: Real, const D: usize>(
                 fewest_full = fewest_full.min(plan.n_full);
             }
         }
-        let mut reduced = [[R::ZERO; CHUNK_LANES]; D];
-        for lane in 0..len {
-            let lattice: PeriodicLattice<R, D> = PeriodicLattice {
-                periods: core::array::from_fn(|axis| lattice_period(chunk_periods[axis].at(lane))),
-                lacunarity: params.lacunarity,
-            };
-            let p: [R; D] = lattice.reduce(core::array::from_fn(|axis| points[axis][start + lane]));
-            for axis in 0..D {
-                reduced[axis][lane] = p[axis];
+        let tracked = |uniform: bool| if uniform { len.min(1) } else { len };
+        for axis in 0..D {
+            let lanes = &periods[axis][start..start + len];
+            let axis_periods = AxisPeriods::of(lanes);
+            uniform[axis] = matches!(axis_periods, AxisPeriods::Uniform(_));
+            for lane in 0..tracked(uniform[axis]) {
+                octave_periods[axis][lane] = lattice_period(lanes[lane]).to_f64();
+                plain[axis][lane] = false;
+            }
+            let from = &points[axis][start..start + len];
+            for lane in 0..len {
+                let base = octave_periods[axis][if uniform[axis] { 0 } else { lane }];
+                reduced[axis][lane] = reduced_coordinate(from[lane], R::from_f64(base));
             }
         }
-        let mut octave_periods = chunk_periods.map(|axis| OctavePeriods::new(axis, len));
-        let mut scaled = [[R::ZERO; CHUNK_LANES]; D];
-        let mut values = [R::ZERO; CHUNK_LANES];
         let values = &mut values[..len];
         sums.fill(R::ZERO);
         let mut freq = R::ONE;
         let mut amp = R::ONE;
         for octave in 0..params.max_octaves {
             if octave > 0 {
-                for axis in &mut octave_periods {
-                    axis.advance(params.lacunarity);
+                for axis in 0..D {
+                    for lane in 0..tracked(uniform[axis]) {
+                        if !plain[axis][lane] {
+                            let period = octave_periods[axis][lane] * params.lacunarity;
+                            octave_periods[axis][lane] = period;
+                            plain[axis][lane] = plain_octave_period(period);
+                        }
+                    }
                 }
             }
             if octave < octaves_needed {
+                let mut q: [&[R]; D] = [&[]; D];
+                let mut per = [AxisPeriods::Uniform(R::ZERO); D];
                 for axis in 0..D {
                     let (from, to) = (&reduced[axis][..len], &mut scaled[axis][..len]);
                     for lane in 0..len {
                         to[lane] = from[lane] * freq;
                     }
+                    let period = |lane: usize| {
+                        R::from_f64(if plain[axis][lane] {
+                            PLAIN_PERIOD
+                        } else {
+                            octave_periods[axis][lane]
+                        })
+                    };
+                    if uniform[axis] {
+                        per[axis] = AxisPeriods::Uniform(period(0));
+                    } else {
+                        for (lane, slot) in period_lanes[axis][..len].iter_mut().enumerate() {
+                            *slot = period(lane);
+                        }
+                    }
                 }
-                let q: [&[R]; D] = core::array::from_fn(|axis| &scaled[axis][..len]);
-                let per = octave_periods.each_mut().map(OctavePeriods::current);
+                for axis in 0..D {
+                    q[axis] = &scaled[axis][..len];
+                    if !uniform[axis] {
+                        per[axis] = AxisPeriods::Lanes(&period_lanes[axis][..len]);
+                    }
+                }
                 noise_lanes(q, per, values);
             }
             if octave < fewest_full {
                 // Every lane sums this octave in full: the term's case is
                 // decided once and the loop vectorises.
-                let plan = full_plan::<R>(&params);
                 for (sum, &value) in sums.iter_mut().zip(values.iter()) {
-                    *sum += octave_term(octave, &plan, amp, value, turbulence, mean_abs);
+                    *sum += octave_term(octave, &full, amp, value, turbulence, mean_abs);
                 }
             } else {
                 for ((sum, &value), plan) in sums.iter_mut().zip(values.iter()).zip(&plans) {
@@ -646,7 +623,11 @@ dispatched! {
         let scalar = |lane: usize| {
             periodic_noise3(points.map(|a| a[lane]), periods.map(|a| a[lane]))
         };
-        let axes = periods.map(AxisPeriods::of);
+        let axes = [
+            AxisPeriods::of(periods[0]),
+            AxisPeriods::of(periods[1]),
+            AxisPeriods::of(periods[2]),
+        ];
         let done = periodic_noise3_simd_prefix::<R, true>(points, axes, out, scalar);
         for (lane, o) in out.iter_mut().enumerate().skip(done) {
             *o = scalar(lane);

@@ -1224,34 +1224,74 @@ pub(crate) unsafe fn periodic_noise3_f32<const NORMALISE: bool>(
     scalar: &dyn Fn(usize) -> f32,
 ) -> usize {
     let n = out.len() / 8 * 8;
-    let lanes = periods.iter().filter_map(|p| match p {
-        AxisPeriods::Lanes(lanes) => Some(lanes),
-        AxisPeriods::Uniform(_) => None,
-    });
-    for slice in points.iter().chain(lanes) {
+    for slice in points {
         assert!(
             slice.len() >= n,
             "periodic noise batch: a slice is too short"
         );
     }
-    // SAFETY: AVX2 is enabled.
-    let prepared = periods.map(|p| match p {
+    let prepare = |axis| match axis {
         AxisPeriods::Uniform(period) => {
+            // SAFETY: AVX2 is enabled.
             Prepared::Once(unsafe { AxisPeriod::uniform::<NORMALISE>(period) })
         }
-        AxisPeriods::Lanes(lanes) => Prepared::PerVector(lanes),
-    });
+        AxisPeriods::Lanes(lanes) => {
+            assert!(
+                lanes.len() >= n,
+                "periodic noise batch: a slice is too short"
+            );
+            Prepared::PerVector(lanes)
+        }
+    };
+    let prepared = [
+        prepare(periods[0]),
+        prepare(periods[1]),
+        prepare(periods[2]),
+    ];
+    // SAFETY: the loop reads 8 lanes at a multiple of 8 below n, within
+    // every slice.
+    let load = |s: &[f32], i: usize| unsafe { _mm256_loadu_ps(s.as_ptr().add(i)) };
+    // SAFETY: AVX2 is enabled; n ≤ every slice's length.
+    unsafe {
+        if let [Prepared::Once(x), Prepared::Once(y), Prepared::Once(z)] = prepared {
+            // The usual case (a script's constant period), with no choice
+            // per vector.
+            let uniform = [x, y, z];
+            periodic_noise3_vectors(points, n, out, scalar, |axis, _| uniform[axis]);
+        } else {
+            let period = |axis: usize, i: usize| match prepared[axis] {
+                Prepared::Once(period) => period,
+                Prepared::PerVector(lanes) => AxisPeriod::lanes::<NORMALISE>(load(lanes, i)),
+            };
+            periodic_noise3_vectors(points, n, out, scalar, period);
+        }
+    }
+    n
+}
+
+/// The vector loop of [`periodic_noise3_f32`] over the first `n` lanes (a
+/// multiple of 8), with `period(axis, i)` the axis's period at lanes
+/// `i..i + 8`.
+///
+/// # Safety
+/// The CPU must support AVX2; every slice must have at least `n` lanes.
+// (AVX2 enabled here too: a closure in a function without it was a call
+// per axis, and every intrinsic in it a call.)
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn periodic_noise3_vectors(
+    points: [&[f32]; 3],
+    n: usize,
+    out: &mut [f32],
+    scalar: &dyn Fn(usize) -> f32,
+    period: impl Fn(usize, usize) -> AxisPeriod,
+) {
     let mut i = 0;
     while i < n {
         // SAFETY: i + 8 ≤ n ≤ every slice's length; AVX2 is enabled.
         unsafe {
-            let load = |s: &[f32]| _mm256_loadu_ps(s.as_ptr().add(i));
             let axis = |a: usize| {
-                let period = match prepared[a] {
-                    Prepared::Once(period) => period,
-                    Prepared::PerVector(lanes) => AxisPeriod::lanes::<NORMALISE>(load(lanes)),
-                };
-                periodic_axis_f32(load(points[a]), &period)
+                periodic_axis_f32(_mm256_loadu_ps(points[a].as_ptr().add(i)), &period(a, i))
             };
             let ((x, in_x), (y, in_y), (z, in_z)) = (axis(0), axis(1), axis(2));
             let inside = _mm256_and_ps(_mm256_and_ps(in_x, in_y), in_z);
@@ -1267,7 +1307,6 @@ pub(crate) unsafe fn periodic_noise3_f32<const NORMALISE: bool>(
         }
         i += 8;
     }
-    n
 }
 
 /// `lattice::long_cell` over 8 f32 lanes: the cell `floor(x)` as a

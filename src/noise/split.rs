@@ -351,6 +351,31 @@ fn plan_of<R: Real>(kind: &SplitFractal<R>, params: &FractalParams) -> OctavePla
     }
 }
 
+/// `|noise|`'s mean of `basis` in `D` dimensions (what turbulence's faded
+/// octave tends to).
+#[inline(always)]
+fn mean_abs<const D: usize>(basis: NoiseBasis) -> f64 {
+    if D == 4 {
+        basis.mean_abs4()
+    } else {
+        basis.mean_abs()
+    }
+}
+
+/// Turbulence or fBm (`kind`) at `origin + offset` in `D` dimensions, as
+/// any interpolant: what the four public forms below share.
+#[inline(always)]
+fn split_fractal<R: Real, T: OctaveNoise<R, D>, const D: usize>(
+    origin: [ExactCoordinate; D],
+    offset: [R; D],
+    kind: SplitFractal<R>,
+    params: &FractalParams,
+) -> T {
+    let mean_abs = R::from_f64(mean_abs::<D>(params.basis));
+    let plan = plan_of(&kind, params);
+    split_fractal_sum(&origin, offset, plan, params, kind.turbulence, mean_abs)
+}
+
 /// Turbulence or fBm (`kind`) at `origin + offset` in 3D.
 pub fn fractal3_split<R: Real>(
     origin: [ExactCoordinate; 3],
@@ -358,9 +383,7 @@ pub fn fractal3_split<R: Real>(
     kind: SplitFractal<R>,
     params: &FractalParams,
 ) -> R {
-    let mean_abs = R::from_f64(params.basis.mean_abs());
-    let plan = plan_of(&kind, params);
-    split_fractal_sum(&origin, offset, plan, params, kind.turbulence, mean_abs)
+    split_fractal(origin, offset, kind, params)
 }
 
 /// Turbulence or fBm at `origin + offset` in 4D (time scaled like space).
@@ -370,9 +393,7 @@ pub fn fractal4_split<R: Real>(
     kind: SplitFractal<R>,
     params: &FractalParams,
 ) -> R {
-    let mean_abs = R::from_f64(params.basis.mean_abs4());
-    let plan = plan_of(&kind, params);
-    split_fractal_sum(&origin, offset, plan, params, kind.turbulence, mean_abs)
+    split_fractal(origin, offset, kind, params)
 }
 
 /// [`fractal3_split`] and its partials (footprint held constant).
@@ -382,9 +403,7 @@ pub fn fractal3_split_with_gradient<R: Real>(
     kind: SplitFractal<R>,
     params: &FractalParams,
 ) -> (R, [R; 3]) {
-    let mean_abs = R::from_f64(params.basis.mean_abs());
-    let plan = plan_of(&kind, params);
-    let d: Dual<R, 3> = split_fractal_sum(&origin, offset, plan, params, kind.turbulence, mean_abs);
+    let d: Dual<R, 3> = split_fractal(origin, offset, kind, params);
     (d.value, d.partials)
 }
 
@@ -395,9 +414,7 @@ pub fn fractal4_split_with_gradient<R: Real>(
     kind: SplitFractal<R>,
     params: &FractalParams,
 ) -> (R, [R; 4]) {
-    let mean_abs = R::from_f64(params.basis.mean_abs4());
-    let plan = plan_of(&kind, params);
-    let d: Dual<R, 4> = split_fractal_sum(&origin, offset, plan, params, kind.turbulence, mean_abs);
+    let d: Dual<R, 4> = split_fractal(origin, offset, kind, params);
     (d.value, d.partials)
 }
 
@@ -455,11 +472,7 @@ fn fractal_split_lanes<R, H: LatticeHash, const D: usize>(
     R: Real + OctaveNoise<R, D>,
 {
     lanes.check(out.len());
-    let mean_abs = R::from_f64(if D == 4 {
-        params.basis.mean_abs4()
-    } else {
-        params.basis.mean_abs()
-    });
+    let mean_abs = R::from_f64(mean_abs::<D>(params.basis));
     let lacunarity = R::from_f64(params.lacunarity);
     let gain = R::from_f64(params.gain);
     for (chunk, sums) in out.chunks_mut(CHUNK_LANES).enumerate() {
