@@ -129,41 +129,58 @@ fn batch_equals_scalar_on_every_dispatch_path() {
         let xs = column(&|i| R::from_f64((i as f64 * 0.37).sin() * 9.0));
         let ys = column(&|i| R::from_f64((i as f64 * 0.91).cos() * 9.0));
         let zs = column(&|i| pick(i, &[0.3, -2.5, 1.0e9, 7.75, nan]));
-        let octaves = column(&|i| pick(i, &[8.0, 3.5, 0.0, 16.0, 100.0, nan, 1.25, -1.0, 8.0]));
-        let lacunarity =
-            column(&|i| pick(i, &[2.0, 1.9, inf, 1.0, 0.5, nan, 2.0, 3.0, 0.0, 2.0, 2.0]));
-        let gain = column(&|i| pick(i, &[0.5, 0.7, 1.5, 0.0, nan, 0.5, 0.5]));
-        let offset = column(&|i| pick(i, &[1.0, 0.9, -0.5, 1.2, inf]));
-        let footprint = column(&|i| pick(i, &[0.0, 0.0, 1.0e-3, -0.0, 0.2, nan, inf, 0.0, 0.04]));
-        for kind in KINDS {
-            let mut out = vec![R::ZERO; n];
-            controlled_fractal3_batch(
-                kind,
-                &xs,
-                &ys,
-                &zs,
-                &octaves,
-                &lacunarity,
-                &gain,
-                &offset,
-                &footprint,
-                &mut out,
-            );
-            for l in 0..n {
-                let c = FractalControls {
-                    octaves: octaves[l],
-                    lacunarity: lacunarity[l],
-                    gain: gain[l],
-                    offset: offset[l],
-                };
-                let scalar = controlled_fractal3(kind, [xs[l], ys[l], zs[l]], &c, footprint[l]);
-                // NaN matches NaN (the noise kernels' NaN signs may differ).
-                let same = if scalar.to_f64().is_nan() {
-                    out[l].to_f64().is_nan()
-                } else {
-                    to_bits(out[l]) == to_bits(scalar)
-                };
-                assert!(same, "{kind:?} lane {l}: {} vs {scalar}", out[l]);
+        let varied = [
+            column(&|i| pick(i, &[8.0, 3.5, 0.0, 16.0, 100.0, nan, 1.25, -1.0, 8.0])),
+            column(&|i| pick(i, &[2.0, 1.9, inf, 1.0, 0.5, nan, 2.0, 3.0, 0.0, 2.0, 2.0])),
+            column(&|i| pick(i, &[0.5, 0.7, 1.5, 0.0, nan, 0.5, 0.5])),
+            column(&|i| pick(i, &[1.0, 0.9, -0.5, 1.2, inf])),
+            column(&|i| pick(i, &[0.0, 0.0, 1.0e-3, -0.0, 0.2, nan, inf, 0.0, 0.04])),
+        ];
+        // Controls the same in every lane (a script's constants) take the
+        // chunk's uniform path: fractional counts, a footprint that drops
+        // octaves, and degenerate values.
+        let uniform = [
+            [8.0, 2.0, 0.5, 1.0, 0.0],
+            [3.5, 1.9, 0.7, 0.9, 1.0e-3],
+            [16.0, 2.0, 0.5, 1.2, 0.04],
+            [0.0, 2.0, 0.5, 1.0, 0.0],
+            [nan, inf, nan, inf, nan],
+            [100.0, 0.5, 1.5, -0.5, 0.2],
+        ]
+        .map(|values| values.map(|v| column(&|_| R::from_f64(v))));
+        for [octaves, lacunarity, gain, offset, footprint] in
+            std::iter::once(&varied).chain(&uniform)
+        {
+            for kind in KINDS {
+                let mut out = vec![R::ZERO; n];
+                controlled_fractal3_batch(
+                    kind,
+                    &xs,
+                    &ys,
+                    &zs,
+                    &octaves,
+                    &lacunarity,
+                    &gain,
+                    &offset,
+                    &footprint,
+                    &mut out,
+                );
+                for l in 0..n {
+                    let c = FractalControls {
+                        octaves: octaves[l],
+                        lacunarity: lacunarity[l],
+                        gain: gain[l],
+                        offset: offset[l],
+                    };
+                    let scalar = controlled_fractal3(kind, [xs[l], ys[l], zs[l]], &c, footprint[l]);
+                    // NaN matches NaN (the noise kernels' NaN signs may differ).
+                    let same = if scalar.to_f64().is_nan() {
+                        out[l].to_f64().is_nan()
+                    } else {
+                        to_bits(out[l]) == to_bits(scalar)
+                    };
+                    assert!(same, "{kind:?} lane {l}: {} vs {scalar}", out[l]);
+                }
             }
         }
     }

@@ -430,6 +430,17 @@ fn controlled_chunk<R: Real>(
     }
     let mut q = [zero; 3];
     let mut noise = zero;
+    if uniform_controls(columns, start, len) {
+        let first = FractalControls {
+            octaves: octaves[start],
+            lacunarity: lacunarity[start],
+            gain: gain[start],
+            offset: offset[start],
+        };
+        uniform_chunk(kind, &first, plan(&first, footprint[start]), len, &mut s);
+        out[start..start + len].copy_from_slice(&s.sum[..len]);
+        return;
+    }
     for octave in 0..octave_end {
         for a in 0..3 {
             for l in 0..CHUNK {
@@ -440,6 +451,61 @@ fn controlled_chunk<R: Real>(
         combine_octave(kind, octave, &noise, &mut s);
     }
     out[start..start + len].copy_from_slice(&s.sum[..len]);
+}
+
+/// Whether every lane of the chunk has the first lane's controls and
+/// footprint, bit for bit (a script's constant controls), so one plan and
+/// one frequency and amplitude serve the chunk.
+#[inline(always)]
+fn uniform_controls<R: Real>(columns: [&[R]; 8], start: usize, len: usize) -> bool {
+    columns[3..].iter().all(|column| {
+        let lanes = &column[start..start + len];
+        let first = lanes[0].to_f64().to_bits();
+        lanes.iter().all(|x| x.to_f64().to_bits() == first)
+    })
+}
+
+/// [`controlled_chunk`] when the controls are uniform: the plan's tests
+/// are the same in every lane, so each octave is one noise batch and a
+/// branch-free combine — the per-lane path's operations, in its order
+/// (bit for bit the scalar sum).
+#[inline(always)]
+fn uniform_chunk<R: Real>(
+    kind: FractalKind,
+    controls: &FractalControls<R>,
+    plan: Plan<R>,
+    len: usize,
+    s: &mut ChunkState<R>,
+) {
+    let mut q = [[R::ZERO; CHUNK]; 3];
+    let mut noise = [R::ZERO; CHUNK];
+    let (mut freq, mut amp) = (R::ONE, R::ONE);
+    for octave in 0..plan.terms {
+        if octave < plan.needed {
+            for a in 0..3 {
+                for l in 0..CHUNK {
+                    q[a][l] = s.p[a][l] * freq;
+                }
+            }
+            improved_noise3_batch(&q[0][..len], &q[1][..len], &q[2][..len], &mut noise[..len]);
+            for l in 0..CHUNK {
+                let mut acc = Accumulator::<R, R> {
+                    sum: s.sum[l],
+                    carry: s.carry[l],
+                    precision: PhantomData,
+                };
+                acc.add(kind, octave, amp, noise[l], &plan, controls.offset);
+                (s.sum[l], s.carry[l]) = (acc.sum, acc.carry);
+            }
+        } else {
+            let dropped = dropped_term(kind, octave, amp, &plan);
+            for l in 0..CHUNK {
+                s.sum[l] = s.sum[l] + dropped;
+            }
+        }
+        freq = freq * controls.lacunarity;
+        amp = amp * controls.gain;
+    }
 }
 
 dispatched! {
