@@ -555,6 +555,18 @@ mod tests {
         })
     }
 
+    /// Triangles large and small, thin and far from the first corner.
+    fn coverage_triangles() -> [CameraTriangle; 4] {
+        [
+            perspective_triangle([(3.0, 2.0), (60.0, 9.0), (20.0, 55.0)], [1.0, 4.0, 9.0]),
+            perspective_triangle([(0.3, 0.1), (63.7, 30.2), (1.1, 63.9)], [1.0, 1.0, 1.0]),
+            // A sliver: nearly parallel long edges.
+            perspective_triangle([(0.5, 0.5), (63.5, 40.0), (63.5, 40.8)], [1.0, 1.0, 1.0]),
+            // Small, inside a few pixels.
+            perspective_triangle([(10.2, 10.7), (12.9, 11.1), (11.4, 13.6)], [2.0, 3.0, 4.0]),
+        ]
+    }
+
     /// `pixel_coverage` agrees with testing every sample: in an Inside
     /// pixel every point is inside (`weights_inside`), in an Outside one none
     /// does, for triangles large and small, thin and far from the first
@@ -562,14 +574,7 @@ mod tests {
     /// Most pixels of a large triangle are classified, not left Partial.
     #[test]
     fn pixel_coverage_agrees_with_every_sample_test() {
-        let triangles = [
-            perspective_triangle([(3.0, 2.0), (60.0, 9.0), (20.0, 55.0)], [1.0, 4.0, 9.0]),
-            perspective_triangle([(0.3, 0.1), (63.7, 30.2), (1.1, 63.9)], [1.0, 1.0, 1.0]),
-            // A sliver: nearly parallel long edges.
-            perspective_triangle([(0.5, 0.5), (63.5, 40.0), (63.5, 40.8)], [1.0, 1.0, 1.0]),
-            // Small, inside a few pixels.
-            perspective_triangle([(10.2, 10.7), (12.9, 11.1), (11.4, 13.6)], [2.0, 3.0, 4.0]),
-        ];
+        let triangles = coverage_triangles();
         let offsets = [
             0.0,
             f32::EPSILON,
@@ -619,15 +624,11 @@ mod tests {
 
     /// `depth_lanes` is the scalar depth test to the bit: the same inside
     /// verdicts and 1/w bits as `weights_inside(weights_at(..))` and
-    /// `inverse_w.dot(weights_at(..))`, at points inside, outside and on
-    /// the edges of several triangles.
+    /// `inverse_w.dot(weights_at(..))`, at points inside and outside
+    /// several triangles.
     #[test]
     fn depth_lanes_match_the_scalar_test_to_the_bit() {
-        let triangles = [
-            perspective_triangle([(3.0, 2.0), (60.0, 9.0), (20.0, 55.0)], [1.0, 4.0, 9.0]),
-            perspective_triangle([(0.5, 0.5), (63.5, 40.0), (63.5, 40.8)], [1.0, 1.0, 1.0]),
-            perspective_triangle([(10.2, 10.7), (12.9, 11.1), (11.4, 13.6)], [2.0, 3.0, 4.0]),
-        ];
+        let triangles = coverage_triangles();
         let (mut inside, mut outside) = (0, 0);
         for triangle in &triangles {
             let screen = &triangle.screen;
