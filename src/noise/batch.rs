@@ -619,10 +619,10 @@ impl<R: Real> OctavePoints<'_, R> {
     #[inline(always)]
     fn scaled<'s>(&self, axes: usize, scaled: &'s mut [[R; CHUNK_LANES]; 4]) -> [&'s [R]; 4] {
         let len = self.reduced[0].len();
-        for axis in 0..axes {
+        for (from, to) in self.reduced.iter().zip(scaled.iter_mut()).take(axes) {
             // Both sliced to `len`, so the loop has no bounds checks and
             // vectorises.
-            let (from, to) = (&self.reduced[axis][..len], &mut scaled[axis][..len]);
+            let (from, to) = (&from[..len], &mut to[..len]);
             for lane in 0..len {
                 to[lane] = from[lane] * self.freq;
             }

@@ -475,20 +475,29 @@ pub fn run<R: Real, const LANES: usize>(
                     },
                 )
             }
-            Inst::Noise3 { dst, x, y, z } => {
-                let (x, y, z) = (s.f[x as usize], s.f[y as usize], s.f[z as usize]);
-                noise::improved_noise3_batch(&x, &y, &z, &mut s.f[dst as usize]);
-            }
+            // The arguments are borrowed in place (`with_sources`): copying
+            // the four registers of a band-limited turbulence was ≈ 20
+            // instructions a sample of `memcpy` on the marble slice.
+            Inst::Noise3 { dst, x, y, z } => with_sources(
+                &mut s.f[..],
+                dst as usize,
+                [x as usize, y as usize, z as usize],
+                #[inline(always)]
+                |d, [x, y, z]| noise::improved_noise3_batch(x, y, z, d),
+            ),
             Inst::Turbulence3 {
                 dst,
                 x,
                 y,
                 z,
                 octaves,
-            } => {
-                let (x, y, z) = (s.f[x as usize], s.f[y as usize], s.f[z as usize]);
-                noise_calls::turbulence3_batch(&x, &y, &z, octaves, &mut s.f[dst as usize]);
-            }
+            } => with_sources(
+                &mut s.f[..],
+                dst as usize,
+                [x as usize, y as usize, z as usize],
+                #[inline(always)]
+                |d, [x, y, z]| noise_calls::turbulence3_batch(x, y, z, octaves, d),
+            ),
             Inst::Turbulence3Band {
                 dst,
                 x,
@@ -496,18 +505,15 @@ pub fn run<R: Real, const LANES: usize>(
                 z,
                 footprint,
                 max_octaves,
-            } => {
-                let (x, y, z) = (s.f[x as usize], s.f[y as usize], s.f[z as usize]);
-                let fp = s.f[footprint as usize];
-                noise_calls::turbulence3_band_batch(
-                    &x,
-                    &y,
-                    &z,
-                    &fp,
-                    max_octaves,
-                    &mut s.f[dst as usize],
-                );
-            }
+            } => with_sources(
+                &mut s.f[..],
+                dst as usize,
+                [x as usize, y as usize, z as usize, footprint as usize],
+                #[inline(always)]
+                |d, [x, y, z, footprint]| {
+                    noise_calls::turbulence3_band_batch(x, y, z, footprint, max_octaves, d)
+                },
+            ),
             Inst::CallN {
                 f,
                 dst,
