@@ -268,8 +268,8 @@ impl Lanes for F32x8 {
     /// for f32), unless the 8 lanes share one cell: then the chain is
     /// looked up once and broadcast. Neighbouring samples share their cell
     /// at the coarse octaves (a slice's 8 pixels span 1/50 of a cell at
-    /// the first and a third at the fifth), and the gathers were half of
-    /// the kernel's time on this Zen 3 (≈ 5 ns each), the check is 9
+    /// the first and a third at the fifth). The gathers were half of the
+    /// kernel's time on this Zen 3 (≈ 5 ns each); the check costs 9
     /// operations.
     #[inline(always)]
     unsafe fn corner_hashes3(cell_x: __m256i, cell_y: __m256i, cell_z: __m256i) -> [__m256i; 8] {
