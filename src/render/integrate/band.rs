@@ -321,10 +321,10 @@ const MAX_SPLAT_DIAMETER: usize = 7;
 /// film silently.
 #[inline]
 fn drop_non_finite(sample: &mut CameraSample, stats: &mut RenderStats) {
-    // One vector test for the common case: r − r is 0 in every lane
-    // exactly when every component is finite.
+    // One vector test for the common case: r · 0 is ±0 in every lane
+    // exactly when every component is finite (∞ · 0 and NaN are NaN).
     let radiance = Vec4::from((sample.radiance, 0.0));
-    if (radiance - radiance).cmpeq(Vec4::ZERO).all() {
+    if (radiance * 0.0).cmpeq(Vec4::ZERO).all() {
         return;
     }
     if sample.radiance.is_nan() {
