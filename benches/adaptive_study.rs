@@ -72,7 +72,7 @@ fn reference(scene: &Scene) -> Reference {
         .map(|text| text.parse().expect("TEXL_STUDY_REFERENCE_SPP is a number"))
         .unwrap_or(1024);
     let mut other = scene.clone();
-    other.settings.seed ^= 0x5eed_0f_2e7e;
+    other.settings.seed ^= 0x5e_ed0f_2e7e;
     let (first, ..) = fixed(scene, spp / 2);
     let (second, ..) = fixed(&other, spp / 2);
     let display = |v: f32| linear_to_srgb(v) as f64 * 255.0;

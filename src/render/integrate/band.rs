@@ -371,7 +371,7 @@ fn adaptive_offset(
     let half = sample_in_pixel % 2;
     let shift = mix64(
         pass.strata_key
-            ^ 0x0ff5_e7
+            ^ 0x000f_f5e7
             ^ ((pixel_y as u64) << 33 | (pixel_x as u64) << 1 | half as u64),
     );
     let (x, y) = sobol_02(pass.half_samples_before + sample_in_pixel / 2);

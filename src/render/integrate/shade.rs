@@ -87,17 +87,28 @@ impl AdaptivePass {
             mix64(self.strata_key ^ ((pixel_y as u64) << 33 | (pixel_x as u64) << 1 | half as u64));
         LightStrata {
             index: (key as u32 & 0xffff) + self.half_samples_before + sample_in_pixel / 2,
-            spread: self.light_spread,
+            spread: Some(self.light_spread),
         }
     }
 }
 
 /// Which strata of an area light a camera sample takes: with `s` strata
-/// it takes ceil(s / spread) of them, from `index` times that on.
+/// it takes ceil(s / spread) of them, from `index` times that on. A bare
+/// index is sample `index` of the pixel's spp (the fixed renders').
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct LightStrata {
     pub index: u32,
-    pub spread: u32,
+    /// `None`: the render's samples per pixel.
+    pub spread: Option<u32>,
+}
+
+impl From<u32> for LightStrata {
+    fn from(index: u32) -> Self {
+        LightStrata {
+            index,
+            spread: None,
+        }
+    }
 }
 
 impl<'a> RenderContext<'a> {
@@ -383,44 +394,16 @@ pub(crate) fn direct_lighting(
     p: Vec3A,
     n: Vec3A,
     to_viewer: Vec3A,
-    sample_in_pixel: u32,
+    light_strata: impl Into<LightStrata>,
     rng: &mut SampleRng,
     light_visibility: &mut dyn FnMut(usize, &LightSample) -> f32,
 ) -> Vec3 {
-    let strata = LightStrata {
-        index: sample_in_pixel,
-        spread: context.samples_per_pixel,
-    };
-    direct_lighting_in_strata(
-        context,
-        material,
-        inputs,
-        p,
-        n,
-        to_viewer,
-        strata,
-        rng,
-        light_visibility,
-    )
-}
-
-/// [`direct_lighting`] with the area lights' strata given.
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn direct_lighting_in_strata(
-    context: &RenderContext,
-    material: &Material,
-    inputs: &ShadedInputs,
-    p: Vec3A,
-    n: Vec3A,
-    to_viewer: Vec3A,
-    light_strata: LightStrata,
-    rng: &mut SampleRng,
-    light_visibility: &mut dyn FnMut(usize, &LightSample) -> f32,
-) -> Vec3 {
+    let light_strata = light_strata.into();
+    let spread = light_strata.spread.unwrap_or(context.samples_per_pixel);
     let mut radiance = context.scene.settings.ambient * inputs.coefficients.diffuse;
     for (light_index, light) in context.lights.iter().enumerate() {
         let strata = light.sample_count();
-        let samples_here = strata.div_ceil(light_strata.spread).max(1);
+        let samples_here = strata.div_ceil(spread).max(1);
         let sample_weight = 1.0 / samples_here as f32;
         for sample_index in 0..samples_here {
             // Keep `RenderContext::lights_draw_random` in step with this.

@@ -19,7 +19,7 @@ use super::band::{
 use super::options::RenderStats;
 use super::shade::{
     FootprintSource, LightStrata, RenderContext, SurfaceSample, bump_material_batch,
-    direct_lighting_in_strata, escaped_radiance, evaluate_material_texture, modulated_inputs,
+    direct_lighting, escaped_radiance, evaluate_material_texture, modulated_inputs,
     shading_sample_from_surface, texture_outputs_per_material,
 };
 use crate::render::film::{SampleRng, mix64};
@@ -725,18 +725,15 @@ fn shade_lane(
         SampleRng::unkeyed()
     };
     let sample_in_pixel = sample_index % samples_per_pixel;
-    let light_strata = match &context.adaptive {
-        None => LightStrata {
-            index: sample_in_pixel,
-            spread: samples_per_pixel,
-        },
+    let light_strata: LightStrata = match &context.adaptive {
+        None => sample_in_pixel.into(),
         // An adaptive pass's samples lie in their own pixel.
         Some(pass) => {
             let sample = &samples[sample_index as usize];
             pass.light_strata(sample.film_x as u32, sample.film_y as u32, sample_in_pixel)
         }
     };
-    let local = direct_lighting_in_strata(
+    let local = direct_lighting(
         context,
         material,
         &inputs,
