@@ -19,7 +19,7 @@ use super::band::{
 use super::options::RenderStats;
 use super::shade::{
     FootprintSource, LightStrata, RenderContext, SurfaceSample, bump_material_batch,
-    direct_lighting_in_strata, escaped_radiance, evaluate_material_texture, modulated_inputs,
+    direct_lighting, escaped_radiance, evaluate_material_texture, modulated_inputs,
     shading_sample_from_surface, texture_outputs_per_material,
 };
 use crate::render::film::{SampleRng, mix64};
@@ -724,10 +724,7 @@ fn shade_lane(
             1,
         );
         let light_strata = match &context.adaptive {
-            None => LightStrata {
-                index: sample_in_pixel,
-                spread: samples_per_pixel,
-            },
+            None => sample_in_pixel.into(),
             // An adaptive pass's samples lie in their own pixel.
             Some(pass) => {
                 let sample = &samples[sample_index as usize];
@@ -736,13 +733,9 @@ fn shade_lane(
         };
         (light_strata, rng)
     } else {
-        let unread = LightStrata {
-            index: 0,
-            spread: samples_per_pixel,
-        };
-        (unread, SampleRng::unkeyed())
+        (LightStrata::from(0), SampleRng::unkeyed())
     };
-    let local = direct_lighting_in_strata(
+    let local = direct_lighting(
         context,
         material,
         &inputs,
