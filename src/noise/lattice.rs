@@ -11,6 +11,59 @@ use super::real::Real;
 /// reaching a multiple of 256 becomes the plain lattice).
 pub const MAX_PERIOD: u32 = 1 << 16;
 
+/// The lattice period Perlin's permutation gives every axis.
+pub(crate) const PLAIN_PERIOD: f64 = 256.0;
+
+/// A script's period component as the lattice uses it: `floor(period)` in
+/// `[1, MAX_PERIOD]`, or 256 (Perlin's lattice: not periodic) otherwise.
+#[inline(always)]
+pub fn lattice_period<R: Real>(period: R) -> R {
+    let whole = period.floor();
+    if whole >= R::ONE && whole <= R::from_u32(MAX_PERIOD) {
+        whole
+    } else {
+        R::from_f64(PLAIN_PERIOD)
+    }
+}
+
+/// One axis's periods over a batch (`periodic.rs`, and its AVX2 kernel in
+/// `simd_x86.rs`): the same in every lane (so the
+/// vector kernel prepares the wrap once per call), or per lane.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum AxisPeriods<'a, R> {
+    Uniform(R),
+    Lanes(&'a [R]),
+}
+
+impl<'a, R: Real> AxisPeriods<'a, R> {
+    /// `lanes` as one period when every lane holds the same number (equal
+    /// numbers have one `lattice_period`, +0 and −0 included).
+    #[inline(always)]
+    pub(crate) fn of(lanes: &'a [R]) -> Self {
+        let Some(&first) = lanes.first() else {
+            return AxisPeriods::Lanes(lanes);
+        };
+        // No early exit, so the comparison loop vectorises.
+        let mut same = true;
+        for &period in lanes {
+            same &= period == first;
+        }
+        if same {
+            AxisPeriods::Uniform(first)
+        } else {
+            AxisPeriods::Lanes(lanes)
+        }
+    }
+
+    #[inline(always)]
+    pub(crate) fn at(self, lane: usize) -> R {
+        match self {
+            AxisPeriods::Uniform(period) => period,
+            AxisPeriods::Lanes(lanes) => lanes[lane],
+        }
+    }
+}
+
 /// Ken Perlin's published permutation (ImprovedNoise.java, 2002; the same
 /// table as his 1985 noise and pbrt's `NoisePerm`).
 pub const PERLIN_PERMUTATION: [u8; 256] = [

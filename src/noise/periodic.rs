@@ -45,27 +45,14 @@ use super::fractal::{
 };
 use super::gradient::{FadeCurve, gradient_noise3, gradient_noise4};
 use super::interpolant::Interpolant;
-use super::lattice::{LatticeCoordinate, NoiseLattice, PerlinHash, lattice_cell};
+use super::lattice::{
+    AxisPeriods, LatticeCoordinate, NoiseLattice, PLAIN_PERIOD, PerlinHash, lattice_cell,
+};
 use super::real::Real;
 #[cfg(target_arch = "x86_64")]
 use super::real::{lanes_as, lanes_as_mut};
 
-pub use super::lattice::MAX_PERIOD;
-
-/// The lattice period Perlin's permutation gives every axis.
-const PLAIN_PERIOD: f64 = 256.0;
-
-/// A script's period component as the lattice uses it: `floor(period)` in
-/// `[1, MAX_PERIOD]`, or 256 (Perlin's lattice: not periodic) otherwise.
-#[inline(always)]
-pub fn lattice_period<R: Real>(period: R) -> R {
-    let whole = period.floor();
-    if whole >= R::ONE && whole <= R::from_u32(MAX_PERIOD) {
-        whole
-    } else {
-        R::from_f64(PLAIN_PERIOD)
-    }
-}
+pub use super::lattice::{MAX_PERIOD, lattice_period};
 
 /// Octave `octave`'s period for a base lattice period `base` (from
 /// [`lattice_period`]) and integer lacunarity `lacunarity`: `base · L^i`,
@@ -330,43 +317,6 @@ pub fn periodic_fractal4_with_gradient<R: Real>(
     let q = [p[0], p[1], p[2], t];
     let d: Dual<R, 4> = periodic_fractal(q, period, footprint, params, turbulence);
     (d.value, d.partials)
-}
-
-/// One axis's periods over a batch: the same in every lane (so the
-/// vector kernel prepares the wrap once per call), or per lane.
-#[derive(Clone, Copy, Debug)]
-pub(crate) enum AxisPeriods<'a, R> {
-    Uniform(R),
-    Lanes(&'a [R]),
-}
-
-impl<'a, R: Real> AxisPeriods<'a, R> {
-    /// `lanes` as one period when every lane holds the same number (equal
-    /// numbers have one `lattice_period`, +0 and −0 included).
-    #[inline(always)]
-    fn of(lanes: &'a [R]) -> Self {
-        let Some(&first) = lanes.first() else {
-            return AxisPeriods::Lanes(lanes);
-        };
-        // No early exit, so the comparison loop vectorises.
-        let mut same = true;
-        for &period in lanes {
-            same &= period == first;
-        }
-        if same {
-            AxisPeriods::Uniform(first)
-        } else {
-            AxisPeriods::Lanes(lanes)
-        }
-    }
-
-    #[inline(always)]
-    fn at(self, lane: usize) -> R {
-        match self {
-            AxisPeriods::Uniform(period) => period,
-            AxisPeriods::Lanes(lanes) => lanes[lane],
-        }
-    }
 }
 
 /// Runs the AVX2 kernel of `simd_x86.rs` (f32 only) over the longest

@@ -37,7 +37,7 @@
 
 use super::basis::NoiseBasis;
 use super::lattice::{self, PERM, perm};
-use super::periodic::{AxisPeriods, lattice_period};
+use super::lattice::{AxisPeriods, lattice_period};
 use super::value::LATTICE_VALUE_STEP;
 use core::arch::x86_64::*;
 use core::marker::PhantomData;
