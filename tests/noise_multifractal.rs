@@ -154,16 +154,7 @@ fn batch_equals_scalar_on_every_dispatch_path() {
             for kind in KINDS {
                 let mut out = vec![R::ZERO; n];
                 controlled_fractal3_batch(
-                    kind,
-                    &xs,
-                    &ys,
-                    &zs,
-                    &octaves,
-                    &lacunarity,
-                    &gain,
-                    &offset,
-                    &footprint,
-                    &mut out,
+                    kind, &xs, &ys, &zs, octaves, lacunarity, gain, offset, footprint, &mut out,
                 );
                 for l in 0..n {
                     let c = FractalControls {

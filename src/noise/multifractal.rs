@@ -500,11 +500,11 @@ fn uniform_chunk<R: Real>(
         } else {
             let dropped = dropped_term(kind, octave, amp, &plan);
             for l in 0..CHUNK {
-                s.sum[l] = s.sum[l] + dropped;
+                s.sum[l] += dropped;
             }
         }
-        freq = freq * controls.lacunarity;
-        amp = amp * controls.gain;
+        freq *= controls.lacunarity;
+        amp *= controls.gain;
     }
 }
 
