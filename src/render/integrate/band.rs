@@ -220,8 +220,6 @@ pub(crate) fn band_camera_samples(
     let width = context.width;
     let spp = context.samples_per_pixel;
     let strata = PixelStrata::new(spp);
-    // Every pixel's sample `i` shares this part of its key.
-    let sample_hashes: Vec<u64> = (0..spp).map(PixelStrata::sample_hash).collect();
     let seed = context.seed;
     samples.clear();
     if let Some(pass) = &context.adaptive {
@@ -245,6 +243,8 @@ pub(crate) fn band_camera_samples(
         return;
     }
     samples.reserve(((last_row - first_row) * width * spp) as usize);
+    // Every pixel's sample `i` shares this part of its key.
+    let sample_hashes: Vec<u64> = (0..spp).map(PixelStrata::sample_hash).collect();
     for pixel_y in first_row..last_row {
         for pixel_x in 0..width {
             strata.pixel_offsets((seed, pixel_x, pixel_y), &sample_hashes, |x, y| {
